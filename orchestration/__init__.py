@@ -1,0 +1,1 @@
+"""Co-simulation master, scenarios and the ``ehss`` command line for ehss-cosim."""
