@@ -16,6 +16,13 @@ from orchestration.errors import UserInputError
 #: Sub-command modules, in the order ``ehss --help`` lists them.
 COMMAND_MODULES: tuple[str, ...] = (
     "orchestration.commands.build",
+    "orchestration.commands.run",
+    "orchestration.commands.compare",
+    "orchestration.commands.validate",
+    "orchestration.commands.info",
+    "orchestration.commands.sweep",
+    "orchestration.commands.tune",
+    "orchestration.commands.study",
 )
 
 

@@ -1,0 +1,135 @@
+"""Sampled ASMC (Eqs. 13, 22, 23, 27, 28) and SMC (Eqs. 13, 17, 18), standard library only.
+
+Units (u in V, x in m): s in m/s^2; c1 in 1/s^2, c2 in 1/s; k_s in V s^2/m; eta in V;
+sigma in m/s^2; phi1..phi4 as in :mod:`.nominal`; gamma_i such that gamma_i s x_i has the
+unit of phi_i per second (gamma1 in V/(m^3 s^-1) ... see docs/controller.md).
+
+The six steps of one sample follow ``shared/INTERFACES.md`` exactly; each correction of
+the paper's text is noted where it is applied.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .actuation import Actuator
+from .nominal import EstimateSettings
+
+
+@dataclass(frozen=True)
+class SlidingModeGains:
+    """Surface and switching gains: s = c1 e1 + c2 e2 + e3 (Eq. 13); Eq. (28) switching.
+
+    c1 [1/s^2], c2 [1/s], k_s [V s^2/m], eta [V], sigma [m/s^2] (0 = pure sign, Eq. 18).
+    """
+
+    c1: float
+    c2: float
+    k_s: float
+    eta: float
+    sigma: float
+
+
+def switching_term(s: float, k_s: float, eta: float, sigma: float) -> float:
+    """u_sw [V] of Eq. (28) with the signs of Eq. (18).
+
+    Correction: Eqs. (28)-(29) print +eta sgn(s) + k_s s, and Eq. (29) drops the factor s
+    of k_s s; the Lyapunov argument (Eqs. 15, 18, 30) needs -eta sgn(s) - k_s s outside the
+    boundary layer and -eta s / sigma inside it. sigma = 0 gives Eq. (18).
+    """
+    if s > sigma:
+        return -eta - k_s * s
+    if s < -sigma:
+        return eta - k_s * s
+    if sigma > 0.0:
+        return -eta * s / sigma
+    return 0.0  # s == 0 exactly with sigma == 0: sgn(0) = 0
+
+
+class SlidingModeController:
+    """One sample of ASMC (``adaptive=True``) or SMC (estimates held at their initial values).
+
+    After :meth:`step` the attributes ``e`` [m], ``s`` [m/s^2], ``u`` [V] and ``phi_hat``
+    (list of 4 floats: phi1, phi2, phi3, beta) hold the sample's results; ``phi_hat`` is the
+    estimate *after* the step-6 update, i.e. the one the next sample will use.
+    """
+
+    def __init__(
+        self,
+        gains: SlidingModeGains,
+        estimates: EstimateSettings,
+        gammas: tuple[float, float, float, float],
+        actuator: Actuator,
+        Ts: float,
+        adaptive: bool = True,
+    ) -> None:
+        """Ts: sample time [s]; gammas: adaptation gains gamma1..gamma4 of Eq. (22)."""
+        for lo, x0, hi in zip(estimates.minimum, estimates.initial, estimates.maximum,
+                              strict=True):
+            if not lo <= x0 <= hi:
+                raise ValueError(f"estimate initial value {x0!r} outside [{lo!r}, {hi!r}]")
+        self.gains = gains
+        self.estimates = estimates
+        self.gammas = tuple(float(g) for g in gammas)
+        self.actuator = actuator
+        self.Ts = float(Ts)
+        self.adaptive = bool(adaptive)
+        self.phi_hat = [0.0, 0.0, 0.0, 0.0]
+        self.reset()
+
+    def reset(self) -> None:
+        """Estimates back to their initial values, outputs to zero."""
+        self.phi_hat[:] = self.estimates.initial
+        self.e = 0.0
+        self.s = 0.0
+        self.u = 0.0
+
+    def step(self, x1: float, x2: float, x3: float, x_ref: float, dx_ref: float,
+             ddx_ref: float, dddx_ref: float) -> float:
+        """One sample: x1 [m], x2 [m/s], x3 [m/s^2] from the estimator; reference x_d and
+        its first three derivatives. Returns the valve command u [V] (saturated, quantised).
+        """
+        g = self.gains
+        phi = self.phi_hat
+        # 1. errors and sliding variable, Eq. (13); e = x - x_d (the paper's sign).
+        e1 = x1 - x_ref
+        e2 = x2 - dx_ref
+        e3 = x3 - ddx_ref
+        s = g.c1 * e1 + g.c2 * e2 + e3
+        # 2. Correction: Eqs. (14), (18), (22), (23) write ddx_d where ds/dt needs the
+        #    third derivative dddx_d of the reference.
+        w4 = dddx_ref - g.c1 * e2 - g.c2 * e3
+        # 3. equivalent control, Eq. (23)
+        u_eq = phi[0] * x1 + phi[1] * x2 + phi[2] * x3 + phi[3] * w4
+        # 4. switching term, Eq. (28) with the signs of Eq. (18)
+        u_sw = switching_term(s, g.k_s, g.eta, g.sigma)
+        # 5. saturation and D/A
+        u = self.actuator.apply(u_eq + u_sw)
+        # 6. adaptation, Eq. (22), explicit Euler over Ts, then the projection of Eq. (27)
+        #    in its discrete form (clip to the bounds). Correction: Eq. (27) writes
+        #    chi_4 = -s (x_d'' - c1 e1 - c2 e2); Eq. (22) (and the Lyapunov proof) needs
+        #    chi_4 = -s w4 with w4 built from e2, e3 and dddx_d.
+        if self.adaptive:
+            ts_s = self.Ts * s
+            gam = self.gammas
+            lo = self.estimates.minimum
+            hi = self.estimates.maximum
+            phi[0] = min(max(phi[0] - ts_s * gam[0] * x1, lo[0]), hi[0])
+            phi[1] = min(max(phi[1] - ts_s * gam[1] * x2, lo[1]), hi[1])
+            phi[2] = min(max(phi[2] - ts_s * gam[2] * x3, lo[2]), hi[2])
+            phi[3] = min(max(phi[3] - ts_s * gam[3] * w4, lo[3]), hi[3])
+        self.e = e1
+        self.s = s
+        self.u = u
+        return u
+
+    def get_state(self) -> dict:
+        """Everything :meth:`step` carries between samples, JSON-serialisable."""
+        return {"phi_hat": list(self.phi_hat), "e": self.e, "s": self.s, "u": self.u}
+
+    def set_state(self, state: dict) -> None:
+        """Restore a :meth:`get_state` result exactly."""
+        self.phi_hat[:] = [float(v) for v in state["phi_hat"]]
+        self.e = float(state["e"])
+        self.s = float(state["s"])
+        self.u = float(state["u"])

@@ -1,0 +1,65 @@
+"""Helpers shared by the run and compare sub-commands: options, summaries, pacing flag."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Any
+
+from orchestration.errors import UserInputError
+
+#: Metrics printed in the one-screen summary, with their display unit and scale.
+SUMMARY = (("max_abs_e", "mm", 1e3), ("max_abs_e_after_transient", "mm", 1e3),
+           ("mean_abs_e", "mm", 1e3), ("rms_e", "mm", 1e3), ("control_effort", "V2 s", 1.0),
+           ("chattering", "V", 1.0), ("time_in_saturation", "s", 1.0))
+
+
+def add_run_options(p: argparse.ArgumentParser) -> None:
+    """Options common to ``run`` and ``compare``."""
+    p.add_argument("--set", dest="overrides", action="append", default=[],
+                   metavar="KEY=VALUE",
+                   help="override a scenario key, e.g. --set plant.parameters.ps=5e6")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar or summary")
+    p.add_argument("--json", action="store_true",
+                   help="print the metrics as JSON on stdout (machine-readable)")
+    p.add_argument("--realtime", nargs="?", const=1.0, type=positive_float, default=None,
+                   metavar="FACTOR",
+                   help="pace the run to the wall clock (FACTOR times real time, default 1)")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+
+
+def positive_float(text: str) -> float:
+    """argparse type: a number > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}") from None
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}")
+    return value
+
+
+def format_value(value: Any, scale: float) -> str:
+    if value is None:
+        return "-"
+    return f"{value * scale:.4g}"
+
+
+def print_json(data: Any) -> None:
+    from orchestration.results import _clean
+
+    json.dump(_clean(data), sys.stdout, indent=2)
+    sys.stdout.write("\n")
+
+
+def split_controllers(text: str) -> list[str]:
+    """``'asmc,smc,pid'`` -> list; unknown names are a UserInputError."""
+    from orchestration.scenario import CONTROLLER_ALGORITHMS
+
+    names = [n.strip().lower() for n in text.split(",") if n.strip()]
+    bad = [n for n in names if n not in CONTROLLER_ALGORITHMS]
+    if bad or not names:
+        raise UserInputError(f"--controllers {text!r}: expected a comma-separated list of "
+                             f"{', '.join(CONTROLLER_ALGORITHMS)}")
+    return names

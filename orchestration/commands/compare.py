@@ -1,0 +1,74 @@
+"""``ehss compare SCENARIO --controllers asmc,smc,pid [-o DIR]``: one scenario, several laws.
+
+Writes ``DIR/<law>/`` (the files of ``ehss run``) for each law, ``DIR/comparison.csv``
+and ``comparison.json`` (one metrics table) and overlay plots ``DIR/compare_*.png``.
+Exit status 1 if any run failed numerically (acceptance results are in the table), 2 for
+bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from orchestration.commands.common import (
+    SUMMARY,
+    add_run_options,
+    format_value,
+    print_json,
+    split_controllers,
+)
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``compare`` sub-command."""
+    p = subparsers.add_parser("compare", help="run one scenario with several controllers")
+    p.add_argument("scenario", type=Path, help="scenario file (.toml)")
+    p.add_argument("--controllers", default="asmc,smc,pid",
+                   help="comma-separated laws (default asmc,smc,pid)")
+    p.add_argument("-o", "--output", type=Path, default=None,
+                   help="output directory (default: out/<scenario name>_compare)")
+    add_run_options(p)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run every law, write per-law files, the table and overlays."""
+    import pandas as pd
+
+    from orchestration.api import FAILED, ScenarioRunner
+    from orchestration.plots import save_comparison_plots
+    from orchestration.results import make_output_dir, write_json, write_outputs
+    from orchestration.scenario import load_scenario
+
+    laws = split_controllers(args.controllers)
+    scenarios = {law: load_scenario(args.scenario, [*args.overrides,
+                                                    f'controller.algorithm="{law}"'])
+                 for law in laws}
+    out = make_output_dir(args.output or Path("out") / f"{scenarios[laws[0]].name}_compare")
+    results = {}
+    with ScenarioRunner(progress=not args.quiet and not args.json) as runner:
+        for law in laws:
+            results[law] = runner.run(scenarios[law], realtime=args.realtime)
+            write_outputs(results[law], out / law, plots=not args.no_plots)
+    table = {law: {k: v for k, v in r.metrics.items() if k != "acceptance"}
+             for law, r in results.items()}
+    pd.DataFrame(table).T.rename_axis("controller").to_csv(out / "comparison.csv")
+    write_json(out / "comparison.json", {law: r.metrics for law, r in results.items()})
+    if not args.no_plots:
+        save_comparison_plots({law: r.frame for law, r in results.items()}, out,
+                              title=scenarios[laws[0]].name)
+    if args.json:
+        print_json({law: r.metrics for law, r in results.items()})
+    elif not args.quiet:
+        print(f"scenario {scenarios[laws[0]].name}: {', '.join(laws)}")
+        print(f"  {'metric':28s}" + "".join(f"{law:>12s}" for law in laws))
+        print(f"  {'status':28s}" + "".join(f"{results[law].status:>12s}" for law in laws))
+        for key, unit, scale in SUMMARY:
+            row = [format_value(results[law].metrics.get(key), scale) for law in laws]
+            print(f"  {key + ' [' + unit + ']':28s}" + "".join(f"{v:>12s}" for v in row))
+        for law in laws:
+            if results[law].message:
+                print(f"  {law}: {results[law].message}")
+        print(f"  results in {out}/")
+    return 1 if any(r.status == FAILED for r in results.values()) else 0

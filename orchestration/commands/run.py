@@ -1,0 +1,91 @@
+"""``ehss run SCENARIO [-o DIR] [--set key=value ...]``: one run, files, pass/fail status.
+
+Exit status: 0 when the run reached the stop time and every acceptance rule passed, 1 when
+an acceptance rule failed or the run failed numerically, 2 for bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from pathlib import Path
+
+from orchestration.commands.common import SUMMARY, add_run_options, format_value, print_json
+from orchestration.errors import UserInputError
+
+#: ``ehss run FILE`` dispatches on FILE's suffix to ``"module:function"``, called with
+#: ``(path, args)`` and returning the exit status. The SSP import adds ``".ssp"`` here.
+RUN_HANDLERS: dict[str, str] = {
+    ".toml": "orchestration.commands.run:run_scenario_file",
+}
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``run`` sub-command."""
+    p = subparsers.add_parser("run", help="run one scenario (TOML) and write its results")
+    p.add_argument("scenario", type=Path, help="scenario file (.toml)")
+    p.add_argument("-o", "--output", type=Path, default=None,
+                   help="output directory (default: out/<scenario name>)")
+    add_run_options(p)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Dispatch on the file suffix (see RUN_HANDLERS)."""
+    path: Path = args.scenario
+    handler = RUN_HANDLERS.get(path.suffix.lower())
+    if handler is None:
+        raise UserInputError(f"{path}: expected a file ending in "
+                             f"{' or '.join(sorted(RUN_HANDLERS))}")
+    module, func = handler.split(":")
+    return int(getattr(importlib.import_module(module), func)(path, args))
+
+
+def run_scenario_file(path: Path, args: argparse.Namespace) -> int:
+    """Run a TOML scenario: load (with --set), run, write files, print the summary."""
+    from orchestration.api import ScenarioRunner
+    from orchestration.scenario import load_scenario
+
+    scenario = load_scenario(path, list(args.overrides))
+    with ScenarioRunner(progress=not args.quiet and not args.json) as runner:
+        result = runner.run(scenario, realtime=args.realtime)
+    return report_and_write(result, args)
+
+
+def report_and_write(result, args: argparse.Namespace) -> int:
+    """Write the run's files under ``-o`` and print the summary; return the exit status."""
+    from orchestration.api import PASSED
+    from orchestration.results import write_outputs
+
+    out = args.output or Path("out") / result.scenario.name
+    write_outputs(result, out, plots=not args.no_plots)
+    if args.json:
+        print_json(result.metrics)
+    elif not args.quiet:
+        print_summary(result, out)
+    elif result.message:
+        print(f"ehss run: {result.message}", file=sys.stderr)
+    return 0 if result.status == PASSED else 1
+
+
+def print_summary(result, out: Path) -> None:
+    """A short human-readable report of one run."""
+    info = result.run_info
+    print(f"scenario {result.scenario.name} ({result.scenario.controller_algorithm}): "
+          f"{result.status.upper()}")
+    if result.message:
+        print(f"  stopped: {result.message}")
+    print(f"  {len(result.frame)} rows to t = {result.metrics.get('t_end', 0):.6g} s, "
+          f"wall {info['wall_time_s']:.3f} s, {info['realtime_factor']:.1f}x real time")
+    if info.get("realtime"):
+        print(f"  realtime x{info['realtime']['factor']:g}: "
+              f"{info['realtime']['overruns']} overruns")
+    for key, unit, scale in SUMMARY:
+        if key in result.metrics:
+            print(f"  {key:28s} {format_value(result.metrics[key], scale):>10s} {unit}")
+    for rule in result.metrics.get("acceptance", []):
+        verdict = "pass" if rule["passed"] else "FAIL"
+        print(f"  acceptance {rule['name']}: {verdict} ({rule.get('value')}"
+              f"{'; ' + rule['detail'] if rule.get('detail') else ''})")
+    print(f"  results in {out}/")

@@ -1,0 +1,72 @@
+"""``ehss tune SCENARIO --controller pid|smc|asmc``: tune gains through the FMUs, save a preset.
+
+The search, the cost and the saved files are described in docs/study.md; the work is in
+:mod:`orchestration.study.presets` and :mod:`orchestration.study.tuning`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from orchestration.errors import UserInputError
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``tune`` sub-command."""
+    p = subparsers.add_parser("tune", help="tune a controller's gains through the FMUs and "
+                                           "save them as a named preset")
+    p.add_argument("scenario", help="scenario TOML file (e.g. scenarios/paper_no_load.toml)")
+    p.add_argument("--controller", required=True, choices=("pid", "smc", "asmc"))
+    p.add_argument("--param-set", default=None,
+                   help="plant parameter set (default: the scenario's)")
+    p.add_argument("--name", default=None,
+                   help="preset name (default: tuned_<param set>_<controller>)")
+    p.add_argument("--horizon", type=float, default=5.0,
+                   help="seconds simulated per evaluation (default 5)")
+    p.add_argument("--population", type=int, default=10, help="initial points (default 10)")
+    p.add_argument("--generations", type=int, default=6,
+                   help="differential-evolution generations (default 6)")
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--preset-dir", type=Path, default=None,
+                   help="where to write the preset (default scenarios/presets)")
+    p.add_argument("--fmu-dir", type=Path, default=None,
+                   help="folder with EhssPlant.fmu and EhssController.fmu (default fmus/)")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Tune, save, print the result."""
+    from orchestration.scenario import PRESET_DIR, read_toml
+    from orchestration.study.presets import tune_to_preset
+    from orchestration.study.simulate import StudySession
+
+    if args.population < 4:
+        raise UserInputError(f"--population: expected at least 4, got {args.population}")
+    if args.generations < 0:
+        raise UserInputError(f"--generations: expected >= 0, got {args.generations}")
+    if args.horizon <= 0:
+        raise UserInputError(f"--horizon: expected > 0 s, got {args.horizon}")
+    param_set = args.param_set or read_toml(Path(args.scenario)).get("plant", {}).get(
+        "parameter_set", "paper")
+    name = args.name or f"tuned_{param_set}_{args.controller}"
+    budget = args.population * (args.generations + 1)
+
+    def progress(n: int, cost: float, best: float) -> None:
+        if not args.quiet and (n % 10 == 0 or n == budget):
+            print(f"  run {n:4d}/{budget}: cost {cost:10.4g}  best {best:.4g}",
+                  file=sys.stderr, flush=True)
+
+    with StudySession(args.fmu_dir) as session:
+        result, path = tune_to_preset(
+            session, args.scenario, args.controller, name=name, param_set=param_set,
+            horizon=args.horizon, seed=args.seed, population=args.population,
+            generations=args.generations, preset_dir=args.preset_dir or PRESET_DIR,
+            progress=progress)
+    gains = ", ".join(f"{k}={v:.4g}" for k, v in sorted(result.gains.items()))
+    print(f"{args.controller}: cost {result.cost:.4g} after {result.evaluations} runs "
+          f"({result.wall_time_s:.0f} s): {gains}")
+    print(f"wrote {path}")
+    return 0

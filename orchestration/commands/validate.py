@@ -1,0 +1,83 @@
+"""``ehss validate [FMU ...]``: fmpy's validation plus the interface contract check.
+
+Without arguments it validates every ``fmus/*.fmu``. For the project's model identifiers
+(``EhssPlant``, ``EhssController``) it also checks the variables of the contract in
+``../shared/INTERFACES.md`` (name, causality, Real type). Exit 0 if every FMU is valid,
+1 if any has problems, 2 if a file is missing.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from orchestration.errors import UserInputError
+
+PLANT_OUTPUTS = ("x", "v", "a", "p1", "p2", "pL", "q1", "q2", "xv", "F_spring", "x_meas",
+                 "p1_meas", "p2_meas")
+CONTROLLER_OUTPUTS = ("u", "e", "s", "phi1_hat", "phi2_hat", "phi3_hat", "phi4_hat",
+                      "v_est", "a_est")
+#: Model identifier -> {variable: causality} of the interface contract.
+CONTRACT: dict[str, dict[str, str]] = {
+    "EhssPlant": {**{n: "input" for n in ("u", "F_ext")},
+                  **{n: "output" for n in PLANT_OUTPUTS}},
+    "EhssController": {**{n: "input" for n in ("x_ref", "dx_ref", "ddx_ref", "dddx_ref",
+                                               "x_meas", "v_meas", "a_meas", "p1_meas",
+                                               "p2_meas")},
+                       **{n: "output" for n in CONTROLLER_OUTPUTS}},
+}
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``validate`` sub-command."""
+    p = subparsers.add_parser("validate", help="validate FMUs (fmpy + interface contract)")
+    p.add_argument("fmus", type=Path, nargs="*", help="FMU files (default: fmus/*.fmu)")
+    p.set_defaults(func=run)
+
+
+def contract_problems(md: object) -> list[str]:
+    """Deviations of a project FMU from the interface contract (empty for other FMUs)."""
+    expected = CONTRACT.get(md.coSimulation.modelIdentifier if md.coSimulation else "")
+    if not expected:
+        return []
+    variables = {v.name: v for v in md.modelVariables}
+    problems = []
+    for name, causality in expected.items():
+        var = variables.get(name)
+        if var is None:
+            problems.append(f"contract variable {name!r} missing")
+        elif var.causality != causality or var.type != "Real":
+            problems.append(f"contract variable {name!r} is {var.type} {var.causality}, "
+                            f"expected Real {causality}")
+    return problems
+
+
+def run(args: argparse.Namespace) -> int:
+    """Validate each FMU and print OK or its problems."""
+    from fmpy import read_model_description
+    from fmpy.validation import validate_fmu
+
+    from orchestration.scenario import DEFAULT_FMU_DIR
+
+    paths = list(args.fmus) or sorted(DEFAULT_FMU_DIR.glob("*.fmu"))
+    if not paths:
+        raise UserInputError(f"{DEFAULT_FMU_DIR}: no FMUs found (run `ehss build`)")
+    missing = [str(p) for p in paths if not p.is_file()]
+    if missing:
+        raise UserInputError(f"{', '.join(missing)}: FMU file not found")
+    bad = 0
+    for path in paths:
+        try:
+            problems = list(validate_fmu(str(path)))
+            if not problems:
+                problems = contract_problems(read_model_description(str(path)))
+        except Exception as exc:  # noqa: BLE001 - an unreadable archive is a finding
+            problems = [f"not a readable FMU: {exc}"]
+        if problems:
+            bad += 1
+            print(f"{path}: {len(problems)} problem(s)")
+            for problem in problems:
+                print(f"  - {' '.join(str(problem).split())}")
+        else:
+            print(f"{path}: OK")
+    return 1 if bad else 0

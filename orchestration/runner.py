@@ -1,0 +1,340 @@
+"""Run a system: instantiate FMUs once, reset and re-run them, return the recorded results.
+
+:class:`Runner` owns one fmpy ``FMU2Slave`` per component (a new one per instance, since
+``freeInstance`` unloads the library) and reuses it between runs through ``fmi2Reset``,
+so studies and sweeps pay for extraction and instantiation once. :meth:`Runner.simulate`
+resolves value references and buffers for the run, initialises, hands the loop to
+:mod:`orchestration.stepping` and wraps the record into a pandas DataFrame.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import shutil
+import tempfile
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from orchestration.actions import SampledInputs
+from orchestration.errors import UserInputError
+from orchestration.fmu_check import FmuInfo, check_system, sha256_of
+from orchestration.observers import RealtimePacer
+from orchestration.stepping import (
+    GAUSS_SEIDEL,
+    ComponentStep,
+    Observer,
+    SimulationError,
+    initial_get,
+    run_steps,
+)
+from orchestration.system import SystemStructure
+
+OK = "ok"
+FAILED = "failed"
+
+
+@dataclass
+class SimulationResult:
+    """What one run produced.
+
+    Attributes:
+        frame: one row per communication point, ``time`` (s) first, then the driven inputs
+            and the recorded outputs as ``component.variable`` (canonical names).
+        status: ``"ok"`` or ``"failed"``; ``message`` says why it failed.
+        wall_time: seconds spent in the stepping loop; ``realtime_factor`` = simulated
+            time / wall_time.
+        fmus: per component: path, GUID, SHA-256, model identifier.
+        overruns: steps that ended later than the wall clock allowed (``realtime`` only).
+    """
+
+    frame: pd.DataFrame
+    status: str
+    message: str
+    wall_time: float
+    realtime_factor: float
+    fmus: dict[str, dict[str, str]]
+    log: dict[str, list[str]] = field(default_factory=dict)
+    overruns: int = 0
+
+
+class _Instance:
+    """One FMU2Slave with its logger callback and log buffer."""
+
+    def __init__(self, name: str, info: FmuInfo, unzip_dir: str):
+        from fmpy.fmi2 import (  # noqa: F401 - re-exported ctypes helpers
+            FMU2Slave,
+            calloc,
+            fmi2CallbackAllocateMemoryTYPE,
+            fmi2CallbackFreeMemoryTYPE,
+            fmi2CallbackFunctions,
+            fmi2CallbackLoggerTYPE,
+            free,
+        )
+
+        self.name = name
+        self.info = info
+        self.messages: list[str] = []
+        md = info.model_description
+        self.slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip_dir,
+                               modelIdentifier=info.model_identifier, instanceName=name)
+
+        def logger(_env, _instance, status, category, message):
+            text = message.decode("utf-8", "replace") if message else ""
+            self.messages.append(" ".join(text.split()))
+            del self.messages[:-50]
+
+        self._logger = fmi2CallbackLoggerTYPE(logger)
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = self._logger
+        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        try:
+            from fmpy.logging import addLoggerProxy
+
+            addLoggerProxy(ctypes.byref(callbacks))
+        except Exception:  # noqa: BLE001 - the proxy only formats varargs messages
+            pass
+        self._callbacks = callbacks
+        self.slave.instantiate(callbacks=callbacks)
+        self.used = False
+
+    def free(self) -> None:
+        try:
+            self.slave.terminate()
+        except Exception:  # noqa: BLE001 - terminating twice or after an error is harmless
+            pass
+        self.slave.freeInstance()
+
+
+class Runner:
+    """Instantiates the FMUs of ``system`` once; :meth:`simulate` runs them repeatedly.
+
+    Use as a context manager (or call :meth:`close`). ``system`` is checked at
+    construction (all problems in one ``UserInputError``); each :meth:`simulate` call may
+    bring new parameter values and driven inputs, checked again against the FMUs.
+    """
+
+    def __init__(self, system: SystemStructure, context: str = "system"):
+        self.system = system
+        self.context = context
+        self.infos = check_system(system, context=context)
+        self._tmp = tempfile.mkdtemp(prefix="ehss-fmus-")
+        self.instances: dict[str, _Instance] = {}
+        self._sha: dict[str, str] = {}
+        from fmpy import extract
+
+        try:
+            for name in system.stepping_order():
+                info = self.infos[name]
+                unzip = extract(str(info.path), unzipdir=str(Path(self._tmp) / name))
+                self.instances[name] = _Instance(name, info, unzip)
+        except Exception:
+            self.close()
+            raise
+
+    def compatible(self, system: SystemStructure) -> bool:
+        """True if ``system`` has the same components on the same FMU files as this one."""
+        mine = {n: str(c.fmu_path.resolve()) for n, c in self.system.components.items()}
+        theirs = {n: str(c.fmu_path.resolve()) for n, c in system.components.items()}
+        return mine == theirs
+
+    def fmu_provenance(self) -> dict[str, dict[str, str]]:
+        """Per component: FMU path, GUID, SHA-256 and model identifier."""
+        out = {}
+        for name, info in self.infos.items():
+            if name not in self._sha:
+                self._sha[name] = sha256_of(info.path)
+            out[name] = {"path": str(info.path), "guid": info.guid, "sha256": self._sha[name],
+                         "model_identifier": info.model_identifier}
+        return out
+
+    def close(self) -> None:
+        """Free every instance and delete the extracted FMUs."""
+        for inst in self.instances.values():
+            inst.free()
+        self.instances.clear()
+        shutil.rmtree(self._tmp, ignore_errors=True)
+
+    def __enter__(self) -> Runner:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # -- one run ------------------------------------------------------------------------
+    def _vr(self, comp: str, canonical: str) -> tuple[int, str]:
+        fmu_name = self.system.components[comp].fmu_name(canonical)
+        var = self.infos[comp].variables[fmu_name]
+        return var.valueReference, var.type
+
+    def simulate(self, system: SystemStructure | None, inputs: Sequence[SampledInputs],
+                 times: np.ndarray, step: float, algorithm: str = GAUSS_SEIDEL,
+                 record: Sequence[str] | None = None, observers: Sequence[Observer] = (),
+                 realtime: float | None = None) -> SimulationResult:
+        """Run once over ``times`` (t_0 .. t_n, step ``step`` s) and return the result.
+
+        Args:
+            system: the system to run, with this run's parameter values (same components
+                and FMU files as the runner's, see :meth:`compatible`); None = the runner's.
+            inputs: the scenario-driven inputs, sampled at every t_k.
+            record: ``component.variable`` names to record; None records every Real output.
+            realtime: pace to the wall clock at this many times real time (None: free run).
+        """
+        system = system or self.system
+        if not self.compatible(system):
+            raise ValueError("system has other components or FMU files than this runner")
+        self.system = system
+        targets: dict[str, list[str]] = {}
+        for sampled in inputs:
+            targets.setdefault(sampled.component, []).extend(sampled.variables)
+        check_system(system, action_targets=targets, context=self.context)
+        columns, comps, record_cols = self._plan(system, inputs, record)
+        n_steps = len(times) - 1
+        matrix = np.zeros((n_steps + 1, len(columns)))
+        status, message, rows = OK, "", n_steps + 1
+        pacer = RealtimePacer(times, realtime) if realtime else None
+        wall = 0.0
+        try:
+            self._initialise(system, comps, inputs, float(times[0]), float(times[-1]))
+            initial_get(comps, matrix)
+            start = time.perf_counter()
+            try:
+                run_steps(comps, matrix, times, step, algorithm, observers, columns,
+                          pace=pacer.pace if pacer else None)
+            finally:
+                wall = time.perf_counter() - start
+        except SimulationError as failure:
+            status, message, rows = FAILED, str(failure), max(failure.rows, 1)
+        except _InitError as failure:
+            status, message, rows = FAILED, str(failure), 0
+        for name in comps_names(comps):
+            try:
+                self.instances[name].slave.terminate()
+            except Exception:  # noqa: BLE001 - an FMU in error state may refuse
+                pass
+        data = {"time": times[:rows]}
+        for sampled in inputs:
+            for j, var in enumerate(sampled.variables):
+                data[f"{sampled.component}.{var}"] = sampled.values[:rows, j]
+        for col in record_cols:
+            data[columns[col]] = matrix[:rows, col]
+        frame = pd.DataFrame(data)
+        simulated = float(times[rows - 1] - times[0]) if rows > 1 else 0.0
+        return SimulationResult(
+            frame=frame, status=status, message=message, wall_time=wall,
+            realtime_factor=simulated / wall if wall > 0 else float("inf"),
+            fmus=self.fmu_provenance(),
+            log={n: list(i.messages) for n, i in self.instances.items()},
+            overruns=pacer.overruns if pacer else 0)
+
+    def _plan(self, system: SystemStructure, inputs: Sequence[SampledInputs],
+              record: Sequence[str] | None
+              ) -> tuple[list[str], list[ComponentStep], list[int]]:
+        """Columns of the record matrix, the per-component step plans, recorded columns."""
+        order = system.stepping_order()
+        wanted = set(record) if record is not None else None
+        known_outputs: dict[str, list[str]] = {}
+        for name in order:
+            comp = system.components[name]
+            reverse = {v: k for k, v in comp.name_map.items()}
+            known_outputs[name] = [reverse.get(v.name, v.name)
+                                   for v in self.infos[name].model_description.modelVariables
+                                   if v.causality == "output" and v.type == "Real"]
+        if wanted is not None:
+            driven = {f"{s.component}.{v}" for s in inputs for v in s.variables}
+            unknown = sorted(w for w in wanted - driven
+                             if w.split(".", 1)[0] not in known_outputs
+                             or w.split(".", 1)[-1] not in known_outputs[w.split(".", 1)[0]])
+            if unknown:
+                raise UserInputError(f"{self.context}: key 'record.variables': no output "
+                                     f"{', '.join(unknown)}")
+        connected = {(c.source, c.source_var) for c in system.connections}
+        columns: list[str] = []
+        record_cols: list[int] = []
+        outs: dict[str, list[str]] = {}
+        for name in order:
+            outs[name] = [v for v in known_outputs[name]
+                          if wanted is None or f"{name}.{v}" in wanted
+                          or (name, v) in connected]
+            for v in outs[name]:
+                if wanted is None or f"{name}.{v}" in wanted:
+                    record_cols.append(len(columns))
+                columns.append(f"{name}.{v}")
+        out_bufs = {n: (ctypes.c_double * len(outs[n]))() for n in order}
+        steps = []
+        offset = 0
+        for name in order:
+            inst = self.instances[name]
+            sampled = [s for s in inputs if s.component == name]
+            act_vars = [v for s in sampled for v in s.variables]
+            actions = (np.ascontiguousarray(np.hstack([s.values for s in sampled]))
+                       if sampled else np.zeros((len(columns), 0)))
+            links = []
+            in_names = list(act_vars)
+            for conn in system.connections:
+                if conn.target != name:
+                    continue
+                links.append((len(in_names), out_bufs[conn.source],
+                              outs[conn.source].index(conn.source_var)))
+                in_names.append(conn.target_var)
+            fn = inst.slave._functions
+            in_vrs = (ctypes.c_uint * len(in_names))(*[self._vr(name, v)[0] for v in in_names])
+            out_vrs = (ctypes.c_uint * len(outs[name]))(
+                *[self._vr(name, v)[0] for v in outs[name]])
+            steps.append(ComponentStep(
+                name=name, handle=inst.slave.component, set_real=fn["fmi2SetReal"],
+                do_step=fn["fmi2DoStep"], get_real=fn["fmi2GetReal"], in_vrs=in_vrs,
+                in_buf=(ctypes.c_double * len(in_names))(), n_actions=len(act_vars),
+                actions=actions, links=links, out_vrs=out_vrs, out_buf=out_bufs[name],
+                record_offset=offset, messages=inst.messages))
+            offset += len(outs[name])
+        return columns, steps, record_cols
+
+    def _initialise(self, system: SystemStructure, comps: Sequence[ComponentStep],
+                    inputs: Sequence[SampledInputs], start: float, stop: float) -> None:
+        for comp in comps:
+            inst = self.instances[comp.name]
+            slave = inst.slave
+            call = "fmi2Reset"
+            try:
+                if inst.used:
+                    slave.reset()
+                inst.used = True
+                call = "setting parameters"
+                for canonical, value in system.components[comp.name].parameters.items():
+                    vr, kind = self._vr(comp.name, canonical)
+                    if kind == "Real":
+                        slave.setReal([vr], [float(value)])
+                    elif kind in ("Integer", "Enumeration"):
+                        slave.setInteger([vr], [int(value)])
+                    elif kind == "Boolean":
+                        slave.setBoolean([vr], [bool(value)])
+                call = "fmi2SetupExperiment"
+                slave.setupExperiment(startTime=start, stopTime=stop)
+                call = "fmi2EnterInitializationMode"
+                slave.enterInitializationMode()
+                call = "setting initial inputs"
+                for sampled in inputs:
+                    if sampled.component == comp.name:
+                        slave.setReal([self._vr(comp.name, v)[0] for v in sampled.variables],
+                                      [float(x) for x in sampled.values[0]])
+                call = "fmi2ExitInitializationMode"
+                slave.exitInitializationMode()
+            except Exception as exc:  # noqa: BLE001 - fmpy raises FMICallException
+                detail = inst.messages[-1] if inst.messages else str(exc)
+                raise _InitError(f"{comp.name}: {call} failed at t = {start:g} s: "
+                                   f"{detail}") from None
+
+
+class _InitError(Exception):
+    """An FMU refused a parameter or failed to initialise."""
+
+
+def comps_names(comps: Sequence[ComponentStep]) -> list[str]:
+    """Names of the planned components."""
+    return [c.name for c in comps]

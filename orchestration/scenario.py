@@ -1,0 +1,373 @@
+"""Scenario files (``scenarios/*.toml``): schema, loading, overrides and resolution.
+
+A scenario is declarative TOML (see docs/master.md for every key). :func:`load_scenario`
+reads a file or takes an already-loaded dict, applies ``--set``-style overrides, validates
+everything against :data:`SCENARIO_SCHEMA` (collecting every problem into one
+:class:`~orchestration.errors.UserInputError` that names the file and the keys) and
+returns a :class:`Scenario` with the controller preset and the plant parameter set
+merged in. :func:`build_system` turns it into a
+:class:`~orchestration.system.SystemStructure`; :mod:`orchestration.actions` turns its
+trajectory and force profiles into input samples on the time grid.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass, field
+from fractions import Fraction
+from pathlib import Path
+from typing import Any
+
+import tomllib
+
+from orchestration import schema as sch
+from orchestration.errors import UserInputError
+from orchestration.stepping import ALGORITHMS, GAUSS_SEIDEL
+from orchestration.system import CONTROLLER, PLANT, SystemStructure, default_system
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+DEFAULT_FMU_DIR = REPO_ROOT / "fmus"
+PRESET_DIR = REPO_ROOT / "scenarios" / "presets"
+
+#: Controller algorithm names -> the controller FMU's ``algorithm`` Integer (INTERFACES.md).
+CONTROLLER_ALGORITHMS: dict[str, int] = {"asmc": 1, "smc": 2, "pid": 3}
+
+#: ``[disturbance.spring]`` keys -> plant parameters (Section 4.2 tension spring).
+SPRING_PARAMETERS = {"stiffness": "k_spring", "unstretched_position": "x_spring0",
+                     "preload": "F_spring0", "t_on": "t_spring_on", "t_off": "t_spring_off"}
+#: ``[sensors]`` keys are plant parameters of the same name.
+SENSOR_PARAMETERS = ("x_res", "x_noise", "p_res", "p_noise", "seed")
+
+_T = sch.Number(lo=0.0)
+_POS = sch.Number(lo=0.0, lo_open=True)
+
+
+def _gains_table() -> sch.Table:
+    return sch.Table(fields={"preset": sch.String(), "parameters": sch.Map(default=dict)},
+                   default=dict)
+
+
+TRAJECTORY = sch.Tagged(required=True, variants={
+    "sine": sch.Table(fields={
+        "offset": sch.Number(required=True), "amplitude": sch.Number(required=True),
+        "frequency": sch.Number(lo=0.0, required=True), "phase": sch.Number(default=0.0)}),
+    "multisine": sch.Table(fields={
+        "offset": sch.Number(required=True),
+        "amplitudes": sch.Array(item=sch.Number(), min_len=1, required=True),
+        "frequencies": sch.Array(item=sch.Number(lo=0.0), min_len=1, required=True),
+        "phases": sch.Array(item=sch.Number())}),
+    "point_to_point": sch.Table(fields={
+        "positions": sch.Array(item=sch.Number(), min_len=2, required=True),
+        "move_time": sch.Number(lo=0.0, lo_open=True, required=True),
+        "dwell_time": sch.Number(lo=0.0, default=0.0), "start_time": sch.Number(lo=0.0,
+                                                                           default=0.0)}),
+    "smooth_step": sch.Table(fields={
+        "initial": sch.Number(required=True), "final": sch.Number(required=True),
+        "start_time": sch.Number(lo=0.0, default=0.0),
+        "duration": sch.Number(lo=0.0, lo_open=True, required=True)}),
+    "ramp": sch.Table(fields={
+        "initial": sch.Number(required=True), "rate": sch.Number(required=True),
+        "start_time": sch.Number(lo=0.0, default=0.0), "end_time": sch.Number(required=True),
+        "blend_time": sch.Number(lo=0.0, lo_open=True, default=0.1)}),
+    "table": sch.Table(fields={
+        "file": sch.String(required=True), "time_column": sch.String(default="t"),
+        "position_column": sch.String(default="x")}),
+})
+
+FORCE = sch.Tagged(variants={
+    "step": sch.Table(fields={"value": sch.Number(required=True), "t_on": _T}),
+    "pulse": sch.Table(fields={"value": sch.Number(required=True), "t_on": sch.Number(
+        lo=0.0, required=True), "duration": sch.Number(lo=0.0, lo_open=True, required=True)}),
+    "sine": sch.Table(fields={"amplitude": sch.Number(required=True),
+                            "frequency": sch.Number(lo=0.0, required=True),
+                            "offset": sch.Number(default=0.0), "phase": sch.Number(default=0.0),
+                            "t_on": sch.Number(lo=0.0, default=0.0)}),
+    "table": sch.Table(fields={"file": sch.String(required=True),
+                             "time_column": sch.String(default="t"),
+                             "force_column": sch.String(default="F")}),
+})
+
+ACCEPTANCE = sch.Table(fields={
+    "name": sch.String(), "signal": sch.String(), "metric": sch.String(),
+    "after": sch.Number(lo=0.0, default=0.0), "before": sch.Number(lo=0.0, allow_inf=True),
+    "max_abs": sch.Number(lo=0.0), "min": sch.Number(), "max": sch.Number()})
+
+SCENARIO_SCHEMA = sch.Table(fields={
+    "name": sch.String(required=True),
+    "description": sch.String(default=""),
+    "stop_time": sch.Number(lo=0.0, lo_open=True, required=True),
+    "step": sch.Number(lo=0.0, lo_open=True, default=0.001),
+    "algorithm": sch.String(choices=ALGORITHMS, default=GAUSS_SEIDEL),
+    "controller": sch.Table(required=True, fields={
+        "algorithm": sch.String(choices=tuple(CONTROLLER_ALGORITHMS), required=True),
+        "parameters": sch.Map(default=dict),
+        **{name: _gains_table() for name in CONTROLLER_ALGORITHMS}}),
+    "plant": sch.Table(default=dict, fields={
+        "parameter_set": sch.String(), "parameters": sch.Map(default=dict)}),
+    "trajectory": TRAJECTORY,
+    "disturbance": sch.Table(default=dict, fields={
+        "spring": sch.Table(fields={k: sch.Number(lo=0.0, allow_inf=True) if k.startswith("t_")
+                                  else sch.Number() for k in SPRING_PARAMETERS}),
+        "force": sch.Array(item=FORCE, default=list)}),
+    "sensors": sch.Table(default=dict, fields={
+        "x_res": sch.Number(lo=0.0), "x_noise": sch.Number(lo=0.0), "p_res": sch.Number(lo=0.0),
+        "p_noise": sch.Number(lo=0.0), "seed": sch.Integer(lo=0)}),
+    "record": sch.Table(default=dict, fields={"variables": sch.Array(item=sch.String())}),
+    "fmus": sch.Table(default=dict, fields={
+        "plant": sch.String(), "controller": sch.String(),
+        "plant_name_map": sch.Map(value=sch.String(), default=dict),
+        "controller_name_map": sch.Map(value=sch.String(), default=dict)}),
+    "acceptance": sch.Array(item=ACCEPTANCE, default=list),
+})
+
+
+@dataclass
+class Scenario:
+    """A validated, resolved scenario (every path absolute, presets merged).
+
+    ``step_num / step_den`` is the communication step as an exact ratio of integers and
+    ``n_steps`` = stop_time / step exactly (see :mod:`orchestration.stepping`).
+    """
+
+    name: str
+    description: str
+    source: str
+    stop_time: float
+    step: float
+    step_num: int
+    step_den: int
+    n_steps: int
+    algorithm: str
+    controller_algorithm: str
+    controller_parameters: dict[str, Any]
+    plant_parameters: dict[str, Any]
+    trajectory: dict[str, Any]
+    forces: list[dict[str, Any]]
+    record: list[str] | None
+    plant_fmu: Path
+    controller_fmu: Path
+    plant_name_map: dict[str, str]
+    controller_name_map: dict[str, str]
+    acceptance: list[dict[str, Any]]
+    base_dir: Path
+    resolved: dict[str, Any] = field(default_factory=dict)
+
+
+def parse_override(item: str) -> tuple[str, Any]:
+    """``'a.b=value'`` -> ('a.b', value), the value read as a TOML value or else a string."""
+    if "=" not in item:
+        raise UserInputError(f"--set {item!r}: expected KEY=VALUE")
+    key, text = item.split("=", 1)
+    key = key.strip()
+    if not key or any(not part for part in key.split(".")):
+        raise UserInputError(f"--set {item!r}: expected a dotted key like plant.parameters.ps")
+    try:
+        value = tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = text
+    return key, value
+
+
+def read_toml(path: Path) -> dict[str, Any]:
+    """Parse a TOML file; a missing or malformed file is a one-line ``UserInputError``."""
+    try:
+        with open(path, "rb") as handle:
+            return tomllib.load(handle)
+    except FileNotFoundError:
+        raise UserInputError(f"{path}: file not found") from None
+    except IsADirectoryError:
+        raise UserInputError(f"{path}: is a directory, expected a TOML file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise UserInputError(f"{path}: malformed TOML: {exc}") from None
+
+
+def find_preset(name: str, base_dir: Path) -> Path | None:
+    """``presets/<name>.toml`` beside the scenario, else in ``scenarios/presets``."""
+    for folder in (base_dir / "presets", PRESET_DIR):
+        candidate = folder / f"{name}.toml"
+        if candidate.is_file():
+            return candidate
+    return None
+
+
+PRESET_SCHEMA = sch.Table(fields={
+    "algorithm": sch.String(choices=tuple(CONTROLLER_ALGORITHMS), required=True),
+    "description": sch.String(default=""), "parameters": sch.Map(default=dict)})
+
+
+def load_preset(name: str, base_dir: Path, algorithm: str, key: str,
+                problems: list[str]) -> dict[str, Any]:
+    """The parameters of preset ``name`` for ``algorithm`` (problems appended, not raised)."""
+    path = find_preset(name, base_dir)
+    if path is None:
+        known = sorted({p.stem for d in (base_dir / "presets", PRESET_DIR) if d.is_dir()
+                        for p in d.glob("*.toml")})
+        problems.append(f"key '{key}': no preset {name!r} (known: {', '.join(known)})")
+        return {}
+    preset_problems: list[str] = []
+    data = PRESET_SCHEMA.check(read_toml(path), "", preset_problems)
+    if preset_problems:
+        raise UserInputError(f"{path}: " + "; ".join(preset_problems))
+    if data["algorithm"] != algorithm:
+        problems.append(f"key '{key}': preset {name!r} is for {data['algorithm']}, "
+                        f"expected one for {algorithm}")
+    return dict(data["parameters"])
+
+
+def _exact_steps(stop: float, step: float) -> tuple[int, int, int] | None:
+    """(n_steps, step_num, step_den) if ``step`` divides ``stop`` exactly, else None.
+
+    Both are read as the shortest decimal that round-trips (``repr``), so 0.001 is 1/1000.
+    """
+    h = Fraction(repr(step))
+    n = Fraction(repr(stop)) / h
+    if n.denominator != 1:
+        return None
+    return int(n), h.numerator, h.denominator
+
+
+def load_scenario(source: str | Path | dict[str, Any],
+                  overrides: dict[str, Any] | list[str] | None = None,
+                  base_dir: Path | None = None) -> Scenario:
+    """Load, override, validate and resolve a scenario.
+
+    Args:
+        source: a TOML file path, or an already-loaded dict (for sweeps and tuning; it is
+            deep-copied, never modified).
+        overrides: dotted key -> value (``{"plant.parameters.ps": 5e6}``) or a list of
+            ``'key=value'`` strings as ``ehss run --set`` takes them; applied before
+            validation, so a bad override is reported like a bad file entry.
+        base_dir: folder that relative paths (FMUs, CSV tables, presets) are relative to;
+            default the file's folder, or the current folder for a dict.
+    """
+    if isinstance(source, dict):
+        label = str(source.get("name", "<scenario>"))
+        raw = copy.deepcopy(source)
+        base = Path(base_dir) if base_dir is not None else Path.cwd()
+    else:
+        path = Path(source)
+        label = str(path)
+        raw = read_toml(path)
+        base = Path(base_dir) if base_dir is not None else path.resolve().parent
+    if isinstance(overrides, list):
+        overrides = dict(parse_override(item) for item in overrides)
+    for key, value in (overrides or {}).items():
+        sch.nested_set(raw, key, value)
+    problems: list[str] = []
+    data = SCENARIO_SCHEMA.check(raw, "", problems)
+    if problems:
+        raise UserInputError(f"{label}: " + "; ".join(problems))
+    scenario = _resolve(data, label, base, problems)
+    if problems:
+        raise UserInputError(f"{label}: " + "; ".join(problems))
+    return scenario
+
+
+def _resolve(data: dict[str, Any], label: str, base: Path, problems: list[str]) -> Scenario:
+    steps = _exact_steps(data["stop_time"], data["step"])
+    if steps is None:
+        problems.append(f"key 'step': {data['step']!r} s does not divide stop_time = "
+                        f"{data['stop_time']!r} s into a whole number of steps")
+        steps = (0, 1, 1)
+    n_steps, num, den = steps
+
+    ctrl = data["controller"]
+    algo = ctrl["algorithm"]
+    gains = ctrl.get(algo, {})
+    controller_parameters: dict[str, Any] = {}
+    if "preset" in gains:
+        controller_parameters.update(load_preset(gains["preset"], base, algo,
+                                                 f"controller.{algo}.preset", problems))
+    controller_parameters.update(ctrl["parameters"])
+    controller_parameters.update(gains.get("parameters", {}))
+    controller_parameters["algorithm"] = CONTROLLER_ALGORITHMS[algo]
+
+    plant = data["plant"]
+    plant_parameters: dict[str, Any] = {}
+    if "parameter_set" in plant:
+        plant_parameters.update(_plant_set(plant["parameter_set"], problems))
+    plant_parameters.update(plant["parameters"])
+    for key, name in SPRING_PARAMETERS.items():
+        if key in data["disturbance"].get("spring", {}):
+            plant_parameters[name] = data["disturbance"]["spring"][key]
+    for name in SENSOR_PARAMETERS:
+        if name in data["sensors"]:
+            plant_parameters[name] = data["sensors"][name]
+    if "parameter_set" in plant:
+        _check_plant_values(plant_parameters, problems)
+
+    traj = dict(data["trajectory"])
+    if traj["type"] == "table":
+        traj["file"] = str((base / traj["file"]).resolve())
+        if not Path(traj["file"]).is_file():
+            problems.append(f"key 'trajectory.file': {traj['file']} not found")
+    if traj["type"] == "multisine":
+        n = len(traj["amplitudes"])
+        for k in ("frequencies", "phases"):
+            if k in traj and len(traj[k]) != n:
+                problems.append(f"key 'trajectory.{k}': expected {n} items like amplitudes")
+    if traj["type"] == "ramp" and traj["end_time"] - traj["start_time"] < 2 * traj["blend_time"]:
+        problems.append("key 'trajectory.end_time': expected end_time - start_time >= "
+                        "2 blend_time")
+    forces = []
+    for i, force in enumerate(data["disturbance"]["force"]):
+        force = dict(force)
+        if force["type"] == "table":
+            force["file"] = str((base / force["file"]).resolve())
+            if not Path(force["file"]).is_file():
+                problems.append(f"key 'disturbance.force[{i}].file': {force['file']} not found")
+        forces.append(force)
+
+    for i, rule in enumerate(data["acceptance"]):
+        if ("signal" in rule) == ("metric" in rule):
+            problems.append(f"key 'acceptance[{i}]': expected exactly one of signal, metric")
+        if not any(k in rule for k in ("max_abs", "min", "max")):
+            problems.append(f"key 'acceptance[{i}]': expected a bound max_abs, min or max")
+
+    fmus = data["fmus"]
+
+    def fmu_path(key: str, default: str) -> Path:
+        return (base / fmus[key]).resolve() if key in fmus else DEFAULT_FMU_DIR / default
+
+    return Scenario(
+        name=data["name"], description=data["description"], source=label,
+        stop_time=data["stop_time"], step=data["step"], step_num=num, step_den=den,
+        n_steps=n_steps, algorithm=data["algorithm"], controller_algorithm=algo,
+        controller_parameters=controller_parameters, plant_parameters=plant_parameters,
+        trajectory=traj, forces=forces, record=data["record"].get("variables"),
+        plant_fmu=fmu_path("plant", "EhssPlant.fmu"),
+        controller_fmu=fmu_path("controller", "EhssController.fmu"),
+        plant_name_map=dict(fmus["plant_name_map"]),
+        controller_name_map=dict(fmus["controller_name_map"]),
+        acceptance=list(data["acceptance"]), base_dir=base, resolved=data)
+
+
+def _plant_set(name: str, problems: list[str]) -> dict[str, Any]:
+    from plant_fmu.parameters import PARAMETER_SETS
+
+    if name not in PARAMETER_SETS:
+        problems.append(f"key 'plant.parameter_set': expected one of "
+                        f"{', '.join(sorted(PARAMETER_SETS))}, got {name!r}")
+        return {}
+    return PARAMETER_SETS[name].as_dict()
+
+
+def _check_plant_values(values: dict[str, Any], problems: list[str]) -> None:
+    """Check the merged plant parameters with the plant's own validation."""
+    from plant_fmu.parameters import ParameterError, PlantParameters
+
+    try:
+        PlantParameters().with_changes(**values)
+    except ParameterError as exc:
+        problems.append(f"key 'plant.parameters.{exc.name}': {exc}")
+    except TypeError as exc:
+        problems.append(f"key 'plant.parameters': {exc}")
+
+
+def build_system(scenario: Scenario) -> SystemStructure:
+    """The default two-FMU system with the scenario's FMUs, name maps and parameters."""
+    system = default_system(scenario.plant_fmu, scenario.controller_fmu,
+                            scenario.plant_name_map, scenario.controller_name_map)
+    system.components[CONTROLLER].parameters.update(scenario.controller_parameters)
+    system.components[PLANT].parameters.update(scenario.plant_parameters)
+    return system

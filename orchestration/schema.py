@@ -1,0 +1,237 @@
+"""A small declarative schema for TOML scenario files: types, ranges, choices, suggestions.
+
+Nothing in a scenario is evaluated as code: values are checked against these node types
+and copied. Every problem names the dotted key and says what was expected; an unknown key
+comes with the nearest valid one (``difflib``). Problems are collected, not raised one by
+one, so a file with three mistakes reports three.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+
+@dataclass
+class Node:
+    """Base of the schema nodes; ``check`` returns the cleaned value or appends problems."""
+
+    required: bool = False
+    default: Any = None
+    doc: str = ""
+
+    def check(self, value: Any, key: str, problems: list[str]) -> Any:
+        raise NotImplementedError
+
+    def describe(self) -> str:
+        raise NotImplementedError
+
+
+def _type_name(value: Any) -> str:
+    if isinstance(value, bool):
+        return "a boolean"
+    if isinstance(value, dict):
+        return "a table"
+    if isinstance(value, list):
+        return "an array"
+    return f"{value!r}"
+
+
+@dataclass
+class Number(Node):
+    """A finite float (integers accepted), optionally bounded: lo < x or lo <= x, x <= hi."""
+
+    lo: float | None = None
+    hi: float | None = None
+    lo_open: bool = False
+    allow_inf: bool = False
+
+    def describe(self) -> str:
+        parts = ["a number"]
+        if self.lo is not None:
+            parts.append(f"{'>' if self.lo_open else '>='} {self.lo:g}")
+        if self.hi is not None:
+            parts.append(f"<= {self.hi:g}")
+        return " ".join(parts)
+
+    def check(self, value: Any, key: str, problems: list[str]) -> Any:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            problems.append(f"key '{key}': expected {self.describe()}, got {_type_name(value)}")
+            return None
+        value = float(value)
+        bad = math.isnan(value) or (math.isinf(value) and not self.allow_inf)
+        if self.lo is not None and (value < self.lo or (self.lo_open and value == self.lo)):
+            bad = True
+        if self.hi is not None and value > self.hi:
+            bad = True
+        if bad:
+            problems.append(f"key '{key}': expected {self.describe()}, got {value!r}")
+            return None
+        return value
+
+
+@dataclass
+class Integer(Node):
+    """An integer, optionally bounded below/above."""
+
+    lo: int | None = None
+    hi: int | None = None
+
+    def describe(self) -> str:
+        return "an integer" + (f" >= {self.lo}" if self.lo is not None else "") + (
+            f" <= {self.hi}" if self.hi is not None else "")
+
+    def check(self, value: Any, key: str, problems: list[str]) -> Any:
+        ok = isinstance(value, int) and not isinstance(value, bool)
+        if ok and ((self.lo is not None and value < self.lo)
+                   or (self.hi is not None and value > self.hi)):
+            ok = False
+        if not ok:
+            problems.append(f"key '{key}': expected {self.describe()}, got {_type_name(value)}")
+            return None
+        return value
+
+
+@dataclass
+class String(Node):
+    """A string; with ``choices``, one of them."""
+
+    choices: tuple[str, ...] = ()
+
+    def describe(self) -> str:
+        if self.choices:
+            return "one of " + ", ".join(repr(c) for c in self.choices)
+        return "a string"
+
+    def check(self, value: Any, key: str, problems: list[str]) -> Any:
+        if not isinstance(value, str) or (self.choices and value not in self.choices):
+            hint = ""
+            if isinstance(value, str) and self.choices:
+                near = difflib.get_close_matches(value, self.choices, n=1)
+                hint = f" (did you mean '{near[0]}'?)" if near else ""
+            problems.append(f"key '{key}': expected {self.describe()}, got "
+                            f"{_type_name(value)}{hint}")
+            return None
+        return value
+
+
+@dataclass
+class Array(Node):
+    """An array whose items all match ``item``; at least ``min_len`` items."""
+
+    item: Node = field(default_factory=lambda: Number())
+    min_len: int = 0
+
+    def describe(self) -> str:
+        return f"an array of {self.item.describe()}" + (
+            f" with at least {self.min_len} items" if self.min_len else "")
+
+    def check(self, value: Any, key: str, problems: list[str]) -> Any:
+        if not isinstance(value, list) or len(value) < self.min_len:
+            problems.append(f"key '{key}': expected {self.describe()}, got {_type_name(value)}")
+            return None
+        return [self.item.check(v, f"{key}[{i}]", problems) for i, v in enumerate(value)]
+
+
+@dataclass
+class Map(Node):
+    """A table of free keys (for example FMU parameter names) with values matching ``value``.
+
+    ``value`` None accepts numbers (int kept as int) and booleans.
+    """
+
+    value: Node | None = None
+
+    def describe(self) -> str:
+        return "a table"
+
+    def check(self, value: Any, key: str, problems: list[str]) -> Any:
+        if not isinstance(value, dict):
+            problems.append(f"key '{key}': expected a table, got {_type_name(value)}")
+            return None
+        out = {}
+        for k, v in value.items():
+            if self.value is not None:
+                out[k] = self.value.check(v, f"{key}.{k}", problems)
+            elif isinstance(v, bool) or (isinstance(v, (int, float)) and math.isfinite(v)):
+                out[k] = v
+            else:
+                problems.append(f"key '{key}.{k}': expected a finite number or boolean, got "
+                                f"{_type_name(v)}")
+        return out
+
+
+@dataclass
+class Table(Node):
+    """A table with known keys; unknown keys are problems with a suggestion."""
+
+    fields: dict[str, Node] = field(default_factory=dict)
+
+    def describe(self) -> str:
+        return "a table"
+
+    def check(self, value: Any, key: str, problems: list[str]) -> Any:
+        if not isinstance(value, dict):
+            problems.append(f"key '{key}': expected a table, got {_type_name(value)}")
+            return None
+        prefix = f"{key}." if key else ""
+        out: dict[str, Any] = {}
+        for k, v in value.items():
+            if k not in self.fields:
+                near = difflib.get_close_matches(k, list(self.fields), n=1, cutoff=0.5)
+                hint = f" (did you mean '{prefix}{near[0]}'?)" if near else (
+                    f" (expected one of {', '.join(self.fields)})")
+                problems.append(f"unknown key '{prefix}{k}'{hint}")
+                continue
+            out[k] = self.fields[k].check(v, f"{prefix}{k}", problems)
+        for k, node in self.fields.items():
+            if k in out:
+                continue
+            if node.required:
+                problems.append(f"missing key '{prefix}{k}': expected {node.describe()}")
+            elif node.default is not None:
+                value = node.default() if callable(node.default) else node.default
+                out[k] = node.check(value, f"{prefix}{k}", problems) if isinstance(
+                    value, (dict, list)) else value
+        return out
+
+
+@dataclass
+class Tagged(Node):
+    """A table whose ``type`` key selects one of several :class:`Table` variants."""
+
+    variants: dict[str, Table] = field(default_factory=dict)
+    tag: str = "type"
+
+    def describe(self) -> str:
+        return f"a table with {self.tag} = " + " | ".join(repr(v) for v in self.variants)
+
+    def check(self, value: Any, key: str, problems: list[str]) -> Any:
+        if not isinstance(value, dict):
+            problems.append(f"key '{key}': expected {self.describe()}, got {_type_name(value)}")
+            return None
+        prefix = f"{key}." if key else ""
+        kind = String(choices=tuple(self.variants)).check(
+            value.get(self.tag), f"{prefix}{self.tag}", problems)
+        if kind is None:
+            return None
+        body = {k: v for k, v in value.items() if k != self.tag}
+        out = self.variants[kind].check(body, key, problems)
+        if out is not None:
+            out[self.tag] = kind
+        return out
+
+
+def nested_set(data: dict, dotted: str, value: Any) -> None:
+    """Set ``data['a']['b'] = value`` for ``dotted`` = 'a.b', creating tables on the way."""
+    parts = dotted.split(".")
+    node = data
+    for part in parts[:-1]:
+        child = node.get(part)
+        if not isinstance(child, dict):
+            child = {}
+            node[part] = child
+        node = child
+    node[parts[-1]] = value

@@ -1,0 +1,55 @@
+"""Where a study directory keeps each file, and the names of what it compares.
+
+::
+
+    DIR/study.json                          manifest: horizon, parameter sets, presets, tuning
+    DIR/metrics/<set>/<experiment>/<ctrl>.json   one run's metrics (SI), bounds, preset
+    DIR/series/<set>__<experiment>__<ctrl>.npz   that run's recorded series (for figures)
+    DIR/robustness.json                     max |e| with parameters 30 % off nominal
+    DIR/report.md, DIR/*.png                the report and its figures
+
+The report is written from the JSON files alone, so a test can check that every number in
+``report.md`` is the number in a metrics file.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+CONTROLLERS: tuple[str, ...] = ("asmc", "smc", "pid")
+EXPERIMENTS: tuple[str, ...] = ("no_load", "spring")
+EXPERIMENT_TITLES = {"no_load": "without load", "spring": "with the tension spring"}
+PARAM_SETS: tuple[str, ...] = ("paper", "realistic_valve")
+
+
+def metrics_path(root: Path, param_set: str, experiment: str, controller: str) -> Path:
+    """Path of one run's metrics file."""
+    return root / "metrics" / param_set / experiment / f"{controller}.json"
+
+
+def series_path(root: Path, param_set: str, experiment: str, controller: str) -> Path:
+    """Path of one run's recorded series."""
+    return root / "series" / f"{param_set}__{experiment}__{controller}.npz"
+
+
+def manifest_path(root: Path) -> Path:
+    """Path of the study's manifest."""
+    return root / "study.json"
+
+
+def robustness_path(root: Path) -> Path:
+    """Path of the robustness table."""
+    return root / "robustness.json"
+
+
+def write_json(path: Path, data: Any) -> None:
+    """Write ``data`` as indented JSON, creating the parent directories."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
+
+
+def read_json(path: Path) -> Any:
+    """Read a JSON file written by :func:`write_json`."""
+    return json.loads(path.read_text())

@@ -1,0 +1,199 @@
+"""``ehss study paper``: every run of the comparison through the FMUs, then the report.
+
+For each parameter set (``paper``, ``realistic_valve``) and experiment (``no_load``,
+``spring``) it runs ASMC, SMC and PID with their tuned presets, saves each run's series and
+metrics (:mod:`.layout`), draws Figs. 3-6, runs the robustness table (beta_e, leakage Ci,
+mass m and spring stiffness k_spring each x0.7 and x1.3, one at a time, on the spring
+experiment) and writes ``report.md`` from the files.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from orchestration.study import figures
+from orchestration.study.layout import (
+    CONTROLLERS,
+    EXPERIMENTS,
+    PARAM_SETS,
+    manifest_path,
+    metrics_path,
+    robustness_path,
+    series_path,
+    write_json,
+)
+from orchestration.study.report import write_report
+from orchestration.study.run_metrics import DEFAULT_T_TRANSIENT, compute_run_metrics
+from orchestration.study.simulate import (
+    StudySession,
+    controller_u_max,
+    estimate_bounds,
+    load_preset,
+    nominal_estimates,
+    preset_name,
+    scenario_path,
+)
+from orchestration.study.tuning import COST_DESCRIPTION
+
+ROBUST_PARAMETERS: tuple[str, ...] = ("beta_e", "Ci", "m", "k_spring")
+ROBUST_FACTORS: tuple[float, ...] = (0.7, 1.3)
+SERIES_KEYS = ("t", "x", "x_ref", "u", "e", "phi1_hat", "phi2_hat", "phi3_hat", "phi4_hat")
+
+
+@dataclass(frozen=True)
+class StudyOptions:
+    """What to run: horizon (s), which parameter sets, whether to run the robustness table."""
+
+    horizon: float | None = None
+    param_sets: tuple[str, ...] = PARAM_SETS
+    robustness: bool = True
+    robustness_horizon: float | None = None
+    t_transient: float = DEFAULT_T_TRANSIENT
+
+
+def _save_series(path: Path, series: Mapping[str, np.ndarray]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    np.savez_compressed(path, **{k: np.asarray(series[k]) for k in SERIES_KEYS if k in series})
+
+
+def param_set_summary(scenario) -> dict:
+    """The plant parameters of a resolved scenario plus the controller's u_max, dac_bits."""
+    from controller_fmu.controller import ControllerConfig
+
+    params = {k: v for k, v in scenario.plant_parameters.items()
+              if isinstance(v, (int, float))}
+    params["u_max"] = controller_u_max(scenario)
+    params["dac_bits"] = int(scenario.controller_parameters.get("dac_bits",
+                                                                ControllerConfig().dac_bits))
+    params["estimator"] = int(scenario.controller_parameters.get("estimator",
+                                                                 ControllerConfig().estimator))
+    return params
+
+
+PARAM_SET_DESCRIPTIONS = {
+    "paper": "Section 4.2 as printed: Kv = 1e-3 m/V, w = 0.012 m (about 40 L/min per volt), "
+             "static valve of Eq. (3).",
+    "realistic_valve": "the same cylinder with a small servo valve of 10 L/min at 10 V "
+                       "(70 bar rated drop) and 100 Hz second-order spool dynamics.",
+}
+
+
+def run_study(root: Path, options: StudyOptions = StudyOptions(),
+              session: StudySession | None = None,
+              log: Callable[[str], None] = print) -> Path:
+    """Run the whole study into ``root`` and return the path of ``report.md``.
+
+    ``session`` (default: a new one on ``fmus/``) is reused for every run and closed at the
+    end only if this function created it.
+    """
+    own = session is None
+    session = session or StudySession()
+    try:
+        return _run_study(root, options, session, log)
+    finally:
+        if own:
+            session.close()
+
+
+def _run_study(root: Path, options: StudyOptions, session: StudySession,
+               log: Callable[[str], None]) -> Path:
+    root.mkdir(parents=True, exist_ok=True)
+    t_start = time.perf_counter()
+    manifest: dict = {
+        "t_transient": options.t_transient, "param_sets": {}, "bounds": {},
+        "presets": {}, "figures": {}, "scenarios": {}, "tuning_cost": COST_DESCRIPTION,
+    }
+    presets = {ps: {c: load_preset(preset_name(ps, c)) for c in CONTROLLERS}
+               for ps in options.param_sets}
+    rob_rows: list[dict] = []
+    for ps in options.param_sets:
+        runs: dict[str, dict[str, Mapping[str, np.ndarray]]] = {e: {} for e in EXPERIMENTS}
+        manifest["presets"][ps] = presets[ps]
+        for exp in EXPERIMENTS:
+            manifest["scenarios"][exp] = str(scenario_path(exp).relative_to(
+                scenario_path(exp).parents[1]))
+            for c in CONTROLLERS:
+                preset = presets[ps][c]
+                sc = session.scenario(exp, ps, c, options.horizon)
+                out = session.run(sc, preset["parameters"])
+                if out.series is None:
+                    raise RuntimeError(f"{ps}/{exp}/{c} failed: {out.message}")
+                u_max = controller_u_max(sc)
+                m = compute_run_metrics(out.series, u_max=u_max, t_transient=options.t_transient)
+                write_json(metrics_path(root, ps, exp, c), {
+                    "param_set": ps, "experiment": exp, "controller": c,
+                    "preset": preset["name"], "gains": preset["gains"], "metrics": m,
+                    "wall_time_s": round(out.wall_time, 3),
+                })
+                _save_series(series_path(root, ps, exp, c), out.series)
+                runs[exp][c] = out.series
+                log(f"{ps:16s} {exp:8s} {c:5s} max|e| after t0 "
+                    f"{1e3 * m['max_abs_e_after']:.3f} mm  RMS {1e3 * m['rms_e_after']:.3f} mm"
+                    f"  ({out.wall_time:.2f} s)")
+                if exp == "no_load" and c == "asmc":
+                    manifest["param_sets"][ps] = {"parameters": param_set_summary(sc),
+                                                  "description": PARAM_SET_DESCRIPTIONS.get(
+                                                      ps, "")}
+                    manifest["step_s"] = sc.step
+                    manifest["horizon_s"] = sc.stop_time
+                    ctrl = {**nominal_estimates(sc.plant_parameters),
+                            **sc.controller_parameters, **preset["parameters"]}
+                    manifest["bounds"][ps] = estimate_bounds(ctrl)
+        title = f"parameter set '{ps}'"
+        names = {k: f"{k}_{ps}.png" for k in ("fig3", "fig4", "fig5a", "fig5b", "fig6a",
+                                              "fig6b")}
+        figures.fig3_tracking(runs["no_load"]["asmc"], root / names["fig3"], title)
+        figures.fig4_estimates(runs["no_load"]["asmc"],
+                               {k: tuple(v) for k, v in manifest["bounds"][ps].items()},
+                               root / names["fig4"], title)
+        figures.fig_overlay(runs["no_load"], "no_load", root / names["fig5a"],
+                            root / names["fig5b"], title)
+        figures.fig_overlay(runs["spring"], "spring", root / names["fig6a"],
+                            root / names["fig6b"], title)
+        manifest["figures"][ps] = names
+        if options.robustness:
+            rob_rows += robustness_rows(ps, presets[ps], options, session, log)
+    if options.robustness:
+        write_json(robustness_path(root), {
+            "experiment": "spring", "param_sets": list(options.param_sets),
+            "horizon_s": options.robustness_horizon or manifest["horizon_s"],
+            "parameters": list(ROBUST_PARAMETERS), "factors": list(ROBUST_FACTORS),
+            "rows": rob_rows,
+        })
+    manifest["wall_time_s"] = round(time.perf_counter() - t_start, 1)
+    write_json(manifest_path(root), manifest)
+    return write_report(root)
+
+
+def robustness_rows(ps: str, presets: Mapping[str, Mapping], options: StudyOptions,
+                    session: StudySession, log: Callable[[str], None]) -> list[dict]:
+    """max |e| after t0 of each controller with one plant parameter scaled (spring case).
+
+    The controller keeps its preset and the *nominal* estimates: only the plant changes.
+    """
+    rows = []
+    horizon = options.robustness_horizon or options.horizon
+    for c in CONTROLLERS:
+        sc = session.scenario("spring", ps, c, horizon)
+        nominal = sc.plant_parameters
+        cases = [("nominal", 1.0)] + [(p, f) for p in ROBUST_PARAMETERS for f in ROBUST_FACTORS]
+        for p, f in cases:
+            plant = {} if p == "nominal" else {p: float(nominal[p]) * f}
+            out = session.run(sc, presets[c]["parameters"], plant)
+            row = {"param_set": ps, "controller": c, "parameter": p, "factor": f,
+                   "value": float(nominal[p]) * f if p != "nominal" else None}
+            if out.series is None:
+                row.update(status=out.message.split(":")[0][:60] or "failed",
+                           message=out.message, max_abs_e_after=None)
+            else:
+                m = compute_run_metrics(out.series, u_max=controller_u_max(sc),
+                                        t_transient=options.t_transient)
+                row.update(status="ok", max_abs_e_after=m["max_abs_e_after"])
+            rows.append(row)
+        log(f"{ps:16s} robustness {c:5s} done ({len(cases)} runs)")
+    return rows

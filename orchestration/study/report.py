@@ -1,0 +1,283 @@
+"""Write ``report.md`` from a study directory's JSON files (see :mod:`.layout`).
+
+Nothing here runs a simulation: every number in the report is read from ``study.json``,
+``metrics/**.json`` and ``robustness.json``, formatted by the helpers below (errors in mm
+with three decimals), so ``tests/test_study_report.py`` can parse the report back and
+compare it with the files.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from orchestration.study.claims import CLAIMS, evaluate_claims
+from orchestration.study.layout import (
+    CONTROLLERS,
+    EXPERIMENT_TITLES,
+    EXPERIMENTS,
+    manifest_path,
+    metrics_path,
+    read_json,
+    robustness_path,
+)
+
+#: What the paper reports for each (experiment, controller), Section 4.2 and Figs. 5-6.
+PAPER_SAYS: dict[tuple[str, str], str] = {
+    ("no_load", "asmc"): "mostly within 1 mm",
+    ("no_load", "smc"): "-2.6 ... 2.2 mm",
+    ("no_load", "pid"): "-2.6 ... 2.2 mm",
+    ("spring", "asmc"): "almost unchanged",
+    ("spring", "smc"): "changes, less than PID",
+    ("spring", "pid"): "over 3 mm",
+}
+
+METRIC_COLUMNS = (
+    "param set", "experiment", "controller", "max abs e (mm)", "RMS e (mm)",
+    "max abs e after t0 (mm)", "e range after t0 (mm)", "within 1 mm (%)",
+    "effort int u^2 dt (V^2 s)", "chattering sum abs du (V)", "saturated (%)", "paper",
+)
+
+
+def fmt_mm(x: float | None) -> str:
+    """A length in m as mm with three decimals; '-' for a missing value."""
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "-"
+    return f"{1e3 * x:.3f}"
+
+
+def fmt_g(x: float) -> str:
+    """A positive quantity with four significant digits."""
+    return f"{x:.4g}"
+
+
+def fmt_pct(x: float) -> str:
+    """A fraction as a percentage with one decimal."""
+    return f"{100 * x:.1f}"
+
+
+def _row(cells: list[str]) -> str:
+    return "| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |"
+
+
+def _split_row(line: str) -> list[str]:
+    inner = line.strip()[1:-1]
+    return [c.strip().replace("\\|", "|") for c in re.split(r"(?<!\\)\|", inner)]
+
+
+def _table(header: tuple[str, ...] | list[str], rows: list[list[str]]) -> list[str]:
+    return [_row(list(header)), _row(["---"] * len(header)), *(_row(r) for r in rows)]
+
+
+def load_tables(root: Path, param_sets: list[str]) -> dict[str, dict[tuple[str, str], Any]]:
+    """Every metrics file of the study: ``tables[set][(experiment, controller)]``."""
+    tables: dict[str, dict[tuple[str, str], Any]] = {}
+    for ps in param_sets:
+        tables[ps] = {}
+        for exp in EXPERIMENTS:
+            for c in CONTROLLERS:
+                p = metrics_path(root, ps, exp, c)
+                if p.exists():
+                    tables[ps][(exp, c)] = read_json(p)
+    return tables
+
+
+def metrics_rows(ps: str, table: Mapping[tuple[str, str], Any]) -> list[list[str]]:
+    """Rows of the metrics table for one parameter set (see :data:`METRIC_COLUMNS`)."""
+    rows = []
+    for exp in EXPERIMENTS:
+        for c in CONTROLLERS:
+            if (exp, c) not in table:
+                continue
+            m = table[(exp, c)]["metrics"]
+            rows.append([
+                ps, exp, c, fmt_mm(m["max_abs_e"]), fmt_mm(m["rms_e"]),
+                fmt_mm(m["max_abs_e_after"]),
+                f"{fmt_mm(m['min_e_after'])} ... {fmt_mm(m['max_e_after'])}",
+                fmt_pct(m["frac_within_res_after"]), fmt_g(m["effort"]),
+                fmt_g(m["chattering"]), fmt_pct(m["sat_fraction"]), PAPER_SAYS[(exp, c)],
+            ])
+    return rows
+
+
+def valve_figures(p: Mapping[str, float]) -> dict[str, float]:
+    """What a parameter set's valve means for the paper's trajectory (SI).
+
+    ``vel_per_volt``: piston speed per volt at p1 = ps/2, Cd w Kv sqrt(ps / rho) / A1
+    (Eqs. 2-3), m/s/V; ``u_peak``: command the trajectory's peak speed (25 mm * pi/2 s^-1)
+    needs, V; ``dac_lsb``: one step of a ``dac_bits`` D/A over +/- u_max, V;
+    ``dac_steps``: how many such steps ``u_peak`` spans; ``dac_speed_step``: the piston
+    speed of one D/A step, m/s.
+    """
+    vel = p["Cd"] * p["w"] * p["Kv"] * math.sqrt(p["ps"] / p["rho"]) / p["A1"]
+    v_peak = 0.025 * math.pi / 2
+    bits = int(p.get("dac_bits", 12)) or 12
+    lsb = 2 * p["u_max"] / 2**bits
+    u_peak = v_peak / vel
+    return {"vel_per_volt": vel, "u_peak": u_peak, "dac_lsb": lsb,
+            "dac_steps": u_peak / lsb, "dac_speed_step": vel * lsb, "dac_bits": bits}
+
+
+def _verdict_section(manifest: Mapping[str, Any], tables: Mapping[str, Any]) -> list[str]:
+    sets = list(manifest["param_sets"])
+    verdicts = {}
+    for ps in sets:
+        plain = {k: v["metrics"] for k, v in tables[ps].items()}
+        bounds = {k: tuple(v) for k, v in manifest["bounds"].get(ps, {}).items()}
+        verdicts[ps] = {v.claim_id: v for v in evaluate_claims(plain, bounds)}
+    header = ["claim", "the paper says", "test applied here"]
+    for ps in sets:
+        header += [f"{ps}: verdict", f"{ps}: because"]
+    rows = []
+    for claim in CLAIMS:
+        r = [claim.claim_id, claim.quote, claim.test]
+        for ps in sets:
+            v = verdicts[ps][claim.claim_id]
+            r += [f"**{v.status}**", v.reason]
+        rows.append(r)
+    out = ["## Verdict per claim", "", *_table(header, rows), ""]
+    if len(sets) > 1:
+        out += ["### Where the parameter sets agree", ""]
+        for claim in CLAIMS:
+            statuses = {ps: verdicts[ps][claim.claim_id].status for ps in sets}
+            if len(set(statuses.values())) == 1:
+                out.append(f"- {claim.claim_id}: {statuses[sets[0]]} with every parameter set.")
+            else:
+                out.append(f"- {claim.claim_id}: differs: " + ", ".join(
+                    f"`{ps}` {st}" for ps, st in statuses.items()) + ".")
+        out.append("")
+    return out
+
+
+def _tuning_section(manifest: Mapping[str, Any]) -> list[str]:
+    out = ["## Tuning", "", manifest.get("tuning_cost", ""), ""]
+    rows = []
+    for ps, per_ctrl in manifest.get("presets", {}).items():
+        for c in CONTROLLERS:
+            if c not in per_ctrl:
+                continue
+            pr = per_ctrl[c]
+            gains = ", ".join(f"{k}={v:.4g}" for k, v in sorted(pr["gains"].items()))
+            tun = pr.get("tuning", {})
+            cost = fmt_g(tun["cost"]) if "cost" in tun else "-"
+            evals = str(tun.get("evaluations", "-"))
+            rows.append([ps, c, f"`{pr['name']}`", gains, cost, evals,
+                         str(tun.get("seed", "-")), str(tun.get("horizon_s", "-"))])
+    out += _table(["param set", "controller", "preset", "gains", "cost", "evaluations",
+                   "seed", "tuning horizon (s)"], rows)
+    return out + [""]
+
+
+def _param_set_section(manifest: Mapping[str, Any]) -> list[str]:
+    out = ["## The two parameter sets", ""]
+    rows = []
+    for ps, info in manifest["param_sets"].items():
+        p = info["parameters"]
+        vf = valve_figures(p)
+        rows.append([
+            ps, f"{p['Kv']:.3g}", f"{p['w']:.3g}", f"{p['u_max']:.3g}",
+            f"{vf['vel_per_volt']:.4g}", f"{1e3 * vf['u_peak']:.4g}",
+            f"{vf['dac_bits']}", f"{1e3 * vf['dac_lsb']:.4g}", f"{vf['dac_steps']:.4g}",
+            f"{1e3 * vf['dac_speed_step']:.4g}", f"{1e6 * p.get('x_res', 0.0):.4g}",
+        ])
+    out += _table(["param set", "Kv (m/V)", "w (m)", "u_max (V)", "speed per volt (m/s/V)",
+                   "u for peak speed (mV)", "D/A bits", "D/A step (mV)",
+                   "D/A steps across u for peak speed", "speed of one D/A step (mm/s)",
+                   "position sensor resolution (um)"], rows)
+    out.append("")
+    for ps, info in manifest["param_sets"].items():
+        if info.get("description"):
+            out.append(f"- `{ps}`: {info['description']}")
+    return out + [""]
+
+
+def _robustness_section(root: Path) -> list[str]:
+    path = robustness_path(root)
+    if not path.exists():
+        return ["## Robustness", "", "Not run in this study.", ""]
+    rob = read_json(path)
+    cols = [("nominal", 1.0)] + [(p, f) for p in rob["parameters"] for f in rob["factors"]]
+    header = ["param set", "controller"] + [
+        "nominal" if p == "nominal" else f"{p} x{f:g}" for p, f in cols
+    ]
+    index = {(r["param_set"], r["controller"], r["parameter"], float(r["factor"])): r
+             for r in rob["rows"]}
+    rows = []
+    for ps in rob["param_sets"]:
+        for c in CONTROLLERS:
+            cells = [ps, c]
+            for p, f in cols:
+                r = index.get((ps, c, p, float(f)))
+                if r is None:
+                    cells.append("-")
+                elif r["status"] != "ok":
+                    cells.append(f"failed ({r['status']})")
+                else:
+                    cells.append(fmt_mm(r["max_abs_e_after"]))
+            rows.append(cells)
+    return ["## Robustness", "",
+            f"max |e| after the transient (mm), experiment `{rob['experiment']}`, horizon "
+            f"{rob['horizon_s']:g} s, one plant parameter at a time scaled by the factor "
+            "shown; the controllers keep their tuned gains and nominal estimates.", "",
+            *_table(header, rows), ""]
+
+
+def write_report(root: Path) -> Path:
+    """Write ``root/report.md`` from the study's files and return its path."""
+    manifest = read_json(manifest_path(root))
+    sets = list(manifest["param_sets"])
+    tables = load_tables(root, sets)
+    lines = [
+        "# Reproduction of Yang et al., Section 4: ASMC vs SMC vs PID", "",
+        f"Horizon {manifest['horizon_s']:g} s, communication step "
+        f"{1e3 * manifest['step_s']:g} ms, transient window t0 = "
+        f"{manifest['t_transient']:g} s. Errors are e = x - x_d on the true piston position.",
+        "", *manifest.get("preamble", []), "",
+    ]
+    lines += _verdict_section(manifest, tables)
+    lines += ["## Metrics", "", *_table(METRIC_COLUMNS, [
+        r for ps in sets for r in metrics_rows(ps, tables[ps])]), ""]
+    lines += ["## Figures", ""]
+    for ps in sets:
+        for key, title in (("fig3", "Fig. 3: ASMC tracking and error, no load"),
+                           ("fig4", "Fig. 4: ASMC estimates with their bounds, no load"),
+                           ("fig5a", "Fig. 5a: tracking, no load"),
+                           ("fig5b", "Fig. 5b: error, no load"),
+                           ("fig6a", "Fig. 6a: tracking, with the spring"),
+                           ("fig6b", "Fig. 6b: error, with the spring")):
+            name = manifest.get("figures", {}).get(ps, {}).get(key)
+            if name:
+                lines += [f"![{ps}: {title}]({name})", ""]
+    lines += _param_set_section(manifest)
+    lines += _tuning_section(manifest)
+    lines += _robustness_section(root)
+    lines += ["## Discussion", "", *manifest.get("discussion", []), ""]
+    lines += ["## Experiments", ""] + [
+        f"- `{e}`: {EXPERIMENT_TITLES[e]}, scenario `{manifest['scenarios'][e]}`"
+        for e in EXPERIMENTS if e in manifest.get("scenarios", {})]
+    path = root / "report.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def parse_markdown_tables(text: str) -> list[list[dict[str, str]]]:
+    """Every pipe table in ``text`` as a list of {header: cell} rows (for checking reports)."""
+    tables: list[list[dict[str, str]]] = []
+    lines = text.splitlines()
+    i = 0
+    while i < len(lines):
+        if lines[i].startswith("| ") and i + 1 < len(lines) and lines[i + 1].startswith("| ---"):
+            header = _split_row(lines[i])
+            rows = []
+            i += 2
+            while i < len(lines) and lines[i].startswith("| "):
+                cells = _split_row(lines[i])
+                rows.append(dict(zip(header, cells, strict=True)))
+                i += 1
+            tables.append(rows)
+        else:
+            i += 1
+    return tables

@@ -1,0 +1,198 @@
+"""The worker side of a sweep: one run on a Dask worker, on a runner cached per process.
+
+A *backend* (see :class:`RunBackend`; the real one is
+:class:`orchestration.sweep.backend.MasterBackend`) knows how to open a runner (load the
+FMUs: the expensive part) and how to run one scenario variant on it. :func:`execute_run` is
+the function Dask runs: it takes the process's cached runner for the backend (opening one on
+first use), runs the variant, and turns every way a run can fail into a recorded outcome:
+an exception or an FMU error becomes ``error``, a NaN or infinity in the results becomes
+``nan``. After a failed run the runner is closed and the next run opens a fresh one, so a
+broken FMU instance never spoils a later run. (A worker *process* that dies is handled by
+the client, :mod:`orchestration.sweep.engine`.)
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import socket
+import threading
+import time
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+import pandas as pd
+
+from orchestration.sweep.sampling import RunSpec
+from orchestration.sweep.store import (
+    STATUS_ERROR,
+    STATUS_NAN,
+    STATUS_OK,
+    RunRecord,
+)
+
+
+@dataclass
+class BackendResult:
+    """What a backend returns for one run.
+
+    ``frame``: the recorded time series (time first, SI units), or ``None``; ``metrics``:
+    scalar metrics by name; ``ok``: the run reached its stop time without an FMU error;
+    ``reason``: the master's one-line message when not ok; ``passed``: the scenario's
+    acceptance verdict (``None`` when it has no criteria).
+    """
+
+    frame: pd.DataFrame | None
+    metrics: dict[str, float]
+    ok: bool
+    reason: str = ""
+    passed: bool | None = None
+
+
+class RunBackend(Protocol):
+    """How workers run scenario variants. Must be picklable (it travels to the workers)."""
+
+    def cache_key(self) -> str:
+        """Identifies the runner this backend opens (same key: the runner is reused)."""
+        ...
+
+    def open_runner(self) -> Any:
+        """Load the FMUs and build a runner (once per worker process and key)."""
+        ...
+
+    def run(self, runner: Any, controller: str | None,
+            overrides: dict[str, Any]) -> BackendResult:
+        """Run one variant on ``runner`` (resetting its FMUs first)."""
+        ...
+
+    def close_runner(self, runner: Any) -> None:
+        """Free the runner's FMU instances."""
+        ...
+
+
+@dataclass
+class RunJob:
+    """Everything a worker needs for one run (sent with the task)."""
+
+    run: RunSpec
+    backend: RunBackend
+    series: bool = True
+    decimate: int = 1
+    attempt: int = 1
+
+
+@dataclass
+class RunOutcome:
+    """A finished run as the worker hands it back: its record and, if stored, its series."""
+
+    record: RunRecord
+    series: pd.DataFrame | None = field(default=None)
+
+
+@dataclass
+class _CachedRunner:
+    runner: Any
+    uses: int = 0
+
+
+class _RunnerCache(threading.local):
+    """Runners of this process, one per backend key and thread (FMU instances are not
+    thread-safe; the sweep's own workers have one thread each)."""
+
+    def __init__(self) -> None:
+        self.runners: dict[str, _CachedRunner] = {}
+        self.opened = 0
+
+
+_CACHE = _RunnerCache()
+
+
+def cached_runner(backend: RunBackend) -> _CachedRunner:
+    """This process's runner for ``backend``, opened on first use."""
+    key = backend.cache_key()
+    entry = _CACHE.runners.get(key)
+    if entry is None:
+        entry = _CachedRunner(backend.open_runner())
+        _CACHE.runners[key] = entry
+        _CACHE.opened += 1
+    return entry
+
+
+def discard_runner(backend: RunBackend) -> None:
+    """Close and forget this process's runner for ``backend`` (after a failed run)."""
+    entry = _CACHE.runners.pop(backend.cache_key(), None)
+    if entry is not None:
+        try:
+            backend.close_runner(entry.runner)
+        except Exception:  # noqa: BLE001 - a broken instance may fail to free; drop it
+            pass
+
+
+def worker_label() -> str:
+    """``host:pid`` of this process: which worker ran a run."""
+    return f"{socket.gethostname()}:{os.getpid()}"
+
+
+def first_non_finite(frame: pd.DataFrame) -> str:
+    """Describe the first NaN/inf in the numeric columns (``''`` if there is none)."""
+    numeric = frame.select_dtypes(include=[np.number])
+    if numeric.empty:
+        return ""
+    values = numeric.to_numpy(dtype=float)
+    bad = ~np.isfinite(values)
+    if not bad.any():
+        return ""
+    row, col = np.argwhere(bad)[0]
+    where = ""
+    if "time" in frame.columns:
+        where = f" at t = {float(frame['time'].iloc[row]):.6g} s"
+    return f"non-finite value in {numeric.columns[col]}{where}"
+
+
+def _one_line(exc: BaseException) -> str:
+    text = " ".join(str(exc).split())
+    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+
+
+def execute_run(job: RunJob) -> RunOutcome:
+    """Run one sweep variant on this worker's cached runner; never raises for a run's fault.
+
+    Returns the run's record (status ``ok``, ``error`` or ``nan`` with the reason, metrics,
+    wall time, worker, and ``runner_use``: 1 when this run opened the runner) and its time
+    series, decimated to every ``job.decimate``-th row, when ``job.series`` is set.
+    """
+    spec = job.run
+    record = RunRecord(run_id=spec.run_id, controller=spec.controller, sample=spec.sample,
+                       point=spec.point, parameters=spec.parameters, status=STATUS_OK,
+                       worker=worker_label(), attempts=job.attempt)
+    start = time.perf_counter()
+    frame: pd.DataFrame | None = None
+    try:
+        entry = cached_runner(job.backend)
+        entry.uses += 1
+        record.runner_use = entry.uses
+        result = job.backend.run(entry.runner, spec.controller, spec.parameters)
+        frame = result.frame
+        record.metrics = {k: float(v) for k, v in result.metrics.items()}
+        record.passed = result.passed
+        bad = first_non_finite(frame) if frame is not None else ""
+        if not bad:
+            bad = next((f"non-finite metric {k}" for k, v in record.metrics.items()
+                        if not math.isfinite(v)), "")
+        if bad:
+            record.status, record.reason = STATUS_NAN, bad
+            if result.reason:
+                record.reason = f"{bad}; {result.reason}"
+        elif not result.ok:
+            record.status, record.reason = STATUS_ERROR, result.reason or "run failed"
+    except Exception as exc:  # noqa: BLE001 - every run failure is recorded, not raised
+        record.status, record.reason = STATUS_ERROR, _one_line(exc)
+    record.wall_time_s = time.perf_counter() - start
+    if record.status != STATUS_OK:
+        discard_runner(job.backend)
+    series = None
+    if job.series and frame is not None:
+        series = frame.iloc[:: job.decimate].reset_index(drop=True) if job.decimate > 1 \
+            else frame
+    return RunOutcome(record, series)

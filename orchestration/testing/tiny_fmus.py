@@ -1,0 +1,146 @@
+"""Tiny pythonfmu FMUs that exercise the master: a double-integrator plant and a PD law.
+
+They follow the project's interface names (``../shared/INTERFACES.md``) so the default
+system wires them like the real FMUs, with an optional renaming to imitate a vendor FMU
+whose variables have other names. Each FMU gets a unique script name (pythonfmu shares one
+interpreter between FMUs, see docs/ARCHITECTURE.md).
+
+Tiny plant (model identifier ``TinyPlant<suffix>``), exact zero-order-hold integration of
+``m a = gain u - F_ext`` over each step::
+
+    a = (gain u - F_ext) / m;  x += v h + a h^2 / 2;  v += a h
+
+Tiny controller (``TinyPD<suffix>``), sampled PD law acting on the samples taken at the
+start of ``doStep``: ``e = x_meas - x_ref``, ``u = -Kp e - Kd (v_meas - dx_ref) + Kff ddx_ref``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+PLANT_TEMPLATE = '''
+from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real
+
+
+class {cls}(Fmi2Slave):
+    """Double integrator m a = gain u - F_ext (exact ZOH step)."""
+
+    author = "ehss-cosim tests"
+    description = "tiny double-integrator plant for master tests"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.m = 2.0
+        self.gain = 1.0
+        self.x0 = 0.0
+        self.fail_at = -1.0
+        self.nan_at = -1.0
+        self.{u} = 0.0
+        self.F_ext = 0.0
+        self.{x} = 0.0
+        self.v = 0.0
+        self.a = 0.0
+        self.{x_meas} = 0.0
+        self.p1_meas = 1.0e6
+        self.p2_meas = 0.5e6
+        self.steps = 0
+        fixed = Fmi2Variability.fixed
+        for name in ("m", "gain", "x0", "fail_at", "nan_at"):
+            self.register_variable(Real(name, causality=Fmi2Causality.parameter,
+                                        variability=fixed, description=name))
+        for name in ("{u}", "F_ext"):
+            self.register_variable(Real(name, causality=Fmi2Causality.input,
+                                        description=name))
+        for name in ("{x}", "v", "a", "{x_meas}", "p1_meas", "p2_meas"):
+            self.register_variable(Real(name, causality=Fmi2Causality.output,
+                                        initial=Fmi2Initial.exact, description=name))
+        self.register_variable(Integer("steps", causality=Fmi2Causality.output,
+                                       variability=Fmi2Variability.discrete,
+                                       initial=Fmi2Initial.exact, description="doStep calls"))
+
+    def exit_initialization_mode(self):
+        self.{x} = self.x0
+        self.{x_meas} = self.x0
+
+    def do_step(self, current_time, step_size):
+        if 0.0 <= self.fail_at <= current_time:
+            return False
+        h = step_size
+        self.a = (self.gain * self.{u} - self.F_ext) / self.m
+        self.{x} += self.v * h + 0.5 * self.a * h * h
+        self.v += self.a * h
+        self.{x_meas} = self.{x}
+        if 0.0 <= self.nan_at <= current_time:
+            self.{x} = float("nan")
+        self.steps += 1
+        return True
+'''
+
+CONTROLLER_TEMPLATE = '''
+from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real
+
+
+class {cls}(Fmi2Slave):
+    """Sampled PD law with acceleration feed-forward."""
+
+    author = "ehss-cosim tests"
+    description = "tiny PD controller for master tests"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.Kp = 40.0
+        self.Kd = 12.0
+        self.Kff = 2.0
+        self.algorithm = 1
+        for name in ("x_ref", "dx_ref", "ddx_ref", "dddx_ref", "x_meas", "v_meas",
+                     "a_meas", "p1_meas", "p2_meas"):
+            setattr(self, name, 0.0)
+            self.register_variable(Real(name, causality=Fmi2Causality.input,
+                                        description=name))
+        self.u = 0.0
+        self.e = 0.0
+        for name in ("Kp", "Kd", "Kff"):
+            self.register_variable(Real(name, causality=Fmi2Causality.parameter,
+                                        variability=Fmi2Variability.tunable,
+                                        description=name))
+        self.register_variable(Integer("algorithm", causality=Fmi2Causality.parameter,
+                                       variability=Fmi2Variability.fixed,
+                                       description="unused selector"))
+        for name in ("u", "e"):
+            self.register_variable(Real(name, causality=Fmi2Causality.output,
+                                        initial=Fmi2Initial.exact, description=name))
+
+    def do_step(self, current_time, step_size):
+        self.e = self.x_meas - self.x_ref
+        self.u = (-self.Kp * self.e - self.Kd * (self.v_meas - self.dx_ref)
+                  + self.Kff * self.ddx_ref)
+        return True
+'''
+
+#: Default names of the plant variables that a vendor-style build renames.
+PLANT_NAMES = {"u": "u", "x": "x", "x_meas": "x_meas"}
+
+
+def _build(source: str, script_name: str, dest: Path) -> Path:
+    from pythonfmu.builder import FmuBuilder
+
+    work = dest / f"_{script_name}_src"
+    work.mkdir(parents=True, exist_ok=True)
+    script = work / f"{script_name}.py"
+    script.write_text(source)
+    return Path(FmuBuilder.build_FMU(script, dest=dest))
+
+
+def build_tiny_plant(dest: Path, suffix: str = "", names: dict[str, str] | None = None) -> Path:
+    """Build ``TinyPlant<suffix>.fmu`` into ``dest``; ``names`` renames u, x, x_meas."""
+    cls = f"TinyPlant{suffix}"
+    mapping = {**PLANT_NAMES, **(names or {})}
+    source = PLANT_TEMPLATE.format(cls=cls, **mapping)
+    return _build(source, f"ehss_test_tiny_plant{suffix.lower()}", dest)
+
+
+def build_tiny_controller(dest: Path, suffix: str = "") -> Path:
+    """Build ``TinyPD<suffix>.fmu`` into ``dest``."""
+    cls = f"TinyPD{suffix}"
+    return _build(CONTROLLER_TEMPLATE.format(cls=cls), f"ehss_test_tiny_pd{suffix.lower()}",
+                  dest)

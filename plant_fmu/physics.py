@@ -1,0 +1,372 @@
+"""Nonlinear valve-controlled single-rod cylinder: Eqs. (1), (2)/(4) and (5) of Yang et al.
+
+Standard library only, no FMI: bundled into ``EhssPlant.fmu`` as ``ehss_plant_core.physics``
+and wrapped by the slave ``EhssPlant``. All quantities are SI.
+
+State vector (this order everywhere, :data:`STATE_NAMES`):
+``[x, v, p1, p2, xv, vxv]`` = piston position (m), velocity (m/s), chamber pressures (Pa),
+spool position (m) and spool velocity (m/s). With ``omega_v`` = 0 (static valve, Eq. 3) the
+spool is algebraic: ``xv`` is set from the command at the start of each :meth:`advance` and
+``vxv`` = 0.
+
+The paper's Eq. (5) has a sign slip in its second line; this module codes the physical
+form (chamber 2 shrinks when the piston extends):
+``(V20 - A2 x) dp2/dt / beta_e = -q2 + Ci (p1 - p2) - Ce p2 + A2 dx/dt``.
+The exact numerics (regularisations, order of operations, RK4 substep rule) are specified
+in docs/plant.md so that the C replica in ``plant_fmu/native`` can match them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+
+from .parameters import PlantParameters
+
+__all__ = ["STATE_NAMES", "HydraulicPlant", "NonFiniteError", "make_rhs", "substeps"]
+
+#: Names of the state vector components, in order.
+STATE_NAMES: tuple[str, ...] = ("x", "v", "p1", "p2", "xv", "vxv")
+
+
+class NonFiniteError(ValueError):
+    """A NaN or infinite input or state; ``name`` is the offending variable."""
+
+    def __init__(self, name: str, value: float, t: float) -> None:
+        super().__init__(f"non-finite {name} = {value!r} at t = {t!r} s")
+        self.name = name
+
+
+def substeps(h: float, h_max: float) -> int:
+    """Number n of equal RK4 substeps for a step h (s): ceil(h/h_max - 1e-9), at least 1."""
+    n = math.ceil(h / h_max - 1e-9)
+    return n if n > 1 else 1
+
+
+RHS = Callable[..., tuple]
+
+
+def make_rhs(p: PlantParameters) -> RHS:
+    """Hydraulic and mechanical right-hand side for the parameter set ``p`` (validated).
+
+    Returns ``rhs(t, x, v, p1, p2, xe, F_ext, full=False)`` where ``xe`` (m) is the spool
+    opening seen by the orifices (already limited to the spool stroke) and ``F_ext`` (N)
+    the external load (positive opposes extension). It returns ``(a, dp1, dp2)``: the
+    piston acceleration (m/s2, Eq. 1) and the pressure rates (Pa/s, Eq. 5); dx/dt = v.
+    With ``full=True`` it returns ``(a, dp1, dp2, q1, q2, F_spring)`` with the valve flows
+    of Eq. (2) (m3/s, q2 positive out of chamber 2) and the spring force (N).
+    Parameters are bound as closure constants so the hot path does no attribute lookups.
+    """
+    A1, A2, m_inv = p.A1, p.A2, 1.0 / p.m
+    B, k, F_c = p.B, p.k, p.F_c
+    vc_inv = 1.0 / p.v_c
+    ps, p0, beta = p.ps, p.p0, p.beta_e
+    Ci, Ce, V10, V20 = p.Ci, p.Ce, p.V10, p.V20
+    dp_lam = p.dp_lam
+    sq_lam = math.sqrt(dp_lam)
+    lam_inv = 1.0 / dp_lam if dp_lam > 0.0 else 0.0
+    kq = p.Cd * p.w * math.sqrt(2.0 / p.rho)
+    x_min, x_max, k_stop, c_stop = p.x_min, p.x_max, p.k_stop, p.c_stop
+    k_spring, x_spring0, F_spring0 = p.k_spring, p.x_spring0, p.F_spring0
+    t_on, t_off = p.t_spring_on, p.t_spring_off
+    sqrt, tanh = math.sqrt, math.tanh
+
+    def rhs(t: float, x: float, v: float, p1: float, p2: float, xe: float, F_ext: float,
+            full: bool = False) -> tuple:
+        # (1) pressure drops across the two metering edges, with the spool sign (Eq. 2)
+        if xe >= 0.0:
+            d1 = ps - p1
+            d2 = p2 - p0
+        else:
+            d1 = p1 - p0
+            d2 = ps - p2
+        # (2) signed square roots, C1 laminar polynomial below dp_lam
+        if d1 >= dp_lam:
+            r1 = sqrt(d1)
+        elif d1 <= -dp_lam:
+            r1 = -sqrt(-d1)
+        else:
+            z = d1 * lam_inv
+            r1 = sq_lam * z * (5.0 - z * z) * 0.25
+        if d2 >= dp_lam:
+            r2 = sqrt(d2)
+        elif d2 <= -dp_lam:
+            r2 = -sqrt(-d2)
+        else:
+            z = d2 * lam_inv
+            r2 = sq_lam * z * (5.0 - z * z) * 0.25
+        cq = kq * xe
+        q1 = cq * r1
+        q2 = cq * r2
+        # (3) chamber pressures, Eq. (5) (second line sign-corrected), cavitation floor
+        leak = Ci * (p1 - p2)
+        dp1 = beta * (q1 - leak - Ce * p1 - A1 * v) / (V10 + A1 * x)
+        dp2 = beta * (leak - q2 - Ce * p2 + A2 * v) / (V20 - A2 * x)
+        if p1 <= p0 and dp1 < 0.0:
+            dp1 = 0.0
+        if p2 <= p0 and dp2 < 0.0:
+            dp2 = 0.0
+        # (4) force balance, Eq. (1): m a = A1 p1 - A2 p2 - k x - B v - F_f - F_L - F_stop
+        F = A1 * p1 - A2 * p2 - k * x - B * v - F_ext
+        if F_c > 0.0:
+            F -= F_c * tanh(v * vc_inv)
+        fs = 0.0
+        if t_on <= t < t_off:
+            fs = k_spring * (x - x_spring0) + F_spring0
+            if fs > 0.0:
+                F -= fs
+            else:
+                fs = 0.0
+        if x > x_max:
+            fst = k_stop * (x - x_max) + c_stop * v
+            if fst > 0.0:
+                F -= fst
+        elif x < x_min:
+            fst = k_stop * (x_min - x) - c_stop * v
+            if fst > 0.0:
+                F += fst
+        if full:
+            return F * m_inv, dp1, dp2, q1, q2, fs
+        return F * m_inv, dp1, dp2
+
+    return rhs
+
+
+class HydraulicPlant:
+    """The plant of Eqs. (1), (2), (5) with fixed-step RK4 integration.
+
+    Attributes read after :meth:`advance`: ``t`` (s), the state ``x, v, p1, p2, xv, vxv``
+    and the outputs ``a`` (m/s2), ``pL`` (Pa, Eq. 7), ``q1``, ``q2`` (m3/s, Eq. 2),
+    ``F_spring`` (N), evaluated lazily at the end-of-step state with the last inputs.
+    """
+
+    def __init__(self, params: PlantParameters | None = None) -> None:
+        self.params = (params if params is not None else PlantParameters()).validate()
+        p = self.params
+        self._rhs = make_rhs(p)
+        self._u_max = p.u_max
+        self._Kv = p.Kv
+        self._xv_lim = p.spool_limit()
+        self._static = p.omega_v <= 0.0
+        self._w2 = p.omega_v * p.omega_v
+        self._two_zw = 2.0 * p.zeta_v * p.omega_v
+        self._h_max = p.h_max
+        self._p0 = p.p0
+        self._eps = p.A2 / p.A1
+        self._h_cached = -1.0
+        self._n_cached = 1
+        self.reset()
+
+    # ----------------------------------------------------------------------------------
+    def reset(self, t0: float = 0.0) -> None:
+        """Return to the initial state x0, v0, p1_0, p2_0 (spool at rest, u = 0) at ``t0``."""
+        p = self.params
+        self.t = t0
+        self.x, self.v, self.p1, self.p2 = p.x0, p.v0, p.p1_0, p.p2_0
+        self.xv, self.vxv = 0.0, 0.0
+        self.u, self.F_ext = 0.0, 0.0
+        self._dirty = True
+
+    @property
+    def state(self) -> list[float]:
+        """A copy of the state vector ``[x, v, p1, p2, xv, vxv]``."""
+        return [self.x, self.v, self.p1, self.p2, self.xv, self.vxv]
+
+    def set_state(self, y: Sequence[float], t: float | None = None) -> None:
+        """Overwrite the state vector (and the time ``t`` if given)."""
+        self.x, self.v, self.p1, self.p2, self.xv, self.vxv = (float(c) for c in y)
+        if t is not None:
+            self.t = t
+        self._dirty = True
+
+    def spool_command(self, u: float) -> float:
+        """Commanded spool position Kv sat(u), m (Eq. 3 with the +/- u_max saturation)."""
+        u_max = self._u_max
+        us = u_max if u > u_max else (-u_max if u < -u_max else u)
+        return self._Kv * us
+
+    def static_spool(self, u: float) -> float:
+        """Spool position of the static valve: Kv sat(u) limited to +/- the spool stroke."""
+        xv = self.spool_command(u)
+        lim = self._xv_lim
+        return lim if xv > lim else (-lim if xv < -lim else xv)
+
+    def _clip_spool(self, xv: float) -> float:
+        """Spool opening seen by the orifices: ``xv`` limited to +/- the spool stroke, m."""
+        lim = self._xv_lim
+        return lim if xv > lim else (-lim if xv < -lim else xv)
+
+    def derivatives(self, t: float, y: Sequence[float], u: float, F_ext: float) -> list[float]:
+        """dy/dt of the state ``y`` with valve command ``u`` (V) and load ``F_ext`` (N).
+
+        For the static valve (``omega_v`` = 0) the spool components of ``y`` are ignored:
+        the orifices see the static spool position and dxv/dt = dvxv/dt = 0. This is the
+        function a reference integrator (scipy) uses; :meth:`advance` evaluates the same
+        formulas.
+        """
+        if self._static:
+            a, dp1, dp2 = self._rhs(t, y[0], y[1], y[2], y[3], self.static_spool(u), F_ext)
+            return [y[1], a, dp1, dp2, 0.0, 0.0]
+        a, dp1, dp2 = self._rhs(t, y[0], y[1], y[2], y[3], self._clip_spool(y[4]), F_ext)
+        dvxv = self._w2 * (self.spool_command(u) - y[4]) - self._two_zw * y[5]
+        return [y[1], a, dp1, dp2, y[5], dvxv]
+
+    # ----------------------------------------------------------------------------------
+    def advance(self, t: float, h: float, u: float, F_ext: float) -> None:
+        """Integrate from ``t`` to ``t + h`` (s) with inputs ``u`` (V), ``F_ext`` (N) held.
+
+        Classical RK4 with n = :func:`substeps` (h, h_max) equal substeps hs = h/n; after
+        each substep the pressures are floored at p0 and the spool is held in its stroke.
+        Raises :class:`NonFiniteError` for a NaN/inf input or resulting state (the plant's
+        state is then left unchanged).
+        """
+        if not (math.isfinite(u) and math.isfinite(F_ext)):
+            bad_u = not math.isfinite(u)
+            raise NonFiniteError("u" if bad_u else "F_ext", u if bad_u else F_ext, t)
+        if h != self._h_cached:
+            if not (h > 0.0 and math.isfinite(h)):
+                raise NonFiniteError("step size h", h, t)
+            self._n_cached = substeps(h, self._h_max)
+            self._h_cached = h
+        n = self._n_cached
+        hs = h / n
+        hh = 0.5 * hs
+        hs6 = hs / 6.0
+        rhs = self._rhs
+        p0 = self._p0
+        xc = self.spool_command(u)
+        x, v, p1, p2 = self.x, self.v, self.p1, self.p2
+        if self._static:
+            lim = self._xv_lim
+            xv = lim if xc > lim else (-lim if xc < -lim else xc)
+            vxv = 0.0
+            for i in range(n):
+                ti = t + i * hs
+                tm = ti + hh
+                b1, c1, d1 = rhs(ti, x, v, p1, p2, xv, F_ext)
+                a2 = v + hh * b1
+                b2, c2, d2 = rhs(tm, x + hh * v, a2, p1 + hh * c1, p2 + hh * d1, xv, F_ext)
+                a3 = v + hh * b2
+                b3, c3, d3 = rhs(tm, x + hh * a2, a3, p1 + hh * c2, p2 + hh * d2, xv, F_ext)
+                a4 = v + hs * b3
+                b4, c4, d4 = rhs(ti + hs, x + hs * a3, a4, p1 + hs * c3, p2 + hs * d3, xv,
+                                 F_ext)
+                x = x + hs6 * (v + 2.0 * a2 + 2.0 * a3 + a4)
+                v = v + hs6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
+                p1 = p1 + hs6 * (c1 + 2.0 * c2 + 2.0 * c3 + c4)
+                p2 = p2 + hs6 * (d1 + 2.0 * d2 + 2.0 * d3 + d4)
+                if p1 < p0:
+                    p1 = p0
+                if p2 < p0:
+                    p2 = p0
+        else:
+            x, v, p1, p2, xv, vxv = self._advance_spool(t, n, hs, xc, F_ext)
+        total = x + v + p1 + p2 + xv + vxv
+        if total - total != 0.0:
+            for name, value in zip(STATE_NAMES, (x, v, p1, p2, xv, vxv), strict=True):
+                if not math.isfinite(value):
+                    raise NonFiniteError(name, value, t + h)
+        self.x, self.v, self.p1, self.p2, self.xv, self.vxv = x, v, p1, p2, xv, vxv
+        self.t = t + h
+        self.u = u
+        self.F_ext = F_ext
+        self._dirty = True
+
+    def _advance_spool(self, t: float, n: int, hs: float, xc: float,
+                       F_ext: float) -> tuple[float, ...]:
+        """RK4 over all six states for the second-order spool (``omega_v`` > 0)."""
+        rhs = self._rhs
+        p0, lim = self._p0, self._xv_lim
+        w2, two_zw = self._w2, self._two_zw
+        hh = 0.5 * hs
+        hs6 = hs / 6.0
+        x, v, p1, p2, xv, vxv = self.x, self.v, self.p1, self.p2, self.xv, self.vxv
+        for i in range(n):
+            ti = t + i * hs
+            tm = ti + hh
+            # stage 1
+            xe = lim if xv > lim else (-lim if xv < -lim else xv)
+            b1, c1, d1 = rhs(ti, x, v, p1, p2, xe, F_ext)
+            f1 = w2 * (xc - xv) - two_zw * vxv
+            # stage 2
+            a2 = v + hh * b1
+            e2 = vxv + hh * f1
+            s = xv + hh * vxv
+            xe = lim if s > lim else (-lim if s < -lim else s)
+            b2, c2, d2 = rhs(tm, x + hh * v, a2, p1 + hh * c1, p2 + hh * d1, xe, F_ext)
+            f2 = w2 * (xc - s) - two_zw * e2
+            # stage 3
+            a3 = v + hh * b2
+            e3 = vxv + hh * f2
+            s = xv + hh * e2
+            xe = lim if s > lim else (-lim if s < -lim else s)
+            b3, c3, d3 = rhs(tm, x + hh * a2, a3, p1 + hh * c2, p2 + hh * d2, xe, F_ext)
+            f3 = w2 * (xc - s) - two_zw * e3
+            # stage 4
+            a4 = v + hs * b3
+            e4 = vxv + hs * f3
+            s = xv + hs * e3
+            xe = lim if s > lim else (-lim if s < -lim else s)
+            b4, c4, d4 = rhs(ti + hs, x + hs * a3, a4, p1 + hs * c3, p2 + hs * d3, xe, F_ext)
+            f4 = w2 * (xc - s) - two_zw * e4
+            x = x + hs6 * (v + 2.0 * a2 + 2.0 * a3 + a4)
+            v = v + hs6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
+            p1 = p1 + hs6 * (c1 + 2.0 * c2 + 2.0 * c3 + c4)
+            p2 = p2 + hs6 * (d1 + 2.0 * d2 + 2.0 * d3 + d4)
+            xv = xv + hs6 * (vxv + 2.0 * e2 + 2.0 * e3 + e4)
+            vxv = vxv + hs6 * (f1 + 2.0 * f2 + 2.0 * f3 + f4)
+            if p1 < p0:
+                p1 = p0
+            if p2 < p0:
+                p2 = p0
+            if xv > lim:
+                xv = lim
+                if vxv > 0.0:
+                    vxv = 0.0
+            elif xv < -lim:
+                xv = -lim
+                if vxv < 0.0:
+                    vxv = 0.0
+        return x, v, p1, p2, xv, vxv
+
+    # ----------------------------------------------------------------------------------
+    def _refresh(self) -> None:
+        """Evaluate a, q1, q2, F_spring at the current state, time and last inputs."""
+        xe = self.static_spool(self.u) if self._static else self._clip_spool(self.xv)
+        a, _, _, q1, q2, fs = self._rhs(self.t, self.x, self.v, self.p1, self.p2, xe,
+                                        self.F_ext, True)
+        self._a, self._q1, self._q2, self._fs = a, q1, q2, fs
+        self._dirty = False
+
+    @property
+    def a(self) -> float:
+        """Piston acceleration at the current state, m/s2 (Eq. 1)."""
+        if self._dirty:
+            self._refresh()
+        return self._a
+
+    @property
+    def q1(self) -> float:
+        """Valve flow into chamber 1, m3/s (Eq. 2)."""
+        if self._dirty:
+            self._refresh()
+        return self._q1
+
+    @property
+    def q2(self) -> float:
+        """Valve flow out of chamber 2, m3/s (Eq. 2)."""
+        if self._dirty:
+            self._refresh()
+        return self._q2
+
+    @property
+    def F_spring(self) -> float:
+        """Force of the tension-spring disturbance, N (>= 0, opposes extension)."""
+        if self._dirty:
+            self._refresh()
+        return self._fs
+
+    @property
+    def pL(self) -> float:
+        """Load pressure p1 - eps p2, Pa (Eq. 7, eps = A2/A1)."""
+        return self.p1 - self._eps * self.p2

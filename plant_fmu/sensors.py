@@ -1,0 +1,72 @@
+"""Sensor model of the plant: additive Gaussian noise, then quantisation (seeded).
+
+Standard library only; bundled into ``EhssPlant.fmu`` as ``ehss_plant_core.sensors``.
+The generator is the standard library's ``random.Random(seed)`` (MT19937) and each noise
+sample is ``std * random.gauss(0.0, 1.0)``, drawn in the channel order x, p1, p2 and only
+for channels whose standard deviation is > 0, so one seed gives one sequence.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+
+__all__ = ["SensorModel", "quantise"]
+
+
+def quantise(y: float, res: float) -> float:
+    """``y`` rounded to the nearest multiple of ``res`` (halves up): res floor(y/res + 1/2).
+
+    ``res`` <= 0 means an ideal sensor (``y`` returned unchanged).
+    """
+    if res > 0.0:
+        return res * math.floor(y / res + 0.5)
+    return y
+
+
+class SensorModel:
+    """Position and pressure sensors: y_meas = quantise(y + std z, res), z ~ N(0, 1).
+
+    Units: ``x_res``, ``x_noise`` in m; ``p_res``, ``p_noise`` in Pa. ``seed`` is an integer.
+    After :meth:`sample` the attributes ``x_meas`` (m), ``p1_meas``, ``p2_meas`` (Pa) hold
+    the measurements.
+    """
+
+    def __init__(self, x_res: float = 0.0, x_noise: float = 0.0, p_res: float = 0.0,
+                 p_noise: float = 0.0, seed: int = 1) -> None:
+        self.x_res, self.x_noise = float(x_res), float(x_noise)
+        self.p_res, self.p_noise = float(p_res), float(p_noise)
+        self.seed = int(seed)
+        self.reset()
+
+    def reset(self) -> None:
+        """Re-seed the generator and clear the measurements."""
+        self._rng = random.Random(self.seed)
+        self._gauss = self._rng.gauss
+        self.x_meas = 0.0
+        self.p1_meas = 0.0
+        self.p2_meas = 0.0
+
+    def sample(self, x: float, p1: float, p2: float) -> None:
+        """Measure position ``x`` (m) and pressures ``p1``, ``p2`` (Pa)."""
+        g = self._gauss
+        if self.x_noise > 0.0:
+            x = x + self.x_noise * g(0.0, 1.0)
+        if self.p_noise > 0.0:
+            p1 = p1 + self.p_noise * g(0.0, 1.0)
+            p2 = p2 + self.p_noise * g(0.0, 1.0)
+        xr, pr = self.x_res, self.p_res
+        self.x_meas = xr * math.floor(x / xr + 0.5) if xr > 0.0 else x
+        self.p1_meas = pr * math.floor(p1 / pr + 0.5) if pr > 0.0 else p1
+        self.p2_meas = pr * math.floor(p2 / pr + 0.5) if pr > 0.0 else p2
+
+    def get_state(self) -> list:
+        """JSON-serialisable state: generator state and the last measurements."""
+        version, internal, gauss_next = self._rng.getstate()
+        return [version, list(internal), gauss_next, self.x_meas, self.p1_meas, self.p2_meas]
+
+    def set_state(self, state: list) -> None:
+        """Restore a state from :meth:`get_state` (so the noise sequence continues exactly)."""
+        version, internal, gauss_next, xm, p1m, p2m = state
+        self._rng.setstate((version, tuple(internal), gauss_next))
+        self.x_meas, self.p1_meas, self.p2_meas = float(xm), float(p1m), float(p2m)

@@ -1,0 +1,84 @@
+"""The worker-side run function: runner reuse, and every run fault turned into a record.
+
+These drive :func:`execute_run` in-process with a small backend that counts what happens to
+its runners; the real master on the real FMUs is exercised in ``test_sweep_cluster.py``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from orchestration.sweep.sampling import RunSpec
+from orchestration.sweep.store import STATUS_ERROR, STATUS_NAN, STATUS_OK
+from orchestration.sweep.worker import BackendResult, RunJob, execute_run
+
+
+@dataclass
+class CountingBackend:
+    """Opens numbered runners; ``mode`` of the overrides chooses how a run ends."""
+
+    key: str = "counting"
+    opened: list[int] = field(default_factory=list)
+    closed: list[int] = field(default_factory=list)
+
+    def cache_key(self) -> str:
+        return self.key
+
+    def open_runner(self) -> int:
+        self.opened.append(len(self.opened))
+        return self.opened[-1]
+
+    def run(self, runner: int, controller: str | None, overrides: dict) -> BackendResult:
+        mode = overrides["mode"]
+        if mode == "raise":
+            raise RuntimeError("fmi2DoStep returned fmi2Error\nat t = 0.1 s")
+        t = np.arange(10) * 1e-3
+        x = np.sin(t)
+        if mode == "nan":
+            x[4] = np.nan
+        frame = pd.DataFrame({"time": t, "plant.x": x})
+        return BackendResult(frame, {"rms_e": 1e-3, "runner": float(runner)},
+                             ok=(mode != "fail"), reason="stopped at t = 0.002 s")
+
+    def close_runner(self, runner: int) -> None:
+        self.closed.append(runner)
+
+
+def job(backend: CountingBackend, mode: str, decimate: int = 1) -> RunJob:
+    spec = RunSpec(run_id=f"id-{mode}", controller="asmc", overrides=(("mode", mode),),
+                   sample=0, point=0)
+    return RunJob(run=spec, backend=backend, decimate=decimate)
+
+
+def test_runner_is_opened_once_and_reused() -> None:
+    backend = CountingBackend(key="reuse")
+    outcomes = [execute_run(job(backend, "ok")) for _ in range(3)]
+    assert backend.opened == [0]
+    assert [o.record.runner_use for o in outcomes] == [1, 2, 3]
+    assert all(o.record.status == STATUS_OK and o.record.reason == "" for o in outcomes)
+    assert all(o.record.metrics["runner"] == 0.0 for o in outcomes)
+
+
+def test_each_fault_is_recorded_and_the_runner_replaced() -> None:
+    backend = CountingBackend(key="faults")
+    raised = execute_run(job(backend, "raise"))
+    assert raised.record.status == STATUS_ERROR
+    assert raised.record.reason == "RuntimeError: fmi2DoStep returned fmi2Error at t = 0.1 s"
+    nan = execute_run(job(backend, "nan"))
+    assert nan.record.status == STATUS_NAN
+    assert nan.record.reason.startswith("non-finite value in plant.x at t = 0.004 s")
+    failed = execute_run(job(backend, "fail"))
+    assert failed.record.status == STATUS_ERROR
+    assert failed.record.reason == "stopped at t = 0.002 s"
+    fine = execute_run(job(backend, "ok"))
+    assert fine.record.status == STATUS_OK
+    # every failure discarded its runner: four runs, four runners, three closed
+    assert backend.opened == [0, 1, 2, 3] and backend.closed == [0, 1, 2]
+
+
+def test_series_is_decimated_on_the_worker() -> None:
+    out = execute_run(job(CountingBackend(key="decimate"), "ok", decimate=3))
+    assert list(out.series["time"]) == list(np.arange(10)[::3] * 1e-3)
