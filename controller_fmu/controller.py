@@ -43,16 +43,16 @@ class ControllerConfig:
     dac_bits: int = 12                # 0 = ideal D/A
     estimator: int = 0
     # sliding mode (Eqs. 13, 18, 28)
-    c1: float = 1.17e6                # 1/s^2
-    c2: float = 840.0                 # 1/s
-    k_s: float = 1.55e-4              # V s^2/m
-    eta: float = 7.75e-3              # V  (= k_s sigma: same slope inside the layer)
+    c1: float = 9.7e5                 # 1/s^2
+    c2: float = 600.0                 # 1/s
+    k_s: float = 1.4e-4               # V s^2/m
+    eta: float = 7e-3                 # V  (= k_s sigma: same slope inside the layer)
     sigma: float = 50.0               # m/s^2
     # adaptation (Eq. 22)
     gamma1: float = 0.0
-    gamma2: float = 2.0
-    gamma3: float = 2e-4
-    gamma4: float = 5e-9
+    gamma2: float = 1.0
+    gamma3: float = 1e-6
+    gamma4: float = 1e-11
     # estimates: initial values and projection bounds (Eq. 27)
     phi1_0: float = _NOMINAL.initial[0]
     phi2_0: float = _NOMINAL.initial[1]
@@ -67,13 +67,14 @@ class ControllerConfig:
     phi3_max: float = _NOMINAL.maximum[2]
     phi4_max: float = _NOMINAL.maximum[3]
     # PID
-    Kp: float = 20.0                  # V/m
+    Kp: float = 10.0                  # V/m
     Ki: float = 100.0                 # V/(m s)
-    Kd: float = 0.1                   # V s/m
+    Kd: float = 0.0                   # V s/m  (velocity feedback does not damp the
+                                      #         hydraulic mode; see docs/controller.md)
     Tf: float = 2e-3                  # s
     Kff: float = 0.0                  # V s/m, velocity feed-forward (0 = off)
     # estimators 1 and 2
-    est_jerk_psd: float = 1e3         # m^2/s^5
+    est_jerk_psd: float = 1e2         # m^2/s^5
     est_x_res: float = 1e-5           # m, sensor resolution the filter assumes
     est_x_noise: float = 0.0          # m, sensor noise std the filter assumes
     # nominal Eq. (1) coefficients for estimator 2

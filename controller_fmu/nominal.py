@@ -164,14 +164,14 @@ def default_estimate_settings(nominal: ModelParameters) -> EstimateSettings:
     The bounds keep the closed loop stable rather than cover every plausible plant: the
     estimates enter u as state feedback (phi2_hat x2 is a positive velocity feedback,
     beta_hat multiplies the large c1 e2 + c2 e3), and a discrete-time eigenvalue check
-    of the default gains (docs/controller.md) on the linearised plant with phi2 from
-    0.57 to 0.78 V s/m and beta 0.77 .. 1.43 x nominal stays inside the unit circle for
-    phi2_hat in 0.5 .. 1.15 x, phi3_hat in 0 .. 10 x and beta_hat in 0.7 .. 1.15 x.
+    of the default gains (docs/controller.md, tests/test_controller_design.py) on the
+    linearised plant (flow gain of either direction, beta_e +/- 30 %) stays below 0.95
+    for phi2_hat in 0.5 .. 1.1 x, phi3_hat in 0 .. 10 x and beta_hat in 0.8 .. 1.2 x.
     phi1: nominal +/- 1 V/m (nominal is 0 when k = 0; gamma1 = 0 keeps it there).
     """
     phi1, phi2, phi3, beta = nominal.as_tuple()
     return EstimateSettings(
         initial=(phi1, phi2, phi3, beta),
-        minimum=(phi1 - 1.0, 0.5 * phi2, 0.0, 0.7 * beta),
-        maximum=(phi1 + 1.0, 1.15 * phi2, 10.0 * phi3, 1.15 * beta),
+        minimum=(phi1 - 1.0, 0.5 * phi2, 0.0, 0.8 * beta),
+        maximum=(phi1 + 1.0, 1.1 * phi2, 10.0 * phi3, 1.2 * beta),
     )

@@ -21,6 +21,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "orchestration.commands.validate",
     "orchestration.commands.info",
     "orchestration.commands.sweep",
+    "orchestration.commands.export_ssp",
     "orchestration.commands.tune",
     "orchestration.commands.study",
 )

@@ -27,7 +27,7 @@ class ProgressBar(Observer):
         from tqdm import tqdm
 
         self.bar = tqdm(total=n_steps, desc=self.label, unit="step", delay=self.delay,
-                        file=sys.stderr, leave=False, mininterval=0.2)
+                        file=sys.stderr, leave=False, mininterval=0.2, disable=None)
 
     def on_chunk(self, k_done: int, record: np.ndarray) -> None:
         self.bar.update(k_done - self.bar.n)

@@ -26,11 +26,13 @@ from orchestration.fmu_check import FmuInfo, check_system, sha256_of
 from orchestration.observers import RealtimePacer
 from orchestration.stepping import (
     GAUSS_SEIDEL,
+    JACOBI,
     ComponentStep,
     Observer,
     SimulationError,
     initial_get,
     run_steps,
+    void_pointer_function,
 )
 from orchestration.system import SystemStructure
 
@@ -193,12 +195,14 @@ class Runner:
         for sampled in inputs:
             targets.setdefault(sampled.component, []).extend(sampled.variables)
         check_system(system, action_targets=targets, context=self.context)
-        columns, comps, record_cols = self._plan(system, inputs, record)
-        n_steps = len(times) - 1
-        matrix = np.zeros((n_steps + 1, len(columns)))
-        status, message, rows = OK, "", n_steps + 1
+        status, message = OK, ""
         pacer = RealtimePacer(times, realtime) if realtime else None
         wall = 0.0
+        n_steps = len(times) - 1
+        columns, comps, record_cols = self._plan(system, inputs, record, algorithm)
+        rows = n_steps + 1
+        matrix = np.zeros((rows, len(columns)))
+        self.prefill(matrix, comps, inputs)
         try:
             self._initialise(system, comps, inputs, float(times[0]), float(times[-1]))
             initial_get(comps, matrix)
@@ -232,8 +236,24 @@ class Runner:
             log={n: list(i.messages) for n, i in self.instances.items()},
             overruns=pacer.overruns if pacer else 0)
 
+    def prepare(self, system: SystemStructure, inputs: Sequence[SampledInputs],
+                times: np.ndarray, algorithm: str = GAUSS_SEIDEL,
+                record: Sequence[str] | None = None
+                ) -> tuple[list[str], list[ComponentStep], np.ndarray]:
+        """Plan, fill the scenario inputs, initialise and get row 0 (for benchmarks).
+
+        Returns (column names, step plans, record matrix) ready for
+        :func:`orchestration.stepping.run_steps`. :meth:`simulate` does the same itself.
+        """
+        columns, comps, _ = self._plan(system, inputs, record, algorithm)
+        matrix = np.zeros((len(times), len(columns)))
+        self.prefill(matrix, comps, inputs)
+        self._initialise(system, comps, inputs, float(times[0]), float(times[-1]))
+        initial_get(comps, matrix)
+        return columns, comps, matrix
+
     def _plan(self, system: SystemStructure, inputs: Sequence[SampledInputs],
-              record: Sequence[str] | None
+              record: Sequence[str] | None, algorithm: str = GAUSS_SEIDEL
               ) -> tuple[list[str], list[ComponentStep], list[int]]:
         """Columns of the record matrix, the per-component step plans, recorded columns."""
         order = system.stepping_order()
@@ -256,44 +276,56 @@ class Runner:
         connected = {(c.source, c.source_var) for c in system.connections}
         columns: list[str] = []
         record_cols: list[int] = []
-        outs: dict[str, list[str]] = {}
+        blocks: dict[str, tuple[int, list[str], int, list[str]]] = {}
         for name in order:
-            outs[name] = [v for v in known_outputs[name]
-                          if wanted is None or f"{name}.{v}" in wanted
-                          or (name, v) in connected]
-            for v in outs[name]:
+            act_vars = [v for s in inputs if s.component == name for v in s.variables]
+            in_names = act_vars + [c.target_var for c in system.connections
+                                   if c.target == name]
+            in_col = len(columns)
+            columns.extend(f"{name}.{v}" for v in in_names)
+            outs = [v for v in known_outputs[name]
+                    if wanted is None or f"{name}.{v}" in wanted or (name, v) in connected]
+            out_col = len(columns)
+            for v in outs:
                 if wanted is None or f"{name}.{v}" in wanted:
                     record_cols.append(len(columns))
                 columns.append(f"{name}.{v}")
-        out_bufs = {n: (ctypes.c_double * len(outs[n]))() for n in order}
+            blocks[name] = (in_col, in_names, out_col, outs)
+        n_cols = len(columns)
+        position = {name: i for i, name in enumerate(order)}
         steps = []
-        offset = 0
         for name in order:
             inst = self.instances[name]
-            sampled = [s for s in inputs if s.component == name]
-            act_vars = [v for s in sampled for v in s.variables]
-            actions = (np.ascontiguousarray(np.hstack([s.values for s in sampled]))
-                       if sampled else np.zeros((len(columns), 0)))
+            in_col, in_names, out_col, outs = blocks[name]
+            n_act = sum(len(s.variables) for s in inputs if s.component == name)
             links = []
-            in_names = list(act_vars)
-            for conn in system.connections:
-                if conn.target != name:
-                    continue
-                links.append((len(in_names), out_bufs[conn.source],
-                              outs[conn.source].index(conn.source_var)))
-                in_names.append(conn.target_var)
+            for idx, conn in enumerate(c for c in system.connections if c.target == name):
+                src_in, _, src_out, src_outs = blocks[conn.source]
+                stepped = algorithm != JACOBI and position[conn.source] < position[name]
+                links.append((in_col + n_act + idx, src_out + src_outs.index(conn.source_var)
+                              + (n_cols if stepped else 0)))
             fn = inst.slave._functions
             in_vrs = (ctypes.c_uint * len(in_names))(*[self._vr(name, v)[0] for v in in_names])
-            out_vrs = (ctypes.c_uint * len(outs[name]))(
-                *[self._vr(name, v)[0] for v in outs[name]])
+            out_vrs = (ctypes.c_uint * len(outs))(*[self._vr(name, v)[0] for v in outs])
             steps.append(ComponentStep(
-                name=name, handle=inst.slave.component, set_real=fn["fmi2SetReal"],
-                do_step=fn["fmi2DoStep"], get_real=fn["fmi2GetReal"], in_vrs=in_vrs,
-                in_buf=(ctypes.c_double * len(in_names))(), n_actions=len(act_vars),
-                actions=actions, links=links, out_vrs=out_vrs, out_buf=out_bufs[name],
-                record_offset=offset, messages=inst.messages))
-            offset += len(outs[name])
+                name=name, handle=inst.slave.component,
+                set_real=void_pointer_function(fn["fmi2SetReal"]), do_step=fn["fmi2DoStep"],
+                get_real=void_pointer_function(fn["fmi2GetReal"]), in_vrs=in_vrs,
+                n_in=len(in_names), in_col=in_col, out_vrs=out_vrs, n_out=len(outs),
+                out_col=out_col, links=links, messages=inst.messages))
         return columns, steps, record_cols
+
+    @staticmethod
+    def prefill(matrix: np.ndarray, comps: Sequence[ComponentStep],
+                inputs: Sequence[SampledInputs]) -> None:
+        """Copy the scenario inputs into their record columns (all rows), once per run."""
+        for comp in comps:
+            col = comp.in_col
+            for sampled in inputs:
+                if sampled.component == comp.name:
+                    width = len(sampled.variables)
+                    matrix[:, col:col + width] = sampled.values
+                    col += width
 
     def _initialise(self, system: SystemStructure, comps: Sequence[ComponentStep],
                     inputs: Sequence[SampledInputs], start: float, stop: float) -> None:

@@ -89,6 +89,7 @@ FORCE = sch.Tagged(variants={
 
 ACCEPTANCE = sch.Table(fields={
     "name": sch.String(), "signal": sch.String(), "metric": sch.String(),
+    "controllers": sch.Array(item=sch.String(choices=tuple(CONTROLLER_ALGORITHMS))),
     "after": sch.Number(lo=0.0, default=0.0), "before": sch.Number(lo=0.0, allow_inf=True),
     "max_abs": sch.Number(lo=0.0), "min": sch.Number(), "max": sch.Number()})
 
@@ -339,7 +340,9 @@ def _resolve(data: dict[str, Any], label: str, base: Path, problems: list[str]) 
         controller_fmu=fmu_path("controller", "EhssController.fmu"),
         plant_name_map=dict(fmus["plant_name_map"]),
         controller_name_map=dict(fmus["controller_name_map"]),
-        acceptance=list(data["acceptance"]), base_dir=base, resolved=data)
+        acceptance=[rule for rule in data["acceptance"]
+                    if algo in rule.get("controllers", CONTROLLER_ALGORITHMS)],
+        base_dir=base, resolved=data)
 
 
 def _plant_set(name: str, problems: list[str]) -> dict[str, Any]:

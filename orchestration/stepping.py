@@ -15,9 +15,11 @@ after initialisation, row k + 1 after ``doStep(t_k, h)``) and every scenario-dri
 as set for the step that starts at t_k.
 
 Per step each FMU gets exactly one ``fmi2SetReal`` (scenario inputs then connected inputs,
-one contiguous buffer), one ``fmi2DoStep`` and one ``fmi2GetReal`` (connected and recorded
-outputs), into ctypes buffers allocated once; the ctypes functions are called directly
-(fmpy's wrappers allocate per call). Gauss-Seidel (default) steps the components in order,
+one contiguous block of the record row) and one ``fmi2DoStep`` and one ``fmi2GetReal``
+(connected and recorded outputs, written straight into the next record row); the raw C
+functions are called with integer addresses (fmpy's wrappers allocate per call), and the
+only per-step copies are the connections, cell to cell within the record matrix.
+Gauss-Seidel (default) steps the components in order,
 each reading the outputs its predecessors produced in this step; Jacobi sets every input
 from the outputs at t_k first, then steps all, then gets all.
 """
@@ -54,16 +56,20 @@ class SimulationError(Exception):
 class ComponentStep:
     """The resolved per-step work of one component (built once per run).
 
+    The record matrix holds, per component, a block of input columns (scenario inputs
+    first, then connected inputs) and a block of output columns. ``fmi2SetReal`` reads the
+    input block of row k directly and ``fmi2GetReal`` writes the output block of row k + 1
+    directly (the FMI functions are re-typed to take addresses), so no values are copied
+    besides the connections.
+
     Attributes:
         name: component name (for messages).
         handle: the fmi2Component pointer.
-        set_real, do_step, get_real: the raw ctypes FMI functions.
-        in_vrs, in_buf: value references and values of every Real input set each step;
-            the first ``n_actions`` come from ``actions``, the rest from connections.
-        actions: float64 array (n_steps + 1, n_actions), row k = scenario inputs at t_k.
-        links: (input index, source output buffer, source output index) per connection.
-        out_vrs, out_buf: value references and values got after each step.
-        record_offset: column of ``out_buf[0]`` in the record matrix.
+        set_real, do_step, get_real: the raw FMI functions (set/get take void pointers).
+        in_vrs, n_in, in_col: value references, count and first record column of the inputs.
+        out_vrs, n_out, out_col: the same for the outputs got after each step.
+        links: per connection (input column, source output column + n_columns if the
+            source has already stepped in this step (Gauss-Seidel), else + 0).
         messages: the FMU's log messages (filled by the logger callback).
     """
 
@@ -73,14 +79,24 @@ class ComponentStep:
     do_step: Callable
     get_real: Callable
     in_vrs: ctypes.Array
-    in_buf: ctypes.Array
-    n_actions: int
-    actions: np.ndarray
-    links: list[tuple[int, ctypes.Array, int]]
+    n_in: int
+    in_col: int
     out_vrs: ctypes.Array
-    out_buf: ctypes.Array
-    record_offset: int
+    n_out: int
+    out_col: int
+    links: list[tuple[int, int]]
     messages: list[str] = field(default_factory=list)
+
+
+def void_pointer_function(function: Callable) -> Callable:
+    """The C function ``function`` (int f(handle, vrs*, size_t, double*)) with void* args.
+
+    Lets the loop pass plain integer addresses into the record matrix without building
+    a ctypes pointer object per call.
+    """
+    proto = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t,
+                             ctypes.c_void_p)
+    return proto(ctypes.cast(function, ctypes.c_void_p).value)
 
 
 def time_grid(n_steps: int, step_num: int, step_den: int, start: float = 0.0) -> np.ndarray:
@@ -116,23 +132,26 @@ def _status_failure(comp: ComponentStep, call: str, status: int, t: float,
 
 def _check_nan(record: np.ndarray, k_from: int, k_to: int, times: np.ndarray,
                columns: Sequence[str]) -> None:
+    """Raise at the first row in k_from..k_to with a NaN output (inputs are copies)."""
     block = record[k_from:k_to + 1]
     bad = np.isnan(block)
     if bad.any():
-        row, col = np.argwhere(bad)[0]
-        k = k_from + int(row)
-        raise SimulationError(f"{columns[col]} is NaN at t = {times[k]:.6g} s", float(times[k]), k)
+        rows, cols = np.nonzero(bad)
+        first = rows == rows[0]
+        named = [columns[c] for c in cols[first]] if columns else [str(c) for c in cols[first]]
+        k = k_from + int(rows[0])
+        raise SimulationError(f"{', '.join(named)} is NaN at t = {times[k]:.6g} s",
+                              float(times[k]), k)
 
 
 def initial_get(components: Sequence[ComponentStep], record: np.ndarray) -> None:
-    """Fill record row 0 with the outputs after initialisation (and inputs at t_0)."""
-    row_addr = record.ctypes.data
+    """Fill the output columns of record row 0 with the values after initialisation."""
+    base = record.ctypes.data
     for comp in components:
-        status = comp.get_real(comp.handle, comp.out_vrs, len(comp.out_vrs), comp.out_buf)
+        status = comp.get_real(comp.handle, ctypes.addressof(comp.out_vrs), comp.n_out,
+                               base + comp.out_col * _DOUBLE)
         if status > 1:
             raise _status_failure(comp, "fmi2GetReal", status, 0.0, 0)
-        ctypes.memmove(row_addr + comp.record_offset * _DOUBLE, comp.out_buf,
-                       len(comp.out_buf) * _DOUBLE)
 
 
 def run_steps(components: Sequence[ComponentStep], record: np.ndarray, times: np.ndarray,
@@ -141,20 +160,21 @@ def run_steps(components: Sequence[ComponentStep], record: np.ndarray, times: np
               pace: Callable[[int], None] | None = None) -> int:
     """Run steps 0 .. n_steps - 1, writing record rows 1 .. n_steps; return steps done.
 
-    ``pace(k)``, if given, is called after every step (real-time pacing); otherwise the
-    loop runs free. Raises :class:`SimulationError` on an FMU error status or a NaN (rows
-    before the failure are valid; ``SimulationError.rows`` is the number of valid rows).
+    ``record`` must be C-contiguous float64 with the scenario inputs already in their
+    columns for every row. ``pace(k)``, if given, is called after every step (real-time
+    pacing). Raises :class:`SimulationError` on an FMU error status or a NaN (rows before
+    the failure are valid; ``SimulationError.rows`` is the number of valid rows).
     """
     n_steps = len(times) - 1
-    row_bytes = record.shape[1] * _DOUBLE
+    n_cols = record.shape[1]
+    row_bytes = n_cols * _DOUBLE
     base = record.ctypes.data
-    memmove = ctypes.memmove
+    cells = (ctypes.c_double * record.size).from_address(base)
     jacobi = algorithm == JACOBI
     plan = tuple(
-        (c, c.handle, c.set_real, c.do_step, c.get_real, c.in_vrs, len(c.in_vrs), c.in_buf,
-         c.actions.ctypes.data if c.n_actions else 0, c.n_actions * _DOUBLE,
-         tuple(c.links), c.out_vrs, len(c.out_vrs), c.out_buf, c.record_offset * _DOUBLE,
-         len(c.out_buf) * _DOUBLE)
+        (c, c.handle, c.set_real, c.do_step, c.get_real, ctypes.addressof(c.in_vrs), c.n_in,
+         c.in_col * _DOUBLE, tuple(c.links), ctypes.addressof(c.out_vrs), c.n_out,
+         c.out_col * _DOUBLE)
         for c in components)
     for obs in observers:
         obs.on_start(n_steps)
@@ -165,48 +185,42 @@ def run_steps(components: Sequence[ComponentStep], record: np.ndarray, times: np
             k_end = min(k_start + CHUNK_STEPS, n_steps)
             for k in range(k_start, k_end):
                 t = tlist[k]
-                row_next = base + (k + 1) * row_bytes
+                r0 = k * n_cols
+                row = base + k * row_bytes
+                row_next = row + row_bytes
                 if jacobi:
-                    for (comp, h, set_real, _ds, _gr, in_vrs, n_in, in_buf, act_addr,
-                         act_bytes, links, _ov, _no, _ob, _off, _ob_bytes) in plan:
-                        if act_bytes:
-                            memmove(in_buf, act_addr + k * act_bytes, act_bytes)
-                        for i, src, j in links:
-                            in_buf[i] = src[j]
+                    for (comp, h, set_real, _ds, _gr, in_vrs, n_in, in_off, links, _ov, _no,
+                         _oo) in plan:
+                        for i, j in links:
+                            cells[r0 + i] = cells[r0 + j]
                         if n_in:
-                            status = set_real(h, in_vrs, n_in, in_buf)
+                            status = set_real(h, in_vrs, n_in, row + in_off)
                             if status > 1:
                                 raise _status_failure(comp, "fmi2SetReal", status, t, k + 1)
                     for entry in plan:
                         status = entry[3](entry[1], t, step, 1)
-                        comp = entry[0]
                         if status > 1:
-                            raise _status_failure(comp, "fmi2DoStep", status, t, k + 1)
-                    for (comp, h, _sr, _ds, get_real, _iv, _ni, _ib, _aa, _ab, _l, out_vrs,
-                         n_out, out_buf, off, ob_bytes) in plan:
-                        status = get_real(h, out_vrs, n_out, out_buf)
+                            raise _status_failure(entry[0], "fmi2DoStep", status, t, k + 1)
+                    for (comp, h, _sr, _ds, get_real, _iv, _ni, _io, _l, out_vrs, n_out,
+                         out_off) in plan:
+                        status = get_real(h, out_vrs, n_out, row_next + out_off)
                         if status > 1:
                             raise _status_failure(comp, "fmi2GetReal", status, t, k + 1)
-                        memmove(row_next + off, out_buf, ob_bytes)
                 else:
-                    for (comp, h, set_real, do_step, get_real, in_vrs, n_in, in_buf,
-                         act_addr, act_bytes, links, out_vrs, n_out, out_buf, off,
-                         ob_bytes) in plan:
-                        if act_bytes:
-                            memmove(in_buf, act_addr + k * act_bytes, act_bytes)
-                        for i, src, j in links:
-                            in_buf[i] = src[j]
+                    for (comp, h, set_real, do_step, get_real, in_vrs, n_in, in_off, links,
+                         out_vrs, n_out, out_off) in plan:
+                        for i, j in links:
+                            cells[r0 + i] = cells[r0 + j]
                         if n_in:
-                            status = set_real(h, in_vrs, n_in, in_buf)
+                            status = set_real(h, in_vrs, n_in, row + in_off)
                             if status > 1:
                                 raise _status_failure(comp, "fmi2SetReal", status, t, k + 1)
                         status = do_step(h, t, step, 1)
                         if status > 1:
                             raise _status_failure(comp, "fmi2DoStep", status, t, k + 1)
-                        status = get_real(h, out_vrs, n_out, out_buf)
+                        status = get_real(h, out_vrs, n_out, row_next + out_off)
                         if status > 1:
                             raise _status_failure(comp, "fmi2GetReal", status, t, k + 1)
-                        memmove(row_next + off, out_buf, ob_bytes)
                 if pace is not None:
                     pace(k + 1)
             _check_nan(record, k_start + 1, k_end, times, columns)
@@ -245,28 +259,27 @@ def run_steps_profiled(components: Sequence[ComponentStep], record: np.ndarray,
     """
     clock = time.perf_counter
     prof = StepProfile()
-    row_bytes = record.shape[1] * _DOUBLE
+    n_cols = record.shape[1]
     base = record.ctypes.data
+    cells = (ctypes.c_double * record.size).from_address(base)
     n_steps = len(times) - 1
     tlist = times.tolist()
     for k in range(n_steps):
         t = tlist[k]
+        r0 = k * n_cols
         for c in components:
-            if c.n_actions:
-                ctypes.memmove(c.in_buf, c.actions.ctypes.data + k * c.n_actions * _DOUBLE,
-                               c.n_actions * _DOUBLE)
-            for i, src, j in c.links:
-                c.in_buf[i] = src[j]
+            for i, j in c.links:
+                cells[r0 + i] = cells[r0 + j]
             t0 = clock()
-            c.set_real(c.handle, c.in_vrs, len(c.in_vrs), c.in_buf)
+            c.set_real(c.handle, ctypes.addressof(c.in_vrs), c.n_in,
+                       base + (r0 + c.in_col) * _DOUBLE)
             t1 = clock()
             c.do_step(c.handle, t, step, 1)
             t2 = clock()
-            c.get_real(c.handle, c.out_vrs, len(c.out_vrs), c.out_buf)
+            c.get_real(c.handle, ctypes.addressof(c.out_vrs), c.n_out,
+                       base + (r0 + n_cols + c.out_col) * _DOUBLE)
             t3 = clock()
             prof.do_step += t2 - t1
             prof.other_fmi += (t1 - t0) + (t3 - t2)
-            ctypes.memmove(base + (k + 1) * row_bytes + c.record_offset * _DOUBLE, c.out_buf,
-                           len(c.out_buf) * _DOUBLE)
     prof.steps = n_steps
     return prof

@@ -17,8 +17,7 @@ from ehss_plant_core.parameters import (
 )
 from ehss_plant_core.physics import HydraulicPlant, NonFiniteError
 from ehss_plant_core.sensors import SensorModel
-from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability
-from pythonfmu import Integer, Real
+from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real
 from pythonfmu.enums import Fmi2Status
 
 #: SI base-unit exponents of every unit the FMU uses (FMI 2.0 <UnitDefinitions>).

@@ -123,7 +123,7 @@ class PlantParameters:
     v0: float = 0.0           #: initial velocity, m/s
     p1_0: float = _P1_0       #: initial chamber 1 pressure, Pa (null_pressures)
     p2_0: float = _P2_0       #: initial chamber 2 pressure, Pa (null_pressures)
-    h_max: float = 1.0e-3     #: largest RK4 substep, s (one substep per 1 ms step)
+    h_max: float = 5.0e-4     #: largest RK4 substep, s (two substeps per 1 ms step)
 
     # -------------------------------------------------------------------------------------
     def spool_limit(self) -> float:

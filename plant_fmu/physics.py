@@ -23,7 +23,8 @@ from collections.abc import Callable, Sequence
 
 from .parameters import PlantParameters
 
-__all__ = ["STATE_NAMES", "HydraulicPlant", "NonFiniteError", "make_rhs", "substeps"]
+__all__ = ["MAX_SUBSTEPS", "RK4_STABLE_HL", "STATE_NAMES", "HydraulicPlant", "NonFiniteError",
+           "make_rhs", "stiff_substeps", "substeps"]
 
 #: Names of the state vector components, in order.
 STATE_NAMES: tuple[str, ...] = ("x", "v", "p1", "p2", "xv", "vxv")
@@ -41,6 +42,26 @@ def substeps(h: float, h_max: float) -> int:
     """Number n of equal RK4 substeps for a step h (s): ceil(h/h_max - 1e-9), at least 1."""
     n = math.ceil(h / h_max - 1e-9)
     return n if n > 1 else 1
+
+
+#: RK4's stability bound used on the real axis (the exact limit is about 2.785).
+RK4_STABLE_HL = 2.0
+#: Largest number of substeps per step (a cap against a runaway stiffness estimate).
+MAX_SUBSTEPS = 10000
+
+
+def stiff_substeps(h: float, lam: float) -> int:
+    """Substeps needed so that hs * lam <= RK4_STABLE_HL: ceil(h*lam/RK4_STABLE_HL - 1e-9).
+
+    ``lam`` (1/s) bounds the pressure dynamics' fastest rate, see
+    :meth:`HydraulicPlant.pressure_stiffness`. Capped at :data:`MAX_SUBSTEPS`.
+    """
+    n = h * lam / RK4_STABLE_HL
+    if n <= 1.0:
+        return 1
+    if n >= MAX_SUBSTEPS:
+        return MAX_SUBSTEPS
+    return math.ceil(n - 1e-9)
 
 
 RHS = Callable[..., tuple]
@@ -155,6 +176,12 @@ class HydraulicPlant:
         self._eps = p.A2 / p.A1
         self._h_cached = -1.0
         self._n_cached = 1
+        # bound of the pressure rates' sensitivity: beta_e (kq |xe| g_max + Ci + Ce) / V
+        self._beta = p.beta_e
+        self._kq_g = (p.Cd * p.w * math.sqrt(2.0 / p.rho) * (1.25 / math.sqrt(p.dp_lam))
+                      if p.dp_lam > 0.0 else 0.0)
+        self._leak_sum = p.Ci + p.Ce
+        self._V10, self._A1, self._V20, self._A2 = p.V10, p.A1, p.V20, p.A2
         self.reset()
 
     # ----------------------------------------------------------------------------------
@@ -165,6 +192,7 @@ class HydraulicPlant:
         self.x, self.v, self.p1, self.p2 = p.x0, p.v0, p.p1_0, p.p2_0
         self.xv, self.vxv = 0.0, 0.0
         self.u, self.F_ext = 0.0, 0.0
+        self.last_substeps = 0
         self._dirty = True
 
     @property
@@ -211,12 +239,31 @@ class HydraulicPlant:
         dvxv = self._w2 * (self.spool_command(u) - y[4]) - self._two_zw * y[5]
         return [y[1], a, dp1, dp2, y[5], dvxv]
 
+    def pressure_stiffness(self, x: float, xe_abs: float) -> float:
+        """Upper bound (1/s) of |d(dp_i/dt)/dp_i| at position ``x`` and opening ``xe_abs``.
+
+        The regularised root's slope is at most g_max = 1.25/sqrt(dp_lam) (at zero drop),
+        so lam = beta_e (kq xe_abs g_max + Ci + Ce) / min(V1, V2). It is large when the
+        valve is wide open; a drop near zero (an open valve stalled against a load or an
+        end stop) reaches it, so the RK4 substeps are shortened to keep hs lam <= 2
+        (:func:`stiff_substeps`). With dp_lam = 0 (pure square-root law, unbounded slope)
+        the orifice term is left out and only h_max limits the substep.
+        """
+        V1 = self._V10 + self._A1 * x
+        V2 = self._V20 - self._A2 * x
+        V = V1 if V1 < V2 else V2
+        if V <= 0.0:
+            return math.inf
+        return self._beta * (self._kq_g * xe_abs + self._leak_sum) / V
+
     # ----------------------------------------------------------------------------------
     def advance(self, t: float, h: float, u: float, F_ext: float) -> None:
         """Integrate from ``t`` to ``t + h`` (s) with inputs ``u`` (V), ``F_ext`` (N) held.
 
-        Classical RK4 with n = :func:`substeps` (h, h_max) equal substeps hs = h/n; after
-        each substep the pressures are floored at p0 and the spool is held in its stroke.
+        Classical RK4 with n equal substeps hs = h/n, n = max(:func:`substeps` (h, h_max),
+        :func:`stiff_substeps` (h, :meth:`pressure_stiffness`)) (kept in ``last_substeps``);
+        after each substep the pressures are floored at p0 and the spool is held in its
+        stroke.
         Raises :class:`NonFiniteError` for a NaN/inf input or resulting state (the plant's
         state is then left unchanged).
         """
@@ -228,18 +275,30 @@ class HydraulicPlant:
                 raise NonFiniteError("step size h", h, t)
             self._n_cached = substeps(h, self._h_max)
             self._h_cached = h
+        xc = self.spool_command(u)
+        x, v, p1, p2 = self.x, self.v, self.p1, self.p2
+        lim = self._xv_lim
+        if self._static:
+            xv = lim if xc > lim else (-lim if xc < -lim else xc)
+            vxv = 0.0
+            xe_abs = xv if xv >= 0.0 else -xv
+        else:
+            xe_abs = abs(self.xv) + abs(self.vxv) * h
+            if abs(xc) > xe_abs:
+                xe_abs = abs(xc)
+            if xe_abs > lim:
+                xe_abs = lim
         n = self._n_cached
+        n_stiff = stiff_substeps(h, self.pressure_stiffness(x, xe_abs))
+        if n_stiff > n:
+            n = n_stiff
+        self.last_substeps = n
         hs = h / n
         hh = 0.5 * hs
         hs6 = hs / 6.0
         rhs = self._rhs
         p0 = self._p0
-        xc = self.spool_command(u)
-        x, v, p1, p2 = self.x, self.v, self.p1, self.p2
         if self._static:
-            lim = self._xv_lim
-            xv = lim if xc > lim else (-lim if xc < -lim else xc)
-            vxv = 0.0
             for i in range(n):
                 ti = t + i * hs
                 tm = ti + hh

@@ -12,6 +12,7 @@ from orchestration.study.claims import CLAIMS, evaluate_claims
 from orchestration.study.layout import (
     CONTROLLERS,
     EXPERIMENTS,
+    chain_path,
     manifest_path,
     metrics_path,
     read_json,
@@ -126,6 +127,16 @@ def write_synthetic_study(root: Path) -> None:
                  for p, f in (("nominal", 1.0), ("beta_e", 0.7), ("beta_e", 1.3),
                               ("m", 0.7), ("m", 1.3))],
     })
+    write_json(chain_path(root), {
+        "experiment": "no_load", "horizon_s": 4.0, "param_sets": ["paper"],
+        "variants": ["as tuned", "ideal D/A"],
+        "overrides": {"as tuned": {"controller": {}, "plant": {}},
+                      "ideal D/A": {"controller": {"dac_bits": 0}, "plant": {}}},
+        "rows": [{"param_set": "paper", "controller": c, "variant": v, "status": "ok",
+                  "max_abs_e_after": 1e-4 * (i + 1) * (j + 2), "rms_e_after": 1e-4}
+                 for i, c in enumerate(CONTROLLERS)
+                 for j, v in enumerate(("as tuned", "ideal D/A"))],
+    })
     write_json(manifest_path(root), {
         "horizon_s": 4.0, "step_s": 1e-3, "t_transient": 1.0,
         "param_sets": {"paper": {"parameters": PARAMS, "description": "printed"},
@@ -170,6 +181,16 @@ def check_report_against_files(root: Path) -> int:
             col = "nominal" if f["parameter"] == "nominal" else f"{f['parameter']} x{f['factor']:g}"
             want = fmt_mm(f["max_abs_e_after"]) if f["status"] == "ok" else "failed"
             assert row[col].startswith(want), (col, row[col], want)
+    if chain_path(root).exists():
+        chain = read_json(chain_path(root))
+        chain_rows = [r for t in tables for r in t
+                      if any(k.endswith(": max abs e (mm)") for k in r)]
+        assert len(chain_rows) == len(chain["param_sets"]) * len(CONTROLLERS)
+        for f in chain["rows"]:
+            row = next(r for r in chain_rows
+                       if r["param set"] == f["param_set"] and r["controller"] == f["controller"])
+            want = fmt_mm(f["max_abs_e_after"]) if f["status"] == "ok" else "failed"
+            assert row[f"{f['variant']}: max abs e (mm)"] == want
     return len(metric_rows)
 
 

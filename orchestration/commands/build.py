@@ -26,4 +26,10 @@ def run(args: argparse.Namespace) -> int:
     for builder in (build_plant, build_controller):
         path = builder(out)
         print(f"built {path}")
+    # --- issue 5 (SSP/interop): the native C plant and its renamed vendor variant -------
+    from plant_fmu.native.build import build_all as build_native
+
+    for path in build_native(out):
+        print(f"built {path}")
+    # --- end issue 5 --------------------------------------------------------------------
     return 0

@@ -18,6 +18,7 @@ from orchestration.errors import UserInputError
 #: ``(path, args)`` and returning the exit status. The SSP import adds ``".ssp"`` here.
 RUN_HANDLERS: dict[str, str] = {
     ".toml": "orchestration.commands.run:run_scenario_file",
+    ".ssp": "orchestration.ssp.run_ssp:run_ssp_file",
 }
 
 

@@ -27,6 +27,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--param-sets", default="paper,realistic_valve",
                    help="comma-separated parameter sets (default paper,realistic_valve)")
     p.add_argument("--no-robustness", action="store_true", help="skip the robustness table")
+    p.add_argument("--preset-dir", type=Path, default=None,
+                   help="folder of the tuned presets (default scenarios/presets)")
     p.add_argument("--fmu-dir", type=Path, default=None,
                    help="folder with EhssPlant.fmu and EhssController.fmu (default fmus/)")
     p.add_argument("--quiet", action="store_true")
@@ -49,8 +51,9 @@ def run(args: argparse.Namespace) -> int:
     horizon = args.horizon if args.horizon is not None else (2.0 if args.short else None)
     if horizon is not None and horizon <= 1.0:
         raise UserInputError(f"--horizon: expected more than the 1 s transient, got {horizon}")
+    extra = {"preset_dir": args.preset_dir} if args.preset_dir else {}
     options = StudyOptions(horizon=horizon, param_sets=sets,
-                           robustness=not args.no_robustness)
+                           robustness=not args.no_robustness, **extra)
     log = (lambda _m: None) if args.quiet else print
     with StudySession(args.fmu_dir) as session:
         report = run_study(args.output, options, session=session, log=log)

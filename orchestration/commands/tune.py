@@ -43,8 +43,8 @@ def run(args: argparse.Namespace) -> int:
     from orchestration.study.presets import tune_to_preset
     from orchestration.study.simulate import StudySession
 
-    if args.population < 4:
-        raise UserInputError(f"--population: expected at least 4, got {args.population}")
+    if args.population < 5:
+        raise UserInputError(f"--population: expected at least 5, got {args.population}")
     if args.generations < 0:
         raise UserInputError(f"--generations: expected >= 0, got {args.generations}")
     if args.horizon <= 0:

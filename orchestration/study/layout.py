@@ -6,6 +6,7 @@
     DIR/metrics/<set>/<experiment>/<ctrl>.json   one run's metrics (SI), bounds, preset
     DIR/series/<set>__<experiment>__<ctrl>.npz   that run's recorded series (for figures)
     DIR/robustness.json                     max |e| with parameters 30 % off nominal
+    DIR/measurement_chain.json              max |e| with the D/A and the sensor changed
     DIR/report.md, DIR/*.png                the report and its figures
 
 The report is written from the JSON files alone, so a test can check that every number in
@@ -42,6 +43,11 @@ def manifest_path(root: Path) -> Path:
 def robustness_path(root: Path) -> Path:
     """Path of the robustness table."""
     return root / "robustness.json"
+
+
+def chain_path(root: Path) -> Path:
+    """Path of the measurement-chain table (D/A and sensor variants)."""
+    return root / "measurement_chain.json"
 
 
 def write_json(path: Path, data: Any) -> None:

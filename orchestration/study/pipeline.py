@@ -16,11 +16,13 @@ from pathlib import Path
 
 import numpy as np
 
+from orchestration.scenario import PRESET_DIR
 from orchestration.study import figures
 from orchestration.study.layout import (
     CONTROLLERS,
     EXPERIMENTS,
     PARAM_SETS,
+    chain_path,
     manifest_path,
     metrics_path,
     robustness_path,
@@ -42,18 +44,29 @@ from orchestration.study.tuning import COST_DESCRIPTION
 
 ROBUST_PARAMETERS: tuple[str, ...] = ("beta_e", "Ci", "m", "k_spring")
 ROBUST_FACTORS: tuple[float, ...] = (0.7, 1.3)
+#: The measurement chain's variants: (name, controller overrides, plant overrides). Each
+#: one changes one link of the chain the paper names (12-bit D/A, 1 mm resolution).
+CHAIN_VARIANTS: tuple[tuple[str, dict, dict], ...] = (
+    ("as tuned", {}, {}),
+    ("ideal D/A", {"dac_bits": 0}, {}),
+    ("10 um sensor + Kalman", {"estimator": 1, "est_x_res": 1e-5}, {"x_res": 1e-5}),
+    ("1 mm sensor + Kalman", {"estimator": 1, "est_x_res": 1e-3}, {"x_res": 1e-3}),
+)
 SERIES_KEYS = ("t", "x", "x_ref", "u", "e", "phi1_hat", "phi2_hat", "phi3_hat", "phi4_hat")
 
 
 @dataclass(frozen=True)
 class StudyOptions:
-    """What to run: horizon (s), which parameter sets, whether to run the robustness table."""
+    """What to run: horizon (s; None = the scenarios' stop_time), which parameter sets,
+    whether to run the robustness table (and its horizon), the transient window (s) and
+    where the tuned presets are."""
 
     horizon: float | None = None
     param_sets: tuple[str, ...] = PARAM_SETS
     robustness: bool = True
     robustness_horizon: float | None = None
     t_transient: float = DEFAULT_T_TRANSIENT
+    preset_dir: Path = PRESET_DIR
 
 
 def _save_series(path: Path, series: Mapping[str, np.ndarray]) -> None:
@@ -108,9 +121,10 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession,
         "t_transient": options.t_transient, "param_sets": {}, "bounds": {},
         "presets": {}, "figures": {}, "scenarios": {}, "tuning_cost": COST_DESCRIPTION,
     }
-    presets = {ps: {c: load_preset(preset_name(ps, c)) for c in CONTROLLERS}
+    presets = {ps: {c: load_preset(preset_name(ps, c), options.preset_dir) for c in CONTROLLERS}
                for ps in options.param_sets}
     rob_rows: list[dict] = []
+    chain_rows: list[dict] = []
     for ps in options.param_sets:
         runs: dict[str, dict[str, Mapping[str, np.ndarray]]] = {e: {} for e in EXPERIMENTS}
         manifest["presets"][ps] = presets[ps]
@@ -135,11 +149,15 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession,
                 log(f"{ps:16s} {exp:8s} {c:5s} max|e| after t0 "
                     f"{1e3 * m['max_abs_e_after']:.3f} mm  RMS {1e3 * m['rms_e_after']:.3f} mm"
                     f"  ({out.wall_time:.2f} s)")
+                if exp == "spring" and c == "asmc":
+                    manifest["spring"] = {k: sc.plant_parameters.get(k) for k in (
+                        "k_spring", "x_spring0", "F_spring0", "t_spring_on", "t_spring_off")}
                 if exp == "no_load" and c == "asmc":
                     manifest["param_sets"][ps] = {"parameters": param_set_summary(sc),
                                                   "description": PARAM_SET_DESCRIPTIONS.get(
                                                       ps, "")}
                     manifest["step_s"] = sc.step
+                    manifest["stepping"] = sc.algorithm
                     manifest["horizon_s"] = sc.stop_time
                     ctrl = {**nominal_estimates(sc.plant_parameters),
                             **sc.controller_parameters, **preset["parameters"]}
@@ -158,12 +176,21 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession,
         manifest["figures"][ps] = names
         if options.robustness:
             rob_rows += robustness_rows(ps, presets[ps], options, session, log)
+            chain_rows += measurement_chain_rows(ps, presets[ps], options, session, log)
     if options.robustness:
         write_json(robustness_path(root), {
             "experiment": "spring", "param_sets": list(options.param_sets),
             "horizon_s": options.robustness_horizon or manifest["horizon_s"],
             "parameters": list(ROBUST_PARAMETERS), "factors": list(ROBUST_FACTORS),
             "rows": rob_rows,
+        })
+    if options.robustness:
+        write_json(chain_path(root), {
+            "experiment": "no_load", "param_sets": list(options.param_sets),
+            "horizon_s": options.robustness_horizon or manifest["horizon_s"],
+            "variants": [v[0] for v in CHAIN_VARIANTS],
+            "overrides": {v[0]: {"controller": v[1], "plant": v[2]} for v in CHAIN_VARIANTS},
+            "rows": chain_rows,
         })
     manifest["wall_time_s"] = round(time.perf_counter() - t_start, 1)
     write_json(manifest_path(root), manifest)
@@ -196,4 +223,27 @@ def robustness_rows(ps: str, presets: Mapping[str, Mapping], options: StudyOptio
                 row.update(status="ok", max_abs_e_after=m["max_abs_e_after"])
             rows.append(row)
         log(f"{ps:16s} robustness {c:5s} done ({len(cases)} runs)")
+    return rows
+
+
+def measurement_chain_rows(ps: str, presets: Mapping[str, Mapping], options: StudyOptions,
+                           session: StudySession, log: Callable[[str], None]) -> list[dict]:
+    """max |e| and RMS e after t0 (no load) for each :data:`CHAIN_VARIANTS` entry."""
+    rows = []
+    horizon = options.robustness_horizon or options.horizon
+    for c in CONTROLLERS:
+        sc = session.scenario("no_load", ps, c, horizon)
+        for name, ctrl, plant in CHAIN_VARIANTS:
+            out = session.run(sc, {**presets[c]["parameters"], **ctrl}, plant)
+            row = {"param_set": ps, "controller": c, "variant": name}
+            if out.series is None:
+                row.update(status="failed", message=out.message, max_abs_e_after=None,
+                           rms_e_after=None)
+            else:
+                m = compute_run_metrics(out.series, u_max=controller_u_max(sc),
+                                        t_transient=options.t_transient)
+                row.update(status="ok", max_abs_e_after=m["max_abs_e_after"],
+                           rms_e_after=m["rms_e_after"])
+            rows.append(row)
+        log(f"{ps:16s} measurement chain {c:5s} done ({len(CHAIN_VARIANTS)} runs)")
     return rows

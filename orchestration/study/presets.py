@@ -36,18 +36,13 @@ from orchestration.study.tuning import (
 
 
 def scales_for(scenario: Scenario) -> Scales:
-    """Search scales of a resolved scenario: its valve's speed per volt, nominal Eq. (12)
-    coefficients, and its sinusoid (offset, amplitude, 2 pi frequency)."""
+    """Search scales of a resolved scenario: its valve's speed per volt and the nominal
+    Eq. (12) coefficients of its plant."""
     p = scenario.plant_parameters
     vf = valve_figures({**p, "u_max": controller_u_max(scenario)})
     est = nominal_estimates(p)
-    nominal = tuple(est[f"phi{i}_0"] for i in range(1, 5))
-    traj = scenario.trajectory
-    if traj.get("type") == "sine":
-        return Scales(vel_per_volt=vf["vel_per_volt"], nominal=nominal,
-                      offset=abs(traj["offset"]), amplitude=abs(traj["amplitude"]),
-                      omega=2 * math.pi * traj["frequency"])
-    return Scales(vel_per_volt=vf["vel_per_volt"], nominal=nominal)
+    return Scales(vel_per_volt=vf["vel_per_volt"],
+                  nominal=tuple(est[f"phi{i}_0"] for i in range(1, 5)))
 
 
 def _toml_value(v: Any) -> str:

@@ -19,6 +19,7 @@ from orchestration.study.layout import (
     CONTROLLERS,
     EXPERIMENT_TITLES,
     EXPERIMENTS,
+    chain_path,
     manifest_path,
     metrics_path,
     read_json,
@@ -152,6 +153,75 @@ def _verdict_section(manifest: Mapping[str, Any], tables: Mapping[str, Any]) -> 
     return out
 
 
+ESTIMATOR_NAMES = {0: "the plant's true velocity and acceleration (estimator 0)",
+                   1: "a Kalman differentiator on the measured position (estimator 1)",
+                   2: "a Kalman differentiator and the pressures (estimator 2)"}
+
+
+def _setup_section(manifest: Mapping[str, Any]) -> list[str]:
+    out = ["## Setup", ""]
+    for ps, info in manifest["param_sets"].items():
+        p = info["parameters"]
+        res = p.get("x_res", 0.0)
+        sensor = (f"position quantised to {1e6 * res:g} um" if res > 0
+                  else "ideal position sensor (no quantisation, no noise)")
+        if p.get("x_noise", 0.0) > 0:
+            sensor += f", noise {1e6 * p['x_noise']:g} um rms"
+        dac = f"{p['dac_bits']}-bit D/A" if p.get("dac_bits") else "ideal D/A"
+        est = p.get("estimator")
+        est_text = ESTIMATOR_NAMES.get(est, f"estimator {est}")
+        out.append(f"- `{ps}`: {sensor}; SMC/ASMC read {est_text}; {dac} over "
+                   f"+/- {p['u_max']:g} V.")
+    spring = manifest.get("spring")
+    if spring:
+        out.append(f"- Spring experiment: stiffness {spring['k_spring']:g} N/m, unstretched at "
+                   f"x = {1e3 * spring['x_spring0']:g} mm, preload {spring['F_spring0']:g} N, "
+                   f"acting from t = {spring['t_spring_on']:g} s.")
+    if manifest.get("stepping"):
+        out.append(f"- Co-simulation: {manifest['stepping']} (controller, then plant), "
+                   f"{1e3 * manifest['step_s']:g} ms communication step.")
+    return out + [""]
+
+
+def _discussion_section(manifest: Mapping[str, Any], tables: Mapping[str, Any]) -> list[str]:
+    """Observations derived from the files: ranking, spring effect, D/A and sensor."""
+    out = ["## Discussion (derived from the numbers above)", ""]
+    for ps, info in manifest["param_sets"].items():
+        table = tables[ps]
+        for exp in EXPERIMENTS:
+            ranked = sorted((table[(exp, c)]["metrics"]["rms_e_after"], c)
+                            for c in CONTROLLERS if (exp, c) in table)
+            if ranked:
+                out.append(f"- `{ps}`, {EXPERIMENT_TITLES[exp]}: RMS e after t0, best first: "
+                           + ", ".join(f"{c.upper()} {fmt_mm(v)} mm" for v, c in ranked) + ".")
+        deltas = []
+        for c in CONTROLLERS:
+            if ("no_load", c) in table and ("spring", c) in table:
+                a = table[("no_load", c)]["metrics"]["rms_e_after"]
+                b = table[("spring", c)]["metrics"]["rms_e_after"]
+                deltas.append(f"{c.upper()} {fmt_mm(a)} -> {fmt_mm(b)} mm")
+        if deltas:
+            out.append(f"- `{ps}`, effect of the spring on RMS e after t0: "
+                       + "; ".join(deltas) + ".")
+        p = info["parameters"]
+        vf = valve_figures(p)
+        if p.get("dac_bits"):
+            out.append(
+                f"- `{ps}`: the trajectory's peak speed needs {1e3 * vf['u_peak']:.3g} mV, "
+                f"{vf['dac_steps']:.3g} steps of the {vf['dac_bits']}-bit D/A; one step moves "
+                f"the piston at {1e3 * vf['dac_speed_step']:.3g} mm/s, i.e. "
+                f"{1e6 * vf['dac_speed_step'] * manifest['step_s']:.3g} um per 1 ms sample. "
+                + ("With so few codes the command is a coarse staircase and every law dithers "
+                   "between adjacent codes: the D/A, not the control law, sets the error floor."
+                   if vf["dac_steps"] < 50 else
+                   "The D/A resolution is fine enough not to dominate the error."))
+        if p.get("x_res", 0.0) <= 0.0:
+            out.append(f"- `{ps}`: the position sensor is ideal here, while the paper calls "
+                       "1 mm its measurement resolution: errors below 1 mm in this report "
+                       "would not have been visible on the paper's test rig.")
+    return out + [""]
+
+
 def _tuning_section(manifest: Mapping[str, Any]) -> list[str]:
     out = ["## Tuning", "", manifest.get("tuning_cost", ""), ""]
     rows = []
@@ -225,6 +295,36 @@ def _robustness_section(root: Path) -> list[str]:
             *_table(header, rows), ""]
 
 
+def _chain_section(root: Path) -> list[str]:
+    path = chain_path(root)
+    if not path.exists():
+        return []
+    chain = read_json(path)
+    header = ["param set", "controller"] + [f"{v}: max abs e (mm)" for v in chain["variants"]]
+    index = {(r["param_set"], r["controller"], r["variant"]): r for r in chain["rows"]}
+    rows = []
+    for ps in chain["param_sets"]:
+        for c in CONTROLLERS:
+            cells = [ps, c]
+            for v in chain["variants"]:
+                r = index.get((ps, c, v))
+                if r is None:
+                    cells.append("-")
+                elif r["status"] != "ok":
+                    cells.append("failed")
+                else:
+                    cells.append(fmt_mm(r["max_abs_e_after"]))
+            rows.append(cells)
+    notes = [f"- {v}: controller {o['controller'] or 'unchanged'}, plant "
+             f"{o['plant'] or 'unchanged'}" for v, o in chain["overrides"].items()]
+    return ["## Measurement chain: the D/A and the position sensor", "",
+            f"max |e| after the transient (mm), experiment `{chain['experiment']}`, horizon "
+            f"{chain['horizon_s']:g} s, tuned gains unchanged; one link of the chain changed "
+            "per column (PID always acts on the measured position; estimator 1 is the "
+            "controller FMU's Kalman differentiator).", "", *_table(header, rows), "",
+            *notes, ""]
+
+
 def write_report(root: Path) -> Path:
     """Write ``root/report.md`` from the study's files and return its path."""
     manifest = read_json(manifest_path(root))
@@ -237,6 +337,7 @@ def write_report(root: Path) -> Path:
         f"{manifest['t_transient']:g} s. Errors are e = x - x_d on the true piston position.",
         "", *manifest.get("preamble", []), "",
     ]
+    lines += _setup_section(manifest)
     lines += _verdict_section(manifest, tables)
     lines += ["## Metrics", "", *_table(METRIC_COLUMNS, [
         r for ps in sets for r in metrics_rows(ps, tables[ps])]), ""]
@@ -254,7 +355,8 @@ def write_report(root: Path) -> Path:
     lines += _param_set_section(manifest)
     lines += _tuning_section(manifest)
     lines += _robustness_section(root)
-    lines += ["## Discussion", "", *manifest.get("discussion", []), ""]
+    lines += _chain_section(root)
+    lines += _discussion_section(manifest, tables)
     lines += ["## Experiments", ""] + [
         f"- `{e}`: {EXPERIMENT_TITLES[e]}, scenario `{manifest['scenarios'][e]}`"
         for e in EXPERIMENTS if e in manifest.get("scenarios", {})]

@@ -7,14 +7,17 @@ Eq. (12), so that one set of bounds fits either parameter set:
 
 - PID: crossover omega_c (rad/s), integral corner omega_i (rad/s), derivative time tau_d
   (s): Kp = omega_c / K_x, Ki = Kp omega_i, Kd = Kp tau_d.
-- SMC: sliding-surface pole lambda (rad/s): c1 = lambda^2, c2 = 2 lambda (a double pole of
-  Eq. 13 on the sliding surface); reaching rate r (1/s): k_s = r beta_nom (Eq. 15 gives
+- SMC: sliding-surface natural frequency lambda (rad/s) and damping zeta:
+  c1 = lambda^2, c2 = 2 zeta lambda (the poles of Eq. 13 on the sliding surface);
+  reaching rate r (1/s): k_s = r beta_nom (Eq. 15 gives
   ds/dt = -(k_s / beta) s); switching gain as a piston speed eta_v (m/s): eta = eta_v / K_x;
   boundary layer sigma (m/s^2, Eq. 28).
-- ASMC: the same four, plus one adaptation rate g (1/s) that sets all four gains of
-  Eq. (22) as gamma_i = g |phi_i,nom| / (X_i S), with X_i the trajectory's amplitude of
-  x_i (x1: offset + amplitude; x2, x3: A omega, A omega^2; w4: A omega^3) and S = A omega^2
-  a scale of s. phi1,nom = 0 gives gamma1 = 0, the paper's choice.
+- ASMC: the same five, plus one adaptation factor g (-) on the controller FMU's
+  documented default gains of Eq. (22), each scaled by the ratio of this plant's nominal
+  coefficient to the printed plant's: gamma_i = g gamma_i,default phi_i,nom /
+  phi_i,nom(paper) (phi1,nom = 0 keeps gamma1 = 0, the paper's choice). Since
+  d(phi_i)/dt = -gamma_i s x_i and s, x_i scale with the trajectory, this keeps the
+  estimates' relative rate of change when the valve changes.
 
 The search is :func:`scipy.optimize.differential_evolution` over the log of each coordinate,
 seeded, with the same initial population size and generation count for every controller,
@@ -41,15 +44,18 @@ MM = 1e-3
 PAPER_VEL_PER_VOLT = 0.8 * 0.012 * 1e-3 * math.sqrt(4e6 / 850.0) / 4.9e-4
 
 #: Cost weights: J = RMS(e after t0) / 1 mm + W_SAT * (share of samples at +/- u_max)
-#: + W_CHATTER * max(0, chattering ratio - CHATTER_FREE); a failed run costs FAILED_COST.
+#: + W_CHATTER * min(max(0, chattering ratio - CHATTER_FREE), CHATTER_CAP); a failed run
+#: costs FAILED_COST.
 W_SAT = 10.0
 W_CHATTER = 0.05
 CHATTER_FREE = 2.0
+CHATTER_CAP = 200.0
 FAILED_COST = 1e3
 
 COST_DESCRIPTION = (
     f"Cost J = RMS(e after t0) / 1 mm + {W_SAT:g} x (share of samples with |u| at u_max) "
-    f"+ {W_CHATTER:g} x max(0, chattering ratio - {CHATTER_FREE:g}), where the chattering "
+    f"+ {W_CHATTER:g} x min(max(0, chattering ratio - {CHATTER_FREE:g}), {CHATTER_CAP:g}), "
+    "where the chattering "
     "ratio is the total variation of u over that of its 20 ms moving average (1 for a "
     f"smooth command). A run that fails (fmi2Error, NaN, end stop) costs {FAILED_COST:g}. "
     "Searched by scipy.optimize.differential_evolution over the log of each coordinate, "
@@ -71,15 +77,11 @@ class Coordinate:
 class Scales:
     """What maps search coordinates to gains (SI).
 
-    ``vel_per_volt``: K_x, m/s/V; ``nominal``: phi1..phi4 nominal (Eq. 12);
-    ``offset``, ``amplitude`` (m) and ``omega`` (rad/s) of the sinusoid x_d.
+    ``vel_per_volt``: K_x, m/s/V; ``nominal``: phi1..phi4 nominal (Eq. 12).
     """
 
     vel_per_volt: float
     nominal: tuple[float, float, float, float]
-    offset: float = 0.035
-    amplitude: float = 0.025
-    omega: float = math.pi / 2
 
 
 SPACES: dict[str, tuple[Coordinate, ...]] = {
@@ -89,13 +91,14 @@ SPACES: dict[str, tuple[Coordinate, ...]] = {
         Coordinate("tau_d", 1e-4, 0.05, "s"),
     ),
     "smc": (
-        Coordinate("lambda", 2.0, 200.0, "rad/s"),
-        Coordinate("r", 1.0, 3000.0, "1/s"),
+        Coordinate("lambda", 5.0, 3000.0, "rad/s"),
+        Coordinate("zeta", 0.2, 2.0, "-"),
+        Coordinate("r", 1.0, 1e4, "1/s"),
         Coordinate("eta_v", 1e-5, 0.05, "m/s"),
-        Coordinate("sigma", 1e-2, 100.0, "m/s^2"),
+        Coordinate("sigma", 1e-2, 1e3, "m/s^2"),
     ),
 }
-SPACES["asmc"] = SPACES["smc"] + (Coordinate("g", 1e-4, 10.0, "1/s"),)
+SPACES["asmc"] = SPACES["smc"] + (Coordinate("g", 1e-3, 1e3, "-"),)
 
 
 def gains_from_coordinates(
@@ -108,17 +111,14 @@ def gains_from_coordinates(
     lam = coords["lambda"]
     out = {
         "c1": lam * lam,
-        "c2": 2.0 * lam,
+        "c2": 2.0 * coords["zeta"] * lam,
         "k_s": coords["r"] * scales.nominal[3],
         "eta": coords["eta_v"] / scales.vel_per_volt,
         "sigma": coords["sigma"],
     }
     if controller == "asmc":
-        a, w = scales.amplitude, scales.omega
-        x_amp = (scales.offset + a, a * w, a * w * w, a * w ** 3)
-        s_scale = a * w * w
-        for i in range(4):
-            out[f"gamma{i + 1}"] = coords["g"] * abs(scales.nominal[i]) / (x_amp[i] * s_scale)
+        for i, ref in enumerate(reference_gammas(scales.nominal)):
+            out[f"gamma{i + 1}"] = coords["g"] * ref
     elif controller != "smc":
         raise ValueError(f"controller must be pid, smc or asmc, got {controller!r}")
     return out
@@ -127,18 +127,31 @@ def gains_from_coordinates(
 def coordinates_from_gains(
     controller: str, gains: Mapping[str, float], scales: Scales
 ) -> dict[str, float]:
-    """Inverse of :func:`gains_from_coordinates` (c2 and gamma1, gamma3, gamma4 are implied
-    by the other coordinates, so a hand-chosen point maps to its nearest searched point)."""
+    """Inverse of :func:`gains_from_coordinates` (gamma1, gamma3, gamma4 are implied by g,
+    so a hand-chosen point maps to the searched point with its gamma2)."""
     if controller == "pid":
         kp = gains["Kp"]
         return {"omega_c": kp * scales.vel_per_volt, "omega_i": gains["Ki"] / kp,
                 "tau_d": gains["Kd"] / kp}
-    out = {"lambda": math.sqrt(gains["c1"]), "r": gains["k_s"] / scales.nominal[3],
+    lam = math.sqrt(gains["c1"])
+    out = {"lambda": lam, "zeta": gains["c2"] / (2.0 * lam), "r": gains["k_s"] / scales.nominal[3],
            "eta_v": gains["eta"] * scales.vel_per_volt, "sigma": gains["sigma"]}
     if controller == "asmc":
-        a, w = scales.amplitude, scales.omega
-        out["g"] = gains["gamma2"] * (a * w) * (a * w * w) / abs(scales.nominal[1])
+        refs = reference_gammas(scales.nominal)
+        out["g"] = gains["gamma2"] / refs[1]
     return out
+
+
+def reference_gammas(nominal: tuple[float, float, float, float]) -> tuple[float, ...]:
+    """gamma_i for g = 1: the FMU defaults scaled by phi_i,nom / phi_i,nom(paper)."""
+    from controller_fmu.controller import ControllerConfig
+    from controller_fmu.nominal import nominal_model_parameters
+
+    cfg = ControllerConfig()
+    paper = nominal_model_parameters().as_tuple()
+    defaults = (cfg.gamma1, cfg.gamma2, cfg.gamma3, cfg.gamma4)
+    return tuple(d * (n / p if p != 0 else 0.0)
+                 for d, n, p in zip(defaults, nominal, paper, strict=True))
 
 
 def default_start(controller: str) -> dict[str, float]:
@@ -152,15 +165,15 @@ def default_start(controller: str) -> dict[str, float]:
 
     cfg = ControllerConfig()
     paper = Scales(vel_per_volt=PAPER_VEL_PER_VOLT, nominal=nominal_model_parameters().as_tuple())
-    gains = {n: getattr(cfg, n) for n in ("Kp", "Ki", "Kd", "c1", "k_s", "eta", "sigma",
-                                          "gamma2")}
+    gains = {n: getattr(cfg, n) for n in ("Kp", "Ki", "Kd", "c1", "c2", "k_s", "eta",
+                                          "sigma", "gamma2")}
     return coordinates_from_gains(controller, gains, paper)
 
 
 def tuning_cost(metrics: Mapping[str, float]) -> float:
     """J of :data:`COST_DESCRIPTION` from one run's metrics (dimensionless)."""
     j = metrics["rms_e_after"] / MM + W_SAT * metrics["sat_fraction"]
-    j += W_CHATTER * max(0.0, metrics["chattering_ratio"] - CHATTER_FREE)
+    j += W_CHATTER * min(max(0.0, metrics["chattering_ratio"] - CHATTER_FREE), CHATTER_CAP)
     return float(j) if math.isfinite(j) else FAILED_COST
 
 

@@ -20,10 +20,11 @@ from __future__ import annotations
 
 import hashlib
 import json
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+import tomllib
 
 from orchestration.errors import UserInputError
 from orchestration.sweep.sampling import RunSpec

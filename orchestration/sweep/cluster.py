@@ -47,6 +47,11 @@ def open_client(scheduler: str | None = None, n_workers: int | None = None,
             raise UserInputError(
                 f"--scheduler: no Dask scheduler answers at {scheduler} ({exc})") from None
         with client:
+            try:
+                client.wait_for_workers(1, timeout=connect_timeout_s)
+            except TimeoutError:
+                raise UserInputError(f"--scheduler: the Dask scheduler at {scheduler} has "
+                                     f"no workers") from None
             yield client
         return
     workers = n_workers or default_worker_count()
@@ -59,7 +64,9 @@ def open_client(scheduler: str | None = None, n_workers: int | None = None,
         host="127.0.0.1",
         dashboard_address=None,
         silence_logs=logging.CRITICAL,
-        scheduler_kwargs={"allowed_failures": 0},
+        # no dashboard; its bare HTTP server on a free local port (8787 may be taken)
+        scheduler_kwargs={"allowed_failures": 0, "dashboard": False,
+                          "dashboard_address": "127.0.0.1:0"},
     )
     with cluster, Client(cluster) as client:
         yield client

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import sys
 import time
+import uuid
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -104,10 +105,12 @@ def execute_sweep(
                       attempt=attempt)
 
     suspects: list[tuple[RunSpec, int]] = []
+    # Task keys unique to this call: the scheduler must never answer from an older sweep.
+    token = uuid.uuid4().hex[:8]
     try:
         futures: dict[Future, RunSpec] = {}
         for run in todo:
-            fut = client.submit(run_function, job(run, 1), key=f"sweep-{run.run_id}-1",
+            fut = client.submit(run_function, job(run, 1), key=f"sweep-{run.run_id}-{token}-1",
                                 pure=False, retries=0)
             futures[fut] = run
         for fut in as_completed(list(futures)):
@@ -126,7 +129,7 @@ def execute_sweep(
             store_outcome(outcome.record, outcome.series)
 
         for run, deaths in suspects:
-            fut = client.submit(run_function, job(run, 2), key=f"sweep-{run.run_id}-solo",
+            fut = client.submit(run_function, job(run, 2), key=f"sweep-{run.run_id}-{token}-solo",
                                 pure=False, retries=0)
             try:
                 outcome = fut.result()

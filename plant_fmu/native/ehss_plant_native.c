@@ -137,8 +137,10 @@ typedef struct {
     int spool_dynamic;
     /* HydraulicPlant */
     double u_max, Kv, h_max, eps;
+    double kq_g, leak_sum;      /* pressure-stiffness bound (HydraulicPlant.__init__) */
     double h_cached;
     int n_cached;
+    int last_substeps;
 } Core;
 
 typedef struct {
@@ -181,8 +183,13 @@ static void core_setup(Core *c, const double *r) {
     c->Kv = r[VR_Kv];
     c->h_max = r[VR_h_max];
     c->eps = r[VR_A2] / r[VR_A1];
+    c->kq_g = c->dp_lam > 0.0
+                  ? r[VR_Cd] * r[VR_w] * sqrt(2.0 / r[VR_rho]) * (1.25 / sqrt(c->dp_lam))
+                  : 0.0;
+    c->leak_sum = r[VR_Ci] + r[VR_Ce];
     c->h_cached = -1.0;
     c->n_cached = 1;
+    c->last_substeps = 0;
 }
 
 /* Signed square root with the C1 laminar polynomial below dp_lam (docs/plant.md rhs 2). */
@@ -259,6 +266,26 @@ static int substeps(double h, double h_max) {
     return n > 1.0 ? (int)n : 1;
 }
 
+#define RK4_STABLE_HL 2.0
+#define MAX_SUBSTEPS 10000
+
+/* physics.stiff_substeps: ceil(h lam / RK4_STABLE_HL - 1e-9), in [1, MAX_SUBSTEPS]. */
+static int stiff_substeps(double h, double lam) {
+    double n = h * lam / RK4_STABLE_HL;
+    if (n <= 1.0) return 1;
+    if (n >= MAX_SUBSTEPS) return MAX_SUBSTEPS;
+    return (int)ceil(n - 1e-9);
+}
+
+/* HydraulicPlant.pressure_stiffness: beta_e (kq g_max |xe| + Ci + Ce) / min(V1, V2), 1/s. */
+static double pressure_stiffness(const Core *c, double x, double xe_abs) {
+    double V1 = c->V10 + c->A1 * x;
+    double V2 = c->V20 - c->A2 * x;
+    double V = V1 < V2 ? V1 : V2;
+    if (V <= 0.0) return INFINITY;
+    return c->beta * (c->kq_g * xe_abs + c->leak_sum) / V;
+}
+
 /* HydraulicPlant.advance; returns 0, or 1 (and *bad names the variable) on a NaN/inf. */
 static int advance(Core *c, State *s, double t, double h, double u, double F_ext,
                    const char **bad) {
@@ -274,17 +301,27 @@ static int advance(Core *c, State *s, double t, double h, double u, double F_ext
         c->n_cached = substeps(h, c->h_max);
         c->h_cached = h;
     }
-    int n = c->n_cached;
-    double hs = h / n;
-    double hh = 0.5 * hs;
-    double hs6 = hs / 6.0;
     double p0 = c->p0, lim = c->xv_lim;
     double xc = spool_command(c, u);
-    double x = s->x, v = s->v, p1 = s->p1, p2 = s->p2, xv, vxv;
-    double a2, a3, a4, b1, b2, b3, b4, c1, c2, c3, c4, d1, d2, d3, d4;
+    double x = s->x, v = s->v, p1 = s->p1, p2 = s->p2, xv = 0.0, vxv = 0.0, xe_abs;
     if (!c->spool_dynamic) {
         xv = xc > lim ? lim : (xc < -lim ? -lim : xc);
         vxv = 0.0;
+        xe_abs = xv >= 0.0 ? xv : -xv;
+    } else {
+        xe_abs = fabs(s->xv) + fabs(s->vxv) * h;
+        if (fabs(xc) > xe_abs) xe_abs = fabs(xc);
+        if (xe_abs > lim) xe_abs = lim;
+    }
+    int n = c->n_cached;
+    int n_stiff = stiff_substeps(h, pressure_stiffness(c, x, xe_abs));
+    if (n_stiff > n) n = n_stiff;
+    c->last_substeps = n;
+    double hs = h / n;
+    double hh = 0.5 * hs;
+    double hs6 = hs / 6.0;
+    double a2, a3, a4, b1, b2, b3, b4, c1, c2, c3, c4, d1, d2, d3, d4;
+    if (!c->spool_dynamic) {
         for (int i = 0; i < n; i++) {
             double ti = t + i * hs;
             double tm = ti + hh;

@@ -1,0 +1,107 @@
+"""Benchmark of the co-simulation master on the paper scenario through both project FMUs.
+
+Prints the wall time and real-time factor of a free run, then, from a second run with
+every FMI call timed, the time per step inside fmi2DoStep, inside the other FMI calls
+(fmi2SetReal/fmi2GetReal) and the master's own time: the free run's wall time per step
+minus the two FMI times (the profiled loop's own timer overhead is thus not charged to
+the master). Targets (issue 4): >= 30x real time, <= 5 us master's own time per step.
+
+    .venv/bin/python benchmarks/bench_master.py [--fmu-dir fmus] [--stop-time 16]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import tempfile
+import time
+from pathlib import Path
+
+from orchestration.actions import scenario_inputs
+from orchestration.runner import Runner
+from orchestration.scenario import build_system, load_scenario
+from orchestration.stepping import run_steps, run_steps_profiled, time_grid
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def fmu_paths(fmu_dir: Path | None) -> tuple[Path, Path]:
+    """Use the FMUs in ``fmu_dir`` if given, else build both from the sources."""
+    if fmu_dir is not None:
+        return fmu_dir / "EhssPlant.fmu", fmu_dir / "EhssController.fmu"
+    from controller_fmu.build import build_fmu as build_controller
+    from plant_fmu.build import build_fmu as build_plant
+
+    dest = Path(tempfile.mkdtemp(prefix="ehss-bench-"))
+    return build_plant(dest), build_controller(dest)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--fmu-dir", type=Path, default=None,
+                        help="directory with EhssPlant.fmu and EhssController.fmu "
+                             "(default: build from the sources)")
+    parser.add_argument("--scenario", type=Path, default=ROOT / "scenarios/paper_no_load.toml")
+    parser.add_argument("--stop-time", type=float, default=16.0)
+    parser.add_argument("--controller", default="asmc")
+    parser.add_argument("--plant-fmu", type=Path, default=None,
+                        help="another plant FMU, e.g. the native EhssPlantNative.fmu")
+    args = parser.parse_args()
+
+    plant, ctrl = fmu_paths(args.fmu_dir)
+    plant = args.plant_fmu or plant
+    scenario = load_scenario(args.scenario, {
+        "stop_time": args.stop_time, "controller.algorithm": args.controller,
+        "fmus.plant": str(plant), "fmus.controller": str(ctrl)})
+    system = build_system(scenario)
+    times = time_grid(scenario.n_steps, scenario.step_num, scenario.step_den)
+    inputs = scenario_inputs(scenario, times)
+    n = scenario.n_steps
+    with Runner(system) as runner:
+        # 1. the public path, as `ehss run` uses it
+        sim = runner.simulate(None, inputs, times, scenario.step)
+        print(f"plant {plant.name}, controller {ctrl.name}")
+        print(f"scenario {scenario.name} ({args.controller}), {n} steps of "
+              f"{scenario.step * 1e3:g} ms, status {sim.status}")
+        print(f"  Runner.simulate: wall {sim.wall_time:.3f} s, "
+              f"real-time factor {sim.realtime_factor:.1f}x")
+        # 2. the bare loop, free-running, then with each FMI call timed
+        _, comps, record = runner.prepare(system, inputs, times)
+        start = time.perf_counter()
+        run_steps(comps, record, times, scenario.step)
+        wall = time.perf_counter() - start
+        _, comps, record = runner.prepare(system, inputs, times)
+        prof = run_steps_profiled(comps, record, times, scenario.step)
+        # 3. the master's own work alone: the same loop with every FMI call replaced by a
+        #    no-op, minus the cost of calling the no-op itself
+        noop_comps = [dataclasses.replace(c, set_real=_noop, do_step=_noop, get_real=_noop)
+                      for c in comps]
+        cpu0, start = time.process_time(), time.perf_counter()
+        run_steps(noop_comps, record, times, scenario.step)
+        own_wall, own_cpu = time.perf_counter() - start, time.process_time() - cpu0
+        calls = 3 * len(comps) * n
+        start = time.perf_counter()
+        for _ in range(calls):
+            _noop(0, 0, 0, 0)
+        noop_cost = time.perf_counter() - start
+    us = 1e6 / n
+    master = wall - prof.do_step - prof.other_fmi
+    print(f"  free loop: wall {wall:.3f} s, real-time factor {args.stop_time / wall:.1f}x "
+          f"({wall * us:.1f} us/step)")
+    print(f"  per step: doStep {prof.do_step * us:.2f} us, other FMI calls "
+          f"{prof.other_fmi * us:.2f} us, master's own {master * us:.2f} us")
+    direct = own_wall - noop_cost
+    print(f"  master's own time measured directly (FMI calls replaced by no-ops): "
+          f"{direct * us:.2f} us/step wall, {own_cpu * us:.2f} us/step CPU "
+          f"(incl. {noop_cost * us:.2f} us of no-op calls subtracted from wall)")
+    print(f"  targets: >= 30x real time ({'met' if args.stop_time / wall >= 30 else 'NOT met'}),"
+          f" <= 5 us master's own time per step "
+          f"({'met' if direct * us <= 5 else 'NOT met'} by the direct measurement)")
+
+
+def _noop(*_args: object) -> int:
+    return 0
+
+
+if __name__ == "__main__":
+    main()

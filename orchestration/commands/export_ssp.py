@@ -1,0 +1,41 @@
+"""``ehss export-ssp SCENARIO -o FILE.ssp [--set key=value ...]``: write an SSP package.
+
+The package (SSP 1.0: SystemStructure.ssd, the FMUs and .ssv parameter sets under
+resources/) holds the scenario's closed loop and a generated source FMU with its
+trajectory and disturbances, so third-party masters (ecos, fmpy's SSP runner) run it
+without this project (docs/interop.md).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from orchestration.errors import UserInputError
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``export-ssp`` sub-command."""
+    p = subparsers.add_parser("export-ssp", help="export a scenario's closed loop as an "
+                                                 "SSP 1.0 package (.ssp)")
+    p.add_argument("scenario", type=Path, help="scenario file (.toml)")
+    p.add_argument("-o", "--output", type=Path, required=True, help="package to write (.ssp)")
+    p.add_argument("--set", dest="overrides", action="append", default=[],
+                   metavar="KEY=VALUE", help="override a scenario key before exporting")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Load the scenario, export it and print where the package went."""
+    from orchestration.scenario import load_scenario
+    from orchestration.ssp.export import export_scenario
+
+    out: Path = args.output
+    if out.suffix.lower() != ".ssp":
+        raise UserInputError(f"-o {out}: expected a file name ending in .ssp")
+    if out.exists() and out.is_dir():
+        raise UserInputError(f"-o {out}: is a directory, expected a .ssp file name")
+    scenario = load_scenario(args.scenario, list(args.overrides))
+    path = export_scenario(scenario, out)
+    print(f"wrote {path}")
+    return 0

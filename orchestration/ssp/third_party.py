@@ -1,0 +1,181 @@
+"""Run an SSP package in third-party masters: the ecos engine (CLI and ecospy in process)
+and fmpy's SSP runner. Used by the interop tests and ``benchmarks/bench_masters.py``.
+
+Step semantics of each (docs/interop.md):
+
+* ecos (``fixed_step_algorithm``): Jacobi. Initial outputs are propagated to the inputs
+  during and after initialisation; each step sets every input from the outputs at t_k,
+  steps every instance (in parallel threads), then transfers. Time is accumulated,
+  t_{k+1} = t_k + h. The CLI's CSV prints every value with six decimals
+  (``std::to_string``), so traces are compared in process at full precision.
+* fmpy's ``simulate_ssp``: Jacobi, but every connector starts at 0.0 (the outputs after
+  initialisation are not propagated before the first step), ``ParameterBindings`` are not
+  applied (a parameter set is passed explicitly, names ``component.variable``), time is
+  accumulated, and row k is labelled with the step's start time t_k while it holds the
+  values after the step, at t_{k+1}.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import stat
+import subprocess
+import sysconfig
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+
+def libpython_path() -> Path:
+    """The shared libpython of the running interpreter (what a non-Python host preloads).
+
+    pythonfmu's FMU binaries call the Python C API without linking libpython, so a host
+    that is not itself Python (the ``ecos`` CLI, a C++ master) must ``LD_PRELOAD`` it.
+    """
+    libdir = sysconfig.get_config_var("LIBDIR") or ""
+    for key in ("INSTSONAME", "LDLIBRARY"):
+        name = sysconfig.get_config_var(key)
+        if name and (Path(libdir) / name).is_file():
+            return Path(libdir) / name
+    raise FileNotFoundError("this Python has no shared libpython (built without "
+                            "--enable-shared); pythonfmu FMUs need one in non-Python hosts")
+
+
+def ecos_binary(work_dir: Path) -> Path:
+    """Path of an executable ``ecos`` CLI from the ecospy wheel.
+
+    The wheel installs ``ecospy/binaries/ecos`` without the execute bit; if it is not
+    executable it is copied to ``work_dir`` and made executable there.
+    """
+    import ecospy
+
+    src = Path(ecospy.__file__).resolve().parent / "binaries" / "ecos"
+    if os.access(src, os.X_OK):
+        return src
+    work_dir.mkdir(parents=True, exist_ok=True)
+    dst = work_dir / "ecos"
+    if not dst.exists() or dst.stat().st_size != src.stat().st_size:
+        shutil.copy2(src, dst)
+    dst.chmod(dst.stat().st_mode | stat.S_IXUSR | stat.S_IXGRP | stat.S_IXOTH)
+    return dst
+
+
+def run_ecos_cli(ssp: Path, step: float, stop_time: float, work_dir: Path,
+                 parameter_set: str = "scenario", timeout: float = 300.0
+                 ) -> dict[str, np.ndarray]:
+    """Run ``ecos simulate`` on ``ssp``; return the CSV columns (``instance::var`` names).
+
+    Runs with ``LD_PRELOAD`` of :func:`libpython_path` so pythonfmu FMUs load. The CLI
+    stops one step short of ``--stopTime`` (0.5 s at 1 ms gives 499 steps), so it is
+    given ``stop_time + step / 2`` to run the whole horizon. Raises ``RuntimeError`` with
+    ecos's output if it fails.
+    """
+    exe = ecos_binary(work_dir)
+    work_dir.mkdir(parents=True, exist_ok=True)
+    local = work_dir / Path(ssp).name
+    if Path(ssp).resolve() != local.resolve():
+        shutil.copy2(ssp, local)
+    env = dict(os.environ, LD_PRELOAD=str(libpython_path()))
+    cmd = [str(exe), "simulate", "--path", str(local), "--stepSize", repr(step),
+           "--stopTime", repr(stop_time + 0.5 * step), "--parameterSet", parameter_set, "-l", "warn"]
+    proc = subprocess.run(cmd, cwd=work_dir, env=env, capture_output=True, text=True,
+                          timeout=timeout, check=False)
+    csv = local.with_suffix(".csv")
+    if proc.returncode != 0 or not csv.is_file():
+        raise RuntimeError(f"ecos failed (exit {proc.returncode}): {proc.stdout[-2000:]}"
+                           f"{proc.stderr[-2000:]}")
+    header = [h.strip() for h in csv.read_text().splitlines()[0].split(",")]
+    data = np.loadtxt(csv, delimiter=",", skiprows=1, ndmin=2)
+    return {name.split("[")[0]: data[:, i] for i, name in enumerate(header)}
+
+
+def run_ecos_inprocess(ssp: Path, step: float, n_steps: int, variables: Sequence[str],
+                       parameter_set: str = "scenario",
+                       zero_inputs: Sequence[str] = ()) -> np.ndarray:
+    """Run ``ssp`` with ecospy in this process; return (n_steps + 1, len(variables)).
+
+    Row 0 holds the values after initialisation, row k those after step k (full double
+    precision, read through a post-step listener). ``variables`` are ``instance::name``.
+    ``zero_inputs`` (``instance::name``) are set to 0.0 before the first step, which is
+    how fmpy's SSP runner starts (used to show that this is its only difference).
+    """
+    from ecospy import EcosSimulation, SimulationListener
+
+    out = np.empty((n_steps + 1, len(variables)))
+
+    class Recorder(SimulationListener):
+        def __init__(self, sim: EcosSimulation):
+            self.sim = sim
+            self.k = 0
+
+        def post(self, info: object) -> None:
+            self.k += 1
+            get = self.sim.get_real
+            row = out[self.k]
+            for j, name in enumerate(variables):
+                row[j] = get(name)
+
+    sim = EcosSimulation(ssp_path=str(ssp), step_size=step)
+    try:
+        recorder = Recorder(sim)
+        sim.add_listener("ehss_recorder", recorder)
+        if not sim.init(parameter_set=parameter_set):
+            raise RuntimeError("ecos: simulation init failed")
+        for j, name in enumerate(variables):
+            out[0, j] = sim.get_real(name)
+        for name in zero_inputs:
+            sim.set_real(name, 0.0)
+        sim.step(n_steps)
+        sim.terminate()
+        if recorder.k != n_steps:
+            raise RuntimeError(f"ecos ran {recorder.k} steps, expected {n_steps}")
+    finally:
+        sim.free()
+    return out
+
+
+def run_ecos_unrecorded(ssp: Path, step: float, n_steps: int,
+                        parameter_set: str = "scenario") -> float:
+    """Run ``ssp`` with ecospy without any listener; return the final ``plant::x``."""
+    from ecospy import EcosSimulation
+
+    sim = EcosSimulation(ssp_path=str(ssp), step_size=step)
+    try:
+        if not sim.init(parameter_set=parameter_set):
+            raise RuntimeError("ecos: simulation init failed")
+        sim.step(n_steps)
+        x = sim.get_real("plant::x")
+        sim.terminate()
+    finally:
+        sim.free()
+    return x
+
+
+def fmpy_parameter_set(ssp: Path) -> object:
+    """The package's component parameter bindings as one fmpy ``ParameterSet``.
+
+    fmpy's ``simulate_ssp`` ignores ``ParameterBindings``; it takes one parameter set whose
+    names are ``component.variable``. This reads the package's own ``.ssv`` files with
+    fmpy's reader and prefixes the names.
+    """
+    from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
+
+    ssd = read_ssd(str(ssp))
+    params = []
+    for element in ssd.system.elements:
+        for binding in element.parameterBindings:
+            for values in binding.parameterValues:
+                for p in values.parameters:
+                    params.append(Parameter(name=f"{element.name}.{p.name}", type=p.type,
+                                            value=p.value, unit=p.unit))
+    return ParameterSet(name="scenario", parameters=params)
+
+
+def run_fmpy_ssp(ssp: Path, step: float, stop_time: float) -> np.ndarray:
+    """Run ``ssp`` with ``fmpy.ssp.simulation.simulate_ssp`` and the package's parameters."""
+    from fmpy.ssp.simulation import simulate_ssp
+
+    return simulate_ssp(str(ssp), stop_time=stop_time, step_size=step,
+                        parameter_set=fmpy_parameter_set(ssp))

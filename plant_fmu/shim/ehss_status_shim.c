@@ -1,0 +1,215 @@
+/*
+ * EhssPlant status shim: the FMU's binary, forwarding every FMI 2.0 Co-Simulation call
+ * to pythonfmu's library (shipped beside it as EhssPlant_pythonfmu.so).
+ *
+ * Why: pythonfmu turns any Python exception into fmi2Fatal and destroys the Python
+ * instance, so a Python slave cannot report fmi2Error. The slave EhssPlant therefore
+ * never raises; it logs the cause with fmi2Error status and
+ *   - returns False from do_step, which pythonfmu reports as fmi2Discard: this shim maps
+ *     fmi2Discard from fmi2DoStep to fmi2Error (the plant never legitimately discards);
+ *   - sets its Integer variable plant_error (value reference EHSS_ERROR_VR, given at
+ *     compile time) in exit_initialization_mode: this shim reads it after a successful
+ *     fmi2ExitInitializationMode and returns fmi2Error when it is non-zero.
+ * Everything else is passed through unchanged. Built by plant_fmu/build.py.
+ */
+#define _GNU_SOURCE
+#include <dlfcn.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "fmi2Functions.h"
+
+#ifndef EHSS_ERROR_VR
+#error "compile with -DEHSS_ERROR_VR=<value reference of plant_error>"
+#endif
+
+#define REAL_LIBRARY "EhssPlant_pythonfmu.so"
+
+static void *real_lib = NULL;
+static char load_error[8192] = "";
+
+#define REAL(name) static name##TYPE *real_##name = NULL;
+REAL(fmi2GetTypesPlatform) REAL(fmi2GetVersion) REAL(fmi2SetDebugLogging)
+REAL(fmi2Instantiate) REAL(fmi2FreeInstance) REAL(fmi2SetupExperiment)
+REAL(fmi2EnterInitializationMode) REAL(fmi2ExitInitializationMode) REAL(fmi2Terminate)
+REAL(fmi2Reset) REAL(fmi2GetReal) REAL(fmi2GetInteger) REAL(fmi2GetBoolean)
+REAL(fmi2GetString) REAL(fmi2SetReal) REAL(fmi2SetInteger) REAL(fmi2SetBoolean)
+REAL(fmi2SetString) REAL(fmi2GetFMUstate) REAL(fmi2SetFMUstate) REAL(fmi2FreeFMUstate)
+REAL(fmi2SerializedFMUstateSize) REAL(fmi2SerializeFMUstate) REAL(fmi2DeSerializeFMUstate)
+REAL(fmi2GetDirectionalDerivative) REAL(fmi2SetRealInputDerivatives)
+REAL(fmi2GetRealOutputDerivatives) REAL(fmi2DoStep) REAL(fmi2CancelStep)
+REAL(fmi2GetStatus) REAL(fmi2GetRealStatus) REAL(fmi2GetIntegerStatus)
+REAL(fmi2GetBooleanStatus) REAL(fmi2GetStringStatus)
+#undef REAL
+
+static int resolve_all(void)
+{
+#define RESOLVE(name)                                                         \
+    real_##name = (name##TYPE *)dlsym(real_lib, #name);                       \
+    if (real_##name == NULL) {                                                \
+        snprintf(load_error, sizeof load_error, "missing symbol %s", #name);  \
+        return 0;                                                             \
+    }
+    RESOLVE(fmi2GetTypesPlatform) RESOLVE(fmi2GetVersion) RESOLVE(fmi2SetDebugLogging)
+    RESOLVE(fmi2Instantiate) RESOLVE(fmi2FreeInstance) RESOLVE(fmi2SetupExperiment)
+    RESOLVE(fmi2EnterInitializationMode) RESOLVE(fmi2ExitInitializationMode)
+    RESOLVE(fmi2Terminate) RESOLVE(fmi2Reset) RESOLVE(fmi2GetReal) RESOLVE(fmi2GetInteger)
+    RESOLVE(fmi2GetBoolean) RESOLVE(fmi2GetString) RESOLVE(fmi2SetReal)
+    RESOLVE(fmi2SetInteger) RESOLVE(fmi2SetBoolean) RESOLVE(fmi2SetString)
+    RESOLVE(fmi2GetFMUstate) RESOLVE(fmi2SetFMUstate) RESOLVE(fmi2FreeFMUstate)
+    RESOLVE(fmi2SerializedFMUstateSize) RESOLVE(fmi2SerializeFMUstate)
+    RESOLVE(fmi2DeSerializeFMUstate) RESOLVE(fmi2GetDirectionalDerivative)
+    RESOLVE(fmi2SetRealInputDerivatives) RESOLVE(fmi2GetRealOutputDerivatives)
+    RESOLVE(fmi2DoStep) RESOLVE(fmi2CancelStep) RESOLVE(fmi2GetStatus)
+    RESOLVE(fmi2GetRealStatus) RESOLVE(fmi2GetIntegerStatus) RESOLVE(fmi2GetBooleanStatus)
+    RESOLVE(fmi2GetStringStatus)
+#undef RESOLVE
+    return 1;
+}
+
+__attribute__((constructor)) static void load_real_library(void)
+{
+    Dl_info info;
+    char path[4096];
+    if (dladdr((void *)&load_real_library, &info) == 0 || info.dli_fname == NULL) {
+        snprintf(load_error, sizeof load_error, "dladdr failed");
+        return;
+    }
+    strncpy(path, info.dli_fname, sizeof path - 1);
+    path[sizeof path - 1] = '\0';
+    char *slash = strrchr(path, '/');
+    size_t dir_len = slash ? (size_t)(slash - path + 1) : 0;
+    if (dir_len + strlen(REAL_LIBRARY) + 1 > sizeof path) {
+        snprintf(load_error, sizeof load_error, "path too long");
+        return;
+    }
+    strcpy(path + dir_len, REAL_LIBRARY);
+    real_lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (real_lib == NULL) {
+        snprintf(load_error, sizeof load_error, "cannot load %s: %s", path, dlerror());
+        return;
+    }
+    if (!resolve_all()) {
+        dlclose(real_lib);
+        real_lib = NULL;
+    }
+}
+
+__attribute__((destructor)) static void unload_real_library(void)
+{
+    if (real_lib != NULL) {
+        dlclose(real_lib);
+        real_lib = NULL;
+    }
+}
+
+const char *fmi2GetTypesPlatform(void)
+{
+    return real_lib ? real_fmi2GetTypesPlatform() : fmi2TypesPlatform;
+}
+
+const char *fmi2GetVersion(void) { return real_lib ? real_fmi2GetVersion() : fmi2Version; }
+
+fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String guid,
+                              fmi2String resources, const fmi2CallbackFunctions *functions,
+                              fmi2Boolean visible, fmi2Boolean loggingOn)
+{
+    if (real_lib == NULL) {
+        if (functions != NULL && functions->logger != NULL) {
+            functions->logger(functions->componentEnvironment, instanceName, fmi2Fatal,
+                              "logStatusFatal", load_error);
+        }
+        return NULL;
+    }
+    return real_fmi2Instantiate(instanceName, fmuType, guid, resources, functions, visible,
+                                loggingOn);
+}
+
+void fmi2FreeInstance(fmi2Component c) { real_fmi2FreeInstance(c); }
+
+fmi2Status fmi2ExitInitializationMode(fmi2Component c)
+{
+    fmi2Status status = real_fmi2ExitInitializationMode(c);
+    if (status == fmi2OK || status == fmi2Warning) {
+        const fmi2ValueReference vr = EHSS_ERROR_VR;
+        fmi2Integer error = 0;
+        fmi2Status got = real_fmi2GetInteger(c, &vr, 1, &error);
+        if (got != fmi2OK) return got;
+        if (error != 0) return fmi2Error;
+    }
+    return status;
+}
+
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSetPrior)
+{
+    fmi2Status status = real_fmi2DoStep(c, t, h, noSetPrior);
+    return status == fmi2Discard ? fmi2Error : status;
+}
+
+/* Plain pass-through of everything else. */
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n,
+                               const fmi2String categories[])
+{ return real_fmi2SetDebugLogging(c, on, n, categories); }
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolDefined, fmi2Real tol,
+                               fmi2Real start, fmi2Boolean stopDefined, fmi2Real stop)
+{ return real_fmi2SetupExperiment(c, tolDefined, tol, start, stopDefined, stop); }
+fmi2Status fmi2EnterInitializationMode(fmi2Component c)
+{ return real_fmi2EnterInitializationMode(c); }
+fmi2Status fmi2Terminate(fmi2Component c) { return real_fmi2Terminate(c); }
+fmi2Status fmi2Reset(fmi2Component c) { return real_fmi2Reset(c); }
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[])
+{ return real_fmi2GetReal(c, vr, n, v); }
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                          fmi2Integer v[])
+{ return real_fmi2GetInteger(c, vr, n, v); }
+fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                          fmi2Boolean v[])
+{ return real_fmi2GetBoolean(c, vr, n, v); }
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                         fmi2String v[])
+{ return real_fmi2GetString(c, vr, n, v); }
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                       const fmi2Real v[])
+{ return real_fmi2SetReal(c, vr, n, v); }
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                          const fmi2Integer v[])
+{ return real_fmi2SetInteger(c, vr, n, v); }
+fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                          const fmi2Boolean v[])
+{ return real_fmi2SetBoolean(c, vr, n, v); }
+fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                         const fmi2String v[])
+{ return real_fmi2SetString(c, vr, n, v); }
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) { return real_fmi2GetFMUstate(c, s); }
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s) { return real_fmi2SetFMUstate(c, s); }
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s)
+{ return real_fmi2FreeFMUstate(c, s); }
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *size)
+{ return real_fmi2SerializedFMUstateSize(c, s, size); }
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fmi2Byte b[], size_t size)
+{ return real_fmi2SerializeFMUstate(c, s, b, size); }
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte b[], size_t size,
+                                   fmi2FMUstate *s)
+{ return real_fmi2DeSerializeFMUstate(c, b, size, s); }
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[],
+                                        size_t nu, const fmi2ValueReference z[], size_t nz,
+                                        const fmi2Real du[], fmi2Real dz[])
+{ return real_fmi2GetDirectionalDerivative(c, u, nu, z, nz, du, dz); }
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
+                                       size_t n, const fmi2Integer order[],
+                                       const fmi2Real v[])
+{ return real_fmi2SetRealInputDerivatives(c, vr, n, order, v); }
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
+                                        size_t n, const fmi2Integer order[], fmi2Real v[])
+{ return real_fmi2GetRealOutputDerivatives(c, vr, n, order, v); }
+fmi2Status fmi2CancelStep(fmi2Component c) { return real_fmi2CancelStep(c); }
+fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind k, fmi2Status *v)
+{ return real_fmi2GetStatus(c, k, v); }
+fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind k, fmi2Real *v)
+{ return real_fmi2GetRealStatus(c, k, v); }
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind k, fmi2Integer *v)
+{ return real_fmi2GetIntegerStatus(c, k, v); }
+fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind k, fmi2Boolean *v)
+{ return real_fmi2GetBooleanStatus(c, k, v); }
+fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind k, fmi2String *v)
+{ return real_fmi2GetStringStatus(c, k, v); }

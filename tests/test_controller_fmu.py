@@ -1,0 +1,250 @@
+"""EhssController.fmu: validation, units, state save/restore, reset, instances, step size."""
+
+from __future__ import annotations
+
+import math
+import re
+import shutil
+import subprocess
+import sys
+import zipfile
+from ctypes import byref
+from pathlib import Path
+
+import pytest
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+)
+from fmpy.validation import validate_fmu
+
+from controller_fmu.controller import ControllerConfig
+
+CONTRACT_INPUTS = {"x_ref": "m", "dx_ref": "m/s", "ddx_ref": "m/s2", "dddx_ref": "m/s3",
+                   "x_meas": "m", "v_meas": "m/s", "a_meas": "m/s2", "p1_meas": "Pa",
+                   "p2_meas": "Pa"}
+CONTRACT_OUTPUTS = {"u": "V", "e": "m", "s": "m/s2", "v_est": "m/s", "a_est": "m/s2",
+                    "phi1_hat": "V/m", "phi2_hat": "V.s/m", "phi3_hat": "V.s2/m",
+                    "phi4_hat": "V.s3/m"}
+
+
+@pytest.fixture(scope="module")
+def fmu(controller_fmu_path: Path, tmp_path_factory: pytest.TempPathFactory):
+    """(model description, unzipped directory)."""
+    md = read_model_description(str(controller_fmu_path))
+    return md, extract(str(controller_fmu_path), str(tmp_path_factory.mktemp("ctl_unz")))
+
+
+class Instance:
+    """One FMU2Slave (a new one per instance: freeInstance unloads the library)."""
+
+    def __init__(self, fmu, name: str = "ctl", **params) -> None:
+        md, unzipped = fmu
+        self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        self.types = {v.name: v.type for v in md.modelVariables}
+        self.messages: list[tuple[int, str]] = []
+
+        def logger(env, instance, status, category, message):
+            self.messages.append((status, message.decode()))
+
+        from fmpy import calloc, free
+        self._cb = fmi2CallbackFunctions()
+        self._cb.logger = fmi2CallbackLoggerTYPE(logger)
+        self._cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self._cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        from fmpy.logging import addLoggerProxy
+        addLoggerProxy(byref(self._cb))
+        self.slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
+                               modelIdentifier=md.coSimulation.modelIdentifier,
+                               instanceName=name)
+        self.slave.instantiate(callbacks=self._cb, loggingOn=True)
+        self.slave.setupExperiment(startTime=0.0)
+        self.slave.enterInitializationMode()
+        for key, value in params.items():
+            if self.types[key] == "Integer":
+                self.slave.setInteger([self.vr[key]], [int(value)])
+            else:
+                self.slave.setReal([self.vr[key]], [float(value)])
+        self.slave.exitInitializationMode()
+
+    def set(self, **values: float) -> None:
+        self.slave.setReal([self.vr[k] for k in values], list(values.values()))
+
+    def get(self, *names: str) -> list[float]:
+        return self.slave.getReal([self.vr[n] for n in names])
+
+    def close(self) -> None:
+        self.slave.terminate()
+        self.slave.freeInstance()
+
+
+OUTS = tuple(CONTRACT_OUTPUTS)
+
+
+def drive(inst: Instance, k0: int, k1: int, h: float = 1e-3) -> list[list[float]]:
+    """Feed the paper's sinusoid and a lagging 'measurement' from sample k0 to k1."""
+    rows = []
+    for k in range(k0, k1):
+        t = k * h
+        w = math.pi / 2
+        inst.set(x_ref=0.035 + 0.025 * math.sin(w * t), dx_ref=0.025 * w * math.cos(w * t),
+                 ddx_ref=-0.025 * w * w * math.sin(w * t),
+                 dddx_ref=-0.025 * w ** 3 * math.cos(w * t),
+                 x_meas=1e-5 * math.floor((0.035 + 0.02 * math.sin(w * t)) / 1e-5 + 0.5),
+                 v_meas=0.02 * w * math.cos(w * t), a_meas=-0.02 * w * w * math.sin(w * t),
+                 p1_meas=1e6 + 1e5 * math.sin(t), p2_meas=1.5e6)
+        inst.slave.doStep(t, h)
+        rows.append(inst.get(*OUTS))
+    return rows
+
+
+def test_fmpy_validate(controller_fmu_path: Path) -> None:
+    assert validate_fmu(str(controller_fmu_path)) == []
+
+
+def test_fmutool_check(controller_fmu_path: Path) -> None:
+    exe = shutil.which("fmutool", path=str(Path(sys.executable).parent))
+    assert exe is not None, "fmutool (fmu-manipulation-toolbox) is a test dependency"
+    out = subprocess.run([exe, "-input", str(controller_fmu_path), "-check"],
+                         capture_output=True, text=True, timeout=120)
+    text = out.stdout + out.stderr
+    assert out.returncode == 0, text
+    assert "compliant with FMI-2.0" in text
+    assert "No semantic error" in text
+
+
+def test_contract_variables_units_and_descriptions(fmu) -> None:
+    md, _ = fmu
+    by_name = {v.name: v for v in md.modelVariables}
+    units = {u.name for u in md.unitDefinitions}
+    for table, causality in ((CONTRACT_INPUTS, "input"), (CONTRACT_OUTPUTS, "output")):
+        for name, unit in table.items():
+            v = by_name[name]
+            assert v.causality == causality and v.unit == unit and unit in units
+            assert v.description
+    for name in ControllerConfig.names():
+        v = by_name[name]
+        assert v.causality == "parameter" and v.description
+        assert v.type == "Integer" or v.unit in units
+    assert md.coSimulation.canGetAndSetFMUstate
+
+
+def test_fmu_is_self_contained(controller_fmu_path: Path) -> None:
+    names = zipfile.ZipFile(controller_fmu_path).namelist()
+    assert "resources/ehss_controller_slave.py" in names
+    assert "resources/ehss_controller_core/sliding_mode.py" in names
+    assert not any("controller_fmu" in n for n in names)
+    with zipfile.ZipFile(controller_fmu_path) as z:
+        for name in names:
+            if name.endswith(".py") and "ehss_controller" in name:
+                text = z.read(name).decode()
+                assert not re.search(r"^\s*(from|import)\s+(controller_fmu|plant_fmu|"
+                                     r"orchestration)\b", text, re.M), name
+
+
+@pytest.mark.parametrize("params", [
+    dict(algorithm=1, estimator=0),
+    dict(algorithm=1, estimator=2),
+    dict(algorithm=2, estimator=1),
+    dict(algorithm=3, estimator=1),
+])
+def test_state_restore_continues_bit_for_bit(fmu, params) -> None:
+    inst = Instance(fmu, **params)
+    drive(inst, 0, 300)
+    state = inst.slave.getFMUstate()
+    first = drive(inst, 300, 400)
+    drive(inst, 400, 450)                 # move on, then go back
+    inst.slave.setFMUstate(state)
+    again = drive(inst, 300, 400)
+    inst.slave.freeFMUstate(state)
+    inst.close()
+    assert first == again                 # exact equality, every output, every step
+    phi2 = [r[OUTS.index("phi2_hat")] for r in first]
+    if params["algorithm"] == 1:          # ASMC: the estimates did move
+        assert phi2[-1] != ControllerConfig().phi2_0
+    else:
+        assert set(phi2) == {ControllerConfig().phi2_0}
+
+
+def test_serialized_state_restores_too(fmu) -> None:
+    inst = Instance(fmu)
+    drive(inst, 0, 200)
+    blob = inst.slave.serializeFMUstate(inst.slave.getFMUstate())
+    first = drive(inst, 200, 260)
+    inst.slave.setFMUstate(inst.slave.deSerializeFMUstate(blob))
+    assert drive(inst, 200, 260) == first
+    inst.close()
+
+
+def test_reset_returns_to_the_initial_behaviour(fmu) -> None:
+    inst = Instance(fmu)
+    first = drive(inst, 0, 100)
+    inst.slave.reset()
+    inst.slave.setupExperiment(startTime=0.0)
+    inst.slave.enterInitializationMode()
+    inst.slave.exitInitializationMode()
+    assert drive(inst, 0, 100) == first
+    inst.close()
+
+
+def test_instances_are_independent(fmu) -> None:
+    a = Instance(fmu, name="a")
+    b = Instance(fmu, name="b", algorithm=3)
+    ref = Instance(fmu, name="ref")
+    ra = []
+    for k in range(100):
+        ra.extend(drive(a, k, k + 1))
+        drive(b, k, k + 1)                # interleaved, different law
+    rr = drive(ref, 0, 100)
+    assert ra == rr
+    assert drive(b, 100, 101)[0] != drive(a, 100, 101)[0]
+    for inst in (a, b, ref):
+        inst.close()
+
+
+def test_multiple_of_ts_runs_that_many_samples(fmu) -> None:
+    one = Instance(fmu, name="one")
+    five = Instance(fmu, name="five")
+    for inst in (one, five):
+        inst.set(x_ref=0.036, dx_ref=0.03, x_meas=0.035, v_meas=0.01)
+    for k in range(5):
+        one.slave.doStep(k * 1e-3, 1e-3)
+    five.slave.doStep(0.0, 5e-3)
+    assert one.get(*OUTS) == five.get(*OUTS)
+    one.close()
+    five.close()
+
+
+def test_bad_step_size_is_refused_with_a_message(fmu) -> None:
+    inst = Instance(fmu)
+    drive(inst, 0, 10)
+    before = inst.get(*OUTS)
+    with pytest.raises(FMICallException) as exc:
+        inst.slave.doStep(0.01, 1.5e-3)
+    # pythonfmu 0.7 maps a refused step to fmi2Discard (2); nothing was computed
+    assert exc.value.status == 2
+    assert any("not a whole multiple" in m and s == 3 for s, m in inst.messages)
+    assert inst.get(*OUTS) == before
+    drive(inst, 10, 12)                  # the instance is still usable
+    inst.close()
+
+
+def test_bad_parameter_fails_initialisation(fmu) -> None:
+    md, unzipped = fmu
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="bad")
+    slave.instantiate()
+    slave.setupExperiment(startTime=0.0)
+    slave.enterInitializationMode()
+    slave.setInteger([vr["algorithm"]], [7])
+    with pytest.raises(FMICallException):
+        slave.exitInitializationMode()
+    # No freeInstance here: after a Python exception pythonfmu 0.7 has already released
+    # the slave's Python objects, and freeInstance would release them a second time
+    # (a crash at the next garbage collection).

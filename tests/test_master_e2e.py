@@ -1,0 +1,94 @@
+"""The shipped scenarios through the project's real FMUs, with each of the three laws.
+
+Short horizons keep this fast: every scenario for 1 s with asmc, smc and pid, and the
+paper scenario long enough (4 s, one period) to check the ASMC acceptance criterion.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from orchestration.api import FAILED, PASSED, ScenarioRunner
+from orchestration.cli import main
+
+SCENARIO_DIR = Path(__file__).resolve().parents[1] / "scenarios"
+SHIPPED = sorted(SCENARIO_DIR.glob("*.toml"))
+
+
+@pytest.fixture(scope="module")
+def runner():
+    with ScenarioRunner() as shared:
+        yield shared
+
+
+def fmus(plant: Path, ctrl: Path) -> dict[str, str]:
+    return {"fmus.plant": str(plant), "fmus.controller": str(ctrl)}
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
+def test_shipped_scenario_is_stable_with_every_law(path, runner, plant_fmu_path,
+                                                   controller_fmu_path):
+    for law in ("asmc", "smc", "pid"):
+        result = runner.run(path, {**fmus(plant_fmu_path, controller_fmu_path),
+                                   "stop_time": 1.0, "controller.algorithm": law})
+        assert result.status != FAILED, f"{law}: {result.message}"
+        frame = result.frame
+        assert len(frame) == 1001 and frame["time"].iloc[-1] == 1.0
+        assert np.isfinite(frame.to_numpy()).all()
+        assert result.metrics["max_abs_e"] < 0.01, law  # within 10 mm: no divergence
+        for p in ("plant.p1", "plant.p2"):
+            # a decelerating trapped chamber may exceed ps a little (PID on the multisine
+            # peaks at 1.1 ps); beyond 1.5 ps would mean a numerical or wiring fault
+            assert frame[p].min() >= 0.0 and frame[p].max() <= 1.5 * 4.0e6, (law, p)
+        # every shipped scenario starts on its trajectory (no initial jump of the error)
+        assert abs(frame["controller.x_ref"].iloc[0] - frame["plant.x"].iloc[0]) < 1e-3
+
+
+def test_paper_asmc_meets_its_acceptance(runner, plant_fmu_path, controller_fmu_path):
+    result = runner.run(SCENARIO_DIR / "paper_no_load.toml",
+                        {**fmus(plant_fmu_path, controller_fmu_path), "stop_time": 4.0})
+    assert result.status == PASSED, result.metrics["acceptance"]
+    assert result.metrics["max_abs_e_after_transient"] < 1.5e-3
+    assert {"final_phi2_hat", "final_phi4_hat"} <= set(result.metrics)
+    assert result.run_info["fmus"]["plant"]["model_identifier"] == "EhssPlant"
+
+
+def test_jacobi_delays_the_command_by_one_step(runner, plant_fmu_path, controller_fmu_path):
+    over = {**fmus(plant_fmu_path, controller_fmu_path), "stop_time": 0.5}
+    gs = runner.run(SCENARIO_DIR / "paper_no_load.toml", over)
+    jac = runner.run(SCENARIO_DIR / "paper_no_load.toml", {**over, "algorithm": "jacobi"})
+    assert gs.status != FAILED and jac.status != FAILED
+    assert not np.array_equal(gs.frame["plant.x"], jac.frame["plant.x"])
+    assert jac.metrics["max_abs_e"] < 0.01
+
+
+def test_compare_on_the_real_fmus(tmp_path, plant_fmu_path, controller_fmu_path, capsys):
+    out = tmp_path / "cmp"
+    argv = ["compare", str(SCENARIO_DIR / "paper_spring.toml"), "-o", str(out), "--quiet",
+            "--set", "stop_time=0.5", "--set", f'fmus.plant="{plant_fmu_path}"',
+            "--set", f'fmus.controller="{controller_fmu_path}"']
+    assert main(argv) == 0
+    for law in ("asmc", "smc", "pid"):
+        assert (out / law / "results.parquet").is_file()
+        assert (out / law / "estimates.png").is_file()
+    assert (out / "comparison.csv").is_file() and (out / "compare_tracking.png").is_file()
+
+
+def test_vendor_plant_swaps_in_by_name_map_alone(tmp_path, runner, plant_fmu_path,
+                                                 controller_fmu_path):
+    """The native plant under vendor names (plant_fmu/native) replaces the project's."""
+    from plant_fmu.native.build import VENDOR_NAMES, build_fmu
+
+    vendor = build_fmu(tmp_path, vendor=True)
+    over = {**fmus(plant_fmu_path, controller_fmu_path), "stop_time": 1.0}
+    ours = runner.run(SCENARIO_DIR / "multisine.toml", over)
+    theirs = runner.run(SCENARIO_DIR / "multisine.toml", {
+        **over, "fmus.plant": str(vendor), "fmus.plant_name_map": dict(VENDOR_NAMES)})
+    assert theirs.status != FAILED, theirs.message
+    assert theirs.run_info["fmus"]["plant"]["model_identifier"] == "AcmeServoCylinder"
+    assert list(theirs.frame.columns) == list(ours.frame.columns)
+    # same physics in C: the trajectories agree to well below the tracking error
+    assert np.max(np.abs(theirs.frame["plant.x"] - ours.frame["plant.x"])) < 1e-5

@@ -1,0 +1,90 @@
+"""`ehss study paper` on a shortened horizon through the FMUs; the report is the files'."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+from test_study_report import check_report_against_files
+
+from orchestration.cli import main
+from orchestration.study.claims import CLAIMS
+from orchestration.study.layout import (
+    CONTROLLERS,
+    PARAM_SETS,
+    chain_path,
+    manifest_path,
+    read_json,
+    robustness_path,
+)
+from orchestration.study.pipeline import CHAIN_VARIANTS
+from orchestration.study.presets import tune_to_preset
+from orchestration.study.report import parse_markdown_tables
+from orchestration.study.simulate import StudySession, preset_name
+
+
+@pytest.fixture(scope="module")
+def study_dir(tmp_path_factory: pytest.TempPathFactory, plant_fmu_path: Path,
+              controller_fmu_path: Path) -> Path:
+    """Tiny tunings (5 runs of 1.2 s each), then the whole study on a 1.5 s horizon."""
+    root = tmp_path_factory.mktemp("study")
+    presets = root / "presets"
+    fmu_dir = plant_fmu_path.parent
+    with StudySession(fmu_dir) as session:
+        for ps in PARAM_SETS:
+            for c in CONTROLLERS:
+                tune_to_preset(session, "no_load", c, name=preset_name(ps, c), param_set=ps,
+                               horizon=1.2, population=5, generations=0, preset_dir=presets)
+    status = main(["study", "paper", "-o", str(root / "out"), "--horizon", "1.5",
+                   "--preset-dir", str(presets), "--fmu-dir", str(fmu_dir), "--quiet"])
+    assert status == 0
+    return root
+
+
+def test_report_numbers_are_the_metrics_files(study_dir: Path) -> None:
+    out = study_dir / "out"
+    assert check_report_against_files(out) == len(PARAM_SETS) * 2 * len(CONTROLLERS)
+    manifest = read_json(manifest_path(out))
+    assert manifest["horizon_s"] == 1.5
+    rob = read_json(robustness_path(out))
+    assert len(rob["rows"]) == len(PARAM_SETS) * len(CONTROLLERS) * (1 + 4 * 2)
+    chain = read_json(chain_path(out))
+    assert len(chain["rows"]) == len(PARAM_SETS) * len(CONTROLLERS) * len(CHAIN_VARIANTS)
+
+
+def test_report_has_every_verdict_figure_and_tuning(study_dir: Path) -> None:
+    out = study_dir / "out"
+    text = (out / "report.md").read_text()
+    tables = parse_markdown_tables(text)
+    verdicts = [r for t in tables for r in t if "claim" in r]
+    assert [r["claim"] for r in verdicts] == [c.claim_id for c in CLAIMS]
+    for r in verdicts:
+        for ps in PARAM_SETS:
+            assert r[f"{ps}: verdict"].strip("*") in ("supported", "not supported")
+    figures = re.findall(r"!\[[^]]*\]\(([^)]+)\)", text)
+    assert len(figures) == 6 * len(PARAM_SETS)
+    for name in figures:
+        assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    tuning = [r for t in tables for r in t if "preset" in r]
+    assert len(tuning) == len(PARAM_SETS) * len(CONTROLLERS)
+    for row in tuning:
+        rec = read_json(study_dir / "presets" / f"{row['preset'].strip('`')}.tuning.json")
+        assert float(row["cost"]) == pytest.approx(rec["cost"], rel=1e-3)
+        assert int(row["evaluations"]) == rec["evaluations"] == 5
+
+
+def test_bad_input_is_one_line_and_status_2(tmp_path: Path,
+                                            capsys: pytest.CaptureFixture) -> None:
+    assert main(["study", "nope", "-o", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "expected one of paper" in err
+    assert main(["study", "paper", "-o", str(tmp_path), "--preset-dir",
+                 str(tmp_path / "none")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "ehss tune" in err
+    assert main(["tune", str(tmp_path / "missing.toml"), "--controller", "pid"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "missing.toml" in err
+    assert main(["study", "paper", "--horizon", "0.5", "-o", str(tmp_path)]) == 2
+    assert "--horizon" in capsys.readouterr().err

@@ -1,0 +1,72 @@
+"""The exported package in the ecos engine (ecospy): in process and through the ``ecos`` CLI.
+
+ecos steps Jacobi, like this project's master with ``algorithm = "jacobi"``: the position
+trace must agree within 1e-9 m (it agrees bit for bit). The CLI writes six decimals, so
+its CSV must equal the in-process trace rounded to six decimals. Against Gauss-Seidel the
+difference is the one-step delay of u (docs/interop.md), large and asserted as such.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from orchestration.ssp import third_party as tp
+from orchestration.ssp.export import export_scenario
+from orchestration.ssp.reference_case import interop_scenario
+from orchestration.ssp.run_ssp import run_package
+
+STOP = 0.3
+STEP = 1e-3
+N = 300
+
+
+@pytest.fixture(scope="module")
+def package(plant_fmu_path, controller_fmu_path,
+            tmp_path_factory: pytest.TempPathFactory) -> Path:
+    scenario = interop_scenario(plant_fmu_path, controller_fmu_path, stop_time=STOP)
+    return export_scenario(scenario, tmp_path_factory.mktemp("ecos") / "loop.ssp")
+
+
+@pytest.fixture(scope="module")
+def own_jacobi(package: Path) -> np.ndarray:
+    result = run_package(package)
+    assert result.status == "passed"
+    return result.frame["plant.x"].to_numpy()
+
+
+@pytest.fixture(scope="module")
+def ecos_trace(package: Path) -> np.ndarray:
+    return tp.run_ecos_inprocess(package, STEP, N, ["plant::x", "controller::u"])
+
+
+def test_ecos_in_process_agrees_with_own_jacobi(ecos_trace, own_jacobi):
+    assert ecos_trace.shape == (N + 1, 2)
+    assert np.max(np.abs(ecos_trace[:, 0] - own_jacobi)) <= 1e-9
+    np.testing.assert_array_equal(ecos_trace[:, 0], own_jacobi)  # in fact bit for bit
+    assert np.ptp(own_jacobi) > 1e-3  # the loop moved (not a trivially flat trace)
+
+
+def test_ecos_cli_matches_in_process_run(package, ecos_trace, own_jacobi, tmp_path):
+    cols = tp.run_ecos_cli(package, STEP, STOP, tmp_path)
+    x_cli = cols["plant::x"]
+    assert len(x_cli) == N + 1
+    np.testing.assert_allclose(cols["time"][-1], STOP, rtol=0, atol=1e-12)
+    # std::to_string prints %f: the CLI's trace is the in-process trace to six decimals
+    assert [f"{v:.6f}" for v in x_cli] == [f"{v:.6f}" for v in ecos_trace[:, 0]]
+    assert np.max(np.abs(x_cli - own_jacobi)) <= 5e-7 + 1e-9
+
+
+def test_ecos_cli_needs_libpython_preloaded():
+    lib = tp.libpython_path()
+    assert lib.is_file() and lib.name.startswith("libpython3")
+
+
+def test_gauss_seidel_differs_from_jacobi_by_the_delay(package, own_jacobi):
+    gs = run_package(package, {"algorithm": "gauss-seidel"}).frame["plant.x"].to_numpy()
+    diff = np.max(np.abs(gs - own_jacobi))
+    # a real, bounded difference: one sample of delay in u (about 6 mm over this
+    # transient with the paper's ASMC gains, see docs/interop.md)
+    assert 1e-4 < diff < 2e-2

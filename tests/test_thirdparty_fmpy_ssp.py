@@ -1,0 +1,67 @@
+"""The exported package in fmpy's SSP runner (``fmpy.ssp.simulation.simulate_ssp``).
+
+fmpy's runner is Jacobi but starts every connector at 0.0 instead of the outputs after
+initialisation, so its first step sees x_ref = x_meas = 0 (docs/interop.md). The test
+proves that this is the only difference: ecos with the connected inputs zeroed before the
+first step gives fmpy's trace within 1e-9 m, while against this project's Jacobi run the
+difference is real and bounded. fmpy also labels row k with the step's start time.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from orchestration.ssp import third_party as tp
+from orchestration.ssp.export import export_scenario
+from orchestration.ssp.reader import read_ssp
+from orchestration.ssp.reference_case import interop_scenario
+from orchestration.ssp.run_ssp import run_package
+
+STOP = 0.3
+STEP = 1e-3
+N = 300
+
+
+@pytest.fixture(scope="module")
+def package(plant_fmu_path, controller_fmu_path,
+            tmp_path_factory: pytest.TempPathFactory) -> Path:
+    scenario = interop_scenario(plant_fmu_path, controller_fmu_path, stop_time=STOP)
+    return export_scenario(scenario, tmp_path_factory.mktemp("fmpy") / "loop.ssp")
+
+
+@pytest.fixture(scope="module")
+def fmpy_result(package: Path) -> np.ndarray:
+    return tp.run_fmpy_ssp(package, STEP, STOP)
+
+
+def test_fmpy_runner_applies_the_package_parameters(package, fmpy_result):
+    pset = tp.fmpy_parameter_set(package)
+    names = {p.name for p in pset.parameters}
+    assert {"plant.k_spring", "controller.algorithm", "plant.seed"} <= names
+    # the spring (a plant parameter from plant.ssv) acted in fmpy's run too
+    assert np.max(fmpy_result["plant.F_spring"]) > 1.0
+
+
+def test_fmpy_time_labels_are_step_starts(fmpy_result):
+    t = fmpy_result["time"]
+    assert len(t) == N
+    assert t[0] == 0.0 and abs(t[-1] - (STOP - STEP)) < 1e-12
+
+
+def test_fmpy_equals_ecos_started_from_zero_inputs(package, fmpy_result, tmp_path):
+    desc = read_ssp(package, tmp_path / "x")
+    zeroed = [f"{c.end_element}::{c.end_connector}" for c in desc.connections]
+    ecos = tp.run_ecos_inprocess(package, STEP, N, ["plant::x"], zero_inputs=zeroed)
+    x_fmpy = fmpy_result["plant.x"]          # row k: after step k + 1
+    assert np.max(np.abs(x_fmpy - ecos[1:, 0])) <= 1e-9
+    np.testing.assert_array_equal(x_fmpy, ecos[1:, 0])
+
+
+def test_fmpy_differs_from_own_jacobi_only_by_its_zero_start(package, fmpy_result):
+    own = run_package(package).frame["plant.x"].to_numpy()
+    diff = np.abs(fmpy_result["plant.x"] - own[1:])
+    assert diff[0] == 0.0     # the plant's first step has u = 0 in both
+    assert 1e-6 < diff.max() < 1e-3  # then the controller's zero-input first sample shows
