@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import os
 import tempfile
 import time
 from pathlib import Path
@@ -67,36 +68,43 @@ def main() -> None:
               f"real-time factor {sim.realtime_factor:.1f}x")
         # 2. the bare loop, free-running, then with each FMI call timed
         _, comps, record = runner.prepare(system, inputs, times)
-        start = time.perf_counter()
+        cpu0, start = time.process_time(), time.perf_counter()
         run_steps(comps, record, times, scenario.step)
-        wall = time.perf_counter() - start
+        wall, cpu = time.perf_counter() - start, time.process_time() - cpu0
         _, comps, record = runner.prepare(system, inputs, times)
         prof = run_steps_profiled(comps, record, times, scenario.step)
         # 3. the master's own work alone: the same loop with every FMI call replaced by a
         #    no-op, minus the cost of calling the no-op itself
         noop_comps = [dataclasses.replace(c, set_real=_noop, do_step=_noop, get_real=_noop)
                       for c in comps]
-        cpu0, start = time.process_time(), time.perf_counter()
-        run_steps(noop_comps, record, times, scenario.step)
-        own_wall, own_cpu = time.perf_counter() - start, time.process_time() - cpu0
+        own_wall = own_cpu = float("inf")
+        for _ in range(3):  # best of three: the machine may be shared
+            cpu0, start = time.process_time(), time.perf_counter()
+            run_steps(noop_comps, record, times, scenario.step)
+            own_wall = min(own_wall, time.perf_counter() - start)
+            own_cpu = min(own_cpu, time.process_time() - cpu0)
         calls = 3 * len(comps) * n
-        start = time.perf_counter()
+        cpu0, start = time.process_time(), time.perf_counter()
         for _ in range(calls):
             _noop(0, 0, 0, 0)
-        noop_cost = time.perf_counter() - start
+        noop_cost, noop_cpu = time.perf_counter() - start, time.process_time() - cpu0
     us = 1e6 / n
     master = wall - prof.do_step - prof.other_fmi
+    print(f"  load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores "
+          f"(wall figures include time the machine gave to other processes)")
     print(f"  free loop: wall {wall:.3f} s, real-time factor {args.stop_time / wall:.1f}x "
-          f"({wall * us:.1f} us/step)")
-    print(f"  per step: doStep {prof.do_step * us:.2f} us, other FMI calls "
-          f"{prof.other_fmi * us:.2f} us, master's own {master * us:.2f} us")
-    direct = own_wall - noop_cost
-    print(f"  master's own time measured directly (FMI calls replaced by no-ops): "
-          f"{direct * us:.2f} us/step wall, {own_cpu * us:.2f} us/step CPU "
-          f"(incl. {noop_cost * us:.2f} us of no-op calls subtracted from wall)")
-    print(f"  targets: >= 30x real time ({'met' if args.stop_time / wall >= 30 else 'NOT met'}),"
-          f" <= 5 us master's own time per step "
-          f"({'met' if direct * us <= 5 else 'NOT met'} by the direct measurement)")
+          f"({wall * us:.1f} us/step); CPU {cpu:.3f} s, "
+          f"{args.stop_time / cpu:.1f}x real time on CPU time")
+    print(f"  per step (profiled run): doStep {prof.do_step * us:.2f} us, other FMI calls "
+          f"{prof.other_fmi * us:.2f} us, master's own (free wall - FMI) {master * us:.2f} us")
+    direct, direct_cpu = own_wall - noop_cost, own_cpu - noop_cpu
+    print(f"  master's own time measured directly (FMI calls replaced by no-ops, the no-op "
+          f"calls' cost subtracted): {direct * us:.2f} us/step wall, "
+          f"{direct_cpu * us:.2f} us/step CPU")
+    verdict = {True: "met", False: "NOT met"}
+    print(f"  targets: >= 30x real time: wall {verdict[args.stop_time / wall >= 30]}, "
+          f"CPU {verdict[args.stop_time / cpu >= 30]}; <= 5 us master's own time per step: "
+          f"wall {verdict[direct * us <= 5]}, CPU {verdict[direct_cpu * us <= 5]}")
 
 
 def _noop(*_args: object) -> int:

@@ -5,7 +5,8 @@
 Builds the FMUs from the current sources into a temporary folder, then for each worker
 count starts a LocalCluster, warms every worker up (one run each: imports and FMU
 loading, which a long sweep pays once), and times a sweep of N runs of the paper scenario
-(``scenarios/paper_no_load.toml``, 16 s at 1 ms, ASMC, N different plants). Prints the
+(``scenarios/paper_no_load.toml``, 16 s at 1 ms, ASMC, N different plants) from the first
+submission to the last run stored (validation and summary are printed apart). Prints the
 runs per minute, the mean time inside a run, and the scaling efficiency
 rpm(2) / (2 rpm(1)); the target is >= 85 %. The load average is printed too: other
 processes on the machine take cores away from the workers.
@@ -79,13 +80,15 @@ def main() -> int:
             timed = spec(f"timed{workers}", args.runs, 7)
             start = time.perf_counter()
             outcome = run_sweep(timed, work / f"timed{workers}", client=client, progress=False)
-            wall = time.perf_counter() - start
+            total = time.perf_counter() - start
+            wall = outcome.report.wall_time_s  # submit .. last run stored
         frame = outcome.store.manifest_frame()
         ok = int((frame["status"] == "ok").sum())
         inside = frame["wall_time_s"].mean()
         rpm[workers] = ok / wall * 60.0
         print(f"{workers} worker(s): {ok}/{len(frame)} runs ok in {wall:.2f} s -> "
               f"{rpm[workers]:.1f} runs/min; mean time inside a run {inside:.3f} s; "
+              f"with validation and summary {total:.2f} s; "
               f"load average after: {os.getloadavg()[0]:.2f}")
     efficiency = rpm[2] / (2.0 * rpm[1])
     print(f"scaling efficiency 1 -> 2 workers: {100 * efficiency:.1f} % (target >= 85 %)")

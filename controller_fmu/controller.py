@@ -7,6 +7,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields
 
 from .actuation import Actuator
@@ -18,12 +19,14 @@ from .nominal import (
     nominal_model_parameters,
 )
 from .pid import PidController, PidGains
-from .sampling import samples_in_step
+from .sampling import NonFiniteInputError, samples_in_step
 from .sliding_mode import SlidingModeController, SlidingModeGains
 
 ASMC, SMC, PID = 1, 2, 3
 ALGORITHMS = {ASMC: "ASMC", SMC: "SMC", PID: "PID"}
 ESTIMATORS = {0: "full state", 1: "Kalman differentiator", 2: "differentiator + pressures"}
+INPUT_NAMES = ("x_ref", "dx_ref", "ddx_ref", "dddx_ref", "x_meas", "v_meas", "a_meas",
+               "p1_meas", "p2_meas")
 
 _NOMINAL = default_estimate_settings(nominal_model_parameters(PAPER_HYDRAULICS))
 
@@ -74,7 +77,7 @@ class ControllerConfig:
     Tf: float = 2e-3                  # s
     Kff: float = 0.0                  # V s/m, velocity feed-forward (0 = off)
     # estimators 1 and 2
-    est_jerk_psd: float = 1e2         # m^2/s^5
+    est_jerk_psd: float = 1e-2        # m^2/s^5 (bandwidth ~33 rad/s at 10 um)
     est_x_res: float = 1e-5           # m, sensor resolution the filter assumes
     est_x_noise: float = 0.0          # m, sensor noise std the filter assumes
     # nominal Eq. (1) coefficients for estimator 2
@@ -118,6 +121,12 @@ class SampledController:
                              f"got {cfg.estimator!r}")
         if not cfg.Ts > 0.0:
             raise ValueError(f"Ts must be > 0 s, got {cfg.Ts!r}")
+        if cfg.estimator in (1, 2):
+            if not cfg.est_jerk_psd > 0.0:
+                raise ValueError(f"est_jerk_psd must be > 0 m2/s5, got {cfg.est_jerk_psd!r}")
+            if not (cfg.est_x_res > 0.0 or cfg.est_x_noise > 0.0):
+                raise ValueError("est_x_res or est_x_noise must be > 0 m for estimator "
+                                 f"{cfg.estimator}, got {cfg.est_x_res!r}, {cfg.est_x_noise!r}")
         self.config = cfg
         self.actuator = Actuator(cfg.u_max, cfg.dac_bits)
         if cfg.estimator == 0:
@@ -156,8 +165,17 @@ class SampledController:
 
     def do_step(self, step_size: float) -> int:
         """Run the samples of one communication step of ``step_size`` [s]; returns their
-        number. Raises :class:`.sampling.StepSizeError` unless step_size = n Ts."""
+        number. Raises :class:`.sampling.StepSizeError` unless step_size = n Ts and
+        :class:`.sampling.NonFiniteInputError` for a NaN/inf input; either way nothing runs.
+        """
         n = samples_in_step(step_size, self.config.Ts)
+        isfinite = math.isfinite
+        if not (isfinite(self.x_ref) and isfinite(self.dx_ref) and isfinite(self.ddx_ref)
+                and isfinite(self.dddx_ref) and isfinite(self.x_meas)
+                and isfinite(self.v_meas) and isfinite(self.a_meas)
+                and isfinite(self.p1_meas) and isfinite(self.p2_meas)):
+            bad = next(k for k in INPUT_NAMES if not isfinite(getattr(self, k)))
+            raise NonFiniteInputError(f"input {bad} is not finite: {getattr(self, bad)!r}")
         self.run(n)
         return n
 

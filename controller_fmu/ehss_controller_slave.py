@@ -9,7 +9,7 @@ installed project.
 from __future__ import annotations
 
 from ehss_controller_core.controller import ControllerConfig, SampledController
-from ehss_controller_core.sampling import StepSizeError
+from ehss_controller_core.sampling import NonFiniteInputError, StepSizeError
 from ehss_controller_core.unit_definitions import unit_definitions_element
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability
 from pythonfmu.enums import Fmi2Status
@@ -146,7 +146,8 @@ class EhssController(Fmi2Slave):
         self.a_est = core.a_est
 
     def exit_initialization_mode(self) -> None:
-        """Build the controller from the parameters (ValueError -> fmi2Error)."""
+        """Build the controller from the parameters. A bad value raises ValueError naming
+        the parameter, which pythonfmu 0.7 reports as fmi2Fatal (docs/controller.md)."""
         self._core = SampledController(self._config())
         self._copy_outputs()
 
@@ -164,7 +165,7 @@ class EhssController(Fmi2Slave):
         core.p2_meas = self.p2_meas
         try:
             core.do_step(step_size)
-        except StepSizeError as exc:
+        except (StepSizeError, NonFiniteInputError) as exc:
             self.log(str(exc), Fmi2Status.error)
             return False
         self._copy_outputs()

@@ -10,6 +10,10 @@ class StepSizeError(ValueError):
     """A communication step that is not a positive whole multiple of the sample time."""
 
 
+class NonFiniteInputError(ValueError):
+    """An input that is NaN or infinite (it would poison the estimates for good)."""
+
+
 def samples_in_step(step_size: float, Ts: float) -> int:
     """Number of controller samples in a communication step of ``step_size`` [s].
 

@@ -2,7 +2,8 @@
 
 Units (u in V, x in m): s in m/s^2; c1 in 1/s^2, c2 in 1/s; k_s in V s^2/m; eta in V;
 sigma in m/s^2; phi1..phi4 as in :mod:`.nominal`; gamma_i such that gamma_i s x_i has the
-unit of phi_i per second (gamma1 in V/(m^3 s^-1) ... see docs/controller.md).
+unit of phi_i per second: gamma1 V s/m^3, gamma2 V s^3/m^3, gamma3 V s^5/m^3,
+gamma4 V s^7/m^3.
 
 The six steps of one sample follow ``shared/INTERFACES.md`` exactly; each correction of
 the paper's text is noted where it is applied.
@@ -75,6 +76,12 @@ class SlidingModeController:
         self.Ts = float(Ts)
         self.adaptive = bool(adaptive)
         self.phi_hat = [0.0, 0.0, 0.0, 0.0]
+        # hoisted for the per-sample path
+        self._c1, self._c2 = float(gains.c1), float(gains.c2)
+        self._switch = (float(gains.k_s), float(gains.eta), float(gains.sigma))
+        self._lo = tuple(float(v) for v in estimates.minimum)
+        self._hi = tuple(float(v) for v in estimates.maximum)
+        self._apply = actuator.apply
         self.reset()
 
     def reset(self) -> None:
@@ -89,22 +96,23 @@ class SlidingModeController:
         """One sample: x1 [m], x2 [m/s], x3 [m/s^2] from the estimator; reference x_d and
         its first three derivatives. Returns the valve command u [V] (saturated, quantised).
         """
-        g = self.gains
+        c1 = self._c1
+        c2 = self._c2
         phi = self.phi_hat
         # 1. errors and sliding variable, Eq. (13); e = x - x_d (the paper's sign).
         e1 = x1 - x_ref
         e2 = x2 - dx_ref
         e3 = x3 - ddx_ref
-        s = g.c1 * e1 + g.c2 * e2 + e3
+        s = c1 * e1 + c2 * e2 + e3
         # 2. Correction: Eqs. (14), (18), (22), (23) write ddx_d where ds/dt needs the
         #    third derivative dddx_d of the reference.
-        w4 = dddx_ref - g.c1 * e2 - g.c2 * e3
+        w4 = dddx_ref - c1 * e2 - c2 * e3
         # 3. equivalent control, Eq. (23)
         u_eq = phi[0] * x1 + phi[1] * x2 + phi[2] * x3 + phi[3] * w4
         # 4. switching term, Eq. (28) with the signs of Eq. (18)
-        u_sw = switching_term(s, g.k_s, g.eta, g.sigma)
+        u_sw = switching_term(s, *self._switch)
         # 5. saturation and D/A
-        u = self.actuator.apply(u_eq + u_sw)
+        u = self._apply(u_eq + u_sw)
         # 6. adaptation, Eq. (22), explicit Euler over Ts, then the projection of Eq. (27)
         #    in its discrete form (clip to the bounds). Correction: Eq. (27) writes
         #    chi_4 = -s (x_d'' - c1 e1 - c2 e2); Eq. (22) (and the Lyapunov proof) needs
@@ -112,12 +120,16 @@ class SlidingModeController:
         if self.adaptive:
             ts_s = self.Ts * s
             gam = self.gammas
-            lo = self.estimates.minimum
-            hi = self.estimates.maximum
-            phi[0] = min(max(phi[0] - ts_s * gam[0] * x1, lo[0]), hi[0])
-            phi[1] = min(max(phi[1] - ts_s * gam[1] * x2, lo[1]), hi[1])
-            phi[2] = min(max(phi[2] - ts_s * gam[2] * x3, lo[2]), hi[2])
-            phi[3] = min(max(phi[3] - ts_s * gam[3] * w4, lo[3]), hi[3])
+            lo = self._lo
+            hi = self._hi
+            p = phi[0] - ts_s * gam[0] * x1
+            phi[0] = lo[0] if p < lo[0] else (hi[0] if p > hi[0] else p)
+            p = phi[1] - ts_s * gam[1] * x2
+            phi[1] = lo[1] if p < lo[1] else (hi[1] if p > hi[1] else p)
+            p = phi[2] - ts_s * gam[2] * x3
+            phi[2] = lo[2] if p < lo[2] else (hi[2] if p > hi[2] else p)
+            p = phi[3] - ts_s * gam[3] * w4
+            phi[3] = lo[3] if p < lo[3] else (hi[3] if p > hi[3] else p)
         self.e = e1
         self.s = s
         self.u = u

@@ -77,8 +77,8 @@ def save_comparison_plots(frames: Mapping[str, pd.DataFrame], out: Path,
     plt = _pyplot()
     paths = []
     first = next(iter(frames.values()))
-    panels = [("plant.x", 1e3, "position [mm]", "compare_tracking.png", "tracking (Fig. 5a)"),
-              ("controller.e", 1e3, "e [mm]", "compare_error.png", "error (Fig. 5b)"),
+    panels = [("plant.x", 1e3, "position [mm]", "compare_tracking.png", "tracking (Figs. 5a, 6a)"),
+              ("controller.e", 1e3, "e [mm]", "compare_error.png", "error (Figs. 5b, 6b)"),
               ("controller.u", 1.0, "u [V]", "compare_command.png", "command")]
     for col, scale, label, name, what in panels:
         if not any(col in f for f in frames.values()):

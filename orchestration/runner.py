@@ -10,6 +10,7 @@ resolves value references and buffers for the run, initialises, hands the loop t
 from __future__ import annotations
 
 import ctypes
+import itertools
 import shutil
 import tempfile
 import time
@@ -30,6 +31,7 @@ from orchestration.stepping import (
     ComponentStep,
     Observer,
     SimulationError,
+    do_step_function,
     initial_get,
     run_steps,
     void_pointer_function,
@@ -38,6 +40,7 @@ from orchestration.system import SystemStructure
 
 OK = "ok"
 FAILED = "failed"
+FMI2_FATAL = 4
 
 
 @dataclass
@@ -80,21 +83,21 @@ class _Instance:
 
         self.name = name
         self.info = info
+        self.unzip_dir = unzip_dir
         self.messages: list[str] = []
         md = info.model_description
         self.slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip_dir,
                                modelIdentifier=info.model_identifier, instanceName=name)
 
-        def logger(_env, _instance, status, category, message):
-            text = message.decode("utf-8", "replace") if message else ""
-            self.messages.append(" ".join(text.split()))
-            del self.messages[:-50]
-
-        self._logger = fmi2CallbackLoggerTYPE(logger)
+        # fmpy's varargs proxy keeps one global target logger, so every instance shares
+        # one Python logger that dispatches on the componentEnvironment pointer
+        self._env_key = next(_ENV_KEYS)
+        _LOG_TARGETS[self._env_key] = self.messages
         callbacks = fmi2CallbackFunctions()
-        callbacks.logger = self._logger
+        callbacks.logger = _shared_logger()
         callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        callbacks.componentEnvironment = self._env_key
         try:
             from fmpy.logging import addLoggerProxy
 
@@ -102,15 +105,46 @@ class _Instance:
         except Exception:  # noqa: BLE001 - the proxy only formats varargs messages
             pass
         self._callbacks = callbacks
-        self.slave.instantiate(callbacks=callbacks)
+        self.slave.instantiate(callbacks=callbacks, loggingOn=True)
         self.used = False
+        self.fatal = False
 
     def free(self) -> None:
+        if self.fatal:  # FMI 2.0: after fmi2Fatal the instance must not be called again
+            _LOG_TARGETS.pop(self._env_key, None)
+            return
         try:
             self.slave.terminate()
         except Exception:  # noqa: BLE001 - terminating twice or after an error is harmless
             pass
         self.slave.freeInstance()
+        _LOG_TARGETS.pop(self._env_key, None)
+
+
+_ENV_KEYS = itertools.count(1)
+#: componentEnvironment key -> the message list of that instance.
+_LOG_TARGETS: dict[int, list[str]] = {}
+_LOGGER: list[object] = []
+
+
+def _log(env: int | None, _instance: bytes, _status: int, _category: bytes,
+         message: bytes) -> None:
+    """The fmi2 logger of every instance: append the message to its instance's list."""
+    target = _LOG_TARGETS.get(env or 0)
+    if target is None:
+        return
+    text = message.decode("utf-8", "replace") if message else ""
+    target.append(" ".join(text.split()))
+    del target[:-50]
+
+
+def _shared_logger() -> object:
+    """One ctypes logger callback for the whole process (kept alive here)."""
+    if not _LOGGER:
+        from fmpy.fmi2 import fmi2CallbackLoggerTYPE
+
+        _LOGGER.append(fmi2CallbackLoggerTYPE(_log))
+    return _LOGGER[0]
 
 
 class Runner:
@@ -119,11 +153,15 @@ class Runner:
     Use as a context manager (or call :meth:`close`). ``system`` is checked at
     construction (all problems in one ``UserInputError``); each :meth:`simulate` call may
     bring new parameter values and driven inputs, checked again against the FMUs.
+    ``release_gil``: drop the GIL during the per-step FMI calls (off by default, see
+    :func:`orchestration.stepping.void_pointer_function`).
     """
 
-    def __init__(self, system: SystemStructure, context: str = "system"):
+    def __init__(self, system: SystemStructure, context: str = "system",
+                 release_gil: bool = False):
         self.system = system
         self.context = context
+        self.release_gil = release_gil
         self.infos = check_system(system, context=context)
         self._tmp = tempfile.mkdtemp(prefix="ehss-fmus-")
         self.instances: dict[str, _Instance] = {}
@@ -191,6 +229,9 @@ class Runner:
         if not self.compatible(system):
             raise ValueError("system has other components or FMU files than this runner")
         self.system = system
+        for name, inst in list(self.instances.items()):
+            if inst.fatal:  # a fresh instance (the broken one is abandoned, not freed)
+                self.instances[name] = _Instance(name, inst.info, inst.unzip_dir)
         targets: dict[str, list[str]] = {}
         for sampled in inputs:
             targets.setdefault(sampled.component, []).extend(sampled.variables)
@@ -214,11 +255,16 @@ class Runner:
                 wall = time.perf_counter() - start
         except SimulationError as failure:
             status, message, rows = FAILED, str(failure), max(failure.rows, 1)
+            if failure.status >= FMI2_FATAL:
+                self.instances[failure.component].fatal = True
         except _InitError as failure:
             status, message, rows = FAILED, str(failure), 0
         for name in comps_names(comps):
+            inst = self.instances[name]
+            if inst.fatal:
+                continue  # after fmi2Fatal no FMI call is allowed (pythonfmu would crash)
             try:
-                self.instances[name].slave.terminate()
+                inst.slave.terminate()
             except Exception:  # noqa: BLE001 - an FMU in error state may refuse
                 pass
         data = {"time": times[:rows]}
@@ -309,8 +355,10 @@ class Runner:
             out_vrs = (ctypes.c_uint * len(outs))(*[self._vr(name, v)[0] for v in outs])
             steps.append(ComponentStep(
                 name=name, handle=inst.slave.component,
-                set_real=void_pointer_function(fn["fmi2SetReal"]), do_step=fn["fmi2DoStep"],
-                get_real=void_pointer_function(fn["fmi2GetReal"]), in_vrs=in_vrs,
+                set_real=void_pointer_function(fn["fmi2SetReal"], self.release_gil),
+                do_step=do_step_function(fn["fmi2DoStep"], self.release_gil),
+                get_real=void_pointer_function(fn["fmi2GetReal"], self.release_gil),
+                in_vrs=in_vrs,
                 n_in=len(in_names), in_col=in_col, out_vrs=out_vrs, n_out=len(outs),
                 out_col=out_col, links=links, messages=inst.messages))
         return columns, steps, record_cols
@@ -333,6 +381,7 @@ class Runner:
             inst = self.instances[comp.name]
             slave = inst.slave
             call = "fmi2Reset"
+            inst.messages.clear()
             try:
                 if inst.used:
                     slave.reset()

@@ -154,6 +154,10 @@ class Scenario:
     resolved: dict[str, Any] = field(default_factory=dict)
 
 
+#: Keys holding paths: relative to the scenario file in a file, to the cwd in an override.
+PATH_KEYS = ("fmus.plant", "fmus.controller", "trajectory.file")
+
+
 def parse_override(item: str) -> tuple[str, Any]:
     """``'a.b=value'`` -> ('a.b', value), the value read as a TOML value or else a string."""
     if "=" not in item:
@@ -253,6 +257,8 @@ def load_scenario(source: str | Path | dict[str, Any],
     if isinstance(overrides, list):
         overrides = dict(parse_override(item) for item in overrides)
     for key, value in (overrides or {}).items():
+        if key in PATH_KEYS and isinstance(value, str):
+            value = str(Path(value).resolve())  # an override's path is relative to the cwd
         sch.nested_set(raw, key, value)
     problems: list[str] = []
     data = SCENARIO_SCHEMA.check(raw, "", problems)

@@ -46,10 +46,13 @@ _DOUBLE = ctypes.sizeof(ctypes.c_double)
 class SimulationError(Exception):
     """An FMU returned a status worse than fmi2Warning, or a recorded value became NaN."""
 
-    def __init__(self, message: str, time: float, rows: int):
+    def __init__(self, message: str, time: float, rows: int, component: str = "",
+                 status: int = 0):
         super().__init__(message)
         self.time = time
         self.rows = rows
+        self.component = component
+        self.status = status
 
 
 @dataclass
@@ -88,14 +91,26 @@ class ComponentStep:
     messages: list[str] = field(default_factory=list)
 
 
-def void_pointer_function(function: Callable) -> Callable:
+def void_pointer_function(function: Callable, release_gil: bool = False) -> Callable:
     """The C function ``function`` (int f(handle, vrs*, size_t, double*)) with void* args.
 
     Lets the loop pass plain integer addresses into the record matrix without building
-    a ctypes pointer object per call.
+    a ctypes pointer object per call. With ``release_gil`` False (the default) the call
+    keeps the GIL, as ``ctypes.PyDLL`` does: pythonfmu FMUs take it back at once anyway,
+    and not dropping and re-taking it saves about 0.6 us per call; pass True when other
+    Python threads must run while a native FMU computes.
     """
-    proto = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t,
-                             ctypes.c_void_p)
+    factory = ctypes.CFUNCTYPE if release_gil else ctypes.PYFUNCTYPE
+    proto = factory(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t,
+                    ctypes.c_void_p)
+    return proto(ctypes.cast(function, ctypes.c_void_p).value)
+
+
+def do_step_function(function: Callable, release_gil: bool = False) -> Callable:
+    """``fmi2DoStep`` re-typed like :func:`void_pointer_function` (GIL kept by default)."""
+    factory = ctypes.CFUNCTYPE if release_gil else ctypes.PYFUNCTYPE
+    proto = factory(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double,
+                    ctypes.c_int)
     return proto(ctypes.cast(function, ctypes.c_void_p).value)
 
 
@@ -127,7 +142,7 @@ def _status_failure(comp: ComponentStep, call: str, status: int, t: float,
     label = {2: "fmi2Discard", 3: "fmi2Error", 4: "fmi2Fatal"}.get(status, str(status))
     detail = comp.messages[-1] if comp.messages else "no message"
     return SimulationError(f"{comp.name}: {call} returned {label} at t = {t:.6g} s: {detail}",
-                       t, rows)
+                           t, rows, comp.name, status)
 
 
 def _check_nan(record: np.ndarray, k_from: int, k_to: int, times: np.ndarray,

@@ -15,7 +15,7 @@ from ehss_plant_core.parameters import (
     ParameterError,
     PlantParameters,
 )
-from ehss_plant_core.physics import HydraulicPlant, NonFiniteError
+from ehss_plant_core.physics import HydraulicPlant
 from ehss_plant_core.sensors import SensorModel
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real
 from pythonfmu.enums import Fmi2Status
@@ -101,7 +101,8 @@ class EhssPlant(Fmi2Slave):
         self.register_variable(Integer(
             "plant_error", causality=Fmi2Causality.local, variability=Fmi2Variability.discrete,
             initial=Fmi2Initial.exact, start=ERROR_NONE,
-            description="0: no error; 1: non-physical parameter; 2: NaN/inf input or state"))
+            description="0: no error; 1: non-physical parameter; 2: NaN/inf input or state, "
+                        "or a step size <= 0"))
         for name, (unit, text) in PARAMETER_INFO.items():
             if name == "seed":
                 self.register_variable(Integer(name, causality=Fmi2Causality.parameter,
@@ -173,7 +174,7 @@ class EhssPlant(Fmi2Slave):
         plant = self._plant
         try:
             plant.advance(current_time, step_size, self.u, self.F_ext)
-        except NonFiniteError as err:
+        except ValueError as err:  # NonFiniteError, or a step size <= 0
             self._fail(ERROR_NON_FINITE, f"EhssPlant: {err}")
             return False
         self._sensors.sample(plant.x, plant.p1, plant.p2)

@@ -264,18 +264,21 @@ class HydraulicPlant:
         :func:`stiff_substeps` (h, :meth:`pressure_stiffness`)) (kept in ``last_substeps``);
         after each substep the pressures are floored at p0 and the spool is held in its
         stroke.
-        Raises :class:`NonFiniteError` for a NaN/inf input or resulting state (the plant's
-        state is then left unchanged).
+        Raises :class:`NonFiniteError` for a NaN/inf input or resulting state and
+        ``ValueError`` for a step size that is not finite and > 0 (the plant's state is
+        then left unchanged).
         """
-        if not (math.isfinite(u) and math.isfinite(F_ext)):
+        if u - u != 0.0 or F_ext - F_ext != 0.0:  # NaN or inf (inf - inf is NaN)
             bad_u = not math.isfinite(u)
             raise NonFiniteError("u" if bad_u else "F_ext", u if bad_u else F_ext, t)
         if h != self._h_cached:
             if not (h > 0.0 and math.isfinite(h)):
-                raise NonFiniteError("step size h", h, t)
+                raise ValueError(f"step size h must be finite and > 0, got {h!r} at t = {t!r} s")
             self._n_cached = substeps(h, self._h_max)
             self._h_cached = h
-        xc = self.spool_command(u)
+        # spool_command(u), inlined: xc = Kv sat(u)
+        u_max = self._u_max
+        xc = self._Kv * (u_max if u > u_max else (-u_max if u < -u_max else u))
         x, v, p1, p2 = self.x, self.v, self.p1, self.p2
         lim = self._xv_lim
         if self._static:
@@ -288,10 +291,17 @@ class HydraulicPlant:
                 xe_abs = abs(xc)
             if xe_abs > lim:
                 xe_abs = lim
+        # stiff_substeps(h, pressure_stiffness(x, xe_abs)), inlined (same expressions)
         n = self._n_cached
-        n_stiff = stiff_substeps(h, self.pressure_stiffness(x, xe_abs))
-        if n_stiff > n:
-            n = n_stiff
+        V1 = self._V10 + self._A1 * x
+        V2 = self._V20 - self._A2 * x
+        V = V1 if V1 < V2 else V2
+        if V > 0.0:
+            r = h * (self._beta * (self._kq_g * xe_abs + self._leak_sum) / V) / RK4_STABLE_HL
+            if r > n:
+                n = MAX_SUBSTEPS if r >= MAX_SUBSTEPS else math.ceil(r - 1e-9)
+        else:
+            n = MAX_SUBSTEPS
         self.last_substeps = n
         hs = h / n
         hh = 0.5 * hs

@@ -67,9 +67,10 @@ def test_asmc_with_pressure_estimator_and_quantised_sensor() -> None:
     assert max_abs(errors[len(errors) // 4:]) < 1e-3
 
 
-def test_smc_with_kalman_differentiator_is_stable() -> None:
-    errors = run(ControllerConfig(algorithm=SMC, estimator=1), {}, x_res=1e-5)
-    assert max_abs(errors[len(errors) // 4:]) < 2.6e-3
+@pytest.mark.parametrize("algorithm", [ASMC, SMC])
+def test_sliding_mode_with_kalman_differentiator_and_quantised_sensor(algorithm: int) -> None:
+    errors = run(ControllerConfig(algorithm=algorithm, estimator=1), SPRING, x_res=1e-5)
+    assert max_abs(errors[len(errors) // 4:]) < 0.5e-3
 
 
 def test_asmc_adaptation_reduces_the_error_on_an_off_nominal_plant() -> None:

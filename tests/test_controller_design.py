@@ -17,6 +17,7 @@ import scipy.linalg
 
 from controller_fmu.actuation import Actuator
 from controller_fmu.controller import ControllerConfig
+from controller_fmu.estimators import measurement_variance, steady_state_kalman_gain
 from controller_fmu.nominal import (
     PAPER_HYDRAULICS,
     EstimateSettings,
@@ -101,6 +102,33 @@ def test_bounds_wider_than_the_defaults_are_not_safe() -> None:
     """The upper beta bound matters: twice the nominal beta_hat destabilises the loop."""
     K = sliding_mode_feedback((0.0, CFG.phi2_0, CFG.phi3_0, 2.0 * CFG.phi4_0))
     assert max(spectral_radius(F, G, K) for F, G in spread()) > 1.0
+
+
+def kalman_in_the_loop(psd: float, x_res: float) -> float:
+    """Largest eigenvalue modulus of plant + Kalman differentiator (estimator 1) + the
+    default sliding-mode feedback, over the plant spread. State (x_k, xhat_{k-1}):
+    xhat_k = Af xhat_{k-1} + K H x_k, u_k = L xhat_k, Af = (I - K H) F."""
+    T = TS
+    F = np.array([[1, T, T * T / 2], [0, 1, T], [0, 0, 1]])
+    H = np.array([[1.0, 0.0, 0.0]])
+    K = np.array(steady_state_kalman_gain(T, psd, measurement_variance(x_res, 0.0)))[:, None]
+    Af = (np.eye(3) - K @ H) @ F
+    L = sliding_mode_feedback((CFG.phi1_0, CFG.phi2_0, CFG.phi3_0, CFG.phi4_0))[None, :]
+    worst = 0.0
+    for Phi, G in spread():
+        M = np.block([[Phi + G @ L @ K @ H, G @ L @ Af], [K @ H, Af]])
+        worst = max(worst, float(max(abs(np.linalg.eigvals(M)))))
+    return worst
+
+
+def test_default_kalman_differentiator_keeps_the_loop_stable() -> None:
+    assert kalman_in_the_loop(CFG.est_jerk_psd, CFG.est_x_res) < 1.0
+    assert kalman_in_the_loop(CFG.est_jerk_psd, 3e-5) < 1.0     # a coarser sensor too
+
+
+def test_a_fast_kalman_differentiator_would_not() -> None:
+    """Why the filter is slow: a bandwidth of a few hundred rad/s destabilises the loop."""
+    assert kalman_in_the_loop(1e2, CFG.est_x_res) > 1.0
 
 
 def pid_closed_loop(mp: ModelParameters, cfg: ControllerConfig = CFG) -> np.ndarray:

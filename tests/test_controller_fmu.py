@@ -234,6 +234,19 @@ def test_bad_step_size_is_refused_with_a_message(fmu) -> None:
     inst.close()
 
 
+def test_non_finite_input_is_refused(fmu) -> None:
+    inst = Instance(fmu)
+    drive(inst, 0, 5)
+    before = inst.get(*OUTS)
+    inst.set(x_meas=math.inf)
+    with pytest.raises(FMICallException) as exc:
+        inst.slave.doStep(0.005, 1e-3)
+    assert exc.value.status == 2
+    assert any("x_meas is not finite" in m for _, m in inst.messages)
+    assert inst.get(*OUTS) == before
+    inst.close()
+
+
 def test_bad_parameter_fails_initialisation(fmu) -> None:
     md, unzipped = fmu
     vr = {v.name: v.valueReference for v in md.modelVariables}
@@ -243,8 +256,39 @@ def test_bad_parameter_fails_initialisation(fmu) -> None:
     slave.setupExperiment(startTime=0.0)
     slave.enterInitializationMode()
     slave.setInteger([vr["algorithm"]], [7])
-    with pytest.raises(FMICallException):
+    with pytest.raises(FMICallException) as exc:
         slave.exitInitializationMode()
+    assert exc.value.status == 4          # pythonfmu 0.7: a Python exception is fmi2Fatal
     # No freeInstance here: after a Python exception pythonfmu 0.7 has already released
     # the slave's Python objects, and freeInstance would release them a second time
     # (a crash at the next garbage collection).
+
+
+@pytest.mark.parametrize("params", [dict(algorithm=1, estimator=2), dict(algorithm=3,
+                                                                          estimator=1)])
+def test_fmu_equals_the_plain_controller(fmu, params) -> None:
+    """Every input wired to the right place: the FMU and SampledController agree exactly."""
+    from controller_fmu.controller import SampledController
+
+    inst = Instance(fmu, **params)
+    rows = drive(inst, 0, 200)
+    inst.close()
+    core = SampledController(ControllerConfig(**params))
+    w = math.pi / 2
+    for k, row in enumerate(rows):
+        t = k * 1e-3
+        core.x_ref = 0.035 + 0.025 * math.sin(w * t)
+        core.dx_ref = 0.025 * w * math.cos(w * t)
+        core.ddx_ref = -0.025 * w * w * math.sin(w * t)
+        core.dddx_ref = -0.025 * w ** 3 * math.cos(w * t)
+        core.x_meas = 1e-5 * math.floor((0.035 + 0.02 * math.sin(w * t)) / 1e-5 + 0.5)
+        core.v_meas = 0.02 * w * math.cos(w * t)
+        core.a_meas = -0.02 * w * w * math.sin(w * t)
+        core.p1_meas = 1e6 + 1e5 * math.sin(t)
+        core.p2_meas = 1.5e6
+        core.do_step(1e-3)
+        expected = {"u": core.u, "e": core.e, "s": core.s, "v_est": core.v_est,
+                    "a_est": core.a_est, "phi1_hat": core.phi_hat[0],
+                    "phi2_hat": core.phi_hat[1], "phi3_hat": core.phi_hat[2],
+                    "phi4_hat": core.phi_hat[3]}
+        assert row == [expected[n] for n in OUTS]

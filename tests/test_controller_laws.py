@@ -19,7 +19,7 @@ from controller_fmu.nominal import (
     nominal_model_parameters,
 )
 from controller_fmu.pid import PidController, PidGains
-from controller_fmu.sampling import StepSizeError, samples_in_step
+from controller_fmu.sampling import NonFiniteInputError, StepSizeError, samples_in_step
 from controller_fmu.sliding_mode import SlidingModeController, SlidingModeGains, switching_term
 
 WIDE = EstimateSettings(initial=(1.0, 2.0, 3.0, 0.5), minimum=(-10.0,) * 4,
@@ -196,6 +196,21 @@ def test_bad_configuration_names_the_parameter() -> None:
         SampledController(ControllerConfig(estimator=3))
     with pytest.raises(ValueError, match="u_max"):
         SampledController(ControllerConfig(u_max=0.0))
+    with pytest.raises(ValueError, match="est_x_res"):
+        SampledController(ControllerConfig(estimator=1, est_x_res=0.0))
+    with pytest.raises(ValueError, match="est_jerk_psd"):
+        SampledController(ControllerConfig(estimator=2, est_jerk_psd=0.0))
+
+
+def test_non_finite_input_is_refused_and_nothing_runs() -> None:
+    ctl = SampledController()
+    ctl.x_ref, ctl.x_meas = 0.036, 0.035
+    ctl.do_step(1e-3)
+    before = ctl.get_state()
+    ctl.p2_meas = math.nan
+    with pytest.raises(NonFiniteInputError, match="p2_meas"):
+        ctl.do_step(1e-3)
+    assert ctl.get_state() == before
 
 
 finite = st.floats(min_value=-1e3, max_value=1e3, allow_nan=False)

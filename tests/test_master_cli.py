@@ -158,3 +158,16 @@ def test_info_and_validate(tiny_dir, capsys):
     assert "F_ext" in names
     assert main(["validate", str(tiny_dir / "TinyPlantCli.fmu")]) == 0
     assert "OK" in capsys.readouterr().out
+
+
+def test_realtime_flag_paces_and_reports(tiny_dir, tmp_path, capsys):
+    import time
+
+    start = time.perf_counter()
+    code = main(["run", str(scenario_file(tiny_dir)), "-o", str(tmp_path / "rt"),
+                 "--no-plots", "--realtime", "4"])
+    wall = time.perf_counter() - start
+    assert code == 0 and wall >= 0.5 / 4 * 0.95
+    assert "realtime x4: " in capsys.readouterr().out
+    run = json.loads((tmp_path / "rt" / "run.json").read_text())
+    assert run["realtime"]["factor"] == 4.0 and run["realtime"]["overruns"] >= 0

@@ -7,8 +7,12 @@ from pathlib import Path
 import pytest
 
 from orchestration.errors import UserInputError
-from orchestration.scenario import (CONTROLLER_ALGORITHMS, build_system, load_scenario,
-                                    parse_override)
+from orchestration.scenario import (
+    CONTROLLER_ALGORITHMS,
+    build_system,
+    load_scenario,
+    parse_override,
+)
 
 SCENARIO_DIR = Path(__file__).resolve().parents[1] / "scenarios"
 SHIPPED = sorted(SCENARIO_DIR.glob("*.toml"))

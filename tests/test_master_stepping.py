@@ -111,6 +111,7 @@ def test_fmu_error_stops_the_run_with_time_and_rows(tiny):
         sim = runner.simulate(None, reference_inputs(times), times, 0.001)
     assert sim.status == FAILED
     assert "plant" in sim.message and "fmi2DoStep" in sim.message and "0.25" in sim.message
+    assert "failure requested by fail_at = 0.25" in sim.message  # the FMU's own message
     assert len(sim.frame) == 251 and sim.frame["time"].iloc[-1] == 0.25
     assert np.isfinite(sim.frame.to_numpy()).all()
 
@@ -183,3 +184,20 @@ def test_realtime_pacing_holds_the_wall_clock(tiny):
         wall = time.perf_counter() - start
     assert sim.status == OK
     assert wall >= 0.1 * 0.95  # 0.2 s at 2x real time
+
+
+def test_fatal_fmu_is_abandoned_and_the_runner_recovers(tiny):
+    """An exception inside the FMU is fmi2Fatal: no further call on it, a new instance."""
+    plant, ctrl = tiny
+    times = time_grid(100, 1, 1000)
+    system = default_system(plant, ctrl)
+    with Runner(system) as runner:
+        fresh = runner.simulate(None, reference_inputs(times), times, 0.001).frame
+        system.components["plant"].parameters["m"] = 0.0  # ZeroDivisionError in do_step
+        broken = runner.simulate(system, reference_inputs(times), times, 0.001)
+        assert broken.status == FAILED and "fmi2Fatal" in broken.message
+        assert "float division by zero" in broken.message
+        system.components["plant"].parameters["m"] = M
+        again = runner.simulate(system, reference_inputs(times), times, 0.001)
+    assert again.status == OK
+    np.testing.assert_array_equal(fresh.to_numpy(), again.frame.to_numpy())

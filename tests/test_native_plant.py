@@ -16,6 +16,7 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
 from orchestration.api import run_scenario
+from orchestration.ssp import third_party as tp
 from orchestration.ssp.reference_case import interop_scenario
 from plant_fmu.native.build import VENDOR_NAMES, build_all
 from plant_fmu.parameters import PlantParameters
@@ -42,6 +43,7 @@ class Native:
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip,
                              modelIdentifier=self.md.coSimulation.modelIdentifier,
                              instanceName="native")
+        tp.ensure_fmpy_logger()  # fmpy's proxy may point at a freed logger (see there)
         self.fmu.instantiate()
 
     def start(self, changes: dict) -> None:
@@ -174,3 +176,12 @@ def test_swapped_plant_gives_the_same_closed_loop(native_fmus, plant_fmu_path,
     assert np.max(np.abs(x_new - x_ref)) <= 1e-9  # the bound
     np.testing.assert_array_equal(x_new, x_ref)   # and in fact bit for bit
     np.testing.assert_array_equal(swapped.frame["controller.u"], reference.frame["controller.u"])
+
+
+def test_ehss_build_compiles_the_native_plants(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "orchestration.cli", "build", "-o",
+                           str(tmp_path)], capture_output=True, text=True, check=False)
+    assert proc.returncode == 0, proc.stderr
+    for name in ("EhssPlantNative.fmu", "AcmeServoCylinder.fmu"):
+        assert f"built {tmp_path / name}" in proc.stdout
+        assert validate_fmu(str(tmp_path / name)) == []

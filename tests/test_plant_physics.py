@@ -264,6 +264,9 @@ def test_non_finite_inputs_and_states_raise() -> None:
     with pytest.raises(NonFiniteError, match="F_ext"):
         plant.advance(0.0, 1e-3, 0.0, float("inf"))
     assert plant.state == before
+    with pytest.raises(ValueError, match="step size"):
+        plant.advance(0.0, 0.0, 0.0, 0.0)
+    assert plant.state == before
     plant.set_state([0.05, float("nan"), 1e6, 1e6, 0.0, 0.0])
     with pytest.raises(NonFiniteError, match="x"):
         plant.advance(0.0, 1e-3, 0.0, 0.0)

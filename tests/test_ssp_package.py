@@ -155,3 +155,72 @@ def test_tiny_package_runs_in_the_master_with_its_parameters(tiny_fmus, tmp_path
     assert frame["plant.x"].iloc[0] == 0.01  # x0 from the package's plant.ssv
     heavier = run_package(ssp, {"plant.m": 30.0}).frame["plant.x"]
     assert heavier.iloc[-1] != frame["plant.x"].iloc[-1]
+
+
+FOREIGN_SSD = """<?xml version="1.0" encoding="UTF-8"?>
+<SystemStructureDescription xmlns="http://ssp-standard.org/SSP1/SystemStructureDescription"
+    xmlns:c="http://ssp-standard.org/SSP1/SystemStructureCommon"
+    xmlns:v="http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+    version="1.0" name="foreign">
+  <System name="top">
+    <ParameterBindings>
+      <ParameterBinding>
+        <ParameterValues>
+          <v:ParameterSet version="1.0" name="top">
+            <v:Parameters>
+              <v:Parameter name="p.x0"><v:Real value="0.03"/></v:Parameter>
+            </v:Parameters>
+          </v:ParameterSet>
+        </ParameterValues>
+      </ParameterBinding>
+    </ParameterBindings>
+    <Elements>
+      <Component name="p" source="resources/{plant}">
+        <Connectors>
+          <Connector name="u" kind="input"><c:Real/></Connector>
+          <Connector name="x_meas" kind="output"><c:Real/></Connector>
+        </Connectors>
+        <ParameterBindings>
+          <ParameterBinding prefix="plant_">
+            <ParameterValues>
+              <v:ParameterSet version="1.0" name="inline">
+                <v:Parameters>
+                  <v:Parameter name="plant_m"><v:Real value="5.0"/></v:Parameter>
+                  <v:Parameter name="plant_x0"><v:Real value="0.02"/></v:Parameter>
+                </v:Parameters>
+              </v:ParameterSet>
+            </ParameterValues>
+          </ParameterBinding>
+        </ParameterBindings>
+      </Component>
+      <Component name="c" source="resources/{ctrl}"/>
+    </Elements>
+    <Connections>
+      <Connection startElement="p" startConnector="x_meas" endElement="c" endConnector="x_meas"/>
+      <Connection startElement="c" startConnector="u" endElement="p" endConnector="u"/>
+    </Connections>
+  </System>
+  <DefaultExperiment startTime="0.0" stopTime="0.1"/>
+</SystemStructureDescription>
+"""
+
+
+def test_package_from_another_tool_runs(tiny_fmus, tmp_path):
+    """Default namespace, inline values with a prefix, a system-level binding, no
+    annotation: the import takes it, with system bindings winning over component ones."""
+    from orchestration.ssp.run_ssp import run_package
+
+    plant, ctrl = tiny_fmus
+    ssp = tmp_path / "foreign.ssp"
+    with zipfile.ZipFile(ssp, "w") as zf:
+        zf.writestr("SystemStructure.ssd", FOREIGN_SSD.format(plant=plant.name, ctrl=ctrl.name))
+        zf.write(plant, f"resources/{plant.name}")
+        zf.write(ctrl, f"resources/{ctrl.name}")
+    desc = read_ssp(ssp, tmp_path / "x")
+    assert desc.component("p").parameters == {"m": 5.0, "x0": 0.03}
+    assert desc.algorithm == "gauss-seidel" and desc.order == []  # no annotation: defaults
+    assert read_ssd(str(ssp)).name == "foreign"  # valid SSP 1.0 for fmpy too
+    result = run_package(ssp, {"step": 0.01})
+    assert result.status == "passed" and len(result.frame) == 11
+    assert result.frame["p.x"].iloc[0] == 0.03
+    assert result.run_info["stepping"]["order"] == ["p", "c"]

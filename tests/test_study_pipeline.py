@@ -27,7 +27,8 @@ from orchestration.study.simulate import StudySession, preset_name
 @pytest.fixture(scope="module")
 def study_dir(tmp_path_factory: pytest.TempPathFactory, plant_fmu_path: Path,
               controller_fmu_path: Path) -> Path:
-    """Tiny tunings (5 runs of 1.2 s each), then the whole study on a 1.5 s horizon."""
+    """Tiny tunings (5 runs of 1.1 s each), then the whole study on a 1.2 s horizon
+    (robustness and measurement chain on the paper set only, to keep CI fast)."""
     root = tmp_path_factory.mktemp("study")
     presets = root / "presets"
     fmu_dir = plant_fmu_path.parent
@@ -35,9 +36,10 @@ def study_dir(tmp_path_factory: pytest.TempPathFactory, plant_fmu_path: Path,
         for ps in PARAM_SETS:
             for c in CONTROLLERS:
                 tune_to_preset(session, "no_load", c, name=preset_name(ps, c), param_set=ps,
-                               horizon=1.2, population=5, generations=0, preset_dir=presets)
-    status = main(["study", "paper", "-o", str(root / "out"), "--horizon", "1.5",
-                   "--preset-dir", str(presets), "--fmu-dir", str(fmu_dir), "--quiet"])
+                               horizon=1.1, population=5, generations=0, preset_dir=presets)
+    status = main(["study", "paper", "-o", str(root / "out"), "--horizon", "1.2",
+                   "--robustness-sets", "paper", "--preset-dir", str(presets),
+                   "--fmu-dir", str(fmu_dir), "--quiet"])
     assert status == 0
     return root
 
@@ -46,11 +48,12 @@ def test_report_numbers_are_the_metrics_files(study_dir: Path) -> None:
     out = study_dir / "out"
     assert check_report_against_files(out) == len(PARAM_SETS) * 2 * len(CONTROLLERS)
     manifest = read_json(manifest_path(out))
-    assert manifest["horizon_s"] == 1.5
+    assert manifest["horizon_s"] == 1.2
     rob = read_json(robustness_path(out))
-    assert len(rob["rows"]) == len(PARAM_SETS) * len(CONTROLLERS) * (1 + 4 * 2)
+    assert rob["param_sets"] == ["paper"]
+    assert len(rob["rows"]) == len(CONTROLLERS) * (1 + 4 * 2)
     chain = read_json(chain_path(out))
-    assert len(chain["rows"]) == len(PARAM_SETS) * len(CONTROLLERS) * len(CHAIN_VARIANTS)
+    assert len(chain["rows"]) == len(CONTROLLERS) * len(CHAIN_VARIANTS)
 
 
 def test_report_has_every_verdict_figure_and_tuning(study_dir: Path) -> None:

@@ -239,7 +239,6 @@ def test_resume_after_a_kill_half_way_runs_each_run_exactly_once(
     assert sorted(data["run_id"].unique()) == sorted(lines)
     assert len(data) == 16 * 501  # 1000 steps + 1 rows, every 2nd kept: 501 per run
     # a second resume has nothing left to do
-    again = subprocess.run([*cmd, "--resume", "--scheduler", address], capture_output=True,
-                           text=True, timeout=300)
-    assert again.returncode == 0 and "0 runs in" in again.stderr
+    again = run_sweep(load_sweep(sweep), out, resume=True, client=client2, progress=False)
+    assert again.report.ran == 0 and again.report.already_done == 16
     assert SweepStore(out).manifest_lines() == lines

@@ -35,6 +35,9 @@ class CountingBackend:
         mode = overrides["mode"]
         if mode == "raise":
             raise RuntimeError("fmi2DoStep returned fmi2Error\nat t = 0.1 s")
+        if mode == "master-nan":  # what the master reports when it stops at a NaN
+            return BackendResult(None, {"rows": 3.0}, ok=False,
+                                 reason="plant.x, plant.v is NaN at t = 0.002 s")
         t = np.arange(10) * 1e-3
         x = np.sin(t)
         if mode == "nan":
@@ -73,12 +76,43 @@ def test_each_fault_is_recorded_and_the_runner_replaced() -> None:
     failed = execute_run(job(backend, "fail"))
     assert failed.record.status == STATUS_ERROR
     assert failed.record.reason == "stopped at t = 0.002 s"
+    master_nan = execute_run(job(backend, "master-nan"))
+    assert master_nan.record.status == STATUS_NAN
+    assert master_nan.record.reason == "plant.x, plant.v is NaN at t = 0.002 s"
     fine = execute_run(job(backend, "ok"))
     assert fine.record.status == STATUS_OK
-    # every failure discarded its runner: four runs, four runners, three closed
-    assert backend.opened == [0, 1, 2, 3] and backend.closed == [0, 1, 2]
+    # every failure discarded its runner: five runs, five runners, four closed
+    assert backend.opened == [0, 1, 2, 3, 4] and backend.closed == [0, 1, 2, 3]
 
 
 def test_series_is_decimated_on_the_worker() -> None:
     out = execute_run(job(CountingBackend(key="decimate"), "ok", decimate=3))
     assert list(out.series["time"]) == list(np.arange(10)[::3] * 1e-3)
+
+
+def test_real_fmu_error_is_recorded_and_the_next_run_gets_fresh_fmus(
+        tmp_path, plant_fmu_path, controller_fmu_path) -> None:
+    """Through the real master: a plant with a 1 mg piston fails inside the FMU."""
+    from orchestration.sweep import generate_runs, load_sweep
+    from orchestration.sweep.backend import MasterBackend
+
+    base = (f'name = "fault"\nstop_time = 0.05\n[controller]\nalgorithm = "asmc"\n'
+            f'[plant]\nparameter_set = "paper"\n[trajectory]\ntype = "sine"\n'
+            f'offset = 0.035\namplitude = 0.025\nfrequency = 0.25\n[disturbance]\n'
+            f'force = []\n[fmus]\nplant = "{plant_fmu_path}"\n'
+            f'controller = "{controller_fmu_path}"\n')
+    (tmp_path / "base.toml").write_text(base)
+    (tmp_path / "s.toml").write_text('[sweep]\nscenario = "base.toml"\n'
+                                     '[parameters."plant.parameters.m"]\n'
+                                     'values = [4.0, 1e-6, 3.9]\n')
+    spec = load_sweep(tmp_path / "s.toml")
+    runs = generate_runs(spec)
+    backend = MasterBackend.for_sweep(spec, runs)
+    good, bad, after = (execute_run(RunJob(run=r, backend=backend)) for r in runs)
+    assert good.record.status == STATUS_OK and good.record.runner_use == 1
+    assert good.series is not None and len(good.series) == 51
+    # the plant stops with fmi2Error (its message names a NaN state: then status "nan")
+    assert bad.record.status in (STATUS_ERROR, STATUS_NAN) and bad.record.runner_use == 2
+    assert "plant: fmi2DoStep returned fmi2" in bad.record.reason
+    assert after.record.status == STATUS_OK and after.record.runner_use == 1
+    assert after.record.metrics["rms_e"] != good.record.metrics["rms_e"]

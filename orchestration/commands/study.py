@@ -26,7 +26,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="CI mode: every run 2 s long (the same as --horizon 2)")
     p.add_argument("--param-sets", default="paper,realistic_valve",
                    help="comma-separated parameter sets (default paper,realistic_valve)")
-    p.add_argument("--no-robustness", action="store_true", help="skip the robustness table")
+    p.add_argument("--no-robustness", action="store_true",
+                   help="skip the robustness and measurement-chain tables")
+    p.add_argument("--robustness-sets", default=None,
+                   help="parameter sets for those tables (default: all of --param-sets)")
     p.add_argument("--preset-dir", type=Path, default=None,
                    help="folder of the tuned presets (default scenarios/presets)")
     p.add_argument("--fmu-dir", type=Path, default=None,
@@ -51,7 +54,13 @@ def run(args: argparse.Namespace) -> int:
     horizon = args.horizon if args.horizon is not None else (2.0 if args.short else None)
     if horizon is not None and horizon <= 1.0:
         raise UserInputError(f"--horizon: expected more than the 1 s transient, got {horizon}")
-    extra = {"preset_dir": args.preset_dir} if args.preset_dir else {}
+    extra: dict = {"preset_dir": args.preset_dir} if args.preset_dir else {}
+    if args.robustness_sets:
+        rob = tuple(s.strip() for s in args.robustness_sets.split(",") if s.strip())
+        if not rob or any(s not in sets for s in rob):
+            raise UserInputError(f"--robustness-sets: expected names from --param-sets "
+                                 f"({', '.join(sets)}), got {args.robustness_sets!r}")
+        extra["robustness_param_sets"] = rob
     options = StudyOptions(horizon=horizon, param_sets=sets,
                            robustness=not args.no_robustness, **extra)
     log = (lambda _m: None) if args.quiet else print

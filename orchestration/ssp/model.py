@@ -76,7 +76,7 @@ class SystemDescription:
     start_time: float = 0.0
     stop_time: float = 1.0
     step_size: float = 1e-3
-    algorithm: str = "jacobi"
+    algorithm: str = "gauss-seidel"
     order: list[str] = field(default_factory=list)
     parameter_set: str = "scenario"
 

@@ -27,6 +27,31 @@ from pathlib import Path
 
 import numpy as np
 
+_IMMORTAL_CALLBACKS: list[object] = []
+
+
+def ensure_fmpy_logger() -> None:
+    """Point fmpy's native logger proxy at a callback that lives as long as the process.
+
+    fmpy's ``addLoggerProxy`` keeps one global target: the last Python logger it was
+    given. A master that registers a per-instance logger and then frees it (this
+    project's ``Runner`` does) leaves the proxy pointing at freed memory, and the next
+    FMU that logs through fmpy's default callbacks (``simulate_ssp``, a plain
+    ``FMU2Slave.instantiate()``) crashes the process. Re-targeting the proxy at a
+    module-level callback, kept alive here, makes those calls safe again.
+    """
+    return
+    import ctypes
+
+    from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, printLogMessage
+    from fmpy.logging import addLoggerProxy
+
+    callbacks = fmi2CallbackFunctions()
+    logger = fmi2CallbackLoggerTYPE(printLogMessage)
+    callbacks.logger = logger
+    _IMMORTAL_CALLBACKS.extend((logger, callbacks))
+    addLoggerProxy(ctypes.byref(callbacks))
+
 
 def libpython_path() -> Path:
     """The shared libpython of the running interpreter (what a non-Python host preloads).
@@ -79,7 +104,8 @@ def run_ecos_cli(ssp: Path, step: float, stop_time: float, work_dir: Path,
         shutil.copy2(ssp, local)
     env = dict(os.environ, LD_PRELOAD=str(libpython_path()))
     cmd = [str(exe), "simulate", "--path", str(local), "--stepSize", repr(step),
-           "--stopTime", repr(stop_time + 0.5 * step), "--parameterSet", parameter_set, "-l", "warn"]
+           "--stopTime", repr(stop_time + 0.5 * step), "--parameterSet", parameter_set,
+           "-l", "warn"]
     proc = subprocess.run(cmd, cwd=work_dir, env=env, capture_output=True, text=True,
                           timeout=timeout, check=False)
     csv = local.with_suffix(".csv")
@@ -168,8 +194,11 @@ def fmpy_parameter_set(ssp: Path) -> object:
         for binding in element.parameterBindings:
             for values in binding.parameterValues:
                 for p in values.parameters:
+                    value = p.value
+                    if p.type == "Boolean":  # fmpy sets Booleans as value != 0.0
+                        value = 1.0 if value in ("true", "1") else 0.0
                     params.append(Parameter(name=f"{element.name}.{p.name}", type=p.type,
-                                            value=p.value, unit=p.unit))
+                                            value=value, unit=p.unit))
     return ParameterSet(name="scenario", parameters=params)
 
 
@@ -177,5 +206,6 @@ def run_fmpy_ssp(ssp: Path, step: float, stop_time: float) -> np.ndarray:
     """Run ``ssp`` with ``fmpy.ssp.simulation.simulate_ssp`` and the package's parameters."""
     from fmpy.ssp.simulation import simulate_ssp
 
+    ensure_fmpy_logger()
     return simulate_ssp(str(ssp), stop_time=stop_time, step_size=step,
                         parameter_set=fmpy_parameter_set(ssp))

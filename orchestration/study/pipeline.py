@@ -58,13 +58,15 @@ SERIES_KEYS = ("t", "x", "x_ref", "u", "e", "phi1_hat", "phi2_hat", "phi3_hat", 
 @dataclass(frozen=True)
 class StudyOptions:
     """What to run: horizon (s; None = the scenarios' stop_time), which parameter sets,
-    whether to run the robustness table (and its horizon), the transient window (s) and
-    where the tuned presets are."""
+    whether to run the robustness and measurement-chain tables (their horizon, and on
+    which parameter sets: None = all), the transient window (s) and where the tuned
+    presets are."""
 
     horizon: float | None = None
     param_sets: tuple[str, ...] = PARAM_SETS
     robustness: bool = True
     robustness_horizon: float | None = None
+    robustness_param_sets: tuple[str, ...] | None = None
     t_transient: float = DEFAULT_T_TRANSIENT
     preset_dir: Path = PRESET_DIR
 
@@ -174,19 +176,21 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession,
         figures.fig_overlay(runs["spring"], "spring", root / names["fig6a"],
                             root / names["fig6b"], title)
         manifest["figures"][ps] = names
-        if options.robustness:
+        if options.robustness and ps in (options.robustness_param_sets or options.param_sets):
             rob_rows += robustness_rows(ps, presets[ps], options, session, log)
             chain_rows += measurement_chain_rows(ps, presets[ps], options, session, log)
     if options.robustness:
         write_json(robustness_path(root), {
-            "experiment": "spring", "param_sets": list(options.param_sets),
+            "experiment": "spring", "param_sets": sorted({r["param_set"] for r in rob_rows},
+                                                         key=options.param_sets.index),
             "horizon_s": options.robustness_horizon or manifest["horizon_s"],
             "parameters": list(ROBUST_PARAMETERS), "factors": list(ROBUST_FACTORS),
             "rows": rob_rows,
         })
     if options.robustness:
         write_json(chain_path(root), {
-            "experiment": "no_load", "param_sets": list(options.param_sets),
+            "experiment": "no_load", "param_sets": sorted({r["param_set"] for r in chain_rows},
+                                                          key=options.param_sets.index),
             "horizon_s": options.robustness_horizon or manifest["horizon_s"],
             "variants": [v[0] for v in CHAIN_VARIANTS],
             "overrides": {v[0]: {"controller": v[1], "plant": v[2]} for v in CHAIN_VARIANTS},
@@ -215,8 +219,7 @@ def robustness_rows(ps: str, presets: Mapping[str, Mapping], options: StudyOptio
             row = {"param_set": ps, "controller": c, "parameter": p, "factor": f,
                    "value": float(nominal[p]) * f if p != "nominal" else None}
             if out.series is None:
-                row.update(status=out.message.split(":")[0][:60] or "failed",
-                           message=out.message, max_abs_e_after=None)
+                row.update(status="failed", message=out.message, max_abs_e_after=None)
             else:
                 m = compute_run_metrics(out.series, u_max=controller_u_max(sc),
                                         t_transient=options.t_transient)

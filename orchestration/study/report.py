@@ -284,7 +284,7 @@ def _robustness_section(root: Path) -> list[str]:
                 if r is None:
                     cells.append("-")
                 elif r["status"] != "ok":
-                    cells.append(f"failed ({r['status']})")
+                    cells.append("failed")
                 else:
                     cells.append(fmt_mm(r["max_abs_e_after"]))
             rows.append(cells)

@@ -32,8 +32,6 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import differential_evolution
-from scipy.stats import qmc
 
 from orchestration.study.run_metrics import compute_run_metrics
 
@@ -228,12 +226,15 @@ def tune(
     first initial point, clipped into the bounds, so the search never ends worse than
     that hand-tuned point.
     """
+    from scipy.optimize import differential_evolution
+    from scipy.stats import qmc
+
     space = SPACES[controller]
     lo = np.log([c.low for c in space])
     hi = np.log([c.high for c in space])
     init = qmc.scale(qmc.LatinHypercube(d=len(space), seed=seed).random(population), lo, hi)
     if start is not None:
-        init[0] = np.clip(np.log([start[c.name] for c in space]), lo, hi)
+        init[0] = np.log([min(max(start[c.name], c.low), c.high) for c in space])
     history: list[float] = []
     best = [math.inf]
 

@@ -83,13 +83,17 @@ class MasterBackend:
         fmu_paths: dict[str, Path] = {}
         for run in runs:
             overrides = backend.overrides(run.controller, run.parameters)
+
+            def invalid(exc: UserInputError, run: RunSpec = run) -> UserInputError:
+                return UserInputError(
+                    f"{spec.source}: run {run.run_id} (controller {run.controller}, "
+                    f"{_short(run.parameters)}) is not a valid variant of the base "
+                    f"scenario: {exc}")
+
             try:
                 scenario = load_scenario(spec.scenario, overrides)
             except UserInputError as exc:
-                raise UserInputError(
-                    f"{spec.source}: run {run.run_id} (controller {run.controller}, "
-                    f"{_short(run.parameters)}) is not a valid variant of the base "
-                    f"scenario: {exc}") from None
+                raise invalid(exc) from None
             system = build_system(scenario)
             signature = json.dumps({n: [str(c.fmu_path), sorted(c.parameters)]
                                     for n, c in system.components.items()}, sort_keys=True)
@@ -97,7 +101,7 @@ class MasterBackend:
                 try:
                     check_system(system, context=str(spec.scenario))
                 except UserInputError as exc:
-                    raise UserInputError(f"{spec.source}: {exc}") from None
+                    raise invalid(exc) from None
                 checked_systems.add(signature)
                 fmu_paths.update({n: c.fmu_path for n, c in system.components.items()})
         digest = hashlib.sha256()

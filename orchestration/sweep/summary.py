@@ -5,7 +5,8 @@ Written next to the store by :func:`write_summary`:
 - ``summary.md``: the three tables below, in Markdown (also printed by the CLI);
 - ``summary_metrics.csv``: per controller and metric, over the successful runs: n, mean,
   std, min, 5 %, median, 95 %, max (in the metric's own SI unit);
-- ``summary_failures.csv``: per controller: runs, ok, each failure status, failure rate;
+- ``summary_failures.csv``: per controller: runs, ok, each failure status, failure rate,
+  and the acceptance pass rate of the successful runs when the scenario has rules;
 - ``worst_runs.csv``: per controller, the ``worst`` successful runs with the largest value
   of the ranking metric, with their parameters (every recorded metric is an error-like
   quantity where larger is worse: |e|, effort, chattering; rank by one of those);
@@ -95,6 +96,12 @@ def failure_table(frame: pd.DataFrame) -> pd.DataFrame:
     for status in sorted(failures):
         table[status] = counts[status]
     table["failure_rate"] = 1.0 - table["ok"] / table["runs"]
+    if "passed" in frame.columns:
+        judged = frame[(frame["status"] == STATUS_OK) & frame["passed"].notna()]
+        if not judged.empty:
+            rate = judged.groupby("controller")["passed"].agg(lambda v: float(v.astype(bool)
+                                                                                .mean()))
+            table["acceptance_pass_rate"] = rate.reindex(table.index)
     return table.reset_index()
 
 

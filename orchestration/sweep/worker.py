@@ -5,9 +5,10 @@ A *backend* (see :class:`RunBackend`; the real one is
 FMUs: the expensive part) and how to run one scenario variant on it. :func:`execute_run` is
 the function Dask runs: it takes the process's cached runner for the backend (opening one on
 first use), runs the variant, and turns every way a run can fail into a recorded outcome:
-an exception or an FMU error becomes ``error``, a NaN or infinity in the results becomes
-``nan``. After a failed run the runner is closed and the next run opens a fresh one, so a
-broken FMU instance never spoils a later run. (A worker *process* that dies is handled by
+an exception or an FMU error becomes ``error`` with the message; a NaN (reported by the
+master, or a NaN or infinity left in the results or the metrics) becomes ``nan``. After a
+failed run the runner is closed and the next run opens a fresh one, so a broken FMU
+instance never spoils a later run. (A worker *process* that dies is handled by
 the client, :mod:`orchestration.sweep.engine`.)
 """
 
@@ -15,6 +16,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import socket
 import threading
 import time
@@ -31,6 +33,9 @@ from orchestration.sweep.store import (
     STATUS_OK,
     RunRecord,
 )
+
+#: A failure message that reports a NaN (the master's "plant.x is NaN at t = ...").
+_NAN_WORD = re.compile(r"\bnan\b", re.IGNORECASE)
 
 
 @dataclass
@@ -176,16 +181,16 @@ def execute_run(job: RunJob) -> RunOutcome:
         frame = result.frame
         record.metrics = {k: float(v) for k, v in result.metrics.items()}
         record.passed = result.passed
-        bad = first_non_finite(frame) if frame is not None else ""
-        if not bad:
-            bad = next((f"non-finite metric {k}" for k, v in record.metrics.items()
-                        if not math.isfinite(v)), "")
-        if bad:
-            record.status, record.reason = STATUS_NAN, bad
-            if result.reason:
-                record.reason = f"{bad}; {result.reason}"
-        elif not result.ok:
-            record.status, record.reason = STATUS_ERROR, result.reason or "run failed"
+        if not result.ok:
+            record.reason = " ".join((result.reason or "run failed").split())
+            record.status = STATUS_NAN if _NAN_WORD.search(record.reason) else STATUS_ERROR
+        else:
+            bad = first_non_finite(frame) if frame is not None else ""
+            if not bad:
+                bad = next((f"non-finite metric {k}" for k, v in record.metrics.items()
+                            if not math.isfinite(v)), "")
+            if bad:
+                record.status, record.reason = STATUS_NAN, bad
     except Exception as exc:  # noqa: BLE001 - every run failure is recorded, not raised
         record.status, record.reason = STATUS_ERROR, _one_line(exc)
     record.wall_time_s = time.perf_counter() - start

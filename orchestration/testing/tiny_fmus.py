@@ -19,7 +19,9 @@ from __future__ import annotations
 from pathlib import Path
 
 PLANT_TEMPLATE = '''
-from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real
+from pythonfmu import (Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability,
+                       Integer, Real)
+from pythonfmu.enums import Fmi2Status
 
 
 class {cls}(Fmi2Slave):
@@ -64,6 +66,7 @@ class {cls}(Fmi2Slave):
 
     def do_step(self, current_time, step_size):
         if 0.0 <= self.fail_at <= current_time:
+            self.log(f"failure requested by fail_at = {{self.fail_at}}", Fmi2Status.error)
             return False
         h = step_size
         self.a = (self.gain * self.{u} - self.F_ext) / self.m
