@@ -92,3 +92,17 @@ def test_vendor_plant_swaps_in_by_name_map_alone(tmp_path, runner, plant_fmu_pat
     assert list(theirs.frame.columns) == list(ours.frame.columns)
     # same physics in C: the trajectories agree to well below the tracking error
     assert np.max(np.abs(theirs.frame["plant.x"] - ours.frame["plant.x"])) < 1e-5
+
+
+def test_project_fmus_pass_validation_and_record_every_output(runner, plant_fmu_path,
+                                                               controller_fmu_path, capsys):
+    from orchestration.commands.validate import CONTROLLER_OUTPUTS, PLANT_OUTPUTS
+
+    assert main(["validate", str(plant_fmu_path), str(controller_fmu_path)]) == 0
+    assert capsys.readouterr().out.count(": OK") == 2
+    result = runner.run(SCENARIO_DIR / "paper_spring.toml",
+                        {**fmus(plant_fmu_path, controller_fmu_path), "stop_time": 0.2})
+    columns = set(result.frame.columns)
+    assert {f"plant.{v}" for v in PLANT_OUTPUTS} <= columns
+    assert {f"controller.{v}" for v in CONTROLLER_OUTPUTS} <= columns
+    assert result.frame["plant.F_spring"].iloc[-1] > 100.0  # preload + 10 N/mm * 35 mm

@@ -16,7 +16,6 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
 from orchestration.api import run_scenario
-from orchestration.ssp import third_party as tp
 from orchestration.ssp.reference_case import interop_scenario
 from plant_fmu.native.build import VENDOR_NAMES, build_all
 from plant_fmu.parameters import PlantParameters
@@ -43,7 +42,6 @@ class Native:
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip,
                              modelIdentifier=self.md.coSimulation.modelIdentifier,
                              instanceName="native")
-        tp.ensure_fmpy_logger()  # fmpy's proxy may point at a freed logger (see there)
         self.fmu.instantiate()
 
     def start(self, changes: dict) -> None:

@@ -94,6 +94,13 @@ def _rewrite(src: Path, dst: Path, member: str, transform) -> Path:
     ("SystemStructure.ssd", lambda d: d.replace(b'endElement="plant"', b'endElement="pl"'),
      "Connection ctrl.u -> pl.u"),
     ("resources/plant.ssv", lambda d: None, "no file 'resources/plant.ssv'"),
+    ("SystemStructure.ssd", lambda d: d.replace(
+        b'endConnector="u" />',
+        b'endConnector="u"><ssc:LinearTransformation factor="2.0" /></ssd:Connection>'),
+     "LinearTransformation is not supported"),
+    ("SystemStructure.ssd", lambda d: d.replace(
+        b"</ssd:Elements>", b'<ssd:System name="inner" /></ssd:Elements>'),
+     "only ssd:Component elements are supported, found System"),
     ("resources/plant.ssv", lambda d: d.replace(b'value="3.0"', b'value="three"'),
      "resources/plant.ssv: m: expected a Real value"),
 ])

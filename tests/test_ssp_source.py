@@ -12,7 +12,6 @@ from pathlib import Path
 import pytest
 
 from orchestration.ssp.source_table import SignalTable
-from orchestration.ssp.third_party import ensure_fmpy_logger
 
 
 def make_table(n: int = 201, h: float = 1e-3) -> SignalTable:
@@ -90,7 +89,6 @@ def test_source_fmu_plays_the_table_back(source_fmu, tmp_path):
     unzip = extract(str(source_fmu), unzipdir=str(tmp_path / "u"))
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip,
                     modelIdentifier=md.coSimulation.modelIdentifier, instanceName="src")
-    ensure_fmpy_logger()  # fmpy's proxy may point at a freed logger (see there)
     fmu.instantiate()
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()

@@ -2,7 +2,8 @@
 
 The environment is created once with ``python -m venv`` and ``pip install fmpy==<pin>``
 (the pin read from pyproject.toml) and cached under ``~/.cache/ehss-cosim`` keyed by the
-fmpy pin and the Python version; later runs reuse it. The probe script imports only the
+fmpy pin and the exact Python version; later runs reuse it (the first one needs the
+package registry, as CI has). The probe script imports only the
 standard library and fmpy.
 """
 
@@ -37,7 +38,7 @@ def fmpy_pin() -> str:
 @pytest.fixture(scope="module")
 def fresh_python() -> Path:
     pin = fmpy_pin()
-    py = f"{sys.version_info.major}.{sys.version_info.minor}"
+    py = sys.version.split()[0]
     venv = Path.home() / ".cache" / "ehss-cosim" / f"fresh-fmpy-{pin}-py{py}"
     python = venv / "bin" / "python"
     marker = venv / ".ehss-ready"

@@ -2,8 +2,8 @@
 
 Runs a Monte Carlo or grid sweep (see ``docs/sweep.md``) on Dask, storing every run as it
 completes; ``--resume`` runs only what is missing. Prints the summary tables at the end.
-Exit status: 0 when every run succeeded, 1 when some failed (recorded with their reason),
-2 for bad input.
+Exit status: 0 when every run succeeded, 1 when some failed (recorded with their reason)
+or the cluster was lost, 2 for bad input, 130 when interrupted.
 """
 
 from __future__ import annotations
@@ -35,6 +35,7 @@ def run(args: argparse.Namespace) -> int:
     """Load and validate the sweep file, run it, print the summary."""
     from orchestration.errors import UserInputError
     from orchestration.sweep.api import run_sweep
+    from orchestration.sweep.engine import ClusterLostError
     from orchestration.sweep.spec import load_sweep
 
     if args.workers is not None and args.workers < 1:
@@ -53,6 +54,9 @@ def run(args: argparse.Namespace) -> int:
         outcome = run_sweep(spec, args.output, scheduler=args.scheduler,
                             workers=args.workers, resume=args.resume,
                             retry_failed=args.retry_failed, progress=not args.quiet, log=log)
+    except ClusterLostError as exc:
+        print(f"ehss sweep: error: {exc}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print(f"ehss sweep: interrupted; every finished run is stored in {args.output}; "
               f"finish with: ehss sweep {args.sweep_file} -o {args.output} --resume",

@@ -27,31 +27,6 @@ from pathlib import Path
 
 import numpy as np
 
-_IMMORTAL_CALLBACKS: list[object] = []
-
-
-def ensure_fmpy_logger() -> None:
-    """Point fmpy's native logger proxy at a callback that lives as long as the process.
-
-    fmpy's ``addLoggerProxy`` keeps one global target: the last Python logger it was
-    given. A master that registers a per-instance logger and then frees it (this
-    project's ``Runner`` does) leaves the proxy pointing at freed memory, and the next
-    FMU that logs through fmpy's default callbacks (``simulate_ssp``, a plain
-    ``FMU2Slave.instantiate()``) crashes the process. Re-targeting the proxy at a
-    module-level callback, kept alive here, makes those calls safe again.
-    """
-    return
-    import ctypes
-
-    from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, printLogMessage
-    from fmpy.logging import addLoggerProxy
-
-    callbacks = fmi2CallbackFunctions()
-    logger = fmi2CallbackLoggerTYPE(printLogMessage)
-    callbacks.logger = logger
-    _IMMORTAL_CALLBACKS.extend((logger, callbacks))
-    addLoggerProxy(ctypes.byref(callbacks))
-
 
 def libpython_path() -> Path:
     """The shared libpython of the running interpreter (what a non-Python host preloads).
@@ -206,6 +181,5 @@ def run_fmpy_ssp(ssp: Path, step: float, stop_time: float) -> np.ndarray:
     """Run ``ssp`` with ``fmpy.ssp.simulation.simulate_ssp`` and the package's parameters."""
     from fmpy.ssp.simulation import simulate_ssp
 
-    ensure_fmpy_logger()
     return simulate_ssp(str(ssp), stop_time=stop_time, step_size=step,
                         parameter_set=fmpy_parameter_set(ssp))

@@ -12,7 +12,9 @@ Algorithm (:func:`execute_sweep`):
    suspect that kills its worker again, alone, is recorded as ``worker-died``; an innocent
    one simply completes. No run is lost and none is blamed for another's crash.
 
-Only this process writes to the store, so there are no concurrent writers.
+Only this process writes to the store, so there are no concurrent writers. If the cluster
+itself goes away (the scheduler dies, the connection breaks), no run is blamed:
+:class:`ClusterLostError` is raised and ``--resume`` finishes the sweep later.
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from typing import Any
 from distributed import Client, as_completed
 from distributed.client import Future
 from distributed.scheduler import KilledWorker
+from distributed.utils import CancelledError
 from tqdm import tqdm
 
 from orchestration.sweep.sampling import RunSpec
@@ -42,6 +45,14 @@ from orchestration.sweep.worker import RunBackend, RunJob, RunOutcome, execute_r
 
 #: The function a worker runs for one job (replaceable in tests, e.g. to crash a worker).
 RunFunction = Callable[[RunJob], RunOutcome]
+
+
+class ClusterLostError(RuntimeError):
+    """The connection to the cluster broke: no run is blamed; finish with ``--resume``."""
+
+
+#: What a future raises when the cluster, not the run, failed.
+_CLUSTER_ERRORS = (CancelledError, OSError)
 
 
 @dataclass
@@ -121,6 +132,8 @@ def execute_sweep(
                 suspects.append((run, _deaths(exc)))
                 bar.set_postfix(failed=failed, suspects=len(suspects), refresh=False)
                 continue
+            except _CLUSTER_ERRORS as exc:
+                raise ClusterLostError(_lost(exc)) from None
             except Exception as exc:  # noqa: BLE001 - e.g. a result that fails to unpickle
                 store_outcome(_failure_record(run, STATUS_ERROR, _one_line(exc), 1), None)
                 continue
@@ -138,6 +151,8 @@ def execute_sweep(
                           f"({deaths + _deaths(exc)} worker deaths in all)")
                 store_outcome(_failure_record(run, STATUS_WORKER_DIED, reason, 2), None)
                 continue
+            except _CLUSTER_ERRORS as exc:
+                raise ClusterLostError(_lost(exc)) from None
             except Exception as exc:  # noqa: BLE001
                 store_outcome(_failure_record(run, STATUS_ERROR, _one_line(exc), 2), None)
                 continue
@@ -149,6 +164,11 @@ def execute_sweep(
     return SweepReport(total=total, already_done=total - len(todo), ran=len(todo),
                        failed=failed, suspects=len(suspects),
                        wall_time_s=time.perf_counter() - start)
+
+
+def _lost(exc: BaseException) -> str:
+    return (f"lost the Dask cluster ({_one_line(exc)}); every finished run is stored; "
+            "finish the sweep with --resume")
 
 
 def _one_line(exc: BaseException) -> str:

@@ -101,16 +101,19 @@ class _CachedRunner:
     uses: int = 0
 
 
-class _RunnerCache(threading.local):
-    """Runners of this process, one per backend key and thread (FMU instances are not
-    thread-safe; the sweep's own workers have one thread each)."""
+@dataclass
+class _RunnerCache:
+    """The runners of this process, one per backend key."""
 
-    def __init__(self) -> None:
-        self.runners: dict[str, _CachedRunner] = {}
-        self.opened = 0
+    runners: dict[str, _CachedRunner] = field(default_factory=dict)
+    opened: int = 0
 
 
 _CACHE = _RunnerCache()
+#: One run at a time per process: pythonfmu FMUs share the process's one interpreter and
+#: the master's runner is not thread-safe. (The sweep's own workers have one thread; on a
+#: cluster with more threads per worker the extra threads simply wait here.)
+_RUN_LOCK = threading.Lock()
 
 
 def cached_runner(backend: RunBackend) -> _CachedRunner:
@@ -174,10 +177,11 @@ def execute_run(job: RunJob) -> RunOutcome:
     start = time.perf_counter()
     frame: pd.DataFrame | None = None
     try:
-        entry = cached_runner(job.backend)
-        entry.uses += 1
-        record.runner_use = entry.uses
-        result = job.backend.run(entry.runner, spec.controller, spec.parameters)
+        with _RUN_LOCK:
+            entry = cached_runner(job.backend)
+            entry.uses += 1
+            record.runner_use = entry.uses
+            result = job.backend.run(entry.runner, spec.controller, spec.parameters)
         frame = result.frame
         record.metrics = {k: float(v) for k, v in result.metrics.items()}
         record.passed = result.passed
@@ -195,7 +199,8 @@ def execute_run(job: RunJob) -> RunOutcome:
         record.status, record.reason = STATUS_ERROR, _one_line(exc)
     record.wall_time_s = time.perf_counter() - start
     if record.status != STATUS_OK:
-        discard_runner(job.backend)
+        with _RUN_LOCK:
+            discard_runner(job.backend)
     series = None
     if job.series and frame is not None:
         series = frame.iloc[:: job.decimate].reset_index(drop=True) if job.decimate > 1 \
