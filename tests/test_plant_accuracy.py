@@ -17,7 +17,7 @@ from scipy.integrate import solve_ivp
 from plant_fmu.parameters import PlantParameters, parameter_set
 from plant_fmu.physics import HydraulicPlant
 
-KP = 30.0  # V/m, well below the ~50 V/m where the sampled loop of the paper valve goes unstable
+KP = 30.0  # V/m: at 50 V/m the paper valve already oscillates at turnarounds (docs/plant.md)
 DT = 1e-3  # s, controller sample time = communication step
 ATOL = [1e-13, 1e-11, 1e-4, 1e-4, 1e-13, 1e-11]  # x, v, p1, p2, xv, vxv
 

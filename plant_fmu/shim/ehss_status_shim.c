@@ -23,7 +23,10 @@
 #error "compile with -DEHSS_ERROR_VR=<value reference of plant_error>"
 #endif
 
+/* File name of pythonfmu's library beside this one (override with -DREAL_LIBRARY=...). */
+#ifndef REAL_LIBRARY
 #define REAL_LIBRARY "EhssPlant_pythonfmu.so"
+#endif
 
 static void *real_lib = NULL;
 static char load_error[8192] = "";
