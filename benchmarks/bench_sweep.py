@@ -8,8 +8,9 @@ loading, which a long sweep pays once), and times a sweep of N runs of the paper
 (``scenarios/paper_no_load.toml``, 16 s at 1 ms, ASMC, N different plants) from the first
 submission to the last run stored (validation and summary are printed apart). Prints the
 runs per minute, the mean time inside a run, and the scaling efficiency
-rpm(2) / (2 rpm(1)); the target is >= 85 %. The load average is printed too: other
-processes on the machine take cores away from the workers.
+rpm(2) / (2 rpm(1)); the target is >= 85 %. The load average and the workers' CPU share
+are printed too: when other processes take cores away from the workers, the CPU share
+drops below 100 % and the efficiency with it.
 """
 
 from __future__ import annotations
@@ -41,6 +42,11 @@ high = 1.0e9
 series = true
 decimate = 10
 """
+
+
+def process_cpu_seconds() -> float:
+    """CPU time of the calling process (all its threads), s; run on each worker."""
+    return time.process_time()
 
 
 def main() -> int:
@@ -78,10 +84,15 @@ def main() -> int:
             run_sweep(spec(f"warm{workers}", workers, 1000 + workers), work / f"warm{workers}",
                       client=client, progress=False)
             timed = spec(f"timed{workers}", args.runs, 7)
+            cpu_before = client.run(process_cpu_seconds)
+            client_cpu = time.process_time()
             start = time.perf_counter()
             outcome = run_sweep(timed, work / f"timed{workers}", client=client, progress=False)
             total = time.perf_counter() - start
+            client_cpu = time.process_time() - client_cpu
+            cpu_after = client.run(process_cpu_seconds)
             wall = outcome.report.wall_time_s  # submit .. last run stored
+            worker_cpu = sum(cpu_after[w] - cpu_before[w] for w in cpu_after)
         frame = outcome.store.manifest_frame()
         ok = int((frame["status"] == "ok").sum())
         inside = frame["wall_time_s"].mean()
@@ -90,6 +101,9 @@ def main() -> int:
               f"{rpm[workers]:.1f} runs/min; mean time inside a run {inside:.3f} s; "
               f"with validation and summary {total:.2f} s; "
               f"load average after: {os.getloadavg()[0]:.2f}")
+        print(f"    CPU: workers {worker_cpu:.2f} s = {100 * worker_cpu / (wall * workers):.0f} %"
+              f" of {workers} core(s) over the sweep; this process (client + scheduler) "
+              f"{client_cpu:.2f} s")
     efficiency = rpm[2] / (2.0 * rpm[1])
     print(f"scaling efficiency 1 -> 2 workers: {100 * efficiency:.1f} % (target >= 85 %)")
     return 0

@@ -1,5 +1,6 @@
 """Build ``EhssController.fmu``: the slave script plus the plain modules bundled as the
-package ``ehss_controller_core`` (unique to this FMU, see docs/ARCHITECTURE.md)."""
+package ``ehss_controller_core`` (unique to this FMU, see docs/ARCHITECTURE.md), with the
+status shim of ``plant_fmu/shim`` as the linux64 binary (fmi2Error, docs/controller.md)."""
 
 from __future__ import annotations
 
@@ -8,9 +9,13 @@ import sys
 import tempfile
 from pathlib import Path
 
+from plant_fmu.shim import install_status_shim
+
 HERE = Path(__file__).resolve().parent
 SLAVE_SCRIPT = HERE / "ehss_controller_slave.py"
 CORE_PACKAGE = "ehss_controller_core"
+#: Integer local variable the status shim reads after fmi2ExitInitializationMode.
+ERROR_VARIABLE = "controller_error"
 #: project modules that are not part of the FMU's plain core
 _NOT_BUNDLED = {"build.py", SLAVE_SCRIPT.name}
 
@@ -25,7 +30,8 @@ def build_fmu(dest_dir: Path) -> Path:
 
     pythonfmu imports the script while building; the staging directory and the modules it
     imported are removed from ``sys.path`` / ``sys.modules`` afterwards so that the FMU,
-    when later loaded in this process, imports its own bundled copy.
+    when later loaded in this process, imports its own bundled copy. The linux64 binary is
+    then replaced by the status shim (needs a C compiler, ``cc``).
     """
     from pythonfmu.builder import FmuBuilder
 
@@ -51,6 +57,7 @@ def build_fmu(dest_dir: Path) -> Path:
                 if name == SLAVE_SCRIPT.stem or name == CORE_PACKAGE or \
                         name.startswith(CORE_PACKAGE + "."):
                     del sys.modules[name]
+    install_status_shim(Path(path), ERROR_VARIABLE)
     return Path(path)
 
 

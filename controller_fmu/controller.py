@@ -113,6 +113,10 @@ class SampledController:
     def __init__(self, config: ControllerConfig | None = None) -> None:
         """Validate ``config`` (ValueError naming the parameter) and build the parts."""
         cfg = config if config is not None else ControllerConfig()
+        for name in ControllerConfig.names():
+            value = getattr(cfg, name)
+            if not math.isfinite(value):
+                raise ValueError(f"{name} must be finite, got {value!r}")
         if cfg.algorithm not in ALGORITHMS:
             raise ValueError(f"algorithm must be one of {sorted(ALGORITHMS)}, "
                              f"got {cfg.algorithm!r}")
@@ -121,6 +125,8 @@ class SampledController:
                              f"got {cfg.estimator!r}")
         if not cfg.Ts > 0.0:
             raise ValueError(f"Ts must be > 0 s, got {cfg.Ts!r}")
+        if cfg.sigma < 0.0:
+            raise ValueError(f"sigma must be >= 0 m/s2 (0 = sign function), got {cfg.sigma!r}")
         if cfg.estimator in (1, 2):
             if not cfg.est_jerk_psd > 0.0:
                 raise ValueError(f"est_jerk_psd must be > 0 m2/s5, got {cfg.est_jerk_psd!r}")

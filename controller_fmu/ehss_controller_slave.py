@@ -4,6 +4,14 @@
 Inside the FMU the plain modules of ``controller_fmu`` are bundled as the package
 ``ehss_controller_core`` (see controller_fmu/build.py), so this script never imports the
 installed project.
+
+Errors: pythonfmu 0.7 turns a Python exception into fmi2Fatal and destroys the instance,
+so this slave never raises. It logs the cause with status fmi2Error, sets the Integer
+local ``controller_error`` and refuses to step until ``fmi2Reset`` (or
+``fmi2SetFMUstate`` to a state saved before the error); the status shim compiled into the
+FMU's linux64 binary (``plant_fmu/shim``) then reports fmi2Error from
+fmi2ExitInitializationMode (``controller_error`` != 0) and from fmi2DoStep (pythonfmu's
+fmi2Discard, which ``do_step`` returning False gives).
 """
 
 from __future__ import annotations
@@ -14,6 +22,11 @@ from ehss_controller_core.unit_definitions import unit_definitions_element
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability
 from pythonfmu.enums import Fmi2Status
 from pythonfmu.variables import Integer, Real
+
+#: ``controller_error`` codes.
+ERROR_NONE, ERROR_PARAMETER, ERROR_NON_FINITE_INPUT, ERROR_STEP_SIZE = 0, 1, 2, 3
+ERROR_DESCRIPTION = ("0: no error; 1: non-physical parameter; 2: NaN/inf input; "
+                     "3: communication step not a whole multiple of Ts")
 
 INPUTS = (
     ("x_ref", "m", "desired position x_d"),
@@ -86,6 +99,7 @@ REAL_PARAMETERS = (
 
 _UNIT_OF = {name: unit for name, unit, _ in INPUTS + OUTPUTS + REAL_PARAMETERS}
 _CORE_STATE_KEY = "__ehss_controller_state__"
+_ERROR_MESSAGE_KEY = "__ehss_controller_error_message__"
 
 
 class EhssController(Fmi2Slave):
@@ -104,6 +118,8 @@ class EhssController(Fmi2Slave):
             setattr(self, name, 0.0)
         self._core = SampledController(defaults)
         self._copy_outputs()
+        self.controller_error = ERROR_NONE
+        self._error_message = ""
         fixed = Fmi2Variability.fixed
         for name, desc in INTEGER_PARAMETERS:
             self.register_variable(Integer(name, causality=Fmi2Causality.parameter,
@@ -117,6 +133,10 @@ class EhssController(Fmi2Slave):
         for name, _, desc in OUTPUTS:
             self.register_variable(Real(name, causality=Fmi2Causality.output,
                                         initial=Fmi2Initial.exact, description=desc))
+        self.register_variable(Integer(
+            "controller_error", causality=Fmi2Causality.local,
+            variability=Fmi2Variability.discrete, initial=Fmi2Initial.exact,
+            start=ERROR_NONE, description=ERROR_DESCRIPTION))
 
     def to_xml(self, model_options: dict | None = None):
         """pythonfmu's model description plus SI units (pythonfmu 0.7 writes none)."""
@@ -145,14 +165,38 @@ class EhssController(Fmi2Slave):
         self.v_est = core.v_est
         self.a_est = core.a_est
 
+    def _fail(self, code: int, message: str) -> None:
+        """Record an error: set ``controller_error``, log ``message`` at fmi2Error status.
+
+        Never raises (see the module docstring): the status shim turns the error into
+        fmi2Error.
+        """
+        self.controller_error = code
+        self._error_message = message
+        self.log(message, Fmi2Status.error)
+
     def exit_initialization_mode(self) -> None:
-        """Build the controller from the parameters. A bad value raises ValueError naming
-        the parameter, which pythonfmu 0.7 reports as fmi2Fatal (docs/controller.md)."""
-        self._core = SampledController(self._config())
+        """Build the controller from the parameters; a bad value (the message names the
+        parameter) sets ``controller_error`` = 1, so the call returns fmi2Error."""
+        try:
+            core = SampledController(self._config())
+        except Exception as exc:  # noqa: BLE001 - raising here would be fmi2Fatal
+            self._fail(ERROR_PARAMETER, f"EhssController: non-physical parameter: {exc}")
+            return
+        self._core = core
         self._copy_outputs()
 
     def do_step(self, current_time: float, step_size: float) -> bool:
-        """Sample the inputs at current_time and run step_size / Ts samples."""
+        """Sample the inputs at current_time and run step_size / Ts samples.
+
+        Returns False (fmi2Error through the status shim) with nothing computed for a
+        step that is not a whole multiple of Ts, a NaN/inf input, or after an earlier
+        error.
+        """
+        if self.controller_error:
+            self.log(f"{self._error_message} (no step taken until fmi2Reset)",
+                     Fmi2Status.error)
+            return False
         core = self._core
         core.x_ref = self.x_ref
         core.dx_ref = self.dx_ref
@@ -165,8 +209,12 @@ class EhssController(Fmi2Slave):
         core.p2_meas = self.p2_meas
         try:
             core.do_step(step_size)
-        except (StepSizeError, NonFiniteInputError) as exc:
-            self.log(str(exc), Fmi2Status.error)
+        except StepSizeError as exc:
+            self._fail(ERROR_STEP_SIZE, f"EhssController: {exc} (at t = {current_time!r} s)")
+            return False
+        except NonFiniteInputError as exc:
+            self._fail(ERROR_NON_FINITE_INPUT,
+                       f"EhssController: {exc} (at t = {current_time!r} s)")
             return False
         self._copy_outputs()
         return True
@@ -175,12 +223,21 @@ class EhssController(Fmi2Slave):
         """Registered variables plus the controller's internal state (JSON-able)."""
         state = super()._get_fmu_state()
         state[_CORE_STATE_KEY] = self._core.get_state()
+        state[_ERROR_MESSAGE_KEY] = self._error_message
         return state
 
     def _set_fmu_state(self, state: dict) -> None:
-        """Restore variables, rebuild the controller if parameters differ, restore it."""
-        variables = {k: v for k, v in state.items() if k != _CORE_STATE_KEY}
+        """Restore variables, rebuild the controller if parameters differ, restore it.
+
+        A state saved after a parameter error restores only the variables and the error
+        (its parameters cannot build a controller).
+        """
+        variables = {k: v for k, v in state.items()
+                     if k not in (_CORE_STATE_KEY, _ERROR_MESSAGE_KEY)}
         super()._set_fmu_state(variables)
+        self._error_message = state.get(_ERROR_MESSAGE_KEY, "")
+        if self.controller_error == ERROR_PARAMETER:
+            return
         config = self._config()
         if config != self._core.config:
             self._core = SampledController(config)

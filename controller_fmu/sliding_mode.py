@@ -65,10 +65,11 @@ class SlidingModeController:
         adaptive: bool = True,
     ) -> None:
         """Ts: sample time [s]; gammas: adaptation gains gamma1..gamma4 of Eq. (22)."""
-        for lo, x0, hi in zip(estimates.minimum, estimates.initial, estimates.maximum,
-                              strict=True):
+        for i, (lo, x0, hi) in enumerate(zip(estimates.minimum, estimates.initial,
+                                             estimates.maximum, strict=True), start=1):
             if not lo <= x0 <= hi:
-                raise ValueError(f"estimate initial value {x0!r} outside [{lo!r}, {hi!r}]")
+                raise ValueError(f"phi{i}_0 = {x0!r} (initial estimate) outside "
+                                 f"[phi{i}_min, phi{i}_max] = [{lo!r}, {hi!r}]")
         self.gains = gains
         self.estimates = estimates
         self.gammas = tuple(float(g) for g in gammas)

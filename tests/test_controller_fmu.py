@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import math
 import re
 import shutil
@@ -43,7 +44,7 @@ def fmu(controller_fmu_path: Path, tmp_path_factory: pytest.TempPathFactory):
 class Instance:
     """One FMU2Slave (a new one per instance: freeInstance unloads the library)."""
 
-    def __init__(self, fmu, name: str = "ctl", **params) -> None:
+    def __init__(self, fmu, name: str = "ctl", initialise: bool = True, **params) -> None:
         md, unzipped = fmu
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
         self.types = {v.name: v.type for v in md.modelVariables}
@@ -63,6 +64,12 @@ class Instance:
                                modelIdentifier=md.coSimulation.modelIdentifier,
                                instanceName=name)
         self.slave.instantiate(callbacks=self._cb, loggingOn=True)
+        if initialise:
+            self.initialise(**params)
+
+    def initialise(self, **params: float) -> None:
+        """setupExperiment, parameters, enter/exit initialisation (FMICallException if
+        exitInitializationMode fails)."""
         self.slave.setupExperiment(startTime=0.0)
         self.slave.enterInitializationMode()
         for key, value in params.items():
@@ -71,6 +78,14 @@ class Instance:
             else:
                 self.slave.setReal([self.vr[key]], [float(value)])
         self.slave.exitInitializationMode()
+
+    def error_code(self) -> int:
+        """The Integer local ``controller_error``."""
+        return self.slave.getInteger([self.vr["controller_error"]])[0]
+
+    def errors(self) -> list[str]:
+        """Messages logged with status fmi2Error (3)."""
+        return [m for s, m in self.messages if s == 3]
 
     def set(self, **values: float) -> None:
         self.slave.setReal([self.vr[k] for k in values], list(values.values()))
@@ -220,48 +235,116 @@ def test_multiple_of_ts_runs_that_many_samples(fmu) -> None:
     five.close()
 
 
-def test_bad_step_size_is_refused_with_a_message(fmu) -> None:
+FMI2_ERROR = 3
+
+
+def expect_fmi2_error(call, *args, **kwargs) -> None:
+    """``call(*args, **kwargs)`` must fail with fmi2Error (3), not fmi2Discard (2) or
+    fmi2Fatal (4)."""
+    with pytest.raises(FMICallException) as exc:
+        call(*args, **kwargs)
+    assert exc.value.status == FMI2_ERROR
+
+
+def assert_usable_after_reset(inst: Instance, fmu, **params: float) -> None:
+    """After fmi2Reset the instance runs exactly like a fresh one with ``params``."""
+    inst.slave.reset()
+    assert inst.error_code() == 0
+    inst.initialise(**params)
+    ref = Instance(fmu, name="fresh", **params)
+    assert drive(inst, 0, 50) == drive(ref, 0, 50)
+    ref.close()
+
+
+def test_linux_binary_is_the_status_shim(fmu, controller_fmu_path: Path) -> None:
+    md, _ = fmu
+    names = zipfile.ZipFile(controller_fmu_path).namelist()
+    assert "binaries/linux64/EhssController.so" in names
+    assert "binaries/linux64/EhssController_pythonfmu.so" in names
+    var = next(v for v in md.modelVariables if v.name == "controller_error")
+    assert var.type == "Integer" and var.causality == "local" and var.description
+
+
+def test_bad_step_size_gives_fmi2error_with_a_message(fmu) -> None:
     inst = Instance(fmu)
     drive(inst, 0, 10)
     before = inst.get(*OUTS)
-    with pytest.raises(FMICallException) as exc:
-        inst.slave.doStep(0.01, 1.5e-3)
-    # pythonfmu 0.7 maps a refused step to fmi2Discard (2); nothing was computed
-    assert exc.value.status == 2
-    assert any("not a whole multiple" in m and s == 3 for s, m in inst.messages)
+    expect_fmi2_error(inst.slave.doStep, 0.01, 1.5e-3)
+    assert any("communication step 0.0015 s is not a whole multiple of the controller "
+               "sample time Ts = 0.001 s" in m for m in inst.errors()), inst.messages
+    assert inst.error_code() == 3
+    assert inst.get(*OUTS) == before           # nothing was computed
+    expect_fmi2_error(inst.slave.doStep, 0.01, 1e-3)   # refused until reset
+    assert inst.errors()[-1].endswith("(no step taken until fmi2Reset)")
     assert inst.get(*OUTS) == before
-    drive(inst, 10, 12)                  # the instance is still usable
+    assert_usable_after_reset(inst, fmu)
     inst.close()
 
 
-def test_non_finite_input_is_refused(fmu) -> None:
+@pytest.mark.parametrize(("name", "value"), [("x_meas", math.inf), ("x_ref", math.nan),
+                                             ("p2_meas", -math.inf), ("dddx_ref", math.nan)])
+def test_non_finite_input_gives_fmi2error(fmu, name: str, value: float) -> None:
     inst = Instance(fmu)
     drive(inst, 0, 5)
     before = inst.get(*OUTS)
-    inst.set(x_meas=math.inf)
-    with pytest.raises(FMICallException) as exc:
-        inst.slave.doStep(0.005, 1e-3)
-    assert exc.value.status == 2
-    assert any("x_meas is not finite" in m for _, m in inst.messages)
+    inst.set(**{name: value})
+    expect_fmi2_error(inst.slave.doStep, 0.005, 1e-3)
+    assert any(f"input {name} is not finite" in m for m in inst.errors()), inst.messages
+    assert inst.error_code() == 2
     assert inst.get(*OUTS) == before
+    assert_usable_after_reset(inst, fmu)
     inst.close()
 
 
-def test_bad_parameter_fails_initialisation(fmu) -> None:
-    md, unzipped = fmu
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
-                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="bad")
-    slave.instantiate()
-    slave.setupExperiment(startTime=0.0)
-    slave.enterInitializationMode()
-    slave.setInteger([vr["algorithm"]], [7])
+@pytest.mark.parametrize(("params", "named"), [
+    (dict(algorithm=7), "algorithm"), (dict(u_max=0.0), "u_max"), (dict(c1=math.nan), "c1"),
+    (dict(Ts=math.inf), "Ts"), (dict(sigma=-1.0), "sigma"), (dict(phi2_0=5.0), "phi2_0"),
+    (dict(estimator=1, est_x_res=0.0), "est_x_res"), (dict(algorithm=3, Tf=-1e-3), "Tf"),
+    (dict(dac_bits=40), "dac_bits"),
+])
+def test_bad_parameter_gives_fmi2error_and_reset_recovers(fmu, params, named: str) -> None:
+    inst = Instance(fmu, name="bad", initialise=False)
     with pytest.raises(FMICallException) as exc:
-        slave.exitInitializationMode()
-    assert exc.value.status == 4          # pythonfmu 0.7: a Python exception is fmi2Fatal
-    # No freeInstance here: after a Python exception pythonfmu 0.7 has already released
-    # the slave's Python objects, and freeInstance would release them a second time
-    # (a crash at the next garbage collection).
+        inst.initialise(**params)
+    assert exc.value.status == FMI2_ERROR        # not fmi2Fatal: the instance survives
+    message = inst.errors()[-1]
+    assert message.startswith(f"EhssController: non-physical parameter: {named} "), message
+    assert inst.error_code() == 1
+    expect_fmi2_error(inst.slave.doStep, 0.0, 1e-3)
+    assert "no step taken" in inst.errors()[-1]
+    assert_usable_after_reset(inst, fmu)         # parameters back to their defaults
+    inst.close()
+
+
+def test_instance_can_be_freed_right_after_an_error(fmu) -> None:
+    bad_param = Instance(fmu, name="p", initialise=False)
+    expect_fmi2_error(bad_param.initialise, algorithm=0)
+    bad_param.slave.freeInstance()               # no terminate, no reset
+    bad_step = Instance(fmu, name="s")
+    expect_fmi2_error(bad_step.slave.doStep, 0.0, 0.5e-3)
+    bad_step.close()                             # terminate + free
+    gc.collect()                                 # pythonfmu crashed here after fmi2Fatal
+    after = Instance(fmu, name="after")
+    ref = Instance(fmu, name="ref")
+    assert drive(after, 0, 50) == drive(ref, 0, 50)
+    after.close()
+    ref.close()
+
+
+def test_restoring_a_state_from_before_the_error_continues(fmu) -> None:
+    inst = Instance(fmu, name="restore")
+    ref = Instance(fmu, name="ref")
+    drive(inst, 0, 100)
+    drive(ref, 0, 100)
+    state = inst.slave.getFMUstate()
+    inst.set(v_meas=math.nan)
+    expect_fmi2_error(inst.slave.doStep, 0.1, 1e-3)
+    inst.slave.setFMUstate(state)
+    inst.slave.freeFMUstate(state)
+    assert inst.error_code() == 0
+    assert drive(inst, 100, 150) == drive(ref, 100, 150)
+    inst.close()
+    ref.close()
 
 
 @pytest.mark.parametrize("params", [dict(algorithm=1, estimator=2), dict(algorithm=3,

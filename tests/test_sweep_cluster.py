@@ -133,10 +133,12 @@ def test_small_sweep_on_a_local_cluster(reference: SweepStore, sweep_file: Path)
     assert sorted(frame["run_id"]) == sorted(r.run_id for r in runs)
     assert (frame["status"] == STATUS_OK).all()
     assert reference.manifest_lines() == list(frame["run_id"])  # each run exactly once
-    # both workers took part, and each opened its runner (FMU instances) only once
+    # both workers took part, and neither reloaded its FMUs during the sweep: each run was
+    # the next use of the same runner (1, 2, 3 ... on fresh workers)
     assert frame["worker"].nunique() == 2
     for _, group in frame.groupby("worker"):
-        assert sorted(group["runner_use"]) == list(range(1, len(group) + 1))
+        uses = sorted(group["runner_use"])
+        assert len(uses) >= 2 and uses == list(range(uses[0], uses[0] + len(uses)))
     # a stored run is exactly the master's run of that variant, decimated by 2
     run = runs[1]
     overrides = {"stop_time": 0.2, "controller.algorithm": run.controller, **run.parameters}
@@ -242,3 +244,23 @@ def test_resume_after_a_kill_half_way_runs_each_run_exactly_once(
     again = run_sweep(load_sweep(sweep), out, resume=True, client=client2, progress=False)
     assert again.report.ran == 0 and again.report.already_done == 16
     assert SweepStore(out).manifest_lines() == lines
+
+
+def test_cli_records_an_fmu_failure_and_exits_1(tmp_path: Path, sweep_file: Path,
+                                                client2: Client,
+                                                capsys: pytest.CaptureFixture[str]) -> None:
+    """A 1 mg piston makes the real plant FMU fail; the other run is unaffected."""
+    from orchestration.cli import main
+
+    grid = tmp_path / "grid.toml"
+    grid.write_text(f'[sweep]\nscenario = "{sweep_file.parent / "base.toml"}"\n'
+                    'controllers = ["asmc"]\nset = {stop_time = 0.1}\n'
+                    '[parameters."plant.parameters.m"]\nvalues = [4.0, 1e-6]\n')
+    status = main(["sweep", str(grid), "-o", str(tmp_path / "out"), "--quiet",
+                   "--scheduler", client2.scheduler.address])
+    assert status == 1, capsys.readouterr().err
+    frame = SweepStore(tmp_path / "out").manifest_frame().set_index("param.plant.parameters.m")
+    assert frame.loc[4.0, "status"] == STATUS_OK
+    assert frame.loc[1e-6, "status"] in ("error", "nan")
+    assert "fmi2DoStep returned fmi2" in frame.loc[1e-6, "reason"]
+    assert "2 runs in" in capsys.readouterr().err

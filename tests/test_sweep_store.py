@@ -84,8 +84,18 @@ def test_compact_keeps_the_last_record_of_each_run(tmp_path: Path) -> None:
 
 
 def test_existing_sweep_needs_resume_and_the_same_base_scenario(tmp_path: Path) -> None:
-    SweepStore(tmp_path).open(META, resume=False)
-    with pytest.raises(UserInputError, match="already holds a sweep.*--resume"):
+    store = SweepStore(tmp_path)
+    store.open(META, resume=False)
+    SweepStore(tmp_path).open(META, resume=False)  # nothing recorded yet: nothing to lose
+    store.record(record("a"), None)
+    with pytest.raises(UserInputError, match="already holds a sweep with 1 recorded runs"):
         SweepStore(tmp_path).open(META, resume=False)
     with pytest.raises(UserInputError, match="base scenario base.toml changed"):
         SweepStore(tmp_path).open({**META, "scenario_digest": "xyz"}, resume=True)
+
+
+def test_an_output_path_that_is_a_file_is_bad_input(tmp_path: Path) -> None:
+    target = tmp_path / "taken"
+    target.write_text("not a directory")
+    with pytest.raises(UserInputError, match="taken: cannot use as the sweep's output"):
+        SweepStore(target).open(META, resume=False)

@@ -196,6 +196,7 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession,
             "overrides": {v[0]: {"controller": v[1], "plant": v[2]} for v in CHAIN_VARIANTS},
             "rows": chain_rows,
         })
+    manifest["fmus"] = session.provenance()
     manifest["wall_time_s"] = round(time.perf_counter() - t_start, 1)
     write_json(manifest_path(root), manifest)
     return write_report(root)

@@ -176,6 +176,10 @@ class StudySession:
                 series[f"phi{i}_hat"] = f[f"controller.phi{i}_hat"].to_numpy()
         return RunOutcome(series, "", result.wall_time)
 
+    def provenance(self) -> dict[str, dict[str, str]]:
+        """Per component: FMU path, GUID, SHA-256 (empty before the first run)."""
+        return self._runner.fmu_provenance() if self._runner is not None else {}
+
     def close(self) -> None:
         """Free the FMU instances."""
         if self._runner is not None:

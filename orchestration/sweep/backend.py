@@ -136,14 +136,14 @@ class MasterBackend:
         scenario = load_scenario(self.scenario, self.overrides(controller, overrides),
                                  base_dir=Path(self.scenario_file).parent)
         result = runner.run(scenario, transient_time=self.transient_time)
-        passed = result.metrics.get("acceptance_passed")
+        rules = result.metrics.get("acceptance") or []
         return BackendResult(
             frame=result.frame,
             metrics=numeric_metrics(result.metrics),
             ok=result.status != MASTER_FAILED,
             reason=result.message,
-            passed=bool(passed) if passed is not None and result.metrics.get("acceptance")
-            else None,
+            passed=all(r["passed"] for r in rules) if rules else None,
+            failed_rules=[str(r["name"]) for r in rules if not r["passed"]],
         )
 
     def close_runner(self, runner: Any) -> None:

@@ -93,8 +93,8 @@ def execute_sweep(
 ) -> SweepReport:
     """Run ``todo`` on ``client``'s cluster, storing every outcome as it completes.
 
-    ``total`` is the size of the whole sweep (for the report). ``on_record`` is called after
-    each run is stored (used by tests and by the CLI's notes).
+    ``total`` is the size of the whole sweep (for the report). ``on_record``, if given, is
+    called with each run's record right after it is stored.
     """
     start = time.perf_counter()
     failed = 0

@@ -58,6 +58,7 @@ class RunRecord:
     reason: str = ""
     metrics: dict[str, float | None] = field(default_factory=dict)
     passed: bool | None = None
+    failed_rules: list[str] = field(default_factory=list)
     wall_time_s: float = 0.0
     worker: str = ""
     attempts: int = 1
@@ -104,21 +105,28 @@ class SweepStore:
         """Prepare the directory for writing; return the runs already recorded.
 
         ``meta`` describes the sweep (``scenario_digest`` must match on resume). Without
-        ``resume`` the directory must not hold a sweep yet. Raises :class:`UserInputError`.
+        ``resume`` the directory must not hold any recorded run yet. Raises
+        :class:`UserInputError`.
         """
         if self.meta_path.exists():
             old = json.loads(self.meta_path.read_text(encoding="utf-8"))
-            if not resume:
+            recorded = len(self.manifest_lines())
+            if not resume and recorded:
                 raise UserInputError(
-                    f"{self.root}: already holds a sweep ({old.get('sweep_file')}); pass "
-                    "--resume to finish it, or choose another output directory")
+                    f"{self.root}: already holds a sweep with {recorded} recorded runs "
+                    f"({old.get('sweep_file')}); pass --resume to finish it, or choose "
+                    "another output directory")
             if old.get("scenario_digest") != meta.get("scenario_digest"):
                 raise UserInputError(
                     f"{self.root}: the base scenario {meta.get('scenario_file')} changed "
                     "since this sweep began; its results would mix two scenarios, so use "
                     "another output directory")
-        self.root.mkdir(parents=True, exist_ok=True)
-        self.results_dir.mkdir(exist_ok=True)
+        try:
+            self.root.mkdir(parents=True, exist_ok=True)
+            self.results_dir.mkdir(exist_ok=True)
+        except OSError as exc:
+            raise UserInputError(f"{self.root}: cannot use as the sweep's output directory "
+                                 f"({exc.strerror})") from None
         _atomic_write_text(self.meta_path, json.dumps(meta, indent=1, sort_keys=True))
         self._repair_manifest_tail()
         done = self.read_manifest()
@@ -199,7 +207,9 @@ class SweepStore:
         rows = []
         for rid in wanted:
             rec = records[rid]
-            row = {k: v for k, v in rec.__dict__.items() if k not in ("parameters", "metrics")}
+            row = {k: v for k, v in rec.__dict__.items()
+                   if k not in ("parameters", "metrics", "failed_rules")}
+            row["failed_rules"] = "; ".join(rec.failed_rules)
             row["controller"] = rec.controller or DEFAULT_CONTROLLER
             row.update({f"param.{k}": v for k, v in rec.parameters.items()})
             row.update({f"metric.{k}": (math.nan if v is None else v)

@@ -10,13 +10,16 @@ Written next to the store by :func:`write_summary`:
 - ``worst_runs.csv``: per controller, the ``worst`` successful runs with the largest value
   of the ranking metric, with their parameters (every recorded metric is an error-like
   quantity where larger is worse: |e|, effort, chattering; rank by one of those);
+- ``sensitivity.csv``: per controller and numeric parameter, Spearman's rank correlation
+  with the ranking metric (which uncertain parameter drives the error);
 - ``summary_boxplots.png``: one box plot per metric, controllers side by side.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -43,6 +46,7 @@ class SweepSummary:
     rank_by: str | None
     markdown: str
     files: list[Path]
+    sensitivity: pd.DataFrame = field(default_factory=pd.DataFrame)
 
 
 def metric_columns(frame: pd.DataFrame, wanted: Sequence[str] = ()) -> list[str]:
@@ -105,6 +109,20 @@ def failure_table(frame: pd.DataFrame) -> pd.DataFrame:
     return table.reset_index()
 
 
+def rule_failure_table(ok: pd.DataFrame) -> pd.DataFrame:
+    """Per controller and acceptance rule: how many successful runs failed that rule."""
+    if ok.empty or "failed_rules" not in ok.columns:
+        return pd.DataFrame()
+    rows = [{"controller": c, "rule": rule}
+            for c, text in zip(ok["controller"], ok["failed_rules"], strict=True)
+            if isinstance(text, str) and text for rule in text.split("; ")]
+    if not rows:
+        return pd.DataFrame()
+    table = pd.DataFrame(rows).value_counts().rename("runs_failing").reset_index()
+    return table.sort_values(["controller", "runs_failing"], ascending=[True, False],
+                             ignore_index=True)
+
+
 def worst_runs(ok: pd.DataFrame, rank_by: str | None, count: int) -> pd.DataFrame:
     """Per controller, the ``count`` runs with the largest ``rank_by`` metric."""
     if rank_by is None or count == 0 or ok.empty:
@@ -115,6 +133,32 @@ def worst_runs(ok: pd.DataFrame, rank_by: str | None, count: int) -> pd.DataFram
     parts = [group.sort_values(col, ascending=False).head(count)[keep]
              for _, group in ok.groupby("controller", sort=True)]
     return pd.concat(parts, ignore_index=True)
+
+
+def sensitivity_table(ok: pd.DataFrame, rank_by: str | None) -> pd.DataFrame:
+    """Per controller and numeric varied parameter: Spearman's rank correlation between the
+    parameter and the ranking metric (how strongly it drives the worst case), with n."""
+    if rank_by is None or ok.empty:
+        return pd.DataFrame()
+    from scipy.stats import spearmanr
+
+    col = f"metric.{rank_by}"
+    params = [c for c in ok.columns if c.startswith("param.")
+              and pd.api.types.is_numeric_dtype(ok[c]) and not pd.api.types.is_bool_dtype(ok[c])]
+    rows = []
+    for controller, group in ok.groupby("controller", sort=True):
+        y = pd.to_numeric(group[col], errors="coerce")
+        for p in params:
+            x = group[p]
+            keep = np.isfinite(y.to_numpy(dtype=float)) & np.isfinite(x.to_numpy(dtype=float))
+            n = int(keep.sum())
+            rho = math.nan
+            if n >= 3 and x[keep].nunique() > 1 and y[keep].nunique() > 1:
+                rho = float(spearmanr(x[keep], y[keep]).statistic)
+            rows.append({"controller": controller, "parameter": p.removeprefix("param."),
+                         "metric": rank_by, "spearman_rho": rho, "n": n})
+    return pd.DataFrame(rows, columns=["controller", "parameter", "metric", "spearman_rho",
+                                       "n"])
 
 
 def plot_distributions(ok: pd.DataFrame, columns: Sequence[str], path: Path) -> Path | None:
@@ -176,10 +220,12 @@ def write_summary(store: SweepStore, run_ids: Sequence[str], title: str,
     dist = distribution_table(ok, columns)
     fails = failure_table(frame)
     worst_table = worst_runs(ok, rank, worst)
+    sensitivity = sensitivity_table(ok, rank)
+    rule_failures = rule_failure_table(ok)
     failed = frame[frame["status"] != STATUS_OK][["controller", "run_id", "status", "reason"]]
 
     for name, table in (("summary_metrics.csv", dist), ("summary_failures.csv", fails),
-                        ("worst_runs.csv", worst_table)):
+                        ("worst_runs.csv", worst_table), ("sensitivity.csv", sensitivity)):
         table.to_csv(store.root / name, index=False)
         files.append(store.root / name)
     plot = plot_distributions(ok, columns, store.root / "summary_boxplots.png")
@@ -188,9 +234,12 @@ def write_summary(store: SweepStore, run_ids: Sequence[str], title: str,
 
     md = (f"# Sweep {title}\n\n{len(frame)} of {len(run_ids)} runs recorded.\n\n"
           f"## Failures per controller\n\n{_markdown(fails)}\n"
+          f"## Acceptance rules failed by successful runs\n\n{_markdown(rule_failures)}\n"
           f"## Metric distributions over successful runs\n\n{_markdown(dist)}\n"
           f"## Worst runs by {rank}\n\n{_markdown(worst_table)}\n"
+          f"## Sensitivity of {rank} (Spearman rank correlation)\n\n"
+          f"{_markdown(sensitivity)}\n"
           f"## Failed runs\n\n{_markdown(failed.head(50))}")
     (store.root / "summary.md").write_text(md, encoding="utf-8")
     files.insert(0, store.root / "summary.md")
-    return SweepSummary(dist, fails, worst_table, rank, md, files)
+    return SweepSummary(dist, fails, worst_table, rank, md, files, sensitivity)

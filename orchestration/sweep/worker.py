@@ -45,7 +45,8 @@ class BackendResult:
     ``frame``: the recorded time series (time first, SI units), or ``None``; ``metrics``:
     scalar metrics by name; ``ok``: the run reached its stop time without an FMU error;
     ``reason``: the master's one-line message when not ok; ``passed``: the scenario's
-    acceptance verdict (``None`` when it has no criteria).
+    acceptance verdict (``None`` when it has no criteria); ``failed_rules``: the names of
+    the acceptance rules that failed.
     """
 
     frame: pd.DataFrame | None
@@ -53,6 +54,7 @@ class BackendResult:
     ok: bool
     reason: str = ""
     passed: bool | None = None
+    failed_rules: list[str] = field(default_factory=list)
 
 
 class RunBackend(Protocol):
@@ -185,6 +187,7 @@ def execute_run(job: RunJob) -> RunOutcome:
         frame = result.frame
         record.metrics = {k: float(v) for k, v in result.metrics.items()}
         record.passed = result.passed
+        record.failed_rules = list(result.failed_rules)
         if not result.ok:
             record.reason = " ".join((result.reason or "run failed").split())
             record.status = STATUS_NAN if _NAN_WORD.search(record.reason) else STATUS_ERROR

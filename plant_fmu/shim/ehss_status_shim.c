@@ -1,16 +1,20 @@
 /*
- * EhssPlant status shim: the FMU's binary, forwarding every FMI 2.0 Co-Simulation call
- * to pythonfmu's library (shipped beside it as EhssPlant_pythonfmu.so).
+ * Status shim of the project's pythonfmu FMUs (EhssPlant, EhssController): the FMU's
+ * linux64 binary, forwarding every FMI 2.0 Co-Simulation call to pythonfmu's library
+ * (shipped beside it as <modelIdentifier>_pythonfmu.so, the file name REAL_LIBRARY).
  *
  * Why: pythonfmu turns any Python exception into fmi2Fatal and destroys the Python
- * instance, so a Python slave cannot report fmi2Error. The slave EhssPlant therefore
- * never raises; it logs the cause with fmi2Error status and
+ * instance, so a Python slave cannot report fmi2Error. The slave therefore never raises;
+ * it logs the cause with fmi2Error status and
  *   - returns False from do_step, which pythonfmu reports as fmi2Discard: this shim maps
- *     fmi2Discard from fmi2DoStep to fmi2Error (the plant never legitimately discards);
- *   - sets its Integer variable plant_error (value reference EHSS_ERROR_VR, given at
- *     compile time) in exit_initialization_mode: this shim reads it after a successful
- *     fmi2ExitInitializationMode and returns fmi2Error when it is non-zero.
- * Everything else is passed through unchanged. Built by plant_fmu/build.py.
+ *     fmi2Discard from fmi2DoStep to fmi2Error (the slaves never legitimately discard);
+ *   - sets its Integer local error variable (plant_error, controller_error; value
+ *     reference EHSS_ERROR_VR, given at compile time) in exit_initialization_mode: this
+ *     shim reads it after a successful fmi2ExitInitializationMode and returns fmi2Error
+ *     when it is non-zero.
+ * Everything else is passed through unchanged. Compiled and installed by
+ * plant_fmu/shim/status_shim.py (compile_status_shim, install_status_shim), which both
+ * plant_fmu/build.py and controller_fmu/build.py call.
  */
 #define _GNU_SOURCE
 #include <dlfcn.h>
@@ -20,12 +24,12 @@
 #include "fmi2Functions.h"
 
 #ifndef EHSS_ERROR_VR
-#error "compile with -DEHSS_ERROR_VR=<value reference of plant_error>"
+#error "compile with -DEHSS_ERROR_VR=<value reference of the Integer error variable>"
 #endif
 
-/* File name of pythonfmu's library beside this one (override with -DREAL_LIBRARY=...). */
+/* File name of pythonfmu's library beside this one, e.g. -DREAL_LIBRARY='"X_pythonfmu.so"'. */
 #ifndef REAL_LIBRARY
-#define REAL_LIBRARY "EhssPlant_pythonfmu.so"
+#error "compile with -DREAL_LIBRARY=\"<modelIdentifier>_pythonfmu.so\""
 #endif
 
 static void *real_lib = NULL;
