@@ -407,6 +407,8 @@ class Runner:
                 call = "fmi2ExitInitializationMode"
                 slave.exitInitializationMode()
             except Exception as exc:  # noqa: BLE001 - fmpy raises FMICallException
+                if getattr(exc, "status", 0) >= FMI2_FATAL:
+                    inst.fatal = True  # no further FMI call on it (pythonfmu would crash)
                 detail = inst.messages[-1] if inst.messages else str(exc)
                 raise _InitError(f"{comp.name}: {call} failed at t = {start:g} s: "
                                    f"{detail}") from None
