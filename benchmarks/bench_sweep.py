@@ -56,13 +56,17 @@ def main() -> int:
                         help="override the scenario's stop time, s (default: its own)")
     parser.add_argument("--scenario", type=Path, default=REPO / "scenarios/paper_no_load.toml")
     args = parser.parse_args()
+    with tempfile.TemporaryDirectory(prefix="bench-sweep-") as tmp:
+        return measure(args, Path(tmp))
 
+
+def measure(args: argparse.Namespace, work: Path) -> int:
+    """Build the FMUs into ``work``, time the sweeps, print the figures."""
     from controller_fmu.build import build_fmu as build_controller
     from orchestration.sweep import load_sweep, run_sweep
     from orchestration.sweep.cluster import open_client
     from plant_fmu.build import build_fmu as build_plant
 
-    work = Path(tempfile.mkdtemp(prefix="bench-sweep-"))
     fixed = {"fmus.plant": str(build_plant(work)),
              "fmus.controller": str(build_controller(work))}
     if args.stop_time is not None:

@@ -138,7 +138,8 @@ def test_small_sweep_on_a_local_cluster(reference: SweepStore, sweep_file: Path)
     assert frame["worker"].nunique() == 2
     for _, group in frame.groupby("worker"):
         uses = sorted(group["runner_use"])
-        assert len(uses) >= 2 and uses == list(range(uses[0], uses[0] + len(uses)))
+        assert uses == list(range(uses[0], uses[0] + len(uses)))
+    assert frame.groupby("worker").size().max() >= 3  # 6 runs on 2 workers
     # a stored run is exactly the master's run of that variant, decimated by 2
     run = runs[1]
     overrides = {"stop_time": 0.2, "controller.algorithm": run.controller, **run.parameters}

@@ -183,9 +183,14 @@ def _setup_section(manifest: Mapping[str, Any]) -> list[str]:
     return out + [""]
 
 
-def _discussion_section(manifest: Mapping[str, Any], tables: Mapping[str, Any]) -> list[str]:
+def _discussion_section(root: Path, manifest: Mapping[str, Any],
+                        tables: Mapping[str, Any]) -> list[str]:
     """Observations derived from the files: ranking, spring effect, D/A and sensor."""
     out = ["## Discussion (derived from the numbers above)", ""]
+    chain: dict[tuple[str, str, str], Any] = {}
+    if chain_path(root).exists():
+        chain = {(r["param_set"], r["controller"], r["variant"]): r
+                 for r in read_json(chain_path(root))["rows"]}
     for ps, info in manifest["param_sets"].items():
         table = tables[ps]
         for exp in EXPERIMENTS:
@@ -212,9 +217,18 @@ def _discussion_section(manifest: Mapping[str, Any], tables: Mapping[str, Any]) 
                 f"the piston at {1e3 * vf['dac_speed_step']:.3g} mm/s, i.e. "
                 f"{1e6 * vf['dac_speed_step'] * manifest['step_s']:.3g} um per 1 ms sample. "
                 + ("With so few codes the command is a coarse staircase and every law dithers "
-                   "between adjacent codes: the D/A, not the control law, sets the error floor."
-                   if vf["dac_steps"] < 50 else
-                   "The D/A resolution is fine enough not to dominate the error."))
+                   "between adjacent codes." if vf["dac_steps"] < 50 else
+                   "The D/A is fine compared with the command the trajectory needs."))
+        for variant, what in (("ideal D/A", "an ideal D/A"),
+                              ("1 mm sensor + Kalman", "the paper's 1 mm resolution")):
+            pairs = [(c, chain.get((ps, c, "as tuned")), chain.get((ps, c, variant)))
+                     for c in CONTROLLERS]
+            pairs = [(c, a, b) for c, a, b in pairs if a and b and a["status"] == "ok"]
+            if pairs:
+                out.append(f"- `{ps}`, with {what} instead (no load, max abs e after t0): "
+                           + "; ".join(f"{c.upper()} {fmt_mm(a['max_abs_e_after'])} -> "
+                                       + (fmt_mm(b["max_abs_e_after"]) if b["status"] == "ok"
+                                          else "failed") + " mm" for c, a, b in pairs) + ".")
         if p.get("x_res", 0.0) <= 0.0:
             out.append(f"- `{ps}`: the position sensor is ideal here, while the paper calls "
                        "1 mm its measurement resolution: errors below 1 mm in this report "
@@ -356,7 +370,7 @@ def write_report(root: Path) -> Path:
     lines += _tuning_section(manifest)
     lines += _robustness_section(root)
     lines += _chain_section(root)
-    lines += _discussion_section(manifest, tables)
+    lines += _discussion_section(root, manifest, tables)
     lines += ["## Experiments", ""] + [
         f"- `{e}`: {EXPERIMENT_TITLES[e]}, scenario `{manifest['scenarios'][e]}`"
         for e in EXPERIMENTS if e in manifest.get("scenarios", {})]

@@ -12,6 +12,7 @@ the printed valve and the realistic valve need estimates three decades apart.
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -66,8 +67,6 @@ def load_preset(name: str, preset_dir: Path = PRESET_DIR) -> dict[str, Any]:
         raise UserInputError(f"{path}: preset {name!r} not found; create it with "
                              f"'ehss tune' (see docs/study.md)")
     data = read_toml(path)
-    import json
-
     rec_path = tuning_record_path(name, preset_dir)
     tuning = json.loads(rec_path.read_text()) if rec_path.is_file() else {}
     params = dict(data.get("parameters", {}))
