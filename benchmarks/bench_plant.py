@@ -1,9 +1,12 @@
 """Cost of one 1 ms step of the plant: through fmpy (EhssPlant.fmu) and the physics alone.
 
 Closed loop with a P controller on the paper's sinusoid (the representative load), so the
-substep count is what a tracking run uses. Prints medians in microseconds.
+substep count is what a tracking run uses. Prints medians in microseconds, and the cost of
+a trivial pythonfmu slave (``y = u``) measured in the same run: the machine is shared, so
+compare ratios within one run rather than absolute figures across runs.
 
     .venv/bin/python benchmarks/bench_plant.py [--fmu PATH] [--steps N] [--h-max S ...]
+                                               [--no-baseline]
 """
 
 from __future__ import annotations
@@ -20,6 +23,31 @@ from plant_fmu.physics import HydraulicPlant
 
 KP = 30.0
 DT = 1e-3
+#: Every output of EhssPlant (shared/INTERFACES.md), read at once by the full exchange.
+OUTPUTS = ("x", "v", "a", "p1", "p2", "pL", "q1", "q2", "xv", "F_spring", "x_meas",
+           "p1_meas", "p2_meas")
+
+#: Slave script of the trivial baseline FMU (pythonfmu's per-call cost, no physics).
+TRIVIAL_SLAVE = '''
+from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
+
+
+class Trivial(Fmi2Slave):
+    """y = u: what one pythonfmu doStep costs with nothing inside."""
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.u = 0.0
+        self.y = 0.0
+        self.register_variable(Real("u", causality=Fmi2Causality.input,
+                                    variability=Fmi2Variability.continuous, start=0.0))
+        self.register_variable(Real("y", causality=Fmi2Causality.output,
+                                    variability=Fmi2Variability.continuous))
+
+    def do_step(self, current_time, step_size):
+        self.y = self.u
+        return True
+'''
 
 
 def reference(t: float) -> float:
@@ -43,25 +71,32 @@ def bench_physics(h_max: float, steps: int) -> tuple[float, float]:
     return statistics.median(costs) * 1e6, substeps / steps
 
 
-def bench_fmu(fmu: Path, h_max: float, steps: int) -> tuple[float, float]:
-    """Median us of fmi2DoStep alone and of a full exchange (setReal u, doStep, getReal)."""
+def _open(fmu: Path, model: str) -> tuple:
+    """An instantiated fmpy ``FMU2Slave`` of ``fmu`` and its name -> value reference map."""
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
 
     md = read_model_description(str(fmu))
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    unzipped = extract(str(fmu))
-    slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier="EhssPlant",
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu)), modelIdentifier=model,
                       instanceName="bench")
     slave.instantiate()
     slave.setupExperiment(startTime=0.0)
     slave.enterInitializationMode()
+    return slave, vr
+
+
+def bench_fmu(fmu: Path, h_max: float, steps: int) -> tuple[float, float, float]:
+    """Median us of fmi2DoStep alone, of a feedback exchange (setReal u, doStep, getReal
+    x_meas) and of getReal of all 13 outputs after a step."""
+    slave, vr = _open(fmu, "EhssPlant")
     slave.setReal([vr["h_max"]], [h_max])
     slave.exitInitializationMode()
     u_ref, x_ref = [vr["u"]], [vr["x_meas"]]
+    all_refs = [vr[name] for name in OUTPUTS]
     do_step, set_real, get_real = slave.doStep, slave.setReal, slave.getReal
     clock = time.perf_counter
-    step_costs, exchange_costs = [], []
+    step_costs, exchange_costs, read_costs = [], [], []
     x = get_real(x_ref)[0]
     for i in range(steps):
         t = i * DT
@@ -72,11 +107,39 @@ def bench_fmu(fmu: Path, h_max: float, steps: int) -> tuple[float, float]:
         t2 = clock()
         x = get_real(x_ref)[0]
         t3 = clock()
+        get_real(all_refs)
+        t4 = clock()
         step_costs.append(t2 - t1)
         exchange_costs.append(t3 - t0)
+        read_costs.append(t4 - t3)
     slave.terminate()
     slave.freeInstance()
-    return statistics.median(step_costs) * 1e6, statistics.median(exchange_costs) * 1e6
+    return (statistics.median(step_costs) * 1e6, statistics.median(exchange_costs) * 1e6,
+            statistics.median(read_costs) * 1e6)
+
+
+def build_trivial_fmu(dest_dir: Path) -> Path:
+    """Build the baseline FMU ``Trivial.fmu`` (``y = u``) into ``dest_dir``."""
+    from pythonfmu.builder import FmuBuilder
+
+    script = Path(dest_dir) / "trivial_slave.py"
+    script.write_text(TRIVIAL_SLAVE)
+    return Path(FmuBuilder.build_FMU(script, dest=dest_dir))
+
+
+def bench_trivial(fmu: Path, steps: int) -> float:
+    """Median us of fmi2DoStep of the trivial slave."""
+    slave, vr = _open(fmu, "Trivial")
+    slave.exitInitializationMode()
+    clock = time.perf_counter
+    costs = []
+    for i in range(steps):
+        t0 = clock()
+        slave.doStep(i * DT, DT)
+        costs.append(clock() - t0)
+    slave.terminate()
+    slave.freeInstance()
+    return statistics.median(costs) * 1e6
 
 
 def main() -> None:
@@ -86,6 +149,8 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=5000, help="1 ms steps per measurement")
     parser.add_argument("--h-max", type=float, nargs="+",
                         default=[PlantParameters().h_max, 1e-3], help="h_max values, s")
+    parser.add_argument("--no-baseline", action="store_true",
+                        help="skip the trivial pythonfmu slave (y = u) baseline")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         fmu = args.fmu
@@ -95,13 +160,19 @@ def main() -> None:
             fmu = build_fmu(Path(tmp))
         print(f"EhssPlant step cost, median of {args.steps} closed-loop 1 ms steps "
               f"(P control, Kp = {KP} V/m, paper sinusoid)")
+        trivial = None
+        if not args.no_baseline:
+            trivial = bench_trivial(build_trivial_fmu(Path(tmp)), args.steps)
+            print(f"baseline: trivial pythonfmu slave (y = u) fmpy doStep {trivial:6.1f} us")
         for h_max in args.h_max:
             phys, n = bench_physics(h_max, args.steps)
-            step, exchange = bench_fmu(fmu, h_max, args.steps)
+            step, exchange, read = bench_fmu(fmu, h_max, args.steps)
             tag = " (default)" if h_max == PlantParameters().h_max else ""
+            ratio = f" (= {step / trivial:.1f} x trivial)" if trivial else ""
             print(f"h_max = {h_max:.1e} s{tag}: mean substeps {n:.2f}; "
-                  f"physics advance {phys:6.1f} us; fmpy doStep {step:6.1f} us; "
-                  f"setReal+doStep+getReal {exchange:6.1f} us")
+                  f"physics advance {phys:6.1f} us; fmpy doStep {step:6.1f} us{ratio}; "
+                  f"setReal+doStep+getReal {exchange:6.1f} us; "
+                  f"getReal of all 13 outputs {read:6.1f} us")
 
 
 if __name__ == "__main__":

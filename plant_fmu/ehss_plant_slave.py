@@ -7,6 +7,7 @@ variables onto it. Interface: ``shared/INTERFACES.md``; numerics: ``docs/plant.m
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 from xml.etree.ElementTree import Element
 
@@ -49,6 +50,23 @@ OUTPUTS: tuple[tuple[str, str, str, str], ...] = (
     ("p2_meas", "Pa", "measured chamber 2 pressure (sensor model applied)", "sensors"),
 )
 
+
+#: Output name -> function of the slave returning that output's getter (see OUTPUTS).
+_OUTPUT_GETTERS: dict[str, Callable[[EhssPlant], Callable[[], float]]] = {
+    "x": lambda s: lambda: s._plant.x,
+    "v": lambda s: lambda: s._plant.v,
+    "a": lambda s: lambda: s._plant.a,
+    "p1": lambda s: lambda: s._plant.p1,
+    "p2": lambda s: lambda: s._plant.p2,
+    "pL": lambda s: lambda: s._plant.pL,
+    "q1": lambda s: lambda: s._plant.q1,
+    "q2": lambda s: lambda: s._plant.q2,
+    "xv": lambda s: lambda: s._plant.xv,
+    "F_spring": lambda s: lambda: s._plant.F_spring,
+    "x_meas": lambda s: lambda: s._sensors.x_meas,
+    "p1_meas": lambda s: lambda: s._sensors.p1_meas,
+    "p2_meas": lambda s: lambda: s._sensors.p2_meas,
+}
 
 class UnitReal(Real):
     """pythonfmu ``Real`` that also writes the ``unit`` attribute of FMI 2.0."""
@@ -115,10 +133,14 @@ class EhssPlant(Fmi2Slave):
                                                 description=text))
 
     def _output_getter(self, owner: str, name: str) -> Any:
-        """Getter reading ``name`` from the current plant or sensor object."""
-        if owner == "plant":
-            return lambda: getattr(self._plant, name)
-        return lambda: getattr(self._sensors, name)
+        """Getter reading ``name`` from the current plant or sensor object.
+
+        One lambda per output with the attribute name written out (no ``getattr`` call per
+        read: fmi2GetReal calls it for every value reference). The plant's derived outputs
+        ``a``, ``q1``, ``q2``, ``F_spring`` are evaluated once per step, on the first read
+        after the step (:class:`HydraulicPlant` caches them); ``pL`` is p1 - eps p2.
+        """
+        return _OUTPUT_GETTERS[name](self)
 
     # -- model description ---------------------------------------------------------------
     def to_xml(self, model_options: dict[str, str] | None = None) -> Element:

@@ -14,11 +14,19 @@ form (chamber 2 shrinks when the piston extends):
 ``(V20 - A2 x) dp2/dt / beta_e = -q2 + Ci (p1 - p2) - Ce p2 + A2 dx/dt``.
 The exact numerics (regularisations, order of operations, RK4 substep rule) are specified
 in docs/plant.md so that the C replica in ``plant_fmu/native`` can match them.
+
+Speed: :meth:`HydraulicPlant.advance` does not call :func:`make_rhs`'s function; it runs
+RK4 steppers generated once at import from one source of the right-hand side
+(:data:`_RHS_STAGE`), inlined into the four stages (no call, tuple or lookup per stage), with
+the same floating-point operations in the same order, so the numbers are bit for bit those
+of ``make_rhs`` (tests/test_plant_hotpath.py compares both with a plain reference).
 """
 
 from __future__ import annotations
 
+import linecache
 import math
+import textwrap
 from collections.abc import Callable, Sequence
 
 from .parameters import PlantParameters
@@ -77,6 +85,8 @@ def make_rhs(p: PlantParameters) -> RHS:
     With ``full=True`` it returns ``(a, dp1, dp2, q1, q2, F_spring)`` with the valve flows
     of Eq. (2) (m3/s, q2 positive out of chamber 2) and the spring force (N).
     Parameters are bound as closure constants so the hot path does no attribute lookups.
+    Used by :meth:`HydraulicPlant.derivatives` and for the end-of-step outputs;
+    :meth:`HydraulicPlant.advance` runs the same operations inlined (:func:`_make_steppers`).
     """
     A1, A2, m_inv = p.A1, p.A2, 1.0 / p.m
     B, k, F_c = p.B, p.k, p.F_c
@@ -153,6 +163,245 @@ def make_rhs(p: PlantParameters) -> RHS:
     return rhs
 
 
+# ------------------------------------------------------------------------------------------
+# The RK4 hot path: the right-hand side inlined into the substep loop.
+#
+# A Python call of ``rhs`` (argument passing, a result tuple and its unpacking) costs about
+# as much as a third of the right-hand side itself, and :meth:`HydraulicPlant.advance`
+# evaluates it four times per substep. The steppers below therefore inline the right-hand
+# side into the four RK4 stages. Its source is written once, in :data:`_RHS_STAGE`, with the
+# very floating-point operations of :func:`make_rhs` in the same order (so results are bit
+# for bit those of ``make_rhs``; tests/test_plant_hotpath.py checks both against a plain
+# reference implementation); :func:`_make_steppers` substitutes each stage's variable names
+# and compiles the two steppers once at import. Branch decisions that cannot depend on the
+# state are taken once per parameter set: ``friction`` (F_c > 0) and ``spring`` (the
+# tension spring can be non-zero at all: k_spring != 0 or F_spring0 > 0, and
+# t_spring_on < t_spring_off; otherwise fs <= 0 or NaN in every stage, which make_rhs
+# discards too). The static valve's ``cq = kq*xe`` and spool sign are per step constants.
+
+#: One evaluation of the right-hand side, Eqs. (2), (5), (1) (docs/plant.md "Right-hand
+#: side", items 1-6), at stage time {t}, state ({x}, {v}, {p1}, {p2}) with ``cq`` = kq*xe
+#: and the spool-sign test {pos}; it assigns the stage derivatives {a}, {dp1}, {dp2}.
+_RHS_STAGE = """\
+# Eq. (2): drops across the two metering edges with the spool sign, signed regularised roots
+if {pos}:
+    dr1 = ps - {p1}
+    dr2 = {p2} - p0
+else:
+    dr1 = {p1} - p0
+    dr2 = ps - {p2}
+if dr1 >= dp_lam:
+    r1 = sqrt(dr1)
+elif dr1 <= -dp_lam:
+    r1 = -sqrt(-dr1)
+else:
+    z = dr1 * lam_inv
+    r1 = sq_lam * z * (5.0 - z * z) * 0.25
+if dr2 >= dp_lam:
+    r2 = sqrt(dr2)
+elif dr2 <= -dp_lam:
+    r2 = -sqrt(-dr2)
+else:
+    z = dr2 * lam_inv
+    r2 = sq_lam * z * (5.0 - z * z) * 0.25
+# Eq. (5), second line sign-corrected: pressure rates (q1 = cq r1, q2 = cq r2), cavitation
+leak = Ci * ({p1} - {p2})
+{dp1} = beta * (cq * r1 - leak - Ce * {p1} - A1 * {v}) / (V10 + A1 * {x})
+{dp2} = beta * (leak - cq * r2 - Ce * {p2} + A2 * {v}) / (V20 - A2 * {x})
+if {p1} <= p0 and {dp1} < 0.0:
+    {dp1} = 0.0
+if {p2} <= p0 and {dp2} < 0.0:
+    {dp2} = 0.0
+# Eq. (1): force balance, smoothed Coulomb friction, tension spring, end stops
+F = A1 * {p1} - A2 * {p2} - k * {x} - B * {v} - F_ext
+if friction:
+    F -= F_c * tanh({v} * vc_inv)
+if spring and t_on <= {t} < t_off:
+    fs = k_spring * ({x} - x_spring0) + F_spring0
+    if fs > 0.0:
+        F -= fs
+if {x} > x_max:
+    fst = k_stop * ({x} - x_max) + c_stop * {v}
+    if fst > 0.0:
+        F -= fst
+elif {x} < x_min:
+    fst = k_stop * (x_min - {x}) - c_stop * {v}
+    if fst > 0.0:
+        F += fst
+{a} = F * m_inv
+"""
+
+#: Constants the steppers read (closure cells), in the order of :func:`_make_steppers`.
+_STEPPER_CONSTANTS = (
+    "A1", "A2", "m_inv", "B", "k", "F_c", "vc_inv", "ps", "p0", "beta", "Ci", "Ce", "V10",
+    "V20", "dp_lam", "sq_lam", "lam_inv", "kq", "x_min", "x_max", "k_stop", "c_stop",
+    "k_spring", "x_spring0", "F_spring0", "t_on", "t_off", "friction", "spring", "lim", "w2",
+    "two_zw", "sqrt", "tanh")
+
+#: The two steppers; ``{stage...}`` are replaced by :data:`_RHS_STAGE` for that stage.
+_STEPPER_TEMPLATE = '''\
+def _factory({constants}):
+    def static_step(t, n, hs, x, v, p1, p2, xe, F_ext):
+        """n RK4 substeps of hs (s) with the static spool opening xe (m): docs/plant.md 5."""
+        hh = 0.5 * hs
+        hs6 = hs / 6.0
+        cq = kq * xe
+        pos = xe >= 0.0
+        for i in range(n):
+            ti = t + i * hs
+            tm = ti + hh
+{stage1}
+            a2 = v + hh * b1
+            xs = x + hh * v
+            p1s = p1 + hh * c1
+            p2s = p2 + hh * d1
+{stage2}
+            a3 = v + hh * b2
+            xs = x + hh * a2
+            p1s = p1 + hh * c2
+            p2s = p2 + hh * d2
+{stage3}
+            a4 = v + hs * b3
+            ts = ti + hs
+            xs = x + hs * a3
+            p1s = p1 + hs * c3
+            p2s = p2 + hs * d3
+{stage4}
+            x = x + hs6 * (v + 2.0 * a2 + 2.0 * a3 + a4)
+            v = v + hs6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
+            p1 = p1 + hs6 * (c1 + 2.0 * c2 + 2.0 * c3 + c4)
+            p2 = p2 + hs6 * (d1 + 2.0 * d2 + 2.0 * d3 + d4)
+            if p1 < p0:
+                p1 = p0
+            if p2 < p0:
+                p2 = p0
+        return x, v, p1, p2
+
+    def spool_step(t, n, hs, x, v, p1, p2, xv, vxv, xc, F_ext):
+        """n RK4 substeps over six states, second-order spool towards xc (m): docs/plant.md 6."""
+        hh = 0.5 * hs
+        hs6 = hs / 6.0
+        for i in range(n):
+            ti = t + i * hs
+            tm = ti + hh
+            xe = lim if xv > lim else (-lim if xv < -lim else xv)
+            cq = kq * xe
+{stage1}
+            f1 = w2 * (xc - xv) - two_zw * vxv
+            a2 = v + hh * b1
+            e2 = vxv + hh * f1
+            s = xv + hh * vxv
+            xe = lim if s > lim else (-lim if s < -lim else s)
+            cq = kq * xe
+            xs = x + hh * v
+            p1s = p1 + hh * c1
+            p2s = p2 + hh * d1
+{stage2}
+            f2 = w2 * (xc - s) - two_zw * e2
+            a3 = v + hh * b2
+            e3 = vxv + hh * f2
+            s = xv + hh * e2
+            xe = lim if s > lim else (-lim if s < -lim else s)
+            cq = kq * xe
+            xs = x + hh * a2
+            p1s = p1 + hh * c2
+            p2s = p2 + hh * d2
+{stage3}
+            f3 = w2 * (xc - s) - two_zw * e3
+            a4 = v + hs * b3
+            e4 = vxv + hs * f3
+            s = xv + hs * e3
+            xe = lim if s > lim else (-lim if s < -lim else s)
+            cq = kq * xe
+            ts = ti + hs
+            xs = x + hs * a3
+            p1s = p1 + hs * c3
+            p2s = p2 + hs * d3
+{stage4}
+            f4 = w2 * (xc - s) - two_zw * e4
+            x = x + hs6 * (v + 2.0 * a2 + 2.0 * a3 + a4)
+            v = v + hs6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
+            p1 = p1 + hs6 * (c1 + 2.0 * c2 + 2.0 * c3 + c4)
+            p2 = p2 + hs6 * (d1 + 2.0 * d2 + 2.0 * d3 + d4)
+            xv = xv + hs6 * (vxv + 2.0 * e2 + 2.0 * e3 + e4)
+            vxv = vxv + hs6 * (f1 + 2.0 * f2 + 2.0 * f3 + f4)
+            if p1 < p0:
+                p1 = p0
+            if p2 < p0:
+                p2 = p0
+            if xv > lim:
+                xv = lim
+                if vxv > 0.0:
+                    vxv = 0.0
+            elif xv < -lim:
+                xv = -lim
+                if vxv < 0.0:
+                    vxv = 0.0
+        return x, v, p1, p2, xv, vxv
+
+    return static_step, spool_step
+'''
+
+
+def _stage_source(k: int, pos: str) -> str:
+    """:data:`_RHS_STAGE` for RK4 stage k (1..4), indented for the substep loop body."""
+    t, x, v, p1, p2 = (("ti", "x", "v", "p1", "p2"), ("tm", "xs", "a2", "p1s", "p2s"),
+                       ("tm", "xs", "a3", "p1s", "p2s"), ("ts", "xs", "a4", "p1s", "p2s"))[k - 1]
+    body = _RHS_STAGE.format(t=t, x=x, v=v, p1=p1, p2=p2, pos=pos, a=f"b{k}", dp1=f"c{k}",
+                             dp2=f"d{k}")
+    return textwrap.indent(body, " " * 12).rstrip("\n")
+
+
+def _stepper_source() -> str:
+    """Python source of ``_factory``, which returns ``(static_step, spool_step)``."""
+    static = {f"stage{k}": _stage_source(k, "pos") for k in range(1, 5)}
+    spool = {f"stage{k}": _stage_source(k, "xe >= 0.0") for k in range(1, 5)}
+    head, tail = _STEPPER_TEMPLATE.split("    def spool_step", 1)
+    return (head.format(constants=", ".join(_STEPPER_CONSTANTS), **static)
+            + "    def spool_step" + tail.format(**spool))
+
+
+#: The generated source (kept for inspection and registered with ``linecache`` so that
+#: tracebacks and debuggers show its lines).
+_STEPPER_SOURCE = _stepper_source()
+_STEPPER_FILE = f"<{__name__} generated RK4 steppers>"
+linecache.cache[_STEPPER_FILE] = (len(_STEPPER_SOURCE), None,
+                                  _STEPPER_SOURCE.splitlines(True), _STEPPER_FILE)
+_namespace: dict = {}
+exec(compile(_STEPPER_SOURCE, _STEPPER_FILE, "exec"), _namespace)  # own source, compiled once
+_FACTORY = _namespace["_factory"]
+del _namespace
+
+
+def _make_steppers(p: PlantParameters) -> tuple[Callable[..., tuple], Callable[..., tuple]]:
+    """``(static_step, spool_step)`` for the parameter set ``p`` (validated).
+
+    ``static_step(t, n, hs, x, v, p1, p2, xe, F_ext) -> (x, v, p1, p2)``: n RK4 substeps
+    of hs (s) from t (s) with the static spool opening ``xe`` (m, already limited) and the
+    load ``F_ext`` (N), the pressure floor after each substep (docs/plant.md, advance 5).
+    ``spool_step(t, n, hs, x, v, p1, p2, xv, vxv, xc, F_ext) -> (x, v, p1, p2, xv, vxv)``:
+    the same over six states with the second-order spool driven towards ``xc`` (m)
+    (advance 6). The constants are those of :func:`make_rhs`, computed the same way.
+    """
+    dp_lam = p.dp_lam
+    k_spring, F_spring0 = p.k_spring, p.F_spring0
+    t_on, t_off = p.t_spring_on, p.t_spring_off
+    constants = {
+        "A1": p.A1, "A2": p.A2, "m_inv": 1.0 / p.m, "B": p.B, "k": p.k, "F_c": p.F_c,
+        "vc_inv": 1.0 / p.v_c, "ps": p.ps, "p0": p.p0, "beta": p.beta_e, "Ci": p.Ci,
+        "Ce": p.Ce, "V10": p.V10, "V20": p.V20, "dp_lam": dp_lam,
+        "sq_lam": math.sqrt(dp_lam), "lam_inv": 1.0 / dp_lam if dp_lam > 0.0 else 0.0,
+        "kq": p.Cd * p.w * math.sqrt(2.0 / p.rho), "x_min": p.x_min, "x_max": p.x_max,
+        "k_stop": p.k_stop, "c_stop": p.c_stop, "k_spring": k_spring,
+        "x_spring0": p.x_spring0, "F_spring0": F_spring0, "t_on": t_on, "t_off": t_off,
+        "friction": p.F_c > 0.0,
+        "spring": (k_spring != 0.0 or F_spring0 > 0.0) and t_on < t_off,
+        "lim": p.spool_limit(), "w2": p.omega_v * p.omega_v,
+        "two_zw": 2.0 * p.zeta_v * p.omega_v, "sqrt": math.sqrt, "tanh": math.tanh,
+    }
+    return _FACTORY(*(constants[name] for name in _STEPPER_CONSTANTS))
+
+
 class HydraulicPlant:
     """The plant of Eqs. (1), (2), (5) with fixed-step RK4 integration.
 
@@ -165,6 +414,7 @@ class HydraulicPlant:
         self.params = (params if params is not None else PlantParameters()).validate()
         p = self.params
         self._rhs = make_rhs(p)
+        self._static_step, self._spool_step = _make_steppers(p)
         self._u_max = p.u_max
         self._Kv = p.Kv
         self._xv_lim = p.spool_limit()
@@ -279,7 +529,10 @@ class HydraulicPlant:
         # spool_command(u), inlined: xc = Kv sat(u)
         u_max = self._u_max
         xc = self._Kv * (u_max if u > u_max else (-u_max if u < -u_max else u))
-        x, v, p1, p2 = self.x, self.v, self.p1, self.p2
+        x = self.x  # (one name at a time: no tuple built and unpacked per step)
+        v = self.v
+        p1 = self.p1
+        p2 = self.p2
         lim = self._xv_lim
         if self._static:
             xv = lim if xc > lim else (-lim if xc < -lim else xc)
@@ -304,99 +557,27 @@ class HydraulicPlant:
             n = MAX_SUBSTEPS
         self.last_substeps = n
         hs = h / n
-        hh = 0.5 * hs
-        hs6 = hs / 6.0
-        rhs = self._rhs
-        p0 = self._p0
+        # RK4 substeps with the right-hand side inlined (_make_steppers; docs/plant.md 5, 6)
         if self._static:
-            for i in range(n):
-                ti = t + i * hs
-                tm = ti + hh
-                b1, c1, d1 = rhs(ti, x, v, p1, p2, xv, F_ext)
-                a2 = v + hh * b1
-                b2, c2, d2 = rhs(tm, x + hh * v, a2, p1 + hh * c1, p2 + hh * d1, xv, F_ext)
-                a3 = v + hh * b2
-                b3, c3, d3 = rhs(tm, x + hh * a2, a3, p1 + hh * c2, p2 + hh * d2, xv, F_ext)
-                a4 = v + hs * b3
-                b4, c4, d4 = rhs(ti + hs, x + hs * a3, a4, p1 + hs * c3, p2 + hs * d3, xv,
-                                 F_ext)
-                x = x + hs6 * (v + 2.0 * a2 + 2.0 * a3 + a4)
-                v = v + hs6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
-                p1 = p1 + hs6 * (c1 + 2.0 * c2 + 2.0 * c3 + c4)
-                p2 = p2 + hs6 * (d1 + 2.0 * d2 + 2.0 * d3 + d4)
-                if p1 < p0:
-                    p1 = p0
-                if p2 < p0:
-                    p2 = p0
+            x, v, p1, p2 = self._static_step(t, n, hs, x, v, p1, p2, xv, F_ext)
         else:
-            x, v, p1, p2, xv, vxv = self._advance_spool(t, n, hs, xc, F_ext)
+            x, v, p1, p2, xv, vxv = self._spool_step(t, n, hs, x, v, p1, p2, self.xv,
+                                                     self.vxv, xc, F_ext)
         total = x + v + p1 + p2 + xv + vxv
         if total - total != 0.0:
             for name, value in zip(STATE_NAMES, (x, v, p1, p2, xv, vxv), strict=True):
                 if not math.isfinite(value):
                     raise NonFiniteError(name, value, t + h)
-        self.x, self.v, self.p1, self.p2, self.xv, self.vxv = x, v, p1, p2, xv, vxv
+        self.x = x
+        self.v = v
+        self.p1 = p1
+        self.p2 = p2
+        self.xv = xv
+        self.vxv = vxv
         self.t = t + h
         self.u = u
         self.F_ext = F_ext
         self._dirty = True
-
-    def _advance_spool(self, t: float, n: int, hs: float, xc: float,
-                       F_ext: float) -> tuple[float, ...]:
-        """RK4 over all six states for the second-order spool (``omega_v`` > 0)."""
-        rhs = self._rhs
-        p0, lim = self._p0, self._xv_lim
-        w2, two_zw = self._w2, self._two_zw
-        hh = 0.5 * hs
-        hs6 = hs / 6.0
-        x, v, p1, p2, xv, vxv = self.x, self.v, self.p1, self.p2, self.xv, self.vxv
-        for i in range(n):
-            ti = t + i * hs
-            tm = ti + hh
-            # stage 1
-            xe = lim if xv > lim else (-lim if xv < -lim else xv)
-            b1, c1, d1 = rhs(ti, x, v, p1, p2, xe, F_ext)
-            f1 = w2 * (xc - xv) - two_zw * vxv
-            # stage 2
-            a2 = v + hh * b1
-            e2 = vxv + hh * f1
-            s = xv + hh * vxv
-            xe = lim if s > lim else (-lim if s < -lim else s)
-            b2, c2, d2 = rhs(tm, x + hh * v, a2, p1 + hh * c1, p2 + hh * d1, xe, F_ext)
-            f2 = w2 * (xc - s) - two_zw * e2
-            # stage 3
-            a3 = v + hh * b2
-            e3 = vxv + hh * f2
-            s = xv + hh * e2
-            xe = lim if s > lim else (-lim if s < -lim else s)
-            b3, c3, d3 = rhs(tm, x + hh * a2, a3, p1 + hh * c2, p2 + hh * d2, xe, F_ext)
-            f3 = w2 * (xc - s) - two_zw * e3
-            # stage 4
-            a4 = v + hs * b3
-            e4 = vxv + hs * f3
-            s = xv + hs * e3
-            xe = lim if s > lim else (-lim if s < -lim else s)
-            b4, c4, d4 = rhs(ti + hs, x + hs * a3, a4, p1 + hs * c3, p2 + hs * d3, xe, F_ext)
-            f4 = w2 * (xc - s) - two_zw * e4
-            x = x + hs6 * (v + 2.0 * a2 + 2.0 * a3 + a4)
-            v = v + hs6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
-            p1 = p1 + hs6 * (c1 + 2.0 * c2 + 2.0 * c3 + c4)
-            p2 = p2 + hs6 * (d1 + 2.0 * d2 + 2.0 * d3 + d4)
-            xv = xv + hs6 * (vxv + 2.0 * e2 + 2.0 * e3 + e4)
-            vxv = vxv + hs6 * (f1 + 2.0 * f2 + 2.0 * f3 + f4)
-            if p1 < p0:
-                p1 = p0
-            if p2 < p0:
-                p2 = p0
-            if xv > lim:
-                xv = lim
-                if vxv > 0.0:
-                    vxv = 0.0
-            elif xv < -lim:
-                xv = -lim
-                if vxv < 0.0:
-                    vxv = 0.0
-        return x, v, p1, p2, xv, vxv
 
     # ----------------------------------------------------------------------------------
     def _refresh(self) -> None:
