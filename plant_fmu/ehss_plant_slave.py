@@ -131,6 +131,11 @@ class EhssPlant(Fmi2Slave):
                                                 causality=Fmi2Causality.parameter,
                                                 variability=Fmi2Variability.fixed,
                                                 description=text))
+        # value reference -> getter / setter of every Real, for get_real and set_real
+        reals = {vr: var for vr, var in self.vars.items() if isinstance(var, Real)}
+        self._real_getters = {vr: var.getter for vr, var in reals.items()}
+        self._real_setters = {vr: var.setter for vr, var in reals.items()
+                              if var.setter is not None}
 
     def _output_getter(self, owner: str, name: str) -> Any:
         """Getter reading ``name`` from the current plant or sensor object.
@@ -141,6 +146,30 @@ class EhssPlant(Fmi2Slave):
         after the step (:class:`HydraulicPlant` caches them); ``pL`` is p1 - eps p2.
         """
         return _OUTPUT_GETTERS[name](self)
+
+    # -- fmi2GetReal / fmi2SetReal -------------------------------------------------------
+    def get_real(self, vrs: list[int]) -> list[float]:
+        """fmi2GetReal: ``float(getter())`` of each value reference, as pythonfmu does.
+
+        pythonfmu's loop checks ``isinstance(var, Real)`` for every value (an ABC check, about
+        half a microsecond each); here the getters of the Reals are looked up in a dict
+        built once. Any other reference goes to pythonfmu (its TypeError).
+        """
+        getters = self._real_getters
+        try:
+            return [float(getters[vr]()) for vr in vrs]
+        except KeyError:
+            return super().get_real(vrs)
+
+    def set_real(self, vrs: list[int], values: list[float]) -> None:
+        """fmi2SetReal: each Real's setter, as pythonfmu does (without its per-value check)."""
+        setters = self._real_setters
+        for vr, value in zip(vrs, values, strict=False):  # pythonfmu's zip
+            setter = setters.get(vr)
+            if setter is None:
+                super().set_real([vr], [value])  # pythonfmu's behaviour (TypeError)
+            else:
+                setter(value)
 
     # -- model description ---------------------------------------------------------------
     def to_xml(self, model_options: dict[str, str] | None = None) -> Element:

@@ -7,19 +7,24 @@ from docs/plant.md with no regard for speed: the right-hand side of Eqs. (2), (5
 generic RK4 over a state list, the substep rule and the projections. On many random
 parameter sets, states, inputs and step sizes (hypothesis) ``make_rhs`` and
 ``HydraulicPlant.advance`` must give exactly (``==``) the reference's numbers: the same
-floating-point operations in the same order.
+floating-point operations in the same order. Through fmpy, the slave's own fmi2GetReal /
+fmi2SetReal (which skip pythonfmu's per-value type check) return the physics values.
 """
 
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import pytest
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from plant_fmu.parameters import PlantParameters, parameter_set
 from plant_fmu.physics import HydraulicPlant, NonFiniteError, make_rhs
+from plant_fmu.sensors import SensorModel
 
 PAPER = PlantParameters()
 
@@ -249,3 +254,47 @@ def test_end_stop_contact_equals_the_reference(omega_v: float, x0: float, u: flo
         plant.advance(t, 1e-3, u, 0.0)
         assert (plant.state, plant.last_substeps) == (expected, n)
     assert plant.last_substeps > 100
+
+
+# -- the slave's fmi2GetReal / fmi2SetReal ---------------------------------------------------
+OUTPUTS = ("x", "v", "a", "p1", "p2", "pL", "q1", "q2", "xv", "F_spring", "x_meas",
+           "p1_meas", "p2_meas")
+
+
+def test_fmu_get_and_set_real_give_the_physics_values(plant_fmu_path: Path,
+                                                      tmp_path: Path) -> None:
+    """Every output through fmi2GetReal (any order, repeated, mixed with parameters) is the
+    physics module's value bit for bit; fmi2SetReal sets inputs and parameters."""
+    changes = {"omega_v": 2 * math.pi * 100, "Kv": 1.9e-5, "k_spring": 2000.0,
+               "x_spring0": 0.02, "t_spring_on": 0.01, "x_noise": 1e-5, "p_noise": 1e3,
+               "p_res": 100.0, "x_res": 1e-6}
+    md = read_model_description(str(plant_fmu_path))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(plant_fmu_path), str(tmp_path)),
+                    modelIdentifier="EhssPlant", instanceName="hotpath")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    names = list(changes)
+    fmu.setReal([vr[n] for n in names], [changes[n] for n in names])
+    fmu.exitInitializationMode()
+    params = PlantParameters(**changes)
+    plant = HydraulicPlant(params)
+    sensors = SensorModel(params.x_res, params.x_noise, params.p_res, params.p_noise,
+                          params.seed)
+    sensors.sample(plant.x, plant.p1, plant.p2)
+    refs = [vr[n] for n in OUTPUTS]
+    for i in range(60):
+        t = i * 1e-3
+        u, F_ext = 3.0 * math.sin(40.0 * t), 50.0 * i
+        fmu.setReal([vr["F_ext"], vr["u"]], [F_ext, u])
+        fmu.doStep(currentCommunicationPoint=t, communicationStepSize=1e-3)
+        plant.advance(t, 1e-3, u, F_ext)
+        sensors.sample(plant.x, plant.p1, plant.p2)
+        expected = [getattr(sensors if n.endswith("_meas") else plant, n) for n in OUTPUTS]
+        assert fmu.getReal(refs) == expected
+        assert fmu.getReal(refs[::-1]) == expected[::-1]
+        assert fmu.getReal([vr["u"], vr["x"], vr["Kv"], vr["F_ext"]]) == [u, plant.x, 1.9e-5,
+                                                                          F_ext]
+    fmu.terminate()
+    fmu.freeInstance()
