@@ -10,7 +10,6 @@ resolves value references and buffers for the run, initialises, hands the loop t
 from __future__ import annotations
 
 import ctypes
-import itertools
 import shutil
 import tempfile
 import time
@@ -23,6 +22,7 @@ import pandas as pd
 
 from orchestration.actions import SampledInputs
 from orchestration.errors import UserInputError
+from orchestration.fmi_logging import logging_callbacks, release
 from orchestration.fmu_check import FmuInfo, check_system, sha256_of
 from orchestration.observers import RealtimePacer
 from orchestration.stepping import (
@@ -71,15 +71,7 @@ class _Instance:
     """One FMU2Slave with its logger callback and log buffer."""
 
     def __init__(self, name: str, info: FmuInfo, unzip_dir: str):
-        from fmpy.fmi2 import (  # noqa: F401 - re-exported ctypes helpers
-            FMU2Slave,
-            calloc,
-            fmi2CallbackAllocateMemoryTYPE,
-            fmi2CallbackFreeMemoryTYPE,
-            fmi2CallbackFunctions,
-            fmi2CallbackLoggerTYPE,
-            free,
-        )
+        from fmpy.fmi2 import FMU2Slave
 
         self.name = name
         self.info = info
@@ -89,21 +81,8 @@ class _Instance:
         self.slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip_dir,
                                modelIdentifier=info.model_identifier, instanceName=name)
 
-        # fmpy's varargs proxy keeps one global target logger, so every instance shares
-        # one Python logger that dispatches on the componentEnvironment pointer
-        self._env_key = next(_ENV_KEYS)
-        _LOG_TARGETS[self._env_key] = self.messages
-        callbacks = fmi2CallbackFunctions()
-        callbacks.logger = _shared_logger()
-        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        callbacks.componentEnvironment = self._env_key
-        try:
-            from fmpy.logging import addLoggerProxy
-
-            addLoggerProxy(ctypes.byref(callbacks))
-        except Exception:  # noqa: BLE001 - the proxy only formats varargs messages
-            pass
+        # one process-wide logger routes each message to this instance's list
+        callbacks, self._env_key = logging_callbacks(self._record_message)
         self._callbacks = callbacks
         self.slave.instantiate(callbacks=callbacks, loggingOn=True)
         self.used = False
@@ -111,40 +90,19 @@ class _Instance:
 
     def free(self) -> None:
         if self.fatal:  # FMI 2.0: after fmi2Fatal the instance must not be called again
-            _LOG_TARGETS.pop(self._env_key, None)
+            release(self._env_key)
             return
         try:
             self.slave.terminate()
         except Exception:  # noqa: BLE001 - terminating twice or after an error is harmless
             pass
         self.slave.freeInstance()
-        _LOG_TARGETS.pop(self._env_key, None)
+        release(self._env_key)
 
-
-_ENV_KEYS = itertools.count(1)
-#: componentEnvironment key -> the message list of that instance.
-_LOG_TARGETS: dict[int, list[str]] = {}
-_LOGGER: list[object] = []
-
-
-def _log(env: int | None, _instance: bytes, _status: int, _category: bytes,
-         message: bytes) -> None:
-    """The fmi2 logger of every instance: append the message to its instance's list."""
-    target = _LOG_TARGETS.get(env or 0)
-    if target is None:
-        return
-    text = message.decode("utf-8", "replace") if message else ""
-    target.append(" ".join(text.split()))
-    del target[:-50]
-
-
-def _shared_logger() -> object:
-    """One ctypes logger callback for the whole process (kept alive here)."""
-    if not _LOGGER:
-        from fmpy.fmi2 import fmi2CallbackLoggerTYPE
-
-        _LOGGER.append(fmi2CallbackLoggerTYPE(_log))
-    return _LOGGER[0]
+    def _record_message(self, _status: int, text: str) -> None:
+        """Keep the last 50 log messages of this instance, whitespace collapsed."""
+        self.messages.append(" ".join(text.split()))
+        del self.messages[:-50]
 
 
 class Runner:

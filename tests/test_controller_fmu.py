@@ -9,22 +9,16 @@ import shutil
 import subprocess
 import sys
 import zipfile
-from ctypes import byref
 from pathlib import Path
 
 import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (
-    FMU2Slave,
-    fmi2CallbackAllocateMemoryTYPE,
-    fmi2CallbackFreeMemoryTYPE,
-    fmi2CallbackFunctions,
-    fmi2CallbackLoggerTYPE,
-)
+from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
 from controller_fmu.controller import ControllerConfig
+from orchestration.fmi_logging import logging_callbacks
 
 CONTRACT_INPUTS = {"x_ref": "m", "dx_ref": "m/s", "ddx_ref": "m/s2", "dddx_ref": "m/s3",
                    "x_meas": "m", "v_meas": "m/s", "a_meas": "m/s2", "p1_meas": "Pa",
@@ -50,16 +44,8 @@ class Instance:
         self.types = {v.name: v.type for v in md.modelVariables}
         self.messages: list[tuple[int, str]] = []
 
-        def logger(env, instance, status, category, message):
-            self.messages.append((status, message.decode()))
-
-        from fmpy import calloc, free
-        self._cb = fmi2CallbackFunctions()
-        self._cb.logger = fmi2CallbackLoggerTYPE(logger)
-        self._cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self._cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        from fmpy.logging import addLoggerProxy
-        addLoggerProxy(byref(self._cb))
+        self._cb, self._log_key = logging_callbacks(
+            lambda status, text: self.messages.append((status, text)))
         self.slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
                                modelIdentifier=md.coSimulation.modelIdentifier,
                                instanceName=name)

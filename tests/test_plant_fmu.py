@@ -7,23 +7,14 @@ import math
 import subprocess
 import sys
 import zipfile
-from ctypes import byref
 from pathlib import Path
 
 import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (  # noqa: F401  (fmpy's libc allocators)
-    FMU2Slave,
-    calloc,
-    fmi2CallbackAllocateMemoryTYPE,
-    fmi2CallbackFreeMemoryTYPE,
-    fmi2CallbackFunctions,
-    fmi2CallbackLoggerTYPE,
-    free,
-)
-from fmpy.logging import addLoggerProxy
+from fmpy.fmi2 import FMU2Slave
 
+from orchestration.fmi_logging import logging_callbacks, release
 from plant_fmu.parameters import PARAMETER_INFO, PlantParameters, parameter_set
 from plant_fmu.physics import HydraulicPlant
 from plant_fmu.sensors import SensorModel
@@ -42,15 +33,8 @@ class Plant:
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
         self.messages: list[tuple[int, str]] = []
 
-        def log(env, instance, status, category, message):  # noqa: ANN001
-            self.messages.append((status, message.decode()))
-
-        self._log = fmi2CallbackLoggerTYPE(log)
-        self.callbacks = fmi2CallbackFunctions()
-        self.callbacks.logger = self._log
-        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(byref(self.callbacks))
+        self.callbacks, self._log_key = logging_callbacks(
+            lambda status, text: self.messages.append((status, text)))
         self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
         self.fmu.instantiate(callbacks=self.callbacks, loggingOn=True)
@@ -75,6 +59,7 @@ class Plant:
     def close(self) -> None:
         self.fmu.terminate()
         self.fmu.freeInstance()
+        release(self._log_key)
 
 
 @pytest.fixture(scope="module")
