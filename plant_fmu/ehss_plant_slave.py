@@ -101,6 +101,7 @@ class EhssPlant(Fmi2Slave):
                                     defaults.p_noise, defaults.seed)
         self._sensors.sample(self._plant.x, self._plant.p1, self._plant.p2)
         self._initialized = False
+        self._start_time = 0.0
         self.plant_error = ERROR_NONE
         self._error_message = ""
 
@@ -207,6 +208,7 @@ class EhssPlant(Fmi2Slave):
             self._fail(ERROR_PARAMETER, f"EhssPlant: {err}")
             return
         self._plant = HydraulicPlant(params)
+        self._plant.t = self._start_time  # the clock starts at fmi2SetupExperiment's time
         self._sensors = SensorModel(params.x_res, params.x_noise, params.p_res,
                                     params.p_noise, params.seed)
         self._sensors.sample(self._plant.x, self._plant.p1, self._plant.p2)
@@ -214,7 +216,8 @@ class EhssPlant(Fmi2Slave):
 
     def setup_experiment(self, start_time: float, stop_time: float | None,
                          tolerance: float | None) -> None:
-        """Remember the start time (the plant's clock starts there)."""
+        """Remember the start time (the plant's clock starts there, s)."""
+        self._start_time = start_time
         self._plant.t = start_time
 
     def do_step(self, current_time: float, step_size: float) -> bool:

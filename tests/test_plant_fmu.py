@@ -271,3 +271,20 @@ def test_non_positive_step_size_gives_fmi2error(plant_fmu_path: Path, unzipped: 
     assert err.value.status == 3
     assert any(status == 3 and "step size" in msg for status, msg in plant.messages)
     plant.fmu.freeInstance()
+
+
+def test_clock_starts_at_the_experiment_start_time(plant_fmu_path: Path, unzipped: str) -> None:
+    """fmi2SetupExperiment's start time survives initialisation: a spring switched on at
+    0.2 s already pulls at t0 = 0.5 s, and not when the experiment starts at 0."""
+    forces = {}
+    for t0 in (0.0, 0.5):
+        plant = Plant(plant_fmu_path, unzipped, name=f"t0_{t0}")
+        plant.fmu.setupExperiment(startTime=t0)
+        for name, value in {"k_spring": 1e4, "x_spring0": 0.0, "t_spring_on": 0.2}.items():
+            plant.fmu.setReal([plant.vr[name]], [value])
+        plant.fmu.enterInitializationMode()
+        plant.fmu.exitInitializationMode()
+        forces[t0] = plant.get("F_spring")[0]
+        plant.close()
+    assert forces[0.0] == 0.0
+    assert forces[0.5] == pytest.approx(1e4 * PlantParameters().x0)
