@@ -9,7 +9,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from plant_fmu.shim import install_status_shim
+from plant_fmu.shim import bundle_slave_support, install_status_shim
 
 HERE = Path(__file__).resolve().parent
 SLAVE_SCRIPT = HERE / "ehss_controller_slave.py"
@@ -43,6 +43,7 @@ def build_fmu(dest_dir: Path) -> Path:
         core.mkdir()
         for module in core_modules():
             shutil.copy2(module, core / module.name)
+        bundle_slave_support(core)  # ehss_controller_core.slave_support
         script = stage / SLAVE_SCRIPT.name
         shutil.copy2(SLAVE_SCRIPT, script)
         try:

@@ -12,13 +12,20 @@ local ``controller_error`` and refuses to step until ``fmi2Reset`` (or
 FMU's linux64 binary (``plant_fmu/shim``) then reports fmi2Error from
 fmi2ExitInitializationMode (``controller_error`` != 0) and from fmi2DoStep (pythonfmu's
 fmi2Discard, which ``do_step`` returning False gives).
+
+Shared with ``EhssPlant`` through ``SlaveSupport`` (the bundled copy
+``ehss_controller_core.slave_support`` of ``plant_fmu/shim/slave_support.py``): fast
+fmi2GetReal/fmi2SetReal (getter/setter dicts built once), units and
+``<UnitDefinitions>``, recording an error without raising.
 """
 
 from __future__ import annotations
 
+from typing import Any
+
 from ehss_controller_core.controller import ControllerConfig, SampledController
 from ehss_controller_core.sampling import NonFiniteInputError, StepSizeError
-from ehss_controller_core.unit_definitions import unit_definitions_element
+from ehss_controller_core.slave_support import SlaveSupport
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability
 from pythonfmu.enums import Fmi2Status
 from pythonfmu.variables import Integer, Real
@@ -97,19 +104,21 @@ REAL_PARAMETERS = (
     ("B_nom", "N.s/m", "nominal viscous damping for estimator 2, Eq. (1)"),
 )
 
-_UNIT_OF = {name: unit for name, unit, _ in INPUTS + OUTPUTS + REAL_PARAMETERS}
 _CORE_STATE_KEY = "__ehss_controller_state__"
 _ERROR_MESSAGE_KEY = "__ehss_controller_error_message__"
 
 
-class EhssController(Fmi2Slave):
+class EhssController(SlaveSupport, Fmi2Slave):
     """ASMC / SMC / PID valve controller of Yang et al., sampled at Ts."""
 
     author = "ehss-cosim"
     description = ("ASMC / SMC / PID position controller of an electro-hydraulic servo "
                    "system (Yang et al.), FMI 2.0 co-simulation, SI units")
+    #: unit of every Real variable (model description, slave_support.add_units)
+    variable_units = {name: unit for name, unit, _ in INPUTS + OUTPUTS + REAL_PARAMETERS}
+    error_variable = "controller_error"
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         defaults = ControllerConfig()
         for name in ControllerConfig.names():
@@ -126,37 +135,28 @@ class EhssController(Fmi2Slave):
                                            variability=fixed, description=desc))
         for name, _, desc in REAL_PARAMETERS:
             self.register_variable(Real(name, causality=Fmi2Causality.parameter,
-                                        variability=fixed, description=desc))
+                                        variability=fixed, description=desc,
+                                        **self.attribute_access(name)))
         for name, _, desc in INPUTS:
             self.register_variable(Real(name, causality=Fmi2Causality.input,
-                                        description=desc))
+                                        description=desc, **self.attribute_access(name)))
         for name, _, desc in OUTPUTS:
             self.register_variable(Real(name, causality=Fmi2Causality.output,
-                                        initial=Fmi2Initial.exact, description=desc))
+                                        initial=Fmi2Initial.exact, description=desc,
+                                        **self.attribute_access(name)))
         self.register_variable(Integer(
             "controller_error", causality=Fmi2Causality.local,
             variability=Fmi2Variability.discrete, initial=Fmi2Initial.exact,
             start=ERROR_NONE, description=ERROR_DESCRIPTION))
-
-    def to_xml(self, model_options: dict | None = None):
-        """pythonfmu's model description plus SI units (pythonfmu 0.7 writes none)."""
-        root = super().to_xml(model_options or {})
-        used = set()
-        for sv in root.iter("ScalarVariable"):
-            unit = _UNIT_OF.get(sv.get("name"))
-            real = sv.find("Real")
-            if unit is not None and real is not None:
-                real.set("unit", unit)
-                used.add(unit)
-        position = list(root).index(root.find("CoSimulation")) + 1
-        root.insert(position, unit_definitions_element(used))
-        return root
+        self.index_reals(Real)  # the fast fmi2GetReal / fmi2SetReal (slave_support)
 
     def _config(self) -> ControllerConfig:
+        """The controller configuration the parameter variables hold."""
         return ControllerConfig(**{name: getattr(self, name)
                                    for name in ControllerConfig.names()})
 
     def _copy_outputs(self) -> None:
+        """Copy the controller's outputs into the output variables (plain attributes)."""
         core = self._core
         self.u = core.u
         self.e = core.e
@@ -165,23 +165,14 @@ class EhssController(Fmi2Slave):
         self.v_est = core.v_est
         self.a_est = core.a_est
 
-    def _fail(self, code: int, message: str) -> None:
-        """Record an error: set ``controller_error``, log ``message`` at fmi2Error status.
-
-        Never raises (see the module docstring): the status shim turns the error into
-        fmi2Error.
-        """
-        self.controller_error = code
-        self._error_message = message
-        self.log(message, Fmi2Status.error)
-
     def exit_initialization_mode(self) -> None:
         """Build the controller from the parameters; a bad value (the message names the
         parameter) sets ``controller_error`` = 1, so the call returns fmi2Error."""
         try:
             core = SampledController(self._config())
         except Exception as exc:  # noqa: BLE001 - raising here would be fmi2Fatal
-            self._fail(ERROR_PARAMETER, f"EhssController: non-physical parameter: {exc}")
+            self.fail(ERROR_PARAMETER, f"EhssController: non-physical parameter: {exc}",
+                      Fmi2Status.error)
             return
         self._core = core
         self._copy_outputs()
@@ -198,35 +189,34 @@ class EhssController(Fmi2Slave):
                      Fmi2Status.error)
             return False
         core = self._core
-        core.x_ref = self.x_ref
-        core.dx_ref = self.dx_ref
-        core.ddx_ref = self.ddx_ref
-        core.dddx_ref = self.dddx_ref
-        core.x_meas = self.x_meas
-        core.v_meas = self.v_meas
-        core.a_meas = self.a_meas
-        core.p1_meas = self.p1_meas
-        core.p2_meas = self.p2_meas
+        (core.x_ref, core.dx_ref, core.ddx_ref, core.dddx_ref, core.x_meas, core.v_meas,
+         core.a_meas, core.p1_meas, core.p2_meas) = (
+            self.x_ref, self.dx_ref, self.ddx_ref, self.dddx_ref, self.x_meas, self.v_meas,
+            self.a_meas, self.p1_meas, self.p2_meas)
         try:
             core.do_step(step_size)
         except StepSizeError as exc:
-            self._fail(ERROR_STEP_SIZE, f"EhssController: {exc} (at t = {current_time!r} s)")
+            self.fail(ERROR_STEP_SIZE, f"EhssController: {exc} (at t = {current_time!r} s)",
+                      Fmi2Status.error)
             return False
         except NonFiniteInputError as exc:
-            self._fail(ERROR_NON_FINITE_INPUT,
-                       f"EhssController: {exc} (at t = {current_time!r} s)")
+            self.fail(ERROR_NON_FINITE_INPUT,
+                      f"EhssController: {exc} (at t = {current_time!r} s)", Fmi2Status.error)
             return False
-        self._copy_outputs()
+        # the outputs, as _copy_outputs (inlined: no method call per step)
+        self.u, self.e, self.s, self.v_est, self.a_est = (core.u, core.e, core.s, core.v_est,
+                                                         core.a_est)
+        self.phi1_hat, self.phi2_hat, self.phi3_hat, self.phi4_hat = core.phi_hat
         return True
 
-    def _get_fmu_state(self) -> dict:
+    def _get_fmu_state(self) -> dict[str, Any]:
         """Registered variables plus the controller's internal state (JSON-able)."""
         state = super()._get_fmu_state()
         state[_CORE_STATE_KEY] = self._core.get_state()
         state[_ERROR_MESSAGE_KEY] = self._error_message
         return state
 
-    def _set_fmu_state(self, state: dict) -> None:
+    def _set_fmu_state(self, state: dict[str, Any]) -> None:
         """Restore variables, rebuild the controller if parameters differ, restore it.
 
         A state saved after a parameter error restores only the variables and the error

@@ -14,7 +14,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from plant_fmu.shim import install_status_shim
+from plant_fmu.shim import bundle_slave_support, install_status_shim
 
 HERE = Path(__file__).resolve().parent
 SLAVE_SCRIPT = HERE / "ehss_plant_slave.py"
@@ -57,6 +57,7 @@ def build_fmu(dest_dir: Path) -> Path:
             '"""Plain physics modules of EhssPlant (copied from plant_fmu at build time)."""\n')
         for module in CORE_MODULES:
             shutil.copy2(HERE / module, core / module)
+        bundle_slave_support(core)  # ehss_plant_core.slave_support
         try:
             path = FmuBuilder.build_FMU(
                 script, dest=dest_dir, project_files=[core],

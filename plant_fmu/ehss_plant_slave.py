@@ -3,13 +3,20 @@
 The physics lives in the bundled plain package ``ehss_plant_core`` (a build-time copy of
 ``plant_fmu/parameters.py``, ``physics.py``, ``sensors.py``); this script only maps FMI
 variables onto it. Interface: ``shared/INTERFACES.md``; numerics: ``docs/plant.md``.
+
+What it shares with ``EhssController`` (fast fmi2GetReal/fmi2SetReal, units and
+``<UnitDefinitions>``, recording an error without raising) is ``SlaveSupport``, the
+bundled copy ``ehss_plant_core.slave_support`` of ``plant_fmu/shim/slave_support.py``.
+Errors are never raised (pythonfmu would turn them into fmi2Fatal and destroy the
+instance): ``do_step`` returns False and the status shim compiled into the FMU binary
+(``plant_fmu/shim``) reports fmi2Error, as it does after fmi2ExitInitializationMode when
+``plant_error`` != 0.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from typing import Any
-from xml.etree.ElementTree import Element
 
 from ehss_plant_core.parameters import (
     PARAMETER_INFO,
@@ -18,18 +25,9 @@ from ehss_plant_core.parameters import (
 )
 from ehss_plant_core.physics import HydraulicPlant
 from ehss_plant_core.sensors import SensorModel
+from ehss_plant_core.slave_support import SlaveSupport
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real
 from pythonfmu.enums import Fmi2Status
-
-#: SI base-unit exponents of every unit the FMU uses (FMI 2.0 <UnitDefinitions>).
-UNIT_EXPONENTS: dict[str, dict[str, int]] = {
-    "m": {"m": 1}, "m2": {"m": 2}, "m3": {"m": 3}, "kg": {"kg": 1}, "s": {"s": 1},
-    "m/s": {"m": 1, "s": -1}, "m/s2": {"m": 1, "s": -2}, "m3/s": {"m": 3, "s": -1},
-    "Pa": {"kg": 1, "m": -1, "s": -2}, "N": {"kg": 1, "m": 1, "s": -2},
-    "N/m": {"kg": 1, "s": -2}, "N.s/m": {"kg": 1, "s": -1}, "kg/m3": {"kg": 1, "m": -3},
-    "m3/(s.Pa)": {"kg": -1, "m": 4, "s": 1}, "V": {"kg": 1, "m": 2, "s": -3, "A": -1},
-    "m/V": {"kg": -1, "m": -1, "s": 3, "A": 1}, "rad/s": {"rad": 1, "s": -1},
-}
 
 ERROR_NONE, ERROR_PARAMETER, ERROR_NON_FINITE = 0, 1, 2
 
@@ -68,26 +66,17 @@ _OUTPUT_GETTERS: dict[str, Callable[[EhssPlant], Callable[[], float]]] = {
     "p2_meas": lambda s: lambda: s._sensors.p2_meas,
 }
 
-class UnitReal(Real):
-    """pythonfmu ``Real`` that also writes the ``unit`` attribute of FMI 2.0."""
-
-    def __init__(self, name: str, unit: str = "", **kwargs: Any) -> None:
-        super().__init__(name, **kwargs)
-        self.unit = unit
-
-    def to_xml(self) -> Element:
-        node = super().to_xml()
-        if self.unit and self.unit != "1":
-            node.find("Real").set("unit", self.unit)
-        return node
-
-
-class EhssPlant(Fmi2Slave):
+class EhssPlant(SlaveSupport, Fmi2Slave):
     """Valve-controlled single-rod cylinder of Yang et al. (Eqs. 1, 2, 5), RK4 inside."""
 
     author = "ehss-cosim"
     description = ("Nonlinear electro-hydraulic servo cylinder (Yang et al., Eqs. 1, 2, 5), "
                    "fixed-step RK4 with internal steps <= h_max")
+    #: unit of every variable (model description, slave_support.add_units)
+    variable_units = {"u": "V", "F_ext": "N",
+                      **{name: unit for name, unit, _, _ in OUTPUTS},
+                      **{name: unit for name, (unit, _) in PARAMETER_INFO.items()}}
+    error_variable = "plant_error"
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
@@ -105,16 +94,19 @@ class EhssPlant(Fmi2Slave):
         self.plant_error = ERROR_NONE
         self._error_message = ""
 
-        self.register_variable(UnitReal("u", unit="V", causality=Fmi2Causality.input,
-                                        variability=Fmi2Variability.continuous, start=0.0,
-                                        description="valve command voltage"))
-        self.register_variable(UnitReal(
-            "F_ext", unit="N", causality=Fmi2Causality.input,
+        # inputs and parameters: plain attributes (C-level getattr/setattr accessors)
+        self.register_variable(Real("u", causality=Fmi2Causality.input,
+                                    variability=Fmi2Variability.continuous, start=0.0,
+                                    description="valve command voltage",
+                                    **self.attribute_access("u")))
+        self.register_variable(Real(
+            "F_ext", causality=Fmi2Causality.input,
             variability=Fmi2Variability.continuous, start=0.0,
-            description="external load force, positive opposes extension (F_L of Eq. 1)"))
-        for name, unit, text, owner in OUTPUTS:
-            self.register_variable(UnitReal(
-                name, unit=unit, causality=Fmi2Causality.output,
+            description="external load force, positive opposes extension (F_L of Eq. 1)",
+            **self.attribute_access("F_ext")))
+        for name, _unit, text, owner in OUTPUTS:
+            self.register_variable(Real(
+                name, causality=Fmi2Causality.output,
                 variability=Fmi2Variability.continuous, initial=Fmi2Initial.exact,
                 description=text, getter=self._output_getter(owner, name)))
         self.register_variable(Integer(
@@ -122,21 +114,16 @@ class EhssPlant(Fmi2Slave):
             initial=Fmi2Initial.exact, start=ERROR_NONE,
             description="0: no error; 1: non-physical parameter; 2: NaN/inf input or state, "
                         "or a step size <= 0"))
-        for name, (unit, text) in PARAMETER_INFO.items():
+        for name, (_unit, text) in PARAMETER_INFO.items():
             if name == "seed":
                 self.register_variable(Integer(name, causality=Fmi2Causality.parameter,
                                                variability=Fmi2Variability.fixed,
                                                description=text))
             else:
-                self.register_variable(UnitReal(name, unit=unit,
-                                                causality=Fmi2Causality.parameter,
-                                                variability=Fmi2Variability.fixed,
-                                                description=text))
-        # value reference -> getter / setter of every Real, for get_real and set_real
-        reals = {vr: var for vr, var in self.vars.items() if isinstance(var, Real)}
-        self._real_getters = {vr: var.getter for vr, var in reals.items()}
-        self._real_setters = {vr: var.setter for vr, var in reals.items()
-                              if var.setter is not None}
+                self.register_variable(Real(name, causality=Fmi2Causality.parameter,
+                                            variability=Fmi2Variability.fixed,
+                                            description=text, **self.attribute_access(name)))
+        self.index_reals(Real)  # the fast fmi2GetReal / fmi2SetReal (slave_support)
 
     def _output_getter(self, owner: str, name: str) -> Any:
         """Getter reading ``name`` from the current plant or sensor object.
@@ -148,56 +135,7 @@ class EhssPlant(Fmi2Slave):
         """
         return _OUTPUT_GETTERS[name](self)
 
-    # -- fmi2GetReal / fmi2SetReal -------------------------------------------------------
-    def get_real(self, vrs: list[int]) -> list[float]:
-        """fmi2GetReal: ``float(getter())`` of each value reference, as pythonfmu does.
-
-        pythonfmu's loop checks ``isinstance(var, Real)`` for every value (an ABC check, about
-        half a microsecond each); here the getters of the Reals are looked up in a dict
-        built once. Any other reference goes to pythonfmu (its TypeError).
-        """
-        getters = self._real_getters
-        try:
-            return [float(getters[vr]()) for vr in vrs]
-        except KeyError:
-            return super().get_real(vrs)
-
-    def set_real(self, vrs: list[int], values: list[float]) -> None:
-        """fmi2SetReal: each Real's setter, as pythonfmu does (without its per-value check)."""
-        setters = self._real_setters
-        for vr, value in zip(vrs, values, strict=False):  # pythonfmu's zip
-            setter = setters.get(vr)
-            if setter is None:
-                super().set_real([vr], [value])  # pythonfmu's behaviour (TypeError)
-            else:
-                setter(value)
-
-    # -- model description ---------------------------------------------------------------
-    def to_xml(self, model_options: dict[str, str] | None = None) -> Element:
-        """pythonfmu's description plus FMI 2.0 <UnitDefinitions> after <CoSimulation>."""
-        root = super().to_xml(model_options or {})
-        units = Element("UnitDefinitions")
-        for unit, exponents in UNIT_EXPONENTS.items():
-            node = Element("Unit", {"name": unit})
-            node.append(Element("BaseUnit", {k: str(v) for k, v in exponents.items()}))
-            units.append(node)
-        position = list(root).index(root.find("CoSimulation")) + 1
-        root.insert(position, units)
-        return root
-
     # -- FMI life cycle ------------------------------------------------------------------
-    def _fail(self, code: int, message: str) -> None:
-        """Record an error: log ``message`` with fmi2Error status and set ``plant_error``.
-
-        pythonfmu turns any Python exception into fmi2Fatal and destroys the instance, so
-        errors are never raised: ``do_step`` returns False and the status shim compiled
-        into the FMU binary (``plant_fmu/shim``) reports fmi2Error, as it does after
-        fmi2ExitInitializationMode when ``plant_error`` != 0.
-        """
-        self.plant_error = code
-        self._error_message = message
-        self.log(message, Fmi2Status.error)
-
     def exit_initialization_mode(self) -> None:
         """Validate the parameters, then build the plant and take the first measurement."""
         values = {name: getattr(self, name) for name in PARAMETER_INFO}
@@ -205,7 +143,7 @@ class EhssPlant(Fmi2Slave):
             values["seed"] = int(values["seed"])
             params = PlantParameters(**values).validate()
         except ParameterError as err:
-            self._fail(ERROR_PARAMETER, f"EhssPlant: {err}")
+            self.fail(ERROR_PARAMETER, f"EhssPlant: {err}", Fmi2Status.error)
             return
         self._plant = HydraulicPlant(params)
         self._plant.t = self._start_time  # the clock starts at fmi2SetupExperiment's time
@@ -229,7 +167,7 @@ class EhssPlant(Fmi2Slave):
         try:
             plant.advance(current_time, step_size, self.u, self.F_ext)
         except ValueError as err:  # NonFiniteError, or a step size <= 0
-            self._fail(ERROR_NON_FINITE, f"EhssPlant: {err}")
+            self.fail(ERROR_NON_FINITE, f"EhssPlant: {err}", Fmi2Status.error)
             return False
         self._sensors.sample(plant.x, plant.p1, plant.p2)
         return True

@@ -20,12 +20,15 @@ BUNDLED_SOURCES: dict[str, dict[str, Path]] = {
         "resources/ehss_plant_slave.py": ROOT / "plant_fmu/ehss_plant_slave.py",
         **{f"resources/ehss_plant_core/{name}": ROOT / "plant_fmu" / name
            for name in ("parameters.py", "physics.py", "sensors.py")},
+        "resources/ehss_plant_core/slave_support.py": ROOT / "plant_fmu/shim/slave_support.py",
     },
     "EhssController.fmu": {
         "resources/ehss_controller_slave.py": ROOT / "controller_fmu/ehss_controller_slave.py",
         **{f"resources/ehss_controller_core/{p.name}": p
            for p in sorted((ROOT / "controller_fmu").glob("*.py"))
            if p.name not in ("__init__.py", "build.py", "ehss_controller_slave.py")},
+        "resources/ehss_controller_core/slave_support.py":
+            ROOT / "plant_fmu/shim/slave_support.py",
     },
     "EhssPlantNative.fmu": {
         "sources/ehss_plant_native.c": ROOT / "plant_fmu/native/ehss_plant_native.c",
