@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: paper test lint fmus clean
+.PHONY: paper compare test fmus clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -15,7 +15,14 @@ $(STAMP): pyproject.toml
 fmus: $(STAMP)
 	$(BIN)/ehss build
 
+# The paper's comparison: ASMC, SMC and PID (tuned presets) on both experiments and both
+# plant parameter sets, with figures, robustness table and a verdict per claim.
 paper: fmus
+	$(BIN)/ehss study paper -o out/study
+	@echo "report: out/study/report.md"
+
+# The shipped scenarios with the controller FMU's default gains, one metrics table each.
+compare: fmus
 	$(BIN)/ehss compare scenarios/paper_no_load.toml --controllers asmc,smc,pid -o out/paper_no_load
 	$(BIN)/ehss compare scenarios/paper_spring.toml --controllers asmc,smc,pid -o out/paper_spring
 
