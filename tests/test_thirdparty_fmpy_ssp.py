@@ -15,21 +15,18 @@ import numpy as np
 import pytest
 
 from orchestration.ssp import third_party as tp
-from orchestration.ssp.export import export_scenario
 from orchestration.ssp.reader import read_ssp
-from orchestration.ssp.reference_case import interop_scenario
 from orchestration.ssp.run_ssp import run_package
 
-STOP = 0.3
+STOP = 0.3  # s: the stop time of the shared package (tests/conftest.py)
 STEP = 1e-3
 N = 300
 
 
 @pytest.fixture(scope="module")
-def package(plant_fmu_path, controller_fmu_path,
-            tmp_path_factory: pytest.TempPathFactory) -> Path:
-    scenario = interop_scenario(plant_fmu_path, controller_fmu_path, stop_time=STOP)
-    return export_scenario(scenario, tmp_path_factory.mktemp("fmpy") / "loop.ssp")
+def package(interop_package: Path) -> Path:
+    """The shared 0.3 s reference package (tests/conftest.py)."""
+    return interop_package
 
 
 @pytest.fixture(scope="module")
