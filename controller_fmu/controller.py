@@ -175,13 +175,15 @@ class SampledController:
         :class:`.sampling.NonFiniteInputError` for a NaN/inf input; either way nothing runs.
         """
         n = samples_in_step(step_size, self.config.Ts)
-        isfinite = math.isfinite
-        if not (isfinite(self.x_ref) and isfinite(self.dx_ref) and isfinite(self.ddx_ref)
-                and isfinite(self.dddx_ref) and isfinite(self.x_meas)
-                and isfinite(self.v_meas) and isfinite(self.a_meas)
-                and isfinite(self.p1_meas) and isfinite(self.p2_meas)):
-            bad = next(k for k in INPUT_NAMES if not isfinite(getattr(self, k)))
-            raise NonFiniteInputError(f"input {bad} is not finite: {getattr(self, bad)!r}")
+        # one sum instead of nine isfinite calls: NaN or inf in any input makes it NaN or
+        # inf (total - total != 0); only then (or on an overflow of finite inputs) the
+        # inputs are checked one by one
+        total = (self.x_ref + self.dx_ref + self.ddx_ref + self.dddx_ref + self.x_meas
+                 + self.v_meas + self.a_meas + self.p1_meas + self.p2_meas)
+        if total - total != 0.0:
+            bad = next((k for k in INPUT_NAMES if not math.isfinite(getattr(self, k))), None)
+            if bad is not None:
+                raise NonFiniteInputError(f"input {bad} is not finite: {getattr(self, bad)!r}")
         self.run(n)
         return n
 

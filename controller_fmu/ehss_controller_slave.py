@@ -13,19 +13,22 @@ FMU's linux64 binary (``plant_fmu/shim``) then reports fmi2Error from
 fmi2ExitInitializationMode (``controller_error`` != 0) and from fmi2DoStep (pythonfmu's
 fmi2Discard, which ``do_step`` returning False gives).
 
-Shared with ``EhssPlant`` through ``SlaveSupport`` (the bundled copy
-``ehss_controller_core.slave_support`` of ``plant_fmu/shim/slave_support.py``): fast
-fmi2GetReal/fmi2SetReal (getter/setter dicts built once), units and
-``<UnitDefinitions>``, recording an error without raising.
+Shared with ``EhssPlant`` through ``SlaveSupport`` and ``ExchangeTable`` (the bundled
+copy ``ehss_controller_core.slave_support`` of ``plant_fmu/shim/slave_support.py``): the
+exchange table the FMU binary reads and writes directly (every input and output lives
+there; ``do_step`` reads the inputs from it and writes the outputs into it), fast
+fmi2GetReal/fmi2SetReal of the parameters, units and ``<UnitDefinitions>``, recording an
+error without raising.
 """
 
 from __future__ import annotations
 
+import struct
 from typing import Any
 
 from ehss_controller_core.controller import ControllerConfig, SampledController
 from ehss_controller_core.sampling import NonFiniteInputError, StepSizeError
-from ehss_controller_core.slave_support import SlaveSupport
+from ehss_controller_core.slave_support import ERROR_INTERNAL, ExchangeTable, SlaveSupport
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability
 from pythonfmu.enums import Fmi2Status
 from pythonfmu.variables import Integer, Real
@@ -33,7 +36,8 @@ from pythonfmu.variables import Integer, Real
 #: ``controller_error`` codes.
 ERROR_NONE, ERROR_PARAMETER, ERROR_NON_FINITE_INPUT, ERROR_STEP_SIZE = 0, 1, 2, 3
 ERROR_DESCRIPTION = ("0: no error; 1: non-physical parameter; 2: NaN/inf input; "
-                     "3: communication step not a whole multiple of Ts")
+                     "3: communication step not a whole multiple of Ts; "
+                     f"{ERROR_INTERNAL}: internal error (see the log)")
 
 INPUTS = (
     ("x_ref", "m", "desired position x_d"),
@@ -104,6 +108,12 @@ REAL_PARAMETERS = (
     ("B_nom", "N.s/m", "nominal viscous damping for estimator 2, Eq. (1)"),
 )
 
+#: Reads the inputs (INPUTS order, first in the exchange table) / writes the outputs
+#: (OUTPUTS order, after the inputs).
+_UNPACK_INPUTS = struct.Struct(f"{len(INPUTS)}d").unpack_from
+_PACK_OUTPUTS = struct.Struct(f"{len(OUTPUTS)}d").pack_into
+_OUTPUTS_OFFSET = len(INPUTS) * 8  # bytes
+
 _CORE_STATE_KEY = "__ehss_controller_state__"
 _ERROR_MESSAGE_KEY = "__ehss_controller_error_message__"
 
@@ -123,8 +133,8 @@ class EhssController(SlaveSupport, Fmi2Slave):
         defaults = ControllerConfig()
         for name in ControllerConfig.names():
             setattr(self, name, getattr(defaults, name))
-        for name, _, _ in INPUTS:
-            setattr(self, name, 0.0)
+        self._exchange = ExchangeTable([name for name, _, _ in INPUTS + OUTPUTS])
+        self._values = self._exchange.array
         self._core = SampledController(defaults)
         self._copy_outputs()
         self.controller_error = ERROR_NONE
@@ -137,18 +147,20 @@ class EhssController(SlaveSupport, Fmi2Slave):
             self.register_variable(Real(name, causality=Fmi2Causality.parameter,
                                         variability=fixed, description=desc,
                                         **self.attribute_access(name)))
+        table = self._exchange
         for name, _, desc in INPUTS:
             self.register_variable(Real(name, causality=Fmi2Causality.input,
-                                        description=desc, **self.attribute_access(name)))
+                                        description=desc, **table.accessors(name)))
         for name, _, desc in OUTPUTS:
             self.register_variable(Real(name, causality=Fmi2Causality.output,
                                         initial=Fmi2Initial.exact, description=desc,
-                                        **self.attribute_access(name)))
+                                        **table.accessors(name)))
         self.register_variable(Integer(
             "controller_error", causality=Fmi2Causality.local,
             variability=Fmi2Variability.discrete, initial=Fmi2Initial.exact,
             start=ERROR_NONE, description=ERROR_DESCRIPTION))
         self.index_reals(Real)  # the fast fmi2GetReal / fmi2SetReal (slave_support)
+        self.attach_exchange(table)  # when the FMU binary is the status shim
 
     def _config(self) -> ControllerConfig:
         """The controller configuration the parameter variables hold."""
@@ -156,14 +168,10 @@ class EhssController(SlaveSupport, Fmi2Slave):
                                    for name in ControllerConfig.names()})
 
     def _copy_outputs(self) -> None:
-        """Copy the controller's outputs into the output variables (plain attributes)."""
+        """Write the controller's outputs into the exchange table (OUTPUTS order)."""
         core = self._core
-        self.u = core.u
-        self.e = core.e
-        self.s = core.s
-        self.phi1_hat, self.phi2_hat, self.phi3_hat, self.phi4_hat = core.phi_hat
-        self.v_est = core.v_est
-        self.a_est = core.a_est
+        _PACK_OUTPUTS(self._values, _OUTPUTS_OFFSET, core.u, core.e, core.s, *core.phi_hat,
+                      core.v_est, core.a_est)
 
     def exit_initialization_mode(self) -> None:
         """Build the controller from the parameters; a bad value (the message names the
@@ -189,10 +197,9 @@ class EhssController(SlaveSupport, Fmi2Slave):
                      Fmi2Status.error)
             return False
         core = self._core
+        values = self._values
         (core.x_ref, core.dx_ref, core.ddx_ref, core.dddx_ref, core.x_meas, core.v_meas,
-         core.a_meas, core.p1_meas, core.p2_meas) = (
-            self.x_ref, self.dx_ref, self.ddx_ref, self.dddx_ref, self.x_meas, self.v_meas,
-            self.a_meas, self.p1_meas, self.p2_meas)
+         core.a_meas, core.p1_meas, core.p2_meas) = _UNPACK_INPUTS(values)
         try:
             core.do_step(step_size)
         except StepSizeError as exc:
@@ -204,9 +211,8 @@ class EhssController(SlaveSupport, Fmi2Slave):
                       f"EhssController: {exc} (at t = {current_time!r} s)", Fmi2Status.error)
             return False
         # the outputs, as _copy_outputs (inlined: no method call per step)
-        self.u, self.e, self.s, self.v_est, self.a_est = (core.u, core.e, core.s, core.v_est,
-                                                         core.a_est)
-        self.phi1_hat, self.phi2_hat, self.phi3_hat, self.phi4_hat = core.phi_hat
+        _PACK_OUTPUTS(values, _OUTPUTS_OFFSET, core.u, core.e, core.s, *core.phi_hat,
+                      core.v_est, core.a_est)
         return True
 
     def _get_fmu_state(self) -> dict[str, Any]:

@@ -17,7 +17,8 @@ as set for the step that starts at t_k.
 Per step each FMU gets exactly one ``fmi2SetReal`` (scenario inputs then connected inputs,
 one contiguous block of the record row) and one ``fmi2DoStep`` and one ``fmi2GetReal``
 (connected and recorded outputs, written straight into the next record row); the raw C
-functions are called with integer addresses (fmpy's wrappers allocate per call), and the
+functions are called untyped with ctypes arguments built once per run (:class:`CallArgs`;
+fmpy's wrappers allocate per call, typed prototypes convert each argument), and the
 only per-step copies are the connections, cell to cell within the record matrix.
 Gauss-Seidel (default) steps the components in order,
 each reading the outputs its predecessors produced in this step; Jacobi sets every input
@@ -68,7 +69,8 @@ class ComponentStep:
     Attributes:
         name: component name (for messages).
         handle: the fmi2Component pointer.
-        set_real, do_step, get_real: the raw FMI functions (set/get take void pointers).
+        set_real, do_step, get_real: the raw FMI functions, untyped
+            (:func:`void_pointer_function`: called with :class:`CallArgs`).
         in_vrs, n_in, in_col: value references, count and first record column of the inputs.
         out_vrs, n_out, out_col: the same for the outputs got after each step.
         links: per connection (input column, source output column + n_columns if the
@@ -92,26 +94,43 @@ class ComponentStep:
 
 
 def void_pointer_function(function: Callable, release_gil: bool = False) -> Callable:
-    """The C function ``function`` (int f(handle, vrs*, size_t, double*)) with void* args.
+    """The C function ``function`` (int f(handle, vrs*, size_t, double*)), untyped.
 
-    Lets the loop pass plain integer addresses into the record matrix without building
-    a ctypes pointer object per call. With ``release_gil`` False (the default) the call
-    keeps the GIL, as ``ctypes.PyDLL`` does: pythonfmu FMUs take it back at once anyway,
-    and not dropping and re-taking it saves about 0.6 us per call; pass True when other
-    Python threads must run while a native FMU computes.
+    The result declares no argument types: it is called with ctypes objects built once
+    per run (:class:`CallArgs`: ``c_void_p`` handle and addresses, ``c_size_t`` count),
+    which ctypes passes without the per-argument ``from_param`` conversion of a typed
+    prototype (about 0.7 us per call here). Never pass a plain Python int: untyped, it
+    would go as a C int. With ``release_gil`` False (the default) the call keeps the GIL,
+    as ``ctypes.PyDLL`` does: pythonfmu FMUs take it back at once anyway; pass True when
+    other Python threads must run while a native FMU computes.
     """
     factory = ctypes.CFUNCTYPE if release_gil else ctypes.PYFUNCTYPE
-    proto = factory(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t,
-                    ctypes.c_void_p)
-    return proto(ctypes.cast(function, ctypes.c_void_p).value)
+    return factory(ctypes.c_int)(ctypes.cast(function, ctypes.c_void_p).value)
 
 
 def do_step_function(function: Callable, release_gil: bool = False) -> Callable:
-    """``fmi2DoStep`` re-typed like :func:`void_pointer_function` (GIL kept by default)."""
-    factory = ctypes.CFUNCTYPE if release_gil else ctypes.PYFUNCTYPE
-    proto = factory(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double,
-                    ctypes.c_int)
-    return proto(ctypes.cast(function, ctypes.c_void_p).value)
+    """``fmi2DoStep`` untyped like :func:`void_pointer_function`: call it with a
+    ``c_void_p`` handle, two ``c_double`` and a ``c_int`` (:class:`CallArgs`)."""
+    return void_pointer_function(function, release_gil)
+
+
+class CallArgs:
+    """The ctypes arguments of one component's FMI calls, built once per run.
+
+    ``in_buf`` and ``out_buf`` are re-pointed at the record row of each step (``.value``
+    assignment, no new object); the rest is fixed.
+    """
+
+    __slots__ = ("handle", "in_vrs", "n_in", "in_buf", "out_vrs", "n_out", "out_buf")
+
+    def __init__(self, comp: ComponentStep) -> None:
+        self.handle = ctypes.c_void_p(comp.handle)
+        self.in_vrs = ctypes.c_void_p(ctypes.addressof(comp.in_vrs))
+        self.n_in = ctypes.c_size_t(comp.n_in)
+        self.in_buf = ctypes.c_void_p()
+        self.out_vrs = ctypes.c_void_p(ctypes.addressof(comp.out_vrs))
+        self.n_out = ctypes.c_size_t(comp.n_out)
+        self.out_buf = ctypes.c_void_p()
 
 
 def time_grid(n_steps: int, step_num: int, step_den: int, start: float = 0.0) -> np.ndarray:
@@ -163,8 +182,9 @@ def initial_get(components: Sequence[ComponentStep], record: np.ndarray) -> None
     """Fill the output columns of record row 0 with the values after initialisation."""
     base = record.ctypes.data
     for comp in components:
-        status = comp.get_real(comp.handle, ctypes.addressof(comp.out_vrs), comp.n_out,
-                               base + comp.out_col * _DOUBLE)
+        args = CallArgs(comp)
+        args.out_buf.value = base + comp.out_col * _DOUBLE
+        status = comp.get_real(args.handle, args.out_vrs, args.n_out, args.out_buf)
         if status > 1:
             raise _status_failure(comp, "fmi2GetReal", status, 0.0, 0)
 
@@ -186,11 +206,14 @@ def run_steps(components: Sequence[ComponentStep], record: np.ndarray, times: np
     base = record.ctypes.data
     cells = (ctypes.c_double * record.size).from_address(base)
     jacobi = algorithm == JACOBI
-    plan = tuple(
-        (c, c.handle, c.set_real, c.do_step, c.get_real, ctypes.addressof(c.in_vrs), c.n_in,
-         c.in_col * _DOUBLE, tuple(c.links), ctypes.addressof(c.out_vrs), c.n_out,
-         c.out_col * _DOUBLE)
-        for c in components)
+    plan = []
+    for c in components:
+        a = CallArgs(c)
+        plan.append((c, a.handle, c.set_real, c.do_step, c.get_real, a.in_vrs, a.n_in,
+                     a.in_buf, c.in_col * _DOUBLE, tuple(c.links), a.out_vrs, a.n_out,
+                     a.out_buf, c.out_col * _DOUBLE, c.n_in > 0))
+    plan = tuple(plan)
+    t_arg, step_arg, no_set_prior = ctypes.c_double(), ctypes.c_double(step), ctypes.c_int(1)
     for obs in observers:
         obs.on_start(n_steps)
     tlist = times.tolist()
@@ -200,40 +223,45 @@ def run_steps(components: Sequence[ComponentStep], record: np.ndarray, times: np
             k_end = min(k_start + CHUNK_STEPS, n_steps)
             for k in range(k_start, k_end):
                 t = tlist[k]
+                t_arg.value = t
                 r0 = k * n_cols
                 row = base + k * row_bytes
                 row_next = row + row_bytes
                 if jacobi:
-                    for (comp, h, set_real, _ds, _gr, in_vrs, n_in, in_off, links, _ov, _no,
-                         _oo) in plan:
+                    for (comp, h, set_real, _ds, _gr, in_vrs, n_in, in_buf, in_off, links,
+                         _ov, _no, _ob, _oo, has_in) in plan:
                         for i, j in links:
                             cells[r0 + i] = cells[r0 + j]
-                        if n_in:
-                            status = set_real(h, in_vrs, n_in, row + in_off)
+                        if has_in:
+                            in_buf.value = row + in_off
+                            status = set_real(h, in_vrs, n_in, in_buf)
                             if status > 1:
                                 raise _status_failure(comp, "fmi2SetReal", status, t, k + 1)
                     for entry in plan:
-                        status = entry[3](entry[1], t, step, 1)
+                        status = entry[3](entry[1], t_arg, step_arg, no_set_prior)
                         if status > 1:
                             raise _status_failure(entry[0], "fmi2DoStep", status, t, k + 1)
-                    for (comp, h, _sr, _ds, get_real, _iv, _ni, _io, _l, out_vrs, n_out,
-                         out_off) in plan:
-                        status = get_real(h, out_vrs, n_out, row_next + out_off)
+                    for (comp, h, _sr, _ds, get_real, _iv, _ni, _ib, _io, _l, out_vrs, n_out,
+                         out_buf, out_off, _hi) in plan:
+                        out_buf.value = row_next + out_off
+                        status = get_real(h, out_vrs, n_out, out_buf)
                         if status > 1:
                             raise _status_failure(comp, "fmi2GetReal", status, t, k + 1)
                 else:
-                    for (comp, h, set_real, do_step, get_real, in_vrs, n_in, in_off, links,
-                         out_vrs, n_out, out_off) in plan:
+                    for (comp, h, set_real, do_step, get_real, in_vrs, n_in, in_buf, in_off,
+                         links, out_vrs, n_out, out_buf, out_off, has_in) in plan:
                         for i, j in links:
                             cells[r0 + i] = cells[r0 + j]
-                        if n_in:
-                            status = set_real(h, in_vrs, n_in, row + in_off)
+                        if has_in:
+                            in_buf.value = row + in_off
+                            status = set_real(h, in_vrs, n_in, in_buf)
                             if status > 1:
                                 raise _status_failure(comp, "fmi2SetReal", status, t, k + 1)
-                        status = do_step(h, t, step, 1)
+                        status = do_step(h, t_arg, step_arg, no_set_prior)
                         if status > 1:
                             raise _status_failure(comp, "fmi2DoStep", status, t, k + 1)
-                        status = get_real(h, out_vrs, n_out, row_next + out_off)
+                        out_buf.value = row_next + out_off
+                        status = get_real(h, out_vrs, n_out, out_buf)
                         if status > 1:
                             raise _status_failure(comp, "fmi2GetReal", status, t, k + 1)
                 if pace is not None:
@@ -279,20 +307,22 @@ def run_steps_profiled(components: Sequence[ComponentStep], record: np.ndarray,
     cells = (ctypes.c_double * record.size).from_address(base)
     n_steps = len(times) - 1
     tlist = times.tolist()
+    args = [CallArgs(c) for c in components]
+    t_arg, step_arg, no_set_prior = ctypes.c_double(), ctypes.c_double(step), ctypes.c_int(1)
     for k in range(n_steps):
-        t = tlist[k]
+        t_arg.value = tlist[k]
         r0 = k * n_cols
-        for c in components:
+        for c, a in zip(components, args, strict=True):
             for i, j in c.links:
                 cells[r0 + i] = cells[r0 + j]
+            a.in_buf.value = base + (r0 + c.in_col) * _DOUBLE
+            a.out_buf.value = base + (r0 + n_cols + c.out_col) * _DOUBLE
             t0 = clock()
-            c.set_real(c.handle, ctypes.addressof(c.in_vrs), c.n_in,
-                       base + (r0 + c.in_col) * _DOUBLE)
+            c.set_real(a.handle, a.in_vrs, a.n_in, a.in_buf)
             t1 = clock()
-            c.do_step(c.handle, t, step, 1)
+            c.do_step(a.handle, t_arg, step_arg, no_set_prior)
             t2 = clock()
-            c.get_real(c.handle, ctypes.addressof(c.out_vrs), c.n_out,
-                       base + (r0 + n_cols + c.out_col) * _DOUBLE)
+            c.get_real(a.handle, a.out_vrs, a.n_out, a.out_buf)
             t3 = clock()
             prof.do_step += t2 - t1
             prof.other_fmi += (t1 - t0) + (t3 - t2)

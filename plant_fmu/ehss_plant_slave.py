@@ -4,9 +4,12 @@ The physics lives in the bundled plain package ``ehss_plant_core`` (a build-time
 ``plant_fmu/parameters.py``, ``physics.py``, ``sensors.py``); this script only maps FMI
 variables onto it. Interface: ``shared/INTERFACES.md``; numerics: ``docs/plant.md``.
 
-What it shares with ``EhssController`` (fast fmi2GetReal/fmi2SetReal, units and
-``<UnitDefinitions>``, recording an error without raising) is ``SlaveSupport``, the
-bundled copy ``ehss_plant_core.slave_support`` of ``plant_fmu/shim/slave_support.py``.
+What it shares with ``EhssController`` (the exchange table the FMU binary reads and
+writes directly, fast fmi2GetReal/fmi2SetReal of the parameters, units and
+``<UnitDefinitions>``, recording an error without raising) is ``SlaveSupport`` and
+``ExchangeTable``, the bundled copy ``ehss_plant_core.slave_support`` of
+``plant_fmu/shim/slave_support.py``. The inputs ``u``, ``F_ext`` and every output live in
+the exchange table; ``do_step`` reads the inputs from it and writes all outputs into it.
 Errors are never raised (pythonfmu would turn them into fmi2Fatal and destroy the
 instance): ``do_step`` returns False and the status shim compiled into the FMU binary
 (``plant_fmu/shim``) reports fmi2Error, as it does after fmi2ExitInitializationMode when
@@ -15,7 +18,7 @@ instance): ``do_step`` returns False and the status shim compiled into the FMU b
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import struct
 from typing import Any
 
 from ehss_plant_core.parameters import (
@@ -25,7 +28,7 @@ from ehss_plant_core.parameters import (
 )
 from ehss_plant_core.physics import HydraulicPlant
 from ehss_plant_core.sensors import SensorModel
-from ehss_plant_core.slave_support import SlaveSupport
+from ehss_plant_core.slave_support import ERROR_INTERNAL, ExchangeTable, SlaveSupport
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real
 from pythonfmu.enums import Fmi2Status
 
@@ -49,22 +52,12 @@ OUTPUTS: tuple[tuple[str, str, str, str], ...] = (
 )
 
 
-#: Output name -> function of the slave returning that output's getter (see OUTPUTS).
-_OUTPUT_GETTERS: dict[str, Callable[[EhssPlant], Callable[[], float]]] = {
-    "x": lambda s: lambda: s._plant.x,
-    "v": lambda s: lambda: s._plant.v,
-    "a": lambda s: lambda: s._plant.a,
-    "p1": lambda s: lambda: s._plant.p1,
-    "p2": lambda s: lambda: s._plant.p2,
-    "pL": lambda s: lambda: s._plant.pL,
-    "q1": lambda s: lambda: s._plant.q1,
-    "q2": lambda s: lambda: s._plant.q2,
-    "xv": lambda s: lambda: s._plant.xv,
-    "F_spring": lambda s: lambda: s._plant.F_spring,
-    "x_meas": lambda s: lambda: s._sensors.x_meas,
-    "p1_meas": lambda s: lambda: s._sensors.p1_meas,
-    "p2_meas": lambda s: lambda: s._sensors.p2_meas,
-}
+#: The inputs, first in the exchange table (then the outputs, in OUTPUTS order).
+INPUTS: tuple[str, ...] = ("u", "F_ext")
+#: Packs the outputs, in OUTPUTS order, into the exchange table after the inputs.
+_PACK_OUTPUTS = struct.Struct(f"{len(OUTPUTS)}d").pack_into
+_OUTPUTS_OFFSET = len(INPUTS) * 8  # bytes
+
 
 class EhssPlant(SlaveSupport, Fmi2Slave):
     """Valve-controlled single-rod cylinder of Yang et al. (Eqs. 1, 2, 5), RK4 inside."""
@@ -81,39 +74,41 @@ class EhssPlant(SlaveSupport, Fmi2Slave):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         defaults = PlantParameters()
-        self.u = 0.0
-        self.F_ext = 0.0
+        self._exchange = ExchangeTable((*INPUTS, *(name for name, *_ in OUTPUTS)))
+        self._values = self._exchange.array
         for name, value in defaults.as_dict().items():
             setattr(self, name, value)
         self._plant = HydraulicPlant(defaults)
         self._sensors = SensorModel(defaults.x_res, defaults.x_noise, defaults.p_res,
                                     defaults.p_noise, defaults.seed)
         self._sensors.sample(self._plant.x, self._plant.p1, self._plant.p2)
+        self._publish()
         self._initialized = False
         self._start_time = 0.0
         self.plant_error = ERROR_NONE
         self._error_message = ""
 
-        # inputs and parameters: plain attributes (C-level getattr/setattr accessors)
+        # inputs and outputs: in the exchange table; parameters: plain attributes
+        table = self._exchange
         self.register_variable(Real("u", causality=Fmi2Causality.input,
                                     variability=Fmi2Variability.continuous, start=0.0,
                                     description="valve command voltage",
-                                    **self.attribute_access("u")))
+                                    **table.accessors("u")))
         self.register_variable(Real(
             "F_ext", causality=Fmi2Causality.input,
             variability=Fmi2Variability.continuous, start=0.0,
             description="external load force, positive opposes extension (F_L of Eq. 1)",
-            **self.attribute_access("F_ext")))
-        for name, _unit, text, owner in OUTPUTS:
+            **table.accessors("F_ext")))
+        for name, _unit, text, _owner in OUTPUTS:
             self.register_variable(Real(
                 name, causality=Fmi2Causality.output,
                 variability=Fmi2Variability.continuous, initial=Fmi2Initial.exact,
-                description=text, getter=self._output_getter(owner, name)))
+                description=text, **table.accessors(name)))
         self.register_variable(Integer(
             "plant_error", causality=Fmi2Causality.local, variability=Fmi2Variability.discrete,
             initial=Fmi2Initial.exact, start=ERROR_NONE,
             description="0: no error; 1: non-physical parameter; 2: NaN/inf input or state, "
-                        "or a step size <= 0"))
+                        f"or a step size <= 0; {ERROR_INTERNAL}: internal error (see the log)"))
         for name, (_unit, text) in PARAMETER_INFO.items():
             if name == "seed":
                 self.register_variable(Integer(name, causality=Fmi2Causality.parameter,
@@ -124,16 +119,19 @@ class EhssPlant(SlaveSupport, Fmi2Slave):
                                             variability=Fmi2Variability.fixed,
                                             description=text, **self.attribute_access(name)))
         self.index_reals(Real)  # the fast fmi2GetReal / fmi2SetReal (slave_support)
+        self.attach_exchange(table)  # when the FMU binary is the status shim
 
-    def _output_getter(self, owner: str, name: str) -> Any:
-        """Getter reading ``name`` from the current plant or sensor object.
+    def _publish(self) -> None:
+        """Write every output of the current plant and sensors into the exchange table.
 
-        One lambda per output with the attribute name written out (no ``getattr`` call per
-        read: fmi2GetReal calls it for every value reference). The plant's derived outputs
-        ``a``, ``q1``, ``q2``, ``F_spring`` are evaluated once per step, on the first read
-        after the step (:class:`HydraulicPlant` caches them); ``pL`` is p1 - eps p2.
-        """
-        return _OUTPUT_GETTERS[name](self)
+        Called after each change of state (construction, exit of initialisation, doStep,
+        fmi2SetFMUstate). The derived outputs ``a``, ``q1``, ``q2``, ``F_spring`` cost one
+        right-hand-side evaluation (:class:`HydraulicPlant` computes them together)."""
+        plant, sensors = self._plant, self._sensors
+        a, q1, q2, fs = plant.derived_outputs()
+        _PACK_OUTPUTS(self._values, _OUTPUTS_OFFSET, plant.x, plant.v, a, plant.p1,
+                      plant.p2, plant.pL, q1, q2, plant.xv, fs,
+                      sensors.x_meas, sensors.p1_meas, sensors.p2_meas)
 
     # -- FMI life cycle ------------------------------------------------------------------
     def exit_initialization_mode(self) -> None:
@@ -150,6 +148,7 @@ class EhssPlant(SlaveSupport, Fmi2Slave):
         self._sensors = SensorModel(params.x_res, params.x_noise, params.p_res,
                                     params.p_noise, params.seed)
         self._sensors.sample(self._plant.x, self._plant.p1, self._plant.p2)
+        self._publish()
         self._initialized = True
 
     def setup_experiment(self, start_time: float, stop_time: float | None,
@@ -164,12 +163,14 @@ class EhssPlant(SlaveSupport, Fmi2Slave):
             self.log(f"{self._error_message} (no step taken)", Fmi2Status.error)
             return False
         plant = self._plant
+        values = self._values
         try:
-            plant.advance(current_time, step_size, self.u, self.F_ext)
+            plant.advance(current_time, step_size, values[0], values[1])  # u, F_ext
         except ValueError as err:  # NonFiniteError, or a step size <= 0
             self.fail(ERROR_NON_FINITE, f"EhssPlant: {err}", Fmi2Status.error)
             return False
         self._sensors.sample(plant.x, plant.p1, plant.p2)
+        self._publish()
         return True
 
     # -- FMU state -----------------------------------------------------------------------
@@ -177,8 +178,8 @@ class EhssPlant(SlaveSupport, Fmi2Slave):
         """Complete internal state: parameters, inputs, plant state and clock, PRNG."""
         plant = self._plant
         return {
-            "variables": {name: getattr(self, name) for name in ("u", "F_ext",
-                                                                  *PARAMETER_INFO)},
+            "variables": {**{name: self._values[i] for i, name in enumerate(INPUTS)},
+                          **{name: getattr(self, name) for name in PARAMETER_INFO}},
             "active_parameters": plant.params.as_dict(),
             "plant": [plant.t, *plant.state, plant.u, plant.F_ext],
             "sensors": self._sensors.get_state(),
@@ -189,7 +190,10 @@ class EhssPlant(SlaveSupport, Fmi2Slave):
     def _set_fmu_state(self, state: dict[str, Any]) -> None:
         """Restore a state from :meth:`_get_fmu_state` (continues bit for bit)."""
         for name, value in state["variables"].items():
-            setattr(self, name, value)
+            if name in INPUTS:
+                self._values[INPUTS.index(name)] = value
+            else:
+                setattr(self, name, value)
         active = state["active_parameters"]
         if active != self._plant.params.as_dict():
             params = PlantParameters(**active)
@@ -202,4 +206,5 @@ class EhssPlant(SlaveSupport, Fmi2Slave):
         self._sensors.set_state(state["sensors"])
         self._initialized = bool(state["initialized"])
         self.plant_error, self._error_message = state["error"]
+        self._publish()
 

@@ -179,10 +179,10 @@ def make_rhs(p: PlantParameters) -> RHS:
 # t_spring_on < t_spring_off; otherwise fs <= 0 or NaN in every stage, which make_rhs
 # discards too). The static valve's ``cq = kq*xe`` and spool sign are per step constants.
 
-#: One evaluation of the right-hand side, Eqs. (2), (5), (1) (docs/plant.md "Right-hand
-#: side", items 1-6), at stage time {t}, state ({x}, {v}, {p1}, {p2}) with ``cq`` = kq*xe
-#: and the spool-sign test {pos}; it assigns the stage derivatives {a}, {dp1}, {dp2}.
-_RHS_STAGE = """\
+#: Eq. (2) at stage state ({p1}, {p2}) with the spool-sign test {pos}: the drops across
+#: the two metering edges and their signed regularised roots r1, r2 (docs/plant.md,
+#: "Right-hand side", items 1-2). Shared by :data:`_RHS_STAGE` and :data:`_OUTPUT_STAGE`.
+_ROOTS = """\
 # Eq. (2): drops across the two metering edges with the spool sign, signed regularised roots
 if {pos}:
     dr1 = ps - {p1}
@@ -204,6 +204,12 @@ elif dr2 <= -dp_lam:
 else:
     z = dr2 * lam_inv
     r2 = sq_lam * z * (5.0 - z * z) * 0.25
+"""
+
+#: One evaluation of the right-hand side, Eqs. (2), (5), (1) (docs/plant.md "Right-hand
+#: side", items 1-6), at stage time {t}, state ({x}, {v}, {p1}, {p2}) with ``cq`` = kq*xe
+#: and the spool-sign test {pos}; it assigns the stage derivatives {a}, {dp1}, {dp2}.
+_RHS_STAGE = _ROOTS + """\
 # Eq. (5), second line sign-corrected: pressure rates (q1 = cq r1, q2 = cq r2), cavitation
 leak = Ci * ({p1} - {p2})
 {dp1} = beta * (cq * r1 - leak - Ce * {p1} - A1 * {v}) / (V10 + A1 * {x})
@@ -231,6 +237,35 @@ elif {x} < x_min:
 {a} = F * m_inv
 """
 
+#: The end-of-step outputs (docs/plant.md, advance 8): the same right-hand side at time
+#: {t} and state ({x}, {v}, {p1}, {p2}), without the pressure rates, with the valve flows
+#: ``q1``, ``q2`` (Eq. 2) and the spring force ``fs`` (0 when it does not pull), as
+#: :func:`make_rhs` with ``full=True`` computes them; it assigns {a}.
+_OUTPUT_STAGE = _ROOTS + """\
+q1 = cq * r1
+q2 = cq * r2
+# Eq. (1): force balance, smoothed Coulomb friction, tension spring, end stops
+F = A1 * {p1} - A2 * {p2} - k * {x} - B * {v} - F_ext
+if friction:
+    F -= F_c * tanh({v} * vc_inv)
+fs = 0.0
+if spring and t_on <= {t} < t_off:
+    fs = k_spring * ({x} - x_spring0) + F_spring0
+    if fs > 0.0:
+        F -= fs
+    else:
+        fs = 0.0
+if {x} > x_max:
+    fst = k_stop * ({x} - x_max) + c_stop * {v}
+    if fst > 0.0:
+        F -= fst
+elif {x} < x_min:
+    fst = k_stop * (x_min - {x}) - c_stop * {v}
+    if fst > 0.0:
+        F += fst
+{a} = F * m_inv
+"""
+
 #: Constants the steppers read (closure cells), in the order of :func:`_make_steppers`.
 _STEPPER_CONSTANTS = (
     "A1", "A2", "m_inv", "B", "k", "F_c", "vc_inv", "ps", "p0", "beta", "Ci", "Ce", "V10",
@@ -241,8 +276,9 @@ _STEPPER_CONSTANTS = (
 #: The two steppers; ``{stage...}`` are replaced by :data:`_RHS_STAGE` for that stage.
 _STEPPER_TEMPLATE = '''\
 def _factory({constants}):
-    def static_step(t, n, hs, x, v, p1, p2, xe, F_ext):
-        """n RK4 substeps of hs (s) with the static spool opening xe (m): docs/plant.md 5."""
+    def static_step(t, n, hs, x, v, p1, p2, xe, F_ext, t_end):
+        """n RK4 substeps of hs (s) with the static spool opening xe (m): docs/plant.md 5;
+        then the outputs at t_end (advance 8)."""
         hh = 0.5 * hs
         hs6 = hs / 6.0
         cq = kq * xe
@@ -275,10 +311,12 @@ def _factory({constants}):
                 p1 = p0
             if p2 < p0:
                 p2 = p0
-        return x, v, p1, p2
+{outputs}
+        return x, v, p1, p2, a, q1, q2, fs
 
-    def spool_step(t, n, hs, x, v, p1, p2, xv, vxv, xc, F_ext):
-        """n RK4 substeps over six states, second-order spool towards xc (m): docs/plant.md 6."""
+    def spool_step(t, n, hs, x, v, p1, p2, xv, vxv, xc, F_ext, t_end):
+        """n RK4 substeps over six states, second-order spool towards xc (m): docs/plant.md 6;
+        then the outputs at t_end (advance 8)."""
         hh = 0.5 * hs
         hs6 = hs / 6.0
         for i in range(n):
@@ -337,7 +375,10 @@ def _factory({constants}):
                 xv = -lim
                 if vxv < 0.0:
                     vxv = 0.0
-        return x, v, p1, p2, xv, vxv
+        xe = lim if xv > lim else (-lim if xv < -lim else xv)
+        cq = kq * xe
+{outputs}
+        return x, v, p1, p2, xv, vxv, a, q1, q2, fs
 
     return static_step, spool_step
 '''
@@ -352,10 +393,18 @@ def _stage_source(k: int, pos: str) -> str:
     return textwrap.indent(body, " " * 12).rstrip("\n")
 
 
+def _outputs_source(pos: str) -> str:
+    """:data:`_OUTPUT_STAGE` at the end state and ``t_end``, indented for the stepper."""
+    body = _OUTPUT_STAGE.format(t="t_end", x="x", v="v", p1="p1", p2="p2", pos=pos, a="a")
+    return textwrap.indent(body, " " * 8).rstrip("\n")
+
+
 def _stepper_source() -> str:
     """Python source of ``_factory``, which returns ``(static_step, spool_step)``."""
     static = {f"stage{k}": _stage_source(k, "pos") for k in range(1, 5)}
+    static["outputs"] = _outputs_source("pos")
     spool = {f"stage{k}": _stage_source(k, "xe >= 0.0") for k in range(1, 5)}
+    spool["outputs"] = _outputs_source("xe >= 0.0")
     head, tail = _STEPPER_TEMPLATE.split("    def spool_step", 1)
     return (head.format(constants=", ".join(_STEPPER_CONSTANTS), **static)
             + "    def spool_step" + tail.format(**spool))
@@ -558,11 +607,13 @@ class HydraulicPlant:
         self.last_substeps = n
         hs = h / n
         # RK4 substeps with the right-hand side inlined (_make_steppers; docs/plant.md 5, 6)
+        t_end = t + h
         if self._static:
-            x, v, p1, p2 = self._static_step(t, n, hs, x, v, p1, p2, xv, F_ext)
+            x, v, p1, p2, a, q1, q2, fs = self._static_step(t, n, hs, x, v, p1, p2, xv, F_ext,
+                                                            t_end)
         else:
-            x, v, p1, p2, xv, vxv = self._spool_step(t, n, hs, x, v, p1, p2, self.xv,
-                                                     self.vxv, xc, F_ext)
+            x, v, p1, p2, xv, vxv, a, q1, q2, fs = self._spool_step(
+                t, n, hs, x, v, p1, p2, self.xv, self.vxv, xc, F_ext, t_end)
         total = x + v + p1 + p2 + xv + vxv
         if total - total != 0.0:
             for name, value in zip(STATE_NAMES, (x, v, p1, p2, xv, vxv), strict=True):
@@ -574,10 +625,14 @@ class HydraulicPlant:
         self.p2 = p2
         self.xv = xv
         self.vxv = vxv
-        self.t = t + h
+        self.t = t_end
         self.u = u
         self.F_ext = F_ext
-        self._dirty = True
+        self._a = a  # the outputs at the end state (as _refresh would compute them)
+        self._q1 = q1
+        self._q2 = q2
+        self._fs = fs
+        self._dirty = False
 
     # ----------------------------------------------------------------------------------
     def _refresh(self) -> None:
@@ -587,6 +642,13 @@ class HydraulicPlant:
                                         self.F_ext, True)
         self._a, self._q1, self._q2, self._fs = a, q1, q2, fs
         self._dirty = False
+
+    def derived_outputs(self) -> tuple[float, float, float, float]:
+        """``(a, q1, q2, F_spring)`` at the current state in one call (the properties
+        below, without a property call and dirty test each)."""
+        if self._dirty:
+            self._refresh()
+        return self._a, self._q1, self._q2, self._fs
 
     @property
     def a(self) -> float:

@@ -206,7 +206,9 @@ def test_each_fmu_bundles_and_imports_its_own_copy(fixture: str, core: str, slav
         sources = {n: fmu.read(n).decode() for n in fmu.namelist()
                    if n == f"resources/{slave}" or n.startswith(f"resources/{core}/")}
     assert not any(n.endswith("unit_definitions.py") for n in sources)
-    assert f"from {core}.slave_support import SlaveSupport" in sources[f"resources/{slave}"]
+    assert any(isinstance(node, ast.ImportFrom) and node.module == f"{core}.slave_support"
+               and "SlaveSupport" in {alias.name for alias in node.names}
+               for node in ast.walk(ast.parse(sources[f"resources/{slave}"])))
     for name, text in sources.items():
         for node in ast.walk(ast.parse(text)):
             if isinstance(node, ast.ImportFrom) and node.level == 0:

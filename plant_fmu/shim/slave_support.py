@@ -18,13 +18,23 @@ imports only its bundled copy (docs/ARCHITECTURE.md, "FMU self-containment").
     exception into fmi2Fatal and destroys the instance); the status shim
     (``plant_fmu/shim/ehss_status_shim.c``) then reports fmi2Error.
 
+* :class:`ExchangeTable`: the continuous Real inputs and outputs of a slave in one C
+  array of doubles. The FMU's linux64 binary (the status shim, item 2 of
+  ``ehss_status_shim.c``) reads and writes it directly for fmi2GetReal / fmi2SetReal and
+  calls the slave's doStep through a ctypes callback, so the hot 1 ms exchange does not
+  pay pythonfmu's fixed cost per FMI call (:meth:`SlaveSupport.attach_exchange`).
+
 * :func:`add_units`, the model-description part on its own.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Mapping
+import ctypes
+import os
+import sys
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from functools import partial
+from pathlib import Path
 from typing import Any
 from xml.etree.ElementTree import Element, SubElement
 
@@ -101,6 +111,91 @@ def add_units(root: Element, units: Mapping[str, str]) -> Element:
     position = list(root).index(cosim) + 1 if cosim is not None else 0
     root.insert(position, unit_definitions_element(used))
     return root
+
+
+#: Bit a step callback ORs into its fmi2Status when log messages are queued
+#: (``EHSS_STEP_FLUSH_LOGS`` of ``ehss_status_shim.c``): the shim then has pythonfmu deliver
+#: them.
+STEP_FLUSH_LOGS = 0x100
+#: fmi2Status codes the step callback returns.
+FMI2_OK, FMI2_ERROR = 0, 3
+#: C type of the step callback: ``int step(double t, double h, int no_set_prior)``.
+STEP_CALLBACK = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_double, ctypes.c_double, ctypes.c_int)
+
+#: Error-variable code of an exception escaping ``do_step`` (a bug, never by design).
+ERROR_INTERNAL = 9
+
+
+class ExchangeTable:
+    """Storage of a slave's continuous Real inputs and outputs: one C array of doubles.
+
+    ``array[slot[name]]`` holds the value of variable ``name`` (SI units). The slave
+    registers those variables with :meth:`accessors` (pythonfmu's getters and setters then
+    read and write the array), reads its inputs from the array and writes its outputs
+    into it. Attached to the FMU binary (:meth:`attach`), the host's fmi2GetReal /
+    fmi2SetReal of these variables and fmi2DoStep no longer enter pythonfmu.
+    """
+
+    def __init__(self, names: Sequence[str]) -> None:
+        self.names: tuple[str, ...] = tuple(names)
+        self.slot: dict[str, int] = {name: i for i, name in enumerate(self.names)}
+        if len(self.slot) != len(self.names):
+            raise ValueError(f"duplicate names in {self.names}")
+        self.array = (ctypes.c_double * len(self.names))()
+        self.attached = False
+        self._keep: tuple[Any, ...] = ()  # what the C side points to while attached
+
+    def accessors(self, name: str) -> dict[str, Any]:
+        """``getter`` and ``setter`` keyword arguments (pythonfmu's ``Real``) of ``name``."""
+        index = self.slot[name]
+        return {"getter": partial(self.array.__getitem__, index),
+                "setter": partial(self.array.__setitem__, index)}
+
+    def attach(self, binary: Path, value_references: Mapping[str, int],
+               step: Callable[[float, float, int], int]) -> bool:
+        """Hand the table and ``step`` to the FMU binary ``binary`` if it is the status shim
+        that is instantiating this slave right now; True when attached.
+
+        ``binary`` is only looked up among the libraries already loaded
+        (``RTLD_NOLOAD``): a host that loaded pythonfmu's library itself, or a platform
+        without the shim, leaves the slave on pythonfmu's path (False). ``step(t, h,
+        no_set_prior)`` returns an fmi2Status, | :data:`STEP_FLUSH_LOGS` when the slave
+        queued log messages; it must not raise (ctypes would report fmi2OK).
+        """
+        mode = getattr(os, "RTLD_NOLOAD", 0)
+        if not mode or not binary.is_file():
+            return False
+        try:
+            library = ctypes.CDLL(str(binary), mode=mode | os.RTLD_NOW)
+        except OSError:  # not loaded by the host: not the binary instantiating us
+            return False
+        try:
+            attach = library.ehss_shim_attach
+        except AttributeError:  # pythonfmu's own library: no fast exchange
+            return False
+        finally:
+            _release(library)
+        n_vr = max(value_references.values(), default=-1) + 1
+        slots = (ctypes.c_int32 * n_vr)(*([-1] * n_vr))
+        for name, vr in value_references.items():
+            slots[vr] = self.slot[name]
+        callback = STEP_CALLBACK(step)
+        attach.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_uint32, STEP_CALLBACK]
+        attach.restype = ctypes.c_int
+        self.attached = bool(attach(ctypes.addressof(self.array), ctypes.addressof(slots),
+                                    n_vr, callback))
+        self._keep = (slots, callback) if self.attached else ()
+        return self.attached
+
+
+def _release(library: ctypes.CDLL) -> None:
+    """Drop the reference ``ctypes.CDLL`` took on an already loaded library (the host's
+    own keeps it loaded; without this, fmi2FreeInstance could never unload the FMU)."""
+    import _ctypes
+
+    dlclose = getattr(_ctypes, "dlclose", None)
+    if dlclose is not None and sys.platform != "win32":
+        dlclose(library._handle)
 
 
 class SlaveSupport:
@@ -187,6 +282,45 @@ class SlaveSupport:
                 super().set_real([vr], [value])  # type: ignore[misc]
             else:
                 setter(value)
+
+    def attach_exchange(self, table: ExchangeTable) -> bool:
+        """Attach ``table`` (registered variables) and :meth:`_exchange_step` to the FMU
+        binary instantiating this slave (:meth:`ExchangeTable.attach`); True if attached.
+
+        The binary is ``<resources>/../binaries/linux64/<class name>.so``; without
+        resources (a slave built outside an FMU, as at build time) nothing is attached.
+        """
+        resources = getattr(self, "resources", None)
+        if not resources or not sys.platform.startswith("linux"):
+            return False
+        binary = (Path(resources).parent / "binaries" / "linux64"
+                  / f"{type(self).__name__}.so")
+        vrs = {var.name: vr for vr, var in self.vars.items() if var.name in table.slot}
+        if len(vrs) != len(table.slot):
+            raise ValueError(f"unregistered exchange variables: "
+                             f"{sorted(set(table.slot) - set(vrs))}")
+        if not table.attach(binary, vrs, self._exchange_step):
+            return False
+        from pythonfmu.enums import Fmi2Status
+
+        self.log(f"{type(self).__name__}: fast exchange attached ({len(vrs)} Real inputs "
+                 "and outputs, doStep without pythonfmu)", Fmi2Status.ok)
+        return True
+
+    def _exchange_step(self, current_time: float, step_size: float, _no_set_prior: int) -> int:
+        """doStep as the status shim calls it: the slave's ``do_step``, its result as an
+        fmi2Status (False: fmi2Error), | STEP_FLUSH_LOGS when messages are queued. An
+        exception (a bug) is logged as fmi2Error: a raise here would read as fmi2OK."""
+        try:
+            ok = self.do_step(current_time, step_size)  # type: ignore[attr-defined]
+        except BaseException as exc:  # noqa: BLE001 - see docstring
+            from pythonfmu.enums import Fmi2Status
+
+            self.fail(ERROR_INTERNAL, f"{type(self).__name__}: internal error in doStep: "
+                      f"{exc!r}", Fmi2Status.error)
+            ok = False
+        status = FMI2_OK if ok else FMI2_ERROR
+        return status | STEP_FLUSH_LOGS if self.log_queue else status  # type: ignore[attr-defined]
 
     def to_xml(self, model_options: dict[str, str] | None = None) -> Element:
         """pythonfmu's model description plus units and ``<UnitDefinitions>``."""
