@@ -86,36 +86,48 @@ def _open(fmu: Path, model: str) -> tuple:
     return slave, vr
 
 
-def bench_fmu(fmu: Path, h_max: float, steps: int) -> tuple[float, float, float]:
-    """Median us of fmi2DoStep alone, of a feedback exchange (setReal u, doStep, getReal
+def bench_fmu(fmu: Path, h_max: float, steps: int) -> tuple[float, float, float, float]:
+    """Median us of fmi2DoStep alone through fmpy's ``FMU2Slave.doStep`` (even steps) and
+    as a raw call of the C function fmpy loaded (odd steps, as ``orchestration`` calls
+    it: untyped, arguments built once), of a feedback exchange (setReal u, doStep, getReal
     x_meas) and of getReal of all 13 outputs after a step."""
+    import ctypes
+
     slave, vr = _open(fmu, "EhssPlant")
     slave.setReal([vr["h_max"]], [h_max])
     slave.exitInitializationMode()
     u_ref, x_ref = [vr["u"]], [vr["x_meas"]]
     all_refs = [vr[name] for name in OUTPUTS]
     do_step, set_real, get_real = slave.doStep, slave.setReal, slave.getReal
+    raw_step = ctypes.PYFUNCTYPE(ctypes.c_int)(
+        ctypes.cast(slave.dll.fmi2DoStep, ctypes.c_void_p).value)
+    handle, h_arg, t_arg, flag = (ctypes.c_void_p(slave.component), ctypes.c_double(DT),
+                                  ctypes.c_double(), ctypes.c_int(1))
     clock = time.perf_counter
-    step_costs, exchange_costs, read_costs = [], [], []
+    step_costs, raw_costs, exchange_costs, read_costs = [], [], [], []
     x = get_real(x_ref)[0]
     for i in range(steps):
         t = i * DT
+        t_arg.value = t
         t0 = clock()
         set_real(u_ref, [KP * (reference(t) - x)])
         t1 = clock()
-        do_step(t, DT)
+        if i % 2:
+            raw_step(handle, t_arg, h_arg, flag)
+        else:
+            do_step(t, DT)
         t2 = clock()
         x = get_real(x_ref)[0]
         t3 = clock()
         get_real(all_refs)
         t4 = clock()
-        step_costs.append(t2 - t1)
+        (raw_costs if i % 2 else step_costs).append(t2 - t1)
         exchange_costs.append(t3 - t0)
         read_costs.append(t4 - t3)
     slave.terminate()
     slave.freeInstance()
-    return (statistics.median(step_costs) * 1e6, statistics.median(exchange_costs) * 1e6,
-            statistics.median(read_costs) * 1e6)
+    return (statistics.median(step_costs) * 1e6, statistics.median(raw_costs) * 1e6,
+            statistics.median(exchange_costs) * 1e6, statistics.median(read_costs) * 1e6)
 
 
 def build_trivial_fmu(dest_dir: Path) -> Path:
@@ -166,11 +178,12 @@ def main() -> None:
             print(f"baseline: trivial pythonfmu slave (y = u) fmpy doStep {trivial:6.1f} us")
         for h_max in args.h_max:
             phys, n = bench_physics(h_max, args.steps)
-            step, exchange, read = bench_fmu(fmu, h_max, args.steps)
+            step, raw, exchange, read = bench_fmu(fmu, h_max, args.steps)
             tag = " (default)" if h_max == PlantParameters().h_max else ""
             ratio = f" (= {step / trivial:.1f} x trivial)" if trivial else ""
             print(f"h_max = {h_max:.1e} s{tag}: mean substeps {n:.2f}; "
                   f"physics advance {phys:6.1f} us; fmpy doStep {step:6.1f} us{ratio}; "
+                  f"raw fmi2DoStep {raw:6.1f} us; "
                   f"setReal+doStep+getReal {exchange:6.1f} us; "
                   f"getReal of all 13 outputs {read:6.1f} us")
 
