@@ -19,7 +19,7 @@ from plant_fmu.shim import bundle_slave_support, install_status_shim
 HERE = Path(__file__).resolve().parent
 SLAVE_SCRIPT = HERE / "ehss_plant_slave.py"
 CORE_PACKAGE = "ehss_plant_core"
-CORE_MODULES = ("parameters.py", "physics.py", "sensors.py")
+CORE_MODULES = ("parameters.py", "physics.py", "rk4_steppers.py", "sensors.py")
 #: Integer local variable the status shim reads after fmi2ExitInitializationMode.
 ERROR_VARIABLE = "plant_error"
 

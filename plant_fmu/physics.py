@@ -16,20 +16,20 @@ The exact numerics (regularisations, order of operations, RK4 substep rule) are 
 in docs/plant.md so that the C replica in ``plant_fmu/native`` can match them.
 
 Speed: :meth:`HydraulicPlant.advance` does not call :func:`make_rhs`'s function; it runs
-RK4 steppers generated once at import from one source of the right-hand side
-(:data:`_RHS_STAGE`), inlined into the four stages (no call, tuple or lookup per stage), with
-the same floating-point operations in the same order, so the numbers are bit for bit those
-of ``make_rhs`` (tests/test_plant_hotpath.py compares both with a plain reference).
+RK4 steppers generated from one source of the right-hand side
+(:data:`.rk4_steppers.RHS_STAGE`), inlined into the four stages (no call, tuple or lookup per
+stage) and specialised to the parameter set, with the same floating-point operations in the
+same order, so the numbers are bit for bit those of ``make_rhs``
+(tests/test_plant_hotpath.py compares both with a plain reference).
 """
 
 from __future__ import annotations
 
-import linecache
 import math
-import textwrap
 from collections.abc import Callable, Sequence
 
 from .parameters import PlantParameters
+from .rk4_steppers import MAX_SUBSTEPS, RK4_STABLE_HL, make_steppers
 
 __all__ = ["MAX_SUBSTEPS", "RK4_STABLE_HL", "STATE_NAMES", "HydraulicPlant", "NonFiniteError",
            "make_rhs", "stiff_substeps", "substeps"]
@@ -50,12 +50,6 @@ def substeps(h: float, h_max: float) -> int:
     """Number n of equal RK4 substeps for a step h (s): ceil(h/h_max - 1e-9), at least 1."""
     n = math.ceil(h / h_max - 1e-9)
     return n if n > 1 else 1
-
-
-#: RK4's stability bound used on the real axis (the exact limit is about 2.785).
-RK4_STABLE_HL = 2.0
-#: Largest number of substeps per step (a cap against a runaway stiffness estimate).
-MAX_SUBSTEPS = 10000
 
 
 def stiff_substeps(h: float, lam: float) -> int:
@@ -86,7 +80,8 @@ def make_rhs(p: PlantParameters) -> RHS:
     of Eq. (2) (m3/s, q2 positive out of chamber 2) and the spring force (N).
     Parameters are bound as closure constants so the hot path does no attribute lookups.
     Used by :meth:`HydraulicPlant.derivatives` and for the end-of-step outputs;
-    :meth:`HydraulicPlant.advance` runs the same operations inlined (:func:`_make_steppers`).
+    :meth:`HydraulicPlant.advance` runs the same operations inlined
+    (:func:`.rk4_steppers.make_steppers`).
     """
     A1, A2, m_inv = p.A1, p.A2, 1.0 / p.m
     B, k, F_c = p.B, p.k, p.F_c
@@ -164,291 +159,9 @@ def make_rhs(p: PlantParameters) -> RHS:
 
 
 # ------------------------------------------------------------------------------------------
-# The RK4 hot path: the right-hand side inlined into the substep loop.
-#
-# A Python call of ``rhs`` (argument passing, a result tuple and its unpacking) costs about
-# as much as a third of the right-hand side itself, and :meth:`HydraulicPlant.advance`
-# evaluates it four times per substep. The steppers below therefore inline the right-hand
-# side into the four RK4 stages. Its source is written once, in :data:`_RHS_STAGE`, with the
-# very floating-point operations of :func:`make_rhs` in the same order (so results are bit
-# for bit those of ``make_rhs``; tests/test_plant_hotpath.py checks both against a plain
-# reference implementation); :func:`_make_steppers` substitutes each stage's variable names
-# and compiles the two steppers once at import. Branch decisions that cannot depend on the
-# state are taken once per parameter set: ``friction`` (F_c > 0) and ``spring`` (the
-# tension spring can be non-zero at all: k_spring != 0 or F_spring0 > 0, and
-# t_spring_on < t_spring_off; otherwise fs <= 0 or NaN in every stage, which make_rhs
-# discards too). The static valve's ``cq = kq*xe`` and spool sign are per step constants.
-
-#: Eq. (2) at stage state ({p1}, {p2}) with the spool-sign test {pos}: the drops across
-#: the two metering edges and their signed regularised roots r1, r2 (docs/plant.md,
-#: "Right-hand side", items 1-2). Shared by :data:`_RHS_STAGE` and :data:`_OUTPUT_STAGE`.
-_ROOTS = """\
-# Eq. (2): drops across the two metering edges with the spool sign, signed regularised roots
-if {pos}:
-    dr1 = ps - {p1}
-    dr2 = {p2} - p0
-else:
-    dr1 = {p1} - p0
-    dr2 = ps - {p2}
-if dr1 >= dp_lam:
-    r1 = sqrt(dr1)
-elif dr1 <= -dp_lam:
-    r1 = -sqrt(-dr1)
-else:
-    z = dr1 * lam_inv
-    r1 = sq_lam * z * (5.0 - z * z) * 0.25
-if dr2 >= dp_lam:
-    r2 = sqrt(dr2)
-elif dr2 <= -dp_lam:
-    r2 = -sqrt(-dr2)
-else:
-    z = dr2 * lam_inv
-    r2 = sq_lam * z * (5.0 - z * z) * 0.25
-"""
-
-#: One evaluation of the right-hand side, Eqs. (2), (5), (1) (docs/plant.md "Right-hand
-#: side", items 1-6), at stage time {t}, state ({x}, {v}, {p1}, {p2}) with ``cq`` = kq*xe
-#: and the spool-sign test {pos}; it assigns the stage derivatives {a}, {dp1}, {dp2}.
-_RHS_STAGE = _ROOTS + """\
-# Eq. (5), second line sign-corrected: pressure rates (q1 = cq r1, q2 = cq r2), cavitation
-leak = Ci * ({p1} - {p2})
-{dp1} = beta * (cq * r1 - leak - Ce * {p1} - A1 * {v}) / (V10 + A1 * {x})
-{dp2} = beta * (leak - cq * r2 - Ce * {p2} + A2 * {v}) / (V20 - A2 * {x})
-if {p1} <= p0 and {dp1} < 0.0:
-    {dp1} = 0.0
-if {p2} <= p0 and {dp2} < 0.0:
-    {dp2} = 0.0
-# Eq. (1): force balance, smoothed Coulomb friction, tension spring, end stops
-F = A1 * {p1} - A2 * {p2} - k * {x} - B * {v} - F_ext
-if friction:
-    F -= F_c * tanh({v} * vc_inv)
-if spring and t_on <= {t} < t_off:
-    fs = k_spring * ({x} - x_spring0) + F_spring0
-    if fs > 0.0:
-        F -= fs
-if {x} > x_max:
-    fst = k_stop * ({x} - x_max) + c_stop * {v}
-    if fst > 0.0:
-        F -= fst
-elif {x} < x_min:
-    fst = k_stop * (x_min - {x}) - c_stop * {v}
-    if fst > 0.0:
-        F += fst
-{a} = F * m_inv
-"""
-
-#: The end-of-step outputs (docs/plant.md, advance 8): the same right-hand side at time
-#: {t} and state ({x}, {v}, {p1}, {p2}), without the pressure rates, with the valve flows
-#: ``q1``, ``q2`` (Eq. 2) and the spring force ``fs`` (0 when it does not pull), as
-#: :func:`make_rhs` with ``full=True`` computes them; it assigns {a}.
-_OUTPUT_STAGE = _ROOTS + """\
-q1 = cq * r1
-q2 = cq * r2
-# Eq. (1): force balance, smoothed Coulomb friction, tension spring, end stops
-F = A1 * {p1} - A2 * {p2} - k * {x} - B * {v} - F_ext
-if friction:
-    F -= F_c * tanh({v} * vc_inv)
-fs = 0.0
-if spring and t_on <= {t} < t_off:
-    fs = k_spring * ({x} - x_spring0) + F_spring0
-    if fs > 0.0:
-        F -= fs
-    else:
-        fs = 0.0
-if {x} > x_max:
-    fst = k_stop * ({x} - x_max) + c_stop * {v}
-    if fst > 0.0:
-        F -= fst
-elif {x} < x_min:
-    fst = k_stop * (x_min - {x}) - c_stop * {v}
-    if fst > 0.0:
-        F += fst
-{a} = F * m_inv
-"""
-
-#: Constants the steppers read (closure cells), in the order of :func:`_make_steppers`.
-_STEPPER_CONSTANTS = (
-    "A1", "A2", "m_inv", "B", "k", "F_c", "vc_inv", "ps", "p0", "beta", "Ci", "Ce", "V10",
-    "V20", "dp_lam", "sq_lam", "lam_inv", "kq", "x_min", "x_max", "k_stop", "c_stop",
-    "k_spring", "x_spring0", "F_spring0", "t_on", "t_off", "friction", "spring", "lim", "w2",
-    "two_zw", "sqrt", "tanh")
-
-#: The two steppers; ``{stage...}`` are replaced by :data:`_RHS_STAGE` for that stage.
-_STEPPER_TEMPLATE = '''\
-def _factory({constants}):
-    def static_step(t, n, hs, x, v, p1, p2, xe, F_ext, t_end):
-        """n RK4 substeps of hs (s) with the static spool opening xe (m): docs/plant.md 5;
-        then the outputs at t_end (advance 8)."""
-        hh = 0.5 * hs
-        hs6 = hs / 6.0
-        cq = kq * xe
-        pos = xe >= 0.0
-        for i in range(n):
-            ti = t + i * hs
-            tm = ti + hh
-{stage1}
-            a2 = v + hh * b1
-            xs = x + hh * v
-            p1s = p1 + hh * c1
-            p2s = p2 + hh * d1
-{stage2}
-            a3 = v + hh * b2
-            xs = x + hh * a2
-            p1s = p1 + hh * c2
-            p2s = p2 + hh * d2
-{stage3}
-            a4 = v + hs * b3
-            ts = ti + hs
-            xs = x + hs * a3
-            p1s = p1 + hs * c3
-            p2s = p2 + hs * d3
-{stage4}
-            x = x + hs6 * (v + 2.0 * a2 + 2.0 * a3 + a4)
-            v = v + hs6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
-            p1 = p1 + hs6 * (c1 + 2.0 * c2 + 2.0 * c3 + c4)
-            p2 = p2 + hs6 * (d1 + 2.0 * d2 + 2.0 * d3 + d4)
-            if p1 < p0:
-                p1 = p0
-            if p2 < p0:
-                p2 = p0
-{outputs}
-        return x, v, p1, p2, a, q1, q2, fs
-
-    def spool_step(t, n, hs, x, v, p1, p2, xv, vxv, xc, F_ext, t_end):
-        """n RK4 substeps over six states, second-order spool towards xc (m): docs/plant.md 6;
-        then the outputs at t_end (advance 8)."""
-        hh = 0.5 * hs
-        hs6 = hs / 6.0
-        for i in range(n):
-            ti = t + i * hs
-            tm = ti + hh
-            xe = lim if xv > lim else (-lim if xv < -lim else xv)
-            cq = kq * xe
-{stage1}
-            f1 = w2 * (xc - xv) - two_zw * vxv
-            a2 = v + hh * b1
-            e2 = vxv + hh * f1
-            s = xv + hh * vxv
-            xe = lim if s > lim else (-lim if s < -lim else s)
-            cq = kq * xe
-            xs = x + hh * v
-            p1s = p1 + hh * c1
-            p2s = p2 + hh * d1
-{stage2}
-            f2 = w2 * (xc - s) - two_zw * e2
-            a3 = v + hh * b2
-            e3 = vxv + hh * f2
-            s = xv + hh * e2
-            xe = lim if s > lim else (-lim if s < -lim else s)
-            cq = kq * xe
-            xs = x + hh * a2
-            p1s = p1 + hh * c2
-            p2s = p2 + hh * d2
-{stage3}
-            f3 = w2 * (xc - s) - two_zw * e3
-            a4 = v + hs * b3
-            e4 = vxv + hs * f3
-            s = xv + hs * e3
-            xe = lim if s > lim else (-lim if s < -lim else s)
-            cq = kq * xe
-            ts = ti + hs
-            xs = x + hs * a3
-            p1s = p1 + hs * c3
-            p2s = p2 + hs * d3
-{stage4}
-            f4 = w2 * (xc - s) - two_zw * e4
-            x = x + hs6 * (v + 2.0 * a2 + 2.0 * a3 + a4)
-            v = v + hs6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
-            p1 = p1 + hs6 * (c1 + 2.0 * c2 + 2.0 * c3 + c4)
-            p2 = p2 + hs6 * (d1 + 2.0 * d2 + 2.0 * d3 + d4)
-            xv = xv + hs6 * (vxv + 2.0 * e2 + 2.0 * e3 + e4)
-            vxv = vxv + hs6 * (f1 + 2.0 * f2 + 2.0 * f3 + f4)
-            if p1 < p0:
-                p1 = p0
-            if p2 < p0:
-                p2 = p0
-            if xv > lim:
-                xv = lim
-                if vxv > 0.0:
-                    vxv = 0.0
-            elif xv < -lim:
-                xv = -lim
-                if vxv < 0.0:
-                    vxv = 0.0
-        xe = lim if xv > lim else (-lim if xv < -lim else xv)
-        cq = kq * xe
-{outputs}
-        return x, v, p1, p2, xv, vxv, a, q1, q2, fs
-
-    return static_step, spool_step
-'''
-
-
-def _stage_source(k: int, pos: str) -> str:
-    """:data:`_RHS_STAGE` for RK4 stage k (1..4), indented for the substep loop body."""
-    t, x, v, p1, p2 = (("ti", "x", "v", "p1", "p2"), ("tm", "xs", "a2", "p1s", "p2s"),
-                       ("tm", "xs", "a3", "p1s", "p2s"), ("ts", "xs", "a4", "p1s", "p2s"))[k - 1]
-    body = _RHS_STAGE.format(t=t, x=x, v=v, p1=p1, p2=p2, pos=pos, a=f"b{k}", dp1=f"c{k}",
-                             dp2=f"d{k}")
-    return textwrap.indent(body, " " * 12).rstrip("\n")
-
-
-def _outputs_source(pos: str) -> str:
-    """:data:`_OUTPUT_STAGE` at the end state and ``t_end``, indented for the stepper."""
-    body = _OUTPUT_STAGE.format(t="t_end", x="x", v="v", p1="p1", p2="p2", pos=pos, a="a")
-    return textwrap.indent(body, " " * 8).rstrip("\n")
-
-
-def _stepper_source() -> str:
-    """Python source of ``_factory``, which returns ``(static_step, spool_step)``."""
-    static = {f"stage{k}": _stage_source(k, "pos") for k in range(1, 5)}
-    static["outputs"] = _outputs_source("pos")
-    spool = {f"stage{k}": _stage_source(k, "xe >= 0.0") for k in range(1, 5)}
-    spool["outputs"] = _outputs_source("xe >= 0.0")
-    head, tail = _STEPPER_TEMPLATE.split("    def spool_step", 1)
-    return (head.format(constants=", ".join(_STEPPER_CONSTANTS), **static)
-            + "    def spool_step" + tail.format(**spool))
-
-
-#: The generated source (kept for inspection and registered with ``linecache`` so that
-#: tracebacks and debuggers show its lines).
-_STEPPER_SOURCE = _stepper_source()
-_STEPPER_FILE = f"<{__name__} generated RK4 steppers>"
-linecache.cache[_STEPPER_FILE] = (len(_STEPPER_SOURCE), None,
-                                  _STEPPER_SOURCE.splitlines(True), _STEPPER_FILE)
-_namespace: dict = {}
-exec(compile(_STEPPER_SOURCE, _STEPPER_FILE, "exec"), _namespace)  # own source, compiled once
-_FACTORY = _namespace["_factory"]
-del _namespace
-
-
-def _make_steppers(p: PlantParameters) -> tuple[Callable[..., tuple], Callable[..., tuple]]:
-    """``(static_step, spool_step)`` for the parameter set ``p`` (validated).
-
-    ``static_step(t, n, hs, x, v, p1, p2, xe, F_ext) -> (x, v, p1, p2)``: n RK4 substeps
-    of hs (s) from t (s) with the static spool opening ``xe`` (m, already limited) and the
-    load ``F_ext`` (N), the pressure floor after each substep (docs/plant.md, advance 5).
-    ``spool_step(t, n, hs, x, v, p1, p2, xv, vxv, xc, F_ext) -> (x, v, p1, p2, xv, vxv)``:
-    the same over six states with the second-order spool driven towards ``xc`` (m)
-    (advance 6). The constants are those of :func:`make_rhs`, computed the same way.
-    """
-    dp_lam = p.dp_lam
-    k_spring, F_spring0 = p.k_spring, p.F_spring0
-    t_on, t_off = p.t_spring_on, p.t_spring_off
-    constants = {
-        "A1": p.A1, "A2": p.A2, "m_inv": 1.0 / p.m, "B": p.B, "k": p.k, "F_c": p.F_c,
-        "vc_inv": 1.0 / p.v_c, "ps": p.ps, "p0": p.p0, "beta": p.beta_e, "Ci": p.Ci,
-        "Ce": p.Ce, "V10": p.V10, "V20": p.V20, "dp_lam": dp_lam,
-        "sq_lam": math.sqrt(dp_lam), "lam_inv": 1.0 / dp_lam if dp_lam > 0.0 else 0.0,
-        "kq": p.Cd * p.w * math.sqrt(2.0 / p.rho), "x_min": p.x_min, "x_max": p.x_max,
-        "k_stop": p.k_stop, "c_stop": p.c_stop, "k_spring": k_spring,
-        "x_spring0": p.x_spring0, "F_spring0": F_spring0, "t_on": t_on, "t_off": t_off,
-        "friction": p.F_c > 0.0,
-        "spring": (k_spring != 0.0 or F_spring0 > 0.0) and t_on < t_off,
-        "lim": p.spool_limit(), "w2": p.omega_v * p.omega_v,
-        "two_zw": 2.0 * p.zeta_v * p.omega_v, "sqrt": math.sqrt, "tanh": math.tanh,
-    }
-    return _FACTORY(*(constants[name] for name in _STEPPER_CONSTANTS))
+# The RK4 hot path, HydraulicPlant.advance, runs the steppers of .rk4_steppers: the
+# right-hand side above inlined into the four RK4 stages (same operations, same order) and
+# specialised to the parameter set.
 
 
 class HydraulicPlant:
@@ -463,7 +176,7 @@ class HydraulicPlant:
         self.params = (params if params is not None else PlantParameters()).validate()
         p = self.params
         self._rhs = make_rhs(p)
-        self._static_step, self._spool_step = _make_steppers(p)
+        self._static_step, self._spool_step = make_steppers(p)
         self._u_max = p.u_max
         self._Kv = p.Kv
         self._xv_lim = p.spool_limit()
@@ -582,38 +295,18 @@ class HydraulicPlant:
         v = self.v
         p1 = self.p1
         p2 = self.p2
-        lim = self._xv_lim
+        # substep rule (stiff_substeps(h, pressure_stiffness(x, xe_abs)) inlined), RK4
+        # substeps and outputs: the generated steppers (rk4_steppers; docs/plant.md 4-8)
         if self._static:
+            lim = self._xv_lim
             xv = lim if xc > lim else (-lim if xc < -lim else xc)
             vxv = 0.0
-            xe_abs = xv if xv >= 0.0 else -xv
+            n, x, v, p1, p2, a, q1, q2, fs = self._static_step(t, h, self._n_cached, x, v, p1,
+                                                               p2, xv, F_ext)
         else:
-            xe_abs = abs(self.xv) + abs(self.vxv) * h
-            if abs(xc) > xe_abs:
-                xe_abs = abs(xc)
-            if xe_abs > lim:
-                xe_abs = lim
-        # stiff_substeps(h, pressure_stiffness(x, xe_abs)), inlined (same expressions)
-        n = self._n_cached
-        V1 = self._V10 + self._A1 * x
-        V2 = self._V20 - self._A2 * x
-        V = V1 if V1 < V2 else V2
-        if V > 0.0:
-            r = h * (self._beta * (self._kq_g * xe_abs + self._leak_sum) / V) / RK4_STABLE_HL
-            if r > n:
-                n = MAX_SUBSTEPS if r >= MAX_SUBSTEPS else math.ceil(r - 1e-9)
-        else:
-            n = MAX_SUBSTEPS
+            n, x, v, p1, p2, xv, vxv, a, q1, q2, fs = self._spool_step(
+                t, h, self._n_cached, x, v, p1, p2, self.xv, self.vxv, xc, F_ext)
         self.last_substeps = n
-        hs = h / n
-        # RK4 substeps with the right-hand side inlined (_make_steppers; docs/plant.md 5, 6)
-        t_end = t + h
-        if self._static:
-            x, v, p1, p2, a, q1, q2, fs = self._static_step(t, n, hs, x, v, p1, p2, xv, F_ext,
-                                                            t_end)
-        else:
-            x, v, p1, p2, xv, vxv, a, q1, q2, fs = self._spool_step(
-                t, n, hs, x, v, p1, p2, self.xv, self.vxv, xc, F_ext, t_end)
         total = x + v + p1 + p2 + xv + vxv
         if total - total != 0.0:
             for name, value in zip(STATE_NAMES, (x, v, p1, p2, xv, vxv), strict=True):
@@ -625,7 +318,7 @@ class HydraulicPlant:
         self.p2 = p2
         self.xv = xv
         self.vxv = vxv
-        self.t = t_end
+        self.t = t + h
         self.u = u
         self.F_ext = F_ext
         self._a = a  # the outputs at the end state (as _refresh would compute them)

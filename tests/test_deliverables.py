@@ -19,7 +19,7 @@ BUNDLED_SOURCES: dict[str, dict[str, Path]] = {
     "EhssPlant.fmu": {
         "resources/ehss_plant_slave.py": ROOT / "plant_fmu/ehss_plant_slave.py",
         **{f"resources/ehss_plant_core/{name}": ROOT / "plant_fmu" / name
-           for name in ("parameters.py", "physics.py", "sensors.py")},
+           for name in ("parameters.py", "physics.py", "rk4_steppers.py", "sensors.py")},
         "resources/ehss_plant_core/slave_support.py": ROOT / "plant_fmu/shim/slave_support.py",
     },
     "EhssController.fmu": {

@@ -34,6 +34,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="folder of the tuned presets (default scenarios/presets)")
     p.add_argument("--fmu-dir", type=Path, default=None,
                    help="folder with EhssPlant.fmu and EhssController.fmu (default fmus/)")
+    p.add_argument("--h-max", type=float, default=None,
+                   help="plant h_max of every run, s (default 1e-4, see docs/study.md)")
+    p.add_argument("--no-integration-check", action="store_true",
+                   help="skip repeating the main runs at h_max/2")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=run)
 
@@ -55,6 +59,10 @@ def run(args: argparse.Namespace) -> int:
     if horizon is not None and horizon <= 1.0:
         raise UserInputError(f"--horizon: expected more than the 1 s transient, got {horizon}")
     extra: dict = {"preset_dir": args.preset_dir} if args.preset_dir else {}
+    if args.h_max is not None:
+        if not (args.h_max > 0.0 and args.h_max <= 1e-3):
+            raise UserInputError(f"--h-max: expected a step in (0, 1e-3] s, got {args.h_max}")
+        extra["h_max"] = args.h_max
     if args.robustness_sets:
         rob = tuple(s.strip() for s in args.robustness_sets.split(",") if s.strip())
         if not rob or any(s not in sets for s in rob):
@@ -62,7 +70,8 @@ def run(args: argparse.Namespace) -> int:
                                  f"({', '.join(sets)}), got {args.robustness_sets!r}")
         extra["robustness_param_sets"] = rob
     options = StudyOptions(horizon=horizon, param_sets=sets,
-                           robustness=not args.no_robustness, **extra)
+                           robustness=not args.no_robustness,
+                           integration_check=not args.no_integration_check, **extra)
     log = (lambda _m: None) if args.quiet else print
     with StudySession(args.fmu_dir) as session:
         report = run_study(args.output, options, session=session, log=log)

@@ -50,6 +50,11 @@ def chain_path(root: Path) -> Path:
     return root / "measurement_chain.json"
 
 
+def integration_check_path(root: Path) -> Path:
+    """Path of the integration check (the main runs again at half the plant's h_max)."""
+    return root / "integration_check.json"
+
+
 def write_json(path: Path, data: Any) -> None:
     """Write ``data`` as indented JSON, creating the parent directories."""
     path.parent.mkdir(parents=True, exist_ok=True)

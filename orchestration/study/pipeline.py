@@ -4,7 +4,8 @@ For each parameter set (``paper``, ``realistic_valve``) and experiment (``no_loa
 ``spring``) it runs ASMC, SMC and PID with their tuned presets, saves each run's series and
 metrics (:mod:`.layout`), draws Figs. 3-6, runs the robustness table (beta_e, leakage Ci,
 mass m and spring stiffness k_spring each x0.7 and x1.3, one at a time, on the spring
-experiment) and writes ``report.md`` from the files.
+experiment) and writes ``report.md`` from the files. Every run uses the plant h_max
+:data:`STUDY_H_MAX`; the integration check repeats the main runs at half of it.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from orchestration.study.layout import (
     EXPERIMENTS,
     PARAM_SETS,
     chain_path,
+    integration_check_path,
     manifest_path,
     metrics_path,
     robustness_path,
@@ -52,6 +54,14 @@ CHAIN_VARIANTS: tuple[tuple[str, dict, dict], ...] = (
     ("10 um sensor + Kalman", {"estimator": 1, "est_x_res": 1e-5}, {"x_res": 1e-5}),
     ("1 mm sensor + Kalman", {"estimator": 1, "est_x_res": 1e-3}, {"x_res": 1e-3}),
 )
+#: Plant h_max of every study run, s (the plant's default is 5e-4). Measured on the full
+#: 16 s study: at 5e-4 the paper set's ASMC max |e| with the spring is 0.236 mm against
+#: 0.309 mm at 1e-4, 5e-5 and 2.5e-5 (the hydraulic mode excited at the turnarounds); at
+#: 1e-4 every main run's max |e| is within 2 % of its value at 5e-5 (docs/study.md).
+STUDY_H_MAX = 1.0e-4
+#: Largest relative change of max |e| after t0 between h_max and h_max/2 that the
+#: integration check passes.
+INTEGRATION_TOLERANCE = 0.05
 SERIES_KEYS = ("t", "x", "x_ref", "u", "e", "phi1_hat", "phi2_hat", "phi3_hat", "phi4_hat")
 
 
@@ -59,8 +69,9 @@ SERIES_KEYS = ("t", "x", "x_ref", "u", "e", "phi1_hat", "phi2_hat", "phi3_hat", 
 class StudyOptions:
     """What to run: horizon (s; None = the scenarios' stop_time), which parameter sets,
     whether to run the robustness and measurement-chain tables (their horizon, and on
-    which parameter sets: None = all), the transient window (s) and where the tuned
-    presets are."""
+    which parameter sets: None = all), the transient window (s), where the tuned
+    presets are, the plant's h_max (s) of every run and whether to repeat the main runs
+    at h_max/2 (the integration check)."""
 
     horizon: float | None = None
     param_sets: tuple[str, ...] = PARAM_SETS
@@ -69,6 +80,8 @@ class StudyOptions:
     robustness_param_sets: tuple[str, ...] | None = None
     t_transient: float = DEFAULT_T_TRANSIENT
     preset_dir: Path = PRESET_DIR
+    h_max: float = STUDY_H_MAX
+    integration_check: bool = True
 
 
 def _save_series(path: Path, series: Mapping[str, np.ndarray]) -> None:
@@ -122,11 +135,14 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession,
     manifest: dict = {
         "t_transient": options.t_transient, "param_sets": {}, "bounds": {},
         "presets": {}, "figures": {}, "scenarios": {}, "tuning_cost": COST_DESCRIPTION,
+        "h_max_s": options.h_max,
     }
     presets = {ps: {c: load_preset(preset_name(ps, c), options.preset_dir) for c in CONTROLLERS}
                for ps in options.param_sets}
     rob_rows: list[dict] = []
     chain_rows: list[dict] = []
+    check_rows: list[dict] = []
+    h_max = {"h_max": options.h_max}
     for ps in options.param_sets:
         runs: dict[str, dict[str, Mapping[str, np.ndarray]]] = {e: {} for e in EXPERIMENTS}
         manifest["presets"][ps] = presets[ps]
@@ -136,11 +152,14 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession,
             for c in CONTROLLERS:
                 preset = presets[ps][c]
                 sc = session.scenario(exp, ps, c, options.horizon)
-                out = session.run(sc, preset["parameters"])
+                out = session.run(sc, preset["parameters"], h_max)
                 if out.series is None:
                     raise RuntimeError(f"{ps}/{exp}/{c} failed: {out.message}")
                 u_max = controller_u_max(sc)
                 m = compute_run_metrics(out.series, u_max=u_max, t_transient=options.t_transient)
+                if options.integration_check:
+                    check_rows.append(integration_check_row(
+                        (ps, exp, c), m, sc, preset["parameters"], options, session))
                 write_json(metrics_path(root, ps, exp, c), {
                     "param_set": ps, "experiment": exp, "controller": c,
                     "preset": preset["name"], "gains": preset["gains"], "metrics": m,
@@ -196,10 +215,40 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession,
             "overrides": {v[0]: {"controller": v[1], "plant": v[2]} for v in CHAIN_VARIANTS},
             "rows": chain_rows,
         })
+    if options.integration_check:
+        changes = [r["max_change"] for r in check_rows if r["max_change"] is not None]
+        worst = max(changes, default=None)
+        write_json(integration_check_path(root), {
+            "h_max_s": options.h_max, "h_max_check_s": 0.5 * options.h_max,
+            "tolerance": INTEGRATION_TOLERANCE, "rows": check_rows, "worst_max_change": worst,
+            "passed": worst is not None and worst <= INTEGRATION_TOLERANCE
+            and all(r["status"] == "ok" for r in check_rows),
+        })
+        log(f"integration check: largest change of max|e| at h_max/2 "
+            f"{'n/a' if worst is None else f'{100 * worst:.2f} %'}")
     manifest["fmus"] = session.provenance()
     manifest["wall_time_s"] = round(time.perf_counter() - t_start, 1)
     write_json(manifest_path(root), manifest)
     return write_report(root)
+
+
+def integration_check_row(run: tuple[str, str, str], metrics: Mapping[str, float], scenario,
+                          gains: Mapping[str, float], options: StudyOptions,
+                          session: StudySession) -> dict:
+    """One main run (parameter set, experiment, controller) again with the plant's h_max
+    halved: max |e| and RMS e after t0 at both, and the relative change of max |e|."""
+    ps, exp, c = run
+    out = session.run(scenario, gains, {"h_max": 0.5 * options.h_max})
+    row = {"param_set": ps, "experiment": exp, "controller": c,
+           "max_abs_e_after": metrics["max_abs_e_after"], "rms_e_after": metrics["rms_e_after"]}
+    if out.series is None:
+        return {**row, "status": "failed", "message": out.message, "max_change": None}
+    half = compute_run_metrics(out.series, u_max=controller_u_max(scenario),
+                               t_transient=options.t_transient)
+    ref = half["max_abs_e_after"]
+    change = abs(metrics["max_abs_e_after"] - ref) / ref if ref > 0.0 else None
+    return {**row, "status": "ok", "max_abs_e_after_half": ref,
+            "rms_e_after_half": half["rms_e_after"], "max_change": change}
 
 
 def robustness_rows(ps: str, presets: Mapping[str, Mapping], options: StudyOptions,
@@ -215,7 +264,9 @@ def robustness_rows(ps: str, presets: Mapping[str, Mapping], options: StudyOptio
         nominal = sc.plant_parameters
         cases = [("nominal", 1.0)] + [(p, f) for p in ROBUST_PARAMETERS for f in ROBUST_FACTORS]
         for p, f in cases:
-            plant = {} if p == "nominal" else {p: float(nominal[p]) * f}
+            plant = {"h_max": options.h_max}
+            if p != "nominal":
+                plant[p] = float(nominal[p]) * f
             out = session.run(sc, presets[c]["parameters"], plant)
             row = {"param_set": ps, "controller": c, "parameter": p, "factor": f,
                    "value": float(nominal[p]) * f if p != "nominal" else None}
@@ -238,7 +289,8 @@ def measurement_chain_rows(ps: str, presets: Mapping[str, Mapping], options: Stu
     for c in CONTROLLERS:
         sc = session.scenario("no_load", ps, c, horizon)
         for name, ctrl, plant in CHAIN_VARIANTS:
-            out = session.run(sc, {**presets[c]["parameters"], **ctrl}, plant)
+            out = session.run(sc, {**presets[c]["parameters"], **ctrl},
+                              {**plant, "h_max": options.h_max})
             row = {"param_set": ps, "controller": c, "variant": name}
             if out.series is None:
                 row.update(status="failed", message=out.message, max_abs_e_after=None,

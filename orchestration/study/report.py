@@ -20,6 +20,7 @@ from orchestration.study.layout import (
     EXPERIMENT_TITLES,
     EXPERIMENTS,
     chain_path,
+    integration_check_path,
     manifest_path,
     metrics_path,
     read_json,
@@ -339,6 +340,32 @@ def _chain_section(root: Path) -> list[str]:
             *notes, ""]
 
 
+def _integration_section(root: Path, manifest: Mapping[str, Any]) -> list[str]:
+    h_max = manifest.get("h_max_s")
+    head = ["## Integration check", ""]
+    if h_max is not None:
+        head.append(f"Every run integrates the plant with RK4 substeps of at most h_max = "
+                    f"{h_max:g} s (the plant FMU's default is 5e-4 s).")
+    path = integration_check_path(root)
+    if not path.is_file():
+        return head + ["", "The main runs were not repeated at h_max/2 in this study.", ""]
+    data = read_json(path)
+    rows = [[r["param_set"], r["experiment"], r["controller"], fmt_mm(r["max_abs_e_after"]),
+             fmt_mm(r.get("max_abs_e_after_half")),
+             "failed" if r["max_change"] is None else fmt_pct(r["max_change"])]
+            for r in data["rows"]]
+    worst = data["worst_max_change"]
+    verdict = "**passed**" if data["passed"] else "**FAILED**"
+    return head + [
+        "", f"The main runs again at h_max = {data['h_max_check_s']:g} s: max |e| after t0 "
+        f"(mm) at both and its relative change. Largest change "
+        f"{'n/a' if worst is None else fmt_pct(worst) + ' %'}, limit "
+        f"{fmt_pct(data['tolerance'])} %: "
+        f"{verdict}.", "",
+        *_table(("param set", "experiment", "controller", f"h_max {h_max:g}",
+                 f"h_max {data['h_max_check_s']:g}", "change %"), rows), ""]
+
+
 def write_report(root: Path) -> Path:
     """Write ``root/report.md`` from the study's files and return its path."""
     manifest = read_json(manifest_path(root))
@@ -370,6 +397,7 @@ def write_report(root: Path) -> Path:
     lines += _tuning_section(manifest)
     lines += _robustness_section(root)
     lines += _chain_section(root)
+    lines += _integration_section(root, manifest)
     lines += _discussion_section(root, manifest, tables)
     lines += ["## Experiments", ""] + [
         f"- `{e}`: {EXPERIMENT_TITLES[e]}, scenario `{manifest['scenarios'][e]}`"
