@@ -162,15 +162,15 @@ class EhssPlant(SlaveSupport, Fmi2Slave):
         if self.plant_error:
             self.log(f"{self._error_message} (no step taken)", Fmi2Status.error)
             return False
-        plant = self._plant
         values = self._values
-        try:
-            plant.advance(current_time, step_size, values[0], values[1])  # u, F_ext
+        try:  # outputs: x, v, a, p1, p2, pL, q1, q2, xv, F_spring (OUTPUTS order)
+            out = self._plant.advance(current_time, step_size, values[0], values[1])
         except ValueError as err:  # NonFiniteError, or a step size <= 0
             self.fail(ERROR_NON_FINITE, f"EhssPlant: {err}", Fmi2Status.error)
             return False
-        self._sensors.sample(plant.x, plant.p1, plant.p2)
-        self._publish()
+        # the outputs, as _publish (inlined: no method call or attribute read per output)
+        _PACK_OUTPUTS(values, _OUTPUTS_OFFSET, *out, *self._sensors.sample(out[0], out[3],
+                                                                           out[4]))
         return True
 
     # -- FMU state -----------------------------------------------------------------------

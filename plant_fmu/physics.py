@@ -31,11 +31,13 @@ from collections.abc import Callable, Sequence
 from .parameters import PlantParameters
 from .rk4_steppers import MAX_SUBSTEPS, RK4_STABLE_HL, make_steppers
 
-__all__ = ["MAX_SUBSTEPS", "RK4_STABLE_HL", "STATE_NAMES", "HydraulicPlant", "NonFiniteError",
-           "make_rhs", "stiff_substeps", "substeps"]
+__all__ = ["MAX_SUBSTEPS", "OUTPUT_NAMES", "RK4_STABLE_HL", "STATE_NAMES", "HydraulicPlant",
+           "NonFiniteError", "make_rhs", "stiff_substeps", "substeps"]
 
 #: Names of the state vector components, in order.
 STATE_NAMES: tuple[str, ...] = ("x", "v", "p1", "p2", "xv", "vxv")
+#: What :meth:`HydraulicPlant.advance` returns, in order (attributes of the same names).
+OUTPUT_NAMES: tuple[str, ...] = ("x", "v", "a", "p1", "p2", "pL", "q1", "q2", "xv", "F_spring")
 
 
 class NonFiniteError(ValueError):
@@ -269,8 +271,11 @@ class HydraulicPlant:
         return self._beta * (self._kq_g * xe_abs + self._leak_sum) / V
 
     # ----------------------------------------------------------------------------------
-    def advance(self, t: float, h: float, u: float, F_ext: float) -> None:
-        """Integrate from ``t`` to ``t + h`` (s) with inputs ``u`` (V), ``F_ext`` (N) held.
+    def advance(self, t: float, h: float, u: float, F_ext: float) -> tuple[float, ...]:
+        """Integrate from ``t`` to ``t + h`` (s) with inputs ``u`` (V), ``F_ext`` (N) held;
+        return the outputs at the end, :data:`OUTPUT_NAMES` order: ``(x, v, a, p1, p2, pL,
+        q1, q2, xv, F_spring)`` (m, m/s, m/s2, Pa, Pa, Pa, m3/s, m3/s, m, N), the values of
+        the attributes of those names.
 
         Classical RK4 with n equal substeps hs = h/n, n = max(:func:`substeps` (h, h_max),
         :func:`stiff_substeps` (h, :meth:`pressure_stiffness`)) (kept in ``last_substeps``);
@@ -326,6 +331,7 @@ class HydraulicPlant:
         self._q2 = q2
         self._fs = fs
         self._dirty = False
+        return x, v, a, p1, p2, p1 - self._eps * p2, q1, q2, xv, fs
 
     # ----------------------------------------------------------------------------------
     def _refresh(self) -> None:

@@ -37,6 +37,9 @@ class SensorModel:
         self.x_res, self.x_noise = float(x_res), float(x_noise)
         self.p_res, self.p_noise = float(p_res), float(p_noise)
         self.seed = int(seed)
+        #: no noise and no quantisation: the measurements are the true values
+        self._ideal = not (self.x_res > 0.0 or self.x_noise > 0.0 or self.p_res > 0.0
+                           or self.p_noise > 0.0)
         self.reset()
 
     def reset(self) -> None:
@@ -47,8 +50,14 @@ class SensorModel:
         self.p1_meas = 0.0
         self.p2_meas = 0.0
 
-    def sample(self, x: float, p1: float, p2: float) -> None:
-        """Measure position ``x`` (m) and pressures ``p1``, ``p2`` (Pa)."""
+    def sample(self, x: float, p1: float, p2: float) -> tuple[float, float, float]:
+        """Measure position ``x`` (m) and pressures ``p1``, ``p2`` (Pa); return
+        ``(x_meas, p1_meas, p2_meas)`` (also kept in those attributes)."""
+        if self._ideal:
+            self.x_meas = x
+            self.p1_meas = p1
+            self.p2_meas = p2
+            return x, p1, p2
         g = self._gauss
         if self.x_noise > 0.0:
             x = x + self.x_noise * g(0.0, 1.0)
@@ -56,9 +65,10 @@ class SensorModel:
             p1 = p1 + self.p_noise * g(0.0, 1.0)
             p2 = p2 + self.p_noise * g(0.0, 1.0)
         xr, pr = self.x_res, self.p_res
-        self.x_meas = xr * math.floor(x / xr + 0.5) if xr > 0.0 else x
-        self.p1_meas = pr * math.floor(p1 / pr + 0.5) if pr > 0.0 else p1
-        self.p2_meas = pr * math.floor(p2 / pr + 0.5) if pr > 0.0 else p2
+        x_meas = self.x_meas = xr * math.floor(x / xr + 0.5) if xr > 0.0 else x
+        p1_meas = self.p1_meas = pr * math.floor(p1 / pr + 0.5) if pr > 0.0 else p1
+        p2_meas = self.p2_meas = pr * math.floor(p2 / pr + 0.5) if pr > 0.0 else p2
+        return x_meas, p1_meas, p2_meas
 
     def get_state(self) -> list:
         """JSON-serialisable state: generator state and the last measurements."""

@@ -9,7 +9,14 @@ import pytest
 from scipy.linalg import expm
 
 from plant_fmu.parameters import PlantParameters, null_pressures
-from plant_fmu.physics import HydraulicPlant, NonFiniteError, make_rhs, stiff_substeps, substeps
+from plant_fmu.physics import (
+    OUTPUT_NAMES,
+    HydraulicPlant,
+    NonFiniteError,
+    make_rhs,
+    stiff_substeps,
+    substeps,
+)
 from plant_fmu.sensors import SensorModel, quantise
 
 PAPER = PlantParameters()
@@ -254,6 +261,24 @@ def test_null_pressures_balance_and_flow_ratio() -> None:
     p1, p2 = null_pressures(4e6, 0.0, 4.9e-4, 2.9e-4)
     assert 4.9e-4 * p1 == pytest.approx(2.9e-4 * p2, rel=1e-14)
     assert (4e6 - p1) == pytest.approx((4.9 / 2.9) ** 2 * p2, rel=1e-12)
+
+
+@pytest.mark.parametrize("omega_v, F_c", [(0.0, 0.0), (600.0, 20.0)])
+def test_advance_returns_its_outputs(omega_v: float, F_c: float) -> None:
+    """advance's result is the output attributes in OUTPUT_NAMES order, after every step
+    (the slave publishes it directly); the sensor model returns what it stores."""
+    plant = HydraulicPlant(PlantParameters(omega_v=omega_v, F_c=F_c, k_spring=1e4,
+                                           F_spring0=100.0))
+    sensors = SensorModel(x_res=1e-5, x_noise=2e-6, p_res=1e3, p_noise=5e3, seed=3)
+    ideal = SensorModel()
+    for i in range(50):
+        out = plant.advance(i * 1e-3, 1e-3, 0.5 * math.sin(i / 7.0), 10.0)
+        assert out == tuple(getattr(plant, name) for name in OUTPUT_NAMES)
+        assert sensors.sample(plant.x, plant.p1, plant.p2) == (
+            sensors.x_meas, sensors.p1_meas, sensors.p2_meas)
+        assert ideal.sample(plant.x, plant.p1, plant.p2) == (plant.x, plant.p1, plant.p2)
+        assert (ideal.x_meas, ideal.p1_meas, ideal.p2_meas) == (plant.x, plant.p1, plant.p2)
+    assert out[9] > 0.0  # the spring pulls
 
 
 def test_non_finite_inputs_and_states_raise() -> None:
