@@ -25,8 +25,12 @@ from .sliding_mode import SlidingModeController, SlidingModeGains
 ASMC, SMC, PID = 1, 2, 3
 ALGORITHMS = {ASMC: "ASMC", SMC: "SMC", PID: "PID"}
 ESTIMATORS = {0: "full state", 1: "Kalman differentiator", 2: "differentiator + pressures"}
+#: The inputs, in the order :meth:`SampledController.exchange` takes them (the FMU's).
 INPUT_NAMES = ("x_ref", "dx_ref", "ddx_ref", "dddx_ref", "x_meas", "v_meas", "a_meas",
                "p1_meas", "p2_meas")
+#: The outputs, in the order :meth:`SampledController.exchange` returns them (the FMU's).
+OUTPUT_NAMES = ("u", "e", "s", "phi1_hat", "phi2_hat", "phi3_hat", "phi4_hat", "v_est",
+                "a_est")
 
 _NOMINAL = default_estimate_settings(nominal_model_parameters(PAPER_HYDRAULICS))
 
@@ -108,6 +112,11 @@ class SampledController:
     ``p2_meas`` [Pa]), call :meth:`run(n)` or :meth:`do_step(h)`, read the outputs ``u``
     [V], ``e`` [m], ``s`` [m/s^2], ``phi_hat`` (4 floats), ``v_est`` [m/s], ``a_est``
     [m/s^2]. Inputs are held constant over the n samples of one call.
+
+    :meth:`exchange` is the same step with the inputs passed and the outputs returned
+    (the FMU's hot path: no attribute round trip). The configuration, estimator and law
+    are fixed at construction (build a new controller to reconfigure); :meth:`reset` and
+    :meth:`set_state` change their state in place.
     """
 
     def __init__(self, config: ControllerConfig | None = None) -> None:
@@ -154,6 +163,14 @@ class SampledController:
                 self.actuator, cfg.Ts, adaptive=cfg.algorithm == ASMC)
             self.phi_hat = self.law.phi_hat  # the same list, updated in place
         self._is_pid = cfg.algorithm == PID
+        # hoisted for the per-step path: the parts are never replaced (reset and
+        # set_state work in place), so these stay bound to the right objects
+        self._est_update = self.estimator.update
+        self._law_step = self.law.step
+        # samples of the last valid communication step: its size [s] (NaN: none yet,
+        # equal to nothing) and range(n), recomputed only when the step size changes
+        self._step_size = math.nan
+        self._samples = range(0)
         self.x_ref = self.dx_ref = self.ddx_ref = self.dddx_ref = 0.0
         self.x_meas = self.v_meas = self.a_meas = 0.0
         self.p1_meas = self.p2_meas = 0.0
@@ -174,25 +191,59 @@ class SampledController:
         number. Raises :class:`.sampling.StepSizeError` unless step_size = n Ts and
         :class:`.sampling.NonFiniteInputError` for a NaN/inf input; either way nothing runs.
         """
-        n = samples_in_step(step_size, self.config.Ts)
+        self.exchange(step_size, (self.x_ref, self.dx_ref, self.ddx_ref, self.dddx_ref,
+                                  self.x_meas, self.v_meas, self.a_meas, self.p1_meas,
+                                  self.p2_meas))
+        return len(self._samples)  # exchange left the samples of step_size there
+
+    def exchange(self, step_size: float, inputs: tuple[float, ...]) -> tuple[float, ...]:
+        """:meth:`do_step` with the inputs given and the outputs returned (the FMU's path).
+
+        ``inputs``: the 9 input values in :data:`INPUT_NAMES` order (units as the
+        attributes; the input attributes are neither read nor written). Returns the 9
+        output values in :data:`OUTPUT_NAMES` order: u [V], e [m], s [m/s^2], phi1..phi4
+        (``phi_hat`` after the step), v_est [m/s], a_est [m/s^2]; the output attributes
+        are updated as by :meth:`do_step`. Same errors as :meth:`do_step` (the step size
+        is checked first), with nothing run.
+        """
+        # n is recomputed (and checked) only when the step size changes
+        samples = (self._samples if step_size == self._step_size
+                   else self._samples_for(step_size))
+        x_ref, dx_ref, ddx_ref, dddx_ref, x_meas, v_meas, a_meas, p1, p2 = inputs
         # one sum instead of nine isfinite calls: NaN or inf in any input makes it NaN or
         # inf (total - total != 0); only then (or on an overflow of finite inputs) the
         # inputs are checked one by one
-        total = (self.x_ref + self.dx_ref + self.ddx_ref + self.dddx_ref + self.x_meas
-                 + self.v_meas + self.a_meas + self.p1_meas + self.p2_meas)
+        total = x_ref + dx_ref + ddx_ref + dddx_ref + x_meas + v_meas + a_meas + p1 + p2
         if total - total != 0.0:
-            bad = next((k for k in INPUT_NAMES if not math.isfinite(getattr(self, k))), None)
-            if bad is not None:
-                raise NonFiniteInputError(f"input {bad} is not finite: {getattr(self, bad)!r}")
-        self.run(n)
-        return n
-
-    def run(self, n: int) -> None:
-        """Run n >= 1 samples with the current inputs."""
+            _check_finite(inputs)
+        # the samples: as run(n), inlined (one Python call less per step)
         est = self.estimator
         law = self.law
-        est_update = est.update
-        law_step = law.step
+        est_update = self._est_update
+        law_step = self._law_step
+        if self._is_pid:
+            for _ in samples:
+                est_update(x_meas, v_meas, a_meas, p1, p2)
+                law_step(x_meas, x_ref, dx_ref)
+            s = self.s
+        else:
+            for _ in samples:
+                est_update(x_meas, v_meas, a_meas, p1, p2)
+                law_step(est.x1, est.x2, est.x3, x_ref, dx_ref, ddx_ref, dddx_ref)
+            self.s = s = law.s
+        self.u = u = law.u
+        self.e = e = law.e
+        self.v_est = v_est = est.x2
+        self.a_est = a_est = est.x3
+        phi = self.phi_hat
+        return u, e, s, phi[0], phi[1], phi[2], phi[3], v_est, a_est
+
+    def run(self, n: int) -> None:
+        """Run n >= 1 samples with the current inputs (no step-size or input check)."""
+        est = self.estimator
+        law = self.law
+        est_update = self._est_update
+        law_step = self._law_step
         x_ref, dx_ref, ddx_ref, dddx_ref = self.x_ref, self.dx_ref, self.ddx_ref, self.dddx_ref
         x_meas, v_meas, a_meas = self.x_meas, self.v_meas, self.a_meas
         p1, p2 = self.p1_meas, self.p2_meas
@@ -210,6 +261,14 @@ class SampledController:
         self.v_est = est.x2
         self.a_est = est.x3
 
+    def _samples_for(self, step_size: float) -> range:
+        """range(n) for a communication step of n samples (StepSizeError otherwise),
+        remembered for the next step of the same size."""
+        samples = range(samples_in_step(step_size, self.config.Ts))
+        self._step_size = step_size
+        self._samples = samples
+        return samples
+
     def get_state(self) -> dict:
         """Everything that evolves between samples, JSON-serialisable (floats round-trip
         exactly through json, so a restored run continues bit for bit)."""
@@ -224,3 +283,11 @@ class SampledController:
         self.estimator.set_state(state["estimator"])
         self.law.set_state(state["law"])
         self.u, self.e, self.s, self.v_est, self.a_est = (float(v) for v in state["outputs"])
+
+
+def _check_finite(inputs: tuple[float, ...]) -> None:
+    """Raise :class:`.sampling.NonFiniteInputError` naming the first NaN/inf of ``inputs``
+    (INPUT_NAMES order); return if all are finite."""
+    for name, value in zip(INPUT_NAMES, inputs, strict=True):
+        if not math.isfinite(value):
+            raise NonFiniteInputError(f"input {name} is not finite: {value!r}")

@@ -26,7 +26,12 @@ from __future__ import annotations
 import struct
 from typing import Any
 
-from ehss_controller_core.controller import ControllerConfig, SampledController
+from ehss_controller_core.controller import (
+    INPUT_NAMES,
+    OUTPUT_NAMES,
+    ControllerConfig,
+    SampledController,
+)
 from ehss_controller_core.sampling import NonFiniteInputError, StepSizeError
 from ehss_controller_core.slave_support import ERROR_INTERNAL, ExchangeTable, SlaveSupport
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability
@@ -108,6 +113,10 @@ REAL_PARAMETERS = (
     ("B_nom", "N.s/m", "nominal viscous damping for estimator 2, Eq. (1)"),
 )
 
+if tuple(name for name, _, _ in INPUTS) != INPUT_NAMES or \
+        tuple(name for name, _, _ in OUTPUTS) != OUTPUT_NAMES:  # pragma: no cover
+    raise RuntimeError("INPUTS / OUTPUTS must be in SampledController.exchange's order")
+
 #: Reads the inputs (INPUTS order, first in the exchange table) / writes the outputs
 #: (OUTPUTS order, after the inputs).
 _UNPACK_INPUTS = struct.Struct(f"{len(INPUTS)}d").unpack_from
@@ -127,6 +136,17 @@ class EhssController(SlaveSupport, Fmi2Slave):
     #: unit of every Real variable (model description, slave_support.add_units)
     variable_units = {name: unit for name, unit, _ in INPUTS + OUTPUTS + REAL_PARAMETERS}
     error_variable = "controller_error"
+
+    @property
+    def _core(self) -> SampledController:
+        """The controller; setting it also binds its :meth:`SampledController.exchange`
+        for ``do_step`` (so a rebuilt controller is always the one that steps)."""
+        return self._core_controller
+
+    @_core.setter
+    def _core(self, core: SampledController) -> None:
+        self._core_controller = core
+        self._core_exchange = core.exchange
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
@@ -170,8 +190,9 @@ class EhssController(SlaveSupport, Fmi2Slave):
     def _copy_outputs(self) -> None:
         """Write the controller's outputs into the exchange table (OUTPUTS order)."""
         core = self._core
-        _PACK_OUTPUTS(self._values, _OUTPUTS_OFFSET, core.u, core.e, core.s, *core.phi_hat,
-                      core.v_est, core.a_est)
+        phi = core.phi_hat
+        _PACK_OUTPUTS(self._values, _OUTPUTS_OFFSET, core.u, core.e, core.s, phi[0], phi[1],
+                      phi[2], phi[3], core.v_est, core.a_est)
 
     def exit_initialization_mode(self) -> None:
         """Build the controller from the parameters; a bad value (the message names the
@@ -196,12 +217,10 @@ class EhssController(SlaveSupport, Fmi2Slave):
             self.log(f"{self._error_message} (no step taken until fmi2Reset)",
                      Fmi2Status.error)
             return False
-        core = self._core
         values = self._values
-        (core.x_ref, core.dx_ref, core.ddx_ref, core.dddx_ref, core.x_meas, core.v_meas,
-         core.a_meas, core.p1_meas, core.p2_meas) = _UNPACK_INPUTS(values)
         try:
-            core.do_step(step_size)
+            u, e, s, phi1, phi2, phi3, phi4, v_est, a_est = self._core_exchange(
+                step_size, _UNPACK_INPUTS(values))
         except StepSizeError as exc:
             self.fail(ERROR_STEP_SIZE, f"EhssController: {exc} (at t = {current_time!r} s)",
                       Fmi2Status.error)
@@ -210,9 +229,8 @@ class EhssController(SlaveSupport, Fmi2Slave):
             self.fail(ERROR_NON_FINITE_INPUT,
                       f"EhssController: {exc} (at t = {current_time!r} s)", Fmi2Status.error)
             return False
-        # the outputs, as _copy_outputs (inlined: no method call per step)
-        _PACK_OUTPUTS(values, _OUTPUTS_OFFSET, core.u, core.e, core.s, *core.phi_hat,
-                      core.v_est, core.a_est)
+        # the outputs, as _copy_outputs (inlined, from locals: no call, no star-unpacking)
+        _PACK_OUTPUTS(values, _OUTPUTS_OFFSET, u, e, s, phi1, phi2, phi3, phi4, v_est, a_est)
         return True
 
     def _get_fmu_state(self) -> dict[str, Any]:

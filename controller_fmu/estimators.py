@@ -119,6 +119,7 @@ class KalmanDifferentiator:
         self.Ts = float(Ts)
         self.gain = steady_state_kalman_gain(Ts, jerk_psd,
                                              measurement_variance(x_res, x_noise))
+        self._half_ts2 = 0.5 * self.Ts * self.Ts  # s^2, the product update forms first
         self.reset()
 
     def reset(self) -> None:
@@ -140,7 +141,7 @@ class KalmanDifferentiator:
         T = self.Ts
         a = self.x3
         v = self.x2 + T * a
-        x = self.x1 + T * self.x2 + 0.5 * T * T * a
+        x = self.x1 + T * self.x2 + self._half_ts2 * a  # 0.5 T^2 a
         kx, kv, ka = self.gain
         innov = x_meas - x
         self.x1 = x + kx * innov

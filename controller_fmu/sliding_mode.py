@@ -77,9 +77,10 @@ class SlidingModeController:
         self.Ts = float(Ts)
         self.adaptive = bool(adaptive)
         self.phi_hat = [0.0, 0.0, 0.0, 0.0]
-        # hoisted for the per-sample path
+        # hoisted for the per-sample path (plain floats and tuples, unpacked in step)
         self._c1, self._c2 = float(gains.c1), float(gains.c2)
-        self._switch = (float(gains.k_s), float(gains.eta), float(gains.sigma))
+        self._k_s, self._eta, self._sigma = (float(gains.k_s), float(gains.eta),
+                                             float(gains.sigma))
         self._lo = tuple(float(v) for v in estimates.minimum)
         self._hi = tuple(float(v) for v in estimates.maximum)
         self._apply = actuator.apply
@@ -111,7 +112,7 @@ class SlidingModeController:
         # 3. equivalent control, Eq. (23)
         u_eq = phi[0] * x1 + phi[1] * x2 + phi[2] * x3 + phi[3] * w4
         # 4. switching term, Eq. (28) with the signs of Eq. (18)
-        u_sw = switching_term(s, *self._switch)
+        u_sw = switching_term(s, self._k_s, self._eta, self._sigma)
         # 5. saturation and D/A
         u = self._apply(u_eq + u_sw)
         # 6. adaptation, Eq. (22), explicit Euler over Ts, then the projection of Eq. (27)
@@ -120,17 +121,17 @@ class SlidingModeController:
         #    chi_4 = -s w4 with w4 built from e2, e3 and dddx_d.
         if self.adaptive:
             ts_s = self.Ts * s
-            gam = self.gammas
-            lo = self._lo
-            hi = self._hi
-            p = phi[0] - ts_s * gam[0] * x1
-            phi[0] = lo[0] if p < lo[0] else (hi[0] if p > hi[0] else p)
-            p = phi[1] - ts_s * gam[1] * x2
-            phi[1] = lo[1] if p < lo[1] else (hi[1] if p > hi[1] else p)
-            p = phi[2] - ts_s * gam[2] * x3
-            phi[2] = lo[2] if p < lo[2] else (hi[2] if p > hi[2] else p)
-            p = phi[3] - ts_s * gam[3] * w4
-            phi[3] = lo[3] if p < lo[3] else (hi[3] if p > hi[3] else p)
+            g1, g2, g3, g4 = self.gammas
+            lo1, lo2, lo3, lo4 = self._lo
+            hi1, hi2, hi3, hi4 = self._hi
+            p = phi[0] - ts_s * g1 * x1
+            phi[0] = lo1 if p < lo1 else (hi1 if p > hi1 else p)
+            p = phi[1] - ts_s * g2 * x2
+            phi[1] = lo2 if p < lo2 else (hi2 if p > hi2 else p)
+            p = phi[2] - ts_s * g3 * x3
+            phi[2] = lo3 if p < lo3 else (hi3 if p > hi3 else p)
+            p = phi[3] - ts_s * g4 * w4
+            phi[3] = lo4 if p < lo4 else (hi4 if p > hi4 else p)
         self.e = e1
         self.s = s
         self.u = u

@@ -317,6 +317,22 @@ def test_instance_can_be_freed_right_after_an_error(fmu) -> None:
     ref.close()
 
 
+def test_a_state_with_other_parameters_rebuilds_the_stepping_controller(fmu) -> None:
+    """setFMUstate with different parameters: the rebuilt controller is the one doStep
+    then runs (its hot path is rebound), bit for bit as the instance the state came from."""
+    pid = Instance(fmu, name="pid", algorithm=3, estimator=1)
+    asmc = Instance(fmu, name="asmc")
+    drive(pid, 0, 100)
+    drive(asmc, 0, 50)
+    blob = pid.slave.serializeFMUstate(pid.slave.getFMUstate())
+    expected = drive(pid, 100, 200)
+    asmc.slave.setFMUstate(asmc.slave.deSerializeFMUstate(blob))
+    assert asmc.slave.getInteger([asmc.vr["algorithm"]]) == [3]
+    assert drive(asmc, 100, 200) == expected
+    pid.close()
+    asmc.close()
+
+
 def test_restoring_a_state_from_before_the_error_continues(fmu) -> None:
     inst = Instance(fmu, name="restore")
     ref = Instance(fmu, name="ref")
