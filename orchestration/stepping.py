@@ -178,6 +178,14 @@ def _check_nan(record: np.ndarray, k_from: int, k_to: int, times: np.ndarray,
                               float(times[k]), k)
 
 
+def _cells(record: np.ndarray) -> memoryview:
+    """The record as one flat float64 memoryview (its items read and write faster than a
+    ctypes array's); the FMI calls write the same memory through its address."""
+    if record.dtype != np.float64 or not record.flags.c_contiguous:
+        raise ValueError("record must be a C-contiguous float64 array")
+    return memoryview(record.reshape(-1))
+
+
 def initial_get(components: Sequence[ComponentStep], record: np.ndarray) -> None:
     """Fill the output columns of record row 0 with the values after initialisation."""
     base = record.ctypes.data
@@ -204,7 +212,7 @@ def run_steps(components: Sequence[ComponentStep], record: np.ndarray, times: np
     n_cols = record.shape[1]
     row_bytes = n_cols * _DOUBLE
     base = record.ctypes.data
-    cells = (ctypes.c_double * record.size).from_address(base)
+    cells = _cells(record)
     jacobi = algorithm == JACOBI
     plan = []
     for c in components:
@@ -304,7 +312,7 @@ def run_steps_profiled(components: Sequence[ComponentStep], record: np.ndarray,
     prof = StepProfile()
     n_cols = record.shape[1]
     base = record.ctypes.data
-    cells = (ctypes.c_double * record.size).from_address(base)
+    cells = _cells(record)
     n_steps = len(times) - 1
     tlist = times.tolist()
     args = [CallArgs(c) for c in components]
