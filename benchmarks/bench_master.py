@@ -4,7 +4,9 @@ Prints the wall time and real-time factor of a free run, then, from a second run
 every FMI call timed, the time per step inside fmi2DoStep, inside the other FMI calls
 (fmi2SetReal/fmi2GetReal) and the master's own time: the free run's wall time per step
 minus the two FMI times (the profiled loop's own timer overhead is thus not charged to
-the master). Targets (issue 4): >= 30x real time, <= 5 us master's own time per step.
+the master). The steps run in the C loop (``orchestration/native_stepper.py``), which
+then also does the timing; ``EHSS_STEPPER=python`` measures the Python loop. Targets
+(issue 4): >= 30x real time, <= 5 us master's own time per step.
 
     .venv/bin/python benchmarks/bench_master.py [--fmu-dir fmus] [--stop-time 16]
 """
@@ -19,9 +21,10 @@ import time
 from pathlib import Path
 
 from orchestration.actions import scenario_inputs
+from orchestration.native_stepper import native_stepper
 from orchestration.runner import Runner
 from orchestration.scenario import build_system, load_scenario
-from orchestration.stepping import run_steps, run_steps_profiled, time_grid
+from orchestration.stepping import StepProfile, run_steps, run_steps_profiled, time_grid
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -61,7 +64,8 @@ def main() -> None:
     with Runner(system) as runner:
         # 1. the public path, as `ehss run` uses it
         sim = runner.simulate(None, inputs, times, scenario.step)
-        print(f"plant {plant.name}, controller {ctrl.name}")
+        print(f"plant {plant.name}, controller {ctrl.name}; step loop: "
+              f"{'C' if native_stepper() is not None else 'Python'}")
         print(f"scenario {scenario.name} ({args.controller}), {n} steps of "
               f"{scenario.step * 1e3:g} ms, status {sim.status}")
         print(f"  Runner.simulate: wall {sim.wall_time:.3f} s, "
@@ -72,22 +76,35 @@ def main() -> None:
         run_steps(comps, record, times, scenario.step)
         wall, cpu = time.perf_counter() - start, time.process_time() - cpu0
         _, comps, record = runner.prepare(system, inputs, times)
-        prof = run_steps_profiled(comps, record, times, scenario.step)
+        stepper = native_stepper()
+        if stepper is not None:  # the C loop times each call itself (clock_gettime)
+            prof = StepProfile()
+            run_steps(comps, record, times, scenario.step, profile=prof)
+            noop = stepper.noop_functions()
+            noop_set, noop_step, noop_get = noop
+            loop = "C loop (orchestration/native_stepper.py)"
+        else:
+            prof = run_steps_profiled(comps, record, times, scenario.step)
+            noop_set = noop_step = noop_get = _noop
+            loop = "Python loop (EHSS_STEPPER=python)"
         # 3. the master's own work alone: the same loop with every FMI call replaced by a
         #    no-op, minus the cost of calling the no-op itself
-        noop_comps = [dataclasses.replace(c, set_real=_noop, do_step=_noop, get_real=_noop)
-                      for c in comps]
+        noop_comps = [dataclasses.replace(c, set_real=noop_set, do_step=noop_step,
+                                          get_real=noop_get) for c in comps]
         own_wall = own_cpu = float("inf")
         for _ in range(3):  # best of three: the machine may be shared
             cpu0, start = time.process_time(), time.perf_counter()
             run_steps(noop_comps, record, times, scenario.step)
             own_wall = min(own_wall, time.perf_counter() - start)
             own_cpu = min(own_cpu, time.process_time() - cpu0)
-        calls = 3 * len(comps) * n
-        cpu0, start = time.process_time(), time.perf_counter()
-        for _ in range(calls):
-            _noop(0, 0, 0, 0)
-        noop_cost, noop_cpu = time.perf_counter() - start, time.process_time() - cpu0
+        if stepper is not None:  # a C no-op called from C costs nanoseconds: not subtracted
+            noop_cost = noop_cpu = 0.0
+        else:
+            calls = 3 * len(comps) * n
+            cpu0, start = time.process_time(), time.perf_counter()
+            for _ in range(calls):
+                _noop(0, 0, 0, 0)
+            noop_cost, noop_cpu = time.perf_counter() - start, time.process_time() - cpu0
     us = 1e6 / n
     master = wall - prof.do_step - prof.other_fmi
     print(f"  load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores "
@@ -95,6 +112,7 @@ def main() -> None:
     print(f"  free loop: wall {wall:.3f} s, real-time factor {args.stop_time / wall:.1f}x "
           f"({wall * us:.1f} us/step); CPU {cpu:.3f} s, "
           f"{args.stop_time / cpu:.1f}x real time on CPU time")
+    print(f"  profiled with the {loop}")
     print(f"  per step (profiled run): doStep {prof.do_step * us:.2f} us, other FMI calls "
           f"{prof.other_fmi * us:.2f} us, master's own (free wall - FMI) {master * us:.2f} us")
     direct, direct_cpu = own_wall - noop_cost, own_cpu - noop_cpu

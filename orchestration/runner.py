@@ -318,7 +318,8 @@ class Runner:
                 get_real=void_pointer_function(fn["fmi2GetReal"], self.release_gil),
                 in_vrs=in_vrs,
                 n_in=len(in_names), in_col=in_col, out_vrs=out_vrs, n_out=len(outs),
-                out_col=out_col, links=links, messages=inst.messages))
+                out_col=out_col, links=links, messages=inst.messages,
+                release_gil=self.release_gil))
         return columns, steps, record_cols
 
     @staticmethod

@@ -34,6 +34,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from orchestration.native_stepper import (
+    CALLS,
+    Failure,
+    NativeStepper,
+    Plan,
+    Profile,
+    native_stepper,
+)
+
 GAUSS_SEIDEL = "gauss-seidel"
 JACOBI = "jacobi"
 ALGORITHMS = (GAUSS_SEIDEL, JACOBI)
@@ -76,6 +85,8 @@ class ComponentStep:
         links: per connection (input column, source output column + n_columns if the
             source has already stepped in this step (Gauss-Seidel), else + 0).
         messages: the FMU's log messages (filled by the logger callback).
+        release_gil: the FMI functions drop the GIL while they run
+            (:func:`void_pointer_function`); the C loop then drops it for its chunk.
     """
 
     name: str
@@ -91,6 +102,7 @@ class ComponentStep:
     out_col: int
     links: list[tuple[int, int]]
     messages: list[str] = field(default_factory=list)
+    release_gil: bool = False
 
 
 def void_pointer_function(function: Callable, release_gil: bool = False) -> Callable:
@@ -178,6 +190,52 @@ def _check_nan(record: np.ndarray, k_from: int, k_to: int, times: np.ndarray,
                               float(times[k]), k)
 
 
+def _run_native(stepper: NativeStepper, components: Sequence[ComponentStep],
+                record: np.ndarray, times: np.ndarray, step: float, jacobi: bool,
+                observers: Sequence[Observer], columns: Sequence[str],
+                profile: StepProfile | None) -> int:
+    """:func:`run_steps` through the C loop, chunk by chunk (same observers, NaN checks
+    and failures as the Python loop)."""
+    n_steps = len(times) - 1
+    times = np.ascontiguousarray(times, dtype=np.float64)
+    plan = Plan(components)
+    failure = Failure()
+    c_profile = Profile() if profile is not None else None
+    for obs in observers:
+        obs.on_start(n_steps)
+    k_start = 0
+    try:
+        while k_start < n_steps:
+            k_end = min(k_start + CHUNK_STEPS, n_steps)
+            done = stepper.run(plan, record, times, k_start, k_end, step, jacobi, failure,
+                               c_profile)
+            if k_start + done < k_end:
+                k = failure.k
+                raise _status_failure(components[failure.component], CALLS[failure.call],
+                                      failure.status, float(times[k]), k + 1)
+            _check_nan(record, k_start + 1, k_end, times, columns)
+            k_start = k_end
+            for obs in observers:
+                obs.on_chunk(k_end, record)
+    except SimulationError as failure_error:
+        if failure_error.rows > 1:  # a NaN may have appeared before the failing call
+            try:
+                _check_nan(record, 0, failure_error.rows - 1, times, columns)
+            except SimulationError as earlier:
+                failure_error = earlier
+        for obs in observers:
+            obs.on_end(failure_error.rows - 1)
+        raise failure_error from None
+    finally:
+        if profile is not None and c_profile is not None:
+            profile.do_step += c_profile.do_step_ns * 1e-9
+            profile.other_fmi += c_profile.other_ns * 1e-9
+            profile.steps += k_start
+    for obs in observers:
+        obs.on_end(n_steps)
+    return n_steps
+
+
 def _cells(record: np.ndarray) -> memoryview:
     """The record as one flat float64 memoryview (its items read and write faster than a
     ctypes array's); the FMI calls write the same memory through its address."""
@@ -200,13 +258,20 @@ def initial_get(components: Sequence[ComponentStep], record: np.ndarray) -> None
 def run_steps(components: Sequence[ComponentStep], record: np.ndarray, times: np.ndarray,
               step: float, algorithm: str = GAUSS_SEIDEL,
               observers: Sequence[Observer] = (), columns: Sequence[str] = (),
-              pace: Callable[[int], None] | None = None) -> int:
+              pace: Callable[[int], None] | None = None,
+              profile: StepProfile | None = None) -> int:
     """Run steps 0 .. n_steps - 1, writing record rows 1 .. n_steps; return steps done.
 
     ``record`` must be C-contiguous float64 with the scenario inputs already in their
     columns for every row. ``pace(k)``, if given, is called after every step (real-time
     pacing). Raises :class:`SimulationError` on an FMU error status or a NaN (rows before
     the failure are valid; ``SimulationError.rows`` is the number of valid rows).
+
+    The steps run in the C loop (:mod:`orchestration.native_stepper`, one foreign call
+    per chunk of :data:`CHUNK_STEPS` steps) unless it is unavailable, disabled
+    (``EHSS_STEPPER=python``) or ``pace`` is given (a Python call per step); the Python
+    loop below makes the same calls in the same order (same results, bit for bit).
+    ``profile``: accumulate the time inside the FMI calls (C loop only).
     """
     n_steps = len(times) - 1
     n_cols = record.shape[1]
@@ -214,6 +279,12 @@ def run_steps(components: Sequence[ComponentStep], record: np.ndarray, times: np
     base = record.ctypes.data
     cells = _cells(record)
     jacobi = algorithm == JACOBI
+    stepper = native_stepper() if pace is None or profile is not None else None
+    if stepper is None and profile is not None:
+        raise RuntimeError("a profiled run needs the C step loop (native_stepper)")
+    if stepper is not None:
+        return _run_native(stepper, components, record, times, step, jacobi, observers,
+                           columns, profile)
     plan = []
     for c in components:
         a = CallArgs(c)

@@ -20,6 +20,16 @@ from orchestration.trajectories import sine
 M, GAIN, KP, KD, KFF = 2.0, 1.0, 40.0, 12.0, 2.0  # tiny FMU defaults
 
 
+@pytest.fixture(autouse=True, params=["C loop", "Python loop"])
+def step_loop(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> str:
+    """Every test here runs on both step loops (orchestration.native_stepper)."""
+    if request.param == "Python loop":
+        monkeypatch.setenv("EHSS_STEPPER", "python")
+    else:
+        monkeypatch.delenv("EHSS_STEPPER", raising=False)
+    return request.param
+
+
 @pytest.fixture(scope="module")
 def tiny(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
     dest = tmp_path_factory.mktemp("tiny")

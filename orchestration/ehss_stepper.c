@@ -1,0 +1,152 @@
+/*
+ * The co-simulation step loop in C (orchestration/native_stepper.py loads it): the same
+ * calls, in the same order, as the Python loop of orchestration/stepping.py (run_steps),
+ * without a Python-level call per FMI function. Per step and component: copy the
+ * connections cell to cell within the record row, fmi2SetReal of the input block of row
+ * k, fmi2DoStep(t_k, h, noSetPrior = fmi2True), fmi2GetReal into the output block of
+ * row k + 1. Gauss-Seidel does this component by component; Jacobi sets every component
+ * first, then steps all, then gets all.
+ *
+ * A status worse than fmi2Warning stops the loop: the step, component and call are
+ * written to *failure and the number of steps completed is returned.
+ */
+#include <stddef.h>
+#include <stdint.h>
+#include <time.h>
+
+typedef int (*ehss_set_real_fn)(void *c, const uint32_t *vr, size_t n, const double *v);
+typedef int (*ehss_get_real_fn)(void *c, const uint32_t *vr, size_t n, double *v);
+typedef int (*ehss_do_step_fn)(void *c, double t, double h, int no_set_prior);
+
+/* One component's per-step work (stepping.ComponentStep, resolved to C types). */
+typedef struct {
+    void *handle;
+    ehss_set_real_fn set_real;
+    ehss_do_step_fn do_step;
+    ehss_get_real_fn get_real;
+    const uint32_t *in_vrs;
+    size_t n_in;
+    int64_t in_col;
+    const uint32_t *out_vrs;
+    size_t n_out;
+    int64_t out_col;
+    const int64_t *links;  /* n_links pairs (input cell, source cell) within the row */
+    int64_t n_links;
+} EhssComponent;
+
+/* Where the loop stopped: step index k, component index, call (0 fmi2SetReal,
+ * 1 fmi2DoStep, 2 fmi2GetReal) and the status returned. */
+typedef struct {
+    int64_t k;
+    int32_t component;
+    int32_t call;
+    int32_t status;
+} EhssFailure;
+
+/* Nanoseconds spent inside fmi2DoStep and inside the other FMI calls. */
+typedef struct {
+    int64_t do_step_ns;
+    int64_t other_ns;
+} EhssProfile;
+
+static inline int64_t now_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
+#define FAIL(comp_index, call_id, st)                                      \
+    do {                                                                   \
+        failure->k = k;                                                    \
+        failure->component = (int32_t)(comp_index);                        \
+        failure->call = (call_id);                                         \
+        failure->status = (st);                                            \
+        return k - k_start;                                                \
+    } while (0)
+
+/* Timed call: `expr` assigned to status, its duration added to profile->field. */
+#define CALL(field, expr)                                                  \
+    do {                                                                   \
+        if (profile != NULL) {                                             \
+            int64_t t0_ = now_ns();                                        \
+            status = (expr);                                               \
+            profile->field += now_ns() - t0_;                              \
+        } else {                                                           \
+            status = (expr);                                               \
+        }                                                                  \
+    } while (0)
+
+static inline void copy_links(const EhssComponent *c, double *row)
+{
+    for (int64_t i = 0; i < c->n_links; i++) row[c->links[2 * i]] = row[c->links[2 * i + 1]];
+}
+
+/* Steps k_start .. k_end - 1 (times[k] = t_k); returns how many completed. */
+int64_t ehss_run_steps(const EhssComponent *comps, int32_t n_comps, double *record,
+                       int64_t n_cols, const double *times, int64_t k_start, int64_t k_end,
+                       double step, int32_t jacobi, EhssFailure *failure,
+                       EhssProfile *profile)
+{
+    int status;
+    for (int64_t k = k_start; k < k_end; k++) {
+        double t = times[k];
+        double *row = record + k * n_cols;
+        double *row_next = row + n_cols;
+        if (jacobi) {
+            for (int32_t j = 0; j < n_comps; j++) {
+                const EhssComponent *c = &comps[j];
+                copy_links(c, row);
+                if (c->n_in > 0) {
+                    CALL(other_ns, c->set_real(c->handle, c->in_vrs, c->n_in, row + c->in_col));
+                    if (status > 1) FAIL(j, 0, status);
+                }
+            }
+            for (int32_t j = 0; j < n_comps; j++) {
+                const EhssComponent *c = &comps[j];
+                CALL(do_step_ns, c->do_step(c->handle, t, step, 1));
+                if (status > 1) FAIL(j, 1, status);
+            }
+            for (int32_t j = 0; j < n_comps; j++) {
+                const EhssComponent *c = &comps[j];
+                CALL(other_ns, c->get_real(c->handle, c->out_vrs, c->n_out,
+                                           row_next + c->out_col));
+                if (status > 1) FAIL(j, 2, status);
+            }
+        } else {
+            for (int32_t j = 0; j < n_comps; j++) {
+                const EhssComponent *c = &comps[j];
+                copy_links(c, row);
+                if (c->n_in > 0) {
+                    CALL(other_ns, c->set_real(c->handle, c->in_vrs, c->n_in, row + c->in_col));
+                    if (status > 1) FAIL(j, 0, status);
+                }
+                CALL(do_step_ns, c->do_step(c->handle, t, step, 1));
+                if (status > 1) FAIL(j, 1, status);
+                CALL(other_ns, c->get_real(c->handle, c->out_vrs, c->n_out,
+                                           row_next + c->out_col));
+                if (status > 1) FAIL(j, 2, status);
+            }
+        }
+    }
+    return k_end - k_start;
+}
+
+/* No-op FMI functions, for measuring the loop's own cost (benchmarks/bench_master.py). */
+int ehss_noop_set_real(void *c, const uint32_t *vr, size_t n, const double *v)
+{
+    (void)c; (void)vr; (void)n; (void)v;
+    return 0;
+}
+
+int ehss_noop_get_real(void *c, const uint32_t *vr, size_t n, double *v)
+{
+    (void)c; (void)vr; (void)n; (void)v;
+    return 0;
+}
+
+int ehss_noop_do_step(void *c, double t, double h, int no_set_prior)
+{
+    (void)c; (void)t; (void)h; (void)no_set_prior;
+    return 0;
+}

@@ -1,0 +1,184 @@
+"""The step loop in C (``orchestration/ehss_stepper.c``), used by
+:func:`orchestration.stepping.run_steps`.
+
+The Python loop pays a ctypes foreign call per FMI function (about 1 us each here, six
+per step for two FMUs) plus its own bookkeeping (about 2.5 us per step). The C loop makes
+the same calls in the same order from C: one ctypes call per chunk of
+:data:`orchestration.stepping.CHUNK_STEPS` steps. Results are the same bit for bit
+(``tests/test_master_native_stepper.py``).
+
+The library is compiled on first use with the C compiler Python was built with
+(``sysconfig`` ``CC``, else ``cc``) into ``$XDG_CACHE_HOME/ehss-cosim`` (default
+``~/.cache/ehss-cosim``), named by the source's SHA-256, so every process and sweep worker
+shares one build. Without a compiler the master warns once and keeps the Python loop;
+``EHSS_STEPPER=python`` selects the Python loop on purpose.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import subprocess
+import sysconfig
+import tempfile
+import warnings
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+SOURCE = Path(__file__).with_name("ehss_stepper.c")
+#: Environment variable: ``python`` selects the Python loop, anything else the C loop.
+STEPPER_VARIABLE = "EHSS_STEPPER"
+#: FMI call names by the C loop's call index.
+CALLS = ("fmi2SetReal", "fmi2DoStep", "fmi2GetReal")
+
+
+class _Component(ctypes.Structure):
+    _fields_ = [("handle", ctypes.c_void_p), ("set_real", ctypes.c_void_p),
+                ("do_step", ctypes.c_void_p), ("get_real", ctypes.c_void_p),
+                ("in_vrs", ctypes.c_void_p), ("n_in", ctypes.c_size_t),
+                ("in_col", ctypes.c_int64), ("out_vrs", ctypes.c_void_p),
+                ("n_out", ctypes.c_size_t), ("out_col", ctypes.c_int64),
+                ("links", ctypes.c_void_p), ("n_links", ctypes.c_int64)]
+
+
+class Failure(ctypes.Structure):
+    """Where the C loop stopped: step index ``k``, ``component`` index, ``call`` (index
+    into :data:`CALLS`) and the FMI ``status``."""
+
+    _fields_ = [("k", ctypes.c_int64), ("component", ctypes.c_int32),
+                ("call", ctypes.c_int32), ("status", ctypes.c_int32)]
+
+
+class Profile(ctypes.Structure):
+    """Nanoseconds inside fmi2DoStep and inside the other FMI calls (profiled runs)."""
+
+    _fields_ = [("do_step_ns", ctypes.c_int64), ("other_ns", ctypes.c_int64)]
+
+
+def _address(function: Any) -> int:
+    """The C address of a ctypes function object (TypeError for a Python callable)."""
+    if not isinstance(function, ctypes._CFuncPtr):
+        raise TypeError(f"{function!r} is not a C function")
+    return ctypes.cast(function, ctypes.c_void_p).value
+
+
+class Plan:
+    """The C descriptors of a run's components, built once per run (kept alive here)."""
+
+    def __init__(self, components: Sequence[Any]) -> None:
+        n = len(components)
+        self.components = (_Component * n)()
+        self._keep: list[Any] = []
+        for slot, comp in zip(self.components, components, strict=True):
+            links = np.array([v for pair in comp.links for v in pair] or [0], dtype=np.int64)
+            self._keep.append(links)
+            slot.handle = comp.handle
+            slot.set_real = _address(comp.set_real)
+            slot.do_step = _address(comp.do_step)
+            slot.get_real = _address(comp.get_real)
+            slot.in_vrs = ctypes.addressof(comp.in_vrs)
+            slot.n_in = comp.n_in
+            slot.in_col = comp.in_col
+            slot.out_vrs = ctypes.addressof(comp.out_vrs)
+            slot.n_out = comp.n_out
+            slot.out_col = comp.out_col
+            slot.links = links.ctypes.data
+            slot.n_links = len(comp.links)
+        self.n = n
+        self.release_gil = all(getattr(c, "release_gil", False) for c in components)
+
+
+class NativeStepper:
+    """The loaded C loop: :meth:`run` steps a chunk, :meth:`noop_functions` for benchmarks."""
+
+    def __init__(self, library: Path) -> None:
+        self.library = library
+        argtypes = [ctypes.c_void_p, ctypes.c_int32, ctypes.c_void_p, ctypes.c_int64,
+                    ctypes.c_void_p, ctypes.c_int64, ctypes.c_int64, ctypes.c_double,
+                    ctypes.c_int32, ctypes.POINTER(Failure), ctypes.POINTER(Profile)]
+        # PyDLL keeps the GIL (pythonfmu FMUs take it at once anyway); CDLL drops it
+        self._holding, self._releasing = ctypes.PyDLL(str(library)), ctypes.CDLL(str(library))
+        self._run = {}
+        for release, lib in ((False, self._holding), (True, self._releasing)):
+            fn = lib.ehss_run_steps
+            fn.argtypes = argtypes
+            fn.restype = ctypes.c_int64
+            self._run[release] = fn
+
+    def run(self, plan: Plan, record: np.ndarray, times: np.ndarray, k_start: int,
+            k_end: int, step: float, jacobi: bool, failure: Failure,
+            profile: Profile | None = None) -> int:
+        """Steps ``k_start .. k_end - 1``; returns how many completed (fewer: ``failure``
+        says where). ``record`` C-contiguous float64, ``times`` float64 (checked by the
+        caller once per run)."""
+        return self._run[plan.release_gil](
+            ctypes.addressof(plan.components), plan.n, record.ctypes.data, record.shape[1],
+            times.ctypes.data, k_start, k_end, step, 1 if jacobi else 0,
+            ctypes.byref(failure), ctypes.byref(profile) if profile is not None else None)
+
+    def noop_functions(self) -> tuple[Any, Any, Any]:
+        """C no-op fmi2SetReal, fmi2DoStep, fmi2GetReal (the loop's own cost alone)."""
+        lib = self._holding
+        return lib.ehss_noop_set_real, lib.ehss_noop_do_step, lib.ehss_noop_get_real
+
+
+def cache_dir() -> Path:
+    """Where compiled libraries are kept: ``$XDG_CACHE_HOME/ehss-cosim``."""
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "ehss-cosim"
+
+
+def compile_stepper(dest_dir: Path | None = None) -> Path:
+    """Compile :data:`SOURCE` (once per source version) and return the library's path.
+
+    Raises ``RuntimeError`` with the compiler's message when it fails.
+    """
+    source = SOURCE.read_bytes()
+    digest = hashlib.sha256(source).hexdigest()[:16]
+    dest_dir = Path(dest_dir) if dest_dir is not None else cache_dir()
+    target = dest_dir / f"ehss_stepper-{digest}.so"
+    if target.is_file():
+        return target
+    dest_dir.mkdir(parents=True, exist_ok=True)
+    cc = (sysconfig.get_config_var("CC") or "cc").split()[0]
+    fd, tmp = tempfile.mkstemp(suffix=".so", dir=dest_dir)
+    os.close(fd)
+    cmd = [cc, "-shared", "-fPIC", "-O2", str(SOURCE), "-o", tmp]
+    try:
+        done = subprocess.run(cmd, capture_output=True, text=True)
+    except OSError as exc:
+        os.unlink(tmp)
+        raise RuntimeError(f"cannot run the C compiler {cc!r}: {exc}") from None
+    if done.returncode != 0:
+        os.unlink(tmp)
+        raise RuntimeError(f"{' '.join(cmd)} failed: {done.stderr.strip()}")
+    os.replace(tmp, target)  # atomic: concurrent workers never load a partial file
+    return target
+
+
+_loaded: NativeStepper | None = None
+_unavailable: str | None = None
+
+
+def native_stepper() -> NativeStepper | None:
+    """The C loop, compiled and loaded on first use; None when ``EHSS_STEPPER=python`` or
+    when it cannot be built (then a warning names the reason, once per process)."""
+    global _loaded, _unavailable
+    if os.environ.get(STEPPER_VARIABLE, "").lower() == "python":
+        return None
+    if _loaded is not None:
+        return _loaded
+    if _unavailable is not None:
+        return None
+    try:
+        _loaded = NativeStepper(compile_stepper())
+    except (RuntimeError, OSError) as exc:
+        _unavailable = str(exc)
+        warnings.warn(f"ehss: the C step loop is unavailable ({exc}); using the Python "
+                      f"loop (same results, slower)", RuntimeWarning, stacklevel=2)
+        return None
+    return _loaded

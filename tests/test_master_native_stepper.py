@@ -1,0 +1,85 @@
+"""The C step loop (orchestration/native_stepper.py) against the Python loop.
+
+tests/test_master_stepping.py runs every stepping semantic (timing, zero-order hold, FMU
+error, NaN, fmi2Fatal, reuse) on both loops against independent references; this file
+checks that the two loops give the same record bit for bit on the project FMUs, that a
+missing compiler is reported and falls back to the Python loop, and the profiled run.
+"""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from orchestration import native_stepper
+from orchestration.actions import scenario_inputs
+from orchestration.runner import OK, Runner
+from orchestration.scenario import REPO_ROOT, build_system, load_scenario
+from orchestration.stepping import GAUSS_SEIDEL, JACOBI, StepProfile, run_steps, time_grid
+
+
+def _paper(plant: Path, controller: Path, algorithm: str, stop: float = 0.6):
+    sc = load_scenario(REPO_ROOT / "scenarios/paper_no_load.toml", {
+        "stop_time": stop, "algorithm": algorithm, "fmus.plant": str(plant),
+        "fmus.controller": str(controller)})
+    times = time_grid(sc.n_steps, sc.step_num, sc.step_den)
+    return sc, times, scenario_inputs(sc, times)
+
+
+@pytest.mark.parametrize("algorithm", [GAUSS_SEIDEL, JACOBI])
+def test_c_loop_equals_python_loop_bit_for_bit(plant_fmu_path: Path, controller_fmu_path: Path,
+                                               algorithm: str,
+                                               monkeypatch: pytest.MonkeyPatch) -> None:
+    sc, times, inputs = _paper(plant_fmu_path, controller_fmu_path, algorithm)
+    frames = {}
+    with Runner(build_system(sc)) as runner:
+        for loop in ("python", "c"):
+            monkeypatch.setenv("EHSS_STEPPER", loop)
+            sim = runner.simulate(None, inputs, times, sc.step, algorithm)
+            assert sim.status == OK, sim.message
+            frames[loop] = sim.frame.to_numpy()
+    assert native_stepper.native_stepper() is not None
+    assert frames["c"].shape == (sc.n_steps + 1, frames["c"].shape[1])
+    np.testing.assert_array_equal(frames["c"], frames["python"])
+    assert np.ptp(frames["c"][:, 1:], axis=0).max() > 0.0  # the run does move
+
+
+def test_missing_compiler_warns_and_keeps_the_python_loop(
+        plant_fmu_path: Path, controller_fmu_path: Path, tmp_path: Path,
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv("EHSS_STEPPER", raising=False)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))  # nothing compiled yet
+    monkeypatch.setattr(native_stepper.sysconfig, "get_config_var",
+                        lambda name: "/nonexistent/cc" if name == "CC" else None)
+    monkeypatch.setattr(native_stepper, "_loaded", None)
+    monkeypatch.setattr(native_stepper, "_unavailable", None)
+    with pytest.raises(RuntimeError, match="/nonexistent/cc"):
+        native_stepper.compile_stepper()
+    sc, times, inputs = _paper(plant_fmu_path, controller_fmu_path, GAUSS_SEIDEL, 0.2)
+    with Runner(build_system(sc)) as runner:
+        with pytest.warns(RuntimeWarning, match="C step loop is unavailable"):
+            sim = runner.simulate(None, inputs, times, sc.step)
+        assert sim.status == OK
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            again = runner.simulate(None, inputs, times, sc.step)
+        assert not [w for w in caught if "C step loop" in str(w.message)]  # warned once
+    np.testing.assert_array_equal(sim.frame.to_numpy(), again.frame.to_numpy())
+
+
+def test_profiled_run_times_the_fmi_calls(plant_fmu_path: Path, controller_fmu_path: Path,
+                                          monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv("EHSS_STEPPER", raising=False)
+    sc, times, inputs = _paper(plant_fmu_path, controller_fmu_path, GAUSS_SEIDEL, 0.3)
+    with Runner(build_system(sc)) as runner:
+        _, comps, record = runner.prepare(build_system(sc), inputs, times)
+        profile = StepProfile()
+        assert run_steps(comps, record, times, sc.step, profile=profile) == sc.n_steps
+        assert profile.steps == sc.n_steps
+        assert 0.0 < profile.other_fmi < profile.do_step  # the physics is in doStep
+        monkeypatch.setenv("EHSS_STEPPER", "python")
+        with pytest.raises(RuntimeError, match="C step loop"):
+            run_steps(comps, record, times, sc.step, profile=StepProfile())
