@@ -16,10 +16,13 @@ as set for the step that starts at t_k.
 
 Per step each FMU gets exactly one ``fmi2SetReal`` (scenario inputs then connected inputs,
 one contiguous block of the record row) and one ``fmi2DoStep`` and one ``fmi2GetReal``
-(connected and recorded outputs, written straight into the next record row); the raw C
-functions are called untyped with ctypes arguments built once per run (:class:`CallArgs`;
-fmpy's wrappers allocate per call, typed prototypes convert each argument), and the
-only per-step copies are the connections, cell to cell within the record matrix.
+(connected and recorded outputs, written straight into the next record row), and the
+only per-step copies are the connections, cell to cell within the record matrix. The
+loop runs in C (:mod:`orchestration.native_stepper`, one foreign call per chunk of
+steps); the Python loop here makes the same calls in the same order (real-time pacing,
+``EHSS_STEPPER=python``, or no C compiler), the raw C functions called untyped with
+ctypes arguments built once per run (:class:`CallArgs`; fmpy's wrappers allocate per
+call, typed prototypes convert each argument).
 Gauss-Seidel (default) steps the components in order,
 each reading the outputs its predecessors produced in this step; Jacobi sets every input
 from the outputs at t_k first, then steps all, then gets all.
