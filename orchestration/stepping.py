@@ -220,15 +220,8 @@ def _run_native(stepper: NativeStepper, components: Sequence[ComponentStep],
             k_start = k_end
             for obs in observers:
                 obs.on_chunk(k_end, record)
-    except SimulationError as failure_error:
-        if failure_error.rows > 1:  # a NaN may have appeared before the failing call
-            try:
-                _check_nan(record, 0, failure_error.rows - 1, times, columns)
-            except SimulationError as earlier:
-                failure_error = earlier
-        for obs in observers:
-            obs.on_end(failure_error.rows - 1)
-        raise failure_error from None
+    except SimulationError as error:
+        raise _first_failure(error, record, times, columns, observers) from None
     finally:
         if profile is not None and c_profile is not None:
             profile.do_step += c_profile.do_step_ns * 1e-9
@@ -237,6 +230,20 @@ def _run_native(stepper: NativeStepper, components: Sequence[ComponentStep],
     for obs in observers:
         obs.on_end(n_steps)
     return n_steps
+
+
+def _first_failure(failure: SimulationError, record: np.ndarray, times: np.ndarray,
+                   columns: Sequence[str], observers: Sequence[Observer]) -> SimulationError:
+    """The failure to report for a run stopped by ``failure``: a NaN in the rows before it
+    comes first (it appeared earlier). Tells the observers where the valid rows end."""
+    if failure.rows > 1:  # a NaN may have appeared before the failing call
+        try:
+            _check_nan(record, 0, failure.rows - 1, times, columns)
+        except SimulationError as earlier:
+            failure = earlier
+    for obs in observers:
+        obs.on_end(failure.rows - 1)
+    return failure
 
 
 def _cells(record: np.ndarray) -> memoryview:
@@ -352,15 +359,8 @@ def run_steps(components: Sequence[ComponentStep], record: np.ndarray, times: np
             k_start = k_end
             for obs in observers:
                 obs.on_chunk(k_end, record)
-    except SimulationError as failure:
-        if failure.rows > 1:  # a NaN may have appeared before the failing call
-            try:
-                _check_nan(record, 0, failure.rows - 1, times, columns)
-            except SimulationError as earlier:
-                failure = earlier
-        for obs in observers:
-            obs.on_end(failure.rows - 1)
-        raise failure from None
+    except SimulationError as error:
+        raise _first_failure(error, record, times, columns, observers) from None
     for obs in observers:
         obs.on_end(n_steps)
     return n_steps
