@@ -71,13 +71,14 @@ def bench_physics(h_max: float, steps: int) -> tuple[float, float]:
     return statistics.median(costs) * 1e6, substeps / steps
 
 
-def _open(fmu: Path, model: str) -> tuple:
+def _open(fmu: Path, model: str | None = None) -> tuple:
     """An instantiated fmpy ``FMU2Slave`` of ``fmu`` and its name -> value reference map."""
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
 
     md = read_model_description(str(fmu))
     vr = {v.name: v.valueReference for v in md.modelVariables}
+    model = model or md.coSimulation.modelIdentifier
     slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu)), modelIdentifier=model,
                       instanceName="bench")
     slave.instantiate()
@@ -93,7 +94,7 @@ def bench_fmu(fmu: Path, h_max: float, steps: int) -> tuple[float, float, float,
     x_meas) and of getReal of all 13 outputs after a step."""
     import ctypes
 
-    slave, vr = _open(fmu, "EhssPlant")
+    slave, vr = _open(fmu)  # EhssPlant, or a plant with its interface (EhssPlantNative)
     slave.setReal([vr["h_max"]], [h_max])
     slave.exitInitializationMode()
     u_ref, x_ref = [vr["u"]], [vr["x_meas"]]
