@@ -72,9 +72,11 @@ def main() -> None:
               f"real-time factor {sim.realtime_factor:.1f}x")
         # 2. the bare loop, free-running, then with each FMI call timed
         _, comps, record = runner.prepare(system, inputs, times)
+        calibration_before = machine_calibration()
         cpu0, start = time.process_time(), time.perf_counter()
         run_steps(comps, record, times, scenario.step)
         wall, cpu = time.perf_counter() - start, time.process_time() - cpu0
+        calibration_after = machine_calibration()
         _, comps, record = runner.prepare(system, inputs, times)
         stepper = native_stepper()
         if stepper is not None:  # the C loop times each call itself (clock_gettime)
@@ -109,6 +111,9 @@ def main() -> None:
     master = wall - prof.do_step - prof.other_fmi
     print(f"  load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores "
           f"(wall figures include time the machine gave to other processes)")
+    print(f"  machine speed just before / after the free loop: {calibration_before:.2f} / "
+          f"{calibration_after:.2f} us per pure-Python reference workload (plant physics "
+          f"advance, median; {CALIBRATION_NOTE})")
     print(f"  free loop: wall {wall:.3f} s, real-time factor {args.stop_time / wall:.1f}x "
           f"({wall * us:.1f} us/step); CPU {cpu:.3f} s, "
           f"{args.stop_time / cpu:.1f}x real time on CPU time")
@@ -123,6 +128,31 @@ def main() -> None:
     print(f"  targets: >= 30x real time: wall {verdict[args.stop_time / wall >= 30]}, "
           f"CPU {verdict[args.stop_time / cpu >= 30]}; <= 5 us master's own time per step: "
           f"wall {verdict[direct * us <= 5]}, CPU {verdict[direct_cpu * us <= 5]}")
+
+
+#: How to read the calibration figure.
+CALIBRATION_NOTE = "compare runs only at similar figures"
+
+
+def machine_calibration(steps: int = 3000) -> float:
+    """Median us of one closed-loop ``HydraulicPlant.advance`` (the paper sinusoid, P
+    control): a fixed pure-Python workload that shows how fast the machine is right now
+    (this shared VM's speed changes up to about 2x between minutes)."""
+    import math
+    import statistics
+
+    from plant_fmu.physics import HydraulicPlant
+
+    plant = HydraulicPlant()
+    clock = time.perf_counter
+    costs = []
+    for i in range(steps):
+        t = i * 1e-3
+        u = 30.0 * (0.035 + 0.025 * math.sin(math.pi * t / 2.0) - plant.x)
+        t0 = clock()
+        plant.advance(t, 1e-3, u, 0.0)
+        costs.append(clock() - t0)
+    return statistics.median(costs) * 1e6
 
 
 def _noop(*_args: object) -> int:
