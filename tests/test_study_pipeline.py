@@ -133,3 +133,7 @@ def test_bad_input_is_one_line_and_status_2(tmp_path: Path,
     assert "--horizon" in capsys.readouterr().err
     assert main(["study", "paper", "--h-max", "0", "-o", str(tmp_path)]) == 2
     assert "--h-max" in capsys.readouterr().err
+    assert main(["tune", "scenarios/paper_no_load.toml", "--controller", "pid",
+                 "--h-max", "0.01"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "--h-max" in err

@@ -126,3 +126,25 @@ def test_tuning_through_the_fmus_writes_a_preset_the_master_loads(
         assert sc.controller_parameters[k] == v
     assert sc.controller_parameters["phi2_0"] == pytest.approx(PAPER_NOMINAL[1], rel=1e-9)
     assert path.name == "t_smc.toml"
+
+
+def test_tuning_at_a_given_h_max_evaluates_every_run_there(
+        tmp_path: Path, plant_fmu_path: Path, controller_fmu_path: Path) -> None:
+    """``h_max`` reaches every tuning run: the preset's cost is reproduced exactly at that
+    h_max and not at the plant's default; the record says which was used."""
+    preset_dir = tmp_path / "presets"
+    with StudySession(plant_fmu_path.parent) as session:
+        res, _ = tune_to_preset(session, scenario_path("spring"), "asmc", name="t_asmc",
+                                param_set="paper", horizon=1.3, population=5,
+                                generations=0, preset_dir=preset_dir, h_max=2.5e-4)
+        sc = session.scenario("spring", "paper", "asmc", 1.3)
+        gains = load_preset("t_asmc", preset_dir)["parameters"]
+
+        def cost(plant: dict | None) -> float:
+            out = session.run(sc, gains, plant)
+            return tuning_cost(compute_run_metrics(out.series, u_max=10.0, t_transient=1.0))
+
+        assert cost({"h_max": 2.5e-4}) == res.cost
+        assert cost(None) != res.cost
+    record = json.loads((preset_dir / "t_asmc.tuning.json").read_text())
+    assert record["plant_h_max_s"] == 2.5e-4

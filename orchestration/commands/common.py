@@ -40,6 +40,13 @@ def positive_float(text: str) -> float:
     return value
 
 
+def check_h_max(value: float | None) -> float | None:
+    """The ``--h-max`` option: None, or a plant RK4 substep bound in (0, 1e-3] s."""
+    if value is not None and not 0.0 < value <= 1e-3:
+        raise UserInputError(f"--h-max: expected a step in (0, 1e-3] s, got {value}")
+    return value
+
+
 def format_value(value: Any, scale: float) -> str:
     if value is None:
         return "-"

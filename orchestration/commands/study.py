@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from orchestration.commands.common import check_h_max
 from orchestration.errors import UserInputError
 
 STUDIES = ("paper",)
@@ -59,9 +60,7 @@ def run(args: argparse.Namespace) -> int:
     if horizon is not None and horizon <= 1.0:
         raise UserInputError(f"--horizon: expected more than the 1 s transient, got {horizon}")
     extra: dict = {"preset_dir": args.preset_dir} if args.preset_dir else {}
-    if args.h_max is not None:
-        if not (args.h_max > 0.0 and args.h_max <= 1e-3):
-            raise UserInputError(f"--h-max: expected a step in (0, 1e-3] s, got {args.h_max}")
+    if check_h_max(args.h_max) is not None:
         extra["h_max"] = args.h_max
     if args.robustness_sets:
         rob = tuple(s.strip() for s in args.robustness_sets.split(",") if s.strip())

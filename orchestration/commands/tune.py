@@ -10,6 +10,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from orchestration.commands.common import check_h_max
 from orchestration.errors import UserInputError
 
 
@@ -33,6 +34,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="where to write the preset (default scenarios/presets)")
     p.add_argument("--fmu-dir", type=Path, default=None,
                    help="folder with EhssPlant.fmu and EhssController.fmu (default fmus/)")
+    p.add_argument("--h-max", type=float, default=None,
+                   help="plant h_max of every run, s (default: the plant's 5e-4; the study "
+                        "judges at 1e-4)")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=run)
 
@@ -49,6 +53,7 @@ def run(args: argparse.Namespace) -> int:
         raise UserInputError(f"--generations: expected >= 0, got {args.generations}")
     if args.horizon <= 0:
         raise UserInputError(f"--horizon: expected > 0 s, got {args.horizon}")
+    check_h_max(args.h_max)
     param_set = args.param_set or read_toml(Path(args.scenario)).get("plant", {}).get(
         "parameter_set", "paper")
     name = args.name or f"tuned_{param_set}_{args.controller}"
@@ -64,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
             session, args.scenario, args.controller, name=name, param_set=param_set,
             horizon=args.horizon, seed=args.seed, population=args.population,
             generations=args.generations, preset_dir=args.preset_dir or PRESET_DIR,
-            progress=progress)
+            progress=progress, h_max=args.h_max)
     gains = ", ".join(f"{k}={v:.4g}" for k, v in sorted(result.gains.items()))
     print(f"{args.controller}: cost {result.cost:.4g} after {result.evaluations} runs "
           f"({result.wall_time_s:.0f} s): {gains}")

@@ -83,11 +83,14 @@ def tune_to_preset(
     generations: int = 6,
     preset_dir: Path = PRESET_DIR,
     progress: Callable[[int, float, float], None] | None = None,
+    h_max: float | None = None,
 ) -> tuple[TuningResult, Path]:
     """Tune ``controller`` on scenario ``source`` through the FMUs, save preset ``name``.
 
     Every evaluation is one closed-loop run of ``horizon`` s (None: the scenario's
-    ``stop_time``) through ``session`` (the same FMU instances throughout).
+    ``stop_time``) through ``session`` (the same FMU instances throughout), with the
+    plant's RK4 substeps bounded by ``h_max`` s (None: the scenario's or the plant's
+    default; the study judges presets at ``pipeline.STUDY_H_MAX``).
     """
     if controller not in ("pid", "smc", "asmc"):
         raise UserInputError(f"--controller: expected pid, smc or asmc, got {controller!r}")
@@ -98,8 +101,10 @@ def tune_to_preset(
     u_max = controller_u_max(sc)
     scales = scales_for(sc)
 
+    plant = {"h_max": h_max} if h_max is not None else None
+
     def evaluate(gains: Mapping[str, float]):
-        return session.run(sc, gains).series
+        return session.run(sc, gains, plant).series
 
     result = tune(controller, evaluate, scales, u_max=u_max, t_transient=DEFAULT_T_TRANSIENT,
                   seed=seed, population=population, generations=generations,
@@ -117,6 +122,8 @@ def tune_to_preset(
     record = {**result.as_dict(), "scenario": Path(str(source)).name, "param_set": set_name,
               "horizon_s": sc.stop_time, "population": population, "generations": generations,
               "tuned_parameters": sorted(result.gains), "gains": result.gains,
+              "plant_h_max_s": (h_max if h_max is not None
+                                else sc.plant_parameters.get("h_max", "plant default")),
               "history": [round(h, 6) for h in result.history]}
     tuning_record_path(name, preset_dir).write_text(json.dumps(record, indent=2) + "\n")
     return result, path
