@@ -89,7 +89,7 @@ class Plan:
             slot.links = links.ctypes.data
             slot.n_links = len(comp.links)
         self.n = n
-        self.release_gil = all(getattr(c, "release_gil", False) for c in components)
+        self.release_gil = all(c.release_gil for c in components)
 
 
 class NativeStepper:
