@@ -18,8 +18,13 @@ import tempfile
 import time
 from pathlib import Path
 
+from plant_fmu.native.build import compile_rk4_module
 from plant_fmu.parameters import PlantParameters
-from plant_fmu.physics import HydraulicPlant
+from plant_fmu.physics import HydraulicPlant, StepperFactory
+from plant_fmu.rk4_native import NativeSteppers, load
+
+#: Values of EhssPlant's parameter rk4_core (plant_fmu/ehss_plant_slave.py).
+RK4_CORE_PYTHON, RK4_CORE_NATIVE = 1, 2
 
 KP = 30.0
 DT = 1e-3
@@ -55,9 +60,11 @@ def reference(t: float) -> float:
     return 0.035 + 0.025 * math.sin(math.pi * t / 2.0)
 
 
-def bench_physics(h_max: float, steps: int) -> tuple[float, float]:
-    """Median us of HydraulicPlant.advance over one 1 ms step, and the mean substeps."""
-    plant = HydraulicPlant(PlantParameters(h_max=h_max))
+def bench_physics(h_max: float, steps: int,
+                  make_steppers: StepperFactory | None = None) -> tuple[float, float]:
+    """Median us of HydraulicPlant.advance over one 1 ms step, and the mean substeps, with
+    the RK4 core ``make_steppers`` (default: the Python one)."""
+    plant = HydraulicPlant(PlantParameters(h_max=h_max), make_steppers)
     advance = plant.advance
     clock = time.perf_counter
     costs, substeps = [], 0
@@ -87,16 +94,25 @@ def _open(fmu: Path, model: str | None = None) -> tuple:
     return slave, vr
 
 
-def bench_fmu(fmu: Path, h_max: float, steps: int) -> tuple[float, float, float, float]:
-    """Median us of fmi2DoStep alone through fmpy's ``FMU2Slave.doStep`` (even steps) and
-    as a raw call of the C function fmpy loaded (odd steps, as ``orchestration`` calls
-    it: untyped, arguments built once), of a feedback exchange (setReal u, doStep, getReal
-    x_meas) and of getReal of all 13 outputs after a step."""
+def bench_fmu(fmu: Path, h_max: float, steps: int,
+              rk4_core: int | None = None) -> tuple[float, float, float, float]:
+    """With the parameter ``rk4_core`` set if given (EhssPlant only; checked to be the core
+    in use after initialisation): median us of fmi2DoStep alone through fmpy's
+    ``FMU2Slave.doStep`` (even steps) and as a raw call of the C function fmpy loaded (odd
+    steps, as ``orchestration`` calls it: untyped, arguments built once), of a feedback
+    exchange (setReal u, doStep, getReal x_meas) and of getReal of all 13 outputs after a
+    step."""
     import ctypes
 
     slave, vr = _open(fmu)  # EhssPlant, or a plant with its interface (EhssPlantNative)
     slave.setReal([vr["h_max"]], [h_max])
+    if rk4_core is not None:
+        slave.setInteger([vr["rk4_core"]], [rk4_core])
     slave.exitInitializationMode()
+    if rk4_core is not None:
+        active = slave.getInteger([vr["rk4_core_active"]])[0]
+        if active != rk4_core:
+            raise SystemExit(f"{fmu}: rk4_core = {rk4_core} asked for, {active} in use")
     u_ref, x_ref = [vr["u"]], [vr["x_meas"]]
     all_refs = [vr[name] for name in OUTPUTS]
     do_step, set_real, get_real = slave.doStep, slave.setReal, slave.getReal
@@ -158,7 +174,7 @@ def bench_trivial(fmu: Path, steps: int) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--fmu", type=Path, default=None,
-                        help="EhssPlant.fmu to time (default: build from the sources)")
+                        help="plant FMU to time (default: EhssPlant built from the sources)")
     parser.add_argument("--steps", type=int, default=5000, help="1 ms steps per measurement")
     parser.add_argument("--h-max", type=float, nargs="+",
                         default=[PlantParameters().h_max, 1e-3], help="h_max values, s")
@@ -171,22 +187,34 @@ def main() -> None:
             from plant_fmu.build import build_fmu
 
             fmu = build_fmu(Path(tmp))
-        print(f"EhssPlant step cost, median of {args.steps} closed-loop 1 ms steps "
+        from fmpy import read_model_description
+
+        names = {v.name for v in read_model_description(str(fmu)).modelVariables}
+        # EhssPlant: both RK4 cores (rk4_core 1 = Python, 2 = native); other plants as they are
+        cores: list[int | None] = [RK4_CORE_PYTHON, RK4_CORE_NATIVE] if "rk4_core" in names \
+            else [None]
+        native = NativeSteppers(load(compile_rk4_module(Path(tmp) / "rk4")))
+        print(f"{fmu.name} step cost, median of {args.steps} closed-loop 1 ms steps "
               f"(P control, Kp = {KP} V/m, paper sinusoid)")
         trivial = None
         if not args.no_baseline:
             trivial = bench_trivial(build_trivial_fmu(Path(tmp)), args.steps)
             print(f"baseline: trivial pythonfmu slave (y = u) fmpy doStep {trivial:6.1f} us")
         for h_max in args.h_max:
-            phys, n = bench_physics(h_max, args.steps)
-            step, raw, exchange, read = bench_fmu(fmu, h_max, args.steps)
             tag = " (default)" if h_max == PlantParameters().h_max else ""
-            ratio = f" (= {step / trivial:.1f} x trivial)" if trivial else ""
-            print(f"h_max = {h_max:.1e} s{tag}: mean substeps {n:.2f}; "
-                  f"physics advance {phys:6.1f} us; fmpy doStep {step:6.1f} us{ratio}; "
-                  f"raw fmi2DoStep {raw:6.1f} us; "
-                  f"setReal+doStep+getReal {exchange:6.1f} us; "
-                  f"getReal of all 13 outputs {read:6.1f} us")
+            phys, n = bench_physics(h_max, args.steps)
+            phys_native, _ = bench_physics(h_max, args.steps, native)
+            print(f"h_max = {h_max:.1e} s{tag}: mean substeps {n:.2f}; physics advance "
+                  f"{phys:6.1f} us (Python RK4 core), {phys_native:6.1f} us (native core)")
+            for core in cores:
+                step, raw, exchange, read = bench_fmu(fmu, h_max, args.steps, core)
+                label = {None: "", RK4_CORE_PYTHON: " rk4_core=1 (Python)",
+                         RK4_CORE_NATIVE: " rk4_core=2 (native)"}[core]
+                ratio = f" (= {step / trivial:.1f} x trivial)" if trivial else ""
+                print(f"  {fmu.stem}{label}: fmpy doStep {step:6.1f} us{ratio}; "
+                      f"raw fmi2DoStep {raw:6.1f} us; "
+                      f"setReal+doStep+getReal {exchange:6.1f} us; "
+                      f"getReal of all 13 outputs {read:6.1f} us")
 
 
 if __name__ == "__main__":

@@ -14,12 +14,14 @@ import sys
 import tempfile
 from pathlib import Path
 
+from plant_fmu.native.build import compile_rk4_module
 from plant_fmu.shim import bundle_slave_support, install_status_shim
 
 HERE = Path(__file__).resolve().parent
 SLAVE_SCRIPT = HERE / "ehss_plant_slave.py"
 CORE_PACKAGE = "ehss_plant_core"
-CORE_MODULES = ("parameters.py", "physics.py", "rk4_steppers.py", "sensors.py")
+CORE_MODULES = ("parameters.py", "physics.py", "rk4_native.py", "rk4_steppers.py",
+                "sensors.py")
 #: Integer local variable the status shim reads after fmi2ExitInitializationMode.
 ERROR_VARIABLE = "plant_error"
 
@@ -58,6 +60,7 @@ def build_fmu(dest_dir: Path) -> Path:
         for module in CORE_MODULES:
             shutil.copy2(HERE / module, core / module)
         bundle_slave_support(core)  # ehss_plant_core.slave_support
+        compile_rk4_module(core)  # ehss_plant_core/_ehss_rk4.abi3.so (native RK4 core)
         try:
             path = FmuBuilder.build_FMU(
                 script, dest=dest_dir, project_files=[core],

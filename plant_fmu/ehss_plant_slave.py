@@ -26,13 +26,20 @@ from ehss_plant_core.parameters import (
     ParameterError,
     PlantParameters,
 )
-from ehss_plant_core.physics import HydraulicPlant
+from ehss_plant_core.physics import HydraulicPlant, StepperFactory
+from ehss_plant_core.rk4_native import NativeCoreUnavailableError, NativeSteppers, load
+from ehss_plant_core.rk4_steppers import make_steppers as python_steppers
 from ehss_plant_core.sensors import SensorModel
 from ehss_plant_core.slave_support import ERROR_INTERNAL, ExchangeTable, SlaveSupport
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real
 from pythonfmu.enums import Fmi2Status
 
 ERROR_NONE, ERROR_PARAMETER, ERROR_NON_FINITE = 0, 1, 2
+#: Values of the parameter ``rk4_core`` (and of ``rk4_core_active``: 1 or 2).
+RK4_CORE_AUTO, RK4_CORE_PYTHON, RK4_CORE_NATIVE = 0, 1, 2
+RK4_CORE_TEXT = ("RK4 core: 0 = the native (C) core when it loads on this host, else the "
+                 "Python core with a warning; 1 = Python; 2 = native (fmi2Error if it cannot "
+                 "load). Both give the same results bit for bit (docs/plant.md)")
 
 #: Outputs: name -> (unit, description, attribute of HydraulicPlant or SensorModel).
 OUTPUTS: tuple[tuple[str, str, str, str], ...] = (
@@ -85,6 +92,8 @@ class EhssPlant(SlaveSupport, Fmi2Slave):
         self._publish()
         self._initialized = False
         self._start_time = 0.0
+        self.rk4_core = RK4_CORE_AUTO
+        self.rk4_core_active = RK4_CORE_PYTHON
         self.plant_error = ERROR_NONE
         self._error_message = ""
 
@@ -109,6 +118,15 @@ class EhssPlant(SlaveSupport, Fmi2Slave):
             initial=Fmi2Initial.exact, start=ERROR_NONE,
             description="0: no error; 1: non-physical parameter; 2: NaN/inf input or state, "
                         f"or a step size <= 0; {ERROR_INTERNAL}: internal error (see the log)"))
+        self.register_variable(Integer("rk4_core", causality=Fmi2Causality.parameter,
+                                       variability=Fmi2Variability.fixed,
+                                       description=RK4_CORE_TEXT))
+        self.register_variable(Integer(
+            "rk4_core_active", causality=Fmi2Causality.local,
+            variability=Fmi2Variability.discrete, initial=Fmi2Initial.exact,
+            start=RK4_CORE_PYTHON,
+            description="RK4 core in use: 1 = Python, 2 = native (set when initialisation "
+                        "ends)"))
         for name, (_unit, text) in PARAMETER_INFO.items():
             if name == "seed":
                 self.register_variable(Integer(name, causality=Fmi2Causality.parameter,
@@ -143,13 +161,40 @@ class EhssPlant(SlaveSupport, Fmi2Slave):
         except ParameterError as err:
             self.fail(ERROR_PARAMETER, f"EhssPlant: {err}", Fmi2Status.error)
             return
-        self._plant = HydraulicPlant(params)
+        core = self._choose_core()
+        if core is None:
+            return
+        self.rk4_core_active = core
+        self._plant = HydraulicPlant(params, _stepper_factory(core))
         self._plant.t = self._start_time  # the clock starts at fmi2SetupExperiment's time
         self._sensors = SensorModel(params.x_res, params.x_noise, params.p_res,
                                     params.p_noise, params.seed)
         self._sensors.sample(self._plant.x, self._plant.p1, self._plant.p2)
         self._publish()
         self._initialized = True
+
+    def _choose_core(self) -> int | None:
+        """The RK4 core that ``rk4_core`` asks for (RK4_CORE_PYTHON or RK4_CORE_NATIVE), or
+        None after recording the error (an unknown value, or 2 where the native core
+        cannot load)."""
+        requested = self.rk4_core
+        if requested == RK4_CORE_PYTHON:
+            return RK4_CORE_PYTHON
+        if requested not in (RK4_CORE_AUTO, RK4_CORE_NATIVE):
+            self.fail(ERROR_PARAMETER, f"EhssPlant: parameter rk4_core: expected 0 (auto), 1 "
+                      f"(Python) or 2 (native), got {requested!r}", Fmi2Status.error)
+            return None
+        try:
+            load()
+        except NativeCoreUnavailableError as err:
+            if requested == RK4_CORE_NATIVE:
+                self.fail(ERROR_PARAMETER, f"EhssPlant: parameter rk4_core = 2 (native), but "
+                          f"the native RK4 core is unavailable: {err}", Fmi2Status.error)
+                return None
+            self.log(f"EhssPlant: the native RK4 core is unavailable ({err}); rk4_core = 0 "
+                     "runs the Python core (same results, slower doStep)", Fmi2Status.warning)
+            return RK4_CORE_PYTHON
+        return RK4_CORE_NATIVE
 
     def setup_experiment(self, start_time: float, stop_time: float | None,
                          tolerance: float | None) -> None:
@@ -184,6 +229,7 @@ class EhssPlant(SlaveSupport, Fmi2Slave):
             "plant": [plant.t, *plant.state, plant.u, plant.F_ext],
             "sensors": self._sensors.get_state(),
             "initialized": self._initialized,
+            "rk4_core": [self.rk4_core, self.rk4_core_active],
             "error": [self.plant_error, self._error_message],
         }
 
@@ -194,10 +240,12 @@ class EhssPlant(SlaveSupport, Fmi2Slave):
                 self._values[INPUTS.index(name)] = value
             else:
                 setattr(self, name, value)
+        self.rk4_core, core = state["rk4_core"]
         active = state["active_parameters"]
-        if active != self._plant.params.as_dict():
+        if active != self._plant.params.as_dict() or core != self.rk4_core_active:
             params = PlantParameters(**active)
-            self._plant = HydraulicPlant(params)
+            self._plant = HydraulicPlant(params, _stepper_factory(core))
+            self.rk4_core_active = core
             self._sensors = SensorModel(params.x_res, params.x_noise, params.p_res,
                                         params.p_noise, params.seed)
         t, x, v, p1, p2, xv, vxv, u_last, F_last = state["plant"]
@@ -208,3 +256,9 @@ class EhssPlant(SlaveSupport, Fmi2Slave):
         self.plant_error, self._error_message = state["error"]
         self._publish()
 
+
+
+def _stepper_factory(core: int) -> StepperFactory:
+    """``make_steppers`` of the RK4 core ``core`` (RK4_CORE_PYTHON or RK4_CORE_NATIVE; the
+    native one only after :func:`load` succeeded)."""
+    return NativeSteppers(load()) if core == RK4_CORE_NATIVE else python_steppers

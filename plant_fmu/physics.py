@@ -29,15 +29,18 @@ import math
 from collections.abc import Callable, Sequence
 
 from .parameters import PlantParameters
-from .rk4_steppers import MAX_SUBSTEPS, RK4_STABLE_HL, make_steppers
+from .rk4_steppers import MAX_SUBSTEPS, RK4_STABLE_HL
+from .rk4_steppers import make_steppers as python_steppers
 
 __all__ = ["MAX_SUBSTEPS", "OUTPUT_NAMES", "RK4_STABLE_HL", "STATE_NAMES", "HydraulicPlant",
-           "NonFiniteError", "make_rhs", "stiff_substeps", "substeps"]
+           "NonFiniteError", "StepperFactory", "make_rhs", "stiff_substeps", "substeps"]
 
 #: Names of the state vector components, in order.
 STATE_NAMES: tuple[str, ...] = ("x", "v", "p1", "p2", "xv", "vxv")
 #: What :meth:`HydraulicPlant.advance` returns, in order (attributes of the same names).
 OUTPUT_NAMES: tuple[str, ...] = ("x", "v", "a", "p1", "p2", "pL", "q1", "q2", "xv", "F_spring")
+#: Builds ``(static_step, spool_step)`` for a parameter set (:func:`.rk4_steppers.make_steppers`).
+StepperFactory = Callable[[PlantParameters], tuple[Callable[..., tuple], Callable[..., tuple]]]
 
 
 class NonFiniteError(ValueError):
@@ -174,11 +177,16 @@ class HydraulicPlant:
     ``F_spring`` (N), evaluated lazily at the end-of-step state with the last inputs.
     """
 
-    def __init__(self, params: PlantParameters | None = None) -> None:
+    def __init__(self, params: PlantParameters | None = None,
+                 make_steppers: StepperFactory | None = None) -> None:
+        """``make_steppers`` builds the RK4 steppers of the parameter set: the generated
+        Python ones (:func:`.rk4_steppers.make_steppers`, the default) or the C ones of
+        :class:`.rk4_native.NativeSteppers`, which give the same results bit for bit."""
         self.params = (params if params is not None else PlantParameters()).validate()
         p = self.params
         self._rhs = make_rhs(p)
-        self._static_step, self._spool_step = make_steppers(p)
+        self.make_steppers = make_steppers if make_steppers is not None else python_steppers
+        self._static_step, self._spool_step = self.make_steppers(p)
         self._u_max = p.u_max
         self._Kv = p.Kv
         self._xv_lim = p.spool_limit()

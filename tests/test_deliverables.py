@@ -11,6 +11,10 @@ from pathlib import Path
 
 import pytest
 
+from plant_fmu.build import CORE_MODULES, CORE_PACKAGE
+from plant_fmu.native.build import rk4_module_digest
+from plant_fmu.rk4_native import MODULE_FILE, load
+
 ROOT = Path(__file__).resolve().parents[1]
 FMU_DIR = ROOT / "fmus"
 
@@ -19,7 +23,7 @@ BUNDLED_SOURCES: dict[str, dict[str, Path]] = {
     "EhssPlant.fmu": {
         "resources/ehss_plant_slave.py": ROOT / "plant_fmu/ehss_plant_slave.py",
         **{f"resources/ehss_plant_core/{name}": ROOT / "plant_fmu" / name
-           for name in ("parameters.py", "physics.py", "rk4_steppers.py", "sensors.py")},
+           for name in CORE_MODULES},
         "resources/ehss_plant_core/slave_support.py": ROOT / "plant_fmu/shim/slave_support.py",
     },
     "EhssController.fmu": {
@@ -32,9 +36,11 @@ BUNDLED_SOURCES: dict[str, dict[str, Path]] = {
     },
     "EhssPlantNative.fmu": {
         "sources/ehss_plant_native.c": ROOT / "plant_fmu/native/ehss_plant_native.c",
+        "sources/ehss_plant_core.h": ROOT / "plant_fmu/native/ehss_plant_core.h",
     },
     "AcmeServoCylinder.fmu": {
         "sources/ehss_plant_native.c": ROOT / "plant_fmu/native/ehss_plant_native.c",
+        "sources/ehss_plant_core.h": ROOT / "plant_fmu/native/ehss_plant_core.h",
     },
 }
 
@@ -54,3 +60,15 @@ def test_committed_fmu_carries_the_current_sources(fmu_name: str) -> None:
                 stale.append(member)
     assert not stale, f"{fmu_name} is stale ({', '.join(stale)}): run `ehss build`"
 
+
+
+def test_committed_plant_bundles_the_current_native_core(tmp_path: Path) -> None:
+    """The compiled RK4 core inside the committed EhssPlant.fmu was built from the current
+    C sources (their SHA-256 is compiled into it)."""
+    member = f"resources/{CORE_PACKAGE}/{MODULE_FILE}"
+    with zipfile.ZipFile(FMU_DIR / "EhssPlant.fmu") as fmu:
+        assert member in fmu.namelist(), f"{member} missing: run `ehss build`"
+        target = tmp_path / MODULE_FILE
+        target.write_bytes(fmu.read(member))
+    assert load(target).SOURCE_SHA256 == rk4_module_digest(), (
+        "EhssPlant.fmu's native RK4 core is stale: run `ehss build`")

@@ -151,6 +151,9 @@ def test_same_interface_as_pythonfmu_plant(native_fmus, plant_fmu_path):
                 if v.causality in ("input", "output", "parameter")}  # the interface
 
     python = interface(plant_fmu_path)
+    # rk4_core chooses how EhssPlant integrates (Python or its C core), not what: the
+    # native plant is C throughout and has no such choice
+    assert python.pop("rk4_core") == ("parameter", "fixed", "Integer", "")
     assert interface(native_fmus[0]) == python
     assert interface(native_fmus[1], VENDOR_NAMES) == python
     vendor_names = {v.name for v in read_model_description(str(native_fmus[1])).modelVariables}

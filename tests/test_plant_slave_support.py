@@ -204,7 +204,8 @@ def test_each_fmu_bundles_and_imports_its_own_copy(fixture: str, core: str, slav
         assert fmu.read(f"resources/{core}/slave_support.py") == \
             SLAVE_SUPPORT_SOURCE.read_bytes()
         sources = {n: fmu.read(n).decode() for n in fmu.namelist()
-                   if n == f"resources/{slave}" or n.startswith(f"resources/{core}/")}
+                   if n == f"resources/{slave}"
+                   or (n.startswith(f"resources/{core}/") and n.endswith(".py"))}
     assert not any(n.endswith("unit_definitions.py") for n in sources)
     assert any(isinstance(node, ast.ImportFrom) and node.module == f"{core}.slave_support"
                and "SlaveSupport" in {alias.name for alias in node.names}

@@ -16,6 +16,7 @@ from __future__ import annotations
 import hashlib
 import shutil
 import subprocess
+import sysconfig
 import tempfile
 import uuid
 import xml.etree.ElementTree as ET
@@ -27,6 +28,10 @@ from plant_fmu.parameters import PARAMETER_INFO, PlantParameters
 
 HERE = Path(__file__).resolve().parent
 C_SOURCE = HERE / "ehss_plant_native.c"
+#: The plant core shared with the pythonfmu plant's native RK4 core (plant_fmu/rk4_native.py).
+CORE_HEADER = HERE / "ehss_plant_core.h"
+#: The native RK4 core of the pythonfmu plant: a CPython extension module (abi3).
+RK4_MODULE_SOURCE = HERE / "ehss_rk4_module.c"
 MODEL_IDENTIFIER = "EhssPlantNative"
 VENDOR_MODEL_IDENTIFIER = "AcmeServoCylinder"
 CFLAGS = ("-O2", "-std=c99", "-fPIC", "-shared", "-ffp-contract=off", "-fno-fast-math",
@@ -94,6 +99,7 @@ def model_guid(model_identifier: str) -> str:
     digest.update(repr([(v.name, v.causality, v.unit) for v in real_variables()]).encode())
     digest.update(repr(real_parameters()).encode())
     digest.update(C_SOURCE.read_bytes())
+    digest.update(CORE_HEADER.read_bytes())
     return "{" + str(uuid.UUID(bytes=digest.digest()[:16])) + "}"
 
 
@@ -183,6 +189,42 @@ def compile_library(out: Path, include_dir: Path) -> None:
         raise RuntimeError(f"gcc failed ({' '.join(cmd)}):\n{result.stderr}")
 
 
+def rk4_module_digest() -> str:
+    """SHA-256 (hex) of the native RK4 core's sources: its C file and the plant core header.
+
+    Compiled into the module as ``SOURCE_SHA256``, so a bundled module can be checked
+    against the sources in the repository."""
+    digest = hashlib.sha256()
+    for path in (RK4_MODULE_SOURCE, CORE_HEADER):
+        digest.update(path.name.encode() + b"\0" + path.read_bytes())
+    return digest.hexdigest()
+
+
+def compile_rk4_module(dest_dir: Path) -> Path:
+    """Compile the native RK4 core into ``dest_dir/_ehss_rk4.abi3.so`` and return its path.
+
+    Needs gcc and this interpreter's C headers (``Python.h``); raises RuntimeError naming
+    what failed."""
+    from plant_fmu.rk4_native import MODULE_FILE
+
+    include = Path(sysconfig.get_paths()["include"])
+    if not (include / "Python.h").is_file():
+        raise RuntimeError(f"Python.h not found in {include}: the native RK4 core needs the "
+                           "interpreter's C headers (python3-dev)")
+    dest_dir = Path(dest_dir)
+    dest_dir.mkdir(parents=True, exist_ok=True)
+    out = dest_dir / MODULE_FILE
+    cmd = ["gcc", *CFLAGS, f"-I{include}", f'-DEHSS_SOURCE_SHA256="{rk4_module_digest()}"',
+           str(RK4_MODULE_SOURCE), "-o", str(out), "-lm"]
+    try:
+        result = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    except OSError as exc:
+        raise RuntimeError(f"cannot run gcc: {exc}") from None
+    if result.returncode != 0:
+        raise RuntimeError(f"gcc failed ({' '.join(cmd)}):\n{result.stderr}")
+    return out
+
+
 def build_fmu(dest_dir: Path, vendor: bool = False) -> Path:
     """Compile and package the native plant into ``dest_dir``; return the ``.fmu`` path.
 
@@ -205,6 +247,7 @@ def build_fmu(dest_dir: Path, vendor: bool = False) -> Path:
                         model_description(identifier, guid, VENDOR_NAMES if vendor else None))
             zf.write(library, f"binaries/linux64/{identifier}.so")
             zf.write(C_SOURCE, f"sources/{C_SOURCE.name}")
+            zf.write(CORE_HEADER, f"sources/{CORE_HEADER.name}")
             zf.write(header, f"sources/{header.name}")
         part.replace(fmu)
     return fmu
