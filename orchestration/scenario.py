@@ -35,6 +35,8 @@ CONTROLLER_ALGORITHMS: dict[str, int] = {"asmc": 1, "smc": 2, "pid": 3}
 #: ``[disturbance.spring]`` keys -> plant parameters (Section 4.2 tension spring).
 SPRING_PARAMETERS = {"stiffness": "k_spring", "unstretched_position": "x_spring0",
                      "preload": "F_spring0", "t_on": "t_spring_on", "t_off": "t_spring_off"}
+#: ``plant.rk4_core`` -> EhssPlant's Integer parameter ``rk4_core`` (docs/plant.md).
+RK4_CORES: dict[str, int] = {"auto": 0, "python": 1, "native": 2}
 #: ``[sensors]`` keys are plant parameters of the same name.
 SENSOR_PARAMETERS = ("x_res", "x_noise", "p_res", "p_noise", "seed")
 
@@ -104,7 +106,8 @@ SCENARIO_SCHEMA = sch.Table(fields={
         "parameters": sch.Map(default=dict),
         **{name: _gains_table() for name in CONTROLLER_ALGORITHMS}}),
     "plant": sch.Table(default=dict, fields={
-        "parameter_set": sch.String(), "parameters": sch.Map(default=dict)}),
+        "parameter_set": sch.String(), "parameters": sch.Map(default=dict),
+        "rk4_core": sch.String(choices=tuple(RK4_CORES))}),
     "trajectory": TRAJECTORY,
     "disturbance": sch.Table(default=dict, fields={
         "spring": sch.Table(fields={k: sch.Number(lo=0.0, allow_inf=True) if k.startswith("t_")
@@ -302,6 +305,8 @@ def _resolve(data: dict[str, Any], label: str, base: Path, problems: list[str]) 
             plant_parameters[name] = data["sensors"][name]
     if "parameter_set" in plant:
         _check_plant_values(plant_parameters, problems)
+    if "rk4_core" in plant:  # how EhssPlant integrates, not a physical parameter
+        plant_parameters["rk4_core"] = RK4_CORES[plant["rk4_core"]]
 
     traj = dict(data["trajectory"])
     if traj["type"] == "table":

@@ -106,3 +106,13 @@ def test_project_fmus_pass_validation_and_record_every_output(runner, plant_fmu_
     assert {f"plant.{v}" for v in PLANT_OUTPUTS} <= columns
     assert {f"controller.{v}" for v in CONTROLLER_OUTPUTS} <= columns
     assert result.frame["plant.F_spring"].iloc[-1] > 100.0  # preload + 10 N/mm * 35 mm
+
+
+def test_both_rk4_cores_give_the_same_run(runner, plant_fmu_path, controller_fmu_path):
+    """plant.rk4_core chooses EhssPlant's RK4 core: the recorded runs are identical."""
+    over = {**fmus(plant_fmu_path, controller_fmu_path), "stop_time": 0.5}
+    runs = {core: runner.run(SCENARIO_DIR / "paper_spring.toml",
+                             {**over, "plant.rk4_core": core})
+            for core in ("python", "native")}
+    assert all(r.status != FAILED for r in runs.values())
+    assert runs["python"].frame.equals(runs["native"].frame)

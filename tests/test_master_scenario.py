@@ -146,3 +146,13 @@ def test_spring_sensors_and_acceptance_filter():
     bad = {**data, "acceptance": [{"signal": "controller.e", "metric": "rms_e",
                                    "max": 1.0}]}
     assert "exactly one of signal, metric" in problems(bad)
+
+
+def test_plant_rk4_core_maps_to_the_fmu_integer():
+    for name, value in (("auto", 0), ("python", 1), ("native", 2)):
+        s = load_scenario({**MINIMAL, "plant": {"parameter_set": "paper", "rk4_core": name}})
+        assert s.plant_parameters["rk4_core"] == value
+        assert build_system(s).components["plant"].parameters["rk4_core"] == value
+    assert "rk4_core" not in load_scenario(MINIMAL).plant_parameters  # the FMU's default
+    text = problems({**MINIMAL, "plant": {"rk4_core": "fast"}})
+    assert "key 'plant.rk4_core'" in text and "'native'" in text and "'fast'" in text
