@@ -241,6 +241,14 @@ class EhssPlant(SlaveSupport, Fmi2Slave):
             else:
                 setattr(self, name, value)
         self.rk4_core, core = state["rk4_core"]
+        if core == RK4_CORE_NATIVE:  # a state saved where the C core ran (same numbers)
+            try:
+                load()
+            except NativeCoreUnavailableError as err:
+                self.log(f"EhssPlant: the restored state ran the native RK4 core, which is "
+                         f"unavailable here ({err}); continuing with the Python core (same "
+                         "results, slower doStep)", Fmi2Status.warning)
+                core = RK4_CORE_PYTHON
         active = state["active_parameters"]
         if active != self._plant.params.as_dict() or core != self.rk4_core_active:
             params = PlantParameters(**active)

@@ -230,13 +230,7 @@ def test_fmu_without_the_native_core(plant_fmu_path: Path, tmp_path: Path, core:
                                      expected: object, status: int, text: str) -> None:
     """An EhssPlant whose native module is absent (as on a platform it was not built for):
     auto falls back to Python with a warning; rk4_core = 2 fails with fmi2Error."""
-    stripped = tmp_path / "EhssPlant.fmu"
-    member = f"resources/{CORE_PACKAGE}/{MODULE_FILE}"
-    with zipfile.ZipFile(plant_fmu_path) as src, zipfile.ZipFile(stripped, "w") as dst:
-        assert member in src.namelist()
-        for item in src.infolist():
-            if item.filename != member:
-                dst.writestr(item, src.read(item.filename))
+    stripped = _without_native_core(plant_fmu_path, tmp_path / "EhssPlant.fmu")
     done = subprocess.run([sys.executable, "-c", PROBE, str(stripped), str(core),
                            str(Path(__file__).parent)], capture_output=True, text=True,
                           timeout=120, cwd=Path(__file__).parents[1])
@@ -244,3 +238,52 @@ def test_fmu_without_the_native_core(plant_fmu_path: Path, tmp_path: Path, core:
     result, messages = json.loads(done.stdout.strip().splitlines()[-1])
     assert result == expected
     assert any(s == status and text in m and "not found" in m for s, m in messages), messages
+
+
+RESTORE_PROBE = """
+import json, sys
+from pathlib import Path
+from fmpy import extract
+sys.path.insert(0, sys.argv[3])
+from test_plant_rk4_native import Plant
+fmu = Path(sys.argv[1])
+plant = Plant(fmu, extract(str(fmu)))
+plant.start(0)
+state = plant.fmu.deSerializeFMUstate(Path(sys.argv[2]).read_bytes())
+plant.fmu.setFMUstate(state)
+active = plant.fmu.getInteger([plant.vr["rk4_core_active"]])[0]
+print(json.dumps([active, plant.run(200), plant.messages]))
+"""
+
+
+def _without_native_core(fmu: Path, dest: Path) -> Path:
+    """A copy of ``fmu`` without the compiled core (as on a platform it was not built for)."""
+    member = f"resources/{CORE_PACKAGE}/{MODULE_FILE}"
+    with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(dest, "w") as dst:
+        assert member in src.namelist()
+        for item in src.infolist():
+            if item.filename != member:
+                dst.writestr(item, src.read(item.filename))
+    return dest
+
+
+def test_state_saved_with_the_c_core_continues_where_it_cannot_load(
+        plant_fmu_path: Path, unzipped: str, tmp_path: Path) -> None:
+    """A serialised state from a C-core run, restored in an FMU without the C core, goes on
+    with the Python core (with a warning) and gives the very same continuation."""
+    plant = Plant(plant_fmu_path, unzipped)
+    assert plant.start(0) == 2
+    plant.run(150)
+    saved = tmp_path / "state.bin"
+    saved.write_bytes(bytes(plant.fmu.serializeFMUstate(plant.fmu.getFMUstate())))
+    expected = plant.run(200)  # run() restarts its reference clock at t = 0: same inputs
+    plant.close()
+    stripped = _without_native_core(plant_fmu_path, tmp_path / "EhssPlant.fmu")
+    done = subprocess.run([sys.executable, "-c", RESTORE_PROBE, str(stripped), str(saved),
+                           str(Path(__file__).parent)], capture_output=True, text=True,
+                          timeout=120, cwd=Path(__file__).parents[1])
+    assert done.returncode == 0, done.stderr
+    active, continued, messages = json.loads(done.stdout.strip().splitlines()[-1])
+    assert active == 1
+    assert continued == expected
+    assert any(s == 1 and "restored state ran the native RK4 core" in m for s, m in messages)
