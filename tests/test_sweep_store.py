@@ -11,7 +11,13 @@ import pandas as pd
 import pytest
 
 from orchestration.errors import UserInputError
-from orchestration.sweep.store import STATUS_NAN, STATUS_OK, RunRecord, SweepStore
+from orchestration.sweep.store import (
+    STATUS_NAN,
+    STATUS_OK,
+    RunRecord,
+    SweepStore,
+    encode_series,
+)
 
 META = {"scenario_digest": "abc", "scenario_file": "base.toml", "sweep_file": "s.toml"}
 
@@ -99,3 +105,18 @@ def test_an_output_path_that_is_a_file_is_bad_input(tmp_path: Path) -> None:
     target.write_text("not a directory")
     with pytest.raises(UserInputError, match="taken: cannot use as the sweep's output"):
         SweepStore(target).open(META, resume=False)
+
+
+def test_a_series_encoded_by_a_worker_is_stored_byte_for_byte(tmp_path: Path) -> None:
+    """Workers hand the client the Parquet bytes (encode_series); the store writes exactly
+    those, and they read back as the series with its run_id."""
+    store = SweepStore(tmp_path)
+    store.open(META, resume=False)
+    data = encode_series(series(7), "a")
+    store.record(record("a"), data)
+    assert (tmp_path / store.read_manifest()["a"].series_file).read_bytes() == data
+    got = store.read_series("a")
+    assert list(got.columns) == ["run_id", "time", "plant.x"] and set(got["run_id"]) == {"a"}
+    pd.testing.assert_frame_equal(got.drop(columns="run_id"), series(7))
+    store.record(record("b"), series(7))  # a frame is encoded the same way
+    assert store.read_series("b").drop(columns="run_id").equals(series(7))

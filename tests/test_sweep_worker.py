@@ -6,6 +6,7 @@ its runners; the real master on the real FMUs is exercised in ``test_sweep_clust
 
 from __future__ import annotations
 
+import io
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -88,6 +89,9 @@ def test_each_fault_is_recorded_and_the_runner_replaced() -> None:
 def test_series_is_decimated_on_the_worker() -> None:
     out = execute_run(job(CountingBackend(key="decimate"), "ok", decimate=3))
     assert list(out.series["time"]) == list(np.arange(10)[::3] * 1e-3)
+    # encoded on the worker, as the store writes it (run_id first)
+    stored = pd.read_parquet(io.BytesIO(out.series_parquet))
+    assert list(stored.columns)[0] == "run_id" and set(stored["run_id"]) == {out.record.run_id}
 
 
 def test_real_fmu_error_is_recorded_and_the_next_run_gets_fresh_fmus(

@@ -101,9 +101,9 @@ def execute_sweep(
     bar = tqdm(total=len(todo), unit="run", desc="sweep", disable=not progress,
                file=sys.stderr, dynamic_ncols=True, mininterval=0.5)
 
-    def store_outcome(record: RunRecord, series_frame: Any) -> None:
+    def store_outcome(record: RunRecord, series: bytes | None) -> None:
         nonlocal failed
-        store.record(record, series_frame)
+        store.record(record, series)
         if record.status != STATUS_OK:
             failed += 1
             bar.set_postfix(failed=failed, refresh=False)
@@ -139,7 +139,7 @@ def execute_sweep(
                 continue
             finally:
                 fut.release()
-            store_outcome(outcome.record, outcome.series)
+            store_outcome(outcome.record, outcome.series_parquet)
 
         for run, deaths in suspects:
             fut = client.submit(run_function, job(run, 2), key=f"sweep-{run.run_id}-{token}-solo",
@@ -158,7 +158,7 @@ def execute_sweep(
                 continue
             finally:
                 fut.release()
-            store_outcome(outcome.record, outcome.series)
+            store_outcome(outcome.record, outcome.series_parquet)
     finally:
         bar.close()
     return SweepReport(total=total, already_done=total - len(todo), ran=len(todo),

@@ -18,6 +18,7 @@ runs exactly the runs without a manifest line. Readers such as
 
 from __future__ import annotations
 
+import io
 import json
 import math
 import os
@@ -154,16 +155,20 @@ class SweepStore:
         return self.results_dir / f"controller={controller or DEFAULT_CONTROLLER}" / \
             f"{run_id}.parquet"
 
-    def record(self, rec: RunRecord, series: pd.DataFrame | None) -> None:
-        """Store one finished run: its series (if any), then its manifest line."""
+    def record(self, rec: RunRecord, series: pd.DataFrame | bytes | None) -> None:
+        """Store one finished run: its series (if any), then its manifest line.
+
+        ``series`` is the run's time series, or the Parquet file :func:`encode_series` made
+        of it (a worker encodes it, so that this process only writes the bytes)."""
         if series is not None:
             path = self.series_path(rec.controller, rec.run_id)
             path.parent.mkdir(parents=True, exist_ok=True)
-            frame = series.copy(deep=False)
-            frame.insert(0, "run_id", rec.run_id)
+            data = series if isinstance(series, bytes) else encode_series(series, rec.run_id)
             tmp = path.with_name(f".{path.name}.tmp")
-            frame.to_parquet(tmp, index=False)
-            _fsync_path(tmp)
+            with tmp.open("wb") as fh:
+                fh.write(data)
+                fh.flush()
+                os.fsync(fh.fileno())
             os.replace(tmp, path)
             rec.series_file = path.relative_to(self.root).as_posix()
         line = rec.to_json() + "\n"
@@ -225,14 +230,6 @@ class SweepStore:
         return pd.read_parquet(self.root / rec.series_file)
 
 
-def _fsync_path(path: Path) -> None:
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-
-
 def _atomic_write_text(path: Path, text: str) -> None:
     tmp = path.with_name(f".{path.name}.tmp")
     with tmp.open("w", encoding="utf-8") as fh:
@@ -240,3 +237,13 @@ def _atomic_write_text(path: Path, text: str) -> None:
         fh.flush()
         os.fsync(fh.fileno())
     os.replace(tmp, path)
+
+
+def encode_series(series: pd.DataFrame, run_id: str) -> bytes:
+    """The Parquet file of a run's series as stored: a first column ``run_id``, then the
+    series' columns (time first, SI units), no index."""
+    frame = series.copy(deep=False)
+    frame.insert(0, "run_id", run_id)
+    buffer = io.BytesIO()
+    frame.to_parquet(buffer, index=False)
+    return buffer.getvalue()

@@ -14,6 +14,7 @@ the client, :mod:`orchestration.sweep.engine`.)
 
 from __future__ import annotations
 
+import io
 import math
 import os
 import re
@@ -32,6 +33,7 @@ from orchestration.sweep.store import (
     STATUS_NAN,
     STATUS_OK,
     RunRecord,
+    encode_series,
 )
 
 #: A failure message that reports a NaN (the master's "plant.x is NaN at t = ...").
@@ -91,10 +93,19 @@ class RunJob:
 
 @dataclass
 class RunOutcome:
-    """A finished run as the worker hands it back: its record and, if stored, its series."""
+    """A finished run as the worker hands it back: its record and, if stored, its series
+    as the Parquet file the store writes (:func:`~orchestration.sweep.store.encode_series`,
+    encoded here so that the workers, not the client, pay for it)."""
 
     record: RunRecord
-    series: pd.DataFrame | None = field(default=None)
+    series_parquet: bytes | None = field(default=None)
+
+    @property
+    def series(self) -> pd.DataFrame | None:
+        """The stored series decoded (without the ``run_id`` column), or None."""
+        if self.series_parquet is None:
+            return None
+        return pd.read_parquet(io.BytesIO(self.series_parquet)).drop(columns="run_id")
 
 
 @dataclass
@@ -204,8 +215,12 @@ def execute_run(job: RunJob) -> RunOutcome:
     if record.status != STATUS_OK:
         with _RUN_LOCK:
             discard_runner(job.backend)
-    series = None
+    encoded = None
     if job.series and frame is not None:
         series = frame.iloc[:: job.decimate].reset_index(drop=True) if job.decimate > 1 \
             else frame
-    return RunOutcome(record, series)
+        try:
+            encoded = encode_series(series, spec.run_id)
+        except Exception as exc:  # noqa: BLE001 - a series Parquet cannot hold
+            record.status, record.reason = STATUS_ERROR, f"series not storable: {_one_line(exc)}"
+    return RunOutcome(record, encoded)
