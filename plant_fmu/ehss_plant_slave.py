@@ -265,7 +265,6 @@ class EhssPlant(SlaveSupport, Fmi2Slave):
         self._publish()
 
 
-
 def _stepper_factory(core: int) -> StepperFactory:
     """``make_steppers`` of the RK4 core ``core`` (RK4_CORE_PYTHON or RK4_CORE_NATIVE; the
     native one only after :func:`load` succeeded)."""
