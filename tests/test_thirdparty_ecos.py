@@ -54,6 +54,8 @@ def test_ecos_cli_matches_in_process_run(package, ecos_trace, own_jacobi, tmp_pa
     # std::to_string prints %f: the CLI's trace is the in-process trace to six decimals
     assert [f"{v:.6f}" for v in x_cli] == [f"{v:.6f}" for v in ecos_trace[:, 0]]
     assert np.max(np.abs(x_cli - own_jacobi)) <= 5e-7 + 1e-9
+    # the plant's C RK4 core loaded inside the C++ host too (rk4_core 0 = auto -> 2)
+    assert cols["plant::rk4_core"][-1] == 0 and cols["plant::rk4_core_active"][-1] == 2
 
 
 def test_ecos_cli_needs_libpython_preloaded():
