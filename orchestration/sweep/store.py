@@ -164,12 +164,7 @@ class SweepStore:
             path = self.series_path(rec.controller, rec.run_id)
             path.parent.mkdir(parents=True, exist_ok=True)
             data = series if isinstance(series, bytes) else encode_series(series, rec.run_id)
-            tmp = path.with_name(f".{path.name}.tmp")
-            with tmp.open("wb") as fh:
-                fh.write(data)
-                fh.flush()
-                os.fsync(fh.fileno())
-            os.replace(tmp, path)
+            _atomic_write_bytes(path, data)
             rec.series_file = path.relative_to(self.root).as_posix()
         line = rec.to_json() + "\n"
         with self.manifest_path.open("a", encoding="utf-8") as fh:
@@ -230,13 +225,18 @@ class SweepStore:
         return pd.read_parquet(self.root / rec.series_file)
 
 
-def _atomic_write_text(path: Path, text: str) -> None:
+def _atomic_write_bytes(path: Path, data: bytes) -> None:
+    """Write ``data`` to a hidden temporary beside ``path``, fsync it, rename it into place."""
     tmp = path.with_name(f".{path.name}.tmp")
-    with tmp.open("w", encoding="utf-8") as fh:
-        fh.write(text)
+    with tmp.open("wb") as fh:
+        fh.write(data)
         fh.flush()
         os.fsync(fh.fileno())
     os.replace(tmp, path)
+
+
+def _atomic_write_text(path: Path, text: str) -> None:
+    _atomic_write_bytes(path, text.encode("utf-8"))
 
 
 def encode_series(series: pd.DataFrame, run_id: str) -> bytes:
