@@ -68,6 +68,8 @@ VARIABLES = (
     ('v_est', 'output', 'continuous', 'Real', 'm/s', None, 'velocity the law used'),
     ('a_est', 'output', 'continuous', 'Real', 'm/s2', None, 'acceleration the law used'),
     ('controller_error', 'local', 'discrete', 'Integer', '', 0, 'error code (the call that set it returned fmi2Error): 0 = no error; 1 = non-physical parameter; 2 = NaN/inf input; 3 = communication step not a whole multiple of Ts; 9 = internal error (see the log)'),
+    ('controller_core', 'parameter', 'fixed', 'Integer', '', 0, 'controller core: 0 = the C core when it loads on this host, else the plain Python reference with a warning; 1 = the plain Python reference (controller.py and the law modules; slow, the same numbers bit for bit); 2 = the C core (fmi2Error if it cannot load here)'),
+    ('controller_core_active', 'local', 'discrete', 'Integer', '', 1, 'controller core in use, set when initialisation ends (1 or 2): 0 = the C core when it loads on this host, else the plain Python reference with a warning; 1 = the plain Python reference (controller.py and the law modules; slow, the same numbers bit for bit); 2 = the C core (fmi2Error if it cannot load here)'),
 )
 
 INPUTS = ('x_ref', 'dx_ref', 'ddx_ref', 'dddx_ref', 'x_meas', 'v_meas', 'a_meas', 'p1_meas', 'p2_meas')
@@ -147,5 +149,10 @@ ENUMERATIONS = {
         ('non_finite_input', 2, 'NaN/inf input', {}),
         ('step_size', 3, 'communication step not a whole multiple of Ts', {}),
         ('internal', 9, 'internal error (see the log)', {}),
+    ),
+    'controller_core': (
+        ('auto', 0, 'the C core when it loads on this host, else the plain Python reference with a warning', {}),
+        ('python', 1, 'the plain Python reference (controller.py and the law modules; slow, the same numbers bit for bit)', {}),
+        ('native', 2, 'the C core (fmi2Error if it cannot load here)', {}),
     ),
 }

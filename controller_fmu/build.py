@@ -1,11 +1,15 @@
-"""Build ``EhssController.fmu`` from the sources, and the files generated from its table.
+"""Build the controller FMUs from the sources, and the files generated from its table.
 
-:func:`build_fmu`: the slave ``slave.py`` (bundled as ``ehss_controller_slave.py``) and the
-package ``ehss_controller_core`` (the model modules, the generated ``_variables.py`` and
-``fmu_common``'s runtime files), with the status shim as the linux64 binary, through the one
-builder :mod:`fmu_common.build`. :func:`generated_files`: the committed files generated from
-``variables.toml`` (``python -m controller_fmu.build --generate`` rewrites them). Build time
-only.
+* :func:`build_fmu`: ``EhssController.fmu``, the pythonfmu FMU: the slave ``slave.py``
+  (bundled as ``ehss_controller_slave.py``) and the package ``ehss_controller_core`` (the
+  model modules, the generated ``_variables.py``, ``fmu_common``'s runtime files and the C
+  core compiled as a CPython extension), with the status shim as the linux64 binary.
+* :func:`build_native_fmu`: ``EhssControllerNative.fmu``, the same controller core
+  (``c/controller_core.c``) with the model hooks ``c/model.c`` on the shared FMI 2.0 API.
+* :func:`generated_files`: the committed files generated from ``variables.toml``
+  (``python -m controller_fmu.build --generate`` rewrites them).
+
+Everything goes through the one builder, :mod:`fmu_common.build`. Build time only.
 """
 
 from __future__ import annotations
@@ -14,21 +18,23 @@ import argparse
 from functools import cache
 from pathlib import Path
 
-from fmu_common.build import PythonFmu, build_pythonfmu
+from fmu_common.build import Extension, NativeFmu, PythonFmu, build_native, build_pythonfmu
 from fmu_common.codegen import c_header, python_module
 from fmu_common.docs_tables import enumeration_table, parameter_table, variable_table
 from fmu_common.generate import Generated, docs_file, main_generate
 from fmu_common.variables import Table, load_table
 
 HERE = Path(__file__).resolve().parent
+C_DIR = HERE / "c"
 CORE_PACKAGE = "ehss_controller_core"
 SLAVE_MODULE = "ehss_controller_slave"
 PREFIX = "CONTROLLER"
 #: Modules of this package that are not bundled (build time, or the slave itself).
-_NOT_BUNDLED = {"__init__.py", "build.py", "slave.py", "param_check.py", "_variables.py"}
+_NOT_BUNDLED = {"__init__.py", "build.py", "slave.py", "param_check.py", "extension.py",
+                "_variables.py"}
 
-__all__ = ["CORE_PACKAGE", "SLAVE_MODULE", "build_fmu", "core_modules", "generated_files",
-           "table"]
+__all__ = ["CORE_PACKAGE", "SLAVE_MODULE", "build_fmu", "build_native_fmu", "core_modules",
+           "generated_files", "native_spec", "table"]
 
 
 @cache
@@ -46,12 +52,27 @@ def python_spec() -> PythonFmu:
     """What :func:`build_fmu` builds."""
     return PythonFmu(slave_script=HERE / "slave.py", slave_module=SLAVE_MODULE,
                      core_package=CORE_PACKAGE, modules=tuple(core_modules()), table=table(),
+                     extension=Extension("_controller_core",
+                                         (C_DIR / "py_core.c", C_DIR / "controller_core.c"),
+                                         (C_DIR / "controller_core.h",),
+                                         "controller_variables.h", PREFIX),
                      options={"canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true"})
+
+
+def native_spec() -> NativeFmu:
+    """What :func:`build_native_fmu` builds."""
+    return NativeFmu(table(), PREFIX, (C_DIR / "model.c", C_DIR / "controller_core.c"),
+                     (C_DIR / "controller_core.h",))
 
 
 def build_fmu(dest_dir: Path) -> Path:
     """Write ``EhssController.fmu`` into ``dest_dir`` and return its path."""
     return build_pythonfmu(python_spec(), dest_dir)
+
+
+def build_native_fmu(dest_dir: Path) -> Path:
+    """Write ``EhssControllerNative.fmu`` into ``dest_dir`` and return its path."""
+    return build_native(native_spec(), "native", dest_dir)
 
 
 def generated_files(root: Path) -> list[Generated]:

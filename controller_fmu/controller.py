@@ -114,8 +114,12 @@ class SampledController:
         for _ in samples:
             est_update(x_meas, v_meas, a_meas, p1, p2)
             law_sample(x_meas, est.x1, est.x2, est.x3, x_ref, dx_ref, ddx_ref, dddx_ref)
+        u = law.u
+        if u - u != 0.0:  # NaN from finite inputs (an overflow inside the law)
+            raise FloatingPointError(f"internal error: the valve command is not finite "
+                                     f"({u!r}): an overflow of finite inputs")
         self.s = s = law.s
-        self.u = u = law.u
+        self.u = u
         self.e = e = law.e
         self.v_est = v_est = est.x2
         self.a_est = a_est = est.x3

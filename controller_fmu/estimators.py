@@ -65,7 +65,9 @@ class FullStateEstimator:
 
 
 def _matmul(a: Matrix, b: Matrix) -> Matrix:
-    return [[sum(a[i][k] * b[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
+    """a b of two 3 x 3 matrices, each element summed left to right (as the C core)."""
+    return [[a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j] for j in range(3)]
+            for i in range(3)]
 
 
 def _transpose(a: Matrix) -> Matrix:
@@ -84,16 +86,23 @@ def steady_state_kalman_gain(Ts: float, jerk_psd: float, r: float,
 
     Model: x_{k+1} = F x_k + w_k with F the exact discretisation of d^3x/dt^3 = jerk over
     Ts and Q the exact covariance of white jerk of PSD ``jerk_psd`` [m^2/s^5]; measurement
-    z = x + v, var(v) = r [m^2]. Iterates the Riccati recursion to a fixed point.
+    z = x + v, var(v) = r [m^2]. Iterates the Riccati recursion to a fixed point. The
+    powers of T are products (``**`` would call the platform's libm ``pow``), so the gain is
+    the same bits on every platform. C twin: ``kalman_gain`` in
+    controller_fmu/c/controller_core.c.
     """
     if not (Ts > 0.0 and jerk_psd > 0.0 and r > 0.0):
         raise ValueError(f"need Ts, jerk_psd, r > 0, got {Ts!r}, {jerk_psd!r}, {r!r}")
     T = Ts
     F = [[1.0, T, T * T / 2.0], [0.0, 1.0, T], [0.0, 0.0, 1.0]]
     q = jerk_psd
-    Q = [[q * T ** 5 / 20, q * T ** 4 / 8, q * T ** 3 / 6],
-         [q * T ** 4 / 8, q * T ** 3 / 3, q * T ** 2 / 2],
-         [q * T ** 3 / 6, q * T ** 2 / 2, q * T]]
+    t2 = T * T
+    t3 = t2 * T
+    t4 = t3 * T
+    t5 = t4 * T
+    Q = [[q * t5 / 20.0, q * t4 / 8.0, q * t3 / 6.0],
+         [q * t4 / 8.0, q * t3 / 3.0, q * t2 / 2.0],
+         [q * t3 / 6.0, q * t2 / 2.0, q * T]]
     Ft = _transpose(F)
     P = [row[:] for row in Q]
     gain = (0.0, 0.0, 0.0)

@@ -42,7 +42,7 @@ class Entry:
 
     @property
     def build(self) -> Callable[..., Any]:
-        """The factory (the module is imported on first use)."""
+        """The factory (its module was imported with the registry, below)."""
         return getattr(importlib.import_module(f".{self.module}", __package__), self.factory)
 
 
@@ -58,3 +58,10 @@ LAWS: dict[int, Entry] = _entries("algorithm")
 ESTIMATORS: dict[int, Entry] = _entries("estimator")
 #: Law name (as scenarios and the study write it) -> FMU code.
 LAW_CODES: dict[str, int] = {entry.name: code for code, entry in LAWS.items()}
+
+# Every registered module is imported with the registry: inside an FMU the package is
+# imported from the FMU's unpacked folder, which a host may delete when it frees an
+# instance while the interpreter (and the package in sys.modules) lives on, so an import
+# on first use could no longer find a law that the next instance asks for.
+for _entry in (*LAWS.values(), *ESTIMATORS.values()):
+    importlib.import_module(f".{_entry.module}", __package__)

@@ -18,9 +18,11 @@ def samples_in_step(step_size: float, Ts: float) -> int:
     """Number of controller samples in a communication step of ``step_size`` [s].
 
     Raises :class:`StepSizeError` (with a message naming both values) unless
-    step_size = n Ts for a whole n >= 1, within STEP_TOLERANCE * Ts.
+    step_size = n Ts for a whole n >= 1 (at most 1e15), within STEP_TOLERANCE * Ts.
+    C twin: ``samples_in_step`` in controller_fmu/c/controller_core.c.
     """
-    n = round(step_size / Ts)
+    ratio = step_size / Ts
+    n = round(ratio) if ratio - ratio == 0.0 and ratio <= 1e15 else 0  # NaN, inf: none
     if n < 1 or abs(step_size - n * Ts) > STEP_TOLERANCE * Ts:
         raise StepSizeError(
             f"communication step {step_size!r} s is not a whole multiple of the "

@@ -1,13 +1,16 @@
-"""pythonfmu slave ``EhssController``: a thin FMI 2.0 wrapper of
-:class:`ehss_controller_core.controller.SampledController` (shared/INTERFACES.md).
+"""pythonfmu slave ``EhssController``: a thin FMI 2.0 wrapper of the controller core.
 
 Bundled into the FMU as ``ehss_controller_slave.py`` beside the package
 ``ehss_controller_core`` (controller_fmu/build.py): the model modules, the generated
-``_variables.py`` (the variable table, controller_fmu/variables.toml) and ``fmu_common``'s
-runtime ``slave_support`` and ``param_check``; so this script never imports the installed
-project. Every variable is registered in one loop over the table
+``_variables.py`` (the variable table, controller_fmu/variables.toml), ``fmu_common``'s
+runtime files and the C core ``_controller_core.abi3.so``; so this script never imports the
+installed project. Every variable is registered in one loop over the table
 (``SlaveSupport.register_table``): the inputs and outputs in the exchange table the FMU
-binary reads and writes directly, the parameters as plain attributes.
+binary reads and writes directly, the parameters as plain attributes. One step is one call
+of the core's ``step``, which reads the inputs from the exchange table and writes all
+outputs into it: the C core (``controller_core`` 0 or 2, controller_fmu/c/controller_core.c)
+or :class:`ReferenceController`, the plain :class:`SampledController` behind the same
+interface (``controller_core`` 1; the same numbers bit for bit).
 
 Errors: pythonfmu 0.7 turns a Python exception into fmi2Fatal and destroys the instance,
 so this slave never raises. It logs the cause with status fmi2Error, sets the Integer
@@ -20,18 +23,21 @@ fmi2Discard, which ``do_step`` returning False gives).
 
 from __future__ import annotations
 
+import ctypes
 import struct
 from typing import Any
 
+from ehss_controller_core import core
 from ehss_controller_core._variables import ENUMERATIONS, INPUTS, OUTPUTS, VARIABLES
 from ehss_controller_core.controller import ControllerConfig, SampledController
 from ehss_controller_core.sampling import NonFiniteInputError, StepSizeError
-from ehss_controller_core.slave_support import SlaveSupport
+from ehss_controller_core.slave_support import ExchangeTable, SlaveSupport
 from pythonfmu import Fmi2Slave
 from pythonfmu.enums import Fmi2Status
 from pythonfmu.variables import Real
 
 CONTROLLER_ERROR = {name: value for name, value, _, _ in ENUMERATIONS["controller_error"]}
+CORE = core.CONTROLLER_CORES
 
 #: Reads the inputs (INPUTS order, first in the exchange table) / writes the outputs
 #: (OUTPUTS order, after the inputs).
@@ -40,7 +46,49 @@ _PACK_OUTPUTS = struct.Struct(f"{len(OUTPUTS)}d").pack_into
 _OUTPUTS_OFFSET = len(INPUTS) * 8  # bytes
 
 _CORE_STATE_KEY = "__ehss_controller_state__"
+_CORE_ACTIVE_KEY = "__ehss_controller_core_active__"
 _ERROR_MESSAGE_KEY = "__ehss_controller_error_message__"
+
+
+class ReferenceController:
+    """``controller_core`` = 1: :class:`SampledController` with the C core's interface
+    (``py_core.c``): ``step(h)`` reads the inputs from and writes every output into the
+    exchange table, returning None or (error code, message)."""
+
+    def __init__(self, config: ControllerConfig, table: ExchangeTable) -> None:
+        self.controller = SampledController(config)
+        self._exchange = self.controller.exchange
+        self._values = table.array
+
+    def publish(self) -> None:
+        """Write the outputs of the current state into the exchange table."""
+        c = self.controller
+        phi = c.phi_hat
+        _PACK_OUTPUTS(self._values, _OUTPUTS_OFFSET, c.u, c.e, c.s, phi[0], phi[1], phi[2],
+                      phi[3], c.v_est, c.a_est)
+
+    def step(self, step_size: float) -> tuple[int, str] | None:
+        """One communication step (SampledController.exchange); None or the error."""
+        values = self._values
+        try:
+            u, e, s, phi1, phi2, phi3, phi4, v_est, a_est = self._exchange(
+                step_size, _UNPACK_INPUTS(values))
+        except StepSizeError as exc:
+            return CONTROLLER_ERROR["step_size"], str(exc)
+        except NonFiniteInputError as exc:
+            return CONTROLLER_ERROR["non_finite_input"], str(exc)
+        except (FloatingPointError, ValueError) as exc:  # an overflow of finite inputs
+            return CONTROLLER_ERROR["internal"], str(exc)
+        _PACK_OUTPUTS(values, _OUTPUTS_OFFSET, u, e, s, phi1, phi2, phi3, phi4, v_est, a_est)
+        return None
+
+    def get_state(self) -> dict:
+        """SampledController.get_state (the C core's format too)."""
+        return self.controller.get_state()
+
+    def set_state(self, state: dict) -> None:
+        """Restore a :meth:`get_state` (or the C core's ``get_state``) result."""
+        self.controller.set_state(state)
 
 
 class EhssController(SlaveSupport, Fmi2Slave):
@@ -51,24 +99,12 @@ class EhssController(SlaveSupport, Fmi2Slave):
                    "system (Yang et al.), FMI 2.0 co-simulation, SI units")
     error_variable = "controller_error"
 
-    @property
-    def _core(self) -> SampledController:
-        """The controller; setting it also binds its :meth:`SampledController.exchange`
-        for ``do_step`` (so a rebuilt controller is always the one that steps)."""
-        return self._core_controller
-
-    @_core.setter
-    def _core(self, core: SampledController) -> None:
-        self._core_controller = core
-        self._core_exchange = core.exchange
-
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self._error_message = ""
         self._exchange = self.register_table(VARIABLES)
-        self._values = self._exchange.array
-        self._core = SampledController(ControllerConfig())
-        self._copy_outputs()
+        self._config_active = ControllerConfig()
+        self._use(ReferenceController(self._config_active, self._exchange), CORE["python"])
         self.index_reals(Real)  # the fast fmi2GetReal / fmi2SetReal (slave_support)
         self.attach_exchange(self._exchange)  # when the FMU binary is the status shim
 
@@ -77,24 +113,80 @@ class EhssController(SlaveSupport, Fmi2Slave):
         return ControllerConfig(**{name: getattr(self, name)
                                    for name in ControllerConfig.names()})
 
-    def _copy_outputs(self) -> None:
-        """Write the controller's outputs into the exchange table (OUTPUTS order)."""
-        core = self._core
-        phi = core.phi_hat
-        _PACK_OUTPUTS(self._values, _OUTPUTS_OFFSET, core.u, core.e, core.s, phi[0], phi[1],
-                      phi[2], phi[3], core.v_est, core.a_est)
+    def _use(self, controller: Any, active: int) -> None:
+        """Make ``controller`` (a C core Controller or a ReferenceController) the one that
+        steps, and publish its outputs."""
+        if active == CORE["native"]:
+            table = self._exchange.array
+            controller.bind(ctypes.addressof(table), table)
+        self._controller = controller
+        self._step = controller.step
+        self.controller_core_active = active
+        controller.publish()
+
+    def _build(self, config: ControllerConfig, active: int) -> Any:
+        """A controller of the core ``active`` (ConfigError or ValueError naming the
+        refused parameter, as SampledController and the C core's check word it)."""
+        if active == CORE["native"]:
+            values = tuple(float(getattr(config, name)) for name in ControllerConfig.names())
+            return core.load().Controller(values)
+        return ReferenceController(config, self._exchange)
+
+    def _choose_core(self) -> int | None:
+        """The core ``controller_core`` asks for (python or native), or None after
+        recording the error (an unknown value, or native where the C core cannot load)."""
+        requested = self.controller_core
+        if requested == CORE["python"]:
+            return requested
+        if requested not in (CORE["auto"], CORE["native"]):
+            self.fail(CONTROLLER_ERROR["parameter"], f"EhssController: parameter "
+                      f"controller_core: expected 0 (auto), 1 (python) or 2 (native), got "
+                      f"{requested!r}", Fmi2Status.error)
+            return None
+        try:
+            core.load()
+        except core.CoreUnavailableError as err:
+            if requested == CORE["native"]:
+                self.fail(CONTROLLER_ERROR["parameter"], f"EhssController: parameter "
+                          f"controller_core = 2 (native), but the C core is unavailable: "
+                          f"{err}", Fmi2Status.error)
+                return None
+            self.log(f"EhssController: the C core is unavailable ({err}); controller_core "
+                     "= 0 runs the Python reference (same results, slower doStep)",
+                     Fmi2Status.warning)
+            return CORE["python"]
+        return CORE["native"]
+
+    def _core_for(self, config: ControllerConfig, active: int) -> int:
+        """``active``, or python when ``controller_core`` = 0 (auto) and the C core lacks
+        the configured law or estimator (a new one registered in the table only)."""
+        if active != CORE["native"] or self.controller_core != CORE["auto"]:
+            return active
+        c = core.load()
+        if config.algorithm in c.LAWS and config.estimator in c.ESTIMATORS:
+            return active
+        self.log(f"EhssController: law {config.algorithm} / estimator {config.estimator} "
+                 "is not in the C core; controller_core = 0 runs the Python reference",
+                 Fmi2Status.warning)
+        return CORE["python"]
 
     def exit_initialization_mode(self) -> None:
-        """Build the controller from the parameters; a refused value (the message names the
-        parameter) sets ``controller_error`` = 1, so the call returns fmi2Error."""
+        """Choose the core and build the controller from the parameters; a refused value
+        (the message names the parameter) sets ``controller_error`` = 1, so the call
+        returns fmi2Error."""
+        active = self._choose_core()
+        if active is None:
+            return
         try:
-            core = SampledController(self._config())
+            config = self._config()
+            active = self._core_for(config, active)
+            controller = self._build(config, active)
         except Exception as exc:  # noqa: BLE001 - raising here would be fmi2Fatal
             self.fail(CONTROLLER_ERROR["parameter"], f"EhssController: {exc}",
                       Fmi2Status.error)
             return
-        self._core = core
-        self._copy_outputs()
+        self._config_active = config
+        self._use(controller, active)
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         """Sample the inputs at current_time and run step_size / Ts samples.
@@ -107,43 +199,43 @@ class EhssController(SlaveSupport, Fmi2Slave):
             self.log(f"{self._error_message} (no step taken until fmi2Reset)",
                      Fmi2Status.error)
             return False
-        values = self._values
-        try:
-            u, e, s, phi1, phi2, phi3, phi4, v_est, a_est = self._core_exchange(
-                step_size, _UNPACK_INPUTS(values))
-        except StepSizeError as exc:
-            self.fail(CONTROLLER_ERROR["step_size"],
-                      f"EhssController: {exc} (at t = {current_time!r} s)", Fmi2Status.error)
-            return False
-        except NonFiniteInputError as exc:
-            self.fail(CONTROLLER_ERROR["non_finite_input"],
-                      f"EhssController: {exc} (at t = {current_time!r} s)", Fmi2Status.error)
-            return False
-        # the outputs, as _copy_outputs (inlined, from locals: no call, no star-unpacking)
-        _PACK_OUTPUTS(values, _OUTPUTS_OFFSET, u, e, s, phi1, phi2, phi3, phi4, v_est, a_est)
-        return True
+        problem = self._step(step_size)
+        if problem is None:
+            return True
+        code, message = problem
+        self.fail(code, f"EhssController: {message} (at t = {current_time!r} s)",
+                  Fmi2Status.error)
+        return False
 
     def _get_fmu_state(self) -> dict[str, Any]:
         """Registered variables plus the controller's internal state (JSON-able)."""
         state = super()._get_fmu_state()
-        state[_CORE_STATE_KEY] = self._core.get_state()
+        state[_CORE_STATE_KEY] = self._controller.get_state()
+        state[_CORE_ACTIVE_KEY] = self.controller_core_active
         state[_ERROR_MESSAGE_KEY] = self._error_message
         return state
 
     def _set_fmu_state(self, state: dict[str, Any]) -> None:
-        """Restore variables, rebuild the controller if parameters differ, restore it.
-
-        A state saved after a parameter error restores only the variables and the error
-        (its parameters cannot build a controller).
-        """
-        variables = {k: v for k, v in state.items()
-                     if k not in (_CORE_STATE_KEY, _ERROR_MESSAGE_KEY)}
-        super()._set_fmu_state(variables)
+        """Restore variables, rebuild the controller if parameters or core differ, restore
+        it. A state saved after a parameter error restores only the variables and the
+        error (its parameters cannot build a controller)."""
+        keys = (_CORE_STATE_KEY, _CORE_ACTIVE_KEY, _ERROR_MESSAGE_KEY)
+        super()._set_fmu_state({k: v for k, v in state.items() if k not in keys})
         self._error_message = state.get(_ERROR_MESSAGE_KEY, "")
         if self.controller_error == CONTROLLER_ERROR["parameter"]:
             return
+        active = state.get(_CORE_ACTIVE_KEY, CORE["python"])
+        if active == CORE["native"]:  # a state saved where the C core ran (same numbers)
+            try:
+                core.load()
+            except core.CoreUnavailableError as err:
+                self.log(f"EhssController: the restored state ran the C core, which is "
+                         f"unavailable here ({err}); continuing with the Python reference "
+                         "(same results, slower doStep)", Fmi2Status.warning)
+                active = CORE["python"]
         config = self._config()
-        if config != self._core.config:
-            self._core = SampledController(config)
-        self._core.set_state(state[_CORE_STATE_KEY])
-        self._copy_outputs()
+        if config != self._config_active or active != self.controller_core_active:
+            self._use(self._build(config, active), active)
+            self._config_active = config
+        self._controller.set_state(state[_CORE_STATE_KEY])
+        self._controller.publish()

@@ -41,7 +41,8 @@ HERE = Path(__file__).resolve().parent
 #: The shared C sources and the pinned FMI 2.0 headers.
 C_DIR = HERE / "c"
 #: Runtime modules every pythonfmu FMU bundles into its core package, byte for byte.
-RUNTIME_MODULES: tuple[Path, ...] = (HERE / "slave_support.py", HERE / "param_check.py")
+RUNTIME_MODULES: tuple[Path, ...] = (HERE / "slave_support.py", HERE / "param_check.py",
+                                     HERE / "extension.py", HERE / "ehss_math.py")
 #: The compiler flags of every binary (gcc; the win64 build pins the MSVC equivalents).
 CFLAGS: tuple[str, ...] = ("-O2", "-std=c99", "-fPIC", "-Wall", "-Wextra", "-Wpedantic",
                            "-Werror", "-ffp-contract=off", "-fno-fast-math")
@@ -49,7 +50,7 @@ CFLAGS: tuple[str, ...] = ("-O2", "-std=c99", "-fPIC", "-Wall", "-Wextra", "-Wpe
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 #: The shared FMI 2.0 API of the native FMUs.
 NATIVE_COMMON = ("fmi2_functions.c", "fmi2_states.h", "model.h", "param_check.c",
-                 "param_check.h")
+                 "param_check.h", "ehss_math.h")
 #: Time stamp of every archive member (a fixed one: the same sources give the same bytes).
 ZIP_DATE = (2000, 1, 1, 0, 0, 0)
 #: Suffix of pythonfmu's library once the status shim has taken its file name.
@@ -212,7 +213,8 @@ def extension_sources(ext: Extension, table: Table | None) -> dict[str, bytes]:
     """The files an extension is compiled from: {name: bytes} (the generated header too)."""
     files = {p.name: p.read_bytes() for p in (*ext.sources, *ext.headers)}
     files.update({name: (C_DIR / name).read_bytes() for name in ("param_check.c",
-                                                                 "param_check.h")})
+                                                                 "param_check.h",
+                                                                 "ehss_math.h")})
     if ext.generated_header and table is not None:
         files[ext.generated_header] = c_header(table, ext.prefix, _label(table.path)).encode()
     return files

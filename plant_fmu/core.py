@@ -13,12 +13,11 @@ to do (the FMU's ``rk4_core`` parameter).
 
 from __future__ import annotations
 
-import importlib.machinery
-import importlib.util
 from pathlib import Path
 from types import ModuleType
 
 from ._variables import ENUMERATIONS
+from .extension import CoreUnavailableError, load_extension
 
 __all__ = ["MODULE_FILE", "MODULE_NAME", "RK4_CORES", "CoreUnavailableError", "bundled_path",
            "load"]
@@ -31,16 +30,9 @@ MODULE_FILE = f"{MODULE_NAME}.abi3.so"
 RK4_CORES: dict[str, int] = {name: value for name, value, _, _ in ENUMERATIONS["rk4_core"]}
 
 
-class CoreUnavailableError(ImportError):
-    """The C core cannot be used here; the message says why."""
-
-
 def bundled_path() -> Path:
     """Where the compiled module sits when bundled: beside this file."""
     return Path(__file__).resolve().with_name(MODULE_FILE)
-
-
-_loaded: dict[Path, ModuleType] = {}
 
 
 def load(path: Path | None = None) -> ModuleType:
@@ -49,20 +41,6 @@ def load(path: Path | None = None) -> ModuleType:
     Raises :class:`CoreUnavailableError` when the file is missing or cannot be loaded by
     this interpreter.
     """
-    path = Path(path).resolve() if path is not None else bundled_path()
-    module = _loaded.get(path)
-    if module is not None:
-        return module
-    if not path.is_file():
-        raise CoreUnavailableError(f"{path.name} not found in {path.parent}")
     package = __package__ or ""
-    name = f"{package}.{MODULE_NAME}" if package else MODULE_NAME
-    loader = importlib.machinery.ExtensionFileLoader(name, str(path))
-    spec = importlib.util.spec_from_file_location(name, str(path), loader=loader)
-    try:
-        module = importlib.util.module_from_spec(spec)
-        loader.exec_module(module)
-    except (ImportError, OSError) as exc:  # wrong platform, ABI or interpreter
-        raise CoreUnavailableError(f"{path.name} cannot be loaded here: {exc}") from None
-    _loaded[path] = module
-    return module
+    return load_extension(path if path is not None else bundled_path(),
+                          f"{package}.{MODULE_NAME}" if package else MODULE_NAME)

@@ -16,8 +16,9 @@ import pytest
 
 #: Fixtures that build FMUs or compile their native code (here and in test modules).
 FMU_FIXTURES = frozenset({"fmu_dir", "plant_fmu_path", "controller_fmu_path",
+                          "native_plant_fmu_path", "native_controller_fmu_path",
                           "interop_package", "tiny", "tiny_fmus", "tiny_dir", "source_fmu",
-                          "native_fmus", "native"})
+                          "native_fmus", "native", "ext"})
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
@@ -51,6 +52,22 @@ def controller_fmu_path(fmu_dir: Path) -> Path:
     from controller_fmu.build import build_fmu
 
     return build_fmu(fmu_dir)
+
+
+@pytest.fixture(scope="session")
+def native_plant_fmu_path(fmu_dir: Path) -> Path:
+    """``EhssPlantNative.fmu`` built from the current sources."""
+    from plant_fmu.build import build_native_fmu
+
+    return build_native_fmu(fmu_dir)
+
+
+@pytest.fixture(scope="session")
+def native_controller_fmu_path(fmu_dir: Path) -> Path:
+    """``EhssControllerNative.fmu`` built from the current sources."""
+    from controller_fmu.build import build_native_fmu
+
+    return build_native_fmu(fmu_dir)
 
 
 @pytest.fixture(scope="session")

@@ -232,5 +232,5 @@ def test_a_control_law_is_a_module_a_registry_entry_and_a_test(scratch: Path) ->
         scratch / "fmu")
     variables = {v.name: v for v in read_model_description(str(fmu)).modelVariables}
     assert "4 = P on x_ref - x_meas" in variables["algorithm"].description
-    assert variables["Kpp"].valueReference == 57
+    assert variables["Kpp"].valueReference == table["Kpp"].vr == len(table.variables) - 1
     assert math.isclose(float(variables["Kpp"].start), 20.0)
