@@ -43,9 +43,12 @@ C_DIR = HERE / "c"
 #: Runtime modules every pythonfmu FMU bundles into its core package, byte for byte.
 RUNTIME_MODULES: tuple[Path, ...] = (HERE / "slave_support.py", HERE / "param_check.py",
                                      HERE / "extension.py", HERE / "ehss_math.py")
-#: The compiler flags of every binary (gcc; the win64 build pins the MSVC equivalents).
+#: The compiler flags of every binary: C99, every warning an error, no FMA contraction, no
+#: fast-math, and no errno from maths (sqrt is then always the IEEE-exact instruction, never
+#: a libm call); the elementary functions come from ehss_math.h, not from libm.
 CFLAGS: tuple[str, ...] = ("-O2", "-std=c99", "-fPIC", "-Wall", "-Wextra", "-Wpedantic",
-                           "-Werror", "-ffp-contract=off", "-fno-fast-math")
+                           "-Werror", "-ffp-contract=off", "-fno-fast-math",
+                           "-fno-math-errno")
 #: FMI 2.0 headers shipped in a native FMU's sources/.
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 #: The shared FMI 2.0 API of the native FMUs.

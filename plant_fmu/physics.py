@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 
+from .ehss_math import tanh as portable_tanh
 from .parameters import PlantParameters
 
 __all__ = ["MAX_SUBSTEPS", "OUTPUT_NAMES", "RK4_STABLE_HL", "STATE_NAMES", "HydraulicPlant",
@@ -100,7 +101,7 @@ def make_rhs(p: PlantParameters) -> RHS:
     x_min, x_max, k_stop, c_stop = p.x_min, p.x_max, p.k_stop, p.c_stop
     k_spring, x_spring0, F_spring0 = p.k_spring, p.x_spring0, p.F_spring0
     t_on, t_off = p.t_spring_on, p.t_spring_off
-    sqrt, tanh = math.sqrt, math.tanh
+    sqrt, tanh = math.sqrt, portable_tanh  # ehss_math: the same bits on every platform
 
     def root(d: float) -> float:
         """Signed square root of a drop d (Pa), the C1 odd cubic below dp_lam (Pa^0.5)."""

@@ -2,8 +2,12 @@
 
 Standard library only; bundled into ``EhssPlant.fmu`` as ``ehss_plant_core.sensors``.
 The generator is the standard library's ``random.Random(seed)`` (MT19937) and each noise
-sample is ``std * random.gauss(0.0, 1.0)``, drawn in the channel order x, p1, p2 and only
-for channels whose standard deviation is > 0, so one seed gives one sequence.
+sample is ``std * z`` with z from :meth:`SensorModel.gauss`, the Box-Muller transform of
+``random.gauss`` (the same draws, the same cached second value) with the portable ``log``,
+``sin`` and ``cos`` of :mod:`.ehss_math` instead of the platform's libm: the same bits on
+every platform (``random.gauss`` itself differs in the last bits between libms). Noise is
+drawn in the channel order x, p1, p2 and only for channels whose standard deviation is
+> 0, so one seed gives one sequence.
 """
 
 from __future__ import annotations
@@ -11,7 +15,12 @@ from __future__ import annotations
 import math
 import random
 
+from .ehss_math import cos, log, sin
+
 __all__ = ["SensorModel", "quantise"]
+
+#: 2 pi as Lib/random.py writes it.
+TWOPI = 2.0 * math.pi
 
 
 def _floor(q: float) -> float:
@@ -51,10 +60,24 @@ class SensorModel:
     def reset(self) -> None:
         """Re-seed the generator and clear the measurements."""
         self._rng = random.Random(self.seed)
-        self._gauss = self._rng.gauss
+        self._random = self._rng.random
+        self._gauss_next: float | None = None
         self.x_meas = 0.0
         self.p1_meas = 0.0
         self.p2_meas = 0.0
+
+    def gauss(self) -> float:
+        """A standard normal deviate: Lib/random.py's ``gauss(0.0, 1.0)`` (Box-Muller, the
+        second value cached) with :mod:`.ehss_math`'s log, sin, cos. C twin:
+        ``random_gauss`` in plant_fmu/c/plant_core.c."""
+        z = self._gauss_next
+        self._gauss_next = None
+        if z is None:
+            x2pi = self._random() * TWOPI
+            g2rad = math.sqrt(-2.0 * log(1.0 - self._random()))
+            z = cos(x2pi) * g2rad
+            self._gauss_next = sin(x2pi) * g2rad
+        return 0.0 + z * 1.0
 
     def sample(self, x: float, p1: float, p2: float) -> tuple[float, float, float]:
         """Measure position ``x`` (m) and pressures ``p1``, ``p2`` (Pa); return
@@ -64,12 +87,12 @@ class SensorModel:
             self.p1_meas = p1
             self.p2_meas = p2
             return x, p1, p2
-        g = self._gauss
+        g = self.gauss
         if self.x_noise > 0.0:
-            x = x + self.x_noise * g(0.0, 1.0)
+            x = x + self.x_noise * g()
         if self.p_noise > 0.0:
-            p1 = p1 + self.p_noise * g(0.0, 1.0)
-            p2 = p2 + self.p_noise * g(0.0, 1.0)
+            p1 = p1 + self.p_noise * g()
+            p2 = p2 + self.p_noise * g()
         xr, pr = self.x_res, self.p_res
         x_meas = self.x_meas = xr * _floor(x / xr + 0.5) if xr > 0.0 else x
         p1_meas = self.p1_meas = pr * _floor(p1 / pr + 0.5) if pr > 0.0 else p1
@@ -77,12 +100,16 @@ class SensorModel:
         return x_meas, p1_meas, p2_meas
 
     def get_state(self) -> list:
-        """JSON-serialisable state: generator state and the last measurements."""
-        version, internal, gauss_next = self._rng.getstate()
-        return [version, list(internal), gauss_next, self.x_meas, self.p1_meas, self.p2_meas]
+        """JSON-serialisable state: generator state (``random.Random.getstate``'s version
+        and words, with the cached second deviate of :meth:`gauss`) and the last
+        measurements."""
+        version, internal, _ = self._rng.getstate()
+        return [version, list(internal), self._gauss_next, self.x_meas, self.p1_meas,
+                self.p2_meas]
 
     def set_state(self, state: list) -> None:
         """Restore a state from :meth:`get_state` (so the noise sequence continues exactly)."""
         version, internal, gauss_next, xm, p1m, p2m = state
-        self._rng.setstate((version, tuple(internal), gauss_next))
+        self._rng.setstate((version, tuple(internal), None))
+        self._gauss_next = gauss_next
         self.x_meas, self.p1_meas, self.p2_meas = float(xm), float(p1m), float(p2m)

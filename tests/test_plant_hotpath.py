@@ -22,6 +22,7 @@ from fmpy.fmi2 import FMU2Slave
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from fmu_common.ehss_math import tanh
 from plant_fmu.parameters import PlantParameters, parameter_set
 from plant_fmu.physics import HydraulicPlant, NonFiniteError, make_rhs
 from plant_fmu.sensors import SensorModel
@@ -60,7 +61,7 @@ def reference_rhs(p: PlantParameters, t: float, x: float, v: float, p1: float, p
         dp2 = 0.0
     F = p.A1 * p1 - p.A2 * p2 - p.k * x - p.B * v - F_ext  # Eq. (1)
     if p.F_c > 0.0:
-        F -= p.F_c * math.tanh(v * (1.0 / p.v_c))
+        F -= p.F_c * tanh(v * (1.0 / p.v_c))  # the portable tanh (docs/plant.md)
     spring = 0.0
     if p.t_spring_on <= t < p.t_spring_off:
         spring = p.k_spring * (x - p.x_spring0) + p.F_spring0

@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "ehss_math.h"
 #include "param_check.h"
 
 /* A parameter of the plant by its table name (its PLANT_P_* index in c->p). */
@@ -65,7 +66,7 @@ static inline double rhs(const PlantConstants *c, double t, double x, double v, 
     if (p2 <= P(p0) && dp2 < 0.0) dp2 = 0.0;
     /* Eq. (1) with friction, tension spring and end stops */
     double F = P(A1) * p1 - P(A2) * p2 - P(k) * x - P(B) * v - F_ext;
-    if (P(F_c) > 0.0) F -= P(F_c) * tanh(v * c->vc_inv);
+    if (P(F_c) > 0.0) F -= P(F_c) * ehss_tanh(v * c->vc_inv);
     double fs = 0.0;
     if (P(t_spring_on) <= t && t < P(t_spring_off)) {
         fs = P(k_spring) * (x - P(x_spring0)) + P(F_spring0);
@@ -105,7 +106,7 @@ static inline double spool_command(const PlantConstants *c, double u) {
 
 /* physics.substeps: ceil(h/h_max - 1e-9), at least 1. */
 static int substeps(double h, double h_max) {
-    double n = ceil(h / h_max - 1e-9);
+    double n = ehss_ceil(h / h_max - 1e-9);
     return n > 1.0 ? (int)n : 1;
 }
 
@@ -116,7 +117,7 @@ static int step_count(const PlantConstants *c, double h, int n, double x, double
     double V = V1 < V2 ? V1 : V2;
     if (V > 0.0) {
         double r = h * (P(beta_e) * (c->kq_g * xe_abs + c->leak_sum) / V) / PLANT_RK4_STABLE_HL;
-        if (r > n) n = r >= PLANT_MAX_SUBSTEPS ? PLANT_MAX_SUBSTEPS : (int)ceil(r - 1e-9);
+        if (r > n) n = r >= PLANT_MAX_SUBSTEPS ? PLANT_MAX_SUBSTEPS : (int)ehss_ceil(r - 1e-9);
     } else {
         n = PLANT_MAX_SUBSTEPS;
     }
@@ -174,7 +175,8 @@ static inline void rk4(const PlantConstants *c, double t, double hs, int m, int 
 }
 
 /* ---- sensors: random.Random(seed).gauss and SensorModel.sample ----------------------- */
-/* MT19937 as CPython's _randommodule.c, Box-Muller as Lib/random.py (gauss). */
+/* MT19937 as CPython's _randommodule.c, Box-Muller as Lib/random.py (gauss) with the
+ * portable log, sin and cos of ehss_math.h (sensors.SensorModel.gauss). */
 
 #define MT_N 624
 #define MT_M 397
@@ -267,9 +269,9 @@ static double random_gauss(PlantRandom *r) {
         r->has_gauss_next = 0;
     } else {
         double x2pi = random_random(r) * (2.0 * 3.141592653589793);
-        double g2rad = sqrt(-2.0 * log(1.0 - random_random(r)));
-        z = cos(x2pi) * g2rad;
-        r->gauss_next = sin(x2pi) * g2rad;
+        double g2rad = sqrt(-2.0 * ehss_log(1.0 - random_random(r)));
+        z = ehss_cos(x2pi) * g2rad;
+        r->gauss_next = ehss_sin(x2pi) * g2rad;
         r->has_gauss_next = 1;
     }
     return 0.0 + z * 1.0;
@@ -285,9 +287,9 @@ static void sample(Plant *p) {
         p1 = p1 + P(p_noise) * random_gauss(&p->rng);
         p2 = p2 + P(p_noise) * random_gauss(&p->rng);
     }
-    p->x_meas = xr > 0.0 ? xr * floor(x / xr + 0.5) : x;
-    p->p1_meas = pr > 0.0 ? pr * floor(p1 / pr + 0.5) : p1;
-    p->p2_meas = pr > 0.0 ? pr * floor(p2 / pr + 0.5) : p2;
+    p->x_meas = xr > 0.0 ? xr * ehss_floor(x / xr + 0.5) : x;
+    p->p1_meas = pr > 0.0 ? pr * ehss_floor(p1 / pr + 0.5) : p1;
+    p->p2_meas = pr > 0.0 ? pr * ehss_floor(p2 / pr + 0.5) : p2;
 }
 
 /* ---- the plant (HydraulicPlant) --------------------------------------------------------- */
