@@ -86,7 +86,7 @@ def main() -> None:
         work = Path(tmp)
         plant, controller = build_plant(work), build_controller(work)
         scenario = interop_scenario(plant, controller, stop_time=args.stop_time)
-        ssp = export_scenario(scenario, work / "loop.ssp")
+        ssp = export_scenario(scenario, work / "loop.ssp", fmus="scenario")
         masters = {
             "ehss master (jacobi)": lambda: time_own(ssp),
             "ecospy in process": lambda: time_ecos(ssp, n, record=False),

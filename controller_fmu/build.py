@@ -5,7 +5,8 @@
   model modules, the generated ``_variables.py``, ``fmu_common``'s runtime files and the C
   core compiled as a CPython extension), with the status shim as the linux64 binary.
 * :func:`build_native_fmu`: ``EhssControllerNative.fmu``, the same controller core
-  (``c/controller_core.c``) with the model hooks ``c/model.c`` on the shared FMI 2.0 API.
+  (``c/controller_core.c``) with the model hooks ``c/model.c`` on the shared FMI 2.0 API;
+  linux64 and win64 binaries in one FMU (fmu_common/platforms.py).
 * :func:`generated_files`: the committed files generated from ``variables.toml``
   (``python -m controller_fmu.build --generate`` rewrites them).
 
@@ -22,6 +23,7 @@ from fmu_common.build import Extension, NativeFmu, PythonFmu, build_native, buil
 from fmu_common.codegen import c_header, python_module
 from fmu_common.docs_tables import enumeration_table, parameter_table, variable_table
 from fmu_common.generate import Generated, docs_file, main_generate
+from fmu_common.platforms import NATIVE_PLATFORMS
 from fmu_common.variables import Table, load_table
 
 HERE = Path(__file__).resolve().parent
@@ -70,9 +72,10 @@ def build_fmu(dest_dir: Path) -> Path:
     return build_pythonfmu(python_spec(), dest_dir)
 
 
-def build_native_fmu(dest_dir: Path) -> Path:
-    """Write ``EhssControllerNative.fmu`` into ``dest_dir`` and return its path."""
-    return build_native(native_spec(), "native", dest_dir)
+def build_native_fmu(dest_dir: Path, platforms: tuple[str, ...] = NATIVE_PLATFORMS) -> Path:
+    """Write ``EhssControllerNative.fmu`` with a binary per platform of ``platforms`` into
+    ``dest_dir`` and return its path."""
+    return build_native(native_spec(), "native", dest_dir, platforms)
 
 
 def generated_files(root: Path) -> list[Generated]:

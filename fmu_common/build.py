@@ -6,12 +6,16 @@
   write the FMU, drop what its builder imported (``sys.modules``, ``sys.path``), install the
   status shim as the linux64 binary, complete the model description from the table
   (:func:`fmu_common.model_description.annotate`) and write the archive.
-* :func:`build_native` (EhssPlantNative, AcmeServoCylinder): generate the header and the
-  model description from the table, compile the model with the shared FMI 2.0 API
-  (``fmu_common/c``), ship the sources.
+* :func:`build_native` (EhssPlantNative, AcmeServoCylinder, EhssControllerNative,
+  EhssSourceNative): generate the header and the model description from the table,
+  compile the model with the shared FMI 2.0 API (``fmu_common/c``) once per platform
+  (:data:`fmu_common.platforms.NATIVE_PLATFORMS`: linux64 and win64 in one FMU), ship the
+  sources and the FMI 2.0 headers in ``sources/`` with ``<SourceFiles>`` listing them, so
+  a host can compile the FMU itself.
 * :func:`compile_library`: the one compiler call, strict and deterministic
-  (:data:`CFLAGS`: C99, every warning an error, no FMA contraction, no fast-math; sources
-  compiled under their bare names so no build path enters a binary).
+  (:data:`CFLAGS`: C99, every warning an error, no FMA contraction, no fast-math, no
+  math errno; sources compiled under their bare names so no build path enters a binary;
+  the platform's few own flags in :mod:`fmu_common.platforms`).
 
 Archives are written with fixed time stamps and member order, and GUIDs are hashes of the
 table and the sources, so a rebuild from the same sources gives the same bytes
@@ -25,6 +29,7 @@ import subprocess
 import sys
 import sysconfig
 import tempfile
+import xml.etree.ElementTree as ET
 import zipfile
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -32,10 +37,12 @@ from pathlib import Path
 
 from fmu_common.codegen import c_header, python_module
 from fmu_common.model_description import annotate, model_guid, native_model_description
+from fmu_common.platforms import NATIVE_PLATFORMS, PLATFORMS, PlatformError, missing_compilers
 from fmu_common.variables import Table
 
 __all__ = ["C_DIR", "CFLAGS", "Extension", "NativeFmu", "PythonFmu", "RUNTIME_MODULES",
-           "build_native", "build_pythonfmu", "compile_library", "read_fmu", "write_fmu"]
+           "add_source_files", "build_native", "build_pythonfmu", "compile_library",
+           "native_binaries", "native_sources", "read_fmu", "write_fmu"]
 
 HERE = Path(__file__).resolve().parent
 #: The shared C sources and the pinned FMI 2.0 headers.
@@ -46,9 +53,8 @@ RUNTIME_MODULES: tuple[Path, ...] = (HERE / "slave_support.py", HERE / "param_ch
 #: The compiler flags of every binary: C99, every warning an error, no FMA contraction, no
 #: fast-math, and no errno from maths (sqrt is then always the IEEE-exact instruction, never
 #: a libm call); the elementary functions come from ehss_math.h, not from libm.
-CFLAGS: tuple[str, ...] = ("-O2", "-std=c99", "-fPIC", "-Wall", "-Wextra", "-Wpedantic",
-                           "-Werror", "-ffp-contract=off", "-fno-fast-math",
-                           "-fno-math-errno")
+CFLAGS: tuple[str, ...] = ("-O2", "-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror",
+                           "-ffp-contract=off", "-fno-fast-math", "-fno-math-errno")
 #: FMI 2.0 headers shipped in a native FMU's sources/.
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 #: The shared FMI 2.0 API of the native FMUs.
@@ -62,32 +68,44 @@ REAL_LIBRARY_SUFFIX = "_pythonfmu"
 
 def compile_library(out: Path, sources: Sequence[Path], include_dirs: Sequence[Path] = (),
                     defines: Mapping[str, str] | None = None, libraries: Sequence[str] = (),
-                    hidden: bool = True) -> Path:
-    """Compile ``sources`` into the shared library ``out`` with :data:`CFLAGS`.
+                    hidden: bool = True, platform: str = "linux64",
+                    executable: bool = False) -> Path:
+    """Compile ``sources`` into the shared library (``executable``: the program) ``out``
+    for ``platform`` (:data:`fmu_common.platforms.PLATFORMS`) with :data:`CFLAGS`.
 
     The sources are copied into a scratch directory and compiled there under their bare
-    names, so the binary depends on their contents only. ``hidden``: export only what the
-    sources mark for export (the FMI functions, ``PyInit_*``). RuntimeError with gcc's
-    output on failure.
+    names, so the binary depends on their contents only. ``hidden`` (linux64): export only
+    what the sources mark for export (the FMI functions, ``PyInit_*``; on win64 the FMI
+    headers' ``dllexport`` does that). RuntimeError with the compiler's output on failure,
+    :class:`~fmu_common.platforms.PlatformError` when the compiler is missing.
     """
+    target = PLATFORMS[platform]
+    missing = missing_compilers((platform,))
+    if missing:
+        raise PlatformError(missing[0])
     out = Path(out)
+    kind = (target.executable_flags if executable else
+            tuple(f for f in target.library_flags if hidden or f != "-fvisibility=hidden"))
+    binary = "out" + (target.executable_suffix if executable else target.library_suffix)
     with tempfile.TemporaryDirectory(prefix="ehss_cc_") as tmp:
         work = Path(tmp)
         for source in sources:
             shutil.copyfile(source, work / source.name)
-        cmd = ["gcc", *CFLAGS, "-shared", *(["-fvisibility=hidden"] if hidden else []),
+        cmd = [target.compiler, *CFLAGS, *target.flags,
                *(f"-I{d}" for d in include_dirs),
                *(f"-D{k}={v}" for k, v in (defines or {}).items()),
-               *(s.name for s in sources), "-o", "out.so", "-lm",
+               *(s.name for s in sources), "-o", binary, *kind,
                *(f"-l{lib}" for lib in libraries)]
         try:
             done = subprocess.run(cmd, cwd=work, capture_output=True, text=True, check=False)
         except OSError as exc:
-            raise RuntimeError(f"cannot run gcc: {exc}") from None
+            raise RuntimeError(f"cannot run {target.compiler}: {exc}") from None
         if done.returncode != 0:
-            raise RuntimeError(f"gcc failed ({' '.join(cmd)}):\n{done.stderr}")
+            raise RuntimeError(f"{target.compiler} failed ({' '.join(cmd)}):\n{done.stderr}")
         out.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(work / "out.so", out)
+        shutil.copyfile(work / binary, out)
+    if executable:
+        out.chmod(0o755)
     return out
 
 
@@ -141,8 +159,10 @@ class NativeFmu:
         return f"{self.prefix.lower()}_variables.h"
 
 
-def build_native(spec: NativeFmu, variant: str, dest_dir: Path) -> Path:
-    """Compile and package the native ``variant`` of ``spec`` into ``dest_dir``."""
+def native_sources(spec: NativeFmu, variant: str) -> tuple[str, dict[str, bytes]]:
+    """(GUID, {file name: bytes}) of the native ``variant``: every file its binaries are
+    compiled from (the model's sources, the shared API, the FMI 2.0 headers, the generated
+    header and ``fmu_variant.h``), as shipped in the FMU's ``sources/``."""
     table = spec.table
     identifier = table.variants[variant].model_identifier
     header = c_header(table, spec.prefix, _label(table.path)).encode()
@@ -154,17 +174,65 @@ def build_native(spec: NativeFmu, variant: str, dest_dir: Path) -> Path:
     sources["fmu_variant.h"] = (f'/* Generated by fmu_common/build.py: the variant {variant}. */\n'
                                 f'#define FMU_GUID "{guid}"\n'
                                 f'#define FMU_MODEL_IDENTIFIER "{identifier}"\n').encode()
+    return guid, sources
+
+
+def native_binaries(identifier: str, sources: Mapping[str, bytes],
+                    platforms: Sequence[str] = NATIVE_PLATFORMS) -> dict[str, bytes]:
+    """{``binaries/<platform>/<identifier><suffix>``: bytes}: the C files of ``sources``
+    compiled for each platform, in the order of ``platforms`` (PlatformError naming the
+    missing compilers before anything is compiled)."""
+    missing = missing_compilers(tuple(platforms))
+    if missing:
+        raise PlatformError("cannot build the native binaries: " + "; ".join(missing))
+    members: dict[str, bytes] = {}
     with tempfile.TemporaryDirectory(prefix="ehss_native_") as tmp:
         work = Path(tmp)
         for name, data in sources.items():
             (work / name).write_bytes(data)
-        library = compile_library(work / "lib" / f"{identifier}.so",
-                                  [work / n for n in sorted(sources) if n.endswith(".c")],
-                                  include_dirs=[work])
-        members = {"modelDescription.xml": native_model_description(table, variant, guid),
-                   f"binaries/linux64/{identifier}.so": library.read_bytes(),
-                   **{f"sources/{name}": data for name, data in sources.items()}}
+        c_files = [work / n for n in sorted(sources) if n.endswith(".c")]
+        for platform in platforms:
+            binary = f"{identifier}{PLATFORMS[platform].library_suffix}"
+            library = compile_library(work / platform / binary, c_files, include_dirs=[work],
+                                      platform=platform)
+            members[f"binaries/{platform}/{binary}"] = library.read_bytes()
+    return members
+
+
+def build_native(spec: NativeFmu, variant: str, dest_dir: Path,
+                 platforms: Sequence[str] = NATIVE_PLATFORMS,
+                 resources: Mapping[str, bytes] | None = None) -> Path:
+    """Compile and package the native ``variant`` of ``spec`` into ``dest_dir``: one binary
+    per platform of ``platforms``, the sources they were compiled from in ``sources/``
+    (listed in the model description's ``<SourceFiles>``), ``resources`` {name: bytes}
+    in ``resources/``."""
+    table = spec.table
+    identifier = table.variants[variant].model_identifier
+    guid, sources = native_sources(spec, variant)
+    c_files = sorted(n for n in sources if n.endswith(".c"))
+    members = {"modelDescription.xml": add_source_files(
+                   native_model_description(table, variant, guid), c_files),
+               **native_binaries(identifier, sources, platforms),
+               **{f"sources/{name}": data for name, data in sources.items()},
+               **{f"resources/{name}": data for name, data in (resources or {}).items()}}
     return write_fmu(Path(dest_dir) / f"{identifier}.fmu", members)
+
+
+def add_source_files(xml: bytes, c_files: Sequence[str]) -> bytes:
+    """``modelDescription.xml`` with ``<SourceFiles>`` listing ``c_files`` (the files a host
+    compiles, all in ``sources/``, headers beside them) in its ``<CoSimulation>``."""
+    root = ET.fromstring(xml)
+    cosim = root.find("CoSimulation")
+    if cosim is None:
+        raise RuntimeError("modelDescription.xml has no <CoSimulation>")
+    old = cosim.find("SourceFiles")
+    if old is not None:
+        cosim.remove(old)
+    files = ET.SubElement(cosim, "SourceFiles")
+    for name in c_files:
+        ET.SubElement(files, "File", {"name": name})
+    ET.indent(root)
+    return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
 
 
 # -- pythonfmu FMUs -----------------------------------------------------------------------

@@ -5,7 +5,8 @@
   generated ``_variables.py``, ``fmu_common``'s runtime files and the C core compiled as a
   CPython extension) and the status shim as the linux64 binary.
 * :func:`build_native_fmu`: ``EhssPlantNative.fmu`` and, with ``vendor=True``, the same
-  binary under the vendor's names, ``AcmeServoCylinder.fmu`` (docs/interop.md).
+  binaries under the vendor's names, ``AcmeServoCylinder.fmu`` (docs/interop.md); linux64
+  and win64 binaries in one FMU (fmu_common/platforms.py).
 * :func:`generated_files`: the committed files generated from ``variables.toml``
   (``python -m plant_fmu.build --generate`` rewrites them; tests check them fresh).
 
@@ -28,6 +29,7 @@ from fmu_common.build import (
 from fmu_common.codegen import c_header, python_module
 from fmu_common.docs_tables import parameter_table, variable_table
 from fmu_common.generate import Generated, docs_file, main_generate
+from fmu_common.platforms import NATIVE_PLATFORMS
 from fmu_common.variables import Table, load_table
 
 HERE = Path(__file__).resolve().parent
@@ -75,10 +77,12 @@ def build_fmu(dest_dir: Path) -> Path:
     return build_pythonfmu(python_spec(), dest_dir)
 
 
-def build_native_fmu(dest_dir: Path, vendor: bool = False) -> Path:
-    """Write ``EhssPlantNative.fmu`` (``vendor``: ``AcmeServoCylinder.fmu``) into
-    ``dest_dir`` and return its path."""
-    return build_native(native_spec(), "vendor" if vendor else "native", dest_dir)
+def build_native_fmu(dest_dir: Path, vendor: bool = False,
+                     platforms: tuple[str, ...] = NATIVE_PLATFORMS) -> Path:
+    """Write ``EhssPlantNative.fmu`` (``vendor``: ``AcmeServoCylinder.fmu``) with a binary
+    per platform of ``platforms`` into ``dest_dir`` and return its path."""
+    return build_native(native_spec(), "vendor" if vendor else "native", dest_dir,
+                        platforms)
 
 
 def build_native_fmus(dest_dir: Path) -> list[Path]:

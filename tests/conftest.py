@@ -17,6 +17,7 @@ import pytest
 #: Fixtures that build FMUs or compile their native code (here and in test modules).
 FMU_FIXTURES = frozenset({"fmu_dir", "plant_fmu_path", "controller_fmu_path",
                           "native_plant_fmu_path", "native_controller_fmu_path",
+                          "native_source_fmu_path", "wine", "native_package",
                           "interop_package", "tiny", "tiny_fmus", "tiny_dir", "source_fmu",
                           "native_fmus", "native", "ext"})
 
@@ -71,6 +72,32 @@ def native_controller_fmu_path(fmu_dir: Path) -> Path:
 
 
 @pytest.fixture(scope="session")
+def native_source_fmu_path(fmu_dir: Path) -> Path:
+    """``EhssSourceNative.fmu`` built from the current sources."""
+    from orchestration.apps.ssp.source_fmu.native import build_native_source_fmu
+
+    return build_native_source_fmu(fmu_dir)
+
+
+@pytest.fixture(scope="session")
+def wine() -> str:
+    """The ``wine`` command, its prefix initialised (the first run of Wine creates it,
+    about 15 s; later runs take a fraction of a second). Wine and MinGW-w64 are test
+    dependencies (.ci/run installs them): missing, the test fails."""
+    import os
+    import shutil
+    import subprocess
+
+    exe = shutil.which("wine")
+    assert exe is not None, "wine not found (Debian: apt-get install wine wine64)"
+    assert shutil.which("x86_64-w64-mingw32-gcc"), \
+        "x86_64-w64-mingw32-gcc not found (Debian: apt-get install gcc-mingw-w64-x86-64)"
+    subprocess.run([exe, "wineboot", "--init"], env={**os.environ, "WINEDEBUG": "-all"},
+                   capture_output=True, timeout=300, check=True)
+    return exe
+
+
+@pytest.fixture(scope="session")
 def interop_package(plant_fmu_path: Path, controller_fmu_path: Path,
                     tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The reference case (tests/support/reference_case.py), 0.3 s, as an SSP package."""
@@ -78,4 +105,5 @@ def interop_package(plant_fmu_path: Path, controller_fmu_path: Path,
     from support.reference_case import interop_scenario
 
     scenario = interop_scenario(plant_fmu_path, controller_fmu_path, stop_time=0.3)
-    return export_scenario(scenario, tmp_path_factory.mktemp("interop") / "loop.ssp")
+    return export_scenario(scenario, tmp_path_factory.mktemp("interop") / "loop.ssp",
+                           fmus="scenario")

@@ -30,8 +30,9 @@ LAYERS: tuple[tuple[str, ...], ...] = (
 #: named parameter sets, its parameter check and its RK4 core choices (scenario loading),
 #: the controller's law registry (scenario and preset names), the controller's nominal
 #: estimates (Eq. 12, 27) and documented defaults (the paper study), the FMU build entry
-#: points and variable tables (``ehss build``, ``ehss validate``), and the one pythonfmu
-#: build procedure (the SSP's source FMU).
+#: points and variable tables (``ehss build``, ``ehss validate``, the native twins of the
+#: SSP export), the one build procedure, its platforms and the table reader (the SSP's
+#: source FMUs, the C host).
 FMU_IMPORTS: dict[str, tuple[str, ...]] = {
     "plant_fmu.parameters": ("orchestration.scenario.loader",),
     "plant_fmu.core": ("orchestration.scenario.loader",),
@@ -39,10 +40,14 @@ FMU_IMPORTS: dict[str, tuple[str, ...]] = {
     "controller_fmu.nominal": ("orchestration.apps.study",),
     "controller_fmu.controller": ("orchestration.apps.study",),
     "plant_fmu.build": ("orchestration.cli.commands.build",
-                        "orchestration.cli.commands.validate"),
+                        "orchestration.cli.commands.validate", "orchestration.apps.ssp.export"),
     "controller_fmu.build": ("orchestration.cli.commands.build",
-                             "orchestration.cli.commands.validate"),
-    "fmu_common.build": ("orchestration.apps.ssp.source_fmu",),
+                             "orchestration.cli.commands.validate",
+                             "orchestration.apps.ssp.export"),
+    "fmu_common.build": ("orchestration.apps.ssp.source_fmu", "orchestration.apps.ssp.chost"),
+    "fmu_common.platforms": ("orchestration.apps.ssp.source_fmu",
+                             "orchestration.apps.ssp.chost", "orchestration.cli.commands.build"),
+    "fmu_common.variables": ("orchestration.apps.ssp.source_fmu",),
 }
 FMU_PACKAGES = ("plant_fmu", "controller_fmu", "fmu_common")
 

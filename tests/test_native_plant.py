@@ -183,6 +183,20 @@ def test_ehss_build_compiles_the_native_plants(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "orchestration.cli", "build", "-o",
                            str(tmp_path)], capture_output=True, text=True, check=False)
     assert proc.returncode == 0, proc.stderr
-    for name in ("EhssPlantNative.fmu", "AcmeServoCylinder.fmu"):
+    for name in ("EhssPlantNative.fmu", "AcmeServoCylinder.fmu", "EhssControllerNative.fmu",
+                 "EhssSourceNative.fmu", "EhssPlant.fmu", "EhssController.fmu"):
         assert f"built {tmp_path / name}" in proc.stdout
         assert validate_fmu(str(tmp_path / name)) == []
+    proc = subprocess.run([sys.executable, "-m", "orchestration.cli", "validate",
+                           *(str(p) for p in sorted(tmp_path.glob("*.fmu")))],
+                          capture_output=True, text=True, check=False)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert proc.stdout.count(": OK") == 6
+
+
+def test_ehss_build_platforms_option(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "orchestration.cli", "build", "-o",
+                           str(tmp_path), "--platforms", "win64,mac"], capture_output=True,
+                          text=True, check=False)
+    assert proc.returncode == 2
+    assert "--platforms 'win64,mac': expected linux64 and optionally win64" in proc.stderr

@@ -23,7 +23,7 @@ def test_package_run_equals_scenario_run_bit_for_bit(plant_fmu_path, controller_
                                                      tmp_path, algorithm):
     scenario = interop_scenario(plant_fmu_path, controller_fmu_path, stop_time=0.25,
                                 algorithm=algorithm)
-    ssp = export_scenario(scenario, tmp_path / "loop.ssp")
+    ssp = export_scenario(scenario, tmp_path / "loop.ssp", fmus="scenario")
     direct = simulate(scenario)
     packaged = run_package(ssp)
     assert direct.status == packaged.status == "passed"
@@ -40,7 +40,7 @@ def test_package_run_equals_scenario_run_bit_for_bit(plant_fmu_path, controller_
 
 def test_package_layout_and_schema(plant_fmu_path, controller_fmu_path, tmp_path):
     scenario = interop_scenario(plant_fmu_path, controller_fmu_path, stop_time=0.1)
-    ssp = export_scenario(scenario, tmp_path / "loop.ssp")
+    ssp = export_scenario(scenario, tmp_path / "loop.ssp", fmus="scenario")
     ssd = read_ssd(str(ssp))  # schema-validated by fmpy
     assert {e.name for e in ssd.system.elements} == {"controller", "plant", "source"}
     with zipfile.ZipFile(ssp) as zf:
@@ -55,7 +55,10 @@ def test_package_layout_and_schema(plant_fmu_path, controller_fmu_path, tmp_path
                            ("source", "F_ext", "plant", "F_ext")}
 
 
-def test_cli_export_then_run(plant_fmu_path, controller_fmu_path, tmp_path):
+def test_cli_export_then_run(plant_fmu_path, controller_fmu_path, native_plant_fmu_path,
+                             native_controller_fmu_path, native_source_fmu_path, tmp_path):
+    """The default export packs the native twins (found beside the scenario's FMUs): the
+    package run equals the pythonfmu pair's scenario run bit for bit."""
     toml = tmp_path / "short.toml"
     presets = Path(__file__).resolve().parents[1] / "scenarios" / "presets"
     (tmp_path / "presets").symlink_to(presets)
@@ -86,6 +89,9 @@ controller = "{controller_fmu_path}"
     proc = ehss("export-ssp", "short.toml", "-o", "short.ssp")
     assert proc.returncode == 0, proc.stderr
     assert "wrote short.ssp" in proc.stdout
+    with zipfile.ZipFile(tmp_path / "short.ssp") as zf:
+        assert {"resources/EhssPlantNative.fmu", "resources/EhssControllerNative.fmu",
+                "resources/EhssSourceNative.fmu"} <= set(zf.namelist())
     proc = ehss("run", "short.ssp", "-o", "out_ssp", "--no-plots", "-q")
     assert proc.returncode == 0, proc.stderr
     proc = ehss("run", "short.toml", "-o", "out_toml", "--no-plots", "-q")

@@ -53,4 +53,4 @@ static double time_reached(const ModelContext *m) {
 const ModelInfo MODEL_INFO = {FMU_MODEL_IDENTIFIER, FMU_GUID, VARIABLES,
                               CONTROLLER_N_NATIVE_VARIABLES, CONTROLLER_N_INPUTS,
                               CONTROLLER_N_OUTPUTS, CONTROLLER_N_PARAMETERS, STARTS,
-                              sizeof(ControllerModel), start, step, time_reached};
+                              sizeof(ControllerModel), start, step, time_reached, NULL};

@@ -98,7 +98,6 @@ fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n,
 fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
                               fmi2String resources, const fmi2CallbackFunctions *cb,
                               fmi2Boolean visible, fmi2Boolean logging_on) {
-    (void)resources;
     (void)visible;
     if (cb == NULL) return NULL;
     if (type != fmi2CoSimulation || guid == NULL || strcmp(guid, MODEL_INFO.guid) != 0) {
@@ -115,14 +114,18 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
     c->values = (double *)calloc(n_values() ? n_values() : 1, sizeof(double));
     c->m.data = calloc(MODEL_INFO.data_size ? MODEL_INFO.data_size : 1, 1);
     c->name = (char *)malloc(strlen(name ? name : "") + 1);
-    if (c->values == NULL || c->m.data == NULL || c->name == NULL) {
+    char *location = (char *)malloc(strlen(resources ? resources : "") + 1);
+    if (c->values == NULL || c->m.data == NULL || c->name == NULL || location == NULL) {
         free(c->values);
         free(c->m.data);
         free(c->name);
+        free(location);
         free(c);
         return NULL;
     }
     strcpy(c->name, name ? name : "");
+    strcpy(location, resources ? resources : "");
+    c->m.resource_location = location;
     c->cb = *cb;
     c->logging_on = logging_on;
     c->m.inputs = c->values;
@@ -136,6 +139,8 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
 void fmi2FreeInstance(fmi2Component c) {
     Instance *inst = (Instance *)c;
     if (inst == NULL || !allowed(inst, "fmi2FreeInstance", MASK_fmi2FreeInstance)) return;
+    if (MODEL_INFO.release != NULL) MODEL_INFO.release(&inst->m);
+    free((char *)inst->m.resource_location);
     free(inst->values);
     free(inst->m.data);
     free(inst->name);

@@ -33,6 +33,10 @@ typedef struct {
     void *data;        /* the model's own state, MODEL_INFO.data_size bytes of plain data */
     double start_time; /* from fmi2SetupExperiment */
     char message[512]; /* a hook's reason for failing */
+    const char *resource_location; /* fmi2Instantiate's fmuResourceLocation URI, or "" */
+    void *resource;    /* what the model loaded for the instance's lifetime (a table), or
+                        * NULL: not part of an FMU state, kept by fmi2Reset, handed to
+                        * MODEL_INFO.release by fmi2FreeInstance */
 } ModelContext;
 
 typedef struct {
@@ -51,6 +55,8 @@ typedef struct {
     int (*step)(ModelContext *m, double t, double h);
     /* The model time reached (fmi2GetRealStatus, fmi2LastSuccessfulTime). */
     double (*time)(const ModelContext *m);
+    /* Frees m->resource (NULL: the model keeps none). */
+    void (*release)(ModelContext *m);
 } ModelInfo;
 
 extern const ModelInfo MODEL_INFO;

@@ -31,4 +31,4 @@ static double time_reached(const ModelContext *m) { return ((const Plant *)m->da
 const ModelInfo MODEL_INFO = {FMU_MODEL_IDENTIFIER, FMU_GUID, VARIABLES,
                               PLANT_N_NATIVE_VARIABLES, PLANT_N_INPUTS, PLANT_N_OUTPUTS,
                               PLANT_N_PARAMETERS, STARTS, sizeof(Plant), start, step,
-                              time_reached};
+                              time_reached, NULL};

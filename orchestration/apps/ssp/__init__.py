@@ -2,7 +2,12 @@
 
 Modules: :mod:`.model` (neutral system description), :mod:`.fmu_info` (components from
 FMU files), :mod:`.writer` / :mod:`.reader` (``.ssp`` files), :mod:`.source_table` and
-:mod:`.source_fmu` (the ``EhssSource`` FMU), :mod:`.export` (``ehss export-ssp``),
-:mod:`.run_ssp` (``ehss run FILE.ssp``) and :mod:`.third_party` (ecos CLI, ecospy, fmpy's
-SSP runner). See docs/interop.md.
+:mod:`.source_fmu` (the ``EhssSource`` FMUs, pythonfmu and native), :mod:`.export`
+(``ehss export-ssp``), :mod:`.run_ssp` (``ehss run FILE.ssp``), :mod:`.third_party` (ecos
+CLI, ecospy, fmpy's SSP runner) and :mod:`.chost` (the project's own master in C, for the
+native FMUs without Python). See docs/interop.md.
 """
+
+#: Which FMUs ``ehss export-ssp`` packs (:mod:`.export`), the default first: the native C
+#: twins and source, or the scenario's own FMUs with the pythonfmu source.
+FMU_CHOICES: tuple[str, ...] = ("native", "scenario")

@@ -1,11 +1,25 @@
 """``ehss export-ssp``: a scenario's closed loop as a self-contained SSP 1.0 package.
 
-The package holds the scenario's controller and plant FMUs with their parameter values
-and, as a third component ``source``, a generated ``EhssSource`` FMU that plays back the
-scenario's driven inputs (the trajectory ``x_ref`` .. ``dddx_ref`` and the force profiles'
-``F_ext``) exactly as this project's master samples them on its time grid
+The package holds the scenario's controller and plant with their parameter values and, as
+a third component ``source``, an FMU that plays back the scenario's driven inputs (the
+trajectory ``x_ref`` .. ``dddx_ref`` and the force profiles' ``F_ext``) exactly as this
+project's master samples them on its time grid
 (:func:`orchestration.scenario.scenario_inputs`). A third-party master thus runs the
 whole closed loop without this project's orchestrator.
+
+Which FMUs (``fmus``, the command's ``--fmus``):
+
+* ``native`` (the default): the native C twins. ``EhssPlant`` and ``EhssController`` become
+  ``EhssPlantNative`` and ``EhssControllerNative`` (the same variables and parameters; the
+  pythonfmu FMUs' settings ``rk4_core``, ``controller_core`` are dropped), FMUs that are
+  native already (``AcmeServoCylinder``) stay, and the source is ``EhssSourceNative`` with
+  the scenario's table as its resource. The package then runs in any FMI 2.0 host on Linux
+  and Windows with no Python (libcosim, the project's C host, FMPy), gives the same
+  numbers bit for bit (tests/test_controller_native.py, tests/test_ssp_native.py) and runs
+  10 to 100 times faster. The native FMUs come from the folder of the scenario's FMUs, else
+  from ``fmus/``.
+* ``scenario``: the FMUs the scenario names (by default the pythonfmu pair, which need a
+  Python with pythonfmu on the host) and the generated pythonfmu source ``EhssSource``.
 
 Stepping order recorded for Gauss-Seidel masters: the scenario's order (controller,
 plant), then ``source`` last, so each step reads the source's outputs at t_k, as the
@@ -14,21 +28,61 @@ master's scenario actions do. Jacobi masters read everything at t_k anyway.
 
 from __future__ import annotations
 
+import dataclasses
 import tempfile
 from pathlib import Path
 
+from controller_fmu.build import table as controller_table
+from orchestration.apps.ssp import FMU_CHOICES
 from orchestration.apps.ssp.fmu_info import fmu_component
 from orchestration.apps.ssp.model import Connection, SystemDescription
 from orchestration.apps.ssp.source_fmu import build_source_fmu
+from orchestration.apps.ssp.source_fmu.native import MODEL_IDENTIFIER as SOURCE_NATIVE
+from orchestration.apps.ssp.source_fmu.native import native_source_fmu
 from orchestration.apps.ssp.source_table import SignalTable
 from orchestration.apps.ssp.writer import write_ssp
+from orchestration.errors import UserInputError
 from orchestration.master.algorithm import time_grid
 from orchestration.master.model_description import model_description
 from orchestration.master.system import SystemStructure
+from orchestration.resources import fmu_file
 from orchestration.scenario import Scenario, build_system, scenario_inputs
+from plant_fmu.build import table as plant_table
 
 #: Component name of the generated source FMU inside the package.
 SOURCE = "source"
+
+
+def native_twins() -> dict[str, tuple[str, frozenset[str]]]:
+    """pythonfmu model identifier -> (its native twin's, the settings the twin lacks)."""
+    return {t.model_identifier: (t.variants["native"].model_identifier,
+                                 frozenset(v.name for v in t.variables if v.setting))
+            for t in (plant_table(), controller_table())}
+
+
+def _native_file(identifier: str, beside: Path) -> Path:
+    """``<identifier>.fmu`` beside the scenario's FMU, else in ``fmus/``."""
+    for path in (beside.parent / f"{identifier}.fmu", fmu_file(f"{identifier}.fmu")):
+        if path.is_file():
+            return path
+    raise UserInputError(f"{identifier}.fmu: not found beside {beside} nor in "
+                         f"{fmu_file('')} (run `ehss build`)")
+
+
+def native_scenario(scenario: Scenario) -> Scenario:
+    """``scenario`` with the native twins of its pythonfmu plant and controller (settings
+    of the pythonfmu FMUs dropped); native FMUs stay."""
+    changes = {}
+    for key, params in (("plant", "plant_parameters"), ("controller", "controller_parameters")):
+        path = getattr(scenario, f"{key}_fmu")
+        identifier = model_description(path).coSimulation.modelIdentifier
+        twin = native_twins().get(identifier)
+        if twin is None:
+            continue
+        changes[f"{key}_fmu"] = _native_file(twin[0], path)
+        changes[params] = {k: v for k, v in getattr(scenario, params).items()
+                           if k not in twin[1]}
+    return dataclasses.replace(scenario, **changes)
 
 
 def _units(path: Path) -> dict[str, str]:
@@ -84,11 +138,20 @@ def scenario_description(scenario: Scenario, source_fmu: Path,
         order=[*system.stepping_order(), SOURCE])
 
 
-def export_scenario(scenario: Scenario, dest: Path) -> Path:
-    """Write the SSP package of ``scenario`` to ``dest`` (a ``.ssp`` file); return it."""
+def export_scenario(scenario: Scenario, dest: Path, fmus: str = "native") -> Path:
+    """Write the SSP package of ``scenario`` to ``dest`` (a ``.ssp`` file) with the FMUs
+    ``fmus`` chooses (:data:`FMU_CHOICES`, module docstring); return it."""
+    if fmus not in FMU_CHOICES:
+        raise UserInputError(f"fmus: expected one of {', '.join(FMU_CHOICES)}, got {fmus!r}")
+    if fmus == "native":
+        scenario = native_scenario(scenario)
     system = build_system(scenario)
     table, source_connections = source_table(scenario, system)
     with tempfile.TemporaryDirectory(prefix="ehss_export_") as tmp:
-        source_fmu = build_source_fmu(table, Path(tmp))
+        if fmus == "native":
+            built = _native_file(SOURCE_NATIVE, scenario.controller_fmu)
+            source_fmu = native_source_fmu(table, built, Path(tmp))
+        else:
+            source_fmu = build_source_fmu(table, Path(tmp))
         description = scenario_description(scenario, source_fmu, source_connections)
         return write_ssp(description, Path(dest))

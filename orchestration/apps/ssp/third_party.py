@@ -1,5 +1,5 @@
-"""Run an SSP package in third-party masters: the ecos engine (CLI and ecospy in process)
-and fmpy's SSP runner. Used by the interop tests and ``benchmarks/bench_masters.py``.
+"""Run an SSP package in third-party masters: the ecos engine (CLI and ecospy in process),
+libcosim (libcosimpy) and fmpy's SSP runner. Used by the interop tests and the benchmarks.
 
 Step semantics of each (docs/interop.md):
 
@@ -8,6 +8,10 @@ Step semantics of each (docs/interop.md):
   steps every instance (in parallel threads), then transfers. Time is accumulated,
   t_{k+1} = t_k + h. The CLI's CSV prints every value with six decimals
   (``std::to_string``), so traces are compared in process at full precision.
+* libcosim (``CosimExecution.from_ssp_file``, ``fixed_step_algorithm``): Jacobi, as ecos
+  (ecos derives from it); slaves stepped by a thread pool, time in integer nanoseconds.
+  libcosim loads the linux64 (win64) binary itself: a pythonfmu FMU also needs the
+  interpreter in the process, the native FMUs nothing.
 * fmpy's ``simulate_ssp``: Jacobi, but every connector starts at 0.0 (the outputs after
   initialisation are not propagated before the first step), ``ParameterBindings`` are not
   applied (a parameter set is passed explicitly, names ``component.variable``), time is
@@ -22,7 +26,9 @@ import shutil
 import stat
 import subprocess
 import sysconfig
+import time
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -152,6 +158,61 @@ def run_ecos_unrecorded(ssp: Path, step: float, n_steps: int,
     finally:
         sim.free()
     return x
+
+
+@dataclass
+class LibcosimRun:
+    """What :func:`run_libcosim` measured: the recorded values (row k - 1 after step k: the
+    time-series samples of step 0, after initialisation, are dropped by libcosimpy 0.0.6,
+    which trims every sample whose step number is 0) and the wall time of ``step(n)``
+    alone [s]."""
+
+    values: np.ndarray
+    step_seconds: float
+
+
+def run_libcosim(ssp: Path, step: float, n_steps: int, variables: Sequence[str],
+                 record: bool = True) -> LibcosimRun:
+    """Run ``ssp`` with libcosim (libcosimpy) in this process; ``variables`` are
+    ``instance.name`` Reals. ``record`` False: only a last-value observer (the cost of the
+    stepping alone); then ``values`` holds one row, the values after the last step."""
+    from libcosimpy.CosimEnums import CosimVariableType
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+
+    log_output_level(CosimLogLevel.ERROR)
+    execution = CosimExecution.from_ssp_file(str(ssp), step_size=round(step * 1e9))
+    last = CosimObserver.create_last_value()
+    execution.add_observer(last)
+    refs = []
+    for name in variables:
+        instance, variable = name.split(".", 1)
+        index = execution.slave_index_from_instance_name(instance)
+        vr = next(v.reference for v in execution.slave_variables(index)
+                  if v.name.decode() == variable)
+        refs.append((index, vr))
+    series = None
+    if record:
+        series = CosimObserver.create_time_series(buffer_size=n_steps + 2)
+        execution.add_observer(series)
+        for index, vr in refs:
+            series.start_time_series(index, vr, CosimVariableType.REAL)
+    start = time.perf_counter()
+    if not execution.step(n_steps):
+        raise RuntimeError(f"libcosim: stepping {ssp} failed")
+    seconds = time.perf_counter() - start
+    if series is None:
+        values = np.array([[last.last_real_values(i, [vr])[0] for i, vr in refs]])
+    else:
+        values = np.empty((n_steps, len(refs)))
+        for j, (index, vr) in enumerate(refs):
+            _, steps, samples = series.time_series_real_samples(index, vr, 1, n_steps)
+            if list(steps) != list(range(1, n_steps + 1)):
+                raise RuntimeError(f"libcosim returned the samples of steps {steps[:3]}.. "
+                                   f"of {variables[j]}, expected 1 .. {n_steps}")
+            values[:, j] = samples
+    return LibcosimRun(values, seconds)
 
 
 def fmpy_parameter_set(ssp: Path) -> object:

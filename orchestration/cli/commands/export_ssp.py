@@ -1,9 +1,13 @@
-"""``ehss export-ssp SCENARIO -o FILE.ssp [--set key=value ...]``: write an SSP package.
+"""``ehss export-ssp SCENARIO -o FILE.ssp [--fmus native|scenario] [--set key=value ...]``:
+write an SSP package.
 
 The package (SSP 1.0: SystemStructure.ssd, the FMUs and .ssv parameter sets under
-resources/) holds the scenario's closed loop and a generated source FMU with its
-trajectory and disturbances, so third-party masters (ecos, fmpy's SSP runner) run it
-without this project (docs/interop.md).
+resources/) holds the scenario's closed loop and a source FMU with its trajectory and
+disturbances, so third-party masters (libcosim, ecos, fmpy's SSP runner, the project's C
+host) run it without this project (docs/interop.md). ``--fmus native`` (default): the
+native C plant, controller and source, which need no Python on the host;
+``--fmus scenario``: the scenario's own FMUs and the generated pythonfmu source
+(orchestration/apps/ssp/export.py).
 """
 
 from __future__ import annotations
@@ -11,6 +15,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from orchestration.apps.ssp import FMU_CHOICES
 from orchestration.errors import UserInputError
 
 
@@ -20,6 +25,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                                                  "SSP 1.0 package (.ssp)")
     p.add_argument("scenario", type=Path, help="scenario file (.toml)")
     p.add_argument("-o", "--output", type=Path, required=True, help="package to write (.ssp)")
+    p.add_argument("--fmus", choices=FMU_CHOICES, default=FMU_CHOICES[0],
+                   help="native: the native C FMUs, no Python needed on the host (default); "
+                        "scenario: the scenario's FMUs and the pythonfmu source")
     p.add_argument("--set", dest="overrides", action="append", default=[],
                    metavar="KEY=VALUE", help="override a scenario key before exporting")
     p.set_defaults(func=run)
@@ -36,6 +44,6 @@ def run(args: argparse.Namespace) -> int:
     if out.exists() and out.is_dir():
         raise UserInputError(f"-o {out}: is a directory, expected a .ssp file name")
     scenario = load_scenario(args.scenario, list(args.overrides))
-    path = export_scenario(scenario, out)
+    path = export_scenario(scenario, out, fmus=args.fmus)
     print(f"wrote {path}")
     return 0

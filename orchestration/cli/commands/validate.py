@@ -1,8 +1,9 @@
 """``ehss validate [FMU ...]``: fmpy's validation plus the interface contract check.
 
 Without arguments it validates every ``fmus/*.fmu``. For the project's model identifiers
-(``EhssPlant``, ``EhssController`` and the native variants) it also checks the variables of
-the contract (docs/interfaces.md), the inputs and outputs of the variable tables (name,
+(``EhssPlant``, ``EhssController``, their native variants and ``EhssSourceNative``) it also
+checks the variables of the contract (docs/interfaces.md), the inputs and outputs of the
+variable tables (name,
 causality, Real type). Exit 0 if every FMU is valid, 1 if any has problems, 2 if a file is
 missing.
 """
@@ -19,9 +20,12 @@ def contracts() -> dict[str, dict[str, str]]:
     """Model identifier -> {variable: causality} of the interface contract: every input and
     output of the FMU halves' variable tables, for each FMU and variant they build."""
     from controller_fmu.build import table as controller_table
+    from orchestration.apps.ssp.source_fmu.native import table as source_table
     from plant_fmu.build import table as plant_table
 
-    return {**plant_table().contracts(), **controller_table().contracts()}
+    source = source_table().variants["native"]  # the pythonfmu source has no fixed table
+    return {**plant_table().contracts(), **controller_table().contracts(),
+            source.model_identifier: source_table().contract("native")}
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

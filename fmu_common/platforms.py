@@ -1,0 +1,75 @@
+"""The platforms native binaries are built for, and how (compiler, flags, file names).
+
+Every native FMU carries one binary per platform in ``binaries/<platform>/``, all built by
+:func:`fmu_common.build.compile_library` from the same sources with the same C flags
+(:data:`fmu_common.build.CFLAGS`) plus the few each platform needs:
+
+* ``linux64``: gcc, position-independent, hidden symbols but the FMI API;
+* ``win64``: the MinGW-w64 cross compiler (Debian package ``gcc-mingw-w64-x86-64``), the
+  FMI API exported by the standard headers' ``__declspec(dllexport)``, libgcc linked
+  statically (the DLL needs only KERNEL32.dll and msvcrt.dll, and no maths from msvcrt:
+  fmu_common/c/ehss_math.h), MinGW's C99 ``printf``/``strtod`` (the same messages as on
+  Linux) and no time stamp in the PE header (the same bytes from the same sources).
+  Tested on this machine under Wine (tests/test_chost.py);
+* ``darwin64`` is not built: no cross compiler here, and untested (docs/hosts.md). A host
+  on macOS can compile each FMU from its ``sources/`` (``<SourceFiles>`` in its
+  modelDescription.xml).
+
+Build time only.
+"""
+
+from __future__ import annotations
+
+import shutil
+from dataclasses import dataclass
+
+__all__ = ["NATIVE_PLATFORMS", "PLATFORMS", "Platform", "PlatformError", "missing_compilers"]
+
+
+@dataclass(frozen=True)
+class Platform:
+    """One FMI 2.0 platform: its ``binaries/`` folder name and its C toolchain."""
+
+    name: str
+    compiler: str
+    library_suffix: str
+    executable_suffix: str
+    #: flags of every compilation for this platform (after the common CFLAGS)
+    flags: tuple[str, ...]
+    #: flags of a shared library (an FMU binary)
+    library_flags: tuple[str, ...]
+    #: flags of an executable (the project's C host), and its libraries
+    executable_flags: tuple[str, ...]
+    #: the Debian package that has the compiler
+    package: str
+    #: the command prefix that runs an executable of this platform here ((): natively)
+    runner: tuple[str, ...] = ()
+
+
+PLATFORMS: dict[str, Platform] = {
+    "linux64": Platform(
+        name="linux64", compiler="gcc", library_suffix=".so", executable_suffix="",
+        flags=("-fPIC",), library_flags=("-shared", "-fvisibility=hidden"),
+        executable_flags=("-ldl",), package="gcc"),
+    "win64": Platform(
+        name="win64", compiler="x86_64-w64-mingw32-gcc", library_suffix=".dll",
+        executable_suffix=".exe", flags=("-D__USE_MINGW_ANSI_STDIO=1",),
+        library_flags=("-shared", "-static-libgcc", "-Wl,--no-insert-timestamp"),
+        executable_flags=("-static-libgcc", "-Wl,--no-insert-timestamp"),
+        package="gcc-mingw-w64-x86-64", runner=("wine",)),
+}
+
+#: The platforms of every native FMU, in the order their binaries are built.
+NATIVE_PLATFORMS: tuple[str, ...] = ("linux64", "win64")
+
+
+class PlatformError(RuntimeError):
+    """A platform's compiler is missing; the message names the package that has it."""
+
+
+def missing_compilers(platforms: tuple[str, ...]) -> list[str]:
+    """One line per platform of ``platforms`` whose compiler is not on PATH (empty: all
+    present): the compiler and the Debian package to install."""
+    return [f"{name}: {PLATFORMS[name].compiler} not found (Debian: apt-get install "
+            f"{PLATFORMS[name].package})" for name in platforms
+            if shutil.which(PLATFORMS[name].compiler) is None]

@@ -1,0 +1,89 @@
+"""The project's C host (orchestration/apps/ssp/chost) runs the exported native SSP
+package - EhssControllerNative, EhssPlantNative, EhssSourceNative - on linux64 and, under
+Wine, on win64, and gives this project's master's trajectory: within 1e-12 m, and in fact bit for
+bit, on the paper scenario and on a case with friction, sensor noise, the spring and the
+pressure estimator (tanh, log, sin, cos: the portable maths of fmu_common/c/ehss_math.h)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from orchestration.api import simulate
+from orchestration.apps.ssp.chost.host import HostRun, build_host, run_host, system_file
+from orchestration.apps.ssp.export import export_scenario
+from orchestration.resources import scenario_file
+from orchestration.scenario import load_scenario
+
+#: The two cases: scenario file and overrides.
+CASES = {
+    "paper_no_load": ("paper_no_load.toml", {}),
+    "friction_noise": ("paper_spring.toml", {
+        "stop_time": 4.0, "plant.parameters.F_c": 40.0, "plant.parameters.v_c": 5e-3,
+        "sensors.x_noise": 2e-6, "sensors.p_noise": 2e4, "sensors.seed": 7,
+        "controller.parameters.estimator": 2}),
+}
+
+
+@pytest.fixture(scope="module")
+def runs(native_plant_fmu_path: Path, native_controller_fmu_path: Path,
+         native_source_fmu_path: Path, wine: str,
+         tmp_path_factory: pytest.TempPathFactory) -> dict[str, dict[str, object]]:
+    """Per case: the master's frame and the host's run on each platform."""
+    work = tmp_path_factory.mktemp("chost")
+    hosts = {platform: build_host(platform, work / platform) for platform in
+             ("linux64", "win64")}
+    out: dict[str, dict[str, object]] = {}
+    for case, (name, changes) in CASES.items():
+        overrides = {**changes, "fmus.plant": str(native_plant_fmu_path),
+                     "fmus.controller": str(native_controller_fmu_path)}
+        scenario = load_scenario(scenario_file(name), overrides)
+        ssp = export_scenario(scenario, work / f"{case}.ssp")
+        result = {"master": simulate(scenario_file(name), overrides=overrides).frame}
+        for platform, exe in hosts.items():
+            system, _ = system_file(ssp, work / case / platform, platform)
+            result[platform] = run_host(exe, system, work / case / platform / "out.csv",
+                                        platform)
+        out[case] = result
+    return out
+
+
+def common(frame, run: HostRun) -> tuple[list[str], np.ndarray, np.ndarray]:
+    names = [c for c in frame.columns if c in run.columns]
+    return names, frame[names].to_numpy(), np.column_stack([run.column(c) for c in names])
+
+
+@pytest.mark.parametrize("platform", ["linux64", "win64"])
+@pytest.mark.parametrize("case", list(CASES))
+def test_host_gives_the_masters_trajectory(runs, case: str, platform: str) -> None:
+    frame, run = runs[case]["master"], runs[case][platform]
+    names, ours, theirs = common(frame, run)
+    assert {"time", "plant.x", "plant.v", "plant.p1", "controller.u", "controller.e",
+            "plant.x_meas", "plant.p1_meas"} <= set(names)
+    assert len(ours) == len(theirs) == len(frame)
+    dx = np.max(np.abs(frame["plant.x"].to_numpy() - run.column("plant.x")))
+    assert dx <= 1e-12
+    assert np.array_equal(ours, theirs), [n for j, n in enumerate(names)
+                                          if not np.array_equal(ours[:, j], theirs[:, j])]
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_win64_under_wine_equals_linux64_bit_for_bit(runs, case: str) -> None:
+    linux, win = runs[case]["linux64"], runs[case]["win64"]
+    assert win.columns == linux.columns
+    assert np.array_equal(win.values, linux.values)
+    hash_line = [line for line in linux.stdout.splitlines() if "hash" in line]
+    assert hash_line and hash_line == [line for line in win.stdout.splitlines()
+                                       if "hash" in line]
+    assert "ehss_host win64" in win.stdout and "ehss_host linux64" in linux.stdout
+
+
+def test_the_noisy_case_exercises_friction_and_noise(runs) -> None:
+    """The second case is not the paper case: friction acts and the measurements are
+    noisy (their difference to the true values is not a quantisation step)."""
+    frame = runs["friction_noise"]["master"]
+    noise = frame["plant.x_meas"].to_numpy() - frame["plant.x"].to_numpy()
+    assert np.std(noise) > 1e-6
+    assert np.std(frame["plant.p1_meas"].to_numpy() - frame["plant.p1"].to_numpy()) > 1e4
