@@ -71,6 +71,15 @@ BENCHMARKS: tuple[Benchmark, ...] = (
         "The same scenario with `EhssPlantNative.fmu` (C) as the plant and the pythonfmu "
         "controller."),
     Benchmark(
+        "native", "The native pair: master, libcosim, a 1,000-run sweep", "bench_native.py",
+        ("--fmu-dir", FMU_DIR), ("--fmu-dir", FMU_DIR, "--stop-time", "2", "--runs", "8"),
+        "`paper_no_load` through EhssPlantNative and EhssControllerNative: the master's C "
+        "step loop (wall and CPU real-time factor, time in the FMI calls and the master's "
+        "own), the public `api.simulate`; the exported native SSP package in libcosim "
+        "against the master's Jacobi loop; a Monte Carlo sweep of 1,000 plants "
+        "(`scenarios/sweeps/native_mc.toml`) on 2 Dask workers. Targets: >= 2000x real "
+        "time, libcosim within 2x, <= 60 s for the sweep."),
+    Benchmark(
         "plant", "Plant FMU: one 1 ms step", "bench_plant.py",
         ("--fmu", f"{FMU_DIR}/EhssPlant.fmu"),
         ("--fmu", f"{FMU_DIR}/EhssPlant.fmu", "--steps", "500", "--h-max", "5e-4"),

@@ -23,7 +23,7 @@ Two named sets are provided (:data:`PARAMETER_SETS`):
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, field, fields, make_dataclass, replace
+from dataclasses import field, fields, make_dataclass, replace
 from typing import Any
 
 from ._variables import PARAMETERS, RULES, VARIABLES
@@ -101,7 +101,8 @@ class _ParameterMethods:
 
     def as_dict(self) -> dict[str, float | int]:
         """All parameters as a plain ``{name: value}`` dict (field order)."""
-        return asdict(self)
+        return {f.name: getattr(self, f.name) for f in fields(self)}  # asdict, without its
+        # recursive deep copy (every field is a number)
 
     def as_vector(self) -> tuple[float, ...]:
         """All parameters as floats in field order (the C core's parameter vector)."""

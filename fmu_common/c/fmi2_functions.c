@@ -193,14 +193,30 @@ fmi2Status fmi2Reset(fmi2Component c) {
 
 /* ---- getters and setters --------------------------------------------------------------- */
 
+/* The refusals of slot and settable, out of the getters' and setters' loops. */
+static double *no_slot(Instance *c, fmi2ValueReference vr, FmuType type,
+                       const char *function) {
+    char detail[96];
+    snprintf(detail, sizeof detail, "%s: no %s variable has value reference %u", function,
+             type == FMU_REAL ? "Real" : "Integer", vr);
+    fail(c, detail);
+    return NULL;
+}
+
+static double *not_settable(Instance *c, fmi2ValueReference vr, const char *function) {
+    char detail[128];
+    snprintf(detail, sizeof detail, "%s: variable %u cannot be set %s", function, vr,
+             MODEL_INFO.variables[vr].kind == FMU_OUTPUT
+                 ? "(an output)" : "after initialisation (a fixed parameter)");
+    fail(c, detail);
+    return NULL;
+}
+
 /* The storage of value reference vr if it is a variable of type type, else NULL (logged). */
-static double *slot(Instance *c, fmi2ValueReference vr, FmuType type, const char *function) {
+static inline double *slot(Instance *c, fmi2ValueReference vr, FmuType type,
+                           const char *function) {
     if (vr >= MODEL_INFO.n_variables || MODEL_INFO.variables[vr].type != type) {
-        char detail[96];
-        snprintf(detail, sizeof detail, "%s: no %s variable has value reference %u", function,
-                 type == FMU_REAL ? "Real" : "Integer", vr);
-        fail(c, detail);
-        return NULL;
+        return no_slot(c, vr, type, function);
     }
     const FmuVariable *v = &MODEL_INFO.variables[vr];
     double *base = v->kind == FMU_INPUT ? c->m.inputs
@@ -209,21 +225,14 @@ static double *slot(Instance *c, fmi2ValueReference vr, FmuType type, const char
 }
 
 /* The storage of vr if it may be set now, else NULL (logged). */
-static double *settable(Instance *c, fmi2ValueReference vr, FmuType type,
-                        const char *function) {
+static inline double *settable(Instance *c, fmi2ValueReference vr, FmuType type,
+                               const char *function) {
     double *value = slot(c, vr, type, function);
     if (value == NULL) return NULL;
     FmuKind kind = MODEL_INFO.variables[vr].kind;
     unsigned mask = kind == FMU_INPUT ? SETTABLE_INPUT
                     : kind == FMU_PARAMETER ? SETTABLE_PARAMETER : SETTABLE_OUTPUT;
-    if (!(c->state & mask)) {
-        char detail[128];
-        snprintf(detail, sizeof detail, "%s: variable %u cannot be set %s", function, vr,
-                 kind == FMU_OUTPUT ? "(an output)" : "after initialisation (a fixed parameter)");
-        fail(c, detail);
-        return NULL;
-    }
-    return value;
+    return (c->state & mask) ? value : not_settable(c, vr, function);
 }
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,

@@ -156,10 +156,11 @@ class _NativeLoop(FixedStepLoop):
         self.failure = Failure()
         self.profile = profile
         self.c_profile = Profile() if profile is not None else None
+        self._chunk = stepper.chunks(self.plan, record, self.times, step, jacobi,
+                                     self.failure, self.c_profile)
 
     def run(self, k_start: int, k_end: int) -> None:
-        done = self.stepper.run(self.plan, self.record, self.times, k_start, k_end,
-                                self.step, self.jacobi, self.failure, self.c_profile)
+        done = self._chunk(k_start, k_end)
         if k_start + done < k_end:
             failure = self.failure
             k = failure.k

@@ -22,7 +22,8 @@ import os
 import subprocess
 import sysconfig
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -111,15 +112,31 @@ class NativeStepper:
         """Steps ``k_start .. k_end - 1``; returns how many completed (fewer: ``failure``
         says where). ``record`` C-contiguous float64, ``times`` float64 (checked by the
         caller once per run)."""
-        return self._run[plan.release_gil](
-            ctypes.addressof(plan.components), plan.n, record.ctypes.data, record.shape[1],
-            times.ctypes.data, k_start, k_end, step, 1 if jacobi else 0,
-            ctypes.byref(failure), ctypes.byref(profile) if profile is not None else None)
+        return self.chunks(plan, record, times, step, jacobi, failure, profile)(k_start,
+                                                                              k_end)
+
+    def chunks(self, plan: Plan, record: np.ndarray, times: np.ndarray, step: float,
+               jacobi: bool, failure: Failure, profile: Profile | None = None
+               ) -> Callable[[int, int], int]:
+        """:meth:`run` of one run's arguments, converted to C once: ``chunk(k_start,
+        k_end)`` then costs one foreign call with two integers converted (the per-chunk
+        cost of the master's own time, benchmarks/bench_native.py)."""
+        fn = self._run[plan.release_gil]
+        head = (ctypes.c_void_p(ctypes.addressof(plan.components)), ctypes.c_int32(plan.n),
+                ctypes.c_void_p(record.ctypes.data), ctypes.c_int64(record.shape[1]),
+                ctypes.c_void_p(times.ctypes.data))
+        tail = (ctypes.c_double(step), ctypes.c_int32(1 if jacobi else 0),
+                ctypes.byref(failure), ctypes.byref(profile) if profile is not None else None)
+        return partial(_call_chunk, fn, head, tail)
 
     def noop_functions(self) -> tuple[Any, Any, Any]:
         """C no-op fmi2SetReal, fmi2DoStep, fmi2GetReal (the loop's own cost alone)."""
         lib = self._holding
         return lib.ehss_noop_set_real, lib.ehss_noop_do_step, lib.ehss_noop_get_real
+
+
+def _call_chunk(fn: Any, head: tuple, tail: tuple, k_start: int, k_end: int) -> int:
+    return fn(*head, k_start, k_end, *tail)
 
 
 def compile_stepper(dest_dir: Path | None = None) -> Path:

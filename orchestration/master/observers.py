@@ -65,7 +65,11 @@ class NanCheck(Observer):
     @staticmethod
     def check(view: RecordView, k_from: int, k_to: int) -> None:
         """Raise at the first row in k_from .. k_to that holds a NaN."""
-        bad = np.isnan(view.rows[k_from:k_to + 1])
+        block = view.rows[k_from:k_to + 1]
+        total = np.add.reduce(block, axis=None)  # one pass, no mask: NaN if any is NaN
+        if total == total:
+            return
+        bad = np.isnan(block)
         if bad.any():
             rows, cols = np.nonzero(bad)
             first = rows == rows[0]

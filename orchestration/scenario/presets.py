@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -57,9 +57,30 @@ def find_preset(name: str, folders: Sequence[Path]) -> Path | None:
     return None
 
 
+#: Presets already read, by (path, modification time, size): a sweep validates and loads
+#: its base scenario once per run, each time naming the same preset files.
+_READ: dict[tuple[str, int, int], Preset] = {}
+
+
 def read_preset(path: Path) -> Preset:
-    """Read and validate the preset file ``path``; every problem in one ``UserInputError``."""
+    """Read and validate the preset file ``path``; every problem in one ``UserInputError``.
+    A file read before and unchanged since (same modification time and size) is not read
+    again; the caller gets its own copy of the parameters."""
     path = Path(path)
+    try:
+        stat = path.stat()
+    except OSError:
+        return _read_preset(path)  # the reader names the missing file
+    key = (str(path.resolve()), stat.st_mtime_ns, stat.st_size)
+    preset = _READ.get(key)
+    if preset is None:
+        if len(_READ) > 256:
+            _READ.clear()
+        preset = _READ[key] = _read_preset(path)
+    return replace(preset, parameters=dict(preset.parameters))
+
+
+def _read_preset(path: Path) -> Preset:
     problems: list[str] = []
     data = PRESET_SCHEMA.check(sch.read_toml(path), "", problems)
     if problems:

@@ -89,8 +89,8 @@ class MasterBackend:
                     f"{_short(run.parameters)}) is not a valid variant of the base "
                     f"scenario: {exc}")
 
-            try:
-                scenario = load_scenario(spec.scenario, overrides)
+            try:  # the file's content, read once above (as the workers get it)
+                scenario = load_scenario(data, overrides, base_dir=spec.scenario.parent)
             except UserInputError as exc:
                 raise invalid(exc) from None
             system = build_system(scenario)

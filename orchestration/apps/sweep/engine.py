@@ -161,6 +161,7 @@ def execute_sweep(
             store_outcome(outcome.record, outcome.series_parquet)
     finally:
         bar.close()
+        store.flush()
     return SweepReport(total=total, already_done=total - len(todo), ran=len(todo),
                        failed=failed, suspects=len(suspects),
                        wall_time_s=time.perf_counter() - start)

@@ -24,6 +24,7 @@ from typing import Any
 
 from orchestration.errors import UserInputError
 from orchestration.scenario import schema as sch
+from orchestration.scenario.loader import PATH_KEYS
 
 #: Values a grid axis may hold (TOML scalars; floats must be finite).
 GridValue = int | float | bool | str
@@ -258,6 +259,8 @@ def load_sweep(path: Path | str) -> SweepSpec:
         if not _KEY_PATTERN.match(key):
             problems.append(f"key 'sweep.set.\"{key}\"': expected a scenario key such as "
                             f"\"stop_time\"")
+        elif key in PATH_KEYS and isinstance(fixed[key], str):  # relative to the sweep file
+            fixed[key] = str((source.parent / fixed[key]).resolve())
     grid: list[GridAxis] = []
     random: list[RandomVariable] = []
     for name, table in _parameter_tables(doc["parameters"]).items():

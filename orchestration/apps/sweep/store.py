@@ -8,8 +8,11 @@ Layout under the output directory::
 
 A run is stored as soon as it completes, by the one process that talks to the cluster: its
 Parquet file first (written to a hidden temporary name, flushed, then renamed into place),
-then its manifest line (appended, flushed and fsynced). A manifest line therefore always
-has its data, and a process killed at any instant leaves either a complete run or none: a
+then its manifest line (appended and flushed; fsynced at most every :data:`SYNC_INTERVAL`
+and when the sweep ends, :meth:`SweepStore.flush`, since one fsync here costs about as much
+as a native run). A manifest line therefore always has its data, and a process killed at any
+instant leaves either a complete run or none (the kernel keeps what was written; a power
+loss can cost the last :data:`SYNC_INTERVAL` of lines, which ``--resume`` reruns): a
 half-written line at the end of the manifest is cut off when the store is reopened, and a
 Parquet file without its line is simply rewritten when that run is redone. ``--resume``
 runs exactly the runs without a manifest line. Readers such as
@@ -22,6 +25,7 @@ import io
 import json
 import math
 import os
+import time
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -33,6 +37,8 @@ from orchestration.errors import UserInputError
 from orchestration.files import atomic_write_bytes, atomic_write_text
 
 MANIFEST_NAME = "manifest.jsonl"
+#: Longest time between two fsyncs of the manifest while runs are stored [s].
+SYNC_INTERVAL = 0.5
 SWEEP_META_NAME = "sweep.json"
 RESULTS_DIR = "results"
 #: Partition value used when the sweep names no controller (the scenario's own).
@@ -100,6 +106,8 @@ class SweepStore:
         self.manifest_path = self.root / MANIFEST_NAME
         self.meta_path = self.root / SWEEP_META_NAME
         self.results_dir = self.root / RESULTS_DIR
+        self._synced = -math.inf  # time of the manifest's last fsync (monotonic clock)
+        self._unsynced = False
 
     # -- opening ---------------------------------------------------------------------------
 
@@ -171,7 +179,19 @@ class SweepStore:
         with self.manifest_path.open("a", encoding="utf-8") as fh:
             fh.write(line)
             fh.flush()
-            os.fsync(fh.fileno())
+            now = time.monotonic()
+            self._unsynced = now - self._synced < SYNC_INTERVAL
+            if not self._unsynced:
+                os.fsync(fh.fileno())
+                self._synced = now
+
+    def flush(self) -> None:
+        """fsync the manifest if a line was appended since the last fsync."""
+        if self._unsynced and self.manifest_path.exists():
+            with self.manifest_path.open("a", encoding="utf-8") as fh:
+                os.fsync(fh.fileno())
+            self._unsynced = False
+            self._synced = time.monotonic()
 
     def compact(self) -> None:
         """Rewrite the manifest with one line per run (the last one wins), atomically."""
