@@ -98,7 +98,6 @@ fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n,
 fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
                               fmi2String resources, const fmi2CallbackFunctions *cb,
                               fmi2Boolean visible, fmi2Boolean logging_on) {
-    (void)resources;
     (void)visible;
     if (cb == NULL) return NULL;
     if (type != fmi2CoSimulation || guid == NULL || strcmp(guid, MODEL_INFO.guid) != 0) {
@@ -115,14 +114,18 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
     c->values = (double *)calloc(n_values() ? n_values() : 1, sizeof(double));
     c->m.data = calloc(MODEL_INFO.data_size ? MODEL_INFO.data_size : 1, 1);
     c->name = (char *)malloc(strlen(name ? name : "") + 1);
-    if (c->values == NULL || c->m.data == NULL || c->name == NULL) {
+    char *location = (char *)malloc(strlen(resources ? resources : "") + 1);
+    if (c->values == NULL || c->m.data == NULL || c->name == NULL || location == NULL) {
         free(c->values);
         free(c->m.data);
         free(c->name);
+        free(location);
         free(c);
         return NULL;
     }
     strcpy(c->name, name ? name : "");
+    strcpy(location, resources ? resources : "");
+    c->m.resource_location = location;
     c->cb = *cb;
     c->logging_on = logging_on;
     c->m.inputs = c->values;
@@ -136,6 +139,8 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
 void fmi2FreeInstance(fmi2Component c) {
     Instance *inst = (Instance *)c;
     if (inst == NULL || !allowed(inst, "fmi2FreeInstance", MASK_fmi2FreeInstance)) return;
+    if (MODEL_INFO.release != NULL) MODEL_INFO.release(&inst->m);
+    free((char *)inst->m.resource_location);
     free(inst->values);
     free(inst->m.data);
     free(inst->name);
@@ -188,14 +193,30 @@ fmi2Status fmi2Reset(fmi2Component c) {
 
 /* ---- getters and setters --------------------------------------------------------------- */
 
+/* The refusals of slot and settable, out of the getters' and setters' loops. */
+static double *no_slot(Instance *c, fmi2ValueReference vr, FmuType type,
+                       const char *function) {
+    char detail[96];
+    snprintf(detail, sizeof detail, "%s: no %s variable has value reference %u", function,
+             type == FMU_REAL ? "Real" : "Integer", vr);
+    fail(c, detail);
+    return NULL;
+}
+
+static double *not_settable(Instance *c, fmi2ValueReference vr, const char *function) {
+    char detail[128];
+    snprintf(detail, sizeof detail, "%s: variable %u cannot be set %s", function, vr,
+             MODEL_INFO.variables[vr].kind == FMU_OUTPUT
+                 ? "(an output)" : "after initialisation (a fixed parameter)");
+    fail(c, detail);
+    return NULL;
+}
+
 /* The storage of value reference vr if it is a variable of type type, else NULL (logged). */
-static double *slot(Instance *c, fmi2ValueReference vr, FmuType type, const char *function) {
+static inline double *slot(Instance *c, fmi2ValueReference vr, FmuType type,
+                           const char *function) {
     if (vr >= MODEL_INFO.n_variables || MODEL_INFO.variables[vr].type != type) {
-        char detail[96];
-        snprintf(detail, sizeof detail, "%s: no %s variable has value reference %u", function,
-                 type == FMU_REAL ? "Real" : "Integer", vr);
-        fail(c, detail);
-        return NULL;
+        return no_slot(c, vr, type, function);
     }
     const FmuVariable *v = &MODEL_INFO.variables[vr];
     double *base = v->kind == FMU_INPUT ? c->m.inputs
@@ -204,21 +225,14 @@ static double *slot(Instance *c, fmi2ValueReference vr, FmuType type, const char
 }
 
 /* The storage of vr if it may be set now, else NULL (logged). */
-static double *settable(Instance *c, fmi2ValueReference vr, FmuType type,
-                        const char *function) {
+static inline double *settable(Instance *c, fmi2ValueReference vr, FmuType type,
+                               const char *function) {
     double *value = slot(c, vr, type, function);
     if (value == NULL) return NULL;
     FmuKind kind = MODEL_INFO.variables[vr].kind;
     unsigned mask = kind == FMU_INPUT ? SETTABLE_INPUT
                     : kind == FMU_PARAMETER ? SETTABLE_PARAMETER : SETTABLE_OUTPUT;
-    if (!(c->state & mask)) {
-        char detail[128];
-        snprintf(detail, sizeof detail, "%s: variable %u cannot be set %s", function, vr,
-                 kind == FMU_OUTPUT ? "(an output)" : "after initialisation (a fixed parameter)");
-        fail(c, detail);
-        return NULL;
-    }
-    return value;
+    return (c->state & mask) ? value : not_settable(c, vr, function);
 }
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
