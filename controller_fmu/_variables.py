@@ -115,18 +115,23 @@ PARAMETERS = (
     ('B_nom', 'Real', 0.0, None),
 )
 
+#: The derived quantities a rule may name (the model computes them):
+#: (name, unit, description).
+DERIVED = (
+)
+
 #: The accept rules in row order: (name, op, number, sign, refs, when,
-#: bound text, when text); see fmu_common/param_check.py.
+#: bound text, when text, note); see fmu_common/param_check.py.
 RULES = (
-    ('dac_bits', '>=', 0.0, 1.0, (), None, '0', ''),
-    ('dac_bits', '<=', 32.0, 1.0, (), None, '32', ''),
-    ('Ts', '>', 0.0, 1.0, (), None, '0', ''),
-    ('u_max', '>', 0.0, 1.0, (), None, '0', ''),
-    ('sigma', '>=', 0.0, 1.0, (), None, '0', ''),
-    ('est_jerk_psd', '>', 0.0, 1.0, (), ('estimator', '>=', 1.0), '0', 'estimator >= 1'),
-    ('est_x_res', '>=', 0.0, 1.0, (), None, '0', ''),
-    ('est_x_noise', '>=', 0.0, 1.0, (), None, '0', ''),
-    ('m_nom', '>', 0.0, 1.0, (), ('estimator', '==', 2.0), '0', 'estimator == 2'),
+    ('dac_bits', '>=', 0.0, 1.0, (), None, '0', '', ''),
+    ('dac_bits', '<=', 32.0, 1.0, (), None, '32', '', ''),
+    ('Ts', '>', 0.0, 1.0, (), None, '0', '', ''),
+    ('u_max', '>', 0.0, 1.0, (), None, '0', '', ''),
+    ('sigma', '>=', 0.0, 1.0, (), None, '0', '', ''),
+    ('est_jerk_psd', '>', 0.0, 1.0, (), ('estimator', '>=', 1.0), '0', 'estimator >= 1', ''),
+    ('est_x_res', '>=', 0.0, 1.0, (), None, '0', '', ''),
+    ('est_x_noise', '>=', 0.0, 1.0, (), None, '0', '', ''),
+    ('m_nom', '>', 0.0, 1.0, (), ('estimator', '==', 2.0), '0', 'estimator == 2', ''),
 )
 
 #: Every enumeration: name -> ((item, value, description, extra), ...).

@@ -31,6 +31,9 @@ from pythonfmu import Fmi2Slave
 from pythonfmu.enums import Fmi2Status
 from pythonfmu.variables import Real
 
+#: The slave class (the FMU's entry module, fmu_common/pythonfmu_entry.py, binds it).
+__all__ = ["EhssController"]
+
 CONTROLLER_ERROR = {name: value for name, value, _, _ in ENUMERATIONS["controller_error"]}
 
 #: Reads the inputs (INPUTS order, first in the exchange table) / writes the outputs

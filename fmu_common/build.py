@@ -4,6 +4,7 @@
   script and a core package (the model modules, the bundled ``fmu_common`` runtime files,
   ``_variables.py`` generated from the table, a compiled CPython extension), let pythonfmu
   write the FMU, drop what its builder imported (``sys.modules``, ``sys.path``), install the
+  entry module (``pythonfmu_entry.py``, against pythonfmu's per-instance leak) and the
   status shim as the linux64 binary, complete the model description from the table
   (:func:`fmu_common.model_description.annotate`) and write the archive.
 * :func:`build_native` (EhssPlantNative, AcmeServoCylinder): generate the header and the
@@ -20,17 +21,18 @@ table and the sources, so a rebuild from the same sources gives the same bytes
 
 from __future__ import annotations
 
+import ast
 import shutil
 import subprocess
 import sys
 import sysconfig
 import tempfile
 import zipfile
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from fmu_common.codegen import c_header, python_module
+from fmu_common.codegen import c_header, python_module, shim_header
 from fmu_common.model_description import annotate, model_guid, native_model_description
 from fmu_common.variables import Table
 
@@ -42,6 +44,8 @@ HERE = Path(__file__).resolve().parent
 C_DIR = HERE / "c"
 #: Runtime modules every pythonfmu FMU bundles into its core package, byte for byte.
 RUNTIME_MODULES: tuple[Path, ...] = (HERE / "slave_support.py", HERE / "param_check.py")
+#: The entry module of every pythonfmu FMU (the slave script becomes ``<module>_impl.py``).
+ENTRY_MODULE = HERE / "pythonfmu_entry.py"
 #: The compiler flags of every binary (gcc; the win64 build pins the MSVC equivalents).
 CFLAGS: tuple[str, ...] = ("-O2", "-std=c99", "-fPIC", "-Wall", "-Wextra", "-Wpedantic",
                            "-Werror", "-ffp-contract=off", "-fno-fast-math")
@@ -52,6 +56,9 @@ NATIVE_COMMON = ("fmi2_functions.c", "fmi2_states.h", "model.h", "param_check.c"
                  "param_check.h")
 #: Time stamp of every archive member (a fixed one: the same sources give the same bytes).
 ZIP_DATE = (2000, 1, 1, 0, 0, 0)
+#: The shared libpython the status shim loads first in a host without Python: the build
+#: interpreter's version (it tries 3.13 to 3.10 after it, EHSS_LIBPYTHON before it).
+LIBPYTHON = f"libpython{sys.version_info.major}.{sys.version_info.minor}.so.1.0"
 #: Suffix of pythonfmu's library once the status shim has taken its file name.
 REAL_LIBRARY_SUFFIX = "_pythonfmu"
 
@@ -180,20 +187,19 @@ class Extension:
 @dataclass(frozen=True)
 class PythonFmu:
     """A pythonfmu FMU: the slave script (bundled as ``slave_module``.py, the class of that
-    name being the model identifier), its core package and what goes into it."""
+    name being the model identifier), its variable table (the slave registers its rows in
+    order), its core package and what goes into it."""
 
     slave_script: Path
     slave_module: str
     core_package: str
+    table: Table
     modules: tuple[Path, ...] = ()
-    table: Table | None = None
     runtime: tuple[Path, ...] = RUNTIME_MODULES
     extension: Extension | None = None
     options: dict[str, str] = field(default_factory=dict)
     #: Extra resources: {file name: bytes} beside the script.
     resources: dict[str, bytes] = field(default_factory=dict)
-    #: Completes pythonfmu's model description when there is no table (bytes -> bytes).
-    post_process: Callable[[bytes], bytes] | None = None
 
 
 def source_digest(paths: Sequence[Path], extra: Mapping[str, bytes] | None = None) -> str:
@@ -259,26 +265,46 @@ def _stage_core(spec: PythonFmu, core: Path) -> None:
                                       '(copied by fmu_common/build.py)."""\n')
     for module in (*spec.modules, *spec.runtime):
         shutil.copyfile(module, core / module.name)
-    if spec.table is not None:
-        (core / "_variables.py").write_text(python_module(spec.table, _label(spec.table.path)))
+    (core / "_variables.py").write_text(python_module(spec.table, _label(spec.table.path)))
     if spec.extension is not None:
         compile_extension(spec.extension, spec.table, core)
 
 
-def _install_shim(members: dict[str, bytes], identifier: str, error_vr: int) -> None:
-    """Make the status shim (fmu_common/c/pythonfmu_shim.c) the linux64 binary; pythonfmu's
-    library moves to ``<id>_pythonfmu.so`` beside it."""
+def _install_shim(members: dict[str, bytes], identifier: str, table: Table) -> None:
+    """Make the status shim (fmu_common/c/pythonfmu_shim.c, with the table's
+    ``shim_variables.h``) the linux64 binary; pythonfmu's library moves to
+    ``<id>_pythonfmu.so`` beside it."""
     binary = f"binaries/linux64/{identifier}.so"
     real_name = f"{identifier}{REAL_LIBRARY_SUFFIX}.so"
     if binary not in members:
         raise RuntimeError(f"{identifier}: no {binary} to wrap")
     with tempfile.TemporaryDirectory(prefix="ehss_shim_") as tmp:
-        shim = compile_library(Path(tmp) / "shim.so", [C_DIR / "pythonfmu_shim.c"],
-                               include_dirs=[C_DIR], libraries=["dl"], hidden=False,
-                               defines={"EHSS_ERROR_VR": str(int(error_vr)),
-                                        "REAL_LIBRARY": f'"{real_name}"'})
+        work = Path(tmp)
+        (work / "shim_variables.h").write_text(shim_header(table, _label(table.path)))
+        shim = compile_library(work / "shim.so", [C_DIR / "pythonfmu_shim.c"],
+                               include_dirs=[work, C_DIR], libraries=["dl", "pthread"],
+                               hidden=False, defines={"REAL_LIBRARY": f'"{real_name}"',
+                                                      "EHSS_LIBPYTHON": f'"{LIBPYTHON}"'})
         members[f"binaries/linux64/{real_name}"] = members[binary]
         members[binary] = shim.read_bytes()
+
+
+def _install_entry(members: dict[str, bytes], spec: PythonFmu, identifier: str) -> None:
+    """Make :data:`ENTRY_MODULE` the module pythonfmu loads, the slave script
+    ``resources/<module>_impl.py`` beside it (fmu_common/pythonfmu_entry.py says why).
+    RuntimeError if the script's ``__all__`` is not ``[identifier]``."""
+    entry = f"resources/{spec.slave_module}.py"
+    script = members.pop(entry)
+    names = None
+    for node in ast.parse(script).body:
+        if isinstance(node, ast.Assign) and any(isinstance(t, ast.Name) and t.id == "__all__"
+                                                for t in node.targets):
+            names = ast.literal_eval(node.value)
+    if names != [identifier]:
+        raise RuntimeError(f"{spec.slave_script}: __all__ must be [{identifier!r}] (the slave "
+                           f"class the entry module binds), got {names!r}")
+    members[f"resources/{spec.slave_module}_impl.py"] = script
+    members[entry] = ENTRY_MODULE.read_bytes()
 
 
 def build_pythonfmu(spec: PythonFmu, dest_dir: Path) -> Path:
@@ -306,11 +332,8 @@ def build_pythonfmu(spec: PythonFmu, dest_dir: Path) -> Path:
         members = read_fmu(built)
     identifier = built.stem
     xml = members.pop("modelDescription.xml")
-    if spec.table is not None:
-        _install_shim(members, identifier, spec.table[spec.table.error_variable].vr)
-        guid = model_guid(identifier.encode(), *_digest_parts(spec.table, members))
-        xml = annotate(xml, spec.table, guid)
-    elif spec.post_process is not None:
-        xml = spec.post_process(xml)
-    members["modelDescription.xml"] = xml
+    _install_entry(members, spec, identifier)
+    _install_shim(members, identifier, spec.table)
+    guid = model_guid(identifier.encode(), *_digest_parts(spec.table, members))
+    members["modelDescription.xml"] = annotate(xml, spec.table, guid)
     return write_fmu(Path(dest_dir) / f"{identifier}.fmu", members)

@@ -24,8 +24,8 @@ from typing import Any
 
 import tomllib
 
-__all__ = ["CAUSALITIES", "Check", "Item", "Table", "TableError", "Variable", "Variant",
-           "load_table", "parse_check"]
+__all__ = ["CAUSALITIES", "Check", "Derived", "Item", "Table", "TableError", "Variable",
+           "Variant", "load_table", "parse_check", "table_from_data"]
 
 CAUSALITIES = ("input", "output", "parameter", "local")
 TYPES = ("Real", "Integer")
@@ -48,7 +48,8 @@ class Check:
     """One accept rule of a parameter: ``value OP bound`` (only when ``when`` holds).
 
     ``bound`` is ``number`` (when ``refs`` is empty) or ``sign * refs[0] [* refs[1]]`` (the
-    values of other parameters). ``when`` = (parameter, operator, number) or None.
+    values of other parameters, or of a derived quantity of the table: :class:`Derived`).
+    ``when`` = (parameter, operator, number) or None.
     """
 
     op: str
@@ -85,6 +86,18 @@ def parse_check(text: str) -> Check:
     sign, a, b = ref.groups()
     return Check(op, 0.0, -1.0 if sign else 1.0, (a,) if b is None else (a, b), when,
                  text.strip(), bound, when_text)
+
+
+@dataclass(frozen=True)
+class Derived:
+    """A quantity the model computes from its parameters (``[derived.NAME]`` of the table),
+    which an accept rule may use as its bound: e.g. the plant's largest stable RK4 substep
+    ``h_stable``. Its formula is the model's (Python reference and C core, held equal by a
+    test); the table gives its name, unit and meaning (appended to a refusal's message)."""
+
+    name: str
+    unit: str
+    description: str
 
 
 @dataclass(frozen=True)
@@ -145,10 +158,11 @@ class Table:
     text: str
     model_identifier: str
     description: str
-    error_variable: str
+    error_variable: str | None  # None: the FMU has no error variable
     variants: dict[str, Variant]
     enumerations: dict[str, tuple[Item, ...]]
     variables: tuple[Variable, ...]
+    derived: tuple[Derived, ...] = ()
 
     def __getitem__(self, name: str) -> Variable:
         for var in self.variables:
@@ -164,6 +178,10 @@ class Table:
     def model_parameters(self) -> tuple[Variable, ...]:
         """The parameters of the model, in row order (the fields of its parameter class)."""
         return tuple(v for v in self.variables if v.is_model_parameter)
+
+    def derived_quantity(self, name: str) -> Derived | None:
+        """The derived quantity ``name``, or None."""
+        return next((d for d in self.derived if d.name == name), None)
 
     def enumeration_text(self, name: str) -> str:
         """``"0: no error; 1: ..."`` for an enumeration (the descriptions in the docs and
@@ -263,17 +281,26 @@ def _check_references(table: Table) -> None:
     names = {v.name: v for v in table.variables}
     if len(names) != len(table.variables):
         raise _fail(table.path, "variable", "names must be unique")
+    derived = {d.name for d in table.derived}
+    if derived & set(names):
+        raise _fail(table.path, "derived", f"{sorted(derived & set(names))} are variables")
     for var in table.variables:
         for check in var.checks:
-            for ref in (*check.refs, *((check.when[0],) if check.when else ())):
+            for ref in check.refs:
                 other = names.get(ref)
-                if other is None or not other.is_model_parameter:
+                if ref not in derived and (other is None or not other.is_model_parameter):
                     raise _fail(table.path, f"variable {var.name!r}",
-                                f"check {check.text!r}: {ref!r} is not a model parameter")
+                                f"check {check.text!r}: {ref!r} is not a model parameter "
+                                "or a derived quantity")
+            if check.when and (check.when[0] not in names
+                               or not names[check.when[0]].is_model_parameter):
+                raise _fail(table.path, f"variable {var.name!r}",
+                            f"check {check.text!r}: {check.when[0]!r} is not a model "
+                            "parameter")
     native = [v.native_vr for v in table.variables if v.native_vr is not None]
     if sorted(native) != list(range(len(native))):
         raise _fail(table.path, "native_vr", "expected the numbers 0 .. n-1, each once")
-    if table.error_variable not in names:
+    if table.error_variable is not None and table.error_variable not in names:
         raise _fail(table.path, "fmu.error_variable", f"{table.error_variable!r} is no variable")
 
 
@@ -289,20 +316,40 @@ def load_table(path: Path, extra_enumerations: dict[str, tuple[Item, ...]] | Non
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise TableError(f"{path}: {exc}") from None
+    return table_from_data(data, path, text, extra_enumerations)
+
+
+def table_from_data(data: dict[str, Any], path: Path, text: str,
+                    extra_enumerations: dict[str, tuple[Item, ...]] | None = None) -> Table:
+    """The table of ``data`` (what ``variables.toml`` holds, as a dict), checked as
+    :func:`load_table` checks a file. ``path`` names it in messages, ``text`` is what its
+    GUID hashes. For an FMU whose variables are made by a program (the SSP's source FMU)."""
+    path = Path(path)
     fmu = data.get("fmu", {})
-    for key in ("model_identifier", "description", "error_variable"):
+    for key in ("model_identifier", "description"):
         if not isinstance(fmu.get(key), str):
             raise _fail(path, "fmu", f"{key}: expected a string")
+    error_variable = fmu.get("error_variable")
+    if error_variable is not None and not isinstance(error_variable, str):
+        raise _fail(path, "fmu", "error_variable: expected a string")
     enumerations = {name: _items(path, name, rows)
                     for name, rows in data.get("enumeration", {}).items()}
     enumerations.update(extra_enumerations or {})
     variants = {key: Variant(key, v["model_identifier"], v.get("description", ""),
                              v.get("names")) for key, v in data.get("variants", {}).items()}
     rows = data.get("variable", [])
+    derived = []
+    for name, row in data.get("derived", {}).items():
+        if not isinstance(row, dict) or not isinstance(row.get("description"), str) \
+                or not isinstance(row.get("unit", ""), str) or set(row) - {"unit",
+                                                                         "description"}:
+            raise _fail(path, f"derived {name!r}", "expected a unit and a description")
+        derived.append(Derived(name, row.get("unit", ""), row["description"]))
     table = Table(path=path, text=text, model_identifier=fmu["model_identifier"],
-                  description=fmu["description"], error_variable=fmu["error_variable"],
+                  description=fmu["description"], error_variable=error_variable,
                   variants=variants, enumerations=enumerations,
                   variables=tuple(_variable(path, vr, row, enumerations)
-                                  for vr, row in enumerate(rows)))
+                                  for vr, row in enumerate(rows)),
+                  derived=tuple(derived))
     _check_references(table)
     return table

@@ -34,6 +34,9 @@ from ehss_plant_core.slave_support import ExchangeTable, SlaveSupport
 from pythonfmu import Fmi2Slave, Real
 from pythonfmu.enums import Fmi2Status
 
+#: The slave class (the FMU's entry module, fmu_common/pythonfmu_entry.py, binds it).
+__all__ = ["EhssPlant"]
+
 PLANT_ERROR = {name: value for name, value, _, _ in ENUMERATIONS["plant_error"]}
 RK4_CORE = core.RK4_CORES
 #: Names of the model parameters (the fields of PlantParameters), row order.

@@ -235,8 +235,8 @@ def expect_fmi2_error(call, *args, **kwargs) -> None:
 def assert_usable_after_reset(inst: Instance, fmu, **params: float) -> None:
     """After fmi2Reset the instance runs exactly like a fresh one with ``params``."""
     inst.slave.reset()
-    assert inst.error_code() == 0
     inst.initialise(**params)
+    assert inst.error_code() == 0
     ref = Instance(fmu, name="fresh", **params)
     assert drive(inst, 0, 50) == drive(ref, 0, 50)
     ref.close()
@@ -261,7 +261,7 @@ def test_bad_step_size_gives_fmi2error_with_a_message(fmu) -> None:
     assert inst.error_code() == 3
     assert inst.get(*OUTS) == before           # nothing was computed
     expect_fmi2_error(inst.slave.doStep, 0.01, 1e-3)   # refused until reset
-    assert inst.errors()[-1].endswith("(no step taken until fmi2Reset)")
+    assert inst.errors()[-1].endswith("fmi2DoStep: illegal call sequence in state Error")
     assert inst.get(*OUTS) == before
     assert_usable_after_reset(inst, fmu)
     inst.close()
@@ -297,7 +297,7 @@ def test_bad_parameter_gives_fmi2error_and_reset_recovers(fmu, params, named: st
     assert message.startswith(f"EhssController: parameter '{named}': "), message
     assert inst.error_code() == 1
     expect_fmi2_error(inst.slave.doStep, 0.0, 1e-3)
-    assert "no step taken" in inst.errors()[-1]
+    assert "fmi2DoStep: illegal call sequence in state Error" in inst.errors()[-1]
     assert_usable_after_reset(inst, fmu)         # parameters back to their defaults
     inst.close()
 
@@ -308,7 +308,7 @@ def test_instance_can_be_freed_right_after_an_error(fmu) -> None:
     bad_param.slave.freeInstance()               # no terminate, no reset
     bad_step = Instance(fmu, name="s")
     expect_fmi2_error(bad_step.slave.doStep, 0.0, 0.5e-3)
-    bad_step.close()                             # terminate + free
+    bad_step.slave.freeInstance()                # no terminate: not allowed after an error
     gc.collect()                                 # pythonfmu crashed here after fmi2Fatal
     after = Instance(fmu, name="after")
     ref = Instance(fmu, name="ref")

@@ -54,8 +54,11 @@ class Instance:
     def set(self, values: dict[str, float]) -> None:
         self.fmu.setReal([self.vr[n] for n in values], list(values.values()))
 
-    def close(self) -> None:
-        self.fmu.terminate()
+    def close(self, terminate: bool = True) -> None:
+        """fmi2Terminate (unless the instance is in the error state, where FMI 2.0 allows
+        only fmi2Reset and fmi2FreeInstance), then fmi2FreeInstance."""
+        if terminate:
+            self.fmu.terminate()
         self.fmu.freeInstance()
         release(self._key)
 
@@ -152,4 +155,4 @@ def test_fast_path_reports_an_error_with_its_message(plant_fmu_path: Path,
         assert status == 3  # fmi2Error
         assert any(level == 3 and "non-finite u" in text for level, text in inst.messages)
     finally:
-        inst.close()
+        inst.close(terminate=False)

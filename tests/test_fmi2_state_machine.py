@@ -1,15 +1,25 @@
-"""The FMI 2.0 call sequence of the native FMUs (fmu_common/c/fmi2_states.h, one mask per
-function, checked first by every function of fmu_common/c/fmi2_functions.c): each illegal
-sequence gives fmi2Error with the reason in the log, never a crash, and only fmi2Reset or
-fmi2FreeInstance (and the getters) remain after it.
+"""The FMI 2.0 call sequence of every FMU of the project (fmu_common/c/fmi2_states.h: one
+mask per function, one settable mask per variable, the doStep argument checks), enforced by
+the native FMUs' API (fmu_common/c/fmi2_functions.c) and by the status shim of the
+pythonfmu FMUs (fmu_common/c/pythonfmu_shim.c).
 
-The pythonfmu FMUs' shim (fmu_common/c/pythonfmu_shim.c) forwards the call sequence to
-pythonfmu unchecked; their slaves refuse what would corrupt them (a step after an error).
+Every FMU of :data:`FMUS` goes through one list of illegal sequences (each must end in
+fmi2Error with the reason in the log, naming the instance, the call and the state) and
+through every legal sequence that matters (each call must succeed). The sequences
+(tests/support/fmi_sequences.py) run in subprocesses, one per FMU and kind, so that a crash
+during a call or at process exit is a test failure (exit status), not a dead pytest. The
+plant-specific cases below (a model error, the state after it) run in process on the
+native plant.
 """
 
 from __future__ import annotations
 
+import json
+import math
+import subprocess
+import sys
 from collections.abc import Callable
+from functools import cache
 from pathlib import Path
 
 import pytest
@@ -19,8 +29,103 @@ from fmpy.fmi2 import FMU2Slave
 
 from orchestration.master.fmi import logging_callbacks, release
 from plant_fmu.build import build_native_fmu
+from support import fmi_sequences as seq
 
 FMI2_ERROR = 3
+DRIVER = Path(seq.__file__)
+ALL_ROLES = frozenset({"input", "parameter", "output"})
+
+
+def _source_fmu(dest: Path) -> Path:
+    from orchestration.apps.ssp.source_fmu import build_source_fmu
+    from orchestration.apps.ssp.source_table import SignalTable
+
+    t = [k * seq.H for k in range(11)]
+    table = SignalTable(0.0, seq.H, {"x_ref": [0.035 + 0.01 * s for s in t],
+                                     "F_ext": [50.0 * math.sin(s) for s in t]},
+                        units={"x_ref": "m", "F_ext": "N"})
+    return build_source_fmu(table, dest)
+
+
+def _fmus() -> dict[str, tuple[Callable[[Path], Path], frozenset[str]]]:
+    """Every FMU of the project: {key: (builder into a directory, variable roles)}."""
+    from controller_fmu import build as controller
+    from plant_fmu import build as plant
+
+    fmus = {
+        "native_plant": (plant.build_native_fmu, ALL_ROLES),
+        "vendor_plant": (lambda d: plant.build_native_fmu(d, vendor=True), ALL_ROLES),
+        "pythonfmu_plant": (plant.build_fmu, ALL_ROLES),
+        "pythonfmu_controller": (controller.build_fmu, ALL_ROLES),
+        "source": (_source_fmu, frozenset({"output"})),
+    }
+    native_controller = getattr(controller, "build_native_fmu", None)
+    if native_controller is not None:  # the native C controller, where it is built
+        fmus["native_controller"] = (native_controller, ALL_ROLES)
+    return fmus
+
+
+FMUS = _fmus()
+CASES = {kind: [(key, name) for key, (_build, roles) in FMUS.items()
+                for name, sequence in sequences.items() if seq.applies(sequence, roles)]
+         for kind, sequences in (("illegal", seq.ILLEGAL), ("legal", seq.LEGAL))}
+
+
+@cache
+def _unzipped(key: str, root: str) -> Path:
+    fmu = FMUS[key][0](Path(root) / key)
+    return Path(extract(str(fmu), str(Path(root) / f"{key}_unzipped")))
+
+
+@cache
+def _outcomes(key: str, kind: str, root: str) -> tuple[dict[str, dict], int, str]:
+    """Run every applicable sequence of ``kind`` on FMU ``key`` in one subprocess:
+    ({sequence: outcome}, exit status, stderr)."""
+    names = [name for k, name in CASES[kind] if k == key]
+    done = subprocess.run([sys.executable, str(DRIVER), str(_unzipped(key, root)), *names],
+                          capture_output=True, text=True, timeout=600, check=False)
+    outcomes = {}
+    for line in done.stdout.splitlines():
+        if line.startswith("{"):
+            outcome = json.loads(line)
+            outcomes[outcome.pop("sequence")] = outcome
+    return outcomes, done.returncode, done.stderr[-3000:]
+
+
+@pytest.fixture(scope="module")
+def sequence_root(tmp_path_factory: pytest.TempPathFactory) -> str:
+    return str(tmp_path_factory.mktemp("sequences"))
+
+
+def _outcome(key: str, kind: str, name: str, root: str) -> dict:
+    outcomes, returncode, stderr = _outcomes(key, kind, root)
+    assert returncode == 0, (f"{key}: the process running the {kind} sequences exited with "
+                             f"{returncode} (in or after {name!r}?):\n{stderr}")
+    assert name in outcomes, f"{key}: no outcome of {name!r}:\n{stderr}"
+    return outcomes[name]
+
+
+@pytest.mark.integration
+@pytest.mark.parametrize(("key", "name"), CASES["illegal"])
+def test_illegal_sequence_is_refused(key: str, name: str, sequence_root: str) -> None:
+    outcome = _outcome(key, "illegal", name, sequence_root)
+    *before, (last, status) = outcome["statuses"]
+    assert all(s == seq.expected_status(op) for op, s in before), outcome
+    assert (last, status) == (seq.ILLEGAL[name].ops[-1][0], FMI2_ERROR), outcome
+    refusal = seq.ILLEGAL[name].refusal
+    lines = [text for s, text in outcome["log"] if s == FMI2_ERROR and refusal in text]
+    assert lines, outcome["log"]
+    assert "'seq'" in lines[0], lines  # the instance name
+
+
+@pytest.mark.integration
+@pytest.mark.parametrize(("key", "name"), CASES["legal"])
+def test_legal_sequence_succeeds(key: str, name: str, sequence_root: str) -> None:
+    outcome = _outcome(key, "legal", name, sequence_root)
+    assert all(s == seq.expected_status(op) for op, s in outcome["statuses"]), outcome
+    if name == "state_saved_and_restored":  # the restored state gives the saved outputs
+        assert outcome["values"][0] == outcome["values"][1]
+
 
 
 @pytest.fixture(scope="module")
@@ -60,42 +165,6 @@ class Instance:
     def close(self) -> None:
         self.fmu.freeInstance()
         release(self._key)
-
-
-def test_do_step_before_initialisation(native) -> None:
-    inst = Instance(native)
-    inst.refused(lambda: inst.fmu.doStep(0.0, 1e-3), "fmi2DoStep: illegal call sequence")
-    inst.close()
-
-
-def test_get_before_initialisation(native) -> None:
-    inst = Instance(native)
-    inst.refused(lambda: inst.fmu.getReal([inst.vr["x"]]), "fmi2GetReal: illegal call")
-    inst.close()
-
-
-def test_fixed_parameter_set_in_step_mode(native) -> None:
-    inst = Instance(native)
-    inst.initialise()
-    inst.fmu.setReal([inst.vr["u"]], [1.0])  # an input may be set
-    inst.refused(lambda: inst.fmu.setReal([inst.vr["m"]], [5.0]),
-                 f"variable {inst.vr['m']} cannot be set after initialisation")
-    inst.close()
-
-
-def test_an_output_is_never_set(native) -> None:
-    inst = Instance(native)
-    inst.refused(lambda: inst.fmu.setReal([inst.vr["x"]], [0.05]),
-                 f"variable {inst.vr['x']} cannot be set (an output)")
-    inst.close()
-
-
-def test_initialisation_exited_twice(native) -> None:
-    inst = Instance(native)
-    inst.initialise()
-    inst.refused(inst.fmu.exitInitializationMode,
-                 "fmi2ExitInitializationMode: illegal call sequence")
-    inst.close()
 
 
 def test_after_an_error_only_getters_reset_and_free(native) -> None:

@@ -21,7 +21,7 @@ from fmpy.fmi2 import FMU2Slave
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
 from pythonfmu.enums import Fmi2Status
 
-from fmu_common.build import RUNTIME_MODULES
+from fmu_common.build import ENTRY_MODULE, RUNTIME_MODULES
 from fmu_common.model_description import (
     BASE_UNITS,
     UNIT_EXPONENTS,
@@ -189,24 +189,27 @@ def test_unit_table() -> None:
 
 
 @pytest.mark.parametrize(("fixture", "core", "slave"), [
-    ("plant_fmu_path", "ehss_plant_core", "ehss_plant_slave.py"),
-    ("controller_fmu_path", "ehss_controller_core", "ehss_controller_slave.py"),
+    ("plant_fmu_path", "ehss_plant_core", "ehss_plant_slave"),
+    ("controller_fmu_path", "ehss_controller_core", "ehss_controller_slave"),
 ])
 def test_each_fmu_bundles_and_imports_its_own_copy(fixture: str, core: str, slave: str,
                                                    request: pytest.FixtureRequest) -> None:
     """The built FMU carries the runtime modules (slave_support.py, param_check.py) byte
     for byte in its own core package, and its slave imports them from there (never from
-    fmu_common, plant_fmu or the other FMU)."""
+    fmu_common, plant_fmu or the other FMU). The module pythonfmu loads is the entry
+    module, byte for byte; the slave script is beside it as ``<slave>_impl.py``."""
     with zipfile.ZipFile(request.getfixturevalue(fixture)) as fmu:
         for module in RUNTIME_MODULES:
             assert fmu.read(f"resources/{core}/{module.name}") == module.read_bytes()
+        assert fmu.read(f"resources/{slave}.py") == ENTRY_MODULE.read_bytes()
+        assert fmu.read("resources/slavemodule.txt").decode().strip() == slave
         sources = {n: fmu.read(n).decode() for n in fmu.namelist()
-                   if n == f"resources/{slave}"
+                   if n in (f"resources/{slave}.py", f"resources/{slave}_impl.py")
                    or (n.startswith(f"resources/{core}/") and n.endswith(".py"))}
     assert not any(n.endswith("unit_definitions.py") for n in sources)
     assert any(isinstance(node, ast.ImportFrom) and node.module == f"{core}.slave_support"
                and "SlaveSupport" in {alias.name for alias in node.names}
-               for node in ast.walk(ast.parse(sources[f"resources/{slave}"])))
+               for node in ast.walk(ast.parse(sources[f"resources/{slave}_impl.py"])))
     for name, text in sources.items():
         for node in ast.walk(ast.parse(text)):
             if isinstance(node, ast.ImportFrom) and node.level == 0:

@@ -252,11 +252,12 @@ class Plant:
         self.fmu.exitInitializationMode()
         return self.fmu.getInteger([self.vr["rk4_core_active"]])[0]
 
-    def run(self, steps: int) -> list[list[float]]:
+    def run(self, steps: int, k0: int = 0) -> list[list[float]]:
+        """``steps`` closed-loop steps from communication point k0 ms."""
         names = ["x", "v", "a", "p1", "p2", "q1", "q2", "xv", "x_meas", "p1_meas"]
         refs = [self.vr[n] for n in names]
         out = []
-        for i in range(steps):
+        for i in range(k0, k0 + steps):
             t = i * 1e-3
             x_meas = self.fmu.getReal([self.vr["x_meas"]])[0]
             u = 30.0 * (0.035 + 0.025 * math.sin(math.pi * t / 2) - x_meas)
@@ -349,7 +350,7 @@ plant.start(0)
 state = plant.fmu.deSerializeFMUstate(Path(sys.argv[2]).read_bytes())
 plant.fmu.setFMUstate(state)
 active = plant.fmu.getInteger([plant.vr["rk4_core_active"]])[0]
-print(json.dumps([active, plant.run(200), plant.messages]))
+print(json.dumps([active, plant.run(200, 150), plant.messages]))
 """
 
 
@@ -373,7 +374,7 @@ def test_state_saved_with_the_c_core_continues_where_it_cannot_load(
     plant.run(150)
     saved = tmp_path / "state.bin"
     saved.write_bytes(bytes(plant.fmu.serializeFMUstate(plant.fmu.getFMUstate())))
-    expected = plant.run(200)  # run() restarts its reference clock at t = 0: same inputs
+    expected = plant.run(200, 150)  # from the saved communication point 0.15 s
     plant.close()
     stripped = _without_the_c_core(plant_fmu_path, tmp_path / "EhssPlant.fmu")
     done = subprocess.run([sys.executable, "-c", RESTORE_PROBE, str(stripped), str(saved),

@@ -202,7 +202,10 @@ def test_reset_returns_to_the_instantiated_state(plant_fmu_path: Path, unzipped:
     plant.init(**NOISY)
     first = _controlled_run(plant, 0.0, 50)
     plant.fmu.reset()
+    plant.fmu.setupExperiment(startTime=0.0)
+    plant.fmu.enterInitializationMode()  # getters: from initialisation mode on (FMI 2.0)
     assert plant.fmu.getReal([plant.vr["x_noise"]]) == [0.0]  # parameters back to defaults
+    plant.fmu.reset()
     plant.init(**NOISY)
     assert _controlled_run(plant, 0.0, 50) == first
     plant.close()
@@ -269,7 +272,8 @@ def test_non_positive_step_size_gives_fmi2error(plant_fmu_path: Path, unzipped: 
     with pytest.raises(FMICallException) as err:
         plant.step(0.0, 0.01, h=0.0)
     assert err.value.status == 3
-    assert any(status == 3 and "step size" in msg for status, msg in plant.messages)
+    assert any(status == 3 and "communicationStepSize must be finite and > 0, got 0" in msg
+               for status, msg in plant.messages), plant.messages
     plant.fmu.freeInstance()
 
 

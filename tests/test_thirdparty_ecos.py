@@ -49,6 +49,8 @@ def test_ecos_in_process_agrees_with_own_jacobi(ecos_trace, own_jacobi):
 
 
 def test_ecos_cli_matches_in_process_run(package, ecos_trace, own_jacobi, tmp_path):
+    """The C++ CLI runs the pythonfmu FMUs without LD_PRELOAD (run_ecos_cli removes it):
+    their binary loads libpython itself."""
     cols = tp.run_ecos_cli(package, STEP, STOP, tmp_path)
     x_cli = cols["plant::x"]
     assert len(x_cli) == N + 1
@@ -58,11 +60,6 @@ def test_ecos_cli_matches_in_process_run(package, ecos_trace, own_jacobi, tmp_pa
     assert np.max(np.abs(x_cli - own_jacobi)) <= 5e-7 + 1e-9
     # the plant's C RK4 core loaded inside the C++ host too (rk4_core 0 = auto -> 2)
     assert cols["plant::rk4_core"][-1] == 0 and cols["plant::rk4_core_active"][-1] == 2
-
-
-def test_ecos_cli_needs_libpython_preloaded():
-    lib = tp.libpython_path()
-    assert lib.is_file() and lib.name.startswith("libpython3")
 
 
 def test_gauss_seidel_differs_from_jacobi_by_the_delay(package, own_jacobi):

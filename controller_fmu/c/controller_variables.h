@@ -48,6 +48,13 @@ enum {
     CONTROLLER_N_PARAMETERS
 };
 
+/* The derived quantities a rule may name, computed by the model from the
+ * parameters: their index in the checked vector (after the parameters). */
+enum {
+    CONTROLLER_N_CHECKED = CONTROLLER_N_PARAMETERS
+};
+#define CONTROLLER_N_DERIVED (CONTROLLER_N_CHECKED - CONTROLLER_N_PARAMETERS)
+
 #define CONTROLLER_PARAMETER_NAMES {"algorithm", "dac_bits", "estimator", "Ts", "u_max", "c1", "c2", "k_s", "eta", "sigma", "gamma1", "gamma2", "gamma3", "gamma4", "phi1_0", "phi2_0", "phi3_0", "phi4_0", "phi1_min", "phi2_min", "phi3_min", "phi4_min", "phi1_max", "phi2_max", "phi3_max", "phi4_max", "Kp", "Ki", "Kd", "Tf", "Kff", "est_jerk_psd", "est_x_res", "est_x_noise", "m_nom", "A1_nom", "A2_nom", "B_nom"}
 #define CONTROLLER_PARAMETER_STARTS {1.0, 12.0, 0.0, 0.001, 10.0, 970000.0, 600.0, 0.00014, 0.007, 50.0, 0.0, 1.0, 1e-06, 1e-11, 0.0, 0.7440537574151553, 8.171924848052229e-06, 5.163852418828192e-07, -1.0, 0.37202687870757767, 0.0, 4.131081935062554e-07, 1.0, 0.818459133156671, 8.171924848052229e-05, 6.196622902593831e-07, 10.0, 100.0, 0.0, 0.002, 0.0, 0.01, 1e-05, 0.0, 4.0, 0.00049, 0.00029, 0.0}
 #define CONTROLLER_PARAMETER_TYPES {PARAM_INTEGER, PARAM_INTEGER, PARAM_INTEGER, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL}
@@ -62,17 +69,17 @@ enum {
     X(CONTROLLER_P_estimator, 2) \
 
 /* The accept rules in row order: X(parameter, op, number, sign, ref_a, ref_b,
- * when, when_op, when_value, bound_text, when_text); -1: no reference. */
+ * when, when_op, when_value, bound_text, when_text, note); -1: no reference. */
 #define CONTROLLER_RULES(X) \
-    X(CONTROLLER_P_dac_bits, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(CONTROLLER_P_dac_bits, PARAM_LE, 32.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "32", "") \
-    X(CONTROLLER_P_Ts, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(CONTROLLER_P_u_max, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(CONTROLLER_P_sigma, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(CONTROLLER_P_est_jerk_psd, PARAM_GT, 0.0, 1.0, -1, -1, CONTROLLER_P_estimator, PARAM_GE, 1.0, "0", "estimator >= 1") \
-    X(CONTROLLER_P_est_x_res, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(CONTROLLER_P_est_x_noise, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(CONTROLLER_P_m_nom, PARAM_GT, 0.0, 1.0, -1, -1, CONTROLLER_P_estimator, PARAM_EQ, 2.0, "0", "estimator == 2") \
+    X(CONTROLLER_P_dac_bits, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(CONTROLLER_P_dac_bits, PARAM_LE, 32.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "32", "", "") \
+    X(CONTROLLER_P_Ts, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(CONTROLLER_P_u_max, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(CONTROLLER_P_sigma, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(CONTROLLER_P_est_jerk_psd, PARAM_GT, 0.0, 1.0, -1, -1, CONTROLLER_P_estimator, PARAM_GE, 1.0, "0", "estimator >= 1", "") \
+    X(CONTROLLER_P_est_x_res, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(CONTROLLER_P_est_x_noise, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(CONTROLLER_P_m_nom, PARAM_GT, 0.0, 1.0, -1, -1, CONTROLLER_P_estimator, PARAM_EQ, 2.0, "0", "estimator == 2", "") \
 
 /* The inputs in row order: their index in the input vector. */
 enum {
@@ -125,8 +132,8 @@ enum {
     CONTROLLER_CONTROLLER_ERROR_INTERNAL = 9, /* internal error (see the log) */
 };
 
-/* The variables of the native variants, by value reference:
- * X(value reference, type, kind, index in the vector of that kind). */
+/* The variables of the native variants, by value reference: X(value reference,
+ * type, kind, index in the vector of that kind, states it may be set in). */
 #define CONTROLLER_NATIVE_VARIABLES(X) \
 
 #define CONTROLLER_N_NATIVE_VARIABLES 0

@@ -4,7 +4,9 @@
  * instance's state against its mask (fmi2_states.h); an illegal call is logged and returns
  * fmi2Error, as does any failing call, which also moves the instance to the error state
  * (then only getters, state functions, fmi2Reset and fmi2FreeInstance remain).
- * A setter's check per variable is one AND of the state with the kind's settable mask.
+ * A setter's check per variable is one AND of the state with the variable's settable mask
+ * (generated from the variable table); fmi2DoStep checks the step size, that the
+ * communication point continues the last one and the stop time (fmi2_step_refused).
  */
 #include <stdarg.h>
 #include <stdio.h>
@@ -18,17 +20,18 @@
 typedef struct {
     ModelContext m;
     unsigned state;
+    Fmi2Clock clock;
     fmi2CallbackFunctions cb;
     char *name;
     int logging_on;
     double *values; /* inputs, outputs, parameters: one block */
 } Instance;
 
-/* A saved FMU state: the state bit, the start time, the values and the model's data. */
+/* A saved FMU state: the state bit, the clock, the values and the model's data. */
 typedef struct {
     size_t size;
     unsigned state;
-    double start_time;
+    Fmi2Clock clock;
 } SnapshotHeader;
 
 static size_t n_values(void) {
@@ -57,10 +60,18 @@ static fmi2Status fail(Instance *c, const char *reason) {
     return fmi2Error;
 }
 
+/* fmi2Error for a call the API refuses (not the model): model, instance, call, reason. */
+static fmi2Status refuse_call(Instance *c, const char *function, const char *reason) {
+    log_message(c, fmi2Error, "%s '%s': %s: %s", MODEL_INFO.model_identifier, c->name,
+                function, reason);
+    c->state = FMI2_ERROR;
+    return fmi2Error;
+}
+
 /* The call-sequence test every function opens with. */
 static int refuse(Instance *c, const char *function) {
-    log_message(c, fmi2Error, "%s: %s: illegal call sequence (instance state 0x%x)",
-                MODEL_INFO.model_identifier, function, c->state);
+    log_message(c, fmi2Error, FMI2_ILLEGAL_CALL, MODEL_INFO.model_identifier, c->name,
+                function, fmi2_state_name(c->state));
     if (c->state != FMI2_FATAL) c->state = FMI2_ERROR;
     return 0;
 }
@@ -78,6 +89,7 @@ static void set_defaults(Instance *c) {
     memcpy(c->m.parameters, MODEL_INFO.parameter_starts,
            MODEL_INFO.n_parameters * sizeof(double));
     memset(c->m.data, 0, MODEL_INFO.data_size);
+    fmi2_clock_reset(&c->clock);
     c->m.start_time = 0.0;
 }
 
@@ -146,10 +158,13 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tol_defined, fmi2Rea
                                fmi2Real t_start, fmi2Boolean stop_defined, fmi2Real t_stop) {
     (void)tol_defined;
     (void)tol;
-    (void)stop_defined;
-    (void)t_stop;
     CHECK_STATE(fmi2SetupExperiment);
-    ((Instance *)c)->m.start_time = t_start;
+    Instance *inst = (Instance *)c;
+    inst->clock.start_time = t_start;
+    inst->clock.stop_time = t_stop;
+    inst->clock.stop_defined = stop_defined != fmi2False;
+    inst->clock.next_point = t_start;
+    inst->m.start_time = t_start;
     return fmi2OK;
 }
 
@@ -192,9 +207,9 @@ fmi2Status fmi2Reset(fmi2Component c) {
 static double *slot(Instance *c, fmi2ValueReference vr, FmuType type, const char *function) {
     if (vr >= MODEL_INFO.n_variables || MODEL_INFO.variables[vr].type != type) {
         char detail[96];
-        snprintf(detail, sizeof detail, "%s: no %s variable has value reference %u", function,
+        snprintf(detail, sizeof detail, "no %s variable has value reference %u",
                  type == FMU_REAL ? "Real" : "Integer", vr);
-        fail(c, detail);
+        refuse_call(c, function, detail);
         return NULL;
     }
     const FmuVariable *v = &MODEL_INFO.variables[vr];
@@ -208,14 +223,13 @@ static double *settable(Instance *c, fmi2ValueReference vr, FmuType type,
                         const char *function) {
     double *value = slot(c, vr, type, function);
     if (value == NULL) return NULL;
-    FmuKind kind = MODEL_INFO.variables[vr].kind;
-    unsigned mask = kind == FMU_INPUT ? SETTABLE_INPUT
-                    : kind == FMU_PARAMETER ? SETTABLE_PARAMETER : SETTABLE_OUTPUT;
-    if (!(c->state & mask)) {
-        char detail[128];
-        snprintf(detail, sizeof detail, "%s: variable %u cannot be set %s", function, vr,
-                 kind == FMU_OUTPUT ? "(an output)" : "after initialisation (a fixed parameter)");
-        fail(c, detail);
+    if (!(c->state & MODEL_INFO.variables[vr].settable)) {
+        char detail[160];
+        snprintf(detail, sizeof detail, "variable %u cannot be set in state %s (%s)", vr,
+                 fmi2_state_name(c->state),
+                 MODEL_INFO.variables[vr].kind == FMU_OUTPUT
+                     ? "an output" : "a fixed parameter: only before initialisation ends");
+        refuse_call(c, function, detail);
         return NULL;
     }
     return value;
@@ -268,9 +282,7 @@ fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
 /* The FMUs have no Boolean and no String variable. */
 static fmi2Status no_such_type(fmi2Component c, size_t n, const char *function) {
     if (n == 0) return fmi2OK;
-    char detail[96];
-    snprintf(detail, sizeof detail, "%s: no variable of this type", function);
-    return fail((Instance *)c, detail);
+    return refuse_call((Instance *)c, function, "no variable of this type");
 }
 
 /* fmi2Get/SetBoolean and fmi2Get/SetString: refused unless empty. */
@@ -287,10 +299,10 @@ NO_VARIABLES_OF(fmi2SetBoolean, const fmi2Boolean)
 NO_VARIABLES_OF(fmi2GetString, fmi2String)
 NO_VARIABLES_OF(fmi2SetString, const fmi2String)
 
-/* ---- FMU state: the state bit, start time, values and model data ----------------------- */
+/* ---- FMU state: the state bit, clock, values and model data ---------------------------- */
 
 static void save(const Instance *c, unsigned char *blob) {
-    SnapshotHeader header = {snapshot_size(), c->state, c->m.start_time};
+    SnapshotHeader header = {snapshot_size(), c->state, c->clock};
     memcpy(blob, &header, sizeof header);
     memcpy(blob + sizeof header, c->values, n_values() * sizeof(double));
     memcpy(blob + sizeof header + n_values() * sizeof(double), c->m.data,
@@ -302,7 +314,8 @@ static int restore(Instance *c, const unsigned char *blob) {
     memcpy(&header, blob, sizeof header);
     if (header.size != snapshot_size()) return 0;
     c->state = header.state;
-    c->m.start_time = header.start_time;
+    c->clock = header.clock;
+    c->m.start_time = header.clock.start_time;
     memcpy(c->values, blob + sizeof header, n_values() * sizeof(double));
     memcpy(c->m.data, blob + sizeof header + n_values() * sizeof(double),
            MODEL_INFO.data_size);
@@ -312,7 +325,7 @@ static int restore(Instance *c, const unsigned char *blob) {
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
     CHECK_STATE(fmi2GetFMUstate);
     unsigned char *blob = *state ? (unsigned char *)*state : malloc(snapshot_size());
-    if (blob == NULL) return fail((Instance *)c, "fmi2GetFMUstate: out of memory");
+    if (blob == NULL) return refuse_call((Instance *)c, "fmi2GetFMUstate", "out of memory");
     save((Instance *)c, blob);
     *state = blob;
     return fmi2OK;
@@ -321,7 +334,7 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
     CHECK_STATE(fmi2SetFMUstate);
     if (state == NULL || !restore((Instance *)c, (const unsigned char *)state)) {
-        return fail((Instance *)c, "fmi2SetFMUstate: not a state of this FMU");
+        return refuse_call((Instance *)c, "fmi2SetFMUstate", "not a state of this FMU");
     }
     return fmi2OK;
 }
@@ -346,7 +359,7 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte b
                                  size_t size) {
     CHECK_STATE(fmi2SerializeFMUstate);
     if (state == NULL || size < snapshot_size()) {
-        return fail((Instance *)c, "fmi2SerializeFMUstate: buffer too small");
+        return refuse_call((Instance *)c, "fmi2SerializeFMUstate", "buffer too small");
     }
     memcpy(bytes, state, snapshot_size());
     return fmi2OK;
@@ -357,10 +370,10 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size
     CHECK_STATE(fmi2DeSerializeFMUstate);
     SnapshotHeader header;
     if (size != snapshot_size() || (memcpy(&header, bytes, sizeof header), header.size != size)) {
-        return fail((Instance *)c, "fmi2DeSerializeFMUstate: not a state of this FMU");
+        return refuse_call((Instance *)c, "fmi2DeSerializeFMUstate", "not a state of this FMU");
     }
     unsigned char *blob = *state ? (unsigned char *)*state : malloc(size);
-    if (blob == NULL) return fail((Instance *)c, "fmi2DeSerializeFMUstate: no memory");
+    if (blob == NULL) return refuse_call((Instance *)c, "fmi2DeSerializeFMUstate", "no memory");
     memcpy(blob, bytes, size);
     *state = blob;
     return fmi2OK;
@@ -373,7 +386,7 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
                                         const fmi2Real dv[], fmi2Real dz[]) {
     (void)u; (void)nu; (void)z; (void)nz; (void)dv; (void)dz;
     CHECK_STATE(fmi2GetDirectionalDerivative);
-    return fail((Instance *)c, "fmi2GetDirectionalDerivative is not provided");
+    return refuse_call((Instance *)c, "fmi2GetDirectionalDerivative", "not provided");
 }
 
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
@@ -381,7 +394,7 @@ fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference
                                        const fmi2Real value[]) {
     (void)vr; (void)n; (void)order; (void)value;
     CHECK_STATE(fmi2SetRealInputDerivatives);
-    return fail((Instance *)c, "fmi2SetRealInputDerivatives is not provided");
+    return refuse_call((Instance *)c, "fmi2SetRealInputDerivatives", "not provided");
 }
 
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
@@ -389,7 +402,7 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReferenc
                                         fmi2Real value[]) {
     (void)vr; (void)n; (void)order; (void)value;
     CHECK_STATE(fmi2GetRealOutputDerivatives);
-    return fail((Instance *)c, "fmi2GetRealOutputDerivatives is not provided");
+    return refuse_call((Instance *)c, "fmi2GetRealOutputDerivatives", "not provided");
 }
 
 /* ---- Co-Simulation --------------------------------------------------------------------- */
@@ -398,7 +411,12 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_pr
     (void)no_prior;
     CHECK_STATE(fmi2DoStep);
     Instance *inst = (Instance *)c;
+    char why[256];
+    if (fmi2_step_refused(&inst->clock, t, h, why, sizeof why)) {
+        return refuse_call(inst, "fmi2DoStep", why);
+    }
     if (MODEL_INFO.step(&inst->m, t, h)) return fail(inst, inst->m.message);
+    inst->clock.next_point = t + h;
     return fmi2OK;
 }
 

@@ -2,10 +2,20 @@
  * The FMI 2.0 Co-Simulation call sequence: one bit per state and, per API function, the
  * mask of the states it may be called in (FMI 2.0.1, section 4.2.4). A function opens with
  * one test of the instance's state against its mask; on failure it logs the illegal call
- * and returns fmi2Error (fmu_common/c/fmi2_functions.c).
+ * (FMI2_ILLEGAL_CALL) and returns fmi2Error. Any fmi2Error moves the instance to
+ * FMI2_ERROR, where only the getters, the FMU-state functions, fmi2Reset and
+ * fmi2FreeInstance remain. fmi2DoStep also checks its arguments (fmi2_step_refused).
+ *
+ * Included by the native FMUs' API (fmu_common/c/fmi2_functions.c) and by the status shim
+ * of the pythonfmu FMUs (fmu_common/c/pythonfmu_shim.c): one definition for both.
  */
 #ifndef EHSS_FMI2_STATES_H
 #define EHSS_FMI2_STATES_H
+
+#include <float.h>
+#include <math.h>
+#include <stddef.h>
+#include <stdio.h>
 
 typedef enum {
     FMI2_INSTANTIATED = 1 << 0,
@@ -59,10 +69,101 @@ typedef enum {
 #define MASK_fmi2GetBooleanStatus MASK_fmi2GetStatus
 #define MASK_fmi2GetStringStatus MASK_fmi2GetStatus
 
-/* The states in which a variable of each kind may be set: an input wherever setting is
- * allowed, a fixed parameter until initialisation ends, an output never. */
+/* The states in which a variable may be set, one mask per value reference (generated from
+ * the variable table: fmu_common/codegen.py): an input wherever setting is allowed, a
+ * fixed parameter until initialisation ends, an output or a local never. A setter's check
+ * of one variable is then one AND with the instance's state. */
 #define SETTABLE_INPUT MASK_fmi2SetReal
 #define SETTABLE_PARAMETER (FMI2_INSTANTIATED | FMI2_INITIALIZATION_MODE)
-#define SETTABLE_OUTPUT 0
+#define SETTABLE_NEVER 0
+
+/* The log line of a call the state forbids: model identifier, instance name, function,
+ * state name (fmi2_state_name). */
+#define FMI2_ILLEGAL_CALL "%s '%s': %s: illegal call sequence in state %s"
+
+/* The name of a state bit as the standard writes it. */
+static inline const char *fmi2_state_name(unsigned state) {
+    switch (state) {
+    case FMI2_INSTANTIATED: return "Instantiated";
+    case FMI2_INITIALIZATION_MODE: return "InitializationMode";
+    case FMI2_STEP_COMPLETE: return "StepComplete";
+    case FMI2_STEP_IN_PROGRESS: return "StepInProgress";
+    case FMI2_STEP_FAILED: return "StepFailed";
+    case FMI2_STEP_CANCELED: return "StepCanceled";
+    case FMI2_TERMINATED: return "Terminated";
+    case FMI2_ERROR: return "Error";
+    case FMI2_FATAL: return "Fatal";
+    default: return "unknown";
+    }
+}
+
+/* Where the instance's clock stands: the start and (optional) stop time of
+ * fmi2SetupExperiment and the communication point the next fmi2DoStep must start at. Part
+ * of a saved FMU state. */
+typedef struct {
+    double start_time;
+    double stop_time;
+    int stop_defined;
+    double next_point;
+} Fmi2Clock;
+
+/* The clock of a fresh (or reset) instance: start 0, no stop time (FMI 2.0 defaults). */
+static inline void fmi2_clock_reset(Fmi2Clock *clock) {
+    clock->start_time = 0.0;
+    clock->stop_time = 0.0;
+    clock->stop_defined = 0;
+    clock->next_point = 0.0;
+}
+
+/* How far a communication point may lie from the expected one: a host that accumulates
+ * t += h, or computes t_k = k h, lands within a few ulps of it; 1e-9 of the step (plus
+ * 8 ulps of t) separates that from a gap or an overlap. */
+static inline double fmi2_time_tolerance(double t, double h) {
+    return 1e-9 * h + 8.0 * DBL_EPSILON * fabs(t);
+}
+
+/* A time (or step) as the shortest decimal that reads back exactly, e.g. "0.003". */
+static inline void fmi2_format_time(double t, char *out, size_t size) {
+    for (int precision = 1; precision <= 17; precision++) {
+        snprintf(out, size, "%.*g", precision, t);
+        double back;
+        if (sscanf(out, "%lf", &back) == 1 && back == t) return;
+    }
+}
+
+/* Why fmi2DoStep(t, h) cannot be taken with this clock (the reason into why[0 .. size)):
+ * h not finite and > 0, t not the expected communication point (a gap or an overlap), or
+ * t + h beyond a defined stop time. Returns 0 when the step may be taken. */
+static inline int fmi2_step_refused(const Fmi2Clock *clock, double t, double h, char *why,
+                                    size_t size) {
+    char a[32], b[32];
+    if (!isfinite(t)) {
+        fmi2_format_time(t, a, sizeof a);
+        snprintf(why, size, "currentCommunicationPoint must be finite, got %s", a);
+        return 1;
+    }
+    if (!(h > 0.0) || !isfinite(h)) {
+        fmi2_format_time(h, a, sizeof a);
+        snprintf(why, size, "communicationStepSize must be finite and > 0, got %s", a);
+        return 1;
+    }
+    double tolerance = fmi2_time_tolerance(clock->next_point, h);
+    if (!(fabs(t - clock->next_point) <= tolerance)) {
+        fmi2_format_time(t, a, sizeof a);
+        fmi2_format_time(clock->next_point, b, sizeof b);
+        snprintf(why, size, "currentCommunicationPoint = %s s does not continue the last "
+                 "communication point %s s (%s)", a, b,
+                 t > clock->next_point ? "a gap" : "an overlap");
+        return 1;
+    }
+    if (clock->stop_defined && t + h > clock->stop_time + tolerance) {
+        fmi2_format_time(t + h, a, sizeof a);
+        fmi2_format_time(clock->stop_time, b, sizeof b);
+        snprintf(why, size, "the step to %s s ends after the stop time %s s of "
+                 "fmi2SetupExperiment", a, b);
+        return 1;
+    }
+    return 0;
+}
 
 #endif

@@ -12,18 +12,22 @@
 
 #include <stddef.h>
 
+#include "fmi2_states.h"
+
 typedef enum { FMU_REAL, FMU_INTEGER } FmuType;
 typedef enum { FMU_INPUT, FMU_OUTPUT, FMU_PARAMETER } FmuKind;
 
-/* One variable of the FMU: its type, kind and index in the vector of that kind. */
+/* One variable of the FMU: its type, kind, index in the vector of that kind and the states
+ * in which it may be set (a SETTABLE_* mask of fmi2_states.h). */
 typedef struct {
     FmuType type;
     FmuKind kind;
     int index;
+    unsigned settable;
 } FmuVariable;
 
-/* Expands a generated <PREFIX>_NATIVE_VARIABLES X(vr, type, kind, index) row. */
-#define FMU_VARIABLE(vr, type, kind, index) [vr] = {type, kind, index},
+/* Expands a generated <PREFIX>_NATIVE_VARIABLES X(vr, type, kind, index, settable) row. */
+#define FMU_VARIABLE(vr, type, kind, index, settable) [vr] = {type, kind, index, settable},
 
 /* What the hooks see of an instance. */
 typedef struct {
@@ -31,7 +35,7 @@ typedef struct {
     double *outputs;
     double *parameters;
     void *data;        /* the model's own state, MODEL_INFO.data_size bytes of plain data */
-    double start_time; /* from fmi2SetupExperiment */
+    double start_time; /* from fmi2SetupExperiment, s */
     char message[512]; /* a hook's reason for failing */
 } ModelContext;
 

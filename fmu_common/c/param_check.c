@@ -87,8 +87,37 @@ static int refuse_integer(const ParamTable *t, size_t i, double value, char *mes
     return 1;
 }
 
-int param_check(const ParamTable *t, const double *values, char *message, size_t size) {
+/* Does rule r refuse values? Then the reason into message (1), else 0. */
+static int refused(const ParamRule *r, const double *values, char *message, size_t size) {
     char got[32], bound_text[32];
+    if (r->when >= 0 && !compare(values[r->when], r->when_op, r->when_value)) return 0;
+    double bound = r->number;
+    if (r->ref_a >= 0) {
+        bound = r->ref_b >= 0 ? r->sign * (values[r->ref_a] * values[r->ref_b])
+                              : r->sign * values[r->ref_a];
+    }
+    if (compare(values[r->param], r->op, bound)) return 0;
+    size_t len = (size_t)snprintf(message, size, "must be %s %s", OP_TEXT[r->op],
+                                  r->bound_text);
+    if (r->ref_a >= 0 && len < size) {
+        format_repr(bound, bound_text, sizeof bound_text);
+        len += (size_t)snprintf(message + len, size - len, " = %s", bound_text);
+    }
+    if (r->note[0] != '\0' && len < size) {
+        len += (size_t)snprintf(message + len, size - len, " (%s)", r->note);
+    }
+    if (r->when >= 0 && len < size) {
+        len += (size_t)snprintf(message + len, size - len, " if %s", r->when_text);
+    }
+    if (len < size) {
+        format_repr(values[r->param], got, sizeof got);
+        snprintf(message + len, size - len, ", got %s", got);
+    }
+    return 1;
+}
+
+int param_check(const ParamTable *t, const double *values, char *message, size_t size) {
+    char got[32];
     for (size_t i = 0; i < t->n; i++) {
         if (t->types[i] == PARAM_INTEGER) {
             if (refuse_integer(t, i, values[i], message, size)) return (int)i;
@@ -98,29 +127,15 @@ int param_check(const ParamTable *t, const double *values, char *message, size_t
             return (int)i;
         }
     }
-    for (size_t k = 0; k < t->n_rules; k++) {
-        const ParamRule *r = &t->rules[k];
-        if (r->when >= 0 && !compare(values[r->when], r->when_op, r->when_value)) continue;
-        double bound = r->number;
-        if (r->ref_a >= 0) {
-            bound = r->ref_b >= 0 ? r->sign * (values[r->ref_a] * values[r->ref_b])
-                                  : r->sign * values[r->ref_a];
+    /* the rules in row order, those with a derived bound (an index after the parameters)
+     * after all others */
+    for (int late = 0; late < 2; late++) {
+        for (size_t k = 0; k < t->n_rules; k++) {
+            const ParamRule *r = &t->rules[k];
+            int derived = (r->ref_a >= 0 && (size_t)r->ref_a >= t->n)
+                          || (r->ref_b >= 0 && (size_t)r->ref_b >= t->n);
+            if (derived == late && refused(r, values, message, size)) return r->param;
         }
-        if (compare(values[r->param], r->op, bound)) continue;
-        size_t len = (size_t)snprintf(message, size, "must be %s %s", OP_TEXT[r->op],
-                                      r->bound_text);
-        if (r->ref_a >= 0 && len < size) {
-            format_repr(bound, bound_text, sizeof bound_text);
-            len += (size_t)snprintf(message + len, size - len, " = %s", bound_text);
-        }
-        if (r->when >= 0 && len < size) {
-            len += (size_t)snprintf(message + len, size - len, " if %s", r->when_text);
-        }
-        if (len < size) {
-            format_repr(values[r->param], got, sizeof got);
-            snprintf(message + len, size - len, ", got %s", got);
-        }
-        return r->param;
     }
     return -1;
 }

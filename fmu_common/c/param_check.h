@@ -15,7 +15,9 @@ typedef enum { PARAM_GT, PARAM_GE, PARAM_LT, PARAM_LE, PARAM_EQ } ParamOp;
 typedef enum { PARAM_REAL, PARAM_INTEGER } ParamType;
 
 /* One accept rule: values[param] OP bound, only when values[when] WHEN_OP when_value
- * (when = -1: always). bound = number, or sign * values[ref_a] (* values[ref_b]). */
+ * (when = -1: always). bound = number, or sign * values[ref_a] (* values[ref_b]): a
+ * parameter, or a derived quantity (its index after the parameters); note: what a refusal
+ * adds after the bound (the derived quantity's meaning), or "". */
 typedef struct {
     int param;
     ParamOp op;
@@ -27,6 +29,7 @@ typedef struct {
     double when_value;
     const char *bound_text;
     const char *when_text;
+    const char *note;
 } ParamRule;
 
 /* One value an Integer parameter may take (a parameter without entries takes any). */
@@ -46,12 +49,14 @@ typedef struct {
 } ParamTable;
 
 /* Expands a generated X(...) row into a ParamRule / ParamAllowed initialiser. */
-#define PARAM_RULE(p, op, num, sign, a, b, when, when_op, when_value, bound, when_text) \
-    {p, op, num, sign, a, b, when, when_op, when_value, bound, when_text},
+#define PARAM_RULE(p, op, num, sign, a, b, when, when_op, when_value, bound, when_text, \
+                   note)                                                                \
+    {p, op, num, sign, a, b, when, when_op, when_value, bound, when_text, note},
 #define PARAM_ALLOWED(p, value) {p, value},
 
 /* The index of the first parameter that values[0 .. t->n) violates, with the reason
- * ("must be > 0, got 0.0") in message[0 .. size); -1 if every value is accepted. */
+ * ("must be > 0, got 0.0") in message[0 .. size); -1 if every value is accepted. values
+ * continues with the derived quantities the rules name (after the n parameters). */
 int param_check(const ParamTable *t, const double *values, char *message, size_t size);
 
 /* value as Python's repr(float) writes it: the shortest digits that read back exactly,

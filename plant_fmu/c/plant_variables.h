@@ -52,6 +52,13 @@ enum {
     PLANT_N_PARAMETERS
 };
 
+/* The derived quantities a rule may name, computed by the model from the
+ * parameters: their index in the checked vector (after the parameters). */
+enum {
+    PLANT_N_CHECKED = PLANT_N_PARAMETERS
+};
+#define PLANT_N_DERIVED (PLANT_N_CHECKED - PLANT_N_PARAMETERS)
+
 #define PLANT_PARAMETER_NAMES {"m", "A1", "A2", "B", "k", "F_c", "v_c", "ps", "p0", "beta_e", "rho", "Ci", "Ce", "V10", "V20", "dp_lam", "Cd", "w", "Kv", "u_max", "xv_max", "omega_v", "zeta_v", "x_min", "x_max", "k_stop", "c_stop", "k_spring", "x_spring0", "F_spring0", "t_spring_on", "t_spring_off", "x_res", "x_noise", "p_res", "p_noise", "seed", "x0", "v0", "p1_0", "p2_0", "h_max"}
 #define PLANT_PARAMETER_STARTS {4.0, 0.00049, 0.00029, 0.0, 0.0, 0.0, 0.001, 4000000.0, 0.0, 800000000.0, 850.0, 5e-13, 0.0, 4.5e-05, 4.5e-05, 10000.0, 0.8, 0.012, 0.001, 10.0, 0.0, 0.0, 0.7, 0.0, 0.1, 10000000.0, 10000.0, 0.0, 0.0, 0.0, 0.0, 1000000000.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.035, 0.0, 686830.2848533491, 1160506.3433729003, 0.0005}
 #define PLANT_PARAMETER_TYPES {PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_INTEGER, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL}
@@ -60,46 +67,46 @@ enum {
 #define PLANT_ALLOWED(X) \
 
 /* The accept rules in row order: X(parameter, op, number, sign, ref_a, ref_b,
- * when, when_op, when_value, bound_text, when_text); -1: no reference. */
+ * when, when_op, when_value, bound_text, when_text, note); -1: no reference. */
 #define PLANT_RULES(X) \
-    X(PLANT_P_m, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(PLANT_P_A1, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(PLANT_P_A2, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(PLANT_P_B, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(PLANT_P_k, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(PLANT_P_F_c, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(PLANT_P_v_c, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(PLANT_P_ps, PARAM_GT, 0.0, 1.0, PLANT_P_p0, -1, -1, PARAM_GT, 0.0, "p0", "") \
-    X(PLANT_P_beta_e, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(PLANT_P_rho, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(PLANT_P_Ci, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(PLANT_P_Ce, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(PLANT_P_V10, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(PLANT_P_V10, PARAM_GT, 0.0, -1.0, PLANT_P_A1, PLANT_P_x_min, -1, PARAM_GT, 0.0, "-A1*x_min", "") \
-    X(PLANT_P_V20, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(PLANT_P_V20, PARAM_GT, 0.0, 1.0, PLANT_P_A2, PLANT_P_x_max, -1, PARAM_GT, 0.0, "A2*x_max", "") \
-    X(PLANT_P_dp_lam, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(PLANT_P_Cd, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(PLANT_P_w, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(PLANT_P_Kv, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(PLANT_P_u_max, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(PLANT_P_xv_max, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(PLANT_P_omega_v, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(PLANT_P_zeta_v, PARAM_GT, 0.0, 1.0, -1, -1, PLANT_P_omega_v, PARAM_GT, 0.0, "0", "omega_v > 0") \
-    X(PLANT_P_x_max, PARAM_GT, 0.0, 1.0, PLANT_P_x_min, -1, -1, PARAM_GT, 0.0, "x_min", "") \
-    X(PLANT_P_k_stop, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(PLANT_P_c_stop, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(PLANT_P_k_spring, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(PLANT_P_t_spring_off, PARAM_GE, 0.0, 1.0, PLANT_P_t_spring_on, -1, -1, PARAM_GT, 0.0, "t_spring_on", "") \
-    X(PLANT_P_x_res, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(PLANT_P_x_noise, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(PLANT_P_p_res, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(PLANT_P_p_noise, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
-    X(PLANT_P_x0, PARAM_GE, 0.0, 1.0, PLANT_P_x_min, -1, -1, PARAM_GT, 0.0, "x_min", "") \
-    X(PLANT_P_x0, PARAM_LE, 0.0, 1.0, PLANT_P_x_max, -1, -1, PARAM_GT, 0.0, "x_max", "") \
-    X(PLANT_P_p1_0, PARAM_GE, 0.0, 1.0, PLANT_P_p0, -1, -1, PARAM_GT, 0.0, "p0", "") \
-    X(PLANT_P_p2_0, PARAM_GE, 0.0, 1.0, PLANT_P_p0, -1, -1, PARAM_GT, 0.0, "p0", "") \
-    X(PLANT_P_h_max, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
+    X(PLANT_P_m, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_A1, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_A2, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_B, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_k, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_F_c, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_v_c, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_ps, PARAM_GT, 0.0, 1.0, PLANT_P_p0, -1, -1, PARAM_GT, 0.0, "p0", "", "") \
+    X(PLANT_P_beta_e, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_rho, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_Ci, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_Ce, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_V10, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_V10, PARAM_GT, 0.0, -1.0, PLANT_P_A1, PLANT_P_x_min, -1, PARAM_GT, 0.0, "-A1*x_min", "", "") \
+    X(PLANT_P_V20, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_V20, PARAM_GT, 0.0, 1.0, PLANT_P_A2, PLANT_P_x_max, -1, PARAM_GT, 0.0, "A2*x_max", "", "") \
+    X(PLANT_P_dp_lam, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_Cd, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_w, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_Kv, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_u_max, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_xv_max, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_omega_v, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_zeta_v, PARAM_GT, 0.0, 1.0, -1, -1, PLANT_P_omega_v, PARAM_GT, 0.0, "0", "omega_v > 0", "") \
+    X(PLANT_P_x_max, PARAM_GT, 0.0, 1.0, PLANT_P_x_min, -1, -1, PARAM_GT, 0.0, "x_min", "", "") \
+    X(PLANT_P_k_stop, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_c_stop, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_k_spring, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_t_spring_off, PARAM_GE, 0.0, 1.0, PLANT_P_t_spring_on, -1, -1, PARAM_GT, 0.0, "t_spring_on", "", "") \
+    X(PLANT_P_x_res, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_x_noise, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_p_res, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_p_noise, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_x0, PARAM_GE, 0.0, 1.0, PLANT_P_x_min, -1, -1, PARAM_GT, 0.0, "x_min", "", "") \
+    X(PLANT_P_x0, PARAM_LE, 0.0, 1.0, PLANT_P_x_max, -1, -1, PARAM_GT, 0.0, "x_max", "", "") \
+    X(PLANT_P_p1_0, PARAM_GE, 0.0, 1.0, PLANT_P_p0, -1, -1, PARAM_GT, 0.0, "p0", "", "") \
+    X(PLANT_P_p2_0, PARAM_GE, 0.0, 1.0, PLANT_P_p0, -1, -1, PARAM_GT, 0.0, "p0", "", "") \
+    X(PLANT_P_h_max, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
 
 /* The inputs in row order: their index in the input vector. */
 enum {
@@ -141,66 +148,66 @@ enum {
     PLANT_RK4_CORE_NATIVE = 2, /* the C core (fmi2Error if it cannot load here) */
 };
 
-/* The variables of the native variants, by value reference:
- * X(value reference, type, kind, index in the vector of that kind). */
+/* The variables of the native variants, by value reference: X(value reference,
+ * type, kind, index in the vector of that kind, states it may be set in). */
 #define PLANT_NATIVE_VARIABLES(X) \
-    X(0, FMU_REAL, FMU_INPUT, PLANT_IN_u) \
-    X(1, FMU_REAL, FMU_INPUT, PLANT_IN_F_ext) \
-    X(2, FMU_REAL, FMU_OUTPUT, PLANT_OUT_x) \
-    X(3, FMU_REAL, FMU_OUTPUT, PLANT_OUT_v) \
-    X(4, FMU_REAL, FMU_OUTPUT, PLANT_OUT_a) \
-    X(5, FMU_REAL, FMU_OUTPUT, PLANT_OUT_p1) \
-    X(6, FMU_REAL, FMU_OUTPUT, PLANT_OUT_p2) \
-    X(7, FMU_REAL, FMU_OUTPUT, PLANT_OUT_pL) \
-    X(8, FMU_REAL, FMU_OUTPUT, PLANT_OUT_q1) \
-    X(9, FMU_REAL, FMU_OUTPUT, PLANT_OUT_q2) \
-    X(10, FMU_REAL, FMU_OUTPUT, PLANT_OUT_xv) \
-    X(11, FMU_REAL, FMU_OUTPUT, PLANT_OUT_F_spring) \
-    X(12, FMU_REAL, FMU_OUTPUT, PLANT_OUT_x_meas) \
-    X(13, FMU_REAL, FMU_OUTPUT, PLANT_OUT_p1_meas) \
-    X(14, FMU_REAL, FMU_OUTPUT, PLANT_OUT_p2_meas) \
-    X(15, FMU_REAL, FMU_PARAMETER, PLANT_P_m) \
-    X(16, FMU_REAL, FMU_PARAMETER, PLANT_P_A1) \
-    X(17, FMU_REAL, FMU_PARAMETER, PLANT_P_A2) \
-    X(18, FMU_REAL, FMU_PARAMETER, PLANT_P_B) \
-    X(19, FMU_REAL, FMU_PARAMETER, PLANT_P_k) \
-    X(20, FMU_REAL, FMU_PARAMETER, PLANT_P_F_c) \
-    X(21, FMU_REAL, FMU_PARAMETER, PLANT_P_v_c) \
-    X(22, FMU_REAL, FMU_PARAMETER, PLANT_P_ps) \
-    X(23, FMU_REAL, FMU_PARAMETER, PLANT_P_p0) \
-    X(24, FMU_REAL, FMU_PARAMETER, PLANT_P_beta_e) \
-    X(25, FMU_REAL, FMU_PARAMETER, PLANT_P_rho) \
-    X(26, FMU_REAL, FMU_PARAMETER, PLANT_P_Ci) \
-    X(27, FMU_REAL, FMU_PARAMETER, PLANT_P_Ce) \
-    X(28, FMU_REAL, FMU_PARAMETER, PLANT_P_V10) \
-    X(29, FMU_REAL, FMU_PARAMETER, PLANT_P_V20) \
-    X(30, FMU_REAL, FMU_PARAMETER, PLANT_P_dp_lam) \
-    X(31, FMU_REAL, FMU_PARAMETER, PLANT_P_Cd) \
-    X(32, FMU_REAL, FMU_PARAMETER, PLANT_P_w) \
-    X(33, FMU_REAL, FMU_PARAMETER, PLANT_P_Kv) \
-    X(34, FMU_REAL, FMU_PARAMETER, PLANT_P_u_max) \
-    X(35, FMU_REAL, FMU_PARAMETER, PLANT_P_xv_max) \
-    X(36, FMU_REAL, FMU_PARAMETER, PLANT_P_omega_v) \
-    X(37, FMU_REAL, FMU_PARAMETER, PLANT_P_zeta_v) \
-    X(38, FMU_REAL, FMU_PARAMETER, PLANT_P_x_min) \
-    X(39, FMU_REAL, FMU_PARAMETER, PLANT_P_x_max) \
-    X(40, FMU_REAL, FMU_PARAMETER, PLANT_P_k_stop) \
-    X(41, FMU_REAL, FMU_PARAMETER, PLANT_P_c_stop) \
-    X(42, FMU_REAL, FMU_PARAMETER, PLANT_P_k_spring) \
-    X(43, FMU_REAL, FMU_PARAMETER, PLANT_P_x_spring0) \
-    X(44, FMU_REAL, FMU_PARAMETER, PLANT_P_F_spring0) \
-    X(45, FMU_REAL, FMU_PARAMETER, PLANT_P_t_spring_on) \
-    X(46, FMU_REAL, FMU_PARAMETER, PLANT_P_t_spring_off) \
-    X(47, FMU_REAL, FMU_PARAMETER, PLANT_P_x_res) \
-    X(48, FMU_REAL, FMU_PARAMETER, PLANT_P_x_noise) \
-    X(49, FMU_REAL, FMU_PARAMETER, PLANT_P_p_res) \
-    X(50, FMU_REAL, FMU_PARAMETER, PLANT_P_p_noise) \
-    X(51, FMU_REAL, FMU_PARAMETER, PLANT_P_x0) \
-    X(52, FMU_REAL, FMU_PARAMETER, PLANT_P_v0) \
-    X(53, FMU_REAL, FMU_PARAMETER, PLANT_P_p1_0) \
-    X(54, FMU_REAL, FMU_PARAMETER, PLANT_P_p2_0) \
-    X(55, FMU_REAL, FMU_PARAMETER, PLANT_P_h_max) \
-    X(56, FMU_INTEGER, FMU_PARAMETER, PLANT_P_seed) \
+    X(0, FMU_REAL, FMU_INPUT, PLANT_IN_u, SETTABLE_INPUT) \
+    X(1, FMU_REAL, FMU_INPUT, PLANT_IN_F_ext, SETTABLE_INPUT) \
+    X(2, FMU_REAL, FMU_OUTPUT, PLANT_OUT_x, SETTABLE_NEVER) \
+    X(3, FMU_REAL, FMU_OUTPUT, PLANT_OUT_v, SETTABLE_NEVER) \
+    X(4, FMU_REAL, FMU_OUTPUT, PLANT_OUT_a, SETTABLE_NEVER) \
+    X(5, FMU_REAL, FMU_OUTPUT, PLANT_OUT_p1, SETTABLE_NEVER) \
+    X(6, FMU_REAL, FMU_OUTPUT, PLANT_OUT_p2, SETTABLE_NEVER) \
+    X(7, FMU_REAL, FMU_OUTPUT, PLANT_OUT_pL, SETTABLE_NEVER) \
+    X(8, FMU_REAL, FMU_OUTPUT, PLANT_OUT_q1, SETTABLE_NEVER) \
+    X(9, FMU_REAL, FMU_OUTPUT, PLANT_OUT_q2, SETTABLE_NEVER) \
+    X(10, FMU_REAL, FMU_OUTPUT, PLANT_OUT_xv, SETTABLE_NEVER) \
+    X(11, FMU_REAL, FMU_OUTPUT, PLANT_OUT_F_spring, SETTABLE_NEVER) \
+    X(12, FMU_REAL, FMU_OUTPUT, PLANT_OUT_x_meas, SETTABLE_NEVER) \
+    X(13, FMU_REAL, FMU_OUTPUT, PLANT_OUT_p1_meas, SETTABLE_NEVER) \
+    X(14, FMU_REAL, FMU_OUTPUT, PLANT_OUT_p2_meas, SETTABLE_NEVER) \
+    X(15, FMU_REAL, FMU_PARAMETER, PLANT_P_m, SETTABLE_PARAMETER) \
+    X(16, FMU_REAL, FMU_PARAMETER, PLANT_P_A1, SETTABLE_PARAMETER) \
+    X(17, FMU_REAL, FMU_PARAMETER, PLANT_P_A2, SETTABLE_PARAMETER) \
+    X(18, FMU_REAL, FMU_PARAMETER, PLANT_P_B, SETTABLE_PARAMETER) \
+    X(19, FMU_REAL, FMU_PARAMETER, PLANT_P_k, SETTABLE_PARAMETER) \
+    X(20, FMU_REAL, FMU_PARAMETER, PLANT_P_F_c, SETTABLE_PARAMETER) \
+    X(21, FMU_REAL, FMU_PARAMETER, PLANT_P_v_c, SETTABLE_PARAMETER) \
+    X(22, FMU_REAL, FMU_PARAMETER, PLANT_P_ps, SETTABLE_PARAMETER) \
+    X(23, FMU_REAL, FMU_PARAMETER, PLANT_P_p0, SETTABLE_PARAMETER) \
+    X(24, FMU_REAL, FMU_PARAMETER, PLANT_P_beta_e, SETTABLE_PARAMETER) \
+    X(25, FMU_REAL, FMU_PARAMETER, PLANT_P_rho, SETTABLE_PARAMETER) \
+    X(26, FMU_REAL, FMU_PARAMETER, PLANT_P_Ci, SETTABLE_PARAMETER) \
+    X(27, FMU_REAL, FMU_PARAMETER, PLANT_P_Ce, SETTABLE_PARAMETER) \
+    X(28, FMU_REAL, FMU_PARAMETER, PLANT_P_V10, SETTABLE_PARAMETER) \
+    X(29, FMU_REAL, FMU_PARAMETER, PLANT_P_V20, SETTABLE_PARAMETER) \
+    X(30, FMU_REAL, FMU_PARAMETER, PLANT_P_dp_lam, SETTABLE_PARAMETER) \
+    X(31, FMU_REAL, FMU_PARAMETER, PLANT_P_Cd, SETTABLE_PARAMETER) \
+    X(32, FMU_REAL, FMU_PARAMETER, PLANT_P_w, SETTABLE_PARAMETER) \
+    X(33, FMU_REAL, FMU_PARAMETER, PLANT_P_Kv, SETTABLE_PARAMETER) \
+    X(34, FMU_REAL, FMU_PARAMETER, PLANT_P_u_max, SETTABLE_PARAMETER) \
+    X(35, FMU_REAL, FMU_PARAMETER, PLANT_P_xv_max, SETTABLE_PARAMETER) \
+    X(36, FMU_REAL, FMU_PARAMETER, PLANT_P_omega_v, SETTABLE_PARAMETER) \
+    X(37, FMU_REAL, FMU_PARAMETER, PLANT_P_zeta_v, SETTABLE_PARAMETER) \
+    X(38, FMU_REAL, FMU_PARAMETER, PLANT_P_x_min, SETTABLE_PARAMETER) \
+    X(39, FMU_REAL, FMU_PARAMETER, PLANT_P_x_max, SETTABLE_PARAMETER) \
+    X(40, FMU_REAL, FMU_PARAMETER, PLANT_P_k_stop, SETTABLE_PARAMETER) \
+    X(41, FMU_REAL, FMU_PARAMETER, PLANT_P_c_stop, SETTABLE_PARAMETER) \
+    X(42, FMU_REAL, FMU_PARAMETER, PLANT_P_k_spring, SETTABLE_PARAMETER) \
+    X(43, FMU_REAL, FMU_PARAMETER, PLANT_P_x_spring0, SETTABLE_PARAMETER) \
+    X(44, FMU_REAL, FMU_PARAMETER, PLANT_P_F_spring0, SETTABLE_PARAMETER) \
+    X(45, FMU_REAL, FMU_PARAMETER, PLANT_P_t_spring_on, SETTABLE_PARAMETER) \
+    X(46, FMU_REAL, FMU_PARAMETER, PLANT_P_t_spring_off, SETTABLE_PARAMETER) \
+    X(47, FMU_REAL, FMU_PARAMETER, PLANT_P_x_res, SETTABLE_PARAMETER) \
+    X(48, FMU_REAL, FMU_PARAMETER, PLANT_P_x_noise, SETTABLE_PARAMETER) \
+    X(49, FMU_REAL, FMU_PARAMETER, PLANT_P_p_res, SETTABLE_PARAMETER) \
+    X(50, FMU_REAL, FMU_PARAMETER, PLANT_P_p_noise, SETTABLE_PARAMETER) \
+    X(51, FMU_REAL, FMU_PARAMETER, PLANT_P_x0, SETTABLE_PARAMETER) \
+    X(52, FMU_REAL, FMU_PARAMETER, PLANT_P_v0, SETTABLE_PARAMETER) \
+    X(53, FMU_REAL, FMU_PARAMETER, PLANT_P_p1_0, SETTABLE_PARAMETER) \
+    X(54, FMU_REAL, FMU_PARAMETER, PLANT_P_p2_0, SETTABLE_PARAMETER) \
+    X(55, FMU_REAL, FMU_PARAMETER, PLANT_P_h_max, SETTABLE_PARAMETER) \
+    X(56, FMU_INTEGER, FMU_PARAMETER, PLANT_P_seed, SETTABLE_PARAMETER) \
 
 #define PLANT_N_NATIVE_VARIABLES 57
 

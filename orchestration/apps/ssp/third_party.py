@@ -21,26 +21,10 @@ import os
 import shutil
 import stat
 import subprocess
-import sysconfig
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-
-
-def libpython_path() -> Path:
-    """The shared libpython of the running interpreter (what a non-Python host preloads).
-
-    pythonfmu's FMU binaries call the Python C API without linking libpython, so a host
-    that is not itself Python (the ``ecos`` CLI, a C++ master) must ``LD_PRELOAD`` it.
-    """
-    libdir = sysconfig.get_config_var("LIBDIR") or ""
-    for key in ("INSTSONAME", "LDLIBRARY"):
-        name = sysconfig.get_config_var(key)
-        if name and (Path(libdir) / name).is_file():
-            return Path(libdir) / name
-    raise FileNotFoundError("this Python has no shared libpython (built without "
-                            "--enable-shared); pythonfmu FMUs need one in non-Python hosts")
 
 
 def ecos_binary(work_dir: Path) -> Path:
@@ -67,7 +51,8 @@ def run_ecos_cli(ssp: Path, step: float, stop_time: float, work_dir: Path,
                  ) -> dict[str, np.ndarray]:
     """Run ``ecos simulate`` on ``ssp``; return the CSV columns (``instance::var`` names).
 
-    Runs with ``LD_PRELOAD`` of :func:`libpython_path` so pythonfmu FMUs load. The CLI
+    Runs without ``LD_PRELOAD`` (removed from the environment if set): the pythonfmu FMUs'
+    binary loads and starts libpython itself in a host without Python (docs/interop.md). The CLI
     stops one step short of ``--stopTime`` (0.5 s at 1 ms gives 499 steps), so it is
     given ``stop_time + step / 2`` to run the whole horizon. Raises ``RuntimeError`` with
     ecos's output if it fails.
@@ -77,7 +62,7 @@ def run_ecos_cli(ssp: Path, step: float, stop_time: float, work_dir: Path,
     local = work_dir / Path(ssp).name
     if Path(ssp).resolve() != local.resolve():
         shutil.copy2(ssp, local)
-    env = dict(os.environ, LD_PRELOAD=str(libpython_path()))
+    env = {key: value for key, value in os.environ.items() if key != "LD_PRELOAD"}
     cmd = [str(exe), "simulate", "--path", str(local), "--stepSize", repr(step),
            "--stopTime", repr(stop_time + 0.5 * step), "--parameterSet", parameter_set,
            "-l", "warn"]

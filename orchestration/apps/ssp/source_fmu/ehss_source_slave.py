@@ -14,6 +14,9 @@ import os
 from ehss_source_core.source_table import SignalTable
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Real
 
+#: The slave class (the FMU's entry module, fmu_common/pythonfmu_entry.py, binds it).
+__all__ = ["EhssSource"]
+
 TABLE_FILE = "ehss_source_table.json"
 
 
