@@ -12,7 +12,8 @@ from collections.abc import Iterable
 
 from fmu_common.variables import Item, Table, Variable
 
-__all__ = ["enumeration_table", "parameter_table", "replace_generated", "variable_table"]
+__all__ = ["derived_table", "enumeration_table", "parameter_table", "replace_generated",
+           "variable_table"]
 
 
 def _cell(text: str) -> str:
@@ -50,6 +51,18 @@ def parameter_table(table: Table) -> str:
     rows = ["| name | default | unit | accepted | meaning |", "|---|---|---|---|---|"]
     rows += [f"| `{v.name}` | {_start(v)} | {v.unit or '-'} | {_cell(_accepted(table, v))} | "
              f"{_cell(table.full_description(v))} |" for v in table.of("parameter")]
+    return "\n".join(rows)
+
+
+def derived_table(table: Table) -> str:
+    """``| name | unit | meaning | bounds |`` of the derived quantities and the rules that
+    name them."""
+    rows = ["| name | unit | meaning | bound of |", "|---|---|---|---|"]
+    for d in table.derived:
+        users = [f"`{v.name} {c.op} {c.bound_text}`" for v in table.model_parameters
+                 for c in v.checks if d.name in c.refs]
+        rows.append(f"| `{d.name}` | {d.unit or '-'} | {_cell(d.description)} | "
+                    f"{', '.join(users) or 'the state at run time'} |")
     return "\n".join(rows)
 
 

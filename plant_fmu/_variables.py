@@ -26,7 +26,7 @@ VARIABLES = (
     ('x_meas', 'output', 'continuous', 'Real', 'm', None, 'measured position (sensor model applied)'),
     ('p1_meas', 'output', 'continuous', 'Real', 'Pa', None, 'measured chamber 1 pressure (sensor model applied)'),
     ('p2_meas', 'output', 'continuous', 'Real', 'Pa', None, 'measured chamber 2 pressure (sensor model applied)'),
-    ('plant_error', 'local', 'discrete', 'Integer', '', 0, 'error code (the call that set it returned fmi2Error): 0 = no error; 1 = non-physical parameter; 2 = NaN/inf input or state, or a step size that is not finite and > 0 or needs more than 10000 substeps; 9 = internal error (see the log)'),
+    ('plant_error', 'local', 'discrete', 'Integer', '', 0, 'error code (the call that set it returned fmi2Error): 0 = no error; 1 = non-physical parameter; 2 = NaN/inf input or state, or a step size that is not finite and > 0 or needs more than 10000 substeps; 3 = a state left its physical range: the position beyond an end stop by more than x_margin, or a pressure above p_max; 9 = internal error (see the log)'),
     ('rk4_core', 'parameter', 'fixed', 'Integer', '', 0, 'RK4 core: 0 = the C core when it loads on this host, else the plain physics.py reference with a warning; 1 = the plain physics.py reference (slow; the same numbers bit for bit); 2 = the C core (fmi2Error if it cannot load here)'),
     ('rk4_core_active', 'local', 'discrete', 'Integer', '', 1, 'RK4 core in use, set when initialisation ends (1 or 2): 0 = the C core when it loads on this host, else the plain physics.py reference with a warning; 1 = the plain physics.py reference (slow; the same numbers bit for bit); 2 = the C core (fmi2Error if it cannot load here)'),
     ('m', 'parameter', 'fixed', 'Real', 'kg', 4.0, 'moving mass (Eq. 1)'),
@@ -125,6 +125,12 @@ PARAMETERS = (
 #: The derived quantities a rule may name (the model computes them):
 #: (name, unit, description).
 DERIVED = (
+    ('h_stable', 's', 'the largest stable RK4 substep with these parameters'),
+    ('v_max', 'm/s', 'the fastest piston speed the valve can drive'),
+    ('F_max', 'N', 'the largest force the cylinder can make'),
+    ('x_margin', 'm', 'how far the piston can pass an end stop'),
+    ('F_hold', 'N', 'the largest steady force the end stops hold within x_margin against the cylinder'),
+    ('p_max', 'Pa', "the highest chamber pressure the oil's compressibility allows"),
 )
 
 #: The accept rules in row order: (name, op, number, sign, refs, when,
@@ -136,6 +142,7 @@ RULES = (
     ('B', '>=', 0.0, 1.0, (), None, '0', '', ''),
     ('k', '>=', 0.0, 1.0, (), None, '0', '', ''),
     ('F_c', '>=', 0.0, 1.0, (), None, '0', '', ''),
+    ('F_c', '<=', 0.0, 1.0, ('F_max',), None, 'F_max', '', 'the largest force the cylinder can make'),
     ('v_c', '>', 0.0, 1.0, (), None, '0', '', ''),
     ('ps', '>', 0.0, 1.0, ('p0',), None, 'p0', '', ''),
     ('beta_e', '>', 0.0, 1.0, (), None, '0', '', ''),
@@ -158,6 +165,7 @@ RULES = (
     ('k_stop', '>', 0.0, 1.0, (), None, '0', '', ''),
     ('c_stop', '>=', 0.0, 1.0, (), None, '0', '', ''),
     ('k_spring', '>=', 0.0, 1.0, (), None, '0', '', ''),
+    ('F_spring0', '<=', 0.0, 1.0, ('F_hold',), None, 'F_hold', '', 'the largest steady force the end stops hold within x_margin against the cylinder'),
     ('t_spring_off', '>=', 0.0, 1.0, ('t_spring_on',), None, 't_spring_on', '', ''),
     ('x_res', '>=', 0.0, 1.0, (), None, '0', '', ''),
     ('x_noise', '>=', 0.0, 1.0, (), None, '0', '', ''),
@@ -165,9 +173,14 @@ RULES = (
     ('p_noise', '>=', 0.0, 1.0, (), None, '0', '', ''),
     ('x0', '>=', 0.0, 1.0, ('x_min',), None, 'x_min', '', ''),
     ('x0', '<=', 0.0, 1.0, ('x_max',), None, 'x_max', '', ''),
+    ('v0', '>=', 0.0, -1.0, ('v_max',), None, '-v_max', '', 'the fastest piston speed the valve can drive'),
+    ('v0', '<=', 0.0, 1.0, ('v_max',), None, 'v_max', '', 'the fastest piston speed the valve can drive'),
     ('p1_0', '>=', 0.0, 1.0, ('p0',), None, 'p0', '', ''),
+    ('p1_0', '<=', 0.0, 1.0, ('p_max',), None, 'p_max', '', "the highest chamber pressure the oil's compressibility allows"),
     ('p2_0', '>=', 0.0, 1.0, ('p0',), None, 'p0', '', ''),
+    ('p2_0', '<=', 0.0, 1.0, ('p_max',), None, 'p_max', '', "the highest chamber pressure the oil's compressibility allows"),
     ('h_max', '>', 0.0, 1.0, (), None, '0', '', ''),
+    ('h_max', '<=', 0.0, 1.0, ('h_stable',), None, 'h_stable', '', 'the largest stable RK4 substep with these parameters'),
 )
 
 #: Every enumeration: name -> ((item, value, description, extra), ...).
@@ -176,6 +189,7 @@ ENUMERATIONS = {
         ('none', 0, 'no error', {}),
         ('parameter', 1, 'non-physical parameter', {}),
         ('non_finite', 2, 'NaN/inf input or state, or a step size that is not finite and > 0 or needs more than 10000 substeps', {}),
+        ('out_of_range', 3, 'a state left its physical range: the position beyond an end stop by more than x_margin, or a pressure above p_max', {}),
         ('internal', 9, 'internal error (see the log)', {}),
     ),
     'rk4_core': (

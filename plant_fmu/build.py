@@ -26,7 +26,7 @@ from fmu_common.build import (
     build_pythonfmu,
 )
 from fmu_common.codegen import c_header, python_module
-from fmu_common.docs_tables import parameter_table, variable_table
+from fmu_common.docs_tables import derived_table, parameter_table, variable_table
 from fmu_common.generate import Generated, docs_file, main_generate
 from fmu_common.variables import Table, load_table
 
@@ -96,7 +96,8 @@ def generated_files(root: Path) -> list[Generated]:
         *docs_file(root / "README.md", {"plant-variables": variable_table(t, ("input",
                                                                                 "output"))}),
         *docs_file(root / "docs" / "plant.md", {"plant-variables": variable_table(t),
-                                                "plant-parameters": parameter_table(t)}),
+                                                "plant-parameters": parameter_table(t),
+                                                "plant-derived": derived_table(t)}),
     ]
 
 

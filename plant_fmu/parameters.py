@@ -23,6 +23,7 @@ Two named sets are provided (:data:`PARAMETER_SETS`):
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import asdict, field, fields, make_dataclass, replace
 from typing import Any
 
@@ -32,12 +33,19 @@ from .param_check import check_parameters
 __all__ = [
     "PARAMETER_INFO",
     "PARAMETER_SETS",
+    "RK4_STABLE_HL",
     "ParameterError",
     "PlantParameters",
+    "derived_quantities",
     "kv_for_rated_flow",
     "null_pressures",
     "parameter_set",
 ]
+
+#: RK4's stability bound |lambda hs| used for every eigenvalue: its real-axis limit is about
+#: 2.785 and its imaginary-axis limit 2 sqrt(2) = 2.83; 2 leaves a margin for the coupling
+#: of the modes (docs/plant.md, "Physical ranges").
+RK4_STABLE_HL = 2.0
 
 
 class ParameterError(ValueError):
@@ -73,6 +81,61 @@ def kv_for_rated_flow(q_rated: float, u_rated: float, dp_rated: float, Cd: float
     return q_rated / (u_rated * Cd * w * math.sqrt(dp_rated / rho))
 
 
+def derived_quantities(p: Mapping[str, float]) -> dict[str, float]:
+    """The quantities the plant derives from its parameters ``p`` ({name: value}, SI; the
+    table's ``[derived]``), the bounds of its accept rules and of its state's physical
+    range (docs/plant.md, "Physical ranges", derives each). C twin: ``plant_derived``.
+
+    * ``h_stable`` (s): the largest stable RK4 substep, RK4_STABLE_HL / rate, with rate the
+      largest eigenvalue magnitude of the parts the substep count does not adapt to:
+      the piston as a mass m on the stiffness K = beta_e (A1^2/V1 + A2^2/V2) + k + k_spring
+      + k_stop (the hydraulic stiffness at the end-stop volumes that make it largest) with
+      the damping c = B + c_stop: sqrt(K/m), or (c + sqrt(c^2 - 4 m K)) / (2 m) when
+      overdamped; the leakage rate beta_e (Ci + Ce) / min(V1, V2); and the spool,
+      max(omega_v, 2 zeta_v omega_v). (The valve's flow gain is adapted to by the substep
+      count of each step, physics.step_count; the smoothed friction is a bounded force,
+      bounded by ``F_c <= F_max``.)
+    * ``v_max`` (m/s): the fastest piston speed the valve can drive, kq xv_lim sqrt(ps - p0)
+      / min(A1, A2) (Eq. 2 fully open across the whole supply drop);
+    * ``F_max`` (N): the largest force the cylinder can make, max(A1 ps - A2 p0,
+      A2 ps - A1 p0);
+    * ``x_margin`` (m): how far the piston can pass an end stop, the compression of the
+      stop (k_stop) by a piston arriving at v_max and pushed with F_max:
+      F_max/k_stop + sqrt((F_max/k_stop)^2 + m v_max^2 / k_stop);
+    * ``F_hold`` (N): the largest steady force the end stops hold within x_margin against
+      the cylinder, F_max + k_stop x_margin (a spring preload beyond it pushes the piston
+      out of its range);
+    * ``p_max`` (Pa): the highest chamber pressure the oil's compressibility allows,
+      ps + beta_e (Eq. 5 linearised: beta_e is the pressure rise of a compression by the
+      whole oil volume).
+    """
+    sqrt = math.sqrt
+    kq = p["Cd"] * p["w"] * sqrt(2.0 / p["rho"])
+    xv_lim = p["xv_max"] if p["xv_max"] > 0.0 else p["Kv"] * p["u_max"]
+    V1 = p["V10"] + p["A1"] * p["x_min"]
+    V2 = p["V20"] - p["A2"] * p["x_max"]
+    A1, A2, m, beta, k_stop = p["A1"], p["A2"], p["m"], p["beta_e"], p["k_stop"]
+    K = beta * (A1 * A1 / V1 + A2 * A2 / V2) + p["k"] + p["k_spring"] + k_stop
+    c = p["B"] + p["c_stop"]
+    disc = c * c - 4.0 * m * K
+    rate = sqrt(K / m) if disc <= 0.0 else (c + sqrt(disc)) / (2.0 * m)
+    leak = beta * (p["Ci"] + p["Ce"]) / (V1 if V1 < V2 else V2)
+    if leak > rate:
+        rate = leak
+    spool = p["omega_v"] if p["zeta_v"] <= 0.5 else 2.0 * p["zeta_v"] * p["omega_v"]
+    if spool > rate:
+        rate = spool
+    v_max = kq * xv_lim * sqrt(p["ps"] - p["p0"]) / (A1 if A1 < A2 else A2)
+    F_ext = A1 * p["ps"] - A2 * p["p0"]
+    F_ret = A2 * p["ps"] - A1 * p["p0"]
+    F_max = F_ext if F_ext > F_ret else F_ret
+    d = F_max / k_stop
+    x_margin = d + sqrt(d * d + m * v_max * v_max / k_stop)
+    return {"h_stable": RK4_STABLE_HL / rate, "v_max": v_max, "F_max": F_max,
+            "x_margin": x_margin, "F_hold": F_max + k_stop * x_margin,
+            "p_max": p["ps"] + beta}
+
+
 class _ParameterMethods:
     """What :class:`PlantParameters` adds to its fields."""
 
@@ -86,7 +149,7 @@ class _ParameterMethods:
 
         Returns ``self`` so that ``PlantParameters(...).validate()`` can be chained.
         """
-        problem = check_parameters(vars(self), PARAMETERS, RULES)
+        problem = check_parameters(vars(self), PARAMETERS, RULES, derived_quantities)
         if problem is not None:
             raise ParameterError(*problem)
         return self

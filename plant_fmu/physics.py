@@ -23,17 +23,16 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 
-from .parameters import PlantParameters
+from .parameters import RK4_STABLE_HL, PlantParameters, derived_quantities
 
 __all__ = ["MAX_SUBSTEPS", "OUTPUT_NAMES", "RK4_STABLE_HL", "STATE_NAMES", "HydraulicPlant",
-           "NonFiniteError", "make_rhs", "step_count", "substeps"]
+           "NonFiniteError", "StateRangeError", "make_rhs", "range_problem", "step_count",
+           "substeps"]
 
 #: Names of the state vector components, in order.
 STATE_NAMES: tuple[str, ...] = ("x", "v", "p1", "p2", "xv", "vxv")
 #: What :meth:`HydraulicPlant.advance` returns, in order (attributes of the same names).
 OUTPUT_NAMES: tuple[str, ...] = ("x", "v", "a", "p1", "p2", "pL", "q1", "q2", "xv", "F_spring")
-#: RK4's stability bound used on the real axis (the exact limit is about 2.785).
-RK4_STABLE_HL = 2.0
 #: Largest number of substeps per step (a cap against a runaway stiffness estimate).
 MAX_SUBSTEPS = 10000
 
@@ -44,6 +43,41 @@ class NonFiniteError(ValueError):
     def __init__(self, name: str, value: float, t: float) -> None:
         super().__init__(f"non-finite {name} = {value!r} at t = {t!r} s")
         self.name = name
+
+
+class StateRangeError(ValueError):
+    """A state left its physical range (:func:`range_problem`); ``name`` is the state."""
+
+    def __init__(self, name: str, message: str) -> None:
+        super().__init__(message)
+        self.name = name
+
+
+def range_problem(p: PlantParameters, limits: dict[str, float], t: float,
+                  y: Sequence[float]) -> tuple[str, str] | None:
+    """(state name, message) if the state ``y`` = [x, v, p1, p2, ...] at time ``t`` (s) is
+    outside its physical range, else None (docs/plant.md, "Physical ranges"): the position
+    beyond an end stop by more than ``x_margin`` or a pressure above ``p_max``
+    (``limits``: :func:`~.parameters.derived_quantities`; no pressure falls below p0, the
+    cavitation floor of every substep). C twin: ``range_problem``."""
+    x, v, p1, p2 = y[0], y[1], y[2], y[3]
+    margin, p_max = limits["x_margin"], limits["p_max"]
+    problem = None
+    if x > p.x_max + margin:
+        problem = ("x", f"x = {x!r} m is beyond the extended end stop x_max = {p.x_max!r} m "
+                        f"by more than x_margin = {margin!r} m")
+    elif x < p.x_min - margin:
+        problem = ("x", f"x = {x!r} m is beyond the retracted end stop x_min = {p.x_min!r} m "
+                        f"by more than x_margin = {margin!r} m")
+    else:
+        for name, value in (("p1", p1), ("p2", p2)):
+            if value > p_max:
+                problem = (name, f"{name} = {value!r} Pa is above p_max = {p_max!r} Pa")
+                break
+    if problem is None:
+        return None
+    return problem[0], (f"state out of its physical range at t = {t!r} s: {problem[1]} "
+                        f"(x = {x!r} m, v = {v!r} m/s, p1 = {p1!r} Pa, p2 = {p2!r} Pa)")
 
 
 def substeps(h: float, h_max: float) -> int:
@@ -180,6 +214,7 @@ class HydraulicPlant:
         self._eps = p.A2 / p.A1
         self._h_cached = -1.0
         self._n_cached = 1
+        self._limits = derived_quantities(vars(p))
         self.reset()
 
     # ----------------------------------------------------------------------------------
@@ -245,10 +280,11 @@ class HydraulicPlant:
         Classical RK4 with n equal substeps hs = h/n, n = :func:`step_count` (kept in
         ``last_substeps``); after each substep the pressures are floored at p0 and the
         spool is held in its stroke (docs/plant.md, advance 1-8). C twin: ``plant_step``.
-        Raises :class:`NonFiniteError` for a NaN/inf input or resulting state and
-        ``ValueError`` for a step size that is not finite and > 0 or that would need more
-        than MAX_SUBSTEPS substeps of at most h_max (the plant's state is then left
-        unchanged).
+        Raises :class:`NonFiniteError` for a NaN/inf input or resulting state,
+        :class:`StateRangeError` for a resulting state outside its physical range
+        (:func:`range_problem`) and ``ValueError`` for a step size that is not finite and
+        > 0 or that would need more than MAX_SUBSTEPS substeps of at most h_max (the
+        plant's state is then left unchanged).
         """
         if u - u != 0.0 or F_ext - F_ext != 0.0:  # NaN or inf (inf - inf is NaN)
             bad_u = not math.isfinite(u)
@@ -281,6 +317,9 @@ class HydraulicPlant:
             for name, value in zip(STATE_NAMES, y, strict=True):
                 if not math.isfinite(value):
                     raise NonFiniteError(name, value, t + h)
+        problem = range_problem(self.params, self._limits, t + h, y)
+        if problem is not None:
+            raise StateRangeError(*problem)
         self.last_substeps = n
         self.x, self.v, self.p1, self.p2, self.xv, self.vxv = y
         self.t = t + h

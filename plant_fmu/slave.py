@@ -28,7 +28,7 @@ from typing import Any
 from ehss_plant_core import core
 from ehss_plant_core._variables import ENUMERATIONS, OUTPUTS, PARAMETERS, VARIABLES
 from ehss_plant_core.parameters import ParameterError, PlantParameters
-from ehss_plant_core.physics import HydraulicPlant
+from ehss_plant_core.physics import HydraulicPlant, StateRangeError
 from ehss_plant_core.sensors import SensorModel
 from ehss_plant_core.slave_support import ExchangeTable, SlaveSupport
 from pythonfmu import Fmi2Slave, Real
@@ -46,7 +46,7 @@ PARAMETER_NAMES = tuple(name for name, *_ in PARAMETERS)
 class ReferencePlant:
     """``rk4_core`` = 1: :class:`HydraulicPlant` and :class:`SensorModel` with the C core's
     interface (``py_core.c``): ``step(t, h)`` reads ``u``, ``F_ext`` from and writes every
-    output into the exchange table, returning None or the error message."""
+    output into the exchange table, returning None or (``plant_error`` code, message)."""
 
     def __init__(self, params: PlantParameters, t0: float, table: ExchangeTable) -> None:
         self.plant = HydraulicPlant(params)
@@ -65,13 +65,15 @@ class ReferencePlant:
         for slot, owner, name in self._outputs:
             values[slot] = getattr(owner, name)
 
-    def step(self, t: float, h: float) -> str | None:
-        """One step (HydraulicPlant.advance, SensorModel.sample); None or the error."""
+    def step(self, t: float, h: float) -> tuple[int, str] | None:
+        """One step (HydraulicPlant.advance, SensorModel.sample); None or (code, error)."""
         plant = self.plant
         try:
             plant.advance(t, h, self._values[self._u], self._values[self._F_ext])
+        except StateRangeError as err:
+            return PLANT_ERROR["out_of_range"], str(err)
         except ValueError as err:  # NonFiniteError, or a step size <= 0
-            return str(err)
+            return PLANT_ERROR["non_finite"], str(err)
         self.sensors.sample(plant.x, plant.p1, plant.p2)
         self.publish()
         return None
@@ -174,7 +176,8 @@ class EhssPlant(SlaveSupport, Fmi2Slave):
         problem = self._step(current_time, step_size)
         if problem is None:
             return True
-        self.fail(PLANT_ERROR["non_finite"], f"EhssPlant: {problem}", Fmi2Status.error)
+        code, message = problem
+        self.fail(code, f"EhssPlant: {message}", Fmi2Status.error)
         return False
 
     # -- FMU state -----------------------------------------------------------------------

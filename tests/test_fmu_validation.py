@@ -3,10 +3,14 @@ with the same message, as the table's rules say (plant_fmu/variables.toml).
 
 The walk covers every parameter of the table: -1, -1e-12, 0, NaN, inf, 1e30, its default,
 and each bound of each of its rules (the bound itself and the neighbouring doubles on both
-sides; a conditional rule is probed with its condition made true). Each value goes through
-fmpy into the pythonfmu plant (C core, and the physics.py reference with ``rk4_core`` = 1)
-and the native plant, and through ``PlantParameters.validate``: all four must agree on
-accept or reject and on the message.
+sides; a conditional rule is probed with its condition made true). A bound that is a
+derived quantity (the plant's stability limit ``h_stable``, ``v_max``, ``F_max``,
+``F_hold``, ``p_max``: parameters.derived_quantities, C twin plant_derived) is probed at
+the defaults and with a parameter that moves it (``MOVERS``), so the limit itself is
+tested just inside and just outside, in the Python reference and both C paths. Each value
+goes through fmpy into the pythonfmu plant (C core, and the physics.py reference with
+``rk4_core`` = 1) and the native plant, and through ``PlantParameters.validate``: all four
+must agree on accept or reject and on the message.
 """
 
 from __future__ import annotations
@@ -21,7 +25,7 @@ from fmpy.fmi2 import FMU2Slave
 
 from orchestration.master.fmi import logging_callbacks, release
 from plant_fmu.build import build_native_fmu, table
-from plant_fmu.parameters import ParameterError, PlantParameters
+from plant_fmu.parameters import ParameterError, PlantParameters, derived_quantities
 
 FMI2_ERROR = 3
 FIXED_PROBES = (-1.0, -1e-12, 0.0, math.nan, math.inf, 1e30)
@@ -29,6 +33,9 @@ FIXED_PROBES = (-1.0, -1e-12, 0.0, math.nan, math.inf, 1e30)
 
 #: A value that makes a rule's condition ``NAME OP NUMBER`` true.
 _TRUE = {">": 1.0, ">=": 0.0, "==": 0.0, "<=": 0.0, "<": -1.0}
+#: A change that moves each derived bound (the stiff oil of the issue for h_stable).
+MOVERS = {"h_stable": {"beta_e": 7e10}, "v_max": {"Kv": 2e-3}, "F_max": {"ps": 5e6},
+          "F_hold": {"k_stop": 2e7}, "p_max": {"beta_e": 1e9}}
 
 
 def probes(name: str) -> list[dict[str, float | int]]:
@@ -42,10 +49,15 @@ def probes(name: str) -> list[dict[str, float | int]]:
     for check in var.checks:
         contexts = [{check.when[0]: check.when[2] + _TRUE[check.when[1]]} if check.when
                     else {}]
-        if check.refs:  # also with the bound moved (a bound of 0 may hide behind "> 0")
+        derived = table().derived_quantity(check.refs[-1]) if check.refs else None
+        if derived is not None:  # a derived bound, also moved by another parameter
+            contexts.append(MOVERS[derived.name])
+        elif check.refs:  # also with the bound moved (a bound of 0 may hide behind "> 0")
             contexts.append({check.refs[-1]: defaults[check.refs[-1]] - 0.01})
         for context in contexts:
             values = {**defaults, **context}
+            if derived is not None:
+                values.update(derived_quantities(values))
             bound = (check.sign * math.prod(values[r] for r in check.refs) if check.refs
                      else check.number)
             changes += [{**context, name: value} for value in

@@ -26,7 +26,7 @@ from orchestration.master.fmi import logging_callbacks, release
 from plant_fmu.build import CORE_PACKAGE, python_spec, table
 from plant_fmu.core import MODULE_FILE, CoreUnavailableError, load
 from plant_fmu.parameters import PlantParameters, parameter_set
-from plant_fmu.physics import HydraulicPlant, NonFiniteError
+from plant_fmu.physics import HydraulicPlant, NonFiniteError, StateRangeError
 from plant_fmu.sensors import SensorModel
 
 FMI2_ERROR = 3
@@ -125,7 +125,7 @@ def _random_parameters(rng: random.Random) -> PlantParameters:
                "t_spring_on": rng.uniform(0.0, 0.2),
                "omega_v": rng.choice([0.0, 300.0, 2 * math.pi * 100]),
                "zeta_v": rng.uniform(0.1, 1.0), "xv_max": rng.choice([0.0, 1e-4, 4e-3]),
-               "h_max": rng.choice([1e-4, 2.5e-4, 5e-4, 1e-3]), "p0": rng.choice([0.0, 1e5]),
+               "h_max": rng.choice([1e-4, 2.5e-4, 5e-4, 9e-4]), "p0": rng.choice([0.0, 1e5]),
                "x_noise": rng.choice([0.0, 1e-5]), "p_noise": rng.choice([0.0, 1e3]),
                "x_res": rng.choice([0.0, 1e-6]), "p_res": rng.choice([0.0, 100.0]),
                "seed": rng.randint(0, 2**31 - 1)}
@@ -156,7 +156,7 @@ def test_core_equals_the_reference_on_random_states(ext) -> None:
             u, F_ext = rng.uniform(-12.0, 12.0), rng.uniform(-500.0, 500.0)
             try:
                 expected = ref.advance(t, h, u, F_ext)
-            except NonFiniteError as err:
+            except (NonFiniteError, StateRangeError) as err:
                 with pytest.raises(ValueError) as c_err:
                     c.advance(t, h, u, F_ext)
                 assert str(c_err.value) == str(err)

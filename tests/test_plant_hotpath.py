@@ -22,8 +22,8 @@ from fmpy.fmi2 import FMU2Slave
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from plant_fmu.parameters import PlantParameters, parameter_set
-from plant_fmu.physics import HydraulicPlant, NonFiniteError, make_rhs
+from plant_fmu.parameters import PlantParameters, derived_quantities, parameter_set
+from plant_fmu.physics import HydraulicPlant, NonFiniteError, StateRangeError, make_rhs
 from plant_fmu.sensors import SensorModel
 
 PAPER = PlantParameters()
@@ -138,6 +138,15 @@ def reference_advance(p: PlantParameters, t: float, h: float, y: list[float], u:
     return s, n
 
 
+def reference_out_of_range(p: PlantParameters, y: list[float]) -> bool:
+    """docs/plant.md, "Physical ranges": the position beyond an end stop by more than
+    x_margin, or a pressure above p_max."""
+    limits = derived_quantities(vars(p))
+    x, p1, p2 = y[0], y[2], y[3]
+    return (x > p.x_max + limits["x_margin"] or x < p.x_min - limits["x_margin"]
+            or p1 > limits["p_max"] or p2 > limits["p_max"])
+
+
 # -- random cases --------------------------------------------------------------------------
 def _finite(lo: float, hi: float) -> st.SearchStrategy[float]:
     return st.floats(lo, hi, allow_nan=False, allow_infinity=False)
@@ -167,7 +176,7 @@ parameters = st.builds(
         "window": st.tuples(_finite(0.0, 0.2), _finite(0.0, 0.3)),
         "omega_v": st.sampled_from([0.0, 300.0, 2 * math.pi * 100]),
         "zeta_v": _finite(0.1, 1.0), "xv_max": st.sampled_from([0.0, 1e-4, 4e-3]),
-        "h_max": st.sampled_from([1e-4, 2.5e-4, 5e-4, 1e-3]),
+        "h_max": st.sampled_from([1e-4, 2.5e-4, 5e-4, 9e-4]),
         "p0": st.sampled_from([0.0, 1e5]),
     }))
 
@@ -196,6 +205,11 @@ def _check_advance(p: PlantParameters, y: tuple, t: float, h: float, u: float,
     expected, n = reference_advance(p, t, h, list(y), u, F_ext)
     if not all(math.isfinite(c) for c in expected):
         with pytest.raises(NonFiniteError):
+            plant.advance(t, h, u, F_ext)
+        assert plant.state == list(y)
+        return
+    if reference_out_of_range(p, expected):
+        with pytest.raises(StateRangeError):
             plant.advance(t, h, u, F_ext)
         assert plant.state == list(y)
         return

@@ -22,9 +22,44 @@ static const ParamTable TABLE = {PLANT_N_PARAMETERS, PARAMETER_NAMES, PARAMETER_
                                  sizeof RULES / sizeof RULES[0], ALLOWED,
                                  sizeof ALLOWED / sizeof ALLOWED[0] - 1};
 
+/* parameters.derived_quantities, operation for operation. */
+void plant_derived(const double *params, double *derived) {
+    const double *r = params;
+#define R(name) (r[PLANT_P_##name])
+    double kq = R(Cd) * R(w) * sqrt(2.0 / R(rho));
+    double xv_lim = R(xv_max) > 0.0 ? R(xv_max) : R(Kv) * R(u_max);
+    double V1 = R(V10) + R(A1) * R(x_min);
+    double V2 = R(V20) - R(A2) * R(x_max);
+    double A1 = R(A1), A2 = R(A2), m = R(m), beta = R(beta_e), k_stop = R(k_stop);
+    double K = beta * (A1 * A1 / V1 + A2 * A2 / V2) + R(k) + R(k_spring) + k_stop;
+    double c = R(B) + R(c_stop);
+    double disc = c * c - 4.0 * m * K;
+    double rate = disc <= 0.0 ? sqrt(K / m) : (c + sqrt(disc)) / (2.0 * m);
+    double leak = beta * (R(Ci) + R(Ce)) / (V1 < V2 ? V1 : V2);
+    if (leak > rate) rate = leak;
+    double spool = R(zeta_v) <= 0.5 ? R(omega_v) : 2.0 * R(zeta_v) * R(omega_v);
+    if (spool > rate) rate = spool;
+    double v_max = kq * xv_lim * sqrt(R(ps) - R(p0)) / (A1 < A2 ? A1 : A2);
+    double F_ext = A1 * R(ps) - A2 * R(p0);
+    double F_ret = A2 * R(ps) - A1 * R(p0);
+    double F_max = F_ext > F_ret ? F_ext : F_ret;
+    double d = F_max / k_stop;
+    double x_margin = d + sqrt(d * d + m * v_max * v_max / k_stop);
+    derived[PLANT_D_h_stable - PLANT_N_PARAMETERS] = PLANT_RK4_STABLE_HL / rate;
+    derived[PLANT_D_v_max - PLANT_N_PARAMETERS] = v_max;
+    derived[PLANT_D_F_max - PLANT_N_PARAMETERS] = F_max;
+    derived[PLANT_D_x_margin - PLANT_N_PARAMETERS] = x_margin;
+    derived[PLANT_D_F_hold - PLANT_N_PARAMETERS] = F_max + k_stop * x_margin;
+    derived[PLANT_D_p_max - PLANT_N_PARAMETERS] = R(ps) + beta;
+#undef R
+}
+
 int plant_check(const double *params, char *message, size_t size) {
     char reason[400];
-    int bad = param_check(&TABLE, params, reason, sizeof reason);
+    double values[PLANT_N_CHECKED];
+    memcpy(values, params, PLANT_N_PARAMETERS * sizeof(double));
+    plant_derived(params, values + PLANT_N_PARAMETERS);
+    int bad = param_check(&TABLE, values, reason, sizeof reason);
     if (bad >= 0) snprintf(message, size, "parameter '%s': %s", PARAMETER_NAMES[bad], reason);
     return bad;
 }
@@ -307,6 +342,7 @@ static void setup(PlantConstants *c, const double *r) {
     c->kq_g = P(dp_lam) > 0.0 ? c->kq * (1.25 / c->sq_lam) : 0.0;
     c->leak_sum = P(Ci) + P(Ce);
     c->eps = P(A2) / P(A1);
+    plant_derived(r, c->derived);
 }
 
 void plant_outputs(const Plant *p, double *out) {
@@ -351,13 +387,48 @@ static void non_finite(char *message, size_t size, const char *name, double valu
     snprintf(message, size, "non-finite %s = %s at t = %s s", name, v, at);
 }
 
+/* physics.range_problem: 1 with the message if the state y at t is outside its physical
+ * range (the position beyond an end stop by more than x_margin, a pressure above p_max),
+ * else 0. */
+static int range_problem(const PlantConstants *c, double t, const double *y, char *message,
+                         size_t size) {
+    double margin = c->derived[PLANT_D_x_margin - PLANT_N_PARAMETERS];
+    double p_max = c->derived[PLANT_D_p_max - PLANT_N_PARAMETERS];
+    char a[32], b[32], d[32], what[200];
+    if (y[0] > P(x_max) + margin || y[0] < P(x_min) - margin) {
+        int extended = y[0] > P(x_max) + margin;
+        format_repr(y[0], a, sizeof a);
+        format_repr(extended ? P(x_max) : P(x_min), b, sizeof b);
+        format_repr(margin, d, sizeof d);
+        snprintf(what, sizeof what, "x = %s m is beyond the %s end stop %s = %s m by more "
+                 "than x_margin = %s m", a, extended ? "extended" : "retracted",
+                 extended ? "x_max" : "x_min", b, d);
+    } else {
+        int i = y[2] > p_max ? 2 : (y[3] > p_max ? 3 : 0);
+        if (i == 0) return 0;
+        format_repr(y[i], a, sizeof a);
+        format_repr(p_max, b, sizeof b);
+        snprintf(what, sizeof what, "%s = %s Pa is above p_max = %s Pa", i == 2 ? "p1" : "p2",
+                 a, b);
+    }
+    char at[32], x[32], v[32], p1[32], p2[32];
+    format_repr(t, at, sizeof at);
+    format_repr(y[0], x, sizeof x);
+    format_repr(y[1], v, sizeof v);
+    format_repr(y[2], p1, sizeof p1);
+    format_repr(y[3], p2, sizeof p2);
+    snprintf(message, size, "state out of its physical range at t = %s s: %s (x = %s m, "
+             "v = %s m/s, p1 = %s Pa, p2 = %s Pa)", at, what, x, v, p1, p2);
+    return 1;
+}
+
 int plant_step(Plant *p, double t, double h, double u, double F_ext, double *out,
                char *message, size_t size) {
     const PlantConstants *c = &p->c;
     if (u - u != 0.0 || F_ext - F_ext != 0.0) {
         int bad_u = !isfinite(u);
         non_finite(message, size, bad_u ? "u" : "F_ext", bad_u ? u : F_ext, t);
-        return 1;
+        return PLANT_PLANT_ERROR_NON_FINITE;
     }
     if (h != p->h_cached) {
         if (!(h > 0.0 && isfinite(h))) {
@@ -366,7 +437,7 @@ int plant_step(Plant *p, double t, double h, double u, double F_ext, double *out
             format_repr(t, at, sizeof at);
             snprintf(message, size, "step size h must be finite and > 0, got %s at t = %s s",
                      hs, at);
-            return 1;
+            return PLANT_PLANT_ERROR_NON_FINITE;
         }
         if (!(h / P(h_max) - 1e-9 <= PLANT_MAX_SUBSTEPS)) {
             char hs[32], hm[32], at[32];
@@ -375,7 +446,7 @@ int plant_step(Plant *p, double t, double h, double u, double F_ext, double *out
             format_repr(t, at, sizeof at);
             snprintf(message, size, "step size h = %s s needs more than %d substeps of at "
                      "most h_max = %s s (at t = %s s)", hs, PLANT_MAX_SUBSTEPS, hm, at);
-            return 1;
+            return PLANT_PLANT_ERROR_NON_FINITE;
         }
         p->n_cached = substeps(h, P(h_max));
         p->h_cached = h;
@@ -406,10 +477,11 @@ int plant_step(Plant *p, double t, double h, double u, double F_ext, double *out
         for (int i = 0; i < 6; i++) {
             if (!isfinite(y[i])) {
                 non_finite(message, size, names[i], y[i], t + h);
-                return 1;
+                return PLANT_PLANT_ERROR_NON_FINITE;
             }
         }
     }
+    if (range_problem(c, t + h, y, message, size)) return PLANT_PLANT_ERROR_OUT_OF_RANGE;
     p->last_substeps = n;
     p->x = y[0];
     p->v = y[1];

@@ -28,6 +28,7 @@
 typedef struct {
     double p[PLANT_N_PARAMETERS];
     double m_inv, vc_inv, sq_lam, lam_inv, kq, xv_lim, w2, two_zw, kq_g, leak_sum, eps;
+    double derived[PLANT_N_DERIVED]; /* plant_derived: x_margin, p_max bound the state */
     int spool_dynamic;
 } PlantConstants;
 
@@ -52,6 +53,11 @@ typedef struct {
     double x_meas, p1_meas, p2_meas;
 } Plant;
 
+/* The quantities the plant derives from params[PLANT_N_PARAMETERS] into
+ * derived[PLANT_N_DERIVED], in the table's order (PLANT_D_* - PLANT_N_PARAMETERS):
+ * h_stable, v_max, F_max, x_margin, F_hold, p_max (parameters.derived_quantities). */
+void plant_derived(const double *params, double *derived);
+
 /* The index of the first parameter of params[PLANT_N_PARAMETERS] the table's rules refuse,
  * with "parameter 'NAME': must be > 0, got 0.0" in message; -1 if all are accepted
  * (PlantParameters.validate). */
@@ -63,9 +69,10 @@ int plant_check(const double *params, char *message, size_t size);
 void plant_start(Plant *p, const double *params, double t0, double *out);
 
 /* One step from t over h with u (V) and F_ext (N) held: RK4, then a new measurement; the
- * outputs at t + h into out. Returns 0, or 1 with the reason in message and the plant
- * unchanged (a NaN/inf input or result, or a step size that is not finite and > 0:
- * HydraulicPlant.advance). */
+ * outputs at t + h into out. Returns 0, or the plant_error code with the reason in message
+ * and the plant unchanged: PLANT_PLANT_ERROR_NON_FINITE for a NaN/inf input or result or a
+ * step size that is not finite and > 0, PLANT_PLANT_ERROR_OUT_OF_RANGE for a result
+ * outside the physical range (HydraulicPlant.advance, physics.range_problem). */
 int plant_step(Plant *p, double t, double h, double u, double F_ext, double *out,
                char *message, size_t size);
 

@@ -55,7 +55,13 @@ enum {
 /* The derived quantities a rule may name, computed by the model from the
  * parameters: their index in the checked vector (after the parameters). */
 enum {
-    PLANT_N_CHECKED = PLANT_N_PARAMETERS
+    PLANT_D_h_stable = PLANT_N_PARAMETERS, /* s: the largest stable RK4 substep with these parameters */
+    PLANT_D_v_max, /* m/s: the fastest piston speed the valve can drive */
+    PLANT_D_F_max, /* N: the largest force the cylinder can make */
+    PLANT_D_x_margin, /* m: how far the piston can pass an end stop */
+    PLANT_D_F_hold, /* N: the largest steady force the end stops hold within x_margin against the cylinder */
+    PLANT_D_p_max, /* Pa: the highest chamber pressure the oil's compressibility allows */
+    PLANT_N_CHECKED
 };
 #define PLANT_N_DERIVED (PLANT_N_CHECKED - PLANT_N_PARAMETERS)
 
@@ -75,6 +81,7 @@ enum {
     X(PLANT_P_B, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(PLANT_P_k, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(PLANT_P_F_c, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_F_c, PARAM_LE, 0.0, 1.0, PLANT_D_F_max, -1, -1, PARAM_GT, 0.0, "F_max", "", "the largest force the cylinder can make") \
     X(PLANT_P_v_c, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(PLANT_P_ps, PARAM_GT, 0.0, 1.0, PLANT_P_p0, -1, -1, PARAM_GT, 0.0, "p0", "", "") \
     X(PLANT_P_beta_e, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
@@ -97,6 +104,7 @@ enum {
     X(PLANT_P_k_stop, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(PLANT_P_c_stop, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(PLANT_P_k_spring, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_F_spring0, PARAM_LE, 0.0, 1.0, PLANT_D_F_hold, -1, -1, PARAM_GT, 0.0, "F_hold", "", "the largest steady force the end stops hold within x_margin against the cylinder") \
     X(PLANT_P_t_spring_off, PARAM_GE, 0.0, 1.0, PLANT_P_t_spring_on, -1, -1, PARAM_GT, 0.0, "t_spring_on", "", "") \
     X(PLANT_P_x_res, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(PLANT_P_x_noise, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
@@ -104,9 +112,14 @@ enum {
     X(PLANT_P_p_noise, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(PLANT_P_x0, PARAM_GE, 0.0, 1.0, PLANT_P_x_min, -1, -1, PARAM_GT, 0.0, "x_min", "", "") \
     X(PLANT_P_x0, PARAM_LE, 0.0, 1.0, PLANT_P_x_max, -1, -1, PARAM_GT, 0.0, "x_max", "", "") \
+    X(PLANT_P_v0, PARAM_GE, 0.0, -1.0, PLANT_D_v_max, -1, -1, PARAM_GT, 0.0, "-v_max", "", "the fastest piston speed the valve can drive") \
+    X(PLANT_P_v0, PARAM_LE, 0.0, 1.0, PLANT_D_v_max, -1, -1, PARAM_GT, 0.0, "v_max", "", "the fastest piston speed the valve can drive") \
     X(PLANT_P_p1_0, PARAM_GE, 0.0, 1.0, PLANT_P_p0, -1, -1, PARAM_GT, 0.0, "p0", "", "") \
+    X(PLANT_P_p1_0, PARAM_LE, 0.0, 1.0, PLANT_D_p_max, -1, -1, PARAM_GT, 0.0, "p_max", "", "the highest chamber pressure the oil's compressibility allows") \
     X(PLANT_P_p2_0, PARAM_GE, 0.0, 1.0, PLANT_P_p0, -1, -1, PARAM_GT, 0.0, "p0", "", "") \
+    X(PLANT_P_p2_0, PARAM_LE, 0.0, 1.0, PLANT_D_p_max, -1, -1, PARAM_GT, 0.0, "p_max", "", "the highest chamber pressure the oil's compressibility allows") \
     X(PLANT_P_h_max, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_h_max, PARAM_LE, 0.0, 1.0, PLANT_D_h_stable, -1, -1, PARAM_GT, 0.0, "h_stable", "", "the largest stable RK4 substep with these parameters") \
 
 /* The inputs in row order: their index in the input vector. */
 enum {
@@ -138,6 +151,7 @@ enum {
     PLANT_PLANT_ERROR_NONE = 0, /* no error */
     PLANT_PLANT_ERROR_PARAMETER = 1, /* non-physical parameter */
     PLANT_PLANT_ERROR_NON_FINITE = 2, /* NaN/inf input or state, or a step size that is not finite and > 0 or needs more than 10000 substeps */
+    PLANT_PLANT_ERROR_OUT_OF_RANGE = 3, /* a state left its physical range: the position beyond an end stop by more than x_margin, or a pressure above p_max */
     PLANT_PLANT_ERROR_INTERNAL = 9, /* internal error (see the log) */
 };
 

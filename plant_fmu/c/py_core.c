@@ -6,9 +6,12 @@
  * table (the C array of doubles the FMU binary reads and writes, Plant.bind).
  *
  *   check(params) -> None or "parameter 'NAME': ..."     (params: PlantParameters.as_vector())
+ *   derived(params) -> (h_stable, v_max, F_max, x_margin, F_hold, p_max)
+ *                                                 (parameters.derived_quantities, table order)
  *   Plant(params, t0)         a started plant (ValueError: the message of check)
  *   Plant.bind(address, owner)  the exchange table: inputs then outputs, row order
- *   Plant.step(t, h) -> None or the error message        (inputs from, outputs into the table)
+ *   Plant.step(t, h) -> None or (plant_error code, message)  (inputs from, outputs into the
+ *                                                 table)
  *   Plant.advance(t, h, u, F_ext) -> outputs              (ValueError: the error message)
  *   Plant.outputs() -> outputs; Plant.publish()           (the current ones, into the table)
  *   Plant.get_state() / set_state(state)    [[t, x, v, p1, p2, xv, vxv, u, F_ext],
@@ -85,6 +88,14 @@ static PyObject *core_check(PyObject *module, PyObject *params) {
     return PyUnicode_FromString(message);
 }
 
+static PyObject *core_derived(PyObject *module, PyObject *params) {
+    (void)module;
+    double values[PLANT_N_PARAMETERS], derived[PLANT_N_DERIVED];
+    if (read_parameters(params, values) < 0) return NULL;
+    plant_derived(values, derived);
+    return floats(derived, PLANT_N_DERIVED, 0);
+}
+
 static int Plant_init(PyObject *self, PyObject *args, PyObject *kwds) {
     PyObject *params;
     double t0;
@@ -144,10 +155,9 @@ static PyObject *Plant_step(PyObject *self, PyObject *const *args, Py_ssize_t na
         PyErr_SetString(PyExc_RuntimeError, "step(): no exchange table bound");
         return NULL;
     }
-    if (plant_step(&obj->plant, t, h, table[PLANT_IN_u], table[PLANT_IN_F_ext],
-                   table + PLANT_N_INPUTS, obj->message, sizeof obj->message)) {
-        return PyUnicode_FromString(obj->message);
-    }
+    int code = plant_step(&obj->plant, t, h, table[PLANT_IN_u], table[PLANT_IN_F_ext],
+                          table + PLANT_N_INPUTS, obj->message, sizeof obj->message);
+    if (code) return Py_BuildValue("(is)", code, obj->message);
     Py_RETURN_NONE;
 }
 
@@ -246,7 +256,7 @@ static PyObject *Plant_last_substeps(PyObject *self, void *closure) {
 static PyMethodDef Plant_methods[] = {
     {"bind", Plant_bind, METH_VARARGS, "bind(address, owner): the exchange table"},
     {"step", (PyCFunction)(void (*)(void))Plant_step, METH_FASTCALL,
-     "step(t, h) -> None or the error message (inputs from, outputs into the table)"},
+     "step(t, h) -> None or (code, message) (inputs from, outputs into the table)"},
     {"advance", Plant_advance, METH_VARARGS, "advance(t, h, u, F_ext) -> outputs"},
     {"outputs", Plant_outputs, METH_NOARGS, "outputs() -> the current outputs"},
     {"publish", Plant_publish, METH_NOARGS, "publish(): the current outputs into the table"},
@@ -306,6 +316,7 @@ static int module_exec(PyObject *module) {
 
 static PyMethodDef module_methods[] = {
     {"check", core_check, METH_O, "check(params) -> None or the reason they are refused"},
+    {"derived", core_derived, METH_O, "derived(params) -> the derived quantities"},
     {NULL, NULL, 0, NULL}};
 
 EHSS_SLOTS_BEGIN
