@@ -26,7 +26,7 @@ from orchestration.master.fmi import logging_callbacks, release
 from plant_fmu.build import CORE_PACKAGE, python_spec, table
 from plant_fmu.core import MODULE_FILE, CoreUnavailableError, load
 from plant_fmu.parameters import PlantParameters, parameter_set
-from plant_fmu.physics import HydraulicPlant, NonFiniteError
+from plant_fmu.physics import HydraulicPlant, NonFiniteError, StateRangeError
 from plant_fmu.sensors import SensorModel
 
 FMI2_ERROR = 3
@@ -125,7 +125,7 @@ def _random_parameters(rng: random.Random) -> PlantParameters:
                "t_spring_on": rng.uniform(0.0, 0.2),
                "omega_v": rng.choice([0.0, 300.0, 2 * math.pi * 100]),
                "zeta_v": rng.uniform(0.1, 1.0), "xv_max": rng.choice([0.0, 1e-4, 4e-3]),
-               "h_max": rng.choice([1e-4, 2.5e-4, 5e-4, 1e-3]), "p0": rng.choice([0.0, 1e5]),
+               "h_max": rng.choice([1e-4, 2.5e-4, 5e-4, 9e-4]), "p0": rng.choice([0.0, 1e5]),
                "x_noise": rng.choice([0.0, 1e-5]), "p_noise": rng.choice([0.0, 1e3]),
                "x_res": rng.choice([0.0, 1e-6]), "p_res": rng.choice([0.0, 100.0]),
                "seed": rng.randint(0, 2**31 - 1)}
@@ -156,7 +156,7 @@ def test_core_equals_the_reference_on_random_states(ext) -> None:
             u, F_ext = rng.uniform(-12.0, 12.0), rng.uniform(-500.0, 500.0)
             try:
                 expected = ref.advance(t, h, u, F_ext)
-            except NonFiniteError as err:
+            except (NonFiniteError, StateRangeError) as err:
                 with pytest.raises(ValueError) as c_err:
                     c.advance(t, h, u, F_ext)
                 assert str(c_err.value) == str(err)
@@ -252,11 +252,12 @@ class Plant:
         self.fmu.exitInitializationMode()
         return self.fmu.getInteger([self.vr["rk4_core_active"]])[0]
 
-    def run(self, steps: int) -> list[list[float]]:
+    def run(self, steps: int, k0: int = 0) -> list[list[float]]:
+        """``steps`` closed-loop steps from communication point k0 ms."""
         names = ["x", "v", "a", "p1", "p2", "q1", "q2", "xv", "x_meas", "p1_meas"]
         refs = [self.vr[n] for n in names]
         out = []
-        for i in range(steps):
+        for i in range(k0, k0 + steps):
             t = i * 1e-3
             x_meas = self.fmu.getReal([self.vr["x_meas"]])[0]
             u = 30.0 * (0.035 + 0.025 * math.sin(math.pi * t / 2) - x_meas)
@@ -349,7 +350,7 @@ plant.start(0)
 state = plant.fmu.deSerializeFMUstate(Path(sys.argv[2]).read_bytes())
 plant.fmu.setFMUstate(state)
 active = plant.fmu.getInteger([plant.vr["rk4_core_active"]])[0]
-print(json.dumps([active, plant.run(200), plant.messages]))
+print(json.dumps([active, plant.run(200, 150), plant.messages]))
 """
 
 
@@ -373,7 +374,7 @@ def test_state_saved_with_the_c_core_continues_where_it_cannot_load(
     plant.run(150)
     saved = tmp_path / "state.bin"
     saved.write_bytes(bytes(plant.fmu.serializeFMUstate(plant.fmu.getFMUstate())))
-    expected = plant.run(200)  # run() restarts its reference clock at t = 0: same inputs
+    expected = plant.run(200, 150)  # from the saved communication point 0.15 s
     plant.close()
     stripped = _without_the_c_core(plant_fmu_path, tmp_path / "EhssPlant.fmu")
     done = subprocess.run([sys.executable, "-c", RESTORE_PROBE, str(stripped), str(saved),
