@@ -50,6 +50,7 @@ def _source_fmu(dest: Path) -> Path:
 def _fmus() -> dict[str, tuple[Callable[[Path], Path], frozenset[str]]]:
     """Every FMU of the project: {key: (builder into a directory, variable roles)}."""
     from controller_fmu import build as controller
+    from orchestration.apps.ssp.source_fmu.native import build_native_source_fmu
     from plant_fmu import build as plant
 
     fmus = {
@@ -58,10 +59,9 @@ def _fmus() -> dict[str, tuple[Callable[[Path], Path], frozenset[str]]]:
         "pythonfmu_plant": (plant.build_fmu, ALL_ROLES),
         "pythonfmu_controller": (controller.build_fmu, ALL_ROLES),
         "source": (_source_fmu, frozenset({"output"})),
+        "native_controller": (controller.build_native_fmu, ALL_ROLES),
+        "native_source": (build_native_source_fmu, frozenset({"output"})),
     }
-    native_controller = getattr(controller, "build_native_fmu", None)
-    if native_controller is not None:  # the native C controller, where it is built
-        fmus["native_controller"] = (native_controller, ALL_ROLES)
     return fmus
 
 
