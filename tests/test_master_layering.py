@@ -28,16 +28,24 @@ LAYERS: tuple[tuple[str, ...], ...] = (
 
 #: What the orchestrator may import from the FMU packages, and from where: the plant's
 #: named parameter sets, its parameter check and its RK4 core choices (scenario loading),
+#: the FMUs' own accept rules, substep count and sample-time rule, their variable tables'
+#: model identifiers (the load-time checks of the project's FMUs, master.project_rules),
 #: the controller's law registry (scenario and preset names), the controller's nominal
 #: estimates (Eq. 12, 27) and documented defaults (the paper study), the FMU build entry
 #: points and variable tables (``ehss build``, ``ehss validate``), and the one pythonfmu
 #: build procedure (the SSP's source FMU).
 FMU_IMPORTS: dict[str, tuple[str, ...]] = {
-    "plant_fmu.parameters": ("orchestration.scenario.loader",),
-    "plant_fmu.core": ("orchestration.scenario.loader",),
+    "plant_fmu.parameters": ("orchestration.scenario.loader",
+                             "orchestration.master.project_rules"),
+    "plant_fmu.core": ("orchestration.scenario.loader", "orchestration.master.project_rules"),
+    "plant_fmu.physics": ("orchestration.master.project_rules",),
+    "controller_fmu.config": ("orchestration.master.project_rules",),
+    "controller_fmu.sampling": ("orchestration.master.project_rules",),
+    "fmu_common.variables": ("orchestration.master.project_rules",),
     "controller_fmu.laws": ("orchestration.scenario.presets",),
     "controller_fmu.nominal": ("orchestration.apps.study",),
-    "controller_fmu.controller": ("orchestration.apps.study",),
+    "controller_fmu.controller": ("orchestration.apps.study",
+                                  "orchestration.master.project_rules"),
     "plant_fmu.build": ("orchestration.cli.commands.build",
                         "orchestration.cli.commands.validate"),
     "controller_fmu.build": ("orchestration.cli.commands.build",

@@ -33,9 +33,17 @@ from orchestration.master.algorithm import (
     fixed_step_loop,
     initial_get,
 )
-from orchestration.master.fmi import FMI2_FATAL, ComponentStep, Instance, SimulationError
-from orchestration.master.model_description import check_system, sha256_of
+from orchestration.master.fmi import (
+    FMI2_FATAL,
+    ComponentStep,
+    FmuLoadError,
+    Instance,
+    SimulationError,
+)
+from orchestration.master.limits import DEFAULT_LIMITS, Limits
+from orchestration.master.model_description import check_system, output_names, sha256_of
 from orchestration.master.observers import NanCheck, Observer, RealtimePacer, RecordView
+from orchestration.master.probe import probe_problem
 from orchestration.master.system import SystemStructure
 
 #: How many steps run between two observer calls (NaN check, progress).
@@ -73,8 +81,11 @@ class Runner:
     """Instantiates the FMUs of ``system`` once; :meth:`simulate` runs them repeatedly.
 
     Use as a context manager (or call :meth:`close`). ``system`` is checked at
-    construction (all problems in one ``UserInputError``); each :meth:`simulate` call may
-    bring new parameter values and driven inputs, checked again against the FMUs.
+    construction (all problems in one ``UserInputError``), and each FMU file is probed in
+    a child process before it is loaded into this one (:mod:`.probe`); an FMU that cannot
+    be loaded or instantiated is a ``UserInputError`` naming its path and the reason, and
+    leaves nothing behind. Each :meth:`simulate` call may bring new parameter values and
+    driven inputs, checked again against the FMUs.
     ``release_gil``: drop the GIL during the per-step FMI calls (off by default, see
     :func:`orchestration.master.fmi.void_pointer_function`).
     """
@@ -84,10 +95,19 @@ class Runner:
         self.system = system
         self.context = context
         self.release_gil = release_gil
-        self.infos = check_system(system, context=context)
-        self._tmp = tempfile.mkdtemp(prefix="ehss-fmus-")
         self.instances: dict[str, Instance] = {}
         self._sha: dict[str, str] = {}
+        self.infos = check_system(system, context=context)
+        problems = []
+        for name in system.stepping_order():
+            path = self.infos[name].path
+            self._sha[name] = sha256_of(path)
+            problem = probe_problem(path, self._sha[name])
+            if problem is not None:
+                problems.append(f"{name}: {path} cannot be loaded: {problem}")
+        if problems:
+            raise UserInputError.collected(context, problems)
+        self._tmp = tempfile.mkdtemp(prefix="ehss-fmus-")
         from fmpy import extract
 
         try:
@@ -95,6 +115,10 @@ class Runner:
                 info = self.infos[name]
                 unzip = extract(str(info.path), unzipdir=str(Path(self._tmp) / name))
                 self.instances[name] = Instance(name, info, unzip, release_gil)
+        except FmuLoadError as exc:
+            self.close()
+            raise UserInputError(f"{context}: {name}: {info.path} cannot be loaded: "
+                                 f"{exc}") from None
         except Exception:
             self.close()
             raise
@@ -120,7 +144,8 @@ class Runner:
         for inst in self.instances.values():
             inst.free()
         self.instances.clear()
-        shutil.rmtree(self._tmp, ignore_errors=True)
+        if getattr(self, "_tmp", None):
+            shutil.rmtree(self._tmp, ignore_errors=True)
 
     def __enter__(self) -> Runner:
         return self
@@ -137,7 +162,8 @@ class Runner:
     def simulate(self, system: SystemStructure | None, inputs: Sequence[SampledInputs],
                  times: np.ndarray, step: float, algorithm: str = GAUSS_SEIDEL,
                  record: Sequence[str] | None = None, observers: Sequence[Observer] = (),
-                 realtime: float | None = None) -> SimulationResult:
+                 realtime: float | None = None,
+                 limits: Limits = DEFAULT_LIMITS) -> SimulationResult:
         """Run once over ``times`` (t_0 .. t_n, step ``step`` s) and return the result.
 
         Args:
@@ -146,6 +172,8 @@ class Runner:
             inputs: the scenario-driven inputs, sampled at every t_k.
             record: ``component.variable`` names to record; None records every Real output.
             realtime: pace to the wall clock at this many times real time (None: free run).
+            limits: the work this run may ask for (checked before anything runs, as are
+                the parameter values: a ``UserInputError`` if it asks for more).
         """
         system = system or self.system
         if not self.compatible(system):
@@ -153,17 +181,23 @@ class Runner:
         self.system = system
         for name, inst in list(self.instances.items()):
             if inst.fatal:  # a fresh instance (the broken one is abandoned, not freed)
-                self.instances[name] = inst.renewed()
+                try:
+                    self.instances[name] = inst.renewed()
+                except FmuLoadError as exc:
+                    raise UserInputError(f"{self.context}: {name}: {inst.info.path} cannot "
+                                         f"be instantiated again: {exc}") from None
         targets: dict[str, list[str]] = {}
         for sampled in inputs:
             targets.setdefault(sampled.component, []).extend(sampled.variables)
-        check_system(system, action_targets=targets, context=self.context)
+        n_steps = len(times) - 1
+        check_system(system, action_targets=targets, context=self.context,
+                     grid=(n_steps, step), limits=limits)
         status, message = OK, ""
         pacer = RealtimePacer(times, realtime) if realtime else None
         wall = 0.0
-        n_steps = len(times) - 1
         columns, comps, record_cols = self._plan(system, inputs, record, algorithm)
         rows = n_steps + 1
+        limits.check_record(rows, len(columns) + len(record_cols), self.context)
         matrix = np.zeros((rows, len(columns)))
         self.prefill(matrix, comps, inputs)
         try:
@@ -214,19 +248,18 @@ class Runner:
         initial_get(comps, matrix)
         return columns, comps, matrix
 
+    def output_names(self, system: SystemStructure | None = None) -> dict[str, list[str]]:
+        """Per component (stepping order), the canonical names of its Real outputs: what a
+        run can record."""
+        return output_names(system or self.system, self.infos)
+
     def _plan(self, system: SystemStructure, inputs: Sequence[SampledInputs],
               record: Sequence[str] | None, algorithm: str = GAUSS_SEIDEL
               ) -> tuple[list[str], list[ComponentStep], list[int]]:
         """Columns of the record matrix, the per-component step plans, recorded columns."""
         order = system.stepping_order()
         wanted = set(record) if record is not None else None
-        known_outputs: dict[str, list[str]] = {}
-        for name in order:
-            comp = system.components[name]
-            reverse = {v: k for k, v in comp.name_map.items()}
-            known_outputs[name] = [reverse.get(v.name, v.name)
-                                   for v in self.infos[name].model_description.modelVariables
-                                   if v.causality == "output" and v.type == "Real"]
+        known_outputs = self.output_names(system)
         if wanted is not None:
             driven = {f"{s.component}.{v}" for s in inputs for v in s.variables}
             unknown = sorted(w for w in wanted - driven

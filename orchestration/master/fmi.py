@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import ctypes
 import itertools
+import os
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -210,6 +212,10 @@ class CallArgs:
 
 # -- instances -------------------------------------------------------------------------------
 
+class FmuLoadError(Exception):
+    """An FMU's shared library could not be loaded, or ``fmi2Instantiate`` failed."""
+
+
 class Instance:
     """One FMU2Slave with its logger callback, its log and its raw per-step functions.
 
@@ -218,6 +224,11 @@ class Instance:
     ``get_real`` are resolved once here (:func:`void_pointer_function`). ``used`` says
     that the instance has run (the next run resets it first), ``fatal`` that it returned
     fmi2Fatal (no FMI call is allowed on it any more).
+
+    A library that cannot be loaded or an ``fmi2Instantiate`` that fails raises
+    :class:`FmuLoadError` with the reason (the FMU's last log message if it gave one), and
+    leaves the process as it was: fmpy changes the working directory while it loads the
+    library and a pythonfmu FMU extends ``sys.path``; both are restored.
     """
 
     def __init__(self, name: str, info: Any, unzip_dir: str, release_gil: bool = False):
@@ -229,11 +240,25 @@ class Instance:
         self.release_gil = release_gil
         self.messages: list[str] = []
         md = info.model_description
-        self.slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip_dir,
-                               modelIdentifier=info.model_identifier, instanceName=name)
+        cwd, path = os.getcwd(), list(sys.path)
+        try:
+            self.slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip_dir,
+                                   modelIdentifier=info.model_identifier, instanceName=name)
+        except Exception as exc:  # noqa: BLE001 - fmpy raises a bare Exception
+            reason = str(exc).replace(os.path.abspath(unzip_dir), "<FMU>")
+            raise FmuLoadError(f"cannot load its shared library: {reason}") from None
+        finally:
+            if os.getcwd() != cwd:
+                os.chdir(cwd)
         # one process-wide logger routes each message to this instance's list
         self._callbacks, self._env_key = logging_callbacks(self._record_message)
-        self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
+        try:
+            self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
+        except Exception as exc:  # noqa: BLE001 - fmpy raises a bare Exception
+            release(self._env_key)
+            sys.path[:] = path
+            detail = self.messages[-1] if self.messages else str(exc)
+            raise FmuLoadError(f"fmi2Instantiate failed: {detail}") from None
         fn = self.slave._functions
         self.set_real = void_pointer_function(fn["fmi2SetReal"], release_gil)
         self.do_step = do_step_function(fn["fmi2DoStep"], release_gil)

@@ -4,20 +4,45 @@
 file, size and time). :func:`check_system` checks a
 :class:`~orchestration.master.system.SystemStructure` before anything is instantiated.
 Everything is checked before anything is instantiated, and every problem is collected so
-that one :class:`~orchestration.errors.UserInputError` reports them all at once: the FMU
-file exists and is FMI 2.0 with Co-Simulation support, each connected variable exists
-(after the component's name map), is Real, and goes from an output to an input, each
-parameter exists and may be set, each scenario action targets a Real input.
+that one :class:`~orchestration.errors.UserInputError` reports them all at once:
+
+- the FMU file is a zip archive of sane size with a ``modelDescription.xml``
+  (:func:`archive_problem`, before fmpy reads it), FMI 2.0 with Co-Simulation support,
+  with a shared library for this platform that is one (:func:`binary_problem`);
+- each connected variable exists (after the component's name map), is Real, and goes
+  from an output to an input; each scenario action targets a Real input;
+- each parameter exists and may be set, and its value fits the variable
+  (:func:`value_problem`: its type, the fmi2Integer range, the declared min and max), so
+  a third-party FMU gets the same checks as the project's own;
+- the project's own FMUs also get their own accept rules, and, for a run of a given
+  step, the step the plant and the controller refuse and the work limits
+  (:mod:`.project_rules`, :mod:`.limits`).
 """
 
 from __future__ import annotations
 
 import hashlib
+import math
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
-from orchestration.errors import UserInputError
+from orchestration.errors import UserInputError, shown
+from orchestration.master import project_rules
+from orchestration.master.limits import DEFAULT_LIMITS, Limits
 from orchestration.master.system import SystemStructure
+
+#: The largest FMU archive content extracted (the sum of its uncompressed files), bytes.
+MAX_FMU_UNZIPPED = 2 << 30
+#: The largest ``modelDescription.xml`` read, bytes.
+MAX_MODEL_DESCRIPTION = 64 << 20
+#: fmi2Integer is a C int: the values an Integer parameter can take.
+FMI2_INTEGER_RANGE = (-(2 ** 31), 2 ** 31 - 1)
+#: The first bytes of a shared library, per fmpy platform (ELF, PE, Mach-O 64-bit).
+_LIBRARY_MAGIC = {"linux64": (b"\x7fELF\x02",), "linux32": (b"\x7fELF\x01",),
+                  "win64": (b"MZ",), "win32": (b"MZ",),
+                  "darwin64": (b"\xcf\xfa\xed\xfe", b"\xca\xfe\xba\xbe")}
 
 
 @dataclass
@@ -65,11 +90,96 @@ def model_description(path: Path) -> object:
     return _CACHE[key]
 
 
-def read_fmu(path: Path, problems: list[str], label: str) -> FmuInfo | None:
-    """Read an FMU's model description; append a problem and return None if unusable."""
+def archive_problem(path: Path) -> str | None:
+    """Why the file ``path`` is not an FMU archive fmpy may open and extract, or None.
+
+    A zip archive, its files no larger than :data:`MAX_FMU_UNZIPPED` together (a zip
+    bomb would fill the disk on extraction), none outside the archive's folder, with a
+    ``modelDescription.xml`` of at most :data:`MAX_MODEL_DESCRIPTION` bytes.
+    """
+    try:
+        with zipfile.ZipFile(path) as archive:
+            members = archive.infolist()
+    except (zipfile.BadZipFile, OSError, ValueError, EOFError) as exc:
+        return f"not a zip archive ({exc})"
+    total = sum(m.file_size for m in members)
+    if total > MAX_FMU_UNZIPPED:
+        return (f"its files are {total / (1 << 30):.3g} GiB uncompressed, more than the "
+                f"limit of {MAX_FMU_UNZIPPED >> 30} GiB")
+    outside = [m.filename for m in members
+               if m.filename.startswith(("/", "\\")) or ".." in Path(m.filename).parts]
+    if outside:
+        return f"holds a file outside its folder: {shown(outside[0])}"
+    xml = [m for m in members if m.filename == "modelDescription.xml"]
+    if not xml:
+        return "has no modelDescription.xml"
+    if xml[0].file_size > MAX_MODEL_DESCRIPTION:
+        return (f"its modelDescription.xml is larger than the limit of "
+                f"{MAX_MODEL_DESCRIPTION >> 20} MiB")
+    return None
+
+
+def library_path(model_identifier: str) -> str:
+    """The archive path of an FMU's shared library for this platform (as fmpy loads it)."""
+    from fmpy import platform, sharedLibraryExtension
+
+    return f"binaries/{platform}/{model_identifier}{sharedLibraryExtension}"
+
+
+def binary_problem(info: FmuInfo) -> str | None:
+    """Why ``info``'s FMU has no usable shared library for this platform, or None: the
+    file fmpy would load must exist and start as a shared library of this platform does.
+    """
+    from fmpy import platform
+
+    wanted = library_path(info.model_identifier)
+    try:
+        with zipfile.ZipFile(info.path) as archive:
+            names = archive.namelist()
+            if wanted not in names:
+                found = sorted(n for n in names if n.startswith("binaries/") and
+                               not n.endswith("/"))
+                return (f"has no {wanted} (the model identifier is "
+                        f"{shown(info.model_identifier)}; binaries in the FMU: "
+                        f"{', '.join(found[:4]) or 'none'})")
+            with archive.open(wanted) as handle:
+                head = handle.read(8)
+    except (zipfile.BadZipFile, OSError, ValueError, EOFError) as exc:
+        return f"cannot read {wanted} ({exc})"
+    magic = _LIBRARY_MAGIC.get(platform, ())
+    if magic and not head.startswith(magic):
+        return f"{wanted} is not a shared library for {platform}"
+    return None
+
+
+_CHECKED: dict[tuple[str, str, int, int], str | None] = {}
+
+
+def _cached(check: Any, subject: Any) -> str | None:
+    """``check(subject)`` for an FMU file (``subject`` or its ``path``), once per file
+    version (path, mtime, size), as :func:`model_description` reads it once."""
+    path = Path(getattr(subject, "path", subject))
+    stat = path.stat()
+    key = (check.__name__, str(path.resolve()), stat.st_mtime_ns, stat.st_size)
+    if key not in _CHECKED:
+        _CHECKED[key] = check(subject)
+    return _CHECKED[key]
+
+
+def read_fmu(path: Path, problems: list[str], label: str,
+             binaries: bool = False) -> FmuInfo | None:
+    """Read an FMU's model description; append a problem and return None if unusable.
+
+    ``binaries``: also require a shared library for this platform
+    (:func:`binary_problem`; not needed to read the model description).
+    """
     path = Path(path)
     if not path.is_file():
         problems.append(f"{label}: FMU file {path} not found (run `ehss build`?)")
+        return None
+    broken = _cached(archive_problem, path)
+    if broken is not None:
+        problems.append(f"{label}: {path} is not a usable FMU: {broken}")
         return None
     try:
         md = model_description(path)
@@ -82,25 +192,97 @@ def read_fmu(path: Path, problems: list[str], label: str) -> FmuInfo | None:
     if md.coSimulation is None:
         problems.append(f"{label}: {path} does not support Co-Simulation")
         return None
-    return FmuInfo(path, md, {v.name: v for v in md.modelVariables})
+    info = FmuInfo(path, md, {v.name: v for v in md.modelVariables})
+    if binaries:
+        broken = _cached(binary_problem, info)
+        if broken is not None:
+            problems.append(f"{label}: {path} cannot be loaded here: it {broken}"
+                            if broken.startswith("has") else
+                            f"{label}: {path} cannot be loaded here: {broken}")
+            return None
+    return info
+
+
+def _declared(var: Any, attribute: str) -> float | None:
+    """The variable's (else its declared type's) ``min`` or ``max`` as a float, or None."""
+    value = getattr(var, attribute, None)
+    if value is None and getattr(var, "declaredType", None) is not None:
+        value = getattr(var.declaredType, attribute, None)
+    try:
+        return None if value is None else float(value)
+    except (TypeError, ValueError):
+        return None
+
+
+def value_problem(var: Any, value: Any) -> str | None:
+    """Why the FMU variable ``var`` cannot take ``value`` as a start value, or None.
+
+    Real: a finite number; Integer and Enumeration: an integer in the fmi2Integer range
+    (an Enumeration one of its items); Boolean: true or false; and within the declared
+    ``min`` and ``max`` (of the variable or its declared type).
+    """
+    kind = var.type
+    if kind == "Boolean":
+        ok = isinstance(value, bool) or (isinstance(value, int) and value in (0, 1))
+        return None if ok else f"expected true or false, got {shown(value)}"
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return f"expected a number, got {shown(value)}"
+    if kind == "Real":
+        try:
+            number = float(value)
+        except OverflowError:
+            return "expected a number, got an integer too large for one"
+        if not math.isfinite(number):
+            return f"expected a finite number, got {number!r}"
+    elif kind in ("Integer", "Enumeration"):
+        if isinstance(value, float) and not value.is_integer():
+            return f"expected an integer, got {shown(value)}"
+        number = int(value)
+        lo, hi = FMI2_INTEGER_RANGE
+        if not lo <= number <= hi:
+            return f"expected an integer in [{lo}, {hi}] (fmi2Integer), got {shown(number)}"
+        items = getattr(getattr(var, "declaredType", None), "items", None) or []
+        if kind == "Enumeration" and items:
+            values = sorted({int(item.value) for item in items})
+            if number not in values:
+                return f"expected one of {', '.join(map(str, values))}, got {number}"
+    else:
+        return f"type {kind} is not supported"
+    lo, hi = _declared(var, "min"), _declared(var, "max")
+    if lo is not None and number < lo:
+        return f"expected >= {lo!r} (the FMU's declared min), got {number!r}"
+    if hi is not None and number > hi:
+        return f"expected <= {hi!r} (the FMU's declared max), got {number!r}"
+    return None
 
 
 SETTABLE_CAUSALITIES = ("parameter", "input")
 
 
+def _as_declared(var: Any, value: Any) -> Any:
+    """``value`` as the master sets it on ``var`` (Real: float, Integer: int)."""
+    if var.type == "Real":
+        return float(value)
+    if var.type in ("Integer", "Enumeration"):
+        return int(value)
+    return value
+
+
 def check_system(system: SystemStructure,
                  action_targets: dict[str, list[str]] | None = None,
-                 context: str = "system") -> dict[str, FmuInfo]:
+                 context: str = "system", grid: tuple[int, float] | None = None,
+                 limits: Limits = DEFAULT_LIMITS) -> dict[str, FmuInfo]:
     """Check ``system`` (and action targets: component -> canonical input names).
 
-    Returns the :class:`FmuInfo` of every component. Raises one ``UserInputError`` listing
-    every problem, each naming the component and variable, prefixed by ``context`` (for
-    example the scenario file).
+    ``grid`` = (n_steps, step in s) of a run also checks what the project's FMUs refuse
+    of that step, and the work limits of ``limits``. Returns the :class:`FmuInfo` of every
+    component. Raises one ``UserInputError`` listing every problem, each naming the
+    component and variable, prefixed by ``context`` (for example the scenario file).
     """
     problems: list[str] = []
     infos: dict[str, FmuInfo] = {}
     for name, comp in system.components.items():
-        info = read_fmu(comp.fmu_path, problems, f"{name}")
+        info = read_fmu(comp.fmu_path, problems, f"{name}", binaries=True)
         if info is not None:
             infos[name] = info
 
@@ -149,7 +331,9 @@ def check_system(system: SystemStructure,
                 problems.append(f"input {comp_name}.{canonical}: driven by the scenario and "
                                 f"by {inputs_fed[(comp_name, canonical)]}")
 
+    inner = 0
     for comp_name, comp in system.components.items():
+        before = len(problems)
         for canonical, value in comp.parameters.items():
             var = lookup(comp_name, canonical, f"parameter {comp_name}.{canonical}")
             if var is None:
@@ -158,14 +342,36 @@ def check_system(system: SystemStructure,
                 problems.append(f"parameter {comp_name}.{canonical}: has causality "
                                 f"{var.causality} and variability {var.variability}, "
                                 f"expected a settable parameter")
-            if var.type == "Integer" and (isinstance(value, bool)
-                                          or float(value) != int(value)):
-                problems.append(f"parameter {comp_name}.{canonical}: expected an integer, "
-                                f"got {value!r}")
-            if var.type not in ("Real", "Integer", "Boolean", "Enumeration"):
-                problems.append(f"parameter {comp_name}.{canonical}: type {var.type} is not "
-                                f"supported")
+            problem = value_problem(var, value)
+            if problem is not None:
+                problems.append(f"parameter {comp_name}.{canonical}: {problem}")
+        kind = project_rules.model_kind(infos[comp_name].model_identifier) \
+            if comp_name in infos else None
+        if kind is None or len(problems) > before:
+            continue  # the project's rules need values of the right types
+        given = {k: _as_declared(infos[comp_name].variables[comp.fmu_name(k)], v)
+                 for k, v in comp.parameters.items()}
+        refused = project_rules.value_problems(kind, comp_name, given)
+        problems.extend(refused)
+        if grid is not None and not refused:
+            inner += project_rules.inner_steps(kind, comp_name, given, grid[1], problems)
 
+    if grid is not None and not problems:
+        problem = limits.inner_steps_problem(float(grid[0]) * inner)
+        if problem is not None:
+            problems.append(problem)
     if problems:
-        raise UserInputError(f"{context}: " + "; ".join(problems))
+        raise UserInputError.collected(str(context), problems)
     return infos
+
+
+def output_names(system: SystemStructure, infos: dict[str, FmuInfo]) -> dict[str, list[str]]:
+    """Per component (stepping order), the canonical names of its FMU's Real outputs (what
+    a run can record), from the ``infos`` :func:`check_system` returns."""
+    out: dict[str, list[str]] = {}
+    for name in system.stepping_order():
+        reverse = {v: k for k, v in system.components[name].name_map.items()}
+        out[name] = [reverse.get(v.name, v.name)
+                     for v in infos[name].model_description.modelVariables
+                     if v.causality == "output" and v.type == "Real"]
+    return out
