@@ -23,6 +23,7 @@ identical between a fresh runner and a reused one (tested).
 
 from __future__ import annotations
 
+import difflib
 import functools
 import platform
 import time
@@ -33,14 +34,17 @@ from typing import Any
 
 import pandas as pd
 
-from orchestration.errors import UserInputError
+from orchestration.errors import UserInputError, shown
 from orchestration.files import jsonable
+from orchestration.master.actions import SampledInputs
 from orchestration.master.algorithm import ALGORITHMS, GAUSS_SEIDEL, exact_steps, time_grid
 from orchestration.master.execution import FAILED, Runner, SimulationResult
+from orchestration.master.limits import DEFAULT_LIMITS, Limits
+from orchestration.master.model_description import check_system, output_names
 from orchestration.master.observers import Observer
 from orchestration.master.system import CONTROLLER, SystemStructure
 from orchestration.results.acceptance import check_acceptance
-from orchestration.results.metrics import compute_metrics
+from orchestration.results.metrics import compute_metrics, metric_names
 from orchestration.scenario import Scenario, build_system, load_scenario, scenario_inputs
 
 #: ``RunResult.status`` values.
@@ -141,7 +145,7 @@ def simulate(scenario_or_system: str | Path | Mapping[str, Any] | Scenario | Sys
              transient_time: float = 1.0, stop_time: float | None = None,
              step: float | None = None, start_time: float | None = None,
              algorithm: str | None = None, name: str = "system",
-             source: str | None = None) -> RunResult:
+             source: str | None = None, limits: Limits = DEFAULT_LIMITS) -> RunResult:
     """Run a scenario or a system once and return its :class:`RunResult`.
 
     Args:
@@ -167,9 +171,12 @@ def simulate(scenario_or_system: str | Path | Mapping[str, Any] | Scenario | Sys
             ``overrides``).
         name: the name of a system run (in its results); ``source``: where it comes from
             (a file, for messages; default ``name``).
+        limits: the work the run may ask for (steps, record memory, inner steps of the
+            project's FMUs), see :class:`~orchestration.master.limits.Limits`.
 
-    Raises ``UserInputError`` for bad input (scenario, system or FMUs); a numerical
-    failure is a result with status ``"failed"``, not an exception.
+    Raises ``UserInputError`` for bad input (scenario, system or FMUs, acceptance rules
+    that name no recorded signal or no metric, a run above ``limits``), before anything
+    runs; a numerical failure is a result with status ``"failed"``, not an exception.
     """
     own = runner is None
     runner = runner if runner is not None else ScenarioRunner()
@@ -179,18 +186,20 @@ def simulate(scenario_or_system: str | Path | Mapping[str, Any] | Scenario | Sys
                 raise ValueError("overrides are scenario keys; a system takes start_values")
             return _simulate_system(scenario_or_system, start_values, runner, record,
                                     observers, realtime, transient_time, stop_time, step,
-                                    start_time, algorithm, name, source or name)
+                                    start_time, algorithm, name, source or name, limits)
         if any(v is not None for v in (stop_time, step, start_time, algorithm)):
             raise ValueError("a scenario has its own time grid and algorithm: set them "
                              "with overrides")
         scenario = scenario_or_system
         if not isinstance(scenario, Scenario):
-            scenario = load_scenario(scenario, overrides)
+            scenario = load_scenario(scenario, overrides, limits=limits)
         elif overrides:
             raise ValueError("overrides apply to a scenario file or dict, not to a loaded "
                              "Scenario")
+        else:
+            limits.check_steps(scenario.n_steps, scenario.source)
         return _simulate_scenario(scenario, start_values, runner, record, observers,
-                                  realtime, transient_time)
+                                  realtime, transient_time, limits)
     finally:
         if own:
             runner.close()
@@ -199,15 +208,20 @@ def simulate(scenario_or_system: str | Path | Mapping[str, Any] | Scenario | Sys
 def _simulate_scenario(scenario: Scenario, start_values: Mapping | None,
                        runner: ScenarioRunner, record: Sequence[str] | None,
                        observers: Sequence[Observer], realtime: float | None,
-                       transient_time: float) -> RunResult:
+                       transient_time: float, limits: Limits = DEFAULT_LIMITS) -> RunResult:
     system = build_system(scenario)
     _set_start_values(system, start_values)
     times = time_grid(scenario.n_steps, scenario.step_num, scenario.step_den)
     inputs = scenario_inputs(scenario, times)
+    # every check of the FMUs and the rules before any FMU is loaded
+    infos = check_system(system, _targets(inputs), scenario.source,
+                         grid=(scenario.n_steps, scenario.step), limits=limits)
+    record = _acceptance_record(scenario, output_names(system, infos), inputs,
+                                scenario.record if record is None else record)
     master = runner.runner_for(system, scenario.source)
     started = time.time()
     sim = master.simulate(system, inputs, times, scenario.step, scenario.algorithm,
-                          scenario.record if record is None else record, observers, realtime)
+                          record, observers, realtime, limits)
     u_max = system.components[CONTROLLER].parameters.get(
         "u_max", _start_value(master, CONTROLLER, "u_max"))
     metrics = compute_metrics(sim.frame, scenario.step, transient_time, u_max)
@@ -235,7 +249,7 @@ def _simulate_system(system: SystemStructure, start_values: Mapping | None,
                      observers: Sequence[Observer], realtime: float | None,
                      transient_time: float, stop_time: float | None, step: float | None,
                      start_time: float | None, algorithm: str | None,
-                     name: str, source: str) -> RunResult:
+                     name: str, source: str, limits: Limits = DEFAULT_LIMITS) -> RunResult:
     start = 0.0 if start_time is None else start_time
     algorithm = GAUSS_SEIDEL if algorithm is None else algorithm
     if algorithm not in ALGORITHMS:
@@ -250,10 +264,13 @@ def _simulate_system(system: SystemStructure, start_values: Mapping | None,
                              f"steps")
     _set_start_values(system, start_values)
     n_steps, num, den = steps
+    limits.check_steps(n_steps, source)
+    check_system(system, context=source, grid=(n_steps, step), limits=limits)
     times = time_grid(n_steps, num, den, start)
     master = runner.runner_for(system, source)
     started = time.time()
-    sim = master.simulate(system, [], times, step, algorithm, record, observers, realtime)
+    sim = master.simulate(system, [], times, step, algorithm, record, observers, realtime,
+                          limits)
     metrics = compute_metrics(sim.frame, step, transient_time)
     status = FAILED if sim.status == FAILED else PASSED
     metrics["status"] = status
@@ -261,6 +278,53 @@ def _simulate_system(system: SystemStructure, start_values: Mapping | None,
                                               realtime, status)}
     return RunResult(None, sim.frame, metrics, status, sim.message, run_info, name=name,
                      label="system", simulation=sim)
+
+
+def _targets(inputs: Sequence[SampledInputs]) -> dict[str, list[str]]:
+    """Component -> the canonical inputs the scenario drives."""
+    targets: dict[str, list[str]] = {}
+    for sampled in inputs:
+        targets.setdefault(sampled.component, []).extend(sampled.variables)
+    return targets
+
+
+def _acceptance_record(scenario: Scenario, outputs: Mapping[str, Sequence[str]],
+                       inputs: Sequence[SampledInputs],
+                       record: Sequence[str] | None) -> list[str] | None:
+    """The variables to record: ``record`` (None: every output) plus the signals the
+    acceptance rules judge, so that a rule is never failed for want of a column.
+
+    Raises one ``UserInputError`` naming the rules' keys if a rule names a signal that is
+    neither a driven input nor an output (``outputs``: per component, its canonical Real
+    outputs) or a metric the run does not compute, before anything runs.
+    """
+    if not scenario.acceptance:
+        return None if record is None else list(record)
+    signals = {"time"} | {f"{s.component}.{v}" for s in inputs for v in s.variables}
+    every_output = {f"{c}.{v}" for c, names in outputs.items() for v in names}
+    signals |= every_output
+    judged = [rule["signal"] for rule in scenario.acceptance if "signal" in rule]
+    if record is not None:
+        record = list(record) + [s for s in judged if s in every_output and s not in record]
+        recorded = signals - every_output | set(record) & every_output
+    else:
+        recorded = signals
+    metrics = metric_names(recorded)
+    everything = scenario.resolved.get("acceptance", [])
+    problems = []
+    for n, rule in enumerate(scenario.acceptance):
+        i = next((j for j, r in enumerate(everything) if r is rule), n)
+        for key, known, what in (("signal", signals, "recorded signal"),
+                                 ("metric", metrics, "metric")):
+            if key not in rule or rule[key] in known:
+                continue
+            near = difflib.get_close_matches(str(rule[key]), sorted(known), n=1)
+            hint = f" (did you mean {near[0]!r}?)" if near else ""
+            problems.append(f"key 'acceptance[{i}].{key}': no {what} {shown(rule[key])}"
+                            f"{hint}")
+    if problems:
+        raise UserInputError.collected(scenario.source, problems)
+    return record
 
 
 def _set_start_values(system: SystemStructure, start_values: Mapping | None) -> None:

@@ -90,8 +90,13 @@ def test_set_override_changes_the_run(tiny_dir, tmp_path, capsys):
     path = scenario_file(tiny_dir)
     main(["run", str(path), "-o", str(tmp_path / "a"), "--json", "--no-plots"])
     base = json.loads(capsys.readouterr().out)
+    # the acceptance window (t >= 0.45 s) lies outside a 0.25 s run: refused, named
+    assert main(["run", str(path), "-o", str(tmp_path / "b"), "--json", "--no-plots",
+                 "--set", "stop_time=0.25"]) == 2
+    assert "key 'acceptance[0].after'" in capsys.readouterr().err
     main(["run", str(path), "-o", str(tmp_path / "b"), "--json", "--no-plots",
-          "--set", "controller.asmc.parameters.Kp=5.0", "--set", "stop_time=0.25"])
+          "--set", "controller.asmc.parameters.Kp=5.0", "--set", "stop_time=0.25",
+          "--set", "acceptance=[]"])
     changed = json.loads(capsys.readouterr().out)
     assert changed["rows"] == 251 and changed["max_abs_e"] != base["max_abs_e"]
 
@@ -107,6 +112,27 @@ def test_compare_writes_a_table_and_overlays(tiny_dir, tmp_path, capsys):
     assert table.loc["asmc", "max_abs_e"] != table.loc["pid", "max_abs_e"]
     assert (out / "asmc" / "results.csv").is_file() and (out / "compare_error.png").is_file()
     assert "max_abs_e" in capsys.readouterr().out
+
+
+def test_compare_exits_1_and_names_every_law_that_failed_a_rule(tiny_dir, tmp_path,
+                                                                 capsys):
+    path = scenario_file(tiny_dir, bound=1e-12, name="strict.toml")
+    code = main(["compare", str(path), "--controllers", "asmc,pid", "-o",
+                 str(tmp_path / "cmp"), "--quiet", "--no-plots"])
+    err = capsys.readouterr().err
+    assert code == 1
+    assert "asmc: REJECTED: failed settled" in err and "pid: REJECTED: failed settled" in err
+
+
+def test_a_rule_on_an_unrecorded_signal_records_it(tiny_dir, tmp_path, capsys):
+    """[record] variables leaves the rule's signal out: it is recorded anyway, and judged."""
+    path = scenario_file(tiny_dir, name="rec.toml")
+    path.write_text(path.read_text() + '[record]\nvariables = ["plant.v"]\n')
+    assert main(["run", str(path), "-o", str(tmp_path / "r"), "--json", "--no-plots"]) == 0
+    metrics = json.loads(capsys.readouterr().out)
+    assert metrics["acceptance"][0]["passed"] and metrics["acceptance"][0]["value"]
+    columns = pd.read_csv(tmp_path / "r" / "results.csv").columns
+    assert {"plant.v", "controller.e"} <= set(columns) and "plant.x" not in columns
 
 
 @pytest.mark.parametrize("argv, expected", [

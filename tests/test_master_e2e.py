@@ -29,8 +29,9 @@ def run(runner: ScenarioRunner, scenario: Path, overrides: dict):
     return simulate(scenario, overrides=overrides, runner=runner)
 
 
-def fmus(plant: Path, ctrl: Path) -> dict[str, str]:
-    return {"fmus.plant": str(plant), "fmus.controller": str(ctrl)}
+def fmus(plant: Path, ctrl: Path) -> dict:
+    """The FMUs under test; no acceptance rules (their windows outlast these short runs)."""
+    return {"fmus.plant": str(plant), "fmus.controller": str(ctrl), "acceptance": []}
 
 
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
@@ -53,9 +54,11 @@ def test_shipped_scenario_is_stable_with_every_law(path, runner, plant_fmu_path,
 
 
 def test_paper_asmc_meets_its_acceptance(runner, plant_fmu_path, controller_fmu_path):
-    result = run(runner, SCENARIO_DIR / "paper_no_load.toml",
-                        {**fmus(plant_fmu_path, controller_fmu_path), "stop_time": 4.0})
+    over = {**fmus(plant_fmu_path, controller_fmu_path), "stop_time": 4.0}
+    del over["acceptance"]
+    result = run(runner, SCENARIO_DIR / "paper_no_load.toml", over)
     assert result.status == PASSED, result.metrics["acceptance"]
+    assert len(result.metrics["acceptance"]) == 4
     assert result.metrics["max_abs_e_after_transient"] < 1.5e-3
     assert {"final_phi2_hat", "final_phi4_hat"} <= set(result.metrics)
     assert result.run_info["fmus"]["plant"]["model_identifier"] == "EhssPlant"
@@ -73,7 +76,8 @@ def test_jacobi_delays_the_command_by_one_step(runner, plant_fmu_path, controlle
 def test_compare_on_the_real_fmus(tmp_path, plant_fmu_path, controller_fmu_path, capsys):
     out = tmp_path / "cmp"
     argv = ["compare", str(SCENARIO_DIR / "paper_spring.toml"), "-o", str(out), "--quiet",
-            "--set", "stop_time=0.5", "--set", f'fmus.plant="{plant_fmu_path}"',
+            "--set", "stop_time=0.5", "--set", "acceptance=[]",
+            "--set", f'fmus.plant="{plant_fmu_path}"',
             "--set", f'fmus.controller="{controller_fmu_path}"']
     assert main(argv) == 0
     for law in ("asmc", "smc", "pid"):

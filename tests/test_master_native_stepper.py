@@ -24,7 +24,7 @@ from orchestration.scenario import build_system, load_scenario, scenario_inputs
 def _paper(plant: Path, controller: Path, algorithm: str, stop: float = 0.6):
     sc = load_scenario(SCENARIOS_DIR / "paper_no_load.toml", {
         "stop_time": stop, "algorithm": algorithm, "fmus.plant": str(plant),
-        "fmus.controller": str(controller)})
+        "fmus.controller": str(controller), "acceptance": []})
     times = time_grid(sc.n_steps, sc.step_num, sc.step_den)
     return sc, times, scenario_inputs(sc, times)
 

@@ -57,3 +57,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141
+    except OSError as exc:  # a full disk, a file that vanished: one line, not a traceback
+        from orchestration.errors import one_line
+
+        print(one_line(f"ehss {args.command}: error: {exc}"), file=sys.stderr)
+        return 1

@@ -11,6 +11,7 @@ u, V, is a zero-order hold over each step, so its integrals are exact sums over 
 from __future__ import annotations
 
 import math
+from collections.abc import Collection
 from typing import Any
 
 import numpy as np
@@ -48,6 +49,17 @@ def control_effort(u: np.ndarray, step: float) -> float:
 def total_variation(u: np.ndarray) -> float:
     """sum |u_k+1 - u_k| over the run (V): the chattering measure."""
     return float(np.sum(np.abs(np.diff(u)))) if u.size > 1 else 0.0
+
+
+def metric_names(columns: Collection[str]) -> set[str]:
+    """The metrics :func:`compute_metrics` gives for a frame of ``columns`` with at least
+    one row (those an acceptance rule may name)."""
+    names = {"rows", "t_end", "transient_time"}
+    if ERROR in columns or ("plant.x" in columns and "controller.x_ref" in columns):
+        names |= {"max_abs_e", "mean_abs_e", "rms_e", "max_abs_e_after_transient"}
+    if COMMAND in columns:
+        names |= {"control_effort", "chattering", "u_max", "time_in_saturation"}
+    return names | {f"final_{name}" for name in ESTIMATES if f"controller.{name}" in columns}
 
 
 def compute_metrics(frame: pd.DataFrame, step: float, transient_time: float = 1.0,

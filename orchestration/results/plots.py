@@ -24,9 +24,16 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
+def plain_text(text: str) -> str:
+    """``text`` as matplotlib draws it literally: ``$`` would start mathtext (a scenario
+    named ``a$b`` would break the plot), so it is escaped."""
+    return text.replace("$", r"\$")
+
+
 def save_run_plots(frame: pd.DataFrame, out: Path, title: str = "") -> list[Path]:
     """tracking.png, error.png, command.png, pressures.png, estimates.png (those with data)."""
     plt = _pyplot()
+    title = plain_text(title)
     t = frame["time"]
     paths = []
     if "controller.x_ref" in frame and "plant.x" in frame:
@@ -75,6 +82,7 @@ def save_comparison_plots(frames: Mapping[str, pd.DataFrame], out: Path,
                           title: str = "") -> list[Path]:
     """Overlay of several controllers (Figs. 5-6): compare_tracking, _error, _command."""
     plt = _pyplot()
+    title = plain_text(title)
     paths = []
     first = next(iter(frames.values()))
     panels = [("plant.x", 1e3, "position [mm]", "compare_tracking.png", "tracking (Figs. 5a, 6a)"),

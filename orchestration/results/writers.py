@@ -10,11 +10,20 @@ from orchestration.files import write_json
 
 
 def make_output_dir(path: Path) -> Path:
-    """Create ``path`` (and parents); a path that is a file is a user error."""
+    """Create ``path`` (and parents) and check that it can be written to; a path that is
+    a file, lies below one or cannot be created or written is a user error."""
+    import os
+
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise UserInputError(f"-o {path}: exists and is not a directory")
-    path.mkdir(parents=True, exist_ok=True)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except (OSError, ValueError) as exc:
+        reason = getattr(exc, "strerror", None) or str(exc)
+        raise UserInputError(f"-o {path}: cannot create the folder ({reason})") from None
+    if not os.access(path, os.W_OK | os.X_OK):
+        raise UserInputError(f"-o {path}: the folder is not writable")
     return path
 
 

@@ -14,6 +14,7 @@ actions the master runs.
 from __future__ import annotations
 
 import copy
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -30,6 +31,7 @@ from orchestration.master.actions import (
 )
 from orchestration.master.actions.registry import TableFileError
 from orchestration.master.algorithm import ALGORITHMS, GAUSS_SEIDEL, exact_steps
+from orchestration.master.limits import DEFAULT_LIMITS, MAX_TABLE_BYTES, Limits
 from orchestration.master.system import CONTROLLER, PLANT, SystemStructure, default_system
 from orchestration.resources import fmu_file
 from orchestration.scenario import schema as sch
@@ -47,8 +49,8 @@ SENSOR_PARAMETERS = ("x_res", "x_noise", "p_res", "p_noise", "seed")
 
 
 def _gains_table() -> sch.Table:
-    return sch.Table(fields={"preset": sch.String(), "parameters": sch.Map(default=dict)},
-                   default=dict)
+    return sch.Table(fields={"preset": sch.FileName(), "parameters": sch.Map(default=dict)},
+                     default=dict)
 
 
 ACCEPTANCE = sch.Table(fields={
@@ -62,7 +64,7 @@ def scenario_schema() -> sch.Table:
     """The schema of a scenario file (its trajectory and force tables from the registries
     of profiles, so a profile registered later is a valid ``type`` too)."""
     return sch.Table(fields={
-        "name": sch.String(required=True),
+        "name": sch.FileName(required=True),
         "description": sch.String(default=""),
         "stop_time": sch.Number(lo=0.0, lo_open=True, required=True),
         "step": sch.Number(lo=0.0, lo_open=True, default=0.001),
@@ -83,7 +85,7 @@ def scenario_schema() -> sch.Table:
         "sensors": sch.Table(default=dict, fields={
             "x_res": sch.Number(lo=0.0), "x_noise": sch.Number(lo=0.0),
             "p_res": sch.Number(lo=0.0), "p_noise": sch.Number(lo=0.0),
-            "seed": sch.Integer(lo=0)}),
+            "seed": sch.Integer(lo=0, hi=2 ** 31 - 1)}),
         "record": sch.Table(default=dict, fields={"variables": sch.Array(item=sch.String())}),
         "fmus": sch.Table(default=dict, fields={
             "plant": sch.String(), "controller": sch.String(),
@@ -146,7 +148,7 @@ def parse_override(item: str) -> tuple[str, Any]:
 
 def load_scenario(source: str | Path | dict[str, Any],
                   overrides: dict[str, Any] | list[str] | None = None,
-                  base_dir: Path | None = None) -> Scenario:
+                  base_dir: Path | None = None, limits: Limits = DEFAULT_LIMITS) -> Scenario:
     """Load, override, validate and resolve a scenario.
 
     Args:
@@ -157,9 +159,15 @@ def load_scenario(source: str | Path | dict[str, Any],
             validation, so a bad override is reported like a bad file entry.
         base_dir: folder that relative paths (FMUs, CSV tables, presets) are relative to;
             default the file's folder, or the current folder for a dict.
+        limits: the work the scenario may ask for (here: the number of steps; the FMU
+            checks of the run apply the rest).
     """
     if isinstance(source, dict):
         label = str(source.get("name", "<scenario>"))
+        deep = sch.too_deep(source)
+        if deep is not None:
+            raise UserInputError(f"{label}: key {deep!r}: arrays or tables nested more than "
+                                 f"{sch.MAX_DEPTH} levels deep")
         raw = copy.deepcopy(source)
         base = Path(base_dir) if base_dir is not None else Path.cwd()
     else:
@@ -170,25 +178,32 @@ def load_scenario(source: str | Path | dict[str, Any],
     if isinstance(overrides, list):
         overrides = dict(parse_override(item) for item in overrides)
     for key, value in (overrides or {}).items():
-        if key in PATH_KEYS and isinstance(value, str):
+        if key in PATH_KEYS and isinstance(value, str) and "\0" not in value:
             value = str(Path(value).resolve())  # an override's path is relative to the cwd
         sch.nested_set(raw, key, value)
+    deep = sch.too_deep(raw)
+    if deep is not None:
+        raise UserInputError(f"{label}: key {deep!r}: arrays or tables nested more than "
+                             f"{sch.MAX_DEPTH} levels deep")
     problems: list[str] = []
     data = scenario_schema().check(raw, "", problems)
     if problems:
-        raise UserInputError(f"{label}: " + "; ".join(problems))
-    scenario = _resolve(data, label, base, problems)
+        raise UserInputError.collected(str(label), problems)
+    scenario = _resolve(data, label, base, problems, limits)
     if problems:
-        raise UserInputError(f"{label}: " + "; ".join(problems))
+        raise UserInputError.collected(str(label), problems)
     return scenario
 
 
-def _resolve(data: dict[str, Any], label: str, base: Path, problems: list[str]) -> Scenario:
+def _resolve(data: dict[str, Any], label: str, base: Path, problems: list[str],
+             limits: Limits = DEFAULT_LIMITS) -> Scenario:
     steps = exact_steps(0.0, data["stop_time"], data["step"])
     if steps is None:
         problems.append(f"key 'step': {data['step']!r} s does not divide stop_time = "
                         f"{data['stop_time']!r} s into a whole number of steps")
         steps = (0, 1, 1)
+    elif steps[0] > limits.max_steps:
+        problems.append(limits.steps_problem(steps[0]))
     n_steps, num, den = steps
 
     ctrl = data["controller"]
@@ -220,9 +235,7 @@ def _resolve(data: dict[str, Any], label: str, base: Path, problems: list[str]) 
 
     traj = dict(data["trajectory"])
     if traj["type"] == "table":
-        traj["file"] = str((base / traj["file"]).resolve())
-        if not Path(traj["file"]).is_file():
-            problems.append(f"key 'trajectory.file': {traj['file']} not found")
+        traj["file"] = _table_file(base, traj["file"], "trajectory.file", problems)
     if traj["type"] == "multisine":
         n = len(traj["amplitudes"])
         for k in ("frequencies", "phases"):
@@ -231,13 +244,14 @@ def _resolve(data: dict[str, Any], label: str, base: Path, problems: list[str]) 
     if traj["type"] == "ramp" and traj["end_time"] - traj["start_time"] < 2 * traj["blend_time"]:
         problems.append("key 'trajectory.end_time': expected end_time - start_time >= "
                         "2 blend_time")
+    _check_frequencies(traj, "trajectory", data["step"], problems)
     forces = []
     for i, force in enumerate(data["disturbance"]["force"]):
         force = dict(force)
         if force["type"] == "table":
-            force["file"] = str((base / force["file"]).resolve())
-            if not Path(force["file"]).is_file():
-                problems.append(f"key 'disturbance.force[{i}].file': {force['file']} not found")
+            force["file"] = _table_file(base, force["file"], f"disturbance.force[{i}].file",
+                                        problems)
+        _check_frequencies(force, f"disturbance.force[{i}]", data["step"], problems)
         forces.append(force)
 
     for i, rule in enumerate(data["acceptance"]):
@@ -245,6 +259,14 @@ def _resolve(data: dict[str, Any], label: str, base: Path, problems: list[str]) 
             problems.append(f"key 'acceptance[{i}]': expected exactly one of signal, metric")
         if not any(k in rule for k in ("max_abs", "min", "max")):
             problems.append(f"key 'acceptance[{i}]': expected a bound max_abs, min or max")
+        after, before = rule.get("after", 0.0), rule.get("before", math.inf)
+        if before < after:
+            problems.append(f"key 'acceptance[{i}].before': expected a window end >= after = "
+                            f"{after!r} s, got {before!r} s")
+        elif after > data["stop_time"] and algo in rule.get("controllers", (algo,)):
+            problems.append(f"key 'acceptance[{i}].after': the window starts at {after!r} s, "
+                            f"after the run ends (stop_time = {data['stop_time']!r} s); "
+                            f"shorten the window or drop the rules with --set acceptance=[]")
 
     fmus = data["fmus"]
 
@@ -266,6 +288,37 @@ def _resolve(data: dict[str, Any], label: str, base: Path, problems: list[str]) 
         base_dir=base, resolved=data)
 
 
+def _table_file(base: Path, name: str, key: str, problems: list[str]) -> str:
+    """The absolute path of a profile's CSV table ``name`` (relative to ``base``); a
+    missing file, or one above :data:`~orchestration.master.limits.MAX_TABLE_BYTES`, is a
+    problem."""
+    path = (base / name).resolve()
+    if not path.is_file():
+        problems.append(f"key '{key}': {path} not found")
+    elif path.stat().st_size > MAX_TABLE_BYTES:
+        problems.append(f"key '{key}': {path} is larger than the limit of "
+                        f"{MAX_TABLE_BYTES >> 20} MiB for a table")
+    return str(path)
+
+
+#: Profile keys that hold frequencies, Hz: each must stay below the grid's Nyquist
+#: frequency 1 / (2 step), or the sampled profile would alias to another signal.
+FREQUENCY_KEYS = ("frequency", "frequencies")
+
+
+def _check_frequencies(profile: dict[str, Any], key: str, step: float,
+                       problems: list[str]) -> None:
+    nyquist = 0.5 / step
+    for name in FREQUENCY_KEYS:
+        values = profile.get(name)
+        for j, f in enumerate(values if isinstance(values, list) else [values]):
+            if isinstance(f, float) and not f < nyquist:
+                where = f"{name}[{j}]" if isinstance(values, list) else name
+                problems.append(f"key '{key}.{where}': expected a frequency below the Nyquist "
+                                f"frequency {nyquist:g} Hz of the step {step!r} s, got {f!r} "
+                                f"Hz")
+
+
 def _plant_set(name: str, problems: list[str]) -> dict[str, Any]:
     from plant_fmu.parameters import PARAMETER_SETS
 
@@ -280,8 +333,8 @@ def _check_plant_values(values: dict[str, Any], problems: list[str]) -> None:
     """Check the merged plant parameters with the plant's own validation."""
     from plant_fmu.parameters import ParameterError, PlantParameters
 
-    try:
-        PlantParameters().with_changes(**values)
+    try:  # rk4_core is an FMU setting, not a model parameter (the FMU check has it)
+        PlantParameters().with_changes(**{k: v for k, v in values.items() if k != "rk4_core"})
     except ParameterError as exc:
         problems.append(f"key 'plant.parameters.{exc.name}': {exc}")
     except TypeError as exc:
@@ -300,22 +353,36 @@ def build_system(scenario: Scenario) -> SystemStructure:
 def scenario_inputs(scenario: Scenario, t: np.ndarray) -> list[SampledInputs]:
     """The default system's driven inputs: controller reference, plant F_ext if any force.
 
-    A CSV table that cannot be used is a ``UserInputError`` naming the file and the key.
+    A CSV table that cannot be used, or a profile whose samples are not finite numbers
+    (an amplitude or a frequency so large that they overflow), is a ``UserInputError``
+    naming the file and the key.
     """
-    try:
-        reference = trajectory_samples(scenario.trajectory, t)
-    except TableFileError as exc:
-        raise _table_error("trajectory", exc) from None
+    reference = _samples(scenario, "trajectory", trajectory_samples, scenario.trajectory, t)
     inputs = [SampledInputs(CONTROLLER, list(REFERENCE_INPUTS),
                             np.ascontiguousarray(reference))]
     if scenario.forces:
-        try:
-            force = force_samples(scenario.forces, t)
-        except TableFileError as exc:
-            raise _table_error("disturbance.force", exc) from None
+        force = _samples(scenario, "disturbance.force", force_samples, scenario.forces, t)
         inputs.append(SampledInputs(PLANT, ["F_ext"],
                                     np.ascontiguousarray(force.reshape(-1, 1))))
     return inputs
+
+
+def _samples(scenario: Scenario, key: str, sample: Any, spec: Any, t: np.ndarray
+             ) -> np.ndarray:
+    """``sample(spec, t)``, finite, or a ``UserInputError`` naming ``key``."""
+    try:
+        with np.errstate(all="ignore"):
+            values = sample(spec, t)
+    except TableFileError as exc:
+        raise _table_error(key, exc) from None
+    except (OverflowError, ValueError, ZeroDivisionError) as exc:
+        raise UserInputError(f"{scenario.source}: key '{key}': cannot be sampled on the "
+                             f"grid ({exc})") from None
+    if not np.all(np.isfinite(values)):
+        raise UserInputError(f"{scenario.source}: key '{key}': the profile is not finite on "
+                             f"the grid (its values or derivatives overflow; expected "
+                             f"smaller amplitudes, frequencies or rates)")
+    return values
 
 
 def _table_error(key: str, exc: TableFileError) -> UserInputError:

@@ -49,7 +49,10 @@ def preset_folders(base_dir: Path) -> tuple[Path, Path]:
 
 
 def find_preset(name: str, folders: Sequence[Path]) -> Path | None:
-    """The first ``<folder>/<name>.toml`` that exists, else None."""
+    """The first ``<folder>/<name>.toml`` that exists, else None (always None for a name
+    that is not a plain file name: ``../x`` is looked up nowhere)."""
+    if not sch.is_file_name(name):
+        return None
     for folder in folders:
         candidate = Path(folder) / f"{name}.toml"
         if candidate.is_file():
@@ -63,7 +66,7 @@ def read_preset(path: Path) -> Preset:
     problems: list[str] = []
     data = PRESET_SCHEMA.check(sch.read_toml(path), "", problems)
     if problems:
-        raise UserInputError(f"{path}: " + "; ".join(problems))
+        raise UserInputError.collected(str(path), problems)
     return Preset(path.stem, path, data["algorithm"], data["description"],
                   dict(data["parameters"]))
 
@@ -99,7 +102,12 @@ def _toml_value(v: Any) -> str:
 
 def write_preset(name: str, algorithm: str, description: str, parameters: Mapping[str, Any],
                  header: list[str], preset_dir: Path = PRESETS_DIR) -> Path:
-    """Write ``preset_dir/<name>.toml`` (``header`` lines as comments); return its path."""
+    """Write ``preset_dir/<name>.toml`` (``header`` lines as comments); return its path.
+
+    ``name`` must be a plain file name (``UserInputError`` otherwise)."""
+    if not sch.is_file_name(name):
+        raise UserInputError(f"preset name {name!r}: expected a plain file name (1 to 100 "
+                             f"printable characters, no / \\ : * ? \" < > |)")
     preset_dir.mkdir(parents=True, exist_ok=True)
     lines = [f"# {h}" for h in header]
     lines += [f"algorithm = {_toml_value(algorithm)}",

@@ -18,23 +18,70 @@ from typing import Any
 
 import tomllib
 
-from orchestration.errors import UserInputError
+from orchestration.errors import UserInputError, shown
+
+#: The largest scenario, preset or sweep file read, bytes (the shipped ones are < 4 kB).
+MAX_TOML_BYTES = 1 << 20
+#: The deepest nesting of arrays and tables in such a file (the shipped ones use 3).
+MAX_DEPTH = 16
 
 
 def read_toml(path: Path) -> dict[str, Any]:
-    """Parse a TOML file; a missing, unreadable or malformed file is a one-line
-    ``UserInputError`` naming it."""
+    """Parse a TOML file; a missing, unreadable, oversized, binary, malformed or too deeply
+    nested file is a one-line ``UserInputError`` naming it (see :data:`MAX_TOML_BYTES` and
+    :data:`MAX_DEPTH`)."""
+    path = Path(path)
     try:
+        if path.is_dir():
+            raise UserInputError(f"{path}: is a directory, expected a TOML file")
+        if path.exists() and not path.is_file():
+            raise UserInputError(f"{path}: is not a regular file, expected a TOML file")
         with open(path, "rb") as handle:
-            return tomllib.load(handle)
+            data = handle.read(MAX_TOML_BYTES + 1)
     except FileNotFoundError:
         raise UserInputError(f"{path}: file not found") from None
-    except IsADirectoryError:
-        raise UserInputError(f"{path}: is a directory, expected a TOML file") from None
     except OSError as exc:
         raise UserInputError(f"{path}: cannot read the file ({exc.strerror})") from None
+    if len(data) > MAX_TOML_BYTES:
+        raise UserInputError(f"{path}: larger than the limit of {MAX_TOML_BYTES >> 20} MiB "
+                             f"for a TOML file")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise UserInputError(f"{path}: not a UTF-8 text file (byte {exc.start} cannot be "
+                             f"decoded), expected TOML") from None
+    try:
+        doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise UserInputError(f"{path}: malformed TOML: {exc}") from None
+    except RecursionError:
+        raise UserInputError(f"{path}: arrays or tables nested more than {MAX_DEPTH} levels "
+                             f"deep") from None
+    deep = too_deep(doc)
+    if deep is not None:
+        raise UserInputError(f"{path}: key {shown(deep)}: arrays or tables nested more than "
+                             f"{MAX_DEPTH} levels deep")
+    return doc
+
+
+def too_deep(value: Any, limit: int = MAX_DEPTH) -> str | None:
+    """The dotted key of the first value nested deeper than ``limit`` arrays and tables in
+    ``value``, or None (iterative: a deep value cannot exhaust the stack here)."""
+    stack: list[tuple[Any, str, int]] = [(value, "", 0)]
+    while stack:
+        item, key, depth = stack.pop()
+        if depth > limit:
+            return key
+        if isinstance(item, dict):
+            stack.extend((v, f"{key}.{k}" if key else str(k), depth + 1)
+                         for k, v in item.items())
+        elif isinstance(item, list):
+            stack.extend((v, f"{key}[{i}]", depth + 1) for i, v in enumerate(item))
+    return None
+
+
+#: Past this many problems, unknown keys get no suggestion (a message shows a few only).
+HINTED_PROBLEMS = 20
 
 
 @dataclass
@@ -59,7 +106,7 @@ def _type_name(value: Any) -> str:
         return "a table"
     if isinstance(value, list):
         return "an array"
-    return f"{value!r}"
+    return shown(value)
 
 
 @dataclass
@@ -83,7 +130,12 @@ class Number(Node):
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             problems.append(f"key '{key}': expected {self.describe()}, got {_type_name(value)}")
             return None
-        value = float(value)
+        try:
+            value = float(value)
+        except OverflowError:
+            problems.append(f"key '{key}': expected {self.describe()}, got an integer too "
+                            f"large for a number")
+            return None
         bad = math.isnan(value) or (math.isinf(value) and not self.allow_inf)
         if self.lo is not None and (value < self.lo or (self.lo_open and value == self.lo)):
             bad = True
@@ -103,6 +155,8 @@ class Integer(Node):
     hi: int | None = None
 
     def describe(self) -> str:
+        if self.lo is not None and self.hi is not None:
+            return f"an integer in [{self.lo}, {self.hi}]"
         return "an integer" + (f" >= {self.lo}" if self.lo is not None else "") + (
             f" <= {self.hi}" if self.hi is not None else "")
 
@@ -130,10 +184,14 @@ class String(Node):
         return "a non-empty string" if self.nonempty else "a string"
 
     def check(self, value: Any, key: str, problems: list[str]) -> Any:
+        if isinstance(value, str) and "\0" in value:
+            problems.append(f"key '{key}': expected {self.describe()} without NUL "
+                            f"characters, got {shown(value)}")
+            return None
         if not isinstance(value, str) or (self.choices and value not in self.choices) or (
                 self.nonempty and not value):
             hint = ""
-            if isinstance(value, str) and self.choices:
+            if isinstance(value, str) and self.choices and len(value) <= 100:
                 near = difflib.get_close_matches(value, self.choices, n=1)
                 hint = f" (did you mean '{near[0]}'?)" if near else ""
             problems.append(f"key '{key}': expected {self.describe()}, got "
@@ -159,11 +217,11 @@ class Array(Node):
 
     def check(self, value: Any, key: str, problems: list[str]) -> Any:
         if not isinstance(value, list) or len(value) < self.min_len:
-            shown = f"{value!r}" if isinstance(value, list) else _type_name(value)
-            problems.append(f"key '{key}': expected {self.describe()}, got {shown}")
+            text = shown(value) if isinstance(value, list) else _type_name(value)
+            problems.append(f"key '{key}': expected {self.describe()}, got {text}")
             return None
         if self.unique and len({repr(v) for v in value}) != len(value):
-            problems.append(f"key '{key}': expected {self.describe()}, got {value!r}")
+            problems.append(f"key '{key}': expected {self.describe()}, got {shown(value)}")
             return None
         return [self.item.check(v, f"{key}[{i}]", problems) for i, v in enumerate(value)]
 
@@ -194,13 +252,45 @@ def Scalar(**options: Any) -> Kept:
     """A TOML scalar kept as it is: a finite number (int kept as int), a boolean or a
     string."""
     return Kept(what="a finite number, boolean or string",
-                accepts=lambda v: isinstance(v, (int, float, bool, str)) and not (
-                    isinstance(v, float) and not math.isfinite(v)), **options)
+                accepts=lambda v: isinstance(v, bool) or isinstance(v, str) or (
+                    isinstance(v, (int, float)) and _finite(v)), **options)
+
+
+#: Characters no file or folder name may hold on some platform (and the separators).
+_NOT_IN_NAMES = frozenset('/\\:*?"<>|')
+#: Names Windows reserves for devices (with any extension).
+_DEVICE_NAMES = frozenset({"CON", "PRN", "AUX", "NUL", *(f"COM{i}" for i in range(10)),
+                           *(f"LPT{i}" for i in range(10))})
+
+
+def is_file_name(value: Any) -> bool:
+    """True for a string usable as one file or folder name on every platform: 1 to 100
+    printable characters, none of ``/ \\ : * ? " < > |``, not ``.`` or ``..``, no space
+    or dot at either end, no device name of Windows (``NUL``, ``COM1`` ...)."""
+    return (isinstance(value, str) and 0 < len(value) <= 100
+            and value not in (".", "..") and value == value.strip(" .")
+            and all(ch.isprintable() and ch not in _NOT_IN_NAMES for ch in value)
+            and value.split(".")[0].upper() not in _DEVICE_NAMES)
+
+
+def FileName(**options: Any) -> Kept:
+    """A name that becomes a file or folder name (:func:`is_file_name`)."""
+    return Kept(what="a name usable as a file name (1 to 100 printable characters, none "
+                     "of / \\ : * ? \" < > |, not . or .. or a device name)",
+                accepts=is_file_name, **options)
 
 
 def Free(**options: Any) -> Kept:
     """A table whose content its user checks (free keys, nested tables), copied as is."""
     return Kept(what="a table", accepts=lambda v: isinstance(v, dict), **options)
+
+
+def _finite(value: int | float) -> bool:
+    """A finite float, or an int that converts to one."""
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
 
 
 def _is_table(value: Any, key: str, problems: list[str]) -> bool:
@@ -230,7 +320,7 @@ class Map(Node):
         for k, v in value.items():
             if self.value is not None:
                 out[k] = self.value.check(v, f"{key}.{k}", problems)
-            elif isinstance(v, bool) or (isinstance(v, (int, float)) and math.isfinite(v)):
+            elif isinstance(v, bool) or (isinstance(v, (int, float)) and _finite(v)):
                 out[k] = v
             else:
                 problems.append(f"key '{key}.{k}': expected a finite number or boolean, got "
@@ -254,10 +344,13 @@ class Table(Node):
         out: dict[str, Any] = {}
         for k, v in value.items():
             if k not in self.fields:
+                if len(problems) >= HINTED_PROBLEMS:  # no message shows them all anyway
+                    problems.append(f"unknown key {shown(prefix + str(k))}")
+                    continue
                 near = difflib.get_close_matches(k, list(self.fields), n=1, cutoff=0.5)
                 hint = f" (did you mean '{prefix}{near[0]}'?)" if near else (
                     f" (expected one of {', '.join(self.fields)})")
-                problems.append(f"unknown key '{prefix}{k}'{hint}")
+                problems.append(f"unknown key {shown(prefix + str(k))}{hint}")
                 continue
             out[k] = self.fields[k].check(v, f"{prefix}{k}", problems)
         for k, node in self.fields.items():

@@ -22,6 +22,7 @@ from orchestration.apps.ssp.model import ALGORITHMS, SystemDescription
 from orchestration.apps.ssp.reader import read_ssp
 from orchestration.errors import UserInputError
 from orchestration.master.algorithm import exact_steps
+from orchestration.master.limits import DEFAULT_LIMITS, Limits
 from orchestration.master.system import Component, SystemStructure
 
 DEFAULT_STEP = 1e-3
@@ -78,9 +79,10 @@ def check_grid(desc: SystemDescription, ssp: Path) -> None:
 
 
 def run_package(ssp: Path, overrides: dict[str, Any] | None = None,
-                record: list[str] | None = None) -> RunResult:
-    """Read, check and run the package ``ssp`` through :func:`orchestration.api.simulate`;
-    bad input raises ``UserInputError``."""
+                record: list[str] | None = None,
+                limits: Limits = DEFAULT_LIMITS) -> RunResult:
+    """Read, check and run the package ``ssp`` through :func:`orchestration.api.simulate`
+    (within ``limits``); bad input raises ``UserInputError``."""
     ssp = Path(ssp)
     tmp = tempfile.mkdtemp(prefix="ehss-ssp-")
     try:
@@ -89,7 +91,8 @@ def run_package(ssp: Path, overrides: dict[str, Any] | None = None,
         check_grid(desc, ssp)
         result = simulate(system_structure(desc), record=record, stop_time=desc.stop_time,
                           step=desc.step_size, start_time=desc.start_time,
-                          algorithm=desc.algorithm, name=desc.name, source=str(ssp))
+                          algorithm=desc.algorithm, name=desc.name, source=str(ssp),
+                          limits=limits)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return dataclasses.replace(result, label="ssp package",

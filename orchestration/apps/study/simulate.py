@@ -125,7 +125,9 @@ class StudySession:
         path = scenario_path(source) if source in EXPERIMENT_SCENARIOS else Path(source)
         key = (str(path), param_set, controller, horizon)
         if key not in self._scenarios:
-            overrides: dict[str, Any] = {"controller.algorithm": controller}
+            # the study judges its own claims (claims.py), not the file's acceptance rules
+            overrides: dict[str, Any] = {"controller.algorithm": controller,
+                                         "acceptance": []}
             if param_set is not None:
                 overrides["plant.parameter_set"] = param_set
             raw = read_toml(path)

@@ -20,12 +20,9 @@ tables): true for the local cluster, and for a remote one on a shared file syste
 from __future__ import annotations
 
 import hashlib
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
-
-import tomllib
 
 from orchestration.apps.sweep.sampling import RunSpec
 from orchestration.apps.sweep.spec import SweepSpec
@@ -68,17 +65,12 @@ class MasterBackend:
         """
         from orchestration.apps.sweep.sampling import generate_runs
         from orchestration.master.model_description import check_system, sha256_of
-        from orchestration.scenario import build_system, load_scenario
+        from orchestration.scenario import build_system, load_scenario, read_toml
 
-        with spec.scenario.open("rb") as fh:
-            try:
-                data = tomllib.load(fh)
-            except tomllib.TOMLDecodeError as exc:
-                raise UserInputError(f"{spec.scenario}: malformed TOML: {exc}") from None
+        data = read_toml(spec.scenario)
         runs = runs if runs is not None else generate_runs(spec)
         backend = cls(scenario=data, scenario_file=str(spec.scenario), fixed=dict(spec.fixed),
                       key="")
-        checked_systems: set[str] = set()
         fmu_paths: dict[str, Path] = {}
         for run in runs:
             overrides = backend.overrides(run.controller, run.parameters)
@@ -94,15 +86,12 @@ class MasterBackend:
             except UserInputError as exc:
                 raise invalid(exc) from None
             system = build_system(scenario)
-            signature = json.dumps({n: [str(c.fmu_path), sorted(c.parameters)]
-                                    for n, c in system.components.items()}, sort_keys=True)
-            if signature not in checked_systems:
-                try:
-                    check_system(system, context=str(spec.scenario))
-                except UserInputError as exc:
-                    raise invalid(exc) from None
-                checked_systems.add(signature)
-                fmu_paths.update({n: c.fmu_path for n, c in system.components.items()})
+            try:  # the model descriptions are read once; the values of every run checked
+                check_system(system, context=str(spec.scenario),
+                             grid=(scenario.n_steps, scenario.step))
+            except UserInputError as exc:
+                raise invalid(exc) from None
+            fmu_paths.update({n: c.fmu_path for n, c in system.components.items()})
         digest = hashlib.sha256()
         for name in sorted(fmu_paths):
             path = fmu_paths[name].resolve()

@@ -47,6 +47,10 @@ class SweepSummary:
     markdown: str
     files: list[Path]
     sensitivity: pd.DataFrame = field(default_factory=pd.DataFrame)
+    #: per controller and acceptance rule, how many successful runs failed it
+    rule_failures: pd.DataFrame = field(default_factory=pd.DataFrame)
+    #: successful runs that failed some acceptance rule
+    rejected: int = 0
 
 
 def metric_columns(frame: pd.DataFrame, wanted: Sequence[str] = ()) -> list[str]:
@@ -242,4 +246,6 @@ def write_summary(store: SweepStore, run_ids: Sequence[str], title: str,
           f"## Failed runs\n\n{_markdown(failed.head(50))}")
     (store.root / "summary.md").write_text(md, encoding="utf-8")
     files.insert(0, store.root / "summary.md")
-    return SweepSummary(dist, fails, worst_table, rank, md, files, sensitivity)
+    rejected = int((ok["passed"] == False).sum()) if "passed" in ok.columns else 0  # noqa: E712
+    return SweepSummary(dist, fails, worst_table, rank, md, files, sensitivity, rule_failures,
+                        rejected)

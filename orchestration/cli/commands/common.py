@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
+from pathlib import Path
 from typing import Any
 
 from orchestration.errors import UserInputError
@@ -26,6 +28,43 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
                    metavar="FACTOR",
                    help="pace the run to the wall clock (FACTOR times real time, default 1)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    add_limit_options(p)
+
+
+def add_limit_options(p: argparse.ArgumentParser) -> None:
+    """``--max-steps``, ``--max-memory``, ``--max-inner-steps``: raise the work limits
+    (docs/reliability.md)."""
+    from orchestration.master.limits import DEFAULT_LIMITS as LIMITS
+
+    p.add_argument("--max-steps", type=positive_int, default=LIMITS.max_steps, metavar="N",
+                   help=f"refuse a run of more communication steps (default "
+                        f"{LIMITS.max_steps:.0e})")
+    p.add_argument("--max-memory", type=positive_float, default=LIMITS.max_record_mib,
+                   metavar="MiB", help=f"refuse a run whose record needs more memory "
+                                       f"(default {LIMITS.max_record_mib:g} MiB)")
+    p.add_argument("--max-inner-steps", type=positive_int, default=LIMITS.max_inner_steps,
+                   metavar="N", help=f"refuse a run of more plant RK4 substeps plus "
+                                     f"controller samples (default "
+                                     f"{LIMITS.max_inner_steps:.0e})")
+
+
+def limits(args: argparse.Namespace):
+    """The :class:`~orchestration.master.limits.Limits` of the command-line options."""
+    from orchestration.master.limits import Limits
+
+    return Limits(max_steps=args.max_steps, max_record_mib=args.max_memory,
+                  max_inner_steps=args.max_inner_steps)
+
+
+def positive_int(text: str) -> int:
+    """argparse type: an integer >= 1 (``1e6`` is accepted)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
+    if not (value >= 1 and value < 2 ** 63 and value == int(value)):
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
+    return int(value)
 
 
 def positive_float(text: str) -> float:
@@ -34,9 +73,20 @@ def positive_float(text: str) -> float:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}") from None
-    if not value > 0:
+    if not (value > 0 and math.isfinite(value)):
         raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}")
     return value
+
+
+def default_output(name: str, suffix: str = "") -> Path:
+    """``out/<name><suffix>``, the default ``-o`` of a run named ``name`` (a
+    ``UserInputError`` if the name cannot be one folder name below ``out``)."""
+    from orchestration.scenario.schema import is_file_name
+
+    if not is_file_name(f"{name}{suffix}"):
+        raise UserInputError(f"name {name!r} cannot be a folder name below out/: give the "
+                             f"output folder with -o DIR")
+    return Path("out") / f"{name}{suffix}"
 
 
 def check_h_max(value: float | None) -> float | None:

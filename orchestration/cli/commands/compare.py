@@ -2,23 +2,28 @@
 
 Writes ``DIR/<law>/`` (the files of ``ehss run``) for each law, ``DIR/comparison.csv``
 and ``comparison.json`` (one metrics table) and overlay plots ``DIR/compare_*.png``.
-Exit status 1 if any run failed numerically (acceptance results are in the table), 2 for
-bad input.
+Exit status 0 when every law passed, 1 when any run failed numerically or failed an
+acceptance rule (each such law is named on stderr, with the rules it failed), 2 for bad
+input.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from orchestration.cli.commands.common import (
     SUMMARY,
     add_run_options,
+    default_output,
     format_value,
+    limits,
     print_json,
     progress,
     split_controllers,
 )
+from orchestration.errors import one_line
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -37,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
     """Run every law, write per-law files, the table and overlays."""
     import pandas as pd
 
-    from orchestration.api import FAILED, ScenarioRunner, simulate
+    from orchestration.api import FAILED, PASSED, ScenarioRunner, simulate
     from orchestration.files import write_json
     from orchestration.results.plots import save_comparison_plots
     from orchestration.results.writers import make_output_dir, write_outputs
@@ -45,14 +50,16 @@ def run(args: argparse.Namespace) -> int:
 
     laws = split_controllers(args.controllers)
     scenarios = {law: load_scenario(args.scenario, [*args.overrides,
-                                                    f'controller.algorithm="{law}"'])
+                                                    f'controller.algorithm="{law}"'],
+                                    limits=limits(args))
                  for law in laws}
-    out = make_output_dir(args.output or Path("out") / f"{scenarios[laws[0]].name}_compare")
+    out = make_output_dir(args.output or default_output(scenarios[laws[0]].name, "_compare"))
     results = {}
     with ScenarioRunner() as runner:
         for law in laws:
             results[law] = simulate(scenarios[law], runner=runner, realtime=args.realtime,
-                                    observers=progress(args, scenarios[law].name))
+                                    observers=progress(args, scenarios[law].name),
+                                    limits=limits(args))
             write_outputs(results[law], out / law, plots=not args.no_plots)
     table = {law: {k: v for k, v in r.metrics.items() if k != "acceptance"}
              for law, r in results.items()}
@@ -74,4 +81,12 @@ def run(args: argparse.Namespace) -> int:
             if results[law].message:
                 print(f"  {law}: {results[law].message}")
         print(f"  results in {out}/")
-    return 1 if any(r.status == FAILED for r in results.values()) else 0
+    for law, result in results.items():
+        if result.status == FAILED:
+            print(one_line(f"ehss compare: {law}: FAILED: {result.message}"), file=sys.stderr)
+        elif result.status != PASSED:
+            failed = [str(r["name"]) for r in result.metrics.get("acceptance", [])
+                      if not r["passed"]]
+            print(one_line(f"ehss compare: {law}: REJECTED: failed {'; '.join(failed)}"),
+                  file=sys.stderr)
+    return 0 if all(r.status == PASSED for r in results.values()) else 1

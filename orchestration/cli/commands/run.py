@@ -14,7 +14,9 @@ from pathlib import Path
 from orchestration.cli.commands.common import (
     SUMMARY,
     add_run_options,
+    default_output,
     format_value,
+    limits,
     print_json,
     progress,
 )
@@ -52,11 +54,14 @@ def run(args: argparse.Namespace) -> int:
 def run_scenario_file(path: Path, args: argparse.Namespace) -> int:
     """Run a TOML scenario: load (with --set), run, write files, print the summary."""
     from orchestration.api import simulate
+    from orchestration.results.writers import make_output_dir
     from orchestration.scenario import load_scenario
 
-    scenario = load_scenario(path, list(args.overrides))
-    result = simulate(scenario, realtime=args.realtime, observers=progress(args, scenario.name))
-    return report_and_write(result, args)
+    scenario = load_scenario(path, list(args.overrides), limits=limits(args))
+    out = make_output_dir(args.output or default_output(scenario.name))
+    result = simulate(scenario, realtime=args.realtime, observers=progress(args, scenario.name),
+                      limits=limits(args))
+    return report_and_write(result, args, out)
 
 
 def run_ssp_file(path: Path, args: argparse.Namespace) -> int:
@@ -67,16 +72,20 @@ def run_ssp_file(path: Path, args: argparse.Namespace) -> int:
 
     if getattr(args, "realtime", None):
         raise UserInputError(f"{path}: --realtime is not supported for SSP packages")
+    from orchestration.results.writers import make_output_dir
+
     overrides = dict(parse_override(item) for item in getattr(args, "overrides", []))
-    return report_and_write(run_package(path, overrides), args)
+    if args.output:
+        make_output_dir(args.output)
+    result = run_package(path, overrides, limits=limits(args))
+    return report_and_write(result, args, args.output or default_output(result.name))
 
 
-def report_and_write(result, args: argparse.Namespace) -> int:
-    """Write the run's files under ``-o`` and print the summary; return the exit status."""
+def report_and_write(result, args: argparse.Namespace, out: Path) -> int:
+    """Write the run's files into ``out`` and print the summary; return the exit status."""
     from orchestration.api import PASSED
     from orchestration.results.writers import write_outputs
 
-    out = args.output or Path("out") / result.name
     write_outputs(result, out, plots=not args.no_plots)
     if args.json:
         print_json(result.metrics)

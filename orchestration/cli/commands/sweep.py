@@ -2,7 +2,8 @@
 
 Runs a Monte Carlo or grid sweep (see ``docs/sweep.md``) on Dask, storing every run as it
 completes; ``--resume`` runs only what is missing. Prints the summary tables at the end.
-Exit status: 0 when every run succeeded, 1 when some failed (recorded with their reason)
+Exit status: 0 when every run succeeded and passed the scenario's acceptance rules, 1 when
+some failed (recorded with their reason) or failed a rule (the rules are named on stderr)
 or the cluster was lost, 2 for bad input, 130 when interrupted.
 """
 
@@ -36,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
     from orchestration.apps.sweep.api import run_sweep
     from orchestration.apps.sweep.engine import ClusterLostError
     from orchestration.apps.sweep.spec import load_sweep
-    from orchestration.errors import UserInputError
+    from orchestration.errors import UserInputError, one_line
 
     if args.workers is not None and args.workers < 1:
         raise UserInputError(f"--workers: expected an integer >= 1, got {args.workers}")
@@ -70,4 +71,10 @@ def run(args: argparse.Namespace) -> int:
           f"results in {args.output}", file=sys.stderr)
     failures = outcome.summary.failures
     any_failed = not failures.empty and int(failures["runs"].sum()) > int(failures["ok"].sum())
-    return 1 if any_failed else 0
+    rules = outcome.summary.rule_failures
+    if outcome.summary.rejected:
+        counts = "; ".join(f"{row.rule} ({row.controller}: {row.runs_failing})"
+                           for row in rules.itertuples(index=False))
+        print(one_line(f"sweep {spec.name}: {outcome.summary.rejected} successful runs failed "
+                       f"acceptance rules: {counts}"), file=sys.stderr)
+    return 1 if any_failed or outcome.summary.rejected else 0

@@ -32,6 +32,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--preset-dir", type=Path, default=None,
                    help="where to write the preset (default scenarios/presets)")
+    p.add_argument("--force", action="store_true",
+                   help="overwrite a preset of the same name (default: refuse, so that a "
+                        "shipped or earlier preset is never replaced by accident)")
     p.add_argument("--fmu-dir", type=Path, default=None,
                    help="folder with EhssPlant.fmu and EhssController.fmu (default fmus/)")
     p.add_argument("--h-max", type=float, default=None,
@@ -47,6 +50,7 @@ def run(args: argparse.Namespace) -> int:
     from orchestration.apps.study.simulate import StudySession
     from orchestration.resources import PRESETS_DIR
     from orchestration.scenario import read_toml
+    from orchestration.scenario.schema import is_file_name
 
     if args.population < 5:
         raise UserInputError(f"--population: expected at least 5, got {args.population}")
@@ -55,9 +59,18 @@ def run(args: argparse.Namespace) -> int:
     if args.horizon <= 0:
         raise UserInputError(f"--horizon: expected > 0 s, got {args.horizon}")
     check_h_max(args.h_max)
-    param_set = args.param_set or read_toml(Path(args.scenario)).get("plant", {}).get(
-        "parameter_set", "paper")
+    plant = read_toml(Path(args.scenario)).get("plant", {})
+    param_set = args.param_set or (plant.get("parameter_set", "paper")
+                                   if isinstance(plant, dict) else "paper")
     name = args.name or f"tuned_{param_set}_{args.controller}"
+    if not is_file_name(name):
+        raise UserInputError(f"--name {name!r}: expected a preset name usable as a file name "
+                             f"(no / \\ : * ? \" < > |, not . or ..)")
+    preset_dir = args.preset_dir or PRESETS_DIR
+    target = preset_dir / f"{name}.toml"
+    if target.exists() and not args.force:
+        raise UserInputError(f"{target}: exists; choose another --name, or pass --force to "
+                             f"overwrite it")
     budget = args.population * (args.generations + 1)
 
     def progress(n: int, cost: float, best: float) -> None:
@@ -69,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
         result, path = tune_to_preset(
             session, args.scenario, args.controller, name=name, param_set=param_set,
             horizon=args.horizon, seed=args.seed, population=args.population,
-            generations=args.generations, preset_dir=args.preset_dir or PRESETS_DIR,
+            generations=args.generations, preset_dir=preset_dir,
             progress=progress, h_max=args.h_max)
     gains = ", ".join(f"{k}={v:.4g}" for k, v in sorted(result.gains.items()))
     print(f"{args.controller}: cost {result.cost:.4g} after {result.evaluations} runs "

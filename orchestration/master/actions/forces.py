@@ -13,7 +13,13 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from orchestration.master.actions.registry import NON_NEGATIVE, POSITIVE, Registry, read_table
+from orchestration.master.actions.registry import (
+    NON_NEGATIVE,
+    POSITIVE,
+    Registry,
+    TableFileError,
+    read_table,
+)
 
 #: The force profile types of a scenario file: samples of len(t), N.
 FORCES = Registry("force")
@@ -48,6 +54,10 @@ def table(t: np.ndarray, times: Sequence[float], forces: Sequence[float]) -> np.
 def table_file(t: np.ndarray, *, file: str, time_column: str = "t",
                force_column: str = "F") -> np.ndarray:
     """:func:`table` through the (time, force) columns of a CSV file with a header row
-    (s, N)."""
+    (s, N); :class:`TableFileError` unless its times are strictly increasing (at least one
+    row)."""
     times, forces = read_table(file, time_column, force_column)
+    if len(times) < 1 or np.any(np.diff(times) <= 0):
+        raise TableFileError(f"expected at least 1 row with strictly increasing "
+                             f"{time_column}", file)
     return table(t, times, forces)

@@ -1,0 +1,326 @@
+"""Hostile and careless scenario files: every one a one-line error (exit 2) before the run.
+
+Files that are binary, huge, deeply nested, or hold numbers no float can take; names
+that would write outside ``out/``; presets looked up outside their folder; work that
+would never end (steps, RK4 substeps, controller samples) or exhaust the memory;
+parameter values the FMUs refuse only at initialisation; acceptance rules that can never
+be judged. Nothing here instantiates an FMU: every case is refused while the files and
+the model descriptions are checked (the committed FMUs' model descriptions are read).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from orchestration.cli import main
+from orchestration.errors import MAX_MESSAGE, UserInputError, one_line
+from orchestration.master.limits import Limits
+from orchestration.scenario import load_scenario, scenario_inputs
+from orchestration.scenario.schema import MAX_DEPTH, MAX_TOML_BYTES, read_toml
+
+BASE = """
+name = "hostile"
+stop_time = 0.2
+[controller]
+algorithm = "asmc"
+[controller.asmc]
+preset = "paper_asmc"
+[plant]
+parameter_set = "paper"
+[trajectory]
+type = "sine"
+offset = 0.035
+amplitude = 0.025
+frequency = 0.25
+"""
+
+
+def write(tmp_path: Path, text: str | bytes, name: str = "s.toml") -> Path:
+    path = tmp_path / name
+    if isinstance(text, bytes):
+        path.write_bytes(text)
+    else:
+        path.write_text(text)
+    return path
+
+
+def refused(capsys, *argv: str) -> str:
+    """Run ``ehss`` in-process; assert exit 2 with one line of at most MAX_MESSAGE
+    characters (plus the ``ehss run: error: `` prefix); return it."""
+    code = main(list(argv))
+    err = capsys.readouterr().err
+    assert code == 2, err
+    lines = err.splitlines()
+    assert len(lines) == 1, err
+    assert len(lines[0]) <= MAX_MESSAGE + 30 and lines[0].isprintable(), lines[0]
+    return lines[0]
+
+
+def run_args(path: Path, tmp_path: Path, *extra: str) -> list[str]:
+    return ["run", str(path), "-o", str(tmp_path / "out"), "-q", "--no-plots", *extra]
+
+
+# -- the file itself ---------------------------------------------------------------------
+
+def test_binary_file(tmp_path, capsys):
+    path = write(tmp_path, bytes(range(256)) * 8)
+    assert "not a UTF-8 text file" in refused(capsys, *run_args(path, tmp_path))
+
+
+def test_oversized_file(tmp_path, capsys):
+    path = write(tmp_path, BASE + "# " + "x" * MAX_TOML_BYTES + "\n")
+    assert "larger than the limit of 1 MiB" in refused(capsys, *run_args(path, tmp_path))
+
+
+@pytest.mark.parametrize("nested", [
+    "x = " + "[" * 5000 + "]" * 5000,                   # RecursionError inside tomllib
+    "x = " + "[" * 40 + "]" * 40,                       # parses, nests too deep for us
+    "x = " + "{a = " * 40 + "1" + "}" * 40,
+    "[" + ".".join(["t"] * 200) + "]\nk = 1",           # dotted keys, no recursion at all
+])
+def test_deeply_nested_arrays_and_tables(tmp_path, capsys, nested):
+    path = write(tmp_path, BASE + nested + "\n")
+    assert f"nested more than {MAX_DEPTH} levels" in refused(capsys,
+                                                              *run_args(path, tmp_path))
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="needs a named pipe")
+def test_a_named_pipe_is_not_read(tmp_path, capsys):
+    path = tmp_path / "pipe.toml"
+    os.mkfifo(path)
+    assert "not a regular file" in refused(capsys, *run_args(path, tmp_path))
+
+
+def test_directory_and_missing_file(tmp_path, capsys):
+    (tmp_path / "d.toml").mkdir()
+    assert "is a directory" in refused(capsys, *run_args(tmp_path / "d.toml", tmp_path))
+    assert "file not found" in refused(capsys, *run_args(tmp_path / "no.toml", tmp_path))
+
+
+def test_many_unknown_keys_give_a_short_message_fast(tmp_path, capsys):
+    keys = "\n".join(f"unknown_key_number_{i} = {i}" for i in range(25_000))
+    path = write(tmp_path, BASE.replace('name = "hostile"', f'name = "hostile"\n{keys}'))
+    start = time.perf_counter()
+    line = refused(capsys, *run_args(path, tmp_path))
+    assert time.perf_counter() - start < 10.0
+    assert "unknown key 'unknown_key_number_0'" in line and "more problems)" in line
+
+
+def test_control_characters_in_keys_stay_on_one_line(tmp_path, capsys):
+    path = write(tmp_path, BASE + '"evil\\nkey\\u001b[2J" = 1\n')
+    line = refused(capsys, *run_args(path, tmp_path))
+    assert "\\x1b" in line and "\x1b" not in line
+
+
+def test_one_line_caps_and_escapes():
+    assert one_line("a\n\tb  c") == "a b c"
+    assert one_line("x" * 1000).endswith("...") and len(one_line("x" * 1000)) == MAX_MESSAGE
+    error = UserInputError.collected("f.toml", [f"problem {i} " + "y" * 30
+                                                for i in range(10_000)])
+    assert len(str(error)) <= MAX_MESSAGE and "more problems)" in str(error)
+
+
+# -- numbers ------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("override, key", [
+    ("stop_time=" + "9" * 400, "key 'stop_time'"),
+    ("step=" + "9" * 400, "key 'step'"),
+    ("plant.parameters.ps=" + "9" * 400, "key 'plant.parameters.ps'"),
+    ("trajectory.amplitude=-" + "9" * 400, "key 'trajectory.amplitude'"),
+    ("stop_time=nan", "key 'stop_time'"),
+    ("stop_time=inf", "key 'stop_time'"),
+    ("stop_time=-1.0", "key 'stop_time'"),
+    ("sensors.seed=4294967297", "key 'sensors.seed'"),
+    ("plant.parameters.seed=4294967297", "parameter plant.seed"),
+    ("controller.parameters.estimator=1.5", "parameter controller.estimator"),
+    ("controller.parameters.u_max=true", "parameter controller.u_max"),
+])
+def test_numbers_no_float_or_fmi2_integer_can_hold(tmp_path, capsys, override, key):
+    path = write(tmp_path, BASE)
+    assert key in refused(capsys, *run_args(path, tmp_path, "--set", override))
+
+
+# -- limits on the work -------------------------------------------------------------------
+
+def test_steps_limit_before_any_allocation(tmp_path, capsys):
+    path = write(tmp_path, BASE)
+    line = refused(capsys, *run_args(path, tmp_path, "--set", "stop_time=1e12"))
+    assert "key 'stop_time': 1e+15 steps" in line and "--max-steps" in line
+    line = refused(capsys, *run_args(path, tmp_path, "--set", "step=1e-12"))
+    assert "2e+11 steps" in line
+    line = refused(capsys, *run_args(path, tmp_path, "--max-steps", "100"))
+    assert "200 steps, more than the limit of 100" in line
+
+
+def test_inner_steps_of_the_plant_and_the_controller(tmp_path, capsys):
+    path = write(tmp_path, BASE)
+    line = refused(capsys, *run_args(path, tmp_path, "--set", "plant.parameters.h_max=1e-8"))
+    assert "parameter plant.h_max" in line and "at most 10000" in line
+    line = refused(capsys, *run_args(path, tmp_path, "--set", "controller.parameters.Ts=1e-7"))
+    assert "parameter controller.Ts" in line and "limit of 1000" in line
+    line = refused(capsys, *run_args(path, tmp_path, "--set", "controller.parameters.Ts=3e-4"))
+    assert "not a whole multiple" in line
+    line = refused(capsys, *run_args(path, tmp_path, "--set", "plant.parameters.h_max=1e-7",
+                                     "--max-inner-steps", "1e5"))
+    assert "2e+06 plant RK4 substeps and controller samples" in line
+    assert "--max-inner-steps" in line
+
+
+def test_record_memory_limit(tmp_path, capsys):
+    from orchestration.master.limits import Limits
+
+    with pytest.raises(UserInputError, match=r"needs .* MiB, more than the limit of 1 MiB"):
+        Limits(max_record_mib=1.0).check_record(100_000, 30, "s.toml")
+    Limits(max_record_mib=1.0).check_record(1000, 30, "s.toml")
+
+
+def test_frequency_at_or_above_nyquist(tmp_path, capsys):
+    path = write(tmp_path, BASE)
+    line = refused(capsys, *run_args(path, tmp_path, "--set", "trajectory.frequency=500.0"))
+    assert "key 'trajectory.frequency'" in line and "Nyquist frequency 500 Hz" in line
+    line = refused(capsys, *run_args(path, tmp_path, "--set", "trajectory.frequency=1e200"))
+    assert "Nyquist" in line
+
+
+def test_profiles_that_overflow_on_the_grid(tmp_path):
+    data = {"name": "t", "stop_time": 0.01, "controller": {"algorithm": "pid"},
+            "trajectory": {"type": "point_to_point", "positions": [0.0, 0.05],
+                           "move_time": 1e-120}}
+    scenario = load_scenario(data)
+    times = np.linspace(0.0, 0.01, 11)
+    with pytest.raises(UserInputError, match="key 'trajectory'"):
+        scenario_inputs(scenario, times)
+    data["trajectory"] = {"type": "sine", "offset": 0.0, "amplitude": 1e300,
+                          "frequency": 400.0}
+    with pytest.raises(UserInputError, match="not finite on the grid"):
+        scenario_inputs(load_scenario(data), times)
+
+
+def test_force_table_must_be_increasing(tmp_path):
+    table = tmp_path / "F.csv"
+    table.write_text("t,F\n0,0\n0.5,10\n0.2,5\n")
+    data = {"name": "t", "stop_time": 0.01, "controller": {"algorithm": "pid"},
+            "trajectory": {"type": "sine", "offset": 0.0, "amplitude": 0.01, "frequency": 1.0},
+            "disturbance": {"force": [{"type": "table", "file": str(table)}]}}
+    scenario = load_scenario(data)
+    with pytest.raises(UserInputError, match="strictly increasing t"):
+        scenario_inputs(scenario, np.linspace(0.0, 0.01, 11))
+    table.write_bytes(bytes(range(256)) * 4)
+    with pytest.raises(UserInputError, match="F.csv: key 'disturbance.force.file'"):
+        scenario_inputs(scenario, np.linspace(0.0, 0.01, 11))
+
+
+# -- values the FMUs refuse at initialisation ---------------------------------------------
+
+@pytest.mark.parametrize("override, expected", [
+    ("controller.parameters.Ts=0.0", "parameter controller.Ts: must be > 0, got 0.0"),
+    ("controller.parameters.u_max=-1.0", "parameter controller.u_max"),
+    ("controller.parameters.estimator=7", "parameter controller.estimator: must be one of"),
+    ("controller.asmc.parameters.phi2_0=5.0", "parameter controller.phi2_0"),
+    ("plant.parameters.beta_e=-1.0", "parameter 'beta_e': must be > 0"),
+    ("plant.parameters.x0=0.5", "key 'plant.parameters.x0'"),
+    ("plant.parameters.rk4_core=7", "parameter plant.rk4_core: expected one of"),
+])
+def test_values_the_fmus_refuse_are_refused_at_validation(tmp_path, capsys, override,
+                                                          expected):
+    path = write(tmp_path, BASE)
+    assert expected in refused(capsys, *run_args(path, tmp_path, "--set", override))
+
+
+def test_project_rules_apply_without_a_parameter_set(tmp_path, capsys):
+    """The plant's rules come from the FMU check, not only from the named set."""
+    path = write(tmp_path, BASE.replace('[plant]\nparameter_set = "paper"\n', ""))
+    line = refused(capsys, *run_args(path, tmp_path, "--set", "plant.parameters.ps=-5.0"))
+    assert "parameter plant.ps: must be > p0" in line
+
+
+def test_declared_min_of_a_third_party_variable(tmp_path):
+    """The generic check reads the FMU's declared min and max (any FMU)."""
+    from orchestration.master.model_description import value_problem
+
+    class Var:
+        type, min, max, declaredType = "Real", "0.5", "2.0", None
+
+    assert value_problem(Var, 1.0) is None
+    assert "declared min" in value_problem(Var, 0.1)
+    assert "declared max" in value_problem(Var, 3)
+    assert "finite" in value_problem(Var, math.nan)
+    Var.type = "Integer"
+    assert "fmi2Integer" in value_problem(Var, 2 ** 40)
+
+
+# -- names, presets and output folders -----------------------------------------------------
+
+@pytest.mark.parametrize("name", ["../escape", "/tmp/abs", "a/b", "..", "nul", "a\\b",
+                                  "x" * 101, " padded"])
+def test_names_that_would_leave_the_output_folder(tmp_path, capsys, name):
+    path = write(tmp_path, BASE.replace('name = "hostile"', f"name = {name!r}".replace(
+        "'", '"').replace("\\", "\\\\")))
+    assert "key 'name'" in refused(capsys, "run", str(path), "-q", "--no-plots")
+
+
+def test_preset_names_stay_in_the_preset_folders(tmp_path, capsys):
+    path = write(tmp_path, BASE)
+    line = refused(capsys, *run_args(path, tmp_path, "--set",
+                                     'controller.asmc.preset="../paper_no_load"'))
+    assert "key 'controller.asmc.preset'" in line
+    from orchestration.scenario.presets import find_preset, preset_folders
+
+    assert find_preset("../paper_no_load", preset_folders(tmp_path)) is None
+
+
+def test_output_folder_below_a_file_or_unwritable(tmp_path, capsys):
+    path = write(tmp_path, BASE)
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    line = refused(capsys, "run", str(path), "-o", str(blocker / "sub"), "-q")
+    assert "cannot create the folder" in line
+    assert "exists and is not a directory" in refused(capsys, "run", str(path), "-o",
+                                                      str(blocker), "-q")
+    if os.geteuid() != 0:  # root writes anywhere
+        locked = tmp_path / "locked"
+        locked.mkdir(mode=0o500)
+        assert "not writable" in refused(capsys, "run", str(path), "-o", str(locked), "-q")
+
+
+# -- acceptance rules ---------------------------------------------------------------------
+
+RULE = '\n[[acceptance]]\nname = "r"\n{body}\n'
+
+
+@pytest.mark.parametrize("body, expected", [
+    ('signal = "plant.nope"\nmax_abs = 1.0', "key 'acceptance[0].signal': no recorded signal"),
+    ('signal = "plant.xx"\nmax_abs = 1.0', "did you mean 'plant.x'"),
+    ('metric = "rms"\nmax = 1.0', "key 'acceptance[0].metric': no metric 'rms'"),
+    ('signal = "plant.x"\nafter = 0.15\nbefore = 0.1\nmax_abs = 1.0',
+     "key 'acceptance[0].before'"),
+    ('signal = "plant.x"\nafter = 1.0\nmax_abs = 1.0',
+     "the window starts at 1.0 s, after the run ends (stop_time = 0.2 s)"),
+    ('metric = "final_phi1_hat"\nmax = 1.0\n[record]\nvariables = ["plant.v"]',
+     "no metric 'final_phi1_hat'"),
+])
+def test_acceptance_rules_that_cannot_be_judged(tmp_path, capsys, body, expected):
+    path = write(tmp_path, BASE + RULE.format(body=body))
+    assert expected in refused(capsys, *run_args(path, tmp_path))
+
+
+def test_window_rules_of_other_controllers_are_not_judged(tmp_path):
+    body = 'signal = "plant.x"\nafter = 1.0\nmax_abs = 1.0\ncontrollers = ["pid"]'
+    assert load_scenario(write(tmp_path, BASE + RULE.format(body=body))).acceptance == []
+
+
+def test_limits_object_is_used_by_load_scenario(tmp_path):
+    with pytest.raises(UserInputError, match="limit of 10 "):
+        load_scenario(write(tmp_path, BASE), limits=Limits(max_steps=10))
+
+
+def test_read_toml_of_a_good_file(tmp_path):
+    assert read_toml(write(tmp_path, BASE))["name"] == "hostile"
+    assert sys.getrecursionlimit() > MAX_DEPTH
