@@ -251,3 +251,60 @@ def test_a_probed_fmu_is_not_probed_again(tiny, tmp_path, monkeypatch):
 
     monkeypatch.setattr(probe.subprocess, "run", no_child)
     assert probe.probe_problem(fmu, sha256_of(fmu)) is None
+
+
+def test_model_descriptions_the_master_cannot_drive(tiny, tmp_path, capsys):
+    """A value reference beyond fmi2ValueReference (ctypes would truncate it silently), a
+    name declared twice, and a parameter below the FMU's declared min."""
+    src = tiny / "TinyPlantLoad.fmu"
+    md = "modelDescription.xml"
+    big = rebuild(src, tmp_path / "bigvr.fmu", replace={md: lambda b: b.replace(
+        b'valueReference="0"', b'valueReference="4294967301"', 1)})
+    twice = rebuild(src, tmp_path / "twice.fmu", replace={md: lambda b: b.replace(
+        b'name="gain"', b'name="m"', 1)})
+    for fmu, reason in ((big, "expected an fmi2ValueReference"),
+                        (twice, "declares a variable name twice")):
+        code, err = run_in_process(scenario(tiny, tmp_path, fmu), tmp_path / "out", capsys)
+        assert code == 2 and reason in err and str(fmu) in err, err
+    bounded = rebuild(src, tmp_path / "bounded.fmu", replace={md: lambda b: b.replace(
+        b'<Real start="2"/>', b'<Real start="6" min="5" max="10"/>', 1)})
+    path = scenario(tiny, tmp_path, bounded)
+    path.write_text(path.read_text() + "[plant.parameters]\nm = 3.0\n")
+    code, err = run_in_process(path, tmp_path / "out", capsys)
+    assert code == 2 and "parameter plant.m: expected >= 5.0 (the FMU's declared min)" in err
+
+
+def test_validate_reports_what_cannot_be_loaded(tiny, tmp_path, capsys):
+    src = tiny / "TinyPlantLoad.fmu"
+    nobin = rebuild(src, tmp_path / "nobin.fmu", drop=lambda n: n.startswith("binaries/"))
+    nores = rebuild(src, tmp_path / "nores.fmu", drop=lambda n: n.startswith("resources/"))
+    assert main(["validate", str(src), str(nobin), str(nores)]) == 1
+    out = capsys.readouterr().out
+    assert f"{src}: OK" in out
+    assert "has no binaries/linux64/TinyPlantLoad.so" in out and "SIGSEGV" in out
+
+
+def test_hostile_ssp_packages(tiny, tmp_path, capsys):
+    """Component names never become paths; duplicates and a NaN stop time are refused."""
+    package = tmp_path / "loop.ssp"
+    assert main(["export-ssp", str(scenario(tiny, tmp_path, tiny / "TinyPlantLoad.fmu")),
+                 "-o", str(package)]) == 0
+    ssd = "SystemStructure.ssd"
+
+    def edit(name: str, old: bytes, new: bytes) -> Path:
+        return rebuild(package, tmp_path / name,
+                       replace={ssd: lambda b: b.replace(old, new)})
+
+    escape = tmp_path / "escaped"
+    dotdot = edit("dotdot.ssp", b'"plant"', f'"../../../../{escape}"'.encode())
+    assert main(["run", str(dotdot), "-o", str(tmp_path / "o1"), "-q", "--no-plots"]) == 0
+    assert not escape.exists()
+    duplicate = edit("dup.ssp", b'Component name="plant"', b'Component name="controller"')
+    assert main(["run", str(duplicate), "-o", str(tmp_path / "o2"), "-q"]) == 2
+    assert "expected a name, unique in the system" in capsys.readouterr().err
+    nan = edit("nan.ssp", b'stopTime="', b'stopTime="nan" x="')
+    assert main(["run", str(nan), "-o", str(tmp_path / "o3"), "-q"]) == 2
+    assert "nan s into a whole number of steps" in capsys.readouterr().err
+    named = edit("named.ssp", b'version="1.0" name="', b'version="1.0" name="../../x')
+    assert main(["run", str(named), "-q", "--no-plots"]) == 2
+    assert "cannot be a folder name below out/" in capsys.readouterr().err

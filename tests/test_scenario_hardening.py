@@ -324,3 +324,43 @@ def test_limits_object_is_used_by_load_scenario(tmp_path):
 def test_read_toml_of_a_good_file(tmp_path):
     assert read_toml(write(tmp_path, BASE))["name"] == "hostile"
     assert sys.getrecursionlimit() > MAX_DEPTH
+
+
+SWEEP = """
+[sweep]
+scenario = "s.toml"
+{body}
+"""
+
+
+@pytest.mark.parametrize("body, expected", [
+    ('samples = 1000000000\n[parameters."plant.parameters.m"]\ndistribution = "uniform"\n'
+     'low = 3.0\nhigh = 5.0', "key 'sweep.samples': expected an integer in [1, 1000000]"),
+    ('[parameters."plant.parameters.m"]\nstart = 3.0\nstop = 5.0\nnum = 1000000000',
+     "num': expected an integer in [2, 1000000]"),
+    ("".join(f'[parameters."plant.parameters.{p}"]\nstart = 1.0\nstop = 2.0\nnum = 200\n'
+             for p in ("m", "A1", "A2")), "8e+06 runs"),
+])
+def test_sweep_files_that_ask_for_too_many_runs(tmp_path, capsys, body, expected):
+    """A billion runs would be generated (and kept in memory) before the first one."""
+    write(tmp_path, BASE)
+    path = write(tmp_path, SWEEP.format(body=body), "sweep.toml")
+    assert expected in refused(capsys, "sweep", str(path), "-o", str(tmp_path / "o"))
+
+
+def test_lists_that_multiply_the_work_are_capped(tmp_path, capsys):
+    amplitudes = ", ".join(["0.001"] * 2000)
+    path = write(tmp_path, BASE.replace('type = "sine"', 'type = "multisine"').replace(
+        "amplitude = 0.025\nfrequency = 0.25", f"amplitudes = [{amplitudes}]\n"
+                                               f"frequencies = [{amplitudes}]"))
+    assert "at most 1000 items, got 2000 items" in refused(capsys, *run_args(path, tmp_path))
+    rules = "".join('[[acceptance]]\nsignal = "plant.x"\nmax_abs = 1.0\n' for _ in range(101))
+    path = write(tmp_path, BASE + rules)
+    assert "key 'acceptance'" in refused(capsys, *run_args(path, tmp_path))
+
+
+def test_export_below_a_file(tmp_path, capsys):
+    blocker = write(tmp_path, "x", "file")
+    path = write(tmp_path, BASE)
+    assert "exists and is not a directory" in refused(capsys, "export-ssp", str(path), "-o",
+                                                      str(blocker / "x.ssp"))

@@ -79,8 +79,8 @@ def test_good_file_loads_with_every_kind_of_parameter(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize(("edit", "key", "expected"), [
-    (('samples = 4', 'samples = 0'), "sweep.samples", "an integer >= 1"),
-    (('samples = 4', 'samples = "4"'), "sweep.samples", "an integer >= 1"),
+    (('samples = 4', 'samples = 0'), "sweep.samples", "an integer in [1, 1000000]"),
+    (('samples = 4', 'samples = "4"'), "sweep.samples", "an integer in [1, 1000000]"),
     (('sampling = "latin_hypercube"', 'sampling = "sobol"'), "sweep.sampling",
      "one of 'random', 'latin_hypercube'"),
     (('seed = 7', 'sede = 7'), "sweep.sede", "did you mean 'sweep.seed'"),
@@ -103,7 +103,7 @@ def test_good_file_loads_with_every_kind_of_parameter(tmp_path: Path) -> None:
     (('values = [1, 2, 3]', 'values = [1, 2, 2]'), 'parameters."sensors.seed".values',
      "without repeats"),
     (('num = 3', 'num = 1'), 'parameters."controller.asmc.parameters.eta".num',
-     "an integer >= 2"),
+     "an integer in [2, 1000000]"),
     (('rank_by = "rms_e"', 'rank_by = 3'), "summary.rank_by", "a string"),
     (('[summary]', '[sumary]'), "sumary", "did you mean 'summary'"),
     (('set = { stop_time = 0.5, "plant.parameters.rho" = 870.0 }',

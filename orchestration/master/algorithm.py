@@ -31,6 +31,7 @@ from the outputs at t_k first, then steps all, then gets all.
 from __future__ import annotations
 
 import ctypes
+import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -65,8 +66,11 @@ def exact_steps(start: float, stop: float, step: float) -> tuple[int, int, int] 
     """(n_steps, step_num, step_den) if ``step`` divides ``stop - start`` exactly, else None.
 
     Each time is read as the shortest decimal that round-trips (``repr``), so 0.001 is
-    1/1000 and step_num / step_den == step.
+    1/1000 and step_num / step_den == step. None too for a time that is not finite or a
+    step that is not > 0.
     """
+    if not all(math.isfinite(x) for x in (start, stop, step)) or not step > 0:
+        return None
     h = Fraction(repr(step))
     n = (Fraction(repr(stop)) - Fraction(repr(start))) / h
     if n.denominator != 1:

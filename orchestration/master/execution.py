@@ -111,9 +111,9 @@ class Runner:
         from fmpy import extract
 
         try:
-            for name in system.stepping_order():
-                info = self.infos[name]
-                unzip = extract(str(info.path), unzipdir=str(Path(self._tmp) / name))
+            for index, name in enumerate(system.stepping_order()):
+                info = self.infos[name]  # a folder per index: a name never becomes a path
+                unzip = extract(str(info.path), unzipdir=str(Path(self._tmp) / str(index)))
                 self.instances[name] = Instance(name, info, unzip, release_gil)
         except FmuLoadError as exc:
             self.close()

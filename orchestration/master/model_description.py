@@ -37,6 +37,8 @@ from orchestration.master.system import SystemStructure
 MAX_FMU_UNZIPPED = 2 << 30
 #: The largest ``modelDescription.xml`` read, bytes.
 MAX_MODEL_DESCRIPTION = 64 << 20
+#: fmi2ValueReference is a C unsigned int.
+FMI2_VALUE_REFERENCE_MAX = 2 ** 32 - 1
 #: fmi2Integer is a C int: the values an Integer parameter can take.
 FMI2_INTEGER_RANGE = (-(2 ** 31), 2 ** 31 - 1)
 #: The first bytes of a shared library, per fmpy platform (ELF, PE, Mach-O 64-bit).
@@ -193,6 +195,17 @@ def read_fmu(path: Path, problems: list[str], label: str,
         problems.append(f"{label}: {path} does not support Co-Simulation")
         return None
     info = FmuInfo(path, md, {v.name: v for v in md.modelVariables})
+    if len(info.variables) != len(md.modelVariables):
+        problems.append(f"{label}: {path} declares a variable name twice")
+        return None
+    bad = next((v for v in md.modelVariables
+                if not (isinstance(v.valueReference, int)
+                        and 0 <= v.valueReference <= FMI2_VALUE_REFERENCE_MAX)), None)
+    if bad is not None:
+        problems.append(f"{label}: {path}: variable {shown(bad.name)} has valueReference "
+                        f"{shown(bad.valueReference)}, expected an fmi2ValueReference "
+                        f"(0 .. {FMI2_VALUE_REFERENCE_MAX})")
+        return None
     if binaries:
         broken = _cached(binary_problem, info)
         if broken is not None:

@@ -81,17 +81,18 @@ def scenario_schema() -> sch.Table:
             "spring": sch.Table(fields={
                 k: sch.Number(lo=0.0, allow_inf=True) if k.startswith("t_") else sch.Number()
                 for k in SPRING_PARAMETERS}),
-            "force": sch.Array(item=force_node(), default=list)}),
+            "force": sch.Array(item=force_node(), max_len=100, default=list)}),
         "sensors": sch.Table(default=dict, fields={
             "x_res": sch.Number(lo=0.0), "x_noise": sch.Number(lo=0.0),
             "p_res": sch.Number(lo=0.0), "p_noise": sch.Number(lo=0.0),
             "seed": sch.Integer(lo=0, hi=2 ** 31 - 1)}),
-        "record": sch.Table(default=dict, fields={"variables": sch.Array(item=sch.String())}),
+        "record": sch.Table(default=dict, fields={
+            "variables": sch.Array(item=sch.String(), max_len=1000)}),
         "fmus": sch.Table(default=dict, fields={
             "plant": sch.String(), "controller": sch.String(),
             "plant_name_map": sch.Map(value=sch.String(), default=dict),
             "controller_name_map": sch.Map(value=sch.String(), default=dict)}),
-        "acceptance": sch.Array(item=ACCEPTANCE, default=list),
+        "acceptance": sch.Array(item=ACCEPTANCE, max_len=100, default=list),
     })
 
 

@@ -11,6 +11,10 @@ from orchestration.master.actions import FORCES, TRAJECTORIES
 from orchestration.master.actions.registry import NUMBER, TEXT, Parameter, Registry
 from orchestration.scenario import schema as sch
 
+#: The most numbers a profile's list may hold (multisine components, positions): each is
+#: evaluated on every grid time, so their count multiplies the sampling work.
+MAX_ITEMS = 1000
+
 
 def parameter_node(parameter: Parameter) -> sch.Node:
     """The schema node of one profile parameter."""
@@ -21,7 +25,8 @@ def parameter_node(parameter: Parameter) -> sch.Node:
         return sch.Number(lo=bound.lo, lo_open=bound.lo_open, required=required,
                           default=default)
     return sch.Array(item=sch.Number(lo=bound.lo, lo_open=bound.lo_open),
-                     min_len=bound.min_items, required=required, default=default)
+                     min_len=bound.min_items, max_len=MAX_ITEMS, required=required,
+                     default=default)
 
 
 def profile_node(registry: Registry, required: bool = False) -> sch.Tagged:

@@ -202,20 +202,26 @@ class String(Node):
 
 @dataclass
 class Array(Node):
-    """An array whose items all match ``item``; at least ``min_len`` items; with
-    ``unique``, no item twice."""
+    """An array whose items all match ``item``; at least ``min_len`` and at most
+    ``max_len`` items; with ``unique``, no item twice."""
 
     item: Node = field(default_factory=lambda: Number())
     min_len: int = 0
+    max_len: int | None = None
     unique: bool = False
 
     def describe(self) -> str:
         text = f"an array of {self.item.describe()}"
         if self.min_len:
             text += f" with at least {self.min_len} item{'s' if self.min_len > 1 else ''}"
+        if self.max_len is not None:
+            text += f"{' and' if self.min_len else ' with'} at most {self.max_len} items"
         return text + (" without repeats" if self.unique else "")
 
     def check(self, value: Any, key: str, problems: list[str]) -> Any:
+        if isinstance(value, list) and self.max_len is not None and len(value) > self.max_len:
+            problems.append(f"key '{key}': expected {self.describe()}, got {len(value)} items")
+            return None
         if not isinstance(value, list) or len(value) < self.min_len:
             text = shown(value) if isinstance(value, list) else _type_name(value)
             problems.append(f"key '{key}': expected {self.describe()}, got {text}")

@@ -25,6 +25,7 @@ from orchestration.apps.ssp.model import (
 )
 from orchestration.apps.ssp.xml_names import EHSS_NS, FMU_MIME, MASTER_ANNOTATION_TYPE, SSD_FILE, q
 from orchestration.errors import UserInputError
+from orchestration.master.model_description import MAX_FMU_UNZIPPED, MAX_MODEL_DESCRIPTION
 
 
 def parse_value(ssp_type: str, text: str, where: str) -> ParameterValue:
@@ -155,6 +156,11 @@ def read_ssp(ssp: Path, extract_dir: Path) -> SystemDescription:
     with zf:
         if SSD_FILE not in zf.namelist():
             raise UserInputError(f"{ssp}: expected {SSD_FILE} at the root of the package")
+        total = sum(m.file_size for m in zf.infolist())
+        if total > MAX_FMU_UNZIPPED or zf.getinfo(SSD_FILE).file_size > MAX_MODEL_DESCRIPTION:
+            raise UserInputError(f"{ssp}: the package's files are larger than the limit of "
+                                 f"{MAX_FMU_UNZIPPED >> 30} GiB ({SSD_FILE}: "
+                                 f"{MAX_MODEL_DESCRIPTION >> 20} MiB)")
         root = _parse_xml(zf.read(SSD_FILE), f"{ssp}: {SSD_FILE}")
         if root.tag != q("ssd", "SystemStructureDescription") or root.get("version") != "1.0":
             raise UserInputError(f"{ssp}: {SSD_FILE}: expected an SSP 1.0 "
@@ -171,6 +177,8 @@ def read_ssp(ssp: Path, extract_dir: Path) -> SystemDescription:
                                      f"elements are supported, found {el.tag.split('}')[-1]}")
             name, source = el.get("name", ""), el.get("source", "")
             where = f"Component {name!r}"
+            if not name or any(c.name == name for c in components):
+                raise UserInputError(f"{ssp}: {where}: expected a name, unique in the system")
             if el.get("type", FMU_MIME) != FMU_MIME:
                 raise UserInputError(f"{ssp}: {where} type: expected {FMU_MIME}")
             member = str(PurePosixPath(source))

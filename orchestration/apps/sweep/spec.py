@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from orchestration.errors import UserInputError
+from orchestration.errors import UserInputError, shown
 from orchestration.scenario import schema as sch
 
 #: Values a grid axis may hold (TOML scalars; floats must be finite).
@@ -30,6 +30,10 @@ GridValue = int | float | bool | str
 
 #: Override keys as the master's ``--set`` takes them: dotted identifiers.
 _KEY_PATTERN = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
+
+#: The most runs one sweep file may ask for (grid points x samples x controllers): a
+#: million runs of a few seconds is already weeks of one core.
+MAX_RUNS = 1_000_000
 
 SAMPLING_METHODS = ("random", "latin_hypercube")
 DISTRIBUTIONS = ("uniform", "normal", "lognormal")
@@ -39,7 +43,7 @@ SWEEP_SCHEMA = sch.Table(fields={
         "name": sch.String(), "description": sch.String(default=""),
         "scenario": sch.String(required=True),
         "controllers": sch.Array(item=sch.String(nonempty=True), unique=True, default=list),
-        "samples": sch.Integer(lo=1), "seed": sch.Integer(lo=0, default=0),
+        "samples": sch.Integer(lo=1, hi=MAX_RUNS), "seed": sch.Integer(lo=0, default=0),
         "sampling": sch.String(choices=SAMPLING_METHODS), "set": sch.Free(default=dict)}),
     "parameters": sch.Free(default=dict),
     "output": sch.Table(default=dict, fields={
@@ -52,7 +56,7 @@ SWEEP_SCHEMA = sch.Table(fields={
 #: A grid axis: ``values = [...]``, or ``start``/``stop``/``num`` (inclusive, linear).
 GRID_AXIS = sch.Table(fields={
     "values": sch.Array(item=sch.Scalar(), min_len=1, unique=True),
-    "start": sch.Number(), "stop": sch.Number(), "num": sch.Integer(lo=2)})
+    "start": sch.Number(), "stop": sch.Number(), "num": sch.Integer(lo=2, hi=MAX_RUNS)})
 _GRID_KEYS = tuple(GRID_AXIS.fields)
 
 #: A random variable, by its ``distribution``.
@@ -206,7 +210,7 @@ def _parameter(name: str, table: Any, fixed: dict[str, Any],
         return _grid_axis(name, checked, where, problems) if len(problems) == n else None
     else:
         problems.append(f"key '{where}': expected a table with 'values', "
-                        f"'start'/'stop'/'num' or 'distribution', got {table!r}")
+                        f"'start'/'stop'/'num' or 'distribution', got {shown(table)}")
     return None
 
 
@@ -266,7 +270,9 @@ def load_sweep(path: Path | str) -> SweepSpec:
             grid.append(parameter)
         elif parameter is not None:
             random.append(parameter)
-    if not random:
+    drawn = any(isinstance(t, dict) and "distribution" in t
+                for t in _parameter_tables(doc["parameters"]).values())
+    if not drawn:
         for key in ("samples", "sampling"):
             if key in sweep:
                 problems.append(f"key 'sweep.{key}': expected no '{key}' when no parameter "
@@ -274,6 +280,12 @@ def load_sweep(path: Path | str) -> SweepSpec:
     elif "samples" not in sweep:
         problems.append("missing key 'sweep.samples': expected an integer >= 1 (the number "
                         "of random draws)")
+    runs = math.prod(len(a.values) for a in grid) * (sweep.get("samples", 1) if random else 1) \
+        * max(len(sweep["controllers"]), 1)
+    if runs > MAX_RUNS:
+        problems.append(f"key 'parameters': {runs:.3g} runs (grid points x samples x "
+                        f"controllers), more than the limit of {MAX_RUNS:.0e} of one sweep "
+                        f"file (split it into several)")
     rank_by = summary.get("rank_by") or None
     if rank_by and summary["metrics"] and rank_by not in summary["metrics"]:
         problems.append(f"key 'summary.rank_by': expected one of summary.metrics "

@@ -28,6 +28,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Load the scenario, export it and print where the package went."""
     from orchestration.apps.ssp.export import export_scenario
+    from orchestration.results.writers import make_output_dir
     from orchestration.scenario import load_scenario
 
     out: Path = args.output
@@ -36,6 +37,7 @@ def run(args: argparse.Namespace) -> int:
     if out.exists() and out.is_dir():
         raise UserInputError(f"-o {out}: is a directory, expected a .ssp file name")
     scenario = load_scenario(args.scenario, list(args.overrides))
+    make_output_dir(out.parent)
     path = export_scenario(scenario, out)
     print(f"wrote {path}")
     return 0

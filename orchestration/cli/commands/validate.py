@@ -1,10 +1,12 @@
-"""``ehss validate [FMU ...]``: fmpy's validation plus the interface contract check.
+"""``ehss validate [FMU ...]``: fmpy's validation, loadability and the interface contract.
 
-Without arguments it validates every ``fmus/*.fmu``. For the project's model identifiers
-(``EhssPlant``, ``EhssController`` and the native variants) it also checks the variables of
-the contract (docs/interfaces.md), the inputs and outputs of the variable tables (name,
-causality, Real type). Exit 0 if every FMU is valid, 1 if any has problems, 2 if a file is
-missing.
+Without arguments it validates every ``fmus/*.fmu``. Each FMU must be a sane archive with
+a shared library for this platform that loads and instantiates in a child process
+(:mod:`orchestration.master.probe`), and pass fmpy's ``validate_fmu``. For the project's
+model identifiers (``EhssPlant``, ``EhssController`` and the native variants) it also
+checks the variables of the contract (docs/interfaces.md), the inputs and outputs of the
+variable tables (name, causality, Real type). Exit 0 if every FMU is valid, 1 if any has
+problems, 2 if a file is missing.
 """
 
 from __future__ import annotations
@@ -52,7 +54,8 @@ def run(args: argparse.Namespace) -> int:
     """Validate each FMU and print OK or its problems."""
     from fmpy.validation import validate_fmu
 
-    from orchestration.master.model_description import model_description
+    from orchestration.master.model_description import model_description, read_fmu, sha256_of
+    from orchestration.master.probe import probe_problem
     from orchestration.resources import FMUS_DIR as DEFAULT_FMU_DIR
 
     paths = list(args.fmus) or sorted(DEFAULT_FMU_DIR.glob("*.fmu"))
@@ -63,12 +66,19 @@ def run(args: argparse.Namespace) -> int:
         raise UserInputError(f"{', '.join(missing)}: FMU file not found")
     bad = 0
     for path in paths:
-        try:
-            problems = list(validate_fmu(str(path)))
-            if not problems:
-                problems = contract_problems(model_description(path))
-        except Exception as exc:  # noqa: BLE001 - an unreadable archive is a finding
-            problems = [f"not a readable FMU: {exc}"]
+        problems = []
+        info = read_fmu(path, problems, str(path), binaries=True)
+        problems = [p.replace(f"{path}: {path} ", "", 1) for p in problems]
+        if info is not None:
+            loads = probe_problem(path, sha256_of(path))
+            problems = [] if loads is None else [f"cannot be loaded here: {loads}"]
+        if not problems:
+            try:
+                problems = list(validate_fmu(str(path)))
+                if not problems:
+                    problems = contract_problems(model_description(path))
+            except Exception as exc:  # noqa: BLE001 - an unreadable archive is a finding
+                problems = [f"not a readable FMU: {exc}"]
         if problems:
             bad += 1
             print(f"{path}: {len(problems)} problem(s)")
