@@ -135,6 +135,8 @@ def test_one_line_caps_and_escapes():
     ("plant.parameters.ps=" + "9" * 400, "key 'plant.parameters.ps'"),
     ("trajectory.amplitude=-" + "9" * 400, "key 'trajectory.amplitude'"),
     ("stop_time=nan", "key 'stop_time'"),
+    ("stop_time=1e308", "more than 1e+308 steps"),             # more steps than a float
+    ("step=5e-324", "key 'stop_time'"),
     ("stop_time=inf", "key 'stop_time'"),
     ("stop_time=-1.0", "key 'stop_time'"),
     ("sensors.seed=4294967297", "key 'sensors.seed'"),
@@ -364,3 +366,19 @@ def test_export_below_a_file(tmp_path, capsys):
     path = write(tmp_path, BASE)
     assert "exists and is not a directory" in refused(capsys, "export-ssp", str(path), "-o",
                                                       str(blocker / "x.ssp"))
+
+
+def test_tune_never_overwrites_a_preset_silently(tmp_path, capsys):
+    """The shipped presets stay as they are unless --force is given (checked before any
+    tuning run)."""
+    from orchestration.resources import PRESETS_DIR, SCENARIOS_DIR
+
+    scenario = str(SCENARIOS_DIR / "paper_no_load.toml")
+    before = (PRESETS_DIR / "tuned_paper_pid.toml").read_bytes()
+    line = refused(capsys, "tune", scenario, "--controller", "pid")
+    assert "tuned_paper_pid.toml: exists" in line and "--force" in line
+    assert "exists" in refused(capsys, "tune", scenario, "--controller", "pid", "--name",
+                               "paper_pid")
+    assert "--name '../escape'" in refused(capsys, "tune", scenario, "--controller", "pid",
+                                           "--name", "../escape")
+    assert (PRESETS_DIR / "tuned_paper_pid.toml").read_bytes() == before

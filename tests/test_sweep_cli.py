@@ -82,3 +82,24 @@ def test_missing_sweep_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
     status = main(["sweep", str(tmp_path / "nope.toml"), "-o", str(tmp_path / "out")])
     err = capsys.readouterr().err.strip()
     assert status == 2 and err.endswith("nope.toml: file not found"), err
+
+
+def test_output_below_a_file_stops_before_any_run(tmp_path, capsys, plant_fmu_path,
+                                                  controller_fmu_path) -> None:
+    sweep = write(tmp_path, plant_fmu_path, controller_fmu_path, "plant.parameters.m", 3.5, 4.5)
+    (tmp_path / "file").write_text("x")
+    status = main(["sweep", str(sweep), "-o", str(tmp_path / "file" / "out"), "--quiet"])
+    assert status == 2 and "is a file" in capsys.readouterr().err
+
+
+def test_runs_that_fail_acceptance_exit_1_and_name_the_rule(
+        tmp_path, capsys, plant_fmu_path, controller_fmu_path) -> None:
+    sweep = write(tmp_path, plant_fmu_path, controller_fmu_path, "plant.parameters.m", 3.5, 4.5)
+    base = tmp_path / "base.toml"
+    base.write_text(base.read_text() + '[[acceptance]]\nname = "impossible"\n'
+                                       'signal = "controller.e"\nmax_abs = 1e-12\n')
+    status = main(["sweep", str(sweep), "-o", str(tmp_path / "out"), "--quiet",
+                   "--workers", "1"])
+    err = capsys.readouterr().err
+    assert status == 1
+    assert "2 successful runs failed acceptance rules: impossible (asmc: 2)" in err

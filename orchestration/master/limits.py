@@ -21,6 +21,14 @@ MAX_SAMPLES_PER_STEP = 1000
 MAX_TABLE_BYTES = 256 << 20
 
 
+def count(n: float) -> str:
+    """``n`` in three significant digits (``1e+15``), also for an int beyond any float."""
+    try:
+        return f"{float(n):.3g}"
+    except OverflowError:
+        return "more than 1e+308"
+
+
 @dataclass(frozen=True)
 class Limits:
     """The raisable limits of one run.
@@ -45,7 +53,7 @@ class Limits:
     def steps_problem(self, n_steps: int, label: str = "", key: str = "stop_time") -> str:
         """The message of a run of ``n_steps`` steps (over :attr:`max_steps`)."""
         head = f"{label}: " if label else ""
-        return (f"{head}key '{key}': {n_steps:.3g} steps, more than the limit of "
+        return (f"{head}key '{key}': {count(n_steps)} steps, more than the limit of "
                 f"{self.max_steps:.3g} (raise it with --max-steps)")
 
     def check_record(self, rows: int, columns: int, label: str) -> None:
@@ -54,7 +62,7 @@ class Limits:
         mib = rows * columns * 8 * 2 / (1 << 20)
         if mib > self.max_record_mib:
             raise UserInputError(
-                f"{label}: key 'stop_time': the record of {rows:.3g} rows x {columns} "
+                f"{label}: key 'stop_time': the record of {count(rows)} rows x {columns} "
                 f"columns needs {mib:.4g} MiB, more than the limit of "
                 f"{self.max_record_mib:g} MiB (raise it with --max-memory, or record fewer "
                 f"variables with [record] variables)")
@@ -63,7 +71,7 @@ class Limits:
         """The problem of a run of ``inner`` RK4 substeps and controller samples, or None."""
         if inner <= self.max_inner_steps:
             return None
-        return (f"key 'stop_time': {inner:.3g} plant RK4 substeps and controller samples "
+        return (f"key 'stop_time': {count(inner)} plant RK4 substeps and controller samples "
                 f"over the run, more than the limit of {self.max_inner_steps:.3g} (raise it "
                 f"with --max-inner-steps, or lower stop_time, raise plant h_max or "
                 f"controller Ts)")

@@ -370,7 +370,7 @@ def check_system(system: SystemStructure,
             inner += project_rules.inner_steps(kind, comp_name, given, grid[1], problems)
 
     if grid is not None and not problems:
-        problem = limits.inner_steps_problem(float(grid[0]) * inner)
+        problem = limits.inner_steps_problem(grid[0] * inner)
         if problem is not None:
             problems.append(problem)
     if problems:

@@ -27,6 +27,24 @@ def make_output_dir(path: Path) -> Path:
     return path
 
 
+def check_output_dir(path: Path) -> Path:
+    """That ``path`` can become a writable folder, without creating it: it is a folder or
+    does not exist, and its nearest existing ancestor is a writable folder."""
+    import os
+
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise UserInputError(f"-o {path}: exists and is not a directory")
+    ancestor = path
+    while not ancestor.exists() and ancestor != ancestor.parent:
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise UserInputError(f"-o {path}: cannot create the folder ({ancestor} is a file)")
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        raise UserInputError(f"-o {path}: {ancestor} is not writable")
+    return path
+
+
 def write_outputs(result: Any, out_dir: Path, plots: bool = True) -> list[Path]:
     """Write every file of one run (a :class:`~orchestration.api.RunResult`) into
     ``out_dir``; return the paths written."""

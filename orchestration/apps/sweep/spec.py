@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from orchestration.errors import UserInputError, shown
+from orchestration.master.limits import count
 from orchestration.scenario import schema as sch
 
 #: Values a grid axis may hold (TOML scalars; floats must be finite).
@@ -283,7 +284,7 @@ def load_sweep(path: Path | str) -> SweepSpec:
     runs = math.prod(len(a.values) for a in grid) * (sweep.get("samples", 1) if random else 1) \
         * max(len(sweep["controllers"]), 1)
     if runs > MAX_RUNS:
-        problems.append(f"key 'parameters': {runs:.3g} runs (grid points x samples x "
+        problems.append(f"key 'parameters': {count(runs)} runs (grid points x samples x "
                         f"controllers), more than the limit of {MAX_RUNS:.0e} of one sweep "
                         f"file (split it into several)")
     rank_by = summary.get("rank_by") or None

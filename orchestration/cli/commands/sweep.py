@@ -38,7 +38,7 @@ def run(args: argparse.Namespace) -> int:
     from orchestration.apps.sweep.engine import ClusterLostError
     from orchestration.apps.sweep.spec import load_sweep
     from orchestration.errors import UserInputError, one_line
-    from orchestration.results.writers import make_output_dir
+    from orchestration.results.writers import check_output_dir
 
     if args.workers is not None and args.workers < 1:
         raise UserInputError(f"--workers: expected an integer >= 1, got {args.workers}")
@@ -47,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
     if args.retry_failed and not args.resume:
         raise UserInputError("--retry-failed: only together with --resume")
     spec = load_sweep(args.sweep_file)
-    make_output_dir(args.output)
+    check_output_dir(args.output)  # the sweep store creates it once the runs are valid
 
     def log(msg: str) -> None:
         if not args.quiet:
