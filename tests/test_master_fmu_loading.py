@@ -72,8 +72,10 @@ def tiny(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 @pytest.fixture(autouse=True)
 def own_probe_cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    """Every test probes afresh (the cache of FMUs that passed lives under tmp_path)."""
-    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    """Every test probes afresh (the record of FMUs that passed lives under tmp_path)."""
+    from orchestration.master import probe
+
+    monkeypatch.setattr(probe, "cache_dir", lambda: tmp_path / "cache")
 
 
 def rebuild(src: Path, dest: Path, drop=lambda name: False, replace=None) -> Path:

@@ -95,10 +95,13 @@ def model_description(path: Path) -> object:
 def archive_problem(path: Path) -> str | None:
     """Why the file ``path`` is not an FMU archive fmpy may open and extract, or None.
 
-    A zip archive, its files no larger than :data:`MAX_FMU_UNZIPPED` together (a zip
-    bomb would fill the disk on extraction), none outside the archive's folder, with a
-    ``modelDescription.xml`` of at most :data:`MAX_MODEL_DESCRIPTION` bytes.
+    A zip archive no larger than :data:`MAX_FMU_UNZIPPED`, its files no larger than that
+    together either (a zip bomb would fill the disk on extraction), none outside the
+    archive's folder, with a ``modelDescription.xml`` of at most
+    :data:`MAX_MODEL_DESCRIPTION` bytes.
     """
+    if Path(path).stat().st_size > MAX_FMU_UNZIPPED:
+        return f"the file is larger than the limit of {MAX_FMU_UNZIPPED >> 30} GiB"
     try:
         with zipfile.ZipFile(path) as archive:
             members = archive.infolist()

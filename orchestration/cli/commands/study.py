@@ -48,6 +48,7 @@ def run(args: argparse.Namespace) -> int:
     from orchestration.apps.study.layout import PARAM_SETS
     from orchestration.apps.study.pipeline import StudyOptions, run_study
     from orchestration.apps.study.simulate import StudySession
+    from orchestration.results.writers import make_output_dir
 
     if args.study not in STUDIES:
         raise UserInputError(f"study {args.study!r}: expected one of {', '.join(STUDIES)}")
@@ -71,6 +72,7 @@ def run(args: argparse.Namespace) -> int:
     options = StudyOptions(horizon=horizon, param_sets=sets,
                            robustness=not args.no_robustness,
                            integration_check=not args.no_integration_check, **extra)
+    make_output_dir(args.output)
     log = (lambda _m: None) if args.quiet else print
     with StudySession(args.fmu_dir) as session:
         report = run_study(args.output, options, session=session, log=log)
