@@ -377,7 +377,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             parser.error(f"{display_path(args.fmu_dir)}: missing {', '.join(missing)} "
                          "(run `ehss build -o DIR` or `make bench`)")
     output = args.output or (QUICK_OUTPUT if args.quick else DEFAULT_OUTPUT)
-    started = datetime.datetime.now(datetime.timezone.utc)
+    started = datetime.datetime.now(datetime.UTC)
     load_before = load_average()
     machine = machine_info()  # before the runs: the commit and tree they ran on
     machine["FMUs"] = (f"`{display_path(args.fmu_dir)}/` for the scripts given `--fmu-dir` "

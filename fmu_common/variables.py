@@ -18,11 +18,10 @@ from __future__ import annotations
 
 import math
 import re
+import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
-
-import tomllib
 
 __all__ = ["CAUSALITIES", "Check", "Item", "Table", "TableError", "Variable", "Variant",
            "load_table", "parse_check"]

@@ -88,7 +88,7 @@ def test_page_holds_machine_commands_figures_and_failures(report):
     machine = report.machine_info()
     versions = report.package_versions()
     page = report.render(machine, versions, outcomes,
-                         datetime.datetime(2030, 1, 2, 3, 4, tzinfo=datetime.timezone.utc),
+                         datetime.datetime(2030, 1, 2, 3, 4, tzinfo=datetime.UTC),
                          False, "0.10 0.20 0.30", "1.00 1.00 1.00", "make bench")
     assert "| date (UTC) | 2030-01-02 03:04 |" in page
     assert f"| CPU | {machine['CPU']} |" in page and machine["CPU"] != "unknown"

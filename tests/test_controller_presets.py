@@ -7,11 +7,11 @@ such a change loud instead (the presets once kept the first, unstable defaults).
 
 from __future__ import annotations
 
+import tomllib
 from dataclasses import asdict
 from pathlib import Path
 
 import pytest
-import tomllib
 
 from controller_fmu.controller import SMC, ControllerConfig, SampledController
 from controller_fmu.nominal import (

@@ -14,12 +14,12 @@ actions the master runs.
 from __future__ import annotations
 
 import copy
+import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import tomllib
 
 from orchestration.errors import UserInputError
 from orchestration.master.actions import (

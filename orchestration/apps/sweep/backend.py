@@ -21,11 +21,10 @@ from __future__ import annotations
 
 import hashlib
 import json
+import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
-
-import tomllib
 
 from orchestration.apps.sweep.sampling import RunSpec
 from orchestration.apps.sweep.spec import SweepSpec
