@@ -1,23 +1,47 @@
 """Where the project's data lives: shipped scenarios, controller presets, built FMUs.
 
-Every lookup of ``scenarios/``, ``scenarios/presets/`` and ``fmus/`` goes through this
-module, and so does the cache of compiled libraries. The three folders sit beside the
-``orchestration`` package in the source tree (an installed wheel does not carry them).
+Every lookup of the shipped scenarios, presets and FMUs goes through this module, and so
+does the cache of compiled libraries. The data is package data, read with
+:mod:`importlib.resources`, so a source checkout (an editable install) and an installed
+wheel find the same files the same way: ``pyproject.toml`` maps the repository's
+``scenarios/`` folder to the package ``orchestration._scenarios`` and ``fmus/`` to
+``orchestration._fmus``. In a checkout they resolve to those two folders, in a wheel to
+their copies under ``site-packages/orchestration/``.
 """
 
 from __future__ import annotations
 
 import os
+import site
+import sysconfig
+from importlib import metadata, resources
 from pathlib import Path
 
-#: The source tree: the folder that holds ``orchestration/``, ``scenarios/`` and ``fmus/``.
-ROOT = Path(__file__).resolve().parent.parent
-#: Shipped scenario files (``paper_no_load.toml`` ...) and the ``sweeps/`` folder.
-SCENARIOS_DIR = ROOT / "scenarios"
+#: The distribution that carries this package (``pip install ehss-cosim``).
+DISTRIBUTION = "ehss-cosim"
+#: Package of the shipped scenarios: the repository's ``scenarios/`` folder.
+SCENARIOS_PACKAGE = "orchestration._scenarios"
+#: Package of the built FMUs: the repository's ``fmus/`` folder.
+FMUS_PACKAGE = "orchestration._fmus"
+
+
+def package_dir(package: str) -> Path:
+    """The folder of the data package ``package`` on the file system."""
+    root = resources.files(package)
+    if not isinstance(root, Path):  # e.g. imported from a zip archive
+        raise RuntimeError(f"{package} is not a folder on disk ({root!r}): install "
+                           f"{DISTRIBUTION} as a wheel or from a source checkout")
+    return root
+
+
+#: Shipped scenario files (``paper_no_load.toml`` ...), ``presets/`` and ``sweeps/``.
+SCENARIOS_DIR = package_dir(SCENARIOS_PACKAGE)
 #: Named controller presets (``<name>.toml``, a tuned one with ``<name>.tuning.json``).
 PRESETS_DIR = SCENARIOS_DIR / "presets"
-#: The built FMUs that ``ehss build`` writes and scenarios run by default.
-FMUS_DIR = ROOT / "fmus"
+#: Shipped sweep files.
+SWEEPS_DIR = SCENARIOS_DIR / "sweeps"
+#: The built FMUs that scenarios run by default (and ``ehss build`` rewrites in a checkout).
+FMUS_DIR = package_dir(FMUS_PACKAGE)
 
 
 def scenario_file(name: str) -> Path:
@@ -28,6 +52,45 @@ def scenario_file(name: str) -> Path:
 def fmu_file(name: str) -> Path:
     """The built FMU ``name`` (a file name such as ``EhssPlant.fmu``) in :data:`FMUS_DIR`."""
     return FMUS_DIR / name
+
+
+def shipped_scenarios() -> list[str]:
+    """Names of the shipped scenarios (file stems), sorted."""
+    return sorted(p.stem for p in SCENARIOS_DIR.glob("*.toml"))
+
+
+def is_source_checkout() -> bool:
+    """True when the data packages are read from a source tree (an editable install, or
+    the sources on ``sys.path``), False when they are installed in a ``site-packages``
+    folder (from a wheel)."""
+    here = FMUS_DIR.resolve()
+    sites = {sysconfig.get_paths()[key] for key in ("purelib", "platlib")}
+    sites.update(site.getsitepackages())
+    sites.add(site.getusersitepackages())
+    return not any(here.is_relative_to(Path(s).resolve()) for s in sites)
+
+
+def default_build_dir() -> Path:
+    """Where ``ehss build`` writes without ``-o``: :data:`FMUS_DIR` in a source checkout
+    (the committed deliverables), the current folder when installed from a wheel (never
+    into ``site-packages``)."""
+    return FMUS_DIR if is_source_checkout() else Path.cwd()
+
+
+def default_preset_dir() -> Path:
+    """Where ``ehss tune`` writes a preset without ``--preset-dir``: :data:`PRESETS_DIR` in
+    a source checkout, ``./presets`` when installed from a wheel (the folder a scenario in
+    the current folder looks in first)."""
+    return PRESETS_DIR if is_source_checkout() else Path.cwd() / "presets"
+
+
+def package_version() -> str:
+    """The installed version of the distribution, or ``"unknown"`` if it is not
+    installed (the sources run without an install)."""
+    try:
+        return metadata.version(DISTRIBUTION)
+    except metadata.PackageNotFoundError:
+        return "unknown"
 
 
 def cache_dir() -> Path:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import platform
 import sys
 from collections.abc import Sequence
 
@@ -28,12 +29,20 @@ COMMAND_MODULES: tuple[str, ...] = (
 )
 
 
+def version_text() -> str:
+    """What ``ehss --version`` prints: the distribution's version and the Python."""
+    from orchestration.resources import DISTRIBUTION, package_version
+
+    return f"{DISTRIBUTION} {package_version()} (Python {platform.python_version()})"
+
+
 def make_parser() -> argparse.ArgumentParser:
     """Build the argument parser with every registered sub-command."""
     parser = argparse.ArgumentParser(
         prog="ehss",
         description="Electro-hydraulic servo co-simulation: build FMUs, run scenarios.",
     )
+    parser.add_argument("--version", action="version", version=version_text())
     subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in COMMAND_MODULES:
         importlib.import_module(name).register(subparsers)

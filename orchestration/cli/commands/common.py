@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 from typing import Any
 
 from orchestration.errors import UserInputError
@@ -26,6 +27,29 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
                    metavar="FACTOR",
                    help="pace the run to the wall clock (FACTOR times real time, default 1)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+
+
+def scenario_path(argument: str | Path) -> Path:
+    """The scenario file that a command-line argument names.
+
+    An existing path, or any argument with a folder part, is taken as it is. A bare name
+    (``paper_no_load`` or ``paper_no_load.toml``) that is not a file in the current folder
+    is the shipped scenario of that name (:mod:`orchestration.resources`). A bare name
+    without a suffix that is neither is a ``UserInputError`` listing the shipped names;
+    anything else is returned unchanged, for the reader to report.
+    """
+    from orchestration.resources import scenario_file, shipped_scenarios
+
+    path = Path(argument)
+    if path.exists() or path.parent != Path(".") or path.suffix not in ("", ".toml"):
+        return path
+    shipped = scenario_file(f"{path.stem}.toml")
+    if shipped.is_file():
+        return shipped
+    if not path.suffix:
+        raise UserInputError(f"{argument}: no such file, and no shipped scenario of that "
+                             f"name (shipped: {', '.join(shipped_scenarios())})")
+    return path
 
 
 def positive_float(text: str) -> float:

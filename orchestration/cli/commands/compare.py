@@ -17,6 +17,7 @@ from orchestration.cli.commands.common import (
     format_value,
     print_json,
     progress,
+    scenario_path,
     split_controllers,
 )
 
@@ -24,7 +25,8 @@ from orchestration.cli.commands.common import (
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``compare`` sub-command."""
     p = subparsers.add_parser("compare", help="run one scenario with several controllers")
-    p.add_argument("scenario", type=Path, help="scenario file (.toml)")
+    p.add_argument("scenario", type=Path,
+                   help="scenario file (.toml), or the name of a shipped scenario (paper_no_load)")
     p.add_argument("--controllers", default="asmc,smc,pid",
                    help="comma-separated laws (default asmc,smc,pid)")
     p.add_argument("-o", "--output", type=Path, default=None,
@@ -44,7 +46,8 @@ def run(args: argparse.Namespace) -> int:
     from orchestration.scenario import load_scenario
 
     laws = split_controllers(args.controllers)
-    scenarios = {law: load_scenario(args.scenario, [*args.overrides,
+    path = scenario_path(args.scenario)
+    scenarios = {law: load_scenario(path, [*args.overrides,
                                                     f'controller.algorithm="{law}"'])
                  for law in laws}
     out = make_output_dir(args.output or Path("out") / f"{scenarios[laws[0]].name}_compare")

@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from orchestration.cli.commands.common import scenario_path
 from orchestration.errors import UserInputError
 
 
@@ -18,7 +19,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``export-ssp`` sub-command."""
     p = subparsers.add_parser("export-ssp", help="export a scenario's closed loop as an "
                                                  "SSP 1.0 package (.ssp)")
-    p.add_argument("scenario", type=Path, help="scenario file (.toml)")
+    p.add_argument("scenario", type=Path,
+                   help="scenario file (.toml), or the name of a shipped scenario (paper_no_load)")
     p.add_argument("-o", "--output", type=Path, required=True, help="package to write (.ssp)")
     p.add_argument("--set", dest="overrides", action="append", default=[],
                    metavar="KEY=VALUE", help="override a scenario key before exporting")
@@ -35,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
         raise UserInputError(f"-o {out}: expected a file name ending in .ssp")
     if out.exists() and out.is_dir():
         raise UserInputError(f"-o {out}: is a directory, expected a .ssp file name")
-    scenario = load_scenario(args.scenario, list(args.overrides))
+    scenario = load_scenario(scenario_path(args.scenario), list(args.overrides))
     path = export_scenario(scenario, out)
     print(f"wrote {path}")
     return 0

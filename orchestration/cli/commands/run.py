@@ -17,6 +17,7 @@ from orchestration.cli.commands.common import (
     format_value,
     print_json,
     progress,
+    scenario_path,
 )
 from orchestration.errors import UserInputError
 
@@ -31,7 +32,9 @@ RUN_HANDLERS: dict[str, str] = {
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``run`` sub-command."""
     p = subparsers.add_parser("run", help="run one scenario (TOML) and write its results")
-    p.add_argument("scenario", type=Path, help="scenario file (.toml)")
+    p.add_argument("scenario", type=Path,
+                   help="scenario file (.toml or .ssp), or the name of a shipped scenario "
+                        "(paper_no_load)")
     p.add_argument("-o", "--output", type=Path, default=None,
                    help="output directory (default: out/<scenario name>)")
     add_run_options(p)
@@ -39,8 +42,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Dispatch on the file suffix (see RUN_HANDLERS)."""
-    path: Path = args.scenario
+    """Dispatch on the file suffix (see RUN_HANDLERS); a bare name is a shipped scenario."""
+
+    path = scenario_path(args.scenario)
     handler = RUN_HANDLERS.get(path.suffix.lower())
     if handler is None:
         raise UserInputError(f"{path}: expected a file ending in "

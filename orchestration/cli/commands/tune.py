@@ -10,7 +10,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from orchestration.cli.commands.common import check_h_max
+from orchestration.cli.commands.common import check_h_max, scenario_path
 from orchestration.errors import UserInputError
 
 
@@ -18,7 +18,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``tune`` sub-command."""
     p = subparsers.add_parser("tune", help="tune a controller's gains through the FMUs and "
                                            "save them as a named preset")
-    p.add_argument("scenario", help="scenario TOML file (e.g. scenarios/paper_no_load.toml)")
+    p.add_argument("scenario", type=Path,
+                   help="scenario file (.toml), or the name of a shipped scenario "
+                        "(paper_no_load)")
     p.add_argument("--controller", required=True, choices=("pid", "smc", "asmc"))
     p.add_argument("--param-set", default=None,
                    help="plant parameter set (default: the scenario's)")
@@ -31,7 +33,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="differential-evolution generations (default 6)")
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--preset-dir", type=Path, default=None,
-                   help="where to write the preset (default scenarios/presets)")
+                   help="where to write the preset (default: scenarios/presets in a source "
+                        "checkout, ./presets when installed from a wheel)")
     p.add_argument("--fmu-dir", type=Path, default=None,
                    help="folder with EhssPlant.fmu and EhssController.fmu (default fmus/)")
     p.add_argument("--h-max", type=float, default=None,
@@ -45,7 +48,7 @@ def run(args: argparse.Namespace) -> int:
     """Tune, save, print the result."""
     from orchestration.apps.study.presets import tune_to_preset
     from orchestration.apps.study.simulate import StudySession
-    from orchestration.resources import PRESETS_DIR
+    from orchestration.resources import default_preset_dir
     from orchestration.scenario import read_toml
 
     if args.population < 5:
@@ -55,7 +58,8 @@ def run(args: argparse.Namespace) -> int:
     if args.horizon <= 0:
         raise UserInputError(f"--horizon: expected > 0 s, got {args.horizon}")
     check_h_max(args.h_max)
-    param_set = args.param_set or read_toml(Path(args.scenario)).get("plant", {}).get(
+    scenario = scenario_path(args.scenario)
+    param_set = args.param_set or read_toml(scenario).get("plant", {}).get(
         "parameter_set", "paper")
     name = args.name or f"tuned_{param_set}_{args.controller}"
     budget = args.population * (args.generations + 1)
@@ -67,9 +71,9 @@ def run(args: argparse.Namespace) -> int:
 
     with StudySession(args.fmu_dir) as session:
         result, path = tune_to_preset(
-            session, args.scenario, args.controller, name=name, param_set=param_set,
+            session, scenario, args.controller, name=name, param_set=param_set,
             horizon=args.horizon, seed=args.seed, population=args.population,
-            generations=args.generations, preset_dir=args.preset_dir or PRESETS_DIR,
+            generations=args.generations, preset_dir=args.preset_dir or default_preset_dir(),
             progress=progress, h_max=args.h_max)
     gains = ", ".join(f"{k}={v:.4g}" for k, v in sorted(result.gains.items()))
     print(f"{args.controller}: cost {result.cost:.4g} after {result.evaluations} runs "

@@ -1,0 +1,91 @@
+"""Fresh virtual environments for the install and host tests: interpreters, venvs, and a
+cached folder of dependency wheels.
+
+Interpreters are found as ``$PYENV_ROOT/versions/X.Y.*/bin/pythonX.Y`` (default
+``~/.pyenv``), else ``pythonX.Y`` on PATH. A missing one is a test failure that says so,
+never a skip: the Python support statement in README.md is what these tests show.
+
+Resolving the project's ~60 dependencies against the package registry takes about a
+minute per Python; installing from a local folder of wheels takes seconds of it. So the
+dependency wheels of each Python are downloaded once (``pip download``, a real resolution
+against the registry for that interpreter) into ``~/.cache/ehss-cosim/wheelhouse/``, keyed
+by the Python version and a hash of the requirements, and each test then installs into a
+new venv with ``pip install --no-index --find-links`` that folder.
+"""
+
+from __future__ import annotations
+
+import glob
+import hashlib
+import os
+import shutil
+import subprocess
+from collections.abc import Sequence
+from pathlib import Path
+
+#: The cache root, shared with the compile cache (orchestration/resources.py: cache_dir).
+CACHE = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "ehss-cosim"
+
+
+def interpreter(version: str) -> Path:
+    """The ``python`` of CPython ``version`` (``"3.12"``); AssertionError if none."""
+    root = Path(os.environ.get("PYENV_ROOT") or Path.home() / ".pyenv")
+    found = sorted(glob.glob(str(root / "versions" / f"{version}.*" / "bin" /
+                                 f"python{version}")))
+    if found:
+        return Path(found[-1])
+    on_path = shutil.which(f"python{version}")
+    if on_path:
+        probe = subprocess.run([on_path, "-c", "print(1)"], capture_output=True, text=True,
+                               check=False)
+        if probe.returncode == 0:
+            return Path(on_path)
+    raise AssertionError(f"no CPython {version} found (looked in {root}/versions and on "
+                         f"PATH): install it, e.g. `pyenv install {version}`")
+
+
+def run(cmd: Sequence[str | Path], timeout: float = 900.0, **kw) -> subprocess.CompletedProcess:
+    """Run ``cmd``; AssertionError with its output if it fails."""
+    proc = subprocess.run([str(c) for c in cmd], capture_output=True, text=True, check=False,
+                          timeout=timeout, **kw)
+    assert proc.returncode == 0, (f"{' '.join(map(str, cmd))} -> exit {proc.returncode}\n"
+                                  f"{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}")
+    return proc
+
+
+def python_version(python: Path) -> str:
+    """``"3.12.1"`` of the interpreter ``python``."""
+    return run([python, "-c", "import platform; print(platform.python_version())"]
+               ).stdout.strip()
+
+
+def make_venv(python: Path, dest: Path) -> Path:
+    """A new venv at ``dest`` made by ``python -m venv``; returns its ``bin/python``."""
+    run([python, "-m", "venv", "--clear", dest])
+    return dest / "bin" / "python"
+
+
+def wheelhouse(python: Path, requirements: Sequence[str]) -> Path:
+    """A folder with a wheel of every distribution ``requirements`` resolve to for
+    ``python``, downloaded from the registry on first use and cached."""
+    version = python_version(python)
+    key = hashlib.sha256("\n".join(sorted(requirements)).encode()).hexdigest()[:16]
+    folder = CACHE / "wheelhouse" / f"py{version}-{key}"
+    marker = folder / ".ehss-ready"
+    if not marker.is_file():
+        tmp = folder.with_name(folder.name + ".tmp")
+        shutil.rmtree(tmp, ignore_errors=True)
+        venv = make_venv(python, tmp / "venv")
+        run([venv, "-m", "pip", "download", "--quiet", "--disable-pip-version-check",
+             "--only-binary=:all:", "-d", tmp / "wheels", *requirements])
+        shutil.rmtree(folder, ignore_errors=True)
+        (tmp / "wheels").rename(folder)
+        shutil.rmtree(tmp, ignore_errors=True)
+        marker.write_text("\n".join(requirements) + "\n")
+    return folder
+
+
+def install_offline(venv_python: Path, wheels: Path, *targets: str | Path) -> None:
+    """``pip install`` ``targets`` into the venv from the folder ``wheels`` only."""
+    run([venv_python, "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
+         "--no-compile", "--no-index", "--find-links", wheels, *targets])
