@@ -1,10 +1,12 @@
-"""Every FMU loads and runs in a fresh virtual environment with fmpy but not this project.
+"""Every FMU loads and runs in a fresh virtual environment with fmpy but not this project,
+under each CPython the FMUs claim (3.10 to 3.13).
 
-The environment is created once with ``python -m venv`` and ``pip install fmpy==<pin>``
-(the pin read from pyproject.toml) and cached under ``~/.cache/ehss-cosim`` keyed by the
-fmpy pin and the exact Python version; later runs reuse it (the first one needs the
-package registry, as CI has). The probe script imports only the
-standard library and fmpy.
+For each interpreter (tests/support/fresh_venv.py finds it) the environment is created
+once with ``python -m venv`` and ``pip install fmpy==<pin>`` (the pin read from
+pyproject.toml) and cached under ``~/.cache/ehss-cosim`` keyed by the fmpy pin and the
+exact Python version; later runs reuse it (the first one needs the package registry, as
+CI has). The probe script imports only the standard library and fmpy; the pythonfmu FMUs
+run on that interpreter, so the closed loop must give the project venv's trace bit for bit.
 """
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ from __future__ import annotations
 import json
 import re
 import subprocess
-import sys
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +23,7 @@ import pytest
 from orchestration.apps.ssp import third_party as tp
 from orchestration.apps.ssp.export import export_scenario
 from plant_fmu.build import build_native_fmus
+from support.fresh_venv import CACHE, interpreter, make_venv, python_version, run
 from support.reference_case import interop_scenario
 
 pytestmark = pytest.mark.integration
@@ -37,40 +40,47 @@ def fmpy_pin() -> str:
     return match.group(1)
 
 
-@pytest.fixture(scope="module")
-def fresh_python() -> Path:
+#: The CPython versions the pythonfmu FMUs are claimed to load in (docs/hosts.md).
+FMU_PYTHONS = ("3.10", "3.11", "3.12", "3.13")
+
+
+@pytest.fixture(scope="module", params=FMU_PYTHONS)
+def fresh_python(request: pytest.FixtureRequest) -> Path:
     pin = fmpy_pin()
-    py = sys.version.split()[0]
-    venv = Path.home() / ".cache" / "ehss-cosim" / f"fresh-fmpy-{pin}-py{py}"
+    base = interpreter(request.param)
+    py = python_version(base)
+    venv = CACHE / f"fresh-fmpy-{pin}-py{py}"
     python = venv / "bin" / "python"
     marker = venv / ".ehss-ready"
     if not marker.is_file():
-        subprocess.run([sys.executable, "-m", "venv", "--clear", str(venv)], check=True,
-                       capture_output=True)
-        proc = subprocess.run([str(python), "-m", "pip", "install", "--quiet",
-                               "--disable-pip-version-check", f"fmpy=={pin}"],
-                              capture_output=True, text=True, check=False)
-        assert proc.returncode == 0, proc.stdout + proc.stderr
+        make_venv(base, venv)
+        run([python, "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
+             f"fmpy=={pin}"])
         marker.write_text(pin)
     return python
 
 
-def test_all_fmus_run_without_the_project(fresh_python, plant_fmu_path, controller_fmu_path,
-                                          tmp_path):
-    native, vendor = build_native_fmus(tmp_path / "native")
+@pytest.fixture(scope="module")
+def loop_files(plant_fmu_path, controller_fmu_path, tmp_path_factory) -> dict:
+    """The FMUs to probe (pythonfmu pair, native plant and its vendor variant, the SSP's
+    source) and the exported package, with the package's trace in this venv."""
+    tmp = tmp_path_factory.mktemp("fresh")
+    native, vendor = build_native_fmus(tmp / "native")
     ssp = export_scenario(interop_scenario(plant_fmu_path, controller_fmu_path,
-                                           stop_time=STOP), tmp_path / "loop.ssp")
-    import zipfile
-
+                                           stop_time=STOP), tmp / "loop.ssp")
     with zipfile.ZipFile(ssp) as zf:
-        source = Path(zf.extract("resources/EhssSource.fmu", tmp_path / "x"))
-    fmus = [plant_fmu_path, controller_fmu_path, native, vendor, source]
-    proc = subprocess.run([str(fresh_python), str(PROBE), str(ssp), repr(STOP), repr(STEP),
-                           *map(str, fmus)], capture_output=True, text=True, cwd=tmp_path,
-                          check=False, timeout=300)
+        source = Path(zf.extract("resources/EhssSource.fmu", tmp / "x"))
+    return {"ssp": ssp, "fmus": [plant_fmu_path, controller_fmu_path, native, vendor, source],
+            "x": tp.run_fmpy_ssp(ssp, STEP, STOP)["plant.x"]}
+
+
+def test_all_fmus_run_without_the_project(fresh_python, loop_files, tmp_path):
+    proc = subprocess.run([str(fresh_python), str(PROBE), str(loop_files["ssp"]), repr(STOP),
+                           repr(STEP), *map(str, loop_files["fmus"])], capture_output=True,
+                          text=True, cwd=tmp_path, check=False, timeout=300)
     assert proc.returncode == 0, proc.stderr[-3000:]
     report = json.loads(proc.stdout)
-    assert report["python"] == sys.version.split()[0]
+    assert report["python"] == python_version(fresh_python)
     assert all(report["isolated"].values()), report["isolated"]
     models = [f["model"] for f in report["fmus"]]
     assert models == ["EhssPlant", "EhssController", "EhssPlantNative", "AcmeServoCylinder",
@@ -80,6 +90,6 @@ def test_all_fmus_run_without_the_project(fresh_python, plant_fmu_path, controll
         assert all(np.isfinite(list(fmu["outputs"].values()))), fmu
     plant, native_out = report["fmus"][0]["outputs"], report["fmus"][2]["outputs"]
     assert plant["x"] == native_out["x"]  # the replica, alone, after ten steps
-    # the closed loop in the fresh venv equals the same runner in the project's venv
-    here = tp.run_fmpy_ssp(ssp, STEP, STOP)["plant.x"]
-    np.testing.assert_array_equal(np.array(report["package_x"]), here)
+    assert report["fmus"][0]["cores"]["rk4_core_active"] == 2  # the plant's C core loaded
+    # the closed loop on that interpreter equals the same runner in the project's venv
+    np.testing.assert_array_equal(np.array(report["package_x"]), loop_files["x"])

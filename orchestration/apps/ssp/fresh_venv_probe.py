@@ -3,7 +3,8 @@
 Usage: ``python fresh_venv_probe.py PACKAGE.ssp STOP STEP FMU...``. Imports only the
 standard library and fmpy (never ``orchestration``, ``plant_fmu`` or ``pythonfmu``: the
 pythonfmu FMUs carry their own copy). For every FMU it validates the model description,
-instantiates it and takes ten 1 ms steps; then it runs the package in fmpy's SSP runner
+instantiates it, takes ten 1 ms steps and reads which core it runs (its ``*_core_active``
+variables: 1 = Python, 2 = compiled C); then it runs the package in fmpy's SSP runner
 with the package's own parameter sets. Prints one JSON object on stdout.
 """
 
@@ -34,11 +35,14 @@ def probe_fmu(path: str) -> dict:
     for k in range(10):
         fmu.doStep(currentCommunicationPoint=k * 1e-3, communicationStepSize=1e-3)
     values = fmu.getReal([v.valueReference for v in outputs])
+    cores = [v for v in md.modelVariables if v.name.endswith("_core_active")]
+    active = fmu.getInteger([v.valueReference for v in cores]) if cores else []
     fmu.terminate()
     fmu.freeInstance()
     shutil.rmtree(unzip, ignore_errors=True)
     return {"model": md.coSimulation.modelIdentifier, "problems": problems,
-            "outputs": dict(zip([v.name for v in outputs], values, strict=True))}
+            "outputs": dict(zip([v.name for v in outputs], values, strict=True)),
+            "cores": dict(zip([v.name for v in cores], active, strict=True))}
 
 
 def run_package(ssp: str, stop: float, step: float) -> list[float]:
