@@ -62,3 +62,15 @@ def interop_package(plant_fmu_path: Path, controller_fmu_path: Path,
 
     scenario = interop_scenario(plant_fmu_path, controller_fmu_path, stop_time=0.3)
     return export_scenario(scenario, tmp_path_factory.mktemp("interop") / "loop.ssp")
+
+
+def pytest_terminal_summary(terminalreporter: pytest.TerminalReporter) -> None:
+    """Print the lines tests recorded with ``record_property("host_matrix", line)``: each
+    cell of tests/test_hosts_matrix.py with its max |dx| (docs/hosts.md)."""
+    reports = [r for key in ("passed", "failed") for r in terminalreporter.stats.get(key, [])]
+    lines = [value for r in reports if getattr(r, "when", "") == "call"
+             for name, value in r.user_properties if name == "host_matrix"]
+    if lines:
+        terminalreporter.section("host matrix: max |dx| of plant.x against this master")
+        for line in lines:
+            terminalreporter.write_line(line)

@@ -1,5 +1,8 @@
-"""Run an SSP package in third-party masters: the ecos engine (CLI and ecospy in process)
-and fmpy's SSP runner. Used by the interop tests and ``benchmarks/bench_masters.py``.
+"""Run an SSP package in third-party masters: the ecos engine (CLI and ecospy in process),
+fmpy's SSP runner, libcosim (libcosimpy) and a container FMU made by fmu-manipulation-
+toolbox's ``fmucontainer``. Used by the interop tests, the host matrix
+(docs/hosts.md) and ``benchmarks/bench_masters.py``. libcosimpy and
+fmu-manipulation-toolbox are in the ``test`` extra, imported only by their runners.
 
 Step semantics of each (docs/interop.md):
 
@@ -13,6 +16,14 @@ Step semantics of each (docs/interop.md):
   applied (a parameter set is passed explicitly, names ``component.variable``), time is
   accumulated, and row k is labelled with the step's start time t_k while it holds the
   values after the step, at t_{k+1}.
+* libcosim (``cosim_ssp_fixed_step_execution_create``): Jacobi, like ecos; time is an
+  integer count of nanoseconds, and each ``fmi2DoStep`` gets t_k and
+  h_k = t_{k+1} - t_k, both converted to double (``cosim/time.hpp: to_double_duration``),
+  so h_k differs from the nominal step in the last bit at most steps.
+* ``fmucontainer`` (a container FMU of the package's FMUs, run by fmpy's ``simulate_fmu``):
+  Jacobi inside the container; it exposes only the connected variables (as locals named
+  ``<fmu name in lower case>.<variable>``) and applies none of the package's
+  ``ParameterBindings``: the embedded FMUs run on their start values.
 """
 
 from __future__ import annotations
@@ -21,6 +32,7 @@ import os
 import shutil
 import stat
 import subprocess
+import sys
 import sysconfig
 from collections.abc import Sequence
 from pathlib import Path
@@ -183,3 +195,73 @@ def run_fmpy_ssp(ssp: Path, step: float, stop_time: float) -> np.ndarray:
 
     return simulate_ssp(str(ssp), stop_time=stop_time, step_size=step,
                         parameter_set=fmpy_parameter_set(ssp))
+
+
+def run_libcosim(ssp: Path, step: float, n_steps: int, variables: Sequence[str]
+                 ) -> np.ndarray:
+    """Run ``ssp`` in libcosim through libcosimpy; return (n_steps, len(variables)): row k
+    holds the values after step k + 1 (at t_{k+1}), full double precision.
+
+    ``variables`` are ``instance.name``. Read through a time-series observer from step 1:
+    libcosimpy's ``time_series_real_samples`` trims its result by counting step numbers
+    equal to 0, so a range that starts at step 0 loses its last sample.
+    """
+    from libcosimpy.CosimEnums import CosimVariableType
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+
+    log_output_level(CosimLogLevel.WARNING)
+    execution = CosimExecution.from_ssp_file(str(ssp), step_size=round(step * 1e9))
+    observer = CosimObserver.create_time_series(buffer_size=n_steps + 1)
+    execution.add_observer(observer)
+    refs = []
+    for name in variables:
+        instance, variable = name.split(".", 1)
+        index = execution.slave_index_from_instance_name(instance)
+        vr = next((v.reference for v in execution.slave_variables(index)
+                   if v.name.decode() == variable), None)
+        if vr is None:
+            raise KeyError(f"libcosim: no variable {variable!r} in {instance!r}")
+        observer.start_time_series(index, vr, CosimVariableType.REAL)
+        refs.append((index, vr))
+    if not execution.step(n_steps):
+        raise RuntimeError("libcosim: a step failed")
+    out = np.empty((n_steps, len(variables)))
+    for j, (index, vr) in enumerate(refs):
+        _, steps, values = observer.time_series_real_samples(index, vr, from_step=1,
+                                                             sample_count=n_steps)
+        if list(steps) != list(range(1, n_steps + 1)):
+            raise RuntimeError(f"libcosim: expected steps 1..{n_steps}, got {len(steps)}")
+        out[:, j] = values
+    return out
+
+
+def build_container(ssp: Path, step: float, work_dir: Path) -> Path:
+    """The container FMU that ``fmucontainer -container PACKAGE.ssp:STEP`` builds from
+    ``ssp`` in ``work_dir``; raises ``RuntimeError`` with its log if it fails."""
+    work_dir.mkdir(parents=True, exist_ok=True)
+    local = work_dir / Path(ssp).name
+    if Path(ssp).resolve() != local.resolve():
+        shutil.copy2(ssp, local)
+    exe = Path(sys.executable).with_name("fmucontainer")
+    cmd = [str(exe) if exe.is_file() else "fmucontainer", "-container",
+           f"{local.name}:{step!r}", "-fmu-directory", str(work_dir)]
+    proc = subprocess.run(cmd, cwd=work_dir, capture_output=True, text=True, timeout=300,
+                          check=False)
+    fmu = local.with_suffix(".fmu")
+    if proc.returncode != 0 or not fmu.is_file():
+        raise RuntimeError(f"fmucontainer failed (exit {proc.returncode}): "
+                           f"{proc.stdout[-2000:]}{proc.stderr[-2000:]}")
+    return fmu
+
+
+def run_container(fmu: Path, step: float, stop_time: float, variables: Sequence[str]
+                  ) -> np.ndarray:
+    """Simulate the container ``fmu`` with fmpy's ``simulate_fmu`` at ``step``; return
+    (rows, len(variables)), row k at t_k (row 0 after initialisation)."""
+    from fmpy import simulate_fmu
+
+    result = simulate_fmu(str(fmu), stop_time=stop_time, step_size=step,
+                          output_interval=step, output=list(variables))
+    return np.column_stack([result[name] for name in variables])
