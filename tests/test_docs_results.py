@@ -1,9 +1,10 @@
 """The pandas example of docs/results.md, run as the page prints it.
 
-The page's shell line is run with a shorter horizon (``--set stop_time=2``, so the test
-takes seconds rather than the 16 s scenario's time), then its one Python block is executed
-in that folder. The oracle for what it computes is the controller FMU's own output: its
-``e`` in row k + 1 is x - x_d at row k (the paper scenario has ideal sensors, x_meas = x).
+The page's shell line is run as a command (the ``ehss`` of this venv) with a shorter
+horizon (``--set stop_time=2``, so the test takes seconds rather than the 16 s scenario's
+time), then its one Python block is executed in that folder. The oracle for what it
+computes is the controller FMU's own output: its ``e`` in row k + 1 is x - x_d at row k
+(the paper scenario has ideal sensors, x_meas = x).
 """
 
 from __future__ import annotations
@@ -12,13 +13,13 @@ import contextlib
 import io
 import re
 import shlex
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
-
-from orchestration.cli import main
 
 pytestmark = pytest.mark.integration
 
@@ -36,8 +37,12 @@ def test_pandas_example_computes_and_plots_the_tracking_error(tmp_path, monkeypa
     (python,) = code_blocks("python")
     argv = shlex.split(shell.strip())
     assert argv[:2] == ["ehss", "run"]
+    ehss = Path(sys.executable).with_name("ehss")
+    proc = subprocess.run([str(ehss), *argv[1:], "--set", f"stop_time={STOP}", "--no-plots",
+                           "-q"], cwd=tmp_path, capture_output=True, text=True, timeout=600,
+                          check=False)
+    assert proc.returncode == 0, proc.stderr[-3000:]
     monkeypatch.chdir(tmp_path)
-    assert main([*argv[1:], "--set", f"stop_time={STOP}", "--no-plots", "-q"]) == 0
 
     printed = io.StringIO()
     namespace: dict = {}
