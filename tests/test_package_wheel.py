@@ -24,6 +24,7 @@ from pathlib import Path
 import pytest
 
 from support.fresh_venv import (
+    in_parallel,
     install_offline,
     interpreter,
     make_venv,
@@ -69,21 +70,18 @@ def wheel(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 @pytest.fixture(scope="module")
-def installed(wheel: Path, tmp_path_factory: pytest.TempPathFactory):
-    """``installed("3.12")``: the ``bin/`` of a new venv of that Python with the wheel and
-    its pinned dependencies (one venv per Python and test module)."""
-    venvs: dict[str, Path] = {}
+def installed(wheel: Path, tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    """Python version -> the ``bin/`` of a new venv of that Python with the wheel and its
+    pinned dependencies (one venv per Python and test module, made at the same time)."""
+    requirements = PYPROJECT["project"]["dependencies"]
 
-    def get(version: str) -> Path:
-        if version not in venvs:
-            python = interpreter(version)
-            venv = make_venv(python, tmp_path_factory.mktemp(f"venv{version}"))
-            install_offline(venv, wheelhouse(python, PYPROJECT["project"]["dependencies"]),
-                            wheel)
-            venvs[version] = venv.parent
-        return venvs[version]
+    def job(version: str) -> Path:
+        python = interpreter(version)
+        venv = make_venv(python, tmp_path_factory.mktemp(f"venv{version}"))
+        install_offline(venv, wheelhouse(python, requirements), wheel)
+        return venv.parent
 
-    return get
+    return in_parallel({version: (lambda v=version: job(v)) for version in PYTHONS})
 
 
 def test_wheel_carries_every_package_file_and_the_data(wheel: Path) -> None:
@@ -112,9 +110,10 @@ def test_wheel_metadata_states_the_pins_and_the_python(wheel: Path) -> None:
 
 
 @pytest.mark.parametrize("version", PYTHONS)
-def test_fresh_venv_runs_a_shipped_scenario_from_an_empty_folder(installed, version: str,
+def test_fresh_venv_runs_a_shipped_scenario_from_an_empty_folder(installed: dict[str, Path],
+                                                                   version: str,
                                                                    tmp_path: Path) -> None:
-    bin_dir = installed(version)
+    bin_dir = installed[version]
     ehss = bin_dir / "ehss"
     empty = tmp_path / "empty"
     empty.mkdir()
@@ -139,7 +138,7 @@ def test_fresh_venv_runs_a_shipped_scenario_from_an_empty_folder(installed, vers
 
 def test_installed_copy_finds_shipped_presets_and_builds_into_the_cwd(installed,
                                                                        tmp_path: Path) -> None:
-    bin_dir = installed(PYTHONS[0])
+    bin_dir = installed[PYTHONS[0]]
     ehss = bin_dir / "ehss"
     work = tmp_path / "work"
     work.mkdir()

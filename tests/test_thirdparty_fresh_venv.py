@@ -23,7 +23,14 @@ import pytest
 from orchestration.apps.ssp import third_party as tp
 from orchestration.apps.ssp.export import export_scenario
 from plant_fmu.build import build_native_fmus
-from support.fresh_venv import CACHE, interpreter, make_venv, python_version, run
+from support.fresh_venv import (
+    CACHE,
+    in_parallel,
+    interpreter,
+    make_venv,
+    python_version,
+    run,
+)
 from support.reference_case import interop_scenario
 
 pytestmark = pytest.mark.integration
@@ -44,12 +51,11 @@ def fmpy_pin() -> str:
 FMU_PYTHONS = ("3.10", "3.11", "3.12", "3.13")
 
 
-@pytest.fixture(scope="module", params=FMU_PYTHONS)
-def fresh_python(request: pytest.FixtureRequest) -> Path:
+def fmpy_venv(version: str) -> Path:
+    """The cached fmpy-only venv of CPython ``version``; its ``bin/python``."""
     pin = fmpy_pin()
-    base = interpreter(request.param)
-    py = python_version(base)
-    venv = CACHE / f"fresh-fmpy-{pin}-py{py}"
+    base = interpreter(version)
+    venv = CACHE / f"fresh-fmpy-{pin}-py{python_version(base)}"
     python = venv / "bin" / "python"
     marker = venv / ".ehss-ready"
     if not marker.is_file():
@@ -58,6 +64,17 @@ def fresh_python(request: pytest.FixtureRequest) -> Path:
              f"fmpy=={pin}"])
         marker.write_text(pin)
     return python
+
+
+@pytest.fixture(scope="module")
+def fresh_pythons() -> dict[str, Path]:
+    """Every venv of :data:`FMU_PYTHONS`, made (the first time) at the same time."""
+    return in_parallel({v: (lambda v=v: fmpy_venv(v)) for v in FMU_PYTHONS})
+
+
+@pytest.fixture(params=FMU_PYTHONS)
+def fresh_python(request: pytest.FixtureRequest, fresh_pythons: dict[str, Path]) -> Path:
+    return fresh_pythons[request.param]
 
 
 @pytest.fixture(scope="module")

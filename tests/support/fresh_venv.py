@@ -20,7 +20,8 @@ import hashlib
 import os
 import shutil
 import subprocess
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 #: The cache root, shared with the compile cache (orchestration/resources.py: cache_dir).
@@ -89,3 +90,11 @@ def install_offline(venv_python: Path, wheels: Path, *targets: str | Path) -> No
     """``pip install`` ``targets`` into the venv from the folder ``wheels`` only."""
     run([venv_python, "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
          "--no-compile", "--no-index", "--find-links", wheels, *targets])
+
+
+def in_parallel(jobs: dict[str, Callable[[], Path]]) -> dict[str, Path]:
+    """Run the venv-making ``jobs`` at the same time (they wait on pip and the registry
+    much more than on the CPU); their results by key, the first failure re-raised."""
+    with ThreadPoolExecutor(max_workers=len(jobs) or 1) as pool:
+        futures = {key: pool.submit(job) for key, job in jobs.items()}
+        return {key: future.result() for key, future in futures.items()}
