@@ -15,12 +15,12 @@ from __future__ import annotations
 
 import copy
 import math
+import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import tomllib
 
 from orchestration.errors import UserInputError
 from orchestration.master.actions import (

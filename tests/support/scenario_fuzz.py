@@ -18,11 +18,10 @@ from __future__ import annotations
 import copy
 import math
 import random
+import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
-
-import tomllib
 
 from orchestration.errors import MAX_MESSAGE
 

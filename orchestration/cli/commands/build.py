@@ -1,4 +1,7 @@
-"""``ehss build``: build the project's FMUs into ``fmus/`` (or ``-o DIR``).
+"""``ehss build [-o DIR]``: build the project's FMUs.
+
+Without ``-o`` they go to ``fmus/`` in a source checkout (the committed deliverables) and
+to the current folder when the package is installed from a wheel.
 
 Writes the pythonfmu FMUs ``EhssPlant.fmu`` and ``EhssController.fmu`` (each with the C
 status shim as its linux64 binary) and the native C FMUs ``EhssPlantNative.fmu`` (with its
@@ -13,7 +16,6 @@ import argparse
 from pathlib import Path
 
 from orchestration.errors import UserInputError
-from orchestration.resources import FMUS_DIR as DEFAULT_FMU_DIR
 
 #: The platforms of the native FMUs (fmu_common.platforms.NATIVE_PLATFORMS).
 PLATFORMS = ("linux64", "win64")
@@ -24,8 +26,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
         "build", help="build EhssPlant, EhssController and the native plant, controller and "
                       "source FMUs")
-    p.add_argument("-o", "--output", type=Path, default=DEFAULT_FMU_DIR,
-                   help="directory for the built FMUs (default: fmus/)")
+    p.add_argument("-o", "--output", type=Path, default=None,
+                   help="directory for the built FMUs (default: fmus/ in a source checkout, "
+                        "the current folder when installed from a wheel)")
     p.add_argument("--platforms", default=",".join(PLATFORMS),
                    help="binaries of the native FMUs, comma-separated (default: "
                         f"{','.join(PLATFORMS)}; win64 needs x86_64-w64-mingw32-gcc)")
@@ -56,7 +59,9 @@ def run(args: argparse.Namespace) -> int:
     if missing:
         raise UserInputError("cannot build the FMUs' binaries: " + "; ".join(missing) +
                              (" (or --platforms linux64)" if "win64" in chosen else ""))
-    out: Path = args.output
+    from orchestration.resources import default_build_dir
+
+    out: Path = args.output or default_build_dir()
     out.mkdir(parents=True, exist_ok=True)
     built = [build_plant(out), build_controller(out),
              build_native_plant(out, platforms=chosen),

@@ -67,6 +67,29 @@ def positive_int(text: str) -> int:
     return int(value)
 
 
+def scenario_path(argument: str | Path) -> Path:
+    """The scenario file that a command-line argument names.
+
+    An existing path, or any argument with a folder part, is taken as it is. A bare name
+    (``paper_no_load`` or ``paper_no_load.toml``) that is not a file in the current folder
+    is the shipped scenario of that name (:mod:`orchestration.resources`). A bare name
+    without a suffix that is neither is a ``UserInputError`` listing the shipped names;
+    anything else is returned unchanged, for the reader to report.
+    """
+    from orchestration.resources import scenario_file, shipped_scenarios
+
+    path = Path(argument)
+    if path.exists() or path.parent != Path(".") or path.suffix not in ("", ".toml"):
+        return path
+    shipped = scenario_file(f"{path.stem}.toml")
+    if shipped.is_file():
+        return shipped
+    if not path.suffix:
+        raise UserInputError(f"{argument}: no such file, and no shipped scenario of that "
+                             f"name (shipped: {', '.join(shipped_scenarios())})")
+    return path
+
+
 def positive_float(text: str) -> float:
     """argparse type: a number > 0."""
     try:

@@ -21,6 +21,7 @@ from orchestration.cli.commands.common import (
     limits,
     print_json,
     progress,
+    scenario_path,
     split_controllers,
 )
 from orchestration.errors import one_line
@@ -29,7 +30,8 @@ from orchestration.errors import one_line
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``compare`` sub-command."""
     p = subparsers.add_parser("compare", help="run one scenario with several controllers")
-    p.add_argument("scenario", type=Path, help="scenario file (.toml)")
+    p.add_argument("scenario", type=Path,
+                   help="scenario file (.toml), or the name of a shipped scenario (paper_no_load)")
     p.add_argument("--controllers", default="asmc,smc,pid",
                    help="comma-separated laws (default asmc,smc,pid)")
     p.add_argument("-o", "--output", type=Path, default=None,
@@ -49,8 +51,8 @@ def run(args: argparse.Namespace) -> int:
     from orchestration.scenario import load_scenario
 
     laws = split_controllers(args.controllers)
-    scenarios = {law: load_scenario(args.scenario, [*args.overrides,
-                                                    f'controller.algorithm="{law}"'],
+    path = scenario_path(args.scenario)
+    scenarios = {law: load_scenario(path, [*args.overrides, f'controller.algorithm="{law}"'],
                                     limits=limits(args))
                  for law in laws}
     out = make_output_dir(args.output or default_output(scenarios[laws[0]].name, "_compare"))

@@ -16,6 +16,7 @@ import argparse
 from pathlib import Path
 
 from orchestration.apps.ssp import FMU_CHOICES
+from orchestration.cli.commands.common import scenario_path
 from orchestration.errors import UserInputError
 
 
@@ -23,7 +24,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``export-ssp`` sub-command."""
     p = subparsers.add_parser("export-ssp", help="export a scenario's closed loop as an "
                                                  "SSP 1.0 package (.ssp)")
-    p.add_argument("scenario", type=Path, help="scenario file (.toml)")
+    p.add_argument("scenario", type=Path,
+                   help="scenario file (.toml), or the name of a shipped scenario (paper_no_load)")
     p.add_argument("-o", "--output", type=Path, required=True, help="package to write (.ssp)")
     p.add_argument("--fmus", choices=FMU_CHOICES, default=FMU_CHOICES[0],
                    help="native: the native C FMUs, no Python needed on the host (default); "
@@ -44,7 +46,7 @@ def run(args: argparse.Namespace) -> int:
         raise UserInputError(f"-o {out}: expected a file name ending in .ssp")
     if out.exists() and out.is_dir():
         raise UserInputError(f"-o {out}: is a directory, expected a .ssp file name")
-    scenario = load_scenario(args.scenario, list(args.overrides))
+    scenario = load_scenario(scenario_path(args.scenario), list(args.overrides))
     make_output_dir(out.parent)
     path = export_scenario(scenario, out, fmus=args.fmus)
     print(f"wrote {path}")

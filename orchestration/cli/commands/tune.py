@@ -10,7 +10,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from orchestration.cli.commands.common import check_h_max
+from orchestration.cli.commands.common import check_h_max, scenario_path
 from orchestration.errors import UserInputError
 
 
@@ -18,7 +18,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``tune`` sub-command."""
     p = subparsers.add_parser("tune", help="tune a controller's gains through the FMUs and "
                                            "save them as a named preset")
-    p.add_argument("scenario", help="scenario TOML file (e.g. scenarios/paper_no_load.toml)")
+    p.add_argument("scenario", type=Path,
+                   help="scenario file (.toml), or the name of a shipped scenario "
+                        "(paper_no_load)")
     p.add_argument("--controller", required=True, choices=("pid", "smc", "asmc"))
     p.add_argument("--param-set", default=None,
                    help="plant parameter set (default: the scenario's)")
@@ -31,7 +33,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="differential-evolution generations (default 6)")
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--preset-dir", type=Path, default=None,
-                   help="where to write the preset (default scenarios/presets)")
+                   help="where to write the preset (default: scenarios/presets in a source "
+                        "checkout, ./presets when installed from a wheel)")
     p.add_argument("--force", action="store_true",
                    help="overwrite a preset of the same name (default: refuse, so that a "
                         "shipped or earlier preset is never replaced by accident)")
@@ -48,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
     """Tune, save, print the result."""
     from orchestration.apps.study.presets import tune_to_preset
     from orchestration.apps.study.simulate import StudySession
-    from orchestration.resources import PRESETS_DIR
+    from orchestration.resources import default_preset_dir
     from orchestration.scenario import read_toml
     from orchestration.scenario.schema import is_file_name
 
@@ -59,14 +62,15 @@ def run(args: argparse.Namespace) -> int:
     if args.horizon <= 0:
         raise UserInputError(f"--horizon: expected > 0 s, got {args.horizon}")
     check_h_max(args.h_max)
-    plant = read_toml(Path(args.scenario)).get("plant", {})
+    scenario = scenario_path(args.scenario)
+    plant = read_toml(scenario).get("plant", {})
     param_set = args.param_set or (plant.get("parameter_set", "paper")
                                    if isinstance(plant, dict) else "paper")
     name = args.name or f"tuned_{param_set}_{args.controller}"
     if not is_file_name(name):
         raise UserInputError(f"--name {name!r}: expected a preset name usable as a file name "
                              f"(no / \\ : * ? \" < > |, not . or ..)")
-    preset_dir = args.preset_dir or PRESETS_DIR
+    preset_dir = args.preset_dir or default_preset_dir()
     target = preset_dir / f"{name}.toml"
     if target.exists() and not args.force:
         raise UserInputError(f"{target}: exists; choose another --name, or pass --force to "
@@ -80,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
 
     with StudySession(args.fmu_dir) as session:
         result, path = tune_to_preset(
-            session, args.scenario, args.controller, name=name, param_set=param_set,
+            session, scenario, args.controller, name=name, param_set=param_set,
             horizon=args.horizon, seed=args.seed, population=args.population,
             generations=args.generations, preset_dir=preset_dir,
             progress=progress, h_max=args.h_max)
