@@ -1,4 +1,6 @@
-"""`ehss study paper` on a shortened horizon through the FMUs; the report is the files'."""
+"""`ehss study paper` on a shortened horizon through the FMUs: the report is the results
+file's, every explanation names its runs, the same command gives the same numbers (also
+on the sweep engine's cluster), and the committed study is the committed presets'."""
 
 from __future__ import annotations
 
@@ -6,120 +8,137 @@ import re
 from pathlib import Path
 
 import pytest
-from test_study_report import check_report_against_files
+from test_study_report import check_report_against_results
 
 from orchestration.apps.study.claims import CLAIMS
-from orchestration.apps.study.layout import (
-    CONTROLLERS,
-    PARAM_SETS,
-    chain_path,
-    integration_check_path,
-    manifest_path,
-    metrics_path,
-    read_json,
-    robustness_path,
-)
-from orchestration.apps.study.pipeline import CHAIN_VARIANTS, INTEGRATION_TOLERANCE
-from orchestration.apps.study.presets import tune_to_preset
-from orchestration.apps.study.report import parse_markdown_tables
-from orchestration.apps.study.run_metrics import compute_run_metrics
-from orchestration.apps.study.simulate import (
-    StudySession,
-    controller_u_max,
-    load_preset,
-    preset_name,
-)
+from orchestration.apps.study.layout import CONTROLLERS, read_json, results_path
+from orchestration.apps.study.pipeline import INTEGRATION_TOLERANCE
+from orchestration.apps.study.presets import TuningOptions, tune_to_preset
+from orchestration.apps.study.report import parse_markdown_tables, render_report, verdict_lines
+from orchestration.apps.study.runs import RunSpec, run_spec
+from orchestration.apps.study.simulate import StudySession, preset_name
 from orchestration.cli import main
 
 #: The fixture's study runs the plant at this h_max (s), not the plant's default 5e-4.
-STUDY_H_MAX_TEST = 2.5e-4
+H_MAX = 2.5e-4
+SEEDS = (1, 2, 3)
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _study(root: Path, presets: Path, fmu_dir: Path, *extra: str) -> dict:
+    status = main(["study", "paper", "-o", str(root), "--horizon", "1.2", "--param-sets",
+                   "paper", "--preset-dir", str(presets), "--fmu-dir", str(fmu_dir),
+                   "--h-max", str(H_MAX), "--quiet", *extra])
+    assert status == 0
+    return read_json(results_path(root))
 
 
 @pytest.fixture(scope="module")
 def study_dir(tmp_path_factory: pytest.TempPathFactory, plant_fmu_path: Path,
               controller_fmu_path: Path) -> Path:
-    """Tiny tunings (5 runs of 1.1 s each), then the whole study on a 1.2 s horizon
-    (robustness and measurement chain on the paper set only, to keep CI fast)."""
+    """Tiny nominal-plant tunings (5 runs of 1.1 s per seed), then the whole study on a
+    1.2 s horizon, on the paper set, published into a docs folder (with the native plant
+    built beside the pythonfmu pair, for the pair check)."""
+    from plant_fmu.build import build_native_fmu
+
     root = tmp_path_factory.mktemp("study")
     presets = root / "presets"
     fmu_dir = plant_fmu_path.parent
+    build_native_fmu(fmu_dir)  # EhssPlantNative.fmu: the pair check's other plant
+    options = [TuningOptions(population=5, generations=0, horizon=1.1, seed=k, robust=False)
+               for k in SEEDS]
     with StudySession(fmu_dir) as session:
-        for ps in PARAM_SETS:
-            for c in CONTROLLERS:
-                tune_to_preset(session, "no_load", c, name=preset_name(ps, c), param_set=ps,
-                               horizon=1.1, population=5, generations=0, preset_dir=presets)
-    status = main(["study", "paper", "-o", str(root / "out"), "--horizon", "1.2",
-                   "--robustness-sets", "paper", "--preset-dir", str(presets),
-                   "--fmu-dir", str(fmu_dir), "--h-max", str(STUDY_H_MAX_TEST), "--quiet"])
-    assert status == 0
+        for c in CONTROLLERS:
+            for opt in options:
+                tune_to_preset(session, "no_load", c, name=preset_name("paper", c, opt.seed),
+                               param_set="paper", options=opt, preset_dir=presets)
+    _study(root / "out", presets, fmu_dir, "--publish", str(root / "docs"))
     return root
 
 
-def test_report_numbers_are_the_metrics_files(study_dir: Path) -> None:
+def test_report_numbers_are_the_results_numbers(study_dir: Path) -> None:
     out = study_dir / "out"
-    assert check_report_against_files(out) == len(PARAM_SETS) * 2 * len(CONTROLLERS)
-    manifest = read_json(manifest_path(out))
-    assert manifest["horizon_s"] == 1.2
-    rob = read_json(robustness_path(out))
-    assert rob["param_sets"] == ["paper"]
-    assert len(rob["rows"]) == len(CONTROLLERS) * (1 + 4 * 2)
-    chain = read_json(chain_path(out))
-    assert len(chain["rows"]) == len(CONTROLLERS) * len(CHAIN_VARIANTS)
+    results = read_json(results_path(out))
+    text = (out / "report.md").read_text()
+    assert text == render_report(results)
+    assert check_report_against_results(text, results) == 2 * 2 * 3 * (len(SEEDS) + 1)
+    groups = {r["group"] for r in results["runs"]}
+    assert {"main", "ideal_state", "ablation", "chain", "robust", "conditions"} <= groups
+    assert results["manifest"]["horizon_s"] == 1.2
+    assert results["manifest"]["h_max_s"] == H_MAX
 
 
-def test_report_has_every_verdict_figure_and_tuning(study_dir: Path) -> None:
+def test_report_has_every_verdict_across_seeds_figure_and_margin(study_dir: Path) -> None:
     out = study_dir / "out"
+    results = read_json(results_path(out))
     text = (out / "report.md").read_text()
     tables = parse_markdown_tables(text)
-    verdicts = [r for t in tables for r in t if "claim" in r]
+    verdicts = [r for t in tables for r in t if "claim" in r and "paper: tuned" in r]
     assert [r["claim"] for r in verdicts] == [c.claim_id for c in CLAIMS]
     for r in verdicts:
-        for ps in PARAM_SETS:
-            assert r[f"{ps}: verdict"].strip("*") in ("supported", "not supported")
+        assert re.match(r"\*\*(supported|not supported|undecided)\*\* \(\d/3 seeds; ",
+                        r["paper: tuned"]), r["paper: tuned"]
+        assert "needs " in r["paper: tuned"]
     figures = re.findall(r"!\[[^]]*\]\(([^)]+)\)", text)
-    assert len(figures) == 6 * len(PARAM_SETS)
+    assert len(figures) == len(set(results["figures"].values())) >= 6
     for name in figures:
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    tuning = [r for t in tables for r in t if "preset" in r]
-    assert len(tuning) == len(PARAM_SETS) * len(CONTROLLERS)
-    for row in tuning:
-        rec = read_json(study_dir / "presets" / f"{row['preset'].strip('`')}.tuning.json")
-        assert float(row["cost"]) == pytest.approx(rec["cost"], rel=1e-3)
-        assert int(row["evaluations"]) == rec["evaluations"] == 5
+    # every explanation names its runs, and its figure when it has one
+    because = [line for line in text.splitlines() if line.startswith("- **")
+               and "runs: `" in line]
+    assert because and all("[runs: " in line for line in because)
+    # two margins per tuned preset, each bracketed or capped
+    assert len(results["margins"]) == 2 * len(CONTROLLERS) * len(SEEDS)
+    for m in results["margins"]:
+        assert m["margin"] is None or m["margin"] >= 1.0
+    integ = results["integration"]
+    assert integ["h_max_check_s"] == H_MAX / 2
+    assert integ["passed"] == (integ["worst_max_change"] <= INTEGRATION_TOLERANCE)
+    # the published page is the report with its figures beside it
+    docs = study_dir / "docs"
+    published = read_json(docs / "study" / "results.json")
+    assert (docs / "study.md").read_text() == render_report(published, "study/")
+    for name in figures:
+        assert (docs / "study" / name).is_file()
 
 
-def test_every_run_uses_the_study_h_max_and_the_check_halves_it(study_dir: Path,
-                                                               plant_fmu_path: Path) -> None:
-    """A main run repeated by hand at the study's h_max gives its metrics file's max |e|
-    exactly, and at the plant's default h_max it does not; the integration check holds
-    the main runs at h_max/2, recomputed here for one of them."""
-    out = study_dir / "out"
-    assert read_json(manifest_path(out))["h_max_s"] == STUDY_H_MAX_TEST
-    check = read_json(integration_check_path(out))
-    assert check["h_max_check_s"] == STUDY_H_MAX_TEST / 2
-    assert len(check["rows"]) == len(PARAM_SETS) * 2 * len(CONTROLLERS)
-    worst = max(r["max_change"] for r in check["rows"])
-    assert check["worst_max_change"] == worst
-    assert check["passed"] == (worst <= INTEGRATION_TOLERANCE)
-    preset = load_preset(preset_name("paper", "asmc"), study_dir / "presets")
-    stored = read_json(metrics_path(out, "paper", "spring", "asmc"))["metrics"]
-    row = next(r for r in check["rows"] if (r["param_set"], r["experiment"],
-                                            r["controller"]) == ("paper", "spring", "asmc"))
-    assert row["max_abs_e_after"] == stored["max_abs_e_after"]
+def test_the_same_command_gives_the_same_numbers_also_on_the_cluster(
+        study_dir: Path, plant_fmu_path: Path) -> None:
+    """The main runs again, on the sweep engine's cluster of two workers: every run's
+    numbers are the same (fixed seeds, FMUs reset between runs), and so is the verdict
+    table."""
+    first = read_json(results_path(study_dir / "out"))
+    again = _study(study_dir / "again", study_dir / "presets", plant_fmu_path.parent,
+                   "--workers", "2", "--main-only", "--no-pair-check")
 
-    def max_e(h_max: float | None) -> float:
-        with StudySession(plant_fmu_path.parent) as session:
-            sc = session.scenario("spring", "paper", "asmc", 1.2)
-            run = session.run(sc, preset["parameters"], {} if h_max is None else
-                              {"h_max": h_max})
-            return compute_run_metrics(run.series, u_max=controller_u_max(sc))[
-                "max_abs_e_after"]
+    def rows(r: dict) -> list[dict]:
+        return [x for x in r["runs"] if x["group"] in ("main", "ideal_state")]
 
-    assert max_e(STUDY_H_MAX_TEST) == stored["max_abs_e_after"]
-    assert max_e(STUDY_H_MAX_TEST / 2) == row["max_abs_e_after_half"]
-    assert max_e(None) != stored["max_abs_e_after"]
-    text = (out / "report.md").read_text()
-    assert "## Integration check" in text and f"h_max = {STUDY_H_MAX_TEST:g} s" in text
+    assert rows(first) == rows(again)
+    assert first["integration"] == again["integration"]
+    assert verdict_lines(first) == verdict_lines(again)
+
+
+def test_a_main_run_is_reproduced_from_its_spec(study_dir: Path, plant_fmu_path: Path) -> None:
+    """One main run repeated by hand gives its results row exactly, and not at the plant's
+    default h_max."""
+    results = read_json(results_path(study_dir / "out"))
+    row = next(r for r in results["runs"] if (r["group"], r["experiment"], r["controller"],
+                                              r["tuning"]) == ("main", "spring", "asmc", "s2"))
+    gains = results["manifest"]["presets"]["paper"]["asmc"]["s2"]["parameters"]
+    spec = RunSpec("spring", "paper", "asmc", tuple(sorted(gains.items())), h_max=H_MAX,
+                   horizon=1.2)
+    with StudySession(plant_fmu_path.parent) as session:
+        again = run_spec(session, spec)
+        assert again.metrics["max_abs_e_after"] == row["metrics"]["max_abs_e_after"]
+        other = run_spec(session, spec.with_(h_max=5e-4))
+        assert other.metrics["max_abs_e_after"] != row["metrics"]["max_abs_e_after"]
+
+
+def test_the_native_plant_pair_gives_the_pythonfmu_pairs_numbers(study_dir: Path) -> None:
+    results = read_json(results_path(study_dir / "out"))
+    other = results["pairs"]["others"]["native-plant"]
+    assert other["identical"] and other["runs"] == len(CONTROLLERS) * 2
 
 
 def test_bad_input_is_one_line_and_status_2(tmp_path: Path,
@@ -142,3 +161,34 @@ def test_bad_input_is_one_line_and_status_2(tmp_path: Path,
                  "--h-max", "0.01"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "--h-max" in err
+    assert main(["tune", "scenarios/paper_no_load.toml", "--controller", "pid",
+                 "--seeds", "1,x"]) == 2
+    assert "--seeds" in capsys.readouterr().err
+    assert main(["study", "paper", "--fmus", "nope", "-o", str(tmp_path)]) == 2
+    assert "--fmus" in capsys.readouterr().err
+
+
+def test_committed_presets_carry_their_ranges_and_the_committed_study_is_theirs() -> None:
+    """Every shipped tuned preset has a record with each coordinate beside its search
+    range (and what a bound means where it ends on one), three seeds per law and plant
+    set, and docs/study/results.json was made from exactly these presets."""
+    from orchestration.apps.study.layout import PARAM_SETS
+    from orchestration.apps.study.simulate import load_preset
+    from orchestration.apps.study.tuning import SPACES
+
+    results = read_json(ROOT / "docs" / "study" / "results.json")
+    for ps in PARAM_SETS:
+        for c in CONTROLLERS:
+            names = sorted((ROOT / "scenarios" / "presets").glob(f"tuned_{ps}_{c}_s*.toml"))
+            assert len(names) >= 3, (ps, c)
+            for path in names:
+                pre = load_preset(path.stem)
+                coords = pre["tuning"]["coordinates"]
+                assert set(coords) == {x.name for x in SPACES[c]}
+                for co in coords.values():
+                    assert co["low"] <= co["value"] <= co["high"]
+                    assert (co["at_bound"] is None) == (co["finding"] is None)
+                seed = path.stem.rsplit("_s", 1)[1]
+                committed = results["manifest"]["presets"][ps][c][f"s{seed}"]
+                assert committed["parameters"] == pre["parameters"], path.name
+                assert committed["record"]["cost"] == pre["tuning"]["cost"]

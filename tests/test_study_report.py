@@ -1,31 +1,28 @@
-"""The study's metrics, claims and report, on synthetic runs whose answers are known."""
+"""The study's metrics, claims, verdicts across seeds and report, on synthetic runs whose
+answers are known (no FMU)."""
 
 from __future__ import annotations
 
+import functools
 import math
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from orchestration.apps.study.claims import CLAIMS, evaluate_claims
-from orchestration.apps.study.layout import (
-    CONTROLLERS,
-    EXPERIMENTS,
-    chain_path,
-    manifest_path,
-    metrics_path,
-    read_json,
-    robustness_path,
-    write_json,
+from orchestration.apps.study.claims import (
+    CLAIMS,
+    NOT_SUPPORTED,
+    SUPPORTED,
+    UNDECIDED,
+    combine,
+    evaluate_claims,
 )
-from orchestration.apps.study.report import (
-    METRIC_COLUMNS,
-    fmt_mm,
-    parse_markdown_tables,
-    valve_figures,
-    write_report,
-)
+from orchestration.apps.study.index import Index, fmt_spread
+from orchestration.apps.study.layout import CONTROLLERS, EXPERIMENTS
+from orchestration.apps.study.markdown import fmt_mm, parse_markdown_tables
+from orchestration.apps.study.oscillation import STABLE, stability
+from orchestration.apps.study.report import METRIC_COLUMNS, render_report
 from orchestration.apps.study.run_metrics import chattering_ratio, compute_run_metrics
 
 T = np.round(np.arange(0, 4001) * 1e-3, 9)  # 4 s at 1 ms
@@ -40,7 +37,8 @@ def _series(err_amp: float, bias: float = 0.0, u_amp: float = 0.03) -> dict[str,
 
 
 def test_run_metrics_of_a_known_error() -> None:
-    m = compute_run_metrics(_series(2e-3, bias=0.5e-3), u_max=10.0, t_transient=1.0)
+    m = compute_run_metrics(_series(2e-3, bias=0.5e-3), u_max=10.0, t_transient=1.0,
+                            bounds={"phi2_hat": (0.69, 0.71)})
     assert m["max_e_after"] == pytest.approx(2.5e-3, rel=1e-6)
     assert m["min_e_after"] == pytest.approx(-1.5e-3, rel=1e-6)
     # whole periods after t0: RMS of bias + A sin is sqrt(bias^2 + A^2 / 2)
@@ -51,6 +49,9 @@ def test_run_metrics_of_a_known_error() -> None:
     assert m["effort"] == pytest.approx(0.03**2 * 4 / 2, rel=1e-2)
     assert m["sat_fraction"] == 0.0
     assert m["phi2_hat_max"] <= 0.71
+    # 0.7 + 0.01 sin(t) for t in [1, 4] s reaches 0.71 - 0.00002 only near t = pi / 2
+    assert 0.0 < m["phi2_hat_at_bound"] < 0.1
+    assert not m["lc_flag"]
 
 
 def test_chattering_ratio_separates_smooth_from_switching() -> None:
@@ -74,7 +75,7 @@ def _table(amps: dict) -> dict:
 
 def test_claims_supported_when_the_runs_agree_with_the_paper() -> None:
     verdicts = evaluate_claims(_table(AGREEING), BOUNDS)
-    assert [v.status for v in verdicts] == ["supported"] * len(CLAIMS)
+    assert [v.status for v in verdicts] == [SUPPORTED] * len(CLAIMS)
 
 
 def test_each_claim_fails_on_its_counterexample() -> None:
@@ -91,128 +92,162 @@ def test_each_claim_fails_on_its_counterexample() -> None:
     for cid, change in cases.items():
         verdicts = {v.claim_id: v for v in evaluate_claims(_table({**AGREEING, **change}),
                                                            BOUNDS)}
-        assert verdicts[cid].status == "not supported", (cid, verdicts[cid].reason)
+        assert verdicts[cid].status == NOT_SUPPORTED, (cid, verdicts[cid].reason)
     verdicts = {v.claim_id: v for v in evaluate_claims(_table(AGREEING), {"phi2_hat": (0.8, 1)})}
-    assert verdicts["C9"].status == "not supported"
+    assert verdicts["C9"].status == NOT_SUPPORTED
     partial = dict(_table(AGREEING))
     del partial[("spring", "pid")]
     verdicts = {v.claim_id: v for v in evaluate_claims(partial, BOUNDS)}
     assert verdicts["C5"].status == "not evaluated"
 
 
-PARAMS = {"Kv": 1e-3, "w": 0.012, "Cd": 0.8, "ps": 4e6, "rho": 850.0, "A1": 4.9e-4,
-          "u_max": 10.0, "dac_bits": 12, "x_res": 0.0}
+def test_a_verdict_across_seeds_needs_every_seed() -> None:
+    """All seeds agree: that verdict; a mix: undecided, with the spread of the figure."""
+    agree = _table(AGREEING)
+    refute = _table({**AGREEING, ("spring", "pid"): 2.5e-3})
+    c5 = [v for t in (agree, agree, agree) for v in evaluate_claims(t, BOUNDS)
+          if v.claim_id == "C5"]
+    assert combine(c5).status == SUPPORTED and combine(c5).n == 3
+    mixed = [v for t in (agree, refute, agree) for v in evaluate_claims(t, BOUNDS)
+             if v.claim_id == "C5"]
+    comb = combine(mixed)
+    assert comb.status == UNDECIDED and comb.n_supported == 2
+    assert comb.spread == pytest.approx((2.5, 3.5), rel=1e-3) and comb.unit == "mm"
+    none = [v for t in (refute, refute, refute) for v in evaluate_claims(t, BOUNDS)
+            if v.claim_id == "C5"]
+    assert combine(none).status == NOT_SUPPORTED
+    assert fmt_spread((1e-3, 1e-3), 1e3) == "1.000"
+    assert fmt_spread((1e-3, 2e-3), 1e3, signed=True) == "+1.000..+2.000"
 
 
-def test_valve_figures_of_the_printed_valve() -> None:
-    vf = valve_figures(PARAMS)
-    assert vf["vel_per_volt"] == pytest.approx(1.344, rel=1e-3)  # about 1.3 m/s/V
-    assert vf["dac_lsb"] == pytest.approx(20 / 4096)
-    assert vf["dac_steps"] == pytest.approx(0.025 * math.pi / 2 / 1.344 / (20 / 4096), rel=1e-3)
+@functools.cache
+def _metrics(amp: float) -> dict:
+    return compute_run_metrics(_series(amp), u_max=10.0, t_transient=1.0)
 
 
-def write_synthetic_study(root: Path) -> None:
-    """A study directory with two parameter sets, as the pipeline writes it."""
-    for ps, scale in (("paper", 1.0), ("realistic_valve", 1.7)):
-        for (exp, c), amp in AGREEING.items():
-            m = compute_run_metrics(_series(amp * scale), u_max=10.0, t_transient=1.0)
-            write_json(metrics_path(root, ps, exp, c),
-                       {"param_set": ps, "experiment": exp, "controller": c, "metrics": m})
-    write_json(robustness_path(root), {
-        "experiment": "spring", "horizon_s": 4.0, "param_sets": ["paper"],
-        "parameters": ["beta_e", "m"], "factors": [0.7, 1.3],
-        "rows": [{"param_set": "paper", "controller": c, "parameter": p, "factor": f,
-                  "status": "ok", "max_abs_e_after": 1e-3 * (i + f)}
-                 for i, c in enumerate(CONTROLLERS)
-                 for p, f in (("nominal", 1.0), ("beta_e", 0.7), ("beta_e", 1.3),
-                              ("m", 0.7), ("m", 1.3))],
-    })
-    write_json(chain_path(root), {
-        "experiment": "no_load", "horizon_s": 4.0, "param_sets": ["paper"],
-        "variants": ["as tuned", "ideal D/A"],
-        "overrides": {"as tuned": {"controller": {}, "plant": {}},
-                      "ideal D/A": {"controller": {"dac_bits": 0}, "plant": {}}},
-        "rows": [{"param_set": "paper", "controller": c, "variant": v, "status": "ok",
-                  "max_abs_e_after": 1e-4 * (i + 1) * (j + 2), "rms_e_after": 1e-4}
-                 for i, c in enumerate(CONTROLLERS)
-                 for j, v in enumerate(("as tuned", "ideal D/A"))],
-    })
-    write_json(manifest_path(root), {
-        "horizon_s": 4.0, "step_s": 1e-3, "t_transient": 1.0,
-        "param_sets": {"paper": {"parameters": PARAMS, "description": "printed"},
-                       "realistic_valve": {"parameters": {**PARAMS, "Kv": 3e-5}}},
-        "bounds": {"paper": {"phi2_hat": [0.5, 1.0]}, "realistic_valve": {}},
-        "presets": {"paper": {"pid": {"name": "paper_pid", "gains": {"Kp": 2.0},
-                                      "tuning": {"cost": 1.25, "evaluations": 70}}}},
-        "scenarios": {"no_load": "scenarios/paper_no_load.toml"},
-    })
+def _row(group: str, ps: str, exp: str, c: str, tuning: str, amp: float,
+         variant: str = "") -> dict:
+    m = dict(_metrics(amp))
+    return {"group": group, "plant_set": ps, "experiment": exp, "controller": c,
+            "tuning": tuning, "variant": variant, "status": stability(m), "metrics": m,
+            "cost": 1.0}
 
 
-def check_report_against_files(root: Path) -> int:
-    """Assert that every metrics and robustness number in report.md is the file's value."""
-    tables = parse_markdown_tables((root / "report.md").read_text())
+def synthetic_results(seeds: tuple[str, ...] = ("s1", "s2", "s3"),
+                      pid_spring: tuple[float, ...] = (3.5e-3, 3.5e-3, 2.5e-3)) -> dict:
+    """A results file with two plant sets, three seeds and the default gains."""
+    rows = []
+    for ps in ("paper", "realistic"):
+        for i, t in enumerate((*seeds, "default")):
+            for (exp, c), amp in AGREEING.items():
+                a = pid_spring[i % len(pid_spring)] if (exp, c) == ("spring", "pid") else amp
+                rows.append(_row("main", ps, exp, c, t, a))
+                rows.append(_row("ideal_state", ps, exp, c, t, 0.5 * a))
+    presets = {ps: {c: {t: {"name": f"tuned_{ps}_{c}_{t}", "parameters": {"Kp": 2.0,
+                                                                         "phi1_0": 0.0},
+                            "record": {"cost": 0.5, "evaluations": 70,
+                                       "coordinates": {"omega_c": {
+                                           "value": 3141.0, "low": 0.3, "high": 3141.6,
+                                           "unit": "rad/s", "at_bound": "high",
+                                           "finding": "the crossover reaches Nyquist"}}}}
+                        for t in seeds} for c in CONTROLLERS} for ps in ("paper", "realistic")}
+    params = {"Kv": 1e-3, "w": 0.012, "Cd": 0.8, "ps": 4e6, "rho": 850.0, "A1": 4.9e-4,
+              "A2": 2.9e-4, "u_max": 10.0, "dac_bits": 12, "x_res": 0.0, "V10": 4.5e-5,
+              "V20": 4.5e-5, "beta_e": 8e8, "m": 4.0}
+    sets = {ps: {"parameters": params, "description": ps, "base": ps, "overrides": {},
+                 "speed_per_volt": {"extend": 1.73, "retract": 1.33, "symmetric": 1.344},
+                 "bounds": {"phi2_hat": [0.5, 1.0]}} for ps in ("paper", "realistic")}
+    manifest = {
+        "horizon_s": 4.0, "step_s": 1e-3, "stepping": "gauss-seidel", "t_transient": 1.0,
+        "h_max_s": 1e-4, "plant_sets": sets, "spring": None,
+        "scenarios": {e: f"{e}.toml" for e in EXPERIMENTS},
+        "chains": {"default": {"title": "a sensor", "plant": {"x_res": 7e-5},
+                               "controller": {"estimator": 1}}},
+        "default_chain": "default", "tuning_cost": "J", "gain_check": 1.3,
+        "robust_cases": [{"name": "nominal", "experiment": "no_load", "parameter": None,
+                          "factor": 1.0}],
+        "ablations": {}, "chain_variants": {}, "diagnoses": {}, "margin_kinds": {},
+        "presets": presets, "default_gains": {},
+        "representative": {ps: {c: int(seeds[0][1:]) for c in CONTROLLERS}
+                           for ps in ("paper", "realistic")},
+        "fmu_pair": "python", "fmus": {}}
+    return {"manifest": manifest, "runs": rows, "margins": [], "integration": None,
+            "pairs": None, "figures": {}}
+
+
+def check_report_against_results(text: str, results: dict) -> int:
+    """Assert that every number of the report's metrics tables is the results' value."""
+    tables = parse_markdown_tables(text)
     metric_rows = [r for t in tables for r in t if tuple(r) == METRIC_COLUMNS]
-    manifest = read_json(manifest_path(root))
-    expected_runs = {(ps, e, c) for ps in manifest["param_sets"] for e in EXPERIMENTS
-                     for c in CONTROLLERS
-                     if metrics_path(root, ps, e, c).exists()}
-    assert {(r["param set"], r["experiment"], r["controller"]) for r in metric_rows} \
-        == expected_runs
+    ix = Index(results)
+    n = 0
+    seen = set()
     for r in metric_rows:
-        m = read_json(metrics_path(root, r["param set"], r["experiment"], r["controller"]))
-        m = m["metrics"]
-        for col, key in (("max abs e (mm)", "max_abs_e"), ("RMS e (mm)", "rms_e"),
-                         ("max abs e after t0 (mm)", "max_abs_e_after")):
-            assert float(r[col]) == pytest.approx(1e3 * m[key], abs=5.1e-4), col
+        key = (r["plant set"], r["experiment"], r["controller"], r["gains"])
+        group = "ideal_state" if key in seen else "main"
+        seen.add(key)
+        row = ix.get(group, *key)
+        assert row is not None, key
+        m = row["metrics"]
+        for col, k in (("max abs e after t0 (mm)", "max_abs_e_after"),
+                       ("RMS e after t0 (mm)", "rms_e_after")):
+            assert float(r[col]) == pytest.approx(1e3 * m[k], abs=5.1e-4), col
         lo, hi = r["e range after t0 (mm)"].split(" ... ")
         assert float(lo) == pytest.approx(1e3 * m["min_e_after"], abs=5.1e-4)
         assert float(hi) == pytest.approx(1e3 * m["max_e_after"], abs=5.1e-4)
         assert float(r["within 1 mm (%)"]) == pytest.approx(
             100 * m["frac_within_res_after"], abs=0.051)
-        assert float(r["effort int u^2 dt (V^2 s)"]) == pytest.approx(m["effort"], rel=1e-3)
-        assert float(r["chattering sum abs du (V)"]) == pytest.approx(m["chattering"], rel=1e-3)
-    if robustness_path(root).exists():
-        rob = read_json(robustness_path(root))
-        rob_rows = [r for t in tables for r in t if "nominal" in r and "controller" in r]
-        assert len(rob_rows) == len(rob["param_sets"]) * len(CONTROLLERS)
-        for f in rob["rows"]:
-            row = next(r for r in rob_rows
-                       if r["param set"] == f["param_set"] and r["controller"] == f["controller"])
-            col = "nominal" if f["parameter"] == "nominal" else f"{f['parameter']} x{f['factor']:g}"
-            want = fmt_mm(f["max_abs_e_after"]) if f["status"] == "ok" else "failed"
-            assert row[col].startswith(want), (col, row[col], want)
-    if chain_path(root).exists():
-        chain = read_json(chain_path(root))
-        chain_rows = [r for t in tables for r in t
-                      if any(k.endswith(": max abs e (mm)") for k in r)]
-        assert len(chain_rows) == len(chain["param_sets"]) * len(CONTROLLERS)
-        for f in chain["rows"]:
-            row = next(r for r in chain_rows
-                       if r["param set"] == f["param_set"] and r["controller"] == f["controller"])
-            want = fmt_mm(f["max_abs_e_after"]) if f["status"] == "ok" else "failed"
-            assert row[f"{f['variant']}: max abs e (mm)"] == want
-    return len(metric_rows)
+        assert float(r["chattering sum abs du (V)"]) == pytest.approx(m["chattering"],
+                                                                       rel=1e-3)
+        n += 1
+    assert n == sum(1 for x in results["runs"] if x["group"] in ("main", "ideal_state"))
+    return n
 
 
-def test_report_numbers_are_the_metrics_files_numbers(tmp_path: Path) -> None:
-    write_synthetic_study(tmp_path)
-    write_report(tmp_path)
-    assert check_report_against_files(tmp_path) == 12
-    text = (tmp_path / "report.md").read_text()
+def test_report_numbers_are_the_results_numbers() -> None:
+    results = synthetic_results()
+    text = render_report(results)
+    assert check_report_against_results(text, results) == 2 * 2 * 4 * 6
     verdict_rows = [r for t in parse_markdown_tables(text) for r in t if "claim" in r]
     assert [r["claim"] for r in verdict_rows] == [c.claim_id for c in CLAIMS]
-    assert all(r["paper: verdict"] == "**supported**" for r in verdict_rows)
+    c5 = next(r for r in verdict_rows if r["claim"] == "C5")
+    # two seeds over 3 mm, one below: undecided, with the spread and the condition
+    assert c5["paper: tuned"].startswith("**undecided** (2/3 seeds; 2.5..3.5 mm")
+    assert "needs PID max |e| > 3 mm" in c5["paper: tuned"]
+    assert c5["paper: default gains"].startswith("**supported**")
+    c1 = next(r for r in verdict_rows if r["claim"] == "C1")
+    assert c1["paper: tuned"].startswith("**supported** (3/3 seeds")
+    assert "omega_c at its high bound (the crossover reaches Nyquist)" in text
 
 
-def test_report_changes_when_a_metrics_file_changes(tmp_path: Path) -> None:
-    write_synthetic_study(tmp_path)
-    p = metrics_path(tmp_path, "paper", "spring", "pid")
-    data = read_json(p)
-    data["metrics"]["max_abs_e_after"] = 1.234e-3
-    write_json(p, data)
-    write_report(tmp_path)
-    check_report_against_files(tmp_path)
-    text = (tmp_path / "report.md").read_text()
+def test_report_changes_when_a_result_changes() -> None:
+    results = synthetic_results(pid_spring=(3.5e-3,))
+    row = next(r for r in results["runs"] if (r["group"], r["plant_set"], r["experiment"],
+                                              r["controller"], r["tuning"])
+               == ("main", "paper", "spring", "pid", "s2"))
+    row["metrics"]["max_abs_e_after"] = 1.234e-3
+    text = render_report(results)
+    check_report_against_results(text, results)
     c5 = next(r for t in parse_markdown_tables(text) for r in t if r.get("claim") == "C5")
-    assert c5["paper: verdict"] == "**not supported**"
-    assert "1.234 mm" in c5["paper: because"]
+    assert c5["paper: tuned"].startswith("**undecided** (2/3 seeds; 1.23..3.5 mm")
+    assert fmt_mm(1.234e-3) in text
+
+
+def test_stability_classes() -> None:
+    m = compute_run_metrics(_series(1e-3), u_max=10.0)
+    assert stability(m) == STABLE
+    assert stability({**m, "max_abs_e_after": 6e-3}) == "diverged"
+    assert stability({**m, "lc_flag": True}) == "limit cycle"
+    assert stability(None) == "failed"
+
+
+def test_docs_study_page_is_the_report_of_its_results() -> None:
+    """docs/study.md is the report rendered from docs/study/results.json, byte for byte:
+    no number on the page is typed by hand."""
+    from orchestration.files import read_json
+
+    docs = Path(__file__).resolve().parents[1] / "docs"
+    results = read_json(docs / "study" / "results.json")
+    assert (docs / "study.md").read_text() == render_report(results, "study/")
+    for name in results["figures"].values():
+        assert (docs / "study" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

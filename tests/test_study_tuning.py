@@ -1,4 +1,4 @@
-"""The tuning's coordinates, cost and search; one small tuning through the FMUs."""
+"""The tuning's coordinates, robust cost and search; small tunings through the FMUs."""
 
 from __future__ import annotations
 
@@ -9,21 +9,32 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from orchestration.apps.study.presets import tune_to_preset
-from orchestration.apps.study.run_metrics import compute_run_metrics
+from orchestration.apps.study import tuning as tuning_module
+from orchestration.apps.study.oscillation import FAILED, LIMIT_CYCLE, STABLE
+from orchestration.apps.study.presets import TuningOptions, tune_to_preset
+from orchestration.apps.study.runs import RunSpec, RunSummary, run_spec
 from orchestration.apps.study.simulate import StudySession, load_preset, scenario_path
 from orchestration.apps.study.tuning import (
     CHATTER_CAP,
     FAILED_COST,
+    GAIN_CHECK,
+    GAIN_CHECK_CASE,
     PAPER_VEL_PER_VOLT,
     SPACES,
     W_CHATTER,
     W_SAT,
+    W_VIOLATION,
+    Coordinate,
     Scales,
+    TuningProblem,
+    at_bound,
+    coordinate_record,
     coordinates_from_gains,
     default_start,
+    evaluate_candidate,
     gains_from_coordinates,
     reference_gammas,
+    series_evaluator,
     tune,
     tuning_cost,
 )
@@ -70,6 +81,19 @@ def test_cost_terms() -> None:
     assert tuning_cost({**m, "rms_e_after": float("nan")}) == FAILED_COST
 
 
+def test_a_coordinate_on_a_bound_is_recorded_with_its_range_and_meaning() -> None:
+    c = Coordinate("tau_d", 1e-6, 0.1, "s")
+    assert at_bound(c, 1.05e-6) == "low" and at_bound(c, 0.099) == "high"
+    assert at_bound(c, 1e-3) is None
+    rec = coordinate_record("pid", {"omega_c": 50.0, "omega_i": 1.0, "tau_d": 1.0e-6})
+    assert set(rec) == {c.name for c in SPACES["pid"]}
+    for name, r in rec.items():
+        space = next(c for c in SPACES["pid"] if c.name == name)
+        assert (r["low"], r["high"], r["unit"]) == (space.low, space.high, space.unit)
+    assert rec["tau_d"]["at_bound"] == "low" and "no derivative" in rec["tau_d"]["finding"]
+    assert rec["omega_c"]["at_bound"] is None and rec["omega_c"]["finding"] is None
+
+
 def test_search_finds_a_known_optimum_with_the_stated_budget() -> None:
     """A synthetic 'plant' whose RMS error is a bowl in log(omega_c) with its floor at 40."""
     t = np.arange(0, 3001) * 1e-3
@@ -85,38 +109,102 @@ def test_search_finds_a_known_optimum_with_the_stated_budget() -> None:
         return {"t": t, "x": x_ref + amp * math.sqrt(2) * np.sin(2 * np.pi * t),
                 "x_ref": x_ref, "u": 0.01 * np.cos(t)}
 
-    res = tune("pid", evaluate, SCALES, u_max=10.0, t_transient=1.0, seed=3,
-               population=8, generations=5)
-    assert res.evaluations == len(calls) == 8 * 6
+    batch = series_evaluator("pid", evaluate, SCALES, u_max=10.0, t_transient=1.0)
+    res = tune("pid", batch, SCALES, seed=3, population=10, generations=10)
+    assert res.evaluations == len(calls) == 10 * 11
     assert res.coordinates["omega_c"] == pytest.approx(40.0, rel=0.15)
     assert res.cost == pytest.approx(min(res.history))
     assert res.cost < 0.13
     failed = [g["Kp"] * PAPER_VEL_PER_VOLT > 150 for g in calls]
     assert any(failed)  # the search visited the "unstable" corner ...
     assert [h == FAILED_COST for h in res.history] == failed  # ... and priced it as failed
-    again = tune("pid", evaluate, SCALES, u_max=10.0, t_transient=1.0, seed=3,
-                 population=8, generations=5)
+    again = tune("pid", batch, SCALES, seed=3, population=10, generations=10)
     assert again.history == res.history  # seeded: the same search twice
 
 
-def test_tuning_through_the_fmus_writes_a_preset_the_master_loads(
+def _problem() -> TuningProblem:
+    base = RunSpec("no_load", "paper", "pid", horizon=2.0)
+    return TuningProblem("pid", base, SCALES, (("Kv", 1e-3), ("beta_e", 8e8), ("m", 4.0),
+                                               ("ps", 4e6)))
+
+
+def test_the_robust_problem_runs_nominal_gain_check_then_the_perturbed_plants() -> None:
+    problem = _problem()
+    gains = {"Kp": 10.0, "Ki": 5.0, "Kd": 0.01}
+    runs = problem.runs(gains)
+    assert [n for n, _ in runs][:2] == ["nominal", GAIN_CHECK_CASE]
+    assert len(runs) == len(problem.cases) + 1
+    by = dict(runs)
+    assert dict(by[GAIN_CHECK_CASE].parameters) == pytest.approx(
+        {k: GAIN_CHECK * v for k, v in gains.items()})
+    assert dict(by["Kv x1.2"].plant) == {"Kv": pytest.approx(1.2e-3)}
+    assert dict(by["Kv x1.2"].parameters) == gains
+    assert by["spring"].experiment == "spring" and by["nominal"].plant == ()
+
+
+def test_the_robust_cost_is_the_worst_case_plus_a_penalty_per_unstable_run(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """Run outcomes faked per case: J = max J + W_VIOLATION x (unstable runs); a failed run
+    costs FAILED_COST and ends the evaluation."""
+    problem = _problem()
+    outcome = {"nominal": (0.4, STABLE), "beta_e x0.8": (0.9, LIMIT_CYCLE),
+               GAIN_CHECK_CASE: (5.0, LIMIT_CYCLE)}
+    seen: list[str] = []
+
+    def fake(session, spec):
+        name = next(n for n, s in problem.runs(problem.gains(coords)) if s == spec)
+        seen.append(name)
+        j, status = outcome.get(name, (0.5, STABLE))
+        if status == FAILED:
+            return RunSummary(spec, FAILED, None)
+        return RunSummary(spec, status, {"rms_e_after": j * 1e-3, "sat_fraction": 0.0,
+                                         "chattering_ratio": 1.0})
+
+    monkeypatch.setattr(tuning_module, "run_spec", fake)
+    coords = {"omega_c": 10.0, "omega_i": 1.0, "tau_d": 1e-3}
+    r = evaluate_candidate(None, (problem, coords))
+    assert r.worst_case == "beta_e x0.8"  # the gain check is not a plant of the set
+    assert r.cost == pytest.approx(0.9 + 2 * W_VIOLATION)
+    assert len(r.cases) == len(seen) == len(problem.cases) + 1
+    outcome["nominal"] = (0.0, FAILED)
+    seen.clear()
+    r = evaluate_candidate(None, (problem, coords))
+    assert r.cost == FAILED_COST and seen == ["nominal"]
+
+
+def test_tuning_through_the_fmus_writes_a_preset_and_its_record(
         tmp_path: Path, plant_fmu_path: Path, controller_fmu_path: Path) -> None:
+    """A tiny robust tuning: the saved gains reproduce the saved robust cost on the same
+    (reused) FMU instances; the record carries every coordinate's range."""
     preset_dir = tmp_path / "presets"
+    options = TuningOptions(population=5, generations=0, horizon=1.5, h_max=2.5e-4)
     with StudySession(plant_fmu_path.parent) as session:
         res, path = tune_to_preset(session, scenario_path("no_load"), "smc", name="t_smc",
-                                   param_set="paper", horizon=1.5, population=5,
-                                   generations=0, preset_dir=preset_dir)
+                                   param_set="paper", options=options,
+                                   preset_dir=preset_dir, command="ehss tune ...")
         assert res.evaluations == 5
-        start_cost = res.history[0]  # the first initial point is the FMU defaults
-        assert res.cost <= start_cost
-        # the saved gains reproduce the saved cost on the same (reused) FMU instances
+        assert res.cost <= res.history[0]  # the first initial point is the FMU defaults
+        problem = tune_to_preset.__globals__["tuning_problem"](
+            session, scenario_path("no_load"), "smc", "paper", options)
+        again = evaluate_candidate(session, (problem, res.coordinates))
+        assert again.cost == res.cost
+        # the preset on its own (nominal estimates included) gives the nominal case's J
         sc = session.scenario("no_load", "paper", "smc", 1.5)
-        out = session.run(sc, load_preset("t_smc", preset_dir)["parameters"])
-        m = compute_run_metrics(out.series, u_max=10.0, t_transient=1.0)
-        assert tuning_cost(m) == pytest.approx(res.cost, rel=1e-12)
+        spec = problem.runs(res.gains)[0][1]
+        out = run_spec(session, spec.with_(parameters=load_preset("t_smc", preset_dir)[
+            "parameters"]))
+        assert tuning_cost(out.metrics) == again.cases[0].cost
+        assert sc.stop_time == 1.5
     record = json.loads((preset_dir / "t_smc.tuning.json").read_text())
     assert record["tuned_parameters"] == sorted(res.gains)
-    assert record["cost"] == res.cost
+    assert record["cost"] == res.cost and record["runs_per_candidate"] == 11
+    assert record["plant_h_max_s"] == 2.5e-4 and record["command"] == "ehss tune ..."
+    assert set(record["coordinates"]) == {c.name for c in SPACES["smc"]}
+    for c in SPACES["smc"]:
+        assert record["coordinates"][c.name]["low"] == c.low
+        assert record["coordinates"][c.name]["high"] == c.high
+    assert [c["case"] for c in record["robust_evaluation"]["cases"]][:2] == [
+        "nominal", GAIN_CHECK_CASE]
     raw = {"name": "check", "stop_time": 1.0, "controller": {"algorithm": "smc",
                                                             "smc": {"preset": "t_smc"}},
            "trajectory": {"type": "sine", "offset": 0.035, "amplitude": 0.025,
@@ -128,23 +216,23 @@ def test_tuning_through_the_fmus_writes_a_preset_the_master_loads(
     assert path.name == "t_smc.toml"
 
 
-def test_tuning_at_a_given_h_max_evaluates_every_run_there(
+def test_tuning_on_the_sweep_cluster_gives_the_serial_tuning(
         tmp_path: Path, plant_fmu_path: Path, controller_fmu_path: Path) -> None:
-    """``h_max`` reaches every tuning run: the preset's cost is reproduced exactly at that
-    h_max and not at the plant's default; the record says which was used."""
-    preset_dir = tmp_path / "presets"
-    with StudySession(plant_fmu_path.parent) as session:
-        res, _ = tune_to_preset(session, scenario_path("spring"), "asmc", name="t_asmc",
-                                param_set="paper", horizon=1.3, population=5,
-                                generations=0, preset_dir=preset_dir, h_max=2.5e-4)
-        sc = session.scenario("spring", "paper", "asmc", 1.3)
-        gains = load_preset("t_asmc", preset_dir)["parameters"]
+    """``ehss tune --workers 2`` (the sweep engine's Dask cluster) and ``--workers 1``
+    write the same preset and record, up to the wall time."""
+    from orchestration.cli import main
 
-        def cost(plant: dict | None) -> float:
-            out = session.run(sc, gains, plant)
-            return tuning_cost(compute_run_metrics(out.series, u_max=10.0, t_transient=1.0))
-
-        assert cost({"h_max": 2.5e-4}) == res.cost
-        assert cost(None) != res.cost
-    record = json.loads((preset_dir / "t_asmc.tuning.json").read_text())
-    assert record["plant_h_max_s"] == 2.5e-4
+    fmu_dir = plant_fmu_path.parent
+    records = []
+    for workers in (1, 2):
+        out = tmp_path / f"w{workers}"
+        assert main(["tune", "scenarios/paper_no_load.toml", "--controller", "pid",
+                     "--param-set", "paper", "--horizon", "1.2", "--population", "5",
+                     "--generations", "1", "--seeds", "4", "--preset-dir", str(out),
+                     "--fmu-dir", str(fmu_dir), "--workers", str(workers), "--quiet"]) == 0
+        rec = json.loads((out / "tuned_paper_pid_s4.tuning.json").read_text())
+        rec.pop("wall_time_s")
+        records.append(rec)
+        assert (out / "tuned_paper_pid_s4.toml").is_file()
+    assert records[0] == records[1]
+    assert len(records[0]["history"]) == 10

@@ -2,15 +2,15 @@
 
 ::
 
-    DIR/study.json                          manifest: horizon, parameter sets, presets, tuning
-    DIR/metrics/<set>/<experiment>/<ctrl>.json   one run's metrics (SI), bounds, preset
-    DIR/series/<set>__<experiment>__<ctrl>.npz   that run's recorded series (for figures)
-    DIR/robustness.json                     max |e| with parameters 30 % off nominal
-    DIR/measurement_chain.json              max |e| with the D/A and the sensor changed
+    DIR/results.json                        every run's label, stability and metrics (SI),
+                                            the margins, the checks, the presets' records
+    DIR/series/<set>__<experiment>__<ctrl>__<tuning>[__<variant>].npz
+                                            the series the figures are drawn from
     DIR/report.md, DIR/*.png                the report and its figures
 
-The report is written from the JSON files alone, so a test can check that every number in
-``report.md`` is the number in a metrics file.
+The report is written from ``results.json`` alone (:func:`.report.render_report`), so a
+test can check that every number in ``report.md`` (and in docs/study.md, which is the
+report) is the number in that file.
 """
 
 from __future__ import annotations
@@ -22,45 +22,33 @@ from orchestration import files
 from orchestration.files import read_json
 from orchestration.scenario import CONTROLLER_ALGORITHMS
 
-__all__ = ["CONTROLLERS", "EXPERIMENTS", "EXPERIMENT_TITLES", "PARAM_SETS", "chain_path",
-           "integration_check_path", "manifest_path", "metrics_path", "read_json",
-           "robustness_path", "series_path", "write_json"]
+__all__ = ["CONTROLLERS", "EXPERIMENTS", "EXPERIMENT_TITLES", "PARAM_SETS", "read_json",
+           "report_path", "results_path", "series_path", "write_json"]
 
 #: The laws the study compares: every law of the controller's registry (the paper's three).
 CONTROLLERS: tuple[str, ...] = tuple(CONTROLLER_ALGORITHMS)
 EXPERIMENTS: tuple[str, ...] = ("no_load", "spring")
 EXPERIMENT_TITLES = {"no_load": "without load", "spring": "with the tension spring"}
-PARAM_SETS: tuple[str, ...] = ("paper", "realistic_valve")
+#: The study's plant sets (:data:`orchestration.apps.study.plants.PLANT_SETS`).
+PARAM_SETS: tuple[str, ...] = ("paper", "realistic")
 
 
-def metrics_path(root: Path, param_set: str, experiment: str, controller: str) -> Path:
-    """Path of one run's metrics file."""
-    return root / "metrics" / param_set / experiment / f"{controller}.json"
+def results_path(root: Path) -> Path:
+    """Path of the study's results file (what the report is written from)."""
+    return root / "results.json"
 
 
-def series_path(root: Path, param_set: str, experiment: str, controller: str) -> Path:
-    """Path of one run's recorded series."""
-    return root / "series" / f"{param_set}__{experiment}__{controller}.npz"
+def report_path(root: Path) -> Path:
+    """Path of the report."""
+    return root / "report.md"
 
 
-def manifest_path(root: Path) -> Path:
-    """Path of the study's manifest."""
-    return root / "study.json"
-
-
-def robustness_path(root: Path) -> Path:
-    """Path of the robustness table."""
-    return root / "robustness.json"
-
-
-def chain_path(root: Path) -> Path:
-    """Path of the measurement-chain table (D/A and sensor variants)."""
-    return root / "measurement_chain.json"
-
-
-def integration_check_path(root: Path) -> Path:
-    """Path of the integration check (the main runs again at half the plant's h_max)."""
-    return root / "integration_check.json"
+def series_path(root: Path, label: dict[str, Any]) -> Path:
+    """Path of one run's recorded series, named by its label."""
+    parts = [label["plant_set"], label["experiment"], label["controller"], label["tuning"]]
+    if label.get("variant"):
+        parts.append(str(label["variant"]).replace(" ", "_"))
+    return root / "series" / ("__".join(parts) + ".npz")
 
 
 def write_json(path: Path, data: Any) -> None:

@@ -1,305 +1,423 @@
 """``ehss study paper``: every run of the comparison through the FMUs, then the report.
 
-For each parameter set (``paper``, ``realistic_valve``) and experiment (``no_load``,
-``spring``) it runs ASMC, SMC and PID with their tuned presets, saves each run's series and
-metrics (:mod:`.layout`), draws Figs. 3-6, runs the robustness table (beta_e, leakage Ci,
-mass m and spring stiffness k_spring each x0.7 and x1.3, one at a time, on the spring
-experiment) and writes ``report.md`` from the files. Every run uses the plant h_max
-:data:`STUDY_H_MAX`; the integration check repeats the main runs at half of it.
+1. The presets: every ``tuned_<set>_<law>_s<seed>`` of the preset folder (its tuning record
+   beside it) and the default gains of each law mapped to the plant set.
+2. One batch of every planned run (:mod:`.plan`: main, ideal state, ablations, chain,
+   robust set, paper conditions) on the executor.
+3. The stability margins (:mod:`.margins`, a batch per bisection round), the causes of
+   every limit cycle or divergence of a tuned main run (``diagnosis``: the same run with
+   one suspect removed), the integration check (the representative main runs at
+   h_max / 2) and the FMU-pair check (the same runs on the other pair, when its FMUs
+   exist).
+4. ``results.json``, the figures (:mod:`.figures`) and ``report.md`` (:mod:`.report`),
+   written from the results file; the verdict table printed.
 """
 
 from __future__ import annotations
 
+import shutil
 import time
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from orchestration.apps.study import figures
+from orchestration.apps.study.chain import CHAINS, DEFAULT_CHAIN
 from orchestration.apps.study.layout import (
     CONTROLLERS,
     EXPERIMENTS,
     PARAM_SETS,
-    chain_path,
-    integration_check_path,
-    manifest_path,
-    metrics_path,
-    robustness_path,
+    read_json,
+    report_path,
+    results_path,
     series_path,
     write_json,
 )
-from orchestration.apps.study.report import write_report
-from orchestration.apps.study.run_metrics import DEFAULT_T_TRANSIENT, compute_run_metrics
+from orchestration.apps.study.margins import MARGIN_KINDS, MarginSearch, run_margins
+from orchestration.apps.study.oscillation import DIVERGED_STATUS, LIMIT_CYCLE
+from orchestration.apps.study.plan import (
+    ABLATIONS,
+    CHAIN_VARIANTS,
+    PlannedRun,
+    Presets,
+    ablation_runs,
+    base_spec,
+    chain_runs,
+    condition_runs,
+    default_gains,
+    main_runs,
+    robust_runs,
+)
+from orchestration.apps.study.plants import PLANT_SETS, ROBUST_CASES, speed_per_volt
+from orchestration.apps.study.presets import scales_for
+from orchestration.apps.study.report import render_report
+from orchestration.apps.study.run_metrics import DEFAULT_T_TRANSIENT
+from orchestration.apps.study.runs import STUDY_H_MAX, RunSummary, run_spec
 from orchestration.apps.study.simulate import (
+    FMU_PAIRS,
     StudySession,
     controller_u_max,
     estimate_bounds,
     load_preset,
     nominal_estimates,
-    preset_name,
+    pair_files,
     scenario_path,
 )
-from orchestration.apps.study.tuning import COST_DESCRIPTION
+from orchestration.apps.study.tuning import COST_DESCRIPTION, GAIN_CHECK, tuning_cost
+from orchestration.errors import UserInputError
 from orchestration.resources import PRESETS_DIR
 
-ROBUST_PARAMETERS: tuple[str, ...] = ("beta_e", "Ci", "m", "k_spring")
-ROBUST_FACTORS: tuple[float, ...] = (0.7, 1.3)
-#: The measurement chain's variants: (name, controller overrides, plant overrides). Each
-#: one changes one link of the chain the paper names (12-bit D/A, 1 mm resolution).
-CHAIN_VARIANTS: tuple[tuple[str, dict, dict], ...] = (
-    ("as tuned", {}, {}),
-    ("ideal D/A", {"dac_bits": 0}, {}),
-    ("10 um sensor + Kalman", {"estimator": 1, "est_x_res": 1e-5}, {"x_res": 1e-5}),
-    ("1 mm sensor + Kalman", {"estimator": 1, "est_x_res": 1e-3}, {"x_res": 1e-3}),
-)
-#: Plant h_max of every study run, s (the plant's default is 5e-4). Measured on the full
-#: 16 s study: at 5e-4 the paper set's ASMC max |e| with the spring is 0.236 mm against
-#: 0.309 mm at 1e-4, 5e-5 and 2.5e-5 (the hydraulic mode excited at the turnarounds); at
-#: 1e-4 every main run's max |e| is within 2 % of its value at 5e-5 (docs/study.md).
-STUDY_H_MAX = 1.0e-4
 #: Largest relative change of max |e| after t0 between h_max and h_max/2 that the
 #: integration check passes.
 INTEGRATION_TOLERANCE = 0.05
-SERIES_KEYS = ("t", "x", "x_ref", "u", "e", "phi1_hat", "phi2_hat", "phi3_hat", "phi4_hat")
+SERIES_KEYS = ("t", "x", "x_meas", "x_ref", "u", "phi1_hat", "phi2_hat", "phi3_hat",
+               "phi4_hat")
+#: The metrics a results row keeps (the report reads no others).
+ROW_METRICS = ("max_abs_e", "rms_e", "max_abs_e_after", "rms_e_after", "min_e_after",
+               "max_e_after", "frac_within_res_after", "effort", "chattering",
+               "chattering_ratio", "sat_fraction", "max_abs_e_meas_after", "lc_freq",
+               "lc_amp_e", "lc_amp_u", "lc_prominence", "lc_duty", "lc_flag")
 
 
 @dataclass(frozen=True)
 class StudyOptions:
-    """What to run: horizon (s; None = the scenarios' stop_time), which parameter sets,
-    whether to run the robustness and measurement-chain tables (their horizon, and on
-    which parameter sets: None = all), the transient window (s), where the tuned
-    presets are, the plant's h_max (s) of every run and whether to repeat the main runs
-    at h_max/2 (the integration check)."""
+    """What to run: horizon (s; None = the scenarios' stop_time), which plant sets,
+    whether to run everything beyond the main runs (``extended``: ablations, chain,
+    robust set, paper conditions, margins, diagnosis), the transient window (s), where
+    the tuned presets are, the plant's h_max (s), the integration check (main runs at
+    h_max/2), the FMU-pair check, and where to publish the report (a docs folder: its
+    ``study.md`` and ``study/``)."""
 
     horizon: float | None = None
     param_sets: tuple[str, ...] = PARAM_SETS
-    robustness: bool = True
-    robustness_horizon: float | None = None
-    robustness_param_sets: tuple[str, ...] | None = None
+    extended: bool = True
     t_transient: float = DEFAULT_T_TRANSIENT
     preset_dir: Path = PRESETS_DIR
     h_max: float = STUDY_H_MAX
     integration_check: bool = True
+    pair_check: bool = True
+    publish: Path | None = None
 
 
-def _save_series(path: Path, series: Mapping[str, np.ndarray]) -> None:
+def find_presets(session: StudySession, options: StudyOptions) -> Presets:
+    """Every tuned preset (``tuned_<set>_<law>_s<seed>.toml``) of ``options.preset_dir``
+    for the plant sets, with its record; the default gains; the representative seeds.
+    UserInputError when a law of a set has none."""
+    tuned: dict = {}
+    records: dict = {}
+    names: dict = {}
+    default: dict = {}
+    rep: dict = {}
+    for ps in options.param_sets:
+        tuned[ps], records[ps], names[ps], default[ps], rep[ps] = {}, {}, {}, {}, {}
+        for c in CONTROLLERS:
+            found = sorted(options.preset_dir.glob(f"tuned_{ps}_{c}_s*.toml"))
+            seeds = sorted(int(p.stem.rsplit("_s", 1)[1]) for p in found
+                           if p.stem.rsplit("_s", 1)[1].isdigit())
+            if not seeds:
+                raise UserInputError(
+                    f"{options.preset_dir}: no preset tuned_{ps}_{c}_s<seed>.toml; create "
+                    f"them with 'ehss tune' (see docs/study.md)")
+            tuned[ps][c], records[ps][c], names[ps][c] = {}, {}, {}
+            for k in seeds:
+                name = f"tuned_{ps}_{c}_s{k}"
+                pre = load_preset(name, options.preset_dir)
+                tuned[ps][c][k] = pre["parameters"]
+                records[ps][c][k] = pre["tuning"]
+                names[ps][c][k] = name
+            rep[ps][c] = min(seeds, key=lambda k: (records[ps][c][k].get("cost", np.inf), k))
+            sc = session.scenario("no_load", ps, c, options.horizon)
+            default[ps][c] = default_gains(c, scales_for(sc))
+    return Presets(tuned, records, names, default, rep)
+
+
+def _row(run: PlannedRun, r: RunSummary) -> dict[str, Any]:
+    m = None if r.metrics is None else {k: r.metrics[k] for k in r.metrics
+                                         if k in ROW_METRICS or k.startswith("phi")}
+    row = {**run.label, "status": r.status, "metrics": m}
+    if r.message:
+        row["message"] = r.message
+    if m is not None:
+        row["cost"] = tuning_cost(r.metrics)
+    return row
+
+
+def _save_series(root: Path, label: Mapping[str, Any], series: Mapping[str, np.ndarray]) -> Path:
+    path = series_path(root, dict(label))
     path.parent.mkdir(parents=True, exist_ok=True)
     np.savez_compressed(path, **{k: np.asarray(series[k]) for k in SERIES_KEYS if k in series})
-
-
-def param_set_summary(scenario) -> dict:
-    """The plant parameters of a resolved scenario plus the controller's u_max, dac_bits."""
-    from controller_fmu.controller import ControllerConfig
-
-    params = {k: v for k, v in scenario.plant_parameters.items()
-              if isinstance(v, (int, float))}
-    params["u_max"] = controller_u_max(scenario)
-    params["dac_bits"] = int(scenario.controller_parameters.get("dac_bits",
-                                                                ControllerConfig().dac_bits))
-    params["estimator"] = int(scenario.controller_parameters.get("estimator",
-                                                                 ControllerConfig().estimator))
-    return params
-
-
-PARAM_SET_DESCRIPTIONS = {
-    "paper": "Section 4.2 as printed: Kv = 1e-3 m/V, w = 0.012 m (about 40 L/min per volt), "
-             "static valve of Eq. (3).",
-    "realistic_valve": "the same cylinder with a small servo valve of 10 L/min at 10 V "
-                       "(70 bar rated drop) and 100 Hz second-order spool dynamics.",
-}
+    return path
 
 
 def run_study(root: Path, options: StudyOptions = StudyOptions(),
-              session: StudySession | None = None,
+              session: StudySession | None = None, executor: Any = None,
               log: Callable[[str], None] = print) -> Path:
     """Run the whole study into ``root`` and return the path of ``report.md``.
 
-    ``session`` (default: a new one on ``fmus/``) is reused for every run and closed at the
-    end only if this function created it.
+    ``session`` (default: a new one on ``fmus/``) resolves scenarios and runs the serial
+    parts; ``executor`` (default: the session) runs the batches. A session made here is
+    closed at the end.
     """
     own = session is None
     session = session or StudySession()
     try:
-        return _run_study(root, options, session, log)
+        return _run_study(root, options, session, executor or session, log)
     finally:
         if own:
             session.close()
 
 
-def _run_study(root: Path, options: StudyOptions, session: StudySession,
+def _plant_summary(session: StudySession, ps: str, horizon: float | None) -> dict:
+    sc = session.scenario("no_load", ps, "asmc", horizon)
+    from controller_fmu.controller import ControllerConfig
+
+    params = {k: v for k, v in sc.plant_parameters.items() if isinstance(v, (int, float))}
+    params["u_max"] = controller_u_max(sc)
+    params["dac_bits"] = int(sc.controller_parameters.get("dac_bits",
+                                                          ControllerConfig().dac_bits))
+    return {"parameters": params, "description": PLANT_SETS[ps].description,
+            "base": PLANT_SETS[ps].base, "overrides": dict(PLANT_SETS[ps].overrides),
+            "speed_per_volt": speed_per_volt(params),
+            "bounds": estimate_bounds({**nominal_estimates(sc.plant_parameters),
+                                       **sc.controller_parameters})}
+
+
+def _run_study(root: Path, options: StudyOptions, session: StudySession, executor: Any,
                log: Callable[[str], None]) -> Path:
     root.mkdir(parents=True, exist_ok=True)
     t_start = time.perf_counter()
-    manifest: dict = {
-        "t_transient": options.t_transient, "param_sets": {}, "bounds": {},
-        "presets": {}, "figures": {}, "scenarios": {}, "tuning_cost": COST_DESCRIPTION,
-        "h_max_s": options.h_max,
-    }
-    presets = {ps: {c: load_preset(preset_name(ps, c), options.preset_dir) for c in CONTROLLERS}
-               for ps in options.param_sets}
-    rob_rows: list[dict] = []
-    chain_rows: list[dict] = []
-    check_rows: list[dict] = []
-    h_max = {"h_max": options.h_max}
-    for ps in options.param_sets:
-        runs: dict[str, dict[str, Mapping[str, np.ndarray]]] = {e: {} for e in EXPERIMENTS}
-        manifest["presets"][ps] = presets[ps]
-        for exp in EXPERIMENTS:
-            manifest["scenarios"][exp] = str(scenario_path(exp).relative_to(
-                scenario_path(exp).parents[1]))
-            for c in CONTROLLERS:
-                preset = presets[ps][c]
-                sc = session.scenario(exp, ps, c, options.horizon)
-                out = session.run(sc, preset["parameters"], h_max)
-                if out.series is None:
-                    raise RuntimeError(f"{ps}/{exp}/{c} failed: {out.message}")
-                u_max = controller_u_max(sc)
-                m = compute_run_metrics(out.series, u_max=u_max, t_transient=options.t_transient)
-                if options.integration_check:
-                    check_rows.append(integration_check_row(
-                        (ps, exp, c), m, sc, preset["parameters"], options, session))
-                write_json(metrics_path(root, ps, exp, c), {
-                    "param_set": ps, "experiment": exp, "controller": c,
-                    "preset": preset["name"], "gains": preset["gains"], "metrics": m,
-                    "wall_time_s": round(out.wall_time, 3),
-                })
-                _save_series(series_path(root, ps, exp, c), out.series)
-                runs[exp][c] = out.series
-                log(f"{ps:16s} {exp:8s} {c:5s} max|e| after t0 "
-                    f"{1e3 * m['max_abs_e_after']:.3f} mm  RMS {1e3 * m['rms_e_after']:.3f} mm"
-                    f"  ({out.wall_time:.2f} s)")
-                if exp == "spring" and c == "asmc":
-                    manifest["spring"] = {k: sc.plant_parameters.get(k) for k in (
-                        "k_spring", "x_spring0", "F_spring0", "t_spring_on", "t_spring_off")}
-                if exp == "no_load" and c == "asmc":
-                    manifest["param_sets"][ps] = {"parameters": param_set_summary(sc),
-                                                  "description": PARAM_SET_DESCRIPTIONS.get(
-                                                      ps, "")}
-                    manifest["step_s"] = sc.step
-                    manifest["stepping"] = sc.algorithm
-                    manifest["horizon_s"] = sc.stop_time
-                    ctrl = {**nominal_estimates(sc.plant_parameters),
-                            **sc.controller_parameters, **preset["parameters"]}
-                    manifest["bounds"][ps] = estimate_bounds(ctrl)
-        title = f"parameter set '{ps}'"
-        names = {k: f"{k}_{ps}.png" for k in ("fig3", "fig4", "fig5a", "fig5b", "fig6a",
-                                              "fig6b")}
-        figures.fig3_tracking(runs["no_load"]["asmc"], root / names["fig3"], title)
-        figures.fig4_estimates(runs["no_load"]["asmc"],
-                               {k: tuple(v) for k, v in manifest["bounds"][ps].items()},
-                               root / names["fig4"], title)
-        figures.fig_overlay(runs["no_load"], "no_load", root / names["fig5a"],
-                            root / names["fig5b"], title)
-        figures.fig_overlay(runs["spring"], "spring", root / names["fig6a"],
-                            root / names["fig6b"], title)
-        manifest["figures"][ps] = names
-        if options.robustness and ps in (options.robustness_param_sets or options.param_sets):
-            rob_rows += robustness_rows(ps, presets[ps], options, session, log)
-            chain_rows += measurement_chain_rows(ps, presets[ps], options, session, log)
-    if options.robustness:
-        write_json(robustness_path(root), {
-            "experiment": "spring", "param_sets": sorted({r["param_set"] for r in rob_rows},
-                                                         key=options.param_sets.index),
-            "horizon_s": options.robustness_horizon or manifest["horizon_s"],
-            "parameters": list(ROBUST_PARAMETERS), "factors": list(ROBUST_FACTORS),
-            "rows": rob_rows,
-        })
-    if options.robustness:
-        write_json(chain_path(root), {
-            "experiment": "no_load", "param_sets": sorted({r["param_set"] for r in chain_rows},
-                                                          key=options.param_sets.index),
-            "horizon_s": options.robustness_horizon or manifest["horizon_s"],
-            "variants": [v[0] for v in CHAIN_VARIANTS],
-            "overrides": {v[0]: {"controller": v[1], "plant": v[2]} for v in CHAIN_VARIANTS},
-            "rows": chain_rows,
-        })
-    if options.integration_check:
-        changes = [r["max_change"] for r in check_rows if r["max_change"] is not None]
-        worst = max(changes, default=None)
-        write_json(integration_check_path(root), {
-            "h_max_s": options.h_max, "h_max_check_s": 0.5 * options.h_max,
-            "tolerance": INTEGRATION_TOLERANCE, "rows": check_rows, "worst_max_change": worst,
-            "passed": worst is not None and worst <= INTEGRATION_TOLERANCE
-            and all(r["status"] == "ok" for r in check_rows),
-        })
-        log(f"integration check: largest change of max|e| at h_max/2 "
-            f"{'n/a' if worst is None else f'{100 * worst:.2f} %'}")
-    manifest["fmus"] = session.provenance()
+    sets = options.param_sets
+    presets = find_presets(session, options)
+    common = {"h_max": options.h_max, "horizon": options.horizon}
+    planned = main_runs(presets, sets, **common)
+    if options.extended:
+        nominal_plant = {ps: session.scenario("no_load", ps, "pid", options.horizon)
+                         .plant_parameters for ps in sets}
+        scales = {ps: scales_for(session.scenario("no_load", ps, "pid", options.horizon))
+                  for ps in sets}
+        planned += ablation_runs(presets, sets, **common)
+        planned += chain_runs(presets, sets, **common)
+        planned += robust_runs(presets, sets, nominal_plant, **common)
+        planned += condition_runs(presets, sets, scales, **common)
+    keep = ("main", "ablation")
+    planned = [PlannedRun(p.label, replace(p.spec, keep_series=p.label["group"] in keep,
+                                           t_transient=options.t_transient))
+               for p in planned]
+    log(f"study: {len(planned)} runs")
+    summaries = executor.map(run_spec, [p.spec for p in planned])
+    rows = [_row(p, r) for p, r in zip(planned, summaries, strict=True)]
+    series = {_key(p.label): r.series for p, r in zip(planned, summaries, strict=True)
+              if r.series is not None}
+    for p, r in zip(planned, summaries, strict=True):
+        if p.label["group"] == "main" and r.metrics is not None:
+            log(f"{p.label['plant_set']:10s} {p.label['experiment']:8s} "
+                f"{p.label['controller']:5s} {p.label['tuning']:8s} max|e| after t0 "
+                f"{1e3 * r.metrics['max_abs_e_after']:.3f} mm  RMS "
+                f"{1e3 * r.metrics['rms_e_after']:.3f} mm  {r.status}")
+    main = {_key(p.label): r for p, r in zip(planned, summaries, strict=True)
+            if p.label["group"] == "main"}
+    margins = _margins(presets, sets, main, session, executor, options, log) \
+        if options.extended else []
+    if options.extended:
+        diag = _diagnosis_runs(planned, summaries, presets, options)
+        log(f"diagnosis: {len(diag)} runs")
+        rows += [_row(p, r) for p, r in zip(diag, executor.map(run_spec,
+                                                               [p.spec for p in diag]),
+                                            strict=True)]
+    reps = [p for p in planned if p.label["group"] == "main" and p.label["tuning"]
+            == f"s{presets.representative[p.label['plant_set']][p.label['controller']]}"]
+    integration = _integration(reps, main, executor, options, log) \
+        if options.integration_check else None
+    pairs = _pair_check(reps, main, session, options, log) if options.pair_check else None
+    manifest = _manifest(session, presets, options)
+    results = {"manifest": manifest, "runs": rows, "margins": margins,
+               "integration": integration, "pairs": pairs}
+    results["figures"] = figures.draw_all(root, results, series, presets)
     manifest["wall_time_s"] = round(time.perf_counter() - t_start, 1)
-    write_json(manifest_path(root), manifest)
-    return write_report(root)
+    write_json(results_path(root), results)
+    report = write_report(root)
+    if options.publish is not None:
+        publish(root, options.publish)
+    return report
 
 
-def integration_check_row(run: tuple[str, str, str], metrics: Mapping[str, float], scenario,
-                          gains: Mapping[str, float], options: StudyOptions,
-                          session: StudySession) -> dict:
-    """One main run (parameter set, experiment, controller) again with the plant's h_max
-    halved: max |e| and RMS e after t0 at both, and the relative change of max |e|."""
-    ps, exp, c = run
-    out = session.run(scenario, gains, {"h_max": 0.5 * options.h_max})
-    row = {"param_set": ps, "experiment": exp, "controller": c,
-           "max_abs_e_after": metrics["max_abs_e_after"], "rms_e_after": metrics["rms_e_after"]}
-    if out.series is None:
-        return {**row, "status": "failed", "message": out.message, "max_change": None}
-    half = compute_run_metrics(out.series, u_max=controller_u_max(scenario),
-                               t_transient=options.t_transient)
-    ref = half["max_abs_e_after"]
-    change = abs(metrics["max_abs_e_after"] - ref) / ref if ref > 0.0 else None
-    return {**row, "status": "ok", "max_abs_e_after_half": ref,
-            "rms_e_after_half": half["rms_e_after"], "max_change": change}
+def _key(label: Mapping[str, Any]) -> tuple:
+    return (label["group"], label["plant_set"], label["experiment"], label["controller"],
+            label["tuning"], label.get("variant", ""))
 
 
-def robustness_rows(ps: str, presets: Mapping[str, Mapping], options: StudyOptions,
-                    session: StudySession, log: Callable[[str], None]) -> list[dict]:
-    """max |e| after t0 of each controller with one plant parameter scaled (spring case).
+def _margins(presets: Presets, sets: Sequence[str], main: Mapping[tuple, RunSummary],
+             session: StudySession, executor: Any, options: StudyOptions,
+             log: Callable[[str], None]) -> list[dict]:
+    searches, nominal = [], {}
+    for ps in sets:
+        kv = float(session.scenario("no_load", ps, "pid", options.horizon)
+                   .plant_parameters["Kv"])
+        for c in CONTROLLERS:
+            for k in presets.seeds(ps, c):
+                tuning = f"s{k}"
+                spec = base_spec(ps, "no_load", c, presets.gains(ps, c, tuning),
+                                 h_max=options.h_max, horizon=options.horizon)
+                spec = replace(spec, t_transient=options.t_transient)
+                for kind in MARGIN_KINDS:
+                    nominal[len(searches)] = main[("main", ps, "no_load", c, tuning, "")].status
+                    searches.append(MarginSearch(
+                        {"plant_set": ps, "controller": c, "tuning": tuning}, spec, kind, c,
+                        kv))
+    return run_margins(executor, searches, nominal, log)
 
-    The controller keeps its preset and the *nominal* estimates: only the plant changes.
-    """
+
+#: What a diagnosis run removes: (variant, title, spec change), for a main run that
+#: diverged or holds a limit cycle; ``plant_sets`` empty: every set.
+DIAGNOSES: tuple[tuple[str, str, dict, dict, str, tuple[str, ...]], ...] = (
+    ("static_valve", "static valve (no spool dynamics)", {}, {"omega_v": 0.0}, "default",
+     ("realistic",)),
+    ("ideal_state", "ideal state (estimator 0, exact sensor)", {}, {}, "ideal_state", ()),
+    ("ideal_dac", "ideal D/A", {"dac_bits": 0}, {}, "default", ()),
+    ("no_friction", "no friction", {}, {"F_c": 0.0, "B": 0.0}, "default", ("realistic",)),
+)
+
+
+def _diagnosis_runs(planned: Sequence[PlannedRun], summaries: Sequence[RunSummary],
+                    presets: Presets, options: StudyOptions) -> list[PlannedRun]:
+    out = []
+    for p, r in zip(planned, summaries, strict=True):
+        lab = p.label
+        if lab["group"] != "main" or lab["tuning"] == "default":
+            continue
+        if r.status not in (LIMIT_CYCLE, DIVERGED_STATUS):
+            continue
+        for name, _title, ctrl, plant, chain, only in DIAGNOSES:
+            if only and lab["plant_set"] not in only:
+                continue
+            spec = p.spec.with_(parameters=ctrl, plant=plant, chain=chain, keep_series=False)
+            out.append(PlannedRun({**lab, "group": "diagnosis", "variant": name}, spec))
+    return out
+
+
+def _integration(reps: Sequence[PlannedRun], main: Mapping[tuple, RunSummary], executor: Any,
+                 options: StudyOptions, log: Callable[[str], None]) -> dict:
+    specs = [p.spec.with_(h_max=0.5 * options.h_max, keep_series=False) for p in reps]
+    halves = executor.map(run_spec, specs)
     rows = []
-    horizon = options.robustness_horizon or options.horizon
-    for c in CONTROLLERS:
-        sc = session.scenario("spring", ps, c, horizon)
-        nominal = sc.plant_parameters
-        cases = [("nominal", 1.0)] + [(p, f) for p in ROBUST_PARAMETERS for f in ROBUST_FACTORS]
-        for p, f in cases:
-            plant = {"h_max": options.h_max}
-            if p != "nominal":
-                plant[p] = float(nominal[p]) * f
-            out = session.run(sc, presets[c]["parameters"], plant)
-            row = {"param_set": ps, "controller": c, "parameter": p, "factor": f,
-                   "value": float(nominal[p]) * f if p != "nominal" else None}
-            if out.series is None:
-                row.update(status="failed", message=out.message, max_abs_e_after=None)
-            else:
-                m = compute_run_metrics(out.series, u_max=controller_u_max(sc),
-                                        t_transient=options.t_transient)
-                row.update(status="ok", max_abs_e_after=m["max_abs_e_after"])
-            rows.append(row)
-        log(f"{ps:16s} robustness {c:5s} done ({len(cases)} runs)")
-    return rows
+    for p, half in zip(reps, halves, strict=True):
+        full = main[_key(p.label)]
+        row = {k: p.label[k] for k in ("plant_set", "experiment", "controller", "tuning")}
+        if full.metrics is None or half.metrics is None:
+            rows.append({**row, "status": "failed", "max_change": None})
+            continue
+        a, b = full.metrics["max_abs_e_after"], half.metrics["max_abs_e_after"]
+        rows.append({**row, "status": "ok", "max_abs_e_after": a, "max_abs_e_after_half": b,
+                     "max_change": abs(a - b) / b if b > 0 else None})
+    changes = [r["max_change"] for r in rows if r["max_change"] is not None]
+    worst = max(changes, default=None)
+    log(f"integration check: largest change of max|e| at h_max/2 "
+        f"{'n/a' if worst is None else f'{100 * worst:.2f} %'}")
+    return {"h_max_s": options.h_max, "h_max_check_s": 0.5 * options.h_max,
+            "tolerance": INTEGRATION_TOLERANCE, "rows": rows, "worst_max_change": worst,
+            "passed": worst is not None and worst <= INTEGRATION_TOLERANCE
+            and all(r["status"] == "ok" for r in rows)}
 
 
-def measurement_chain_rows(ps: str, presets: Mapping[str, Mapping], options: StudyOptions,
-                           session: StudySession, log: Callable[[str], None]) -> list[dict]:
-    """max |e| and RMS e after t0 (no load) for each :data:`CHAIN_VARIANTS` entry."""
-    rows = []
-    horizon = options.robustness_horizon or options.horizon
-    for c in CONTROLLERS:
-        sc = session.scenario("no_load", ps, c, horizon)
-        for name, ctrl, plant in CHAIN_VARIANTS:
-            out = session.run(sc, {**presets[c]["parameters"], **ctrl},
-                              {**plant, "h_max": options.h_max})
-            row = {"param_set": ps, "controller": c, "variant": name}
-            if out.series is None:
-                row.update(status="failed", message=out.message, max_abs_e_after=None,
-                           rms_e_after=None)
-            else:
-                m = compute_run_metrics(out.series, u_max=controller_u_max(sc),
-                                        t_transient=options.t_transient)
-                row.update(status="ok", max_abs_e_after=m["max_abs_e_after"],
-                           rms_e_after=m["rms_e_after"])
-            rows.append(row)
-        log(f"{ps:16s} measurement chain {c:5s} done ({len(CHAIN_VARIANTS)} runs)")
-    return rows
+def _pair_check(reps: Sequence[PlannedRun], main: Mapping[tuple, RunSummary],
+                session: StudySession, options: StudyOptions,
+                log: Callable[[str], None]) -> dict:
+    """The representative main runs on every other FMU pair whose files exist: the
+    largest difference of any kept metric (0 when the pairs agree bit for bit)."""
+    out: dict[str, Any] = {"pair": session.pair, "others": {}}
+    for pair in FMU_PAIRS:
+        if pair == session.pair:
+            continue
+        try:
+            pair_files(session.fmu_dir, pair)
+        except UserInputError:
+            continue
+        with StudySession(session.fmu_dir, pair) as other:
+            diffs = []
+            for p in reps:
+                r = run_spec(other, p.spec.with_(keep_series=False))
+                a = main[_key(p.label)].metrics
+                if a is None or r.metrics is None:
+                    diffs.append(None if (a is None) != (r.metrics is None) else 0.0)
+                    continue
+                diffs.append(max(abs(float(a[k]) - float(r.metrics[k])) for k in ROW_METRICS
+                                 if k in a and k in r.metrics))
+        worst = None if any(d is None for d in diffs) else max(diffs, default=0.0)
+        out["others"][pair] = {"runs": len(diffs), "largest_difference": worst,
+                               "identical": worst == 0.0}
+        log(f"FMU pair check: {pair} against {session.pair}: largest metric difference "
+            f"{worst}")
+    return out
+
+
+def _manifest(session: StudySession, presets: Presets, options: StudyOptions) -> dict:
+    sc = session.scenario("no_load", options.param_sets[0], "asmc", options.horizon)
+    spring = session.scenario("spring", options.param_sets[0], "asmc", options.horizon)
+    return {
+        "horizon_s": sc.stop_time, "step_s": sc.step, "stepping": sc.algorithm,
+        "t_transient": options.t_transient, "h_max_s": options.h_max,
+        "plant_sets": {ps: _plant_summary(session, ps, options.horizon)
+                       for ps in options.param_sets},
+        "spring": {k: spring.plant_parameters.get(k) for k in (
+            "k_spring", "x_spring0", "F_spring0", "t_spring_on", "t_spring_off")},
+        "scenarios": {e: scenario_path(e).name for e in EXPERIMENTS},
+        "chains": {name: {"title": c.title, "plant": dict(c.plant),
+                          "controller": dict(c.controller)} for name, c in CHAINS.items()},
+        "default_chain": DEFAULT_CHAIN.name,
+        "tuning_cost": COST_DESCRIPTION, "gain_check": GAIN_CHECK,
+        "robust_cases": [{"name": c.name, "experiment": c.experiment,
+                          "parameter": c.parameter, "factor": c.factor} for c in ROBUST_CASES],
+        "ablations": {a.name: {"title": a.title, "controller": a.controller,
+                               "parameters": dict(a.parameters), "run_as": a.run_as,
+                               "plant": dict(a.plant), "plant_sets": list(a.plant_sets)}
+                      for a in ABLATIONS},
+        "chain_variants": {n: t for n, t, _c, _p in CHAIN_VARIANTS},
+        "diagnoses": {n: t for n, t, *_ in DIAGNOSES},
+        "margin_kinds": MARGIN_KINDS,
+        "presets": {ps: {c: {f"s{k}": {"name": presets.names[ps][c][k],
+                                       "parameters": presets.tuned[ps][c][k],
+                                       "record": _record_lite(presets.records[ps][c][k])}
+                             for k in presets.seeds(ps, c)}
+                         for c in CONTROLLERS} for ps in options.param_sets},
+        "default_gains": presets.default,
+        "representative": presets.representative,
+        "fmu_pair": session.pair, "fmus": session.provenance(),
+    }
+
+
+def _record_lite(rec: Mapping[str, Any]) -> dict:
+    """A tuning record without its history (the report's tuning table)."""
+    return {k: v for k, v in rec.items() if k != "history"}
+
+
+def write_report(root: Path, figure_prefix: str = "") -> Path:
+    """Write ``root/report.md`` from ``root/results.json`` and return its path."""
+    path = report_path(root)
+    path.write_text(render_report(read_json(results_path(root)), figure_prefix))
+    return path
+
+
+def publish(root: Path, docs: Path) -> Path:
+    """The report as ``docs/study.md`` (figures under ``docs/study/``, with the results
+    file it is written from). Returns the page's path."""
+    target = docs / "study"
+    if target.exists():
+        shutil.rmtree(target)
+    target.mkdir(parents=True)
+    results = read_json(results_path(root))
+    for name in _figure_names(results):
+        shutil.copy2(root / name, target / name)
+    write_json(target / "results.json", results)
+    page = docs / "study.md"
+    page.write_text(render_report(results, "study/"))
+    return page
+
+
+def _figure_names(results: Mapping[str, Any]) -> list[str]:
+    names = []
+    for value in results.get("figures", {}).values():
+        names += value if isinstance(value, list) else [value]
+    return sorted(set(names))

@@ -2,33 +2,41 @@
 
 A preset is the master's format (:mod:`orchestration.scenario.presets`, docs/master.md):
 ``scenarios/presets/<name>.toml`` with ``algorithm``, ``description`` and ``[parameters]``.
-A tuned preset also carries the nominal estimates of its parameter set (``phi*_0``,
+A tuned preset also carries the nominal estimates of its plant set (``phi*_0``,
 ``phi*_min``, ``phi*_max``, Eq. 12 / Eq. 27) so that it runs correctly on its own, and a
-``<name>.tuning.json`` beside it records the cost, the search and the tuned parameter
-names.
+``<name>.tuning.json`` beside it records how it was made: the cost and its robust
+evaluation (every case's J and stability), every coordinate beside its search range and
+whether it ended on a bound, the budget, the seed, the measurement chain, the FMU pair,
+the plant's h_max, the history and the command that repeats it.
 """
 
 from __future__ import annotations
 
 import json
-import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from orchestration.apps.study.report import valve_figures
+from orchestration.apps.study.chain import CHAINS
+from orchestration.apps.study.plants import ROBUST_CASES, ROBUST_PARAMETERS, speed_per_volt
 from orchestration.apps.study.run_metrics import DEFAULT_T_TRANSIENT
+from orchestration.apps.study.runs import STUDY_H_MAX, RunSpec, items
 from orchestration.apps.study.simulate import (
+    Executor,
     StudySession,
-    controller_u_max,
     nominal_estimates,
     tuning_record_path,
 )
 from orchestration.apps.study.tuning import (
     COST_DESCRIPTION,
+    GAIN_CHECK,
+    SPACES,
     Scales,
+    TuningProblem,
     TuningResult,
     default_start,
+    evaluate_candidate,
     tune,
 )
 from orchestration.errors import UserInputError
@@ -38,13 +46,51 @@ from orchestration.scenario.presets import write_preset
 
 
 def scales_for(scenario: Scenario) -> Scales:
-    """Search scales of a resolved scenario: its valve's speed per volt and the nominal
-    Eq. (12) coefficients of its plant."""
+    """Search scales of a resolved scenario: its valve's linearised speed per volt and the
+    nominal Eq. (12) coefficients of its plant."""
     p = scenario.plant_parameters
-    vf = valve_figures({**p, "u_max": controller_u_max(scenario)})
     est = nominal_estimates(p)
-    return Scales(vel_per_volt=vf["vel_per_volt"],
+    return Scales(vel_per_volt=speed_per_volt(p)["symmetric"],
                   nominal=tuple(est[f"phi{i}_0"] for i in range(1, 5)))
+
+
+@dataclass(frozen=True)
+class TuningOptions:
+    """How to tune: the budget (population, generations), the seed, the horizon (s; None:
+    the scenario's stop_time), the plant's h_max (s), the measurement chain, and whether
+    the objective is robust (:data:`~orchestration.apps.study.plants.ROBUST_CASES` and the
+    gain check) or the nominal plant alone."""
+
+    population: int = 10
+    generations: int = 6
+    seed: int = 1
+    horizon: float | None = 5.0
+    h_max: float = STUDY_H_MAX
+    chain: str = "default"
+    robust: bool = True
+
+
+def tuning_problem(session: StudySession, source: str | Path, controller: str,
+                   plant_set: str | None, options: TuningOptions) -> TuningProblem:
+    """The robust (or nominal) problem of tuning ``controller`` on ``source``."""
+    if controller not in SPACES:
+        raise UserInputError(f"--controller: expected one of {', '.join(SPACES)}, "
+                             f"got {controller!r}")
+    if options.chain not in CHAINS:
+        raise UserInputError(f"--chain: expected one of {', '.join(CHAINS)}, "
+                             f"got {options.chain!r}")
+    src = str(source)
+    sc = session.scenario(src, plant_set, controller, options.horizon)
+    if sc.stop_time <= DEFAULT_T_TRANSIENT:
+        raise UserInputError(f"--horizon: expected more than the {DEFAULT_T_TRANSIENT:g} s "
+                             f"transient, got {sc.stop_time:g} s")
+    base = RunSpec(experiment=src, plant_set=plant_set, controller=controller,
+                   chain=options.chain, h_max=options.h_max, horizon=options.horizon)
+    nominal = {p: float(sc.plant_parameters[p]) for p in ROBUST_PARAMETERS}
+    cases = tuple(c.name for c in ROBUST_CASES) if options.robust else ("nominal",)
+    return TuningProblem(controller=controller, base=base, scales=scales_for(sc),
+                         nominal_plant=items(nominal), cases=cases,
+                         gain_check=options.robust)
 
 
 def tune_to_preset(
@@ -54,53 +100,49 @@ def tune_to_preset(
     *,
     name: str,
     param_set: str | None = None,
-    horizon: float | None = 5.0,
-    seed: int = 1,
-    population: int = 10,
-    generations: int = 6,
+    options: TuningOptions = TuningOptions(),
     preset_dir: Path = PRESETS_DIR,
-    progress: Callable[[int, float, float], None] | None = None,
-    h_max: float | None = None,
+    executor: Executor | None = None,
+    progress: Callable[[int, int, float], None] | None = None,
+    command: str = "",
 ) -> tuple[TuningResult, Path]:
     """Tune ``controller`` on scenario ``source`` through the FMUs, save preset ``name``.
 
-    Every evaluation is one closed-loop run of ``horizon`` s (None: the scenario's
-    ``stop_time``) through ``session`` (the same FMU instances throughout), with the
-    plant's RK4 substeps bounded by ``h_max`` s (None: the scenario's or the plant's
-    default; the study judges presets at ``pipeline.STUDY_H_MAX``).
+    Every candidate is judged by :func:`~orchestration.apps.study.tuning.evaluate_candidate`
+    (closed-loop runs of ``options.horizon`` s through the FMUs); a generation's
+    candidates go to ``executor`` as one batch (default: ``session``, one after the
+    other). ``command`` is recorded as the command line that repeats the tuning.
     """
-    if controller not in ("pid", "smc", "asmc"):
-        raise UserInputError(f"--controller: expected pid, smc or asmc, got {controller!r}")
-    sc = session.scenario(source, param_set, controller, horizon)
-    if sc.stop_time <= DEFAULT_T_TRANSIENT:
-        raise UserInputError(f"--horizon: expected more than the {DEFAULT_T_TRANSIENT:g} s "
-                             f"transient, got {sc.stop_time:g} s")
-    u_max = controller_u_max(sc)
-    scales = scales_for(sc)
+    problem = tuning_problem(session, source, controller, param_set, options)
+    run = executor if executor is not None else session
+    sc = session.scenario(str(source), param_set, controller, options.horizon)
 
-    plant = {"h_max": h_max} if h_max is not None else None
+    def batch(candidates: list[dict[str, float]]):
+        return run.map(evaluate_candidate, [(problem, c) for c in candidates])
 
-    def evaluate(gains: Mapping[str, float]):
-        return session.run(sc, gains, plant).series
-
-    result = tune(controller, evaluate, scales, u_max=u_max, t_transient=DEFAULT_T_TRANSIENT,
-                  seed=seed, population=population, generations=generations,
+    result = tune(controller, batch, problem.scales, seed=options.seed,
+                  population=options.population, generations=options.generations,
                   start=default_start(controller), progress=progress)
     set_name = param_set or sc.resolved.get("plant", {}).get("parameter_set", "scenario")
     params: dict[str, Any] = dict(result.gains)
     if controller != "pid":
         params.update(nominal_estimates(sc.plant_parameters))
+    objective = "robust" if options.robust else "nominal-plant"
     desc = (f"{controller.upper()} tuned by ehss tune on {Path(str(source)).name} "
-            f"(parameter set {set_name}, {sc.stop_time:g} s): cost {result.cost:.4g} "
-            f"after {result.evaluations} runs, seed {seed}")
-    header = [f"Written by `ehss tune` on {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}.",
-              COST_DESCRIPTION[:200] + " ...", f"Record: {name}.tuning.json"]
+            f"(plant set {set_name}, {sc.stop_time:g} s, {objective} cost): cost "
+            f"{result.cost:.4g} after {result.evaluations} candidates, seed {options.seed}")
+    header = [COST_DESCRIPTION[:200] + " ...", f"Record: {name}.tuning.json"]
     path = write_preset(name, controller, desc, params, header, preset_dir)
+    runs_per = len(problem.runs(result.gains))
     record = {**result.as_dict(), "scenario": Path(str(source)).name, "param_set": set_name,
-              "horizon_s": sc.stop_time, "population": population, "generations": generations,
+              "horizon_s": sc.stop_time, "population": options.population,
+              "generations": options.generations, "objective": objective,
+              "robust_cases": list(problem.cases),
+              "gain_check": GAIN_CHECK if problem.gain_check else None,
+              "runs_per_candidate": runs_per,
+              "chain": options.chain, "fmu_pair": session.pair,
               "tuned_parameters": sorted(result.gains), "gains": result.gains,
-              "plant_h_max_s": (h_max if h_max is not None
-                                else sc.plant_parameters.get("h_max", "plant default")),
+              "plant_h_max_s": options.h_max, "command": command,
               "history": [round(h, 6) for h in result.history]}
     tuning_record_path(name, preset_dir).write_text(json.dumps(record, indent=2) + "\n")
     return result, path

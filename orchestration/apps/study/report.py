@@ -1,31 +1,33 @@
-"""Write ``report.md`` from a study directory's JSON files (see :mod:`.layout`).
+"""The study's report, rendered from its results file alone (``results.json``).
 
-Nothing here runs a simulation: every number in the report is read from ``study.json``,
-``metrics/**.json`` and ``robustness.json``, formatted by the helpers below (errors in mm
-with three decimals), so ``tests/test_study_report.py`` can parse the report back and
-compare it with the files.
+Nothing here runs a simulation: every number in the report is read from the results
+(:mod:`.index`) and formatted by :mod:`.markdown` (errors in mm with three decimals), so
+a test can parse the report back and compare it with the file, and docs/study.md, which
+is this report, cannot hold a hand-copied number. The sections that describe results are
+here; those that describe the method and the checks are in :mod:`.report_sections`.
 """
 
 from __future__ import annotations
 
-import math
-import re
 from collections.abc import Mapping
-from pathlib import Path
 from typing import Any
 
-from orchestration.apps.study.claims import CLAIMS, evaluate_claims
-from orchestration.apps.study.layout import (
-    CONTROLLERS,
-    EXPERIMENT_TITLES,
-    EXPERIMENTS,
-    chain_path,
-    integration_check_path,
-    manifest_path,
-    metrics_path,
-    read_json,
-    robustness_path,
+from orchestration.apps.study import report_sections as sections
+from orchestration.apps.study.claims import CLAIMS, combine, evaluate_claims
+from orchestration.apps.study.explain import as_markdown, explanations
+from orchestration.apps.study.index import Index
+from orchestration.apps.study.layout import CONTROLLERS, EXPERIMENT_TITLES, EXPERIMENTS
+from orchestration.apps.study.markdown import (
+    fmt_g,
+    fmt_mm,
+    fmt_pct,
+    parse_markdown_tables,
+    table,
 )
+from orchestration.apps.study.oscillation import STABLE
+
+__all__ = ["METRIC_COLUMNS", "PAPER_SAYS", "parse_markdown_tables", "render_report",
+           "verdict_lines"]
 
 #: What the paper reports for each (experiment, controller), Section 4.2 and Figs. 5-6.
 PAPER_SAYS: dict[tuple[str, str], str] = {
@@ -38,375 +40,305 @@ PAPER_SAYS: dict[tuple[str, str], str] = {
 }
 
 METRIC_COLUMNS = (
-    "param set", "experiment", "controller", "max abs e (mm)", "RMS e (mm)",
-    "max abs e after t0 (mm)", "e range after t0 (mm)", "within 1 mm (%)",
-    "effort int u^2 dt (V^2 s)", "chattering sum abs du (V)", "saturated (%)", "paper",
+    "plant set", "experiment", "controller", "gains", "max abs e after t0 (mm)",
+    "RMS e after t0 (mm)", "e range after t0 (mm)", "within 1 mm (%)",
+    "measured max abs e (mm)", "chattering sum abs du (V)", "saturated (%)",
+    "limit cycle", "paper",
 )
 
 
-def fmt_mm(x: float | None) -> str:
-    """A length in m as mm with three decimals; '-' for a missing value."""
-    if x is None or (isinstance(x, float) and math.isnan(x)):
-        return "-"
-    return f"{1e3 * x:.3f}"
+def _bounds(ix: Index, ps: str) -> dict[str, tuple[float, float]]:
+    return {k: tuple(v) for k, v in ix.manifest["plant_sets"][ps]["bounds"].items()}
 
 
-def fmt_g(x: float) -> str:
-    """A positive quantity with four significant digits."""
-    return f"{x:.4g}"
+def verdicts(ix: Index, ps: str, group: str, tunings: list[str]) -> dict[str, list]:
+    """Per claim: the verdict of every tuning (``group`` runs)."""
+    per: dict[str, list] = {c.claim_id: [] for c in CLAIMS}
+    for t in tunings:
+        for v in evaluate_claims(ix.table(group, ps, t), _bounds(ix, ps)):
+            per[v.claim_id].append(v)
+    return per
 
 
-def fmt_pct(x: float) -> str:
-    """A fraction as a percentage with one decimal."""
-    return f"{100 * x:.1f}"
+def _spread_text(comb, unit_scale: float = 1.0) -> str:
+    if comb.spread is None:
+        return ""
+    a, b = comb.spread
+    fa, fb = f"{a:.3g}", f"{b:.3g}"
+    return fa if fa == fb else f"{fa}..{fb}"
 
 
-def _row(cells: list[str]) -> str:
-    return "| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |"
+def _cell(claim, verdict_list) -> str:
+    comb = combine(verdict_list)
+    if comb.n == 0:
+        return "not evaluated"
+    sp = _spread_text(comb)
+    unit = f" {comb.unit}" if comb.unit else ""
+    return (f"**{comb.status}** ({comb.n_supported}/{comb.n} seeds; {sp}{unit}; "
+            f"needs {claim.condition})" if comb.n > 1 else
+            f"**{comb.status}** ({sp}{unit}; needs {claim.condition})")
 
 
-def _split_row(line: str) -> list[str]:
-    inner = line.strip()[1:-1]
-    return [c.strip().replace("\\|", "|") for c in re.split(r"(?<!\\)\|", inner)]
-
-
-def _table(header: tuple[str, ...] | list[str], rows: list[list[str]]) -> list[str]:
-    return [_row(list(header)), _row(["---"] * len(header)), *(_row(r) for r in rows)]
-
-
-def load_tables(root: Path, param_sets: list[str]) -> dict[str, dict[tuple[str, str], Any]]:
-    """Every metrics file of the study: ``tables[set][(experiment, controller)]``."""
-    tables: dict[str, dict[tuple[str, str], Any]] = {}
-    for ps in param_sets:
-        tables[ps] = {}
-        for exp in EXPERIMENTS:
-            for c in CONTROLLERS:
-                p = metrics_path(root, ps, exp, c)
-                if p.exists():
-                    tables[ps][(exp, c)] = read_json(p)
-    return tables
-
-
-def metrics_rows(ps: str, table: Mapping[tuple[str, str], Any]) -> list[list[str]]:
-    """Rows of the metrics table for one parameter set (see :data:`METRIC_COLUMNS`)."""
+def verdict_rows(ix: Index) -> list[list[str]]:
+    """The verdict table: per claim and plant set, tuned (every seed), default gains and
+    the ideal-state experiment (every seed)."""
     rows = []
-    for exp in EXPERIMENTS:
-        for c in CONTROLLERS:
-            if (exp, c) not in table:
-                continue
-            m = table[(exp, c)]["metrics"]
-            rows.append([
-                ps, exp, c, fmt_mm(m["max_abs_e"]), fmt_mm(m["rms_e"]),
-                fmt_mm(m["max_abs_e_after"]),
-                f"{fmt_mm(m['min_e_after'])} ... {fmt_mm(m['max_e_after'])}",
-                fmt_pct(m["frac_within_res_after"]), fmt_g(m["effort"]),
-                fmt_g(m["chattering"]), fmt_pct(m["sat_fraction"]), PAPER_SAYS[(exp, c)],
-            ])
+    per = {ps: {"tuned": verdicts(ix, ps, "main", ix.seeds(ps)),
+                "default": verdicts(ix, ps, "main", ["default"]),
+                "ideal": verdicts(ix, ps, "ideal_state", ix.seeds(ps))}
+           for ps in ix.plant_sets}
+    for claim in CLAIMS:
+        r = [claim.claim_id, claim.quote]
+        for ps in ix.plant_sets:
+            r += [_cell(claim, per[ps]["tuned"][claim.claim_id]),
+                  _cell(claim, per[ps]["default"][claim.claim_id]),
+                  _cell(claim, per[ps]["ideal"][claim.claim_id])]
+        rows.append(r)
     return rows
 
 
-def valve_figures(p: Mapping[str, float]) -> dict[str, float]:
-    """What a parameter set's valve means for the paper's trajectory (SI).
-
-    ``vel_per_volt``: piston speed per volt at p1 = ps/2, Cd w Kv sqrt(ps / rho) / A1
-    (Eqs. 2-3), m/s/V; ``u_peak``: command the trajectory's peak speed (25 mm * pi/2 s^-1)
-    needs, V; ``dac_lsb``: one step of a ``dac_bits`` D/A over +/- u_max, V;
-    ``dac_steps``: how many such steps ``u_peak`` spans; ``dac_speed_step``: the piston
-    speed of one D/A step, m/s.
-    """
-    vel = p["Cd"] * p["w"] * p["Kv"] * math.sqrt(p["ps"] / p["rho"]) / p["A1"]
-    v_peak = 0.025 * math.pi / 2
-    bits = int(p.get("dac_bits", 12)) or 12
-    lsb = 2 * p["u_max"] / 2**bits
-    u_peak = v_peak / vel
-    return {"vel_per_volt": vel, "u_peak": u_peak, "dac_lsb": lsb,
-            "dac_steps": u_peak / lsb, "dac_speed_step": vel * lsb, "dac_bits": bits}
+def verdict_header(ix: Index) -> list[str]:
+    """Columns of the verdict table."""
+    out = ["claim", "the paper says"]
+    for ps in ix.plant_sets:
+        out += [f"{ps}: tuned", f"{ps}: default gains", f"{ps}: ideal state, tuned"]
+    return out
 
 
-def _verdict_section(manifest: Mapping[str, Any], tables: Mapping[str, Any]) -> list[str]:
-    sets = list(manifest["param_sets"])
-    verdicts = {}
-    for ps in sets:
-        plain = {k: v["metrics"] for k, v in tables[ps].items()}
-        bounds = {k: tuple(v) for k, v in manifest["bounds"].get(ps, {}).items()}
-        verdicts[ps] = {v.claim_id: v for v in evaluate_claims(plain, bounds)}
-    header = ["claim", "the paper says", "test applied here"]
-    for ps in sets:
-        header += [f"{ps}: verdict", f"{ps}: because"]
-    rows = []
+def verdict_lines(results: Mapping[str, Any]) -> list[str]:
+    """The verdict table as plain lines for the terminal (status per plant set)."""
+    ix = Index(results)
+    lines = ["verdicts (tuned presets, every seed; default gains; ideal state):"]
     for claim in CLAIMS:
-        r = [claim.claim_id, claim.quote, claim.test]
-        for ps in sets:
-            v = verdicts[ps][claim.claim_id]
-            r += [f"**{v.status}**", v.reason]
-        rows.append(r)
-    out = ["## Verdict per claim", "", *_table(header, rows), ""]
-    if len(sets) > 1:
-        out += ["### Where the parameter sets agree", ""]
-        for claim in CLAIMS:
-            statuses = {ps: verdicts[ps][claim.claim_id].status for ps in sets}
-            if len(set(statuses.values())) == 1:
-                out.append(f"- {claim.claim_id}: {statuses[sets[0]]} with every parameter set.")
-            else:
-                out.append(f"- {claim.claim_id}: differs: " + ", ".join(
-                    f"`{ps}` {st}" for ps, st in statuses.items()) + ".")
+        parts = []
+        for ps in ix.plant_sets:
+            t = combine(verdicts(ix, ps, "main", ix.seeds(ps))[claim.claim_id])
+            d = combine(verdicts(ix, ps, "main", ["default"])[claim.claim_id])
+            i = combine(verdicts(ix, ps, "ideal_state", ix.seeds(ps))[claim.claim_id])
+            parts.append(f"{ps}: {t.status} ({t.n_supported}/{t.n}), default {d.status}, "
+                         f"ideal {i.status}")
+        lines.append(f"  {claim.claim_id}: " + "; ".join(parts))
+    return lines
+
+
+def _verdict_section(ix: Index) -> list[str]:
+    seeds = {ps: len(ix.seeds(ps)) for ps in ix.plant_sets}
+    return ["## Verdicts", "",
+            "A claim is **supported** or **not supported** only if every tuning agrees "
+            "(tuned: the presets of each seed, "
+            + ", ".join(f"{n} on `{ps}`" for ps, n in seeds.items()) + "); "
+            "otherwise it is **undecided**. Each cell gives how many seeds support it, the "
+            "spread of its deciding figure over the seeds and the condition for support. "
+            "The tests, thresholds and the figure each uses are under \"The claims\" below.",
+            "", *table(verdict_header(ix), verdict_rows(ix)), ""]
+
+
+def _summary_section(ix: Index) -> list[str]:
+    """The flags a reviewer looks for first."""
+    out = ["## Summary of flags", ""]
+    bad = [r for r in ix.results["runs"] if r["group"] == "main" and r["status"] != STABLE]
+    if bad:
+        out.append("- Main runs that are not stable (limit cycle, diverged or failed): "
+                   + "; ".join(f"`{r['plant_set']}` {r['experiment']} "
+                               f"{r['controller'].upper()} {r['tuning']}: {r['status']}"
+                               + (f" ({r['metrics']['lc_freq']:.0f} Hz, "
+                                  f"{fmt_mm(r['metrics']['lc_amp_e'])} mm)"
+                                  if r["metrics"] else "") for r in bad) + ".")
+    else:
+        out.append("- Every main run is stable, without a limit cycle.")
+    fragile = []
+    for ps in ix.plant_sets:
+        for c in CONTROLLERS:
+            for t in ix.seeds(ps):
+                v = ix.robust(ps, c, t)["violations"]
+                if v:
+                    fragile.append(f"`{ps}` {c.upper()} {t} ({', '.join(x[0] for x in v)})")
+    if fragile:
+        out.append("- Tuned presets that are **not** stable without a limit cycle under every "
+                   "perturbation of the robust set and with their gains "
+                   f"x{ix.manifest['gain_check']:g}: " + "; ".join(fragile) + ".")
+    else:
+        out.append("- Every tuned preset stays stable, without a limit cycle, under every "
+                   "perturbation of its robust tuning set and with its gains "
+                   f"x{ix.manifest['gain_check']:g} (table \"Robustness\").")
+    on_bound = []
+    for ps in ix.plant_sets:
+        for c in CONTROLLERS:
+            for t, p in ix.manifest["presets"][ps][c].items():
+                for name, co in p["record"].get("coordinates", {}).items():
+                    if isinstance(co, dict) and co.get("at_bound"):
+                        on_bound.append(f"`{ps}` {c.upper()} {t} {name} at its "
+                                        f"{co['at_bound']} bound ({co['finding']})")
+    out.append("- Tuned coordinates on a bound of their search range: "
+               + ("; ".join(on_bound) if on_bound else "none") + ".")
+    return out + [""]
+
+
+def _lc_cell(m: Mapping[str, Any], status: str) -> str:
+    if status != STABLE:
+        if m is None:
+            return status
+        return f"**{status}** {m['lc_freq']:.0f} Hz {fmt_mm(m['lc_amp_e'])} mm"
+    return f"no ({m['lc_freq']:.0f} Hz {fmt_mm(m['lc_amp_e'])} mm)"
+
+
+def metrics_rows(ix: Index, group: str = "main") -> list[list[str]]:
+    """Rows of the metrics table (:data:`METRIC_COLUMNS`)."""
+    rows = []
+    for ps in ix.plant_sets:
+        for exp in EXPERIMENTS:
+            for c in CONTROLLERS:
+                for t in ix.tunings(ps):
+                    r = ix.get(group, ps, exp, c, t)
+                    if r is None:
+                        continue
+                    m = r["metrics"]
+                    if m is None:
+                        rows.append([ps, exp, c, t] + ["failed"] * 8 + [PAPER_SAYS[(exp, c)]])
+                        continue
+                    rows.append([
+                        ps, exp, c, t, fmt_mm(m["max_abs_e_after"]), fmt_mm(m["rms_e_after"]),
+                        f"{fmt_mm(m['min_e_after'])} ... {fmt_mm(m['max_e_after'])}",
+                        fmt_pct(m["frac_within_res_after"]),
+                        fmt_mm(m.get("max_abs_e_meas_after")), fmt_g(m["chattering"]),
+                        fmt_pct(m["sat_fraction"]), _lc_cell(m, r["status"]),
+                        PAPER_SAYS[(exp, c)]])
+    return rows
+
+
+def _metrics_section(ix: Index) -> list[str]:
+    return ["## Metrics", "",
+            "Main runs: the default measurement chain, the tuned presets of every seed and "
+            "the default gains. Errors after t0 on the true position; \"measured\" is "
+            "x_meas - x_d, what the rig's own sensor shows. \"limit cycle\": the dominant "
+            "oscillation of e after t0 (frequency, amplitude), flagged when it is one; "
+            "method under \"Limit cycles\" below.", "",
+            *table(METRIC_COLUMNS, metrics_rows(ix)), "",
+            "The same runs with the ideal state (estimator 0, exact position):", "",
+            *table(METRIC_COLUMNS, metrics_rows(ix, "ideal_state")), ""]
+
+
+def _explanations_section(ix: Index) -> list[str]:
+    out = ["## Why: explanations and the runs behind them", "",
+           "Each explanation is chosen by the numbers of the runs that isolate its cause "
+           "(named in brackets with the figure that shows them); an explanation those runs "
+           "refute is not printed.", ""]
+    for ps in ix.plant_sets:
+        out += [f"### Plant set `{ps}`", ""]
+        out += [as_markdown(e) for e in explanations(ix, ps)] or ["- (no explanations)"]
         out.append("")
     return out
 
 
-ESTIMATOR_NAMES = {0: "the plant's true velocity and acceleration (estimator 0)",
-                   1: "a Kalman differentiator on the measured position (estimator 1)",
-                   2: "a Kalman differentiator and the pressures (estimator 2)"}
+FIGURE_TITLES = (
+    ("fig3", "Fig. 3: ASMC tracking and error, no load"),
+    ("fig4", "Fig. 4: ASMC estimates with their projection bounds, no load"),
+    ("fig5a", "Fig. 5a: tracking, no load"),
+    ("fig5b", "Fig. 5b: error of each law, no load"),
+    ("fig6a", "Fig. 6a: tracking, with the spring"),
+    ("fig6b", "Fig. 6b: error of each law, with the spring"),
+)
 
 
-def _setup_section(manifest: Mapping[str, Any]) -> list[str]:
-    out = ["## Setup", ""]
-    for ps, info in manifest["param_sets"].items():
-        p = info["parameters"]
-        res = p.get("x_res", 0.0)
-        sensor = (f"position quantised to {1e6 * res:g} um" if res > 0
-                  else "ideal position sensor (no quantisation, no noise)")
-        if p.get("x_noise", 0.0) > 0:
-            sensor += f", noise {1e6 * p['x_noise']:g} um rms"
-        dac = f"{p['dac_bits']}-bit D/A" if p.get("dac_bits") else "ideal D/A"
-        est = p.get("estimator")
-        est_text = ESTIMATOR_NAMES.get(est, f"estimator {est}")
-        out.append(f"- `{ps}`: {sensor}; SMC/ASMC read {est_text}; {dac} over "
-                   f"+/- {p['u_max']:g} V.")
-    spring = manifest.get("spring")
+def _figures_section(ix: Index, prefix: str) -> list[str]:
+    figs = ix.results.get("figures", {})
+    out = ["## Figures", "",
+           "Representative presets (per law, the seed with the lowest robust cost): "
+           + "; ".join(f"`{ps}` " + ", ".join(f"{c.upper()} {ix.representative(ps, c)}"
+                                               for c in CONTROLLERS)
+                       for ps in ix.plant_sets) + ".", ""]
+    for ps in ix.plant_sets:
+        for key, title in FIGURE_TITLES:
+            name = figs.get(f"{key}/{ps}")
+            if name:
+                out += [f"![{ps}: {title}]({prefix}{name})", ""]
+    for key in sorted(figs):
+        if key.startswith(("ablation/", "spectrum/")) or key == "margins":
+            out += [f"![{key}]({prefix}{figs[key]})", ""]
+    return out
+
+
+def _default_section(ix: Index) -> list[str]:
+    rows = []
+    for ps in ix.plant_sets:
+        for c in CONTROLLERS:
+            d = ix.robust(ps, c, "default")
+            for t in ix.seeds(ps) + ["default"]:
+                rob = d if t == "default" else ix.robust(ps, c, t)
+                no = ix.metric("main", ps, "no_load", c, t, "rms_e_after")
+                sp = ix.metric("main", ps, "spring", c, t, "rms_e_after")
+                viol = ", ".join(f"{x[0]}: {x[2]}" for x in rob["violations"]) or "none"
+                rows.append([ps, c, t, fmt_mm(no), fmt_mm(sp), fmt_g(rob["cost"]),
+                             str(rob["worst_case"]), viol])
+    return ["## Default and tuned gains side by side", "",
+            "RMS e after t0 (mm) of each law with its tuned presets and with the controller "
+            "FMU's documented default gains (mapped to the plant set through the tuning's "
+            "coordinates), and their robust cost: the tuning's objective on the same runs "
+            "(worst J over the robust set plus the penalty per unstable run). Why a tuned "
+            "preset is worse than the default somewhere: under \"Why\".", "",
+            *table(("plant set", "controller", "gains", "RMS e no load (mm)",
+                    "RMS e spring (mm)", "robust cost", "worst case",
+                    "unstable runs of the robust set"), rows), ""]
+
+
+def _setup_section(ix: Index) -> list[str]:
+    man = ix.manifest
+    chain = man["chains"][man["default_chain"]]
+    out = ["## Setup", "",
+           "- Plant sets: " + "; ".join(f"`{ps}`: {info['description']}"
+                                        for ps, info in man["plant_sets"].items()),
+           f"- Measurement chain, the same for every law: {chain['title']} (plant "
+           + ", ".join(f"{k} = {v:g}" for k, v in chain["plant"].items()) + "; controller "
+           + ", ".join(f"{k} = {v:g}" for k, v in chain["controller"].items())
+           + "). SMC and ASMC use the estimator's velocity and acceleration; PID acts on "
+           "the same measured position with its own filtered derivative. The ideal-state "
+           "chain is a separate, labelled experiment.",
+           "- Experiments: " + "; ".join(f"`{e}` ({EXPERIMENT_TITLES[e]}, scenario "
+                                          f"`{man['scenarios'][e]}`)" for e in EXPERIMENTS)
+           + ".",
+           ]
+    spring = man.get("spring")
     if spring:
-        out.append(f"- Spring experiment: stiffness {spring['k_spring']:g} N/m, unstretched at "
+        out.append(f"- Spring: stiffness {spring['k_spring']:g} N/m, unstretched at "
                    f"x = {1e3 * spring['x_spring0']:g} mm, preload {spring['F_spring0']:g} N, "
-                   f"acting from t = {spring['t_spring_on']:g} s.")
-    if manifest.get("stepping"):
-        out.append(f"- Co-simulation: {manifest['stepping']} (controller, then plant), "
-                   f"{1e3 * manifest['step_s']:g} ms communication step.")
+                   f"from t = {spring['t_spring_on']:g} s.")
+    out.append(f"- Co-simulation: {man['stepping']} (controller, then plant), "
+               f"{1e3 * man['step_s']:g} ms step, {man['horizon_s']:g} s per run, plant RK4 "
+               f"substeps of at most h_max = {man['h_max_s']:g} s, FMU pair "
+               f"`{man['fmu_pair']}`; errors after the transient t0 = "
+               f"{man['t_transient']:g} s.")
     return out + [""]
 
 
-def _discussion_section(root: Path, manifest: Mapping[str, Any],
-                        tables: Mapping[str, Any]) -> list[str]:
-    """Observations derived from the files: ranking, spring effect, D/A and sensor."""
-    out = ["## Discussion (derived from the numbers above)", ""]
-    chain: dict[tuple[str, str, str], Any] = {}
-    if chain_path(root).exists():
-        chain = {(r["param_set"], r["controller"], r["variant"]): r
-                 for r in read_json(chain_path(root))["rows"]}
-    for ps, info in manifest["param_sets"].items():
-        table = tables[ps]
-        for exp in EXPERIMENTS:
-            ranked = sorted((table[(exp, c)]["metrics"]["rms_e_after"], c)
-                            for c in CONTROLLERS if (exp, c) in table)
-            if ranked:
-                out.append(f"- `{ps}`, {EXPERIMENT_TITLES[exp]}: RMS e after t0, best first: "
-                           + ", ".join(f"{c.upper()} {fmt_mm(v)} mm" for v, c in ranked) + ".")
-        deltas = []
-        for c in CONTROLLERS:
-            if ("no_load", c) in table and ("spring", c) in table:
-                a = table[("no_load", c)]["metrics"]["rms_e_after"]
-                b = table[("spring", c)]["metrics"]["rms_e_after"]
-                deltas.append(f"{c.upper()} {fmt_mm(a)} -> {fmt_mm(b)} mm")
-        if deltas:
-            out.append(f"- `{ps}`, effect of the spring on RMS e after t0: "
-                       + "; ".join(deltas) + ".")
-        p = info["parameters"]
-        vf = valve_figures(p)
-        if p.get("dac_bits"):
-            out.append(
-                f"- `{ps}`: the trajectory's peak speed needs {1e3 * vf['u_peak']:.3g} mV, "
-                f"{vf['dac_steps']:.3g} steps of the {vf['dac_bits']}-bit D/A; one step moves "
-                f"the piston at {1e3 * vf['dac_speed_step']:.3g} mm/s, i.e. "
-                f"{1e6 * vf['dac_speed_step'] * manifest['step_s']:.3g} um per 1 ms sample. "
-                + ("With so few codes the command is a coarse staircase and every law dithers "
-                   "between adjacent codes." if vf["dac_steps"] < 50 else
-                   "The D/A is fine compared with the command the trajectory needs."))
-        for variant, what in (("ideal D/A", "an ideal D/A"),
-                              ("1 mm sensor + Kalman", "the paper's 1 mm resolution")):
-            pairs = [(c, chain.get((ps, c, "as tuned")), chain.get((ps, c, variant)))
-                     for c in CONTROLLERS]
-            pairs = [(c, a, b) for c, a, b in pairs if a and b and a["status"] == "ok"]
-            if pairs:
-                out.append(f"- `{ps}`, with {what} instead (no load, max abs e after t0): "
-                           + "; ".join(f"{c.upper()} {fmt_mm(a['max_abs_e_after'])} -> "
-                                       + (fmt_mm(b["max_abs_e_after"]) if b["status"] == "ok"
-                                          else "failed") + " mm" for c, a, b in pairs) + ".")
-        if p.get("x_res", 0.0) <= 0.0:
-            out.append(f"- `{ps}`: the position sensor is ideal here, while the paper calls "
-                       "1 mm its measurement resolution: errors below 1 mm in this report "
-                       "would not have been visible on the paper's test rig.")
-    return out + [""]
-
-
-def _tuning_section(manifest: Mapping[str, Any]) -> list[str]:
-    out = ["## Tuning", "", manifest.get("tuning_cost", ""), ""]
-    rows = []
-    for ps, per_ctrl in manifest.get("presets", {}).items():
-        for c in CONTROLLERS:
-            if c not in per_ctrl:
-                continue
-            pr = per_ctrl[c]
-            gains = ", ".join(f"{k}={v:.4g}" for k, v in sorted(pr["gains"].items()))
-            tun = pr.get("tuning", {})
-            cost = fmt_g(tun["cost"]) if "cost" in tun else "-"
-            evals = str(tun.get("evaluations", "-"))
-            rows.append([ps, c, f"`{pr['name']}`", gains, cost, evals,
-                         str(tun.get("seed", "-")), str(tun.get("horizon_s", "-"))])
-    out += _table(["param set", "controller", "preset", "gains", "cost", "evaluations",
-                   "seed", "tuning horizon (s)"], rows)
-    return out + [""]
-
-
-def _param_set_section(manifest: Mapping[str, Any]) -> list[str]:
-    out = ["## The two parameter sets", ""]
-    rows = []
-    for ps, info in manifest["param_sets"].items():
-        p = info["parameters"]
-        vf = valve_figures(p)
-        rows.append([
-            ps, f"{p['Kv']:.3g}", f"{p['w']:.3g}", f"{p['u_max']:.3g}",
-            f"{vf['vel_per_volt']:.4g}", f"{1e3 * vf['u_peak']:.4g}",
-            f"{vf['dac_bits']}", f"{1e3 * vf['dac_lsb']:.4g}", f"{vf['dac_steps']:.4g}",
-            f"{1e3 * vf['dac_speed_step']:.4g}", f"{1e6 * p.get('x_res', 0.0):.4g}",
-        ])
-    out += _table(["param set", "Kv (m/V)", "w (m)", "u_max (V)", "speed per volt (m/s/V)",
-                   "u for peak speed (mV)", "D/A bits", "D/A step (mV)",
-                   "D/A steps across u for peak speed", "speed of one D/A step (mm/s)",
-                   "position sensor resolution (um)"], rows)
-    out.append("")
-    for ps, info in manifest["param_sets"].items():
-        if info.get("description"):
-            out.append(f"- `{ps}`: {info['description']}")
-    return out + [""]
-
-
-def _max_abs_cell(row: Mapping[str, Any] | None) -> str:
-    """A table cell: the row's max |e| after t0 in mm, ``failed`` or ``-`` (no run)."""
-    if row is None:
-        return "-"
-    return fmt_mm(row["max_abs_e_after"]) if row["status"] == "ok" else "failed"
-
-
-def _robustness_section(root: Path) -> list[str]:
-    path = robustness_path(root)
-    if not path.exists():
-        return ["## Robustness", "", "Not run in this study.", ""]
-    rob = read_json(path)
-    cols = [("nominal", 1.0)] + [(p, f) for p in rob["parameters"] for f in rob["factors"]]
-    header = ["param set", "controller"] + [
-        "nominal" if p == "nominal" else f"{p} x{f:g}" for p, f in cols
-    ]
-    index = {(r["param_set"], r["controller"], r["parameter"], float(r["factor"])): r
-             for r in rob["rows"]}
-    rows = [[ps, c, *(_max_abs_cell(index.get((ps, c, p, float(f)))) for p, f in cols)]
-            for ps in rob["param_sets"] for c in CONTROLLERS]
-    return ["## Robustness", "",
-            f"max |e| after the transient (mm), experiment `{rob['experiment']}`, horizon "
-            f"{rob['horizon_s']:g} s, one plant parameter at a time scaled by the factor "
-            "shown; the controllers keep their tuned gains and nominal estimates.", "",
-            *_table(header, rows), ""]
-
-
-def _chain_section(root: Path) -> list[str]:
-    path = chain_path(root)
-    if not path.exists():
-        return []
-    chain = read_json(path)
-    header = ["param set", "controller"] + [f"{v}: max abs e (mm)" for v in chain["variants"]]
-    index = {(r["param_set"], r["controller"], r["variant"]): r for r in chain["rows"]}
-    rows = [[ps, c, *(_max_abs_cell(index.get((ps, c, v))) for v in chain["variants"])]
-            for ps in chain["param_sets"] for c in CONTROLLERS]
-    notes = [f"- {v}: controller {o['controller'] or 'unchanged'}, plant "
-             f"{o['plant'] or 'unchanged'}" for v, o in chain["overrides"].items()]
-    return ["## Measurement chain: the D/A and the position sensor", "",
-            f"max |e| after the transient (mm), experiment `{chain['experiment']}`, horizon "
-            f"{chain['horizon_s']:g} s, tuned gains unchanged; one link of the chain changed "
-            "per column (PID always acts on the measured position; estimator 1 is the "
-            "controller FMU's Kalman differentiator).", "", *_table(header, rows), "",
-            *notes, ""]
-
-
-def _integration_section(root: Path, manifest: Mapping[str, Any]) -> list[str]:
-    h_max = manifest.get("h_max_s")
-    head = ["## Integration check", ""]
-    if h_max is not None:
-        head.append(f"Every run integrates the plant with RK4 substeps of at most h_max = "
-                    f"{h_max:g} s (the plant FMU's default is 5e-4 s).")
-    path = integration_check_path(root)
-    if not path.is_file():
-        return head + ["", "The main runs were not repeated at h_max/2 in this study.", ""]
-    data = read_json(path)
-    rows = [[r["param_set"], r["experiment"], r["controller"], fmt_mm(r["max_abs_e_after"]),
-             fmt_mm(r.get("max_abs_e_after_half")),
-             "failed" if r["max_change"] is None else fmt_pct(r["max_change"])]
-            for r in data["rows"]]
-    worst = data["worst_max_change"]
-    verdict = "**passed**" if data["passed"] else "**FAILED**"
-    return head + [
-        "", f"The main runs again at h_max = {data['h_max_check_s']:g} s: max |e| after t0 "
-        f"(mm) at both and its relative change. Largest change "
-        f"{'n/a' if worst is None else fmt_pct(worst) + ' %'}, limit "
-        f"{fmt_pct(data['tolerance'])} %: "
-        f"{verdict}.", "",
-        *_table(("param set", "experiment", "controller", f"h_max {h_max:g}",
-                 f"h_max {data['h_max_check_s']:g}", "change %"), rows), ""]
-
-
-def write_report(root: Path) -> Path:
-    """Write ``root/report.md`` from the study's files and return its path."""
-    manifest = read_json(manifest_path(root))
-    sets = list(manifest["param_sets"])
-    tables = load_tables(root, sets)
+def render_report(results: Mapping[str, Any], figure_prefix: str = "") -> str:
+    """The whole report as Markdown (figures linked as ``figure_prefix + name``)."""
+    ix = Index(results)
+    man = ix.manifest
     lines = [
         "# Reproduction of Yang et al., Section 4: ASMC vs SMC vs PID", "",
-        f"Horizon {manifest['horizon_s']:g} s, communication step "
-        f"{1e3 * manifest['step_s']:g} ms, transient window t0 = "
-        f"{manifest['t_transient']:g} s. Errors are e = x - x_d on the true piston position.",
-        "", *manifest.get("preamble", []), "",
+        "This page is generated by `ehss study paper` (`make paper`) from the committed "
+        "tuned presets and their records; every number below is read from the study's "
+        "results file (`docs/study/results.json` beside this page). How to repeat it: "
+        "\"Reproduce\" at the end.", "",
+        f"Horizon {man['horizon_s']:g} s, communication step {1e3 * man['step_s']:g} ms, "
+        f"transient window t0 = {man['t_transient']:g} s. Errors are e = x - x_d on the "
+        "true piston position.", "",
     ]
-    lines += _setup_section(manifest)
-    lines += _verdict_section(manifest, tables)
-    lines += ["## Metrics", "", *_table(METRIC_COLUMNS, [
-        r for ps in sets for r in metrics_rows(ps, tables[ps])]), ""]
-    lines += ["## Figures", ""]
-    for ps in sets:
-        for key, title in (("fig3", "Fig. 3: ASMC tracking and error, no load"),
-                           ("fig4", "Fig. 4: ASMC estimates with their bounds, no load"),
-                           ("fig5a", "Fig. 5a: tracking, no load"),
-                           ("fig5b", "Fig. 5b: error, no load"),
-                           ("fig6a", "Fig. 6a: tracking, with the spring"),
-                           ("fig6b", "Fig. 6b: error, with the spring")):
-            name = manifest.get("figures", {}).get(ps, {}).get(key)
-            if name:
-                lines += [f"![{ps}: {title}]({name})", ""]
-    lines += _param_set_section(manifest)
-    lines += _tuning_section(manifest)
-    lines += _robustness_section(root)
-    lines += _chain_section(root)
-    lines += _integration_section(root, manifest)
-    lines += _discussion_section(root, manifest, tables)
-    lines += ["## Experiments", ""] + [
-        f"- `{e}`: {EXPERIMENT_TITLES[e]}, scenario `{manifest['scenarios'][e]}`"
-        for e in EXPERIMENTS if e in manifest.get("scenarios", {})]
-    path = root / "report.md"
-    path.write_text("\n".join(lines) + "\n")
-    return path
-
-
-def parse_markdown_tables(text: str) -> list[list[dict[str, str]]]:
-    """Every pipe table in ``text`` as a list of {header: cell} rows (for checking reports)."""
-    tables: list[list[dict[str, str]]] = []
-    lines = text.splitlines()
-    i = 0
-    while i < len(lines):
-        if lines[i].startswith("| ") and i + 1 < len(lines) and lines[i + 1].startswith("| ---"):
-            header = _split_row(lines[i])
-            rows = []
-            i += 2
-            while i < len(lines) and lines[i].startswith("| "):
-                cells = _split_row(lines[i])
-                rows.append(dict(zip(header, cells, strict=True)))
-                i += 1
-            tables.append(rows)
-        else:
-            i += 1
-    return tables
+    lines += _verdict_section(ix)
+    lines += _summary_section(ix)
+    lines += _setup_section(ix)
+    lines += _metrics_section(ix)
+    lines += _explanations_section(ix)
+    lines += _default_section(ix)
+    lines += sections.conditions_section(ix)
+    lines += sections.plant_sets_section(ix)
+    lines += sections.tuning_section(ix)
+    lines += sections.robustness_section(ix)
+    lines += sections.margins_section(ix)
+    lines += sections.ablation_section(ix)
+    lines += sections.chain_section(ix)
+    lines += sections.checks_section(ix)
+    lines += _figures_section(ix, figure_prefix)
+    lines += sections.method_section(ix)
+    lines += sections.reproduce_section(ix)
+    return "\n".join(lines).rstrip() + "\n"

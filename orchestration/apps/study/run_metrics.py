@@ -15,6 +15,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from orchestration.apps.study.oscillation import limit_cycle
 from orchestration.results.metrics import control_effort, max_abs, rms, total_variation
 
 #: Default start of the "after the transient" window, s.
@@ -27,6 +28,9 @@ PAPER_RESOLUTION = 1e-3
 CHATTER_WINDOW = 0.02
 
 PHI_NAMES = ("phi1_hat", "phi2_hat", "phi3_hat", "phi4_hat")
+
+#: An estimate counts as on its projection bound within this share of its bound range.
+BOUND_CONTACT = 1e-3
 
 
 def chattering_ratio(t: np.ndarray, u: np.ndarray, window: float = CHATTER_WINDOW) -> float:
@@ -55,6 +59,7 @@ def compute_run_metrics(
     *,
     u_max: float,
     t_transient: float = DEFAULT_T_TRANSIENT,
+    bounds: Mapping[str, tuple[float, float]] | None = None,
 ) -> dict[str, float]:
     """Figures of merit of one run.
 
@@ -69,7 +74,14 @@ def compute_run_metrics(
     - ``effort``: integral of u^2 dt, V^2 s; ``chattering``: sum of |du|, V;
       ``chattering_ratio``: see :func:`chattering_ratio`; ``sat_fraction``: share of
       samples with |u| >= 0.999 u_max;
-    - ``<phi>_min``, ``<phi>_max``, ``<phi>_final`` for every recorded estimate.
+    - ``<phi>_min``, ``<phi>_max``, ``<phi>_final`` for every recorded estimate, and with
+      ``bounds`` (``{phi: (min, max)}``) ``<phi>_at_bound``: the share of samples after the
+      transient within :data:`BOUND_CONTACT` of its range from either projection bound;
+    - ``max_abs_e_meas_after``: max |x_meas - x_d| after the transient (m), the error the
+      rig's own sensor shows, when ``x_meas`` is recorded;
+    - the limit-cycle figures of :func:`orchestration.apps.study.oscillation.limit_cycle`
+      (``lc_freq`` Hz, ``lc_amp_e`` m, ``lc_amp_u`` V, ``lc_prominence``, ``lc_duty``,
+      ``lc_flag``) after the transient.
     """
     t = np.asarray(series["t"], dtype=float)
     e = np.asarray(series["x"], dtype=float) - np.asarray(series["x_ref"], dtype=float)
@@ -96,10 +108,19 @@ def compute_run_metrics(
         "chattering_ratio": chattering_ratio(t, u),
         "sat_fraction": float(np.mean(np.abs(u) >= 0.999 * u_max)) if u_max > 0 else 0.0,
     }
+    if "x_meas" in series:
+        em = np.asarray(series["x_meas"], dtype=float) - np.asarray(series["x_ref"], dtype=float)
+        out["max_abs_e_meas_after"] = max_abs(em[after])
     for name in PHI_NAMES:
         if name in series:
             p = np.asarray(series[name], dtype=float)
             out[f"{name}_min"] = float(np.min(p))
             out[f"{name}_max"] = float(np.max(p))
             out[f"{name}_final"] = float(p[-1])
+            if bounds and name in bounds:
+                lo, hi = bounds[name]
+                tol = BOUND_CONTACT * (hi - lo)
+                pa = p[after]
+                out[f"{name}_at_bound"] = float(np.mean((pa <= lo + tol) | (pa >= hi - tol)))
+    out.update(limit_cycle(series, t_transient))
     return out

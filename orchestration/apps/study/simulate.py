@@ -2,36 +2,56 @@
 (:func:`orchestration.api.simulate`).
 
 One :class:`StudySession` holds one :class:`orchestration.api.ScenarioRunner`: the plant
-and controller FMUs are extracted and instantiated once and every run of a tuning or of
-the whole study reuses them (``fmi2Reset`` between runs, inside the runner). A run is
-named by (experiment scenario, parameter set, controller, gains, plant overrides,
+and controller FMUs of one *FMU pair* (:data:`FMU_PAIRS`: the pythonfmu pair, or the native
+C plant with either controller) are extracted and instantiated once and every run of a
+tuning or of the whole study reuses them (``fmi2Reset`` between runs, inside the runner).
+A run is named by (experiment scenario, plant set, controller, gains, plant overrides,
 horizon).
 
 The controller's estimates are initialised and bounded from the *nominal* plant of the
-parameter set (:func:`nominal_estimates`, Eq. 12 through ``controller_fmu.nominal``):
-the printed valve and the realistic valve need estimates three decades apart.
+plant set (:func:`nominal_estimates`, Eq. 12 through ``controller_fmu.nominal``): the
+printed valve and the realistic valve need estimates three decades apart.
+
+Work that many runs share (a tuning's population, the study's run list) goes through an
+*executor*: ``executor.map(fn, items)`` calls ``fn(session, item)`` for every item and
+returns the results in order. :class:`SerialExecutor` runs them here, on one session;
+the command line's executor (``ehss tune``/``ehss study --workers N``) sends them to the
+sweep engine's Dask cluster, where :func:`call_with_worker_session` gives each worker
+process its own cached session. Each run resets the FMUs, so both give the same numbers.
 """
 
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping
+import time
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol, TypeVar
 
 import numpy as np
 
 from orchestration.api import FAILED, ScenarioRunner, simulate
+from orchestration.apps.study.plants import PLANT_SETS
 from orchestration.errors import UserInputError
-from orchestration.resources import PRESETS_DIR, scenario_file
+from orchestration.resources import FMUS_DIR, PRESETS_DIR, scenario_file
 from orchestration.scenario import CONTROLLER_ALGORITHMS, Scenario, load_scenario, read_toml
 from orchestration.scenario.presets import read_preset
+
+#: The FMU pairs a study can run on: name -> (plant FMU, controller FMU) file names. The
+#: native plant is bit for bit the pythonfmu plant (tests/test_native_plant.py); a study
+#: or a tuning on another pair checks its main runs against the pythonfmu pair.
+FMU_PAIRS: dict[str, tuple[str, str]] = {
+    "python": ("EhssPlant.fmu", "EhssController.fmu"),
+    "native-plant": ("EhssPlantNative.fmu", "EhssController.fmu"),
+    "native": ("EhssPlantNative.fmu", "EhssControllerNative.fmu"),
+}
+DEFAULT_PAIR = "python"
 
 #: Scenario file of each experiment of the paper study (Section 4.2).
 EXPERIMENT_SCENARIOS = {"no_load": "paper_no_load.toml", "spring": "paper_spring.toml"}
 
-RECORD = ["plant.x", "controller.u", "controller.phi1_hat", "controller.phi2_hat",
+RECORD = ["plant.x", "plant.x_meas", "controller.u", "controller.phi1_hat", "controller.phi2_hat",
           "controller.phi3_hat", "controller.phi4_hat"]
 
 Series = dict[str, np.ndarray]
@@ -42,9 +62,10 @@ def scenario_path(experiment: str) -> Path:
     return scenario_file(EXPERIMENT_SCENARIOS[experiment])
 
 
-def preset_name(param_set: str, controller: str) -> str:
-    """Name of the tuned preset of ``controller`` on ``param_set``: ``tuned_<set>_<ctrl>``."""
-    return f"tuned_{param_set}_{controller}"
+def preset_name(param_set: str, controller: str, seed: int) -> str:
+    """Name of the preset tuned with ``seed`` for ``controller`` on ``param_set``:
+    ``tuned_<set>_<ctrl>_s<seed>``."""
+    return f"tuned_{param_set}_{controller}_s{seed}"
 
 
 def tuning_record_path(name: str, preset_dir: Path = PRESETS_DIR) -> Path:
@@ -102,15 +123,31 @@ class RunOutcome:
     wall_time: float
 
 
-class StudySession:
-    """A runner over the project FMUs that every run of the study or a tuning reuses.
+def pair_files(fmu_dir: Path | None, pair: str) -> tuple[Path, Path]:
+    """The (plant, controller) FMU files of ``pair`` in ``fmu_dir`` (default ``fmus/``);
+    UserInputError for an unknown pair or a missing file."""
+    if pair not in FMU_PAIRS:
+        raise UserInputError(f"--fmus: expected one of {', '.join(FMU_PAIRS)}, got {pair!r}")
+    folder = Path(fmu_dir) if fmu_dir is not None else FMUS_DIR
+    files = tuple(folder / name for name in FMU_PAIRS[pair])
+    for f in files:
+        if not f.is_file():
+            raise UserInputError(f"{f}: not found (FMU pair {pair!r}: "
+                                 f"{' + '.join(FMU_PAIRS[pair])}; 'ehss build' writes them)")
+    return files  # type: ignore[return-value]
 
-    ``fmu_dir``: where ``EhssPlant.fmu`` and ``EhssController.fmu`` are (default the
-    scenarios' own, i.e. ``fmus/``).
+
+class StudySession:
+    """A runner over one FMU pair that every run of the study or a tuning reuses.
+
+    ``fmu_dir``: where the FMUs are (default ``fmus/``); ``pair``: which of
+    :data:`FMU_PAIRS`.
     """
 
-    def __init__(self, fmu_dir: Path | None = None):
+    def __init__(self, fmu_dir: Path | None = None, pair: str = DEFAULT_PAIR):
         self.fmu_dir = Path(fmu_dir) if fmu_dir is not None else None
+        self.pair = pair
+        self.plant_fmu, self.controller_fmu = pair_files(self.fmu_dir, pair)
         self._runner: ScenarioRunner | None = None
         self._fmus: dict[str, dict[str, str]] = {}
         self._scenarios: dict[tuple, Scenario] = {}
@@ -119,23 +156,27 @@ class StudySession:
     def scenario(self, source: str | Path, param_set: str | None, controller: str,
                  horizon: float | None = None) -> Scenario:
         """A scenario file (or an experiment name, see :data:`EXPERIMENT_SCENARIOS`) with
-        this parameter set (None: the file's own), controller and horizon (s; None: the
-        file's ``stop_time``). The file's presets and gains are dropped: the study sets
-        every gain itself."""
+        this plant set (a study set of :data:`~orchestration.apps.study.plants.PLANT_SETS`,
+        else a plant parameter set of the FMU; None: the file's own), controller and
+        horizon (s; None: the file's ``stop_time``), on this session's FMU pair. The
+        file's presets and gains are dropped: the study sets every gain itself."""
         path = scenario_path(source) if source in EXPERIMENT_SCENARIOS else Path(source)
         key = (str(path), param_set, controller, horizon)
         if key not in self._scenarios:
             overrides: dict[str, Any] = {"controller.algorithm": controller}
-            if param_set is not None:
+            if param_set in PLANT_SETS:
+                overrides["plant.parameter_set"] = PLANT_SETS[param_set].base
+                overrides.update({f"plant.parameters.{k}": v
+                                  for k, v in PLANT_SETS[param_set].overrides.items()})
+            elif param_set is not None:
                 overrides["plant.parameter_set"] = param_set
             raw = read_toml(path)
             for algo in CONTROLLER_ALGORITHMS:
                 raw.get("controller", {}).pop(algo, None)
             if horizon is not None:
                 overrides["stop_time"] = float(horizon)
-            if self.fmu_dir is not None:
-                overrides["fmus.plant"] = str(self.fmu_dir / "EhssPlant.fmu")
-                overrides["fmus.controller"] = str(self.fmu_dir / "EhssController.fmu")
+            overrides["fmus.plant"] = str(self.plant_fmu.resolve())
+            overrides["fmus.controller"] = str(self.controller_fmu.resolve())
             raw.setdefault("name", path.stem)
             sc = load_scenario(raw, overrides, base_dir=path.resolve().parent)
             sc.source = str(path)
@@ -159,12 +200,17 @@ class StudySession:
             return RunOutcome(None, result.message, wall_time)
         f = result.frame
         series: Series = {"t": f["time"].to_numpy(), "x": f["plant.x"].to_numpy(),
+                          "x_meas": f["plant.x_meas"].to_numpy(),
                           "x_ref": f["controller.x_ref"].to_numpy(),
                           "u": f["controller.u"].to_numpy()}
         if ctrl.get("algorithm") == 1:  # ASMC: the estimates move
             for i in range(1, 5):
                 series[f"phi{i}_hat"] = f[f"controller.phi{i}_hat"].to_numpy()
         return RunOutcome(series, "", wall_time)
+
+    def map(self, fn: Callable[[StudySession, Any], Any], items: Sequence[Any]) -> list:
+        """``[fn(self, item) for item in items]``: this session as a serial executor."""
+        return [fn(self, item) for item in items]
 
     def provenance(self) -> dict[str, dict[str, str]]:
         """Per component: FMU path, GUID, SHA-256 (empty before the first run)."""
@@ -194,3 +240,39 @@ def estimate_bounds(parameters: Mapping[str, Any]) -> dict[str, list[float]]:
     """{phi_i_hat: [min, max]} from a controller parameter dict."""
     return {f"phi{i}_hat": [float(parameters[f"phi{i}_min"]), float(parameters[f"phi{i}_max"])]
             for i in range(1, 5)}
+
+
+T = TypeVar("T")
+R = TypeVar("R")
+
+
+class Executor(Protocol):
+    """Runs ``fn(session, item)`` for every item, results in the items' order."""
+
+    def map(self, fn: Callable[[StudySession, T], R], items: Sequence[T]) -> list[R]:
+        ...
+
+
+#: This process's sessions, one per (FMU folder, pair): what a sweep worker reuses.
+_WORKER_SESSIONS: dict[tuple[str, str], StudySession] = {}
+
+
+def worker_session(fmu_dir: str | None, pair: str) -> StudySession:
+    """This process's cached session for ``fmu_dir`` and ``pair`` (opened on first use)."""
+    key = (str(fmu_dir), pair)
+    if key not in _WORKER_SESSIONS:
+        _WORKER_SESSIONS[key] = StudySession(Path(fmu_dir) if fmu_dir else None, pair)
+    return _WORKER_SESSIONS[key]
+
+
+def call_with_worker_session(fn: Callable[[StudySession, T], R], fmu_dir: str | None,
+                             pair: str, item: T) -> R:
+    """``fn(session, item)`` on this process's cached session (the function a Dask
+    worker runs for each item of an executor's map)."""
+    return fn(worker_session(fmu_dir, pair), item)
+
+
+def timed(fn: Callable[[], R]) -> tuple[R, float]:
+    """``fn()`` and its wall time in s."""
+    t0 = time.perf_counter()
+    return fn(), time.perf_counter() - t0

@@ -1,9 +1,9 @@
-"""Fair tuning of PID, SMC and ASMC: the cost, the search spaces, the seeded bounded search.
+"""Robust tuning of PID, SMC and ASMC: the cost, the search spaces, the seeded search.
 
 Each controller is searched in a few *dimensionless or physical* coordinates that map to
-its FMU gains through the valve's speed per volt K_x (m/s/V, see
-:func:`orchestration.apps.study.report.valve_figures`) and the nominal model coefficients of
-Eq. (12), so that one set of bounds fits either parameter set:
+its FMU gains through the valve's speed per volt K_x (m/s/V, the linearised figure of
+:func:`orchestration.apps.study.plants.speed_per_volt`) and the nominal model
+coefficients of Eq. (12), so that one set of bounds fits either plant set:
 
 - PID: crossover omega_c (rad/s), integral corner omega_i (rad/s), derivative time tau_d
   (s): Kp = omega_c / K_x, Ki = Kp omega_i, Kd = Kp tau_d.
@@ -19,21 +19,36 @@ Eq. (12), so that one set of bounds fits either parameter set:
   d(phi_i)/dt = -gamma_i s x_i and s, x_i scale with the trajectory, this keeps the
   estimates' relative rate of change when the valve changes.
 
-The search is :func:`scipy.optimize.differential_evolution` over the log of each coordinate,
-seeded, with the same initial population size and generation count for every controller,
-so each controller gets the same number of closed-loop runs.
+The ranges are wide and physical: a frequency reaches the sampling's Nyquist limit
+pi / Ts = 3142 rad/s, the other ends mean "this action is off" (tau_d -> no derivative,
+omega_i -> no integral, eta_v -> no switching, g -> no adaptation, sigma -> a linear law
+or the sign function), so a coordinate that ends on a bound is a finding, which the
+tuning record and the report state (:func:`at_bound`, :data:`BOUND_FINDINGS`).
+
+The objective is robust (:class:`TuningProblem`): the worst tracking cost J over the plants
+of :data:`~orchestration.apps.study.plants.ROBUST_CASES` (nominal, beta_e, ps, m and Kv
+each +/- 20 %, the tension spring), plus a penalty for every run of that set, and of the
+nominal plant with every gain of the law x :data:`GAIN_CHECK` (:data:`GAIN_NAMES`), that
+diverges or holds a limit cycle (:mod:`.oscillation`). The search is
+:func:`scipy.optimize.differential_evolution` over the log of each coordinate, seeded,
+with the same population and generation count for every controller, each generation
+evaluated as one batch (``updating="deferred"``), so the same number of candidates for
+every law and a batch can run in parallel on the sweep engine's workers.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from orchestration.apps.study.oscillation import DIVERGED_STATUS, FAILED, LIMIT_CYCLE
+from orchestration.apps.study.plants import ROBUST_CASES, case_by_name
 from orchestration.apps.study.run_metrics import compute_run_metrics
+from orchestration.apps.study.runs import Items, RunSpec, run_spec
 
 MM = 1e-3
 
@@ -49,6 +64,11 @@ W_CHATTER = 0.05
 CHATTER_FREE = 2.0
 CHATTER_CAP = 200.0
 FAILED_COST = 1e3
+#: Added to the robust cost for each run of the robust set (and of the gain check) that
+#: diverges or holds a limit cycle.
+W_VIOLATION = 5.0
+#: The gain check: every gain of :data:`GAIN_NAMES` times this factor, nominal plant.
+GAIN_CHECK = 1.3
 
 COST_DESCRIPTION = (
     f"Cost J = RMS(e after t0) / 1 mm + {W_SAT:g} x (share of samples with |u| at u_max) "
@@ -56,6 +76,10 @@ COST_DESCRIPTION = (
     "where the chattering "
     "ratio is the total variation of u over that of its 20 ms moving average (1 for a "
     f"smooth command). A run that fails (fmi2Error, NaN, end stop) costs {FAILED_COST:g}. "
+    "Robust cost = the largest J over the robust set (nominal plant; beta_e, ps, m, Kv "
+    f"each x0.8 and x1.2; the tension spring) + {W_VIOLATION:g} for every run of that "
+    f"set and of the gain check (nominal plant, the law's gains x{GAIN_CHECK:g}) that "
+    "diverges or holds a limit cycle. "
     "Searched by scipy.optimize.differential_evolution over the log of each coordinate, "
     "seeded, with the same population and generation count for every controller."
 )
@@ -82,21 +106,78 @@ class Scales:
     nominal: tuple[float, float, float, float]
 
 
+#: pi / Ts at the study's 1 kHz sampling: the top of every frequency range, rad/s.
+NYQUIST = math.pi / 1e-3
+
 SPACES: dict[str, tuple[Coordinate, ...]] = {
     "pid": (
-        Coordinate("omega_c", 2.0, 300.0, "rad/s"),
-        Coordinate("omega_i", 0.05, 30.0, "rad/s"),
-        Coordinate("tau_d", 1e-4, 0.05, "s"),
+        Coordinate("omega_c", 0.3, NYQUIST, "rad/s"),
+        Coordinate("omega_i", 3e-3, 300.0, "rad/s"),
+        Coordinate("tau_d", 1e-6, 0.1, "s"),
     ),
     "smc": (
-        Coordinate("lambda", 5.0, 3000.0, "rad/s"),
-        Coordinate("zeta", 0.2, 2.0, "-"),
-        Coordinate("r", 1.0, 1e4, "1/s"),
-        Coordinate("eta_v", 1e-5, 0.05, "m/s"),
-        Coordinate("sigma", 1e-2, 1e3, "m/s^2"),
+        Coordinate("lambda", 1.0, NYQUIST, "rad/s"),
+        Coordinate("zeta", 0.05, 5.0, "-"),
+        Coordinate("r", 1e-2, 1e5, "1/s"),
+        Coordinate("eta_v", 1e-8, 0.1, "m/s"),
+        Coordinate("sigma", 1e-3, 1e6, "m/s^2"),
     ),
 }
-SPACES["asmc"] = SPACES["smc"] + (Coordinate("g", 1e-3, 1e3, "-"),)
+SPACES["asmc"] = SPACES["smc"] + (Coordinate("g", 1e-5, 1e5, "-"),)
+
+#: What "the law's gains x k" scales (the gain check, the controller-gain margin).
+GAIN_NAMES: dict[str, tuple[str, ...]] = {
+    "pid": ("Kp", "Ki", "Kd"),
+    "smc": ("c1", "c2", "k_s", "eta"),
+    "asmc": ("c1", "c2", "k_s", "eta", "gamma1", "gamma2", "gamma3", "gamma4"),
+}
+
+#: A coordinate counts as on a bound within this share of its log range.
+BOUND_TOLERANCE = 0.01
+#: What a coordinate on a bound means (coordinate, "low"/"high") -> finding.
+BOUND_FINDINGS: dict[tuple[str, str], str] = {
+    ("omega_c", "high"): "the crossover reaches the sampling's Nyquist limit",
+    ("omega_c", "low"): "the slowest loop of the range is best",
+    ("omega_i", "low"): "no integral action helps",
+    ("omega_i", "high"): "the integral is as fast as the range allows",
+    ("tau_d", "low"): "no derivative action helps",
+    ("tau_d", "high"): "the derivative time is as long as the range allows",
+    ("lambda", "high"): "the sliding surface reaches the sampling's Nyquist limit",
+    ("lambda", "low"): "the slowest sliding surface of the range is best",
+    ("zeta", "low"): "the least damped sliding surface of the range is best",
+    ("zeta", "high"): "the most damped sliding surface of the range is best",
+    ("r", "low"): "no proportional reaching term helps",
+    ("r", "high"): "the fastest reaching rate of the range is best",
+    ("eta_v", "low"): "no switching term helps",
+    ("eta_v", "high"): "the largest switching gain of the range is best",
+    ("sigma", "low"): "the thinnest boundary layer (close to the sign function) is best",
+    ("sigma", "high"): "the boundary layer covers every s reached: a linear law is best",
+    ("g", "low"): "no adaptation helps (the ASMC acts as the SMC)",
+    ("g", "high"): "the fastest adaptation of the range is best",
+}
+
+
+def at_bound(coordinate: Coordinate, value: float) -> str | None:
+    """``"low"``/``"high"`` when ``value`` is within :data:`BOUND_TOLERANCE` of the log
+    range from that bound, else None."""
+    span = math.log(coordinate.high / coordinate.low)
+    if math.log(value / coordinate.low) <= BOUND_TOLERANCE * span:
+        return "low"
+    if math.log(coordinate.high / value) <= BOUND_TOLERANCE * span:
+        return "high"
+    return None
+
+
+def coordinate_record(controller: str, coords: Mapping[str, float]) -> dict[str, dict]:
+    """Every coordinate's value beside its search range, unit and bound contact."""
+    out = {}
+    for c in SPACES[controller]:
+        v = float(coords[c.name])
+        side = at_bound(c, v)
+        out[c.name] = {"value": v, "low": c.low, "high": c.high, "unit": c.unit,
+                       "at_bound": side,
+                       "finding": BOUND_FINDINGS.get((c.name, side)) if side else None}
+    return out
 
 
 def gains_from_coordinates(
@@ -175,9 +256,133 @@ def tuning_cost(metrics: Mapping[str, float]) -> float:
     return float(j) if math.isfinite(j) else FAILED_COST
 
 
-#: Runs one closed loop with these controller parameters; returns the recorded series
-#: (``t``, ``x``, ``x_ref``, ``u`` ...) or ``None`` when the run failed.
-Evaluator = Callable[[Mapping[str, float]], "Mapping[str, np.ndarray] | None"]
+def scale_gains(controller: str, gains: Mapping[str, float], factor: float
+                ) -> dict[str, float]:
+    """``gains`` with every gain of :data:`GAIN_NAMES` (that it holds) times ``factor``."""
+    return {k: (v * factor if k in GAIN_NAMES[controller] else v) for k, v in gains.items()}
+
+
+@dataclass(frozen=True)
+class CaseResult:
+    """One run of a candidate's robust evaluation: case name, J and stability."""
+
+    case: str
+    cost: float
+    status: str
+
+
+@dataclass(frozen=True)
+class CandidateResult:
+    """A candidate's robust cost (see :class:`TuningProblem`), its worst case and every
+    run's J and stability (in evaluation order; cut short after a failed run)."""
+
+    cost: float
+    worst_case: str
+    cases: tuple[CaseResult, ...]
+
+    @property
+    def violations(self) -> list[CaseResult]:
+        """The runs that diverged, failed or held a limit cycle."""
+        return [c for c in self.cases if c.status in (FAILED, DIVERGED_STATUS, LIMIT_CYCLE)]
+
+    def as_dict(self) -> dict:
+        """JSON-ready form."""
+        return {"cost": self.cost, "worst_case": self.worst_case,
+                "cases": [{"case": c.case, "cost": c.cost, "status": c.status}
+                          for c in self.cases]}
+
+
+#: Name of the gain-check run in a candidate's cases.
+GAIN_CHECK_CASE = f"gains x{GAIN_CHECK:g}"
+
+
+@dataclass(frozen=True)
+class TuningProblem:
+    """What a candidate is judged on: the law, the plant set, the base run (experiment,
+    chain, h_max, horizon), the robust cases (names of
+    :data:`~orchestration.apps.study.plants.ROBUST_CASES`; an empty tuple tunes on the
+    nominal plant alone), the nominal values of the perturbed parameters, the search
+    scales and the transient window (s).
+
+    Robust cost of a candidate: the largest :func:`tuning_cost` over the cases' runs, plus
+    :data:`W_VIOLATION` for every run (cases and, with ``gain_check``, the nominal plant
+    with the gains x :data:`GAIN_CHECK`) that diverges or holds a limit cycle. A run that
+    fails makes the cost :data:`FAILED_COST` and ends the evaluation.
+    """
+
+    controller: str
+    base: RunSpec
+    scales: Scales
+    nominal_plant: Items
+    cases: tuple[str, ...] = tuple(c.name for c in ROBUST_CASES)
+    gain_check: bool = True
+
+    def gains(self, coords: Mapping[str, float]) -> dict[str, float]:
+        """The FMU gains of one point of the search."""
+        return gains_from_coordinates(self.controller, coords, self.scales)
+
+    def runs(self, gains: Mapping[str, float]) -> list[tuple[str, RunSpec]]:
+        """(case name, spec) of every run of one candidate, in evaluation order: the
+        nominal plant first, then the gain check, then the other cases."""
+        nominal = dict(self.nominal_plant)
+        out = []
+        names = list(self.cases) or ["nominal"]
+        for name in names[:1]:
+            case = case_by_name(name)
+            out.append((name, self._spec(case, gains, nominal)))
+        if self.gain_check:
+            out.append((GAIN_CHECK_CASE, self.base.with_(
+                parameters=scale_gains(self.controller, gains, GAIN_CHECK))))
+        for name in names[1:]:
+            out.append((name, self._spec(case_by_name(name), gains, nominal)))
+        return out
+
+    def _spec(self, case, gains: Mapping[str, float], nominal: Mapping[str, float]) -> RunSpec:
+        experiment = self.base.experiment if case.experiment == "no_load" else case.experiment
+        return self.base.with_(experiment=experiment, parameters=dict(gains),
+                               plant=case.plant_overrides(nominal))
+
+
+def evaluate_candidate(session, job: tuple[TuningProblem, Mapping[str, float]]
+                       ) -> CandidateResult:
+    """The robust cost of one candidate (``job`` = (problem, coordinates)) on ``session``
+    (an executor's work function)."""
+    problem, coords = job
+    gains = problem.gains(coords)
+    results: list[CaseResult] = []
+    worst, worst_case = -math.inf, ""
+    for name, spec in problem.runs(gains):
+        summary = run_spec(session, spec)
+        if summary.metrics is None:
+            results.append(CaseResult(name, FAILED_COST, FAILED))
+            return CandidateResult(FAILED_COST, name, tuple(results))
+        j = tuning_cost(summary.metrics)
+        results.append(CaseResult(name, j, summary.status))
+        if name != GAIN_CHECK_CASE and j > worst:
+            worst, worst_case = j, name
+    bad = sum(1 for r in results if r.status in (DIVERGED_STATUS, LIMIT_CYCLE))
+    return CandidateResult(min(FAILED_COST, worst + W_VIOLATION * bad), worst_case,
+                           tuple(results))
+
+
+#: Scores a batch of candidates (search coordinates): one robust cost (or a
+#: :class:`CandidateResult`) per candidate, in order.
+BatchEvaluator = Callable[[list[dict[str, float]]], Sequence["float | CandidateResult"]]
+
+
+def series_evaluator(controller: str, evaluate: Callable[[Mapping[str, float]], object],
+                     scales: Scales, *, u_max: float, t_transient: float) -> BatchEvaluator:
+    """A batch evaluator from a function that runs one closed loop on the gains and
+    returns its series (``t``, ``x``, ``x_ref``, ``u``) or None: the nominal-plant cost
+    :func:`tuning_cost` of each candidate, :data:`FAILED_COST` for a failed run."""
+    def batch(candidates: list[dict[str, float]]) -> list[float]:
+        out = []
+        for coords in candidates:
+            series = evaluate(gains_from_coordinates(controller, coords, scales))
+            out.append(FAILED_COST if series is None else tuning_cost(
+                compute_run_metrics(series, u_max=u_max, t_transient=t_transient)))
+        return out
+    return batch
 
 
 @dataclass
@@ -192,39 +397,43 @@ class TuningResult:
     seed: int
     wall_time_s: float
     history: list[float] = field(default_factory=list)
+    best: CandidateResult | None = None
 
     def as_dict(self) -> dict:
-        """JSON-ready form (the ``tuning`` table of a preset)."""
-        return {
+        """JSON-ready form (the ``tuning`` table of a preset): every coordinate with its
+        search range and bound contact (:func:`coordinate_record`)."""
+        out = {
             "controller": self.controller, "cost": self.cost,
             "evaluations": self.evaluations, "seed": self.seed,
-            "wall_time_s": round(self.wall_time_s, 2), "coordinates": self.coordinates,
+            "wall_time_s": round(self.wall_time_s, 2),
+            "coordinates": coordinate_record(self.controller, self.coordinates),
             "cost_definition": COST_DESCRIPTION,
         }
+        if self.best is not None:
+            out["robust_evaluation"] = self.best.as_dict()
+        return out
 
 
 def tune(
     controller: str,
-    evaluate: Evaluator,
+    evaluate: BatchEvaluator,
     scales: Scales,
     *,
-    u_max: float,
-    t_transient: float,
     seed: int = 1,
     population: int = 10,
     generations: int = 6,
     start: Mapping[str, float] | None = None,
-    progress: Callable[[int, float, float], None] | None = None,
+    progress: Callable[[int, int, float], None] | None = None,
 ) -> TuningResult:
-    """Search ``controller``'s gains minimising :func:`tuning_cost`.
+    """Search ``controller``'s coordinates minimising the costs ``evaluate`` returns.
 
-    ``evaluate`` runs one closed loop (the caller keeps its FMU instances between calls).
-    ``population`` initial points from a seeded Latin hypercube, then ``generations``
-    generations of differential evolution (no gradient polish): at most
-    ``population * (generations + 1)`` runs. ``progress(n, cost, best)`` is called after
-    each run. ``start`` (search coordinates, e.g. :func:`default_start`) replaces the
-    first initial point, clipped into the bounds, so the search never ends worse than
-    that hand-tuned point.
+    ``evaluate`` scores one batch of candidates (a generation; it may run them in
+    parallel). ``population`` initial points from a seeded Latin hypercube, then
+    ``generations`` generations of differential evolution (deferred updating, no gradient
+    polish): ``population * (generations + 1)`` candidates. ``progress(n, total, best)``
+    is called after each batch. ``start`` (search coordinates, e.g. :func:`default_start`)
+    replaces the first initial point, clipped into the bounds, so the search never ends
+    worse than that hand-tuned point.
     """
     from scipy.optimize import differential_evolution
     from scipy.stats import qmc
@@ -236,35 +445,39 @@ def tune(
     if start is not None:
         init[0] = np.log([min(max(start[c.name], c.low), c.high) for c in space])
     history: list[float] = []
-    best = [math.inf]
+    results: list[tuple[float, dict[str, float], CandidateResult | None]] = []
+    total = population * (generations + 1)
 
-    def objective(z: np.ndarray) -> float:
-        coords = {c.name: float(math.exp(v)) for c, v in zip(space, z, strict=True)}
-        gains = gains_from_coordinates(controller, coords, scales)
-        series = evaluate(gains)
-        if series is None:
-            j = FAILED_COST
-        else:
-            j = tuning_cost(compute_run_metrics(series, u_max=u_max, t_transient=t_transient))
-        history.append(j)
-        best[0] = min(best[0], j)
+    def objective(z: np.ndarray) -> np.ndarray:
+        zs = np.atleast_2d(z.T)  # (S, N)
+        batch = [{c.name: float(math.exp(v)) for c, v in zip(space, row, strict=True)}
+                 for row in zs]
+        scored = evaluate(batch)
+        costs = []
+        for coords, r in zip(batch, scored, strict=True):
+            cost = r.cost if isinstance(r, CandidateResult) else float(r)
+            costs.append(cost)
+            results.append((cost, coords, r if isinstance(r, CandidateResult) else None))
+        history.extend(costs)
         if progress is not None:
-            progress(len(history), j, best[0])
-        return j
+            progress(len(history), total, min(history))
+        return np.asarray(costs)
 
     t0 = time.perf_counter()
     res = differential_evolution(
         objective, list(zip(lo, hi, strict=True)), init=init, maxiter=generations,
-        seed=seed, polish=False, tol=0.0, atol=0.0, updating="immediate",
+        rng=seed, polish=False, tol=0.0, atol=0.0, updating="deferred", vectorized=True,
     )
-    coords = {c.name: float(math.exp(v)) for c, v in zip(space, res.x, strict=True)}
+    cost, coords, best = min(results, key=lambda r: r[0])  # the first of the cheapest
+    assert cost == float(res.fun)
     return TuningResult(
         controller=controller,
         gains=gains_from_coordinates(controller, coords, scales),
         coordinates=coords,
-        cost=float(res.fun),
+        cost=cost,
         evaluations=len(history),
         seed=seed,
         wall_time_s=time.perf_counter() - t0,
         history=history,
+        best=best,
     )

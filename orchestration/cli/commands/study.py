@@ -7,12 +7,77 @@ figures and ``DIR/report.md`` (see docs/study.md and :mod:`orchestration.apps.st
 from __future__ import annotations
 
 import argparse
+import sys
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 from orchestration.cli.commands.common import check_h_max
 from orchestration.errors import UserInputError
 
 STUDIES = ("paper",)
+
+
+def add_executor_options(p: argparse.ArgumentParser) -> None:
+    """``--fmu-dir``, ``--fmus`` and ``--workers``: where the runs go (study and tune)."""
+    p.add_argument("--fmu-dir", type=Path, default=None,
+                   help="folder of the FMUs (default fmus/)")
+    p.add_argument("--fmus", default="python",
+                   help="FMU pair: python (EhssPlant + EhssController, default), "
+                        "native-plant (EhssPlantNative + EhssController) or native "
+                        "(EhssPlantNative + EhssControllerNative)")
+    p.add_argument("--workers", type=int, default=1, metavar="N",
+                   help="run batches on the sweep engine's local Dask cluster of N worker "
+                        "processes (default 1: in this process)")
+
+
+class ClusterExecutor:
+    """The study's executor on a Dask cluster (the sweep engine's,
+    :func:`orchestration.apps.sweep.cluster.open_client`): each item runs on a worker
+    process's cached session of the same FMU pair; results come back in order, with a
+    progress bar on stderr."""
+
+    def __init__(self, client: Any, fmu_dir: Path | None, pair: str, progress: bool):
+        self.client = client
+        self.fmu_dir = str(fmu_dir) if fmu_dir is not None else None
+        self.pair = pair
+        self.progress = progress
+
+    def map(self, fn: Callable, items: Sequence) -> list:
+        from distributed import as_completed
+        from tqdm import tqdm
+
+        from orchestration.apps.study.simulate import call_with_worker_session
+
+        n = len(items)
+        futures = self.client.map(call_with_worker_session, [fn] * n, [self.fmu_dir] * n,
+                                  [self.pair] * n, list(items), pure=False)
+        with tqdm(total=n, unit="task", desc=getattr(fn, "__name__", "runs"),
+                  disable=not self.progress, file=sys.stderr, leave=False,
+                  mininterval=1.0) as bar:
+            for _ in as_completed(futures):
+                bar.update(1)
+        results = self.client.gather(futures)
+        for f in futures:
+            f.release()
+        return results
+
+
+@contextmanager
+def study_executor(args: argparse.Namespace, session: Any) -> Iterator[Any]:
+    """``session`` itself (``--workers 1``), or a :class:`ClusterExecutor` on a local
+    cluster of ``--workers`` processes."""
+    if args.workers < 1:
+        raise UserInputError(f"--workers: expected an integer >= 1, got {args.workers}")
+    if args.workers == 1:
+        yield session
+        return
+    from orchestration.apps.sweep.cluster import open_client
+
+    with open_client(None, args.workers) as client:
+        yield ClusterExecutor(client, args.fmu_dir, args.fmus,
+                              progress=not getattr(args, "quiet", False))
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -25,29 +90,34 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="seconds per run (default: the scenarios' stop_time)")
     p.add_argument("--short", action="store_true",
                    help="CI mode: every run 2 s long (the same as --horizon 2)")
-    p.add_argument("--param-sets", default="paper,realistic_valve",
-                   help="comma-separated parameter sets (default paper,realistic_valve)")
-    p.add_argument("--no-robustness", action="store_true",
-                   help="skip the robustness and measurement-chain tables")
-    p.add_argument("--robustness-sets", default=None,
-                   help="parameter sets for those tables (default: all of --param-sets)")
+    p.add_argument("--param-sets", default="paper,realistic",
+                   help="comma-separated plant sets (default paper,realistic)")
+    p.add_argument("--main-only", action="store_true",
+                   help="only the main and ideal-state runs (no ablations, chain, robust "
+                        "set, paper conditions, margins)")
     p.add_argument("--preset-dir", type=Path, default=None,
                    help="folder of the tuned presets (default scenarios/presets)")
-    p.add_argument("--fmu-dir", type=Path, default=None,
-                   help="folder with EhssPlant.fmu and EhssController.fmu (default fmus/)")
+    add_executor_options(p)
     p.add_argument("--h-max", type=float, default=None,
-                   help="plant h_max of every run, s (default 1e-4, see docs/study.md)")
+                   help="plant h_max of every run, s (default 1e-4)")
     p.add_argument("--no-integration-check", action="store_true",
-                   help="skip repeating the main runs at h_max/2")
+                   help="skip repeating the representative main runs at h_max/2")
+    p.add_argument("--no-pair-check", action="store_true",
+                   help="skip repeating them on the other FMU pairs")
+    p.add_argument("--publish", type=Path, default=None, metavar="DOCS",
+                   help="also write the report as DOCS/study.md (figures and results in "
+                        "DOCS/study/)")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the study and print where the report went."""
+    """Run the study and print the verdict table and where the report went."""
     from orchestration.apps.study.layout import PARAM_SETS
     from orchestration.apps.study.pipeline import StudyOptions, run_study
+    from orchestration.apps.study.report import verdict_lines
     from orchestration.apps.study.simulate import StudySession
+    from orchestration.files import read_json
 
     if args.study not in STUDIES:
         raise UserInputError(f"study {args.study!r}: expected one of {', '.join(STUDIES)}")
@@ -62,17 +132,15 @@ def run(args: argparse.Namespace) -> int:
     extra: dict = {"preset_dir": args.preset_dir} if args.preset_dir else {}
     if check_h_max(args.h_max) is not None:
         extra["h_max"] = args.h_max
-    if args.robustness_sets:
-        rob = tuple(s.strip() for s in args.robustness_sets.split(",") if s.strip())
-        if not rob or any(s not in sets for s in rob):
-            raise UserInputError(f"--robustness-sets: expected names from --param-sets "
-                                 f"({', '.join(sets)}), got {args.robustness_sets!r}")
-        extra["robustness_param_sets"] = rob
-    options = StudyOptions(horizon=horizon, param_sets=sets,
-                           robustness=not args.no_robustness,
-                           integration_check=not args.no_integration_check, **extra)
-    log = (lambda _m: None) if args.quiet else print
-    with StudySession(args.fmu_dir) as session:
-        report = run_study(args.output, options, session=session, log=log)
+    options = StudyOptions(horizon=horizon, param_sets=sets, extended=not args.main_only,
+                           integration_check=not args.no_integration_check,
+                           pair_check=not args.no_pair_check, publish=args.publish, **extra)
+    log = (lambda _m: None) if args.quiet else (lambda m: print(m, file=sys.stderr))
+    with StudySession(args.fmu_dir, args.fmus) as session, \
+            study_executor(args, session) as executor:
+        report = run_study(args.output, options, session=session, executor=executor,
+                           log=log)
+    for line in verdict_lines(read_json(args.output / "results.json")):
+        print(line)
     print(f"wrote {report}")
     return 0

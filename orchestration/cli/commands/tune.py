@@ -1,50 +1,71 @@
-"""``ehss tune SCENARIO --controller pid|smc|asmc``: tune gains through the FMUs, save a preset.
+"""``ehss tune SCENARIO --controller pid|smc|asmc``: tune gains through the FMUs, save presets.
 
-The search, the cost and the saved files are described in docs/study.md; the work is in
-:mod:`orchestration.apps.study.presets` and :mod:`orchestration.apps.study.tuning`.
+The search, the robust cost and the saved files are described in the study's report
+(docs/study.md); the work is in :mod:`orchestration.apps.study.presets` and
+:mod:`orchestration.apps.study.tuning`. One preset per seed; with ``--workers N`` every
+generation's candidates run on the sweep engine's Dask cluster.
 """
 
 from __future__ import annotations
 
 import argparse
+import shlex
 import sys
 from pathlib import Path
 
 from orchestration.cli.commands.common import check_h_max
+from orchestration.cli.commands.study import add_executor_options, study_executor
 from orchestration.errors import UserInputError
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``tune`` sub-command."""
     p = subparsers.add_parser("tune", help="tune a controller's gains through the FMUs and "
-                                           "save them as a named preset")
+                                           "save them as named presets (one per seed)")
     p.add_argument("scenario", help="scenario TOML file (e.g. scenarios/paper_no_load.toml)")
     p.add_argument("--controller", required=True, choices=("pid", "smc", "asmc"))
     p.add_argument("--param-set", default=None,
-                   help="plant parameter set (default: the scenario's)")
+                   help="plant set: the study's paper or realistic, or a plant parameter "
+                        "set of the FMU (default: the scenario's)")
     p.add_argument("--name", default=None,
-                   help="preset name (default: tuned_<param set>_<controller>)")
+                   help="preset name (default: tuned_<param set>_<controller>_s<seed>)")
     p.add_argument("--horizon", type=float, default=5.0,
-                   help="seconds simulated per evaluation (default 5)")
+                   help="seconds simulated per run (default 5)")
     p.add_argument("--population", type=int, default=10, help="initial points (default 10)")
     p.add_argument("--generations", type=int, default=6,
                    help="differential-evolution generations (default 6)")
-    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--seeds", default="1",
+                   help="comma-separated search seeds, one preset each (default 1)")
+    p.add_argument("--nominal", action="store_true",
+                   help="tune on the nominal plant alone (default: the robust cost)")
+    p.add_argument("--chain", default="default",
+                   help="measurement chain (default: the study's default chain)")
     p.add_argument("--preset-dir", type=Path, default=None,
-                   help="where to write the preset (default scenarios/presets)")
-    p.add_argument("--fmu-dir", type=Path, default=None,
-                   help="folder with EhssPlant.fmu and EhssController.fmu (default fmus/)")
+                   help="where to write the presets (default scenarios/presets)")
     p.add_argument("--h-max", type=float, default=None,
-                   help="plant h_max of every run, s (default: the plant's 5e-4; the study "
-                        "judges at 1e-4)")
+                   help="plant h_max of every run, s (default 1e-4, the study's)")
+    add_executor_options(p)
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=run)
 
 
+def parse_seeds(text: str) -> list[int]:
+    """``--seeds``: comma-separated integers, at least one, no repeats."""
+    try:
+        seeds = [int(s) for s in text.split(",") if s.strip()]
+    except ValueError:
+        raise UserInputError(f"--seeds: expected comma-separated integers, got {text!r}") \
+            from None
+    if not seeds or len(set(seeds)) != len(seeds):
+        raise UserInputError(f"--seeds: expected distinct integers, got {text!r}")
+    return seeds
+
+
 def run(args: argparse.Namespace) -> int:
-    """Tune, save, print the result."""
-    from orchestration.apps.study.presets import tune_to_preset
-    from orchestration.apps.study.simulate import StudySession
+    """Tune once per seed, save, print the results."""
+    from orchestration.apps.study.presets import TuningOptions, tune_to_preset
+    from orchestration.apps.study.runs import STUDY_H_MAX
+    from orchestration.apps.study.simulate import StudySession, preset_name
     from orchestration.resources import PRESETS_DIR
     from orchestration.scenario import read_toml
 
@@ -55,24 +76,42 @@ def run(args: argparse.Namespace) -> int:
     if args.horizon <= 0:
         raise UserInputError(f"--horizon: expected > 0 s, got {args.horizon}")
     check_h_max(args.h_max)
+    seeds = parse_seeds(args.seeds)
+    if args.name and len(seeds) > 1:
+        raise UserInputError("--name: only with a single seed (--seeds N)")
     param_set = args.param_set or read_toml(Path(args.scenario)).get("plant", {}).get(
         "parameter_set", "paper")
-    name = args.name or f"tuned_{param_set}_{args.controller}"
-    budget = args.population * (args.generations + 1)
+    total = args.population * (args.generations + 1)
 
-    def progress(n: int, cost: float, best: float) -> None:
-        if not args.quiet and (n % 10 == 0 or n == budget):
-            print(f"  run {n:4d}/{budget}: cost {cost:10.4g}  best {best:.4g}",
-                  file=sys.stderr, flush=True)
+    def progress(n: int, budget: int, best: float) -> None:
+        if not args.quiet:
+            print(f"  candidates {n:4d}/{budget}: best cost {best:.4g}", file=sys.stderr,
+                  flush=True)
 
-    with StudySession(args.fmu_dir) as session:
-        result, path = tune_to_preset(
-            session, args.scenario, args.controller, name=name, param_set=param_set,
-            horizon=args.horizon, seed=args.seed, population=args.population,
-            generations=args.generations, preset_dir=args.preset_dir or PRESETS_DIR,
-            progress=progress, h_max=args.h_max)
-    gains = ", ".join(f"{k}={v:.4g}" for k, v in sorted(result.gains.items()))
-    print(f"{args.controller}: cost {result.cost:.4g} after {result.evaluations} runs "
-          f"({result.wall_time_s:.0f} s): {gains}")
-    print(f"wrote {path}")
+    with StudySession(args.fmu_dir, args.fmus) as session, \
+            study_executor(args, session) as executor:
+        for seed in seeds:
+            name = args.name or preset_name(param_set, args.controller, seed)
+            options = TuningOptions(population=args.population, generations=args.generations,
+                                    seed=seed, horizon=args.horizon,
+                                    h_max=args.h_max or STUDY_H_MAX, chain=args.chain,
+                                    robust=not args.nominal)
+            command = " ".join(["ehss tune", shlex.quote(str(args.scenario)),
+                                f"--controller {args.controller}", f"--param-set {param_set}",
+                                f"--horizon {args.horizon:g}",
+                                f"--population {args.population}",
+                                f"--generations {args.generations}", f"--seeds {seed}",
+                                f"--h-max {options.h_max:g}", f"--chain {args.chain}"]
+                               + (["--nominal"] if args.nominal else []))
+            if not args.quiet:
+                print(f"{args.controller} on {param_set}, seed {seed}: {total} candidates",
+                      file=sys.stderr, flush=True)
+            result, path = tune_to_preset(
+                session, args.scenario, args.controller, name=name, param_set=param_set,
+                options=options, preset_dir=args.preset_dir or PRESETS_DIR,
+                executor=executor, progress=progress, command=command)
+            gains = ", ".join(f"{k}={v:.4g}" for k, v in sorted(result.gains.items()))
+            print(f"{args.controller} seed {seed}: cost {result.cost:.4g} after "
+                  f"{result.evaluations} candidates ({result.wall_time_s:.0f} s): {gains}")
+            print(f"wrote {path}")
     return 0

@@ -1,0 +1,96 @@
+"""The paper-conditions experiment: which plant and gain conditions give the paper's
+magnitudes, and whether they are physically plausible.
+
+The paper's magnitudes (Section 4.2), as targets on the ``conditions`` runs
+(:mod:`.plan`: PID gains x f and SMC's sliding-surface lambda x f for f in
+:data:`~.plan.CONDITION_FACTORS`, ASMC as tuned, each with the default sensor and with
+the paper's stated 1 mm resolution):
+
+- ``T1``: PID and SMC without load "between -2.6 mm and 2.2 mm", read as *about* that
+  size: every e after the transient within :data:`SLACK` times those bounds, and a peak
+  |e| of at least :data:`PEAK_SHARE` of 2.6 mm;
+- ``T2``: PID with the spring "over 3 mm";
+- ``T3``: ASMC without load "mostly within 1 mm" (the share of claim C1).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from orchestration.apps.study.claims import MOSTLY
+from orchestration.apps.study.index import Index
+from orchestration.apps.study.plan import CONDITION_CHAINS, CONDITION_FACTORS
+
+MM = 1e-3
+PAPER_LOW, PAPER_HIGH = -2.6 * MM, 2.2 * MM
+SLACK = 1.25
+PEAK_SHARE = 0.5
+PID_SPRING = 3.0 * MM
+
+TARGETS = {
+    "T1": f"PID and SMC, no load: e within {SLACK:g} x [-2.6, 2.2] mm with a peak |e| of at "
+          f"least {PEAK_SHARE * 2.6:.2g} mm",
+    "T2": "PID with the spring: max |e| > 3 mm",
+    "T3": f"ASMC, no load: at least {100 * MOSTLY:.0f} % of samples within 1 mm",
+}
+
+
+def paper_range(m: Mapping[str, float] | None) -> bool | None:
+    """T1 for one run's metrics (None: the run failed)."""
+    if m is None:
+        return None
+    lo, hi = m["min_e_after"], m["max_e_after"]
+    peak = max(-lo, hi)
+    return lo >= SLACK * PAPER_LOW and hi <= SLACK * PAPER_HIGH and peak >= PEAK_SHARE * 2.6 * MM
+
+
+def _metrics(ix: Index, ps: str, exp: str, c: str, chain: str, f: float) -> Mapping | None:
+    r = ix.get("conditions", ps, exp, c, ix.representative(ps, c), f"{chain} x{f:g}")
+    return None if r is None else r["metrics"]
+
+
+def evaluate(ix: Index, ps: str) -> list[dict[str, Any]]:
+    """One row per (sensor, law, factor): the run's figures and which targets it meets
+    (none when the study ran no ``conditions`` runs on the set)."""
+    if not any(r["group"] == "conditions" and r["plant_set"] == ps
+               for r in ix.results["runs"]):
+        return []
+    out = []
+    for chain in CONDITION_CHAINS:
+        for c in ("pid", "smc", "asmc"):
+            factors = (1.0,) if c == "asmc" else CONDITION_FACTORS
+            for f in factors:
+                m0 = _metrics(ix, ps, "no_load", c, chain, f)
+                m1 = _metrics(ix, ps, "spring", c, chain, f)
+                row = {"chain": chain, "controller": c, "factor": f, "no_load": m0,
+                       "spring": m1, "targets": {}}
+                if c in ("pid", "smc"):
+                    row["targets"]["T1"] = paper_range(m0)
+                if c == "pid":
+                    row["targets"]["T2"] = (None if m1 is None
+                                            else m1["max_abs_e_after"] > PID_SPRING)
+                if c == "asmc":
+                    row["targets"]["T3"] = (None if m0 is None
+                                            else m0["frac_within_res_after"] >= MOSTLY)
+                out.append(row)
+    return out
+
+
+def reproducing(rows: list[dict[str, Any]]) -> dict[str, dict[str, list[float]]]:
+    """Per sensor: the factors of PID that meet T1 and T2, of SMC that meet T1, and
+    whether ASMC meets T3 (``[1.0]`` or ``[]``)."""
+    out: dict[str, dict[str, list[float]]] = {}
+    for chain in CONDITION_CHAINS:
+        sel = [r for r in rows if r["chain"] == chain]
+        out[chain] = {
+            "pid": [r["factor"] for r in sel if r["controller"] == "pid"
+                    and r["targets"].get("T1") and r["targets"].get("T2")],
+            "pid_T1": [r["factor"] for r in sel if r["controller"] == "pid"
+                       and r["targets"].get("T1")],
+            "smc": [r["factor"] for r in sel if r["controller"] == "smc"
+                    and r["targets"].get("T1")],
+            "asmc": [r["factor"] for r in sel if r["controller"] == "asmc"
+                     and r["targets"].get("T3")],
+        }
+    return out

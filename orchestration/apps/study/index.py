@@ -1,0 +1,118 @@
+"""Read access to a study's results: every run row by its label, and what the report
+derives from several rows (a preset's robust evaluation, a claim table per tuning).
+
+A row is ``{group, plant_set, experiment, controller, tuning, variant, status, metrics,
+cost}`` (see :mod:`.plan` for the labels); metrics are SI.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from orchestration.apps.study.layout import CONTROLLERS, EXPERIMENTS
+from orchestration.apps.study.oscillation import DIVERGED_STATUS, FAILED, LIMIT_CYCLE
+from orchestration.apps.study.tuning import FAILED_COST, GAIN_CHECK_CASE, W_VIOLATION
+
+Row = Mapping[str, Any]
+BAD = (FAILED, DIVERGED_STATUS, LIMIT_CYCLE)
+
+
+class Index:
+    """The rows of ``results["runs"]`` by (group, set, experiment, law, tuning, variant)."""
+
+    def __init__(self, results: Mapping[str, Any]):
+        self.results = results
+        self.manifest = results["manifest"]
+        self.rows: dict[tuple, Row] = {}
+        for r in results["runs"]:
+            self.rows[(r["group"], r["plant_set"], r["experiment"], r["controller"],
+                       r["tuning"], r.get("variant", ""))] = r
+
+    def get(self, group: str, ps: str, exp: str, c: str, tuning: str, variant: str = ""
+            ) -> Row | None:
+        """The row, or None."""
+        return self.rows.get((group, ps, exp, c, tuning, variant))
+
+    def metric(self, group: str, ps: str, exp: str, c: str, tuning: str, key: str,
+               variant: str = "") -> float | None:
+        """One metric of a row (None: no row, or the run failed)."""
+        r = self.get(group, ps, exp, c, tuning, variant)
+        if r is None or r["metrics"] is None:
+            return None
+        v = r["metrics"].get(key)
+        return None if v is None else float(v)
+
+    @property
+    def plant_sets(self) -> list[str]:
+        """The study's plant sets, in order."""
+        return list(self.manifest["plant_sets"])
+
+    def tunings(self, ps: str) -> list[str]:
+        """``s<seed>`` of every tuning of the set with runs of all laws, then ``default``."""
+        seen = {r["tuning"] for r in self.results["runs"]
+                if r["group"] == "main" and r["plant_set"] == ps}
+        seeds = sorted((t for t in seen if t != "default"), key=lambda t: int(t[1:]))
+        return seeds + (["default"] if "default" in seen else [])
+
+    def seeds(self, ps: str) -> list[str]:
+        """The tuned ``s<seed>`` labels of a set."""
+        return [t for t in self.tunings(ps) if t != "default"]
+
+    def representative(self, ps: str, c: str) -> str:
+        """``s<seed>`` of the law's representative preset (lowest robust cost)."""
+        return f"s{self.manifest['representative'][ps][c]}"
+
+    def table(self, group: str, ps: str, tuning: str) -> dict[tuple[str, str], Mapping]:
+        """The claim table of one tuning: ``{(experiment, law): metrics}``."""
+        out = {}
+        for exp in EXPERIMENTS:
+            for c in CONTROLLERS:
+                r = self.get(group, ps, exp, c, tuning)
+                if r is not None and r["metrics"] is not None:
+                    out[(exp, c)] = r["metrics"]
+        return out
+
+    def robust(self, ps: str, c: str, tuning: str) -> dict[str, Any]:
+        """A preset's evaluation on the robust set, as the tuning's robust cost computes
+        it: ``cases`` [(case, J, status, row)], ``cost``, ``worst_case``, ``violations``."""
+        cases = []
+        for case in self.manifest["robust_cases"]:
+            name = case["name"]
+            if case["parameter"] is None:
+                row = self.get("main", ps, case["experiment"], c, tuning)
+            else:
+                row = self.get("robust", ps, case["experiment"], c, tuning, name)
+            if row is not None:
+                cases.append((name, row.get("cost", FAILED_COST), row["status"], row))
+        row = self.get("robust", ps, "no_load", c, tuning, GAIN_CHECK_CASE)
+        if row is not None:
+            cases.append((GAIN_CHECK_CASE, row.get("cost", FAILED_COST), row["status"], row))
+        plain = [x for x in cases if x[0] != GAIN_CHECK_CASE]
+        worst = max(plain, key=lambda x: x[1]) if plain else None
+        violations = [x for x in cases if x[2] in BAD]
+        if any(x[2] == FAILED for x in cases):
+            cost = FAILED_COST
+        elif worst is None:
+            cost = math.nan
+        else:
+            cost = min(FAILED_COST, worst[1] + W_VIOLATION * len(violations))
+        return {"cases": cases, "cost": cost, "worst_case": worst[0] if worst else None,
+                "violations": violations}
+
+
+def spread(values: Sequence[float | None]) -> tuple[float, float] | None:
+    """(min, max) of the values that exist, None if none does."""
+    vals = [v for v in values if v is not None and math.isfinite(v)]
+    return (min(vals), max(vals)) if vals else None
+
+
+def fmt_spread(s: tuple[float, float] | None, scale: float = 1.0, digits: int = 3,
+               signed: bool = False) -> str:
+    """``a`` when min == max at the shown precision, else ``a..b``; '-' for None."""
+    if s is None:
+        return "-"
+    f = f"{{:{'+' if signed else ''}.{digits}f}}"
+    a, b = f.format(scale * s[0]), f.format(scale * s[1])
+    return a if a == b else f"{a}..{b}"

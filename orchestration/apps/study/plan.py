@@ -1,0 +1,273 @@
+"""Every run of the study, as data: which question each one answers.
+
+A :class:`PlannedRun` is a :class:`~orchestration.apps.study.runs.RunSpec` with a *label*
+that says where it belongs: ``group`` (what kind of run), ``plant_set``, ``experiment``,
+``controller``, ``tuning`` (``s<seed>`` for a tuned preset, ``default`` for the controller
+FMU's documented gains mapped to the plant set) and ``variant`` (what is changed). The
+groups:
+
+- ``main``: each law, tuned (every seed) and default, both experiments, default chain;
+- ``ideal_state``: the same with the ideal-state chain (:data:`.chain.IDEAL_STATE`);
+- ``ablation``: one cause removed at a time (:data:`ABLATIONS`), every seed, both
+  experiments: the runs behind the report's explanations;
+- ``chain``: the measurement chain changed one link at a time (:data:`CHAIN_VARIANTS`),
+  representative seed, both experiments;
+- ``robust``: every preset on the robust tuning set's perturbed plants and with its gains
+  x1.3 (the nominal and spring cases are the ``main`` runs);
+- ``conditions``: the paper-conditions grid (:data:`CONDITION_FACTORS`, two sensors);
+- ``margin``, ``diagnosis``, ``integration`` and ``pair``: planned while the study runs
+  (bisection, causes of a limit cycle, h_max / 2, the other FMU pair), in the pipeline.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from orchestration.apps.study.layout import CONTROLLERS, EXPERIMENTS
+from orchestration.apps.study.plants import PLANT_SETS, ROBUST_CASES
+from orchestration.apps.study.runs import RunSpec
+from orchestration.apps.study.tuning import (
+    GAIN_CHECK,
+    GAIN_CHECK_CASE,
+    coordinates_from_gains,
+    default_start,
+    gains_from_coordinates,
+    scale_gains,
+)
+
+Label = dict[str, Any]
+
+
+@dataclass(frozen=True)
+class PlannedRun:
+    """A run and where its result belongs (see the module docstring)."""
+
+    label: Mapping[str, Any]
+    spec: RunSpec
+
+
+@dataclass(frozen=True)
+class Ablation:
+    """One cause removed: the law it applies to, its controller parameter changes, the law
+    the run uses instead (None: the same), plant changes, and the plant sets it applies to
+    (empty: all)."""
+
+    name: str
+    title: str
+    controller: str
+    parameters: Mapping[str, float] = field(default_factory=dict)
+    run_as: str | None = None
+    plant: Mapping[str, float] = field(default_factory=dict)
+    plant_sets: tuple[str, ...] = ()
+
+
+#: The runs that isolate a cause (each removes one thing from the tuned preset).
+ABLATIONS: tuple[Ablation, ...] = (
+    Ablation("pid_pd", "PID with Ki = 0 (P+D)", "pid", {"Ki": 0.0}),
+    Ablation("pid_p", "PID with Ki = Kd = 0 (P alone)", "pid", {"Ki": 0.0, "Kd": 0.0}),
+    Ablation("asmc_fixed", "ASMC without adaptation (the SMC law with the ASMC's gains)",
+             "asmc", {}, run_as="smc"),
+    Ablation("smc_sign", "SMC without the boundary layer (sigma = 0, the sign function)",
+             "smc", {"sigma": 0.0}),
+    Ablation("asmc_sign", "ASMC without the boundary layer (sigma = 0)", "asmc",
+             {"sigma": 0.0}),
+    *(Ablation(f"{c}_no_friction", f"{c.upper()} on the plant without friction", c, {},
+               plant={"F_c": 0.0, "B": 0.0}, plant_sets=("realistic",))
+      for c in CONTROLLERS),
+)
+
+#: The measurement chain's variants (name, title, chain, controller changes).
+CHAIN_VARIANTS: tuple[tuple[str, str, str, Mapping[str, float]], ...] = (
+    ("ideal_dac", "ideal D/A (dac_bits = 0)", "default", {"dac_bits": 0}),
+    ("fine_sensor", "10 um sensor without noise", "fine_sensor", {}),
+    ("1mm_sensor", "the paper's 1 mm resolution", "1mm_sensor", {}),
+    ("pressures", "acceleration from the pressures (estimator 2)", "pressures", {}),
+)
+
+#: Bandwidth factors of the paper-conditions grid: PID gains x f, SMC lambda x f.
+CONDITION_FACTORS: tuple[float, ...] = (1.0, 0.3, 0.1, 0.03)
+#: The sensors of the grid: the default chain and the paper's stated 1 mm resolution.
+CONDITION_CHAINS: tuple[str, ...] = ("default", "1mm_sensor")
+
+
+@dataclass(frozen=True)
+class Presets:
+    """The study's gains: ``tuned[set][law][seed]`` = controller parameters of each tuned
+    preset, ``records`` the same layout of their tuning records, ``names`` the preset
+    names, ``default[set][law]`` the default gains, ``representative[set][law]`` the seed
+    with the lowest robust cost."""
+
+    tuned: Mapping[str, Mapping[str, Mapping[int, Mapping[str, float]]]]
+    records: Mapping[str, Mapping[str, Mapping[int, Mapping[str, Any]]]]
+    names: Mapping[str, Mapping[str, Mapping[int, str]]]
+    default: Mapping[str, Mapping[str, Mapping[str, float]]]
+    representative: Mapping[str, Mapping[str, int]]
+
+    def seeds(self, plant_set: str, controller: str) -> list[int]:
+        """The seeds tuned for ``controller`` on ``plant_set``."""
+        return sorted(self.tuned[plant_set][controller])
+
+    def tunings(self, plant_set: str) -> list[str]:
+        """``s<seed>`` for every seed index tuned for all laws of the set, then
+        ``default``."""
+        common = set.intersection(*(set(self.tuned[plant_set][c]) for c in CONTROLLERS))
+        return [f"s{k}" for k in sorted(common)] + ["default"]
+
+    def gains(self, plant_set: str, controller: str, tuning: str) -> dict[str, float]:
+        """The controller parameters of ``tuning`` (``s<seed>`` or ``default``)."""
+        if tuning == "default":
+            return dict(self.default[plant_set][controller])
+        return dict(self.tuned[plant_set][controller][int(tuning[1:])])
+
+
+def default_gains(controller: str, scales) -> dict[str, float]:
+    """The controller FMU's documented default gains in the plant set's coordinates."""
+    return gains_from_coordinates(controller, default_start(controller), scales)
+
+
+def _label(group: str, ps: str, exp: str, c: str, tuning: str, variant: str = "",
+           **extra: Any) -> Label:
+    return {"group": group, "plant_set": ps, "experiment": exp, "controller": c,
+            "tuning": tuning, "variant": variant, **extra}
+
+
+def base_spec(ps: str, exp: str, c: str, gains: Mapping[str, float], *, h_max: float,
+              horizon: float | None, chain: str = "default") -> RunSpec:
+    """The default-chain run of law ``c`` with ``gains`` on ``ps``/``exp``."""
+    return RunSpec(experiment=exp, plant_set=ps, controller=c,
+                   parameters=tuple(sorted(gains.items())), chain=chain, h_max=h_max,
+                   horizon=horizon)
+
+
+def main_runs(presets: Presets, sets: tuple[str, ...], *, h_max: float,
+              horizon: float | None) -> list[PlannedRun]:
+    """``main`` and ``ideal_state``: every law, every tuning, both experiments."""
+    out = []
+    for ps in sets:
+        for tuning in presets.tunings(ps):
+            for exp in EXPERIMENTS:
+                for c in CONTROLLERS:
+                    g = presets.gains(ps, c, tuning)
+                    for group, chain in (("main", "default"), ("ideal_state", "ideal_state")):
+                        spec = base_spec(ps, exp, c, g, h_max=h_max, horizon=horizon,
+                                         chain=chain)
+                        out.append(PlannedRun(_label(group, ps, exp, c, tuning), spec))
+    return out
+
+
+def ablation_runs(presets: Presets, sets: tuple[str, ...], *, h_max: float,
+                  horizon: float | None) -> list[PlannedRun]:
+    """``ablation``: each of :data:`ABLATIONS` on every tuned seed, both experiments."""
+    out = []
+    for ps in sets:
+        for tuning in presets.tunings(ps)[:-1]:
+            for ab in ABLATIONS:
+                if ab.plant_sets and ps not in ab.plant_sets:
+                    continue
+                g = {**presets.gains(ps, ab.controller, tuning), **ab.parameters}
+                for exp in EXPERIMENTS:
+                    spec = base_spec(ps, exp, ab.run_as or ab.controller, g, h_max=h_max,
+                                     horizon=horizon).with_(plant=dict(ab.plant))
+                    out.append(PlannedRun(_label("ablation", ps, exp, ab.controller, tuning,
+                                                 ab.name), spec))
+    return out
+
+
+def chain_runs(presets: Presets, sets: tuple[str, ...], *, h_max: float,
+               horizon: float | None) -> list[PlannedRun]:
+    """``chain``: :data:`CHAIN_VARIANTS` on the representative preset, both experiments."""
+    out = []
+    for ps in sets:
+        for c in CONTROLLERS:
+            tuning = f"s{presets.representative[ps][c]}"
+            g = presets.gains(ps, c, tuning)
+            for name, _title, chain, changes in CHAIN_VARIANTS:
+                for exp in EXPERIMENTS:
+                    spec = base_spec(ps, exp, c, {**g, **changes}, h_max=h_max,
+                                     horizon=horizon, chain=chain)
+                    out.append(PlannedRun(_label("chain", ps, exp, c, tuning, name), spec))
+    return out
+
+
+def robust_runs(presets: Presets, sets: tuple[str, ...], nominal_plant: Mapping[str, Mapping],
+                *, h_max: float, horizon: float | None) -> list[PlannedRun]:
+    """``robust``: every preset (tuned and default) on each perturbed plant of the robust
+    set and with its gains x :data:`~.tuning.GAIN_CHECK` (no load, nominal plant)."""
+    out = []
+    for ps in sets:
+        for tuning in presets.tunings(ps):
+            for c in CONTROLLERS:
+                g = presets.gains(ps, c, tuning)
+                for case in ROBUST_CASES:
+                    if case.parameter is None:
+                        continue  # the nominal and spring cases are main runs
+                    spec = base_spec(ps, case.experiment, c, g, h_max=h_max,
+                                     horizon=horizon).with_(
+                        plant=case.plant_overrides(nominal_plant[ps]))
+                    out.append(PlannedRun(_label("robust", ps, case.experiment, c, tuning,
+                                                 case.name), spec))
+                spec = base_spec(ps, "no_load", c, scale_gains(c, g, GAIN_CHECK),
+                                 h_max=h_max, horizon=horizon)
+                out.append(PlannedRun(_label("robust", ps, "no_load", c, tuning,
+                                             GAIN_CHECK_CASE), spec))
+    return out
+
+
+def slower(controller: str, gains: Mapping[str, float], factor: float, scales
+           ) -> dict[str, float]:
+    """PID: every gain x ``factor``; SMC/ASMC: the sliding surface's lambda x ``factor``
+    (c1 x factor^2, c2 x factor; the other gains unchanged)."""
+    if controller == "pid":
+        return scale_gains("pid", gains, factor)
+    coords = coordinates_from_gains(controller, gains, scales)
+    coords["lambda"] *= factor
+    new = gains_from_coordinates(controller, coords, scales)
+    return {**gains, "c1": new["c1"], "c2": new["c2"]}
+
+
+def condition_runs(presets: Presets, sets: tuple[str, ...], scales: Mapping[str, Any], *,
+                   h_max: float, horizon: float | None) -> list[PlannedRun]:
+    """``conditions``: PID and SMC slowed by each of :data:`CONDITION_FACTORS`, ASMC as
+    tuned, with each sensor of :data:`CONDITION_CHAINS`, both experiments."""
+    out = []
+    for ps in sets:
+        for c in CONTROLLERS:
+            tuning = f"s{presets.representative[ps][c]}"
+            g = presets.gains(ps, c, tuning)
+            factors = (1.0,) if c == "asmc" else CONDITION_FACTORS
+            for f in factors:
+                gf = g if f == 1.0 else slower(c, g, f, scales[ps])
+                for chain in CONDITION_CHAINS:
+                    for exp in EXPERIMENTS:
+                        spec = base_spec(ps, exp, c, gf, h_max=h_max, horizon=horizon,
+                                         chain=chain)
+                        out.append(PlannedRun(_label("conditions", ps, exp, c, tuning,
+                                                     f"{chain} x{f:g}", factor=f,
+                                                     chain=chain), spec))
+    return out
+
+
+def loop_gain_spec(spec: RunSpec, nominal_kv: float, factor: float) -> RunSpec:
+    """``spec`` with the loop gain x ``factor``: the valve gain Kv of the plant scaled (the
+    controller and its nominal model unchanged)."""
+    return spec.with_(plant={"Kv": nominal_kv * factor})
+
+
+def gains_spec(spec: RunSpec, controller: str, factor: float) -> RunSpec:
+    """``spec`` with every gain of the law x ``factor`` (:data:`~.tuning.GAIN_NAMES`)."""
+    return spec.with_(parameters=scale_gains(controller, dict(spec.parameters), factor))
+
+
+def log_mid(a: float, b: float) -> float:
+    """The geometric mean of a and b."""
+    return math.sqrt(a * b)
+
+
+def plant_sets_known(sets: tuple[str, ...]) -> None:
+    """Raise KeyError for a plant set the study does not know."""
+    for ps in sets:
+        if ps not in PLANT_SETS:
+            raise KeyError(ps)

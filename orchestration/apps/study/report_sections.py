@@ -1,0 +1,338 @@
+"""The report's sections on the method, the tuning and the checks (see :mod:`.report`).
+
+Every number comes from the results file or from the constants of the modules that
+define the method (search ranges, thresholds), never from text.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from orchestration.apps.study import conditions as cond
+from orchestration.apps.study import oscillation as osc
+from orchestration.apps.study.claims import CLAIMS
+from orchestration.apps.study.explain import hydraulic_frequency
+from orchestration.apps.study.index import Index
+from orchestration.apps.study.layout import CONTROLLERS, EXPERIMENTS
+from orchestration.apps.study.margins import K_MAX, TOLERANCE
+from orchestration.apps.study.markdown import fmt_g, fmt_mm, fmt_pct, table
+from orchestration.apps.study.plan import CONDITION_CHAINS, CONDITION_FACTORS
+from orchestration.apps.study.tuning import GAIN_CHECK_CASE, GAIN_NAMES, SPACES
+
+
+def plant_sets_section(ix: Index) -> list[str]:
+    """The plant sets' valve arithmetic: speed per volt in each direction, D/A, sensor."""
+    rows = []
+    chain = ix.manifest["chains"][ix.manifest["default_chain"]]
+    for ps, info in ix.manifest["plant_sets"].items():
+        p = info["parameters"]
+        v = info["speed_per_volt"]
+        bits = int(p.get("dac_bits", 12)) or 12
+        lsb = 2 * p["u_max"] / 2 ** bits
+        u_peak = 0.025 * math.pi / 2 / v["extend"]
+        rows.append([ps, f"{p['Kv']:.4g}", f"{p['w']:.3g}", f"{v['extend']:.4g}",
+                     f"{v['retract']:.4g}", f"{v['symmetric']:.4g}", f"{1e3 * u_peak:.4g}",
+                     f"{1e3 * lsb:.4g}", f"{u_peak / lsb:.4g}",
+                     f"{1e3 * v['extend'] * lsb:.4g}", f"{hydraulic_frequency(p):.0f}",
+                     f"{p.get('omega_v', 0.0) / (2 * math.pi):.0f}",
+                     ", ".join(f"{k} = {val:g}" for k, val in info["overrides"].items())
+                     or "-"])
+    return ["## The plant sets", "",
+            "Steady piston speed per volt of valve command without load, extending and "
+            "retracting (the single-rod cylinder's two metering drops, Eqs. 2, 6; "
+            "`plants.speed_per_volt`), and the linearised figure at p1 = ps/2 the tuning "
+            "scales with; the command the trajectory's peak speed (39.3 mm/s) needs when "
+            f"extending, in D/A steps; the hydraulic mode at mid-stroke. Position sensor of "
+            f"every set: {chain['title']}.", "",
+            *table(("plant set", "Kv (m/V)", "w (m)", "extend (m/s/V)", "retract (m/s/V)",
+                    "linearised (m/s/V)", "u for peak speed (mV)", "D/A step (mV)",
+                    "D/A steps across it", "speed of one D/A step (mm/s)",
+                    "hydraulic mode (Hz)", "spool (Hz)", "study overrides"), rows), ""]
+
+
+def _coord_cell(co: dict) -> str:
+    mark = f" **at {co['at_bound']} bound: {co['finding']}**" if co.get("at_bound") else ""
+    return f"{co['value']:.4g} in [{co['low']:.3g}, {co['high']:.3g}] {co['unit']}{mark}"
+
+
+def tuning_section(ix: Index) -> list[str]:
+    """Every tuned preset: its record's cost, worst case, budget and coordinates."""
+    rows = []
+    for ps in ix.plant_sets:
+        for c in CONTROLLERS:
+            for t, p in ix.manifest["presets"][ps][c].items():
+                rec = p["record"]
+                coords = rec.get("coordinates", {})
+                rob = rec.get("robust_evaluation", {})
+                rows.append([ps, c, t, f"`{p['name']}`", fmt_g(rec.get("cost")),
+                             str(rob.get("worst_case", "-")),
+                             str(rec.get("evaluations", "-")),
+                             str(rec.get("runs_per_candidate", "-")),
+                             str(rec.get("horizon_s", "-")), str(rec.get("objective", "-")),
+                             "; ".join(f"{n} {_coord_cell(co)}" for n, co in coords.items()
+                                       if isinstance(co, dict))])
+    return ["## Tuning", "", ix.manifest["tuning_cost"], "",
+            "Every coordinate of every preset beside its search range; a coordinate within "
+            "1 % of the log range from a bound is marked with what that bound means.", "",
+            *table(("plant set", "controller", "seed", "preset", "robust cost",
+                    "worst case", "candidates", "runs per candidate", "horizon (s)",
+                    "objective", "coordinates"), rows), ""]
+
+
+def robustness_section(ix: Index) -> list[str]:
+    """Every preset on every case of the robust set: max |e| after t0 and stability."""
+    cases = [c["name"] for c in ix.manifest["robust_cases"]] + [GAIN_CHECK_CASE]
+    gains = ", ".join(f"{c.upper()}: " + ", ".join(GAIN_NAMES[c]) for c in CONTROLLERS)
+    rows = []
+    for ps in ix.plant_sets:
+        for c in CONTROLLERS:
+            for t in ix.tunings(ps):
+                rob = {name: (j, status, r) for name, j, status, r in ix.robust(ps, c, t)["cases"]}
+                cells = []
+                for name in cases:
+                    if name not in rob:
+                        cells.append("-")
+                        continue
+                    _j, status, r = rob[name]
+                    m = r["metrics"]
+                    val = fmt_mm(m["max_abs_e_after"]) if m else "failed"
+                    cells.append(val if status == osc.STABLE else f"{val} **{status}**")
+                rows.append([ps, c, t, *cells])
+    return ["## Robustness", "",
+            "max |e| after t0 (mm) of every preset on each plant of the robust tuning set "
+            "(one parameter scaled; the controller keeps its gains and the nominal "
+            "estimates; \"spring\" is the spring experiment) and with its gains x"
+            f"{ix.manifest['gain_check']:g} ({gains}).",
+            "", *table(("plant set", "controller", "gains", *cases), rows), ""]
+
+
+def _margin_cell(m: dict | None) -> str:
+    if m is None:
+        return "-"
+    if m["margin"] is None:
+        return "**unstable at k = 1**"
+    if m["capped"]:
+        return f">= {m['margin']:.3g}"
+    return f"{m['margin']:.3g} (unstable at {m['unstable_at']:.3g})"
+
+
+def margins_section(ix: Index) -> list[str]:
+    """The two stability margins of every tuned preset."""
+    margins = ix.results.get("margins") or []
+    if not margins:
+        return []
+    by = {(m["plant_set"], m["controller"], m["tuning"], m["kind"]): m for m in margins}
+    rows = [[ps, c, t, _margin_cell(by.get((ps, c, t, "loop"))),
+             _margin_cell(by.get((ps, c, t, "gains")))]
+            for ps in ix.plant_sets for c in CONTROLLERS for t in ix.seeds(ps)]
+    kinds = ix.manifest["margin_kinds"]
+    return ["## Stability margins", "",
+            f"The largest factor k that keeps the no-load loop stable without a limit cycle, "
+            f"by bisection over runs on a log scale in [1, {K_MAX:g}] to {100 * TOLERANCE:g} % "
+            f"(not a linearised margin): the loop-gain margin, {kinds['loop']}, and the "
+            f"controller-gain margin, {kinds['gains']}. \">=\" means still stable at the "
+            "cap.", "",
+            *table(("plant set", "controller", "seed", "loop-gain margin",
+                    "controller-gain margin"), rows), ""]
+
+
+def ablation_section(ix: Index) -> list[str]:
+    """Every ablation run: max |e| and RMS e after t0, chattering, stability."""
+    rows = []
+    for name, ab in ix.manifest["ablations"].items():
+        for ps in ix.plant_sets:
+            if ab["plant_sets"] and ps not in ab["plant_sets"]:
+                continue
+            for exp in EXPERIMENTS:
+                for t in ix.seeds(ps):
+                    base = ix.get("main", ps, exp, ab["controller"], t)
+                    r = ix.get("ablation", ps, exp, ab["controller"], t, name)
+                    if r is None or base is None:
+                        continue
+                    m, b = r["metrics"], base["metrics"]
+                    rows.append([f"`{name}`", ps, exp, t,
+                                 fmt_mm(b["max_abs_e_after"]) if b else "failed",
+                                 fmt_mm(m["max_abs_e_after"]) if m else "failed",
+                                 fmt_mm(b["rms_e_after"]) if b else "-",
+                                 fmt_mm(m["rms_e_after"]) if m else "-",
+                                 fmt_g(m["chattering"]) if m else "-", r["status"]])
+    titles = [f"- `{n}`: {a['title']}" for n, a in ix.manifest["ablations"].items()]
+    return ["## Ablations", "",
+            "One cause removed from each tuned preset (every seed, both experiments): "
+            "max |e| and RMS e after t0 (mm) of the preset as tuned and of the ablation.",
+            "", *titles, "",
+            *table(("ablation", "plant set", "experiment", "seed", "max abs e tuned (mm)",
+                    "max abs e ablation (mm)", "RMS e tuned (mm)", "RMS e ablation (mm)",
+                    "chattering ablation (V)", "ablation stability"), rows), ""]
+
+
+def chain_section(ix: Index) -> list[str]:
+    """The measurement chain changed one link at a time (representative presets)."""
+    variants = ix.manifest["chain_variants"]
+    rows = []
+    for ps in ix.plant_sets:
+        for exp in EXPERIMENTS:
+            for c in CONTROLLERS:
+                t = ix.representative(ps, c)
+                base = ix.metric("main", ps, exp, c, t, "max_abs_e_after")
+                ideal = ix.metric("ideal_state", ps, exp, c, t, "max_abs_e_after")
+                cells = []
+                for v in variants:
+                    r = ix.get("chain", ps, exp, c, t, v)
+                    if r is None:
+                        cells.append("-")
+                        continue
+                    m = r["metrics"]
+                    cells.append((fmt_mm(m["max_abs_e_after"]) if m else "failed")
+                                 + ("" if r["status"] == osc.STABLE else f" **{r['status']}**"))
+                rows.append([ps, exp, c, t, fmt_mm(base), fmt_mm(ideal), *cells])
+    return ["## Measurement chain", "",
+            "max |e| after t0 (mm) with one link of the chain changed, the representative "
+            "presets' gains unchanged.", "",
+            *table(("plant set", "experiment", "controller", "seed", "default chain",
+                    "ideal state", *variants.values()), rows), ""]
+
+
+def checks_section(ix: Index) -> list[str]:
+    """The integration check and the FMU-pair check."""
+    out = ["## Checks", ""]
+    data = ix.results.get("integration")
+    if data:
+        rows = [[r["plant_set"], r["experiment"], r["controller"], r["tuning"],
+                 fmt_mm(r.get("max_abs_e_after")), fmt_mm(r.get("max_abs_e_after_half")),
+                 "failed" if r["max_change"] is None else fmt_pct(r["max_change"])]
+                for r in data["rows"]]
+        worst = data["worst_max_change"]
+        out += [f"Integration: the representative main runs again at h_max = "
+                f"{data['h_max_check_s']:g} s: largest change of max |e| after t0 "
+                f"{'n/a' if worst is None else fmt_pct(worst) + ' %'}, limit "
+                f"{fmt_pct(data['tolerance'])} %: "
+                f"{'**passed**' if data['passed'] else '**FAILED**'}.", "",
+                *table(("plant set", "experiment", "controller", "seed",
+                        f"h_max {data['h_max_s']:g}", f"h_max {data['h_max_check_s']:g}",
+                        "change %"), rows), ""]
+    pairs = ix.results.get("pairs")
+    if pairs:
+        if pairs["others"]:
+            for pair, r in pairs["others"].items():
+                out.append(f"- FMU pair `{pair}` against `{pairs['pair']}` on the same "
+                           f"{r['runs']} runs: largest difference of any metric "
+                           f"{r['largest_difference']} ("
+                           + ("identical" if r["identical"] else "**not identical**") + ").")
+        else:
+            out.append(f"- FMU pair check: no other pair than `{pairs['pair']}` is built.")
+        out.append("")
+    return out
+
+
+def conditions_section(ix: Index) -> list[str]:
+    """The paper-conditions experiment: the grid, what reproduces the paper, plausibility."""
+    out = ["## Paper conditions: what it takes to see the paper's magnitudes", "",
+           "PID with all gains x f and SMC with its sliding-surface lambda x f (f in "
+           + ", ".join(f"{f:g}" for f in CONDITION_FACTORS)
+           + "), ASMC as tuned, each with the default sensor and with the paper's stated "
+           "1 mm resolution (representative presets). Targets: "
+           + "; ".join(f"{k}: {v}" for k, v in cond.TARGETS.items()) + ".", ""]
+    for ps in ix.plant_sets:
+        rows = cond.evaluate(ix, ps)
+        if not rows:
+            continue
+        table_rows = []
+        for r in rows:
+            m0, m1 = r["no_load"], r["spring"]
+            table_rows.append([
+                r["chain"], r["controller"], f"{r['factor']:g}",
+                f"{fmt_mm(m0['min_e_after'])} ... {fmt_mm(m0['max_e_after'])}" if m0 else "failed",
+                fmt_mm(m1["max_abs_e_after"]) if m1 else "failed",
+                fmt_pct(m0["frac_within_res_after"]) if m0 else "-",
+                ", ".join(f"{k} {'yes' if v else 'no'}" for k, v in r["targets"].items())])
+        out += [f"### `{ps}`", "", *table(("sensor", "controller", "f", "e range no load (mm)",
+                                           "max abs e spring (mm)", "within 1 mm (%)",
+                                           "targets met"), table_rows), ""]
+        out += _conditions_conclusion(ix, ps, rows)
+    return out
+
+
+def _kp_text(ix: Index, ps: str, f: float) -> str:
+    t = ix.representative(ps, "pid")
+    p = ix.manifest["presets"][ps]["pid"][t]["parameters"]
+    kx = ix.manifest["plant_sets"][ps]["speed_per_volt"]["symmetric"]
+    return f"Kp = {f * p['Kp']:.3g} V/m, crossover {f * p['Kp'] * kx:.3g} rad/s"
+
+
+def _conditions_conclusion(ix: Index, ps: str, rows: list[dict[str, Any]]) -> list[str]:
+    rep = cond.reproducing(rows)
+    out = []
+    for chain in CONDITION_CHAINS:
+        r = rep[chain]
+        title = ix.manifest["chains"][chain]["title"]
+        full = bool(r["pid"] and r["smc"] and r["asmc"])
+        pid = (", ".join(f"x{f:g} ({_kp_text(ix, ps, f)})" for f in r["pid"])
+               or "no factor of the grid")
+        smc = ", ".join(f"x{f:g}" for f in r["smc"]) or "no factor of the grid"
+        out.append(f"- `{ps}` with {title}: PID meets T1 and T2 at {pid}; SMC meets T1 at "
+                   f"lambda {smc}; ASMC {'meets' if r['asmc'] else 'does not meet'} T3. "
+                   + ("All three magnitudes of the paper appear together."
+                      if full else "The paper's three magnitudes do not appear together."))
+    res = ix.manifest["chains"]["default"]["plant"]["x_res"]
+    out.append(f"- Plausibility: a PID and an SMC slowed down by the factors above are what "
+               "a hand tuning without a robustness requirement can end at on this plant "
+               "(the paper reports none of their gains); the sensor the paper's rig has "
+               f"resolves {1e6 * res:.0f} um through its 12-bit A/D, so the 1 mm resolution "
+               "the paper states is not the resolution of its hardware, and the magnitudes "
+               "it needs are not a physically plausible account of that rig.")
+    return out + [""]
+
+
+def method_section(ix: Index) -> list[str]:
+    """The claims' tests, the robust set, the limit-cycle detection."""
+    claims = [[c.claim_id, c.quote, c.test, c.condition] for c in CLAIMS]
+    spaces = [[law, c.name, f"{c.low:.3g}", f"{c.high:.3g}", c.unit]
+              for law, space in SPACES.items() for c in space]
+    cases = ", ".join(c["name"] for c in ix.manifest["robust_cases"])
+    return ["## The method", "",
+            "### The claims (thresholds fixed before the runs)", "",
+            *table(("id", "the paper (Section 4.2)", "test, after the transient",
+                    "supported if"), claims), "",
+            "### Tuning", "",
+            f"Robust set: {cases}; plus the gain check, the nominal plant with the law's "
+            f"gains x{ix.manifest['gain_check']:g}. Search ranges (log-scaled; the upper "
+            "frequencies are the sampling's Nyquist limit pi / Ts):", "",
+            *table(("law", "coordinate", "low", "high", "unit"), spaces), "",
+            "### Limit cycles", "",
+            f"Welch spectrum of e after t0 ({osc.SEGMENT}-sample Hann segments, linear "
+            f"detrend); the dominant peak above {osc.F_MIN:g} Hz, its amplitude (the "
+            f"sinusoid with the power of +/- {osc.PEAK_BINS} bins) and prominence (its share "
+            "of the band's power); the command's amplitude at the same frequency; the duty "
+            f"(share of {osc.WINDOW:g} s windows in which the band-passed error reaches a "
+            f"third of the amplitude). Flagged when the amplitude is at least "
+            f"{1e3 * osc.AMPLITUDE:.3g} mm with a prominence of at least "
+            f"{osc.PROMINENCE:g}; a run whose max |e| after t0 exceeds "
+            f"{1e3 * osc.DIVERGED:g} mm counts as diverged.", ""]
+
+
+def reproduce_section(ix: Index) -> list[str]:
+    """The commands that made the presets and this page, and the budget."""
+    cmds = []
+    runs = 0
+    for ps in ix.plant_sets:
+        for c in CONTROLLERS:
+            for _t, p in ix.manifest["presets"][ps][c].items():
+                rec = p["record"]
+                if rec.get("command"):
+                    cmds.append(rec["command"])
+                runs += int(rec.get("evaluations", 0)) * int(rec.get("runs_per_candidate", 1))
+    horizon = max((p["record"].get("horizon_s", 0) for ps in ix.plant_sets for c in CONTROLLERS
+                   for p in ix.manifest["presets"][ps][c].values()), default=0)
+    n_runs = len(ix.results["runs"]) + sum(len(m["tested"]) for m in ix.results["margins"] or [])
+    return ["## Reproduce", "",
+            "```sh",
+            "make paper            # ehss build, then ehss study paper -o out/study --publish docs",
+            "ehss study paper -o out/study --workers 2   # the same on the sweep engine's cluster",
+            "```", "",
+            f"The study ran {n_runs} closed-loop runs of at most {ix.manifest['horizon_s']:g} s "
+            "(plus the integration and FMU-pair checks). The presets were made by these "
+            f"commands (recorded in each `.tuning.json`), {runs} closed-loop runs of at most "
+            f"{horizon:g} s in all (`--workers N` runs each generation on the sweep engine's "
+            "cluster):", "", "```sh", *cmds, "```", ""]

@@ -1,0 +1,108 @@
+"""One study run as data (:class:`RunSpec`) and its outcome (:class:`RunSummary`).
+
+A spec names everything that decides the run's numbers: the experiment, the plant set, the
+law, the controller parameters (gains and any ablation), the plant overrides (a perturbed
+parameter, the loop-gain factor), the measurement chain (:mod:`.chain`), the plant's
+h_max and the horizon. It is frozen and picklable, so a list of specs can go to the sweep
+engine's workers; :func:`run_spec` executes one on a session and returns its metrics and
+stability (:mod:`.oscillation`), and the series when ``keep_series`` is set.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from orchestration.apps.study.chain import CHAINS, pressure_estimator_nominals
+from orchestration.apps.study.oscillation import FAILED, stability
+from orchestration.apps.study.run_metrics import DEFAULT_T_TRANSIENT, compute_run_metrics
+from orchestration.apps.study.simulate import (
+    StudySession,
+    controller_u_max,
+    estimate_bounds,
+    nominal_estimates,
+)
+
+Items = tuple[tuple[str, float], ...]
+
+#: Plant h_max of every study and tuning run, s (the plant's default is 5e-4): the
+#: switching laws and the 12-bit D/A excite the lightly damped hydraulic mode (~1200
+#: rad/s) at the turnarounds; the study's integration check repeats its main runs at
+#: h_max / 2 and reports the change.
+STUDY_H_MAX = 1.0e-4
+
+
+def items(d: Mapping[str, Any] | None) -> Items:
+    """A mapping as a sorted tuple of (name, value) pairs (hashable, picklable)."""
+    return tuple(sorted((str(k), v) for k, v in (d or {}).items()))
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One closed-loop run of the study (see the module docstring)."""
+
+    experiment: str
+    plant_set: str | None
+    controller: str
+    parameters: Items = ()
+    plant: Items = ()
+    chain: str = "default"
+    h_max: float = STUDY_H_MAX
+    horizon: float | None = None
+    t_transient: float = DEFAULT_T_TRANSIENT
+    keep_series: bool = False
+
+    def with_(self, **changes: Any) -> RunSpec:
+        """A copy with ``changes`` (``parameters``/``plant`` as mappings are merged)."""
+        for key in ("parameters", "plant"):
+            if key in changes and isinstance(changes[key], Mapping):
+                changes[key] = items({**dict(getattr(self, key)), **changes[key]})
+        return replace(self, **changes)
+
+
+@dataclass
+class RunSummary:
+    """A run's outcome: its stability class, metrics (SI; None when it failed), the
+    failure message, wall time (s) and, if kept, the series."""
+
+    spec: RunSpec
+    status: str
+    metrics: dict[str, Any] | None
+    message: str = ""
+    wall_time_s: float = 0.0
+    series: dict[str, np.ndarray] | None = field(default=None, repr=False)
+
+    def value(self, key: str) -> float | None:
+        """A metric, or None when the run failed."""
+        return None if self.metrics is None else self.metrics.get(key)
+
+
+def controller_parameters(session: StudySession, spec: RunSpec) -> tuple[Any, dict, dict]:
+    """(scenario, controller parameters, plant overrides) of ``spec``: the chain, then the
+    spec's own values (estimator 2 also gets the nominal m, A1, A2, B of the plant set)."""
+    sc = session.scenario(spec.experiment, spec.plant_set, spec.controller, spec.horizon)
+    chain = CHAINS[spec.chain]
+    ctrl = dict(chain.controller)
+    if ctrl.get("estimator") == 2:
+        ctrl.update(pressure_estimator_nominals(sc.plant_parameters))
+    ctrl.update(dict(spec.parameters))
+    plant = {**chain.plant, "h_max": spec.h_max, **dict(spec.plant)}
+    return sc, ctrl, plant
+
+
+def run_spec(session: StudySession, spec: RunSpec) -> RunSummary:
+    """Run ``spec`` on ``session``: metrics after the transient, stability, series."""
+    sc, ctrl, plant = controller_parameters(session, spec)
+    out = session.run(sc, ctrl, plant)
+    if out.series is None:
+        return RunSummary(spec, FAILED, None, out.message, out.wall_time)
+    bounds = estimate_bounds({**nominal_estimates(sc.plant_parameters),
+                              **sc.controller_parameters, **ctrl})
+    m = compute_run_metrics(out.series, u_max=controller_u_max(sc),
+                            t_transient=spec.t_transient,
+                            bounds={k: tuple(v) for k, v in bounds.items()})
+    return RunSummary(spec, stability(m), m, "", out.wall_time,
+                      out.series if spec.keep_series else None)
