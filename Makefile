@@ -6,7 +6,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: paper compare test test-fast fmus generate clean
+.PHONY: paper tune compare test test-fast fmus generate clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -30,11 +30,25 @@ generate: $(STAMP)
 	$(BIN)/python -m plant_fmu.build --generate
 	$(BIN)/python -m controller_fmu.build --generate
 
-# The paper's comparison: ASMC, SMC and PID (tuned presets) on both experiments and both
-# plant parameter sets, with figures, robustness table and a verdict per claim.
+# The paper's comparison: ASMC, SMC and PID (the committed tuned presets, every seed) on
+# both experiments and both plant sets, with the ablations, margins, robustness and a
+# verdict per claim; the report is also published as docs/study.md (figures and results
+# in docs/study/). Runs on the sweep engine's local cluster of WORKERS processes.
+WORKERS ?= 2
 paper: fmus
-	$(BIN)/ehss study paper -o out/study
-	@echo "report: out/study/report.md"
+	$(BIN)/ehss study paper -o out/study --publish docs --workers $(WORKERS)
+	@echo "report: out/study/report.md (and docs/study.md)"
+
+# Re-tune every committed preset: the robust cost, three seeds per law and plant set, on
+# the sweep engine's cluster (hours; docs/study.md, "Reproduce", gives the runs it takes).
+# TUNE_FMUS=native uses the native C pair (the same numbers, faster).
+TUNE_OPTIONS ?= --horizon 16 --population 20 --generations 10 --seeds 1,2,3
+TUNE_FMUS ?= python
+tune: fmus
+	for set in paper realistic; do for law in pid smc asmc; do \
+	  $(BIN)/ehss tune scenarios/paper_no_load.toml --controller $$law --param-set $$set \
+	    $(TUNE_OPTIONS) --fmus $(TUNE_FMUS) --workers $(WORKERS) --force || exit 1; \
+	done; done
 
 # The shipped scenarios with the controller FMU's default gains, one metrics table each.
 compare: fmus

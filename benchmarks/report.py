@@ -105,13 +105,12 @@ BENCHMARKS: tuple[Benchmark, ...] = (
         "efficiency rpm(2) / (2 rpm(1)). Target: >= 85 % on 2 cores. The client and the "
         "Dask scheduler share the cores with the workers."),
     Benchmark(
-        "preset_costs", "Tuning cost of the committed presets", "preset_costs.py",
-        ("--preset-dir", "scenarios/presets", "--h-max", "5e-4", "--h-max", "1e-4"),
-        ("--preset-dir", "scenarios/presets", "--h-max", "1e-4", "--horizon", "2"),
-        "Not a timing: the tuning cost J (and RMS e after t0, mm) of every tuned preset "
-        "in `scenarios/presets/` on the no-load experiment at the plant h_max values of "
-        "the command "
-        "(docs/study.md, \"Fair tuning\"). Deterministic: the same on every machine."),
+        "tuning", "Robust tuning: the cost of one candidate", "bench_tuning.py",
+        ("--fmu-dir", FMU_DIR), ("--fmu-dir", FMU_DIR, "--horizon", "2"),
+        "One candidate of the robust tuning (the robust set's runs and the gain check, "
+        "the records' horizon) evaluated again for the best preset of each law and plant "
+        "set, on each FMU pair that is built: its robust cost (equal to its record's) and "
+        "its wall time, and the serial time of all committed tunings at that rate."),
 )
 
 

@@ -166,6 +166,12 @@ def test_bad_input_is_one_line_and_status_2(tmp_path: Path,
     assert "--seeds" in capsys.readouterr().err
     assert main(["study", "paper", "--fmus", "nope", "-o", str(tmp_path)]) == 2
     assert "--fmus" in capsys.readouterr().err
+    (tmp_path / "tuned_paper_pid_s1.toml").write_text("# a shipped preset\n")
+    assert main(["tune", "scenarios/paper_no_load.toml", "--controller", "pid",
+                 "--preset-dir", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "--force" in err
+    assert (tmp_path / "tuned_paper_pid_s1.toml").read_text() == "# a shipped preset\n"
 
 
 def test_committed_presets_carry_their_ranges_and_the_committed_study_is_theirs() -> None:

@@ -6,8 +6,8 @@ the hydraulic mode (tens to hundreds of Hz) while the slow tracking error (the 0
 trajectory and its turnarounds) stays small. :func:`limit_cycle` finds that oscillation
 in the spectrum of e = x - x_d (true position) after ``t_settle``:
 
-1. Welch's power spectral density of e (Hann segments of :data:`SEGMENT` samples, linear
-   detrend, scipy.signal.welch), restricted to f >= :data:`F_MIN` (40 times the
+1. Welch's power spectral density of e (Hann segments of :data:`SEGMENT` samples, each with
+   its mean removed, scipy.signal.welch), restricted to f >= :data:`F_MIN` (40 times the
    trajectory's 0.25 Hz: above its harmonics);
 2. the dominant frequency f_lc is the peak of that band; its amplitude A is the amplitude
    of the sinusoid with the power of the peak's +/- :data:`PEAK_BINS` bins; its
@@ -56,7 +56,7 @@ def error_spectrum(t: np.ndarray, y: np.ndarray, t_settle: float
     dt = float(t[1] - t[0])
     seg = np.asarray(y, dtype=float)[after]
     n = min(SEGMENT, seg.size)
-    return welch(seg, fs=1.0 / dt, nperseg=n, detrend="linear")
+    return welch(seg, fs=1.0 / dt, nperseg=n, detrend="constant")
 
 
 def _band_amplitude(f: np.ndarray, psd: np.ndarray, i: int) -> float:

@@ -301,10 +301,11 @@ def method_section(ix: Index) -> list[str]:
             "frequencies are the sampling's Nyquist limit pi / Ts):", "",
             *table(("law", "coordinate", "low", "high", "unit"), spaces), "",
             "### Limit cycles", "",
-            f"Welch spectrum of e after t0 ({osc.SEGMENT}-sample Hann segments, linear "
-            f"detrend); the dominant peak above {osc.F_MIN:g} Hz, its amplitude (the "
-            f"sinusoid with the power of +/- {osc.PEAK_BINS} bins) and prominence (its share "
-            "of the band's power); the command's amplitude at the same frequency; the duty "
+            f"Welch spectrum of e after t0 ({osc.SEGMENT}-sample Hann segments, each "
+            f"with its mean removed); the dominant peak above {osc.F_MIN:g} Hz, its "
+            f"amplitude (the sinusoid with the power of +/- {osc.PEAK_BINS} bins) and "
+            "prominence (its share of the band's power); the command's amplitude at the "
+            "same frequency; the duty "
             f"(share of {osc.WINDOW:g} s windows in which the band-passed error reaches a "
             f"third of the amplitude). Flagged when the amplitude is at least "
             f"{1e3 * osc.AMPLITUDE:.3g} mm with a prominence of at least "

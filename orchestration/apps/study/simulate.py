@@ -163,7 +163,9 @@ class StudySession:
         path = scenario_path(source) if source in EXPERIMENT_SCENARIOS else Path(source)
         key = (str(path), param_set, controller, horizon)
         if key not in self._scenarios:
-            overrides: dict[str, Any] = {"controller.algorithm": controller}
+            # the study judges its own claims (claims.py), not the file's acceptance rules
+            overrides: dict[str, Any] = {"controller.algorithm": controller,
+                                         "acceptance": []}
             if param_set in PLANT_SETS:
                 overrides["plant.parameter_set"] = PLANT_SETS[param_set].base
                 overrides.update({f"plant.parameters.{k}": v

@@ -42,6 +42,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="measurement chain (default: the study's default chain)")
     p.add_argument("--preset-dir", type=Path, default=None,
                    help="where to write the presets (default scenarios/presets)")
+    p.add_argument("--force", action="store_true",
+                   help="overwrite a preset of the same name (default: refuse, so that a "
+                        "shipped or earlier preset is never replaced by accident)")
     p.add_argument("--h-max", type=float, default=None,
                    help="plant h_max of every run, s (default 1e-4, the study's)")
     add_executor_options(p)
@@ -82,6 +85,13 @@ def run(args: argparse.Namespace) -> int:
     param_set = args.param_set or read_toml(Path(args.scenario)).get("plant", {}).get(
         "parameter_set", "paper")
     total = args.population * (args.generations + 1)
+    preset_dir = args.preset_dir or PRESETS_DIR
+    names = {seed: args.name or preset_name(param_set, args.controller, seed) for seed in seeds}
+    for name in names.values():
+        target = preset_dir / f"{name}.toml"
+        if target.exists() and not args.force:
+            raise UserInputError(f"{target}: exists; choose another --name or --preset-dir, "
+                                 "or pass --force to overwrite it")
 
     def progress(n: int, budget: int, best: float) -> None:
         if not args.quiet:
@@ -91,7 +101,7 @@ def run(args: argparse.Namespace) -> int:
     with StudySession(args.fmu_dir, args.fmus) as session, \
             study_executor(args, session) as executor:
         for seed in seeds:
-            name = args.name or preset_name(param_set, args.controller, seed)
+            name = names[seed]
             options = TuningOptions(population=args.population, generations=args.generations,
                                     seed=seed, horizon=args.horizon,
                                     h_max=args.h_max or STUDY_H_MAX, chain=args.chain,
@@ -108,7 +118,7 @@ def run(args: argparse.Namespace) -> int:
                       file=sys.stderr, flush=True)
             result, path = tune_to_preset(
                 session, args.scenario, args.controller, name=name, param_set=param_set,
-                options=options, preset_dir=args.preset_dir or PRESETS_DIR,
+                options=options, preset_dir=preset_dir,
                 executor=executor, progress=progress, command=command)
             gains = ", ".join(f"{k}={v:.4g}" for k, v in sorted(result.gains.items()))
             print(f"{args.controller} seed {seed}: cost {result.cost:.4g} after "
