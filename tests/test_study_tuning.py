@@ -195,6 +195,10 @@ def test_tuning_through_the_fmus_writes_a_preset_and_its_record(
             "parameters"]))
         assert tuning_cost(out.metrics) == again.cases[0].cost
         assert sc.stop_time == 1.5
+    # the header says what wrote the preset, never when
+    header = path.read_text().splitlines()
+    assert header[0] == "# Written by `ehss tune`."
+    assert header[1].startswith("# Cost J = ") and header[2] == "# Record: t_smc.tuning.json"
     record = json.loads((preset_dir / "t_smc.tuning.json").read_text())
     assert record["tuned_parameters"] == sorted(res.gains)
     assert record["cost"] == res.cost and record["runs_per_candidate"] == 11
@@ -219,17 +223,22 @@ def test_tuning_through_the_fmus_writes_a_preset_and_its_record(
 def test_tuning_on_the_sweep_cluster_gives_the_serial_tuning(
         tmp_path: Path, plant_fmu_path: Path, controller_fmu_path: Path) -> None:
     """``ehss tune --workers 2`` (the sweep engine's Dask cluster) and ``--workers 1``
-    write the same preset and record, up to the wall time."""
-    from orchestration.cli import main
+    write the same preset and record, up to the wall time (each in its own process, as a
+    user runs them)."""
+    import subprocess
+    import sys
 
     fmu_dir = plant_fmu_path.parent
     records = []
     for workers in (1, 2):
         out = tmp_path / f"w{workers}"
-        assert main(["tune", "scenarios/paper_no_load.toml", "--controller", "pid",
-                     "--param-set", "paper", "--horizon", "1.2", "--population", "5",
-                     "--generations", "1", "--seeds", "4", "--preset-dir", str(out),
-                     "--fmu-dir", str(fmu_dir), "--workers", str(workers), "--quiet"]) == 0
+        proc = subprocess.run(
+            [sys.executable, "-m", "orchestration.cli", "tune", "scenarios/paper_no_load.toml",
+             "--controller", "pid", "--param-set", "paper", "--horizon", "1.2",
+             "--population", "5", "--generations", "1", "--seeds", "4", "--preset-dir",
+             str(out), "--fmu-dir", str(fmu_dir), "--workers", str(workers), "--quiet"],
+            capture_output=True, text=True, cwd=Path(__file__).resolve().parents[1])
+        assert proc.returncode == 0, proc.stderr
         rec = json.loads((out / "tuned_paper_pid_s4.tuning.json").read_text())
         rec.pop("wall_time_s")
         records.append(rec)

@@ -131,7 +131,8 @@ def tune_to_preset(
     desc = (f"{controller.upper()} tuned by ehss tune on {Path(str(source)).name} "
             f"(plant set {set_name}, {sc.stop_time:g} s, {objective} cost): cost "
             f"{result.cost:.4g} after {result.evaluations} candidates, seed {options.seed}")
-    header = [COST_DESCRIPTION[:200] + " ...", f"Record: {name}.tuning.json"]
+    header = ["Written by `ehss tune`.", COST_DESCRIPTION[:200] + " ...",
+              f"Record: {name}.tuning.json"]
     path = write_preset(name, controller, desc, params, header, preset_dir)
     runs_per = len(problem.runs(result.gains))
     record = {**result.as_dict(), "scenario": Path(str(source)).name, "param_set": set_name,
