@@ -71,6 +71,8 @@ VARIABLES = (
     ('p1_0', 'parameter', 'fixed', 'Real', 'Pa', 686830.2848533491, 'initial chamber 1 pressure (default: null_pressures of the defaults)'),
     ('p2_0', 'parameter', 'fixed', 'Real', 'Pa', 1160506.3433729003, 'initial chamber 2 pressure (default: null_pressures of the defaults)'),
     ('h_max', 'parameter', 'fixed', 'Real', 's', 0.0005, 'largest internal RK4 substep'),
+    ('F_st', 'parameter', 'fixed', 'Real', 'N', 0.0, 'Stribeck friction: excess of the breakaway force over F_c at rest (0: off)'),
+    ('v_st', 'parameter', 'fixed', 'Real', 'm/s', 0.005, 'Stribeck velocity: F_st decays as exp(-(v/v_st)^2)'),
 )
 
 INPUTS = ('u', 'F_ext')
@@ -120,6 +122,8 @@ PARAMETERS = (
     ('p1_0', 'Real', 686830.2848533491, None),
     ('p2_0', 'Real', 1160506.3433729003, None),
     ('h_max', 'Real', 0.0005, None),
+    ('F_st', 'Real', 0.0, None),
+    ('v_st', 'Real', 0.005, None),
 )
 
 #: The accept rules in row order: (name, op, number, sign, refs, when,
@@ -163,6 +167,8 @@ RULES = (
     ('p1_0', '>=', 0.0, 1.0, ('p0',), None, 'p0', ''),
     ('p2_0', '>=', 0.0, 1.0, ('p0',), None, 'p0', ''),
     ('h_max', '>', 0.0, 1.0, (), None, '0', ''),
+    ('F_st', '>=', 0.0, 1.0, (), None, '0', ''),
+    ('v_st', '>', 0.0, 1.0, (), None, '0', ''),
 )
 
 #: Every enumeration: name -> ((item, value, description, extra), ...).

@@ -89,8 +89,9 @@ def make_rhs(p: PlantParameters) -> RHS:
     Parameters are bound as closure constants. C twin: ``rhs`` in plant_fmu/c/plant_core.c.
     """
     A1, A2, m_inv = p.A1, p.A2, 1.0 / p.m
-    B, k, F_c = p.B, p.k, p.F_c
+    B, k, F_c, F_st = p.B, p.k, p.F_c, p.F_st
     vc_inv = 1.0 / p.v_c
+    vst_inv = 1.0 / p.v_st
     ps, p0, beta = p.ps, p.p0, p.beta_e
     Ci, Ce, V10, V20 = p.Ci, p.Ce, p.V10, p.V20
     dp_lam = p.dp_lam
@@ -100,7 +101,7 @@ def make_rhs(p: PlantParameters) -> RHS:
     x_min, x_max, k_stop, c_stop = p.x_min, p.x_max, p.k_stop, p.c_stop
     k_spring, x_spring0, F_spring0 = p.k_spring, p.x_spring0, p.F_spring0
     t_on, t_off = p.t_spring_on, p.t_spring_off
-    sqrt, tanh = math.sqrt, math.tanh
+    sqrt, tanh, exp = math.sqrt, math.tanh, math.exp
 
     def root(d: float) -> float:
         """Signed square root of a drop d (Pa), the C1 odd cubic below dp_lam (Pa^0.5)."""
@@ -134,9 +135,13 @@ def make_rhs(p: PlantParameters) -> RHS:
             dp1 = 0.0
         if p2 <= p0 and dp2 < 0.0:
             dp2 = 0.0
-        # (4) force balance, Eq. (1): m a = A1 p1 - A2 p2 - k x - B v - F_f - F_L - F_stop
+        # (4) force balance, Eq. (1): m a = A1 p1 - A2 p2 - k x - B v - F_f - F_L - F_stop,
+        # F_f = (F_c + F_st exp(-(v/v_st)^2)) tanh(v/v_c): Coulomb with a Stribeck excess
         F = A1 * p1 - A2 * p2 - k * x - B * v - F_ext
-        if F_c > 0.0:
+        if F_st > 0.0:
+            z = v * vst_inv
+            F -= (F_c + F_st * exp(-(z * z))) * tanh(v * vc_inv)
+        elif F_c > 0.0:
             F -= F_c * tanh(v * vc_inv)
         fs = 0.0
         if t_on <= t < t_off:

@@ -47,6 +47,7 @@ CASES = {
     "spool": PlantParameters(omega_v=2 * math.pi * 80.0, zeta_v=0.6, xv_max=8e-4),
     "friction_damping_leakage": PlantParameters(F_c=25.0, v_c=2e-3, B=150.0, k=800.0,
                                                 Ce=2e-13),
+    "stribeck": PlantParameters(F_c=25.0, F_st=15.0, v_st=5e-3, v_c=1e-3, B=300.0),
     "spring": PlantParameters(k_spring=3000.0, x_spring0=0.02, F_spring0=15.0,
                               t_spring_on=0.4, t_spring_off=1.1),
     "sqrt_law": PlantParameters(dp_lam=0.0),

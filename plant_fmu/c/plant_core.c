@@ -65,7 +65,12 @@ static inline double rhs(const PlantConstants *c, double t, double x, double v, 
     if (p2 <= P(p0) && dp2 < 0.0) dp2 = 0.0;
     /* Eq. (1) with friction, tension spring and end stops */
     double F = P(A1) * p1 - P(A2) * p2 - P(k) * x - P(B) * v - F_ext;
-    if (P(F_c) > 0.0) F -= P(F_c) * tanh(v * c->vc_inv);
+    if (P(F_st) > 0.0) {
+        double z = v * c->vst_inv;
+        F -= (P(F_c) + P(F_st) * exp(-(z * z))) * tanh(v * c->vc_inv);
+    } else if (P(F_c) > 0.0) {
+        F -= P(F_c) * tanh(v * c->vc_inv);
+    }
     double fs = 0.0;
     if (P(t_spring_on) <= t && t < P(t_spring_off)) {
         fs = P(k_spring) * (x - P(x_spring0)) + P(F_spring0);
@@ -297,6 +302,7 @@ static void setup(PlantConstants *c, const double *r) {
     memcpy(c->p, r, sizeof c->p);
     c->m_inv = 1.0 / P(m);
     c->vc_inv = 1.0 / P(v_c);
+    c->vst_inv = 1.0 / P(v_st);
     c->sq_lam = sqrt(P(dp_lam));
     c->lam_inv = P(dp_lam) > 0.0 ? 1.0 / P(dp_lam) : 0.0;
     c->kq = P(Cd) * P(w) * sqrt(2.0 / P(rho));

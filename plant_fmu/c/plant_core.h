@@ -27,7 +27,7 @@
  * P(name)) and the derived constants of physics.make_rhs and HydraulicPlant.__init__, SI. */
 typedef struct {
     double p[PLANT_N_PARAMETERS];
-    double m_inv, vc_inv, sq_lam, lam_inv, kq, xv_lim, w2, two_zw, kq_g, leak_sum, eps;
+    double m_inv, vc_inv, vst_inv, sq_lam, lam_inv, kq, xv_lim, w2, two_zw, kq_g, leak_sum, eps;
     int spool_dynamic;
 } PlantConstants;
 

@@ -49,12 +49,14 @@ enum {
     PLANT_P_p1_0, /* Pa: initial chamber 1 pressure (default: null_pressures of the defaults) */
     PLANT_P_p2_0, /* Pa: initial chamber 2 pressure (default: null_pressures of the defaults) */
     PLANT_P_h_max, /* s: largest internal RK4 substep */
+    PLANT_P_F_st, /* N: Stribeck friction: excess of the breakaway force over F_c at rest (0: off) */
+    PLANT_P_v_st, /* m/s: Stribeck velocity: F_st decays as exp(-(v/v_st)^2) */
     PLANT_N_PARAMETERS
 };
 
-#define PLANT_PARAMETER_NAMES {"m", "A1", "A2", "B", "k", "F_c", "v_c", "ps", "p0", "beta_e", "rho", "Ci", "Ce", "V10", "V20", "dp_lam", "Cd", "w", "Kv", "u_max", "xv_max", "omega_v", "zeta_v", "x_min", "x_max", "k_stop", "c_stop", "k_spring", "x_spring0", "F_spring0", "t_spring_on", "t_spring_off", "x_res", "x_noise", "p_res", "p_noise", "seed", "x0", "v0", "p1_0", "p2_0", "h_max"}
-#define PLANT_PARAMETER_STARTS {4.0, 0.00049, 0.00029, 0.0, 0.0, 0.0, 0.001, 4000000.0, 0.0, 800000000.0, 850.0, 5e-13, 0.0, 4.5e-05, 4.5e-05, 10000.0, 0.8, 0.012, 0.001, 10.0, 0.0, 0.0, 0.7, 0.0, 0.1, 10000000.0, 10000.0, 0.0, 0.0, 0.0, 0.0, 1000000000.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.035, 0.0, 686830.2848533491, 1160506.3433729003, 0.0005}
-#define PLANT_PARAMETER_TYPES {PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_INTEGER, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL}
+#define PLANT_PARAMETER_NAMES {"m", "A1", "A2", "B", "k", "F_c", "v_c", "ps", "p0", "beta_e", "rho", "Ci", "Ce", "V10", "V20", "dp_lam", "Cd", "w", "Kv", "u_max", "xv_max", "omega_v", "zeta_v", "x_min", "x_max", "k_stop", "c_stop", "k_spring", "x_spring0", "F_spring0", "t_spring_on", "t_spring_off", "x_res", "x_noise", "p_res", "p_noise", "seed", "x0", "v0", "p1_0", "p2_0", "h_max", "F_st", "v_st"}
+#define PLANT_PARAMETER_STARTS {4.0, 0.00049, 0.00029, 0.0, 0.0, 0.0, 0.001, 4000000.0, 0.0, 800000000.0, 850.0, 5e-13, 0.0, 4.5e-05, 4.5e-05, 10000.0, 0.8, 0.012, 0.001, 10.0, 0.0, 0.0, 0.7, 0.0, 0.1, 10000000.0, 10000.0, 0.0, 0.0, 0.0, 0.0, 1000000000.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.035, 0.0, 686830.2848533491, 1160506.3433729003, 0.0005, 0.0, 0.005}
+#define PLANT_PARAMETER_TYPES {PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_INTEGER, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL}
 
 /* The values an Integer parameter may take: X(parameter, value). */
 #define PLANT_ALLOWED(X) \
@@ -100,6 +102,8 @@ enum {
     X(PLANT_P_p1_0, PARAM_GE, 0.0, 1.0, PLANT_P_p0, -1, -1, PARAM_GT, 0.0, "p0", "") \
     X(PLANT_P_p2_0, PARAM_GE, 0.0, 1.0, PLANT_P_p0, -1, -1, PARAM_GT, 0.0, "p0", "") \
     X(PLANT_P_h_max, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
+    X(PLANT_P_F_st, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
+    X(PLANT_P_v_st, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "") \
 
 /* The inputs in row order: their index in the input vector. */
 enum {
@@ -201,7 +205,9 @@ enum {
     X(54, FMU_REAL, FMU_PARAMETER, PLANT_P_p2_0) \
     X(55, FMU_REAL, FMU_PARAMETER, PLANT_P_h_max) \
     X(56, FMU_INTEGER, FMU_PARAMETER, PLANT_P_seed) \
+    X(57, FMU_REAL, FMU_PARAMETER, PLANT_P_F_st) \
+    X(58, FMU_REAL, FMU_PARAMETER, PLANT_P_v_st) \
 
-#define PLANT_N_NATIVE_VARIABLES 57
+#define PLANT_N_NATIVE_VARIABLES 59
 
 #endif

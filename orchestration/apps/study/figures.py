@@ -38,7 +38,8 @@ DPI = 90
 
 
 def _save(fig: plt.Figure, path: Path) -> str:
-    fig.tight_layout()
+    if not fig.get_layout_engine():
+        fig.tight_layout()
     fig.savefig(path, dpi=DPI, metadata={"Software": None})
     plt.close(fig)
     return path.name
@@ -74,14 +75,16 @@ def fig4_estimates(s: Series, bounds: Mapping[str, Sequence[float]],
     """Fig. 4: the four ASMC estimates (their SI units) with their projection bounds and
     nominal initial values; each panel's title gives the share of time on a bound."""
     names = [n for n in ESTIMATE_UNITS if n in s]
-    fig, axes = plt.subplots(len(names), 1, figsize=(7, 1.9 * len(names) + 0.8), sharex=True)
+    fig, axes = plt.subplots(len(names), 1, figsize=(7, 1.9 * len(names) + 1.2), sharex=True)
     axes = np.atleast_1d(axes)
     for ax, name in zip(axes, names, strict=True):
         ax.plot(s["t"], s[name], color=COLOURS["asmc"], lw=1, label="estimate")
         if name in bounds:
-            for i, y in enumerate(bounds[name]):
-                ax.axhline(y, color="black", lw=0.8, ls="--",
-                           label="projection bounds (Eq. 27)" if i == 0 else None)
+            lo, hi = bounds[name]
+            ax.axhline(lo, color="black", lw=0.8, ls="--", label="projection bounds (Eq. 27)")
+            ax.axhline(hi, color="black", lw=0.8, ls="--")
+            pad = 0.08 * (hi - lo)
+            ax.set_ylim(lo - pad, hi + pad)
         if name in initial:
             ax.axhline(initial[name], color="grey", lw=0.8, ls=":",
                        label="nominal initial value (Eq. 12)")
@@ -89,9 +92,11 @@ def fig4_estimates(s: Series, bounds: Mapping[str, Sequence[float]],
         extra = "" if share is None else f": {100 * share:.0f} % of the time on a bound"
         ax.set_title(f"{ESTIMATE_TITLES[name]}{extra}", fontsize=9)
         ax.set_ylabel(ESTIMATE_UNITS[name])
-        ax.legend(loc="upper right", fontsize=7)
-    axes[0].set_title(f"{title}\n{axes[0].get_title()}", fontsize=9)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=8, frameon=False)
+    fig.suptitle(title, fontsize=10)
     axes[-1].set_xlabel("t (s)")
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
     return _save(fig, path)
 
 
@@ -108,7 +113,7 @@ def fig_compare(runs: Mapping[str, Series], experiment: str, path_a: Path, path_
                     label=f"x ({c.upper()})")
     ax.set_ylabel("position (mm)")
     ax.set_xlabel("t (s)")
-    ax.set_title(f"{title}: tracking {EXPERIMENT_TITLES[experiment]}")
+    ax.set_title(f"{title}\ntracking {EXPERIMENT_TITLES[experiment]}", fontsize=9)
     ax.legend(loc="upper right", fontsize=8)
     a = _save(fig, path_a)
     laws = [c for c in CONTROLLERS if c in runs]
@@ -120,7 +125,8 @@ def fig_compare(runs: Mapping[str, Series], experiment: str, path_a: Path, path_
         ax.axhline(0.0, color="grey", lw=0.5)
         ax.set_ylabel("e (mm)")
         ax.legend(loc="upper right", fontsize=8)
-    axes[0].set_title(f"{title}: tracking error e = x - x_d {EXPERIMENT_TITLES[experiment]}")
+    axes[0].set_title(f"{title}\ntracking error e = x - x_d {EXPERIMENT_TITLES[experiment]}",
+                      fontsize=9)
     axes[-1].set_xlabel("t (s)")
     return a, _save(fig, path_b)
 
@@ -168,15 +174,25 @@ def fig_margins(margins: Sequence[Mapping[str, Any]], path: Path, k_max: float) 
              if m["kind"] == "gains"}
     y = np.arange(len(loop))
     fig, ax = plt.subplots(figsize=(7, 0.32 * len(loop) + 1.4))
-    lv = [m["margin"] or 0.0 for m in loop]
+    lv = [m["margin"] or 0.0 for m in loop]  # 0: unstable at k = 1 (no bar)
     gv = [(gains.get((m["plant_set"], m["controller"], m["tuning"])) or {}).get("margin") or 0.0
           for m in loop]
-    ax.barh(y - 0.2, lv, height=0.4, color="tab:blue", label="loop gain (Kv x k)")
-    ax.barh(y + 0.2, gv, height=0.4, color="tab:orange", label="law's gains x k")
-    ax.axvline(1.3, color="black", ls="--", lw=0.8, label="required: 1.3")
+    ax.barh(y - 0.2, [max(v, 1.0) - 1.0 for v in lv], left=1.0, height=0.4,
+            color="tab:blue", label="loop gain (Kv x k)")
+    ax.barh(y + 0.2, [max(v, 1.0) - 1.0 for v in gv], left=1.0, height=0.4,
+            color="tab:orange", label="law's gains x k")
+    ax.axvline(1.3, color="black", ls="--", lw=0.8, label="gain check: 1.3")
     ax.axvline(k_max, color="grey", ls=":", lw=0.8, label=f"search cap {k_max:g}")
+    for i, (a, b) in enumerate(zip(lv, gv, strict=True)):
+        for off, v in ((-0.2, a), (0.2, b)):
+            if v == 0.0:
+                ax.text(1.02, i + off, "unstable at k = 1", va="center", fontsize=6)
     ax.set_yticks(y, names, fontsize=7)
     ax.set_xscale("log")
+    ax.set_xlim(1.0, 1.15 * k_max)
+    ticks = [1, 1.3, 2, 3, 4, 6, 8]
+    ax.set_xticks([t for t in ticks if t <= k_max], [f"{t:g}" for t in ticks if t <= k_max])
+    ax.minorticks_off()
     ax.set_xlabel("largest stable factor k (-)")
     ax.legend(loc="lower right", fontsize=7)
     ax.set_title("Stability margins of the tuned presets (no load)", fontsize=9)

@@ -236,6 +236,10 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession, executo
     results = {"manifest": manifest, "runs": rows, "margins": margins,
                "integration": integration, "pairs": pairs}
     results["figures"] = figures.draw_all(root, results, series, presets)
+    for key, s in series.items():
+        if key[0] == "main":
+            _save_series(root, dict(zip(("group", "plant_set", "experiment", "controller",
+                                         "tuning", "variant"), key, strict=True)), s)
     manifest["wall_time_s"] = round(time.perf_counter() - t_start, 1)
     write_json(results_path(root), results)
     report = write_report(root)
@@ -277,7 +281,8 @@ DIAGNOSES: tuple[tuple[str, str, dict, dict, str, tuple[str, ...]], ...] = (
      ("realistic",)),
     ("ideal_state", "ideal state (estimator 0, exact sensor)", {}, {}, "ideal_state", ()),
     ("ideal_dac", "ideal D/A", {"dac_bits": 0}, {}, "default", ()),
-    ("no_friction", "no friction", {}, {"F_c": 0.0, "B": 0.0}, "default", ("realistic",)),
+    ("no_friction", "no friction", {}, {"F_c": 0.0, "F_st": 0.0, "B": 0.0}, "default",
+     ("realistic",)),
 )
 
 

@@ -75,7 +75,7 @@ ABLATIONS: tuple[Ablation, ...] = (
     Ablation("asmc_sign", "ASMC without the boundary layer (sigma = 0)", "asmc",
              {"sigma": 0.0}),
     *(Ablation(f"{c}_no_friction", f"{c.upper()} on the plant without friction", c, {},
-               plant={"F_c": 0.0, "B": 0.0}, plant_sets=("realistic",))
+               plant={"F_c": 0.0, "F_st": 0.0, "B": 0.0}, plant_sets=("realistic",))
       for c in CONTROLLERS),
 )
 

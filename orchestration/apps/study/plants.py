@@ -37,7 +37,7 @@ class PlantSet:
 #: F_c + F_st = 40 N, Stribeck velocity 5 mm/s, viscous 300 N s/m (12 N at the
 #: trajectory's 39 mm/s peak speed). Assumed values of the usual size for such seals; the
 #: paper gives none. v_c (tanh smoothing) stays at the plant's 1 mm/s.
-REALISTIC_FRICTION: dict[str, float] = {"F_c": 25.0, "B": 300.0}  # STRIBECK-PENDING
+REALISTIC_FRICTION: dict[str, float] = {"F_c": 25.0, "F_st": 15.0, "v_st": 5e-3, "B": 300.0}
 
 PLANT_SETS: dict[str, PlantSet] = {
     "paper": PlantSet(

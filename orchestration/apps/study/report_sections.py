@@ -264,24 +264,34 @@ def _kp_text(ix: Index, ps: str, f: float) -> str:
 def _conditions_conclusion(ix: Index, ps: str, rows: list[dict[str, Any]]) -> list[str]:
     rep = cond.reproducing(rows)
     out = []
+    together = {}
     for chain in CONDITION_CHAINS:
         r = rep[chain]
         title = ix.manifest["chains"][chain]["title"]
-        full = bool(r["pid"] and r["smc"] and r["asmc"])
+        together[chain] = bool(r["pid"] and r["smc"] and r["asmc"])
         pid = (", ".join(f"x{f:g} ({_kp_text(ix, ps, f)})" for f in r["pid"])
                or "no factor of the grid")
         smc = ", ".join(f"x{f:g}" for f in r["smc"]) or "no factor of the grid"
         out.append(f"- `{ps}` with {title}: PID meets T1 and T2 at {pid}; SMC meets T1 at "
                    f"lambda {smc}; ASMC {'meets' if r['asmc'] else 'does not meet'} T3. "
                    + ("All three magnitudes of the paper appear together."
-                      if full else "The paper's three magnitudes do not appear together."))
+                      if together[chain] else
+                      "The paper's three magnitudes do not appear together."))
     res = ix.manifest["chains"]["default"]["plant"]["x_res"]
-    out.append(f"- Plausibility: a PID and an SMC slowed down by the factors above are what "
-               "a hand tuning without a robustness requirement can end at on this plant "
-               "(the paper reports none of their gains); the sensor the paper's rig has "
-               f"resolves {1e6 * res:.0f} um through its 12-bit A/D, so the 1 mm resolution "
-               "the paper states is not the resolution of its hardware, and the magnitudes "
-               "it needs are not a physically plausible account of that rig.")
+    slow = ("a PID and an SMC slowed down by these factors are what a hand tuning without "
+            "a robustness requirement can end at (the paper reports neither law's gains)")
+    if together.get("default"):
+        verdict = (f"Plausible: with the rig's own sensor ({1e6 * res:.0f} um per A/D code) "
+                   f"only the gains differ from the robustly tuned ones, and {slow}.")
+    elif together.get("1mm_sensor"):
+        verdict = (f"Only with the 1 mm resolution: {slow}, but the sensor the paper's rig "
+                   f"has resolves {1e6 * res:.0f} um through its 12-bit A/D, so that "
+                   "condition is not a physically plausible account of the rig.")
+    else:
+        verdict = ("No condition of the grid gives all three magnitudes together on this "
+                   "plant set: the paper's numbers are not explained by a slower PID or SMC "
+                   "or by the stated 1 mm resolution alone.")
+    out.append(f"- Plausibility (`{ps}`): {verdict}")
     return out + [""]
 
 
