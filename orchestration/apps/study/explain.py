@@ -201,6 +201,30 @@ def measurement_chain(ix: Index, ps: str) -> list[Explanation]:
                         ("main", "ideal_state"), ())]
 
 
+def dac(ix: Index, ps: str) -> list[Explanation]:
+    """What the 12-bit D/A costs (ideal D/A against the default chain, representative
+    presets), beside how many D/A codes the trajectory's peak speed needs."""
+    info = ix.manifest["plant_sets"][ps]
+    p = info["parameters"]
+    bits = int(p.get("dac_bits", 12)) or 12
+    codes = (0.025 * math.pi / 2 / info["speed_per_volt"]["extend"]) / (2 * p["u_max"] / 2 ** bits)
+    parts = []
+    for c in CONTROLLERS:
+        t = ix.representative(ps, c)
+        a = ix.metric("main", ps, "no_load", c, t, "max_abs_e_after")
+        b = ix.metric("chain", ps, "no_load", c, t, "max_abs_e_after", "ideal_dac")
+        if a is not None and b is not None:
+            parts.append(f"{c.upper()} {1e3 * a:.3f} -> {1e3 * b:.3f} mm")
+    if not parts:
+        return []
+    size = ("a coarse staircase: every law dithers between neighbouring codes"
+            if codes < 50 else "fine compared with the command the trajectory needs")
+    text = (f"The trajectory's peak speed needs {codes:.3g} codes of the {bits}-bit D/A "
+            f"when extending ({size}). With an ideal D/A instead, max |e| without load "
+            "(representative presets): " + "; ".join(parts) + ".")
+    return [Explanation("The D/A", ("C1", "C4"), text, ("main", "chain ideal_dac"), ())]
+
+
 def friction(ix: Index, ps: str) -> list[Explanation]:
     """What the friction of a plant set adds (its no-friction ablation)."""
     parts = []
@@ -302,7 +326,7 @@ def tuned_against_default(ix: Index, ps: str) -> list[Explanation]:
     return out
 
 
-EXPLAINERS = (spring_and_pid, adaptation, boundary_layer, measurement_chain, friction,
+EXPLAINERS = (spring_and_pid, adaptation, boundary_layer, measurement_chain, dac, friction,
               limit_cycles, tuned_against_default)
 
 

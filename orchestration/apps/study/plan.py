@@ -21,13 +21,12 @@ groups:
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 from orchestration.apps.study.layout import CONTROLLERS, EXPERIMENTS
-from orchestration.apps.study.plants import PLANT_SETS, ROBUST_CASES
+from orchestration.apps.study.plants import ROBUST_CASES
 from orchestration.apps.study.runs import RunSpec
 from orchestration.apps.study.tuning import (
     GAIN_CHECK,
@@ -260,14 +259,3 @@ def gains_spec(spec: RunSpec, controller: str, factor: float) -> RunSpec:
     """``spec`` with every gain of the law x ``factor`` (:data:`~.tuning.GAIN_NAMES`)."""
     return spec.with_(parameters=scale_gains(controller, dict(spec.parameters), factor))
 
-
-def log_mid(a: float, b: float) -> float:
-    """The geometric mean of a and b."""
-    return math.sqrt(a * b)
-
-
-def plant_sets_known(sets: tuple[str, ...]) -> None:
-    """Raise KeyError for a plant set the study does not know."""
-    for ps in sets:
-        if ps not in PLANT_SETS:
-            raise KeyError(ps)

@@ -346,4 +346,18 @@ def reproduce_section(ix: Index) -> list[str]:
             "(plus the integration and FMU-pair checks). The presets were made by these "
             f"commands (recorded in each `.tuning.json`), {runs} closed-loop runs of at most "
             f"{horizon:g} s in all (`--workers N` runs each generation on the sweep engine's "
-            "cluster):", "", "```sh", *cmds, "```", ""]
+            "cluster):", "", "```sh", *cmds, "```", "",
+            "From Python (`orchestration.apps.study`):", "",
+            "```python",
+            "from orchestration.apps.study.simulate import StudySession",
+            "from orchestration.apps.study.runs import RunSpec, run_spec",
+            "from orchestration.apps.study.presets import TuningOptions, tune_to_preset",
+            "from orchestration.apps.study.pipeline import StudyOptions, run_study",
+            "",
+            "with StudySession(pair=\"python\") as s:           # or \"native-plant\", \"native\"",
+            "    r = run_spec(s, RunSpec(\"no_load\", \"paper\", \"pid\", ((\"Kp\", 5.0),)))",
+            "    r.status, r.metrics[\"max_abs_e_after\"], r.metrics[\"lc_freq\"]",
+            "    tune_to_preset(s, \"scenarios/paper_no_load.toml\", \"smc\", name=\"my_smc\",",
+            "                   param_set=\"realistic\", options=TuningOptions(seed=1))",
+            "    run_study(Path(\"out/study\"), StudyOptions(horizon=4.0), session=s)",
+            "```", ""]

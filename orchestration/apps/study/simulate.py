@@ -23,7 +23,6 @@ process its own cached session. Each run resets the FMUs, so both give the same 
 from __future__ import annotations
 
 import json
-import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -272,9 +271,3 @@ def call_with_worker_session(fn: Callable[[StudySession, T], R], fmu_dir: str | 
     """``fn(session, item)`` on this process's cached session (the function a Dask
     worker runs for each item of an executor's map)."""
     return fn(worker_session(fmu_dir, pair), item)
-
-
-def timed(fn: Callable[[], R]) -> tuple[R, float]:
-    """``fn()`` and its wall time in s."""
-    t0 = time.perf_counter()
-    return fn(), time.perf_counter() - t0
