@@ -15,6 +15,7 @@ the project ``plant_fmu.ehss_math`` re-exports it. Accuracy: at most 2 ulp on th
 below (1 ulp or less for most arguments).
 
 * :func:`expm1`: exp(x) - 1 for |x| <= 700;
+* :func:`exp`: exp(x) for |x| <= 700, 0 below, inf above (Stribeck friction);
 * :func:`tanh`: every float (friction, plant_fmu/physics.py);
 * :func:`log`: every float (Box-Muller, plant_fmu/sensors.py);
 * :func:`sin`, :func:`cos`: |x| < 2^28, NaN outside (Box-Muller uses [0, 2 pi)).
@@ -24,7 +25,7 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["cos", "expm1", "log", "sin", "tanh"]
+__all__ = ["cos", "exp", "expm1", "log", "sin", "tanh"]
 
 _floor = math.floor
 _ldexp = math.ldexp
@@ -70,6 +71,21 @@ def expm1(x: float) -> float:
         return p
     two_k = _ldexp(1.0, k)
     return (two_k - 1.0) + two_k * p
+
+
+def exp(x: float) -> float:
+    """exp(x) for |x| <= 700: x = k ln2 + r, exp(x) = 2^k + 2^k expm1(r); 0 below -700,
+    inf above 700, NaN gives NaN."""
+    if x != x:
+        return x
+    if x < -700.0:
+        return 0.0
+    if x > 700.0:
+        return _INF
+    k = _floor(x * INV_LN2 + 0.5)
+    r = (x - k * LN2_HI) - k * LN2_LO
+    two_k = _ldexp(1.0, k)
+    return two_k + two_k * _expm1_kernel(r)
 
 
 def _tanh_kernel(a: float) -> float:

@@ -18,7 +18,7 @@ from fmu_common import ehss_math
 from fmu_common.build import C_DIR, compile_library
 
 PROBE = Path(__file__).resolve().parent / "support" / "ehss_math_probe.c"
-NAMES = ("tanh", "log", "sin", "cos", "expm1", "floor", "ceil", "round_half_even")
+NAMES = ("tanh", "log", "sin", "cos", "expm1", "exp", "floor", "ceil", "round_half_even")
 
 
 @pytest.fixture(scope="module")
@@ -93,6 +93,8 @@ def reference(name: str, x: float) -> float:
             return float(d.ln())
         if name == "expm1":
             return float(d.exp() - 1)
+        if name == "exp":
+            return float(d.exp())
     return ref_sin_cos(x)[0 if name == "sin" else 1]
 
 
@@ -109,6 +111,8 @@ CASES = {
     "sin wide": ("sin", lambda r: r.uniform(-1e4, 1e4)),
     "cos wide": ("cos", lambda r: r.uniform(-1e4, 1e4)),
     "expm1": ("expm1", lambda r: r.uniform(-40.0, 40.0)),
+    "exp Stribeck range": ("exp", lambda r: -r.uniform(0.0, 50.0)),
+    "exp wide": ("exp", lambda r: r.uniform(-700.0, 700.0)),
 }
 
 
@@ -132,7 +136,8 @@ def test_many_more_arguments_agree_bit_for_bit(native) -> None:
     for name, draw in (("tanh", lambda: rng.uniform(-25.0, 25.0)),
                        ("log", lambda: 1.0 - rng.random()),
                        ("sin", lambda: rng.random() * 2.0 * math.pi),
-                       ("cos", lambda: rng.random() * 2.0 * math.pi)):
+                       ("cos", lambda: rng.random() * 2.0 * math.pi),
+                       ("exp", lambda: -rng.uniform(0.0, 50.0))):
         py, c = getattr(ehss_math, name), native[name]
         for _ in range(100_000):
             x = draw()
@@ -145,7 +150,7 @@ SPECIAL = [0.0, -0.0, 5e-324, -5e-324, 2.2250738585072014e-308, 1e-300, 3.725290
            268435455.0, 268435456.0, -268435456.0]
 
 
-@pytest.mark.parametrize("name", ["tanh", "log", "sin", "cos"])
+@pytest.mark.parametrize("name", ["tanh", "log", "sin", "cos", "exp"])
 def test_special_arguments_agree(native, name: str) -> None:
     py, c = getattr(ehss_math, name), native[name]
     for x in SPECIAL:
@@ -162,6 +167,8 @@ def test_special_values() -> None:
     assert math.isnan(m.log(-1.0)) and math.isnan(m.log(math.nan))
     assert ulps(m.log(5e-324), reference("log", 5e-324)) <= 1  # subnormal
     assert m.sin(0.0) == 0.0 and m.cos(0.0) == 1.0
+    assert m.exp(0.0) == 1.0 and m.exp(-0.0) == 1.0 and m.exp(-701.0) == 0.0
+    assert m.exp(701.0) == math.inf and m.exp(-math.inf) == 0.0 and math.isnan(m.exp(math.nan))
     assert math.isnan(m.sin(1e9)) and math.isnan(m.cos(math.inf))
 
 

@@ -11,6 +11,8 @@
  *   ehss_round_half_even   exact (as Python's round(x) of a float)
  *   ehss_expm1             exp(x) - 1 for |x| <= 700 (argument reduction by ln 2, Taylor
  *                          polynomial of degree 14 on |r| <= ln2/2)
+ *   ehss_exp               exp(x) = 2^k (1 + expm1(r)) for |x| <= 700 (the same
+ *                          reduction); 0 below -700, +inf above 700
  *   ehss_tanh              Taylor series to x^27 below |x| = 0.3, else from
  *                          ehss_expm1(2|x|); +-1 beyond |x| = 22
  *   ehss_log               x = m 2^e, m in [sqrt(2)/2, sqrt(2)], log(m) = 2 atanh(s) with
@@ -97,6 +99,19 @@ static inline double ehss_expm1(double x) {
     if (k == 0.0) return p;
     double two_k = ehss_pow2((int)k);
     return (two_k - 1.0) + two_k * p;
+}
+
+/* exp(x) for |x| <= 700: x = k ln2 + r, exp(x) = 2^k + 2^k expm1(r) (the products by 2^k
+ * exact); 0 below -700, +inf above 700 (within a factor of 10^4 of the double range's
+ * ends), NaN gives NaN. */
+static inline double ehss_exp(double x) {
+    if (x != x) return x;
+    if (x < -700.0) return 0.0;
+    if (x > 700.0) return ehss_from_bits(0x7ff0000000000000ULL);
+    double k = ehss_floor(x * EHSS_INV_LN2 + 0.5);
+    double r = (x - k * EHSS_LN2_HI) - k * EHSS_LN2_LO;
+    double two_k = ehss_pow2((int)k);
+    return two_k + two_k * ehss_expm1_kernel(r);
 }
 
 /* tanh(a) for |a| < 0.3: its Taylor series to a^27 (coefficients 2^2n (2^2n - 1) B_2n /

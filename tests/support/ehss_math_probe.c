@@ -15,6 +15,7 @@ PROBE_EXPORT double probe_log(double x) { return ehss_log(x); }
 PROBE_EXPORT double probe_sin(double x) { return ehss_sin(x); }
 PROBE_EXPORT double probe_cos(double x) { return ehss_cos(x); }
 PROBE_EXPORT double probe_expm1(double x) { return ehss_expm1(x); }
+PROBE_EXPORT double probe_exp(double x) { return ehss_exp(x); }
 PROBE_EXPORT double probe_floor(double x) { return ehss_floor(x); }
 PROBE_EXPORT double probe_ceil(double x) { return ehss_ceil(x); }
 PROBE_EXPORT double probe_round_half_even(double x) { return ehss_round_half_even(x); }
