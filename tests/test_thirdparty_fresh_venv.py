@@ -84,7 +84,8 @@ def loop_files(plant_fmu_path, controller_fmu_path, tmp_path_factory) -> dict:
     tmp = tmp_path_factory.mktemp("fresh")
     native, vendor = build_native_fmus(tmp / "native")
     ssp = export_scenario(interop_scenario(plant_fmu_path, controller_fmu_path,
-                                           stop_time=STOP), tmp / "loop.ssp")
+                                           stop_time=STOP), tmp / "loop.ssp",
+                         fmus="scenario")
     with zipfile.ZipFile(ssp) as zf:
         source = Path(zf.extract("resources/EhssSource.fmu", tmp / "x"))
     return {"ssp": ssp, "fmus": [plant_fmu_path, controller_fmu_path, native, vendor, source],
