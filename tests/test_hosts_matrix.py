@@ -143,7 +143,8 @@ def cases(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFacto
                 reference[algorithm] = frame["plant.x"].to_numpy()
                 x_meas_is_x &= bool(np.array_equal(frame["plant.x_meas"], frame["plant.x"]))
             ssp = export_scenario(load_scenario(path, overrides),
-                                  tmp_path_factory.mktemp(pair) / f"paper_no_load_{pair}.ssp")
+                                  tmp_path_factory.mktemp(pair) / f"paper_no_load_{pair}.ssp",
+                                  fmus="scenario")
             made[pair] = Case(plant, controller, ssp, reference, x_meas_is_x)
         return made[pair]
 

@@ -171,12 +171,21 @@ def test_an_oversized_archive_is_refused_before_extraction(tiny, tmp_path, monke
                                                            capsys):
     from orchestration.master import model_description
 
-    monkeypatch.setattr(model_description, "MAX_FMU_UNZIPPED", 10_000)
+    fmu = tiny / "TinyPlantLoad.fmu"
+    monkeypatch.setattr(model_description, "MAX_FMU_UNZIPPED", fmu.stat().st_size - 1)
     model_description._CHECKED.clear()
-    code, err = run_in_process(scenario(tiny, tmp_path, tiny / "TinyPlantLoad.fmu"),
-                               tmp_path / "out", capsys)
+    code, err = run_in_process(scenario(tiny, tmp_path, fmu), tmp_path / "out", capsys)
     model_description._CHECKED.clear()
-    assert code == 2 and "uncompressed, more than the limit" in err
+    assert code == 2 and "larger than the limit of" in err, err
+    # an archive small on disk that unpacks beyond the limit (a zip bomb in miniature)
+    bomb = tmp_path / "bomb.fmu"
+    with zipfile.ZipFile(bomb, "w", zipfile.ZIP_DEFLATED) as archive:
+        archive.writestr("modelDescription.xml", "<fmiModelDescription/>")
+        archive.writestr("resources/zeros.bin", bytes(2_000_000))
+    monkeypatch.setattr(model_description, "MAX_FMU_UNZIPPED", 1 << 20)
+    assert bomb.stat().st_size < 1 << 20
+    assert model_description.archive_problem(bomb) == (
+        "its files are 1.91 MiB uncompressed, more than the limit of 1 MiB")
 
 
 def cli(args: list[str], tmp_path: Path) -> subprocess.CompletedProcess:

@@ -369,16 +369,24 @@ def test_export_below_a_file(tmp_path, capsys):
 
 
 def test_tune_never_overwrites_a_preset_silently(tmp_path, capsys):
-    """The shipped presets stay as they are unless --force is given (checked before any
-    tuning run)."""
+    """A preset stays as it is unless --force is given (checked before any tuning run):
+    the default name of a seed's preset, a --name among the shipped presets, and a name
+    that is no file name."""
+    from orchestration.apps.study.simulate import preset_name
     from orchestration.resources import PRESETS_DIR, SCENARIOS_DIR
 
     scenario = str(SCENARIOS_DIR / "paper_no_load.toml")
-    before = (PRESETS_DIR / "tuned_paper_pid.toml").read_bytes()
-    line = refused(capsys, "tune", scenario, "--controller", "pid")
-    assert "tuned_paper_pid.toml: exists" in line and "--force" in line
+    shipped = {p.name: p.read_bytes() for p in PRESETS_DIR.iterdir()}
+    own = tmp_path / "presets"
+    own.mkdir()
+    existing = own / f"{preset_name('paper', 'pid', 1)}.toml"
+    existing.write_text("# an earlier tuning\n")
+    line = refused(capsys, "tune", scenario, "--controller", "pid", "--seeds", "1",
+                   "--preset-dir", str(own))
+    assert f"{existing.name}: exists" in line and "--force" in line
     assert "exists" in refused(capsys, "tune", scenario, "--controller", "pid", "--name",
                                "paper_pid")
     assert "--name '../escape'" in refused(capsys, "tune", scenario, "--controller", "pid",
                                            "--name", "../escape")
-    assert (PRESETS_DIR / "tuned_paper_pid.toml").read_bytes() == before
+    assert existing.read_text() == "# an earlier tuning\n"
+    assert {p.name: p.read_bytes() for p in PRESETS_DIR.iterdir()} == shipped

@@ -251,18 +251,20 @@ def test_resume_after_a_kill_half_way_runs_each_run_exactly_once(
 def test_cli_records_an_fmu_failure_and_exits_1(tmp_path: Path, sweep_file: Path,
                                                 client2: Client,
                                                 capsys: pytest.CaptureFixture[str]) -> None:
-    """A 1 mg piston makes the real plant FMU fail; the other run is unaffected."""
+    """A 200 kN spring preload makes the real plant FMU fail (state out of range); the
+    other run is unaffected."""
     from orchestration.cli import main
 
     grid = tmp_path / "grid.toml"
     grid.write_text(f'[sweep]\nscenario = "{sweep_file.parent / "base.toml"}"\n'
                     'controllers = ["asmc"]\nset = {stop_time = 0.1}\n'
-                    '[parameters."plant.parameters.m"]\nvalues = [4.0, 1e-6]\n')
+                    '[parameters."plant.parameters.F_spring0"]\nvalues = [0.0, 2.0e5]\n')
     status = main(["sweep", str(grid), "-o", str(tmp_path / "out"), "--quiet",
                    "--scheduler", client2.scheduler.address])
     assert status == 1, capsys.readouterr().err
-    frame = SweepStore(tmp_path / "out").manifest_frame().set_index("param.plant.parameters.m")
-    assert frame.loc[4.0, "status"] == STATUS_OK
-    assert frame.loc[1e-6, "status"] in ("error", "nan")
-    assert "fmi2DoStep returned fmi2" in frame.loc[1e-6, "reason"]
+    frame = SweepStore(tmp_path / "out").manifest_frame().set_index(
+        "param.plant.parameters.F_spring0")
+    assert frame.loc[0.0, "status"] == STATUS_OK
+    assert frame.loc[2.0e5, "status"] == "error"
+    assert "fmi2DoStep returned fmi2" in frame.loc[2.0e5, "reason"]
     assert "2 runs in" in capsys.readouterr().err

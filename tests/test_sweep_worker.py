@@ -96,7 +96,9 @@ def test_series_is_decimated_on_the_worker() -> None:
 
 def test_real_fmu_error_is_recorded_and_the_next_run_gets_fresh_fmus(
         tmp_path, plant_fmu_path, controller_fmu_path) -> None:
-    """Through the real master: a plant with a 1 mg piston fails inside the FMU."""
+    """Through the real master: a spring preload of 200 kN (valid: below the force the end
+    stops hold) pulls the piston through the end stop, and the plant FMU stops with
+    fmi2Error (state out of its physical range)."""
     from orchestration.apps.sweep import generate_runs, load_sweep
     from orchestration.apps.sweep.backend import MasterBackend
 
@@ -107,15 +109,15 @@ def test_real_fmu_error_is_recorded_and_the_next_run_gets_fresh_fmus(
             f'controller = "{controller_fmu_path}"\n')
     (tmp_path / "base.toml").write_text(base)
     (tmp_path / "s.toml").write_text('[sweep]\nscenario = "base.toml"\n'
-                                     '[parameters."plant.parameters.m"]\n'
-                                     'values = [4.0, 1e-6, 3.9]\n')
+                                     '[parameters."plant.parameters.F_spring0"]\n'
+                                     'values = [0.0, 2.0e5, 100.0]\n')
     spec = load_sweep(tmp_path / "s.toml")
     runs = generate_runs(spec)
     backend = MasterBackend.for_sweep(spec, runs)
     good, bad, after = (execute_run(RunJob(run=r, backend=backend)) for r in runs)
     assert good.record.status == STATUS_OK and good.record.runner_use == 1
     assert good.series is not None and len(good.series) == 51
-    # the plant stops with fmi2Error (its message names a NaN state: then status "nan")
+    # the plant stops with fmi2Error (its message names the state out of range)
     assert bad.record.status in (STATUS_ERROR, STATUS_NAN) and bad.record.runner_use == 2
     assert "plant: fmi2DoStep returned fmi2" in bad.record.reason
     assert after.record.status == STATUS_OK and after.record.runner_use == 1

@@ -92,6 +92,14 @@ def model_description(path: Path) -> object:
     return _CACHE[key]
 
 
+def _bytes(n: int) -> str:
+    """``n`` bytes for a message: in GiB, MiB or KiB, three significant digits."""
+    for unit, size in (("GiB", 1 << 30), ("MiB", 1 << 20), ("KiB", 1 << 10)):
+        if n >= size:
+            return f"{n / size:.3g} {unit}"
+    return f"{n} bytes"
+
+
 def archive_problem(path: Path) -> str | None:
     """Why the file ``path`` is not an FMU archive fmpy may open and extract, or None.
 
@@ -100,8 +108,10 @@ def archive_problem(path: Path) -> str | None:
     archive's folder, with a ``modelDescription.xml`` of at most
     :data:`MAX_MODEL_DESCRIPTION` bytes.
     """
-    if Path(path).stat().st_size > MAX_FMU_UNZIPPED:
-        return f"the file is larger than the limit of {MAX_FMU_UNZIPPED >> 30} GiB"
+    size = Path(path).stat().st_size
+    if size > MAX_FMU_UNZIPPED:
+        return (f"the file is {_bytes(size)}, larger than the limit of "
+                f"{_bytes(MAX_FMU_UNZIPPED)}")
     try:
         with zipfile.ZipFile(path) as archive:
             members = archive.infolist()
@@ -109,8 +119,8 @@ def archive_problem(path: Path) -> str | None:
         return f"not a zip archive ({exc})"
     total = sum(m.file_size for m in members)
     if total > MAX_FMU_UNZIPPED:
-        return (f"its files are {total / (1 << 30):.3g} GiB uncompressed, more than the "
-                f"limit of {MAX_FMU_UNZIPPED >> 30} GiB")
+        return (f"its files are {_bytes(total)} uncompressed, more than the limit of "
+                f"{_bytes(MAX_FMU_UNZIPPED)}")
     outside = [m.filename for m in members
                if m.filename.startswith(("/", "\\")) or ".." in Path(m.filename).parts]
     if outside:
