@@ -181,7 +181,8 @@ def main() -> None:
                         help="plant FMU to time (default: EhssPlant built from the sources)")
     parser.add_argument("--steps", type=int, default=5000, help="1 ms steps per measurement")
     parser.add_argument("--h-max", type=float, nargs="+",
-                        default=[PlantParameters().h_max, 1e-3], help="h_max values, s")
+                        default=[PlantParameters().h_max, 2.5e-4],
+                        help="h_max values, s (each at most the paper set's stability limit)")
     parser.add_argument("--no-baseline", action="store_true",
                         help="skip the trivial pythonfmu slave (y = u) baseline")
     args = parser.parse_args()
