@@ -87,7 +87,8 @@ def test_the_paper_set_is_inside_every_derived_bound() -> None:
 @pytest.mark.parametrize("name", ["beta_e", "A1", "Ci", "Ce", "F_c", "k_spring", "F_spring0",
                                   "v0", "p1_0", "p2_0"])
 def test_an_absurd_value_is_refused_at_validation(name: str) -> None:
-    """The values of the issue, which both plant FMUs used to run to x = 2.4e96 m."""
+    """1e30 for any of these parameters cannot be integrated (an unbounded run would reach
+    x = 2.4e96 m within 10 ms): it is refused before the run."""
     with pytest.raises(ParameterError) as err:
         PlantParameters().with_changes(**{name: 1e30})
     assert err.value.name in (name, "h_max")
