@@ -5,14 +5,16 @@
   ``_variables.py`` generated from the table, a compiled CPython extension), let pythonfmu
   write the FMU, drop what its builder imported (``sys.modules``, ``sys.path``), install the
   entry module (``pythonfmu_entry.py``, against pythonfmu's per-instance leak) and the
-  status shim as the linux64 binary, complete the model description from the table
-  (:func:`fmu_common.model_description.annotate`) and write the archive.
+  status shim as the linux64 binary, write the model description from the table
+  (:func:`fmu_common.model_description.pythonfmu_model_description`, after checking
+  pythonfmu's against it), the documentation and the licences (:mod:`fmu_common.fmu_docs`)
+  and write the archive.
 * :func:`build_native` (EhssPlantNative, AcmeServoCylinder, EhssControllerNative,
   EhssSourceNative): generate the header and the model description from the table,
   compile the model with the shared FMI 2.0 API (``fmu_common/c``) once per platform
   (:data:`fmu_common.platforms.NATIVE_PLATFORMS`: linux64 and win64 in one FMU), ship the
   sources and the FMI 2.0 headers in ``sources/`` with ``<SourceFiles>`` listing them, so
-  a host can compile the FMU itself.
+  a host can compile the FMU itself; the documentation and the licence beside them.
 * :func:`compile_library`: the one compiler call, strict and deterministic
   (:data:`CFLAGS`: C99, every warning an error, no FMA contraction, no fast-math, no
   math errno; sources compiled under their bare names so no build path enters a binary;
@@ -31,19 +33,20 @@ import subprocess
 import sys
 import sysconfig
 import tempfile
-import xml.etree.ElementTree as ET
 import zipfile
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from fmu_common.codegen import c_header, python_module, shim_header
-from fmu_common.model_description import annotate, model_guid, native_model_description
+from fmu_common.fmu_docs import PYTHONFMU_LICENSE_MEMBER, documentation_members
+from fmu_common.model_description import model_guid, model_description, pythonfmu_model_description
+from fmu_common.package_info import DEFAULT_EXPERIMENT, Experiment, package_info, pythonfmu_license
 from fmu_common.platforms import NATIVE_PLATFORMS, PLATFORMS, PlatformError, missing_compilers
 from fmu_common.variables import Table
 
 __all__ = ["C_DIR", "CFLAGS", "Extension", "NativeFmu", "PythonFmu", "RUNTIME_MODULES",
-           "add_source_files", "build_native", "build_pythonfmu", "compile_library",
+           "NATIVE_CAPABILITIES", "build_native", "build_pythonfmu", "compile_library",
            "native_binaries", "native_sources", "read_fmu", "write_fmu"]
 
 HERE = Path(__file__).resolve().parent
@@ -206,40 +209,36 @@ def native_binaries(identifier: str, sources: Mapping[str, bytes],
     return members
 
 
+#: The ``<CoSimulation>`` capabilities of every native FMU (fmu_common/c/fmi2_functions.c).
+NATIVE_CAPABILITIES: dict[str, str] = {
+    "needsExecutionTool": "false", "canHandleVariableCommunicationStepSize": "true",
+    "canBeInstantiatedOnlyOncePerProcess": "false", "canGetAndSetFMUstate": "true",
+    "canSerializeFMUstate": "true", "canNotUseMemoryManagementFunctions": "true"}
+
+
 def build_native(spec: NativeFmu, variant: str, dest_dir: Path,
                  platforms: Sequence[str] = NATIVE_PLATFORMS,
                  resources: Mapping[str, bytes] | None = None) -> Path:
     """Compile and package the native ``variant`` of ``spec`` into ``dest_dir``: one binary
     per platform of ``platforms``, the sources they were compiled from in ``sources/``
     (listed in the model description's ``<SourceFiles>``), ``resources`` {name: bytes}
-    in ``resources/``."""
+    in ``resources/``, the documentation and the licence in ``documentation/``."""
     table = spec.table
-    identifier = table.variants[variant].model_identifier
+    info = table.variants[variant]
     guid, sources = native_sources(spec, variant)
     c_files = sorted(n for n in sources if n.endswith(".c"))
-    members = {"modelDescription.xml": add_source_files(
-                   native_model_description(table, variant, guid), c_files),
-               **native_binaries(identifier, sources, platforms),
+    xml = model_description(table, guid, model_identifier=info.model_identifier,
+                            description=info.description, variant=variant,
+                            cosimulation=NATIVE_CAPABILITIES, source_files=c_files,
+                            generation_tool=f"ehss-cosim {package_info().version}")
+    members = {"modelDescription.xml": xml,
+               **native_binaries(info.model_identifier, sources, platforms),
                **{f"sources/{name}": data for name, data in sources.items()},
-               **{f"resources/{name}": data for name, data in (resources or {}).items()}}
-    return write_fmu(Path(dest_dir) / f"{identifier}.fmu", members)
-
-
-def add_source_files(xml: bytes, c_files: Sequence[str]) -> bytes:
-    """``modelDescription.xml`` with ``<SourceFiles>`` listing ``c_files`` (the files a host
-    compiles, all in ``sources/``, headers beside them) in its ``<CoSimulation>``."""
-    root = ET.fromstring(xml)
-    cosim = root.find("CoSimulation")
-    if cosim is None:
-        raise RuntimeError("modelDescription.xml has no <CoSimulation>")
-    old = cosim.find("SourceFiles")
-    if old is not None:
-        cosim.remove(old)
-    files = ET.SubElement(cosim, "SourceFiles")
-    for name in c_files:
-        ET.SubElement(files, "File", {"name": name})
-    ET.indent(root)
-    return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
+               **{f"resources/{name}": data for name, data in (resources or {}).items()},
+               **documentation_members(table, variant, info.model_identifier,
+                                       info.description, package_info(),
+                                       DEFAULT_EXPERIMENT, needs_python=False)}
+    return write_fmu(Path(dest_dir) / f"{info.model_identifier}.fmu", members)
 
 
 # -- pythonfmu FMUs -----------------------------------------------------------------------
@@ -272,6 +271,8 @@ class PythonFmu:
     options: dict[str, str] = field(default_factory=dict)
     #: Extra resources: {file name: bytes} beside the script.
     resources: dict[str, bytes] = field(default_factory=dict)
+    #: The FMU's ``<DefaultExperiment>``.
+    experiment: Experiment = DEFAULT_EXPERIMENT
 
 
 def source_digest(paths: Sequence[Path], extra: Mapping[str, bytes] | None = None) -> str:
@@ -407,6 +408,11 @@ def build_pythonfmu(spec: PythonFmu, dest_dir: Path) -> Path:
     xml = members.pop("modelDescription.xml")
     _install_entry(members, spec, identifier)
     _install_shim(members, identifier, spec.table)
+    members.update(documentation_members(
+        spec.table, None, identifier, spec.table.description, package_info(),
+        spec.experiment, needs_python=True,
+        extra_licenses={PYTHONFMU_LICENSE_MEMBER: pythonfmu_license()}))
     guid = model_guid(identifier.encode(), *_digest_parts(spec.table, members))
-    members["modelDescription.xml"] = annotate(xml, spec.table, guid)
+    members["modelDescription.xml"] = pythonfmu_model_description(xml, spec.table, guid,
+                                                                  spec.experiment)
     return write_fmu(Path(dest_dir) / f"{identifier}.fmu", members)

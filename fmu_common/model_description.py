@@ -1,8 +1,31 @@
-"""modelDescription.xml from the variable table: the one writer (native variants) and the
-post-pass over pythonfmu's (units, descriptions, min/max, exact starts, value references).
+"""modelDescription.xml from the variable table: the one writer of every FMU of the project.
 
-Units: FMI 2.0 ``<UnitDefinitions>`` with SI base-unit exponents from :data:`UNIT_EXPONENTS`
-(pythonfmu 0.7 writes no units). Build time only.
+:func:`model_description` writes the complete XML of an FMU (native variant or pythonfmu)
+from its table, as FMI 2.0 intends:
+
+* ``fmiModelDescription`` with the package's version, author, licence (SPDX id) and
+  copyright (:mod:`fmu_common.package_info`); ``variableNamingConvention="flat"`` (every
+  name is a plain identifier);
+* ``<CoSimulation>`` with the capabilities of the binary, ``needsExecutionTool`` true for a
+  pythonfmu FMU (it runs in a Python interpreter that the host must provide) and false for a
+  native one; the native FMUs list their ``<SourceFiles>``;
+* ``<UnitDefinitions>``: every unit used, with its SI ``<BaseUnit>`` exponents
+  (:data:`UNIT_EXPONENTS`) and its ``<DisplayUnit>`` where one fits (:data:`DISPLAY_UNITS`:
+  mm, mm/s, bar, L/min), which every variable of that unit names as its ``displayUnit``;
+* ``<DefaultExperiment>`` (the paper's run unless the FMU has its own);
+* ``<ModelVariables>`` in value-reference order: inputs with their start, parameters
+  ``initial="exact"`` with their start and the ``min``/``max`` of the table's constant accept
+  rules (:func:`parameter_bounds`), outputs and locals ``initial="calculated"`` without a
+  start (their values are computed by the FMU at the end of initialisation and of every
+  step); every start written with ``repr`` (round-trip exact);
+* ``<ModelStructure>``: every output in ``<Outputs>`` with ``dependencies=""`` (no output
+  depends directly on an input: outputs change only in a doStep or at the end of
+  initialisation, tested) and in ``<InitialUnknowns>`` without ``dependencies`` (after
+  initialisation an output may depend on every input and parameter).
+
+For a pythonfmu FMU, :func:`pythonfmu_model_description` first checks pythonfmu's own XML
+against the table (value references, names, causalities, types: what its binary serves)
+and keeps its ``<CoSimulation>`` capabilities and ``<LogCategories>``. Build time only.
 """
 
 from __future__ import annotations
@@ -10,13 +33,16 @@ from __future__ import annotations
 import hashlib
 import uuid
 import xml.etree.ElementTree as ET
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
 from xml.etree.ElementTree import Element, SubElement
 
+from fmu_common.package_info import DEFAULT_EXPERIMENT, Experiment, PackageInfo, package_info
 from fmu_common.variables import Table, Variable
 
-__all__ = ["BASE_UNITS", "DIMENSIONLESS", "UNIT_EXPONENTS", "add_units", "annotate",
-           "model_guid", "native_model_description", "unit_definitions_element"]
+__all__ = ["BASE_UNITS", "DIMENSIONLESS", "DISPLAY_UNITS", "UNIT_EXPONENTS", "FmuVariable",
+           "display_unit", "fmu_variables", "initial_of", "model_description", "model_guid",
+           "parameter_bounds", "pythonfmu_model_description", "unit_definitions_element"]
 
 #: FMI 2.0 ``<BaseUnit>`` attributes, in the order they are written.
 BASE_UNITS: tuple[str, ...] = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
@@ -57,43 +83,36 @@ UNIT_EXPONENTS: dict[str, dict[str, int]] = {
     "V.s7/m3": _times((_V, 1), (_S, 7), (_M, -3)),
 }
 
+#: The display unit of a unit: (name, factor), value in the display unit = factor * value
+#: (FMI 2.0 ``<DisplayUnit>``, offset 0). The units a hydraulics engineer reads.
+DISPLAY_UNITS: dict[str, tuple[str, float]] = {
+    "m": ("mm", 1000.0), "m/s": ("mm/s", 1000.0), "Pa": ("bar", 1e-05),
+    "m3/s": ("L/min", 60000.0),
+}
+
 #: Units written without a ``unit`` attribute (dimensionless).
 DIMENSIONLESS = ("", "1")
 
 
+def display_unit(unit: str) -> str | None:
+    """The display unit of ``unit`` (:data:`DISPLAY_UNITS`), or None."""
+    entry = DISPLAY_UNITS.get(unit)
+    return entry[0] if entry else None
+
+
 def unit_definitions_element(used: Iterable[str]) -> Element:
-    """``<UnitDefinitions>`` with one ``<Unit>`` (and its ``<BaseUnit>``) per unit name,
-    sorted by name. Raises KeyError for a name missing from :data:`UNIT_EXPONENTS`."""
+    """``<UnitDefinitions>`` with one ``<Unit>`` (its ``<BaseUnit>`` and, where
+    :data:`DISPLAY_UNITS` has one, its ``<DisplayUnit>``) per unit name, sorted by name.
+    Raises KeyError for a name missing from :data:`UNIT_EXPONENTS`."""
     root = Element("UnitDefinitions")
     for name in sorted(set(used)):
         exponents = UNIT_EXPONENTS[name]
         unit = SubElement(root, "Unit", {"name": name})
         SubElement(unit, "BaseUnit", {base: str(exponents[base]) for base in BASE_UNITS
                                       if exponents.get(base)})
-    return root
-
-
-def add_units(root: Element, units: Mapping[str, str]) -> Element:
-    """Give the Real variables of a model description their units; return ``root``.
-
-    ``units`` maps a variable name to its unit (``""`` or ``"1"``: none written). The
-    ``unit`` attribute goes on the variable's ``<Real>`` element; ``<UnitDefinitions>``
-    with the units used is inserted right after ``<CoSimulation>`` (FMI 2.0 order),
-    replacing one that is there.
-    """
-    used: set[str] = set()
-    for variable in root.iter("ScalarVariable"):
-        unit = units.get(variable.get("name", ""), "")
-        real = variable.find("Real")
-        if real is not None and unit not in DIMENSIONLESS:
-            real.set("unit", unit)
-            used.add(unit)
-    old = root.find("UnitDefinitions")
-    if old is not None:
-        root.remove(old)
-    cosim = root.find("CoSimulation")
-    position = list(root).index(cosim) + 1 if cosim is not None else 0
-    root.insert(position, unit_definitions_element(used))
+        if name in DISPLAY_UNITS:
+            shown, factor = DISPLAY_UNITS[name]
+            SubElement(unit, "DisplayUnit", {"name": shown, "factor": repr(factor)})
     return root
 
 
@@ -105,68 +124,153 @@ def model_guid(*parts: bytes) -> str:
     return "{" + str(uuid.UUID(bytes=digest.digest()[:16])) + "}"
 
 
-def _type_attributes(var: Variable, with_start: bool) -> dict[str, str]:
+@dataclass(frozen=True)
+class FmuVariable:
+    """A table row as one FMU declares it: its name and value reference there."""
+
+    var: Variable
+    name: str
+    vr: int
+
+
+def fmu_variables(table: Table, variant: str | None) -> tuple[FmuVariable, ...]:
+    """The variables of the FMU ``variant`` of ``table`` (None: the table's own pythonfmu
+    FMU), in value-reference order, under that FMU's names."""
+    if variant is None:
+        return tuple(FmuVariable(v, v.name, v.vr) for v in table.variables)
+    return tuple(FmuVariable(v, table.variant_name(v, variant), v.native_vr)
+                 for v in table.native_variables() if v.native_vr is not None)
+
+
+def initial_of(var: Variable) -> str | None:
+    """The ``initial`` attribute of ``var``: exact for parameters, calculated for outputs
+    and locals, none for inputs (FMI 2.0 allows none there)."""
+    if var.causality == "parameter":
+        return "exact"
+    if var.causality in ("output", "local"):
+        return "calculated"
+    return None
+
+
+def _number(value: float, vtype: str) -> str:
+    return repr(float(value)) if vtype == "Real" else str(int(value))
+
+
+def parameter_bounds(table: Table, var: Variable) -> tuple[str | None, str | None]:
+    """(min, max) as written into the XML: the unconditional constant accept rules of the
+    table (the ones the FMU's validation enforces; a rule on another parameter or with a
+    condition gives no bound). A strict rule ``> b`` on a Real is written as its closure
+    ``min = b`` (the FMU still refuses b itself); on an Integer as ``min = b + 1``. An
+    Integer with an enumeration of consecutive values is bounded by its first and last."""
+    if var.causality != "parameter":
+        return None, None
+    lo: list[float] = []
+    hi: list[float] = []
+    integer = var.type == "Integer"
+    for check in var.checks:
+        if not check.is_numeric:
+            continue
+        strict = 1 if integer and check.op in (">", "<") else 0
+        if check.op in (">", ">="):
+            lo.append(check.number + strict)
+        else:
+            hi.append(check.number - strict)
+    if integer and var.enumeration is not None:
+        values = sorted(i.value for i in table.enumerations[var.enumeration])
+        if values == list(range(values[0], values[-1] + 1)):
+            lo.append(values[0])
+            hi.append(values[-1])
+    return (_number(max(lo), var.type) if lo else None,
+            _number(min(hi), var.type) if hi else None)
+
+
+def _typed_attributes(table: Table, var: Variable) -> dict[str, str]:
     """Attributes of the ``<Real>`` / ``<Integer>`` element of ``var``."""
     attrs: dict[str, str] = {}
-    if with_start and var.start is not None:
-        attrs["start"] = repr(var.start)
-    if var.type == "Real":
-        if var.unit not in DIMENSIONLESS:
-            attrs["unit"] = var.unit
-        lo, hi = var.numeric_bounds()
-        if lo is not None:
-            attrs["min"] = repr(lo)
-        if hi is not None:
-            attrs["max"] = repr(hi)
+    if var.causality in ("input", "parameter") and var.start is not None:
+        attrs["start"] = _number(var.start, var.type)
+    if var.type == "Real" and var.unit not in DIMENSIONLESS:
+        attrs["unit"] = var.unit
+        shown = display_unit(var.unit)
+        if shown is not None:
+            attrs["displayUnit"] = shown
+    lo, hi = parameter_bounds(table, var)
+    if lo is not None:
+        attrs["min"] = lo
+    if hi is not None:
+        attrs["max"] = hi
     return attrs
 
 
-def native_model_description(table: Table, variant: str, guid: str) -> bytes:
-    """The complete modelDescription.xml of a native variant of ``table``."""
-    info = table.variants[variant]
-    variables = table.native_variables()
+def model_description(table: Table, guid: str, *, model_identifier: str, description: str,
+                      variant: str | None, cosimulation: Mapping[str, str],
+                      generation_tool: str, experiment: Experiment = DEFAULT_EXPERIMENT,
+                      log_categories: Sequence[tuple[str, str]] = (),
+                      source_files: Sequence[str] = (),
+                      info: PackageInfo | None = None) -> bytes:
+    """The complete modelDescription.xml of the FMU ``variant`` of ``table`` (None: its
+    pythonfmu FMU). ``cosimulation``: the ``<CoSimulation>`` attributes after
+    ``modelIdentifier`` (the binary's capabilities); ``source_files``: the C files in
+    ``sources/``; ``log_categories``: (name, description) pairs."""
+    info = info or package_info()
+    variables = fmu_variables(table, variant)
     root = Element("fmiModelDescription", {
-        "fmiVersion": "2.0", "modelName": info.model_identifier, "guid": guid,
-        "description": info.description, "generationTool": "ehss-cosim fmu_common",
-        "variableNamingConvention": "flat", "numberOfEventIndicators": "0"})
-    SubElement(root, "CoSimulation", {
-        "modelIdentifier": info.model_identifier,
-        "canHandleVariableCommunicationStepSize": "true", "canGetAndSetFMUstate": "true",
-        "canSerializeFMUstate": "true", "canNotUseMemoryManagementFunctions": "true"})
+        "fmiVersion": "2.0", "modelName": model_identifier, "guid": guid,
+        "description": description, "author": info.author, "version": info.version,
+        "copyright": info.copyright, "license": info.license,
+        "generationTool": generation_tool, "variableNamingConvention": "flat",
+        "numberOfEventIndicators": "0"})
+    cosim = SubElement(root, "CoSimulation", {"modelIdentifier": model_identifier,
+                                              **cosimulation})
+    if source_files:
+        files = SubElement(cosim, "SourceFiles")
+        for name in source_files:
+            SubElement(files, "File", {"name": name})
     root.append(unit_definitions_element(
-        {v.unit for v in variables if v.type == "Real" and v.unit not in DIMENSIONLESS}))
-    SubElement(root, "DefaultExperiment", {"startTime": "0.0", "stopTime": "1.0",
-                                           "stepSize": "0.001"})
+        {f.var.unit for f in variables
+         if f.var.type == "Real" and f.var.unit not in DIMENSIONLESS}))
+    if log_categories:
+        categories = SubElement(root, "LogCategories")
+        for name, text in log_categories:
+            SubElement(categories, "Category", {"name": name, "description": text})
+    SubElement(root, "DefaultExperiment", {"startTime": repr(float(experiment.start)),
+                                           "stopTime": repr(float(experiment.stop)),
+                                           "stepSize": repr(float(experiment.step))})
     model_variables = SubElement(root, "ModelVariables")
-    for var in variables:
-        attrs = {"name": table.variant_name(var, variant), "valueReference": str(var.native_vr),
+    for f in variables:
+        var = f.var
+        attrs = {"name": f.name, "valueReference": str(f.vr),
                  "description": table.full_description(var), "causality": var.causality,
                  "variability": var.variability}
-        if var.causality == "parameter":
-            attrs["initial"] = "exact"
-        elif var.causality == "output":
-            attrs["initial"] = "calculated"
+        initial = initial_of(var)
+        if initial is not None:
+            attrs["initial"] = initial
         element = SubElement(model_variables, "ScalarVariable", attrs)
-        SubElement(element, var.type, _type_attributes(var, var.causality != "output"))
+        SubElement(element, var.type, _typed_attributes(table, var))
     structure = SubElement(root, "ModelStructure")
-    outputs = SubElement(structure, "Outputs")
-    initial = SubElement(structure, "InitialUnknowns")
-    for index, var in enumerate(variables, start=1):
-        if var.causality == "output":
-            SubElement(outputs, "Unknown", {"index": str(index), "dependencies": ""})
-            SubElement(initial, "Unknown", {"index": str(index)})
+    outputs = [str(index) for index, f in enumerate(variables, start=1)
+               if f.var.causality == "output"]
+    if outputs:
+        listed = SubElement(structure, "Outputs")
+        for index in outputs:
+            SubElement(listed, "Unknown", {"index": index, "dependencies": ""})
+        initial_unknowns = SubElement(structure, "InitialUnknowns")
+        for index in outputs:
+            SubElement(initial_unknowns, "Unknown", {"index": index})
     ET.indent(root)
     return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
 
 
-def annotate(xml: bytes, table: Table, guid: str) -> bytes:
-    """pythonfmu's modelDescription.xml checked against ``table`` and completed from it.
+def pythonfmu_model_description(xml: bytes, table: Table, guid: str,
+                                experiment: Experiment = DEFAULT_EXPERIMENT) -> bytes:
+    """The modelDescription.xml of a pythonfmu FMU, written from ``table`` by
+    :func:`model_description` after checking pythonfmu's own ``xml`` against it.
 
-    Every ScalarVariable must be the table row of its value reference (same name, causality
-    and type; pythonfmu numbers them in registration order). It gets the table's
-    description, unit, min/max and, for inputs and parameters, the exact start value
-    (pythonfmu writes 16 digits); the model gets ``guid`` and ``<UnitDefinitions>``, and
-    loses the generation time (a rebuild gives the same bytes). RuntimeError on a mismatch.
+    Every ScalarVariable pythonfmu wrote must be the table row of its value reference (same
+    name, causality and type: pythonfmu numbers them in registration order, and its binary
+    serves them so). Kept from pythonfmu's XML: the ``<CoSimulation>`` capabilities (with
+    ``needsExecutionTool="true"``), ``<LogCategories>`` and the generation tool (named
+    after the project's). RuntimeError on a mismatch.
     """
     root = ET.fromstring(xml)
     scalars = list(root.iter("ScalarVariable"))
@@ -180,16 +284,17 @@ def annotate(xml: bytes, table: Table, guid: str) -> bytes:
         if got != want:
             raise RuntimeError(f"{table.model_identifier}: variable {got} of pythonfmu's "
                                f"model description is {want} in {table.path}")
-        element.set("description", table.full_description(var))
-        typed = element[0]
-        keep_start = var.causality == "output"
-        attrs = _type_attributes(var, not keep_start)
-        if keep_start and typed.get("start") is not None:
-            attrs = {"start": typed.get("start"), **attrs}
-        typed.attrib.clear()
-        typed.attrib.update(attrs)
-    root.set("guid", guid)
-    root.attrib.pop("generationDateAndTime", None)
-    add_units(root, {v.name: v.unit for v in table.variables if v.type == "Real"})
-    ET.indent(root)
-    return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
+    cosim = root.find("CoSimulation")
+    if cosim is None:
+        raise RuntimeError(f"{table.model_identifier}: pythonfmu wrote no <CoSimulation>")
+    capabilities = {k: v for k, v in cosim.attrib.items() if k != "modelIdentifier"}
+    capabilities["needsExecutionTool"] = "true"
+    categories = [(c.get("name", ""), c.get("description", ""))
+                  for c in root.iter("Category")]
+    info = package_info()
+    return model_description(
+        table, guid, model_identifier=cosim.get("modelIdentifier", table.model_identifier),
+        description=table.description, variant=None,
+        cosimulation=capabilities, experiment=experiment, log_categories=categories,
+        generation_tool=f"ehss-cosim {info.version} with {root.get('generationTool')}",
+        info=info)

@@ -157,9 +157,7 @@ class SlaveSupport:
                 setattr(self, name, start)
                 access = self.attribute_access(name) if kind == "Real" else {}
             if causality in ("output", "local"):
-                access["initial"] = Fmi2Initial.exact
-            if causality == "local":
-                access["start"] = start
+                access["initial"] = Fmi2Initial.calculated
             self.register_variable((Real if kind == "Real" else Integer)(
                 name, causality=Fmi2Causality[causality],
                 variability=Fmi2Variability[variability], description=text, **access))

@@ -162,6 +162,10 @@ class Table:
     enumerations: dict[str, tuple[Item, ...]]
     variables: tuple[Variable, ...]
     derived: tuple[Derived, ...] = ()
+    #: The model's equations (or laws) as preformatted text, with the paper's equation
+    #: numbers (``[documentation] equations``): the docs page and the FMU's
+    #: documentation/index.html show them.
+    equations: str = ""
 
     def __getitem__(self, name: str) -> Variable:
         for var in self.variables:
@@ -344,11 +348,15 @@ def table_from_data(data: dict[str, Any], path: Path, text: str,
                                                                          "description"}:
             raise _fail(path, f"derived {name!r}", "expected a unit and a description")
         derived.append(Derived(name, row.get("unit", ""), row["description"]))
+    documentation = data.get("documentation", {})
+    if not isinstance(documentation, dict) or set(documentation) - {"equations"} \
+            or not isinstance(documentation.get("equations", ""), str):
+        raise _fail(path, "documentation", "expected only equations, a string")
     table = Table(path=path, text=text, model_identifier=fmu["model_identifier"],
                   description=fmu["description"], error_variable=error_variable,
                   variants=variants, enumerations=enumerations,
                   variables=tuple(_variable(path, vr, row, enumerations)
                                   for vr, row in enumerate(rows)),
-                  derived=tuple(derived))
+                  derived=tuple(derived), equations=documentation.get("equations", ""))
     _check_references(table)
     return table

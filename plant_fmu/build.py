@@ -63,7 +63,7 @@ def python_spec() -> PythonFmu:
                             (C_DIR / "plant_core.h",), "plant_variables.h", PREFIX),
         options={"canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true",
                  "canHandleVariableCommunicationStepSize": "true",
-                 "canBeInstantiatedOnlyOncePerProcess": "false", "needsExecutionTool": "false"})
+                 "canBeInstantiatedOnlyOncePerProcess": "false"})
 
 
 def native_spec() -> NativeFmu:

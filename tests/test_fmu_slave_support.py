@@ -25,10 +25,11 @@ from fmu_common.build import ENTRY_MODULE, RUNTIME_MODULES
 from fmu_common.model_description import (
     BASE_UNITS,
     UNIT_EXPONENTS,
-    add_units,
+    model_description,
     unit_definitions_element,
 )
 from fmu_common.slave_support import SlaveSupport
+from fmu_common.variables import table_from_data
 
 
 class _PlainSlave(Fmi2Slave):
@@ -155,12 +156,26 @@ def test_fail_sets_the_error_variable_and_logs() -> None:
                                                             "something broke")]
 
 
+def _tiny_table():
+    """_PlainSlave's variables as a variable table gives them (units of :data:`UNITS`)."""
+    rows = [{"name": "a", "causality": "input", "unit": UNITS["a"], "start": 1.5},
+            {"name": "err", "causality": "local", "type": "Integer", "start": 0},
+            {"name": "b", "causality": "parameter", "unit": UNITS["b"], "start": 2.5},
+            {"name": "c", "causality": "output", "unit": UNITS["c"]}]
+    data = {"fmu": {"model_identifier": "Tiny", "description": "tiny"},
+            "variable": [{**row, "description": row["name"]} for row in rows]}
+    return table_from_data(data, Path("tiny.toml"), repr(data))
+
+
 def test_model_description_units() -> None:
     """Units on the Reals (none for "1" and for Integers), <UnitDefinitions> right after
     <CoSimulation> with exactly the units used, sorted, base units in FMI order."""
-    root = add_units(_FastSlave(instance_name="f").to_xml(), UNITS)
+    xml = model_description(_tiny_table(), "{0}", model_identifier="Tiny", description="t",
+                            variant=None, cosimulation={}, generation_tool="test")
+    root = ET.fromstring(xml)
     children = [child.tag for child in root]
-    assert children[children.index("CoSimulation") + 1] == "UnitDefinitions"
+    assert children == ["CoSimulation", "UnitDefinitions", "DefaultExperiment",
+                        "ModelVariables", "ModelStructure"]
     reals = {sv.get("name"): sv.find("Real") for sv in root.iter("ScalarVariable")}
     assert reals["a"].get("unit") == "m/s" and reals["c"].get("unit") == "V"
     assert reals["b"].get("unit") is None and reals["err"] is None
@@ -182,10 +197,6 @@ def test_unit_table() -> None:
         assert exponents and set(exponents) <= set(BASE_UNITS) and all(exponents.values()), name
     with pytest.raises(KeyError):
         unit_definitions_element({"furlong"})
-    bare = ET.fromstring("<fmiModelDescription><ModelVariables><ScalarVariable name='q'>"
-                         "<Real/></ScalarVariable></ModelVariables></fmiModelDescription>")
-    assert [c.tag for c in add_units(bare, {"q": "s"})] == ["UnitDefinitions",
-                                                             "ModelVariables"]
 
 
 @pytest.mark.parametrize(("fixture", "core", "slave"), [

@@ -37,7 +37,7 @@ class EhssSource(Fmi2Slave):
         for index, name in enumerate(self._table.names):
             text = self._table.descriptions.get(name, name)
             self.register_variable(Real(
-                name, causality=Fmi2Causality.output, initial=Fmi2Initial.exact,
+                name, causality=Fmi2Causality.output, initial=Fmi2Initial.calculated,
                 description=text,
                 getter=lambda i=index: self._values[i]))
 
