@@ -25,10 +25,12 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/report.py --fmu-dir out/bench-fmus
 
 # The files generated from the variable tables (plant_fmu/variables.toml,
-# controller_fmu/variables.toml): _variables.py, the C headers, the docs tables.
+# controller_fmu/variables.toml): _variables.py, the C headers, the docs tables; and the
+# package's copy of LICENSE that the FMUs carry (fmu_common/LICENSE.txt).
 generate: $(STAMP)
 	$(BIN)/python -m plant_fmu.build --generate
 	$(BIN)/python -m controller_fmu.build --generate
+	$(BIN)/python -m fmu_common.package_info --generate
 
 # The paper's comparison: ASMC, SMC and PID (the committed tuned presets, every seed) on
 # both experiments and both plant sets, with the ablations, margins, robustness and a

@@ -40,8 +40,17 @@ from pathlib import Path
 
 from fmu_common.codegen import c_header, python_module, shim_header
 from fmu_common.fmu_docs import PYTHONFMU_LICENSE_MEMBER, documentation_members
-from fmu_common.model_description import model_guid, model_description, pythonfmu_model_description
-from fmu_common.package_info import DEFAULT_EXPERIMENT, Experiment, package_info, pythonfmu_license
+from fmu_common.model_description import (
+    model_description,
+    model_guid,
+    pythonfmu_model_description,
+)
+from fmu_common.package_info import (
+    DEFAULT_EXPERIMENT,
+    Experiment,
+    package_info,
+    pythonfmu_license,
+)
 from fmu_common.platforms import NATIVE_PLATFORMS, PLATFORMS, PlatformError, missing_compilers
 from fmu_common.variables import Table
 

@@ -28,7 +28,6 @@ import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
-from support.fmi2_rules import problems
 
 from controller_fmu.build import table as controller_table
 from fmu_common.fmu_docs import LICENSE_MEMBER, PYTHONFMU_LICENSE_MEMBER
@@ -38,6 +37,7 @@ from fmu_common.variables import Table
 from orchestration.apps.ssp.source_fmu.native import table as source_table
 from orchestration.master.fmi import logging_callbacks, release
 from plant_fmu.build import table as plant_table
+from support.fmi2_rules import problems
 
 ROOT = Path(__file__).resolve().parents[1]
 FMU_DIR = ROOT / "fmus"
