@@ -21,7 +21,12 @@ from pathlib import Path
 
 from fmu_common.build import Extension, NativeFmu, PythonFmu, build_native, build_pythonfmu
 from fmu_common.codegen import c_header, python_module
-from fmu_common.docs_tables import enumeration_table, parameter_table, variable_table
+from fmu_common.docs_tables import (
+    enumeration_table,
+    equations_block,
+    parameter_table,
+    variable_table,
+)
 from fmu_common.generate import Generated, docs_file, main_generate
 from fmu_common.platforms import NATIVE_PLATFORMS
 from fmu_common.variables import Table, load_table
@@ -89,6 +94,7 @@ def generated_files(root: Path) -> list[Generated]:
         *docs_file(root / "README.md", {"controller-variables": variable_table(
             t, ("input", "output"))}),
         *docs_file(root / "docs" / "controller.md", {
+            "controller-equations": equations_block(t),
             "controller-variables": variable_table(t), "controller-parameters":
             parameter_table(t), "controller-laws": laws,
             "controller-estimators": enumeration_table(t.enumerations["estimator"],

@@ -1,4 +1,5 @@
-"""Markdown tables of a variable table, and their place in README.md and docs/*.md.
+"""Markdown tables (and the equations) of a variable table, and their place in README.md
+and docs/*.md.
 
 A generated table stands between two marker comments, ``<!-- generated:NAME -->`` and
 ``<!-- /generated:NAME -->``; :func:`replace_generated` rewrites what is between them and
@@ -12,8 +13,8 @@ from collections.abc import Iterable
 
 from fmu_common.variables import Item, Table, Variable
 
-__all__ = ["derived_table", "enumeration_table", "parameter_table", "replace_generated",
-           "variable_table"]
+__all__ = ["derived_table", "enumeration_table", "equations_block", "parameter_table",
+           "replace_generated", "variable_table"]
 
 
 def _cell(text: str) -> str:
@@ -76,6 +77,12 @@ def enumeration_table(items: Iterable[Item], columns: Iterable[str] = ()) -> str
                  *(f"`{item.extra.get(c, '')}`" for c in extra), _cell(item.description)]
         rows.append("| " + " | ".join(cells) + " |")
     return "\n".join(rows)
+
+
+def equations_block(table: Table) -> str:
+    """The table's equations (``[documentation] equations``) as a fenced text block: the
+    same text the FMU's documentation/index.html shows."""
+    return f"```text\n{table.equations.strip()}\n```"
 
 
 def replace_generated(text: str, name: str, content: str) -> str:

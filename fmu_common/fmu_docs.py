@@ -71,7 +71,7 @@ def index_html(table: Table, variant: str | None, model_identifier: str, descrip
     unit_rows = [_row([u, _base_units(u), (f"{DISPLAY_UNITS[u][0]} = "
                                            f"{DISPLAY_UNITS[u][1]!r} {u}")
                        if u in DISPLAY_UNITS else ""]) for u in units]
-    runtime = ("It runs in a Python interpreter (CPython 3.10 or later with the pythonfmu "
+    runtime = ("It runs in a Python interpreter (CPython 3.10 to 3.13, with the pythonfmu "
                "runtime bundled in resources/): modelDescription.xml says "
                "needsExecutionTool=\"true\"." if needs_python else
                "It is C throughout (binaries for linux64 and win64, the sources in "

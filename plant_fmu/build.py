@@ -27,7 +27,12 @@ from fmu_common.build import (
     build_pythonfmu,
 )
 from fmu_common.codegen import c_header, python_module
-from fmu_common.docs_tables import derived_table, parameter_table, variable_table
+from fmu_common.docs_tables import (
+    derived_table,
+    equations_block,
+    parameter_table,
+    variable_table,
+)
 from fmu_common.generate import Generated, docs_file, main_generate
 from fmu_common.platforms import NATIVE_PLATFORMS
 from fmu_common.variables import Table, load_table
@@ -99,7 +104,8 @@ def generated_files(root: Path) -> list[Generated]:
         Generated(C_DIR / "plant_variables.h", c_header(t, PREFIX, label)),
         *docs_file(root / "README.md", {"plant-variables": variable_table(t, ("input",
                                                                                 "output"))}),
-        *docs_file(root / "docs" / "plant.md", {"plant-variables": variable_table(t),
+        *docs_file(root / "docs" / "plant.md", {"plant-equations": equations_block(t),
+                                                "plant-variables": variable_table(t),
                                                 "plant-parameters": parameter_table(t),
                                                 "plant-derived": derived_table(t)}),
     ]
