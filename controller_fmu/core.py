@@ -15,11 +15,8 @@ to do (the FMU's ``controller_core`` parameter).
 
 from __future__ import annotations
 
-from pathlib import Path
-from types import ModuleType
-
 from ._variables import ENUMERATIONS
-from .extension import CoreUnavailableError, load_extension
+from .extension import CoreUnavailableError, bundled_core
 
 __all__ = ["CONTROLLER_CORES", "MODULE_FILE", "MODULE_NAME", "CoreUnavailableError",
            "bundled_path", "load"]
@@ -33,17 +30,7 @@ CONTROLLER_CORES: dict[str, int] = {name: value for name, value, _, _
                                     in ENUMERATIONS["controller_core"]}
 
 
-def bundled_path() -> Path:
-    """Where the compiled module sits when bundled: beside this file."""
-    return Path(__file__).resolve().with_name(MODULE_FILE)
-
-
-def load(path: Path | None = None) -> ModuleType:
-    """The compiled module at ``path`` (default :func:`bundled_path`), loaded once per file.
-
-    Raises :class:`CoreUnavailableError` when the file is missing or cannot be loaded by
-    this interpreter.
-    """
-    package = __package__ or ""
-    return load_extension(path if path is not None else bundled_path(),
-                          f"{package}.{MODULE_NAME}" if package else MODULE_NAME)
+#: ``bundled_path()``: the compiled module beside this file; ``load(path=None)``: that
+#: module (or the one at ``path``), loaded once per file (CoreUnavailableError when it is
+#: missing or cannot be loaded here).
+bundled_path, load = bundled_core(__file__, __package__, MODULE_NAME)

@@ -1,4 +1,4 @@
 """fmu_common/extension.py, which the FMU bundles under this name (docs/ARCHITECTURE.md)."""
-from fmu_common.extension import CoreUnavailableError, load_extension
+from fmu_common.extension import CoreUnavailableError, bundled_core, load_extension
 
-__all__ = ["CoreUnavailableError", "load_extension"]
+__all__ = ["CoreUnavailableError", "bundled_core", "load_extension"]

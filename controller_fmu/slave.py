@@ -97,9 +97,6 @@ class ReferenceController:
 class EhssController(SlaveSupport, Fmi2Slave):
     """ASMC / SMC / PID valve controller of Yang et al., sampled at Ts."""
 
-    author = "ehss-cosim"
-    description = ("ASMC / SMC / PID position controller of an electro-hydraulic servo "
-                   "system (Yang et al.), FMI 2.0 co-simulation, SI units")
     error_variable = "controller_error"
 
     def __init__(self, **kwargs: Any) -> None:
@@ -136,29 +133,10 @@ class EhssController(SlaveSupport, Fmi2Slave):
         return ReferenceController(config, self._exchange)
 
     def _choose_core(self) -> int | None:
-        """The core ``controller_core`` asks for (python or native), or None after
-        recording the error (an unknown value, or native where the C core cannot load)."""
-        requested = self.controller_core
-        if requested == CORE["python"]:
-            return requested
-        if requested not in (CORE["auto"], CORE["native"]):
-            self.fail(CONTROLLER_ERROR["parameter"], f"EhssController: parameter "
-                      f"controller_core: expected 0 (auto), 1 (python) or 2 (native), got "
-                      f"{requested!r}", Fmi2Status.error)
-            return None
-        try:
-            core.load()
-        except core.CoreUnavailableError as err:
-            if requested == CORE["native"]:
-                self.fail(CONTROLLER_ERROR["parameter"], f"EhssController: parameter "
-                          f"controller_core = 2 (native), but the C core is unavailable: "
-                          f"{err}", Fmi2Status.error)
-                return None
-            self.log(f"EhssController: the C core is unavailable ({err}); controller_core "
-                     "= 0 runs the Python reference (same results, slower doStep)",
-                     Fmi2Status.warning)
-            return CORE["python"]
-        return CORE["native"]
+        """The core ``controller_core`` asks for (python or native), or None after recording the
+        error (an unknown value, or native where the C core cannot load)."""
+        return self.choose_core("controller_core", CORE, CONTROLLER_ERROR["parameter"], core.load,
+                                core.CoreUnavailableError, "Python reference")
 
     def _core_for(self, config: ControllerConfig, active: int) -> int:
         """``active``, or python when ``controller_core`` = 0 (auto) and the C core lacks

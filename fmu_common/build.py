@@ -71,6 +71,8 @@ ENTRY_MODULE = HERE / "pythonfmu_entry.py"
 #: a libm call); the elementary functions come from ehss_math.h, not from libm.
 CFLAGS: tuple[str, ...] = ("-O2", "-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror",
                            "-ffp-contract=off", "-fno-fast-math", "-fno-math-errno")
+#: The shared C files every CPython extension of a core is compiled with.
+EXTENSION_COMMON = ("param_check.c", "param_check.h", "ehss_math.h", "py_core_common.h")
 #: FMI 2.0 headers shipped in a native FMU's sources/.
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 #: The shared FMI 2.0 API of the native FMUs.
@@ -299,9 +301,7 @@ def source_digest(paths: Sequence[Path], extra: Mapping[str, bytes] | None = Non
 def extension_sources(ext: Extension, table: Table | None) -> dict[str, bytes]:
     """The files an extension is compiled from: {name: bytes} (the generated header too)."""
     files = {p.name: p.read_bytes() for p in (*ext.sources, *ext.headers)}
-    files.update({name: (C_DIR / name).read_bytes() for name in ("param_check.c",
-                                                                 "param_check.h",
-                                                                 "ehss_math.h")})
+    files.update({name: (C_DIR / name).read_bytes() for name in EXTENSION_COMMON})
     if ext.generated_header and table is not None:
         files[ext.generated_header] = c_header(table, ext.prefix, _label(table.path)).encode()
     return files

@@ -15,10 +15,11 @@ from __future__ import annotations
 
 import importlib.machinery
 import importlib.util
+from collections.abc import Callable
 from pathlib import Path
 from types import ModuleType
 
-__all__ = ["CoreUnavailableError", "load_extension"]
+__all__ = ["CoreUnavailableError", "bundled_core", "load_extension"]
 
 
 class CoreUnavailableError(ImportError):
@@ -50,3 +51,27 @@ def load_extension(path: Path, name: str) -> ModuleType:
         raise CoreUnavailableError(f"{path.name} cannot be loaded here: {exc}") from None
     _loaded[path] = module
     return module
+
+
+def bundled_core(anchor: str, package: str | None, module_name: str
+                 ) -> tuple[Callable[[], Path], Callable[[Path | None], ModuleType]]:
+    """``(bundled_path, load)`` of the compiled module ``module_name`` that sits beside the
+    module file ``anchor`` (a core module's ``__file__``; ``package``: its ``__package__``).
+
+    ``bundled_path()`` is the file ``<module_name>.abi3.so`` beside ``anchor``;
+    ``load(path=None)`` imports the module at ``path`` (default: ``bundled_path()``) once
+    per file, as ``<package>.<module_name>``, and raises :class:`CoreUnavailableError` when
+    the file is missing or cannot be loaded by this interpreter.
+    """
+    name = f"{package}.{module_name}" if package else module_name
+
+    def bundled_path() -> Path:
+        """Where the compiled module sits when bundled: beside its core module."""
+        return Path(anchor).resolve().with_name(f"{module_name}.abi3.so")
+
+    def load(path: Path | None = None) -> ModuleType:
+        """The compiled module at ``path`` (default: bundled_path()), loaded once per file;
+        CoreUnavailableError when it is missing or cannot be loaded here."""
+        return load_extension(path if path is not None else bundled_path(), name)
+
+    return bundled_path, load

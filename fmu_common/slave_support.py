@@ -270,3 +270,35 @@ class SlaveSupport:
         setattr(self, self.error_variable, code)
         self._error_message = message
         self.log(message, status)  # type: ignore[attr-defined]
+
+    def choose_core(self, setting: str, cores: Mapping[str, int], error_code: int,
+                    load: Callable[[], Any], unavailable: type[Exception],
+                    reference: str) -> int | None:
+        """The core the Integer parameter ``setting`` asks for: ``cores["python"]`` or
+        ``cores["native"]`` (``cores``: the values auto, python, native of its enumeration),
+        or None after recording the error ``error_code`` (an unknown value, or native where
+        the C core cannot load). Auto runs the C core when ``load()`` succeeds and otherwise
+        the ``reference`` with a warning (``unavailable``: the exception ``load`` raises)."""
+        from pythonfmu.enums import Fmi2Status
+
+        model = type(self).__name__
+        requested = getattr(self, setting)
+        if requested == cores["python"]:
+            return requested
+        if requested not in (cores["auto"], cores["native"]):
+            self.fail(error_code, f"{model}: parameter {setting}: expected {cores['auto']} "
+                      f"(auto), {cores['python']} (python) or {cores['native']} (native), "
+                      f"got {requested!r}", Fmi2Status.error)
+            return None
+        try:
+            load()
+        except unavailable as err:
+            if requested == cores["native"]:
+                self.fail(error_code, f"{model}: parameter {setting} = {cores['native']} "
+                          f"(native), but the C core is unavailable: {err}", Fmi2Status.error)
+                return None
+            self.log(f"{model}: the C core is unavailable ({err}); {setting} = "  # type: ignore[attr-defined]
+                     f"{cores['auto']} runs the {reference} (same results, slower doStep)",
+                     Fmi2Status.warning)
+            return cores["python"]
+        return cores["native"]

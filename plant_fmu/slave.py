@@ -94,9 +94,6 @@ class ReferencePlant:
 class EhssPlant(SlaveSupport, Fmi2Slave):
     """Valve-controlled single-rod cylinder of Yang et al. (Eqs. 1, 2, 5), RK4 inside."""
 
-    author = "ehss-cosim"
-    description = ("Nonlinear electro-hydraulic servo cylinder (Yang et al., Eqs. 1, 2, 5), "
-                   "fixed-step RK4 with internal steps <= h_max")
     error_variable = "plant_error"
 
     def __init__(self, **kwargs: Any) -> None:
@@ -144,24 +141,8 @@ class EhssPlant(SlaveSupport, Fmi2Slave):
     def _choose_core(self) -> int | None:
         """The core ``rk4_core`` asks for (python or native), or None after recording the
         error (an unknown value, or native where the C core cannot load)."""
-        requested = self.rk4_core
-        if requested == RK4_CORE["python"]:
-            return requested
-        if requested not in (RK4_CORE["auto"], RK4_CORE["native"]):
-            self.fail(PLANT_ERROR["parameter"], f"EhssPlant: parameter rk4_core: expected 0 "
-                      f"(auto), 1 (python) or 2 (native), got {requested!r}", Fmi2Status.error)
-            return None
-        try:
-            core.load()
-        except core.CoreUnavailableError as err:
-            if requested == RK4_CORE["native"]:
-                self.fail(PLANT_ERROR["parameter"], f"EhssPlant: parameter rk4_core = 2 "
-                          f"(native), but the C core is unavailable: {err}", Fmi2Status.error)
-                return None
-            self.log(f"EhssPlant: the C core is unavailable ({err}); rk4_core = 0 runs the "
-                     "physics.py reference (same results, slower doStep)", Fmi2Status.warning)
-            return RK4_CORE["python"]
-        return RK4_CORE["native"]
+        return self.choose_core("rk4_core", RK4_CORE, PLANT_ERROR["parameter"], core.load,
+                                core.CoreUnavailableError, "physics.py reference")
 
     def setup_experiment(self, start_time: float, stop_time: float | None,
                          tolerance: float | None) -> None:

@@ -24,63 +24,19 @@
 #include <string.h>
 
 #include "controller_core.h"
-
-/* CPython's type and module slots hold functions as void * (see plant_fmu/c/py_core.c). */
-#if defined(__GNUC__)
-#define EHSS_SLOTS_BEGIN _Pragma("GCC diagnostic push") \
-    _Pragma("GCC diagnostic ignored \"-Wpedantic\"")
-#define EHSS_SLOTS_END _Pragma("GCC diagnostic pop")
-#else
-#define EHSS_SLOTS_BEGIN
-#define EHSS_SLOTS_END
-#endif
-
-#ifndef EHSS_SOURCE_SHA256
-#error "compile with -DEHSS_SOURCE_SHA256=\"<sha256 of the sources>\""
-#endif
+#include "py_core_common.h"
 
 typedef struct {
-    PyObject_HEAD
+    EHSS_CORE_HEAD
     Controller controller;
-    double *table;   /* the bound exchange table, or NULL */
-    PyObject *owner; /* what keeps the table alive */
-    char message[512];
 } ControllerObject;
-
-/* params (a tuple of CONTROLLER_N_PARAMETERS floats) into values; -1 with an exception. */
-static int read_floats(PyObject *seq, double *values, Py_ssize_t n, const char *what) {
-    if (!PyTuple_Check(seq) || PyTuple_Size(seq) != n) {
-        PyErr_Format(PyExc_TypeError, "expected a tuple of %zd floats (%s)", n, what);
-        return -1;
-    }
-    for (Py_ssize_t i = 0; i < n; i++) {
-        values[i] = PyFloat_AsDouble(PyTuple_GetItem(seq, i));
-        if (values[i] == -1.0 && PyErr_Occurred()) return -1;
-    }
-    return 0;
-}
-
-/* values[0 .. n) as a new tuple (as_list: a list), or NULL with an exception set. */
-static PyObject *floats(const double *values, Py_ssize_t n, int as_list) {
-    PyObject *out = as_list ? PyList_New(n) : PyTuple_New(n);
-    if (out == NULL) return NULL;
-    for (Py_ssize_t i = 0; i < n; i++) {
-        PyObject *item = PyFloat_FromDouble(values[i]);
-        if (item == NULL || (as_list ? PyList_SetItem(out, i, item)
-                                     : PyTuple_SetItem(out, i, item)) < 0) {
-            Py_DECREF(out);
-            return NULL;
-        }
-    }
-    return out;
-}
 
 static PyObject *core_check(PyObject *module, PyObject *params) {
     (void)module;
     double values[CONTROLLER_N_PARAMETERS];
     char message[512];
     ControllerConstants c;
-    if (read_floats(params, values, CONTROLLER_N_PARAMETERS, "the model parameters") < 0)
+    if (ehss_read_floats(params, values, CONTROLLER_N_PARAMETERS, "the model parameters") < 0)
         return NULL;
     if (controller_setup(&c, values, message, sizeof message) < 0) Py_RETURN_NONE;
     return PyUnicode_FromString(message);
@@ -96,7 +52,7 @@ static int Controller_init(PyObject *self, PyObject *args, PyObject *kwds) {
         return -1;
     }
     if (!PyArg_ParseTuple(args, "O:Controller", &params)) return -1;
-    if (read_floats(params, values, CONTROLLER_N_PARAMETERS, "the model parameters") < 0)
+    if (ehss_read_floats(params, values, CONTROLLER_N_PARAMETERS, "the model parameters") < 0)
         return -1;
     if (controller_setup(&c, values, obj->message, sizeof obj->message) >= 0) {
         PyErr_SetString(PyExc_ValueError, obj->message);
@@ -106,41 +62,12 @@ static int Controller_init(PyObject *self, PyObject *args, PyObject *kwds) {
     return 0;
 }
 
-static void Controller_dealloc(PyObject *self) {
-    PyTypeObject *type = Py_TYPE(self);
-    Py_XDECREF(((ControllerObject *)self)->owner);
-    EHSS_SLOTS_BEGIN
-    freefunc release = (freefunc)PyType_GetSlot(type, Py_tp_free);
-    EHSS_SLOTS_END
-    release(self);
-    Py_DECREF(type);
-}
-
-static PyObject *Controller_bind(PyObject *self, PyObject *args) {
-    PyObject *address, *owner;
-    ControllerObject *obj = (ControllerObject *)self;
-    if (!PyArg_ParseTuple(args, "OO:bind", &address, &owner)) return NULL;
-    void *table = PyLong_AsVoidPtr(address);
-    if (table == NULL) {
-        if (!PyErr_Occurred()) PyErr_SetString(PyExc_ValueError, "bind(): address is 0");
-        return NULL;
-    }
-    Py_INCREF(owner);
-    Py_XDECREF(obj->owner);
-    obj->owner = owner;
-    obj->table = (double *)table;
-    Py_RETURN_NONE;
-}
-
 static PyObject *Controller_step(PyObject *self, PyObject *h_obj) {
     ControllerObject *obj = (ControllerObject *)self;
     double h = PyFloat_AsDouble(h_obj);
     if (h == -1.0 && PyErr_Occurred()) return NULL;
-    double *table = obj->table;
-    if (table == NULL) {
-        PyErr_SetString(PyExc_RuntimeError, "step(): no exchange table bound");
-        return NULL;
-    }
+    double *table = ehss_core_table(self, "step()");
+    if (table == NULL) return NULL;
     int code = controller_step(&obj->controller, h, table, table + CONTROLLER_N_INPUTS,
                                obj->message, sizeof obj->message);
     if (code) return Py_BuildValue("(is)", code, obj->message);
@@ -152,29 +79,26 @@ static PyObject *Controller_exchange(PyObject *self, PyObject *args) {
     PyObject *inputs;
     ControllerObject *obj = (ControllerObject *)self;
     if (!PyArg_ParseTuple(args, "dO:exchange", &h, &inputs)) return NULL;
-    if (read_floats(inputs, in, CONTROLLER_N_INPUTS, "the inputs") < 0) return NULL;
+    if (ehss_read_floats(inputs, in, CONTROLLER_N_INPUTS, "the inputs") < 0) return NULL;
     if (controller_step(&obj->controller, h, in, out, obj->message, sizeof obj->message)) {
         PyErr_SetString(PyExc_ValueError, obj->message);
         return NULL;
     }
-    return floats(out, CONTROLLER_N_OUTPUTS, 0);
+    return ehss_floats(out, CONTROLLER_N_OUTPUTS, 0);
 }
 
 static PyObject *Controller_outputs(PyObject *self, PyObject *unused) {
     (void)unused;
     double out[CONTROLLER_N_OUTPUTS];
     controller_outputs(&((ControllerObject *)self)->controller, out);
-    return floats(out, CONTROLLER_N_OUTPUTS, 0);
+    return ehss_floats(out, CONTROLLER_N_OUTPUTS, 0);
 }
 
 static PyObject *Controller_publish(PyObject *self, PyObject *unused) {
     (void)unused;
-    ControllerObject *obj = (ControllerObject *)self;
-    if (obj->table == NULL) {
-        PyErr_SetString(PyExc_RuntimeError, "publish(): no exchange table bound");
-        return NULL;
-    }
-    controller_outputs(&obj->controller, obj->table + CONTROLLER_N_INPUTS);
+    double *table = ehss_core_table(self, "publish()");
+    if (table == NULL) return NULL;
+    controller_outputs(&((ControllerObject *)self)->controller, table + CONTROLLER_N_INPUTS);
     Py_RETURN_NONE;
 }
 
@@ -213,8 +137,8 @@ static PyObject *Controller_get_state(PyObject *self, PyObject *unused) {
     const Controller *k = &((ControllerObject *)self)->controller;
     double est[7], law[7], out[5] = {k->st.u, k->st.e, k->st.s, k->st.x2, k->st.x3};
     Py_ssize_t n_est = estimator_state(k, est), n_law = law_state(k, law);
-    return Py_BuildValue("{sNsNsN}", "estimator", floats(est, n_est, 1), "law",
-                         floats(law, n_law, 1), "outputs", floats(out, 5, 1));
+    return Py_BuildValue("{sNsNsN}", "estimator", ehss_floats(est, n_est, 1), "law",
+                         ehss_floats(law, n_law, 1), "outputs", ehss_floats(out, 5, 1));
 }
 
 /* state[key] as n floats into v; -1 with an exception set. */
@@ -224,7 +148,7 @@ static int state_floats(PyObject *state, const char *key, double *v, Py_ssize_t 
     PyObject *seq = PySequence_Tuple(item);
     Py_DECREF(item);
     if (seq == NULL) return -1;
-    int rc = read_floats(seq, v, n, key);
+    int rc = ehss_read_floats(seq, v, n, key);
     Py_DECREF(seq);
     return rc;
 }
@@ -265,7 +189,7 @@ static PyObject *Controller_set_state(PyObject *self, PyObject *state) {
 }
 
 static PyMethodDef Controller_methods[] = {
-    {"bind", Controller_bind, METH_VARARGS, "bind(address, owner): the exchange table"},
+    {"bind", ehss_core_bind, METH_VARARGS, "bind(address, owner): the exchange table"},
     {"step", Controller_step, METH_O,
      "step(h) -> None or (code, message) (inputs from, outputs into the table)"},
     {"exchange", Controller_exchange, METH_VARARGS, "exchange(h, inputs) -> outputs"},
@@ -280,7 +204,7 @@ static PyType_Slot Controller_slots[] = {
     {Py_tp_doc, "Controller(params): the controller core of one parameter set (C)."},
     {Py_tp_init, Controller_init},
     {Py_tp_new, PyType_GenericNew},
-    {Py_tp_dealloc, Controller_dealloc},
+    {Py_tp_dealloc, ehss_core_dealloc},
     {Py_tp_methods, Controller_methods},
     {0, NULL}};
 EHSS_SLOTS_END

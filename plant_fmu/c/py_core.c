@@ -25,58 +25,17 @@
 #include <Python.h>
 
 #include "plant_core.h"
-
-/* CPython's type and module slots hold functions as void * (and PyType_GetSlot returns
- * one), a conversion ISO C leaves undefined and -Wpedantic reports; every supported
- * compiler and CPython itself rely on it. The exception is limited to those places. */
-#if defined(__GNUC__)
-#define EHSS_SLOTS_BEGIN _Pragma("GCC diagnostic push") \
-    _Pragma("GCC diagnostic ignored \"-Wpedantic\"")
-#define EHSS_SLOTS_END _Pragma("GCC diagnostic pop")
-#else
-#define EHSS_SLOTS_BEGIN
-#define EHSS_SLOTS_END
-#endif
-
-#ifndef EHSS_SOURCE_SHA256
-#error "compile with -DEHSS_SOURCE_SHA256=\"<sha256 of the sources>\""
-#endif
+#include "py_core_common.h"
 
 typedef struct {
-    PyObject_HEAD
+    EHSS_CORE_HEAD
     Plant plant;
-    double *table;   /* the bound exchange table, or NULL */
-    PyObject *owner; /* what keeps the table alive */
-    char message[512];
 } PlantObject;
 
 /* params (a tuple of PLANT_N_PARAMETERS floats) into values; -1 with an exception set. */
 static int read_parameters(PyObject *params, double *values) {
-    if (!PyTuple_Check(params) || PyTuple_Size(params) != PLANT_N_PARAMETERS) {
-        PyErr_Format(PyExc_TypeError, "expected a tuple of %d floats (PlantParameters."
-                     "as_vector())", PLANT_N_PARAMETERS);
-        return -1;
-    }
-    for (Py_ssize_t i = 0; i < PLANT_N_PARAMETERS; i++) {
-        values[i] = PyFloat_AsDouble(PyTuple_GetItem(params, i));
-        if (values[i] == -1.0 && PyErr_Occurred()) return -1;
-    }
-    return 0;
-}
-
-/* values[0 .. n) as a new tuple (as_list: a list), or NULL with an exception set. */
-static PyObject *floats(const double *values, Py_ssize_t n, int as_list) {
-    PyObject *out = as_list ? PyList_New(n) : PyTuple_New(n);
-    if (out == NULL) return NULL;
-    for (Py_ssize_t i = 0; i < n; i++) {
-        PyObject *item = PyFloat_FromDouble(values[i]);
-        if (item == NULL || (as_list ? PyList_SetItem(out, i, item)
-                                     : PyTuple_SetItem(out, i, item)) < 0) {
-            Py_DECREF(out);
-            return NULL;
-        }
-    }
-    return out;
+    return ehss_read_floats(params, values, PLANT_N_PARAMETERS,
+                            "PlantParameters.as_vector()");
 }
 
 static PyObject *core_check(PyObject *module, PyObject *params) {
@@ -93,7 +52,7 @@ static PyObject *core_derived(PyObject *module, PyObject *params) {
     double values[PLANT_N_PARAMETERS], derived[PLANT_N_DERIVED];
     if (read_parameters(params, values) < 0) return NULL;
     plant_derived(values, derived);
-    return floats(derived, PLANT_N_DERIVED, 0);
+    return ehss_floats(derived, PLANT_N_DERIVED, 0);
 }
 
 static int Plant_init(PyObject *self, PyObject *args, PyObject *kwds) {
@@ -115,32 +74,6 @@ static int Plant_init(PyObject *self, PyObject *args, PyObject *kwds) {
     return 0;
 }
 
-static void Plant_dealloc(PyObject *self) {
-    PyTypeObject *type = Py_TYPE(self);
-    Py_XDECREF(((PlantObject *)self)->owner);
-    EHSS_SLOTS_BEGIN
-    freefunc release = (freefunc)PyType_GetSlot(type, Py_tp_free);
-    EHSS_SLOTS_END
-    release(self);
-    Py_DECREF(type);
-}
-
-static PyObject *Plant_bind(PyObject *self, PyObject *args) {
-    PyObject *address, *owner;
-    PlantObject *obj = (PlantObject *)self;
-    if (!PyArg_ParseTuple(args, "OO:bind", &address, &owner)) return NULL;
-    void *table = PyLong_AsVoidPtr(address);
-    if (table == NULL) {
-        if (!PyErr_Occurred()) PyErr_SetString(PyExc_ValueError, "bind(): address is 0");
-        return NULL;
-    }
-    Py_INCREF(owner);
-    Py_XDECREF(obj->owner);
-    obj->owner = owner;
-    obj->table = (double *)table;
-    Py_RETURN_NONE;
-}
-
 static PyObject *Plant_step(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     PlantObject *obj = (PlantObject *)self;
     if (nargs != 2) {
@@ -150,11 +83,8 @@ static PyObject *Plant_step(PyObject *self, PyObject *const *args, Py_ssize_t na
     double t = PyFloat_AsDouble(args[0]);
     double h = PyFloat_AsDouble(args[1]);
     if (PyErr_Occurred()) return NULL;
-    double *table = obj->table;
-    if (table == NULL) {
-        PyErr_SetString(PyExc_RuntimeError, "step(): no exchange table bound");
-        return NULL;
-    }
+    double *table = ehss_core_table(self, "step()");
+    if (table == NULL) return NULL;
     int code = plant_step(&obj->plant, t, h, table[PLANT_IN_u], table[PLANT_IN_F_ext],
                           table + PLANT_N_INPUTS, obj->message, sizeof obj->message);
     if (code) return Py_BuildValue("(is)", code, obj->message);
@@ -169,24 +99,21 @@ static PyObject *Plant_advance(PyObject *self, PyObject *args) {
         PyErr_SetString(PyExc_ValueError, obj->message);
         return NULL;
     }
-    return floats(out, PLANT_N_OUTPUTS, 0);
+    return ehss_floats(out, PLANT_N_OUTPUTS, 0);
 }
 
 static PyObject *Plant_outputs(PyObject *self, PyObject *unused) {
     (void)unused;
     double out[PLANT_N_OUTPUTS];
     plant_outputs(&((PlantObject *)self)->plant, out);
-    return floats(out, PLANT_N_OUTPUTS, 0);
+    return ehss_floats(out, PLANT_N_OUTPUTS, 0);
 }
 
 static PyObject *Plant_publish(PyObject *self, PyObject *unused) {
     (void)unused;
-    PlantObject *obj = (PlantObject *)self;
-    if (obj->table == NULL) {
-        PyErr_SetString(PyExc_RuntimeError, "publish(): no exchange table bound");
-        return NULL;
-    }
-    plant_outputs(&obj->plant, obj->table + PLANT_N_INPUTS);
+    double *table = ehss_core_table(self, "publish()");
+    if (table == NULL) return NULL;
+    plant_outputs(&((PlantObject *)self)->plant, table + PLANT_N_INPUTS);
     Py_RETURN_NONE;
 }
 
@@ -206,8 +133,8 @@ static PyObject *Plant_get_state(PyObject *self, PyObject *unused) {
     }
     PyObject *gauss = p->rng.has_gauss_next ? PyFloat_FromDouble(p->rng.gauss_next)
                                             : (Py_INCREF(Py_None), Py_None);
-    return Py_BuildValue("[N[iNNddd]]", floats(state, 9, 1), 3, internal, gauss, p->x_meas,
-                         p->p1_meas, p->p2_meas);
+    return Py_BuildValue("[N[iNNddd]]", ehss_floats(state, 9, 1), 3, internal, gauss,
+                         p->x_meas, p->p1_meas, p->p2_meas);
 }
 
 static PyObject *Plant_set_state(PyObject *self, PyObject *args) {
@@ -254,7 +181,7 @@ static PyObject *Plant_last_substeps(PyObject *self, void *closure) {
 }
 
 static PyMethodDef Plant_methods[] = {
-    {"bind", Plant_bind, METH_VARARGS, "bind(address, owner): the exchange table"},
+    {"bind", ehss_core_bind, METH_VARARGS, "bind(address, owner): the exchange table"},
     {"step", (PyCFunction)(void (*)(void))Plant_step, METH_FASTCALL,
      "step(t, h) -> None or (code, message) (inputs from, outputs into the table)"},
     {"advance", Plant_advance, METH_VARARGS, "advance(t, h, u, F_ext) -> outputs"},
@@ -273,7 +200,7 @@ static PyType_Slot Plant_slots[] = {
     {Py_tp_doc, "Plant(params, t0): the plant core of one parameter set (C)."},
     {Py_tp_init, Plant_init},
     {Py_tp_new, PyType_GenericNew},
-    {Py_tp_dealloc, Plant_dealloc},
+    {Py_tp_dealloc, ehss_core_dealloc},
     {Py_tp_methods, Plant_methods},
     {Py_tp_getset, Plant_getset},
     {0, NULL}};
