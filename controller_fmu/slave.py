@@ -205,15 +205,8 @@ class EhssController(SlaveSupport, Fmi2Slave):
         self._error_message = state.get(_ERROR_MESSAGE_KEY, "")
         if self.controller_error == CONTROLLER_ERROR["parameter"]:
             return
-        active = state.get(_CORE_ACTIVE_KEY, CORE["python"])
-        if active == CORE["native"]:  # a state saved where the C core ran (same numbers)
-            try:
-                core.load()
-            except core.CoreUnavailableError as err:
-                self.log(f"EhssController: the restored state ran the C core, which is "
-                         f"unavailable here ({err}); continuing with the Python reference "
-                         "(same results, slower doStep)", Fmi2Status.warning)
-                active = CORE["python"]
+        active = self.restored_core(state.get(_CORE_ACTIVE_KEY, CORE["python"]), CORE,
+                                    core.load, core.CoreUnavailableError, "Python reference")
         config = self._config()
         if config != self._config_active or active != self.controller_core_active:
             self._use(self._build(config, active), active)

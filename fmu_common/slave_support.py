@@ -302,3 +302,21 @@ class SlaveSupport:
                      Fmi2Status.warning)
             return cores["python"]
         return cores["native"]
+
+    def restored_core(self, active: int, cores: Mapping[str, int], load: Callable[[], Any],
+                      unavailable: type[Exception], reference: str) -> int:
+        """The core a restored FMU state runs: ``active``, the one it was saved with, or
+        ``cores["python"]`` with a warning when that was the C core and ``load()`` fails
+        here (the ``reference`` gives the same numbers)."""
+        from pythonfmu.enums import Fmi2Status
+
+        if active != cores["native"]:
+            return active
+        try:
+            load()
+        except unavailable as err:
+            self.log(f"{type(self).__name__}: the restored state ran the C core, which is "  # type: ignore[attr-defined]
+                     f"unavailable here ({err}); continuing with the {reference} (same "
+                     "results, slower doStep)", Fmi2Status.warning)
+            return cores["python"]
+        return active

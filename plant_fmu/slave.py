@@ -184,15 +184,9 @@ class EhssPlant(SlaveSupport, Fmi2Slave):
                 table.array[table.slot[name]] = value
             else:
                 setattr(self, name, value)
-        active, parameters = state["rk4_core_active"], state["active_parameters"]
-        if active == RK4_CORE["native"]:  # a state saved where the C core ran (same numbers)
-            try:
-                core.load()
-            except core.CoreUnavailableError as err:
-                self.log(f"EhssPlant: the restored state ran the C core, which is unavailable "
-                         f"here ({err}); continuing with the physics.py reference (same "
-                         "results, slower doStep)", Fmi2Status.warning)
-                active = RK4_CORE["python"]
+        parameters = state["active_parameters"]
+        active = self.restored_core(state["rk4_core_active"], RK4_CORE, core.load,
+                                    core.CoreUnavailableError, "physics.py reference")
         if parameters != getattr(self, "_parameters", None) or active != self.rk4_core_active:
             values = parameters if parameters is not None else PlantParameters().as_dict()
             self._use(self._build(values, active, 0.0), active)
