@@ -157,9 +157,7 @@ class SlaveSupport:
                 setattr(self, name, start)
                 access = self.attribute_access(name) if kind == "Real" else {}
             if causality in ("output", "local"):
-                access["initial"] = Fmi2Initial.exact
-            if causality == "local":
-                access["start"] = start
+                access["initial"] = Fmi2Initial.calculated
             self.register_variable((Real if kind == "Real" else Integer)(
                 name, causality=Fmi2Causality[causality],
                 variability=Fmi2Variability[variability], description=text, **access))
@@ -272,3 +270,53 @@ class SlaveSupport:
         setattr(self, self.error_variable, code)
         self._error_message = message
         self.log(message, status)  # type: ignore[attr-defined]
+
+    def choose_core(self, setting: str, cores: Mapping[str, int], error_code: int,
+                    load: Callable[[], Any], unavailable: type[Exception],
+                    reference: str) -> int | None:
+        """The core the Integer parameter ``setting`` asks for: ``cores["python"]`` or
+        ``cores["native"]`` (``cores``: the values auto, python, native of its enumeration),
+        or None after recording the error ``error_code`` (an unknown value, or native where
+        the C core cannot load). Auto runs the C core when ``load()`` succeeds and otherwise
+        the ``reference`` with a warning (``unavailable``: the exception ``load`` raises)."""
+        from pythonfmu.enums import Fmi2Status
+
+        model = type(self).__name__
+        requested = getattr(self, setting)
+        if requested == cores["python"]:
+            return requested
+        if requested not in (cores["auto"], cores["native"]):
+            self.fail(error_code, f"{model}: parameter {setting}: expected {cores['auto']} "
+                      f"(auto), {cores['python']} (python) or {cores['native']} (native), "
+                      f"got {requested!r}", Fmi2Status.error)
+            return None
+        try:
+            load()
+        except unavailable as err:
+            if requested == cores["native"]:
+                self.fail(error_code, f"{model}: parameter {setting} = {cores['native']} "
+                          f"(native), but the C core is unavailable: {err}", Fmi2Status.error)
+                return None
+            self.log(f"{model}: the C core is unavailable ({err}); {setting} = "  # type: ignore[attr-defined]
+                     f"{cores['auto']} runs the {reference} (same results, slower doStep)",
+                     Fmi2Status.warning)
+            return cores["python"]
+        return cores["native"]
+
+    def restored_core(self, active: int, cores: Mapping[str, int], load: Callable[[], Any],
+                      unavailable: type[Exception], reference: str) -> int:
+        """The core a restored FMU state runs: ``active``, the one it was saved with, or
+        ``cores["python"]`` with a warning when that was the C core and ``load()`` fails
+        here (the ``reference`` gives the same numbers)."""
+        from pythonfmu.enums import Fmi2Status
+
+        if active != cores["native"]:
+            return active
+        try:
+            load()
+        except unavailable as err:
+            self.log(f"{type(self).__name__}: the restored state ran the C core, which is "  # type: ignore[attr-defined]
+                     f"unavailable here ({err}); continuing with the {reference} (same "
+                     "results, slower doStep)", Fmi2Status.warning)
+            return cores["python"]
+        return active
