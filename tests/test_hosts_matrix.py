@@ -1,21 +1,26 @@
 """The host matrix (docs/hosts.md): every FMI host that installs from the package
-registries runs the paper no-load scenario with each pair of FMUs, and its position trace
-is compared with this project's master running the same FMUs.
+registries, and this project's C host on linux64 and on win64 under Wine, runs the paper
+no-load scenario with each pair of FMUs, and its position trace is compared with this
+project's master running the same FMUs.
 
 Rows are :data:`HOSTS`, columns :data:`PAIRS`. Each host runs the SSP package that
 ``ehss export-ssp`` writes for the pair (2 s of ``scenarios/paper_no_load.toml``: 2000
-steps of 1 ms, long enough for the adaptive law to act, short enough for CI); the
-reference is :func:`orchestration.api.simulate` of the same scenario and FMUs in the
-stepping order the host uses. Where the order is the same the trace must agree to
-:data:`SAME_ORDER` (1e-12 m); where a host differs by design the bound and the reason are
-stated in its row. Every cell's max |dx| is printed in the test summary ("host matrix").
+steps of 1 ms, long enough for the adaptive law to act, short enough for a matrix of 24
+cells in CI; tests/test_chost.py runs the native package for the scenario's full 16 s on
+both platforms of the C host); the reference is :func:`orchestration.api.simulate` of the
+same scenario and FMUs in the stepping order the host uses. Where the order is the same the
+trace must agree to :data:`SAME_ORDER` (1e-12 m); where a host differs by design the bound
+and the reason are stated in its row. A cell that cannot run is a test too: it asserts the
+failure and its reason (:attr:`Host.cannot_run`). Every cell's max |dx|, or why it cannot
+run, is printed in the test summary ("host matrix").
 """
 
 from __future__ import annotations
 
+import subprocess
 import zipfile
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
 
@@ -24,12 +29,12 @@ import pytest
 
 from orchestration.api import simulate
 from orchestration.apps.ssp import third_party as tp
+from orchestration.apps.ssp.chost.host import build_host, run_host, system_file
 from orchestration.apps.ssp.export import export_scenario
 from orchestration.apps.ssp.reader import read_ssp
 from orchestration.apps.ssp.run_ssp import run_package
 from orchestration.resources import scenario_file
 from orchestration.scenario import load_scenario
-from plant_fmu.build import build_native_fmu
 
 pytestmark = pytest.mark.integration
 
@@ -39,57 +44,97 @@ N = 2000  # steps
 #: m: the bound where host and reference step in the same order.
 SAME_ORDER = 1e-12
 
-#: Column -> (plant fixture, controller fixture). "mixed": the native C plant with the
-#: pythonfmu controller.
-PAIRS = {"pythonfmu": ("plant_fmu_path", "controller_fmu_path"),
-         "mixed": ("native_plant_path", "controller_fmu_path")}
+
+@dataclass(frozen=True)
+class Pair:
+    """One column: the plant and controller fixtures, and the FMUs ``ehss export-ssp``
+    packs (``native``: the native twins and ``EhssSourceNative``, the command's default;
+    ``scenario``: these FMUs and the pythonfmu ``EhssSource``)."""
+
+    plant: str
+    controller: str
+    fmus: str
+
+
+#: The columns. "mixed": the native C plant with the pythonfmu controller.
+PAIRS = {"native": Pair("native_plant_fmu_path", "native_controller_fmu_path", "native"),
+         "pythonfmu": Pair("plant_fmu_path", "controller_fmu_path", "scenario"),
+         "mixed": Pair("native_plant_fmu_path", "controller_fmu_path", "scenario")}
 
 #: A run of one host on one package: (record rows it holds, plant x at those rows, m).
 Trace = tuple[np.ndarray, np.ndarray]
 
 
 @dataclass(frozen=True)
+class Cell:
+    """What a host's runner gets: the package, its plant FMU, a work folder, and the C
+    host's executable of a platform (built once per module)."""
+
+    ssp: Path
+    plant: Path
+    work: Path
+    executable: Callable[[str], Path]
+
+
+@dataclass(frozen=True)
 class Host:
     """One row: the host, the distribution that brings it, the stepping it does, the bound
-    on max |dx| against the reference and why."""
+    on max |dx| against the reference and why; the columns it cannot run, each with the
+    reason and the error text its failure must show."""
 
     name: str
     distribution: str
     algorithm: str  # the reference run's order: "jacobi" or "gauss-seidel"
     tolerance: float  # m
     why: str
-    run: Callable[[Path, Path, Path], Trace]  # (package, plant FMU, work dir) -> trace
+    run: Callable[[Cell], Trace]
+    cannot_run: Mapping[str, tuple[str, str]] = field(default_factory=dict)
+    needs_wine: bool = False
 
 
-def _ehss_ssp(ssp: Path, plant: Path, work: Path) -> Trace:
-    frame = run_package(ssp).frame
+def _ehss_ssp(cell: Cell) -> Trace:
+    frame = run_package(cell.ssp).frame
     return np.arange(N + 1), frame["plant.x"].to_numpy()
 
 
-def _ecospy(ssp: Path, plant: Path, work: Path) -> Trace:
-    return np.arange(N + 1), tp.run_ecos_inprocess(ssp, STEP, N, ["plant::x"])[:, 0]
+def _ecospy(cell: Cell) -> Trace:
+    return np.arange(N + 1), tp.run_ecos_inprocess(cell.ssp, STEP, N, ["plant::x"])[:, 0]
 
 
-def _ecos_cli(ssp: Path, plant: Path, work: Path) -> Trace:
-    return np.arange(N + 1), tp.run_ecos_cli(ssp, STEP, STOP, work)["plant::x"]
+def _ecos_cli(cell: Cell) -> Trace:
+    return np.arange(N + 1), tp.run_ecos_cli(cell.ssp, STEP, STOP, cell.work)["plant::x"]
 
 
-def _libcosim(ssp: Path, plant: Path, work: Path) -> Trace:
-    return np.arange(1, N + 1), tp.run_libcosim(ssp, STEP, N, ["plant.x"]).values[:, 0]
+def _libcosim(cell: Cell) -> Trace:
+    return np.arange(1, N + 1), tp.run_libcosim(cell.ssp, STEP, N, ["plant.x"]).values[:, 0]
 
 
-def _container(ssp: Path, plant: Path, work: Path) -> Trace:
+def _container(cell: Cell) -> Trace:
     # x itself is not connected, so the container does not expose it; x_meas is, and the
-    # scenario's sensors are ideal (x_meas = x, checked in the test)
-    fmu = tp.build_container(ssp, STEP, work)
+    # scenario's sensors are ideal (x_meas = x, checked in a test below)
+    fmu = tp.build_container(cell.ssp, STEP, cell.work)
     return np.arange(N + 1), tp.run_container(fmu, STEP, STOP,
-                                              [f"{plant.stem.lower()}.x_meas"])[:, 0]
+                                              [f"{cell.plant.stem.lower()}.x_meas"])[:, 0]
 
 
-def _fmpy_ssp(ssp: Path, plant: Path, work: Path) -> Trace:
-    x = tp.run_fmpy_ssp(ssp, STEP, STOP)["plant.x"]
+def _fmpy_ssp(cell: Cell) -> Trace:
+    x = tp.run_fmpy_ssp(cell.ssp, STEP, STOP)["plant.x"]
     return np.arange(1, N + 1), x[:N]  # its row k holds the values after step k + 1
 
+
+def _chost(platform: str) -> Callable[[Cell], Trace]:
+    def run(cell: Cell) -> Trace:
+        system, _ = system_file(cell.ssp, cell.work, platform)
+        done = run_host(cell.executable(platform), system, cell.work / "out.csv", platform)
+        return np.arange(N + 1), done.column("plant.x")
+
+    return run
+
+
+#: Why the win64 C host cannot run a pythonfmu FMU, and what its failure shows.
+NEEDS_WINDOWS_PYTHON = (
+    "the pythonfmu controller's win64 DLL imports python3.dll, a Windows CPython that "
+    "this Wine prefix does not have", "cannot load .*EhssController.dll .*error 126")
 
 HOSTS = (
     Host("ehss run PACKAGE.ssp", "ehss-cosim", "gauss-seidel", SAME_ORDER,
@@ -105,13 +150,14 @@ HOSTS = (
     Host("fmpy simulate_ssp", "fmpy", "jacobi", 1e-3,
          "Jacobi, but every connector starts at 0 (the controller's first sample sees "
          "x = 0), so the loop takes another transient", _fmpy_ssp),
+    Host("C host linux64", "ehss-cosim", "gauss-seidel", SAME_ORDER,
+         "Gauss-Seidel in the package's order; a pythonfmu FMU loads the machine's "
+         "shared libpython itself", _chost("linux64")),
+    Host("C host win64 (Wine)", "ehss-cosim", "gauss-seidel", SAME_ORDER,
+         "Gauss-Seidel in the package's order, the MinGW-w64 build under Wine",
+         _chost("win64"), cannot_run={"pythonfmu": NEEDS_WINDOWS_PYTHON,
+                                      "mixed": NEEDS_WINDOWS_PYTHON}, needs_wine=True),
 )
-
-
-@pytest.fixture(scope="module")
-def native_plant_path(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """``EhssPlantNative.fmu`` built from the current sources."""
-    return build_native_fmu(tmp_path_factory.mktemp("native"))
 
 
 @dataclass
@@ -132,7 +178,11 @@ def cases(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFacto
 
     def get(pair: str) -> Case:
         if pair not in made:
-            plant, controller = (request.getfixturevalue(f) for f in PAIRS[pair])
+            spec = PAIRS[pair]
+            plant, controller = (request.getfixturevalue(f)
+                                 for f in (spec.plant, spec.controller))
+            if spec.fmus == "native":  # export-ssp takes the source beside the controller
+                request.getfixturevalue("native_source_fmu_path")
             overrides = {"stop_time": STOP, "step": STEP, "fmus.plant": str(plant),
                          "fmus.controller": str(controller)}
             path = scenario_file("paper_no_load.toml")
@@ -144,11 +194,32 @@ def cases(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFacto
                 x_meas_is_x &= bool(np.array_equal(frame["plant.x_meas"], frame["plant.x"]))
             ssp = export_scenario(load_scenario(path, overrides),
                                   tmp_path_factory.mktemp(pair) / f"paper_no_load_{pair}.ssp",
-                                  fmus="scenario")
+                                  fmus=spec.fmus)
             made[pair] = Case(plant, controller, ssp, reference, x_meas_is_x)
         return made[pair]
 
     return get
+
+
+@pytest.fixture(scope="module")
+def executables(tmp_path_factory: pytest.TempPathFactory) -> Callable[[str], Path]:
+    """``executables(platform)``: the C host built for ``platform``, once per module."""
+    built: dict[str, Path] = {}
+
+    def get(platform: str) -> Path:
+        if platform not in built:
+            built[platform] = build_host(platform, tmp_path_factory.mktemp(f"chost-{platform}"))
+        return built[platform]
+
+    return get
+
+
+def dll_imports(dll: Path) -> set[str]:
+    """The DLL names a win64 library imports (x86_64-w64-mingw32-objdump -p)."""
+    text = subprocess.run(["x86_64-w64-mingw32-objdump", "-p", str(dll)], check=True,
+                          capture_output=True, text=True).stdout
+    return {line.split("DLL Name:")[1].strip() for line in text.splitlines()
+            if "DLL Name:" in line}
 
 
 def _version(distribution: str) -> str:
@@ -158,14 +229,27 @@ def _version(distribution: str) -> str:
 @pytest.mark.parametrize("pair", list(PAIRS))
 @pytest.mark.parametrize("host", HOSTS, ids=[h.name for h in HOSTS])
 def test_host_runs_the_paper_scenario_like_this_master(host: Host, pair: str, cases,
-                                                       tmp_path, record_property) -> None:
+                                                       executables, request, tmp_path,
+                                                       record_property) -> None:
     case = cases(pair)
-    rows, x = host.run(case.ssp, case.plant, tmp_path)
+    if host.needs_wine:
+        request.getfixturevalue("wine")
+    cell = Cell(case.ssp, case.plant, tmp_path, executables)
+    label = f"{host.name:24s} {_version(host.distribution):9s} {pair:10s}"
+    if pair in host.cannot_run:
+        reason, error = host.cannot_run[pair]
+        with pytest.raises(RuntimeError, match=error):
+            host.run(cell)
+        dll = tmp_path / "fmus" / "controller" / "binaries" / "win64" / \
+            f"{case.controller.stem}.dll"
+        assert "python3.dll" in dll_imports(dll)
+        record_property("host_matrix", f"{label} cannot run: {reason}")
+        return
+    rows, x = host.run(cell)
     reference = case.reference[host.algorithm][rows]
     assert x.shape == reference.shape
     dx = float(np.max(np.abs(x - reference)))
-    record_property("host_matrix", f"{host.name:24s} {_version(host.distribution):9s} "
-                    f"{pair:10s} vs {host.algorithm:12s} max |dx| = {dx:.3g} m "
+    record_property("host_matrix", f"{label} vs {host.algorithm:12s} max |dx| = {dx:.3g} m "
                     f"(bound {host.tolerance:.3g} m: {host.why})")
     assert np.ptp(x) > 0.02  # the loop tracked the 25 mm sine, not a flat trace
     assert dx <= host.tolerance, f"{host.name} / {pair}: max |dx| = {dx} m"
@@ -197,9 +281,18 @@ def test_jacobi_and_gauss_seidel_differ_by_the_one_step_delay(cases) -> None:
     assert 1e-5 < diff < 2e-3
 
 
-def test_every_pair_packages_its_own_fmus(cases) -> None:
+def test_every_pair_packages_its_own_fmus(cases, native_source_fmu_path: Path) -> None:
+    """Each package holds its pair and its source: the native package only native FMUs,
+    the native source built from the current sources (not the committed copy)."""
     for pair in PAIRS:
         case = cases(pair)
+        source = "EhssSourceNative.fmu" if PAIRS[pair].fmus == "native" else "EhssSource.fmu"
         with zipfile.ZipFile(case.ssp) as zf:
-            names = set(zf.namelist())
-        assert {f"resources/{case.plant.name}", f"resources/{case.controller.name}"} <= names
+            fmus = {n for n in zf.namelist() if n.endswith(".fmu")}
+            if source == native_source_fmu_path.name:
+                with zipfile.ZipFile(native_source_fmu_path) as built, \
+                        zipfile.ZipFile(zf.open(f"resources/{source}")) as packed:
+                    assert packed.read("binaries/linux64/EhssSourceNative.so") == \
+                        built.read("binaries/linux64/EhssSourceNative.so")
+        assert fmus == {f"resources/{case.plant.name}", f"resources/{case.controller.name}",
+                        f"resources/{source}"}

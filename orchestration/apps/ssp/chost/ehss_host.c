@@ -9,7 +9,7 @@
  *
  *   ehss_host SYSTEM_FILE OUTPUT.csv
  *
- * The system file (written by orchestration/apps/ssp/chost/system.py from an SSP package), one
+ * The system file (written by orchestration/apps/ssp/chost/host.py from an SSP package), one
  * item per line, '#' starts a comment:
  *
  *   step NUM DEN                 communication step NUM/DEN s; t_k = (k NUM) / DEN
@@ -47,6 +47,18 @@ static void *library_symbol(Library lib, const char *name) {
     return symbol;
 }
 static void library_close(Library lib) { FreeLibrary(lib); }
+/* Why the last library_open failed: the system error code and its text (126: the library
+ * or a DLL it imports was not found). */
+static void library_error(char *text, size_t size) {
+    DWORD code = GetLastError();
+    int n = snprintf(text, size, "error %lu: ", (unsigned long)code);
+    if (n < 0 || (size_t)n >= size) return;
+    if (FormatMessageA(FORMAT_MESSAGE_FROM_SYSTEM | FORMAT_MESSAGE_IGNORE_INSERTS, NULL, code,
+                       0, text + n, (DWORD)(size - (size_t)n), NULL) == 0)
+        snprintf(text + n, size - (size_t)n, "no message");
+    for (char *end = text + strlen(text); end > text && (end[-1] == '\n' || end[-1] == '\r');)
+        *--end = '\0';
+}
 #else
 #include <dlfcn.h>
 #define HOST_PLATFORM "linux64"
@@ -56,6 +68,11 @@ typedef void *Library;
 static Library library_open(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
 static void *library_symbol(Library lib, const char *name) { return dlsym(lib, name); }
 static void library_close(Library lib) { dlclose(lib); }
+/* Why the last library_open failed: the dynamic loader's message. */
+static void library_error(char *text, size_t size) {
+    const char *reason = dlerror();
+    snprintf(text, size, "%s", reason ? reason : "no message");
+}
 #endif
 
 #define MAX_COMPONENTS 8
@@ -244,7 +261,11 @@ static int load(Component *c) {
     snprintf(path, sizeof path, "%s" HOST_SEPARATOR "binaries" HOST_SEPARATOR HOST_PLATFORM
              HOST_SEPARATOR "%s" HOST_SUFFIX, c->dir, c->model_identifier);
     c->library = library_open(path);
-    if (c->library == NULL) return fail("%s: cannot load %s", c->name, path);
+    if (c->library == NULL) {
+        char reason[512];
+        library_error(reason, sizeof reason);
+        return fail("%s: cannot load %s (%s)", c->name, path, reason);
+    }
     RESOLVE(instantiate, fmi2Instantiate);
     RESOLVE(free_instance, fmi2FreeInstance);
     RESOLVE(setup_experiment, fmi2SetupExperiment);
