@@ -1,11 +1,15 @@
-"""The project's C host (orchestration/apps/ssp/chost) runs the exported native SSP
-package - EhssControllerNative, EhssPlantNative, EhssSourceNative - on linux64 and, under
-Wine, on win64, and gives this project's master's trajectory: within 1e-12 m, and in fact bit for
-bit, on the paper scenario and on a case with friction, sensor noise, the spring and the
-pressure estimator (tanh, log, sin, cos: the portable maths of fmu_common/c/ehss_math.h)."""
+"""The project's C host (orchestration/apps/ssp/chost) runs the SSP package that ``ehss
+export-ssp`` writes by default - the native twins EhssControllerNative, EhssPlantNative and
+EhssSourceNative of the scenario's pythonfmu FMUs - on linux64 and, under Wine, on win64,
+and gives this project's master's trajectory of the same native pair: within 1e-12 m, and
+in fact bit for bit, on the paper scenario for its full stop time (16 s) and on a case with
+friction, sensor noise, the spring and the pressure estimator (tanh, log, sin, cos: the
+portable maths of fmu_common/c/ehss_math.h). That is what a user with Windows and no Python
+gets from the package."""
 
 from __future__ import annotations
 
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -13,7 +17,7 @@ import pytest
 
 from orchestration.api import simulate
 from orchestration.apps.ssp.chost.host import HostRun, build_host, run_host, system_file
-from orchestration.apps.ssp.export import export_scenario
+from orchestration.apps.ssp.export import export_scenario, native_scenario
 from orchestration.resources import scenario_file
 from orchestration.scenario import load_scenario
 
@@ -28,26 +32,48 @@ CASES = {
 
 
 @pytest.fixture(scope="module")
-def runs(native_plant_fmu_path: Path, native_controller_fmu_path: Path,
-         native_source_fmu_path: Path, wine: str,
+def runs(plant_fmu_path: Path, controller_fmu_path: Path, native_plant_fmu_path: Path,
+         native_controller_fmu_path: Path, native_source_fmu_path: Path, wine: str,
          tmp_path_factory: pytest.TempPathFactory) -> dict[str, dict[str, object]]:
-    """Per case: the master's frame and the host's run on each platform."""
+    """Per case: the package (exported as ``ehss export-ssp`` does by default, from the
+    scenario with the pythonfmu FMUs built from the sources: their native twins beside
+    them go in), the master's frame of the scenario the package holds, and the host's run
+    on each platform."""
     work = tmp_path_factory.mktemp("chost")
     hosts = {platform: build_host(platform, work / platform) for platform in
              ("linux64", "win64")}
     out: dict[str, dict[str, object]] = {}
     for case, (name, changes) in CASES.items():
-        overrides = {**changes, "fmus.plant": str(native_plant_fmu_path),
-                     "fmus.controller": str(native_controller_fmu_path)}
-        scenario = load_scenario(scenario_file(name), overrides)
+        scenario = load_scenario(scenario_file(name), {
+            **changes, "fmus.plant": str(plant_fmu_path),
+            "fmus.controller": str(controller_fmu_path)})
         ssp = export_scenario(scenario, work / f"{case}.ssp")
-        result = {"master": simulate(scenario_file(name), overrides=overrides).frame}
+        packaged = native_scenario(scenario)
+        assert (packaged.plant_fmu, packaged.controller_fmu) == (native_plant_fmu_path,
+                                                                 native_controller_fmu_path)
+        result = {"ssp": ssp, "master": simulate(packaged).frame}
         for platform, exe in hosts.items():
             system, _ = system_file(ssp, work / case / platform, platform)
             result[platform] = run_host(exe, system, work / case / platform / "out.csv",
                                         platform)
         out[case] = result
     return out
+
+
+def test_the_paper_case_runs_the_shipped_scenario_to_its_stop_time(runs) -> None:
+    shipped = load_scenario(scenario_file("paper_no_load.toml"))
+    assert shipped.stop_time == 16.0
+    for platform in ("linux64", "win64"):
+        time = runs["paper_no_load"][platform].column("time")
+        assert len(time) == 16001 and time[-1] == shipped.stop_time
+
+
+def test_the_package_holds_only_the_native_fmus(runs, native_source_fmu_path: Path) -> None:
+    for case in CASES:
+        with zipfile.ZipFile(runs[case]["ssp"]) as zf:
+            fmus = {n for n in zf.namelist() if n.endswith(".fmu")}
+        assert fmus == {"resources/EhssPlantNative.fmu", "resources/EhssControllerNative.fmu",
+                        f"resources/{native_source_fmu_path.name}"}
 
 
 def common(frame, run: HostRun) -> tuple[list[str], np.ndarray, np.ndarray]:
