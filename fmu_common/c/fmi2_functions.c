@@ -9,6 +9,7 @@
  * communication point continues the last one and the stop time (fmi2_step_refused).
  */
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -41,6 +42,20 @@ static size_t n_values(void) {
 static size_t snapshot_size(void) {
     return sizeof(SnapshotHeader) + n_values() * sizeof(double) + MODEL_INFO.data_size;
 }
+
+/* A serialized FMU state is the snapshot and its checksum: FNV-1a (64 bits) of the FMU's
+ * GUID and the snapshot, so that bytes this FMU did not serialize (altered, truncated,
+ * another FMU's) are refused rather than restored as a state. */
+static uint64_t snapshot_checksum(const unsigned char *blob) {
+    uint64_t hash = 14695981039346656037ULL;
+    for (const char *g = MODEL_INFO.guid; *g; g++) {
+        hash = (hash ^ (unsigned char)*g) * 1099511628211ULL;
+    }
+    for (size_t i = 0; i < snapshot_size(); i++) hash = (hash ^ blob[i]) * 1099511628211ULL;
+    return hash;
+}
+
+static size_t serialized_size(void) { return snapshot_size() + sizeof(uint64_t); }
 
 static void log_message(const Instance *c, fmi2Status status, const char *fmt, ...) {
     if (c == NULL || c->cb.logger == NULL) return;
@@ -365,30 +380,34 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
     (void)state;
     CHECK_STATE(fmi2SerializedFMUstateSize);
-    *size = snapshot_size();
+    *size = serialized_size();
     return fmi2OK;
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[],
                                  size_t size) {
     CHECK_STATE(fmi2SerializeFMUstate);
-    if (state == NULL || size < snapshot_size()) {
+    if (state == NULL || size < serialized_size()) {
         return refuse_call((Instance *)c, "fmi2SerializeFMUstate", "buffer too small");
     }
+    uint64_t checksum = snapshot_checksum((const unsigned char *)state);
     memcpy(bytes, state, snapshot_size());
+    memcpy(bytes + snapshot_size(), &checksum, sizeof checksum);
     return fmi2OK;
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size,
                                    fmi2FMUstate *state) {
     CHECK_STATE(fmi2DeSerializeFMUstate);
-    SnapshotHeader header;
-    if (size != snapshot_size() || (memcpy(&header, bytes, sizeof header), header.size != size)) {
+    uint64_t checksum;
+    if (bytes == NULL || state == NULL || size != serialized_size()
+        || (memcpy(&checksum, bytes + snapshot_size(), sizeof checksum),
+            checksum != snapshot_checksum((const unsigned char *)bytes))) {
         return refuse_call((Instance *)c, "fmi2DeSerializeFMUstate", "not a state of this FMU");
     }
-    unsigned char *blob = *state ? (unsigned char *)*state : malloc(size);
+    unsigned char *blob = *state ? (unsigned char *)*state : malloc(snapshot_size());
     if (blob == NULL) return refuse_call((Instance *)c, "fmi2DeSerializeFMUstate", "no memory");
-    memcpy(blob, bytes, size);
+    memcpy(blob, bytes, snapshot_size());
     *state = blob;
     return fmi2OK;
 }

@@ -13,7 +13,9 @@
  *    logged through the host's logger (model, instance, call, state) and returns
  *    fmi2Error before Python is entered. Any fmi2Error moves the instance to the error
  *    state (only getters, FMU-state functions, fmi2Reset and fmi2FreeInstance remain); a
- *    saved FMU state carries the state and the clock with pythonfmu's own state.
+ *    saved FMU state carries the state and the clock with pythonfmu's own state, and its
+ *    serialization a checksum: bytes that were not serialized by this FMU (altered,
+ *    truncated, another FMU's) are fmi2Error before pythonfmu sees them.
  *
  * 2. Status. pythonfmu turns any Python exception into fmi2Fatal and destroys the Python
  *    instance, so a Python slave cannot report fmi2Error. The slave therefore never
@@ -136,14 +138,35 @@ typedef struct {
     Fmi2Clock clock;
 } ShimSnapshot;
 
-/* The head of a serialized FMU state, before pythonfmu's bytes. */
+/* The head of a serialized FMU state, before pythonfmu's bytes. The checksum of those
+ * bytes keeps altered or foreign bytes from pythonfmu, which answers a state it cannot
+ * decode with fmi2Fatal and destroys its Python object: such bytes are fmi2Error here. */
 typedef struct {
     char magic[8];
     uint64_t size; /* of the whole serialization */
+    uint64_t checksum; /* FNV-1a of the head (this field 0) and the bytes after it */
     unsigned state;
     Fmi2Clock clock;
 } SerialHeader;
-static const char SERIAL_MAGIC[8] = "EHSSSHM1";
+static const char SERIAL_MAGIC[8] = "EHSSSHM2";
+
+/* FNV-1a, 64 bits, continued from hash over bytes[0 .. n). */
+static uint64_t fnv1a(uint64_t hash, const void *bytes, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        hash ^= ((const unsigned char *)bytes)[i];
+        hash *= 1099511628211ULL;
+    }
+    return hash;
+}
+
+/* The checksum of a serialization: its head with the checksum field 0, then the rest. */
+static uint64_t serial_checksum(SerialHeader head, const fmi2Byte bytes[], size_t size)
+{
+    head.checksum = 0;
+    return fnv1a(fnv1a(14695981039346656037ULL, &head, sizeof head), bytes + sizeof head,
+                 size - sizeof head);
+}
 
 /* The instance being created (fmi2Instantiate) or re-created (fmi2Reset) by this thread. */
 static __thread EhssInstance *attaching = NULL;
@@ -663,9 +686,12 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fmi2Byte bytes
     head.size = size;
     head.state = snap->state;
     head.clock = snap->clock;
+    fmi2Status status = real_fmi2SerializeFMUstate(inst->real, snap->real,
+                                                   bytes + sizeof head, size - sizeof head);
+    if (status > fmi2Warning) return escalate(inst, status);
+    head.checksum = serial_checksum(head, bytes, size);
     memcpy(bytes, &head, sizeof head);
-    return escalate(inst, real_fmi2SerializeFMUstate(inst->real, snap->real,
-                                                     bytes + sizeof head, size - sizeof head));
+    return status;
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size,
@@ -675,7 +701,7 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size
     SerialHeader head;
     if (s == NULL || bytes == NULL || size < sizeof head
         || (memcpy(&head, bytes, sizeof head), memcmp(head.magic, SERIAL_MAGIC, 8) != 0)
-        || head.size != size) {
+        || head.size != size || head.checksum != serial_checksum(head, bytes, size)) {
         return fail(inst, "fmi2DeSerializeFMUstate", "not a serialized state of this FMU");
     }
     ShimSnapshot *snap = *s;

@@ -47,6 +47,8 @@ OPERATIONS = {
     "restore": "fmi2SetFMUstate from slot 0",
     "release": "fmi2FreeFMUstate of slot 0",
     "serialize": "serialize slot 0 and de-serialize it into slot 0",
+    "deserialize_altered": "serialize slot 0, change byte i (from the end if negative) and "
+                           "de-serialize that into a new state",
 }
 
 _INIT = [("setup",), ("enter",), ("exit",)]
@@ -116,6 +118,14 @@ ILLEGAL: dict[str, Sequence] = {
     "terminate_after_an_error": Sequence((*_INIT, ("bad_step", 0.0), ("terminate",)),
                                          "fmi2Terminate: illegal call sequence in state "
                                          "Error"),
+    # bytes the FMU did not serialize are no state: the head (the FMI state, the clock)
+    # or the model's data changed, each refused before anything is restored
+    "deserialize_an_altered_head": Sequence((*_INIT, ("step", 0.0, H), ("save",),
+                                             ("deserialize_altered", 24)),
+                                            "fmi2DeSerializeFMUstate: not a"),
+    "deserialize_altered_data": Sequence((*_INIT, ("step", 0.0, H), ("save",),
+                                          ("deserialize_altered", -9)),
+                                         "fmi2DeSerializeFMUstate: not a"),
     "set_after_an_error": Sequence((*_INIT, ("bad_step", 0.0), ("set", "input", 0.0)),
                                    "fmi2SetReal: illegal call sequence in state Error"),
 }
@@ -235,6 +245,10 @@ def run(unzipped: Path, sequence: Sequence) -> dict:
         elif name == "release":
             fmu.freeFMUstate(slots[0])
             slots[0] = None
+        elif name == "deserialize_altered":
+            data = bytearray(fmu.serializeFMUstate(slots[0]))
+            data[op[1]] ^= 0x5A
+            fmu.deSerializeFMUstate(bytes(data))
         elif name == "serialize":
             data = fmu.serializeFMUstate(slots[0])
             fmu.freeFMUstate(slots[0])
