@@ -134,13 +134,13 @@ def test_plant_parameter_set_is_validated_by_the_plant():
 
 def test_spring_sensors_and_acceptance_filter():
     data = {**MINIMAL, "controller": {"algorithm": "smc"},
-            "disturbance": {"spring": {"stiffness": 1e4, "preload": 50.0, "t_on": 1.0}},
+            "disturbance": {"spring": {"stiffness": 1e4, "preload": 50.0, "t_on": 0.5}},
             "sensors": {"x_res": 1e-5, "seed": 7},
             "acceptance": [{"signal": "controller.e", "max_abs": 1e-3,
                             "controllers": ["asmc"]},
                            {"metric": "rms_e", "max": 1e-3}]}
     s = load_scenario(data)
-    assert s.plant_parameters == {"k_spring": 1e4, "F_spring0": 50.0, "t_spring_on": 1.0,
+    assert s.plant_parameters == {"k_spring": 1e4, "F_spring0": 50.0, "t_spring_on": 0.5,
                                   "x_res": 1e-5, "seed": 7}
     assert [r.get("metric") for r in s.acceptance] == ["rms_e"]
     bad = {**data, "acceptance": [{"signal": "controller.e", "metric": "rms_e",

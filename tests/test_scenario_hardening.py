@@ -236,6 +236,46 @@ def test_values_the_fmus_refuse_are_refused_at_validation(tmp_path, capsys, over
     assert expected in refused(capsys, *run_args(path, tmp_path, "--set", override))
 
 
+SPRING = BASE + """
+[disturbance.spring]
+stiffness = 1.0e4
+preload = 100.0
+"""
+
+
+@pytest.mark.parametrize("overrides, expected", [
+    # a tension spring slack over the whole stroke (a "compressive preload") never acts:
+    # the run would be the no-load run, reported as the spring experiment
+    (["disturbance.spring.preload=-1e7"],
+     "key 'disturbance.spring.preload': the spring never pulls"),
+    (["disturbance.spring.stiffness=0.0", "disturbance.spring.preload=-5.0"],
+     "key 'disturbance.spring.preload': the spring never pulls"),
+    (["disturbance.spring.t_on=0.2"], "key 'disturbance.spring.t_on': the spring switches on "
+                                      "at 0.2 s, when the run has ended"),
+    # one parameter given twice: the spring's or the sensors' table would win silently
+    (["plant.parameters.k_spring=1e12"], "key 'plant.parameters.k_spring': also given as "
+                                         "disturbance.spring.stiffness"),
+    (["plant.parameters.seed=5", "sensors.seed=3"],
+     "key 'plant.parameters.seed': also given as sensors.seed"),
+    (["controller.parameters.algorithm=2"],
+     "key 'controller.parameters.algorithm': the law is chosen by controller.algorithm"),
+    (["controller.asmc.parameters.algorithm=0"],
+     "key 'controller.asmc.parameters.algorithm': the law is chosen by"),
+])
+def test_values_that_would_be_ignored_are_refused(tmp_path, capsys, overrides, expected):
+    path = write(tmp_path, SPRING)
+    options = [a for o in overrides for a in ("--set", o)]
+    assert expected in refused(capsys, *run_args(path, tmp_path, *options))
+
+
+def test_a_spring_that_pulls_only_part_of_the_stroke_is_kept(tmp_path):
+    """A slack spring that pulls beyond 50 mm, and one switched on during the run, act."""
+    s = load_scenario(write(tmp_path, SPRING), ["disturbance.spring.preload=-500.0",
+                                                "disturbance.spring.t_on=0.1"])
+    assert (s.plant_parameters["F_spring0"], s.plant_parameters["t_spring_on"]) == (-500.0,
+                                                                                    0.1)
+
+
 def test_project_rules_apply_without_a_parameter_set(tmp_path, capsys):
     """The plant's rules come from the FMU check, not only from the named set."""
     path = write(tmp_path, BASE.replace('[plant]\nparameter_set = "paper"\n', ""))

@@ -211,6 +211,12 @@ def _resolve(data: dict[str, Any], label: str, base: Path, problems: list[str],
     algo = ctrl["algorithm"]
     gains = ctrl.get(algo, {})
     controller_parameters: dict[str, Any] = {}
+    for key, given in (("controller.parameters", ctrl["parameters"]),
+                       (f"controller.{algo}.parameters", gains.get("parameters", {}))):
+        if "algorithm" in given:
+            problems.append(f"key '{key}.algorithm': the law is chosen by "
+                            f"controller.algorithm (one of {', '.join(CONTROLLER_ALGORITHMS)})"
+                            f", not by a parameter")
     if "preset" in gains:
         controller_parameters.update(preset_parameters(gains["preset"], base, algo,
                                                        f"controller.{algo}.preset", problems))
@@ -223,12 +229,17 @@ def _resolve(data: dict[str, Any], label: str, base: Path, problems: list[str],
     if "parameter_set" in plant:
         plant_parameters.update(_plant_set(plant["parameter_set"], problems))
     plant_parameters.update(plant["parameters"])
-    for key, name in SPRING_PARAMETERS.items():
-        if key in data["disturbance"].get("spring", {}):
-            plant_parameters[name] = data["disturbance"]["spring"][key]
-    for name in SENSOR_PARAMETERS:
-        if name in data["sensors"]:
-            plant_parameters[name] = data["sensors"][name]
+    for table, given, names in (
+            ("disturbance.spring", data["disturbance"].get("spring", {}), SPRING_PARAMETERS),
+            ("sensors", data["sensors"], {name: name for name in SENSOR_PARAMETERS})):
+        for key, name in names.items():
+            if key not in given:
+                continue
+            if name in plant["parameters"]:
+                problems.append(f"key 'plant.parameters.{name}': also given as {table}.{key}"
+                                f"; expected one of the two")
+            plant_parameters[name] = given[key]
+    _check_spring(plant_parameters, data, problems)
     if "parameter_set" in plant:
         _check_plant_values(plant_parameters, problems)
     if "rk4_core" in plant:  # how EhssPlant integrates, not a physical parameter
@@ -328,6 +339,44 @@ def _plant_set(name: str, problems: list[str]) -> dict[str, Any]:
                         f"{', '.join(sorted(PARAMETER_SETS))}, got {name!r}")
         return {}
     return PARAMETER_SETS[name].as_dict()
+
+
+def _check_spring(values: dict[str, Any], data: dict[str, Any], problems: list[str]
+                  ) -> None:
+    """A spring the scenario asks for must act in the run: switched on before the run ends,
+    and pulling somewhere in the stroke (the tension spring of the plant pulls with
+    k_spring (x - x_spring0) + F_spring0 where that is > 0, plant_fmu/physics.py)."""
+    from plant_fmu.parameters import PlantParameters
+
+    table = data["disturbance"].get("spring", {})
+    names = {name: key for key, name in SPRING_PARAMETERS.items()}
+    given = {name for name in names if name in data["plant"]["parameters"]}
+    given |= {SPRING_PARAMETERS[key] for key in table}
+    if not given & {"k_spring", "F_spring0"}:
+        return
+
+    def key(name: str) -> str:
+        return (f"disturbance.spring.{names[name]}" if names[name] in table
+                else f"plant.parameters.{name}")
+
+    defaults = PlantParameters()
+    value = {name: values.get(name, getattr(defaults, name))
+             for name in (*names, "x_min", "x_max")}
+    if not all(isinstance(v, float | int) and not isinstance(v, bool) for v in value.values()):
+        return  # a type problem, reported by the plant's own checks
+    k, x0, f0 = value["k_spring"], value["x_spring0"], value["F_spring0"]
+    if k == 0.0 and f0 == 0.0:
+        return
+    pull = max(k * (value["x_min"] - x0), k * (value["x_max"] - x0)) + f0
+    if not pull > 0.0:
+        problems.append(f"key '{key('F_spring0')}': the spring never pulls: k (x - x0) + "
+                        f"preload is at most {pull:.6g} N over the stroke [{value['x_min']!r}, "
+                        f"{value['x_max']!r}] m; expected a preload or stiffness that pulls "
+                        f"somewhere in the stroke")
+    on = value["t_spring_on"]
+    if isinstance(on, float | int) and on >= data["stop_time"] and on < value["t_spring_off"]:
+        problems.append(f"key '{key('t_spring_on')}': the spring switches on at {on!r} s, "
+                        f"when the run has ended (stop_time = {data['stop_time']!r} s)")
 
 
 def _check_plant_values(values: dict[str, Any], problems: list[str]) -> None:

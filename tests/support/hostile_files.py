@@ -9,7 +9,6 @@ folder's ``out/`` and the ``-o`` folder the case gives.
 
 from __future__ import annotations
 
-import copy
 import io
 import json
 import random
