@@ -16,6 +16,19 @@ SUMMARY = (("max_abs_e", "mm", 1e3), ("max_abs_e_after_transient", "mm", 1e3),
            ("chattering", "V", 1.0), ("time_in_saturation", "s", 1.0))
 
 
+def add_scenario_command(p: argparse.ArgumentParser, files: str, default_output: str,
+                         func: Any) -> None:
+    """The arguments of ``run`` and ``compare``: the scenario (``files`` says which kinds),
+    ``-o`` (default ``default_output``), the run options; ``func`` runs the command."""
+    p.add_argument("scenario", type=Path,
+                   help=f"scenario file ({files}), or the name of a shipped scenario "
+                        f"(paper_no_load)")
+    p.add_argument("-o", "--output", type=Path, default=None,
+                   help=f"output directory (default: {default_output})")
+    add_run_options(p)
+    p.set_defaults(func=func)
+
+
 def add_run_options(p: argparse.ArgumentParser) -> None:
     """Options common to ``run`` and ``compare``."""
     p.add_argument("--set", dest="overrides", action="append", default=[],

@@ -11,11 +11,10 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
 from orchestration.cli.commands.common import (
     SUMMARY,
-    add_run_options,
+    add_scenario_command,
     default_output,
     format_value,
     limits,
@@ -30,14 +29,9 @@ from orchestration.errors import one_line
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``compare`` sub-command."""
     p = subparsers.add_parser("compare", help="run one scenario with several controllers")
-    p.add_argument("scenario", type=Path,
-                   help="scenario file (.toml), or the name of a shipped scenario (paper_no_load)")
     p.add_argument("--controllers", default="asmc,smc,pid",
                    help="comma-separated laws (default asmc,smc,pid)")
-    p.add_argument("-o", "--output", type=Path, default=None,
-                   help="output directory (default: out/<scenario name>_compare)")
-    add_run_options(p)
-    p.set_defaults(func=run)
+    add_scenario_command(p, ".toml", "out/<scenario name>_compare", run)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from orchestration.cli.commands.common import (
     SUMMARY,
-    add_run_options,
+    add_scenario_command,
     default_output,
     format_value,
     limits,
@@ -34,13 +34,7 @@ RUN_HANDLERS: dict[str, str] = {
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``run`` sub-command."""
     p = subparsers.add_parser("run", help="run one scenario (TOML) and write its results")
-    p.add_argument("scenario", type=Path,
-                   help="scenario file (.toml or .ssp), or the name of a shipped scenario "
-                        "(paper_no_load)")
-    p.add_argument("-o", "--output", type=Path, default=None,
-                   help="output directory (default: out/<scenario name>)")
-    add_run_options(p)
-    p.set_defaults(func=run)
+    add_scenario_command(p, ".toml or .ssp", "out/<scenario name>", run)
 
 
 def run(args: argparse.Namespace) -> int:
