@@ -48,15 +48,21 @@ def _shipped(name: str) -> str:
     return (SCENARIOS / name).read_text()
 
 
-def _short(text: str, stop: float = 0.05) -> str:
-    """A shipped scenario's text, ``stop`` s long, no acceptance rules, presets by path."""
+def _short(text: str, stop: float = 0.05, **changes) -> str:
+    """A shipped scenario's text, ``stop`` s long, no acceptance rules, top-level keys
+    replaced by ``changes``."""
     doc = tomllib.loads(text)
     doc["stop_time"] = stop
     doc.pop("acceptance", None)
-    for law in ("asmc", "smc", "pid"):
-        gains = doc.get("controller", {}).get(law, {})
-        if "preset" in gains:
-            gains["preset"] = str(SCENARIOS / "presets" / f"{gains['preset']}.toml")
+    doc.update(changes)
+    return toml_document(doc)
+
+
+def _preset_scenario(text: str) -> str:
+    """A shipped scenario whose law takes its gains from the preset ``p`` (the case's
+    ``presets/p.toml``)."""
+    doc = tomllib.loads(_short(text))
+    doc["controller"][doc["controller"]["algorithm"]] = {"preset": "p"}
     return toml_document(doc)
 
 
@@ -127,18 +133,22 @@ def handmade(tmp: Path) -> list[Case]:
         f"plant = {json.dumps(str(pkg))}")}, "s.toml")
     bad("a folder as the plant FMU", run, {"s.toml": _with(no_load, "[fmus]\n"
         f"plant = {json.dumps(str(ROOT / 'fmus'))}")}, "s.toml")
-    bad("trajectory table of one row", run, {
-        "s.toml": _with(no_load.split("[trajectory]")[0], '[trajectory]\ntype = "table"\n'
-                        'file = "t.csv"'), "t.csv": b"time,x_ref\n0.0,0.035\n"}, "t.csv")
-    bad("trajectory table with a NaN", run, {
-        "s.toml": _with(no_load.split("[trajectory]")[0], '[trajectory]\ntype = "table"\n'
-                        'file = "t.csv"'), "t.csv": b"time,x_ref\n0,0.035\n0.1,nan\n"}, "t.csv")
-    bad("trajectory table that is binary", run, {
-        "s.toml": _with(no_load.split("[trajectory]")[0], '[trajectory]\ntype = "table"\n'
-                        'file = "t.csv"'), "t.csv": bytes(range(256)) * 4}, "t.csv")
-    bad("trajectory table that is a folder", run, {
-        "s.toml": _with(no_load.split("[trajectory]")[0], '[trajectory]\ntype = "table"\n'
-                        'file = "."')}, "s.toml")
+    table = _short(_shipped("paper_no_load.toml"),
+                   trajectory={"type": "table", "file": "t.csv"}).encode()
+    rows = "".join(f"{0.01 * k},{0.035 + 1e-4 * k}\n" for k in range(8))
+    bad("trajectory table of one row", run, {"s.toml": table, "t.csv": b"t,x\n0.0,0.035\n"},
+        "t.csv")
+    bad("trajectory table with a NaN", run, {"s.toml": table, "t.csv": (
+        "t,x\n" + rows + "0.1,nan\n").encode()}, "t.csv")
+    bad("trajectory table with a time twice", run, {"s.toml": table, "t.csv": (
+        "t,x\n" + rows + rows.splitlines()[-1] + "\n").encode()}, "t.csv")
+    bad("trajectory table that is binary", run, {"s.toml": table,
+        "t.csv": bytes(range(256)) * 4}, "t.csv")
+    bad("trajectory table without its columns", run, {"s.toml": table,
+        "t.csv": ("time,pos\n" + rows).encode()}, "t.csv")
+    bad("trajectory table that is a folder", run, {"s.toml": _short(
+        _shipped("paper_no_load.toml"), trajectory={"type": "table", "file": "."}).encode()},
+        "s.toml")
     bad("step not a multiple of Ts", run + ["--set", "step=0.0005"],
         {"s.toml": no_load.encode()}, "s.toml")
     bad("negative Ts", run + ["--set", "controller.parameters.Ts=-0.001"],
@@ -168,17 +178,20 @@ def handmade(tmp: Path) -> list[Case]:
         {}, None)
     # -- presets
     preset = (SCENARIOS / "presets" / "paper_asmc.toml").read_text()
-    law = no_load.replace(str(SCENARIOS / "presets" / "paper_asmc.toml"), "p.toml")
-    bad("preset of another law", run, {"s.toml": law.encode(), "p.toml": (
+    law = _preset_scenario(_shipped("paper_no_load.toml")).encode()
+    bad("preset of another law", run, {"s.toml": law, "presets/p.toml": (
         SCENARIOS / "presets" / "paper_pid.toml").read_bytes()}, "p.toml")
-    bad("preset with an unknown gain", run, {"s.toml": law.encode(),
-        "p.toml": _with(preset, "c3 = 1.0")}, "p.toml")
-    bad("preset with a NaN gain", run, {"s.toml": law.encode(),
-        "p.toml": preset.replace("c2 = 600.0", "c2 = nan").encode()}, "p.toml")
-    bad("preset that is binary", run, {"s.toml": law.encode(), "p.toml": b"\x00\xff" * 100},
+    bad("preset with an unknown gain", run, {"s.toml": law,
+        "presets/p.toml": _with(preset, "c3 = 1.0")}, "p.toml")
+    bad("preset with a NaN gain", run, {"s.toml": law,
+        "presets/p.toml": preset.replace("c2 = 600.0", "c2 = nan").encode()}, "p.toml")
+    bad("preset with a gain the law refuses", run, {"s.toml": law,
+        "presets/p.toml": preset.replace("c2 = 600.0", "c2 = -600.0").encode()}, "p.toml")
+    bad("preset that is binary", run, {"s.toml": law, "presets/p.toml": b"\x00\xff" * 100},
         "p.toml")
-    bad("preset nested 40 deep", run, {"s.toml": law.encode(),
-        "p.toml": _with(preset, "x = " + "[" * 40 + "]" * 40)}, "p.toml")
+    bad("preset nested 40 deep", run, {"s.toml": law,
+        "presets/p.toml": _with(preset, "x = " + "[" * 40 + "]" * 40)}, "p.toml")
+    bad("preset that is a folder", run, {"s.toml": law, "presets/p.toml/x": b""}, "p.toml")
     bad("preset name with a NUL", run + ["--set", 'controller.asmc.preset="a\\u0000b"'],
         {"s.toml": no_load.encode()}, "s.toml")
     # -- compare
@@ -320,9 +333,9 @@ def mutations(tmp: Path, n: int, seed: int) -> list[Case]:
             law = law if law in ("asmc", "smc", "pid") else "asmc"
             scenario = tomllib.loads(scenarios[1])
             scenario["controller"]["algorithm"] = law
-            scenario["controller"][law] = {"preset": "p.toml"}
+            scenario["controller"][law] = {"preset": "p"}
             files = {"s.toml": toml_document(scenario).encode(),
-                     "p.toml": toml_document(doc).encode("utf-8", "surrogatepass")}
+                     "presets/p.toml": toml_document(doc).encode("utf-8", "surrogatepass")}
             argv = ["run", "s.toml", "-q", "--no-plots", "-o", "o"]
         else:
             doc = tomllib.loads(sweep)
@@ -343,6 +356,7 @@ def run(case: Case) -> tuple[int | None, str, str, Path]:
     folder = Path(tempfile.mkdtemp(prefix="case-")) / "w"
     folder.mkdir()
     for name, data in case.files.items():
+        (folder / name).parent.mkdir(parents=True, exist_ok=True)
         (folder / name).write_bytes(data)
     try:
         proc = subprocess.run([sys.executable, "-m", "orchestration.cli", *case.argv],
@@ -396,7 +410,7 @@ def judge(case: Case, code: int | None, stdout: str, stderr: str, folder: Path
                               f"{stderr[:200]!r}"))
             elif case.names and case.names not in text:
                 found.append(("message", f"{what}: does not name {case.names}: {text!r}"))
-    allowed = set(case.files) | set(_outputs(case.argv))
+    allowed = {Path(name).parts[0] for name in case.files} | set(_outputs(case.argv))
     extra = [p.name for p in folder.iterdir() if p.name not in allowed]
     extra += [f"../{p.name}" for p in folder.parent.iterdir() if p != folder]
     if extra:

@@ -60,9 +60,9 @@ def run(args: argparse.Namespace) -> int:
         raise UserInputError("cannot build the FMUs' binaries: " + "; ".join(missing) +
                              (" (or --platforms linux64)" if "win64" in chosen else ""))
     from orchestration.resources import default_build_dir
+    from orchestration.results.writers import make_output_dir
 
-    out: Path = args.output or default_build_dir()
-    out.mkdir(parents=True, exist_ok=True)
+    out: Path = make_output_dir(args.output or default_build_dir())
     built = [build_plant(out), build_controller(out),
              build_native_plant(out, platforms=chosen),
              build_native_plant(out, vendor=True, platforms=chosen),

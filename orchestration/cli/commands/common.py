@@ -114,14 +114,16 @@ def positive_float(text: str) -> float:
     return value
 
 
-def default_output(name: str, suffix: str = "") -> Path:
+def default_output(name: str, suffix: str = "", source: str | Path = "") -> Path:
     """``out/<name><suffix>``, the default ``-o`` of a run named ``name`` (a
-    ``UserInputError`` if the name cannot be one folder name below ``out``)."""
+    ``UserInputError`` naming the file ``source`` if the name cannot be one folder name
+    below ``out``)."""
+    from orchestration.errors import shown
     from orchestration.scenario.schema import is_file_name
 
     if not is_file_name(f"{name}{suffix}"):
-        raise UserInputError(f"name {name!r} cannot be a folder name below out/: give the "
-                             f"output folder with -o DIR")
+        raise UserInputError(f"{source or '-'}: name {shown(name)} cannot be a folder name "
+                             f"below out/: give the output folder with -o DIR")
     return Path("out") / f"{name}{suffix}"
 
 

@@ -49,7 +49,8 @@ def run(args: argparse.Namespace) -> int:
     scenarios = {law: load_scenario(path, [*args.overrides, f'controller.algorithm="{law}"'],
                                     limits=limits(args))
                  for law in laws}
-    out = make_output_dir(args.output or default_output(scenarios[laws[0]].name, "_compare"))
+    out = make_output_dir(args.output or default_output(scenarios[laws[0]].name, "_compare",
+                                                           source=path))
     results = {}
     with ScenarioRunner() as runner:
         for law in laws:

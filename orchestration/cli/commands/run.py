@@ -56,7 +56,7 @@ def run_scenario_file(path: Path, args: argparse.Namespace) -> int:
     from orchestration.scenario import load_scenario
 
     scenario = load_scenario(path, list(args.overrides), limits=limits(args))
-    out = make_output_dir(args.output or default_output(scenario.name))
+    out = make_output_dir(args.output or default_output(scenario.name, source=path))
     result = simulate(scenario, realtime=args.realtime, observers=progress(args, scenario.name),
                       limits=limits(args))
     return report_and_write(result, args, out)
@@ -76,7 +76,7 @@ def run_ssp_file(path: Path, args: argparse.Namespace) -> int:
     if args.output:
         make_output_dir(args.output)
     result = run_package(path, overrides, limits=limits(args))
-    return report_and_write(result, args, args.output or default_output(result.name))
+    return report_and_write(result, args, args.output or default_output(result.name, source=path))
 
 
 def report_and_write(result, args: argparse.Namespace, out: Path) -> int:
