@@ -408,6 +408,42 @@ def test_export_below_a_file(tmp_path, capsys):
                                                       str(blocker / "x.ssp"))
 
 
+def test_build_below_a_file(tmp_path, capsys):
+    """ehss build -o below a file: exit 2 before anything is compiled (was exit 1 with the
+    operating system's error)."""
+    blocker = write(tmp_path, "x", "file")
+    line = refused(capsys, "build", "-o", str(blocker / "x"))
+    assert f"-o {blocker / 'x'}: cannot create the folder" in line
+
+
+def test_a_name_that_cannot_be_a_folder_names_the_file(tmp_path):
+    """The default output folder of a run whose name is no folder name (an SSP package's
+    system, a name that the _compare suffix makes too long): the message names the file."""
+    from orchestration.cli.commands.common import default_output
+
+    assert default_output("paper", "_compare", source="s.toml") == Path("out/paper_compare")
+    with pytest.raises(UserInputError, match=r"^p\.ssp: name '\.\./\.\./x' cannot be a "
+                                             r"folder name below out/"):
+        default_output("../../x", source="p.ssp")
+    with pytest.raises(UserInputError, match="^s.toml: name 'aaa"):
+        default_output("a" * 100, "_compare", source="s.toml")
+
+
+@pytest.mark.parametrize("name", ["$x$", "$\\frac{a}{b}$", "a$b", "$x^{$", "$$"])
+def test_plot_titles_with_dollars(tmp_path, name):
+    """A scenario name with ``$`` (mathtext to matplotlib) is drawn as it is: every plot is
+    written."""
+    import pandas as pd
+
+    from orchestration.results.plots import save_run_plots
+
+    t = np.linspace(0.0, 0.1, 11)
+    frame = pd.DataFrame({"time": t, "controller.x_ref": t, "plant.x": t, "controller.e": t,
+                          "controller.u": t, "plant.p1": t, "plant.p2": t})
+    paths = save_run_plots(frame, tmp_path, title=name)
+    assert paths and all(p.stat().st_size > 0 for p in paths)
+
+
 def test_tune_never_overwrites_a_preset_silently(tmp_path, capsys):
     """A preset stays as it is unless --force is given (checked before any tuning run):
     the default name of a seed's preset, a --name among the shipped presets, and a name

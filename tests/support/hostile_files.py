@@ -115,9 +115,8 @@ def handmade(tmp: Path) -> list[Case]:
         "disturbance.spring.preload=-1e7"], {"s.toml": spring.encode()}, "s.toml")
     bad("plant.parameters.k_spring beside [disturbance.spring]", run + ["--set",
         "plant.parameters.k_spring=1e12"], {"s.toml": spring.encode()}, "s.toml")
-    bad("sensors.seed beside plant.parameters.seed", run, {"s.toml": _with(
-        no_load.replace("[plant]\n", "[plant]\nparameters = {seed = 5}\n"),
-        "[sensors]\nseed = 3")}, "s.toml")
+    bad("sensors.seed beside plant.parameters.seed", run + ["--set", "sensors.seed=3",
+        "--set", "plant.parameters.seed=5"], {"s.toml": no_load.encode()}, "s.toml")
     bad("controller.parameters.algorithm beside controller.algorithm", run + ["--set",
         "controller.parameters.algorithm=2"], {"s.toml": no_load.encode()}, "s.toml")
     bad("spring switched on after the run", run + ["--set",
