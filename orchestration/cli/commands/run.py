@@ -13,7 +13,7 @@ from pathlib import Path
 
 from orchestration.cli.commands.common import (
     SUMMARY,
-    add_run_options,
+    add_scenario_command,
     default_output,
     format_value,
     limits,
@@ -34,13 +34,7 @@ RUN_HANDLERS: dict[str, str] = {
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``run`` sub-command."""
     p = subparsers.add_parser("run", help="run one scenario (TOML) and write its results")
-    p.add_argument("scenario", type=Path,
-                   help="scenario file (.toml or .ssp), or the name of a shipped scenario "
-                        "(paper_no_load)")
-    p.add_argument("-o", "--output", type=Path, default=None,
-                   help="output directory (default: out/<scenario name>)")
-    add_run_options(p)
-    p.set_defaults(func=run)
+    add_scenario_command(p, ".toml or .ssp", "out/<scenario name>", run)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -62,7 +56,7 @@ def run_scenario_file(path: Path, args: argparse.Namespace) -> int:
     from orchestration.scenario import load_scenario
 
     scenario = load_scenario(path, list(args.overrides), limits=limits(args))
-    out = make_output_dir(args.output or default_output(scenario.name))
+    out = make_output_dir(args.output or default_output(scenario.name, source=path))
     result = simulate(scenario, realtime=args.realtime, observers=progress(args, scenario.name),
                       limits=limits(args))
     return report_and_write(result, args, out)
@@ -82,7 +76,7 @@ def run_ssp_file(path: Path, args: argparse.Namespace) -> int:
     if args.output:
         make_output_dir(args.output)
     result = run_package(path, overrides, limits=limits(args))
-    return report_and_write(result, args, args.output or default_output(result.name))
+    return report_and_write(result, args, args.output or default_output(result.name, source=path))
 
 
 def report_and_write(result, args: argparse.Namespace, out: Path) -> int:
