@@ -54,9 +54,9 @@ from fmu_common.package_info import (
 from fmu_common.platforms import NATIVE_PLATFORMS, PLATFORMS, PlatformError, missing_compilers
 from fmu_common.variables import Table
 
-__all__ = ["C_DIR", "CFLAGS", "Extension", "NativeFmu", "PythonFmu", "RUNTIME_MODULES",
-           "NATIVE_CAPABILITIES", "build_native", "build_pythonfmu", "compile_library",
-           "native_binaries", "native_sources", "read_fmu", "write_fmu"]
+__all__ = ["C_DIR", "CFLAGS", "NATIVE_CAPABILITIES", "RUNTIME_MODULES", "Experiment",
+           "Extension", "NativeFmu", "PythonFmu", "build_native", "build_pythonfmu",
+           "compile_library", "native_binaries", "native_sources", "read_fmu", "write_fmu"]
 
 HERE = Path(__file__).resolve().parent
 #: The shared C sources and the pinned FMI 2.0 headers.

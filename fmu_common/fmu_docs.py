@@ -100,9 +100,10 @@ def index_html(table: Table, variant: str | None, model_identifier: str, descrip
         "<p>All quantities are SI. Outputs and locals are calculated by the FMU at the end "
         "of initialisation and of every step; no output depends directly on an input. "
         "min and max are the parameter's constant accept rules; a strict rule (&gt; 0) is "
-        "written as its closure (min 0), and rules that name another parameter or hold "
-        "only under a condition have no min/max but are enforced all the same (the FMU "
-        "returns fmi2Error and logs the rule).</p>",
+        "written as its closure (min 0); rules that name another parameter, hold only "
+        "under a condition or list an Integer's values (its meaning gives them) have no "
+        "min/max but are enforced all the same (the FMU returns fmi2Error and logs the "
+        "rule).</p>",
         "<table>", _row(head, "th"), *rows, "</table>",
         "<h2>Units</h2>",
         "<table>", _row(["unit", "SI base units", "display unit"], "th"), *unit_rows,

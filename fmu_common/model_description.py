@@ -159,9 +159,9 @@ def _number(value: float, vtype: str) -> str:
 def parameter_bounds(table: Table, var: Variable) -> tuple[str | None, str | None]:
     """(min, max) as written into the XML: the unconditional constant accept rules of the
     table (the ones the FMU's validation enforces; a rule on another parameter or with a
-    condition gives no bound). A strict rule ``> b`` on a Real is written as its closure
-    ``min = b`` (the FMU still refuses b itself); on an Integer as ``min = b + 1``. An
-    Integer with an enumeration of consecutive values is bounded by its first and last."""
+    condition gives no bound, and neither does an enumeration: a set of values, not a
+    bound). A strict rule ``> b`` on a Real is written as its closure ``min = b`` (the FMU
+    still refuses b itself); on an Integer as ``min = b + 1``."""
     if var.causality != "parameter":
         return None, None
     lo: list[float] = []
@@ -175,11 +175,6 @@ def parameter_bounds(table: Table, var: Variable) -> tuple[str | None, str | Non
             lo.append(check.number + strict)
         else:
             hi.append(check.number - strict)
-    if integer and var.enumeration is not None:
-        values = sorted(i.value for i in table.enumerations[var.enumeration])
-        if values == list(range(values[0], values[-1] + 1)):
-            lo.append(values[0])
-            hi.append(values[-1])
     return (_number(max(lo), var.type) if lo else None,
             _number(min(hi), var.type) if hi else None)
 

@@ -228,14 +228,14 @@ def test_xml_is_the_table(name: str) -> None:
 
 def test_bounds_are_the_validations() -> None:
     """min/max come from the constant rules only: strict Real rules as their closure, strict
-    Integer rules one step in, consecutive enumerations as their range, rules that name
-    another parameter or hold under a condition give none."""
+    Integer rules one step in; enumerations (a set of values), rules that name another
+    parameter or hold under a condition give none."""
     plant, controller = plant_table(), controller_table()
     assert parameter_bounds(plant, plant["m"]) == ("0.0", None)            # > 0
     assert parameter_bounds(plant, plant["B"]) == ("0.0", None)            # >= 0
-    assert parameter_bounds(plant, plant["rk4_core"]) == ("0", "2")        # 0, 1, 2
+    assert parameter_bounds(plant, plant["rk4_core"]) == (None, None)      # 0, 1, 2
     assert parameter_bounds(controller, controller["dac_bits"]) == ("0", "32")
-    assert parameter_bounds(controller, controller["algorithm"]) == ("1", "3")
+    assert parameter_bounds(controller, controller["algorithm"]) == (None, None)
     conditional = [v for v in (*plant.model_parameters, *controller.model_parameters)
                    if v.checks and not any(c.is_numeric for c in v.checks)]
     assert conditional, "the tables have rules that are not constant bounds"

@@ -15,8 +15,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from fmu_common.build import PythonFmu, build_pythonfmu
-from fmu_common.package_info import Experiment
+from fmu_common.build import Experiment, PythonFmu, build_pythonfmu
 from fmu_common.variables import Table, load_table, table_from_data
 from orchestration.apps.ssp.source_table import SignalTable
 
