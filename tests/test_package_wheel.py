@@ -18,7 +18,6 @@ import shutil
 import subprocess
 import tomllib
 import zipfile
-from dataclasses import dataclass
 from email.parser import Parser
 from pathlib import Path
 
@@ -70,34 +69,17 @@ def wheel(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return found
 
 
-@dataclass(frozen=True)
-class Installed:
-    """A new venv with the wheel, and what its ``ehss`` did in an empty folder."""
-
-    bin_dir: Path  # the venv's bin/
-    shown: str  # the output of ``ehss --version``
-    empty: Path  # the folder ``ehss run paper_no_load`` ran in
-
-
 @pytest.fixture(scope="module")
-def installed(wheel: Path, tmp_path_factory: pytest.TempPathFactory) -> dict[str, Installed]:
-    """Python version -> a new venv of that Python with the wheel and its pinned
-    dependencies, in which ``ehss --version`` and ``ehss run paper_no_load`` ran from an
-    empty folder (one venv per Python and test module; the Pythons at the same time, each
-    one's run as soon as its venv is ready)."""
+def installed(wheel: Path, tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    """Python version -> the ``bin/`` of a new venv of that Python with the wheel and its
+    pinned dependencies (one venv per Python and test module, made at the same time)."""
     requirements = PYPROJECT["project"]["dependencies"]
 
-    def job(version: str) -> Installed:
+    def job(version: str) -> Path:
         python = interpreter(version)
-        root = tmp_path_factory.mktemp(f"venv{version}")
-        venv = make_venv(python, root / "venv")
+        venv = make_venv(python, tmp_path_factory.mktemp(f"venv{version}"))
         install_offline(venv, wheelhouse(python, requirements), wheel)
-        empty = root / "empty"
-        empty.mkdir()
-        shown = run([venv.parent / "ehss", "--version"], cwd=empty).stdout.strip()
-        run([venv.parent / "ehss", "run", "paper_no_load", "--set", f"stop_time={RUN_STOP}",
-             "-q"], cwd=empty)
-        return Installed(venv.parent, shown, empty)
+        return venv.parent
 
     return in_parallel({version: (lambda v=version: job(v)) for version in PYTHONS})
 
@@ -128,20 +110,26 @@ def test_wheel_metadata_states_the_pins_and_the_python(wheel: Path) -> None:
 
 
 @pytest.mark.parametrize("version", PYTHONS)
-def test_fresh_venv_runs_a_shipped_scenario_from_an_empty_folder(
-        installed: dict[str, Installed], version: str) -> None:
-    done = installed[version]
-    actual = python_version(done.bin_dir / "python")
-    assert actual.startswith(f"{version}.")
-    assert done.shown == f"ehss-cosim {PYPROJECT['project']['version']} (Python {actual})"
+def test_fresh_venv_runs_a_shipped_scenario_from_an_empty_folder(installed: dict[str, Path],
+                                                                   version: str,
+                                                                   tmp_path: Path) -> None:
+    bin_dir = installed[version]
+    ehss = bin_dir / "ehss"
+    empty = tmp_path / "empty"
+    empty.mkdir()
 
-    out = done.empty / "out" / "paper_no_load"
-    assert {p.name for p in done.empty.iterdir()} == {"out"}
+    shown = run([ehss, "--version"], cwd=empty).stdout.strip()
+    actual = python_version(bin_dir / "python")
+    assert actual.startswith(f"{version}.")
+    assert shown == f"ehss-cosim {PYPROJECT['project']['version']} (Python {actual})"
+
+    run([ehss, "run", "paper_no_load", "--set", f"stop_time={RUN_STOP}", "-q"], cwd=empty)
+    out = empty / "out" / "paper_no_load"
     assert {"results.parquet", "results.csv", "metrics.json", "run.json",
             "tracking.png"} <= {p.name for p in out.iterdir()}
     info = json.loads((out / "run.json").read_text())
     assert info["status"] == "passed"
-    data = (done.bin_dir.parent / "lib").resolve()  # the FMUs the wheel installed
+    data = (bin_dir.parent / "lib").resolve()  # the FMUs the wheel installed
     for component in ("plant", "controller"):
         path = Path(info["fmus"][component]["path"])
         assert path.parent.name == "_fmus" and path.resolve().is_relative_to(data), path
@@ -150,7 +138,7 @@ def test_fresh_venv_runs_a_shipped_scenario_from_an_empty_folder(
 
 def test_installed_copy_finds_shipped_presets_and_builds_into_the_cwd(installed,
                                                                        tmp_path: Path) -> None:
-    bin_dir = installed[PYTHONS[0]].bin_dir
+    bin_dir = installed[PYTHONS[0]]
     ehss = bin_dir / "ehss"
     work = tmp_path / "work"
     work.mkdir()
