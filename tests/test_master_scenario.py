@@ -116,7 +116,13 @@ def test_presets_merge_under_inline_gains(tmp_path):
     assert "no preset 'absent'" in problems_with_base(data, tmp_path)
     data["controller"]["algorithm"] = "smc"
     data["controller"]["smc"] = {"preset": "mine"}
-    assert "preset 'mine' is for pid" in problems_with_base(data, tmp_path)
+    mine = tmp_path / "presets" / "mine.toml"
+    assert f"preset 'mine' ({mine}) is for pid" in problems_with_base(data, tmp_path)
+    # a folder named like a preset is no preset, and not listed as one
+    (tmp_path / "presets" / "dir.toml").mkdir()
+    data["controller"]["smc"] = {"preset": "dir"}
+    message = problems_with_base(data, tmp_path)
+    assert "no preset 'dir' (known: mine, paper_asmc" in message, message
 
 
 def problems_with_base(data, base) -> str:

@@ -98,6 +98,11 @@ def test_good_file_loads_with_every_kind_of_parameter(tmp_path: Path) -> None:
      'parameters."plant.parameters.Ci".mean', "unknown key"),
     (('max = 5e-12', 'max = -1.0'), 'parameters."plant.parameters.Ci".max',
      "greater than min"),
+    # a required key missing or of the wrong type (a traceback of the random variable)
+    (('high = 1e9', ''), 'parameters."plant.parameters.beta_e".high', "missing key"),
+    (('mean = 4.0', ''), 'parameters."plant.parameters.m".mean', "missing key"),
+    (('min = 3.0', 'min = "3"'), 'parameters."plant.parameters.m".min', "a number"),
+    (('sigma = 0.5', 'sigma = [0.5]'), 'parameters."plant.parameters.Ci".sigma', "a number"),
     (('values = [1, 2, 3]', 'values = []'), 'parameters."sensors.seed".values',
      "with at least 1 item"),
     (('values = [1, 2, 3]', 'values = [1, 2, 2]'), 'parameters."sensors.seed".values',

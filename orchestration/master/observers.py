@@ -66,7 +66,8 @@ class NanCheck(Observer):
     def check(view: RecordView, k_from: int, k_to: int) -> None:
         """Raise at the first row in k_from .. k_to that holds a NaN."""
         block = view.rows[k_from:k_to + 1]
-        total = np.add.reduce(block, axis=None)  # one pass, no mask: NaN if any is NaN
+        with np.errstate(over="ignore", invalid="ignore"):  # huge finite values sum to inf
+            total = np.add.reduce(block, axis=None)  # one pass, no mask: NaN if any is NaN
         if total == total:
             return
         bad = np.isnan(block)

@@ -99,12 +99,13 @@ def preset_parameters(name: str, base_dir: Path, algorithm: str, key: str,
     folders = preset_folders(base_dir)
     path = find_preset(name, folders)
     if path is None:
-        known = sorted({p.stem for d in folders if d.is_dir() for p in d.glob("*.toml")})
+        known = sorted({p.stem for d in folders if d.is_dir() for p in d.glob("*.toml")
+                        if p.is_file()})
         problems.append(f"key '{key}': no preset {name!r} (known: {', '.join(known)})")
         return {}
     preset = read_preset(path)
     if preset.algorithm != algorithm:
-        problems.append(f"key '{key}': preset {name!r} is for {preset.algorithm}, "
+        problems.append(f"key '{key}': preset {name!r} ({path}) is for {preset.algorithm}, "
                         f"expected one for {algorithm}")
     return dict(preset.parameters)
 

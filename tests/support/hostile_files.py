@@ -152,12 +152,13 @@ def handmade(tmp: Path) -> list[Case]:
         {"s.toml": no_load.encode()}, "s.toml")
     bad("negative Ts", run + ["--set", "controller.parameters.Ts=-0.001"],
         {"s.toml": no_load.encode()}, "s.toml")
+    # the FMUs take these values and give NaN outputs: the run stops with the reason
     bad("noise of 1e308", run + ["--set", "sensors.x_noise=1e308"],
-        {"s.toml": no_load.encode()}, "s.toml")
+        {"s.toml": no_load.encode()}, "s.toml", expect=(1, 2))
     bad("supply pressure below tank", run + ["--set", "plant.parameters.ps=-4e6"],
         {"s.toml": no_load.encode()}, "s.toml")
     bad("piston area of a denormal", run + ["--set", "plant.parameters.A1=5e-324"],
-        {"s.toml": no_load.encode()}, "s.toml")
+        {"s.toml": no_load.encode()}, "s.toml", expect=(1, 2))
     bad("stroke reversed", run + ["--set", "plant.parameters.x_max=-0.1"],
         {"s.toml": no_load.encode()}, "s.toml")
     bad("a name of a right-to-left override", run + ["--set", 'name="a\u202eb"'],

@@ -204,8 +204,10 @@ def _parameter(name: str, table: Any, fixed: dict[str, Any],
         problems.append(f"key '{where}': expected a parameter key such as "
                         f"\"plant.parameters.beta_e\"")
     elif isinstance(table, dict) and "distribution" in table:
+        n = len(problems)
         checked = RANDOM_VARIABLE.check(table, where, problems)
-        return _random_variable(name, checked, where, problems) if checked else None
+        return _random_variable(name, checked, where, problems) if len(problems) == n \
+            else None
     elif isinstance(table, dict) and any(k in table for k in _GRID_KEYS):
         n = len(problems)
         checked = GRID_AXIS.check(table, where, problems)
