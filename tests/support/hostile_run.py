@@ -40,18 +40,20 @@ LEAK_KB = 20.0
 FMI_TIMEOUT = 300.0
 
 
-def _fmus(tmp: Path) -> list[Path]:
+def _fmus(tmp: Path, fmu_dir: Path) -> list[Path]:
     from orchestration.apps.ssp.source_fmu import build_source_fmu
     from orchestration.apps.ssp.source_table import SignalTable
 
     table = SignalTable(0.0, 1e-3, {"x_ref": [0.035 + 1e-4 * k for k in range(50)],
                                     "F_ext": [10.0] * 50}, units={"x_ref": "m", "F_ext": "N"})
-    return [*sorted((ROOT / "fmus").glob("*.fmu")), build_source_fmu(table, tmp / "src")]
+    return [*sorted(fmu_dir.glob("*.fmu")), build_source_fmu(table, tmp / "src")]
 
 
-def fmi_findings(tmp: Path, workers: int) -> tuple[int, list[tuple[str, str]]]:
-    """(cases run, [(class, finding)]) of every hostile FMI case on every FMU."""
-    jobs = [(fmu, case) for fmu in _fmus(tmp) for case in hostile_fmi.CASES]
+def fmi_findings(tmp: Path, workers: int, fmu_dir: Path = ROOT / "fmus"
+                 ) -> tuple[int, list[tuple[str, str]]]:
+    """(cases run, [(class, finding)]) of every hostile FMI case on every FMU of
+    ``fmu_dir`` and a pythonfmu source FMU built from the sources."""
+    jobs = [(fmu, case) for fmu in _fmus(tmp, fmu_dir) for case in hostile_fmi.CASES]
 
     def one(job: tuple[Path, str]) -> list[tuple[str, str]]:
         fmu, case = job
@@ -105,6 +107,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--mutations", type=int, default=300)
     parser.add_argument("--seed", type=int, default=2024)
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--fmu-dir", type=Path, default=ROOT / "fmus",
+                        help="the FMUs of --fmi (default fmus/; `ehss build -o DIR` makes "
+                             "them from the sources)")
     args = parser.parse_args(argv)
     if not (args.fmi or args.cli):
         args.fmi = args.cli = True
@@ -116,7 +121,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"cli: {n} cases, {len(f)} findings", flush=True)
             total, found = total + n, found + f
         if args.fmi:
-            n, f = fmi_findings(Path(tmp), args.workers)
+            n, f = fmi_findings(Path(tmp), args.workers, args.fmu_dir)
             print(f"fmi: {n} cases, {len(f)} findings", flush=True)
             total, found = total + n, found + f
     counts = {c: sum(1 for k, _ in found if k == c) for c in CLASSES}
