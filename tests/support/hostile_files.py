@@ -191,7 +191,7 @@ def handmade(tmp: Path) -> list[Case]:
         "p.toml")
     bad("preset nested 40 deep", run, {"s.toml": law,
         "presets/p.toml": _with(preset, "x = " + "[" * 40 + "]" * 40)}, "p.toml")
-    bad("preset that is a folder", run, {"s.toml": law, "presets/p.toml/x": b""}, "p.toml")
+    bad("preset that is a folder", run, {"s.toml": law, "presets/p.toml/x": b""}, "'p'")
     bad("preset name with a NUL", run + ["--set", 'controller.asmc.preset="a\\u0000b"'],
         {"s.toml": no_load.encode()}, "s.toml")
     # -- compare
