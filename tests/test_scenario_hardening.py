@@ -250,8 +250,6 @@ preload = 100.0
      "key 'disturbance.spring.preload': the spring never pulls"),
     (["disturbance.spring.stiffness=0.0", "disturbance.spring.preload=-5.0"],
      "key 'disturbance.spring.preload': the spring never pulls"),
-    (["disturbance.spring.t_on=0.2"], "key 'disturbance.spring.t_on': the spring switches on "
-                                      "at 0.2 s, when the run has ended"),
     # one parameter given twice: the spring's or the sensors' table would win silently
     (["plant.parameters.k_spring=1e12"], "key 'plant.parameters.k_spring': also given as "
                                          "disturbance.spring.stiffness"),

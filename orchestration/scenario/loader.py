@@ -373,10 +373,6 @@ def _check_spring(values: dict[str, Any], data: dict[str, Any], problems: list[s
                         f"preload is at most {pull:.6g} N over the stroke [{value['x_min']!r}, "
                         f"{value['x_max']!r}] m; expected a preload or stiffness that pulls "
                         f"somewhere in the stroke")
-    on = value["t_spring_on"]
-    if isinstance(on, float | int) and on >= data["stop_time"] and on < value["t_spring_off"]:
-        problems.append(f"key '{key('t_spring_on')}': the spring switches on at {on!r} s, "
-                        f"when the run has ended (stop_time = {data['stop_time']!r} s)")
 
 
 def _check_plant_values(values: dict[str, Any], problems: list[str]) -> None:
