@@ -130,9 +130,10 @@ def test_a_main_run_is_reproduced_from_its_spec(study_dir: Path, plant_fmu_path:
                    horizon=1.2)
     with StudySession(plant_fmu_path.parent) as session:
         again = run_spec(session, spec)
-        assert again.metrics["max_abs_e_after"] == row["metrics"]["max_abs_e_after"]
+        key = "max_abs_e_after_transient"
+        assert again.metrics[key] == row["metrics"][key]
         other = run_spec(session, spec.with_(h_max=5e-4))
-        assert other.metrics["max_abs_e_after"] != row["metrics"]["max_abs_e_after"]
+        assert other.metrics[key] != row["metrics"][key]
 
 
 def test_the_native_plant_pair_gives_the_pythonfmu_pairs_numbers(study_dir: Path) -> None:

@@ -39,15 +39,16 @@ def _series(err_amp: float, bias: float = 0.0, u_amp: float = 0.03) -> dict[str,
 def test_run_metrics_of_a_known_error() -> None:
     m = compute_run_metrics(_series(2e-3, bias=0.5e-3), u_max=10.0, t_transient=1.0,
                             bounds={"phi2_hat": (0.69, 0.71)})
-    assert m["max_e_after"] == pytest.approx(2.5e-3, rel=1e-6)
-    assert m["min_e_after"] == pytest.approx(-1.5e-3, rel=1e-6)
+    assert m["max_e_after_transient"] == pytest.approx(2.5e-3, rel=1e-6)
+    assert m["min_e_after_transient"] == pytest.approx(-1.5e-3, rel=1e-6)
     # whole periods after t0: RMS of bias + A sin is sqrt(bias^2 + A^2 / 2)
-    assert m["rms_e_after"] == pytest.approx(math.sqrt(0.5e-3**2 + 2e-3**2 / 2), rel=1e-3)
+    assert m["rms_e_after_transient"] == pytest.approx(math.sqrt(0.5e-3**2 + 2e-3**2 / 2),
+                                                       rel=1e-3)
     # |0.5 + 2 sin| <= 1 (mm) for sin in [-0.75, 0.25]: a share of 1/2 - asin(.25)/pi ... known
     share = (math.asin(0.25) + math.asin(0.75)) / math.pi
-    assert m["frac_within_res_after"] == pytest.approx(share, abs=2e-3)
-    assert m["effort"] == pytest.approx(0.03**2 * 4 / 2, rel=1e-2)
-    assert m["sat_fraction"] == 0.0
+    assert m["frac_within_res_after_transient"] == pytest.approx(share, abs=2e-3)
+    assert m["control_effort"] == pytest.approx(0.03**2 * 4 / 2, rel=1e-2)
+    assert m["saturation_share"] == 0.0
     assert m["phi2_hat_max"] <= 0.71
     # 0.7 + 0.01 sin(t) for t in [1, 4] s reaches 0.71 - 0.00002 only near t = pi / 2
     assert 0.0 < m["phi2_hat_at_bound"] < 0.1
@@ -189,14 +190,14 @@ def check_report_against_results(text: str, results: dict) -> int:
         row = ix.get(group, *key)
         assert row is not None, key
         m = row["metrics"]
-        for col, k in (("max abs e after t0 (mm)", "max_abs_e_after"),
-                       ("RMS e after t0 (mm)", "rms_e_after")):
+        for col, k in (("max abs e after t0 (mm)", "max_abs_e_after_transient"),
+                       ("RMS e after t0 (mm)", "rms_e_after_transient")):
             assert float(r[col]) == pytest.approx(1e3 * m[k], abs=5.1e-4), col
         lo, hi = r["e range after t0 (mm)"].split(" ... ")
-        assert float(lo) == pytest.approx(1e3 * m["min_e_after"], abs=5.1e-4)
-        assert float(hi) == pytest.approx(1e3 * m["max_e_after"], abs=5.1e-4)
+        assert float(lo) == pytest.approx(1e3 * m["min_e_after_transient"], abs=5.1e-4)
+        assert float(hi) == pytest.approx(1e3 * m["max_e_after_transient"], abs=5.1e-4)
         assert float(r["within 1 mm (%)"]) == pytest.approx(
-            100 * m["frac_within_res_after"], abs=0.051)
+            100 * m["frac_within_res_after_transient"], abs=0.051)
         assert float(r["chattering sum abs du (V)"]) == pytest.approx(m["chattering"],
                                                                        rel=1e-3)
         n += 1
@@ -225,7 +226,7 @@ def test_report_changes_when_a_result_changes() -> None:
     row = next(r for r in results["runs"] if (r["group"], r["plant_set"], r["experiment"],
                                               r["controller"], r["tuning"])
                == ("main", "paper", "spring", "pid", "s2"))
-    row["metrics"]["max_abs_e_after"] = 1.234e-3
+    row["metrics"]["max_abs_e_after_transient"] = 1.234e-3
     text = render_report(results)
     check_report_against_results(text, results)
     c5 = next(r for t in parse_markdown_tables(text) for r in t if r.get("claim") == "C5")
@@ -236,7 +237,7 @@ def test_report_changes_when_a_result_changes() -> None:
 def test_stability_classes() -> None:
     m = compute_run_metrics(_series(1e-3), u_max=10.0)
     assert stability(m) == STABLE
-    assert stability({**m, "max_abs_e_after": 6e-3}) == "diverged"
+    assert stability({**m, "max_abs_e_after_transient": 6e-3}) == "diverged"
     assert stability({**m, "lc_flag": True}) == "limit cycle"
     assert stability(None) == "failed"
 

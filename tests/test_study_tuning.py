@@ -72,13 +72,13 @@ def test_reference_gammas_scale_with_the_nominal_coefficients() -> None:
 
 
 def test_cost_terms() -> None:
-    m = {"rms_e_after": 0.5e-3, "sat_fraction": 0.0, "chattering_ratio": 1.5}
+    m = {"rms_e_after_transient": 0.5e-3, "saturation_share": 0.0, "chattering_ratio": 1.5}
     assert tuning_cost(m) == pytest.approx(0.5)
-    assert tuning_cost({**m, "sat_fraction": 0.1}) == pytest.approx(0.5 + 0.1 * W_SAT)
+    assert tuning_cost({**m, "saturation_share": 0.1}) == pytest.approx(0.5 + 0.1 * W_SAT)
     assert tuning_cost({**m, "chattering_ratio": 12.0}) == pytest.approx(0.5 + 10 * W_CHATTER)
     assert tuning_cost({**m, "chattering_ratio": 1e9}) == pytest.approx(
         0.5 + CHATTER_CAP * W_CHATTER)
-    assert tuning_cost({**m, "rms_e_after": float("nan")}) == FAILED_COST
+    assert tuning_cost({**m, "rms_e_after_transient": float("nan")}) == FAILED_COST
 
 
 def test_a_coordinate_on_a_bound_is_recorded_with_its_range_and_meaning() -> None:
@@ -157,7 +157,7 @@ def test_the_robust_cost_is_the_worst_case_plus_a_penalty_per_unstable_run(
         j, status = outcome.get(name, (0.5, STABLE))
         if status == FAILED:
             return RunSummary(spec, FAILED, None)
-        return RunSummary(spec, status, {"rms_e_after": j * 1e-3, "sat_fraction": 0.0,
+        return RunSummary(spec, status, {"rms_e_after_transient": j * 1e-3, "saturation_share": 0.0,
                                          "chattering_ratio": 1.0})
 
     monkeypatch.setattr(tuning_module, "run_spec", fake)

@@ -3,9 +3,11 @@
 Conventions: e = x - x_d (the paper's sign, the controller's output ``e``), m; the command
 u, V, is a zero-order hold over each step, so its integrals are exact sums over rows
 0 .. n - 1 times the step h. The functions :func:`max_abs`, :func:`rms`,
-:func:`control_effort` and :func:`total_variation` are the one definition of each figure;
-:func:`compute_metrics` (``ehss run``, ``compare``, sweeps) and the paper study's figures
-(:mod:`orchestration.apps.study.run_metrics`) are both built from them.
+:func:`control_effort`, :func:`total_variation`, :func:`time_in_saturation` and the
+transient window :func:`after_transient` are the one definition of each figure;
+:func:`error_metrics` and :func:`command_metrics` name them, and both :func:`compute_metrics`
+(``ehss run``, ``compare``, sweeps) and the paper study's figures
+(:mod:`orchestration.apps.study.run_metrics`) report them under those names.
 """
 
 from __future__ import annotations
@@ -51,12 +53,58 @@ def total_variation(u: np.ndarray) -> float:
     return float(np.sum(np.abs(np.diff(u)))) if u.size > 1 else 0.0
 
 
+#: Share of u_max within which |u| counts as at the rail: the top code of a D/A of 11 bits
+#: or more, u_max (1 - 2^(1 - bits)), is inside it (the D/A grid never reaches +u_max).
+SATURATION_TOLERANCE = 1e-3
+
+#: Rounding allowance of the transient window's start, s.
+WINDOW_TOLERANCE = 1e-12
+
+
+def after_transient(t: np.ndarray, transient_time: float) -> np.ndarray:
+    """Mask of the samples with t >= ``transient_time`` (s, within :data:`WINDOW_TOLERANCE`)."""
+    return t >= transient_time - WINDOW_TOLERANCE
+
+
+def time_in_saturation(u: np.ndarray, u_max: float, step: float) -> float:
+    """Time with |u| >= (1 - :data:`SATURATION_TOLERANCE`) u_max of the zero-order hold u
+    (rows 0 .. n - 1, step ``step`` s), s."""
+    held = u[:-1] if len(u) > 1 else u
+    return float(np.count_nonzero(np.abs(held) >= u_max * (1.0 - SATURATION_TOLERANCE))
+                 * step)
+
+
+def error_metrics(t: np.ndarray, e: np.ndarray, transient_time: float) -> dict[str, float]:
+    """max_abs_e, mean_abs_e, rms_e over the run and max_abs_e_after_transient,
+    rms_e_after_transient over t >= ``transient_time`` (m; None when no sample is that
+    late) of the error ``e`` (m) sampled at ``t`` (s)."""
+    late = e[after_transient(t, transient_time)]
+    return {
+        "max_abs_e": max_abs(e),
+        "mean_abs_e": float(np.mean(np.abs(e))),
+        "rms_e": rms(e),
+        "max_abs_e_after_transient": max_abs(late) if late.size else None,
+        "rms_e_after_transient": rms(late) if late.size else None,
+    }
+
+
+def command_metrics(u: np.ndarray, step: float, u_max: float | None) -> dict[str, float]:
+    """control_effort (V^2 s), chattering (V) and, with ``u_max`` > 0, u_max (V) and
+    :func:`time_in_saturation` (s) of the command ``u`` (V) held over steps of ``step`` s."""
+    out = {"control_effort": control_effort(u, step), "chattering": total_variation(u)}
+    if u_max is not None and u_max > 0:
+        out["u_max"] = float(u_max)
+        out["time_in_saturation"] = time_in_saturation(u, u_max, step)
+    return out
+
+
 def metric_names(columns: Collection[str]) -> set[str]:
     """The metrics :func:`compute_metrics` gives for a frame of ``columns`` with at least
     one row (those an acceptance rule may name)."""
     names = {"rows", "t_end", "transient_time"}
     if ERROR in columns or ("plant.x" in columns and "controller.x_ref" in columns):
-        names |= {"max_abs_e", "mean_abs_e", "rms_e", "max_abs_e_after_transient"}
+        names |= {"max_abs_e", "mean_abs_e", "rms_e", "max_abs_e_after_transient",
+                  "rms_e_after_transient"}
     if COMMAND in columns:
         names |= {"control_effort", "chattering", "u_max", "time_in_saturation"}
     return names | {f"final_{name}" for name in ESTIMATES if f"controller.{name}" in columns}
@@ -66,10 +114,11 @@ def compute_metrics(frame: pd.DataFrame, step: float, transient_time: float = 1.
                     u_max: float | None = None) -> dict[str, Any]:
     """The metrics of one run.
 
-    Returns max_abs_e, mean_abs_e, rms_e (m), max_abs_e_after_transient (m, over
-    t >= ``transient_time``), control_effort = integral of u^2 dt (V^2 s),
-    chattering = sum |u_k+1 - u_k| (V), time_in_saturation (s with |u| >= u_max), and
-    final_<estimate> for every recorded controller estimate.
+    Returns max_abs_e, mean_abs_e, rms_e (m), max_abs_e_after_transient,
+    rms_e_after_transient (m, over t >= ``transient_time``; :func:`error_metrics`),
+    control_effort = integral of u^2 dt (V^2 s), chattering = sum |u_k+1 - u_k| (V),
+    time_in_saturation (s at the rail; :func:`command_metrics`), and final_<estimate> for
+    every recorded controller estimate.
     """
     t = frame["time"].to_numpy()
     out: dict[str, Any] = {"rows": len(frame), "t_end": float(t[-1]) if len(t) else 0.0,
@@ -77,21 +126,9 @@ def compute_metrics(frame: pd.DataFrame, step: float, transient_time: float = 1.
     if len(frame) == 0:
         return out
     if ERROR in frame or ("plant.x" in frame and "controller.x_ref" in frame):
-        e = tracking_error(frame)
-        out["max_abs_e"] = max_abs(e)
-        out["mean_abs_e"] = float(np.mean(np.abs(e)))
-        out["rms_e"] = rms(e)
-        late = np.abs(e[t >= transient_time])
-        out["max_abs_e_after_transient"] = float(late.max()) if late.size else None
+        out.update(error_metrics(t, tracking_error(frame), transient_time))
     if COMMAND in frame:
-        u = frame[COMMAND].to_numpy()
-        held = u[:-1] if len(u) > 1 else u
-        out["control_effort"] = control_effort(u, step)
-        out["chattering"] = total_variation(u)
-        if u_max is not None and u_max > 0:
-            out["u_max"] = float(u_max)
-            out["time_in_saturation"] = float(np.count_nonzero(
-                np.abs(held) >= u_max * (1.0 - 1e-9)) * step)
+        out.update(command_metrics(frame[COMMAND].to_numpy(), step, u_max))
     for name in ESTIMATES:
         col = f"controller.{name}"
         if col in frame:

@@ -74,14 +74,14 @@ def _mm(x: float) -> str:
 
 def _c1(t: Table, b: Bounds) -> Finding:
     m = t[("no_load", "asmc")]
-    f = m["frac_within_res_after"]
-    worst = _mm(m["max_abs_e_after"])
+    f = m["frac_within_res_after_transient"]
+    worst = _mm(m["max_abs_e_after_transient"])
     return Finding(f >= MOSTLY, f"{100 * f:.1f} % of samples within 1 mm (max |e| {worst})",
                    100 * f, "%")
 
 
 def _c2(t: Table, b: Bounds) -> Finding:
-    vals = {c: t[("no_load", c)]["max_abs_e_after"] for c in ("asmc", "smc", "pid")}
+    vals = {c: t[("no_load", c)]["max_abs_e_after_transient"] for c in ("asmc", "smc", "pid")}
     worst = max(vals.values())
     return Finding(worst <= 3 * MM,
                    "max |e|: " + ", ".join(f"{c.upper()} {_mm(v)}" for c, v in vals.items()),
@@ -92,7 +92,7 @@ def _c3(t: Table, b: Bounds) -> Finding:
     parts, ok, worst = [], True, 0.0
     for c in ("pid", "smc"):
         m = t[("no_load", c)]
-        lo, hi = m["min_e_after"], m["max_e_after"]
+        lo, hi = m["min_e_after_transient"], m["max_e_after_transient"]
         ok = ok and lo >= -2.6 * MM and hi <= 2.2 * MM
         worst = max(worst, -lo, hi)
         parts.append(f"{c.upper()} e in [{lo / MM:.3f}, {hi / MM:.3f}] mm")
@@ -102,22 +102,24 @@ def _c3(t: Table, b: Bounds) -> Finding:
 def _c4(t: Table, b: Bounds) -> Finding:
     a = t[("no_load", "asmc")]
     others = [t[("no_load", c)] for c in ("smc", "pid")]
-    ok = all(a[k] < o[k] for o in others for k in ("rms_e_after", "max_abs_e_after"))
-    best_other = min(o["rms_e_after"] for o in others)
-    ratio = a["rms_e_after"] / best_other if best_other > 0 else float("inf")
+    rms = "rms_e_after_transient"
+    ok = all(a[k] < o[k] for o in others for k in (rms, "max_abs_e_after_transient"))
+    best_other = min(o[rms] for o in others)
+    ratio = a[rms] / best_other if best_other > 0 else float("inf")
     return Finding(ok, (
-        f"RMS e ASMC {_mm(a['rms_e_after'])}, SMC {_mm(others[0]['rms_e_after'])}, "
-        f"PID {_mm(others[1]['rms_e_after'])} (ASMC / best other = {ratio:.2f})"),
+        f"RMS e ASMC {_mm(a[rms])}, SMC {_mm(others[0][rms])}, "
+        f"PID {_mm(others[1][rms])} (ASMC / best other = {ratio:.2f})"),
         ratio, "x")
 
 
 def _c5(t: Table, b: Bounds) -> Finding:
-    v = t[("spring", "pid")]["max_abs_e_after"]
+    v = t[("spring", "pid")]["max_abs_e_after_transient"]
     return Finding(v > 3 * MM, f"PID max |e| with the spring {_mm(v)}", v / MM, "mm")
 
 
 def _delta(t: Table, c: str) -> float:
-    return t[("spring", c)]["max_abs_e_after"] - t[("no_load", c)]["max_abs_e_after"]
+    key = "max_abs_e_after_transient"
+    return t[("spring", c)][key] - t[("no_load", c)][key]
 
 
 def _c6(t: Table, b: Bounds) -> Finding:
@@ -128,7 +130,7 @@ def _c6(t: Table, b: Bounds) -> Finding:
 
 
 def _c7(t: Table, b: Bounds) -> Finding:
-    base = t[("no_load", "asmc")]["max_abs_e_after"]
+    base = t[("no_load", "asmc")]["max_abs_e_after_transient"]
     d = _delta(t, "asmc")
     limit = max(ALMOST_SAME_REL * base, ALMOST_SAME_ABS)
     return Finding(abs(d) <= limit,
@@ -137,7 +139,7 @@ def _c7(t: Table, b: Bounds) -> Finding:
 
 
 def _c8(t: Table, b: Bounds) -> Finding:
-    vals = {c: t[("spring", c)]["max_abs_e_after"] for c in ("asmc", "smc", "pid")}
+    vals = {c: t[("spring", c)]["max_abs_e_after_transient"] for c in ("asmc", "smc", "pid")}
     ok = vals["asmc"] < vals["smc"] and vals["asmc"] < vals["pid"]
     margin = vals["asmc"] - min(vals["smc"], vals["pid"])
     return Finding(ok, "max |e| with the spring: " + ", ".join(

@@ -40,7 +40,7 @@ def paper_range(m: Mapping[str, float] | None) -> bool | None:
     """T1 for one run's metrics (None: the run failed)."""
     if m is None:
         return None
-    lo, hi = m["min_e_after"], m["max_e_after"]
+    lo, hi = m["min_e_after_transient"], m["max_e_after_transient"]
     peak = max(-lo, hi)
     return lo >= SLACK * PAPER_LOW and hi <= SLACK * PAPER_HIGH and peak >= PEAK_SHARE * 2.6 * MM
 
@@ -69,10 +69,10 @@ def evaluate(ix: Index, ps: str) -> list[dict[str, Any]]:
                     row["targets"]["T1"] = paper_range(m0)
                 if c == "pid":
                     row["targets"]["T2"] = (None if m1 is None
-                                            else m1["max_abs_e_after"] > PID_SPRING)
+                                            else m1["max_abs_e_after_transient"] > PID_SPRING)
                 if c == "asmc":
                     row["targets"]["T3"] = (None if m0 is None
-                                            else m0["frac_within_res_after"] >= MOSTLY)
+                                            else m0["frac_within_res_after_transient"] >= MOSTLY)
                 out.append(row)
     return out
 

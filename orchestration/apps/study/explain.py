@@ -42,15 +42,15 @@ def _fig(ix: Index, key: str) -> tuple[str, ...]:
 
 def _delta(ix: Index, group: str, ps: str, c: str, tuning: str, variant: str = ""
            ) -> float | None:
-    a = ix.metric(group, ps, "no_load", c, tuning, "max_abs_e_after", variant)
-    b = ix.metric(group, ps, "spring", c, tuning, "max_abs_e_after", variant)
+    a = ix.metric(group, ps, "no_load", c, tuning, "max_abs_e_after_transient", variant)
+    b = ix.metric(group, ps, "spring", c, tuning, "max_abs_e_after_transient", variant)
     return None if a is None or b is None else b - a
 
 
 def _unaffected(ix: Index, group: str, ps: str, c: str, tuning: str, variant: str = ""
                 ) -> bool | None:
     """The C7 criterion: |change of max |e|| <= max(20 % of no load, 0.1 mm)."""
-    a = ix.metric(group, ps, "no_load", c, tuning, "max_abs_e_after", variant)
+    a = ix.metric(group, ps, "no_load", c, tuning, "max_abs_e_after_transient", variant)
     d = _delta(ix, group, ps, c, tuning, variant)
     if a is None or d is None:
         return None
@@ -106,8 +106,9 @@ def adaptation(ix: Index, ps: str) -> list[Explanation]:
     seeds = ix.seeds(ps)
     parts, verdicts = [], []
     for exp in EXPERIMENTS:
-        changes = [_rel(ix.metric("main", ps, exp, "asmc", t, "rms_e_after"),
-                        ix.metric("ablation", ps, exp, "asmc", t, "rms_e_after", "asmc_fixed"))
+        changes = [_rel(ix.metric("main", ps, exp, "asmc", t, "rms_e_after_transient"),
+                        ix.metric("ablation", ps, exp, "asmc", t, "rms_e_after_transient",
+                                  "asmc_fixed"))
                    for t in seeds]
         s = spread(changes)
         if s is None:
@@ -156,8 +157,9 @@ def boundary_layer(ix: Index, ps: str) -> list[Explanation]:
         du = spread([ix.metric("main", ps, "no_load", c, t, "chattering") for t in seeds])
         du0 = spread([ix.metric("ablation", ps, "no_load", c, t, "chattering", variant)
                       for t in seeds])
-        rms = spread([ix.metric("main", ps, "no_load", c, t, "rms_e_after") for t in seeds])
-        rms0 = spread([ix.metric("ablation", ps, "no_load", c, t, "rms_e_after", variant)
+        rms = spread([ix.metric("main", ps, "no_load", c, t, "rms_e_after_transient")
+                      for t in seeds])
+        rms0 = spread([ix.metric("ablation", ps, "no_load", c, t, "rms_e_after_transient", variant)
                        for t in seeds])
         status0 = [(ix.get("ablation", ps, "no_load", c, t, variant) or {}).get("status")
                    for t in seeds]
@@ -184,8 +186,8 @@ def measurement_chain(ix: Index, ps: str) -> list[Explanation]:
     parts = []
     for c in CONTROLLERS:
         seeds = ix.seeds(ps)
-        a = spread([ix.metric("main", ps, "no_load", c, t, "rms_e_after") for t in seeds])
-        b = spread([ix.metric("ideal_state", ps, "no_load", c, t, "rms_e_after")
+        a = spread([ix.metric("main", ps, "no_load", c, t, "rms_e_after_transient") for t in seeds])
+        b = spread([ix.metric("ideal_state", ps, "no_load", c, t, "rms_e_after_transient")
                     for t in seeds])
         if a is None or b is None:
             continue
@@ -211,8 +213,8 @@ def dac(ix: Index, ps: str) -> list[Explanation]:
     parts = []
     for c in CONTROLLERS:
         t = ix.representative(ps, c)
-        a = ix.metric("main", ps, "no_load", c, t, "max_abs_e_after")
-        b = ix.metric("chain", ps, "no_load", c, t, "max_abs_e_after", "ideal_dac")
+        a = ix.metric("main", ps, "no_load", c, t, "max_abs_e_after_transient")
+        b = ix.metric("chain", ps, "no_load", c, t, "max_abs_e_after_transient", "ideal_dac")
         if a is not None and b is not None:
             parts.append(f"{c.upper()} {1e3 * a:.3f} -> {1e3 * b:.3f} mm")
     if not parts:
@@ -231,9 +233,10 @@ def friction(ix: Index, ps: str) -> list[Explanation]:
     for c in CONTROLLERS:
         v = f"{c}_no_friction"
         seeds = ix.seeds(ps)
-        d = spread([None if (a := ix.metric("main", ps, "no_load", c, t, "max_abs_e_after"))
+        key = "max_abs_e_after_transient"
+        d = spread([None if (a := ix.metric("main", ps, "no_load", c, t, key))
                     is None or (b := ix.metric("ablation", ps, "no_load", c, t,
-                                               "max_abs_e_after", v)) is None else a - b
+                                               key, v)) is None else a - b
                     for t in seeds])
         if d is not None:
             parts.append(f"{c.upper()} {fmt_spread(d, 1e3, signed=True)} mm")
@@ -304,8 +307,8 @@ def tuned_against_default(ix: Index, ps: str) -> list[Explanation]:
         for t in ix.seeds(ps):
             worse = []
             for exp in EXPERIMENTS:
-                a = ix.metric("main", ps, exp, c, t, "rms_e_after")
-                b = ix.metric("main", ps, exp, c, "default", "rms_e_after")
+                a = ix.metric("main", ps, exp, c, t, "rms_e_after_transient")
+                b = ix.metric("main", ps, exp, c, "default", "rms_e_after_transient")
                 if a is not None and b is not None and a > b:
                     worse.append(f"{EXPERIMENT_TITLES[exp]} RMS e {1e3 * a:.3f} against "
                                  f"{1e3 * b:.3f} mm")

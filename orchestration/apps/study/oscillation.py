@@ -109,7 +109,8 @@ def stability(metrics: Mapping[str, float] | None) -> str:
     """``failed`` (no metrics), ``diverged``, ``limit cycle`` or ``stable``."""
     if metrics is None:
         return FAILED
-    if not np.isfinite(metrics["max_abs_e_after"]) or metrics["max_abs_e_after"] > DIVERGED:
+    worst = metrics["max_abs_e_after_transient"]
+    if not np.isfinite(worst) or worst > DIVERGED:
         return DIVERGED_STATUS
     if metrics.get("lc_flag"):
         return LIMIT_CYCLE

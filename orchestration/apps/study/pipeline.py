@@ -76,10 +76,12 @@ INTEGRATION_TOLERANCE = 0.05
 SERIES_KEYS = ("t", "x", "x_meas", "x_ref", "u", "phi1_hat", "phi2_hat", "phi3_hat",
                "phi4_hat")
 #: The metrics a results row keeps (the report reads no others).
-ROW_METRICS = ("max_abs_e", "rms_e", "max_abs_e_after", "rms_e_after", "min_e_after",
-               "max_e_after", "frac_within_res_after", "effort", "chattering",
-               "chattering_ratio", "sat_fraction", "max_abs_e_meas_after", "lc_freq",
-               "lc_amp_e", "lc_amp_u", "lc_prominence", "lc_duty", "lc_flag")
+ROW_METRICS = ("max_abs_e", "rms_e", "max_abs_e_after_transient", "rms_e_after_transient",
+               "min_e_after_transient", "max_e_after_transient",
+               "frac_within_res_after_transient", "control_effort", "chattering",
+               "chattering_ratio", "time_in_saturation", "saturation_share",
+               "max_abs_e_meas_after_transient", "lc_freq", "lc_amp_e", "lc_amp_u",
+               "lc_prominence", "lc_duty", "lc_flag")
 
 
 @dataclass(frozen=True)
@@ -215,8 +217,8 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession, executo
         if p.label["group"] == "main" and r.metrics is not None:
             log(f"{p.label['plant_set']:10s} {p.label['experiment']:8s} "
                 f"{p.label['controller']:5s} {p.label['tuning']:8s} max|e| after t0 "
-                f"{1e3 * r.metrics['max_abs_e_after']:.3f} mm  RMS "
-                f"{1e3 * r.metrics['rms_e_after']:.3f} mm  {r.status}")
+                f"{1e3 * r.metrics['max_abs_e_after_transient']:.3f} mm  RMS "
+                f"{1e3 * r.metrics['rms_e_after_transient']:.3f} mm  {r.status}")
     main = {_key(p.label): r for p, r in zip(planned, summaries, strict=True)
             if p.label["group"] == "main"}
     margins = _margins(presets, sets, main, session, executor, options, log) \
@@ -314,8 +316,9 @@ def _integration(reps: Sequence[PlannedRun], main: Mapping[tuple, RunSummary], e
         if full.metrics is None or half.metrics is None:
             rows.append({**row, "status": "failed", "max_change": None})
             continue
-        a, b = full.metrics["max_abs_e_after"], half.metrics["max_abs_e_after"]
-        rows.append({**row, "status": "ok", "max_abs_e_after": a, "max_abs_e_after_half": b,
+        key = "max_abs_e_after_transient"
+        a, b = full.metrics[key], half.metrics[key]
+        rows.append({**row, "status": "ok", key: a, f"{key}_half": b,
                      "max_change": abs(a - b) / b if b > 0 else None})
     changes = [r["max_change"] for r in rows if r["max_change"] is not None]
     worst = max(changes, default=None)

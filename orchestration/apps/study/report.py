@@ -197,11 +197,13 @@ def metrics_rows(ix: Index, group: str = "main") -> list[list[str]]:
                         rows.append([ps, exp, c, t] + ["failed"] * 8 + [PAPER_SAYS[(exp, c)]])
                         continue
                     rows.append([
-                        ps, exp, c, t, fmt_mm(m["max_abs_e_after"]), fmt_mm(m["rms_e_after"]),
-                        f"{fmt_mm(m['min_e_after'])} ... {fmt_mm(m['max_e_after'])}",
-                        fmt_pct(m["frac_within_res_after"]),
-                        fmt_mm(m.get("max_abs_e_meas_after")), fmt_g(m["chattering"]),
-                        fmt_pct(m["sat_fraction"]), _lc_cell(m, r["status"]),
+                        ps, exp, c, t, fmt_mm(m["max_abs_e_after_transient"]),
+                        fmt_mm(m["rms_e_after_transient"]),
+                        f"{fmt_mm(m['min_e_after_transient'])} ... "
+                        f"{fmt_mm(m['max_e_after_transient'])}",
+                        fmt_pct(m["frac_within_res_after_transient"]),
+                        fmt_mm(m.get("max_abs_e_meas_after_transient")), fmt_g(m["chattering"]),
+                        fmt_pct(m["saturation_share"]), _lc_cell(m, r["status"]),
                         PAPER_SAYS[(exp, c)]])
     return rows
 
@@ -265,8 +267,8 @@ def _default_section(ix: Index) -> list[str]:
             d = ix.robust(ps, c, "default")
             for t in ix.seeds(ps) + ["default"]:
                 rob = d if t == "default" else ix.robust(ps, c, t)
-                no = ix.metric("main", ps, "no_load", c, t, "rms_e_after")
-                sp = ix.metric("main", ps, "spring", c, t, "rms_e_after")
+                no = ix.metric("main", ps, "no_load", c, t, "rms_e_after_transient")
+                sp = ix.metric("main", ps, "spring", c, t, "rms_e_after_transient")
                 viol = ", ".join(f"{x[0]}: {x[2]}" for x in rob["violations"]) or "none"
                 rows.append([ps, c, t, fmt_mm(no), fmt_mm(sp), fmt_g(rob["cost"]),
                              str(rob["worst_case"]), viol])

@@ -96,7 +96,7 @@ def robustness_section(ix: Index) -> list[str]:
                         continue
                     _j, status, r = rob[name]
                     m = r["metrics"]
-                    val = fmt_mm(m["max_abs_e_after"]) if m else "failed"
+                    val = fmt_mm(m["max_abs_e_after_transient"]) if m else "failed"
                     cells.append(val if status == osc.STABLE else f"{val} **{status}**")
                 rows.append([ps, c, t, *cells])
     return ["## Robustness", "",
@@ -152,10 +152,10 @@ def ablation_section(ix: Index) -> list[str]:
                         continue
                     m, b = r["metrics"], base["metrics"]
                     rows.append([f"`{name}`", ps, exp, t,
-                                 fmt_mm(b["max_abs_e_after"]) if b else "failed",
-                                 fmt_mm(m["max_abs_e_after"]) if m else "failed",
-                                 fmt_mm(b["rms_e_after"]) if b else "-",
-                                 fmt_mm(m["rms_e_after"]) if m else "-",
+                                 fmt_mm(b["max_abs_e_after_transient"]) if b else "failed",
+                                 fmt_mm(m["max_abs_e_after_transient"]) if m else "failed",
+                                 fmt_mm(b["rms_e_after_transient"]) if b else "-",
+                                 fmt_mm(m["rms_e_after_transient"]) if m else "-",
                                  fmt_g(m["chattering"]) if m else "-", r["status"]])
     titles = [f"- `{n}`: {a['title']}" for n, a in ix.manifest["ablations"].items()]
     return ["## Ablations", "",
@@ -175,8 +175,8 @@ def chain_section(ix: Index) -> list[str]:
         for exp in EXPERIMENTS:
             for c in CONTROLLERS:
                 t = ix.representative(ps, c)
-                base = ix.metric("main", ps, exp, c, t, "max_abs_e_after")
-                ideal = ix.metric("ideal_state", ps, exp, c, t, "max_abs_e_after")
+                base = ix.metric("main", ps, exp, c, t, "max_abs_e_after_transient")
+                ideal = ix.metric("ideal_state", ps, exp, c, t, "max_abs_e_after_transient")
                 cells = []
                 for v in variants:
                     r = ix.get("chain", ps, exp, c, t, v)
@@ -184,7 +184,7 @@ def chain_section(ix: Index) -> list[str]:
                         cells.append("-")
                         continue
                     m = r["metrics"]
-                    cells.append((fmt_mm(m["max_abs_e_after"]) if m else "failed")
+                    cells.append((fmt_mm(m["max_abs_e_after_transient"]) if m else "failed")
                                  + ("" if r["status"] == osc.STABLE else f" **{r['status']}**"))
                 rows.append([ps, exp, c, t, fmt_mm(base), fmt_mm(ideal), *cells])
     return ["## Measurement chain", "",
@@ -200,7 +200,8 @@ def checks_section(ix: Index) -> list[str]:
     data = ix.results.get("integration")
     if data:
         rows = [[r["plant_set"], r["experiment"], r["controller"], r["tuning"],
-                 fmt_mm(r.get("max_abs_e_after")), fmt_mm(r.get("max_abs_e_after_half")),
+                 fmt_mm(r.get("max_abs_e_after_transient")),
+                 fmt_mm(r.get("max_abs_e_after_transient_half")),
                  "failed" if r["max_change"] is None else fmt_pct(r["max_change"])]
                 for r in data["rows"]]
         worst = data["worst_max_change"]
@@ -243,9 +244,10 @@ def conditions_section(ix: Index) -> list[str]:
             m0, m1 = r["no_load"], r["spring"]
             table_rows.append([
                 r["chain"], r["controller"], f"{r['factor']:g}",
-                f"{fmt_mm(m0['min_e_after'])} ... {fmt_mm(m0['max_e_after'])}" if m0 else "failed",
-                fmt_mm(m1["max_abs_e_after"]) if m1 else "failed",
-                fmt_pct(m0["frac_within_res_after"]) if m0 else "-",
+                (f"{fmt_mm(m0['min_e_after_transient'])} ... "
+                 f"{fmt_mm(m0['max_e_after_transient'])}") if m0 else "failed",
+                fmt_mm(m1["max_abs_e_after_transient"]) if m1 else "failed",
+                fmt_pct(m0["frac_within_res_after_transient"]) if m0 else "-",
                 ", ".join(f"{k} {'yes' if v else 'no'}" for k, v in r["targets"].items())])
         out += [f"### `{ps}`", "", *table(("sensor", "controller", "f", "e range no load (mm)",
                                            "max abs e spring (mm)", "within 1 mm (%)",
@@ -356,7 +358,7 @@ def reproduce_section(ix: Index) -> list[str]:
             "",
             "with StudySession(pair=\"python\") as s:           # or \"native-plant\", \"native\"",
             "    r = run_spec(s, RunSpec(\"no_load\", \"paper\", \"pid\", ((\"Kp\", 5.0),)))",
-            "    r.status, r.metrics[\"max_abs_e_after\"], r.metrics[\"lc_freq\"]",
+            "    r.status, r.metrics[\"max_abs_e_after_transient\"], r.metrics[\"lc_freq\"]",
             "    tune_to_preset(s, \"scenarios/paper_no_load.toml\", \"smc\", name=\"my_smc\",",
             "                   param_set=\"realistic\", options=TuningOptions(seed=1))",
             "    run_study(Path(\"out/study\"), StudyOptions(horizon=4.0), session=s)",

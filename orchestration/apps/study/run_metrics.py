@@ -5,8 +5,9 @@ All inputs and outputs are SI (s, m, V). The tracking error is the paper's e = x
 hide or inflate it; the paper's own figures can only show the measured error, which is why
 :func:`compute_run_metrics` also reports the fraction of samples within 1 mm, the paper's
 stated measurement resolution (Section 4.2). The figures shared with every run (max |e|,
-RMS, effort, total variation) are the definitions of :mod:`orchestration.results.metrics`;
-the study adds its windows, bounds and ratios on top.
+RMS, control effort, total variation, time in saturation, the transient window) are those of
+:mod:`orchestration.results.metrics`, under the same names as in ``ehss run``; the study
+adds its signed extremes, ratios and bound contact on top.
 """
 
 from __future__ import annotations
@@ -16,7 +17,13 @@ from collections.abc import Mapping
 import numpy as np
 
 from orchestration.apps.study.oscillation import limit_cycle
-from orchestration.results.metrics import control_effort, max_abs, rms, total_variation
+from orchestration.results.metrics import (
+    after_transient,
+    command_metrics,
+    error_metrics,
+    max_abs,
+    total_variation,
+)
 
 #: Default start of the "after the transient" window, s.
 DEFAULT_T_TRANSIENT = 1.0
@@ -64,21 +71,31 @@ def compute_run_metrics(
     """Figures of merit of one run.
 
     ``series`` holds equal-length arrays: ``t`` (s), ``x`` (true position, m), ``x_ref``
-    (m), ``u`` (V), and optionally ``phi1_hat`` ... ``phi4_hat``. ``u_max`` (V) is the
-    command limit used for the time in saturation. Returns (SI units):
+    (m), ``u`` (V), and optionally ``x_meas`` (m) and ``phi1_hat`` ... ``phi4_hat``.
+    ``u_max`` (V) is the command limit used for the time in saturation. Returns (SI units),
+    under the names of ``ehss run`` (:mod:`orchestration.results.metrics`, one definition
+    of each):
 
-    - ``max_abs_e``, ``rms_e``: over the whole run, m;
-    - ``max_abs_e_after``, ``rms_e_after``, ``min_e_after``, ``max_e_after``: for
-      t >= ``t_transient``, m (the signed extremes are the paper's "-2.6 mm to 2.2 mm" form);
-    - ``frac_within_res_after``: fraction of samples after the transient with |e| <= 1 mm;
-    - ``effort``: integral of u^2 dt, V^2 s; ``chattering``: sum of |du|, V;
-      ``chattering_ratio``: see :func:`chattering_ratio`; ``sat_fraction``: share of
-      samples with |u| >= 0.999 u_max;
+    - ``max_abs_e``, ``mean_abs_e``, ``rms_e`` over the whole run and
+      ``max_abs_e_after_transient``, ``rms_e_after_transient`` for t >= ``t_transient``,
+      m (:func:`~orchestration.results.metrics.error_metrics`);
+    - ``control_effort`` (integral of u^2 dt, V^2 s), ``chattering`` (sum of |du|, V),
+      ``u_max`` (V) and ``time_in_saturation`` (s at the rail)
+      (:func:`~orchestration.results.metrics.command_metrics`);
+
+    and the study's own figures:
+
+    - ``min_e_after_transient``, ``max_e_after_transient``: the signed extremes after the
+      transient, m (the paper's "-2.6 mm to 2.2 mm" form);
+    - ``saturation_share``: ``time_in_saturation`` over the run's duration (-);
+    - ``frac_within_res_after_transient``: share of samples after the transient with
+      |e| <= 1 mm;
+    - ``chattering_ratio``: see :func:`chattering_ratio`;
     - ``<phi>_min``, ``<phi>_max``, ``<phi>_final`` for every recorded estimate, and with
       ``bounds`` (``{phi: (min, max)}``) ``<phi>_at_bound``: the share of samples after the
       transient within :data:`BOUND_CONTACT` of its range from either projection bound;
-    - ``max_abs_e_meas_after``: max |x_meas - x_d| after the transient (m), the error the
-      rig's own sensor shows, when ``x_meas`` is recorded;
+    - ``max_abs_e_meas_after_transient``: max |x_meas - x_d| after the transient (m), the
+      error the rig's own sensor shows, when ``x_meas`` is recorded;
     - the limit-cycle figures of :func:`orchestration.apps.study.oscillation.limit_cycle`
       (``lc_freq`` Hz, ``lc_amp_e`` m, ``lc_amp_u`` V, ``lc_prominence``, ``lc_duty``,
       ``lc_flag``) after the transient.
@@ -88,29 +105,25 @@ def compute_run_metrics(
     u = np.asarray(series["u"], dtype=float)
     if not (t.size == e.size == u.size) or t.size < 2:
         raise ValueError("series t, x, x_ref, u must have equal lengths >= 2")
-    after = t >= t_transient - 1e-12
+    after = after_transient(t, t_transient)
     if not np.any(after):
         raise ValueError(f"t_transient={t_transient} s is beyond the run's end {t[-1]} s")
     ea = e[after]
     dt = float(t[1] - t[0])
-    out: dict[str, float] = {
-        "t_transient": float(t_transient),
-        "t_end": float(t[-1]),
-        "max_abs_e": max_abs(e),
-        "rms_e": rms(e),
-        "max_abs_e_after": max_abs(ea),
-        "rms_e_after": rms(ea),
-        "min_e_after": float(np.min(ea)),
-        "max_e_after": float(np.max(ea)),
-        "frac_within_res_after": float(np.mean(np.abs(ea) <= PAPER_RESOLUTION)),
-        "effort": control_effort(u, dt),
-        "chattering": total_variation(u),
+    out: dict[str, float] = {"t_transient": float(t_transient), "t_end": float(t[-1])}
+    out.update(error_metrics(t, e, t_transient))
+    out.update(command_metrics(u, dt, u_max))
+    duration = float(t[-1] - t[0])
+    out.update({
+        "min_e_after_transient": float(np.min(ea)),
+        "max_e_after_transient": float(np.max(ea)),
+        "saturation_share": out.get("time_in_saturation", 0.0) / duration,
+        "frac_within_res_after_transient": float(np.mean(np.abs(ea) <= PAPER_RESOLUTION)),
         "chattering_ratio": chattering_ratio(t, u),
-        "sat_fraction": float(np.mean(np.abs(u) >= 0.999 * u_max)) if u_max > 0 else 0.0,
-    }
+    })
     if "x_meas" in series:
         em = np.asarray(series["x_meas"], dtype=float) - np.asarray(series["x_ref"], dtype=float)
-        out["max_abs_e_meas_after"] = max_abs(em[after])
+        out["max_abs_e_meas_after_transient"] = max_abs(em[after])
     for name in PHI_NAMES:
         if name in series:
             p = np.asarray(series[name], dtype=float)

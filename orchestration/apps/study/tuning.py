@@ -56,7 +56,8 @@ MM = 1e-3
 #: Section 4.2 values and rho = 850 kg/m3 (m/s/V).
 PAPER_VEL_PER_VOLT = 0.8 * 0.012 * 1e-3 * math.sqrt(4e6 / 850.0) / 4.9e-4
 
-#: Cost weights: J = RMS(e after t0) / 1 mm + W_SAT * (share of samples at +/- u_max)
+#: Cost weights: J = rms_e_after_transient / 1 mm + W_SAT * saturation_share (the run's
+#: time_in_saturation over its duration)
 #: + W_CHATTER * min(max(0, chattering ratio - CHATTER_FREE), CHATTER_CAP); a failed run
 #: costs FAILED_COST.
 W_SAT = 10.0
@@ -71,7 +72,8 @@ W_VIOLATION = 5.0
 GAIN_CHECK = 1.3
 
 COST_DESCRIPTION = (
-    f"Cost J = RMS(e after t0) / 1 mm + {W_SAT:g} x (share of samples with |u| at u_max) "
+    f"Cost J = rms_e_after_transient / 1 mm + {W_SAT:g} x saturation_share (the run's "
+    "time_in_saturation, |u| within 0.1 % of u_max, over its duration) "
     f"+ {W_CHATTER:g} x min(max(0, chattering ratio - {CHATTER_FREE:g}), {CHATTER_CAP:g}), "
     "where the chattering "
     "ratio is the total variation of u over that of its 20 ms moving average (1 for a "
@@ -251,7 +253,7 @@ def default_start(controller: str) -> dict[str, float]:
 
 def tuning_cost(metrics: Mapping[str, float]) -> float:
     """J of :data:`COST_DESCRIPTION` from one run's metrics (dimensionless)."""
-    j = metrics["rms_e_after"] / MM + W_SAT * metrics["sat_fraction"]
+    j = metrics["rms_e_after_transient"] / MM + W_SAT * metrics["saturation_share"]
     j += W_CHATTER * min(max(0.0, metrics["chattering_ratio"] - CHATTER_FREE), CHATTER_CAP)
     return float(j) if math.isfinite(j) else FAILED_COST
 
