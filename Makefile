@@ -39,16 +39,18 @@ paper: fmus
 	$(BIN)/ehss study paper -o out/study --publish docs --workers $(WORKERS)
 	@echo "report: out/study/report.md (and docs/study.md)"
 
-# Re-tune every committed preset: the robust cost, three seeds per law and plant set, on
-# the sweep engine's cluster (hours; docs/study.md, "Reproduce", gives the runs it takes).
-# TUNE_FMUS=native uses the native C pair (the same numbers, faster).
-TUNE_OPTIONS ?= --horizon 16 --population 20 --generations 10 --seeds 1,2,3
-TUNE_FMUS ?= python
+# Re-tune every committed preset: the robust cost, three seeds for every law of the
+# controller registry (--controller all) and both plant sets, on the sweep engine's cluster
+# of WORKERS processes and the native C pair (the same numbers as the pythonfmu pair,
+# faster). The budget is the one the shipped presets were made with; docs/study.md,
+# "Reproduce", states it and the machine time it took.
+TUNE_OPTIONS ?= --horizon 8 --population 12 --generations 5 --seeds 1,2,3
+TUNE_FMUS ?= native
 tune: fmus
-	for set in paper realistic; do for law in pid smc asmc; do \
-	  $(BIN)/ehss tune scenarios/paper_no_load.toml --controller $$law --param-set $$set \
+	for set in paper realistic; do \
+	  $(BIN)/ehss tune scenarios/paper_no_load.toml --controller all --param-set $$set \
 	    $(TUNE_OPTIONS) --fmus $(TUNE_FMUS) --workers $(WORKERS) --force || exit 1; \
-	done; done
+	done
 
 # The shipped scenarios with the controller FMU's default gains, one metrics table each.
 compare: fmus

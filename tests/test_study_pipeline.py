@@ -181,7 +181,7 @@ def test_committed_presets_carry_their_ranges_and_the_committed_study_is_theirs(
     set, and docs/study/results.json was made from exactly these presets."""
     from orchestration.apps.study.layout import PARAM_SETS
     from orchestration.apps.study.simulate import load_preset
-    from orchestration.apps.study.tuning import SPACES
+    from orchestration.apps.study.spaces import SEARCH_SPACES
 
     results = read_json(ROOT / "docs" / "study" / "results.json")
     for ps in PARAM_SETS:
@@ -191,7 +191,7 @@ def test_committed_presets_carry_their_ranges_and_the_committed_study_is_theirs(
             for path in names:
                 pre = load_preset(path.stem)
                 coords = pre["tuning"]["coordinates"]
-                assert set(coords) == {x.name for x in SPACES[c]}
+                assert set(coords) == {x.name for x in SEARCH_SPACES[c].coordinates}
                 for co in coords.values():
                     assert co["low"] <= co["value"] <= co["high"]
                     assert (co["at_bound"] is None) == (co["finding"] is None)

@@ -14,26 +14,29 @@ from orchestration.apps.study.oscillation import FAILED, LIMIT_CYCLE, STABLE
 from orchestration.apps.study.presets import TuningOptions, tune_to_preset
 from orchestration.apps.study.runs import RunSpec, RunSummary, run_spec
 from orchestration.apps.study.simulate import StudySession, load_preset, scenario_path
+from orchestration.apps.study.spaces import (
+    PAPER_VEL_PER_VOLT,
+    SEARCH_SPACES,
+    Coordinate,
+    Scales,
+    at_bound,
+    coordinate_record,
+    coordinates_from_gains,
+    default_start,
+    gains_from_coordinates,
+    reference_gammas,
+    search_space,
+)
 from orchestration.apps.study.tuning import (
     CHATTER_CAP,
     FAILED_COST,
     GAIN_CHECK,
     GAIN_CHECK_CASE,
-    PAPER_VEL_PER_VOLT,
-    SPACES,
     W_CHATTER,
     W_SAT,
     W_VIOLATION,
-    Coordinate,
-    Scales,
     TuningProblem,
-    at_bound,
-    coordinate_record,
-    coordinates_from_gains,
-    default_start,
     evaluate_candidate,
-    gains_from_coordinates,
-    reference_gammas,
     series_evaluator,
     tune,
     tuning_cost,
@@ -44,9 +47,41 @@ PAPER_NOMINAL = (0.0, 0.7440537574151553, 8.171924848052229e-06, 5.1638524188281
 SCALES = Scales(vel_per_volt=PAPER_VEL_PER_VOLT, nominal=PAPER_NOMINAL)
 
 
-@pytest.mark.parametrize("controller", ["pid", "smc", "asmc"])
+def test_every_law_of_the_registry_has_one_search_space() -> None:
+    """The study's and ehss tune's laws are the controller registry's; each has its space,
+    and a name the registry does not hold, or a law without a space, is a clear error."""
+    from controller_fmu.laws import LAWS
+    from orchestration.apps.study.layout import CONTROLLERS
+    from orchestration.errors import UserInputError
+
+    registry = tuple(entry.name for entry in LAWS.values())
+    assert set(CONTROLLERS) == set(registry) == set(SEARCH_SPACES)
+    for law in registry:
+        space = search_space(law)
+        assert space.law == law and space.coordinates and space.gain_names
+        gains = space.to_gains({c.name: math.sqrt(c.low * c.high) for c in space.coordinates},
+                               SCALES)
+        assert set(space.gain_names) <= set(gains), law
+        for c in space.coordinates:
+            assert c.low < c.high and c.low_means and c.high_means, (law, c.name)
+    with pytest.raises(UserInputError, match="controller registry"):
+        search_space("lqr")
+    missing = dict(SEARCH_SPACES)
+    del missing["pid"]
+    from orchestration.apps.study import spaces
+
+    original = spaces.SEARCH_SPACES
+    spaces.SEARCH_SPACES = missing
+    try:
+        with pytest.raises(UserInputError, match="no search space.*spaces.py"):
+            search_space("pid")
+    finally:
+        spaces.SEARCH_SPACES = original
+
+
+@pytest.mark.parametrize("controller", sorted(SEARCH_SPACES))
 def test_coordinates_round_trip(controller: str) -> None:
-    coords = {c.name: math.sqrt(c.low * c.high) for c in SPACES[controller]}
+    coords = {c.name: math.sqrt(c.low * c.high) for c in SEARCH_SPACES[controller].coordinates}
     gains = gains_from_coordinates(controller, coords, SCALES)
     back = coordinates_from_gains(controller, gains, SCALES)
     assert back == pytest.approx(coords, rel=1e-12)
@@ -86,9 +121,9 @@ def test_a_coordinate_on_a_bound_is_recorded_with_its_range_and_meaning() -> Non
     assert at_bound(c, 1.05e-6) == "low" and at_bound(c, 0.099) == "high"
     assert at_bound(c, 1e-3) is None
     rec = coordinate_record("pid", {"omega_c": 50.0, "omega_i": 1.0, "tau_d": 1.0e-6})
-    assert set(rec) == {c.name for c in SPACES["pid"]}
+    assert set(rec) == {c.name for c in SEARCH_SPACES["pid"].coordinates}
     for name, r in rec.items():
-        space = next(c for c in SPACES["pid"] if c.name == name)
+        space = next(c for c in SEARCH_SPACES["pid"].coordinates if c.name == name)
         assert (r["low"], r["high"], r["unit"]) == (space.low, space.high, space.unit)
     assert rec["tau_d"]["at_bound"] == "low" and "no derivative" in rec["tau_d"]["finding"]
     assert rec["omega_c"]["at_bound"] is None and rec["omega_c"]["finding"] is None
@@ -203,8 +238,8 @@ def test_tuning_through_the_fmus_writes_a_preset_and_its_record(
     assert record["tuned_parameters"] == sorted(res.gains)
     assert record["cost"] == res.cost and record["runs_per_candidate"] == 11
     assert record["plant_h_max_s"] == 2.5e-4 and record["command"] == "ehss tune ..."
-    assert set(record["coordinates"]) == {c.name for c in SPACES["smc"]}
-    for c in SPACES["smc"]:
+    assert set(record["coordinates"]) == {c.name for c in SEARCH_SPACES["smc"].coordinates}
+    for c in SEARCH_SPACES["smc"].coordinates:
         assert record["coordinates"][c.name]["low"] == c.low
         assert record["coordinates"][c.name]["high"] == c.high
     assert [c["case"] for c in record["robust_evaluation"]["cases"]][:2] == [

@@ -200,7 +200,7 @@ def measurement_chain(ix: Index, ps: str) -> list[Explanation]:
             "is the same for all three laws; the ideal-state experiment gives SMC and ASMC "
             "the plant's true velocity and acceleration and PID the exact position.")
     return [Explanation("The measurement chain", ("C1", "C4"), text,
-                        ("main", "ideal_state"), ())]
+                        ("main", "ideal_state"), _fig(ix, f"ideal_state/{ps}"))]
 
 
 def dac(ix: Index, ps: str) -> list[Explanation]:
@@ -224,7 +224,8 @@ def dac(ix: Index, ps: str) -> list[Explanation]:
     text = (f"The trajectory's peak speed needs {codes:.3g} codes of the {bits}-bit D/A "
             f"when extending ({size}). With an ideal D/A instead, max |e| without load "
             "(representative presets): " + "; ".join(parts) + ".")
-    return [Explanation("The D/A", ("C1", "C4"), text, ("main", "chain ideal_dac"), ())]
+    return [Explanation("The D/A", ("C1", "C4"), text, ("main", "chain ideal_dac"),
+                        _fig(ix, f"ideal_dac/{ps}"))]
 
 
 def friction(ix: Index, ps: str) -> list[Explanation]:
@@ -245,7 +246,8 @@ def friction(ix: Index, ps: str) -> list[Explanation]:
     text = ("Friction's share of max |e| without load (tuned gains, with friction minus "
             "without, every seed): " + ", ".join(parts) + ".")
     return [Explanation("Friction", ("C3",), text, tuple(f"ablation {c}_no_friction"
-                                                       for c in CONTROLLERS), ())]
+                                                       for c in CONTROLLERS),
+                        _fig(ix, f"no_friction/{ps}"))]
 
 
 def hydraulic_frequency(p: Mapping[str, float], x: float = 0.035) -> float:
@@ -325,7 +327,7 @@ def tuned_against_default(ix: Index, ps: str) -> list[Explanation]:
                 f"{c.upper()} {t}: tuned tracks worse than the default gains "
                 f"({'; '.join(worse)}), because {reason}: the tuning trades nominal "
                 "tracking for the worst case of the robust set.",
-                ("main default", f"main {t}", "robust"), ()))
+                ("main default", f"main {t}", "robust"), _fig(ix, f"default/{ps}")))
     return out
 
 

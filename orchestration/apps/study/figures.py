@@ -32,6 +32,15 @@ ESTIMATE_UNITS = {"phi1_hat": "V/m", "phi2_hat": "V s/m", "phi3_hat": "V s^2/m",
                   "phi4_hat": "V s^3/m"}
 ESTIMATE_TITLES = {"phi1_hat": "phi1", "phi2_hat": "phi2", "phi3_hat": "phi3",
                    "phi4_hat": "beta (phi4)"}
+#: The figures of two runs per law behind an explanation: (figure key, group and variant of
+#: the second run ({law} is the law's name), file name, legend label). Without load, on
+#: the representative presets (the ``default`` group: the default gains' main run).
+PAIR_FIGURES = (
+    ("ideal_state", "ideal_state", "", "ideal_state", "with the ideal state"),
+    ("ideal_dac", "chain", "ideal_dac", "ideal_dac", "with an ideal D/A"),
+    ("no_friction", "ablation", "{law}_no_friction", "no_friction", "without friction"),
+    ("default", "default", "", "default_gains", "with the default gains"),
+)
 #: The most spectra drawn (the worst limit cycles first).
 MAX_SPECTRA = 8
 DPI = 90
@@ -146,6 +155,27 @@ def fig_ablation(traces: Sequence[tuple[str, Series]], path: Path, title: str) -
     return _save(fig, path)
 
 
+def fig_pairs(pairs: Mapping[str, Sequence[tuple[str, Series]]], path: Path, title: str) -> str:
+    """Two runs of each law (the main run and the run that isolates one cause), one panel
+    per law: both errors on a shared scale, the second dashed and semi-transparent so
+    that neither hides the other."""
+    laws = [c for c in CONTROLLERS if c in pairs]
+    fig, axes = plt.subplots(len(laws), 1, figsize=(7, 1.8 * len(laws) + 0.9), sharex=True,
+                             sharey=True)
+    axes = np.atleast_1d(axes)
+    for ax, c in zip(axes, laws, strict=True):
+        for i, (name, s) in enumerate(pairs[c]):
+            ax.plot(s["t"], _err_mm(s), lw=0.7, color=COLOURS[c] if i == 0 else "black",
+                    ls="-" if i == 0 else "--", alpha=0.9 if i == 0 else 0.55,
+                    label=f"{c.upper()}: {name}")
+        ax.axhline(0.0, color="grey", lw=0.5)
+        ax.set_ylabel("e (mm)")
+        ax.legend(loc="upper right", fontsize=7)
+    axes[0].set_title(title, fontsize=9)
+    axes[-1].set_xlabel("t (s)")
+    return _save(fig, path)
+
+
 def fig_spectrum(s: Series, metrics: Mapping[str, float], t_settle: float, path: Path,
                  title: str) -> str:
     """The error's power spectral density after settling, with the detected peak and the
@@ -255,6 +285,19 @@ def draw_all(root: Path, results: Mapping[str, Any],
                     out[f"ablation/{law}/{exp}/{ps}"] = fig_ablation(
                         traces, root / name,
                         f"{title}, {EXPERIMENT_TITLES[exp]}: {law.upper()} and its ablations")
+        for key, group, variant, name, label in PAIR_FIGURES:
+            pairs = {}
+            for c in CONTROLLERS:
+                tuning = "default" if group == "default" else rep[c]
+                other = series.get((("main" if group == "default" else group), ps, "no_load",
+                                    c, tuning, variant.format(law=c)))
+                base = main("no_load", c)
+                if base is not None and other is not None:
+                    pairs[c] = [(f"as tuned ({rep[c]})", base), (label, other)]
+            if pairs:
+                out[f"{key}/{ps}"] = fig_pairs(
+                    pairs, root / f"{name}_{ps}.png",
+                    f"{title}, without load: tracking error as tuned and {label}")
     flagged = sorted((r for r in results["runs"] if r["group"] == "main"
                       and r["status"] == LIMIT_CYCLE and r["metrics"]),
                      key=lambda r: -r["metrics"]["lc_amp_e"])[:MAX_SPECTRA]

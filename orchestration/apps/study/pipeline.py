@@ -66,6 +66,7 @@ from orchestration.apps.study.simulate import (
     pair_files,
     scenario_path,
 )
+from orchestration.apps.study.spaces import search_space
 from orchestration.apps.study.tuning import COST_DESCRIPTION, GAIN_CHECK, tuning_cost
 from orchestration.errors import UserInputError
 from orchestration.resources import PRESETS_DIR
@@ -204,7 +205,7 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession, executo
         planned += chain_runs(presets, sets, **common)
         planned += robust_runs(presets, sets, nominal_plant, **common)
         planned += condition_runs(presets, sets, scales, **common)
-    keep = ("main", "ablation")
+    keep = ("main", "ablation", "ideal_state", "chain")
     planned = [PlannedRun(p.label, replace(p.spec, keep_series=p.label["group"] in keep,
                                            t_transient=options.t_transient))
                for p in planned]
@@ -376,6 +377,11 @@ def _manifest(session: StudySession, presets: Presets, options: StudyOptions) ->
                           "controller": dict(c.controller)} for name, c in CHAINS.items()},
         "default_chain": DEFAULT_CHAIN.name,
         "tuning_cost": COST_DESCRIPTION, "gain_check": GAIN_CHECK,
+        "search_spaces": {c: {"gain_names": list(search_space(c).gain_names),
+                              "coordinates": [{"name": x.name, "low": x.low, "high": x.high,
+                                               "unit": x.unit}
+                                              for x in search_space(c).coordinates]}
+                          for c in CONTROLLERS},
         "robust_cases": [{"name": c.name, "experiment": c.experiment,
                           "parameter": c.parameter, "factor": c.factor} for c in ROBUST_CASES],
         "ablations": {a.name: {"title": a.title, "controller": a.controller,

@@ -28,14 +28,13 @@ from typing import Any
 from orchestration.apps.study.layout import CONTROLLERS, EXPERIMENTS
 from orchestration.apps.study.plants import ROBUST_CASES
 from orchestration.apps.study.runs import RunSpec
-from orchestration.apps.study.tuning import (
-    GAIN_CHECK,
-    GAIN_CHECK_CASE,
+from orchestration.apps.study.spaces import (
     coordinates_from_gains,
     default_start,
     gains_from_coordinates,
     scale_gains,
 )
+from orchestration.apps.study.tuning import GAIN_CHECK, GAIN_CHECK_CASE
 
 Label = dict[str, Any]
 

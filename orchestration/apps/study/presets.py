@@ -28,14 +28,12 @@ from orchestration.apps.study.simulate import (
     nominal_estimates,
     tuning_record_path,
 )
+from orchestration.apps.study.spaces import Scales, default_start, search_space
 from orchestration.apps.study.tuning import (
     COST_DESCRIPTION,
     GAIN_CHECK,
-    SPACES,
-    Scales,
     TuningProblem,
     TuningResult,
-    default_start,
     evaluate_candidate,
     tune,
 )
@@ -73,9 +71,7 @@ class TuningOptions:
 def tuning_problem(session: StudySession, source: str | Path, controller: str,
                    plant_set: str | None, options: TuningOptions) -> TuningProblem:
     """The robust (or nominal) problem of tuning ``controller`` on ``source``."""
-    if controller not in SPACES:
-        raise UserInputError(f"--controller: expected one of {', '.join(SPACES)}, "
-                             f"got {controller!r}")
+    search_space(controller)  # a UserInputError for an unknown law or one without a space
     if options.chain not in CHAINS:
         raise UserInputError(f"--chain: expected one of {', '.join(CHAINS)}, "
                              f"got {options.chain!r}")

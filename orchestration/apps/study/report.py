@@ -255,7 +255,8 @@ def _figures_section(ix: Index, prefix: str) -> list[str]:
             if name:
                 out += [f"![{ps}: {title}]({prefix}{name})", ""]
     for key in sorted(figs):
-        if key.startswith(("ablation/", "spectrum/")) or key == "margins":
+        if key.startswith(("ablation/", "spectrum/", "ideal_state/", "ideal_dac/",
+                           "no_friction/", "default/")) or key == "margins":
             out += [f"![{key}]({prefix}{figs[key]})", ""]
     return out
 

@@ -18,7 +18,7 @@ from orchestration.apps.study.layout import CONTROLLERS, EXPERIMENTS
 from orchestration.apps.study.margins import K_MAX, TOLERANCE
 from orchestration.apps.study.markdown import fmt_g, fmt_mm, fmt_pct, table
 from orchestration.apps.study.plan import CONDITION_CHAINS, CONDITION_FACTORS
-from orchestration.apps.study.tuning import GAIN_CHECK_CASE, GAIN_NAMES, SPACES
+from orchestration.apps.study.tuning import GAIN_CHECK_CASE
 
 
 def plant_sets_section(ix: Index) -> list[str]:
@@ -83,7 +83,9 @@ def tuning_section(ix: Index) -> list[str]:
 def robustness_section(ix: Index) -> list[str]:
     """Every preset on every case of the robust set: max |e| after t0 and stability."""
     cases = [c["name"] for c in ix.manifest["robust_cases"]] + [GAIN_CHECK_CASE]
-    gains = ", ".join(f"{c.upper()}: " + ", ".join(GAIN_NAMES[c]) for c in CONTROLLERS)
+    spaces = ix.manifest["search_spaces"]
+    gains = ", ".join(f"{c.upper()}: " + ", ".join(spaces[c]["gain_names"])
+                      for c in CONTROLLERS)
     rows = []
     for ps in ix.plant_sets:
         for c in CONTROLLERS:
@@ -300,8 +302,9 @@ def _conditions_conclusion(ix: Index, ps: str, rows: list[dict[str, Any]]) -> li
 def method_section(ix: Index) -> list[str]:
     """The claims' tests, the robust set, the limit-cycle detection."""
     claims = [[c.claim_id, c.quote, c.test, c.condition] for c in CLAIMS]
-    spaces = [[law, c.name, f"{c.low:.3g}", f"{c.high:.3g}", c.unit]
-              for law, space in SPACES.items() for c in space]
+    spaces = [[law, c["name"], f"{c['low']:.3g}", f"{c['high']:.3g}", c["unit"]]
+              for law, space in ix.manifest["search_spaces"].items()
+              for c in space["coordinates"]]
     cases = ", ".join(c["name"] for c in ix.manifest["robust_cases"])
     return ["## The method", "",
             "### The claims (thresholds fixed before the runs)", "",
@@ -325,30 +328,69 @@ def method_section(ix: Index) -> list[str]:
             f"{1e3 * osc.DIVERGED:g} mm counts as diverged.", ""]
 
 
+#: The budget the tuning is specified with (population, generations, horizon in s); the
+#: Reproduce section states how long it would take at the recorded rate.
+FULL_BUDGET = (20, 10, 16.0)
+
+
+def tuning_time(ix: Index) -> dict[str, float]:
+    """The presets' tuning, from their records: presets, candidates, closed-loop runs,
+    simulated seconds, wall time (s), the budget (population, generations, horizon) when
+    all presets share it, and the wall time the :data:`FULL_BUDGET` would take at the
+    same rate (s)."""
+    recs = [p["record"] for ps in ix.plant_sets for c in CONTROLLERS
+            for p in ix.manifest["presets"][ps][c].values()]
+    runs = sum(int(r.get("evaluations", 0)) * int(r.get("runs_per_candidate", 1))
+               for r in recs)
+    simulated = sum(int(r.get("evaluations", 0)) * int(r.get("runs_per_candidate", 1))
+                    * float(r.get("horizon_s", 0.0)) for r in recs)
+    wall = sum(float(r.get("wall_time_s", 0.0)) for r in recs)
+    budgets = {(r.get("population"), r.get("generations"), r.get("horizon_s")) for r in recs}
+    pop, gens, hor = FULL_BUDGET
+    per_run = max((int(r.get("runs_per_candidate", 1)) for r in recs), default=1)
+    full = (wall / simulated * len(recs) * pop * (gens + 1) * per_run * hor
+            if simulated > 0 else None)
+    return {"presets": len(recs), "runs": runs, "simulated_s": simulated, "wall_s": wall,
+            "budget": next(iter(budgets)) if len(budgets) == 1 else None,
+            "full_budget_wall_s": full,
+            "fmu_pairs": sorted({str(r.get("fmu_pair")) for r in recs})}
+
+
 def reproduce_section(ix: Index) -> list[str]:
-    """The commands that made the presets and this page, and the budget."""
-    cmds = []
-    runs = 0
-    for ps in ix.plant_sets:
-        for c in CONTROLLERS:
-            for _t, p in ix.manifest["presets"][ps][c].items():
-                rec = p["record"]
-                if rec.get("command"):
-                    cmds.append(rec["command"])
-                runs += int(rec.get("evaluations", 0)) * int(rec.get("runs_per_candidate", 1))
-    horizon = max((p["record"].get("horizon_s", 0) for ps in ix.plant_sets for c in CONTROLLERS
-                   for p in ix.manifest["presets"][ps][c].values()), default=0)
+    """The commands that made the presets and this page, the budget and its time."""
+    cmds = [p["record"]["command"] for ps in ix.plant_sets for c in CONTROLLERS
+            for p in ix.manifest["presets"][ps][c].values() if p["record"].get("command")]
+    tt = tuning_time(ix)
     n_runs = len(ix.results["runs"]) + sum(len(m["tested"]) for m in ix.results["margins"] or [])
+    pop, gens, hor = FULL_BUDGET
+    if tt["budget"] is not None:
+        bp, bg, bh = tt["budget"]
+        budget = (f"population {bp}, {bg} generations, horizon {bh:g} s "
+                  f"({bp * (bg + 1)} candidates per preset)")
+    else:
+        budget = "budgets that differ between presets (see the tuning table)"
+    full = tt["full_budget_wall_s"]
+    full_text = ""
+    if full is not None and tt["budget"] != FULL_BUDGET:
+        full_text = (f" At the same rate the specified budget (population {pop}, {gens} "
+                     f"generations, horizon {hor:g} s) would take about {full / 3600:.1f} h "
+                     "of wall time on this machine"
+                     + (", more than the hour a re-tuning may take: the presets use the "
+                        "smaller budget above (a horizon of whole periods of the sinusoid), "
+                        "and the study judges them on the full 16 s." if full > 3600 else "."))
     return ["## Reproduce", "",
             "```sh",
             "make paper            # ehss build, then ehss study paper -o out/study --publish docs",
-            "ehss study paper -o out/study --workers 2   # the same on the sweep engine's cluster",
+            "make tune             # re-tune every preset (the budget below, the native pair)",
             "```", "",
             f"The study ran {n_runs} closed-loop runs of at most {ix.manifest['horizon_s']:g} s "
             "(plus the integration and FMU-pair checks). The presets were made by these "
-            f"commands (recorded in each `.tuning.json`), {runs} closed-loop runs of at most "
-            f"{horizon:g} s in all (`--workers N` runs each generation on the sweep engine's "
-            "cluster):", "", "```sh", *cmds, "```", "",
+            f"commands (recorded in each `.tuning.json`; `make tune` runs them on the FMU "
+            f"pair {', '.join(tt['fmu_pairs'])} and the sweep engine's cluster of `WORKERS` "
+            f"= 2 processes): {tt['presets']} presets, each with {budget}; "
+            f"{tt['runs']} closed-loop runs, {tt['simulated_s'] / 3600:.1f} h simulated, "
+            f"in {tt['wall_s'] / 60:.0f} min of wall time (the sum of the records' "
+            f"`wall_time_s`).{full_text}", "", "```sh", *cmds, "```", "",
             "From Python (`orchestration.apps.study`):", "",
             "```python",
             "from orchestration.apps.study.simulate import StudySession",

@@ -1,35 +1,15 @@
-"""Robust tuning of PID, SMC and ASMC: the cost, the search spaces, the seeded search.
+"""Robust tuning of the registry's laws: the cost and the seeded search.
 
-Each controller is searched in a few *dimensionless or physical* coordinates that map to
-its FMU gains through the valve's speed per volt K_x (m/s/V, the linearised figure of
-:func:`orchestration.apps.study.plants.speed_per_volt`) and the nominal model
-coefficients of Eq. (12), so that one set of bounds fits either plant set:
-
-- PID: crossover omega_c (rad/s), integral corner omega_i (rad/s), derivative time tau_d
-  (s): Kp = omega_c / K_x, Ki = Kp omega_i, Kd = Kp tau_d.
-- SMC: sliding-surface natural frequency lambda (rad/s) and damping zeta:
-  c1 = lambda^2, c2 = 2 zeta lambda (the poles of Eq. 13 on the sliding surface);
-  reaching rate r (1/s): k_s = r beta_nom (Eq. 15 gives
-  ds/dt = -(k_s / beta) s); switching gain as a piston speed eta_v (m/s): eta = eta_v / K_x;
-  boundary layer sigma (m/s^2, Eq. 28).
-- ASMC: the same five, plus one adaptation factor g (-) on the controller FMU's
-  documented default gains of Eq. (22), each scaled by the ratio of this plant's nominal
-  coefficient to the printed plant's: gamma_i = g gamma_i,default phi_i,nom /
-  phi_i,nom(paper) (phi1,nom = 0 keeps gamma1 = 0, the paper's choice). Since
-  d(phi_i)/dt = -gamma_i s x_i and s, x_i scale with the trajectory, this keeps the
-  estimates' relative rate of change when the valve changes.
-
-The ranges are wide and physical: a frequency reaches the sampling's Nyquist limit
-pi / Ts = 3142 rad/s, the other ends mean "this action is off" (tau_d -> no derivative,
-omega_i -> no integral, eta_v -> no switching, g -> no adaptation, sigma -> a linear law
-or the sign function), so a coordinate that ends on a bound is a finding, which the
-tuning record and the report state (:func:`at_bound`, :data:`BOUND_FINDINGS`).
+Each law is searched in the coordinates of its entry in
+:data:`~orchestration.apps.study.spaces.SEARCH_SPACES` (ranges, units, the maps to the FMU's
+gains and what a bound means).
 
 The objective is robust (:class:`TuningProblem`): the worst tracking cost J over the plants
 of :data:`~orchestration.apps.study.plants.ROBUST_CASES` (nominal, beta_e, ps, m and Kv
 each +/- 20 %, the tension spring), plus a penalty for every run of that set, and of the
-nominal plant with every gain of the law x :data:`GAIN_CHECK` (:data:`GAIN_NAMES`), that
-diverges or holds a limit cycle (:mod:`.oscillation`). The search is
+nominal plant with every gain of the law x :data:`GAIN_CHECK` (the space's
+:attr:`~orchestration.apps.study.spaces.SearchSpace.gain_names`), that diverges or holds a
+limit cycle (:mod:`.oscillation`). The search is
 :func:`scipy.optimize.differential_evolution` over the log of each coordinate, seeded,
 with the same population and generation count for every controller, each generation
 evaluated as one batch (``updating="deferred"``), so the same number of candidates for
@@ -49,12 +29,15 @@ from orchestration.apps.study.oscillation import DIVERGED_STATUS, FAILED, LIMIT_
 from orchestration.apps.study.plants import ROBUST_CASES, case_by_name
 from orchestration.apps.study.run_metrics import compute_run_metrics
 from orchestration.apps.study.runs import Items, RunSpec, run_spec
+from orchestration.apps.study.spaces import (
+    Scales,
+    coordinate_record,
+    gains_from_coordinates,
+    scale_gains,
+    search_space,
+)
 
 MM = 1e-3
-
-#: Piston speed per volt of the printed valve, Cd w Kv sqrt(ps / rho) / A1 with the
-#: Section 4.2 values and rho = 850 kg/m3 (m/s/V).
-PAPER_VEL_PER_VOLT = 0.8 * 0.012 * 1e-3 * math.sqrt(4e6 / 850.0) / 4.9e-4
 
 #: Cost weights: J = rms_e_after_transient / 1 mm + W_SAT * saturation_share (the run's
 #: time_in_saturation over its duration)
@@ -68,7 +51,7 @@ FAILED_COST = 1e3
 #: Added to the robust cost for each run of the robust set (and of the gain check) that
 #: diverges or holds a limit cycle.
 W_VIOLATION = 5.0
-#: The gain check: every gain of :data:`GAIN_NAMES` times this factor, nominal plant.
+#: The gain check: every gain of the law's ``gain_names`` times this factor, nominal plant.
 GAIN_CHECK = 1.3
 
 COST_DESCRIPTION = (
@@ -87,181 +70,11 @@ COST_DESCRIPTION = (
 )
 
 
-@dataclass(frozen=True)
-class Coordinate:
-    """One searched coordinate, searched on a log scale between ``low`` and ``high``."""
-
-    name: str
-    low: float
-    high: float
-    unit: str
-
-
-@dataclass(frozen=True)
-class Scales:
-    """What maps search coordinates to gains (SI).
-
-    ``vel_per_volt``: K_x, m/s/V; ``nominal``: phi1..phi4 nominal (Eq. 12).
-    """
-
-    vel_per_volt: float
-    nominal: tuple[float, float, float, float]
-
-
-#: pi / Ts at the study's 1 kHz sampling: the top of every frequency range, rad/s.
-NYQUIST = math.pi / 1e-3
-
-SPACES: dict[str, tuple[Coordinate, ...]] = {
-    "pid": (
-        Coordinate("omega_c", 0.3, NYQUIST, "rad/s"),
-        Coordinate("omega_i", 3e-3, 300.0, "rad/s"),
-        Coordinate("tau_d", 1e-6, 0.1, "s"),
-    ),
-    "smc": (
-        Coordinate("lambda", 1.0, NYQUIST, "rad/s"),
-        Coordinate("zeta", 0.05, 5.0, "-"),
-        Coordinate("r", 1e-2, 1e5, "1/s"),
-        Coordinate("eta_v", 1e-8, 0.1, "m/s"),
-        Coordinate("sigma", 1e-3, 1e6, "m/s^2"),
-    ),
-}
-SPACES["asmc"] = SPACES["smc"] + (Coordinate("g", 1e-5, 1e5, "-"),)
-
-#: What "the law's gains x k" scales (the gain check, the controller-gain margin).
-GAIN_NAMES: dict[str, tuple[str, ...]] = {
-    "pid": ("Kp", "Ki", "Kd"),
-    "smc": ("c1", "c2", "k_s", "eta"),
-    "asmc": ("c1", "c2", "k_s", "eta", "gamma1", "gamma2", "gamma3", "gamma4"),
-}
-
-#: A coordinate counts as on a bound within this share of its log range.
-BOUND_TOLERANCE = 0.01
-#: What a coordinate on a bound means (coordinate, "low"/"high") -> finding.
-BOUND_FINDINGS: dict[tuple[str, str], str] = {
-    ("omega_c", "high"): "the crossover reaches the sampling's Nyquist limit",
-    ("omega_c", "low"): "the slowest loop of the range is best",
-    ("omega_i", "low"): "no integral action helps",
-    ("omega_i", "high"): "the integral is as fast as the range allows",
-    ("tau_d", "low"): "no derivative action helps",
-    ("tau_d", "high"): "the derivative time is as long as the range allows",
-    ("lambda", "high"): "the sliding surface reaches the sampling's Nyquist limit",
-    ("lambda", "low"): "the slowest sliding surface of the range is best",
-    ("zeta", "low"): "the least damped sliding surface of the range is best",
-    ("zeta", "high"): "the most damped sliding surface of the range is best",
-    ("r", "low"): "no proportional reaching term helps",
-    ("r", "high"): "the fastest reaching rate of the range is best",
-    ("eta_v", "low"): "no switching term helps",
-    ("eta_v", "high"): "the largest switching gain of the range is best",
-    ("sigma", "low"): "the thinnest boundary layer (close to the sign function) is best",
-    ("sigma", "high"): "the boundary layer covers every s reached: a linear law is best",
-    ("g", "low"): "no adaptation helps (the ASMC acts as the SMC)",
-    ("g", "high"): "the fastest adaptation of the range is best",
-}
-
-
-def at_bound(coordinate: Coordinate, value: float) -> str | None:
-    """``"low"``/``"high"`` when ``value`` is within :data:`BOUND_TOLERANCE` of the log
-    range from that bound, else None."""
-    span = math.log(coordinate.high / coordinate.low)
-    if math.log(value / coordinate.low) <= BOUND_TOLERANCE * span:
-        return "low"
-    if math.log(coordinate.high / value) <= BOUND_TOLERANCE * span:
-        return "high"
-    return None
-
-
-def coordinate_record(controller: str, coords: Mapping[str, float]) -> dict[str, dict]:
-    """Every coordinate's value beside its search range, unit and bound contact."""
-    out = {}
-    for c in SPACES[controller]:
-        v = float(coords[c.name])
-        side = at_bound(c, v)
-        out[c.name] = {"value": v, "low": c.low, "high": c.high, "unit": c.unit,
-                       "at_bound": side,
-                       "finding": BOUND_FINDINGS.get((c.name, side)) if side else None}
-    return out
-
-
-def gains_from_coordinates(
-    controller: str, coords: Mapping[str, float], scales: Scales
-) -> dict[str, float]:
-    """The FMU parameters (``Kp``, ``c1``, ``gamma2`` ...) for one point of the search."""
-    if controller == "pid":
-        kp = coords["omega_c"] / scales.vel_per_volt
-        return {"Kp": kp, "Ki": kp * coords["omega_i"], "Kd": kp * coords["tau_d"]}
-    lam = coords["lambda"]
-    out = {
-        "c1": lam * lam,
-        "c2": 2.0 * coords["zeta"] * lam,
-        "k_s": coords["r"] * scales.nominal[3],
-        "eta": coords["eta_v"] / scales.vel_per_volt,
-        "sigma": coords["sigma"],
-    }
-    if controller == "asmc":
-        for i, ref in enumerate(reference_gammas(scales.nominal)):
-            out[f"gamma{i + 1}"] = coords["g"] * ref
-    elif controller != "smc":
-        raise ValueError(f"controller must be pid, smc or asmc, got {controller!r}")
-    return out
-
-
-def coordinates_from_gains(
-    controller: str, gains: Mapping[str, float], scales: Scales
-) -> dict[str, float]:
-    """Inverse of :func:`gains_from_coordinates` (gamma1, gamma3, gamma4 are implied by g,
-    so a hand-chosen point maps to the searched point with its gamma2)."""
-    if controller == "pid":
-        kp = gains["Kp"]
-        return {"omega_c": kp * scales.vel_per_volt, "omega_i": gains["Ki"] / kp,
-                "tau_d": gains["Kd"] / kp}
-    lam = math.sqrt(gains["c1"])
-    out = {"lambda": lam, "zeta": gains["c2"] / (2.0 * lam), "r": gains["k_s"] / scales.nominal[3],
-           "eta_v": gains["eta"] * scales.vel_per_volt, "sigma": gains["sigma"]}
-    if controller == "asmc":
-        refs = reference_gammas(scales.nominal)
-        out["g"] = gains["gamma2"] / refs[1]
-    return out
-
-
-def reference_gammas(nominal: tuple[float, float, float, float]) -> tuple[float, ...]:
-    """gamma_i for g = 1: the FMU defaults scaled by phi_i,nom / phi_i,nom(paper)."""
-    from controller_fmu.controller import ControllerConfig
-    from controller_fmu.nominal import nominal_model_parameters
-
-    cfg = ControllerConfig()
-    paper = nominal_model_parameters().as_tuple()
-    defaults = (cfg.gamma1, cfg.gamma2, cfg.gamma3, cfg.gamma4)
-    return tuple(d * (n / p if p != 0 else 0.0)
-                 for d, n, p in zip(defaults, nominal, paper, strict=True))
-
-
-def default_start(controller: str) -> dict[str, float]:
-    """Search coordinates of the controller FMU's documented default gains.
-
-    The defaults were chosen for the printed (``paper``) valve, so they are mapped with the
-    paper set's scales: the same coordinates then scale to any other valve.
-    """
-    from controller_fmu.controller import ControllerConfig
-    from controller_fmu.nominal import nominal_model_parameters
-
-    cfg = ControllerConfig()
-    paper = Scales(vel_per_volt=PAPER_VEL_PER_VOLT, nominal=nominal_model_parameters().as_tuple())
-    gains = {n: getattr(cfg, n) for n in ("Kp", "Ki", "Kd", "c1", "c2", "k_s", "eta",
-                                          "sigma", "gamma2")}
-    return coordinates_from_gains(controller, gains, paper)
-
-
 def tuning_cost(metrics: Mapping[str, float]) -> float:
     """J of :data:`COST_DESCRIPTION` from one run's metrics (dimensionless)."""
     j = metrics["rms_e_after_transient"] / MM + W_SAT * metrics["saturation_share"]
     j += W_CHATTER * min(max(0.0, metrics["chattering_ratio"] - CHATTER_FREE), CHATTER_CAP)
     return float(j) if math.isfinite(j) else FAILED_COST
-
-
-def scale_gains(controller: str, gains: Mapping[str, float], factor: float
-                ) -> dict[str, float]:
-    """``gains`` with every gain of :data:`GAIN_NAMES` (that it holds) times ``factor``."""
-    return {k: (v * factor if k in GAIN_NAMES[controller] else v) for k, v in gains.items()}
 
 
 @dataclass(frozen=True)
@@ -440,7 +253,7 @@ def tune(
     from scipy.optimize import differential_evolution
     from scipy.stats import qmc
 
-    space = SPACES[controller]
+    space = search_space(controller).coordinates
     lo = np.log([c.low for c in space])
     hi = np.log([c.high for c in space])
     init = qmc.scale(qmc.LatinHypercube(d=len(space), seed=seed).random(population), lo, hi)

@@ -19,17 +19,54 @@ from orchestration.errors import UserInputError
 STUDIES = ("paper",)
 
 
-def add_executor_options(p: argparse.ArgumentParser) -> None:
-    """``--fmu-dir``, ``--fmus`` and ``--workers``: where the runs go (study and tune)."""
-    p.add_argument("--fmu-dir", type=Path, default=None,
-                   help="folder of the FMUs (default fmus/)")
-    p.add_argument("--fmus", default="python",
-                   help="FMU pair: python (EhssPlant + EhssController, default), "
-                        "native-plant (EhssPlantNative + EhssController) or native "
-                        "(EhssPlantNative + EhssControllerNative)")
-    p.add_argument("--workers", type=int, default=1, metavar="N",
-                   help="run batches on the sweep engine's local Dask cluster of N worker "
-                        "processes (default 1: in this process)")
+#: An option table: (flags, keyword arguments of ``add_argument``) per option.
+Options = tuple[tuple[tuple[str, ...], dict[str, Any]], ...]
+
+#: Where the runs go (study and tune).
+EXECUTOR_OPTIONS: Options = (
+    (("--fmu-dir",), {"type": Path, "default": None, "help": "folder of the FMUs (default fmus/)"}),
+    (("--fmus",), {"default": "python",
+                   "help": "FMU pair: python (EhssPlant + EhssController, default), "
+                           "native-plant (EhssPlantNative + EhssController) or native "
+                           "(EhssPlantNative + EhssControllerNative)"}),
+    (("--workers",), {"type": int, "default": 1, "metavar": "N",
+                      "help": "run batches on the sweep engine's local Dask cluster of N "
+                              "worker processes (default 1: in this process)"}),
+    (("--h-max",), {"type": float, "default": None,
+                    "help": "plant h_max of every run, s (default 1e-4, the study's)"}),
+    (("--quiet",), {"action": "store_true", "help": "no progress on stderr"}),
+)
+
+STUDY_OPTIONS: Options = (
+    (("-o", "--output"), {"type": Path, "default": Path("out/study"),
+                          "help": "output directory (default out/study)"}),
+    (("--horizon",), {"type": float, "default": None,
+                      "help": "seconds per run (default: the scenarios' stop_time)"}),
+    (("--short",), {"action": "store_true",
+                    "help": "CI mode: every run 2 s long (the same as --horizon 2)"}),
+    (("--param-sets",), {"default": "paper,realistic",
+                         "help": "comma-separated plant sets (default paper,realistic)"}),
+    (("--main-only",), {"action": "store_true",
+                        "help": "only the main and ideal-state runs (no ablations, chain, "
+                                "robust set, paper conditions, margins)"}),
+    (("--preset-dir",), {"type": Path, "default": None,
+                         "help": "folder of the tuned presets (default scenarios/presets)"}),
+    (("--no-integration-check",), {"action": "store_true",
+                                   "help": "skip repeating the representative main runs at "
+                                           "h_max/2"}),
+    (("--no-pair-check",), {"action": "store_true",
+                            "help": "skip repeating them on the other FMU pairs"}),
+    (("--publish",), {"type": Path, "default": None, "metavar": "DOCS",
+                      "help": "also write the report as DOCS/study.md (figures and results "
+                              "in DOCS/study/)"}),
+)
+
+
+def add_options(p: argparse.ArgumentParser, *tables: Options) -> None:
+    """Add every option of ``tables`` to ``p``."""
+    for table in tables:
+        for flags, kwargs in table:
+            p.add_argument(*flags, **kwargs)
 
 
 class ClusterExecutor:
@@ -84,30 +121,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``study`` sub-command."""
     p = subparsers.add_parser("study", help="run the paper's comparison and write a report")
     p.add_argument("study", help="which study (only 'paper')")
-    p.add_argument("-o", "--output", type=Path, default=Path("out/study"),
-                   help="output directory (default out/study)")
-    p.add_argument("--horizon", type=float, default=None,
-                   help="seconds per run (default: the scenarios' stop_time)")
-    p.add_argument("--short", action="store_true",
-                   help="CI mode: every run 2 s long (the same as --horizon 2)")
-    p.add_argument("--param-sets", default="paper,realistic",
-                   help="comma-separated plant sets (default paper,realistic)")
-    p.add_argument("--main-only", action="store_true",
-                   help="only the main and ideal-state runs (no ablations, chain, robust "
-                        "set, paper conditions, margins)")
-    p.add_argument("--preset-dir", type=Path, default=None,
-                   help="folder of the tuned presets (default scenarios/presets)")
-    add_executor_options(p)
-    p.add_argument("--h-max", type=float, default=None,
-                   help="plant h_max of every run, s (default 1e-4)")
-    p.add_argument("--no-integration-check", action="store_true",
-                   help="skip repeating the representative main runs at h_max/2")
-    p.add_argument("--no-pair-check", action="store_true",
-                   help="skip repeating them on the other FMU pairs")
-    p.add_argument("--publish", type=Path, default=None, metavar="DOCS",
-                   help="also write the report as DOCS/study.md (figures and results in "
-                        "DOCS/study/)")
-    p.add_argument("--quiet", action="store_true")
+    add_options(p, STUDY_OPTIONS, EXECUTOR_OPTIONS)
     p.set_defaults(func=run)
 
 

@@ -1,4 +1,4 @@
-"""``ehss tune SCENARIO --controller pid|smc|asmc``: tune gains through the FMUs, save presets.
+"""``ehss tune SCENARIO --controller LAW``: tune a law's gains through the FMUs, save presets.
 
 The search, the robust cost and the saved files are described in the study's report
 (docs/study.md); the work is in :mod:`orchestration.apps.study.presets` and
@@ -14,8 +14,36 @@ import sys
 from pathlib import Path
 
 from orchestration.cli.commands.common import check_h_max, scenario_path
-from orchestration.cli.commands.study import add_executor_options, study_executor
+from orchestration.cli.commands.study import (
+    EXECUTOR_OPTIONS,
+    Options,
+    add_options,
+    study_executor,
+)
 from orchestration.errors import UserInputError
+from orchestration.scenario import CONTROLLER_ALGORITHMS
+
+TUNE_OPTIONS: Options = (
+    (("--name",), {"default": None,
+                   "help": "preset name (default: tuned_<param set>_<controller>_s<seed>)"}),
+    (("--horizon",), {"type": float, "default": 5.0,
+                      "help": "seconds simulated per run (default 5)"}),
+    (("--population",), {"type": int, "default": 10, "help": "initial points (default 10)"}),
+    (("--generations",), {"type": int, "default": 6,
+                          "help": "differential-evolution generations (default 6)"}),
+    (("--seeds",), {"default": "1",
+                    "help": "comma-separated search seeds, one preset each (default 1)"}),
+    (("--nominal",), {"action": "store_true",
+                      "help": "tune on the nominal plant alone (default: the robust cost)"}),
+    (("--chain",), {"default": "default",
+                    "help": "measurement chain (default: the study's default chain)"}),
+    (("--preset-dir",), {"type": Path, "default": None,
+                         "help": "where to write the presets (default: scenarios/presets in "
+                                 "a source checkout, ./presets when installed from a wheel)"}),
+    (("--force",), {"action": "store_true",
+                    "help": "overwrite a preset of the same name (default: refuse, so that a "
+                            "shipped or earlier preset is never replaced by accident)"}),
+)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -25,33 +53,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("scenario", type=Path,
                    help="scenario file (.toml), or the name of a shipped scenario "
                         "(paper_no_load)")
-    p.add_argument("--controller", required=True, choices=("pid", "smc", "asmc"))
+    p.add_argument("--controller", required=True, metavar="LAW[,LAW...]|all",
+                   help="the laws to tune, comma-separated, or all: every law of the "
+                        f"controller registry ({', '.join(CONTROLLER_ALGORITHMS)})")
     p.add_argument("--param-set", default=None,
                    help="plant set: the study's paper or realistic, or a plant parameter "
                         "set of the FMU (default: the scenario's)")
-    p.add_argument("--name", default=None,
-                   help="preset name (default: tuned_<param set>_<controller>_s<seed>)")
-    p.add_argument("--horizon", type=float, default=5.0,
-                   help="seconds simulated per run (default 5)")
-    p.add_argument("--population", type=int, default=10, help="initial points (default 10)")
-    p.add_argument("--generations", type=int, default=6,
-                   help="differential-evolution generations (default 6)")
-    p.add_argument("--seeds", default="1",
-                   help="comma-separated search seeds, one preset each (default 1)")
-    p.add_argument("--nominal", action="store_true",
-                   help="tune on the nominal plant alone (default: the robust cost)")
-    p.add_argument("--chain", default="default",
-                   help="measurement chain (default: the study's default chain)")
-    p.add_argument("--preset-dir", type=Path, default=None,
-                   help="where to write the presets (default: scenarios/presets in a source "
-                        "checkout, ./presets when installed from a wheel)")
-    p.add_argument("--force", action="store_true",
-                   help="overwrite a preset of the same name (default: refuse, so that a "
-                        "shipped or earlier preset is never replaced by accident)")
-    p.add_argument("--h-max", type=float, default=None,
-                   help="plant h_max of every run, s (default 1e-4, the study's)")
-    add_executor_options(p)
-    p.add_argument("--quiet", action="store_true")
+    add_options(p, TUNE_OPTIONS, EXECUTOR_OPTIONS)
     p.set_defaults(func=run)
 
 
@@ -65,6 +73,18 @@ def parse_seeds(text: str) -> list[int]:
     if not seeds or len(set(seeds)) != len(seeds):
         raise UserInputError(f"--seeds: expected distinct integers, got {text!r}")
     return seeds
+
+
+def parse_laws(text: str) -> list[str]:
+    """``--controller``: comma-separated laws of the controller registry, or ``all``."""
+    if text.strip() == "all":
+        return list(CONTROLLER_ALGORITHMS)
+    laws = [s.strip() for s in text.split(",") if s.strip()]
+    bad = [law for law in laws if law not in CONTROLLER_ALGORITHMS]
+    if bad or not laws or len(set(laws)) != len(laws):
+        raise UserInputError(f"--controller: expected distinct laws from "
+                             f"{', '.join(CONTROLLER_ALGORITHMS)} or all, got {text!r}")
+    return laws
 
 
 def run(args: argparse.Namespace) -> int:
@@ -84,15 +104,18 @@ def run(args: argparse.Namespace) -> int:
         raise UserInputError(f"--horizon: expected > 0 s, got {args.horizon}")
     check_h_max(args.h_max)
     seeds = parse_seeds(args.seeds)
-    if args.name and len(seeds) > 1:
-        raise UserInputError("--name: only with a single seed (--seeds N)")
+    laws = parse_laws(args.controller)
+    if args.name and len(seeds) * len(laws) > 1:
+        raise UserInputError("--name: only with a single law and seed (--controller LAW "
+                             "--seeds N)")
     scenario = scenario_path(args.scenario)
     plant = read_toml(scenario).get("plant", {})
     param_set = args.param_set or (plant.get("parameter_set", "paper")
                                    if isinstance(plant, dict) else "paper")
     total = args.population * (args.generations + 1)
     preset_dir = args.preset_dir or default_preset_dir()
-    names = {seed: args.name or preset_name(param_set, args.controller, seed) for seed in seeds}
+    names = {(law, seed): args.name or preset_name(param_set, law, seed)
+             for law in laws for seed in seeds}
     for name in names.values():
         if not is_file_name(name):
             raise UserInputError(f"--name {name!r}: expected a preset name usable as a file "
@@ -109,28 +132,27 @@ def run(args: argparse.Namespace) -> int:
 
     with StudySession(args.fmu_dir, args.fmus) as session, \
             study_executor(args, session) as executor:
-        for seed in seeds:
-            name = names[seed]
+        for law, seed in names:
             options = TuningOptions(population=args.population, generations=args.generations,
                                     seed=seed, horizon=args.horizon,
                                     h_max=args.h_max or STUDY_H_MAX, chain=args.chain,
                                     robust=not args.nominal)
             command = " ".join(["ehss tune", shlex.quote(str(args.scenario)),
-                                f"--controller {args.controller}", f"--param-set {param_set}",
+                                f"--controller {law}", f"--param-set {param_set}",
                                 f"--horizon {args.horizon:g}",
                                 f"--population {args.population}",
                                 f"--generations {args.generations}", f"--seeds {seed}",
                                 f"--h-max {options.h_max:g}", f"--chain {args.chain}"]
                                + (["--nominal"] if args.nominal else []))
             if not args.quiet:
-                print(f"{args.controller} on {param_set}, seed {seed}: {total} candidates",
+                print(f"{law} on {param_set}, seed {seed}: {total} candidates",
                       file=sys.stderr, flush=True)
             result, path = tune_to_preset(
-                session, scenario, args.controller, name=name, param_set=param_set,
+                session, scenario, law, name=names[(law, seed)], param_set=param_set,
                 options=options, preset_dir=preset_dir,
                 executor=executor, progress=progress, command=command)
             gains = ", ".join(f"{k}={v:.4g}" for k, v in sorted(result.gains.items()))
-            print(f"{args.controller} seed {seed}: cost {result.cost:.4g} after "
+            print(f"{law} seed {seed}: cost {result.cost:.4g} after "
                   f"{result.evaluations} candidates ({result.wall_time_s:.0f} s): {gains}")
             print(f"wrote {path}")
     return 0
