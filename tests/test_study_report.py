@@ -165,6 +165,9 @@ def synthetic_results(seeds: tuple[str, ...] = ("s1", "s2", "s3"),
         "chains": {"default": {"title": "a sensor", "plant": {"x_res": 7e-5},
                                "controller": {"estimator": 1}}},
         "default_chain": "default", "tuning_cost": "J", "gain_check": 1.3,
+        "search_spaces": {c: {"gain_names": ["Kp"], "coordinates": [
+            {"name": "omega_c", "low": 0.3, "high": 3141.6, "unit": "rad/s"}]}
+            for c in CONTROLLERS},
         "robust_cases": [{"name": "nominal", "experiment": "no_load", "parameter": None,
                           "factor": 1.0}],
         "ablations": {}, "chain_variants": {}, "diagnoses": {}, "margin_kinds": {},
@@ -252,3 +255,46 @@ def test_docs_study_page_is_the_report_of_its_results() -> None:
     assert (docs / "study.md").read_text() == render_report(results, "study/")
     for name in results["figures"].values():
         assert (docs / "study" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def _committed_index() -> Index:
+    from orchestration.files import read_json
+
+    docs = Path(__file__).resolve().parents[1] / "docs"
+    return Index(read_json(docs / "study" / "results.json"))
+
+
+def test_every_shipped_tuned_preset_is_robust_in_the_committed_study() -> None:
+    """Every tuned preset stays stable, without a limit cycle, with its gains x1.3 and
+    under each plant perturbation of its tuning set, on the study's full horizon."""
+    from orchestration.apps.study.plants import ROBUST_CASES
+    from orchestration.apps.study.tuning import GAIN_CHECK_CASE
+
+    ix = _committed_index()
+    assert ix.manifest["horizon_s"] >= 16.0
+    expected = {c.name for c in ROBUST_CASES} | {GAIN_CHECK_CASE}
+    for ps in ix.plant_sets:
+        for c in CONTROLLERS:
+            for t in ix.seeds(ps):
+                rob = ix.robust(ps, c, t)
+                assert {name for name, *_ in rob["cases"]} == expected, (ps, c, t)
+                bad = [(name, status) for name, _j, status, _r in rob["cases"]
+                       if status != STABLE]
+                assert not bad, (ps, c, t, bad)
+
+
+def test_every_explanation_names_its_runs_and_its_figure() -> None:
+    """Each "because" of the committed report rests on named runs and shows a figure that
+    the study drew; every verdict cell gives its seed count."""
+    from orchestration.apps.study.explain import explanations
+
+    ix = _committed_index()
+    figures = set(ix.results["figures"].values())
+    n = 0
+    for ps in ix.plant_sets:
+        for e in explanations(ix, ps):
+            assert e.runs, e.topic
+            if e.topic != "Failed run":
+                assert e.figures and set(e.figures) <= figures, e.topic
+            n += 1
+    assert n >= 2 * 6

@@ -8,8 +8,9 @@ stable and the unstable factor are within :data:`TOLERANCE` of each other:
   valve command, the same for all three laws (with a static valve it equals scaling the
   command u by k).
 - ``gains``: every gain of the law times k (PID Kp, Ki, Kd; SMC c1, c2, k_s, eta; ASMC
-  also gamma1..gamma4; :data:`~orchestration.apps.study.tuning.GAIN_NAMES`): the
-  robustness of the controller's own numbers.
+  also gamma1..gamma4; the ``gain_names`` of
+  :data:`~orchestration.apps.study.spaces.SEARCH_SPACES`): the robustness of the
+  controller's own numbers.
 
 A factor counts as stable when the no-load run neither fails, diverges nor holds a limit
 cycle (:func:`~orchestration.apps.study.oscillation.stability`). The margin is the largest

@@ -255,6 +255,7 @@ def loop_gain_spec(spec: RunSpec, nominal_kv: float, factor: float) -> RunSpec:
 
 
 def gains_spec(spec: RunSpec, controller: str, factor: float) -> RunSpec:
-    """``spec`` with every gain of the law x ``factor`` (:data:`~.tuning.GAIN_NAMES`)."""
+    """``spec`` with every gain of the law x ``factor`` (the ``gain_names`` of its search
+    space, :mod:`.spaces`)."""
     return spec.with_(parameters=scale_gains(controller, dict(spec.parameters), factor))
 

@@ -351,7 +351,8 @@ def tuning_time(ix: Index) -> dict[str, float]:
     full = (wall / simulated * len(recs) * pop * (gens + 1) * per_run * hor
             if simulated > 0 else None)
     return {"presets": len(recs), "runs": runs, "simulated_s": simulated, "wall_s": wall,
-            "budget": next(iter(budgets)) if len(budgets) == 1 else None,
+            "budget": (next(iter(budgets)) if len(budgets) == 1
+                       and None not in next(iter(budgets)) else None),
             "full_budget_wall_s": full,
             "fmu_pairs": sorted({str(r.get("fmu_pair")) for r in recs})}
 
