@@ -18,6 +18,9 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 MM = 1e-3
+#: The laws the paper compares (Section 4.2): its claims name these three, whatever else
+#: the controller registry holds.
+PAPER_LAWS: tuple[str, ...] = ("asmc", "smc", "pid")
 
 #: "mostly within 1 mm": at least this share of the samples after the transient.
 MOSTLY = 0.90
@@ -81,7 +84,7 @@ def _c1(t: Table, b: Bounds) -> Finding:
 
 
 def _c2(t: Table, b: Bounds) -> Finding:
-    vals = {c: t[("no_load", c)]["max_abs_e_after_transient"] for c in ("asmc", "smc", "pid")}
+    vals = {c: t[("no_load", c)]["max_abs_e_after_transient"] for c in PAPER_LAWS}
     worst = max(vals.values())
     return Finding(worst <= 3 * MM,
                    "max |e|: " + ", ".join(f"{c.upper()} {_mm(v)}" for c, v in vals.items()),
@@ -139,7 +142,7 @@ def _c7(t: Table, b: Bounds) -> Finding:
 
 
 def _c8(t: Table, b: Bounds) -> Finding:
-    vals = {c: t[("spring", c)]["max_abs_e_after_transient"] for c in ("asmc", "smc", "pid")}
+    vals = {c: t[("spring", c)]["max_abs_e_after_transient"] for c in PAPER_LAWS}
     ok = vals["asmc"] < vals["smc"] and vals["asmc"] < vals["pid"]
     margin = vals["asmc"] - min(vals["smc"], vals["pid"])
     return Finding(ok, "max |e| with the spring: " + ", ".join(

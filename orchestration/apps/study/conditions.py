@@ -18,7 +18,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from orchestration.apps.study.claims import MOSTLY
+from orchestration.apps.study.claims import MOSTLY, PAPER_LAWS
 from orchestration.apps.study.index import Index
 from orchestration.apps.study.plan import CONDITION_CHAINS, CONDITION_FACTORS
 
@@ -58,7 +58,7 @@ def evaluate(ix: Index, ps: str) -> list[dict[str, Any]]:
         return []
     out = []
     for chain in CONDITION_CHAINS:
-        for c in ("pid", "smc", "asmc"):
+        for c in PAPER_LAWS:
             factors = (1.0,) if c == "asmc" else CONDITION_FACTORS
             for f in factors:
                 m0 = _metrics(ix, ps, "no_load", c, chain, f)

@@ -243,11 +243,12 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession, executo
         if key[0] == "main":
             _save_series(root, dict(zip(("group", "plant_set", "experiment", "controller",
                                          "tuning", "variant"), key, strict=True)), s)
-    manifest["wall_time_s"] = round(time.perf_counter() - t_start, 1)
     write_json(results_path(root), results)
     report = write_report(root)
     if options.publish is not None:
         publish(root, options.publish)
+    # the wall time is printed, not stored: the same command writes the same files
+    log(f"study: {time.perf_counter() - t_start:.0f} s of wall time")
     return report
 
 
