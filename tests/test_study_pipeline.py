@@ -167,6 +167,10 @@ def test_bad_input_is_one_line_and_status_2(tmp_path: Path,
     assert "--seeds" in capsys.readouterr().err
     assert main(["study", "paper", "--fmus", "nope", "-o", str(tmp_path)]) == 2
     assert "--fmus" in capsys.readouterr().err
+    for laws in ("lqr", "pid,pid", ""):
+        assert main(["tune", "scenarios/paper_no_load.toml", "--controller", laws]) == 2
+        err = capsys.readouterr().err.strip()
+        assert err.count("\n") == 0 and "--controller" in err and "asmc" in err
     (tmp_path / "tuned_paper_pid_s1.toml").write_text("# a shipped preset\n")
     assert main(["tune", "scenarios/paper_no_load.toml", "--controller", "pid",
                  "--preset-dir", str(tmp_path)]) == 2
