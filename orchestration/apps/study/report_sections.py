@@ -371,11 +371,12 @@ def reproduce_section(ix: Index) -> list[str]:
     else:
         budget = "budgets that differ between presets (see the tuning table)"
     full = tt["full_budget_wall_s"]
+    pairs = ", ".join(f"`{x}`" for x in tt["fmu_pairs"])
     full_text = ""
     if full is not None and tt["budget"] != FULL_BUDGET:
-        full_text = (f" At the same rate the specified budget (population {pop}, {gens} "
+        full_text = (f" At the records' rate the specified budget (population {pop}, {gens} "
                      f"generations, horizon {hor:g} s) would take about {full / 3600:.1f} h "
-                     "of wall time on this machine"
+                     "of wall time"
                      + (", more than the hour a re-tuning may take: the presets use the "
                         "smaller budget above (a horizon of whole periods of the sinusoid), "
                         "and the study judges them on the full 16 s." if full > 3600 else "."))
@@ -387,8 +388,8 @@ def reproduce_section(ix: Index) -> list[str]:
             f"The study ran {n_runs} closed-loop runs of at most {ix.manifest['horizon_s']:g} s "
             "(plus the integration and FMU-pair checks). The presets were made by these "
             f"commands (recorded in each `.tuning.json`; `make tune` runs them on the FMU "
-            f"pair {', '.join(tt['fmu_pairs'])} and the sweep engine's cluster of `WORKERS` "
-            f"= 2 processes): {tt['presets']} presets, each with {budget}; "
+            f"pair {pairs} and the sweep engine's cluster of `WORKERS` = 2 processes): "
+            f"{tt['presets']} presets, each with {budget}; "
             f"{tt['runs']} closed-loop runs, {tt['simulated_s'] / 3600:.1f} h simulated, "
             f"in {tt['wall_s'] / 60:.0f} min of wall time (the sum of the records' "
             f"`wall_time_s`).{full_text}", "", "```sh", *cmds, "```", "",
