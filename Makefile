@@ -33,10 +33,13 @@ generate: $(STAMP)
 # The paper's comparison: ASMC, SMC and PID (the committed tuned presets, every seed) on
 # both experiments and both plant sets, with the ablations, margins, robustness and a
 # verdict per claim; the report is also published as docs/study.md (figures and results
-# in docs/study/). Runs on the sweep engine's local cluster of WORKERS processes.
+# in docs/study/). Runs on the sweep engine's local cluster of WORKERS processes and the
+# native C pair (PAPER_FMUS; the report's FMU-pair check repeats its representative runs on
+# the pythonfmu pairs and states that they agree bit for bit).
 WORKERS ?= 2
+PAPER_FMUS ?= native
 paper: fmus
-	$(BIN)/ehss study paper -o out/study --publish docs --workers $(WORKERS)
+	$(BIN)/ehss study paper -o out/study --publish docs --fmus $(PAPER_FMUS) --workers $(WORKERS)
 	@echo "report: out/study/report.md (and docs/study.md)"
 
 # Re-tune every committed preset: the robust cost, three seeds for every law of the

@@ -382,8 +382,9 @@ def reproduce_section(ix: Index) -> list[str]:
                         "and the study judges them on the full 16 s." if full > 3600 else "."))
     return ["## Reproduce", "",
             "```sh",
-            "make paper            # ehss build, then ehss study paper -o out/study --publish docs",
-            "make tune             # re-tune every preset (the budget below, the native pair)",
+            "make paper   # ehss build, then ehss study paper -o out/study --publish docs "
+            "--fmus native --workers 2",
+            "make tune    # re-tune every preset (the budget below, the native pair)",
             "```", "",
             f"The study ran {n_runs} closed-loop runs of at most {ix.manifest['horizon_s']:g} s "
             "(plus the integration and FMU-pair checks). The presets were made by these "
