@@ -130,9 +130,10 @@ def test_a_main_run_is_reproduced_from_its_spec(study_dir: Path, plant_fmu_path:
                    horizon=1.2)
     with StudySession(plant_fmu_path.parent) as session:
         again = run_spec(session, spec)
-        assert again.metrics["max_abs_e_after"] == row["metrics"]["max_abs_e_after"]
+        key = "max_abs_e_after_transient"
+        assert again.metrics[key] == row["metrics"][key]
         other = run_spec(session, spec.with_(h_max=5e-4))
-        assert other.metrics["max_abs_e_after"] != row["metrics"]["max_abs_e_after"]
+        assert other.metrics[key] != row["metrics"][key]
 
 
 def test_the_native_plant_pair_gives_the_pythonfmu_pairs_numbers(study_dir: Path) -> None:
@@ -166,6 +167,10 @@ def test_bad_input_is_one_line_and_status_2(tmp_path: Path,
     assert "--seeds" in capsys.readouterr().err
     assert main(["study", "paper", "--fmus", "nope", "-o", str(tmp_path)]) == 2
     assert "--fmus" in capsys.readouterr().err
+    for laws in ("lqr", "pid,pid", ""):
+        assert main(["tune", "scenarios/paper_no_load.toml", "--controller", laws]) == 2
+        err = capsys.readouterr().err.strip()
+        assert err.count("\n") == 0 and "--controller" in err and "asmc" in err
     (tmp_path / "tuned_paper_pid_s1.toml").write_text("# a shipped preset\n")
     assert main(["tune", "scenarios/paper_no_load.toml", "--controller", "pid",
                  "--preset-dir", str(tmp_path)]) == 2
@@ -180,7 +185,7 @@ def test_committed_presets_carry_their_ranges_and_the_committed_study_is_theirs(
     set, and docs/study/results.json was made from exactly these presets."""
     from orchestration.apps.study.layout import PARAM_SETS
     from orchestration.apps.study.simulate import load_preset
-    from orchestration.apps.study.tuning import SPACES
+    from orchestration.apps.study.spaces import SEARCH_SPACES
 
     results = read_json(ROOT / "docs" / "study" / "results.json")
     for ps in PARAM_SETS:
@@ -190,7 +195,7 @@ def test_committed_presets_carry_their_ranges_and_the_committed_study_is_theirs(
             for path in names:
                 pre = load_preset(path.stem)
                 coords = pre["tuning"]["coordinates"]
-                assert set(coords) == {x.name for x in SPACES[c]}
+                assert set(coords) == {x.name for x in SEARCH_SPACES[c].coordinates}
                 for co in coords.values():
                     assert co["low"] <= co["value"] <= co["high"]
                     assert (co["at_bound"] is None) == (co["finding"] is None)

@@ -39,15 +39,16 @@ def _series(err_amp: float, bias: float = 0.0, u_amp: float = 0.03) -> dict[str,
 def test_run_metrics_of_a_known_error() -> None:
     m = compute_run_metrics(_series(2e-3, bias=0.5e-3), u_max=10.0, t_transient=1.0,
                             bounds={"phi2_hat": (0.69, 0.71)})
-    assert m["max_e_after"] == pytest.approx(2.5e-3, rel=1e-6)
-    assert m["min_e_after"] == pytest.approx(-1.5e-3, rel=1e-6)
+    assert m["max_e_after_transient"] == pytest.approx(2.5e-3, rel=1e-6)
+    assert m["min_e_after_transient"] == pytest.approx(-1.5e-3, rel=1e-6)
     # whole periods after t0: RMS of bias + A sin is sqrt(bias^2 + A^2 / 2)
-    assert m["rms_e_after"] == pytest.approx(math.sqrt(0.5e-3**2 + 2e-3**2 / 2), rel=1e-3)
+    assert m["rms_e_after_transient"] == pytest.approx(math.sqrt(0.5e-3**2 + 2e-3**2 / 2),
+                                                       rel=1e-3)
     # |0.5 + 2 sin| <= 1 (mm) for sin in [-0.75, 0.25]: a share of 1/2 - asin(.25)/pi ... known
     share = (math.asin(0.25) + math.asin(0.75)) / math.pi
-    assert m["frac_within_res_after"] == pytest.approx(share, abs=2e-3)
-    assert m["effort"] == pytest.approx(0.03**2 * 4 / 2, rel=1e-2)
-    assert m["sat_fraction"] == 0.0
+    assert m["frac_within_res_after_transient"] == pytest.approx(share, abs=2e-3)
+    assert m["control_effort"] == pytest.approx(0.03**2 * 4 / 2, rel=1e-2)
+    assert m["saturation_share"] == 0.0
     assert m["phi2_hat_max"] <= 0.71
     # 0.7 + 0.01 sin(t) for t in [1, 4] s reaches 0.71 - 0.00002 only near t = pi / 2
     assert 0.0 < m["phi2_hat_at_bound"] < 0.1
@@ -164,6 +165,9 @@ def synthetic_results(seeds: tuple[str, ...] = ("s1", "s2", "s3"),
         "chains": {"default": {"title": "a sensor", "plant": {"x_res": 7e-5},
                                "controller": {"estimator": 1}}},
         "default_chain": "default", "tuning_cost": "J", "gain_check": 1.3,
+        "search_spaces": {c: {"gain_names": ["Kp"], "coordinates": [
+            {"name": "omega_c", "low": 0.3, "high": 3141.6, "unit": "rad/s"}]}
+            for c in CONTROLLERS},
         "robust_cases": [{"name": "nominal", "experiment": "no_load", "parameter": None,
                           "factor": 1.0}],
         "ablations": {}, "chain_variants": {}, "diagnoses": {}, "margin_kinds": {},
@@ -189,14 +193,14 @@ def check_report_against_results(text: str, results: dict) -> int:
         row = ix.get(group, *key)
         assert row is not None, key
         m = row["metrics"]
-        for col, k in (("max abs e after t0 (mm)", "max_abs_e_after"),
-                       ("RMS e after t0 (mm)", "rms_e_after")):
+        for col, k in (("max abs e after t0 (mm)", "max_abs_e_after_transient"),
+                       ("RMS e after t0 (mm)", "rms_e_after_transient")):
             assert float(r[col]) == pytest.approx(1e3 * m[k], abs=5.1e-4), col
         lo, hi = r["e range after t0 (mm)"].split(" ... ")
-        assert float(lo) == pytest.approx(1e3 * m["min_e_after"], abs=5.1e-4)
-        assert float(hi) == pytest.approx(1e3 * m["max_e_after"], abs=5.1e-4)
+        assert float(lo) == pytest.approx(1e3 * m["min_e_after_transient"], abs=5.1e-4)
+        assert float(hi) == pytest.approx(1e3 * m["max_e_after_transient"], abs=5.1e-4)
         assert float(r["within 1 mm (%)"]) == pytest.approx(
-            100 * m["frac_within_res_after"], abs=0.051)
+            100 * m["frac_within_res_after_transient"], abs=0.051)
         assert float(r["chattering sum abs du (V)"]) == pytest.approx(m["chattering"],
                                                                        rel=1e-3)
         n += 1
@@ -225,7 +229,7 @@ def test_report_changes_when_a_result_changes() -> None:
     row = next(r for r in results["runs"] if (r["group"], r["plant_set"], r["experiment"],
                                               r["controller"], r["tuning"])
                == ("main", "paper", "spring", "pid", "s2"))
-    row["metrics"]["max_abs_e_after"] = 1.234e-3
+    row["metrics"]["max_abs_e_after_transient"] = 1.234e-3
     text = render_report(results)
     check_report_against_results(text, results)
     c5 = next(r for t in parse_markdown_tables(text) for r in t if r.get("claim") == "C5")
@@ -236,7 +240,7 @@ def test_report_changes_when_a_result_changes() -> None:
 def test_stability_classes() -> None:
     m = compute_run_metrics(_series(1e-3), u_max=10.0)
     assert stability(m) == STABLE
-    assert stability({**m, "max_abs_e_after": 6e-3}) == "diverged"
+    assert stability({**m, "max_abs_e_after_transient": 6e-3}) == "diverged"
     assert stability({**m, "lc_flag": True}) == "limit cycle"
     assert stability(None) == "failed"
 
@@ -251,3 +255,46 @@ def test_docs_study_page_is_the_report_of_its_results() -> None:
     assert (docs / "study.md").read_text() == render_report(results, "study/")
     for name in results["figures"].values():
         assert (docs / "study" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def _committed_index() -> Index:
+    from orchestration.files import read_json
+
+    docs = Path(__file__).resolve().parents[1] / "docs"
+    return Index(read_json(docs / "study" / "results.json"))
+
+
+def test_every_shipped_tuned_preset_is_robust_in_the_committed_study() -> None:
+    """Every tuned preset stays stable, without a limit cycle, with its gains x1.3 and
+    under each plant perturbation of its tuning set, on the study's full horizon."""
+    from orchestration.apps.study.plants import ROBUST_CASES
+    from orchestration.apps.study.tuning import GAIN_CHECK_CASE
+
+    ix = _committed_index()
+    assert ix.manifest["horizon_s"] >= 16.0
+    expected = {c.name for c in ROBUST_CASES} | {GAIN_CHECK_CASE}
+    for ps in ix.plant_sets:
+        for c in CONTROLLERS:
+            for t in ix.seeds(ps):
+                rob = ix.robust(ps, c, t)
+                assert {name for name, *_ in rob["cases"]} == expected, (ps, c, t)
+                bad = [(name, status) for name, _j, status, _r in rob["cases"]
+                       if status != STABLE]
+                assert not bad, (ps, c, t, bad)
+
+
+def test_every_explanation_names_its_runs_and_its_figure() -> None:
+    """Each "because" of the committed report rests on named runs and shows a figure that
+    the study drew; every verdict cell gives its seed count."""
+    from orchestration.apps.study.explain import explanations
+
+    ix = _committed_index()
+    figures = set(ix.results["figures"].values())
+    n = 0
+    for ps in ix.plant_sets:
+        for e in explanations(ix, ps):
+            assert e.runs, e.topic
+            if e.topic != "Failed run":
+                assert e.figures and set(e.figures) <= figures, e.topic
+            n += 1
+    assert n >= 2 * 6

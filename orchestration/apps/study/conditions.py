@@ -18,7 +18,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from orchestration.apps.study.claims import MOSTLY
+from orchestration.apps.study.claims import MOSTLY, PAPER_LAWS
 from orchestration.apps.study.index import Index
 from orchestration.apps.study.plan import CONDITION_CHAINS, CONDITION_FACTORS
 
@@ -40,7 +40,7 @@ def paper_range(m: Mapping[str, float] | None) -> bool | None:
     """T1 for one run's metrics (None: the run failed)."""
     if m is None:
         return None
-    lo, hi = m["min_e_after"], m["max_e_after"]
+    lo, hi = m["min_e_after_transient"], m["max_e_after_transient"]
     peak = max(-lo, hi)
     return lo >= SLACK * PAPER_LOW and hi <= SLACK * PAPER_HIGH and peak >= PEAK_SHARE * 2.6 * MM
 
@@ -58,7 +58,7 @@ def evaluate(ix: Index, ps: str) -> list[dict[str, Any]]:
         return []
     out = []
     for chain in CONDITION_CHAINS:
-        for c in ("pid", "smc", "asmc"):
+        for c in PAPER_LAWS:
             factors = (1.0,) if c == "asmc" else CONDITION_FACTORS
             for f in factors:
                 m0 = _metrics(ix, ps, "no_load", c, chain, f)
@@ -69,10 +69,10 @@ def evaluate(ix: Index, ps: str) -> list[dict[str, Any]]:
                     row["targets"]["T1"] = paper_range(m0)
                 if c == "pid":
                     row["targets"]["T2"] = (None if m1 is None
-                                            else m1["max_abs_e_after"] > PID_SPRING)
+                                            else m1["max_abs_e_after_transient"] > PID_SPRING)
                 if c == "asmc":
                     row["targets"]["T3"] = (None if m0 is None
-                                            else m0["frac_within_res_after"] >= MOSTLY)
+                                            else m0["frac_within_res_after_transient"] >= MOSTLY)
                 out.append(row)
     return out
 

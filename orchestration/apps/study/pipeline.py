@@ -66,6 +66,7 @@ from orchestration.apps.study.simulate import (
     pair_files,
     scenario_path,
 )
+from orchestration.apps.study.spaces import search_space
 from orchestration.apps.study.tuning import COST_DESCRIPTION, GAIN_CHECK, tuning_cost
 from orchestration.errors import UserInputError
 from orchestration.resources import PRESETS_DIR
@@ -76,10 +77,12 @@ INTEGRATION_TOLERANCE = 0.05
 SERIES_KEYS = ("t", "x", "x_meas", "x_ref", "u", "phi1_hat", "phi2_hat", "phi3_hat",
                "phi4_hat")
 #: The metrics a results row keeps (the report reads no others).
-ROW_METRICS = ("max_abs_e", "rms_e", "max_abs_e_after", "rms_e_after", "min_e_after",
-               "max_e_after", "frac_within_res_after", "effort", "chattering",
-               "chattering_ratio", "sat_fraction", "max_abs_e_meas_after", "lc_freq",
-               "lc_amp_e", "lc_amp_u", "lc_prominence", "lc_duty", "lc_flag")
+ROW_METRICS = ("max_abs_e", "rms_e", "max_abs_e_after_transient", "rms_e_after_transient",
+               "min_e_after_transient", "max_e_after_transient",
+               "frac_within_res_after_transient", "control_effort", "chattering",
+               "chattering_ratio", "time_in_saturation", "saturation_share",
+               "max_abs_e_meas_after_transient", "lc_freq", "lc_amp_e", "lc_amp_u",
+               "lc_prominence", "lc_duty", "lc_flag")
 
 
 @dataclass(frozen=True)
@@ -202,7 +205,7 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession, executo
         planned += chain_runs(presets, sets, **common)
         planned += robust_runs(presets, sets, nominal_plant, **common)
         planned += condition_runs(presets, sets, scales, **common)
-    keep = ("main", "ablation")
+    keep = ("main", "ablation", "ideal_state", "chain")
     planned = [PlannedRun(p.label, replace(p.spec, keep_series=p.label["group"] in keep,
                                            t_transient=options.t_transient))
                for p in planned]
@@ -215,8 +218,8 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession, executo
         if p.label["group"] == "main" and r.metrics is not None:
             log(f"{p.label['plant_set']:10s} {p.label['experiment']:8s} "
                 f"{p.label['controller']:5s} {p.label['tuning']:8s} max|e| after t0 "
-                f"{1e3 * r.metrics['max_abs_e_after']:.3f} mm  RMS "
-                f"{1e3 * r.metrics['rms_e_after']:.3f} mm  {r.status}")
+                f"{1e3 * r.metrics['max_abs_e_after_transient']:.3f} mm  RMS "
+                f"{1e3 * r.metrics['rms_e_after_transient']:.3f} mm  {r.status}")
     main = {_key(p.label): r for p, r in zip(planned, summaries, strict=True)
             if p.label["group"] == "main"}
     margins = _margins(presets, sets, main, session, executor, options, log) \
@@ -240,11 +243,12 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession, executo
         if key[0] == "main":
             _save_series(root, dict(zip(("group", "plant_set", "experiment", "controller",
                                          "tuning", "variant"), key, strict=True)), s)
-    manifest["wall_time_s"] = round(time.perf_counter() - t_start, 1)
     write_json(results_path(root), results)
     report = write_report(root)
     if options.publish is not None:
         publish(root, options.publish)
+    # the wall time is printed, not stored: the same command writes the same files
+    log(f"study: {time.perf_counter() - t_start:.0f} s of wall time")
     return report
 
 
@@ -314,8 +318,9 @@ def _integration(reps: Sequence[PlannedRun], main: Mapping[tuple, RunSummary], e
         if full.metrics is None or half.metrics is None:
             rows.append({**row, "status": "failed", "max_change": None})
             continue
-        a, b = full.metrics["max_abs_e_after"], half.metrics["max_abs_e_after"]
-        rows.append({**row, "status": "ok", "max_abs_e_after": a, "max_abs_e_after_half": b,
+        key = "max_abs_e_after_transient"
+        a, b = full.metrics[key], half.metrics[key]
+        rows.append({**row, "status": "ok", key: a, f"{key}_half": b,
                      "max_change": abs(a - b) / b if b > 0 else None})
     changes = [r["max_change"] for r in rows if r["max_change"] is not None]
     worst = max(changes, default=None)
@@ -373,6 +378,11 @@ def _manifest(session: StudySession, presets: Presets, options: StudyOptions) ->
                           "controller": dict(c.controller)} for name, c in CHAINS.items()},
         "default_chain": DEFAULT_CHAIN.name,
         "tuning_cost": COST_DESCRIPTION, "gain_check": GAIN_CHECK,
+        "search_spaces": {c: {"gain_names": list(search_space(c).gain_names),
+                              "coordinates": [{"name": x.name, "low": x.low, "high": x.high,
+                                               "unit": x.unit}
+                                              for x in search_space(c).coordinates]}
+                          for c in CONTROLLERS},
         "robust_cases": [{"name": c.name, "experiment": c.experiment,
                           "parameter": c.parameter, "factor": c.factor} for c in ROBUST_CASES],
         "ablations": {a.name: {"title": a.title, "controller": a.controller,

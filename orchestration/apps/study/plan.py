@@ -28,14 +28,13 @@ from typing import Any
 from orchestration.apps.study.layout import CONTROLLERS, EXPERIMENTS
 from orchestration.apps.study.plants import ROBUST_CASES
 from orchestration.apps.study.runs import RunSpec
-from orchestration.apps.study.tuning import (
-    GAIN_CHECK,
-    GAIN_CHECK_CASE,
+from orchestration.apps.study.spaces import (
     coordinates_from_gains,
     default_start,
     gains_from_coordinates,
     scale_gains,
 )
+from orchestration.apps.study.tuning import GAIN_CHECK, GAIN_CHECK_CASE
 
 Label = dict[str, Any]
 
@@ -256,6 +255,7 @@ def loop_gain_spec(spec: RunSpec, nominal_kv: float, factor: float) -> RunSpec:
 
 
 def gains_spec(spec: RunSpec, controller: str, factor: float) -> RunSpec:
-    """``spec`` with every gain of the law x ``factor`` (:data:`~.tuning.GAIN_NAMES`)."""
+    """``spec`` with every gain of the law x ``factor`` (the ``gain_names`` of its search
+    space, :mod:`.spaces`)."""
     return spec.with_(parameters=scale_gains(controller, dict(spec.parameters), factor))
 
