@@ -119,3 +119,33 @@ def pytest_terminal_summary(terminalreporter: pytest.TerminalReporter) -> None:
         terminalreporter.section("host matrix: max |dx| of plant.x against this master")
         for line in lines:
             terminalreporter.write_line(line)
+
+
+_EXIT_STATUS: list[int] = []
+
+
+def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
+    """Keep the session's exit status for :func:`pytest_unconfigure`."""
+    _EXIT_STATUS.append(int(exitstatus))
+
+
+@pytest.hookimpl(trylast=True)
+def pytest_unconfigure(config: pytest.Config) -> None:
+    """End the test process without its exit-time destructors, with pytest's status.
+
+    The suite loads pythonfmu 0.7 FMUs in this process, among them plain pythonfmu FMUs
+    built by the tests (tests/support/tiny_fmus.py) that lack the project's teardown
+    workarounds. pythonfmu's library destroys its global interpreter state twice in
+    ``exit()`` (docs/interop.md, "pythonfmu's teardown"; docs/hosts.md), which aborts the
+    process now and then with ``corrupted double-linked list`` after every test has passed.
+    Everything pytest reports is written by now; this runs after the other plugins'
+    unconfigure hooks.
+    """
+    if not _EXIT_STATUS:
+        return
+    import os
+    import sys
+
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(_EXIT_STATUS[-1])
