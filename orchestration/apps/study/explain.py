@@ -80,12 +80,15 @@ def spring_and_pid(ix: Index, ps: str) -> list[Explanation]:
             f" mm (unaffected by the C7 criterion {_count(pid_same)}); with Ki = 0 (P+D) by "
             f"{fmt_spread(d_pd, 1e3, signed=True)} mm (unaffected {_count(pd_same)}) and with "
             f"P alone by {fmt_spread(d_p, 1e3, signed=True)} mm. ")
-    if all(pid_same) and all(pd_same):
+    if all(pd_same):
         text += ("So the integral is not what keeps PID insensitive to the spring: a P+D loop "
-                 "is as insensitive. With a flow-controlled valve the cylinder integrates the "
-                 "valve flow (speed about proportional to u), so holding the spring's force "
-                 "takes a change of chamber pressure, not a position error; the spring only "
-                 "lowers the metering drop and with it the flow gain a little.")
+                 "is insensitive in every seed"
+                 + ("" if all(pid_same) else
+                    f" (PID itself is unaffected only {_count(pid_same)})")
+                 + ". With a flow-controlled valve the cylinder integrates the valve flow "
+                 "(speed about proportional to u), so holding the spring's force takes a "
+                 "change of chamber pressure, not a position error; the spring only lowers "
+                 "the metering drop and with it the flow gain a little.")
     elif all(pid_same) and not any(pd_same):
         text += ("Removing the integral makes the loop sensitive to the spring: here the "
                  "integral action is what absorbs the spring's force.")
@@ -129,6 +132,12 @@ def adaptation(ix: Index, ps: str) -> list[Explanation]:
         concl = (f"The adaptation has no measurable effect (every change within "
                  f"{100 * NEGLIGIBLE:.0f} %): what ASMC gains over SMC comes from its gains, "
                  "not from adapting.")
+    elif lo >= -NEGLIGIBLE:
+        concl = ("The adaptation helps in some seeds or experiments and has no measurable "
+                 f"effect (within {100 * NEGLIGIBLE:.0f} %) in the others; it never costs.")
+    elif hi <= NEGLIGIBLE:
+        concl = ("The adaptation costs in some seeds or experiments and has no measurable "
+                 f"effect (within {100 * NEGLIGIBLE:.0f} %) in the others; it never helps.")
     else:
         concl = "The adaptation's effect changes sign between seeds or experiments."
     rep = ix.representative(ps, "asmc")
@@ -318,15 +327,31 @@ def tuned_against_default(ix: Index, ps: str) -> list[Explanation]:
                 continue
             tr = ix.robust(ps, c, t)
             viol = "; ".join(f"{name} {status}" for name, _j, status, _r in d["violations"])
-            reason = (f"the default gains fail the robustness requirement ({viol})" if viol
-                      else f"the default gains' robust cost is {d['cost']:.4g} (worst case "
-                           f"{d['worst_case']}) against the tuned {tr['cost']:.4g} (worst "
-                           f"case {tr['worst_case']})")
+            rec = ix.manifest["presets"][ps][c][t]["record"]
+            if viol:
+                reason = (f"because the default gains fail the robustness requirement "
+                          f"({viol}): the tuning trades nominal tracking for the worst case "
+                          "of the robust set.")
+            elif d["cost"] > tr["cost"]:
+                reason = (f"because the default gains' robust cost is {d['cost']:.4g} (worst "
+                          f"case {d['worst_case']}) against the tuned {tr['cost']:.4g} (worst "
+                          f"case {tr['worst_case']}): the tuning trades nominal tracking for "
+                          "the worst case of the robust set.")
+            else:
+                start = rec.get("start_cost")
+                ranked = ("" if start is None else
+                          f" (there {rec['cost']:.4g} against the default gains' "
+                          f"{start:.4g})")
+                reason = (f"and on the study's {ix.manifest['horizon_s']:g} s runs its "
+                          f"robust cost {tr['cost']:.4g} (worst case {tr['worst_case']}) is "
+                          f"also above the default gains' {d['cost']:.4g}: the tuning "
+                          f"judged its candidates on {rec.get('horizon_s', 0):g} s runs, "
+                          f"where it ranked this preset first{ranked}, and that lead does "
+                          "not hold over the full horizon.")
             out.append(Explanation(
                 "Tuned worse than default", (),
                 f"{c.upper()} {t}: tuned tracks worse than the default gains "
-                f"({'; '.join(worse)}), because {reason}: the tuning trades nominal "
-                "tracking for the worst case of the robust set.",
+                f"({'; '.join(worse)}), {reason}",
                 ("main default", f"main {t}", "robust"), _fig(ix, f"default/{ps}")))
     return out
 

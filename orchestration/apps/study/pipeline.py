@@ -404,8 +404,12 @@ def _manifest(session: StudySession, presets: Presets, options: StudyOptions) ->
 
 
 def _record_lite(rec: Mapping[str, Any]) -> dict:
-    """A tuning record without its history (the report's tuning table)."""
-    return {k: v for k, v in rec.items() if k != "history"}
+    """A tuning record without its history (the report's tuning table), but with the cost
+    of the search's first candidate, the default gains (``start_cost``)."""
+    out = {k: v for k, v in rec.items() if k != "history"}
+    if rec.get("history"):
+        out["start_cost"] = rec["history"][0]
+    return out
 
 
 def write_report(root: Path, figure_prefix: str = "") -> Path:

@@ -275,9 +275,10 @@ def _conditions_conclusion(ix: Index, ps: str, rows: list[dict[str, Any]]) -> li
         together[chain] = bool(r["pid"] and r["smc"] and r["asmc"])
         pid = (", ".join(f"x{f:g} ({_kp_text(ix, ps, f)})" for f in r["pid"])
                or "no factor of the grid")
-        smc = ", ".join(f"x{f:g}" for f in r["smc"]) or "no factor of the grid"
+        smc = (f"lambda {', '.join(f'x{f:g}' for f in r['smc'])}" if r["smc"]
+               else "no factor of the grid")
         out.append(f"- `{ps}` with {title}: PID meets T1 and T2 at {pid}; SMC meets T1 at "
-                   f"lambda {smc}; ASMC {'meets' if r['asmc'] else 'does not meet'} T3. "
+                   f"{smc}; ASMC {'meets' if r['asmc'] else 'does not meet'} T3. "
                    + ("All three magnitudes of the paper appear together."
                       if together[chain] else
                       "The paper's three magnitudes do not appear together."))
