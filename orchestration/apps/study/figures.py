@@ -157,8 +157,8 @@ def fig_ablation(traces: Sequence[tuple[str, Series]], path: Path, title: str) -
 
 def fig_pairs(pairs: Mapping[str, Sequence[tuple[str, Series]]], path: Path, title: str) -> str:
     """Two runs of each law (the main run and the run that isolates one cause), one panel
-    per law: both errors on a shared scale, the second dashed and semi-transparent so
-    that neither hides the other."""
+    per law: both errors on a shared scale, the second dashed and semi-transparent under
+    the first, so that neither hides the other."""
     laws = [c for c in CONTROLLERS if c in pairs]
     fig, axes = plt.subplots(len(laws), 1, figsize=(7, 1.8 * len(laws) + 0.9), sharex=True,
                              sharey=True)
@@ -167,7 +167,7 @@ def fig_pairs(pairs: Mapping[str, Sequence[tuple[str, Series]]], path: Path, tit
         for i, (name, s) in enumerate(pairs[c]):
             ax.plot(s["t"], _err_mm(s), lw=0.7, color=COLOURS[c] if i == 0 else "black",
                     ls="-" if i == 0 else "--", alpha=0.9 if i == 0 else 0.55,
-                    label=f"{c.upper()}: {name}")
+                    zorder=3 if i == 0 else 2, label=f"{c.upper()}: {name}")
         ax.axhline(0.0, color="grey", lw=0.5)
         ax.set_ylabel("e (mm)")
         ax.legend(loc="upper right", fontsize=7)
