@@ -226,6 +226,9 @@ def test_force_table_must_be_increasing(tmp_path):
     ("controller.parameters.u_max=-1.0", "parameter controller.u_max"),
     ("controller.parameters.estimator=7", "parameter controller.estimator: must be one of"),
     ("controller.asmc.parameters.phi2_0=5.0", "parameter controller.phi2_0"),
+    # a sliding surface with a negative coefficient is not Hurwitz (Eq. 13)
+    ("controller.asmc.parameters.c2=-600.0", "parameter controller.c2: expected >= 0.0"),
+    ("controller.asmc.parameters.c1=0.0", "parameter controller.c1: must be > 0"),
     ("plant.parameters.beta_e=-1.0", "parameter 'beta_e': must be > 0"),
     ("plant.parameters.x0=0.5", "key 'plant.parameters.x0'"),
     ("plant.parameters.rk4_core=7", "parameter plant.rk4_core: expected one of"),
@@ -462,5 +465,9 @@ def test_tune_never_overwrites_a_preset_silently(tmp_path, capsys):
                                "paper_pid")
     assert "--name '../escape'" in refused(capsys, "tune", scenario, "--controller", "pid",
                                            "--name", "../escape")
+    blocker = tmp_path / "a_file"
+    blocker.write_text("x")
+    assert "--preset-dir" in refused(capsys, "tune", scenario, "--controller", "pid",
+                                     "--preset-dir", str(blocker / "presets"))
     assert existing.read_text() == "# an earlier tuning\n"
     assert {p.name: p.read_bytes() for p in PRESETS_DIR.iterdir()} == shipped

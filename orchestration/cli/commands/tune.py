@@ -114,6 +114,10 @@ def run(args: argparse.Namespace) -> int:
                                    if isinstance(plant, dict) else "paper")
     total = args.population * (args.generations + 1)
     preset_dir = args.preset_dir or default_preset_dir()
+    blocker = next((p for p in (preset_dir, *preset_dir.parents) if p.exists()), None)
+    if blocker is not None and not blocker.is_dir():
+        raise UserInputError(f"--preset-dir {preset_dir}: {blocker} exists and is not a "
+                             "directory")
     names = {(law, seed): args.name or preset_name(param_set, law, seed)
              for law in laws for seed in seeds}
     for name in names.values():
