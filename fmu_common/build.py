@@ -66,10 +66,10 @@ RUNTIME_MODULES: tuple[Path, ...] = (HERE / "slave_support.py", HERE / "param_ch
                                      HERE / "extension.py", HERE / "ehss_math.py")
 #: The entry module of every pythonfmu FMU (the slave script becomes ``<module>_impl.py``).
 ENTRY_MODULE = HERE / "pythonfmu_entry.py"
-#: The compiler flags of every binary: C99, every warning an error, no FMA contraction, no
-#: fast-math, and no errno from maths (sqrt is then always the IEEE-exact instruction, never
-#: a libm call); the elementary functions come from ehss_math.h, not from libm.
-CFLAGS: tuple[str, ...] = ("-O2", "-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror",
+#: The compiler flags of every binary: -O3, C99, every warning an error, no FMA contraction,
+#: no fast-math, and no errno from maths (sqrt is then always the IEEE-exact instruction,
+#: never a libm call); the elementary functions come from ehss_math.h, not from libm.
+CFLAGS: tuple[str, ...] = ("-O3", "-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror",
                            "-ffp-contract=off", "-fno-fast-math", "-fno-math-errno")
 #: The shared C files every CPython extension of a core is compiled with.
 EXTENSION_COMMON = ("param_check.c", "param_check.h", "ehss_math.h", "py_core_common.h")

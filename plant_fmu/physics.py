@@ -163,10 +163,14 @@ def make_rhs(p: PlantParameters) -> RHS:
         cq = kq * xe
         q1 = cq * r1
         q2 = cq * r2
-        # (3) chamber pressures, Eq. (5) (second line sign-corrected), cavitation floor
+        # (3) chamber pressures, Eq. (5) (second line sign-corrected), cavitation floor:
+        # the chamber stiffnesses beta_e/V (Pa/m3) need only x, so their divisions run
+        # beside the square roots; the flows' sums take the valve flow last
         leak = Ci * (p1 - p2)
-        dp1 = beta * (q1 - leak - Ce * p1 - A1 * v) / (V10 + A1 * x)
-        dp2 = beta * (leak - q2 - Ce * p2 + A2 * v) / (V20 - A2 * x)
+        g1 = beta / (V10 + A1 * x)
+        g2 = beta / (V20 - A2 * x)
+        dp1 = g1 * (q1 - (leak + Ce * p1 + A1 * v))
+        dp2 = g2 * ((leak - Ce * p2 + A2 * v) - q2)
         if p1 <= p0 and dp1 < 0.0:
             dp1 = 0.0
         if p2 <= p0 and dp2 < 0.0:

@@ -53,8 +53,10 @@ def reference_rhs(p: PlantParameters, t: float, x: float, v: float, p1: float, p
     q1 = cq * signed_root(drop1, p)
     q2 = cq * signed_root(drop2, p)
     leak = p.Ci * (p1 - p2)  # Eq. (5), second line sign-corrected
-    dp1 = p.beta_e * (q1 - leak - p.Ce * p1 - p.A1 * v) / (p.V10 + p.A1 * x)
-    dp2 = p.beta_e * (leak - q2 - p.Ce * p2 + p.A2 * v) / (p.V20 - p.A2 * x)
+    g1 = p.beta_e / (p.V10 + p.A1 * x)  # chamber stiffnesses, Pa/m3
+    g2 = p.beta_e / (p.V20 - p.A2 * x)
+    dp1 = g1 * (q1 - (leak + p.Ce * p1 + p.A1 * v))
+    dp2 = g2 * ((leak - p.Ce * p2 + p.A2 * v) - q2)
     if p1 <= p.p0 and dp1 < 0.0:
         dp1 = 0.0
     if p2 <= p.p0 and dp2 < 0.0:

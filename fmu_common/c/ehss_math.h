@@ -30,6 +30,17 @@
 #include <stdint.h>
 #include <string.h>
 
+/* EHSS_INLINE: a function of a core's step that is inlined into every caller, so that its
+ * results stay in registers (an out-of-line call returns them through memory, and the
+ * caller's packed loads of them then wait for the scalar stores). Inlining changes no
+ * operation and no result. GCC, Clang and MinGW-w64 honour it; other compilers see plain
+ * static inline. */
+#if defined(__GNUC__)
+#define EHSS_INLINE static inline __attribute__((always_inline))
+#else
+#define EHSS_INLINE static inline
+#endif
+
 static inline uint64_t ehss_bits(double x) {
     uint64_t b;
     memcpy(&b, &x, sizeof b);

@@ -26,6 +26,7 @@ typedef struct {
     char *name;
     int logging_on;
     double *values; /* inputs, outputs, parameters: one block */
+    double *block[3]; /* the start of each kind's vector in values, by FmuKind */
 } Instance;
 
 /* A saved FMU state: the state bit, the clock, the values and the model's data. */
@@ -158,6 +159,9 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
     c->m.inputs = c->values;
     c->m.outputs = c->values + MODEL_INFO.n_inputs;
     c->m.parameters = c->m.outputs + MODEL_INFO.n_outputs;
+    c->block[FMU_INPUT] = c->m.inputs;
+    c->block[FMU_OUTPUT] = c->m.outputs;
+    c->block[FMU_PARAMETER] = c->m.parameters;
     set_defaults(c);
     c->state = FMI2_INSTANTIATED;
     return c;
@@ -243,16 +247,16 @@ static double *not_settable(Instance *c, fmi2ValueReference vr, const char *func
     return NULL;
 }
 
-/* The storage of value reference vr if it is a variable of type type, else NULL (logged). */
+/* The storage of value reference vr if it is a variable of type type, else NULL (logged).
+ * The getters and setters run once per step and variable: a table lookup and the kind's
+ * block, no branch on the kind. */
 static inline double *slot(Instance *c, fmi2ValueReference vr, FmuType type,
                            const char *function) {
     if (vr >= MODEL_INFO.n_variables || MODEL_INFO.variables[vr].type != type) {
         return no_slot(c, vr, type, function);
     }
     const FmuVariable *v = &MODEL_INFO.variables[vr];
-    double *base = v->kind == FMU_INPUT ? c->m.inputs
-                   : v->kind == FMU_OUTPUT ? c->m.outputs : c->m.parameters;
-    return base + v->index;
+    return c->block[v->kind] + v->index;
 }
 
 /* The storage of vr if it may be set now, else NULL (logged). */
@@ -267,10 +271,16 @@ static inline double *settable(Instance *c, fmi2ValueReference vr, FmuType type,
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                        fmi2Real value[]) {
     CHECK_STATE(fmi2GetReal);
+    Instance *inst = (Instance *)c;
+    const FmuVariable *vars = MODEL_INFO.variables;
+    const size_t n_vars = MODEL_INFO.n_variables;
     for (size_t i = 0; i < n; i++) {
-        const double *v = slot((Instance *)c, vr[i], FMU_REAL, "fmi2GetReal");
-        if (v == NULL) return fmi2Error;
-        value[i] = *v;
+        fmi2ValueReference r = vr[i];
+        if (r >= n_vars || vars[r].type != FMU_REAL) {
+            no_slot(inst, r, FMU_REAL, "fmi2GetReal");
+            return fmi2Error;
+        }
+        value[i] = inst->block[vars[r].kind][vars[r].index];
     }
     return fmi2OK;
 }
@@ -278,10 +288,17 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                        const fmi2Real value[]) {
     CHECK_STATE(fmi2SetReal);
+    Instance *inst = (Instance *)c;
+    const FmuVariable *vars = MODEL_INFO.variables;
+    const size_t n_vars = MODEL_INFO.n_variables;
+    const unsigned state = inst->state;
     for (size_t i = 0; i < n; i++) {
-        double *v = settable((Instance *)c, vr[i], FMU_REAL, "fmi2SetReal");
-        if (v == NULL) return fmi2Error;
-        *v = value[i];
+        fmi2ValueReference r = vr[i];
+        if (r >= n_vars || vars[r].type != FMU_REAL || !(state & vars[r].settable)) {
+            (void)settable(inst, r, FMU_REAL, "fmi2SetReal"); /* logs why: NULL here */
+            return fmi2Error;
+        }
+        inst->block[vars[r].kind][vars[r].index] = value[i];
     }
     return fmi2OK;
 }

@@ -46,8 +46,10 @@ from orchestration.master.observers import NanCheck, Observer, RealtimePacer, Re
 from orchestration.master.probe import probe_problem
 from orchestration.master.system import SystemStructure
 
-#: How many steps run between two observer calls (NaN check, progress).
-CHUNK_STEPS = 200
+#: How many steps run between two observer calls (NaN check, progress): milliseconds of
+#: wall time for the project's FMUs. Each chunk costs one foreign call and the observers
+#: (some microseconds), which long chunks keep out of the per-step cost of a native pair.
+CHUNK_STEPS = 2000
 
 OK = "ok"
 FAILED = "failed"

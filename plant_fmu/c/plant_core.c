@@ -68,7 +68,7 @@ int plant_check(const double *params, char *message, size_t size) {
 /* ---- right-hand side (physics.make_rhs) ---------------------------------------------- */
 
 /* Signed square root with the C1 laminar polynomial below dp_lam (make_rhs, step 2). */
-static inline double orifice_root(const PlantConstants *c, double d) {
+EHSS_INLINE double orifice_root(const PlantConstants *c, double d) {
     if (d >= P(dp_lam)) return sqrt(d);
     if (d <= -P(dp_lam)) return -sqrt(-d);
     double z = d * c->lam_inv;
@@ -77,7 +77,7 @@ static inline double orifice_root(const PlantConstants *c, double d) {
 
 /* physics.make_rhs: returns a (m/s2) and sets dp1, dp2 (Pa/s); with extra != NULL also
  * (q1, q2, F_spring). xe is the spool opening already limited to +/- xv_lim. */
-static inline double rhs(const PlantConstants *c, double t, double x, double v, double p1,
+EHSS_INLINE double rhs(const PlantConstants *c, double t, double x, double v, double p1,
                          double p2, double xe, double F_ext, double *dp1_out, double *dp2_out,
                          double *extra) {
     double d1, d2;
@@ -93,10 +93,13 @@ static inline double rhs(const PlantConstants *c, double t, double x, double v, 
     double cq = c->kq * xe;
     double q1 = cq * r1;
     double q2 = cq * r2;
-    /* Eq. (5), second line sign-corrected (chamber 2 shrinks on extension) */
+    /* Eq. (5), second line sign-corrected (chamber 2 shrinks on extension); the chamber
+     * stiffnesses beta_e/V need only x, so their divisions run beside the square roots */
     double leak = P(Ci) * (p1 - p2);
-    double dp1 = P(beta_e) * (q1 - leak - P(Ce) * p1 - P(A1) * v) / (P(V10) + P(A1) * x);
-    double dp2 = P(beta_e) * (leak - q2 - P(Ce) * p2 + P(A2) * v) / (P(V20) - P(A2) * x);
+    double g1 = P(beta_e) / (P(V10) + P(A1) * x);
+    double g2 = P(beta_e) / (P(V20) - P(A2) * x);
+    double dp1 = g1 * (q1 - (leak + P(Ce) * p1 + P(A1) * v));
+    double dp2 = g2 * ((leak - P(Ce) * p2 + P(A2) * v) - q2);
     if (p1 <= P(p0) && dp1 < 0.0) dp1 = 0.0;
     if (p2 <= P(p0) && dp2 < 0.0) dp2 = 0.0;
     /* Eq. (1) with friction, tension spring and end stops */
@@ -167,7 +170,7 @@ static int step_count(const PlantConstants *c, double h, int n, double x, double
 /* HydraulicPlant._derivatives: dy/dt of the RK4 state y. n = 4 (static valve): y = {x, v,
  * p1, p2} with the opening xe = drive; n = 6 (second-order spool): y = {x, v, p1, p2, xv,
  * vxv} driven towards xc = drive, the orifices seeing clip(xv). */
-static inline void derivatives(const PlantConstants *c, double t, const double *y, int n,
+EHSS_INLINE void derivatives(const PlantConstants *c, double t, const double *y, int n,
                                double drive, double F_ext, double *k) {
     double xe = n == 4 ? drive : clip_spool(c, y[4]);
     k[1] = rhs(c, t, y[0], y[1], y[2], y[3], xe, F_ext, &k[2], &k[3], NULL);
@@ -181,7 +184,7 @@ static inline void derivatives(const PlantConstants *c, double t, const double *
 /* HydraulicPlant._rk4: m classical RK4 substeps of hs from t over the n states y (in and
  * out); after each the pressures are floored at p0 and the spool held in its stroke.
  * Inline, so that each call below is compiled for its constant n. */
-static inline void rk4(const PlantConstants *c, double t, double hs, int m, int n,
+EHSS_INLINE void rk4(const PlantConstants *c, double t, double hs, int m, int n,
                        double drive, double F_ext, double *y) {
     double k1[6], k2[6], k3[6], k4[6], ys[6];
     double hh = 0.5 * hs;
