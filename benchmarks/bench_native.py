@@ -12,7 +12,10 @@ master, libcosim and a Monte Carlo sweep, side by side in one run.
    ``orchestration.api.simulate`` (loading, initialisation and results included).
 2. The same scenario, exported with the native FMUs (``ehss export-ssp``, Jacobi), in
    libcosim (libcosimpy) with a last-value observer, against this master's Jacobi loop on
-   the same package: ``step(n)`` alone, best of 3.
+   the same package: ``step(n)`` alone, best of 3, with the package's algorithm (its
+   ``com.opensimulationplatform`` annotation: no worker threads) and with libcosim's
+   default thread pool; and libcosim's own cost per step, measured on the package cut
+   down to its source FMU (a table lookup per step) with no connections.
 3. A Monte Carlo sweep of ``--runs`` plants (``scenarios/sweeps/native_mc.toml``: ASMC,
    four uncertain plant parameters, metrics only) on ``--workers`` Dask workers: the
    sweep's own wall time (first submission to last run stored) and the whole command's
@@ -128,25 +131,48 @@ def libcosim(fmus: Path, stop_time: float, work: Path) -> None:
     from orchestration.apps.ssp.reader import read_ssp
     from orchestration.apps.ssp.run_ssp import system_structure
     from orchestration.apps.ssp.third_party import run_libcosim
+    from orchestration.apps.ssp.writer import write_ssp
 
     overrides = {"stop_time": stop_time, "algorithm": "jacobi",
                  "fmus.plant": str(fmus / "EhssPlantNative.fmu"),
                  "fmus.controller": str(fmus / "EhssControllerNative.fmu")}
     scenario = load_scenario(ROOT / "scenarios/paper_no_load.toml", overrides)
     ssp = export_scenario(scenario, work / "native.ssp")
-    n = scenario.n_steps
-    theirs = min(run_libcosim(ssp, scenario.step, n, ["plant.x"], record=False).step_seconds
-                 for _ in range(3))
+    n, h = scenario.n_steps, scenario.step
+
+    def best(package: Path, variable: str, package_algorithm: bool = True) -> float:
+        return min(run_libcosim(package, h, n, [variable], record=False,
+                                package_algorithm=package_algorithm).step_seconds
+                   for _ in range(3))
+
+    theirs = best(ssp, "plant.x")
+    pooled = best(ssp, "plant.x", package_algorithm=False)
     desc = read_ssp(ssp, work / "unpacked")
+    # libcosim's own cost: the package cut down to its source FMU (a table lookup per
+    # step), no connections
+    source = dataclasses.replace(desc, components=[c for c in desc.components
+                                                   if c.name == "source"],
+                                 connections=[], order=["source"])
+    floor = best(write_ssp(source, work / "source_only.ssp"), "source.x_ref")
     system = system_structure(desc)
     times = time_grid(n, scenario.step_num, scenario.step_den)
     with Runner(system) as runner:
-        ours, _ = best_loop(runner, system, [], times, scenario.step, repeats=3)
-    print(f"2. libcosim (libcosimpy), the exported native package, Jacobi, {n} steps: "
-          f"step(n) {theirs * 1e3:.0f} ms = {stop_time / theirs:.0f}x real time "
-          f"({theirs / n * 1e6:.1f} us/step); this master on the same package {ours * 1e3:.1f}"
-          f" ms ({ours / n * 1e6:.2f} us/step): libcosim / ours = {theirs / ours:.1f}")
-    print(f"   target libcosim within 2x of ours: {VERDICT[theirs <= 2.0 * ours]}")
+        ours, _ = best_loop(runner, system, [], times, h, repeats=3)
+    us = 1e6 / n
+    print(f"2. libcosim (libcosimpy), the exported native package, Jacobi, {n} steps, step(n) "
+          f"alone, best of 3:")
+    print(f"   the package's algorithm (fixed step, no worker threads): {theirs * 1e3:.0f} ms = "
+          f"{stop_time / theirs:.0f}x real time ({theirs * us:.2f} us/step)")
+    print(f"   libcosim's default thread pool (step size passed): {pooled * 1e3:.0f} ms "
+          f"({pooled * us:.2f} us/step)")
+    print(f"   libcosim's own cost, the package cut to its source FMU alone, no connections: "
+          f"{floor * us:.2f} us/step")
+    print(f"   this master on the same package: {ours * 1e3:.1f} ms ({ours * us:.2f} us/step): "
+          f"libcosim / ours = {theirs / ours:.1f}; libcosim's own cost / ours = "
+          f"{floor / ours:.1f}")
+    print(f"   target libcosim within 2x of ours: {VERDICT[theirs <= 2.0 * ours]}"
+          + ("" if floor <= 2.0 * ours else
+             " (libcosim's own cost per step alone is above 2x ours: no FMU can meet it)"))
 
 
 def sweep(runs: int, workers: int, stop_time: float, fmus: Path, work: Path) -> None:

@@ -25,7 +25,7 @@ from orchestration.apps.ssp.source_fmu.native import (
     table_bytes,
 )
 from orchestration.apps.ssp.source_table import SignalTable
-from orchestration.apps.ssp.third_party import run_libcosim
+from orchestration.apps.ssp.third_party import osp_base_step, run_libcosim
 from orchestration.errors import UserInputError
 from orchestration.scenario import build_system
 from support.reference_case import interop_scenario
@@ -97,6 +97,41 @@ def test_libcosim_runs_the_native_package(natives, tmp_path: Path) -> None:
     dx = np.max(np.abs(run.values[:, 0] - ours["plant.x"].to_numpy()[1:]))
     assert dx <= 1e-12
     assert np.max(np.abs(ours["plant.x"].to_numpy())) > 0.03  # it moved
+
+
+def test_the_package_names_libcosims_algorithm_and_libcosim_takes_it(natives,
+                                                                      tmp_path: Path) -> None:
+    """The export's com.opensimulationplatform annotation: fixed step at the package's step,
+    no worker threads. libcosim run with it gives the bits of libcosim's own thread-pool
+    algorithm at the same step, and a package without it falls back to that algorithm."""
+    scenario = interop_scenario(natives / "EhssPlantNative.fmu",
+                                natives / "EhssControllerNative.fmu", stop_time=0.2,
+                                algorithm="jacobi")
+    ssp = export_scenario(scenario, tmp_path / "native.ssp")
+    with zipfile.ZipFile(ssp) as zf:
+        ssd = zf.read("SystemStructure.ssd").decode()
+    assert '<ssc:Annotation type="com.opensimulationplatform">' in ssd
+    assert (f'<osp:FixedStepAlgorithm baseStepSize="{scenario.step!r}" numWorkerThreads="0" />'
+            in ssd)
+    assert osp_base_step(ssp) == scenario.step
+    n = scenario.n_steps
+    names = ["plant.x", "controller.u", "plant.p1"]
+    package = run_libcosim(ssp, scenario.step, n, names)
+    pooled = run_libcosim(ssp, scenario.step, n, names, package_algorithm=False)
+    np.testing.assert_array_equal(package.values, pooled.values)
+    bare = tmp_path / "bare.ssp"  # the same package without the annotation
+    with zipfile.ZipFile(ssp) as zin, zipfile.ZipFile(bare, "w") as zout:
+        for name in zin.namelist():
+            data = zin.read(name)
+            if name == "SystemStructure.ssd":
+                text = data.decode()
+                start = text.index('<ssc:Annotation type="com.opensimulationplatform">')
+                end = text.index("</ssc:Annotation>", start) + len("</ssc:Annotation>")
+                data = (text[:start] + text[end:]).encode()
+            zout.writestr(name, data)
+    assert osp_base_step(bare) is None
+    np.testing.assert_array_equal(run_libcosim(bare, scenario.step, n, names).values,
+                                  package.values)
 
 
 def test_the_native_source_plays_back_as_signal_table_does(native_source_fmu_path: Path,

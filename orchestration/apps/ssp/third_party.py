@@ -12,7 +12,11 @@ Step semantics of each (docs/interop.md):
   t_{k+1} = t_k + h. The CLI's CSV prints every value with six decimals
   (``std::to_string``), so traces are compared in process at full precision.
 * libcosim (``CosimExecution.from_ssp_file``, ``fixed_step_algorithm``): Jacobi, as ecos
-  (ecos derives from it); slaves stepped by a thread pool, time in integer nanoseconds.
+  (ecos derives from it); time in integer nanoseconds. The project's packages name
+  libcosim's algorithm in a ``com.opensimulationplatform`` annotation (fixed step, no
+  worker threads: every slave stepped in the calling thread), which libcosim takes when
+  no step size is passed; with a step size it builds its own fixed-step algorithm, whose
+  thread pool steps the slaves.
   libcosim loads the linux64 (win64) binary itself: a pythonfmu FMU also needs the
   interpreter in the process, the native FMUs nothing.
 * fmpy's ``simulate_ssp``: Jacobi, but every connector starts at 0.0 (the outputs after
@@ -38,11 +42,15 @@ import stat
 import subprocess
 import sys
 import time
+import xml.etree.ElementTree as ET
+import zipfile
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from orchestration.apps.ssp.xml_names import OSP_ANNOTATION_TYPE, OSP_NS, SSD_FILE, q
 
 
 def ecos_binary(work_dir: Path) -> Path:
@@ -168,18 +176,36 @@ class LibcosimRun:
     step_seconds: float
 
 
+def osp_base_step(ssp: Path) -> float | None:
+    """The ``baseStepSize`` [s] of the package's libcosim algorithm annotation
+    (``com.opensimulationplatform``, ``osp:FixedStepAlgorithm``), or None without one."""
+    with zipfile.ZipFile(ssp) as zf:
+        root = ET.fromstring(zf.read(SSD_FILE))
+    path = (f"{q('ssd', 'DefaultExperiment')}/{q('ssd', 'Annotations')}/"
+            f"{q('ssc', 'Annotation')}[@type='{OSP_ANNOTATION_TYPE}']/"
+            f"{{{OSP_NS}}}Algorithm/{{{OSP_NS}}}FixedStepAlgorithm")
+    algorithm = root.find(path)
+    return None if algorithm is None else float(algorithm.get("baseStepSize", "nan"))
+
+
 def run_libcosim(ssp: Path, step: float, n_steps: int, variables: Sequence[str],
-                 record: bool = True) -> LibcosimRun:
+                 record: bool = True, package_algorithm: bool = True) -> LibcosimRun:
     """Run ``ssp`` with libcosim (libcosimpy) in this process; ``variables`` are
     ``instance.name`` Reals. ``record`` False: only a last-value observer (the cost of the
-    stepping alone); then ``values`` holds one row, the values after the last step."""
+    stepping alone); then ``values`` holds one row, the values after the last step.
+    ``package_algorithm``: the algorithm the package's annotation names, when it has one
+    at ``step`` (:func:`osp_base_step`); False, or without it: libcosim's fixed-step
+    algorithm at ``step`` with its default thread pool."""
     from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver
 
     log_output_level(CosimLogLevel.ERROR)
-    execution = CosimExecution.from_ssp_file(str(ssp), step_size=round(step * 1e9))
+    if package_algorithm and osp_base_step(ssp) == step:
+        execution = CosimExecution.from_ssp_file(str(ssp))
+    else:
+        execution = CosimExecution.from_ssp_file(str(ssp), step_size=round(step * 1e9))
     last = CosimObserver.create_last_value()
     execution.add_observer(last)
     refs = []

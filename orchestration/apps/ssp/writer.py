@@ -10,7 +10,11 @@ Layout of the package::
 Parameter bindings are component-level with names relative to the component (SSP 1.0
 section on ParameterBinding), which ecos applies by the set's name and fmpy reads with
 ``fmpy.ssp.ssd.read_ssv``. The master settings (step size, Jacobi or Gauss-Seidel, order)
-go into a ``DefaultExperiment`` annotation, since SSP 1.0 has no element for them.
+go into a ``DefaultExperiment`` annotation, since SSP 1.0 has no element for them. A
+second annotation there gives libcosim its algorithm (``com.opensimulationplatform``): fixed
+step at the package's step size with no worker threads, since the project's FMUs take
+about a microsecond per step and a thread pool's hand-over costs more than that
+(docs/hosts.md; ``benchmarks/bench_native.py`` measures both).
 """
 
 from __future__ import annotations
@@ -24,6 +28,8 @@ from orchestration.apps.ssp.xml_names import (
     EHSS_NS,
     FMU_MIME,
     MASTER_ANNOTATION_TYPE,
+    OSP_ANNOTATION_TYPE,
+    OSP_NS,
     SSD_FILE,
     SSV_MIME,
     q,
@@ -91,6 +97,9 @@ def _ssd_document(system: SystemDescription, fmu_paths: dict[str, str],
         "algorithm": system.algorithm,
         "order": " ".join(system.order or [c.name for c in system.components]),
         "parameterSet": system.parameter_set})
+    osp = ET.SubElement(annotations, q("ssc", "Annotation"), {"type": OSP_ANNOTATION_TYPE})
+    ET.SubElement(ET.SubElement(osp, f"{{{OSP_NS}}}Algorithm"), f"{{{OSP_NS}}}FixedStepAlgorithm",
+                  {"baseStepSize": repr(float(system.step_size)), "numWorkerThreads": "0"})
     return root
 
 

@@ -15,8 +15,15 @@ SSV_NS = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
 EHSS_NS = "urn:ehss-cosim:ssp:1"
 #: ``type`` of that annotation (reverse domain notation, as SSP asks).
 MASTER_ANNOTATION_TYPE = "org.ehss-cosim.master"
+#: The Open Simulation Platform's SSP annotation, which libcosim reads in a
+#: DefaultExperiment: ``osp:Algorithm/osp:FixedStepAlgorithm`` with ``baseStepSize`` (s) and
+#: ``numWorkerThreads`` (0: every FMU is stepped in libcosim's calling thread). libcosim
+#: matches the literal ``osp:`` prefix.
+OSP_NS = "http://opensimulationplatform.com/SSP/OSPAnnotations"
+OSP_ANNOTATION_TYPE = "com.opensimulationplatform"
 
-PREFIXES: dict[str, str] = {"ssd": SSD_NS, "ssc": SSC_NS, "ssv": SSV_NS, "ehss": EHSS_NS}
+PREFIXES: dict[str, str] = {"ssd": SSD_NS, "ssc": SSC_NS, "ssv": SSV_NS, "ehss": EHSS_NS,
+                            "osp": OSP_NS}
 for _prefix, _uri in PREFIXES.items():
     ET.register_namespace(_prefix, _uri)
 
