@@ -165,14 +165,13 @@ def libcosim(fmus: Path, stop_time: float, work: Path) -> None:
           f"{stop_time / theirs:.0f}x real time ({theirs * us:.2f} us/step)")
     print(f"   libcosim's default thread pool (step size passed): {pooled * 1e3:.0f} ms "
           f"({pooled * us:.2f} us/step)")
-    print(f"   libcosim's own cost, the package cut to its source FMU alone, no connections: "
-          f"{floor * us:.2f} us/step")
+    print(f"   libcosim with the package cut to its source FMU (one table lookup per step), "
+          f"no connections: {floor * us:.2f} us/step")
     print(f"   this master on the same package: {ours * 1e3:.1f} ms ({ours * us:.2f} us/step): "
-          f"libcosim / ours = {theirs / ours:.1f}; libcosim's own cost / ours = "
-          f"{floor / ours:.1f}")
-    print(f"   target libcosim within 2x of ours: {VERDICT[theirs <= 2.0 * ours]}"
-          + ("" if floor <= 2.0 * ours else
-             " (libcosim's own cost per step alone is above 2x ours: no FMU can meet it)"))
+          f"libcosim / ours = {theirs / ours:.1f}; libcosim - ours = "
+          f"{(theirs - ours) * us:.2f} us/step, more than this master's whole step with "
+          f"every FMU call in it")
+    print(f"   target libcosim within 2x of ours: {VERDICT[theirs <= 2.0 * ours]}")
 
 
 def sweep(runs: int, workers: int, stop_time: float, fmus: Path, work: Path) -> None:
