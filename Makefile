@@ -57,10 +57,11 @@ tune: fmus
 	    $(TUNE_OPTIONS) --fmus $(TUNE_FMUS) --workers $(WORKERS) --force || exit 1; \
 	done
 
-# The shipped scenarios with the controller FMU's default gains, one metrics table each.
+# The shipped scenarios with the controller FMU's default gains, every law of the controller
+# registry (--controllers all), one metrics table each.
 compare: fmus
-	$(BIN)/ehss compare scenarios/paper_no_load.toml --controllers asmc,smc,pid -o out/paper_no_load
-	$(BIN)/ehss compare scenarios/paper_spring.toml --controllers asmc,smc,pid -o out/paper_spring
+	$(BIN)/ehss compare scenarios/paper_no_load.toml --controllers all -o out/paper_no_load
+	$(BIN)/ehss compare scenarios/paper_spring.toml --controllers all -o out/paper_spring
 
 test: $(STAMP)
 	$(BIN)/ruff check .

@@ -114,6 +114,17 @@ def test_compare_writes_a_table_and_overlays(tiny_dir, tmp_path, capsys):
     assert "max_abs_e" in capsys.readouterr().out
 
 
+def test_compare_runs_every_law_of_the_registry_by_default_and_with_all(tiny_dir, tmp_path):
+    from orchestration.scenario import CONTROLLER_ALGORITHMS
+
+    for name, option in (("default", []), ("all", ["--controllers", "all"])):
+        out = tmp_path / name
+        assert main(["compare", str(scenario_file(tiny_dir)), *option, "-o", str(out),
+                     "--quiet", "--no-plots"]) == 0
+        table = pd.read_csv(out / "comparison.csv", index_col=0)
+        assert list(table.index) == list(CONTROLLER_ALGORITHMS)
+
+
 def test_compare_exits_1_and_names_every_law_that_failed_a_rule(tiny_dir, tmp_path,
                                                                  capsys):
     path = scenario_file(tiny_dir, bound=1e-12, name="strict.toml")
@@ -144,6 +155,7 @@ def test_a_rule_on_an_unrecorded_signal_records_it(tiny_dir, tmp_path, capsys):
      "has no variable 'u' (mapped to 'cmd')"),
     (["run", "{dir}/s.txt"], "expected a file ending in"),
     (["compare", "{dir}/s.toml", "--controllers", "asmc,lqr"], "--controllers"),
+    (["compare", "{dir}/s.toml", "--controllers", "pid,pid"], "expected distinct laws"),
     (["info", "{dir}/absent.fmu"], "absent.fmu not found"),
     (["validate", "{dir}/absent.fmu"], "absent.fmu: FMU file not found"),
 ])

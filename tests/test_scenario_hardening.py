@@ -299,6 +299,21 @@ def test_declared_min_of_a_third_party_variable(tmp_path):
     assert "fmi2Integer" in value_problem(Var, 2 ** 40)
 
 
+def test_declared_integer_bounds_are_shown_as_integers():
+    """An Integer's or Enumeration's declared bounds read "<= 2", a Real's "<= 2.0"."""
+    from orchestration.master.model_description import value_problem
+
+    class Var:
+        type, min, max, declaredType = "Integer", "0", "2", None
+
+    assert value_problem(Var, 3) == "expected <= 2 (the FMU's declared max), got 3"
+    assert value_problem(Var, -1) == "expected >= 0 (the FMU's declared min), got -1"
+    Var.type = "Enumeration"
+    assert value_problem(Var, 5) == "expected <= 2 (the FMU's declared max), got 5"
+    Var.type, Var.max = "Real", "2"
+    assert value_problem(Var, 3.5) == "expected <= 2.0 (the FMU's declared max), got 3.5"
+
+
 # -- names, presets and output folders -----------------------------------------------------
 
 @pytest.mark.parametrize("name", ["../escape", "/tmp/abs", "a/b", "..", "nul", "a\\b",

@@ -276,10 +276,18 @@ def value_problem(var: Any, value: Any) -> str | None:
         return f"type {kind} is not supported"
     lo, hi = _declared(var, "min"), _declared(var, "max")
     if lo is not None and number < lo:
-        return f"expected >= {lo!r} (the FMU's declared min), got {number!r}"
+        return f"expected >= {_bound_text(kind, lo)} (the FMU's declared min), got {number!r}"
     if hi is not None and number > hi:
-        return f"expected <= {hi!r} (the FMU's declared max), got {number!r}"
+        return f"expected <= {_bound_text(kind, hi)} (the FMU's declared max), got {number!r}"
     return None
+
+
+def _bound_text(kind: str, bound: float) -> str:
+    """A declared ``min`` or ``max`` as a message shows it: an Integer's or Enumeration's
+    as an integer (``2``, not ``2.0``), a Real's as Python writes the float."""
+    if kind != "Real" and bound.is_integer():
+        return str(int(bound))
+    return repr(bound)
 
 
 SETTABLE_CAUSALITIES = ("parameter", "input")

@@ -119,8 +119,9 @@ def handmade(tmp: Path) -> list[Case]:
         "--set", "plant.parameters.seed=5"], {"s.toml": no_load.encode()}, "s.toml")
     bad("controller.parameters.algorithm beside controller.algorithm", run + ["--set",
         "controller.parameters.algorithm=2"], {"s.toml": no_load.encode()}, "s.toml")
+    # accepted (docs/reliability.md): a run shortened with --set stop_time ends before it
     bad("spring switched on after the run", run + ["--set",
-        "disturbance.spring.t_on=100.0"], {"s.toml": spring.encode()}, "s.toml")
+        "disturbance.spring.t_on=100.0"], {"s.toml": spring.encode()}, None, expect=(0,))
     bad("spring switched off before it is on", run + ["--set", "disturbance.spring.t_on=0.02",
         "--set", "disturbance.spring.t_off=0.01"], {"s.toml": spring.encode()}, "s.toml")
     bad("record of an unknown variable", run + ["--set", 'record.variables=["plant.nope"]'],

@@ -155,13 +155,17 @@ def progress(args: argparse.Namespace, label: str) -> list:
     return [] if args.quiet or args.json else [ProgressBar(label)]
 
 
-def split_controllers(text: str) -> list[str]:
-    """``'asmc,smc,pid'`` -> list; unknown names are a UserInputError."""
+def split_controllers(text: str, option: str = "--controllers") -> list[str]:
+    """``'asmc,smc,pid'`` -> list of distinct laws of the controller registry, ``'all'``
+    -> every law of the registry (its order); unknown or repeated names, or none, are a
+    UserInputError naming ``option``."""
     from orchestration.scenario import CONTROLLER_ALGORITHMS
 
+    if text.strip().lower() == "all":
+        return list(CONTROLLER_ALGORITHMS)
     names = [n.strip().lower() for n in text.split(",") if n.strip()]
     bad = [n for n in names if n not in CONTROLLER_ALGORITHMS]
-    if bad or not names:
-        raise UserInputError(f"--controllers {text!r}: expected a comma-separated list of "
-                             f"{', '.join(CONTROLLER_ALGORITHMS)}")
+    if bad or not names or len(set(names)) != len(names):
+        raise UserInputError(f"{option} {text!r}: expected distinct laws from "
+                             f"{', '.join(CONTROLLER_ALGORITHMS)} (comma-separated) or all")
     return names

@@ -1,4 +1,4 @@
-"""``ehss compare SCENARIO --controllers asmc,smc,pid [-o DIR]``: one scenario, several laws.
+"""``ehss compare SCENARIO [--controllers LAW,...|all] [-o DIR]``: one scenario, several laws.
 
 Writes ``DIR/<law>/`` (the files of ``ehss run``) for each law, ``DIR/comparison.csv``
 and ``comparison.json`` (one metrics table) and overlay plots ``DIR/compare_*.png``.
@@ -29,8 +29,9 @@ from orchestration.errors import one_line
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``compare`` sub-command."""
     p = subparsers.add_parser("compare", help="run one scenario with several controllers")
-    p.add_argument("--controllers", default="asmc,smc,pid",
-                   help="comma-separated laws (default asmc,smc,pid)")
+    p.add_argument("--controllers", default="all", metavar="LAW[,LAW...]|all",
+                   help="the laws to run, comma-separated, or all: every law of the "
+                        "controller registry (default all)")
     add_scenario_command(p, ".toml", "out/<scenario name>_compare", run)
 
 

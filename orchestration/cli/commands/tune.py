@@ -13,7 +13,7 @@ import shlex
 import sys
 from pathlib import Path
 
-from orchestration.cli.commands.common import check_h_max, scenario_path
+from orchestration.cli.commands.common import check_h_max, scenario_path, split_controllers
 from orchestration.cli.commands.study import (
     EXECUTOR_OPTIONS,
     Options,
@@ -75,18 +75,6 @@ def parse_seeds(text: str) -> list[int]:
     return seeds
 
 
-def parse_laws(text: str) -> list[str]:
-    """``--controller``: comma-separated laws of the controller registry, or ``all``."""
-    if text.strip() == "all":
-        return list(CONTROLLER_ALGORITHMS)
-    laws = [s.strip() for s in text.split(",") if s.strip()]
-    bad = [law for law in laws if law not in CONTROLLER_ALGORITHMS]
-    if bad or not laws or len(set(laws)) != len(laws):
-        raise UserInputError(f"--controller: expected distinct laws from "
-                             f"{', '.join(CONTROLLER_ALGORITHMS)} or all, got {text!r}")
-    return laws
-
-
 def run(args: argparse.Namespace) -> int:
     """Tune once per seed, save, print the results."""
     from orchestration.apps.study.presets import TuningOptions, tune_to_preset
@@ -104,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
         raise UserInputError(f"--horizon: expected > 0 s, got {args.horizon}")
     check_h_max(args.h_max)
     seeds = parse_seeds(args.seeds)
-    laws = parse_laws(args.controller)
+    laws = split_controllers(args.controller, "--controller")
     if args.name and len(seeds) * len(laws) > 1:
         raise UserInputError("--name: only with a single law and seed (--controller LAW "
                              "--seeds N)")
