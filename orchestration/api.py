@@ -333,6 +333,8 @@ def _set_start_values(system: SystemStructure, start_values: Mapping | None) -> 
             raise UserInputError(f"start_values: no component {comp!r} (expected one of "
                                  f"{', '.join(system.components)})")
         system.components[comp].parameters.update(values)
+        for name in values:  # set here, not where the scenario wrote it
+            system.components[comp].sources.pop(name, None)
 
 
 def _provenance(master: Runner, sim: SimulationResult, algorithm: str, step: float,

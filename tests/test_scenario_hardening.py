@@ -334,6 +334,50 @@ def test_preset_names_stay_in_the_preset_folders(tmp_path, capsys):
     assert find_preset("../paper_no_load", preset_folders(tmp_path)) is None
 
 
+@pytest.mark.parametrize("change, key, expected", [
+    ("c3 = 1.0\n", "parameters.c3", "has no variable 'c3'"),
+    ("c2 = -600.0\n", "parameters.c2", "expected >= 0.0"),
+    ("phi2_0 = 5.0\n", "parameters.phi2_0", "initial estimate 5.0 outside"),
+    ("Ts = 0.0007\n", "parameters.Ts", "Ts"),
+])
+def test_a_bad_gain_of_a_preset_names_the_preset_file_and_key(tmp_path, capsys, change,
+                                                              key, expected):
+    """A value the FMUs refuse is reported at the file it is written in: the preset's
+    own file and key, not the scenario that names the preset."""
+    from orchestration.resources import PRESETS_DIR
+
+    shipped = (PRESETS_DIR / "paper_asmc.toml").read_text()
+    name = change.split(" ")[0]
+    lines = [line for line in shipped.splitlines() if not line.startswith(f"{name} ")]
+    (tmp_path / "presets").mkdir()
+    preset = tmp_path / "presets" / "mine.toml"
+    preset.write_text("\n".join(lines) + "\n" + change)
+    path = write(tmp_path, BASE.replace('preset = "paper_asmc"', 'preset = "mine"'))
+    line = refused(capsys, *run_args(path, tmp_path))
+    assert line.split(": error: ", 1)[1].startswith(f"{preset}: key '{key}'"), line
+    assert expected in line and str(path) not in line
+
+
+def test_bad_values_from_the_scenario_and_its_preset_name_both_files(tmp_path, capsys):
+    from orchestration.resources import PRESETS_DIR
+
+    (tmp_path / "presets").mkdir()
+    preset = tmp_path / "presets" / "mine.toml"
+    preset.write_text((PRESETS_DIR / "paper_asmc.toml").read_text() + "c3 = 1.0\n")
+    path = write(tmp_path, BASE.replace('preset = "paper_asmc"', 'preset = "mine"'))
+    line = refused(capsys, *run_args(path, tmp_path, "--set", "controller.parameters.Ts=-1"))
+    message = line.split(": error: ", 1)[1]
+    assert message.startswith(f"{path}: key 'controller.parameters.Ts': parameter "
+                              f"controller.Ts: expected >= 0.0"), message
+    # the preset's problem follows, named by its file (cut here: the paths are long)
+    assert (f"; {preset}: key 'parameters.c3'" in message
+            or message.endswith("(and 1 more problem)")), message
+    # a plant value is named by the key it is written at, here a [disturbance.spring] key
+    line = refused(capsys, *run_args(path, tmp_path, "--set", "disturbance.spring.stiffness=-5.0",
+                                     "--set", "disturbance.spring.preload=1000.0"))
+    assert "key 'disturbance.spring.stiffness': parameter 'k_spring': must be >= 0" in line
+
+
 def test_output_folder_below_a_file_or_unwritable(tmp_path, capsys):
     path = write(tmp_path, BASE)
     blocker = tmp_path / "file"

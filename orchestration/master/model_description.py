@@ -21,6 +21,7 @@ that one :class:`~orchestration.errors.UserInputError` reports them all at once:
 
 from __future__ import annotations
 
+import difflib
 import hashlib
 import math
 import zipfile
@@ -319,10 +320,31 @@ def check_system(system: SystemStructure,
         info = read_fmu(comp.fmu_path, problems, f"{name}", binaries=True)
         if info is not None:
             infos[name] = info
+    #: problems of parameter values written in another file than ``context`` (a preset)
+    elsewhere: dict[str, list[str]] = {}
 
-    def lookup(comp_name: str, canonical: str, what: str) -> object | None:
+    def parameter_problem(comp_name: str, canonical: str | None, text: str) -> None:
+        """A refused parameter value, reported at the file and key it is written in
+        (``Component.sources``), else under ``context``."""
+        comp = system.components[comp_name]
+        where = f"parameter {comp_name}.{canonical}" if canonical \
+            else f"parameters of {comp_name}"
+        source = comp.sources.get(canonical) if canonical else None
+        if source is None:
+            problems.append(f"{where}: {text}")
+            return
+        file, key = source
+        line = f"key '{key}': {where}: {text}"
+        if file == str(context):
+            problems.append(line)
+        else:
+            elsewhere.setdefault(file, []).append(line)
+
+    def lookup(comp_name: str, canonical: str, what: str,
+               report: Any = None) -> object | None:
+        report = report or (lambda text: problems.append(f"{what}: {text}"))
         if comp_name not in system.components:
-            problems.append(f"{what}: no component named {comp_name!r}")
+            report(f"no component named {comp_name!r}")
             return None
         if comp_name not in infos:
             return None
@@ -331,8 +353,9 @@ def check_system(system: SystemStructure,
         var = infos[comp_name].variables.get(fmu_name)
         if var is None:
             mapped = f" (mapped to {fmu_name!r})" if fmu_name != canonical else ""
-            problems.append(f"{what}: {comp.fmu_path.name} has no variable "
-                            f"{canonical!r}{mapped}")
+            near = difflib.get_close_matches(fmu_name, infos[comp_name].variables, 1)
+            hint = f" (did you mean {near[0]!r}?)" if near else ""
+            report(f"{comp.fmu_path.name} has no variable {canonical!r}{mapped}{hint}")
         return var
 
     inputs_fed: dict[tuple[str, str], str] = {}
@@ -367,36 +390,50 @@ def check_system(system: SystemStructure,
 
     inner = 0
     for comp_name, comp in system.components.items():
-        before = len(problems)
+        refused: list[tuple[str | None, str]] = []
         for canonical, value in comp.parameters.items():
-            var = lookup(comp_name, canonical, f"parameter {comp_name}.{canonical}")
+            def report(text: str, canonical: str = canonical,
+                       found: list[tuple[str | None, str]] = refused) -> None:
+                found.append((canonical, text))
+
+            var = lookup(comp_name, canonical, "", report)
             if var is None:
                 continue
             if var.causality not in SETTABLE_CAUSALITIES or var.variability == "constant":
-                problems.append(f"parameter {comp_name}.{canonical}: has causality "
-                                f"{var.causality} and variability {var.variability}, "
-                                f"expected a settable parameter")
+                report(f"has causality {var.causality} and variability {var.variability}, "
+                       f"expected a settable parameter")
             problem = value_problem(var, value)
             if problem is not None:
-                problems.append(f"parameter {comp_name}.{canonical}: {problem}")
+                report(problem)
         kind = project_rules.model_kind(infos[comp_name].model_identifier) \
             if comp_name in infos else None
-        if kind is None or len(problems) > before:
-            continue  # the project's rules need values of the right types
-        given = {k: _as_declared(infos[comp_name].variables[comp.fmu_name(k)], v)
-                 for k, v in comp.parameters.items()}
-        refused = project_rules.value_problems(kind, comp_name, given)
-        problems.extend(refused)
-        if grid is not None and not refused:
-            inner += project_rules.inner_steps(kind, comp_name, given, grid[1], problems)
+        if kind is not None and not refused:  # the project's rules need the right types
+            given = {k: _as_declared(infos[comp_name].variables[comp.fmu_name(k)], v)
+                     for k, v in comp.parameters.items()}
+            refused = project_rules.value_problems(kind, comp_name, given)
+            if grid is not None and not refused:
+                inner += project_rules.inner_steps(kind, comp_name, given, grid[1], refused)
+        for canonical, text in refused:
+            parameter_problem(comp_name, canonical, text)
 
-    if grid is not None and not problems:
+    if grid is not None and not problems and not elsewhere:
         problem = limits.inner_steps_problem(grid[0] * inner)
         if problem is not None:
             problems.append(problem)
-    if problems:
-        raise UserInputError.collected(str(context), problems)
+    if problems or elsewhere:
+        raise _refusal(str(context), problems, elsewhere)
     return infos
+
+
+def _refusal(context: str, problems: list[str], elsewhere: dict[str, list[str]]
+             ) -> UserInputError:
+    """One error for every problem: labelled with the one file they are all in, else
+    with ``context`` and each other file before its problems."""
+    if not problems and len(elsewhere) == 1:
+        (file, found), = elsewhere.items()
+        return UserInputError.collected(file, found)
+    return UserInputError.collected(context, [
+        *problems, *(f"{file}: {line}" for file, found in elsewhere.items() for line in found)])
 
 
 def output_names(system: SystemStructure, infos: dict[str, FmuInfo]) -> dict[str, list[str]]:

@@ -58,27 +58,31 @@ def _message(exc: Exception) -> tuple[str | None, str]:
     return name, text[len(prefix):] if name and text.startswith(prefix) else text
 
 
-def plant_problems(component: str, given: dict[str, Any]) -> list[str]:
+#: What a rule refuses: (the parameter's canonical name, or None when the refusal names
+#: none, and the reason, to be read after ``parameter <component>.<name>: ``).
+Problem = tuple["str | None", str]
+
+
+def plant_problems(component: str, given: dict[str, Any]) -> list[Problem]:
     """What the plant refuses among ``given`` (canonical name -> value) over its defaults."""
     from plant_fmu.core import RK4_CORES
     from plant_fmu.parameters import PlantParameters
 
-    problems = []
+    problems: list[Problem] = []
     core = given.get("rk4_core")
     if core is not None and core not in set(RK4_CORES.values()):
-        problems.append(f"parameter {component}.rk4_core: expected one of "
-                        f"{', '.join(f'{v} ({k})' for k, v in RK4_CORES.items())}, got "
-                        f"{shown(core)}")
+        problems.append(("rk4_core", f"expected one of "
+                         f"{', '.join(f'{v} ({k})' for k, v in RK4_CORES.items())}, got "
+                         f"{shown(core)}"))
     fields = PlantParameters.__dataclass_fields__
     try:
         PlantParameters(**{k: v for k, v in given.items() if k in fields}).validate()
     except ValueError as exc:
-        name, text = _message(exc)
-        problems.append(f"parameter {component}.{name or '?'}: {text}")
+        problems.append(_message(exc))
     return problems
 
 
-def controller_problems(component: str, given: dict[str, Any]) -> list[str]:
+def controller_problems(component: str, given: dict[str, Any]) -> list[Problem]:
     """What the controller refuses among ``given`` over its defaults: it is built as the
     FMU builds it at ``fmi2ExitInitializationMode`` (table rules, then the law's and the
     estimator's own)."""
@@ -89,13 +93,11 @@ def controller_problems(component: str, given: dict[str, Any]) -> list[str]:
     try:
         SampledController(ControllerConfig(**{k: v for k, v in given.items() if k in fields}))
     except Exception as exc:  # noqa: BLE001 - the FMU refuses whatever its build raises
-        name, text = _message(exc)
-        where = f"parameter {component}.{name}" if name else f"parameters of {component}"
-        return [f"{where}: {text}"]
+        return [_message(exc)]
     return []
 
 
-def value_problems(kind: str, component: str, given: dict[str, Any]) -> list[str]:
+def value_problems(kind: str, component: str, given: dict[str, Any]) -> list[Problem]:
     """What the project FMU of ``kind`` refuses among the parameter values ``given``."""
     if kind == PLANT_KIND:
         return plant_problems(component, given)
@@ -103,7 +105,7 @@ def value_problems(kind: str, component: str, given: dict[str, Any]) -> list[str
 
 
 def inner_steps(kind: str, component: str, given: dict[str, Any], step: float,
-                problems: list[str]) -> int:
+                problems: list[Problem]) -> int:
     """RK4 substeps (plant) or samples (controller) of one communication step of ``step``
     s with the values ``given``; a step the FMU would refuse, or one above
     :data:`~orchestration.master.limits.MAX_SAMPLES_PER_STEP` controller samples, appends
@@ -118,10 +120,9 @@ def inner_steps(kind: str, component: str, given: dict[str, Any], step: float,
         except OverflowError:  # step / h_max is infinite
             n = MAX_SUBSTEPS + 1
         if n > MAX_SUBSTEPS:
-            problems.append(f"parameter {component}.h_max: the step {step!r} s needs "
-                            f"{step / h_max:.3g} RK4 substeps of at most h_max = {h_max!r} s, "
-                            f"the plant takes at most {MAX_SUBSTEPS} (raise h_max or lower "
-                            f"the step)")
+            problems.append(("h_max", f"the step {step!r} s needs {step / h_max:.3g} RK4 "
+                             f"substeps of at most h_max = {h_max!r} s, the plant takes at "
+                             f"most {MAX_SUBSTEPS} (raise h_max or lower the step)"))
             return MAX_SUBSTEPS
         return n
     from controller_fmu.config import ControllerConfig
@@ -133,11 +134,10 @@ def inner_steps(kind: str, component: str, given: dict[str, Any], step: float,
     except OverflowError:  # step / Ts is infinite
         n = MAX_SAMPLES_PER_STEP + 1
     except StepSizeError as exc:
-        problems.append(f"parameter {component}.Ts: {exc} (the controller refuses such a "
-                        f"step)")
+        problems.append(("Ts", f"{exc} (the controller refuses such a step)"))
         return 0
     if n > MAX_SAMPLES_PER_STEP:
-        problems.append(f"parameter {component}.Ts: {step / ts:.3g} controller samples "
-                        f"per step of {step!r} s, more than the limit of "
-                        f"{MAX_SAMPLES_PER_STEP} (raise Ts or lower the step)")
+        problems.append(("Ts", f"{step / ts:.3g} controller samples per step of {step!r} s, "
+                             f"more than the limit of {MAX_SAMPLES_PER_STEP} (raise Ts or "
+                             f"lower the step)"))
     return n

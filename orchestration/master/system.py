@@ -33,12 +33,16 @@ class Component:
         parameters: canonical variable name -> start value (float, int or bool) set before
             initialisation.
         name_map: canonical name -> the FMU's own variable name, for renamed variables only.
+        sources: canonical parameter name -> (file, key): where its value is written (a
+            scenario, a preset it includes), so that a refused value is reported naming
+            that file and key; a parameter without one is reported with the run's context.
     """
 
     name: str
     fmu_path: Path
     parameters: dict[str, float | int | bool] = field(default_factory=dict)
     name_map: dict[str, str] = field(default_factory=dict)
+    sources: dict[str, tuple[str, str]] = field(default_factory=dict)
 
     def fmu_name(self, canonical: str) -> str:
         """The FMU's own name of the canonical variable ``canonical``."""

@@ -126,6 +126,9 @@ class Scenario:
     acceptance: list[dict[str, Any]]
     base_dir: Path
     resolved: dict[str, Any] = field(default_factory=dict)
+    #: component -> parameter -> (file, key) where its value is written (the scenario, its
+    #: preset); a value of the plant's parameter set has none.
+    parameter_sources: dict[str, dict[str, tuple[str, str]]] = field(default_factory=dict)
 
 
 #: Keys holding paths: relative to the scenario file in a file, to the cwd in an override.
@@ -149,7 +152,8 @@ def parse_override(item: str) -> tuple[str, Any]:
 
 def load_scenario(source: str | Path | dict[str, Any],
                   overrides: dict[str, Any] | list[str] | None = None,
-                  base_dir: Path | None = None, limits: Limits = DEFAULT_LIMITS) -> Scenario:
+                  base_dir: Path | None = None, limits: Limits = DEFAULT_LIMITS,
+                  label: str | None = None) -> Scenario:
     """Load, override, validate and resolve a scenario.
 
     Args:
@@ -162,9 +166,11 @@ def load_scenario(source: str | Path | dict[str, Any],
             default the file's folder, or the current folder for a dict.
         limits: the work the scenario may ask for (here: the number of steps; the FMU
             checks of the run apply the rest).
+        label: for a dict, the file it was read from, which messages name (default: the
+            scenario's name).
     """
     if isinstance(source, dict):
-        label = str(source.get("name", "<scenario>"))
+        label = label or str(source.get("name", "<scenario>"))
         deep = sch.too_deep(source)
         if deep is not None:
             raise UserInputError(f"{label}: key {deep!r}: arrays or tables nested more than "
@@ -217,18 +223,28 @@ def _resolve(data: dict[str, Any], label: str, base: Path, problems: list[str],
             problems.append(f"key '{key}.algorithm': the law is chosen by "
                             f"controller.algorithm (one of {', '.join(CONTROLLER_ALGORITHMS)})"
                             f", not by a parameter")
+    # where each value is written (file, key), for the messages of the FMU checks
+    controller_sources: dict[str, tuple[str, str]] = {}
     if "preset" in gains:
-        controller_parameters.update(preset_parameters(gains["preset"], base, algo,
-                                                       f"controller.{algo}.preset", problems))
-    controller_parameters.update(ctrl["parameters"])
-    controller_parameters.update(gains.get("parameters", {}))
+        preset, preset_path = preset_parameters(gains["preset"], base, algo,
+                                                f"controller.{algo}.preset", problems)
+        controller_parameters.update(preset)
+        if preset_path is not None:
+            controller_sources.update({name: (str(preset_path), f"parameters.{name}")
+                                       for name in preset})
+    for key, given in (("controller.parameters", ctrl["parameters"]),
+                       (f"controller.{algo}.parameters", gains.get("parameters", {}))):
+        controller_parameters.update(given)
+        controller_sources.update({name: (label, f"{key}.{name}") for name in given})
     controller_parameters["algorithm"] = CONTROLLER_ALGORITHMS[algo]
+    controller_sources["algorithm"] = (label, "controller.algorithm")
 
     plant = data["plant"]
     plant_parameters: dict[str, Any] = {}
     if "parameter_set" in plant:
         plant_parameters.update(_plant_set(plant["parameter_set"], problems))
     plant_parameters.update(plant["parameters"])
+    plant_sources = {name: (label, f"plant.parameters.{name}") for name in plant["parameters"]}
     for table, given, names in (
             ("disturbance.spring", data["disturbance"].get("spring", {}), SPRING_PARAMETERS),
             ("sensors", data["sensors"], {name: name for name in SENSOR_PARAMETERS})):
@@ -239,11 +255,13 @@ def _resolve(data: dict[str, Any], label: str, base: Path, problems: list[str],
                 problems.append(f"key 'plant.parameters.{name}': also given as {table}.{key}"
                                 f"; expected one of the two")
             plant_parameters[name] = given[key]
+            plant_sources[name] = (label, f"{table}.{key}")
     _check_spring(plant_parameters, data, problems)
     if "parameter_set" in plant:
-        _check_plant_values(plant_parameters, problems)
+        _check_plant_values(plant_parameters, plant_sources, problems)
     if "rk4_core" in plant:  # how EhssPlant integrates, not a physical parameter
         plant_parameters["rk4_core"] = RK4_CORES[plant["rk4_core"]]
+        plant_sources["rk4_core"] = (label, "plant.rk4_core")
 
     traj = dict(data["trajectory"])
     if traj["type"] == "table":
@@ -297,7 +315,8 @@ def _resolve(data: dict[str, Any], label: str, base: Path, problems: list[str],
         controller_name_map=dict(fmus["controller_name_map"]),
         acceptance=[rule for rule in data["acceptance"]
                     if algo in rule.get("controllers", CONTROLLER_ALGORITHMS)],
-        base_dir=base, resolved=data)
+        base_dir=base, resolved=data,
+        parameter_sources={CONTROLLER: controller_sources, PLANT: plant_sources})
 
 
 def _table_file(base: Path, name: str, key: str, problems: list[str]) -> str:
@@ -375,14 +394,17 @@ def _check_spring(values: dict[str, Any], data: dict[str, Any], problems: list[s
                         f"somewhere in the stroke")
 
 
-def _check_plant_values(values: dict[str, Any], problems: list[str]) -> None:
-    """Check the merged plant parameters with the plant's own validation."""
+def _check_plant_values(values: dict[str, Any], sources: dict[str, tuple[str, str]],
+                        problems: list[str]) -> None:
+    """Check the merged plant parameters with the plant's own validation; a refusal names
+    the scenario key the value is written at (``sources``), else its plant.parameters key."""
     from plant_fmu.parameters import ParameterError, PlantParameters
 
     try:  # rk4_core is an FMU setting, not a model parameter (the FMU check has it)
         PlantParameters().with_changes(**{k: v for k, v in values.items() if k != "rk4_core"})
     except ParameterError as exc:
-        problems.append(f"key 'plant.parameters.{exc.name}': {exc}")
+        key = sources.get(exc.name, ("", f"plant.parameters.{exc.name}"))[1]
+        problems.append(f"key '{key}': {exc}")
     except TypeError as exc:
         problems.append(f"key 'plant.parameters': {exc}")
 
@@ -393,6 +415,8 @@ def build_system(scenario: Scenario) -> SystemStructure:
                             scenario.plant_name_map, scenario.controller_name_map)
     system.components[CONTROLLER].parameters.update(scenario.controller_parameters)
     system.components[PLANT].parameters.update(scenario.plant_parameters)
+    for name, sources in scenario.parameter_sources.items():
+        system.components[name].sources.update(sources)
     return system
 
 

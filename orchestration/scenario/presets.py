@@ -93,21 +93,22 @@ def _read_preset(path: Path) -> Preset:
 
 
 def preset_parameters(name: str, base_dir: Path, algorithm: str, key: str,
-                      problems: list[str]) -> dict[str, Any]:
+                      problems: list[str]) -> tuple[dict[str, Any], Path | None]:
     """The parameters of preset ``name`` for a scenario in ``base_dir`` that runs
-    ``algorithm`` (scenario ``key`` named it); problems are appended, not raised."""
+    ``algorithm`` (scenario ``key`` named it), and the preset file (None if there is
+    none); problems are appended, not raised."""
     folders = preset_folders(base_dir)
     path = find_preset(name, folders)
     if path is None:
         known = sorted({p.stem for d in folders if d.is_dir() for p in d.glob("*.toml")
                         if p.is_file()})
         problems.append(f"key '{key}': no preset {name!r} (known: {', '.join(known)})")
-        return {}
+        return {}, None
     preset = read_preset(path)
     if preset.algorithm != algorithm:
         problems.append(f"key '{key}': preset {name!r} ({path}) is for {preset.algorithm}, "
                         f"expected one for {algorithm}")
-    return dict(preset.parameters)
+    return dict(preset.parameters), path
 
 
 def _toml_value(v: Any) -> str:

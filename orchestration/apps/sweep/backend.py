@@ -82,12 +82,13 @@ class MasterBackend:
                     f"scenario: {exc}")
 
             try:  # the file's content, read once above (as the workers get it)
-                scenario = load_scenario(data, overrides, base_dir=spec.scenario.parent)
+                scenario = load_scenario(data, overrides, base_dir=spec.scenario.parent,
+                                         label=str(spec.scenario))
             except UserInputError as exc:
                 raise invalid(exc) from None
             system = build_system(scenario)
             try:  # the model descriptions are read once; the values of every run checked
-                check_system(system, context=str(spec.scenario),
+                check_system(system, context=scenario.source,
                              grid=(scenario.n_steps, scenario.step))
             except UserInputError as exc:
                 raise invalid(exc) from None
