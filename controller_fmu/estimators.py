@@ -235,8 +235,22 @@ def build_kalman(config: Any) -> KalmanDifferentiator:
         raise ConfigError("est_x_res", f"est_x_res or est_x_noise must be > 0 for estimator "
                                        f"{config.estimator}, got {config.est_x_res!r}, "
                                        f"{config.est_x_noise!r}")
-    return KalmanDifferentiator(config.Ts, config.est_jerk_psd, config.est_x_res,
-                                config.est_x_noise)
+    r = measurement_variance(config.est_x_res, config.est_x_noise)
+    if not r > 0.0:  # both so small that their squares underflow
+        raise ConfigError("est_x_res", f"the measurement variance est_x_res^2/12 + "
+                                       f"est_x_noise^2 must be > 0 for estimator "
+                                       f"{config.estimator}, got {r!r} m^2")
+    where = (f"for Ts = {config.Ts!r} s, est_jerk_psd = {config.est_jerk_psd!r} m^2/s^5 "
+             f"and a measurement variance of {r!r} m^2")
+    try:
+        kalman = KalmanDifferentiator(config.Ts, config.est_jerk_psd, config.est_x_res,
+                                      config.est_x_noise)
+    except RuntimeError:  # no fixed point of the Riccati recursion in double precision
+        raise ConfigError("est_jerk_psd", f"the Kalman gain does not converge {where}") \
+            from None
+    if not all(k > 0.0 for k in kalman.gain):  # the process noise underflows: Q = 0
+        raise ConfigError("est_jerk_psd", f"the Kalman gain vanishes {where}")
+    return kalman
 
 
 def build_pressures(config: Any) -> PressureEstimator:

@@ -146,6 +146,8 @@ REFUSED = [
     {"estimator": 1, "est_jerk_psd": 0.0}, {"estimator": 2, "m_nom": 0.0},
     {"estimator": 1, "est_x_res": 0.0, "est_x_noise": 0.0},
     {"estimator": 2, "est_x_res": 1e-200, "est_x_noise": 0.0},
+    {"estimator": 1, "Ts": 1e-100}, {"estimator": 1, "est_jerk_psd": 1e-30},
+    {"estimator": 2, "est_jerk_psd": 5e-324},
     {"phi2_0": 5.0}, {"phi4_0": 0.0}, {"phi1_min": 0.5},
     {"algorithm": 3, "Tf": -1e-3},
 ]
@@ -154,7 +156,7 @@ REFUSED = [
 @pytest.mark.parametrize("changes", REFUSED, ids=[str(c) for c in REFUSED])
 def test_parameter_refusal_is_the_same(ext, changes: dict) -> None:
     config = replace(ControllerConfig(), **changes)
-    with pytest.raises((ConfigError, ValueError, RuntimeError)) as py_err:
+    with pytest.raises(ConfigError) as py_err:  # a refusal names the parameter
         SampledController(config)
     message = ext.check(vector(config))
     assert message == str(py_err.value)

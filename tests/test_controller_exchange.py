@@ -238,3 +238,44 @@ def test_kalman_update_is_the_formula() -> None:
         x1, x2, x3 = x + kx * innov, v + kv * innov, x3 + ka * innov
         est.update(z)
         assert (est.x1, est.x2, est.x3) == (x1, x2, x3)
+
+
+#: Tiny positive values: each passes "> 0"; divided by, or scaled down further, each would
+#: make a quantity the controller derives (the D/A step, the Kalman gain, an estimate)
+#: zero or infinite.
+TINY = (5e-324, 1e-300, 1e-100)
+
+
+@pytest.mark.parametrize("params", [dict(algorithm=1, estimator=0),
+                                    dict(algorithm=2, estimator=1),
+                                    dict(algorithm=3, estimator=2)])
+def test_no_tiny_positive_parameter_makes_the_controller_non_finite(params) -> None:
+    """Every Real parameter at tiny positive values: refused when the controller is built
+    (as at fmi2ExitInitializationMode, naming a parameter), or 50 samples of the paper's
+    sinusoid with every output finite. A step the sample time Ts cannot divide is the
+    step check's (StepSizeError, refused by the master before the run)."""
+    base = ControllerConfig(**params)
+    for name, value in vars(base).items():
+        if not isinstance(value, float):
+            continue
+        for tiny in TINY:
+            try:
+                ctl = SampledController(ControllerConfig(**{**vars(base), name: tiny}))
+            except Exception as exc:  # noqa: BLE001 - a refusal names the parameter
+                assert getattr(exc, "name", None), (name, tiny, exc)
+                continue
+            for k in range(50):
+                try:
+                    out = ctl.exchange(1e-3, inputs_at(k))
+                except StepSizeError:
+                    assert name == "Ts"
+                    break
+                assert all(math.isfinite(y) for y in out), (name, tiny, k, out)
+
+
+def test_a_vanishing_d_a_step_or_nominal_mass_is_refused_naming_it() -> None:
+    for changes, name in (({"u_max": 5e-324}, "u_max"),
+                          ({"m_nom": 5e-324, "estimator": 2}, "m_nom")):
+        with pytest.raises(Exception, match=f"parameter '{name}': must be >= 1e-6") as err:
+            SampledController(ControllerConfig(**changes))
+        assert err.value.name == name

@@ -135,5 +135,6 @@ def test_numeric_bounds_become_min_and_max() -> None:
     table = controller_build.table()
     assert table["dac_bits"].numeric_bounds() == (0.0, 32.0)
     assert plant_build.table()["zeta_v"].numeric_bounds() == (None, None)  # conditional
-    assert plant_build.table()["ps"].numeric_bounds() == (None, None)  # a reference
+    # "> p0" (a reference) is not written, the floor ">= 1" is
+    assert plant_build.table()["ps"].numeric_bounds() == (1.0, None)
     assert math.isclose(plant_build.table()["m"].numeric_bounds()[0], 0.0)

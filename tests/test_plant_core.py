@@ -188,12 +188,20 @@ def test_errors_are_the_references(ext) -> None:
         c.advance(0.0, 1e-3, 1.0, 0.0)
 
 
-def test_sensors_of_a_far_too_fine_resolution_agree(ext) -> None:
-    """x / x_res overflows for a denormal resolution: inf in C and in the reference."""
-    params = PlantParameters(x_res=5e-324, p_res=5e-324)
+def test_sensors_of_a_far_too_fine_resolution_are_refused_the_finest_agree(ext) -> None:
+    """x / x_res overflows for a denormal resolution (an infinite x_meas): both checks refuse
+    it with the same words; at the finest resolutions accepted C and the reference agree,
+    finite."""
+    from plant_fmu.parameters import ParameterError
+
+    too_fine = PlantParameters(x_res=5e-324, p_res=5e-324)
+    with pytest.raises(ParameterError, match="'x_res': must be >= 1e-12 if x_res > 0") as err:
+        too_fine.validate()
+    assert ext.check(too_fine.as_vector()) == str(err.value)
+    params = PlantParameters(x_res=1e-12, p_res=1e-6)
     ref, c = Reference(params), ext.Plant(params.as_vector(), 0.0)
     assert_agree(c.advance(0.0, 1e-3, 1.0, 0.0), ref.advance(0.0, 1e-3, 1.0, 0.0))
-    assert math.isinf(c.outputs()[10])
+    assert all(math.isfinite(y) for y in c.outputs())
 
 
 def test_core_rejects_bad_arguments(ext) -> None:

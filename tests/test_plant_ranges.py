@@ -95,6 +95,76 @@ def test_an_absurd_value_is_refused_at_validation(name: str) -> None:
     assert "must be <=" in str(err.value)
 
 
+#: Tiny positive values: each passes "> 0", and divided by (or multiplied with another
+#: small number) each would make a derived quantity infinite, NaN or zero.
+TINY = (5e-324, 1e-310, 1e-300, 1e-200, 1e-100, 1e-30)
+
+
+def _lower_bounds(name: str) -> list[float]:
+    """The positive constant lower bounds of parameter ``name`` (unconditional, or
+    conditional on the parameter itself being > 0)."""
+    return [check.number for check in table()[name].checks
+            if check.op in (">", ">=") and not check.refs and check.number > 0.0
+            and (check.when is None or check.when[0] == name)]
+
+
+def _finite_run(p: PlantParameters, ext) -> None:
+    """20 steps of 1 ms in the C core (the Python reference's twin, bit for bit), valve
+    open then reversed: every output finite (the sensors' too), or a stop at the physical
+    range (a reasoned refusal). A step of more than MAX_SUBSTEPS substeps of h_max is
+    refused by the master before the run (project_rules.inner_steps)."""
+    from orchestration.master.project_rules import PLANT_KIND, inner_steps
+
+    problems: list = []
+    inner_steps(PLANT_KIND, "plant", {"h_max": p.h_max}, 1e-3, problems)
+    if problems:
+        assert problems[0][0] == "h_max"
+        return
+    core = ext.Plant(p.as_vector(), 0.0)
+    for k in range(20):
+        u = p.u_max if k < 10 else -p.u_max
+        try:
+            out = core.advance(k * 1e-3, 1e-3, u, 0.0)
+        except ValueError as exc:
+            assert "physical range" in str(exc), str(exc)
+            return
+        assert all(math.isfinite(y) for y in out), (k, out)
+
+
+_FRICTION = {"F_c": 10.0, "F_st": 5.0, "B": 100.0, "Ce": 1e-13, "k": 100.0, "k_spring": 1e4,
+             "F_spring0": 100.0, "x_noise": 1e-6, "p_noise": 1e3, "x_res": 1e-6,
+             "p_res": 1e3, "dp_lam": 1e4}
+
+
+@pytest.mark.parametrize("case", ["paper", "realistic_valve", "friction and sensors"])
+def test_no_tiny_positive_value_gives_a_derived_quantity_that_is_not_finite(ext, case):
+    """Every Real parameter at tiny positive values and at its own lower bounds (and the
+    double below them): refused at validation by the Python reference and the C check
+    alike, or every derived quantity finite and non-zero and a short run finite. A1 =
+    5e-324 (pL = p1 - (A2/A1) p2 = NaN) is refused naming A1."""
+    base = (parameter_set("paper").with_changes(**_FRICTION) if case.startswith("friction")
+            else parameter_set(case))
+    for var in table().model_parameters:
+        if var.type != "Real":
+            continue
+        bounds = _lower_bounds(var.name)
+        for value in (*TINY, *bounds, *(math.nextafter(b, 0.0) for b in bounds)):
+            changed = base.as_dict() | {var.name: value}
+            refusal = ext.check(PlantParameters(**changed).as_vector())
+            try:
+                p = base.with_changes(**{var.name: value})
+            except ParameterError as exc:
+                assert refusal == str(exc), (var.name, value)
+                continue
+            assert refusal is None, (var.name, value, refusal)
+            derived = derived_quantities(vars(p))
+            assert all(math.isfinite(d) and d != 0.0 for d in derived.values()), (
+                var.name, value, derived)
+            _finite_run(p, ext)
+    with pytest.raises(ParameterError, match=r"^parameter 'A1': must be >= 1e-9, got 5e-324"):
+        base.with_changes(A1=5e-324)
+
+
 def test_the_stiff_oil_is_refused_and_runs_with_a_stable_substep() -> None:
     stiff = {"beta_e": 7e10}
     with pytest.raises(ParameterError, match="'h_max': must be <= h_stable = "):

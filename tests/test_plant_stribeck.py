@@ -51,6 +51,6 @@ def test_the_term_is_off_by_default_and_leaves_the_paper_set_unchanged() -> None
 def test_the_parameters_are_checked_and_described() -> None:
     with pytest.raises(ParameterError, match="'F_st': must be >= 0, got -1.0"):
         PlantParameters(F_st=-1.0).validate()
-    with pytest.raises(ParameterError, match="'v_st': must be > 0, got 0.0"):
+    with pytest.raises(ParameterError, match="'v_st': must be >= 1e-9, got 0.0"):
         PlantParameters(v_st=0.0).validate()
     assert PARAMETER_INFO["F_st"][0] == "N" and PARAMETER_INFO["v_st"][0] == "m/s"

@@ -91,17 +91,23 @@ static int setup_estimator(ControllerConstants *c, char *message, size_t size) {
     }
     /* estimators.measurement_variance */
     double r = P(est_x_res) * P(est_x_res) / 12.0 + P(est_x_noise) * P(est_x_noise);
-    if (!(P(Ts) > 0.0 && P(est_jerk_psd) > 0.0 && r > 0.0)) {
+    if (!(r > 0.0)) { /* both so small that their squares underflow */
+        format_repr(r, d, sizeof d);
+        snprintf(text, sizeof text, "the measurement variance est_x_res^2/12 + "
+                 "est_x_noise^2 must be > 0 for estimator %d, got %s m^2", c->estimator, d);
+        return refuse(CONTROLLER_P_est_x_res, text, message, size);
+    }
+    double gain[3];
+    int diverged = kalman_gain(P(Ts), P(est_jerk_psd), r, gain);
+    if (diverged || !(gain[0] > 0.0 && gain[1] > 0.0 && gain[2] > 0.0)) {
+        /* no fixed point in double precision, or the process noise underflows (Q = 0) */
         format_repr(P(Ts), a, sizeof a);
         format_repr(P(est_jerk_psd), b, sizeof b);
         format_repr(r, d, sizeof d);
-        snprintf(message, size, "need Ts, jerk_psd, r > 0, got %s, %s, %s", a, b, d);
-        return CONTROLLER_P_est_jerk_psd;
-    }
-    double gain[3];
-    if (kalman_gain(P(Ts), P(est_jerk_psd), r, gain)) {
-        snprintf(message, size, "Kalman Riccati iteration did not converge");
-        return CONTROLLER_P_est_jerk_psd;
+        snprintf(text, sizeof text, "the Kalman gain %s for Ts = %s s, est_jerk_psd = %s "
+                 "m^2/s^5 and a measurement variance of %s m^2",
+                 diverged ? "does not converge" : "vanishes", a, b, d);
+        return refuse(CONTROLLER_P_est_jerk_psd, text, message, size);
     }
     c->kx = gain[0];
     c->kv = gain[1];

@@ -74,14 +74,14 @@ enum {
     X(CONTROLLER_P_dac_bits, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(CONTROLLER_P_dac_bits, PARAM_LE, 32.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "32", "", "") \
     X(CONTROLLER_P_Ts, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
-    X(CONTROLLER_P_u_max, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(CONTROLLER_P_u_max, PARAM_GE, 1e-06, 1.0, -1, -1, -1, PARAM_GT, 0.0, "1e-6", "", "") \
     X(CONTROLLER_P_c1, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(CONTROLLER_P_c2, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(CONTROLLER_P_sigma, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(CONTROLLER_P_est_jerk_psd, PARAM_GT, 0.0, 1.0, -1, -1, CONTROLLER_P_estimator, PARAM_GE, 1.0, "0", "estimator >= 1", "") \
     X(CONTROLLER_P_est_x_res, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(CONTROLLER_P_est_x_noise, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
-    X(CONTROLLER_P_m_nom, PARAM_GT, 0.0, 1.0, -1, -1, CONTROLLER_P_estimator, PARAM_EQ, 2.0, "0", "estimator == 2", "") \
+    X(CONTROLLER_P_m_nom, PARAM_GE, 1e-06, 1.0, -1, -1, CONTROLLER_P_estimator, PARAM_EQ, 2.0, "1e-6", "estimator == 2", "") \
 
 /* The inputs in row order: their index in the input vector. */
 enum {

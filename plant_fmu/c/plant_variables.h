@@ -78,16 +78,17 @@ enum {
  * when, when_op, when_value, bound_text, when_text, note); -1: no reference. */
 #define PLANT_RULES(X) \
     X(PLANT_P_m, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
-    X(PLANT_P_A1, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
-    X(PLANT_P_A2, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_A1, PARAM_GE, 1e-09, 1.0, -1, -1, -1, PARAM_GT, 0.0, "1e-9", "", "") \
+    X(PLANT_P_A2, PARAM_GE, 1e-09, 1.0, -1, -1, -1, PARAM_GT, 0.0, "1e-9", "", "") \
     X(PLANT_P_B, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(PLANT_P_k, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(PLANT_P_F_c, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(PLANT_P_F_c, PARAM_LE, 0.0, 1.0, PLANT_D_F_max, -1, -1, PARAM_GT, 0.0, "F_max", "", "the largest force the cylinder can make") \
-    X(PLANT_P_v_c, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_v_c, PARAM_GE, 1e-09, 1.0, -1, -1, -1, PARAM_GT, 0.0, "1e-9", "", "") \
     X(PLANT_P_ps, PARAM_GT, 0.0, 1.0, PLANT_P_p0, -1, -1, PARAM_GT, 0.0, "p0", "", "") \
+    X(PLANT_P_ps, PARAM_GE, 1.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "1", "", "") \
     X(PLANT_P_beta_e, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
-    X(PLANT_P_rho, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_rho, PARAM_GE, 1.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "1", "", "") \
     X(PLANT_P_Ci, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(PLANT_P_Ce, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(PLANT_P_V10, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
@@ -95,22 +96,26 @@ enum {
     X(PLANT_P_V20, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(PLANT_P_V20, PARAM_GT, 0.0, 1.0, PLANT_P_A2, PLANT_P_x_max, -1, PARAM_GT, 0.0, "A2*x_max", "", "") \
     X(PLANT_P_dp_lam, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
-    X(PLANT_P_Cd, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
-    X(PLANT_P_w, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
-    X(PLANT_P_Kv, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
-    X(PLANT_P_u_max, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_dp_lam, PARAM_GE, 0.001, 1.0, -1, -1, PLANT_P_dp_lam, PARAM_GT, 0.0, "1e-3", "dp_lam > 0", "") \
+    X(PLANT_P_Cd, PARAM_GE, 1e-06, 1.0, -1, -1, -1, PARAM_GT, 0.0, "1e-6", "", "") \
+    X(PLANT_P_w, PARAM_GE, 1e-06, 1.0, -1, -1, -1, PARAM_GT, 0.0, "1e-6", "", "") \
+    X(PLANT_P_Kv, PARAM_GE, 1e-09, 1.0, -1, -1, -1, PARAM_GT, 0.0, "1e-9", "", "") \
+    X(PLANT_P_u_max, PARAM_GE, 1e-06, 1.0, -1, -1, -1, PARAM_GT, 0.0, "1e-6", "", "") \
     X(PLANT_P_xv_max, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_xv_max, PARAM_GE, 1e-09, 1.0, -1, -1, PLANT_P_xv_max, PARAM_GT, 0.0, "1e-9", "xv_max > 0", "") \
     X(PLANT_P_omega_v, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(PLANT_P_zeta_v, PARAM_GT, 0.0, 1.0, -1, -1, PLANT_P_omega_v, PARAM_GT, 0.0, "0", "omega_v > 0", "") \
     X(PLANT_P_x_max, PARAM_GT, 0.0, 1.0, PLANT_P_x_min, -1, -1, PARAM_GT, 0.0, "x_min", "", "") \
-    X(PLANT_P_k_stop, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_k_stop, PARAM_GE, 1.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "1", "", "") \
     X(PLANT_P_c_stop, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(PLANT_P_k_spring, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(PLANT_P_F_spring0, PARAM_LE, 0.0, 1.0, PLANT_D_F_hold, -1, -1, PARAM_GT, 0.0, "F_hold", "", "the largest steady force the end stops hold within x_margin against the cylinder") \
     X(PLANT_P_t_spring_off, PARAM_GE, 0.0, 1.0, PLANT_P_t_spring_on, -1, -1, PARAM_GT, 0.0, "t_spring_on", "", "") \
     X(PLANT_P_x_res, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_x_res, PARAM_GE, 1e-12, 1.0, -1, -1, PLANT_P_x_res, PARAM_GT, 0.0, "1e-12", "x_res > 0", "") \
     X(PLANT_P_x_noise, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(PLANT_P_p_res, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_p_res, PARAM_GE, 1e-06, 1.0, -1, -1, PLANT_P_p_res, PARAM_GT, 0.0, "1e-6", "p_res > 0", "") \
     X(PLANT_P_p_noise, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(PLANT_P_x0, PARAM_GE, 0.0, 1.0, PLANT_P_x_min, -1, -1, PARAM_GT, 0.0, "x_min", "", "") \
     X(PLANT_P_x0, PARAM_LE, 0.0, 1.0, PLANT_P_x_max, -1, -1, PARAM_GT, 0.0, "x_max", "", "") \
@@ -123,7 +128,7 @@ enum {
     X(PLANT_P_h_max, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(PLANT_P_h_max, PARAM_LE, 0.0, 1.0, PLANT_D_h_stable, -1, -1, PARAM_GT, 0.0, "h_stable", "", "the largest stable RK4 substep with these parameters") \
     X(PLANT_P_F_st, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
-    X(PLANT_P_v_st, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_v_st, PARAM_GE, 1e-09, 1.0, -1, -1, -1, PARAM_GT, 0.0, "1e-9", "", "") \
 
 /* The inputs in row order: their index in the input vector. */
 enum {
