@@ -23,7 +23,6 @@ fmi2Discard, which ``do_step`` returning False gives).
 
 from __future__ import annotations
 
-import ctypes
 import struct
 from typing import Any
 
@@ -116,13 +115,8 @@ class EhssController(SlaveSupport, Fmi2Slave):
     def _use(self, controller: Any, active: int) -> None:
         """Make ``controller`` (a C core Controller or a ReferenceController) the one that
         steps, and publish its outputs."""
-        if active == CORE["native"]:
-            table = self._exchange.array
-            controller.bind(ctypes.addressof(table), table)
-        self._controller = controller
-        self._step = controller.step
-        self.controller_core_active = active
-        controller.publish()
+        self._controller = self.use_core(controller, active, CORE["native"],
+                                         "controller_core_active")
 
     def _build(self, config: ControllerConfig, active: int) -> Any:
         """A controller of the core ``active`` (ConfigError or ValueError naming the

@@ -264,6 +264,20 @@ class SlaveSupport:
         status = FMI2_OK if ok else FMI2_ERROR
         return status | STEP_FLUSH_LOGS if self.log_queue else status  # type: ignore[attr-defined]
 
+    def use_core(self, model: Any, active: int, native: int, active_variable: str) -> Any:
+        """Make ``model`` the one that steps, and return it: a C core object (``active`` ==
+        ``native``) is first bound to the slave's exchange table ``_exchange``, the Python
+        reference already writes into it; its ``step`` becomes the slave's ``_step``,
+        ``active`` goes into the Integer ``active_variable`` and the model publishes its
+        outputs into the table."""
+        if active == native:
+            table = self._exchange.array  # type: ignore[attr-defined]
+            model.bind(ctypes.addressof(table), table)
+        self._step = model.step
+        setattr(self, active_variable, active)
+        model.publish()
+        return model
+
     def fail(self, code: int, message: str, status: Any) -> None:
         """Record an error without raising: set the error variable to ``code``, remember
         ``message`` and log it with ``status`` (pythonfmu's ``Fmi2Status.error``)."""

@@ -22,7 +22,6 @@ fmi2ExitInitializationMode when ``plant_error`` != 0.
 
 from __future__ import annotations
 
-import ctypes
 from typing import Any
 
 from ehss_plant_core import core
@@ -107,13 +106,7 @@ class EhssPlant(SlaveSupport, Fmi2Slave):
 
     def _use(self, plant: Any, active: int) -> None:
         """Make ``plant`` (a C core Plant or a ReferencePlant) the one that steps."""
-        if active == RK4_CORE["native"]:
-            table = self._exchange.array
-            plant.bind(ctypes.addressof(table), table)
-        self._plant = plant
-        self._step = plant.step
-        self.rk4_core_active = active
-        plant.publish()
+        self._plant = self.use_core(plant, active, RK4_CORE["native"], "rk4_core_active")
 
     def _build(self, values: dict[str, Any], active: int, t0: float) -> Any:
         """A plant of the core ``active`` for the parameter ``values`` (ParameterError or

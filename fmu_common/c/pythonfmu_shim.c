@@ -333,6 +333,14 @@ static fmi2Status escalate(EhssInstance *inst, fmi2Status status)
     return status;
 }
 
+/* The status of a forwarded call that moves the instance: on fmi2OK or fmi2Warning into
+ * the state `next`, else escalated as escalate() does. */
+static fmi2Status transition(EhssInstance *inst, fmi2Status status, unsigned next)
+{
+    if (status <= fmi2Warning) inst->state = next;
+    return escalate(inst, status);
+}
+
 /* Are vr[0 .. n) variables of this type (and, setting, settable now)? Else fmi2Error. */
 static int variables_ok(EhssInstance *inst, const fmi2ValueReference vr[], size_t n,
                         ShimType type, int setting, const char *function)
@@ -484,9 +492,8 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolDefined, fmi2Real
 fmi2Status fmi2EnterInitializationMode(fmi2Component c)
 {
     CHECK_STATE(fmi2EnterInitializationMode);
-    fmi2Status status = real_fmi2EnterInitializationMode(inst->real);
-    if (status <= fmi2Warning) inst->state = FMI2_INITIALIZATION_MODE;
-    return escalate(inst, status);
+    return transition(inst, real_fmi2EnterInitializationMode(inst->real),
+                      FMI2_INITIALIZATION_MODE);
 }
 
 fmi2Status fmi2ExitInitializationMode(fmi2Component c)
@@ -500,19 +507,14 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c)
         if (got != fmi2OK) return escalate(inst, got);
         if (error != 0) return escalate(inst, fmi2Error); /* the slave logged why */
     }
-    if (status <= fmi2Warning) {
-        inst->state = FMI2_STEP_COMPLETE;
-        inst->clock.next_point = inst->clock.start_time;
-    }
-    return escalate(inst, status);
+    if (status <= fmi2Warning) inst->clock.next_point = inst->clock.start_time;
+    return transition(inst, status, FMI2_STEP_COMPLETE);
 }
 
 fmi2Status fmi2Terminate(fmi2Component c)
 {
     CHECK_STATE(fmi2Terminate);
-    fmi2Status status = real_fmi2Terminate(inst->real);
-    if (status <= fmi2Warning) inst->state = FMI2_TERMINATED;
-    return escalate(inst, status);
+    return transition(inst, real_fmi2Terminate(inst->real), FMI2_TERMINATED);
 }
 
 fmi2Status fmi2Reset(fmi2Component c)
@@ -522,11 +524,8 @@ fmi2Status fmi2Reset(fmi2Component c)
     attaching = inst;
     fmi2Status status = real_fmi2Reset(inst->real);
     attaching = NULL;
-    if (status <= fmi2Warning) {
-        inst->state = FMI2_INSTANTIATED;
-        fmi2_clock_reset(&inst->clock);
-    }
-    return escalate(inst, status);
+    if (status <= fmi2Warning) fmi2_clock_reset(&inst->clock);
+    return transition(inst, status, FMI2_INSTANTIATED);
 }
 
 /* ---- getters and setters ------------------------------------------------------------------ */

@@ -125,52 +125,44 @@ def fig_compare(runs: Mapping[str, Series], experiment: str, path_a: Path, path_
     ax.set_title(f"{title}\ntracking {EXPERIMENT_TITLES[experiment]}", fontsize=9)
     ax.legend(loc="upper right", fontsize=8)
     a = _save(fig, path_a)
-    laws = [c for c in CONTROLLERS if c in runs]
-    fig, axes = plt.subplots(len(laws), 1, figsize=(7, 1.8 * len(laws) + 0.8), sharex=True,
-                             sharey=True)
-    axes = np.atleast_1d(axes)
-    for ax, c in zip(axes, laws, strict=True):
-        ax.plot(runs[c]["t"], _err_mm(runs[c]), color=COLOURS[c], lw=0.7, label=c.upper())
-        ax.axhline(0.0, color="grey", lw=0.5)
-        ax.set_ylabel("e (mm)")
-        ax.legend(loc="upper right", fontsize=8)
-    axes[0].set_title(f"{title}\ntracking error e = x - x_d {EXPERIMENT_TITLES[experiment]}",
-                      fontsize=9)
-    axes[-1].set_xlabel("t (s)")
-    return a, _save(fig, path_b)
+    panels = [[(runs[c], {"color": COLOURS[c], "label": c.upper()})]
+              for c in CONTROLLERS if c in runs]
+    return a, _error_panels(panels, path_b, f"{title}\ntracking error e = x - x_d "
+                            f"{EXPERIMENT_TITLES[experiment]}", 1.8, 0.8, 8)
 
 
 def fig_ablation(traces: Sequence[tuple[str, Series]], path: Path, title: str) -> str:
     """An ablation: the error of the full law and of each variant, one panel each."""
-    fig, axes = plt.subplots(len(traces), 1, figsize=(7, 1.7 * len(traces) + 0.8),
-                             sharex=True, sharey=True)
-    axes = np.atleast_1d(axes)
-    for ax, (name, s) in zip(axes, traces, strict=True):
-        ax.plot(s["t"], _err_mm(s), lw=0.7, color="tab:purple", label=name)
-        ax.axhline(0.0, color="grey", lw=0.5)
-        ax.set_ylabel("e (mm)")
-        ax.legend(loc="upper right", fontsize=8)
-    axes[0].set_title(title, fontsize=9)
-    axes[-1].set_xlabel("t (s)")
-    return _save(fig, path)
+    panels = [[(s, {"color": "tab:purple", "label": name})] for name, s in traces]
+    return _error_panels(panels, path, title, 1.7, 0.8, 8)
 
 
 def fig_pairs(pairs: Mapping[str, Sequence[tuple[str, Series]]], path: Path, title: str) -> str:
     """Two runs of each law (the main run and the run that isolates one cause), one panel
     per law: both errors on a shared scale, the second dashed and semi-transparent under
     the first, so that neither hides the other."""
-    laws = [c for c in CONTROLLERS if c in pairs]
-    fig, axes = plt.subplots(len(laws), 1, figsize=(7, 1.8 * len(laws) + 0.9), sharex=True,
-                             sharey=True)
+    panels = [[(s, {"color": COLOURS[c] if i == 0 else "black", "ls": "-" if i == 0 else "--",
+                    "alpha": 0.9 if i == 0 else 0.55, "zorder": 3 if i == 0 else 2,
+                    "label": f"{c.upper()}: {name}"})
+               for i, (name, s) in enumerate(pairs[c])]
+              for c in CONTROLLERS if c in pairs]
+    return _error_panels(panels, path, title, 1.8, 0.9, 7)
+
+
+def _error_panels(panels: Sequence[Sequence[tuple[Series, dict[str, Any]]]], path: Path,
+                  title: str, height: float, pad: float, legend_size: float) -> str:
+    """A column of tracking-error panels, e = x - x_d [mm] over t [s] on a shared scale:
+    ``panels`` holds, per panel, each line's run and its matplotlib line options; each
+    panel ``height`` inches tall, plus ``pad`` for the title and the time axis."""
+    fig, axes = plt.subplots(len(panels), 1, figsize=(7, height * len(panels) + pad),
+                             sharex=True, sharey=True)
     axes = np.atleast_1d(axes)
-    for ax, c in zip(axes, laws, strict=True):
-        for i, (name, s) in enumerate(pairs[c]):
-            ax.plot(s["t"], _err_mm(s), lw=0.7, color=COLOURS[c] if i == 0 else "black",
-                    ls="-" if i == 0 else "--", alpha=0.9 if i == 0 else 0.55,
-                    zorder=3 if i == 0 else 2, label=f"{c.upper()}: {name}")
+    for ax, lines in zip(axes, panels, strict=True):
+        for s, style in lines:
+            ax.plot(s["t"], _err_mm(s), lw=0.7, **style)
         ax.axhline(0.0, color="grey", lw=0.5)
         ax.set_ylabel("e (mm)")
-        ax.legend(loc="upper right", fontsize=7)
+        ax.legend(loc="upper right", fontsize=legend_size)
     axes[0].set_title(title, fontsize=9)
     axes[-1].set_xlabel("t (s)")
     return _save(fig, path)
