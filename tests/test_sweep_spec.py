@@ -98,6 +98,9 @@ def test_good_file_loads_with_every_kind_of_parameter(tmp_path: Path) -> None:
      'parameters."plant.parameters.Ci".mean', "unknown key"),
     (('max = 5e-12', 'max = -1.0'), 'parameters."plant.parameters.Ci".max',
      "greater than min"),
+    # bounds 25 standard deviations from the mean: nothing to draw (a traceback before)
+    (('mean = 4.0', 'mean = -6.0'), 'parameters."plant.parameters.m"',
+     "no probability mass in [3.0, inf]"),
     # a required key missing or of the wrong type (a traceback of the random variable)
     (('high = 1e9', ''), 'parameters."plant.parameters.beta_e".high', "missing key"),
     (('mean = 4.0', ''), 'parameters."plant.parameters.m".mean', "missing key"),

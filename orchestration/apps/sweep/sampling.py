@@ -63,17 +63,31 @@ def _frozen(rv: RandomVariable) -> Any:
     return stats.lognorm(s=rv.b, scale=rv.a)
 
 
+def _cdf_bounds(rv: RandomVariable) -> tuple[float, float]:
+    """(F(lower), F(upper)) of a normal or lognormal ``rv`` before truncation."""
+    dist = _frozen(rv)
+    return (dist.cdf(rv.lower) if math.isfinite(rv.lower) else 0.0,
+            dist.cdf(rv.upper) if math.isfinite(rv.upper) else 1.0)
+
+
+def has_mass(rv: RandomVariable) -> bool:
+    """Whether ``rv`` can be drawn: its distribution has probability mass (in double
+    precision) between its bounds (the sweep file's check, sweep/spec.py)."""
+    if rv.distribution == "uniform":
+        return rv.upper > rv.lower
+    f_lo, f_hi = _cdf_bounds(rv)
+    return bool(f_hi > f_lo)
+
+
 def transform_unit(rv: RandomVariable, unit: np.ndarray) -> np.ndarray:
     """Map unit draws in [0, 1) to values of ``rv`` truncated to [rv.lower, rv.upper]."""
     if rv.distribution == "uniform":
         values = rv.lower + unit * (rv.upper - rv.lower)
     else:
-        dist = _frozen(rv)
-        f_lo = dist.cdf(rv.lower) if math.isfinite(rv.lower) else 0.0
-        f_hi = dist.cdf(rv.upper) if math.isfinite(rv.upper) else 1.0
-        if not f_hi > f_lo:
+        if not has_mass(rv):
             raise ValueError(f"{rv.name}: the bounds leave no probability mass")
-        values = dist.ppf(f_lo + unit * (f_hi - f_lo))
+        f_lo, f_hi = _cdf_bounds(rv)
+        values = _frozen(rv).ppf(f_lo + unit * (f_hi - f_lo))
     return np.clip(values, rv.lower, rv.upper)
 
 

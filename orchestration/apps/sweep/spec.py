@@ -191,7 +191,17 @@ def _random_variable(name: str, table: dict[str, Any], where: str,
         problems.append(f"key '{where}.max': expected a number greater than min "
                         f"({lower!r}), got {upper!r}")
         return None
-    return RandomVariable(name, dist, a, b, lower, upper)
+    rv = RandomVariable(name, dist, a, b, lower, upper)
+    from orchestration.apps.sweep.sampling import has_mass  # sampling imports this module
+
+    if not has_mass(rv):
+        shape = ", ".join(f"{k} = {table[k]!r}" for k in ("mean", "std", "median", "sigma")
+                          if k in table)
+        problems.append(f"key '{where}': the {dist} distribution ({shape}) has no "
+                        f"probability mass in [{lower!r}, {upper!r}] in double precision; "
+                        f"expected bounds where it can be drawn")
+        return None
+    return rv
 
 
 def _parameter(name: str, table: Any, fixed: dict[str, Any],
