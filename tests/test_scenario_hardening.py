@@ -280,7 +280,8 @@ def test_a_spring_that_pulls_only_part_of_the_stroke_is_kept(tmp_path):
 def test_project_rules_apply_without_a_parameter_set(tmp_path, capsys):
     """The plant's rules come from the FMU check, not only from the named set."""
     path = write(tmp_path, BASE.replace('[plant]\nparameter_set = "paper"\n', ""))
-    line = refused(capsys, *run_args(path, tmp_path, "--set", "plant.parameters.ps=-5.0"))
+    line = refused(capsys, *run_args(path, tmp_path, "--set", "plant.parameters.p0=10.0",
+                                     "--set", "plant.parameters.ps=5.0"))
     assert "parameter plant.ps: must be > p0" in line
 
 
