@@ -8,9 +8,14 @@ STAMP := $(VENV)/.installed
 
 .PHONY: paper tune compare test test-fast fmus generate clean
 
+# The venv (with pip), then the project and its test extra installed by uv (the extra's
+# pin, bootstrapped by pip): the same pinned packages as `pip install -e '.[test]'`, the
+# modules compiled to bytecode as pip does, in a fraction of pip's time.
+UV_PIN := $(shell grep -o '"uv==[^"]*"' pyproject.toml | tr -d '"')
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(BIN)/python -m pip install --quiet '$(UV_PIN)'
+	$(BIN)/uv pip install --quiet --python $(BIN)/python --compile-bytecode -e '.[test]'
 	touch $(STAMP)
 
 fmus: $(STAMP)
@@ -62,14 +67,19 @@ compare: fmus
 	$(BIN)/ehss compare scenarios/paper_no_load.toml --controllers asmc,smc,pid -o out/paper_no_load
 	$(BIN)/ehss compare scenarios/paper_spring.toml --controllers asmc,smc,pid -o out/paper_spring
 
+# The suite on TEST_WORKERS pytest-xdist processes (tests/conftest.py says what they
+# share); TEST_WORKERS=0 runs it in this one process.
+TEST_WORKERS ?= 2
+PYTEST := $(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadgroup
+
 test: $(STAMP)
 	$(BIN)/ruff check .
-	$(BIN)/python -m pytest -q
+	$(PYTEST)
 
 # The unit tier (tests/conftest.py says which tests it holds).
 test-fast: $(STAMP)
 	$(BIN)/ruff check .
-	$(BIN)/python -m pytest -q -m unit
+	$(PYTEST) -m unit
 
 clean:
 	rm -rf $(VENV) out build

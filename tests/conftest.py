@@ -1,18 +1,36 @@
-"""Shared fixtures: the project's FMUs, built once per test session from the sources; and
-the two tiers of the suite.
+"""Shared fixtures: the project's FMUs, built once per test session from the sources; the
+two tiers of the suite; and how the suite splits over parallel workers.
 
 Every test is ``unit`` or ``integration`` (markers declared in pyproject.toml): a test that
 uses a fixture of :data:`FMU_FIXTURES` (or names one as a parameter) builds or runs FMUs,
 or compiles their C code, and is ``integration``, as is every test marked so itself or by
 its module (Dask clusters, subprocesses, third-party masters); all others are ``unit``.
 ``make test`` runs both, ``make test-fast`` the unit tier.
+
+``make test`` runs the suite on two pytest-xdist workers (``-n 2 --dist loadgroup``,
+pyproject.toml). Each worker is a process of its own, so what tests share is shared on
+purpose:
+
+* The FMUs of the session fixtures are built once per session, by whichever worker asks
+  first, into one folder that all workers read (:func:`shared_dir`, under a file lock).
+* The tests of a module that share a module- or class-scoped fixture (a Dask cluster, a
+  built package, a fresh venv) form one group and run on one worker, so the fixture is
+  made once (:func:`pytest_collection_modifyitems`).
+* The Wine prefix is initialised under a file lock; Wine itself serves several processes.
+
+Without ``-n`` (``pytest tests/test_x.py``) everything runs in this one process as before.
 """
 
 from __future__ import annotations
 
+import importlib
+import os
+import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
+from filelock import FileLock
 
 #: Fixtures that build FMUs or compile their native code (here and in test modules).
 FMU_FIXTURES = frozenset({"fmu_dir", "plant_fmu_path", "controller_fmu_path",
@@ -20,10 +38,15 @@ FMU_FIXTURES = frozenset({"fmu_dir", "plant_fmu_path", "controller_fmu_path",
                           "native_source_fmu_path", "wine", "native_package",
                           "interop_package", "tiny", "tiny_fmus", "tiny_dir", "source_fmu",
                           "native_fmus", "native", "ext"})
+#: Fixture scopes that tie the tests of a module to one worker.
+SHARED_SCOPES = frozenset({"module", "class", "package"})
 
 
+@pytest.hookimpl(tryfirst=True)  # before pytest-xdist reads the groups
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
-    """Mark every test ``unit`` or ``integration`` (see the module docstring)."""
+    """Mark every test ``unit`` or ``integration`` (see the module docstring), and put the
+    tests of a module that share a module- or class-scoped fixture into one
+    ``xdist_group`` named after the module."""
     for item in items:
         spec = getattr(item, "callspec", None)
         named = {v for v in spec.params.values() if isinstance(v, str)} if spec else set()
@@ -31,60 +54,68 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
             item.add_marker(pytest.mark.integration)
         if item.get_closest_marker("integration") is None:
             item.add_marker(pytest.mark.unit)
+        info = getattr(item, "_fixtureinfo", None)
+        defs = info.name2fixturedefs.values() if info is not None else ()
+        if any(d.scope in SHARED_SCOPES for chain in defs for d in chain):
+            item.add_marker(pytest.mark.xdist_group(item.path.stem))
+
+
+def shared_dir(tmp_path_factory: pytest.TempPathFactory, name: str) -> Path:
+    """The folder ``name`` that every process of this test session sees: under the
+    session's base temporary folder (with xdist, the one that holds each worker's)."""
+    base = tmp_path_factory.getbasetemp()
+    root = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+    folder = root / name
+    folder.mkdir(exist_ok=True)
+    return folder
 
 
 @pytest.fixture(scope="session")
 def fmu_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A fresh directory for FMUs built from the current sources."""
-    return tmp_path_factory.mktemp("fmus")
+    """A fresh directory for FMUs built from the current sources, shared by the session's
+    workers."""
+    return shared_dir(tmp_path_factory, "fmus")
+
+
+def _session_fmu(name: str, module: str, builder: str, doc: str) -> Callable[[Path], Path]:
+    """A session fixture ``name``: ``module.builder(fmu_dir)``, run once per session (the
+    first worker to ask builds, under a file lock; the others take its file)."""
+
+    @pytest.fixture(scope="session", name=name)
+    def fixture(fmu_dir: Path) -> Path:
+        record = fmu_dir / f"{name}.path"
+        with FileLock(fmu_dir / f"{name}.lock"):
+            if not record.is_file():
+                built = getattr(importlib.import_module(module), builder)(fmu_dir)
+                record.write_text(str(built))
+        return Path(record.read_text())
+
+    fixture.__doc__ = doc
+    return fixture
+
+
+plant_fmu_path = _session_fmu(
+    "plant_fmu_path", "plant_fmu.build", "build_fmu",
+    "``EhssPlant.fmu`` built from the current sources (never the committed copy).")
+controller_fmu_path = _session_fmu(
+    "controller_fmu_path", "controller_fmu.build", "build_fmu",
+    "``EhssController.fmu`` built from the current sources (never the committed copy).")
+native_plant_fmu_path = _session_fmu(
+    "native_plant_fmu_path", "plant_fmu.build", "build_native_fmu",
+    "``EhssPlantNative.fmu`` built from the current sources.")
+native_controller_fmu_path = _session_fmu(
+    "native_controller_fmu_path", "controller_fmu.build", "build_native_fmu",
+    "``EhssControllerNative.fmu`` built from the current sources.")
+native_source_fmu_path = _session_fmu(
+    "native_source_fmu_path", "orchestration.apps.ssp.source_fmu.native",
+    "build_native_source_fmu", "``EhssSourceNative.fmu`` built from the current sources.")
 
 
 @pytest.fixture(scope="session")
-def plant_fmu_path(fmu_dir: Path) -> Path:
-    """``EhssPlant.fmu`` built from the current sources (never the committed copy)."""
-    from plant_fmu.build import build_fmu
-
-    return build_fmu(fmu_dir)
-
-
-@pytest.fixture(scope="session")
-def controller_fmu_path(fmu_dir: Path) -> Path:
-    """``EhssController.fmu`` built from the current sources (never the committed copy)."""
-    from controller_fmu.build import build_fmu
-
-    return build_fmu(fmu_dir)
-
-
-@pytest.fixture(scope="session")
-def native_plant_fmu_path(fmu_dir: Path) -> Path:
-    """``EhssPlantNative.fmu`` built from the current sources."""
-    from plant_fmu.build import build_native_fmu
-
-    return build_native_fmu(fmu_dir)
-
-
-@pytest.fixture(scope="session")
-def native_controller_fmu_path(fmu_dir: Path) -> Path:
-    """``EhssControllerNative.fmu`` built from the current sources."""
-    from controller_fmu.build import build_native_fmu
-
-    return build_native_fmu(fmu_dir)
-
-
-@pytest.fixture(scope="session")
-def native_source_fmu_path(fmu_dir: Path) -> Path:
-    """``EhssSourceNative.fmu`` built from the current sources."""
-    from orchestration.apps.ssp.source_fmu.native import build_native_source_fmu
-
-    return build_native_source_fmu(fmu_dir)
-
-
-@pytest.fixture(scope="session")
-def wine() -> str:
+def wine(tmp_path_factory: pytest.TempPathFactory) -> str:
     """The ``wine`` command, its prefix initialised (the first run of Wine creates it,
-    about 15 s; later runs take a fraction of a second). Wine and MinGW-w64 are test
-    dependencies (.ci/run installs them): missing, the test fails."""
-    import os
+    about 15 s; later runs take a fraction of a second; one worker at a time). Wine and
+    MinGW-w64 are test dependencies (.ci/run installs them): missing, the test fails."""
     import shutil
     import subprocess
 
@@ -92,8 +123,9 @@ def wine() -> str:
     assert exe is not None, "wine not found (Debian: apt-get install wine wine64)"
     assert shutil.which("x86_64-w64-mingw32-gcc"), \
         "x86_64-w64-mingw32-gcc not found (Debian: apt-get install gcc-mingw-w64-x86-64)"
-    subprocess.run([exe, "wineboot", "--init"], env={**os.environ, "WINEDEBUG": "-all"},
-                   capture_output=True, timeout=300, check=True)
+    with FileLock(shared_dir(tmp_path_factory, "wine") / "wineboot.lock"):
+        subprocess.run([exe, "wineboot", "--init"], env={**os.environ, "WINEDEBUG": "-all"},
+                       capture_output=True, timeout=300, check=True)
     return exe
 
 
@@ -139,13 +171,11 @@ def pytest_unconfigure(config: pytest.Config) -> None:
     ``exit()`` (docs/interop.md, "pythonfmu's teardown"; docs/hosts.md), which aborts the
     process now and then with ``corrupted double-linked list`` after every test has passed.
     Everything pytest reports is written by now; this runs after the other plugins'
-    unconfigure hooks.
+    unconfigure hooks. An xdist worker ends the same way: it has sent its last report to
+    the controller (in ``pytest_sessionfinish``), and the controller's status is the run's.
     """
     if not _EXIT_STATUS:
         return
-    import os
-    import sys
-
     sys.stdout.flush()
     sys.stderr.flush()
     os._exit(_EXIT_STATUS[-1])

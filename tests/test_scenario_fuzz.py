@@ -10,7 +10,9 @@ show as a signal. Mutations that pass validation run the real FMUs for a few ste
 ``--max-inner-steps``), so the suite stays fast.
 
 Size: ``EHSS_FUZZ_CASES`` in-process cases (default 1000), ``EHSS_FUZZ_CHILDREN`` child
-processes (default 12), seed ``EHSS_FUZZ_SEED``; for example
+processes (default 12), seed ``EHSS_FUZZ_SEED``. The in-process cases are made from the one
+seed and dealt in order to :data:`PARTS` tests of equal size, so that parallel workers share
+them; each part holds the whole run's checks. For example
 ``EHSS_FUZZ_CASES=20000 EHSS_FUZZ_CHILDREN=200 pytest tests/test_scenario_fuzz.py`` for a
 longer local run. Half of the cases write to the default ``out/<name>``, from a working
 directory of their own, and nothing may appear outside it.
@@ -36,6 +38,8 @@ from support.scenario_fuzz import cases, check_outcome
 CASES = int(os.environ.get("EHSS_FUZZ_CASES", "1000"))
 CHILDREN = int(os.environ.get("EHSS_FUZZ_CHILDREN", "12"))
 SEED = int(os.environ.get("EHSS_FUZZ_SEED", "15"))
+#: Tests the in-process cases are dealt to (each its own working folder and checks).
+PARTS = 4
 #: Simulated seconds of a case that passes validation.
 CAP = 0.02
 #: Seconds one in-process case may take (a run of CAP s takes well under one).
@@ -75,7 +79,10 @@ def run_case(case, path: Path, out: Path | None) -> tuple[object, str, BaseExcep
     return code, err.getvalue(), raised
 
 
-def test_fuzzed_scenarios_through_the_cli(tmp_path, plant_fmu_path, controller_fmu_path):
+@pytest.mark.parametrize("part", range(PARTS))
+def test_fuzzed_scenarios_through_the_cli(part, tmp_path, plant_fmu_path, controller_fmu_path):
+    every = cases(CASES, SEED, CAP, plant_fmu_path, controller_fmu_path)
+    batch = every[part * CASES // PARTS:(part + 1) * CASES // PARTS]
     work = tmp_path / "cwd"
     work.mkdir()
     files = tmp_path / "cases"
@@ -86,7 +93,7 @@ def test_fuzzed_scenarios_through_the_cli(tmp_path, plant_fmu_path, controller_f
     start = time.perf_counter()
     os.chdir(work)
     try:
-        for case in cases(CASES, SEED, CAP, plant_fmu_path, controller_fmu_path):
+        for case in batch:
             path = files / f"case{case.index}.toml"
             path.write_bytes(case.text)
             out = tmp_path / "o" / str(case.index) if case.index % 2 else None
@@ -99,13 +106,14 @@ def test_fuzzed_scenarios_through_the_cli(tmp_path, plant_fmu_path, controller_f
     finally:
         os.chdir(cwd)
     elapsed = time.perf_counter() - start
-    print(f"{CASES} cases in {elapsed:.1f} s, exit statuses {codes}")
+    print(f"{len(batch)} of {CASES} cases in {elapsed:.1f} s, exit statuses {codes}")
     assert not found, f"{len(found)} findings, first: {found[:5]}"
     assert sorted(p.name for p in tmp_path.iterdir()) <= ["cases", "cwd", "o"]
     assert [p.name for p in work.iterdir()] in ([], ["out"])
     # the mutations reach the runs, not only the schema
-    assert codes.get(0, 0) + codes.get(1, 0) >= CASES // 20, codes
-    assert codes.get(2, 0) >= CASES // 2, codes
+    assert sum(codes.values()) == len(batch) >= CASES // PARTS
+    assert codes.get(0, 0) + codes.get(1, 0) >= len(batch) // 20, codes
+    assert codes.get(2, 0) >= len(batch) // 2, codes
 
 
 @pytest.mark.skipif(CHILDREN == 0, reason="EHSS_FUZZ_CHILDREN=0")

@@ -35,16 +35,14 @@ def _study(root: Path, presets: Path, fmu_dir: Path, *extra: str) -> dict:
 
 @pytest.fixture(scope="module")
 def study_dir(tmp_path_factory: pytest.TempPathFactory, plant_fmu_path: Path,
-              controller_fmu_path: Path) -> Path:
+              controller_fmu_path: Path, native_plant_fmu_path: Path) -> Path:
     """Tiny nominal-plant tunings (5 runs of 1.1 s per seed), then the whole study on a
     1.2 s horizon, on the paper set, published into a docs folder (with the native plant
     built beside the pythonfmu pair, for the pair check)."""
-    from plant_fmu.build import build_native_fmu
-
     root = tmp_path_factory.mktemp("study")
     presets = root / "presets"
     fmu_dir = plant_fmu_path.parent
-    build_native_fmu(fmu_dir)  # EhssPlantNative.fmu: the pair check's other plant
+    assert native_plant_fmu_path.parent == fmu_dir  # the pair check's other plant
     options = [TuningOptions(population=5, generations=0, horizon=1.1, seed=k, robust=False)
                for k in SEEDS]
     with StudySession(fmu_dir) as session:

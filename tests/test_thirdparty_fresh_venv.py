@@ -2,7 +2,7 @@
 under each CPython the FMUs claim (3.10 to 3.13).
 
 For each interpreter (tests/support/fresh_venv.py finds it) the environment is created
-once with ``python -m venv`` and ``pip install fmpy==<pin>`` (the pin read from
+once with ``uv venv`` and ``uv pip install fmpy==<pin>`` (the pin read from
 pyproject.toml) and cached under ``~/.cache/ehss-cosim`` keyed by the fmpy pin and the
 exact Python version; later runs reuse it (the first one needs the package registry, as
 CI has). The probe script imports only the standard library and fmpy; the pythonfmu FMUs
@@ -26,10 +26,10 @@ from plant_fmu.build import build_native_fmus
 from support.fresh_venv import (
     CACHE,
     in_parallel,
+    install,
     interpreter,
     make_venv,
     python_version,
-    run,
 )
 from support.reference_case import interop_scenario
 
@@ -60,8 +60,7 @@ def fmpy_venv(version: str) -> Path:
     marker = venv / ".ehss-ready"
     if not marker.is_file():
         make_venv(base, venv)
-        run([python, "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
-             f"fmpy=={pin}"])
+        install(python, f"fmpy=={pin}")
         marker.write_text(pin)
     return python
 

@@ -10,7 +10,12 @@ minute per Python; installing from a local folder of wheels takes seconds of it.
 dependency wheels of each Python are downloaded once (``pip download``, a real resolution
 against the registry for that interpreter) into ``~/.cache/ehss-cosim/wheelhouse/``, keyed
 by the Python version and a hash of the requirements, and each test then installs into a
-new venv with ``pip install --no-index --find-links`` that folder.
+new venv from that folder only (``--no-index --find-links``).
+
+The new venvs are made and filled by uv (``uv venv``, ``uv pip install``; pinned in the
+test extra, found beside this interpreter or on PATH): the same interpreter, the same
+wheels and the same installed files as ``python -m venv`` and pip, in a fraction of the
+time (no pip bootstrapped into every venv; unpacked wheels reused from uv's cache).
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ import hashlib
 import os
 import shutil
 import subprocess
+import sys
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -60,10 +66,27 @@ def python_version(python: Path) -> str:
                ).stdout.strip()
 
 
+def uv() -> Path:
+    """The ``uv`` command (the test extra's pin, beside this interpreter, else on PATH);
+    AssertionError if none."""
+    beside = Path(sys.executable).parent / "uv"
+    found = beside if beside.is_file() else shutil.which("uv")
+    assert found, f"uv not found beside {sys.executable} or on PATH: pip install -e '.[test]'"
+    return Path(found)
+
+
 def make_venv(python: Path, dest: Path) -> Path:
-    """A new venv at ``dest`` made by ``python -m venv``; returns its ``bin/python``."""
-    run([python, "-m", "venv", "--clear", dest])
-    return dest / "bin" / "python"
+    """A new venv of the interpreter ``python`` at ``dest`` (``uv venv``, no pip in it);
+    returns its ``bin/python``."""
+    run([uv(), "venv", "--quiet", "--clear", "--no-config", "--python", python, dest])
+    venv_python = dest / "bin" / "python"
+    assert venv_python.is_file(), f"uv venv made no {venv_python}"
+    return venv_python
+
+
+def install(venv_python: Path, *args: str | Path) -> None:
+    """``uv pip install`` ``args`` into the venv of ``venv_python``."""
+    run([uv(), "pip", "install", "--quiet", "--no-config", "--python", venv_python, *args])
 
 
 def wheelhouse(python: Path, requirements: Sequence[str]) -> Path:
@@ -76,9 +99,10 @@ def wheelhouse(python: Path, requirements: Sequence[str]) -> Path:
     if not marker.is_file():
         tmp = folder.with_name(folder.name + ".tmp")
         shutil.rmtree(tmp, ignore_errors=True)
-        venv = make_venv(python, tmp / "venv")
-        run([venv, "-m", "pip", "download", "--quiet", "--disable-pip-version-check",
-             "--only-binary=:all:", "-d", tmp / "wheels", *requirements])
+        run([python, "-m", "venv", tmp / "venv"])  # with pip, for its resolver
+        run([tmp / "venv" / "bin" / "python", "-m", "pip", "download", "--quiet",
+             "--disable-pip-version-check", "--only-binary=:all:", "-d", tmp / "wheels",
+             *requirements])
         shutil.rmtree(folder, ignore_errors=True)
         (tmp / "wheels").rename(folder)
         shutil.rmtree(tmp, ignore_errors=True)
@@ -87,9 +111,8 @@ def wheelhouse(python: Path, requirements: Sequence[str]) -> Path:
 
 
 def install_offline(venv_python: Path, wheels: Path, *targets: str | Path) -> None:
-    """``pip install`` ``targets`` into the venv from the folder ``wheels`` only."""
-    run([venv_python, "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
-         "--no-compile", "--no-index", "--find-links", wheels, *targets])
+    """Install ``targets`` into the venv from the folder ``wheels`` only."""
+    install(venv_python, "--no-index", "--find-links", wheels, *targets)
 
 
 def in_parallel(jobs: dict[str, Callable[[], Path]]) -> dict[str, Path]:
