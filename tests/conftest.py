@@ -77,11 +77,29 @@ def fmu_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return shared_dir(tmp_path_factory, "fmus")
 
 
+#: The session FMU fixtures: name -> (module, its builder taking the folder, what it gives).
+SESSION_FMUS = {
+    "plant_fmu_path": ("plant_fmu.build", "build_fmu",
+                       "``EhssPlant.fmu`` built from the current sources (never the committed "
+                       "copy)."),
+    "controller_fmu_path": ("controller_fmu.build", "build_fmu",
+                            "``EhssController.fmu`` built from the current sources (never the "
+                            "committed copy)."),
+    "native_plant_fmu_path": ("plant_fmu.build", "build_native_fmu",
+                              "``EhssPlantNative.fmu`` built from the current sources."),
+    "native_controller_fmu_path": ("controller_fmu.build", "build_native_fmu",
+                                   "``EhssControllerNative.fmu`` built from the current "
+                                   "sources."),
+    "native_source_fmu_path": ("orchestration.apps.ssp.source_fmu.native",
+                               "build_native_source_fmu",
+                               "``EhssSourceNative.fmu`` built from the current sources."),
+}
+
+
 def _session_fmu(name: str, module: str, builder: str, doc: str) -> Callable[[Path], Path]:
-    """A session fixture ``name``: ``module.builder(fmu_dir)``, run once per session (the
+    """The session fixture ``name``: ``module.builder(fmu_dir)``, run once per session (the
     first worker to ask builds, under a file lock; the others take its file)."""
 
-    @pytest.fixture(scope="session", name=name)
     def fixture(fmu_dir: Path) -> Path:
         record = fmu_dir / f"{name}.path"
         with FileLock(fmu_dir / f"{name}.lock"):
@@ -91,24 +109,11 @@ def _session_fmu(name: str, module: str, builder: str, doc: str) -> Callable[[Pa
         return Path(record.read_text())
 
     fixture.__doc__ = doc
-    return fixture
+    return pytest.fixture(scope="session", name=name)(fixture)
 
 
-plant_fmu_path = _session_fmu(
-    "plant_fmu_path", "plant_fmu.build", "build_fmu",
-    "``EhssPlant.fmu`` built from the current sources (never the committed copy).")
-controller_fmu_path = _session_fmu(
-    "controller_fmu_path", "controller_fmu.build", "build_fmu",
-    "``EhssController.fmu`` built from the current sources (never the committed copy).")
-native_plant_fmu_path = _session_fmu(
-    "native_plant_fmu_path", "plant_fmu.build", "build_native_fmu",
-    "``EhssPlantNative.fmu`` built from the current sources.")
-native_controller_fmu_path = _session_fmu(
-    "native_controller_fmu_path", "controller_fmu.build", "build_native_fmu",
-    "``EhssControllerNative.fmu`` built from the current sources.")
-native_source_fmu_path = _session_fmu(
-    "native_source_fmu_path", "orchestration.apps.ssp.source_fmu.native",
-    "build_native_source_fmu", "``EhssSourceNative.fmu`` built from the current sources.")
+for _name, (_module, _builder, _doc) in SESSION_FMUS.items():
+    globals()[_name] = _session_fmu(_name, _module, _builder, _doc)
 
 
 @pytest.fixture(scope="session")

@@ -179,6 +179,7 @@ def test_swapped_plant_gives_the_same_closed_loop(native_fmus, plant_fmu_path,
     np.testing.assert_array_equal(swapped.frame["controller.u"], reference.frame["controller.u"])
 
 
+@pytest.mark.integration  # builds every FMU, in a subprocess
 def test_ehss_build_compiles_the_native_plants(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "orchestration.cli", "build", "-o",
                            str(tmp_path)], capture_output=True, text=True, check=False)
