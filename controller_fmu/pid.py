@@ -20,7 +20,6 @@ from dataclasses import dataclass
 from typing import Any
 
 from .actuation import Actuator
-from .config import ConfigError
 
 
 @dataclass(frozen=True)
@@ -45,9 +44,9 @@ class PidController:
 
     def __init__(self, gains: PidGains, actuator: Actuator, Ts: float,
                  phi_hat: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0)) -> None:
-        """Ts: sample time [s] (> 0); Tf >= 0; ``phi_hat``: the estimates it reports."""
-        if gains.Tf < 0.0:
-            raise ConfigError("Tf", f"must be >= 0, got {gains.Tf!r}")
+        """Ts: sample time [s] (> 0); ``phi_hat``: the estimates it reports. The gains are
+        those :meth:`ControllerConfig.validate` accepted (the table's rules: Tf >= 0, so
+        that Tf + Ts > 0)."""
         self.s = 0.0
         self.phi_hat = list(phi_hat)
         self.gains = gains

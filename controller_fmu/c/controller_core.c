@@ -121,11 +121,6 @@ static int setup_estimator(ControllerConstants *c, char *message, size_t size) {
 static int setup_law(ControllerConstants *c, char *message, size_t size) {
     char text[256], v[32], lo[32], hi[32];
     if (c->algorithm == CONTROLLER_ALGORITHM_PID) {
-        if (P(Tf) < 0.0) {
-            format_repr(P(Tf), v, sizeof v);
-            snprintf(text, sizeof text, "must be >= 0, got %s", v);
-            return refuse(CONTROLLER_P_Tf, text, message, size);
-        }
         c->d_den = P(Tf) + P(Ts);
         return -1;
     }

@@ -21,23 +21,23 @@ enum {
     CONTROLLER_P_gamma2, /* V.s3/m3: adaptation gain of phi2, Eq. (22) */
     CONTROLLER_P_gamma3, /* V.s5/m3: adaptation gain of phi3, Eq. (22) */
     CONTROLLER_P_gamma4, /* V.s7/m3: adaptation gain of beta, Eq. (22) */
-    CONTROLLER_P_phi1_0, /* V/m: initial phi1 estimate (also SMC's fixed value) */
-    CONTROLLER_P_phi2_0, /* V.s/m: initial phi2 estimate (also SMC's fixed value) */
-    CONTROLLER_P_phi3_0, /* V.s2/m: initial phi3 estimate (also SMC's fixed value) */
-    CONTROLLER_P_phi4_0, /* V.s3/m: initial beta estimate (also SMC's fixed value) */
-    CONTROLLER_P_phi1_min, /* V/m: lower projection bound of phi1, Eq. (27) */
-    CONTROLLER_P_phi2_min, /* V.s/m: lower projection bound of phi2, Eq. (27) */
-    CONTROLLER_P_phi3_min, /* V.s2/m: lower projection bound of phi3, Eq. (27) */
-    CONTROLLER_P_phi4_min, /* V.s3/m: lower projection bound of beta, Eq. (27) */
-    CONTROLLER_P_phi1_max, /* V/m: upper projection bound of phi1, Eq. (27) */
-    CONTROLLER_P_phi2_max, /* V.s/m: upper projection bound of phi2, Eq. (27) */
-    CONTROLLER_P_phi3_max, /* V.s2/m: upper projection bound of phi3, Eq. (27) */
-    CONTROLLER_P_phi4_max, /* V.s3/m: upper projection bound of beta, Eq. (27) */
+    CONTROLLER_P_phi1_0, /* V/m: initial phi1 estimate (also SMC's fixed value; any sign, within [phi1_min, phi1_max] for ASMC and SMC) */
+    CONTROLLER_P_phi2_0, /* V.s/m: initial phi2 estimate (also SMC's fixed value; any sign, within [phi2_min, phi2_max] for ASMC and SMC) */
+    CONTROLLER_P_phi3_0, /* V.s2/m: initial phi3 estimate (also SMC's fixed value; any sign, within [phi3_min, phi3_max] for ASMC and SMC) */
+    CONTROLLER_P_phi4_0, /* V.s3/m: initial beta estimate (also SMC's fixed value; any sign, within [phi4_min, phi4_max] for ASMC and SMC) */
+    CONTROLLER_P_phi1_min, /* V/m: lower projection bound of phi1, Eq. (27); any sign */
+    CONTROLLER_P_phi2_min, /* V.s/m: lower projection bound of phi2, Eq. (27); any sign */
+    CONTROLLER_P_phi3_min, /* V.s2/m: lower projection bound of phi3, Eq. (27); any sign */
+    CONTROLLER_P_phi4_min, /* V.s3/m: lower projection bound of beta, Eq. (27); any sign */
+    CONTROLLER_P_phi1_max, /* V/m: upper projection bound of phi1, Eq. (27); any sign */
+    CONTROLLER_P_phi2_max, /* V.s/m: upper projection bound of phi2, Eq. (27); any sign */
+    CONTROLLER_P_phi3_max, /* V.s2/m: upper projection bound of phi3, Eq. (27); any sign */
+    CONTROLLER_P_phi4_max, /* V.s3/m: upper projection bound of beta, Eq. (27); any sign */
     CONTROLLER_P_Kp, /* V/m: PID proportional gain (on x_ref - x_meas) */
     CONTROLLER_P_Ki, /* V/(m.s): PID integral gain */
     CONTROLLER_P_Kd, /* V.s/m: PID derivative gain */
     CONTROLLER_P_Tf, /* s: PID derivative filter time constant */
-    CONTROLLER_P_Kff, /* V.s/m: PID velocity feed-forward gain on dx_ref (0 = off) */
+    CONTROLLER_P_Kff, /* V.s/m: PID velocity feed-forward gain on dx_ref (0 = off; any sign) */
     CONTROLLER_P_est_jerk_psd, /* m2/s5: Kalman differentiator: white-jerk spectral density */
     CONTROLLER_P_est_x_res, /* m: Kalman differentiator: assumed sensor resolution */
     CONTROLLER_P_est_x_noise, /* m: Kalman differentiator: assumed sensor noise std */
@@ -77,11 +77,25 @@ enum {
     X(CONTROLLER_P_u_max, PARAM_GE, 1e-06, 1.0, -1, -1, -1, PARAM_GT, 0.0, "1e-6", "", "") \
     X(CONTROLLER_P_c1, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(CONTROLLER_P_c2, PARAM_GT, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(CONTROLLER_P_k_s, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(CONTROLLER_P_eta, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(CONTROLLER_P_sigma, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(CONTROLLER_P_gamma1, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(CONTROLLER_P_gamma2, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(CONTROLLER_P_gamma3, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(CONTROLLER_P_gamma4, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(CONTROLLER_P_Kp, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(CONTROLLER_P_Ki, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(CONTROLLER_P_Kd, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(CONTROLLER_P_Tf, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(CONTROLLER_P_est_jerk_psd, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(CONTROLLER_P_est_jerk_psd, PARAM_GT, 0.0, 1.0, -1, -1, CONTROLLER_P_estimator, PARAM_GE, 1.0, "0", "estimator >= 1", "") \
     X(CONTROLLER_P_est_x_res, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(CONTROLLER_P_est_x_noise, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
-    X(CONTROLLER_P_m_nom, PARAM_GE, 1e-06, 1.0, -1, -1, CONTROLLER_P_estimator, PARAM_EQ, 2.0, "1e-6", "estimator == 2", "") \
+    X(CONTROLLER_P_m_nom, PARAM_GE, 1e-06, 1.0, -1, -1, -1, PARAM_GT, 0.0, "1e-6", "", "") \
+    X(CONTROLLER_P_A1_nom, PARAM_GE, 1e-09, 1.0, -1, -1, -1, PARAM_GT, 0.0, "1e-9", "", "") \
+    X(CONTROLLER_P_A2_nom, PARAM_GE, 1e-09, 1.0, -1, -1, -1, PARAM_GT, 0.0, "1e-9", "", "") \
+    X(CONTROLLER_P_B_nom, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
 
 /* The inputs in row order: their index in the input vector. */
 enum {

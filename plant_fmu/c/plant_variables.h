@@ -15,7 +15,7 @@ enum {
     PLANT_P_F_c, /* N: Coulomb friction level, smoothed as F_c tanh(v/v_c) */
     PLANT_P_v_c, /* m/s: velocity scale of the smoothed Coulomb friction */
     PLANT_P_ps, /* Pa: supply pressure */
-    PLANT_P_p0, /* Pa: tank pressure and cavitation floor */
+    PLANT_P_p0, /* Pa: tank pressure and cavitation floor (gauge, like every pressure here; any sign) */
     PLANT_P_beta_e, /* Pa: effective bulk modulus (Eq. 5) */
     PLANT_P_rho, /* kg/m3: oil density (Eq. 2), assumed */
     PLANT_P_Ci, /* m3/(s.Pa): internal leakage coefficient, the paper's C_l (Eq. 5) */
@@ -30,20 +30,20 @@ enum {
     PLANT_P_xv_max, /* m: spool stroke limit (0: Kv u_max) */
     PLANT_P_omega_v, /* rad/s: spool natural frequency (0: static valve of Eq. 3) */
     PLANT_P_zeta_v, /* -: spool damping ratio */
-    PLANT_P_x_min, /* m: retracted end stop */
-    PLANT_P_x_max, /* m: extended end stop */
+    PLANT_P_x_min, /* m: retracted end stop (any sign: the position's origin is free) */
+    PLANT_P_x_max, /* m: extended end stop (any sign, above x_min) */
     PLANT_P_k_stop, /* N/m: end-stop contact stiffness */
     PLANT_P_c_stop, /* N.s/m: end-stop contact damping */
     PLANT_P_k_spring, /* N/m: stiffness of the tension-spring disturbance */
-    PLANT_P_x_spring0, /* m: piston position at which the spring is unstretched */
-    PLANT_P_F_spring0, /* N: spring preload */
-    PLANT_P_t_spring_on, /* s: time the spring starts to act */
+    PLANT_P_x_spring0, /* m: piston position at which the spring is unstretched (any sign) */
+    PLANT_P_F_spring0, /* N: spring preload (any sign: < 0 is a slack spring) */
+    PLANT_P_t_spring_on, /* s: time the spring starts to act (any sign: before the start time it acts from the start) */
     PLANT_P_t_spring_off, /* s: time the spring stops acting */
     PLANT_P_x_res, /* m: position sensor resolution (0: ideal) */
     PLANT_P_x_noise, /* m: position sensor noise standard deviation (0: none) */
     PLANT_P_p_res, /* Pa: pressure sensor resolution (0: ideal) */
     PLANT_P_p_noise, /* Pa: pressure sensor noise standard deviation (0: none) */
-    PLANT_P_seed, /* -: seed of the sensor noise generator */
+    PLANT_P_seed, /* -: seed of the sensor noise generator (any Integer; seed and -seed give the same sequence, as in random.Random) */
     PLANT_P_x0, /* m: initial piston position */
     PLANT_P_v0, /* m/s: initial piston velocity */
     PLANT_P_p1_0, /* Pa: initial chamber 1 pressure (default: null_pressures of the defaults) */
@@ -104,6 +104,7 @@ enum {
     X(PLANT_P_xv_max, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(PLANT_P_xv_max, PARAM_GE, 1e-09, 1.0, -1, -1, PLANT_P_xv_max, PARAM_GT, 0.0, "1e-9", "xv_max > 0", "") \
     X(PLANT_P_omega_v, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
+    X(PLANT_P_zeta_v, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(PLANT_P_zeta_v, PARAM_GT, 0.0, 1.0, -1, -1, PLANT_P_omega_v, PARAM_GT, 0.0, "0", "omega_v > 0", "") \
     X(PLANT_P_x_max, PARAM_GT, 0.0, 1.0, PLANT_P_x_min, -1, -1, PARAM_GT, 0.0, "x_min", "", "") \
     X(PLANT_P_k_stop, PARAM_GE, 1.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "1", "", "") \
