@@ -65,7 +65,7 @@ VARIABLES = (
     ('x_noise', 'parameter', 'fixed', 'Real', 'm', 0.0, 'position sensor noise standard deviation (0: none)'),
     ('p_res', 'parameter', 'fixed', 'Real', 'Pa', 0.0, 'pressure sensor resolution (0: ideal)'),
     ('p_noise', 'parameter', 'fixed', 'Real', 'Pa', 0.0, 'pressure sensor noise standard deviation (0: none)'),
-    ('seed', 'parameter', 'fixed', 'Integer', '', 1, 'seed of the sensor noise generator (any Integer; seed and -seed give the same sequence, as in random.Random)'),
+    ('seed', 'parameter', 'fixed', 'Integer', '', 1, 'seed of the sensor noise generator (any sign; seed and -seed give the same sequence, as in random.Random)'),
     ('x0', 'parameter', 'fixed', 'Real', 'm', 0.035, 'initial piston position'),
     ('v0', 'parameter', 'fixed', 'Real', 'm/s', 0.0, 'initial piston velocity'),
     ('p1_0', 'parameter', 'fixed', 'Real', 'Pa', 686830.2848533491, 'initial chamber 1 pressure (default: null_pressures of the defaults)'),

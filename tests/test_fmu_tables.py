@@ -134,7 +134,8 @@ def test_generated_markers() -> None:
 def test_numeric_bounds_become_min_and_max() -> None:
     table = controller_build.table()
     assert table["dac_bits"].numeric_bounds() == (0.0, 32.0)
-    assert plant_build.table()["zeta_v"].numeric_bounds() == (None, None)  # conditional
+    # a conditional rule is not written: dp_lam ">= 0", not ">= 1e-3 if dp_lam > 0"
+    assert plant_build.table()["dp_lam"].numeric_bounds() == (0.0, None)
     # "> p0" (a reference) is not written, the floor ">= 1" is
     assert plant_build.table()["ps"].numeric_bounds() == (1.0, None)
     assert math.isclose(plant_build.table()["m"].numeric_bounds()[0], 0.0)

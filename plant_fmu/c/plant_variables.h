@@ -43,7 +43,7 @@ enum {
     PLANT_P_x_noise, /* m: position sensor noise standard deviation (0: none) */
     PLANT_P_p_res, /* Pa: pressure sensor resolution (0: ideal) */
     PLANT_P_p_noise, /* Pa: pressure sensor noise standard deviation (0: none) */
-    PLANT_P_seed, /* -: seed of the sensor noise generator (any Integer; seed and -seed give the same sequence, as in random.Random) */
+    PLANT_P_seed, /* -: seed of the sensor noise generator (any sign; seed and -seed give the same sequence, as in random.Random) */
     PLANT_P_x0, /* m: initial piston position */
     PLANT_P_v0, /* m/s: initial piston velocity */
     PLANT_P_p1_0, /* Pa: initial chamber 1 pressure (default: null_pressures of the defaults) */
