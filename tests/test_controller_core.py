@@ -153,6 +153,19 @@ REFUSED = [
 ]
 
 
+def below(value: float, kind: str) -> float | int:
+    """The next value of type ``kind`` (Real or Integer) below ``value``."""
+    lower = math.nextafter(value, -math.inf)
+    return math.floor(lower) if kind == "Integer" else lower
+
+
+#: From the table: each unconditional lower bound, with the next value below it and -1,
+#: under every law (a gain of another law is refused too).
+REFUSED += [{"algorithm": algorithm, v.name: value}
+            for v in table().model_parameters if (lo := v.numeric_bounds()[0]) is not None
+            for value in (below(lo, v.type), -1) for algorithm in LAWS]
+
+
 @pytest.mark.parametrize("changes", REFUSED, ids=[str(c) for c in REFUSED])
 def test_parameter_refusal_is_the_same(ext, changes: dict) -> None:
     config = replace(ControllerConfig(), **changes)

@@ -239,6 +239,60 @@ def test_values_the_fmus_refuse_are_refused_at_validation(tmp_path, capsys, over
     assert expected in refused(capsys, *run_args(path, tmp_path, "--set", override))
 
 
+def lower_bounds() -> list[tuple[str, str, float | int]]:
+    """(FMU half, parameter, the next value below its bound) for every unconditional lower
+    bound of both variable tables."""
+    from controller_fmu.build import table as controller_table
+    from plant_fmu.build import table as plant_table
+
+    out = []
+    for kind, table in (("plant", plant_table()), ("controller", controller_table())):
+        for var in table.model_parameters:
+            lo = var.numeric_bounds()[0]
+            if lo is not None:
+                value = math.nextafter(lo, -math.inf)
+                out.append((kind, var.name, math.floor(value) if var.type == "Integer"
+                            else value))
+    return out
+
+
+LOWER_BOUNDS = lower_bounds()
+#: The signed parameters whose negative values the FMUs and `ehss run` once accepted.
+ONCE_ACCEPTED = {("controller", n) for n in (
+    "Kp", "Ki", "Kd", "Tf", "k_s", "eta", "gamma1", "gamma2", "gamma3", "gamma4",
+    "est_jerk_psd", "m_nom", "A1_nom", "A2_nom", "B_nom")} | {("plant", "zeta_v")}
+
+
+def test_the_signed_parameters_are_among_the_bounded_ones():
+    assert ONCE_ACCEPTED <= {(kind, name) for kind, name, _ in LOWER_BOUNDS}
+
+
+@pytest.mark.parametrize("kind, name, value", LOWER_BOUNDS,
+                         ids=[f"{k}.{n}" for k, n, _ in LOWER_BOUNDS])
+def test_a_value_below_a_lower_bound_is_refused_naming_the_key(tmp_path, capsys, kind,
+                                                               name, value):
+    path = write(tmp_path, BASE)
+    key = f"{kind}.parameters.{name}"
+    line = refused(capsys, *run_args(path, tmp_path, "--set", f"{key}={value!r}"))
+    assert f"key '{key}'" in line and name in line.split(f"key '{key}'", 1)[1], line
+
+
+@pytest.mark.parametrize("name, value", [(n, v) for k, n, v in LOWER_BOUNDS
+                                         if k == "controller"])
+def test_a_value_below_a_lower_bound_in_a_preset_names_the_preset(tmp_path, capsys, name,
+                                                                  value):
+    from orchestration.resources import PRESETS_DIR
+
+    shipped = (PRESETS_DIR / "paper_asmc.toml").read_text()
+    lines = [line for line in shipped.splitlines() if not line.startswith(f"{name} ")]
+    (tmp_path / "presets").mkdir()
+    preset = tmp_path / "presets" / "mine.toml"
+    preset.write_text("\n".join(lines) + f"\n{name} = {value!r}\n")
+    path = write(tmp_path, BASE.replace('preset = "paper_asmc"', 'preset = "mine"'))
+    line = refused(capsys, *run_args(path, tmp_path))
+    assert line.split(": error: ", 1)[1].startswith(f"{preset}: key 'parameters.{name}'"), line
+
+
 SPRING = BASE + """
 [disturbance.spring]
 stiffness = 1.0e4

@@ -384,8 +384,8 @@ def _check_spring(values: dict[str, Any], data: dict[str, Any], problems: list[s
     if not all(isinstance(v, float | int) and not isinstance(v, bool) for v in value.values()):
         return  # a type problem, reported by the plant's own checks
     k, x0, f0 = value["k_spring"], value["x_spring0"], value["F_spring0"]
-    if k == 0.0 and f0 == 0.0:
-        return
+    if k == 0.0 and f0 == 0.0 or not k >= 0.0:
+        return  # no spring, or a negative stiffness, refused by the plant's own rule
     pull = max(k * (value["x_min"] - x0), k * (value["x_max"] - x0)) + f0
     if not pull > 0.0:
         problems.append(f"key '{key('F_spring0')}': the spring never pulls: k (x - x0) + "
