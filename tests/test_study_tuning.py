@@ -87,6 +87,31 @@ def test_coordinates_round_trip(controller: str) -> None:
     assert back == pytest.approx(coords, rel=1e-12)
 
 
+@pytest.mark.parametrize("plant_set", ["paper", "realistic_valve"])
+@pytest.mark.parametrize("controller", sorted(SEARCH_SPACES))
+def test_every_corner_of_a_search_space_gives_gains_the_fmu_accepts(controller: str,
+                                                                      plant_set: str) -> None:
+    """The searched gains stay inside the controller table's ranges (a negative gain is
+    refused): every corner of the coordinate box, with the scales of each plant set."""
+    import itertools
+    from dataclasses import replace
+
+    from controller_fmu.controller import ControllerConfig, SampledController
+    from controller_fmu.laws import LAWS
+    from orchestration.apps.study.presets import scales_for
+
+    scenario = load_scenario(scenario_path("no_load"),
+                             [f'plant.parameter_set="{plant_set}"'])
+    scales = scales_for(scenario)
+    code = next(code for code, entry in LAWS.items() if entry.name == controller)
+    space = SEARCH_SPACES[controller]
+    for corner in itertools.product(*((c.low, c.high) for c in space.coordinates)):
+        coords = dict(zip((c.name for c in space.coordinates), corner, strict=True))
+        gains = gains_from_coordinates(controller, coords, scales)
+        assert all(v >= 0.0 for v in gains.values()), (coords, gains)
+        SampledController(replace(ControllerConfig(), algorithm=code, **gains))
+
+
 def test_default_start_reproduces_the_fmu_defaults() -> None:
     from controller_fmu.controller import ControllerConfig
 
