@@ -340,10 +340,16 @@ def _set_start_values(system: SystemStructure, start_values: Mapping | None) -> 
 def _provenance(master: Runner, sim: SimulationResult, algorithm: str, step: float,
                 n_steps: int, started: float, realtime: float | None,
                 status: str) -> dict[str, Any]:
-    """What ran, with which FMUs and versions, and how long it took (run.json)."""
+    """What ran, with which FMUs and versions, and how long it took (run.json).
+
+    ``parameters`` holds the values the FMUs hold after initialisation, read back
+    (empty for a component whose initialisation failed before the read-back);
+    ``parameters_set`` the values the master set.
+    """
     system = master.system
     return {
-        "parameters": {n: dict(c.parameters) for n, c in system.components.items()},
+        "parameters": {n: sim.parameters.get(n, {}) for n in system.components},
+        "parameters_set": {n: dict(c.parameters) for n, c in system.components.items()},
         "connections": [str(c) for c in system.connections],
         "stepping": {"algorithm": algorithm, "step": step, "n_steps": n_steps,
                      "order": system.stepping_order()},

@@ -4,7 +4,9 @@
 fmpy ``FMU2Slave`` per instance, since ``freeInstance`` unloads the library) and reuses it
 between runs through ``fmi2Reset``, so studies and sweeps pay for extraction and
 instantiation once. :meth:`Runner.simulate` resolves value references and buffers for the
-run, sets the parameters and the inputs sampled before step 0, initialises, and hands
+run, sets up the experiment, sets the parameters (after fmi2SetupExperiment, see
+:mod:`orchestration.master.start_values`) and the inputs sampled before step 0,
+initialises, reads the parameters back (a run whose FMU changed one stops), and hands
 the steps to :func:`run_steps`, which calls the algorithm
 (:mod:`orchestration.master.algorithm`) chunk by chunk and the observers
 (:mod:`orchestration.master.observers`) after each chunk; the record is returned as a
@@ -20,6 +22,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -44,6 +47,7 @@ from orchestration.master.limits import DEFAULT_LIMITS, Limits
 from orchestration.master.model_description import check_system, output_names, sha256_of
 from orchestration.master.observers import NanCheck, Observer, RealtimePacer, RecordView
 from orchestration.master.probe import probe_problem
+from orchestration.master.start_values import StartValues
 from orchestration.master.system import SystemStructure
 
 #: How many steps run between two observer calls (NaN check, progress): milliseconds of
@@ -67,6 +71,9 @@ class SimulationResult:
             time / wall_time.
         fmus: per component: path, GUID, SHA-256, model identifier.
         overruns: steps that ended later than the wall clock allowed (``realtime`` only).
+        parameters: per component, the start values the master set, as the FMU holds
+            them after initialisation (read back); a component whose initialisation
+            failed before the read-back is missing.
     """
 
     frame: pd.DataFrame
@@ -77,6 +84,7 @@ class SimulationResult:
     fmus: dict[str, dict[str, str]]
     log: dict[str, list[str]] = field(default_factory=dict)
     overruns: int = 0
+    parameters: dict[str, dict[str, Any]] = field(default_factory=dict)
 
 
 class Runner:
@@ -202,8 +210,10 @@ class Runner:
         limits.check_record(rows, len(columns) + len(record_cols), self.context)
         matrix = np.zeros((rows, len(columns)))
         self.prefill(matrix, comps, inputs)
+        held: dict[str, dict[str, Any]] = {}
         try:
-            self._initialise(system, comps, inputs, float(times[0]), float(times[-1]))
+            self._initialise(system, comps, inputs, float(times[0]), float(times[-1]),
+                             held)
             initial_get(comps, matrix)
             start = time.perf_counter()
             try:
@@ -232,7 +242,7 @@ class Runner:
             realtime_factor=simulated / wall if wall > 0 else float("inf"),
             fmus=self.fmu_provenance(),
             log={n: list(i.messages) for n, i in self.instances.items()},
-            overruns=pacer.overruns if pacer else 0)
+            overruns=pacer.overruns if pacer else 0, parameters=held)
 
     def prepare(self, system: SystemStructure, inputs: Sequence[SampledInputs],
                 times: np.ndarray, algorithm: str = GAUSS_SEIDEL,
@@ -324,28 +334,38 @@ class Runner:
                     matrix[:, col:col + width] = sampled.values
                     col += width
 
+    def _start_values(self, system: SystemStructure, name: str,
+                      inputs: Sequence[SampledInputs]) -> StartValues:
+        """The parameter values of component ``name`` for this run; all are read back
+        after initialisation except the inputs the scenario drives (the master sets
+        those itself in initialisation mode)."""
+        driven = {v for s in inputs if s.component == name for v in s.variables}
+        values = system.components[name].parameters
+        return StartValues(((canonical, *self._vr(name, canonical), value)
+                            for canonical, value in values.items()),
+                           checked=[c for c in values if c not in driven])
+
     def _initialise(self, system: SystemStructure, comps: Sequence[ComponentStep],
-                    inputs: Sequence[SampledInputs], start: float, stop: float) -> None:
+                    inputs: Sequence[SampledInputs], start: float, stop: float,
+                    held: dict[str, dict[str, Any]] | None = None) -> None:
+        """Reset (after a first run), set up, set the start values, initialise with the
+        driven inputs of t_0, then read the start values back into ``held`` (component
+        -> name -> value the FMU holds) and refuse the run if the FMU changed one
+        (:mod:`orchestration.master.start_values`)."""
         for comp in comps:
             inst = self.instances[comp.name]
             slave = inst.slave
+            values = self._start_values(system, comp.name, inputs)
             call = "fmi2Reset"
             inst.messages.clear()
             try:
                 if inst.used:
                     slave.reset()
                 inst.used = True
-                call = "setting parameters"
-                for canonical, value in system.components[comp.name].parameters.items():
-                    vr, kind = self._vr(comp.name, canonical)
-                    if kind == "Real":
-                        slave.setReal([vr], [float(value)])
-                    elif kind in ("Integer", "Enumeration"):
-                        slave.setInteger([vr], [int(value)])
-                    elif kind == "Boolean":
-                        slave.setBoolean([vr], [bool(value)])
                 call = "fmi2SetupExperiment"
                 slave.setupExperiment(startTime=start, stopTime=stop)
+                call = "setting parameters"
+                values.apply(slave)
                 call = "fmi2EnterInitializationMode"
                 slave.enterInitializationMode()
                 call = "setting initial inputs"
@@ -355,12 +375,21 @@ class Runner:
                                       [float(x) for x in sampled.values[0]])
                 call = "fmi2ExitInitializationMode"
                 slave.exitInitializationMode()
+                call = "reading parameters back"
+                now = values.held(slave)
             except Exception as exc:  # noqa: BLE001 - fmpy raises FMICallException
                 if getattr(exc, "status", 0) >= FMI2_FATAL:
                     inst.fatal = True  # no further FMI call on it (pythonfmu would crash)
                 detail = inst.messages[-1] if inst.messages else str(exc)
                 raise _InitError(f"{comp.name}: {call} failed at t = {start:g} s: "
                                    f"{detail}") from None
+            if held is not None:
+                held[comp.name] = now
+            changed = values.changed(now)
+            if changed:
+                raise _InitError(f"{comp.name}: after fmi2ExitInitializationMode the FMU "
+                                 f"holds other values than the master set: "
+                                 f"{', '.join(map(str, changed))}")
 
 
 class _InitError(Exception):
