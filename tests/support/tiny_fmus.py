@@ -2,7 +2,8 @@
 
 They follow the project's interface names (``docs/interfaces.md``) so the default
 system wires them like the real FMUs, with an optional renaming to imitate a vendor FMU
-whose variables have other names. Each FMU gets a unique script name (pythonfmu shares one
+whose variables have other names, and optional quirks (:data:`PLANT_QUIRKS`) to imitate
+one that resets or changes its parameters. Each FMU gets a unique script name (pythonfmu shares one
 interpreter between FMUs, see docs/ARCHITECTURE.md).
 
 Tiny plant (model identifier ``TinyPlant<suffix>``), exact zero-order-hold integration of
@@ -60,7 +61,8 @@ class {cls}(Fmi2Slave):
                                        variability=Fmi2Variability.discrete,
                                        initial=Fmi2Initial.exact, description="doStep calls"))
 
-    def exit_initialization_mode(self):
+{setup}
+    def exit_initialization_mode(self):{exit_quirk}
         self.{x} = self.x0
         self.{x_meas} = self.x0
 
@@ -123,6 +125,21 @@ class {cls}(Fmi2Slave):
 #: Default names of the plant variables that a vendor-style build renames.
 PLANT_NAMES = {"u": "u", "x": "x", "x_meas": "x_meas"}
 
+#: Behaviours of vendor FMUs that a tiny plant imitates: quirk -> (a setup_experiment
+#: method, lines at the start of exit_initialization_mode).
+PLANT_QUIRKS = {
+    # 20-sim's FMUs: fmi2SetupExperiment puts the parameters back to their start values
+    "resets_parameters_in_setup": ("""
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        self.m = 2.0
+        self.gain = 1.0
+        self.x0 = 0.0
+""", ""),
+    # an FMU that silently clamps a parameter it was given when it initialises
+    "clamps_gain": ("", """
+        self.gain = min(self.gain, 1.5)"""),
+}
+
 
 def _build(source: str, script_name: str, dest: Path) -> Path:
     from pythonfmu.builder import FmuBuilder
@@ -134,11 +151,14 @@ def _build(source: str, script_name: str, dest: Path) -> Path:
     return Path(FmuBuilder.build_FMU(script, dest=dest))
 
 
-def build_tiny_plant(dest: Path, suffix: str = "", names: dict[str, str] | None = None) -> Path:
-    """Build ``TinyPlant<suffix>.fmu`` into ``dest``; ``names`` renames u, x, x_meas."""
+def build_tiny_plant(dest: Path, suffix: str = "", names: dict[str, str] | None = None,
+                     quirk: str | None = None) -> Path:
+    """Build ``TinyPlant<suffix>.fmu`` into ``dest``; ``names`` renames u, x, x_meas;
+    ``quirk`` (a key of :data:`PLANT_QUIRKS`) gives it a vendor FMU's behaviour."""
     cls = f"TinyPlant{suffix}"
     mapping = {**PLANT_NAMES, **(names or {})}
-    source = PLANT_TEMPLATE.format(cls=cls, **mapping)
+    setup, exit_quirk = PLANT_QUIRKS[quirk] if quirk else ("", "")
+    source = PLANT_TEMPLATE.format(cls=cls, setup=setup, exit_quirk=exit_quirk, **mapping)
     return _build(source, f"ehss_test_tiny_plant{suffix.lower()}", dest)
 
 
