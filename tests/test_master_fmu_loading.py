@@ -20,13 +20,7 @@ from pathlib import Path
 import pytest
 
 from orchestration.cli import main
-from support.tiny_fmus import (
-    PLANT_NAMES,
-    PLANT_TEMPLATE,
-    _build,
-    build_tiny_controller,
-    build_tiny_plant,
-)
+from support.tiny_fmus import _build, build_tiny_controller, build_tiny_plant, plant_source
 
 pytestmark = pytest.mark.integration
 
@@ -47,8 +41,7 @@ controller = "{controller}"
 
 #: The tiny plant with a constructor that raises when the test asks it to (not while
 #: pythonfmu builds the FMU, which instantiates the class once).
-RAISING_PLANT = "import os\n" + PLANT_TEMPLATE.format(cls="TinyPlantRefuses", **PLANT_NAMES
-                                                      ).replace(
+RAISING_PLANT = "import os\n" + plant_source("TinyPlantRefuses").replace(
     "super().__init__(**kwargs)",
     "super().__init__(**kwargs)\n        if os.environ.get('EHSS_TEST_SLAVE_REFUSES'):\n"
     "            raise RuntimeError('this slave refuses to start')", 1)

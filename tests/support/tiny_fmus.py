@@ -151,15 +151,20 @@ def _build(source: str, script_name: str, dest: Path) -> Path:
     return Path(FmuBuilder.build_FMU(script, dest=dest))
 
 
+def plant_source(cls: str, names: dict[str, str] | None = None,
+                 quirk: str | None = None) -> str:
+    """The slave script of the tiny plant class ``cls``; ``names`` renames u, x, x_meas;
+    ``quirk`` (a key of :data:`PLANT_QUIRKS`) gives it a vendor FMU's behaviour."""
+    setup, exit_quirk = PLANT_QUIRKS[quirk] if quirk else ("", "")
+    return PLANT_TEMPLATE.format(cls=cls, setup=setup, exit_quirk=exit_quirk,
+                                 **{**PLANT_NAMES, **(names or {})})
+
+
 def build_tiny_plant(dest: Path, suffix: str = "", names: dict[str, str] | None = None,
                      quirk: str | None = None) -> Path:
-    """Build ``TinyPlant<suffix>.fmu`` into ``dest``; ``names`` renames u, x, x_meas;
-    ``quirk`` (a key of :data:`PLANT_QUIRKS`) gives it a vendor FMU's behaviour."""
-    cls = f"TinyPlant{suffix}"
-    mapping = {**PLANT_NAMES, **(names or {})}
-    setup, exit_quirk = PLANT_QUIRKS[quirk] if quirk else ("", "")
-    source = PLANT_TEMPLATE.format(cls=cls, setup=setup, exit_quirk=exit_quirk, **mapping)
-    return _build(source, f"ehss_test_tiny_plant{suffix.lower()}", dest)
+    """Build ``TinyPlant<suffix>.fmu`` into ``dest`` (:func:`plant_source`)."""
+    return _build(plant_source(f"TinyPlant{suffix}", names, quirk),
+                  f"ehss_test_tiny_plant{suffix.lower()}", dest)
 
 
 def build_tiny_controller(dest: Path, suffix: str = "") -> Path:
