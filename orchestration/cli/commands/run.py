@@ -1,7 +1,8 @@
 """``ehss run SCENARIO [-o DIR] [--set key=value ...]``: one run, files, pass/fail status.
 
 Exit status: 0 when the run reached the stop time and every acceptance rule passed, 1 when
-an acceptance rule failed or the run failed numerically, 2 for bad input.
+an acceptance rule failed, the run failed numerically or an FMU failed to initialise or
+did not keep a parameter value it was given, 2 for bad input.
 """
 
 from __future__ import annotations
