@@ -30,6 +30,7 @@ def tiny(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
             "resets": build_tiny_plant(dest, suffix="Resets",
                                        quirk="resets_parameters_in_setup"),
             "clamps": build_tiny_plant(dest, suffix="Clamps", quirk="clamps_gain"),
+            "fixes": build_tiny_plant(dest, suffix="Fixes", quirk="fixes_parameters_at_enter"),
             "controller": build_tiny_controller(dest, suffix="Start")}
 
 
@@ -53,6 +54,15 @@ def test_parameters_take_effect_on_an_fmu_that_resets_them_in_setup(tiny):
             assert theirs.run_info["parameters"]["plant"] == values
     untouched = run(tiny, "resets", {}).frame["plant.x"]
     assert not np.allclose(untouched, theirs.frame["plant.x"])
+
+
+def test_values_are_in_place_before_initialisation_mode(tiny):
+    """An FMU that fixes its parameters at fmi2EnterInitializationMode (a structural
+    use) runs with the values given."""
+    theirs = run(tiny, "fixes", GIVEN)
+    assert theirs.status == PASSED, theirs.message
+    np.testing.assert_array_equal(theirs.frame.to_numpy(),
+                                  run(tiny, "plain", GIVEN).frame.to_numpy())
 
 
 def test_a_parameter_the_fmu_changes_stops_the_run_with_one_line(tiny):
@@ -135,6 +145,8 @@ def test_values_are_set_and_read_back_with_one_call_per_type():
     assert slave.calls == ["getReal", "getInteger", "getBoolean"]
     assert list(held) == ["a", "n", "b", "e", "on"]  # u (driven) is not read back
     assert values.changed(held) == []
+    slave.store[("Boolean", 4)] = 2  # fmpy gives the fmi2Boolean itself: any non-zero
+    assert values.held(slave)["on"] is True and values.changed(values.held(slave)) == []
     slave.store[("Integer", 3)] = 2
     changed = values.changed(values.held(slave))
     assert [str(c) for c in changed] == ["e = 2 (set 1)"]

@@ -91,10 +91,12 @@ class StartValues:
 
     def held(self, slave: Any) -> dict[str, Any]:
         """Name -> the value the FMU holds, for every value read back: one
-        ``fmi2Get<Type>`` call per type."""
+        ``fmi2Get<Type>`` call per type (an fmi2Boolean other than fmi2False is true)."""
         out: dict[str, Any] = {}
         for group in self.checked:
             got = getattr(slave, f"get{group.suffix}")(list(group.vrs))
+            if group.suffix == "Boolean":
+                got = [value != 0 for value in got]
             out.update(zip(group.names, got, strict=True))
         return {n: out[n] for n in self.order if n in out}
 

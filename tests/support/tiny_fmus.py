@@ -125,8 +125,8 @@ class {cls}(Fmi2Slave):
 #: Default names of the plant variables that a vendor-style build renames.
 PLANT_NAMES = {"u": "u", "x": "x", "x_meas": "x_meas"}
 
-#: Behaviours of vendor FMUs that a tiny plant imitates: quirk -> (a setup_experiment
-#: method, lines at the start of exit_initialization_mode).
+#: Behaviours of vendor FMUs that a tiny plant imitates: quirk -> (a method of the
+#: slave, lines at the start of exit_initialization_mode).
 PLANT_QUIRKS = {
     # 20-sim's FMUs: fmi2SetupExperiment puts the parameters back to their start values
     "resets_parameters_in_setup": ("""
@@ -135,6 +135,13 @@ PLANT_QUIRKS = {
         self.gain = 1.0
         self.x0 = 0.0
 """, ""),
+    # an FMU that fixes its structure at fmi2EnterInitializationMode: values set later
+    # are dropped when it leaves initialisation
+    "fixes_parameters_at_enter": ("""
+    def enter_initialization_mode(self):
+        self._fixed = (self.m, self.gain, self.x0)
+""", """
+        self.m, self.gain, self.x0 = self._fixed"""),
     # an FMU that silently clamps a parameter it was given when it initialises
     "clamps_gain": ("", """
         self.gain = min(self.gain, 1.5)"""),
