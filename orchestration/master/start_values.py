@@ -3,10 +3,10 @@
 When they are set. FMI 2.0 (section 4.2.4, the state machine of a co-simulation slave)
 allows ``fmi2SetReal``/``Integer``/``Boolean`` in state *Instantiated* on every variable of
 variability other than constant with initial = "exact" or "approx" (every parameter; and
-inputs), and in *Initialization Mode* on those with initial = "exact" and on inputs. The
-standard does not say what ``fmi2SetupExperiment`` may do to them, and some FMUs (20-sim's,
-among them) put their parameters back to their start values there: values set before it
-are lost without a word. So the master sets them after ``fmi2SetupExperiment`` and before
+inputs), and in *Initialization Mode* on those with initial = "exact" and on inputs.
+Nothing in it keeps an FMU from putting its parameters back to their start values in
+``fmi2SetupExperiment``, and some FMUs (20-sim's among them) do: values set before it are
+lost without a word. So the master sets them after ``fmi2SetupExperiment`` and before
 ``fmi2EnterInitializationMode``, in the order of FMPy's ``simulate_fmu``: an FMU that
 resets in ``fmi2SetupExperiment`` keeps them, and one that needs a value before
 initialisation (a value its ``fmi2EnterInitializationMode`` sizes or selects something
