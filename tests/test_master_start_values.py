@@ -15,6 +15,10 @@ from orchestration.apps.ssp.fmu_info import fmu_component
 from orchestration.apps.ssp.model import Connection, SystemDescription
 from orchestration.apps.ssp.writer import write_ssp
 from orchestration.cli import main
+from orchestration.master.actions import REFERENCE_INPUTS, SampledInputs
+from orchestration.master.actions.trajectories import sine
+from orchestration.master.algorithm import time_grid
+from orchestration.master.execution import OK, Runner
 from orchestration.master.start_values import StartValues
 from orchestration.master.system import default_system
 from support.tiny_fmus import build_tiny_controller, build_tiny_plant
@@ -150,3 +154,18 @@ def test_values_are_set_and_read_back_with_one_call_per_type():
     slave.store[("Integer", 3)] = 2
     changed = values.changed(values.held(slave))
     assert [str(c) for c in changed] == ["e = 2 (set 1)"]
+
+
+def test_a_driven_input_given_a_start_value_is_not_read_back(tiny):
+    """The scenario's input of t_0 replaces the start value in initialisation mode: the
+    master's own doing, not the FMU's."""
+    times = time_grid(50, 1, 1000)
+    reference = sine(times, offset=0.01, amplitude=0.02, frequency=0.5)
+    system = default_system(tiny["plain"], tiny["controller"])
+    system.components["controller"].parameters.update({"x_ref": 0.5, "Kp": 30.0})
+    with Runner(system) as runner:
+        sim = runner.simulate(None, [SampledInputs("controller", list(REFERENCE_INPUTS),
+                                                   reference)], times, 0.001)
+    assert sim.status == OK, sim.message
+    assert sim.parameters["controller"] == {"Kp": 30.0}
+    assert sim.frame["controller.x_ref"].iloc[0] == reference[0, 0]
