@@ -49,10 +49,15 @@ from orchestration.scenario import Scenario, build_system, load_scenario, scenar
 
 #: ``RunResult.status`` values.
 PASSED = "passed"          # ran to the stop time and every acceptance rule passed
+COMPLETED = "completed"    # ran to the stop time, and the scenario has no acceptance rules
 REJECTED = "rejected"      # ran to the stop time, some acceptance rule failed
 # FAILED = "failed"        # stopped early: an FMU error or a NaN (``message`` says which)
 
-__all__ = ["FAILED", "PASSED", "REJECTED", "RunResult", "ScenarioRunner", "simulate"]
+#: The note beside :data:`COMPLETED` (metrics ``acceptance_note``, the CLI summaries).
+NO_ACCEPTANCE_RULES = "no acceptance rules"
+
+__all__ = ["COMPLETED", "FAILED", "NO_ACCEPTANCE_RULES", "PASSED", "REJECTED", "RunResult",
+           "ScenarioRunner", "simulate"]
 
 
 @dataclass
@@ -65,7 +70,9 @@ class RunResult:
         frame: results, one row per step, ``time`` first (see SimulationResult.frame).
         metrics: :func:`~orchestration.results.metrics.compute_metrics` plus ``status``
             (and, for a scenario, ``acceptance`` and ``acceptance_passed``).
-        status: ``"passed"``, ``"rejected"`` (acceptance failed) or ``"failed"``.
+        status: ``"passed"`` (every acceptance rule passed), ``"completed"`` (ran to the
+            stop time, the scenario has no acceptance rules), ``"rejected"`` (an
+            acceptance rule failed) or ``"failed"``.
         message: why it failed (time and the FMU's message), else "".
         run_info: the provenance written to run.json (scenario, FMUs, versions, timing).
         name: the scenario's or the system's name; ``label`` says what ran (the
@@ -85,7 +92,8 @@ class RunResult:
 
     @property
     def ok(self) -> bool:
-        return self.status == PASSED
+        """Ran to the stop time, and no acceptance rule failed (passed or completed)."""
+        return self.status in (PASSED, COMPLETED)
 
 
 @functools.cache
@@ -230,6 +238,9 @@ def _simulate_scenario(scenario: Scenario, start_values: Mapping | None,
     metrics["acceptance_passed"] = all(r["passed"] for r in acceptance)
     if sim.status == FAILED:
         status = FAILED
+    elif not acceptance:
+        status = COMPLETED
+        metrics["acceptance_note"] = NO_ACCEPTANCE_RULES
     else:
         status = PASSED if metrics["acceptance_passed"] else REJECTED
     metrics["status"] = status
@@ -272,8 +283,10 @@ def _simulate_system(system: SystemStructure, start_values: Mapping | None,
     sim = master.simulate(system, [], times, step, algorithm, record, observers, realtime,
                           limits)
     metrics = compute_metrics(sim.frame, step, transient_time)
-    status = FAILED if sim.status == FAILED else PASSED
+    status = FAILED if sim.status == FAILED else COMPLETED  # a system has no acceptance rules
     metrics["status"] = status
+    if status == COMPLETED:
+        metrics["acceptance_note"] = NO_ACCEPTANCE_RULES
     run_info = {"system": name, **_provenance(master, sim, algorithm, step, n_steps, started,
                                               realtime, status)}
     return RunResult(None, sim.frame, metrics, status, sim.message, run_info, name=name,

@@ -72,7 +72,7 @@ def run_pair(controller: Path, plant: Path, scenario: str, law: str, estimator: 
     if estimator:
         overrides["stop_time"] = 4.0
     result = simulate(scenario_file(scenario), overrides=overrides)
-    assert result.status in ("passed", "rejected"), result.message
+    assert result.status in ("passed", "completed", "rejected"), result.message
     return result.frame.to_numpy()
 
 

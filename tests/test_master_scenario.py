@@ -147,7 +147,8 @@ def test_spring_sensors_and_acceptance_filter():
                            {"metric": "rms_e", "max": 1e-3}]}
     s = load_scenario(data)
     assert s.plant_parameters == {"k_spring": 1e4, "F_spring0": 50.0, "t_spring_on": 0.5,
-                                  "x_res": 1e-5, "seed": 7}
+                                  "x_res": 1e-5, "seed": 7,
+                                  "x0": 0.03}  # unset: the trajectory's x_d(0)
     assert [r.get("metric") for r in s.acceptance] == ["rms_e"]
     bad = {**data, "acceptance": [{"signal": "controller.e", "metric": "rms_e",
                                    "max": 1.0}]}

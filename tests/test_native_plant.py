@@ -170,7 +170,7 @@ def test_swapped_plant_gives_the_same_closed_loop(native_fmus, plant_fmu_path,
     name_map = VENDOR_NAMES if which == "vendor" else None
     swapped = simulate(interop_scenario(path, controller_fmu_path, stop_time=0.3,
                                             algorithm="gauss-seidel", plant_name_map=name_map))
-    assert reference.status == swapped.status == "passed"
+    assert reference.status == swapped.status == "completed"
     x_ref = reference.frame["plant.x"].to_numpy()
     x_new = swapped.frame["plant.x"].to_numpy()
     assert len(x_new) == 301

@@ -365,8 +365,9 @@ def test_bad_values_from_the_scenario_and_its_preset_name_both_files(tmp_path, c
     (tmp_path / "presets").mkdir()
     preset = tmp_path / "presets" / "mine.toml"
     preset.write_text((PRESETS_DIR / "paper_asmc.toml").read_text() + "c3 = 1.0\n")
-    path = write(tmp_path, BASE.replace('preset = "paper_asmc"', 'preset = "mine"'))
-    line = refused(capsys, *run_args(path, tmp_path, "--set", "controller.parameters.Ts=-1"))
+    path = write(tmp_path, BASE.replace('preset = "paper_asmc"', 'preset = "mine"').replace(
+        "[controller.asmc]", "[controller.parameters]\nTs = -1\n[controller.asmc]"))
+    line = refused(capsys, *run_args(path, tmp_path))
     message = line.split(": error: ", 1)[1]
     assert message.startswith(f"{path}: key 'controller.parameters.Ts': parameter "
                               f"controller.Ts: expected >= 0.0"), message
@@ -377,6 +378,15 @@ def test_bad_values_from_the_scenario_and_its_preset_name_both_files(tmp_path, c
     line = refused(capsys, *run_args(path, tmp_path, "--set", "disturbance.spring.stiffness=-5.0",
                                      "--set", "disturbance.spring.preload=1000.0"))
     assert "key 'disturbance.spring.stiffness': parameter 'k_spring': must be >= 0" in line
+    # a value given on the command line is named by its --set item, not by the file
+    path = write(tmp_path, BASE.replace('preset = "paper_asmc"', 'preset = "mine"'))
+    line = refused(capsys, *run_args(path, tmp_path, "--set", "controller.parameters.c1=-1"))
+    message = line.split(": error: ", 1)[1]
+    assert message.startswith(f"{path}: --set controller.parameters.c1=-1: key "
+                              f"'controller.parameters.c1': parameter controller.c1: expected "
+                              f">= 0.0"), message
+    assert (f"; {preset}: key 'parameters.c3'" in message
+            or message.endswith("(and 1 more problem)")), message
 
 
 def test_output_folder_below_a_file_or_unwritable(tmp_path, capsys):

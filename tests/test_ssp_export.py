@@ -26,7 +26,7 @@ def test_package_run_equals_scenario_run_bit_for_bit(plant_fmu_path, controller_
     ssp = export_scenario(scenario, tmp_path / "loop.ssp", fmus="scenario")
     direct = simulate(scenario)
     packaged = run_package(ssp)
-    assert direct.status == packaged.status == "passed"
+    assert direct.status == packaged.status == "completed"
     assert len(packaged.frame) == len(direct.frame) == 251
     np.testing.assert_array_equal(packaged.frame["time"], direct.frame["time"])
     for column in ("plant.x", "plant.p1", "plant.x_meas", "controller.u", "controller.e",

@@ -55,7 +55,7 @@ def test_native_package_equals_the_pythonfmu_scenario_run(
     assert not {"resources/EhssPlant.fmu", "resources/EhssController.fmu"} & names
     packaged = run_package(ssp)
     direct = simulate(scenario)
-    assert packaged.status == direct.status == "passed"
+    assert packaged.status == direct.status == "completed"
     columns = [c for c in direct.frame.columns if c in packaged.frame.columns]
     assert {"plant.x", "plant.F_spring", "plant.x_meas", "controller.u"} <= set(columns)
     np.testing.assert_array_equal(packaged.frame[columns].to_numpy(),

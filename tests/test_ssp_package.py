@@ -157,7 +157,7 @@ def test_tiny_package_runs_in_the_master_with_its_parameters(tiny_fmus, tmp_path
 
     ssp = write_ssp(tiny_system(tiny_fmus), tmp_path / "t.ssp")
     result = run_package(ssp)
-    assert result.status == "passed"
+    assert result.status == "completed"
     frame = result.frame
     assert len(frame) == 51 and frame["time"].iloc[-1] == 0.25
     assert frame["plant.x"].iloc[0] == 0.01  # x0 from the package's plant.ssv
@@ -229,6 +229,6 @@ def test_package_from_another_tool_runs(tiny_fmus, tmp_path):
     assert desc.algorithm == "gauss-seidel" and desc.order == []  # no annotation: defaults
     assert read_ssd(str(ssp)).name == "foreign"  # valid SSP 1.0 for fmpy too
     result = run_package(ssp, {"step": 0.01})
-    assert result.status == "passed" and len(result.frame) == 11
+    assert result.status == "completed" and len(result.frame) == 11
     assert result.frame["p.x"].iloc[0] == 0.03
     assert result.run_info["stepping"]["order"] == ["p", "c"]

@@ -32,7 +32,7 @@ def package(interop_package: Path) -> Path:
 @pytest.fixture(scope="module")
 def own_jacobi(package: Path) -> np.ndarray:
     result = run_package(package)
-    assert result.status == "passed"
+    assert result.status == "completed"
     return result.frame["plant.x"].to_numpy()
 
 

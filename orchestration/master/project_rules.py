@@ -45,6 +45,19 @@ def project_identifiers() -> dict[str, str]:
     return out
 
 
+@functools.cache
+def parameter_types(kind: str) -> dict[str, str]:
+    """Parameter name -> FMI type (``"Real"``, ``"Integer"``, ``"Boolean"``) of the
+    project FMU of ``kind`` (``"plant"`` or ``"controller"``), from its variable table."""
+    import controller_fmu
+    import plant_fmu
+    from fmu_common.variables import load_table
+
+    package = plant_fmu if kind == PLANT_KIND else controller_fmu
+    table = load_table(Path(package.__file__).resolve().parent / "variables.toml")
+    return {v.name: v.type for v in table.of("parameter")}
+
+
 def model_kind(model_identifier: str) -> str | None:
     """``"plant"``, ``"controller"`` or None (an FMU the project did not build)."""
     return project_identifiers().get(model_identifier)

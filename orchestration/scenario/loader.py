@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import copy
 import math
+import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from orchestration.errors import UserInputError
+from orchestration.master import project_rules
 from orchestration.master.actions import (
     REFERENCE_INPUTS,
     SampledInputs,
@@ -32,6 +34,7 @@ from orchestration.master.actions import (
 from orchestration.master.actions.registry import TableFileError
 from orchestration.master.algorithm import ALGORITHMS, GAUSS_SEIDEL, exact_steps
 from orchestration.master.limits import DEFAULT_LIMITS, MAX_TABLE_BYTES, Limits
+from orchestration.master.model_description import read_fmu
 from orchestration.master.system import CONTROLLER, PLANT, SystemStructure, default_system
 from orchestration.resources import fmu_file
 from orchestration.scenario import schema as sch
@@ -44,12 +47,22 @@ SPRING_PARAMETERS = {"stiffness": "k_spring", "unstretched_position": "x_spring0
                      "preload": "F_spring0", "t_on": "t_spring_on", "t_off": "t_spring_off"}
 #: ``plant.rk4_core`` -> EhssPlant's Integer parameter ``rk4_core`` (docs/plant.md).
 RK4_CORES: dict[str, int] = dict(PLANT_RK4_CORES)
+#: The plant parameter of the initial position [m]: a scenario that does not set it starts
+#: the plant at the trajectory's first value x_d(0) (docs/master.md, "[plant]").
+INITIAL_POSITION = "x0"
 #: ``[sensors]`` keys are plant parameters of the same name.
 SENSOR_PARAMETERS = ("x_res", "x_noise", "p_res", "p_noise", "seed")
 
 
+def _parameters(kind: str) -> sch.Map:
+    """A table of parameters of the project FMU of ``kind``; a refused value says what the
+    parameter's type wants (a finite number, an integer, a boolean)."""
+    return sch.Map(default=dict, types=lambda: project_rules.parameter_types(kind))
+
+
 def _gains_table() -> sch.Table:
-    return sch.Table(fields={"preset": sch.FileName(), "parameters": sch.Map(default=dict)},
+    return sch.Table(fields={"preset": sch.FileName(),
+                             "parameters": _parameters(project_rules.CONTROLLER_KIND)},
                      default=dict)
 
 
@@ -71,10 +84,10 @@ def scenario_schema() -> sch.Table:
         "algorithm": sch.String(choices=ALGORITHMS, default=GAUSS_SEIDEL),
         "controller": sch.Table(required=True, fields={
             "algorithm": sch.String(choices=tuple(CONTROLLER_ALGORITHMS), required=True),
-            "parameters": sch.Map(default=dict),
+            "parameters": _parameters(project_rules.CONTROLLER_KIND),
             **{name: _gains_table() for name in CONTROLLER_ALGORITHMS}}),
         "plant": sch.Table(default=dict, fields={
-            "parameter_set": sch.String(), "parameters": sch.Map(default=dict),
+            "parameter_set": sch.String(), "parameters": _parameters(project_rules.PLANT_KIND),
             "rk4_core": sch.String(choices=tuple(RK4_CORES))}),
         "trajectory": trajectory_node(),
         "disturbance": sch.Table(default=dict, fields={
@@ -129,6 +142,10 @@ class Scenario:
     #: component -> parameter -> (file, key) where its value is written (the scenario, its
     #: preset); a value of the plant's parameter set has none.
     parameter_sources: dict[str, dict[str, tuple[str, str]]] = field(default_factory=dict)
+    #: What the scenario asks for that runs but does no work, one line each naming the
+    #: file and the key (a spring or force switched on at or after ``stop_time``); the CLI
+    #: prints them.
+    warnings: list[str] = field(default_factory=list)
 
 
 #: Keys holding paths: relative to the scenario file in a file, to the cwd in an override.
@@ -182,7 +199,9 @@ def load_scenario(source: str | Path | dict[str, Any],
         label = str(path)
         raw = sch.read_toml(path)
         base = Path(base_dir) if base_dir is not None else path.resolve().parent
+    command_line: dict[str, str] = {}  # key -> the --set item that gives it
     if isinstance(overrides, list):
+        command_line = {parse_override(item)[0]: item for item in overrides}
         overrides = dict(parse_override(item) for item in overrides)
     for key, value in (overrides or {}).items():
         if key in PATH_KEYS and isinstance(value, str) and "\0" not in value:
@@ -195,11 +214,50 @@ def load_scenario(source: str | Path | dict[str, Any],
     problems: list[str] = []
     data = scenario_schema().check(raw, "", problems)
     if problems:
-        raise UserInputError.collected(str(label), problems)
+        raise _refusal(str(label), problems, command_line)
     scenario = _resolve(data, label, base, problems, limits)
     if problems:
-        raise UserInputError.collected(str(label), problems)
+        raise _refusal(str(label), problems, command_line)
+    for sources in scenario.parameter_sources.values():
+        for name, (_file, key) in sources.items():
+            item = _given_by(key, command_line)
+            if item is not None:
+                sources[name] = (f"--set {item}", key)
     return scenario
+
+
+#: The key a problem of the scenario is about (every problem starts so): ``key 'K': why``
+#: or ``unknown key 'K' ...``.
+_PROBLEM_KEY = re.compile(r"(?:unknown )?key '([^']*)'")
+
+
+def _given_by(key: str, command_line: dict[str, str]) -> str | None:
+    """The ``--set`` item that gives ``key`` (itself, or a table above it), or None."""
+    for given, item in command_line.items():
+        if key == given or key.startswith((f"{given}.", f"{given}[")):
+            return item
+    return None
+
+
+def _refusal(label: str, problems: list[str], command_line: dict[str, str]
+             ) -> UserInputError:
+    """One error for ``problems``: each one about a value given on the command line names
+    its ``--set KEY=VALUE`` instead of the file ``label`` (which the others name)."""
+    in_file: list[str] = []
+    given: list[tuple[str, str]] = []
+    for problem in problems:
+        match = _PROBLEM_KEY.match(problem)
+        item = _given_by(match.group(1), command_line) if match else None
+        if item is None:
+            in_file.append(problem)
+        else:
+            given.append((item, problem))
+    if not given:
+        return UserInputError.collected(label, problems)
+    lines = [f"--set {item}: {text}" for item, text in given]
+    if not in_file:
+        return UserInputError.collected(f"--set {given[0][0]}", [given[0][1], *lines[1:]])
+    return UserInputError.collected(label, [*in_file, *lines])
 
 
 def _resolve(data: dict[str, Any], label: str, base: Path, problems: list[str],
@@ -256,6 +314,21 @@ def _resolve(data: dict[str, Any], label: str, base: Path, problems: list[str],
                                 f"; expected one of the two")
             plant_parameters[name] = given[key]
             plant_sources[name] = (label, f"{table}.{key}")
+    fmus = data["fmus"]
+
+    def fmu_path(key: str, default: str) -> Path:
+        return (base / fmus[key]).resolve() if key in fmus else fmu_file(default)
+
+    plant_fmu = fmu_path("plant", "EhssPlant.fmu")
+    traj = dict(data["trajectory"])
+    if traj["type"] == "table":
+        traj["file"] = _table_file(base, traj["file"], "trajectory.file", problems)
+    if INITIAL_POSITION not in plant["parameters"] and not problems and _declares(
+            plant_fmu, fmus["plant_name_map"].get(INITIAL_POSITION, INITIAL_POSITION)):
+        start = _trajectory_start(traj)
+        if start is not None:
+            plant_parameters[INITIAL_POSITION] = start
+            plant_sources[INITIAL_POSITION] = (label, "trajectory")
     _check_spring(plant_parameters, data, problems)
     if "parameter_set" in plant:
         _check_plant_values(plant_parameters, plant_sources, problems)
@@ -263,9 +336,6 @@ def _resolve(data: dict[str, Any], label: str, base: Path, problems: list[str],
         plant_parameters["rk4_core"] = RK4_CORES[plant["rk4_core"]]
         plant_sources["rk4_core"] = (label, "plant.rk4_core")
 
-    traj = dict(data["trajectory"])
-    if traj["type"] == "table":
-        traj["file"] = _table_file(base, traj["file"], "trajectory.file", problems)
     if traj["type"] == "multisine":
         n = len(traj["amplitudes"])
         for k in ("frequencies", "phases"):
@@ -298,25 +368,59 @@ def _resolve(data: dict[str, Any], label: str, base: Path, problems: list[str],
                             f"after the run ends (stop_time = {data['stop_time']!r} s); "
                             f"shorten the window or drop the rules with --set acceptance=[]")
 
-    fmus = data["fmus"]
-
-    def fmu_path(key: str, default: str) -> Path:
-        return (base / fmus[key]).resolve() if key in fmus else fmu_file(default)
-
+    warnings = _late_events(plant_parameters, plant_sources, forces, data["stop_time"], label)
     return Scenario(
         name=data["name"], description=data["description"], source=label,
         stop_time=data["stop_time"], step=data["step"], step_num=num, step_den=den,
         n_steps=n_steps, algorithm=data["algorithm"], controller_algorithm=algo,
         controller_parameters=controller_parameters, plant_parameters=plant_parameters,
         trajectory=traj, forces=forces, record=data["record"].get("variables"),
-        plant_fmu=fmu_path("plant", "EhssPlant.fmu"),
+        plant_fmu=plant_fmu,
         controller_fmu=fmu_path("controller", "EhssController.fmu"),
         plant_name_map=dict(fmus["plant_name_map"]),
         controller_name_map=dict(fmus["controller_name_map"]),
         acceptance=[rule for rule in data["acceptance"]
                     if algo in rule.get("controllers", CONTROLLER_ALGORITHMS)],
         base_dir=base, resolved=data,
-        parameter_sources={CONTROLLER: controller_sources, PLANT: plant_sources})
+        parameter_sources={CONTROLLER: controller_sources, PLANT: plant_sources},
+        warnings=warnings)
+
+
+def _late_events(plant: dict[str, Any], sources: dict[str, tuple[str, str]],
+                 forces: list[dict[str, Any]], stop_time: float, label: str) -> list[str]:
+    """One warning per spring or force the scenario switches on at or after ``stop_time``
+    [s]: it runs, but that disturbance never acts on the plant."""
+    out = []
+    t_on = plant.get("t_spring_on")
+    if "t_spring_on" in sources and isinstance(t_on, float | int) and t_on >= stop_time:
+        out.append(f"{label}: key '{sources['t_spring_on'][1]}': the spring switches on at "
+                   f"{t_on!r} s, at or after the end of the run (stop_time = {stop_time!r} "
+                   f"s), so it never acts")
+    for i, force in enumerate(forces):
+        t_on = force.get("t_on")
+        if isinstance(t_on, float | int) and t_on >= stop_time:
+            out.append(f"{label}: key 'disturbance.force[{i}].t_on': the {force['type']} "
+                       f"force switches on at {t_on!r} s, at or after the end of the run "
+                       f"(stop_time = {stop_time!r} s), so it never acts")
+    return out
+
+
+def _trajectory_start(trajectory: dict[str, Any]) -> float | None:
+    """x_d(0) [m], the trajectory's first value, or None if it cannot be sampled (the
+    run's own sampling of the trajectory reports why, naming the key)."""
+    try:
+        with np.errstate(all="ignore"):
+            start = float(trajectory_samples(trajectory, np.zeros(1))[0, 0])
+    except (TableFileError, OverflowError, ValueError, ZeroDivisionError):
+        return None
+    return start if math.isfinite(start) else None
+
+
+def _declares(fmu: Path, name: str) -> bool:
+    """Whether the FMU ``fmu`` has a variable ``name`` (its own name, after the name map);
+    True for a file that cannot be read, whose problem the FMU checks of the run report."""
+    info = read_fmu(fmu, [], "plant")
+    return info is None or name in info.variables
 
 
 def _table_file(base: Path, name: str, key: str, problems: list[str]) -> str:
@@ -404,7 +508,13 @@ def _check_plant_values(values: dict[str, Any], sources: dict[str, tuple[str, st
         PlantParameters().with_changes(**{k: v for k, v in values.items() if k != "rk4_core"})
     except ParameterError as exc:
         key = sources.get(exc.name, ("", f"plant.parameters.{exc.name}"))[1]
-        problems.append(f"key '{key}': {exc}")
+        if exc.name == INITIAL_POSITION and key == "trajectory":
+            reason = str(exc).removeprefix(f"parameter '{exc.name}': ")
+            problems.append(f"key 'trajectory': starts at x_d(0) = {values[exc.name]!r} m, "
+                            f"where the plant starts when plant.parameters.x0 is not set; "
+                            f"x0 {reason}")
+        else:
+            problems.append(f"key '{key}': {exc}")
     except TypeError as exc:
         problems.append(f"key 'plant.parameters': {exc}")
 

@@ -306,14 +306,22 @@ def _is_table(value: Any, key: str, problems: list[str]) -> bool:
     return False
 
 
+#: What a value of a parameter of each FMI type must be, in a message.
+_EXPECTED_OF_TYPE = {"Real": "a finite number", "Integer": "an integer",
+                     "Boolean": "a boolean"}
+
+
 @dataclass
 class Map(Node):
     """A table of free keys (for example FMU parameter names) with values matching ``value``.
 
-    ``value`` None accepts numbers (int kept as int) and booleans.
+    ``value`` None accepts numbers (int kept as int) and booleans; ``types`` (key -> FMI
+    type ``"Real"``, ``"Integer"`` or ``"Boolean"``, for the parameters of the project's
+    FMUs) says what a refused value of a known key should have been.
     """
 
     value: Node | None = None
+    types: Callable[[], dict[str, str]] | None = None
 
     def describe(self) -> str:
         return "a table"
@@ -328,8 +336,9 @@ class Map(Node):
             elif isinstance(v, bool) or (isinstance(v, (int, float)) and _finite(v)):
                 out[k] = v
             else:
-                problems.append(f"key '{key}.{k}': expected a finite number or boolean, got "
-                                f"{_type_name(v)}")
+                kind = (self.types() if self.types is not None else {}).get(k)
+                wanted = _EXPECTED_OF_TYPE.get(kind, "a finite number or boolean")
+                problems.append(f"key '{key}.{k}': expected {wanted}, got {_type_name(v)}")
         return out
 
 

@@ -147,6 +147,13 @@ def print_json(data: Any) -> None:
     sys.stdout.write(json_text(data))
 
 
+def print_warnings(command: str, scenario: Any) -> None:
+    """The scenario's warnings (:attr:`~orchestration.scenario.Scenario.warnings`), one
+    line each on stderr: ``ehss COMMAND: warning: FILE: key 'KEY': ...``."""
+    for line in scenario.warnings:
+        print(f"ehss {command}: warning: {line}", file=sys.stderr)
+
+
 def progress(args: argparse.Namespace, label: str) -> list:
     """The observers of a run from the command line: a progress bar unless ``--quiet`` or
     ``--json``."""

@@ -2,7 +2,8 @@
 
 Writes ``DIR/<law>/`` (the files of ``ehss run``) for each law, ``DIR/comparison.csv``
 and ``comparison.json`` (one metrics table) and overlay plots ``DIR/compare_*.png``.
-Exit status 0 when every law passed, 1 when any run failed numerically or failed an
+Exit status 0 when every law passed (or ran to the end of a scenario without acceptance
+rules: ``completed``), 1 when any run failed numerically or failed an
 acceptance rule (each such law is named on stderr, with the rules it failed), 2 for bad
 input.
 """
@@ -19,6 +20,7 @@ from orchestration.cli.commands.common import (
     format_value,
     limits,
     print_json,
+    print_warnings,
     progress,
     scenario_path,
     split_controllers,
@@ -39,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
     """Run every law, write per-law files, the table and overlays."""
     import pandas as pd
 
-    from orchestration.api import FAILED, PASSED, ScenarioRunner, simulate
+    from orchestration.api import FAILED, REJECTED, ScenarioRunner, simulate
     from orchestration.files import write_json
     from orchestration.results.plots import save_comparison_plots
     from orchestration.results.writers import make_output_dir, write_outputs
@@ -50,6 +52,7 @@ def run(args: argparse.Namespace) -> int:
     scenarios = {law: load_scenario(path, [*args.overrides, f'controller.algorithm="{law}"'],
                                     limits=limits(args))
                  for law in laws}
+    print_warnings("compare", scenarios[laws[0]])
     out = make_output_dir(args.output or default_output(scenarios[laws[0]].name, "_compare",
                                                            source=path))
     results = {}
@@ -72,6 +75,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"scenario {scenarios[laws[0]].name}: {', '.join(laws)}")
         print(f"  {'metric':28s}" + "".join(f"{law:>12s}" for law in laws))
         print(f"  {'status':28s}" + "".join(f"{results[law].status:>12s}" for law in laws))
+        for note in sorted({r.metrics.get("acceptance_note") for r in results.values()}
+                           - {None}):
+            print(f"  {'':28s}  completed: {note}")
         for key, unit, scale in SUMMARY:
             row = [format_value(results[law].metrics.get(key), scale) for law in laws]
             print(f"  {key + ' [' + unit + ']':28s}" + "".join(f"{v:>12s}" for v in row))
@@ -82,9 +88,9 @@ def run(args: argparse.Namespace) -> int:
     for law, result in results.items():
         if result.status == FAILED:
             print(one_line(f"ehss compare: {law}: FAILED: {result.message}"), file=sys.stderr)
-        elif result.status != PASSED:
+        elif result.status == REJECTED:
             failed = [str(r["name"]) for r in result.metrics.get("acceptance", [])
                       if not r["passed"]]
             print(one_line(f"ehss compare: {law}: REJECTED: failed {'; '.join(failed)}"),
                   file=sys.stderr)
-    return 0 if all(r.status == PASSED for r in results.values()) else 1
+    return 0 if all(r.ok for r in results.values()) else 1

@@ -1,7 +1,8 @@
 """``ehss run SCENARIO [-o DIR] [--set key=value ...]``: one run, files, pass/fail status.
 
-Exit status: 0 when the run reached the stop time and every acceptance rule passed, 1 when
-an acceptance rule failed or the run failed numerically, 2 for bad input.
+Exit status: 0 when the run reached the stop time and every acceptance rule passed (or the
+scenario has none: ``completed``), 1 when an acceptance rule failed or the run failed
+numerically, 2 for bad input.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from orchestration.cli.commands.common import (
     format_value,
     limits,
     print_json,
+    print_warnings,
     progress,
     scenario_path,
 )
@@ -56,6 +58,7 @@ def run_scenario_file(path: Path, args: argparse.Namespace) -> int:
     from orchestration.scenario import load_scenario
 
     scenario = load_scenario(path, list(args.overrides), limits=limits(args))
+    print_warnings("run", scenario)
     out = make_output_dir(args.output or default_output(scenario.name, source=path))
     result = simulate(scenario, realtime=args.realtime, observers=progress(args, scenario.name),
                       limits=limits(args))
@@ -81,7 +84,6 @@ def run_ssp_file(path: Path, args: argparse.Namespace) -> int:
 
 def report_and_write(result, args: argparse.Namespace, out: Path) -> int:
     """Write the run's files into ``out`` and print the summary; return the exit status."""
-    from orchestration.api import PASSED
     from orchestration.results.writers import write_outputs
 
     write_outputs(result, out, plots=not args.no_plots)
@@ -91,13 +93,19 @@ def report_and_write(result, args: argparse.Namespace, out: Path) -> int:
         print_summary(result, out)
     elif result.message:
         print(f"ehss run: {result.message}", file=sys.stderr)
-    return 0 if result.status == PASSED else 1
+    return 0 if result.ok else 1
+
+
+def status_text(result) -> str:
+    """``PASSED``, ``REJECTED``, ``FAILED`` or ``COMPLETED (no acceptance rules)``."""
+    note = result.metrics.get("acceptance_note")
+    return f"{result.status.upper()} ({note})" if note else result.status.upper()
 
 
 def print_summary(result, out: Path) -> None:
     """A short human-readable report of one run."""
     info = result.run_info
-    print(f"scenario {result.name} ({result.label}): {result.status.upper()}")
+    print(f"scenario {result.name} ({result.label}): {status_text(result)}")
     if result.message:
         print(f"  stopped: {result.message}")
     print(f"  {len(result.frame)} rows to t = {result.metrics.get('t_end', 0):.6g} s, "
