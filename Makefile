@@ -50,7 +50,7 @@ paper: fmus
 	@echo "report: out/study/report.md (and docs/study.md)"
 
 # Re-tune every committed preset: the robust cost, three seeds for every law of the
-# controller registry (--controller all) and both plant sets, on the sweep engine's cluster
+# controller registry (--controllers all) and both plant sets, on the sweep engine's cluster
 # of WORKERS processes and the native C pair (the same numbers as the pythonfmu pair,
 # faster). The budget is the one the shipped presets were made with; docs/study.md,
 # "Reproduce", states it and the machine time it took.
@@ -58,7 +58,7 @@ TUNE_OPTIONS ?= --horizon 8 --population 12 --generations 5 --seeds 1,2,3
 TUNE_FMUS ?= native
 tune: fmus
 	for set in paper realistic; do \
-	  $(BIN)/ehss tune scenarios/paper_no_load.toml --controller all --param-set $$set \
+	  $(BIN)/ehss tune scenarios/paper_no_load.toml --controllers all --param-set $$set \
 	    $(TUNE_OPTIONS) --fmus $(TUNE_FMUS) --workers $(WORKERS) --force || exit 1; \
 	done
 

@@ -18,7 +18,8 @@ ROOT = Path(__file__).resolve().parents[1]
 #: below it. ``scenario`` and ``results`` are one floor but do not know each other, and
 #: neither do the three apps.
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("orchestration.errors", "orchestration.files", "orchestration.resources"),
+    ("orchestration.errors", "orchestration.files", "orchestration.progress",
+     "orchestration.resources"),
     ("orchestration.master",),
     ("orchestration.scenario", "orchestration.results"),
     ("orchestration.api",),

@@ -6,19 +6,19 @@ steps, never inside the 1 ms loop, and see the record only through a read-only
 observer. An observer may stop the run by raising
 :class:`~orchestration.master.fmi.SimulationError` from :meth:`Observer.on_chunk`:
 :class:`NanCheck`, which every run has, does so at the first NaN output.
-:class:`ProgressBar` shows a tqdm bar once a run has taken more than a second.
+:class:`ProgressBar` shows the run's progress once it has taken more than a second.
 :class:`RealtimePacer` is the one per-step hook (it makes the run take the Python loop).
 """
 
 from __future__ import annotations
 
-import sys
 import time
 from collections.abc import Sequence
 
 import numpy as np
 
 from orchestration.master.fmi import SimulationError
+from orchestration.progress import Progress
 
 
 class RecordView:
@@ -81,18 +81,17 @@ class NanCheck(Observer):
 
 
 class ProgressBar(Observer):
-    """A tqdm progress bar on stderr, shown only for runs longer than ``delay`` s of wall."""
+    """The run's :class:`~orchestration.progress.Progress` in steps, shown only once the
+    run has taken more than ``delay`` s of wall time (a bar on a terminal, else a plain
+    line every few seconds)."""
 
     def __init__(self, label: str = "", delay: float = 1.0):
         self.label = label
         self.delay = delay
-        self.bar = None
+        self.bar: Progress | None = None
 
     def on_start(self, n_steps: int) -> None:
-        from tqdm import tqdm
-
-        self.bar = tqdm(total=n_steps, desc=self.label, unit="step", delay=self.delay,
-                        file=sys.stderr, leave=False, mininterval=0.2, disable=None)
+        self.bar = Progress(n_steps, self.label, "step", delay=self.delay)
 
     def on_chunk(self, k_done: int, view: RecordView) -> None:
         self.bar.update(k_done - self.bar.n)

@@ -19,7 +19,6 @@ itself goes away (the scheduler dies, the connection breaks), no run is blamed:
 
 from __future__ import annotations
 
-import sys
 import time
 import uuid
 from collections.abc import Callable, Sequence
@@ -31,7 +30,6 @@ from distributed import Client, as_completed
 from distributed.client import Future
 from distributed.scheduler import KilledWorker
 from distributed.utils import CancelledError
-from tqdm import tqdm
 
 from orchestration.apps.sweep.sampling import RunSpec
 from orchestration.apps.sweep.store import (
@@ -42,6 +40,7 @@ from orchestration.apps.sweep.store import (
     SweepStore,
 )
 from orchestration.apps.sweep.worker import RunBackend, RunJob, RunOutcome, execute_run
+from orchestration.progress import Progress
 
 #: The function a worker runs for one job (replaceable in tests, e.g. to crash a worker).
 RunFunction = Callable[[RunJob], RunOutcome]
@@ -98,15 +97,14 @@ def execute_sweep(
     """
     start = time.perf_counter()
     failed = 0
-    bar = tqdm(total=len(todo), unit="run", desc="sweep", disable=not progress,
-               file=sys.stderr, dynamic_ncols=True, mininterval=0.5)
+    bar = Progress(len(todo), "sweep", "run", enabled=progress)
 
     def store_outcome(record: RunRecord, series: bytes | None) -> None:
         nonlocal failed
         store.record(record, series)
         if record.status != STATUS_OK:
             failed += 1
-            bar.set_postfix(failed=failed, refresh=False)
+            bar.set_postfix(f"{failed} failed")
         bar.update(1)
         if on_record is not None:
             on_record(record)
@@ -130,7 +128,7 @@ def execute_sweep(
                 outcome: RunOutcome = fut.result()
             except KilledWorker as exc:
                 suspects.append((run, _deaths(exc)))
-                bar.set_postfix(failed=failed, suspects=len(suspects), refresh=False)
+                bar.set_postfix(f"{failed} failed, {len(suspects)} to run again alone")
                 continue
             except _CLUSTER_ERRORS as exc:
                 raise ClusterLostError(_lost(exc)) from None

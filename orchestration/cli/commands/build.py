@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from orchestration.cli.commands.common import add_command
 from orchestration.errors import UserInputError
 
 #: The platforms of the native FMUs (fmu_common.platforms.NATIVE_PLATFORMS).
@@ -23,9 +24,10 @@ PLATFORMS = ("linux64", "win64")
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``build`` sub-command."""
-    p = subparsers.add_parser(
-        "build", help="build EhssPlant, EhssController and the native plant, controller and "
-                      "source FMUs")
+    p = add_command(subparsers, "build", "build EhssPlant, EhssController and the native "
+                    "plant, controller and source FMUs", (
+                        "ehss build                         # into fmus/",
+                        "ehss build -o /tmp/fmus --platforms linux64"))
     p.add_argument("-o", "--output", type=Path, default=None,
                    help="directory for the built FMUs (default: fmus/ in a source checkout, "
                         "the current folder when installed from a wheel)")

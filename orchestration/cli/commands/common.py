@@ -16,6 +16,16 @@ SUMMARY = (("max_abs_e", "mm", 1e3), ("max_abs_e_after_transient", "mm", 1e3),
            ("chattering", "V", 1.0), ("time_in_saturation", "s", 1.0))
 
 
+def add_command(subparsers: argparse._SubParsersAction, name: str, summary: str,
+                examples: tuple[str, ...]) -> argparse.ArgumentParser:
+    """The parser of sub-command ``name``: ``summary`` (one line) in ``ehss --help`` and
+    atop its own ``--help``, ``examples`` (command lines) below its options."""
+    lines = "\n".join(f"  {example}" for example in examples)
+    return subparsers.add_parser(name, help=summary, description=f"{summary[0].upper()}"
+                                 f"{summary[1:]}.", epilog=f"examples:\n{lines}",
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+
+
 def add_scenario_command(p: argparse.ArgumentParser, files: str, default_output: str,
                          func: Any) -> None:
     """The arguments of ``run`` and ``compare``: the scenario (``files`` says which kinds),

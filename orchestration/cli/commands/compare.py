@@ -15,6 +15,7 @@ import sys
 
 from orchestration.cli.commands.common import (
     SUMMARY,
+    add_command,
     add_scenario_command,
     default_output,
     format_value,
@@ -30,10 +31,14 @@ from orchestration.errors import one_line
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``compare`` sub-command."""
-    p = subparsers.add_parser("compare", help="run one scenario with several controllers")
-    p.add_argument("--controllers", default="all", metavar="LAW[,LAW...]|all",
+    p = add_command(subparsers, "compare", "run one scenario with several controllers", (
+        "ehss compare paper_no_load         # every law; out/paper_no_load_compare/",
+        "ehss compare scenarios/point_to_point.toml --controllers asmc,pid --no-plots"))
+    p.add_argument("--controllers", "--controller", dest="controllers", default="all",
+                   metavar="LAW[,LAW...]|all",
                    help="the laws to run, comma-separated, or all: every law of the "
-                        "controller registry (default all)")
+                        "controller registry (default all); --controller is the same "
+                        "option")
     add_scenario_command(p, ".toml", "out/<scenario name>_compare", run)
 
 

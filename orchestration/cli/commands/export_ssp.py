@@ -16,14 +16,17 @@ import argparse
 from pathlib import Path
 
 from orchestration.apps.ssp import FMU_CHOICES
-from orchestration.cli.commands.common import scenario_path
+from orchestration.cli.commands.common import add_command, scenario_path
 from orchestration.errors import UserInputError
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``export-ssp`` sub-command."""
-    p = subparsers.add_parser("export-ssp", help="export a scenario's closed loop as an "
-                                                 "SSP 1.0 package (.ssp)")
+    p = add_command(subparsers, "export-ssp", "export a scenario's closed loop as an SSP 1.0 "
+                    "package (.ssp)", (
+                        "ehss export-ssp paper_no_load -o out/paper_no_load.ssp",
+                        "ehss export-ssp scenarios/paper_spring.toml -o spring.ssp --fmus "
+                        "scenario"))
     p.add_argument("scenario", type=Path,
                    help="scenario file (.toml), or the name of a shipped scenario (paper_no_load)")
     p.add_argument("-o", "--output", type=Path, required=True, help="package to write (.ssp)")

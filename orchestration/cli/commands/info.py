@@ -5,12 +5,15 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from orchestration.cli.commands.common import add_command
 from orchestration.errors import UserInputError
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``info`` sub-command."""
-    p = subparsers.add_parser("info", help="list an FMU's variables as a table")
+    p = add_command(subparsers, "info", "list an FMU's variables as a table", (
+        "ehss info fmus/EhssPlant.fmu",
+        "ehss info fmus/EhssController.fmu --json"))
     p.add_argument("fmu", type=Path, help="an .fmu file")
     p.add_argument("--json", action="store_true", help="print the table as JSON")
     p.set_defaults(func=run)

@@ -14,6 +14,7 @@ from pathlib import Path
 
 from orchestration.cli.commands.common import (
     SUMMARY,
+    add_command,
     add_scenario_command,
     default_output,
     format_value,
@@ -35,7 +36,9 @@ RUN_HANDLERS: dict[str, str] = {
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``run`` sub-command."""
-    p = subparsers.add_parser("run", help="run one scenario (TOML) and write its results")
+    p = add_command(subparsers, "run", "run one scenario (TOML) and write its results", (
+        "ehss run paper_no_load             # a shipped scenario; results in out/paper_no_load/",
+        "ehss run scenarios/paper_spring.toml --set stop_time=4.0 -o out/spring"))
     add_scenario_command(p, ".toml or .ssp", "out/<scenario name>", run)
 
 

@@ -13,7 +13,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from orchestration.cli.commands.common import check_h_max
+from orchestration.cli.commands.common import add_command, check_h_max
 from orchestration.errors import UserInputError
 
 STUDIES = ("paper",)
@@ -119,7 +119,9 @@ def study_executor(args: argparse.Namespace, session: Any) -> Iterator[Any]:
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``study`` sub-command."""
-    p = subparsers.add_parser("study", help="run the paper's comparison and write a report")
+    p = add_command(subparsers, "study", "run the paper's comparison and write a report", (
+        "ehss study paper                   # the whole study into out/study/",
+        "ehss study paper --short --main-only -o out/study_short"))
     p.add_argument("study", help="which study (only 'paper')")
     add_options(p, STUDY_OPTIONS, EXECUTOR_OPTIONS)
     p.set_defaults(func=run)

@@ -13,10 +13,14 @@ import argparse
 import sys
 from pathlib import Path
 
+from orchestration.cli.commands.common import add_command
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``sweep`` sub-command."""
-    p = subparsers.add_parser("sweep", help="run a Monte Carlo / parameter sweep on Dask")
+    p = add_command(subparsers, "sweep", "run a Monte Carlo / parameter sweep on Dask", (
+        "ehss sweep scenarios/sweeps/quick_mc.toml -o out/quick_mc",
+        "ehss sweep scenarios/sweeps/paper_mc.toml -o out/paper_mc --workers 2 --resume"))
     p.add_argument("sweep_file", type=Path, metavar="SWEEP.toml", help="the sweep file")
     p.add_argument("-o", "--output", type=Path, required=True, metavar="DIR",
                    help="directory of the sweep's manifest, Parquet results and summary")

@@ -1,4 +1,4 @@
-"""``ehss tune SCENARIO --controller LAW``: tune a law's gains through the FMUs, save presets.
+"""``ehss tune SCENARIO --controllers LAW``: tune a law's gains through the FMUs, save presets.
 
 The search, the robust cost and the saved files are described in the study's report
 (docs/study.md); the work is in :mod:`orchestration.apps.study.presets` and
@@ -10,10 +10,14 @@ from __future__ import annotations
 
 import argparse
 import shlex
-import sys
 from pathlib import Path
 
-from orchestration.cli.commands.common import check_h_max, scenario_path, split_controllers
+from orchestration.cli.commands.common import (
+    add_command,
+    check_h_max,
+    scenario_path,
+    split_controllers,
+)
 from orchestration.cli.commands.study import (
     EXECUTOR_OPTIONS,
     Options,
@@ -21,6 +25,7 @@ from orchestration.cli.commands.study import (
     study_executor,
 )
 from orchestration.errors import UserInputError
+from orchestration.progress import Progress
 from orchestration.scenario import CONTROLLER_ALGORITHMS
 
 TUNE_OPTIONS: Options = (
@@ -48,14 +53,20 @@ TUNE_OPTIONS: Options = (
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``tune`` sub-command."""
-    p = subparsers.add_parser("tune", help="tune a controller's gains through the FMUs and "
-                                           "save them as named presets (one per seed)")
+    p = add_command(subparsers, "tune", "tune a controller's gains through the FMUs and save "
+                    "them as named presets (one per seed)", (
+                        "ehss tune paper_no_load --controllers pid --seeds 1 --preset-dir "
+                        "out/presets",
+                        "ehss tune paper_no_load --controllers all --seeds 1,2,3 --workers 2 "
+                        "--preset-dir out/presets"))
     p.add_argument("scenario", type=Path,
                    help="scenario file (.toml), or the name of a shipped scenario "
                         "(paper_no_load)")
-    p.add_argument("--controller", required=True, metavar="LAW[,LAW...]|all",
+    p.add_argument("--controllers", "--controller", dest="controllers", required=True,
+                   metavar="LAW[,LAW...]|all",
                    help="the laws to tune, comma-separated, or all: every law of the "
-                        f"controller registry ({', '.join(CONTROLLER_ALGORITHMS)})")
+                        f"controller registry ({', '.join(CONTROLLER_ALGORITHMS)}); "
+                        f"--controller is the same option")
     p.add_argument("--param-set", default=None,
                    help="plant set: the study's paper or realistic, or a plant parameter "
                         "set of the FMU (default: the scenario's)")
@@ -92,9 +103,9 @@ def run(args: argparse.Namespace) -> int:
         raise UserInputError(f"--horizon: expected > 0 s, got {args.horizon}")
     check_h_max(args.h_max)
     seeds = parse_seeds(args.seeds)
-    laws = split_controllers(args.controller, "--controller")
+    laws = split_controllers(args.controllers, "--controllers")
     if args.name and len(seeds) * len(laws) > 1:
-        raise UserInputError("--name: only with a single law and seed (--controller LAW "
+        raise UserInputError("--name: only with a single law and seed (--controllers LAW "
                              "--seeds N)")
     scenario = scenario_path(args.scenario)
     plant = read_toml(scenario).get("plant", {})
@@ -117,11 +128,6 @@ def run(args: argparse.Namespace) -> int:
             raise UserInputError(f"{target}: exists; choose another --name or --preset-dir, "
                                  "or pass --force to overwrite it")
 
-    def progress(n: int, budget: int, best: float) -> None:
-        if not args.quiet:
-            print(f"  candidates {n:4d}/{budget}: best cost {best:.4g}", file=sys.stderr,
-                  flush=True)
-
     with StudySession(args.fmu_dir, args.fmus) as session, \
             study_executor(args, session) as executor:
         for law, seed in names:
@@ -130,19 +136,24 @@ def run(args: argparse.Namespace) -> int:
                                     h_max=args.h_max or STUDY_H_MAX, chain=args.chain,
                                     robust=not args.nominal)
             command = " ".join(["ehss tune", shlex.quote(str(args.scenario)),
-                                f"--controller {law}", f"--param-set {param_set}",
+                                f"--controllers {law}", f"--param-set {param_set}",
                                 f"--horizon {args.horizon:g}",
                                 f"--population {args.population}",
                                 f"--generations {args.generations}", f"--seeds {seed}",
                                 f"--h-max {options.h_max:g}", f"--chain {args.chain}"]
                                + (["--nominal"] if args.nominal else []))
-            if not args.quiet:
-                print(f"{law} on {param_set}, seed {seed}: {total} candidates",
-                      file=sys.stderr, flush=True)
-            result, path = tune_to_preset(
-                session, scenario, law, name=names[(law, seed)], param_set=param_set,
-                options=options, preset_dir=preset_dir,
-                executor=executor, progress=progress, command=command)
+            with Progress(total, f"tune {law} on {param_set}, seed {seed}", "candidate",
+                          enabled=not args.quiet) as bar:
+
+                def progress(n: int, budget: int, best: float, bar: Progress = bar) -> None:
+                    bar.set_total(budget)
+                    bar.set_postfix(f"best cost {best:.4g}")
+                    bar.update(n - bar.n)
+
+                result, path = tune_to_preset(
+                    session, scenario, law, name=names[(law, seed)], param_set=param_set,
+                    options=options, preset_dir=preset_dir,
+                    executor=executor, progress=progress, command=command)
             gains = ", ".join(f"{k}={v:.4g}" for k, v in sorted(result.gains.items()))
             print(f"{law} seed {seed}: cost {result.cost:.4g} after "
                   f"{result.evaluations} candidates ({result.wall_time_s:.0f} s): {gains}")

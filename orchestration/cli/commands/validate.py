@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from orchestration.cli.commands.common import add_command
 from orchestration.errors import UserInputError
 
 
@@ -31,7 +32,9 @@ def contracts() -> dict[str, dict[str, str]]:
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``validate`` sub-command."""
-    p = subparsers.add_parser("validate", help="validate FMUs (fmpy + interface contract)")
+    p = add_command(subparsers, "validate", "validate FMUs (fmpy + interface contract)", (
+        "ehss validate                      # every FMU in fmus/",
+        "ehss validate fmus/EhssPlantNative.fmu vendor/MyPlant.fmu"))
     p.add_argument("fmus", type=Path, nargs="*", help="FMU files (default: fmus/*.fmu)")
     p.set_defaults(func=run)
 
