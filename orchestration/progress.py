@@ -47,13 +47,14 @@ class Progress:
         unit: the name of one unit (``"step"``, ``"run"``, ``"candidate"``).
         delay: show nothing before this many seconds of wall time (short runs stay quiet).
         enabled: False shows nothing at all (``--quiet``).
-        interval: least time between two plain lines off a terminal [s].
+        interval: least time between two plain lines off a terminal [s] (default
+            :data:`PLAIN_INTERVAL`).
         clock: the wall clock [s] (tests pass their own).
     """
 
     def __init__(self, total: int, label: str = "", unit: str = "step", *,
                  delay: float = 0.0, enabled: bool = True, stream: IO[str] | None = None,
-                 interval: float = PLAIN_INTERVAL,
+                 interval: float | None = None,
                  clock: Callable[[], float] = time.monotonic) -> None:
         self.stream = stream if stream is not None else sys.stderr
         self.total = int(total)
@@ -64,7 +65,7 @@ class Progress:
         self.postfix = ""
         self.enabled = enabled
         self.delay = delay
-        self.interval = interval
+        self.interval = PLAIN_INTERVAL if interval is None else interval
         self._clock = clock
         self._start = clock()
         self._last_line: float | None = None

@@ -65,6 +65,8 @@ class Claim:
     which it counts as supported (printed with every verdict)."""
 
     claim_id: str
+    #: The claim in a few words, printed beside its id (``C1``) in the verdict printout.
+    name: str
     quote: str
     test: str
     check: Callable[[Table, Bounds], Finding]
@@ -166,38 +168,47 @@ def _c9(t: Table, b: Bounds) -> Finding:
 
 
 CLAIMS: tuple[Claim, ...] = (
-    Claim("C1", "The tracking error of ASMC is ... mostly within the measurement resolution "
+    Claim("C1", "ASMC mostly within 1 mm",
+          "The tracking error of ASMC is ... mostly within the measurement resolution "
           "of 1 mm (Figs. 3, 5b).",
           f"no load, after the transient: at least {100 * MOSTLY:.0f} % of samples with "
           "|e| <= 1 mm", _c1, f"share within 1 mm >= {100 * MOSTLY:.0f} %"),
-    Claim("C2", "The tracking errors of the piston rod is not more than 3 mm (Fig. 5b).",
+    Claim("C2", "every law within 3 mm",
+          "The tracking errors of the piston rod is not more than 3 mm (Fig. 5b).",
           "no load, after the transient: max |e| <= 3 mm for all three controllers", _c2,
           "largest max |e| <= 3 mm"),
-    Claim("C3", "For PID and SMC, the numerical range of trajectory error is between "
+    Claim("C3", "PID and SMC within -2.6 to 2.2 mm",
+          "For PID and SMC, the numerical range of trajectory error is between "
           "-2.6 mm and 2.2 mm.",
           "no load, after the transient: -2.6 mm <= e <= 2.2 mm for PID and SMC", _c3,
           "-2.6 mm <= e <= 2.2 mm"),
-    Claim("C4", "The tracking error of ASMC is relatively very small.",
+    Claim("C4", "ASMC the most accurate",
+          "The tracking error of ASMC is relatively very small.",
           "no load, after the transient: ASMC has a smaller RMS e and a smaller max |e| "
           "than both SMC and PID", _c4, "ASMC below both in RMS and max |e|"),
-    Claim("C5", "The PID controller cannot handle such a disturbance well and a large "
+    Claim("C5", "PID over 3 mm with the spring",
+          "The PID controller cannot handle such a disturbance well and a large "
           "tracking error over 3 mm is exhibited (Fig. 6).",
           "with the spring, after the transient: PID max |e| > 3 mm", _c5,
           "PID max |e| > 3 mm"),
-    Claim("C6", "There are also some changes for SMC ... it does not change so much as the "
+    Claim("C6", "SMC changes less than PID with the spring",
+          "There are also some changes for SMC ... it does not change so much as the "
           "PID controller.",
           "|change of max |e| from no load to spring|: SMC < PID", _c6,
           "|change| SMC - |change| PID < 0"),
-    Claim("C7", "The tracking error of the proposed ASMC is almost invariable.",
+    Claim("C7", "ASMC almost unchanged by the spring",
+          "The tracking error of the proposed ASMC is almost invariable.",
           f"|change of ASMC max |e|| <= max({100 * ALMOST_SAME_REL:.0f} % of its no-load "
           f"value, {ALMOST_SAME_ABS / MM:.1f} mm)", _c7,
           f"|change| <= max({100 * ALMOST_SAME_REL:.0f} % of no load, "
           f"{ALMOST_SAME_ABS / MM:.1f} mm)"),
-    Claim("C8", "The dynamic behavior of the proposed controller is remaining better than "
+    Claim("C8", "ASMC the best with the spring",
+          "The dynamic behavior of the proposed controller is remaining better than "
           "the other two controllers (Fig. 6).",
           "with the spring, after the transient: ASMC max |e| < SMC and < PID", _c8,
           "ASMC max |e| - best other < 0"),
-    Claim("C9", "The uncertain parameters are dynamic adjusted in certain bounded values "
+    Claim("C9", "ASMC estimates within their bounds",
+          "The uncertain parameters are dynamic adjusted in certain bounded values "
           "(Fig. 4).",
           "every ASMC estimate stays within its [min, max] bounds in both experiments", _c9,
           "no estimate outside its bounds"),

@@ -34,6 +34,9 @@ from orchestration.apps.study.runs import RunSpec, RunSummary, run_spec
 K_MAX = 8.0
 #: Bisection stops when unstable / stable factor <= 1 + TOLERANCE.
 TOLERANCE = 0.03
+#: The most runs one search takes: K_MAX, then bisection of [1, K_MAX] on a log scale until
+#: the bracket is within 1 + TOLERANCE.
+RUNS_PER_SEARCH = 1 + math.ceil(math.log2(math.log(K_MAX) / math.log(1.0 + TOLERANCE)))
 MARGIN_KINDS: dict[str, str] = {
     "loop": "loop gain (plant valve gain Kv x k)",
     "gains": "the law's gains x k",
@@ -70,6 +73,15 @@ class MarginSearch:
             return None
         return math.sqrt(self.stable * self.unstable)
 
+    def runs_left(self) -> int:
+        """The most runs this search may still take (0 when it is done)."""
+        if not self.tested:
+            return RUNS_PER_SEARCH
+        if self.next_factor() is None:
+            return 0
+        ratio = math.log(self.unstable / self.stable) / math.log(1.0 + TOLERANCE)
+        return max(1, math.ceil(math.log2(ratio)))
+
     def record(self, factor: float, status: str) -> None:
         """Take a tested factor's outcome."""
         self.tested.append((factor, status))
@@ -95,11 +107,14 @@ class MarginSearch:
 
 def run_margins(executor: Any, searches: Sequence[MarginSearch],
                 nominal_status: Mapping[int, str],
-                log: Callable[[str], None] = lambda _m: None) -> list[dict[str, Any]]:
+                log: Callable[[str], None] = lambda _m: None,
+                on_round: Callable[[int, int], None] | None = None) -> list[dict[str, Any]]:
     """Bisect every search, one batch of runs per round on ``executor``.
 
     ``nominal_status[i]`` is the stability of search i's k = 1 run (already run as a main
-    run); a search whose nominal loop is not stable is not bisected.
+    run); a search whose nominal loop is not stable is not bisected. ``on_round(round,
+    most runs left)`` before each round and once at the end (with 0 runs left), for a
+    progress display.
     """
     active = []
     for i, s in enumerate(searches):
@@ -114,8 +129,12 @@ def run_margins(executor: Any, searches: Sequence[MarginSearch],
         if not todo:
             break
         rounds += 1
+        if on_round is not None:
+            on_round(rounds, sum(s.runs_left() for s in active))
         results: list[RunSummary] = executor.map(run_spec, [s.spec_at(f) for s, f in todo])
         for (s, f), r in zip(todo, results, strict=True):
             s.record(f, r.status)
         log(f"margins: round {rounds}, {len(todo)} runs")
+    if on_round is not None:
+        on_round(rounds, 0)
     return [s.result() for s in searches]

@@ -36,7 +36,12 @@ from orchestration.apps.study.layout import (
     series_path,
     write_json,
 )
-from orchestration.apps.study.margins import MARGIN_KINDS, MarginSearch, run_margins
+from orchestration.apps.study.margins import (
+    MARGIN_KINDS,
+    RUNS_PER_SEARCH,
+    MarginSearch,
+    run_margins,
+)
 from orchestration.apps.study.oscillation import DIVERGED_STATUS, LIMIT_CYCLE
 from orchestration.apps.study.plan import (
     ABLATIONS,
@@ -69,6 +74,7 @@ from orchestration.apps.study.simulate import (
 from orchestration.apps.study.spaces import search_space
 from orchestration.apps.study.tuning import COST_DESCRIPTION, GAIN_CHECK, tuning_cost
 from orchestration.errors import UserInputError
+from orchestration.progress import Progress
 from orchestration.resources import PRESETS_DIR
 
 #: Largest relative change of max |e| after t0 between h_max and h_max/2 that the
@@ -157,20 +163,54 @@ def _save_series(root: Path, label: Mapping[str, Any], series: Mapping[str, np.n
 
 def run_study(root: Path, options: StudyOptions = StudyOptions(),
               session: StudySession | None = None, executor: Any = None,
-              log: Callable[[str], None] = print) -> Path:
+              log: Callable[[str], None] = print, progress: Progress | None = None) -> Path:
     """Run the whole study into ``root`` and return the path of ``report.md``.
 
     ``session`` (default: a new one on ``fmus/``) resolves scenarios and runs the serial
     parts; ``executor`` (default: the session) runs the batches. A session made here is
-    closed at the end.
+    closed at the end. ``progress``, if given, counts every run of the study against the
+    runs expected in all (its total, refined as each stage is known) and names the stage.
     """
     own = session is None
     session = session or StudySession()
+    progress = progress if progress is not None else Progress(0, enabled=False)
     try:
-        return _run_study(root, options, session, executor or session, log)
+        return _run_study(root, options, session,
+                          _Counting(executor or session, progress), log, progress)
     finally:
         if own:
             session.close()
+
+
+class _Counting:
+    """``executor`` whose every finished item is one run more on ``progress``."""
+
+    def __init__(self, executor: Any, progress: Progress) -> None:
+        self.executor = executor
+        self.progress = progress
+
+    def map(self, fn: Callable, items: Sequence, on_done: Callable[[], None] | None = None
+            ) -> list:
+        def done() -> None:
+            self.progress.update(1)
+            if on_done is not None:
+                on_done()
+
+        return self.executor.map(fn, items, on_done=done)
+
+
+def _other_pairs(session: StudySession) -> list[str]:
+    """The FMU pairs other than the session's whose files exist (the pair check's)."""
+    out = []
+    for pair in FMU_PAIRS:
+        if pair == session.pair:
+            continue
+        try:
+            pair_files(session.fmu_dir, pair)
+        except UserInputError:
+            continue
+        out.append(pair)
+    return out
 
 
 def _plant_summary(session: StudySession, ps: str, horizon: float | None) -> dict:
@@ -189,7 +229,7 @@ def _plant_summary(session: StudySession, ps: str, horizon: float | None) -> dic
 
 
 def _run_study(root: Path, options: StudyOptions, session: StudySession, executor: Any,
-               log: Callable[[str], None]) -> Path:
+               log: Callable[[str], None], progress: Progress) -> Path:
     root.mkdir(parents=True, exist_ok=True)
     t_start = time.perf_counter()
     sets = options.param_sets
@@ -210,6 +250,19 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession, executo
                                            t_transient=options.t_transient))
                for p in planned]
     log(f"study: {len(planned)} runs")
+    # the runs expected after the first batch: margins (at most), integration, pair check
+    reps = [p for p in planned if p.label["group"] == "main" and p.label["tuning"]
+            == f"s{presets.representative[p.label['plant_set']][p.label['controller']]}"]
+    n_reps = len(reps)
+    margin_runs = RUNS_PER_SEARCH * len(MARGIN_KINDS) * sum(
+        len(presets.seeds(ps, c)) for ps in sets for c in CONTROLLERS) \
+        if options.extended else 0
+    later = {"margins": margin_runs,
+             "integration": n_reps if options.integration_check else 0,
+             "pairs": n_reps * len(_other_pairs(session)) if options.pair_check else 0}
+    progress.set_total(len(planned) + sum(later.values()))
+    progress.set_stage("main runs, ablations and condition runs" if options.extended
+                       else "main runs")
     summaries = executor.map(run_spec, [p.spec for p in planned])
     rows = [_row(p, r) for p, r in zip(planned, summaries, strict=True)]
     series = {_key(p.label): r.series for p, r in zip(planned, summaries, strict=True)
@@ -222,19 +275,38 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession, executo
                 f"{1e3 * r.metrics['rms_e_after_transient']:.3f} mm  {r.status}")
     main = {_key(p.label): r for p, r in zip(planned, summaries, strict=True)
             if p.label["group"] == "main"}
-    margins = _margins(presets, sets, main, session, executor, options, log) \
-        if options.extended else []
+    def expect(stage: str, runs: int) -> None:
+        """The most runs left in ``stage`` is now ``runs``."""
+        later[stage] = runs
+        progress.set_total(progress.n + sum(later.values()))
+
+    def margin_round(k: int, runs_left: int) -> None:
+        expect("margins", runs_left)
+        progress.set_stage(f"stability margins, bisection round {k}")
+
+    margins = _margins(presets, sets, main, session, executor, options, log,
+                       margin_round) if options.extended else []
     if options.extended:
         diag = _diagnosis_runs(planned, summaries, presets, options)
+        expect("diagnosis", len(diag))
+        progress.set_stage("diagnosis runs (one suspect removed)")
         log(f"diagnosis: {len(diag)} runs")
         rows += [_row(p, r) for p, r in zip(diag, executor.map(run_spec,
                                                                [p.spec for p in diag]),
                                             strict=True)]
-    reps = [p for p in planned if p.label["group"] == "main" and p.label["tuning"]
-            == f"s{presets.representative[p.label['plant_set']][p.label['controller']]}"]
+    if options.extended:
+        expect("diagnosis", 0)
+    expect("integration", len(reps) if options.integration_check else 0)
+    progress.set_stage("integration check at h_max / 2")
     integration = _integration(reps, main, executor, options, log) \
         if options.integration_check else None
-    pairs = _pair_check(reps, main, session, options, log) if options.pair_check else None
+    expect("integration", 0)
+    expect("pairs", len(reps) * len(_other_pairs(session)) if options.pair_check else 0)
+    progress.set_stage("the same runs on the other FMU pairs")
+    pairs = _pair_check(reps, main, session, options, log, progress) \
+        if options.pair_check else None
+    expect("pairs", 0)
+    progress.set_stage("figures and report")
     manifest = _manifest(session, presets, options)
     results = {"manifest": manifest, "runs": rows, "margins": margins,
                "integration": integration, "pairs": pairs}
@@ -259,7 +331,8 @@ def _key(label: Mapping[str, Any]) -> tuple:
 
 def _margins(presets: Presets, sets: Sequence[str], main: Mapping[tuple, RunSummary],
              session: StudySession, executor: Any, options: StudyOptions,
-             log: Callable[[str], None]) -> list[dict]:
+             log: Callable[[str], None],
+             on_round: Callable[[int, int], None] | None = None) -> list[dict]:
     searches, nominal = [], {}
     for ps in sets:
         kv = float(session.scenario("no_load", ps, "pid", options.horizon)
@@ -275,7 +348,7 @@ def _margins(presets: Presets, sets: Sequence[str], main: Mapping[tuple, RunSumm
                     searches.append(MarginSearch(
                         {"plant_set": ps, "controller": c, "tuning": tuning}, spec, kind, c,
                         kv))
-    return run_margins(executor, searches, nominal, log)
+    return run_margins(executor, searches, nominal, log, on_round)
 
 
 #: What a diagnosis run removes: (variant, title, spec change), for a main run that
@@ -334,21 +407,16 @@ def _integration(reps: Sequence[PlannedRun], main: Mapping[tuple, RunSummary], e
 
 def _pair_check(reps: Sequence[PlannedRun], main: Mapping[tuple, RunSummary],
                 session: StudySession, options: StudyOptions,
-                log: Callable[[str], None]) -> dict:
+                log: Callable[[str], None], progress: Progress) -> dict:
     """The representative main runs on every other FMU pair whose files exist: the
     largest difference of any kept metric (0 when the pairs agree bit for bit)."""
     out: dict[str, Any] = {"pair": session.pair, "others": {}}
-    for pair in FMU_PAIRS:
-        if pair == session.pair:
-            continue
-        try:
-            pair_files(session.fmu_dir, pair)
-        except UserInputError:
-            continue
+    for pair in _other_pairs(session):
         with StudySession(session.fmu_dir, pair) as other:
             diffs = []
             for p in reps:
                 r = run_spec(other, p.spec.with_(keep_series=False))
+                progress.update(1)
                 a = main[_key(p.label)].metrics
                 if a is None or r.metrics is None:
                     diffs.append(None if (a is None) != (r.metrics is None) else 0.0)

@@ -109,6 +109,7 @@ def verdict_lines(results: Mapping[str, Any]) -> list[str]:
     """The verdict table as plain lines for the terminal (status per plant set)."""
     ix = Index(results)
     lines = ["verdicts (tuned presets, every seed; default gains; ideal state):"]
+    width = 1 + max(len(claim.name) for claim in CLAIMS)
     for claim in CLAIMS:
         parts = []
         for ps in ix.plant_sets:
@@ -117,7 +118,7 @@ def verdict_lines(results: Mapping[str, Any]) -> list[str]:
             i = combine(verdicts(ix, ps, "ideal_state", ix.seeds(ps))[claim.claim_id])
             parts.append(f"{ps}: {t.status} ({t.n_supported}/{t.n}), default {d.status}, "
                          f"ideal {i.status}")
-        lines.append(f"  {claim.claim_id}: " + "; ".join(parts))
+        lines.append(f"  {claim.claim_id} {claim.name + ':':{width}s} " + "; ".join(parts))
     return lines
 
 

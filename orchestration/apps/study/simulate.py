@@ -209,9 +209,16 @@ class StudySession:
                 series[f"phi{i}_hat"] = f[f"controller.phi{i}_hat"].to_numpy()
         return RunOutcome(series, "", wall_time)
 
-    def map(self, fn: Callable[[StudySession, Any], Any], items: Sequence[Any]) -> list:
-        """``[fn(self, item) for item in items]``: this session as a serial executor."""
-        return [fn(self, item) for item in items]
+    def map(self, fn: Callable[[StudySession, Any], Any], items: Sequence[Any],
+            on_done: Callable[[], None] | None = None) -> list:
+        """``[fn(self, item) for item in items]``: this session as a serial executor;
+        ``on_done()`` after each item."""
+        out = []
+        for item in items:
+            out.append(fn(self, item))
+            if on_done is not None:
+                on_done()
+        return out
 
     def provenance(self) -> dict[str, dict[str, str]]:
         """Per component: FMU path, GUID, SHA-256 (empty before the first run)."""
@@ -248,9 +255,11 @@ R = TypeVar("R")
 
 
 class Executor(Protocol):
-    """Runs ``fn(session, item)`` for every item, results in the items' order."""
+    """Runs ``fn(session, item)`` for every item, results in the items' order; calls
+    ``on_done()`` as each item finishes (in any order), for a progress display."""
 
-    def map(self, fn: Callable[[StudySession, T], R], items: Sequence[T]) -> list[R]:
+    def map(self, fn: Callable[[StudySession, T], R], items: Sequence[T],
+            on_done: Callable[[], None] | None = None) -> list[R]:
         ...
 
 

@@ -7,7 +7,6 @@ figures and ``DIR/report.md`` (see docs/study.md and :mod:`orchestration.apps.st
 from __future__ import annotations
 
 import argparse
-import sys
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
@@ -15,6 +14,7 @@ from typing import Any
 
 from orchestration.cli.commands.common import add_command, check_h_max
 from orchestration.errors import UserInputError
+from orchestration.progress import Progress
 
 STUDIES = ("paper",)
 
@@ -72,29 +72,26 @@ def add_options(p: argparse.ArgumentParser, *tables: Options) -> None:
 class ClusterExecutor:
     """The study's executor on a Dask cluster (the sweep engine's,
     :func:`orchestration.apps.sweep.cluster.open_client`): each item runs on a worker
-    process's cached session of the same FMU pair; results come back in order, with a
-    progress bar on stderr."""
+    process's cached session of the same FMU pair; results come back in order, and
+    ``on_done()`` is called as each item finishes (the caller's progress display)."""
 
-    def __init__(self, client: Any, fmu_dir: Path | None, pair: str, progress: bool):
+    def __init__(self, client: Any, fmu_dir: Path | None, pair: str):
         self.client = client
         self.fmu_dir = str(fmu_dir) if fmu_dir is not None else None
         self.pair = pair
-        self.progress = progress
 
-    def map(self, fn: Callable, items: Sequence) -> list:
+    def map(self, fn: Callable, items: Sequence,
+            on_done: Callable[[], None] | None = None) -> list:
         from distributed import as_completed
-        from tqdm import tqdm
 
         from orchestration.apps.study.simulate import call_with_worker_session
 
         n = len(items)
         futures = self.client.map(call_with_worker_session, [fn] * n, [self.fmu_dir] * n,
                                   [self.pair] * n, list(items), pure=False)
-        with tqdm(total=n, unit="task", desc=getattr(fn, "__name__", "runs"),
-                  disable=not self.progress, file=sys.stderr, leave=False,
-                  mininterval=1.0) as bar:
-            for _ in as_completed(futures):
-                bar.update(1)
+        for _ in as_completed(futures):
+            if on_done is not None:
+                on_done()
         results = self.client.gather(futures)
         for f in futures:
             f.release()
@@ -113,8 +110,7 @@ def study_executor(args: argparse.Namespace, session: Any) -> Iterator[Any]:
     from orchestration.apps.sweep.cluster import open_client
 
     with open_client(None, args.workers) as client:
-        yield ClusterExecutor(client, args.fmu_dir, args.fmus,
-                              progress=not getattr(args, "quiet", False))
+        yield ClusterExecutor(client, args.fmu_dir, args.fmus)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -153,11 +149,11 @@ def run(args: argparse.Namespace) -> int:
                            integration_check=not args.no_integration_check,
                            pair_check=not args.no_pair_check, publish=args.publish, **extra)
     make_output_dir(args.output)
-    log = (lambda _m: None) if args.quiet else (lambda m: print(m, file=sys.stderr))
     with StudySession(args.fmu_dir, args.fmus) as session, \
-            study_executor(args, session) as executor:
+            study_executor(args, session) as executor, \
+            Progress(0, "study", "run", enabled=not args.quiet) as progress:
         report = run_study(args.output, options, session=session, executor=executor,
-                           log=log)
+                           log=progress.write, progress=progress)
     for line in verdict_lines(read_json(args.output / "results.json")):
         print(line)
     print(f"wrote {report}")
