@@ -95,3 +95,28 @@ def test_only_the_current_sweeps_runs_are_summarised(tmp_path: Path) -> None:
     summary = write_summary(store, ["a0", "a1", "p7"], "t")
     fails = summary.failures.set_index("controller")
     assert fails.loc["asmc", "runs"] == 2 and fails.loc["pid", "runs"] == 1
+
+
+def test_people_read_units_and_no_estimates_for_laws_that_have_none(tmp_path: Path) -> None:
+    store = SweepStore(tmp_path)
+    store.open(META, resume=False)
+    ids = []
+    for law in ("asmc", "smc", "pid"):
+        for i in range(3):
+            metrics = {"rms_e": 1e-4 * (i + 1), "chattering": 2.0 + i,
+                       "control_effort": 0.5 * (i + 1), "final_phi2_hat": 0.7 + 0.01 * i}
+            store.record(RunRecord(f"{law}{i}", law, i, 0, {"m": 4.0 + i}, STATUS_OK,
+                                   metrics=metrics, passed=None), None)
+            ids.append(f"{law}{i}")
+    summary = write_summary(store, ids, "units", worst=1)
+    rows = set(zip(summary.metrics["controller"], summary.metrics["metric"], strict=True))
+    assert ("asmc", "final_phi2_hat") in rows
+    assert ("smc", "final_phi2_hat") not in rows and ("pid", "final_phi2_hat") not in rows
+    md = summary.markdown
+    assert "| asmc | rms_e [mm] | 3 | 0.2 |" in md  # mean of 0.1, 0.2, 0.3 mm
+    assert "| pid | chattering [V] |" in md and "| smc | control_effort [V^2 s] |" in md
+    assert "| asmc | final_phi2_hat [V s/m] |" in md and "| pid | final_phi2_hat" not in md
+    assert "rms_e [mm]" in md.split("## Worst runs by rms_e")[1].splitlines()[2]
+    # the CSV keeps SI values
+    assert summary.metrics.set_index(["controller", "metric"]).loc[("asmc", "rms_e"),
+                                                                   "mean"] == 2e-4

@@ -24,6 +24,33 @@ COMMAND = "controller.u"
 ESTIMATES = ("phi1_hat", "phi2_hat", "phi3_hat", "phi4_hat")
 
 
+#: How people read each metric: its unit, and the factor from its SI value (e in mm).
+DISPLAY_UNITS: dict[str, tuple[str, float]] = {
+    **{name: ("mm", 1e3) for name in ("max_abs_e", "mean_abs_e", "rms_e",
+                                      "max_abs_e_after_transient", "rms_e_after_transient")},
+    "control_effort": ("V^2 s", 1.0), "chattering": ("V", 1.0), "u_max": ("V", 1.0),
+    "time_in_saturation": ("s", 1.0), "t_end": ("s", 1.0), "transient_time": ("s", 1.0),
+    "final_phi1_hat": ("V/m", 1.0), "final_phi2_hat": ("V s/m", 1.0),
+    "final_phi3_hat": ("V s^2/m", 1.0), "final_phi4_hat": ("V s^3/m", 1.0),
+}
+
+#: Metrics that only some laws of the controller registry produce: metric -> those laws.
+#: The final estimates belong to the law that adapts them (ASMC); SMC holds them at
+#: phi*_0 and PID has none, so their values there say nothing of the run.
+LAW_METRICS: dict[str, tuple[str, ...]] = {f"final_{name}": ("asmc",) for name in ESTIMATES}
+
+
+def display_unit(metric: str) -> tuple[str, float]:
+    """(unit, factor from SI) a metric is shown in; ("", 1.0) for one without a unit."""
+    return DISPLAY_UNITS.get(metric, ("", 1.0))
+
+
+def applies_to(metric: str, law: str) -> bool:
+    """Whether ``metric`` says something of a run of the law ``law``
+    (:data:`LAW_METRICS`; every other metric applies to every law)."""
+    return law in LAW_METRICS.get(metric, (law,))
+
+
 def tracking_error(frame: pd.DataFrame) -> np.ndarray:
     """e, m: the controller's ``e`` if recorded, else plant.x - controller.x_ref."""
     if ERROR in frame:

@@ -2,9 +2,12 @@
 
 Written next to the store by :func:`write_summary`:
 
-- ``summary.md``: the three tables below, in Markdown (also printed by the CLI);
+- ``summary.md``: the tables below, in Markdown (also printed by the CLI), each metric
+  with its unit in the header (``rms_e [mm]``, ``chattering [V]``, ``control_effort
+  [V^2 s]``) and its values in that unit;
 - ``summary_metrics.csv``: per controller and metric, over the successful runs: n, mean,
-  std, min, 5 %, median, 95 %, max (in the metric's own SI unit);
+  std, min, 5 %, median, 95 %, max (in the metric's own SI unit); a metric that does not
+  apply to a law has no row for it (no final estimates for PID and SMC);
 - ``summary_failures.csv``: per controller: runs, ok, each failure status, failure rate,
   and the acceptance pass rate of the successful runs when the scenario has rules;
 - ``worst_runs.csv``: per controller, the ``worst`` successful runs with the largest value
@@ -26,6 +29,7 @@ import numpy as np
 import pandas as pd
 
 from orchestration.apps.sweep.store import STATUS_OK, SweepStore
+from orchestration.results.metrics import applies_to, display_unit
 
 #: Preferred ranking metrics, most preferred first, when the sweep file names none.
 PREFERRED_RANK_METRICS = ("rms_e", "max_abs_e_after_transient", "max_abs_e", "mean_abs_e")
@@ -75,10 +79,14 @@ def choose_rank_metric(frame: pd.DataFrame, rank_by: str | None,
 
 
 def distribution_table(ok: pd.DataFrame, columns: Sequence[str]) -> pd.DataFrame:
-    """Per controller and metric: n, mean, std, min, p05, median, p95, max (finite values)."""
+    """Per controller and metric: n, mean, std, min, p05, median, p95, max (finite values,
+    SI units); no row for a metric that does not apply to the law
+    (:func:`~orchestration.results.metrics.applies_to`: the final estimates of PID, SMC)."""
     rows = []
     for controller, group in ok.groupby("controller", sort=True):
         for col in columns:
+            if not applies_to(col.removeprefix("metric."), str(controller)):
+                continue
             values = pd.to_numeric(group[col], errors="coerce").to_numpy(dtype=float)
             values = values[np.isfinite(values)]
             row: dict[str, object] = {"controller": controller,
@@ -180,12 +188,15 @@ def plot_distributions(ok: pd.DataFrame, columns: Sequence[str], path: Path) -> 
     fig, axes = plt.subplots(nrows, ncols, figsize=(4.2 * ncols, 3.2 * nrows),
                              squeeze=False)
     for ax, col in zip(axes.flat, columns, strict=False):
+        metric = col.removeprefix("metric.")
+        unit, factor = display_unit(metric)
+        laws = [c for c in controllers if applies_to(metric, str(c))]
         data = []
-        for c in controllers:
+        for c in laws:
             v = pd.to_numeric(ok.loc[ok["controller"] == c, col], errors="coerce")
-            data.append(v[np.isfinite(v)].to_numpy())
-        ax.boxplot(data, tick_labels=controllers, showmeans=True)
-        ax.set_title(col.removeprefix("metric."), fontsize=10)
+            data.append(factor * v[np.isfinite(v)].to_numpy())
+        ax.boxplot(data, tick_labels=laws, showmeans=True)
+        ax.set_title(f"{metric} [{unit}]" if unit else metric, fontsize=10)
         ax.grid(True, alpha=0.3)
     for ax in list(axes.flat)[len(columns):]:
         ax.set_visible(False)
@@ -193,6 +204,34 @@ def plot_distributions(ok: pd.DataFrame, columns: Sequence[str], path: Path) -> 
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+#: The columns of :func:`distribution_table` that hold values of the metric.
+_VALUE_COLUMNS = ("mean", "std", "min", *_QUANTILES, "max")
+
+
+def in_display_units(dist: pd.DataFrame) -> pd.DataFrame:
+    """:func:`distribution_table` for people: each metric named with its unit
+    (``rms_e [mm]``) and its values in that unit."""
+    out = dist.copy()
+    for i, metric in enumerate(dist["metric"]):
+        unit, factor = display_unit(metric)
+        if unit:
+            out.loc[out.index[i], "metric"] = f"{metric} [{unit}]"
+        for col in _VALUE_COLUMNS:
+            out.loc[out.index[i], col] = dist[col].iloc[i] * factor
+    return out
+
+
+def worst_in_display_units(worst: pd.DataFrame, rank_by: str | None) -> pd.DataFrame:
+    """:func:`worst_runs` for people: the ranking metric named with its unit, in that unit."""
+    if worst.empty or rank_by is None:
+        return worst
+    unit, factor = display_unit(rank_by)
+    col = f"metric.{rank_by}"
+    out = worst.copy()
+    out[col] = out[col] * factor
+    return out.rename(columns={col: f"{rank_by} [{unit}]" if unit else rank_by})
 
 
 def _markdown(frame: pd.DataFrame, floatfmt: str = ".4g") -> str:
@@ -239,8 +278,9 @@ def write_summary(store: SweepStore, run_ids: Sequence[str], title: str,
     md = (f"# Sweep {title}\n\n{len(frame)} of {len(run_ids)} runs recorded.\n\n"
           f"## Failures per controller\n\n{_markdown(fails)}\n"
           f"## Acceptance rules failed by successful runs\n\n{_markdown(rule_failures)}\n"
-          f"## Metric distributions over successful runs\n\n{_markdown(dist)}\n"
-          f"## Worst runs by {rank}\n\n{_markdown(worst_table)}\n"
+          f"## Metric distributions over successful runs\n\n"
+          f"{_markdown(in_display_units(dist))}\n"
+          f"## Worst runs by {rank}\n\n{_markdown(worst_in_display_units(worst_table, rank))}\n"
           f"## Sensitivity of {rank} (Spearman rank correlation)\n\n"
           f"{_markdown(sensitivity)}\n"
           f"## Failed runs\n\n{_markdown(failed.head(50))}")

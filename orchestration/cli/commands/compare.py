@@ -57,7 +57,6 @@ def run(args: argparse.Namespace) -> int:
     scenarios = {law: load_scenario(path, [*args.overrides, f'controller.algorithm="{law}"'],
                                     limits=limits(args))
                  for law in laws}
-    print_warnings("compare", scenarios[laws[0]])
     out = make_output_dir(args.output or default_output(scenarios[laws[0]].name, "_compare",
                                                            source=path))
     results = {}
@@ -67,6 +66,7 @@ def run(args: argparse.Namespace) -> int:
                                     observers=progress(args, scenarios[law].name),
                                     limits=limits(args))
             write_outputs(results[law], out / law, plots=not args.no_plots)
+    print_warnings("compare", scenarios[laws[0]])  # once the runs are accepted
     table = {law: {k: v for k, v in r.metrics.items() if k != "acceptance"}
              for law, r in results.items()}
     pd.DataFrame(table).T.rename_axis("controller").to_csv(out / "comparison.csv")

@@ -61,10 +61,10 @@ def run_scenario_file(path: Path, args: argparse.Namespace) -> int:
     from orchestration.scenario import load_scenario
 
     scenario = load_scenario(path, list(args.overrides), limits=limits(args))
-    print_warnings("run", scenario)
     out = make_output_dir(args.output or default_output(scenario.name, source=path))
     result = simulate(scenario, realtime=args.realtime, observers=progress(args, scenario.name),
                       limits=limits(args))
+    print_warnings("run", scenario)  # once the run is accepted: bad input stays one line
     return report_and_write(result, args, out)
 
 
