@@ -285,17 +285,17 @@ def test_tuning_on_the_sweep_cluster_gives_the_serial_tuning(
 def test_tune_all_tunes_every_law_of_the_registry(tmp_path: Path, plant_fmu_path: Path,
                                                    controller_fmu_path: Path,
                                                    capsys: pytest.CaptureFixture) -> None:
-    """``ehss tune --controller all``: one preset and record per law of the registry, each
+    """``ehss tune --controllers all``: one preset and record per law of the registry, each
     record with its own single-law command."""
     from orchestration.apps.study.layout import CONTROLLERS
     from orchestration.cli import main
 
-    assert main(["tune", "scenarios/paper_no_load.toml", "--controller", "all",
+    assert main(["tune", "scenarios/paper_no_load.toml", "--controllers", "all",
                  "--param-set", "paper", "--horizon", "1.1", "--population", "5",
                  "--generations", "0", "--seeds", "7", "--nominal", "--preset-dir",
                  str(tmp_path), "--fmu-dir", str(plant_fmu_path.parent), "--quiet"]) == 0
     capsys.readouterr()
     for law in CONTROLLERS:
         rec = json.loads((tmp_path / f"tuned_paper_{law}_s7.tuning.json").read_text())
-        assert rec["controller"] == law and f"--controller {law} " in rec["command"]
+        assert rec["controller"] == law and f"--controllers {law} " in rec["command"]
         assert set(rec["coordinates"]) == {c.name for c in SEARCH_SPACES[law].coordinates}
