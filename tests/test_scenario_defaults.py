@@ -36,8 +36,13 @@ def test_unset_x0_starts_the_plant_at_the_trajectory_start():
     assert given.plant_parameters["x0"] == 0.03
 
 
-def test_the_run_starts_at_x_d0_and_the_controller_sees_no_step():
-    result = simulate(move(), record=["plant.x", "controller.e", "controller.u"])
+@pytest.mark.parametrize(("law", "estimator"), [("pid", 0), ("asmc", 1), ("smc", 2)])
+def test_the_run_starts_at_x_d0_and_the_controller_sees_no_step(law: str, estimator: int):
+    """Every law and estimator starts consistent with the plant: its states start from the
+    first measured sample, so a plant at rest on x_d(0) gives no kick."""
+    scenario = move(controller={"algorithm": law, "parameters": {"estimator": estimator},
+                                law: {"preset": f"paper_{law}"}})
+    result = simulate(scenario, record=["plant.x", "controller.e", "controller.u"])
     assert result.frame["plant.x"].iloc[0] == 0.020
     # the plant rests at x_d(0): before the move (t < 10 ms) the error stays in microns,
     # not the 15 mm of a start at the default 35 mm
