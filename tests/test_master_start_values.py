@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from orchestration.api import FAILED, PASSED, ScenarioRunner, simulate
+from orchestration.api import COMPLETED, FAILED, ScenarioRunner, simulate
 from orchestration.apps.ssp.fmu_info import fmu_component
 from orchestration.apps.ssp.model import Connection, SystemDescription
 from orchestration.apps.ssp.writer import write_ssp
@@ -51,7 +51,7 @@ def test_parameters_take_effect_on_an_fmu_that_resets_them_in_setup(tiny):
     with ScenarioRunner() as runner:
         for values in (GIVEN, {**GIVEN, "gain": 0.5}, GIVEN):
             theirs = run(tiny, "resets", values, runner)
-            assert theirs.status == PASSED, theirs.message
+            assert theirs.status == COMPLETED, theirs.message
             assert theirs.frame["plant.x"].iloc[0] == values["x0"]
             np.testing.assert_array_equal(theirs.frame.to_numpy(),
                                           run(tiny, "plain", values).frame.to_numpy())
@@ -64,7 +64,7 @@ def test_values_are_in_place_before_initialisation_mode(tiny):
     """An FMU that fixes its parameters at fmi2EnterInitializationMode (a structural
     use) runs with the values given."""
     theirs = run(tiny, "fixes", GIVEN)
-    assert theirs.status == PASSED, theirs.message
+    assert theirs.status == COMPLETED, theirs.message
     np.testing.assert_array_equal(theirs.frame.to_numpy(),
                                   run(tiny, "plain", GIVEN).frame.to_numpy())
 
@@ -79,7 +79,7 @@ def test_a_parameter_the_fmu_changes_stops_the_run_with_one_line(tiny):
     assert result.run_info["parameters"]["plant"] == {**GIVEN, "gain": 1.5}
     assert result.run_info["parameters_set"]["plant"] == {**GIVEN, "gain": 3.0}
     kept = run(tiny, "clamps", GIVEN)  # a value the FMU keeps passes
-    assert kept.status == PASSED and kept.run_info["parameters"]["plant"] == GIVEN
+    assert kept.status == COMPLETED and kept.run_info["parameters"]["plant"] == GIVEN
 
 
 def package(tiny: dict[str, Path], plant: str, path: Path) -> Path:
@@ -103,7 +103,7 @@ def test_ssv_values_take_effect_and_a_changed_one_fails_the_ssp_run(tiny, tmp_pa
     run_json = json.loads((out / "run.json").read_text())
     assert run_json["parameters"]["plant"] == GIVEN
     x = json.loads((out / "metrics.json").read_text())
-    assert x["status"] == PASSED
+    assert x["status"] == COMPLETED
     capsys.readouterr()
     assert main(["run", str(package(tiny, "clamps", tmp_path / "c.ssp")), "-o",
                  str(tmp_path / "clamps"), "--quiet", "--no-plots",
