@@ -23,9 +23,6 @@ identical between a fresh runner and a reused one (tested).
 
 from __future__ import annotations
 
-import difflib
-import functools
-import platform
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -34,23 +31,16 @@ from typing import Any
 
 import pandas as pd
 
-from orchestration.errors import UserInputError, shown
 from orchestration.files import jsonable
-from orchestration.master.actions import SampledInputs
-from orchestration.master.algorithm import ALGORITHMS, GAUSS_SEIDEL, exact_steps, time_grid
 from orchestration.master.execution import FAILED, Runner, SimulationResult
 from orchestration.master.limits import DEFAULT_LIMITS, Limits
-from orchestration.master.model_description import check_system, output_names
+from orchestration.master.model_description import FmuInfo, output_names
 from orchestration.master.observers import Observer
-from orchestration.master.system import CONTROLLER, SystemStructure
-from orchestration.results.acceptance import check_acceptance
-from orchestration.results.metrics import compute_metrics, metric_names
-from orchestration.scenario import Scenario, build_system, load_scenario, scenario_inputs
-
-#: ``RunResult.status`` values.
-PASSED = "passed"          # ran to the stop time and every acceptance rule passed
-REJECTED = "rejected"      # ran to the stop time, some acceptance rule failed
-# FAILED = "failed"        # stopped early: an FMU error or a NaN (``message`` says which)
+from orchestration.master.system import SystemStructure
+from orchestration.results.acceptance import PASSED, REJECTED, acceptance_record, judge
+from orchestration.results.provenance import provenance
+from orchestration.scenario import Scenario
+from orchestration.scenario.plan import plan_run
 
 __all__ = ["FAILED", "PASSED", "REJECTED", "RunResult", "ScenarioRunner", "simulate"]
 
@@ -88,20 +78,6 @@ class RunResult:
         return self.status == PASSED
 
 
-@functools.cache
-def package_versions() -> dict[str, str]:
-    """Versions of the packages a run depends on (looked up once per process)."""
-    from importlib.metadata import PackageNotFoundError, version
-
-    out = {"python": platform.python_version()}
-    for name in ("ehss-cosim", "fmpy", "pythonfmu", "numpy", "pandas", "scipy"):
-        try:
-            out[name] = version(name)
-        except PackageNotFoundError:
-            out[name] = "not installed"
-    return out
-
-
 class ScenarioRunner:
     """Keeps FMU instances between runs: pass it as :func:`simulate`'s ``runner``.
 
@@ -112,14 +88,16 @@ class ScenarioRunner:
     def __init__(self) -> None:
         self._runners: dict[tuple, Runner] = {}
 
-    def runner_for(self, system: SystemStructure, context: str) -> Runner:
-        """The runner of ``system``'s FMU files (instantiated on first use)."""
+    def runner_for(self, system: SystemStructure, context: str,
+                   infos: dict[str, FmuInfo] | None = None) -> Runner:
+        """The runner of ``system``'s FMU files (instantiated on first use; ``infos``: the
+        model descriptions of a system already checked)."""
         key = tuple(sorted((n, str(c.fmu_path.resolve()), c.fmu_path.stat().st_mtime_ns)
                            for n, c in system.components.items()
                            if c.fmu_path.is_file()))
         runner = self._runners.get(key)
         if runner is None or len(key) != len(system.components):
-            runner = Runner(system, context=context)
+            runner = Runner(system, context=context, infos=infos)
             self._runners[key] = runner
         runner.context = context
         return runner
@@ -181,190 +159,32 @@ def simulate(scenario_or_system: str | Path | Mapping[str, Any] | Scenario | Sys
     own = runner is None
     runner = runner if runner is not None else ScenarioRunner()
     try:
-        if isinstance(scenario_or_system, SystemStructure):
-            if overrides:
-                raise ValueError("overrides are scenario keys; a system takes start_values")
-            return _simulate_system(scenario_or_system, start_values, runner, record,
-                                    observers, realtime, transient_time, stop_time, step,
-                                    start_time, algorithm, name, source or name, limits)
-        if any(v is not None for v in (stop_time, step, start_time, algorithm)):
-            raise ValueError("a scenario has its own time grid and algorithm: set them "
-                             "with overrides")
-        scenario = scenario_or_system
-        if not isinstance(scenario, Scenario):
-            scenario = load_scenario(scenario, overrides, limits=limits)
-        elif overrides:
-            raise ValueError("overrides apply to a scenario file or dict, not to a loaded "
-                             "Scenario")
+        plan = plan_run(scenario_or_system, overrides=overrides, start_values=start_values,
+                        record=record, stop_time=stop_time, step=step, start_time=start_time,
+                        algorithm=algorithm, name=name, source=source, limits=limits)
+        scenario = plan.scenario
+        if scenario is not None:
+            plan.record = acceptance_record(
+                scenario.acceptance, scenario.resolved.get("acceptance", []), plan.context,
+                output_names(plan.system, plan.infos),
+                [f"{s.component}.{v}" for s in plan.inputs for v in s.variables],
+                plan.record)
+        master = runner.runner_for(plan.system, plan.context, plan.infos)
+        started = time.time()
+        sim = master.simulate(plan.system, plan.inputs, plan.times, plan.step, plan.algorithm,
+                              plan.record, observers, realtime, plan.limits, infos=plan.infos)
+        metrics, status = judge(sim.frame, plan.step, transient_time, plan.u_max,
+                                None if scenario is None else scenario.acceptance, sim.status)
+        run_info = provenance(plan.system, sim, plan.algorithm, plan.step, plan.n_steps,
+                              started, realtime, status)
+        if scenario is None:
+            run_info = {"system": plan.name, **run_info}
         else:
-            limits.check_steps(scenario.n_steps, scenario.source)
-        return _simulate_scenario(scenario, start_values, runner, record, observers,
-                                  realtime, transient_time, limits)
+            run_info = {"scenario": jsonable(scenario.resolved),
+                        "scenario_source": scenario.source,
+                        "controller_algorithm": scenario.controller_algorithm, **run_info}
+        return RunResult(scenario, sim.frame, metrics, status, sim.message, run_info,
+                         name=plan.name, label=plan.label, simulation=sim)
     finally:
         if own:
             runner.close()
-
-
-def _simulate_scenario(scenario: Scenario, start_values: Mapping | None,
-                       runner: ScenarioRunner, record: Sequence[str] | None,
-                       observers: Sequence[Observer], realtime: float | None,
-                       transient_time: float, limits: Limits = DEFAULT_LIMITS) -> RunResult:
-    system = build_system(scenario)
-    _set_start_values(system, start_values)
-    times = time_grid(scenario.n_steps, scenario.step_num, scenario.step_den)
-    inputs = scenario_inputs(scenario, times)
-    # every check of the FMUs and the rules before any FMU is loaded
-    infos = check_system(system, _targets(inputs), scenario.source,
-                         grid=(scenario.n_steps, scenario.step), limits=limits)
-    record = _acceptance_record(scenario, output_names(system, infos), inputs,
-                                scenario.record if record is None else record)
-    master = runner.runner_for(system, scenario.source)
-    started = time.time()
-    sim = master.simulate(system, inputs, times, scenario.step, scenario.algorithm,
-                          record, observers, realtime, limits)
-    u_max = system.components[CONTROLLER].parameters.get(
-        "u_max", _start_value(master, CONTROLLER, "u_max"))
-    metrics = compute_metrics(sim.frame, scenario.step, transient_time, u_max)
-    acceptance = check_acceptance(sim.frame, metrics, scenario.acceptance)
-    metrics["acceptance"] = acceptance
-    metrics["acceptance_passed"] = all(r["passed"] for r in acceptance)
-    if sim.status == FAILED:
-        status = FAILED
-    else:
-        status = PASSED if metrics["acceptance_passed"] else REJECTED
-    metrics["status"] = status
-    run_info = {
-        "scenario": jsonable(scenario.resolved),
-        "scenario_source": scenario.source,
-        "controller_algorithm": scenario.controller_algorithm,
-        **_provenance(master, sim, scenario.algorithm, scenario.step, scenario.n_steps,
-                      started, realtime, status),
-    }
-    return RunResult(scenario, sim.frame, metrics, status, sim.message, run_info,
-                     name=scenario.name, label=scenario.controller_algorithm, simulation=sim)
-
-
-def _simulate_system(system: SystemStructure, start_values: Mapping | None,
-                     runner: ScenarioRunner, record: Sequence[str] | None,
-                     observers: Sequence[Observer], realtime: float | None,
-                     transient_time: float, stop_time: float | None, step: float | None,
-                     start_time: float | None, algorithm: str | None,
-                     name: str, source: str, limits: Limits = DEFAULT_LIMITS) -> RunResult:
-    start = 0.0 if start_time is None else start_time
-    algorithm = GAUSS_SEIDEL if algorithm is None else algorithm
-    if algorithm not in ALGORITHMS:
-        raise UserInputError(f"{source}: algorithm: expected one of "
-                             f"{', '.join(ALGORITHMS)}, got {algorithm!r}")
-    if stop_time is None or step is None or not step > 0:
-        raise UserInputError(f"{source}: expected stop_time and a step > 0 s for a system run")
-    steps = exact_steps(start, stop_time, step)
-    if steps is None or steps[0] <= 0:
-        raise UserInputError(f"{source}: step {step!r} s does not divide stop_time - "
-                             f"start_time = {stop_time - start!r} s into a whole number of "
-                             f"steps")
-    _set_start_values(system, start_values)
-    n_steps, num, den = steps
-    limits.check_steps(n_steps, source)
-    check_system(system, context=source, grid=(n_steps, step), limits=limits)
-    times = time_grid(n_steps, num, den, start)
-    master = runner.runner_for(system, source)
-    started = time.time()
-    sim = master.simulate(system, [], times, step, algorithm, record, observers, realtime,
-                          limits)
-    metrics = compute_metrics(sim.frame, step, transient_time)
-    status = FAILED if sim.status == FAILED else PASSED
-    metrics["status"] = status
-    run_info = {"system": name, **_provenance(master, sim, algorithm, step, n_steps, started,
-                                              realtime, status)}
-    return RunResult(None, sim.frame, metrics, status, sim.message, run_info, name=name,
-                     label="system", simulation=sim)
-
-
-def _targets(inputs: Sequence[SampledInputs]) -> dict[str, list[str]]:
-    """Component -> the canonical inputs the scenario drives."""
-    targets: dict[str, list[str]] = {}
-    for sampled in inputs:
-        targets.setdefault(sampled.component, []).extend(sampled.variables)
-    return targets
-
-
-def _acceptance_record(scenario: Scenario, outputs: Mapping[str, Sequence[str]],
-                       inputs: Sequence[SampledInputs],
-                       record: Sequence[str] | None) -> list[str] | None:
-    """The variables to record: ``record`` (None: every output) plus the signals the
-    acceptance rules judge, so that a rule is never failed for want of a column.
-
-    Raises one ``UserInputError`` naming the rules' keys if a rule names a signal that is
-    neither a driven input nor an output (``outputs``: per component, its canonical Real
-    outputs) or a metric the run does not compute, before anything runs.
-    """
-    if not scenario.acceptance:
-        return None if record is None else list(record)
-    signals = {"time"} | {f"{s.component}.{v}" for s in inputs for v in s.variables}
-    every_output = {f"{c}.{v}" for c, names in outputs.items() for v in names}
-    signals |= every_output
-    judged = [rule["signal"] for rule in scenario.acceptance if "signal" in rule]
-    if record is not None:
-        record = list(record) + [s for s in judged if s in every_output and s not in record]
-        recorded = signals - every_output | set(record) & every_output
-    else:
-        recorded = signals
-    metrics = metric_names(recorded)
-    everything = scenario.resolved.get("acceptance", [])
-    problems = []
-    for n, rule in enumerate(scenario.acceptance):
-        i = next((j for j, r in enumerate(everything) if r is rule), n)
-        for key, known, what in (("signal", signals, "recorded signal"),
-                                 ("metric", metrics, "metric")):
-            if key not in rule or rule[key] in known:
-                continue
-            near = difflib.get_close_matches(str(rule[key]), sorted(known), n=1)
-            hint = f" (did you mean {near[0]!r}?)" if near else ""
-            problems.append(f"key 'acceptance[{i}].{key}': no {what} {shown(rule[key])}"
-                            f"{hint}")
-    if problems:
-        raise UserInputError.collected(scenario.source, problems)
-    return record
-
-
-def _set_start_values(system: SystemStructure, start_values: Mapping | None) -> None:
-    for comp, values in (start_values or {}).items():
-        if comp not in system.components:
-            raise UserInputError(f"start_values: no component {comp!r} (expected one of "
-                                 f"{', '.join(system.components)})")
-        system.components[comp].parameters.update(values)
-        for name in values:  # set here, not where the scenario wrote it
-            system.components[comp].sources.pop(name, None)
-
-
-def _provenance(master: Runner, sim: SimulationResult, algorithm: str, step: float,
-                n_steps: int, started: float, realtime: float | None,
-                status: str) -> dict[str, Any]:
-    """What ran, with which FMUs and versions, and how long it took (run.json)."""
-    system = master.system
-    return {
-        "parameters": {n: dict(c.parameters) for n, c in system.components.items()},
-        "connections": [str(c) for c in system.connections],
-        "stepping": {"algorithm": algorithm, "step": step, "n_steps": n_steps,
-                     "order": system.stepping_order()},
-        "fmus": sim.fmus,
-        "versions": package_versions(),
-        "started_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(started)),
-        "wall_time_s": sim.wall_time,
-        "realtime_factor": sim.realtime_factor,
-        "realtime": {"factor": realtime, "overruns": sim.overruns} if realtime else None,
-        "status": status,
-        "message": sim.message,
-        "fmu_log_tail": {n: msgs[-5:] for n, msgs in sim.log.items() if msgs},
-    }
-
-
-def _start_value(runner: Runner, comp: str, name: str) -> float | None:
-    info = runner.infos.get(comp)
-    if info is None:
-        return None
-    var = info.variables.get(runner.system.components[comp].fmu_name(name))
-    try:
-        return float(var.start) if var is not None and var.start is not None else None
-    except (TypeError, ValueError):
-        return None

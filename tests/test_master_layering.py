@@ -29,7 +29,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
 #: What the orchestrator may import from the FMU packages, and from where: the plant's
 #: named parameter sets, its parameter check and its RK4 core choices (scenario loading),
 #: the FMUs' own accept rules, substep count and sample-time rule, their variable tables'
-#: model identifiers (the load-time checks of the project's FMUs, master.project_rules),
+#: model identifiers (the rules of the project's FMUs, scenario.project_models),
 #: the controller's law registry (scenario and preset names), the controller's nominal
 #: estimates (Eq. 12, 27) and documented defaults (the paper study), the FMU build entry
 #: points and variable tables (``ehss build``, ``ehss validate``, the native twins of the
@@ -37,17 +37,18 @@ LAYERS: tuple[tuple[str, ...], ...] = (
 #: source FMUs, the C host).
 FMU_IMPORTS: dict[str, tuple[str, ...]] = {
     "plant_fmu.parameters": ("orchestration.scenario.loader",
-                             "orchestration.master.project_rules"),
-    "plant_fmu.core": ("orchestration.scenario.loader", "orchestration.master.project_rules"),
-    "plant_fmu.physics": ("orchestration.master.project_rules",),
-    "controller_fmu.config": ("orchestration.master.project_rules",),
-    "controller_fmu.sampling": ("orchestration.master.project_rules",),
-    "fmu_common.variables": ("orchestration.master.project_rules",
+                             "orchestration.scenario.project_models"),
+    "plant_fmu.core": ("orchestration.scenario.loader",
+                       "orchestration.scenario.project_models"),
+    "plant_fmu.physics": ("orchestration.scenario.project_models",),
+    "controller_fmu.config": ("orchestration.scenario.project_models",),
+    "controller_fmu.sampling": ("orchestration.scenario.project_models",),
+    "fmu_common.variables": ("orchestration.scenario.project_models",
                              "orchestration.apps.ssp.source_fmu"),
     "controller_fmu.laws": ("orchestration.scenario.presets",),
     "controller_fmu.nominal": ("orchestration.apps.study",),
     "controller_fmu.controller": ("orchestration.apps.study",
-                                  "orchestration.master.project_rules"),
+                                  "orchestration.scenario.project_models"),
     "plant_fmu.build": ("orchestration.cli.commands.build",
                         "orchestration.cli.commands.validate", "orchestration.apps.ssp.export"),
     "controller_fmu.build": ("orchestration.cli.commands.build",
@@ -58,6 +59,9 @@ FMU_IMPORTS: dict[str, tuple[str, ...]] = {
                              "orchestration.apps.ssp.chost", "orchestration.cli.commands.build"),
 }
 FMU_PACKAGES = ("plant_fmu", "controller_fmu", "fmu_common")
+#: The project's model packages, of which the master knows nothing (libcosim: the
+#: algorithm and the execution are model-blind).
+MODEL_PACKAGES = ("plant_fmu", "controller_fmu")
 
 #: Parts of the master that stay below the others (libcosim: the algorithm sees neither
 #: observers nor scenarios), and what the master as a whole never imports.
@@ -168,6 +172,31 @@ def test_the_master_knows_no_toml_and_the_algorithm_no_observer() -> None:
             if within(name, ALGORITHM) and within(imported, ABOVE_ALGORITHM):
                 bad.append(f"{name}:{line} imports {imported}")
     assert not bad, "\n".join(bad)
+
+
+def model_imports(path: Path, module: str | None = None) -> list[str]:
+    """The imports of a model package (:data:`MODEL_PACKAGES`) in ``path``."""
+    return [f"{module or module_name(path)}:{line} imports {name}"
+            for line, name in imports(path, module) if within(name, MODEL_PACKAGES)]
+
+
+def test_the_master_imports_no_model() -> None:
+    """No module of the master imports the plant or the controller, with no exception:
+    what it knows of the project's FMUs comes from the scenario layer as data."""
+    bad = [b for p in sources("orchestration/master") for b in model_imports(p)]
+    assert not bad, "\n".join(bad)
+
+
+def test_the_check_sees_a_model_import(tmp_path: Path) -> None:
+    """The check itself can fail: a master module importing the plant, inside a function
+    too, is reported."""
+    probe = tmp_path / "probe.py"
+    probe.write_text("import fmu_common.variables\n"
+                     "def rules():\n    from plant_fmu.core import RK4_CORES\n"
+                     "    import controller_fmu\n")
+    bad = model_imports(probe, "orchestration.master.probe")
+    assert [b.split(" imports ")[1] for b in bad] == [
+        "plant_fmu.core", "plant_fmu.core.RK4_CORES", "controller_fmu"]
 
 
 def test_apps_run_through_the_one_entry() -> None:

@@ -10,11 +10,12 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from orchestration.errors import UserInputError
-from orchestration.master.actions import REFERENCE_INPUTS, SampledInputs
+from orchestration.master.actions import SampledInputs
 from orchestration.master.actions.trajectories import sine
 from orchestration.master.algorithm import GAUSS_SEIDEL, JACOBI, time_grid
 from orchestration.master.execution import FAILED, OK, Runner
-from orchestration.master.system import Component, SystemStructure, default_system
+from orchestration.master.system import Component, SystemStructure
+from orchestration.scenario.project_models import REFERENCE_INPUTS, default_system
 from support.tiny_fmus import build_tiny_controller, build_tiny_plant
 
 M, GAIN, KP, KD, KFF = 2.0, 1.0, 40.0, 12.0, 2.0  # tiny FMU defaults

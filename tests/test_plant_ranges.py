@@ -112,11 +112,11 @@ def _finite_run(p: PlantParameters, ext) -> None:
     """20 steps of 1 ms in the C core (the Python reference's twin, bit for bit), valve
     open then reversed: every output finite (the sensors' too), or a stop at the physical
     range (a reasoned refusal). A step of more than MAX_SUBSTEPS substeps of h_max is
-    refused by the master before the run (project_rules.inner_steps)."""
-    from orchestration.master.project_rules import PLANT_KIND, inner_steps
+    refused by the master before the run (PlantRules.inner_steps)."""
+    from orchestration.scenario.project_models import PlantRules
 
     problems: list = []
-    inner_steps(PLANT_KIND, "plant", {"h_max": p.h_max}, 1e-3, problems)
+    PlantRules().inner_steps("plant", {"h_max": p.h_max}, 1e-3, problems)
     if problems:
         assert problems[0][0] == "h_max"
         return

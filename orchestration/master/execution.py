@@ -17,7 +17,7 @@ import ctypes
 import shutil
 import tempfile
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -41,9 +41,15 @@ from orchestration.master.fmi import (
     SimulationError,
 )
 from orchestration.master.limits import DEFAULT_LIMITS, Limits
-from orchestration.master.model_description import check_system, output_names, sha256_of
+from orchestration.master.model_description import (
+    FmuInfo,
+    check_system,
+    output_names,
+    sha256_of,
+)
 from orchestration.master.observers import NanCheck, Observer, RealtimePacer, RecordView
 from orchestration.master.probe import probe_problem
+from orchestration.master.rules import NO_RULES, ModelRules
 from orchestration.master.system import SystemStructure
 
 #: How many steps run between two observer calls (NaN check, progress): milliseconds of
@@ -83,23 +89,24 @@ class Runner:
     """Instantiates the FMUs of ``system`` once; :meth:`simulate` runs them repeatedly.
 
     Use as a context manager (or call :meth:`close`). ``system`` is checked at
-    construction (all problems in one ``UserInputError``), and each FMU file is probed in
+    construction (all problems in one ``UserInputError``) unless ``infos``, the result of
+    :func:`~.model_description.check_system` on it, says it was; each FMU file is probed in
     a child process before it is loaded into this one (:mod:`.probe`); an FMU that cannot
     be loaded or instantiated is a ``UserInputError`` naming its path and the reason, and
     leaves nothing behind. Each :meth:`simulate` call may bring new parameter values and
-    driven inputs, checked again against the FMUs.
+    driven inputs, checked again against the FMUs unless the caller checked them.
     ``release_gil``: drop the GIL during the per-step FMI calls (off by default, see
     :func:`orchestration.master.fmi.void_pointer_function`).
     """
 
     def __init__(self, system: SystemStructure, context: str = "system",
-                 release_gil: bool = False):
+                 release_gil: bool = False, infos: dict[str, FmuInfo] | None = None):
         self.system = system
         self.context = context
         self.release_gil = release_gil
         self.instances: dict[str, Instance] = {}
         self._sha: dict[str, str] = {}
-        self.infos = check_system(system, context=context)
+        self.infos = infos if infos is not None else check_system(system, context=context)
         problems = []
         for name in system.stepping_order():
             path = self.infos[name].path
@@ -164,8 +171,9 @@ class Runner:
     def simulate(self, system: SystemStructure | None, inputs: Sequence[SampledInputs],
                  times: np.ndarray, step: float, algorithm: str = GAUSS_SEIDEL,
                  record: Sequence[str] | None = None, observers: Sequence[Observer] = (),
-                 realtime: float | None = None,
-                 limits: Limits = DEFAULT_LIMITS) -> SimulationResult:
+                 realtime: float | None = None, limits: Limits = DEFAULT_LIMITS, *,
+                 rules: Mapping[str, ModelRules] = NO_RULES,
+                 infos: dict[str, FmuInfo] | None = None) -> SimulationResult:
         """Run once over ``times`` (t_0 .. t_n, step ``step`` s) and return the result.
 
         Args:
@@ -176,6 +184,9 @@ class Runner:
             realtime: pace to the wall clock at this many times real time (None: free run).
             limits: the work this run may ask for (checked before anything runs, as are
                 the parameter values: a ``UserInputError`` if it asks for more).
+            rules: model identifier -> the accept rules of such FMUs (:mod:`.rules`).
+            infos: :func:`~.model_description.check_system`'s result for ``system`` with
+                these inputs, grid, limits and rules: given, the check is not repeated.
         """
         system = system or self.system
         if not self.compatible(system):
@@ -188,12 +199,13 @@ class Runner:
                 except FmuLoadError as exc:
                     raise UserInputError(f"{self.context}: {name}: {inst.info.path} cannot "
                                          f"be instantiated again: {exc}") from None
-        targets: dict[str, list[str]] = {}
-        for sampled in inputs:
-            targets.setdefault(sampled.component, []).extend(sampled.variables)
         n_steps = len(times) - 1
-        check_system(system, action_targets=targets, context=self.context,
-                     grid=(n_steps, step), limits=limits)
+        if infos is None:
+            targets: dict[str, list[str]] = {}
+            for sampled in inputs:
+                targets.setdefault(sampled.component, []).extend(sampled.variables)
+            check_system(system, action_targets=targets, context=self.context,
+                         grid=(n_steps, step), limits=limits, rules=rules)
         status, message = OK, ""
         pacer = RealtimePacer(times, realtime) if realtime else None
         wall = 0.0

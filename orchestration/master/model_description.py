@@ -14,9 +14,9 @@ that one :class:`~orchestration.errors.UserInputError` reports them all at once:
 - each parameter exists and may be set, and its value fits the variable
   (:func:`value_problem`: its type, the fmi2Integer range, the declared min and max), so
   a third-party FMU gets the same checks as the project's own;
-- the project's own FMUs also get their own accept rules, and, for a run of a given
-  step, the step the plant and the controller refuse and the work limits
-  (:mod:`.project_rules`, :mod:`.limits`).
+- an FMU with model rules (:mod:`.rules`, handed in by model identifier) also gets
+  its own accept rules, and, for a run of a given step, the step it refuses and the
+  work limits (:mod:`.limits`).
 """
 
 from __future__ import annotations
@@ -25,13 +25,14 @@ import difflib
 import hashlib
 import math
 import zipfile
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from orchestration.errors import UserInputError, shown
-from orchestration.master import project_rules
 from orchestration.master.limits import DEFAULT_LIMITS, Limits
+from orchestration.master.rules import NO_RULES, ModelRules, Problem
 from orchestration.master.system import SystemStructure
 
 #: The largest FMU archive content extracted (the sum of its uncompressed files), bytes.
@@ -306,11 +307,14 @@ def _as_declared(var: Any, value: Any) -> Any:
 def check_system(system: SystemStructure,
                  action_targets: dict[str, list[str]] | None = None,
                  context: str = "system", grid: tuple[int, float] | None = None,
-                 limits: Limits = DEFAULT_LIMITS) -> dict[str, FmuInfo]:
+                 limits: Limits = DEFAULT_LIMITS,
+                 rules: Mapping[str, ModelRules] = NO_RULES) -> dict[str, FmuInfo]:
     """Check ``system`` (and action targets: component -> canonical input names).
 
-    ``grid`` = (n_steps, step in s) of a run also checks what the project's FMUs refuse
-    of that step, and the work limits of ``limits``. Returns the :class:`FmuInfo` of every
+    ``rules``: model identifier -> the :class:`~.rules.ModelRules` of such FMUs, applied
+    to their parameter values after the generic checks. ``grid`` = (n_steps, step in s)
+    of a run also checks what those FMUs refuse of that step, and the work limits of
+    ``limits``. Returns the :class:`FmuInfo` of every
     component. Raises one ``UserInputError`` listing every problem, each naming the
     component and variable, prefixed by ``context`` (for example the scenario file).
     """
@@ -390,10 +394,10 @@ def check_system(system: SystemStructure,
 
     inner = 0
     for comp_name, comp in system.components.items():
-        refused: list[tuple[str | None, str]] = []
+        refused: list[Problem] = []
         for canonical, value in comp.parameters.items():
             def report(text: str, canonical: str = canonical,
-                       found: list[tuple[str | None, str]] = refused) -> None:
+                       found: list[Problem] = refused) -> None:
                 found.append((canonical, text))
 
             var = lookup(comp_name, canonical, "", report)
@@ -405,14 +409,13 @@ def check_system(system: SystemStructure,
             problem = value_problem(var, value)
             if problem is not None:
                 report(problem)
-        kind = project_rules.model_kind(infos[comp_name].model_identifier) \
-            if comp_name in infos else None
-        if kind is not None and not refused:  # the project's rules need the right types
+        model = rules.get(infos[comp_name].model_identifier) if comp_name in infos else None
+        if model is not None and not refused:  # the model's rules need the right types
             given = {k: _as_declared(infos[comp_name].variables[comp.fmu_name(k)], v)
                      for k, v in comp.parameters.items()}
-            refused = project_rules.value_problems(kind, comp_name, given)
+            refused = model.value_problems(comp_name, given)
             if grid is not None and not refused:
-                inner += project_rules.inner_steps(kind, comp_name, given, grid[1], refused)
+                inner += model.inner_steps(comp_name, given, grid[1], refused)
         for canonical, text in refused:
             parameter_problem(comp_name, canonical, text)
 

@@ -7,20 +7,17 @@ the scenario loader both produce a :class:`SystemStructure`;
 :mod:`orchestration.master.model_description` checks one against the FMUs' model
 descriptions; :mod:`orchestration.master.execution` runs one.
 
-Variable names in connections, parameters and action targets are the *canonical* names of
-the project's interface contract (``docs/interfaces.md``). A component's
-``name_map`` translates a canonical name into the name its FMU actually uses, so a vendor
-FMU with other variable names replaces either half without a code change.
+Variable names in connections, parameters and action targets are *canonical* names, those
+the system is written in (for this project's FMUs, the names of the interface contract,
+``docs/interfaces.md``). A component's ``name_map`` translates a canonical name into the
+name its FMU actually uses, so an FMU with other variable names takes a component's place
+without a code change.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-
-#: Component names of the default system.
-CONTROLLER = "controller"
-PLANT = "plant"
 
 
 @dataclass
@@ -66,9 +63,7 @@ class Connection:
 class SystemStructure:
     """Components and connections; ``order`` is the Gauss-Seidel stepping order.
 
-    ``order`` defaults to the components' insertion order. The default system puts the
-    controller first so the plant integrates over [t, t + h] with the ``u`` computed from
-    the measurements at t (docs/interfaces.md, Timing).
+    ``order`` defaults to the components' insertion order.
     """
 
     components: dict[str, Component] = field(default_factory=dict)
@@ -91,32 +86,3 @@ class SystemStructure:
         """Component names in stepping order (every component exactly once)."""
         rest = [name for name in self.components if name not in self.order]
         return [name for name in self.order if name in self.components] + rest
-
-
-#: Default wiring of the two project FMUs (docs/interfaces.md): (source, output, target, input).
-DEFAULT_CONNECTIONS: tuple[tuple[str, str, str, str], ...] = (
-    (PLANT, "x_meas", CONTROLLER, "x_meas"),
-    (PLANT, "v", CONTROLLER, "v_meas"),
-    (PLANT, "a", CONTROLLER, "a_meas"),
-    (PLANT, "p1_meas", CONTROLLER, "p1_meas"),
-    (PLANT, "p2_meas", CONTROLLER, "p2_meas"),
-    (CONTROLLER, "u", PLANT, "u"),
-)
-
-
-def default_system(plant_fmu: Path, controller_fmu: Path,
-                   plant_name_map: dict[str, str] | None = None,
-                   controller_name_map: dict[str, str] | None = None) -> SystemStructure:
-    """The project's closed loop: controller then plant, wired as docs/interfaces.md says.
-
-    ``v_meas`` and ``a_meas`` come from the plant's true ``v`` and ``a`` (the controller reads
-    them only with ``estimator`` = 0).
-    """
-    system = SystemStructure()
-    system.add_component(Component(CONTROLLER, Path(controller_fmu),
-                                   name_map=dict(controller_name_map or {})))
-    system.add_component(Component(PLANT, Path(plant_fmu),
-                                   name_map=dict(plant_name_map or {})))
-    for connection in DEFAULT_CONNECTIONS:
-        system.connect(*connection)
-    return system

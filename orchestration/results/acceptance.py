@@ -1,12 +1,88 @@
-"""Acceptance criteria of a scenario (``[[acceptance]]`` rules), judged on a run's results."""
+"""Acceptance criteria of a scenario (``[[acceptance]]`` rules), judged on a run's results.
+
+:func:`acceptance_record` makes sure, before a run, that every rule names a signal the
+run records and a metric it computes; :func:`judge` gives a run's metrics, its rules'
+results and its status (:data:`PASSED`, :data:`REJECTED` or ``"failed"``).
+"""
 
 from __future__ import annotations
 
+import difflib
 import math
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 import pandas as pd
+
+from orchestration.errors import UserInputError, shown
+from orchestration.master.execution import FAILED
+from orchestration.results.metrics import compute_metrics, metric_names
+
+#: A run's status: ran to the stop time and every acceptance rule passed, or some failed
+#: (``"failed"``: stopped early, an FMU error or a NaN).
+PASSED = "passed"
+REJECTED = "rejected"
+
+
+def acceptance_record(rules: Sequence[dict[str, Any]], written: Sequence[dict[str, Any]],
+                      source: str, outputs: Mapping[str, Sequence[str]],
+                      driven: Sequence[str], record: Sequence[str] | None
+                      ) -> list[str] | None:
+    """The variables to record: ``record`` (None: every output) plus the signals the
+    acceptance ``rules`` judge, so that a rule is never failed for want of a column.
+
+    Raises one ``UserInputError`` naming the rules' keys (their index among ``written``,
+    the rules as the file ``source`` writes them) if a rule names a signal that is neither
+    a ``driven`` input nor an output (``outputs``: per component, its canonical Real
+    outputs) or a metric the run does not compute, before anything runs.
+    """
+    if not rules:
+        return None if record is None else list(record)
+    signals = {"time"} | set(driven)
+    every_output = {f"{c}.{v}" for c, names in outputs.items() for v in names}
+    signals |= every_output
+    judged = [rule["signal"] for rule in rules if "signal" in rule]
+    if record is not None:
+        record = list(record) + [s for s in judged if s in every_output and s not in record]
+        recorded = signals - every_output | set(record) & every_output
+    else:
+        recorded = signals
+    metrics = metric_names(recorded)
+    problems = []
+    for n, rule in enumerate(rules):
+        i = next((j for j, r in enumerate(written) if r is rule), n)
+        for key, known, what in (("signal", signals, "recorded signal"),
+                                 ("metric", metrics, "metric")):
+            if key not in rule or rule[key] in known:
+                continue
+            near = difflib.get_close_matches(str(rule[key]), sorted(known), n=1)
+            hint = f" (did you mean {near[0]!r}?)" if near else ""
+            problems.append(f"key 'acceptance[{i}].{key}': no {what} {shown(rule[key])}"
+                            f"{hint}")
+    if problems:
+        raise UserInputError.collected(source, problems)
+    return record
+
+
+def judge(frame: pd.DataFrame, step: float, transient_time: float, u_max: float | None,
+          rules: list[dict[str, Any]] | None, status: str) -> tuple[dict[str, Any], str]:
+    """(metrics, status) of a run of ``step`` [s] whose master reported ``status``: the
+    metrics of :func:`~orchestration.results.metrics.compute_metrics` with ``status``
+    and, for a scenario's ``rules`` (None for a system run), ``acceptance`` and
+    ``acceptance_passed``."""
+    if rules is None:
+        metrics = compute_metrics(frame, step, transient_time)
+        status = FAILED if status == FAILED else PASSED
+    else:
+        metrics = compute_metrics(frame, step, transient_time, u_max)
+        acceptance = check_acceptance(frame, metrics, rules)
+        metrics["acceptance"] = acceptance
+        metrics["acceptance_passed"] = all(r["passed"] for r in acceptance)
+        if status != FAILED:
+            status = PASSED if metrics["acceptance_passed"] else REJECTED
+    metrics["status"] = status
+    return metrics, status
 
 
 def check_acceptance(frame: pd.DataFrame, metrics: dict[str, Any],

@@ -24,7 +24,6 @@ import numpy as np
 
 from orchestration.errors import UserInputError
 from orchestration.master.actions import (
-    REFERENCE_INPUTS,
     SampledInputs,
     force_samples,
     trajectory_samples,
@@ -32,11 +31,17 @@ from orchestration.master.actions import (
 from orchestration.master.actions.registry import TableFileError
 from orchestration.master.algorithm import ALGORITHMS, GAUSS_SEIDEL, exact_steps
 from orchestration.master.limits import DEFAULT_LIMITS, MAX_TABLE_BYTES, Limits
-from orchestration.master.system import CONTROLLER, PLANT, SystemStructure, default_system
+from orchestration.master.system import SystemStructure
 from orchestration.resources import fmu_file
 from orchestration.scenario import schema as sch
 from orchestration.scenario.presets import CONTROLLER_ALGORITHMS, preset_parameters
 from orchestration.scenario.profiles import force_node, trajectory_node
+from orchestration.scenario.project_models import (
+    CONTROLLER,
+    PLANT,
+    REFERENCE_INPUTS,
+    default_system,
+)
 from plant_fmu.core import RK4_CORES as PLANT_RK4_CORES
 
 #: ``[disturbance.spring]`` keys -> plant parameters (Section 4.2 tension spring).

@@ -66,6 +66,7 @@ class MasterBackend:
         from orchestration.apps.sweep.sampling import generate_runs
         from orchestration.master.model_description import check_system, sha256_of
         from orchestration.scenario import build_system, load_scenario, read_toml
+        from orchestration.scenario.project_models import project_rules
 
         data = read_toml(spec.scenario)
         runs = runs if runs is not None else generate_runs(spec)
@@ -89,7 +90,7 @@ class MasterBackend:
             system = build_system(scenario)
             try:  # the model descriptions are read once; the values of every run checked
                 check_system(system, context=scenario.source,
-                             grid=(scenario.n_steps, scenario.step))
+                             grid=(scenario.n_steps, scenario.step), rules=project_rules())
             except UserInputError as exc:
                 raise invalid(exc) from None
             fmu_paths.update({n: c.fmu_path for n, c in system.components.items()})

@@ -7,12 +7,11 @@ module with its registry (:mod:`.registry`: a new profile is one registered func
 
 from orchestration.master.actions.forces import FORCES
 from orchestration.master.actions.inputs import (
-    REFERENCE_INPUTS,
     SampledInputs,
     force_samples,
     trajectory_samples,
 )
 from orchestration.master.actions.trajectories import TRAJECTORIES
 
-__all__ = ["FORCES", "REFERENCE_INPUTS", "TRAJECTORIES", "SampledInputs", "force_samples",
+__all__ = ["FORCES", "TRAJECTORIES", "SampledInputs", "force_samples",
            "trajectory_samples"]

@@ -1,12 +1,11 @@
 """Scenario actions: inputs driven over time, sampled on the time grid before the run.
 
-The trajectory (x_d and three derivatives) and the external force profiles are evaluated
-once, vectorised, for every grid time t_k, into :class:`SampledInputs`; the step loop then
-finds row k in the FMU's input block of the record at each step (the runner copies the
-samples into the record once, before step 0: no per-step evaluation or allocation). This
-is the documented choice of feeding the controller's ``x_ref .. dddx_ref`` from the master
-rather than from a trajectory FMU: the signals are exact closed forms at the communication
-points, and the sampled controller reads them only there.
+A trajectory (a position and its first three derivatives) and the force profiles are
+evaluated once, vectorised, for every grid time t_k, into :class:`SampledInputs` of the
+inputs the scenario names; the step loop then finds row k in the FMU's input block of the
+record at each step (the runner copies the samples into the record once, before step 0:
+no per-step evaluation or allocation). Driven from the master rather than from a source
+FMU, the signals are exact closed forms at the communication points.
 """
 
 from __future__ import annotations
@@ -18,9 +17,6 @@ import numpy as np
 
 from orchestration.master.actions.forces import FORCES
 from orchestration.master.actions.trajectories import TRAJECTORIES
-
-#: The controller inputs a trajectory drives: x_d and its first three derivatives.
-REFERENCE_INPUTS = ("x_ref", "dx_ref", "ddx_ref", "dddx_ref")
 
 
 @dataclass

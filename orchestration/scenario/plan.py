@@ -1,0 +1,149 @@
+"""A run, planned and checked: a scenario or a system on its grid, before anything runs.
+
+:func:`plan_run` is the scenario layer's half of :func:`orchestration.api.simulate`: it
+loads a scenario (or takes a system as it is), builds its system and samples its driven
+inputs on the time grid, and checks everything against the FMUs once
+(:func:`~orchestration.master.model_description.check_system`, with the accept rules of
+the project's FMUs from :mod:`.project_models`), so that the :class:`RunPlan` it returns
+goes to the master's runner as it is.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from orchestration.errors import UserInputError
+from orchestration.master.actions import SampledInputs
+from orchestration.master.algorithm import ALGORITHMS, GAUSS_SEIDEL, exact_steps, time_grid
+from orchestration.master.limits import DEFAULT_LIMITS, Limits
+from orchestration.master.model_description import FmuInfo, check_system
+from orchestration.master.system import SystemStructure
+from orchestration.scenario.loader import Scenario, build_system, load_scenario, scenario_inputs
+from orchestration.scenario.project_models import command_limit, project_rules
+
+
+@dataclass
+class RunPlan:
+    """One checked run: what the master's runner takes, and what judging it needs.
+
+    Attributes:
+        system: the system with this run's parameter values; ``infos`` its FMUs' model
+            descriptions (from the check).
+        inputs: the driven inputs, sampled at every grid time ``times`` [s] (t_0 .. t_n,
+            ``step`` [s] apart, ``n_steps`` = n), stepped by ``algorithm``.
+        record: ``component.variable`` names to record (None: every Real output; a
+            scenario's default is its ``[record]``).
+        context: the file or name messages start with; ``limits``: the run's work limits.
+        scenario: the resolved scenario (None for a system run); ``name`` and ``label``
+            say what ran (the scenario's name and controller algorithm, or the system's
+            name and ``"system"``).
+        u_max: the controller's command limit [V] for the saturation metrics (None: none).
+    """
+
+    system: SystemStructure
+    infos: dict[str, FmuInfo]
+    inputs: list[SampledInputs]
+    times: np.ndarray
+    step: float
+    n_steps: int
+    algorithm: str
+    record: list[str] | None
+    context: str
+    limits: Limits
+    scenario: Scenario | None
+    name: str
+    label: str
+    u_max: float | None = None
+
+
+def plan_run(scenario_or_system: str | Path | Mapping[str, Any] | Scenario | SystemStructure,
+             *, overrides: Mapping[str, Any] | Sequence[str] | None = None,
+             start_values: Mapping[str, Mapping[str, float | int | bool]] | None = None,
+             record: Sequence[str] | None = None, stop_time: float | None = None,
+             step: float | None = None, start_time: float | None = None,
+             algorithm: str | None = None, name: str = "system", source: str | None = None,
+             limits: Limits = DEFAULT_LIMITS) -> RunPlan:
+    """The checked :class:`RunPlan` of a scenario or a system (the keywords as
+    :func:`orchestration.api.simulate` takes them). Raises ``UserInputError`` for bad
+    input, naming the file and the key, before anything is instantiated."""
+    if isinstance(scenario_or_system, SystemStructure):
+        if overrides:
+            raise ValueError("overrides are scenario keys; a system takes start_values")
+        return _system_plan(scenario_or_system, start_values, record, stop_time, step,
+                            start_time, algorithm, name, source or name, limits)
+    if any(v is not None for v in (stop_time, step, start_time, algorithm)):
+        raise ValueError("a scenario has its own time grid and algorithm: set them "
+                         "with overrides")
+    scenario = scenario_or_system
+    if not isinstance(scenario, Scenario):
+        scenario = load_scenario(scenario, overrides, limits=limits)
+    elif overrides:
+        raise ValueError("overrides apply to a scenario file or dict, not to a loaded "
+                         "Scenario")
+    else:
+        limits.check_steps(scenario.n_steps, scenario.source)
+    system = build_system(scenario)
+    set_start_values(system, start_values)
+    times = time_grid(scenario.n_steps, scenario.step_num, scenario.step_den)
+    inputs = scenario_inputs(scenario, times)
+    # every check of the FMUs and the rules before any FMU is loaded
+    infos = check_system(system, _targets(inputs), scenario.source,
+                         grid=(scenario.n_steps, scenario.step), limits=limits,
+                         rules=project_rules())
+    record = scenario.record if record is None else record
+    return RunPlan(system, infos, inputs, times, scenario.step, scenario.n_steps,
+                   scenario.algorithm, None if record is None else list(record),
+                   scenario.source, limits, scenario, scenario.name,
+                   scenario.controller_algorithm, command_limit(system, infos))
+
+
+def _system_plan(system: SystemStructure, start_values: Mapping | None,
+                 record: Sequence[str] | None, stop_time: float | None, step: float | None,
+                 start_time: float | None, algorithm: str | None, name: str, source: str,
+                 limits: Limits) -> RunPlan:
+    start = 0.0 if start_time is None else start_time
+    algorithm = GAUSS_SEIDEL if algorithm is None else algorithm
+    if algorithm not in ALGORITHMS:
+        raise UserInputError(f"{source}: algorithm: expected one of "
+                             f"{', '.join(ALGORITHMS)}, got {algorithm!r}")
+    if stop_time is None or step is None or not step > 0:
+        raise UserInputError(f"{source}: expected stop_time and a step > 0 s for a system run")
+    steps = exact_steps(start, stop_time, step)
+    if steps is None or steps[0] <= 0:
+        raise UserInputError(f"{source}: step {step!r} s does not divide stop_time - "
+                             f"start_time = {stop_time - start!r} s into a whole number of "
+                             f"steps")
+    set_start_values(system, start_values)
+    n_steps, num, den = steps
+    limits.check_steps(n_steps, source)
+    infos = check_system(system, context=source, grid=(n_steps, step), limits=limits,
+                         rules=project_rules())
+    times = time_grid(n_steps, num, den, start)
+    return RunPlan(system, infos, [], times, step, n_steps, algorithm,
+                   None if record is None else list(record), source, limits, None, name,
+                   "system")
+
+
+def _targets(inputs: Sequence[SampledInputs]) -> dict[str, list[str]]:
+    """Component -> the canonical inputs the scenario drives."""
+    targets: dict[str, list[str]] = {}
+    for sampled in inputs:
+        targets.setdefault(sampled.component, []).extend(sampled.variables)
+    return targets
+
+
+def set_start_values(system: SystemStructure, start_values: Mapping | None) -> None:
+    """Set ``start_values`` (component -> canonical name -> value) over the system's
+    parameters; a value set here is reported as the run's, not at a scenario's key."""
+    for comp, values in (start_values or {}).items():
+        if comp not in system.components:
+            raise UserInputError(f"start_values: no component {comp!r} (expected one of "
+                                 f"{', '.join(system.components)})")
+        system.components[comp].parameters.update(values)
+        for name in values:  # set here, not where the scenario wrote it
+            system.components[comp].sources.pop(name, None)
