@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 
 from controller_fmu.controller import SMC, ControllerConfig, SampledController
+from controller_fmu.laws import LAWS
 from controller_fmu.nominal import (
     PAPER_HYDRAULICS,
     default_estimate_settings,
@@ -65,6 +66,14 @@ def test_preset_estimates_are_the_nominal_settings() -> None:
 
 @pytest.mark.parametrize("law", sorted(EXPECTED_KEYS))
 def test_paper_preset_builds_a_controller(law: str) -> None:
+    """The preset builds its own law, and one sample 1 mm below the reference at rest
+    commands the valve forward within the rails, with e = x - x_d."""
     algorithm = {"asmc": 1, "smc": SMC, "pid": 3}[law]
     cfg = ControllerConfig(algorithm=algorithm, **load(law)["parameters"])
-    assert SampledController(cfg).config == cfg
+    controller = SampledController(cfg)
+    assert type(controller.law).__module__ == f"controller_fmu.{LAWS[algorithm].module}"
+    assert LAWS[algorithm].name == law
+    x_d, x = 0.036, 0.035  # m
+    u, e = controller.exchange(cfg.Ts, (x_d, 0.0, 0.0, 0.0, x, 0.0, 0.0, 1e6, 1e6))[:2]
+    assert 0.0 < u <= cfg.u_max
+    assert e == pytest.approx(x - x_d, rel=1e-12)

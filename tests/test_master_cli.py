@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -206,6 +207,13 @@ def test_realtime_flag_paces_and_reports(tiny_dir, tmp_path, capsys):
                  "--no-plots", "--realtime", "4"])
     wall = time.perf_counter() - start
     assert code == 0 and wall >= 0.5 / 4 * 0.95
-    assert "realtime x4: " in capsys.readouterr().out
+    printed = re.search(r"realtime x4: (\d+) overruns", capsys.readouterr().out)
+    assert printed is not None
     run = json.loads((tmp_path / "rt" / "run.json").read_text())
-    assert run["realtime"]["factor"] == 4.0 and run["realtime"]["overruns"] >= 0
+    assert run["realtime"]["factor"] == 4.0
+    # the overruns printed are those of run.json, a count of the run's 500 steps
+    overruns = run["realtime"]["overruns"]
+    assert isinstance(overruns, int) and overruns == int(printed.group(1))
+    assert 0 <= overruns <= 500
+    # paced: the loop ran no faster than 4 times real time
+    assert run["realtime_factor"] <= 4.0 * 1.05

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -98,7 +99,7 @@ def test_run_id_depends_on_values_only() -> None:
     assert a == run_id_for("asmc", {"y": 2, "x": 1.0})  # not on order
     assert a != run_id_for("smc", {"x": 1.0, "y": 2})
     assert a != run_id_for("asmc", {"x": math.nextafter(1.0, 2.0), "y": 2})
-    assert len(a) == 16 and int(a, 16) >= 0
+    assert re.fullmatch(r"[0-9a-f]{16}", a), a  # 16 lower-case hex digits
     # Frozen format: a resumed sweep finds its runs only if ids never change between
     # versions, so the id is pinned to the SHA-256 of this exact canonical JSON text.
     canonical = b'{"controller":"asmc","parameters":{"plant.parameters.m":4.0}}'
