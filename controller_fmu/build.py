@@ -19,7 +19,14 @@ import argparse
 from functools import cache
 from pathlib import Path
 
-from fmu_common.build import Extension, NativeFmu, PythonFmu, build_native, build_pythonfmu
+from fmu_common.build import (
+    Extension,
+    NativeFmu,
+    PythonFmu,
+    build_native,
+    build_pythonfmu,
+    model_modules,
+)
 from fmu_common.codegen import c_header, python_module
 from fmu_common.docs_tables import (
     enumeration_table,
@@ -36,11 +43,8 @@ C_DIR = HERE / "c"
 CORE_PACKAGE = "ehss_controller_core"
 SLAVE_MODULE = "ehss_controller_slave"
 PREFIX = "CONTROLLER"
-#: Modules of this package that are not bundled (build time, or the slave itself).
-_NOT_BUNDLED = {"__init__.py", "build.py", "slave.py", "param_check.py", "extension.py",
-                "_variables.py"}
 
-__all__ = ["CORE_PACKAGE", "SLAVE_MODULE", "build_fmu", "build_native_fmu", "core_modules",
+__all__ = ["CORE_PACKAGE", "SLAVE_MODULE", "build_fmu", "build_native_fmu",
            "generated_files", "native_spec", "table"]
 
 
@@ -50,15 +54,10 @@ def table() -> Table:
     return load_table(HERE / "variables.toml")
 
 
-def core_modules() -> list[Path]:
-    """The model modules copied into the FMU's core package."""
-    return sorted(p for p in HERE.glob("*.py") if p.name not in _NOT_BUNDLED)
-
-
 def python_spec() -> PythonFmu:
     """What :func:`build_fmu` builds."""
     return PythonFmu(slave_script=HERE / "slave.py", slave_module=SLAVE_MODULE,
-                     core_package=CORE_PACKAGE, modules=tuple(core_modules()), table=table(),
+                     core_package=CORE_PACKAGE, modules=model_modules(HERE), table=table(),
                      extension=Extension("_controller_core",
                                          (C_DIR / "py_core.c", C_DIR / "controller_core.c"),
                                          (C_DIR / "controller_core.h",),

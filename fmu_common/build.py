@@ -41,7 +41,7 @@ from pathlib import Path
 from fmu_common.codegen import c_header, python_module, shim_header
 from fmu_common.fmu_docs import PYTHONFMU_LICENSE_MEMBER, documentation_members
 from fmu_common.model_description import (
-    model_description,
+    model_description_xml,
     model_guid,
     pythonfmu_model_description,
 )
@@ -56,7 +56,8 @@ from fmu_common.variables import Table
 
 __all__ = ["C_DIR", "CFLAGS", "NATIVE_CAPABILITIES", "RUNTIME_MODULES", "Experiment",
            "Extension", "NativeFmu", "PythonFmu", "build_native", "build_pythonfmu",
-           "compile_library", "native_binaries", "native_sources", "read_fmu", "write_fmu"]
+           "compile_library", "model_modules", "native_binaries", "native_sources",
+           "read_fmu_members", "write_fmu"]
 
 HERE = Path(__file__).resolve().parent
 #: The shared C sources and the pinned FMI 2.0 headers.
@@ -64,6 +65,10 @@ C_DIR = HERE / "c"
 #: Runtime modules every pythonfmu FMU bundles into its core package, byte for byte.
 RUNTIME_MODULES: tuple[Path, ...] = (HERE / "slave_support.py", HERE / "param_check.py",
                                      HERE / "extension.py", HERE / "ehss_math.py")
+#: Modules of a model package that are not its model modules: the package's face, its
+#: build, its slave (bundled as the slave script) and its generated ``_variables.py``
+#: (written fresh from the table into the core package).
+NOT_MODEL_MODULES = frozenset({"__init__.py", "build.py", "slave.py", "_variables.py"})
 #: The entry module of every pythonfmu FMU (the slave script becomes ``<module>_impl.py``).
 ENTRY_MODULE = HERE / "pythonfmu_entry.py"
 #: The compiler flags of every binary: -O3, C99, every warning an error, no FMA contraction,
@@ -130,7 +135,7 @@ def compile_library(out: Path, sources: Sequence[Path], include_dirs: Sequence[P
     return out
 
 
-def read_fmu(path: Path) -> dict[str, bytes]:
+def read_fmu_members(path: Path) -> dict[str, bytes]:
     """Every member of an FMU archive: {name: bytes}, in archive order."""
     with zipfile.ZipFile(path) as zf:
         return {info.filename: zf.read(info) for info in zf.infolist() if not info.is_dir()}
@@ -238,10 +243,10 @@ def build_native(spec: NativeFmu, variant: str, dest_dir: Path,
     info = table.variants[variant]
     guid, sources = native_sources(spec, variant)
     c_files = sorted(n for n in sources if n.endswith(".c"))
-    xml = model_description(table, guid, model_identifier=info.model_identifier,
-                            description=info.description, variant=variant,
-                            cosimulation=NATIVE_CAPABILITIES, source_files=c_files,
-                            generation_tool=f"ehss-cosim {package_info().version}")
+    xml = model_description_xml(table, guid, model_identifier=info.model_identifier,
+                                description=info.description, variant=variant,
+                                cosimulation=NATIVE_CAPABILITIES, source_files=c_files,
+                                generation_tool=f"ehss-cosim {package_info().version}")
     members = {"modelDescription.xml": xml,
                **native_binaries(info.model_identifier, sources, platforms),
                **{f"sources/{name}": data for name, data in sources.items()},
@@ -341,6 +346,16 @@ def _forget(staging: Path, names: Sequence[str]) -> None:
         sys.path.remove(str(staging))
 
 
+def model_modules(package: Path) -> tuple[Path, ...]:
+    """The model modules that a pythonfmu FMU of the model package in the folder
+    ``package`` bundles into its core package, sorted by name: every module of the package
+    but :data:`NOT_MODEL_MODULES` and those of a runtime module's name
+    (:data:`RUNTIME_MODULES`: the package re-exports them, the FMU bundles the runtime's
+    own). A new model module (a law, an estimator) is bundled without a list to edit."""
+    skip = NOT_MODEL_MODULES | {module.name for module in RUNTIME_MODULES}
+    return tuple(sorted(p for p in Path(package).glob("*.py") if p.name not in skip))
+
+
 def _stage_core(spec: PythonFmu, core: Path) -> None:
     """The core package: model modules, runtime files, ``_variables.py``, the extension."""
     core.mkdir()
@@ -412,7 +427,7 @@ def build_pythonfmu(spec: PythonFmu, dest_dir: Path) -> Path:
                                                                  *extra], **spec.options))
         finally:
             _forget(staging, (spec.slave_module, spec.core_package))
-        members = read_fmu(built)
+        members = read_fmu_members(built)
     identifier = built.stem
     xml = members.pop("modelDescription.xml")
     _install_entry(members, spec, identifier)

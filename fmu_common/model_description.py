@@ -41,7 +41,7 @@ from fmu_common.package_info import DEFAULT_EXPERIMENT, Experiment, PackageInfo,
 from fmu_common.variables import Table, Variable
 
 __all__ = ["BASE_UNITS", "DIMENSIONLESS", "DISPLAY_UNITS", "UNIT_EXPONENTS", "FmuVariable",
-           "display_unit", "fmu_variables", "initial_of", "model_description", "model_guid",
+           "display_unit", "fmu_variables", "initial_of", "model_description_xml", "model_guid",
            "parameter_bounds", "pythonfmu_model_description", "unit_definitions_element"]
 
 #: FMI 2.0 ``<BaseUnit>`` attributes, in the order they are written.
@@ -197,7 +197,7 @@ def _typed_attributes(table: Table, var: Variable) -> dict[str, str]:
     return attrs
 
 
-def model_description(table: Table, guid: str, *, model_identifier: str, description: str,
+def model_description_xml(table: Table, guid: str, *, model_identifier: str, description: str,
                       variant: str | None, cosimulation: Mapping[str, str],
                       generation_tool: str, experiment: Experiment = DEFAULT_EXPERIMENT,
                       log_categories: Sequence[tuple[str, str]] = (),
@@ -287,7 +287,7 @@ def pythonfmu_model_description(xml: bytes, table: Table, guid: str,
     categories = [(c.get("name", ""), c.get("description", ""))
                   for c in root.iter("Category")]
     info = package_info()
-    return model_description(
+    return model_description_xml(
         table, guid, model_identifier=cosim.get("modelIdentifier", table.model_identifier),
         description=table.description, variant=None,
         cosimulation=capabilities, experiment=experiment, log_categories=categories,

@@ -25,6 +25,7 @@ from fmu_common.build import (
     PythonFmu,
     build_native,
     build_pythonfmu,
+    model_modules,
 )
 from fmu_common.codegen import c_header, python_module
 from fmu_common.docs_tables import (
@@ -39,13 +40,11 @@ from fmu_common.variables import Table, load_table
 
 HERE = Path(__file__).resolve().parent
 C_DIR = HERE / "c"
-#: The model modules bundled into the core package (standard library only).
-MODEL_MODULES = ("parameters.py", "physics.py", "sensors.py", "core.py")
 CORE_PACKAGE = "ehss_plant_core"
 SLAVE_MODULE = "ehss_plant_slave"
 PREFIX = "PLANT"
 
-__all__ = ["CORE_PACKAGE", "MODEL_MODULES", "SLAVE_MODULE", "VENDOR_NAMES", "build_fmu",
+__all__ = ["CORE_PACKAGE", "SLAVE_MODULE", "VENDOR_NAMES", "build_fmu",
            "build_native_fmu", "build_native_fmus", "generated_files", "table"]
 
 
@@ -63,7 +62,7 @@ def python_spec() -> PythonFmu:
     """What :func:`build_fmu` builds."""
     return PythonFmu(
         slave_script=HERE / "slave.py", slave_module=SLAVE_MODULE, core_package=CORE_PACKAGE,
-        modules=tuple(HERE / name for name in MODEL_MODULES), table=table(),
+        modules=model_modules(HERE), table=table(),
         extension=Extension("_plant_core", (C_DIR / "py_core.c", C_DIR / "plant_core.c"),
                             (C_DIR / "plant_core.h",), "plant_variables.h", PREFIX),
         options={"canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true",

@@ -13,12 +13,12 @@ import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
-from test_controller_fmu import OUTS, Instance, drive
 
 from controller_fmu.build import table
 from controller_fmu.config import ControllerConfig
 from orchestration.api import simulate
 from orchestration.resources import scenario_file
+from support.controller_instance import OUTS, Instance, drive
 
 FMI2_ERROR = 3
 

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from fmu_common.build import read_fmu
+from fmu_common.build import read_fmu_members
 from plant_fmu.build import build_native_fmus
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -42,7 +42,7 @@ def test_committed_fmu_equals_a_fresh_build(fresh: dict[str, Path], name: str) -
     assert committed.is_file(), f"{committed} missing: run `ehss build`"
     if committed.read_bytes() == fresh[name].read_bytes():
         return
-    old, new = read_fmu(committed), read_fmu(fresh[name])
+    old, new = read_fmu_members(committed), read_fmu_members(fresh[name])
     stale = sorted(n for n in old.keys() | new.keys() if old.get(n) != new.get(n))
     pytest.fail(f"{name} is not what the sources build ({', '.join(stale) or 'archive'} "
                 "differ): run `ehss build`")

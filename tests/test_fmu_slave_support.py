@@ -25,7 +25,7 @@ from fmu_common.build import ENTRY_MODULE, RUNTIME_MODULES
 from fmu_common.model_description import (
     BASE_UNITS,
     UNIT_EXPONENTS,
-    model_description,
+    model_description_xml,
     unit_definitions_element,
 )
 from fmu_common.slave_support import SlaveSupport
@@ -170,8 +170,9 @@ def _tiny_table():
 def test_model_description_units() -> None:
     """Units on the Reals (none for "1" and for Integers), <UnitDefinitions> right after
     <CoSimulation> with exactly the units used, sorted, base units in FMI order."""
-    xml = model_description(_tiny_table(), "{0}", model_identifier="Tiny", description="t",
-                            variant=None, cosimulation={}, generation_tool="test")
+    xml = model_description_xml(_tiny_table(), "{0}", model_identifier="Tiny",
+                                description="t", variant=None, cosimulation={},
+                                generation_tool="test")
     root = ET.fromstring(xml)
     children = [child.tag for child in root]
     assert children == ["CoSimulation", "UnitDefinitions", "DefaultExperiment",
@@ -263,3 +264,24 @@ def test_controller_fmu_get_and_set_real(controller_fmu_path: Path, tmp_path: Pa
     assert out[0] != 0.0 and abs(out[1] - (values[4] - values[0])) < 1e-15
     fmu.terminate()
     fmu.freeInstance()
+
+
+def test_both_fmus_bundle_their_model_modules_by_one_rule(tmp_path: Path) -> None:
+    """One selection for every model package: each module but the package's face, build,
+    slave and generated table, and those the runtime bundles under the same name."""
+    from controller_fmu.build import python_spec as controller_spec
+    from fmu_common.build import model_modules
+    from plant_fmu.build import python_spec as plant_spec
+
+    package = tmp_path / "model"
+    package.mkdir()
+    for name in ("__init__.py", "build.py", "slave.py", "_variables.py", "param_check.py",
+                 "ehss_math.py", "physics.py", "a_law.py", "notes.txt"):
+        (package / name).write_text("")
+    assert [p.name for p in model_modules(package)] == ["a_law.py", "physics.py"]
+    root = Path(__file__).resolve().parents[1]
+    for spec, folder in ((plant_spec(), "plant_fmu"), (controller_spec(), "controller_fmu")):
+        names = [p.name for p in spec.modules]
+        assert names == [p.name for p in model_modules(root / folder)]
+        assert "physics.py" in names or "controller.py" in names
+        assert not {m.name for m in RUNTIME_MODULES} & set(names)

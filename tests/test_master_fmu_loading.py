@@ -238,12 +238,12 @@ def test_a_failed_load_in_process_restores_the_working_directory(tiny, tmp_path)
     from fmpy import extract
 
     from orchestration.master.fmi import FmuLoadError, Instance
-    from orchestration.master.model_description import read_fmu
+    from orchestration.master.model_description import read_fmu_info
 
     lib = "binaries/linux64/TinyPlantLoad.so"
     fmu = rebuild(tiny / "TinyPlantLoad.fmu", tmp_path / "badelf.fmu",
                   replace={lib: b"\x7fELF\x02\x01\x01" + os.urandom(4000)})
-    info = read_fmu(fmu, [], "plant")
+    info = read_fmu_info(fmu, [], "plant")
     cwd = os.getcwd()
     with pytest.raises(FmuLoadError, match="cannot load its shared library"):
         Instance("plant", info, extract(str(fmu), unzipdir=str(tmp_path / "x")))

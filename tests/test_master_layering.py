@@ -228,6 +228,16 @@ def test_the_orchestrator_takes_from_the_fmus_only_what_is_listed() -> None:
     assert not bad, "\n".join(bad)
 
 
+def test_test_modules_take_helpers_from_support_only() -> None:
+    """A helper shared by test modules lives in tests/support; no test module imports
+    another."""
+    bad = [f"{path.name}:{line} imports {name}"
+           for path in sorted((ROOT / "tests").glob("test_*.py"))
+           for line, name in imports(path, f"tests.{path.stem}")
+           if name.split(".")[0].startswith("test_") or within(name, ("tests",))]
+    assert not bad, "\n".join(bad)
+
+
 def test_the_installed_package_holds_no_test_helper() -> None:
     bad = [f"{module_name(p)}:{line} imports {name}"
            for p in ORCHESTRATOR for line, name in imports(p)

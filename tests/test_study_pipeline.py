@@ -8,7 +8,6 @@ import re
 from pathlib import Path
 
 import pytest
-from test_study_report import check_report_against_results
 
 from orchestration.apps.study.claims import CLAIMS
 from orchestration.apps.study.layout import CONTROLLERS, read_json, results_path
@@ -18,6 +17,7 @@ from orchestration.apps.study.report import parse_markdown_tables, render_report
 from orchestration.apps.study.runs import RunSpec, run_spec
 from orchestration.apps.study.simulate import StudySession, preset_name
 from orchestration.cli import main
+from support.study_report_checks import check_report_against_results
 
 #: The fixture's study runs the plant at this h_max (s), not the plant's default 5e-4.
 H_MAX = 2.5e-4

@@ -22,8 +22,9 @@ from orchestration.apps.study.index import Index, fmt_spread
 from orchestration.apps.study.layout import CONTROLLERS, EXPERIMENTS
 from orchestration.apps.study.markdown import fmt_mm, parse_markdown_tables
 from orchestration.apps.study.oscillation import STABLE, stability
-from orchestration.apps.study.report import METRIC_COLUMNS, render_report
+from orchestration.apps.study.report import render_report
 from orchestration.apps.study.run_metrics import chattering_ratio, compute_run_metrics
+from support.study_report_checks import check_report_against_results
 
 T = np.round(np.arange(0, 4001) * 1e-3, 9)  # 4 s at 1 ms
 X_REF = 0.035 + 0.025 * np.sin(np.pi * T / 2)
@@ -177,35 +178,6 @@ def synthetic_results(seeds: tuple[str, ...] = ("s1", "s2", "s3"),
         "fmu_pair": "python", "fmus": {}}
     return {"manifest": manifest, "runs": rows, "margins": [], "integration": None,
             "pairs": None, "figures": {}}
-
-
-def check_report_against_results(text: str, results: dict) -> int:
-    """Assert that every number of the report's metrics tables is the results' value."""
-    tables = parse_markdown_tables(text)
-    metric_rows = [r for t in tables for r in t if tuple(r) == METRIC_COLUMNS]
-    ix = Index(results)
-    n = 0
-    seen = set()
-    for r in metric_rows:
-        key = (r["plant set"], r["experiment"], r["controller"], r["gains"])
-        group = "ideal_state" if key in seen else "main"
-        seen.add(key)
-        row = ix.get(group, *key)
-        assert row is not None, key
-        m = row["metrics"]
-        for col, k in (("max abs e after t0 (mm)", "max_abs_e_after_transient"),
-                       ("RMS e after t0 (mm)", "rms_e_after_transient")):
-            assert float(r[col]) == pytest.approx(1e3 * m[k], abs=5.1e-4), col
-        lo, hi = r["e range after t0 (mm)"].split(" ... ")
-        assert float(lo) == pytest.approx(1e3 * m["min_e_after_transient"], abs=5.1e-4)
-        assert float(hi) == pytest.approx(1e3 * m["max_e_after_transient"], abs=5.1e-4)
-        assert float(r["within 1 mm (%)"]) == pytest.approx(
-            100 * m["frac_within_res_after_transient"], abs=0.051)
-        assert float(r["chattering sum abs du (V)"]) == pytest.approx(m["chattering"],
-                                                                       rel=1e-3)
-        n += 1
-    assert n == sum(1 for x in results["runs"] if x["group"] in ("main", "ideal_state"))
-    return n
 
 
 def test_report_numbers_are_the_results_numbers() -> None:

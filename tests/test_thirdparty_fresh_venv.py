@@ -36,7 +36,7 @@ from support.reference_case import interop_scenario
 pytestmark = pytest.mark.integration
 
 REPO = Path(__file__).resolve().parents[1]
-PROBE = REPO / "orchestration" / "apps" / "ssp" / "fresh_venv_probe.py"
+PROBE = REPO / "tests" / "support" / "fresh_venv_probe.py"
 STOP, STEP = 0.1, 1e-3
 
 

@@ -1,6 +1,6 @@
 """FMU model descriptions, read once, and the load-time checks of a system against them.
 
-:func:`model_description` is the one reader of ``modelDescription.xml`` (fmpy's, cached by
+:func:`cached_model_description` is the one reader of ``modelDescription.xml`` (fmpy's, cached by
 file, size and time). :func:`check_system` checks a
 :class:`~orchestration.master.system.SystemStructure` before anything is instantiated.
 Everything is checked before anything is instantiated, and every problem is collected so
@@ -78,7 +78,7 @@ def sha256_of(path: Path) -> str:
 _CACHE: dict[tuple[str, int, int], object] = {}
 
 
-def model_description(path: Path) -> object:
+def cached_model_description(path: Path) -> object:
     """fmpy's model description of ``path``, cached by (path, mtime, size).
 
     Not validated (``fmpy.validation.validate_fmu`` does that); unreadable files raise
@@ -174,7 +174,7 @@ _CHECKED: dict[tuple[str, str, int, int], str | None] = {}
 
 def _cached(check: Any, subject: Any) -> str | None:
     """``check(subject)`` for an FMU file (``subject`` or its ``path``), once per file
-    version (path, mtime, size), as :func:`model_description` reads it once."""
+    version (path, mtime, size), as :func:`cached_model_description` reads it once."""
     path = Path(getattr(subject, "path", subject))
     stat = path.stat()
     key = (check.__name__, str(path.resolve()), stat.st_mtime_ns, stat.st_size)
@@ -183,7 +183,7 @@ def _cached(check: Any, subject: Any) -> str | None:
     return _CHECKED[key]
 
 
-def read_fmu(path: Path, problems: list[str], label: str,
+def read_fmu_info(path: Path, problems: list[str], label: str,
              binaries: bool = False) -> FmuInfo | None:
     """Read an FMU's model description; append a problem and return None if unusable.
 
@@ -199,7 +199,7 @@ def read_fmu(path: Path, problems: list[str], label: str,
         problems.append(f"{label}: {path} is not a usable FMU: {broken}")
         return None
     try:
-        md = model_description(path)
+        md = cached_model_description(path)
     except Exception as exc:  # noqa: BLE001 - any unreadable archive is a user problem
         problems.append(f"{label}: {path} is not a readable FMU ({exc})".replace("\n", " "))
         return None
@@ -321,7 +321,7 @@ def check_system(system: SystemStructure,
     problems: list[str] = []
     infos: dict[str, FmuInfo] = {}
     for name, comp in system.components.items():
-        info = read_fmu(comp.fmu_path, problems, f"{name}", binaries=True)
+        info = read_fmu_info(comp.fmu_path, problems, f"{name}", binaries=True)
         if info is not None:
             infos[name] = info
     #: problems of parameter values written in another file than ``context`` (a preset)

@@ -87,10 +87,10 @@ def _child(path: Path) -> int:
     from fmpy import extract
 
     from orchestration.master.fmi import FmuLoadError, Instance
-    from orchestration.master.model_description import read_fmu
+    from orchestration.master.model_description import read_fmu_info
 
     problems: list[str] = []
-    info = read_fmu(path, problems, "fmu", binaries=True)
+    info = read_fmu_info(path, problems, "fmu", binaries=True)
     if info is None:
         print(problems[0].removeprefix("fmu: "), flush=True)
         return _REFUSED

@@ -43,7 +43,7 @@ from orchestration.apps.ssp.source_table import SignalTable
 from orchestration.apps.ssp.writer import write_ssp
 from orchestration.errors import UserInputError
 from orchestration.master.algorithm import time_grid
-from orchestration.master.model_description import model_description
+from orchestration.master.model_description import cached_model_description
 from orchestration.master.system import SystemStructure
 from orchestration.resources import fmu_file
 from orchestration.scenario import Scenario, build_system, scenario_inputs
@@ -75,7 +75,7 @@ def native_scenario(scenario: Scenario) -> Scenario:
     changes = {}
     for key, params in (("plant", "plant_parameters"), ("controller", "controller_parameters")):
         path = getattr(scenario, f"{key}_fmu")
-        identifier = model_description(path).coSimulation.modelIdentifier
+        identifier = cached_model_description(path).coSimulation.modelIdentifier
         twin = native_twins().get(identifier)
         if twin is None:
             continue
@@ -86,7 +86,7 @@ def native_scenario(scenario: Scenario) -> Scenario:
 
 
 def _units(path: Path) -> dict[str, str]:
-    md = model_description(path)
+    md = cached_model_description(path)
     return {v.name: (v.unit or (v.declaredType.unit if v.declaredType else None) or "")
             for v in md.modelVariables}
 

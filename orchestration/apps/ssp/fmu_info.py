@@ -11,7 +11,7 @@ from pathlib import Path
 
 from orchestration.apps.ssp.model import Component, Connector, ParameterValue
 from orchestration.errors import UserInputError
-from orchestration.master.model_description import model_description
+from orchestration.master.model_description import cached_model_description
 
 #: Causalities whose start value a parameter binding may set.
 SETTABLE_CAUSALITIES: tuple[str, ...] = ("parameter", "input")
@@ -39,7 +39,7 @@ def fmu_component(name: str, fmu: Path, parameters: dict[str, object] | None = N
     (for example ``"scenario.toml: plant.parameters"``) so that they name file and key.
     """
     try:
-        md = model_description(Path(fmu))
+        md = cached_model_description(Path(fmu))
     except Exception as exc:  # fmpy raises several types for unreadable files
         raise UserInputError(f"{where or fmu}: cannot read FMU {fmu}: {exc}") from None
     if md.coSimulation is None:

@@ -18,10 +18,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def variable_rows(fmu: Path) -> tuple[object, list[dict[str, str]]]:
     """(model description, one dict per variable) of ``fmu``; bad files are user errors."""
-    from orchestration.master.model_description import read_fmu
+    from orchestration.master.model_description import read_fmu_info
 
     problems: list[str] = []
-    info = read_fmu(fmu, problems, str(fmu))
+    info = read_fmu_info(fmu, problems, str(fmu))
     if info is None:
         raise UserInputError("; ".join(problems))
     md = info.model_description

@@ -57,7 +57,11 @@ def run(args: argparse.Namespace) -> int:
     """Validate each FMU and print OK or its problems."""
     from fmpy.validation import validate_fmu
 
-    from orchestration.master.model_description import model_description, read_fmu, sha256_of
+    from orchestration.master.model_description import (
+        cached_model_description,
+        read_fmu_info,
+        sha256_of,
+    )
     from orchestration.master.probe import probe_problem
     from orchestration.resources import FMUS_DIR as DEFAULT_FMU_DIR
 
@@ -70,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
     bad = 0
     for path in paths:
         problems = []
-        info = read_fmu(path, problems, str(path), binaries=True)
+        info = read_fmu_info(path, problems, str(path), binaries=True)
         problems = [p.replace(f"{path}: {path} ", "", 1) for p in problems]
         if info is not None:
             loads = probe_problem(path, sha256_of(path))
@@ -79,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
             try:
                 problems = list(validate_fmu(str(path)))
                 if not problems:
-                    problems = contract_problems(model_description(path))
+                    problems = contract_problems(cached_model_description(path))
             except Exception as exc:  # noqa: BLE001 - an unreadable archive is a finding
                 problems = [f"not a readable FMU: {exc}"]
         if problems:

@@ -32,7 +32,7 @@ from fmu_common.platforms import PLATFORMS
 from orchestration.apps.ssp.reader import read_ssp
 from orchestration.errors import UserInputError
 from orchestration.master.algorithm import exact_steps
-from orchestration.master.model_description import model_description
+from orchestration.master.model_description import cached_model_description
 
 __all__ = ["HostRun", "build_host", "host_path", "main", "run_host", "system_file"]
 
@@ -77,7 +77,7 @@ def system_file(ssp: Path, work: Path, platform: str = "linux64") -> tuple[Path,
     variables: dict[str, dict[str, object]] = {}
     for name in order:
         comp = components[name]
-        md = model_description(comp.fmu)
+        md = cached_model_description(comp.fmu)
         unpacked = work / "fmus" / name
         with zipfile.ZipFile(comp.fmu) as zf:
             zf.extractall(unpacked)

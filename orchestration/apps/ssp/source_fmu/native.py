@@ -20,7 +20,7 @@ import struct
 from functools import cache
 from pathlib import Path
 
-from fmu_common.build import NativeFmu, build_native, read_fmu, write_fmu
+from fmu_common.build import NativeFmu, build_native, read_fmu_members, write_fmu
 from fmu_common.platforms import NATIVE_PLATFORMS
 from fmu_common.variables import Table, load_table
 from orchestration.apps.ssp.source_table import SignalTable
@@ -90,7 +90,7 @@ def native_source_fmu(signals: SignalTable, built: Path, dest_dir: Path) -> Path
     table replaced, written into ``dest_dir``."""
     if not Path(built).is_file():
         raise UserInputError(f"{built}: the native source FMU is missing (run `ehss build`)")
-    members = read_fmu(built)
+    members = read_fmu_members(built)
     if TABLE_MEMBER not in members:
         raise UserInputError(f"{built}: not an EhssSourceNative FMU (no {TABLE_MEMBER})")
     members[TABLE_MEMBER] = table_bytes(signals)
