@@ -32,9 +32,9 @@ from typing import Any
 import pandas as pd
 
 from orchestration.files import jsonable
-from orchestration.master.execution import FAILED, Runner, SimulationResult
+from orchestration.master.execution import FAILED, ScenarioRunner, SimulationResult
 from orchestration.master.limits import DEFAULT_LIMITS, Limits
-from orchestration.master.model_description import FmuInfo, output_names
+from orchestration.master.model_description import output_names
 from orchestration.master.observers import Observer
 from orchestration.master.system import SystemStructure
 from orchestration.results.acceptance import PASSED, REJECTED, acceptance_record, judge
@@ -76,43 +76,6 @@ class RunResult:
     @property
     def ok(self) -> bool:
         return self.status == PASSED
-
-
-class ScenarioRunner:
-    """Keeps FMU instances between runs: pass it as :func:`simulate`'s ``runner``.
-
-    One :class:`~orchestration.master.execution.Runner` per set of FMU files (path and
-    modification time); use as a context manager, or call :meth:`close`.
-    """
-
-    def __init__(self) -> None:
-        self._runners: dict[tuple, Runner] = {}
-
-    def runner_for(self, system: SystemStructure, context: str,
-                   infos: dict[str, FmuInfo] | None = None) -> Runner:
-        """The runner of ``system``'s FMU files (instantiated on first use; ``infos``: the
-        model descriptions of a system already checked)."""
-        key = tuple(sorted((n, str(c.fmu_path.resolve()), c.fmu_path.stat().st_mtime_ns)
-                           for n, c in system.components.items()
-                           if c.fmu_path.is_file()))
-        runner = self._runners.get(key)
-        if runner is None or len(key) != len(system.components):
-            runner = Runner(system, context=context, infos=infos)
-            self._runners[key] = runner
-        runner.context = context
-        return runner
-
-    def close(self) -> None:
-        """Free every FMU instance."""
-        for runner in self._runners.values():
-            runner.close()
-        self._runners.clear()
-
-    def __enter__(self) -> ScenarioRunner:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
 
 
 def simulate(scenario_or_system: str | Path | Mapping[str, Any] | Scenario | SystemStructure,

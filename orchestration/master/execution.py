@@ -432,3 +432,41 @@ def _first_failure(failure: SimulationError, view: RecordView,
     for obs in hooks:
         obs.on_end(failure.rows - 1)
     return failure
+
+
+class ScenarioRunner:
+    """Keeps FMU instances between runs: pass it as :func:`orchestration.api.simulate`'s
+    ``runner``.
+
+    One :class:`~orchestration.master.execution.Runner` per set of FMU files (path and
+    modification time); use as a context manager, or call :meth:`close`.
+    """
+
+    def __init__(self) -> None:
+        self._runners: dict[tuple, Runner] = {}
+
+    def runner_for(self, system: SystemStructure, context: str,
+                   infos: dict[str, FmuInfo] | None = None) -> Runner:
+        """The runner of ``system``'s FMU files (instantiated on first use; ``infos``: the
+        model descriptions of a system already checked)."""
+        key = tuple(sorted((n, str(c.fmu_path.resolve()), c.fmu_path.stat().st_mtime_ns)
+                           for n, c in system.components.items()
+                           if c.fmu_path.is_file()))
+        runner = self._runners.get(key)
+        if runner is None or len(key) != len(system.components):
+            runner = Runner(system, context=context, infos=infos)
+            self._runners[key] = runner
+        runner.context = context
+        return runner
+
+    def close(self) -> None:
+        """Free every FMU instance."""
+        for runner in self._runners.values():
+            runner.close()
+        self._runners.clear()
+
+    def __enter__(self) -> ScenarioRunner:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

@@ -74,38 +74,54 @@ def plan_run(scenario_or_system: str | Path | Mapping[str, Any] | Scenario | Sys
     if isinstance(scenario_or_system, SystemStructure):
         if overrides:
             raise ValueError("overrides are scenario keys; a system takes start_values")
-        return _system_plan(scenario_or_system, start_values, record, stop_time, step,
-                            start_time, algorithm, name, source or name, limits)
-    if any(v is not None for v in (stop_time, step, start_time, algorithm)):
-        raise ValueError("a scenario has its own time grid and algorithm: set them "
-                         "with overrides")
-    scenario = scenario_or_system
-    if not isinstance(scenario, Scenario):
-        scenario = load_scenario(scenario, overrides, limits=limits)
-    elif overrides:
+        scenario, system = None, scenario_or_system
+        context = source or name
+        n_steps, num, den, start, algorithm = _system_grid(context, stop_time, step,
+                                                           start_time, algorithm)
+        label = "system"
+    else:
+        if any(v is not None for v in (stop_time, step, start_time, algorithm)):
+            raise ValueError("a scenario has its own time grid and algorithm: set them "
+                             "with overrides")
+        scenario = _scenario(scenario_or_system, overrides, limits)
+        system = build_system(scenario)
+        context, name, label = scenario.source, scenario.name, scenario.controller_algorithm
+        n_steps, step, algorithm = scenario.n_steps, scenario.step, scenario.algorithm
+        num, den, start = scenario.step_num, scenario.step_den, 0.0
+        record = scenario.record if record is None else record
+    set_start_values(system, start_values)
+    limits.check_steps(n_steps, context)
+    times = time_grid(n_steps, num, den, start)
+    inputs = [] if scenario is None else scenario_inputs(scenario, times)
+    driven: dict[str, list[str]] = {}  # component -> the canonical inputs driven
+    for sampled in inputs:
+        driven.setdefault(sampled.component, []).extend(sampled.variables)
+    # every check of the FMUs and the rules before any FMU is loaded
+    infos = check_system(system, driven, context, grid=(n_steps, step), limits=limits,
+                         rules=project_rules())
+    return RunPlan(system, infos, inputs, times, step, n_steps, algorithm,
+                   None if record is None else list(record), context, limits, scenario,
+                   name, label, None if scenario is None else command_limit(system, infos))
+
+
+def _scenario(source: str | Path | Mapping[str, Any] | Scenario,
+              overrides: Mapping[str, Any] | Sequence[str] | None, limits: Limits
+              ) -> Scenario:
+    """``source`` loaded with ``overrides`` (a loaded :class:`Scenario` takes none)."""
+    if not isinstance(source, Scenario):
+        return load_scenario(source, overrides, limits=limits)
+    if overrides:
         raise ValueError("overrides apply to a scenario file or dict, not to a loaded "
                          "Scenario")
-    else:
-        limits.check_steps(scenario.n_steps, scenario.source)
-    system = build_system(scenario)
-    set_start_values(system, start_values)
-    times = time_grid(scenario.n_steps, scenario.step_num, scenario.step_den)
-    inputs = scenario_inputs(scenario, times)
-    # every check of the FMUs and the rules before any FMU is loaded
-    infos = check_system(system, _targets(inputs), scenario.source,
-                         grid=(scenario.n_steps, scenario.step), limits=limits,
-                         rules=project_rules())
-    record = scenario.record if record is None else record
-    return RunPlan(system, infos, inputs, times, scenario.step, scenario.n_steps,
-                   scenario.algorithm, None if record is None else list(record),
-                   scenario.source, limits, scenario, scenario.name,
-                   scenario.controller_algorithm, command_limit(system, infos))
+    return source
 
 
-def _system_plan(system: SystemStructure, start_values: Mapping | None,
-                 record: Sequence[str] | None, stop_time: float | None, step: float | None,
-                 start_time: float | None, algorithm: str | None, name: str, source: str,
-                 limits: Limits) -> RunPlan:
+def _system_grid(source: str, stop_time: float | None, step: float | None,
+                 start_time: float | None, algorithm: str | None
+                 ) -> tuple[int, int, int, float, str]:
+    """(n_steps, the step as a fraction num / den [s], start time [s], algorithm) of a
+    system run from the keywords of :func:`plan_run`; ``UserInputError`` naming ``source``
+    if they make no grid."""
     start = 0.0 if start_time is None else start_time
     algorithm = GAUSS_SEIDEL if algorithm is None else algorithm
     if algorithm not in ALGORITHMS:
@@ -118,23 +134,8 @@ def _system_plan(system: SystemStructure, start_values: Mapping | None,
         raise UserInputError(f"{source}: step {step!r} s does not divide stop_time - "
                              f"start_time = {stop_time - start!r} s into a whole number of "
                              f"steps")
-    set_start_values(system, start_values)
     n_steps, num, den = steps
-    limits.check_steps(n_steps, source)
-    infos = check_system(system, context=source, grid=(n_steps, step), limits=limits,
-                         rules=project_rules())
-    times = time_grid(n_steps, num, den, start)
-    return RunPlan(system, infos, [], times, step, n_steps, algorithm,
-                   None if record is None else list(record), source, limits, None, name,
-                   "system")
-
-
-def _targets(inputs: Sequence[SampledInputs]) -> dict[str, list[str]]:
-    """Component -> the canonical inputs the scenario drives."""
-    targets: dict[str, list[str]] = {}
-    for sampled in inputs:
-        targets.setdefault(sampled.component, []).extend(sampled.variables)
-    return targets
+    return n_steps, num, den, start, algorithm
 
 
 def set_start_values(system: SystemStructure, start_values: Mapping | None) -> None:
