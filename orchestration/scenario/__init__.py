@@ -5,6 +5,10 @@
 - :mod:`.loader`: scenario files: overrides, validation, resolution into a
   :class:`Scenario`, then the master's system structure and sampled inputs;
 - :mod:`.presets`: named controller presets, read and written;
+- :mod:`.project_models`: this project's FMUs as the master sees them (the closed loop,
+  the driven reference inputs, the accept rules by model identifier, ``u_max``);
+- :mod:`.plan`: a run planned and checked once, the scenario layer's half of
+  ``api.simulate``;
 - :mod:`.profiles`: the trajectory and force tables, from the master's registries.
 """
 
