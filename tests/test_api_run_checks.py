@@ -95,3 +95,16 @@ def test_a_third_party_fmu_gets_its_rules_the_same_way(native_plant_fmu_path: Pa
     identifier = check_system(system)["plant"].model_identifier
     with pytest.raises(UserInputError, match=r"parameter plant\.x0: 0\.02 is not welcome"):
         check_system(system, rules={identifier: Refuses()})
+
+
+def test_start_values_are_set_over_the_system_or_refused(native_plant_fmu_path: Path,
+                                                         native_controller_fmu_path: Path
+                                                         ) -> None:
+    system = default_system(native_plant_fmu_path, native_controller_fmu_path)
+    result = simulate(system, stop_time=0.002, step=0.001,
+                      start_values={"plant": {"x0": 0.02}})
+    assert result.frame["plant.x"].iloc[0] == 0.02
+    assert result.run_info["parameters"]["plant"]["x0"] == 0.02
+    with pytest.raises(UserInputError, match=r"start_values: no component 'valve' "
+                                             r"\(expected one of controller, plant\)"):
+        simulate(system, stop_time=0.002, step=0.001, start_values={"valve": {"x0": 0.0}})

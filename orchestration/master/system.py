@@ -16,8 +16,11 @@ without a code change.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+
+from orchestration.errors import UserInputError
 
 
 @dataclass
@@ -81,6 +84,20 @@ class SystemStructure:
     def connect(self, source: str, source_var: str, target: str, target_var: str) -> None:
         """Connect ``source.source_var`` (output) to ``target.target_var`` (input)."""
         self.connections.append(Connection(source, source_var, target, target_var))
+
+    def set_start_values(self, values: Mapping[str, Mapping[str, float | int | bool]]
+                         ) -> None:
+        """Set ``values`` (component -> canonical name -> value) over the components'
+        parameters, as FMPy's ``start_values``; a value set here is reported as the run's,
+        not at the file and key a scenario wrote it in. An unknown component is a
+        ``UserInputError``."""
+        for comp, given in values.items():
+            if comp not in self.components:
+                raise UserInputError(f"start_values: no component {comp!r} (expected one "
+                                     f"of {', '.join(self.components)})")
+            self.components[comp].parameters.update(given)
+            for name in given:  # set here, not where the scenario wrote it
+                self.components[comp].sources.pop(name, None)
 
     def stepping_order(self) -> list[str]:
         """Component names in stepping order (every component exactly once)."""

@@ -89,7 +89,7 @@ def plan_run(scenario_or_system: str | Path | Mapping[str, Any] | Scenario | Sys
         n_steps, step, algorithm = scenario.n_steps, scenario.step, scenario.algorithm
         num, den, start = scenario.step_num, scenario.step_den, 0.0
         record = scenario.record if record is None else record
-    set_start_values(system, start_values)
+    system.set_start_values(start_values or {})
     limits.check_steps(n_steps, context)
     times = time_grid(n_steps, num, den, start)
     inputs = [] if scenario is None else scenario_inputs(scenario, times)
@@ -136,15 +136,3 @@ def _system_grid(source: str, stop_time: float | None, step: float | None,
                              f"steps")
     n_steps, num, den = steps
     return n_steps, num, den, start, algorithm
-
-
-def set_start_values(system: SystemStructure, start_values: Mapping | None) -> None:
-    """Set ``start_values`` (component -> canonical name -> value) over the system's
-    parameters; a value set here is reported as the run's, not at a scenario's key."""
-    for comp, values in (start_values or {}).items():
-        if comp not in system.components:
-            raise UserInputError(f"start_values: no component {comp!r} (expected one of "
-                                 f"{', '.join(system.components)})")
-        system.components[comp].parameters.update(values)
-        for name in values:  # set here, not where the scenario wrote it
-            system.components[comp].sources.pop(name, None)
