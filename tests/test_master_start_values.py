@@ -15,12 +15,12 @@ from orchestration.apps.ssp.fmu_info import fmu_component
 from orchestration.apps.ssp.model import Connection, SystemDescription
 from orchestration.apps.ssp.writer import write_ssp
 from orchestration.cli import main
-from orchestration.master.actions import REFERENCE_INPUTS, SampledInputs
+from orchestration.master.actions import SampledInputs
 from orchestration.master.actions.trajectories import sine
 from orchestration.master.algorithm import time_grid
 from orchestration.master.execution import OK, Runner
 from orchestration.master.start_values import StartValues
-from orchestration.master.system import default_system
+from orchestration.scenario.project_models import REFERENCE_INPUTS, default_system
 from support.tiny_fmus import build_tiny_controller, build_tiny_plant
 
 #: Values other than the tiny plant's start values (m = 2, gain = 1, x0 = 0).

@@ -19,7 +19,7 @@ import ctypes
 import shutil
 import tempfile
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -44,9 +44,15 @@ from orchestration.master.fmi import (
     SimulationError,
 )
 from orchestration.master.limits import DEFAULT_LIMITS, Limits
-from orchestration.master.model_description import check_system, output_names, sha256_of
+from orchestration.master.model_description import (
+    FmuInfo,
+    check_system,
+    output_names,
+    sha256_of,
+)
 from orchestration.master.observers import NanCheck, Observer, RealtimePacer, RecordView
 from orchestration.master.probe import probe_problem
+from orchestration.master.rules import NO_RULES, ModelRules
 from orchestration.master.start_values import StartValues
 from orchestration.master.system import SystemStructure
 
@@ -91,23 +97,24 @@ class Runner:
     """Instantiates the FMUs of ``system`` once; :meth:`simulate` runs them repeatedly.
 
     Use as a context manager (or call :meth:`close`). ``system`` is checked at
-    construction (all problems in one ``UserInputError``), and each FMU file is probed in
+    construction (all problems in one ``UserInputError``) unless ``infos``, the result of
+    :func:`~.model_description.check_system` on it, says it was; each FMU file is probed in
     a child process before it is loaded into this one (:mod:`.probe`); an FMU that cannot
     be loaded or instantiated is a ``UserInputError`` naming its path and the reason, and
     leaves nothing behind. Each :meth:`simulate` call may bring new parameter values and
-    driven inputs, checked again against the FMUs.
+    driven inputs, checked again against the FMUs unless the caller checked them.
     ``release_gil``: drop the GIL during the per-step FMI calls (off by default, see
     :func:`orchestration.master.fmi.void_pointer_function`).
     """
 
     def __init__(self, system: SystemStructure, context: str = "system",
-                 release_gil: bool = False):
+                 release_gil: bool = False, infos: dict[str, FmuInfo] | None = None):
         self.system = system
         self.context = context
         self.release_gil = release_gil
         self.instances: dict[str, Instance] = {}
         self._sha: dict[str, str] = {}
-        self.infos = check_system(system, context=context)
+        self.infos = infos if infos is not None else check_system(system, context=context)
         problems = []
         for name in system.stepping_order():
             path = self.infos[name].path
@@ -172,8 +179,9 @@ class Runner:
     def simulate(self, system: SystemStructure | None, inputs: Sequence[SampledInputs],
                  times: np.ndarray, step: float, algorithm: str = GAUSS_SEIDEL,
                  record: Sequence[str] | None = None, observers: Sequence[Observer] = (),
-                 realtime: float | None = None,
-                 limits: Limits = DEFAULT_LIMITS) -> SimulationResult:
+                 realtime: float | None = None, limits: Limits = DEFAULT_LIMITS, *,
+                 rules: Mapping[str, ModelRules] = NO_RULES,
+                 infos: dict[str, FmuInfo] | None = None) -> SimulationResult:
         """Run once over ``times`` (t_0 .. t_n, step ``step`` s) and return the result.
 
         Args:
@@ -184,6 +192,9 @@ class Runner:
             realtime: pace to the wall clock at this many times real time (None: free run).
             limits: the work this run may ask for (checked before anything runs, as are
                 the parameter values: a ``UserInputError`` if it asks for more).
+            rules: model identifier -> the accept rules of such FMUs (:mod:`.rules`).
+            infos: :func:`~.model_description.check_system`'s result for ``system`` with
+                these inputs, grid, limits and rules: given, the check is not repeated.
         """
         system = system or self.system
         if not self.compatible(system):
@@ -196,12 +207,13 @@ class Runner:
                 except FmuLoadError as exc:
                     raise UserInputError(f"{self.context}: {name}: {inst.info.path} cannot "
                                          f"be instantiated again: {exc}") from None
-        targets: dict[str, list[str]] = {}
-        for sampled in inputs:
-            targets.setdefault(sampled.component, []).extend(sampled.variables)
         n_steps = len(times) - 1
-        check_system(system, action_targets=targets, context=self.context,
-                     grid=(n_steps, step), limits=limits)
+        if infos is None:
+            targets: dict[str, list[str]] = {}
+            for sampled in inputs:
+                targets.setdefault(sampled.component, []).extend(sampled.variables)
+            check_system(system, action_targets=targets, context=self.context,
+                         grid=(n_steps, step), limits=limits, rules=rules)
         status, message = OK, ""
         pacer = RealtimePacer(times, realtime) if realtime else None
         wall = 0.0
@@ -449,3 +461,41 @@ def _first_failure(failure: SimulationError, view: RecordView,
     for obs in hooks:
         obs.on_end(failure.rows - 1)
     return failure
+
+
+class ScenarioRunner:
+    """Keeps FMU instances between runs: pass it as :func:`orchestration.api.simulate`'s
+    ``runner``.
+
+    One :class:`~orchestration.master.execution.Runner` per set of FMU files (path and
+    modification time); use as a context manager, or call :meth:`close`.
+    """
+
+    def __init__(self) -> None:
+        self._runners: dict[tuple, Runner] = {}
+
+    def runner_for(self, system: SystemStructure, context: str,
+                   infos: dict[str, FmuInfo] | None = None) -> Runner:
+        """The runner of ``system``'s FMU files (instantiated on first use; ``infos``: the
+        model descriptions of a system already checked)."""
+        key = tuple(sorted((n, str(c.fmu_path.resolve()), c.fmu_path.stat().st_mtime_ns)
+                           for n, c in system.components.items()
+                           if c.fmu_path.is_file()))
+        runner = self._runners.get(key)
+        if runner is None or len(key) != len(system.components):
+            runner = Runner(system, context=context, infos=infos)
+            self._runners[key] = runner
+        runner.context = context
+        return runner
+
+    def close(self) -> None:
+        """Free every FMU instance."""
+        for runner in self._runners.values():
+            runner.close()
+        self._runners.clear()
+
+    def __enter__(self) -> ScenarioRunner:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

@@ -24,9 +24,7 @@ from typing import Any
 import numpy as np
 
 from orchestration.errors import UserInputError
-from orchestration.master import project_rules
 from orchestration.master.actions import (
-    REFERENCE_INPUTS,
     SampledInputs,
     force_samples,
     trajectory_samples,
@@ -34,12 +32,19 @@ from orchestration.master.actions import (
 from orchestration.master.actions.registry import TableFileError
 from orchestration.master.algorithm import ALGORITHMS, GAUSS_SEIDEL, exact_steps
 from orchestration.master.limits import DEFAULT_LIMITS, MAX_TABLE_BYTES, Limits
-from orchestration.master.model_description import read_fmu
-from orchestration.master.system import CONTROLLER, PLANT, SystemStructure, default_system
+from orchestration.master.model_description import read_fmu_info
+from orchestration.master.system import SystemStructure
 from orchestration.resources import fmu_file
 from orchestration.scenario import schema as sch
 from orchestration.scenario.presets import CONTROLLER_ALGORITHMS, preset_parameters
 from orchestration.scenario.profiles import force_node, trajectory_node
+from orchestration.scenario.project_models import (
+    CONTROLLER,
+    PLANT,
+    REFERENCE_INPUTS,
+    default_system,
+    parameter_types,
+)
 from plant_fmu.core import RK4_CORES as PLANT_RK4_CORES
 
 #: ``[disturbance.spring]`` keys -> plant parameters (Section 4.2 tension spring).
@@ -55,14 +60,15 @@ SENSOR_PARAMETERS = ("x_res", "x_noise", "p_res", "p_noise", "seed")
 
 
 def _parameters(kind: str) -> sch.Map:
-    """A table of parameters of the project FMU of ``kind``; a refused value says what the
+    """A table of parameters of the project FMU of component ``kind`` (:data:`PLANT` or
+    :data:`CONTROLLER`); a refused value says what the
     parameter's type wants (a finite number, an integer, a boolean)."""
-    return sch.Map(default=dict, types=lambda: project_rules.parameter_types(kind))
+    return sch.Map(default=dict, types=lambda: parameter_types(kind))
 
 
 def _gains_table() -> sch.Table:
     return sch.Table(fields={"preset": sch.FileName(),
-                             "parameters": _parameters(project_rules.CONTROLLER_KIND)},
+                             "parameters": _parameters(CONTROLLER)},
                      default=dict)
 
 
@@ -84,10 +90,10 @@ def scenario_schema() -> sch.Table:
         "algorithm": sch.String(choices=ALGORITHMS, default=GAUSS_SEIDEL),
         "controller": sch.Table(required=True, fields={
             "algorithm": sch.String(choices=tuple(CONTROLLER_ALGORITHMS), required=True),
-            "parameters": _parameters(project_rules.CONTROLLER_KIND),
+            "parameters": _parameters(CONTROLLER),
             **{name: _gains_table() for name in CONTROLLER_ALGORITHMS}}),
         "plant": sch.Table(default=dict, fields={
-            "parameter_set": sch.String(), "parameters": _parameters(project_rules.PLANT_KIND),
+            "parameter_set": sch.String(), "parameters": _parameters(PLANT),
             "rk4_core": sch.String(choices=tuple(RK4_CORES))}),
         "trajectory": trajectory_node(),
         "disturbance": sch.Table(default=dict, fields={
@@ -419,7 +425,7 @@ def _trajectory_start(trajectory: dict[str, Any]) -> float | None:
 def _declares(fmu: Path, name: str) -> bool:
     """Whether the FMU ``fmu`` has a variable ``name`` (its own name, after the name map);
     True for a file that cannot be read, whose problem the FMU checks of the run report."""
-    info = read_fmu(fmu, [], "plant")
+    info = read_fmu_info(fmu, [], "plant")
     return info is None or name in info.variables
 
 
