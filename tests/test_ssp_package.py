@@ -88,8 +88,9 @@ def _rewrite(src: Path, dst: Path, member: str, transform) -> Path:
 
 @pytest.mark.parametrize("member, transform, message", [
     ("SystemStructure.ssd", lambda d: None, "expected SystemStructure.ssd"),
-    ("SystemStructure.ssd", lambda d: d.replace(b'version="1.0"', b'version="2.0"', 1),
-     "SSP 1.0"),
+    ("SystemStructure.ssd", lambda d: d.replace(b'version="1.0"', b'version="3.0"', 1),
+     "SystemStructure.ssd line 2: SystemStructureDescription version: expected an SSP 1.0 "
+     "or 2.0 document"),
     ("SystemStructure.ssd", lambda d: d[:50], "not well-formed XML"),
     ("SystemStructure.ssd", lambda d: d.replace(b'endElement="plant"', b'endElement="pl"'),
      "Connection ctrl.u -> pl.u"),
@@ -99,10 +100,12 @@ def _rewrite(src: Path, dst: Path, member: str, transform) -> Path:
         b'endConnector="u"><ssc:LinearTransformation factor="2.0" /></ssd:Connection>'),
      "LinearTransformation is not supported"),
     ("SystemStructure.ssd", lambda d: d.replace(
-        b"</ssd:Elements>", b'<ssd:System name="inner" /></ssd:Elements>'),
-     "only ssd:Component elements are supported, found System"),
+        b"</ssd:Elements>",
+        b'<ssd:SignalDictionaryReference name="d" dictionary="x"/></ssd:Elements>'),
+     "/SignalDictionaryReference 'd': only ssd:Component and ssd:System elements are "
+     "supported, found SignalDictionaryReference"),
     ("resources/plant.ssv", lambda d: d.replace(b'value="3.0"', b'value="three"'),
-     "resources/plant.ssv: m: expected a Real value"),
+     "resources/plant.ssv line 5: m: expected a Real value"),
 ])
 def test_bad_packages_raise_one_line_user_errors(tiny_fmus, tmp_path, member, transform,
                                                  message):

@@ -64,7 +64,9 @@ class Connection:
 class SystemDescription:
     """A closed system of FMU components with its default experiment.
 
-    Times in s. ``step_size`` is the communication step, ``algorithm`` one of
+    Times in s; ``stop_time`` is ``None`` when the package declares none.
+    ``step_size`` is the communication step and ``step_origin`` what declared it (empty:
+    nobody, the import's default), ``algorithm`` one of
     :data:`ALGORITHMS`, ``order`` the component names in the order a Gauss-Seidel master
     steps them (and in which a Jacobi master may step them). ``parameter_set`` names the
     SSP parameter set that carries every component's values (ecos applies a set by name).
@@ -74,8 +76,9 @@ class SystemDescription:
     components: list[Component]
     connections: list[Connection]
     start_time: float = 0.0
-    stop_time: float = 1.0
+    stop_time: float | None = 1.0
     step_size: float = 1e-3
+    step_origin: str = ""
     algorithm: str = "gauss-seidel"
     order: list[str] = field(default_factory=list)
     parameter_set: str = "scenario"

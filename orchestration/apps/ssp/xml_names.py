@@ -11,6 +11,7 @@ import xml.etree.ElementTree as ET
 SSD_NS = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC_NS = "http://ssp-standard.org/SSP1/SystemStructureCommon"
 SSV_NS = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+SSM_NS = "http://ssp-standard.org/SSP1/SystemStructureParameterMapping"
 #: Namespace of the master settings this project records in a DefaultExperiment annotation.
 EHSS_NS = "urn:ehss-cosim:ssp:1"
 #: ``type`` of that annotation (reverse domain notation, as SSP asks).
@@ -22,8 +23,8 @@ MASTER_ANNOTATION_TYPE = "org.ehss-cosim.master"
 OSP_NS = "http://opensimulationplatform.com/SSP/OSPAnnotations"
 OSP_ANNOTATION_TYPE = "com.opensimulationplatform"
 
-PREFIXES: dict[str, str] = {"ssd": SSD_NS, "ssc": SSC_NS, "ssv": SSV_NS, "ehss": EHSS_NS,
-                            "osp": OSP_NS}
+PREFIXES: dict[str, str] = {"ssd": SSD_NS, "ssc": SSC_NS, "ssv": SSV_NS, "ssm": SSM_NS,
+                            "ehss": EHSS_NS, "osp": OSP_NS}
 for _prefix, _uri in PREFIXES.items():
     ET.register_namespace(_prefix, _uri)
 
