@@ -226,7 +226,8 @@ class Instance:
     fmi2Fatal (no FMI call is allowed on it any more).
 
     A library that cannot be loaded or an ``fmi2Instantiate`` that fails raises
-    :class:`FmuLoadError` with the reason (the FMU's last log message if it gave one), and
+    :class:`FmuLoadError` with the reason (the FMU's last message logged as fmi2Error or
+    fmi2Fatal, else its last log message, if it gave one), and
     leaves the process as it was: fmpy changes the working directory while it loads the
     library and a pythonfmu FMU extends ``sys.path``; both are restored.
     """
@@ -239,6 +240,7 @@ class Instance:
         self.unzip_dir = unzip_dir
         self.release_gil = release_gil
         self.messages: list[str] = []
+        self.last_error = ""  # the last message logged with fmi2Error or fmi2Fatal
         md = info.model_description
         cwd, path = os.getcwd(), list(sys.path)
         try:
@@ -257,7 +259,7 @@ class Instance:
         except Exception as exc:  # noqa: BLE001 - fmpy raises a bare Exception
             release(self._env_key)
             sys.path[:] = path
-            detail = self.messages[-1] if self.messages else str(exc)
+            detail = self.last_error or (self.messages[-1] if self.messages else str(exc))
             raise FmuLoadError(f"fmi2Instantiate failed: {detail}") from None
         fn = self.slave._functions
         self.set_real = void_pointer_function(fn["fmi2SetReal"], release_gil)
@@ -286,7 +288,11 @@ class Instance:
             self.slave.freeInstance()
         release(self._env_key)
 
-    def _record_message(self, _status: int, text: str) -> None:
-        """Keep the last 50 log messages of this instance, whitespace collapsed."""
-        self.messages.append(" ".join(text.split()))
+    def _record_message(self, status: int, text: str) -> None:
+        """Keep the last 50 log messages of this instance, whitespace collapsed, and the
+        last one of status fmi2Error or worse."""
+        line = " ".join(text.split())
+        self.messages.append(line)
         del self.messages[:-50]
+        if status >= 3:
+            self.last_error = line

@@ -57,6 +57,8 @@ class End:
 
 @dataclass(frozen=True)
 class Edge:
+    """A connection as written, ``where`` its place in the package (file, line, path)."""
+
     start: End
     end: End
     where: str
@@ -94,6 +96,12 @@ def _component(pkg: Package, el: etree._Element, full: str, where: str) -> Compo
                              "the package")
     return Component(full, pkg.extract(member), connectors(el),
                      bindings(pkg, SSD_FILE, el, where))
+
+
+def _side(cn: etree._Element, which: str) -> str:
+    """``element.connector``, or ``connector`` for the system's own connector."""
+    element, connector = cn.get(f"{which}Element"), cn.get(f"{which}Connector")
+    return f"{element}.{connector}" if element else str(connector)
 
 
 def _end(pkg: Package, cn: etree._Element, which: str, path: str,
@@ -153,15 +161,15 @@ def _collect(pkg: Package, sys_el: etree._Element, path: str, where: str,
             _collect(pkg, el, full, here, flat)
     _system_binding(pkg, sys_el, path, where, flat, first)
     for cn in sys_el.iterfind(f"{q('ssd', 'Connections')}/{q('ssd', 'Connection')}"):
-        label = (f"{where}/Connection {cn.get('startElement', '')}.{cn.get('startConnector')}"
-                 f" -> {cn.get('endElement', '')}.{cn.get('endConnector')}")
+        label = f"{where}/Connection {_side(cn, 'start')} -> {_side(cn, 'end')}"
         for t in child_elements(cn):
             if local_name(t.tag) in _TRANSFORMATIONS:
                 raise UserInputError(f"{pkg.at(SSD_FILE, t, label)}: {local_name(t.tag)} "
                                      "is not supported (this project's master copies each "
                                      "connected value unchanged)")
         flat.edges.append(Edge(_end(pkg, cn, "start", path, local, label),
-                               _end(pkg, cn, "end", path, local, label), label))
+                               _end(pkg, cn, "end", path, local, label),
+                               pkg.at(SSD_FILE, cn, label)))
 
 
 def _driver(pkg: Package, end: End, into: dict[End, list[Edge]],
@@ -174,14 +182,10 @@ def _driver(pkg: Package, end: End, into: dict[End, list[Edge]],
         drivers = into.get(end, [])
         if not drivers:
             return None
-        if len(drivers) > 1:
-            raise UserInputError(f"{pkg.ssp}: {SSD_FILE}: {drivers[1].where}: system "
-                                 f"connector {end.owner or '(top)'}.{end.connector} is "
-                                 "driven by more than one connection")
         end = drivers[0].start
         if end in seen:
-            raise UserInputError(f"{pkg.ssp}: {SSD_FILE}: {drivers[0].where}: the "
-                                 "connections through system connectors form a loop")
+            raise UserInputError(f"{drivers[0].where}: the connections through system "
+                                 "connectors form a loop")
         seen.add(end)
     return end
 
@@ -194,6 +198,11 @@ def flatten(pkg: Package, sys_el: etree._Element) -> tuple[list[Component], list
     into: dict[End, list[Edge]] = {}
     for e in flat.edges:
         into.setdefault(e.end, []).append(e)
+        if len(into[e.end]) > 1:
+            kind = "system connector" if e.end.system else "input"
+            raise UserInputError(f"{e.where}: {kind} "
+                                 f"{e.end.owner or '(top)'}.{e.end.connector} is driven by "
+                                 "more than one connection")
     by_name = {c.name: c for c in flat.components}
     connections = []
     for e in flat.edges:
