@@ -326,3 +326,40 @@ def test_an_ssp_2_document_with_the_1_0_content_runs_alike(tiny_fmus, tmp_path):
         version="2.0")
     np.testing.assert_array_equal(run_package(two).frame["plant.x"].to_numpy(),
                                   one["plant.x"].to_numpy())
+
+
+
+@pytest.mark.integration  # libcosim
+def test_libcosim_runs_the_ssp_2_document_as_this_project_does(tiny_fmus, tmp_path):
+    """libcosim reads SSP 2.0 documents too (fmpy's reader refuses them: its 1.0 schema
+    pins version="1.0"); in Jacobi both masters agree on it as on the 1.0 document."""
+    from orchestration.apps.ssp import third_party as tp
+
+    exp = f'<ssd:DefaultExperiment startTime="0.0" stopTime="{STOP}"/>'
+    two = package(tmp_path, tiny_fmus, sp.flat_system(
+        *tiny_fmus, ctrl_bindings=sp.inline_binding({"Kp": 30.0})), exp, name="two.ssp",
+        version="2.0")
+    ref = tp.run_libcosim(two, STEP, round(STOP / STEP), ["plant.x"]).values[:, 0]
+    ours = run_package(two, {"algorithm": "jacobi", "step": STEP}).frame["plant.x"]
+    assert np.ptp(ref) > 0
+    np.testing.assert_allclose(ours.to_numpy()[1:], ref, rtol=0, atol=1e-15)
+
+
+# -- FMI versions --------------------------------------------------------------------------------
+
+FMI1_MD = ('<?xml version="1.0" encoding="UTF-8"?>\n<fmiModelDescription fmiVersion="1.0" '
+           'modelName="Old" modelIdentifier="Old" guid="{1}" numberOfContinuousStates="0" '
+           'numberOfEventIndicators="0"><ModelVariables/><Implementation>'
+           '<CoSimulation_StandAlone><Capabilities/></CoSimulation_StandAlone>'
+           '</Implementation></fmiModelDescription>\n')
+
+
+def test_an_fmi_1_component_is_refused_naming_it_inside_the_package(tiny_fmus, tmp_path):
+    old = tmp_path / "Old.fmu"
+    with zipfile.ZipFile(old, "w") as zf:
+        zf.writestr("modelDescription.xml", FMI1_MD)
+    ssp = package(tmp_path, (old, tiny_fmus[1]), sp.flat_system(old, tiny_fmus[1]))
+    text = user_error(lambda: run_package(ssp))
+    assert (f"{ssp}: SystemStructure.ssd line 3: System 'top'/Component 'plant' source: "
+            f"{ssp}!/resources/Old.fmu is an FMI 1.0 FMU; this project's master runs FMI "
+            "2.0 co-simulation FMUs only") in text

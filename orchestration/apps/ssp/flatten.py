@@ -19,8 +19,9 @@ system, so the import flattens it:
 
 Refused, each naming the file, the line and the element: elements other than
 ``ssd:Component`` and ``ssd:System`` (signal dictionaries, references to other SSDs),
-components that are not FMUs, and connections with a transformation (this project's
-master copies each value unchanged).
+components that are not FMUs, FMUs of another FMI version than 2.0 (FMI 1.0 and 3.0),
+and connections with a transformation (this project's master copies each value
+unchanged).
 """
 
 from __future__ import annotations
@@ -94,6 +95,11 @@ def _component(pkg: Package, el: etree._Element, full: str, where: str) -> Compo
     if member is None:
         raise UserInputError(f"{pkg.at(SSD_FILE, el, where)} source: no file {source!r} in "
                              "the package")
+    version = pkg.fmi_version(member)
+    if version is not None and version != "2.0":
+        raise UserInputError(f"{pkg.at(SSD_FILE, el, where)} source: {pkg.inside(member)} is "
+                             f"an FMI {version} FMU; this project's master runs FMI 2.0 "
+                             "co-simulation FMUs only")
     return Component(full, pkg.extract(member), connectors(el),
                      bindings(pkg, SSD_FILE, el, where))
 

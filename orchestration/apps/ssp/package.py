@@ -15,6 +15,7 @@ from pathlib import Path, PurePosixPath
 from lxml import etree
 
 from orchestration.errors import UserInputError
+from orchestration.master.model_description import MAX_MODEL_DESCRIPTION
 
 _PARSER = etree.XMLParser(resolve_entities=False, no_network=True, huge_tree=False)
 
@@ -63,6 +64,18 @@ class Package:
             return etree.fromstring(self.zf.read(member), _PARSER)
         except etree.XMLSyntaxError as exc:
             raise UserInputError(f"{self.ssp}: {member}: not well-formed XML ({exc})") from None
+
+    def fmi_version(self, member: str) -> str | None:
+        """The ``fmiVersion`` of the FMU ``member`` (``None`` if it has no readable model
+        description: the master then says what is wrong with it)."""
+        try:
+            with zipfile.ZipFile(self.zf.open(member)) as fmu:
+                if fmu.getinfo("modelDescription.xml").file_size > MAX_MODEL_DESCRIPTION:
+                    return None
+                root = etree.fromstring(fmu.read("modelDescription.xml"), _PARSER)
+        except (KeyError, zipfile.BadZipFile, etree.XMLSyntaxError):
+            return None
+        return root.get("fmiVersion")
 
     def extract(self, member: str) -> Path:
         """Extract ``member`` under the extraction folder; remember where it came from."""

@@ -65,7 +65,8 @@ def system_file(ssp: Path, work: Path, platform: str = "linux64") -> tuple[Path,
     output of every component, as ``component.variable`` (the master's record names)."""
     work = Path(work)
     desc = read_ssp(Path(ssp), work / "package")
-    grid = exact_steps(desc.start_time, desc.stop_time, desc.step_size)
+    grid = (None if desc.stop_time is None
+            else exact_steps(desc.start_time, desc.stop_time, desc.step_size))
     if grid is None or desc.start_time != 0.0:
         raise UserInputError(f"{ssp}: the C host needs start 0 and a step that divides the "
                              f"stop time, got {desc.start_time!r} .. {desc.stop_time!r} by "
