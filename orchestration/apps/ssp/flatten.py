@@ -156,10 +156,10 @@ def _collect(pkg: Package, sys_el: etree._Element, path: str, where: str,
         if kind not in ("Component", "System"):
             raise UserInputError(f"{pkg.at(SSD_FILE, el, here)}: only ssd:Component and "
                                  f"ssd:System elements are supported, found {kind}")
-        if not name or name in local or "." in name:
-            raise UserInputError(f"{pkg.at(SSD_FILE, el, here)}: expected a name without "
-                                 "'.', unique in its system")
         full = f"{path}.{name}" if path else name
+        if not name or name in local or any(c.name == full for c in flat.components):
+            raise UserInputError(f"{pkg.at(SSD_FILE, el, here)}: expected a name, unique in "
+                                 "the system (and, flattened, among all components)")
         local[name] = kind == "System"
         if kind == "Component":
             flat.components.append(_component(pkg, el, full, here))

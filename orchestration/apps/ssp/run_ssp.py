@@ -89,7 +89,7 @@ def check_grid(desc: SystemDescription, ssp: Path) -> None:
         raise UserInputError(f"{ssp}: DefaultExperiment: no stopTime (the package declares "
                              f"startTime {desc.start_time!r} s only); set one with --set "
                              "stop_time=T")
-    if not desc.stop_time > desc.start_time:
+    if desc.stop_time <= desc.start_time:
         raise UserInputError(f"{ssp}: DefaultExperiment: expected stopTime > startTime, got "
                              f"startTime {desc.start_time!r} s and stopTime "
                              f"{desc.stop_time!r} s")
