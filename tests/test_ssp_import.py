@@ -134,11 +134,11 @@ def test_an_ssv_in_another_namespace_names_both(tiny_fmus, tmp_path):
 
 
 def test_a_refused_transformation_names_file_line_and_element(tiny_fmus, tmp_path):
-    scaled = sp.flat_system(*tiny_fmus, u_inner='<ssc:LinearTransformation factor="2.0"/>')
-    ssp = package(tmp_path, tiny_fmus, scaled)
+    mapped = sp.flat_system(*tiny_fmus, u_inner='<ssc:BooleanMappingTransformation/>')
+    ssp = package(tmp_path, tiny_fmus, mapped)
     text = user_error(lambda: read_ssp(ssp, tmp_path / "x"))
     assert (f"{ssp}: SystemStructure.ssd line 3: System 'top'/Connection ctrl.u -> plant.u:"
-            " LinearTransformation is not supported") in text
+            " BooleanMappingTransformation is not supported") in text
 
 
 def test_a_refused_mapping_transformation_names_file_line_and_element(tiny_fmus, tmp_path):
@@ -315,6 +315,74 @@ def test_a_mapping_of_a_missing_source_parameter_is_refused(tiny_fmus, tmp_path)
     text = user_error(lambda: read_ssp(ssp, tmp_path / "x"))
     assert f"{ssp}: resources/c.ssm line 2: ssm:MappingEntry 'gain_d'" in text
     assert "no parameter 'gain_d'" in text
+
+
+# -- linear transformations on connections -----------------------------------------------------
+
+GAIN = '<ssc:LinearTransformation factor="0.5" offset="0.002"/>'
+
+
+def scaled_package(tmp_path, tiny_fmus) -> Path:
+    return package(tmp_path, tiny_fmus, sp.flat_system(
+        *tiny_fmus, ctrl_bindings=sp.inline_binding({"Kp": 30.0}), u_inner=GAIN),
+        name="scaled.ssp")
+
+
+@pytest.mark.parametrize("loop", ["c", "python"])
+def test_a_linear_transformation_scales_the_connection(tiny_fmus, tmp_path, monkeypatch,
+                                                       loop):
+    from orchestration.master.native_loop import native_stepper
+
+    if loop == "python":
+        monkeypatch.setenv("EHSS_STEPPER", "python")
+    assert (native_stepper() is not None) == (loop == "c")
+    ssp = scaled_package(tmp_path, tiny_fmus)
+    (conn,) = [c for c in read_ssp(ssp, tmp_path / "x").connections if c.end_connector == "u"]
+    assert (conn.factor, conn.offset) == (0.5, 0.002)
+    result = run_package(ssp)
+    assert "ctrl.u -> plant.u (x 0.5 + 0.002)" in result.run_info["connections"]
+    # the same plant input by hand: gain 0.5 on u and F_ext = -0.002 give the tiny plant
+    # a = (0.5 u + 0.002) / m, the same operations as u_in = 0.5 u + 0.002 at gain 1
+    by_hand = flat(tmp_path, tiny_fmus, plant_bindings=sp.inline_binding(
+        {"x0": 0.02, "gain": 0.5, "F_ext": -0.002}))
+    x = result.frame["plant.x"].to_numpy()
+    np.testing.assert_array_equal(x, run_package(by_hand).frame["plant.x"].to_numpy())
+    assert np.max(np.abs(x - run_package(flat(tmp_path, tiny_fmus)).frame["plant.x"])) > 1e-6
+
+
+def test_the_c_and_the_python_loop_transform_alike(tiny_fmus, tmp_path, monkeypatch):
+    ssp = scaled_package(tmp_path, tiny_fmus)
+    c_loop = run_package(ssp).frame
+    monkeypatch.setenv("EHSS_STEPPER", "python")
+    py_loop = run_package(ssp).frame
+    np.testing.assert_array_equal(c_loop.to_numpy(), py_loop.to_numpy())
+
+
+@pytest.mark.integration  # libcosim
+def test_libcosim_applies_the_linear_transformation_alike(tiny_fmus, tmp_path):
+    from orchestration.apps.ssp import third_party as tp
+
+    ssp = scaled_package(tmp_path, tiny_fmus)
+    ref = tp.run_libcosim(ssp, STEP, round(STOP / STEP), ["plant.x", "plant.u"]).values
+    plain = tp.run_libcosim(flat(tmp_path, tiny_fmus), STEP, round(STOP / STEP),
+                            ["plant.x"]).values
+    assert np.max(np.abs(ref[:, 0] - plain[:, 0])) > 1e-6  # the transformation acts
+    ours = run_package(ssp, {"algorithm": "jacobi"}).frame
+    np.testing.assert_allclose(ours["plant.x"].to_numpy()[1:], ref[:, 0], rtol=0,
+                               atol=1e-15)
+
+
+def test_a_transformation_inside_a_nested_system_is_kept(tiny_fmus, tmp_path):
+    nested = sp.nested_system(*tiny_fmus).replace(
+        sp.connection("ctl", "u", "plant", "u"), sp.connection("ctl", "u", "plant", "u", GAIN))
+    a = run_package(package(tmp_path, tiny_fmus, nested, name="n.ssp")).frame
+    b = run_package(scaled_package(tmp_path, tiny_fmus)).frame
+    np.testing.assert_array_equal(a["loop.plant.x"].to_numpy(), b["plant.x"].to_numpy())
+    twice = nested.replace(sp.connection("ctrl", "u", None, "u"),
+                           sp.connection("ctrl", "u", None, "u", GAIN))
+    text = user_error(lambda: read_ssp(package(tmp_path, tiny_fmus, twice, name="t.ssp"),
+                                       tmp_path / "x"))
+    assert "a second LinearTransformation on the way to loop.plant.u" in text
 
 
 # -- SSP 2.0 -------------------------------------------------------------------------------------

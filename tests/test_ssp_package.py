@@ -97,8 +97,8 @@ def _rewrite(src: Path, dst: Path, member: str, transform) -> Path:
     ("resources/plant.ssv", lambda d: None, "no file 'resources/plant.ssv'"),
     ("SystemStructure.ssd", lambda d: d.replace(
         b'endConnector="u" />',
-        b'endConnector="u"><ssc:LinearTransformation factor="2.0" /></ssd:Connection>'),
-     "LinearTransformation is not supported"),
+        b'endConnector="u"><ssc:IntegerMappingTransformation /></ssd:Connection>'),
+     "IntegerMappingTransformation is not supported"),
     ("SystemStructure.ssd", lambda d: d.replace(
         b"</ssd:Elements>",
         b'<ssd:SignalDictionaryReference name="d" dictionary="x"/></ssd:Elements>'),

@@ -210,7 +210,7 @@ class _PythonLoop(FixedStepLoop):
             entries.append((c, a.handle, c.set_real if c.n_in > 0 else None, c.do_step,
                             c.get_real, a.in_vrs, a.n_in, a.in_buf, c.in_col * _DOUBLE,
                             tuple(c.links), a.out_vrs, a.n_out, a.out_buf,
-                            c.out_col * _DOUBLE))
+                            c.out_col * _DOUBLE, tuple(c.scaled)))
         if jacobi:  # every component sets, then every one steps, then every one gets
             entries = [_only(e, call) for call in _CALLS for e in entries
                        if e[call] is not None]
@@ -231,10 +231,12 @@ class _PythonLoop(FixedStepLoop):
             row = base + k * row_bytes
             row_next = row + row_bytes
             for (comp, h, set_real, do_step, get_real, in_vrs, n_in, in_buf, in_off, links,
-                 out_vrs, n_out, out_buf, out_off) in schedule:
+                 out_vrs, n_out, out_buf, out_off, scaled) in schedule:
                 if set_real is not None:
                     for i, j in links:
                         cells[r0 + i] = cells[r0 + j]
+                    for i, j, factor, offset in scaled:
+                        cells[r0 + i] = factor * cells[r0 + j] + offset
                     in_buf.value = row + in_off
                     status = set_real(h, in_vrs, n_in, in_buf)
                     if status > 1:
@@ -274,6 +276,8 @@ def run_steps_profiled(components: Sequence[ComponentStep], record: np.ndarray,
         for c, a in zip(components, args, strict=True):
             for i, j in c.links:
                 cells[r0 + i] = cells[r0 + j]
+            for i, j, factor, offset in c.scaled:
+                cells[r0 + i] = factor * cells[r0 + j] + offset
             a.in_buf.value = base + (r0 + c.in_col) * _DOUBLE
             a.out_buf.value = base + (r0 + n_cols + c.out_col) * _DOUBLE
             t0 = clock()

@@ -295,12 +295,16 @@ class Runner:
             inst = self.instances[name]
             in_col, in_names, out_col, outs = blocks[name]
             n_act = sum(len(s.variables) for s in inputs if s.component == name)
-            links = []
+            links, scaled = [], []
             for idx, conn in enumerate(c for c in system.connections if c.target == name):
                 src_in, _, src_out, src_outs = blocks[conn.source]
                 stepped = algorithm != JACOBI and position[conn.source] < position[name]
-                links.append((in_col + n_act + idx, src_out + src_outs.index(conn.source_var)
-                              + (n_cols if stepped else 0)))
+                link = (in_col + n_act + idx, src_out + src_outs.index(conn.source_var)
+                        + (n_cols if stepped else 0))
+                if conn.factor == 1.0 and conn.offset == 0.0:
+                    links.append(link)
+                else:
+                    scaled.append((*link, float(conn.factor), float(conn.offset)))
             in_vrs = (ctypes.c_uint * len(in_names))(*[self._vr(name, v)[0] for v in in_names])
             out_vrs = (ctypes.c_uint * len(outs))(*[self._vr(name, v)[0] for v in outs])
             steps.append(ComponentStep(
@@ -309,7 +313,7 @@ class Runner:
                 in_vrs=in_vrs,
                 n_in=len(in_names), in_col=in_col, out_vrs=out_vrs, n_out=len(outs),
                 out_col=out_col, links=links, messages=inst.messages,
-                release_gil=self.release_gil))
+                release_gil=self.release_gil, scaled=scaled))
         return columns, steps, record_cols
 
     @staticmethod

@@ -166,6 +166,9 @@ class ComponentStep:
         out_vrs, n_out, out_col: the same for the outputs got after each step.
         links: per connection (input column, source output column + n_columns if the
             source has already stepped in this step (Gauss-Seidel), else + 0).
+        scaled: the connections with a linear transformation, (input column, source
+            column as in ``links``, factor, offset): input = factor * output + offset,
+            set after the plain copies.
         messages: the FMU's log messages (filled by the logger callback).
         release_gil: the FMI functions drop the GIL while they run
             (:func:`void_pointer_function`); the C loop then drops it for its chunk.
@@ -185,6 +188,7 @@ class ComponentStep:
     links: list[tuple[int, int]]
     messages: list[str] = field(default_factory=list)
     release_gil: bool = False
+    scaled: list[tuple[int, int, float, float]] = field(default_factory=list)
 
     def failure(self, call: str, status: int, t: float, rows: int) -> SimulationError:
         """:func:`status_error` of this component's ``call``."""

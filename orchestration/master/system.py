@@ -51,15 +51,24 @@ class Component:
 
 @dataclass(frozen=True)
 class Connection:
-    """A Real output of one component feeding a Real input of another (canonical names)."""
+    """A Real output of one component feeding a Real input of another (canonical names).
+
+    The input gets ``factor * output + offset`` (a linear transformation, as SSP's
+    ``ssc:LinearTransformation``); the default 1, 0 copies the output's bits unchanged.
+    """
 
     source: str
     source_var: str
     target: str
     target_var: str
+    factor: float = 1.0
+    offset: float = 0.0
 
     def __str__(self) -> str:
-        return f"{self.source}.{self.source_var} -> {self.target}.{self.target_var}"
+        text = f"{self.source}.{self.source_var} -> {self.target}.{self.target_var}"
+        if self.factor != 1.0 or self.offset != 0.0:
+            text += f" (x {self.factor!r} + {self.offset!r})"
+        return text
 
 
 @dataclass
@@ -83,9 +92,12 @@ class SystemStructure:
         self.order.append(component.name)
         return component
 
-    def connect(self, source: str, source_var: str, target: str, target_var: str) -> None:
-        """Connect ``source.source_var`` (output) to ``target.target_var`` (input)."""
-        self.connections.append(Connection(source, source_var, target, target_var))
+    def connect(self, source: str, source_var: str, target: str, target_var: str,
+                factor: float = 1.0, offset: float = 0.0) -> None:
+        """Connect ``source.source_var`` (output) to ``target.target_var`` (input), which
+        gets ``factor * output + offset``."""
+        self.connections.append(Connection(source, source_var, target, target_var,
+                                           factor, offset))
 
     def stepping_order(self) -> list[str]:
         """Component names in stepping order (every component exactly once)."""

@@ -9,9 +9,11 @@ system, so the import flattens it:
 * a connection to or from a system connector (no ``startElement``/``endElement``: the
   system's own; a nested system's name: that system's) is traced through every system
   connector on its way to the component output that drives it, and becomes one
-  connection between components. A component input whose chain ends at an undriven
-  system input (the top system's, which nothing outside feeds) stays unconnected and
-  keeps its start value;
+  connection between components, with the ``ssc:LinearTransformation`` (factor, offset)
+  of the one connection on the way that has one (two on one way are refused: composing
+  them would round differently from applying them in turn). A component input whose
+  chain ends at an undriven system input (the top system's, which nothing outside feeds)
+  stays unconnected and keeps its start value;
 * a parameter binding of a system names ``comp.variable`` or ``sub.comp.variable``
   relative to that system, or one of the system's parameter connectors, whose value then
   goes to every component parameter connected to it. Bindings of an outer system win over
@@ -20,8 +22,8 @@ system, so the import flattens it:
 Refused, each naming the file, the line and the element: elements other than
 ``ssd:Component`` and ``ssd:System`` (signal dictionaries, references to other SSDs),
 components that are not FMUs, FMUs of another FMI version than 2.0 (FMI 1.0 and 3.0),
-and connections with a transformation (this project's master copies each value
-unchanged).
+and Boolean, Integer and Enumeration mapping transformations on connections (the
+master connects Real variables).
 """
 
 from __future__ import annotations
@@ -42,8 +44,8 @@ from orchestration.apps.ssp.values import bindings
 from orchestration.apps.ssp.xml_names import FMU_MIME, SSD_FILE, q
 from orchestration.errors import UserInputError
 
-_TRANSFORMATIONS = ("LinearTransformation", "BooleanMappingTransformation",
-                    "IntegerMappingTransformation", "EnumerationMappingTransformation")
+_REFUSED = ("BooleanMappingTransformation", "IntegerMappingTransformation",
+            "EnumerationMappingTransformation")
 
 
 @dataclass(frozen=True)
@@ -58,11 +60,13 @@ class End:
 
 @dataclass(frozen=True)
 class Edge:
-    """A connection as written, ``where`` its place in the package (file, line, path)."""
+    """A connection as written, ``where`` its place in the package (file, line, path);
+    ``gain`` its (factor, offset), ``None`` without a transformation."""
 
     start: End
     end: End
     where: str
+    gain: tuple[float, float] | None = None
 
 
 @dataclass
@@ -102,6 +106,20 @@ def _component(pkg: Package, el: etree._Element, full: str, where: str) -> Compo
                              "co-simulation FMUs only")
     return Component(full, pkg.extract(member), connectors(el),
                      bindings(pkg, SSD_FILE, el, where))
+
+
+def _gain(pkg: Package, t: etree._Element, attr: str, default: float, where: str) -> float:
+    text = t.get(attr)
+    if text is None:
+        return default
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if value != value or value in (float("inf"), float("-inf")):
+        raise UserInputError(f"{pkg.at(SSD_FILE, t, where)}: ssc:LinearTransformation "
+                             f"{attr}: expected a finite number, got {text!r}")
+    return value
 
 
 def _side(cn: etree._Element, which: str) -> str:
@@ -168,32 +186,42 @@ def _collect(pkg: Package, sys_el: etree._Element, path: str, where: str,
     _system_binding(pkg, sys_el, path, where, flat, first)
     for cn in sys_el.iterfind(f"{q('ssd', 'Connections')}/{q('ssd', 'Connection')}"):
         label = f"{where}/Connection {_side(cn, 'start')} -> {_side(cn, 'end')}"
+        gain = None
         for t in child_elements(cn):
-            if local_name(t.tag) in _TRANSFORMATIONS:
+            if local_name(t.tag) in _REFUSED:
                 raise UserInputError(f"{pkg.at(SSD_FILE, t, label)}: {local_name(t.tag)} "
-                                     "is not supported (this project's master copies each "
-                                     "connected value unchanged)")
+                                     "is not supported (the master connects Real variables; "
+                                     "ssc:LinearTransformation is)")
+            if local_name(t.tag) == "LinearTransformation":
+                gain = (_gain(pkg, t, "factor", 1.0, label), _gain(pkg, t, "offset", 0.0, label))
         flat.edges.append(Edge(_end(pkg, cn, "start", path, local, label),
                                _end(pkg, cn, "end", path, local, label),
-                               pkg.at(SSD_FILE, cn, label)))
+                               pkg.at(SSD_FILE, cn, label), gain))
 
 
-def _driver(pkg: Package, end: End, into: dict[End, list[Edge]],
-            flat: _Flat) -> End | ParameterValue | None:
-    """What drives ``end``: a component output, a system parameter's value, or nothing."""
-    seen = {end}
+def _driver(edge: Edge, into: dict[End, list[Edge]], flat: _Flat
+            ) -> tuple[End | ParameterValue | None, tuple[float, float] | None]:
+    """What drives the end of ``edge`` (a component output, a system parameter's value,
+    or nothing) and the one linear transformation on the way (``None``: none)."""
+    end, gain, seen = edge.start, edge.gain, {edge.end}
     while end.system:
         if end in flat.system_values:
-            return flat.system_values[end]
+            return flat.system_values[end], gain
         drivers = into.get(end, [])
         if not drivers:
-            return None
+            return None, gain
+        if drivers[0].gain is not None:
+            if gain is not None:
+                raise UserInputError(f"{drivers[0].where}: a second LinearTransformation "
+                                     f"on the way to {edge.end.owner}.{edge.end.connector} "
+                                     "is not supported")
+            gain = drivers[0].gain
         end = drivers[0].start
         if end in seen:
             raise UserInputError(f"{drivers[0].where}: the connections through system "
                                  "connectors form a loop")
         seen.add(end)
-    return end
+    return end, gain
 
 
 def flatten(pkg: Package, sys_el: etree._Element) -> tuple[list[Component], list[Connection]]:
@@ -214,12 +242,16 @@ def flatten(pkg: Package, sys_el: etree._Element) -> tuple[list[Component], list
     for e in flat.edges:
         if e.end.system:
             continue
-        src = _driver(pkg, e.start, into, flat)
+        src, gain = _driver(e, into, flat)
         if src is None:
             continue
         if isinstance(src, End):
+            factor, offset = gain if gain is not None else (1.0, 0.0)
             connections.append(Connection(src.owner, src.connector, e.end.owner,
-                                          e.end.connector))
+                                          e.end.connector, factor, offset))
+        elif gain is not None:
+            raise UserInputError(f"{e.where}: a LinearTransformation on a parameter value "
+                                 "from a system parameter connector is not supported")
         else:
             by_name[e.end.owner].parameters[e.end.connector] = src
     return flat.components, connections

@@ -52,12 +52,15 @@ class Component:
 
 @dataclass(frozen=True)
 class Connection:
-    """A signal from ``start_element.start_connector`` to ``end_element.end_connector``."""
+    """A signal from ``start_element.start_connector`` to ``end_element.end_connector``;
+    the end gets ``factor * start + offset`` (SSP's ``ssc:LinearTransformation``)."""
 
     start_element: str
     start_connector: str
     end_element: str
     end_connector: str
+    factor: float = 1.0
+    offset: float = 0.0
 
 
 @dataclass

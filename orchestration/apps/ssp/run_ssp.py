@@ -45,7 +45,8 @@ def system_structure(desc: SystemDescription) -> SystemStructure:
         comp = desc.component(name)
         system.add_component(Component(name, comp.fmu, parameters=dict(comp.parameters)))
     for cn in desc.connections:
-        system.connect(cn.start_element, cn.start_connector, cn.end_element, cn.end_connector)
+        system.connect(cn.start_element, cn.start_connector, cn.end_element, cn.end_connector,
+                       cn.factor, cn.offset)
     return system
 
 

@@ -83,9 +83,12 @@ def _ssd_document(system: SystemDescription, fmu_paths: dict[str, str],
     if system.connections:
         connections = ET.SubElement(sys_el, q("ssd", "Connections"))
         for cn in system.connections:
-            ET.SubElement(connections, q("ssd", "Connection"), {
+            el = ET.SubElement(connections, q("ssd", "Connection"), {
                 "startElement": cn.start_element, "startConnector": cn.start_connector,
                 "endElement": cn.end_element, "endConnector": cn.end_connector})
+            if cn.factor != 1.0 or cn.offset != 0.0:
+                ET.SubElement(el, q("ssc", "LinearTransformation"), {
+                    "factor": repr(float(cn.factor)), "offset": repr(float(cn.offset))})
     experiment = ET.SubElement(root, q("ssd", "DefaultExperiment"), {
         "startTime": repr(float(system.start_time)),
         "stopTime": repr(float(system.stop_time))})
