@@ -118,6 +118,17 @@ def test_a_start_time_without_stop_time_says_so(tiny_fmus, tmp_path):
     assert frame["time"].iloc[0] == 10.0 and len(frame) == 3
 
 
+def test_a_step_size_decimation_factor_is_refused(tiny_fmus, tmp_path):
+    annotated = sp.flat_system(*tiny_fmus).replace(
+        "</ssd:Connectors>", '</ssd:Connectors><ssd:Annotations><ssc:Annotation '
+        'type="com.opensimulationplatform"><osp:StepSizeDecimationFactor value="2"/>'
+        "</ssc:Annotation></ssd:Annotations>", 1)
+    text = user_error(lambda: read_ssp(package(tmp_path, tiny_fmus, annotated),
+                                       tmp_path / "x"))
+    assert "System 'top'/Component 'plant': StepSizeDecimationFactor '2' is not " \
+           "supported" in text
+
+
 # -- messages ----------------------------------------------------------------------------------
 
 def test_an_ssv_in_another_namespace_names_both(tiny_fmus, tmp_path):
@@ -237,6 +248,18 @@ def test_an_undriven_system_input_leaves_the_component_input_at_its_start(tiny_f
     desc = read_ssp(package(tmp_path, tiny_fmus, system), tmp_path / "x")
     assert all(c.end_connector != "F_ext" for c in desc.connections)
     assert len(desc.connections) == 2
+
+
+def test_a_system_parameter_connector_passes_its_bound_value(tiny_fmus, tmp_path):
+    system = sp.flat_system(*tiny_fmus).replace(
+        '<ssd:System name="top">',
+        f'<ssd:System name="top"><ssd:Connectors>{sp.connector("mass", "parameter")}'
+        f'</ssd:Connectors>{sp.inline_binding({"mass": 7.5})}', 1).replace(
+        "</ssd:Connections>", sp.connection(None, "mass", "plant", "m") +
+        "</ssd:Connections>")
+    desc = read_ssp(package(tmp_path, tiny_fmus, system), tmp_path / "x")
+    assert desc.component("plant").parameters == {"x0": 0.02, "m": 7.5}
+    assert all(c.end_connector != "m" for c in desc.connections)
 
 
 def test_a_system_connector_driven_twice_is_refused(tiny_fmus, tmp_path):

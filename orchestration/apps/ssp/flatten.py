@@ -22,6 +22,8 @@ system, so the import flattens it:
 Refused, each naming the file, the line and the element: elements other than
 ``ssd:Component`` and ``ssd:System`` (signal dictionaries, references to other SSDs),
 components that are not FMUs, FMUs of another FMI version than 2.0 (FMI 1.0 and 3.0),
+components that OSP's annotation steps at a multiple of the base step
+(``StepSizeDecimationFactor`` other than 1),
 and Boolean, Integer and Enumeration mapping transformations on connections (the
 master connects Real variables).
 """
@@ -99,6 +101,12 @@ def _component(pkg: Package, el: etree._Element, full: str, where: str) -> Compo
     if member is None:
         raise UserInputError(f"{pkg.at(SSD_FILE, el, where)} source: no file {source!r} in "
                              "the package")
+    for d in el.iterfind(".//{*}StepSizeDecimationFactor"):
+        factor = d.get("value", (d.text or "").strip())
+        if factor not in ("1", "1.0"):
+            raise UserInputError(f"{pkg.at(SSD_FILE, d, where)}: StepSizeDecimationFactor "
+                                 f"{factor!r} is not supported (this project's master steps "
+                                 "every component at the one step size)")
     version = pkg.fmi_version(member)
     if version is not None and version != "2.0":
         raise UserInputError(f"{pkg.at(SSD_FILE, el, where)} source: {pkg.inside(member)} is "
