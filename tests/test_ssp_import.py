@@ -65,7 +65,9 @@ def test_the_osp_annotation_gives_the_step(tiny_fmus, tmp_path):
     ssp = flat(tmp_path, tiny_fmus)
     desc = read_ssp(ssp, tmp_path / "x")
     assert desc.step_size == STEP and "com.opensimulationplatform" in desc.step_origin
-    frame = run_package(ssp).frame
+    result = run_package(ssp)
+    assert result.run_info["step_from"] == desc.step_origin
+    frame = result.frame
     assert len(frame) == round(STOP / STEP) + 1
     assert frame["time"].iloc[1] == STEP
 

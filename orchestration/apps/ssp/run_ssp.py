@@ -135,4 +135,6 @@ def run_package(ssp: Path, overrides: dict[str, Any] | None = None,
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return dataclasses.replace(result, label="ssp package",
-                               run_info={"ssp": str(ssp), **result.run_info})
+                               run_info={"ssp": str(ssp),
+                                         "step_from": desc.step_origin or "the default",
+                                         **result.run_info})
