@@ -67,6 +67,8 @@ def test_the_osp_annotation_gives_the_step(tiny_fmus, tmp_path):
     assert desc.step_size == STEP and "com.opensimulationplatform" in desc.step_origin
     result = run_package(ssp)
     assert result.run_info["step_from"] == desc.step_origin
+    # run.json names each FMU inside the package, not the folder it ran from
+    assert result.run_info["fmus"]["plant"]["path"] == f"{ssp}!/resources/{tiny_fmus[0].name}"
     frame = result.frame
     assert len(frame) == round(STOP / STEP) + 1
     assert frame["time"].iloc[1] == STEP

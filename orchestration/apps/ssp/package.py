@@ -80,6 +80,7 @@ class Package:
     def extract(self, member: str) -> Path:
         """Extract ``member`` under the extraction folder; remember where it came from."""
         path = Path(self.zf.extract(member, self.extract_dir))
+        self.member_of[path] = member
         self.member_of[path.resolve()] = member
         return path
 

@@ -25,7 +25,6 @@ from orchestration.apps.ssp.model import ALGORITHMS, SystemDescription
 from orchestration.apps.ssp.reader import read_package
 from orchestration.errors import UserInputError
 from orchestration.master.algorithm import exact_steps
-from orchestration.master.fmi import SimulationError
 from orchestration.master.limits import DEFAULT_LIMITS, Limits
 from orchestration.master.system import Component, SystemStructure
 
@@ -105,9 +104,21 @@ def check_grid(desc: SystemDescription, ssp: Path) -> None:
 
 def _in_package(text: str, members: dict[Path, str], ssp: Path) -> str:
     """``text`` with each extracted FMU's path replaced by ``ssp!/member``."""
-    for path, member in members.items():
+    for path, member in sorted(members.items(), key=lambda m: -len(str(m[0]))):
         text = text.replace(str(path), f"{ssp}!/{member}")
     return text
+
+
+def _renamed(value: Any, members: dict[Path, str], ssp: Path) -> Any:
+    """``value`` (run.json's content) with every string passed through
+    :func:`_in_package`."""
+    if isinstance(value, str):
+        return _in_package(value, members, ssp)
+    if isinstance(value, dict):
+        return {k: _renamed(v, members, ssp) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return type(value)(_renamed(v, members, ssp) for v in value)
+    return value
 
 
 def run_package(ssp: Path, overrides: dict[str, Any] | None = None,
@@ -128,13 +139,9 @@ def run_package(ssp: Path, overrides: dict[str, Any] | None = None,
                           limits=limits)
     except UserInputError as exc:
         raise UserInputError(_in_package(str(exc), members, ssp)) from None
-    except SimulationError as exc:
-        exc.args = tuple(_in_package(a, members, ssp) if isinstance(a, str) else a
-                         for a in exc.args)
-        raise
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-    return dataclasses.replace(result, label="ssp package",
-                               run_info={"ssp": str(ssp),
-                                         "step_from": desc.step_origin or "the default",
-                                         **result.run_info})
+    return dataclasses.replace(
+        result, label="ssp package", message=_in_package(result.message, members, ssp),
+        run_info={"ssp": str(ssp), "step_from": desc.step_origin or "the default",
+                  **_renamed(result.run_info, members, ssp)})
