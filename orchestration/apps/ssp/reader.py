@@ -2,9 +2,10 @@
 
 Supported: SSP 1.0 documents, and SSP 2.0 documents (``version="2.0"``, the same
 namespaces) whose content is the 1.0 subset; FMU components; nested systems and system
-connectors, flattened (:mod:`.flatten`); parameter bindings on components and systems
-(``.ssv`` files or inline values, the binding's ``prefix``, ParameterMapping with linear
-transformations: :mod:`.values`, :mod:`.mapping`); the time grid of DefaultExperiment and
+connectors, flattened, and linear transformations on connections (:mod:`.flatten`);
+parameter bindings on components and systems (``.ssv`` files or inline values, the
+binding's ``prefix``, ParameterMapping with linear transformations: :mod:`.values`,
+:mod:`.mapping`); the time grid of DefaultExperiment and
 the masters' annotations (:mod:`.experiment`). Everything else is refused with a
 ``UserInputError`` naming the package, the file inside it, the line and the element
 (docs/interop.md lists what is refused and why).
