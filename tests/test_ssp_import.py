@@ -21,6 +21,7 @@ from orchestration.apps.ssp.run_ssp import run_package
 from orchestration.apps.ssp.writer import write_ssp
 from orchestration.errors import UserInputError
 from support import ssp_packages as sp
+from support.fmi1_fmu import build_fmi1_fmu
 from support.refusing_fmu import build_refusing_fmu
 from support.tiny_fmus import build_tiny_controller, build_tiny_plant
 
@@ -442,19 +443,27 @@ def test_libcosim_runs_the_ssp_2_document_as_this_project_does(tiny_fmus, tmp_pa
 
 # -- FMI versions --------------------------------------------------------------------------------
 
-FMI1_MD = ('<?xml version="1.0" encoding="UTF-8"?>\n<fmiModelDescription fmiVersion="1.0" '
-           'modelName="Old" modelIdentifier="Old" guid="{1}" numberOfContinuousStates="0" '
-           'numberOfEventIndicators="0"><ModelVariables/><Implementation>'
-           '<CoSimulation_StandAlone><Capabilities/></CoSimulation_StandAlone>'
-           '</Implementation></fmiModelDescription>\n')
+@pytest.fixture(scope="module")
+def fmi1_fmu(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return build_fmi1_fmu(tmp_path_factory.mktemp("fmi1"))
 
 
-def test_an_fmi_1_component_is_refused_naming_it_inside_the_package(tiny_fmus, tmp_path):
-    old = tmp_path / "Old.fmu"
-    with zipfile.ZipFile(old, "w") as zf:
-        zf.writestr("modelDescription.xml", FMI1_MD)
-    ssp = package(tmp_path, (old, tiny_fmus[1]), sp.flat_system(old, tiny_fmus[1]))
+@pytest.mark.integration  # fmpy's FMI 1.0 runner
+def test_the_fmi_1_test_fmu_integrates_as_its_closed_form(fmi1_fmu):
+    """The FMI 1.0 FMU of the refusal below is a working one: fmpy's FMI 1.0 runner gives
+    y(t) = k u t (exact on a binary step)."""
+    from fmpy import read_model_description, simulate_fmu
+
+    assert read_model_description(str(fmi1_fmu)).fmiVersion == "1.0"
+    r = simulate_fmu(str(fmi1_fmu), stop_time=1.0, output_interval=0.125,
+                     start_values={"u": 2.0, "k": 3.0}, output=["y"])
+    np.testing.assert_array_equal(r["y"], 6.0 * r["time"])
+
+
+def test_an_fmi_1_component_is_refused_naming_it_inside_the_package(tiny_fmus, fmi1_fmu,
+                                                                     tmp_path):
+    ssp = package(tmp_path, (fmi1_fmu, tiny_fmus[1]), sp.flat_system(fmi1_fmu, tiny_fmus[1]))
     text = user_error(lambda: run_package(ssp))
-    assert (f"{ssp}: SystemStructure.ssd line 3: System 'top'/Component 'plant' source: "
-            f"{ssp}!/resources/Old.fmu is an FMI 1.0 FMU; this project's master runs FMI "
-            "2.0 co-simulation FMUs only") in text
+    assert text == (f"{ssp}!/resources/Integrator1.fmu: an FMI 1.0 FMU (SystemStructure.ssd "
+                    "line 3: System 'top'/Component 'plant'); this project's master runs "
+                    "FMI 2.0 co-simulation FMUs only")

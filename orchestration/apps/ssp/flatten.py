@@ -109,9 +109,9 @@ def _component(pkg: Package, el: etree._Element, full: str, where: str) -> Compo
                                  "every component at the one step size)")
     version = pkg.fmi_version(member)
     if version is not None and version != "2.0":
-        raise UserInputError(f"{pkg.at(SSD_FILE, el, where)} source: {pkg.inside(member)} is "
-                             f"an FMI {version} FMU; this project's master runs FMI 2.0 "
-                             "co-simulation FMUs only")
+        raise UserInputError(f"{pkg.inside(member)}: an FMI {version} FMU ({SSD_FILE} line "
+                             f"{el.sourceline}: {where}); this project's master runs FMI "
+                             "2.0 co-simulation FMUs only")
     return Component(full, pkg.extract(member), connectors(el),
                      bindings(pkg, SSD_FILE, el, where))
 
