@@ -356,14 +356,7 @@ def scaled_package(tmp_path, tiny_fmus) -> Path:
         name="scaled.ssp")
 
 
-@pytest.mark.parametrize("loop", ["c", "python"])
-def test_a_linear_transformation_scales_the_connection(tiny_fmus, tmp_path, monkeypatch,
-                                                       loop):
-    from orchestration.master.native_loop import native_stepper
-
-    if loop == "python":
-        monkeypatch.setenv("EHSS_STEPPER", "python")
-    assert (native_stepper() is not None) == (loop == "c")
+def test_a_linear_transformation_scales_the_connection(tiny_fmus, tmp_path):
     ssp = scaled_package(tmp_path, tiny_fmus)
     (conn,) = [c for c in read_ssp(ssp, tmp_path / "x").connections if c.end_connector == "u"]
     assert (conn.factor, conn.offset) == (0.5, 0.002)
@@ -376,14 +369,6 @@ def test_a_linear_transformation_scales_the_connection(tiny_fmus, tmp_path, monk
     x = result.frame["plant.x"].to_numpy()
     np.testing.assert_array_equal(x, run_package(by_hand).frame["plant.x"].to_numpy())
     assert np.max(np.abs(x - run_package(flat(tmp_path, tiny_fmus)).frame["plant.x"])) > 1e-6
-
-
-def test_the_c_and_the_python_loop_transform_alike(tiny_fmus, tmp_path, monkeypatch):
-    ssp = scaled_package(tmp_path, tiny_fmus)
-    c_loop = run_package(ssp).frame
-    monkeypatch.setenv("EHSS_STEPPER", "python")
-    py_loop = run_package(ssp).frame
-    np.testing.assert_array_equal(c_loop.to_numpy(), py_loop.to_numpy())
 
 
 @pytest.mark.integration  # libcosim

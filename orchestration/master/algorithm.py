@@ -129,14 +129,20 @@ def fixed_step_loop(components: Sequence[ComponentStep], record: np.ndarray,
 
     ``record`` must be C-contiguous float64 with the scenario inputs already in their
     columns for every row. The C loop (one foreign call per chunk) unless it is
-    unavailable, disabled (``EHSS_STEPPER=python``) or ``pace`` is given: ``pace(k)`` is
-    then called after every step (real-time pacing) by the Python loop, which makes the
-    same calls in the same order (same results, bit for bit). ``profile``: accumulate the
-    time inside the FMI calls (C loop only).
+    unavailable, disabled (``EHSS_STEPPER=python``), ``pace`` is given or a connection has
+    a linear transformation (``ComponentStep.scaled``, which only the Python loop applies):
+    ``pace(k)`` is then called after every step (real-time pacing) by the Python loop,
+    which makes the same calls in the same order (same results, bit for bit).
+    ``profile``: accumulate the time inside the FMI calls (C loop only).
     """
     record_cells(record)  # both loops address the record as C-contiguous float64
     jacobi = algorithm == JACOBI
-    stepper = native_stepper() if pace is None or profile is not None else None
+    scaled = any(c.scaled for c in components)
+    if scaled and profile is not None:
+        raise RuntimeError("a profiled run needs the C step loop, which applies no linear "
+                           "transformations")
+    stepper = native_stepper() if (pace is None or profile is not None) and not scaled \
+        else None
     if stepper is None and profile is not None:
         raise RuntimeError("a profiled run needs the C step loop (native_loop)")
     if stepper is not None:
@@ -276,8 +282,6 @@ def run_steps_profiled(components: Sequence[ComponentStep], record: np.ndarray,
         for c, a in zip(components, args, strict=True):
             for i, j in c.links:
                 cells[r0 + i] = cells[r0 + j]
-            for i, j, factor, offset in c.scaled:
-                cells[r0 + i] = factor * cells[r0 + j] + offset
             a.in_buf.value = base + (r0 + c.in_col) * _DOUBLE
             a.out_buf.value = base + (r0 + n_cols + c.out_col) * _DOUBLE
             t0 = clock()

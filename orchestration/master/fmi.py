@@ -168,7 +168,7 @@ class ComponentStep:
             source has already stepped in this step (Gauss-Seidel), else + 0).
         scaled: the connections with a linear transformation, (input column, source
             column as in ``links``, factor, offset): input = factor * output + offset,
-            set after the plain copies.
+            set after the plain copies (by the Python loop: a run with any selects it).
         messages: the FMU's log messages (filled by the logger callback).
         release_gil: the FMI functions drop the GIL while they run
             (:func:`void_pointer_function`); the C loop then drops it for its chunk.

@@ -32,9 +32,6 @@ typedef struct {
     int64_t out_col;
     const int64_t *links;  /* n_links pairs (input cell, source cell) within the row */
     int64_t n_links;
-    const int64_t *scaled; /* n_scaled pairs (input cell, source cell), transformed: */
-    const double *gains;   /* per pair (factor, offset): input = factor source + offset */
-    int64_t n_scaled;
 } EhssComponent;
 
 /* Where the loop stopped: step index k, component index, call (0 fmi2SetReal,
@@ -83,8 +80,6 @@ static inline int64_t now_ns(void)
 static inline void copy_links(const EhssComponent *c, double *row)
 {
     for (int64_t i = 0; i < c->n_links; i++) row[c->links[2 * i]] = row[c->links[2 * i + 1]];
-    for (int64_t i = 0; i < c->n_scaled; i++)
-        row[c->scaled[2 * i]] = c->gains[2 * i] * row[c->scaled[2 * i + 1]] + c->gains[2 * i + 1];
 }
 
 /* The connections into c, then fmi2SetReal of its input block of row (if it has inputs). */

@@ -46,9 +46,7 @@ class _Component(ctypes.Structure):
                 ("in_vrs", ctypes.c_void_p), ("n_in", ctypes.c_size_t),
                 ("in_col", ctypes.c_int64), ("out_vrs", ctypes.c_void_p),
                 ("n_out", ctypes.c_size_t), ("out_col", ctypes.c_int64),
-                ("links", ctypes.c_void_p), ("n_links", ctypes.c_int64),
-                ("scaled", ctypes.c_void_p), ("gains", ctypes.c_void_p),
-                ("n_scaled", ctypes.c_int64)]
+                ("links", ctypes.c_void_p), ("n_links", ctypes.c_int64)]
 
 
 class Failure(ctypes.Structure):
@@ -74,10 +72,7 @@ class Plan:
         self._keep: list[Any] = []
         for slot, comp in zip(self.components, components, strict=True):
             links = np.array([v for pair in comp.links for v in pair] or [0], dtype=np.int64)
-            scaled = np.array([v for s in comp.scaled for v in s[:2]] or [0], dtype=np.int64)
-            gains = np.array([v for s in comp.scaled for v in s[2:]] or [0.0],
-                             dtype=np.float64)
-            self._keep.extend((links, scaled, gains))
+            self._keep.append(links)
             slot.handle = comp.handle
             slot.set_real = c_address(comp.set_real)
             slot.do_step = c_address(comp.do_step)
@@ -90,9 +85,6 @@ class Plan:
             slot.out_col = comp.out_col
             slot.links = links.ctypes.data
             slot.n_links = len(comp.links)
-            slot.scaled = scaled.ctypes.data
-            slot.gains = gains.ctypes.data
-            slot.n_scaled = len(comp.scaled)
         self.n = n
         self.release_gil = all(c.release_gil for c in components)
 
@@ -162,7 +154,7 @@ def compile_stepper(dest_dir: Path | None = None) -> Path:
     cc = (sysconfig.get_config_var("CC") or "cc").split()[0]
     # atomic: concurrent workers never load a partial file
     with atomic_path(target) as tmp:
-        cmd = [cc, "-shared", "-fPIC", "-O2", "-ffp-contract=off", str(SOURCE), "-o", str(tmp)]
+        cmd = [cc, "-shared", "-fPIC", "-O2", str(SOURCE), "-o", str(tmp)]
         try:
             done = subprocess.run(cmd, capture_output=True, text=True)
         except OSError as exc:
