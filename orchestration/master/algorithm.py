@@ -129,14 +129,20 @@ def fixed_step_loop(components: Sequence[ComponentStep], record: np.ndarray,
 
     ``record`` must be C-contiguous float64 with the scenario inputs already in their
     columns for every row. The C loop (one foreign call per chunk) unless it is
-    unavailable, disabled (``EHSS_STEPPER=python``) or ``pace`` is given: ``pace(k)`` is
-    then called after every step (real-time pacing) by the Python loop, which makes the
-    same calls in the same order (same results, bit for bit). ``profile``: accumulate the
-    time inside the FMI calls (C loop only).
+    unavailable, disabled (``EHSS_STEPPER=python``), ``pace`` is given or a connection has
+    a linear transformation (``ComponentStep.scaled``, which only the Python loop applies):
+    ``pace(k)`` is then called after every step (real-time pacing) by the Python loop,
+    which makes the same calls in the same order (same results, bit for bit).
+    ``profile``: accumulate the time inside the FMI calls (C loop only).
     """
     record_cells(record)  # both loops address the record as C-contiguous float64
     jacobi = algorithm == JACOBI
-    stepper = native_stepper() if pace is None or profile is not None else None
+    scaled = any(c.scaled for c in components)
+    if scaled and profile is not None:
+        raise RuntimeError("a profiled run needs the C step loop, which applies no linear "
+                           "transformations")
+    stepper = native_stepper() if (pace is None or profile is not None) and not scaled \
+        else None
     if stepper is None and profile is not None:
         raise RuntimeError("a profiled run needs the C step loop (native_loop)")
     if stepper is not None:
@@ -210,7 +216,7 @@ class _PythonLoop(FixedStepLoop):
             entries.append((c, a.handle, c.set_real if c.n_in > 0 else None, c.do_step,
                             c.get_real, a.in_vrs, a.n_in, a.in_buf, c.in_col * _DOUBLE,
                             tuple(c.links), a.out_vrs, a.n_out, a.out_buf,
-                            c.out_col * _DOUBLE))
+                            c.out_col * _DOUBLE, tuple(c.scaled)))
         if jacobi:  # every component sets, then every one steps, then every one gets
             entries = [_only(e, call) for call in _CALLS for e in entries
                        if e[call] is not None]
@@ -231,10 +237,12 @@ class _PythonLoop(FixedStepLoop):
             row = base + k * row_bytes
             row_next = row + row_bytes
             for (comp, h, set_real, do_step, get_real, in_vrs, n_in, in_buf, in_off, links,
-                 out_vrs, n_out, out_buf, out_off) in schedule:
+                 out_vrs, n_out, out_buf, out_off, scaled) in schedule:
                 if set_real is not None:
                     for i, j in links:
                         cells[r0 + i] = cells[r0 + j]
+                    for i, j, factor, offset in scaled:
+                        cells[r0 + i] = factor * cells[r0 + j] + offset
                     in_buf.value = row + in_off
                     status = set_real(h, in_vrs, n_in, in_buf)
                     if status > 1:
