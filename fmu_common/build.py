@@ -75,9 +75,13 @@ CFLAGS: tuple[str, ...] = ("-O3", "-std=c99", "-Wall", "-Wextra", "-Wpedantic", 
 EXTENSION_COMMON = ("param_check.c", "param_check.h", "ehss_math.h", "py_core_common.h")
 #: FMI 2.0 headers shipped in a native FMU's sources/.
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
-#: The shared FMI 2.0 API of the native FMUs.
-NATIVE_COMMON = ("fmi2_functions.c", "fmi2_states.h", "model.h", "param_check.c",
-                 "param_check.h", "ehss_math.h")
+#: The shared FMI 2.0 API of the native FMUs (fmi2_common.{h,c}: the part the status shim
+#: shares).
+NATIVE_COMMON = ("fmi2_functions.c", "fmi2_common.c", "fmi2_common.h", "fmi2_states.h",
+                 "model.h", "param_check.c", "param_check.h", "ehss_math.h")
+#: The status shim of the pythonfmu FMUs: the FMI layer over pythonfmu's library, its
+#: loader (libpython, the teardown workarounds) and the part it shares with the native API.
+SHIM_SOURCES = ("pythonfmu_shim.c", "pythonfmu_loader.c", "fmi2_common.c")
 #: Time stamp of every archive member (a fixed one: the same sources give the same bytes).
 ZIP_DATE = (2000, 1, 1, 0, 0, 0)
 #: The shared libpython the status shim loads first in a host without Python: the build
@@ -354,7 +358,7 @@ def _stage_core(spec: PythonFmu, core: Path) -> None:
 
 
 def _install_shim(members: dict[str, bytes], identifier: str, table: Table) -> None:
-    """Make the status shim (fmu_common/c/pythonfmu_shim.c, with the table's
+    """Make the status shim (:data:`SHIM_SOURCES` of fmu_common/c, with the table's
     ``shim_variables.h``) the linux64 binary; pythonfmu's library moves to
     ``<id>_pythonfmu.so`` beside it."""
     binary = f"binaries/linux64/{identifier}.so"
@@ -364,7 +368,7 @@ def _install_shim(members: dict[str, bytes], identifier: str, table: Table) -> N
     with tempfile.TemporaryDirectory(prefix="ehss_shim_") as tmp:
         work = Path(tmp)
         (work / "shim_variables.h").write_text(shim_header(table, _label(table.path)))
-        shim = compile_library(work / "shim.so", [C_DIR / "pythonfmu_shim.c"],
+        shim = compile_library(work / "shim.so", [C_DIR / name for name in SHIM_SOURCES],
                                include_dirs=[work, C_DIR], libraries=["dl", "pthread"],
                                hidden=False, defines={"REAL_LIBRARY": f'"{real_name}"',
                                                       "EHSS_LIBPYTHON": f'"{LIBPYTHON}"'})

@@ -18,14 +18,18 @@
 static const char *const PARAMETER_NAMES[] = CONTROLLER_PARAMETER_NAMES;
 static const ParamType PARAMETER_TYPES[] = CONTROLLER_PARAMETER_TYPES;
 static const ParamRule RULES[] = {CONTROLLER_RULES(PARAM_RULE)};
-static const ParamAllowed ALLOWED[] = {CONTROLLER_ALLOWED(PARAM_ALLOWED) {-1, 0.0}};
-static const ParamTable TABLE = {CONTROLLER_N_PARAMETERS, PARAMETER_NAMES, PARAMETER_TYPES,
-                                 RULES, sizeof RULES / sizeof RULES[0], ALLOWED,
+static const ParamAllowed ALLOWED[] = {CONTROLLER_ALLOWED(PARAM_ALLOWED){-1, 0.0}};
+static const ParamTable TABLE = {CONTROLLER_N_PARAMETERS,
+                                 PARAMETER_NAMES,
+                                 PARAMETER_TYPES,
+                                 RULES,
+                                 sizeof RULES / sizeof RULES[0],
+                                 ALLOWED,
                                  sizeof ALLOWED / sizeof ALLOWED[0] - 1};
 
-static const char *const INPUT_NAMES[CONTROLLER_N_INPUTS] = {
-    "x_ref", "dx_ref", "ddx_ref", "dddx_ref", "x_meas", "v_meas", "a_meas", "p1_meas",
-    "p2_meas"};
+static const char *const INPUT_NAMES[CONTROLLER_N_INPUTS] = {"x_ref",    "dx_ref",  "ddx_ref",
+                                                             "dddx_ref", "x_meas",  "v_meas",
+                                                             "a_meas",   "p1_meas", "p2_meas"};
 
 /* ConfigError(name, text): "parameter 'NAME': text"; returns the index. */
 static int refuse(int index, const char *text, char *message, size_t size) {
@@ -55,8 +59,8 @@ static int kalman_gain(double Ts, double jerk_psd, double r, double *gain) {
                 FP[i][j] = F[i][0] * P[0][j] + F[i][1] * P[1][j] + F[i][2] * P[2][j];
         for (int i = 0; i < 3; i++)
             for (int j = 0; j < 3; j++)
-                M[i][j] = (FP[i][0] * F[j][0] + FP[i][1] * F[j][1] + FP[i][2] * F[j][2])
-                          + Q[i][j];
+                M[i][j] =
+                    (FP[i][0] * F[j][0] + FP[i][1] * F[j][1] + FP[i][2] * F[j][2]) + Q[i][j];
         /* update with H = [1, 0, 0] */
         double sden = M[0][0] + r;
         for (int i = 0; i < 3; i++) K[i] = M[i][0] / sden;
@@ -85,16 +89,20 @@ static int setup_estimator(ControllerConstants *c, char *message, size_t size) {
     if (!(P(est_x_res) > 0.0 || P(est_x_noise) > 0.0)) {
         format_repr(P(est_x_res), a, sizeof a);
         format_repr(P(est_x_noise), b, sizeof b);
-        snprintf(text, sizeof text, "est_x_res or est_x_noise must be > 0 for estimator %d, "
-                 "got %s, %s", c->estimator, a, b);
+        snprintf(text, sizeof text,
+                 "est_x_res or est_x_noise must be > 0 for estimator %d, "
+                 "got %s, %s",
+                 c->estimator, a, b);
         return refuse(CONTROLLER_P_est_x_res, text, message, size);
     }
     /* estimators.measurement_variance */
     double r = P(est_x_res) * P(est_x_res) / 12.0 + P(est_x_noise) * P(est_x_noise);
     if (!(r > 0.0)) { /* both so small that their squares underflow */
         format_repr(r, d, sizeof d);
-        snprintf(text, sizeof text, "the measurement variance est_x_res^2/12 + "
-                 "est_x_noise^2 must be > 0 for estimator %d, got %s m^2", c->estimator, d);
+        snprintf(text, sizeof text,
+                 "the measurement variance est_x_res^2/12 + "
+                 "est_x_noise^2 must be > 0 for estimator %d, got %s m^2",
+                 c->estimator, d);
         return refuse(CONTROLLER_P_est_x_res, text, message, size);
     }
     double gain[3];
@@ -104,7 +112,8 @@ static int setup_estimator(ControllerConstants *c, char *message, size_t size) {
         format_repr(P(Ts), a, sizeof a);
         format_repr(P(est_jerk_psd), b, sizeof b);
         format_repr(r, d, sizeof d);
-        snprintf(text, sizeof text, "the Kalman gain %s for Ts = %s s, est_jerk_psd = %s "
+        snprintf(text, sizeof text,
+                 "the Kalman gain %s for Ts = %s s, est_jerk_psd = %s "
                  "m^2/s^5 and a measurement variance of %s m^2",
                  diverged ? "does not converge" : "vanishes", a, b, d);
         return refuse(CONTROLLER_P_est_jerk_psd, text, message, size);
@@ -136,8 +145,10 @@ static int setup_law(ControllerConstants *c, char *message, size_t size) {
             format_repr(x0, v, sizeof v);
             format_repr(low, lo, sizeof lo);
             format_repr(high, hi, sizeof hi);
-            snprintf(text, sizeof text, "initial estimate %s outside [phi%d_min, phi%d_max] = "
-                     "[%s, %s]", v, i + 1, i + 1, lo, hi);
+            snprintf(text, sizeof text,
+                     "initial estimate %s outside [phi%d_min, phi%d_max] = "
+                     "[%s, %s]",
+                     v, i + 1, i + 1, lo, hi);
             return refuse(CONTROLLER_P_phi1_0 + i, text, message, size);
         }
     }
@@ -155,8 +166,7 @@ int controller_has_estimator(int estimator) {
            estimator == CONTROLLER_ESTIMATOR_PRESSURES;
 }
 
-int controller_setup(ControllerConstants *c, const double *params, char *message,
-                     size_t size) {
+int controller_setup(ControllerConstants *c, const double *params, char *message, size_t size) {
     char reason[400];
     memset(c, 0, sizeof *c);
     int bad = param_check(&TABLE, params, reason, sizeof reason);
@@ -165,13 +175,17 @@ int controller_setup(ControllerConstants *c, const double *params, char *message
     c->algorithm = (int)P(algorithm);
     c->estimator = (int)P(estimator);
     if (!controller_has_law(c->algorithm)) {
-        snprintf(reason, sizeof reason, "law %d is not implemented in the C core "
-                 "(controller_fmu/c/controller_core.c)", c->algorithm);
+        snprintf(reason, sizeof reason,
+                 "law %d is not implemented in the C core "
+                 "(controller_fmu/c/controller_core.c)",
+                 c->algorithm);
         return refuse(CONTROLLER_P_algorithm, reason, message, size);
     }
     if (!controller_has_estimator(c->estimator)) {
-        snprintf(reason, sizeof reason, "estimator %d is not implemented in the C core "
-                 "(controller_fmu/c/controller_core.c)", c->estimator);
+        snprintf(reason, sizeof reason,
+                 "estimator %d is not implemented in the C core "
+                 "(controller_fmu/c/controller_core.c)",
+                 c->estimator);
         return refuse(CONTROLLER_P_estimator, reason, message, size);
     }
     c->dac_bits = (int)P(dac_bits);
@@ -214,8 +228,9 @@ static inline void estimate(const ControllerConstants *c, ControllerState *s,
     if (c->estimator == CONTROLLER_ESTIMATOR_KALMAN) {
         s->x3 = s->kalman_x3;
     } else { /* Eq. (1) with F_L = 0 and k = 0 (build_pressures) */
-        s->x3 = (P(A1_nom) * in[CONTROLLER_IN_p1_meas] - P(A2_nom) * in[CONTROLLER_IN_p2_meas]
-                 - 0.0 * s->x1 - P(B_nom) * s->x2) / P(m_nom);
+        s->x3 = (P(A1_nom) * in[CONTROLLER_IN_p1_meas] - P(A2_nom) * in[CONTROLLER_IN_p2_meas] -
+                 0.0 * s->x1 - P(B_nom) * s->x2) /
+                P(m_nom);
     }
 }
 
@@ -341,8 +356,10 @@ int controller_step(Controller *k, double step_size, const double *in, double *o
         if (n == 0) {
             format_repr(step_size, a, sizeof a);
             format_repr(P(Ts), b, sizeof b);
-            snprintf(message, size, "communication step %s s is not a whole multiple of the "
-                     "controller sample time Ts = %s s", a, b);
+            snprintf(message, size,
+                     "communication step %s s is not a whole multiple of the "
+                     "controller sample time Ts = %s s",
+                     a, b);
             return CONTROLLER_CONTROLLER_ERROR_STEP_SIZE;
         }
         k->step_size = step_size;
@@ -371,8 +388,10 @@ int controller_step(Controller *k, double step_size, const double *in, double *o
     }
     if (!(s.u - s.u == 0.0)) {
         format_repr(s.u, a, sizeof a);
-        snprintf(message, size, "internal error: the valve command is not finite (%s): an "
-                 "overflow of finite inputs", a);
+        snprintf(message, size,
+                 "internal error: the valve command is not finite (%s): an "
+                 "overflow of finite inputs",
+                 a);
         return CONTROLLER_CONTROLLER_ERROR_INTERNAL;
     }
     k->st = s;

@@ -60,9 +60,9 @@ typedef struct {
 typedef struct {
     ControllerConstants c;
     ControllerState st;
-    double step_size;  /* NaN: none yet */
+    double step_size; /* NaN: none yet */
     int64_t n_samples;
-    int saturated;     /* Actuator.saturated: the last apply clipped its argument */
+    int saturated; /* Actuator.saturated: the last apply clipped its argument */
 } Controller;
 
 /* 1 when the core implements the law (the algorithm code) or the estimator, else 0: a law
@@ -74,12 +74,12 @@ int controller_has_estimator(int estimator);
 /* The index of the first parameter of params[CONTROLLER_N_PARAMETERS] refused, with the
  * message ("parameter 'NAME': must be > 0, got 0.0") in message; -1 if every value is
  * accepted. Checks, in SampledController's order: the table's rules
- * (ControllerConfig.validate), a law and estimator this core implements, the estimator's (build_kalman, steady_state_kalman_gain),
- * the law's (SlidingModeController: phi*_0 within the bounds; PidController: Tf >= 0).
- * A Kalman iteration that does not converge is refused too (RuntimeError in Python).
- * Fills *c with the derived constants when every value is accepted. */
-int controller_setup(ControllerConstants *c, const double *params, char *message,
-                     size_t size);
+ * (ControllerConfig.validate), a law and estimator this core implements, the estimator's
+ * (build_kalman, steady_state_kalman_gain), the law's (SlidingModeController: phi*_0 within the
+ * bounds; PidController: Tf >= 0). A Kalman iteration that does not converge is refused too
+ * (RuntimeError in Python). Fills *c with the derived constants when every value is accepted.
+ */
+int controller_setup(ControllerConstants *c, const double *params, char *message, size_t size);
 
 /* A controller with the accepted constants c: state as after SampledController.__init__
  * (estimates at phi*_0, filters not started), outputs (CONTROLLER_OUT_* order) into out. */

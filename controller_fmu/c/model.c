@@ -50,7 +50,16 @@ static double time_reached(const ModelContext *m) {
     return ((const ControllerModel *)m->data)->t;
 }
 
-const ModelInfo MODEL_INFO = {FMU_MODEL_IDENTIFIER, FMU_GUID, VARIABLES,
-                              CONTROLLER_N_NATIVE_VARIABLES, CONTROLLER_N_INPUTS,
-                              CONTROLLER_N_OUTPUTS, CONTROLLER_N_PARAMETERS, STARTS,
-                              sizeof(ControllerModel), start, step, time_reached, NULL};
+const ModelInfo MODEL_INFO = {FMU_MODEL_IDENTIFIER,
+                              FMU_GUID,
+                              VARIABLES,
+                              CONTROLLER_N_NATIVE_VARIABLES,
+                              CONTROLLER_N_INPUTS,
+                              CONTROLLER_N_OUTPUTS,
+                              CONTROLLER_N_PARAMETERS,
+                              STARTS,
+                              sizeof(ControllerModel),
+                              start,
+                              step,
+                              time_reached,
+                              NULL};

@@ -107,12 +107,8 @@ static Py_ssize_t estimator_state(const Controller *k, double *v) {
     const ControllerState *s = &k->st;
     double kalman[4] = {s->kalman_started, s->kalman_x1, s->kalman_x2, s->kalman_x3};
     switch (k->c.estimator) {
-    case CONTROLLER_ESTIMATOR_MEASURED:
-        v[0] = s->x1, v[1] = s->x2, v[2] = s->x3;
-        return 3;
-    case CONTROLLER_ESTIMATOR_KALMAN:
-        memcpy(v, kalman, sizeof kalman);
-        return 4;
+    case CONTROLLER_ESTIMATOR_MEASURED: v[0] = s->x1, v[1] = s->x2, v[2] = s->x3; return 3;
+    case CONTROLLER_ESTIMATOR_KALMAN: memcpy(v, kalman, sizeof kalman); return 4;
     default:
         memcpy(v, kalman, sizeof kalman);
         v[4] = s->x1, v[5] = s->x2, v[6] = s->x3;
@@ -162,9 +158,7 @@ static PyObject *Controller_set_state(PyObject *self, PyObject *state) {
         state_floats(state, "law", law, n_law) < 0)
         return NULL;
     switch (copy.c.estimator) {
-    case CONTROLLER_ESTIMATOR_MEASURED:
-        s->x1 = est[0], s->x2 = est[1], s->x3 = est[2];
-        break;
+    case CONTROLLER_ESTIMATOR_MEASURED: s->x1 = est[0], s->x2 = est[1], s->x3 = est[2]; break;
     case CONTROLLER_ESTIMATOR_KALMAN:
         s->kalman_started = est[0] != 0.0 ? 1.0 : 0.0;
         s->kalman_x1 = s->x1 = est[1];
@@ -263,8 +257,14 @@ static PyModuleDef_Slot module_slots[] = {{Py_mod_exec, module_exec}, {0, NULL}}
 EHSS_SLOTS_END
 
 static struct PyModuleDef module_def = {
-    PyModuleDef_HEAD_INIT, "_controller_core",
-    "The controller core of EhssController (controller_fmu/core.py).", 0, module_methods,
-    module_slots, NULL, NULL, NULL};
+    PyModuleDef_HEAD_INIT,
+    "_controller_core",
+    "The controller core of EhssController (controller_fmu/core.py).",
+    0,
+    module_methods,
+    module_slots,
+    NULL,
+    NULL,
+    NULL};
 
 PyMODINIT_FUNC PyInit__controller_core(void) { return PyModuleDef_Init(&module_def); }

@@ -32,16 +32,16 @@ typedef enum {
 #define FMI2_ANY_STATE 0x1ff
 
 #define MASK_fmi2SetDebugLogging (FMI2_ANY_STATE & ~FMI2_FATAL)
-#define MASK_fmi2FreeInstance                                                           \
-    (FMI2_INSTANTIATED | FMI2_INITIALIZATION_MODE | FMI2_STEP_COMPLETE | FMI2_STEP_FAILED | \
+#define MASK_fmi2FreeInstance                                                                  \
+    (FMI2_INSTANTIATED | FMI2_INITIALIZATION_MODE | FMI2_STEP_COMPLETE | FMI2_STEP_FAILED |    \
      FMI2_STEP_CANCELED | FMI2_TERMINATED | FMI2_ERROR)
 #define MASK_fmi2SetupExperiment FMI2_INSTANTIATED
 #define MASK_fmi2EnterInitializationMode FMI2_INSTANTIATED
 #define MASK_fmi2ExitInitializationMode FMI2_INITIALIZATION_MODE
 #define MASK_fmi2Terminate (FMI2_STEP_COMPLETE | FMI2_STEP_FAILED)
 #define MASK_fmi2Reset MASK_fmi2FreeInstance
-#define MASK_fmi2GetReal                                                                 \
-    (FMI2_INITIALIZATION_MODE | FMI2_STEP_COMPLETE | FMI2_STEP_FAILED | FMI2_STEP_CANCELED | \
+#define MASK_fmi2GetReal                                                                       \
+    (FMI2_INITIALIZATION_MODE | FMI2_STEP_COMPLETE | FMI2_STEP_FAILED | FMI2_STEP_CANCELED |   \
      FMI2_TERMINATED | FMI2_ERROR)
 #define MASK_fmi2GetInteger MASK_fmi2GetReal
 #define MASK_fmi2GetBoolean MASK_fmi2GetReal
@@ -58,11 +58,11 @@ typedef enum {
 #define MASK_fmi2DeSerializeFMUstate MASK_fmi2FreeInstance
 #define MASK_fmi2GetDirectionalDerivative MASK_fmi2GetReal
 #define MASK_fmi2SetRealInputDerivatives MASK_fmi2SetReal
-#define MASK_fmi2GetRealOutputDerivatives \
+#define MASK_fmi2GetRealOutputDerivatives                                                      \
     (FMI2_STEP_COMPLETE | FMI2_STEP_FAILED | FMI2_STEP_CANCELED | FMI2_TERMINATED | FMI2_ERROR)
 #define MASK_fmi2DoStep FMI2_STEP_COMPLETE
 #define MASK_fmi2CancelStep FMI2_STEP_IN_PROGRESS
-#define MASK_fmi2GetStatus \
+#define MASK_fmi2GetStatus                                                                     \
     (FMI2_STEP_COMPLETE | FMI2_STEP_IN_PROGRESS | FMI2_STEP_FAILED | FMI2_TERMINATED)
 #define MASK_fmi2GetRealStatus MASK_fmi2GetStatus
 #define MASK_fmi2GetIntegerStatus MASK_fmi2GetStatus
@@ -151,16 +151,19 @@ static inline int fmi2_step_refused(const Fmi2Clock *clock, double t, double h, 
     if (!(fabs(t - clock->next_point) <= tolerance)) {
         fmi2_format_time(t, a, sizeof a);
         fmi2_format_time(clock->next_point, b, sizeof b);
-        snprintf(why, size, "currentCommunicationPoint = %s s does not continue the last "
-                 "communication point %s s (%s)", a, b,
-                 t > clock->next_point ? "a gap" : "an overlap");
+        snprintf(why, size,
+                 "currentCommunicationPoint = %s s does not continue the last "
+                 "communication point %s s (%s)",
+                 a, b, t > clock->next_point ? "a gap" : "an overlap");
         return 1;
     }
     if (clock->stop_defined && t + h > clock->stop_time + tolerance) {
         fmi2_format_time(t + h, a, sizeof a);
         fmi2_format_time(clock->stop_time, b, sizeof b);
-        snprintf(why, size, "the step to %s s ends after the stop time %s s of "
-                 "fmi2SetupExperiment", a, b);
+        snprintf(why, size,
+                 "the step to %s s ends after the stop time %s s of "
+                 "fmi2SetupExperiment",
+                 a, b);
         return 1;
     }
     return 0;

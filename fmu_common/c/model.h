@@ -38,9 +38,9 @@ typedef struct {
     double start_time; /* from fmi2SetupExperiment, s */
     char message[512]; /* a hook's reason for failing */
     const char *resource_location; /* fmi2Instantiate's fmuResourceLocation URI, or "" */
-    void *resource;    /* what the model loaded for the instance's lifetime (a table), or
-                        * NULL: not part of an FMU state, kept by fmi2Reset, handed to
-                        * MODEL_INFO.release by fmi2FreeInstance */
+    void *resource; /* what the model loaded for the instance's lifetime (a table), or
+                     * NULL: not part of an FMU state, kept by fmi2Reset, handed to
+                     * MODEL_INFO.release by fmi2FreeInstance */
 } ModelContext;
 
 typedef struct {

@@ -97,8 +97,8 @@ static int refused(const ParamRule *r, const double *values, char *message, size
                               : r->sign * values[r->ref_a];
     }
     if (compare(values[r->param], r->op, bound)) return 0;
-    size_t len = (size_t)snprintf(message, size, "must be %s %s", OP_TEXT[r->op],
-                                  r->bound_text);
+    size_t len =
+        (size_t)snprintf(message, size, "must be %s %s", OP_TEXT[r->op], r->bound_text);
     if (r->ref_a >= 0 && len < size) {
         format_repr(bound, bound_text, sizeof bound_text);
         len += (size_t)snprintf(message + len, size - len, " = %s", bound_text);
@@ -132,8 +132,8 @@ int param_check(const ParamTable *t, const double *values, char *message, size_t
     for (int late = 0; late < 2; late++) {
         for (size_t k = 0; k < t->n_rules; k++) {
             const ParamRule *r = &t->rules[k];
-            int derived = (r->ref_a >= 0 && (size_t)r->ref_a >= t->n)
-                          || (r->ref_b >= 0 && (size_t)r->ref_b >= t->n);
+            int derived = (r->ref_a >= 0 && (size_t)r->ref_a >= t->n) ||
+                          (r->ref_b >= 0 && (size_t)r->ref_b >= t->n);
             if (derived == late && refused(r, values, message, size)) return r->param;
         }
     }

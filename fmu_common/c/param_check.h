@@ -39,9 +39,9 @@ typedef struct {
 } ParamAllowed;
 
 typedef struct {
-    size_t n;                      /* parameters */
-    const char *const *names;      /* n names, row order */
-    const ParamType *types;        /* n types */
+    size_t n;                 /* parameters */
+    const char *const *names; /* n names, row order */
+    const ParamType *types;   /* n types */
     const ParamRule *rules;
     size_t n_rules;
     const ParamAllowed *allowed;
@@ -49,8 +49,7 @@ typedef struct {
 } ParamTable;
 
 /* Expands a generated X(...) row into a ParamRule / ParamAllowed initialiser. */
-#define PARAM_RULE(p, op, num, sign, a, b, when, when_op, when_value, bound, when_text, \
-                   note)                                                                \
+#define PARAM_RULE(p, op, num, sign, a, b, when, when_op, when_value, bound, when_text, note)  \
     {p, op, num, sign, a, b, when, when_op, when_value, bound, when_text, note},
 #define PARAM_ALLOWED(p, value) {p, value},
 

@@ -19,8 +19,8 @@
  * one), a conversion ISO C leaves undefined and -Wpedantic reports; every supported
  * compiler and CPython itself rely on it. The exception is limited to those places. */
 #if defined(__GNUC__)
-#define EHSS_SLOTS_BEGIN _Pragma("GCC diagnostic push") \
-    _Pragma("GCC diagnostic ignored \"-Wpedantic\"")
+#define EHSS_SLOTS_BEGIN                                                                       \
+    _Pragma("GCC diagnostic push") _Pragma("GCC diagnostic ignored \"-Wpedantic\"")
 #define EHSS_SLOTS_END _Pragma("GCC diagnostic pop")
 #else
 #define EHSS_SLOTS_BEGIN
@@ -30,10 +30,9 @@
 /* The first members of every core object: the bound exchange table (inputs then outputs,
  * or NULL), what keeps it alive, and the last error message. A core object starts with
  * EHSS_CORE_HEAD and may be used as an EhssCoreObject. */
-#define EHSS_CORE_HEAD \
-    PyObject_HEAD \
-    double *table; \
-    PyObject *owner; \
+#define EHSS_CORE_HEAD                                                                         \
+    PyObject_HEAD double *table;                                                               \
+    PyObject *owner;                                                                           \
     char message[512];
 
 typedef struct {
@@ -59,8 +58,8 @@ static PyObject *ehss_floats(const double *values, Py_ssize_t n, int as_list) {
     if (out == NULL) return NULL;
     for (Py_ssize_t i = 0; i < n; i++) {
         PyObject *item = PyFloat_FromDouble(values[i]);
-        if (item == NULL || (as_list ? PyList_SetItem(out, i, item)
-                                     : PyTuple_SetItem(out, i, item)) < 0) {
+        if (item == NULL ||
+            (as_list ? PyList_SetItem(out, i, item) : PyTuple_SetItem(out, i, item)) < 0) {
             Py_DECREF(out);
             return NULL;
         }

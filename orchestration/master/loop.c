@@ -30,7 +30,7 @@ typedef struct {
     const uint32_t *out_vrs;
     size_t n_out;
     int64_t out_col;
-    const int64_t *links;  /* n_links pairs (input cell, source cell) within the row */
+    const int64_t *links; /* n_links pairs (input cell, source cell) within the row */
     int64_t n_links;
 } EhssComponent;
 
@@ -49,58 +49,54 @@ typedef struct {
     int64_t other_ns;
 } EhssProfile;
 
-static inline int64_t now_ns(void)
-{
+static inline int64_t now_ns(void) {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
 }
 
-#define FAIL(comp_index, call_id, st)                                      \
-    do {                                                                   \
-        failure->k = k;                                                    \
-        failure->component = (int32_t)(comp_index);                        \
-        failure->call = (call_id);                                         \
-        failure->status = (st);                                            \
-        return k - k_start;                                                \
+#define FAIL(comp_index, call_id, st)                                                          \
+    do {                                                                                       \
+        failure->k = k;                                                                        \
+        failure->component = (int32_t)(comp_index);                                            \
+        failure->call = (call_id);                                                             \
+        failure->status = (st);                                                                \
+        return k - k_start;                                                                    \
     } while (0)
 
 /* Timed call: `expr` assigned to status, its duration added to profile->field. */
-#define CALL(field, expr)                                                  \
-    do {                                                                   \
-        if (profile != NULL) {                                             \
-            int64_t t0_ = now_ns();                                        \
-            status = (expr);                                               \
-            profile->field += now_ns() - t0_;                              \
-        } else {                                                           \
-            status = (expr);                                               \
-        }                                                                  \
+#define CALL(field, expr)                                                                      \
+    do {                                                                                       \
+        if (profile != NULL) {                                                                 \
+            int64_t t0_ = now_ns();                                                            \
+            status = (expr);                                                                   \
+            profile->field += now_ns() - t0_;                                                  \
+        } else {                                                                               \
+            status = (expr);                                                                   \
+        }                                                                                      \
     } while (0)
 
-static inline void copy_links(const EhssComponent *c, double *row)
-{
+static inline void copy_links(const EhssComponent *c, double *row) {
     for (int64_t i = 0; i < c->n_links; i++) row[c->links[2 * i]] = row[c->links[2 * i + 1]];
 }
 
 /* The connections into c, then fmi2SetReal of its input block of row (if it has inputs). */
-static inline int set_inputs(const EhssComponent *c, double *row, EhssProfile *profile)
-{
+static inline int set_inputs(const EhssComponent *c, double *row, EhssProfile *profile) {
     int status = 0;
     copy_links(c, row);
-    if (c->n_in > 0) CALL(other_ns, c->set_real(c->handle, c->in_vrs, c->n_in, row + c->in_col));
+    if (c->n_in > 0)
+        CALL(other_ns, c->set_real(c->handle, c->in_vrs, c->n_in, row + c->in_col));
     return status;
 }
 
-static inline int do_step(const EhssComponent *c, double t, double step, EhssProfile *profile)
-{
+static inline int do_step(const EhssComponent *c, double t, double step, EhssProfile *profile) {
     int status;
     CALL(do_step_ns, c->do_step(c->handle, t, step, 1));
     return status;
 }
 
 /* fmi2GetReal of c's outputs into its output block of row_next. */
-static inline int get_outputs(const EhssComponent *c, double *row_next, EhssProfile *profile)
-{
+static inline int get_outputs(const EhssComponent *c, double *row_next, EhssProfile *profile) {
     int status;
     CALL(other_ns, c->get_real(c->handle, c->out_vrs, c->n_out, row_next + c->out_col));
     return status;
@@ -110,8 +106,7 @@ static inline int get_outputs(const EhssComponent *c, double *row_next, EhssProf
 int64_t ehss_run_steps(const EhssComponent *comps, int32_t n_comps, double *record,
                        int64_t n_cols, const double *times, int64_t k_start, int64_t k_end,
                        double step, int32_t jacobi, EhssFailure *failure,
-                       EhssProfile *profile)
-{
+                       EhssProfile *profile) {
     int status;
     for (int64_t k = k_start; k < k_end; k++) {
         double t = times[k];
@@ -123,12 +118,14 @@ int64_t ehss_run_steps(const EhssComponent *comps, int32_t n_comps, double *reco
             for (int32_t j = 0; j < n_comps; j++)
                 if ((status = do_step(&comps[j], t, step, profile)) > 1) FAIL(j, 1, status);
             for (int32_t j = 0; j < n_comps; j++)
-                if ((status = get_outputs(&comps[j], row_next, profile)) > 1) FAIL(j, 2, status);
+                if ((status = get_outputs(&comps[j], row_next, profile)) > 1)
+                    FAIL(j, 2, status);
         } else {
             for (int32_t j = 0; j < n_comps; j++) {
                 if ((status = set_inputs(&comps[j], row, profile)) > 1) FAIL(j, 0, status);
                 if ((status = do_step(&comps[j], t, step, profile)) > 1) FAIL(j, 1, status);
-                if ((status = get_outputs(&comps[j], row_next, profile)) > 1) FAIL(j, 2, status);
+                if ((status = get_outputs(&comps[j], row_next, profile)) > 1)
+                    FAIL(j, 2, status);
             }
         }
     }
@@ -136,20 +133,26 @@ int64_t ehss_run_steps(const EhssComponent *comps, int32_t n_comps, double *reco
 }
 
 /* No-op FMI functions, for measuring the loop's own cost (benchmarks/bench_master.py). */
-int ehss_noop_set_real(void *c, const uint32_t *vr, size_t n, const double *v)
-{
-    (void)c; (void)vr; (void)n; (void)v;
+int ehss_noop_set_real(void *c, const uint32_t *vr, size_t n, const double *v) {
+    (void)c;
+    (void)vr;
+    (void)n;
+    (void)v;
     return 0;
 }
 
-int ehss_noop_get_real(void *c, const uint32_t *vr, size_t n, double *v)
-{
-    (void)c; (void)vr; (void)n; (void)v;
+int ehss_noop_get_real(void *c, const uint32_t *vr, size_t n, double *v) {
+    (void)c;
+    (void)vr;
+    (void)n;
+    (void)v;
     return 0;
 }
 
-int ehss_noop_do_step(void *c, double t, double h, int no_set_prior)
-{
-    (void)c; (void)t; (void)h; (void)no_set_prior;
+int ehss_noop_do_step(void *c, double t, double h, int no_set_prior) {
+    (void)c;
+    (void)t;
+    (void)h;
+    (void)no_set_prior;
     return 0;
 }

@@ -28,7 +28,16 @@ static int step(ModelContext *m, double t, double h) {
 
 static double time_reached(const ModelContext *m) { return ((const Plant *)m->data)->t; }
 
-const ModelInfo MODEL_INFO = {FMU_MODEL_IDENTIFIER, FMU_GUID, VARIABLES,
-                              PLANT_N_NATIVE_VARIABLES, PLANT_N_INPUTS, PLANT_N_OUTPUTS,
-                              PLANT_N_PARAMETERS, STARTS, sizeof(Plant), start, step,
-                              time_reached, NULL};
+const ModelInfo MODEL_INFO = {FMU_MODEL_IDENTIFIER,
+                              FMU_GUID,
+                              VARIABLES,
+                              PLANT_N_NATIVE_VARIABLES,
+                              PLANT_N_INPUTS,
+                              PLANT_N_OUTPUTS,
+                              PLANT_N_PARAMETERS,
+                              STARTS,
+                              sizeof(Plant),
+                              start,
+                              step,
+                              time_reached,
+                              NULL};

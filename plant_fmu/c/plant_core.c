@@ -18,9 +18,13 @@
 static const char *const PARAMETER_NAMES[] = PLANT_PARAMETER_NAMES;
 static const ParamType PARAMETER_TYPES[] = PLANT_PARAMETER_TYPES;
 static const ParamRule RULES[] = {PLANT_RULES(PARAM_RULE)};
-static const ParamAllowed ALLOWED[] = {PLANT_ALLOWED(PARAM_ALLOWED) {-1, 0.0}};
-static const ParamTable TABLE = {PLANT_N_PARAMETERS, PARAMETER_NAMES, PARAMETER_TYPES, RULES,
-                                 sizeof RULES / sizeof RULES[0], ALLOWED,
+static const ParamAllowed ALLOWED[] = {PLANT_ALLOWED(PARAM_ALLOWED){-1, 0.0}};
+static const ParamTable TABLE = {PLANT_N_PARAMETERS,
+                                 PARAMETER_NAMES,
+                                 PARAMETER_TYPES,
+                                 RULES,
+                                 sizeof RULES / sizeof RULES[0],
+                                 ALLOWED,
                                  sizeof ALLOWED / sizeof ALLOWED[0] - 1};
 
 /* parameters.derived_quantities, operation for operation. */
@@ -78,8 +82,8 @@ EHSS_INLINE double orifice_root(const PlantConstants *c, double d) {
 /* physics.make_rhs: returns a (m/s2) and sets dp1, dp2 (Pa/s); with extra != NULL also
  * (q1, q2, F_spring). xe is the spool opening already limited to +/- xv_lim. */
 EHSS_INLINE double rhs(const PlantConstants *c, double t, double x, double v, double p1,
-                         double p2, double xe, double F_ext, double *dp1_out, double *dp2_out,
-                         double *extra) {
+                       double p2, double xe, double F_ext, double *dp1_out, double *dp2_out,
+                       double *extra) {
     double d1, d2;
     if (xe >= 0.0) {
         d1 = P(ps) - p1;
@@ -113,8 +117,10 @@ EHSS_INLINE double rhs(const PlantConstants *c, double t, double x, double v, do
     double fs = 0.0;
     if (P(t_spring_on) <= t && t < P(t_spring_off)) {
         fs = P(k_spring) * (x - P(x_spring0)) + P(F_spring0);
-        if (fs > 0.0) F -= fs;
-        else fs = 0.0;
+        if (fs > 0.0)
+            F -= fs;
+        else
+            fs = 0.0;
     }
     if (x > P(x_max)) {
         double fst = P(k_stop) * (x - P(x_max)) + P(c_stop) * v;
@@ -171,7 +177,7 @@ static int step_count(const PlantConstants *c, double h, int n, double x, double
  * p1, p2} with the opening xe = drive; n = 6 (second-order spool): y = {x, v, p1, p2, xv,
  * vxv} driven towards xc = drive, the orifices seeing clip(xv). */
 EHSS_INLINE void derivatives(const PlantConstants *c, double t, const double *y, int n,
-                               double drive, double F_ext, double *k) {
+                             double drive, double F_ext, double *k) {
     double xe = n == 4 ? drive : clip_spool(c, y[4]);
     k[1] = rhs(c, t, y[0], y[1], y[2], y[3], xe, F_ext, &k[2], &k[3], NULL);
     k[0] = y[1];
@@ -184,8 +190,8 @@ EHSS_INLINE void derivatives(const PlantConstants *c, double t, const double *y,
 /* HydraulicPlant._rk4: m classical RK4 substeps of hs from t over the n states y (in and
  * out); after each the pressures are floored at p0 and the spool held in its stroke.
  * Inline, so that each call below is compiled for its constant n. */
-EHSS_INLINE void rk4(const PlantConstants *c, double t, double hs, int m, int n,
-                       double drive, double F_ext, double *y) {
+EHSS_INLINE void rk4(const PlantConstants *c, double t, double hs, int m, int n, double drive,
+                     double F_ext, double *y) {
     double k1[6], k2[6], k3[6], k4[6], ys[6];
     double hh = 0.5 * hs;
     double hs6 = hs / 6.0;
@@ -237,8 +243,8 @@ static void mt_init_by_array(PlantRandom *r, const uint32_t *key, int key_length
     int i = 1, j = 0;
     int k = MT_N > key_length ? MT_N : key_length;
     for (; k; k--) {
-        r->mt[i] = (r->mt[i] ^ ((r->mt[i - 1] ^ (r->mt[i - 1] >> 30)) * 1664525U))
-                   + key[j] + (uint32_t)j;
+        r->mt[i] = (r->mt[i] ^ ((r->mt[i - 1] ^ (r->mt[i - 1] >> 30)) * 1664525U)) + key[j] +
+                   (uint32_t)j;
         i++;
         j++;
         if (i >= MT_N) {
@@ -248,8 +254,8 @@ static void mt_init_by_array(PlantRandom *r, const uint32_t *key, int key_length
         if (j >= key_length) j = 0;
     }
     for (k = MT_N - 1; k; k--) {
-        r->mt[i] = (r->mt[i] ^ ((r->mt[i - 1] ^ (r->mt[i - 1] >> 30)) * 1566083941U))
-                   - (uint32_t)i;
+        r->mt[i] =
+            (r->mt[i] ^ ((r->mt[i - 1] ^ (r->mt[i - 1] >> 30)) * 1566083941U)) - (uint32_t)i;
         i++;
         if (i >= MT_N) {
             r->mt[0] = r->mt[MT_N - 1];
@@ -286,7 +292,8 @@ static uint32_t mt_genrand(PlantRandom *r) {
 
 /* random.Random(seed) for an int seed: init_by_array over the 32-bit words of |seed|. */
 static void random_seed(PlantRandom *r, long long seed) {
-    unsigned long long a = seed < 0 ? 0ULL - (unsigned long long)seed : (unsigned long long)seed;
+    unsigned long long a =
+        seed < 0 ? 0ULL - (unsigned long long)seed : (unsigned long long)seed;
     uint32_t key[2];
     int n = 0;
     do {
@@ -411,9 +418,10 @@ static int range_problem(const PlantConstants *c, double t, const double *y, cha
         format_repr(y[0], a, sizeof a);
         format_repr(extended ? P(x_max) : P(x_min), b, sizeof b);
         format_repr(margin, d, sizeof d);
-        snprintf(what, sizeof what, "x = %s m is beyond the %s end stop %s = %s m by more "
-                 "than x_margin = %s m", a, extended ? "extended" : "retracted",
-                 extended ? "x_max" : "x_min", b, d);
+        snprintf(what, sizeof what,
+                 "x = %s m is beyond the %s end stop %s = %s m by more "
+                 "than x_margin = %s m",
+                 a, extended ? "extended" : "retracted", extended ? "x_max" : "x_min", b, d);
     } else {
         int i = y[2] > p_max ? 2 : (y[3] > p_max ? 3 : 0);
         if (i == 0) return 0;
@@ -428,13 +436,15 @@ static int range_problem(const PlantConstants *c, double t, const double *y, cha
     format_repr(y[1], v, sizeof v);
     format_repr(y[2], p1, sizeof p1);
     format_repr(y[3], p2, sizeof p2);
-    snprintf(message, size, "state out of its physical range at t = %s s: %s (x = %s m, "
-             "v = %s m/s, p1 = %s Pa, p2 = %s Pa)", at, what, x, v, p1, p2);
+    snprintf(message, size,
+             "state out of its physical range at t = %s s: %s (x = %s m, "
+             "v = %s m/s, p1 = %s Pa, p2 = %s Pa)",
+             at, what, x, v, p1, p2);
     return 1;
 }
 
-int plant_step(Plant *p, double t, double h, double u, double F_ext, double *out,
-               char *message, size_t size) {
+int plant_step(Plant *p, double t, double h, double u, double F_ext, double *out, char *message,
+               size_t size) {
     const PlantConstants *c = &p->c;
     if (u - u != 0.0 || F_ext - F_ext != 0.0) {
         int bad_u = !isfinite(u);
@@ -455,8 +465,10 @@ int plant_step(Plant *p, double t, double h, double u, double F_ext, double *out
             format_repr(h, hs, sizeof hs);
             format_repr(P(h_max), hm, sizeof hm);
             format_repr(t, at, sizeof at);
-            snprintf(message, size, "step size h = %s s needs more than %d substeps of at "
-                     "most h_max = %s s (at t = %s s)", hs, PLANT_MAX_SUBSTEPS, hm, at);
+            snprintf(message, size,
+                     "step size h = %s s needs more than %d substeps of at "
+                     "most h_max = %s s (at t = %s s)",
+                     hs, PLANT_MAX_SUBSTEPS, hm, at);
             return PLANT_PLANT_ERROR_NON_FINITE;
         }
         p->n_cached = substeps(h, P(h_max));

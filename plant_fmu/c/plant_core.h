@@ -27,8 +27,7 @@
  * P(name)) and the derived constants of physics.make_rhs and HydraulicPlant.__init__, SI. */
 typedef struct {
     double p[PLANT_N_PARAMETERS];
-    double m_inv, vc_inv, vst_inv, sq_lam, lam_inv, kq, xv_lim, w2, two_zw, kq_g, leak_sum,
-           eps;
+    double m_inv, vc_inv, vst_inv, sq_lam, lam_inv, kq, xv_lim, w2, two_zw, kq_g, leak_sum, eps;
     double derived[PLANT_N_DERIVED]; /* plant_derived: x_margin, p_max bound the state */
     int spool_dynamic;
 } PlantConstants;
@@ -74,8 +73,8 @@ void plant_start(Plant *p, const double *params, double t0, double *out);
  * and the plant unchanged: PLANT_PLANT_ERROR_NON_FINITE for a NaN/inf input or result or a
  * step size that is not finite and > 0, PLANT_PLANT_ERROR_OUT_OF_RANGE for a result
  * outside the physical range (HydraulicPlant.advance, physics.range_problem). */
-int plant_step(Plant *p, double t, double h, double u, double F_ext, double *out,
-               char *message, size_t size);
+int plant_step(Plant *p, double t, double h, double u, double F_ext, double *out, char *message,
+               size_t size);
 
 /* The outputs at the current state and the last measurement, without a new one
  * (HydraulicPlant._refresh; after restoring a state). */

@@ -34,8 +34,7 @@ typedef struct {
 
 /* params (a tuple of PLANT_N_PARAMETERS floats) into values; -1 with an exception set. */
 static int read_parameters(PyObject *params, double *values) {
-    return ehss_read_floats(params, values, PLANT_N_PARAMETERS,
-                            "PlantParameters.as_vector()");
+    return ehss_read_floats(params, values, PLANT_N_PARAMETERS, "PlantParameters.as_vector()");
 }
 
 static PyObject *core_check(PyObject *module, PyObject *params) {
@@ -124,8 +123,8 @@ static PyObject *Plant_get_state(PyObject *self, PyObject *unused) {
     PyObject *internal = PyList_New(625);
     if (internal == NULL) return NULL;
     for (Py_ssize_t i = 0; i < 625; i++) {
-        PyObject *word = PyLong_FromUnsignedLong(i < 624 ? p->rng.mt[i]
-                                                          : (unsigned long)p->rng.index);
+        PyObject *word =
+            PyLong_FromUnsignedLong(i < 624 ? p->rng.mt[i] : (unsigned long)p->rng.index);
         if (word == NULL || PyList_SetItem(internal, i, word) < 0) {
             Py_DECREF(internal);
             return NULL;
@@ -133,8 +132,8 @@ static PyObject *Plant_get_state(PyObject *self, PyObject *unused) {
     }
     PyObject *gauss = p->rng.has_gauss_next ? PyFloat_FromDouble(p->rng.gauss_next)
                                             : (Py_INCREF(Py_None), Py_None);
-    return Py_BuildValue("[N[iNNddd]]", ehss_floats(state, 9, 1), 3, internal, gauss,
-                         p->x_meas, p->p1_meas, p->p2_meas);
+    return Py_BuildValue("[N[iNNddd]]", ehss_floats(state, 9, 1), 3, internal, gauss, p->x_meas,
+                         p->p1_meas, p->p2_meas);
 }
 
 static PyObject *Plant_set_state(PyObject *self, PyObject *args) {
@@ -156,8 +155,10 @@ static PyObject *Plant_set_state(PyObject *self, PyObject *args) {
         unsigned long word = PyLong_AsUnsignedLong(item);
         Py_DECREF(item);
         if (PyErr_Occurred()) return NULL;
-        if (i < 624) copy.rng.mt[i] = (uint32_t)word;
-        else copy.rng.index = (int)word;
+        if (i < 624)
+            copy.rng.mt[i] = (uint32_t)word;
+        else
+            copy.rng.index = (int)word;
     }
     copy.rng.has_gauss_next = gauss != Py_None;
     copy.rng.gauss_next = copy.rng.has_gauss_next ? PyFloat_AsDouble(gauss) : 0.0;
@@ -250,8 +251,14 @@ EHSS_SLOTS_BEGIN
 static PyModuleDef_Slot module_slots[] = {{Py_mod_exec, module_exec}, {0, NULL}};
 EHSS_SLOTS_END
 
-static struct PyModuleDef module_def = {
-    PyModuleDef_HEAD_INIT, "_plant_core", "The plant core of EhssPlant (plant_fmu/core.py).",
-    0, module_methods, module_slots, NULL, NULL, NULL};
+static struct PyModuleDef module_def = {PyModuleDef_HEAD_INIT,
+                                        "_plant_core",
+                                        "The plant core of EhssPlant (plant_fmu/core.py).",
+                                        0,
+                                        module_methods,
+                                        module_slots,
+                                        NULL,
+                                        NULL,
+                                        NULL};
 
 PyMODINIT_FUNC PyInit__plant_core(void) { return PyModuleDef_Init(&module_def); }

@@ -43,8 +43,7 @@ static int n_fmus = 0;
 static int failures = 0;
 
 static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
-                   fmi2String category, fmi2String message, ...)
-{
+                   fmi2String category, fmi2String message, ...) {
     (void)env;
     (void)category;
     if (status > fmi2Warning) fprintf(stderr, "log %s (%d): %s\n", name, (int)status, message);
@@ -52,16 +51,14 @@ static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status sta
 
 static const fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
 
-static void check(const Fmu *f, const char *call, fmi2Status status)
-{
+static void check(const Fmu *f, const char *call, fmi2Status status) {
     if (status > fmi2Warning) {
         fprintf(stderr, "%s: %s returned %d\n", f->id, call, (int)status);
         failures++;
     }
 }
 
-static long rss_kb(void)
-{
+static long rss_kb(void) {
     FILE *file = fopen("/proc/self/status", "r");
     char line[256];
     long kb = -1;
@@ -75,8 +72,7 @@ static long rss_kb(void)
     return kb;
 }
 
-static int instantiate(Fmu *f)
-{
+static int instantiate(Fmu *f) {
     f->c = f->instantiate("host", fmi2CoSimulation, f->guid, f->resources, &callbacks,
                           fmi2False, fmi2False);
     if (f->c == NULL) {
@@ -86,39 +82,35 @@ static int instantiate(Fmu *f)
     return f->c != NULL;
 }
 
-static void initialise_and_step(Fmu *f, int n)
-{
+static void initialise_and_step(Fmu *f, int n) {
     check(f, "fmi2SetupExperiment", f->setup(f->c, fmi2False, 0.0, 0.0, fmi2False, 0.0));
     check(f, "fmi2EnterInitializationMode", f->enter(f->c));
     check(f, "fmi2ExitInitializationMode", f->exit_init(f->c));
     for (int k = 0; k < n; k++) check(f, "fmi2DoStep", f->step(f->c, k * H, H, fmi2True));
 }
 
-static void finish(Fmu *f)
-{
+static void finish(Fmu *f) {
     check(f, "fmi2Terminate", f->terminate(f->c));
     f->free_instance(f->c);
     f->c = NULL;
 }
 
 /* The static owner: terminates and frees every live instance during exit(). */
-static void free_at_exit(void)
-{
+static void free_at_exit(void) {
     for (int i = 0; i < n_fmus; i++) {
         if (fmus[i].c != NULL) finish(&fmus[i]);
     }
     fprintf(stderr, "host: freed at exit, %d failures\n", failures);
 }
 
-#define LOAD(field, name)                                                   \
-    *(void **)(&f->field) = dlsym(library, #name);                          \
-    if (f->field == NULL) {                                                 \
-        fprintf(stderr, "%s: no %s\n", f->id, #name);                       \
-        return 0;                                                           \
+#define LOAD(field, name)                                                                      \
+    *(void **)(&f->field) = dlsym(library, #name);                                             \
+    if (f->field == NULL) {                                                                    \
+        fprintf(stderr, "%s: no %s\n", f->id, #name);                                          \
+        return 0;                                                                              \
     }
 
-static int load(Fmu *f, const char *dir)
-{
+static int load(Fmu *f, const char *dir) {
     char path[4096];
     char *absolute = realpath(dir, NULL);
     if (absolute == NULL) {
@@ -133,15 +125,13 @@ static int load(Fmu *f, const char *dir)
         fprintf(stderr, "dlopen %s: %s\n", path, dlerror());
         return 0;
     }
-    LOAD(instantiate, fmi2Instantiate) LOAD(free_instance, fmi2FreeInstance)
-    LOAD(setup, fmi2SetupExperiment) LOAD(enter, fmi2EnterInitializationMode)
-    LOAD(exit_init, fmi2ExitInitializationMode) LOAD(step, fmi2DoStep)
-    LOAD(terminate, fmi2Terminate)
-    return 1;
+    LOAD(instantiate, fmi2Instantiate)
+    LOAD(free_instance, fmi2FreeInstance) LOAD(setup, fmi2SetupExperiment)
+        LOAD(enter, fmi2EnterInitializationMode) LOAD(exit_init, fmi2ExitInitializationMode)
+            LOAD(step, fmi2DoStep) LOAD(terminate, fmi2Terminate) return 1;
 }
 
-int main(int argc, char **argv)
-{
+int main(int argc, char **argv) {
     if (argc < 6 || (argc - 3) % 3 != 0 || (argc - 3) / 3 > MAX_FMUS) {
         fprintf(stderr, "usage: fmi_host MODE N DIR ID GUID [DIR ID GUID ...]\n");
         return 2;

@@ -186,7 +186,8 @@ static int parse_line(System *s, char *line, int number) {
     }
     if (strcmp(key, "component") == 0 && a && b && c) {
         char *dir = strtok(NULL, "\r\n");
-        if (dir == NULL || s->n_comps >= MAX_COMPONENTS) return fail("line %d: component", number);
+        if (dir == NULL || s->n_comps >= MAX_COMPONENTS)
+            return fail("line %d: component", number);
         while (*dir == ' ' || *dir == '\t') dir++;
         Component *comp = &s->comps[s->n_comps++];
         snprintf(comp->name, sizeof comp->name, "%s", a);
@@ -248,18 +249,20 @@ static int read_system(System *s, const char *path) {
 
 /* c->api.field = the library's function (memcpy: ISO C has no cast between object
  * and function pointers). */
-#define RESOLVE(field, function)                                                          \
-    do {                                                                                  \
-        void *symbol_ = library_symbol(c->library, #function);                            \
-        if (symbol_ == NULL) return fail("%s: no %s in %s", c->name, #function, path);    \
-        memcpy(&c->api.field, &symbol_, sizeof symbol_);                                  \
+#define RESOLVE(field, function)                                                               \
+    do {                                                                                       \
+        void *symbol_ = library_symbol(c->library, #function);                                 \
+        if (symbol_ == NULL) return fail("%s: no %s in %s", c->name, #function, path);         \
+        memcpy(&c->api.field, &symbol_, sizeof symbol_);                                       \
     } while (0)
 
 /* Load the library of c and resolve its functions. */
 static int load(Component *c) {
     char path[MAX_PATH_TEXT + 256];
-    snprintf(path, sizeof path, "%s" HOST_SEPARATOR "binaries" HOST_SEPARATOR HOST_PLATFORM
-             HOST_SEPARATOR "%s" HOST_SUFFIX, c->dir, c->model_identifier);
+    snprintf(path, sizeof path,
+             "%s" HOST_SEPARATOR "binaries" HOST_SEPARATOR HOST_PLATFORM HOST_SEPARATOR
+             "%s" HOST_SUFFIX,
+             c->dir, c->model_identifier);
     c->library = library_open(path);
     if (c->library == NULL) {
         char reason[512];
@@ -288,13 +291,13 @@ static void resource_uri(const Component *c, char *out, size_t size) {
     strncat(out, "/resources", size - strlen(out) - 1);
 }
 
-#define CHECK(call, what)                                                                 \
-    do {                                                                                  \
-        fmi2Status status_ = (call);                                                      \
-        if (status_ > fmi2Warning) {                                                      \
-            fail("%s: %s failed (status %d)", c->name, what, (int)status_);              \
-            return 1;                                                                     \
-        }                                                                                 \
+#define CHECK(call, what)                                                                      \
+    do {                                                                                       \
+        fmi2Status status_ = (call);                                                           \
+        if (status_ > fmi2Warning) {                                                           \
+            fail("%s: %s failed (status %d)", c->name, what, (int)status_);                    \
+            return 1;                                                                          \
+        }                                                                                      \
     } while (0)
 
 static fmi2CallbackFunctions CALLBACKS = {logger, calloc, free, NULL, NULL};
@@ -322,8 +325,7 @@ static int start(System *s) {
             }
         }
         CHECK(c->api.exit_initialization_mode(c->instance), "fmi2ExitInitializationMode");
-        CHECK(c->api.get_real(c->instance, c->out_vrs, c->n_out, c->out_values),
-              "fmi2GetReal");
+        CHECK(c->api.get_real(c->instance, c->out_vrs, c->n_out, c->out_values), "fmi2GetReal");
     }
     return 0;
 }
@@ -355,8 +357,9 @@ static int run(System *s, FILE *out, uint64_t *hash) {
             Component *c = &s->comps[i];
             for (size_t j = 0; j < c->n_in; j++)
                 c->in_values[j] = s->comps[c->in_source[j]].out_values[c->in_slot[j]];
-            if (c->n_in) CHECK(c->api.set_real(c->instance, c->in_vrs, c->n_in, c->in_values),
-                               "fmi2SetReal");
+            if (c->n_in)
+                CHECK(c->api.set_real(c->instance, c->in_vrs, c->n_in, c->in_values),
+                      "fmi2SetReal");
             CHECK(c->api.do_step(c->instance, t, h, fmi2True), "fmi2DoStep");
             CHECK(c->api.get_real(c->instance, c->out_vrs, c->n_out, c->out_values),
                   "fmi2GetReal");

@@ -93,7 +93,8 @@ static Table *load_table(ModelContext *m) {
     double t0, h;
     Table *t = NULL;
     if (fread(magic, 1, 8, f) == 8 && memcmp(magic, TABLE_MAGIC, 8) == 0 &&
-        fread(&columns, sizeof columns, 1, f) == 1 && fread(&reserved, sizeof reserved, 1, f) == 1 &&
+        fread(&columns, sizeof columns, 1, f) == 1 &&
+        fread(&reserved, sizeof reserved, 1, f) == 1 &&
         fread(&n_rows, sizeof n_rows, 1, f) == 1 && fread(&t0, sizeof t0, 1, f) == 1 &&
         fread(&h, sizeof h, 1, f) == 1 && columns == SOURCE_N_OUTPUTS && n_rows >= 1 &&
         n_rows < ((uint64_t)1 << 40) && h > 0.0 && t0 - t0 == 0.0 && h - h == 0.0) {
@@ -141,8 +142,7 @@ static void values_at(const Table *table, double t, double *out) {
     }
     const double *row = table->rows + (size_t)k * SOURCE_N_OUTPUTS;
     for (int j = 0; j < SOURCE_N_OUTPUTS; j++) {
-        out[j] = frac == 0.0 ? row[j]
-                             : row[j] + frac * (row[j + SOURCE_N_OUTPUTS] - row[j]);
+        out[j] = frac == 0.0 ? row[j] : row[j] + frac * (row[j + SOURCE_N_OUTPUTS] - row[j]);
     }
 }
 
@@ -175,7 +175,16 @@ static void release(ModelContext *m) {
     }
 }
 
-const ModelInfo MODEL_INFO = {FMU_MODEL_IDENTIFIER, FMU_GUID, VARIABLES,
-                              SOURCE_N_NATIVE_VARIABLES, SOURCE_N_INPUTS, SOURCE_N_OUTPUTS,
-                              SOURCE_N_PARAMETERS, STARTS, sizeof(Source), start, step,
-                              time_reached, release};
+const ModelInfo MODEL_INFO = {FMU_MODEL_IDENTIFIER,
+                              FMU_GUID,
+                              VARIABLES,
+                              SOURCE_N_NATIVE_VARIABLES,
+                              SOURCE_N_INPUTS,
+                              SOURCE_N_OUTPUTS,
+                              SOURCE_N_PARAMETERS,
+                              STARTS,
+                              sizeof(Source),
+                              start,
+                              step,
+                              time_reached,
+                              release};
