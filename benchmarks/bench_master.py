@@ -5,7 +5,8 @@ every FMI call timed, the time per step inside fmi2DoStep, inside the other FMI 
 (fmi2SetReal/fmi2GetReal) and the master's own time: the free run's wall time per step
 minus the two FMI times (the profiled loop's own timer overhead is thus not charged to
 the master). The steps run in the C loop (``orchestration/master/native_loop.py``), which
-then also does the timing; ``EHSS_STEPPER=python`` measures the Python loop. Targets:
+then also does the timing; ``EHSS_STEPPER=python`` measures the Python loop, the profiled
+run then being that loop with each FMI function wrapped in a timer. Targets:
 >= 30x real time, <= 5 us master's own time per step.
 
     .venv/bin/python benchmarks/bench_master.py [--fmu-dir fmus] [--stop-time 16]
@@ -20,7 +21,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from orchestration.master.algorithm import StepProfile, run_steps_profiled, time_grid
+from orchestration.master.algorithm import StepProfile, time_grid
 from orchestration.master.execution import Runner, run_steps
 from orchestration.master.native_loop import native_stepper
 from orchestration.scenario import build_system, load_scenario, scenario_inputs
@@ -84,8 +85,9 @@ def main() -> None:
             noop = stepper.noop_functions()
             noop_set, noop_step, noop_get = noop
             loop = "C loop (orchestration/master/native_loop.py)"
-        else:
-            prof = run_steps_profiled(comps, record, times, scenario.step)
+        else:  # the Python loop itself, its FMI functions wrapped in timers
+            prof = StepProfile(steps=n)
+            run_steps(timed_components(comps, prof), record, times, scenario.step)
             noop_set = noop_step = noop_get = _noop
             loop = "Python loop (EHSS_STEPPER=python)"
         # 3. the master's own work alone: the same loop with every FMI call replaced by a
@@ -127,6 +129,24 @@ def main() -> None:
     print(f"  targets: >= 30x real time: wall {verdict[args.stop_time / wall >= 30]}, "
           f"CPU {verdict[args.stop_time / cpu >= 30]}; <= 5 us master's own time per step: "
           f"wall {verdict[direct * us <= 5]}, CPU {verdict[direct_cpu * us <= 5]}")
+
+
+def timed_components(comps: list, prof: StepProfile) -> list:
+    """``comps`` with each FMI function wrapped in a timer adding to ``prof`` [s] (for the
+    Python loop, which calls them as they are; the C loop times its calls itself)."""
+    clock = time.perf_counter
+
+    def timed(function, field: str):
+        def call(*args):
+            t0 = clock()
+            status = function(*args)
+            setattr(prof, field, getattr(prof, field) + clock() - t0)
+            return status
+        return call
+
+    return [dataclasses.replace(c, set_real=timed(c.set_real, "other_fmi"),
+                                do_step=timed(c.do_step, "do_step"),
+                                get_real=timed(c.get_real, "other_fmi")) for c in comps]
 
 
 #: How to read the calibration figure.

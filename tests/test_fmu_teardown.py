@@ -27,6 +27,8 @@ pytestmark = pytest.mark.integration
 
 HOST_SOURCE = Path(__file__).resolve().parent / "support" / "fmi_host.c"
 C_DIR = Path(__file__).resolve().parents[1] / "fmu_common" / "c"
+#: The C hosts' loader (fmi2_loader.h).
+LOADER_DIR = Path(__file__).resolve().parents[1] / "orchestration" / "apps" / "ssp" / "chost"
 #: Runs of each mode (the exit-time abort was intermittent: 2 to 13 in 20 runs).
 REPEATS = 8
 #: Leak cycles, and the bound on the resident-set growth per instance, kB.
@@ -36,10 +38,11 @@ LEAK_BOUND_KB = 5.0
 
 @pytest.fixture(scope="module")
 def host(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The C host, compiled with the pinned FMI headers."""
+    """The C host, compiled with the pinned FMI headers and the C hosts' loader."""
     exe = tmp_path_factory.mktemp("host") / "fmi_host"
     subprocess.run(["gcc", "-O2", "-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror",
-                    f"-I{C_DIR}", str(HOST_SOURCE), "-o", str(exe), "-ldl"], check=True)
+                    f"-I{C_DIR}", f"-I{LOADER_DIR}", str(HOST_SOURCE), "-o", str(exe),
+                    "-ldl"], check=True)
     return exe
 
 

@@ -32,7 +32,6 @@ from __future__ import annotations
 
 import ctypes
 import math
-import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
@@ -250,40 +249,3 @@ class _PythonLoop(FixedStepLoop):
                         raise comp.failure("fmi2GetReal", status, t, k + 1)
             if pace is not None:
                 pace(k + 1)
-
-
-def run_steps_profiled(components: Sequence[ComponentStep], record: np.ndarray,
-                       times: np.ndarray, step: float) -> StepProfile:
-    """Gauss-Seidel loop with every FMI call timed (for ``benchmarks/bench_master.py``).
-
-    Same calls as the Python loop; the timers add their own overhead, so the master's own
-    time is taken as the free-running wall time minus the FMI times measured here.
-    """
-    clock = time.perf_counter
-    prof = StepProfile()
-    n_cols = record.shape[1]
-    base = record.ctypes.data
-    cells = record_cells(record)
-    n_steps = len(times) - 1
-    tlist = times.tolist()
-    args = [CallArgs(c) for c in components]
-    t_arg, step_arg, no_set_prior = ctypes.c_double(), ctypes.c_double(step), ctypes.c_int(1)
-    for k in range(n_steps):
-        t_arg.value = tlist[k]
-        r0 = k * n_cols
-        for c, a in zip(components, args, strict=True):
-            for i, j in c.links:
-                cells[r0 + i] = cells[r0 + j]
-            a.in_buf.value = base + (r0 + c.in_col) * _DOUBLE
-            a.out_buf.value = base + (r0 + n_cols + c.out_col) * _DOUBLE
-            t0 = clock()
-            c.set_real(a.handle, a.in_vrs, a.n_in, a.in_buf)
-            t1 = clock()
-            c.do_step(a.handle, t_arg, step_arg, no_set_prior)
-            t2 = clock()
-            c.get_real(a.handle, a.out_vrs, a.n_out, a.out_buf)
-            t3 = clock()
-            prof.do_step += t2 - t1
-            prof.other_fmi += (t1 - t0) + (t3 - t2)
-    prof.steps = n_steps
-    return prof

@@ -8,52 +8,32 @@
  * first, then steps all, then gets all.
  *
  * A status worse than fmi2Warning stops the loop: the step, component and call are
- * written to *failure and the number of steps completed is returned.
+ * written to *failure and the number of steps completed is returned. Its types and entry:
+ * loop.h.
  */
-#include <stddef.h>
-#include <stdint.h>
+#if !defined(_WIN32) && !defined(_POSIX_C_SOURCE)
+#define _POSIX_C_SOURCE 199309L /* clock_gettime */
+#endif
+#include "loop.h"
+
+/* A monotonic clock [ns] for the profiled runs: clock_gettime, QueryPerformanceCounter on
+ * win64 (the C host's build). */
+#if defined(_WIN32)
+#include <windows.h>
+static inline int64_t now_ns(void) {
+    LARGE_INTEGER count, frequency;
+    QueryPerformanceCounter(&count);
+    QueryPerformanceFrequency(&frequency);
+    return (int64_t)((double)count.QuadPart * (1e9 / (double)frequency.QuadPart));
+}
+#else
 #include <time.h>
-
-typedef int (*ehss_set_real_fn)(void *c, const uint32_t *vr, size_t n, const double *v);
-typedef int (*ehss_get_real_fn)(void *c, const uint32_t *vr, size_t n, double *v);
-typedef int (*ehss_do_step_fn)(void *c, double t, double h, int no_set_prior);
-
-/* One component's per-step work (fmi.ComponentStep, resolved to C types). */
-typedef struct {
-    void *handle;
-    ehss_set_real_fn set_real;
-    ehss_do_step_fn do_step;
-    ehss_get_real_fn get_real;
-    const uint32_t *in_vrs;
-    size_t n_in;
-    int64_t in_col;
-    const uint32_t *out_vrs;
-    size_t n_out;
-    int64_t out_col;
-    const int64_t *links; /* n_links pairs (input cell, source cell) within the row */
-    int64_t n_links;
-} EhssComponent;
-
-/* Where the loop stopped: step index k, component index, call (0 fmi2SetReal,
- * 1 fmi2DoStep, 2 fmi2GetReal) and the status returned. */
-typedef struct {
-    int64_t k;
-    int32_t component;
-    int32_t call;
-    int32_t status;
-} EhssFailure;
-
-/* Nanoseconds spent inside fmi2DoStep and inside the other FMI calls. */
-typedef struct {
-    int64_t do_step_ns;
-    int64_t other_ns;
-} EhssProfile;
-
 static inline int64_t now_ns(void) {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
 }
+#endif
 
 #define FAIL(comp_index, call_id, st)                                                          \
     do {                                                                                       \

@@ -34,6 +34,8 @@ from orchestration.master.fmi import c_address
 from orchestration.resources import cache_dir
 
 SOURCE = Path(__file__).with_name("loop.c")
+#: Its types and entry, included by loop.c (and by the C host, which compiles loop.c in).
+HEADER = SOURCE.with_name("loop.h")
 #: Environment variable: ``python`` selects the Python loop, anything else the C loop.
 STEPPER_VARIABLE = "EHSS_STEPPER"
 #: FMI call names by the C loop's call index.
@@ -140,11 +142,12 @@ def _call_chunk(fn: Any, head: tuple, tail: tuple, k_start: int, k_end: int) -> 
 
 
 def compile_stepper(dest_dir: Path | None = None) -> Path:
-    """Compile :data:`SOURCE` (once per source version) and return the library's path.
+    """Compile :data:`SOURCE` with :data:`HEADER` (once per version of the two) and return
+    the library's path.
 
     Raises ``RuntimeError`` with the compiler's message when it fails.
     """
-    source = SOURCE.read_bytes()
+    source = SOURCE.read_bytes() + HEADER.read_bytes()
     digest = hashlib.sha256(source).hexdigest()[:16]
     dest_dir = Path(dest_dir) if dest_dir is not None else cache_dir()
     target = dest_dir / f"ehss_stepper-{digest}.so"

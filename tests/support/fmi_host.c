@@ -1,7 +1,8 @@
 /*
  * A minimal FMI 2.0 Co-Simulation host in C (no Python), for the teardown and leak tests
- * (tests/test_fmu_teardown.py): loads each FMU's linux64 binary with dlopen, runs one mode
- * and returns from main, so that the process exit runs every library's destructors.
+ * (tests/test_fmu_teardown.py): loads each FMU's linux64 binary with the C hosts' one
+ * loader (orchestration/apps/ssp/chost/fmi2_loader.h), runs one mode and returns from main,
+ * so that the process exit runs every library's destructors.
  *
  * usage: fmi_host MODE N DIR ID GUID [DIR ID GUID ...]
  *   DIR unpacked FMU folder, ID model identifier, GUID from its modelDescription.xml
@@ -15,12 +16,11 @@
  * Exit status 0 when every call succeeded; what each call returned goes to stderr.
  */
 #define _GNU_SOURCE
-#include <dlfcn.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "fmi2Functions.h"
+#include "fmi2_loader.h"
 
 #define MAX_FMUS 4
 #define H 1e-3
@@ -28,13 +28,7 @@
 typedef struct {
     const char *id, *guid;
     char resources[4200];
-    fmi2InstantiateTYPE *instantiate;
-    fmi2FreeInstanceTYPE *free_instance;
-    fmi2SetupExperimentTYPE *setup;
-    fmi2EnterInitializationModeTYPE *enter;
-    fmi2ExitInitializationModeTYPE *exit_init;
-    fmi2DoStepTYPE *step;
-    fmi2TerminateTYPE *terminate;
+    Fmi2Api api;
     fmi2Component c;
 } Fmu;
 
@@ -73,8 +67,8 @@ static long rss_kb(void) {
 }
 
 static int instantiate(Fmu *f) {
-    f->c = f->instantiate("host", fmi2CoSimulation, f->guid, f->resources, &callbacks,
-                          fmi2False, fmi2False);
+    f->c = f->api.instantiate("host", fmi2CoSimulation, f->guid, f->resources, &callbacks,
+                              fmi2False, fmi2False);
     if (f->c == NULL) {
         fprintf(stderr, "%s: fmi2Instantiate returned NULL\n", f->id);
         failures++;
@@ -83,15 +77,17 @@ static int instantiate(Fmu *f) {
 }
 
 static void initialise_and_step(Fmu *f, int n) {
-    check(f, "fmi2SetupExperiment", f->setup(f->c, fmi2False, 0.0, 0.0, fmi2False, 0.0));
-    check(f, "fmi2EnterInitializationMode", f->enter(f->c));
-    check(f, "fmi2ExitInitializationMode", f->exit_init(f->c));
-    for (int k = 0; k < n; k++) check(f, "fmi2DoStep", f->step(f->c, k * H, H, fmi2True));
+    check(f, "fmi2SetupExperiment",
+          f->api.setup_experiment(f->c, fmi2False, 0.0, 0.0, fmi2False, 0.0));
+    check(f, "fmi2EnterInitializationMode", f->api.enter_initialization_mode(f->c));
+    check(f, "fmi2ExitInitializationMode", f->api.exit_initialization_mode(f->c));
+    for (int k = 0; k < n; k++)
+        check(f, "fmi2DoStep", f->api.do_step(f->c, k * H, H, fmi2True));
 }
 
 static void finish(Fmu *f) {
-    check(f, "fmi2Terminate", f->terminate(f->c));
-    f->free_instance(f->c);
+    check(f, "fmi2Terminate", f->api.terminate(f->c));
+    f->api.free_instance(f->c);
     f->c = NULL;
 }
 
@@ -103,13 +99,6 @@ static void free_at_exit(void) {
     fprintf(stderr, "host: freed at exit, %d failures\n", failures);
 }
 
-#define LOAD(field, name)                                                                      \
-    *(void **)(&f->field) = dlsym(library, #name);                                             \
-    if (f->field == NULL) {                                                                    \
-        fprintf(stderr, "%s: no %s\n", f->id, #name);                                          \
-        return 0;                                                                              \
-    }
-
 static int load(Fmu *f, const char *dir) {
     char path[4096];
     char *absolute = realpath(dir, NULL);
@@ -117,18 +106,22 @@ static int load(Fmu *f, const char *dir) {
         fprintf(stderr, "no folder %s\n", dir);
         return 0;
     }
-    snprintf(path, sizeof path, "%s/binaries/linux64/%s.so", absolute, f->id);
+    fmi2_binary_path(path, sizeof path, absolute, f->id);
     snprintf(f->resources, sizeof f->resources, "file://%s/resources", absolute);
     free(absolute);
-    void *library = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    Fmi2Library library = fmi2_library_open(path);
     if (library == NULL) {
-        fprintf(stderr, "dlopen %s: %s\n", path, dlerror());
+        char reason[512];
+        fmi2_library_error(reason, sizeof reason);
+        fprintf(stderr, "dlopen %s: %s\n", path, reason);
         return 0;
     }
-    LOAD(instantiate, fmi2Instantiate)
-    LOAD(free_instance, fmi2FreeInstance) LOAD(setup, fmi2SetupExperiment)
-        LOAD(enter, fmi2EnterInitializationMode) LOAD(exit_init, fmi2ExitInitializationMode)
-            LOAD(step, fmi2DoStep) LOAD(terminate, fmi2Terminate) return 1;
+    const char *missing = fmi2_api_load(library, &f->api);
+    if (missing != NULL) {
+        fprintf(stderr, "%s: no %s\n", f->id, missing);
+        return 0;
+    }
+    return 1;
 }
 
 int main(int argc, char **argv) {
@@ -147,7 +140,7 @@ int main(int argc, char **argv) {
     }
     if (strcmp(mode, "instfree") == 0) {
         for (int i = 0; i < n_fmus; i++) {
-            if (instantiate(&fmus[i])) fmus[i].free_instance(fmus[i].c);
+            if (instantiate(&fmus[i])) fmus[i].api.free_instance(fmus[i].c);
             fmus[i].c = NULL;
         }
     } else if (strcmp(mode, "full") == 0 || strcmp(mode, "static") == 0) {

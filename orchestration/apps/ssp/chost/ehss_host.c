@@ -3,7 +3,8 @@
  * desktop without Python. It loads the FMUs of a system (each unpacked in a folder: its
  * binaries/<platform>/<model identifier> library), sets their parameters, connects outputs
  * to inputs and steps them at a fixed communication step in the order of the system file
- * (Gauss-Seidel: each component reads the values its sources have at that moment), then
+ * (Gauss-Seidel: each component reads the values its sources have at that moment) with the
+ * master's own step loop (orchestration/master/loop.c, in chunks of rows), then
  * writes the recorded outputs as CSV (%.17g: every double exactly) and prints a summary
  * with a 64-bit FNV-1a hash of every recorded bit.
  *
@@ -23,7 +24,8 @@
  *
  * Every FMI call is checked: a status worse than fmi2Warning ends the run with exit status
  * 1 and the FMU's log on stderr (every instance freed). Built for linux64 (gcc, dlopen)
- * and win64 (MinGW-w64, LoadLibrary) with the FMUs' flags (fmu_common/build.py).
+ * and win64 (MinGW-w64, LoadLibrary) with the FMUs' flags (fmu_common/build.py), the
+ * loader of fmi2_loader.h beside this file.
  */
 #include <stdarg.h>
 #include <stdint.h>
@@ -31,79 +33,24 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "fmi2FunctionTypes.h"
-
-#if defined(_WIN32)
-#include <windows.h>
-#define HOST_PLATFORM "win64"
-#define HOST_SUFFIX ".dll"
-#define HOST_SEPARATOR "\\"
-typedef HMODULE Library;
-static Library library_open(const char *path) { return LoadLibraryA(path); }
-static void *library_symbol(Library lib, const char *name) {
-    FARPROC proc = GetProcAddress(lib, name);
-    void *symbol;
-    memcpy(&symbol, &proc, sizeof symbol);
-    return symbol;
-}
-static void library_close(Library lib) { FreeLibrary(lib); }
-/* Why the last library_open failed: the system error code and its text (126: the library
- * or a DLL it imports was not found). */
-static void library_error(char *text, size_t size) {
-    DWORD code = GetLastError();
-    int n = snprintf(text, size, "error %lu: ", (unsigned long)code);
-    if (n < 0 || (size_t)n >= size) return;
-    if (FormatMessageA(FORMAT_MESSAGE_FROM_SYSTEM | FORMAT_MESSAGE_IGNORE_INSERTS, NULL, code,
-                       0, text + n, (DWORD)(size - (size_t)n), NULL) == 0)
-        snprintf(text + n, size - (size_t)n, "no message");
-    for (char *end = text + strlen(text); end > text && (end[-1] == '\n' || end[-1] == '\r');)
-        *--end = '\0';
-}
-#else
-#include <dlfcn.h>
-#define HOST_PLATFORM "linux64"
-#define HOST_SUFFIX ".so"
-#define HOST_SEPARATOR "/"
-typedef void *Library;
-static Library library_open(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
-static void *library_symbol(Library lib, const char *name) { return dlsym(lib, name); }
-static void library_close(Library lib) { dlclose(lib); }
-/* Why the last library_open failed: the dynamic loader's message. */
-static void library_error(char *text, size_t size) {
-    const char *reason = dlerror();
-    snprintf(text, size, "%s", reason ? reason : "no message");
-}
-#endif
+#include "fmi2_loader.h"
+#include "loop.h"
 
 #define MAX_COMPONENTS 8
 #define MAX_ITEMS 512
 #define MAX_PATH_TEXT 1024
 
-/* The FMI functions the host calls, resolved once per component. */
-typedef struct {
-    fmi2InstantiateTYPE *instantiate;
-    fmi2FreeInstanceTYPE *free_instance;
-    fmi2SetupExperimentTYPE *setup_experiment;
-    fmi2EnterInitializationModeTYPE *enter_initialization_mode;
-    fmi2ExitInitializationModeTYPE *exit_initialization_mode;
-    fmi2TerminateTYPE *terminate;
-    fmi2SetRealTYPE *set_real;
-    fmi2GetRealTYPE *get_real;
-    fmi2SetIntegerTYPE *set_integer;
-    fmi2DoStepTYPE *do_step;
-} Api;
-
-/* One component: its library, instance, the values it reads from its sources (inputs)
- * and the outputs the others or the record read from it. */
+/* One component: its library, instance, the value references it gets set (its connected
+ * inputs) and gets (the outputs the others or the record read from it), and the source of
+ * each input (component and out slot). */
 typedef struct {
     char name[64], model_identifier[128], guid[64], dir[MAX_PATH_TEXT];
-    Library library;
-    Api api;
+    Fmi2Library library;
+    Fmi2Api api;
     fmi2Component instance;
     fmi2ValueReference in_vrs[MAX_ITEMS], out_vrs[MAX_ITEMS];
-    double in_values[MAX_ITEMS], out_values[MAX_ITEMS];
     size_t n_in, n_out;
-    int in_source[MAX_ITEMS], in_slot[MAX_ITEMS]; /* component and out slot of each input */
+    int in_source[MAX_ITEMS], in_slot[MAX_ITEMS];
 } Component;
 
 typedef struct {
@@ -114,11 +61,17 @@ typedef struct {
     int integer;
 } Start;
 
+/* A recorded output: its component, out slot and, once planned, its cell in a row. */
 typedef struct {
     int component, slot;
+    int64_t cell;
     char label[128];
 } Column;
 
+/* A system and its run by the step loop of loop.c: one row of the record holds, per
+ * component, a block of its inputs then a block of its outputs (columns in_col and
+ * out_col); rows holds CHUNK_STEPS + 1 rows, the last one of a chunk becoming the first of
+ * the next. */
 typedef struct {
     Component comps[MAX_COMPONENTS];
     int n_comps;
@@ -127,7 +80,15 @@ typedef struct {
     Column columns[MAX_ITEMS];
     int n_columns;
     long long step_num, step_den, n_steps;
+    EhssComponent steps[MAX_COMPONENTS];
+    int64_t links[MAX_COMPONENTS][2 * MAX_ITEMS];
+    int64_t n_cols;
+    double *rows;
 } System;
+
+/* Steps per call of the step loop, and the FMI call names by its call index. */
+#define CHUNK_STEPS 2000
+static const char *const CALLS[3] = {"fmi2SetReal", "fmi2DoStep", "fmi2GetReal"};
 
 static void logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status,
                    fmi2String category, fmi2String message, ...) {
@@ -247,39 +208,65 @@ static int read_system(System *s, const char *path) {
     return 0;
 }
 
-/* c->api.field = the library's function (memcpy: ISO C has no cast between object
- * and function pointers). */
-#define RESOLVE(field, function)                                                               \
-    do {                                                                                       \
-        void *symbol_ = library_symbol(c->library, #function);                                 \
-        if (symbol_ == NULL) return fail("%s: no %s in %s", c->name, #function, path);         \
-        memcpy(&c->api.field, &symbol_, sizeof symbol_);                                       \
-    } while (0)
-
 /* Load the library of c and resolve its functions. */
 static int load(Component *c) {
     char path[MAX_PATH_TEXT + 256];
-    snprintf(path, sizeof path,
-             "%s" HOST_SEPARATOR "binaries" HOST_SEPARATOR HOST_PLATFORM HOST_SEPARATOR
-             "%s" HOST_SUFFIX,
-             c->dir, c->model_identifier);
-    c->library = library_open(path);
+    fmi2_binary_path(path, sizeof path, c->dir, c->model_identifier);
+    c->library = fmi2_library_open(path);
     if (c->library == NULL) {
         char reason[512];
-        library_error(reason, sizeof reason);
+        fmi2_library_error(reason, sizeof reason);
         return fail("%s: cannot load %s (%s)", c->name, path, reason);
     }
-    RESOLVE(instantiate, fmi2Instantiate);
-    RESOLVE(free_instance, fmi2FreeInstance);
-    RESOLVE(setup_experiment, fmi2SetupExperiment);
-    RESOLVE(enter_initialization_mode, fmi2EnterInitializationMode);
-    RESOLVE(exit_initialization_mode, fmi2ExitInitializationMode);
-    RESOLVE(terminate, fmi2Terminate);
-    RESOLVE(set_real, fmi2SetReal);
-    RESOLVE(get_real, fmi2GetReal);
-    RESOLVE(set_integer, fmi2SetInteger);
-    RESOLVE(do_step, fmi2DoStep);
+    const char *missing = fmi2_api_load(c->library, &c->api);
+    if (missing != NULL) return fail("%s: no %s in %s", c->name, missing, path);
     return 0;
+}
+
+/* The record layout and the step loop's view of every component (loop.h): each input's
+ * link to its source's output cell, in the next row when the source steps before it
+ * (Gauss-Seidel, the order of the system file). Returns 1 when out of memory. */
+static int plan(System *s) {
+    int64_t in_col[MAX_COMPONENTS], out_col[MAX_COMPONENTS], col = 0;
+    for (int i = 0; i < s->n_comps; i++) {
+        in_col[i] = col;
+        col += (int64_t)s->comps[i].n_in;
+        out_col[i] = col;
+        col += (int64_t)s->comps[i].n_out;
+    }
+    s->n_cols = col > 0 ? col : 1;
+    for (int i = 0; i < s->n_comps; i++) {
+        Component *c = &s->comps[i];
+        for (size_t j = 0; j < c->n_in; j++) {
+            int source = c->in_source[j];
+            s->links[i][2 * j] = in_col[i] + (int64_t)j;
+            s->links[i][2 * j + 1] =
+                out_col[source] + c->in_slot[j] + (source < i ? s->n_cols : 0);
+        }
+        EhssComponent *e = &s->steps[i];
+        e->in_vrs = c->in_vrs;
+        e->n_in = c->n_in;
+        e->in_col = in_col[i];
+        e->out_vrs = c->out_vrs;
+        e->n_out = c->n_out;
+        e->out_col = out_col[i];
+        e->links = s->links[i];
+        e->n_links = (int64_t)c->n_in;
+    }
+    for (int j = 0; j < s->n_columns; j++) {
+        s->columns[j].cell = out_col[s->columns[j].component] + s->columns[j].slot;
+    }
+    s->rows = calloc((size_t)(CHUNK_STEPS + 1) * (size_t)s->n_cols, sizeof(double));
+    return s->rows == NULL ? fail("out of memory") : 0;
+}
+
+/* The loaded functions and instance of c as the step loop calls them (the FMI 2.0
+ * signatures of loop.h). */
+static void bind_component(EhssComponent *e, const Component *c) {
+    e->handle = c->instance;
+    e->set_real = (ehss_set_real_fn)c->api.set_real;
+    e->do_step = (ehss_do_step_fn)c->api.do_step;
+    e->get_real = (ehss_get_real_fn)c->api.get_real;
 }
 
 /* The FMU's resources folder as a file URI (file:///C:/... on Windows). */
@@ -325,7 +312,9 @@ static int start(System *s) {
             }
         }
         CHECK(c->api.exit_initialization_mode(c->instance), "fmi2ExitInitializationMode");
-        CHECK(c->api.get_real(c->instance, c->out_vrs, c->n_out, c->out_values), "fmi2GetReal");
+        CHECK(c->api.get_real(c->instance, c->out_vrs, c->n_out, s->rows + s->steps[i].out_col),
+              "fmi2GetReal");
+        bind_component(&s->steps[i], c);
     }
     return 0;
 }
@@ -337,10 +326,11 @@ static uint64_t fnv1a(uint64_t hash, double value) {
     return hash;
 }
 
-static uint64_t record(const System *s, FILE *out, double t, uint64_t hash) {
+/* One CSV line: t, then the recorded cells of row; the hash continued over them. */
+static uint64_t record(const System *s, FILE *out, double t, const double *row, uint64_t hash) {
     fprintf(out, "%.17g", t);
     for (int j = 0; j < s->n_columns; j++) {
-        double v = s->comps[s->columns[j].component].out_values[s->columns[j].slot];
+        double v = row[s->columns[j].cell];
         fprintf(out, ",%.17g", v);
         hash = fnv1a(hash, v);
     }
@@ -348,24 +338,29 @@ static uint64_t record(const System *s, FILE *out, double t, uint64_t hash) {
     return hash;
 }
 
+/* The steps in chunks of CHUNK_STEPS through the step loop of loop.c, every row written. */
 static int run(System *s, FILE *out, uint64_t *hash) {
-    double h = (double)s->step_num / (double)s->step_den;
-    *hash = record(s, out, 0.0, 14695981039346656037ULL);
-    for (long long k = 0; k < s->n_steps; k++) {
-        double t = ((double)k * (double)s->step_num) / (double)s->step_den;
-        for (int i = 0; i < s->n_comps; i++) {
-            Component *c = &s->comps[i];
-            for (size_t j = 0; j < c->n_in; j++)
-                c->in_values[j] = s->comps[c->in_source[j]].out_values[c->in_slot[j]];
-            if (c->n_in)
-                CHECK(c->api.set_real(c->instance, c->in_vrs, c->n_in, c->in_values),
-                      "fmi2SetReal");
-            CHECK(c->api.do_step(c->instance, t, h, fmi2True), "fmi2DoStep");
-            CHECK(c->api.get_real(c->instance, c->out_vrs, c->n_out, c->out_values),
-                  "fmi2GetReal");
+    static double times[CHUNK_STEPS];
+    const double h = (double)s->step_num / (double)s->step_den;
+    const size_t row_bytes = (size_t)s->n_cols * sizeof(double);
+    *hash = record(s, out, 0.0, s->rows, 14695981039346656037ULL);
+    for (long long k0 = 0; k0 < s->n_steps; k0 += CHUNK_STEPS) {
+        long long m = s->n_steps - k0 < CHUNK_STEPS ? s->n_steps - k0 : CHUNK_STEPS;
+        for (long long i = 0; i < m; i++) {
+            times[i] = ((double)(k0 + i) * (double)s->step_num) / (double)s->step_den;
         }
-        *hash = record(s, out, ((double)(k + 1) * (double)s->step_num) / (double)s->step_den,
-                       *hash);
+        EhssFailure failure;
+        int64_t done = ehss_run_steps(s->steps, s->n_comps, s->rows, s->n_cols, times, 0, m, h,
+                                      0, &failure, NULL);
+        for (int64_t r = 1; r <= done; r++) {
+            double t = ((double)(k0 + r) * (double)s->step_num) / (double)s->step_den;
+            *hash = record(s, out, t, s->rows + r * s->n_cols, *hash);
+        }
+        if (done < m) {
+            return fail("%s: %s failed (status %d)", s->comps[failure.component].name,
+                        CALLS[failure.call], (int)failure.status);
+        }
+        memmove(s->rows, s->rows + m * s->n_cols, row_bytes);
     }
     return 0;
 }
@@ -377,7 +372,7 @@ static void stop(System *s) {
             c->api.terminate(c->instance);
             c->api.free_instance(c->instance);
         }
-        if (c->library) library_close(c->library);
+        if (c->library) fmi2_library_close(c->library);
     }
 }
 
@@ -387,7 +382,7 @@ int main(int argc, char **argv) {
         return 2;
     }
     static System system;
-    if (read_system(&system, argv[1])) return 2;
+    if (read_system(&system, argv[1]) || plan(&system)) return 2;
     FILE *out = fopen(argv[2], "w");
     if (out == NULL) return fail("cannot write %s", argv[2]) + 1;
     fprintf(out, "time");
@@ -397,15 +392,18 @@ int main(int argc, char **argv) {
     int rc = start(&system) || run(&system, out, &hash);
     fclose(out);
     stop(&system);
-    if (rc) return 1;
+    if (rc) {
+        free(system.rows);
+        return 1;
+    }
     printf("ehss_host %s: %lld steps of %lld/%lld s, %d components, %d columns\n",
-           HOST_PLATFORM, system.n_steps, system.step_num, system.step_den, system.n_comps,
+           FMI2_PLATFORM, system.n_steps, system.step_num, system.step_den, system.n_comps,
            system.n_columns);
     for (int j = 0; j < system.n_columns; j++) {
         const Column *col = &system.columns[j];
-        printf("  %s(end) = %.17g\n", col->label,
-               system.comps[col->component].out_values[col->slot]);
+        printf("  %s(end) = %.17g\n", col->label, system.rows[col->cell]);
     }
     printf("  hash %016llx\n", (unsigned long long)hash);
+    free(system.rows);
     return 0;
 }

@@ -2,7 +2,8 @@
 package, run it, read its trajectory.
 
 The host is a co-simulation master in C99 for the native FMUs, without Python: it loads the
-FMUs of a system, steps them Gauss-Seidel in the package's order at its step size, and
+FMUs of a system, steps them Gauss-Seidel in the package's order at its step size with the
+master's own step loop (``orchestration/master/loop.c``, compiled in), and
 writes every recorded output (CSV, 17 digits: exact). It is built for linux64 (gcc) and
 win64 (MinGW-w64, run under Wine here) with the FMUs' own flags
 (:func:`fmu_common.build.compile_library`). What it reads is a plain system file
@@ -33,6 +34,7 @@ from orchestration.apps.ssp.reader import read_ssp
 from orchestration.errors import UserInputError
 from orchestration.master.algorithm import exact_steps
 from orchestration.master.model_description import model_description
+from orchestration.master.native_loop import SOURCE as LOOP_SOURCE
 
 __all__ = ["HostRun", "build_host", "host_path", "main", "run_host", "system_file"]
 
@@ -42,10 +44,13 @@ WINE_ENV = {"WINEDEBUG": "-all"}
 
 
 def build_host(platform: str, dest_dir: Path) -> Path:
-    """Compile the host for ``platform`` (``linux64`` or ``win64``) into ``dest_dir``."""
+    """Compile the host for ``platform`` (``linux64`` or ``win64``) into ``dest_dir``: its
+    source, the loader header beside it and the master's step loop (``loop.c``)."""
     target = PLATFORMS[platform]
-    return compile_library(Path(dest_dir) / f"ehss_host{target.executable_suffix}", [SOURCE],
-                           include_dirs=[C_DIR], platform=platform, executable=True)
+    return compile_library(Path(dest_dir) / f"ehss_host{target.executable_suffix}",
+                           [SOURCE, LOOP_SOURCE],
+                           include_dirs=[C_DIR, SOURCE.parent, LOOP_SOURCE.parent],
+                           platform=platform, executable=True)
 
 
 def host_path(path: Path, platform: str) -> str:
