@@ -1,4 +1,4 @@
-"""The fast exchange of the pythonfmu FMUs (fmu_common/c/pythonfmu_shim.c item 2,
+"""The fast exchange of the pythonfmu FMUs (fmu_common/c/pythonfmu_shim.c item 3,
 fmu_common/slave_support.py: ExchangeTable).
 
 Loaded through its linux64 binary (the status shim), each FMU attaches its exchange

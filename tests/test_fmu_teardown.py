@@ -1,5 +1,5 @@
 """pythonfmu's teardown and resources, as the FMUs work around them (fmu_common/c/
-pythonfmu_shim.c item 4, fmu_common/pythonfmu_entry.py; docs/interop.md).
+pythonfmu_loader.h, fmu_common/pythonfmu_entry.py; docs/interop.md).
 
 A C host of the project's own (tests/support/fmi_host.c, no Python, no LD_PRELOAD) loads
 the pythonfmu FMUs together and must exit 0 every time: instantiate + free with nothing

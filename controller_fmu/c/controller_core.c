@@ -15,17 +15,7 @@
 
 /* ---- parameter check: the table's rules (ControllerConfig.validate) ------------------- */
 
-static const char *const PARAMETER_NAMES[] = CONTROLLER_PARAMETER_NAMES;
-static const ParamType PARAMETER_TYPES[] = CONTROLLER_PARAMETER_TYPES;
-static const ParamRule RULES[] = {CONTROLLER_RULES(PARAM_RULE)};
-static const ParamAllowed ALLOWED[] = {CONTROLLER_ALLOWED(PARAM_ALLOWED){-1, 0.0}};
-static const ParamTable TABLE = {CONTROLLER_N_PARAMETERS,
-                                 PARAMETER_NAMES,
-                                 PARAMETER_TYPES,
-                                 RULES,
-                                 sizeof RULES / sizeof RULES[0],
-                                 ALLOWED,
-                                 sizeof ALLOWED / sizeof ALLOWED[0] - 1};
+PARAM_TABLE(CONTROLLER);
 
 static const char *const INPUT_NAMES[CONTROLLER_N_INPUTS] = {"x_ref",    "dx_ref",  "ddx_ref",
                                                              "dddx_ref", "x_meas",  "v_meas",

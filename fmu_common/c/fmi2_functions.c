@@ -149,28 +149,24 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tol_defined, fmi2Rea
 
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
     CHECK_STATE(fmi2EnterInitializationMode);
-    inst->common.state = FMI2_INITIALIZATION_MODE;
-    return fmi2OK;
+    return fmi2_transition(&inst->common, fmi2OK, FMI2_INITIALIZATION_MODE);
 }
 
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
     CHECK_STATE(fmi2ExitInitializationMode);
     if (MODEL_INFO.start(&inst->m)) return model_failed(inst);
-    inst->common.state = FMI2_STEP_COMPLETE;
-    return fmi2OK;
+    return fmi2_transition(&inst->common, fmi2OK, FMI2_STEP_COMPLETE);
 }
 
 fmi2Status fmi2Terminate(fmi2Component c) {
     CHECK_STATE(fmi2Terminate);
-    inst->common.state = FMI2_TERMINATED;
-    return fmi2OK;
+    return fmi2_transition(&inst->common, fmi2OK, FMI2_TERMINATED);
 }
 
 fmi2Status fmi2Reset(fmi2Component c) {
     CHECK_STATE(fmi2Reset);
     set_defaults(inst);
-    inst->common.state = FMI2_INSTANTIATED;
-    return fmi2OK;
+    return fmi2_transition(&inst->common, fmi2OK, FMI2_INSTANTIATED);
 }
 
 /* ---- getters and setters --------------------------------------------------------------- */

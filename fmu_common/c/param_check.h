@@ -53,6 +53,22 @@ typedef struct {
     {p, op, num, sign, a, b, when, when_op, when_value, bound, when_text, note},
 #define PARAM_ALLOWED(p, value) {p, value},
 
+/* The ParamTable TABLE of a core and the arrays it points to (PARAMETER_NAMES,
+ * PARAMETER_TYPES, RULES, ALLOWED), from the generated header of prefix PREFIX
+ * (PLANT_RULES(X), PLANT_ALLOWED(X), ...). */
+#define PARAM_TABLE(PREFIX)                                                                    \
+    static const char *const PARAMETER_NAMES[] = PREFIX##_PARAMETER_NAMES;                     \
+    static const ParamType PARAMETER_TYPES[] = PREFIX##_PARAMETER_TYPES;                       \
+    static const ParamRule RULES[] = {PREFIX##_RULES(PARAM_RULE)};                             \
+    static const ParamAllowed ALLOWED[] = {PREFIX##_ALLOWED(PARAM_ALLOWED){-1, 0.0}};          \
+    static const ParamTable TABLE = {PREFIX##_N_PARAMETERS,                                    \
+                                     PARAMETER_NAMES,                                          \
+                                     PARAMETER_TYPES,                                          \
+                                     RULES,                                                    \
+                                     sizeof RULES / sizeof RULES[0],                           \
+                                     ALLOWED,                                                  \
+                                     sizeof ALLOWED / sizeof ALLOWED[0] - 1}
+
 /* The index of the first parameter that values[0 .. t->n) violates, with the reason
  * ("must be > 0, got 0.0") in message[0 .. size); -1 if every value is accepted. values
  * continues with the derived quantities the rules name (after the n parameters). */

@@ -15,17 +15,7 @@
 
 /* ---- parameter check: the table's rules (PlantParameters.validate) ------------------- */
 
-static const char *const PARAMETER_NAMES[] = PLANT_PARAMETER_NAMES;
-static const ParamType PARAMETER_TYPES[] = PLANT_PARAMETER_TYPES;
-static const ParamRule RULES[] = {PLANT_RULES(PARAM_RULE)};
-static const ParamAllowed ALLOWED[] = {PLANT_ALLOWED(PARAM_ALLOWED){-1, 0.0}};
-static const ParamTable TABLE = {PLANT_N_PARAMETERS,
-                                 PARAMETER_NAMES,
-                                 PARAMETER_TYPES,
-                                 RULES,
-                                 sizeof RULES / sizeof RULES[0],
-                                 ALLOWED,
-                                 sizeof ALLOWED / sizeof ALLOWED[0] - 1};
+PARAM_TABLE(PLANT);
 
 /* parameters.derived_quantities, operation for operation. */
 void plant_derived(const double *params, double *derived) {
