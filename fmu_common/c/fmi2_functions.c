@@ -21,11 +21,11 @@
 
 typedef struct {
     Fmi2Common common; /* first: the instance is also an Fmi2Common */
-    ModelContext m;
+    double *block[3];  /* the start of each kind's vector in values, by FmuKind */
+    double *values;    /* inputs, outputs, parameters: one block */
     int logging_on;
-    double *values;   /* inputs, outputs, parameters: one block */
-    double *block[3]; /* the start of each kind's vector in values, by FmuKind */
-} Instance;
+    ModelContext m;
+} Instance; /* the getters' and setters' fields (the state, block) in one cache line */
 
 #define CHECK_STATE(function) FMI2_CHECK_STATE(Instance, function)
 
