@@ -113,3 +113,26 @@ def test_the_noisy_case_exercises_friction_and_noise(runs) -> None:
     noise = frame["plant.x_meas"].to_numpy() - frame["plant.x"].to_numpy()
     assert np.std(noise) > 1e-6
     assert np.std(frame["plant.p1_meas"].to_numpy() - frame["plant.p1"].to_numpy()) > 1e4
+
+
+def test_a_refused_call_inside_the_step_loop_ends_the_run(runs, tmp_path: Path) -> None:
+    """The host steps with the master's C loop (loop.c): a status worse than fmi2Warning
+    in a step ends the run at that step with the component and the call named, the FMU's
+    reason on stderr and exit status 1. Here the controller's u is also connected to a
+    fixed parameter of the plant, which fmi2SetReal refuses in step mode."""
+    exe = build_host("linux64", tmp_path / "host")
+    system, _ = system_file(runs["paper_no_load"]["ssp"], tmp_path / "case")
+    lines = system.read_text(encoding="utf-8").splitlines()
+    u = next(line for line in lines if line.startswith("connect") and "# u -> u" in line)
+    parameter = next(line for line in lines if line.startswith("real plant "))
+    fields = u.split()
+    lines = [("steps 5" if line.startswith("steps ") else line) for line in lines]
+    lines.append(f"connect {fields[1]} {fields[2]} plant {parameter.split()[2]}")
+    system.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    with pytest.raises(RuntimeError) as refused:
+        run_host(exe, system, tmp_path / "out.csv")
+    assert "exited 1" in str(refused.value)
+    assert "plant: fmi2SetReal failed (status 3)" in str(refused.value)
+    assert "cannot be set in state StepComplete" in str(refused.value)
+    rows = (tmp_path / "out.csv").read_text(encoding="utf-8").splitlines()
+    assert len(rows) == 2  # the header and row 0: no step completed

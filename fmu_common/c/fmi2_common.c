@@ -158,13 +158,19 @@ fmi2Status fmi2CancelStep(fmi2Component c) {
     return fmi2Error;
 }
 
-fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
-    (void)s;
-    (void)value;
-    FMI2_CHECK_STATE(Fmi2Common, fmi2GetStatus);
-    (void)inst;
-    return fmi2Discard;
-}
+/* fmi2GetStatus, fmi2GetIntegerStatus and fmi2GetStringStatus: no status of theirs is
+ * defined for a Co-Simulation FMU that never runs a step asynchronously. */
+#define STATUS_DISCARDED(function, value_type)                                                 \
+    fmi2Status function(fmi2Component c, const fmi2StatusKind s, value_type *value) {          \
+        (void)s;                                                                               \
+        (void)value;                                                                           \
+        FMI2_CHECK_STATE(Fmi2Common, function);                                                \
+        (void)inst;                                                                            \
+        return fmi2Discard;                                                                    \
+    }
+STATUS_DISCARDED(fmi2GetStatus, fmi2Status)
+STATUS_DISCARDED(fmi2GetIntegerStatus, fmi2Integer)
+STATUS_DISCARDED(fmi2GetStringStatus, fmi2String)
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
     FMI2_CHECK_STATE(Fmi2Common, fmi2GetRealStatus);
@@ -173,26 +179,10 @@ fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *
     return fmi2OK;
 }
 
-fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
-    (void)s;
-    (void)value;
-    FMI2_CHECK_STATE(Fmi2Common, fmi2GetIntegerStatus);
-    (void)inst;
-    return fmi2Discard;
-}
-
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
     FMI2_CHECK_STATE(Fmi2Common, fmi2GetBooleanStatus);
     (void)inst;
     if (s != fmi2Terminated || value == NULL) return fmi2Discard;
     *value = fmi2False;
     return fmi2OK;
-}
-
-fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
-    (void)s;
-    (void)value;
-    FMI2_CHECK_STATE(Fmi2Common, fmi2GetStringStatus);
-    (void)inst;
-    return fmi2Discard;
 }
