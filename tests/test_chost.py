@@ -115,13 +115,20 @@ def test_the_noisy_case_exercises_friction_and_noise(runs) -> None:
     assert np.std(frame["plant.p1_meas"].to_numpy() - frame["plant.p1"].to_numpy()) > 1e4
 
 
-def test_a_refused_call_inside_the_step_loop_ends_the_run(runs, tmp_path: Path) -> None:
+def test_a_refused_call_inside_the_step_loop_ends_the_run(
+        plant_fmu_path: Path, controller_fmu_path: Path, native_plant_fmu_path: Path,
+        native_controller_fmu_path: Path, native_source_fmu_path: Path,
+        tmp_path: Path) -> None:
     """The host steps with the master's C loop (loop.c): a status worse than fmi2Warning
     in a step ends the run at that step with the component and the call named, the FMU's
     reason on stderr and exit status 1. Here the controller's u is also connected to a
     fixed parameter of the plant, which fmi2SetReal refuses in step mode."""
+    scenario = load_scenario(scenario_file("paper_no_load.toml"), {
+        "stop_time": 0.01, "acceptance": [], "fmus.plant": str(plant_fmu_path),
+        "fmus.controller": str(controller_fmu_path)})
+    ssp = export_scenario(scenario, tmp_path / "case.ssp")
     exe = build_host("linux64", tmp_path / "host")
-    system, _ = system_file(runs["paper_no_load"]["ssp"], tmp_path / "case")
+    system, _ = system_file(ssp, tmp_path / "case")
     lines = system.read_text(encoding="utf-8").splitlines()
     u = next(line for line in lines if line.startswith("connect") and "# u -> u" in line)
     parameter = next(line for line in lines if line.startswith("real plant "))
