@@ -6,8 +6,9 @@
  * FMI2_ERROR, where only the getters, the FMU-state functions, fmi2Reset and
  * fmi2FreeInstance remain. fmi2DoStep also checks its arguments (fmi2_step_refused).
  *
- * Included by the native FMUs' API (fmu_common/c/fmi2_functions.c) and by the status shim
- * of the pythonfmu FMUs (fmu_common/c/pythonfmu_shim.c): one definition for both.
+ * Applied by fmu_common/c/fmi2_common.h (fmi2_allowed, FMI2_CHECK_STATE), the part that the
+ * native FMUs' API (fmi2_functions.c) and the status shim of the pythonfmu FMUs
+ * (pythonfmu_shim.c) share: one definition for both.
  */
 #ifndef EHSS_FMI2_STATES_H
 #define EHSS_FMI2_STATES_H
