@@ -156,6 +156,16 @@ int controller_has_estimator(int estimator) {
            estimator == CONTROLLER_ESTIMATOR_PRESSURES;
 }
 
+/* The refusal of parameter index naming a law or an estimator (what) the core lacks. */
+static int not_implemented(int index, const char *what, int number, char *message,
+                           size_t size) {
+    char reason[160];
+    snprintf(reason, sizeof reason,
+             "%s %d is not implemented in the C core (controller_fmu/c/controller_core.c)",
+             what, number);
+    return refuse(index, reason, message, size);
+}
+
 int controller_setup(ControllerConstants *c, const double *params, char *message, size_t size) {
     char reason[400];
     memset(c, 0, sizeof *c);
@@ -165,18 +175,11 @@ int controller_setup(ControllerConstants *c, const double *params, char *message
     c->algorithm = (int)P(algorithm);
     c->estimator = (int)P(estimator);
     if (!controller_has_law(c->algorithm)) {
-        snprintf(reason, sizeof reason,
-                 "law %d is not implemented in the C core "
-                 "(controller_fmu/c/controller_core.c)",
-                 c->algorithm);
-        return refuse(CONTROLLER_P_algorithm, reason, message, size);
+        return not_implemented(CONTROLLER_P_algorithm, "law", c->algorithm, message, size);
     }
     if (!controller_has_estimator(c->estimator)) {
-        snprintf(reason, sizeof reason,
-                 "estimator %d is not implemented in the C core "
-                 "(controller_fmu/c/controller_core.c)",
-                 c->estimator);
-        return refuse(CONTROLLER_P_estimator, reason, message, size);
+        return not_implemented(CONTROLLER_P_estimator, "estimator", c->estimator, message,
+                               size);
     }
     c->dac_bits = (int)P(dac_bits);
     /* Actuator.__init__: 2 u_max / 2^N, 2^N - 1 (exact: N <= 32) */
