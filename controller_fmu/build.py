@@ -77,10 +77,11 @@ def build_fmu(dest_dir: Path) -> Path:
     return build_pythonfmu(python_spec(), dest_dir)
 
 
-def build_native_fmu(dest_dir: Path, platforms: tuple[str, ...] = NATIVE_PLATFORMS) -> Path:
+def build_native_fmu(dest_dir: Path, platforms: tuple[str, ...] = NATIVE_PLATFORMS,
+                     keep_from: tuple[Path, ...] = ()) -> Path:
     """Write ``EhssControllerNative.fmu`` with a binary per platform of ``platforms`` into
-    ``dest_dir`` and return its path."""
-    return build_native(native_spec(), "native", dest_dir, platforms)
+    ``dest_dir`` and return its path (``keep_from``: fmu_common.build.build_native)."""
+    return build_native(native_spec(), "native", dest_dir, platforms, keep_from=keep_from)
 
 
 def generated_files(root: Path) -> list[Generated]:

@@ -56,7 +56,8 @@ from fmu_common.variables import Table
 
 __all__ = ["C_DIR", "CFLAGS", "NATIVE_CAPABILITIES", "RUNTIME_MODULES", "Experiment",
            "Extension", "NativeFmu", "PythonFmu", "build_native", "build_pythonfmu",
-           "compile_library", "native_binaries", "native_sources", "read_fmu", "write_fmu"]
+           "compile_library", "kept_binary", "missing_python_headers", "native_binaries",
+           "native_sources", "read_fmu", "write_fmu"]
 
 HERE = Path(__file__).resolve().parent
 #: The shared C sources and the pinned FMI 2.0 headers.
@@ -199,13 +200,25 @@ def native_sources(spec: NativeFmu, variant: str) -> tuple[str, dict[str, bytes]
 
 
 def native_binaries(identifier: str, sources: Mapping[str, bytes],
-                    platforms: Sequence[str] = NATIVE_PLATFORMS) -> dict[str, bytes]:
+                    platforms: Sequence[str] = NATIVE_PLATFORMS,
+                    keep_from: Sequence[Path] = ()) -> dict[str, bytes]:
     """{``binaries/<platform>/<identifier><suffix>``: bytes}: the C files of ``sources``
-    compiled for each platform, in the order of ``platforms`` (PlatformError naming the
-    missing compilers before anything is compiled)."""
-    missing = missing_compilers(tuple(platforms))
-    if missing:
-        raise PlatformError("cannot build the native binaries: " + "; ".join(missing))
+    compiled for each platform, in the order of ``platforms``.
+
+    A platform whose compiler is missing takes its binary from ``<identifier>.fmu`` in the
+    first folder of ``keep_from`` where that archive was built from exactly these
+    ``sources`` (:func:`kept_binary`); with none, PlatformError names the missing compiler
+    and its package before anything is compiled."""
+    archives = [Path(folder) / f"{identifier}.fmu" for folder in dict.fromkeys(keep_from)]
+    kept: dict[str, bytes] = {}
+    for platform in platforms:
+        if not missing_compilers((platform,)):
+            continue
+        name = f"binaries/{platform}/{identifier}{PLATFORMS[platform].library_suffix}"
+        binary = kept_binary(name, sources, archives)
+        if binary is None:
+            raise PlatformError(_cannot_keep(platform, identifier, archives))
+        kept[name] = binary
     members: dict[str, bytes] = {}
     with tempfile.TemporaryDirectory(prefix="ehss_native_") as tmp:
         work = Path(tmp)
@@ -214,10 +227,41 @@ def native_binaries(identifier: str, sources: Mapping[str, bytes],
         c_files = [work / n for n in sorted(sources) if n.endswith(".c")]
         for platform in platforms:
             binary = f"{identifier}{PLATFORMS[platform].library_suffix}"
+            member = f"binaries/{platform}/{binary}"
+            if member in kept:
+                members[member] = kept[member]
+                continue
             library = compile_library(work / platform / binary, c_files, include_dirs=[work],
                                       platform=platform)
-            members[f"binaries/{platform}/{binary}"] = library.read_bytes()
+            members[member] = library.read_bytes()
     return members
+
+
+def kept_binary(member: str, sources: Mapping[str, bytes],
+                archives: Sequence[Path]) -> bytes | None:
+    """The binary ``member`` (``binaries/win64/X.dll``) of the first FMU of ``archives``
+    that exists and was built from exactly ``sources``: its ``sources/`` members are these
+    files, byte for byte (the generated ``fmu_variant.h`` among them carries the GUID, a
+    hash of the table and every source). None if no archive qualifies."""
+    wanted = {f"sources/{name}": data for name, data in sources.items()}
+    for archive in archives:
+        if not Path(archive).is_file():
+            continue
+        members = read_fmu(archive)
+        shipped = {n: d for n, d in members.items() if n.startswith("sources/")}
+        if shipped == wanted and member in members:
+            return members[member]
+    return None
+
+
+def _cannot_keep(platform: str, identifier: str, archives: Sequence[Path]) -> str:
+    """The one line of a platform that can be neither compiled nor kept."""
+    reason = missing_compilers((platform,))[0]
+    if not archives:
+        return f"cannot build the {platform} binary of {identifier}: {reason}"
+    looked = ", ".join(str(a) for a in archives)
+    return (f"cannot build the {platform} binary of {identifier}: {reason}, and no FMU "
+            f"built from the same sources to keep it from ({looked})")
 
 
 #: The ``<CoSimulation>`` capabilities of every native FMU (fmu_common/c/fmi2_functions.c).
@@ -229,11 +273,16 @@ NATIVE_CAPABILITIES: dict[str, str] = {
 
 def build_native(spec: NativeFmu, variant: str, dest_dir: Path,
                  platforms: Sequence[str] = NATIVE_PLATFORMS,
-                 resources: Mapping[str, bytes] | None = None) -> Path:
+                 resources: Mapping[str, bytes] | None = None,
+                 keep_from: Sequence[Path] = ()) -> Path:
     """Compile and package the native ``variant`` of ``spec`` into ``dest_dir``: one binary
     per platform of ``platforms``, the sources they were compiled from in ``sources/``
     (listed in the model description's ``<SourceFiles>``), ``resources`` {name: bytes}
-    in ``resources/``, the documentation and the licence in ``documentation/``."""
+    in ``resources/``, the documentation and the licence in ``documentation/``.
+
+    ``keep_from``: folders of built FMUs (``fmus/``); a platform without its compiler keeps
+    the binary of this variant's FMU there when it was built from the same sources
+    (:func:`native_binaries`), so the archive is the one a full build would write."""
     table = spec.table
     info = table.variants[variant]
     guid, sources = native_sources(spec, variant)
@@ -243,7 +292,7 @@ def build_native(spec: NativeFmu, variant: str, dest_dir: Path,
                             cosimulation=NATIVE_CAPABILITIES, source_files=c_files,
                             generation_tool=f"ehss-cosim {package_info().version}")
     members = {"modelDescription.xml": xml,
-               **native_binaries(info.model_identifier, sources, platforms),
+               **native_binaries(info.model_identifier, sources, platforms, keep_from),
                **{f"sources/{name}": data for name, data in sources.items()},
                **{f"resources/{name}": data for name, data in (resources or {}).items()},
                **documentation_members(table, variant, info.model_identifier,
@@ -307,12 +356,24 @@ def extension_sources(ext: Extension, table: Table | None) -> dict[str, bytes]:
     return files
 
 
+def missing_python_headers() -> str | None:
+    """The one line saying that this interpreter's C headers (``Python.h``, which the
+    plant's CPython extension is compiled against) are missing, with their Debian package;
+    None when they are there."""
+    include = Path(sysconfig.get_paths()["include"])
+    if (include / "Python.h").is_file():
+        return None
+    version = f"{sys.version_info.major}.{sys.version_info.minor}"
+    return (f"Python.h not found in {include} (Debian: apt-get install python{version}-dev, "
+            f"python3-dev for the system's python3)")
+
+
 def compile_extension(ext: Extension, table: Table | None, dest_dir: Path) -> Path:
     """Compile ``ext`` into ``dest_dir/<name>.abi3.so`` (needs gcc and Python.h)."""
+    missing = missing_python_headers()
+    if missing:
+        raise PlatformError(missing)
     include = Path(sysconfig.get_paths()["include"])
-    if not (include / "Python.h").is_file():
-        raise RuntimeError(f"Python.h not found in {include}: the C core of the FMU needs "
-                           "the interpreter's C headers (python3-dev)")
     files = extension_sources(ext, table)
     digest = source_digest((), files)
     with tempfile.TemporaryDirectory(prefix="ehss_ext_") as tmp:

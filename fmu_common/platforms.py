@@ -64,7 +64,8 @@ NATIVE_PLATFORMS: tuple[str, ...] = ("linux64", "win64")
 
 
 class PlatformError(RuntimeError):
-    """A platform's compiler is missing; the message names the package that has it."""
+    """A build tool is missing (a platform's compiler, the interpreter's C headers); the
+    message is one line naming the Debian package that has it."""
 
 
 def missing_compilers(platforms: tuple[str, ...]) -> list[str]:

@@ -83,11 +83,13 @@ def build_fmu(dest_dir: Path) -> Path:
 
 
 def build_native_fmu(dest_dir: Path, vendor: bool = False,
-                     platforms: tuple[str, ...] = NATIVE_PLATFORMS) -> Path:
+                     platforms: tuple[str, ...] = NATIVE_PLATFORMS,
+                     keep_from: tuple[Path, ...] = ()) -> Path:
     """Write ``EhssPlantNative.fmu`` (``vendor``: ``AcmeServoCylinder.fmu``) with a binary
-    per platform of ``platforms`` into ``dest_dir`` and return its path."""
+    per platform of ``platforms`` into ``dest_dir`` and return its path (``keep_from``:
+    fmu_common.build.build_native)."""
     return build_native(native_spec(), "vendor" if vendor else "native", dest_dir,
-                        platforms)
+                        platforms, keep_from=keep_from)
 
 
 def build_native_fmus(dest_dir: Path) -> list[Path]:

@@ -19,6 +19,9 @@ purpose:
 * The Wine prefix is initialised under a file lock; Wine itself serves several processes.
 
 Without ``-n`` (``pytest tests/test_x.py``) everything runs in this one process as before.
+
+A test whose system tool is missing fails with one line naming the Debian package to
+install (:func:`pytest_runtest_makereport`, tests/support/tools.py); nothing is skipped.
 """
 
 from __future__ import annotations
@@ -58,6 +61,19 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
         defs = info.name2fixturedefs.values() if info is not None else ()
         if any(d.scope in SHARED_SCOPES for chain in defs for d in chain):
             item.add_marker(pytest.mark.xdist_group(item.path.stem))
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item: pytest.Item, call: pytest.CallInfo):
+    """A test or fixture stopped by a missing build tool (PlatformError: a compiler or
+    Python.h, the message naming its Debian package) is reported as that one line, not a
+    traceback through the build (tests/support/tools.py has the tests' own checks)."""
+    from fmu_common.platforms import PlatformError
+
+    outcome = yield
+    report = outcome.get_result()
+    if call.excinfo is not None and call.excinfo.errisinstance(PlatformError):
+        report.longrepr = f"{item.nodeid}: {call.excinfo.value}"
 
 
 def shared_dir(tmp_path_factory: pytest.TempPathFactory, name: str) -> Path:
@@ -120,14 +136,14 @@ for _name, (_module, _builder, _doc) in SESSION_FMUS.items():
 def wine(tmp_path_factory: pytest.TempPathFactory) -> str:
     """The ``wine`` command, its prefix initialised (the first run of Wine creates it,
     about 15 s; later runs take a fraction of a second; one worker at a time). Wine and
-    MinGW-w64 are test dependencies (.ci/run installs them): missing, the test fails."""
-    import shutil
+    MinGW-w64 are test dependencies (.ci/run installs them): missing, the test fails with
+    one line naming the package (tests/support/tools.py)."""
     import subprocess
 
-    exe = shutil.which("wine")
-    assert exe is not None, "wine not found (Debian: apt-get install wine wine64)"
-    assert shutil.which("x86_64-w64-mingw32-gcc"), \
-        "x86_64-w64-mingw32-gcc not found (Debian: apt-get install gcc-mingw-w64-x86-64)"
+    from support.tools import require
+
+    exe = require("wine")
+    require("x86_64-w64-mingw32-gcc")
     with FileLock(shared_dir(tmp_path_factory, "wine") / "wineboot.lock"):
         subprocess.run([exe, "wineboot", "--init"], env={**os.environ, "WINEDEBUG": "-all"},
                        capture_output=True, timeout=300, check=True)

@@ -14,6 +14,7 @@ import pytest
 from fmpy import read_model_description, simulate_fmu
 
 from fmu_common.build import FMI_HEADERS
+from support.tools import require
 
 #: libm's functions (C99 <math.h>): none may be imported by a native binary.
 MATH_FUNCTIONS = frozenset(
@@ -47,7 +48,7 @@ def unpack(fmu: Path, dest: Path) -> Path:
 
 def win64_imports(dll: Path) -> dict[str, set[str]]:
     """DLL name -> the functions imported from it (x86_64-w64-mingw32-objdump -p)."""
-    text = subprocess.run(["x86_64-w64-mingw32-objdump", "-p", str(dll)], check=True,
+    text = subprocess.run([require("x86_64-w64-mingw32-objdump"), "-p", str(dll)], check=True,
                           capture_output=True, text=True).stdout
     imports: dict[str, set[str]] = {}
     current = None

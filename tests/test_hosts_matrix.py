@@ -35,6 +35,7 @@ from orchestration.apps.ssp.reader import read_ssp
 from orchestration.apps.ssp.run_ssp import run_package
 from orchestration.resources import scenario_file
 from orchestration.scenario import load_scenario
+from support.tools import require, require_library
 
 pytestmark = pytest.mark.integration
 
@@ -102,6 +103,7 @@ def _ecospy(cell: Cell) -> Trace:
 
 
 def _ecos_cli(cell: Cell) -> Trace:
+    require_library("libtbb.so.12")  # the ecos CLI links it
     return np.arange(N + 1), tp.run_ecos_cli(cell.ssp, STEP, STOP, cell.work)["plant::x"]
 
 
@@ -216,7 +218,7 @@ def executables(tmp_path_factory: pytest.TempPathFactory) -> Callable[[str], Pat
 
 def dll_imports(dll: Path) -> set[str]:
     """The DLL names a win64 library imports (x86_64-w64-mingw32-objdump -p)."""
-    text = subprocess.run(["x86_64-w64-mingw32-objdump", "-p", str(dll)], check=True,
+    text = subprocess.run([require("x86_64-w64-mingw32-objdump"), "-p", str(dll)], check=True,
                           capture_output=True, text=True).stdout
     return {line.split("DLL Name:")[1].strip() for line in text.splitlines()
             if "DLL Name:" in line}

@@ -11,7 +11,6 @@ process, so that a regression cannot take the test session down with it.
 from __future__ import annotations
 
 import os
-import shutil
 import subprocess
 import sys
 import zipfile
@@ -27,6 +26,7 @@ from support.tiny_fmus import (
     build_tiny_controller,
     build_tiny_plant,
 )
+from support.tools import require
 
 pytestmark = pytest.mark.integration
 
@@ -204,18 +204,16 @@ def test_fmu_without_resources_folder_does_not_crash_the_master(tiny, tmp_path):
     assert "Traceback" not in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
 
 
-@pytest.mark.skipif(shutil.which("gcc") is None or sys.platform != "linux",
-                    reason="builds a Linux shared library with gcc")
 def test_library_that_crashes_while_loading_does_not_crash_the_master(tiny, tmp_path):
+    require("gcc")  # builds a Linux shared library
     fmu = native_fmu(tiny, tmp_path, "CrashOnLoad", "raise(SIGSEGV);")
     proc = cli(["run", str(scenario(tiny, tmp_path, fmu)), "-q", "--no-plots"], tmp_path)
     assert proc.returncode == 2, proc.stderr
     assert "SIGSEGV" in proc.stderr and "Traceback" not in proc.stderr
 
 
-@pytest.mark.skipif(shutil.which("gcc") is None or sys.platform != "linux",
-                    reason="builds a Linux shared library with gcc")
 def test_library_that_hangs_while_loading_is_refused(tiny, tmp_path, monkeypatch, capsys):
+    require("gcc")  # builds a Linux shared library
     from orchestration.master import probe
 
     monkeypatch.setattr(probe, "PROBE_TIMEOUT", 5.0)

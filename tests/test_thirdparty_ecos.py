@@ -15,6 +15,7 @@ import pytest
 
 from orchestration.apps.ssp import third_party as tp
 from orchestration.apps.ssp.run_ssp import run_package
+from support.tools import require_library
 
 pytestmark = pytest.mark.integration
 
@@ -51,6 +52,7 @@ def test_ecos_in_process_agrees_with_own_jacobi(ecos_trace, own_jacobi):
 def test_ecos_cli_matches_in_process_run(package, ecos_trace, own_jacobi, tmp_path):
     """The C++ CLI runs the pythonfmu FMUs without LD_PRELOAD (run_ecos_cli removes it):
     their binary loads libpython itself."""
+    require_library("libtbb.so.12")  # the ecos CLI links it
     cols = tp.run_ecos_cli(package, STEP, STOP, tmp_path)
     x_cli = cols["plant::x"]
     assert len(x_cli) == N + 1

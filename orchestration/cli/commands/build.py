@@ -8,6 +8,11 @@ status shim as its linux64 binary) and the native C FMUs ``EhssPlantNative.fmu``
 renamed vendor variant ``AcmeServoCylinder.fmu``), ``EhssControllerNative.fmu`` and the
 signal source ``EhssSourceNative.fmu`` (the SSP export's), each with a binary per platform
 of ``--platforms`` (default linux64 and win64: gcc and the MinGW-w64 cross compiler).
+
+On a machine without the MinGW-w64 cross compiler the native FMUs keep the win64 binaries
+of the FMUs built before from the same sources (the committed ones), so the archives are
+the bytes a full build writes; ``--platforms linux64`` builds them without win64 and says
+so.
 """
 
 from __future__ import annotations
@@ -45,29 +50,62 @@ def platforms(text: str) -> tuple[str, ...]:
     return names
 
 
+def platform_line(chosen: tuple[str, ...], kept: tuple[str, ...]) -> str:
+    """The one line that says which platforms of the native FMUs were rebuilt, which kept
+    (their compiler is missing: the binary of the FMU built before from the same sources)
+    and which dropped (not in ``--platforms``)."""
+    from fmu_common.platforms import PLATFORMS
+
+    rebuilt = [name for name in chosen if name not in kept]
+    parts = [f"{', '.join(rebuilt)} rebuilt"]
+    if kept:
+        how = "; ".join(f"{PLATFORMS[name].compiler} not found, apt-get install "
+                        f"{PLATFORMS[name].package} to rebuild it" for name in kept)
+        parts.append(f"{', '.join(kept)} kept from the FMUs built before from the same "
+                     f"sources ({how})")
+    dropped = [name for name in PLATFORMS if name not in chosen]
+    if dropped:
+        parts.append(f"{', '.join(dropped)} dropped (--platforms {','.join(chosen)}): the "
+                     f"native FMUs carry no {', '.join(dropped)} binary")
+    return "native FMU platforms: " + "; ".join(parts)
+
+
 def run(args: argparse.Namespace) -> int:
-    """Build every FMU the project delivers and print where each went."""
+    """Build every FMU the project delivers, print where each went and one line on the
+    platforms of the native FMUs.
+
+    A platform of ``--platforms`` whose compiler is missing keeps the binary of the FMU
+    of the same name in the output folder, else in the committed (installed) ``fmus/``,
+    if that FMU was built from the same sources; otherwise the build stops with one line
+    naming the compiler's package. A platform is never dropped but by ``--platforms``."""
     from controller_fmu.build import build_fmu as build_controller
     from controller_fmu.build import build_native_fmu as build_native_controller
-    from fmu_common.platforms import missing_compilers
+    from fmu_common.build import missing_python_headers
+    from fmu_common.platforms import PlatformError, missing_compilers
     from orchestration.apps.ssp.source_fmu.native import build_native_source_fmu
+    from orchestration.resources import FMUS_DIR, default_build_dir
+    from orchestration.results.writers import make_output_dir
     from plant_fmu.build import build_fmu as build_plant
     from plant_fmu.build import build_native_fmu as build_native_plant
 
     chosen = platforms(args.platforms)
-    missing = missing_compilers(chosen)
+    # the pythonfmu FMUs' status shim and the plant's C extension need gcc and Python.h
+    missing = [*missing_compilers(("linux64",)), *filter(None, [missing_python_headers()])]
     if missing:
-        raise UserInputError("cannot build the FMUs' binaries: " + "; ".join(missing) +
-                             (" (or --platforms linux64)" if "win64" in chosen else ""))
-    from orchestration.resources import default_build_dir
-    from orchestration.results.writers import make_output_dir
-
+        raise UserInputError("cannot build the FMUs' binaries: " + "; ".join(missing))
+    kept = tuple(name for name in chosen if missing_compilers((name,)))
     out: Path = make_output_dir(args.output or default_build_dir())
-    built = [build_plant(out), build_controller(out),
-             build_native_plant(out, platforms=chosen),
-             build_native_plant(out, vendor=True, platforms=chosen),
-             build_native_controller(out, platforms=chosen),
-             build_native_source_fmu(out, platforms=chosen)]
+    keep = (out, FMUS_DIR)
+    try:
+        built = [build_plant(out), build_controller(out),
+                 build_native_plant(out, platforms=chosen, keep_from=keep),
+                 build_native_plant(out, vendor=True, platforms=chosen, keep_from=keep),
+                 build_native_controller(out, platforms=chosen, keep_from=keep),
+                 build_native_source_fmu(out, platforms=chosen, keep_from=keep)]
+    except PlatformError as exc:
+        raise UserInputError(f"{exc} (or --platforms {','.join(c for c in chosen if c not in kept)}"
+                             f" to build without {','.join(kept)})") from None
     for path in built:
         print(f"built {path}")
+    print(platform_line(chosen, kept))
     return 0

@@ -78,11 +78,13 @@ def _zero_table() -> SignalTable:
     return SignalTable(t0=0.0, h=1.0, columns={name: [0.0] for name in outputs()})
 
 
-def build_native_source_fmu(dest_dir: Path, platforms: tuple[str, ...] = NATIVE_PLATFORMS
-                            ) -> Path:
-    """Write ``EhssSourceNative.fmu`` (every output 0) into ``dest_dir``; return its path."""
+def build_native_source_fmu(dest_dir: Path, platforms: tuple[str, ...] = NATIVE_PLATFORMS,
+                            keep_from: tuple[Path, ...] = ()) -> Path:
+    """Write ``EhssSourceNative.fmu`` (every output 0) into ``dest_dir``; return its path
+    (``keep_from``: fmu_common.build.build_native)."""
     return build_native(native_spec(), "native", dest_dir, platforms,
-                        resources={TABLE_MEMBER.split("/", 1)[1]: table_bytes(_zero_table())})
+                        resources={TABLE_MEMBER.split("/", 1)[1]: table_bytes(_zero_table())},
+                        keep_from=keep_from)
 
 
 def native_source_fmu(signals: SignalTable, built: Path, dest_dir: Path) -> Path:
