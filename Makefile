@@ -18,8 +18,12 @@ $(STAMP): pyproject.toml
 	$(BIN)/uv pip install --quiet --python $(BIN)/python --compile-bytecode -e '.[test]'
 	touch $(STAMP)
 
+# Every FMU into fmus/. Without the MinGW-w64 cross compiler the native FMUs keep the
+# committed win64 binaries (built from the same sources), so fmus/ stays byte for byte;
+# PLATFORMS=linux64 builds them without win64 (and says so).
+PLATFORMS ?=
 fmus: $(STAMP)
-	$(BIN)/ehss build
+	$(BIN)/ehss build $(if $(PLATFORMS),--platforms $(PLATFORMS))
 
 # Every script in benchmarks/, one process each; machine, date, commands and printed figures
 # into docs/benchmarks.md (benchmarks/report.py --quick for a short check run). The FMUs
@@ -40,26 +44,28 @@ generate: $(STAMP)
 # The paper's comparison: ASMC, SMC and PID (the committed tuned presets, every seed) on
 # both experiments and both plant sets, with the ablations, margins, robustness and a
 # verdict per claim; the report is also published as docs/study.md (figures and results
-# in docs/study/). Runs on the sweep engine's local cluster of WORKERS processes and the
-# native C pair (PAPER_FMUS; the report's FMU-pair check repeats its representative runs on
-# the pythonfmu pairs and states that they agree bit for bit).
-WORKERS ?= 2
-PAPER_FMUS ?= native
+# in docs/study/). Runs with the study's own defaults (the native C pair, the sweep
+# engine's local cluster of one worker process per core; the report's FMU-pair check
+# repeats its representative runs on the pythonfmu pairs and states that they agree bit
+# for bit). Choices: WORKERS=N worker processes, PAPER_FMUS=python|native-plant|native,
+# PLATFORMS=linux64[,win64] for `ehss build` (fmus below).
+PAPER_FMUS ?=
 paper: fmus
-	$(BIN)/ehss study paper -o out/study --publish docs --fmus $(PAPER_FMUS) --workers $(WORKERS)
+	$(BIN)/ehss study paper -o out/study --publish docs $(if $(PAPER_FMUS),--fmus $(PAPER_FMUS)) $(if $(WORKERS),--workers $(WORKERS))
 	@echo "report: out/study/report.md (and docs/study.md)"
 
 # Re-tune every committed preset: the robust cost, three seeds for every law of the
 # controller registry (--controller all) and both plant sets, on the sweep engine's cluster
-# of WORKERS processes and the native C pair (the same numbers as the pythonfmu pair,
-# faster). The budget is the one the shipped presets were made with; docs/study.md,
+# of WORKERS processes (default 2) and the native C pair (the same numbers as the
+# pythonfmu pair, faster). The budget is the one the shipped presets were made with; docs/study.md,
 # "Reproduce", states it and the machine time it took.
 TUNE_OPTIONS ?= --horizon 8 --population 12 --generations 5 --seeds 1,2,3
 TUNE_FMUS ?= native
+TUNE_WORKERS = $(or $(WORKERS),2)
 tune: fmus
 	for set in paper realistic; do \
 	  $(BIN)/ehss tune scenarios/paper_no_load.toml --controller all --param-set $$set \
-	    $(TUNE_OPTIONS) --fmus $(TUNE_FMUS) --workers $(WORKERS) --force || exit 1; \
+	    $(TUNE_OPTIONS) --fmus $(TUNE_FMUS) --workers $(TUNE_WORKERS) --force || exit 1; \
 	done
 
 # The shipped scenarios with the controller FMU's default gains, every law of the controller

@@ -28,7 +28,8 @@ ROOT = Path(__file__).resolve().parents[1]
 def _study(root: Path, presets: Path, fmu_dir: Path, *extra: str) -> dict:
     status = main(["study", "paper", "-o", str(root), "--horizon", "1.2", "--param-sets",
                    "paper", "--preset-dir", str(presets), "--fmu-dir", str(fmu_dir),
-                   "--h-max", str(H_MAX), "--quiet", *extra])
+                   "--h-max", str(H_MAX), "--fmus", "python", "--workers", "1", "--quiet",
+                   *extra])
     assert status == 0
     return read_json(results_path(root))
 

@@ -23,6 +23,8 @@ import pytest
 #: Command or shared library -> the Debian package that installs it.
 PACKAGES: dict[str, str] = {
     "gcc": "gcc",
+    "make": "make",
+    "git": "git",
     "x86_64-w64-mingw32-gcc": "gcc-mingw-w64-x86-64",
     "x86_64-w64-mingw32-objdump": "gcc-mingw-w64-x86-64",
     "wine": "wine wine64",

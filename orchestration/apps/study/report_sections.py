@@ -384,7 +384,7 @@ def reproduce_section(ix: Index) -> list[str]:
     return ["## Reproduce", "",
             "```sh",
             "make paper   # ehss build, then ehss study paper -o out/study --publish docs "
-            "--fmus native --workers 2",
+            "(the native pair, one worker per core)",
             "make tune    # re-tune every preset (the budget below, the native pair)",
             "```", "",
             f"The study ran {n_runs} closed-loop runs of at most {ix.manifest['horizon_s']:g} s "

@@ -22,20 +22,36 @@ STUDIES = ("paper",)
 #: An option table: (flags, keyword arguments of ``add_argument``) per option.
 Options = tuple[tuple[tuple[str, ...], dict[str, Any]], ...]
 
-#: Where the runs go (study and tune).
-EXECUTOR_OPTIONS: Options = (
-    (("--fmu-dir",), {"type": Path, "default": None, "help": "folder of the FMUs (default fmus/)"}),
-    (("--fmus",), {"default": "python",
-                   "help": "FMU pair: python (EhssPlant + EhssController, default), "
-                           "native-plant (EhssPlantNative + EhssController) or native "
-                           "(EhssPlantNative + EhssControllerNative)"}),
-    (("--workers",), {"type": int, "default": 1, "metavar": "N",
-                      "help": "run batches on the sweep engine's local Dask cluster of N "
-                              "worker processes (default 1: in this process)"}),
-    (("--h-max",), {"type": float, "default": None,
-                    "help": "plant h_max of every run, s (default 1e-4, the study's)"}),
-    (("--quiet",), {"action": "store_true", "help": "no progress on stderr"}),
-)
+#: The FMU pairs of ``--fmus`` and what each is.
+FMU_PAIRS = {"python": "EhssPlant + EhssController",
+             "native-plant": "EhssPlantNative + EhssController",
+             "native": "EhssPlantNative + EhssControllerNative"}
+
+
+def executor_options(fmus: str, workers: int | None) -> Options:
+    """Where the runs go: the options of the FMU pair (default ``fmus``) and of the worker
+    processes (default ``workers``; None: one per core of this machine)."""
+    pairs = ", ".join(f"{name} ({pair}{', default' if name == fmus else ''})"
+                      for name, pair in FMU_PAIRS.items())
+    many = "one per core of this machine" if workers is None else str(workers)
+    return (
+        (("--fmu-dir",), {"type": Path, "default": None,
+                          "help": "folder of the FMUs (default fmus/)"}),
+        (("--fmus",), {"default": fmus, "help": f"FMU pair: {pairs}"}),
+        (("--workers",), {"type": int, "default": workers, "metavar": "N",
+                          "help": "run batches on the sweep engine's local Dask cluster of N "
+                                  f"worker processes (default {many}; 1: in this process)"}),
+        (("--h-max",), {"type": float, "default": None,
+                        "help": "plant h_max of every run, s (default 1e-4, the study's)"}),
+        (("--quiet",), {"action": "store_true", "help": "no progress on stderr"}),
+    )
+
+
+#: Where the runs of ``ehss tune`` go: the pythonfmu pair, in this process.
+EXECUTOR_OPTIONS: Options = executor_options(fmus="python", workers=1)
+#: Where the runs of ``ehss study`` go (the defaults of ``make paper``): the native pair,
+#: on one worker process per core.
+STUDY_EXECUTOR_OPTIONS: Options = executor_options(fmus="native", workers=None)
 
 STUDY_OPTIONS: Options = (
     (("-o", "--output"), {"type": Path, "default": Path("out/study"),
@@ -104,15 +120,16 @@ class ClusterExecutor:
 @contextmanager
 def study_executor(args: argparse.Namespace, session: Any) -> Iterator[Any]:
     """``session`` itself (``--workers 1``), or a :class:`ClusterExecutor` on a local
-    cluster of ``--workers`` processes."""
-    if args.workers < 1:
-        raise UserInputError(f"--workers: expected an integer >= 1, got {args.workers}")
-    if args.workers == 1:
+    cluster of ``--workers`` processes (None: one per core)."""
+    from orchestration.apps.sweep.cluster import default_worker_count, open_client
+
+    workers = default_worker_count() if args.workers is None else args.workers
+    if workers < 1:
+        raise UserInputError(f"--workers: expected an integer >= 1, got {workers}")
+    if workers == 1:
         yield session
         return
-    from orchestration.apps.sweep.cluster import open_client
-
-    with open_client(None, args.workers) as client:
+    with open_client(None, workers) as client:
         yield ClusterExecutor(client, args.fmu_dir, args.fmus,
                               progress=not getattr(args, "quiet", False))
 
@@ -121,7 +138,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``study`` sub-command."""
     p = subparsers.add_parser("study", help="run the paper's comparison and write a report")
     p.add_argument("study", help="which study (only 'paper')")
-    add_options(p, STUDY_OPTIONS, EXECUTOR_OPTIONS)
+    add_options(p, STUDY_OPTIONS, STUDY_EXECUTOR_OPTIONS)
     p.set_defaults(func=run)
 
 
