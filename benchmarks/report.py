@@ -1,14 +1,17 @@
 """Run the benchmark scripts and write the benchmarks page: machine, date, commands, figures.
 
     .venv/bin/python benchmarks/report.py [--quick] [--fmu-dir fmus] [-o FILE]
-                                          [--only NAME ...] [--dry-run] [--list]
+                                          [--only NAME ... [--update]] [--dry-run]
+                                          [--list]
 
 ``make bench`` builds ``fmus/`` and runs this with the defaults, which writes
 ``docs/benchmarks.md``. Each benchmark runs as its own subprocess (the same command a user
 types, shown on the page), one after the other, and the page holds what it printed.
 ``--quick`` runs every script with a short horizon and few repetitions (a check that the
 scripts and this page work, not figures to quote) and writes ``out/benchmarks_quick.md``
-unless ``-o`` says otherwise. ``--dry-run`` writes the page with the commands but runs
+unless ``-o`` says otherwise. ``--only NAME ... --update`` runs those benchmarks and
+replaces only their sections and summary rows in the existing page (each saying when and
+on which commit it ran), keeping the rest. ``--dry-run`` writes the page with the commands but runs
 nothing. Exit status 0 when every benchmark exited 0, 1 when one failed (the page is
 written either way, with the failure and the end of its stderr), 2 on bad arguments.
 """
@@ -120,6 +123,22 @@ BENCHMARKS: tuple[Benchmark, ...] = (
         "the records' horizon) evaluated again for the best preset of each law and plant "
         "set, on each FMU pair that is built: its robust cost (equal to its record's) and "
         "its wall time, and the serial time of all committed tunings at that rate."),
+    Benchmark(
+        "quickstart_paper", "The quick start: make paper from a fresh clone",
+        "bench_quickstart.py", ("--targets", "paper", "--without-mingw"),
+        ("--targets", "fmus", "--without-mingw"),
+        "The README's first command as a new user runs it: a `git clone` of the committed "
+        "state, then `make paper` (the venv, `ehss build`, the study on its defaults: the "
+        "native pair, one worker per core) with the MinGW-w64 cross compiler hidden from "
+        "PATH, so the build keeps the committed win64 binaries. Its wall time, and whether "
+        "it left `git status` clean. It takes longer when other work shares the cores."),
+    Benchmark(
+        "quickstart_test", "The quick start: make test from a fresh clone",
+        "bench_quickstart.py", ("--targets", "test"), ("--targets", "fmus"),
+        "The README's second command from a fresh clone: `make test` (the venv, ruff, the "
+        "whole suite on two pytest-xdist workers), with every tool of the README's "
+        "`apt-get install` line. Its wall time and pytest's counts. It takes longer when "
+        "other work shares the cores."),
 )
 
 
@@ -341,6 +360,37 @@ def render(machine: dict[str, str], versions: dict[str, str], outcomes: Sequence
     return "\n".join(lines) + "\n"
 
 
+def _sections(page: str) -> dict[str, str]:
+    """{title: text} of every ``## title`` section of a page (to the next one)."""
+    parts = re.split(r"^## (.+)$", page, flags=re.M)
+    return {title: body for title, body in zip(parts[1::2], parts[2::2], strict=True)}
+
+
+def update_page(old: str, new: str, chosen: Sequence[Benchmark], note: str) -> str:
+    """``old`` with the sections and summary rows of ``chosen`` taken from ``new`` (a page
+    of only those), each such section opening with ``note``; a benchmark not yet on
+    ``old`` is added in page order (:data:`BENCHMARKS`)."""
+    fresh = _sections(new)
+    sections = _sections(old)
+    head = re.split(r"^## ", old, maxsplit=1, flags=re.M)[0]
+    rows = {anchor(b.title): row for b in BENCHMARKS
+            for row in fresh.get("Summary", "").splitlines()
+            if row.startswith(f"| [{b.title}](#{anchor(b.title)})")}
+    for bench in chosen:
+        sections[bench.title] = f"\n\n{_para(note)}{fresh[bench.title]}"
+    summary = sections.get("Summary", "")
+    lines = summary.splitlines()
+    body = [line for line in lines if line.startswith("| [")]
+    kept = {line.split("](#")[1].split(")")[0]: line for line in body}
+    kept.update(rows)
+    ordered = [kept[anchor(b.title)] for b in BENCHMARKS if anchor(b.title) in kept]
+    start = lines.index(body[0]) if body else len(lines)
+    sections["Summary"] = "\n".join([*lines[:start], *ordered, "", ""])
+    order = ["Machine", "Summary", *(b.title for b in BENCHMARKS)]
+    titles = [t for t in order if t in sections] + [t for t in sections if t not in order]
+    return head + "".join(f"## {t}{sections[t]}" for t in titles).rstrip("\n") + "\n"
+
+
 def select(names: Sequence[str] | None) -> list[Benchmark]:
     """The benchmarks named (all when ``names`` is empty), in page order."""
     if not names:
@@ -367,6 +417,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--dry-run", action="store_true",
                         help="write the page with the commands, run nothing")
     parser.add_argument("--list", action="store_true", help="print the benchmarks and exit")
+    parser.add_argument("--update", action="store_true",
+                        help="with --only: replace only these benchmarks' sections and "
+                             "summary rows in the existing page, keep the rest")
     parser.add_argument("--timeout", type=float, default=3600.0,
                         help="seconds per benchmark before it counts as failed")
     args = parser.parse_args(argv)
@@ -374,6 +427,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         chosen = select(args.only)
     except ValueError as exc:
         parser.error(str(exc))
+    if args.update and not args.only:
+        parser.error("--update needs --only NAME ...")
     if args.list:
         for b in BENCHMARKS:
             print(f"{b.name:20s} {shlex.join(command_for(b, args.quick, args.fmu_dir))}")
@@ -385,6 +440,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             parser.error(f"{display_path(args.fmu_dir)}: missing {', '.join(missing)} "
                          "(run `ehss build -o DIR` or `make bench`)")
     output = args.output or (QUICK_OUTPUT if args.quick else DEFAULT_OUTPUT)
+    if args.update and not output.is_file():
+        parser.error(f"--update: {display_path(output)} does not exist (run the full page "
+                     "first)")
     started = datetime.datetime.now(datetime.UTC)
     load_before = load_average()
     machine = machine_info()  # before the runs: the commit and tree they ran on
@@ -405,6 +463,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         shlex.join(["benchmarks/report.py", *(argv if argv is not None else sys.argv[1:])])
     page = render(machine, package_versions(), outcomes, started, args.quick,
                   load_before, load_average(), regenerate)
+    if args.update:
+        note = (f"Measured on its own by `{regenerate}` on {started:%Y-%m-%d %H:%M} UTC, "
+                f"commit {machine['commit']}, on the machine above.")
+        page = update_page(output.read_text(), page, [o.benchmark for o in outcomes], note)
     output.parent.mkdir(parents=True, exist_ok=True)
     output.write_text(page)
     failed = [o.benchmark.name for o in outcomes if o.returncode not in (None, 0)]

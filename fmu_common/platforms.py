@@ -20,10 +20,13 @@ Build time only.
 
 from __future__ import annotations
 
+import os
 import shutil
 from dataclasses import dataclass
+from pathlib import Path
 
-__all__ = ["NATIVE_PLATFORMS", "PLATFORMS", "Platform", "PlatformError", "missing_compilers"]
+__all__ = ["NATIVE_PLATFORMS", "PLATFORMS", "Platform", "PlatformError", "missing_compilers",
+           "path_without"]
 
 
 @dataclass(frozen=True)
@@ -74,3 +77,21 @@ def missing_compilers(platforms: tuple[str, ...]) -> list[str]:
     return [f"{name}: {PLATFORMS[name].compiler} not found (Debian: apt-get install "
             f"{PLATFORMS[name].package})" for name in platforms
             if shutil.which(PLATFORMS[name].compiler) is None]
+
+
+def path_without(prefixes: tuple[str, ...], dest: Path) -> str:
+    """A ``PATH`` of one folder, ``dest``, holding a symbolic link to every command on the
+    current PATH (the first of each name) except those whose name starts with one of
+    ``prefixes``: ``("x86_64-w64-mingw32-",)`` is a machine without MinGW-w64, to show
+    what a build does there (tests/test_build_without_mingw.py,
+    benchmarks/bench_quickstart.py)."""
+    dest = Path(dest)
+    dest.mkdir(parents=True, exist_ok=True)
+    for folder in os.environ.get("PATH", "").split(os.pathsep):
+        if not folder or not Path(folder).is_dir():
+            continue
+        for entry in Path(folder).iterdir():
+            link = dest / entry.name
+            if not entry.name.startswith(prefixes) and not os.path.lexists(link):
+                link.symlink_to(entry)
+    return str(dest)

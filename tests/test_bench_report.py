@@ -149,3 +149,38 @@ def test_quick_subset_runs_the_scripts_it_names(report, tmp_path, monkeypatch):
     assert report.main(["--fmu-dir", str(fmus), "-o", str(out)]) == 1
     page = out.read_text()
     assert "args ['--full']" in page and "broken" in page and "**Failed.**" in page
+
+
+def test_update_replaces_only_the_named_sections(report, tmp_path, monkeypatch):
+    """--only B --update: B's section and summary row are the new run's (with the note of
+    when it ran), A's stay as they were, and C, not on the page before, is added in page
+    order."""
+    scripts = {name: _stand_in(tmp_path, f"bench_{name}", f"print('{name} run')\n")
+               for name in ("a", "b", "c")}
+    stand_ins = tuple(report.Benchmark(n, f"Bench {n.upper()}", s.name, (), (), f"what {n}")
+                      for n, s in scripts.items())
+    monkeypatch.setattr(report, "BENCH_DIR", tmp_path)
+    fmus = tmp_path / "fmus"
+    fmus.mkdir()
+    for name in ("EhssPlant.fmu", "EhssController.fmu", "EhssPlantNative.fmu"):
+        (fmus / name).write_bytes(b"")
+    out = tmp_path / "page.md"
+    monkeypatch.setattr(report, "BENCHMARKS", stand_ins[:2])
+    assert report.main(["--fmu-dir", str(fmus), "-o", str(out)]) == 0
+    before = out.read_text()
+    scripts["a"].write_text("print('a again')\n")
+    scripts["b"].write_text("print('b again')\n")
+    monkeypatch.setattr(report, "BENCHMARKS", stand_ins)
+    assert report.main(["--only", "b", "c", "--update", "--fmu-dir", str(fmus),
+                        "-o", str(out)]) == 0
+    page = out.read_text()
+    assert page.split("## Summary")[0] == before.split("## Summary")[0]  # the machine
+    assert "a run" in page and "a again" not in page
+    assert "b again" in page and "b run" not in page and "c run" in page
+    assert page.index("## Bench A") < page.index("## Bench B") < page.index("## Bench C")
+    summary = page.split("## Summary")[1].split("\n## ")[0]
+    assert [line.split("]")[0] for line in summary.splitlines() if line.startswith("| [")
+            ] == ["| [Bench A", "| [Bench B", "| [Bench C"]
+    assert page.count("Measured on its own by `benchmarks/report.py --only b c --update") == 2
+    with pytest.raises(SystemExit):
+        report.main(["--update", "--dry-run", "-o", str(out)])  # --update needs --only

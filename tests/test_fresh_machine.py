@@ -108,3 +108,29 @@ def test_readme_says_how_to_pick_the_interpreter() -> None:
     text = (ROOT / "README.md").read_text()
     assert "make PY=python3.11" in text
     assert "PY ?= python3" in (ROOT / "Makefile").read_text()
+
+
+def test_readme_quotes_no_timings_and_links_the_measured_ones() -> None:
+    """Minutes and test counts change with every change of the code and the machine: the
+    README states none and links the benchmarks page, whose sections measure them (each
+    link names a section of the page)."""
+    import importlib.util
+    import sys
+
+    text = (ROOT / "README.md").read_text()
+    assert not re.findall(r"\b\d+(?:\.\d+)?(?:\s*-\s*\d+)? minutes?\b", text)
+    assert not re.findall(r"\b\d[\d,]* tests\b", text)
+    spec = importlib.util.spec_from_file_location("bench_report_links",
+                                                  ROOT / "benchmarks" / "report.py")
+    report = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = report
+    try:
+        spec.loader.exec_module(report)
+    finally:
+        del sys.modules[spec.name]
+    page = (ROOT / "docs" / "benchmarks.md").read_text()
+    anchors = {report.anchor(t) for t in re.findall(r"^## (.+)$", page, re.M)}
+    links = re.findall(r"\(docs/benchmarks\.md#([^)]+)\)", text)
+    wanted = {report.anchor(b.title) for b in report.BENCHMARKS if b.name.startswith("quick")}
+    assert wanted <= set(links)
+    assert set(links) <= anchors, sorted(set(links) - anchors)

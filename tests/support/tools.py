@@ -7,18 +7,20 @@ with one line naming the package to install, never a fixture traceback. The buil
 errors (:class:`fmu_common.platforms.PlatformError`: a missing compiler or ``Python.h``)
 are shortened to their one line by ``tests/conftest.py``.
 
-:func:`path_without` gives a ``PATH`` on which some commands are hidden, to test what a
-machine without them does.
+:func:`path_without` (from :mod:`fmu_common.platforms`) gives a ``PATH`` on which some
+commands are hidden, to test what a machine without them does.
 """
 
 from __future__ import annotations
 
 import ctypes
-import os
 import shutil
-from pathlib import Path
 
 import pytest
+
+from fmu_common.platforms import path_without
+
+__all__ = ["PACKAGES", "missing_line", "path_without", "require", "require_library"]
 
 #: Command or shared library -> the Debian package that installs it.
 PACKAGES: dict[str, str] = {
@@ -52,19 +54,3 @@ def require_library(soname: str) -> None:
         ctypes.CDLL(soname)
     except OSError:
         pytest.fail(missing_line(soname), pytrace=False)
-
-
-def path_without(prefixes: tuple[str, ...], dest: Path) -> str:
-    """A ``PATH`` of one folder, ``dest``, holding a symbolic link to every command on the
-    current PATH (the first of each name) except those whose name starts with one of
-    ``prefixes`` (``("x86_64-w64-mingw32-",)``: a machine without MinGW-w64)."""
-    dest.mkdir(parents=True, exist_ok=True)
-    for folder in os.environ.get("PATH", "").split(os.pathsep):
-        if not folder or not Path(folder).is_dir():
-            continue
-        for entry in Path(folder).iterdir():
-            link = dest / entry.name
-            if entry.name.startswith(prefixes) or link.is_symlink() or link.exists():
-                continue
-            link.symlink_to(entry)
-    return str(dest)
