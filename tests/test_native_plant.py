@@ -188,6 +188,7 @@ def test_ehss_build_compiles_the_native_plants(tmp_path):
                  "EhssSourceNative.fmu", "EhssPlant.fmu", "EhssController.fmu"):
         assert f"built {tmp_path / name}" in proc.stdout
         assert validate_fmu(str(tmp_path / name)) == []
+    assert proc.stdout.splitlines()[-1] == "native FMU platforms: linux64, win64 rebuilt"
     proc = subprocess.run([sys.executable, "-m", "orchestration.cli", "validate",
                            *(str(p) for p in sorted(tmp_path.glob("*.fmu")))],
                           capture_output=True, text=True, check=False)
