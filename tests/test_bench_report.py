@@ -184,3 +184,16 @@ def test_update_replaces_only_the_named_sections(report, tmp_path, monkeypatch):
     assert page.count("Measured on its own by `benchmarks/report.py --only b c --update") == 2
     with pytest.raises(SystemExit):
         report.main(["--update", "--dry-run", "-o", str(out)])  # --update needs --only
+
+
+def test_quickstart_reads_pytest_summary_and_refuses_unknown_targets(capsys):
+    spec = importlib.util.spec_from_file_location("bench_quickstart",
+                                                  ROOT / "benchmarks" / "bench_quickstart.py")
+    quickstart = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(quickstart)
+    output = "....\n[100%]\n==== 1259 passed, 3 warnings in 401.20s (0:06:41) ====\n"
+    assert quickstart.pytest_counts(output) == "1259 passed, 3 warnings in 401.20s (0:06:41)"
+    assert quickstart.pytest_counts("ruff: error\n") == "none"
+    with pytest.raises(SystemExit) as bad:
+        quickstart.main(["--targets", "paper,bench"])
+    assert bad.value.code == 2 and "--targets 'paper,bench'" in capsys.readouterr().err

@@ -30,12 +30,15 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+import pytest
+
 #: The cache root, shared with the compile cache (orchestration/resources.py: cache_dir).
 CACHE = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "ehss-cosim"
 
 
 def interpreter(version: str) -> Path:
-    """The ``python`` of CPython ``version`` (``"3.12"``); AssertionError if none."""
+    """The ``python`` of CPython ``version`` (``"3.12"``); if none, the test fails with one
+    line saying how to install it."""
     root = Path(os.environ.get("PYENV_ROOT") or Path.home() / ".pyenv")
     found = sorted(glob.glob(str(root / "versions" / f"{version}.*" / "bin" /
                                  f"python{version}")))
@@ -47,8 +50,8 @@ def interpreter(version: str) -> Path:
                                check=False)
         if probe.returncode == 0:
             return Path(on_path)
-    raise AssertionError(f"no CPython {version} found (looked in {root}/versions and on "
-                         f"PATH): install it, e.g. `pyenv install {version}`")
+    pytest.fail(f"no CPython {version} found (looked in {root}/versions and on PATH): "
+                f"install it, e.g. `pyenv install {version}`", pytrace=False)
 
 
 def run(cmd: Sequence[str | Path], timeout: float = 900.0, **kw) -> subprocess.CompletedProcess:
