@@ -15,6 +15,12 @@ Every native FMU carries one binary per platform in ``binaries/<platform>/``, al
   on macOS can compile each FMU from its ``sources/`` (``<SourceFiles>`` in its
   modelDescription.xml).
 
+On a machine without a platform's compiler, :func:`fmu_common.build.native_binaries`
+keeps that platform's binary from an FMU built before from the same sources (``ehss
+build``: the one in the output folder, else the committed ``fmus/``), so the archive is
+byte for byte what a full build writes; with none to keep, the build stops with one line
+naming the compiler's Debian package.
+
 Build time only.
 """
 
