@@ -388,7 +388,7 @@ def update_page(old: str, new: str, chosen: Sequence[Benchmark], note: str) -> s
     sections["Summary"] = "\n".join([*lines[:start], *ordered, "", ""])
     order = ["Machine", "Summary", *(b.title for b in BENCHMARKS)]
     titles = [t for t in order if t in sections] + [t for t in sections if t not in order]
-    return head + "".join(f"## {t}{sections[t]}" for t in titles).rstrip("\n") + "\n"
+    return head + "\n\n".join(f"## {t}{sections[t].rstrip()}" for t in titles) + "\n"
 
 
 def select(names: Sequence[str] | None) -> list[Benchmark]:
@@ -465,7 +465,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                   load_before, load_average(), regenerate)
     if args.update:
         note = (f"Measured on its own by `{regenerate}` on {started:%Y-%m-%d %H:%M} UTC, "
-                f"commit {machine['commit']}, on the machine above.")
+                f"commit {machine['commit']}, on the machine above." if not args.dry_run else
+                f"Not measured yet: `{regenerate.replace(' --dry-run', '')}` measures it.")
         page = update_page(output.read_text(), page, [o.benchmark for o in outcomes], note)
     output.parent.mkdir(parents=True, exist_ok=True)
     output.write_text(page)

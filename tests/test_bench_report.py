@@ -178,6 +178,7 @@ def test_update_replaces_only_the_named_sections(report, tmp_path, monkeypatch):
     assert "a run" in page and "a again" not in page
     assert "b again" in page and "b run" not in page and "c run" in page
     assert page.index("## Bench A") < page.index("## Bench B") < page.index("## Bench C")
+    assert page.count("\n\n## ") == page.count("\n## ")  # a blank line before each
     summary = page.split("## Summary")[1].split("\n## ")[0]
     assert [line.split("]")[0] for line in summary.splitlines() if line.startswith("| [")
             ] == ["| [Bench A", "| [Bench B", "| [Bench C"]
