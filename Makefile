@@ -55,7 +55,7 @@ paper: fmus
 	@echo "report: out/study/report.md (and docs/study.md)"
 
 # Re-tune every committed preset: the robust cost, three seeds for every law of the
-# controller registry (--controller all) and both plant sets, on the sweep engine's cluster
+# controller registry (--controllers all) and both plant sets, on the sweep engine's cluster
 # of WORKERS processes (default 2) and the native C pair (the same numbers as the
 # pythonfmu pair, faster). The budget is the one the shipped presets were made with; docs/study.md,
 # "Reproduce", states it and the machine time it took.
@@ -64,7 +64,7 @@ TUNE_FMUS ?= native
 TUNE_WORKERS = $(or $(WORKERS),2)
 tune: fmus
 	for set in paper realistic; do \
-	  $(BIN)/ehss tune scenarios/paper_no_load.toml --controller all --param-set $$set \
+	  $(BIN)/ehss tune scenarios/paper_no_load.toml --controllers all --param-set $$set \
 	    $(TUNE_OPTIONS) --fmus $(TUNE_FMUS) --workers $(TUNE_WORKERS) --force || exit 1; \
 	done
 

@@ -87,6 +87,31 @@ def test_coordinates_round_trip(controller: str) -> None:
     assert back == pytest.approx(coords, rel=1e-12)
 
 
+@pytest.mark.parametrize("plant_set", ["paper", "realistic_valve"])
+@pytest.mark.parametrize("controller", sorted(SEARCH_SPACES))
+def test_every_corner_of_a_search_space_gives_gains_the_fmu_accepts(controller: str,
+                                                                      plant_set: str) -> None:
+    """The searched gains stay inside the controller table's ranges (a negative gain is
+    refused): every corner of the coordinate box, with the scales of each plant set."""
+    import itertools
+    from dataclasses import replace
+
+    from controller_fmu.controller import ControllerConfig, SampledController
+    from controller_fmu.laws import LAWS
+    from orchestration.apps.study.presets import scales_for
+
+    scenario = load_scenario(scenario_path("no_load"),
+                             [f'plant.parameter_set="{plant_set}"'])
+    scales = scales_for(scenario)
+    code = next(code for code, entry in LAWS.items() if entry.name == controller)
+    space = SEARCH_SPACES[controller]
+    for corner in itertools.product(*((c.low, c.high) for c in space.coordinates)):
+        coords = dict(zip((c.name for c in space.coordinates), corner, strict=True))
+        gains = gains_from_coordinates(controller, coords, scales)
+        assert all(v >= 0.0 for v in gains.values()), (coords, gains)
+        SampledController(replace(ControllerConfig(), algorithm=code, **gains))
+
+
 def test_default_start_reproduces_the_fmu_defaults() -> None:
     from controller_fmu.controller import ControllerConfig
 
@@ -285,17 +310,17 @@ def test_tuning_on_the_sweep_cluster_gives_the_serial_tuning(
 def test_tune_all_tunes_every_law_of_the_registry(tmp_path: Path, plant_fmu_path: Path,
                                                    controller_fmu_path: Path,
                                                    capsys: pytest.CaptureFixture) -> None:
-    """``ehss tune --controller all``: one preset and record per law of the registry, each
+    """``ehss tune --controllers all``: one preset and record per law of the registry, each
     record with its own single-law command."""
     from orchestration.apps.study.layout import CONTROLLERS
     from orchestration.cli import main
 
-    assert main(["tune", "scenarios/paper_no_load.toml", "--controller", "all",
+    assert main(["tune", "scenarios/paper_no_load.toml", "--controllers", "all",
                  "--param-set", "paper", "--horizon", "1.1", "--population", "5",
                  "--generations", "0", "--seeds", "7", "--nominal", "--preset-dir",
                  str(tmp_path), "--fmu-dir", str(plant_fmu_path.parent), "--quiet"]) == 0
     capsys.readouterr()
     for law in CONTROLLERS:
         rec = json.loads((tmp_path / f"tuned_paper_{law}_s7.tuning.json").read_text())
-        assert rec["controller"] == law and f"--controller {law} " in rec["command"]
+        assert rec["controller"] == law and f"--controllers {law} " in rec["command"]
         assert set(rec["coordinates"]) == {c.name for c in SEARCH_SPACES[law].coordinates}
