@@ -15,15 +15,24 @@ Every native FMU carries one binary per platform in ``binaries/<platform>/``, al
   on macOS can compile each FMU from its ``sources/`` (``<SourceFiles>`` in its
   modelDescription.xml).
 
+On a machine without a platform's compiler, :func:`fmu_common.build.native_binaries`
+keeps that platform's binary from an FMU built before from the same sources (``ehss
+build``: the one in the output folder, else the committed ``fmus/``), so the archive is
+byte for byte what a full build writes; with none to keep, the build stops with one line
+naming the compiler's Debian package.
+
 Build time only.
 """
 
 from __future__ import annotations
 
+import os
 import shutil
 from dataclasses import dataclass
+from pathlib import Path
 
-__all__ = ["NATIVE_PLATFORMS", "PLATFORMS", "Platform", "PlatformError", "missing_compilers"]
+__all__ = ["NATIVE_PLATFORMS", "PLATFORMS", "Platform", "PlatformError", "missing_compilers",
+           "path_without"]
 
 
 @dataclass(frozen=True)
@@ -64,7 +73,8 @@ NATIVE_PLATFORMS: tuple[str, ...] = ("linux64", "win64")
 
 
 class PlatformError(RuntimeError):
-    """A platform's compiler is missing; the message names the package that has it."""
+    """A build tool is missing (a platform's compiler, the interpreter's C headers); the
+    message is one line naming the Debian package that has it."""
 
 
 def missing_compilers(platforms: tuple[str, ...]) -> list[str]:
@@ -73,3 +83,21 @@ def missing_compilers(platforms: tuple[str, ...]) -> list[str]:
     return [f"{name}: {PLATFORMS[name].compiler} not found (Debian: apt-get install "
             f"{PLATFORMS[name].package})" for name in platforms
             if shutil.which(PLATFORMS[name].compiler) is None]
+
+
+def path_without(prefixes: tuple[str, ...], dest: Path) -> str:
+    """A ``PATH`` of one folder, ``dest``, holding a symbolic link to every command on the
+    current PATH (the first of each name) except those whose name starts with one of
+    ``prefixes``: ``("x86_64-w64-mingw32-",)`` is a machine without MinGW-w64, to show
+    what a build does there (tests/test_build_without_mingw.py,
+    benchmarks/bench_quickstart.py)."""
+    dest = Path(dest)
+    dest.mkdir(parents=True, exist_ok=True)
+    for folder in os.environ.get("PATH", "").split(os.pathsep):
+        if not folder or not Path(folder).is_dir():
+            continue
+        for entry in Path(folder).iterdir():
+            link = dest / entry.name
+            if not entry.name.startswith(prefixes) and not os.path.lexists(link):
+                link.symlink_to(entry)
+    return str(dest)
