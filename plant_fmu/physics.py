@@ -113,7 +113,8 @@ def step_count(p: PlantParameters, h: float, n: int, x: float, xe_abs: float) ->
 RHS = Callable[..., tuple]
 
 
-def make_rhs(p: PlantParameters) -> RHS:
+def make_rhs(p: PlantParameters,
+             functions: tuple[Callable, Callable, Callable] | None = None) -> RHS:
     """Hydraulic and mechanical right-hand side for the parameter set ``p`` (validated).
 
     Returns ``rhs(t, x, v, p1, p2, xe, F_ext, full=False)`` where ``xe`` (m) is the spool
@@ -123,6 +124,11 @@ def make_rhs(p: PlantParameters) -> RHS:
     With ``full=True`` it returns ``(a, dp1, dp2, q1, q2, F_spring)`` with the valve flows
     of Eq. (2) (m3/s, q2 positive out of chamber 2) and the spring force (N).
     Parameters are bound as closure constants. C twin: ``rhs`` in plant_fmu/c/plant_core.c.
+
+    ``functions`` replaces the elementary functions ``(sqrt, tanh, exp)`` (default: the
+    portable ones, the bits of the C core): the linearisation passes complex-capable ones
+    and evaluates the same operations on complex-step numbers
+    (orchestration/apps/linear/complex_step.py).
     """
     A1, A2, m_inv = p.A1, p.A2, 1.0 / p.m
     B, k, F_c, F_st = p.B, p.k, p.F_c, p.F_st
@@ -138,6 +144,8 @@ def make_rhs(p: PlantParameters) -> RHS:
     k_spring, x_spring0, F_spring0 = p.k_spring, p.x_spring0, p.F_spring0
     t_on, t_off = p.t_spring_on, p.t_spring_off
     sqrt, tanh, exp = math.sqrt, portable_tanh, portable_exp  # ehss_math: the same bits
+    if functions is not None:
+        sqrt, tanh, exp = functions
 
     def root(d: float) -> float:
         """Signed square root of a drop d (Pa), the C1 odd cubic below dp_lam (Pa^0.5)."""
@@ -214,10 +222,13 @@ class HydraulicPlant:
     :meth:`reset` or :meth:`set_state`, when first read).
     """
 
-    def __init__(self, params: PlantParameters | None = None) -> None:
+    def __init__(self, params: PlantParameters | None = None,
+                 functions: tuple[Callable, Callable, Callable] | None = None) -> None:
+        """``params``: the parameter set (default: the paper's), validated; ``functions``:
+        the elementary functions of :func:`make_rhs` (default: the portable ones)."""
         self.params = (params if params is not None else PlantParameters()).validate()
         p = self.params
-        self._rhs = make_rhs(p)
+        self._rhs = make_rhs(p, functions)
         self._xv_lim = p.spool_limit()
         self._static = p.omega_v <= 0.0
         self._w2 = p.omega_v * p.omega_v
