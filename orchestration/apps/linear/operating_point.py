@@ -31,7 +31,9 @@ POINT_KEYS: dict[str, str] = {"x": "m", "v": "m/s", "u": "V", "F_ext": "N", "p1"
 class OperatingPoint:
     """The point a model is linearised at (SI units); ``source`` says where it comes from
     (``"steady"``, or the scenario run and time); ``controller`` holds, for a point of a
-    run, the controller's outputs there (the adaptive estimates phi1_hat..phi4_hat)."""
+    run, the controller's signals there: the adaptive estimates phi1_hat..phi4_hat, the
+    references x_ref [m], dx_ref [m/s], ddx_ref [m/s^2], dddx_ref [m/s^3] and the
+    piston's acceleration a [m/s^2] (a steady point has a = 0 and x_ref = x)."""
 
     t: float
     x: float
@@ -215,9 +217,11 @@ def point_at(scenario: Any, T: float, *, overrides: Mapping[str, Any] | None = N
     # steps first, docs/interfaces.md, Timing); F_ext likewise
     after = frame.iloc[min(k + 1, len(frame) - 1)]
     F_ext = float(after["plant.F_ext"]) if "plant.F_ext" in frame else 0.0
-    controller = {name: float(row[f"controller.{name}"])
-                  for name in ("phi1_hat", "phi2_hat", "phi3_hat", "phi4_hat")
+    names = ("phi1_hat", "phi2_hat", "phi3_hat", "phi4_hat", "x_ref", "dx_ref", "ddx_ref",
+             "dddx_ref")
+    controller = {name: float(row[f"controller.{name}"]) for name in names
                   if f"controller.{name}" in frame}
+    controller["a"] = float(row["plant.a"])
     return OperatingPoint(t=float(times[k]), x=float(row["plant.x"]), v=float(row["plant.v"]),
                           p1=float(row["plant.p1"]), p2=float(row["plant.p2"]),
                           u=float(after["controller.u"]), F_ext=F_ext,
