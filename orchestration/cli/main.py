@@ -24,6 +24,8 @@ COMMAND_MODULES: tuple[str, ...] = (
     "orchestration.cli.commands.info",
     "orchestration.cli.commands.sweep",
     "orchestration.cli.commands.export_ssp",
+    "orchestration.cli.commands.linearize",
+    "orchestration.cli.commands.freqresp",
     "orchestration.cli.commands.tune",
     "orchestration.cli.commands.study",
 )

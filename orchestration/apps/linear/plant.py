@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from orchestration.files import jsonable
 from plant_fmu.parameters import PlantParameters
 from plant_fmu.physics import HydraulicPlant
 
@@ -80,7 +81,7 @@ class LinearModel:
     def write_json(self, path: Path) -> Path:
         """Write :meth:`as_dict` to ``path`` (the folder made if needed)."""
         path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(self.as_dict(), indent=1) + "\n")
+        path.write_text(json.dumps(jsonable(self.as_dict()), indent=1) + "\n")
         return path
 
 
