@@ -1,0 +1,164 @@
+"""The loop's linear model: the laws' linear equivalents against controller_fmu's own
+modules, ``ehss linearize`` and its files, and ``ehss freqresp``'s measurement on the
+native pair against the linear loop (1 dB, 5 degrees below the hydraulic mode)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from controller_fmu.controller import ASMC, PID, SMC, ControllerConfig, SampledController
+from orchestration.apps.linear import linear_loop
+from orchestration.apps.linear.freqresp import fit_amplitude, measure
+from orchestration.apps.linear.laws import linear_law
+from orchestration.apps.linear.report import compare
+from orchestration.cli import main
+from orchestration.resources import scenario_file
+
+SCENARIO = scenario_file("paper_no_load.toml")
+#: The controller's inputs at the point: at rest at x0 on a constant reference.
+X0 = 0.035
+W0 = np.array([X0, 0.0, 0.0, 1.5e6, 2.5e6, X0, 0.0, 0.0, 0.0])
+#: The size of a perturbation of each input [m, m/s, m/s^2, Pa, Pa, m, m/s, m/s^2, m/s^3].
+SCALE = np.array([1e-7, 1e-5, 1e-3, 10.0, 10.0, 1e-7, 1e-5, 1e-3, 1e-1])
+
+
+def run_both(config: ControllerConfig, size: float, samples: int = 200, seed: int = 1
+             ) -> tuple[np.ndarray, np.ndarray]:
+    """(nonlinear u - u0, linear du) of the controller module and its linear equivalent
+    driven by the same random perturbations of ``size`` x SCALE around W0."""
+    rng = np.random.default_rng(seed)
+    ctl = SampledController(config)
+
+    def fmu_order(w: np.ndarray) -> tuple[float, ...]:  # references first, as the FMU
+        return tuple(np.concatenate([w[5:], w[:5]]))
+
+    u0 = ctl.exchange(config.Ts, fmu_order(W0))[0]
+    law = linear_law(config, {"x1": X0})
+    z = np.zeros(law.Az.shape[0])
+    nonlinear, linear = [], []
+    for _ in range(samples):
+        dw = rng.standard_normal(9) * SCALE * size
+        nonlinear.append(ctl.exchange(config.Ts, fmu_order(W0 + dw))[0] - u0)
+        linear.append((law.Cz @ z + law.Dz @ dw)[0])
+        z = law.Az @ z + law.Bz @ dw
+    return np.array(nonlinear), np.array(linear)
+
+
+@pytest.mark.parametrize("algorithm, estimator, extra", [
+    (PID, 0, {}), (PID, 1, {"est_x_res": 1e-6, "Kd": 0.1}), (SMC, 0, {}),
+    (SMC, 1, {"est_x_res": 1e-6}), (SMC, 2, {"est_x_res": 1e-6}), (ASMC, 0, {"gamma2": 0.0,
+                                                                             "gamma3": 0.0,
+                                                                             "gamma4": 0.0})],
+    ids=["pid", "pid-kalman", "smc", "smc-kalman", "smc-pressures", "asmc-no-adaptation"])
+def test_linear_laws_equal_the_law_modules(algorithm, estimator, extra) -> None:
+    """Where a law is linear (the integrator integrating, inside the boundary layer, the
+    D/A ideal) its equivalent equals the module sample for sample, to rounding."""
+    config = ControllerConfig(algorithm=algorithm, estimator=estimator, dac_bits=0,
+                              **extra).validate()
+    nonlinear, linear = run_both(config, 1.0)
+    assert np.max(np.abs(linear)) > 0.0
+    assert np.max(np.abs(nonlinear - linear)) <= 1e-8 * np.max(np.abs(linear))
+
+
+@pytest.mark.parametrize("estimator", [0, 1])
+def test_linearised_adaptation_is_first_order_exact(estimator: int) -> None:
+    """ASMC's Eq. (22) is a product of signals: the linearised law is off by a second-order
+    term, so halving the perturbation halves the relative error."""
+    config = ControllerConfig(algorithm=ASMC, estimator=estimator, dac_bits=0, gamma1=1e3,
+                              est_x_res=1e-6).validate()
+    errors = []
+    for size in (1.0, 0.5):
+        nonlinear, linear = run_both(config, size)
+        errors.append(np.max(np.abs(nonlinear - linear)) / np.max(np.abs(linear)))
+    assert 0.0 < errors[0] < 1e-4
+    assert errors[1] / errors[0] == pytest.approx(0.5, rel=0.05)
+
+
+def test_sign_switching_has_no_linear_equivalent() -> None:
+    from orchestration.errors import UserInputError
+
+    with pytest.raises(UserInputError, match="sigma = 0"):
+        linear_law(ControllerConfig(algorithm=SMC, sigma=0.0).validate())
+
+
+def test_fit_amplitude_recovers_a_sine_on_a_drift() -> None:
+    t = np.arange(0.0, 2.0, 1e-3)
+    y = 0.3 + 0.01 * t + 2.0 * np.cos(2 * np.pi * 3.0 * t - 0.7)
+    Y, residual = fit_amplitude(t, y, 3.0)
+    assert abs(Y) == pytest.approx(2.0, rel=1e-9)
+    assert np.angle(Y) == pytest.approx(-0.7, abs=1e-9)
+    assert residual < 1e-9
+
+
+def test_linearize_writes_the_model_and_the_loop(tmp_path, capsys) -> None:
+    out = tmp_path / "lin"
+    status = main(["linearize", str(SCENARIO), "--operating-point", "x=0.035,v=0",
+                   "--controller", "paper_pid", "-o", str(out)])
+    assert status == 0
+    data = json.loads((out / "linear.json").read_text())
+    assert data["states"] == ["x", "v", "p1", "p2"] and data["inputs"] == ["u", "F_ext"]
+    A = np.array(data["A"])
+    assert A.shape == (4, 4) and np.array(data["B"]).shape == (4, 2)
+    assert np.array(data["C"]).shape == (len(data["outputs"]), 4)
+    assert data["operating_point"]["x"] == 0.035 and data["operating_point"]["v"] == 0.0
+    assert np.allclose(sorted(np.linalg.eigvals(A).imag), sorted(p[1] for p in data["poles"]))
+    loop = json.loads((out / "loop.json").read_text())
+    assert loop["law"] == "pid" and loop["stable"]
+    for key in ("gain_margin_db", "phase_margin_deg", "Ms", "bandwidth_hz"):
+        assert math.isfinite(loop[key]) and loop[key] > 0.0
+    # Ms is at least 1 / (distance of L from -1): at most the 1 + 1/gm bound
+    assert loop["Ms"] >= 1.0 / (1.0 + 10 ** (-loop["gain_margin_db"] / 20.0))
+    for name in ("bode_x_u.png", "bode_x_F_ext.png", "sensitivity.png"):
+        assert (out / name).stat().st_size > 1000
+    printed = capsys.readouterr().out
+    assert "gain margin" in printed and "hydraulic mode" in printed
+
+
+def test_linearize_needs_a_point(capsys) -> None:
+    with pytest.raises(SystemExit):
+        main(["linearize", str(SCENARIO)])
+    assert main(["linearize", str(SCENARIO), "--operating-point", "v=0"]) == 2
+    assert "x=POSITION" in capsys.readouterr().err
+
+
+def test_linearize_at_a_time_of_the_run(tmp_path, native_plant_fmu_path,
+                                        native_controller_fmu_path) -> None:
+    """--at T takes the state of the run at T: the point lies on the recorded trajectory
+    and the loop has the run's adapted estimates."""
+    items = [f"fmus.plant={native_plant_fmu_path}",
+             f"fmus.controller={native_controller_fmu_path}", "stop_time=2.0", "acceptance=[]"]
+    loop = linear_loop(SCENARIO, at=1.0, controller="asmc", overrides=items)
+    op = loop.model.operating_point
+    assert op.t == 1.0
+    # x_d(1 s) = 35 + 25 sin(pi/2) mm, tracked within 1.5 mm
+    assert op.x == pytest.approx(0.060, abs=1.5e-3)
+    assert set(op.controller) >= {"phi2_hat", "x_ref", "dddx_ref", "a"}
+    assert "adapting" in loop.law.region
+    assert loop.margins()["phase_margin_deg"] > 0.0
+
+
+@pytest.mark.parametrize("law, frequencies", [
+    ("pid", [0.5, 2.0, 10.0, 50.0]), ("smc", [1.0, 5.0, 10.0, 20.0])])
+def test_measured_response_agrees_with_the_linear_loop(law, frequencies,
+                                                       native_plant_fmu_path,
+                                                       native_controller_fmu_path) -> None:
+    """Stepped sines of 0.1 mm on the native pair (D/A ideal) agree with the linear loop
+    within 1 dB and 5 degrees below the hydraulic mode (178 Hz): PID over its whole band,
+    SMC to 20 Hz (near its 47 Hz bandwidth the valve's flow gain, different for the two
+    directions at rest, separates them: docs/linear.md)."""
+    items = [f"controller.algorithm={law}", "controller.parameters.dac_bits=0"]
+    measured = measure(SCENARIO, frequencies, amplitude=1e-4, overrides=items,
+                       fmus=(native_plant_fmu_path, native_controller_fmu_path))
+    loop = linear_loop(SCENARIO, operating_point={"x": measured.offset}, overrides=items)
+    rows = compare(measured, loop)
+    for row in rows:
+        assert abs(row["difference_db"]) < 1.0, row
+        assert abs(row["difference_deg"]) < 5.0, row
+    # and the response is not trivially flat: it falls by many dB over the band (PID) or
+    # rises towards its resonance (SMC)
+    spread = max(r["linear_db"] for r in rows) - min(r["linear_db"] for r in rows)
+    assert spread > 1.0
