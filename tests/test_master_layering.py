@@ -23,7 +23,8 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("orchestration.master",),
     ("orchestration.scenario", "orchestration.results"),
     ("orchestration.api",),
-    ("orchestration.apps.ssp", "orchestration.apps.sweep", "orchestration.apps.study"),
+    ("orchestration.apps.ssp", "orchestration.apps.sweep", "orchestration.apps.study",
+     "orchestration.apps.linear"),
     ("orchestration.cli",),
 )
 
@@ -35,18 +36,22 @@ LAYERS: tuple[tuple[str, ...], ...] = (
 #: estimates (Eq. 12, 27) and documented defaults (the paper study), the FMU build entry
 #: points and variable tables (``ehss build``, ``ehss validate``, the native twins of the
 #: SSP export), the one build procedure, its platforms and the table reader (the SSP's
-#: source FMUs, the C host).
+#: source FMUs, the C host), and for the linear models the plant's reference equations and
+#: parameters, the controller's configuration, registry and Kalman gain (apps.linear).
 FMU_IMPORTS: dict[str, tuple[str, ...]] = {
     "plant_fmu.parameters": ("orchestration.scenario.loader",
-                             "orchestration.scenario.project_models"),
+                             "orchestration.scenario.project_models",
+                             "orchestration.apps.linear"),
     "plant_fmu.core": ("orchestration.scenario.loader",
                        "orchestration.scenario.project_models"),
-    "plant_fmu.physics": ("orchestration.scenario.project_models",),
-    "controller_fmu.config": ("orchestration.scenario.project_models",),
+    "plant_fmu.physics": ("orchestration.scenario.project_models", "orchestration.apps.linear"),
+    "controller_fmu.config": ("orchestration.scenario.project_models",
+                              "orchestration.apps.linear"),
+    "controller_fmu.estimators": ("orchestration.apps.linear",),
     "controller_fmu.sampling": ("orchestration.scenario.project_models",),
     "fmu_common.variables": ("orchestration.scenario.project_models",
                              "orchestration.apps.ssp.source_fmu"),
-    "controller_fmu.laws": ("orchestration.scenario.presets",),
+    "controller_fmu.laws": ("orchestration.scenario.presets", "orchestration.apps.linear"),
     "controller_fmu.nominal": ("orchestration.apps.study",),
     "controller_fmu.controller": ("orchestration.apps.study",
                                   "orchestration.scenario.project_models"),
