@@ -106,6 +106,22 @@ class LinearLoop:
         return float(brentq(lambda x: abs(self.response(T, [x])[0]) - level, f[k - 1], f[k],
                             xtol=1e-9))
 
+    def sensitivity_peak(self) -> tuple[float, float]:
+        """(Ms, its frequency [Hz]): the largest |S| on a grid of 4000 frequencies, refined
+        between the grid's neighbours (a lightly damped resonance is narrow)."""
+        from scipy.optimize import minimize_scalar
+
+        f = self.frequencies(4000)
+        S = self.sensitivity
+        mag = np.abs(self.response(S, f))
+        k = int(np.argmax(mag))
+        lo, hi = f[max(k - 1, 0)], f[min(k + 1, len(f) - 1)]
+        best = minimize_scalar(lambda x: -abs(self.response(S, [x])[0]), bounds=(lo, hi),
+                               method="bounded", options={"xatol": 1e-9 * hi})
+        if -best.fun > mag[k]:
+            return float(-best.fun), float(best.x)
+        return float(mag[k]), float(f[k])
+
     def margins(self) -> dict[str, float]:
         """Gain margin [dB] and its frequency [Hz], phase margin [deg] and its frequency
         [Hz], the sensitivity peak Ms and its frequency [Hz], the bandwidth [Hz], whether
@@ -117,14 +133,13 @@ class LinearLoop:
         w = 2.0 * math.pi * f
         L = control.frd(self.response(self.loop_gain, f), w)
         gm, pm, _sm, w_phase, w_gain, _ws = control.stability_margins(L)
-        S = np.abs(self.response(self.sensitivity, f))
-        k = int(np.argmax(S))
+        Ms, Ms_hz = self.sensitivity_peak()
         bw = self.bandwidth(f)
         poles = self.closed.poles()
         to_hz = 1.0 / (2.0 * math.pi)
         return {"gain_margin_db": _db(gm), "gain_crossover_hz": float(w_gain) * to_hz,
                 "phase_margin_deg": float(pm), "phase_crossover_hz": float(w_phase) * to_hz,
-                "Ms": float(S[k]), "Ms_hz": float(f[k]),
+                "Ms": Ms, "Ms_hz": Ms_hz,
                 "bandwidth_hz": bw,
                 "stable": bool(np.all(np.abs(poles) < 1.0 - 1e-12)),
                 "poles_on_unit_circle": int(np.sum(np.abs(np.abs(poles) - 1.0) <= 1e-12)),

@@ -64,10 +64,10 @@ def plot_sensitivities(loop: LinearLoop, path: Path, title: str = "") -> Path:
     fig, ax = plt.subplots(figsize=(8, 4.5))
     ax.semilogx(f, 20 * np.log10(S), label="S = 1/(1+L)")
     ax.semilogx(f, 20 * np.log10(T), label="T = L/(1+L)")
-    k = int(np.argmax(S))
-    ax.plot(f[k], 20 * np.log10(S[k]), "o", color="C0")
-    ax.annotate(f"Ms = {S[k]:.3g} at {f[k]:.4g} Hz", (f[k], 20 * np.log10(S[k])),
-                textcoords="offset points", xytext=(-160, 8))
+    Ms, Ms_hz = loop.sensitivity_peak()
+    ax.plot(Ms_hz, 20 * np.log10(Ms), "o", color="C0")
+    ax.annotate(f"Ms = {Ms:.3g} at {Ms_hz:.4g} Hz", (Ms_hz, 20 * np.log10(Ms)),
+                textcoords="offset points", xytext=(-170, -4))
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel("magnitude [dB]")
     ax.set_title(plain_text(title or f"sensitivity functions, {loop.law.law} "

@@ -75,7 +75,15 @@ def print_summary(model, summary: dict, out: Path) -> None:
               f"{loop['phase_crossover_hz']:.4g} Hz, phase margin "
               f"{loop['phase_margin_deg']:.3g} deg at {loop['gain_crossover_hz']:.4g} Hz, "
               f"Ms {loop['Ms']:.3g} at {loop['Ms_hz']:.4g} Hz, bandwidth "
-              f"{loop['bandwidth_hz']:.4g} Hz, {'stable' if loop['stable'] else 'NOT stable'}"
-              + (f" ({loop['poles_on_unit_circle']} poles on the unit circle)"
-                 if loop["poles_on_unit_circle"] else ""))
+              f"{loop['bandwidth_hz']:.4g} Hz, {stability(loop)}")
     print(f"  results in {out}/")
+
+
+def stability(loop: dict) -> str:
+    """``stable``, ``marginally stable (N poles on the unit circle)`` or ``NOT stable``."""
+    if loop["stable"]:
+        return "stable"
+    if loop["largest_pole_magnitude"] <= 1.0 + 1e-12:
+        return (f"marginally stable ({loop['poles_on_unit_circle']} poles on the unit circle: "
+                f"states no signal drives, such as ASMC's estimates at rest)")
+    return "NOT stable"
