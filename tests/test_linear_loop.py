@@ -161,3 +161,25 @@ def test_measured_response_agrees_with_the_linear_loop(law, frequencies,
     if law == "pid":  # a response far from flat: the test sees the loop's dynamics
         spread = max(r["linear_db"] for r in rows) - min(r["linear_db"] for r in rows)
         assert spread > 20.0
+
+
+def test_freqresp_command_writes_the_comparison(tmp_path, native_plant_fmu_path,
+                                                native_controller_fmu_path, capsys) -> None:
+    """``ehss freqresp`` on the scenario's own FMUs (here the fresh native build): the
+    table, freqresp.json with both responses, the plot."""
+    out = tmp_path / "fr"
+    status = main(["freqresp", str(SCENARIO), "--fmus", "scenario", "--frequencies", "1,10",
+                   "--periods", "2", "--settle", "0.5", "-o", str(out),
+                   "--set", f"fmus.plant={native_plant_fmu_path}",
+                   "--set", f"fmus.controller={native_controller_fmu_path}",
+                   "--set", "controller.algorithm=pid",
+                   "--set", "controller.parameters.dac_bits=0"])
+    assert status == 0
+    data = json.loads((out / "freqresp.json").read_text())
+    assert data["law"] == "pid" and data["measured"]["frequency_hz"] == [1.0, 10.0]
+    assert 170.0 < data["hydraulic_mode_hz"] < 190.0
+    for row in data["comparison"]:
+        assert abs(row["difference_db"]) < 1.0 and abs(row["difference_deg"]) < 5.0
+    assert (out / "freqresp.png").stat().st_size > 1000
+    printed = capsys.readouterr().out
+    assert "difference [dB]" in printed and printed.count("\n") >= 4

@@ -68,20 +68,17 @@ def measure(scenario_path, frequencies: Sequence[float], *, amplitude: float,
     ``amplitude`` [m]; ``offset`` [m] (default: the scenario's own sine offset, else the
     plant's initial position x0); ``periods`` whole periods fitted after ``settle`` [s];
     ``overrides``: ``--set`` items applied first; ``fmus``: the (plant, controller) FMU
-    files (default: the native pair); ``on_frequency(i, f)`` is called after each run.
+    files (default: the scenario's own); ``on_frequency(i, f)`` is called after each run.
     """
     from orchestration.api import ScenarioRunner, simulate
-    from orchestration.resources import fmu_file
     from orchestration.scenario import load_scenario
 
     if not amplitude > 0.0:
         raise UserInputError(f"--amplitude: expected a positive amplitude [m], got {amplitude!r}")
     if periods < 1:
         raise UserInputError(f"--periods: expected at least 1, got {periods!r}")
-    plant_fmu, controller_fmu = fmus if fmus is not None else (
-        fmu_file("EhssPlantNative.fmu"), fmu_file("EhssControllerNative.fmu"))
-    base = [*overrides, f"fmus.plant={plant_fmu}", f"fmus.controller={controller_fmu}",
-            "acceptance=[]"]
+    pair = [] if fmus is None else [f"fmus.plant={fmus[0]}", f"fmus.controller={fmus[1]}"]
+    base = [*overrides, *pair, "acceptance=[]"]
     first = load_scenario(scenario_path, list(base))
     if offset is None:
         offset = float(first.trajectory.get("offset", first.plant_parameters.get("x0")))

@@ -35,8 +35,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="whole periods fitted per frequency (default 4)")
     p.add_argument("--settle", type=positive_float, default=1.0, metavar="S",
                    help="time before them [s] (default 1)")
-    p.add_argument("--fmus", choices=("native", "python"), default="native",
-                   help="the FMU pair (default native)")
+    p.add_argument("--fmus", choices=("native", "python", "scenario"), default="native",
+                   help="the FMU pair: the native or the pythonfmu FMUs, or the scenario's "
+                        "own (default native)")
     p.add_argument("--set", dest="overrides", action="append", default=[],
                    metavar="KEY=VALUE", help="override a scenario key")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress or table")
@@ -71,14 +72,16 @@ def run(args: argparse.Namespace) -> int:
     path = scenario_path(args.scenario)
     sc = load_scenario(path, list(args.overrides))
     out = make_output_dir(args.output or default_output(sc.name, "_freqresp", source=path))
-    pair = (("EhssPlantNative.fmu", "EhssControllerNative.fmu") if args.fmus == "native"
-            else ("EhssPlant.fmu", "EhssController.fmu"))
+    pairs = {"native": ("EhssPlantNative.fmu", "EhssControllerNative.fmu"),
+             "python": ("EhssPlant.fmu", "EhssController.fmu")}
+    fmus = (tuple(fmu_file(name) for name in pairs[args.fmus]) if args.fmus in pairs
+            else None)
     with Progress(0, f"freqresp {sc.name}", unit="sine", delay=1.0,
                   enabled=not args.quiet) as bar:
         result = write_freqresp(path, out, frequencies=frequencies(args.frequencies),
                                 amplitude=args.amplitude, periods=args.periods,
                                 settle=args.settle, overrides=args.overrides,
-                                fmus=tuple(fmu_file(name) for name in pair),
+                                fmus=fmus,
                                 plots=not args.no_plots, progress=bar.update,
                                 on_total=bar.set_total)
     if not args.quiet:
