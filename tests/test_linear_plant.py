@@ -149,3 +149,14 @@ def test_state_space_and_json_carry_the_same_model() -> None:
     assert np.min(np.abs(free.poles)) < 1e-9 < np.min(np.abs(model.poles))
     # dv/dF_ext = -1/m
     assert model.B[model.states.index("v"), 1] == pytest.approx(-1.0 / FULL.m, rel=1e-15)
+
+
+@pytest.mark.parametrize("omega_v", [600.0, 8000.0])
+def test_hydraulic_mode_is_found_beside_a_spool_mode(omega_v: float) -> None:
+    """With a second-order spool faster or slower than the hydraulic mode, the mode read
+    off the poles is the hydraulic one, not the spool's."""
+    params = PAPER.with_changes(omega_v=omega_v, zeta_v=0.3, h_max=1e-5)
+    model = linearize_plant(params, steady_point(params, 0.05, v=0.01))
+    assert any(abs(abs(p) - omega_v) < 1e-6 * omega_v for p in model.poles)
+    ex, tb = exact_coefficients(params, model), textbook_coefficients(params, model)
+    assert ex["omega_n"] == pytest.approx(tb["omega_h"], rel=1e-3)

@@ -69,6 +69,12 @@ def exact_coefficients(p: PlantParameters, model: LinearModel) -> dict[str, floa
     ``zeta_edges``, the damping the energy balance above gives from them."""
     poles = model.poles
     pair = poles[poles.imag > 0.0]
+    if "xv" in model.states and p.omega_v > 0.0:
+        # the spool drives the hydraulics and is not driven back (A is block triangular):
+        # its own roots of s^2 + 2 zeta_v omega_v s + omega_v^2 are not the hydraulic mode
+        spool = np.roots([1.0, 2.0 * p.zeta_v * p.omega_v, p.omega_v ** 2])
+        pair = np.array([q for q in pair
+                         if np.min(np.abs(spool - q)) > 1e-6 * p.omega_v])
     lam = pair[np.argmax(np.abs(pair))] if len(pair) else complex(math.nan, math.nan)
     iq1, iq2 = model.outputs.index("q1"), model.outputs.index("q2")
     ip1, ip2 = model.states.index("p1"), model.states.index("p2")
