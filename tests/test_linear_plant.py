@@ -31,7 +31,8 @@ def points() -> list[tuple[str, PlantParameters, OperatingPoint]]:
            ("retracting", PAPER, steady_point(PAPER, 0.06, v=-0.05)),
            ("near x_min", PAPER, steady_point(PAPER, 0.001, v=0.01)),
            ("near x_max", PAPER, steady_point(PAPER, 0.099, v=-0.01)),
-           ("full model", FULL, steady_point(FULL, 0.05, v=0.03))]
+           ("full model", FULL, steady_point(FULL, 0.05, v=0.03)),
+           ("spring at rest", FULL, steady_point(FULL, 0.05))]
     # laminar: chamber 1 within dp_lam of the supply on the extending branch
     lam = OperatingPoint(t=0.0, x=0.05, v=0.01, p1=PAPER.ps - 0.3 * PAPER.dp_lam, p2=2.0e6,
                          u=0.02, xv=2e-5)
@@ -97,7 +98,7 @@ def test_complex_step_has_no_truncation_error() -> None:
                        rtol=1e-15, atol=0.0)
 
 
-@pytest.mark.parametrize("name, params, point", points()[:6], ids=[p[0] for p in points()[:6]])
+@pytest.mark.parametrize("name, params, point", points()[:7], ids=[p[0] for p in points()[:7]])
 def test_steady_points_are_steady(name, params, point) -> None:
     d = HydraulicPlant(params).derivatives(point.t, [point.x, point.v, point.p1, point.p2,
                                                      point.xv, point.vxv], point.u, point.F_ext)
@@ -160,3 +161,39 @@ def test_hydraulic_mode_is_found_beside_a_spool_mode(omega_v: float) -> None:
     assert any(abs(abs(p) - omega_v) < 1e-6 * omega_v for p in model.poles)
     ex, tb = exact_coefficients(params, model), textbook_coefficients(params, model)
     assert ex["omega_n"] == pytest.approx(tb["omega_h"], rel=1e-3)
+
+
+def test_linear_model_predicts_the_nonlinear_plant_to_second_order() -> None:
+    """A small step du of u from rest (an equilibrium: spring, viscous friction, leakage,
+    a second-order spool): the nonlinear reference integrated by scipy Radau (rtol
+    1e-10), less its run without the step, against the linear model's exact solution
+    (the matrix exponential) over 10 ms: they differ by a second-order term, so halving
+    du halves the relative difference. (Coulomb friction is left out: at rest its
+    linear range is |v| << v_c.)"""
+    from scipy.integrate import solve_ivp
+    from scipy.linalg import expm
+
+    params = FULL.with_changes(F_c=0.0, F_st=0.0)
+    point = steady_point(params, 0.05)
+    model = linearize_plant(params, point)
+    plant = HydraulicPlant(params)
+    y0 = np.array([point.x, point.v, point.p1, point.p2, point.xv, point.vxv])
+    T = 0.01
+    n = len(y0)
+
+    def run(du: float) -> np.ndarray:
+        sol = solve_ivp(lambda t, y: plant.derivatives(point.t, y, point.u + du, 0.0),
+                        (0.0, T), y0, method="Radau", rtol=1e-10,
+                        atol=1e-13 * np.abs(y0) + 1e-16)
+        return sol.y[:, -1]
+
+    M = np.zeros((n + 2, n + 2))
+    M[:n, :n], M[:n, n:] = model.A * T, model.B * T
+    base = run(0.0)
+    errors = []
+    for du in (1e-4, 5e-5):
+        moved = run(du) - base
+        linear = (expm(M) @ np.concatenate([np.zeros(n), [du, 0.0]]))[:n]
+        errors.append(abs(moved[0] - linear[0]) / abs(linear[0]))
+    assert errors[0] < 1e-3
+    assert errors[1] / errors[0] == pytest.approx(0.5, rel=0.05)

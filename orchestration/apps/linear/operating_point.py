@@ -18,7 +18,7 @@ from scipy.optimize import root
 
 from orchestration.errors import UserInputError
 from plant_fmu.parameters import PlantParameters, null_pressures
-from plant_fmu.physics import HydraulicPlant
+from plant_fmu.physics import HydraulicPlant, make_rhs
 
 __all__ = ["POINT_KEYS", "OperatingPoint", "parse_point", "point_at", "steady_point"]
 
@@ -104,7 +104,11 @@ def steady_point(params: PlantParameters, x: float, *, v: float | None = None,
     kq = p.Cd * p.w * math.sqrt(2.0 / p.rho)
     # a first guess: the null pressures, shifted to carry the load
     n1, n2 = null_pressures(p.ps, p.p0, p.A1, p.A2)
-    load = (F_ext + p.k * x) / (p.A1 + p.A2)
+    # the load the pressures carry: every force of Eq. (1) but theirs (spring, friction,
+    # stops, F_ext), from the acceleration with both chambers at p0
+    a0 = plant.derivatives(t, [x, 0.0 if v is None else v, p.p0, p.p0, 0.0, 0.0], 0.0,
+                           F_ext)[1]
+    load = ((p.A1 - p.A2) * p.p0 - p.m * a0) / (p.A1 + p.A2)
     g1, g2 = n1 + load, n2 - load
     if u is None:
         vv = 0.0 if v is None else float(v)
@@ -149,7 +153,7 @@ def _steady_motion(plant: HydraulicPlant, t: float, x: float, v: float, F_ext: f
     vanish: the point is the limit of a vanishing extension, Q1 : Q2 = A1 : A2."""
     p = plant.params
     scale = p.ps - p.p0
-    rhs = plant._rhs
+    rhs = make_rhs(p)
     no_flow = v == 0.0 and p.Ci == 0.0 and p.Ce == 0.0
 
     def flows(q1: float, q2: float) -> tuple[float, float]:

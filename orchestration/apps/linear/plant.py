@@ -23,7 +23,7 @@ import numpy as np
 
 from orchestration.files import jsonable
 from plant_fmu.parameters import PlantParameters
-from plant_fmu.physics import HydraulicPlant
+from plant_fmu.physics import HydraulicPlant, make_rhs
 
 from .complex_step import FUNCTIONS, jacobian
 from .operating_point import OperatingPoint
@@ -96,8 +96,9 @@ def linearize_plant(params: PlantParameters, point: OperatingPoint) -> LinearMod
     static = params.omega_v <= 0.0
     states = ("x", "v", "p1", "p2") if static else ("x", "v", "p1", "p2", "xv", "vxv")
     n = len(states)
-    rhs = plant._rhs  # the same closure HydraulicPlant.derivatives calls
+    rhs = make_rhs(params, FUNCTIONS)  # for the outputs: the flows and the acceleration
     eps = params.A2 / params.A1
+    lim = params.spool_limit()
     t = point.t
 
     def f(args):
@@ -108,7 +109,7 @@ def linearize_plant(params: PlantParameters, point: OperatingPoint) -> LinearMod
             xe = plant.static_spool(u)
         else:
             dy = plant.derivatives(t, y, u, F_ext)
-            xe = plant._clip_spool(y[4])
+            xe = y[4] if -lim <= y[4] <= lim else (lim if y[4] > lim else -lim)
         a, _, _, q1, q2, _ = rhs(t, y[0], y[1], y[2], y[3], xe, F_ext, True)
         return [*dy, y[0], y[1], a, y[2], y[3], y[2] - eps * y[3], q1, q2]
 
