@@ -183,3 +183,16 @@ def test_freqresp_command_writes_the_comparison(tmp_path, native_plant_fmu_path,
     assert (out / "freqresp.png").stat().st_size > 1000
     printed = capsys.readouterr().out
     assert "difference [dB]" in printed and printed.count("\n") >= 4
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--at", "99"], "expected a time in [0, stop_time = 16.0] s"),
+    (["--operating-point", "x=0.035,q=1"], "KEY one of x, v, u"),
+    (["--operating-point", "x=0.035,v=abc"], "expected a finite number [m/s]"),
+    (["--operating-point", "x=0.035,v=0,u=1"], "give v or u, not both"),
+    (["--operating-point", "x=0.035", "--controller", "nosuch"], "neither a law"),
+])
+def test_linearize_refuses_bad_input_in_one_line(args, message, capsys) -> None:
+    assert main(["linearize", str(SCENARIO), "--no-plots", *args]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
