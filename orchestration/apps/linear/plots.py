@@ -48,8 +48,11 @@ def bode_plant(model: LinearModel, output: str, input_: str, path: Path,
     f = np.logspace(-1, 3.5, 800) if f is None else f
     H = transfer(model, output, input_, f)
     unit = f"{UNITS[output]}/{UNITS[input_]}"
-    fig, mag, phase = _bode_axes(plt, f"plant {output}/{input_} [{unit}] at "
-                                      f"{model.operating_point.source}")
+    op = model.operating_point
+    where = "steady" if op.source == "steady" else f"t = {op.t:g} s of the run"
+    fig, mag, phase = _bode_axes(plt, f"plant {output}/{input_} [{unit}] at x = "
+                                      f"{op.x * 1e3:.4g} mm, v = {op.v * 1e3:.4g} mm/s "
+                                      f"({where})")
     mag.plot(f, 20 * np.log10(np.abs(H)))
     phase.plot(f, np.degrees(np.unwrap(np.angle(H))))
     return _save(fig, path)
