@@ -110,8 +110,12 @@ def test_linearize_writes_the_model_and_the_loop(tmp_path, capsys) -> None:
     assert loop["law"] == "pid" and loop["stable"]
     for key in ("gain_margin_db", "phase_margin_deg", "Ms", "bandwidth_hz"):
         assert math.isfinite(loop[key]) and loop[key] > 0.0
-    # Ms is at least 1 / (distance of L from -1): at most the 1 + 1/gm bound
-    assert loop["Ms"] >= 1.0 / (1.0 + 10 ** (-loop["gain_margin_db"] / 20.0))
+    # the margins bound each other: Ms >= 1 / (1 - 1/GM) (|1 + L| <= 1 - 1/GM where L
+    # crosses the negative real axis), and the disk margins, simultaneous variations, are
+    # within the classical ones
+    assert loop["Ms"] >= 1.0 / (1.0 - 10 ** (-loop["gain_margin_db"] / 20.0)) - 1e-9
+    assert 0.0 < loop["disk_gain_margin_db"] <= loop["gain_margin_db"] + 1e-9
+    assert 0.0 < loop["disk_phase_margin_deg"] <= loop["phase_margin_deg"] + 1e-9
     for name in ("bode_x_u.png", "bode_x_F_ext.png", "sensitivity.png"):
         assert (out / name).stat().st_size > 1000
     printed = capsys.readouterr().out

@@ -11,7 +11,9 @@ quantisation and noise are left out).
 Broken at the plant input u, the loop gain is L(z) = -K_y(z) P_u(z), with P_u from u to
 the measurements and K_y from them to u. Judged with python-control:
 
-* gain and phase margins: ``control.stability_margins(L)``;
+* gain and phase margins: ``control.stability_margins(L)``; the balanced disk margin
+  alpha and the simultaneous gain [dB] and phase [deg] variations it tolerates:
+  ``control.disk_margins(L)``;
 * S = 1 / (1 + L), T = L / (1 + L) (``control.feedback``), the sensitivity peak
   Ms = max |S(e^{j w h})| up to the Nyquist frequency;
 * the bandwidth: the first frequency where |T| falls 3 dB below its low-frequency value
@@ -124,7 +126,8 @@ class LinearLoop:
 
     def margins(self) -> dict[str, float]:
         """Gain margin [dB] and its frequency [Hz], phase margin [deg] and its frequency
-        [Hz], the sensitivity peak Ms and its frequency [Hz], the bandwidth [Hz], whether
+        [Hz], the sensitivity peak Ms and its frequency [Hz], the disk margin (balanced,
+        with its gain [dB] and phase [deg] margins), the bandwidth [Hz], whether
         the closed loop is stable (every pole inside the unit circle) and how many poles
         lie on it (ASMC's estimates at rest: integrators no signal drives)."""
         import control
@@ -133,13 +136,15 @@ class LinearLoop:
         w = 2.0 * math.pi * f
         L = control.frd(self.response(self.loop_gain, f), w)
         gm, pm, _sm, w_phase, w_gain, _ws = control.stability_margins(L)
+        dm, dgm, dpm = control.disk_margins(self.loop_gain, w)
         Ms, Ms_hz = self.sensitivity_peak()
         bw = self.bandwidth(f)
         poles = self.closed.poles()
         to_hz = 1.0 / (2.0 * math.pi)
         return {"gain_margin_db": _db(gm), "gain_crossover_hz": float(w_gain) * to_hz,
                 "phase_margin_deg": float(pm), "phase_crossover_hz": float(w_phase) * to_hz,
-                "Ms": Ms, "Ms_hz": Ms_hz,
+                "Ms": Ms, "Ms_hz": Ms_hz, "disk_margin": float(dm),
+                "disk_gain_margin_db": float(dgm), "disk_phase_margin_deg": float(dpm),
                 "bandwidth_hz": bw,
                 "stable": bool(np.all(np.abs(poles) < 1.0 - 1e-12)),
                 "poles_on_unit_circle": int(np.sum(np.abs(np.abs(poles) - 1.0) <= 1e-12)),

@@ -74,7 +74,9 @@ def print_summary(model, summary: dict, out: Path) -> None:
               f"gain margin {loop['gain_margin_db']:.3g} dB at "
               f"{loop['phase_crossover_hz']:.4g} Hz, phase margin "
               f"{loop['phase_margin_deg']:.3g} deg at {loop['gain_crossover_hz']:.4g} Hz, "
-              f"Ms {loop['Ms']:.3g} at {loop['Ms_hz']:.4g} Hz, bandwidth "
+              f"Ms {loop['Ms']:.3g} at {loop['Ms_hz']:.4g} Hz, disk margin "
+              f"{loop['disk_margin']:.3g} (+/-{loop['disk_gain_margin_db']:.3g} dB, "
+              f"+/-{loop['disk_phase_margin_deg']:.3g} deg), bandwidth "
               f"{loop['bandwidth_hz']:.4g} Hz, {stability(loop)}")
     print(f"  results in {out}/")
 
