@@ -83,3 +83,32 @@ def test_profiled_run_times_the_fmi_calls(plant_fmu_path: Path, controller_fmu_p
         monkeypatch.setenv("EHSS_STEPPER", "python")
         with pytest.raises(RuntimeError, match="C step loop"):
             run_steps(comps, record, times, sc.step, profile=StepProfile())
+
+
+def test_an_fmi_1_component_goes_to_the_python_loop() -> None:
+    """The C loop makes FMI 2.0 calls (an int where fmiDoStep takes a char): it refuses
+    an FMI 1.0 component, fixed_step_loop gives such a run to the Python loop, and a
+    profiled run (C loop only) says why it cannot be one."""
+    import ctypes
+
+    from orchestration.master.algorithm import fixed_step_loop, python_loop_reason
+    from orchestration.master.fmi import ComponentStep
+
+    def step(fmi_version: str) -> ComponentStep:
+        noop = native_loop.native_stepper().noop_functions()
+        return ComponentStep(name="integ", handle=0, set_real=noop[0], do_step=noop[1],
+                             get_real=noop[2], in_vrs=(ctypes.c_uint * 0)(), n_in=0,
+                             in_col=0, out_vrs=(ctypes.c_uint * 0)(), n_out=0, out_col=0,
+                             links=[], fmi_version=fmi_version)
+
+    one, two = step("1.0"), step("2.0")
+    assert python_loop_reason([two]) == ""
+    assert python_loop_reason([two, one]) == "FMI 1.0 FMUs (integ is one)"
+    assert one.calls == ("fmiSetReal", "fmiDoStep", "fmiGetReal")
+    with pytest.raises(ValueError, match="the C step loop steps FMI 2.0 FMUs only, not integ"):
+        native_loop.Plan([one])
+    record, times = np.zeros((3, 1)), np.array([0.0, 0.5, 1.0])
+    assert type(fixed_step_loop([one], record, times, 0.5)).__name__ == "_PythonLoop"
+    assert type(fixed_step_loop([two], record, times, 0.5)).__name__ == "_NativeLoop"
+    with pytest.raises(RuntimeError, match="steps no FMI 1.0 FMUs"):
+        fixed_step_loop([one], record, times, 0.5, profile=StepProfile())

@@ -14,6 +14,7 @@ import zipfile
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from orchestration.apps.ssp.reader import read_ssp
@@ -428,14 +429,41 @@ def test_libcosim_runs_the_ssp_2_document_as_this_project_does(tiny_fmus, tmp_pa
 
 # -- FMI versions --------------------------------------------------------------------------------
 
+PLANT = Path(__file__).resolve().parents[1] / "fmus" / "EhssPlantNative.fmu"
+K_I, F_LOAD, FMI1_STOP, FMI1_STEP = -1000.0, 1000.0, 0.3, 0.001
+
+
 @pytest.fixture(scope="module")
 def fmi1_fmu(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return build_fmi1_fmu(tmp_path_factory.mktemp("fmi1"))
 
 
+def fmi1_loop(tmp_path: Path, fmi1: Path, k: float | None = K_I, gain: str = "",
+              name: str = "fmi1.ssp") -> Path:
+    """The FMI 1.0 integrator closing the loop around the project's native plant: the
+    plant's position x drives the integrator's u, its y (k times the integral of x) the
+    valve command u; the plant starts at rest at x0 = 0 m under F_ext = 1 kN, so every
+    connected output is 0 after initialisation (fmpy's runner starts every connector
+    at 0)."""
+    integ = {} if k is None else {"k": k}
+    system = ('<ssd:System name="top"><ssd:Elements>'
+              f'<ssd:Component name="plant" source="resources/{PLANT.name}"><ssd:Connectors>'
+              f'{sp.connector("u", "input")}{sp.connector("x", "output")}</ssd:Connectors>'
+              f'{sp.inline_binding({"x0": 0.0, "F_ext": F_LOAD})}</ssd:Component>'
+              f'<ssd:Component name="integ" source="resources/{fmi1.name}"><ssd:Connectors>'
+              f'{sp.connector("u", "input")}{sp.connector("y", "output")}</ssd:Connectors>'
+              f'{sp.inline_binding(integ) if integ else ""}</ssd:Component>'
+              '</ssd:Elements><ssd:Connections>'
+              f'{sp.connection("plant", "x", "integ", "u")}'
+              f'{sp.connection("integ", "y", "plant", "u", gain)}'
+              '</ssd:Connections></ssd:System>')
+    exp = f'<ssd:DefaultExperiment startTime="0.0" stopTime="{FMI1_STOP}"/>'
+    return sp.write_package(tmp_path / name, sp.ssd(system, exp), [PLANT, fmi1])
+
+
 @pytest.mark.integration  # fmpy's FMI 1.0 runner
 def test_the_fmi_1_test_fmu_integrates_as_its_closed_form(fmi1_fmu):
-    """The FMI 1.0 FMU of the refusal below is a working one: fmpy's FMI 1.0 runner gives
+    """The FMI 1.0 test FMU is a working one: fmpy's FMI 1.0 runner gives
     y(t) = k u t (exact on a binary step)."""
     from fmpy import read_model_description, simulate_fmu
 
@@ -445,10 +473,143 @@ def test_the_fmi_1_test_fmu_integrates_as_its_closed_form(fmi1_fmu):
     np.testing.assert_array_equal(r["y"], 6.0 * r["time"])
 
 
-def test_an_fmi_1_component_is_refused_naming_it_inside_the_package(tiny_fmus, fmi1_fmu,
-                                                                     tmp_path):
-    ssp = package(tmp_path, (fmi1_fmu, tiny_fmus[1]), sp.flat_system(fmi1_fmu, tiny_fmus[1]))
+@pytest.mark.integration  # fmpy's FMI 1.0 runner
+def test_an_fmi_1_component_alone_runs_as_in_fmpy(fmi1_fmu, tmp_path):
+    """One FMI 1.0 component, its input a start value: this project's master gives
+    fmpy's simulate_fmu result, bit for bit, and the closed form y = k u t."""
+    from fmpy import simulate_fmu
+
+    system = ('<ssd:System name="top"><ssd:Elements>'
+              f'<ssd:Component name="integ" source="resources/{fmi1_fmu.name}">'
+              f'<ssd:Connectors>{sp.connector("y", "output")}</ssd:Connectors>'
+              f'{sp.inline_binding({"u": 2.0, "k": 3.0})}</ssd:Component>'
+              '</ssd:Elements></ssd:System>')
+    ssp = sp.write_package(tmp_path / "one.ssp", sp.ssd(
+        system, '<ssd:DefaultExperiment startTime="0.0" stopTime="1.0"/>'), [fmi1_fmu])
+    ours = run_package(ssp, {"step": 0.125})
+    ref = simulate_fmu(str(fmi1_fmu), stop_time=1.0, output_interval=0.125,
+                       start_values={"u": 2.0, "k": 3.0}, output=["y"])
+    np.testing.assert_array_equal(ours.frame["time"].to_numpy(), ref["time"])
+    np.testing.assert_array_equal(ours.frame["integ.y"].to_numpy(), ref["y"])
+    np.testing.assert_array_equal(ref["y"], 6.0 * ref["time"])
+    assert ours.run_info["parameters"]["integ"] == {"u": 2.0, "k": 3.0}
+
+
+@pytest.mark.integration  # ehss run in a child process, fmpy's SSP runner
+def test_an_fmi_1_component_in_a_loop_runs_in_ehss_run_as_in_fmpy(fmi1_fmu, tmp_path):
+    """The FMI 1.0 integrator in a loop with the project's native plant: `ehss run` of
+    the package (Jacobi, fmpy's runner's order) gives fmpy's simulate_ssp trace bit for
+    bit (fmpy's row k holds the values after step k, our row k + 1), and the
+    integrator's output follows its own recurrence y_k+1 = y_k + (k x_k) h exactly."""
+    from fmpy.ssp.simulation import simulate_ssp
+    from fmpy.ssp.ssd import Parameter, ParameterSet
+
+    ssp = fmi1_loop(tmp_path, fmi1_fmu)
+    out = tmp_path / "out"
+    proc = subprocess.run([sys.executable, "-m", "orchestration.cli", "run", str(ssp), "-o",
+                           str(out), "-q", "--no-plots", "--set", "algorithm=jacobi"],
+                          capture_output=True, text=True, check=False, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    ours = pd.read_parquet(out / "results.parquet")
+    n = round(FMI1_STOP / FMI1_STEP)
+    assert len(ours) == n + 1
+    ref = simulate_ssp(str(ssp), stop_time=FMI1_STOP, step_size=FMI1_STEP,
+                       parameter_set=ParameterSet(name="p", parameters=[
+                           Parameter(name="plant.x0", type="Real", value=0.0),
+                           Parameter(name="plant.F_ext", type="Real", value=F_LOAD),
+                           Parameter(name="integ.k", type="Real", value=K_I)]))
+    assert len(ref) == n
+    x, y = ours["plant.x"].to_numpy(), ours["integ.y"].to_numpy()
+    assert np.ptp(x) > 1e-5 and np.ptp(y) > 1e-3  # the loop moves
+    np.testing.assert_array_equal(x[1:], ref["plant.x"])
+    np.testing.assert_array_equal(y[1:], ref["integ.y"])
+    np.testing.assert_array_equal(y[1:], y[:-1] + (K_I * x[:-1]) * FMI1_STEP)
+
+
+def test_an_fmi_1_component_steps_gauss_seidel_and_runs_again(fmi1_fmu, tmp_path):
+    """Gauss-Seidel in document order (plant, then integrator): the integrator reads the
+    plant's x after this step, y_k+1 = y_k + (k x_k+1) h. A second run on the same
+    runner (FMI 1.0 has no reset: the master instantiates the FMU again) gives the
+    same bits, and an error status of fmiDoStep stops the run with the FMU's message."""
+    from orchestration.api import simulate
+    from orchestration.apps.ssp.run_ssp import system_structure
+    from orchestration.master.execution import ScenarioRunner
+
+    system = system_structure(read_ssp(fmi1_loop(tmp_path, fmi1_fmu), tmp_path / "x"))
+    with ScenarioRunner() as pool:
+        first = simulate(system, stop_time=FMI1_STOP, step=FMI1_STEP, runner=pool)
+        again = simulate(system, stop_time=FMI1_STOP, step=FMI1_STEP, runner=pool)
+        system.components["integ"].parameters["fail_at"] = 0.1
+        failed = simulate(system, stop_time=FMI1_STOP, step=FMI1_STEP, runner=pool)
+    x, y = first.frame["plant.x"].to_numpy(), first.frame["integ.y"].to_numpy()
+    assert np.ptp(y) > 1e-3
+    np.testing.assert_array_equal(y[1:], y[:-1] + (K_I * x[1:]) * FMI1_STEP)
+    pd.testing.assert_frame_equal(first.frame, again.frame)
+    assert failed.status == "failed" and len(failed.frame) == 101
+    assert failed.message == ("integ: fmiDoStep returned fmiError at t = 0.1 s: fmiDoStep: "
+                              "failure requested by fail_at")
+
+
+def test_an_fmi_1_fmu_that_refuses_to_instantiate_gives_its_logged_reason(fmi1_fmu,
+                                                                          tmp_path):
+    """fmiInstantiateSlave returns NULL: the message is the FMU's log line, which came
+    before the master knew the component pointer its FMI 1.0 logger is routed by."""
+    wrong = build_fmi1_fmu(fmi1_fmu.parent, name="WrongGuid", guid="{not-its-guid}")
+    ssp = sp.write_package(tmp_path / "w.ssp", sp.ssd(
+        '<ssd:System name="top"><ssd:Elements><ssd:Component name="integ" '
+        f'source="resources/{wrong.name}"/></ssd:Elements></ssd:System>'), [wrong])
     text = user_error(lambda: run_package(ssp))
-    assert text == (f"{ssp}!/resources/Integrator1.fmu: an FMI 1.0 FMU (SystemStructure.ssd "
-                    "line 3: System 'top'/Component 'plant'); this project's master runs "
-                    "FMI 2.0 co-simulation FMUs only")
+    assert f"{ssp}!/resources/WrongGuid.fmu" in text
+    assert text.endswith("fmiInstantiateSlave failed: GUID {not-its-guid} is not mine")
+
+
+def test_fmi_1_model_exchange_tool_coupling_and_fmi_3_are_refused(fmi1_fmu, tmp_path):
+    """What the master does not run is refused before anything is loaded, each FMU named
+    inside the package."""
+    me = build_fmi1_fmu(fmi1_fmu.parent, name="Exchange", implementation="")
+    tool = build_fmi1_fmu(fmi1_fmu.parent, name="Tool", implementation=(
+        '<Implementation><CoSimulation_Tool><Capabilities/><Model entryPoint="fmu://x" '
+        'manualStart="false" type="application/x-tool"/></CoSimulation_Tool>'
+        '</Implementation>'))
+    three = tmp_path / "Three.fmu"
+    with zipfile.ZipFile(three, "w") as zf:
+        zf.writestr("modelDescription.xml", '<?xml version="1.0"?><fmiModelDescription '
+                    'fmiVersion="3.0" modelName="t" instantiationToken="x"/>')
+
+    def one(fmu: Path) -> str:
+        ssp = sp.write_package(tmp_path / f"{fmu.stem}.ssp", sp.ssd(
+            '<ssd:System name="top"><ssd:Elements><ssd:Component name="c" '
+            f'source="resources/{fmu.name}"/></ssd:Elements></ssd:System>'), [fmu])
+        return ssp, user_error(lambda: run_package(ssp))
+
+    ssp, text = one(me)
+    assert text.endswith(f"c: {ssp}!/resources/Exchange.fmu is an FMI 1.0 model exchange "
+                         "FMU; the master runs co-simulation FMUs only")
+    ssp, text = one(tool)
+    assert (f"{ssp}!/resources/Tool.fmu is an FMI 1.0 tool coupling FMU "
+            "(Implementation/CoSimulation_Tool)") in text
+    ssp, text = one(three)
+    assert text == (f"{ssp}!/resources/Three.fmu: an FMI 3.0 FMU (SystemStructure.ssd line "
+                    "3: System 'top'/Component 'c'); this project's master runs FMI 2.0 and "
+                    "FMI 1.0 co-simulation FMUs only")
+
+
+@pytest.mark.integration  # libcosim
+def test_libcosim_runs_the_fmi_1_component_alike(fmi1_fmu, tmp_path):
+    """libcosim (libcosimpy 0.0.6) runs the FMI 1.0 FMU too, but a .ssv value of it does
+    not take effect there (k stays at its start value 1): the gain is on the connection
+    instead (a LinearTransformation, which libcosim applies). Jacobi, within 1e-15 m."""
+    from orchestration.apps.ssp import third_party as tp
+
+    n = round(FMI1_STOP / FMI1_STEP)
+    gain = f'<ssc:LinearTransformation factor="{K_I!r}"/>'
+    ssp = fmi1_loop(tmp_path, fmi1_fmu, k=None, gain=gain, name="gain.ssp")
+    ref = tp.run_libcosim(ssp, FMI1_STEP, n, ["plant.x", "integ.y"]).values
+    ours = run_package(ssp, {"algorithm": "jacobi", "step": FMI1_STEP}).frame
+    assert np.ptp(ref[:, 0]) > 1e-5
+    np.testing.assert_allclose(ours["plant.x"].to_numpy()[1:], ref[:, 0], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(ours["integ.y"].to_numpy()[1:], ref[:, 1], rtol=0, atol=1e-15)
+    bound = tp.run_libcosim(fmi1_loop(tmp_path, fmi1_fmu), FMI1_STEP, n, ["plant.x"]).values
+    unbound = run_package(fmi1_loop(tmp_path, fmi1_fmu, k=None, name="k1.ssp"),
+                          {"algorithm": "jacobi", "step": FMI1_STEP}).frame["plant.x"]
+    np.testing.assert_allclose(bound[:, 0], unbound.to_numpy()[1:], rtol=0, atol=1e-15)

@@ -40,7 +40,6 @@ import numpy as np
 
 from orchestration.master.fmi import CallArgs, ComponentStep
 from orchestration.master.native_loop import (
-    CALLS,
     Failure,
     NativeStepper,
     Plan,
@@ -102,7 +101,7 @@ def initial_get(components: Sequence[ComponentStep], record: np.ndarray) -> None
         args.out_buf.value = base + comp.out_col * _DOUBLE
         status = comp.get_real(args.handle, args.out_vrs, args.n_out, args.out_buf)
         if status > 1:
-            raise comp.failure("fmi2GetReal", status, 0.0, 0)
+            raise comp.failure(2, status, 0.0, 0)
 
 
 class FixedStepLoop:
@@ -128,25 +127,39 @@ def fixed_step_loop(components: Sequence[ComponentStep], record: np.ndarray,
 
     ``record`` must be C-contiguous float64 with the scenario inputs already in their
     columns for every row. The C loop (one foreign call per chunk) unless it is
-    unavailable, disabled (``EHSS_STEPPER=python``), ``pace`` is given or a connection has
-    a linear transformation (``ComponentStep.scaled``, which only the Python loop applies):
+    unavailable, disabled (``EHSS_STEPPER=python``), ``pace`` is given, or the run needs
+    what only the Python loop does (:func:`python_loop_reason`: a linear transformation,
+    an FMI 1.0 component):
     ``pace(k)`` is then called after every step (real-time pacing) by the Python loop,
     which makes the same calls in the same order (same results, bit for bit).
     ``profile``: accumulate the time inside the FMI calls (C loop only).
     """
     record_cells(record)  # both loops address the record as C-contiguous float64
     jacobi = algorithm == JACOBI
-    scaled = any(c.scaled for c in components)
-    if scaled and profile is not None:
-        raise RuntimeError("a profiled run needs the C step loop, which applies no linear "
-                           "transformations")
-    stepper = native_stepper() if (pace is None or profile is not None) and not scaled \
-        else None
+    python_only = python_loop_reason(components)
+    if python_only and profile is not None:
+        raise RuntimeError(f"a profiled run needs the C step loop, which steps no "
+                           f"{python_only}")
+    stepper = native_stepper() if (pace is None or profile is not None) \
+        and not python_only else None
     if stepper is None and profile is not None:
         raise RuntimeError("a profiled run needs the C step loop (native_loop)")
     if stepper is not None:
         return _NativeLoop(stepper, components, record, times, step, jacobi, profile)
     return _PythonLoop(components, record, times, step, jacobi, pace)
+
+
+def python_loop_reason(components: Sequence[ComponentStep]) -> str:
+    """What of ``components`` only the Python loop steps, for a message ("" if nothing):
+    a connection with a linear transformation (``ComponentStep.scaled``: the C loop copies
+    values only), an FMI 1.0 component (the C loop makes FMI 2.0 calls only: its
+    fmi2DoStep passes an int where fmiDoStep takes an fmiBoolean)."""
+    for comp in components:
+        if comp.scaled:
+            return f"linear transformations ({comp.name}'s inputs have one)"
+        if comp.fmi_version != "2.0":
+            return f"FMI {comp.fmi_version} FMUs ({comp.name} is one)"
+    return ""
 
 
 class _NativeLoop(FixedStepLoop):
@@ -174,7 +187,7 @@ class _NativeLoop(FixedStepLoop):
             failure = self.failure
             k = failure.k
             raise self.components[failure.component].failure(
-                CALLS[failure.call], failure.status, float(self.times[k]), k + 1)
+                int(failure.call), failure.status, float(self.times[k]), k + 1)
 
     def finish(self, k_done: int) -> None:
         if self.profile is not None and self.c_profile is not None:
@@ -199,7 +212,8 @@ class _PythonLoop(FixedStepLoop):
     component, or only some of the three: Gauss-Seidel has one entry per component with
     all three calls, Jacobi one entry per component that sets, then one per component
     that steps, then one per component that gets. A component without inputs (and so
-    without connections to it) is not set.
+    without connections to it) is not set. Each entry carries its component's last
+    argument of fmi*DoStep (``CallArgs.new_step``: an int for FMI 2.0, a char for 1.0).
     """
 
     def __init__(self, components: Sequence[ComponentStep], record: np.ndarray,
@@ -215,20 +229,19 @@ class _PythonLoop(FixedStepLoop):
             entries.append((c, a.handle, c.set_real if c.n_in > 0 else None, c.do_step,
                             c.get_real, a.in_vrs, a.n_in, a.in_buf, c.in_col * _DOUBLE,
                             tuple(c.links), a.out_vrs, a.n_out, a.out_buf,
-                            c.out_col * _DOUBLE, tuple(c.scaled)))
+                            c.out_col * _DOUBLE, tuple(c.scaled), a.new_step))
         if jacobi:  # every component sets, then every one steps, then every one gets
             entries = [_only(e, call) for call in _CALLS for e in entries
                        if e[call] is not None]
         self.schedule = tuple(entries)
         self.t_arg, self.step_arg = ctypes.c_double(), ctypes.c_double(step)
-        self.no_set_prior = ctypes.c_int(1)
         self.tlist = times.tolist()
 
     def run(self, k_start: int, k_end: int) -> None:
         schedule, cells, tlist, pace = self.schedule, self.cells, self.tlist, self.pace
         n_cols, base = self.n_cols, self.base
         row_bytes = n_cols * _DOUBLE
-        t_arg, step_arg, no_set_prior = self.t_arg, self.step_arg, self.no_set_prior
+        t_arg, step_arg = self.t_arg, self.step_arg
         for k in range(k_start, k_end):
             t = tlist[k]
             t_arg.value = t
@@ -236,7 +249,7 @@ class _PythonLoop(FixedStepLoop):
             row = base + k * row_bytes
             row_next = row + row_bytes
             for (comp, h, set_real, do_step, get_real, in_vrs, n_in, in_buf, in_off, links,
-                 out_vrs, n_out, out_buf, out_off, scaled) in schedule:
+                 out_vrs, n_out, out_buf, out_off, scaled, new_step) in schedule:
                 if set_real is not None:
                     for i, j in links:
                         cells[r0 + i] = cells[r0 + j]
@@ -245,15 +258,15 @@ class _PythonLoop(FixedStepLoop):
                     in_buf.value = row + in_off
                     status = set_real(h, in_vrs, n_in, in_buf)
                     if status > 1:
-                        raise comp.failure("fmi2SetReal", status, t, k + 1)
+                        raise comp.failure(0, status, t, k + 1)
                 if do_step is not None:
-                    status = do_step(h, t_arg, step_arg, no_set_prior)
+                    status = do_step(h, t_arg, step_arg, new_step)
                     if status > 1:
-                        raise comp.failure("fmi2DoStep", status, t, k + 1)
+                        raise comp.failure(1, status, t, k + 1)
                 if get_real is not None:
                     out_buf.value = row_next + out_off
                     status = get_real(h, out_vrs, n_out, out_buf)
                     if status > 1:
-                        raise comp.failure("fmi2GetReal", status, t, k + 1)
+                        raise comp.failure(2, status, t, k + 1)
             if pace is not None:
                 pace(k + 1)

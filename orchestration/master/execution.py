@@ -3,8 +3,10 @@
 :class:`Runner` owns one :class:`~orchestration.master.fmi.Instance` per component (a new
 fmpy ``FMU2Slave`` per instance, since ``freeInstance`` unloads the library) and reuses it
 between runs through ``fmi2Reset``, so studies and sweeps pay for extraction and
-instantiation once. :meth:`Runner.simulate` resolves value references and buffers for the
-run, sets up the experiment, sets the parameters (after fmi2SetupExperiment, see
+instantiation once; an FMI 1.0 co-simulation FMU
+(:class:`~orchestration.master.fmi.Instance1`) is instantiated again for each run after
+its first instead (FMI 1.0: no reset). :meth:`Runner.simulate` resolves value references
+and buffers for the run, sets up the experiment, sets the parameters (after fmi2SetupExperiment, see
 :mod:`orchestration.master.start_values`) and the inputs sampled before step 0,
 initialises, reads the parameters back (a run whose FMU changed one stops), and hands
 the steps to :func:`run_steps`, which calls the algorithm
@@ -42,6 +44,7 @@ from orchestration.master.fmi import (
     FmuLoadError,
     Instance,
     SimulationError,
+    open_instance,
 )
 from orchestration.master.limits import DEFAULT_LIMITS, Limits
 from orchestration.master.model_description import (
@@ -131,7 +134,7 @@ class Runner:
             for index, name in enumerate(system.stepping_order()):
                 info = self.infos[name]  # a folder per index: a name never becomes a path
                 unzip = extract(str(info.path), unzipdir=str(Path(self._tmp) / str(index)))
-                self.instances[name] = Instance(name, info, unzip, release_gil)
+                self.instances[name] = open_instance(name, info, unzip, release_gil)
         except FmuLoadError as exc:
             self.close()
             raise UserInputError(f"{context}: {name}: {info.path} cannot be loaded: "
@@ -200,13 +203,7 @@ class Runner:
         if not self.compatible(system):
             raise ValueError("system has other components or FMU files than this runner")
         self.system = system
-        for name, inst in list(self.instances.items()):
-            if inst.fatal:  # a fresh instance (the broken one is abandoned, not freed)
-                try:
-                    self.instances[name] = inst.renewed()
-                except FmuLoadError as exc:
-                    raise UserInputError(f"{self.context}: {name}: {inst.info.path} cannot "
-                                         f"be instantiated again: {exc}") from None
+        self._renew()
         n_steps = len(times) - 1
         if infos is None:
             targets: dict[str, list[str]] = {}
@@ -256,6 +253,22 @@ class Runner:
             log={n: list(i.messages) for n, i in self.instances.items()},
             overruns=pacer.overruns if pacer else 0, parameters=held)
 
+    def _renew(self) -> None:
+        """Instantiate again what cannot run as it is: an instance that returned
+        fmi2Fatal (abandoned, not freed) and a used one that cannot be reset (FMI 1.0:
+        fmiTerminateSlave came at the end of its run; fmiFreeSlaveInstance now, then
+        fmiInstantiateSlave)."""
+        for name, inst in list(self.instances.items()):
+            if not (inst.fatal or (inst.used and not inst.can_reset)):
+                continue
+            inst.free()  # after fmi2Fatal: only forgotten
+            del self.instances[name]
+            try:
+                self.instances[name] = inst.renewed()
+            except FmuLoadError as exc:
+                raise UserInputError(f"{self.context}: {name}: {inst.info.path} cannot "
+                                     f"be instantiated again: {exc}") from None
+
     def prepare(self, system: SystemStructure, inputs: Sequence[SampledInputs],
                 times: np.ndarray, algorithm: str = GAUSS_SEIDEL,
                 record: Sequence[str] | None = None
@@ -265,6 +278,7 @@ class Runner:
         Returns (column names, step plans, record matrix) ready for :func:`run_steps`.
         :meth:`simulate` does the same itself.
         """
+        self._renew()
         columns, comps, _ = self._plan(system, inputs, record, algorithm)
         matrix = np.zeros((len(times), len(columns)))
         self.prefill(matrix, comps, inputs)
@@ -330,12 +344,13 @@ class Runner:
             in_vrs = (ctypes.c_uint * len(in_names))(*[self._vr(name, v)[0] for v in in_names])
             out_vrs = (ctypes.c_uint * len(outs))(*[self._vr(name, v)[0] for v in outs])
             steps.append(ComponentStep(
-                name=name, handle=inst.slave.component,
+                name=name, handle=inst.handle,
                 set_real=inst.set_real, do_step=inst.do_step, get_real=inst.get_real,
                 in_vrs=in_vrs,
                 n_in=len(in_names), in_col=in_col, out_vrs=out_vrs, n_out=len(outs),
                 out_col=out_col, links=links, messages=inst.messages,
-                release_gil=self.release_gil, scaled=scaled))
+                release_gil=self.release_gil, scaled=scaled,
+                fmi_version=inst.FMI_VERSION))
         return columns, steps, record_cols
 
     @staticmethod
@@ -367,30 +382,35 @@ class Runner:
         """Reset (after a first run), set up, set the start values, initialise with the
         driven inputs of t_0, then read the start values back into ``held`` (component
         -> name -> value the FMU holds) and refuse the run if the FMU changed one
-        (:mod:`orchestration.master.start_values`)."""
+        (:mod:`orchestration.master.start_values`).
+
+        The sequence is the instance's (:class:`~orchestration.master.fmi.Instance`): FMI
+        2.0's fmi2Reset, fmi2SetupExperiment, parameters, fmi2EnterInitializationMode,
+        inputs, fmi2ExitInitializationMode; FMI 1.0's parameters, inputs,
+        fmiInitializeSlave (on an instance just instantiated, see :meth:`_renew`)."""
         for comp in comps:
             inst = self.instances[comp.name]
             slave = inst.slave
             values = self._start_values(system, comp.name, inputs)
-            call = "fmi2Reset"
+            call = inst.RESET
             inst.messages.clear()
             try:
                 if inst.used:
-                    slave.reset()
+                    inst.reset()
                 inst.used = True
-                call = "fmi2SetupExperiment"
-                slave.setupExperiment(startTime=start, stopTime=stop)
+                call = inst.SETUP
+                inst.setup_experiment(start, stop)
                 call = "setting parameters"
                 values.apply(slave)
-                call = "fmi2EnterInitializationMode"
-                slave.enterInitializationMode()
+                call = inst.ENTER
+                inst.enter_initialization()
                 call = "setting initial inputs"
                 for sampled in inputs:
                     if sampled.component == comp.name:
                         slave.setReal([self._vr(comp.name, v)[0] for v in sampled.variables],
                                       [float(x) for x in sampled.values[0]])
-                call = "fmi2ExitInitializationMode"
-                slave.exitInitializationMode()
+                call = inst.EXIT
+                inst.exit_initialization()
                 call = "reading parameters back"
                 now = values.held(slave)
             except Exception as exc:  # noqa: BLE001 - fmpy raises FMICallException
@@ -403,7 +423,7 @@ class Runner:
                 held[comp.name] = now
             changed = values.changed(now)
             if changed:
-                raise _InitError(f"{comp.name}: after fmi2ExitInitializationMode the FMU "
+                raise _InitError(f"{comp.name}: after {inst.EXIT} the FMU "
                                  f"holds other values than the master set: "
                                  f"{', '.join(map(str, changed))}")
 

@@ -1,4 +1,4 @@
-"""The raw FMI 2.0 calls of the master: one logger, instances, call plans, status errors.
+"""The raw FMI calls of the master: one logger, instances, call plans, status errors.
 
 Every FMU instance of the project (and of its tests) is instantiated with the callbacks of
 :func:`logging_callbacks`: fmpy's varargs proxy (``fmpy.logging.addLoggerProxy``) formats
@@ -10,8 +10,18 @@ the only Python logger callback, keeps it alive for the life of the process, and
 dispatches each message on the ``componentEnvironment`` pointer to the sink registered
 for that instance; never build a logger callback of your own.
 
+FMI 1.0's logger has no component environment: its first argument is the
+``fmiComponent``, known only once ``fmiInstantiateSlave`` has returned it. So an FMI 1.0
+instance's sink is registered under that pointer after instantiation, and a message that
+comes during ``fmiInstantiateSlave`` (with a pointer not yet known) goes to the sink of
+the instance being instantiated. An FMI 2.0 instance's key is the address of its own
+callback struct, which the instance keeps alive: it can never equal an FMI 1.0
+component's pointer, which points to other live memory.
+
 :class:`Instance` is one ``FMU2Slave`` with its log and its three per-step functions,
-resolved once when it is instantiated. :class:`ComponentStep` is one component's work in
+resolved once when it is instantiated; :class:`Instance1` is the same for an FMI 1.0
+co-simulation FMU (``FMU1Slave``, FMI 1.0's call sequence; :func:`open_instance` picks
+the class by the FMU's ``fmiVersion``). :class:`ComponentStep` is one component's work in
 the 1 ms loop, resolved once per run, and :class:`CallArgs` the ctypes arguments of its
 calls. A status worse than fmi2Warning becomes a :class:`SimulationError` in one place,
 :func:`status_error`.
@@ -20,7 +30,6 @@ calls. A status worse than fmi2Warning becomes a :class:`SimulationError` in one
 from __future__ import annotations
 
 import ctypes
-import itertools
 import os
 import sys
 from collections.abc import Callable
@@ -28,6 +37,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from fmpy import calloc, free
+from fmpy.fmi1 import FMICallException, fmi1CallbackFunctions
 from fmpy.fmi2 import (
     fmi2CallbackAllocateMemoryTYPE,
     fmi2CallbackFreeMemoryTYPE,
@@ -35,25 +45,34 @@ from fmpy.fmi2 import (
     fmi2CallbackLoggerTYPE,
 )
 
-#: The fmi2Status after which no FMI call is allowed on the instance.
+#: The fmi2Status (and fmiStatus) after which no FMI call is allowed on the instance.
 FMI2_FATAL = 4
 #: Names of the statuses worse than fmi2Warning (a call that returns one has failed).
 FAILURE_NAMES = {2: "fmi2Discard", 3: "fmi2Error", 4: "fmi2Fatal"}
+#: The same for FMI 1.0 (the numbers are FMI 2.0's).
+FMI1_FAILURE_NAMES = {2: "fmiDiscard", 3: "fmiError", 4: "fmiFatal"}
+#: FMI version -> the C names of the per-step calls fmi*SetReal, fmi*DoStep, fmi*GetReal.
+STEP_CALLS = {"2.0": ("fmi2SetReal", "fmi2DoStep", "fmi2GetReal"),
+              "1.0": ("fmiSetReal", "fmiDoStep", "fmiGetReal")}
 
 # -- the one logger ------------------------------------------------------------------------
 
 #: A sink gets (status, message) for each message of its instance (status: fmi2Status).
 LogSink = Callable[[int, str], None]
 
-_KEYS = itertools.count(1)
 _SINKS: dict[int, LogSink] = {}
 _CALLBACK: list[object] = []
+#: The sink of the FMI 1.0 instance inside ``fmiInstantiateSlave`` (its pointer unknown).
+_INSTANTIATING: list[LogSink] = []
 
 
 def _dispatch(env: int | None, _instance: bytes, status: int, _category: bytes,
               message: bytes) -> None:
-    """The logger of every instance: hand the message to its instance's sink."""
+    """The logger of every instance: hand the message to its instance's sink (``env``:
+    an FMI 2.0 componentEnvironment, or an FMI 1.0 fmiComponent)."""
     sink = _SINKS.get(env or 0)
+    if sink is None and _INSTANTIATING:
+        sink = _INSTANTIATING[-1]
     if sink is not None:
         sink(int(status), message.decode("utf-8", "replace") if message else "")
 
@@ -69,11 +88,12 @@ def logging_callbacks(sink: LogSink) -> tuple[fmi2CallbackFunctions, int]:
     """Callback struct for one ``FMU2Slave.instantiate``, and the key to release it.
 
     Keep the returned struct alive as long as the instance (FMI 2.0 lets the FMU keep a
-    pointer to it); call :func:`release` with the key after ``fmi2FreeInstance``.
+    pointer to it); call :func:`release` with the key after ``fmi2FreeInstance``. The
+    key (the componentEnvironment) is the struct's own address.
     """
-    key = next(_KEYS)
-    _SINKS[key] = sink
     callbacks = fmi2CallbackFunctions()
+    key = ctypes.addressof(callbacks)
+    _SINKS[key] = sink
     callbacks.logger = _shared_callback()
     callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
     callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
@@ -82,6 +102,43 @@ def logging_callbacks(sink: LogSink) -> tuple[fmi2CallbackFunctions, int]:
 
     addLoggerProxy(ctypes.byref(callbacks))
     return callbacks, key
+
+
+def fmi1_logging_callbacks() -> fmi1CallbackFunctions:
+    """Callback struct for one ``FMU1Slave.instantiate`` (the one logger, fmpy's memory
+    functions, no ``stepFinished``: the master steps synchronously). Instantiate inside
+    :func:`instantiating` and :func:`bind` the sink to the returned component; keep the
+    struct alive as long as the instance."""
+    callbacks = fmi1CallbackFunctions()
+    callbacks.logger = _shared_callback()
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    callbacks.stepFinished = None
+    from fmpy.logging import addLoggerProxy
+
+    addLoggerProxy(ctypes.byref(callbacks))
+    return callbacks
+
+
+class instantiating:  # noqa: N801 - used as a statement: ``with instantiating(sink):``
+    """Route the messages of an unknown component to ``sink`` during an FMI 1.0
+    ``fmiInstantiateSlave`` (single-threaded: instantiate FMI 1.0 FMUs one at a time)."""
+
+    def __init__(self, sink: LogSink) -> None:
+        self.sink = sink
+
+    def __enter__(self) -> None:
+        _INSTANTIATING.append(self.sink)
+
+    def __exit__(self, *exc: object) -> None:
+        _INSTANTIATING.remove(self.sink)
+
+
+def bind(component: int, sink: LogSink) -> int:
+    """Route the messages of the FMI 1.0 ``component`` to ``sink``; returns the key for
+    :func:`release`."""
+    _SINKS[component] = sink
+    return component
 
 
 def release(key: int) -> None:
@@ -137,9 +194,11 @@ class SimulationError(Exception):
 
 
 def status_error(component: str, messages: list[str], call: str, status: int, t: float,
-                 rows: int) -> SimulationError:
-    """The error of ``call`` returning ``status`` at ``t``, with the FMU's last message."""
-    label = FAILURE_NAMES.get(status, str(status))
+                 rows: int, fmi_version: str = "2.0") -> SimulationError:
+    """The error of ``call`` returning ``status`` at ``t``, with the FMU's last message
+    (status names of FMI ``fmi_version``)."""
+    names = FMI1_FAILURE_NAMES if fmi_version == "1.0" else FAILURE_NAMES
+    label = names.get(status, str(status))
     detail = messages[-1] if messages else "no message"
     return SimulationError(f"{component}: {call} returned {label} at t = {t:.6g} s: {detail}",
                            t, rows, component, status)
@@ -172,6 +231,8 @@ class ComponentStep:
         messages: the FMU's log messages (filled by the logger callback).
         release_gil: the FMI functions drop the GIL while they run
             (:func:`void_pointer_function`); the C loop then drops it for its chunk.
+        fmi_version: ``"2.0"``, or ``"1.0"`` (``fmiDoStep``'s last argument is then an
+            fmiBoolean, a char; only the Python loop steps such a component).
     """
 
     name: str
@@ -189,20 +250,32 @@ class ComponentStep:
     messages: list[str] = field(default_factory=list)
     release_gil: bool = False
     scaled: list[tuple[int, int, float, float]] = field(default_factory=list)
+    fmi_version: str = "2.0"
 
-    def failure(self, call: str, status: int, t: float, rows: int) -> SimulationError:
-        """:func:`status_error` of this component's ``call``."""
-        return status_error(self.name, self.messages, call, status, t, rows)
+    @property
+    def calls(self) -> tuple[str, str, str]:
+        """The C names of this component's fmi*SetReal, fmi*DoStep, fmi*GetReal."""
+        return STEP_CALLS[self.fmi_version]
+
+    def failure(self, call: str | int, status: int, t: float, rows: int) -> SimulationError:
+        """:func:`status_error` of this component's ``call`` (a name, or the index of a
+        per-step call in :attr:`calls`)."""
+        name = self.calls[call] if isinstance(call, int) else call
+        return status_error(self.name, self.messages, name, status, t, rows,
+                            self.fmi_version)
 
 
 class CallArgs:
     """The ctypes arguments of one component's FMI calls, built once per run.
 
     ``in_buf`` and ``out_buf`` are re-pointed at the record row of each step (``.value``
-    assignment, no new object); the rest is fixed.
+    assignment, no new object); the rest is fixed. ``new_step`` is fmi*DoStep's last
+    argument, true: fmi2DoStep's ``noSetFMUStatePriorToCurrentPoint`` (an int), FMI 1.0's
+    ``newStep`` (an fmiBoolean, a char).
     """
 
-    __slots__ = ("handle", "in_vrs", "n_in", "in_buf", "out_vrs", "n_out", "out_buf")
+    __slots__ = ("handle", "in_vrs", "n_in", "in_buf", "out_vrs", "n_out", "out_buf",
+                 "new_step")
 
     def __init__(self, comp: ComponentStep) -> None:
         self.handle = ctypes.c_void_p(comp.handle)
@@ -212,6 +285,7 @@ class CallArgs:
         self.out_vrs = ctypes.c_void_p(ctypes.addressof(comp.out_vrs))
         self.n_out = ctypes.c_size_t(comp.n_out)
         self.out_buf = ctypes.c_void_p()
+        self.new_step = ctypes.c_char(1) if comp.fmi_version == "1.0" else ctypes.c_int(1)
 
 
 # -- instances -------------------------------------------------------------------------------
@@ -234,48 +308,98 @@ class Instance:
     fmi2Fatal, else its last log message, if it gave one), and
     leaves the process as it was: fmpy changes the working directory while it loads the
     library and a pythonfmu FMU extends ``sys.path``; both are restored.
+
+    The initialisation sequence, as :class:`~orchestration.master.execution.Runner` calls
+    it: :meth:`reset` (after a first run), :meth:`setup_experiment`, the parameters,
+    :meth:`enter_initialization`, the initial inputs, :meth:`exit_initialization`; the
+    attributes ``RESET``, ``SETUP``, ``ENTER``, ``EXIT`` name those calls in messages.
     """
 
-    def __init__(self, name: str, info: Any, unzip_dir: str, release_gil: bool = False):
-        from fmpy.fmi2 import FMU2Slave
+    FMI_VERSION = "2.0"
+    #: fmi2Reset puts the instance back to its state after instantiation.
+    can_reset = True
+    RESET, SETUP = "fmi2Reset", "fmi2SetupExperiment"
+    ENTER, EXIT = "fmi2EnterInitializationMode", "fmi2ExitInitializationMode"
+    INSTANTIATE = "fmi2Instantiate"
 
+    def __init__(self, name: str, info: Any, unzip_dir: str, release_gil: bool = False):
         self.name = name
         self.info = info
         self.unzip_dir = unzip_dir
         self.release_gil = release_gil
         self.messages: list[str] = []
         self.last_error = ""  # the last message logged with fmi2Error or fmi2Fatal
-        md = info.model_description
         cwd, path = os.getcwd(), list(sys.path)
         try:
-            self.slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip_dir,
-                                   modelIdentifier=info.model_identifier, instanceName=name)
+            self.slave = self._load()
         except Exception as exc:  # noqa: BLE001 - fmpy raises a bare Exception
             reason = str(exc).replace(os.path.abspath(unzip_dir), "<FMU>")
             raise FmuLoadError(f"cannot load its shared library: {reason}") from None
         finally:
             if os.getcwd() != cwd:
                 os.chdir(cwd)
-        # one process-wide logger routes each message to this instance's list
-        self._callbacks, self._env_key = logging_callbacks(self._record_message)
         try:
-            self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
+            self._env_key = self._instantiate()
         except Exception as exc:  # noqa: BLE001 - fmpy raises a bare Exception
-            release(self._env_key)
             sys.path[:] = path
             detail = self.last_error or (self.messages[-1] if self.messages else str(exc))
-            raise FmuLoadError(f"fmi2Instantiate failed: {detail}") from None
-        fn = self.slave._functions
-        self.set_real = void_pointer_function(fn["fmi2SetReal"], release_gil)
-        self.do_step = do_step_function(fn["fmi2DoStep"], release_gil)
-        self.get_real = void_pointer_function(fn["fmi2GetReal"], release_gil)
+            raise FmuLoadError(f"{self.INSTANTIATE} failed: {detail}") from None
+        set_real, do_step, get_real = (self.slave._functions[n] for n in self._STEP_FUNCTIONS)
+        self.set_real = void_pointer_function(set_real, release_gil)
+        self.do_step = do_step_function(do_step, release_gil)
+        self.get_real = void_pointer_function(get_real, release_gil)
         self.used = False
         self.fatal = False
 
+    #: fmpy's names of the raw fmi*SetReal, fmi*DoStep, fmi*GetReal.
+    _STEP_FUNCTIONS = ("fmi2SetReal", "fmi2DoStep", "fmi2GetReal")
+
+    def _load(self) -> Any:
+        """The fmpy slave of the FMU (its library loaded)."""
+        from fmpy.fmi2 import FMU2Slave
+
+        md = self.info.model_description
+        return FMU2Slave(guid=md.guid, unzipDirectory=self.unzip_dir,
+                         modelIdentifier=self.info.model_identifier, instanceName=self.name)
+
+    def _instantiate(self) -> int:
+        """fmi2Instantiate with the one logger; returns the key of the log sink."""
+        # one process-wide logger routes each message to this instance's list
+        self._callbacks, key = logging_callbacks(self._record_message)
+        try:
+            self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
+        except Exception:
+            release(key)
+            raise
+        return key
+
+    @property
+    def handle(self) -> int:
+        """The instance pointer (fmi2Component, fmiComponent)."""
+        return self.slave.component
+
     def renewed(self) -> Instance:
         """A fresh instance of the same FMU (after fmi2Fatal the old one is abandoned)."""
-        return Instance(self.name, self.info, self.unzip_dir, self.release_gil)
+        return type(self)(self.name, self.info, self.unzip_dir, self.release_gil)
 
+    # -- the initialisation sequence ----------------------------------------------------
+    def reset(self) -> None:
+        """fmi2Reset."""
+        self.slave.reset()
+
+    def setup_experiment(self, start: float, stop: float) -> None:
+        """fmi2SetupExperiment(start, stop), s."""
+        self.slave.setupExperiment(startTime=start, stopTime=stop)
+
+    def enter_initialization(self) -> None:
+        """fmi2EnterInitializationMode."""
+        self.slave.enterInitializationMode()
+
+    def exit_initialization(self) -> None:
+        """fmi2ExitInitializationMode."""
+        self.slave.exitInitializationMode()
+
+    # -- the end ------------------------------------------------------------------------
     def terminate(self) -> None:
         """fmi2Terminate unless the instance is fatal; an FMU in error state may refuse."""
         if self.fatal:
@@ -300,3 +424,93 @@ class Instance:
         del self.messages[:-50]
         if status >= 3:
             self.last_error = line
+
+
+#: fmiInitializeSlave(fmiComponent, fmiReal tStart, fmiBoolean StopTimeDefined,
+#: fmiReal tStop) -> fmiStatus (fmpy 0.3.32 declares its result a string).
+_FMI1_INITIALIZE = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double,
+                                    ctypes.c_char, ctypes.c_double)
+
+
+class Instance1(Instance):
+    """One FMI 1.0 co-simulation slave (fmpy's ``FMU1Slave``) with FMI 1.0's sequence.
+
+    ``fmiInstantiateSlave`` (the one logger: its messages are routed by the returned
+    fmiComponent, see the module docs), the parameters and the initial inputs,
+    ``fmiInitializeSlave(tStart, StopTimeDefined = fmiTrue, tStop)``, ``fmiDoStep``
+    (``newStep`` fmiTrue), ``fmiTerminateSlave``, ``fmiFreeSlaveInstance``. FMI 1.0 has
+    no initialisation mode and no setup call: :meth:`setup_experiment` only keeps the
+    times for :meth:`exit_initialization`, which calls ``fmiInitializeSlave``, and
+    :meth:`enter_initialization` does nothing. ``fmiResetSlave`` is not used (FMI 1.0
+    leaves what it restores to the FMU): ``can_reset`` is False, so the runner
+    re-instantiates the FMU for every run after the first. ``fmiInitializeSlave`` and
+    ``fmiDoStep`` are called through prototypes of their own (fmpy 0.3.32 declares their
+    result a string and would not check their status).
+    """
+
+    FMI_VERSION = "1.0"
+    can_reset = False
+    #: the calls that can fail (setup and enter are no calls in FMI 1.0)
+    RESET = SETUP = ENTER = EXIT = "fmiInitializeSlave"
+    INSTANTIATE = "fmiInstantiateSlave"
+    _STEP_FUNCTIONS = ("fmi1SetReal", "fmi1DoStep", "fmi1GetReal")
+
+    def __init__(self, name: str, info: Any, unzip_dir: str, release_gil: bool = False):
+        self._times = (0.0, 0.0)  # (tStart, tStop) for fmiInitializeSlave, s
+        self.initialised = False  # fmiInitializeSlave succeeded (and no terminate since)
+        super().__init__(name, info, unzip_dir, release_gil)
+
+    def _load(self) -> Any:
+        from fmpy.fmi1 import FMU1Slave
+
+        md = self.info.model_description
+        return FMU1Slave(guid=md.guid, unzipDirectory=self.unzip_dir,
+                         modelIdentifier=self.info.model_identifier, instanceName=self.name)
+
+    def _instantiate(self) -> int:
+        """fmiInstantiateSlave with the one logger; returns the key of the log sink."""
+        self._callbacks = fmi1_logging_callbacks()
+        with instantiating(self._record_message):
+            self.slave.instantiate(functions=self._callbacks, loggingOn=True)
+        if not self.slave.component:
+            raise FMICallException("fmiInstantiateSlave", 3)
+        raw = self.slave._functions["fmi1InitializeSlave"]
+        self._initialize = _FMI1_INITIALIZE(ctypes.cast(raw, ctypes.c_void_p).value)
+        return bind(self.slave.component, self._record_message)
+
+    def reset(self) -> None:
+        raise RuntimeError("an FMI 1.0 instance is instantiated again, not reset")
+
+    def setup_experiment(self, start: float, stop: float) -> None:
+        """Keep (start, stop) [s] for fmiInitializeSlave (FMI 1.0 has no setup call)."""
+        self._times = (float(start), float(stop))
+
+    def enter_initialization(self) -> None:
+        """Nothing: FMI 1.0 has no initialisation mode."""
+
+    def exit_initialization(self) -> None:
+        """fmiInitializeSlave(tStart, fmiTrue, tStop); FMICallException above fmiWarning."""
+        start, stop = self._times
+        status = self._initialize(self.slave.component, start, b"\x01", stop)
+        if status > 1:
+            raise FMICallException("fmiInitializeSlave", status)
+        self.initialised = True
+
+    def terminate(self) -> None:
+        """fmiTerminateSlave after a successful fmiInitializeSlave (FMI 1.0 allows it only
+        then), unless the instance is fatal."""
+        if self.fatal or not self.initialised:
+            return
+        self.initialised = False
+        try:
+            self.slave.terminate()
+        except Exception:  # noqa: BLE001 - an FMU in error state may refuse
+            pass
+
+
+def open_instance(name: str, info: Any, unzip_dir: str,
+                  release_gil: bool = False) -> Instance:
+    """The instance of the extracted FMU ``unzip_dir``: :class:`Instance1` for an FMI 1.0
+    co-simulation FMU, else :class:`Instance` (FMI 2.0)."""
+    cls = Instance1 if info.model_description.fmiVersion == "1.0" else Instance
+    return cls(name, info, unzip_dir, release_gil)

@@ -7,7 +7,10 @@ Everything is checked before anything is instantiated, and every problem is coll
 that one :class:`~orchestration.errors.UserInputError` reports them all at once:
 
 - the FMU file is a zip archive of sane size with a ``modelDescription.xml``
-  (:func:`archive_problem`, before fmpy reads it), FMI 2.0 with Co-Simulation support,
+  (:func:`archive_problem`, before fmpy reads it), FMI 2.0 with Co-Simulation support
+  or FMI 1.0 co-simulation stand-alone (fmpy's reader gives an FMI 1.0 parameter,
+  ``variability="parameter"``, causality parameter and variability fixed, so the checks
+  below hold for both),
   with a shared library for this platform that is one (:func:`binary_problem`);
 - each connected variable exists (after the component's name map), is Real, and goes
   from an output to an input; each scenario action targets a Real input;
@@ -39,7 +42,10 @@ from orchestration.master.system import SystemStructure
 MAX_FMU_UNZIPPED = 2 << 30
 #: The largest ``modelDescription.xml`` read, bytes.
 MAX_MODEL_DESCRIPTION = 64 << 20
-#: fmi2ValueReference is a C unsigned int.
+#: The FMI versions whose co-simulation FMUs the master runs (1.0: fmpy's FMU1Slave,
+#: :class:`~orchestration.master.fmi.Instance1`).
+FMI_VERSIONS = ("2.0", "1.0")
+#: fmi2ValueReference is a C unsigned int (fmiValueReference too).
 FMI2_VALUE_REFERENCE_MAX = 2 ** 32 - 1
 #: fmi2Integer is a C int: the values an Integer parameter can take.
 FMI2_INTEGER_RANGE = (-(2 ** 31), 2 ** 31 - 1)
@@ -136,6 +142,24 @@ def archive_problem(path: Path) -> str | None:
     return None
 
 
+def fmi1_tool_problem(path: Path) -> str | None:
+    """Why the FMI 1.0 co-simulation FMU ``path`` cannot run here, or None: a
+    ``CoSimulation_Tool`` implementation couples a simulation tool, which the master
+    cannot start (it loads the FMU's shared library as a stand-alone slave)."""
+    from lxml import etree
+
+    parser = etree.XMLParser(resolve_entities=False, no_network=True)
+    try:
+        with zipfile.ZipFile(path) as archive:
+            root = etree.fromstring(archive.read("modelDescription.xml"), parser)
+    except (zipfile.BadZipFile, KeyError, OSError, etree.XMLSyntaxError):
+        return None  # fmpy has read it; nothing more to say
+    if root.find("Implementation/CoSimulation_Tool") is not None:
+        return ("is an FMI 1.0 tool coupling FMU (Implementation/CoSimulation_Tool); the "
+                "master runs stand-alone co-simulation FMUs (CoSimulation_StandAlone) only")
+    return None
+
+
 def library_path(model_identifier: str) -> str:
     """The archive path of an FMU's shared library for this platform (as fmpy loads it)."""
     from fmpy import platform, sharedLibraryExtension
@@ -203,12 +227,20 @@ def read_fmu_info(path: Path, problems: list[str], label: str,
     except Exception as exc:  # noqa: BLE001 - any unreadable archive is a user problem
         problems.append(f"{label}: {path} is not a readable FMU ({exc})".replace("\n", " "))
         return None
-    if md.fmiVersion != "2.0":
-        problems.append(f"{label}: {path} is FMI {md.fmiVersion}, expected FMI 2.0")
+    if md.fmiVersion not in FMI_VERSIONS:
+        problems.append(f"{label}: {path} is FMI {md.fmiVersion}, expected FMI 2.0 or 1.0 "
+                        "co-simulation")
         return None
     if md.coSimulation is None:
-        problems.append(f"{label}: {path} does not support Co-Simulation")
+        problems.append(f"{label}: {path} is an FMI 1.0 model exchange FMU; the master "
+                        "runs co-simulation FMUs only" if md.fmiVersion == "1.0" else
+                        f"{label}: {path} does not support Co-Simulation")
         return None
+    if md.fmiVersion == "1.0":
+        tool = _cached(fmi1_tool_problem, path)
+        if tool is not None:
+            problems.append(f"{label}: {path} {tool}")
+            return None
     info = FmuInfo(path, md, {v.name: v for v in md.modelVariables})
     if len(info.variables) != len(md.modelVariables):
         problems.append(f"{label}: {path} declares a variable name twice")

@@ -66,9 +66,18 @@ class Profile(ctypes.Structure):
 
 
 class Plan:
-    """The C descriptors of a run's components, built once per run (kept alive here)."""
+    """The C descriptors of a run's components, built once per run (kept alive here).
+
+    The C loop makes FMI 2.0 calls: a component of another FMI version is refused with a
+    ``ValueError`` (:func:`orchestration.master.algorithm.fixed_step_loop` gives such a
+    run to the Python loop).
+    """
 
     def __init__(self, components: Sequence[Any]) -> None:
+        other = [c.name for c in components if getattr(c, "fmi_version", "2.0") != "2.0"]
+        if other:
+            raise ValueError(f"the C step loop steps FMI 2.0 FMUs only, not {other[0]}: "
+                             "run it in the Python loop (EHSS_STEPPER=python)")
         n = len(components)
         self.components = (_Component * n)()
         self._keep: list[Any] = []

@@ -86,7 +86,7 @@ def _child(path: Path) -> int:
     """Extract, load and instantiate ``path`` as the runner does; print the outcome."""
     from fmpy import extract
 
-    from orchestration.master.fmi import FmuLoadError, Instance
+    from orchestration.master.fmi import FmuLoadError, open_instance
     from orchestration.master.model_description import read_fmu_info
 
     problems: list[str] = []
@@ -97,7 +97,7 @@ def _child(path: Path) -> int:
     folder = tempfile.mkdtemp(prefix="ehss-probe-")
     try:
         unzip = extract(str(path), unzipdir=folder)
-        Instance("probe", info, unzip)
+        open_instance("probe", info, unzip)
     except FmuLoadError as exc:
         print(exc, flush=True)
         return _REFUSED

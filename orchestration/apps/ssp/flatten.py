@@ -21,7 +21,8 @@ system, so the import flattens it:
 
 Refused, each naming the file, the line and the element: elements other than
 ``ssd:Component`` and ``ssd:System`` (signal dictionaries, references to other SSDs),
-components that are not FMUs, FMUs of another FMI version than 2.0 (FMI 1.0 and 3.0),
+components that are not FMUs, FMUs of another FMI version than 2.0 and 1.0 (FMI 3.0;
+an FMI 1.0 model exchange FMU is refused by the master's check),
 components that OSP's annotation steps at a multiple of the base step
 (``StepSizeDecimationFactor`` other than 1),
 and Boolean, Integer and Enumeration mapping transformations on connections (the
@@ -45,6 +46,7 @@ from orchestration.apps.ssp.package import Package, child_elements, local_name
 from orchestration.apps.ssp.values import bindings
 from orchestration.apps.ssp.xml_names import FMU_MIME, SSD_FILE, q
 from orchestration.errors import UserInputError
+from orchestration.master.model_description import FMI_VERSIONS
 
 _REFUSED = ("BooleanMappingTransformation", "IntegerMappingTransformation",
             "EnumerationMappingTransformation")
@@ -108,10 +110,10 @@ def _component(pkg: Package, el: etree._Element, full: str, where: str) -> Compo
                                  f"{factor!r} is not supported (this project's master steps "
                                  "every component at the one step size)")
     version = pkg.fmi_version(member)
-    if version is not None and version != "2.0":
+    if version is not None and version not in FMI_VERSIONS:
         raise UserInputError(f"{pkg.inside(member)}: an FMI {version} FMU ({SSD_FILE} line "
                              f"{el.sourceline}: {where}); this project's master runs FMI "
-                             "2.0 co-simulation FMUs only")
+                             "2.0 and FMI 1.0 co-simulation FMUs only")
     return Component(full, pkg.extract(member), connectors(el),
                      bindings(pkg, SSD_FILE, el, where))
 
