@@ -11,7 +11,9 @@ lost without a word. So the master sets them after ``fmi2SetupExperiment`` and b
 resets in ``fmi2SetupExperiment`` keeps them, and one that needs a value before
 initialisation (a value its ``fmi2EnterInitializationMode`` sizes or selects something
 with) has it there. libcosim sets them after ``fmi2EnterInitializationMode``, which is
-also after the reset.
+also after the reset. FMI 1.0 co-simulation has no setup call and no initialisation
+mode: the values are set after ``fmiInstantiateSlave`` and before
+``fmiInitializeSlave``, on an instance instantiated for this run.
 
 What the FMU holds. After ``fmi2ExitInitializationMode`` the master reads every value it
 set back (:meth:`StartValues.held`) and refuses the run if the FMU holds another one
@@ -85,7 +87,8 @@ class StartValues:
         self.checked = _grouped([r for r in rows if keep is None or r[0] in keep])
 
     def apply(self, slave: Any) -> None:
-        """Set every value: one ``fmi2Set<Type>`` call per type (an fmpy ``FMU2Slave``)."""
+        """Set every value: one ``fmi2Set<Type>`` call per type (an fmpy ``FMU2Slave``, or
+        ``fmiSet<Type>`` of an ``FMU1Slave``)."""
         for group in self.groups:
             getattr(slave, f"set{group.suffix}")(list(group.vrs), list(group.values))
 
