@@ -124,6 +124,26 @@ def test_a_start_time_without_stop_time_says_so(tiny_fmus, tmp_path):
     assert frame["time"].iloc[0] == 10.0 and len(frame) == 3
 
 
+@pytest.mark.integration  # libcosim
+def test_libcosim_starts_at_the_package_start_time_too(tiny_fmus, tmp_path):
+    """libcosim reads DefaultExperiment's startTime as the import does: its clock (integer
+    nanoseconds) gives every row the time of this project's exact grid t_k = t0 + k h, and
+    the trace agrees (Jacobi) within 1e-15 m. (The stop time has no third-party reader
+    to compare with: libcosim and fmpy's runner step as many steps as they are told.)"""
+    from orchestration.apps.ssp import third_party as tp
+
+    ssp = package(tmp_path, tiny_fmus, sp.flat_system(*tiny_fmus),
+                  f'<ssd:DefaultExperiment startTime="10.0" stopTime="10.1">'
+                  f'{OSP.format(step=STEP)}</ssd:DefaultExperiment>')
+    ours = run_package(ssp, {"algorithm": "jacobi"}).frame
+    assert ours["time"].iloc[0] == 10.0 and ours["time"].iloc[-1] == 10.1
+    ref = tp.run_libcosim(ssp, STEP, round(0.1 / STEP), ["plant.x"])
+    np.testing.assert_array_equal(ref.time_ns, np.round(ours["time"].to_numpy()[1:] * 1e9))
+    assert np.ptp(ref.values[:, 0]) > 0
+    np.testing.assert_allclose(ours["plant.x"].to_numpy()[1:], ref.values[:, 0], rtol=0,
+                               atol=1e-15)
+
+
 def test_a_step_size_decimation_factor_is_refused(tiny_fmus, tmp_path):
     annotated = sp.flat_system(*tiny_fmus).replace(
         "</ssd:Connectors>", '</ssd:Connectors><ssd:Annotations><ssc:Annotation '
@@ -263,9 +283,39 @@ def test_a_system_parameter_connector_passes_its_bound_value(tiny_fmus, tmp_path
         f'</ssd:Connectors>{sp.inline_binding({"mass": 7.5})}', 1).replace(
         "</ssd:Connections>", sp.connection(None, "mass", "plant", "m") +
         "</ssd:Connections>")
-    desc = read_ssp(package(tmp_path, tiny_fmus, system), tmp_path / "x")
+    ssp = package(tmp_path, tiny_fmus, system)
+    desc = read_ssp(ssp, tmp_path / "x")
     assert desc.component("plant").parameters == {"x0": 0.02, "m": 7.5}
     assert all(c.end_connector != "m" for c in desc.connections)
+    # the run: the same bits as the value bound on the component itself
+    direct = package(tmp_path, tiny_fmus, sp.flat_system(
+        *tiny_fmus, plant_bindings=sp.inline_binding({"x0": 0.02, "m": 7.5})), name="d.ssp")
+    x = run_package(ssp).frame["plant.x"].to_numpy()
+    np.testing.assert_array_equal(x, run_package(direct).frame["plant.x"].to_numpy())
+    default_m = run_package(flat(tmp_path, tiny_fmus, ctrl_bindings="")).frame["plant.x"]
+    assert np.max(np.abs(x - default_m.to_numpy())) > 1e-6
+
+
+@pytest.mark.integration  # libcosim
+def test_libcosim_runs_the_flat_form_of_a_system_parameter_connector_alike(tiny_fmus,
+                                                                           tmp_path):
+    """libcosim reads no system connectors (its parser takes flat systems) and fmpy's
+    runner sets input connectors only, so the cross-check is libcosim on the flat form
+    (m bound on the component) against this project's Jacobi run of the package."""
+    from orchestration.apps.ssp import third_party as tp
+
+    system = sp.flat_system(*tiny_fmus).replace(
+        '<ssd:System name="top">',
+        f'<ssd:System name="top"><ssd:Connectors>{sp.connector("mass", "parameter")}'
+        f'</ssd:Connectors>{sp.inline_binding({"mass": 7.5})}', 1).replace(
+        "</ssd:Connections>", sp.connection(None, "mass", "plant", "m") +
+        "</ssd:Connections>")
+    direct = package(tmp_path, tiny_fmus, sp.flat_system(
+        *tiny_fmus, plant_bindings=sp.inline_binding({"x0": 0.02, "m": 7.5})), name="d.ssp")
+    ref = tp.run_libcosim(direct, STEP, round(STOP / STEP), ["plant.x"]).values[:, 0]
+    ours = run_package(package(tmp_path, tiny_fmus, system), {"algorithm": "jacobi"}).frame
+    assert np.ptp(ref) > 0
+    np.testing.assert_allclose(ours["plant.x"].to_numpy()[1:], ref, rtol=0, atol=1e-15)
 
 
 def test_a_system_connector_driven_twice_is_refused(tiny_fmus, tmp_path):
@@ -333,6 +383,81 @@ def test_fmpy_reads_the_same_mapping(tiny_fmus, tmp_path):
     ours = read_ssp(ssp, tmp_path / "x").component("ctrl").parameters
     assert ours["Kp"] == float(t.factor) * 14.5 + float(t.offset)
     assert (entry_p.target, entry_d.target) == ("Kp", "Kd") and ours["Kd"] == 6.0
+
+
+def mapping_packages(tmp_path: Path, tiny_fmus) -> tuple[Path, Path, Path]:
+    """The controller's gains through the .ssv and .ssm files of a ParameterMapping
+    (Kp = 2 gain_p + 1, Kd = gain_d), the same gains bound by hand, and the package
+    without the gains; the plant starts at rest (x0 = 0) under F_ext = -0.5 N, so every
+    connected output is 0 after initialisation (fmpy's runner starts connectors at 0)."""
+    ssv = ('<?xml version="1.0" encoding="UTF-8"?>\n' + sp.values(
+        {"gain_p": 14.5, "gain_d": 6.0}).replace(
+        "<ssv:ParameterSet ", '<ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/'
+        'SystemStructureParameterValues" ', 1))
+    ctrl_b = ('<ssd:ParameterBindings><ssd:ParameterBinding source="resources/c.ssv">'
+              '<ssd:ParameterMapping source="resources/c.ssm"/></ssd:ParameterBinding>'
+              '</ssd:ParameterBindings>')
+    plant_b = sp.inline_binding({"x0": 0.0, "F_ext": -0.5})
+    mapped = package(tmp_path, tiny_fmus, sp.flat_system(
+        *tiny_fmus, plant_bindings=plant_b, ctrl_bindings=ctrl_b), name="mapped.ssp",
+        files={"resources/c.ssv": ssv, "resources/c.ssm": SSM})
+    by_hand = package(tmp_path, tiny_fmus, sp.flat_system(
+        *tiny_fmus, plant_bindings=plant_b, ctrl_bindings=sp.inline_binding(
+            {"Kp": 2.0 * 14.5 + 1.0, "Kd": 6.0})), name="hand.ssp")
+    unmapped = package(tmp_path, tiny_fmus, sp.flat_system(*tiny_fmus, plant_bindings=plant_b),
+                       name="unmapped.ssp")
+    return mapped, by_hand, unmapped
+
+
+@pytest.mark.integration  # fmpy's reader and runner
+def test_fmpy_runs_the_mapping_it_reads_as_this_project_does(tiny_fmus, tmp_path):
+    """fmpy's runner ignores bindings; given the values that fmpy's own reader reads from
+    the package (the .ssv, and the .ssm's entries and LinearTransformation applied), it
+    gives this project's Jacobi trace of the mapped package bit for bit."""
+    from fmpy.ssp.simulation import simulate_ssp
+    from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
+
+    mapped, _, unmapped = mapping_packages(tmp_path, tiny_fmus)
+    params = []
+    for element in read_ssd(str(mapped)).system.elements:
+        for binding in element.parameterBindings:
+            values = {p.name: float(p.value) for v in binding.parameterValues
+                      for p in v.parameters}
+            for mapping in binding.parameterMapping:
+                for entry in mapping.mappingEntries:
+                    t = entry.transformation
+                    value = values.pop(entry.source)
+                    values[entry.target] = value if t is None else \
+                        float(t.factor) * value + float(t.offset)
+            params += [Parameter(name=f"{element.name}.{k}", type="Real", value=v)
+                       for k, v in values.items()]
+    assert {p.name: p.value for p in params} == {"plant.x0": 0.0, "plant.F_ext": -0.5,
+                                                 "ctrl.Kp": 30.0, "ctrl.Kd": 6.0}
+    ref = simulate_ssp(str(mapped), stop_time=STOP, step_size=STEP,
+                       parameter_set=ParameterSet(name="p", parameters=params))
+    ours = run_package(mapped, {"algorithm": "jacobi"}).frame["plant.x"].to_numpy()
+    assert len(ref) == len(ours) - 1 and np.ptp(ours) > 1e-4
+    np.testing.assert_array_equal(ours[1:], ref["plant.x"])
+    plain = run_package(unmapped, {"algorithm": "jacobi"}).frame["plant.x"].to_numpy()
+    assert np.max(np.abs(ours - plain)) > 1e-6  # the mapped gains act
+
+
+@pytest.mark.integration  # libcosim
+def test_libcosim_reads_no_mapping_and_agrees_with_the_mapped_values(tiny_fmus, tmp_path):
+    """libcosim (libcosimpy 0.0.6) reads no ParameterMapping: it runs the mapped package
+    as the one without the gains (the .ssv's gain_p and gain_d reach no variable), bit
+    for bit. Given the mapped values by hand, it agrees with this project's Jacobi run of
+    the mapped package within 1e-15 m."""
+    from orchestration.apps.ssp import third_party as tp
+
+    mapped, by_hand, unmapped = mapping_packages(tmp_path, tiny_fmus)
+    n = round(STOP / STEP)
+    runs = {p.name: tp.run_libcosim(p, STEP, n, ["plant.x"]).values[:, 0]
+            for p in (mapped, by_hand, unmapped)}
+    np.testing.assert_array_equal(runs["mapped.ssp"], runs["unmapped.ssp"])
+    ours = run_package(mapped, {"algorithm": "jacobi"}).frame["plant.x"].to_numpy()[1:]
+    assert np.max(np.abs(ours - runs["mapped.ssp"])) > 1e-6
+    np.testing.assert_allclose(ours, runs["hand.ssp"], rtol=0, atol=1e-15)
 
 
 def test_a_mapping_of_a_missing_source_parameter_is_refused(tiny_fmus, tmp_path):

@@ -45,7 +45,7 @@ import time
 import xml.etree.ElementTree as ET
 import zipfile
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -169,11 +169,13 @@ def run_ecos_unrecorded(ssp: Path, step: float, n_steps: int,
 class LibcosimRun:
     """What :func:`run_libcosim` measured: the recorded values (row k - 1 after step k: the
     time-series samples of step 0, after initialisation, are dropped by libcosimpy 0.0.6,
-    which trims every sample whose step number is 0) and the wall time of ``step(n)``
-    alone [s]."""
+    which trims every sample whose step number is 0), the wall time of ``step(n)``
+    alone [s], and libcosim's time points of the rows (integer nanoseconds, as its clock
+    counts; empty when nothing was recorded)."""
 
     values: np.ndarray
     step_seconds: float
+    time_ns: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
 
 
 def osp_base_step(ssp: Path) -> float | None:
@@ -227,17 +229,19 @@ def run_libcosim(ssp: Path, step: float, n_steps: int, variables: Sequence[str],
     if not execution.step(n_steps):
         raise RuntimeError(f"libcosim: stepping {ssp} failed")
     seconds = time.perf_counter() - start
+    time_ns = np.zeros(0, dtype=np.int64)
     if series is None:
         values = np.array([[last.last_real_values(i, [vr])[0] for i, vr in refs]])
     else:
         values = np.empty((n_steps, len(refs)))
         for j, (index, vr) in enumerate(refs):
-            _, steps, samples = series.time_series_real_samples(index, vr, 1, n_steps)
+            points, steps, samples = series.time_series_real_samples(index, vr, 1, n_steps)
+            time_ns = np.array(points, dtype=np.int64)
             if list(steps) != list(range(1, n_steps + 1)):
                 raise RuntimeError(f"libcosim returned the samples of steps {steps[:3]}.. "
                                    f"of {variables[j]}, expected 1 .. {n_steps}")
             values[:, j] = samples
-    return LibcosimRun(values, seconds)
+    return LibcosimRun(values, seconds, time_ns)
 
 
 def fmpy_parameter_set(ssp: Path) -> object:
