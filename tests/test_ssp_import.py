@@ -618,6 +618,11 @@ def test_an_fmi_1_component_alone_runs_as_in_fmpy(fmi1_fmu, tmp_path):
     np.testing.assert_array_equal(ours.frame["integ.y"].to_numpy(), ref["y"])
     np.testing.assert_array_equal(ref["y"], 6.0 * ref["time"])
     assert ours.run_info["parameters"]["integ"] == {"u": 2.0, "k": 3.0}
+    # the negated alias minus_y (FMI 1.0) is not recorded, and is refused by name
+    assert "integ.minus_y" not in ours.frame
+    text = user_error(lambda: run_package(ssp, {"step": 0.125, "integ.minus_y": 1.0}))
+    assert "'minus_y' is an FMI 1.0 negatedAlias (the negation of the variable of value " \
+           "reference 1); use that variable" in text
 
 
 @pytest.mark.integration  # ehss run in a child process, fmpy's SSP runner

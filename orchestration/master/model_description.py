@@ -57,11 +57,13 @@ _LIBRARY_MAGIC = {"linux64": (b"\x7fELF\x02",), "linux32": (b"\x7fELF\x01",),
 
 @dataclass
 class FmuInfo:
-    """What the master needs from one FMU's ``modelDescription.xml``."""
+    """What the master needs from one FMU's ``modelDescription.xml``; ``negated``: the
+    FMI 1.0 negated aliases, which the master neither sets, connects nor records."""
 
     path: Path
     model_description: object
     variables: dict[str, object]
+    negated: frozenset[str] = frozenset()
 
     @property
     def guid(self) -> str:
@@ -142,10 +144,13 @@ def archive_problem(path: Path) -> str | None:
     return None
 
 
-def fmi1_tool_problem(path: Path) -> str | None:
-    """Why the FMI 1.0 co-simulation FMU ``path`` cannot run here, or None: a
-    ``CoSimulation_Tool`` implementation couples a simulation tool, which the master
-    cannot start (it loads the FMU's shared library as a stand-alone slave)."""
+def fmi1_facts(path: Path) -> tuple[str | None, frozenset[str]]:
+    """What fmpy's reader leaves out of an FMI 1.0 model description: why the FMU cannot
+    run here (a ``CoSimulation_Tool`` implementation couples a simulation tool, which the
+    master cannot start: it loads the shared library as a stand-alone slave), or None;
+    and the names of its ``alias="negatedAlias"`` variables (each the negation of the
+    variable whose value reference it shares: set or got by that reference, it would
+    give the other's value)."""
     from lxml import etree
 
     parser = etree.XMLParser(resolve_entities=False, no_network=True)
@@ -153,11 +158,14 @@ def fmi1_tool_problem(path: Path) -> str | None:
         with zipfile.ZipFile(path) as archive:
             root = etree.fromstring(archive.read("modelDescription.xml"), parser)
     except (zipfile.BadZipFile, KeyError, OSError, etree.XMLSyntaxError):
-        return None  # fmpy has read it; nothing more to say
+        return None, frozenset()  # fmpy has read it; nothing more to say
+    negated = frozenset(v.get("name") for v in root.iterfind("ModelVariables/ScalarVariable")
+                        if v.get("alias") == "negatedAlias")
     if root.find("Implementation/CoSimulation_Tool") is not None:
         return ("is an FMI 1.0 tool coupling FMU (Implementation/CoSimulation_Tool); the "
-                "master runs stand-alone co-simulation FMUs (CoSimulation_StandAlone) only")
-    return None
+                "master runs stand-alone co-simulation FMUs (CoSimulation_StandAlone) "
+                "only"), negated
+    return None, negated
 
 
 def library_path(model_identifier: str) -> str:
@@ -193,10 +201,10 @@ def binary_problem(info: FmuInfo) -> str | None:
     return None
 
 
-_CHECKED: dict[tuple[str, str, int, int], str | None] = {}
+_CHECKED: dict[tuple[str, str, int, int], Any] = {}
 
 
-def _cached(check: Any, subject: Any) -> str | None:
+def _cached(check: Any, subject: Any) -> Any:
     """``check(subject)`` for an FMU file (``subject`` or its ``path``), once per file
     version (path, mtime, size), as :func:`cached_model_description` reads it once."""
     path = Path(getattr(subject, "path", subject))
@@ -236,12 +244,13 @@ def read_fmu_info(path: Path, problems: list[str], label: str,
                         "runs co-simulation FMUs only" if md.fmiVersion == "1.0" else
                         f"{label}: {path} does not support Co-Simulation")
         return None
+    negated: frozenset[str] = frozenset()
     if md.fmiVersion == "1.0":
-        tool = _cached(fmi1_tool_problem, path)
+        tool, negated = _cached(fmi1_facts, path)
         if tool is not None:
             problems.append(f"{label}: {path} {tool}")
             return None
-    info = FmuInfo(path, md, {v.name: v for v in md.modelVariables})
+    info = FmuInfo(path, md, {v.name: v for v in md.modelVariables}, negated)
     if len(info.variables) != len(md.modelVariables):
         problems.append(f"{label}: {path} declares a variable name twice")
         return None
@@ -392,6 +401,11 @@ def check_system(system: SystemStructure,
             near = difflib.get_close_matches(fmu_name, infos[comp_name].variables, 1)
             hint = f" (did you mean {near[0]!r}?)" if near else ""
             report(f"{comp.fmu_path.name} has no variable {canonical!r}{mapped}{hint}")
+        elif var.name in infos[comp_name].negated:
+            report(f"{comp.fmu_path.name}: {var.name!r} is an FMI 1.0 negatedAlias (the "
+                   f"negation of the variable of value reference {var.valueReference}); "
+                   "use that variable")
+            return None
         return var
 
     inputs_fed: dict[tuple[str, str], str] = {}
@@ -473,11 +487,13 @@ def _refusal(context: str, problems: list[str], elsewhere: dict[str, list[str]]
 
 def output_names(system: SystemStructure, infos: dict[str, FmuInfo]) -> dict[str, list[str]]:
     """Per component (stepping order), the canonical names of its FMU's Real outputs (what
-    a run can record), from the ``infos`` :func:`check_system` returns."""
+    a run can record; FMI 1.0 negated aliases left out), from the ``infos``
+    :func:`check_system` returns."""
     out: dict[str, list[str]] = {}
     for name in system.stepping_order():
         reverse = {v: k for k, v in system.components[name].name_map.items()}
         out[name] = [reverse.get(v.name, v.name)
                      for v in infos[name].model_description.modelVariables
-                     if v.causality == "output" and v.type == "Real"]
+                     if v.causality == "output" and v.type == "Real"
+                     and v.name not in infos[name].negated]
     return out

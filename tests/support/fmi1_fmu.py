@@ -1,7 +1,8 @@
 """A tiny FMI 1.0 Co-Simulation FMU in C: an integrator, for the FMI 1.0 cases.
 
 ``Integrator1`` (FMI 1.0 CS stand-alone, linux64): input ``u`` (vr 0), output ``y``
-(vr 1), parameters ``k`` (vr 2, default 1) and ``fail_at`` (vr 3, default -1 s: never):
+(vr 1; ``minus_y`` is its negated alias), parameters ``k`` (vr 2, default 1) and
+``fail_at`` (vr 3, default -1 s: never):
 each ``fmiDoStep(t, h)`` adds (k u) h to y (exact for a constant u: y(t) = k u (t - t0)).
 It follows FMI 1.0's call sequence (fmiInstantiateSlave, parameters, fmiInitializeSlave,
 fmiDoStep...; every function prefixed with the model identifier) and refuses, with
@@ -39,6 +40,8 @@ MODEL_DESCRIPTION = """<?xml version="1.0" encoding="UTF-8"?>
       <Real start="1.0"/></ScalarVariable>
     <ScalarVariable name="fail_at" valueReference="3" variability="parameter">
       <Real start="-1.0"/></ScalarVariable>
+    <ScalarVariable name="minus_y" valueReference="1" causality="output"
+      alias="negatedAlias"><Real/></ScalarVariable>
   </ModelVariables>
   {implementation}
 </fmiModelDescription>
