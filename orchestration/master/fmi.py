@@ -32,6 +32,7 @@ from __future__ import annotations
 import ctypes
 import os
 import sys
+import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -64,6 +65,7 @@ _SINKS: dict[int, LogSink] = {}
 _CALLBACK: list[object] = []
 #: The sink of the FMI 1.0 instance inside ``fmiInstantiateSlave`` (its pointer unknown).
 _INSTANTIATING: list[LogSink] = []
+_FMI1_INSTANTIATION = threading.Lock()
 
 
 def _dispatch(env: int | None, _instance: bytes, status: int, _category: bytes,
@@ -122,16 +124,18 @@ def fmi1_logging_callbacks() -> fmi1CallbackFunctions:
 
 class instantiating:  # noqa: N801 - used as a statement: ``with instantiating(sink):``
     """Route the messages of an unknown component to ``sink`` during an FMI 1.0
-    ``fmiInstantiateSlave`` (single-threaded: instantiate FMI 1.0 FMUs one at a time)."""
+    ``fmiInstantiateSlave``; FMI 1.0 instantiations in several threads take turns."""
 
     def __init__(self, sink: LogSink) -> None:
         self.sink = sink
 
     def __enter__(self) -> None:
+        _FMI1_INSTANTIATION.acquire()
         _INSTANTIATING.append(self.sink)
 
     def __exit__(self, *exc: object) -> None:
         _INSTANTIATING.remove(self.sink)
+        _FMI1_INSTANTIATION.release()
 
 
 def bind(component: int, sink: LogSink) -> int:
