@@ -20,10 +20,17 @@ import statistics
 import time
 from pathlib import Path
 
-from orchestration.apps.study.layout import CONTROLLERS, PARAM_SETS
-from orchestration.apps.study.presets import TuningOptions, tuning_problem
-from orchestration.apps.study.simulate import FMU_PAIRS, StudySession, load_preset, pair_files
-from orchestration.apps.study.tuning import evaluate_candidate
+from orchestration.apps.study import (
+    CONTROLLERS,
+    FMU_PAIRS,
+    PARAM_SETS,
+    StudySession,
+    TuningOptions,
+    evaluate_candidate,
+    load_preset,
+    pair_files,
+    tuning_problem,
+)
 from orchestration.errors import UserInputError
 from orchestration.resources import PRESETS_DIR
 

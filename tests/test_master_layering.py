@@ -206,3 +206,56 @@ def test_the_installed_package_holds_no_test_helper() -> None:
            if within(name, ("support", "tests"))]
     assert not bad, "\n".join(bad)
     assert not (ROOT / "orchestration" / "testing").exists()
+
+
+#: The paper study's public surface: its package ``__init__`` names the entry points.
+STUDY = "orchestration.apps.study"
+
+
+def study_public_names() -> set[str]:
+    import orchestration.apps.study as study
+
+    return set(study.__all__)
+
+
+def imports_past_the_study_surface(path: Path, public: set[str]) -> list[str]:
+    """The imports in ``path`` of a study module, or of a name the study does not export."""
+    bad = []
+    tree = ast.parse(path.read_text(), str(path))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            bad += [f"{path.name}:{node.lineno} imports {a.name}" for a in node.names
+                    if a.name != STUDY and within(a.name, (STUDY,))]
+        elif isinstance(node, ast.ImportFrom) and not node.level and node.module:
+            if node.module == STUDY:
+                bad += [f"{path.name}:{node.lineno} imports {STUDY}.{a.name}"
+                        for a in node.names if a.name not in public]
+            elif within(node.module, (STUDY,)):
+                bad.append(f"{path.name}:{node.lineno} imports {node.module}")
+    return bad
+
+
+def test_the_study_is_used_through_its_public_names() -> None:
+    """The product, the benchmarks and every test but the study's own white-box tests
+    (``test_study_*``) import only the names ``orchestration/apps/study/__init__.py``
+    exports, and every exported name resolves."""
+    import orchestration.apps.study as study
+
+    public = study_public_names()
+    outside = [p for p in ORCHESTRATOR if not within(module_name(p), (STUDY,))]
+    outside += sources("benchmarks")
+    outside += [p for p in sources("tests") if not p.name.startswith("test_study_")]
+    bad = [b for p in outside for b in imports_past_the_study_surface(p, public)]
+    assert not bad, "\n".join(bad)
+    assert [n for n in sorted(public) if getattr(study, n, None) is None] == []
+
+
+def test_the_study_surface_check_sees_an_import_past_it(tmp_path: Path) -> None:
+    probe = tmp_path / "probe.py"
+    probe.write_text("import orchestration.apps.study.run.session\n"
+                     "from orchestration.apps.study.run.session import StudySession\n"
+                     "from orchestration.apps.study import StudySession, Index\n")
+    bad = imports_past_the_study_surface(probe, study_public_names())
+    assert [b.split(" imports ")[1] for b in bad] == [
+        "orchestration.apps.study.run.session", "orchestration.apps.study.run.session",
+        "orchestration.apps.study.Index"]

@@ -573,7 +573,7 @@ def test_tune_never_overwrites_a_preset_silently(tmp_path, capsys):
     """A preset stays as it is unless --force is given (checked before any tuning run):
     the default name of a seed's preset, a --name among the shipped presets, and a name
     that is no file name."""
-    from orchestration.apps.study.simulate import preset_name
+    from orchestration.apps.study import preset_name
     from orchestration.resources import PRESETS_DIR, SCENARIOS_DIR
 
     scenario = str(SCENARIOS_DIR / "paper_no_load.toml")

@@ -8,11 +8,14 @@ import math
 import numpy as np
 import pytest
 
-from orchestration.apps.study import oscillation as osc
-from orchestration.apps.study.chain import DEFAULT_CHAIN, IDEAL_STATE, POSITION_RESOLUTION
-from orchestration.apps.study.margins import K_MAX, TOLERANCE, MarginSearch, run_margins
-from orchestration.apps.study.plants import ROBUST_CASES, speed_per_volt
-from orchestration.apps.study.runs import RunSpec, RunSummary
+from orchestration.apps.study.define.chain import DEFAULT_CHAIN, IDEAL_STATE, POSITION_RESOLUTION
+from orchestration.apps.study.define.plants import ROBUST_CASES, speed_per_volt
+from orchestration.apps.study.define.runs import RunLabel, RunSpec, RunSummary
+from orchestration.apps.study.judge import oscillation as osc
+from orchestration.apps.study.run.margins import K_MAX, TOLERANCE, MarginSearch, run_margins
+
+#: The label of the bisection tests' searches.
+LABEL = RunLabel("margin", "paper", "no_load", "pid", "s1")
 
 T = np.round(np.arange(0, 8001) * 1e-3, 9)
 X_REF = 0.035 + 0.025 * np.sin(np.pi * T / 2)
@@ -69,17 +72,18 @@ class _Fake:
 @pytest.mark.parametrize("limit", [1.7, 3.3, 20.0])
 def test_margin_bisection_brackets_the_limit(limit: float) -> None:
     spec = RunSpec("no_load", "paper", "pid", (("Kd", 0.0), ("Ki", 1.0), ("Kp", 10.0)))
-    searches = [MarginSearch({"controller": "pid"}, spec, kind, "pid", 1e-3)
+    searches = [MarginSearch(LABEL, spec, kind, "pid", 1e-3)
                 for kind in ("loop", "gains")]
     fake = _Fake(limit)
     res = run_margins(fake, searches, {0: osc.STABLE, 1: osc.STABLE})
     for r in res:
+        assert (r["plant_set"], r["controller"], r["tuning"]) == ("paper", "pid", "s1")
         if limit > K_MAX:
             assert r["capped"] and r["margin"] == K_MAX and len(r["tested"]) == 1
         else:
             assert r["margin"] < limit <= r["unstable_at"]
             assert r["unstable_at"] / r["margin"] <= 1 + TOLERANCE
-    unstable = run_margins(fake, [MarginSearch({}, spec, "loop", "pid", 1e-3)],
+    unstable = run_margins(fake, [MarginSearch(LABEL, spec, "loop", "pid", 1e-3)],
                            {0: osc.LIMIT_CYCLE})
     assert unstable[0]["margin"] is None and unstable[0]["tested"] == []
 

@@ -10,13 +10,18 @@ from pathlib import Path
 import pytest
 from test_study_report import check_report_against_results
 
-from orchestration.apps.study.claims import CLAIMS
-from orchestration.apps.study.layout import CONTROLLERS, read_json, results_path
-from orchestration.apps.study.pipeline import INTEGRATION_TOLERANCE
-from orchestration.apps.study.presets import TuningOptions, tune_to_preset
-from orchestration.apps.study.report import parse_markdown_tables, render_report, verdict_lines
-from orchestration.apps.study.runs import RunSpec, run_spec
-from orchestration.apps.study.simulate import StudySession, preset_name
+from orchestration.apps.study.define.experiments import CONTROLLERS
+from orchestration.apps.study.define.runs import RunSpec, run_spec
+from orchestration.apps.study.judge.claims import CLAIMS
+from orchestration.apps.study.run.pipeline import INTEGRATION_TOLERANCE
+from orchestration.apps.study.run.presets import TuningOptions, preset_name, tune_to_preset
+from orchestration.apps.study.run.session import StudySession
+from orchestration.apps.study.write.layout import read_json, results_path
+from orchestration.apps.study.write.report import (
+    parse_markdown_tables,
+    render_report,
+    verdict_lines,
+)
 from orchestration.cli import main
 
 #: The fixture's study runs the plant at this h_max (s), not the plant's default 5e-4.
@@ -181,9 +186,9 @@ def test_committed_presets_carry_their_ranges_and_the_committed_study_is_theirs(
     """Every shipped tuned preset has a record with each coordinate beside its search
     range (and what a bound means where it ends on one), three seeds per law and plant
     set, and docs/study/results.json was made from exactly these presets."""
-    from orchestration.apps.study.layout import PARAM_SETS
-    from orchestration.apps.study.simulate import load_preset
-    from orchestration.apps.study.spaces import SEARCH_SPACES
+    from orchestration.apps.study.define.experiments import PARAM_SETS
+    from orchestration.apps.study.define.spaces import SEARCH_SPACES
+    from orchestration.apps.study.run.presets import load_preset
 
     results = read_json(ROOT / "docs" / "study" / "results.json")
     for ps in PARAM_SETS:

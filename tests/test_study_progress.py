@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from orchestration.apps.study.claims import CLAIMS
+from orchestration.apps.study.judge.claims import CLAIMS
 from orchestration.cli import main
 
 

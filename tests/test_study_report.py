@@ -10,7 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from orchestration.apps.study.claims import (
+from orchestration.apps.study.define.experiments import CONTROLLERS, EXPERIMENTS
+from orchestration.apps.study.judge.claims import (
     CLAIMS,
     NOT_SUPPORTED,
     SUPPORTED,
@@ -18,12 +19,11 @@ from orchestration.apps.study.claims import (
     combine,
     evaluate_claims,
 )
-from orchestration.apps.study.index import Index, fmt_spread
-from orchestration.apps.study.layout import CONTROLLERS, EXPERIMENTS
-from orchestration.apps.study.markdown import fmt_mm, parse_markdown_tables
-from orchestration.apps.study.oscillation import STABLE, stability
-from orchestration.apps.study.report import METRIC_COLUMNS, render_report
-from orchestration.apps.study.run_metrics import chattering_ratio, compute_run_metrics
+from orchestration.apps.study.judge.index import Index, fmt_spread
+from orchestration.apps.study.judge.metrics import chattering_ratio, compute_run_metrics
+from orchestration.apps.study.judge.oscillation import STABLE, stability
+from orchestration.apps.study.write.markdown import fmt_mm, parse_markdown_tables
+from orchestration.apps.study.write.report import METRIC_COLUMNS, render_report
 
 T = np.round(np.arange(0, 4001) * 1e-3, 9)  # 4 s at 1 ms
 X_REF = 0.035 + 0.025 * np.sin(np.pi * T / 2)
@@ -267,8 +267,8 @@ def _committed_index() -> Index:
 def test_every_shipped_tuned_preset_is_robust_in_the_committed_study() -> None:
     """Every tuned preset stays stable, without a limit cycle, with its gains x1.3 and
     under each plant perturbation of its tuning set, on the study's full horizon."""
-    from orchestration.apps.study.plants import ROBUST_CASES
-    from orchestration.apps.study.tuning import GAIN_CHECK_CASE
+    from orchestration.apps.study.define.plants import ROBUST_CASES
+    from orchestration.apps.study.run.tuning import GAIN_CHECK_CASE
 
     ix = _committed_index()
     assert ix.manifest["horizon_s"] >= 16.0
@@ -286,7 +286,7 @@ def test_every_shipped_tuned_preset_is_robust_in_the_committed_study() -> None:
 def test_every_explanation_names_its_runs_and_its_figure() -> None:
     """Each "because" of the committed report rests on named runs and shows a figure that
     the study drew; every verdict cell gives its seed count."""
-    from orchestration.apps.study.explain import explanations
+    from orchestration.apps.study.write.explain import explanations
 
     ix = _committed_index()
     figures = set(ix.results["figures"].values())

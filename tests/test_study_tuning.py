@@ -9,12 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from orchestration.apps.study import tuning as tuning_module
-from orchestration.apps.study.oscillation import FAILED, LIMIT_CYCLE, STABLE
-from orchestration.apps.study.presets import TuningOptions, tune_to_preset
-from orchestration.apps.study.runs import RunSpec, RunSummary, run_spec
-from orchestration.apps.study.simulate import StudySession, load_preset, scenario_path
-from orchestration.apps.study.spaces import (
+from orchestration.apps.study.define.experiments import scenario_path
+from orchestration.apps.study.define.runs import RunSpec, RunSummary, run_spec
+from orchestration.apps.study.define.spaces import (
     PAPER_VEL_PER_VOLT,
     SEARCH_SPACES,
     Coordinate,
@@ -27,7 +24,11 @@ from orchestration.apps.study.spaces import (
     reference_gammas,
     search_space,
 )
-from orchestration.apps.study.tuning import (
+from orchestration.apps.study.judge.oscillation import FAILED, LIMIT_CYCLE, STABLE
+from orchestration.apps.study.run import tuning as tuning_module
+from orchestration.apps.study.run.presets import TuningOptions, load_preset, tune_to_preset
+from orchestration.apps.study.run.session import StudySession
+from orchestration.apps.study.run.tuning import (
     CHATTER_CAP,
     FAILED_COST,
     GAIN_CHECK,
@@ -51,7 +52,7 @@ def test_every_law_of_the_registry_has_one_search_space() -> None:
     """The study's and ehss tune's laws are the controller registry's; each has its space,
     and a name the registry does not hold, or a law without a space, is a clear error."""
     from controller_fmu.laws import LAWS
-    from orchestration.apps.study.layout import CONTROLLERS
+    from orchestration.apps.study.define.experiments import CONTROLLERS
     from orchestration.errors import UserInputError
 
     registry = tuple(entry.name for entry in LAWS.values())
@@ -68,7 +69,7 @@ def test_every_law_of_the_registry_has_one_search_space() -> None:
         search_space("lqr")
     missing = dict(SEARCH_SPACES)
     del missing["pid"]
-    from orchestration.apps.study import spaces
+    from orchestration.apps.study.define import spaces
 
     original = spaces.SEARCH_SPACES
     spaces.SEARCH_SPACES = missing
@@ -98,7 +99,7 @@ def test_every_corner_of_a_search_space_gives_gains_the_fmu_accepts(controller: 
 
     from controller_fmu.controller import ControllerConfig, SampledController
     from controller_fmu.laws import LAWS
-    from orchestration.apps.study.presets import scales_for
+    from orchestration.apps.study.run.presets import scales_for
 
     scenario = load_scenario(scenario_path("no_load"),
                              [f'plant.parameter_set="{plant_set}"'])
@@ -312,7 +313,7 @@ def test_tune_all_tunes_every_law_of_the_registry(tmp_path: Path, plant_fmu_path
                                                    capsys: pytest.CaptureFixture) -> None:
     """``ehss tune --controllers all``: one preset and record per law of the registry, each
     record with its own single-law command."""
-    from orchestration.apps.study.layout import CONTROLLERS
+    from orchestration.apps.study.define.experiments import CONTROLLERS
     from orchestration.cli import main
 
     assert main(["tune", "scenarios/paper_no_load.toml", "--controllers", "all",

@@ -7,7 +7,7 @@ u, V, is a zero-order hold over each step, so its integrals are exact sums over 
 transient window :func:`after_transient` are the one definition of each figure;
 :func:`error_metrics` and :func:`command_metrics` name them, and both :func:`compute_metrics`
 (``ehss run``, ``compare``, sweeps) and the paper study's figures
-(:mod:`orchestration.apps.study.run_metrics`) report them under those names.
+(:mod:`orchestration.apps.study.judge.metrics`) report them under those names.
 """
 
 from __future__ import annotations

@@ -1,13 +1,97 @@
 """The paper study: tuned presets, the ASMC/SMC/PID comparison and its report.
 
-Modules:
-- :mod:`.simulate`: the study's closed-loop runs (through ``orchestration.api.simulate``);
-- :mod:`.presets`: ``ehss tune``: a tuned controller saved as a preset;
-- :mod:`.run_metrics`: per-run figures of merit computed from recorded time series;
-- :mod:`.claims`: the paper's Section 4 claims as checkable statements and their verdicts;
-- :mod:`.layout`: where a study directory keeps each file;
-- :mod:`.figures`: the PNG equivalents of the paper's Figs. 3-6;
-- :mod:`.report`: ``report.md``, written from the metrics files only;
-- :mod:`.tuning`: the tuning cost, the search spaces and the seeded bounded search;
-- :mod:`.pipeline`: runs every experiment through the FMUs and writes the study.
+Four stages, one subpackage each, in the order a reader follows a study:
+
+define/ (what is run)
+- :mod:`.define.experiments`: the laws compared, the plant sets, the two experiments and
+  their scenario files;
+- :mod:`.define.plants`: the plant sets, the robust tuning set's perturbed plants, the
+  valve's speed per volt, the controller's nominal estimates of a plant (Eq. 12);
+- :mod:`.define.chain`: the measurement chain (sensors, D/A, estimator) every law sees;
+- :mod:`.define.spaces`: each law's search space (coordinates, bounds, gains);
+- :mod:`.define.runs`: one run as data (``RunSpec``), its name (``RunLabel``), its
+  outcome (``RunSummary``) and ``run_spec``, which runs one on a session;
+- :mod:`.define.plan`: every run of the study as a labelled spec (main, ablation, chain,
+  robust, conditions).
+
+run/ (through the FMUs)
+- :mod:`.run.session`: ``StudySession``, the FMU pair every run reuses, and the
+  executor the sweep engine's workers share;
+- :mod:`.run.tuning`: the robust tuning cost and the seeded bounded search;
+- :mod:`.run.presets`: ``ehss tune``: a tuned law saved as a named preset, and reading it
+  back;
+- :mod:`.run.margins`: stability margins by bisection over closed-loop runs;
+- :mod:`.run.pipeline`: ``ehss study paper``: every planned run, the checks, then the
+  report.
+
+judge/ (what the runs show)
+- :mod:`.judge.metrics`: a run's figures of merit from its recorded series;
+- :mod:`.judge.oscillation`: limit cycles and instability after settling;
+- :mod:`.judge.claims`: the paper's claims as checkable statements and their verdicts;
+- :mod:`.judge.conditions`: the paper-conditions grid: which conditions give the paper's
+  ranking;
+- :mod:`.judge.index`: read access to ``results.json``, every row by its label.
+
+write/ (the report, from ``results.json`` alone)
+- :mod:`.write.report`: ``report.md`` and the verdict table;
+- :mod:`.write.sections`: the report's method, tuning and check sections;
+- :mod:`.write.explain`: each explanation, chosen by the numbers of the run behind it;
+- :mod:`.write.figures`: the equivalents of the paper's Figs. 3-6 and the other figures;
+- :mod:`.write.markdown`: number formats and tables;
+- :mod:`.write.layout`: where a study directory keeps each file.
+
+The names below are the study's public entry points: code outside this package imports
+only these, from ``orchestration.apps.study`` (tests/test_master_layering.py checks it).
+Each is loaded on first use, so importing the package is cheap (``ehss tune`` does not
+load the report's plotting).
 """
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+#: Public name -> the module of this package that defines it.
+_EXPORTS: dict[str, str] = {
+    "CONTROLLERS": ".define.experiments",
+    "EXPERIMENTS": ".define.experiments",
+    "PARAM_SETS": ".define.experiments",
+    "PLANT_SETS": ".define.plants",
+    "STUDY_H_MAX": ".define.runs",
+    "RunLabel": ".define.runs",
+    "RunSpec": ".define.runs",
+    "RunSummary": ".define.runs",
+    "run_spec": ".define.runs",
+    "FMU_PAIRS": ".run.session",
+    "Executor": ".run.session",
+    "StudySession": ".run.session",
+    "call_with_worker_session": ".run.session",
+    "pair_files": ".run.session",
+    "evaluate_candidate": ".run.tuning",
+    "TuningOptions": ".run.presets",
+    "load_preset": ".run.presets",
+    "preset_name": ".run.presets",
+    "tune_to_preset": ".run.presets",
+    "tuning_problem": ".run.presets",
+    "StudyOptions": ".run.pipeline",
+    "publish": ".run.pipeline",
+    "run_study": ".run.pipeline",
+    "write_report": ".run.pipeline",
+    "render_report": ".write.report",
+    "verdict_lines": ".write.report",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    """A public entry point, imported from its module on first use (PEP 562)."""
+    if name not in _EXPORTS:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(_EXPORTS[name], __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})

@@ -1,7 +1,7 @@
 """``ehss study paper -o DIR``: the paper's ASMC / SMC / PID comparison and its report.
 
 Runs every experiment through the FMUs with the tuned presets, writes metrics files, the
-figures and ``DIR/report.md`` (see docs/study.md and :mod:`orchestration.apps.study.pipeline`).
+figures and ``DIR/report.md`` (see docs/study.md and :mod:`orchestration.apps.study`).
 """
 
 from __future__ import annotations
@@ -84,7 +84,7 @@ class ClusterExecutor:
             on_done: Callable[[], None] | None = None) -> list:
         from distributed import as_completed
 
-        from orchestration.apps.study.simulate import call_with_worker_session
+        from orchestration.apps.study import call_with_worker_session
 
         n = len(items)
         futures = self.client.map(call_with_worker_session, [fn] * n, [self.fmu_dir] * n,
@@ -125,10 +125,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the study and print the verdict table and where the report went."""
-    from orchestration.apps.study.layout import PARAM_SETS
-    from orchestration.apps.study.pipeline import StudyOptions, run_study
-    from orchestration.apps.study.report import verdict_lines
-    from orchestration.apps.study.simulate import StudySession
+    from orchestration.apps.study import (
+        PARAM_SETS,
+        StudyOptions,
+        StudySession,
+        run_study,
+        verdict_lines,
+    )
     from orchestration.files import read_json
     from orchestration.results.writers import make_output_dir
 

@@ -1,8 +1,8 @@
 """``ehss tune SCENARIO --controllers LAW``: tune a law's gains through the FMUs, save presets.
 
 The search, the robust cost and the saved files are described in the study's report
-(docs/study.md); the work is in :mod:`orchestration.apps.study.presets` and
-:mod:`orchestration.apps.study.tuning`. One preset per seed; with ``--workers N`` every
+(docs/study.md); the work is in :mod:`orchestration.apps.study` (its ``run`` stage: presets
+and tuning). One preset per seed; with ``--workers N`` every
 generation's candidates run on the sweep engine's Dask cluster.
 """
 
@@ -88,9 +88,13 @@ def parse_seeds(text: str) -> list[int]:
 
 def run(args: argparse.Namespace) -> int:
     """Tune once per seed, save, print the results."""
-    from orchestration.apps.study.presets import TuningOptions, tune_to_preset
-    from orchestration.apps.study.runs import STUDY_H_MAX
-    from orchestration.apps.study.simulate import StudySession, preset_name
+    from orchestration.apps.study import (
+        STUDY_H_MAX,
+        StudySession,
+        TuningOptions,
+        preset_name,
+        tune_to_preset,
+    )
     from orchestration.resources import default_preset_dir
     from orchestration.scenario import read_toml
     from orchestration.scenario.schema import is_file_name

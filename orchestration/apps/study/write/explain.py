@@ -4,7 +4,8 @@ isolates it, and names that run and its figure.
 Each function returns :class:`Explanation` items for one plant set. The text is not fixed:
 which conclusion is printed depends on the ablation's numbers (for example whether the
 spring still leaves a P+D loop unaffected), so an explanation an ablation refutes is never
-printed. Runs are named by their group and variant (:mod:`.plan`), figures by file name.
+printed. Runs are named by their group and variant
+(:mod:`orchestration.apps.study.define.plan`), figures by file name.
 """
 
 from __future__ import annotations
@@ -13,10 +14,10 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
-from orchestration.apps.study.claims import ALMOST_SAME_ABS, ALMOST_SAME_REL
-from orchestration.apps.study.index import BAD, Index, fmt_spread, spread
-from orchestration.apps.study.layout import CONTROLLERS, EXPERIMENT_TITLES, EXPERIMENTS
-from orchestration.apps.study.oscillation import LIMIT_CYCLE, STABLE
+from orchestration.apps.study.define.experiments import CONTROLLERS, EXPERIMENT_TITLES, EXPERIMENTS
+from orchestration.apps.study.judge.claims import ALMOST_SAME_ABS, ALMOST_SAME_REL
+from orchestration.apps.study.judge.index import BAD, Index, fmt_spread, spread
+from orchestration.apps.study.judge.oscillation import LIMIT_CYCLE, STABLE
 
 MM = 1e-3
 #: A relative change smaller than this is "no measurable effect".

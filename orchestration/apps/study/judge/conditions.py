@@ -2,9 +2,9 @@
 magnitudes, and whether they are physically plausible.
 
 The paper's magnitudes (Section 4.2), as targets on the ``conditions`` runs
-(:mod:`.plan`: PID gains x f and SMC's sliding-surface lambda x f for f in
-:data:`~.plan.CONDITION_FACTORS`, ASMC as tuned, each with the default sensor and with
-the paper's stated 1 mm resolution):
+(:mod:`orchestration.apps.study.define.plan`: PID gains x f and SMC's sliding-surface
+lambda x f for f in :data:`~orchestration.apps.study.define.plan.CONDITION_FACTORS`, ASMC
+as tuned, each with the default sensor and with the paper's stated 1 mm resolution):
 
 - ``T1``: PID and SMC without load "between -2.6 mm and 2.2 mm", read as *about* that
   size: every e after the transient within :data:`SLACK` times those bounds, and a peak
@@ -18,9 +18,9 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from orchestration.apps.study.claims import MOSTLY, PAPER_LAWS
-from orchestration.apps.study.index import Index
-from orchestration.apps.study.plan import CONDITION_CHAINS, CONDITION_FACTORS
+from orchestration.apps.study.define.plan import CONDITION_CHAINS, CONDITION_FACTORS
+from orchestration.apps.study.judge.claims import MOSTLY, PAPER_LAWS
+from orchestration.apps.study.judge.index import Index
 
 MM = 1e-3
 PAPER_LOW, PAPER_HIGH = -2.6 * MM, 2.2 * MM

@@ -2,15 +2,16 @@
 
 1. The presets: every ``tuned_<set>_<law>_s<seed>`` of the preset folder (its tuning record
    beside it) and the default gains of each law mapped to the plant set.
-2. One batch of every planned run (:mod:`.plan`: main, ideal state, ablations, chain,
-   robust set, paper conditions) on the executor.
+2. One batch of every planned run (:mod:`orchestration.apps.study.define.plan`: main,
+   ideal state, ablations, chain, robust set, paper conditions) on the executor.
 3. The stability margins (:mod:`.margins`, a batch per bisection round), the causes of
    every limit cycle or divergence of a tuned main run (``diagnosis``: the same run with
    one suspect removed), the integration check (the representative main runs at
    h_max / 2) and the FMU-pair check (the same runs on the other pair, when its FMUs
    exist).
-4. ``results.json``, the figures (:mod:`.figures`) and ``report.md`` (:mod:`.report`),
-   written from the results file; the verdict table printed.
+4. ``results.json``, the figures (:mod:`orchestration.apps.study.write.figures`) and
+   ``report.md`` (:mod:`orchestration.apps.study.write.report`), written from the results
+   file; the verdict table printed.
 """
 
 from __future__ import annotations
@@ -24,26 +25,14 @@ from typing import Any
 
 import numpy as np
 
-from orchestration.apps.study import figures
-from orchestration.apps.study.chain import CHAINS, DEFAULT_CHAIN
-from orchestration.apps.study.layout import (
+from orchestration.apps.study.define.chain import CHAINS, DEFAULT_CHAIN
+from orchestration.apps.study.define.experiments import (
     CONTROLLERS,
     EXPERIMENTS,
     PARAM_SETS,
-    read_json,
-    report_path,
-    results_path,
-    series_path,
-    write_json,
+    scenario_path,
 )
-from orchestration.apps.study.margins import (
-    MARGIN_KINDS,
-    RUNS_PER_SEARCH,
-    MarginSearch,
-    run_margins,
-)
-from orchestration.apps.study.oscillation import DIVERGED_STATUS, LIMIT_CYCLE
-from orchestration.apps.study.plan import (
+from orchestration.apps.study.define.plan import (
     ABLATIONS,
     CHAIN_VARIANTS,
     PlannedRun,
@@ -56,23 +45,41 @@ from orchestration.apps.study.plan import (
     main_runs,
     robust_runs,
 )
-from orchestration.apps.study.plants import PLANT_SETS, ROBUST_CASES, speed_per_volt
-from orchestration.apps.study.presets import scales_for
-from orchestration.apps.study.report import render_report
-from orchestration.apps.study.run_metrics import DEFAULT_T_TRANSIENT
-from orchestration.apps.study.runs import STUDY_H_MAX, RunSummary, run_spec
-from orchestration.apps.study.simulate import (
-    FMU_PAIRS,
-    StudySession,
-    controller_u_max,
+from orchestration.apps.study.define.plants import (
+    PLANT_SETS,
+    ROBUST_CASES,
     estimate_bounds,
-    load_preset,
     nominal_estimates,
-    pair_files,
-    scenario_path,
+    speed_per_volt,
 )
-from orchestration.apps.study.spaces import search_space
-from orchestration.apps.study.tuning import COST_DESCRIPTION, GAIN_CHECK, tuning_cost
+from orchestration.apps.study.define.runs import (
+    STUDY_H_MAX,
+    RunLabel,
+    RunSummary,
+    controller_u_max,
+    run_spec,
+)
+from orchestration.apps.study.define.spaces import search_space
+from orchestration.apps.study.judge.metrics import DEFAULT_T_TRANSIENT
+from orchestration.apps.study.judge.oscillation import DIVERGED_STATUS, LIMIT_CYCLE
+from orchestration.apps.study.run.margins import (
+    MARGIN_KINDS,
+    RUNS_PER_SEARCH,
+    MarginSearch,
+    run_margins,
+)
+from orchestration.apps.study.run.presets import load_preset, scales_for
+from orchestration.apps.study.run.session import FMU_PAIRS, StudySession, pair_files
+from orchestration.apps.study.run.tuning import COST_DESCRIPTION, GAIN_CHECK, tuning_cost
+from orchestration.apps.study.write import figures
+from orchestration.apps.study.write.layout import (
+    read_json,
+    report_path,
+    results_path,
+    series_path,
+    write_json,
+)
+from orchestration.apps.study.write.report import render_report
 from orchestration.errors import UserInputError
 from orchestration.progress import Progress
 from orchestration.resources import PRESETS_DIR
@@ -146,7 +153,7 @@ def find_presets(session: StudySession, options: StudyOptions) -> Presets:
 def _row(run: PlannedRun, r: RunSummary) -> dict[str, Any]:
     m = None if r.metrics is None else {k: r.metrics[k] for k in r.metrics
                                          if k in ROW_METRICS or k.startswith("phi")}
-    row = {**run.label, "status": r.status, "metrics": m}
+    row = {**run.label.row(), "status": r.status, "metrics": m}
     if r.message:
         row["message"] = r.message
     if m is not None:
@@ -154,8 +161,8 @@ def _row(run: PlannedRun, r: RunSummary) -> dict[str, Any]:
     return row
 
 
-def _save_series(root: Path, label: Mapping[str, Any], series: Mapping[str, np.ndarray]) -> Path:
-    path = series_path(root, dict(label))
+def _save_series(root: Path, label: RunLabel, series: Mapping[str, np.ndarray]) -> Path:
+    path = series_path(root, label)
     path.parent.mkdir(parents=True, exist_ok=True)
     np.savez_compressed(path, **{k: np.asarray(series[k]) for k in SERIES_KEYS if k in series})
     return path
@@ -246,13 +253,13 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession, executo
         planned += robust_runs(presets, sets, nominal_plant, **common)
         planned += condition_runs(presets, sets, scales, **common)
     keep = ("main", "ablation", "ideal_state", "chain")
-    planned = [PlannedRun(p.label, replace(p.spec, keep_series=p.label["group"] in keep,
+    planned = [PlannedRun(p.label, replace(p.spec, keep_series=p.label.group in keep,
                                            t_transient=options.t_transient))
                for p in planned]
     log(f"study: {len(planned)} runs")
     # the runs expected after the first batch: margins (at most), integration, pair check
-    reps = [p for p in planned if p.label["group"] == "main" and p.label["tuning"]
-            == f"s{presets.representative[p.label['plant_set']][p.label['controller']]}"]
+    reps = [p for p in planned if p.label.group == "main" and p.label.tuning
+            == f"s{presets.representative[p.label.plant_set][p.label.controller]}"]
     n_reps = len(reps)
     margin_runs = RUNS_PER_SEARCH * len(MARGIN_KINDS) * sum(
         len(presets.seeds(ps, c)) for ps in sets for c in CONTROLLERS) \
@@ -265,16 +272,16 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession, executo
                        else "main runs")
     summaries = executor.map(run_spec, [p.spec for p in planned])
     rows = [_row(p, r) for p, r in zip(planned, summaries, strict=True)]
-    series = {_key(p.label): r.series for p, r in zip(planned, summaries, strict=True)
+    series = {p.label: r.series for p, r in zip(planned, summaries, strict=True)
               if r.series is not None}
     for p, r in zip(planned, summaries, strict=True):
-        if p.label["group"] == "main" and r.metrics is not None:
-            log(f"{p.label['plant_set']:10s} {p.label['experiment']:8s} "
-                f"{p.label['controller']:5s} {p.label['tuning']:8s} max|e| after t0 "
+        if p.label.group == "main" and r.metrics is not None:
+            log(f"{p.label.plant_set:10s} {p.label.experiment:8s} "
+                f"{p.label.controller:5s} {p.label.tuning:8s} max|e| after t0 "
                 f"{1e3 * r.metrics['max_abs_e_after_transient']:.3f} mm  RMS "
                 f"{1e3 * r.metrics['rms_e_after_transient']:.3f} mm  {r.status}")
-    main = {_key(p.label): r for p, r in zip(planned, summaries, strict=True)
-            if p.label["group"] == "main"}
+    main = {p.label: r for p, r in zip(planned, summaries, strict=True)
+            if p.label.group == "main"}
     def expect(stage: str, runs: int) -> None:
         """The most runs left in ``stage`` is now ``runs``."""
         later[stage] = runs
@@ -311,10 +318,9 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession, executo
     results = {"manifest": manifest, "runs": rows, "margins": margins,
                "integration": integration, "pairs": pairs}
     results["figures"] = figures.draw_all(root, results, series, presets)
-    for key, s in series.items():
-        if key[0] == "main":
-            _save_series(root, dict(zip(("group", "plant_set", "experiment", "controller",
-                                         "tuning", "variant"), key, strict=True)), s)
+    for label, s in series.items():
+        if label.group == "main":
+            _save_series(root, label, s)
     write_json(results_path(root), results)
     report = write_report(root)
     if options.publish is not None:
@@ -324,12 +330,7 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession, executo
     return report
 
 
-def _key(label: Mapping[str, Any]) -> tuple:
-    return (label["group"], label["plant_set"], label["experiment"], label["controller"],
-            label["tuning"], label.get("variant", ""))
-
-
-def _margins(presets: Presets, sets: Sequence[str], main: Mapping[tuple, RunSummary],
+def _margins(presets: Presets, sets: Sequence[str], main: Mapping[RunLabel, RunSummary],
              session: StudySession, executor: Any, options: StudyOptions,
              log: Callable[[str], None],
              on_round: Callable[[int, int], None] | None = None) -> list[dict]:
@@ -344,10 +345,9 @@ def _margins(presets: Presets, sets: Sequence[str], main: Mapping[tuple, RunSumm
                                  h_max=options.h_max, horizon=options.horizon)
                 spec = replace(spec, t_transient=options.t_transient)
                 for kind in MARGIN_KINDS:
-                    nominal[len(searches)] = main[("main", ps, "no_load", c, tuning, "")].status
-                    searches.append(MarginSearch(
-                        {"plant_set": ps, "controller": c, "tuning": tuning}, spec, kind, c,
-                        kv))
+                    label = RunLabel("margin", ps, "no_load", c, tuning)
+                    nominal[len(searches)] = main[label.with_(group="main")].status
+                    searches.append(MarginSearch(label, spec, kind, c, kv))
     return run_margins(executor, searches, nominal, log, on_round)
 
 
@@ -368,26 +368,28 @@ def _diagnosis_runs(planned: Sequence[PlannedRun], summaries: Sequence[RunSummar
     out = []
     for p, r in zip(planned, summaries, strict=True):
         lab = p.label
-        if lab["group"] != "main" or lab["tuning"] == "default":
+        if lab.group != "main" or lab.tuning == "default":
             continue
         if r.status not in (LIMIT_CYCLE, DIVERGED_STATUS):
             continue
         for name, _title, ctrl, plant, chain, only in DIAGNOSES:
-            if only and lab["plant_set"] not in only:
+            if only and lab.plant_set not in only:
                 continue
             spec = p.spec.with_(parameters=ctrl, plant=plant, chain=chain, keep_series=False)
-            out.append(PlannedRun({**lab, "group": "diagnosis", "variant": name}, spec))
+            out.append(PlannedRun(lab.with_(group="diagnosis", variant=name), spec))
     return out
 
 
-def _integration(reps: Sequence[PlannedRun], main: Mapping[tuple, RunSummary], executor: Any,
+def _integration(reps: Sequence[PlannedRun], main: Mapping[RunLabel, RunSummary],
+                 executor: Any,
                  options: StudyOptions, log: Callable[[str], None]) -> dict:
     specs = [p.spec.with_(h_max=0.5 * options.h_max, keep_series=False) for p in reps]
     halves = executor.map(run_spec, specs)
     rows = []
     for p, half in zip(reps, halves, strict=True):
-        full = main[_key(p.label)]
-        row = {k: p.label[k] for k in ("plant_set", "experiment", "controller", "tuning")}
+        full = main[p.label]
+        row = {k: getattr(p.label, k) for k in ("plant_set", "experiment", "controller",
+                                                 "tuning")}
         if full.metrics is None or half.metrics is None:
             rows.append({**row, "status": "failed", "max_change": None})
             continue
@@ -405,7 +407,7 @@ def _integration(reps: Sequence[PlannedRun], main: Mapping[tuple, RunSummary], e
             and all(r["status"] == "ok" for r in rows)}
 
 
-def _pair_check(reps: Sequence[PlannedRun], main: Mapping[tuple, RunSummary],
+def _pair_check(reps: Sequence[PlannedRun], main: Mapping[RunLabel, RunSummary],
                 session: StudySession, options: StudyOptions,
                 log: Callable[[str], None], progress: Progress) -> dict:
     """The representative main runs on every other FMU pair whose files exist: the
@@ -417,7 +419,7 @@ def _pair_check(reps: Sequence[PlannedRun], main: Mapping[tuple, RunSummary],
             for p in reps:
                 r = run_spec(other, p.spec.with_(keep_series=False))
                 progress.update(1)
-                a = main[_key(p.label)].metrics
+                a = main[p.label].metrics
                 if a is None or r.metrics is None:
                     diffs.append(None if (a is None) != (r.metrics is None) else 0.0)
                     continue

@@ -2,7 +2,7 @@
 derives from several rows (a preset's robust evaluation, a claim table per tuning).
 
 A row is ``{group, plant_set, experiment, controller, tuning, variant, status, metrics,
-cost}`` (see :mod:`.plan` for the labels); metrics are SI.
+cost}`` (see :class:`~orchestration.apps.study.define.runs.RunLabel`); metrics are SI.
 """
 
 from __future__ import annotations
@@ -11,29 +11,27 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from orchestration.apps.study.layout import CONTROLLERS, EXPERIMENTS
-from orchestration.apps.study.oscillation import DIVERGED_STATUS, FAILED, LIMIT_CYCLE
-from orchestration.apps.study.tuning import FAILED_COST, GAIN_CHECK_CASE, W_VIOLATION
+from orchestration.apps.study.define.experiments import CONTROLLERS, EXPERIMENTS
+from orchestration.apps.study.define.runs import RunLabel
+from orchestration.apps.study.judge.oscillation import DIVERGED_STATUS, FAILED, LIMIT_CYCLE
+from orchestration.apps.study.run.tuning import FAILED_COST, GAIN_CHECK_CASE, W_VIOLATION
 
 Row = Mapping[str, Any]
 BAD = (FAILED, DIVERGED_STATUS, LIMIT_CYCLE)
 
 
 class Index:
-    """The rows of ``results["runs"]`` by (group, set, experiment, law, tuning, variant)."""
+    """The rows of ``results["runs"]`` by their :class:`RunLabel`."""
 
     def __init__(self, results: Mapping[str, Any]):
         self.results = results
         self.manifest = results["manifest"]
-        self.rows: dict[tuple, Row] = {}
-        for r in results["runs"]:
-            self.rows[(r["group"], r["plant_set"], r["experiment"], r["controller"],
-                       r["tuning"], r.get("variant", ""))] = r
+        self.rows: dict[RunLabel, Row] = {RunLabel.of_row(r): r for r in results["runs"]}
 
     def get(self, group: str, ps: str, exp: str, c: str, tuning: str, variant: str = ""
             ) -> Row | None:
-        """The row, or None."""
-        return self.rows.get((group, ps, exp, c, tuning, variant))
+        """The row of label (group, ps, exp, c, tuning, variant), or None."""
+        return self.rows.get(RunLabel(group, ps, exp, c, tuning, variant))
 
     def metric(self, group: str, ps: str, exp: str, c: str, tuning: str, key: str,
                variant: str = "") -> float | None:

@@ -12,7 +12,10 @@ the study's overrides:
 
 Both sets see the same measurement chain (:mod:`.chain`). The robust tuning set
 (:data:`ROBUST_CASES`) perturbs the plant one parameter at a time; the controller keeps the
-nominal estimates of the unperturbed set.
+nominal estimates of the unperturbed set (:func:`nominal_estimates`: the controller's
+estimates are initialised and bounded from the *nominal* plant, Eq. 12 through
+``controller_fmu.nominal``; the printed valve and the realistic valve need estimates
+three decades apart).
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 
 @dataclass(frozen=True)
@@ -111,3 +115,29 @@ def speed_per_volt(p: Mapping[str, float]) -> dict[str, float]:
         "retract": kq * math.sqrt(ps * e3 / (1.0 + e3)) / p["A2"],
         "symmetric": p["Cd"] * p["w"] * p["Kv"] * math.sqrt(p["ps"] / p["rho"]) / p["A1"],
     }
+
+
+def nominal_estimates(plant_parameters: Mapping[str, Any]) -> dict[str, float]:
+    """phi*_0, phi*_min, phi*_max of the controller for a plant (Eq. 12, Eq. 27 bounds)."""
+    from controller_fmu.nominal import (
+        HydraulicParameters,
+        default_estimate_settings,
+        nominal_model_parameters,
+    )
+
+    names = HydraulicParameters.__dataclass_fields__
+    hp = HydraulicParameters(**{k: float(plant_parameters[k]) for k in names
+                                if k in plant_parameters})
+    est = default_estimate_settings(nominal_model_parameters(hp))
+    out: dict[str, float] = {}
+    for i in range(4):
+        out[f"phi{i + 1}_0"] = est.initial[i]
+        out[f"phi{i + 1}_min"] = est.minimum[i]
+        out[f"phi{i + 1}_max"] = est.maximum[i]
+    return out
+
+
+def estimate_bounds(parameters: Mapping[str, Any]) -> dict[str, list[float]]:
+    """{phi_i_hat: [min, max]} from a controller parameter dict."""
+    return {f"phi{i}_hat": [float(parameters[f"phi{i}_min"]), float(parameters[f"phi{i}_max"])]
+            for i in range(1, 5)}

@@ -1,4 +1,4 @@
-"""Where a study directory keeps each file, and the names of what it compares.
+"""Where a study directory keeps each file.
 
 ::
 
@@ -16,21 +16,15 @@ report) is the number in that file.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from orchestration import files
 from orchestration.files import read_json
-from orchestration.scenario import CONTROLLER_ALGORITHMS
 
-__all__ = ["CONTROLLERS", "EXPERIMENTS", "EXPERIMENT_TITLES", "PARAM_SETS", "read_json",
-           "report_path", "results_path", "series_path", "write_json"]
+if TYPE_CHECKING:
+    from orchestration.apps.study.define.runs import RunLabel
 
-#: The laws the study compares: every law of the controller's registry (the paper's three).
-CONTROLLERS: tuple[str, ...] = tuple(CONTROLLER_ALGORITHMS)
-EXPERIMENTS: tuple[str, ...] = ("no_load", "spring")
-EXPERIMENT_TITLES = {"no_load": "without load", "spring": "with the tension spring"}
-#: The study's plant sets (:data:`orchestration.apps.study.plants.PLANT_SETS`).
-PARAM_SETS: tuple[str, ...] = ("paper", "realistic")
+__all__ = ["read_json", "report_path", "results_path", "series_path", "write_json"]
 
 
 def results_path(root: Path) -> Path:
@@ -43,11 +37,11 @@ def report_path(root: Path) -> Path:
     return root / "report.md"
 
 
-def series_path(root: Path, label: dict[str, Any]) -> Path:
+def series_path(root: Path, label: RunLabel) -> Path:
     """Path of one run's recorded series, named by its label."""
-    parts = [label["plant_set"], label["experiment"], label["controller"], label["tuning"]]
-    if label.get("variant"):
-        parts.append(str(label["variant"]).replace(" ", "_"))
+    parts = [label.plant_set, label.experiment, label.controller, label.tuning]
+    if label.variant:
+        parts.append(label.variant.replace(" ", "_"))
     return root / "series" / ("__".join(parts) + ".npz")
 
 

@@ -1,11 +1,17 @@
-"""One study run as data (:class:`RunSpec`) and its outcome (:class:`RunSummary`).
+"""One study run as data (:class:`RunSpec`), its name (:class:`RunLabel`) and its outcome
+(:class:`RunSummary`).
 
 A spec names everything that decides the run's numbers: the experiment, the plant set, the
 law, the controller parameters (gains and any ablation), the plant overrides (a perturbed
 parameter, the loop-gain factor), the measurement chain (:mod:`.chain`), the plant's
 h_max and the horizon. It is frozen and picklable, so a list of specs can go to the sweep
 engine's workers; :func:`run_spec` executes one on a session and returns its metrics and
-stability (:mod:`.oscillation`), and the series when ``keep_series`` is set.
+stability (:mod:`orchestration.apps.study.judge.oscillation`), and the series when
+``keep_series`` is set.
+
+A label says where a run's result belongs; it is the one key of a run everywhere in the
+study: the planned runs, their series, the rows of ``results.json`` (read back with
+:meth:`RunLabel.of_row`) and the report's lookups.
 """
 
 from __future__ import annotations
@@ -16,15 +22,12 @@ from typing import Any
 
 import numpy as np
 
-from orchestration.apps.study.chain import CHAINS, pressure_estimator_nominals
-from orchestration.apps.study.oscillation import FAILED, stability
-from orchestration.apps.study.run_metrics import DEFAULT_T_TRANSIENT, compute_run_metrics
-from orchestration.apps.study.simulate import (
-    StudySession,
-    controller_u_max,
-    estimate_bounds,
-    nominal_estimates,
-)
+from orchestration.apps.study.define.chain import CHAINS, pressure_estimator_nominals
+from orchestration.apps.study.define.plants import estimate_bounds, nominal_estimates
+from orchestration.apps.study.judge.metrics import DEFAULT_T_TRANSIENT, compute_run_metrics
+from orchestration.apps.study.judge.oscillation import FAILED, stability
+from orchestration.apps.study.run.session import StudySession
+from orchestration.scenario import Scenario
 
 Items = tuple[tuple[str, float], ...]
 
@@ -38,6 +41,53 @@ STUDY_H_MAX = 1.0e-4
 def items(d: Mapping[str, Any] | None) -> Items:
     """A mapping as a sorted tuple of (name, value) pairs (hashable, picklable)."""
     return tuple(sorted((str(k), v) for k, v in (d or {}).items()))
+
+
+#: The fields of a label that name a run (its identity), in the order of a results row.
+LABEL_FIELDS: tuple[str, ...] = ("group", "plant_set", "experiment", "controller", "tuning",
+                                 "variant")
+
+
+@dataclass(frozen=True)
+class RunLabel:
+    """Where a run's result belongs: ``group`` (what kind of run, see
+    :mod:`orchestration.apps.study.define.plan`), ``plant_set``, ``experiment``,
+    ``controller``, ``tuning`` (``s<seed>`` for a tuned preset, ``default`` for the
+    controller FMU's documented gains) and ``variant`` (what is changed; empty: nothing).
+
+    The paper-conditions runs also carry their bandwidth ``factor`` and sensor ``chain``;
+    both are spelt out in their ``variant`` too, so they take no part in a label's
+    identity (equality and hash).
+    """
+
+    group: str
+    plant_set: str
+    experiment: str
+    controller: str
+    tuning: str
+    variant: str = ""
+    factor: float | None = field(default=None, compare=False)
+    chain: str | None = field(default=None, compare=False)
+
+    def row(self) -> dict[str, Any]:
+        """The label as the leading keys of a results row (``factor`` and ``chain`` only
+        when set)."""
+        out: dict[str, Any] = {k: getattr(self, k) for k in LABEL_FIELDS}
+        if self.factor is not None:
+            out["factor"] = self.factor
+        if self.chain is not None:
+            out["chain"] = self.chain
+        return out
+
+    @classmethod
+    def of_row(cls, row: Mapping[str, Any]) -> RunLabel:
+        """The label of a results row (``variant`` missing: empty)."""
+        return cls(row["group"], row["plant_set"], row["experiment"], row["controller"],
+                   row["tuning"], row.get("variant", ""), row.get("factor"), row.get("chain"))
+
+    def with_(self, **changes: Any) -> RunLabel:
+        """A copy with ``changes``."""
+        return replace(self, **changes)
 
 
 @dataclass(frozen=True)
@@ -106,3 +156,10 @@ def run_spec(session: StudySession, spec: RunSpec) -> RunSummary:
                             bounds={k: tuple(v) for k, v in bounds.items()})
     return RunSummary(spec, stability(m), m, "", out.wall_time,
                       out.series if spec.keep_series else None)
+
+
+def controller_u_max(scenario: Scenario) -> float:
+    """The command limit the controller uses, V (the scenario's, else the FMU default)."""
+    from controller_fmu.controller import ControllerConfig
+
+    return float(scenario.controller_parameters.get("u_max", ControllerConfig().u_max))

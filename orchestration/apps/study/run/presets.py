@@ -18,18 +18,18 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from orchestration.apps.study.chain import CHAINS
-from orchestration.apps.study.plants import ROBUST_CASES, ROBUST_PARAMETERS, speed_per_volt
-from orchestration.apps.study.run_metrics import DEFAULT_T_TRANSIENT
-from orchestration.apps.study.runs import STUDY_H_MAX, RunSpec, items
-from orchestration.apps.study.simulate import (
-    Executor,
-    StudySession,
+from orchestration.apps.study.define.chain import CHAINS
+from orchestration.apps.study.define.plants import (
+    ROBUST_CASES,
+    ROBUST_PARAMETERS,
     nominal_estimates,
-    tuning_record_path,
+    speed_per_volt,
 )
-from orchestration.apps.study.spaces import Scales, default_start, search_space
-from orchestration.apps.study.tuning import (
+from orchestration.apps.study.define.runs import STUDY_H_MAX, RunSpec, items
+from orchestration.apps.study.define.spaces import Scales, default_start, search_space
+from orchestration.apps.study.judge.metrics import DEFAULT_T_TRANSIENT
+from orchestration.apps.study.run.session import Executor, StudySession
+from orchestration.apps.study.run.tuning import (
     COST_DESCRIPTION,
     GAIN_CHECK,
     TuningProblem,
@@ -40,7 +40,39 @@ from orchestration.apps.study.tuning import (
 from orchestration.errors import UserInputError
 from orchestration.resources import PRESETS_DIR
 from orchestration.scenario import Scenario
-from orchestration.scenario.presets import write_preset
+from orchestration.scenario.presets import read_preset, write_preset
+
+
+def preset_name(param_set: str, controller: str, seed: int) -> str:
+    """Name of the preset tuned with ``seed`` for ``controller`` on ``param_set``:
+    ``tuned_<set>_<ctrl>_s<seed>``."""
+    return f"tuned_{param_set}_{controller}_s{seed}"
+
+
+def tuning_record_path(name: str, preset_dir: Path = PRESETS_DIR) -> Path:
+    """The JSON beside a tuned preset that records how it was tuned."""
+    return preset_dir / f"{name}.tuning.json"
+
+
+def load_preset(name: str, preset_dir: Path = PRESETS_DIR) -> dict[str, Any]:
+    """A tuned preset: ``{"name", "algorithm", "gains", "tuning"}``.
+
+    ``gains`` are the preset's tuned parameters only (not the nominal estimates it also
+    sets); ``tuning`` is its ``.tuning.json`` record. A missing preset is a UserInputError
+    that says how to make it.
+    """
+    path = preset_dir / f"{name}.toml"
+    if not path.is_file():
+        raise UserInputError(f"{path}: preset {name!r} not found; create it with "
+                             f"'ehss tune' (see docs/study.md)")
+    preset = read_preset(path)
+    rec_path = tuning_record_path(name, preset_dir)
+    tuning = json.loads(rec_path.read_text()) if rec_path.is_file() else {}
+    params = preset.parameters
+    tuned = tuning.get("tuned_parameters", sorted(params))
+    return {"name": name, "algorithm": preset.algorithm,
+            "gains": {k: params[k] for k in tuned if k in params},
+            "parameters": params, "tuning": tuning}
 
 
 def scales_for(scenario: Scenario) -> Scales:
@@ -56,7 +88,7 @@ def scales_for(scenario: Scenario) -> Scales:
 class TuningOptions:
     """How to tune: the budget (population, generations), the seed, the horizon (s; None:
     the scenario's stop_time), the plant's h_max (s), the measurement chain, and whether
-    the objective is robust (:data:`~orchestration.apps.study.plants.ROBUST_CASES` and the
+    the objective is robust (:data:`~orchestration.apps.study.define.plants.ROBUST_CASES` and the
     gain check) or the nominal plant alone."""
 
     population: int = 10
@@ -104,7 +136,7 @@ def tune_to_preset(
 ) -> tuple[TuningResult, Path]:
     """Tune ``controller`` on scenario ``source`` through the FMUs, save preset ``name``.
 
-    Every candidate is judged by :func:`~orchestration.apps.study.tuning.evaluate_candidate`
+    Every candidate is judged by :func:`~orchestration.apps.study.run.tuning.evaluate_candidate`
     (closed-loop runs of ``options.horizon`` s through the FMUs); a generation's
     candidates go to ``executor`` as one batch (default: ``session``, one after the
     other). ``command`` is recorded as the command line that repeats the tuning.

@@ -18,8 +18,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from orchestration.apps.study.layout import CONTROLLERS, EXPERIMENT_TITLES  # noqa: E402
-from orchestration.apps.study.oscillation import (  # noqa: E402
+from orchestration.apps.study.define.experiments import CONTROLLERS, EXPERIMENT_TITLES  # noqa: E402
+from orchestration.apps.study.define.runs import RunLabel  # noqa: E402
+from orchestration.apps.study.judge.oscillation import (  # noqa: E402
     AMPLITUDE,
     F_MIN,
     LIMIT_CYCLE,
@@ -222,9 +223,9 @@ def fig_margins(margins: Sequence[Mapping[str, Any]], path: Path, k_max: float) 
 
 
 def draw_all(root: Path, results: Mapping[str, Any],
-             series: Mapping[tuple, Series], presets: Any) -> dict[str, Any]:
+             series: Mapping[RunLabel, Series], presets: Any) -> dict[str, Any]:
     """Every figure of the study into ``root``; returns their names by role."""
-    from orchestration.apps.study.margins import K_MAX
+    from orchestration.apps.study.run.margins import K_MAX
 
     man = results["manifest"]
     out: dict[str, Any] = {}
@@ -234,7 +235,7 @@ def draw_all(root: Path, results: Mapping[str, Any],
 
         def main(exp: str, c: str, tuning: str | None = None, _ps: str = ps,
                  _rep: dict = rep) -> Series | None:
-            return series.get(("main", _ps, exp, c, tuning or _rep[c], ""))
+            return series.get(RunLabel("main", _ps, exp, c, tuning or _rep[c]))
 
         asmc = main("no_load", "asmc")
         if asmc is not None:
@@ -269,7 +270,7 @@ def draw_all(root: Path, results: Mapping[str, Any],
                     continue
                 traces = [(f"{law.upper()} as tuned ({rep[law]})", base)]
                 for v in variants:
-                    s = series.get(("ablation", ps, exp, law, rep[law], v))
+                    s = series.get(RunLabel("ablation", ps, exp, law, rep[law], v))
                     if s is not None:
                         traces.append((man["ablations"][v]["title"], s))
                 if len(traces) > 1:
@@ -281,8 +282,8 @@ def draw_all(root: Path, results: Mapping[str, Any],
             pairs = {}
             for c in CONTROLLERS:
                 tuning = "default" if group == "default" else rep[c]
-                other = series.get((("main" if group == "default" else group), ps, "no_load",
-                                    c, tuning, variant.format(law=c)))
+                other = series.get(RunLabel("main" if group == "default" else group, ps,
+                                            "no_load", c, tuning, variant.format(law=c)))
                 base = main("no_load", c)
                 if base is not None and other is not None:
                     pairs[c] = [(f"as tuned ({rep[c]})", base), (label, other)]
@@ -294,8 +295,7 @@ def draw_all(root: Path, results: Mapping[str, Any],
                       and r["status"] == LIMIT_CYCLE and r["metrics"]),
                      key=lambda r: -r["metrics"]["lc_amp_e"])[:MAX_SPECTRA]
     for r in flagged:
-        s = series.get(("main", r["plant_set"], r["experiment"], r["controller"], r["tuning"],
-                        ""))
+        s = series.get(RunLabel.of_row(r))
         if s is None:
             continue
         name = f"spectrum_{r['plant_set']}_{r['experiment']}_{r['controller']}_{r['tuning']}.png"
@@ -311,8 +311,8 @@ def draw_all(root: Path, results: Mapping[str, Any],
 
 def _find(rows: Sequence[Mapping[str, Any]], group: str, ps: str, exp: str, c: str,
           tuning: str, variant: str = "") -> Mapping[str, Any] | None:
+    label = RunLabel(group, ps, exp, c, tuning, variant)
     for r in rows:
-        if (r["group"], r["plant_set"], r["experiment"], r["controller"], r["tuning"],
-                r.get("variant", "")) == (group, ps, exp, c, tuning, variant):
+        if RunLabel.of_row(r) == label:
             return r
     return None

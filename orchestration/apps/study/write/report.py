@@ -1,10 +1,11 @@
 """The study's report, rendered from its results file alone (``results.json``).
 
 Nothing here runs a simulation: every number in the report is read from the results
-(:mod:`.index`) and formatted by :mod:`.markdown` (errors in mm with three decimals), so
-a test can parse the report back and compare it with the file, and docs/study.md, which
-is this report, cannot hold a hand-copied number. The sections that describe results are
-here; those that describe the method and the checks are in :mod:`.report_sections`.
+(:mod:`orchestration.apps.study.judge.index`) and formatted by :mod:`.markdown` (errors
+in mm with three decimals), so a test can parse the report back and compare it with the
+file, and docs/study.md, which is this report, cannot hold a hand-copied number. The
+sections that describe results are here; those that describe the method and the checks
+are in :mod:`.sections`.
 """
 
 from __future__ import annotations
@@ -12,19 +13,19 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from orchestration.apps.study import report_sections as sections
-from orchestration.apps.study.claims import CLAIMS, combine, evaluate_claims
-from orchestration.apps.study.explain import as_markdown, explanations
-from orchestration.apps.study.index import Index
-from orchestration.apps.study.layout import CONTROLLERS, EXPERIMENT_TITLES, EXPERIMENTS
-from orchestration.apps.study.markdown import (
+from orchestration.apps.study.define.experiments import CONTROLLERS, EXPERIMENT_TITLES, EXPERIMENTS
+from orchestration.apps.study.judge.claims import CLAIMS, combine, evaluate_claims
+from orchestration.apps.study.judge.index import Index
+from orchestration.apps.study.judge.oscillation import STABLE
+from orchestration.apps.study.write import sections as sections
+from orchestration.apps.study.write.explain import as_markdown, explanations
+from orchestration.apps.study.write.markdown import (
     fmt_g,
     fmt_mm,
     fmt_pct,
     parse_markdown_tables,
     table,
 )
-from orchestration.apps.study.oscillation import STABLE
 
 __all__ = ["METRIC_COLUMNS", "PAPER_SAYS", "parse_markdown_tables", "render_report",
            "verdict_lines"]

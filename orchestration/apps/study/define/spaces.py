@@ -11,7 +11,7 @@ the missing entry.
 
 Each law is searched in a few *dimensionless or physical* coordinates that map to its FMU
 gains through the valve's speed per volt K_x (m/s/V, the linearised figure of
-:func:`orchestration.apps.study.plants.speed_per_volt`) and the nominal model coefficients
+:func:`orchestration.apps.study.define.plants.speed_per_volt`) and the nominal model coefficients
 of Eq. (12), so that one set of bounds fits either plant set:
 
 - PID: crossover omega_c (rad/s), integral corner omega_i (rad/s), derivative time tau_d
@@ -201,7 +201,7 @@ def search_space(law: str) -> SearchSpace:
     except KeyError:
         raise UserInputError(
             f"controller {law!r}: the law has no search space; add its entry to "
-            "SEARCH_SPACES in orchestration/apps/study/spaces.py") from None
+            "SEARCH_SPACES in orchestration/apps/study/define/spaces.py") from None
 
 
 def at_bound(coordinate: Coordinate, value: float) -> str | None:

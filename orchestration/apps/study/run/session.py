@@ -9,12 +9,11 @@ A run is named by (experiment scenario, plant set, controller, gains, plant over
 horizon).
 
 The controller's estimates are initialised and bounded from the *nominal* plant of the
-plant set (:func:`nominal_estimates`, Eq. 12 through ``controller_fmu.nominal``): the
-printed valve and the realistic valve need estimates three decades apart.
+plant set (:func:`orchestration.apps.study.define.plants.nominal_estimates`).
 
 Work that many runs share (a tuning's population, the study's run list) goes through an
 *executor*: ``executor.map(fn, items)`` calls ``fn(session, item)`` for every item and
-returns the results in order. :class:`SerialExecutor` runs them here, on one session;
+returns the results in order. :meth:`StudySession.map` runs them here, on one session;
 the command line's executor (``ehss tune``/``ehss study --workers N``) sends them to the
 sweep engine's Dask cluster, where :func:`call_with_worker_session` gives each worker
 process its own cached session. Each run resets the FMUs, so both give the same numbers.
@@ -22,7 +21,6 @@ process its own cached session. Each run resets the FMUs, so both give the same 
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,11 +29,11 @@ from typing import Any, Protocol, TypeVar
 import numpy as np
 
 from orchestration.api import FAILED, ScenarioRunner, simulate
-from orchestration.apps.study.plants import PLANT_SETS
+from orchestration.apps.study.define.experiments import EXPERIMENT_SCENARIOS, scenario_path
+from orchestration.apps.study.define.plants import PLANT_SETS, nominal_estimates
 from orchestration.errors import UserInputError
-from orchestration.resources import FMUS_DIR, PRESETS_DIR, scenario_file
+from orchestration.resources import FMUS_DIR
 from orchestration.scenario import CONTROLLER_ALGORITHMS, Scenario, load_scenario, read_toml
-from orchestration.scenario.presets import read_preset
 
 #: The FMU pairs a study can run on: name -> (plant FMU, controller FMU) file names. The
 #: native plant is bit for bit the pythonfmu plant (tests/test_native_plant.py); a study
@@ -47,70 +45,10 @@ FMU_PAIRS: dict[str, tuple[str, str]] = {
 }
 DEFAULT_PAIR = "python"
 
-#: Scenario file of each experiment of the paper study (Section 4.2).
-EXPERIMENT_SCENARIOS = {"no_load": "paper_no_load.toml", "spring": "paper_spring.toml"}
-
 RECORD = ["plant.x", "plant.x_meas", "controller.u", "controller.phi1_hat", "controller.phi2_hat",
           "controller.phi3_hat", "controller.phi4_hat"]
 
 Series = dict[str, np.ndarray]
-
-
-def scenario_path(experiment: str) -> Path:
-    """The scenario file of ``experiment`` (``no_load`` or ``spring``)."""
-    return scenario_file(EXPERIMENT_SCENARIOS[experiment])
-
-
-def preset_name(param_set: str, controller: str, seed: int) -> str:
-    """Name of the preset tuned with ``seed`` for ``controller`` on ``param_set``:
-    ``tuned_<set>_<ctrl>_s<seed>``."""
-    return f"tuned_{param_set}_{controller}_s{seed}"
-
-
-def tuning_record_path(name: str, preset_dir: Path = PRESETS_DIR) -> Path:
-    """The JSON beside a tuned preset that records how it was tuned."""
-    return preset_dir / f"{name}.tuning.json"
-
-
-def load_preset(name: str, preset_dir: Path = PRESETS_DIR) -> dict[str, Any]:
-    """A tuned preset: ``{"name", "algorithm", "gains", "tuning"}``.
-
-    ``gains`` are the preset's tuned parameters only (not the nominal estimates it also
-    sets); ``tuning`` is its ``.tuning.json`` record. A missing preset is a UserInputError
-    that says how to make it.
-    """
-    path = preset_dir / f"{name}.toml"
-    if not path.is_file():
-        raise UserInputError(f"{path}: preset {name!r} not found; create it with "
-                             f"'ehss tune' (see docs/study.md)")
-    preset = read_preset(path)
-    rec_path = tuning_record_path(name, preset_dir)
-    tuning = json.loads(rec_path.read_text()) if rec_path.is_file() else {}
-    params = preset.parameters
-    tuned = tuning.get("tuned_parameters", sorted(params))
-    return {"name": name, "algorithm": preset.algorithm,
-            "gains": {k: params[k] for k in tuned if k in params},
-            "parameters": params, "tuning": tuning}
-
-
-def nominal_estimates(plant_parameters: Mapping[str, Any]) -> dict[str, float]:
-    """phi*_0, phi*_min, phi*_max of the controller for a plant (Eq. 12, Eq. 27 bounds)."""
-    from controller_fmu.nominal import (
-        HydraulicParameters,
-        default_estimate_settings,
-        nominal_model_parameters,
-    )
-
-    names = HydraulicParameters.__dataclass_fields__
-    hp = HydraulicParameters(**{k: float(plant_parameters[k]) for k in names
-                                if k in plant_parameters})
-    est = default_estimate_settings(nominal_model_parameters(hp))
-    out: dict[str, float] = {}
-    for i in range(4):
-        out[f"phi{i + 1}_0"] = est.initial[i]
-        out[f"phi{i + 1}_min"] = est.minimum[i]
-        out[f"phi{i + 1}_max"] = est.maximum[i]
-    return out
 
 
 @dataclass
@@ -155,14 +93,14 @@ class StudySession:
     def scenario(self, source: str | Path, param_set: str | None, controller: str,
                  horizon: float | None = None) -> Scenario:
         """A scenario file (or an experiment name, see :data:`EXPERIMENT_SCENARIOS`) with
-        this plant set (a study set of :data:`~orchestration.apps.study.plants.PLANT_SETS`,
+        this plant set (a study set of :data:`~orchestration.apps.study.define.plants.PLANT_SETS`,
         else a plant parameter set of the FMU; None: the file's own), controller and
         horizon (s; None: the file's ``stop_time``), on this session's FMU pair. The
         file's presets and gains are dropped: the study sets every gain itself."""
         path = scenario_path(source) if source in EXPERIMENT_SCENARIOS else Path(source)
         key = (str(path), param_set, controller, horizon)
         if key not in self._scenarios:
-            # the study judges its own claims (claims.py), not the file's acceptance rules
+            # the study judges its own claims (judge/claims.py), not the file's acceptance rules
             overrides: dict[str, Any] = {"controller.algorithm": controller,
                                          "acceptance": []}
             if param_set in PLANT_SETS:
@@ -235,19 +173,6 @@ class StudySession:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
-
-
-def controller_u_max(scenario: Scenario) -> float:
-    """The command limit the controller uses, V (the scenario's, else the FMU default)."""
-    from controller_fmu.controller import ControllerConfig
-
-    return float(scenario.controller_parameters.get("u_max", ControllerConfig().u_max))
-
-
-def estimate_bounds(parameters: Mapping[str, Any]) -> dict[str, list[float]]:
-    """{phi_i_hat: [min, max]} from a controller parameter dict."""
-    return {f"phi{i}_hat": [float(parameters[f"phi{i}_min"]), float(parameters[f"phi{i}_max"])]
-            for i in range(1, 5)}
 
 
 T = TypeVar("T")

@@ -1,15 +1,15 @@
 """Robust tuning of the registry's laws: the cost and the seeded search.
 
 Each law is searched in the coordinates of its entry in
-:data:`~orchestration.apps.study.spaces.SEARCH_SPACES` (ranges, units, the maps to the FMU's
+:data:`~orchestration.apps.study.define.spaces.SEARCH_SPACES` (ranges, units, the maps to the FMU's
 gains and what a bound means).
 
 The objective is robust (:class:`TuningProblem`): the worst tracking cost J over the plants
-of :data:`~orchestration.apps.study.plants.ROBUST_CASES` (nominal, beta_e, ps, m and Kv
+of :data:`~orchestration.apps.study.define.plants.ROBUST_CASES` (nominal, beta_e, ps, m and Kv
 each +/- 20 %, the tension spring), plus a penalty for every run of that set, and of the
 nominal plant with every gain of the law x :data:`GAIN_CHECK` (the space's
-:attr:`~orchestration.apps.study.spaces.SearchSpace.gain_names`), that diverges or holds a
-limit cycle (:mod:`.oscillation`). The search is
+:attr:`~orchestration.apps.study.define.spaces.SearchSpace.gain_names`), that diverges or holds a
+limit cycle (:mod:`orchestration.apps.study.judge.oscillation`). The search is
 :func:`scipy.optimize.differential_evolution` over the log of each coordinate, seeded,
 with the same population and generation count for every controller, each generation
 evaluated as one batch (``updating="deferred"``), so the same number of candidates for
@@ -25,17 +25,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from orchestration.apps.study.oscillation import DIVERGED_STATUS, FAILED, LIMIT_CYCLE
-from orchestration.apps.study.plants import ROBUST_CASES, case_by_name
-from orchestration.apps.study.run_metrics import compute_run_metrics
-from orchestration.apps.study.runs import Items, RunSpec, run_spec
-from orchestration.apps.study.spaces import (
+from orchestration.apps.study.define.plants import ROBUST_CASES, case_by_name
+from orchestration.apps.study.define.runs import Items, RunSpec, run_spec
+from orchestration.apps.study.define.spaces import (
     Scales,
     coordinate_record,
     gains_from_coordinates,
     scale_gains,
     search_space,
 )
+from orchestration.apps.study.judge.metrics import compute_run_metrics
+from orchestration.apps.study.judge.oscillation import DIVERGED_STATUS, FAILED, LIMIT_CYCLE
 
 MM = 1e-3
 
@@ -115,7 +115,7 @@ GAIN_CHECK_CASE = f"gains x{GAIN_CHECK:g}"
 class TuningProblem:
     """What a candidate is judged on: the law, the plant set, the base run (experiment,
     chain, h_max, horizon), the robust cases (names of
-    :data:`~orchestration.apps.study.plants.ROBUST_CASES`; an empty tuple tunes on the
+    :data:`~orchestration.apps.study.define.plants.ROBUST_CASES`; an empty tuple tunes on the
     nominal plant alone), the nominal values of the perturbed parameters, the search
     scales and the transient window (s).
 

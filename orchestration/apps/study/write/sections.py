@@ -9,16 +9,16 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from orchestration.apps.study import conditions as cond
-from orchestration.apps.study import oscillation as osc
-from orchestration.apps.study.claims import CLAIMS
-from orchestration.apps.study.explain import hydraulic_frequency
-from orchestration.apps.study.index import Index
-from orchestration.apps.study.layout import CONTROLLERS, EXPERIMENTS
-from orchestration.apps.study.margins import K_MAX, TOLERANCE
-from orchestration.apps.study.markdown import fmt_g, fmt_mm, fmt_pct, table
-from orchestration.apps.study.plan import CONDITION_CHAINS, CONDITION_FACTORS
-from orchestration.apps.study.tuning import GAIN_CHECK_CASE
+from orchestration.apps.study.define.experiments import CONTROLLERS, EXPERIMENTS
+from orchestration.apps.study.define.plan import CONDITION_CHAINS, CONDITION_FACTORS
+from orchestration.apps.study.judge import conditions as cond
+from orchestration.apps.study.judge import oscillation as osc
+from orchestration.apps.study.judge.claims import CLAIMS
+from orchestration.apps.study.judge.index import Index
+from orchestration.apps.study.run.margins import K_MAX, TOLERANCE
+from orchestration.apps.study.run.tuning import GAIN_CHECK_CASE
+from orchestration.apps.study.write.explain import hydraulic_frequency
+from orchestration.apps.study.write.markdown import fmt_g, fmt_mm, fmt_pct, table
 
 
 def plant_sets_section(ix: Index) -> list[str]:
@@ -397,10 +397,9 @@ def reproduce_section(ix: Index) -> list[str]:
             f"`wall_time_s`).{full_text}", "", "```sh", *cmds, "```", "",
             "From Python (`orchestration.apps.study`):", "",
             "```python",
-            "from orchestration.apps.study.simulate import StudySession",
-            "from orchestration.apps.study.runs import RunSpec, run_spec",
-            "from orchestration.apps.study.presets import TuningOptions, tune_to_preset",
-            "from orchestration.apps.study.pipeline import StudyOptions, run_study",
+            "from orchestration.apps.study import (RunSpec, StudyOptions, StudySession,",
+            "                                      TuningOptions, run_spec, run_study,",
+            "                                      tune_to_preset)",
             "",
             "with StudySession(pair=\"python\") as s:           # or \"native-plant\", \"native\"",
             "    r = run_spec(s, RunSpec(\"no_load\", \"paper\", \"pid\", ((\"Kp\", 5.0),)))",

@@ -16,7 +16,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from orchestration.apps.study.oscillation import limit_cycle
+from orchestration.apps.study.judge.oscillation import limit_cycle
 from orchestration.results.metrics import (
     after_transient,
     command_metrics,
@@ -96,7 +96,7 @@ def compute_run_metrics(
       transient within :data:`BOUND_CONTACT` of its range from either projection bound;
     - ``max_abs_e_meas_after_transient``: max |x_meas - x_d| after the transient (m), the
       error the rig's own sensor shows, when ``x_meas`` is recorded;
-    - the limit-cycle figures of :func:`orchestration.apps.study.oscillation.limit_cycle`
+    - the limit-cycle figures of :func:`orchestration.apps.study.judge.oscillation.limit_cycle`
       (``lc_freq`` Hz, ``lc_amp_e`` m, ``lc_amp_u`` V, ``lc_prominence``, ``lc_duty``,
       ``lc_flag``) after the transient.
     """

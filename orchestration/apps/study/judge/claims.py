@@ -3,7 +3,7 @@
 Each claim quotes the paper, states the test this reproduction applies (with its
 thresholds, chosen before the runs and written here), and is evaluated on one *tuning*'s
 metrics table: ``table[(experiment, controller)]`` is the dictionary of
-:func:`orchestration.apps.study.run_metrics.compute_run_metrics` (SI units), with experiments
+:func:`orchestration.apps.study.judge.metrics.compute_run_metrics` (SI units), with experiments
 ``no_load`` / ``spring`` and controllers ``asmc`` / ``smc`` / ``pid``. Errors are judged
 after the transient (``*_after`` keys), as the paper's figures are read.
 

@@ -1,6 +1,6 @@
 """Every run of the study, as data: which question each one answers.
 
-A :class:`PlannedRun` is a :class:`~orchestration.apps.study.runs.RunSpec` with a *label*
+A :class:`PlannedRun` is a :class:`~orchestration.apps.study.define.runs.RunSpec` with a *label*
 that says where it belongs: ``group`` (what kind of run), ``plant_set``, ``experiment``,
 ``controller``, ``tuning`` (``s<seed>`` for a tuned preset, ``default`` for the controller
 FMU's documented gains mapped to the plant set) and ``variant`` (what is changed). The
@@ -25,25 +25,23 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from orchestration.apps.study.layout import CONTROLLERS, EXPERIMENTS
-from orchestration.apps.study.plants import ROBUST_CASES
-from orchestration.apps.study.runs import RunSpec
-from orchestration.apps.study.spaces import (
+from orchestration.apps.study.define.experiments import CONTROLLERS, EXPERIMENTS
+from orchestration.apps.study.define.plants import ROBUST_CASES
+from orchestration.apps.study.define.runs import RunLabel, RunSpec
+from orchestration.apps.study.define.spaces import (
     coordinates_from_gains,
     default_start,
     gains_from_coordinates,
     scale_gains,
 )
-from orchestration.apps.study.tuning import GAIN_CHECK, GAIN_CHECK_CASE
-
-Label = dict[str, Any]
+from orchestration.apps.study.run.tuning import GAIN_CHECK, GAIN_CHECK_CASE
 
 
 @dataclass(frozen=True)
 class PlannedRun:
     """A run and where its result belongs (see the module docstring)."""
 
-    label: Mapping[str, Any]
+    label: RunLabel
     spec: RunSpec
 
 
@@ -126,12 +124,6 @@ def default_gains(controller: str, scales) -> dict[str, float]:
     return gains_from_coordinates(controller, default_start(controller), scales)
 
 
-def _label(group: str, ps: str, exp: str, c: str, tuning: str, variant: str = "",
-           **extra: Any) -> Label:
-    return {"group": group, "plant_set": ps, "experiment": exp, "controller": c,
-            "tuning": tuning, "variant": variant, **extra}
-
-
 def base_spec(ps: str, exp: str, c: str, gains: Mapping[str, float], *, h_max: float,
               horizon: float | None, chain: str = "default") -> RunSpec:
     """The default-chain run of law ``c`` with ``gains`` on ``ps``/``exp``."""
@@ -152,7 +144,7 @@ def main_runs(presets: Presets, sets: tuple[str, ...], *, h_max: float,
                     for group, chain in (("main", "default"), ("ideal_state", "ideal_state")):
                         spec = base_spec(ps, exp, c, g, h_max=h_max, horizon=horizon,
                                          chain=chain)
-                        out.append(PlannedRun(_label(group, ps, exp, c, tuning), spec))
+                        out.append(PlannedRun(RunLabel(group, ps, exp, c, tuning), spec))
     return out
 
 
@@ -169,7 +161,7 @@ def ablation_runs(presets: Presets, sets: tuple[str, ...], *, h_max: float,
                 for exp in EXPERIMENTS:
                     spec = base_spec(ps, exp, ab.run_as or ab.controller, g, h_max=h_max,
                                      horizon=horizon).with_(plant=dict(ab.plant))
-                    out.append(PlannedRun(_label("ablation", ps, exp, ab.controller, tuning,
+                    out.append(PlannedRun(RunLabel("ablation", ps, exp, ab.controller, tuning,
                                                  ab.name), spec))
     return out
 
@@ -186,14 +178,15 @@ def chain_runs(presets: Presets, sets: tuple[str, ...], *, h_max: float,
                 for exp in EXPERIMENTS:
                     spec = base_spec(ps, exp, c, {**g, **changes}, h_max=h_max,
                                      horizon=horizon, chain=chain)
-                    out.append(PlannedRun(_label("chain", ps, exp, c, tuning, name), spec))
+                    out.append(PlannedRun(RunLabel("chain", ps, exp, c, tuning, name), spec))
     return out
 
 
 def robust_runs(presets: Presets, sets: tuple[str, ...], nominal_plant: Mapping[str, Mapping],
                 *, h_max: float, horizon: float | None) -> list[PlannedRun]:
     """``robust``: every preset (tuned and default) on each perturbed plant of the robust
-    set and with its gains x :data:`~.tuning.GAIN_CHECK` (no load, nominal plant)."""
+    set and with its gains x :data:`~orchestration.apps.study.run.tuning.GAIN_CHECK` (no
+    load, nominal plant)."""
     out = []
     for ps in sets:
         for tuning in presets.tunings(ps):
@@ -205,11 +198,11 @@ def robust_runs(presets: Presets, sets: tuple[str, ...], nominal_plant: Mapping[
                     spec = base_spec(ps, case.experiment, c, g, h_max=h_max,
                                      horizon=horizon).with_(
                         plant=case.plant_overrides(nominal_plant[ps]))
-                    out.append(PlannedRun(_label("robust", ps, case.experiment, c, tuning,
+                    out.append(PlannedRun(RunLabel("robust", ps, case.experiment, c, tuning,
                                                  case.name), spec))
                 spec = base_spec(ps, "no_load", c, scale_gains(c, g, GAIN_CHECK),
                                  h_max=h_max, horizon=horizon)
-                out.append(PlannedRun(_label("robust", ps, "no_load", c, tuning,
+                out.append(PlannedRun(RunLabel("robust", ps, "no_load", c, tuning,
                                              GAIN_CHECK_CASE), spec))
     return out
 
@@ -242,7 +235,7 @@ def condition_runs(presets: Presets, sets: tuple[str, ...], scales: Mapping[str,
                     for exp in EXPERIMENTS:
                         spec = base_spec(ps, exp, c, gf, h_max=h_max, horizon=horizon,
                                          chain=chain)
-                        out.append(PlannedRun(_label("conditions", ps, exp, c, tuning,
+                        out.append(PlannedRun(RunLabel("conditions", ps, exp, c, tuning,
                                                      f"{chain} x{f:g}", factor=f,
                                                      chain=chain), spec))
     return out

@@ -9,11 +9,11 @@ stable and the unstable factor are within :data:`TOLERANCE` of each other:
   command u by k).
 - ``gains``: every gain of the law times k (PID Kp, Ki, Kd; SMC c1, c2, k_s, eta; ASMC
   also gamma1..gamma4; the ``gain_names`` of
-  :data:`~orchestration.apps.study.spaces.SEARCH_SPACES`): the robustness of the
+  :data:`~orchestration.apps.study.define.spaces.SEARCH_SPACES`): the robustness of the
   controller's own numbers.
 
 A factor counts as stable when the no-load run neither fails, diverges nor holds a limit
-cycle (:func:`~orchestration.apps.study.oscillation.stability`). The margin is the largest
+cycle (:func:`~orchestration.apps.study.judge.oscillation.stability`). The margin is the largest
 stable factor found; ``>= K_MAX`` when the loop is still stable there, ``< 1`` when the
 nominal loop is not. Bisection assumes one stable-to-unstable transition in the range;
 every tested factor and its outcome is kept, so a reader can see if that failed.
@@ -26,9 +26,9 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from orchestration.apps.study.oscillation import STABLE
-from orchestration.apps.study.plan import gains_spec, loop_gain_spec
-from orchestration.apps.study.runs import RunSpec, RunSummary, run_spec
+from orchestration.apps.study.define.plan import gains_spec, loop_gain_spec
+from orchestration.apps.study.define.runs import RunLabel, RunSpec, RunSummary, run_spec
+from orchestration.apps.study.judge.oscillation import STABLE
 
 #: Largest factor searched.
 K_MAX = 8.0
@@ -48,7 +48,7 @@ class MarginSearch:
     """One bisection: ``label`` (where it belongs), the nominal ``spec``, the ``kind``,
     the law, the nominal Kv; ``stable`` / ``unstable`` brackets and every tested factor."""
 
-    label: Mapping[str, Any]
+    label: RunLabel
     spec: RunSpec
     kind: str
     controller: str
@@ -100,7 +100,8 @@ class MarginSearch:
         stable), whether it is capped at :data:`K_MAX`, the first unstable factor and
         every tested factor."""
         capped = self.stable is not None and self.stable >= K_MAX
-        return {**self.label, "kind": self.kind, "margin": self.stable,
+        return {"plant_set": self.label.plant_set, "controller": self.label.controller,
+                "tuning": self.label.tuning, "kind": self.kind, "margin": self.stable,
                 "capped": capped, "unstable_at": self.unstable,
                 "tested": [[f, s] for f, s in self.tested]}
 
