@@ -30,7 +30,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
 #: What the orchestrator may import from the FMU packages, and from where: the plant's
 #: named parameter sets, its parameter check and its RK4 core choices (scenario loading),
 #: the FMUs' own accept rules, substep count and sample-time rule, their variable tables'
-#: model identifiers (the load-time checks of the project's FMUs, master.project_rules),
+#: model identifiers (the rules of the project's FMUs, scenario.project_models),
 #: the controller's law registry (scenario and preset names), the controller's nominal
 #: estimates (Eq. 12, 27) and documented defaults (the paper study), the FMU build entry
 #: points and variable tables (``ehss build``, ``ehss validate``, the native twins of the
@@ -38,17 +38,18 @@ LAYERS: tuple[tuple[str, ...], ...] = (
 #: source FMUs, the C host).
 FMU_IMPORTS: dict[str, tuple[str, ...]] = {
     "plant_fmu.parameters": ("orchestration.scenario.loader",
-                             "orchestration.master.project_rules"),
-    "plant_fmu.core": ("orchestration.scenario.loader", "orchestration.master.project_rules"),
-    "plant_fmu.physics": ("orchestration.master.project_rules",),
-    "controller_fmu.config": ("orchestration.master.project_rules",),
-    "controller_fmu.sampling": ("orchestration.master.project_rules",),
-    "fmu_common.variables": ("orchestration.master.project_rules",
+                             "orchestration.scenario.project_models"),
+    "plant_fmu.core": ("orchestration.scenario.loader",
+                       "orchestration.scenario.project_models"),
+    "plant_fmu.physics": ("orchestration.scenario.project_models",),
+    "controller_fmu.config": ("orchestration.scenario.project_models",),
+    "controller_fmu.sampling": ("orchestration.scenario.project_models",),
+    "fmu_common.variables": ("orchestration.scenario.project_models",
                              "orchestration.apps.ssp.source_fmu"),
     "controller_fmu.laws": ("orchestration.scenario.presets",),
     "controller_fmu.nominal": ("orchestration.apps.study",),
     "controller_fmu.controller": ("orchestration.apps.study",
-                                  "orchestration.master.project_rules"),
+                                  "orchestration.scenario.project_models"),
     "plant_fmu.build": ("orchestration.cli.commands.build",
                         "orchestration.cli.commands.validate", "orchestration.apps.ssp.export"),
     "controller_fmu.build": ("orchestration.cli.commands.build",
@@ -59,6 +60,9 @@ FMU_IMPORTS: dict[str, tuple[str, ...]] = {
                              "orchestration.apps.ssp.chost", "orchestration.cli.commands.build"),
 }
 FMU_PACKAGES = ("plant_fmu", "controller_fmu", "fmu_common")
+#: The project's model packages, of which the master knows nothing (libcosim: the
+#: algorithm and the execution are model-blind).
+MODEL_PACKAGES = ("plant_fmu", "controller_fmu")
 
 #: Parts of the master that stay below the others (libcosim: the algorithm sees neither
 #: observers nor scenarios), and what the master as a whole never imports.
@@ -171,6 +175,31 @@ def test_the_master_knows_no_toml_and_the_algorithm_no_observer() -> None:
     assert not bad, "\n".join(bad)
 
 
+def model_imports(path: Path, module: str | None = None) -> list[str]:
+    """The imports of a model package (:data:`MODEL_PACKAGES`) in ``path``."""
+    return [f"{module or module_name(path)}:{line} imports {name}"
+            for line, name in imports(path, module) if within(name, MODEL_PACKAGES)]
+
+
+def test_the_master_imports_no_model() -> None:
+    """No module of the master imports the plant or the controller, with no exception:
+    what it knows of the project's FMUs comes from the scenario layer as data."""
+    bad = [b for p in sources("orchestration/master") for b in model_imports(p)]
+    assert not bad, "\n".join(bad)
+
+
+def test_the_check_sees_a_model_import(tmp_path: Path) -> None:
+    """The check itself can fail: a master module importing the plant, inside a function
+    too, is reported."""
+    probe = tmp_path / "probe.py"
+    probe.write_text("import fmu_common.variables\n"
+                     "def rules():\n    from plant_fmu.core import RK4_CORES\n"
+                     "    import controller_fmu\n")
+    bad = model_imports(probe, "orchestration.master.probe")
+    assert [b.split(" imports ")[1] for b in bad] == [
+        "plant_fmu.core", "plant_fmu.core.RK4_CORES", "controller_fmu"]
+
+
 def test_apps_run_through_the_one_entry() -> None:
     """The apps reach the runner only through ``orchestration.api.simulate``."""
     bad = [f"{module_name(p)}:{line} imports {name}"
@@ -197,6 +226,16 @@ def test_the_orchestrator_takes_from_the_fmus_only_what_is_listed() -> None:
             entry = next((e for e in FMU_IMPORTS if within(name, (e,))), None)
             if entry is None or not within(me, FMU_IMPORTS[entry]):
                 bad.append(f"{me}:{line} imports {name}")
+    assert not bad, "\n".join(bad)
+
+
+def test_test_modules_take_helpers_from_support_only() -> None:
+    """A helper shared by test modules lives in tests/support; no test module imports
+    another."""
+    bad = [f"{path.name}:{line} imports {name}"
+           for path in sorted((ROOT / "tests").glob("test_*.py"))
+           for line, name in imports(path, f"tests.{path.stem}")
+           if name.split(".")[0].startswith("test_") or within(name, ("tests",))]
     assert not bad, "\n".join(bad)
 
 
@@ -237,14 +276,15 @@ def imports_past_the_study_surface(path: Path, public: set[str]) -> list[str]:
 
 def test_the_study_is_used_through_its_public_names() -> None:
     """The product, the benchmarks and every test but the study's own white-box tests
-    (``test_study_*``) import only the names ``orchestration/apps/study/__init__.py``
-    exports, and every exported name resolves."""
+    (``test_study_*`` and their helpers ``support/study_*``) import only the names
+    ``orchestration/apps/study/__init__.py`` exports, and every exported name resolves."""
     import orchestration.apps.study as study
 
     public = study_public_names()
     outside = [p for p in ORCHESTRATOR if not within(module_name(p), (STUDY,))]
     outside += sources("benchmarks")
-    outside += [p for p in sources("tests") if not p.name.startswith("test_study_")]
+    outside += [p for p in sources("tests")
+                if not p.name.startswith(("test_study_", "study_"))]
     bad = [b for p in outside for b in imports_past_the_study_surface(p, public)]
     assert not bad, "\n".join(bad)
     assert [n for n in sorted(public) if getattr(study, n, None) is None] == []

@@ -8,7 +8,6 @@ import re
 from pathlib import Path
 
 import pytest
-from test_study_report import check_report_against_results
 
 from orchestration.apps.study.define.experiments import CONTROLLERS
 from orchestration.apps.study.define.runs import RunSpec, run_spec
@@ -23,6 +22,7 @@ from orchestration.apps.study.write.report import (
     verdict_lines,
 )
 from orchestration.cli import main
+from support.study_report_checks import check_report_against_results
 
 #: The fixture's study runs the plant at this h_max (s), not the plant's default 5e-4.
 H_MAX = 2.5e-4
@@ -33,7 +33,8 @@ ROOT = Path(__file__).resolve().parents[1]
 def _study(root: Path, presets: Path, fmu_dir: Path, *extra: str) -> dict:
     status = main(["study", "paper", "-o", str(root), "--horizon", "1.2", "--param-sets",
                    "paper", "--preset-dir", str(presets), "--fmu-dir", str(fmu_dir),
-                   "--h-max", str(H_MAX), "--quiet", *extra])
+                   "--h-max", str(H_MAX), "--fmus", "python", "--workers", "1", "--quiet",
+                   *extra])
     assert status == 0
     return read_json(results_path(root))
 

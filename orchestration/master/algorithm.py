@@ -32,7 +32,6 @@ from __future__ import annotations
 
 import ctypes
 import math
-import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
@@ -129,14 +128,20 @@ def fixed_step_loop(components: Sequence[ComponentStep], record: np.ndarray,
 
     ``record`` must be C-contiguous float64 with the scenario inputs already in their
     columns for every row. The C loop (one foreign call per chunk) unless it is
-    unavailable, disabled (``EHSS_STEPPER=python``) or ``pace`` is given: ``pace(k)`` is
-    then called after every step (real-time pacing) by the Python loop, which makes the
-    same calls in the same order (same results, bit for bit). ``profile``: accumulate the
-    time inside the FMI calls (C loop only).
+    unavailable, disabled (``EHSS_STEPPER=python``), ``pace`` is given or a connection has
+    a linear transformation (``ComponentStep.scaled``, which only the Python loop applies):
+    ``pace(k)`` is then called after every step (real-time pacing) by the Python loop,
+    which makes the same calls in the same order (same results, bit for bit).
+    ``profile``: accumulate the time inside the FMI calls (C loop only).
     """
     record_cells(record)  # both loops address the record as C-contiguous float64
     jacobi = algorithm == JACOBI
-    stepper = native_stepper() if pace is None or profile is not None else None
+    scaled = any(c.scaled for c in components)
+    if scaled and profile is not None:
+        raise RuntimeError("a profiled run needs the C step loop, which applies no linear "
+                           "transformations")
+    stepper = native_stepper() if (pace is None or profile is not None) and not scaled \
+        else None
     if stepper is None and profile is not None:
         raise RuntimeError("a profiled run needs the C step loop (native_loop)")
     if stepper is not None:
@@ -210,7 +215,7 @@ class _PythonLoop(FixedStepLoop):
             entries.append((c, a.handle, c.set_real if c.n_in > 0 else None, c.do_step,
                             c.get_real, a.in_vrs, a.n_in, a.in_buf, c.in_col * _DOUBLE,
                             tuple(c.links), a.out_vrs, a.n_out, a.out_buf,
-                            c.out_col * _DOUBLE))
+                            c.out_col * _DOUBLE, tuple(c.scaled)))
         if jacobi:  # every component sets, then every one steps, then every one gets
             entries = [_only(e, call) for call in _CALLS for e in entries
                        if e[call] is not None]
@@ -231,10 +236,12 @@ class _PythonLoop(FixedStepLoop):
             row = base + k * row_bytes
             row_next = row + row_bytes
             for (comp, h, set_real, do_step, get_real, in_vrs, n_in, in_buf, in_off, links,
-                 out_vrs, n_out, out_buf, out_off) in schedule:
+                 out_vrs, n_out, out_buf, out_off, scaled) in schedule:
                 if set_real is not None:
                     for i, j in links:
                         cells[r0 + i] = cells[r0 + j]
+                    for i, j, factor, offset in scaled:
+                        cells[r0 + i] = factor * cells[r0 + j] + offset
                     in_buf.value = row + in_off
                     status = set_real(h, in_vrs, n_in, in_buf)
                     if status > 1:
@@ -250,40 +257,3 @@ class _PythonLoop(FixedStepLoop):
                         raise comp.failure("fmi2GetReal", status, t, k + 1)
             if pace is not None:
                 pace(k + 1)
-
-
-def run_steps_profiled(components: Sequence[ComponentStep], record: np.ndarray,
-                       times: np.ndarray, step: float) -> StepProfile:
-    """Gauss-Seidel loop with every FMI call timed (for ``benchmarks/bench_master.py``).
-
-    Same calls as the Python loop; the timers add their own overhead, so the master's own
-    time is taken as the free-running wall time minus the FMI times measured here.
-    """
-    clock = time.perf_counter
-    prof = StepProfile()
-    n_cols = record.shape[1]
-    base = record.ctypes.data
-    cells = record_cells(record)
-    n_steps = len(times) - 1
-    tlist = times.tolist()
-    args = [CallArgs(c) for c in components]
-    t_arg, step_arg, no_set_prior = ctypes.c_double(), ctypes.c_double(step), ctypes.c_int(1)
-    for k in range(n_steps):
-        t_arg.value = tlist[k]
-        r0 = k * n_cols
-        for c, a in zip(components, args, strict=True):
-            for i, j in c.links:
-                cells[r0 + i] = cells[r0 + j]
-            a.in_buf.value = base + (r0 + c.in_col) * _DOUBLE
-            a.out_buf.value = base + (r0 + n_cols + c.out_col) * _DOUBLE
-            t0 = clock()
-            c.set_real(a.handle, a.in_vrs, a.n_in, a.in_buf)
-            t1 = clock()
-            c.do_step(a.handle, t_arg, step_arg, no_set_prior)
-            t2 = clock()
-            c.get_real(a.handle, a.out_vrs, a.n_out, a.out_buf)
-            t3 = clock()
-            prof.do_step += t2 - t1
-            prof.other_fmi += (t1 - t0) + (t3 - t2)
-    prof.steps = n_steps
-    return prof
