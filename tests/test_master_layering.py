@@ -299,3 +299,47 @@ def test_the_study_surface_check_sees_an_import_past_it(tmp_path: Path) -> None:
     assert [b.split(" imports ")[1] for b in bad] == [
         "orchestration.apps.study.run.session", "orchestration.apps.study.run.session",
         "orchestration.apps.study.Index"]
+
+
+#: The study's stages in import order: a stage imports only from itself and earlier
+#: stages (the run stage prices its runs with the judge's cost, so judge comes before run).
+STUDY_STAGES = ("define", "judge", "run", "write")
+#: The one module that may import a later stage: the pipeline drives all four.
+STUDY_DRIVER = f"{STUDY}.run.pipeline"
+
+
+def study_stage(name: str) -> int | None:
+    """The index in :data:`STUDY_STAGES` of a study module's stage (None: no stage)."""
+    parts = name.split(".")
+    prefix = STUDY.split(".")
+    if parts[:len(prefix)] != prefix or len(parts) <= len(prefix):
+        return None
+    stage = parts[len(prefix)]
+    return STUDY_STAGES.index(stage) if stage in STUDY_STAGES else None
+
+
+def later_stage_imports(path: Path, name: str) -> list[str]:
+    """The imports in ``path`` (study module ``name``) of a later stage than its own."""
+    mine = study_stage(name)
+    if mine is None or name == STUDY_DRIVER:
+        return []
+    return [f"{name}:{line} imports {other}" for line, other in imports(path, name)
+            if (study_stage(other) or 0) > mine]
+
+
+def test_every_study_module_is_in_a_stage_and_imports_no_later_one() -> None:
+    modules = [p for p in ORCHESTRATOR if within(module_name(p), (STUDY,))]
+    assert {module_name(p) for p in modules if study_stage(module_name(p)) is None} == {STUDY}
+    bad = [b for p in modules for b in later_stage_imports(p, module_name(p))]
+    assert not bad, "\n".join(bad)
+
+
+def test_the_stage_check_sees_an_import_of_a_later_stage(tmp_path: Path) -> None:
+    probe = tmp_path / "probe.py"
+    probe.write_text(f"from {STUDY}.run.session import StudySession\n"
+                     f"from {STUDY}.define.plants import PLANT_SETS\n"
+                     "from ..write import layout\n")
+    bad = later_stage_imports(probe, f"{STUDY}.judge.probe")
+    assert {int(b.split(" imports ")[0].rsplit(":", 1)[1]) for b in bad} == {1, 3}
+    assert later_stage_imports(probe, f"{STUDY}.write.probe") == []
+    assert later_stage_imports(probe, STUDY_DRIVER) == []

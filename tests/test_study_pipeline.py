@@ -10,8 +10,9 @@ from pathlib import Path
 import pytest
 
 from orchestration.apps.study.define.experiments import CONTROLLERS
-from orchestration.apps.study.define.runs import RunSpec, run_spec
+from orchestration.apps.study.define.runs import RunSpec
 from orchestration.apps.study.judge.claims import CLAIMS
+from orchestration.apps.study.run.execute import run_spec
 from orchestration.apps.study.run.pipeline import INTEGRATION_TOLERANCE
 from orchestration.apps.study.run.presets import TuningOptions, preset_name, tune_to_preset
 from orchestration.apps.study.run.session import StudySession

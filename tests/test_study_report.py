@@ -239,8 +239,7 @@ def _committed_index() -> Index:
 def test_every_shipped_tuned_preset_is_robust_in_the_committed_study() -> None:
     """Every tuned preset stays stable, without a limit cycle, with its gains x1.3 and
     under each plant perturbation of its tuning set, on the study's full horizon."""
-    from orchestration.apps.study.define.plants import ROBUST_CASES
-    from orchestration.apps.study.run.tuning import GAIN_CHECK_CASE
+    from orchestration.apps.study.define.plants import GAIN_CHECK_CASE, ROBUST_CASES
 
     ix = _committed_index()
     assert ix.manifest["horizon_s"] >= 16.0

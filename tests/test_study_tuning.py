@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from orchestration.apps.study.define.experiments import scenario_path
-from orchestration.apps.study.define.runs import RunSpec, RunSummary, run_spec
+from orchestration.apps.study.define.plants import GAIN_CHECK, GAIN_CHECK_CASE
+from orchestration.apps.study.define.runs import RunSpec, RunSummary
 from orchestration.apps.study.define.spaces import (
     PAPER_VEL_PER_VOLT,
     SEARCH_SPACES,
@@ -24,23 +25,24 @@ from orchestration.apps.study.define.spaces import (
     reference_gammas,
     search_space,
 )
-from orchestration.apps.study.judge.oscillation import FAILED, LIMIT_CYCLE, STABLE
-from orchestration.apps.study.run import tuning as tuning_module
-from orchestration.apps.study.run.presets import TuningOptions, load_preset, tune_to_preset
-from orchestration.apps.study.run.session import StudySession
-from orchestration.apps.study.run.tuning import (
+from orchestration.apps.study.judge.cost import (
     CHATTER_CAP,
     FAILED_COST,
-    GAIN_CHECK,
-    GAIN_CHECK_CASE,
     W_CHATTER,
     W_SAT,
     W_VIOLATION,
+    tuning_cost,
+)
+from orchestration.apps.study.judge.oscillation import FAILED, LIMIT_CYCLE, STABLE
+from orchestration.apps.study.run import tuning as tuning_module
+from orchestration.apps.study.run.execute import run_spec
+from orchestration.apps.study.run.presets import TuningOptions, load_preset, tune_to_preset
+from orchestration.apps.study.run.session import StudySession
+from orchestration.apps.study.run.tuning import (
     TuningProblem,
     evaluate_candidate,
     series_evaluator,
     tune,
-    tuning_cost,
 )
 from orchestration.scenario import load_scenario
 

@@ -5,19 +5,20 @@ Four stages, one subpackage each, in the order a reader follows a study:
 define/ (what is run)
 - :mod:`.define.experiments`: the laws compared, the plant sets, the two experiments and
   their scenario files;
-- :mod:`.define.plants`: the plant sets, the robust tuning set's perturbed plants, the
-  valve's speed per volt, the controller's nominal estimates of a plant (Eq. 12);
+- :mod:`.define.plants`: the plant sets, the robust tuning set's perturbed plants and gain
+  check, the valve's speed per volt, the controller's nominal estimates of a plant (Eq. 12);
 - :mod:`.define.chain`: the measurement chain (sensors, D/A, estimator) every law sees;
 - :mod:`.define.spaces`: each law's search space (coordinates, bounds, gains);
-- :mod:`.define.runs`: one run as data (``RunSpec``), its name (``RunLabel``), its
-  outcome (``RunSummary``) and ``run_spec``, which runs one on a session;
+- :mod:`.define.runs`: one run as data (``RunSpec``), its name (``RunLabel``, the one key
+  of a run everywhere) and its outcome (``RunSummary``);
 - :mod:`.define.plan`: every run of the study as a labelled spec (main, ablation, chain,
   robust, conditions).
 
 run/ (through the FMUs)
 - :mod:`.run.session`: ``StudySession``, the FMU pair every run reuses, and the
   executor the sweep engine's workers share;
-- :mod:`.run.tuning`: the robust tuning cost and the seeded bounded search;
+- :mod:`.run.execute`: ``run_spec``: one spec on a session, judged into its summary;
+- :mod:`.run.tuning`: a candidate's robust cost over the robust set, the seeded search;
 - :mod:`.run.presets`: ``ehss tune``: a tuned law saved as a named preset, and reading it
   back;
 - :mod:`.run.margins`: stability margins by bisection over closed-loop runs;
@@ -26,6 +27,7 @@ run/ (through the FMUs)
 
 judge/ (what the runs show)
 - :mod:`.judge.metrics`: a run's figures of merit from its recorded series;
+- :mod:`.judge.cost`: the tuning cost J of a run and the robust cost's weights;
 - :mod:`.judge.oscillation`: limit cycles and instability after settling;
 - :mod:`.judge.claims`: the paper's claims as checkable statements and their verdicts;
 - :mod:`.judge.conditions`: the paper-conditions grid: which conditions give the paper's
@@ -39,6 +41,11 @@ write/ (the report, from ``results.json`` alone)
 - :mod:`.write.figures`: the equivalents of the paper's Figs. 3-6 and the other figures;
 - :mod:`.write.markdown`: number formats and tables;
 - :mod:`.write.layout`: where a study directory keeps each file.
+
+Imports follow define < judge < run < write: a stage imports only from itself and earlier
+stages (the run stage prices and judges its runs, the report reads the method's
+constants), and :mod:`.run.pipeline`, which drives all four, is the one module that calls
+a later stage (tests/test_master_layering.py checks both rules).
 
 The names below are the study's public entry points: code outside this package imports
 only these, from ``orchestration.apps.study`` (tests/test_master_layering.py checks it).
@@ -61,7 +68,7 @@ _EXPORTS: dict[str, str] = {
     "RunLabel": ".define.runs",
     "RunSpec": ".define.runs",
     "RunSummary": ".define.runs",
-    "run_spec": ".define.runs",
+    "run_spec": ".run.execute",
     "FMU_PAIRS": ".run.session",
     "Executor": ".run.session",
     "StudySession": ".run.session",

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from orchestration.apps.study.define.experiments import CONTROLLERS, EXPERIMENTS
-from orchestration.apps.study.define.plants import ROBUST_CASES
+from orchestration.apps.study.define.plants import GAIN_CHECK, GAIN_CHECK_CASE, ROBUST_CASES
 from orchestration.apps.study.define.runs import RunLabel, RunSpec
 from orchestration.apps.study.define.spaces import (
     coordinates_from_gains,
@@ -34,7 +34,6 @@ from orchestration.apps.study.define.spaces import (
     gains_from_coordinates,
     scale_gains,
 )
-from orchestration.apps.study.run.tuning import GAIN_CHECK, GAIN_CHECK_CASE
 
 
 @dataclass(frozen=True)
@@ -185,8 +184,7 @@ def chain_runs(presets: Presets, sets: tuple[str, ...], *, h_max: float,
 def robust_runs(presets: Presets, sets: tuple[str, ...], nominal_plant: Mapping[str, Mapping],
                 *, h_max: float, horizon: float | None) -> list[PlannedRun]:
     """``robust``: every preset (tuned and default) on each perturbed plant of the robust
-    set and with its gains x :data:`~orchestration.apps.study.run.tuning.GAIN_CHECK` (no
-    load, nominal plant)."""
+    set and with its gains x :data:`~.plants.GAIN_CHECK` (no load, nominal plant)."""
     out = []
     for ps in sets:
         for tuning in presets.tunings(ps):

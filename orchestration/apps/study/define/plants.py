@@ -84,6 +84,11 @@ ROBUST_CASES: tuple[RobustCase, ...] = (
       for p in ROBUST_PARAMETERS for s in (-ROBUST_SPREAD, ROBUST_SPREAD)),
     RobustCase("spring", "spring"),
 )
+#: The gain check beside the robust set: every gain of the law's ``gain_names`` times this
+#: factor, nominal plant, no load.
+GAIN_CHECK = 1.3
+#: Name of the gain-check run (a candidate's case, a ``robust`` run's variant).
+GAIN_CHECK_CASE = f"gains x{GAIN_CHECK:g}"
 
 
 def case_by_name(name: str) -> RobustCase:

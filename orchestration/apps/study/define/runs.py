@@ -5,9 +5,8 @@ A spec names everything that decides the run's numbers: the experiment, the plan
 law, the controller parameters (gains and any ablation), the plant overrides (a perturbed
 parameter, the loop-gain factor), the measurement chain (:mod:`.chain`), the plant's
 h_max and the horizon. It is frozen and picklable, so a list of specs can go to the sweep
-engine's workers; :func:`run_spec` executes one on a session and returns its metrics and
-stability (:mod:`orchestration.apps.study.judge.oscillation`), and the series when
-``keep_series`` is set.
+engine's workers; :func:`orchestration.apps.study.run.execute.run_spec` executes one on a
+session.
 
 A label says where a run's result belongs; it is the one key of a run everywhere in the
 study: the planned runs, their series, the rows of ``results.json`` (read back with
@@ -22,14 +21,10 @@ from typing import Any
 
 import numpy as np
 
-from orchestration.apps.study.define.chain import CHAINS, pressure_estimator_nominals
-from orchestration.apps.study.define.plants import estimate_bounds, nominal_estimates
-from orchestration.apps.study.judge.metrics import DEFAULT_T_TRANSIENT, compute_run_metrics
-from orchestration.apps.study.judge.oscillation import FAILED, stability
-from orchestration.apps.study.run.session import StudySession
-from orchestration.scenario import Scenario
-
 Items = tuple[tuple[str, float], ...]
+
+#: Default start of the "after the transient" window, s.
+DEFAULT_T_TRANSIENT = 1.0
 
 #: Plant h_max of every study and tuning run, s (the plant's default is 5e-4): the
 #: switching laws and the 12-bit D/A excite the lightly damped hydraulic mode (~1200
@@ -128,38 +123,3 @@ class RunSummary:
     def value(self, key: str) -> float | None:
         """A metric, or None when the run failed."""
         return None if self.metrics is None else self.metrics.get(key)
-
-
-def controller_parameters(session: StudySession, spec: RunSpec) -> tuple[Any, dict, dict]:
-    """(scenario, controller parameters, plant overrides) of ``spec``: the chain, then the
-    spec's own values (estimator 2 also gets the nominal m, A1, A2, B of the plant set)."""
-    sc = session.scenario(spec.experiment, spec.plant_set, spec.controller, spec.horizon)
-    chain = CHAINS[spec.chain]
-    ctrl = dict(chain.controller)
-    if ctrl.get("estimator") == 2:
-        ctrl.update(pressure_estimator_nominals(sc.plant_parameters))
-    ctrl.update(dict(spec.parameters))
-    plant = {**chain.plant, "h_max": spec.h_max, **dict(spec.plant)}
-    return sc, ctrl, plant
-
-
-def run_spec(session: StudySession, spec: RunSpec) -> RunSummary:
-    """Run ``spec`` on ``session``: metrics after the transient, stability, series."""
-    sc, ctrl, plant = controller_parameters(session, spec)
-    out = session.run(sc, ctrl, plant)
-    if out.series is None:
-        return RunSummary(spec, FAILED, None, out.message, out.wall_time)
-    bounds = estimate_bounds({**nominal_estimates(sc.plant_parameters),
-                              **sc.controller_parameters, **ctrl})
-    m = compute_run_metrics(out.series, u_max=controller_u_max(sc),
-                            t_transient=spec.t_transient,
-                            bounds={k: tuple(v) for k, v in bounds.items()})
-    return RunSummary(spec, stability(m), m, "", out.wall_time,
-                      out.series if spec.keep_series else None)
-
-
-def controller_u_max(scenario: Scenario) -> float:
-    """The command limit the controller uses, V (the scenario's, else the FMU default)."""
-    from controller_fmu.controller import ControllerConfig
-
-    return float(scenario.controller_parameters.get("u_max", ControllerConfig().u_max))

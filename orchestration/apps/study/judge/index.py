@@ -12,9 +12,10 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from orchestration.apps.study.define.experiments import CONTROLLERS, EXPERIMENTS
+from orchestration.apps.study.define.plants import GAIN_CHECK_CASE
 from orchestration.apps.study.define.runs import RunLabel
+from orchestration.apps.study.judge.cost import FAILED_COST, W_VIOLATION
 from orchestration.apps.study.judge.oscillation import DIVERGED_STATUS, FAILED, LIMIT_CYCLE
-from orchestration.apps.study.run.tuning import FAILED_COST, GAIN_CHECK_CASE, W_VIOLATION
 
 Row = Mapping[str, Any]
 BAD = (FAILED, DIVERGED_STATUS, LIMIT_CYCLE)

@@ -16,6 +16,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from orchestration.apps.study.define.runs import DEFAULT_T_TRANSIENT
 from orchestration.apps.study.judge.oscillation import limit_cycle
 from orchestration.results.metrics import (
     after_transient,
@@ -24,9 +25,6 @@ from orchestration.results.metrics import (
     max_abs,
     total_variation,
 )
-
-#: Default start of the "after the transient" window, s.
-DEFAULT_T_TRANSIENT = 1.0
 
 #: The paper's stated measurement resolution (Section 4.2), m.
 PAPER_RESOLUTION = 1e-3

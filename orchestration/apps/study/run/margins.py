@@ -27,8 +27,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from orchestration.apps.study.define.plan import gains_spec, loop_gain_spec
-from orchestration.apps.study.define.runs import RunLabel, RunSpec, RunSummary, run_spec
+from orchestration.apps.study.define.runs import RunLabel, RunSpec, RunSummary
 from orchestration.apps.study.judge.oscillation import STABLE
+from orchestration.apps.study.run.execute import run_spec
 
 #: Largest factor searched.
 K_MAX = 8.0

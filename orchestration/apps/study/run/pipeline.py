@@ -46,6 +46,7 @@ from orchestration.apps.study.define.plan import (
     robust_runs,
 )
 from orchestration.apps.study.define.plants import (
+    GAIN_CHECK,
     PLANT_SETS,
     ROBUST_CASES,
     estimate_bounds,
@@ -53,15 +54,15 @@ from orchestration.apps.study.define.plants import (
     speed_per_volt,
 )
 from orchestration.apps.study.define.runs import (
+    DEFAULT_T_TRANSIENT,
     STUDY_H_MAX,
     RunLabel,
     RunSummary,
-    controller_u_max,
-    run_spec,
 )
 from orchestration.apps.study.define.spaces import search_space
-from orchestration.apps.study.judge.metrics import DEFAULT_T_TRANSIENT
+from orchestration.apps.study.judge.cost import COST_DESCRIPTION, tuning_cost
 from orchestration.apps.study.judge.oscillation import DIVERGED_STATUS, LIMIT_CYCLE
+from orchestration.apps.study.run.execute import controller_u_max, run_spec
 from orchestration.apps.study.run.margins import (
     MARGIN_KINDS,
     RUNS_PER_SEARCH,
@@ -70,7 +71,6 @@ from orchestration.apps.study.run.margins import (
 )
 from orchestration.apps.study.run.presets import load_preset, scales_for
 from orchestration.apps.study.run.session import FMU_PAIRS, StudySession, pair_files
-from orchestration.apps.study.run.tuning import COST_DESCRIPTION, GAIN_CHECK, tuning_cost
 from orchestration.apps.study.write import figures
 from orchestration.apps.study.write.layout import (
     read_json,

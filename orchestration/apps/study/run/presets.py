@@ -20,18 +20,17 @@ from typing import Any
 
 from orchestration.apps.study.define.chain import CHAINS
 from orchestration.apps.study.define.plants import (
+    GAIN_CHECK,
     ROBUST_CASES,
     ROBUST_PARAMETERS,
     nominal_estimates,
     speed_per_volt,
 )
-from orchestration.apps.study.define.runs import STUDY_H_MAX, RunSpec, items
+from orchestration.apps.study.define.runs import DEFAULT_T_TRANSIENT, STUDY_H_MAX, RunSpec, items
 from orchestration.apps.study.define.spaces import Scales, default_start, search_space
-from orchestration.apps.study.judge.metrics import DEFAULT_T_TRANSIENT
+from orchestration.apps.study.judge.cost import COST_DESCRIPTION
 from orchestration.apps.study.run.session import Executor, StudySession
 from orchestration.apps.study.run.tuning import (
-    COST_DESCRIPTION,
-    GAIN_CHECK,
     TuningProblem,
     TuningResult,
     evaluate_candidate,

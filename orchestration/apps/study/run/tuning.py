@@ -1,13 +1,15 @@
-"""Robust tuning of the registry's laws: the cost and the seeded search.
+"""Robust tuning of the registry's laws: a candidate's robust cost and the seeded search.
 
 Each law is searched in the coordinates of its entry in
 :data:`~orchestration.apps.study.define.spaces.SEARCH_SPACES` (ranges, units, the maps to the FMU's
 gains and what a bound means).
 
-The objective is robust (:class:`TuningProblem`): the worst tracking cost J over the plants
+The objective is robust (:class:`TuningProblem`): the worst tracking cost J
+(:mod:`orchestration.apps.study.judge.cost`) over the plants
 of :data:`~orchestration.apps.study.define.plants.ROBUST_CASES` (nominal, beta_e, ps, m and Kv
 each +/- 20 %, the tension spring), plus a penalty for every run of that set, and of the
-nominal plant with every gain of the law x :data:`GAIN_CHECK` (the space's
+nominal plant with every gain of the law x
+:data:`~orchestration.apps.study.define.plants.GAIN_CHECK` (the space's
 :attr:`~orchestration.apps.study.define.spaces.SearchSpace.gain_names`), that diverges or holds a
 limit cycle (:mod:`orchestration.apps.study.judge.oscillation`). The search is
 :func:`scipy.optimize.differential_evolution` over the log of each coordinate, seeded,
@@ -25,8 +27,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from orchestration.apps.study.define.plants import ROBUST_CASES, case_by_name
-from orchestration.apps.study.define.runs import Items, RunSpec, run_spec
+from orchestration.apps.study.define.plants import (
+    GAIN_CHECK,
+    GAIN_CHECK_CASE,
+    ROBUST_CASES,
+    case_by_name,
+)
+from orchestration.apps.study.define.runs import Items, RunSpec
 from orchestration.apps.study.define.spaces import (
     Scales,
     coordinate_record,
@@ -34,47 +41,15 @@ from orchestration.apps.study.define.spaces import (
     scale_gains,
     search_space,
 )
+from orchestration.apps.study.judge.cost import (
+    COST_DESCRIPTION,
+    FAILED_COST,
+    W_VIOLATION,
+    tuning_cost,
+)
 from orchestration.apps.study.judge.metrics import compute_run_metrics
 from orchestration.apps.study.judge.oscillation import DIVERGED_STATUS, FAILED, LIMIT_CYCLE
-
-MM = 1e-3
-
-#: Cost weights: J = rms_e_after_transient / 1 mm + W_SAT * saturation_share (the run's
-#: time_in_saturation over its duration)
-#: + W_CHATTER * min(max(0, chattering ratio - CHATTER_FREE), CHATTER_CAP); a failed run
-#: costs FAILED_COST.
-W_SAT = 10.0
-W_CHATTER = 0.05
-CHATTER_FREE = 2.0
-CHATTER_CAP = 200.0
-FAILED_COST = 1e3
-#: Added to the robust cost for each run of the robust set (and of the gain check) that
-#: diverges or holds a limit cycle.
-W_VIOLATION = 5.0
-#: The gain check: every gain of the law's ``gain_names`` times this factor, nominal plant.
-GAIN_CHECK = 1.3
-
-COST_DESCRIPTION = (
-    f"Cost J = rms_e_after_transient / 1 mm + {W_SAT:g} x saturation_share (the run's "
-    "time_in_saturation, |u| within 0.1 % of u_max, over its duration) "
-    f"+ {W_CHATTER:g} x min(max(0, chattering ratio - {CHATTER_FREE:g}), {CHATTER_CAP:g}), "
-    "where the chattering "
-    "ratio is the total variation of u over that of its 20 ms moving average (1 for a "
-    f"smooth command). A run that fails (fmi2Error, NaN, end stop) costs {FAILED_COST:g}. "
-    "Robust cost = the largest J over the robust set (nominal plant; beta_e, ps, m, Kv "
-    f"each x0.8 and x1.2; the tension spring) + {W_VIOLATION:g} for every run of that "
-    f"set and of the gain check (nominal plant, the law's gains x{GAIN_CHECK:g}) that "
-    "diverges or holds a limit cycle. "
-    "Searched by scipy.optimize.differential_evolution over the log of each coordinate, "
-    "seeded, with the same population and generation count for every controller."
-)
-
-
-def tuning_cost(metrics: Mapping[str, float]) -> float:
-    """J of :data:`COST_DESCRIPTION` from one run's metrics (dimensionless)."""
-    j = metrics["rms_e_after_transient"] / MM + W_SAT * metrics["saturation_share"]
-    j += W_CHATTER * min(max(0.0, metrics["chattering_ratio"] - CHATTER_FREE), CHATTER_CAP)
-    return float(j) if math.isfinite(j) else FAILED_COST
+from orchestration.apps.study.run.execute import run_spec
 
 
 @dataclass(frozen=True)
@@ -105,10 +80,6 @@ class CandidateResult:
         return {"cost": self.cost, "worst_case": self.worst_case,
                 "cases": [{"case": c.case, "cost": c.cost, "status": c.status}
                           for c in self.cases]}
-
-
-#: Name of the gain-check run in a candidate's cases.
-GAIN_CHECK_CASE = f"gains x{GAIN_CHECK:g}"
 
 
 @dataclass(frozen=True)

@@ -11,12 +11,12 @@ from typing import Any
 
 from orchestration.apps.study.define.experiments import CONTROLLERS, EXPERIMENTS
 from orchestration.apps.study.define.plan import CONDITION_CHAINS, CONDITION_FACTORS
+from orchestration.apps.study.define.plants import GAIN_CHECK_CASE
 from orchestration.apps.study.judge import conditions as cond
 from orchestration.apps.study.judge import oscillation as osc
 from orchestration.apps.study.judge.claims import CLAIMS
 from orchestration.apps.study.judge.index import Index
 from orchestration.apps.study.run.margins import K_MAX, TOLERANCE
-from orchestration.apps.study.run.tuning import GAIN_CHECK_CASE
 from orchestration.apps.study.write.explain import hydraulic_frequency
 from orchestration.apps.study.write.markdown import fmt_g, fmt_mm, fmt_pct, table
 
