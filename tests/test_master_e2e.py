@@ -105,10 +105,10 @@ def test_vendor_plant_swaps_in_by_name_map_alone(tmp_path, runner, plant_fmu_pat
 
 def test_project_fmus_pass_validation_and_record_every_output(runner, plant_fmu_path,
                                                                controller_fmu_path, capsys):
-    from orchestration.cli.commands.validate import contracts
+    from orchestration.scenario.project_models import project_contracts
 
     outputs = {fmu: [n for n, causality in names.items() if causality == "output"]
-               for fmu, names in contracts().items()}
+               for fmu, names in project_contracts().items()}
 
     assert main(["validate", str(plant_fmu_path), str(controller_fmu_path)]) == 0
     assert capsys.readouterr().out.count(": OK") == 2

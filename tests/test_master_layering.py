@@ -29,13 +29,13 @@ LAYERS: tuple[tuple[str, ...], ...] = (
 
 #: What the orchestrator may import from the FMU packages, and from where: the plant's
 #: named parameter sets, its parameter check and its RK4 core choices (scenario loading),
-#: the FMUs' own accept rules, substep count and sample-time rule, their variable tables'
-#: model identifiers (the rules of the project's FMUs, scenario.project_models),
+#: the FMUs' own accept rules, substep count and sample-time rule, their variable tables
+#: (the rules and contracts of the project's FMUs, scenario.project_models),
 #: the controller's law registry (scenario and preset names), the controller's nominal
 #: estimates (Eq. 12, 27) and documented defaults (the paper study), the FMU build entry
-#: points and variable tables (``ehss build``, ``ehss validate``, the native twins of the
-#: SSP export), the one build procedure, its platforms and the table reader (the SSP's
-#: source FMUs, the C host).
+#: points and variable tables (``ehss build``, the native twins of the SSP export), the
+#: one build procedure, its platforms and the table reader (the SSP's source FMUs, the C
+#: host, ``ehss build``'s check for the Python headers).
 FMU_IMPORTS: dict[str, tuple[str, ...]] = {
     "plant_fmu.parameters": ("orchestration.scenario.loader",
                              "orchestration.scenario.project_models"),
@@ -50,12 +50,11 @@ FMU_IMPORTS: dict[str, tuple[str, ...]] = {
     "controller_fmu.nominal": ("orchestration.apps.study",),
     "controller_fmu.controller": ("orchestration.apps.study",
                                   "orchestration.scenario.project_models"),
-    "plant_fmu.build": ("orchestration.cli.commands.build",
-                        "orchestration.cli.commands.validate", "orchestration.apps.ssp.export"),
+    "plant_fmu.build": ("orchestration.cli.commands.build", "orchestration.apps.ssp.export"),
     "controller_fmu.build": ("orchestration.cli.commands.build",
-                             "orchestration.cli.commands.validate",
                              "orchestration.apps.ssp.export"),
-    "fmu_common.build": ("orchestration.apps.ssp.source_fmu", "orchestration.apps.ssp.chost"),
+    "fmu_common.build": ("orchestration.apps.ssp.source_fmu", "orchestration.apps.ssp.chost",
+                         "orchestration.cli.commands.build"),
     "fmu_common.platforms": ("orchestration.apps.ssp.source_fmu",
                              "orchestration.apps.ssp.chost", "orchestration.cli.commands.build"),
 }

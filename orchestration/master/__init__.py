@@ -3,6 +3,8 @@ no model: what it is told of an FMU beyond its model description comes in as dat
 
 - :mod:`.system`: the system structure (components, parameters, name maps, connections);
 - :mod:`.model_description`: the FMUs' model descriptions and the load-time checks;
+- :mod:`.validation`: one FMU's problems as a list (``ehss validate``: fmpy's
+  ``validate_fmu``, loadability, an interface contract given as data);
 - :mod:`.rules`: ``ModelRules``, what an FMU refuses beyond its model description, handed
   to the checks by model identifier;
 - :mod:`.fmi`: the raw FMI calls, the one logger, FMU instances, status to exception;

@@ -19,7 +19,9 @@ project's plant and controller lives here, above it, and reaches it as data:
   set over the FMUs' defaults, so that such a value is a ``UserInputError`` (exit 2)
   before anything runs instead of a failed run;
 - the controller's command limit ``u_max`` [V] of a run (:func:`command_limit`), which the
-  saturation metrics need.
+  saturation metrics need;
+- the interface contract of each FMU (:func:`project_contracts`), which ``ehss validate``
+  checks.
 
 The FMUs are recognised by model identifier: those of the plant's and the controller's
 variable tables and of their variants (native C, vendor names). Values are in canonical
@@ -32,13 +34,16 @@ import functools
 from collections.abc import Mapping
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from orchestration.errors import shown
 from orchestration.master.limits import MAX_SAMPLES_PER_STEP
 from orchestration.master.model_description import FmuInfo
 from orchestration.master.rules import ModelRules, Problem
 from orchestration.master.system import Component, SystemStructure
+
+if TYPE_CHECKING:
+    from fmu_common.variables import Table
 
 #: Component names of the project's closed loop.
 CONTROLLER = "controller"
@@ -187,30 +192,41 @@ class ControllerRules:
 
 
 @functools.cache
-def parameter_types(component: str) -> dict[str, str]:
-    """Parameter name -> FMI type (``"Real"``, ``"Integer"``, ``"Boolean"``) of the
-    project FMU of ``component`` (:data:`PLANT` or :data:`CONTROLLER`), from its variable
-    table."""
+def variable_table(component: str) -> Table:
+    """The variable table of the project FMU of
+    ``component`` (:data:`PLANT` or :data:`CONTROLLER`): ``variables.toml`` of its
+    package."""
     import controller_fmu
     import plant_fmu
     from fmu_common.variables import load_table
 
     package = plant_fmu if component == PLANT else controller_fmu
-    table = load_table(Path(package.__file__).resolve().parent / "variables.toml")
-    return {v.name: v.type for v in table.of("parameter")}
+    return load_table(Path(package.__file__).resolve().parent / "variables.toml")
+
+
+@functools.cache
+def parameter_types(component: str) -> dict[str, str]:
+    """Parameter name -> FMI type (``"Real"``, ``"Integer"``, ``"Boolean"``) of the
+    project FMU of ``component`` (:data:`PLANT` or :data:`CONTROLLER`), from its variable
+    table."""
+    return {v.name: v.type for v in variable_table(component).of("parameter")}
 
 
 @functools.cache
 def project_rules() -> Mapping[str, ModelRules]:
     """Model identifier -> rules for every FMU the project builds: each variable table's
     FMU and its variants (native C, vendor names), the plant's and the controller's."""
-    import controller_fmu
-    import plant_fmu
-    from fmu_common.variables import load_table
-
     out: dict[str, ModelRules] = {}
-    for package, rules in ((plant_fmu, PlantRules()), (controller_fmu, ControllerRules())):
-        table = load_table(Path(package.__file__).resolve().parent / "variables.toml")
+    for component, rules in ((PLANT, PlantRules()), (CONTROLLER, ControllerRules())):
+        table = variable_table(component)
         out[table.model_identifier] = rules
         out.update({variant.model_identifier: rules for variant in table.variants.values()})
     return MappingProxyType(out)
+
+
+def project_contracts() -> dict[str, dict[str, str]]:
+    """Model identifier -> {variable: causality} of the interface contract
+    (docs/interfaces.md) that ``ehss validate`` checks
+    (:func:`orchestration.master.validation.validate_fmu`): every input and output of the
+    plant's and the controller's variable tables, for each FMU and variant they build."""
+    return {**variable_table(PLANT).contracts(), **variable_table(CONTROLLER).contracts()}

@@ -26,8 +26,8 @@ from fmu_common.variables import Table, load_table
 from orchestration.apps.ssp.source_table import SignalTable
 from orchestration.errors import UserInputError
 
-__all__ = ["MODEL_IDENTIFIER", "TABLE_MEMBER", "build_native_source_fmu", "native_source_fmu",
-           "native_spec", "table", "table_bytes"]
+__all__ = ["MODEL_IDENTIFIER", "TABLE_MEMBER", "build_native_source_fmu", "contracts",
+           "native_source_fmu", "native_spec", "table", "table_bytes"]
 
 HERE = Path(__file__).resolve().parent
 #: The table file inside the FMU.
@@ -45,6 +45,13 @@ def table() -> Table:
 
 #: The model identifier of the native variant.
 MODEL_IDENTIFIER = "EhssSourceNative"
+
+
+def contracts() -> dict[str, dict[str, str]]:
+    """Model identifier -> {variable: causality} of the native source's interface contract
+    (``ehss validate``; the generated pythonfmu source has no fixed table)."""
+    source = table().variants["native"]
+    return {source.model_identifier: table().contract("native")}
 
 
 def native_spec() -> NativeFmu:
