@@ -35,6 +35,7 @@ from orchestration.master.limits import DEFAULT_LIMITS, MAX_TABLE_BYTES, Limits
 from orchestration.master.system import CONTROLLER, PLANT, SystemStructure, default_system
 from orchestration.resources import fmu_file
 from orchestration.scenario import schema as sch
+from orchestration.scenario.plant_presets import plant_preset
 from orchestration.scenario.presets import CONTROLLER_ALGORITHMS, preset_parameters
 from orchestration.scenario.profiles import force_node, trajectory_node
 from plant_fmu.core import RK4_CORES as PLANT_RK4_CORES
@@ -74,8 +75,8 @@ def scenario_schema() -> sch.Table:
             "parameters": sch.Map(default=dict),
             **{name: _gains_table() for name in CONTROLLER_ALGORITHMS}}),
         "plant": sch.Table(default=dict, fields={
-            "parameter_set": sch.String(), "parameters": sch.Map(default=dict),
-            "rk4_core": sch.String(choices=tuple(RK4_CORES))}),
+            "parameter_set": sch.String(), "preset": sch.FileName(),
+            "parameters": sch.Map(default=dict), "rk4_core": sch.String(choices=tuple(RK4_CORES))}),
         "trajectory": trajectory_node(),
         "disturbance": sch.Table(default=dict, fields={
             "spring": sch.Table(fields={
@@ -241,10 +242,23 @@ def _resolve(data: dict[str, Any], label: str, base: Path, problems: list[str],
 
     plant = data["plant"]
     plant_parameters: dict[str, Any] = {}
-    if "parameter_set" in plant:
-        plant_parameters.update(_plant_set(plant["parameter_set"], problems))
+    plant_sources: dict[str, tuple[str, str]] = {}
+    preset = (plant_preset(plant["preset"], base, "plant.preset", problems)
+              if "preset" in plant else None)
+    parameter_set = plant.get("parameter_set", preset and preset.parameter_set)
+    if preset is not None and preset.parameter_set not in (None, parameter_set):
+        problems.append(f"key 'plant.parameter_set': {parameter_set!r}, but plant preset "
+                        f"{preset.name!r} ({preset.path}) completes {preset.parameter_set!r};"
+                        f" expected one of the two")
+    if parameter_set is not None:
+        plant_parameters.update(_plant_set(parameter_set, problems))
+    if preset is not None:
+        plant_parameters.update(preset.parameters)
+        plant_sources.update({name: (str(preset.path), f"parameters.{name}")
+                              for name in preset.parameters})
     plant_parameters.update(plant["parameters"])
-    plant_sources = {name: (label, f"plant.parameters.{name}") for name in plant["parameters"]}
+    plant_sources.update({name: (label, f"plant.parameters.{name}")
+                          for name in plant["parameters"]})
     for table, given, names in (
             ("disturbance.spring", data["disturbance"].get("spring", {}), SPRING_PARAMETERS),
             ("sensors", data["sensors"], {name: name for name in SENSOR_PARAMETERS})):
@@ -257,8 +271,8 @@ def _resolve(data: dict[str, Any], label: str, base: Path, problems: list[str],
             plant_parameters[name] = given[key]
             plant_sources[name] = (label, f"{table}.{key}")
     _check_spring(plant_parameters, data, problems)
-    if "parameter_set" in plant:
-        _check_plant_values(plant_parameters, plant_sources, problems)
+    if parameter_set is not None or preset is not None:
+        _check_plant_values(plant_parameters, plant_sources, problems, label)
     if "rk4_core" in plant:  # how EhssPlant integrates, not a physical parameter
         plant_parameters["rk4_core"] = RK4_CORES[plant["rk4_core"]]
         plant_sources["rk4_core"] = (label, "plant.rk4_core")
@@ -395,7 +409,7 @@ def _check_spring(values: dict[str, Any], data: dict[str, Any], problems: list[s
 
 
 def _check_plant_values(values: dict[str, Any], sources: dict[str, tuple[str, str]],
-                        problems: list[str]) -> None:
+                        problems: list[str], label: str = "") -> None:
     """Check the merged plant parameters with the plant's own validation; a refusal names
     the scenario key the value is written at (``sources``), else its plant.parameters key."""
     from plant_fmu.parameters import ParameterError, PlantParameters
@@ -403,8 +417,9 @@ def _check_plant_values(values: dict[str, Any], sources: dict[str, tuple[str, st
     try:  # rk4_core is an FMU setting, not a model parameter (the FMU check has it)
         PlantParameters().with_changes(**{k: v for k, v in values.items() if k != "rk4_core"})
     except ParameterError as exc:
-        key = sources.get(exc.name, ("", f"plant.parameters.{exc.name}"))[1]
-        problems.append(f"key '{key}': {exc}")
+        file, key = sources.get(exc.name, (label, f"plant.parameters.{exc.name}"))
+        where = "" if file == label else f"plant preset {file}: "
+        problems.append(f"{where}key '{key}': {exc}")
     except TypeError as exc:
         problems.append(f"key 'plant.parameters': {exc}")
 
