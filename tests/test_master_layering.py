@@ -22,7 +22,8 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("orchestration.master",),
     ("orchestration.scenario", "orchestration.results"),
     ("orchestration.api",),
-    ("orchestration.apps.ssp", "orchestration.apps.sweep", "orchestration.apps.study"),
+    ("orchestration.apps.ssp", "orchestration.apps.sweep", "orchestration.apps.study",
+     "orchestration.apps.fit", "orchestration.apps.export_fmu"),
     ("orchestration.cli",),
 )
 
@@ -43,7 +44,7 @@ FMU_IMPORTS: dict[str, tuple[str, ...]] = {
     "controller_fmu.config": ("orchestration.master.project_rules",),
     "controller_fmu.sampling": ("orchestration.master.project_rules",),
     "fmu_common.variables": ("orchestration.master.project_rules",
-                             "orchestration.apps.ssp.source_fmu"),
+                             "orchestration.apps.ssp.source_fmu", "orchestration.apps.fit"),
     "controller_fmu.laws": ("orchestration.scenario.presets",),
     "controller_fmu.nominal": ("orchestration.apps.study",),
     "controller_fmu.controller": ("orchestration.apps.study",
