@@ -13,12 +13,12 @@ import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
-from test_controller_fmu import OUTS, Instance, drive
 
 from controller_fmu.build import table
 from controller_fmu.config import ControllerConfig
 from orchestration.api import simulate
 from orchestration.resources import scenario_file
+from support.controller_instance import OUTS, Instance, drive
 
 FMI2_ERROR = 3
 
@@ -72,7 +72,7 @@ def run_pair(controller: Path, plant: Path, scenario: str, law: str, estimator: 
     if estimator:
         overrides["stop_time"] = 4.0
     result = simulate(scenario_file(scenario), overrides=overrides)
-    assert result.status in ("passed", "rejected"), result.message
+    assert result.status in ("passed", "completed", "rejected"), result.message
     return result.frame.to_numpy()
 
 

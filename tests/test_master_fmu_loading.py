@@ -11,7 +11,6 @@ process, so that a regression cannot take the test session down with it.
 from __future__ import annotations
 
 import os
-import shutil
 import subprocess
 import sys
 import zipfile
@@ -20,13 +19,8 @@ from pathlib import Path
 import pytest
 
 from orchestration.cli import main
-from support.tiny_fmus import (
-    PLANT_NAMES,
-    PLANT_TEMPLATE,
-    _build,
-    build_tiny_controller,
-    build_tiny_plant,
-)
+from support.tiny_fmus import _build, build_tiny_controller, build_tiny_plant, plant_source
+from support.tools import require
 
 pytestmark = pytest.mark.integration
 
@@ -47,8 +41,7 @@ controller = "{controller}"
 
 #: The tiny plant with a constructor that raises when the test asks it to (not while
 #: pythonfmu builds the FMU, which instantiates the class once).
-RAISING_PLANT = "import os\n" + PLANT_TEMPLATE.format(cls="TinyPlantRefuses", **PLANT_NAMES
-                                                      ).replace(
+RAISING_PLANT = "import os\n" + plant_source("TinyPlantRefuses").replace(
     "super().__init__(**kwargs)",
     "super().__init__(**kwargs)\n        if os.environ.get('EHSS_TEST_SLAVE_REFUSES'):\n"
     "            raise RuntimeError('this slave refuses to start')", 1)
@@ -204,18 +197,16 @@ def test_fmu_without_resources_folder_does_not_crash_the_master(tiny, tmp_path):
     assert "Traceback" not in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
 
 
-@pytest.mark.skipif(shutil.which("gcc") is None or sys.platform != "linux",
-                    reason="builds a Linux shared library with gcc")
 def test_library_that_crashes_while_loading_does_not_crash_the_master(tiny, tmp_path):
+    require("gcc")  # builds a Linux shared library
     fmu = native_fmu(tiny, tmp_path, "CrashOnLoad", "raise(SIGSEGV);")
     proc = cli(["run", str(scenario(tiny, tmp_path, fmu)), "-q", "--no-plots"], tmp_path)
     assert proc.returncode == 2, proc.stderr
     assert "SIGSEGV" in proc.stderr and "Traceback" not in proc.stderr
 
 
-@pytest.mark.skipif(shutil.which("gcc") is None or sys.platform != "linux",
-                    reason="builds a Linux shared library with gcc")
 def test_library_that_hangs_while_loading_is_refused(tiny, tmp_path, monkeypatch, capsys):
+    require("gcc")  # builds a Linux shared library
     from orchestration.master import probe
 
     monkeypatch.setattr(probe, "PROBE_TIMEOUT", 5.0)
@@ -238,12 +229,12 @@ def test_a_failed_load_in_process_restores_the_working_directory(tiny, tmp_path)
     from fmpy import extract
 
     from orchestration.master.fmi import FmuLoadError, Instance
-    from orchestration.master.model_description import read_fmu
+    from orchestration.master.model_description import read_fmu_info
 
     lib = "binaries/linux64/TinyPlantLoad.so"
     fmu = rebuild(tiny / "TinyPlantLoad.fmu", tmp_path / "badelf.fmu",
                   replace={lib: b"\x7fELF\x02\x01\x01" + os.urandom(4000)})
-    info = read_fmu(fmu, [], "plant")
+    info = read_fmu_info(fmu, [], "plant")
     cwd = os.getcwd()
     with pytest.raises(FmuLoadError, match="cannot load its shared library"):
         Instance("plant", info, extract(str(fmu), unzipdir=str(tmp_path / "x")))

@@ -4,7 +4,9 @@
 fmpy ``FMU2Slave`` per instance, since ``freeInstance`` unloads the library) and reuses it
 between runs through ``fmi2Reset``, so studies and sweeps pay for extraction and
 instantiation once. :meth:`Runner.simulate` resolves value references and buffers for the
-run, sets the parameters and the inputs sampled before step 0, initialises, and hands
+run, sets up the experiment, sets the parameters (after fmi2SetupExperiment, see
+:mod:`orchestration.master.start_values`) and the inputs sampled before step 0,
+initialises, reads the parameters back (a run whose FMU changed one stops), and hands
 the steps to :func:`run_steps`, which calls the algorithm
 (:mod:`orchestration.master.algorithm`) chunk by chunk and the observers
 (:mod:`orchestration.master.observers`) after each chunk; the record is returned as a
@@ -17,9 +19,10 @@ import ctypes
 import shutil
 import tempfile
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -41,9 +44,16 @@ from orchestration.master.fmi import (
     SimulationError,
 )
 from orchestration.master.limits import DEFAULT_LIMITS, Limits
-from orchestration.master.model_description import check_system, output_names, sha256_of
+from orchestration.master.model_description import (
+    FmuInfo,
+    check_system,
+    output_names,
+    sha256_of,
+)
 from orchestration.master.observers import NanCheck, Observer, RealtimePacer, RecordView
 from orchestration.master.probe import probe_problem
+from orchestration.master.rules import NO_RULES, ModelRules
+from orchestration.master.start_values import StartValues
 from orchestration.master.system import SystemStructure
 
 #: How many steps run between two observer calls (NaN check, progress): milliseconds of
@@ -67,6 +77,9 @@ class SimulationResult:
             time / wall_time.
         fmus: per component: path, GUID, SHA-256, model identifier.
         overruns: steps that ended later than the wall clock allowed (``realtime`` only).
+        parameters: per component, the start values the master set, as the FMU holds
+            them after initialisation (read back); a component whose initialisation
+            failed before the read-back is missing.
     """
 
     frame: pd.DataFrame
@@ -77,29 +90,31 @@ class SimulationResult:
     fmus: dict[str, dict[str, str]]
     log: dict[str, list[str]] = field(default_factory=dict)
     overruns: int = 0
+    parameters: dict[str, dict[str, Any]] = field(default_factory=dict)
 
 
 class Runner:
     """Instantiates the FMUs of ``system`` once; :meth:`simulate` runs them repeatedly.
 
     Use as a context manager (or call :meth:`close`). ``system`` is checked at
-    construction (all problems in one ``UserInputError``), and each FMU file is probed in
+    construction (all problems in one ``UserInputError``) unless ``infos``, the result of
+    :func:`~.model_description.check_system` on it, says it was; each FMU file is probed in
     a child process before it is loaded into this one (:mod:`.probe`); an FMU that cannot
     be loaded or instantiated is a ``UserInputError`` naming its path and the reason, and
     leaves nothing behind. Each :meth:`simulate` call may bring new parameter values and
-    driven inputs, checked again against the FMUs.
+    driven inputs, checked again against the FMUs unless the caller checked them.
     ``release_gil``: drop the GIL during the per-step FMI calls (off by default, see
     :func:`orchestration.master.fmi.void_pointer_function`).
     """
 
     def __init__(self, system: SystemStructure, context: str = "system",
-                 release_gil: bool = False):
+                 release_gil: bool = False, infos: dict[str, FmuInfo] | None = None):
         self.system = system
         self.context = context
         self.release_gil = release_gil
         self.instances: dict[str, Instance] = {}
         self._sha: dict[str, str] = {}
-        self.infos = check_system(system, context=context)
+        self.infos = infos if infos is not None else check_system(system, context=context)
         problems = []
         for name in system.stepping_order():
             path = self.infos[name].path
@@ -164,8 +179,9 @@ class Runner:
     def simulate(self, system: SystemStructure | None, inputs: Sequence[SampledInputs],
                  times: np.ndarray, step: float, algorithm: str = GAUSS_SEIDEL,
                  record: Sequence[str] | None = None, observers: Sequence[Observer] = (),
-                 realtime: float | None = None,
-                 limits: Limits = DEFAULT_LIMITS) -> SimulationResult:
+                 realtime: float | None = None, limits: Limits = DEFAULT_LIMITS, *,
+                 rules: Mapping[str, ModelRules] = NO_RULES,
+                 infos: dict[str, FmuInfo] | None = None) -> SimulationResult:
         """Run once over ``times`` (t_0 .. t_n, step ``step`` s) and return the result.
 
         Args:
@@ -176,6 +192,9 @@ class Runner:
             realtime: pace to the wall clock at this many times real time (None: free run).
             limits: the work this run may ask for (checked before anything runs, as are
                 the parameter values: a ``UserInputError`` if it asks for more).
+            rules: model identifier -> the accept rules of such FMUs (:mod:`.rules`).
+            infos: :func:`~.model_description.check_system`'s result for ``system`` with
+                these inputs, grid, limits and rules: given, the check is not repeated.
         """
         system = system or self.system
         if not self.compatible(system):
@@ -188,12 +207,13 @@ class Runner:
                 except FmuLoadError as exc:
                     raise UserInputError(f"{self.context}: {name}: {inst.info.path} cannot "
                                          f"be instantiated again: {exc}") from None
-        targets: dict[str, list[str]] = {}
-        for sampled in inputs:
-            targets.setdefault(sampled.component, []).extend(sampled.variables)
         n_steps = len(times) - 1
-        check_system(system, action_targets=targets, context=self.context,
-                     grid=(n_steps, step), limits=limits)
+        if infos is None:
+            targets: dict[str, list[str]] = {}
+            for sampled in inputs:
+                targets.setdefault(sampled.component, []).extend(sampled.variables)
+            check_system(system, action_targets=targets, context=self.context,
+                         grid=(n_steps, step), limits=limits, rules=rules)
         status, message = OK, ""
         pacer = RealtimePacer(times, realtime) if realtime else None
         wall = 0.0
@@ -202,8 +222,10 @@ class Runner:
         limits.check_record(rows, len(columns) + len(record_cols), self.context)
         matrix = np.zeros((rows, len(columns)))
         self.prefill(matrix, comps, inputs)
+        held: dict[str, dict[str, Any]] = {}
         try:
-            self._initialise(system, comps, inputs, float(times[0]), float(times[-1]))
+            self._initialise(system, comps, inputs, float(times[0]), float(times[-1]),
+                             held)
             initial_get(comps, matrix)
             start = time.perf_counter()
             try:
@@ -232,7 +254,7 @@ class Runner:
             realtime_factor=simulated / wall if wall > 0 else float("inf"),
             fmus=self.fmu_provenance(),
             log={n: list(i.messages) for n, i in self.instances.items()},
-            overruns=pacer.overruns if pacer else 0)
+            overruns=pacer.overruns if pacer else 0, parameters=held)
 
     def prepare(self, system: SystemStructure, inputs: Sequence[SampledInputs],
                 times: np.ndarray, algorithm: str = GAUSS_SEIDEL,
@@ -295,12 +317,16 @@ class Runner:
             inst = self.instances[name]
             in_col, in_names, out_col, outs = blocks[name]
             n_act = sum(len(s.variables) for s in inputs if s.component == name)
-            links = []
+            links, scaled = [], []
             for idx, conn in enumerate(c for c in system.connections if c.target == name):
                 src_in, _, src_out, src_outs = blocks[conn.source]
                 stepped = algorithm != JACOBI and position[conn.source] < position[name]
-                links.append((in_col + n_act + idx, src_out + src_outs.index(conn.source_var)
-                              + (n_cols if stepped else 0)))
+                link = (in_col + n_act + idx, src_out + src_outs.index(conn.source_var)
+                        + (n_cols if stepped else 0))
+                if conn.factor == 1.0 and conn.offset == 0.0:
+                    links.append(link)
+                else:
+                    scaled.append((*link, float(conn.factor), float(conn.offset)))
             in_vrs = (ctypes.c_uint * len(in_names))(*[self._vr(name, v)[0] for v in in_names])
             out_vrs = (ctypes.c_uint * len(outs))(*[self._vr(name, v)[0] for v in outs])
             steps.append(ComponentStep(
@@ -309,7 +335,7 @@ class Runner:
                 in_vrs=in_vrs,
                 n_in=len(in_names), in_col=in_col, out_vrs=out_vrs, n_out=len(outs),
                 out_col=out_col, links=links, messages=inst.messages,
-                release_gil=self.release_gil))
+                release_gil=self.release_gil, scaled=scaled))
         return columns, steps, record_cols
 
     @staticmethod
@@ -324,28 +350,38 @@ class Runner:
                     matrix[:, col:col + width] = sampled.values
                     col += width
 
+    def _start_values(self, system: SystemStructure, name: str,
+                      inputs: Sequence[SampledInputs]) -> StartValues:
+        """The parameter values of component ``name`` for this run; all are read back
+        after initialisation except the inputs the scenario drives (the master sets
+        those itself in initialisation mode)."""
+        driven = {v for s in inputs if s.component == name for v in s.variables}
+        values = system.components[name].parameters
+        return StartValues(((canonical, *self._vr(name, canonical), value)
+                            for canonical, value in values.items()),
+                           checked=[c for c in values if c not in driven])
+
     def _initialise(self, system: SystemStructure, comps: Sequence[ComponentStep],
-                    inputs: Sequence[SampledInputs], start: float, stop: float) -> None:
+                    inputs: Sequence[SampledInputs], start: float, stop: float,
+                    held: dict[str, dict[str, Any]] | None = None) -> None:
+        """Reset (after a first run), set up, set the start values, initialise with the
+        driven inputs of t_0, then read the start values back into ``held`` (component
+        -> name -> value the FMU holds) and refuse the run if the FMU changed one
+        (:mod:`orchestration.master.start_values`)."""
         for comp in comps:
             inst = self.instances[comp.name]
             slave = inst.slave
+            values = self._start_values(system, comp.name, inputs)
             call = "fmi2Reset"
             inst.messages.clear()
             try:
                 if inst.used:
                     slave.reset()
                 inst.used = True
-                call = "setting parameters"
-                for canonical, value in system.components[comp.name].parameters.items():
-                    vr, kind = self._vr(comp.name, canonical)
-                    if kind == "Real":
-                        slave.setReal([vr], [float(value)])
-                    elif kind in ("Integer", "Enumeration"):
-                        slave.setInteger([vr], [int(value)])
-                    elif kind == "Boolean":
-                        slave.setBoolean([vr], [bool(value)])
                 call = "fmi2SetupExperiment"
                 slave.setupExperiment(startTime=start, stopTime=stop)
+                call = "setting parameters"
+                values.apply(slave)
                 call = "fmi2EnterInitializationMode"
                 slave.enterInitializationMode()
                 call = "setting initial inputs"
@@ -355,12 +391,21 @@ class Runner:
                                       [float(x) for x in sampled.values[0]])
                 call = "fmi2ExitInitializationMode"
                 slave.exitInitializationMode()
+                call = "reading parameters back"
+                now = values.held(slave)
             except Exception as exc:  # noqa: BLE001 - fmpy raises FMICallException
                 if getattr(exc, "status", 0) >= FMI2_FATAL:
                     inst.fatal = True  # no further FMI call on it (pythonfmu would crash)
                 detail = inst.messages[-1] if inst.messages else str(exc)
                 raise _InitError(f"{comp.name}: {call} failed at t = {start:g} s: "
                                    f"{detail}") from None
+            if held is not None:
+                held[comp.name] = now
+            changed = values.changed(now)
+            if changed:
+                raise _InitError(f"{comp.name}: after fmi2ExitInitializationMode the FMU "
+                                 f"holds other values than the master set: "
+                                 f"{', '.join(map(str, changed))}")
 
 
 class _InitError(Exception):
@@ -420,3 +465,41 @@ def _first_failure(failure: SimulationError, view: RecordView,
     for obs in hooks:
         obs.on_end(failure.rows - 1)
     return failure
+
+
+class ScenarioRunner:
+    """Keeps FMU instances between runs: pass it as :func:`orchestration.api.simulate`'s
+    ``runner``.
+
+    One :class:`~orchestration.master.execution.Runner` per set of FMU files (path and
+    modification time); use as a context manager, or call :meth:`close`.
+    """
+
+    def __init__(self) -> None:
+        self._runners: dict[tuple, Runner] = {}
+
+    def runner_for(self, system: SystemStructure, context: str,
+                   infos: dict[str, FmuInfo] | None = None) -> Runner:
+        """The runner of ``system``'s FMU files (instantiated on first use; ``infos``: the
+        model descriptions of a system already checked)."""
+        key = tuple(sorted((n, str(c.fmu_path.resolve()), c.fmu_path.stat().st_mtime_ns)
+                           for n, c in system.components.items()
+                           if c.fmu_path.is_file()))
+        runner = self._runners.get(key)
+        if runner is None or len(key) != len(system.components):
+            runner = Runner(system, context=context, infos=infos)
+            self._runners[key] = runner
+        runner.context = context
+        return runner
+
+    def close(self) -> None:
+        """Free every FMU instance."""
+        for runner in self._runners.values():
+            runner.close()
+        self._runners.clear()
+
+    def __enter__(self) -> ScenarioRunner:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

@@ -166,6 +166,9 @@ class ComponentStep:
         out_vrs, n_out, out_col: the same for the outputs got after each step.
         links: per connection (input column, source output column + n_columns if the
             source has already stepped in this step (Gauss-Seidel), else + 0).
+        scaled: the connections with a linear transformation, (input column, source
+            column as in ``links``, factor, offset): input = factor * output + offset,
+            set after the plain copies (by the Python loop: a run with any selects it).
         messages: the FMU's log messages (filled by the logger callback).
         release_gil: the FMI functions drop the GIL while they run
             (:func:`void_pointer_function`); the C loop then drops it for its chunk.
@@ -185,6 +188,7 @@ class ComponentStep:
     links: list[tuple[int, int]]
     messages: list[str] = field(default_factory=list)
     release_gil: bool = False
+    scaled: list[tuple[int, int, float, float]] = field(default_factory=list)
 
     def failure(self, call: str, status: int, t: float, rows: int) -> SimulationError:
         """:func:`status_error` of this component's ``call``."""
@@ -226,7 +230,8 @@ class Instance:
     fmi2Fatal (no FMI call is allowed on it any more).
 
     A library that cannot be loaded or an ``fmi2Instantiate`` that fails raises
-    :class:`FmuLoadError` with the reason (the FMU's last log message if it gave one), and
+    :class:`FmuLoadError` with the reason (the FMU's last message logged as fmi2Error or
+    fmi2Fatal, else its last log message, if it gave one), and
     leaves the process as it was: fmpy changes the working directory while it loads the
     library and a pythonfmu FMU extends ``sys.path``; both are restored.
     """
@@ -239,6 +244,7 @@ class Instance:
         self.unzip_dir = unzip_dir
         self.release_gil = release_gil
         self.messages: list[str] = []
+        self.last_error = ""  # the last message logged with fmi2Error or fmi2Fatal
         md = info.model_description
         cwd, path = os.getcwd(), list(sys.path)
         try:
@@ -257,7 +263,7 @@ class Instance:
         except Exception as exc:  # noqa: BLE001 - fmpy raises a bare Exception
             release(self._env_key)
             sys.path[:] = path
-            detail = self.messages[-1] if self.messages else str(exc)
+            detail = self.last_error or (self.messages[-1] if self.messages else str(exc))
             raise FmuLoadError(f"fmi2Instantiate failed: {detail}") from None
         fn = self.slave._functions
         self.set_real = void_pointer_function(fn["fmi2SetReal"], release_gil)
@@ -286,7 +292,11 @@ class Instance:
             self.slave.freeInstance()
         release(self._env_key)
 
-    def _record_message(self, _status: int, text: str) -> None:
-        """Keep the last 50 log messages of this instance, whitespace collapsed."""
-        self.messages.append(" ".join(text.split()))
+    def _record_message(self, status: int, text: str) -> None:
+        """Keep the last 50 log messages of this instance, whitespace collapsed, and the
+        last one of status fmi2Error or worse."""
+        line = " ".join(text.split())
+        self.messages.append(line)
         del self.messages[:-50]
+        if status >= 3:
+            self.last_error = line

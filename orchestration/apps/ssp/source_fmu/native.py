@@ -20,7 +20,7 @@ import struct
 from functools import cache
 from pathlib import Path
 
-from fmu_common.build import NativeFmu, build_native, read_fmu, write_fmu
+from fmu_common.build import NativeFmu, build_native, read_fmu_members, write_fmu
 from fmu_common.platforms import NATIVE_PLATFORMS
 from fmu_common.variables import Table, load_table
 from orchestration.apps.ssp.source_table import SignalTable
@@ -78,11 +78,13 @@ def _zero_table() -> SignalTable:
     return SignalTable(t0=0.0, h=1.0, columns={name: [0.0] for name in outputs()})
 
 
-def build_native_source_fmu(dest_dir: Path, platforms: tuple[str, ...] = NATIVE_PLATFORMS
-                            ) -> Path:
-    """Write ``EhssSourceNative.fmu`` (every output 0) into ``dest_dir``; return its path."""
+def build_native_source_fmu(dest_dir: Path, platforms: tuple[str, ...] = NATIVE_PLATFORMS,
+                            keep_from: tuple[Path, ...] = ()) -> Path:
+    """Write ``EhssSourceNative.fmu`` (every output 0) into ``dest_dir``; return its path
+    (``keep_from``: fmu_common.build.build_native)."""
     return build_native(native_spec(), "native", dest_dir, platforms,
-                        resources={TABLE_MEMBER.split("/", 1)[1]: table_bytes(_zero_table())})
+                        resources={TABLE_MEMBER.split("/", 1)[1]: table_bytes(_zero_table())},
+                        keep_from=keep_from)
 
 
 def native_source_fmu(signals: SignalTable, built: Path, dest_dir: Path) -> Path:
@@ -90,7 +92,7 @@ def native_source_fmu(signals: SignalTable, built: Path, dest_dir: Path) -> Path
     table replaced, written into ``dest_dir``."""
     if not Path(built).is_file():
         raise UserInputError(f"{built}: the native source FMU is missing (run `ehss build`)")
-    members = read_fmu(built)
+    members = read_fmu_members(built)
     if TABLE_MEMBER not in members:
         raise UserInputError(f"{built}: not an EhssSourceNative FMU (no {TABLE_MEMBER})")
     members[TABLE_MEMBER] = table_bytes(signals)
