@@ -41,7 +41,7 @@ from pathlib import Path
 from fmu_common.codegen import c_header, python_module, shim_header
 from fmu_common.fmu_docs import PYTHONFMU_LICENSE_MEMBER, documentation_members
 from fmu_common.model_description import (
-    model_description,
+    model_description_xml,
     model_guid,
     pythonfmu_model_description,
 )
@@ -56,7 +56,8 @@ from fmu_common.variables import Table
 
 __all__ = ["C_DIR", "CFLAGS", "NATIVE_CAPABILITIES", "RUNTIME_MODULES", "Experiment",
            "Extension", "NativeFmu", "PythonFmu", "build_native", "build_pythonfmu",
-           "compile_library", "native_binaries", "native_sources", "read_fmu", "write_fmu"]
+           "compile_library", "kept_binary", "missing_python_headers", "model_modules",
+           "native_binaries", "native_sources", "read_fmu_members", "write_fmu"]
 
 HERE = Path(__file__).resolve().parent
 #: The shared C sources and the pinned FMI 2.0 headers.
@@ -64,6 +65,10 @@ C_DIR = HERE / "c"
 #: Runtime modules every pythonfmu FMU bundles into its core package, byte for byte.
 RUNTIME_MODULES: tuple[Path, ...] = (HERE / "slave_support.py", HERE / "param_check.py",
                                      HERE / "extension.py", HERE / "ehss_math.py")
+#: Modules of a model package that are not its model modules: the package's face, its
+#: build, its slave (bundled as the slave script) and its generated ``_variables.py``
+#: (written fresh from the table into the core package).
+NOT_MODEL_MODULES = frozenset({"__init__.py", "build.py", "slave.py", "_variables.py"})
 #: The entry module of every pythonfmu FMU (the slave script becomes ``<module>_impl.py``).
 ENTRY_MODULE = HERE / "pythonfmu_entry.py"
 #: The compiler flags of every binary: -O3, C99, every warning an error, no FMA contraction,
@@ -75,9 +80,13 @@ CFLAGS: tuple[str, ...] = ("-O3", "-std=c99", "-Wall", "-Wextra", "-Wpedantic", 
 EXTENSION_COMMON = ("param_check.c", "param_check.h", "ehss_math.h", "py_core_common.h")
 #: FMI 2.0 headers shipped in a native FMU's sources/.
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
-#: The shared FMI 2.0 API of the native FMUs.
-NATIVE_COMMON = ("fmi2_functions.c", "fmi2_states.h", "model.h", "param_check.c",
-                 "param_check.h", "ehss_math.h")
+#: The shared FMI 2.0 API of the native FMUs (fmi2_common.{h,c}: the part the status shim
+#: shares).
+NATIVE_COMMON = ("fmi2_functions.c", "fmi2_common.c", "fmi2_common.h", "fmi2_states.h",
+                 "model.h", "param_check.c", "param_check.h", "ehss_math.h")
+#: The status shim of the pythonfmu FMUs: the FMI layer over pythonfmu's library, its
+#: loader (libpython, the teardown workarounds) and the part it shares with the native API.
+SHIM_SOURCES = ("pythonfmu_shim.c", "pythonfmu_loader.c", "fmi2_common.c")
 #: Time stamp of every archive member (a fixed one: the same sources give the same bytes).
 ZIP_DATE = (2000, 1, 1, 0, 0, 0)
 #: The shared libpython the status shim loads first in a host without Python: the build
@@ -130,7 +139,7 @@ def compile_library(out: Path, sources: Sequence[Path], include_dirs: Sequence[P
     return out
 
 
-def read_fmu(path: Path) -> dict[str, bytes]:
+def read_fmu_members(path: Path) -> dict[str, bytes]:
     """Every member of an FMU archive: {name: bytes}, in archive order."""
     with zipfile.ZipFile(path) as zf:
         return {info.filename: zf.read(info) for info in zf.infolist() if not info.is_dir()}
@@ -199,13 +208,25 @@ def native_sources(spec: NativeFmu, variant: str) -> tuple[str, dict[str, bytes]
 
 
 def native_binaries(identifier: str, sources: Mapping[str, bytes],
-                    platforms: Sequence[str] = NATIVE_PLATFORMS) -> dict[str, bytes]:
+                    platforms: Sequence[str] = NATIVE_PLATFORMS,
+                    keep_from: Sequence[Path] = ()) -> dict[str, bytes]:
     """{``binaries/<platform>/<identifier><suffix>``: bytes}: the C files of ``sources``
-    compiled for each platform, in the order of ``platforms`` (PlatformError naming the
-    missing compilers before anything is compiled)."""
-    missing = missing_compilers(tuple(platforms))
-    if missing:
-        raise PlatformError("cannot build the native binaries: " + "; ".join(missing))
+    compiled for each platform, in the order of ``platforms``.
+
+    A platform whose compiler is missing takes its binary from ``<identifier>.fmu`` in the
+    first folder of ``keep_from`` where that archive was built from exactly these
+    ``sources`` (:func:`kept_binary`); with none, PlatformError names the missing compiler
+    and its package before anything is compiled."""
+    archives = [Path(folder) / f"{identifier}.fmu" for folder in dict.fromkeys(keep_from)]
+    kept: dict[str, bytes] = {}
+    for platform in platforms:
+        if not missing_compilers((platform,)):
+            continue
+        name = f"binaries/{platform}/{identifier}{PLATFORMS[platform].library_suffix}"
+        binary = kept_binary(name, sources, archives)
+        if binary is None:
+            raise PlatformError(_cannot_keep(platform, identifier, archives))
+        kept[name] = binary
     members: dict[str, bytes] = {}
     with tempfile.TemporaryDirectory(prefix="ehss_native_") as tmp:
         work = Path(tmp)
@@ -214,10 +235,41 @@ def native_binaries(identifier: str, sources: Mapping[str, bytes],
         c_files = [work / n for n in sorted(sources) if n.endswith(".c")]
         for platform in platforms:
             binary = f"{identifier}{PLATFORMS[platform].library_suffix}"
+            member = f"binaries/{platform}/{binary}"
+            if member in kept:
+                members[member] = kept[member]
+                continue
             library = compile_library(work / platform / binary, c_files, include_dirs=[work],
                                       platform=platform)
-            members[f"binaries/{platform}/{binary}"] = library.read_bytes()
+            members[member] = library.read_bytes()
     return members
+
+
+def kept_binary(member: str, sources: Mapping[str, bytes],
+                archives: Sequence[Path]) -> bytes | None:
+    """The binary ``member`` (``binaries/win64/X.dll``) of the first FMU of ``archives``
+    that exists and was built from exactly ``sources``: its ``sources/`` members are these
+    files, byte for byte (the generated ``fmu_variant.h`` among them carries the GUID, a
+    hash of the table and every source). None if no archive qualifies."""
+    wanted = {f"sources/{name}": data for name, data in sources.items()}
+    for archive in archives:
+        if not Path(archive).is_file():
+            continue
+        members = read_fmu_members(archive)
+        shipped = {n: d for n, d in members.items() if n.startswith("sources/")}
+        if shipped == wanted and member in members:
+            return members[member]
+    return None
+
+
+def _cannot_keep(platform: str, identifier: str, archives: Sequence[Path]) -> str:
+    """The one line of a platform that can be neither compiled nor kept."""
+    reason = missing_compilers((platform,))[0]
+    if not archives:
+        return f"cannot build the {platform} binary of {identifier}: {reason}"
+    looked = ", ".join(str(a) for a in archives)
+    return (f"cannot build the {platform} binary of {identifier}: {reason}, and no FMU "
+            f"built from the same sources to keep it from ({looked})")
 
 
 #: The ``<CoSimulation>`` capabilities of every native FMU (fmu_common/c/fmi2_functions.c).
@@ -229,21 +281,26 @@ NATIVE_CAPABILITIES: dict[str, str] = {
 
 def build_native(spec: NativeFmu, variant: str, dest_dir: Path,
                  platforms: Sequence[str] = NATIVE_PLATFORMS,
-                 resources: Mapping[str, bytes] | None = None) -> Path:
+                 resources: Mapping[str, bytes] | None = None,
+                 keep_from: Sequence[Path] = ()) -> Path:
     """Compile and package the native ``variant`` of ``spec`` into ``dest_dir``: one binary
     per platform of ``platforms``, the sources they were compiled from in ``sources/``
     (listed in the model description's ``<SourceFiles>``), ``resources`` {name: bytes}
-    in ``resources/``, the documentation and the licence in ``documentation/``."""
+    in ``resources/``, the documentation and the licence in ``documentation/``.
+
+    ``keep_from``: folders of built FMUs (``fmus/``); a platform without its compiler keeps
+    the binary of this variant's FMU there when it was built from the same sources
+    (:func:`native_binaries`), so the archive is the one a full build would write."""
     table = spec.table
     info = table.variants[variant]
     guid, sources = native_sources(spec, variant)
     c_files = sorted(n for n in sources if n.endswith(".c"))
-    xml = model_description(table, guid, model_identifier=info.model_identifier,
-                            description=info.description, variant=variant,
-                            cosimulation=NATIVE_CAPABILITIES, source_files=c_files,
-                            generation_tool=f"ehss-cosim {package_info().version}")
+    xml = model_description_xml(table, guid, model_identifier=info.model_identifier,
+                                description=info.description, variant=variant,
+                                cosimulation=NATIVE_CAPABILITIES, source_files=c_files,
+                                generation_tool=f"ehss-cosim {package_info().version}")
     members = {"modelDescription.xml": xml,
-               **native_binaries(info.model_identifier, sources, platforms),
+               **native_binaries(info.model_identifier, sources, platforms, keep_from),
                **{f"sources/{name}": data for name, data in sources.items()},
                **{f"resources/{name}": data for name, data in (resources or {}).items()},
                **documentation_members(table, variant, info.model_identifier,
@@ -307,12 +364,24 @@ def extension_sources(ext: Extension, table: Table | None) -> dict[str, bytes]:
     return files
 
 
+def missing_python_headers() -> str | None:
+    """The one line saying that this interpreter's C headers (``Python.h``, which the
+    plant's CPython extension is compiled against) are missing, with their Debian package;
+    None when they are there."""
+    include = Path(sysconfig.get_paths()["include"])
+    if (include / "Python.h").is_file():
+        return None
+    version = f"{sys.version_info.major}.{sys.version_info.minor}"
+    return (f"Python.h not found in {include} (Debian: apt-get install python{version}-dev, "
+            f"python3-dev for the system's python3)")
+
+
 def compile_extension(ext: Extension, table: Table | None, dest_dir: Path) -> Path:
     """Compile ``ext`` into ``dest_dir/<name>.abi3.so`` (needs gcc and Python.h)."""
+    missing = missing_python_headers()
+    if missing:
+        raise PlatformError(missing)
     include = Path(sysconfig.get_paths()["include"])
-    if not (include / "Python.h").is_file():
-        raise RuntimeError(f"Python.h not found in {include}: the C core of the FMU needs "
-                           "the interpreter's C headers (python3-dev)")
     files = extension_sources(ext, table)
     digest = source_digest((), files)
     with tempfile.TemporaryDirectory(prefix="ehss_ext_") as tmp:
@@ -341,6 +410,16 @@ def _forget(staging: Path, names: Sequence[str]) -> None:
         sys.path.remove(str(staging))
 
 
+def model_modules(package: Path) -> tuple[Path, ...]:
+    """The model modules that a pythonfmu FMU of the model package in the folder
+    ``package`` bundles into its core package, sorted by name: every module of the package
+    but :data:`NOT_MODEL_MODULES` and those of a runtime module's name
+    (:data:`RUNTIME_MODULES`: the package re-exports them, the FMU bundles the runtime's
+    own). A new model module (a law, an estimator) is bundled without a list to edit."""
+    skip = NOT_MODEL_MODULES | {module.name for module in RUNTIME_MODULES}
+    return tuple(sorted(p for p in Path(package).glob("*.py") if p.name not in skip))
+
+
 def _stage_core(spec: PythonFmu, core: Path) -> None:
     """The core package: model modules, runtime files, ``_variables.py``, the extension."""
     core.mkdir()
@@ -354,7 +433,7 @@ def _stage_core(spec: PythonFmu, core: Path) -> None:
 
 
 def _install_shim(members: dict[str, bytes], identifier: str, table: Table) -> None:
-    """Make the status shim (fmu_common/c/pythonfmu_shim.c, with the table's
+    """Make the status shim (:data:`SHIM_SOURCES` of fmu_common/c, with the table's
     ``shim_variables.h``) the linux64 binary; pythonfmu's library moves to
     ``<id>_pythonfmu.so`` beside it."""
     binary = f"binaries/linux64/{identifier}.so"
@@ -364,7 +443,7 @@ def _install_shim(members: dict[str, bytes], identifier: str, table: Table) -> N
     with tempfile.TemporaryDirectory(prefix="ehss_shim_") as tmp:
         work = Path(tmp)
         (work / "shim_variables.h").write_text(shim_header(table, _label(table.path)))
-        shim = compile_library(work / "shim.so", [C_DIR / "pythonfmu_shim.c"],
+        shim = compile_library(work / "shim.so", [C_DIR / name for name in SHIM_SOURCES],
                                include_dirs=[work, C_DIR], libraries=["dl", "pthread"],
                                hidden=False, defines={"REAL_LIBRARY": f'"{real_name}"',
                                                       "EHSS_LIBPYTHON": f'"{LIBPYTHON}"'})
@@ -412,7 +491,7 @@ def build_pythonfmu(spec: PythonFmu, dest_dir: Path) -> Path:
                                                                  *extra], **spec.options))
         finally:
             _forget(staging, (spec.slave_module, spec.core_package))
-        members = read_fmu(built)
+        members = read_fmu_members(built)
     identifier = built.stem
     xml = members.pop("modelDescription.xml")
     _install_entry(members, spec, identifier)

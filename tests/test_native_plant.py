@@ -170,7 +170,7 @@ def test_swapped_plant_gives_the_same_closed_loop(native_fmus, plant_fmu_path,
     name_map = VENDOR_NAMES if which == "vendor" else None
     swapped = simulate(interop_scenario(path, controller_fmu_path, stop_time=0.3,
                                             algorithm="gauss-seidel", plant_name_map=name_map))
-    assert reference.status == swapped.status == "passed"
+    assert reference.status == swapped.status == "completed"
     x_ref = reference.frame["plant.x"].to_numpy()
     x_new = swapped.frame["plant.x"].to_numpy()
     assert len(x_new) == 301
@@ -188,6 +188,7 @@ def test_ehss_build_compiles_the_native_plants(tmp_path):
                  "EhssSourceNative.fmu", "EhssPlant.fmu", "EhssController.fmu"):
         assert f"built {tmp_path / name}" in proc.stdout
         assert validate_fmu(str(tmp_path / name)) == []
+    assert proc.stdout.splitlines()[-1] == "native FMU platforms: linux64, win64 rebuilt"
     proc = subprocess.run([sys.executable, "-m", "orchestration.cli", "validate",
                            *(str(p) for p in sorted(tmp_path.glob("*.fmu")))],
                           capture_output=True, text=True, check=False)

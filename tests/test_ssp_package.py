@@ -88,21 +88,24 @@ def _rewrite(src: Path, dst: Path, member: str, transform) -> Path:
 
 @pytest.mark.parametrize("member, transform, message", [
     ("SystemStructure.ssd", lambda d: None, "expected SystemStructure.ssd"),
-    ("SystemStructure.ssd", lambda d: d.replace(b'version="1.0"', b'version="2.0"', 1),
-     "SSP 1.0"),
+    ("SystemStructure.ssd", lambda d: d.replace(b'version="1.0"', b'version="3.0"', 1),
+     "SystemStructure.ssd line 2: SystemStructureDescription version: expected an SSP 1.0 "
+     "or 2.0 document"),
     ("SystemStructure.ssd", lambda d: d[:50], "not well-formed XML"),
     ("SystemStructure.ssd", lambda d: d.replace(b'endElement="plant"', b'endElement="pl"'),
      "Connection ctrl.u -> pl.u"),
     ("resources/plant.ssv", lambda d: None, "no file 'resources/plant.ssv'"),
     ("SystemStructure.ssd", lambda d: d.replace(
         b'endConnector="u" />',
-        b'endConnector="u"><ssc:LinearTransformation factor="2.0" /></ssd:Connection>'),
-     "LinearTransformation is not supported"),
+        b'endConnector="u"><ssc:IntegerMappingTransformation /></ssd:Connection>'),
+     "IntegerMappingTransformation is not supported"),
     ("SystemStructure.ssd", lambda d: d.replace(
-        b"</ssd:Elements>", b'<ssd:System name="inner" /></ssd:Elements>'),
-     "only ssd:Component elements are supported, found System"),
+        b"</ssd:Elements>",
+        b'<ssd:SignalDictionaryReference name="d" dictionary="x"/></ssd:Elements>'),
+     "/SignalDictionaryReference 'd': only ssd:Component and ssd:System elements are "
+     "supported, found SignalDictionaryReference"),
     ("resources/plant.ssv", lambda d: d.replace(b'value="3.0"', b'value="three"'),
-     "resources/plant.ssv: m: expected a Real value"),
+     "resources/plant.ssv line 5: m: expected a Real value"),
 ])
 def test_bad_packages_raise_one_line_user_errors(tiny_fmus, tmp_path, member, transform,
                                                  message):
@@ -157,7 +160,7 @@ def test_tiny_package_runs_in_the_master_with_its_parameters(tiny_fmus, tmp_path
 
     ssp = write_ssp(tiny_system(tiny_fmus), tmp_path / "t.ssp")
     result = run_package(ssp)
-    assert result.status == "passed"
+    assert result.status == "completed"
     frame = result.frame
     assert len(frame) == 51 and frame["time"].iloc[-1] == 0.25
     assert frame["plant.x"].iloc[0] == 0.01  # x0 from the package's plant.ssv
@@ -229,6 +232,6 @@ def test_package_from_another_tool_runs(tiny_fmus, tmp_path):
     assert desc.algorithm == "gauss-seidel" and desc.order == []  # no annotation: defaults
     assert read_ssd(str(ssp)).name == "foreign"  # valid SSP 1.0 for fmpy too
     result = run_package(ssp, {"step": 0.01})
-    assert result.status == "passed" and len(result.frame) == 11
+    assert result.status == "completed" and len(result.frame) == 11
     assert result.frame["p.x"].iloc[0] == 0.03
     assert result.run_info["stepping"]["order"] == ["p", "c"]

@@ -7,14 +7,14 @@ figures and ``DIR/report.md`` (see docs/study.md and :mod:`orchestration.apps.st
 from __future__ import annotations
 
 import argparse
-import sys
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from orchestration.cli.commands.common import check_h_max
+from orchestration.cli.commands.common import add_command, check_h_max
 from orchestration.errors import UserInputError
+from orchestration.progress import Progress
 
 STUDIES = ("paper",)
 
@@ -22,20 +22,36 @@ STUDIES = ("paper",)
 #: An option table: (flags, keyword arguments of ``add_argument``) per option.
 Options = tuple[tuple[tuple[str, ...], dict[str, Any]], ...]
 
-#: Where the runs go (study and tune).
-EXECUTOR_OPTIONS: Options = (
-    (("--fmu-dir",), {"type": Path, "default": None, "help": "folder of the FMUs (default fmus/)"}),
-    (("--fmus",), {"default": "python",
-                   "help": "FMU pair: python (EhssPlant + EhssController, default), "
-                           "native-plant (EhssPlantNative + EhssController) or native "
-                           "(EhssPlantNative + EhssControllerNative)"}),
-    (("--workers",), {"type": int, "default": 1, "metavar": "N",
-                      "help": "run batches on the sweep engine's local Dask cluster of N "
-                              "worker processes (default 1: in this process)"}),
-    (("--h-max",), {"type": float, "default": None,
-                    "help": "plant h_max of every run, s (default 1e-4, the study's)"}),
-    (("--quiet",), {"action": "store_true", "help": "no progress on stderr"}),
-)
+#: The FMU pairs of ``--fmus`` and what each is.
+FMU_PAIRS = {"python": "EhssPlant + EhssController",
+             "native-plant": "EhssPlantNative + EhssController",
+             "native": "EhssPlantNative + EhssControllerNative"}
+
+
+def executor_options(fmus: str, workers: int | None) -> Options:
+    """Where the runs go: the options of the FMU pair (default ``fmus``) and of the worker
+    processes (default ``workers``; None: one per core of this machine)."""
+    pairs = ", ".join(f"{name} ({pair}{', default' if name == fmus else ''})"
+                      for name, pair in FMU_PAIRS.items())
+    many = "one per core of this machine" if workers is None else str(workers)
+    return (
+        (("--fmu-dir",), {"type": Path, "default": None,
+                          "help": "folder of the FMUs (default fmus/)"}),
+        (("--fmus",), {"default": fmus, "help": f"FMU pair: {pairs}"}),
+        (("--workers",), {"type": int, "default": workers, "metavar": "N",
+                          "help": "run batches on the sweep engine's local Dask cluster of N "
+                                  f"worker processes (default {many}; 1: in this process)"}),
+        (("--h-max",), {"type": float, "default": None,
+                        "help": "plant h_max of every run, s (default 1e-4, the study's)"}),
+        (("--quiet",), {"action": "store_true", "help": "no progress on stderr"}),
+    )
+
+
+#: Where the runs of ``ehss tune`` go: the pythonfmu pair, in this process.
+EXECUTOR_OPTIONS: Options = executor_options(fmus="python", workers=1)
+#: Where the runs of ``ehss study`` go (the defaults of ``make paper``): the native pair,
+#: on one worker process per core.
+STUDY_EXECUTOR_OPTIONS: Options = executor_options(fmus="native", workers=None)
 
 STUDY_OPTIONS: Options = (
     (("-o", "--output"), {"type": Path, "default": Path("out/study"),
@@ -72,29 +88,26 @@ def add_options(p: argparse.ArgumentParser, *tables: Options) -> None:
 class ClusterExecutor:
     """The study's executor on a Dask cluster (the sweep engine's,
     :func:`orchestration.apps.sweep.cluster.open_client`): each item runs on a worker
-    process's cached session of the same FMU pair; results come back in order, with a
-    progress bar on stderr."""
+    process's cached session of the same FMU pair; results come back in order, and
+    ``on_done()`` is called as each item finishes (the caller's progress display)."""
 
-    def __init__(self, client: Any, fmu_dir: Path | None, pair: str, progress: bool):
+    def __init__(self, client: Any, fmu_dir: Path | None, pair: str):
         self.client = client
         self.fmu_dir = str(fmu_dir) if fmu_dir is not None else None
         self.pair = pair
-        self.progress = progress
 
-    def map(self, fn: Callable, items: Sequence) -> list:
+    def map(self, fn: Callable, items: Sequence,
+            on_done: Callable[[], None] | None = None) -> list:
         from distributed import as_completed
-        from tqdm import tqdm
 
         from orchestration.apps.study.simulate import call_with_worker_session
 
         n = len(items)
         futures = self.client.map(call_with_worker_session, [fn] * n, [self.fmu_dir] * n,
                                   [self.pair] * n, list(items), pure=False)
-        with tqdm(total=n, unit="task", desc=getattr(fn, "__name__", "runs"),
-                  disable=not self.progress, file=sys.stderr, leave=False,
-                  mininterval=1.0) as bar:
-            for _ in as_completed(futures):
-                bar.update(1)
+        for _ in as_completed(futures):
+            if on_done is not None:
+                on_done()
         results = self.client.gather(futures)
         for f in futures:
             f.release()
@@ -104,24 +117,26 @@ class ClusterExecutor:
 @contextmanager
 def study_executor(args: argparse.Namespace, session: Any) -> Iterator[Any]:
     """``session`` itself (``--workers 1``), or a :class:`ClusterExecutor` on a local
-    cluster of ``--workers`` processes."""
-    if args.workers < 1:
-        raise UserInputError(f"--workers: expected an integer >= 1, got {args.workers}")
-    if args.workers == 1:
+    cluster of ``--workers`` processes (None: one per core)."""
+    from orchestration.apps.sweep.cluster import default_worker_count, open_client
+
+    workers = default_worker_count() if args.workers is None else args.workers
+    if workers < 1:
+        raise UserInputError(f"--workers: expected an integer >= 1, got {workers}")
+    if workers == 1:
         yield session
         return
-    from orchestration.apps.sweep.cluster import open_client
-
-    with open_client(None, args.workers) as client:
-        yield ClusterExecutor(client, args.fmu_dir, args.fmus,
-                              progress=not getattr(args, "quiet", False))
+    with open_client(None, workers) as client:
+        yield ClusterExecutor(client, args.fmu_dir, args.fmus)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``study`` sub-command."""
-    p = subparsers.add_parser("study", help="run the paper's comparison and write a report")
+    p = add_command(subparsers, "study", "run the paper's comparison and write a report", (
+        "ehss study paper                   # the whole study into out/study/",
+        "ehss study paper --short --main-only -o out/study_short"))
     p.add_argument("study", help="which study (only 'paper')")
-    add_options(p, STUDY_OPTIONS, EXECUTOR_OPTIONS)
+    add_options(p, STUDY_OPTIONS, STUDY_EXECUTOR_OPTIONS)
     p.set_defaults(func=run)
 
 
@@ -151,11 +166,11 @@ def run(args: argparse.Namespace) -> int:
                            integration_check=not args.no_integration_check,
                            pair_check=not args.no_pair_check, publish=args.publish, **extra)
     make_output_dir(args.output)
-    log = (lambda _m: None) if args.quiet else (lambda m: print(m, file=sys.stderr))
     with StudySession(args.fmu_dir, args.fmus) as session, \
-            study_executor(args, session) as executor:
+            study_executor(args, session) as executor, \
+            Progress(0, "study", "run", enabled=not args.quiet) as progress:
         report = run_study(args.output, options, session=session, executor=executor,
-                           log=log)
+                           log=progress.write, progress=progress)
     for line in verdict_lines(read_json(args.output / "results.json")):
         print(line)
     print(f"wrote {report}")

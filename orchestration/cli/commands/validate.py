@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from orchestration.cli.commands.common import add_command
 from orchestration.errors import UserInputError
 
 
@@ -31,7 +32,9 @@ def contracts() -> dict[str, dict[str, str]]:
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``validate`` sub-command."""
-    p = subparsers.add_parser("validate", help="validate FMUs (fmpy + interface contract)")
+    p = add_command(subparsers, "validate", "validate FMUs (fmpy + interface contract)", (
+        "ehss validate                      # every FMU in fmus/",
+        "ehss validate fmus/EhssPlantNative.fmu vendor/MyPlant.fmu"))
     p.add_argument("fmus", type=Path, nargs="*", help="FMU files (default: fmus/*.fmu)")
     p.set_defaults(func=run)
 
@@ -57,7 +60,11 @@ def run(args: argparse.Namespace) -> int:
     """Validate each FMU and print OK or its problems."""
     from fmpy.validation import validate_fmu
 
-    from orchestration.master.model_description import model_description, read_fmu, sha256_of
+    from orchestration.master.model_description import (
+        cached_model_description,
+        read_fmu_info,
+        sha256_of,
+    )
     from orchestration.master.probe import probe_problem
     from orchestration.resources import FMUS_DIR as DEFAULT_FMU_DIR
 
@@ -70,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
     bad = 0
     for path in paths:
         problems = []
-        info = read_fmu(path, problems, str(path), binaries=True)
+        info = read_fmu_info(path, problems, str(path), binaries=True)
         problems = [p.replace(f"{path}: {path} ", "", 1) for p in problems]
         if info is not None:
             loads = probe_problem(path, sha256_of(path))
@@ -79,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
             try:
                 problems = list(validate_fmu(str(path)))
                 if not problems:
-                    problems = contract_problems(model_description(path))
+                    problems = contract_problems(cached_model_description(path))
             except Exception as exc:  # noqa: BLE001 - an unreadable archive is a finding
                 problems = [f"not a readable FMU: {exc}"]
         if problems:
