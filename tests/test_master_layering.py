@@ -46,7 +46,7 @@ FMU_IMPORTS: dict[str, tuple[str, ...]] = {
     "controller_fmu.config": ("orchestration.scenario.project_models",),
     "controller_fmu.sampling": ("orchestration.scenario.project_models",),
     "fmu_common.variables": ("orchestration.scenario.project_models",
-                             "orchestration.apps.ssp.source_fmu", "orchestration.apps.fit"),
+                             "orchestration.apps.ssp.source_fmu"),
     "controller_fmu.laws": ("orchestration.scenario.presets",),
     "controller_fmu.nominal": ("orchestration.apps.study",),
     "controller_fmu.controller": ("orchestration.apps.study",

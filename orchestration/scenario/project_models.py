@@ -187,17 +187,24 @@ class ControllerRules:
 
 
 @functools.cache
-def parameter_types(component: str) -> dict[str, str]:
-    """Parameter name -> FMI type (``"Real"``, ``"Integer"``, ``"Boolean"``) of the
-    project FMU of ``component`` (:data:`PLANT` or :data:`CONTROLLER`), from its variable
-    table."""
+def variable_table(component: str) -> Any:
+    """The variable table (``fmu_common.variables.Table``) of the project FMU of
+    ``component`` (:data:`PLANT` or :data:`CONTROLLER`): names, units, types, starts and
+    accept rules of its variables."""
     import controller_fmu
     import plant_fmu
     from fmu_common.variables import load_table
 
     package = plant_fmu if component == PLANT else controller_fmu
-    table = load_table(Path(package.__file__).resolve().parent / "variables.toml")
-    return {v.name: v.type for v in table.of("parameter")}
+    return load_table(Path(package.__file__).resolve().parent / "variables.toml")
+
+
+@functools.cache
+def parameter_types(component: str) -> dict[str, str]:
+    """Parameter name -> FMI type (``"Real"``, ``"Integer"``, ``"Boolean"``) of the
+    project FMU of ``component`` (:data:`PLANT` or :data:`CONTROLLER`), from its variable
+    table."""
+    return {v.name: v.type for v in variable_table(component).of("parameter")}
 
 
 @functools.cache

@@ -9,16 +9,15 @@ scaled by its initial value, theta = value / |initial| (by 1 when the initial va
 
 from __future__ import annotations
 
-import importlib.util
+import functools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from fmu_common.variables import load_table
 from orchestration.errors import UserInputError
+from orchestration.scenario.project_models import PLANT, variable_table
 
 
 @dataclass(frozen=True)
@@ -54,14 +53,14 @@ class FitParameter:
         return lo, hi
 
 
+@functools.cache
 def plant_bounds() -> dict[str, tuple[str, float | None, float | None, bool]]:
-    """Every model parameter of the plant's variable table: name -> (unit, lower bound,
-    upper bound, lower bound exclusive), the unconditional numeric rules only."""
-    spec = importlib.util.find_spec("plant_fmu")  # the table file, not the package's code
-    folder = Path(next(iter(spec.submodule_search_locations)))
-    table = load_table(folder / "variables.toml")
+    """Every Real model parameter of the plant's variable table: name -> (unit, lower
+    bound, upper bound, lower bound exclusive), from its unconditional numeric rules (a
+    rule that names another parameter, like F_c <= F_max, is the plant's own check, which
+    refuses a run outside it)."""
     out = {}
-    for var in table.model_parameters:
+    for var in variable_table(PLANT).model_parameters:
         if var.type != "Real":
             continue
         lo, hi = var.numeric_bounds()
