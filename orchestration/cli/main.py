@@ -26,6 +26,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "orchestration.cli.commands.export_ssp",
     "orchestration.cli.commands.tune",
     "orchestration.cli.commands.study",
+    "orchestration.cli.commands.fit",
 )
 
 

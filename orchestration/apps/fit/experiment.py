@@ -4,10 +4,11 @@ The re-run is the scenario itself (trajectory, controller and its gains, load, p
 parameter set) through :func:`orchestration.api.simulate`, with the candidate plant
 parameters set on top, the plant's sensor noise and quantisation and the controller's D/A
 quantisation switched off: the simulated piston position and pressures are the noise-free
-prediction of what the rig's sensors measured (docs/fit.md says why). A scenario on the project's default pythonfmu FMUs runs on their native
-C twins instead (the same numbers bit for bit, docs/plant.md), so one run of a 10 s
-experiment takes milliseconds. When the data hold ``F_ext``, the measured force drives
-the plant in place of the scenario's force profiles.
+prediction of what the rig's sensors measured (docs/fit.md says why). A scenario on the
+project's default pythonfmu FMUs runs on their native C twins instead (the same numbers
+bit for bit, docs/plant.md), so one run of a 10 s experiment takes milliseconds. When
+the data hold ``F_ext``, the measured force drives the plant in place of the scenario's
+force profiles.
 """
 
 from __future__ import annotations
@@ -38,6 +39,9 @@ CONTROLLER_IDEAL = {"dac_bits": 0}
 PROJECT_CONTROLLERS = ("EhssController.fmu", "EhssControllerNative.fmu")
 #: Simulated signal of each measured one.
 SIMULATED = {"x": "plant.x", "p1": "plant.p1", "p2": "plant.p2", "u": "controller.u"}
+#: What the sensors measured, for runs with sensor noise.
+MEASURED_BY_SENSORS = {"x": "plant.x_meas", "p1": "plant.p1_meas", "p2": "plant.p2_meas",
+                       "u": "controller.u"}
 
 
 def split_spec(spec: str) -> tuple[Path | None, Path]:
@@ -106,21 +110,33 @@ class ClosedLoop:
         self.runner = ScenarioRunner()
         self.simulations = 0
 
-    def run(self, experiment: Experiment, plant: Mapping[str, float]
-            ) -> dict[str, np.ndarray] | None:
+    def run(self, experiment: Experiment, plant: Mapping[str, float],
+            sensors: Mapping[str, float] | None = None) -> dict[str, np.ndarray] | None:
         """The simulated signals (``x``, ``p1``, ``p2``, ``u``) on the data's rows, or None
-        if the run failed (an FMU refused the parameters or a state left its range)."""
+        if the run failed (an FMU refused the parameters or a state left its range).
+
+        ``sensors`` None: the re-run of the fit (ideal sensors, ideal D/A converter);
+        given (plant sensor parameters such as ``x_noise``, ``p_noise``, ``seed``): a run
+        with the scenario's controller and those sensors, whose recorded ``x``, ``p1``,
+        ``p2`` are then what the sensors measured (:mod:`.solve` draws noise so)."""
         self.simulations += 1
-        ideal = CONTROLLER_IDEAL if experiment.scenario.controller_fmu.name in \
-            PROJECT_CONTROLLERS else {}
-        result = simulate(experiment.scenario, runner=self.runner,
-                          record=list(SIMULATED.values()),
-                          start_values={"plant": {**SENSOR_OFF, **plant},
-                                        "controller": dict(ideal)})
+        if sensors is None:
+            ideal = CONTROLLER_IDEAL if experiment.scenario.controller_fmu.name in \
+                PROJECT_CONTROLLERS else {}
+            start = {"plant": {**SENSOR_OFF, **plant}, "controller": dict(ideal)}
+            record = SIMULATED
+        else:
+            start = {"plant": {**SENSOR_OFF, **sensors, **plant}}
+            record = MEASURED_BY_SENSORS
+        try:
+            result = simulate(experiment.scenario, runner=self.runner,
+                              record=list(record.values()), start_values=start)
+        except UserInputError:  # a candidate the plant's own checks refuse before a run
+            return None
         if result.status == FAILED:
             return None
         rows = experiment.data.rows
-        return {name: result.frame[col].to_numpy()[rows] for name, col in SIMULATED.items()
+        return {name: result.frame[col].to_numpy()[rows] for name, col in record.items()
                 if col in result.frame}
 
     def close(self) -> None:
@@ -134,7 +150,7 @@ class ClosedLoop:
         self.close()
 
 
-def check_same_grid(experiments: Sequence[Experiment]) -> None:
+def check_labels(experiments: Sequence[Experiment]) -> None:
     """Nothing to check across experiments but their labels: two data files of the same
     name would overwrite each other's plots."""
     labels = [e.label for e in experiments]
