@@ -124,6 +124,13 @@ BENCHMARKS: tuple[Benchmark, ...] = (
         "set, on each FMU pair that is built: its robust cost (equal to its record's) and "
         "its wall time, and the serial time of all committed tunings at that rate."),
     Benchmark(
+        "fit", "ehss fit: four plant parameters from one 10 s experiment", "bench_fit.py",
+        (), ("--stop-time", "2", "--repeat", "1"),
+        "`ehss fit` on the shipped example (`scenarios/fit_example/multisine.csv`: beta_e, "
+        "Kv, F_c and B from a 10 s experiment at 500 Hz) on the native pair, without plots: "
+        "wall and CPU time, and how many simulations it took (optimiser, Jacobian, the "
+        "noise draws of the standard errors). Target: <= 60 s on 2 cores."),
+    Benchmark(
         "quickstart_paper", "The quick start: make paper from a fresh clone",
         "bench_quickstart.py", ("--targets", "paper", "--without-mingw"),
         ("--targets", "fmus", "--without-mingw"),

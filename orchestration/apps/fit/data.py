@@ -59,7 +59,7 @@ def read_measured(path: Path, step: float, stop_time: float, scenario: str) -> M
         raise UserInputError(f"{path}: not a CSV table with a header row "
                              f"({str(exc).strip()})") from None
     known = REQUIRED_COLUMNS + OPTIONAL_COLUMNS
-    columns = [str(c).strip() for c in frame.columns]
+    columns = _header(path)  # pandas renames a repeated name (x, x.1): read it as written
     for name in columns:
         if name not in known:
             raise UserInputError(f"{path}: row 1, column {shown(name)}: unknown column "
@@ -82,25 +82,34 @@ def read_measured(path: Path, step: float, stop_time: float, scenario: str) -> M
     bad = np.flatnonzero(~(dt > 0))
     if bad.size:
         i = int(bad[0]) + 1
-        raise UserInputError(f"{path}: row {i + 2}, column 'time': {t[i]!r} s is not after "
-                             f"the previous row's {t[i - 1]!r} s (expected strictly "
-                             f"increasing times)")
+        raise UserInputError(f"{path}: row {i + 2}, column 'time': {float(t[i])!r} s is not "
+                             f"after the previous row's {float(t[i - 1])!r} s (expected "
+                             f"strictly increasing times)")
     k = np.rint(t / step)
     off = np.flatnonzero(np.abs(t / step - k) > GRID_TOLERANCE)
     if off.size:
         i = int(off[0])
-        raise UserInputError(f"{path}: row {i + 2}, column 'time': {t[i]!r} s is not on the "
-                             f"grid of {scenario} (a multiple of step = {step!r} s)")
+        raise UserInputError(f"{path}: row {i + 2}, column 'time': {float(t[i])!r} s is not on "
+                             f"the grid of {scenario} (a multiple of step = {step!r} s)")
     if t[0] < 0:
-        raise UserInputError(f"{path}: row 2, column 'time': {t[0]!r} s is before the start "
+        raise UserInputError(f"{path}: row 2, column 'time': {float(t[0])!r} s is before the start "
                              f"of {scenario} (0 s)")
     late = np.flatnonzero(t > stop_time * (1 + 1e-12))
     if late.size:
         i = int(late[0])
-        raise UserInputError(f"{path}: row {i + 2}, column 'time': {t[i]!r} s is after the "
-                             f"end of {scenario} (stop_time = {stop_time!r} s; expected data "
+        raise UserInputError(f"{path}: row {i + 2}, column 'time': {float(t[i])!r} s is after "
+                             f"the end of {scenario} (stop_time = {stop_time!r} s; expected data "
                              f"spanning at most the scenario)")
     return MeasuredData(path, t, k.astype(np.int64), values)
+
+
+def _header(path: Path) -> list[str]:
+    """The column names of the header row, as written (stripped)."""
+    import csv
+
+    with open(path, newline="", encoding="utf-8", errors="replace") as f:
+        row = next(csv.reader(f), [])
+    return [name.strip() for name in row]
 
 
 def _numbers(path: Path, name: str, column: pd.Series) -> np.ndarray:

@@ -6,7 +6,7 @@ This is what ``ehss fit`` calls (the CLI only parses its arguments); other code 
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -20,6 +20,7 @@ from orchestration.apps.fit.parameters import fit_parameters, plant_bounds
 from orchestration.apps.fit.report import Validation, summary, write_fit
 from orchestration.apps.fit.solve import FitOutcome, fit, noise_level, rms_of
 from orchestration.errors import UserInputError
+from orchestration.progress import Progress
 
 #: An experiment as the CLI names it: (scenario, data file).
 Spec = tuple[Path, Path]
@@ -51,12 +52,13 @@ def initial_values(experiment: Experiment, names: Sequence[str]) -> dict[str, fl
 def run_fit(specs: Sequence[Spec], parameters: Sequence[str], out: Path, *,
             overrides: Sequence[str] = (), validate: Sequence[Spec] = (),
             preset_name: str | None = None, plots: bool = True,
-            progress: Callable[[int, float], None] | None = None,
+            progress: Progress | None = None,
             max_evaluations: int = 200) -> FitRun:
     """Fit ``parameters`` to the experiments ``specs`` (scenario with ``--set``
     ``overrides``, data file), report them on the held-out experiments ``validate``, and
     write fit.json, the preset ``preset_name`` (default ``fitted_<first scenario>``) and
-    the plots into ``out``. Bad input is a ``UserInputError`` before anything runs."""
+    the plots into ``out``; ``progress`` shows the simulations. Bad input is a
+    ``UserInputError`` before anything runs."""
     if not specs:
         raise UserInputError("--data: expected at least one measured CSV file")
     names = list(parameters)
@@ -74,6 +76,8 @@ def run_fit(specs: Sequence[Spec], parameters: Sequence[str], out: Path, *,
         outcome = fit(experiments, params, loop, progress=progress,
                       max_evaluations=max_evaluations)
         validations = []
+        if progress is not None and held_out:
+            progress.set_stage("validation")
         initial = {p.name: p.initial for p in params}
         for exp in held_out:
             sigma = {n: noise_level(exp.data.signals[n]) for n in exp.data.fitted}

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -38,6 +38,7 @@ from scipy.optimize import least_squares
 
 from orchestration.apps.fit.experiment import ClosedLoop, Experiment
 from orchestration.apps.fit.parameters import FitParameter, theta_vector, values_of
+from orchestration.progress import Progress
 
 #: A relative standard error above this marks a parameter as not determined.
 MAX_RELATIVE_STD = 0.5
@@ -47,8 +48,10 @@ MAX_CORRELATION = 0.95
 FAILED_RESIDUAL = 1.0e3
 #: Forward-difference step in scaled coordinates (a 1 % relative change).
 DIFF_STEP = 1.0e-2
-#: Noise draws behind the standard errors (one simulation per experiment each).
+#: Noise draws behind the standard errors (one simulation per experiment each), and the
+#: first of their sensor seeds (far from the small seeds a user's own data may have used).
 NOISE_DRAWS = 30
+FIRST_NOISE_SEED = 1_000_001
 #: Singular values of J below this fraction of the largest are directions J does not see.
 RANK_TOLERANCE = 1.0e-8
 #: Sensor parameter of the plant for the noise of each fitted signal.
@@ -109,12 +112,11 @@ def rms_of(experiment: Experiment, sim: dict[str, np.ndarray] | None) -> dict[st
 
 
 def fit(experiments: Sequence[Experiment], params: Sequence[FitParameter],
-        loop: ClosedLoop, progress: Callable[[int, float], None] | None = None,
+        loop: ClosedLoop, progress: Progress | None = None,
         max_evaluations: int = 200, noise_draws: int = NOISE_DRAWS) -> FitOutcome:
-    """Fit ``params`` to ``experiments`` (re-run on ``loop``); ``progress(simulations,
-    cost)`` is called after each evaluation of the residuals. ``max_evaluations`` bounds
-    the optimiser's evaluations (each one simulation per experiment, the Jacobian's not
-    counted)."""
+    """Fit ``params`` to ``experiments`` (re-run on ``loop``), showing the simulations on
+    ``progress``. ``max_evaluations`` bounds the optimiser's evaluations of the residuals
+    (each one simulation per experiment; the Jacobian's are not counted)."""
     started = time.perf_counter()
     sigma = [{name: noise_level(exp.data.signals[name]) for name in exp.data.fitted}
              for exp in experiments]
@@ -126,9 +128,13 @@ def fit(experiments: Sequence[Experiment], params: Sequence[FitParameter],
     def fun(theta: np.ndarray) -> np.ndarray:
         r = residuals_of(experiments, run_all(theta), sigma)
         if progress is not None:
-            progress(loop.simulations, 0.5 * float(r @ r))
+            progress.update(loop.simulations - progress.n)
+            progress.set_postfix(f"cost {0.5 * float(r @ r):.6g}")
         return r
 
+    if progress is not None:
+        progress.set_stage("least squares")
+        progress.set_total(len(experiments) * (max_evaluations + 1) * (len(params) + 1))
     theta0 = theta_vector(params, {p.name: p.initial for p in params})
     lo, hi = zip(*(p.theta_bounds() for p in params), strict=True)
     initial_sims = run_all(theta0)
@@ -138,7 +144,10 @@ def fit(experiments: Sequence[Experiment], params: Sequence[FitParameter],
                         gtol=1e-8, max_nfev=max_evaluations)
     values = values_of(params, res.x)
     final = run_all(res.x)
-    draws = noise_responses(experiments, loop, values, final, sigma, noise_draws)
+    if progress is not None:
+        progress.set_stage("noise draws")
+        progress.set_total(loop.simulations + len(experiments) * noise_draws)
+    draws = noise_responses(experiments, loop, values, final, sigma, noise_draws, progress)
     std, corr, seen = covariance(params, res.x, res.jac, draws)
     determined = {}
     for i, p in enumerate(params):
@@ -157,12 +166,14 @@ def fit(experiments: Sequence[Experiment], params: Sequence[FitParameter],
 
 def noise_responses(experiments: Sequence[Experiment], loop: ClosedLoop,
                     values: dict[str, float], clean: Sequence[dict | None],
-                    sigma: Sequence[dict[str, float]], draws: int) -> np.ndarray:
+                    sigma: Sequence[dict[str, float]], draws: int,
+                    progress: Progress | None = None) -> np.ndarray:
     """``draws`` x m: per draw, the weighted difference (measured by noisy sensors minus
     the noise-free re-run) of every residual, at the fitted ``values``; the sensors have
-    the noise levels ``sigma`` estimated from the data, and seeds 1 .. ``draws``."""
+    the noise levels ``sigma`` estimated from the data, and ``draws`` seeds from
+    :data:`FIRST_NOISE_SEED` on."""
     out = []
-    for seed in range(1, draws + 1):
+    for seed in range(FIRST_NOISE_SEED, FIRST_NOISE_SEED + draws):
         parts = []
         for exp, sim, sig in zip(experiments, clean, sigma, strict=True):
             sensors: dict[str, float] = {"seed": seed}
@@ -170,6 +181,8 @@ def noise_responses(experiments: Sequence[Experiment], loop: ClosedLoop,
                 if name in sig:  # p1 and p2 share p_noise: the larger level of the two
                     sensors[parameter] = max(sensors.get(parameter, 0.0), sig[name])
             noisy = loop.run(exp, values, sensors) if sim is not None else None
+            if progress is not None:
+                progress.update(loop.simulations - progress.n)
             for name in exp.data.fitted:
                 if noisy is None or sim is None:
                     parts.append(np.zeros(exp.data.signals[name].size))

@@ -80,12 +80,8 @@ def run(args: argparse.Namespace) -> int:
         raise UserInputError(f"--max-evaluations {args.max_evaluations}: expected >= 1")
     out = args.output or Path("out") / f"fit_{scenario.stem}"
     with Progress(0, "fit", "simulation", delay=1.0, enabled=not args.quiet) as bar:
-        def progress(simulations: int, cost: float) -> None:
-            bar.update(simulations - bar.n)
-            bar.set_postfix(f"cost {cost:.6g}")
-
         result = run_fit(specs, names, out, overrides=args.overrides, validate=held_out,
-                         preset_name=args.name, plots=not args.no_plots, progress=progress,
+                         preset_name=args.name, plots=not args.no_plots, progress=bar,
                          max_evaluations=args.max_evaluations)
     if args.json:
         print_json(read_json(out / "fit.json"))
