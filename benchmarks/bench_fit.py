@@ -54,6 +54,9 @@ def main(argv: list[str] | None = None) -> int:
         fitted = ", ".join(f"{n} {o.values[n]:.4g}" for n in names)
         print(f"{i + 1:>3} {wall:9.2f} {cpu:8.2f} {o.simulations:11d} "
               f"{1e3 * wall / o.simulations:13.1f}  {fitted}")
+    load = ", ".join(f"{v:.2f}" for v in os.getloadavg())
+    print(f"load average (1, 5, 15 min) after: {load} on {os.cpu_count()} cores (wall times "
+          f"include the time the machine gave to other processes)")
     best = min(walls)
     print(f"best wall time {best:.2f} s (target <= {TARGET_S:.0f} s): "
           f"{'met' if best <= TARGET_S else 'NOT met'}")
