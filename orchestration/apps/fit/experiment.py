@@ -151,9 +151,14 @@ class ClosedLoop:
 
 
 def check_labels(experiments: Sequence[Experiment]) -> None:
-    """Nothing to check across experiments but their labels: two data files of the same
-    name would overwrite each other's plots."""
-    labels = [e.label for e in experiments]
-    for label in labels:
-        if labels.count(label) > 1:
-            raise UserInputError(f"--data {label}: given twice")
+    """Each data file once, and no two of the same name (their plots, named by the file's
+    stem, would overwrite each other)."""
+    seen: dict[str, Path] = {}
+    for exp in experiments:
+        stem = exp.data.path.stem
+        if stem in seen:
+            same = seen[stem].resolve() == exp.data.path.resolve()
+            raise UserInputError(f"--data {exp.data.path}: " + (
+                "given twice" if same else f"has the name of {seen[stem]} (the plots are "
+                f"named by the file: rename one)"))
+        seen[stem] = exp.data.path
