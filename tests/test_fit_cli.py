@@ -115,3 +115,33 @@ def test_the_summary_fits_one_screen(tmp_path: Path,
     preset = (tmp_path / "o" / "fitted_fit_multisine.toml").read_text()
     assert "F_spring0 = " in preset and "NOT DETERMINED" in preset
     assert "\nF_spring0" not in preset  # left out of the values
+
+
+def test_two_experiments_are_fitted_together(tmp_path: Path,
+                                             capsys: pytest.CaptureFixture[str]) -> None:
+    first = first_seconds("multisine", 2.0, tmp_path)
+    second = first_seconds("validate", 2.0, tmp_path)
+    status = main(["fit", str(EXAMPLE / "multisine.toml"), "--data", str(first),
+                   "--data", f"{EXAMPLE / 'validate.toml'}:{second}", "--parameters",
+                   "Kv,B", "--set", "stop_time=2.0", "--no-plots", "--json",
+                   "-o", str(tmp_path / "o")])
+    data = json.loads(capsys.readouterr().out)
+    assert status == 0
+    assert [e["label"] for e in data["experiments"]] == ["multisine:multisine.csv",
+                                                         "validate:validate.csv"]
+    assert [e["scenario"] for e in data["experiments"]] == [
+        str(EXAMPLE / "multisine.toml"), str(EXAMPLE / "validate.toml")]
+    assert all(e["rms"]["x"] < e["rms_initial"]["x"] for e in data["experiments"])
+    # the rig's Kv (1.6e-5 m/V) from 2 s of each experiment
+    kv = data["parameters"]["Kv"]
+    assert abs(kv["value"] - 1.6e-5) < 4 * kv["std"] and kv["determined"]
+
+
+def test_the_same_data_twice_is_refused(tmp_path: Path,
+                                        capsys: pytest.CaptureFixture[str]) -> None:
+    data = first_seconds("multisine", 2.0, tmp_path)
+    status = main(["fit", str(EXAMPLE / "multisine.toml"), "--data", str(data), "--data",
+                   str(data), "--parameters", "Kv", "--set", "stop_time=2.0",
+                   "-o", str(tmp_path / "o")])
+    assert status == 2
+    assert capsys.readouterr().err.strip() == f"ehss fit: error: --data {data}: given twice"
