@@ -7,6 +7,7 @@ import json
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from orchestration.api import simulate
@@ -145,3 +146,27 @@ def test_the_same_data_twice_is_refused(tmp_path: Path,
                    "-o", str(tmp_path / "o")])
     assert status == 2
     assert capsys.readouterr().err.strip() == f"ehss fit: error: --data {data}: given twice"
+
+
+def test_a_measured_load_force_drives_the_plant(tmp_path: Path) -> None:
+    from orchestration.apps.fit.experiment import ClosedLoop, load_experiment
+
+    plain = first_seconds("multisine", 2.0, tmp_path)
+    lines = plain.read_text().splitlines()
+    loaded = [f"{lines[0]},F_ext"] + [f"{row},{150.0 if float(row.split(',')[0]) >= 1.0 else 0.0}"
+                                      for row in lines[1:]]
+    with_force = tmp_path / "force.csv"
+    with_force.write_text("\n".join(loaded) + "\n")
+    runs = []
+    with ClosedLoop() as loop:
+        for data in (plain, with_force):
+            exp = load_experiment(EXAMPLE / "multisine.toml", data, ["stop_time=2.0"])
+            runs.append((exp, loop.run(exp, {})))
+    (exp0, free), (exp1, pushed) = runs
+    assert exp0.scenario.forces == [] and exp1.scenario.forces[0]["type"] == "table"
+    t = exp1.data.time
+    assert np.array_equal(free["p1"][t < 1.0], pushed["p1"][t < 1.0])
+    # 150 N against the cap side, held by about 150 N / A1 = 3 bar more load pressure
+    late = t > 1.5
+    d_load = (pushed["p1"] - 0.592 * pushed["p2"]) - (free["p1"] - 0.592 * free["p2"])
+    assert 1.5e5 < float(np.mean(d_load[late])) < 4.5e5
