@@ -56,7 +56,8 @@ FMU_IMPORTS: dict[str, tuple[str, ...]] = {
     "controller_fmu.build": ("orchestration.cli.commands.build",
                              "orchestration.cli.commands.validate",
                              "orchestration.apps.ssp.export"),
-    "fmu_common.build": ("orchestration.apps.ssp.source_fmu", "orchestration.apps.ssp.chost"),
+    "fmu_common.build": ("orchestration.apps.ssp.source_fmu", "orchestration.apps.ssp.chost",
+                         "orchestration.cli.commands.build"),
     "fmu_common.platforms": ("orchestration.apps.ssp.source_fmu",
                              "orchestration.apps.ssp.chost", "orchestration.cli.commands.build"),
 }
