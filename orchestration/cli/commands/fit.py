@@ -44,7 +44,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--name", default=None,
                    help="name of the plant preset written (default: fitted_<scenario name>)")
     p.add_argument("-o", "--output", type=Path, default=None,
-                   help="output directory (default: out/fit_<scenario name>)")
+                   help="output directory (default: out/fit_<scenario file stem>)")
     p.add_argument("--max-evaluations", type=int, default=200,
                    help="most residual evaluations of the optimiser (default 200)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
