@@ -127,14 +127,16 @@ def fit(experiments: Sequence[Experiment], params: Sequence[FitParameter],
 
     def fun(theta: np.ndarray) -> np.ndarray:
         r = residuals_of(experiments, run_all(theta), sigma)
-        if progress is not None:
+        if progress is not None:  # the total: one more iteration, then the noise draws
+            progress.set_total(loop.simulations + per_iteration + noise_runs)
             progress.update(loop.simulations - progress.n)
             progress.set_postfix(f"cost {0.5 * float(r @ r):.6g}")
         return r
 
+    per_iteration = len(experiments) * (len(params) + 1)
+    noise_runs = len(experiments) * noise_draws
     if progress is not None:
         progress.set_stage("least squares")
-        progress.set_total(len(experiments) * (max_evaluations + 1) * (len(params) + 1))
     theta0 = theta_vector(params, {p.name: p.initial for p in params})
     lo, hi = zip(*(p.theta_bounds() for p in params), strict=True)
     initial_sims = run_all(theta0)
