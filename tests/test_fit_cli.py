@@ -170,3 +170,18 @@ def test_a_measured_load_force_drives_the_plant(tmp_path: Path) -> None:
     late = t > 1.5
     d_load = (pushed["p1"] - 0.592 * pushed["p2"]) - (free["p1"] - 0.592 * free["p2"])
     assert 1.5e5 < float(np.mean(d_load[late])) < 4.5e5
+
+
+def test_the_readme_command_names_the_shipped_example() -> None:
+    import shlex
+
+    from orchestration.cli.main import make_parser
+
+    readme = (ROOT / "README.md").read_text()
+    (line,) = [row for row in readme.splitlines() if row.startswith("ehss fit scenarios/")]
+    args = make_parser().parse_args(shlex.split(line)[1:])
+    assert args.func.__module__ == "orchestration.cli.commands.fit"
+    paths = [args.scenario, *(p for item in args.data + args.validate
+                              for p in item.split(":"))]
+    assert all((ROOT / p).is_file() for p in map(str, paths)), paths
+    assert args.parameters == "beta_e,Kv,F_c,B" and args.validate
