@@ -202,9 +202,9 @@ def covariance(params: Sequence[FitParameter], theta: np.ndarray, jac: np.ndarra
     draws ``draws`` (rows d_k); a parameter on a direction J does not see gets an
     infinite standard error."""
     n = jac.shape[1]
-    _, sv, vt = np.linalg.svd(jac, full_matrices=False)
+    u, sv, vt = np.linalg.svd(jac, full_matrices=False)
     keep = sv > sv[0] * RANK_TOLERANCE if sv.size and sv[0] > 0 else np.zeros(n, bool)
-    pinv = (vt[keep].T / sv[keep]) @ np.linalg.svd(jac, full_matrices=False)[0][:, keep].T
+    pinv = (vt[keep].T / sv[keep]) @ u[:, keep].T  # J^+ on the directions J sees
     shifts = draws @ pinv.T  # draws x n, in scaled coordinates
     cov_theta = np.cov(shifts, rowvar=False).reshape(n, n) if len(draws) > 1 else \
         np.full((n, n), math.inf)
