@@ -104,18 +104,18 @@ def test_a_scenario_runs_on_the_fitted_preset(fitted: tuple[Path, str],
 def test_the_summary_fits_one_screen(tmp_path: Path,
                                      capsys: pytest.CaptureFixture[str]) -> None:
     status = main(["fit", str(EXAMPLE / "multisine.toml"), "--data",
-                   str(first_seconds("multisine", 2.0, tmp_path)), "--parameters", "Kv,F_spring0",
+                   str(first_seconds("multisine", 2.0, tmp_path)), "--parameters", "Kv,k_stop",
                    "--set", "stop_time=2.0", "--no-plots", "-o", str(tmp_path / "o")])
     text = capsys.readouterr().out
     lines = text.strip().splitlines()
     assert status == 0 and len(lines) <= 24 and max(map(len, lines)) <= 200
     assert lines[0].startswith("ehss fit: 2 parameters, 1 experiment(s), ")
-    row = next(line for line in lines if line.startswith("F_spring0"))
+    row = next(line for line in lines if line.startswith("k_stop"))
     assert row.endswith("NOT DETERMINED")
     assert next(line for line in lines if line.startswith("Kv ")).endswith("determined")
     preset = (tmp_path / "o" / "fitted_fit_multisine.toml").read_text()
-    assert "F_spring0 = " in preset and "NOT DETERMINED" in preset
-    assert "\nF_spring0" not in preset  # left out of the values
+    assert "k_stop = " in preset and "NOT DETERMINED" in preset
+    assert "\nk_stop" not in preset  # left out of the values
 
 
 def test_two_experiments_are_fitted_together(tmp_path: Path,

@@ -84,12 +84,12 @@ def test_standard_errors_agree_with_the_scatter_over_noise_seeds(tmp_path: Path)
 def test_a_parameter_without_effect_and_a_product_are_reported_not_determined(
         tmp_path: Path) -> None:
     # Cd and Kv enter the valve flow only as their product (Eq. 2: q = Cd w Kv u ...), and
-    # the spring's preload does nothing while no spring is switched on
+    # the end stops' stiffness does nothing while the piston stays clear of the stops
     data = rig_data(FIT, tmp_path / "fit.csv", seed=41)
-    out = run_fit([(FIT, data)], ["Kv", "Cd", "F_spring0"], tmp_path / "out",
+    out = run_fit([(FIT, data)], ["Kv", "Cd", "k_stop"], tmp_path / "out",
                   overrides=SHORT, plots=False).outcome
-    assert not out.determined["F_spring0"]
-    assert not math.isfinite(out.std["F_spring0"])
+    assert not out.determined["k_stop"]
+    assert not math.isfinite(out.std["k_stop"])
     assert not out.determined["Kv"] and not out.determined["Cd"]
     c = out.correlation["Kv"]["Cd"]
     assert not math.isfinite(c) or abs(c) > 0.95
