@@ -16,7 +16,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: The orchestrator's layers, bottom first; a module may import its own layer and those
 #: below it. ``scenario`` and ``results`` are one floor but do not know each other, and
-#: neither do the four apps.
+#: neither do the apps.
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("orchestration.errors", "orchestration.files", "orchestration.progress",
      "orchestration.resources"),
@@ -24,7 +24,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("orchestration.scenario", "orchestration.results"),
     ("orchestration.api",),
     ("orchestration.apps.ssp", "orchestration.apps.sweep", "orchestration.apps.study",
-     "orchestration.apps.linear"),
+     "orchestration.apps.linear", "orchestration.apps.fit", "orchestration.apps.export_fmu"),
     ("orchestration.cli",),
 )
 

@@ -28,6 +28,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "orchestration.cli.commands.freqresp",
     "orchestration.cli.commands.tune",
     "orchestration.cli.commands.study",
+    "orchestration.cli.commands.fit",
 )
 
 

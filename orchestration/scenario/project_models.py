@@ -193,9 +193,9 @@ class ControllerRules:
 
 @functools.cache
 def variable_table(component: str) -> Table:
-    """The variable table of the project FMU of
-    ``component`` (:data:`PLANT` or :data:`CONTROLLER`): ``variables.toml`` of its
-    package."""
+    """The variable table of the project FMU of ``component`` (:data:`PLANT` or
+    :data:`CONTROLLER`): names, units, types, starts and accept rules of its variables
+    (``variables.toml`` of its package)."""
     import controller_fmu
     import plant_fmu
     from fmu_common.variables import load_table
