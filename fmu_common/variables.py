@@ -19,7 +19,8 @@ from __future__ import annotations
 import math
 import re
 import tomllib
-from dataclasses import dataclass, field
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -196,6 +197,39 @@ class Table:
         if var.enumeration is None:
             return var.description
         return f"{var.description}: {self.enumeration_text(var.enumeration)}"
+
+    def with_starts(self, starts: Mapping[str, float | int], description: str
+                    ) -> Table:
+        """This table with other start values of some parameters and another description
+        (of the FMU and of every variant): what an exported copy of an FMU is built from
+        (``ehss export-fmu``). Every generated file follows, so the copy's
+        modelDescription.xml and the starts its binary holds are the same numbers; the new
+        starts are appended to :attr:`text` as comments, so the GUID (a hash of it) is the
+        copy's own. TableError for a name that is no parameter, or a value that is not a
+        finite Real or an int for an Integer."""
+        names = {v.name: v for v in self.variables}
+        changed: dict[str, float | int] = {}
+        for name, value in starts.items():
+            var = names.get(name)
+            if var is None or var.causality != "parameter":
+                known = ", ".join(v.name for v in self.of("parameter"))
+                raise _fail(self.path, f"start {name!r}", f"not a parameter (known: {known})")
+            if var.type == "Integer":
+                ok = isinstance(value, int) and not isinstance(value, bool)
+            else:
+                ok = isinstance(value, int | float) and not isinstance(value, bool) \
+                    and math.isfinite(value)
+            if not ok:
+                raise _fail(self.path, f"start {name!r}", f"expected a finite {var.type}, "
+                                                          f"got {value!r}")
+            changed[name] = int(value) if var.type == "Integer" else float(value)
+        variables = tuple(replace(v, start=changed[v.name]) if v.name in changed else v
+                          for v in self.variables)
+        note = "".join(f"\n# export: {name} = {value!r}" for name, value in changed.items())
+        variants = {key: replace(v, description=description)
+                    for key, v in self.variants.items()}
+        return replace(self, text=f"{self.text}\n# export: {description}{note}\n",
+                       description=description, variants=variants, variables=variables)
 
     def native_variables(self) -> tuple[Variable, ...]:
         """The variables of the native variants, in native value-reference order."""

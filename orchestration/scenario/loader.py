@@ -95,7 +95,8 @@ def scenario_schema() -> sch.Table:
             **{name: _gains_table() for name in CONTROLLER_ALGORITHMS}}),
         "plant": sch.Table(default=dict, fields={
             "parameter_set": sch.String(), "preset": sch.FileName(),
-            "parameters": _parameters(PLANT), "rk4_core": sch.String(choices=tuple(RK4_CORES))}),
+            "parameters": _parameters(PLANT),
+            "rk4_core": sch.String(choices=tuple(RK4_CORES))}),
         "trajectory": trajectory_node(),
         "disturbance": sch.Table(default=dict, fields={
             "spring": sch.Table(fields={
@@ -527,8 +528,15 @@ def _check_plant_values(values: dict[str, Any], sources: dict[str, tuple[str, st
     try:  # rk4_core is an FMU setting, not a model parameter (the FMU check has it)
         PlantParameters().with_changes(**{k: v for k, v in values.items() if k != "rk4_core"})
     except ParameterError as exc:
-            "parameter_set": sch.String(), "preset": sch.FileName(),
-            "parameters": _parameters(PLANT), "rk4_core": sch.String(choices=tuple(RK4_CORES))}),
+        file, key = sources.get(exc.name, (label, f"plant.parameters.{exc.name}"))
+        where = "" if file == label else f"plant preset {file}: "
+        if exc.name == INITIAL_POSITION and key == "trajectory":
+            reason = str(exc).removeprefix(f"parameter '{exc.name}': ")
+            problems.append(f"key 'trajectory': starts at x_d(0) = {values[exc.name]!r} m, "
+                            f"where the plant starts when plant.parameters.x0 is not set; "
+                            f"x0 {reason}")
+        else:
+            problems.append(f"{where}key '{key}': {exc}")
     except TypeError as exc:
         problems.append(f"key 'plant.parameters': {exc}")
 
