@@ -24,6 +24,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "orchestration.cli.commands.info",
     "orchestration.cli.commands.sweep",
     "orchestration.cli.commands.export_ssp",
+    "orchestration.cli.commands.export_fmu",
     "orchestration.cli.commands.tune",
     "orchestration.cli.commands.study",
 )
