@@ -16,13 +16,15 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: The orchestrator's layers, bottom first; a module may import its own layer and those
 #: below it. ``scenario`` and ``results`` are one floor but do not know each other, and
-#: neither do the three apps.
+#: neither do the three apps; the FMU export is a floor below them (the SSP export packs
+#: its copies).
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("orchestration.errors", "orchestration.files", "orchestration.progress",
      "orchestration.resources"),
     ("orchestration.master",),
     ("orchestration.scenario", "orchestration.results"),
     ("orchestration.api",),
+    ("orchestration.apps.export_fmu",),
     ("orchestration.apps.ssp", "orchestration.apps.sweep", "orchestration.apps.study"),
     ("orchestration.cli",),
 )
@@ -35,29 +37,38 @@ LAYERS: tuple[tuple[str, ...], ...] = (
 #: estimates (Eq. 12, 27) and documented defaults (the paper study), the FMU build entry
 #: points and variable tables (``ehss build``, ``ehss validate``, the native twins of the
 #: SSP export), the one build procedure, its platforms and the table reader (the SSP's
-#: source FMUs, the C host).
+#: source FMUs, the C host, the FMU export and its parameter sets and package version).
 FMU_IMPORTS: dict[str, tuple[str, ...]] = {
     "plant_fmu.parameters": ("orchestration.scenario.loader",
-                             "orchestration.scenario.project_models"),
+                             "orchestration.scenario.project_models",
+                             "orchestration.apps.export_fmu.values"),
     "plant_fmu.core": ("orchestration.scenario.loader",
                        "orchestration.scenario.project_models"),
     "plant_fmu.physics": ("orchestration.scenario.project_models",),
     "controller_fmu.config": ("orchestration.scenario.project_models",),
     "controller_fmu.sampling": ("orchestration.scenario.project_models",),
     "fmu_common.variables": ("orchestration.scenario.project_models",
-                             "orchestration.apps.ssp.source_fmu"),
+                             "orchestration.apps.ssp.source_fmu",
+                             "orchestration.apps.export_fmu.export"),
     "controller_fmu.laws": ("orchestration.scenario.presets",),
     "controller_fmu.nominal": ("orchestration.apps.study",),
     "controller_fmu.controller": ("orchestration.apps.study",
                                   "orchestration.scenario.project_models"),
     "plant_fmu.build": ("orchestration.cli.commands.build",
-                        "orchestration.cli.commands.validate", "orchestration.apps.ssp.export"),
+                        "orchestration.cli.commands.validate", "orchestration.apps.ssp.export",
+                        "orchestration.apps.export_fmu.export"),
     "controller_fmu.build": ("orchestration.cli.commands.build",
                              "orchestration.cli.commands.validate",
-                             "orchestration.apps.ssp.export"),
-    "fmu_common.build": ("orchestration.apps.ssp.source_fmu", "orchestration.apps.ssp.chost"),
+                             "orchestration.apps.ssp.export",
+                             "orchestration.apps.export_fmu.export"),
+    "fmu_common.build": ("orchestration.apps.ssp.source_fmu", "orchestration.apps.ssp.chost",
+                         "orchestration.apps.export_fmu.export",
+                         "orchestration.cli.commands.build"),
     "fmu_common.platforms": ("orchestration.apps.ssp.source_fmu",
-                             "orchestration.apps.ssp.chost", "orchestration.cli.commands.build"),
+                             "orchestration.apps.ssp.chost", "orchestration.cli.commands.build",
+                             "orchestration.apps.export_fmu.export",
+                             "orchestration.apps.ssp.export"),
+    "fmu_common.package_info": ("orchestration.apps.export_fmu.export",),
 }
 FMU_PACKAGES = ("plant_fmu", "controller_fmu", "fmu_common")
 #: The project's model packages, of which the master knows nothing (libcosim: the

@@ -16,10 +16,17 @@ Which FMUs (``fmus``, the command's ``--fmus``):
   the scenario's table as its resource. The package then runs in any FMI 2.0 host on Linux
   and Windows with no Python (libcosim, the project's C host, FMPy), gives the same
   numbers bit for bit (tests/test_controller_native.py, tests/test_ssp_native.py) and runs
-  10 to 100 times faster. The native FMUs come from the folder of the scenario's FMUs, else
-  from ``fmus/``.
+  10 to 100 times faster. The native source FMU comes from the folder of the scenario's
+  FMUs, else from ``fmus/``.
 * ``scenario``: the FMUs the scenario names (by default the pythonfmu pair, which need a
   Python with pythonfmu on the host) and the generated pythonfmu source ``EhssSource``.
+
+Each of this project's FMUs in the package is a copy exported with the scenario's values as
+its start values (``ehss export-fmu``, :func:`exported_scenario`; a native copy is compiled
+from the project's sources for linux64 and win64), and the package's ``.ssv`` binds the
+same values. A host that applies ``ParameterBindings`` and one that ignores them (fmpy's
+``simulate_ssp`` without a parameter set, fmucontainer) thus run the same system. A
+third-party FMU the scenario names is packed as it is, its values in the ``.ssv`` only.
 
 Stepping order recorded for Gauss-Seidel masters: the scenario's order (controller,
 plant), then ``source`` last, so each step reads the source's outputs at t_k, as the
@@ -30,9 +37,12 @@ from __future__ import annotations
 
 import dataclasses
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
 
 from controller_fmu.build import table as controller_table
+from fmu_common.platforms import NATIVE_PLATFORMS
+from orchestration.apps.export_fmu import FMU_KINDS, Values, export_fmu
 from orchestration.apps.ssp import FMU_CHOICES
 from orchestration.apps.ssp.fmu_info import fmu_component
 from orchestration.apps.ssp.model import Connection, SystemDescription
@@ -47,6 +57,7 @@ from orchestration.master.model_description import cached_model_description
 from orchestration.master.system import SystemStructure
 from orchestration.resources import fmu_file
 from orchestration.scenario import Scenario, build_system, scenario_inputs
+from orchestration.scenario.project_models import CONTROLLER, PLANT
 from plant_fmu.build import table as plant_table
 
 #: Component name of the generated source FMU inside the package.
@@ -138,18 +149,44 @@ def scenario_description(scenario: Scenario, source_fmu: Path,
         order=[*system.stepping_order(), SOURCE])
 
 
-def export_scenario(scenario: Scenario, dest: Path, fmus: str = "native") -> Path:
+def exported_scenario(scenario: Scenario, folder: Path,
+                      platforms: Sequence[str] = NATIVE_PLATFORMS) -> Scenario:
+    """``scenario`` with each of its FMUs that is one of this project's
+    (:data:`~orchestration.apps.export_fmu.FMU_KINDS`) replaced by a copy whose start
+    values are the scenario's values for it (``ehss export-fmu``), written to
+    ``folder/<component>/<model identifier>.fmu``; another FMU stays as it is."""
+    system = build_system(scenario)
+    changes = {}
+    for key in (PLANT, CONTROLLER):
+        path = getattr(scenario, f"{key}_fmu")
+        identifier = cached_model_description(path).coSimulation.modelIdentifier
+        if identifier not in FMU_KINDS:
+            continue
+        values = Values(key, dict(system.components[key].parameters),
+                        f"scenario {scenario.name} ({Path(scenario.source).name})")
+        done = export_fmu(values, Path(folder) / key / f"{identifier}.fmu", fmu=identifier,
+                          platforms=platforms)
+        changes[f"{key}_fmu"] = done.path
+    return dataclasses.replace(scenario, **changes)
+
+
+def export_scenario(scenario: Scenario, dest: Path, fmus: str = "native",
+                    platforms: Sequence[str] = NATIVE_PLATFORMS) -> Path:
     """Write the SSP package of ``scenario`` to ``dest`` (a ``.ssp`` file) with the FMUs
-    ``fmus`` chooses (:data:`FMU_CHOICES`, module docstring); return it."""
+    ``fmus`` chooses (:data:`FMU_CHOICES`, module docstring), each of this project's
+    exported with the scenario's values as its start values (:func:`exported_scenario`;
+    ``platforms``: the binaries of a native copy); return it."""
     if fmus not in FMU_CHOICES:
         raise UserInputError(f"fmus: expected one of {', '.join(FMU_CHOICES)}, got {fmus!r}")
     if fmus == "native":
         scenario = native_scenario(scenario)
-    system = build_system(scenario)
-    table, source_connections = source_table(scenario, system)
+    source_beside = scenario.controller_fmu
     with tempfile.TemporaryDirectory(prefix="ehss_export_") as tmp:
+        scenario = exported_scenario(scenario, Path(tmp) / "fmus", platforms)
+        system = build_system(scenario)
+        table, source_connections = source_table(scenario, system)
         if fmus == "native":
-            built = _native_file(SOURCE_NATIVE, scenario.controller_fmu)
+            built = _native_file(SOURCE_NATIVE, source_beside)
             source_fmu = native_source_fmu(table, built, Path(tmp))
         else:
             source_fmu = build_source_fmu(table, Path(tmp))

@@ -4,7 +4,9 @@ write an SSP package.
 The package (SSP 1.0: SystemStructure.ssd, the FMUs and .ssv parameter sets under
 resources/) holds the scenario's closed loop and a source FMU with its trajectory and
 disturbances, so third-party masters (libcosim, ecos, fmpy's SSP runner, the project's C
-host) run it without this project (docs/interop.md). ``--fmus native`` (default): the
+host) run it without this project (docs/interop.md). This project's FMUs in it are copies
+whose start values are the scenario's values (``ehss export-fmu``), so a host that ignores
+the ``.ssv`` runs the same system. ``--fmus native`` (default): the
 native C plant, controller and source, which need no Python on the host;
 ``--fmus scenario``: the scenario's own FMUs and the generated pythonfmu source
 (orchestration/apps/ssp/export.py).
@@ -33,6 +35,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--fmus", choices=FMU_CHOICES, default=FMU_CHOICES[0],
                    help="native: the native C FMUs, no Python needed on the host (default); "
                         "scenario: the scenario's FMUs and the pythonfmu source")
+    p.add_argument("--platforms", default="linux64,win64",
+                   help="binaries of the native FMU copies, comma-separated (default: "
+                        "linux64,win64; win64 needs x86_64-w64-mingw32-gcc)")
     p.add_argument("--set", dest="overrides", action="append", default=[],
                    metavar="KEY=VALUE", help="override a scenario key before exporting")
     p.set_defaults(func=run)
@@ -41,6 +46,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Load the scenario, export it and print where the package went."""
     from orchestration.apps.ssp.export import export_scenario
+    from orchestration.cli.commands.build import platforms
     from orchestration.results.writers import make_output_dir
     from orchestration.scenario import load_scenario
 
@@ -51,6 +57,6 @@ def run(args: argparse.Namespace) -> int:
         raise UserInputError(f"-o {out}: is a directory, expected a .ssp file name")
     scenario = load_scenario(scenario_path(args.scenario), list(args.overrides))
     make_output_dir(out.parent)
-    path = export_scenario(scenario, out, fmus=args.fmus)
+    path = export_scenario(scenario, out, fmus=args.fmus, platforms=platforms(args.platforms))
     print(f"wrote {path}")
     return 0
