@@ -1,14 +1,17 @@
 """The host matrix (docs/hosts.md): every FMI host that installs from the package
-registries, and this project's C host on linux64 and on win64 under Wine, runs the paper
-no-load scenario with each pair of FMUs, and its position trace is compared with this
-project's master running the same FMUs.
+registries, and this project's C host on linux64 and on win64 under Wine, runs two
+scenarios with each pair of FMUs, and its position trace is compared with this project's
+master running the same FMUs.
 
-Rows are :data:`HOSTS`, columns :data:`PAIRS`. Each host runs the SSP package that
-``ehss export-ssp`` writes for the pair (2 s of ``scenarios/paper_no_load.toml``: 2000
-steps of 1 ms, long enough for the adaptive law to act, short enough for a matrix of 24
-cells in CI; tests/test_chost.py runs the native package for the scenario's full 16 s on
-both platforms of the C host); the reference is :func:`orchestration.api.simulate` of the
-same scenario and FMUs in the stepping order the host uses. Where the order is the same the
+Rows are :data:`HOSTS`, columns :data:`PAIRS`, once per scenario of :data:`SCENARIOS`: the
+paper's no-load experiment (ASMC, the FMUs' own defaults) and a PID loop with the tension
+spring (every value of it differs from some default: the law, the spring), so a host that
+ignores the package's parameter bindings would run another system. Each host runs the
+SSP package that ``ehss export-ssp`` writes for the pair (2 s of the scenario: 2000 steps
+of 1 ms, long enough for the adaptive law to act, short enough for a matrix of 54 cells in
+CI; tests/test_chost.py runs the native package for the full 16 s on both platforms of the
+C host); the reference is :func:`orchestration.api.simulate` of the same scenario and FMUs
+in the stepping order the host uses. Where the order is the same the
 trace must agree to :data:`SAME_ORDER` (1e-12 m); where a host differs by design the bound
 and the reason are stated in its row. A cell that cannot run is a test too: it asserts the
 failure and its reason (:attr:`Host.cannot_run`). Every cell's max |dx|, or why it cannot
@@ -44,6 +47,15 @@ STEP = 1e-3  # s
 N = 2000  # steps
 #: m: the bound where host and reference step in the same order.
 SAME_ORDER = 1e-12
+#: m: fmpy's ``simulate_ssp`` starts every connector at 0, so the controller's first
+#: sample sees x = 0 and the loop takes a second start-up transient (docs/hosts.md).
+CONNECTOR_START = 5e-4
+
+#: The scenarios of the matrix: (scenario file, overrides) by name.
+SCENARIOS: dict[str, tuple[str, dict[str, object]]] = {
+    "paper_no_load": ("paper_no_load.toml", {}),
+    "pid_spring": ("paper_spring.toml", {"controller.algorithm": "pid"}),
+}
 
 
 @dataclass(frozen=True)
@@ -119,9 +131,12 @@ def _container(cell: Cell) -> Trace:
                                               [f"{cell.plant.stem.lower()}.x_meas"])[:, 0]
 
 
-def _fmpy_ssp(cell: Cell) -> Trace:
-    x = tp.run_fmpy_ssp(cell.ssp, STEP, STOP)["plant.x"]
-    return np.arange(1, N + 1), x[:N]  # its row k holds the values after step k + 1
+def _fmpy_ssp(parameters: bool) -> Callable[[Cell], Trace]:
+    def run(cell: Cell) -> Trace:
+        x = tp.run_fmpy_ssp(cell.ssp, STEP, STOP, parameters=parameters)["plant.x"]
+        return np.arange(1, N + 1), x[:N]  # its row k holds the values after step k + 1
+
+    return run
 
 
 def _chost(platform: str) -> Callable[[Cell], Trace]:
@@ -149,9 +164,12 @@ HOSTS = (
          "Jacobi; h_k = t_k+1 - t_k from a nanosecond clock", _libcosim),
     Host("fmucontainer + fmpy", "fmu-manipulation-toolbox", "jacobi", SAME_ORDER,
          "Jacobi inside the container", _container),
-    Host("fmpy simulate_ssp", "fmpy", "jacobi", 1e-3,
+    Host("fmpy simulate_ssp", "fmpy", "jacobi", CONNECTOR_START,
          "Jacobi, but every connector starts at 0 (the controller's first sample sees "
-         "x = 0), so the loop takes another transient", _fmpy_ssp),
+         "x = 0), so the loop takes another transient", _fmpy_ssp(parameters=True)),
+    Host("fmpy simulate_ssp, plain", "fmpy", "jacobi", CONNECTOR_START,
+         "as a new user calls it, no parameter set: the FMUs' start values are the "
+         "package's; connectors start at 0", _fmpy_ssp(parameters=False)),
     Host("C host linux64", "ehss-cosim", "gauss-seidel", SAME_ORDER,
          "Gauss-Seidel in the package's order; a pythonfmu FMU loads the machine's "
          "shared libpython itself", _chost("linux64")),
@@ -175,19 +193,21 @@ class Case:
 
 @pytest.fixture(scope="module")
 def cases(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory):
-    """``cases(pair)``: the :class:`Case` of a column of :data:`PAIRS`, made once."""
-    made: dict[str, Case] = {}
+    """``cases(pair, scenario)``: the :class:`Case` of a column of :data:`PAIRS` in a
+    scenario of :data:`SCENARIOS`, made once."""
+    made: dict[tuple[str, str], Case] = {}
 
-    def get(pair: str) -> Case:
-        if pair not in made:
+    def get(pair: str, scenario: str = "paper_no_load") -> Case:
+        if (pair, scenario) not in made:
             spec = PAIRS[pair]
+            file, extra = SCENARIOS[scenario]
             plant, controller = (request.getfixturevalue(f)
                                  for f in (spec.plant, spec.controller))
             if spec.fmus == "native":  # export-ssp takes the source beside the controller
                 request.getfixturevalue("native_source_fmu_path")
             overrides = {"stop_time": STOP, "step": STEP, "fmus.plant": str(plant),
-                         "fmus.controller": str(controller)}
-            path = scenario_file("paper_no_load.toml")
+                         "fmus.controller": str(controller), **extra}
+            path = scenario_file(file)
             reference, x_meas_is_x = {}, True
             for algorithm in ("jacobi", "gauss-seidel"):
                 frame = simulate(load_scenario(path, {**overrides,
@@ -195,10 +215,10 @@ def cases(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFacto
                 reference[algorithm] = frame["plant.x"].to_numpy()
                 x_meas_is_x &= bool(np.array_equal(frame["plant.x_meas"], frame["plant.x"]))
             ssp = export_scenario(load_scenario(path, overrides),
-                                  tmp_path_factory.mktemp(pair) / f"paper_no_load_{pair}.ssp",
+                                  tmp_path_factory.mktemp(pair) / f"{scenario}_{pair}.ssp",
                                   fmus=spec.fmus)
-            made[pair] = Case(plant, controller, ssp, reference, x_meas_is_x)
-        return made[pair]
+            made[pair, scenario] = Case(plant, controller, ssp, reference, x_meas_is_x)
+        return made[pair, scenario]
 
     return get
 
@@ -228,16 +248,17 @@ def _version(distribution: str) -> str:
     return metadata.version(distribution)
 
 
+@pytest.mark.parametrize("scenario", list(SCENARIOS))
 @pytest.mark.parametrize("pair", list(PAIRS))
 @pytest.mark.parametrize("host", HOSTS, ids=[h.name for h in HOSTS])
-def test_host_runs_the_paper_scenario_like_this_master(host: Host, pair: str, cases,
-                                                       executables, request, tmp_path,
-                                                       record_property) -> None:
-    case = cases(pair)
+def test_host_runs_the_scenario_like_this_master(host: Host, pair: str, scenario: str,
+                                                 cases, executables, request, tmp_path,
+                                                 record_property) -> None:
+    case = cases(pair, scenario)
     if host.needs_wine:
         request.getfixturevalue("wine")
     cell = Cell(case.ssp, case.plant, tmp_path, executables)
-    label = f"{host.name:24s} {_version(host.distribution):9s} {pair:10s}"
+    label = f"{host.name:26s} {_version(host.distribution):9s} {scenario:14s} {pair:10s}"
     if pair in host.cannot_run:
         reason, error = host.cannot_run[pair]
         with pytest.raises(RuntimeError, match=error):
@@ -254,16 +275,19 @@ def test_host_runs_the_paper_scenario_like_this_master(host: Host, pair: str, ca
     record_property("host_matrix", f"{label} vs {host.algorithm:12s} max |dx| = {dx:.3g} m "
                     f"(bound {host.tolerance:.3g} m: {host.why})")
     assert np.ptp(x) > 0.02  # the loop tracked the 25 mm sine, not a flat trace
-    assert dx <= host.tolerance, f"{host.name} / {pair}: max |dx| = {dx} m"
+    assert dx <= host.tolerance, f"{host.name} / {pair} / {scenario}: max |dx| = {dx} m"
 
 
-def test_container_comparison_is_of_x_and_the_package_parameters_are_start_values(cases):
-    """The container row compares x_meas and runs the FMUs on their start values: both are
-    the same as x and the package's parameters for this scenario, checked here."""
+@pytest.mark.parametrize("scenario", list(SCENARIOS))
+def test_container_comparison_is_of_x_and_the_package_parameters_are_start_values(
+        cases, scenario: str) -> None:
+    """The container row compares x_meas, and the container and plain simulate_ssp run
+    the FMUs on their start values: x_meas is x in these scenarios, and every value the
+    package binds is its FMU's start value (export-ssp packs FMUs exported with them)."""
     from fmpy import read_model_description
 
     for pair in PAIRS:
-        case = cases(pair)
+        case = cases(pair, scenario)
         assert case.x_meas_is_x
         system = read_ssp(case.ssp, case.ssp.parent / "x")
         for component in system.components:
@@ -274,6 +298,27 @@ def test_container_comparison_is_of_x_and_the_package_parameters_are_start_value
                 typed = (start in ("true", "1")) if isinstance(value, bool) else \
                     type(value)(start)
                 assert typed == value, f"{pair}: {component.name}.{name}"
+
+
+def test_the_pid_spring_package_differs_from_the_fmus_defaults(cases) -> None:
+    """The spring scenario is the test of the exported starts: its law and its spring
+    differ from the start values of the pair's own FMUs, so a host that ignored the
+    package's bindings on those FMUs would run another system; the packed copies declare
+    the scenario's values and have GUIDs of their own."""
+    from fmpy import read_model_description
+
+    for pair in PAIRS:
+        case = cases(pair, "pid_spring")
+        system = read_ssp(case.ssp, case.ssp.parent / "y")
+        for component, original, names in (("controller", case.controller, ("algorithm",)),
+                                           ("plant", case.plant, ("k_spring", "F_spring0"))):
+            packed = next(c for c in system.components if c.name == component)
+            theirs = read_model_description(str(original))
+            ours = read_model_description(str(packed.fmu))
+            assert ours.guid != theirs.guid
+            starts = {v.name: v.start for v in theirs.modelVariables}
+            for name in names:
+                assert float(starts[name]) != float(packed.parameters[name]), (pair, name)
 
 
 def test_jacobi_and_gauss_seidel_differ_by_the_one_step_delay(cases) -> None:

@@ -21,7 +21,8 @@ Step semantics of each (docs/interop.md):
   interpreter in the process, the native FMUs nothing.
 * fmpy's ``simulate_ssp``: Jacobi, but every connector starts at 0.0 (the outputs after
   initialisation are not propagated before the first step), ``ParameterBindings`` are not
-  applied (a parameter set is passed explicitly, names ``component.variable``), time is
+  applied (a parameter set may be passed, names ``component.variable``; the project's
+  packages need none, their FMUs' start values are the package's values), time is
   accumulated, and row k is labelled with the step's start time t_k while it holds the
   values after the step, at t_{k+1}.
 * libcosim (``cosim_ssp_fixed_step_execution_create``): Jacobi, like ecos; time is an
@@ -263,10 +264,15 @@ def fmpy_parameter_set(ssp: Path) -> object:
     return ParameterSet(name="scenario", parameters=params)
 
 
-def run_fmpy_ssp(ssp: Path, step: float, stop_time: float) -> np.ndarray:
-    """Run ``ssp`` with ``fmpy.ssp.simulation.simulate_ssp`` and the package's parameters."""
+def run_fmpy_ssp(ssp: Path, step: float, stop_time: float, parameters: bool = True
+                 ) -> np.ndarray:
+    """Run ``ssp`` with ``fmpy.ssp.simulation.simulate_ssp``: with the package's parameters
+    as one parameter set (:func:`fmpy_parameter_set`), or, ``parameters=False``, plainly as
+    a new user calls it, the FMUs on their start values."""
     from fmpy.ssp.simulation import simulate_ssp
 
+    if not parameters:
+        return simulate_ssp(str(ssp), stop_time=stop_time, step_size=step)
     return simulate_ssp(str(ssp), stop_time=stop_time, step_size=step,
                         parameter_set=fmpy_parameter_set(ssp))
 
