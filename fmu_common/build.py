@@ -3,9 +3,11 @@
 * :func:`build_pythonfmu` (EhssPlant, EhssController, the SSP source FMU): stage the slave
   script and a core package (the model modules, the bundled ``fmu_common`` runtime files,
   ``_variables.py`` generated from the table, a compiled CPython extension), let pythonfmu
-  write the FMU, drop what its builder imported (``sys.modules``, ``sys.path``), install the
-  entry module (``pythonfmu_entry.py``, against pythonfmu's per-instance leak) and the
-  status shim as the linux64 binary, write the model description from the table
+  write the FMU with ``resources/start_values.json`` (every parameter's start, which the
+  slave starts from: :func:`start_values_json`), drop what its builder imported
+  (``sys.modules``, ``sys.path``), install the entry module (``pythonfmu_entry.py``,
+  against pythonfmu's per-instance leak) and the status shim as the linux64 binary, write
+  the model description from the table
   (:func:`fmu_common.model_description.pythonfmu_model_description`, after checking
   pythonfmu's against it), the documentation and the licences (:mod:`fmu_common.fmu_docs`)
   and write the archive.
@@ -52,6 +54,7 @@ from fmu_common.package_info import (
     pythonfmu_license,
 )
 from fmu_common.platforms import NATIVE_PLATFORMS, PLATFORMS, PlatformError, missing_compilers
+from fmu_common.slave_support import START_VALUES
 from fmu_common.variables import Table
 
 __all__ = ["C_DIR", "CFLAGS", "NATIVE_CAPABILITIES", "RUNTIME_MODULES", "Experiment",
@@ -432,6 +435,16 @@ def _stage_core(spec: PythonFmu, core: Path) -> None:
         compile_extension(spec.extension, spec.table, core)
 
 
+def start_values_json(table: Table) -> bytes:
+    """``resources/start_values.json`` of a pythonfmu FMU: {parameter: start} of every
+    parameter of ``table`` in row order (JSON writes floats as ``repr``: exact), which the
+    slave starts from (``SlaveSupport.register_table``)."""
+    import json
+
+    starts = {v.name: v.start for v in table.of("parameter")}
+    return (json.dumps(starts, indent=1) + "\n").encode()
+
+
 def _install_shim(members: dict[str, bytes], identifier: str, table: Table) -> None:
     """Make the status shim (:data:`SHIM_SOURCES` of fmu_common/c, with the table's
     ``shim_variables.h``) the linux64 binary; pythonfmu's library moves to
@@ -481,7 +494,8 @@ def build_pythonfmu(spec: PythonFmu, dest_dir: Path) -> Path:
         shutil.copyfile(spec.slave_script, script)
         _stage_core(spec, staging / spec.core_package)
         extra = []
-        for name, data in spec.resources.items():
+        for name, data in {START_VALUES: start_values_json(spec.table),
+                           **spec.resources}.items():
             (staging / name).write_bytes(data)
             extra.append(staging / name)
         _forget(staging, (spec.slave_module, spec.core_package))  # import the staged files

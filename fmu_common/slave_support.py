@@ -13,7 +13,13 @@ imports only its bundled copy (fmu_common/build.py).
     directly;
   - :meth:`SlaveSupport.fail`: record an error without raising (pythonfmu turns an
     exception into fmi2Fatal and destroys the instance); the status shim
-    (``fmu_common/c/pythonfmu_shim.c``) then reports fmi2Error.
+    (``fmu_common/c/pythonfmu_shim.c``) then reports fmi2Error;
+  - :meth:`SlaveSupport.register_table` starts every parameter at the value that
+    ``resources/start_values.json`` of the instance's own FMU holds (the starts its
+    modelDescription.xml declares, written by the build): all pythonfmu FMUs of a host
+    share one interpreter, so a copy of an FMU with other start values
+    (``ehss export-ssp``, ``ehss export-fmu``) and the original import each other's cached
+    modules, but each instance reads its own file.
 
 * :class:`ExchangeTable`: the continuous Real inputs and outputs of a slave in one C
   array of doubles. The FMU's linux64 binary (the status shim, item 2 of
@@ -28,6 +34,7 @@ Units, descriptions and bounds of the model description come from the variable t
 from __future__ import annotations
 
 import ctypes
+import json
 import os
 import sys
 from collections.abc import Callable, Mapping, Sequence
@@ -35,6 +42,9 @@ from functools import partial
 from pathlib import Path
 from typing import Any
 
+#: The file in an FMU's ``resources/`` that holds the start value of every parameter, as its
+#: modelDescription.xml declares them (fmu_common/build.py writes it from the table).
+START_VALUES = "start_values.json"
 #: Bit a step callback ORs into its fmi2Status when log messages are queued
 #: (``EHSS_STEP_FLUSH_LOGS`` of ``pythonfmu_shim.c``): the shim then has pythonfmu deliver
 #: them.
@@ -146,15 +156,18 @@ class SlaveSupport:
         reference is the row): inputs and outputs in a new :class:`ExchangeTable` (which is
         returned), Real parameters as plain attributes (:meth:`attribute_access`), Integer
         parameters and locals through pythonfmu's default accessors, each parameter and
-        local starting at the table's start value."""
+        local starting at the table's start value, a parameter at its value in
+        :meth:`resource_starts` when that holds it."""
         from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Variability, Integer, Real
 
+        starts = self.resource_starts()
         table = ExchangeTable([row[0] for row in variables if row[1] in ("input", "output")])
         for name, causality, variability, kind, _unit, start, text in variables:
             if causality in ("input", "output"):
                 access = table.accessors(name)
             else:
-                setattr(self, name, start)
+                setattr(self, name, starts.get(name, start) if causality == "parameter"
+                        else start)
                 access = self.attribute_access(name) if kind == "Real" else {}
             if causality in ("output", "local"):
                 access["initial"] = Fmi2Initial.calculated
@@ -162,6 +175,19 @@ class SlaveSupport:
                 name, causality=Fmi2Causality[causality],
                 variability=Fmi2Variability[variability], description=text, **access))
         return table
+
+    def resource_starts(self) -> dict[str, Any]:
+        """{parameter: start value} of ``<resources>/start_values.json`` (:data:`START_VALUES`,
+        the declared starts of this FMU), {} without resources (pythonfmu's builder) or
+        without the file."""
+        resources = getattr(self, "resources", None)
+        if not resources:
+            return {}
+        path = Path(resources) / START_VALUES
+        if not path.is_file():
+            return {}
+        with path.open(encoding="utf-8") as fh:
+            return dict(json.load(fh))
 
     def attribute_access(self, name: str) -> dict[str, Any]:
         """``getter`` and ``setter`` keyword arguments of a variable that is the plain
