@@ -248,3 +248,29 @@ def test_the_command_line(tmp_path: Path) -> None:
     both = subprocess.run([*cmd[:5], "--preset", "paper_pid", "--scenario", "paper_spring",
                            "-o", str(out)], capture_output=True, text=True, check=False)
     assert both.returncode == 2 and "not allowed with argument" in both.stderr
+
+
+def test_a_pythonfmu_copy_and_its_original_in_one_interpreter(tmp_path: Path,
+                                                              controller_fmu_path: Path
+                                                              ) -> None:
+    """pythonfmu loads every FMU into the host's one interpreter, where a copy and its
+    original share module names: each still holds its own declared values, whichever
+    is loaded first (a fresh interpreter loads original, copy, original)."""
+    copy = export_fmu(with_sets(Values("controller", {}, ""), ["Kp=33.0", "algorithm=3"]),
+                      tmp_path / "Copy.fmu", fmu="EhssController", check=False).path
+    script = ("import sys, json\n"
+              "from orchestration.apps.export_fmu.readback import read_back, mismatches\n"
+              "out = []\n"
+              "for path in sys.argv[1:]:\n"
+              "    held = read_back(path)\n"
+              "    out.append([mismatches(held), held['Kp'][1], held['algorithm'][1]])\n"
+              "print(json.dumps(out), flush=True)\n"
+              "import os; os._exit(0)\n")
+    done = subprocess.run([sys.executable, "-c", script, str(controller_fmu_path), str(copy),
+                           str(controller_fmu_path)], capture_output=True, text=True,
+                          check=False, timeout=300)
+    line = [x for x in done.stdout.splitlines() if x.startswith("[")]
+    assert line, done.stderr
+    original, copied, again = json.loads(line[-1])
+    assert copied == [[], 33.0, 3]
+    assert original[0] == again[0] == [] and original[1:] == again[1:] != copied[1:]
