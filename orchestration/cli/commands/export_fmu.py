@@ -23,9 +23,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "whose defaults are a preset's, a scenario's or a fit's values", (
                         "ehss export-fmu plant --scenario paper_spring -o SpringRig.fmu",
                         "ehss export-fmu controller --preset paper_pid --set Kp=12.5 "
-                        "-o MyPid.fmu",
-                        "ehss export-fmu plant --fit out/fit/fit.json -o MyCylinder.fmu "
-                        "--fmu EhssPlant"))
+                        "-o MyPid.fmu --fmu EhssController"))
     p.add_argument("half", choices=("plant", "controller"), help="which FMU to copy")
     source = p.add_mutually_exclusive_group()
     source.add_argument("--preset", metavar="NAME",
