@@ -4,7 +4,9 @@ fmpy's runner is Jacobi but starts every connector at 0.0 instead of the outputs
 initialisation, so its first step sees x_ref = x_meas = 0 (docs/interop.md). The test
 proves that this is the only difference: ecos with the connected inputs zeroed before the
 first step gives fmpy's trace within 1e-9 m, while against this project's Jacobi run the
-difference is real and bounded. fmpy also labels row k with the step's start time.
+difference is real and bounded. fmpy also labels row k with the step's start time. It
+ignores the package's parameter bindings, which does not matter: the packed FMUs start at
+the package's values, so a plain call runs the same system.
 """
 
 from __future__ import annotations
@@ -64,3 +66,13 @@ def test_fmpy_differs_from_own_jacobi_only_by_its_zero_start(package, fmpy_resul
     diff = np.abs(fmpy_result["plant.x"] - own[1:])
     assert diff[0] == 0.0     # the plant's first step has u = 0 in both
     assert 1e-6 < diff.max() < 1e-3  # then the controller's zero-input first sample shows
+
+
+def test_fmpy_called_plainly_runs_the_same_system(package, fmpy_result):
+    """A new user's call, with no parameter set: the package's FMUs start at its values
+    (export-ssp packs copies exported with them), so fmpy runs the same system, bit for
+    bit, with the spring acting."""
+    plain = tp.run_fmpy_ssp(package, STEP, STOP, parameters=False)
+    for name in ("plant.x", "plant.F_spring", "controller.u"):
+        np.testing.assert_array_equal(plain[name], fmpy_result[name])
+    assert np.max(plain["plant.F_spring"]) > 1.0
