@@ -102,8 +102,8 @@ def _starts(table: Table, variant: str | None, values: Values, identifier: str
               if variant is None or v.native_vr is not None}
     known = {v.name for v in table.of("parameter")}
     unknown = [n for n in values.values if n not in known]
-    missing = [n for n in values.values if n in known and n not in params]
-    if unknown or (missing and "--set" in values.origin):
+    missing = [n for n in values.given if n in known and n not in params]
+    if unknown or missing:
         name = (unknown or missing)[0]
         raise UserInputError(f"{values.origin}: {name!r} is not a parameter of {identifier} "
                              f"(parameters: {', '.join(params)})")

@@ -41,11 +41,13 @@ HALVES = ("plant", "controller")
 
 @dataclass(frozen=True)
 class Values:
-    """Start values for a copy of the ``half`` FMU: {parameter: value} and where from."""
+    """Start values for a copy of the ``half`` FMU: {parameter: value}, where from, and the
+    names given one by one (``--set``), which the export never drops."""
 
     half: str
     values: dict[str, Any]
     origin: str
+    given: frozenset[str] = frozenset()
 
 
 def _half(half: str) -> str:
@@ -126,6 +128,7 @@ def with_sets(values: Values, items: Sequence[str]) -> Values:
     if not items:
         return values
     changed = dict(values.values)
+    given = set(values.given)
     for item in items:
         name, sep, text = item.partition("=")
         name = name.strip()
@@ -136,6 +139,7 @@ def with_sets(values: Values, items: Sequence[str]) -> Values:
             changed[name] = tomllib.loads(f"v = {text}")["v"]
         except tomllib.TOMLDecodeError:
             raise UserInputError(f"--set {item!r}: expected a number after '='") from None
+        given.add(name)
     sets = ", ".join(items)
     origin = f"{values.origin}, --set {sets}" if values.origin else f"--set {sets}"
-    return Values(values.half, changed, origin)
+    return Values(values.half, changed, origin, frozenset(given))
