@@ -13,7 +13,12 @@ The SSP export packs such copies (:mod:`orchestration.apps.ssp.export`), so a ho
 ignores a package's parameter bindings runs the scenario's system all the same.
 """
 
-from orchestration.apps.export_fmu.export import FMU_KINDS, ExportedFmu, export_fmu
+from orchestration.apps.export_fmu.export import (
+    EXPORT_STAGES,
+    FMU_KINDS,
+    ExportedFmu,
+    export_fmu,
+)
 from orchestration.apps.export_fmu.readback import read_back
 from orchestration.apps.export_fmu.values import (
     Values,
@@ -23,5 +28,5 @@ from orchestration.apps.export_fmu.values import (
     with_sets,
 )
 
-__all__ = ["FMU_KINDS", "ExportedFmu", "Values", "export_fmu", "fit_values", "preset_values",
-           "read_back", "scenario_values", "with_sets"]
+__all__ = ["EXPORT_STAGES", "FMU_KINDS", "ExportedFmu", "Values", "export_fmu", "fit_values",
+           "preset_values", "read_back", "scenario_values", "with_sets"]

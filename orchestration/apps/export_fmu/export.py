@@ -41,11 +41,12 @@ from orchestration.apps.export_fmu.readback import ReadBackError, check_in_child
 from orchestration.apps.export_fmu.values import Values
 from orchestration.errors import UserInputError
 from orchestration.files import atomic_write_bytes
+from orchestration.progress import Progress
 from plant_fmu.build import native_spec as plant_native_spec
 from plant_fmu.build import python_spec as plant_python_spec
 from plant_fmu.build import table as plant_table
 
-__all__ = ["FMU_KINDS", "ExportedFmu", "default_fmu", "export_date", "export_fmu",
+__all__ = ["EXPORT_STAGES", "FMU_KINDS", "ExportedFmu", "default_fmu", "export_date", "export_fmu",
            "fmu_kinds"]
 
 
@@ -111,15 +112,21 @@ def _starts(table: Table, variant: str | None, values: Values, identifier: str
             if name in params and value != params[name].start}
 
 
+#: The units of work of one export on a :class:`~orchestration.progress.Progress`: the
+#: build and the check.
+EXPORT_STAGES = 2
+
+
 def export_fmu(values: Values, dest: Path, fmu: str | None = None,
-               platforms: Sequence[str] = NATIVE_PLATFORMS, check: bool = True
-               ) -> ExportedFmu:
+               platforms: Sequence[str] = NATIVE_PLATFORMS, check: bool = True,
+               progress: Progress | None = None) -> ExportedFmu:
     """Write a copy of the FMU ``fmu`` (a model identifier of :data:`FMU_KINDS`; default
     the native twin of ``values.half``) whose start values are ``values`` to ``dest``.
 
     ``check``: instantiate and initialise the copy in a child process and read every
     parameter back (:func:`~.readback.check_in_child`); a refusal or a value held
-    differently is a UserInputError and nothing is written."""
+    differently is a UserInputError and nothing is written. ``progress``: advanced by
+    one unit after the build and one after the check (:data:`EXPORT_STAGES`)."""
     identifier = fmu or default_fmu(values.half)
     if identifier not in FMU_KINDS:
         raise UserInputError(f"--fmu {identifier!r}: expected one of "
@@ -141,6 +148,8 @@ def export_fmu(values: Values, dest: Path, fmu: str | None = None,
     if dest.suffix.lower() != ".fmu":
         raise UserInputError(f"-o {dest}: expected a file name ending in .fmu")
     with tempfile.TemporaryDirectory(prefix="ehss_export_fmu_") as tmp:
+        if progress is not None:
+            progress.set_stage(f"building {identifier}")
         try:
             if variant is None:
                 spec = plant_python_spec() if half == "plant" else controller_python_spec()
@@ -153,6 +162,9 @@ def export_fmu(values: Values, dest: Path, fmu: str | None = None,
             raise UserInputError(f"{exc} (or --platforms linux64 for a copy without the "
                                  f"other platforms)") from None
         held: dict[str, tuple[Any, Any]] = {}
+        if progress is not None:
+            progress.set_stage(f"reading {identifier} back")
+            progress.update()
         if check:
             try:
                 held = check_in_child(built)
@@ -162,6 +174,8 @@ def export_fmu(values: Values, dest: Path, fmu: str | None = None,
         from fmpy import read_model_description
 
         guid = read_model_description(str(built)).guid
+        if progress is not None:
+            progress.update()
         dest.parent.mkdir(parents=True, exist_ok=True)
         atomic_write_bytes(dest, built.read_bytes())
     return ExportedFmu(dest, identifier, guid, description, changed, held)

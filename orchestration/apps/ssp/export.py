@@ -55,6 +55,7 @@ from orchestration.errors import UserInputError
 from orchestration.master.algorithm import time_grid
 from orchestration.master.model_description import cached_model_description
 from orchestration.master.system import SystemStructure
+from orchestration.progress import Progress
 from orchestration.resources import fmu_file
 from orchestration.scenario import Scenario, build_system, scenario_inputs
 from orchestration.scenario.project_models import CONTROLLER, PLANT
@@ -150,7 +151,8 @@ def scenario_description(scenario: Scenario, source_fmu: Path,
 
 
 def exported_scenario(scenario: Scenario, folder: Path,
-                      platforms: Sequence[str] = NATIVE_PLATFORMS) -> Scenario:
+                      platforms: Sequence[str] = NATIVE_PLATFORMS,
+                      progress: Progress | None = None) -> Scenario:
     """``scenario`` with each of its FMUs that is one of this project's
     (:data:`~orchestration.apps.export_fmu.FMU_KINDS`) replaced by a copy whose start
     values are the scenario's values for it (``ehss export-fmu``), written to
@@ -165,24 +167,26 @@ def exported_scenario(scenario: Scenario, folder: Path,
         values = Values(key, dict(system.components[key].parameters),
                         f"scenario {scenario.name} ({Path(scenario.source).name})")
         done = export_fmu(values, Path(folder) / key / f"{identifier}.fmu", fmu=identifier,
-                          platforms=platforms)
+                          platforms=platforms, progress=progress)
         changes[f"{key}_fmu"] = done.path
     return dataclasses.replace(scenario, **changes)
 
 
 def export_scenario(scenario: Scenario, dest: Path, fmus: str = "native",
-                    platforms: Sequence[str] = NATIVE_PLATFORMS) -> Path:
+                    platforms: Sequence[str] = NATIVE_PLATFORMS,
+                    progress: Progress | None = None) -> Path:
     """Write the SSP package of ``scenario`` to ``dest`` (a ``.ssp`` file) with the FMUs
     ``fmus`` chooses (:data:`FMU_CHOICES`, module docstring), each of this project's
     exported with the scenario's values as its start values (:func:`exported_scenario`;
-    ``platforms``: the binaries of a native copy); return it."""
+    ``platforms``: the binaries of a native copy); return it. ``progress`` counts
+    :data:`~orchestration.apps.export_fmu.EXPORT_STAGES` units per copy."""
     if fmus not in FMU_CHOICES:
         raise UserInputError(f"fmus: expected one of {', '.join(FMU_CHOICES)}, got {fmus!r}")
     if fmus == "native":
         scenario = native_scenario(scenario)
     source_beside = scenario.controller_fmu
     with tempfile.TemporaryDirectory(prefix="ehss_export_") as tmp:
-        scenario = exported_scenario(scenario, Path(tmp) / "fmus", platforms)
+        scenario = exported_scenario(scenario, Path(tmp) / "fmus", platforms, progress)
         system = build_system(scenario)
         table, source_connections = source_table(scenario, system)
         if fmus == "native":

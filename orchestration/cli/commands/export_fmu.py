@@ -50,6 +50,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Collect the values, export the copy, print where it went and what it changed."""
     from orchestration.apps.export_fmu import (
+        EXPORT_STAGES,
         Values,
         export_fmu,
         fit_values,
@@ -58,6 +59,7 @@ def run(args: argparse.Namespace) -> int:
         with_sets,
     )
     from orchestration.errors import UserInputError
+    from orchestration.progress import Progress
     from orchestration.scenario import load_scenario
 
     if args.preset is not None:
@@ -71,7 +73,9 @@ def run(args: argparse.Namespace) -> int:
     else:
         values = Values(args.half, {}, "")
     values = with_sets(values, args.sets)
-    done = export_fmu(values, args.output, fmu=args.fmu, platforms=platforms(args.platforms))
+    with Progress(EXPORT_STAGES, label="export-fmu", unit="stage", delay=1.0) as bar:
+        done = export_fmu(values, args.output, fmu=args.fmu,
+                          platforms=platforms(args.platforms), progress=bar)
     print(f"wrote {done.path} ({done.model_identifier}, guid {done.guid})")
     print(f"description: {done.description}")
     changed = ", ".join(f"{k} = {v!r}" for k, v in done.changed.items()) or "none"

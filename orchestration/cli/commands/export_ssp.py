@@ -45,8 +45,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Load the scenario, export it and print where the package went."""
+    from orchestration.apps.export_fmu import EXPORT_STAGES
     from orchestration.apps.ssp.export import export_scenario
     from orchestration.cli.commands.build import platforms
+    from orchestration.progress import Progress
     from orchestration.results.writers import make_output_dir
     from orchestration.scenario import load_scenario
 
@@ -57,6 +59,8 @@ def run(args: argparse.Namespace) -> int:
         raise UserInputError(f"-o {out}: is a directory, expected a .ssp file name")
     scenario = load_scenario(scenario_path(args.scenario), list(args.overrides))
     make_output_dir(out.parent)
-    path = export_scenario(scenario, out, fmus=args.fmus, platforms=platforms(args.platforms))
+    with Progress(2 * EXPORT_STAGES, label=scenario.name, unit="stage", delay=1.0) as bar:
+        path = export_scenario(scenario, out, fmus=args.fmus,
+                               platforms=platforms(args.platforms), progress=bar)
     print(f"wrote {path}")
     return 0
