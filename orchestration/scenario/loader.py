@@ -95,7 +95,8 @@ def scenario_schema() -> sch.Table:
             **{name: _gains_table() for name in CONTROLLER_ALGORITHMS}}),
         "plant": sch.Table(default=dict, fields={
             "parameter_set": sch.String(), "preset": sch.FileName(),
-            "parameters": _parameters(PLANT), "rk4_core": sch.String(choices=tuple(RK4_CORES))}),
+            "parameters": _parameters(PLANT),
+            "rk4_core": sch.String(choices=tuple(RK4_CORES))}),
         "trajectory": trajectory_node(),
         "disturbance": sch.Table(default=dict, fields={
             "spring": sch.Table(fields={
