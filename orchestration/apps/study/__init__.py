@@ -21,6 +21,8 @@ run/ (through the FMUs)
 - :mod:`.run.tuning`: a candidate's robust cost over the robust set, the seeded search;
 - :mod:`.run.presets`: ``ehss tune``: a tuned law saved as a named preset, and reading it
   back;
+- :mod:`.run.tune_plan`: ``ehss tune``'s request checked before any run, one job per
+  preset;
 - :mod:`.run.margins`: stability margins by bisection over closed-loop runs;
 - :mod:`.run.pipeline`: ``ehss study paper``: every planned run, the checks, then the
   report.
@@ -80,6 +82,9 @@ _EXPORTS: dict[str, str] = {
     "preset_name": ".run.presets",
     "tune_to_preset": ".run.presets",
     "tuning_problem": ".run.presets",
+    "TuneJob": ".run.tune_plan",
+    "TunePlan": ".run.tune_plan",
+    "plan_tuning": ".run.tune_plan",
     "StudyOptions": ".run.pipeline",
     "publish": ".run.pipeline",
     "run_study": ".run.pipeline",

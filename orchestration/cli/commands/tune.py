@@ -1,15 +1,15 @@
 """``ehss tune SCENARIO --controllers LAW``: tune a law's gains through the FMUs, save presets.
 
 The search, the robust cost and the saved files are described in the study's report
-(docs/study.md); the work is in :mod:`orchestration.apps.study` (its ``run`` stage: presets
-and tuning). One preset per seed; with ``--workers N`` every
-generation's candidates run on the sweep engine's Dask cluster.
+(docs/study.md); the work is in :mod:`orchestration.apps.study` (its ``run`` stage: the
+request checked by ``plan_tuning``, then ``tune_to_preset`` per preset). One preset per law
+and seed; with ``--workers N`` every generation's candidates run on the sweep engine's Dask
+cluster.
 """
 
 from __future__ import annotations
 
 import argparse
-import shlex
 from pathlib import Path
 
 from orchestration.cli.commands.common import (
@@ -87,67 +87,23 @@ def parse_seeds(text: str) -> list[int]:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Tune once per seed, save, print the results."""
-    from orchestration.apps.study import (
-        STUDY_H_MAX,
-        StudySession,
-        TuningOptions,
-        preset_name,
-        tune_to_preset,
-    )
+    """Tune once per law and seed, save, print the results."""
+    from orchestration.apps.study import StudySession, plan_tuning, tune_to_preset
     from orchestration.resources import default_preset_dir
-    from orchestration.scenario import read_toml
-    from orchestration.scenario.schema import is_file_name
 
-    if args.population < 5:
-        raise UserInputError(f"--population: expected at least 5, got {args.population}")
-    if args.generations < 0:
-        raise UserInputError(f"--generations: expected >= 0, got {args.generations}")
-    if args.horizon <= 0:
-        raise UserInputError(f"--horizon: expected > 0 s, got {args.horizon}")
     check_h_max(args.h_max)
-    seeds = parse_seeds(args.seeds)
-    laws = split_controllers(args.controllers, "--controllers")
-    if args.name and len(seeds) * len(laws) > 1:
-        raise UserInputError("--name: only with a single law and seed (--controllers LAW "
-                             "--seeds N)")
     scenario = scenario_path(args.scenario)
-    plant = read_toml(scenario).get("plant", {})
-    param_set = args.param_set or (plant.get("parameter_set", "paper")
-                                   if isinstance(plant, dict) else "paper")
-    total = args.population * (args.generations + 1)
-    preset_dir = args.preset_dir or default_preset_dir()
-    blocker = next((p for p in (preset_dir, *preset_dir.parents) if p.exists()), None)
-    if blocker is not None and not blocker.is_dir():
-        raise UserInputError(f"--preset-dir {preset_dir}: {blocker} exists and is not a "
-                             "directory")
-    names = {(law, seed): args.name or preset_name(param_set, law, seed)
-             for law in laws for seed in seeds}
-    for name in names.values():
-        if not is_file_name(name):
-            raise UserInputError(f"--name {name!r}: expected a preset name usable as a file "
-                                 f"name (no / \\ : * ? \" < > |, not . or ..)")
-        target = preset_dir / f"{name}.toml"
-        if target.exists() and not args.force:
-            raise UserInputError(f"{target}: exists; choose another --name or --preset-dir, "
-                                 "or pass --force to overwrite it")
-
+    plan = plan_tuning(scenario, split_controllers(args.controllers),
+                       parse_seeds(args.seeds), preset_dir=args.preset_dir or
+                       default_preset_dir(), source=str(args.scenario),
+                       param_set=args.param_set, name=args.name, population=args.population,
+                       generations=args.generations, horizon=args.horizon, h_max=args.h_max,
+                       chain=args.chain, nominal=args.nominal, force=args.force)
     with StudySession(args.fmu_dir, args.fmus) as session, \
             study_executor(args, session) as executor:
-        for law, seed in names:
-            options = TuningOptions(population=args.population, generations=args.generations,
-                                    seed=seed, horizon=args.horizon,
-                                    h_max=args.h_max or STUDY_H_MAX, chain=args.chain,
-                                    robust=not args.nominal)
-            command = " ".join(["ehss tune", shlex.quote(str(args.scenario)),
-                                f"--controllers {law}", f"--param-set {param_set}",
-                                f"--horizon {args.horizon:g}",
-                                f"--population {args.population}",
-                                f"--generations {args.generations}", f"--seeds {seed}",
-                                f"--h-max {options.h_max:g}", f"--chain {args.chain}"]
-                               + (["--nominal"] if args.nominal else []))
-            with Progress(total, f"tune {law} on {param_set}, seed {seed}", "candidate",
-                          enabled=not args.quiet) as bar:
+        for job in plan.jobs:
+            with Progress(plan.candidates, f"tune {job.law} on {plan.param_set}, seed "
+                          f"{job.seed}", "candidate", enabled=not args.quiet) as bar:
 
                 def progress(n: int, budget: int, best: float, bar: Progress = bar) -> None:
                     bar.set_total(budget)
@@ -155,11 +111,12 @@ def run(args: argparse.Namespace) -> int:
                     bar.update(n - bar.n)
 
                 result, path = tune_to_preset(
-                    session, scenario, law, name=names[(law, seed)], param_set=param_set,
-                    options=options, preset_dir=preset_dir,
-                    executor=executor, progress=progress, command=command)
+                    session, scenario, job.law, name=job.name,
+                    param_set=plan.param_set, options=job.options,
+                    preset_dir=plan.preset_dir, executor=executor, progress=progress,
+                    command=job.command)
             gains = ", ".join(f"{k}={v:.4g}" for k, v in sorted(result.gains.items()))
-            print(f"{law} seed {seed}: cost {result.cost:.4g} after "
+            print(f"{job.law} seed {job.seed}: cost {result.cost:.4g} after "
                   f"{result.evaluations} candidates ({result.wall_time_s:.0f} s): {gains}")
             print(f"wrote {path}")
     return 0
