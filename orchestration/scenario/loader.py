@@ -36,6 +36,7 @@ from orchestration.master.model_description import read_fmu_info
 from orchestration.master.system import SystemStructure
 from orchestration.resources import fmu_file
 from orchestration.scenario import schema as sch
+from orchestration.scenario.plant_presets import plant_preset
 from orchestration.scenario.presets import CONTROLLER_ALGORITHMS, preset_parameters
 from orchestration.scenario.profiles import force_node, trajectory_node
 from orchestration.scenario.project_models import (
@@ -93,8 +94,8 @@ def scenario_schema() -> sch.Table:
             "parameters": _parameters(CONTROLLER),
             **{name: _gains_table() for name in CONTROLLER_ALGORITHMS}}),
         "plant": sch.Table(default=dict, fields={
-            "parameter_set": sch.String(), "parameters": _parameters(PLANT),
-            "rk4_core": sch.String(choices=tuple(RK4_CORES))}),
+            "parameter_set": sch.String(), "preset": sch.FileName(),
+            "parameters": _parameters(PLANT), "rk4_core": sch.String(choices=tuple(RK4_CORES))}),
         "trajectory": trajectory_node(),
         "disturbance": sch.Table(default=dict, fields={
             "spring": sch.Table(fields={
@@ -305,10 +306,23 @@ def _resolve(data: dict[str, Any], label: str, base: Path, problems: list[str],
 
     plant = data["plant"]
     plant_parameters: dict[str, Any] = {}
-    if "parameter_set" in plant:
-        plant_parameters.update(_plant_set(plant["parameter_set"], problems))
+    plant_sources: dict[str, tuple[str, str]] = {}
+    preset = (plant_preset(plant["preset"], base, "plant.preset", problems)
+              if "preset" in plant else None)
+    parameter_set = plant.get("parameter_set", preset and preset.parameter_set)
+    if preset is not None and preset.parameter_set not in (None, parameter_set):
+        problems.append(f"key 'plant.parameter_set': {parameter_set!r}, but plant preset "
+                        f"{preset.name!r} ({preset.path}) completes {preset.parameter_set!r};"
+                        f" expected one of the two")
+    if parameter_set is not None:
+        plant_parameters.update(_plant_set(parameter_set, problems))
+    if preset is not None:
+        plant_parameters.update(preset.parameters)
+        plant_sources.update({name: (str(preset.path), f"parameters.{name}")
+                              for name in preset.parameters})
     plant_parameters.update(plant["parameters"])
-    plant_sources = {name: (label, f"plant.parameters.{name}") for name in plant["parameters"]}
+    plant_sources.update({name: (label, f"plant.parameters.{name}")
+                          for name in plant["parameters"]})
     for table, given, names in (
             ("disturbance.spring", data["disturbance"].get("spring", {}), SPRING_PARAMETERS),
             ("sensors", data["sensors"], {name: name for name in SENSOR_PARAMETERS})):
@@ -336,8 +350,8 @@ def _resolve(data: dict[str, Any], label: str, base: Path, problems: list[str],
             plant_parameters[INITIAL_POSITION] = start
             plant_sources[INITIAL_POSITION] = (label, "trajectory")
     _check_spring(plant_parameters, data, problems)
-    if "parameter_set" in plant:
-        _check_plant_values(plant_parameters, plant_sources, problems)
+    if parameter_set is not None or preset is not None:
+        _check_plant_values(plant_parameters, plant_sources, problems, label)
     if "rk4_core" in plant:  # how EhssPlant integrates, not a physical parameter
         plant_parameters["rk4_core"] = RK4_CORES[plant["rk4_core"]]
         plant_sources["rk4_core"] = (label, "plant.rk4_core")
@@ -505,7 +519,7 @@ def _check_spring(values: dict[str, Any], data: dict[str, Any], problems: list[s
 
 
 def _check_plant_values(values: dict[str, Any], sources: dict[str, tuple[str, str]],
-                        problems: list[str]) -> None:
+                        problems: list[str], label: str = "") -> None:
     """Check the merged plant parameters with the plant's own validation; a refusal names
     the scenario key the value is written at (``sources``), else its plant.parameters key."""
     from plant_fmu.parameters import ParameterError, PlantParameters
@@ -513,14 +527,15 @@ def _check_plant_values(values: dict[str, Any], sources: dict[str, tuple[str, st
     try:  # rk4_core is an FMU setting, not a model parameter (the FMU check has it)
         PlantParameters().with_changes(**{k: v for k, v in values.items() if k != "rk4_core"})
     except ParameterError as exc:
-        key = sources.get(exc.name, ("", f"plant.parameters.{exc.name}"))[1]
+        file, key = sources.get(exc.name, (label, f"plant.parameters.{exc.name}"))
+        where = "" if file == label else f"plant preset {file}: "
         if exc.name == INITIAL_POSITION and key == "trajectory":
             reason = str(exc).removeprefix(f"parameter '{exc.name}': ")
             problems.append(f"key 'trajectory': starts at x_d(0) = {values[exc.name]!r} m, "
                             f"where the plant starts when plant.parameters.x0 is not set; "
                             f"x0 {reason}")
         else:
-            problems.append(f"key '{key}': {exc}")
+            problems.append(f"{where}key '{key}': {exc}")
     except TypeError as exc:
         problems.append(f"key 'plant.parameters': {exc}")
 
