@@ -201,6 +201,13 @@ def test_a_plant_preset_and_a_fit_give_the_values(tmp_path: Path, monkeypatch) -
     preset = preset_values("plant", "rig", tmp_path)
     assert preset.values["beta_e"] == 7.0e8 and preset.values["omega_v"] > 0.0  # the set's
     assert preset.origin == "plant preset rig (rig.toml)"
+    (tmp_path / "fit_out").mkdir()  # ehss fit -o DIR writes DIR/NAME.toml
+    (tmp_path / "fit_out" / "fitted.toml").write_text(
+        (tmp_path / "presets" / "rig.toml").read_text())
+    by_path = preset_values("plant", str(tmp_path / "fit_out" / "fitted.toml"))
+    assert by_path.values == preset.values
+    with pytest.raises(UserInputError, match="no preset file"):
+        preset_values("plant", str(tmp_path / "nowhere.toml"))
     fit = tmp_path / "fit.json"
     fit.write_text(json.dumps({"parameters": {
         "Kv": {"value": 1.1e-3, "std": 1e-5, "low": 1e-4, "high": 1e-2, "initial": 1e-3},

@@ -30,7 +30,7 @@ from typing import Any
 
 from orchestration.errors import UserInputError
 from orchestration.scenario import CONTROLLER_ALGORITHMS, Scenario, build_system
-from orchestration.scenario.plant_presets import plant_preset
+from orchestration.scenario.plant_presets import plant_preset, read_plant_preset
 from orchestration.scenario.presets import find_preset, preset_folders, read_preset
 
 __all__ = ["HALVES", "Values", "fit_values", "preset_values", "scenario_values", "with_sets"]
@@ -59,15 +59,25 @@ def _half(half: str) -> str:
 def preset_values(half: str, name: str, base_dir: Path | None = None) -> Values:
     """The values of the preset ``name`` for ``half``; UserInputError naming the preset
     file and what is wrong (no such preset, a controller preset named for the plant, a
-    value the plant's own check refuses)."""
+    value the plant's own check refuses). ``name`` may also be the path of a preset file
+    (``DIR/NAME.toml``, e.g. what ``ehss fit -o DIR`` wrote): it is then read from there."""
     base = Path(base_dir) if base_dir is not None else Path.cwd()
+    given: Path | None = None
+    if name.endswith(".toml"):
+        given = base / name
+        if not given.is_file():
+            raise UserInputError(f"--preset: no preset file {name!r}")
     if _half(half) == "plant":
         from plant_fmu.parameters import PARAMETER_SETS, ParameterError, PlantParameters
 
-        problems: list[str] = []
-        preset = plant_preset(name, base, "--preset", problems)
-        if preset is None:
-            raise UserInputError(problems[0].replace("key '--preset'", "--preset"))
+        if given is not None:
+            preset = read_plant_preset(given)
+        else:
+            problems: list[str] = []
+            found = plant_preset(name, base, "--preset", problems)
+            if found is None:
+                raise UserInputError(problems[0].replace("key '--preset'", "--preset"))
+            preset = found
         values: dict[str, Any] = {}
         if preset.parameter_set is not None:
             if preset.parameter_set not in PARAMETER_SETS:
@@ -81,7 +91,7 @@ def preset_values(half: str, name: str, base_dir: Path | None = None) -> Values:
         except (ParameterError, TypeError) as exc:
             raise UserInputError(f"{preset.path}: {exc}") from None
         return Values("plant", values, f"plant preset {preset.name} ({preset.path.name})")
-    path = find_preset(name, preset_folders(base))
+    path = given if given is not None else find_preset(name, preset_folders(base))
     if path is None:
         known = sorted({p.stem for d in preset_folders(base) if d.is_dir()
                         for p in d.glob("*.toml")})

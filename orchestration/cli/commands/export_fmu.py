@@ -26,9 +26,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         "-o MyPid.fmu --fmu EhssController"))
     p.add_argument("half", choices=("plant", "controller"), help="which FMU to copy")
     source = p.add_mutually_exclusive_group()
-    source.add_argument("--preset", metavar="NAME",
+    source.add_argument("--preset", metavar="NAME|FILE.toml",
                         help="a plant preset (kind = \"plant\") or a controller preset, "
-                             "looked up in ./presets, then the shipped presets")
+                             "looked up in ./presets, then the shipped presets; or the path "
+                             "of a preset file (the NAME.toml that ehss fit -o DIR writes)")
     source.add_argument("--scenario", metavar="S.toml",
                         help="a scenario (file or shipped name): every value it sets on "
                              "this component")
