@@ -279,6 +279,15 @@ NATIVE_CAPABILITIES: dict[str, str] = {
     "canSerializeFMUstate": "true", "canNotUseMemoryManagementFunctions": "true"}
 
 
+#: The ``<ModelExchange>`` capabilities of a native FMU whose table has ``[model_exchange]``
+#: (its model implements the Model Exchange hooks of fmu_common/c/model.h).
+NATIVE_ME_CAPABILITIES: dict[str, str] = {
+    "needsExecutionTool": "false", "completedIntegratorStepNotNeeded": "true",
+    "canBeInstantiatedOnlyOncePerProcess": "false", "canNotUseMemoryManagementFunctions": "true",
+    "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true",
+    "providesDirectionalDerivative": "true"}
+
+
 def build_native(spec: NativeFmu, variant: str, dest_dir: Path,
                  platforms: Sequence[str] = NATIVE_PLATFORMS,
                  resources: Mapping[str, bytes] | None = None,
@@ -295,10 +304,15 @@ def build_native(spec: NativeFmu, variant: str, dest_dir: Path,
     info = table.variants[variant]
     guid, sources = native_sources(spec, variant)
     c_files = sorted(n for n in sources if n.endswith(".c"))
+    cosimulation = dict(NATIVE_CAPABILITIES)
+    if table.model_exchange:  # the model's directional derivatives serve both interfaces
+        cosimulation["providesDirectionalDerivative"] = "true"
     xml = model_description_xml(table, guid, model_identifier=info.model_identifier,
                                 description=info.description, variant=variant,
-                                cosimulation=NATIVE_CAPABILITIES, source_files=c_files,
-                                generation_tool=f"ehss-cosim {package_info().version}")
+                                cosimulation=cosimulation, source_files=c_files,
+                                generation_tool=f"ehss-cosim {package_info().version}",
+                                model_exchange=NATIVE_ME_CAPABILITIES if table.model_exchange
+                                else None)
     members = {"modelDescription.xml": xml,
                **native_binaries(info.model_identifier, sources, platforms, keep_from),
                **{f"sources/{name}": data for name, data in sources.items()},

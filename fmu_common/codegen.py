@@ -69,7 +69,7 @@ def python_module(table: Table, source: str) -> str:
         "#: description with the enumeration's values).",
         "VARIABLES = (",
     ]
-    for var in table.variables:
+    for var in table.pythonfmu_variables():
         row = (var.name, var.causality, var.variability, var.type, var.unit, var.start,
                table.full_description(var))
         lines.append(f"    {row!r},")
@@ -158,9 +158,27 @@ def c_header(table: Table, prefix: str, source: str) -> str:
         out += [f"    {prefix}_{name.upper()}_{item.name.upper()} = {item.value}, "
                 f"/* {item.description} */" for item in items]
         out += ["};", ""]
-    kinds = {"input": "FMU_INPUT", "output": "FMU_OUTPUT", "parameter": "FMU_PARAMETER"}
-    slots = {"input": f"{prefix}_IN_", "output": f"{prefix}_OUT_", "parameter": f"{prefix}_P_"}
+    kinds = {"input": "FMU_INPUT", "output": "FMU_OUTPUT", "parameter": "FMU_PARAMETER",
+             "local": "FMU_LOCAL"}
+    slots = {"input": f"{prefix}_IN_", "output": f"{prefix}_OUT_", "parameter": f"{prefix}_P_",
+             "local": f"{prefix}_L_"}
     native = table.native_variables()
+    locals_ = [v for v in native if v.causality == "local"]
+    out += ["/* The locals of the native variants in value-reference order: their index in the",
+            " * local vector. */", "enum {"]
+    out += [f"    {prefix}_L_{v.name}, /* {v.unit or '-'}: {v.description} */" for v in locals_]
+    out += [f"    {prefix}_N_LOCALS", "};", ""]
+    if table.model_exchange:
+        out += ["/* Model Exchange: the continuous states in order, X(index, value reference of",
+                " * the state, value reference of its derivative). */",
+                f"#define {prefix}_STATES(X) \\"]
+        out += [f"    X({i}, {state.native_vr}, {der.native_vr}) \\"
+                for i, (state, der) in enumerate(table.states())]
+        out += ["", f"#define {prefix}_N_STATES {len(table.states())}", "",
+                "/* Model Exchange: the event indicators, in order. */", "enum {"]
+        out += [f"    {prefix}_Z_{z.name}, /* {z.description} */"
+                for z in table.event_indicators]
+        out += [f"    {prefix}_N_EVENT_INDICATORS", "};", ""]
     out += ["/* The variables of the native variants, by value reference: X(value reference,",
             " * type, kind, index in the vector of that kind, states it may be set in). */",
             f"#define {prefix}_NATIVE_VARIABLES(X) \\"]
@@ -185,9 +203,9 @@ def shim_header(table: Table, source: str) -> str:
            "/* Value reference of the Integer error variable the shim reads after",
            " * fmi2ExitInitializationMode (-1: none). */",
            f"#define SHIM_ERROR_VR {table[error].vr if error else -1}",
-           f"#define SHIM_N_VARIABLES {len(table.variables)}", "",
+           f"#define SHIM_N_VARIABLES {len(table.pythonfmu_variables())}", "",
            "#define SHIM_VARIABLES(X) \\"]
     out += [f"    X({v.vr}, {_c_string(v.name)}, SHIM_{v.type.upper()}, {settable_mask(v)}) \\"
-            for v in table.variables]
+            for v in table.pythonfmu_variables()]
     out += ["", "#endif", ""]
     return "\n".join(out)

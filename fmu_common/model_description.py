@@ -22,6 +22,13 @@ from its table, as FMI 2.0 intends:
   depends directly on an input: outputs change only in a doStep or at the end of
   initialisation, tested) and in ``<InitialUnknowns>`` without ``dependencies`` (after
   initialisation an output may depend on every input and parameter).
+* Model Exchange (a table with ``[model_exchange]``, native variants: ``model_exchange``
+  given): ``<ModelExchange>`` beside ``<CoSimulation>`` in the same archive,
+  ``numberOfEventIndicators`` from the table, the ``derivative`` attribute on every
+  derivative row, ``<Derivatives>`` and ``<InitialUnknowns>`` (outputs, states and
+  derivatives) as FMI 2.0 section 2.2.8 lists them. An ME output may depend directly on an
+  input (the acceleration on F_ext), so ``<Outputs>`` then declares no ``dependencies``
+  (every known), which is also true, if conservative, for the Co-Simulation interface.
 
 For a pythonfmu FMU, :func:`pythonfmu_model_description` first checks pythonfmu's own XML
 against the table (value references, names, causalities, types: what its binary serves)
@@ -66,6 +73,7 @@ UNIT_EXPONENTS: dict[str, dict[str, int]] = {
     "m": {"m": 1}, "m2": {"m": 2}, "m3": {"m": 3}, "kg": {"kg": 1}, "s": {"s": 1},
     "1/s": {"s": -1}, "1/s2": {"s": -2},
     "m/s": {"m": 1, "s": -1}, "m/s2": {"m": 1, "s": -2}, "m/s3": {"m": 1, "s": -3},
+    "Pa/s": {"kg": 1, "m": -1, "s": -3},
     "m2/s5": {"m": 2, "s": -5}, "m3/s": {"m": 3, "s": -1},
     "Pa": {"kg": 1, "m": -1, "s": -2}, "N": {"kg": 1, "m": 1, "s": -2},
     "N/m": {"kg": 1, "s": -2}, "N.s/m": {"kg": 1, "s": -1}, "kg/m3": {"kg": 1, "m": -3},
@@ -137,7 +145,7 @@ def fmu_variables(table: Table, variant: str | None) -> tuple[FmuVariable, ...]:
     """The variables of the FMU ``variant`` of ``table`` (None: the table's own pythonfmu
     FMU), in value-reference order, under that FMU's names."""
     if variant is None:
-        return tuple(FmuVariable(v, v.name, v.vr) for v in table.variables)
+        return tuple(FmuVariable(v, v.name, v.vr) for v in table.pythonfmu_variables())
     return tuple(FmuVariable(v, table.variant_name(v, variant), v.native_vr)
                  for v in table.native_variables() if v.native_vr is not None)
 
@@ -202,25 +210,33 @@ def model_description_xml(table: Table, guid: str, *, model_identifier: str, des
                       generation_tool: str, experiment: Experiment = DEFAULT_EXPERIMENT,
                       log_categories: Sequence[tuple[str, str]] = (),
                       source_files: Sequence[str] = (),
-                      info: PackageInfo | None = None) -> bytes:
+                      info: PackageInfo | None = None,
+                      model_exchange: Mapping[str, str] | None = None) -> bytes:
     """The complete modelDescription.xml of the FMU ``variant`` of ``table`` (None: its
     pythonfmu FMU). ``cosimulation``: the ``<CoSimulation>`` attributes after
-    ``modelIdentifier`` (the binary's capabilities); ``source_files``: the C files in
-    ``sources/``; ``log_categories``: (name, description) pairs."""
+    ``modelIdentifier`` (the binary's capabilities); ``model_exchange``: the
+    ``<ModelExchange>`` attributes after ``modelIdentifier`` (None: Co-Simulation only);
+    ``source_files``: the C files in ``sources/``; ``log_categories``: (name, description)
+    pairs."""
     info = info or package_info()
     variables = fmu_variables(table, variant)
+    me = model_exchange is not None
+    index_of = {f.var.name: i for i, f in enumerate(variables, start=1)}
     root = Element("fmiModelDescription", {
         "fmiVersion": "2.0", "modelName": model_identifier, "guid": guid,
         "description": description, "author": info.author, "version": info.version,
         "copyright": info.copyright, "license": info.license,
         "generationTool": generation_tool, "variableNamingConvention": "flat",
-        "numberOfEventIndicators": "0"})
-    cosim = SubElement(root, "CoSimulation", {"modelIdentifier": model_identifier,
-                                              **cosimulation})
-    if source_files:
-        files = SubElement(cosim, "SourceFiles")
-        for name in source_files:
-            SubElement(files, "File", {"name": name})
+        "numberOfEventIndicators": str(len(table.event_indicators) if me else 0)})
+    interfaces = [("CoSimulation", cosimulation)]
+    if model_exchange is not None:
+        interfaces.insert(0, ("ModelExchange", model_exchange))
+    for tag, capabilities in interfaces:
+        element = SubElement(root, tag, {"modelIdentifier": model_identifier, **capabilities})
+        if source_files:
+            files = SubElement(element, "SourceFiles")
+            for name in source_files:
+                SubElement(files, "File", {"name": name})
     root.append(unit_definitions_element(
         {f.var.unit for f in variables
          if f.var.type == "Real" and f.var.unit not in DIMENSIONLESS}))
@@ -241,16 +257,30 @@ def model_description_xml(table: Table, guid: str, *, model_identifier: str, des
         if initial is not None:
             attrs["initial"] = initial
         element = SubElement(model_variables, "ScalarVariable", attrs)
-        SubElement(element, var.type, _typed_attributes(table, var))
+        typed = _typed_attributes(table, var)
+        if me and var.derivative is not None:
+            typed["derivative"] = str(index_of[var.derivative])
+        SubElement(element, var.type, typed)
     structure = SubElement(root, "ModelStructure")
     outputs = [str(index) for index, f in enumerate(variables, start=1)
                if f.var.causality == "output"]
+    derivatives = [str(index) for index, f in enumerate(variables, start=1)
+                   if me and f.var.derivative is not None]
+    states = {str(index_of[f.var.derivative]) for f in variables
+              if me and f.var.derivative is not None}
+    initial = sorted(set(outputs) | set(derivatives) | states, key=int)
     if outputs:
         listed = SubElement(structure, "Outputs")
         for index in outputs:
-            SubElement(listed, "Unknown", {"index": index, "dependencies": ""})
+            SubElement(listed, "Unknown", {"index": index} if me
+                       else {"index": index, "dependencies": ""})
+    if derivatives:
+        listed = SubElement(structure, "Derivatives")
+        for index in derivatives:
+            SubElement(listed, "Unknown", {"index": index})
+    if initial:
         initial_unknowns = SubElement(structure, "InitialUnknowns")
-        for index in outputs:
+        for index in initial:
             SubElement(initial_unknowns, "Unknown", {"index": index})
     ET.indent(root)
     return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
@@ -269,10 +299,11 @@ def pythonfmu_model_description(xml: bytes, table: Table, guid: str,
     """
     root = ET.fromstring(xml)
     scalars = list(root.iter("ScalarVariable"))
-    if len(scalars) != len(table.variables):
+    rows = table.pythonfmu_variables()
+    if len(scalars) != len(rows):
         raise RuntimeError(f"{table.model_identifier}: pythonfmu wrote {len(scalars)} "
-                           f"variables, the table has {len(table.variables)}")
-    for element, var in zip(scalars, table.variables, strict=True):
+                           f"variables, the table has {len(rows)}")
+    for element, var in zip(scalars, rows, strict=True):
         got = (int(element.get("valueReference", "-1")), element.get("name"),
                element.get("causality"), element[0].tag)
         want = (var.vr, var.name, var.causality, var.type)

@@ -23,8 +23,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-__all__ = ["CAUSALITIES", "Check", "Derived", "Item", "Table", "TableError", "Variable",
-           "Variant", "load_table", "parse_check", "table_from_data"]
+__all__ = ["CAUSALITIES", "Check", "Derived", "EventIndicator", "Item", "Table", "TableError",
+           "Variable", "Variant", "load_table", "parse_check", "table_from_data"]
 
 CAUSALITIES = ("input", "output", "parameter", "local")
 TYPES = ("Real", "Integer")
@@ -32,7 +32,8 @@ DEFAULT_VARIABILITY = {"input": "continuous", "output": "continuous", "parameter
                        "local": "discrete"}
 OPERATORS = (">=", "<=", ">", "<")
 _COLUMNS = {"name", "causality", "type", "variability", "unit", "start", "check",
-            "enumeration", "setting", "native_vr", "vendor", "description"}
+            "enumeration", "setting", "native_vr", "vendor", "description", "derivative",
+            "native_only"}
 _NAME = r"[A-Za-z_]\w*"
 _BOUND = re.compile(rf"^(-?)({_NAME})(?:\*({_NAME}))?$")
 _CHECK = re.compile(rf"^(>=|<=|>|<)\s*(\S+)(?:\s+if\s+({_NAME})\s*(>=|<=|>|<|==)\s*(\S+))?$")
@@ -111,7 +112,10 @@ class Item:
 
 @dataclass(frozen=True)
 class Variable:
-    """One row of the table; ``vr`` is its row index (the pythonfmu value reference)."""
+    """One row of the table; ``vr`` is its value reference in the pythonfmu FMU (its row
+    index among the rows that FMU has; -1 for a ``native_only`` row). ``derivative``: the
+    name of the continuous state this row is the time derivative of (Model Exchange of the
+    native variants), or None."""
 
     vr: int
     name: str
@@ -126,6 +130,8 @@ class Variable:
     setting: bool = False
     native_vr: int | None = None
     vendor: str | None = None
+    derivative: str | None = None
+    native_only: bool = False
 
     @property
     def is_model_parameter(self) -> bool:
@@ -137,6 +143,16 @@ class Variable:
         lo = [c.number for c in self.checks if c.is_numeric and c.op in (">", ">=")]
         hi = [c.number for c in self.checks if c.is_numeric and c.op in ("<", "<=")]
         return (max(lo) if lo else None, min(hi) if hi else None)
+
+
+@dataclass(frozen=True)
+class EventIndicator:
+    """One event indicator of the Model Exchange interface (``[model_exchange]
+    event_indicator`` of the table): a function of the state and inputs whose sign change
+    is a state event; ``description`` says which function (in the model's C core)."""
+
+    name: str
+    description: str
 
 
 @dataclass(frozen=True)
@@ -166,6 +182,11 @@ class Table:
     #: numbers (``[documentation] equations``): the docs page and the FMU's
     #: documentation/index.html show them.
     equations: str = ""
+    #: The event indicators of the native variants' Model Exchange interface, in order
+    #: (empty: no Model Exchange, or no state event).
+    event_indicators: tuple[EventIndicator, ...] = ()
+    #: True when the native variants also offer FMI 2.0 Model Exchange (``[model_exchange]``).
+    model_exchange: bool = False
 
     def __getitem__(self, name: str) -> Variable:
         for var in self.variables:
@@ -196,6 +217,19 @@ class Table:
         if var.enumeration is None:
             return var.description
         return f"{var.description}: {self.enumeration_text(var.enumeration)}"
+
+    def pythonfmu_variables(self) -> tuple[Variable, ...]:
+        """The rows the pythonfmu FMU has (every row but the ``native_only`` ones), in
+        row order = its value-reference order."""
+        return tuple(v for v in self.variables if not v.native_only)
+
+    def states(self) -> tuple[tuple[Variable, Variable], ...]:
+        """The continuous states of the Model Exchange interface, (state, derivative)
+        pairs in the order of the derivatives' native value references (the order of
+        ``<Derivatives>``, which is the state vector's)."""
+        return tuple((self[v.derivative], v) for v in sorted(
+            (v for v in self.variables if v.derivative is not None),
+            key=lambda v: v.native_vr if v.native_vr is not None else -1))
 
     def native_variables(self) -> tuple[Variable, ...]:
         """The variables of the native variants, in native value-reference order."""
@@ -243,8 +277,9 @@ def _variable(path: Path, vr: int, row: dict[str, Any],
     if vtype not in TYPES:
         raise _fail(path, where, f"type: expected one of {TYPES}, got {vtype!r}")
     start = row.get("start")
-    if causality in ("input", "parameter", "local") and start is None:
-        raise _fail(path, where, "start: required for inputs, parameters and locals")
+    continuous_local = causality == "local" and row.get("variability") == "continuous"
+    if causality in ("input", "parameter", "local") and start is None and not continuous_local:
+        raise _fail(path, where, "start: required for inputs, parameters and discrete locals")
     if start is not None:
         ok = (isinstance(start, int) and not isinstance(start, bool)) if vtype == "Integer" \
             else isinstance(start, float) and math.isfinite(start)
@@ -259,11 +294,19 @@ def _variable(path: Path, vr: int, row: dict[str, Any],
     enumeration = row.get("enumeration")
     if enumeration is not None and enumeration not in enumerations:
         raise _fail(path, where, f"enumeration {enumeration!r} is not defined")
-    return Variable(vr=vr, name=row["name"], causality=causality, type=vtype,
+    derivative = row.get("derivative")
+    if derivative is not None and (not isinstance(derivative, str) or vtype != "Real"):
+        raise _fail(path, where, "derivative: expected the name of a Real state")
+    native_only = row.get("native_only", False)
+    if not isinstance(native_only, bool) or (native_only and row.get("native_vr") is None):
+        raise _fail(path, where, "native_only: expected true or false (true needs native_vr)")
+    return Variable(vr=-1 if native_only else vr, name=row["name"], causality=causality,
+                    type=vtype,
                     variability=row.get("variability", DEFAULT_VARIABILITY[causality]),
                     unit=row.get("unit", ""), start=start, description=row["description"],
                     checks=checks, enumeration=enumeration, setting=bool(row.get("setting")),
-                    native_vr=row.get("native_vr"), vendor=row.get("vendor"))
+                    native_vr=row.get("native_vr"), vendor=row.get("vendor"),
+                    derivative=derivative, native_only=native_only)
 
 
 def _items(path: Path, name: str, rows: list[dict[str, Any]]) -> tuple[Item, ...]:
@@ -303,6 +346,17 @@ def _check_references(table: Table) -> None:
     native = [v.native_vr for v in table.variables if v.native_vr is not None]
     if sorted(native) != list(range(len(native))):
         raise _fail(table.path, "native_vr", "expected the numbers 0 .. n-1, each once")
+    for var in table.variables:
+        state = names.get(var.derivative) if var.derivative is not None else None
+        if var.derivative is not None and (state is None or state.type != "Real"
+                                           or state.causality not in ("output", "local")
+                                           or state.native_vr is None):
+            raise _fail(table.path, f"variable {var.name!r}",
+                        f"derivative {var.derivative!r}: expected a Real output or local of "
+                        "the native variants")
+    states = [v.derivative for v in table.variables if v.derivative is not None]
+    if len(set(states)) != len(states):
+        raise _fail(table.path, "derivative", "each state has one derivative row")
     if table.error_variable is not None and table.error_variable not in names:
         raise _fail(table.path, "fmu.error_variable", f"{table.error_variable!r} is no variable")
 
@@ -352,11 +406,28 @@ def table_from_data(data: dict[str, Any], path: Path, text: str,
     if not isinstance(documentation, dict) or set(documentation) - {"equations"} \
             or not isinstance(documentation.get("equations", ""), str):
         raise _fail(path, "documentation", "expected only equations, a string")
+    me = data.get("model_exchange")
+    indicators: list[EventIndicator] = []
+    if me is not None:
+        if not isinstance(me, dict) or set(me) - {"event_indicator"}:
+            raise _fail(path, "model_exchange", "expected only event_indicator rows")
+        for row in me.get("event_indicator", []):
+            if not isinstance(row, dict) or set(row) != {"name", "description"} \
+                    or not all(isinstance(row[k], str) for k in row):
+                raise _fail(path, "model_exchange.event_indicator",
+                            f"expected a name and a description, got {row!r}")
+            indicators.append(EventIndicator(row["name"], row["description"]))
+    counter = iter(range(len(rows)))
+    variables = []
+    for row in rows:
+        native_only = isinstance(row, dict) and row.get("native_only") is True
+        variables.append(_variable(path, -1 if native_only else next(counter), row,
+                                   enumerations))
     table = Table(path=path, text=text, model_identifier=fmu["model_identifier"],
                   description=fmu["description"], error_variable=error_variable,
                   variants=variants, enumerations=enumerations,
-                  variables=tuple(_variable(path, vr, row, enumerations)
-                                  for vr, row in enumerate(rows)),
-                  derived=tuple(derived), equations=documentation.get("equations", ""))
+                  variables=tuple(variables),
+                  derived=tuple(derived), equations=documentation.get("equations", ""),
+                  event_indicators=tuple(indicators), model_exchange=me is not None)
     _check_references(table)
     return table

@@ -155,6 +155,12 @@ enum {
     CONTROLLER_CONTROLLER_CORE_NATIVE = 2, /* the C core (fmi2Error if it cannot load here) */
 };
 
+/* The locals of the native variants in value-reference order: their index in the
+ * local vector. */
+enum {
+    CONTROLLER_N_LOCALS
+};
+
 /* The variables of the native variants, by value reference: X(value reference,
  * type, kind, index in the vector of that kind, states it may be set in). */
 #define CONTROLLER_NATIVE_VARIABLES(X) \

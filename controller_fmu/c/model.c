@@ -62,4 +62,8 @@ const ModelInfo MODEL_INFO = {FMU_MODEL_IDENTIFIER,
                               start,
                               step,
                               time_reached,
+                              NULL,
+                              0,
+                              NULL,
+                              NULL,
                               NULL};

@@ -115,20 +115,8 @@ NO_VARIABLES_OF(fmi2SetBoolean, const fmi2Boolean)
 NO_VARIABLES_OF(fmi2GetString, fmi2String)
 NO_VARIABLES_OF(fmi2SetString, const fmi2String)
 
-/* ---- not provided (the model descriptions do not claim them) --------------------------- */
-
-fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[],
-                                        size_t nu, const fmi2ValueReference z[], size_t nz,
-                                        const fmi2Real du[], fmi2Real dz[]) {
-    (void)u;
-    (void)nu;
-    (void)z;
-    (void)nz;
-    (void)du;
-    (void)dz;
-    FMI2_CHECK_STATE(Fmi2Common, fmi2GetDirectionalDerivative);
-    return fmi2_fail(inst, "fmi2GetDirectionalDerivative", "not provided");
-}
+/* ---- not provided (the model descriptions do not claim them; fmi2GetDirectionalDerivative
+ * is each layer's own: the native FMUs give it where their model does) ---------------- */
 
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                                        const fmi2Integer order[], const fmi2Real value[]) {

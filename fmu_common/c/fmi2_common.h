@@ -15,7 +15,8 @@
  * - the checksum of a serialized FMU state (FNV-1a, 64 bits);
  * - the FMI functions that do the same in both (fmi2_common.c): the five status getters,
  *   fmi2CancelStep, the Boolean and String getters and setters (the FMUs have no such
- *   variable) and the three functions the model descriptions do not claim.
+ *   variable) and the two functions the model descriptions do not claim
+ *   (fmi2SetRealInputDerivatives, fmi2GetRealOutputDerivatives).
  *
  * The tests on the hot path (fmi2_allowed, fmi2_step_allowed) are inline here; only their
  * refusals are calls into fmi2_common.c.

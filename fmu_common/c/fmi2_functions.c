@@ -1,5 +1,6 @@
 /*
- * The FMI 2.0 Co-Simulation API of every native FMU of the project. It knows no model
+ * The FMI 2.0 API of every native FMU of the project: Co-Simulation, and Model Exchange
+ * where the model supplies its hooks (MODEL_INFO.model_exchange). It knows no model
  * variable: the model supplies MODEL_INFO (model.h). Each function first tests the
  * instance's state against its mask (fmi2_states.h); an illegal call is logged and returns
  * fmi2Error, as does any failing call, which also moves the instance to the error state
@@ -10,6 +11,7 @@
  * Logging, the refusals, the status getters and the functions the FMUs do not provide are
  * shared with the pythonfmu FMUs' status shim (fmi2_common.{h,c}).
  */
+#include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -21,23 +23,29 @@
 
 typedef struct {
     Fmi2Common common; /* first: the instance is also an Fmi2Common */
-    double *block[3];  /* the start of each kind's vector in values, by FmuKind */
-    double *values;    /* inputs, outputs, parameters: one block */
+    double *block[4];  /* the start of each kind's vector in values, by FmuKind */
+    double *values;    /* inputs, outputs, parameters, locals: one block */
+    int stale;         /* outputs or locals wait for the model (refresh, below) */
     int logging_on;
+    fmi2Type type; /* the interface it was instantiated for */
+    double time;   /* Model Exchange: the time of fmi2SetTime, s */
     ModelContext m;
 } Instance; /* the getters' and setters' fields (the state, block) in one cache line */
 
 #define CHECK_STATE(function) FMI2_CHECK_STATE(Instance, function)
 
-/* A saved FMU state: the state bit, the clock, the values and the model's data. */
+/* A saved FMU state: the state bit, the clock, the time, the values and the model's data. */
 typedef struct {
     size_t size;
     unsigned state;
+    int stale;
     Fmi2Clock clock;
+    double time;
 } SnapshotHeader;
 
 static size_t n_values(void) {
-    return MODEL_INFO.n_inputs + MODEL_INFO.n_outputs + MODEL_INFO.n_parameters;
+    return MODEL_INFO.n_inputs + MODEL_INFO.n_outputs + MODEL_INFO.n_parameters +
+           MODEL_INFO.n_locals;
 }
 
 static size_t snapshot_size(void) {
@@ -68,6 +76,39 @@ static void set_defaults(Instance *inst) {
     memset(inst->m.data, 0, MODEL_INFO.data_size);
     fmi2_clock_reset(&inst->common.clock);
     inst->m.start_time = 0.0;
+    inst->time = 0.0;
+    inst->stale = 0;
+}
+
+/* Brings what a getter reads up to date: Model Exchange evaluates the model at the time,
+ * states and inputs set since the last evaluation; Co-Simulation computes the locals after
+ * a step when one of vr[0 .. n) is a local (so steps whose locals nobody reads cost
+ * nothing). Returns 0 after a failing evaluation (logged, the error state). */
+static int refresh(Instance *inst, const fmi2ValueReference *vr, size_t n) {
+    if (inst->type == fmi2ModelExchange) {
+        if (MODEL_INFO.model_exchange->evaluate(&inst->m, inst->time, NULL)) return 0;
+        inst->stale = 0;
+        return 1;
+    }
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] < MODEL_INFO.n_variables && MODEL_INFO.variables[vr[i]].kind == FMU_LOCAL) {
+            MODEL_INFO.refresh_locals(&inst->m);
+            inst->stale = 0;
+            break;
+        }
+    }
+    return 1;
+}
+
+/* Model Exchange in initialisation mode: the model started from the parameters set so far
+ * (fmi2ExitInitializationMode starts it again), so that the states, derivatives and
+ * event indicators can be read there. Returns 0 on a refusal (logged, the error state). */
+static int me_provisional_start(Instance *inst) {
+    if (inst->common.state != FMI2_INITIALIZATION_MODE) return 1;
+    if (MODEL_INFO.start(&inst->m)) return 0;
+    inst->time = inst->m.start_time;
+    inst->stale = 1;
+    return 1;
 }
 
 double fmi2_last_successful_time(const Fmi2Common *c) {
@@ -101,10 +142,12 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
                               fmi2Boolean visible, fmi2Boolean logging_on) {
     (void)visible;
     if (cb == NULL) return NULL;
-    if (type != fmi2CoSimulation || guid == NULL || strcmp(guid, MODEL_INFO.guid) != 0) {
+    int type_ok = type == fmi2CoSimulation ||
+                  (type == fmi2ModelExchange && MODEL_INFO.model_exchange != NULL);
+    if (!type_ok || guid == NULL || strcmp(guid, MODEL_INFO.guid) != 0) {
         fmi2_instantiate_refused(cb, name, MODEL_INFO.model_identifier, fmi2Error,
-                                 type != fmi2CoSimulation ? "only Co-Simulation is supported"
-                                                          : "GUID mismatch");
+                                 !type_ok ? "only Co-Simulation is supported"
+                                          : "GUID mismatch");
         return NULL;
     }
     Instance *inst = (Instance *)calloc(1, sizeof(Instance));
@@ -120,12 +163,16 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
     }
     strcpy(location, resources ? resources : "");
     inst->logging_on = logging_on;
+    inst->type = type;
+    inst->m.model_exchange = type == fmi2ModelExchange;
     inst->m.inputs = inst->values;
     inst->m.outputs = inst->values + MODEL_INFO.n_inputs;
     inst->m.parameters = inst->m.outputs + MODEL_INFO.n_outputs;
+    inst->m.locals = inst->m.parameters + MODEL_INFO.n_parameters;
     inst->block[FMU_INPUT] = inst->m.inputs;
     inst->block[FMU_OUTPUT] = inst->m.outputs;
     inst->block[FMU_PARAMETER] = inst->m.parameters;
+    inst->block[FMU_LOCAL] = inst->m.locals;
     set_defaults(inst);
     return inst;
 }
@@ -155,6 +202,15 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
     CHECK_STATE(fmi2ExitInitializationMode);
     if (MODEL_INFO.start(&inst->m)) return model_failed(inst);
+    if (inst->type == fmi2ModelExchange) {
+        const ModelExchange *me = MODEL_INFO.model_exchange;
+        if (me->start != NULL && me->start(&inst->m)) return model_failed(inst);
+        inst->time = inst->m.start_time;
+        if (me->evaluate(&inst->m, inst->time, NULL)) return model_failed(inst);
+        inst->stale = 0;
+        return fmi2_transition(&inst->common, fmi2OK, FMI2_EVENT_MODE);
+    }
+    inst->stale = MODEL_INFO.n_locals > 0;
     return fmi2_transition(&inst->common, fmi2OK, FMI2_STEP_COMPLETE);
 }
 
@@ -213,6 +269,7 @@ static inline double *settable(Instance *inst, fmi2ValueReference vr, FmuType ty
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                        fmi2Real value[]) {
     CHECK_STATE(fmi2GetReal);
+    if (inst->stale && !refresh(inst, vr, n)) return model_failed(inst);
     const FmuVariable *vars = MODEL_INFO.variables;
     const size_t n_vars = MODEL_INFO.n_variables;
     for (size_t i = 0; i < n; i++) {
@@ -240,6 +297,7 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
         }
         inst->block[vars[r].kind][vars[r].index] = value[i];
     }
+    inst->stale |= (state & FMI2_ME_RUNNING) != 0; /* Model Exchange: evaluate again */
     return fmi2OK;
 }
 
@@ -268,7 +326,8 @@ fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
 /* ---- FMU state: the state bit, clock, values and model data ---------------------------- */
 
 static void save(const Instance *inst, unsigned char *blob) {
-    SnapshotHeader header = {snapshot_size(), inst->common.state, inst->common.clock};
+    SnapshotHeader header = {snapshot_size(), inst->common.state, inst->stale,
+                             inst->common.clock, inst->time};
     memcpy(blob, &header, sizeof header);
     memcpy(blob + sizeof header, inst->values, n_values() * sizeof(double));
     memcpy(blob + sizeof header + n_values() * sizeof(double), inst->m.data,
@@ -280,7 +339,9 @@ static int restore(Instance *inst, const unsigned char *blob) {
     memcpy(&header, blob, sizeof header);
     if (header.size != snapshot_size()) return 0;
     inst->common.state = header.state;
+    inst->stale = header.stale;
     inst->common.clock = header.clock;
+    inst->time = header.time;
     inst->m.start_time = header.clock.start_time;
     memcpy(inst->values, blob + sizeof header, n_values() * sizeof(double));
     memcpy(inst->m.data, blob + sizeof header + n_values() * sizeof(double),
@@ -359,5 +420,160 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_pr
     if (!fmi2_step_allowed(&inst->common, t, h)) return fmi2Error;
     if (MODEL_INFO.step(&inst->m, t, h)) return model_failed(inst);
     inst->common.clock.next_point = t + h;
+    inst->stale = MODEL_INFO.n_locals > 0;
+    return fmi2OK;
+}
+
+/* ---- directional derivatives (both interfaces) ------------------------------------------ */
+
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference unknown[],
+                                        size_t n_unknown, const fmi2ValueReference known[],
+                                        size_t n_known, const fmi2Real dv_known[],
+                                        fmi2Real dv_unknown[]) {
+    CHECK_STATE(fmi2GetDirectionalDerivative);
+    if (MODEL_INFO.directional == NULL) {
+        return fmi2_fail(&inst->common, "fmi2GetDirectionalDerivative", "not provided");
+    }
+    if ((n_unknown && (unknown == NULL || dv_unknown == NULL)) ||
+        (n_known && (known == NULL || dv_known == NULL))) {
+        return fmi2_fail(&inst->common, "fmi2GetDirectionalDerivative", "NULL argument");
+    }
+    if (inst->type == fmi2ModelExchange && !me_provisional_start(inst)) {
+        return model_failed(inst);
+    }
+    if (inst->common.state == FMI2_INITIALIZATION_MODE && inst->type == fmi2CoSimulation) {
+        if (MODEL_INFO.start(&inst->m)) return model_failed(inst);
+    }
+    double t = inst->type == fmi2ModelExchange ? inst->time : MODEL_INFO.time(&inst->m);
+    if (MODEL_INFO.directional(&inst->m, t, unknown, n_unknown, known, n_known, dv_known,
+                               dv_unknown)) {
+        return model_failed(inst);
+    }
+    return fmi2OK;
+}
+
+/* ---- Model Exchange ---------------------------------------------------------------------- */
+
+/* fmi2Error for a vector of the wrong length (nx states or ni event indicators). */
+static fmi2Status wrong_length(Instance *inst, const char *function, const char *what, size_t n,
+                               size_t expected) {
+    char reason[128];
+    snprintf(reason, sizeof reason, "%s has %zu elements, the model has %zu", what, n,
+             expected);
+    return fmi2_fail(&inst->common, function, reason);
+}
+
+/* Opens a Model Exchange function: the instance must have been instantiated for it. */
+#define CHECK_ME(function)                                                                     \
+    CHECK_STATE(function);                                                                     \
+    if (inst->type != fmi2ModelExchange)                                                       \
+    return fmi2_fail(&inst->common, #function, "the instance is a Co-Simulation instance")
+
+fmi2Status fmi2EnterEventMode(fmi2Component c) {
+    CHECK_ME(fmi2EnterEventMode);
+    return fmi2_transition(&inst->common, fmi2OK, FMI2_EVENT_MODE);
+}
+
+fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
+    CHECK_ME(fmi2NewDiscreteStates);
+    if (info == NULL)
+        return fmi2_fail(&inst->common, "fmi2NewDiscreteStates", "NULL eventInfo");
+    double next = 0.0;
+    int defined = MODEL_INFO.model_exchange->next_time_event(&inst->m, inst->time, &next);
+    info->newDiscreteStatesNeeded = fmi2False;
+    info->terminateSimulation = fmi2False;
+    info->nominalsOfContinuousStatesChanged = fmi2False;
+    info->valuesOfContinuousStatesChanged = fmi2False;
+    info->nextEventTimeDefined = defined ? fmi2True : fmi2False;
+    info->nextEventTime = defined ? next : 0.0;
+    return fmi2OK;
+}
+
+fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) {
+    CHECK_ME(fmi2EnterContinuousTimeMode);
+    return fmi2_transition(&inst->common, fmi2OK, FMI2_CONTINUOUS_TIME_MODE);
+}
+
+fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean no_prior,
+                                       fmi2Boolean *enter_event_mode,
+                                       fmi2Boolean *terminate_simulation) {
+    (void)no_prior;
+    CHECK_ME(fmi2CompletedIntegratorStep);
+    if (enter_event_mode == NULL || terminate_simulation == NULL) {
+        return fmi2_fail(&inst->common, "fmi2CompletedIntegratorStep", "NULL argument");
+    }
+    *enter_event_mode = fmi2False;
+    *terminate_simulation = fmi2False;
+    const ModelExchange *me = MODEL_INFO.model_exchange;
+    if (me->completed_step != NULL && me->completed_step(&inst->m, inst->time)) {
+        *terminate_simulation = fmi2True;
+        return model_failed(inst);
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
+    CHECK_ME(fmi2SetTime);
+    if (!isfinite(time)) return fmi2_fail(&inst->common, "fmi2SetTime", "time must be finite");
+    inst->time = time;
+    inst->stale = 1;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx) {
+    CHECK_ME(fmi2SetContinuousStates);
+    const ModelExchange *me = MODEL_INFO.model_exchange;
+    if (nx != me->n_states || (nx && x == NULL)) {
+        return wrong_length(inst, "fmi2SetContinuousStates", "x", nx, me->n_states);
+    }
+    me->set_states(&inst->m, x);
+    inst->stale = 1;
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real dx[], size_t nx) {
+    CHECK_ME(fmi2GetDerivatives);
+    const ModelExchange *me = MODEL_INFO.model_exchange;
+    if (nx != me->n_states || (nx && dx == NULL)) {
+        return wrong_length(inst, "fmi2GetDerivatives", "derivatives", nx, me->n_states);
+    }
+    if (!me_provisional_start(inst)) return model_failed(inst);
+    if (me->evaluate(&inst->m, inst->time, dx)) return model_failed(inst);
+    inst->stale = 0;
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real z[], size_t ni) {
+    CHECK_ME(fmi2GetEventIndicators);
+    const ModelExchange *me = MODEL_INFO.model_exchange;
+    if (ni != me->n_event_indicators || (ni && z == NULL)) {
+        return wrong_length(inst, "fmi2GetEventIndicators", "eventIndicators", ni,
+                            me->n_event_indicators);
+    }
+    if (!me_provisional_start(inst)) return model_failed(inst);
+    if (inst->stale && !refresh(inst, NULL, 0)) return model_failed(inst);
+    me->event_indicators(&inst->m, inst->time, z);
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
+    CHECK_ME(fmi2GetContinuousStates);
+    const ModelExchange *me = MODEL_INFO.model_exchange;
+    if (nx != me->n_states || (nx && x == NULL)) {
+        return wrong_length(inst, "fmi2GetContinuousStates", "x", nx, me->n_states);
+    }
+    if (!me_provisional_start(inst)) return model_failed(inst);
+    me->get_states(&inst->m, x);
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx) {
+    CHECK_ME(fmi2GetNominalsOfContinuousStates);
+    const ModelExchange *me = MODEL_INFO.model_exchange;
+    if (nx != me->n_states || (nx && x_nominal == NULL)) {
+        return wrong_length(inst, "fmi2GetNominalsOfContinuousStates", "x_nominal", nx,
+                            me->n_states);
+    }
+    me->nominals(&inst->m, x_nominal);
     return fmi2OK;
 }

@@ -1,6 +1,11 @@
 /*
- * The FMI 2.0 Co-Simulation call sequence: one bit per state and, per API function, the
- * mask of the states it may be called in (FMI 2.0.1, section 4.2.4). A function opens with
+ * The FMI 2.0 call sequences of Co-Simulation (FMI 2.0.1, section 4.2.4) and Model Exchange
+ * (section 3.2.3): one bit per state and, per API function, the mask of the states it may
+ * be called in. The two interfaces share Instantiated, InitializationMode, Terminated,
+ * Error and Fatal; Co-Simulation adds the step states, Model Exchange EventMode and
+ * ContinuousTimeMode. An instance of one interface never enters a state of the other, so
+ * one mask per function serves both (fmi2DoStep is refused in EventMode, fmi2SetTime after
+ * a step). A function opens with
  * one test of the instance's state against its mask; on failure it logs the illegal call
  * (FMI2_ILLEGAL_CALL) and returns fmi2Error. Any fmi2Error moves the instance to
  * FMI2_ERROR, where only the getters, the FMU-state functions, fmi2Reset and
@@ -27,27 +32,32 @@ typedef enum {
     FMI2_STEP_CANCELED = 1 << 5,
     FMI2_TERMINATED = 1 << 6,
     FMI2_ERROR = 1 << 7,
-    FMI2_FATAL = 1 << 8
+    FMI2_FATAL = 1 << 8,
+    FMI2_EVENT_MODE = 1 << 9,
+    FMI2_CONTINUOUS_TIME_MODE = 1 << 10
 } Fmi2State;
 
-#define FMI2_ANY_STATE 0x1ff
+#define FMI2_ANY_STATE 0x7ff
+/* The two states of a Model Exchange instance after initialisation. */
+#define FMI2_ME_RUNNING (FMI2_EVENT_MODE | FMI2_CONTINUOUS_TIME_MODE)
 
 #define MASK_fmi2SetDebugLogging (FMI2_ANY_STATE & ~FMI2_FATAL)
 #define MASK_fmi2FreeInstance                                                                  \
     (FMI2_INSTANTIATED | FMI2_INITIALIZATION_MODE | FMI2_STEP_COMPLETE | FMI2_STEP_FAILED |    \
-     FMI2_STEP_CANCELED | FMI2_TERMINATED | FMI2_ERROR)
+     FMI2_STEP_CANCELED | FMI2_TERMINATED | FMI2_ERROR | FMI2_ME_RUNNING)
 #define MASK_fmi2SetupExperiment FMI2_INSTANTIATED
 #define MASK_fmi2EnterInitializationMode FMI2_INSTANTIATED
 #define MASK_fmi2ExitInitializationMode FMI2_INITIALIZATION_MODE
-#define MASK_fmi2Terminate (FMI2_STEP_COMPLETE | FMI2_STEP_FAILED)
+#define MASK_fmi2Terminate (FMI2_STEP_COMPLETE | FMI2_STEP_FAILED | FMI2_ME_RUNNING)
 #define MASK_fmi2Reset MASK_fmi2FreeInstance
 #define MASK_fmi2GetReal                                                                       \
     (FMI2_INITIALIZATION_MODE | FMI2_STEP_COMPLETE | FMI2_STEP_FAILED | FMI2_STEP_CANCELED |   \
-     FMI2_TERMINATED | FMI2_ERROR)
+     FMI2_TERMINATED | FMI2_ERROR | FMI2_ME_RUNNING)
 #define MASK_fmi2GetInteger MASK_fmi2GetReal
 #define MASK_fmi2GetBoolean MASK_fmi2GetReal
 #define MASK_fmi2GetString MASK_fmi2GetReal
-#define MASK_fmi2SetReal (FMI2_INSTANTIATED | FMI2_INITIALIZATION_MODE | FMI2_STEP_COMPLETE)
+#define MASK_fmi2SetReal                                                                       \
+    (FMI2_INSTANTIATED | FMI2_INITIALIZATION_MODE | FMI2_STEP_COMPLETE | FMI2_ME_RUNNING)
 #define MASK_fmi2SetInteger MASK_fmi2SetReal
 #define MASK_fmi2SetBoolean MASK_fmi2SetReal
 #define MASK_fmi2SetString MASK_fmi2SetReal
@@ -69,6 +79,20 @@ typedef enum {
 #define MASK_fmi2GetIntegerStatus MASK_fmi2GetStatus
 #define MASK_fmi2GetBooleanStatus MASK_fmi2GetStatus
 #define MASK_fmi2GetStringStatus MASK_fmi2GetStatus
+
+/* Model Exchange only (FMI 2.0.1, section 3.2.3). */
+#define MASK_fmi2EnterEventMode FMI2_ME_RUNNING
+#define MASK_fmi2NewDiscreteStates FMI2_EVENT_MODE
+#define MASK_fmi2EnterContinuousTimeMode FMI2_EVENT_MODE
+#define MASK_fmi2CompletedIntegratorStep FMI2_CONTINUOUS_TIME_MODE
+#define MASK_fmi2SetTime FMI2_ME_RUNNING
+#define MASK_fmi2SetContinuousStates FMI2_CONTINUOUS_TIME_MODE
+#define MASK_fmi2GetEventIndicators                                                            \
+    (FMI2_INITIALIZATION_MODE | FMI2_ME_RUNNING | FMI2_TERMINATED | FMI2_ERROR)
+#define MASK_fmi2GetContinuousStates MASK_fmi2GetEventIndicators
+#define MASK_fmi2GetDerivatives MASK_fmi2GetEventIndicators
+#define MASK_fmi2GetNominalsOfContinuousStates                                                 \
+    (FMI2_INSTANTIATED | FMI2_ME_RUNNING | FMI2_TERMINATED | FMI2_ERROR)
 
 /* The states in which a variable may be set, one mask per value reference (generated from
  * the variable table: fmu_common/codegen.py): an input wherever setting is allowed, a
@@ -94,6 +118,8 @@ static inline const char *fmi2_state_name(unsigned state) {
     case FMI2_TERMINATED: return "Terminated";
     case FMI2_ERROR: return "Error";
     case FMI2_FATAL: return "Fatal";
+    case FMI2_EVENT_MODE: return "EventMode";
+    case FMI2_CONTINUOUS_TIME_MODE: return "ContinuousTimeMode";
     default: return "unknown";
     }
 }

@@ -467,3 +467,17 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSet
     if (status <= fmi2Warning) inst->common.clock.next_point = t + h;
     return fmi2_escalate(&inst->common, status);
 }
+
+/* Not provided by the pythonfmu FMUs (their model descriptions do not claim it). */
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[],
+                                        size_t nu, const fmi2ValueReference z[], size_t nz,
+                                        const fmi2Real du[], fmi2Real dz[]) {
+    (void)u;
+    (void)nu;
+    (void)z;
+    (void)nz;
+    (void)du;
+    (void)dz;
+    FMI2_CHECK_STATE(Fmi2Common, fmi2GetDirectionalDerivative);
+    return fmi2_fail(inst, "fmi2GetDirectionalDerivative", "not provided");
+}

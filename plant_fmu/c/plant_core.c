@@ -353,11 +353,17 @@ static void setup(PlantConstants *c, const double *r) {
     plant_derived(r, c->derived);
 }
 
-void plant_outputs(const Plant *p, double *out) {
+/* plant_outputs, and the pressure rates dp1/dt, dp2/dt into rates[0], rates[1] when
+ * rates != NULL (the same evaluation of rhs: the outputs are the same bits either way). */
+static void evaluate(const Plant *p, double *out, double *rates) {
     const PlantConstants *c = &p->c;
     double dp1, dp2, extra[3];
     double xe = c->spool_dynamic ? clip_spool(c, p->xv) : clip_spool(c, spool_command(c, p->u));
     out[PLANT_OUT_a] = rhs(c, p->t, p->x, p->v, p->p1, p->p2, xe, p->F_ext, &dp1, &dp2, extra);
+    if (rates != NULL) {
+        rates[0] = dp1;
+        rates[1] = dp2;
+    }
     out[PLANT_OUT_x] = p->x;
     out[PLANT_OUT_v] = p->v;
     out[PLANT_OUT_p1] = p->p1;
@@ -371,6 +377,8 @@ void plant_outputs(const Plant *p, double *out) {
     out[PLANT_OUT_p1_meas] = p->p1_meas;
     out[PLANT_OUT_p2_meas] = p->p2_meas;
 }
+
+void plant_outputs(const Plant *p, double *out) { evaluate(p, out, NULL); }
 
 void plant_start(Plant *p, const double *params, double t0, double *out) {
     memset(p, 0, sizeof *p);
@@ -508,4 +516,285 @@ int plant_step(Plant *p, double t, double h, double u, double F_ext, double *out
     sample(p);
     plant_outputs(p, out);
     return 0;
+}
+
+/* ---- Model Exchange: the continuous-time model (HydraulicPlant.derivatives) ------------- */
+
+/* The spool drive: the locals spool_x, spool_v, spool_a of the state y at the command u. */
+static void spool_locals(const PlantConstants *c, const double *y, double u, double *locals) {
+    int dyn = c->spool_dynamic;
+    locals[PLANT_L_spool_x] = y[4];
+    locals[PLANT_L_spool_v] = y[5];
+    locals[PLANT_L_spool_a] =
+        dyn ? c->w2 * (spool_command(c, u) - y[4]) - c->two_zw * y[5] : 0.0;
+}
+
+void plant_locals(const Plant *p, double *locals) {
+    double out[PLANT_N_OUTPUTS];
+    double y[6] = {p->x, p->v, p->p1, p->p2, 0.0, 0.0};
+    if (p->c.spool_dynamic) {
+        y[4] = p->xv;
+        y[5] = p->vxv;
+    }
+    double rates[2];
+    evaluate(p, out, rates);
+    locals[PLANT_L_dp1] = rates[0];
+    locals[PLANT_L_dp2] = rates[1];
+    spool_locals(&p->c, y, p->u, locals);
+}
+
+int plant_me_evaluate(Plant *p, double t, const double *y, double u, double F_ext, double *out,
+                      double *locals, double *dy, char *message, size_t size) {
+    const PlantConstants *c = &p->c;
+    if (u - u != 0.0 || F_ext - F_ext != 0.0) {
+        int bad_u = !isfinite(u);
+        non_finite(message, size, bad_u ? "u" : "F_ext", bad_u ? u : F_ext, t);
+        return PLANT_PLANT_ERROR_NON_FINITE;
+    }
+    p->t = t;
+    p->x = y[0];
+    p->v = y[1];
+    p->p1 = y[2];
+    p->p2 = y[3];
+    if (c->spool_dynamic) {
+        p->xv = y[4];
+        p->vxv = y[5];
+    } else {
+        p->xv = clip_spool(c, spool_command(c, u));
+        p->vxv = 0.0;
+    }
+    p->u = u;
+    p->F_ext = F_ext;
+    p->x_meas = p->x; /* plant_me_refused: an ideal sensor in Model Exchange */
+    p->p1_meas = p->p1;
+    p->p2_meas = p->p2;
+    double rates[2];
+    evaluate(p, out, rates);
+    locals[PLANT_L_dp1] = rates[0];
+    locals[PLANT_L_dp2] = rates[1];
+    spool_locals(c, y, u, locals);
+    if (dy != NULL) {
+        dy[0] = y[1];
+        dy[1] = out[PLANT_OUT_a];
+        dy[2] = rates[0];
+        dy[3] = rates[1];
+        dy[4] = c->spool_dynamic ? y[5] : 0.0;
+        dy[5] = locals[PLANT_L_spool_a];
+    }
+    return 0;
+}
+
+int plant_me_refused(const double *params, char *message, size_t size) {
+    static const int noisy[4] = {PLANT_P_x_res, PLANT_P_x_noise, PLANT_P_p_res,
+                                 PLANT_P_p_noise};
+    static const char *const names[4] = {"x_res", "x_noise", "p_res", "p_noise"};
+    for (int i = 0; i < 4; i++) {
+        if (params[noisy[i]] != 0.0) {
+            char v[32];
+            format_repr(params[noisy[i]], v, sizeof v);
+            snprintf(message, size,
+                     "parameter '%s' = %s: the sensor model samples at Co-Simulation steps; "
+                     "Model Exchange has ideal sensors (x_res, x_noise, p_res, p_noise = 0)",
+                     names[i], v);
+            return 1;
+        }
+    }
+    return 0;
+}
+
+void plant_event_indicators(const Plant *p, const double *y, double u, double *z) {
+    const PlantConstants *c = &p->c;
+    double s = c->spool_dynamic ? y[4] : P(Kv) * u;
+    double opening = c->spool_dynamic ? y[4] : spool_command(c, u);
+    z[PLANT_Z_stop_extended] = y[0] - P(x_max);
+    z[PLANT_Z_stop_retracted] = y[0] - P(x_min);
+    z[PLANT_Z_command_high] = u - P(u_max);
+    z[PLANT_Z_command_low] = u + P(u_max);
+    z[PLANT_Z_spool_sign] = opening;
+    z[PLANT_Z_stroke_high] = s - c->xv_lim;
+    z[PLANT_Z_stroke_low] = s + c->xv_lim;
+    z[PLANT_Z_floor_p1] = y[2] - P(p0);
+    z[PLANT_Z_floor_p2] = y[3] - P(p0);
+    z[PLANT_Z_spring_slack] = P(k_spring) * (y[0] - P(x_spring0)) + P(F_spring0);
+}
+
+int plant_next_time_event(const Plant *p, double t, double *next) {
+    const PlantConstants *c = &p->c;
+    if (t < P(t_spring_on)) {
+        *next = P(t_spring_on);
+        return 1;
+    }
+    if (t < P(t_spring_off)) {
+        *next = P(t_spring_off);
+        return 1;
+    }
+    return 0;
+}
+
+void plant_nominals(const double *params, double *nominal) {
+    double derived[PLANT_N_DERIVED];
+    plant_derived(params, derived);
+    double lim = params[PLANT_P_xv_max] > 0.0 ? params[PLANT_P_xv_max]
+                                              : params[PLANT_P_Kv] * params[PLANT_P_u_max];
+    double omega = params[PLANT_P_omega_v] > 1.0 ? params[PLANT_P_omega_v] : 1.0;
+    nominal[0] = params[PLANT_P_x_max] - params[PLANT_P_x_min];
+    nominal[1] = derived[PLANT_D_v_max - PLANT_N_PARAMETERS];
+    nominal[2] = params[PLANT_P_ps] - params[PLANT_P_p0];
+    nominal[3] = nominal[2];
+    nominal[4] = lim;
+    nominal[5] = lim * omega;
+    for (int i = 0; i < 6; i++) {
+        if (!(nominal[i] > 0.0) || !isfinite(nominal[i])) nominal[i] = 1.0;
+    }
+}
+
+int plant_state_problem(const Plant *p, double t, const double *y, char *message, size_t size) {
+    static const char *const names[6] = {"x", "v", "p1", "p2", "spool_x", "spool_v"};
+    for (int i = 0; i < 6; i++) {
+        if (!isfinite(y[i])) {
+            non_finite(message, size, names[i], y[i], t);
+            return PLANT_PLANT_ERROR_NON_FINITE;
+        }
+    }
+    if (range_problem(&p->c, t, y, message, size)) return PLANT_PLANT_ERROR_OUT_OF_RANGE;
+    return 0;
+}
+
+/* ---- exact partial derivatives: forward mode through rhs -------------------------------- */
+
+/* orifice_root and its slope dr/dd (the square root's slope at a zero drop with
+ * dp_lam = 0 is infinite; it is given as 0 there, where q = 0 * r anyway). */
+static double orifice_root_slope(const PlantConstants *c, double d, double *slope) {
+    if (d >= P(dp_lam)) {
+        double r = sqrt(d);
+        *slope = r > 0.0 ? 0.5 / r : 0.0;
+        return r;
+    }
+    if (d <= -P(dp_lam)) {
+        double r = sqrt(-d);
+        *slope = r > 0.0 ? 0.5 / r : 0.0;
+        return -r;
+    }
+    double z = d * c->lam_inv;
+    *slope = c->sq_lam * c->lam_inv * (5.0 - 3.0 * z * z) * 0.25;
+    return c->sq_lam * z * (5.0 - z * z) * 0.25;
+}
+
+/* The tangent of rhs at (t, x, v, p1, p2, xe, F_ext) along (dx, dv, dp1, dp2, dxe, dF):
+ * d[0] = da, d[1] = d(dp1/dt), d[2] = d(dp2/dt), d[3] = dq1, d[4] = dq2, d[5] = dF_spring.
+ * Every branch is the one rhs takes at the point (one-sided at a switch). */
+static void rhs_tangent(const PlantConstants *c, double t, const double *w, const double *dw,
+                        double *d) {
+    double x = w[0], v = w[1], p1 = w[2], p2 = w[3], xe = w[4]; /* w[5] = F_ext: linear */
+    double dx = dw[0], dv = dw[1], dp1_ = dw[2], dp2_ = dw[3], dxe = dw[4], dF_ext = dw[5];
+    double d1, d2, dd1, dd2;
+    if (xe >= 0.0) {
+        d1 = P(ps) - p1;
+        dd1 = -dp1_;
+        d2 = p2 - P(p0);
+        dd2 = dp2_;
+    } else {
+        d1 = p1 - P(p0);
+        dd1 = dp1_;
+        d2 = P(ps) - p2;
+        dd2 = -dp2_;
+    }
+    double s1, s2;
+    double r1 = orifice_root_slope(c, d1, &s1);
+    double r2 = orifice_root_slope(c, d2, &s2);
+    double cq = c->kq * xe, dcq = c->kq * dxe;
+    double q1 = cq * r1, q2 = cq * r2;
+    double dq1 = dcq * r1 + cq * s1 * dd1;
+    double dq2 = dcq * r2 + cq * s2 * dd2;
+    double leak = P(Ci) * (p1 - p2), dleak = P(Ci) * (dp1_ - dp2_);
+    double V1 = P(V10) + P(A1) * x, V2 = P(V20) - P(A2) * x;
+    double g1 = P(beta_e) / V1, g2 = P(beta_e) / V2;
+    double dg1 = -g1 * P(A1) * dx / V1, dg2 = g2 * P(A2) * dx / V2;
+    double f1 = q1 - (leak + P(Ce) * p1 + P(A1) * v);
+    double df1 = dq1 - (dleak + P(Ce) * dp1_ + P(A1) * dv);
+    double f2 = (leak - P(Ce) * p2 + P(A2) * v) - q2;
+    double df2 = (dleak - P(Ce) * dp2_ + P(A2) * dv) - dq2;
+    double r1dot = g1 * f1, r2dot = g2 * f2;
+    double dr1dot = dg1 * f1 + g1 * df1, dr2dot = dg2 * f2 + g2 * df2;
+    if (p1 <= P(p0) && r1dot < 0.0) dr1dot = 0.0;
+    if (p2 <= P(p0) && r2dot < 0.0) dr2dot = 0.0;
+    double dF = P(A1) * dp1_ - P(A2) * dp2_ - P(k) * dx - P(B) * dv - dF_ext;
+    if (P(F_st) > 0.0) {
+        double z = v * c->vst_inv;
+        double e = ehss_exp(-(z * z)), th = ehss_tanh(v * c->vc_inv);
+        double level = P(F_c) + P(F_st) * e;
+        double dlevel = P(F_st) * e * (-2.0 * z * c->vst_inv) * dv;
+        dF -= dlevel * th + level * (1.0 - th * th) * c->vc_inv * dv;
+    } else if (P(F_c) > 0.0) {
+        double th = ehss_tanh(v * c->vc_inv);
+        dF -= P(F_c) * (1.0 - th * th) * c->vc_inv * dv;
+    }
+    double dfs = 0.0;
+    if (P(t_spring_on) <= t && t < P(t_spring_off)) {
+        double fs = P(k_spring) * (x - P(x_spring0)) + P(F_spring0);
+        if (fs > 0.0) {
+            dfs = P(k_spring) * dx;
+            dF -= dfs;
+        }
+    }
+    if (x > P(x_max)) {
+        double fst = P(k_stop) * (x - P(x_max)) + P(c_stop) * v;
+        if (fst > 0.0) dF -= P(k_stop) * dx + P(c_stop) * dv;
+    } else if (x < P(x_min)) {
+        double fst = P(k_stop) * (P(x_min) - x) - P(c_stop) * v;
+        if (fst > 0.0) dF += -P(k_stop) * dx - P(c_stop) * dv;
+    }
+    d[0] = dF * c->m_inv;
+    d[1] = dr1dot;
+    d[2] = dr2dot;
+    d[3] = dq1;
+    d[4] = dq2;
+    d[5] = dfs;
+}
+
+void plant_directional(const Plant *p, double t, const double *y, double u, double F_ext,
+                       const double *seed, double *d_dy, double *d_out, double *d_locals) {
+    const PlantConstants *c = &p->c;
+    const double *dy = seed; /* dx, dv, dp1, dp2, dspool_x, dspool_v */
+    double du = seed[6], dF = seed[7];
+    /* the command Kv sat(u) and its tangent (sat: slope 1 inside +/- u_max, 0 beyond) */
+    double xc = spool_command(c, u);
+    double dxc = (u <= P(u_max) && u >= -P(u_max)) ? P(Kv) * du : 0.0;
+    double xe, dxe;
+    if (c->spool_dynamic) {
+        xe = clip_spool(c, y[4]);
+        dxe = (y[4] <= c->xv_lim && y[4] >= -c->xv_lim) ? dy[4] : 0.0;
+    } else {
+        xe = clip_spool(c, xc);
+        dxe = (xc <= c->xv_lim && xc >= -c->xv_lim) ? dxc : 0.0;
+    }
+    double w[6] = {y[0], y[1], y[2], y[3], xe, F_ext};
+    double dw[6] = {dy[0], dy[1], dy[2], dy[3], dxe, dF};
+    double d[6];
+    rhs_tangent(c, t, w, dw, d);
+    double dsa = c->spool_dynamic ? c->w2 * (dxc - dy[4]) - c->two_zw * dy[5] : 0.0;
+    d_dy[0] = dy[1];
+    d_dy[1] = d[0];
+    d_dy[2] = d[1];
+    d_dy[3] = d[2];
+    d_dy[4] = c->spool_dynamic ? dy[5] : 0.0;
+    d_dy[5] = dsa;
+    d_out[PLANT_OUT_x] = dy[0];
+    d_out[PLANT_OUT_v] = dy[1];
+    d_out[PLANT_OUT_a] = d[0];
+    d_out[PLANT_OUT_p1] = dy[2];
+    d_out[PLANT_OUT_p2] = dy[3];
+    d_out[PLANT_OUT_pL] = dy[2] - c->eps * dy[3];
+    d_out[PLANT_OUT_q1] = d[3];
+    d_out[PLANT_OUT_q2] = d[4];
+    d_out[PLANT_OUT_xv] = c->spool_dynamic ? dy[4] : dxe; /* the state, or the static spool */
+    d_out[PLANT_OUT_F_spring] = d[5];
+    d_out[PLANT_OUT_x_meas] = P(x_res) > 0.0 ? 0.0 : dy[0]; /* quantised: flat */
+    d_out[PLANT_OUT_p1_meas] = P(p_res) > 0.0 ? 0.0 : dy[2];
+    d_out[PLANT_OUT_p2_meas] = P(p_res) > 0.0 ? 0.0 : dy[3];
+    d_locals[PLANT_L_dp1] = d[1];
+    d_locals[PLANT_L_dp2] = d[2];
+    d_locals[PLANT_L_spool_x] = dy[4];
+    d_locals[PLANT_L_spool_v] = dy[5];
+    d_locals[PLANT_L_spool_a] = dsa;
 }

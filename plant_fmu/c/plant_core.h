@@ -80,4 +80,46 @@ int plant_step(Plant *p, double t, double h, double u, double F_ext, double *out
  * (HydraulicPlant._refresh; after restoring a state). */
 void plant_outputs(const Plant *p, double *out);
 
+/* The locals (PLANT_L_* order) at the plant's state after a Co-Simulation step: the
+ * pressure rates of the end-of-step evaluation and the spool's states (0 with the static
+ * valve) and acceleration. */
+void plant_locals(const Plant *p, double *locals);
+
+/* ---- Model Exchange: the continuous-time model of HydraulicPlant.derivatives ---------- */
+/* The state vector y = [x, v, p1, p2, spool_x, spool_v] (m, m/s, Pa, Pa, m, m/s); with the
+ * static valve (omega_v = 0) the spool components are constant and the orifices see
+ * clip(Kv sat(u)). */
+
+/* The plant at time t, state y and inputs u (V), F_ext (N): sets its fields, the outputs
+ * (PLANT_OUT_* order), the locals (PLANT_L_*) and, if dy != NULL, dy/dt. Returns 0, or
+ * PLANT_PLANT_ERROR_NON_FINITE with the reason for a NaN/inf input. */
+int plant_me_evaluate(Plant *p, double t, const double *y, double u, double F_ext, double *out,
+                      double *locals, double *dy, char *message, size_t size);
+
+/* 1 with the reason if the parameters ask for what Model Exchange cannot give: the sensor
+ * model (resolution and noise are sampled per Co-Simulation step), else 0. */
+int plant_me_refused(const double *params, char *message, size_t size);
+
+/* The event indicators (PLANT_Z_* order) at state y with the command u (V). */
+void plant_event_indicators(const Plant *p, const double *y, double u, double *z);
+
+/* The next time event after t (the spring switching on or off): 1 with *next, or 0. */
+int plant_next_time_event(const Plant *p, double t, double *next);
+
+/* The states' nominal magnitudes from the parameters: the stroke, v_max, ps - p0, the
+ * spool stroke and stroke times max(omega_v, 1 rad/s). */
+void plant_nominals(const double *params, double *nominal);
+
+/* The checks of an accepted state y at t (finite, inside its physical range: the rules of
+ * plant_step): 0, or the plant_error code with the reason. */
+int plant_state_problem(const Plant *p, double t, const double *y, char *message, size_t size);
+
+/* Exact partial derivatives by forward mode through the right-hand side at time t, state y
+ * and inputs u, F_ext, along seed = (dy[0 .. 6), du, dF_ext): the tangents of dy/dt
+ * (d_dy[6]), of the outputs (d_out, PLANT_OUT_* order) and of the locals (d_locals). At a
+ * switch of the model (an end stop, the laminar transition, a saturation) the one-sided
+ * derivative of the branch the model takes there. */
+void plant_directional(const Plant *p, double t, const double *y, double u, double F_ext,
+                       const double *seed, double *d_dy, double *d_out, double *d_locals);
+
 #endif

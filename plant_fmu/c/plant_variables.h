@@ -172,6 +172,44 @@ enum {
     PLANT_RK4_CORE_NATIVE = 2, /* the C core (fmi2Error if it cannot load here) */
 };
 
+/* The locals of the native variants in value-reference order: their index in the
+ * local vector. */
+enum {
+    PLANT_L_dp1, /* Pa/s: pressure rate of chamber 1, dp1/dt (Eq. 5; Model Exchange state derivative) */
+    PLANT_L_dp2, /* Pa/s: pressure rate of chamber 2, dp2/dt (Eq. 5; Model Exchange state derivative) */
+    PLANT_L_spool_x, /* m: spool position state (Model Exchange): xv when omega_v > 0; with the static valve (omega_v = 0) it stays at 0 and xv is Kv sat(u) clipped to the stroke */
+    PLANT_L_spool_v, /* m/s: spool velocity state (Model Exchange; 0 with the static valve) */
+    PLANT_L_spool_a, /* m/s2: spool acceleration omega_v^2 (Kv sat(u) - spool_x) - 2 zeta_v omega_v spool_v (Eq. 3 with dynamics; 0 with the static valve) */
+    PLANT_N_LOCALS
+};
+
+/* Model Exchange: the continuous states in order, X(index, value reference of
+ * the state, value reference of its derivative). */
+#define PLANT_STATES(X) \
+    X(0, 2, 3) \
+    X(1, 3, 4) \
+    X(2, 5, 59) \
+    X(3, 6, 60) \
+    X(4, 61, 62) \
+    X(5, 62, 63) \
+
+#define PLANT_N_STATES 6
+
+/* Model Exchange: the event indicators, in order. */
+enum {
+    PLANT_Z_stop_extended, /* x - x_max: the piston meets or leaves the extended end stop */
+    PLANT_Z_stop_retracted, /* x - x_min: the piston meets or leaves the retracted end stop */
+    PLANT_Z_command_high, /* u - u_max: the valve command saturates high */
+    PLANT_Z_command_low, /* u + u_max: the valve command saturates low */
+    PLANT_Z_spool_sign, /* the spool opening (Kv sat(u), or spool_x): the metering edges switch */
+    PLANT_Z_stroke_high, /* s - lim, s = Kv u (static valve) or spool_x: the spool meets its stroke limit */
+    PLANT_Z_stroke_low, /* s + lim: the spool meets its stroke limit on the other side */
+    PLANT_Z_floor_p1, /* p1 - p0: chamber 1 meets the cavitation floor */
+    PLANT_Z_floor_p2, /* p2 - p0: chamber 2 meets the cavitation floor */
+    PLANT_Z_spring_slack, /* k_spring (x - x_spring0) + F_spring0: the tension spring goes slack */
+    PLANT_N_EVENT_INDICATORS
+};
+
 /* The variables of the native variants, by value reference: X(value reference,
  * type, kind, index in the vector of that kind, states it may be set in). */
 #define PLANT_NATIVE_VARIABLES(X) \
@@ -234,7 +272,12 @@ enum {
     X(56, FMU_INTEGER, FMU_PARAMETER, PLANT_P_seed, SETTABLE_PARAMETER) \
     X(57, FMU_REAL, FMU_PARAMETER, PLANT_P_F_st, SETTABLE_PARAMETER) \
     X(58, FMU_REAL, FMU_PARAMETER, PLANT_P_v_st, SETTABLE_PARAMETER) \
+    X(59, FMU_REAL, FMU_LOCAL, PLANT_L_dp1, SETTABLE_NEVER) \
+    X(60, FMU_REAL, FMU_LOCAL, PLANT_L_dp2, SETTABLE_NEVER) \
+    X(61, FMU_REAL, FMU_LOCAL, PLANT_L_spool_x, SETTABLE_NEVER) \
+    X(62, FMU_REAL, FMU_LOCAL, PLANT_L_spool_v, SETTABLE_NEVER) \
+    X(63, FMU_REAL, FMU_LOCAL, PLANT_L_spool_a, SETTABLE_NEVER) \
 
-#define PLANT_N_NATIVE_VARIABLES 59
+#define PLANT_N_NATIVE_VARIABLES 64
 
 #endif

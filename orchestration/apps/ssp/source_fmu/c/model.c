@@ -187,4 +187,8 @@ const ModelInfo MODEL_INFO = {FMU_MODEL_IDENTIFIER,
                               start,
                               step,
                               time_reached,
-                              release};
+                              release,
+                              0,
+                              NULL,
+                              NULL,
+                              NULL};
