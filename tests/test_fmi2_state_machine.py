@@ -1,5 +1,7 @@
 """The FMI 2.0 call sequence of every FMU of the project (fmu_common/c/fmi2_states.h: one
-mask per function, one settable mask per variable, the doStep argument checks), enforced by
+mask per function, one settable mask per variable, the doStep argument checks), for
+Co-Simulation and, on the native plant and its vendor variant, for Model Exchange (event
+mode, continuous-time mode), enforced by
 the native FMUs' API (fmu_common/c/fmi2_functions.c) and by the status shim of the
 pythonfmu FMUs (fmu_common/c/pythonfmu_shim.c).
 
@@ -29,11 +31,13 @@ from fmpy.fmi2 import FMU2Slave
 
 from orchestration.master.fmi import logging_callbacks, release
 from plant_fmu.build import build_native_fmu
+from plant_fmu.build import table as plant_table
 from support import fmi_sequences as seq
 
 FMI2_ERROR = 3
 DRIVER = Path(seq.__file__)
 ALL_ROLES = frozenset({"input", "parameter", "output"})
+ME_ROLES = ALL_ROLES | {"model_exchange"}  # also offers Model Exchange
 
 
 def _source_fmu(dest: Path) -> Path:
@@ -54,8 +58,8 @@ def _fmus() -> dict[str, tuple[Callable[[Path], Path], frozenset[str]]]:
     from plant_fmu import build as plant
 
     fmus = {
-        "native_plant": (plant.build_native_fmu, ALL_ROLES),
-        "vendor_plant": (lambda d: plant.build_native_fmu(d, vendor=True), ALL_ROLES),
+        "native_plant": (plant.build_native_fmu, ME_ROLES),
+        "vendor_plant": (lambda d: plant.build_native_fmu(d, vendor=True), ME_ROLES),
         "pythonfmu_plant": (plant.build_fmu, ALL_ROLES),
         "pythonfmu_controller": (controller.build_fmu, ALL_ROLES),
         "source": (_source_fmu, frozenset({"output"})),
@@ -125,6 +129,14 @@ def test_legal_sequence_succeeds(key: str, name: str, sequence_root: str) -> Non
     assert all(s == seq.expected_status(op) for op, s in outcome["statuses"]), outcome
     if name == "state_saved_and_restored":  # the restored state gives the saved outputs
         assert outcome["values"][0] == outcome["values"][1]
+    values = outcome["values"]
+    if name == "me_state_saved_and_restored":  # the input set after saving is undone
+        saved, changed, restored = values[-18:-12], values[-12:-6], values[-6:]
+        assert restored == saved and changed != saved, values
+    if name == "me_time_events_reported":  # from t = 0 the spring's switch-off is next
+        assert values == [plant_table()["t_spring_off"].start], values
+    if name == "me_directional_derivatives":  # d(dx/dt)/dx = 0, d(dv/dt)/dx = -k/m - ...
+        assert values[-12] == 0.0 and values[-12:-6] == values[-6:], values
 
 
 

@@ -4,8 +4,10 @@ The sequences are data: a list of operations on one instance (``OPERATIONS`` say
 each does) and what must come of it. An *illegal* sequence (:data:`ILLEGAL`) must succeed
 up to its last call, which must return fmi2Error and log a line containing the expected
 text; a *legal* one (:data:`LEGAL`) must succeed in every call. The one exception in both
-is ``bad_step``, a refused step that puts the instance into the error state
-(:func:`expected_status`). Sequences name variables by
+are ``bad_step``, a refused step, and ``bad_set_states``, states of the wrong length,
+each of which puts the instance into the error state (:func:`expected_status`). A sequence
+of ``interface`` "me" runs on a Model Exchange instance and applies only to an FMU that
+offers it (role ``model_exchange``). Sequences name variables by
 role (``input``, ``parameter``, ``output``: the first Real of that causality in the model
 description, a fixed parameter), so one list serves every FMU; a sequence that needs a role
 an FMU does not have (the source FMU has no input and no parameter) does not apply to it
@@ -49,10 +51,29 @@ OPERATIONS = {
     "serialize": "serialize slot 0 and de-serialize it into slot 0",
     "deserialize_altered": "serialize slot 0, change byte i (from the end if negative) and "
                            "de-serialize that into a new state",
+    # Model Exchange (sequences with interface "me", on an instance of fmi2ModelExchange)
+    "enter_event": "fmi2EnterEventMode",
+    "new_discrete": "fmi2NewDiscreteStates",
+    "enter_ct": "fmi2EnterContinuousTimeMode",
+    "completed": "fmi2CompletedIntegratorStep",
+    "set_time": "fmi2SetTime(t)",
+    "get_states": "fmi2GetContinuousStates (recorded)",
+    "set_states": "fmi2SetContinuousStates of the last states read",
+    "bad_set_states": "fmi2SetContinuousStates of 3 states: must give fmi2Error",
+    "get_derivatives": "fmi2GetDerivatives (recorded)",
+    "get_indicators": "fmi2GetEventIndicators",
+    "get_nominals": "fmi2GetNominalsOfContinuousStates",
+    "directional": "fmi2GetDirectionalDerivative of every derivative by the first state",
 }
 
 _INIT = [("setup",), ("enter",), ("exit",)]
 _RUN = [*_INIT, ("step", 0.0, H), ("step", H, H)]
+#: Model Exchange: initialised (event mode), then in continuous-time mode, then one
+#: integrator step taken and the event it ends with handled.
+_ME_CT = [*_INIT, ("new_discrete",), ("enter_ct",)]
+_ME_RUN = [*_ME_CT, ("get_states",), ("set_time", H), ("set_states",), ("get_derivatives",),
+           ("get_indicators",), ("completed",), ("enter_event",), ("new_discrete",),
+           ("enter_ct",)]
 
 
 @dataclass(frozen=True)
@@ -63,10 +84,12 @@ class Sequence:
     ops: tuple[tuple, ...]
     refusal: str | None = None
     free: bool = True
+    interface: str = "cs"  # "me": on an instance of fmi2ModelExchange
 
     def roles(self) -> set[str]:
-        """The variable roles the sequence uses."""
-        return {op[1] for op in self.ops if op[0] in ("set", "get")}
+        """The variable roles the sequence uses (and ``model_exchange`` for an ME one)."""
+        roles = {op[1] for op in self.ops if op[0] in ("set", "get")}
+        return roles | {"model_exchange"} if self.interface == "me" else roles
 
 
 #: Illegal sequences: the last call gives fmi2Error with a log line containing ``refusal``.
@@ -128,6 +151,45 @@ ILLEGAL: dict[str, Sequence] = {
                                          "fmi2DeSerializeFMUstate: not a"),
     "set_after_an_error": Sequence((*_INIT, ("bad_step", 0.0), ("set", "input", 0.0)),
                                    "fmi2SetReal: illegal call sequence in state Error"),
+    # Model Exchange (FMI 2.0.1, section 3.2.3)
+    "me_step": Sequence((*_INIT, ("step", 0.0, H)),
+                        "fmi2DoStep: illegal call sequence in state EventMode", interface="me"),
+    "me_set_time_in_initialisation": Sequence((("setup",), ("enter",), ("set_time", 0.0)),
+                                              "fmi2SetTime: illegal call sequence in state "
+                                              "InitializationMode", interface="me"),
+    "me_enter_event_in_initialisation": Sequence((("setup",), ("enter",), ("enter_event",)),
+                                                 "fmi2EnterEventMode: illegal call sequence "
+                                                 "in state InitializationMode", interface="me"),
+    "me_set_states_in_event_mode": Sequence((*_INIT, ("get_states",), ("set_states",)),
+                                            "fmi2SetContinuousStates: illegal call sequence "
+                                            "in state EventMode", interface="me"),
+    "me_completed_in_event_mode": Sequence((*_INIT, ("completed",)),
+                                           "fmi2CompletedIntegratorStep: illegal call "
+                                           "sequence in state EventMode", interface="me"),
+    "me_new_discrete_in_continuous_time": Sequence((*_ME_CT, ("new_discrete",)),
+                                                   "fmi2NewDiscreteStates: illegal call "
+                                                   "sequence in state ContinuousTimeMode",
+                                                   interface="me"),
+    "me_enter_continuous_time_twice": Sequence((*_ME_CT, ("enter_ct",)),
+                                               "fmi2EnterContinuousTimeMode: illegal call "
+                                               "sequence in state ContinuousTimeMode",
+                                               interface="me"),
+    "me_exit_initialisation_twice": Sequence((*_INIT, ("exit",)),
+                                             "fmi2ExitInitializationMode: illegal call "
+                                             "sequence in state EventMode", interface="me"),
+    "me_fixed_parameter_set_in_continuous_time": Sequence(
+        (*_ME_CT, ("set", "parameter", 1.0)), "cannot be set in state ContinuousTimeMode",
+        interface="me"),
+    "me_output_set_in_event_mode": Sequence((*_INIT, ("set", "output", 1.0)),
+                                            "cannot be set in state EventMode", interface="me"),
+    "me_wrong_number_of_states": Sequence((*_ME_CT, ("get_states",), ("bad_set_states",)),
+                                          "x has 3 elements, the model has", interface="me"),
+    "me_terminate_twice": Sequence((*_INIT, ("terminate",), ("terminate",)),
+                                   "fmi2Terminate: illegal call sequence in state Terminated",
+                                   interface="me"),
+    "me_set_time_after_terminate": Sequence((*_INIT, ("terminate",), ("set_time", H)),
+                                            "fmi2SetTime: illegal call sequence in state "
+                                            "Terminated", interface="me"),
 }
 
 #: Legal sequences: every call succeeds, and so does the process exit.
@@ -162,12 +224,35 @@ LEGAL: dict[str, Sequence] = {
         ("restore",), ("step", H, H), ("release",))),
     "state_saved_before_initialisation": Sequence((
         ("save",), *_RUN, ("restore",), *_RUN, ("release",))),
+    # Model Exchange
+    "me_instantiate_then_free": Sequence((), interface="me"),
+    "me_full_run": Sequence((*_ME_RUN, ("get", "output"), ("terminate",)), interface="me"),
+    "me_free_in_continuous_time": Sequence(tuple(_ME_RUN), interface="me"),
+    "me_states_read_in_initialisation": Sequence((
+        ("get_nominals",), ("setup",), ("enter",), ("get_states",), ("get_derivatives",),
+        ("get_indicators",), ("exit",), ("get_states",)), interface="me"),
+    "me_inputs_set_in_continuous_time": Sequence((
+        *_ME_CT, ("set", "input", 1.0), ("get_derivatives",), ("get", "output")),
+        interface="me"),
+    "me_reset_in_continuous_time": Sequence((*_ME_RUN, ("reset",), *_ME_RUN), interface="me"),
+    "me_reset_after_an_error": Sequence((*_ME_CT, ("get_states",), ("bad_set_states",),
+                                         ("reset",), *_ME_RUN), interface="me"),
+    "me_directional_derivatives": Sequence((*_ME_CT, ("directional",), ("enter_event",),
+                                            ("directional",)), interface="me"),
+    # restored, the instance is back in its saved mode, time and states
+    "me_state_saved_and_restored": Sequence((
+        *_ME_RUN, ("save",), ("get_derivatives",), ("set", "input", 1.0),
+        ("get_derivatives",), ("restore",), ("get_derivatives",), ("completed",),
+        ("release",)), interface="me"),
+    "me_time_events_reported": Sequence((*_INIT, ("new_discrete",), ("enter_ct",)),
+                                        interface="me"),
 }
 
 
 def expected_status(op: str) -> int:
-    """The status a call of a sequence must return (before an illegal one's last call)."""
-    return FMI2_ERROR if op == "bad_step" else FMI2_OK
+    """The status a call of a sequence must return (before an illegal one's last call):
+    fmi2Error for a refused step and for states of the wrong length."""
+    return FMI2_ERROR if op in ("bad_step", "bad_set_states") else FMI2_OK
 
 
 def applies(sequence: Sequence, roles: set[str]) -> bool:
@@ -197,9 +282,11 @@ def run(unzipped: Path, sequence: Sequence) -> dict:
     "values": [...]}: every call's fmi2Status (fmpy raises above fmi2Warning: the status
     is taken from the exception) and every message the instance logged.
     """
+    import ctypes
+
     from fmpy import read_model_description
     from fmpy.fmi1 import FMICallException
-    from fmpy.fmi2 import FMU2Slave
+    from fmpy.fmi2 import FMU2Model, FMU2Slave
 
     from orchestration.master.fmi import logging_callbacks, release
 
@@ -207,21 +294,63 @@ def run(unzipped: Path, sequence: Sequence) -> dict:
     roles = roles_of(md)
     log: list[list] = []
     callbacks, key = logging_callbacks(lambda status, text: log.append([status, text]))
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipped),
-                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="seq")
+    me = sequence.interface == "me"
+    fmu = (FMU2Model if me else FMU2Slave)(
+        guid=md.guid, unzipDirectory=str(unzipped), instanceName="seq",
+        modelIdentifier=(md.modelExchange if me else md.coSimulation).modelIdentifier)
     fmu.instantiate(callbacks=callbacks, loggingOn=True)
     slots: list = [None]
     statuses: list[list] = []
     values: list[float] = []
+    nx = md.numberOfContinuousStates
+    states = (ctypes.c_double * max(nx, 1))()
+
+    def vector(n: int) -> ctypes.Array:
+        return (ctypes.c_double * max(n, 1))()
 
     def call(op: tuple) -> None:
         name = op[0]
-        if name in ("setup", "setup_stop"):
+        if name == "enter_event":
+            fmu.enterEventMode()
+        elif name == "new_discrete":
+            info = fmu.newDiscreteStates()
+            values.append(info[5] if info[4] else float("nan"))  # the next time event
+        elif name == "enter_ct":
+            fmu.enterContinuousTimeMode()
+        elif name == "completed":
+            fmu.completedIntegratorStep()
+        elif name == "set_time":
+            fmu.setTime(op[1])
+        elif name == "get_states":
+            fmu.getContinuousStates(states, nx)
+            values.extend(states[:nx])
+        elif name in ("set_states", "bad_set_states"):
+            fmu.setContinuousStates(states, 3 if name == "bad_set_states" else nx)
+        elif name == "get_derivatives":
+            dx = vector(nx)
+            fmu.getDerivatives(dx, nx)
+            values.extend(dx[:nx])
+        elif name == "get_indicators":
+            z = vector(md.numberOfEventIndicators)
+            fmu.getEventIndicators(z, md.numberOfEventIndicators)
+        elif name == "get_nominals":
+            fmu.getNominalsOfContinuousStates(vector(nx), nx)
+        elif name == "directional":
+            derivatives = [d.variable.valueReference for d in md.derivatives]
+            values.extend(fmu.getDirectionalDerivative(
+                derivatives, [md.derivatives[0].variable.derivative.valueReference], [1.0]))
+        elif name in ("setup", "setup_stop"):
             fmu.setupExperiment(startTime=0.0, stopTime=2 * H if name == "setup_stop" else None)
         elif name == "enter":
             fmu.enterInitializationMode()
         elif name == "exit":
             fmu.exitInitializationMode()
+        elif name == "step" and me:  # not in fmpy's FMU2Model: the raw call
+            do_step = fmu.dll.fmi2DoStep
+            do_step.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int]
+            status = do_step(fmu.component, op[1], op[2], 1)
+            if status > 1:
+                raise FMICallException(function="fmi2DoStep", status=status)
         elif name == "step":
             fmu.doStep(currentCommunicationPoint=op[1], communicationStepSize=op[2])
         elif name == "bad_step":
