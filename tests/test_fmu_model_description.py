@@ -7,9 +7,11 @@ its documentation and licence.
   validate`` find nothing.
 * Each rule catches its fault: a good XML mutated once per rule gives that rule's message.
 * The XML says what the table says (starts round-trip exact, min/max of the constant
-  accept rules, display units, the package's version, licence and default experiment), and
-  the declared ``dependencies=""`` is behaviour: setting an input between steps changes no
-  output, in the pythonfmu and the native FMUs.
+  accept rules, display units, the package's version, licence and default experiment, the
+  Model Exchange states, derivatives and event indicators of the native plant), and the
+  Co-Simulation behaviour behind ``dependencies=""`` holds: setting an input between steps
+  changes no output, in the pythonfmu and the native FMUs (the native plant declares no
+  dependencies, as its Model Exchange outputs may depend directly on an input).
 * ``documentation/index.html`` holds the equations and every variable; the licence is the
   repository's ``LICENSE``.
 """
@@ -165,6 +167,15 @@ MUTATIONS: list[tuple[str, Callable[[ET.Element], None], str]] = [
         r.find("UnitDefinitions/Unit/BaseUnit")), "has no <BaseUnit>"),
     ("start below min", lambda r: _typed(r, "m").set("min", "5.0"), "min <= start <= max"),
     ("start above max", lambda r: _typed(r, "m").set("max", "1.0"), "min <= start <= max"),
+    ("derivative missing from Derivatives", lambda r: _drop_first(
+        r, "ModelStructure/Derivatives"), "ModelStructure/Derivatives: expected"),
+    ("derivative of a parameter", lambda r: _typed(r, "a").set("derivative", "20"),
+     "is no continuous Real variable"),
+    ("state missing from InitialUnknowns", lambda r: r.find(
+        "ModelStructure/InitialUnknowns").remove(next(
+            u for u in r.find("ModelStructure/InitialUnknowns")
+            if _index_name(r, u.get("index")) == "spool_x")),
+     "ModelStructure/InitialUnknowns: expected"),
     ("no default experiment", lambda r: r.remove(r.find("DefaultExperiment")),
      "no <DefaultExperiment>"),
     ("empty default experiment", lambda r: r.find("DefaultExperiment").set("stopTime", "0"),
@@ -219,11 +230,22 @@ def test_xml_is_the_table(name: str) -> None:
             assert [(d.get("name"), float(d.get("factor"))) for d in
                     units[unit].iter("DisplayUnit")] == [(shown, factor)]
     if not python:
-        files = [f.get("name") for f in root.iter("File")]
+        files = [f.get("name") for f in root.find("CoSimulation").iter("File")]
+        me = root.find("ModelExchange")
+        if me is not None:  # the same sources serve both interfaces
+            assert [f.get("name") for f in me.iter("File")] == files
+            assert root.get("numberOfEventIndicators") == str(len(table.event_indicators))
+            assert [v.name for _s, v in table.states()] == [
+                _index_name(root, u.get("index")) for u in root.find(
+                    "ModelStructure/Derivatives")]
         with zipfile.ZipFile(FMU_DIR / name) as zf:
             shipped = sorted(n[len("sources/"):] for n in zf.namelist()
                              if n.startswith("sources/") and n.endswith(".c"))
         assert files == shipped
+
+
+def _index_name(root: ET.Element, index: str) -> str:
+    return list(root.iter("ScalarVariable"))[int(index) - 1].get("name")
 
 
 def test_bounds_are_the_validations() -> None:

@@ -578,7 +578,7 @@ int plant_me_evaluate(Plant *p, double t, const double *y, double u, double F_ex
         dy[1] = out[PLANT_OUT_a];
         dy[2] = rates[0];
         dy[3] = rates[1];
-        dy[4] = c->spool_dynamic ? y[5] : 0.0;
+        dy[4] = y[5]; /* der(spool_x) = spool_v, inert with the static valve */
         dy[5] = locals[PLANT_L_spool_a];
     }
     return 0;
@@ -777,7 +777,7 @@ void plant_directional(const Plant *p, double t, const double *y, double u, doub
     d_dy[1] = d[0];
     d_dy[2] = d[1];
     d_dy[3] = d[2];
-    d_dy[4] = c->spool_dynamic ? dy[5] : 0.0;
+    d_dy[4] = dy[5];
     d_dy[5] = dsa;
     d_out[PLANT_OUT_x] = dy[0];
     d_out[PLANT_OUT_v] = dy[1];

@@ -86,9 +86,10 @@ void plant_outputs(const Plant *p, double *out);
 void plant_locals(const Plant *p, double *locals);
 
 /* ---- Model Exchange: the continuous-time model of HydraulicPlant.derivatives ---------- */
-/* The state vector y = [x, v, p1, p2, spool_x, spool_v] (m, m/s, Pa, Pa, m, m/s); with the
- * static valve (omega_v = 0) the spool components are constant and the orifices see
- * clip(Kv sat(u)). */
+/* The state vector y = [x, v, p1, p2, spool_x, spool_v] (m, m/s, Pa, Pa, m, m/s) and
+ * dy/dt = HydraulicPlant.derivatives, except that der(spool_x) = spool_v also with the
+ * static valve (omega_v = 0): there the spool states are inert (der(spool_v) = 0, both start
+ * at 0 and stay there) and the orifices see clip(Kv sat(u)). */
 
 /* The plant at time t, state y and inputs u (V), F_ext (N): sets its fields, the outputs
  * (PLANT_OUT_* order), the locals (PLANT_L_*) and, if dy != NULL, dy/dt. Returns 0, or

@@ -7,6 +7,10 @@ type; the legal combinations of causality, variability and initial (the table of
 allowed; ``<ModelStructure>``: every output in ``<Outputs>`` once, in index order, indices
 valid, dependencies on inputs only; ``<InitialUnknowns>`` exactly the outputs with
 ``initial`` approx or calculated (and calculated parameters), dependencies on knowns only;
+with ``<ModelExchange>`` also: ``<Derivatives>`` exactly the variables with a
+``derivative`` attribute, in index order, each naming a continuous Real; the states and
+derivatives among the ``<InitialUnknowns>`` (section 2.2.8); the states among the knowns of
+``<Outputs>``;
 every ``unit`` and ``displayUnit`` defined, every ``<Unit>`` with its ``<BaseUnit>`` (a
 project rule: the standard makes it optional); ``min <= start <= max``; a
 ``<DefaultExperiment>`` with start < stop and step > 0 (a project rule).
@@ -121,9 +125,35 @@ def _structure_problems(root: ET.Element, variables: list[ET.Element]) -> list[s
                       if sv.get("causality") == "input"
                       or sv.get("initial") in ("exact", "approx")
                       or sv.get("causality") == "parameter"}
+    derivatives: list[str] = []
+    states: set[str] = set()
+    for i, sv in enumerate(variables, start=1):
+        real = sv.find("Real")
+        of = real.get("derivative") if real is not None else None
+        if of is None:
+            continue
+        derivatives.append(str(i))
+        if not of.isdigit() or not 1 <= int(of) <= n \
+                or variables[int(of) - 1].find("Real") is None \
+                or variables[int(of) - 1].get("variability", "continuous") != "continuous":
+            out.append(f"variable {i}: derivative {of!r} is no continuous Real variable")
+            continue
+        states.add(of)
+    me = root.find("ModelExchange") is not None
+    if derivatives and not me:
+        out.append("derivative attributes without <ModelExchange>")
+    if me:
+        listed = structure.find("Derivatives")
+        indices = [] if listed is None else [u.get("index", "") for u in listed]
+        if indices != derivatives:
+            out.append(f"ModelStructure/Derivatives: expected {derivatives}, got {indices}")
+        initial = sorted(set(initial) | set(derivatives)
+                         | {i for i in states
+                            if (variables[int(i) - 1].get("initial") or "calculated")
+                            in ("approx", "calculated")}, key=int)
+    inputs = {str(i) for i, sv in enumerate(variables, start=1) if sv.get("causality") == "input"}
     for section, expected, knowns in (
-            ("Outputs", outputs, {str(i) for i, sv in enumerate(variables, start=1)
-                                  if sv.get("causality") == "input"}),
+            ("Outputs", outputs, inputs | states),
             ("InitialUnknowns", initial, knowns_initial)):
         element = structure.find(section)
         listed = [] if element is None else element.findall("Unknown")
