@@ -43,7 +43,7 @@ causality = "parameter"
 unit = "N"
 start = 0.0
 check = [">= 0"]
-native_vr = 59
+native_vr = 64
 description = "constant extra load, opposes extension"
 '''
 
@@ -128,7 +128,7 @@ def test_a_plant_parameter_is_a_row_an_equation_and_a_test(scratch: Path) -> Non
         core_package="ehss_plant_core", table=table, extension=extension,
         modules=tuple(plant / n for n in ("parameters.py", "physics.py", "sensors.py",
                                           "core.py"))), scratch / "py")
-    for fmu, vr in ((python, 62), (native, 59)):
+    for fmu, vr in ((python, 62), (native, 64)):
         md = read_model_description(str(fmu))
         var = next(v for v in md.modelVariables if v.name == "F_extra")
         assert (var.valueReference, var.causality, var.unit, var.min) == (vr, "parameter",

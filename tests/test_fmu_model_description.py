@@ -235,7 +235,7 @@ def test_xml_is_the_table(name: str) -> None:
         if me is not None:  # the same sources serve both interfaces
             assert [f.get("name") for f in me.iter("File")] == files
             assert root.get("numberOfEventIndicators") == str(len(table.event_indicators))
-            assert [v.name for _s, v in table.states()] == [
+            assert [table.variant_name(v, variant) for _s, v in table.states()] == [
                 _index_name(root, u.get("index")) for u in root.find(
                     "ModelStructure/Derivatives")]
         with zipfile.ZipFile(FMU_DIR / name) as zf:
