@@ -82,21 +82,15 @@ static void set_defaults(Instance *inst) {
 
 /* Brings what a getter reads up to date: Model Exchange evaluates the model at the time,
  * states and inputs set since the last evaluation; Co-Simulation computes the locals after
- * a step when one of vr[0 .. n) is a local (so steps whose locals nobody reads cost
- * nothing). Returns 0 after a failing evaluation (logged, the error state). */
-static int refresh(Instance *inst, const fmi2ValueReference *vr, size_t n) {
+ * a step, when the first local is read (fmi2GetReal), so that steps whose locals nobody
+ * reads cost nothing. Returns 0 after a failing evaluation (its reason in m.message). */
+static int refresh(Instance *inst) {
     if (inst->type == fmi2ModelExchange) {
         if (MODEL_INFO.model_exchange->evaluate(&inst->m, inst->time, NULL)) return 0;
-        inst->stale = 0;
-        return 1;
+    } else {
+        MODEL_INFO.refresh_locals(&inst->m);
     }
-    for (size_t i = 0; i < n; i++) {
-        if (vr[i] < MODEL_INFO.n_variables && MODEL_INFO.variables[vr[i]].kind == FMU_LOCAL) {
-            MODEL_INFO.refresh_locals(&inst->m);
-            inst->stale = 0;
-            break;
-        }
-    }
+    inst->stale = 0;
     return 1;
 }
 
@@ -269,7 +263,9 @@ static inline double *settable(Instance *inst, fmi2ValueReference vr, FmuType ty
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                        fmi2Real value[]) {
     CHECK_STATE(fmi2GetReal);
-    if (inst->stale && !refresh(inst, vr, n)) return model_failed(inst);
+    if (inst->stale && inst->type == fmi2ModelExchange && !refresh(inst)) {
+        return model_failed(inst);
+    }
     const FmuVariable *vars = MODEL_INFO.variables;
     const size_t n_vars = MODEL_INFO.n_variables;
     for (size_t i = 0; i < n; i++) {
@@ -278,6 +274,7 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
             no_slot(inst, r, FMU_REAL, "fmi2GetReal");
             return fmi2Error;
         }
+        if (vars[r].kind == FMU_LOCAL && inst->stale) (void)refresh(inst); /* CS: cannot fail */
         value[i] = inst->block[vars[r].kind][vars[r].index];
     }
     return fmi2OK;
@@ -551,7 +548,7 @@ fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real z[], size_t ni) {
                             me->n_event_indicators);
     }
     if (!me_provisional_start(inst)) return model_failed(inst);
-    if (inst->stale && !refresh(inst, NULL, 0)) return model_failed(inst);
+    if (inst->stale && !refresh(inst)) return model_failed(inst);
     me->event_indicators(&inst->m, inst->time, z);
     return fmi2OK;
 }

@@ -355,7 +355,7 @@ static void setup(PlantConstants *c, const double *r) {
 
 /* plant_outputs, and the pressure rates dp1/dt, dp2/dt into rates[0], rates[1] when
  * rates != NULL (the same evaluation of rhs: the outputs are the same bits either way). */
-static void evaluate(const Plant *p, double *out, double *rates) {
+EHSS_INLINE void evaluate(const Plant *p, double *out, double *rates) {
     const PlantConstants *c = &p->c;
     double dp1, dp2, extra[3];
     double xe = c->spool_dynamic ? clip_spool(c, p->xv) : clip_spool(c, spool_command(c, p->u));
