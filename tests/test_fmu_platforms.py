@@ -148,3 +148,33 @@ def test_an_fmu_compiled_from_its_sources_alone_gives_the_same_results(
     assert runs[0].dtype.names == runs[1].dtype.names
     for column in runs[0].dtype.names:
         assert np.array_equal(runs[0][column], runs[1][column]), column
+
+
+#: The FMI 2.0 functions of Model Exchange alone (fmi2Functions.h), which a host of that
+#: interface resolves from the binary.
+ME_FUNCTIONS = frozenset(
+    "fmi2EnterEventMode fmi2NewDiscreteStates fmi2EnterContinuousTimeMode "
+    "fmi2CompletedIntegratorStep fmi2SetTime fmi2SetContinuousStates fmi2GetDerivatives "
+    "fmi2GetEventIndicators fmi2GetContinuousStates fmi2GetNominalsOfContinuousStates "
+    "fmi2GetDirectionalDerivative".split())
+
+
+@pytest.mark.parametrize("name", ("plant", "vendor"))
+def test_both_binaries_export_the_model_exchange_functions(fmus, name: str,
+                                                           tmp_path: Path) -> None:
+    """The plant's model description offers Model Exchange on both platforms: each binary
+    exports every function of that interface (nm -D for linux64, the DLL's export table
+    for win64)."""
+    md = read_model_description(str(fmus[name]))
+    assert md.modelExchange is not None and md.modelExchange.providesDirectionalDerivative
+    root = unpack(fmus[name], tmp_path / "u")
+    stem = root / "binaries"
+    linux = subprocess.run(["nm", "-D", "--defined-only",
+                            str(stem / "linux64" / f"{identifier(fmus[name])}.so")],
+                           check=True, capture_output=True, text=True).stdout.split()
+    table = subprocess.run([require("x86_64-w64-mingw32-objdump"), "-p",
+                            str(stem / "win64" / f"{identifier(fmus[name])}.dll")],
+                           check=True, capture_output=True, text=True).stdout
+    exported = table.split("[Ordinal/Name Pointer] Table")[1].split()
+    assert ME_FUNCTIONS <= set(linux), sorted(ME_FUNCTIONS - set(linux))
+    assert ME_FUNCTIONS <= set(exported), sorted(ME_FUNCTIONS - set(exported))
