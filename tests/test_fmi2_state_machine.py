@@ -1,5 +1,7 @@
 """The FMI 2.0 call sequence of every FMU of the project (fmu_common/c/fmi2_states.h: one
-mask per function, one settable mask per variable, the doStep argument checks), enforced by
+mask per function, one settable mask per variable, the doStep argument checks), for
+Co-Simulation and, on the native plant and its vendor variant, for Model Exchange (event
+mode, continuous-time mode), enforced by
 the native FMUs' API (fmu_common/c/fmi2_functions.c) and by the status shim of the
 pythonfmu FMUs (fmu_common/c/pythonfmu_shim.c).
 
@@ -29,11 +31,13 @@ from fmpy.fmi2 import FMU2Slave
 
 from orchestration.master.fmi import logging_callbacks, release
 from plant_fmu.build import build_native_fmu
+from plant_fmu.build import table as plant_table
 from support import fmi_sequences as seq
 
 FMI2_ERROR = 3
 DRIVER = Path(seq.__file__)
 ALL_ROLES = frozenset({"input", "parameter", "output"})
+ME_ROLES = ALL_ROLES | {"model_exchange"}  # also offers Model Exchange
 
 
 def _source_fmu(dest: Path) -> Path:
@@ -54,8 +58,8 @@ def _fmus() -> dict[str, tuple[Callable[[Path], Path], frozenset[str]]]:
     from plant_fmu import build as plant
 
     fmus = {
-        "native_plant": (plant.build_native_fmu, ALL_ROLES),
-        "vendor_plant": (lambda d: plant.build_native_fmu(d, vendor=True), ALL_ROLES),
+        "native_plant": (plant.build_native_fmu, ME_ROLES),
+        "vendor_plant": (lambda d: plant.build_native_fmu(d, vendor=True), ME_ROLES),
         "pythonfmu_plant": (plant.build_fmu, ALL_ROLES),
         "pythonfmu_controller": (controller.build_fmu, ALL_ROLES),
         "source": (_source_fmu, frozenset({"output"})),
@@ -125,6 +129,14 @@ def test_legal_sequence_succeeds(key: str, name: str, sequence_root: str) -> Non
     assert all(s == seq.expected_status(op) for op, s in outcome["statuses"]), outcome
     if name == "state_saved_and_restored":  # the restored state gives the saved outputs
         assert outcome["values"][0] == outcome["values"][1]
+    values = outcome["values"]
+    if name == "me_state_saved_and_restored":  # the input set after saving is undone
+        saved, changed, restored = values[-18:-12], values[-12:-6], values[-6:]
+        assert restored == saved and changed != saved, values
+    if name == "me_time_events_reported":  # from t = 0 the spring's switch-off is next
+        assert values == [plant_table()["t_spring_off"].start], values
+    if name == "me_directional_derivatives":  # d(dx/dt)/dx = 0, d(dv/dt)/dx = -k/m - ...
+        assert values[-12] == 0.0 and values[-12:-6] == values[-6:], values
 
 
 
@@ -189,3 +201,22 @@ def test_unknown_value_references_and_types(native) -> None:
     inst.initialise()
     inst.refused(lambda: inst.fmu.getInteger([inst.vr["x"]]), "no Integer variable")
     inst.close()
+
+
+def test_model_exchange_is_refused_where_not_offered(native_controller_fmu_path: Path,
+                                                     tmp_path: Path) -> None:
+    """A Co-Simulation-only native FMU refuses fmi2Instantiate(fmi2ModelExchange) with a
+    logged reason (NULL, no instance)."""
+    from fmpy.fmi2 import FMU2Model
+
+    md = read_model_description(str(native_controller_fmu_path))
+    assert md.modelExchange is None
+    messages: list[str] = []
+    callbacks, key = logging_callbacks(lambda _s, text: messages.append(text))
+    model = FMU2Model(guid=md.guid, modelIdentifier=md.coSimulation.modelIdentifier,
+                      unzipDirectory=extract(str(native_controller_fmu_path), str(tmp_path)),
+                      instanceName="me")
+    with pytest.raises(Exception, match="Failed to instantiate"):
+        model.instantiate(callbacks=callbacks)
+    release(key)
+    assert any("only Co-Simulation is supported" in m for m in messages), messages
