@@ -79,6 +79,15 @@ CHAINS: dict[str, Chain] = {c.name: c for c in (DEFAULT_CHAIN, IDEAL_STATE, FINE
                                                  PAPER_RESOLUTION, PRESSURE_ESTIMATOR)}
 
 
+def noise_seed(chain: Chain, plant: Mapping[str, float] | None = None) -> int | None:
+    """The sensor-noise seed a run on ``chain`` (with plant overrides ``plant``) uses, or
+    None when its sensors add no noise (the seed then decides nothing)."""
+    params = {**chain.plant, **(plant or {})}
+    if not (params.get("x_noise", 0.0) or params.get("p_noise", 0.0)):
+        return None
+    return int(params.get("seed", NOISE_SEED))
+
+
 def pressure_estimator_nominals(plant: Mapping[str, float]) -> dict[str, float]:
     """Estimator 2's nominal m, A1, A2, B (Eq. 1) from a plant parameter set."""
     return {"m_nom": float(plant["m"]), "A1_nom": float(plant["A1"]),

@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from orchestration.apps.study.define.chain import CHAINS, DEFAULT_CHAIN
+from orchestration.apps.study.define.chain import CHAINS, DEFAULT_CHAIN, noise_seed
 from orchestration.apps.study.define.experiments import (
     CONTROLLERS,
     EXPERIMENTS,
@@ -153,7 +153,9 @@ def find_presets(session: StudySession, options: StudyOptions) -> Presets:
 def _row(run: PlannedRun, r: RunSummary) -> dict[str, Any]:
     m = None if r.metrics is None else {k: r.metrics[k] for k in r.metrics
                                          if k in ROW_METRICS or k.startswith("phi")}
-    row = {**run.label.row(), "status": r.status, "metrics": m}
+    row = {**run.label.row(),
+           "noise_seed": noise_seed(CHAINS[run.spec.chain], dict(run.spec.plant)),
+           "status": r.status, "metrics": m}
     if r.message:
         row["message"] = r.message
     if m is not None:
