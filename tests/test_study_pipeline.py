@@ -81,7 +81,8 @@ def test_report_has_every_verdict_across_seeds_figure_and_margin(study_dir: Path
     verdicts = [r for t in tables for r in t if "claim" in r and "paper: tuned" in r]
     assert [r["claim"] for r in verdicts] == [c.claim_id for c in CLAIMS]
     for r in verdicts:
-        assert re.match(r"\*\*(supported|not supported|undecided)\*\* \(\d/3 seeds; ",
+        assert re.match(r"\*\*(supported|contradicted|undecided|no difference|not testable|"
+                        r"holds by construction)\*\* \((\d/3 seeds; |seed distributions: )",
                         r["paper: tuned"]), r["paper: tuned"]
         assert "needs " in r["paper: tuned"]
     figures = re.findall(r"!\[[^]]*\]\(([^)]+)\)", text)

@@ -12,12 +12,18 @@ import pytest
 
 from orchestration.apps.study.define.experiments import CONTROLLERS, EXPERIMENTS
 from orchestration.apps.study.judge.claims import (
+    BY_CONSTRUCTION,
     CLAIMS,
-    NOT_SUPPORTED,
+    CONTRADICTED,
+    NO_DIFFERENCE,
+    NOT_TESTABLE,
     SUPPORTED,
     UNDECIDED,
     combine,
+    compare_seeds,
     evaluate_claims,
+    magnitude,
+    seed_verdict,
 )
 from orchestration.apps.study.judge.index import Index, fmt_spread
 from orchestration.apps.study.judge.metrics import chattering_ratio, compute_run_metrics
@@ -94,9 +100,9 @@ def test_each_claim_fails_on_its_counterexample() -> None:
     for cid, change in cases.items():
         verdicts = {v.claim_id: v for v in evaluate_claims(_table({**AGREEING, **change}),
                                                            BOUNDS)}
-        assert verdicts[cid].status == NOT_SUPPORTED, (cid, verdicts[cid].reason)
+        assert verdicts[cid].status == CONTRADICTED, (cid, verdicts[cid].reason)
     verdicts = {v.claim_id: v for v in evaluate_claims(_table(AGREEING), {"phi2_hat": (0.8, 1)})}
-    assert verdicts["C9"].status == NOT_SUPPORTED
+    assert verdicts["C9"].status == CONTRADICTED
     partial = dict(_table(AGREEING))
     del partial[("spring", "pid")]
     verdicts = {v.claim_id: v for v in evaluate_claims(partial, BOUNDS)}
@@ -117,7 +123,7 @@ def test_a_verdict_across_seeds_needs_every_seed() -> None:
     assert comb.spread == pytest.approx((2.5, 3.5), rel=1e-3) and comb.unit == "mm"
     none = [v for t in (refute, refute, refute) for v in evaluate_claims(t, BOUNDS)
             if v.claim_id == "C5"]
-    assert combine(none).status == NOT_SUPPORTED
+    assert combine(none).status == CONTRADICTED
     assert fmt_spread((1e-3, 1e-3), 1e3) == "1.000"
     assert fmt_spread((1e-3, 2e-3), 1e3, signed=True) == "+1.000..+2.000"
 
@@ -269,3 +275,147 @@ def test_every_explanation_names_its_runs_and_its_figure() -> None:
                 assert e.figures and set(e.figures) <= figures, e.topic
             n += 1
     assert n >= 2 * 6
+
+
+def _verdict(table: dict, cid: str, bounds: dict = BOUNDS) -> object:
+    return next(v for v in evaluate_claims(table, bounds) if v.claim_id == cid)
+
+
+def test_c7_whose_floor_exceeds_the_error_it_judges_is_not_testable() -> None:
+    """ASMC's whole no-load error (0.05 mm) is below the 0.1 mm floor: any change up to
+    the floor would pass, so the check says it cannot test the claim."""
+    small = _table({**AGREEING, ("no_load", "asmc"): 0.05e-3, ("spring", "asmc"): 0.06e-3})
+    v = _verdict(small, "C7")
+    assert v.status == NOT_TESTABLE and "floor exceeds" in v.reason
+    assert _verdict(_table(AGREEING), "C7").status == SUPPORTED
+
+
+def test_c6_does_not_count_a_pid_whose_error_fell_with_the_spring() -> None:
+    """SMC barely changes, PID's error halves with the spring: |change| SMC < |change| PID,
+    yet the PID did not suffer from the spring the claim compares SMC against."""
+    fell = _table({**AGREEING, ("spring", "smc"): 1.52e-3, ("spring", "pid"): 1.0e-3})
+    v = _verdict(fell, "C6")
+    assert v.status == CONTRADICTED and "fell" in v.reason
+    assert _verdict(_table(AGREEING), "C6").status == SUPPORTED
+
+
+def test_c9_held_by_the_projection_is_by_construction() -> None:
+    """Estimates within their bounds because the projection holds one on a bound are
+    reported as holding by construction, not as support."""
+    table = _table(AGREEING)
+    clipped = {k: {**m, "phi2_hat_at_bound": 0.9} if k[1] == "asmc" else m
+               for k, m in table.items()}
+    v = _verdict(clipped, "C9")
+    assert v.status == BY_CONSTRUCTION and "90 %" in v.reason
+    assert _verdict(table, "C9").status == SUPPORTED
+
+
+def test_a_difference_below_one_sensor_code_is_no_difference() -> None:
+    """C8 decided by 0.03 mm with a 71 um sensor code: no difference, not support."""
+    close = _table({**AGREEING, ("spring", "smc"): 0.45e-3, ("spring", "pid"): 0.46e-3})
+    assert _verdict(close, "C8").status == NO_DIFFERENCE
+    near = _table({**AGREEING, ("no_load", "smc"): 0.42e-3, ("no_load", "pid"): 0.44e-3})
+    assert _verdict(near, "C4").status == NO_DIFFERENCE
+    assert _verdict(_table(AGREEING), "C8").status == SUPPORTED
+
+
+def test_seed_distributions_decide_comparisons_not_seed_pairs() -> None:
+    """ASMC below PID in each pair (seed i with seed i) by more than a code, but the
+    distributions overlap: the rank rule leaves it undecided. A law beaten in every seed
+    is contradicted, with the exact p-value of three seeds a side."""
+    overlap = compare_seeds([0.1e-3, 0.5e-3, 0.9e-3], [0.2e-3, 0.6e-3, 1.0e-3])
+    assert overlap.status == UNDECIDED and overlap.p_lower > 0.05
+    beaten = compare_seeds([0.20e-3, 0.21e-3, 0.42e-3], [0.02e-3, 0.05e-3, 0.12e-3])
+    assert beaten.status == CONTRADICTED
+    assert beaten.p_higher == pytest.approx(0.05) and beaten.best == (0.20e-3, 0.02e-3)
+    assert beaten.median == (0.21e-3, 0.05e-3)
+    assert compare_seeds([1e-3] * 3, [1.05e-3] * 3).status == NO_DIFFERENCE
+    assert compare_seeds([0.2e-3] * 3, [1.0e-3] * 3).status == SUPPORTED
+    # C4 over three tunings: per seed supported, by the distributions undecided
+    tables = [_table({**AGREEING, ("no_load", "asmc"): a, ("no_load", "pid"): p,
+                      ("no_load", "smc"): p}) for a, p in ((0.1e-3, 0.3e-3),
+                                                          (0.5e-3, 0.7e-3),
+                                                          (0.9e-3, 1.1e-3))]
+    per_seed = [_verdict(t, "C4").status for t in tables]
+    assert per_seed == [SUPPORTED] * 3
+    status, text = seed_verdict("C4", tables)
+    assert status == UNDECIDED and "median" in text and "p = " in text
+
+
+def test_magnitude_says_whether_the_paper_size_is_reproduced() -> None:
+    claim = {c.claim_id: c for c in CLAIMS}
+    ok, text = magnitude(claim["C1"], _table({**AGREEING, ("no_load", "asmc"): 0.8e-3}))
+    assert ok and "0.800 mm" in text
+    assert not magnitude(claim["C1"], _table({**AGREEING, ("no_load", "asmc"): 0.08e-3}))[0]
+    assert magnitude(claim["C4"], _table(AGREEING)) is None
+    text = render_report(synthetic_results())
+    rows = [r for t in parse_markdown_tables(text) for r in t if "claim" in r]
+    col = next(k for k in rows[0] if "magnitude" in k)
+    c1 = next(r for r in rows if r["claim"] == "C1")[col]
+    # the synthetic ASMC's 0.4 mm peak is under half the paper's 1 mm: 0 of 3 seeds
+    assert "`paper`: tuned 0/3" in c1
+    assert next(r for r in rows if r["claim"] == "C4")[col].startswith("no magnitude")
+
+
+def test_a_slow_large_error_is_stable_with_large_error_not_diverged() -> None:
+    """A 6 mm error that follows the 1 Hz trajectory (a velocity lag) is over the 5 mm
+    bound but holds no oscillation: shown as stable with large error; the same error with
+    a 1 mm, 30 Hz oscillation on it is diverged."""
+    from orchestration.apps.study.judge.oscillation import LARGE_ERROR, shown_status
+
+    lag = compute_run_metrics(_series(6e-3), u_max=10.0, t_transient=1.0)
+    assert stability(lag) == "diverged"
+    assert shown_status(stability(lag), lag) == LARGE_ERROR
+    s = _series(6e-3)
+    s["x"] = s["x"] + 1e-3 * np.sin(2 * np.pi * 30 * T)
+    osc = compute_run_metrics(s, u_max=10.0, t_transient=1.0)
+    assert shown_status(stability(osc), osc) == "diverged"
+
+
+def test_boundary_layer_conclusion_follows_each_seeds_ratio() -> None:
+    """Chattering rises 6x without the layer in every seed, while the seeds' ranges
+    overlap (60..600 V against 10..100 V): the conclusion is that the layer keeps the
+    command from chattering."""
+    from orchestration.apps.study.write.explain import boundary_layer
+
+    results = synthetic_results()
+    for i, t in enumerate(("s1", "s2", "s3")):
+        for r in results["runs"]:
+            if (r["group"], r["plant_set"], r["experiment"], r["controller"], r["tuning"]) == (
+                    "main", "paper", "no_load", "smc", t):
+                r["metrics"] = {**r["metrics"], "chattering": 10.0 * 3 ** i}
+                abl = {**r, "group": "ablation", "variant": "smc_sign",
+                       "metrics": {**r["metrics"], "chattering": 60.0 * 3 ** i}}
+        results["runs"].append(abl)
+    text = next(e.text for e in boundary_layer(Index(results), "paper") if "SMC" in e.topic)
+    assert "keeps the command from chattering" in text and "every seed" in text
+    assert "x6.0 (s1)" in text
+
+
+def test_noise_seed_of_each_chain_and_each_committed_run() -> None:
+    from orchestration.apps.study.define.chain import (
+        DEFAULT_CHAIN,
+        FINE_SENSOR,
+        IDEAL_STATE,
+        NOISE_SEED,
+        noise_seed,
+    )
+
+    assert noise_seed(DEFAULT_CHAIN) == NOISE_SEED
+    assert noise_seed(DEFAULT_CHAIN, {"seed": 7}) == 7
+    assert noise_seed(IDEAL_STATE) is None
+    assert noise_seed(FINE_SENSOR) == NOISE_SEED  # its pressure sensors stay noisy
+    assert noise_seed(FINE_SENSOR, {"p_noise": 0.0}) is None
+    rows = _committed_index().results["runs"]
+    assert rows and all("noise_seed" in r for r in rows)
+    assert {r["noise_seed"] for r in rows if r["group"] == "main"} == {NOISE_SEED}
+
+
+def test_report_states_the_replaced_table1_and_adaptation_gains() -> None:
+    text = render_report(synthetic_results())
+    sec = text.split("## Departures from the paper's printed values", 1)[1].split("\n## ")[0]
+    assert "Table 1" in sec and "phi2 = 1025" in sec
+    assert "cannot be derived" in sec and "gamma2 = 2e-06" in sec
+    committed = render_report(_committed_index().results)
+    sec = committed.split("## Departures from the paper's printed values", 1)[1]
+    assert "gamma2 = 1," in sec.split("\n## ")[0]

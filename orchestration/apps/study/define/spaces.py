@@ -100,6 +100,12 @@ class SearchSpace:
     from_gains: Callable[[Mapping[str, float], Scales], Gains]
 
 
+#: The paper's adaptation gains gamma1 ... gamma4 (Section 4.2), in its own units; the
+#: study's laws use the SI gains of :func:`reference_gammas` instead (docs/controller.md,
+#: "How the default gains were chosen").
+PAPER_GAMMAS: tuple[float, float, float, float] = (0.0, 2e-6, 5e-7, 1e-11)
+
+
 def reference_gammas(nominal: tuple[float, float, float, float]) -> tuple[float, ...]:
     """gamma_i for g = 1: the FMU defaults scaled by phi_i,nom / phi_i,nom(paper)."""
     from controller_fmu.controller import ControllerConfig

@@ -20,7 +20,9 @@ in the spectrum of e = x - x_d (true position) after ``t_settle``:
 The run is flagged as a limit cycle when A >= :data:`AMPLITUDE` and the prominence is at
 least :data:`PROMINENCE` (one narrow peak, not broadband noise). :func:`stability` sorts a
 run into ``stable``, ``limit cycle``, ``diverged`` (max |e| after the transient above
-:data:`DIVERGED`, the scenarios' own stability bound) or ``failed`` (no result).
+:data:`DIVERGED`, the scenarios' own stability bound) or ``failed`` (no result); the report
+names a "diverged" run without an oscillation "stable with large error"
+(:func:`shown_status`).
 """
 
 from __future__ import annotations
@@ -45,6 +47,8 @@ WINDOW = 0.5
 DIVERGED = 5e-3
 
 STABLE, LIMIT_CYCLE, DIVERGED_STATUS, FAILED = "stable", "limit cycle", "diverged", "failed"
+#: A run over :data:`DIVERGED` whose error holds no oscillation (:func:`shown_status`).
+LARGE_ERROR = "stable with large error"
 
 
 def error_spectrum(t: np.ndarray, y: np.ndarray, t_settle: float
@@ -115,3 +119,18 @@ def stability(metrics: Mapping[str, float] | None) -> str:
     if metrics.get("lc_flag"):
         return LIMIT_CYCLE
     return STABLE
+
+
+def shown_status(status: str, metrics: Mapping[str, float] | None) -> str:
+    """The class the report names for a run of ``status``: a ``diverged`` run whose error
+    after settling holds no oscillation above :data:`F_MIN` of at least :data:`AMPLITUDE`
+    (a slow error that follows the trajectory, such as a velocity lag) is
+    :data:`LARGE_ERROR`; every other status as it is. The tuning's cost keeps
+    :func:`stability`'s class (it penalises any run over :data:`DIVERGED`)."""
+    if status != DIVERGED_STATUS or metrics is None:
+        return status
+    amp = metrics.get("lc_amp_e")
+    if (amp is not None and np.isfinite(metrics["max_abs_e_after_transient"])
+            and amp < AMPLITUDE and not metrics.get("lc_flag")):
+        return LARGE_ERROR
+    return status

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from orchestration.apps.study.define.experiments import CONTROLLERS, EXPERIMENT_TITLES, EXPERIMENTS
 from orchestration.apps.study.judge.claims import ALMOST_SAME_ABS, ALMOST_SAME_REL
 from orchestration.apps.study.judge.index import BAD, Index, fmt_spread, spread
-from orchestration.apps.study.judge.oscillation import LIMIT_CYCLE, STABLE
+from orchestration.apps.study.judge.oscillation import LIMIT_CYCLE, STABLE, shown_status
 
 MM = 1e-3
 #: A relative change smaller than this is "no measurable effect".
@@ -160,7 +160,8 @@ def adaptation(ix: Index, ps: str) -> list[Explanation]:
 
 
 def boundary_layer(ix: Index, ps: str) -> list[Explanation]:
-    """What the boundary layer (Eq. 28) does for SMC and ASMC."""
+    """What the boundary layer (Eq. 28) does for SMC and ASMC: each seed's chattering
+    without the layer over its own preset's with it (the same gains, one cause removed)."""
     out = []
     for c, variant in (("smc", "smc_sign"), ("asmc", "asmc_sign")):
         seeds = ix.seeds(ps)
@@ -171,24 +172,117 @@ def boundary_layer(ix: Index, ps: str) -> list[Explanation]:
                       for t in seeds])
         rms0 = spread([ix.metric("ablation", ps, "no_load", c, t, "rms_e_after_transient", variant)
                        for t in seeds])
-        status0 = [(ix.get("ablation", ps, "no_load", c, t, variant) or {}).get("status")
-                   for t in seeds]
+        rows0 = [ix.get("ablation", ps, "no_load", c, t, variant) or {} for t in seeds]
         if du is None or du0 is None:
             continue
-        lc = sum(s in BAD for s in status0)
-        more = du0[0] > du[1]
+        lc = sum(shown_status(r.get("status", ""), r.get("metrics")) in BAD for r in rows0)
+        ratios = [_ratio(ix.metric("main", ps, "no_load", c, t, "chattering"),
+                         ix.metric("ablation", ps, "no_load", c, t, "chattering", variant))
+                  for t in seeds]
+        per = [(t, r) for t, r in zip(seeds, ratios, strict=True) if r is not None]
+        up = [t for t, r in per if r > 1 + NEGLIGIBLE]
+        down = [t for t, r in per if r < 1 - NEGLIGIBLE]
+        each = ", ".join(f"x{r:.1f} ({t})" for t, r in per)
+        if per and len(up) == len(per):
+            concl = ("The boundary layer is what keeps the command from chattering: without "
+                     f"it sum |du| rises in every seed ({each}).")
+        elif up:
+            flat = [t for t, _r in per if t not in up and t not in down]
+            concl = (f"The boundary layer keeps the command from chattering in {len(up)} of "
+                     f"{len(per)} seeds ({each}); without it sum |du| "
+                     + "; ".join(x for x in (
+                         f"falls in {', '.join(down)}" if down else "",
+                         f"does not change (within {100 * NEGLIGIBLE:.0f} %) in "
+                         f"{', '.join(flat)}" if flat else "") if x) + ".")
+        elif down:
+            concl = (f"Without the boundary layer the command chatters less ({each}): its "
+                     "effect here is not the one Eq. (28) is meant for.")
+        else:
+            concl = (f"The boundary layer has no measurable effect on chattering ({each}, "
+                     f"within {100 * NEGLIGIBLE:.0f} %).")
         text = (f"{c.upper()} with sigma = 0 (sign function): sum |du| "
                 f"{fmt_spread(du0, 1, 0)} V against {fmt_spread(du, 1, 0)} V with the tuned "
-                f"boundary layer, RMS e {fmt_spread(rms0, 1e3)} against {fmt_spread(rms, 1e3)}"
-                f" mm (no load); {lc} of {len(seeds)} seeds limit-cycle or diverge without "
-                "it. " + ("The boundary layer is what keeps the command from chattering."
-                          if more else "Without the boundary layer the command does not "
-                          "chatter more in every seed: its effect here is not the one "
-                          "Eq. (28) is meant for."))
+                f"boundary layer, RMS e "
+                f"{fmt_spread(rms0, 1e3)} against {fmt_spread(rms, 1e3)} mm (no load); {lc} of "
+                f"{len(seeds)} seeds limit-cycle or diverge without it. {concl}")
         out.append(Explanation(f"The boundary layer ({c.upper()})", ("C4",), text,
                                (f"main {c}", f"ablation {variant}"),
                                _fig(ix, f"ablation/{c}/no_load/{ps}")))
     return out
+
+
+def _ratio(a: float | None, b: float | None) -> float | None:
+    return None if a is None or b is None or a <= 0 else b / a
+
+
+def one_signed_errors(ix: Index, ps: str) -> list[Explanation]:
+    """Where a sliding law's error keeps one sign after the transient (an offset), what
+    the runs rule out (friction, the measurement chain, the adaptation), and whether the
+    PID's integral is why it tracks better there (its P+D ablation)."""
+    key_lo, key_hi = "min_e_after_transient", "max_e_after_transient"
+    found = []
+    for c in ("asmc", "smc"):
+        for t in ix.seeds(ps):
+            lo = ix.metric("main", ps, "no_load", c, t, key_lo)
+            hi = ix.metric("main", ps, "no_load", c, t, key_hi)
+            if lo is not None and hi is not None and (lo > 0 or hi < 0 or
+                                                       min(-lo, hi) < 0.1 * max(-lo, hi)):
+                found.append((c, t, lo, hi))
+    if not found:
+        return []
+
+    def rng(group: str, c: str, t: str, variant: str = "") -> str:
+        lo = ix.metric(group, ps, "no_load", c, t, key_lo, variant)
+        hi = ix.metric(group, ps, "no_load", c, t, key_hi, variant)
+        return "-" if lo is None or hi is None else f"[{1e3 * lo:.3f}, {1e3 * hi:.3f}] mm"
+
+    def kept(group: str, c: str, t: str, variant: str = "") -> bool | None:
+        lo = ix.metric(group, ps, "no_load", c, t, key_lo, variant)
+        hi = ix.metric(group, ps, "no_load", c, t, key_hi, variant)
+        if lo is None or hi is None:
+            return None
+        return min(-lo, hi) < 0.1 * max(-lo, hi)
+
+    where = "; ".join(f"{c.upper()} {t} e in {rng('main', c, t)}" for c, t, _lo, _hi in found)
+    checks = []
+    for name, cause, group, variant in (
+            ("without friction", "friction", "ablation", "{c}_no_friction"),
+            ("with the ideal state", "the measurement chain", "ideal_state", ""),
+            ("with the estimates held (ASMC)", "the adaptation", "ablation", "asmc_fixed")):
+        flags = [kept(group, c, t, variant.format(c=c)) for c, t, _lo, _hi in found
+                 if not (variant == "asmc_fixed" and c != "asmc")]
+        flags = [f for f in flags if f is not None]
+        if flags:
+            n = sum(flags)
+            checks.append(f"{name} it stays one-signed in {n} of {len(flags)} ("
+                          + (f"{cause} is not its cause" if n == len(flags) else
+                             f"{cause} sets it" if n == 0 else
+                             f"{cause} sets it in {len(flags) - n}") + ")")
+    pid_rms = spread([ix.metric("main", ps, "no_load", "pid", t, "rms_e_after_transient")
+                      for t in ix.seeds(ps)])
+    pd_rms = spread([ix.metric("ablation", ps, "no_load", "pid", t, "rms_e_after_transient",
+                               "pid_pd") for t in ix.seeds(ps)])
+    law_rms = spread([ix.metric("main", ps, "no_load", c, t, "rms_e_after_transient")
+                      for c, t, _lo, _hi in found])
+    text = (f"After the transient without load the error keeps (almost) one sign: {where} "
+            "(one-signed: the smaller side under a tenth of the larger). Of these runs, "
+            + "; ".join(checks) + ". The sliding laws act on the "
+            "sliding variable with model-based equivalent control and no integral of e, so a "
+            "steady mismatch between their nominal model and the plant is held as an "
+            "offset; the runs do not isolate that mismatch further.")
+    if pid_rms is not None and pd_rms is not None and law_rms is not None:
+        wins = pd_rms[0] > law_rms[1]
+        text += (f" PID's RMS e is {fmt_spread(pid_rms, 1e3)} mm with its integral and "
+                 f"{fmt_spread(pd_rms, 1e3)} mm with Ki = 0 (P+D), against "
+                 f"{fmt_spread(law_rms, 1e3)} mm for the one-signed runs: "
+                 + ("without its integral the PID tracks worse than every one of them, so "
+                    "the integral is why the PID wins there." if wins else
+                    "the PID without its integral is not worse than all of them, so the "
+                    "integral alone does not explain its lead."))
+    return [Explanation("One-signed errors", ("C4",), text,
+                        ("main", "ablation *_no_friction", "ideal_state",
+                         "ablation asmc_fixed", "ablation pid_pd"),
+                        _fig(ix, f"fig5b/{ps}"))]
 
 
 def measurement_chain(ix: Index, ps: str) -> list[Explanation]:
@@ -285,7 +379,7 @@ def limit_cycles(ix: Index, ps: str) -> list[Explanation]:
             out.append(Explanation("Failed run", (), f"{where}: the run failed "
                                    f"({r.get('message', '')}).", ("main",), ()))
             continue
-        text = (f"{where}: {r['status']}, {m['lc_freq']:.1f} Hz, amplitude "
+        text = (f"{where}: {shown_status(r['status'], m)}, {m['lc_freq']:.1f} Hz, amplitude "
                 f"{1e3 * m['lc_amp_e']:.3f} mm in e and {m['lc_amp_u']:.3g} V in u, present in "
                 f"{100 * m['lc_duty']:.0f} % of the 0.5 s windows (the hydraulic mode is at "
                 f"{f_h:.0f} Hz at mid-stroke" + (f", the spool at {f_v:.0f} Hz" if f_v else "")
@@ -306,7 +400,8 @@ def limit_cycles(ix: Index, ps: str) -> list[Explanation]:
             if not ends:
                 text += " No single removed cause ends it."
         key = f"spectrum/{ps}/{r['experiment']}/{r['controller']}/{r['tuning']}"
-        out.append(Explanation("Limit cycle" if r["status"] == LIMIT_CYCLE else r["status"],
+        out.append(Explanation("Limit cycle" if r["status"] == LIMIT_CYCLE
+                               else shown_status(r["status"], m),
                                (), text, ("main", "diagnosis"), _fig(ix, key)))
     return out
 
@@ -357,8 +452,8 @@ def tuned_against_default(ix: Index, ps: str) -> list[Explanation]:
     return out
 
 
-EXPLAINERS = (spring_and_pid, adaptation, boundary_layer, measurement_chain, dac, friction,
-              limit_cycles, tuned_against_default)
+EXPLAINERS = (spring_and_pid, adaptation, boundary_layer, one_signed_errors,
+              measurement_chain, dac, friction, limit_cycles, tuned_against_default)
 
 
 def explanations(ix: Index, ps: str) -> list[Explanation]:

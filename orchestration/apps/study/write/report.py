@@ -14,9 +14,20 @@ from collections.abc import Mapping
 from typing import Any
 
 from orchestration.apps.study.define.experiments import CONTROLLERS, EXPERIMENT_TITLES, EXPERIMENTS
-from orchestration.apps.study.judge.claims import CLAIMS, combine, evaluate_claims
+from orchestration.apps.study.judge import conditions as cond
+from orchestration.apps.study.judge.claims import (
+    CLAIMS,
+    MAGNITUDE_FACTOR,
+    P_DECIDE,
+    SENSOR_CODE,
+    Claim,
+    combine,
+    evaluate_claims,
+    magnitude,
+    seed_verdict,
+)
 from orchestration.apps.study.judge.index import Index
-from orchestration.apps.study.judge.oscillation import STABLE
+from orchestration.apps.study.judge.oscillation import STABLE, shown_status
 from orchestration.apps.study.write import sections as sections
 from orchestration.apps.study.write.explain import as_markdown, explanations
 from orchestration.apps.study.write.markdown import (
@@ -52,11 +63,19 @@ def _bounds(ix: Index, ps: str) -> dict[str, tuple[float, float]]:
     return {k: tuple(v) for k, v in ix.manifest["plant_sets"][ps]["bounds"].items()}
 
 
+def sensor_code(ix: Index) -> float:
+    """One code of the default chain's position sensor, m (the smallest difference the
+    verdicts count)."""
+    man = ix.manifest
+    res = man["chains"][man["default_chain"]]["plant"].get("x_res") or 0.0
+    return float(res) if res > 0 else SENSOR_CODE
+
+
 def verdicts(ix: Index, ps: str, group: str, tunings: list[str]) -> dict[str, list]:
     """Per claim: the verdict of every tuning (``group`` runs)."""
     per: dict[str, list] = {c.claim_id: [] for c in CLAIMS}
     for t in tunings:
-        for v in evaluate_claims(ix.table(group, ps, t), _bounds(ix, ps)):
+        for v in evaluate_claims(ix.table(group, ps, t), _bounds(ix, ps), sensor_code(ix)):
             per[v.claim_id].append(v)
     return per
 
@@ -69,20 +88,82 @@ def _spread_text(comb, unit_scale: float = 1.0) -> str:
     return fa if fa == fb else f"{fa}..{fb}"
 
 
-def _cell(claim, verdict_list) -> str:
+def seed_status(ix: Index, ps: str, group: str, claim: Claim, verdict_list) -> str:
+    """A claim's status over the seeds: the seed-distribution rule for a comparison
+    claim, else every seed's common status (:func:`combine`)."""
+    tables = [ix.table(group, ps, t) for t in ix.seeds(ps)]
+    rule = seed_verdict(claim.claim_id, tables, sensor_code(ix))
+    return rule[0] if rule else combine(verdict_list).status
+
+
+def _cell(claim, verdict_list, ix: Index | None = None, ps: str = "", group: str = "") -> str:
     comb = combine(verdict_list)
     if comb.n == 0:
         return "not evaluated"
     sp = _spread_text(comb)
     unit = f" {comb.unit}" if comb.unit else ""
+    rule = None
+    if ix is not None and comb.n > 1:
+        rule = seed_verdict(claim.claim_id, [ix.table(group, ps, t) for t in ix.seeds(ps)],
+                            sensor_code(ix))
+    if rule:
+        return (f"**{rule[0]}** (seed distributions: {rule[1]}; per seed "
+                f"{comb.n_supported}/{comb.n} supported; {sp}{unit}; needs {claim.condition})")
     return (f"**{comb.status}** ({comb.n_supported}/{comb.n} seeds; {sp}{unit}; "
             f"needs {claim.condition})" if comb.n > 1 else
             f"**{comb.status}** ({sp}{unit}; needs {claim.condition})")
 
 
+def _magnitude_part(ix: Index, claim: Claim, ps: str, group: str, tunings: list[str]
+                    ) -> str | None:
+    found = [(t, magnitude(claim, ix.table(group, ps, t))) for t in tunings]
+    found = [(t, m) for t, m in found if m is not None]
+    if not found:
+        return None
+    n = sum(m[0] for _t, m in found)
+    shown = next(((t, m) for t, m in found if not m[0]), found[0])
+    return f"{n}/{len(found)} ({shown[0]}: {shown[1][1]})"
+
+
+def _grid_part(ix: Index, claim: Claim, ps: str) -> str:
+    target = {"C3": "T1", "C5": "T2"}.get(claim.claim_id)
+    if target is None:
+        return ""
+    rows = cond.evaluate(ix, ps)
+    if not rows:
+        return ""
+    hits = sorted({f"{r['controller'].upper()} x{r['factor']:g} ({r['chain']})" for r in rows
+                   if r["targets"].get(target)})
+    return ("; paper-conditions grid: " + (", ".join(hits) if hits else "at no factor")
+            + f" ({target})")
+
+
+def magnitude_cell(ix: Index, claim: Claim) -> str:
+    """Whether the paper's magnitude is reproduced, per plant set and condition (tuned
+    seeds, default gains, ideal state, the paper-conditions grid), or that the claim
+    states no magnitude."""
+    if claim.magnitude is None:
+        return "no magnitude stated (a comparison or a bound)"
+    parts = []
+    for ps in ix.plant_sets:
+        cells = []
+        for title, group, tunings in (("tuned", "main", ix.seeds(ps)),
+                                      ("default gains", "main", ["default"]),
+                                      ("ideal state", "ideal_state", ix.seeds(ps))):
+            m = _magnitude_part(ix, claim, ps, group, tunings)
+            if m:
+                cells.append(f"{title} {m}")
+        if cells:
+            parts.append(f"`{ps}`: " + ", ".join(cells) + _grid_part(ix, claim, ps))
+    return (f"runs with the paper's size (within a factor {MAGNITUDE_FACTOR:g} of it) of "
+            "the runs judged: " + "; ".join(parts)
+            if parts else "not evaluated")
+
+
 def verdict_rows(ix: Index) -> list[list[str]]:
     """The verdict table: per claim and plant set, tuned (every seed), default gains and
-    the ideal-state experiment (every seed)."""
+    the ideal-state experiment (every seed), then whether the paper's magnitude is
+    reproduced."""
     rows = []
     per = {ps: {"tuned": verdicts(ix, ps, "main", ix.seeds(ps)),
                 "default": verdicts(ix, ps, "main", ["default"]),
@@ -91,9 +172,10 @@ def verdict_rows(ix: Index) -> list[list[str]]:
     for claim in CLAIMS:
         r = [claim.claim_id, claim.quote]
         for ps in ix.plant_sets:
-            r += [_cell(claim, per[ps]["tuned"][claim.claim_id]),
+            r += [_cell(claim, per[ps]["tuned"][claim.claim_id], ix, ps, "main"),
                   _cell(claim, per[ps]["default"][claim.claim_id]),
-                  _cell(claim, per[ps]["ideal"][claim.claim_id])]
+                  _cell(claim, per[ps]["ideal"][claim.claim_id], ix, ps, "ideal_state")]
+        r.append(magnitude_cell(ix, claim))
         rows.append(r)
     return rows
 
@@ -103,7 +185,7 @@ def verdict_header(ix: Index) -> list[str]:
     out = ["claim", "the paper says"]
     for ps in ix.plant_sets:
         out += [f"{ps}: tuned", f"{ps}: default gains", f"{ps}: ideal state, tuned"]
-    return out
+    return out + ["paper's magnitude reproduced"]
 
 
 def verdict_lines(results: Mapping[str, Any]) -> list[str]:
@@ -114,24 +196,41 @@ def verdict_lines(results: Mapping[str, Any]) -> list[str]:
     for claim in CLAIMS:
         parts = []
         for ps in ix.plant_sets:
-            t = combine(verdicts(ix, ps, "main", ix.seeds(ps))[claim.claim_id])
+            tv = verdicts(ix, ps, "main", ix.seeds(ps))[claim.claim_id]
+            t = combine(tv)
             d = combine(verdicts(ix, ps, "main", ["default"])[claim.claim_id])
-            i = combine(verdicts(ix, ps, "ideal_state", ix.seeds(ps))[claim.claim_id])
-            parts.append(f"{ps}: {t.status} ({t.n_supported}/{t.n}), default {d.status}, "
-                         f"ideal {i.status}")
+            iv = verdicts(ix, ps, "ideal_state", ix.seeds(ps))[claim.claim_id]
+            parts.append(f"{ps}: {seed_status(ix, ps, 'main', claim, tv)} "
+                         f"({t.n_supported}/{t.n}), default {d.status}, "
+                         f"ideal {seed_status(ix, ps, 'ideal_state', claim, iv)}")
         lines.append(f"  {claim.claim_id} {claim.name + ':':{width}s} " + "; ".join(parts))
     return lines
 
 
 def _verdict_section(ix: Index) -> list[str]:
     seeds = {ps: len(ix.seeds(ps)) for ps in ix.plant_sets}
+    code = sensor_code(ix)
     return ["## Verdicts", "",
-            "A claim is **supported** or **not supported** only if every tuning agrees "
-            "(tuned: the presets of each seed, "
-            + ", ".join(f"{n} on `{ps}`" for ps, n in seeds.items()) + "); "
-            "otherwise it is **undecided**. Each cell gives how many seeds support it, the "
-            "spread of its deciding figure over the seeds and the condition for support. "
-            "The tests, thresholds and the figure each uses are under \"The claims\" below.",
+            "Tuned: the presets of each seed, "
+            + ", ".join(f"{n} on `{ps}`" for ps, n in seeds.items()) + ". "
+            "A claim that states a bound is decided per seed, and the seeds' common status "
+            "is the verdict; seeds that disagree leave it **undecided**. A claim that "
+            "compares laws (C4, C6, C8) is decided on the distributions of every law's "
+            "seeds, no seed of one law paired with a seed of another: **supported** when "
+            "the law's best seed and its median are both lower than the other law's by "
+            f"more than one sensor code ({1e3 * code:.3f} mm) and the one-sided exact "
+            f"Mann-Whitney U test gives p <= {P_DECIDE:g} (with three seeds a side only "
+            "when every seed of one law is below every seed of the other), "
+            "**contradicted** when the same holds the other way round, **no difference** "
+            "when bests and medians differ by at most one code, else **undecided**. "
+            "A claim the evidence goes against is **contradicted**; a difference below one "
+            "sensor code is **no difference** (the runs use one sensor-noise seed, "
+            "`noise_seed` in each run's row, so there is no noise-seed spread to compare "
+            "it with); a test that cannot fail on the runs it judges is **not testable**; "
+            "a bound the projection enforces **holds by construction**. Each cell gives "
+            "the figures that decide it and the condition for support; the last column, "
+            "whether the simulated errors have the paper's size, and where. The tests, "
+            "thresholds and the figure each uses are under \"The claims\" below.",
             "", *table(verdict_header(ix), verdict_rows(ix)), ""]
 
 
@@ -140,9 +239,11 @@ def _summary_section(ix: Index) -> list[str]:
     out = ["## Summary of flags", ""]
     bad = [r for r in ix.results["runs"] if r["group"] == "main" and r["status"] != STABLE]
     if bad:
-        out.append("- Main runs that are not stable (limit cycle, diverged or failed): "
+        out.append("- Main runs that are not stable (limit cycle, diverged, stable with large "
+                   "error or failed): "
                    + "; ".join(f"`{r['plant_set']}` {r['experiment']} "
-                               f"{r['controller'].upper()} {r['tuning']}: {r['status']}"
+                               f"{r['controller'].upper()} {r['tuning']}: "
+                               f"{shown_status(r['status'], r['metrics'])}"
                                + (f" ({r['metrics']['lc_freq']:.0f} Hz, "
                                   f"{fmt_mm(r['metrics']['lc_amp_e'])} mm)"
                                   if r["metrics"] else "") for r in bad) + ".")
@@ -205,7 +306,7 @@ def metrics_rows(ix: Index, group: str = "main") -> list[list[str]]:
                         f"{fmt_mm(m['max_e_after_transient'])}",
                         fmt_pct(m["frac_within_res_after_transient"]),
                         fmt_mm(m.get("max_abs_e_meas_after_transient")), fmt_g(m["chattering"]),
-                        fmt_pct(m["saturation_share"]), _lc_cell(m, r["status"]),
+                        fmt_pct(m["saturation_share"]), _lc_cell(m, shown_status(r["status"], m)),
                         PAPER_SAYS[(exp, c)]])
     return rows
 
@@ -332,6 +433,7 @@ def render_report(results: Mapping[str, Any], figure_prefix: str = "") -> str:
     lines += _verdict_section(ix)
     lines += _summary_section(ix)
     lines += _setup_section(ix)
+    lines += sections.departures_section(ix)
     lines += _metrics_section(ix)
     lines += _explanations_section(ix)
     lines += _default_section(ix)

@@ -12,6 +12,7 @@ from typing import Any
 from orchestration.apps.study.define.experiments import CONTROLLERS, EXPERIMENTS
 from orchestration.apps.study.define.plan import CONDITION_CHAINS, CONDITION_FACTORS
 from orchestration.apps.study.define.plants import GAIN_CHECK_CASE
+from orchestration.apps.study.define.spaces import PAPER_GAMMAS
 from orchestration.apps.study.judge import conditions as cond
 from orchestration.apps.study.judge import oscillation as osc
 from orchestration.apps.study.judge.claims import CLAIMS
@@ -19,6 +20,55 @@ from orchestration.apps.study.judge.index import Index
 from orchestration.apps.study.run.margins import K_MAX, TOLERANCE
 from orchestration.apps.study.write.explain import hydraulic_frequency
 from orchestration.apps.study.write.markdown import fmt_g, fmt_mm, fmt_pct, table
+
+
+def departures_section(ix: Index) -> list[str]:
+    """The paper's printed values the study replaces (Table 1's estimates, the adaptation
+    gains), with the values used and why."""
+    from controller_fmu.nominal import PAPER_TABLE1
+
+    out = ["## Departures from the paper's printed values", "",
+           "- **Table 1 (initial estimates and their bounds) is replaced.** The paper gives "
+           f"phi2 = {PAPER_TABLE1.initial[1]:g}, phi3 = {PAPER_TABLE1.initial[2]:g}, "
+           f"beta = {PAPER_TABLE1.initial[3]:g} (bounds phi2 in "
+           f"[{PAPER_TABLE1.minimum[1]:g}, {PAPER_TABLE1.maximum[1]:g}], phi3 in "
+           f"[{PAPER_TABLE1.minimum[2]:g}, {PAPER_TABLE1.maximum[2]:g}], beta in "
+           f"[{PAPER_TABLE1.minimum[3]:g}, {PAPER_TABLE1.maximum[3]:g}]) without units. "
+           "They cannot be derived from the paper's own Section 4.2 plant values in any "
+           "consistent unit system, so every law here uses the nominal coefficients of "
+           "Eqs. (9)-(12) computed from each plant set (SI: phi2 in V s/m, phi3 in "
+           "V s^2/m, beta in V s^3/m; docs/controller.md, \"Nominal parameters\") and "
+           "projection bounds around them: "]
+    parts = []
+    for ps in ix.plant_sets:
+        rep = ix.representative(ps, "asmc")
+        p = ix.manifest["presets"][ps]["asmc"][rep]["parameters"]
+        if not all(f"phi{i}_{k}" in p for i in (2, 3, 4) for k in ("0", "min", "max")):
+            continue
+        parts.append(f"`{ps}` ({rep}) " + ", ".join(
+            f"{name} {p[f'phi{i}_0']:.4g} in [{p[f'phi{i}_min']:.4g}, {p[f'phi{i}_max']:.4g}]"
+            for i, name in ((2, "phi2"), (3, "phi3"), (4, "beta"))))
+    out[-1] += ("; ".join(parts) or "those of each preset") + "."
+    gams = []
+    for ps in ix.plant_sets:
+        vals = sorted({tuple(p["parameters"][f"gamma{i}"] for i in range(1, 5))
+                       for p in ix.manifest["presets"][ps]["asmc"].values()
+                       if all(f"gamma{i}" in p["parameters"] for i in range(1, 5))})
+        if not vals:
+            continue
+        gams.append(f"`{ps}` " + "; ".join(
+            ", ".join(f"gamma{i + 1} = {v:.3g}" for i, v in enumerate(g)) for g in vals))
+    out.append(
+        "- **The adaptation gains are replaced.** The paper's "
+        + ", ".join(f"gamma{i + 1} = {g:g}" for i, g in enumerate(PAPER_GAMMAS))
+        + " are in its undisclosed units; in SI, gamma2 = 2e-6 and gamma3 = 5e-7 move "
+        "the estimates by about 1e-6 of their size per second (|s| ~ 10 m/s^2, "
+        "x2 ~ 0.04 m/s), i.e. not at all within a run. The study's ASMC presets use "
+        "(tuned presets of every seed): " + (" | ".join(gams) or "-") + ". The SI values come "
+        "from a scan on an off-nominal plant (docs/controller.md, \"How the default "
+        "gains were chosen\"); the tuning scales them together by one factor g "
+        "(gamma1 = 0 kept: phi1 is not adapted, the paper's choice).")
+    return out + [""]
 
 
 def plant_sets_section(ix: Index) -> list[str]:
@@ -158,7 +208,8 @@ def ablation_section(ix: Index) -> list[str]:
                                  fmt_mm(m["max_abs_e_after_transient"]) if m else "failed",
                                  fmt_mm(b["rms_e_after_transient"]) if b else "-",
                                  fmt_mm(m["rms_e_after_transient"]) if m else "-",
-                                 fmt_g(m["chattering"]) if m else "-", r["status"]])
+                                 fmt_g(m["chattering"]) if m else "-",
+                                 osc.shown_status(r["status"], m)])
     titles = [f"- `{n}`: {a['title']}" for n, a in ix.manifest["ablations"].items()]
     return ["## Ablations", "",
             "One cause removed from each tuned preset (every seed, both experiments): "
@@ -187,7 +238,8 @@ def chain_section(ix: Index) -> list[str]:
                         continue
                     m = r["metrics"]
                     cells.append((fmt_mm(m["max_abs_e_after_transient"]) if m else "failed")
-                                 + ("" if r["status"] == osc.STABLE else f" **{r['status']}**"))
+                                 + ("" if r["status"] == osc.STABLE else
+                                    f" **{osc.shown_status(r['status'], r['metrics'])}**"))
                 rows.append([ps, exp, c, t, fmt_mm(base), fmt_mm(ideal), *cells])
     return ["## Measurement chain", "",
             "max |e| after t0 (mm) with one link of the chain changed, the representative "
@@ -326,7 +378,11 @@ def method_section(ix: Index) -> list[str]:
             f"third of the amplitude). Flagged when the amplitude is at least "
             f"{1e3 * osc.AMPLITUDE:.3g} mm with a prominence of at least "
             f"{osc.PROMINENCE:g}; a run whose max |e| after t0 exceeds "
-            f"{1e3 * osc.DIVERGED:g} mm counts as diverged.", ""]
+            f"{1e3 * osc.DIVERGED:g} mm counts as diverged when its error oscillates "
+            f"(an amplitude of at least {1e3 * osc.AMPLITUDE:.3g} mm above "
+            f"{osc.F_MIN:g} Hz or a limit cycle), else as {osc.LARGE_ERROR} (a slow error "
+            "that follows the trajectory, such as the velocity lag of a loop without "
+            "integral action). The tuning's cost penalises both alike.", ""]
 
 
 #: The budget the tuning is specified with (population, generations, horizon in s); the
