@@ -29,6 +29,8 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
+from orchestration.apps.study.define.chain import POSITION_RESOLUTION
+
 MM = 1e-3
 #: The laws the paper compares (Section 4.2): its claims name these three, whatever else
 #: the controller registry holds.
@@ -40,17 +42,16 @@ MOSTLY = 0.90
 ALMOST_SAME_REL = 0.20
 #: ... or by at most this much, whichever is larger (m).
 ALMOST_SAME_ABS = 0.1 * MM
-#: One A/D code of the default position sensor, m (0.29 m / 2^12; the chain module's
-#: POSITION_RESOLUTION), the smallest error difference counted when a study gives none.
-SENSOR_CODE = 0.29 / 2 ** 12
+#: One A/D code of the default position sensor, m (0.29 m / 2^12), the smallest error
+#: difference counted when a study names no sensor.
+SENSOR_CODE = POSITION_RESOLUTION
 #: A paper magnitude is reproduced when the simulated figure is within this factor of it
 #: (either way).
 MAGNITUDE_FACTOR = 2.0
 #: Largest one-sided p-value of the seed-distribution rank test that decides a comparison.
 P_DECIDE = 0.05
 
-SUPPORTED, NOT_SUPPORTED, UNDECIDED, NOT_EVALUATED = (
-    "supported", "not supported", "undecided", "not evaluated")
+SUPPORTED, UNDECIDED, NOT_EVALUATED = "supported", "undecided", "not evaluated"
 CONTRADICTED, NO_DIFFERENCE, NOT_TESTABLE, BY_CONSTRUCTION = (
     "contradicted", "no difference", "not testable", "holds by construction")
 
@@ -461,14 +462,13 @@ def seed_verdict(claim_id: str, tables: Sequence[Table], code: float = SENSOR_CO
         if claim_id == "C6":
             ds = [abs(_delta(t, "smc")) for t in tables]
             dp = [_delta(t, "pid") for t in tables]
-            if float(sorted(dp)[len(dp) // 2]) < -code:
-                c = compare_seeds(ds, [max(d, 0.0) for d in dp], code)
-                return CONTRADICTED, ("PID's median change of max |e| "
-                                      f"{sorted(dp)[len(dp) // 2] / MM:+.3f} mm: its error "
-                                      "fell with the spring; " + _cmp_text(
-                                          "|change|", "smc", "pid", c))
             c = compare_seeds(ds, [max(d, 0.0) for d in dp], code)
-            return c.status, _cmp_text("|change| of max |e|", "smc", "pid", c)
+            text = _cmp_text("|change| of max |e|", "smc", "pid", c)
+            median_dp = float(sorted(dp)[len(dp) // 2])
+            if median_dp < -code:
+                return CONTRADICTED, (f"PID's median change of max |e| {median_dp / MM:+.3f} "
+                                      f"mm: its error fell with the spring; {text}")
+            return c.status, text
         exp, keys, law, others = _SEED_RULES[claim_id]
         parts, statuses = [], []
         for k in keys:
