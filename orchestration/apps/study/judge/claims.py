@@ -287,7 +287,8 @@ CLAIMS: tuple[Claim, ...] = (
     Claim("C4", "ASMC the most accurate",
           "The tracking error of ASMC is relatively very small.",
           "no load, after the transient: ASMC has a smaller RMS e and a smaller max |e| "
-          "than both SMC and PID", _c4, "ASMC below both in RMS and max |e|"),
+          "than both SMC and PID, by more than one sensor code", _c4,
+          "ASMC below both in RMS and max |e|"),
     Claim("C5", "PID over 3 mm with the spring",
           "The PID controller cannot handle such a disturbance well and a large "
           "tracking error over 3 mm is exhibited (Fig. 6).",
@@ -302,13 +303,15 @@ CLAIMS: tuple[Claim, ...] = (
     Claim("C7", "ASMC almost unchanged by the spring",
           "The tracking error of the proposed ASMC is almost invariable.",
           f"|change of ASMC max |e|| <= max({100 * ALMOST_SAME_REL:.0f} % of its no-load "
-          f"value, {ALMOST_SAME_ABS / MM:.1f} mm)", _c7,
+          f"value, {ALMOST_SAME_ABS / MM:.1f} mm); not testable when the floor exceeds ASMC's "
+          "no-load max |e|", _c7,
           f"|change| <= max({100 * ALMOST_SAME_REL:.0f} % of no load, "
           f"{ALMOST_SAME_ABS / MM:.1f} mm)"),
     Claim("C8", "ASMC the best with the spring",
           "The dynamic behavior of the proposed controller is remaining better than "
           "the other two controllers (Fig. 6).",
-          "with the spring, after the transient: ASMC max |e| < SMC and < PID", _c8,
+          "with the spring, after the transient: ASMC max |e| < SMC and < PID, by more than "
+          "one sensor code", _c8,
           "ASMC max |e| - best other < 0"),
     Claim("C9", "ASMC estimates within their bounds",
           "The uncertain parameters are dynamic adjusted in certain bounded values "
