@@ -241,13 +241,7 @@ class Runner:
             status, message, rows = FAILED, str(failure), 0
         for comp in comps:
             self.instances[comp.name].terminate()
-        data = {"time": times[:rows]}
-        for sampled in inputs:
-            for j, var in enumerate(sampled.variables):
-                data[f"{sampled.component}.{var}"] = sampled.values[:rows, j]
-        for col in record_cols:
-            data[columns[col]] = matrix[:rows, col]
-        frame = pd.DataFrame(data)
+        frame = results_frame(times, inputs, matrix, columns, record_cols, rows)
         simulated = float(times[rows - 1] - times[0]) if rows > 1 else 0.0
         return SimulationResult(
             frame=frame, status=status, message=message, wall_time=wall,
@@ -406,6 +400,34 @@ class Runner:
                 raise _InitError(f"{comp.name}: after fmi2ExitInitializationMode the FMU "
                                  f"holds other values than the master set: "
                                  f"{', '.join(map(str, changed))}")
+
+
+def results_frame(times: np.ndarray, inputs: Sequence[SampledInputs], matrix: np.ndarray,
+                  columns: Sequence[str], record_cols: Sequence[int], rows: int
+                  ) -> pd.DataFrame:
+    """The results of a run as one float64 block: ``time`` [s], the driven inputs, then the
+    recorded columns of ``matrix``, rows 0 .. ``rows`` - 1.
+
+    The values are gathered into one C-ordered array, which the frame then holds as its
+    single block without a further copy (columnar: no per-row Python object; one
+    allocation per run, since the frame outlives the run).
+    """
+    names = ["time"]
+    for sampled in inputs:
+        names.extend(f"{sampled.component}.{var}" for var in sampled.variables)
+    driven = len(names)
+    names.extend(columns[col] for col in record_cols)
+    # filled column by column in the frame's own layout: (columns, rows), C order
+    block = np.empty((len(names), rows))
+    block[0] = times[:rows]
+    j = 1
+    for sampled in inputs:
+        width = len(sampled.variables)
+        block[j:j + width] = sampled.values[:rows].T
+        j += width
+    for j, col in enumerate(record_cols, driven):
+        block[j] = matrix[:rows, col]
+    return pd.DataFrame(block.T, columns=names, copy=False)
 
 
 class _InitError(Exception):

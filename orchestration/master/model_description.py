@@ -28,6 +28,7 @@ import zipfile
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from stat import S_ISREG
 from typing import Any
 
 from orchestration.errors import UserInputError, shown
@@ -183,17 +184,43 @@ def _cached(check: Any, subject: Any) -> str | None:
     return _CHECKED[key]
 
 
+#: read_fmu_info's findings by (path, mtime, size, binaries): an FMU file read again
+#: unchanged (every run of a sweep) is read and checked once.
+_INFOS: dict[tuple[str, int, int, bool], tuple[FmuInfo | None, str | None]] = {}
+
+
 def read_fmu_info(path: Path, problems: list[str], label: str,
                   binaries: bool = False) -> FmuInfo | None:
     """Read an FMU's model description; append a problem and return None if unusable.
 
     ``binaries``: also require a shared library for this platform
-    (:func:`binary_problem`; not needed to read the model description).
+    (:func:`binary_problem`; not needed to read the model description). Cached per
+    file version: the problem (``{label}`` in it stands for ``label``) or the info.
     """
     path = Path(path)
-    if not path.is_file():
+    try:
+        stat = path.stat()
+    except OSError:
+        stat = None
+    if stat is None or not S_ISREG(stat.st_mode):
         problems.append(f"{label}: FMU file {path} not found (run `ehss build`?)")
         return None
+    key = (str(path), stat.st_mtime_ns, stat.st_size, binaries)
+    found = _INFOS.get(key)
+    if found is None:
+        found_problems: list[str] = []
+        found = (_read_fmu_info(path, found_problems, "\0", binaries),
+                 found_problems[0] if found_problems else None)
+        _INFOS[key] = found
+    info, problem = found
+    if problem is not None:
+        problems.append(problem.replace("\0", label, 1))
+    return info
+
+
+def _read_fmu_info(path: Path, problems: list[str], label: str,
+                   binaries: bool) -> FmuInfo | None:
+    """:func:`read_fmu_info` of a file that exists, without the cache."""
     broken = _cached(archive_problem, path)
     if broken is not None:
         problems.append(f"{label}: {path} is not a usable FMU: {broken}")

@@ -25,6 +25,8 @@ import numpy as np
 
 from orchestration.errors import UserInputError
 from orchestration.master.actions import (
+    FORCES,
+    TRAJECTORIES,
     SampledInputs,
     force_samples,
     trajectory_samples,
@@ -81,7 +83,19 @@ ACCEPTANCE = sch.Table(fields={
 
 def scenario_schema() -> sch.Table:
     """The schema of a scenario file (its trajectory and force tables from the registries
-    of profiles, so a profile registered later is a valid ``type`` too)."""
+    of profiles, so a profile registered later is a valid ``type`` too): built once per
+    set of registered profiles."""
+    key = (tuple(TRAJECTORIES.profiles), tuple(FORCES.profiles))
+    if _SCHEMA.get("key") != key:
+        _SCHEMA.update(key=key, schema=_scenario_schema())
+    return _SCHEMA["schema"]
+
+
+_SCHEMA: dict[str, Any] = {}
+
+
+def _scenario_schema() -> sch.Table:
+    """:func:`scenario_schema`, built."""
     return sch.Table(fields={
         "name": sch.FileName(required=True),
         "description": sch.String(default=""),

@@ -9,12 +9,15 @@ three.
 
 from __future__ import annotations
 
+import copy
 import difflib
 import math
+import os
 import tomllib
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from stat import S_ISREG
 from typing import Any
 
 from orchestration.errors import UserInputError, shown
@@ -25,11 +28,42 @@ MAX_TOML_BYTES = 1 << 20
 MAX_DEPTH = 16
 
 
+#: Parsed files by (path, modification time, size): a file read again unchanged (the
+#: scenario of every run of a sweep or a tuning) is parsed once. Bounded: the oldest entry
+#: goes first.
+_PARSED: dict[tuple[str, int, int], dict[str, Any]] = {}
+_PARSED_MAX = 64
+
+
 def read_toml(path: Path) -> dict[str, Any]:
     """Parse a TOML file; a missing, unreadable, oversized, binary, malformed or too deeply
     nested file is a one-line ``UserInputError`` naming it (see :data:`MAX_TOML_BYTES` and
-    :data:`MAX_DEPTH`)."""
+    :data:`MAX_DEPTH`). Returns a fresh dict each call (the caller may change it); an
+    unchanged file is parsed once (:data:`_PARSED`)."""
     path = Path(path)
+    try:
+        stat = path.stat()
+    except OSError:
+        stat = None
+    if stat is not None and stat_is_file(stat):
+        key = (str(path), stat.st_mtime_ns, stat.st_size)
+        doc = _PARSED.get(key)
+        if doc is None:
+            doc = _read_toml(path)
+            if len(_PARSED) >= _PARSED_MAX:
+                del _PARSED[next(iter(_PARSED))]
+            _PARSED[key] = doc
+        return copy.deepcopy(doc)
+    return _read_toml(path)
+
+
+def stat_is_file(stat: os.stat_result) -> bool:
+    """Whether ``stat`` is that of a regular file."""
+    return S_ISREG(stat.st_mode)
+
+
+def _read_toml(path: Path) -> dict[str, Any]:
+    """:func:`read_toml` without the cache."""
     try:
         if path.is_dir():
             raise UserInputError(f"{path}: is a directory, expected a TOML file")
