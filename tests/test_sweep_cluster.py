@@ -203,6 +203,37 @@ def test_a_run_that_kills_its_worker_loses_no_other_run(reference: SweepStore,
     assert failures.loc[culprit_controller, STATUS_WORKER_DIED] == 1
 
 
+def test_batches_store_the_same_results_and_a_dead_batch_keeps_its_finished_runs(
+        reference: SweepStore, sweep_file: Path, client2: Client, tmp_path: Path) -> None:
+    spec = load_sweep(sweep_file)
+    runs = generate_runs(spec)
+    ref_metrics, ref_series = results_of(reference)  # one run per task
+    batched = run_sweep(spec, tmp_path / "batched", client=client2, progress=False, batch=4)
+    metrics, series = results_of(batched.store)
+    pd.testing.assert_frame_equal(metrics, ref_metrics)  # bit for bit, whatever the batching
+    assert series.keys() == ref_series.keys()
+    for rid, frame_ in series.items():
+        pd.testing.assert_frame_equal(frame_, ref_series[rid])
+    # batches of 3: the second run of the first batch kills its worker, every time
+    culprit = runs[1].run_id
+    outcome = run_sweep(spec, tmp_path / "crash", client=client2, batch=3,
+                        run_function=CrashOn(culprit), progress=False)
+    frame = outcome.store.manifest_frame().set_index("run_id")
+    lines = outcome.store.manifest_lines()
+    assert sorted(lines) == sorted(r.run_id for r in runs) and len(set(lines)) == len(lines)
+    assert frame.loc[culprit, "status"] == STATUS_WORKER_DIED
+    # the run finished before the crash is kept from the dead batch's spool, not rerun;
+    # the run after the culprit never ran in the batch and is rerun alone
+    assert frame.loc[runs[0].run_id, "attempts"] == 1
+    assert frame.loc[runs[2].run_id, "attempts"] == 2
+    assert (frame.drop(index=culprit)["status"] == STATUS_OK).all()
+    metrics, series = results_of(outcome.store)
+    pd.testing.assert_frame_equal(metrics.drop(index=culprit), ref_metrics.drop(index=culprit))
+    for rid, frame_ in series.items():
+        pd.testing.assert_frame_equal(frame_, ref_series[rid])
+    assert not any(outcome.store.spool_dir.iterdir())  # spools go once handled
+
+
 def test_resume_after_a_kill_half_way_runs_each_run_exactly_once(
         tmp_path: Path, plant_fmu_path: Path, controller_fmu_path: Path,
         client2: Client) -> None:

@@ -120,3 +120,20 @@ def test_a_series_encoded_by_a_worker_is_stored_byte_for_byte(tmp_path: Path) ->
     pd.testing.assert_frame_equal(got.drop(columns="run_id"), series(7))
     store.record(record("b"), series(7))  # a frame is encoded the same way
     assert store.read_series("b").drop(columns="run_id").equals(series(7))
+
+
+def test_opening_removes_what_a_killed_write_left(tmp_path: Path) -> None:
+    store = SweepStore(tmp_path)
+    store.open({"scenario_digest": "d"}, resume=False)
+    store.record(record("a"), series())
+    kept = store.root / store.read_manifest()["a"].series_file
+    partition = kept.parent
+    torn = [partition / ".b.parquet.123.0badc0de.tmp",  # killed inside atomic_write_bytes
+            store.root / ".manifest.jsonl.123.0badc0de.tmp",
+            store.spool_path("sweep-b-0badc0de-1")]  # a worker's spool of a batch
+    for path in torn:
+        path.write_bytes(b"partial")
+    store = SweepStore(tmp_path)
+    done = store.open({"scenario_digest": "d"}, resume=True)
+    assert list(done) == ["a"] and kept.is_file()
+    assert [path for path in torn if path.exists()] == []

@@ -65,6 +65,7 @@ def run_sweep(
     client: Client | None = None,
     on_record: Callable[[RunRecord], object] | None = None,
     log: Callable[[str], object] = lambda _msg: None,
+    batch: int | None = None,
 ) -> SweepOutcome:
     """Run (or finish, with ``resume``) the sweep ``spec`` into ``out_dir``.
 
@@ -72,6 +73,8 @@ def run_sweep(
     LocalCluster of ``workers`` processes (default one per core) is started, unless a
     connected ``client`` is given. ``retry_failed`` also reruns recorded failures.
     ``backend`` and ``run_function`` replace the master and the worker function (tests).
+    ``batch``: runs per Dask task (default: :func:`~.engine.batch_size`); what is stored
+    does not depend on it.
     Bad input raises :class:`~orchestration.errors.UserInputError` before anything runs.
     """
     runs = generate_runs(spec)
@@ -92,7 +95,7 @@ def run_sweep(
             return execute_sweep(c, store, todo, backend, total=len(runs),
                                  series=spec.output.series, decimate=spec.output.decimate,
                                  run_function=run_function, progress=progress,
-                                 on_record=on_record)
+                                 on_record=on_record, batch=batch)
 
         if client is not None:
             report = go(client)

@@ -3,14 +3,21 @@
 Algorithm (:func:`execute_sweep`):
 
 1. Open the store; the runs without a manifest line are the ones to do (``--resume``).
-2. Submit them all to the cluster (the scheduler queues them); store each outcome the
-   moment it arrives, in completion order, and advance the progress bar.
-3. A worker process that dies (a crashing FMU) takes with it the run it was executing *and*
-   any run the scheduler had already assigned to it, and the scheduler cannot tell which
-   one crashed. Every run whose worker died is therefore only a *suspect*: once every other
-   run is done, the suspects are run again one at a time, with nothing else in flight. A
-   suspect that kills its worker again, alone, is recorded as ``worker-died``; an innocent
-   one simply completes. No run is lost and none is blamed for another's crash.
+2. Submit them to the cluster in batches (:func:`batch_size` runs per task, in the
+   order of ``todo``; the scheduler queues them), so that a worker runs a batch back to
+   back on its cached FMU instances and the scheduler's cost per task is shared by many
+   runs. Store the outcomes of each batch the moment it arrives, in one block
+   (:meth:`~orchestration.apps.sweep.store.SweepStore.record_block`), and advance the
+   progress bar by one per run.
+3. A worker process that dies (a crashing FMU) takes with it the batch it was executing
+   *and* any batch the scheduler had already assigned to it, and the scheduler cannot tell
+   which run crashed. The runs of a dead batch that had finished are in its spool file
+   (:func:`~orchestration.apps.sweep.worker.execute_batch`): they are stored as they are.
+   Every other run of it is only a *suspect*: once every other run is done, the suspects
+   are run again one at a time, with nothing else in flight. A suspect that kills its
+   worker again, alone, is recorded as ``worker-died``; an innocent one simply completes.
+   No run is lost, none is run twice once finished, and none is blamed for another's
+   crash.
 
 Only this process writes to the store, so there are no concurrent writers. If the cluster
 itself goes away (the scheduler dies, the connection breaks), no run is blamed:
@@ -39,7 +46,15 @@ from orchestration.apps.sweep.store import (
     RunRecord,
     SweepStore,
 )
-from orchestration.apps.sweep.worker import RunBackend, RunJob, RunOutcome, execute_run
+from orchestration.apps.sweep.worker import (
+    RunBackend,
+    RunBatch,
+    RunJob,
+    RunOutcome,
+    execute_batch,
+    execute_run,
+    read_spool,
+)
 from orchestration.progress import Progress
 
 #: The function a worker runs for one job (replaceable in tests, e.g. to crash a worker).
@@ -72,6 +87,20 @@ def _failure_record(run: RunSpec, status: str, reason: str, attempts: int) -> Ru
                      reason=reason, attempts=attempts)
 
 
+#: The most runs in one task: about a second of native runs, so that the last batches
+#: still spread over the workers and a dead worker's batch is small.
+MAX_BATCH = 64
+#: Batches per worker a sweep is cut into at least (load balance at the end of a sweep).
+BATCHES_PER_WORKER = 4
+
+
+def batch_size(runs: int, workers: int) -> int:
+    """Runs per task for ``runs`` runs on ``workers`` workers: at least
+    :data:`BATCHES_PER_WORKER` batches per worker, at most :data:`MAX_BATCH` runs in one,
+    and 1 for a small sweep."""
+    return max(1, min(MAX_BATCH, runs // (max(workers, 1) * BATCHES_PER_WORKER)))
+
+
 def _deaths(exc: KilledWorker) -> int:
     """How many workers died running the task before the scheduler gave up on it."""
     return int(getattr(exc, "allowed_failures", 0) or 0) + 1
@@ -89,25 +118,34 @@ def execute_sweep(
     run_function: RunFunction = execute_run,
     progress: bool = True,
     on_record: Callable[[RunRecord], Any] | None = None,
+    batch: int | None = None,
 ) -> SweepReport:
     """Run ``todo`` on ``client``'s cluster, storing every outcome as it completes.
 
     ``total`` is the size of the whole sweep (for the report). ``on_record``, if given, is
-    called with each run's record right after it is stored.
+    called with each run's record right after it is stored. ``batch``: runs per task
+    (default :func:`batch_size` for the cluster's workers); the stored results do not
+    depend on it.
     """
     start = time.perf_counter()
     failed = 0
     bar = Progress(len(todo), "sweep", "run", enabled=progress)
+    if batch is None:
+        batch = batch_size(len(todo), len(client.scheduler_info().get("workers", {})))
+
+    def store_outcomes(outcomes: Sequence[tuple[RunRecord, bytes | None]]) -> None:
+        nonlocal failed
+        store.record_block(outcomes)
+        for record, _series in outcomes:
+            if record.status != STATUS_OK:
+                failed += 1
+                bar.set_postfix(f"{failed} failed")
+            bar.update(1)
+            if on_record is not None:
+                on_record(record)
 
     def store_outcome(record: RunRecord, series: bytes | None) -> None:
-        nonlocal failed
-        store.record(record, series)
-        if record.status != STATUS_OK:
-            failed += 1
-            bar.set_postfix(f"{failed} failed")
-        bar.update(1)
-        if on_record is not None:
-            on_record(record)
+        store_outcomes([(record, series)])
 
     def job(run: RunSpec, attempt: int) -> RunJob:
         return RunJob(run=run, backend=backend, series=series, decimate=decimate,
@@ -117,27 +155,36 @@ def execute_sweep(
     # Task keys unique to this call: the scheduler must never answer from an older sweep.
     token = uuid.uuid4().hex[:8]
     try:
-        futures: dict[Future, RunSpec] = {}
-        for run in todo:
-            fut = client.submit(run_function, job(run, 1), key=f"sweep-{run.run_id}-{token}-1",
-                                pure=False, retries=0)
-            futures[fut] = run
+        futures: dict[Future, tuple[list[RunSpec], str]] = {}
+        for first in range(0, len(todo), batch):
+            runs = list(todo[first:first + batch])
+            key = f"sweep-{runs[0].run_id}-{token}-1"
+            spool = store.spool_path(key)
+            fut = client.submit(execute_batch, RunBatch([job(run, 1) for run in runs],
+                                                        str(spool)),
+                                run_function, key=key, pure=False, retries=0)
+            futures[fut] = (runs, spool)
         for fut in as_completed(list(futures)):
-            run = futures.pop(fut)
+            runs, spool = futures.pop(fut)
             try:
-                outcome: RunOutcome = fut.result()
+                outcomes: list[RunOutcome] = fut.result()
             except KilledWorker as exc:
-                suspects.append((run, _deaths(exc)))
+                finished = read_spool(spool)  # the runs the dead batch completed
+                store_outcomes([(o.record, o.series_parquet) for o in finished.values()])
+                suspects.extend((run, _deaths(exc)) for run in runs
+                                if run.run_id not in finished)
                 bar.set_postfix(f"{failed} failed, {len(suspects)} to run again alone")
                 continue
             except _CLUSTER_ERRORS as exc:
                 raise ClusterLostError(_lost(exc)) from None
             except Exception as exc:  # noqa: BLE001 - e.g. a result that fails to unpickle
-                store_outcome(_failure_record(run, STATUS_ERROR, _one_line(exc), 1), None)
+                store_outcomes([(_failure_record(run, STATUS_ERROR, _one_line(exc), 1), None)
+                                for run in runs])
                 continue
             finally:
                 fut.release()
-            store_outcome(outcome.record, outcome.series_parquet)
+                spool.unlink(missing_ok=True)
+            store_outcomes([(o.record, o.series_parquet) for o in outcomes])
 
         for run, deaths in suspects:
             fut = client.submit(run_function, job(run, 2), key=f"sweep-{run.run_id}-{token}-solo",

@@ -16,7 +16,14 @@ loss can cost the last :data:`SYNC_INTERVAL` of lines, which ``--resume`` reruns
 half-written line at the end of the manifest is cut off when the store is reopened, and a
 Parquet file without its line is simply rewritten when that run is redone. ``--resume``
 runs exactly the runs without a manifest line. Readers such as
-``pandas.read_parquet(DIR / "results")`` ignore the hidden temporaries.
+``pandas.read_parquet(DIR / "results")`` ignore the hidden temporaries, and opening the
+store removes those a killed write left behind.
+
+The workers append the outcome of each finished run of their batch to a spool file of
+that batch (``.spool/TASK``, :func:`~orchestration.apps.sweep.worker.execute_batch`): the
+client reads it only when the batch's worker died, stores what it holds, and removes it
+once the batch is handled. A spool is scratch, never part of the results: opening the
+store removes every spool file a killed sweep left.
 """
 
 from __future__ import annotations
@@ -41,6 +48,8 @@ MANIFEST_NAME = "manifest.jsonl"
 SYNC_INTERVAL = 0.5
 SWEEP_META_NAME = "sweep.json"
 RESULTS_DIR = "results"
+#: The workers' spool files of the batches in flight (see the module docstring).
+SPOOL_DIR = ".spool"
 #: Partition value used when the sweep names no controller (the scenario's own).
 DEFAULT_CONTROLLER = "scenario"
 
@@ -106,6 +115,7 @@ class SweepStore:
         self.manifest_path = self.root / MANIFEST_NAME
         self.meta_path = self.root / SWEEP_META_NAME
         self.results_dir = self.root / RESULTS_DIR
+        self.spool_dir = self.root / SPOOL_DIR
         self._synced = -math.inf  # time of the manifest's last fsync (monotonic clock)
         self._unsynced = False
 
@@ -138,6 +148,8 @@ class SweepStore:
             raise UserInputError(f"{self.root}: cannot use as the sweep's output directory "
                                  f"({exc.strerror})") from None
         atomic_write_text(self.meta_path, json.dumps(meta, indent=1, sort_keys=True))
+        self._remove_temporaries()
+        self.spool_dir.mkdir(exist_ok=True)
         self._repair_manifest_tail()
         done = self.read_manifest()
         return {rid: rec for rid, rec in done.items() if self._has_data(rec)}
@@ -154,6 +166,23 @@ class SweepStore:
                 fh.flush()
                 os.fsync(fh.fileno())
 
+    def _remove_temporaries(self) -> None:
+        """Delete what a killed sweep left that is no result: the hidden temporaries of
+        interrupted atomic writes (``.NAME.PID.ID.tmp``, :func:`orchestration.files.
+        atomic_path`) in the store and its partitions, and the workers' spool files."""
+        folders = [self.root, self.results_dir,
+                   *(p for p in self.results_dir.glob("controller=*") if p.is_dir())]
+        for folder in folders:
+            for tmp in folder.glob(".*.tmp"):
+                tmp.unlink(missing_ok=True)
+        if self.spool_dir.is_dir():
+            for spool in self.spool_dir.iterdir():
+                spool.unlink(missing_ok=True)
+
+    def spool_path(self, task: str) -> Path:
+        """The spool file of the batch ``task`` (see the module docstring)."""
+        return self.spool_dir / task
+
     def _has_data(self, rec: RunRecord) -> bool:
         return not rec.series_file or (self.root / rec.series_file).is_file()
 
@@ -169,15 +198,27 @@ class SweepStore:
 
         ``series`` is the run's time series, or the Parquet file :func:`encode_series` made
         of it (a worker encodes it, so that this process only writes the bytes)."""
-        if series is not None:
-            path = self.series_path(rec.controller, rec.run_id)
-            path.parent.mkdir(parents=True, exist_ok=True)
-            data = series if isinstance(series, bytes) else encode_series(series, rec.run_id)
-            atomic_write_bytes(path, data)
-            rec.series_file = path.relative_to(self.root).as_posix()
-        line = rec.to_json() + "\n"
+        self.record_block([(rec, series)])
+
+    def record_block(self, runs: Iterable[tuple[RunRecord, pd.DataFrame | bytes | None]]
+                     ) -> None:
+        """Store finished runs as :meth:`record` does one, in one block: every series
+        first, then all their manifest lines in one write (a kill in between leaves
+        series without their lines: those runs are simply redone)."""
+        lines = []
+        for rec, series in runs:
+            if series is not None:
+                path = self.series_path(rec.controller, rec.run_id)
+                path.parent.mkdir(parents=True, exist_ok=True)
+                data = series if isinstance(series, bytes) \
+                    else encode_series(series, rec.run_id)
+                atomic_write_bytes(path, data)
+                rec.series_file = path.relative_to(self.root).as_posix()
+            lines.append(rec.to_json() + "\n")
+        if not lines:
+            return
         with self.manifest_path.open("a", encoding="utf-8") as fh:
-            fh.write(line)
+            fh.write("".join(lines))
             fh.flush()
             now = time.monotonic()
             self._unsynced = now - self._synced < SYNC_INTERVAL

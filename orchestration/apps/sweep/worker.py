@@ -17,10 +17,13 @@ from __future__ import annotations
 import io
 import math
 import os
+import pickle
 import re
 import socket
+import struct
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
@@ -224,3 +227,76 @@ def execute_run(job: RunJob) -> RunOutcome:
         except Exception as exc:  # noqa: BLE001 - a series Parquet cannot hold
             record.status, record.reason = STATUS_ERROR, f"series not storable: {_one_line(exc)}"
     return RunOutcome(record, encoded)
+
+
+@dataclass
+class RunBatch:
+    """Runs that one task executes one after the other on a worker's cached runner.
+
+    ``spool``: a file (in the sweep's output directory) to which each finished run's
+    outcome is appended the moment it is known, so that a worker process that dies in the
+    middle of the batch loses only its unfinished runs (:func:`read_spool`); None, or a
+    file the worker cannot write, keeps the outcomes in memory only.
+    """
+
+    jobs: list[RunJob]
+    spool: str | None = None
+
+
+#: A spooled outcome: its length (8 bytes, little-endian), then its pickle.
+_LENGTH = struct.Struct("<Q")
+
+
+def execute_batch(batch: RunBatch,
+                  run_function: Callable[[RunJob], RunOutcome] = execute_run
+                  ) -> list[RunOutcome]:
+    """Run ``batch`` in order with ``run_function`` (per run: :func:`execute_run`), and
+    return the outcomes in the batch's order.
+
+    A run already in the spool (this batch ran before on a worker that died) is not run
+    again: its spooled outcome is returned. Each new outcome is appended to the spool
+    before the next run starts.
+    """
+    done = read_spool(batch.spool) if batch.spool else {}
+    spool = None
+    if batch.spool:
+        try:
+            spool = open(batch.spool, "ab")  # noqa: SIM115 - open for the whole batch
+        except OSError:
+            spool = None
+    outcomes = []
+    try:
+        for job in batch.jobs:
+            outcome = done.get(job.run.run_id)
+            if outcome is None:
+                outcome = run_function(job)
+                if spool is not None:
+                    data = pickle.dumps(outcome, protocol=pickle.HIGHEST_PROTOCOL)
+                    spool.write(_LENGTH.pack(len(data)) + data)
+                    spool.flush()
+            outcomes.append(outcome)
+    finally:
+        if spool is not None:
+            spool.close()
+    return outcomes
+
+
+def read_spool(path: str | os.PathLike[str]) -> dict[str, RunOutcome]:
+    """The outcomes spooled whole in ``path``, by run id (none if it does not exist); a
+    torn last record (the writer died inside it) is left out."""
+    try:
+        with open(path, "rb") as handle:
+            data = handle.read()
+    except OSError:
+        return {}
+    found: dict[str, RunOutcome] = {}
+    at = 0
+    while at + _LENGTH.size <= len(data):
+        (length,) = _LENGTH.unpack_from(data, at)
+        end = at + _LENGTH.size + length
+        if end > len(data):
+            break
+        outcome = pickle.loads(data[at + _LENGTH.size:end])
+        found[outcome.record.run_id] = outcome
+        at = end
+    return found
