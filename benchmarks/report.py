@@ -83,6 +83,19 @@ BENCHMARKS: tuple[Benchmark, ...] = (
         "(`scenarios/sweeps/native_mc.toml`) on 2 Dask workers. Targets: >= 2000x real "
         "time, libcosim within 2x, <= 60 s for the sweep."),
     Benchmark(
+        "bulk", "Bulk work against the free C loop", "bench_bulk.py",
+        ("--fmu-dir", FMU_DIR),
+        ("--fmu-dir", FMU_DIR, "--stop-time", "2", "--runs", "16", "--py-runs", "2",
+         "--scale", "64"),
+        "Every figure a ratio against the native pair's free C step loop measured in the "
+        "same run: `api.simulate` warm (shared runner) and cold, on both FMU pairs; the "
+        "1,000-run sweep `native_mc` on 2 local Dask workers against its floor (runs x "
+        "loop / workers), and a short pythonfmu sweep; the client's peak memory of a "
+        "1,000-run and a 10,000-run sweep on an external cluster (separate `dask "
+        "scheduler` and `dask worker` processes) and whether it stores the same results as "
+        "the local cluster. Targets: warm within 1.5x, cold within 4x, sweep within 2x the "
+        "floor (whole call + 3 s), 10,000-run client memory within 1.5x."),
+    Benchmark(
         "plant", "Plant FMU: one 1 ms step", "bench_plant.py",
         ("--fmu", f"{FMU_DIR}/EhssPlant.fmu"),
         ("--fmu", f"{FMU_DIR}/EhssPlant.fmu", "--steps", "500", "--h-max", "5e-4"),

@@ -16,6 +16,7 @@ pandas DataFrame.
 from __future__ import annotations
 
 import ctypes
+import functools
 import shutil
 import tempfile
 import time
@@ -42,6 +43,7 @@ from orchestration.master.fmi import (
     FmuLoadError,
     Instance,
     SimulationError,
+    extract_for_loading,
 )
 from orchestration.master.limits import DEFAULT_LIMITS, Limits
 from orchestration.master.model_description import (
@@ -113,6 +115,7 @@ class Runner:
         self.context = context
         self.release_gil = release_gil
         self.instances: dict[str, Instance] = {}
+        self._matrix: np.ndarray | None = None
         self._sha: dict[str, str] = {}
         self.infos = infos if infos is not None else check_system(system, context=context)
         problems = []
@@ -125,12 +128,10 @@ class Runner:
         if problems:
             raise UserInputError.collected(context, problems)
         self._tmp = tempfile.mkdtemp(prefix="ehss-fmus-")
-        from fmpy import extract
-
         try:
             for index, name in enumerate(system.stepping_order()):
                 info = self.infos[name]  # a folder per index: a name never becomes a path
-                unzip = extract(str(info.path), unzipdir=str(Path(self._tmp) / str(index)))
+                unzip = extract_for_loading(info.path, Path(self._tmp) / str(index))
                 self.instances[name] = Instance(name, info, unzip, release_gil)
         except FmuLoadError as exc:
             self.close()
@@ -220,7 +221,7 @@ class Runner:
         columns, comps, record_cols = self._plan(system, inputs, record, algorithm)
         rows = n_steps + 1
         limits.check_record(rows, len(columns) + len(record_cols), self.context)
-        matrix = np.zeros((rows, len(columns)))
+        matrix = self._record_matrix(rows, len(columns))
         self.prefill(matrix, comps, inputs)
         held: dict[str, dict[str, Any]] = {}
         try:
@@ -249,6 +250,16 @@ class Runner:
             fmus=self.fmu_provenance(),
             log={n: list(i.messages) for n, i in self.instances.items()},
             overruns=pacer.overruns if pacer else 0, parameters=held)
+
+    def _record_matrix(self, rows: int, cols: int) -> np.ndarray:
+        """The run's record matrix, zeroed: kept between runs of the same shape (the
+        results frame is a copy of its recorded columns, so the next run may reuse it)."""
+        matrix = self._matrix
+        if matrix is None or matrix.shape != (rows, cols):
+            matrix = self._matrix = np.zeros((rows, cols))
+        else:
+            matrix.fill(0.0)
+        return matrix
 
     def prepare(self, system: SystemStructure, inputs: Sequence[SampledInputs],
                 times: np.ndarray, algorithm: str = GAUSS_SEIDEL,
@@ -427,7 +438,14 @@ def results_frame(times: np.ndarray, inputs: Sequence[SampledInputs], matrix: np
         j += width
     for j, col in enumerate(record_cols, driven):
         block[j] = matrix[:rows, col]
-    return pd.DataFrame(block.T, columns=names, copy=False)
+    return pd.DataFrame(block.T, columns=_column_index(tuple(names)), copy=False)
+
+
+@functools.lru_cache(maxsize=64)
+def _column_index(names: tuple[str, ...]) -> pd.Index:
+    """The (immutable, shareable) column index of a results frame: built once per set of
+    names, since building one is most of the cost of a frame."""
+    return pd.Index(names)
 
 
 class _InitError(Exception):

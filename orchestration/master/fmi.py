@@ -216,6 +216,18 @@ class CallArgs:
 
 # -- instances -------------------------------------------------------------------------------
 
+def extract_for_loading(path: str | os.PathLike[str], folder: str | os.PathLike[str]
+                        ) -> str:
+    """Unzip what loading the FMU ``path`` needs into ``folder`` and return it: the model
+    description, this platform's binaries and the resources (fmuResourceLocation); the
+    sources, the documentation and other platforms' binaries stay in the archive."""
+    from fmpy import extract, platform
+
+    wanted = ("modelDescription.xml", f"binaries/{platform}/", "resources/")
+    return str(extract(str(path), unzipdir=str(folder),
+                       include=lambda name: name.startswith(wanted)))
+
+
 class FmuLoadError(Exception):
     """An FMU's shared library could not be loaded, or ``fmi2Instantiate`` failed."""
 

@@ -24,6 +24,7 @@ from __future__ import annotations
 import difflib
 import hashlib
 import math
+import os
 import zipfile
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -67,8 +68,21 @@ class FmuInfo:
         return self.model_description.coSimulation.modelIdentifier
 
 
+#: Digests by (path, modification time, size): an unchanged file is hashed once.
+_DIGESTS: dict[tuple[str, int, int], str] = {}
+
+
 def sha256_of(path: Path) -> str:
-    """SHA-256 hex digest of a file."""
+    """SHA-256 hex digest of a file (remembered per file version: path, mtime, size)."""
+    stat = os.stat(path)
+    key = (str(path), stat.st_mtime_ns, stat.st_size)
+    if key not in _DIGESTS:
+        _DIGESTS[key] = _sha256(path)
+    return _DIGESTS[key]
+
+
+def _sha256(path: Path) -> str:
+    """:func:`sha256_of`, computed."""
     digest = hashlib.sha256()
     with open(path, "rb") as handle:
         for block in iter(lambda: handle.read(1 << 20), b""):

@@ -23,7 +23,9 @@ from orchestration.progress import Progress
 
 class RecordView:
     """A read-only view of a run's record: ``rows[k, j]`` is column ``columns[j]`` at
-    ``times[k]`` (rows 0 .. k_done are filled when an observer is called)."""
+    ``times[k]`` (rows 0 .. k_done are filled when an observer is called). Valid while
+    the run lasts: the runner reuses the record for its next run, so an observer that
+    keeps values past ``on_end`` copies them."""
 
     def __init__(self, record: np.ndarray, times: np.ndarray, columns: Sequence[str] = ()):
         self.rows = record.view()

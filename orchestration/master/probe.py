@@ -84,9 +84,7 @@ def probe_problem(path: Path, sha256: str) -> str | None:
 
 def _child(path: Path) -> int:
     """Extract, load and instantiate ``path`` as the runner does; print the outcome."""
-    from fmpy import extract
-
-    from orchestration.master.fmi import FmuLoadError, Instance
+    from orchestration.master.fmi import FmuLoadError, Instance, extract_for_loading
     from orchestration.master.model_description import read_fmu_info
 
     problems: list[str] = []
@@ -96,7 +94,7 @@ def _child(path: Path) -> int:
         return _REFUSED
     folder = tempfile.mkdtemp(prefix="ehss-probe-")
     try:
-        unzip = extract(str(path), unzipdir=folder)
+        unzip = extract_for_loading(path, folder)
         Instance("probe", info, unzip)
     except FmuLoadError as exc:
         print(exc, flush=True)

@@ -18,7 +18,7 @@ import pandas as pd
 
 from orchestration.errors import UserInputError, shown
 from orchestration.master.execution import FAILED
-from orchestration.results.metrics import compute_metrics, metric_names
+from orchestration.results.metrics import Columns, compute_metrics, metric_names
 
 #: A run's status: ran to the stop time and every acceptance rule passed; ran to the stop
 #: time with no acceptance rules to judge; or some rule failed (``"failed"``: stopped
@@ -77,11 +77,12 @@ def judge(frame: pd.DataFrame, step: float, transient_time: float, u_max: float 
     metrics of :func:`~orchestration.results.metrics.compute_metrics` with ``status``
     and, for a scenario's ``rules`` (None for a system run), ``acceptance`` and
     ``acceptance_passed``."""
+    columns = Columns(frame)
     if rules is None:
-        metrics = compute_metrics(frame, step, transient_time)
+        metrics = compute_metrics(columns, step, transient_time)
     else:
-        metrics = compute_metrics(frame, step, transient_time, u_max)
-        acceptance = check_acceptance(frame, metrics, rules)
+        metrics = compute_metrics(columns, step, transient_time, u_max)
+        acceptance = check_acceptance(columns, metrics, rules)
         metrics["acceptance"] = acceptance
         metrics["acceptance_passed"] = all(r["passed"] for r in acceptance)
     if status != FAILED and not rules:  # a system run, or a scenario without rules
@@ -93,7 +94,7 @@ def judge(frame: pd.DataFrame, step: float, transient_time: float, u_max: float 
     return metrics, status
 
 
-def check_acceptance(frame: pd.DataFrame, metrics: dict[str, Any],
+def check_acceptance(frame: pd.DataFrame | Columns, metrics: dict[str, Any],
                      rules: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """Evaluate acceptance rules; each result has name, passed, value and the rule.
 
@@ -102,7 +103,8 @@ def check_acceptance(frame: pd.DataFrame, metrics: dict[str, Any],
     ``metrics``. A missing column or metric fails the rule with an explanation.
     """
     results = []
-    t = frame["time"].to_numpy() if len(frame) else np.zeros(0)
+    frame = frame if isinstance(frame, Columns) else Columns(frame)
+    t = frame["time"] if frame.rows else np.zeros(0)
     for i, rule in enumerate(rules):
         name = rule.get("name") or rule.get("signal") or rule.get("metric") or f"rule {i}"
         res: dict[str, Any] = {"name": name, "rule": {k: v for k, v in rule.items()
@@ -114,7 +116,7 @@ def check_acceptance(frame: pd.DataFrame, metrics: dict[str, Any],
                 results.append(res)
                 continue
             lo, hi = rule.get("after", 0.0), rule.get("before", math.inf)
-            values = frame[col].to_numpy()[(t >= lo) & (t <= hi)]
+            values = frame[col][(t >= lo) & (t <= hi)]
             if values.size == 0:
                 res.update(passed=False, value=None, detail="no samples in the time window")
                 results.append(res)
@@ -132,7 +134,7 @@ def check_acceptance(frame: pd.DataFrame, metrics: dict[str, Any],
                 high = float(np.max(values))
                 checks.append(high <= rule["max"])
                 shown["max"] = high
-            res.update(passed=bool(all(checks)) and len(frame) > 0, value=shown)
+            res.update(passed=bool(all(checks)) and frame.rows > 0, value=shown)
         else:
             key = rule["metric"]
             value = metrics.get(key)

@@ -51,11 +51,35 @@ def applies_to(metric: str, law: str) -> bool:
     return law in LAW_METRICS.get(metric, (law,))
 
 
-def tracking_error(frame: pd.DataFrame) -> np.ndarray:
+class Columns:
+    """A results frame's columns by name as NumPy arrays, without a pandas object per
+    access: the frame's values are taken once (a view of a float frame's one block, as
+    :func:`orchestration.master.execution.results_frame` makes them; a copy otherwise)."""
+
+    def __init__(self, frame: pd.DataFrame) -> None:
+        self.rows = len(frame)
+        self._frame = frame
+        self._index = {name: j for j, name in enumerate(frame.columns)}
+        try:
+            self._values: np.ndarray | None = frame.to_numpy(dtype=np.float64, copy=False)
+        except (TypeError, ValueError):  # a column that is no number: one at a time
+            self._values = None
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._index
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if self._values is None:
+            return self._frame[name].to_numpy()
+        return np.ascontiguousarray(self._values[:, self._index[name]])
+
+
+def tracking_error(frame: pd.DataFrame | Columns) -> np.ndarray:
     """e, m: the controller's ``e`` if recorded, else plant.x - controller.x_ref."""
-    if ERROR in frame:
-        return frame[ERROR].to_numpy()
-    return (frame["plant.x"] - frame["controller.x_ref"]).to_numpy()
+    columns = frame if isinstance(frame, Columns) else Columns(frame)
+    if ERROR in columns:
+        return columns[ERROR]
+    return columns["plant.x"] - columns["controller.x_ref"]
 
 
 def max_abs(e: np.ndarray) -> float:
@@ -137,7 +161,7 @@ def metric_names(columns: Collection[str]) -> set[str]:
     return names | {f"final_{name}" for name in ESTIMATES if f"controller.{name}" in columns}
 
 
-def compute_metrics(frame: pd.DataFrame, step: float, transient_time: float = 1.0,
+def compute_metrics(frame: pd.DataFrame | Columns, step: float, transient_time: float = 1.0,
                     u_max: float | None = None) -> dict[str, Any]:
     """The metrics of one run.
 
@@ -147,17 +171,18 @@ def compute_metrics(frame: pd.DataFrame, step: float, transient_time: float = 1.
     time_in_saturation (s at the rail; :func:`command_metrics`), and final_<estimate> for
     every recorded controller estimate.
     """
-    t = frame["time"].to_numpy()
-    out: dict[str, Any] = {"rows": len(frame), "t_end": float(t[-1]) if len(t) else 0.0,
+    columns = frame if isinstance(frame, Columns) else Columns(frame)
+    t = columns["time"]
+    out: dict[str, Any] = {"rows": columns.rows, "t_end": float(t[-1]) if len(t) else 0.0,
                            "transient_time": transient_time}
-    if len(frame) == 0:
+    if columns.rows == 0:
         return out
-    if ERROR in frame or ("plant.x" in frame and "controller.x_ref" in frame):
-        out.update(error_metrics(t, tracking_error(frame), transient_time))
-    if COMMAND in frame:
-        out.update(command_metrics(frame[COMMAND].to_numpy(), step, u_max))
+    if ERROR in columns or ("plant.x" in columns and "controller.x_ref" in columns):
+        out.update(error_metrics(t, tracking_error(columns), transient_time))
+    if COMMAND in columns:
+        out.update(command_metrics(columns[COMMAND], step, u_max))
     for name in ESTIMATES:
         col = f"controller.{name}"
-        if col in frame:
-            out[f"final_{name}"] = float(frame[col].iloc[-1])
+        if col in columns:
+            out[f"final_{name}"] = float(columns[col][-1])
     return out

@@ -1,0 +1,265 @@
+"""Bulk work against the free C step loop: single runs, a sweep, sweep scale, both pairs.
+
+    .venv/bin/python benchmarks/bench_bulk.py [--fmu-dir fmus] [--stop-time 16]
+                                             [--runs 1000] [--workers 2] [--py-runs 8]
+                                             [--scale 10000] [--scale-stop-time 2]
+
+Every figure is a ratio against the free loop measured in the same run (the master's C
+step loop, ``orchestration/master/loop.c``, on ``scenarios/paper_no_load.toml``: best of
+5 free runs, FMUs already initialised), so a machine shared with other work shows in both
+sides of a ratio:
+
+1. ``api.simulate`` of the scenario on the native pair (EhssPlantNative +
+   EhssControllerNative): warm (a shared ``ScenarioRunner``, results as a pandas frame,
+   best of 10) and cold (a fresh runner: probing, loading, checking and instantiating
+   the FMUs included, best of 3). Targets: warm within 1.5x the loop, cold within 4x.
+2. The same on the pythonfmu pair (EhssPlant + EhssController), against that pair's own
+   free loop (pythonfmu's fixed cost per call is its floor).
+3. The sweep ``scenarios/sweeps/native_mc.toml`` (``--runs`` plants, ``--workers`` Dask
+   workers of a local cluster): from the first submission to the last run stored, against
+   the floor ``runs x loop / workers`` (target: within 2x), and the whole call
+   (validation, cluster start, summary; target: within 2x the floor + 3 s); then the
+   same sweep on the pythonfmu pair with ``--py-runs`` runs, against its floor.
+4. Scale (``--scale`` > 0): the sweep of ``--runs`` and of ``--scale`` plants at
+   ``--scale-stop-time`` s, each as ``ehss sweep --scheduler`` on an external Dask
+   cluster (a ``dask scheduler`` process and a ``dask worker`` process of ``--workers``
+   worker processes): the peak resident memory of the client process of each (target:
+   the larger sweep within 1.5x the smaller one's), and whether the smaller one stored
+   the same results as the same sweep on the local cluster.
+
+The load average is printed before and after: on a shared machine the sweep (long) and
+the loop (short, best of 5) see different shares of the cores, which inflates the sweep's
+ratio; compare runs only at similar load.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import pandas as pd
+
+from orchestration.api import ScenarioRunner, simulate
+from orchestration.master.algorithm import time_grid
+from orchestration.master.execution import Runner, run_steps
+from orchestration.scenario import build_system, load_scenario, scenario_inputs
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIO = ROOT / "scenarios/paper_no_load.toml"
+SWEEP = ROOT / "scenarios/sweeps/native_mc.toml"
+VERDICT = {True: "met", False: "NOT met"}
+PAIRS = {"native": ("EhssPlantNative.fmu", "EhssControllerNative.fmu"),
+         "pythonfmu": ("EhssPlant.fmu", "EhssController.fmu")}
+
+
+def pair_overrides(fmus: Path, pair: str, stop_time: float) -> dict[str, object]:
+    """The scenario overrides that select the FMU pair ``pair`` of ``fmus``."""
+    plant, controller = PAIRS[pair]
+    return {"stop_time": stop_time, "fmus.plant": str(fmus / plant),
+            "fmus.controller": str(fmus / controller)}
+
+
+def free_loop(overrides: dict[str, object], repeats: int = 5) -> float:
+    """Wall time [s] of the fastest of ``repeats`` free runs of the step loop."""
+    scenario = load_scenario(SCENARIO, overrides)
+    system = build_system(scenario)
+    times = time_grid(scenario.n_steps, scenario.step_num, scenario.step_den)
+    inputs = scenario_inputs(scenario, times)
+    best = float("inf")
+    with Runner(system) as runner:
+        for _ in range(repeats):
+            _, comps, record = runner.prepare(system, inputs, times)
+            start = time.perf_counter()
+            run_steps(comps, record, times, scenario.step)
+            best = min(best, time.perf_counter() - start)
+    return best
+
+
+def single_runs(overrides: dict[str, object], warm_repeats: int, cold_repeats: int
+                ) -> tuple[float, float]:
+    """(warm, cold) wall time [s] of ``api.simulate``: best of the repeats."""
+    cold = float("inf")
+    for _ in range(cold_repeats):
+        start = time.perf_counter()
+        result = simulate(SCENARIO, overrides=overrides)
+        cold = min(cold, time.perf_counter() - start)
+    assert isinstance(result.frame, pd.DataFrame) and result.ok, result.message
+    warm = float("inf")
+    with ScenarioRunner() as runner:
+        simulate(SCENARIO, overrides=overrides, runner=runner)
+        for _ in range(warm_repeats):
+            start = time.perf_counter()
+            simulate(SCENARIO, overrides=overrides, runner=runner)
+            warm = min(warm, time.perf_counter() - start)
+    return warm, cold
+
+
+def section_single(fmus: Path, pair: str, stop_time: float, number: int) -> float:
+    """Sections 1 and 2; returns the pair's free loop [s]."""
+    overrides = pair_overrides(fmus, pair, stop_time)
+    native = pair == "native"
+    loop = free_loop(overrides, 5 if native else 3)
+    warm, cold = single_runs(overrides, 10 if native else 3, 3 if native else 2)
+    print(f"{number}. api.simulate, paper_no_load {stop_time:g} s, {pair} pair: free loop "
+          f"{loop * 1e3:.2f} ms; warm (shared runner) {warm * 1e3:.2f} ms = "
+          f"{warm / loop:.2f}x the loop; cold (fresh runner) {cold * 1e3:.1f} ms = "
+          f"{cold / loop:.2f}x")
+    if native:
+        print(f"   targets: warm within 1.5x {VERDICT[warm <= 1.5 * loop]}, cold within 4x "
+              f"{VERDICT[cold <= 4.0 * loop]}")
+    return loop
+
+
+def local_sweep(fmus: Path, pair: str, runs: int, workers: int, stop_time: float,
+                out: Path) -> tuple[float, float, int, int]:
+    """(sweep wall, whole call wall [s], runs ran, runs failed) of native_mc on a local
+    cluster of ``workers`` processes."""
+    from orchestration.apps.sweep import load_sweep, run_sweep
+
+    spec = load_sweep(SWEEP)
+    plant, controller = PAIRS[pair]
+    fixed = {**spec.fixed, "fmus.plant": str(fmus / plant),
+             "fmus.controller": str(fmus / controller), "stop_time": stop_time}
+    spec = dataclasses.replace(spec, samples=runs, fixed=fixed)
+    start = time.perf_counter()
+    outcome = run_sweep(spec, out, workers=workers, progress=False)
+    total = time.perf_counter() - start
+    return outcome.report.wall_time_s, total, outcome.report.ran, outcome.report.failed
+
+
+def section_sweep(fmus: Path, args: argparse.Namespace, loops: dict[str, float],
+                  work: Path) -> None:
+    """Section 3."""
+    for pair, runs in (("native", args.runs), ("pythonfmu", args.py_runs)):
+        if runs <= 0:
+            continue
+        wall, total, ran, failed = local_sweep(fmus, pair, runs, args.workers,
+                                               args.stop_time, work / f"sweep_{pair}")
+        floor = runs * loops[pair] / args.workers
+        print(f"3. sweep native_mc on the {pair} pair, {ran} runs of {args.stop_time:g} s "
+              f"on {args.workers} workers ({failed} failed): floor {floor:.2f} s; first "
+              f"submission to last run stored {wall:.2f} s = {wall / floor:.2f}x the "
+              f"floor; whole call {total:.2f} s = floor x 2 + {total - 2 * floor:.2f} s")
+        if pair == "native":
+            print(f"   targets: sweep within 2x the floor {VERDICT[wall <= 2 * floor]}, "
+                  f"whole call within 2x the floor + 3 s "
+                  f"{VERDICT[total <= 2 * floor + 3.0]}")
+
+
+def sweep_file(folder: Path, fmus: Path, runs: int, stop_time: float) -> Path:
+    """native_mc.toml with ``runs`` samples at ``stop_time`` s, its paths made absolute."""
+    text = SWEEP.read_text()
+    text = text.replace('scenario = "../paper_no_load.toml"', f'scenario = "{SCENARIO}"')
+    text = text.replace('"../../fmus/', f'"{fmus.resolve()}/')
+    text = text.replace("samples = 1000", f"samples = {runs}")
+    text = text.replace('set = { ', f'set = {{ "stop_time" = {stop_time}, ', 1)
+    path = folder / f"native_mc_{runs}.toml"
+    path.write_text(text)
+    return path
+
+
+def peak_rss_of(command: list[str]) -> tuple[int, float, int]:
+    """(exit status, wall time [s], peak resident memory [MiB]) of ``command``."""
+    start = time.perf_counter()
+    proc = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE)
+    _, status, usage = os.wait4(proc.pid, 0)
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    if proc.returncode != 0:
+        sys.stderr.write(proc.stderr.read().decode(errors="replace"))
+    proc.stderr.close()
+    return proc.returncode, time.perf_counter() - start, usage.ru_maxrss // 1024
+
+
+def section_scale(fmus: Path, args: argparse.Namespace, work: Path) -> None:
+    """Section 4: an external cluster, the client's peak memory at two sweep sizes."""
+    from orchestration.apps.sweep import SweepStore
+
+    dask = shutil.which("dask", path=str(Path(sys.executable).parent)) or "dask"
+    scheduler_file = work / "scheduler.json"
+    scheduler = subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", "0",
+                                  "--no-dashboard", "--scheduler-file", str(scheduler_file)],
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    worker = None
+    try:
+        deadline = time.monotonic() + 60
+        while not scheduler_file.exists() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        import json
+
+        address = json.loads(scheduler_file.read_text())["address"]
+        worker = subprocess.Popen([dask, "worker", "--scheduler-file", str(scheduler_file),
+                                   "--nworkers", str(args.workers), "--nthreads", "1",
+                                   "--no-dashboard", "--host", "127.0.0.1"],
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        rss = {}
+        for runs in (args.runs, args.scale):
+            out = work / f"external_{runs}"
+            code, wall, rss[runs] = peak_rss_of(
+                [sys.executable, "-m", "orchestration.cli", "sweep",
+                 str(sweep_file(work, fmus, runs, args.scale_stop_time)), "-o", str(out),
+                 "--scheduler", address, "--quiet"])
+            print(f"4. external cluster ({args.workers} worker processes), {runs} runs of "
+                  f"{args.scale_stop_time:g} s: ehss sweep exited {code} after {wall:.1f} s; "
+                  f"the client's peak RSS {rss[runs]} MiB")
+        local_wall, _, _, _ = local_sweep(fmus, "native", args.runs, args.workers,
+                                          args.scale_stop_time, work / "local_small")
+        columns = ["run_id", "status"]
+        external = SweepStore(work / f"external_{args.runs}").manifest_frame()
+        local = SweepStore(work / "local_small").manifest_frame()
+        metric_cols = sorted(c for c in local.columns if c.startswith(("metric.", "param.")))
+        same = external[columns + metric_cols].sort_values("run_id").reset_index(drop=True) \
+            .equals(local[columns + metric_cols].sort_values("run_id").reset_index(drop=True))
+        print(f"   {args.runs} runs on the local cluster: {local_wall:.1f} s; same stored "
+              f"results as the external cluster: {'yes' if same else 'NO'}")
+        ratio = rss[args.scale] / rss[args.runs]
+        print(f"   target: {args.scale} runs within 1.5x the peak RSS of {args.runs}: "
+              f"{ratio:.2f}x, {VERDICT[ratio <= 1.5]}")
+    finally:
+        for proc in (worker, scheduler):
+            if proc is not None:
+                proc.terminate()
+                try:
+                    proc.wait(timeout=30)
+                except subprocess.TimeoutExpired:
+                    proc.kill()
+                    proc.wait()
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--fmu-dir", type=Path, default=ROOT / "fmus")
+    parser.add_argument("--stop-time", type=float, default=16.0)
+    parser.add_argument("--runs", type=int, default=1000, help="sweep runs (0: no sweep)")
+    parser.add_argument("--py-runs", type=int, default=8,
+                        help="runs of the pythonfmu pair's sweep (0: none)")
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--scale", type=int, default=10000,
+                        help="runs of the scale sweep (0: no scale section)")
+    parser.add_argument("--scale-stop-time", type=float, default=2.0)
+    args = parser.parse_args()
+    fmus = args.fmu_dir.resolve()
+    print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
+    loops = {"native": section_single(fmus, "native", args.stop_time, 1),
+             "pythonfmu": section_single(fmus, "pythonfmu", args.stop_time, 2)}
+    with tempfile.TemporaryDirectory(prefix="ehss-bench-bulk-") as tmp:
+        work = Path(tmp)
+        if args.runs:
+            section_sweep(fmus, args, loops, work)
+        if args.scale and args.runs:
+            section_scale(fmus, args, work)
+    after = free_loop(pair_overrides(fmus, "native", args.stop_time))
+    print(f"load average {os.getloadavg()[0]:.2f} after the runs; the native free loop "
+          f"then {after * 1e3:.2f} ms")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
