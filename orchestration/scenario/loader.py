@@ -555,8 +555,14 @@ def scenario_inputs(scenario: Scenario, t: np.ndarray) -> list[SampledInputs]:
 
     A CSV table that cannot be used, or a profile whose samples are not finite numbers
     (an amplitude or a frequency so large that they overflow), is a ``UserInputError``
-    naming the file and the key.
+    naming the file and the key. The samples are read-only, and kept for the next call
+    with the same grid and profiles (:data:`_SAMPLED`).
     """
+    key = (len(t), float(t[0]) if len(t) else 0.0, float(t[-1]) if len(t) else 0.0,
+           repr(scenario.trajectory), repr(scenario.forces))
+    kept = _SAMPLED.get(key)
+    if kept is not None and np.array_equal(kept[0], t):
+        return [SampledInputs(s.component, list(s.variables), s.values) for s in kept[1]]
     reference = _samples(scenario, "trajectory", trajectory_samples, scenario.trajectory, t)
     inputs = [SampledInputs(CONTROLLER, list(REFERENCE_INPUTS),
                             np.ascontiguousarray(reference))]
@@ -564,7 +570,21 @@ def scenario_inputs(scenario: Scenario, t: np.ndarray) -> list[SampledInputs]:
         force = _samples(scenario, "disturbance.force", force_samples, scenario.forces, t)
         inputs.append(SampledInputs(PLANT, ["F_ext"],
                                     np.ascontiguousarray(force.reshape(-1, 1))))
-    return inputs
+    if "file" not in scenario.trajectory and not any("file" in f for f in scenario.forces):
+        for sampled in inputs:
+            sampled.values.flags.writeable = False
+        if len(_SAMPLED) >= _SAMPLED_MAX:
+            del _SAMPLED[next(iter(_SAMPLED))]
+        _SAMPLED[key] = (np.array(t), inputs)
+    return [SampledInputs(s.component, list(s.variables), s.values) for s in inputs]
+
+
+#: Driven inputs by (grid length and ends, trajectory and force tables), with their grid:
+#: the runs of a sweep or a tuning that share them sample them once (read-only arrays;
+#: the grid is compared whole before they are reused). Profiles read from a table file
+#: are sampled anew each time (the file may change). Bounded: the oldest goes first.
+_SAMPLED: dict[tuple[Any, ...], tuple[np.ndarray, list[SampledInputs]]] = {}
+_SAMPLED_MAX = 16
 
 
 def _samples(scenario: Scenario, key: str, sample: Any, spec: Any, t: np.ndarray

@@ -91,7 +91,8 @@ def plan_run(scenario_or_system: str | Path | Mapping[str, Any] | Scenario | Sys
         record = scenario.record if record is None else record
     system.set_start_values(start_values or {})
     limits.check_steps(n_steps, context)
-    times, inputs = _sampled(scenario, (n_steps, num, den, start))
+    times = time_grid(n_steps, num, den, start)
+    inputs = [] if scenario is None else scenario_inputs(scenario, times)
     driven: dict[str, list[str]] = {}  # component -> the canonical inputs driven
     for sampled in inputs:
         driven.setdefault(sampled.component, []).extend(sampled.variables)
@@ -101,38 +102,6 @@ def plan_run(scenario_or_system: str | Path | Mapping[str, Any] | Scenario | Sys
     return RunPlan(system, infos, inputs, times, step, n_steps, algorithm,
                    None if record is None else list(record), context, limits, scenario,
                    name, label, None if scenario is None else command_limit(system, infos))
-
-
-#: Time grids and driven inputs by (grid, trajectory and force tables): the runs of a
-#: sweep or a tuning that share them sample them once. Read-only arrays; bounded.
-_SAMPLED: dict[tuple[Any, ...], tuple[np.ndarray, list[SampledInputs]]] = {}
-_SAMPLED_MAX = 16
-
-
-def _sampled(scenario: Scenario | None, grid: tuple[int, int, int, float]
-             ) -> tuple[np.ndarray, list[SampledInputs]]:
-    """The time grid t_k = start + k num / den [s], k = 0 .. n (``grid`` = (n, num, den,
-    start)) and the scenario's driven inputs sampled on it (none for a system run).
-    Profiles read from a table file are sampled anew each time (the file may change)."""
-    if scenario is None:
-        return time_grid(*grid), []
-    key = (grid, repr(scenario.trajectory), repr(scenario.forces))
-    cacheable = "file" not in scenario.trajectory and not any(
-        "file" in force for force in scenario.forces)
-    found = _SAMPLED.get(key) if cacheable else None
-    if found is None:
-        times = time_grid(*grid)
-        inputs = scenario_inputs(scenario, times)
-        if cacheable:
-            times.flags.writeable = False
-            for sampled in inputs:
-                sampled.values.flags.writeable = False
-            if len(_SAMPLED) >= _SAMPLED_MAX:
-                del _SAMPLED[next(iter(_SAMPLED))]
-            _SAMPLED[key] = (times, inputs)
-        found = (times, inputs)
-    times, inputs = found
-    return times, [SampledInputs(s.component, list(s.variables), s.values) for s in inputs]
 
 
 def _scenario(source: str | Path | Mapping[str, Any] | Scenario,
