@@ -84,7 +84,7 @@ def probe_problem(path: Path, sha256: str) -> str | None:
 
 def _child(path: Path) -> int:
     """Extract, load and instantiate ``path`` as the runner does; print the outcome."""
-    from orchestration.master.fmi import FmuLoadError, Instance, extract_for_loading
+    from orchestration.master.fmi import FmuLoadError, extract_for_loading, open_instance
     from orchestration.master.model_description import read_fmu_info
 
     problems: list[str] = []
@@ -95,7 +95,7 @@ def _child(path: Path) -> int:
     folder = tempfile.mkdtemp(prefix="ehss-probe-")
     try:
         unzip = extract_for_loading(path, folder)
-        Instance("probe", info, unzip)
+        open_instance("probe", info, unzip)
     except FmuLoadError as exc:
         print(exc, flush=True)
         return _REFUSED
