@@ -3,6 +3,7 @@
     .venv/bin/python benchmarks/bench_bulk.py [--fmu-dir fmus] [--stop-time 16]
                                              [--runs 1000] [--workers 2] [--py-runs 8]
                                              [--scale 10000] [--scale-stop-time 2]
+                                             [--no-tuning]
 
 Every figure is a ratio against the free loop measured in the same run (the master's C
 step loop, ``orchestration/master/loop.c``, on ``scenarios/paper_no_load.toml``: best of
@@ -26,6 +27,13 @@ sides of a ratio:
    worker processes): the peak resident memory of the client process of each (target:
    the larger sweep within 1.5x the smaller one's), and whether the smaller one stored
    the same results as the same sweep on the local cluster.
+
+5. Tuning: one robust-cost evaluation (``evaluate_candidate``: the robust set's runs and
+   the gain check) of the best committed ASMC preset of the paper plant set on the
+   native pair at ``make tune``'s horizon, against its floor (as many free loops of that
+   horizon as it has runs; target: within 2x); then the estimate of ``make tune`` on its
+   default budget (the Makefile's ``TUNE_OPTIONS``: plant sets x laws x seeds x
+   population x (generations + 1) candidates, on ``--workers`` workers at this rate).
 
 The load average is printed before and after: on a shared machine the sweep (long) and
 the loop (short, best of 5) see different shares of the cores, which inflates the sweep's
@@ -233,6 +241,70 @@ def section_scale(fmus: Path, args: argparse.Namespace, work: Path) -> None:
                     proc.wait()
 
 
+def make_tune_budget() -> dict[str, float]:
+    """``make tune``'s default options (the Makefile's ``TUNE_OPTIONS``), by name."""
+    import re
+    import shlex
+
+    line = next(line for line in (ROOT / "Makefile").read_text().splitlines()
+                if line.startswith("TUNE_OPTIONS ?="))
+    words = shlex.split(line.split("?=", 1)[1])
+    options = dict(zip(words[::2], words[1::2], strict=True))
+    sets = re.search(r"for set in ([\w ]+); do", (ROOT / "Makefile").read_text()).group(1)
+    return {"horizon": float(options["--horizon"]),
+            "population": int(options["--population"]),
+            "generations": int(options["--generations"]),
+            "seeds": len(options["--seeds"].split(",")), "sets": len(sets.split())}
+
+
+def section_tuning(fmus: Path, workers: int) -> None:
+    """Section 5."""
+    from orchestration.apps.study import (
+        CONTROLLERS,
+        StudySession,
+        TuningOptions,
+        evaluate_candidate,
+        load_preset,
+        run_spec,
+        tuning_problem,
+    )
+    from orchestration.resources import PRESETS_DIR
+
+    budget = make_tune_budget()
+    horizon = budget["horizon"]
+    records = [load_preset(p.stem, PRESETS_DIR)
+               for p in sorted(PRESETS_DIR.glob("tuned_paper_asmc_s*.toml"))]
+    record = min(records, key=lambda r: r["tuning"]["cost"])["tuning"]
+    with StudySession(fmus, "native") as session:
+        options = TuningOptions(horizon=horizon, h_max=record["plant_h_max_s"],
+                                chain=record["chain"], robust=True)
+        problem = tuning_problem(session, "no_load", "asmc", "paper", options)
+        coords = {k: v["value"] for k, v in record["coordinates"].items()}
+        evaluate_candidate(session, (problem, coords))  # the FMUs loaded once
+        best = floor = float("inf")
+        for _ in range(3):
+            start = time.perf_counter()
+            result = evaluate_candidate(session, (problem, coords))
+            best = min(best, time.perf_counter() - start)
+            # the floor: the free step loops of the same runs (each run's loop wall time)
+            floor = min(floor, sum(run_spec(session, spec).wall_time_s
+                                   for _, spec in problem.runs(problem.gains(coords))))
+    runs = len(result.cases)
+    print(f"5. tuning: one robust-cost evaluation (ASMC, paper set, native pair, {horizon:g} "
+          f"s, {runs} runs, best of 3) {best * 1e3:.1f} ms; floor (the step loops of the "
+          f"same {runs} runs) {floor * 1e3:.1f} ms: {best / floor:.2f}x; target within 2x "
+          f"{VERDICT[best <= 2 * floor]}")
+    candidates = (budget["sets"] * len(CONTROLLERS) * budget["seeds"]
+                  * budget["population"] * (budget["generations"] + 1))
+    estimate = candidates * best / workers
+    print(f"   make tune on its default budget ({budget['sets']} plant sets x "
+          f"{len(CONTROLLERS)} laws x {budget['seeds']} seeds x {budget['population']} x "
+          f"({budget['generations']} + 1) = {candidates} candidates of {horizon:g} s) on "
+          f"{workers} workers at this rate: about {estimate / 60:.1f} min (the laws' "
+          f"runs differ in cost; target within 60 min "
+          f"{VERDICT[estimate <= 3600]})")
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--fmu-dir", type=Path, default=ROOT / "fmus")
@@ -244,6 +316,8 @@ def main() -> int:
     parser.add_argument("--scale", type=int, default=10000,
                         help="runs of the scale sweep (0: no scale section)")
     parser.add_argument("--scale-stop-time", type=float, default=2.0)
+    parser.add_argument("--no-tuning", dest="tuning", action="store_false",
+                        help="leave out the tuning section")
     args = parser.parse_args()
     fmus = args.fmu_dir.resolve()
     print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
@@ -255,6 +329,8 @@ def main() -> int:
             section_sweep(fmus, args, loops, work)
         if args.scale and args.runs:
             section_scale(fmus, args, work)
+    if args.tuning:
+        section_tuning(fmus, args.workers)
     after = free_loop(pair_overrides(fmus, "native", args.stop_time))
     print(f"load average {os.getloadavg()[0]:.2f} after the runs; the native free loop "
           f"then {after * 1e3:.2f} ms")

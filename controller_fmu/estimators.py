@@ -27,6 +27,7 @@ between samples as the flat list of floats its ``STATE_NAMES`` name.
 
 from __future__ import annotations
 
+import functools
 from typing import Any
 
 from .config import ConfigError
@@ -79,10 +80,15 @@ def measurement_variance(x_res: float, x_noise: float) -> float:
     return x_res * x_res / 12.0 + x_noise * x_noise
 
 
+@functools.lru_cache(maxsize=256)
 def steady_state_kalman_gain(Ts: float, jerk_psd: float, r: float,
                              max_iter: int = 200000, rtol: float = 1e-13
                              ) -> tuple[float, float, float]:
     """Steady-state Kalman gain (K_x [-], K_v [1/s], K_a [1/s^2]) of the triple integrator.
+
+    A pure function of its arguments, remembered per argument values (a controller built
+    again with the same sample time and noise model, as every run of a tuning builds one,
+    iterates the Riccati recursion once).
 
     Model: x_{k+1} = F x_k + w_k with F the exact discretisation of d^3x/dt^3 = jerk over
     Ts and Q the exact covariance of white jerk of PSD ``jerk_psd`` [m^2/s^5]; measurement
