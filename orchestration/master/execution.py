@@ -146,9 +146,12 @@ class Runner:
 
     def compatible(self, system: SystemStructure) -> bool:
         """True if ``system`` has the same components on the same FMU files as this one."""
-        mine = {n: str(c.fmu_path.resolve()) for n, c in self.system.components.items()}
-        theirs = {n: str(c.fmu_path.resolve()) for n, c in system.components.items()}
-        return mine == theirs
+        if system is self.system:
+            return True
+        mine, theirs = self.system.components, system.components
+        return mine.keys() == theirs.keys() and all(
+            mine[n].fmu_path == theirs[n].fmu_path
+            or mine[n].fmu_path.resolve() == theirs[n].fmu_path.resolve() for n in mine)
 
     def fmu_provenance(self) -> dict[str, dict[str, str]]:
         """Per component: FMU path, GUID, SHA-256 and model identifier."""

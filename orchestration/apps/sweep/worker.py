@@ -160,6 +160,11 @@ def worker_label() -> str:
 
 def first_non_finite(frame: pd.DataFrame) -> str:
     """Describe the first NaN/inf in the numeric columns (``''`` if there is none)."""
+    try:  # a float frame (every master result): one look at its values
+        if np.isfinite(frame.to_numpy(dtype=np.float64, copy=False)).all():
+            return ""
+    except (TypeError, ValueError):
+        pass
     numeric = frame.select_dtypes(include=[np.number])
     if numeric.empty:
         return ""
