@@ -122,3 +122,28 @@ def test_real_fmu_error_is_recorded_and_the_next_run_gets_fresh_fmus(
     assert "plant: fmi2DoStep returned fmi2" in bad.record.reason
     assert after.record.status == STATUS_OK and after.record.runner_use == 1
     assert after.record.metrics["rms_e"] != good.record.metrics["rms_e"]
+
+
+def test_a_sweep_without_series_records_less_and_stores_the_same_metrics() -> None:
+    """native_mc stores no series: its runs record only the metrics' signals (and those
+    its acceptance rules judge), and every stored metric and verdict is the full record's,
+    bit for bit."""
+    import dataclasses
+
+    from orchestration.apps.sweep import generate_runs, load_sweep
+    from orchestration.apps.sweep.backend import MasterBackend
+    from orchestration.resources import SWEEPS_DIR
+
+    spec = load_sweep(SWEEPS_DIR / "native_mc.toml")
+    spec = dataclasses.replace(spec, samples=2, fixed={**spec.fixed, "stop_time": 2.0})
+    runs = generate_runs(spec)
+    lean = MasterBackend.for_sweep(spec, runs)
+    assert lean.record is not None and "plant.p1" not in lean.record
+    full = dataclasses.replace(lean, record=None)
+    for run in runs:
+        a = execute_run(RunJob(run=run, backend=lean, series=False))
+        b = execute_run(RunJob(run=run, backend=full, series=False))
+        assert a.record.status == b.record.status == STATUS_OK
+        assert a.record.metrics == b.record.metrics and len(a.record.metrics) > 10
+        assert (a.record.passed, a.record.failed_rules) == (b.record.passed,
+                                                            b.record.failed_rules)

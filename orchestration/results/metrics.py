@@ -22,6 +22,9 @@ import pandas as pd
 ERROR = "controller.e"
 COMMAND = "controller.u"
 ESTIMATES = ("phi1_hat", "phi2_hat", "phi3_hat", "phi4_hat")
+#: The recorded signals :func:`compute_metrics` reads (with ``time``): a run that records
+#: these has every metric of a run that records everything.
+METRIC_SIGNALS = (ERROR, COMMAND, *(f"controller.{name}" for name in ESTIMATES))
 
 
 #: How people read each metric: its unit, and the factor from its SI value (e in mm).

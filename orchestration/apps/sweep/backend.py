@@ -49,6 +49,10 @@ class MasterBackend:
         fixed: the sweep's ``[sweep.set]`` overrides, applied to every run.
         key: identifies the runner to reuse: the FMU files' paths and SHA-256 digests.
         transient_time: start of ``max_abs_e_after_transient``'s window, s.
+        record: what each run records (None: the scenario's ``[record]``); a sweep that
+            stores no series records only the signals of the metrics
+            (:data:`~orchestration.results.metrics.METRIC_SIGNALS`, and those the
+            acceptance rules judge): the same metrics, fewer values fetched per step.
     """
 
     scenario: dict[str, Any]
@@ -56,6 +60,7 @@ class MasterBackend:
     fixed: dict[str, Any]
     key: str
     transient_time: float = 1.0
+    record: list[str] | None = None
 
     @classmethod
     def for_sweep(cls, spec: SweepSpec, runs: list[RunSpec] | None = None) -> MasterBackend:
@@ -64,7 +69,12 @@ class MasterBackend:
         Raises :class:`UserInputError` naming the sweep file and the offending key.
         """
         from orchestration.apps.sweep.sampling import generate_runs
-        from orchestration.master.model_description import check_system, sha256_of
+        from orchestration.master.model_description import (
+            check_system,
+            output_names,
+            sha256_of,
+        )
+        from orchestration.results.metrics import METRIC_SIGNALS
         from orchestration.scenario import build_system, load_scenario, read_toml
         from orchestration.scenario.project_models import project_rules
 
@@ -89,10 +99,15 @@ class MasterBackend:
                 raise invalid(exc) from None
             system = build_system(scenario)
             try:  # the model descriptions are read once; the values of every run checked
-                check_system(system, context=scenario.source,
-                             grid=(scenario.n_steps, scenario.step), rules=project_rules())
+                infos = check_system(system, context=scenario.source,
+                                     grid=(scenario.n_steps, scenario.step),
+                                     rules=project_rules())
             except UserInputError as exc:
                 raise invalid(exc) from None
+            if not spec.output.series and backend.record is None:
+                outputs = {f"{c}.{v}" for c, names in output_names(system, infos).items()
+                           for v in names}
+                backend.record = [s for s in METRIC_SIGNALS if s in outputs]
             fmu_paths.update({n: c.fmu_path for n, c in system.components.items()})
         digest = hashlib.sha256()
         for name in sorted(fmu_paths):
@@ -126,7 +141,8 @@ class MasterBackend:
 
         scenario = load_scenario(self.scenario, self.overrides(controller, overrides),
                                  base_dir=Path(self.scenario_file).parent)
-        result = simulate(scenario, runner=runner, transient_time=self.transient_time)
+        result = simulate(scenario, runner=runner, transient_time=self.transient_time,
+                          record=self.record)
         rules = result.metrics.get("acceptance") or []
         return BackendResult(
             frame=result.frame,
