@@ -74,20 +74,28 @@ def pair_overrides(fmus: Path, pair: str, stop_time: float) -> dict[str, object]
             "fmus.controller": str(fmus / controller)}
 
 
-def free_loop(overrides: dict[str, object], repeats: int = 5) -> float:
-    """Wall time [s] of the fastest of ``repeats`` free runs of the step loop."""
+def free_loop(overrides: dict[str, object], repeats: int = 5,
+              cpu: bool = False) -> float:
+    """Wall time [s] of the fastest of ``repeats`` free runs of the step loop (its CPU
+    time with ``cpu``)."""
     scenario = load_scenario(SCENARIO, overrides)
     system = build_system(scenario)
     times = time_grid(scenario.n_steps, scenario.step_num, scenario.step_den)
     inputs = scenario_inputs(scenario, times)
+    clock = time.process_time if cpu else time.perf_counter
     best = float("inf")
     with Runner(system) as runner:
         for _ in range(repeats):
             _, comps, record = runner.prepare(system, inputs, times)
-            start = time.perf_counter()
+            start = clock()
             run_steps(comps, record, times, scenario.step)
-            best = min(best, time.perf_counter() - start)
+            best = min(best, clock() - start)
     return best
+
+
+def process_cpu_seconds() -> float:
+    """CPU time of the calling process [s]; run on each worker."""
+    return time.process_time()
 
 
 def single_runs(overrides: dict[str, object], warm_repeats: int, cold_repeats: int
@@ -126,10 +134,11 @@ def section_single(fmus: Path, pair: str, stop_time: float, number: int) -> floa
 
 
 def local_sweep(fmus: Path, pair: str, runs: int, workers: int, stop_time: float,
-                out: Path) -> tuple[float, float, int, int]:
-    """(sweep wall, whole call wall [s], runs ran, runs failed) of native_mc on a local
-    cluster of ``workers`` processes."""
+                out: Path) -> tuple[float, float, int, int, float]:
+    """(sweep wall, whole call wall [s], runs ran, runs failed, the workers' CPU time
+    during the sweep [s]) of native_mc on a local cluster of ``workers`` processes."""
     from orchestration.apps.sweep import load_sweep, run_sweep
+    from orchestration.apps.sweep.cluster import open_client
 
     spec = load_sweep(SWEEP)
     plant, controller = PAIRS[pair]
@@ -137,9 +146,14 @@ def local_sweep(fmus: Path, pair: str, runs: int, workers: int, stop_time: float
              "fmus.controller": str(fmus / controller), "stop_time": stop_time}
     spec = dataclasses.replace(spec, samples=runs, fixed=fixed)
     start = time.perf_counter()
-    outcome = run_sweep(spec, out, workers=workers, progress=False)
+    with open_client(None, workers) as client:
+        before = client.run(process_cpu_seconds)
+        outcome = run_sweep(spec, out, client=client, progress=False)
+        after = client.run(process_cpu_seconds)
     total = time.perf_counter() - start
-    return outcome.report.wall_time_s, total, outcome.report.ran, outcome.report.failed
+    cpu = sum(after[w] - before[w] for w in after)
+    return (outcome.report.wall_time_s, total, outcome.report.ran, outcome.report.failed,
+            cpu)
 
 
 def section_sweep(fmus: Path, args: argparse.Namespace, loops: dict[str, float],
@@ -148,13 +162,18 @@ def section_sweep(fmus: Path, args: argparse.Namespace, loops: dict[str, float],
     for pair, runs in (("native", args.runs), ("pythonfmu", args.py_runs)):
         if runs <= 0:
             continue
-        wall, total, ran, failed = local_sweep(fmus, pair, runs, args.workers,
-                                               args.stop_time, work / f"sweep_{pair}")
+        wall, total, ran, failed, cpu = local_sweep(fmus, pair, runs, args.workers,
+                                                    args.stop_time, work / f"sweep_{pair}")
         floor = runs * loops[pair] / args.workers
+        loop_cpu = free_loop(pair_overrides(fmus, pair, args.stop_time), 3, cpu=True)
         print(f"3. sweep native_mc on the {pair} pair, {ran} runs of {args.stop_time:g} s "
               f"on {args.workers} workers ({failed} failed): floor {floor:.2f} s; first "
               f"submission to last run stored {wall:.2f} s = {wall / floor:.2f}x the "
               f"floor; whole call {total:.2f} s = floor x 2 + {total - 2 * floor:.2f} s")
+        print(f"   the workers' CPU time per run {cpu / ran * 1e3:.2f} ms = "
+              f"{cpu / ran / loop_cpu:.2f}x the free loop's CPU time ({loop_cpu * 1e3:.2f} "
+              f"ms); they had {cpu / (wall * args.workers) * 100:.0f} % of "
+              f"{args.workers} cores during the sweep")
         if pair == "native":
             print(f"   targets: sweep within 2x the floor {VERDICT[wall <= 2 * floor]}, "
                   f"whole call within 2x the floor + 3 s "
@@ -217,7 +236,7 @@ def section_scale(fmus: Path, args: argparse.Namespace, work: Path) -> None:
             print(f"4. external cluster ({args.workers} worker processes), {runs} runs of "
                   f"{args.scale_stop_time:g} s: ehss sweep exited {code} after {wall:.1f} s; "
                   f"the client's peak RSS {rss[runs]} MiB")
-        local_wall, _, _, _ = local_sweep(fmus, "native", args.runs, args.workers,
+        local_wall, _, _, _, _ = local_sweep(fmus, "native", args.runs, args.workers,
                                           args.scale_stop_time, work / "local_small")
         columns = ["run_id", "status"]
         external = SweepStore(work / f"external_{args.runs}").manifest_frame()
