@@ -216,7 +216,9 @@ def binary_problem(info: FmuInfo) -> str | None:
     return None
 
 
-_CHECKED: dict[tuple[str, str, int, int], Any] = {}
+#: Findings of the checks of FMU files by (check, file version): what _cached keeps and
+#: the results of read_fmu_info, cleared together.
+_CHECKED: dict[tuple[Any, ...], Any] = {}
 
 
 def _cached(check: Any, subject: Any) -> Any:
@@ -230,18 +232,15 @@ def _cached(check: Any, subject: Any) -> Any:
     return _CHECKED[key]
 
 
-#: read_fmu_info's findings by (path, mtime, size, binaries): an FMU file read again
-#: unchanged (every run of a sweep) is read and checked once.
-_INFOS: dict[tuple[str, int, int, bool], tuple[FmuInfo | None, str | None]] = {}
-
-
 def read_fmu_info(path: Path, problems: list[str], label: str,
                   binaries: bool = False) -> FmuInfo | None:
     """Read an FMU's model description; append a problem and return None if unusable.
 
     ``binaries``: also require a shared library for this platform
     (:func:`binary_problem`; not needed to read the model description). Cached per
-    file version: the problem (``{label}`` in it stands for ``label``) or the info.
+    file version with the checks (:data:`_CHECKED`): the info, or the problem with a
+    placeholder for ``label``; an FMU file read again unchanged (every run of a sweep)
+    is read and checked once.
     """
     path = Path(path)
     try:
@@ -251,13 +250,13 @@ def read_fmu_info(path: Path, problems: list[str], label: str,
     if stat is None or not S_ISREG(stat.st_mode):
         problems.append(f"{label}: FMU file {path} not found (run `ehss build`?)")
         return None
-    key = (str(path), stat.st_mtime_ns, stat.st_size, binaries)
-    found = _INFOS.get(key)
+    key = ("read_fmu_info", str(path), stat.st_mtime_ns, stat.st_size, binaries)
+    found = _CHECKED.get(key)
     if found is None:
         found_problems: list[str] = []
         found = (_read_fmu_info(path, found_problems, "\0", binaries),
                  found_problems[0] if found_problems else None)
-        _INFOS[key] = found
+        _CHECKED[key] = found
     info, problem = found
     if problem is not None:
         problems.append(problem.replace("\0", label, 1))
