@@ -18,6 +18,7 @@ pandas DataFrame.
 from __future__ import annotations
 
 import ctypes
+import functools
 import shutil
 import tempfile
 import time
@@ -44,6 +45,7 @@ from orchestration.master.fmi import (
     FmuLoadError,
     Instance,
     SimulationError,
+    extract_for_loading,
     open_instance,
 )
 from orchestration.master.limits import DEFAULT_LIMITS, Limits
@@ -116,6 +118,7 @@ class Runner:
         self.context = context
         self.release_gil = release_gil
         self.instances: dict[str, Instance] = {}
+        self._matrix: np.ndarray | None = None
         self._sha: dict[str, str] = {}
         self.infos = infos if infos is not None else check_system(system, context=context)
         problems = []
@@ -128,12 +131,10 @@ class Runner:
         if problems:
             raise UserInputError.collected(context, problems)
         self._tmp = tempfile.mkdtemp(prefix="ehss-fmus-")
-        from fmpy import extract
-
         try:
             for index, name in enumerate(system.stepping_order()):
                 info = self.infos[name]  # a folder per index: a name never becomes a path
-                unzip = extract(str(info.path), unzipdir=str(Path(self._tmp) / str(index)))
+                unzip = extract_for_loading(info.path, Path(self._tmp) / str(index))
                 self.instances[name] = open_instance(name, info, unzip, release_gil)
         except FmuLoadError as exc:
             self.close()
@@ -145,9 +146,12 @@ class Runner:
 
     def compatible(self, system: SystemStructure) -> bool:
         """True if ``system`` has the same components on the same FMU files as this one."""
-        mine = {n: str(c.fmu_path.resolve()) for n, c in self.system.components.items()}
-        theirs = {n: str(c.fmu_path.resolve()) for n, c in system.components.items()}
-        return mine == theirs
+        if system is self.system:
+            return True
+        mine, theirs = self.system.components, system.components
+        return mine.keys() == theirs.keys() and all(
+            mine[n].fmu_path == theirs[n].fmu_path
+            or mine[n].fmu_path.resolve() == theirs[n].fmu_path.resolve() for n in mine)
 
     def fmu_provenance(self) -> dict[str, dict[str, str]]:
         """Per component: FMU path, GUID, SHA-256 and model identifier."""
@@ -217,7 +221,7 @@ class Runner:
         columns, comps, record_cols = self._plan(system, inputs, record, algorithm)
         rows = n_steps + 1
         limits.check_record(rows, len(columns) + len(record_cols), self.context)
-        matrix = np.zeros((rows, len(columns)))
+        matrix = self._record_matrix(rows, len(columns))
         self.prefill(matrix, comps, inputs)
         held: dict[str, dict[str, Any]] = {}
         try:
@@ -238,13 +242,7 @@ class Runner:
             status, message, rows = FAILED, str(failure), 0
         for comp in comps:
             self.instances[comp.name].terminate()
-        data = {"time": times[:rows]}
-        for sampled in inputs:
-            for j, var in enumerate(sampled.variables):
-                data[f"{sampled.component}.{var}"] = sampled.values[:rows, j]
-        for col in record_cols:
-            data[columns[col]] = matrix[:rows, col]
-        frame = pd.DataFrame(data)
+        frame = results_frame(times, inputs, matrix, columns, record_cols, rows)
         simulated = float(times[rows - 1] - times[0]) if rows > 1 else 0.0
         return SimulationResult(
             frame=frame, status=status, message=message, wall_time=wall,
@@ -252,6 +250,16 @@ class Runner:
             fmus=self.fmu_provenance(),
             log={n: list(i.messages) for n, i in self.instances.items()},
             overruns=pacer.overruns if pacer else 0, parameters=held)
+
+    def _record_matrix(self, rows: int, cols: int) -> np.ndarray:
+        """The run's record matrix, zeroed: kept between runs of the same shape (the
+        results frame is a copy of its recorded columns, so the next run may reuse it)."""
+        matrix = self._matrix
+        if matrix is None or matrix.shape != (rows, cols):
+            matrix = self._matrix = np.zeros((rows, cols))
+        else:
+            matrix.fill(0.0)
+        return matrix
 
     def _renew(self) -> None:
         """Instantiate again what cannot run as it is: an instance that returned
@@ -426,6 +434,41 @@ class Runner:
                 raise _InitError(f"{comp.name}: after {inst.EXIT} the FMU "
                                  f"holds other values than the master set: "
                                  f"{', '.join(map(str, changed))}")
+
+
+def results_frame(times: np.ndarray, inputs: Sequence[SampledInputs], matrix: np.ndarray,
+                  columns: Sequence[str], record_cols: Sequence[int], rows: int
+                  ) -> pd.DataFrame:
+    """The results of a run as one float64 block: ``time`` [s], the driven inputs, then the
+    recorded columns of ``matrix``, rows 0 .. ``rows`` - 1.
+
+    The values are gathered into one C-ordered array, which the frame then holds as its
+    single block without a further copy (columnar: no per-row Python object; one
+    allocation per run, since the frame outlives the run).
+    """
+    names = ["time"]
+    for sampled in inputs:
+        names.extend(f"{sampled.component}.{var}" for var in sampled.variables)
+    driven = len(names)
+    names.extend(columns[col] for col in record_cols)
+    # filled column by column in the frame's own layout: (columns, rows), C order
+    block = np.empty((len(names), rows))
+    block[0] = times[:rows]
+    j = 1
+    for sampled in inputs:
+        width = len(sampled.variables)
+        block[j:j + width] = sampled.values[:rows].T
+        j += width
+    for j, col in enumerate(record_cols, driven):
+        block[j] = matrix[:rows, col]
+    return pd.DataFrame(block.T, columns=_column_index(tuple(names)), copy=False)
+
+
+@functools.lru_cache(maxsize=64)
+def _column_index(names: tuple[str, ...]) -> pd.Index:
+    """The (immutable, shareable) column index of a results frame: built once per set of
+    names, since building one is most of the cost of a frame."""
+    return pd.Index(names)
 
 
 class _InitError(Exception):

@@ -27,10 +27,12 @@ from __future__ import annotations
 import difflib
 import hashlib
 import math
+import os
 import zipfile
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from stat import S_ISREG
 from typing import Any
 
 from orchestration.errors import UserInputError, shown
@@ -74,8 +76,21 @@ class FmuInfo:
         return self.model_description.coSimulation.modelIdentifier
 
 
+#: Digests by (path, modification time, size): an unchanged file is hashed once.
+_DIGESTS: dict[tuple[str, int, int], str] = {}
+
+
 def sha256_of(path: Path) -> str:
-    """SHA-256 hex digest of a file."""
+    """SHA-256 hex digest of a file (remembered per file version: path, mtime, size)."""
+    stat = os.stat(path)
+    key = (str(path), stat.st_mtime_ns, stat.st_size)
+    if key not in _DIGESTS:
+        _DIGESTS[key] = _sha256(path)
+    return _DIGESTS[key]
+
+
+def _sha256(path: Path) -> str:
+    """:func:`sha256_of`, computed."""
     digest = hashlib.sha256()
     with open(path, "rb") as handle:
         for block in iter(lambda: handle.read(1 << 20), b""):
@@ -201,7 +216,9 @@ def binary_problem(info: FmuInfo) -> str | None:
     return None
 
 
-_CHECKED: dict[tuple[str, str, int, int], Any] = {}
+#: Findings of the checks of FMU files by (check, file version): what _cached keeps and
+#: the results of read_fmu_info, cleared together.
+_CHECKED: dict[tuple[Any, ...], Any] = {}
 
 
 def _cached(check: Any, subject: Any) -> Any:
@@ -220,12 +237,35 @@ def read_fmu_info(path: Path, problems: list[str], label: str,
     """Read an FMU's model description; append a problem and return None if unusable.
 
     ``binaries``: also require a shared library for this platform
-    (:func:`binary_problem`; not needed to read the model description).
+    (:func:`binary_problem`; not needed to read the model description). Cached per
+    file version with the checks (:data:`_CHECKED`): the info, or the problem with a
+    placeholder for ``label``; an FMU file read again unchanged (every run of a sweep)
+    is read and checked once.
     """
     path = Path(path)
-    if not path.is_file():
+    try:
+        stat = path.stat()
+    except OSError:
+        stat = None
+    if stat is None or not S_ISREG(stat.st_mode):
         problems.append(f"{label}: FMU file {path} not found (run `ehss build`?)")
         return None
+    key = ("read_fmu_info", str(path), stat.st_mtime_ns, stat.st_size, binaries)
+    found = _CHECKED.get(key)
+    if found is None:
+        found_problems: list[str] = []
+        found = (_read_fmu_info(path, found_problems, "\0", binaries),
+                 found_problems[0] if found_problems else None)
+        _CHECKED[key] = found
+    info, problem = found
+    if problem is not None:
+        problems.append(problem.replace("\0", label, 1))
+    return info
+
+
+def _read_fmu_info(path: Path, problems: list[str], label: str,
+                   binaries: bool) -> FmuInfo | None:
+    """:func:`read_fmu_info` of a file that exists, without the cache."""
     broken = _cached(archive_problem, path)
     if broken is not None:
         problems.append(f"{label}: {path} is not a usable FMU: {broken}")

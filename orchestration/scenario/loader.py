@@ -25,6 +25,8 @@ import numpy as np
 
 from orchestration.errors import UserInputError
 from orchestration.master.actions import (
+    FORCES,
+    TRAJECTORIES,
     SampledInputs,
     force_samples,
     trajectory_samples,
@@ -82,7 +84,19 @@ ACCEPTANCE = sch.Table(fields={
 
 def scenario_schema() -> sch.Table:
     """The schema of a scenario file (its trajectory and force tables from the registries
-    of profiles, so a profile registered later is a valid ``type`` too)."""
+    of profiles, so a profile registered later is a valid ``type`` too): built once per
+    set of registered profiles."""
+    key = (tuple(TRAJECTORIES.profiles), tuple(FORCES.profiles))
+    if _SCHEMA.get("key") != key:
+        _SCHEMA.update(key=key, schema=_scenario_schema())
+    return _SCHEMA["schema"]
+
+
+_SCHEMA: dict[str, Any] = {}
+
+
+def _scenario_schema() -> sch.Table:
+    """:func:`scenario_schema`, built."""
     return sch.Table(fields={
         "name": sch.FileName(required=True),
         "description": sch.String(default=""),
@@ -557,8 +571,14 @@ def scenario_inputs(scenario: Scenario, t: np.ndarray) -> list[SampledInputs]:
 
     A CSV table that cannot be used, or a profile whose samples are not finite numbers
     (an amplitude or a frequency so large that they overflow), is a ``UserInputError``
-    naming the file and the key.
+    naming the file and the key. The samples are read-only, and kept for the next call
+    with the same grid and profiles (:data:`_SAMPLED`).
     """
+    key = (len(t), float(t[0]) if len(t) else 0.0, float(t[-1]) if len(t) else 0.0,
+           repr(scenario.trajectory), repr(scenario.forces))
+    kept = _SAMPLED.get(key)
+    if kept is not None and np.array_equal(kept[0], t):
+        return [SampledInputs(s.component, list(s.variables), s.values) for s in kept[1]]
     reference = _samples(scenario, "trajectory", trajectory_samples, scenario.trajectory, t)
     inputs = [SampledInputs(CONTROLLER, list(REFERENCE_INPUTS),
                             np.ascontiguousarray(reference))]
@@ -566,7 +586,21 @@ def scenario_inputs(scenario: Scenario, t: np.ndarray) -> list[SampledInputs]:
         force = _samples(scenario, "disturbance.force", force_samples, scenario.forces, t)
         inputs.append(SampledInputs(PLANT, ["F_ext"],
                                     np.ascontiguousarray(force.reshape(-1, 1))))
-    return inputs
+    if "file" not in scenario.trajectory and not any("file" in f for f in scenario.forces):
+        for sampled in inputs:
+            sampled.values.flags.writeable = False
+        if len(_SAMPLED) >= _SAMPLED_MAX:
+            del _SAMPLED[next(iter(_SAMPLED))]
+        _SAMPLED[key] = (np.array(t), inputs)
+    return [SampledInputs(s.component, list(s.variables), s.values) for s in inputs]
+
+
+#: Driven inputs by (grid length and ends, trajectory and force tables), with their grid:
+#: the runs of a sweep or a tuning that share them sample them once (read-only arrays;
+#: the grid is compared whole before they are reused). Profiles read from a table file
+#: are sampled anew each time (the file may change). Bounded: the oldest goes first.
+_SAMPLED: dict[tuple[Any, ...], tuple[np.ndarray, list[SampledInputs]]] = {}
+_SAMPLED_MAX = 16
 
 
 def _samples(scenario: Scenario, key: str, sample: Any, spec: Any, t: np.ndarray
