@@ -153,11 +153,12 @@ def bench_fmu(fmu: Path, h_max: float, steps: int,
 
 def build_trivial_fmu(dest_dir: Path) -> Path:
     """Build the baseline FMU ``Trivial.fmu`` (``y = u``) into ``dest_dir``."""
-    from pythonfmu.builder import FmuBuilder
+    from fmu_common.build import pythonfmu_builder
 
     script = Path(dest_dir) / "trivial_slave.py"
     script.write_text(TRIVIAL_SLAVE)
-    return Path(FmuBuilder.build_FMU(script, dest=dest_dir))
+    with pythonfmu_builder() as builder:
+        return Path(builder.build_FMU(script, dest=dest_dir))
 
 
 def bench_trivial(fmu: Path, steps: int) -> float:

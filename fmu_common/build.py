@@ -30,15 +30,19 @@ table and the sources, so a rebuild from the same sources gives the same bytes
 from __future__ import annotations
 
 import ast
+import importlib
+import importlib.util
 import shutil
 import subprocess
 import sys
 import sysconfig
 import tempfile
 import zipfile
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from fmu_common.codegen import c_header, python_module, shim_header
 from fmu_common.fmu_docs import PYTHONFMU_LICENSE_MEMBER, documentation_members
@@ -60,7 +64,8 @@ from fmu_common.variables import Table
 __all__ = ["C_DIR", "CFLAGS", "NATIVE_CAPABILITIES", "RUNTIME_MODULES", "Experiment",
            "Extension", "NativeFmu", "PythonFmu", "build_native", "build_pythonfmu",
            "compile_library", "kept_binary", "missing_python_headers", "model_modules",
-           "native_binaries", "native_sources", "read_fmu_members", "write_fmu"]
+           "native_binaries", "native_sources", "pythonfmu_builder", "read_fmu_members",
+           "write_fmu"]
 
 HERE = Path(__file__).resolve().parent
 #: The shared C sources and the pinned FMI 2.0 headers.
@@ -496,12 +501,58 @@ def _install_entry(members: dict[str, bytes], spec: PythonFmu, identifier: str) 
     members[entry] = ENTRY_MODULE.read_bytes()
 
 
-def build_pythonfmu(spec: PythonFmu, dest_dir: Path) -> Path:
-    """Build the FMU of ``spec`` into ``dest_dir``; return its path."""
-    from pythonfmu.builder import FmuBuilder
+def _installed_pythonfmu() -> Path:
+    """The folder of the installed ``pythonfmu`` package (its distribution's files)."""
+    from importlib.metadata import PackageNotFoundError, distribution
 
+    try:
+        init = Path(str(distribution("pythonfmu").locate_file("pythonfmu/__init__.py")))
+    except PackageNotFoundError:
+        raise RuntimeError("pythonfmu is not installed (pip install -e '.[test]')") from None
+    return init.resolve().parent
+
+
+@contextmanager
+def pythonfmu_builder() -> Iterator[Any]:
+    """pythonfmu's ``FmuBuilder`` from the installed package, with that package as
+    ``pythonfmu`` in ``sys.modules`` while the block runs.
+
+    A pythonfmu FMU loaded into this process imports ``pythonfmu`` from its own
+    ``resources/`` (the copy every FMU bundles, without pythonfmu's binaries); a builder
+    imported from that copy would write an FMU without ``binaries/``. So when
+    ``sys.modules`` holds another copy (or none), the installed package is loaded from its
+    folder, and the modules it replaced are put back afterwards: FMU instances of this
+    process keep theirs."""
+    installed = _installed_pythonfmu()
+    current = sys.modules.get("pythonfmu")
+    if current is not None and Path(current.__file__ or "").resolve().parent == installed:
+        from pythonfmu.builder import FmuBuilder
+
+        yield FmuBuilder
+        return
+    saved = {name: sys.modules.pop(name) for name in list(sys.modules)
+             if name == "pythonfmu" or name.startswith("pythonfmu.")}
+    try:
+        spec = importlib.util.spec_from_file_location(
+            "pythonfmu", installed / "__init__.py", submodule_search_locations=[str(installed)])
+        if spec is None or spec.loader is None:
+            raise RuntimeError(f"cannot load pythonfmu from {installed}")
+        package = importlib.util.module_from_spec(spec)
+        sys.modules["pythonfmu"] = package
+        spec.loader.exec_module(package)
+        yield importlib.import_module("pythonfmu.builder").FmuBuilder
+    finally:
+        for name in [n for n in sys.modules if n == "pythonfmu" or n.startswith("pythonfmu.")]:
+            del sys.modules[name]
+        sys.modules.update(saved)
+
+
+def build_pythonfmu(spec: PythonFmu, dest_dir: Path) -> Path:
+    """Build the FMU of ``spec`` into ``dest_dir``; return its path (pythonfmu's builder
+    from the installed package: :func:`pythonfmu_builder`)."""
     identifier = spec.slave_module  # provisional, read back from pythonfmu's output below
-    with tempfile.TemporaryDirectory(prefix="ehss_pythonfmu_") as tmp:
+    with tempfile.TemporaryDirectory(prefix="ehss_pythonfmu_") as tmp, \
+            pythonfmu_builder() as builder:
         staging = Path(tmp) / "stage"
         staging.mkdir()
         script = staging / f"{spec.slave_module}.py"
@@ -514,7 +565,7 @@ def build_pythonfmu(spec: PythonFmu, dest_dir: Path) -> Path:
             extra.append(staging / name)
         _forget(staging, (spec.slave_module, spec.core_package))  # import the staged files
         try:
-            built = Path(FmuBuilder.build_FMU(
+            built = Path(builder.build_FMU(
                 script, dest=Path(tmp) / "out", project_files=[staging / spec.core_package,
                                                                  *extra], **spec.options))
         finally:

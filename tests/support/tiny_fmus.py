@@ -149,13 +149,14 @@ PLANT_QUIRKS = {
 
 
 def _build(source: str, script_name: str, dest: Path) -> Path:
-    from pythonfmu.builder import FmuBuilder
+    from fmu_common.build import pythonfmu_builder
 
     work = dest / f"_{script_name}_src"
     work.mkdir(parents=True, exist_ok=True)
     script = work / f"{script_name}.py"
     script.write_text(source)
-    return Path(FmuBuilder.build_FMU(script, dest=dest))
+    with pythonfmu_builder() as builder:
+        return Path(builder.build_FMU(script, dest=dest))
 
 
 def plant_source(cls: str, names: dict[str, str] | None = None,

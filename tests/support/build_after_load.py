@@ -1,0 +1,62 @@
+"""Build a pythonfmu FMU in a process that has a pythonfmu FMU loaded, in its own process.
+
+A loaded pythonfmu FMU imports ``pythonfmu`` from its own ``resources/`` (the copy every
+pythonfmu FMU bundles, which has no binaries): :func:`fmu_common.build.pythonfmu_builder`
+must build with the installed package all the same, and put the FMU's copy back after.
+
+Run as a program, it instantiates the FMU ``LOADED``, initialises it and takes one step
+of 1 ms; ``released`` then frees the instance and deletes its extracted folder, ``live``
+keeps both. It then builds ``EhssController.fmu`` into ``DEST`` (controller_fmu.build),
+takes one more step of the live instance, and prints one JSON line: where ``pythonfmu``
+came from before and after the build, the built FMU's path, the status of that step::
+
+    python tests/support/build_after_load.py LOADED DEST {live,released}
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import sys
+from pathlib import Path
+
+#: Communication step, s.
+H = 1e-3
+
+
+def main(loaded: str, dest: str, mode: str) -> dict[str, object]:
+    """Load ``loaded``, build into ``dest`` (``mode``: ``live`` or ``released``)."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    md = read_model_description(loaded)
+    unzip = extract(loaded)
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip,
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="loaded")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    fmu.doStep(0.0, H)
+    before = sys.modules["pythonfmu"].__file__
+    if mode == "released":
+        fmu.terminate()
+        fmu.freeInstance()
+        shutil.rmtree(unzip, ignore_errors=True)
+
+    from controller_fmu.build import build_fmu
+
+    built = build_fmu(Path(dest))
+    after = sys.modules["pythonfmu"].__file__
+    status = None
+    if mode == "live":
+        fmu.doStep(H, H)
+        status = 0
+        fmu.terminate()
+        fmu.freeInstance()
+    return {"before": before, "after": after, "built": str(built), "step": status,
+            "unzip": str(unzip)}
+
+
+if __name__ == "__main__":
+    print(json.dumps(main(*sys.argv[1:4])), flush=True)
