@@ -52,6 +52,15 @@ def test_commands_name_the_script_and_the_fmu_dir(report, tmp_path):
             assert (ROOT / command[1]).is_file()
 
 
+def _empty_fmus(tmp_path: Path) -> Path:
+    """``tmp_path/fmus`` with empty stand-ins for the FMUs the benchmarks name."""
+    fmus = tmp_path / "fmus"
+    fmus.mkdir()
+    for name in ("EhssPlant.fmu", "EhssController.fmu", "EhssPlantNative.fmu"):
+        (fmus / name).write_bytes(b"")
+    return fmus
+
+
 def _stand_in(tmp_path: Path, name: str, body: str):
     script = tmp_path / f"{name}.py"
     script.write_text(body)
@@ -136,10 +145,7 @@ def test_quick_subset_runs_the_scripts_it_names(report, tmp_path, monkeypatch):
     )
     monkeypatch.setattr(report, "BENCHMARKS", stand_ins)
     monkeypatch.setattr(report, "BENCH_DIR", tmp_path)
-    fmus = tmp_path / "fmus"
-    fmus.mkdir()
-    for name in ("EhssPlant.fmu", "EhssController.fmu", "EhssPlantNative.fmu"):
-        (fmus / name).write_bytes(b"")
+    fmus = _empty_fmus(tmp_path)
     out = tmp_path / "quick.md"
     assert report.main(["--quick", "--only", "good", "--fmu-dir", str(fmus),
                         "-o", str(out)]) == 0
@@ -160,10 +166,7 @@ def test_update_replaces_only_the_named_sections(report, tmp_path, monkeypatch):
     stand_ins = tuple(report.Benchmark(n, f"Bench {n.upper()}", s.name, (), (), f"what {n}")
                       for n, s in scripts.items())
     monkeypatch.setattr(report, "BENCH_DIR", tmp_path)
-    fmus = tmp_path / "fmus"
-    fmus.mkdir()
-    for name in ("EhssPlant.fmu", "EhssController.fmu", "EhssPlantNative.fmu"):
-        (fmus / name).write_bytes(b"")
+    fmus = _empty_fmus(tmp_path)
     out = tmp_path / "page.md"
     monkeypatch.setattr(report, "BENCHMARKS", stand_ins[:2])
     assert report.main(["--fmu-dir", str(fmus), "-o", str(out)]) == 0

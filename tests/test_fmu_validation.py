@@ -24,7 +24,7 @@ spectral density or nominal value is refused by every path.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -180,12 +180,12 @@ class Fmu:
         release(self._key)
 
 
-@pytest.fixture(scope="module")
-def fmus(plant_fmu_path: Path, tmp_path_factory: pytest.TempPathFactory) -> dict[str, Fmu]:
-    native = build_native_fmu(tmp_path_factory.mktemp("native"))
-    work = tmp_path_factory.mktemp("walk")
-    out = {"pythonfmu (C core)": Fmu(plant_fmu_path, work / "c", {"rk4_core": 2}),
-           "pythonfmu (physics.py)": Fmu(plant_fmu_path, work / "py", {"rk4_core": 1}),
+def _three_ways(pythonfmu: Path, native: Path, work: Path, core: str,
+                python_label: str) -> Iterator[dict[str, Fmu]]:
+    """The pythonfmu FMU on its C core and on its Python reference (integer ``core`` = 2,
+    1) and its native twin, each unzipped under ``work``; closed after the module."""
+    out = {"pythonfmu (C core)": Fmu(pythonfmu, work / "c", {core: 2}),
+           f"pythonfmu ({python_label})": Fmu(pythonfmu, work / "py", {core: 1}),
            "native": Fmu(native, work / "native", {})}
     yield out
     for fmu in out.values():
@@ -193,15 +193,18 @@ def fmus(plant_fmu_path: Path, tmp_path_factory: pytest.TempPathFactory) -> dict
 
 
 @pytest.fixture(scope="module")
+def fmus(plant_fmu_path: Path, tmp_path_factory: pytest.TempPathFactory) -> dict[str, Fmu]:
+    native = build_native_fmu(tmp_path_factory.mktemp("native"))
+    yield from _three_ways(plant_fmu_path, native, tmp_path_factory.mktemp("walk"),
+                           "rk4_core", "physics.py")
+
+
+@pytest.fixture(scope="module")
 def controller_fmus(controller_fmu_path: Path, native_controller_fmu_path: Path,
                     tmp_path_factory: pytest.TempPathFactory) -> dict[str, Fmu]:
-    work = tmp_path_factory.mktemp("controller_walk")
-    out = {"pythonfmu (C core)": Fmu(controller_fmu_path, work / "c", {"controller_core": 2}),
-           "pythonfmu (Python)": Fmu(controller_fmu_path, work / "py", {"controller_core": 1}),
-           "native": Fmu(native_controller_fmu_path, work / "native", {})}
-    yield out
-    for fmu in out.values():
-        fmu.close()
+    yield from _three_ways(controller_fmu_path, native_controller_fmu_path,
+                           tmp_path_factory.mktemp("controller_walk"), "controller_core",
+                           "Python")
 
 
 def walk(fmus: Mapping[str, Fmu], name: str, kind: str) -> None:

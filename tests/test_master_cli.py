@@ -12,7 +12,7 @@ import pandas as pd
 import pytest
 
 from orchestration.cli import main
-from support.tiny_fmus import build_tiny_controller, build_tiny_plant
+from support.tiny_fmus import build_tiny_pair
 
 SCENARIO = """
 name = "tiny"
@@ -46,8 +46,7 @@ max_abs = {bound}
 @pytest.fixture(scope="module")
 def tiny_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     dest = tmp_path_factory.mktemp("tiny_cli")
-    build_tiny_plant(dest, suffix="Cli")
-    build_tiny_controller(dest, suffix="Cli")
+    build_tiny_pair(dest, suffix="Cli")
     return dest
 
 

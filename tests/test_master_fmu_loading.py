@@ -19,7 +19,7 @@ from pathlib import Path
 import pytest
 
 from orchestration.cli import main
-from support.tiny_fmus import _build, build_tiny_controller, build_tiny_plant, plant_source
+from support.tiny_fmus import _build, build_tiny_pair, plant_source
 from support.tools import require
 
 pytestmark = pytest.mark.integration
@@ -58,8 +58,7 @@ int fmi2GetVersion(void) { return 0; }
 @pytest.fixture(scope="module")
 def tiny(tmp_path_factory: pytest.TempPathFactory) -> Path:
     dest = tmp_path_factory.mktemp("loading")
-    build_tiny_plant(dest, suffix="Load")
-    build_tiny_controller(dest, suffix="Load")
+    build_tiny_pair(dest, suffix="Load")
     return dest
 
 

@@ -16,7 +16,7 @@ from orchestration.master.algorithm import GAUSS_SEIDEL, JACOBI, time_grid
 from orchestration.master.execution import FAILED, OK, Runner
 from orchestration.master.system import Component, SystemStructure
 from orchestration.scenario.project_models import REFERENCE_INPUTS, default_system
-from support.tiny_fmus import build_tiny_controller, build_tiny_plant
+from support.tiny_fmus import build_tiny_pair, build_tiny_plant
 
 M, GAIN, KP, KD, KFF = 2.0, 1.0, 40.0, 12.0, 2.0  # tiny FMU defaults
 
@@ -34,7 +34,7 @@ def step_loop(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -
 @pytest.fixture(scope="module")
 def tiny(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
     dest = tmp_path_factory.mktemp("tiny")
-    return build_tiny_plant(dest), build_tiny_controller(dest)
+    return build_tiny_pair(dest)
 
 
 def reference_inputs(times: np.ndarray) -> list[SampledInputs]:
@@ -114,13 +114,17 @@ def test_reused_runner_gives_identical_results(tiny):
     np.testing.assert_array_equal(first.to_numpy(), again.to_numpy())
 
 
-def test_fmu_error_stops_the_run_with_time_and_rows(tiny):
-    plant, ctrl = tiny
+def _half_second_with(tiny, **plant_parameters: float):
+    """A 0.5 s run (1 ms steps) of the tiny pair, the plant's ``plant_parameters`` set."""
     times = time_grid(500, 1, 1000)
-    system = default_system(plant, ctrl)
-    system.components["plant"].parameters["fail_at"] = 0.25
+    system = default_system(*tiny)
+    system.components["plant"].parameters.update(plant_parameters)
     with Runner(system) as runner:
-        sim = runner.simulate(None, reference_inputs(times), times, 0.001)
+        return runner.simulate(None, reference_inputs(times), times, 0.001)
+
+
+def test_fmu_error_stops_the_run_with_time_and_rows(tiny):
+    sim = _half_second_with(tiny, fail_at=0.25)
     assert sim.status == FAILED
     assert "plant" in sim.message and "fmi2DoStep" in sim.message and "0.25" in sim.message
     assert "failure requested by fail_at = 0.25" in sim.message  # the FMU's own message
@@ -129,12 +133,7 @@ def test_fmu_error_stops_the_run_with_time_and_rows(tiny):
 
 
 def test_nan_stops_the_run_at_its_first_row(tiny):
-    plant, ctrl = tiny
-    times = time_grid(500, 1, 1000)
-    system = default_system(plant, ctrl)
-    system.components["plant"].parameters["nan_at"] = 0.1
-    with Runner(system) as runner:
-        sim = runner.simulate(None, reference_inputs(times), times, 0.001)
+    sim = _half_second_with(tiny, nan_at=0.1)
     assert sim.status == FAILED and "plant.x is NaN" in sim.message
     # the step from t = 0.1 writes NaN into row 101 (t = 0.101): rows 0..100 are kept
     assert len(sim.frame) == 101 and np.isfinite(sim.frame["plant.x"]).all()

@@ -18,8 +18,7 @@ from fmpy.validation import validate_fmu
 from orchestration.api import simulate
 from plant_fmu.build import VENDOR_NAMES, build_native_fmus
 from plant_fmu.parameters import PlantParameters
-from plant_fmu.physics import HydraulicPlant
-from plant_fmu.sensors import SensorModel
+from support.physics_reference import reference_plant
 from support.reference_case import interop_scenario
 
 OUTPUTS = ("x", "v", "a", "p1", "p2", "pL", "q1", "q2", "xv", "F_spring", "x_meas",
@@ -79,11 +78,7 @@ def test_native_plant_is_bit_identical_to_python_plant(native_fmus, tmp_path, ca
     changes = CASES[case]
     native = Native(native_fmus[0], tmp_path / "u")
     native.start(changes)
-    params = PlantParameters().with_changes(**changes)
-    plant = HydraulicPlant(params)
-    sensors = SensorModel(params.x_res, params.x_noise, params.p_res, params.p_noise,
-                          params.seed)
-    sensors.sample(plant.x, plant.p1, plant.p2)
+    plant, sensors = reference_plant(PlantParameters().with_changes(**changes))
 
     def reference() -> list[float]:
         return [plant.x, plant.v, plant.a, plant.p1, plant.p2, plant.pL, plant.q1, plant.q2,

@@ -16,8 +16,7 @@ from fmpy.fmi2 import FMU2Slave
 
 from orchestration.master.fmi import logging_callbacks, release
 from plant_fmu.parameters import PARAMETER_INFO, PlantParameters, parameter_set
-from plant_fmu.physics import HydraulicPlant
-from plant_fmu.sensors import SensorModel
+from support.physics_reference import reference_plant
 
 BIN = Path(sys.executable).parent
 CONTRACT_OUTPUTS = {"x": "m", "v": "m/s", "a": "m/s2", "p1": "Pa", "p2": "Pa", "pL": "Pa",
@@ -153,11 +152,7 @@ def test_fmu_matches_the_physics_module_bit_for_bit(plant_fmu_path: Path, unzipp
     plant.init(**settings)
     fmu_run = _controlled_run(plant, 0.0, 300)
     plant.close()
-    params = PlantParameters(**settings)
-    model = HydraulicPlant(params)
-    sensors = SensorModel(params.x_res, params.x_noise, params.p_res, params.p_noise,
-                          params.seed)
-    sensors.sample(model.x, model.p1, model.p2)
+    model, sensors = reference_plant(PlantParameters(**settings))
     for i in range(300):
         t = i * 1e-3
         x_d = 0.035 + 0.025 * math.sin(math.pi * t / 2)

@@ -25,7 +25,7 @@ from hypothesis import strategies as st
 from fmu_common.ehss_math import tanh
 from plant_fmu.parameters import PlantParameters, derived_quantities, parameter_set
 from plant_fmu.physics import HydraulicPlant, NonFiniteError, StateRangeError, make_rhs
-from plant_fmu.sensors import SensorModel
+from support.physics_reference import reference_plant
 
 PAPER = PlantParameters()
 
@@ -295,11 +295,7 @@ def test_fmu_get_and_set_real_give_the_physics_values(plant_fmu_path: Path,
     names = list(changes)
     fmu.setReal([vr[n] for n in names], [changes[n] for n in names])
     fmu.exitInitializationMode()
-    params = PlantParameters(**changes)
-    plant = HydraulicPlant(params)
-    sensors = SensorModel(params.x_res, params.x_noise, params.p_res, params.p_noise,
-                          params.seed)
-    sensors.sample(plant.x, plant.p1, plant.p2)
+    plant, sensors = reference_plant(PlantParameters(**changes))
     refs = [vr[n] for n in OUTPUTS]
     for i in range(60):
         t = i * 1e-3

@@ -24,22 +24,9 @@ from orchestration.errors import MAX_MESSAGE, UserInputError, one_line
 from orchestration.master.limits import Limits
 from orchestration.scenario import load_scenario, scenario_inputs
 from orchestration.scenario.schema import MAX_DEPTH, MAX_TOML_BYTES, read_toml
+from support.scenarios import sine_scenario
 
-BASE = """
-name = "hostile"
-stop_time = 0.2
-[controller]
-algorithm = "asmc"
-[controller.asmc]
-preset = "paper_asmc"
-[plant]
-parameter_set = "paper"
-[trajectory]
-type = "sine"
-offset = 0.035
-amplitude = 0.025
-frequency = 0.25
-"""
+BASE = sine_scenario("hostile", 0.2, asmc_preset="paper_asmc")
 
 
 def write(tmp_path: Path, text: str | bytes, name: str = "s.toml") -> Path:

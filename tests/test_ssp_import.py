@@ -276,13 +276,19 @@ def test_an_undriven_system_input_leaves_the_component_input_at_its_start(tiny_f
     assert len(desc.connections) == 2
 
 
-def test_a_system_parameter_connector_passes_its_bound_value(tiny_fmus, tmp_path):
-    system = sp.flat_system(*tiny_fmus).replace(
+def _mass_parameter_system(tiny_fmus) -> str:
+    """The flat system with a system parameter connector ``mass`` (bound to 7.5 kg on the
+    system) connected to the plant's ``m``."""
+    return sp.flat_system(*tiny_fmus).replace(
         '<ssd:System name="top">',
         f'<ssd:System name="top"><ssd:Connectors>{sp.connector("mass", "parameter")}'
         f'</ssd:Connectors>{sp.inline_binding({"mass": 7.5})}', 1).replace(
         "</ssd:Connections>", sp.connection(None, "mass", "plant", "m") +
         "</ssd:Connections>")
+
+
+def test_a_system_parameter_connector_passes_its_bound_value(tiny_fmus, tmp_path):
+    system = _mass_parameter_system(tiny_fmus)
     ssp = package(tmp_path, tiny_fmus, system)
     desc = read_ssp(ssp, tmp_path / "x")
     assert desc.component("plant").parameters == {"x0": 0.02, "m": 7.5}
@@ -304,12 +310,7 @@ def test_libcosim_runs_the_flat_form_of_a_system_parameter_connector_alike(tiny_
     (m bound on the component) against this project's Jacobi run of the package."""
     from orchestration.apps.ssp import third_party as tp
 
-    system = sp.flat_system(*tiny_fmus).replace(
-        '<ssd:System name="top">',
-        f'<ssd:System name="top"><ssd:Connectors>{sp.connector("mass", "parameter")}'
-        f'</ssd:Connectors>{sp.inline_binding({"mass": 7.5})}', 1).replace(
-        "</ssd:Connections>", sp.connection(None, "mass", "plant", "m") +
-        "</ssd:Connections>")
+    system = _mass_parameter_system(tiny_fmus)
     direct = package(tmp_path, tiny_fmus, sp.flat_system(
         *tiny_fmus, plant_bindings=sp.inline_binding({"x0": 0.02, "m": 7.5})), name="d.ssp")
     ref = tp.run_libcosim(direct, STEP, round(STOP / STEP), ["plant.x"]).values[:, 0]

@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from orchestration.apps.ssp.source_table import SignalTable
+from support.fmpy_slave import initialised_slave
 
 
 def make_table(n: int = 201, h: float = 1e-3) -> SignalTable:
@@ -80,19 +81,9 @@ def test_source_fmu_is_valid_for_fmpy_and_fmutool(source_fmu):
 
 
 def test_source_fmu_plays_the_table_back(source_fmu, tmp_path):
-    from fmpy import extract, read_model_description
-    from fmpy.fmi2 import FMU2Slave
-
     table = make_table()
-    md = read_model_description(str(source_fmu))
+    md, fmu, unzip = initialised_slave(str(source_fmu), "src", str(tmp_path / "u"))
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    unzip = extract(str(source_fmu), unzipdir=str(tmp_path / "u"))
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip,
-                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="src")
-    fmu.instantiate()
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    fmu.exitInitializationMode()
     got = [fmu.getReal([vr["x_ref"], vr["F_ext"]])]
     t = 0.0
     for _ in range(table.n_rows - 1):

@@ -7,25 +7,7 @@ from pathlib import Path
 import pytest
 
 from orchestration.cli import main
-
-BASE = """
-name = "cli_base"
-stop_time = 0.1
-[controller]
-algorithm = "asmc"
-[plant]
-parameter_set = "paper"
-[trajectory]
-type = "sine"
-offset = 0.035
-amplitude = 0.025
-frequency = 0.25
-[disturbance]
-force = []
-[fmus]
-plant = "{plant}"
-controller = "{controller}"
-"""
+from support.scenarios import sine_scenario
 
 SWEEP = """
 [sweep]
@@ -41,7 +23,8 @@ high = {high}
 
 def write(tmp_path: Path, plant: Path, controller: Path, key: str, low: float = 1.0,
           high: float = 2.0) -> Path:
-    (tmp_path / "base.toml").write_text(BASE.format(plant=plant, controller=controller))
+    (tmp_path / "base.toml").write_text(sine_scenario("cli_base", 0.1,
+                                                      fmus=(plant, controller)))
     path = tmp_path / "sweep.toml"
     path.write_text(SWEEP.format(key=key, low=low, high=high))
     return path

@@ -29,36 +29,12 @@ from orchestration.apps.sweep.cluster import open_client
 from orchestration.apps.sweep.store import STATUS_OK, STATUS_WORKER_DIED
 from orchestration.apps.sweep.worker import RunJob, RunOutcome, execute_run
 from orchestration.scenario import load_scenario
+from support.scenarios import sine_scenario
 
 pytestmark = pytest.mark.integration
 
 # The crashing run function below must travel to the workers by value.
 cloudpickle.register_pickle_by_value(sys.modules[__name__])
-
-BASE = """
-name = "sweep_test_base"
-stop_time = 1.0
-step = 0.001
-
-[controller]
-algorithm = "asmc"
-
-[plant]
-parameter_set = "paper"
-
-[trajectory]
-type = "sine"
-offset = 0.035
-amplitude = 0.025
-frequency = 0.25
-
-[disturbance]
-force = []
-
-[fmus]
-plant = "{plant}"
-controller = "{controller}"
-"""
 
 SWEEP = """
 [sweep]
@@ -90,7 +66,8 @@ decimate = 2
 def write_sweep(folder: Path, plant: Path, controller: Path, samples: int = 3,
                 stop_time: float = 0.2) -> Path:
     folder.mkdir(parents=True, exist_ok=True)
-    (folder / "base.toml").write_text(BASE.format(plant=plant, controller=controller))
+    (folder / "base.toml").write_text(sine_scenario("sweep_test_base", 1.0, step=0.001,
+                                                    fmus=(plant, controller)))
     path = folder / "sweep.toml"
     path.write_text(SWEEP.format(samples=samples, stop_time=stop_time))
     return path

@@ -26,17 +26,9 @@ H = 1e-3
 
 def main(loaded: str, dest: str, mode: str) -> dict[str, object]:
     """Load ``loaded``, build into ``dest`` (``mode``: ``live`` or ``released``)."""
-    from fmpy import extract, read_model_description
-    from fmpy.fmi2 import FMU2Slave
+    from fmpy_slave import initialised_slave  # beside this script (tests/support)
 
-    md = read_model_description(loaded)
-    unzip = extract(loaded)
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip,
-                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="loaded")
-    fmu.instantiate()
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    fmu.exitInitializationMode()
+    _md, fmu, unzip = initialised_slave(loaded, "loaded")
     fmu.doStep(0.0, H)
     before = sys.modules["pythonfmu"].__file__
     if mode == "released":
@@ -55,7 +47,7 @@ def main(loaded: str, dest: str, mode: str) -> dict[str, object]:
         fmu.terminate()
         fmu.freeInstance()
     return {"before": before, "after": after, "built": str(built), "step": status,
-            "unzip": str(unzip)}
+            "unzip": unzip}
 
 
 if __name__ == "__main__":

@@ -18,19 +18,11 @@ import sys
 
 def probe_fmu(path: str) -> dict:
     """Validate, instantiate and step one FMU; return what happened."""
-    from fmpy import extract, read_model_description
-    from fmpy.fmi2 import FMU2Slave
     from fmpy.validation import validate_fmu
+    from fmpy_slave import initialised_slave  # beside this script (tests/support)
 
     problems = validate_fmu(path)
-    md = read_model_description(path)
-    unzip = extract(path)
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip,
-                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="probe")
-    fmu.instantiate()
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    fmu.exitInitializationMode()
+    md, fmu, unzip = initialised_slave(path, "probe")
     outputs = [v for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
     for k in range(10):
         fmu.doStep(currentCommunicationPoint=k * 1e-3, communicationStepSize=1e-3)

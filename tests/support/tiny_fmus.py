@@ -180,3 +180,9 @@ def build_tiny_controller(dest: Path, suffix: str = "") -> Path:
     cls = f"TinyPD{suffix}"
     return _build(CONTROLLER_TEMPLATE.format(cls=cls), f"ehss_test_tiny_pd{suffix.lower()}",
                   dest)
+
+
+def build_tiny_pair(dest: Path, suffix: str = "") -> tuple[Path, Path]:
+    """Build ``TinyPlant<suffix>.fmu`` and ``TinyPD<suffix>.fmu`` into ``dest``; their
+    paths."""
+    return build_tiny_plant(dest, suffix), build_tiny_controller(dest, suffix)
