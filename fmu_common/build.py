@@ -42,6 +42,7 @@ from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 from fmu_common.codegen import c_header, python_module, shim_header
@@ -512,39 +513,67 @@ def _installed_pythonfmu() -> Path:
     return init.resolve().parent
 
 
+#: The installed ``pythonfmu`` modules once :func:`pythonfmu_builder` has loaded them:
+#: every later build puts these same objects back, so that a slave module imported by one
+#: build still derives from the builder's ``Fmi2Slave`` in the next.
+_INSTALLED_MODULES: dict[str, ModuleType] = {}
+
+
+def _pythonfmu_modules() -> dict[str, ModuleType]:
+    """The ``pythonfmu`` package and its submodules in ``sys.modules``."""
+    return {name: module for name, module in sys.modules.items()
+            if name == "pythonfmu" or name.startswith("pythonfmu.")}
+
+
+def _load_installed(installed: Path) -> None:
+    """Put the installed ``pythonfmu`` (folder ``installed``) into ``sys.modules``."""
+    if _INSTALLED_MODULES:
+        sys.modules.update(_INSTALLED_MODULES)
+        return
+    spec = importlib.util.spec_from_file_location(
+        "pythonfmu", installed / "__init__.py", submodule_search_locations=[str(installed)])
+    if spec is None or spec.loader is None:
+        raise RuntimeError(f"cannot load pythonfmu from {installed}")
+    package = importlib.util.module_from_spec(spec)
+    sys.modules["pythonfmu"] = package
+    try:
+        spec.loader.exec_module(package)
+        importlib.import_module("pythonfmu.builder")
+    except BaseException:
+        for name in _pythonfmu_modules():
+            del sys.modules[name]
+        raise
+
+
 @contextmanager
 def pythonfmu_builder() -> Iterator[Any]:
     """pythonfmu's ``FmuBuilder`` from the installed package, with that package as
     ``pythonfmu`` in ``sys.modules`` while the block runs.
 
     A pythonfmu FMU loaded into this process imports ``pythonfmu`` from its own
-    ``resources/`` (the copy every FMU bundles, without pythonfmu's binaries); a builder
-    imported from that copy would write an FMU without ``binaries/``. So when
-    ``sys.modules`` holds another copy (or none), the installed package is loaded from its
-    folder, and the modules it replaced are put back afterwards: FMU instances of this
-    process keep theirs."""
+    ``resources/`` when no ``pythonfmu`` is imported yet (the copy every FMU bundles,
+    without pythonfmu's binaries); a builder imported from that copy would write an FMU
+    without ``binaries/``. So the installed package is loaded from its folder when
+    ``sys.modules`` holds none (it stays, as an import would leave it) or another copy
+    (the copy's modules are put back afterwards: FMU instances of this process keep
+    theirs)."""
     installed = _installed_pythonfmu()
     current = sys.modules.get("pythonfmu")
     if current is not None and Path(current.__file__ or "").resolve().parent == installed:
-        from pythonfmu.builder import FmuBuilder
-
-        yield FmuBuilder
+        yield importlib.import_module("pythonfmu.builder").FmuBuilder
         return
-    saved = {name: sys.modules.pop(name) for name in list(sys.modules)
-             if name == "pythonfmu" or name.startswith("pythonfmu.")}
+    saved = _pythonfmu_modules()
+    for name in saved:
+        del sys.modules[name]
+    _load_installed(installed)
     try:
-        spec = importlib.util.spec_from_file_location(
-            "pythonfmu", installed / "__init__.py", submodule_search_locations=[str(installed)])
-        if spec is None or spec.loader is None:
-            raise RuntimeError(f"cannot load pythonfmu from {installed}")
-        package = importlib.util.module_from_spec(spec)
-        sys.modules["pythonfmu"] = package
-        spec.loader.exec_module(package)
         yield importlib.import_module("pythonfmu.builder").FmuBuilder
     finally:
-        for name in [n for n in sys.modules if n == "pythonfmu" or n.startswith("pythonfmu.")]:
-            del sys.modules[name]
-        sys.modules.update(saved)
+        _INSTALLED_MODULES.update(_pythonfmu_modules())
+        if saved:
+            for name in _pythonfmu_modules():
+                del sys.modules[name]
+            sys.modules.update(saved)
 
 
 def build_pythonfmu(spec: PythonFmu, dest_dir: Path) -> Path:

@@ -155,9 +155,9 @@ def interop_package(plant_fmu_path: Path, controller_fmu_path: Path,
                     tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The reference case (tests/support/reference_case.py), 0.3 s, as an SSP package."""
     from orchestration.apps.ssp.export import export_scenario
-    from support.reference_case import interop_scenario
+    from support.reference_case import PACKAGE_STOP, interop_scenario
 
-    scenario = interop_scenario(plant_fmu_path, controller_fmu_path, stop_time=0.3)
+    scenario = interop_scenario(plant_fmu_path, controller_fmu_path, stop_time=PACKAGE_STOP)
     return export_scenario(scenario, tmp_path_factory.mktemp("interop") / "loop.ssp",
                            fmus="scenario")
 

@@ -12,19 +12,24 @@ import zipfile
 from pathlib import Path
 
 import pytest
-from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
 from controller_fmu.controller import ControllerConfig
-from support.controller_instance import CONTRACT_INPUTS, CONTRACT_OUTPUTS, OUTS, Instance, drive
+from support.controller_instance import (
+    CONTRACT_INPUTS,
+    CONTRACT_OUTPUTS,
+    OUTS,
+    Instance,
+    drive,
+    unzipped,
+)
 
 
 @pytest.fixture(scope="module")
 def fmu(controller_fmu_path: Path, tmp_path_factory: pytest.TempPathFactory):
     """(model description, unzipped directory)."""
-    md = read_model_description(str(controller_fmu_path))
-    return md, extract(str(controller_fmu_path), str(tmp_path_factory.mktemp("ctl_unz")))
+    return unzipped(controller_fmu_path, tmp_path_factory.mktemp("ctl_unz"))
 
 
 def test_fmpy_validate(controller_fmu_path: Path) -> None:

@@ -10,7 +10,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
@@ -18,7 +17,7 @@ from controller_fmu.build import table
 from controller_fmu.config import ControllerConfig
 from orchestration.api import simulate
 from orchestration.resources import scenario_file
-from support.controller_instance import OUTS, Instance, drive
+from support.controller_instance import OUTS, Instance, drive, unzipped
 
 FMI2_ERROR = 3
 
@@ -26,15 +25,13 @@ FMI2_ERROR = 3
 @pytest.fixture(scope="module")
 def native(native_controller_fmu_path: Path, tmp_path_factory: pytest.TempPathFactory):
     """(model description, unzipped directory) of the native controller."""
-    md = read_model_description(str(native_controller_fmu_path))
-    return md, extract(str(native_controller_fmu_path), str(tmp_path_factory.mktemp("nat")))
+    return unzipped(native_controller_fmu_path, tmp_path_factory.mktemp("nat"))
 
 
 @pytest.fixture(scope="module")
 def python(controller_fmu_path: Path, tmp_path_factory: pytest.TempPathFactory):
     """(model description, unzipped directory) of the pythonfmu controller."""
-    md = read_model_description(str(controller_fmu_path))
-    return md, extract(str(controller_fmu_path), str(tmp_path_factory.mktemp("py")))
+    return unzipped(controller_fmu_path, tmp_path_factory.mktemp("py"))
 
 
 def test_fmpy_validate(native_controller_fmu_path: Path) -> None:

@@ -101,9 +101,8 @@ def test_time_grid_is_an_exact_counter():
 
 
 def test_reused_runner_gives_identical_results(tiny):
-    plant, ctrl = tiny
     times = time_grid(400, 1, 1000)
-    system = default_system(plant, ctrl)
+    system = default_system(*tiny)
     with Runner(system) as runner:
         first = runner.simulate(None, reference_inputs(times), times, 0.001).frame
         system.components["controller"].parameters["Kp"] = 80.0
@@ -199,9 +198,8 @@ def test_realtime_pacing_holds_the_wall_clock(tiny):
 
 def test_fatal_fmu_is_abandoned_and_the_runner_recovers(tiny):
     """An exception inside the FMU is fmi2Fatal: no further call on it, a new instance."""
-    plant, ctrl = tiny
     times = time_grid(100, 1, 1000)
-    system = default_system(plant, ctrl)
+    system = default_system(*tiny)
     with Runner(system) as runner:
         fresh = runner.simulate(None, reference_inputs(times), times, 0.001).frame
         system.components["plant"].parameters["m"] = 0.0  # ZeroDivisionError in do_step

@@ -12,11 +12,10 @@ from pathlib import Path
 import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave
 
-from orchestration.master.fmi import logging_callbacks, release
 from plant_fmu.parameters import PARAMETER_INFO, PlantParameters, parameter_set
 from support.physics_reference import reference_plant
+from support.plant_instance import PlantInstance
 
 BIN = Path(sys.executable).parent
 CONTRACT_OUTPUTS = {"x": "m", "v": "m/s", "a": "m/s2", "p1": "Pa", "p2": "Pa", "pL": "Pa",
@@ -24,19 +23,8 @@ CONTRACT_OUTPUTS = {"x": "m", "v": "m/s", "a": "m/s2", "p1": "Pa", "p2": "Pa", "
                     "p1_meas": "Pa", "p2_meas": "Pa"}
 
 
-class Plant:
-    """One FMU instance (a fresh FMU2Slave each: freeInstance unloads the library)."""
-
-    def __init__(self, fmu: Path, unzipped: str, name: str = "plant") -> None:
-        md = read_model_description(str(fmu))
-        self.vr = {v.name: v.valueReference for v in md.modelVariables}
-        self.messages: list[tuple[int, str]] = []
-
-        self.callbacks, self._log_key = logging_callbacks(
-            lambda status, text: self.messages.append((status, text)))
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
-                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
-        self.fmu.instantiate(callbacks=self.callbacks, loggingOn=True)
+class Plant(PlantInstance):
+    """One FMU instance, initialised with :meth:`init`, stepped with :meth:`step`."""
 
     def init(self, **params: float) -> None:
         self.fmu.setupExperiment(startTime=0.0)
@@ -54,11 +42,6 @@ class Plant:
     def step(self, t: float, u: float, F_ext: float = 0.0, h: float = 1e-3) -> None:
         self.fmu.setReal([self.vr["u"], self.vr["F_ext"]], [u, F_ext])
         self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-
-    def close(self) -> None:
-        self.fmu.terminate()
-        self.fmu.freeInstance()
-        release(self._log_key)
 
 
 @pytest.fixture(scope="module")

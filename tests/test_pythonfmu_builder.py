@@ -22,8 +22,8 @@ def test_a_build_after_loading_a_pythonfmu_fmu_is_the_clean_build(
         mode: str, controller_fmu_path: Path, tmp_path: Path) -> None:
     """The process loads EhssController (kept instantiated, or freed and its folder
     deleted), then builds EhssController: byte for byte the build of a clean process,
-    with its binaries; the loaded FMU's ``pythonfmu`` is back afterwards and a live
-    instance still steps."""
+    with its binaries; then a tiny plant twice, both with binaries; the loaded FMU's
+    ``pythonfmu`` is back afterwards and a live instance still steps."""
     done = subprocess.run([sys.executable, str(DRIVER), str(controller_fmu_path),
                            str(tmp_path / "out"), mode], capture_output=True, text=True,
                           cwd=ROOT, check=False, timeout=300)
@@ -38,5 +38,7 @@ def test_a_build_after_loading_a_pythonfmu_fmu_is_the_clean_build(
     assert {"binaries/linux64/EhssController.so",
             "binaries/linux64/EhssController_pythonfmu.so"} <= set(members)
     assert built.read_bytes() == controller_fmu_path.read_bytes()
+    for tiny in map(Path, seen["tiny"]):  # the second imports the first one's slave module
+        assert f"binaries/linux64/{tiny.stem}.so" in read_fmu_members(tiny), tiny
     if mode == "live":
         assert seen["step"] == 0

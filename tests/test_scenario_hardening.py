@@ -138,28 +138,32 @@ def test_numbers_no_float_or_fmi2_integer_can_hold(tmp_path, capsys, override, k
 
 # -- limits on the work -------------------------------------------------------------------
 
-def test_steps_limit_before_any_allocation(tmp_path, capsys):
-    path = write(tmp_path, BASE)
-    line = refused(capsys, *run_args(path, tmp_path, "--set", "stop_time=1e12"))
-    assert "key 'stop_time': 1e+15 steps" in line and "--max-steps" in line
-    line = refused(capsys, *run_args(path, tmp_path, "--set", "step=1e-12"))
-    assert "2e+11 steps" in line
-    line = refused(capsys, *run_args(path, tmp_path, "--max-steps", "100"))
-    assert "200 steps, more than the limit of 100" in line
+#: Limits on the work, and the Nyquist frequency, refused before the run: (command-line
+#: options, what the one line must say).
+REFUSED_BEFORE_THE_RUN = {
+    "steps": [(("--set", "stop_time=1e12"), ("key 'stop_time': 1e+15 steps", "--max-steps")),
+              (("--set", "step=1e-12"), ("2e+11 steps",)),
+              (("--max-steps", "100"), ("200 steps, more than the limit of 100",))],
+    "inner steps of the plant and the controller": [
+        (("--set", "plant.parameters.h_max=1e-8"), ("parameter plant.h_max", "at most 10000")),
+        (("--set", "controller.parameters.Ts=1e-7"),
+         ("parameter controller.Ts", "limit of 1000")),
+        (("--set", "controller.parameters.Ts=3e-4"), ("not a whole multiple",)),
+        (("--set", "plant.parameters.h_max=1e-7", "--max-inner-steps", "1e5"),
+         ("2e+06 plant RK4 substeps and controller samples", "--max-inner-steps"))],
+    "frequency at or above Nyquist": [
+        (("--set", "trajectory.frequency=500.0"),
+         ("key 'trajectory.frequency'", "Nyquist frequency 500 Hz")),
+        (("--set", "trajectory.frequency=1e200"), ("Nyquist",))],
+}
 
 
-def test_inner_steps_of_the_plant_and_the_controller(tmp_path, capsys):
+@pytest.mark.parametrize("what", list(REFUSED_BEFORE_THE_RUN))
+def test_limits_are_refused_before_any_allocation(tmp_path, capsys, what):
     path = write(tmp_path, BASE)
-    line = refused(capsys, *run_args(path, tmp_path, "--set", "plant.parameters.h_max=1e-8"))
-    assert "parameter plant.h_max" in line and "at most 10000" in line
-    line = refused(capsys, *run_args(path, tmp_path, "--set", "controller.parameters.Ts=1e-7"))
-    assert "parameter controller.Ts" in line and "limit of 1000" in line
-    line = refused(capsys, *run_args(path, tmp_path, "--set", "controller.parameters.Ts=3e-4"))
-    assert "not a whole multiple" in line
-    line = refused(capsys, *run_args(path, tmp_path, "--set", "plant.parameters.h_max=1e-7",
-                                     "--max-inner-steps", "1e5"))
-    assert "2e+06 plant RK4 substeps and controller samples" in line
-    assert "--max-inner-steps" in line
+    for options, expected in REFUSED_BEFORE_THE_RUN[what]:
+        line = refused(capsys, *run_args(path, tmp_path, *options))
+        assert all(text in line for text in expected), (options, line)
 
 
 def test_record_memory_limit(tmp_path, capsys):
@@ -168,14 +172,6 @@ def test_record_memory_limit(tmp_path, capsys):
     with pytest.raises(UserInputError, match=r"needs .* MiB, more than the limit of 1 MiB"):
         Limits(max_record_mib=1.0).check_record(100_000, 30, "s.toml")
     Limits(max_record_mib=1.0).check_record(1000, 30, "s.toml")
-
-
-def test_frequency_at_or_above_nyquist(tmp_path, capsys):
-    path = write(tmp_path, BASE)
-    line = refused(capsys, *run_args(path, tmp_path, "--set", "trajectory.frequency=500.0"))
-    assert "key 'trajectory.frequency'" in line and "Nyquist frequency 500 Hz" in line
-    line = refused(capsys, *run_args(path, tmp_path, "--set", "trajectory.frequency=1e200"))
-    assert "Nyquist" in line
 
 
 def test_profiles_that_overflow_on_the_grid(tmp_path):

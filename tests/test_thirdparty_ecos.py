@@ -15,31 +15,22 @@ import pytest
 
 from orchestration.apps.ssp import third_party as tp
 from orchestration.apps.ssp.run_ssp import run_package
+from support.reference_case import PACKAGE_STEP, PACKAGE_STEPS, PACKAGE_STOP
 from support.tools import require_library
 
 pytestmark = pytest.mark.integration
-
-STOP = 0.3  # s: the stop time of the shared package (tests/conftest.py)
-STEP = 1e-3
-N = 300
-
+STOP, STEP, N = PACKAGE_STOP, PACKAGE_STEP, PACKAGE_STEPS
 
 @pytest.fixture(scope="module")
-def package(interop_package: Path) -> Path:
-    """The shared 0.3 s reference package (tests/conftest.py)."""
-    return interop_package
-
-
-@pytest.fixture(scope="module")
-def own_jacobi(package: Path) -> np.ndarray:
-    result = run_package(package)
+def own_jacobi(interop_package: Path) -> np.ndarray:
+    result = run_package(interop_package)
     assert result.status == "completed"
     return result.frame["plant.x"].to_numpy()
 
 
 @pytest.fixture(scope="module")
-def ecos_trace(package: Path) -> np.ndarray:
-    return tp.run_ecos_inprocess(package, STEP, N, ["plant::x", "controller::u"])
+def ecos_trace(interop_package: Path) -> np.ndarray:
+    return tp.run_ecos_inprocess(interop_package, STEP, N, ["plant::x", "controller::u"])
 
 
 def test_ecos_in_process_agrees_with_own_jacobi(ecos_trace, own_jacobi):
@@ -49,11 +40,11 @@ def test_ecos_in_process_agrees_with_own_jacobi(ecos_trace, own_jacobi):
     assert np.ptp(own_jacobi) > 1e-3  # the loop moved (not a trivially flat trace)
 
 
-def test_ecos_cli_matches_in_process_run(package, ecos_trace, own_jacobi, tmp_path):
+def test_ecos_cli_matches_in_process_run(interop_package, ecos_trace, own_jacobi, tmp_path):
     """The C++ CLI runs the pythonfmu FMUs without LD_PRELOAD (run_ecos_cli removes it):
     their binary loads libpython itself."""
     require_library("libtbb.so.12")  # the ecos CLI links it
-    cols = tp.run_ecos_cli(package, STEP, STOP, tmp_path)
+    cols = tp.run_ecos_cli(interop_package, STEP, STOP, tmp_path)
     x_cli = cols["plant::x"]
     assert len(x_cli) == N + 1
     np.testing.assert_allclose(cols["time"][-1], STOP, rtol=0, atol=1e-12)
@@ -64,8 +55,8 @@ def test_ecos_cli_matches_in_process_run(package, ecos_trace, own_jacobi, tmp_pa
     assert cols["plant::rk4_core"][-1] == 0 and cols["plant::rk4_core_active"][-1] == 2
 
 
-def test_gauss_seidel_differs_from_jacobi_by_the_delay(package, own_jacobi):
-    gs = run_package(package, {"algorithm": "gauss-seidel"}).frame["plant.x"].to_numpy()
+def test_gauss_seidel_differs_from_jacobi_by_the_delay(interop_package, own_jacobi):
+    gs = run_package(interop_package, {"algorithm": "gauss-seidel"}).frame["plant.x"].to_numpy()
     diff = np.max(np.abs(gs - own_jacobi))
     # a real, bounded difference: one sample of delay in u (0.47 mm over this
     # transient with the paper's ASMC preset when measured, see docs/interop.md)

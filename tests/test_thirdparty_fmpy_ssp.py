@@ -19,27 +19,18 @@ import pytest
 from orchestration.apps.ssp import third_party as tp
 from orchestration.apps.ssp.reader import read_ssp
 from orchestration.apps.ssp.run_ssp import run_package
+from support.reference_case import PACKAGE_STEP, PACKAGE_STEPS, PACKAGE_STOP
 
 pytestmark = pytest.mark.integration
-
-STOP = 0.3  # s: the stop time of the shared package (tests/conftest.py)
-STEP = 1e-3
-N = 300
-
+STOP, STEP, N = PACKAGE_STOP, PACKAGE_STEP, PACKAGE_STEPS
 
 @pytest.fixture(scope="module")
-def package(interop_package: Path) -> Path:
-    """The shared 0.3 s reference package (tests/conftest.py)."""
-    return interop_package
+def fmpy_result(interop_package: Path) -> np.ndarray:
+    return tp.run_fmpy_ssp(interop_package, STEP, STOP)
 
 
-@pytest.fixture(scope="module")
-def fmpy_result(package: Path) -> np.ndarray:
-    return tp.run_fmpy_ssp(package, STEP, STOP)
-
-
-def test_fmpy_runner_applies_the_package_parameters(package, fmpy_result):
-    pset = tp.fmpy_parameter_set(package)
+def test_fmpy_runner_applies_the_package_parameters(interop_package, fmpy_result):
+    pset = tp.fmpy_parameter_set(interop_package)
     names = {p.name for p in pset.parameters}
     assert {"plant.k_spring", "controller.algorithm", "plant.seed"} <= names
     # the spring (a plant parameter from plant.ssv) acted in fmpy's run too
@@ -52,27 +43,27 @@ def test_fmpy_time_labels_are_step_starts(fmpy_result):
     assert t[0] == 0.0 and abs(t[-1] - (STOP - STEP)) < 1e-12
 
 
-def test_fmpy_equals_ecos_started_from_zero_inputs(package, fmpy_result, tmp_path):
-    desc = read_ssp(package, tmp_path / "x")
+def test_fmpy_equals_ecos_started_from_zero_inputs(interop_package, fmpy_result, tmp_path):
+    desc = read_ssp(interop_package, tmp_path / "x")
     zeroed = [f"{c.end_element}::{c.end_connector}" for c in desc.connections]
-    ecos = tp.run_ecos_inprocess(package, STEP, N, ["plant::x"], zero_inputs=zeroed)
+    ecos = tp.run_ecos_inprocess(interop_package, STEP, N, ["plant::x"], zero_inputs=zeroed)
     x_fmpy = fmpy_result["plant.x"]          # row k: after step k + 1
     assert np.max(np.abs(x_fmpy - ecos[1:, 0])) <= 1e-9
     np.testing.assert_array_equal(x_fmpy, ecos[1:, 0])
 
 
-def test_fmpy_differs_from_own_jacobi_only_by_its_zero_start(package, fmpy_result):
-    own = run_package(package).frame["plant.x"].to_numpy()
+def test_fmpy_differs_from_own_jacobi_only_by_its_zero_start(interop_package, fmpy_result):
+    own = run_package(interop_package).frame["plant.x"].to_numpy()
     diff = np.abs(fmpy_result["plant.x"] - own[1:])
     assert diff[0] == 0.0     # the plant's first step has u = 0 in both
     assert 1e-6 < diff.max() < 1e-3  # then the controller's zero-input first sample shows
 
 
-def test_fmpy_called_plainly_runs_the_same_system(package, fmpy_result):
+def test_fmpy_called_plainly_runs_the_same_system(interop_package, fmpy_result):
     """A new user's call, with no parameter set: the package's FMUs start at its values
     (export-ssp packs copies exported with them), so fmpy runs the same system, bit for
     bit, with the spring acting."""
-    plain = tp.run_fmpy_ssp(package, STEP, STOP, parameters=False)
+    plain = tp.run_fmpy_ssp(interop_package, STEP, STOP, parameters=False)
     for name in ("plant.x", "plant.F_spring", "controller.u"):
         np.testing.assert_array_equal(plain[name], fmpy_result[name])
     assert np.max(plain["plant.F_spring"]) > 1.0

@@ -6,9 +6,10 @@ must build with the installed package all the same, and put the FMU's copy back 
 
 Run as a program, it instantiates the FMU ``LOADED``, initialises it and takes one step
 of 1 ms; ``released`` then frees the instance and deletes its extracted folder, ``live``
-keeps both. It then builds ``EhssController.fmu`` into ``DEST`` (controller_fmu.build),
+keeps both. It then builds ``EhssController.fmu`` into ``DEST`` (controller_fmu.build) and
+the tiny plant twice (tests/support/tiny_fmus.py, into ``DEST/tiny1`` and ``DEST/tiny2``),
 takes one more step of the live instance, and prints one JSON line: where ``pythonfmu``
-came from before and after the build, the built FMU's path, the status of that step::
+came from before and after the builds, the built FMUs' paths, the status of that step::
 
     python tests/support/build_after_load.py LOADED DEST {live,released}
 """
@@ -36,9 +37,13 @@ def main(loaded: str, dest: str, mode: str) -> dict[str, object]:
         fmu.freeInstance()
         shutil.rmtree(unzip, ignore_errors=True)
 
+    from tiny_fmus import build_tiny_plant  # beside this script
+
     from controller_fmu.build import build_fmu
 
     built = build_fmu(Path(dest))
+    # twice with one slave module: the second build imports the first one's module again
+    tiny = [str(build_tiny_plant(Path(dest) / f"tiny{k}", suffix="AfterLoad")) for k in (1, 2)]
     after = sys.modules["pythonfmu"].__file__
     status = None
     if mode == "live":
@@ -46,8 +51,8 @@ def main(loaded: str, dest: str, mode: str) -> dict[str, object]:
         status = 0
         fmu.terminate()
         fmu.freeInstance()
-    return {"before": before, "after": after, "built": str(built), "step": status,
-            "unzip": unzip}
+    return {"before": before, "after": after, "built": str(built), "tiny": tiny,
+            "step": status, "unzip": unzip}
 
 
 if __name__ == "__main__":

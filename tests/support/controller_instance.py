@@ -4,7 +4,10 @@ its log, and the paper's sinusoid fed sample by sample (tests of the controller 
 from __future__ import annotations
 
 import math
+from pathlib import Path
+from typing import Any
 
+from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
 from orchestration.master.fmi import logging_callbacks
@@ -16,6 +19,12 @@ CONTRACT_OUTPUTS = {"u": "V", "e": "m", "s": "m/s2", "v_est": "m/s", "a_est": "m
                     "phi1_hat": "V/m", "phi2_hat": "V.s/m", "phi3_hat": "V.s2/m",
                     "phi4_hat": "V.s3/m"}
 
+
+
+def unzipped(fmu: Path, folder: Path) -> tuple[Any, str]:
+    """(model description, unzipped directory) of the FMU ``fmu``, extracted into
+    ``folder``."""
+    return read_model_description(str(fmu)), extract(str(fmu), str(folder))
 
 
 class Instance:

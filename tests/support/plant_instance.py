@@ -12,18 +12,31 @@ from fmpy.fmi2 import FMU2Slave
 from orchestration.master.fmi import logging_callbacks, release
 
 
-class Plant:
-    """One EhssPlant instance through fmpy, messages collected."""
+class PlantInstance:
+    """One instance of a plant FMU through fmpy, instantiated with logging on and its
+    messages collected (a fresh FMU2Slave each: freeInstance unloads the library)."""
 
-    def __init__(self, fmu: Path, unzipped: str) -> None:
+    def __init__(self, fmu: Path, unzipped: str, name: str = "plant") -> None:
         md = read_model_description(str(fmu))
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
         self.messages: list[tuple[int, str]] = []
         self.callbacks, self._key = logging_callbacks(
             lambda status, text: self.messages.append((status, text)))
         self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
-                             modelIdentifier="EhssPlant", instanceName="rk4")
+                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
         self.fmu.instantiate(callbacks=self.callbacks, loggingOn=True)
+
+    def close(self) -> None:
+        self.fmu.terminate()
+        self.fmu.freeInstance()
+        release(self._key)
+
+
+class Plant(PlantInstance):
+    """One EhssPlant instance in initialisation mode, for the ``rk4_core`` choice."""
+
+    def __init__(self, fmu: Path, unzipped: str) -> None:
+        super().__init__(fmu, unzipped, "rk4")
         self.fmu.setupExperiment(startTime=0.0)
         self.fmu.enterInitializationMode()
 
@@ -48,8 +61,3 @@ class Plant:
             self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=1e-3)
             out.append(self.fmu.getReal(refs))
         return out
-
-    def close(self) -> None:
-        self.fmu.terminate()
-        self.fmu.freeInstance()
-        release(self._key)

@@ -16,6 +16,9 @@ from orchestration.scenario import Scenario, load_scenario
 
 #: Components' variables compared between masters: (instance, variable).
 TRACE = ("plant", "x")
+#: The shared SSP package of the reference case (tests/conftest.py ``interop_package``):
+#: its stop time, s, its communication step, s, and its number of steps.
+PACKAGE_STOP, PACKAGE_STEP, PACKAGE_STEPS = 0.3, 1e-3, 300
 
 
 def interop_dict(plant_fmu: Path, controller_fmu: Path, stop_time: float = 0.3,

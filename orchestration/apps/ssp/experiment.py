@@ -29,26 +29,15 @@ from orchestration.errors import UserInputError
 DEFAULT_STEP = 1e-3
 
 
-def _number(pkg: Package, el: etree._Element, attr: str, what: str) -> float | None:
-    text = el.get(attr)
-    if text is None:
-        return None
-    try:
-        return float(text)
-    except ValueError:
-        raise UserInputError(f"{pkg.at(SSD_FILE, el, what)} {attr}: expected a number in s, "
-                             f"got {text!r}") from None
-
-
 def _osp_step(pkg: Package, ann: etree._Element) -> float | None:
     algo = ann.find(f"{{{OSP_NS}}}Algorithm/{{{OSP_NS}}}FixedStepAlgorithm")
     if algo is None:
         return None
-    return _number(pkg, algo, "baseStepSize", "osp:FixedStepAlgorithm")
+    return pkg.number(SSD_FILE, algo, "baseStepSize", "osp:FixedStepAlgorithm", unit="s")
 
 
 def _ehss_master(pkg: Package, master: etree._Element, system: SystemDescription) -> None:
-    step = _number(pkg, master, "stepSize", "ehss:Master")
+    step = pkg.number(SSD_FILE, master, "stepSize", "ehss:Master", unit="s")
     if step is not None:
         system.step_size, system.step_origin = step, f"the {MASTER_ANNOTATION_TYPE} annotation"
     algorithm = master.get("algorithm", system.algorithm)
@@ -67,9 +56,9 @@ def read_experiment(pkg: Package, root: etree._Element, system: SystemDescriptio
     exp = root.find(q("ssd", "DefaultExperiment"))
     if exp is None:
         return
-    start = _number(pkg, exp, "startTime", "DefaultExperiment")
+    start = pkg.number(SSD_FILE, exp, "startTime", "DefaultExperiment", unit="s")
     system.start_time = 0.0 if start is None else start
-    system.stop_time = _number(pkg, exp, "stopTime", "DefaultExperiment")
+    system.stop_time = pkg.number(SSD_FILE, exp, "stopTime", "DefaultExperiment", unit="s")
     osp_step, ehss_master = None, None
     for ann in exp.iterfind(f"{q('ssd', 'Annotations')}/{q('ssc', 'Annotation')}"):
         if ann.get("type") == OSP_ANNOTATION_TYPE:

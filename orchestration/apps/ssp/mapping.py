@@ -38,17 +38,6 @@ class MappingEntry:
     where: str = ""
 
 
-def _float(pkg: Package, member: str, el: etree._Element, attr: str, default: float) -> float:
-    text = el.get(attr)
-    if text is None:
-        return default
-    try:
-        return float(text)
-    except ValueError:
-        raise UserInputError(f"{pkg.at(member, el, 'ssc:LinearTransformation')} {attr}: "
-                             f"expected a number, got {text!r}") from None
-
-
 def _entries(pkg: Package, member: str, root: etree._Element) -> list[MappingEntry]:
     if root.tag != f"{{{SSM_NS}}}ParameterMapping":
         raise UserInputError(f"{pkg.at(member, root)}: expected an ssm:ParameterMapping "
@@ -64,8 +53,8 @@ def _entries(pkg: Package, member: str, root: etree._Element) -> list[MappingEnt
         for t in child_elements(el):
             name = local_name(t.tag)
             if name == "LinearTransformation":
-                factor = _float(pkg, member, t, "factor", 1.0)
-                offset = _float(pkg, member, t, "offset", 0.0)
+                factor = pkg.number(member, t, "factor", "ssc:LinearTransformation", 1.0)
+                offset = pkg.number(member, t, "offset", "ssc:LinearTransformation", 0.0)
             elif name in _REFUSED_TRANSFORMATIONS:
                 raise UserInputError(f"{pkg.at(member, t, 'ssc:' + name)}: {name} is not "
                                      "supported (only ssc:LinearTransformation of Real "

@@ -53,6 +53,21 @@ class Package:
             text += f" line {element.sourceline}"
         return f"{text}: {path}" if path else text
 
+    def number(self, member: str, element: etree._Element, attr: str, path: str,
+               default: float | None = None, unit: str = "") -> float | None:
+        """The attribute ``attr`` of ``element`` (in ``member``, at ``path``) as a float,
+        ``default`` when it is absent; UserInputError naming where (:meth:`at`) and that a
+        number (in ``unit``) was expected."""
+        text = element.get(attr)
+        if text is None:
+            return default
+        try:
+            return float(text)
+        except ValueError:
+            where = f" in {unit}" if unit else ""
+            raise UserInputError(f"{self.at(member, element, path)} {attr}: expected a "
+                                 f"number{where}, got {text!r}") from None
+
     def has(self, name: str) -> str | None:
         """The member called ``name`` (normalised), or ``None``."""
         member = str(PurePosixPath(name))

@@ -26,13 +26,19 @@ def add_command(subparsers: argparse._SubParsersAction, name: str, summary: str,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
 
 
+def add_scenario_argument(p: argparse.ArgumentParser, files: str = ".toml") -> None:
+    """The positional ``scenario`` of a command: a file (``files`` says which kinds) or the
+    name of a shipped scenario."""
+    p.add_argument("scenario", type=Path,
+                   help=f"scenario file ({files}), or the name of a shipped scenario "
+                        f"(paper_no_load)")
+
+
 def add_scenario_command(p: argparse.ArgumentParser, files: str, default_output: str,
                          func: Any) -> None:
     """The arguments of ``run`` and ``compare``: the scenario (``files`` says which kinds),
     ``-o`` (default ``default_output``), the run options; ``func`` runs the command."""
-    p.add_argument("scenario", type=Path,
-                   help=f"scenario file ({files}), or the name of a shipped scenario "
-                        f"(paper_no_load)")
+    add_scenario_argument(p, files)
     p.add_argument("-o", "--output", type=Path, default=None,
                    help=f"output directory (default: {default_output})")
     add_run_options(p)

@@ -18,7 +18,7 @@ import argparse
 from pathlib import Path
 
 from orchestration.apps.ssp import FMU_CHOICES
-from orchestration.cli.commands.common import add_command, scenario_path
+from orchestration.cli.commands.common import add_command, add_scenario_argument, scenario_path
 from orchestration.errors import UserInputError
 
 
@@ -29,8 +29,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         "ehss export-ssp paper_no_load -o out/paper_no_load.ssp",
                         "ehss export-ssp scenarios/paper_spring.toml -o spring.ssp --fmus "
                         "scenario"))
-    p.add_argument("scenario", type=Path,
-                   help="scenario file (.toml), or the name of a shipped scenario (paper_no_load)")
+    add_scenario_argument(p)
     p.add_argument("-o", "--output", type=Path, required=True, help="package to write (.ssp)")
     p.add_argument("--fmus", choices=FMU_CHOICES, default=FMU_CHOICES[0],
                    help="native: the native C FMUs, no Python needed on the host (default); "

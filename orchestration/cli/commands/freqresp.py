@@ -8,6 +8,7 @@ from pathlib import Path
 
 from orchestration.cli.commands.common import (
     add_command,
+    add_scenario_argument,
     default_output,
     positive_float,
     positive_int,
@@ -22,8 +23,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "with stepped sines", (
                         "ehss freqresp paper_no_load --set controller.algorithm=pid",
                         "ehss freqresp paper_no_load --frequencies 1,5,20 --amplitude 1e-4"))
-    p.add_argument("scenario", type=Path,
-                   help="scenario file (.toml), or the name of a shipped scenario")
+    add_scenario_argument(p)
     p.add_argument("-o", "--output", type=Path, default=None,
                    help="output directory (default: out/<scenario name>_freqresp)")
     p.add_argument("--frequencies", metavar="F,F,...",

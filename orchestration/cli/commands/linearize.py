@@ -7,7 +7,12 @@ import argparse
 import json
 from pathlib import Path
 
-from orchestration.cli.commands.common import add_command, default_output, scenario_path
+from orchestration.cli.commands.common import (
+    add_command,
+    add_scenario_argument,
+    default_output,
+    scenario_path,
+)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -16,8 +21,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "operating point", (
                         "ehss linearize paper_no_load --operating-point x=0.035,v=0",
                         "ehss linearize paper_no_load --at 2.0 --controller paper_pid -o out/lin"))
-    p.add_argument("scenario", type=Path,
-                   help="scenario file (.toml), or the name of a shipped scenario")
+    add_scenario_argument(p)
     where = p.add_mutually_exclusive_group(required=True)
     where.add_argument("--at", type=float, metavar="T",
                        help="the state of the scenario's run at time T [s]")

@@ -14,6 +14,7 @@ from pathlib import Path
 
 from orchestration.cli.commands.common import (
     add_command,
+    add_scenario_argument,
     check_h_max,
     scenario_path,
     split_controllers,
@@ -59,9 +60,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         "out/presets",
                         "ehss tune paper_no_load --controllers all --seeds 1,2,3 --workers 2 "
                         "--preset-dir out/presets"))
-    p.add_argument("scenario", type=Path,
-                   help="scenario file (.toml), or the name of a shipped scenario "
-                        "(paper_no_load)")
+    add_scenario_argument(p)
     p.add_argument("--controllers", "--controller", dest="controllers", required=True,
                    metavar="LAW[,LAW...]|all",
                    help="the laws to tune, comma-separated, or all: every law of the "
