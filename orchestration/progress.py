@@ -16,6 +16,7 @@ from __future__ import annotations
 import sys
 import time
 from collections.abc import Callable
+from contextlib import AbstractContextManager
 from typing import IO
 
 #: Least wall time between two plain progress lines off a terminal [s].
@@ -37,7 +38,7 @@ def clock_text(seconds: float) -> str:
     return tqdm.format_interval(max(0.0, seconds))
 
 
-class Progress:
+class Progress(AbstractContextManager):
     """``n`` of ``total`` units of work done, shown on ``stream`` (default stderr).
 
     Args:
@@ -122,9 +123,6 @@ class Progress:
         if self._bar is not None:
             self._bar.close()
             self._bar = None
-
-    def __enter__(self) -> Progress:
-        return self
 
     def __exit__(self, *_exc: object) -> None:
         self.close()

@@ -15,6 +15,7 @@ import pandas as pd
 from orchestration.apps.sweep.sampling import RunSpec
 from orchestration.apps.sweep.store import STATUS_ERROR, STATUS_NAN, STATUS_OK
 from orchestration.apps.sweep.worker import BackendResult, RunJob, execute_run
+from support.scenarios import sine_scenario
 
 
 @dataclass
@@ -102,12 +103,8 @@ def test_real_fmu_error_is_recorded_and_the_next_run_gets_fresh_fmus(
     from orchestration.apps.sweep import generate_runs, load_sweep
     from orchestration.apps.sweep.backend import MasterBackend
 
-    base = (f'name = "fault"\nstop_time = 0.05\n[controller]\nalgorithm = "asmc"\n'
-            f'[plant]\nparameter_set = "paper"\n[trajectory]\ntype = "sine"\n'
-            f'offset = 0.035\namplitude = 0.025\nfrequency = 0.25\n[disturbance]\n'
-            f'force = []\n[fmus]\nplant = "{plant_fmu_path}"\n'
-            f'controller = "{controller_fmu_path}"\n')
-    (tmp_path / "base.toml").write_text(base)
+    (tmp_path / "base.toml").write_text(
+        sine_scenario("fault", 0.05, fmus=(plant_fmu_path, controller_fmu_path)))
     (tmp_path / "s.toml").write_text('[sweep]\nscenario = "base.toml"\n'
                                      '[parameters."plant.parameters.F_spring0"]\n'
                                      'values = [0.0, 2.0e5, 100.0]\n')
