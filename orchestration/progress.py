@@ -16,7 +16,6 @@ from __future__ import annotations
 import sys
 import time
 from collections.abc import Callable
-from contextlib import AbstractContextManager
 from typing import IO
 
 #: Least wall time between two plain progress lines off a terminal [s].
@@ -38,7 +37,7 @@ def clock_text(seconds: float) -> str:
     return tqdm.format_interval(max(0.0, seconds))
 
 
-class Progress(AbstractContextManager):
+class Progress:
     """``n`` of ``total`` units of work done, shown on ``stream`` (default stderr).
 
     Args:
@@ -123,6 +122,9 @@ class Progress(AbstractContextManager):
         if self._bar is not None:
             self._bar.close()
             self._bar = None
+
+    def __enter__(self) -> Progress:
+        return self
 
     def __exit__(self, *_exc: object) -> None:
         self.close()

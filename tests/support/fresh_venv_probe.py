@@ -2,10 +2,11 @@
 
 Usage: ``python fresh_venv_probe.py PACKAGE.ssp STOP STEP FMU...``. Imports only the
 standard library, fmpy and ``fmpy_slave.py`` beside it (never ``orchestration``,
-``plant_fmu`` or ``pythonfmu``: the pythonfmu FMUs carry their own copy). For every FMU it validates the model description,
-instantiates it, takes ten 1 ms steps and reads which core it runs (its ``*_core_active``
-variables: 1 = Python, 2 = compiled C); then it runs the package in fmpy's SSP runner
-with the package's own parameter sets. Prints one JSON object on stdout.
+``plant_fmu`` or ``pythonfmu``: the pythonfmu FMUs carry their own copy). For every FMU
+it validates the model description, instantiates it, takes ten 1 ms steps and reads
+which core it runs (its ``*_core_active`` variables: 1 = Python, 2 = compiled C); then it
+runs the package in fmpy's SSP runner with the package's own parameter sets. Prints one
+JSON object on stdout.
 """
 
 from __future__ import annotations

@@ -22,7 +22,6 @@ process its own cached session. Each run resets the FMUs, so both give the same 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from contextlib import AbstractContextManager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Protocol, TypeVar
@@ -75,7 +74,7 @@ def pair_files(fmu_dir: Path | None, pair: str) -> tuple[Path, Path]:
     return files  # type: ignore[return-value]
 
 
-class StudySession(AbstractContextManager):
+class StudySession:
     """A runner over one FMU pair that every run of the study or a tuning reuses.
 
     ``fmu_dir``: where the FMUs are (default ``fmus/``); ``pair``: which of
@@ -168,6 +167,9 @@ class StudySession(AbstractContextManager):
         if self._runner is not None:
             self._runner.close()
             self._runner = None
+
+    def __enter__(self) -> StudySession:
+        return self
 
     def __exit__(self, *exc: object) -> None:
         self.close()
