@@ -1,11 +1,12 @@
 """Probe run inside a fresh virtual environment that has fmpy but not this project.
 
 Usage: ``python fresh_venv_probe.py PACKAGE.ssp STOP STEP FMU...``. Imports only the
-standard library and fmpy (never ``orchestration``, ``plant_fmu`` or ``pythonfmu``: the
-pythonfmu FMUs carry their own copy). For every FMU it validates the model description,
-instantiates it, takes ten 1 ms steps and reads which core it runs (its ``*_core_active``
-variables: 1 = Python, 2 = compiled C); then it runs the package in fmpy's SSP runner
-with the package's own parameter sets. Prints one JSON object on stdout.
+standard library, fmpy and ``fmpy_slave.py`` beside it (never ``orchestration``,
+``plant_fmu`` or ``pythonfmu``: the pythonfmu FMUs carry their own copy). For every FMU
+it validates the model description, instantiates it, takes ten 1 ms steps and reads
+which core it runs (its ``*_core_active`` variables: 1 = Python, 2 = compiled C); then it
+runs the package in fmpy's SSP runner with the package's own parameter sets. Prints one
+JSON object on stdout.
 """
 
 from __future__ import annotations
@@ -18,19 +19,11 @@ import sys
 
 def probe_fmu(path: str) -> dict:
     """Validate, instantiate and step one FMU; return what happened."""
-    from fmpy import extract, read_model_description
-    from fmpy.fmi2 import FMU2Slave
     from fmpy.validation import validate_fmu
+    from fmpy_slave import initialised_slave  # beside this script (tests/support)
 
     problems = validate_fmu(path)
-    md = read_model_description(path)
-    unzip = extract(path)
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip,
-                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="probe")
-    fmu.instantiate()
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    fmu.exitInitializationMode()
+    md, fmu, unzip = initialised_slave(path, "probe")
     outputs = [v for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
     for k in range(10):
         fmu.doStep(currentCommunicationPoint=k * 1e-3, communicationStepSize=1e-3)

@@ -149,13 +149,14 @@ PLANT_QUIRKS = {
 
 
 def _build(source: str, script_name: str, dest: Path) -> Path:
-    from pythonfmu.builder import FmuBuilder
+    from fmu_common.build import pythonfmu_builder
 
     work = dest / f"_{script_name}_src"
     work.mkdir(parents=True, exist_ok=True)
     script = work / f"{script_name}.py"
     script.write_text(source)
-    return Path(FmuBuilder.build_FMU(script, dest=dest))
+    with pythonfmu_builder() as builder:
+        return Path(builder.build_FMU(script, dest=dest))
 
 
 def plant_source(cls: str, names: dict[str, str] | None = None,
@@ -179,3 +180,9 @@ def build_tiny_controller(dest: Path, suffix: str = "") -> Path:
     cls = f"TinyPD{suffix}"
     return _build(CONTROLLER_TEMPLATE.format(cls=cls), f"ehss_test_tiny_pd{suffix.lower()}",
                   dest)
+
+
+def build_tiny_pair(dest: Path, suffix: str = "") -> tuple[Path, Path]:
+    """Build ``TinyPlant<suffix>.fmu`` and ``TinyPD<suffix>.fmu`` into ``dest``; their
+    paths."""
+    return build_tiny_plant(dest, suffix), build_tiny_controller(dest, suffix)
