@@ -51,8 +51,10 @@ def _base_units(unit: str) -> str:
 
 
 def index_html(table: Table, variant: str | None, model_identifier: str, description: str,
-               info: PackageInfo, experiment: Experiment, needs_python: bool) -> bytes:
-    """The page of the FMU ``variant`` of ``table`` (None: its pythonfmu FMU)."""
+               info: PackageInfo, experiment: Experiment, needs_python: bool,
+               fmi_version: str = "2.0") -> bytes:
+    """The page of the FMU ``variant`` of ``table`` (None: its pythonfmu FMU), an FMI
+    ``fmi_version`` ("2.0", or "3.0" for an FMI 3.0 twin) Co-Simulation FMU."""
     variables = fmu_variables(table, variant)
     head = ["name", "causality", "variability", "type", "unit", "display unit", "initial",
             "start", "min", "max", "meaning"]
@@ -80,7 +82,7 @@ def index_html(table: Table, variant: str | None, model_identifier: str, descrip
         "<!DOCTYPE html>", '<html lang="en">', "<head>", '<meta charset="utf-8">',
         f"<title>{escape(model_identifier)}</title>", f"<style>{_STYLE}</style>", "</head>",
         "<body>", f"<h1>{escape(model_identifier)}</h1>", f"<p>{escape(description)}</p>",
-        f"<p>FMI 2.0 Co-Simulation FMU. {escape(runtime)}</p>",
+        f"<p>FMI {fmi_version} Co-Simulation FMU. {escape(runtime)}</p>",
         "<table>",
         _row(["version", info.version]), _row(["author", info.author]),
         _row(["licence", f"{info.license} (licenses/license.txt)"]),
@@ -102,8 +104,8 @@ def index_html(table: Table, variant: str | None, model_identifier: str, descrip
         "min and max are the parameter's constant accept rules; a strict rule (&gt; 0) is "
         "written as its closure (min 0); rules that name another parameter, hold only "
         "under a condition or list an Integer's values (its meaning gives them) have no "
-        "min/max but are enforced all the same (the FMU returns fmi2Error and logs the "
-        "rule).</p>",
+        "min/max but are enforced all the same (the FMU returns "
+        f"fmi{fmi_version[0]}Error and logs the rule).</p>",
         "<table>", _row(head, "th"), *rows, "</table>",
         "<h2>Units</h2>",
         "<table>", _row(["unit", "SI base units", "display unit"], "th"), *unit_rows,
@@ -114,13 +116,13 @@ def index_html(table: Table, variant: str | None, model_identifier: str, descrip
 
 def documentation_members(table: Table, variant: str | None, model_identifier: str,
                           description: str, info: PackageInfo, experiment: Experiment,
-                          needs_python: bool, extra_licenses: dict[str, str] | None = None
-                          ) -> dict[str, bytes]:
+                          needs_python: bool, extra_licenses: dict[str, str] | None = None,
+                          fmi_version: str = "2.0") -> dict[str, bytes]:
     """{member: bytes}: ``documentation/index.html``, the licence and ``extra_licenses``
     {member: text} (the licences of bundled third-party code)."""
     members = {"documentation/index.html": index_html(table, variant, model_identifier,
                                                       description, info, experiment,
-                                                      needs_python),
+                                                      needs_python, fmi_version),
                LICENSE_MEMBER: info.license_text.encode("utf-8")}
     members.update({name: text.encode("utf-8") for name, text in (extra_licenses or {}).items()})
     return members
