@@ -44,7 +44,7 @@ CORE_PACKAGE = "ehss_controller_core"
 SLAVE_MODULE = "ehss_controller_slave"
 PREFIX = "CONTROLLER"
 
-__all__ = ["CORE_PACKAGE", "SLAVE_MODULE", "build_fmu", "build_native_fmu",
+__all__ = ["CORE_PACKAGE", "SLAVE_MODULE", "build_fmu", "build_native_fmu", "build_native_fmu3",
            "generated_files", "native_spec", "table"]
 
 
@@ -81,6 +81,15 @@ def build_native_fmu(dest_dir: Path, platforms: tuple[str, ...] = NATIVE_PLATFOR
     """Write ``EhssControllerNative.fmu`` with a binary per platform of ``platforms`` into
     ``dest_dir`` and return its path (``keep_from``: fmu_common.build.build_native)."""
     return build_native(native_spec(), "native", dest_dir, platforms, keep_from=keep_from)
+
+
+def build_native_fmu3(dest_dir: Path, platforms: tuple[str, ...] = NATIVE_PLATFORMS,
+                      keep_from: tuple[Path, ...] = ()) -> Path:
+    """Write the FMI 3.0 twin ``EhssControllerNative3.fmu`` into ``dest_dir`` and return its
+    path (fmu_common/fmi3.py)."""
+    from fmu_common.fmi3 import build_native3
+
+    return build_native3(native_spec(), "native", dest_dir, platforms, keep_from=keep_from)
 
 
 def generated_files(root: Path) -> list[Generated]:

@@ -45,7 +45,7 @@ SLAVE_MODULE = "ehss_plant_slave"
 PREFIX = "PLANT"
 
 __all__ = ["CORE_PACKAGE", "SLAVE_MODULE", "VENDOR_NAMES", "build_fmu",
-           "build_native_fmu", "build_native_fmus", "generated_files", "table"]
+           "build_native_fmu", "build_native_fmu3", "build_native_fmus", "generated_files", "table"]
 
 
 @cache
@@ -89,6 +89,15 @@ def build_native_fmu(dest_dir: Path, vendor: bool = False,
     fmu_common.build.build_native)."""
     return build_native(native_spec(), "vendor" if vendor else "native", dest_dir,
                         platforms, keep_from=keep_from)
+
+
+def build_native_fmu3(dest_dir: Path, platforms: tuple[str, ...] = NATIVE_PLATFORMS,
+                      keep_from: tuple[Path, ...] = ()) -> Path:
+    """Write the FMI 3.0 twin ``EhssPlantNative3.fmu`` into ``dest_dir`` and return its path
+    (fmu_common/fmi3.py)."""
+    from fmu_common.fmi3 import build_native3
+
+    return build_native3(native_spec(), "native", dest_dir, platforms, keep_from=keep_from)
 
 
 def build_native_fmus(dest_dir: Path) -> list[Path]:

@@ -19,8 +19,9 @@ from pathlib import Path
 import clang_format
 
 ROOT = Path(__file__).resolve().parents[1]
-#: The FMI 2.0 standard's headers, pinned as published.
-VENDORED = frozenset({"fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"})
+#: The FMI 2.0 and 3.0 standards' headers, pinned as published.
+VENDORED = frozenset({"fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h",
+                      "fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h"})
 #: The first line of every header fmu_common/codegen.py writes.
 GENERATED = re.compile(r"generated from \S+ by\s+\*?\s*fmu_common/codegen\.py")
 #: Folders that hold no source of the project's own.

@@ -135,8 +135,8 @@ static void set_defaults(Instance *inst) {
 
 const char *fmi3GetVersion(void) { return fmi3Version; }
 
-fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn,
-                               size_t nCategories, const fmi3String categories[]) {
+fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t nCategories,
+                               const fmi3String categories[]) {
     (void)nCategories;
     (void)categories;
     CHECK_STATE(fmi3SetDebugLogging, MASK_fmi3SetDebugLogging);
@@ -394,8 +394,9 @@ fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
         fmi3ValueReference r = valueReferences[i];
         if (r >= n_vars || vars[r].type != FMU_REAL) {
             if (r == FMI3_TIME_VALUE_REFERENCE) {
-                return fail(inst, "fmi3SetFloat64", "time, the independent variable, cannot "
-                                                    "be set");
+                return fail(inst, "fmi3SetFloat64",
+                            "time, the independent variable, cannot "
+                            "be set");
             }
             return no_variable(inst, "fmi3SetFloat64", r, FMU_REAL);
         }
@@ -411,7 +412,8 @@ fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference valueRef
     if (!scalar_counts(inst, "fmi3GetInt32", nValueReferences, nValues)) return fmi3Error;
     for (size_t i = 0; i < nValueReferences; i++) {
         const double *v = slot(inst, valueReferences[i], FMU_INTEGER);
-        if (v == NULL) return no_variable(inst, "fmi3GetInt32", valueReferences[i], FMU_INTEGER);
+        if (v == NULL)
+            return no_variable(inst, "fmi3GetInt32", valueReferences[i], FMU_INTEGER);
         values[i] = (fmi3Int32)*v;
     }
     return fmi3OK;
@@ -735,7 +737,8 @@ fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance) {
     return refuse(instance, "fmi3EvaluateDiscreteStates", MASK_fmi3EvaluateDiscreteStates, "");
 }
 
-fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discreteStatesNeedUpdate,
+fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance,
+                                    fmi3Boolean *discreteStatesNeedUpdate,
                                     fmi3Boolean *terminateSimulation,
                                     fmi3Boolean *nominalsOfContinuousStatesChanged,
                                     fmi3Boolean *valuesOfContinuousStatesChanged,

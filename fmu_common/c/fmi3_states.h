@@ -52,12 +52,12 @@ enum {
 #define MASK_fmi3GetDirectionalDerivative                                                      \
     (FMI3_INITIALIZATION_MODE | FMI3_STEP_MODE | FMI3_TERMINATED | FMI3_ERROR)
 #define MASK_fmi3EnterConfigurationMode (FMI3_INSTANTIATED | FMI3_STEP_MODE)
-#define MASK_fmi3ExitConfigurationMode FMI3_NEVER /* Configuration Mode is never entered */
-#define MASK_fmi3Intervals FMI3_NEVER            /* no clocks */
+#define MASK_fmi3ExitConfigurationMode FMI3_NEVER  /* Configuration Mode is never entered */
+#define MASK_fmi3Intervals FMI3_NEVER              /* no clocks */
 #define MASK_fmi3EvaluateDiscreteStates FMI3_NEVER /* Event Mode only */
 #define MASK_fmi3UpdateDiscreteStates FMI3_NEVER
 #define MASK_fmi3ModelExchange FMI3_NEVER /* an instance is a Co-Simulation one */
-#define MASK_fmi3EnterStepMode FMI3_NEVER  /* from Event Mode only */
+#define MASK_fmi3EnterStepMode FMI3_NEVER /* from Event Mode only */
 #define MASK_fmi3GetOutputDerivatives (FMI3_STEP_MODE | FMI3_TERMINATED | FMI3_ERROR)
 #define MASK_fmi3DoStep FMI3_STEP_MODE
 #define MASK_fmi3ActivateModelPartition FMI3_NEVER /* Scheduled Execution only */

@@ -65,6 +65,25 @@ def _shared_callback() -> object:
     return _CALLBACK[0]
 
 
+def _dispatch3(env: int | None, status: int, _category: bytes, message: bytes) -> None:
+    """The FMI 3.0 logger of every instance: the message is complete (no varargs)."""
+    _dispatch(env, b"", status, _category, message)
+
+
+def fmi3_logging_callback(sink: LogSink) -> tuple[object, int]:
+    """The one FMI 3.0 logger callback (created once, never freed) and the key, the
+    instance environment to instantiate with, that routes its messages to ``sink``; call
+    :func:`release` with the key after ``fmi3FreeInstance``."""
+    from fmpy.fmi3 import fmi3LogMessageCallback
+
+    key = next(_KEYS)
+    _SINKS[key] = sink
+    if len(_CALLBACK) < 2:
+        _shared_callback()
+        _CALLBACK.append(fmi3LogMessageCallback(_dispatch3))
+    return _CALLBACK[1], key
+
+
 def logging_callbacks(sink: LogSink) -> tuple[fmi2CallbackFunctions, int]:
     """Callback struct for one ``FMU2Slave.instantiate``, and the key to release it.
 
@@ -239,6 +258,8 @@ class Instance:
     def __init__(self, name: str, info: Any, unzip_dir: str, release_gil: bool = False):
         from fmpy.fmi2 import FMU2Slave
 
+        from orchestration.master.fmi3 import Fmi3Slave, is_fmi3
+
         self.name = name
         self.info = info
         self.unzip_dir = unzip_dir
@@ -246,10 +267,12 @@ class Instance:
         self.messages: list[str] = []
         self.last_error = ""  # the last message logged with fmi2Error or fmi2Fatal
         md = info.model_description
+        self.fmi3 = is_fmi3(md)
         cwd, path = os.getcwd(), list(sys.path)
         try:
-            self.slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip_dir,
-                                   modelIdentifier=info.model_identifier, instanceName=name)
+            kind = Fmi3Slave if self.fmi3 else FMU2Slave
+            self.slave = kind(guid=md.guid, unzipDirectory=unzip_dir,
+                              modelIdentifier=info.model_identifier, instanceName=name)
         except Exception as exc:  # noqa: BLE001 - fmpy raises a bare Exception
             reason = str(exc).replace(os.path.abspath(unzip_dir), "<FMU>")
             raise FmuLoadError(f"cannot load its shared library: {reason}") from None
@@ -257,18 +280,28 @@ class Instance:
             if os.getcwd() != cwd:
                 os.chdir(cwd)
         # one process-wide logger routes each message to this instance's list
-        self._callbacks, self._env_key = logging_callbacks(self._record_message)
         try:
-            self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
+            if self.fmi3:
+                self._callbacks, self._env_key = fmi3_logging_callback(self._record_message)
+                self.slave.instantiate(self._callbacks, self._env_key)
+            else:
+                self._callbacks, self._env_key = logging_callbacks(self._record_message)
+                self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
         except Exception as exc:  # noqa: BLE001 - fmpy raises a bare Exception
             release(self._env_key)
             sys.path[:] = path
             detail = self.last_error or (self.messages[-1] if self.messages else str(exc))
-            raise FmuLoadError(f"fmi2Instantiate failed: {detail}") from None
+            call = "fmi3InstantiateCoSimulation" if self.fmi3 else "fmi2Instantiate"
+            raise FmuLoadError(f"{call} failed: {detail}") from None
+        # FMI 3.0: the loop's signatures over the instance's Fmi3Calls (orchestration/
+        # master/fmi3_calls.c); FMI 2.0: the FMU's own functions
         fn = self.slave._functions
-        self.set_real = void_pointer_function(fn["fmi2SetReal"], release_gil)
-        self.do_step = do_step_function(fn["fmi2DoStep"], release_gil)
-        self.get_real = void_pointer_function(fn["fmi2GetReal"], release_gil)
+        set_real, do_step, get_real = (self.slave.step_functions if self.fmi3 else
+                                       (fn["fmi2SetReal"], fn["fmi2DoStep"],
+                                        fn["fmi2GetReal"]))
+        self.set_real = void_pointer_function(set_real, release_gil)
+        self.do_step = do_step_function(do_step, release_gil)
+        self.get_real = void_pointer_function(get_real, release_gil)
         self.used = False
         self.fatal = False
 

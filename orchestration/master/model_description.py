@@ -7,7 +7,9 @@ Everything is checked before anything is instantiated, and every problem is coll
 that one :class:`~orchestration.errors.UserInputError` reports them all at once:
 
 - the FMU file is a zip archive of sane size with a ``modelDescription.xml``
-  (:func:`archive_problem`, before fmpy reads it), FMI 2.0 with Co-Simulation support,
+  (:func:`archive_problem`, before fmpy reads it), FMI 2.0 or 3.0 with Co-Simulation
+  support (an FMI 3.0 FMU's Float64 and Int32 variables are checked as FMI 2.0's Real and
+  Integer ones: :class:`Fmi3Variable`),
   with a shared library for this platform that is one (:func:`binary_problem`);
 - each connected variable exists (after the component's name map), is Real, and goes
   from an output to an input; each scenario action targets a Real input;
@@ -136,11 +138,34 @@ def archive_problem(path: Path) -> str | None:
     return None
 
 
-def library_path(model_identifier: str) -> str:
-    """The archive path of an FMU's shared library for this platform (as fmpy loads it)."""
-    from fmpy import platform, sharedLibraryExtension
+def library_path(model_identifier: str, fmi_version: str = "2.0") -> str:
+    """The archive path of an FMU's shared library for this platform (as fmpy loads it:
+    FMI 3.0 names the folder by its platform tuple, ``x86_64-linux``)."""
+    from fmpy import platform, platform_tuple, sharedLibraryExtension
 
-    return f"binaries/{platform}/{model_identifier}{sharedLibraryExtension}"
+    folder = platform_tuple if fmi_version.startswith("3.") else platform
+    return f"binaries/{folder}/{model_identifier}{sharedLibraryExtension}"
+
+
+#: An FMI 3.0 variable type -> the FMI 2.0 type the master checks and sets it as.
+FMI3_KINDS = {"Float64": "Real", "Int32": "Integer"}
+
+
+class Fmi3Variable:
+    """An FMI 3.0 variable (fmpy's) seen by the master's checks as an FMI 2.0 one: ``type``
+    is Real for Float64 and Integer for Int32 (the types whose values the master sets and
+    gets; any other keeps its name and is refused as not supported), every other
+    attribute fmpy's."""
+
+    def __init__(self, variable: Any) -> None:
+        self._variable = variable
+
+    @property
+    def type(self) -> str:
+        return FMI3_KINDS.get(self._variable.type, self._variable.type)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._variable, name)
 
 
 def binary_problem(info: FmuInfo) -> str | None:
@@ -149,7 +174,7 @@ def binary_problem(info: FmuInfo) -> str | None:
     """
     from fmpy import platform
 
-    wanted = library_path(info.model_identifier)
+    wanted = library_path(info.model_identifier, info.model_description.fmiVersion)
     try:
         with zipfile.ZipFile(info.path) as archive:
             names = archive.namelist()
@@ -203,13 +228,14 @@ def read_fmu_info(path: Path, problems: list[str], label: str,
     except Exception as exc:  # noqa: BLE001 - any unreadable archive is a user problem
         problems.append(f"{label}: {path} is not a readable FMU ({exc})".replace("\n", " "))
         return None
-    if md.fmiVersion != "2.0":
-        problems.append(f"{label}: {path} is FMI {md.fmiVersion}, expected FMI 2.0")
+    if md.fmiVersion not in ("2.0", "3.0"):
+        problems.append(f"{label}: {path} is FMI {md.fmiVersion}, expected FMI 2.0 or 3.0")
         return None
     if md.coSimulation is None:
         problems.append(f"{label}: {path} does not support Co-Simulation")
         return None
-    info = FmuInfo(path, md, {v.name: v for v in md.modelVariables})
+    wrap = Fmi3Variable if md.fmiVersion == "3.0" else (lambda v: v)
+    info = FmuInfo(path, md, {v.name: wrap(v) for v in md.modelVariables})
     if len(info.variables) != len(md.modelVariables):
         problems.append(f"{label}: {path} declares a variable name twice")
         return None

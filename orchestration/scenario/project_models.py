@@ -203,9 +203,11 @@ def parameter_types(component: str) -> dict[str, str]:
 @functools.cache
 def project_rules() -> Mapping[str, ModelRules]:
     """Model identifier -> rules for every FMU the project builds: each variable table's
-    FMU and its variants (native C, vendor names), the plant's and the controller's."""
+    FMU and its variants (native C, vendor names) and the native variant's FMI 3.0 twin, the
+    plant's and the controller's."""
     import controller_fmu
     import plant_fmu
+    from fmu_common.fmi3 import fmi3_identifier
     from fmu_common.variables import load_table
 
     out: dict[str, ModelRules] = {}
@@ -213,4 +215,7 @@ def project_rules() -> Mapping[str, ModelRules]:
         table = load_table(Path(package.__file__).resolve().parent / "variables.toml")
         out[table.model_identifier] = rules
         out.update({variant.model_identifier: rules for variant in table.variants.values()})
+        # the FMI 3.0 twins of the native variants (fmu_common/fmi3.py)
+        out.update({fmi3_identifier(variant.model_identifier): rules
+                    for key, variant in table.variants.items() if key == "native"})
     return MappingProxyType(out)

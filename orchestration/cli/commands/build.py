@@ -6,8 +6,10 @@ to the current folder when the package is installed from a wheel.
 Writes the pythonfmu FMUs ``EhssPlant.fmu`` and ``EhssController.fmu`` (each with the C
 status shim as its linux64 binary) and the native C FMUs ``EhssPlantNative.fmu`` (with its
 renamed vendor variant ``AcmeServoCylinder.fmu``), ``EhssControllerNative.fmu`` and the
-signal source ``EhssSourceNative.fmu`` (the SSP export's), each with a binary per platform
-of ``--platforms`` (default linux64 and win64: gcc and the MinGW-w64 cross compiler).
+signal source ``EhssSourceNative.fmu`` (the SSP export's), and the FMI 3.0 twins of the last
+three, ``EhssPlantNative3.fmu``, ``EhssControllerNative3.fmu`` and
+``EhssSourceNative3.fmu`` (fmu_common/fmi3.py), each with a binary per platform of
+``--platforms`` (default linux64 and win64: gcc and the MinGW-w64 cross compiler).
 
 On a machine without the MinGW-w64 cross compiler the native FMUs keep the win64 binaries
 of the FMUs built before from the same sources (the committed ones), so the archives are
@@ -82,13 +84,18 @@ def run(args: argparse.Namespace) -> int:
     naming the compiler's package. A platform is never dropped but by ``--platforms``."""
     from controller_fmu.build import build_fmu as build_controller
     from controller_fmu.build import build_native_fmu as build_native_controller
+    from controller_fmu.build import build_native_fmu3 as build_native_controller3
     from fmu_common.build import missing_python_headers
     from fmu_common.platforms import PlatformError, missing_compilers
-    from orchestration.apps.ssp.source_fmu.native import build_native_source_fmu
+    from orchestration.apps.ssp.source_fmu.native import (
+        build_native_source_fmu,
+        build_native_source_fmu3,
+    )
     from orchestration.resources import FMUS_DIR, default_build_dir
     from orchestration.results.writers import make_output_dir
     from plant_fmu.build import build_fmu as build_plant
     from plant_fmu.build import build_native_fmu as build_native_plant
+    from plant_fmu.build import build_native_fmu3 as build_native_plant3
 
     chosen = platforms(args.platforms)
     # the pythonfmu FMUs' status shim and the plant's C extension need gcc and Python.h
@@ -103,7 +110,10 @@ def run(args: argparse.Namespace) -> int:
                  build_native_plant(out, platforms=chosen, keep_from=keep),
                  build_native_plant(out, vendor=True, platforms=chosen, keep_from=keep),
                  build_native_controller(out, platforms=chosen, keep_from=keep),
-                 build_native_source_fmu(out, platforms=chosen, keep_from=keep)]
+                 build_native_source_fmu(out, platforms=chosen, keep_from=keep),
+                 build_native_plant3(out, platforms=chosen, keep_from=keep),
+                 build_native_controller3(out, platforms=chosen, keep_from=keep),
+                 build_native_source_fmu3(out, platforms=chosen, keep_from=keep)]
     except PlatformError as exc:
         raise UserInputError(f"{exc} (or --platforms {','.join(c for c in chosen if c not in kept)}"
                              f" to build without {','.join(kept)})") from None

@@ -21,12 +21,14 @@ from functools import cache
 from pathlib import Path
 
 from fmu_common.build import NativeFmu, build_native, read_fmu_members, write_fmu
+from fmu_common.fmi3 import fmi3_identifier
 from fmu_common.platforms import NATIVE_PLATFORMS
 from fmu_common.variables import Table, load_table
 from orchestration.apps.ssp.source_table import SignalTable
 from orchestration.errors import UserInputError
 
-__all__ = ["MODEL_IDENTIFIER", "TABLE_MEMBER", "build_native_source_fmu", "native_source_fmu",
+__all__ = ["MODEL_IDENTIFIER", "TABLE_MEMBER", "build_native_source_fmu",
+           "build_native_source_fmu3", "native_source_fmu",
            "native_spec", "table", "table_bytes"]
 
 HERE = Path(__file__).resolve().parent
@@ -87,13 +89,27 @@ def build_native_source_fmu(dest_dir: Path, platforms: tuple[str, ...] = NATIVE_
                         keep_from=keep_from)
 
 
+def build_native_source_fmu3(dest_dir: Path, platforms: tuple[str, ...] = NATIVE_PLATFORMS,
+                             keep_from: tuple[Path, ...] = ()) -> Path:
+    """Write the FMI 3.0 twin ``EhssSourceNative3.fmu`` (every output 0) into ``dest_dir``;
+    return its path (fmu_common/fmi3.py)."""
+    from fmu_common.fmi3 import build_native3
+
+    return build_native3(native_spec(), "native", dest_dir, platforms,
+                         resources={TABLE_MEMBER.split("/", 1)[1]: table_bytes(_zero_table())},
+                         keep_from=keep_from)
+
+
 def native_source_fmu(signals: SignalTable, built: Path, dest_dir: Path) -> Path:
-    """``EhssSourceNative.fmu`` playing back ``signals``: the built FMU ``built`` with its
-    table replaced, written into ``dest_dir``."""
+    """``EhssSourceNative.fmu`` (or its FMI 3.0 twin ``EhssSourceNative3.fmu``, whichever
+    ``built`` is) playing back ``signals``: the built FMU ``built`` with its table replaced,
+    written into ``dest_dir``."""
     if not Path(built).is_file():
         raise UserInputError(f"{built}: the native source FMU is missing (run `ehss build`)")
     members = read_fmu_members(built)
     if TABLE_MEMBER not in members:
         raise UserInputError(f"{built}: not an EhssSourceNative FMU (no {TABLE_MEMBER})")
     members[TABLE_MEMBER] = table_bytes(signals)
-    return write_fmu(Path(dest_dir) / f"{MODEL_IDENTIFIER}.fmu", members)
+    fmi3 = b'fmiVersion="3.0"' in members["modelDescription.xml"]
+    identifier = fmi3_identifier(MODEL_IDENTIFIER) if fmi3 else MODEL_IDENTIFIER
+    return write_fmu(Path(dest_dir) / f"{identifier}.fmu", members)
