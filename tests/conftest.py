@@ -40,7 +40,8 @@ FMU_FIXTURES = frozenset({"fmu_dir", "plant_fmu_path", "controller_fmu_path",
                           "native_plant_fmu_path", "native_controller_fmu_path",
                           "native_source_fmu_path", "wine", "native_package",
                           "interop_package", "tiny", "tiny_fmus", "tiny_dir", "source_fmu",
-                          "native_fmus", "native", "ext"})
+                          "native_fmus", "native", "ext", "native_plant3_fmu_path",
+                          "native_controller3_fmu_path", "native_source3_fmu_path"})
 #: Fixture scopes that tie the tests of a module to one worker.
 SHARED_SCOPES = frozenset({"module", "class", "package"})
 
@@ -109,6 +110,16 @@ SESSION_FMUS = {
     "native_source_fmu_path": ("orchestration.apps.ssp.source_fmu.native",
                                "build_native_source_fmu",
                                "``EhssSourceNative.fmu`` built from the current sources."),
+    "native_plant3_fmu_path": ("plant_fmu.build", "build_native_fmu3",
+                               "``EhssPlantNative3.fmu`` (FMI 3.0) built from the current "
+                               "sources."),
+    "native_controller3_fmu_path": ("controller_fmu.build", "build_native_fmu3",
+                                    "``EhssControllerNative3.fmu`` (FMI 3.0) built from the "
+                                    "current sources."),
+    "native_source3_fmu_path": ("orchestration.apps.ssp.source_fmu.native",
+                                "build_native_source_fmu3",
+                                "``EhssSourceNative3.fmu`` (FMI 3.0) built from the current "
+                                "sources."),
 }
 
 

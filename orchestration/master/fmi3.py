@@ -80,11 +80,12 @@ class Fmi3Slave:
     master calls. ``component`` is the address of its :class:`Fmi3Calls` (the step loop's
     handle); ``calls`` the struct itself."""
 
-    def __init__(self, guid: str, unzip_dir: str, model_identifier: str, name: str) -> None:
+    def __init__(self, guid: str, unzipDirectory: str, modelIdentifier: str,
+                 instanceName: str) -> None:
         from fmpy.fmi3 import FMU3Slave
 
-        self._fmu = FMU3Slave(guid=guid, unzipDirectory=unzip_dir,
-                              modelIdentifier=model_identifier, instanceName=name)
+        self._fmu = FMU3Slave(guid=guid, unzipDirectory=unzipDirectory,
+                              modelIdentifier=modelIdentifier, instanceName=instanceName)
         self._functions = self._fmu._functions
         self._start = 0.0
         self._stop: float | None = None

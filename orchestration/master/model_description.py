@@ -472,6 +472,6 @@ def output_names(system: SystemStructure, infos: dict[str, FmuInfo]) -> dict[str
     for name in system.stepping_order():
         reverse = {v: k for k, v in system.components[name].name_map.items()}
         out[name] = [reverse.get(v.name, v.name)
-                     for v in infos[name].model_description.modelVariables
+                     for v in infos[name].variables.values()
                      if v.causality == "output" and v.type == "Real"]
     return out
