@@ -21,7 +21,8 @@ from support.tools import path_without
 pytestmark = pytest.mark.integration  # compiles the FMUs
 
 NATIVE = ("EhssPlantNative.fmu", "AcmeServoCylinder.fmu", "EhssControllerNative.fmu",
-          "EhssSourceNative.fmu")
+          "EhssSourceNative.fmu", "EhssPlantNative3.fmu", "EhssControllerNative3.fmu",
+          "EhssSourceNative3.fmu")
 KEPT_LINE = ("native FMU platforms: linux64 rebuilt; win64 kept from the FMUs built before "
              "from the same sources (x86_64-w64-mingw32-gcc not found, apt-get install "
              "gcc-mingw-w64-x86-64 to rebuild it)")
@@ -55,10 +56,12 @@ def test_explicit_linux64_says_that_it_drops_win64(no_mingw: str, tmp_path: Path
     assert proc.stdout.splitlines()[-1] == (
         "native FMU platforms: linux64 rebuilt; win64 dropped (--platforms linux64): the "
         "native FMUs carry no win64 binary")
-    for name in NATIVE:
+    for name in NATIVE:  # the FMI 3.0 twins name the folders by platform tuple
+        linux, windows = (("x86_64-linux", "x86_64-windows") if name.endswith("3.fmu")
+                          else ("linux64", "win64"))
         members = read_fmu_members(tmp_path / name)
-        assert not [n for n in members if n.startswith("binaries/win64/")], name
-        assert any(n.startswith("binaries/linux64/") for n in members), name
+        assert not [n for n in members if n.startswith(f"binaries/{windows}/")], name
+        assert any(n.startswith(f"binaries/{linux}/") for n in members), name
 
 
 def test_a_binary_of_other_sources_is_not_kept(no_mingw: str, tmp_path: Path,

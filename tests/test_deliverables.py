@@ -22,12 +22,15 @@ FMU_DIR = ROOT / "fmus"
 
 @pytest.fixture(scope="module")
 def fresh(plant_fmu_path: Path, controller_fmu_path: Path, native_controller_fmu_path: Path,
-          native_source_fmu_path: Path, tmp_path_factory: pytest.TempPathFactory
-          ) -> dict[str, Path]:
+          native_source_fmu_path: Path, native_plant3_fmu_path: Path,
+          native_controller3_fmu_path: Path, native_source3_fmu_path: Path,
+          tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     """Every deliverable built from the current sources, by file name."""
     native = build_native_fmus(tmp_path_factory.mktemp("native"))
     return {p.name: p for p in (plant_fmu_path, controller_fmu_path, *native,
-                                native_controller_fmu_path, native_source_fmu_path)}
+                                native_controller_fmu_path, native_source_fmu_path,
+                                native_plant3_fmu_path, native_controller3_fmu_path,
+                                native_source3_fmu_path)}
 
 
 def test_every_committed_fmu_is_a_deliverable(fresh: dict[str, Path]) -> None:
@@ -36,7 +39,9 @@ def test_every_committed_fmu_is_a_deliverable(fresh: dict[str, Path]) -> None:
 
 @pytest.mark.parametrize("name", ["EhssPlant.fmu", "EhssController.fmu",
                                   "EhssPlantNative.fmu", "AcmeServoCylinder.fmu",
-                                  "EhssControllerNative.fmu", "EhssSourceNative.fmu"])
+                                  "EhssControllerNative.fmu", "EhssSourceNative.fmu",
+                                  "EhssPlantNative3.fmu", "EhssControllerNative3.fmu",
+                                  "EhssSourceNative3.fmu"])
 def test_committed_fmu_equals_a_fresh_build(fresh: dict[str, Path], name: str) -> None:
     committed = FMU_DIR / name
     assert committed.is_file(), f"{committed} missing: run `ehss build`"
@@ -51,9 +56,14 @@ def test_committed_fmu_equals_a_fresh_build(fresh: dict[str, Path], name: str) -
 def test_a_rebuild_gives_the_same_bytes(fresh: dict[str, Path], tmp_path: Path) -> None:
     """Two builds from the same sources, in other directories, are identical (the win64
     binaries too: no time stamp in their PE headers)."""
-    from controller_fmu.build import build_native_fmu
-    from orchestration.apps.ssp.source_fmu.native import build_native_source_fmu
+    from controller_fmu.build import build_native_fmu, build_native_fmu3
+    from orchestration.apps.ssp.source_fmu.native import (
+        build_native_source_fmu,
+        build_native_source_fmu3,
+    )
+    from plant_fmu.build import build_native_fmu3 as build_native_plant3
 
     for path in (*build_native_fmus(tmp_path), build_native_fmu(tmp_path),
-                 build_native_source_fmu(tmp_path)):
+                 build_native_source_fmu(tmp_path), build_native_plant3(tmp_path),
+                 build_native_fmu3(tmp_path), build_native_source_fmu3(tmp_path)):
         assert path.read_bytes() == fresh[path.name].read_bytes(), path.name

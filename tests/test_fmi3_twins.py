@@ -14,10 +14,13 @@ valid FMI 3.0, the interface of their FMI 2.0 twin, and the same results bit for
 
 from __future__ import annotations
 
+import subprocess
+import sys
 import zipfile
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
@@ -115,3 +118,41 @@ def test_python_loop_steps_the_fmi3_pair_alike(monkeypatch: pytest.MonkeyPatch,
     python_loop = simulate(scenario_file("paper_no_load.toml"), overrides=overrides)
     assert c_loop.status == python_loop.status == "completed", python_loop.message
     assert np.array_equal(c_loop.frame.to_numpy(), python_loop.frame.to_numpy())
+
+
+def _ehss(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "orchestration.cli", *args], cwd=cwd,
+                          capture_output=True, text=True, check=False)
+
+
+@pytest.mark.integration
+def test_export_ssp_fmi3_packs_the_twins_and_runs_in_ehss_run(tmp_path: Path) -> None:
+    """``ehss export-ssp --fmi 3`` packs the FMI 3.0 twins (from fmus/); ``ehss run`` of the
+    package gives the FMI 2.0 package's results bit for bit."""
+    frames = {}
+    for fmi in ("2", "3"):
+        ssp = tmp_path / f"loop{fmi}.ssp"
+        done = _ehss("export-ssp", "paper_no_load", "-o", str(ssp), "--fmi", fmi,
+                     "--set", "stop_time=2.0", cwd=tmp_path)
+        assert done.returncode == 0, done.stderr
+        with zipfile.ZipFile(ssp) as archive:
+            fmus = sorted(n for n in archive.namelist() if n.endswith(".fmu"))
+        suffix = "3" if fmi == "3" else ""
+        assert fmus == [f"resources/EhssControllerNative{suffix}.fmu",
+                        f"resources/EhssPlantNative{suffix}.fmu",
+                        f"resources/EhssSourceNative{suffix}.fmu"]
+        done = _ehss("run", str(ssp), "-o", str(tmp_path / f"out{fmi}"), "--no-plots",
+                     "--quiet", cwd=tmp_path)
+        assert done.returncode == 0, done.stderr
+        frames[fmi] = pd.read_parquet(tmp_path / f"out{fmi}" / "results.parquet")
+    assert list(frames["3"].columns) == list(frames["2"].columns)
+    assert len(frames["3"]) == 2001
+    assert np.array_equal(frames["3"].to_numpy(), frames["2"].to_numpy())
+
+
+@pytest.mark.integration
+def test_export_ssp_fmi3_refuses_an_fmu_without_a_twin(tmp_path: Path) -> None:
+    done = _ehss("export-ssp", "paper_no_load", "-o", str(tmp_path / "x.ssp"), "--fmi", "3",
+                 "--fmus", "scenario", cwd=tmp_path)
+    assert done.returncode == 2
+    assert "only the native FMUs have FMI 3.0 twins" in done.stderr

@@ -185,7 +185,8 @@ def test_ehss_build_compiles_the_native_plants(tmp_path):
                            str(tmp_path)], capture_output=True, text=True, check=False)
     assert proc.returncode == 0, proc.stderr
     for name in ("EhssPlantNative.fmu", "AcmeServoCylinder.fmu", "EhssControllerNative.fmu",
-                 "EhssSourceNative.fmu", "EhssPlant.fmu", "EhssController.fmu"):
+                 "EhssSourceNative.fmu", "EhssPlant.fmu", "EhssController.fmu",
+                 "EhssPlantNative3.fmu", "EhssControllerNative3.fmu", "EhssSourceNative3.fmu"):
         assert f"built {tmp_path / name}" in proc.stdout
         assert validate_fmu(str(tmp_path / name)) == []
     assert proc.stdout.splitlines()[-1] == "native FMU platforms: linux64, win64 rebuilt"

@@ -451,4 +451,4 @@ def test_an_fmi_1_component_is_refused_naming_it_inside_the_package(tiny_fmus, f
     text = user_error(lambda: run_package(ssp))
     assert text == (f"{ssp}!/resources/Integrator1.fmu: an FMI 1.0 FMU (SystemStructure.ssd "
                     "line 3: System 'top'/Component 'plant'); this project's master runs "
-                    "FMI 2.0 co-simulation FMUs only")
+                    "FMI 2.0 and 3.0 co-simulation FMUs only")

@@ -21,6 +21,12 @@ Which FMUs (``fmus``, the command's ``--fmus``):
 * ``scenario``: the FMUs the scenario names (by default the pythonfmu pair, which need a
   Python with pythonfmu on the host) and the generated pythonfmu source ``EhssSource``.
 
+Which FMI version (``fmi``, the command's ``--fmi``): 2 (the default), or 3 for the native
+twins' FMI 3.0 twins (``EhssPlantNative3``, ``EhssControllerNative3``,
+``EhssSourceNative3``: fmu_common/fmi3.py), with the same numbers bit for bit
+(tests/test_fmi3_twins.py); only with ``native`` FMUs, and only for FMUs that have an FMI 3.0
+twin (the vendor variant has none).
+
 Stepping order recorded for Gauss-Seidel masters: the scenario's order (controller,
 plant), then ``source`` last, so each step reads the source's outputs at t_k, as the
 master's scenario actions do. Jacobi masters read everything at t_k anyway.
@@ -33,6 +39,7 @@ import tempfile
 from pathlib import Path
 
 from controller_fmu.build import table as controller_table
+from fmu_common.fmi3 import fmi3_identifier
 from orchestration.apps.ssp import FMU_CHOICES
 from orchestration.apps.ssp.fmu_info import fmu_component
 from orchestration.apps.ssp.model import Connection, SystemDescription
@@ -69,19 +76,39 @@ def _native_file(identifier: str, beside: Path) -> Path:
                          f"{fmu_file('')} (run `ehss build`)")
 
 
-def native_scenario(scenario: Scenario) -> Scenario:
+def fmi3_twins() -> dict[str, str]:
+    """Model identifier of a pythonfmu FMU or its native twin -> the native twin's FMI 3.0
+    twin's."""
+    out = {}
+    for t in (plant_table(), controller_table()):
+        twin = fmi3_identifier(t.variants["native"].model_identifier)
+        out.update({t.model_identifier: twin, t.variants["native"].model_identifier: twin,
+                    twin: twin})
+    return out
+
+
+def native_scenario(scenario: Scenario, fmi: int = 2) -> Scenario:
     """``scenario`` with the native twins of its pythonfmu plant and controller (settings
-    of the pythonfmu FMUs dropped); native FMUs stay."""
+    of the pythonfmu FMUs dropped); native FMUs stay. ``fmi`` 3: the FMI 3.0 twins of both
+    (UserInputError for an FMU without one)."""
     changes = {}
     for key, params in (("plant", "plant_parameters"), ("controller", "controller_parameters")):
         path = getattr(scenario, f"{key}_fmu")
         identifier = cached_model_description(path).coSimulation.modelIdentifier
         twin = native_twins().get(identifier)
-        if twin is None:
+        if fmi == 3:
+            if identifier not in fmi3_twins():
+                raise UserInputError(f"{scenario.source}: {key}: {path} ({identifier}) has no "
+                                     f"FMI 3.0 twin; --fmi 3 packs "
+                                     f"{', '.join(sorted(set(fmi3_twins().values())))}")
+            changes[f"{key}_fmu"] = _native_file(fmi3_twins()[identifier], path)
+        elif twin is None:
             continue
-        changes[f"{key}_fmu"] = _native_file(twin[0], path)
-        changes[params] = {k: v for k, v in getattr(scenario, params).items()
-                           if k not in twin[1]}
+        else:
+            changes[f"{key}_fmu"] = _native_file(twin[0], path)
+        if twin is not None:
+            changes[params] = {k: v for k, v in getattr(scenario, params).items()
+                               if k not in twin[1]}
     return dataclasses.replace(scenario, **changes)
 
 
@@ -138,18 +165,25 @@ def scenario_description(scenario: Scenario, source_fmu: Path,
         order=[*system.stepping_order(), SOURCE])
 
 
-def export_scenario(scenario: Scenario, dest: Path, fmus: str = "native") -> Path:
+def export_scenario(scenario: Scenario, dest: Path, fmus: str = "native",
+                    fmi: int = 2) -> Path:
     """Write the SSP package of ``scenario`` to ``dest`` (a ``.ssp`` file) with the FMUs
-    ``fmus`` chooses (:data:`FMU_CHOICES`, module docstring); return it."""
+    ``fmus`` chooses (:data:`FMU_CHOICES`) of FMI version ``fmi`` (2 or 3: module
+    docstring); return it."""
     if fmus not in FMU_CHOICES:
         raise UserInputError(f"fmus: expected one of {', '.join(FMU_CHOICES)}, got {fmus!r}")
+    if fmi not in (2, 3):
+        raise UserInputError(f"fmi: expected 2 or 3, got {fmi!r}")
+    if fmi == 3 and fmus != "native":
+        raise UserInputError("--fmi 3: only the native FMUs have FMI 3.0 twins (--fmus native)")
     if fmus == "native":
-        scenario = native_scenario(scenario)
+        scenario = native_scenario(scenario, fmi)
     system = build_system(scenario)
     table, source_connections = source_table(scenario, system)
     with tempfile.TemporaryDirectory(prefix="ehss_export_") as tmp:
         if fmus == "native":
-            built = _native_file(SOURCE_NATIVE, scenario.controller_fmu)
+            built = _native_file(SOURCE_NATIVE if fmi == 2 else fmi3_identifier(SOURCE_NATIVE),
+                                 scenario.controller_fmu)
             source_fmu = native_source_fmu(table, built, Path(tmp))
         else:
             source_fmu = build_source_fmu(table, Path(tmp))

@@ -108,10 +108,10 @@ def _component(pkg: Package, el: etree._Element, full: str, where: str) -> Compo
                                  f"{factor!r} is not supported (this project's master steps "
                                  "every component at the one step size)")
     version = pkg.fmi_version(member)
-    if version is not None and version != "2.0":
+    if version is not None and version not in ("2.0", "3.0"):
         raise UserInputError(f"{pkg.inside(member)}: an FMI {version} FMU ({SSD_FILE} line "
                              f"{el.sourceline}: {where}); this project's master runs FMI "
-                             "2.0 co-simulation FMUs only")
+                             "2.0 and 3.0 co-simulation FMUs only")
     return Component(full, pkg.extract(member), connectors(el),
                      bindings(pkg, SSD_FILE, el, where))
 

@@ -11,7 +11,7 @@ from pathlib import Path
 
 from orchestration.apps.ssp.model import Component, Connector, ParameterValue
 from orchestration.errors import UserInputError
-from orchestration.master.model_description import cached_model_description
+from orchestration.master.model_description import Fmi3Variable, cached_model_description
 
 #: Causalities whose start value a parameter binding may set.
 SETTABLE_CAUSALITIES: tuple[str, ...] = ("parameter", "input")
@@ -44,11 +44,13 @@ def fmu_component(name: str, fmu: Path, parameters: dict[str, object] | None = N
         raise UserInputError(f"{where or fmu}: cannot read FMU {fmu}: {exc}") from None
     if md.coSimulation is None:
         raise UserInputError(f"{where or fmu}: {fmu} is not a co-simulation FMU")
-    by_name = {v.name: v for v in md.modelVariables}
+    # an FMI 3.0 FMU's variables as their FMI 2.0 kinds (Float64: Real, Int32: Integer)
+    wrap = Fmi3Variable if md.fmiVersion == "3.0" else (lambda v: v)
+    by_name = {v.name: wrap(v) for v in md.modelVariables}
     connectors = [
         Connector(v.name, v.causality, v.type if v.type != "Enumeration" else "Integer",
                   (v.unit or (v.declaredType.unit if v.declaredType else None)) or None)
-        for v in md.modelVariables if v.causality in ("input", "output")
+        for v in by_name.values() if v.causality in ("input", "output")
     ]
     values: dict[str, ParameterValue] = {}
     for key, value in (parameters or {}).items():

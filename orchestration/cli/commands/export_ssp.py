@@ -26,13 +26,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "package (.ssp)", (
                         "ehss export-ssp paper_no_load -o out/paper_no_load.ssp",
                         "ehss export-ssp scenarios/paper_spring.toml -o spring.ssp --fmus "
-                        "scenario"))
+                        "scenario",
+                        "ehss export-ssp paper_no_load -o paper_fmi3.ssp --fmi 3"))
     p.add_argument("scenario", type=Path,
                    help="scenario file (.toml), or the name of a shipped scenario (paper_no_load)")
     p.add_argument("-o", "--output", type=Path, required=True, help="package to write (.ssp)")
     p.add_argument("--fmus", choices=FMU_CHOICES, default=FMU_CHOICES[0],
                    help="native: the native C FMUs, no Python needed on the host (default); "
                         "scenario: the scenario's FMUs and the pythonfmu source")
+    p.add_argument("--fmi", type=int, choices=(2, 3), default=2,
+                   help="FMI version of the packed FMUs: 2 (default), or 3 for the native "
+                        "FMUs' FMI 3.0 twins (EhssPlantNative3, EhssControllerNative3, "
+                        "EhssSourceNative3; with --fmus native)")
     p.add_argument("--set", dest="overrides", action="append", default=[],
                    metavar="KEY=VALUE", help="override a scenario key before exporting")
     p.set_defaults(func=run)
@@ -51,6 +56,6 @@ def run(args: argparse.Namespace) -> int:
         raise UserInputError(f"-o {out}: is a directory, expected a .ssp file name")
     scenario = load_scenario(scenario_path(args.scenario), list(args.overrides))
     make_output_dir(out.parent)
-    path = export_scenario(scenario, out, fmus=args.fmus)
+    path = export_scenario(scenario, out, fmus=args.fmus, fmi=args.fmi)
     print(f"wrote {path}")
     return 0

@@ -20,14 +20,20 @@ from orchestration.errors import UserInputError
 
 def contracts() -> dict[str, dict[str, str]]:
     """Model identifier -> {variable: causality} of the interface contract: every input and
-    output of the FMU halves' variable tables, for each FMU and variant they build."""
+    output of the FMU halves' variable tables, for each FMU and variant they build (the
+    native variants' FMI 3.0 twins too, where the type is Float64)."""
     from controller_fmu.build import table as controller_table
+    from fmu_common.fmi3 import fmi3_identifier
     from orchestration.apps.ssp.source_fmu.native import table as source_table
     from plant_fmu.build import table as plant_table
 
     source = source_table().variants["native"]  # the pythonfmu source has no fixed table
-    return {**plant_table().contracts(), **controller_table().contracts(),
-            source.model_identifier: source_table().contract("native")}
+    out = {**plant_table().contracts(), **controller_table().contracts(),
+           source.model_identifier: source_table().contract("native")}
+    for table in (plant_table(), controller_table(), source_table()):
+        out[fmi3_identifier(table.variants["native"].model_identifier)] = \
+            table.contract("native")
+    return out
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -45,14 +51,15 @@ def contract_problems(md: object) -> list[str]:
     if not expected:
         return []
     variables = {v.name: v for v in md.modelVariables}
+    real = "Float64" if md.fmiVersion == "3.0" else "Real"
     problems = []
     for name, causality in expected.items():
         var = variables.get(name)
         if var is None:
             problems.append(f"contract variable {name!r} missing")
-        elif var.causality != causality or var.type != "Real":
+        elif var.causality != causality or var.type != real:
             problems.append(f"contract variable {name!r} is {var.type} {var.causality}, "
-                            f"expected Real {causality}")
+                            f"expected {real} {causality}")
     return problems
 
 
