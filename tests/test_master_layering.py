@@ -35,7 +35,8 @@ LAYERS: tuple[tuple[str, ...], ...] = (
 #: estimates (Eq. 12, 27) and documented defaults (the paper study), the FMU build entry
 #: points and variable tables (``ehss build``, ``ehss validate``, the native twins of the
 #: SSP export), the one build procedure, its platforms and the table reader (the SSP's
-#: source FMUs, the C host).
+#: source FMUs, the C host, ``ehss build``), and the FMI 3.0 twins' identifiers and build
+#: (their rules, contract, SSP export and source FMU).
 FMU_IMPORTS: dict[str, tuple[str, ...]] = {
     "plant_fmu.parameters": ("orchestration.scenario.loader",
                              "orchestration.scenario.project_models"),
@@ -55,7 +56,11 @@ FMU_IMPORTS: dict[str, tuple[str, ...]] = {
     "controller_fmu.build": ("orchestration.cli.commands.build",
                              "orchestration.cli.commands.validate",
                              "orchestration.apps.ssp.export"),
-    "fmu_common.build": ("orchestration.apps.ssp.source_fmu", "orchestration.apps.ssp.chost"),
+    "fmu_common.build": ("orchestration.apps.ssp.source_fmu", "orchestration.apps.ssp.chost",
+                         "orchestration.cli.commands.build"),
+    "fmu_common.fmi3": ("orchestration.scenario.project_models",
+                        "orchestration.apps.ssp.export", "orchestration.apps.ssp.source_fmu",
+                        "orchestration.cli.commands.validate"),
     "fmu_common.platforms": ("orchestration.apps.ssp.source_fmu",
                              "orchestration.apps.ssp.chost", "orchestration.cli.commands.build"),
 }

@@ -27,9 +27,11 @@ from typing import Any
 from orchestration.files import atomic_path
 from orchestration.resources import cache_dir
 
-__all__ = ["SOURCE", "Fmi3Calls", "Fmi3Slave", "calls_library", "is_fmi3"]
+__all__ = ["HEADER", "SOURCE", "Fmi3Calls", "Fmi3Slave", "calls_library", "is_fmi3"]
 
 SOURCE = Path(__file__).with_name("fmi3_calls.c")
+#: Its struct and functions, included by fmi3_calls.c (and by the C host).
+HEADER = SOURCE.with_name("fmi3_calls.h")
 
 
 def is_fmi3(model_description: Any) -> bool:
@@ -57,7 +59,7 @@ def calls_library(dest_dir: Path | None = None) -> ctypes.CDLL:
     RuntimeError with the compiler's message when it cannot be built."""
     if _LIBRARY:
         return _LIBRARY[0]
-    digest = hashlib.sha256(SOURCE.read_bytes()).hexdigest()[:16]
+    digest = hashlib.sha256(SOURCE.read_bytes() + HEADER.read_bytes()).hexdigest()[:16]
     folder = Path(dest_dir) if dest_dir is not None else cache_dir()
     target = folder / f"ehss_fmi3_calls-{digest}.so"
     if not target.is_file():

@@ -10,28 +10,7 @@
  * run. Either makes ehss_fmi3_do_step return fmi3Discard (2, a failure to the loop) with
  * the flags kept in the struct for the master's message. No allocation, no copy.
  */
-#include <stdbool.h>
-#include <stddef.h>
-#include <stdint.h>
-
-typedef int (*fmi3_set_float64_fn)(void *instance, const uint32_t *vr, size_t n_vr,
-                                   const double *values, size_t n_values);
-typedef int (*fmi3_get_float64_fn)(void *instance, const uint32_t *vr, size_t n_vr,
-                                   double *values, size_t n_values);
-typedef int (*fmi3_do_step_fn)(void *instance, double t, double h, bool no_set_prior,
-                               bool *event_handling_needed, bool *terminate_simulation,
-                               bool *early_return, double *last_successful_time);
-
-typedef struct {
-    void *instance;
-    fmi3_set_float64_fn set_float64;
-    fmi3_do_step_fn do_step;
-    fmi3_get_float64_fn get_float64;
-    double last_successful_time;
-    int32_t event_handling_needed;
-    int32_t terminate_simulation;
-    int32_t early_return;
-} Fmi3Calls;
+#include "fmi3_calls.h"
 
 int ehss_fmi3_set_real(void *c, const uint32_t *vr, size_t n, const double *v) {
     Fmi3Calls *f = (Fmi3Calls *)c;

@@ -17,6 +17,8 @@
  *   steps N                      number of steps
  *   component NAME MODEL_ID GUID DIR   an FMU unpacked in DIR (the rest of the line);
  *                                the order of the lines is the stepping order
+ *   component3 NAME MODEL_ID TOKEN DIR the same for an FMI 3.0 Co-Simulation FMU (its
+ *                                instantiation token; Float64 and Int32 for Real, Integer)
  *   real NAME VR BITS            a Real start value: the IEEE-754 bits as 0x... (exact on
  *   integer NAME VR VALUE        every C library); an Integer start value
  *   connect FROM VR TO VR        an output of FROM to an input of TO
@@ -25,7 +27,9 @@
  * Every FMI call is checked: a status worse than fmi2Warning ends the run with exit status
  * 1 and the FMU's log on stderr (every instance freed). Built for linux64 (gcc, dlopen)
  * and win64 (MinGW-w64, LoadLibrary) with the FMUs' flags (fmu_common/build.py), the
- * loader of fmi2_loader.h beside this file.
+ * loaders of fmi2_loader.h and fmi3_loader.h beside this file. An FMI 3.0 component is
+ * instantiated without event mode and early return and stepped by the same loop through
+ * the master's FMI 3.0 call adapter (orchestration/master/fmi3_calls.c, compiled in).
  */
 #include <stdarg.h>
 #include <stdint.h>
@@ -34,6 +38,8 @@
 #include <string.h>
 
 #include "fmi2_loader.h"
+#include "fmi3_calls.h"
+#include "fmi3_loader.h"
 #include "loop.h"
 
 #define MAX_COMPONENTS 8
@@ -46,8 +52,11 @@
 typedef struct {
     char name[64], model_identifier[128], guid[64], dir[MAX_PATH_TEXT];
     Fmi2Library library;
+    int fmi3; /* an FMI 3.0 FMU: api3 and calls3, not api */
     Fmi2Api api;
-    fmi2Component instance;
+    Fmi3Api api3;
+    Fmi3Calls calls3; /* the step loop's handle of an FMI 3.0 component */
+    void *instance;   /* fmi2Component or fmi3Instance */
     fmi2ValueReference in_vrs[MAX_ITEMS], out_vrs[MAX_ITEMS];
     size_t n_in, n_out;
     int in_source[MAX_ITEMS], in_slot[MAX_ITEMS];
@@ -89,6 +98,7 @@ typedef struct {
 /* Steps per call of the step loop, and the FMI call names by its call index. */
 #define CHUNK_STEPS 2000
 static const char *const CALLS[3] = {"fmi2SetReal", "fmi2DoStep", "fmi2GetReal"};
+static const char *const CALLS3[3] = {"fmi3SetFloat64", "fmi3DoStep", "fmi3GetFloat64"};
 
 static void logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status,
                    fmi2String category, fmi2String message, ...) {
@@ -101,6 +111,13 @@ static void logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status
     vfprintf(stderr, message, ap);
     fprintf(stderr, "\n");
     va_end(ap);
+}
+
+static void logger3(fmi3InstanceEnvironment env, fmi3Status status, fmi3String category,
+                    fmi3String message) {
+    (void)category;
+    if (status == fmi3OK) return;
+    fprintf(stderr, "[%s] %s\n", env ? (const char *)env : "?", message ? message : "");
 }
 
 static int fail(const char *fmt, ...) {
@@ -145,12 +162,13 @@ static int parse_line(System *s, char *line, int number) {
         s->n_steps = atoll(a);
         return 0;
     }
-    if (strcmp(key, "component") == 0 && a && b && c) {
+    if ((strcmp(key, "component") == 0 || strcmp(key, "component3") == 0) && a && b && c) {
         char *dir = strtok(NULL, "\r\n");
         if (dir == NULL || s->n_comps >= MAX_COMPONENTS)
             return fail("line %d: component", number);
         while (*dir == ' ' || *dir == '\t') dir++;
         Component *comp = &s->comps[s->n_comps++];
+        comp->fmi3 = key[9] == '3';
         snprintf(comp->name, sizeof comp->name, "%s", a);
         snprintf(comp->model_identifier, sizeof comp->model_identifier, "%s", b);
         snprintf(comp->guid, sizeof comp->guid, "%s", c);
@@ -211,14 +229,19 @@ static int read_system(System *s, const char *path) {
 /* Load the library of c and resolve its functions. */
 static int load(Component *c) {
     char path[MAX_PATH_TEXT + 256];
-    fmi2_binary_path(path, sizeof path, c->dir, c->model_identifier);
+    if (c->fmi3) {
+        fmi3_binary_path(path, sizeof path, c->dir, c->model_identifier);
+    } else {
+        fmi2_binary_path(path, sizeof path, c->dir, c->model_identifier);
+    }
     c->library = fmi2_library_open(path);
     if (c->library == NULL) {
         char reason[512];
         fmi2_library_error(reason, sizeof reason);
         return fail("%s: cannot load %s (%s)", c->name, path, reason);
     }
-    const char *missing = fmi2_api_load(c->library, &c->api);
+    const char *missing =
+        c->fmi3 ? fmi3_api_load(c->library, &c->api3) : fmi2_api_load(c->library, &c->api);
     if (missing != NULL) return fail("%s: no %s in %s", c->name, missing, path);
     return 0;
 }
@@ -262,7 +285,18 @@ static int plan(System *s) {
 
 /* The loaded functions and instance of c as the step loop calls them (the FMI 2.0
  * signatures of loop.h). */
-static void bind_component(EhssComponent *e, const Component *c) {
+static void bind_component(EhssComponent *e, Component *c) {
+    if (c->fmi3) { /* through the adapter: its Fmi3Calls is the handle */
+        c->calls3.instance = c->instance;
+        c->calls3.set_float64 = (fmi3_set_float64_fn)c->api3.set_float64;
+        c->calls3.do_step = (fmi3_do_step_fn)c->api3.do_step;
+        c->calls3.get_float64 = (fmi3_get_float64_fn)c->api3.get_float64;
+        e->handle = &c->calls3;
+        e->set_real = ehss_fmi3_set_real;
+        e->do_step = ehss_fmi3_do_step;
+        e->get_real = ehss_fmi3_get_real;
+        return;
+    }
     e->handle = c->instance;
     e->set_real = (ehss_set_real_fn)c->api.set_real;
     e->do_step = (ehss_do_step_fn)c->api.do_step;
@@ -280,20 +314,51 @@ static void resource_uri(const Component *c, char *out, size_t size) {
 
 #define CHECK(call, what)                                                                      \
     do {                                                                                       \
-        fmi2Status status_ = (call);                                                           \
-        if (status_ > fmi2Warning) {                                                           \
-            fail("%s: %s failed (status %d)", c->name, what, (int)status_);                    \
+        int status_ = (int)(call); /* fmi2Status or fmi3Status: the same values */             \
+        if (status_ > (int)fmi2Warning) {                                                      \
+            fail("%s: %s failed (status %d)", c->name, what, status_);                         \
             return 1;                                                                          \
         }                                                                                      \
     } while (0)
 
 static fmi2CallbackFunctions CALLBACKS = {logger, calloc, free, NULL, NULL};
 
+/* Instantiate and initialise the FMI 3.0 component c (index i) with its start values and
+ * get its outputs after initialisation into the first row. */
+static int start3(System *s, int i, Component *c) {
+    char path[MAX_PATH_TEXT + 64];
+    snprintf(path, sizeof path, "%s" FMI2_SEPARATOR "resources" FMI2_SEPARATOR, c->dir);
+    c->instance = c->api3.instantiate(c->name, c->guid, path, fmi3False, fmi3False, fmi3False,
+                                      fmi3False, NULL, 0, c->name, logger3, NULL);
+    if (c->instance == NULL) return fail("%s: fmi3InstantiateCoSimulation failed", c->name);
+    CHECK(c->api3.enter_initialization_mode(c->instance, fmi3False, 0.0, 0.0, fmi3False, 0.0),
+          "fmi3EnterInitializationMode");
+    for (int k = 0; k < s->n_starts; k++) {
+        const Start *st = &s->starts[k];
+        if (st->component != i) continue;
+        if (st->is_integer) {
+            CHECK(c->api3.set_int32(c->instance, &st->vr, 1, &st->integer, 1), "fmi3SetInt32");
+        } else {
+            CHECK(c->api3.set_float64(c->instance, &st->vr, 1, &st->real, 1), "fmi3SetFloat64");
+        }
+    }
+    CHECK(c->api3.exit_initialization_mode(c->instance), "fmi3ExitInitializationMode");
+    CHECK(c->api3.get_float64(c->instance, c->out_vrs, c->n_out, s->rows + s->steps[i].out_col,
+                              c->n_out),
+          "fmi3GetFloat64");
+    bind_component(&s->steps[i], c);
+    return 0;
+}
+
 static int start(System *s) {
     for (int i = 0; i < s->n_comps; i++) {
         Component *c = &s->comps[i];
         char uri[MAX_PATH_TEXT + 64];
         if (load(c)) return 1;
+        if (c->fmi3) {
+            if (start3(s, i, c)) return 1;
+            continue;
+        }
         resource_uri(c, uri, sizeof uri);
         c->instance = c->api.instantiate(c->name, fmi2CoSimulation, c->guid, uri, &CALLBACKS,
                                          fmi2False, fmi2False);
@@ -357,8 +422,9 @@ static int run(System *s, FILE *out, uint64_t *hash) {
             *hash = record(s, out, t, s->rows + r * s->n_cols, *hash);
         }
         if (done < m) {
-            return fail("%s: %s failed (status %d)", s->comps[failure.component].name,
-                        CALLS[failure.call], (int)failure.status);
+            const Component *c = &s->comps[failure.component];
+            return fail("%s: %s failed (status %d)", c->name,
+                        (c->fmi3 ? CALLS3 : CALLS)[failure.call], (int)failure.status);
         }
         memmove(s->rows, s->rows + m * s->n_cols, row_bytes);
     }
@@ -368,7 +434,10 @@ static int run(System *s, FILE *out, uint64_t *hash) {
 static void stop(System *s) {
     for (int i = s->n_comps - 1; i >= 0; i--) {
         Component *c = &s->comps[i];
-        if (c->instance) {
+        if (c->instance && c->fmi3) {
+            c->api3.terminate(c->instance);
+            c->api3.free_instance(c->instance);
+        } else if (c->instance) {
             c->api.terminate(c->instance);
             c->api.free_instance(c->instance);
         }

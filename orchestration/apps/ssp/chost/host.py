@@ -33,7 +33,8 @@ from fmu_common.platforms import PLATFORMS
 from orchestration.apps.ssp.reader import read_ssp
 from orchestration.errors import UserInputError
 from orchestration.master.algorithm import exact_steps
-from orchestration.master.model_description import cached_model_description
+from orchestration.master.fmi3 import SOURCE as FMI3_CALLS_SOURCE
+from orchestration.master.model_description import Fmi3Variable, cached_model_description
 from orchestration.master.native_loop import SOURCE as LOOP_SOURCE
 
 __all__ = ["HostRun", "build_host", "host_path", "main", "run_host", "system_file"]
@@ -45,10 +46,11 @@ WINE_ENV = {"WINEDEBUG": "-all"}
 
 def build_host(platform: str, dest_dir: Path) -> Path:
     """Compile the host for ``platform`` (``linux64`` or ``win64``) into ``dest_dir``: its
-    source, the loader header beside it and the master's step loop (``loop.c``)."""
+    source, the loader headers beside it, the master's step loop (``loop.c``) and its FMI
+    3.0 call adapter (``fmi3_calls.c``)."""
     target = PLATFORMS[platform]
     return compile_library(Path(dest_dir) / f"ehss_host{target.executable_suffix}",
-                           [SOURCE, LOOP_SOURCE],
+                           [SOURCE, LOOP_SOURCE, FMI3_CALLS_SOURCE],
                            include_dirs=[C_DIR, SOURCE.parent, LOOP_SOURCE.parent],
                            platform=platform, executable=True)
 
@@ -87,8 +89,10 @@ def system_file(ssp: Path, work: Path, platform: str = "linux64") -> tuple[Path,
         unpacked = work / "fmus" / name
         with zipfile.ZipFile(comp.fmu) as zf:
             zf.extractall(unpacked)
-        variables[name] = {v.name: v for v in md.modelVariables}
-        lines.append(f"component {name} {md.coSimulation.modelIdentifier} {md.guid} "
+        wrap = Fmi3Variable if md.fmiVersion == "3.0" else (lambda v: v)
+        variables[name] = {v.name: wrap(v) for v in md.modelVariables}
+        keyword = "component3" if md.fmiVersion == "3.0" else "component"
+        lines.append(f"{keyword} {name} {md.coSimulation.modelIdentifier} {md.guid} "
                      f"{host_path(unpacked, platform)}")
     for name in order:
         for key, value in components[name].parameters.items():
