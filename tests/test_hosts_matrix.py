@@ -5,7 +5,7 @@ project's master running the same FMUs.
 
 Rows are :data:`HOSTS`, columns :data:`PAIRS`. Each host runs the SSP package that
 ``ehss export-ssp`` writes for the pair (2 s of ``scenarios/paper_no_load.toml``: 2000
-steps of 1 ms, long enough for the adaptive law to act, short enough for a matrix of 24
+steps of 1 ms, long enough for the adaptive law to act, short enough for a matrix of 32
 cells in CI; tests/test_chost.py runs the native package for the scenario's full 16 s on
 both platforms of the C host); the reference is :func:`orchestration.api.simulate` of the
 same scenario and FMUs in the stepping order the host uses. Where the order is the same the
@@ -55,12 +55,15 @@ class Pair:
     plant: str
     controller: str
     fmus: str
+    fmi: int = 2  # the FMI version ``ehss export-ssp --fmi`` packs
 
 
-#: The columns. "mixed": the native C plant with the pythonfmu controller.
+#: The columns. "mixed": the native C plant with the pythonfmu controller; "fmi3": the
+#: native pair's FMI 3.0 twins (``ehss export-ssp --fmi 3``).
 PAIRS = {"native": Pair("native_plant_fmu_path", "native_controller_fmu_path", "native"),
          "pythonfmu": Pair("plant_fmu_path", "controller_fmu_path", "scenario"),
-         "mixed": Pair("native_plant_fmu_path", "controller_fmu_path", "scenario")}
+         "mixed": Pair("native_plant_fmu_path", "controller_fmu_path", "scenario"),
+         "fmi3": Pair("native_plant3_fmu_path", "native_controller3_fmu_path", "native", 3)}
 
 #: A run of one host on one package: (record rows it holds, plant x at those rows, m).
 Trace = tuple[np.ndarray, np.ndarray]
@@ -137,6 +140,11 @@ def _chost(platform: str) -> Callable[[Cell], Trace]:
 NEEDS_WINDOWS_PYTHON = (
     "the pythonfmu controller's win64 DLL imports python3.dll, a Windows CPython that "
     "this Wine prefix does not have", "cannot load .*EhssController.dll .*error 126")
+#: Why libcosim and fmpy's SSP runner cannot run FMI 3.0 FMUs, and what their failure shows.
+LIBCOSIM_FMI2_ONLY = ("libcosimpy 0.0.6 refuses the package: libcosim imports FMI 1.0 and "
+                      "2.0 FMUs (through FMI Library)", "Unable to create execution")
+FMPY_SSP_FMI2_ONLY = ("fmpy's simulate_ssp instantiates every FMU as FMI 2.0 and looks for "
+                      "binaries/linux64", "Cannot find shared library .*binaries/linux64/")
 
 HOSTS = (
     Host("ehss run PACKAGE.ssp", "ehss-cosim", "gauss-seidel", SAME_ORDER,
@@ -146,12 +154,14 @@ HOSTS = (
     Host("ecos CLI", "ecospy", "jacobi", 5e-7 + SAME_ORDER,
          "Jacobi; its CSV prints six decimals", _ecos_cli),
     Host("libcosimpy", "libcosimpy", "jacobi", SAME_ORDER,
-         "Jacobi; h_k = t_k+1 - t_k from a nanosecond clock", _libcosim),
+         "Jacobi; h_k = t_k+1 - t_k from a nanosecond clock", _libcosim,
+         cannot_run={"fmi3": LIBCOSIM_FMI2_ONLY}),
     Host("fmucontainer + fmpy", "fmu-manipulation-toolbox", "jacobi", SAME_ORDER,
          "Jacobi inside the container", _container),
     Host("fmpy simulate_ssp", "fmpy", "jacobi", 1e-3,
          "Jacobi, but every connector starts at 0 (the controller's first sample sees "
-         "x = 0), so the loop takes another transient", _fmpy_ssp),
+         "x = 0), so the loop takes another transient", _fmpy_ssp,
+         cannot_run={"fmi3": FMPY_SSP_FMI2_ONLY}),
     Host("C host linux64", "ehss-cosim", "gauss-seidel", SAME_ORDER,
          "Gauss-Seidel in the package's order; a pythonfmu FMU loads the machine's "
          "shared libpython itself", _chost("linux64")),
@@ -184,7 +194,8 @@ def cases(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFacto
             plant, controller = (request.getfixturevalue(f)
                                  for f in (spec.plant, spec.controller))
             if spec.fmus == "native":  # export-ssp takes the source beside the controller
-                request.getfixturevalue("native_source_fmu_path")
+                request.getfixturevalue("native_source_fmu_path" if spec.fmi == 2
+                                        else "native_source3_fmu_path")
             overrides = {"stop_time": STOP, "step": STEP, "fmus.plant": str(plant),
                          "fmus.controller": str(controller)}
             path = scenario_file("paper_no_load.toml")
@@ -196,7 +207,7 @@ def cases(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFacto
                 x_meas_is_x &= bool(np.array_equal(frame["plant.x_meas"], frame["plant.x"]))
             ssp = export_scenario(load_scenario(path, overrides),
                                   tmp_path_factory.mktemp(pair) / f"paper_no_load_{pair}.ssp",
-                                  fmus=spec.fmus)
+                                  fmus=spec.fmus, fmi=spec.fmi)
             made[pair] = Case(plant, controller, ssp, reference, x_meas_is_x)
         return made[pair]
 
@@ -240,11 +251,12 @@ def test_host_runs_the_paper_scenario_like_this_master(host: Host, pair: str, ca
     label = f"{host.name:24s} {_version(host.distribution):9s} {pair:10s}"
     if pair in host.cannot_run:
         reason, error = host.cannot_run[pair]
-        with pytest.raises(RuntimeError, match=error):
+        with pytest.raises(Exception, match=error):  # noqa: B017 - each host its own type
             host.run(cell)
-        dll = tmp_path / "fmus" / "controller" / "binaries" / "win64" / \
-            f"{case.controller.stem}.dll"
-        assert "python3.dll" in dll_imports(dll)
+        if host.cannot_run[pair] is NEEDS_WINDOWS_PYTHON:
+            dll = tmp_path / "fmus" / "controller" / "binaries" / "win64" / \
+                f"{case.controller.stem}.dll"
+            assert "python3.dll" in dll_imports(dll)
         record_property("host_matrix", f"{label} cannot run: {reason}")
         return
     rows, x = host.run(cell)
@@ -289,6 +301,8 @@ def test_every_pair_packages_its_own_fmus(cases, native_source_fmu_path: Path) -
     for pair in PAIRS:
         case = cases(pair)
         source = "EhssSourceNative.fmu" if PAIRS[pair].fmus == "native" else "EhssSource.fmu"
+        if PAIRS[pair].fmi == 3:
+            source = "EhssSourceNative3.fmu"
         with zipfile.ZipFile(case.ssp) as zf:
             fmus = {n for n in zf.namelist() if n.endswith(".fmu")}
             if source == native_source_fmu_path.name:
