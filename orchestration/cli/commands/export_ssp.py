@@ -26,8 +26,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "package (.ssp)", (
                         "ehss export-ssp paper_no_load -o out/paper_no_load.ssp",
                         "ehss export-ssp scenarios/paper_spring.toml -o spring.ssp --fmus "
-                        "scenario",
-                        "ehss export-ssp paper_no_load -o paper_fmi3.ssp --fmi 3"))
+                        "scenario"))
     p.add_argument("scenario", type=Path,
                    help="scenario file (.toml), or the name of a shipped scenario (paper_no_load)")
     p.add_argument("-o", "--output", type=Path, required=True, help="package to write (.ssp)")
