@@ -156,3 +156,32 @@ def test_export_ssp_fmi3_refuses_an_fmu_without_a_twin(tmp_path: Path) -> None:
                  "--fmus", "scenario", cwd=tmp_path)
     assert done.returncode == 2
     assert "only the native FMUs have FMI 3.0 twins" in done.stderr
+
+
+@pytest.mark.integration
+@pytest.mark.parametrize("stepper", ["c", "python"])
+def test_a_refused_step_of_an_fmi3_fmu_is_named_in_fmi3_words(
+        stepper: str, native_plant3_fmu_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """An infinite input makes the FMI 3.0 plant refuse its step: the run stops with
+    fmi3DoStep, fmi3Error and the FMU's reason, in both step loops."""
+    from orchestration.master.actions import SampledInputs
+    from orchestration.master.algorithm import time_grid
+    from orchestration.master.execution import Runner, run_steps
+    from orchestration.master.fmi import SimulationError
+    from orchestration.master.system import Component, SystemStructure
+
+    if stepper == "python":
+        monkeypatch.setenv("EHSS_STEPPER", "python")
+    system = SystemStructure()
+    system.add_component(Component("plant", native_plant3_fmu_path))
+    times = time_grid(10, 1, 1000)
+    inputs = [SampledInputs("plant", ["u", "F_ext"], np.zeros((11, 2)))]
+    with Runner(system) as runner:
+        _, comps, record = runner.prepare(system, inputs, times)
+        record[3, 0] = np.inf  # u of the step from t_3 (inf: the NaN check stays out)
+        with pytest.raises(SimulationError) as failure:
+            run_steps(comps, record, times, 1e-3)
+    text = str(failure.value)
+    assert text.startswith("plant: fmi3DoStep returned fmi3Error at t = 0.003 s: ")
+    assert "non-finite u = inf" in text
+    assert failure.value.rows == 4

@@ -335,7 +335,8 @@ class Runner:
                 in_vrs=in_vrs,
                 n_in=len(in_names), in_col=in_col, out_vrs=out_vrs, n_out=len(outs),
                 out_col=out_col, links=links, messages=inst.messages,
-                release_gil=self.release_gil, scaled=scaled))
+                release_gil=self.release_gil, scaled=scaled,
+                fmi3_calls=inst.slave.calls if inst.fmi3 else None))
         return columns, steps, record_cols
 
     @staticmethod

@@ -155,10 +155,19 @@ class SimulationError(Exception):
         self.status = status
 
 
+#: The loop's FMI 2.0 call names -> an FMI 3.0 component's calls (orchestration/master/
+#: fmi3_calls.c), and fmi3DoStep's flags -> their fields in Fmi3Calls.
+FMI3_CALLS = {"fmi2SetReal": "fmi3SetFloat64", "fmi2DoStep": "fmi3DoStep",
+              "fmi2GetReal": "fmi3GetFloat64"}
+FMI3_FLAGS = {"terminateSimulation": "terminate_simulation",
+              "eventHandlingNeeded": "event_handling_needed", "earlyReturn": "early_return"}
+
+
 def status_error(component: str, messages: list[str], call: str, status: int, t: float,
-                 rows: int) -> SimulationError:
-    """The error of ``call`` returning ``status`` at ``t``, with the FMU's last message."""
-    label = FAILURE_NAMES.get(status, str(status))
+                 rows: int, fmi: int = 2) -> SimulationError:
+    """The error of ``call`` returning ``status`` at ``t``, with the FMU's last message
+    (``fmi``: the FMU's FMI version, which names the status)."""
+    label = FAILURE_NAMES.get(status, str(status)).replace("fmi2", f"fmi{fmi}")
     detail = messages[-1] if messages else "no message"
     return SimulationError(f"{component}: {call} returned {label} at t = {t:.6g} s: {detail}",
                            t, rows, component, status)
@@ -191,6 +200,9 @@ class ComponentStep:
         messages: the FMU's log messages (filled by the logger callback).
         release_gil: the FMI functions drop the GIL while they run
             (:func:`void_pointer_function`); the C loop then drops it for its chunk.
+        fmi3_calls: an FMI 3.0 component's handle (:class:`~.fmi3.Fmi3Calls`: its
+            failures are named in FMI 3.0's words, with the flags fmi3DoStep returned),
+            else None.
     """
 
     name: str
@@ -208,10 +220,21 @@ class ComponentStep:
     messages: list[str] = field(default_factory=list)
     release_gil: bool = False
     scaled: list[tuple[int, int, float, float]] = field(default_factory=list)
+    fmi3_calls: Any = None
 
     def failure(self, call: str, status: int, t: float, rows: int) -> SimulationError:
-        """:func:`status_error` of this component's ``call``."""
-        return status_error(self.name, self.messages, call, status, t, rows)
+        """:func:`status_error` of this component's ``call`` (named as the loop calls it,
+        ``fmi2SetReal``, ``fmi2DoStep``, ``fmi2GetReal``; an FMI 3.0 component's in FMI
+        3.0's names)."""
+        if self.fmi3_calls is None:
+            return status_error(self.name, self.messages, call, status, t, rows)
+        flags = [name for name in ("terminateSimulation", "eventHandlingNeeded", "earlyReturn")
+                 if getattr(self.fmi3_calls, FMI3_FLAGS[name])]
+        messages = self.messages
+        if call == "fmi2DoStep" and flags:
+            messages = [*messages, f"fmi3DoStep returned {' and '.join(flags)} = true (this "
+                                   "master runs without event mode and early return)"]
+        return status_error(self.name, messages, FMI3_CALLS[call], status, t, rows, fmi=3)
 
 
 class CallArgs:
