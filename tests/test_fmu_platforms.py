@@ -1,6 +1,8 @@
 """Every native FMU carries linux64 and win64 binaries built from the same sources, takes no
 maths from the platform's C library (fmu_common/c/ehss_math.h), and is a source FMU: its
-``sources/`` folder, listed in ``<SourceFiles>``, compiles into a working binary alone."""
+``sources/`` folder, listed in ``<SourceFiles>``, compiles into a working binary alone. The
+FMI 3.0 twins too (binaries under ``x86_64-linux`` and ``x86_64-windows``, the sources
+listed in ``sources/buildDescription.xml``)."""
 
 from __future__ import annotations
 
@@ -13,7 +15,7 @@ import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
 
-from fmu_common.build import FMI_HEADERS
+from fmu_common.build import FMI3_HEADERS, FMI_HEADERS
 from support.tools import require
 
 #: libm's functions (C99 <math.h>): none may be imported by a native binary.
@@ -22,22 +24,32 @@ MATH_FUNCTIONS = frozenset(
     "ldexp log log10 log1p log2 logb modf scalbn cbrt fabs hypot pow sqrt erf erfc lgamma "
     "tgamma ceil floor nearbyint rint lrint round lround trunc fmod remainder remquo "
     "copysign nan nextafter fdim fmax fmin fma sincos".split())
-NATIVE = ("plant", "vendor", "controller", "source")
+NATIVE = ("plant", "vendor", "controller", "source", "plant3", "controller3", "source3")
 
 
 @pytest.fixture(scope="module")
 def fmus(native_plant_fmu_path: Path, native_controller_fmu_path: Path,
-         native_source_fmu_path: Path, tmp_path_factory: pytest.TempPathFactory
-         ) -> dict[str, Path]:
+         native_source_fmu_path: Path, native_plant3_fmu_path: Path,
+         native_controller3_fmu_path: Path, native_source3_fmu_path: Path,
+         tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     from plant_fmu.build import build_native_fmu
 
     vendor = build_native_fmu(tmp_path_factory.mktemp("vendor"), vendor=True)
     return {"plant": native_plant_fmu_path, "vendor": vendor,
-            "controller": native_controller_fmu_path, "source": native_source_fmu_path}
+            "controller": native_controller_fmu_path, "source": native_source_fmu_path,
+            "plant3": native_plant3_fmu_path, "controller3": native_controller3_fmu_path,
+            "source3": native_source3_fmu_path}
 
 
 def identifier(fmu: Path) -> str:
     return read_model_description(str(fmu)).coSimulation.modelIdentifier
+
+
+def folder(fmu: Path, platform: str) -> str:
+    """The folder of ``platform``'s binary under ``binaries/`` (FMI 3.0: a platform tuple)."""
+    if read_model_description(str(fmu)).fmiVersion == "3.0":
+        return {"linux64": "x86_64-linux", "win64": "x86_64-windows"}[platform]
+    return platform
 
 
 def unpack(fmu: Path, dest: Path) -> Path:
@@ -67,14 +79,16 @@ def win64_imports(dll: Path) -> dict[str, set[str]]:
 def test_both_platforms_are_in_one_fmu(fmus, name: str) -> None:
     ident = identifier(fmus[name])
     names = set(zipfile.ZipFile(fmus[name]).namelist())
-    assert {f"binaries/linux64/{ident}.so", f"binaries/win64/{ident}.dll"} <= names
+    assert {f"binaries/{folder(fmus[name], 'linux64')}/{ident}.so",
+            f"binaries/{folder(fmus[name], 'win64')}/{ident}.dll"} <= names
     assert not any(n.startswith("binaries/darwin") for n in names)
 
 
 @pytest.mark.parametrize("name", NATIVE)
 def test_win64_binary_imports_no_maths(fmus, name: str, tmp_path: Path) -> None:
     ident = identifier(fmus[name])
-    dll = unpack(fmus[name], tmp_path) / "binaries" / "win64" / f"{ident}.dll"
+    dll = unpack(fmus[name], tmp_path) / "binaries" / folder(fmus[name], "win64") / \
+        f"{ident}.dll"
     imports = win64_imports(dll)
     assert set(imports) == {"KERNEL32.dll", "msvcrt.dll"}, imports
     assert imports["msvcrt.dll"], "the import table was not read"
@@ -84,7 +98,8 @@ def test_win64_binary_imports_no_maths(fmus, name: str, tmp_path: Path) -> None:
 @pytest.mark.parametrize("name", NATIVE)
 def test_linux64_binary_imports_no_maths(fmus, name: str, tmp_path: Path) -> None:
     ident = identifier(fmus[name])
-    so = unpack(fmus[name], tmp_path) / "binaries" / "linux64" / f"{ident}.so"
+    so = unpack(fmus[name], tmp_path) / "binaries" / folder(fmus[name], "linux64") / \
+        f"{ident}.so"
     symbols = subprocess.run(["nm", "-D", "--undefined-only", str(so)], check=True,
                              capture_output=True, text=True).stdout
     undefined = {line.split()[-1].split("@")[0] for line in symbols.splitlines() if line}
@@ -104,7 +119,7 @@ def test_source_files_are_listed_and_complete(fmus, name: str) -> None:
     members = {n.removeprefix("sources/") for n in zipfile.ZipFile(fmus[name]).namelist()
                if n.startswith("sources/")}
     assert listed == {n for n in members if n.endswith(".c")}
-    assert set(FMI_HEADERS) <= members
+    assert set(FMI3_HEADERS if md.fmiVersion == "3.0" else FMI_HEADERS) <= members
     assert "fmu_variant.h" in members
 
 
@@ -119,7 +134,8 @@ def compile_sources(unzipped: Path, compiler: str, out: Path) -> Path:
     return out
 
 
-@pytest.mark.parametrize("name", ["plant", "controller", "source"])
+@pytest.mark.parametrize("name", ["plant", "controller", "source", "plant3", "controller3",
+                                  "source3"])
 def test_an_fmu_compiled_from_its_sources_alone_gives_the_same_results(
         fmus, name: str, tmp_path: Path) -> None:
     fmu = fmus[name]
@@ -127,16 +143,16 @@ def test_an_fmu_compiled_from_its_sources_alone_gives_the_same_results(
     shipped = unpack(fmu, tmp_path / "shipped")
     rebuilt = unpack(fmu, tmp_path / "rebuilt")
     shutil.rmtree(rebuilt / "binaries")
-    target = rebuilt / "binaries" / "linux64"
+    target = rebuilt / "binaries" / folder(fmu, "linux64")
     target.mkdir(parents=True)
     compile_sources(rebuilt, "gcc", target / f"{ident}.so")
     compile_sources(rebuilt, "x86_64-w64-mingw32-gcc", tmp_path / f"{ident}.dll")
     inputs = None
-    if name == "plant":
+    if name.startswith("plant"):
         signal = np.array([(t, 0.5 * np.sin(9.0 * t), 0.0) for t in np.arange(0, 0.31, 1e-3)],
                           dtype=[("time", float), ("u", float), ("F_ext", float)])
         inputs = signal
-    elif name == "controller":
+    elif name.startswith("controller"):
         signal = np.array([(t, 0.035 + 0.01 * t, 0.01, 0.0, 0.0, 0.035, 0.0, 0.0, 1e6, 1e6)
                            for t in np.arange(0, 0.31, 1e-3)],
                           dtype=[("time", float)] + [(n, float) for n in (

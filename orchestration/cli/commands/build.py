@@ -32,7 +32,7 @@ PLATFORMS = ("linux64", "win64")
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``build`` sub-command."""
     p = add_command(subparsers, "build", "build EhssPlant, EhssController and the native "
-                    "plant, controller and source FMUs", (
+                    "plant, controller and source FMUs (FMI 2.0, and their FMI 3.0 twins)", (
                         "ehss build                         # into fmus/",
                         "ehss build -o /tmp/fmus --platforms linux64"))
     p.add_argument("-o", "--output", type=Path, default=None,
