@@ -65,7 +65,9 @@ def index_html(table: Table, variant: str | None, model_identifier: str, descrip
         start = "" if var.start is None or var.causality not in ("input", "parameter") \
             else repr(float(var.start)) if var.type == "Real" else str(var.start)
         unit = var.unit if var.unit not in DIMENSIONLESS else ""
-        rows.append(_row([f.name, var.causality, var.variability, var.type, unit,
+        vtype = {"Real": "Float64", "Integer": "Int32"}.get(var.type, var.type) \
+            if fmi_version == "3.0" else var.type
+        rows.append(_row([f.name, var.causality, var.variability, vtype, unit,
                           (display_unit(unit) or "") if unit else "", initial_of(var) or "",
                           start, lo or "", hi or "", table.full_description(var)]))
     units = sorted({f.var.unit for f in variables

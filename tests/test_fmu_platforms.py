@@ -125,7 +125,7 @@ def test_source_files_are_listed_and_complete(fmus, name: str) -> None:
 
 def compile_sources(unzipped: Path, compiler: str, out: Path) -> Path:
     """A plain compiler call over ``sources/`` alone, as a host that builds source FMUs."""
-    md = read_model_description(str(unzipped / "modelDescription.xml"))
+    md = read_model_description(str(unzipped))  # FMI 3.0: sources/buildDescription.xml
     files = [str(unzipped / "sources" / f)
              for f in md.buildConfigurations[0].sourceFileSets[0].sourceFiles]
     cmd = [compiler, "-O2", "-std=c99", "-shared", *(["-fPIC"] if compiler == "gcc" else []),

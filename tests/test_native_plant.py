@@ -194,7 +194,7 @@ def test_ehss_build_compiles_the_native_plants(tmp_path):
                            *(str(p) for p in sorted(tmp_path.glob("*.fmu")))],
                           capture_output=True, text=True, check=False)
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert proc.stdout.count(": OK") == 6
+    assert proc.stdout.count(": OK") == 9
 
 
 def test_ehss_build_platforms_option(tmp_path):
