@@ -16,51 +16,54 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: The orchestrator's layers, bottom first; a module may import its own layer and those
 #: below it. ``scenario`` and ``results`` are one floor but do not know each other, and
-#: neither do the three apps.
+#: neither do the four apps.
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("orchestration.errors", "orchestration.files", "orchestration.progress",
      "orchestration.resources"),
     ("orchestration.master",),
     ("orchestration.scenario", "orchestration.results"),
     ("orchestration.api",),
-    ("orchestration.apps.ssp", "orchestration.apps.sweep", "orchestration.apps.study"),
+    ("orchestration.apps.ssp", "orchestration.apps.sweep", "orchestration.apps.study",
+     "orchestration.apps.linear"),
     ("orchestration.cli",),
 )
 
 #: What the orchestrator may import from the FMU packages, and from where: the plant's
 #: named parameter sets, its parameter check and its RK4 core choices (scenario loading),
-#: the FMUs' own accept rules, substep count and sample-time rule, their variable tables'
-#: model identifiers (the rules of the project's FMUs, scenario.project_models),
+#: the FMUs' own accept rules, substep count and sample-time rule, their variable tables
+#: (the rules and contracts of the project's FMUs, scenario.project_models),
 #: the controller's law registry (scenario and preset names), the controller's nominal
 #: estimates (Eq. 12, 27) and documented defaults (the paper study), the FMU build entry
-#: points and variable tables (``ehss build``, ``ehss validate``, the native twins of the
-#: SSP export), the one build procedure, its platforms and the table reader (the SSP's
-#: source FMUs, the C host, ``ehss build``), and the FMI 3.0 twins' identifiers and build
+#: points and variable tables (``ehss build``, the native twins of the SSP export), the
+#: one build procedure, its platforms and the table reader (the SSP's source FMUs, the C
+#: host, ``ehss build``'s check for the Python headers), and for the linear models the
+#: plant's reference equations and parameters, the controller's configuration, registry
+#: and Kalman gain (apps.linear), and the FMI 3.0 twins' identifiers and build
 #: (their rules, contract, SSP export and source FMU).
 FMU_IMPORTS: dict[str, tuple[str, ...]] = {
     "plant_fmu.parameters": ("orchestration.scenario.loader",
-                             "orchestration.scenario.project_models"),
+                             "orchestration.scenario.project_models",
+                             "orchestration.apps.linear"),
     "plant_fmu.core": ("orchestration.scenario.loader",
                        "orchestration.scenario.project_models"),
-    "plant_fmu.physics": ("orchestration.scenario.project_models",),
-    "controller_fmu.config": ("orchestration.scenario.project_models",),
+    "plant_fmu.physics": ("orchestration.scenario.project_models", "orchestration.apps.linear"),
+    "controller_fmu.config": ("orchestration.scenario.project_models",
+                              "orchestration.apps.linear"),
+    "controller_fmu.estimators": ("orchestration.apps.linear",),
     "controller_fmu.sampling": ("orchestration.scenario.project_models",),
     "fmu_common.variables": ("orchestration.scenario.project_models",
                              "orchestration.apps.ssp.source_fmu"),
-    "controller_fmu.laws": ("orchestration.scenario.presets",),
+    "controller_fmu.laws": ("orchestration.scenario.presets", "orchestration.apps.linear"),
     "controller_fmu.nominal": ("orchestration.apps.study",),
     "controller_fmu.controller": ("orchestration.apps.study",
                                   "orchestration.scenario.project_models"),
-    "plant_fmu.build": ("orchestration.cli.commands.build",
-                        "orchestration.cli.commands.validate", "orchestration.apps.ssp.export"),
+    "plant_fmu.build": ("orchestration.cli.commands.build", "orchestration.apps.ssp.export"),
     "controller_fmu.build": ("orchestration.cli.commands.build",
-                             "orchestration.cli.commands.validate",
                              "orchestration.apps.ssp.export"),
     "fmu_common.build": ("orchestration.apps.ssp.source_fmu", "orchestration.apps.ssp.chost",
                          "orchestration.cli.commands.build"),
     "fmu_common.fmi3": ("orchestration.scenario.project_models",
-                        "orchestration.apps.ssp.export", "orchestration.apps.ssp.source_fmu",
-                        "orchestration.cli.commands.validate"),
+                        "orchestration.apps.ssp.export", "orchestration.apps.ssp.source_fmu"),
     "fmu_common.platforms": ("orchestration.apps.ssp.source_fmu",
                              "orchestration.apps.ssp.chost", "orchestration.cli.commands.build"),
 }
@@ -250,3 +253,101 @@ def test_the_installed_package_holds_no_test_helper() -> None:
            if within(name, ("support", "tests"))]
     assert not bad, "\n".join(bad)
     assert not (ROOT / "orchestration" / "testing").exists()
+
+
+#: The paper study's public surface: its package ``__init__`` names the entry points.
+STUDY = "orchestration.apps.study"
+
+
+def study_public_names() -> set[str]:
+    import orchestration.apps.study as study
+
+    return set(study.__all__)
+
+
+def imports_past_the_study_surface(path: Path, public: set[str]) -> list[str]:
+    """The imports in ``path`` of a study module, or of a name the study does not export."""
+    bad = []
+    tree = ast.parse(path.read_text(), str(path))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            bad += [f"{path.name}:{node.lineno} imports {a.name}" for a in node.names
+                    if a.name != STUDY and within(a.name, (STUDY,))]
+        elif isinstance(node, ast.ImportFrom) and not node.level and node.module:
+            if node.module == STUDY:
+                bad += [f"{path.name}:{node.lineno} imports {STUDY}.{a.name}"
+                        for a in node.names if a.name not in public]
+            elif within(node.module, (STUDY,)):
+                bad.append(f"{path.name}:{node.lineno} imports {node.module}")
+    return bad
+
+
+def test_the_study_is_used_through_its_public_names() -> None:
+    """The product, the benchmarks and every test but the study's own white-box tests
+    (``test_study_*`` and their helpers ``support/study_*``) import only the names
+    ``orchestration/apps/study/__init__.py`` exports, and every exported name resolves."""
+    import orchestration.apps.study as study
+
+    public = study_public_names()
+    outside = [p for p in ORCHESTRATOR if not within(module_name(p), (STUDY,))]
+    outside += sources("benchmarks")
+    outside += [p for p in sources("tests")
+                if not p.name.startswith(("test_study_", "study_"))]
+    bad = [b for p in outside for b in imports_past_the_study_surface(p, public)]
+    assert not bad, "\n".join(bad)
+    assert [n for n in sorted(public) if getattr(study, n, None) is None] == []
+
+
+def test_the_study_surface_check_sees_an_import_past_it(tmp_path: Path) -> None:
+    probe = tmp_path / "probe.py"
+    probe.write_text("import orchestration.apps.study.run.session\n"
+                     "from orchestration.apps.study.run.session import StudySession\n"
+                     "from orchestration.apps.study import StudySession, Index\n")
+    bad = imports_past_the_study_surface(probe, study_public_names())
+    assert [b.split(" imports ")[1] for b in bad] == [
+        "orchestration.apps.study.run.session", "orchestration.apps.study.run.session",
+        "orchestration.apps.study.Index"]
+
+
+#: The study's stages in import order: a stage imports only from itself and earlier
+#: stages (the run stage prices its runs with the judge's cost, so judge comes before run).
+STUDY_STAGES = ("define", "judge", "run", "write")
+#: The one module that may import a later stage: the pipeline drives all four.
+STUDY_DRIVER = f"{STUDY}.run.pipeline"
+
+
+def study_stage(name: str) -> int | None:
+    """The index in :data:`STUDY_STAGES` of a study module's stage (None: no stage)."""
+    parts = name.split(".")
+    prefix = STUDY.split(".")
+    if parts[:len(prefix)] != prefix or len(parts) <= len(prefix):
+        return None
+    stage = parts[len(prefix)]
+    return STUDY_STAGES.index(stage) if stage in STUDY_STAGES else None
+
+
+def later_stage_imports(path: Path, name: str) -> list[str]:
+    """The imports in ``path`` (study module ``name``) of a later stage than its own."""
+    mine = study_stage(name)
+    if mine is None or name == STUDY_DRIVER:
+        return []
+    return [f"{name}:{line} imports {other}" for line, other in imports(path, name)
+            if (study_stage(other) or 0) > mine]
+
+
+def test_every_study_module_is_in_a_stage_and_imports_no_later_one() -> None:
+    modules = [p for p in ORCHESTRATOR if within(module_name(p), (STUDY,))]
+    assert {module_name(p) for p in modules if study_stage(module_name(p)) is None} == {STUDY}
+    bad = [b for p in modules for b in later_stage_imports(p, module_name(p))]
+    assert not bad, "\n".join(bad)
+
+
+def test_the_stage_check_sees_an_import_of_a_later_stage(tmp_path: Path) -> None:
+    probe = tmp_path / "probe.py"
+    probe.write_text(f"from {STUDY}.run.session import StudySession\n"
+                     f"from {STUDY}.define.plants import PLANT_SETS\n"
+                     "from ..write import layout\n")
+    bad = later_stage_imports(probe, f"{STUDY}.judge.probe")
+    assert {int(b.split(" imports ")[0].rsplit(":", 1)[1]) for b in bad} == {1, 3}
+    assert later_stage_imports(probe, f"{STUDY}.write.probe") == []
+    assert later_stage_imports(probe, STUDY_DRIVER) == []

@@ -8,8 +8,10 @@ that one :class:`~orchestration.errors.UserInputError` reports them all at once:
 
 - the FMU file is a zip archive of sane size with a ``modelDescription.xml``
   (:func:`archive_problem`, before fmpy reads it), FMI 2.0 or 3.0 with Co-Simulation
-  support (an FMI 3.0 FMU's Float64 and Int32 variables are checked as FMI 2.0's Real and
-  Integer ones: :class:`Fmi3Variable`),
+  support or FMI 1.0 co-simulation stand-alone (fmpy's reader gives an FMI 1.0 parameter,
+  ``variability="parameter"``, causality parameter and variability fixed, so the checks
+  below hold for both; an FMI 3.0 FMU's Float64 and Int32 variables are checked as FMI
+  2.0's Real and Integer ones: :class:`Fmi3Variable`),
   with a shared library for this platform that is one (:func:`binary_problem`);
 - each connected variable exists (after the component's name map), is Real, and goes
   from an output to an input; each scenario action targets a Real input;
@@ -41,7 +43,10 @@ from orchestration.master.system import SystemStructure
 MAX_FMU_UNZIPPED = 2 << 30
 #: The largest ``modelDescription.xml`` read, bytes.
 MAX_MODEL_DESCRIPTION = 64 << 20
-#: fmi2ValueReference is a C unsigned int.
+#: The FMI versions whose co-simulation FMUs the master runs (1.0: fmpy's FMU1Slave,
+#: :class:`~orchestration.master.fmi.Instance1`).
+FMI_VERSIONS = ("2.0", "1.0", "3.0")
+#: fmi2ValueReference is a C unsigned int (fmiValueReference too).
 FMI2_VALUE_REFERENCE_MAX = 2 ** 32 - 1
 #: fmi2Integer is a C int: the values an Integer parameter can take.
 FMI2_INTEGER_RANGE = (-(2 ** 31), 2 ** 31 - 1)
@@ -53,11 +58,13 @@ _LIBRARY_MAGIC = {"linux64": (b"\x7fELF\x02",), "linux32": (b"\x7fELF\x01",),
 
 @dataclass
 class FmuInfo:
-    """What the master needs from one FMU's ``modelDescription.xml``."""
+    """What the master needs from one FMU's ``modelDescription.xml``; ``negated``: the
+    FMI 1.0 negated aliases, which the master neither sets, connects nor records."""
 
     path: Path
     model_description: object
     variables: dict[str, object]
+    negated: frozenset[str] = frozenset()
 
     @property
     def guid(self) -> str:
@@ -138,6 +145,30 @@ def archive_problem(path: Path) -> str | None:
     return None
 
 
+def fmi1_facts(path: Path) -> tuple[str | None, frozenset[str]]:
+    """What fmpy's reader leaves out of an FMI 1.0 model description: why the FMU cannot
+    run here (a ``CoSimulation_Tool`` implementation couples a simulation tool, which the
+    master cannot start: it loads the shared library as a stand-alone slave), or None;
+    and the names of its ``alias="negatedAlias"`` variables (each the negation of the
+    variable whose value reference it shares: set or got by that reference, it would
+    give the other's value)."""
+    from lxml import etree
+
+    parser = etree.XMLParser(resolve_entities=False, no_network=True)
+    try:
+        with zipfile.ZipFile(path) as archive:
+            root = etree.fromstring(archive.read("modelDescription.xml"), parser)
+    except (zipfile.BadZipFile, KeyError, OSError, etree.XMLSyntaxError):
+        return None, frozenset()  # fmpy has read it; nothing more to say
+    negated = frozenset(v.get("name") for v in root.iterfind("ModelVariables/ScalarVariable")
+                        if v.get("alias") == "negatedAlias")
+    if root.find("Implementation/CoSimulation_Tool") is not None:
+        return ("is an FMI 1.0 tool coupling FMU (Implementation/CoSimulation_Tool); the "
+                "master runs stand-alone co-simulation FMUs (CoSimulation_StandAlone) "
+                "only"), negated
+    return None, negated
+
+
 def library_path(model_identifier: str, fmi_version: str = "2.0") -> str:
     """The archive path of an FMU's shared library for this platform (as fmpy loads it:
     FMI 3.0 names the folder by its platform tuple, ``x86_64-linux``)."""
@@ -194,10 +225,10 @@ def binary_problem(info: FmuInfo) -> str | None:
     return None
 
 
-_CHECKED: dict[tuple[str, str, int, int], str | None] = {}
+_CHECKED: dict[tuple[str, str, int, int], Any] = {}
 
 
-def _cached(check: Any, subject: Any) -> str | None:
+def _cached(check: Any, subject: Any) -> Any:
     """``check(subject)`` for an FMU file (``subject`` or its ``path``), once per file
     version (path, mtime, size), as :func:`cached_model_description` reads it once."""
     path = Path(getattr(subject, "path", subject))
@@ -228,14 +259,23 @@ def read_fmu_info(path: Path, problems: list[str], label: str,
     except Exception as exc:  # noqa: BLE001 - any unreadable archive is a user problem
         problems.append(f"{label}: {path} is not a readable FMU ({exc})".replace("\n", " "))
         return None
-    if md.fmiVersion not in ("2.0", "3.0"):
-        problems.append(f"{label}: {path} is FMI {md.fmiVersion}, expected FMI 2.0 or 3.0")
+    if md.fmiVersion not in FMI_VERSIONS:
+        problems.append(f"{label}: {path} is FMI {md.fmiVersion}, expected FMI 2.0, 3.0 or "
+                        "1.0 co-simulation")
         return None
     if md.coSimulation is None:
-        problems.append(f"{label}: {path} does not support Co-Simulation")
+        problems.append(f"{label}: {path} is an FMI 1.0 model exchange FMU; the master "
+                        "runs co-simulation FMUs only" if md.fmiVersion == "1.0" else
+                        f"{label}: {path} does not support Co-Simulation")
         return None
+    negated: frozenset[str] = frozenset()
+    if md.fmiVersion == "1.0":
+        tool, negated = _cached(fmi1_facts, path)
+        if tool is not None:
+            problems.append(f"{label}: {path} {tool}")
+            return None
     wrap = Fmi3Variable if md.fmiVersion == "3.0" else (lambda v: v)
-    info = FmuInfo(path, md, {v.name: wrap(v) for v in md.modelVariables})
+    info = FmuInfo(path, md, {v.name: wrap(v) for v in md.modelVariables}, negated)
     if len(info.variables) != len(md.modelVariables):
         problems.append(f"{label}: {path} declares a variable name twice")
         return None
@@ -386,6 +426,11 @@ def check_system(system: SystemStructure,
             near = difflib.get_close_matches(fmu_name, infos[comp_name].variables, 1)
             hint = f" (did you mean {near[0]!r}?)" if near else ""
             report(f"{comp.fmu_path.name} has no variable {canonical!r}{mapped}{hint}")
+        elif var.name in infos[comp_name].negated:
+            report(f"{comp.fmu_path.name}: {var.name!r} is an FMI 1.0 negatedAlias (the "
+                   f"negation of the variable of value reference {var.valueReference}); "
+                   "use that variable")
+            return None
         return var
 
     inputs_fed: dict[tuple[str, str], str] = {}
@@ -467,11 +512,13 @@ def _refusal(context: str, problems: list[str], elsewhere: dict[str, list[str]]
 
 def output_names(system: SystemStructure, infos: dict[str, FmuInfo]) -> dict[str, list[str]]:
     """Per component (stepping order), the canonical names of its FMU's Real outputs (what
-    a run can record), from the ``infos`` :func:`check_system` returns."""
+    a run can record; FMI 1.0 negated aliases left out), from the ``infos``
+    :func:`check_system` returns."""
     out: dict[str, list[str]] = {}
     for name in system.stepping_order():
         reverse = {v: k for k, v in system.components[name].name_map.items()}
         out[name] = [reverse.get(v.name, v.name)
                      for v in infos[name].variables.values()
-                     if v.causality == "output" and v.type == "Real"]
+                     if v.causality == "output" and v.type == "Real"
+                     and v.name not in infos[name].negated]
     return out

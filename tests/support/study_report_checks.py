@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import pytest
 
-from orchestration.apps.study.index import Index
-from orchestration.apps.study.markdown import parse_markdown_tables
-from orchestration.apps.study.report import METRIC_COLUMNS
+from orchestration.apps.study.judge.index import Index
+from orchestration.apps.study.write.markdown import parse_markdown_tables
+from orchestration.apps.study.write.report import METRIC_COLUMNS
 
 
 def check_report_against_results(text: str, results: dict) -> int:

@@ -28,8 +28,8 @@ from orchestration.apps.ssp.source_table import SignalTable
 from orchestration.errors import UserInputError
 
 __all__ = ["MODEL_IDENTIFIER", "TABLE_MEMBER", "build_native_source_fmu",
-           "build_native_source_fmu3", "native_source_fmu",
-           "native_spec", "table", "table_bytes"]
+           "build_native_source_fmu3", "contracts", "native_source_fmu", "native_spec",
+           "table", "table_bytes"]
 
 HERE = Path(__file__).resolve().parent
 #: The table file inside the FMU.
@@ -47,6 +47,15 @@ def table() -> Table:
 
 #: The model identifier of the native variant.
 MODEL_IDENTIFIER = "EhssSourceNative"
+
+
+def contracts() -> dict[str, dict[str, str]]:
+    """Model identifier -> {variable: causality} of the native source's interface contract
+    and its FMI 3.0 twin's (``ehss validate``; the generated pythonfmu source has no fixed
+    table)."""
+    source = table().variants["native"]
+    return {source.model_identifier: table().contract("native"),
+            fmi3_identifier(source.model_identifier): table().contract("native")}
 
 
 def native_spec() -> NativeFmu:
