@@ -70,14 +70,16 @@ class Plan:
 
     The C loop makes FMI 2.0 calls: a component of another FMI version is refused with a
     ``ValueError`` (:func:`orchestration.master.algorithm.fixed_step_loop` gives such a
-    run to the Python loop).
+    run to the Python loop), but for FMI 3.0, whose per-step functions are
+    fmi3_calls.c's, in FMI 2.0's signatures.
     """
 
     def __init__(self, components: Sequence[Any]) -> None:
-        other = [c.name for c in components if getattr(c, "fmi_version", "2.0") != "2.0"]
+        other = [c.name for c in components
+                 if getattr(c, "fmi_version", "2.0") not in ("2.0", "3.0")]
         if other:
-            raise ValueError(f"the C step loop steps FMI 2.0 FMUs only, not {other[0]}: "
-                             "run it in the Python loop (EHSS_STEPPER=python)")
+            raise ValueError(f"the C step loop steps FMI 2.0 and 3.0 FMUs only, not "
+                             f"{other[0]}: run it in the Python loop (EHSS_STEPPER=python)")
         n = len(components)
         self.components = (_Component * n)()
         self._keep: list[Any] = []

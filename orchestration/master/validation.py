@@ -34,7 +34,7 @@ def contract_problems(md: Any, contracts: Contracts) -> list[str]:
     if not expected:
         return []
     variables = {v.name: v for v in md.modelVariables}
-    real = "Float64" if md.fmiVersion == "3.0" else "Real"
+    real = "Float64" if getattr(md, "fmiVersion", "2.0") == "3.0" else "Real"
     problems = []
     for name, causality in expected.items():
         var = variables.get(name)
