@@ -105,7 +105,8 @@ def test_an_fmi_1_component_goes_to_the_python_loop() -> None:
     assert python_loop_reason([two]) == ""
     assert python_loop_reason([two, one]) == "FMI 1.0 FMUs (integ is one)"
     assert one.calls == ("fmiSetReal", "fmiDoStep", "fmiGetReal")
-    with pytest.raises(ValueError, match="the C step loop steps FMI 2.0 and 3.0 FMUs only, not integ"):
+    with pytest.raises(ValueError,
+                       match="the C step loop steps FMI 2.0 and 3.0 FMUs only, not integ"):
         native_loop.Plan([one])
     record, times = np.zeros((3, 1)), np.array([0.0, 0.5, 1.0])
     assert type(fixed_step_loop([one], record, times, 0.5)).__name__ == "_PythonLoop"
