@@ -33,6 +33,13 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
+
+# A pythonfmu FMU run in a test process puts its resources/ first on sys.path, and they
+# bundle pythonfmu's Python runtime without its binaries: a later first import of
+# pythonfmu's builder (building a pythonfmu FMU, e.g. the SSP export's source) would take
+# that copy and build an FMU without binaries. So every process imports the installed
+# builder before any FMU runs (docs/hosts.md, the pythonfmu row of the host bugs).
+import pythonfmu.builder  # noqa: F401 - before any FMU runs
 from filelock import FileLock
 
 #: Fixtures that build FMUs or compile their native code (here and in test modules).
