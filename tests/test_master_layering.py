@@ -16,15 +16,17 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: The orchestrator's layers, bottom first; a module may import its own layer and those
 #: below it. ``scenario`` and ``results`` are one floor but do not know each other, and
-#: neither do the four apps.
+#: neither do the apps; the FMU export is a floor below them (the SSP export packs its
+#: copies).
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("orchestration.errors", "orchestration.files", "orchestration.progress",
      "orchestration.resources"),
     ("orchestration.master",),
     ("orchestration.scenario", "orchestration.results"),
     ("orchestration.api",),
+    ("orchestration.apps.export_fmu",),
     ("orchestration.apps.ssp", "orchestration.apps.sweep", "orchestration.apps.study",
-     "orchestration.apps.linear"),
+     "orchestration.apps.linear", "orchestration.apps.fit"),
     ("orchestration.cli",),
 )
 
@@ -36,14 +38,16 @@ LAYERS: tuple[tuple[str, ...], ...] = (
 #: estimates (Eq. 12, 27) and documented defaults (the paper study), the FMU build entry
 #: points and variable tables (``ehss build``, the native twins of the SSP export), the
 #: one build procedure, its platforms and the table reader (the SSP's source FMUs, the C
-#: host, ``ehss build``'s check for the Python headers), and for the linear models the
-#: plant's reference equations and parameters, the controller's configuration, registry
-#: and Kalman gain (apps.linear), and the FMI 3.0 twins' identifiers and build
-#: (their rules, contract, SSP export and source FMU).
+#: host, ``ehss build``'s check for the Python headers, the FMU export and its parameter
+#: sets and package version), and for the linear models the plant's reference equations
+#: and parameters, the controller's configuration, registry and Kalman gain (apps.linear),
+#: and the FMI 3.0 twins' identifiers and build (their rules, contract, SSP export and
+#: source FMU).
 FMU_IMPORTS: dict[str, tuple[str, ...]] = {
     "plant_fmu.parameters": ("orchestration.scenario.loader",
                              "orchestration.scenario.project_models",
-                             "orchestration.apps.linear"),
+                             "orchestration.apps.linear",
+                             "orchestration.apps.export_fmu.values"),
     "plant_fmu.core": ("orchestration.scenario.loader",
                        "orchestration.scenario.project_models"),
     "plant_fmu.physics": ("orchestration.scenario.project_models", "orchestration.apps.linear"),
@@ -52,20 +56,27 @@ FMU_IMPORTS: dict[str, tuple[str, ...]] = {
     "controller_fmu.estimators": ("orchestration.apps.linear",),
     "controller_fmu.sampling": ("orchestration.scenario.project_models",),
     "fmu_common.variables": ("orchestration.scenario.project_models",
-                             "orchestration.apps.ssp.source_fmu"),
+                             "orchestration.apps.ssp.source_fmu",
+                             "orchestration.apps.export_fmu.export"),
     "controller_fmu.laws": ("orchestration.scenario.presets", "orchestration.apps.linear"),
     "controller_fmu.nominal": ("orchestration.apps.study",),
     "controller_fmu.controller": ("orchestration.apps.study",
                                   "orchestration.scenario.project_models"),
-    "plant_fmu.build": ("orchestration.cli.commands.build", "orchestration.apps.ssp.export"),
+    "plant_fmu.build": ("orchestration.cli.commands.build", "orchestration.apps.ssp.export",
+                        "orchestration.apps.export_fmu.export"),
     "controller_fmu.build": ("orchestration.cli.commands.build",
-                             "orchestration.apps.ssp.export"),
+                             "orchestration.apps.ssp.export",
+                             "orchestration.apps.export_fmu.export"),
     "fmu_common.build": ("orchestration.apps.ssp.source_fmu", "orchestration.apps.ssp.chost",
+                         "orchestration.apps.export_fmu.export",
                          "orchestration.cli.commands.build"),
     "fmu_common.fmi3": ("orchestration.scenario.project_models",
                         "orchestration.apps.ssp.export", "orchestration.apps.ssp.source_fmu"),
     "fmu_common.platforms": ("orchestration.apps.ssp.source_fmu",
-                             "orchestration.apps.ssp.chost", "orchestration.cli.commands.build"),
+                             "orchestration.apps.ssp.chost", "orchestration.cli.commands.build",
+                             "orchestration.apps.export_fmu.export",
+                             "orchestration.apps.ssp.export"),
+    "fmu_common.package_info": ("orchestration.apps.export_fmu.export",),
 }
 FMU_PACKAGES = ("plant_fmu", "controller_fmu", "fmu_common")
 #: The project's model packages, of which the master knows nothing (libcosim: the

@@ -26,8 +26,10 @@ COMMAND_MODULES: tuple[str, ...] = (
     "orchestration.cli.commands.export_ssp",
     "orchestration.cli.commands.linearize",
     "orchestration.cli.commands.freqresp",
+    "orchestration.cli.commands.export_fmu",
     "orchestration.cli.commands.tune",
     "orchestration.cli.commands.study",
+    "orchestration.cli.commands.fit",
 )
 
 

@@ -16,16 +16,24 @@ Which FMUs (``fmus``, the command's ``--fmus``):
   the scenario's table as its resource. The package then runs in any FMI 2.0 host on Linux
   and Windows with no Python (libcosim, the project's C host, FMPy), gives the same
   numbers bit for bit (tests/test_controller_native.py, tests/test_ssp_native.py) and runs
-  10 to 100 times faster. The native FMUs come from the folder of the scenario's FMUs, else
-  from ``fmus/``.
+  10 to 100 times faster. The native source FMU comes from the folder of the scenario's
+  FMUs, else from ``fmus/``.
 * ``scenario``: the FMUs the scenario names (by default the pythonfmu pair, which need a
   Python with pythonfmu on the host) and the generated pythonfmu source ``EhssSource``.
+
+Each of this project's FMUs in the package is a copy exported with the scenario's values as
+its start values (``ehss export-fmu``, :func:`exported_scenario`; a native copy is compiled
+from the project's sources for linux64 and win64), and the package's ``.ssv`` binds the
+same values. A host that applies ``ParameterBindings`` and one that ignores them (fmpy's
+``simulate_ssp`` without a parameter set, fmucontainer) thus run the same system. A
+third-party FMU the scenario names is packed as it is, its values in the ``.ssv`` only.
 
 Which FMI version (``fmi``, the command's ``--fmi``): 2 (the default), or 3 for the native
 twins' FMI 3.0 twins (``EhssPlantNative3``, ``EhssControllerNative3``,
 ``EhssSourceNative3``: fmu_common/fmi3.py), with the same numbers bit for bit
 (tests/test_fmi3_twins.py); only with ``native`` FMUs, and only for FMUs that have an FMI 3.0
-twin (the vendor variant has none).
+twin (the vendor variant has none). The FMI 3.0 twins are packed as built (``ehss
+export-fmu`` copies FMI 2.0 FMUs), the scenario's values in the ``.ssv`` only.
 
 Stepping order recorded for Gauss-Seidel masters: the scenario's order (controller,
 plant), then ``source`` last, so each step reads the source's outputs at t_k, as the
@@ -36,10 +44,13 @@ from __future__ import annotations
 
 import dataclasses
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
 
 from controller_fmu.build import table as controller_table
 from fmu_common.fmi3 import fmi3_identifier
+from fmu_common.platforms import NATIVE_PLATFORMS
+from orchestration.apps.export_fmu import FMU_KINDS, Values, export_fmu
 from orchestration.apps.ssp import FMU_CHOICES
 from orchestration.apps.ssp.fmu_info import fmu_component
 from orchestration.apps.ssp.model import Connection, SystemDescription
@@ -52,8 +63,10 @@ from orchestration.errors import UserInputError
 from orchestration.master.algorithm import time_grid
 from orchestration.master.model_description import cached_model_description
 from orchestration.master.system import SystemStructure
+from orchestration.progress import Progress
 from orchestration.resources import fmu_file
 from orchestration.scenario import Scenario, build_system, scenario_inputs
+from orchestration.scenario.project_models import CONTROLLER, PLANT
 from plant_fmu.build import table as plant_table
 
 #: Component name of the generated source FMU inside the package.
@@ -165,11 +178,38 @@ def scenario_description(scenario: Scenario, source_fmu: Path,
         order=[*system.stepping_order(), SOURCE])
 
 
+
+def exported_scenario(scenario: Scenario, folder: Path,
+                      platforms: Sequence[str] = NATIVE_PLATFORMS,
+                      progress: Progress | None = None) -> Scenario:
+    """``scenario`` with each of its FMUs that is one of this project's
+    (:data:`~orchestration.apps.export_fmu.FMU_KINDS`) replaced by a copy whose start
+    values are the scenario's values for it (``ehss export-fmu``), written to
+    ``folder/<component>/<model identifier>.fmu``; another FMU stays as it is."""
+    system = build_system(scenario)
+    changes = {}
+    for key in (PLANT, CONTROLLER):
+        path = getattr(scenario, f"{key}_fmu")
+        identifier = cached_model_description(path).coSimulation.modelIdentifier
+        if identifier not in FMU_KINDS:
+            continue
+        values = Values(key, dict(system.components[key].parameters),
+                        f"scenario {scenario.name} ({Path(scenario.source).name})")
+        done = export_fmu(values, Path(folder) / key / f"{identifier}.fmu", fmu=identifier,
+                          platforms=platforms, progress=progress)
+        changes[f"{key}_fmu"] = done.path
+    return dataclasses.replace(scenario, **changes)
+
+
 def export_scenario(scenario: Scenario, dest: Path, fmus: str = "native",
-                    fmi: int = 2) -> Path:
+                    platforms: Sequence[str] = NATIVE_PLATFORMS,
+                    progress: Progress | None = None, fmi: int = 2) -> Path:
     """Write the SSP package of ``scenario`` to ``dest`` (a ``.ssp`` file) with the FMUs
-    ``fmus`` chooses (:data:`FMU_CHOICES`) of FMI version ``fmi`` (2 or 3: module
-    docstring); return it."""
+    ``fmus`` chooses (:data:`FMU_CHOICES`, module docstring) of FMI version ``fmi`` (2 or
+    3: module docstring), each of this project's FMI 2.0 FMUs exported with the scenario's
+    values as its start values (:func:`exported_scenario`; ``platforms``: the binaries of
+    a native copy); return it. ``progress`` counts
+    :data:`~orchestration.apps.export_fmu.EXPORT_STAGES` units per copy."""
     if fmus not in FMU_CHOICES:
         raise UserInputError(f"fmus: expected one of {', '.join(FMU_CHOICES)}, got {fmus!r}")
     if fmi not in (2, 3):
@@ -178,12 +218,14 @@ def export_scenario(scenario: Scenario, dest: Path, fmus: str = "native",
         raise UserInputError("--fmi 3: only the native FMUs have FMI 3.0 twins (--fmus native)")
     if fmus == "native":
         scenario = native_scenario(scenario, fmi)
-    system = build_system(scenario)
-    table, source_connections = source_table(scenario, system)
+    source_beside = scenario.controller_fmu
     with tempfile.TemporaryDirectory(prefix="ehss_export_") as tmp:
+        scenario = exported_scenario(scenario, Path(tmp) / "fmus", platforms, progress)
+        system = build_system(scenario)
+        table, source_connections = source_table(scenario, system)
         if fmus == "native":
             built = _native_file(SOURCE_NATIVE if fmi == 2 else fmi3_identifier(SOURCE_NATIVE),
-                                 scenario.controller_fmu)
+                                 source_beside)
             source_fmu = native_source_fmu(table, built, Path(tmp))
         else:
             source_fmu = build_source_fmu(table, Path(tmp))
