@@ -9,7 +9,8 @@ spring (every value of it differs from some default: the law, the spring), so a 
 ignores the package's parameter bindings would run another system. Each host runs the
 SSP package that ``ehss export-ssp`` writes for the pair (2 s of the scenario: 2000 steps
 of 1 ms, long enough for the adaptive law to act, short enough for a matrix of 63 cells in
-CI; the FMI 3.0 column, :data:`PAIR_SCENARIOS`, in the no-load scenario; tests/test_chost.py runs the native package for the full 16 s on both platforms of the
+CI, the FMI 3.0 column in the no-load scenario only: :data:`PAIR_SCENARIOS`;
+tests/test_chost.py runs the native package for the full 16 s on both platforms of the
 C host); the reference is :func:`orchestration.api.simulate` of the same scenario and FMUs
 in the stepping order the host uses. Where the order is the same the
 trace must agree to :data:`SAME_ORDER` (1e-12 m); where a host differs by design the bound
