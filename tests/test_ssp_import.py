@@ -694,7 +694,8 @@ def test_an_fmi_1_fmu_that_refuses_to_instantiate_gives_its_logged_reason(fmi1_f
     assert text.endswith("fmiInstantiateSlave failed: GUID {not-its-guid} is not mine")
 
 
-def test_fmi_1_model_exchange_tool_coupling_and_fmi_3_are_refused(fmi1_fmu, tmp_path):
+def test_fmi_1_model_exchange_tool_coupling_and_another_version_are_refused(fmi1_fmu,
+                                                                          tmp_path):
     """What the master does not run is refused before anything is loaded, each FMU named
     inside the package."""
     me = build_fmi1_fmu(fmi1_fmu.parent, name="Exchange", implementation="")
@@ -702,10 +703,10 @@ def test_fmi_1_model_exchange_tool_coupling_and_fmi_3_are_refused(fmi1_fmu, tmp_
         '<Implementation><CoSimulation_Tool><Capabilities/><Model entryPoint="fmu://x" '
         'manualStart="false" type="application/x-tool"/></CoSimulation_Tool>'
         '</Implementation>'))
-    three = tmp_path / "Three.fmu"
-    with zipfile.ZipFile(three, "w") as zf:
+    four = tmp_path / "Four.fmu"  # no such FMI version (FMI 3.0 runs: test_fmi3_twins.py)
+    with zipfile.ZipFile(four, "w") as zf:
         zf.writestr("modelDescription.xml", '<?xml version="1.0"?><fmiModelDescription '
-                    'fmiVersion="3.0" modelName="t" instantiationToken="x"/>')
+                    'fmiVersion="4.0" modelName="t" instantiationToken="x"/>')
 
     def one(fmu: Path) -> str:
         ssp = sp.write_package(tmp_path / f"{fmu.stem}.ssp", sp.ssd(
@@ -719,10 +720,10 @@ def test_fmi_1_model_exchange_tool_coupling_and_fmi_3_are_refused(fmi1_fmu, tmp_
     ssp, text = one(tool)
     assert (f"{ssp}!/resources/Tool.fmu is an FMI 1.0 tool coupling FMU "
             "(Implementation/CoSimulation_Tool)") in text
-    ssp, text = one(three)
-    assert text == (f"{ssp}!/resources/Three.fmu: an FMI 3.0 FMU (SystemStructure.ssd line "
-                    "3: System 'top'/Component 'c'); this project's master runs FMI 2.0 and "
-                    "FMI 1.0 co-simulation FMUs only")
+    ssp, text = one(four)
+    assert text == (f"{ssp}!/resources/Four.fmu: an FMI 4.0 FMU (SystemStructure.ssd line "
+                    "3: System 'top'/Component 'c'); this project's master runs FMI 1.0, "
+                    "2.0 and 3.0 co-simulation FMUs only")
 
 
 @pytest.mark.integration  # libcosim

@@ -358,7 +358,8 @@ class Runner:
                 n_in=len(in_names), in_col=in_col, out_vrs=out_vrs, n_out=len(outs),
                 out_col=out_col, links=links, messages=inst.messages,
                 release_gil=self.release_gil, scaled=scaled,
-                fmi_version=inst.FMI_VERSION))
+                fmi_version=inst.FMI_VERSION,
+                fmi3_calls=getattr(inst, "calls", None)))
         return columns, steps, record_cols
 
     @staticmethod

@@ -50,11 +50,17 @@ from fmpy.fmi2 import (
 FMI2_FATAL = 4
 #: Names of the statuses worse than fmi2Warning (a call that returns one has failed).
 FAILURE_NAMES = {2: "fmi2Discard", 3: "fmi2Error", 4: "fmi2Fatal"}
-#: The same for FMI 1.0 (the numbers are FMI 2.0's).
+#: The same for FMI 1.0 and 3.0 (the numbers are FMI 2.0's).
 FMI1_FAILURE_NAMES = {2: "fmiDiscard", 3: "fmiError", 4: "fmiFatal"}
-#: FMI version -> the C names of the per-step calls fmi*SetReal, fmi*DoStep, fmi*GetReal.
+FMI3_FAILURE_NAMES = {2: "fmi3Discard", 3: "fmi3Error", 4: "fmi3Fatal"}
+#: FMI version -> the C names of the per-step calls fmi*SetReal, fmi*DoStep, fmi*GetReal
+#: (FMI 3.0: those fmi3_calls.c makes for them).
 STEP_CALLS = {"2.0": ("fmi2SetReal", "fmi2DoStep", "fmi2GetReal"),
-              "1.0": ("fmiSetReal", "fmiDoStep", "fmiGetReal")}
+              "1.0": ("fmiSetReal", "fmiDoStep", "fmiGetReal"),
+              "3.0": ("fmi3SetFloat64", "fmi3DoStep", "fmi3GetFloat64")}
+#: fmi3DoStep's flags -> their fields in orchestration.master.fmi3.Fmi3Calls.
+FMI3_FLAGS = {"terminateSimulation": "terminate_simulation",
+              "eventHandlingNeeded": "event_handling_needed", "earlyReturn": "early_return"}
 
 # -- the one logger ------------------------------------------------------------------------
 
@@ -148,6 +154,7 @@ def bind(component: int, sink: LogSink) -> int:
 def release(key: int) -> None:
     """Forget the sink of a freed instance (later messages with its key are dropped)."""
     _SINKS.pop(key, None)
+    _ANCHORS.pop(key, None)
 
 
 # -- raw functions ---------------------------------------------------------------------------
@@ -201,7 +208,8 @@ def status_error(component: str, messages: list[str], call: str, status: int, t:
                  rows: int, fmi_version: str = "2.0") -> SimulationError:
     """The error of ``call`` returning ``status`` at ``t``, with the FMU's last message
     (status names of FMI ``fmi_version``)."""
-    names = FMI1_FAILURE_NAMES if fmi_version == "1.0" else FAILURE_NAMES
+    names = {"1.0": FMI1_FAILURE_NAMES, "3.0": FMI3_FAILURE_NAMES}.get(fmi_version,
+                                                                       FAILURE_NAMES)
     label = names.get(status, str(status))
     detail = messages[-1] if messages else "no message"
     return SimulationError(f"{component}: {call} returned {label} at t = {t:.6g} s: {detail}",
@@ -236,7 +244,11 @@ class ComponentStep:
         release_gil: the FMI functions drop the GIL while they run
             (:func:`void_pointer_function`); the C loop then drops it for its chunk.
         fmi_version: ``"2.0"``, or ``"1.0"`` (``fmiDoStep``'s last argument is then an
-            fmiBoolean, a char; only the Python loop steps such a component).
+            fmiBoolean, a char; only the Python loop steps such a component), or ``"3.0"``
+            (the handle and the three functions are those of fmi3_calls.c, in FMI 2.0's
+            signatures: both loops step it).
+        fmi3_calls: an FMI 3.0 component's :class:`~.fmi3.Fmi3Calls` (its failures then
+            name the flags fmi3DoStep returned), else None.
     """
 
     name: str
@@ -255,6 +267,7 @@ class ComponentStep:
     release_gil: bool = False
     scaled: list[tuple[int, int, float, float]] = field(default_factory=list)
     fmi_version: str = "2.0"
+    fmi3_calls: Any = None
 
     @property
     def calls(self) -> tuple[str, str, str]:
@@ -265,8 +278,15 @@ class ComponentStep:
         """:func:`status_error` of this component's ``call`` (a name, or the index of a
         per-step call in :attr:`calls`)."""
         name = self.calls[call] if isinstance(call, int) else call
-        return status_error(self.name, self.messages, name, status, t, rows,
-                            self.fmi_version)
+        if self.fmi_version == "3.0" and not isinstance(call, int):
+            name = dict(zip(STEP_CALLS["2.0"], STEP_CALLS["3.0"], strict=True)).get(name, name)
+        messages = self.messages
+        flags = [flag for flag, slot in FMI3_FLAGS.items()
+                 if self.fmi3_calls is not None and getattr(self.fmi3_calls, slot)]
+        if name == "fmi3DoStep" and flags:
+            messages = [*messages, f"fmi3DoStep returned {' and '.join(flags)} = true (this "
+                                   "master runs without event mode and early return)"]
+        return status_error(self.name, messages, name, status, t, rows, self.fmi_version)
 
 
 class CallArgs:
@@ -360,7 +380,7 @@ class Instance:
             sys.path[:] = path
             detail = self.last_error or (self.messages[-1] if self.messages else str(exc))
             raise FmuLoadError(f"{self.INSTANTIATE} failed: {detail}") from None
-        set_real, do_step, get_real = (self.slave._functions[n] for n in self._STEP_FUNCTIONS)
+        set_real, do_step, get_real = self._raw_step_functions()
         self.set_real = void_pointer_function(set_real, release_gil)
         self.do_step = do_step_function(do_step, release_gil)
         self.get_real = void_pointer_function(get_real, release_gil)
@@ -369,6 +389,10 @@ class Instance:
 
     #: fmpy's names of the raw fmi*SetReal, fmi*DoStep, fmi*GetReal.
     _STEP_FUNCTIONS = ("fmi2SetReal", "fmi2DoStep", "fmi2GetReal")
+
+    def _raw_step_functions(self) -> tuple[Any, Any, Any]:
+        """The C functions of fmi*SetReal, fmi*DoStep, fmi*GetReal (after instantiation)."""
+        return tuple(self.slave._functions[n] for n in self._STEP_FUNCTIONS)
 
     def _load(self) -> Any:
         """The fmpy slave of the FMU (its library loaded)."""
@@ -524,9 +548,83 @@ class Instance1(Instance):
             pass
 
 
+def fmi3_logging_callback(sink: LogSink) -> tuple[object, int]:
+    """The one FMI 3.0 logger callback (created once, never freed) and the key, the
+    instance environment to instantiate with, that routes its messages to ``sink``; call
+    :func:`release` with the key after ``fmi3FreeInstance``. FMI 3.0's logger receives a
+    finished message (no varargs), so no proxy is needed."""
+    from fmpy.fmi3 import fmi3LogMessageCallback
+
+    anchor = ctypes.c_int64()  # its address is the key: unique while the instance lives
+    key = ctypes.addressof(anchor)
+    _ANCHORS[key] = anchor
+    _SINKS[key] = sink
+    if not _CALLBACK3:
+        _CALLBACK3.append(fmi3LogMessageCallback(
+            lambda env, status, category, message: _dispatch(env, b"", status, category,
+                                                             message)))
+    return _CALLBACK3[0], key
+
+
+_CALLBACK3: list[object] = []
+#: The objects whose addresses are the FMI 3.0 instances' keys (kept until release).
+_ANCHORS: dict[int, object] = {}
+
+
+class Instance3(Instance):
+    """One FMI 3.0 co-simulation instance (fmpy's ``FMU3Slave`` behind
+    :class:`~orchestration.master.fmi3.Fmi3Slave`, which gives it the calls of an
+    ``FMU2Slave``) with FMI 3.0's sequence: ``fmi3InstantiateCoSimulation`` without event
+    mode, early return or intermediate update, ``fmi3Reset``, the parameters,
+    ``fmi3EnterInitializationMode(start, stop)`` (FMI 3.0 has no setup call:
+    :meth:`setup_experiment` keeps the times), the initial inputs,
+    ``fmi3ExitInitializationMode`` (straight to Step Mode), ``fmi3DoStep``. The per-step
+    functions are fmi3_calls.c's, over the instance's ``Fmi3Calls`` (the handle)."""
+
+    FMI_VERSION = "3.0"
+    RESET, SETUP = "fmi3Reset", "fmi3EnterInitializationMode"
+    ENTER, EXIT = "fmi3EnterInitializationMode", "fmi3ExitInitializationMode"
+    INSTANTIATE = "fmi3InstantiateCoSimulation"
+
+    def _load(self) -> Any:
+        from orchestration.master.fmi3 import Fmi3Slave
+
+        md = self.info.model_description
+        return Fmi3Slave(guid=md.guid, unzipDirectory=self.unzip_dir,
+                         modelIdentifier=self.info.model_identifier, instanceName=self.name)
+
+    def _instantiate(self) -> int:
+        """fmi3InstantiateCoSimulation with the one FMI 3.0 logger; returns the key of the
+        log sink. The per-step functions become fmi3_calls.c's."""
+        callback, key = fmi3_logging_callback(self._record_message)
+        try:
+            self.slave.instantiate(callback, key)
+        except Exception:
+            release(key)
+            raise
+        self._callbacks = callback
+        self._step_functions = self.slave.step_functions
+        return key
+
+    def _raw_step_functions(self) -> tuple[Any, Any, Any]:
+        return self._step_functions
+
+    @property
+    def handle(self) -> int:
+        """The address of the instance's Fmi3Calls (the step loop's handle)."""
+        return self.slave.component
+
+    @property
+    def calls(self) -> Any:
+        """The instance's :class:`~orchestration.master.fmi3.Fmi3Calls`."""
+        return self.slave.calls
+
+
 def open_instance(name: str, info: Any, unzip_dir: str,
                   release_gil: bool = False) -> Instance:
     """The instance of the extracted FMU ``unzip_dir``: :class:`Instance1` for an FMI 1.0
-    co-simulation FMU, else :class:`Instance` (FMI 2.0)."""
-    cls = Instance1 if info.model_description.fmiVersion == "1.0" else Instance
+    co-simulation FMU, :class:`Instance3` for an FMI 3.0 one, else :class:`Instance`
+    (FMI 2.0)."""
+    version = info.model_description.fmiVersion
+    cls = {"1.0": Instance1, "3.0": Instance3}.get(version, Instance)
     return cls(name, info, unzip_dir, release_gil)

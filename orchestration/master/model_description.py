@@ -7,10 +7,11 @@ Everything is checked before anything is instantiated, and every problem is coll
 that one :class:`~orchestration.errors.UserInputError` reports them all at once:
 
 - the FMU file is a zip archive of sane size with a ``modelDescription.xml``
-  (:func:`archive_problem`, before fmpy reads it), FMI 2.0 with Co-Simulation support
-  or FMI 1.0 co-simulation stand-alone (fmpy's reader gives an FMI 1.0 parameter,
+  (:func:`archive_problem`, before fmpy reads it), FMI 2.0 or 3.0 with Co-Simulation
+  support or FMI 1.0 co-simulation stand-alone (fmpy's reader gives an FMI 1.0 parameter,
   ``variability="parameter"``, causality parameter and variability fixed, so the checks
-  below hold for both),
+  below hold for both; an FMI 3.0 FMU's Float64 and Int32 variables are checked as FMI
+  2.0's Real and Integer ones: :class:`Fmi3Variable`),
   with a shared library for this platform that is one (:func:`binary_problem`);
 - each connected variable exists (after the component's name map), is Real, and goes
   from an output to an input; each scenario action targets a Real input;
@@ -46,7 +47,7 @@ MAX_FMU_UNZIPPED = 2 << 30
 MAX_MODEL_DESCRIPTION = 64 << 20
 #: The FMI versions whose co-simulation FMUs the master runs (1.0: fmpy's FMU1Slave,
 #: :class:`~orchestration.master.fmi.Instance1`).
-FMI_VERSIONS = ("2.0", "1.0")
+FMI_VERSIONS = ("2.0", "1.0", "3.0")
 #: fmi2ValueReference is a C unsigned int (fmiValueReference too).
 FMI2_VALUE_REFERENCE_MAX = 2 ** 32 - 1
 #: fmi2Integer is a C int: the values an Integer parameter can take.
@@ -183,11 +184,34 @@ def fmi1_facts(path: Path) -> tuple[str | None, frozenset[str]]:
     return None, negated
 
 
-def library_path(model_identifier: str) -> str:
-    """The archive path of an FMU's shared library for this platform (as fmpy loads it)."""
-    from fmpy import platform, sharedLibraryExtension
+def library_path(model_identifier: str, fmi_version: str = "2.0") -> str:
+    """The archive path of an FMU's shared library for this platform (as fmpy loads it:
+    FMI 3.0 names the folder by its platform tuple, ``x86_64-linux``)."""
+    from fmpy import platform, platform_tuple, sharedLibraryExtension
 
-    return f"binaries/{platform}/{model_identifier}{sharedLibraryExtension}"
+    folder = platform_tuple if fmi_version.startswith("3.") else platform
+    return f"binaries/{folder}/{model_identifier}{sharedLibraryExtension}"
+
+
+#: An FMI 3.0 variable type -> the FMI 2.0 type the master checks and sets it as.
+FMI3_KINDS = {"Float64": "Real", "Int32": "Integer"}
+
+
+class Fmi3Variable:
+    """An FMI 3.0 variable (fmpy's) seen by the master's checks as an FMI 2.0 one: ``type``
+    is Real for Float64 and Integer for Int32 (the types whose values the master sets and
+    gets; any other keeps its name and is refused as not supported), every other
+    attribute fmpy's."""
+
+    def __init__(self, variable: Any) -> None:
+        self._variable = variable
+
+    @property
+    def type(self) -> str:
+        return FMI3_KINDS.get(self._variable.type, self._variable.type)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._variable, name)
 
 
 def binary_problem(info: FmuInfo) -> str | None:
@@ -196,7 +220,7 @@ def binary_problem(info: FmuInfo) -> str | None:
     """
     from fmpy import platform
 
-    wanted = library_path(info.model_identifier)
+    wanted = library_path(info.model_identifier, info.model_description.fmiVersion)
     try:
         with zipfile.ZipFile(info.path) as archive:
             names = archive.namelist()
@@ -276,8 +300,8 @@ def _read_fmu_info(path: Path, problems: list[str], label: str,
         problems.append(f"{label}: {path} is not a readable FMU ({exc})".replace("\n", " "))
         return None
     if md.fmiVersion not in FMI_VERSIONS:
-        problems.append(f"{label}: {path} is FMI {md.fmiVersion}, expected FMI 2.0 or 1.0 "
-                        "co-simulation")
+        problems.append(f"{label}: {path} is FMI {md.fmiVersion}, expected FMI 2.0, 3.0 or "
+                        "1.0 co-simulation")
         return None
     if md.coSimulation is None:
         problems.append(f"{label}: {path} is an FMI 1.0 model exchange FMU; the master "
@@ -290,7 +314,8 @@ def _read_fmu_info(path: Path, problems: list[str], label: str,
         if tool is not None:
             problems.append(f"{label}: {path} {tool}")
             return None
-    info = FmuInfo(path, md, {v.name: v for v in md.modelVariables}, negated)
+    wrap = Fmi3Variable if md.fmiVersion == "3.0" else (lambda v: v)
+    info = FmuInfo(path, md, {v.name: wrap(v) for v in md.modelVariables}, negated)
     if len(info.variables) != len(md.modelVariables):
         problems.append(f"{label}: {path} declares a variable name twice")
         return None
@@ -533,7 +558,7 @@ def output_names(system: SystemStructure, infos: dict[str, FmuInfo]) -> dict[str
     for name in system.stepping_order():
         reverse = {v: k for k, v in system.components[name].name_map.items()}
         out[name] = [reverse.get(v.name, v.name)
-                     for v in infos[name].model_description.modelVariables
+                     for v in infos[name].variables.values()
                      if v.causality == "output" and v.type == "Real"
                      and v.name not in infos[name].negated]
     return out

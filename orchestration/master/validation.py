@@ -2,8 +2,8 @@
 
 :func:`validate_fmu` checks, in this order, and stops at the first step with problems:
 
-1. the archive, its model description (FMI 2.0, Co-Simulation, unique names, legal value
-   references) and a shared library for this platform
+1. the archive, its model description (FMI 1.0, 2.0 or 3.0, Co-Simulation, unique names,
+   legal value references) and a shared library for this platform
    (:func:`~orchestration.master.model_description.read_fmu_info`);
 2. that it loads and instantiates, in a child process
    (:func:`~orchestration.master.probe.probe_problem`);
@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 #: Model identifier -> {variable name: causality} that an FMU of that identifier must
-#: declare, each variable of type Real.
+#: declare, each variable of type Real (an FMI 3.0 FMU's: Float64).
 Contracts = Mapping[str, Mapping[str, str]]
 
 
@@ -34,14 +34,15 @@ def contract_problems(md: Any, contracts: Contracts) -> list[str]:
     if not expected:
         return []
     variables = {v.name: v for v in md.modelVariables}
+    real = "Float64" if getattr(md, "fmiVersion", "2.0") == "3.0" else "Real"
     problems = []
     for name, causality in expected.items():
         var = variables.get(name)
         if var is None:
             problems.append(f"contract variable {name!r} missing")
-        elif var.causality != causality or var.type != "Real":
+        elif var.causality != causality or var.type != real:
             problems.append(f"contract variable {name!r} is {var.type} {var.causality}, "
-                            f"expected Real {causality}")
+                            f"expected {real} {causality}")
     return problems
 
 

@@ -215,12 +215,18 @@ def parameter_types(component: str) -> dict[str, str]:
 @functools.cache
 def project_rules() -> Mapping[str, ModelRules]:
     """Model identifier -> rules for every FMU the project builds: each variable table's
-    FMU and its variants (native C, vendor names), the plant's and the controller's."""
+    FMU and its variants (native C, vendor names) and the native variant's FMI 3.0 twin, the
+    plant's and the controller's."""
+    from fmu_common.fmi3 import fmi3_identifier
+
     out: dict[str, ModelRules] = {}
     for component, rules in ((PLANT, PlantRules()), (CONTROLLER, ControllerRules())):
         table = variable_table(component)
         out[table.model_identifier] = rules
         out.update({variant.model_identifier: rules for variant in table.variants.values()})
+        # the FMI 3.0 twins of the native variants (fmu_common/fmi3.py)
+        out.update({fmi3_identifier(variant.model_identifier): rules
+                    for key, variant in table.variants.items() if key == "native"})
     return MappingProxyType(out)
 
 
@@ -228,5 +234,13 @@ def project_contracts() -> dict[str, dict[str, str]]:
     """Model identifier -> {variable: causality} of the interface contract
     (docs/interfaces.md) that ``ehss validate`` checks
     (:func:`orchestration.master.validation.validate_fmu`): every input and output of the
-    plant's and the controller's variable tables, for each FMU and variant they build."""
-    return {**variable_table(PLANT).contracts(), **variable_table(CONTROLLER).contracts()}
+    plant's and the controller's variable tables, for each FMU and variant they build and
+    the native variant's FMI 3.0 twin."""
+    from fmu_common.fmi3 import fmi3_identifier
+
+    out = {**variable_table(PLANT).contracts(), **variable_table(CONTROLLER).contracts()}
+    for component in (PLANT, CONTROLLER):
+        table = variable_table(component)
+        out[fmi3_identifier(table.variants["native"].model_identifier)] = \
+            table.contract("native")
+    return out

@@ -113,7 +113,7 @@ def _component(pkg: Package, el: etree._Element, full: str, where: str) -> Compo
     if version is not None and version not in FMI_VERSIONS:
         raise UserInputError(f"{pkg.inside(member)}: an FMI {version} FMU ({SSD_FILE} line "
                              f"{el.sourceline}: {where}); this project's master runs FMI "
-                             "2.0 and FMI 1.0 co-simulation FMUs only")
+                             "1.0, 2.0 and 3.0 co-simulation FMUs only")
     return Component(full, pkg.extract(member), connectors(el),
                      bindings(pkg, SSD_FILE, el, where))
 

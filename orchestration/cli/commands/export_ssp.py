@@ -37,6 +37,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--platforms", default="linux64,win64",
                    help="binaries of the native FMU copies, comma-separated (default: "
                         "linux64,win64; win64 needs x86_64-w64-mingw32-gcc)")
+    p.add_argument("--fmi", type=int, choices=(2, 3), default=2,
+                   help="FMI version of the packed FMUs: 2 (default), or 3 for the native "
+                        "FMUs' FMI 3.0 twins (EhssPlantNative3, EhssControllerNative3, "
+                        "EhssSourceNative3; with --fmus native)")
     p.add_argument("--set", dest="overrides", action="append", default=[],
                    metavar="KEY=VALUE", help="override a scenario key before exporting")
     p.set_defaults(func=run)
@@ -60,6 +64,7 @@ def run(args: argparse.Namespace) -> int:
     make_output_dir(out.parent)
     with Progress(2 * EXPORT_STAGES, label=scenario.name, unit="stage", delay=1.0) as bar:
         path = export_scenario(scenario, out, fmus=args.fmus,
-                               platforms=platforms(args.platforms), progress=bar)
+                               platforms=platforms(args.platforms), progress=bar,
+                               fmi=args.fmi)
     print(f"wrote {path}")
     return 0
