@@ -436,15 +436,19 @@ def _label(path: Path) -> str:
     return f"{path.parent.name}/{path.name}"
 
 
-def _forget(staging: Path, names: Sequence[str]) -> None:
-    """Drop the modules ``names`` (and their submodules) and the path entry ``staging``:
-    before the build, so pythonfmu's builder imports the staged files; after it, so a later
-    FMU instance in this process imports the files inside its FMU."""
-    for name in list(sys.modules):
-        if any(name == n or name.startswith(n + ".") for n in names):
-            del sys.modules[name]
+def _forget(staging: Path, names: Sequence[str]) -> dict[str, object]:
+    """Drop the modules ``names`` (and their submodules) and the path entry ``staging``;
+    return what was dropped. Before the build, so pythonfmu's builder imports the staged
+    files; after it, so the staged files are gone again, and the caller puts back what the
+    first call dropped: an FMU instance already live in this process keeps the modules it
+    imported from its own folder (its law modules among them, which it looks up by name)."""
+    dropped = {name: module for name, module in sys.modules.items()
+               if any(name == n or name.startswith(n + ".") for n in names)}
+    for name in dropped:
+        del sys.modules[name]
     while str(staging) in sys.path:
         sys.path.remove(str(staging))
+    return dropped
 
 
 def model_modules(package: Path) -> tuple[Path, ...]:
@@ -606,13 +610,14 @@ def build_pythonfmu(spec: PythonFmu, dest_dir: Path) -> Path:
                            **spec.resources}.items():
             (staging / name).write_bytes(data)
             extra.append(staging / name)
-        _forget(staging, (spec.slave_module, spec.core_package))  # import the staged files
+        live = _forget(staging, (spec.slave_module, spec.core_package))
         try:
             built = Path(builder.build_FMU(
                 script, dest=Path(tmp) / "out", project_files=[staging / spec.core_package,
                                                                  *extra], **spec.options))
         finally:
             _forget(staging, (spec.slave_module, spec.core_package))
+            sys.modules.update(live)
         members = read_fmu_members(built)
     identifier = built.stem
     xml = members.pop("modelDescription.xml")

@@ -8,7 +8,8 @@ Run as a program, it instantiates the FMU ``LOADED``, initialises it and takes o
 of 1 ms; ``released`` then frees the instance and deletes its extracted folder, ``live``
 keeps both. It then builds ``EhssController.fmu`` into ``DEST`` (controller_fmu.build) and
 the tiny plant twice (tests/support/tiny_fmus.py, into ``DEST/tiny1`` and ``DEST/tiny2``),
-takes one more step of the live instance, and prints one JSON line: where ``pythonfmu``
+takes one more step of the live instance, resets it and runs it again with the PID law
+(whose module the instance looks up by name), and prints one JSON line: where ``pythonfmu``
 came from before and after the builds, the built FMUs' paths, the status of that step::
 
     python tests/support/build_after_load.py LOADED DEST {live,released}
@@ -23,6 +24,8 @@ from pathlib import Path
 
 #: Communication step, s.
 H = 1e-3
+#: The controller's ``algorithm`` code of the PID (controller_fmu/variables.toml).
+PID = 3
 
 
 def main(loaded: str, dest: str, mode: str) -> dict[str, object]:
@@ -48,6 +51,16 @@ def main(loaded: str, dest: str, mode: str) -> dict[str, object]:
     status = None
     if mode == "live":
         fmu.doStep(H, H)
+        # the live instance starts again with another law: it looks its module up by name
+        md = _md
+        algorithm = next(v.valueReference for v in md.modelVariables
+                         if v.name == "algorithm")
+        fmu.reset()
+        fmu.setupExperiment(startTime=0.0)
+        fmu.setInteger([algorithm], [PID])
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        fmu.doStep(0.0, H)
         status = 0
         fmu.terminate()
         fmu.freeInstance()
