@@ -317,11 +317,13 @@ class CallArgs:
 def extract_for_loading(path: str | os.PathLike[str], folder: str | os.PathLike[str]
                         ) -> str:
     """Unzip what loading the FMU ``path`` needs into ``folder`` and return it: the model
-    description, this platform's binaries and the resources (fmuResourceLocation); the
-    sources, the documentation and other platforms' binaries stay in the archive."""
-    from fmpy import extract, platform
+    description, this platform's binaries (the FMI 1.0/2.0 folder, ``linux64``, and the
+    FMI 3.0 one, ``x86_64-linux``) and the resources (fmuResourceLocation); the sources,
+    the documentation and other platforms' binaries stay in the archive."""
+    from fmpy import extract, platform, platform_tuple
 
-    wanted = ("modelDescription.xml", f"binaries/{platform}/", "resources/")
+    wanted = ("modelDescription.xml", f"binaries/{platform}/", f"binaries/{platform_tuple}/",
+              "resources/")
     return str(extract(str(path), unzipdir=str(folder),
                        include=lambda name: name.startswith(wanted)))
 
@@ -386,6 +388,9 @@ class Instance:
         self.get_real = void_pointer_function(get_real, release_gil)
         self.used = False
         self.fatal = False
+        #: fmi2ExitInitializationMode succeeded (and no reset or terminate since): only
+        #: then is fmi2Terminate a legal call (FMI 2.0, 4.2.4)
+        self.initialised = False
 
     #: fmpy's names of the raw fmi*SetReal, fmi*DoStep, fmi*GetReal.
     _STEP_FUNCTIONS = ("fmi2SetReal", "fmi2DoStep", "fmi2GetReal")
@@ -426,6 +431,7 @@ class Instance:
     def reset(self) -> None:
         """fmi2Reset."""
         self.slave.reset()
+        self.initialised = False
 
     def setup_experiment(self, start: float, stop: float) -> None:
         """fmi2SetupExperiment(start, stop), s."""
@@ -438,12 +444,17 @@ class Instance:
     def exit_initialization(self) -> None:
         """fmi2ExitInitializationMode."""
         self.slave.exitInitializationMode()
+        self.initialised = True
 
     # -- the end ------------------------------------------------------------------------
     def terminate(self) -> None:
-        """fmi2Terminate unless the instance is fatal; an FMU in error state may refuse."""
-        if self.fatal:
+        """fmi2Terminate of an initialised instance (one whose initialisation did not
+        complete, e.g. because another component's failed, is only reset or freed: FMI 2.0
+        allows fmi2Terminate only after initialisation); never after fmi2Fatal. An FMU in
+        error state may refuse."""
+        if self.fatal or not self.initialised:
             return  # after fmi2Fatal no FMI call is allowed (pythonfmu would crash)
+        self.initialised = False
         try:
             self.slave.terminate()
         except Exception:  # noqa: BLE001 - terminating twice or after an error is harmless
