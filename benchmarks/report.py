@@ -484,8 +484,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     page = render(machine, package_versions(), outcomes, started, args.quick,
                   load_before, load_average(), regenerate)
     if args.update:
-        note = (f"Measured on its own by `{regenerate}` on {started:%Y-%m-%d %H:%M} UTC, "
-                f"commit {machine['commit']}, on the machine above." if not args.dry_run else
+        note = (f"Measured on its own by `{regenerate}` at commit {machine['commit']}, on "
+                f"the machine above." if not args.dry_run else
                 f"Not measured yet: `{regenerate.replace(' --dry-run', '')}` measures it.")
         page = update_page(output.read_text(), page, [o.benchmark for o in outcomes], note)
     output.parent.mkdir(parents=True, exist_ok=True)
