@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from orchestration.master import native_loop
+from orchestration.master import c_build, native_loop
 from orchestration.master.algorithm import GAUSS_SEIDEL, JACOBI, StepProfile, time_grid
 from orchestration.master.execution import OK, Runner, run_steps
 from orchestration.resources import SCENARIOS_DIR
@@ -52,7 +52,7 @@ def test_missing_compiler_warns_and_keeps_the_python_loop(
         monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.delenv("EHSS_STEPPER", raising=False)
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))  # nothing compiled yet
-    monkeypatch.setattr(native_loop.sysconfig, "get_config_var",
+    monkeypatch.setattr(c_build.sysconfig, "get_config_var",
                         lambda name: "/nonexistent/cc" if name == "CC" else None)
     monkeypatch.setattr(native_loop, "_loaded", None)
     monkeypatch.setattr(native_loop, "_unavailable", None)

@@ -18,14 +18,10 @@ instance's :class:`Fmi3Calls`, so both loops step FMI 2.0 and FMI 3.0 FMUs alike
 from __future__ import annotations
 
 import ctypes
-import hashlib
-import subprocess
-import sysconfig
 from pathlib import Path
 from typing import Any
 
-from orchestration.files import atomic_path
-from orchestration.resources import cache_dir
+from orchestration.master.c_build import compile_library
 
 __all__ = ["HEADER", "SOURCE", "Fmi3Calls", "Fmi3Slave", "calls_library", "is_fmi3"]
 
@@ -59,20 +55,7 @@ def calls_library(dest_dir: Path | None = None) -> ctypes.CDLL:
     RuntimeError with the compiler's message when it cannot be built."""
     if _LIBRARY:
         return _LIBRARY[0]
-    digest = hashlib.sha256(SOURCE.read_bytes() + HEADER.read_bytes()).hexdigest()[:16]
-    folder = Path(dest_dir) if dest_dir is not None else cache_dir()
-    target = folder / f"ehss_fmi3_calls-{digest}.so"
-    if not target.is_file():
-        folder.mkdir(parents=True, exist_ok=True)
-        cc = (sysconfig.get_config_var("CC") or "cc").split()[0]
-        with atomic_path(target) as tmp:
-            cmd = [cc, "-shared", "-fPIC", "-O2", str(SOURCE), "-o", str(tmp)]
-            try:
-                done = subprocess.run(cmd, capture_output=True, text=True)
-            except OSError as exc:
-                raise RuntimeError(f"cannot run the C compiler {cc!r}: {exc}") from None
-            if done.returncode != 0:
-                raise RuntimeError(f"{' '.join(cmd)} failed: {done.stderr.strip()}")
+    target = compile_library(SOURCE, HEADER, "ehss_fmi3_calls", dest_dir)
     _LIBRARY.append(ctypes.CDLL(str(target)))
     return _LIBRARY[0]
 

@@ -17,10 +17,7 @@ shares one build. Without a compiler the master warns once and keeps the Python 
 from __future__ import annotations
 
 import ctypes
-import hashlib
 import os
-import subprocess
-import sysconfig
 import warnings
 from collections.abc import Callable, Sequence
 from functools import partial
@@ -29,9 +26,8 @@ from typing import Any
 
 import numpy as np
 
-from orchestration.files import atomic_path
+from orchestration.master.c_build import compile_library
 from orchestration.master.fmi import c_address
-from orchestration.resources import cache_dir
 
 SOURCE = Path(__file__).with_name("loop.c")
 #: Its types and entry, included by loop.c (and by the C host, which compiles loop.c in).
@@ -158,24 +154,7 @@ def compile_stepper(dest_dir: Path | None = None) -> Path:
 
     Raises ``RuntimeError`` with the compiler's message when it fails.
     """
-    source = SOURCE.read_bytes() + HEADER.read_bytes()
-    digest = hashlib.sha256(source).hexdigest()[:16]
-    dest_dir = Path(dest_dir) if dest_dir is not None else cache_dir()
-    target = dest_dir / f"ehss_stepper-{digest}.so"
-    if target.is_file():
-        return target
-    dest_dir.mkdir(parents=True, exist_ok=True)
-    cc = (sysconfig.get_config_var("CC") or "cc").split()[0]
-    # atomic: concurrent workers never load a partial file
-    with atomic_path(target) as tmp:
-        cmd = [cc, "-shared", "-fPIC", "-O2", str(SOURCE), "-o", str(tmp)]
-        try:
-            done = subprocess.run(cmd, capture_output=True, text=True)
-        except OSError as exc:
-            raise RuntimeError(f"cannot run the C compiler {cc!r}: {exc}") from None
-        if done.returncode != 0:
-            raise RuntimeError(f"{' '.join(cmd)} failed: {done.stderr.strip()}")
-    return target
+    return compile_library(SOURCE, HEADER, "ehss_stepper", dest_dir)
 
 
 _loaded: NativeStepper | None = None
