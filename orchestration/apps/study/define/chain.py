@@ -37,6 +37,10 @@ PRESSURE_NOISE = 5e3         # Pa rms (assumed, 0.05 % of full scale)
 JERK_PSD = 0.01
 #: Seed of the plant's sensor-noise generator in every study run (fixed: reproducible).
 NOISE_SEED = 1
+#: The sensor-noise seeds of the noise-seed runs: every tuned main run is repeated with
+#: each seed after the first (group ``noise``), so each law's seed distribution holds
+#: tuned seeds x noise seeds and each preset has a noise-seed spread.
+NOISE_SEEDS: tuple[int, ...] = (NOISE_SEED, 2, 3)
 
 
 @dataclass(frozen=True)

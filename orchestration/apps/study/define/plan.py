@@ -15,6 +15,8 @@ groups:
 - ``robust``: every preset on the robust tuning set's perturbed plants and with its gains
   x1.3 (the nominal and spring cases are the ``main`` runs);
 - ``conditions``: the paper-conditions grid (:data:`CONDITION_FACTORS`, two sensors);
+- ``noise``, ``load`` and ``sensitivity``: the noise seeds, the load cases and the
+  sensitivities (:mod:`.variations`);
 - ``margin``, ``diagnosis``, ``integration`` and ``pair``: planned while the study runs
   (bisection, causes of a limit cycle, h_max / 2, the other FMU pair), in the pipeline.
 """
@@ -82,8 +84,14 @@ CHAIN_VARIANTS: tuple[tuple[str, str, str, Mapping[str, float]], ...] = (
     ("pressures", "acceleration from the pressures (estimator 2)", "pressures", {}),
 )
 
-#: Bandwidth factors of the paper-conditions grid: PID gains x f, SMC lambda x f.
-CONDITION_FACTORS: tuple[float, ...] = (1.0, 0.3, 0.1, 0.03)
+#: Factors of the paper-conditions grid: PID gains x f; SMC's reaching and switching
+#: gains x f (:func:`slower`). Fine between 0.3 and 0.03, where the PID's errors cross
+#: the paper's sizes.
+CONDITION_FACTORS: tuple[float, ...] = (1.0, 0.5, 0.3, 0.2, 0.15, 0.12, 0.1, 0.07, 0.05,
+                                         0.04, 0.03)
+#: The SMC's sliding-surface lambda x f of the grid's first form (default sensor): the
+#: runs that show why the SMC arm slows the reaching law instead (:func:`slower_surface`).
+SURFACE_FACTORS: tuple[float, ...] = (0.7, 0.5, 0.3)
 #: The sensors of the grid: the default chain and the paper's stated 1 mm resolution.
 CONDITION_CHAINS: tuple[str, ...] = ("default", "1mm_sensor")
 
@@ -207,10 +215,21 @@ def robust_runs(presets: Presets, sets: tuple[str, ...], nominal_plant: Mapping[
 
 def slower(controller: str, gains: Mapping[str, float], factor: float, scales
            ) -> dict[str, float]:
-    """PID: every gain x ``factor``; SMC/ASMC: the sliding surface's lambda x ``factor``
-    (c1 x factor^2, c2 x factor; the other gains unchanged)."""
+    """PID: every gain x ``factor``; SMC/ASMC: the reaching rate r and the switching gain
+    eta_v x ``factor`` (k_s and eta x factor; the sliding surface unchanged)."""
     if controller == "pid":
         return scale_gains("pid", gains, factor)
+    coords = coordinates_from_gains(controller, gains, scales)
+    coords["r"] *= factor
+    coords["eta_v"] *= factor
+    new = gains_from_coordinates(controller, coords, scales)
+    return {**gains, "k_s": new["k_s"], "eta": new["eta"]}
+
+
+def slower_surface(controller: str, gains: Mapping[str, float], factor: float, scales
+                   ) -> dict[str, float]:
+    """SMC/ASMC: the sliding surface's lambda x ``factor`` (c1 x factor^2, c2 x factor;
+    the other gains unchanged)."""
     coords = coordinates_from_gains(controller, gains, scales)
     coords["lambda"] *= factor
     new = gains_from_coordinates(controller, coords, scales)
@@ -220,7 +239,9 @@ def slower(controller: str, gains: Mapping[str, float], factor: float, scales
 def condition_runs(presets: Presets, sets: tuple[str, ...], scales: Mapping[str, Any], *,
                    h_max: float, horizon: float | None) -> list[PlannedRun]:
     """``conditions``: PID and SMC slowed by each of :data:`CONDITION_FACTORS`, ASMC as
-    tuned, with each sensor of :data:`CONDITION_CHAINS`, both experiments."""
+    tuned, with each sensor of :data:`CONDITION_CHAINS`, both experiments; and the SMC
+    with its surface slowed by each of :data:`SURFACE_FACTORS` (default sensor, variant
+    ``default lambda x<f>``)."""
     out = []
     for ps in sets:
         for c in CONTROLLERS:
@@ -236,6 +257,14 @@ def condition_runs(presets: Presets, sets: tuple[str, ...], scales: Mapping[str,
                         out.append(PlannedRun(RunLabel("conditions", ps, exp, c, tuning,
                                                      f"{chain} x{f:g}", factor=f,
                                                      chain=chain), spec))
+            if c == "smc":
+                for f in SURFACE_FACTORS:
+                    gf = slower_surface(c, g, f, scales[ps])
+                    for exp in EXPERIMENTS:
+                        spec = base_spec(ps, exp, c, gf, h_max=h_max, horizon=horizon)
+                        out.append(PlannedRun(RunLabel(
+                            "conditions", ps, exp, c, tuning, f"default lambda x{f:g}",
+                            factor=f, chain="default"), spec))
     return out
 
 

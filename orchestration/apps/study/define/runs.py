@@ -3,10 +3,10 @@
 
 A spec names everything that decides the run's numbers: the experiment, the plant set, the
 law, the controller parameters (gains and any ablation), the plant overrides (a perturbed
-parameter, the loop-gain factor), the measurement chain (:mod:`.chain`), the plant's
-h_max and the horizon. It is frozen and picklable, so a list of specs can go to the sweep
-engine's workers; :func:`orchestration.apps.study.run.execute.run_spec` executes one on a
-session.
+parameter, the loop-gain factor, the sensor-noise seed), the measurement chain
+(:mod:`.chain`), the plant's h_max, the horizon and the sample time. It is frozen and
+picklable, so a list of specs can go to the sweep engine's workers;
+:func:`orchestration.apps.study.run.execute.run_spec` executes one on a session.
 
 A label says where a run's result belongs; it is the one key of a run everywhere in the
 study: the planned runs, their series, the rows of ``results.json`` (read back with
@@ -97,6 +97,8 @@ class RunSpec:
     chain: str = "default"
     h_max: float = STUDY_H_MAX
     horizon: float | None = None
+    #: Communication step and the controller's sample time Ts, s (None: the scenario's).
+    step: float | None = None
     t_transient: float = DEFAULT_T_TRANSIENT
     keep_series: bool = False
 

@@ -10,7 +10,8 @@ after the transient (``*_after`` keys), as the paper's figures are read.
 The rules every check follows:
 
 - a difference of errors smaller than one sensor code (:attr:`Context.code`, the default
-  chain's A/D step) is **no difference**: the rig could not see it;
+  chain's A/D step), or inside the spread of the same preset over its sensor-noise seeds,
+  is **no difference**: the rig could not see it, or the noise alone makes it;
 - a claim whose evidence goes against it is **contradicted**;
 - a check whose threshold cannot fail on the runs it judges (C7's absolute floor above the
   whole error it judges) is **not testable**, saying why;
@@ -20,8 +21,10 @@ The rules every check follows:
 A verdict across tunings (:func:`combine`): the same status in every tuning is the verdict,
 else ``undecided``; it carries the spread of the claim's deciding figure
 (:attr:`Finding.value`) over the tunings. The comparisons between laws (C4, C6, C8) are
-also judged on the distributions of their seeds (:func:`compare_seeds`): best of seeds and
-median, with a one-sided exact Mann-Whitney U test.
+also judged on the distributions of their runs (:func:`seed_verdict`: every tuned seed
+with every sensor-noise seed; best and median, with a one-sided exact Mann-Whitney U
+test), where a difference inside the spread that the noise seed alone makes is no
+difference.
 """
 
 from __future__ import annotations
@@ -447,28 +450,63 @@ def _merge(statuses: Sequence[str]) -> str:
     return UNDECIDED
 
 
-def _cmp_text(name: str, la: str, lb: str, c: SeedComparison) -> str:
-    return (f"{name} {la.upper()} best {_mm(c.best[0])}, median {_mm(c.median[0])} / "
+def _cmp_text(name: str, la: str, lb: str, c: SeedComparison, n: tuple[int, int],
+              floor: float, code: float) -> str:
+    text = (f"{name} {la.upper()} best {_mm(c.best[0])}, median {_mm(c.median[0])} / "
             f"{lb.upper()} best {_mm(c.best[1])}, median {_mm(c.median[1])}, "
-            f"p = {min(c.p_lower, c.p_higher):.2g}")
+            f"p = {min(c.p_lower, c.p_higher):.2g} ({n[0]} vs {n[1]} runs)")
+    if floor > code:
+        text += f", noise-seed spread {_mm(floor)}"
+    return text
 
 
-def seed_verdict(claim_id: str, tables: Sequence[Table], code: float = SENSOR_CODE
-                 ) -> tuple[str, str] | None:
-    """A comparison claim (C4, C6, C8) judged on the distributions of its seeds
-    (:func:`compare_seeds` for every pair of laws it compares, each tuning's table one seed
-    of each law, no seed of one law paired with a seed of another): (status, figures).
-    None for another claim, fewer than two tunings, or missing runs."""
-    if len(tables) < 2 or claim_id not in (*_SEED_RULES, "C6"):
+def _groups(tables: Sequence[Table] | Sequence[Sequence[Table]]) -> list[list[Table]]:
+    """The tables as one list per tuning (its noise seeds); a flat list: one seed each."""
+    return [list(t) if not isinstance(t, Mapping) else [t] for t in tables]
+
+
+def noise_spread(groups: Sequence[Sequence[Table]], value: Callable[[Table], float]
+                 ) -> float:
+    """The largest range (max - min) of ``value`` over the noise seeds of one tuning (0
+    with one noise seed per tuning)."""
+    out = 0.0
+    for g in groups:
+        if len(g) > 1:
+            vals = [value(t) for t in g]
+            out = max(out, max(vals) - min(vals))
+    return out
+
+
+def seed_verdict(claim_id: str, tables: Sequence[Table] | Sequence[Sequence[Table]],
+                 code: float = SENSOR_CODE) -> tuple[str, str] | None:
+    """A comparison claim (C4, C6, C8) judged on the distributions of its runs
+    (:func:`compare_seeds` for every pair of laws it compares): ``tables`` holds one table
+    per tuning, or per tuning the list of its tables, one per sensor-noise seed; every
+    table is one run of each law, no run of one law paired with a run of another. The
+    smallest difference counted is the larger of one sensor ``code`` and the laws'
+    noise-seed spread (:func:`noise_spread`): a difference inside the spread the noise
+    seed alone makes is **no difference**. Returns (status, figures); None for another
+    claim, fewer than two tables, or missing runs."""
+    groups = _groups(tables)
+    flat = [t for g in groups for t in g]
+    if len(flat) < 2 or claim_id not in (*_SEED_RULES, "C6"):
         return None
     try:
         if claim_id == "C6":
-            ds = [abs(_delta(t, "smc")) for t in tables]
-            dp = [_delta(t, "pid") for t in tables]
-            c = compare_seeds(ds, [max(d, 0.0) for d in dp], code)
-            text = _cmp_text("|change| of max |e|", "smc", "pid", c)
+            def ds_of(t: Table) -> float:
+                return abs(_delta(t, "smc"))
+
+            def dp_of(t: Table) -> float:
+                return max(_delta(t, "pid"), 0.0)
+
+            floor = max(code, noise_spread(groups, ds_of), noise_spread(groups, dp_of))
+            ds = [ds_of(t) for t in flat]
+            dp = [_delta(t, "pid") for t in flat]
+            c = compare_seeds(ds, [max(d, 0.0) for d in dp], floor)
+            text = _cmp_text("|change| of max |e|", "smc", "pid", c, (len(ds), len(dp)),
+                             floor, code)
             median_dp = float(sorted(dp)[len(dp) // 2])
-            if median_dp < -code:
+            if median_dp < -floor:
                 return CONTRADICTED, (f"PID's median change of max |e| {median_dp / MM:+.3f} "
                                       f"mm: its error fell with the spring; {text}")
             return c.status, text
@@ -476,10 +514,14 @@ def seed_verdict(claim_id: str, tables: Sequence[Table], code: float = SENSOR_CO
         parts, statuses = [], []
         for k in keys:
             for o in others:
-                c = compare_seeds([t[(exp, law)][k] for t in tables],
-                                  [t[(exp, o)][k] for t in tables], code)
+                floor = max(code, *(noise_spread(groups, lambda t, x=x, k=k: t[(exp, x)][k])
+                                    for x in (law, o)))
+                a = [t[(exp, law)][k] for t in flat]
+                b = [t[(exp, o)][k] for t in flat]
+                c = compare_seeds(a, b, floor)
                 statuses.append(c.status)
-                parts.append(_cmp_text(_METRIC_NAMES[k], law, o, c))
+                parts.append(_cmp_text(_METRIC_NAMES[k], law, o, c, (len(a), len(b)), floor,
+                                       code))
         return _merge(statuses), "; ".join(parts)
     except KeyError:
         return None

@@ -63,14 +63,41 @@ class Index:
         """``s<seed>`` of the law's representative preset (lowest robust cost)."""
         return f"s{self.manifest['representative'][ps][c]}"
 
-    def table(self, group: str, ps: str, tuning: str) -> dict[tuple[str, str], Mapping]:
+    def table(self, group: str, ps: str, tuning: str, variant: str = ""
+              ) -> dict[tuple[str, str], Mapping]:
         """The claim table of one tuning: ``{(experiment, law): metrics}``."""
         out = {}
         for exp in EXPERIMENTS:
             for c in CONTROLLERS:
-                r = self.get(group, ps, exp, c, tuning)
+                r = self.get(group, ps, exp, c, tuning, variant)
                 if r is not None and r["metrics"] is not None:
                     out[(exp, c)] = r["metrics"]
+        return out
+
+    def noise_seeds(self) -> list[int]:
+        """The sensor-noise seeds of the study (the first is every main run's)."""
+        return [int(k) for k in self.manifest.get("noise_seeds", [1])]
+
+    def noise_tables(self, ps: str, tuning: str) -> list[dict[tuple[str, str], Mapping]]:
+        """The claim tables of one tuning, one per noise seed: the main runs (the first
+        seed), then the ``noise`` runs of every other seed that has rows."""
+        out = [self.table("main", ps, tuning)]
+        for k in self.noise_seeds()[1:]:
+            t = self.table("noise", ps, tuning, f"noise {k}")
+            if t:
+                out.append(t)
+        return out
+
+    def noise_values(self, ps: str, exp: str, c: str, key: str, tuning: str | None = None
+                     ) -> list[float]:
+        """One metric of law ``c`` over every tuned seed (or ``tuning`` alone) and every
+        noise seed (runs that failed left out)."""
+        out = []
+        for t in ([tuning] if tuning else self.seeds(ps)):
+            for table in self.noise_tables(ps, t):
+                m = table.get((exp, c))
+                if m is not None and m.get(key) is not None:
+                    out.append(float(m[key]))
         return out
 
     def robust(self, ps: str, c: str, tuning: str) -> dict[str, Any]:

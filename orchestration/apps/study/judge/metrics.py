@@ -59,6 +59,23 @@ def chattering_ratio(t: np.ndarray, u: np.ndarray, window: float = CHATTER_WINDO
     return tv / tv_smooth
 
 
+#: The final share of a run over which :func:`late_range` measures an estimate's motion.
+LATE_SHARE = 0.25
+
+
+def late_range(p: np.ndarray) -> float:
+    """How much an estimate still moves at the end of a run: its range (max - min) over
+    the last :data:`LATE_SHARE` of the samples over its range over the whole run (-); 0
+    for an estimate that settled (or never moved), near 1 for one that moves as much at
+    the end as ever (an estimate that follows the excitation instead of converging)."""
+    p = np.asarray(p, dtype=float)
+    whole = float(np.max(p) - np.min(p))
+    if whole <= 0.0:
+        return 0.0
+    tail = p[int((1.0 - LATE_SHARE) * p.size):]
+    return float(np.max(tail) - np.min(tail)) / whole
+
+
 def compute_run_metrics(
     series: Mapping[str, np.ndarray],
     *,
@@ -92,6 +109,7 @@ def compute_run_metrics(
     - ``<phi>_min``, ``<phi>_max``, ``<phi>_final`` for every recorded estimate, and with
       ``bounds`` (``{phi: (min, max)}``) ``<phi>_at_bound``: the share of samples after the
       transient within :data:`BOUND_CONTACT` of its range from either projection bound;
+      ``<phi>_late_range``: see :func:`late_range`;
     - ``max_abs_e_meas_after_transient``: max |x_meas - x_d| after the transient (m), the
       error the rig's own sensor shows, when ``x_meas`` is recorded;
     - the limit-cycle figures of :func:`orchestration.apps.study.judge.oscillation.limit_cycle`
@@ -128,6 +146,7 @@ def compute_run_metrics(
             out[f"{name}_min"] = float(np.min(p))
             out[f"{name}_max"] = float(np.max(p))
             out[f"{name}_final"] = float(p[-1])
+            out[f"{name}_late_range"] = late_range(p)
             if bounds and name in bounds:
                 lo, hi = bounds[name]
                 tol = BOUND_CONTACT * (hi - lo)

@@ -21,10 +21,14 @@ from orchestration.scenario import Scenario
 
 def controller_parameters(session: StudySession, spec: RunSpec) -> tuple[Any, dict, dict]:
     """(scenario, controller parameters, plant overrides) of ``spec``: the chain, then the
-    spec's own values (estimator 2 also gets the nominal m, A1, A2, B of the plant set)."""
-    sc = session.scenario(spec.experiment, spec.plant_set, spec.controller, spec.horizon)
+    spec's own values (estimator 2 also gets the nominal m, A1, A2, B of the plant set; a
+    spec with its own ``step`` sets the controller's Ts to it)."""
+    sc = session.scenario(spec.experiment, spec.plant_set, spec.controller, spec.horizon,
+                          spec.step)
     chain = CHAINS[spec.chain]
     ctrl = dict(chain.controller)
+    if spec.step is not None:
+        ctrl["Ts"] = spec.step  # the controller samples once per communication step
     if ctrl.get("estimator") == 2:
         ctrl.update(pressure_estimator_nominals(sc.plant_parameters))
     ctrl.update(dict(spec.parameters))

@@ -25,7 +25,13 @@ from typing import Any
 
 import numpy as np
 
-from orchestration.apps.study.define.chain import CHAINS, DEFAULT_CHAIN, noise_seed
+from orchestration.apps.study.define.chain import (
+    CHAINS,
+    DEFAULT_CHAIN,
+    NOISE_SEEDS,
+    POSITION_RESOLUTION,
+    noise_seed,
+)
 from orchestration.apps.study.define.experiments import (
     CONTROLLERS,
     EXPERIMENTS,
@@ -60,6 +66,13 @@ from orchestration.apps.study.define.runs import (
     RunSummary,
 )
 from orchestration.apps.study.define.spaces import search_space
+from orchestration.apps.study.define.variations import (
+    case_runs,
+    describe,
+    load_cases,
+    noise_runs,
+    sensitivity_cases,
+)
 from orchestration.apps.study.judge.cost import COST_DESCRIPTION, tuning_cost
 from orchestration.apps.study.judge.oscillation import DIVERGED_STATUS, LIMIT_CYCLE
 from orchestration.apps.study.run.execute import controller_u_max, run_spec
@@ -71,7 +84,7 @@ from orchestration.apps.study.run.margins import (
 )
 from orchestration.apps.study.run.presets import load_preset, scales_for
 from orchestration.apps.study.run.session import FMU_PAIRS, StudySession, pair_files
-from orchestration.apps.study.write import figures
+from orchestration.apps.study.write import figures, summary_figures
 from orchestration.apps.study.write.layout import (
     read_json,
     report_path,
@@ -254,6 +267,12 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession, executo
         planned += chain_runs(presets, sets, **common)
         planned += robust_runs(presets, sets, nominal_plant, **common)
         planned += condition_runs(presets, sets, scales, **common)
+        cases = _variation_cases(session, sets, options)
+        planned += [PlannedRun(label, spec) for label, spec in
+                    noise_runs(presets, sets, base_spec, **common)
+                    + case_runs("load", presets, cases["load"], base_spec, **common)
+                    + case_runs("sensitivity", presets, cases["sensitivity"], base_spec,
+                                **common)]
     keep = ("main", "ablation", "ideal_state", "chain")
     planned = [PlannedRun(p.label, replace(p.spec, keep_series=p.label.group in keep,
                                            t_transient=options.t_transient))
@@ -320,6 +339,8 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession, executo
     results = {"manifest": manifest, "runs": rows, "margins": margins,
                "integration": integration, "pairs": pairs}
     results["figures"] = figures.draw_all(root, results, series, presets)
+    results["figures"].update(summary_figures.draw(root, results, series,
+                                                   POSITION_RESOLUTION))
     for label, s in series.items():
         if label.group == "main":
             _save_series(root, label, s)
@@ -330,6 +351,19 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession, executo
     # the wall time is printed, not stored: the same command writes the same files
     log(f"study: {time.perf_counter() - t_start:.0f} s of wall time")
     return report
+
+
+def _variation_cases(session: StudySession, sets: Sequence[str], options: StudyOptions
+                     ) -> dict[str, dict]:
+    """The load and sensitivity cases of every plant set (:mod:`..define.variations`)."""
+    out: dict[str, dict] = {"load": {}, "sensitivity": {}}
+    for ps in sets:
+        sc = session.scenario("no_load", ps, "pid", options.horizon)
+        spring = session.scenario("spring", ps, "pid", options.horizon)
+        out["load"][ps] = load_cases(ps, sc.plant_parameters,
+                                     float(spring.plant_parameters["k_spring"]))
+        out["sensitivity"][ps] = sensitivity_cases(sc.plant_parameters, float(sc.step))
+    return out
 
 
 def _margins(presets: Presets, sets: Sequence[str], main: Mapping[RunLabel, RunSummary],
@@ -462,6 +496,10 @@ def _manifest(session: StudySession, presets: Presets, options: StudyOptions) ->
                                "plant": dict(a.plant), "plant_sets": list(a.plant_sets)}
                       for a in ABLATIONS},
         "chain_variants": {n: t for n, t, _c, _p in CHAIN_VARIANTS},
+        "noise_seeds": list(NOISE_SEEDS),
+        **({f"{k}_cases": describe(v) for k, v in
+            _variation_cases(session, options.param_sets, options).items()}
+           if options.extended else {}),
         "diagnoses": {n: t for n, t, *_ in DIAGNOSES},
         "margin_kinds": MARGIN_KINDS,
         "presets": {ps: {c: {f"s{k}": {"name": presets.names[ps][c][k],

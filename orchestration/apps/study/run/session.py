@@ -91,14 +91,15 @@ class StudySession:
 
     # -- scenario resolution ------------------------------------------------------------
     def scenario(self, source: str | Path, param_set: str | None, controller: str,
-                 horizon: float | None = None) -> Scenario:
+                 horizon: float | None = None, step: float | None = None) -> Scenario:
         """A scenario file (or an experiment name, see :data:`EXPERIMENT_SCENARIOS`) with
         this plant set (a study set of :data:`~orchestration.apps.study.define.plants.PLANT_SETS`,
         else a plant parameter set of the FMU; None: the file's own), controller and
-        horizon (s; None: the file's ``stop_time``), on this session's FMU pair. The
-        file's presets and gains are dropped: the study sets every gain itself."""
+        horizon (s; None: the file's ``stop_time``) and communication step (s; None: the
+        file's ``step``), on this session's FMU pair. The file's presets and gains are
+        dropped: the study sets every gain itself."""
         path = scenario_path(source) if source in EXPERIMENT_SCENARIOS else Path(source)
-        key = (str(path), param_set, controller, horizon)
+        key = (str(path), param_set, controller, horizon, step)
         if key not in self._scenarios:
             # the study judges its own claims (judge/claims.py), not the file's acceptance rules
             overrides: dict[str, Any] = {"controller.algorithm": controller,
@@ -114,6 +115,8 @@ class StudySession:
                 raw.get("controller", {}).pop(algo, None)
             if horizon is not None:
                 overrides["stop_time"] = float(horizon)
+            if step is not None:
+                overrides["step"] = float(step)
             overrides["fmus.plant"] = str(self.plant_fmu.resolve())
             overrides["fmus.controller"] = str(self.controller_fmu.resolve())
             raw.setdefault("name", path.stem)

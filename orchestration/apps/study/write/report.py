@@ -29,6 +29,9 @@ from orchestration.apps.study.judge.claims import (
 from orchestration.apps.study.judge.index import Index
 from orchestration.apps.study.judge.oscillation import STABLE, shown_status
 from orchestration.apps.study.write import sections as sections
+from orchestration.apps.study.write import variations as variations
+from orchestration.apps.study.write.adaptation import adaptation_section
+from orchestration.apps.study.write.captions import caption
 from orchestration.apps.study.write.explain import as_markdown, explanations
 from orchestration.apps.study.write.markdown import (
     fmt_g,
@@ -88,11 +91,18 @@ def _spread_text(comb, unit_scale: float = 1.0) -> str:
     return fa if fa == fb else f"{fa}..{fb}"
 
 
+def seed_tables(ix: Index, ps: str, group: str) -> list:
+    """The tables a comparison is judged on: per tuned seed, its table of every
+    sensor-noise seed (main runs), or its one table (the noise-free ideal state)."""
+    if group == "main":
+        return [ix.noise_tables(ps, t) for t in ix.seeds(ps)]
+    return [ix.table(group, ps, t) for t in ix.seeds(ps)]
+
+
 def seed_status(ix: Index, ps: str, group: str, claim: Claim, verdict_list) -> str:
     """A claim's status over the seeds: the seed-distribution rule for a comparison
     claim, else every seed's common status (:func:`combine`)."""
-    tables = [ix.table(group, ps, t) for t in ix.seeds(ps)]
-    rule = seed_verdict(claim.claim_id, tables, sensor_code(ix))
+    rule = seed_verdict(claim.claim_id, seed_tables(ix, ps, group), sensor_code(ix))
     return rule[0] if rule else combine(verdict_list).status
 
 
@@ -104,8 +114,7 @@ def _cell(claim, verdict_list, ix: Index | None = None, ps: str = "", group: str
     unit = f" {comb.unit}" if comb.unit else ""
     rule = None
     if ix is not None and comb.n > 1:
-        rule = seed_verdict(claim.claim_id, [ix.table(group, ps, t) for t in ix.seeds(ps)],
-                            sensor_code(ix))
+        rule = seed_verdict(claim.claim_id, seed_tables(ix, ps, group), sensor_code(ix))
     if rule:
         return (f"**{rule[0]}** (seed distributions: {rule[1]}; per seed "
                 f"{comb.n_supported}/{comb.n} supported; {sp}{unit}; needs {claim.condition})")
@@ -216,17 +225,24 @@ def _verdict_section(ix: Index) -> list[str]:
             "A claim that states a bound is decided per seed, and the seeds' common status "
             "is the verdict; seeds that disagree leave it **undecided**. A claim that "
             "compares laws (C4, C6, C8) is decided on the distributions of every law's "
-            "seeds, no seed of one law paired with a seed of another: **supported** when "
-            "the law's best seed and its median are both lower than the other law's by "
-            f"more than one sensor code ({1e3 * code:.3f} mm) and the one-sided exact "
-            f"Mann-Whitney U test gives p <= {P_DECIDE:g} (with three seeds a side only "
-            "when every seed of one law is below every seed of the other), "
+            "seeds, each main run repeated with every sensor-noise seed "
+            f"({', '.join(str(k) for k in ix.noise_seeds())}; `noise_seed` in each run's "
+            "row, runs `main` and `noise`), no run of one law paired with a run of another: "
+            "**supported** when "
+            "the law's best run and its median are both lower than the other law's by "
+            f"more than the smallest difference counted (one sensor code, {1e3 * code:.3f} "
+            "mm, or the laws' noise-seed spread where that is larger) and the one-sided "
+            "exact "
+            f"Mann-Whitney U test gives p <= {P_DECIDE:g} over all their runs (tuned seeds x "
+            "noise seeds; the runs of one preset share its gains, so p is a rank statistic "
+            "of the runs, not of independent designs), "
             "**contradicted** when the same holds the other way round, **no difference** "
-            "when bests and medians differ by at most one code, else **undecided**. "
+            "when bests and medians differ by at most that much, else **undecided**. "
             "A claim the evidence goes against is **contradicted**; a difference below one "
-            "sensor code is **no difference** (the runs use one sensor-noise seed, "
-            "`noise_seed` in each run's row, so there is no noise-seed spread to compare "
-            "it with); a test that cannot fail on the runs it judges is **not testable**; "
+            "sensor code, or inside the spread the sensor-noise seed alone makes (the "
+            "largest range of the figure over one preset's noise seeds), is **no "
+            "difference**; a test that cannot fail on the runs it judges is **not "
+            "testable**; "
             "a bound the projection enforces **holds by construction**. Each cell gives "
             "the figures that decide it and the condition for support; the last column, "
             "whether the simulated errors have the paper's size, and where. The tests, "
@@ -345,6 +361,14 @@ FIGURE_TITLES = (
 )
 
 
+def _figure(ix: Index, key: str, prefix: str, alt: str) -> list[str]:
+    """One figure with its caption (nothing when the study drew no such figure)."""
+    name = ix.results.get("figures", {}).get(key)
+    if not name:
+        return []
+    return [f"![{alt}]({prefix}{name})", "", f"*{caption(key, ix)}*", ""]
+
+
 def _figures_section(ix: Index, prefix: str) -> list[str]:
     figs = ix.results.get("figures", {})
     out = ["## Figures", "",
@@ -354,13 +378,11 @@ def _figures_section(ix: Index, prefix: str) -> list[str]:
                        for ps in ix.plant_sets) + ".", ""]
     for ps in ix.plant_sets:
         for key, title in FIGURE_TITLES:
-            name = figs.get(f"{key}/{ps}")
-            if name:
-                out += [f"![{ps}: {title}]({prefix}{name})", ""]
+            out += _figure(ix, f"{key}/{ps}", prefix, f"{ps}: {title}")
     for key in sorted(figs):
         if key.startswith(("ablation/", "spectrum/", "ideal_state/", "ideal_dac/",
                            "no_friction/", "default/")) or key == "margins":
-            out += [f"![{key}]({prefix}{figs[key]})", ""]
+            out += _figure(ix, key, prefix, key)
     return out
 
 
@@ -430,6 +452,8 @@ def render_report(results: Mapping[str, Any], figure_prefix: str = "") -> str:
         f"transient window t0 = {man['t_transient']:g} s. Errors are e = x - x_d on the "
         "true piston position.", "",
     ]
+    lines += _figure(ix, "seed_summary", figure_prefix,
+                     "every law's errors over all its seeds, both plant sets")
     lines += _verdict_section(ix)
     lines += _summary_section(ix)
     lines += _setup_section(ix)
@@ -438,6 +462,10 @@ def render_report(results: Mapping[str, Any], figure_prefix: str = "") -> str:
     lines += _explanations_section(ix)
     lines += _default_section(ix)
     lines += sections.conditions_section(ix)
+    lines += variations.noise_section(ix)
+    lines += variations.sensitivity_section(ix)
+    lines += variations.load_section(ix, sensor_code(ix), lambda ps: _bounds(ix, ps))
+    lines += adaptation_section(ix, figure_prefix)
     lines += sections.plant_sets_section(ix)
     lines += sections.tuning_section(ix)
     lines += sections.robustness_section(ix)

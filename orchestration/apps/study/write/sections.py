@@ -284,11 +284,15 @@ def checks_section(ix: Index) -> list[str]:
 def conditions_section(ix: Index) -> list[str]:
     """The paper-conditions experiment: the grid, what reproduces the paper, plausibility."""
     out = ["## Paper conditions: what it takes to see the paper's magnitudes", "",
-           "PID with all gains x f and SMC with its sliding-surface lambda x f (f in "
+           "PID with all gains x f and SMC with its reaching rate r and switching gain "
+           "eta_v x f (the sliding surface kept; f in "
            + ", ".join(f"{f:g}" for f in CONDITION_FACTORS)
            + "), ASMC as tuned, each with the default sensor and with the paper's stated "
-           "1 mm resolution (representative presets). Targets: "
-           + "; ".join(f"{k}: {v}" for k, v in cond.TARGETS.items()) + ".", ""]
+           "1 mm resolution (representative presets; runs `conditions`, variant "
+           "`<sensor> x<f>`). Targets: "
+           + "; ".join(f"{k}: {v}" for k, v in cond.TARGETS.items()) + ". \"shortfall\": "
+           "how far a PID run pair is from T1 and T2 together (the sum of every bound it "
+           "misses by, mm; 0 when both are met).", ""]
     for ps in ix.plant_sets:
         rows = cond.evaluate(ix, ps)
         if not rows:
@@ -302,10 +306,12 @@ def conditions_section(ix: Index) -> list[str]:
                  f"{fmt_mm(m0['max_e_after_transient'])}") if m0 else "failed",
                 fmt_mm(m1["max_abs_e_after_transient"]) if m1 else "failed",
                 fmt_pct(m0["frac_within_res_after_transient"]) if m0 else "-",
-                ", ".join(f"{k} {'yes' if v else 'no'}" for k, v in r["targets"].items())])
+                ", ".join(f"{k} {'yes' if v else 'no'}" for k, v in r["targets"].items()),
+                fmt_mm(r["shortfall"]) if r.get("shortfall") is not None else "-"])
         out += [f"### `{ps}`", "", *table(("sensor", "controller", "f", "e range no load (mm)",
                                            "max abs e spring (mm)", "within 1 mm (%)",
-                                           "targets met"), table_rows), ""]
+                                           "targets met", "PID shortfall (mm)"),
+                                          table_rows), ""]
         out += _conditions_conclusion(ix, ps, rows)
     return out
 
@@ -327,7 +333,8 @@ def _conditions_conclusion(ix: Index, ps: str, rows: list[dict[str, Any]]) -> li
         together[chain] = bool(r["pid"] and r["smc"] and r["asmc"])
         pid = (", ".join(f"x{f:g} ({_kp_text(ix, ps, f)})" for f in r["pid"])
                or "no factor of the grid")
-        smc = (f"lambda {', '.join(f'x{f:g}' for f in r['smc'])}" if r["smc"]
+        smc = (f"reaching and switching gains {', '.join(f'x{f:g}' for f in r['smc'])}"
+               if r["smc"]
                else "no factor of the grid")
         out.append(f"- `{ps}` with {title}: PID meets T1 and T2 at {pid}; SMC meets T1 at "
                    f"{smc}; ASMC {'meets' if r['asmc'] else 'does not meet'} T3. "
@@ -335,8 +342,9 @@ def _conditions_conclusion(ix: Index, ps: str, rows: list[dict[str, Any]]) -> li
                       if together[chain] else
                       "The paper's three magnitudes do not appear together."))
     res = ix.manifest["chains"]["default"]["plant"]["x_res"]
-    slow = ("a PID and an SMC slowed down by these factors are what a hand tuning without "
-            "a robustness requirement can end at (the paper reports neither law's gains)")
+    slow = ("a PID slowed down and an SMC with a gentler reaching law by these factors are "
+            "what a hand tuning without a robustness requirement can end at (the paper "
+            "reports neither law's gains)")
     if together.get("default"):
         verdict = (f"Plausible: with the rig's own sensor ({1e6 * res:.0f} um per A/D code) "
                    f"only the gains differ from the robustly tuned ones, and {slow}.")
@@ -346,9 +354,35 @@ def _conditions_conclusion(ix: Index, ps: str, rows: list[dict[str, Any]]) -> li
                    "condition is not a physically plausible account of the rig.")
     else:
         verdict = ("No condition of the grid gives all three magnitudes together on this "
-                   "plant set: the paper's numbers are not explained by a slower PID or SMC "
-                   "or by the stated 1 mm resolution alone.")
+                   "plant set: the paper's numbers are not explained by a slower PID, a "
+                   "gentler SMC reaching law or the stated 1 mm resolution alone (the "
+                   "closest PID below).")
     out.append(f"- Plausibility (`{ps}`): {verdict}")
+    for chain in CONDITION_CHAINS:
+        best = cond.closest(rows, chain)
+        if best is not None:
+            out.append(f"- Closest PID of the grid ({chain} sensor): x{best['factor']:g} "
+                       f"({_kp_text(ix, ps, best['factor'])}), "
+                       + ("meeting T1 and T2 together." if best["shortfall"] == 0.0 else
+                          f"{fmt_mm(best['shortfall'])} mm short of T1 and T2 together."))
+    surface = cond.surface_rows(ix, ps)
+    if surface:
+        def _txt(r: Any) -> str:
+            if r is None:
+                return "not run"
+            m = r["metrics"]
+            size = f", max abs e {fmt_mm(m['max_abs_e_after_transient'])} mm" if m else ""
+            return f"{osc.shown_status(r['status'], m)}{size}"
+
+        cells = "; ".join(f"lambda x{r['factor']:g}: no load {_txt(r['no_load'])}, spring "
+                          f"{_txt(r['spring'])}" for r in surface)
+        out.append("- Why the SMC arm slows the reaching law, not the surface: the SMC with "
+                   "its sliding-surface lambda x f (c1 x f^2, c2 x f, zeta kept; default "
+                   f"sensor; runs `conditions`, variant `default lambda x<f>`): {cells}. A "
+                   "slower surface is not a slower SMC here, so that arm would say nothing "
+                   "about the paper's magnitudes; the reaching rate and switching gain set "
+                   "how hard the law pushes back towards the surface, which is what a "
+                   "gentler hand tuning would change.")
     return out + [""]
 
 

@@ -1,0 +1,79 @@
+"""What the varied runs show (:mod:`orchestration.apps.study.define.variations`): claims C5
+and C6 judged again on each load case, and each sensitivity case against the nominal run.
+
+Every function reads the results (:class:`~.index.Index`) alone; a run that is missing
+gives None, never a made-up figure.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from orchestration.apps.study.define.experiments import CONTROLLERS, EXPERIMENTS
+from orchestration.apps.study.judge.claims import evaluate_claims
+from orchestration.apps.study.judge.index import Index
+
+#: The claims judged again on every load case.
+LOAD_CLAIMS: tuple[str, ...] = ("C5", "C6")
+
+
+def cases(ix: Index, kind: str, ps: str) -> list[Mapping[str, Any]]:
+    """The ``kind`` (``load`` or ``sensitivity``) cases of a plant set, as run."""
+    return list(ix.manifest.get(f"{kind}_cases", {}).get(ps, []))
+
+
+def case_table(ix: Index, ps: str, case: Mapping[str, Any]) -> dict[tuple[str, str], Mapping]:
+    """The claim table of a load case: every law's representative preset, each experiment
+    from the case's run where the case has one, else from the main run."""
+    out = {}
+    for exp in EXPERIMENTS:
+        for c in CONTROLLERS:
+            t = ix.representative(ps, c)
+            group, variant = (("load", case["name"]) if exp in case["experiments"]
+                              else ("main", ""))
+            r = ix.get(group, ps, exp, c, t, variant)
+            if r is not None and r["metrics"] is not None:
+                out[(exp, c)] = r["metrics"]
+    return out
+
+
+def load_verdicts(ix: Index, ps: str, code: float, bounds: Mapping[str, tuple[float, float]]
+                  ) -> list[dict[str, Any]]:
+    """Per load case of the set (after the nominal plant, the main runs): its table and
+    the verdicts of :data:`LOAD_CLAIMS` on it."""
+    nominal = {"name": "nominal", "title": "the plant set as it is", "experiments": []}
+    out = []
+    for case in [nominal, *cases(ix, "load", ps)]:
+        table = case_table(ix, ps, case)
+        verdicts = {v.claim_id: v for v in evaluate_claims(table, bounds, code)
+                    if v.claim_id in LOAD_CLAIMS}
+        out.append({"case": case, "table": table, "verdicts": verdicts})
+    return out
+
+
+def sensitivity_rows(ix: Index, ps: str) -> list[dict[str, Any]]:
+    """Per sensitivity case and law: the case's row and the nominal (main) row of the
+    law's representative preset, without load."""
+    out = []
+    for case in cases(ix, "sensitivity", ps):
+        for c in CONTROLLERS:
+            t = ix.representative(ps, c)
+            out.append({"case": case, "controller": c, "tuning": t,
+                        "row": ix.get("sensitivity", ps, "no_load", c, t, case["name"]),
+                        "nominal": ix.get("main", ps, "no_load", c, t)})
+    return out
+
+
+def noise_spread_rows(ix: Index, ps: str, key: str = "rms_e_after_transient"
+                      ) -> list[dict[str, Any]]:
+    """Per law, experiment and tuned seed: ``key`` over the noise seeds (min, max)."""
+    out = []
+    for exp in EXPERIMENTS:
+        for c in CONTROLLERS:
+            for t in ix.seeds(ps):
+                vals = ix.noise_values(ps, exp, c, key, t)
+                if vals:
+                    out.append({"experiment": exp, "controller": c, "tuning": t,
+                                "n": len(vals), "min": min(vals), "max": max(vals)})
+    return out

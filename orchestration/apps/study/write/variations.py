@@ -1,0 +1,135 @@
+"""The report's sections on the varied runs: the sensor-noise seeds, the sensitivities and
+the load cases with claims C5 and C6 judged again (runs of :mod:`..define.variations`,
+figures from :mod:`..judge.variations`)."""
+
+from __future__ import annotations
+
+from collections import Counter
+from typing import Any
+
+from orchestration.apps.study.judge import variations as var
+from orchestration.apps.study.judge.index import Index
+from orchestration.apps.study.judge.oscillation import STABLE, shown_status
+from orchestration.apps.study.write.markdown import fmt_mm, table
+
+MM = 1e-3
+
+
+def noise_section(ix: Index) -> list[str]:
+    """Each tuned preset's RMS e over its sensor-noise seeds, and the largest spread."""
+    rows, worst = [], {}
+    for ps in ix.plant_sets:
+        for r in var.noise_spread_rows(ix, ps):
+            spread = r["max"] - r["min"]
+            rows.append([ps, r["experiment"], r["controller"], r["tuning"], str(r["n"]),
+                         fmt_mm(r["min"]), fmt_mm(r["max"]), fmt_mm(spread)])
+            key = (ps, r["controller"])
+            if spread > worst.get(key, (-1.0,))[0]:
+                worst[key] = (spread, r["experiment"], r["tuning"], r["min"])
+    if not rows:
+        return []
+    seeds = ", ".join(str(k) for k in ix.noise_seeds())
+    lines = [f"- `{ps}` {c.upper()}: at most {fmt_mm(s)} mm ({exp}, {t}; "
+             f"{100 * s / lo:.0f} % of its smallest RMS)" if lo > 0 else
+             f"- `{ps}` {c.upper()}: at most {fmt_mm(s)} mm ({exp}, {t})"
+             for (ps, c), (s, exp, t, lo) in worst.items()]
+    return ["## Sensor-noise seeds", "",
+            f"Every tuned main run repeated with each sensor-noise seed ({seeds}; runs "
+            "`main` for the first, `noise` with variant `noise <seed>` for the others): "
+            "RMS e after t0 of each preset over its noise seeds. The spread of a preset "
+            "over its noise seeds is what the noise alone changes; a comparison between "
+            "laws counts a difference only above it (and above one sensor code).", "",
+            *table(("plant set", "experiment", "controller", "seed", "noise seeds",
+                    "lowest RMS e (mm)", "highest RMS e (mm)", "spread (mm)"), rows), "",
+            "Largest noise-seed spread of RMS e per law:", "", *lines, ""]
+
+
+def sensitivity_section(ix: Index) -> list[str]:
+    """The representative presets with the sample time, noise level and plant parameters
+    changed (beyond the tuning set's +/-20 %)."""
+    rows, summary = [], []
+    for ps in ix.plant_sets:
+        per_law: dict[str, list[tuple[float, str]]] = {}
+        bad: list[str] = []
+        for r in var.sensitivity_rows(ix, ps):
+            row, nom, c = r["row"], r["nominal"], r["controller"]
+            if row is None:
+                continue
+            m, m0 = row["metrics"], (nom or {}).get("metrics")
+            shown = shown_status(row["status"], m)
+            if m is None:
+                rows.append([ps, f"{c} {r['tuning']}", r["case"]["title"], "failed", "failed",
+                             "-", shown])
+                bad.append(f"{c.upper()} {r['case']['name']}: {shown}")
+                continue
+            ratio = (m["rms_e_after_transient"] / m0["rms_e_after_transient"]
+                     if m0 and m0["rms_e_after_transient"] > 0 else None)
+            rows.append([ps, f"{c} {r['tuning']}", r["case"]["title"],
+                         fmt_mm(m["max_abs_e_after_transient"]),
+                         fmt_mm(m["rms_e_after_transient"]),
+                         "-" if ratio is None else f"{ratio:.2f}", shown])
+            if ratio is not None:
+                per_law.setdefault(c, []).append((ratio, r["case"]["name"]))
+            if row["status"] != STABLE:
+                bad.append(f"{c.upper()} {r['case']['name']}: {shown}")
+        if not per_law and not bad:
+            continue
+        worst = "; ".join(f"{c.upper()} x{max(v)[0]:.2f} ({max(v)[1]})"
+                          for c, v in per_law.items())
+        summary.append(f"- `{ps}`: largest RMS e against the nominal run per law: {worst}. "
+                       + ("Runs not stable: " + "; ".join(bad) + "." if bad else
+                          "Every case is stable, without a limit cycle."))
+    if not rows:
+        return []
+    return ["## Sensitivity: sample time, noise level, plant beyond the tuning set", "",
+            "The representative preset of each law without load (runs `sensitivity`), "
+            "with one thing changed: the sample time (communication step and the "
+            "controller's Ts together; the gains as tuned at 1 ms), the sensor noise (off, "
+            "and tripled; the estimator told the new level), and each parameter of the "
+            "robust tuning set at x0.6 and x1.4, twice the +/-20 % the presets were tuned "
+            "on. \"x nominal\": RMS e after t0 over the same preset's main run. The "
+            "sensor-noise seed's effect is under \"Sensor-noise seeds\".", "",
+            *table(("plant set", "preset", "case", "max abs e after t0 (mm)",
+                    "RMS e after t0 (mm)", "x nominal", "status"), rows), "", *summary, ""]
+
+
+def _change(t: dict, c: str) -> str:
+    try:
+        key = "max_abs_e_after_transient"
+        return fmt_mm(t[("spring", c)][key] - t[("no_load", c)][key])
+    except KeyError:
+        return "-"
+
+
+def load_section(ix: Index, code: float, bounds_of: Any) -> list[str]:
+    """Claims C5 and C6 on every load case (friction, spring stiffness, valve leakage)."""
+    rows, summary = [], []
+    for ps in ix.plant_sets:
+        found = var.load_verdicts(ix, ps, code, bounds_of(ps))
+        if len(found) < 2:
+            continue
+        counts: dict[str, Counter] = {cid: Counter() for cid in var.LOAD_CLAIMS}
+        for f in found:
+            t, v = f["table"], f["verdicts"]
+            pid = t.get(("spring", "pid"), {}).get("max_abs_e_after_transient")
+            rows.append([ps, f["case"]["title"], "-" if pid is None else fmt_mm(pid),
+                         v["C5"].status if "C5" in v else "-", _change(t, "smc"),
+                         _change(t, "pid"), v["C6"].status if "C6" in v else "-"])
+            for cid in var.LOAD_CLAIMS:
+                if cid in v:
+                    counts[cid][v[cid].status] += 1
+        summary.append(f"- `{ps}`: " + "; ".join(
+            f"{cid} " + ", ".join(f"{s} in {n} of {len(found)}" for s, n in
+                                  sorted(counts[cid].items())) for cid in var.LOAD_CLAIMS)
+            + " cases.")
+    if not rows:
+        return []
+    return ["## Load: friction, spring stiffness and valve leakage", "",
+            "Claims C5 (PID over 3 mm with the spring) and C6 (SMC changes less than PID) "
+            "judged again with the load changed, on each law's representative preset (runs "
+            "`load`, variant the case's name; the no-load run of a spring case is the main "
+            "run): the seal friction over a range (the realistic seals' F_c, F_st and B "
+            "x0, x0.5, x1, x2 on both plant sets) and the spring softer and stiffer. "
+            "\"change\": max |e| after t0 with the spring minus without (mm).", "",
+            *table(("plant set", "case", "PID max abs e spring (mm)", "C5",
+                    "SMC change (mm)", "PID change (mm)", "C6"), rows), "", *summary, ""]
