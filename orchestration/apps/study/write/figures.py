@@ -140,27 +140,42 @@ def fig_ablation(traces: Sequence[tuple[str, Series]], path: Path, title: str) -
 
 def fig_pairs(pairs: Mapping[str, Sequence[tuple[str, Series]]], path: Path, title: str) -> str:
     """Two runs of each law (the main run and the run that isolates one cause), one panel
-    per law: both errors on a shared scale, the second dashed and semi-transparent under
-    the first, so that neither hides the other."""
-    panels = [[(s, {"color": COLOURS[c] if i == 0 else "black", "ls": "-" if i == 0 else "--",
-                    "alpha": 0.9 if i == 0 else 0.55, "zorder": 3 if i == 0 else 2,
-                    "label": f"{c.upper()}: {name}"})
-               for i, (name, s) in enumerate(pairs[c])]
-              for c in CONTROLLERS if c in pairs]
+    per law: both errors on a shared scale, the main run in the law's colour and the
+    second drawn on top of it, thin, black and dashed, so that it stays visible where the
+    two coincide; the second's legend entry gives the largest difference between them."""
+    panels = []
+    for c in CONTROLLERS:
+        if c not in pairs:
+            continue
+        (name0, s0), (name1, s1) = pairs[c][0], pairs[c][1]
+        diff = _largest_difference(s0, s1)
+        panels.append([
+            (s0, {"color": COLOURS[c], "ls": "-", "lw": 1.2, "alpha": 0.7, "zorder": 2,
+                  "label": f"{c.upper()}: {name0}"}),
+            (s1, {"color": "black", "ls": "--", "lw": 0.6, "alpha": 0.9, "zorder": 3,
+                  "label": f"{c.upper()}: {name1} (differs by at most "
+                           f"{diff:.3f} mm)"})])
     return _error_panels(panels, path, title, 1.8, 0.9, 7)
+
+
+def _largest_difference(a: Series, b: Series) -> float:
+    """max |e_a - e_b| over the common samples, mm."""
+    n = min(len(a["t"]), len(b["t"]))
+    return float(np.max(np.abs(_err_mm(a)[:n] - _err_mm(b)[:n]))) if n else 0.0
 
 
 def _error_panels(panels: Sequence[Sequence[tuple[Series, dict[str, Any]]]], path: Path,
                   title: str, height: float, pad: float, legend_size: float) -> str:
     """A column of tracking-error panels, e = x - x_d [mm] over t [s] on a shared scale:
     ``panels`` holds, per panel, each line's run and its matplotlib line options; each
-    panel ``height`` inches tall, plus ``pad`` for the title and the time axis."""
+    panel ``height`` inches tall, plus ``pad`` for the title and the time axis. The
+    layout is constrained, so long legend entries and the axis labels stay inside."""
     fig, axes = plt.subplots(len(panels), 1, figsize=(7, height * len(panels) + pad),
-                             sharex=True, sharey=True)
+                             sharex=True, sharey=True, layout="constrained")
     axes = np.atleast_1d(axes)
     for ax, lines in zip(axes, panels, strict=True):
         for s, style in lines:
-            ax.plot(s["t"], _err_mm(s), lw=0.7, **style)
+            ax.plot(s["t"], _err_mm(s), **{"lw": 0.7, **style})
         ax.axhline(0.0, color="grey", lw=0.5)
         ax.set_ylabel("e (mm)")
         ax.legend(loc="upper right", fontsize=legend_size)

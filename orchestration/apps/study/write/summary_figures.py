@@ -40,7 +40,7 @@ def fig_seed_summary(ix: Index, code: float, path: Path) -> str:
     sets = ix.plant_sets
     fig, axes = plt.subplots(len(SUMMARY_METRICS), len(sets), figsize=(3.6 * len(sets), 5.6),
                              sharey="row", squeeze=False, layout="constrained")
-    positions = {(c, exp): 3 * i + j for i, c in enumerate(CONTROLLERS)
+    positions = {(c, exp): 3.2 * i + 1.3 * j for i, c in enumerate(CONTROLLERS)
                  for j, exp in enumerate(EXPERIMENTS)}
     for col, ps in enumerate(sets):
         seeds = ix.seeds(ps)
@@ -51,23 +51,24 @@ def fig_seed_summary(ix: Index, code: float, path: Path) -> str:
                     vals = ix.noise_values(ps, exp, c, key, t)
                     xs = x0 + 0.12 * (i - (len(seeds) - 1) / 2) + \
                         0.03 * np.arange(len(vals))
-                    ax.scatter(xs, 1e3 * np.asarray(vals), s=14, color=COLOURS.get(c, "k"),
+                    colour = COLOURS.get(c, "k")
+                    ax.scatter(xs, 1e3 * np.asarray(vals), s=14, edgecolors=colour,
                                marker=SEED_MARKERS[i % len(SEED_MARKERS)],
-                               facecolors="none" if exp == "spring" else None,
-                               label=t if (row, c, exp) == (0, CONTROLLERS[0], EXPERIMENTS[0])
-                               else None)
-            ax.axhline(1e3 * code, color="grey", ls="--", lw=0.8,
-                       label="one sensor code" if row == 0 else None)
+                               facecolors="none" if exp == "spring" else colour)
+            ax.axhline(1e3 * code, color="grey", ls="--", lw=0.8)
             ax.set_yscale("log")
             ax.set_xticks([positions[(c, e)] for c in CONTROLLERS for e in EXPERIMENTS],
                           [f"{c.upper()}\n{'no load' if e == 'no_load' else 'spring'}"
-                           for c in CONTROLLERS for e in EXPERIMENTS], fontsize=7)
+                           for c in CONTROLLERS for e in EXPERIMENTS], fontsize=6.5)
             if col == 0:
                 ax.set_ylabel(label)
             if row == 0:
                 ax.set_title(f"plant set '{ps}'", fontsize=9)
-    axes[0][0].legend(loc="upper left", fontsize=7, title="tuned seed (filled: no load)",
-                      title_fontsize=7)
+    handles = [plt.Line2D([], [], ls="none", marker=SEED_MARKERS[i % len(SEED_MARKERS)],
+                          color="grey", label=t) for i, t in enumerate(ix.seeds(sets[0]))]
+    handles.append(plt.Line2D([], [], color="grey", ls="--", lw=0.8, label="one sensor code"))
+    axes[0][0].legend(handles=handles, loc="upper left", fontsize=7,
+                      title="tuned seed (filled: no load)", title_fontsize=7)
     return _save(fig, path)
 
 
@@ -82,7 +83,7 @@ def fig_convergence(runs: Mapping[tuple[str, str], Series], params: Mapping[str,
     one line per (tuned seed, experiment): no load solid, spring dashed; the projection
     bounds (Eq. 27) over the same value, dotted."""
     names = adapted(params)
-    fig, axes = plt.subplots(len(names), 1, figsize=(7, 1.8 * len(names) + 1.2), sharex=True,
+    fig, axes = plt.subplots(len(names), 1, figsize=(7, 1.8 * len(names) + 1.8), sharex=True,
                              squeeze=False, layout="constrained")
     for ax, name in zip(axes[:, 0], names, strict=True):
         ref = float(params[f"{name[:4]}_0"]) or 1.0
@@ -98,7 +99,8 @@ def fig_convergence(runs: Mapping[tuple[str, str], Series], params: Mapping[str,
                            label="projection bounds (Eq. 27)" if j == 0 else None)
         ax.set_ylabel(f"{ESTIMATE_TITLES[name]} / initial (-)", fontsize=8)
     axes[0, 0].set_title(title, fontsize=9)
-    axes[0, 0].legend(loc="upper right", fontsize=6, ncol=2)
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", fontsize=7, ncol=3, frameon=False)
     axes[-1, 0].set_xlabel("t (s)")
     return _save(fig, path)
 
