@@ -221,3 +221,19 @@ def test_report_names_the_closest_pid_of_the_refined_grid() -> None:
                and r["controller"] == "pid" for f in [r["factor"]]}
     assert len(factors) >= 10 and {0.1, 0.12, 0.15, 0.05, 0.04, 0.03} <= factors
     assert SENSOR_CODE > 0
+
+
+def test_leakage_cases_set_the_null_leakage_as_a_share_of_full_flow() -> None:
+    """With the plant's leakage parameter, two cases whose null flow C_vl (ps - p0) is 1 %
+    and 5 % of Cd w Kv u_max sqrt((ps - p0) / rho); without it, none."""
+    from orchestration.apps.study.define.variations import LEAKAGE_SHARES, leakage
+
+    nominal = {"F_c": 0.0, "ps": 4e6, "p0": 0.0, "Cd": 0.8, "w": 0.012, "Kv": 1.9e-5,
+               "u_max": 10.0, "rho": 850.0}
+    assert not [c for c in load_cases("paper", nominal, 1e4) if "C_vl" in c.plant]
+    cases = [c for c in load_cases("paper", {**nominal, "C_vl": 0.0}, 1e4)
+             if "C_vl" in c.plant]
+    q_full = 0.8 * 0.012 * 1.9e-5 * 10.0 * (4e6 / 850.0) ** 0.5
+    assert [c.plant["C_vl"] * 4e6 / q_full for c in cases] == pytest.approx(LEAKAGE_SHARES)
+    assert all(c.experiments == EXPERIMENTS for c in cases)
+    assert leakage(nominal, 0.01) == pytest.approx(0.01 * q_full / 4e6)

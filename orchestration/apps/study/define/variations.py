@@ -34,6 +34,13 @@ WIDE_SPREAD = 0.4
 FRICTION_FACTORS: tuple[float, ...] = (0.0, 0.5, 1.0, 2.0)
 #: The spring stiffness factors of the load cases (the spring scenario's k_spring x f).
 SPRING_FACTORS: tuple[float, ...] = (0.5, 2.0)
+#: The valve leakage of the load cases: the null leakage flow C_vl (ps - p0) as a share of
+#: the valve's flow at full command across half the supply drop (:func:`leakage`); 1 %
+#: and 5 % bracket the null leakage of small servo valves (a few tenths of a L/min on a
+#: 10 L/min valve).
+LEAKAGE_SHARES: tuple[float, ...] = (0.01, 0.05)
+#: The plant parameter of the valve's leakage conductance at null (Kc0), m^3/(s Pa).
+LEAKAGE_PARAMETER = "C_vl"
 
 
 @dataclass(frozen=True)
@@ -55,13 +62,25 @@ def friction(factor: float) -> dict[str, float]:
     return {k: (v if k == "v_st" else factor * v) for k, v in REALISTIC_FRICTION.items()}
 
 
+def leakage(nominal: Mapping[str, float], share: float) -> float:
+    """The leakage conductance C_vl (m^3/(s Pa)) whose null flow C_vl (ps - p0) is
+    ``share`` of the full-command flow Cd w Kv u_max sqrt((ps - p0) / rho) (Eq. 2 with
+    half the supply drop across each metering edge)."""
+    dp = float(nominal["ps"]) - float(nominal.get("p0", 0.0))
+    q_full = (float(nominal["Cd"]) * float(nominal["w"]) * float(nominal["Kv"])
+              * float(nominal["u_max"]) * (dp / float(nominal["rho"])) ** 0.5)
+    return share * q_full / dp
+
+
 def load_cases(plant_set: str, nominal: Mapping[str, float], k_spring: float
                ) -> tuple[Case, ...]:
     """The load cases of a plant set whose nominal plant parameters are ``nominal`` and
     whose spring scenario has stiffness ``k_spring`` (N/m): each friction level of
     :data:`FRICTION_FACTORS` that is not the set's own (both experiments), and each spring
     stiffness of :data:`SPRING_FACTORS` (the spring experiment; its no-load run is the
-    main run)."""
+    main run), and, where the plant has the valve-leakage parameter
+    (:data:`LEAKAGE_PARAMETER`), each leakage of :data:`LEAKAGE_SHARES` (both
+    experiments)."""
     own = float(nominal.get("F_c", 0.0)) / REALISTIC_FRICTION["F_c"]
     out = [Case(f"friction x{f:g}", f"seal friction x{f:g} of the realistic seals "
                 f"(F_c = {f * REALISTIC_FRICTION['F_c']:g} N, B = "
@@ -70,6 +89,15 @@ def load_cases(plant_set: str, nominal: Mapping[str, float], k_spring: float
     out += [Case(f"k_spring x{f:g}", f"spring stiffness x{f:g} ({f * k_spring / 1e3:g} N/mm)",
                  {"k_spring": f * k_spring}, experiments=("spring",))
             for f in SPRING_FACTORS]
+    if LEAKAGE_PARAMETER in nominal:
+        dp = float(nominal["ps"]) - float(nominal.get("p0", 0.0))
+        for share in LEAKAGE_SHARES:
+            c_vl = leakage(nominal, share)
+            out.append(Case(f"leakage {100 * share:g} %",
+                            f"valve leakage at null {100 * share:g} % of full flow "
+                            f"(Kc0 = C_vl = {c_vl:.3g} m3/(s Pa), "
+                            f"{6e4 * c_vl * dp:.3g} L/min at null)",
+                            {LEAKAGE_PARAMETER: c_vl}))
     return tuple(out)
 
 

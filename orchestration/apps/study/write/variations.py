@@ -124,12 +124,19 @@ def load_section(ix: Index, code: float, bounds_of: Any) -> list[str]:
             + " cases.")
     if not rows:
         return []
+    leak = any(c["name"].startswith("leakage") for ps in ix.plant_sets
+               for c in var.cases(ix, "load", ps))
+    leak_text = (", and a valve that leaks at null (a flow-pressure coefficient Kc0 = C_vl "
+                 "> 0 at null, which a critically centred valve without leakage lacks: "
+                 "what makes a position loop's error depend on its load)" if leak else
+                 "; no valve leakage (the plant has no leakage parameter)")
     return ["## Load: friction, spring stiffness and valve leakage", "",
             "Claims C5 (PID over 3 mm with the spring) and C6 (SMC changes less than PID) "
             "judged again with the load changed, on each law's representative preset (runs "
             "`load`, variant the case's name; the no-load run of a spring case is the main "
             "run): the seal friction over a range (the realistic seals' F_c, F_st and B "
-            "x0, x0.5, x1, x2 on both plant sets) and the spring softer and stiffer. "
-            "\"change\": max |e| after t0 with the spring minus without (mm).", "",
+            "x0, x0.5, x1, x2 on both plant sets), the spring softer and stiffer"
+            + leak_text + ". \"change\": max |e| after t0 with the spring minus without "
+            "(mm).", "",
             *table(("plant set", "case", "PID max abs e spring (mm)", "C5",
                     "SMC change (mm)", "PID change (mm)", "C6"), rows), "", *summary, ""]
