@@ -73,6 +73,7 @@ VARIABLES = (
     ('h_max', 'parameter', 'fixed', 'Real', 's', 0.0005, 'largest internal RK4 substep'),
     ('F_st', 'parameter', 'fixed', 'Real', 'N', 0.0, 'Stribeck friction: excess of the breakaway force over F_c at rest (0: off)'),
     ('v_st', 'parameter', 'fixed', 'Real', 'm/s', 0.005, 'Stribeck velocity: F_st decays as exp(-(v/v_st)^2)'),
+    ('C_vl', 'parameter', 'fixed', 'Real', 'm3/(s.Pa)', 0.0, 'valve leakage conductance of each of the four metering edges, laminar (Eq. 2 with leakage, docs/plant.md): the flow-pressure coefficient at null Kc0 = C_vl, and a null leakage flow C_vl (ps - p0) from supply to tank; 0 for the ideal critically-centred valve'),
 )
 
 INPUTS = ('u', 'F_ext')
@@ -124,6 +125,7 @@ PARAMETERS = (
     ('h_max', 'Real', 0.0005, None),
     ('F_st', 'Real', 0.0, None),
     ('v_st', 'Real', 0.005, None),
+    ('C_vl', 'Real', 0.0, None),
 )
 
 #: The derived quantities a rule may name (the model computes them):
@@ -193,6 +195,7 @@ RULES = (
     ('h_max', '<=', 0.0, 1.0, ('h_stable',), None, 'h_stable', '', 'the largest stable RK4 substep with these parameters'),
     ('F_st', '>=', 0.0, 1.0, (), None, '0', '', ''),
     ('v_st', '>=', 1e-09, 1.0, (), None, '1e-9', '', ''),
+    ('C_vl', '>=', 0.0, 1.0, (), None, '0', '', ''),
 )
 
 #: Every enumeration: name -> ((item, value, description, extra), ...).

@@ -91,7 +91,7 @@ def derived_quantities(p: Mapping[str, float]) -> dict[str, float]:
       the piston as a mass m on the stiffness K = beta_e (A1^2/V1 + A2^2/V2) + k + k_spring
       + k_stop (the hydraulic stiffness at the end-stop volumes that make it largest) with
       the damping c = B + c_stop: sqrt(K/m), or (c + sqrt(c^2 - 4 m K)) / (2 m) when
-      overdamped; the leakage rate beta_e (Ci + Ce) / min(V1, V2); and the spool,
+      overdamped; the leakage rate beta_e (Ci + Ce + 2 C_vl) / min(V1, V2); and the spool,
       max(omega_v, 2 zeta_v omega_v). (The valve's flow gain is adapted to by the substep
       count of each step, physics.step_count; the smoothed friction is a bounded force,
       bounded by ``F_c <= F_max``.)
@@ -119,7 +119,7 @@ def derived_quantities(p: Mapping[str, float]) -> dict[str, float]:
     c = p["B"] + p["c_stop"]
     disc = c * c - 4.0 * m * K
     rate = sqrt(K / m) if disc <= 0.0 else (c + sqrt(disc)) / (2.0 * m)
-    leak = beta * (p["Ci"] + p["Ce"]) / (V1 if V1 < V2 else V2)
+    leak = beta * (p["Ci"] + p["Ce"] + 2.0 * p["C_vl"]) / (V1 if V1 < V2 else V2)
     if leak > rate:
         rate = leak
     spool = p["omega_v"] if p["zeta_v"] <= 0.5 else 2.0 * p["zeta_v"] * p["omega_v"]

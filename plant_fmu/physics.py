@@ -92,7 +92,7 @@ def step_count(p: PlantParameters, h: float, n: int, x: float, xe_abs: float) ->
     """The substep count of a step of h (s) from position x (m) with the spool opening
     bounded by xe_abs (m), given the accuracy count n = :func:`substeps` (docs/plant.md,
     advance 4): raised to the pressure-stiffness count when that is larger, so that
-    hs beta_e (kq g_max xe_abs + Ci + Ce) / min(V1, V2) <= RK4_STABLE_HL, where
+    hs beta_e (kq g_max xe_abs + Ci + Ce + 2 C_vl) / min(V1, V2) <= RK4_STABLE_HL, where
     g_max = 1.25/sqrt(dp_lam) is the regularised root's largest slope (0 for dp_lam = 0);
     MAX_SUBSTEPS when a chamber volume is not positive. C twin: ``step_count``.
     """
@@ -102,7 +102,7 @@ def step_count(p: PlantParameters, h: float, n: int, x: float, xe_abs: float) ->
     V2 = p.V20 - p.A2 * x
     V = V1 if V1 < V2 else V2
     if V > 0.0:
-        r = h * (p.beta_e * (kq_g * xe_abs + (p.Ci + p.Ce)) / V) / RK4_STABLE_HL
+        r = h * (p.beta_e * (kq_g * xe_abs + (p.Ci + p.Ce + 2.0 * p.C_vl)) / V) / RK4_STABLE_HL
         if r > n:
             n = MAX_SUBSTEPS if r >= MAX_SUBSTEPS else math.ceil(r - 1e-9)
     else:
@@ -136,6 +136,7 @@ def make_rhs(p: PlantParameters,
     vst_inv = 1.0 / p.v_st
     ps, p0, beta = p.ps, p.p0, p.beta_e
     Ci, Ce, V10, V20 = p.Ci, p.Ce, p.V10, p.V20
+    C_vl = p.C_vl
     dp_lam = p.dp_lam
     sq_lam = math.sqrt(dp_lam)
     lam_inv = 1.0 / dp_lam if dp_lam > 0.0 else 0.0
@@ -171,6 +172,11 @@ def make_rhs(p: PlantParameters,
         cq = kq * xe
         q1 = cq * r1
         q2 = cq * r2
+        if C_vl > 0.0:
+            # laminar leakage of the four metering edges, open or closed: supply to each
+            # chamber minus each chamber to tank (q2 positive out of chamber 2)
+            q1 += C_vl * ((ps - p1) - (p1 - p0))
+            q2 -= C_vl * ((ps - p2) - (p2 - p0))
         # (3) chamber pressures, Eq. (5) (second line sign-corrected), cavitation floor:
         # the chamber stiffnesses beta_e/V (Pa/m3) need only x, so their divisions run
         # beside the square roots; the flows' sums take the valve flow last

@@ -197,3 +197,28 @@ def test_linear_model_predicts_the_nonlinear_plant_to_second_order() -> None:
         errors.append(abs(moved[0] - linear[0]) / abs(linear[0]))
     assert errors[0] < 1e-3
     assert errors[1] / errors[0] == pytest.approx(0.5, rel=0.05)
+
+
+#: A valve with the laminar leakage of a real servo valve's lapped edges (C_vl = Q_l / ps
+#: for a null leakage Q_l of about 0.6 L/min at the paper's supply).
+LEAKY = PAPER.with_changes(C_vl=2.5e-12)
+
+
+@pytest.mark.parametrize("v", [None, 0.02, -0.03])
+def test_valve_leakage_is_the_flow_pressure_coefficient_at_null(v) -> None:
+    """With the valve's leakage the steady point is steady, the edges' flow-pressure
+    coefficient gains 2 C_vl each (textbook Kc: C_vl for the load flow, about a quarter of
+    the edges' sum), and the mode's damping is still the energy balance of the edges."""
+    point = steady_point(LEAKY, 0.035, v=v)
+    d = HydraulicPlant(LEAKY).derivatives(point.t, [point.x, point.v, point.p1, point.p2,
+                                                    point.xv, point.vxv], point.u, point.F_ext)
+    assert abs(d[1]) < 1e-6 and abs(d[2]) < 1e-3 and abs(d[3]) < 1e-3
+    model = linearize_plant(LEAKY, point)
+    ex, tb = exact_coefficients(LEAKY, model), textbook_coefficients(LEAKY, model)
+    dry = exact_coefficients(PAPER, linearize_plant(PAPER, steady_point(PAPER, 0.035, v=v)))
+    if v is None:  # at rest the pressures do not move, so the edges differ by 2 C_vl only
+        assert ex["Kc1"] - dry["Kc1"] == pytest.approx(2 * LEAKY.C_vl, rel=1e-6)
+        assert ex["Kc2"] - dry["Kc2"] == pytest.approx(2 * LEAKY.C_vl, rel=1e-6)
+    assert tb["Kc"] == pytest.approx((ex["Kc1"] + ex["Kc2"]) / 4.0, rel=0.05)
+    assert ex["zeta"] > 1.5 * dry["zeta"]  # the leakage damps the hydraulic mode
+    assert ex["zeta"] == pytest.approx(ex["zeta_edges"], rel=3e-2)

@@ -48,6 +48,7 @@ CASES = {
     "friction_damping_leakage": PlantParameters(F_c=25.0, v_c=2e-3, B=150.0, k=800.0,
                                                 Ce=2e-13),
     "stribeck": PlantParameters(F_c=25.0, F_st=15.0, v_st=5e-3, v_c=1e-3, B=300.0),
+    "valve_leakage": PlantParameters(C_vl=4e-12, Ci=0.0),
     "spring": PlantParameters(k_spring=3000.0, x_spring0=0.02, F_spring0=15.0,
                               t_spring_on=0.4, t_spring_off=1.1),
     "sqrt_law": PlantParameters(dp_lam=0.0),
@@ -129,7 +130,8 @@ def _random_parameters(rng: random.Random) -> PlantParameters:
                "h_max": rng.choice([1e-4, 2.5e-4, 5e-4, 9e-4]), "p0": rng.choice([0.0, 1e5]),
                "x_noise": rng.choice([0.0, 1e-5]), "p_noise": rng.choice([0.0, 1e3]),
                "x_res": rng.choice([0.0, 1e-6]), "p_res": rng.choice([0.0, 100.0]),
-               "seed": rng.randint(0, 2**31 - 1)}
+               "seed": rng.randint(0, 2**31 - 1),
+               "C_vl": rng.choice([0.0, rng.uniform(0.0, 5e-12)])}
     changes["t_spring_off"] = changes["t_spring_on"] + rng.uniform(0.0, 0.3)
     changes["p1_0"] = max(base.p1_0, changes["p0"])
     changes["p2_0"] = max(base.p2_0, changes["p0"])

@@ -72,6 +72,7 @@ PAPER = parameter_set("paper")
 REALISTIC = parameter_set("realistic_valve")  # a small servo valve with spool dynamics
 FRICTION = replace(PAPER, F_c=40.0, F_st=20.0, B=200.0, k=1000.0)
 DYNAMIC = replace(PAPER, omega_v=600.0, zeta_v=0.7)
+LEAKY = replace(PAPER, C_vl=3e-12)  # a valve with laminar leakage at its edges
 LAM = PAPER.dp_lam
 BASE = {"x": 0.05, "v": 0.02, "p1": 2.0e6, "p2": 1.5e6, "spool_x": 0.0, "spool_v": 0.0,
         "u": 2.0, "F_ext": 150.0}
@@ -94,6 +95,8 @@ POINTS = [
     ("friction_sliding", FRICTION, {**BASE, "v": -0.01, "u": -1.0}),
     ("small_servo_valve", REALISTIC, {**BASE, "spool_x": 1e-5, "spool_v": 1e-3, "u": 2.0}),
     ("spool_dynamics", DYNAMIC, {**BASE, "spool_x": 3e-4, "spool_v": 0.05, "u": 1.5}),
+    ("valve_leakage_near_null", LEAKY, {**BASE, "v": 1e-4, "u": 0.02}),
+    ("valve_leakage_retracting", LEAKY, {**BASE, "v": -0.01, "u": -0.8}),
     ("spool_dynamics_negative", DYNAMIC, {**BASE, "spool_x": -2e-4, "spool_v": -0.02,
                                           "u": -4.0}),
 ]

@@ -59,7 +59,7 @@ def _random_valid(rng: random.Random) -> PlantParameters:
         k_stop=rng.uniform(1e6, 2e7), c_stop=rng.uniform(0.0, 3e4), ps=rng.uniform(1e6, 2e7),
         p0=rng.choice([0.0, 1e5]), omega_v=rng.choice([0.0, 300.0, 2000.0]),
         zeta_v=rng.uniform(0.1, 2.0), xv_max=rng.choice([0.0, 1e-4, 4e-3]),
-        k_spring=rng.choice([0.0, 3e3]), h_max=1e-5)
+        k_spring=rng.choice([0.0, 3e3]), h_max=1e-5, C_vl=rng.choice([0.0, 5e-12]))
 
 
 def test_derived_quantities_agree_bit_for_bit(ext) -> None:

@@ -30,7 +30,7 @@ void plant_derived(const double *params, double *derived) {
     double c = R(B) + R(c_stop);
     double disc = c * c - 4.0 * m * K;
     double rate = disc <= 0.0 ? sqrt(K / m) : (c + sqrt(disc)) / (2.0 * m);
-    double leak = beta * (R(Ci) + R(Ce)) / (V1 < V2 ? V1 : V2);
+    double leak = beta * (R(Ci) + R(Ce) + 2.0 * R(C_vl)) / (V1 < V2 ? V1 : V2);
     if (leak > rate) rate = leak;
     double spool = R(zeta_v) <= 0.5 ? R(omega_v) : 2.0 * R(zeta_v) * R(omega_v);
     if (spool > rate) rate = spool;
@@ -87,6 +87,10 @@ EHSS_INLINE double rhs(const PlantConstants *c, double t, double x, double v, do
     double cq = c->kq * xe;
     double q1 = cq * r1;
     double q2 = cq * r2;
+    if (P(C_vl) > 0.0) { /* the metering edges' laminar leakage, supply minus tank */
+        q1 += P(C_vl) * ((P(ps) - p1) - (p1 - P(p0)));
+        q2 -= P(C_vl) * ((P(ps) - p2) - (p2 - P(p0)));
+    }
     /* Eq. (5), second line sign-corrected (chamber 2 shrinks on extension); the chamber
      * stiffnesses beta_e/V need only x, so their divisions run beside the square roots */
     double leak = P(Ci) * (p1 - p2);
@@ -348,7 +352,7 @@ static void setup(PlantConstants *c, const double *r) {
     c->w2 = P(omega_v) * P(omega_v);
     c->two_zw = 2.0 * P(zeta_v) * P(omega_v);
     c->kq_g = P(dp_lam) > 0.0 ? c->kq * (1.25 / c->sq_lam) : 0.0;
-    c->leak_sum = P(Ci) + P(Ce);
+    c->leak_sum = P(Ci) + P(Ce) + 2.0 * P(C_vl);
     c->eps = P(A2) / P(A1);
     plant_derived(r, c->derived);
 }
@@ -706,6 +710,12 @@ static void rhs_tangent(const PlantConstants *c, double t, const double *w, cons
     double q1 = cq * r1, q2 = cq * r2;
     double dq1 = dcq * r1 + cq * s1 * dd1;
     double dq2 = dcq * r2 + cq * s2 * dd2;
+    if (P(C_vl) > 0.0) {
+        q1 += P(C_vl) * ((P(ps) - p1) - (p1 - P(p0)));
+        q2 -= P(C_vl) * ((P(ps) - p2) - (p2 - P(p0)));
+        dq1 -= 2.0 * P(C_vl) * dp1_;
+        dq2 += 2.0 * P(C_vl) * dp2_;
+    }
     double leak = P(Ci) * (p1 - p2), dleak = P(Ci) * (dp1_ - dp2_);
     double V1 = P(V10) + P(A1) * x, V2 = P(V20) - P(A2) * x;
     double g1 = P(beta_e) / V1, g2 = P(beta_e) / V2;

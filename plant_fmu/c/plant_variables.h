@@ -51,6 +51,7 @@ enum {
     PLANT_P_h_max, /* s: largest internal RK4 substep */
     PLANT_P_F_st, /* N: Stribeck friction: excess of the breakaway force over F_c at rest (0: off) */
     PLANT_P_v_st, /* m/s: Stribeck velocity: F_st decays as exp(-(v/v_st)^2) */
+    PLANT_P_C_vl, /* m3/(s.Pa): valve leakage conductance of each of the four metering edges, laminar (Eq. 2 with leakage, docs/plant.md): the flow-pressure coefficient at null Kc0 = C_vl, and a null leakage flow C_vl (ps - p0) from supply to tank; 0 for the ideal critically-centred valve */
     PLANT_N_PARAMETERS
 };
 
@@ -67,9 +68,9 @@ enum {
 };
 #define PLANT_N_DERIVED (PLANT_N_CHECKED - PLANT_N_PARAMETERS)
 
-#define PLANT_PARAMETER_NAMES {"m", "A1", "A2", "B", "k", "F_c", "v_c", "ps", "p0", "beta_e", "rho", "Ci", "Ce", "V10", "V20", "dp_lam", "Cd", "w", "Kv", "u_max", "xv_max", "omega_v", "zeta_v", "x_min", "x_max", "k_stop", "c_stop", "k_spring", "x_spring0", "F_spring0", "t_spring_on", "t_spring_off", "x_res", "x_noise", "p_res", "p_noise", "seed", "x0", "v0", "p1_0", "p2_0", "h_max", "F_st", "v_st"}
-#define PLANT_PARAMETER_STARTS {4.0, 0.00049, 0.00029, 0.0, 0.0, 0.0, 0.001, 4000000.0, 0.0, 800000000.0, 850.0, 5e-13, 0.0, 4.5e-05, 4.5e-05, 10000.0, 0.8, 0.012, 0.001, 10.0, 0.0, 0.0, 0.7, 0.0, 0.1, 10000000.0, 10000.0, 0.0, 0.0, 0.0, 0.0, 1000000000.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.035, 0.0, 686830.2848533491, 1160506.3433729003, 0.0005, 0.0, 0.005}
-#define PLANT_PARAMETER_TYPES {PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_INTEGER, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL}
+#define PLANT_PARAMETER_NAMES {"m", "A1", "A2", "B", "k", "F_c", "v_c", "ps", "p0", "beta_e", "rho", "Ci", "Ce", "V10", "V20", "dp_lam", "Cd", "w", "Kv", "u_max", "xv_max", "omega_v", "zeta_v", "x_min", "x_max", "k_stop", "c_stop", "k_spring", "x_spring0", "F_spring0", "t_spring_on", "t_spring_off", "x_res", "x_noise", "p_res", "p_noise", "seed", "x0", "v0", "p1_0", "p2_0", "h_max", "F_st", "v_st", "C_vl"}
+#define PLANT_PARAMETER_STARTS {4.0, 0.00049, 0.00029, 0.0, 0.0, 0.0, 0.001, 4000000.0, 0.0, 800000000.0, 850.0, 5e-13, 0.0, 4.5e-05, 4.5e-05, 10000.0, 0.8, 0.012, 0.001, 10.0, 0.0, 0.0, 0.7, 0.0, 0.1, 10000000.0, 10000.0, 0.0, 0.0, 0.0, 0.0, 1000000000.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.035, 0.0, 686830.2848533491, 1160506.3433729003, 0.0005, 0.0, 0.005, 0.0}
+#define PLANT_PARAMETER_TYPES {PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_INTEGER, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL, PARAM_REAL}
 
 /* The values an Integer parameter may take: X(parameter, value). */
 #define PLANT_ALLOWED(X) \
@@ -130,6 +131,7 @@ enum {
     X(PLANT_P_h_max, PARAM_LE, 0.0, 1.0, PLANT_D_h_stable, -1, -1, PARAM_GT, 0.0, "h_stable", "", "the largest stable RK4 substep with these parameters") \
     X(PLANT_P_F_st, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
     X(PLANT_P_v_st, PARAM_GE, 1e-09, 1.0, -1, -1, -1, PARAM_GT, 0.0, "1e-9", "", "") \
+    X(PLANT_P_C_vl, PARAM_GE, 0.0, 1.0, -1, -1, -1, PARAM_GT, 0.0, "0", "", "") \
 
 /* The inputs in row order: their index in the input vector. */
 enum {
@@ -277,7 +279,8 @@ enum {
     X(61, FMU_REAL, FMU_LOCAL, PLANT_L_spool_x, SETTABLE_NEVER) \
     X(62, FMU_REAL, FMU_LOCAL, PLANT_L_spool_v, SETTABLE_NEVER) \
     X(63, FMU_REAL, FMU_LOCAL, PLANT_L_spool_a, SETTABLE_NEVER) \
+    X(64, FMU_REAL, FMU_PARAMETER, PLANT_P_C_vl, SETTABLE_PARAMETER) \
 
-#define PLANT_N_NATIVE_VARIABLES 64
+#define PLANT_N_NATIVE_VARIABLES 65
 
 #endif

@@ -86,7 +86,8 @@ def steady_point(params: PlantParameters, x: float, *, v: float | None = None,
     the other and the chamber pressures are solved from Eq. (1) (force balance with
     ``F_ext`` [N], friction and the spring at time ``t`` [s]) and Eq. (5) with the orifice
     flows of Eq. (2): the valve passes exactly the flow the moving piston and the leakage
-    take. At rest that flow is the leakage Ci (p1 - p2) + Ce p (a tiny spool opening);
+    take. At rest that flow is the leakage Ci (p1 - p2) + Ce p, less the valve's own null
+    leakage C_vl (a tiny spool opening);
     without any leakage the rest point is the limit of a vanishing extension
     (:func:`~plant_fmu.parameters.null_pressures` shifted by the load). Given both
     pressures, nothing is solved (the point need not be steady). Raises ``UserInputError``
@@ -150,8 +151,14 @@ def _steady_motion(plant: HydraulicPlant, t: float, x: float, v: float, F_ext: f
     same opening xe (Eq. 2), so xe cancels: R2 Q1 = R1 Q2 with R the orifice roots of the
     branch sign(xe); then xe = Q1 / (kq R1). Each branch is solved from the guess (p1, p2)
     [Pa] and the one whose xe has its sign is kept. At rest without any leakage both flows
-    vanish: the point is the limit of a vanishing extension, Q1 : Q2 = A1 : A2."""
+    vanish: the point is the limit of a vanishing extension, Q1 : Q2 = A1 : A2.
+
+    The valve's own leakage (C_vl > 0) passes flow at any opening, so xe does not cancel:
+    the point without it is the guess from which (p1, p2, xe) are solved on the whole
+    right-hand side, a = dp1/dt = dp2/dt = 0 (:func:`_with_valve_leakage`)."""
     p = plant.params
+    if p.C_vl > 0.0:
+        return _with_valve_leakage(plant, t, x, v, F_ext, p1, p2)
     scale = p.ps - p.p0
     rhs = make_rhs(p)
     no_flow = v == 0.0 and p.Ci == 0.0 and p.Ce == 0.0
@@ -187,6 +194,36 @@ def _steady_motion(plant: HydraulicPlant, t: float, x: float, v: float, F_ext: f
                              f"with v = {v!r} m/s and F_ext = {F_ext!r} N (no chamber "
                              f"pressures in (p0, ps) balance it)")
     return found[0]
+
+
+def _with_valve_leakage(plant: HydraulicPlant, t: float, x: float, v: float, F_ext: float,
+                        p1: float, p2: float) -> tuple[float, float, float]:
+    """(p1, p2, xe) of the steady motion at velocity ``v`` [m/s] with the valve's laminar
+    leakage C_vl > 0: Newton-type (MINPACK hybr) on a = dp1/dt = dp2/dt = 0 in the three
+    unknowns, from the steady point of the same plant without that leakage."""
+    p = plant.params
+    dry = HydraulicPlant(p.with_changes(C_vl=0.0))
+    g1, g2, g_xe = _steady_motion(dry, t, x, v, F_ext, p1, p2)
+    scale = p.ps - p.p0
+    rhs = make_rhs(p)
+    xe_scale = max(abs(g_xe), 1e-9)
+    flow_scale = p.beta_e * 1e3  # Pa/s
+
+    def residual(z: np.ndarray) -> list[float]:
+        a, dp1, dp2 = rhs(t, x, v, z[0] * scale + p.p0, z[1] * scale + p.p0,
+                          z[2] * xe_scale, F_ext)
+        return [a * p.m / (p.A1 * scale), dp1 / flow_scale, dp2 / flow_scale]
+
+    sol = root(residual, [(g1 - p.p0) / scale, (g2 - p.p0) / scale, g_xe / xe_scale],
+               method="hybr", options={"xtol": 1e-15})
+    q1, q2 = (float(c) * scale + p.p0 for c in sol.x[:2])
+    if max(abs(r) for r in residual(sol.x)) >= 1e-10 or not (p.p0 < q1 < p.ps and
+                                                          p.p0 < q2 < p.ps):
+        raise UserInputError(f"--operating-point: no steady motion of the plant at x = {x!r} m "
+                             f"with v = {v!r} m/s and F_ext = {F_ext!r} N and the valve "
+                             f"leakage C_vl = {p.C_vl!r} (no chamber pressures in (p0, ps) "
+                             f"balance it)")
+    return q1, q2, float(sol.x[2] * xe_scale)
 
 
 def _point(plant: HydraulicPlant, t: float, x: float, v: float, p1: float, p2: float,

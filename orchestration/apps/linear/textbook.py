@@ -10,7 +10,9 @@ Textbook (Merritt, *Hydraulic Control Systems*, 1967, Ch. 5-6; Jelali and Kroll,
 * load flow of a critically centred valve, Q_L = Kq xv - Kc p_L, linearised at the load
   pressure p_L = p1 - (A2 / A1) p2 (Eq. 7): flow gain Kq = Cd w sqrt((ps - p_L) / rho)
   [m^2/s], flow-pressure coefficient Kc = Cd w |xv| sqrt((ps - p_L) / rho) / (2 (ps -
-  p_L)) [m^3/(s Pa)];
+  p_L)) + C_vl [m^3/(s Pa)], where C_vl is the laminar leakage of each metering edge, the
+  valve's flow-pressure coefficient at null Kc0 (Merritt's pi w r_c^2 / (32 mu) for a
+  radial clearance r_c; 0 for the ideal critically centred valve);
 * hydraulic damping ratio zeta_h = (Kce / A1) sqrt(beta_e m / Ve) + (B / (4 A1))
   sqrt(Ve / (beta_e m)), with Kce = Kc + Ci + Ce / 2 and the equivalent total volume Ve
   of the same omega_h, Ve = 4 beta_e A1^2 / (m omega_h^2).
@@ -54,7 +56,7 @@ def textbook_coefficients(p: PlantParameters, model: LinearModel) -> dict[str, f
     pL = op.p1 - p.A2 / p.A1 * op.p2
     drop = p.ps - pL
     Kq = p.Cd * p.w * math.sqrt(drop / p.rho)
-    Kc = Kq * abs(op.xv) / (2.0 * drop)
+    Kc = Kq * abs(op.xv) / (2.0 * drop) + p.C_vl
     Kce = Kc + p.Ci + p.Ce / 2.0
     Ve = 4.0 * p.beta_e * p.A1 ** 2 / (p.m * omega ** 2)
     zeta = (Kce / p.A1) * math.sqrt(p.beta_e * p.m / Ve) + \
