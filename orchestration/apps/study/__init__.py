@@ -12,7 +12,10 @@ define/ (what is run)
 - :mod:`.define.runs`: one run as data (``RunSpec``), its name (``RunLabel``, the one key
   of a run everywhere) and its outcome (``RunSummary``);
 - :mod:`.define.plan`: every run of the study as a labelled spec (main, ablation, chain,
-  robust, conditions).
+  robust, conditions);
+- :mod:`.define.variations`: the runs that vary one condition: the sensor-noise seeds, the
+  load cases (friction, spring stiffness, valve leakage), the sensitivities (sample time,
+  noise level, the plant beyond the tuning set).
 
 run/ (through the FMUs)
 - :mod:`.run.session`: ``StudySession``, the FMU pair every run reuses, and the
@@ -33,7 +36,9 @@ judge/ (what the runs show)
 - :mod:`.judge.oscillation`: limit cycles and instability after settling;
 - :mod:`.judge.claims`: the paper's claims as checkable statements and their verdicts;
 - :mod:`.judge.conditions`: the paper-conditions grid: which conditions give the paper's
-  ranking;
+  ranking, and how far the closest PID is from it;
+- :mod:`.judge.variations`: claims C5/C6 on every load case, the sensitivities against
+  the nominal runs, each preset's spread over its noise seeds;
 - :mod:`.judge.index`: read access to ``results.json``, every row by its label.
 
 write/ (the report, from ``results.json`` alone)
@@ -41,6 +46,10 @@ write/ (the report, from ``results.json`` alone)
 - :mod:`.write.sections`: the report's method, tuning and check sections;
 - :mod:`.write.explain`: each explanation, chosen by the numbers of the run behind it;
 - :mod:`.write.figures`: the equivalents of the paper's Figs. 3-6 and the other figures;
+- :mod:`.write.summary_figures`: the seed summary and the ASMC's adaptation over time;
+- :mod:`.write.captions`: a caption for every figure;
+- :mod:`.write.variations`: the sections on the noise seeds, sensitivities and load cases;
+- :mod:`.write.adaptation`: the section on the adaptation and persistency of excitation;
 - :mod:`.write.markdown`: number formats and tables;
 - :mod:`.write.layout`: where a study directory keeps each file.
 

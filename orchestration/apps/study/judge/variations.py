@@ -13,6 +13,7 @@ from typing import Any
 from orchestration.apps.study.define.experiments import CONTROLLERS, EXPERIMENTS
 from orchestration.apps.study.judge.claims import evaluate_claims
 from orchestration.apps.study.judge.index import Index
+from orchestration.apps.study.judge.oscillation import STABLE
 
 #: The claims judged again on every load case.
 LOAD_CLAIMS: tuple[str, ...] = ("C5", "C6")
@@ -23,9 +24,9 @@ def cases(ix: Index, kind: str, ps: str) -> list[Mapping[str, Any]]:
     return list(ix.manifest.get(f"{kind}_cases", {}).get(ps, []))
 
 
-def case_table(ix: Index, ps: str, case: Mapping[str, Any]) -> dict[tuple[str, str], Mapping]:
-    """The claim table of a load case: every law's representative preset, each experiment
-    from the case's run where the case has one, else from the main run."""
+def case_rows(ix: Index, ps: str, case: Mapping[str, Any]) -> dict[tuple[str, str], Mapping]:
+    """The rows of a load case: every law's representative preset, each experiment from
+    the case's run where the case has one, else from the main run."""
     out = {}
     for exp in EXPERIMENTS:
         for c in CONTROLLERS:
@@ -33,22 +34,33 @@ def case_table(ix: Index, ps: str, case: Mapping[str, Any]) -> dict[tuple[str, s
             group, variant = (("load", case["name"]) if exp in case["experiments"]
                               else ("main", ""))
             r = ix.get(group, ps, exp, c, t, variant)
-            if r is not None and r["metrics"] is not None:
-                out[(exp, c)] = r["metrics"]
+            if r is not None:
+                out[(exp, c)] = r
     return out
+
+
+def case_table(ix: Index, ps: str, case: Mapping[str, Any]) -> dict[tuple[str, str], Mapping]:
+    """The claim table of a load case (:func:`case_rows`' metrics, failed runs left out)."""
+    return {k: r["metrics"] for k, r in case_rows(ix, ps, case).items()
+            if r["metrics"] is not None}
 
 
 def load_verdicts(ix: Index, ps: str, code: float, bounds: Mapping[str, tuple[float, float]]
                   ) -> list[dict[str, Any]]:
-    """Per load case of the set (after the nominal plant, the main runs): its table and
-    the verdicts of :data:`LOAD_CLAIMS` on it."""
+    """Per load case of the set (after the nominal plant, the main runs): its table, the
+    verdicts of :data:`LOAD_CLAIMS` on it, and the status of every run that is not stable
+    (``{(experiment, law): status}``: a claim met by a run that lost stability is no
+    evidence for it)."""
     nominal = {"name": "nominal", "title": "the plant set as it is", "experiments": []}
     out = []
     for case in [nominal, *cases(ix, "load", ps)]:
+        rows = case_rows(ix, ps, case)
         table = case_table(ix, ps, case)
         verdicts = {v.claim_id: v for v in evaluate_claims(table, bounds, code)
                     if v.claim_id in LOAD_CLAIMS}
-        out.append({"case": case, "table": table, "verdicts": verdicts})
+        out.append({"case": case, "table": table, "verdicts": verdicts,
+                    "unstable": {k: r["status"] for k, r in rows.items()
+                                 if r["status"] != STABLE}})
     return out
 
 

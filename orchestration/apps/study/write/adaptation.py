@@ -47,17 +47,19 @@ def adaptation_section(ix: Index, prefix: str = "") -> list[str]:
 
             out += [f"![{ps}: ASMC estimates over time]({prefix}{name})", "",
                     f"*{caption(f'convergence/{ps}', ix)}*", ""]
-    out += ["Persistency of excitation: the adaptation law (Eq. 22) moves each estimate along "
-            "s times its regressor (position, velocity, acceleration, and the pressure-flow "
-            "term of beta). The reference x_d = 35 + 25 sin(pi t / 2) mm is one sinusoid on "
-            "an offset, so in steady tracking every regressor is a mix of the same sine, "
-            "cosine and a constant: at most three independent directions, and the velocity "
-            "and acceleration have no constant part. Three adapted estimates are therefore "
-            "not persistently excited together: many combinations of them cancel the error "
-            "along the directions the sinusoid excites, the adaptation stops at one of them "
-            "or on a projection bound, and the estimates need not converge to the plant's "
-            "coefficients. A reference with at least two frequencies would be needed for "
-            "that; the paper's experiment has one, so the estimates are read here as the "
-            "law's internal state, not as identified parameters (claim C9's cell gives the "
-            "time on a bound).", ""]
+    out += ["Persistency of excitation: the adaptation law (Eqs. 22, 27) moves each estimate "
+            "along s times its regressor in u_eq = phi1 x1 + phi2 x2 + phi3 x3 + beta w4 "
+            "(Eq. 23; x2 the velocity, x3 the acceleration, w4 = dddx_d - c1 e2 - c2 e3). "
+            "The reference x_d = 35 + 25 sin(pi t / 2) mm is one sinusoid, so in steady "
+            "tracking x2 follows its cosine, x3 its sine, and w4 its third derivative, "
+            "-(pi/2)^2 times the velocity: x2 and w4 point the same way, and u_eq only sees "
+            "the combination phi2 - (pi/2)^2 beta. The three adapted estimates are not "
+            "persistently excited: any change of phi2 and beta that keeps that combination "
+            "leaves the error unchanged, so the estimates drift along it or stop on a "
+            "projection bound, and they need not converge to the plant's coefficients "
+            "(the table above gives how much each still moves at the end of a run and how "
+            "long the projection holds it on a bound). A "
+            "reference with at least two frequencies would separate them; the paper's "
+            "experiment has one, so the estimates are read here as the law's internal "
+            "state, not as identified parameters.", ""]
     return out
