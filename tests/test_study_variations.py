@@ -206,7 +206,7 @@ def test_committed_report_opens_with_the_seed_summary_and_captions_every_figure(
         assert not caption(key, ix).startswith("Figure `"), key
     # every new answer names its runs
     for group in ("noise", "load", "sensitivity", "conditions"):
-        assert f"runs `{group}`" in text, group
+        assert re.search(rf"runs [^.]*`{group}`", text), group
     assert "Persistency of excitation" in text
 
 
@@ -237,3 +237,30 @@ def test_leakage_cases_set_the_null_leakage_as_a_share_of_full_flow() -> None:
     assert [c.plant["C_vl"] * 4e6 / q_full for c in cases] == pytest.approx(LEAKAGE_SHARES)
     assert all(c.experiments == EXPERIMENTS for c in cases)
     assert leakage(nominal, 0.01) == pytest.approx(0.01 * q_full / 4e6)
+
+
+def test_a_load_case_whose_runs_lost_stability_does_not_judge_c5() -> None:
+    """A diverged PID over 3 mm with the spring meets C5's number but is no evidence for
+    it: the load table reads it as not judged; the same error from a stable PID counts."""
+    from test_study_report import synthetic_results
+
+    from orchestration.apps.study.judge import variations as var
+
+    results = synthetic_results()
+    results["manifest"]["load_cases"] = {"paper": [
+        {"name": "leak", "title": "a leaking valve", "plant": {}, "controller": {},
+         "step": None, "experiments": list(EXPERIMENTS)}]}
+    base = [r for r in results["runs"] if r["group"] == "main" and r["plant_set"] == "paper"
+            and r["tuning"] == "s1"]
+    for r in base:
+        results["runs"].append({**r, "group": "load", "variant": "leak"})
+    found = {f["case"]["name"]: f for f in var.load_verdicts(Index(results), "paper", SENSOR_CODE,
+                                                             {"phi2_hat": (0.5, 1.0)})}
+    assert found["leak"]["status"]["C5"] == found["nominal"]["status"]["C5"] == SUPPORTED
+    pid = next(r for r in results["runs"] if r["group"] == "load" and r["controller"] == "pid"
+               and r["experiment"] == "spring")
+    pid["status"] = "diverged"
+    found = {f["case"]["name"]: f for f in var.load_verdicts(Index(results), "paper", SENSOR_CODE,
+                                                             {"phi2_hat": (0.5, 1.0)})}
+    assert found["leak"]["status"]["C5"] == var.UNSTABLE
+    assert found["leak"]["unstable"] == {("spring", "pid"): "diverged"}

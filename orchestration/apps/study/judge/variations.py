@@ -15,8 +15,14 @@ from orchestration.apps.study.judge.claims import evaluate_claims
 from orchestration.apps.study.judge.index import Index
 from orchestration.apps.study.judge.oscillation import STABLE
 
-#: The claims judged again on every load case.
+#: The claims judged again on every load case, with the runs each one reads.
 LOAD_CLAIMS: tuple[str, ...] = ("C5", "C6")
+CLAIM_RUNS: dict[str, tuple[tuple[str, str], ...]] = {
+    "C5": (("spring", "pid"),),
+    "C6": tuple((exp, c) for exp in EXPERIMENTS for c in ("smc", "pid")),
+}
+#: The status of a load-case claim whose runs are not all stable.
+UNSTABLE = "not judged (runs not stable)"
 
 
 def cases(ix: Index, kind: str, ps: str) -> list[Mapping[str, Any]]:
@@ -48,9 +54,10 @@ def case_table(ix: Index, ps: str, case: Mapping[str, Any]) -> dict[tuple[str, s
 def load_verdicts(ix: Index, ps: str, code: float, bounds: Mapping[str, tuple[float, float]]
                   ) -> list[dict[str, Any]]:
     """Per load case of the set (after the nominal plant, the main runs): its table, the
-    verdicts of :data:`LOAD_CLAIMS` on it, and the status of every run that is not stable
-    (``{(experiment, law): status}``: a claim met by a run that lost stability is no
-    evidence for it)."""
+    verdicts of :data:`LOAD_CLAIMS` on it, the status of every run that is not stable
+    (``{(experiment, law): status}``), and each claim's ``status``: its verdict, or
+    :data:`UNSTABLE` when a run it reads (:data:`CLAIM_RUNS`) is not stable (a claim met
+    by a loop that lost stability is no evidence for it)."""
     nominal = {"name": "nominal", "title": "the plant set as it is", "experiments": []}
     out = []
     for case in [nominal, *cases(ix, "load", ps)]:
@@ -58,9 +65,11 @@ def load_verdicts(ix: Index, ps: str, code: float, bounds: Mapping[str, tuple[fl
         table = case_table(ix, ps, case)
         verdicts = {v.claim_id: v for v in evaluate_claims(table, bounds, code)
                     if v.claim_id in LOAD_CLAIMS}
-        out.append({"case": case, "table": table, "verdicts": verdicts,
-                    "unstable": {k: r["status"] for k, r in rows.items()
-                                 if r["status"] != STABLE}})
+        unstable = {k: r["status"] for k, r in rows.items() if r["status"] != STABLE}
+        status = {cid: (UNSTABLE if any(k in unstable for k in CLAIM_RUNS[cid])
+                        else v.status) for cid, v in verdicts.items()}
+        out.append({"case": case, "table": table, "verdicts": verdicts, "status": status,
+                    "unstable": unstable})
     return out
 
 

@@ -110,19 +110,18 @@ def load_section(ix: Index, code: float, bounds_of: Any) -> list[str]:
             continue
         counts: dict[str, Counter] = {cid: Counter() for cid in var.LOAD_CLAIMS}
         for f in found:
-            t, v = f["table"], f["verdicts"]
+            t, v = f["table"], f["status"]
             pid = t.get(("spring", "pid"), {}).get("max_abs_e_after_transient")
             unstable = "; ".join(
                 f"{c.upper()} {'no load' if exp == 'no_load' else 'spring'}: "
                 f"{shown_status(st, t.get((exp, c)))}"
                 for (exp, c), st in sorted(f["unstable"].items())) or "none"
             rows.append([ps, f["case"]["title"], "-" if pid is None else fmt_mm(pid),
-                         v["C5"].status if "C5" in v else "-", _change(t, "smc"),
-                         _change(t, "pid"), v["C6"].status if "C6" in v else "-",
-                         unstable])
+                         v.get("C5", "-"), _change(t, "smc"), _change(t, "pid"),
+                         v.get("C6", "-"), unstable])
             for cid in var.LOAD_CLAIMS:
                 if cid in v:
-                    counts[cid][v[cid].status] += 1
+                    counts[cid][v[cid]] += 1
         summary.append(f"- `{ps}`: " + "; ".join(
             f"{cid} " + ", ".join(f"{s} in {n} of {len(found)}" for s, n in
                                   sorted(counts[cid].items())) for cid in var.LOAD_CLAIMS)
@@ -142,8 +141,9 @@ def load_section(ix: Index, code: float, bounds_of: Any) -> list[str]:
             "run): the seal friction over a range (the realistic seals' F_c, F_st and B "
             "x0, x0.5, x1, x2 on both plant sets), the spring softer and stiffer"
             + leak_text + ". \"change\": max |e| after t0 with the spring minus without "
-            "(mm). A claim met in a case whose runs are not stable (last column) is met by "
-            "a loop that lost stability, not by the load effect the paper describes.", "",
+            f"(mm). A claim whose runs are not all stable (last column) is **{var.UNSTABLE}**: "
+            "an error over 3 mm from a loop that lost stability is not the load effect the "
+            "paper describes.", "",
             *table(("plant set", "case", "PID max abs e spring (mm)", "C5",
                     "SMC change (mm)", "PID change (mm)", "C6", "runs not stable"), rows),
             "", *summary, ""]
