@@ -25,8 +25,9 @@ from orchestration.apps.study.write.report import (
 from orchestration.cli import main
 from support.study_report_checks import check_report_against_results
 
-#: The fixture's study runs the plant at this h_max (s), not the plant's default 5e-4.
-H_MAX = 2.5e-4
+#: The fixture's study runs the plant at this h_max (s), not the plant's default 5e-4 (below
+#: the h_stable of every case it runs: the leakiest valve of the load cases allows 2.4e-4).
+H_MAX = 2.0e-4
 SEEDS = (1, 2, 3)
 ROOT = Path(__file__).resolve().parents[1]
 
