@@ -239,28 +239,41 @@ def test_leakage_cases_set_the_null_leakage_as_a_share_of_full_flow() -> None:
     assert leakage(nominal, 0.01) == pytest.approx(0.01 * q_full / 4e6)
 
 
+def _load_results(pid_spring_status: str) -> dict:
+    """One plant set, one tuned seed: main runs and the runs of one load case ``leak``
+    (max |e| after t0 per law and experiment, PID 3.5 mm with the spring), the PID's
+    spring run of the case with ``pid_spring_status``."""
+    amps = {("no_load", "asmc"): 0.4, ("no_load", "smc"): 1.5, ("no_load", "pid"): 2.0,
+            ("spring", "asmc"): 0.42, ("spring", "smc"): 1.9, ("spring", "pid"): 3.5}
+    rows = []
+    for group, variant in (("main", ""), ("load", "leak")):
+        for (exp, c), a in amps.items():
+            status = pid_spring_status if (group, exp, c) == ("load", "spring", "pid") \
+                else "stable"
+            rows.append({"group": group, "plant_set": "paper", "experiment": exp,
+                         "controller": c, "tuning": "s1", "variant": variant,
+                         "status": status,
+                         "metrics": {"max_abs_e_after_transient": a * MM}})
+    manifest = {"plant_sets": {"paper": {}}, "representative": {"paper": {
+        c: 1 for c in CONTROLLERS}}, "load_cases": {"paper": [
+            {"name": "leak", "title": "a leaking valve", "plant": {}, "controller": {},
+             "step": None, "experiments": list(EXPERIMENTS)}]}}
+    return {"manifest": manifest, "runs": rows}
+
+
 def test_a_load_case_whose_runs_lost_stability_does_not_judge_c5() -> None:
     """A diverged PID over 3 mm with the spring meets C5's number but is no evidence for
     it: the load table reads it as not judged; the same error from a stable PID counts."""
-    from test_study_report import synthetic_results
-
     from orchestration.apps.study.judge import variations as var
 
-    results = synthetic_results()
-    results["manifest"]["load_cases"] = {"paper": [
-        {"name": "leak", "title": "a leaking valve", "plant": {}, "controller": {},
-         "step": None, "experiments": list(EXPERIMENTS)}]}
-    base = [r for r in results["runs"] if r["group"] == "main" and r["plant_set"] == "paper"
-            and r["tuning"] == "s1"]
-    for r in base:
-        results["runs"].append({**r, "group": "load", "variant": "leak"})
-    found = {f["case"]["name"]: f for f in var.load_verdicts(Index(results), "paper", SENSOR_CODE,
-                                                             {"phi2_hat": (0.5, 1.0)})}
-    assert found["leak"]["status"]["C5"] == found["nominal"]["status"]["C5"] == SUPPORTED
-    pid = next(r for r in results["runs"] if r["group"] == "load" and r["controller"] == "pid"
-               and r["experiment"] == "spring")
-    pid["status"] = "diverged"
-    found = {f["case"]["name"]: f for f in var.load_verdicts(Index(results), "paper", SENSOR_CODE,
-                                                             {"phi2_hat": (0.5, 1.0)})}
-    assert found["leak"]["status"]["C5"] == var.UNSTABLE
-    assert found["leak"]["unstable"] == {("spring", "pid"): "diverged"}
+    def found(status: str) -> dict:
+        return {f["case"]["name"]: f for f in var.load_verdicts(
+            Index(_load_results(status)), "paper", SENSOR_CODE, {})}
+
+    stable = found("stable")
+    assert stable["leak"]["status"]["C5"] == stable["nominal"]["status"]["C5"] == SUPPORTED
+    diverged = found("diverged")
+    assert diverged["leak"]["status"]["C5"] == var.UNSTABLE
+    assert diverged["leak"]["status"]["C6"] == var.UNSTABLE
+    assert diverged["leak"]["unstable"] == {("spring", "pid"): "diverged"}
+    assert diverged["nominal"]["status"]["C5"] == SUPPORTED
