@@ -92,16 +92,19 @@ FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 #: FMI 3.0 headers shipped in an FMI 3.0 twin's sources/ (pinned as published, like 2.0's).
 FMI3_HEADERS = ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")
 #: The shared FMI 2.0 API of the native FMUs (fmi2_common.{h,c}: the part the status shim
-#: shares).
+#: shares; fmu_layer.{h,c} and model_instance.{h,c}: the part the FMI 3.0 twins share).
 NATIVE_COMMON = ("fmi2_functions.c", "fmi2_common.c", "fmi2_common.h", "fmi2_states.h",
+                 "fmu_layer.c", "fmu_layer.h", "model_instance.c", "model_instance.h",
                  "model.h", "param_check.c", "param_check.h", "ehss_math.h")
-#: The status shim of the pythonfmu FMUs: the FMI layer over pythonfmu's library, its
-#: loader (libpython, the teardown workarounds) and the part it shares with the native API.
 #: The shared FMI 3.0 API of the native FMUs' FMI 3.0 twins (fmu_common/fmi3.py), over the
-#: same model hooks (model.h).
-NATIVE_COMMON3 = ("fmi3_functions.c", "fmi3_states.h", "fmi2_states.h", "model.h",
+#: same model hooks (model.h) and the same instance and FMU-state code as FMI 2.0's.
+NATIVE_COMMON3 = ("fmi3_functions.c", "fmi3_states.h", "fmi2_states.h", "fmu_layer.c",
+                  "fmu_layer.h", "model_instance.c", "model_instance.h", "model.h",
                   "param_check.c", "param_check.h", "ehss_math.h")
-SHIM_SOURCES = ("pythonfmu_shim.c", "pythonfmu_loader.c", "fmi2_common.c")
+#: The status shim of the pythonfmu FMUs: the FMI layer over pythonfmu's library, its
+#: loader (libpython, the teardown workarounds) and the part it shares with the native API
+#: (fmi2_common.c; fmu_layer.c: the checksum of a serialized state).
+SHIM_SOURCES = ("pythonfmu_shim.c", "pythonfmu_loader.c", "fmi2_common.c", "fmu_layer.c")
 #: Time stamp of every archive member (a fixed one: the same sources give the same bytes).
 ZIP_DATE = (2000, 1, 1, 0, 0, 0)
 #: The shared libpython the status shim loads first in a host without Python: the build

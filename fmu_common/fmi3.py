@@ -1,7 +1,8 @@
 """The FMI 3.0 twins of the native FMUs: their model description, build description and build.
 
 Each native FMU (EhssPlantNative, EhssControllerNative, EhssSourceNative) is also built as an
-FMI 3.0 Co-Simulation FMU from the same variable table and the same C sources: the model's
+FMI 3.0 Co-Simulation FMU from the same variable table and the same C sources (the plant, whose
+table has ``[model_exchange]``, also as FMI 3.0 Model Exchange in the same archive): the model's
 ``model.c`` and core over ``fmu_common/c/fmi3_functions.c`` (the FMI 3.0 API over the same
 model hooks, ``model.h``) instead of ``fmi2_functions.c``. Its model identifier (and file
 name) is the native variant's with a ``3`` appended (:func:`fmi3_identifier`:
@@ -12,7 +13,12 @@ FMI 3.0's independent variable ``time`` [s] (:data:`TIME_VALUE_REFERENCE`).
 * :func:`model_description_xml3`: modelDescription.xml (FMI 3.0) from the table, with the
   same units, display units, starts and min/max as the FMI 2.0 writer
   (:mod:`fmu_common.model_description`) and the types Float64 (a table's Real) and Int32
-  (Integer).
+  (Integer). With Model Exchange: ``<ModelExchange>`` beside ``<CoSimulation>``, the
+  ``derivative`` attribute (the state's value reference) on every derivative row, the
+  table's event indicators as Float64 locals (:func:`event_indicator_vr`, served by
+  fmi3GetFloat64), and in ``<ModelStructure>`` ``<ContinuousStateDerivative>``,
+  ``<InitialUnknown>`` (outputs, states and derivatives, as the FMI 2.0 writer lists them)
+  and ``<EventIndicator>``; outputs then declare no ``dependencies``, as in FMI 2.0.
 * :func:`build_description_xml`: ``sources/buildDescription.xml`` (FMI 3.0 lists the C
   sources there, not in modelDescription.xml).
 * :func:`build_native3`: the archive, binaries under FMI 3.0's platform tuples
@@ -49,9 +55,9 @@ from fmu_common.package_info import DEFAULT_EXPERIMENT, Experiment, PackageInfo,
 from fmu_common.platforms import NATIVE_PLATFORMS
 from fmu_common.variables import Table
 
-__all__ = ["FMI3_CAPABILITIES", "FMI3_FOLDERS", "FMI3_TYPES", "TIME_VALUE_REFERENCE",
-           "build_description_xml", "build_native3", "fmi3_identifier",
-           "model_description_xml3"]
+__all__ = ["FMI3_CAPABILITIES", "FMI3_FOLDERS", "FMI3_ME_CAPABILITIES", "FMI3_TYPES",
+           "TIME_VALUE_REFERENCE", "build_description_xml", "build_native3",
+           "event_indicator_vr", "fmi3_identifier", "model_description_xml3"]
 
 #: The folder under ``binaries/`` of each platform in an FMI 3.0 FMU (its platform tuple).
 FMI3_FOLDERS: dict[str, str] = {"linux64": "x86_64-linux", "win64": "x86_64-windows"}
@@ -68,6 +74,19 @@ FMI3_CAPABILITIES: dict[str, str] = {
     "canGetAndSetFMUState": "true", "canSerializeFMUState": "true",
     "canHandleVariableCommunicationStepSize": "true", "hasEventMode": "false",
     "mightReturnEarlyFromDoStep": "false"}
+#: The ``<ModelExchange>`` capabilities of an FMI 3.0 twin whose model has the Model Exchange
+#: hooks (fmu_common/c/fmi3_functions.c).
+FMI3_ME_CAPABILITIES: dict[str, str] = {
+    "needsExecutionTool": "false", "canBeInstantiatedOnlyOncePerProcess": "false",
+    "canGetAndSetFMUState": "true", "canSerializeFMUState": "true",
+    "needsCompletedIntegratorStep": "false"}
+
+
+def event_indicator_vr(index: int) -> int:
+    """The value reference of the event indicator ``index`` (0-based, the table's order) in
+    an FMI 3.0 twin: counting down below :data:`TIME_VALUE_REFERENCE`
+    (``FMI3_EVENT_INDICATOR_VR`` of fmu_common/c/fmi3_states.h)."""
+    return TIME_VALUE_REFERENCE - 1 - index
 
 
 def fmi3_identifier(identifier: str) -> str:
@@ -79,15 +98,21 @@ def model_description_xml3(table: Table, token: str, *, model_identifier: str,
                            description: str, variant: str, generation_tool: str,
                            experiment: Experiment = DEFAULT_EXPERIMENT,
                            info: PackageInfo | None = None) -> bytes:
-    """The modelDescription.xml (FMI 3.0 Co-Simulation) of the FMI 3.0 twin of the native
-    ``variant`` of ``table``; ``token``: its instantiationToken."""
+    """The modelDescription.xml (FMI 3.0 Co-Simulation, and Model Exchange for a table with
+    ``[model_exchange]``) of the FMI 3.0 twin of the native ``variant`` of ``table``;
+    ``token``: its instantiationToken."""
     info = info or package_info()
     variables = fmu_variables(table, variant)
+    me = table.model_exchange
+    vr_of = {f.var.name: f.vr for f in variables}
     root = Element("fmiModelDescription", {
         "fmiVersion": "3.0", "modelName": model_identifier, "instantiationToken": token,
         "description": description, "author": info.author, "version": info.version,
         "copyright": info.copyright, "license": info.license,
         "generationTool": generation_tool, "variableNamingConvention": "flat"})
+    if me:
+        SubElement(root, "ModelExchange", {"modelIdentifier": model_identifier,
+                                           **FMI3_ME_CAPABILITIES})
     SubElement(root, "CoSimulation", {"modelIdentifier": model_identifier,
                                       **FMI3_CAPABILITIES})
     root.append(unit_definitions_element(
@@ -110,13 +135,30 @@ def model_description_xml3(table: Table, token: str, *, model_identifier: str,
         if initial is not None:
             attrs["initial"] = initial
         attrs.update(_typed_attributes(table, var))
+        if me and var.derivative is not None:
+            attrs["derivative"] = str(vr_of[var.derivative])
         SubElement(model_variables, FMI3_TYPES[var.type], attrs)
+    indicators = [str(event_indicator_vr(i)) for i in range(len(table.event_indicators))
+                  if me]
+    for vr, indicator in zip(indicators, table.event_indicators, strict=False):
+        SubElement(model_variables, "Float64", {
+            "name": indicator.name, "valueReference": vr,
+            "description": f"event indicator (Model Exchange): {indicator.description}",
+            "causality": "local", "variability": "continuous", "initial": "calculated"})
     structure = SubElement(root, "ModelStructure")
     outputs = [str(f.vr) for f in variables if f.var.causality == "output"]
+    derivatives = [str(f.vr) for f in variables if me and f.var.derivative is not None]
+    states = {str(vr_of[f.var.derivative]) for f in variables
+              if me and f.var.derivative is not None}
     for vr in outputs:
-        SubElement(structure, "Output", {"valueReference": vr, "dependencies": ""})
-    for vr in outputs:
+        SubElement(structure, "Output", {"valueReference": vr} if me
+                   else {"valueReference": vr, "dependencies": ""})
+    for vr in derivatives:
+        SubElement(structure, "ContinuousStateDerivative", {"valueReference": vr})
+    for vr in sorted(set(outputs) | set(derivatives) | states, key=int):
         SubElement(structure, "InitialUnknown", {"valueReference": vr})
+    for vr in indicators:
+        SubElement(structure, "EventIndicator", {"valueReference": vr})
     ET.indent(root)
     return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
 

@@ -5,6 +5,7 @@
  * lists them). An fmi2Component of either layer starts with its Fmi2Common.
  */
 #include "fmi2_common.h"
+#include "fmu_layer.h"
 
 #include <stdarg.h>
 #include <stdio.h>
@@ -33,10 +34,7 @@ void fmi2_common_free(Fmi2Common *c) {
 void fmi2_log(const Fmi2Common *c, fmi2Status status, const char *fmt, ...) {
     if (c == NULL || c->logger == NULL) return;
     char buf[768];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(buf, sizeof buf, fmt, ap);
-    va_end(ap);
+    FMU_FORMAT(buf, fmt);
     c->logger(c->environment, c->name, status, status == fmi2OK ? "logAll" : "logStatusError",
               "%s", buf);
 }
@@ -90,14 +88,6 @@ fmi2Status fmi2_refuse_setting(Fmi2Common *c, const char *function, fmi2ValueRef
     snprintf(reason, sizeof reason, "variable %u (%s) cannot be set in state %s", vr, what,
              fmi2_state_name(c->state));
     return fmi2_fail(c, function, reason);
-}
-
-uint64_t fmi2_fnv1a(uint64_t hash, const void *bytes, size_t n) {
-    for (size_t i = 0; i < n; i++) {
-        hash ^= ((const unsigned char *)bytes)[i];
-        hash *= 1099511628211ULL;
-    }
-    return hash;
 }
 
 /* ---- Boolean and String variables: the FMUs have none, so refused unless empty -------- */

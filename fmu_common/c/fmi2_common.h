@@ -12,7 +12,6 @@
  *   state against the function's mask of fmi2_states.h) and the argument test of
  *   fmi2DoStep (fmi2_step_allowed);
  * - the refusals of a value reference (no such variable, not settable now);
- * - the checksum of a serialized FMU state (FNV-1a, 64 bits);
  * - the FMI functions that do the same in both (fmi2_common.c): the five status getters,
  *   fmi2CancelStep, the Boolean and String getters and setters (the FMUs have no such
  *   variable) and the two functions the model descriptions do not claim
@@ -96,10 +95,6 @@ FMI2_INTERNAL fmi2Status fmi2_refuse_setting(Fmi2Common *c, const char *function
 
 /* The time fmi2GetRealStatus(fmi2LastSuccessfulTime) reports: defined by each layer. */
 FMI2_INTERNAL double fmi2_last_successful_time(const Fmi2Common *c);
-
-/* The start of FNV-1a (64 bits), and its continuation from hash over bytes[0 .. n). */
-#define FMI2_FNV1A_START 14695981039346656037ULL
-FMI2_INTERNAL uint64_t fmi2_fnv1a(uint64_t hash, const void *bytes, size_t n);
 
 /* The call-sequence test every function opens with: 1 if the instance's state is in mask,
  * else the refusal (logged) and 0. A NULL instance is refused without a log line. */

@@ -1,10 +1,11 @@
 /*
- * The FMI 3.0 Co-Simulation API of the native FMUs' FMI 3.0 twins, over the same model
- * hooks as the FMI 2.0 layer (model.h, fmi2_functions.c beside this file): it knows no
- * model variable. Each function first tests the instance's state against its mask
- * (fmi3_states.h); an illegal call is logged and returns fmi3Error, as does any failing
- * call, which also moves the instance to the error state (then only getters, the FMU-state
- * functions, fmi3Reset and fmi3FreeInstance remain).
+ * The FMI 3.0 API of the native FMUs' FMI 3.0 twins, over the same model hooks as the FMI
+ * 2.0 layer (model.h, fmi2_functions.c beside this file): it knows no model variable. Each
+ * function first tests the instance's state against its mask (fmi3_states.h); an illegal
+ * call is logged and returns fmi3Error, as does any failing call, which also moves the
+ * instance to the error state (then only getters, the FMU-state functions, fmi3Reset and
+ * fmi3FreeInstance remain). The FMU states and the checks of a Model Exchange vector are
+ * the ones of the FMI 2.0 layer (fmu_layer.{h,c}).
  *
  * What the FMUs offer: Co-Simulation without event mode, early return or intermediate
  * update (fmi3InstantiateCoSimulation refuses eventModeUsed and earlyReturnAllowed with a
@@ -12,11 +13,15 @@
  * (get, set, serialize). fmi3DoStep checks the step size, that the communication point
  * continues the last one and the stop time of fmi3EnterInitializationMode, and returns
  * eventHandlingNeeded, terminateSimulation and earlyReturn false and lastSuccessfulTime the
- * model's time. Every other function of fmi3Functions.h exists (a host may resolve them
- * all) and refuses: with "illegal call sequence" where the state machine never allows it
- * for such an instance, else with "not provided" (the model description claims none of
- * them), or "no variable of this type" for a type the FMU has no variable of.
+ * model's time. A model with Model Exchange hooks (MODEL_INFO.model_exchange: the plant)
+ * also offers Model Exchange (section 3): continuous states, their derivatives, event
+ * indicators and time events from the same hooks as FMI 2.0's fmi2GetDerivatives and its
+ * kin. Every other function of fmi3Functions.h exists (a host may resolve them all) and
+ * refuses: with "illegal call sequence" where the state machine never allows it for such
+ * an instance, else with "not provided" (the model description claims none of them), or
+ * "no variable of this type" for a type the FMU has no variable of.
  */
+#include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -25,54 +30,17 @@
 
 #include "fmi3Functions.h"
 #include "fmi3_states.h"
-#include "model.h"
+#include "model_instance.h"
 
 typedef struct {
     unsigned state; /* one FMI3_* bit */
     Fmi2Clock clock;
+    ModelInstance mi;              /* the values, the model's context (model_instance.h) */
     fmi3LogMessageCallback logger; /* the host's, or NULL */
     fmi3InstanceEnvironment environment;
     char *name;
-    double *block[3]; /* the start of each kind's vector in values, by FmuKind */
-    double *values;   /* inputs, outputs, parameters: one block */
     int logging_on;
-    ModelContext m;
 } Instance;
-
-/* A saved FMU state: the state bit, the clock, the values and the model's data. */
-typedef struct {
-    size_t size;
-    unsigned state;
-    Fmi2Clock clock;
-} SnapshotHeader;
-
-#define FNV1A_START 14695981039346656037ULL
-
-static uint64_t fnv1a(uint64_t hash, const void *bytes, size_t n) {
-    for (size_t i = 0; i < n; i++) {
-        hash ^= ((const unsigned char *)bytes)[i];
-        hash *= 1099511628211ULL;
-    }
-    return hash;
-}
-
-static size_t n_values(void) {
-    return MODEL_INFO.n_inputs + MODEL_INFO.n_outputs + MODEL_INFO.n_parameters;
-}
-
-static size_t snapshot_size(void) {
-    return sizeof(SnapshotHeader) + n_values() * sizeof(double) + MODEL_INFO.data_size;
-}
-
-/* A serialized FMU state is the snapshot and its checksum: FNV-1a (64 bits) of the FMU's
- * instantiation token and the snapshot, so that bytes this FMU did not serialize are
- * refused rather than restored as a state. */
-static uint64_t snapshot_checksum(const unsigned char *blob) {
-    uint64_t hash = fnv1a(FNV1A_START, MODEL_INFO.guid, strlen(MODEL_INFO.guid));
-    return fnv1a(hash, blob, snapshot_size());
-}
-
-static size_t serialized_size(void) { return snapshot_size() + sizeof(uint64_t); }
 
 /* ---- logging, refusals, escalation ----------------------------------------------------- */
 
@@ -82,10 +50,7 @@ __attribute__((format(printf, 3, 4)))
 static void log_message(const Instance *inst, fmi3Status status, const char *fmt, ...) {
     if (inst == NULL || inst->logger == NULL) return;
     char buf[768];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(buf, sizeof buf, fmt, ap);
-    va_end(ap);
+    FMU_FORMAT(buf, fmt);
     inst->logger(inst->environment, status, status == fmi3OK ? "logAll" : "logStatusError",
                  buf);
 }
@@ -117,18 +82,14 @@ static int allowed(Instance *inst, const char *function, unsigned mask) {
     if (!allowed(inst, #function, mask)) return fmi3Error
 
 static fmi3Status model_failed(Instance *inst) {
-    log_message(inst, fmi3Error, "%s: %s", MODEL_INFO.model_identifier, inst->m.message);
+    log_message(inst, fmi3Error, "%s: %s", MODEL_INFO.model_identifier, inst->mi.m.message);
     inst->state = FMI3_ERROR;
     return fmi3Error;
 }
 
-static void set_defaults(Instance *inst) {
-    memset(inst->values, 0, n_values() * sizeof(double));
-    memcpy(inst->m.parameters, MODEL_INFO.parameter_starts,
-           MODEL_INFO.n_parameters * sizeof(double));
-    memset(inst->m.data, 0, MODEL_INFO.data_size);
-    fmi2_clock_reset(&inst->clock);
-    inst->m.start_time = 0.0;
+/* 1 while the instance is in initialisation mode (Model Exchange reads start the model). */
+static int initializing(const Instance *inst) {
+    return inst->state == FMI3_INITIALIZATION_MODE;
 }
 
 /* ---- common functions ------------------------------------------------------------------ */
@@ -146,9 +107,7 @@ fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, siz
 
 static void free_instance(Instance *inst) {
     free(inst->name);
-    free((char *)inst->m.resource_location);
-    free(inst->values);
-    free(inst->m.data);
+    model_instance_free(&inst->mi);
     free(inst);
 }
 
@@ -188,6 +147,36 @@ static void instantiate_refused(fmi3InstanceEnvironment env, fmi3LogMessageCallb
     logger(env, fmi3Error, "logStatusError", buf);
 }
 
+/* A new instance in state Instantiated, for Model Exchange or Co-Simulation; NULL (logged)
+ * when the token is not this FMU's, NULL when out of memory. */
+static Instance *instantiate(const char *function, fmi3String instanceName,
+                             fmi3String instantiationToken, fmi3String resourcePath,
+                             fmi3Boolean loggingOn, int model_exchange,
+                             fmi3InstanceEnvironment instanceEnvironment,
+                             fmi3LogMessageCallback logMessage) {
+    if (instantiationToken == NULL || strcmp(instantiationToken, MODEL_INFO.guid) != 0) {
+        instantiate_refused(instanceEnvironment, logMessage, function,
+                            "instantiationToken mismatch");
+        return NULL;
+    }
+    Instance *inst = (Instance *)calloc(1, sizeof(Instance));
+    if (inst == NULL) return NULL;
+    const char *text = instanceName ? instanceName : "";
+    inst->name = (char *)malloc(strlen(text) + 1);
+    if (!model_instance_init(&inst->mi, resource_uri(resourcePath), model_exchange) ||
+        inst->name == NULL) {
+        free_instance(inst);
+        return NULL;
+    }
+    strcpy(inst->name, text);
+    inst->logger = logMessage;
+    inst->environment = instanceEnvironment;
+    inst->logging_on = loggingOn;
+    fmi2_clock_reset(&inst->clock);
+    inst->state = FMI3_INSTANTIATED;
+    return inst;
+}
+
 fmi3Instance fmi3InstantiateCoSimulation(
     fmi3String instanceName, fmi3String instantiationToken, fmi3String resourcePath,
     fmi3Boolean visible, fmi3Boolean loggingOn, fmi3Boolean eventModeUsed,
@@ -198,9 +187,7 @@ fmi3Instance fmi3InstantiateCoSimulation(
     (void)requiredIntermediateVariables;
     (void)intermediateUpdate;
     const char *why = NULL;
-    if (instantiationToken == NULL || strcmp(instantiationToken, MODEL_INFO.guid) != 0) {
-        why = "instantiationToken mismatch";
-    } else if (eventModeUsed) {
+    if (eventModeUsed) {
         why = "event mode is not supported (hasEventMode=\"false\"): eventModeUsed must be "
               "false";
     } else if (earlyReturnAllowed) {
@@ -209,36 +196,14 @@ fmi3Instance fmi3InstantiateCoSimulation(
     } else if (nRequiredIntermediateVariables != 0) {
         why = "intermediate update is not supported: no required intermediate variables";
     }
-    if (why != NULL) {
+    if (why != NULL && instantiationToken != NULL &&
+        strcmp(instantiationToken, MODEL_INFO.guid) == 0) {
         instantiate_refused(instanceEnvironment, logMessage, "fmi3InstantiateCoSimulation",
                             why);
         return NULL;
     }
-    Instance *inst = (Instance *)calloc(1, sizeof(Instance));
-    if (inst == NULL) return NULL;
-    const char *text = instanceName ? instanceName : "";
-    inst->name = (char *)malloc(strlen(text) + 1);
-    inst->values = (double *)calloc(n_values() ? n_values() : 1, sizeof(double));
-    inst->m.data = calloc(MODEL_INFO.data_size ? MODEL_INFO.data_size : 1, 1);
-    inst->m.resource_location = resource_uri(resourcePath);
-    if (inst->name == NULL || inst->values == NULL || inst->m.data == NULL ||
-        inst->m.resource_location == NULL) {
-        free_instance(inst);
-        return NULL;
-    }
-    strcpy(inst->name, text);
-    inst->logger = logMessage;
-    inst->environment = instanceEnvironment;
-    inst->logging_on = loggingOn;
-    inst->m.inputs = inst->values;
-    inst->m.outputs = inst->values + MODEL_INFO.n_inputs;
-    inst->m.parameters = inst->m.outputs + MODEL_INFO.n_outputs;
-    inst->block[FMU_INPUT] = inst->m.inputs;
-    inst->block[FMU_OUTPUT] = inst->m.outputs;
-    inst->block[FMU_PARAMETER] = inst->m.parameters;
-    set_defaults(inst);
-    inst->state = FMI3_INSTANTIATED;
-    return inst;
+    return instantiate("fmi3InstantiateCoSimulation", instanceName, instantiationToken,
+                       resourcePath, loggingOn, 0, instanceEnvironment, logMessage);
 }
 
 fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName,
@@ -247,14 +212,14 @@ fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName,
                                           fmi3Boolean loggingOn,
                                           fmi3InstanceEnvironment instanceEnvironment,
                                           fmi3LogMessageCallback logMessage) {
-    (void)instanceName;
-    (void)instantiationToken;
-    (void)resourcePath;
     (void)visible;
-    (void)loggingOn;
-    instantiate_refused(instanceEnvironment, logMessage, "fmi3InstantiateModelExchange",
-                        "only Co-Simulation is supported");
-    return NULL;
+    if (MODEL_INFO.model_exchange == NULL) {
+        instantiate_refused(instanceEnvironment, logMessage, "fmi3InstantiateModelExchange",
+                            "only Co-Simulation is supported");
+        return NULL;
+    }
+    return instantiate("fmi3InstantiateModelExchange", instanceName, instantiationToken,
+                       resourcePath, loggingOn, 1, instanceEnvironment, logMessage);
 }
 
 fmi3Instance fmi3InstantiateScheduledExecution(
@@ -278,7 +243,7 @@ fmi3Instance fmi3InstantiateScheduledExecution(
 void fmi3FreeInstance(fmi3Instance instance) {
     Instance *inst = (Instance *)instance;
     if (!allowed(inst, "fmi3FreeInstance", MASK_fmi3FreeInstance)) return;
-    if (MODEL_INFO.release != NULL) MODEL_INFO.release(&inst->m);
+    if (MODEL_INFO.release != NULL) MODEL_INFO.release(&inst->mi.m);
     free_instance(inst);
 }
 
@@ -292,15 +257,16 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean tolera
     inst->clock.stop_time = stopTime;
     inst->clock.stop_defined = stopTimeDefined ? 1 : 0;
     inst->clock.next_point = startTime;
-    inst->m.start_time = startTime;
+    inst->mi.m.start_time = startTime;
     inst->state = FMI3_INITIALIZATION_MODE;
     return fmi3OK;
 }
 
 fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) {
     CHECK_STATE(fmi3ExitInitializationMode, MASK_fmi3ExitInitializationMode);
-    if (MODEL_INFO.start(&inst->m)) return model_failed(inst);
-    inst->state = FMI3_STEP_MODE; /* no event mode: Step Mode at once */
+    if (!model_instance_start(&inst->mi)) return model_failed(inst);
+    /* Co-Simulation has no event mode: Step Mode at once */
+    inst->state = inst->mi.m.model_exchange ? FMI3_EVENT_MODE : FMI3_STEP_MODE;
     return fmi3OK;
 }
 
@@ -312,7 +278,8 @@ fmi3Status fmi3Terminate(fmi3Instance instance) {
 
 fmi3Status fmi3Reset(fmi3Instance instance) {
     CHECK_STATE(fmi3Reset, MASK_fmi3Reset);
-    set_defaults(inst);
+    model_instance_defaults(&inst->mi);
+    fmi2_clock_reset(&inst->clock);
     inst->state = FMI3_INSTANTIATED;
     return fmi3OK;
 }
@@ -340,9 +307,31 @@ static fmi3Status not_settable(Instance *inst, const char *function, fmi3ValueRe
 /* The value of the independent variable time [s]: the start time until initialisation
  * ends, then the model's time. */
 static double time_now(const Instance *inst) {
-    return (inst->state & (FMI3_INSTANTIATED | FMI3_INITIALIZATION_MODE))
-               ? inst->m.start_time
-               : MODEL_INFO.time(&inst->m);
+    if (inst->state & (FMI3_INSTANTIATED | FMI3_INITIALIZATION_MODE))
+        return inst->mi.m.start_time;
+    return inst->mi.m.model_exchange ? inst->mi.time : MODEL_INFO.time(&inst->mi.m);
+}
+
+/* The Float64 variables of FMI 3.0 beyond the table's rows: time, and the event indicators
+ * of a Model Exchange model (at the last evaluation of a Model Exchange instance). Returns
+ * 1 with *value, -1 for an event indicator of a Co-Simulation instance (no value: its
+ * states are the steps'), else 0 (no such variable). */
+static int beyond_table(const Instance *inst, fmi3ValueReference vr, double *value) {
+    if (vr == FMI3_TIME_VALUE_REFERENCE) {
+        *value = time_now(inst);
+        return 1;
+    }
+    const ModelExchange *me = MODEL_INFO.model_exchange;
+    size_t k = FMI3_EVENT_INDICATOR_VR - vr;
+    if (me == NULL || vr > FMI3_EVENT_INDICATOR_VR || k >= me->n_event_indicators ||
+        me->n_event_indicators > FMI3_MAX_EVENT_INDICATORS) {
+        return 0;
+    }
+    if (!inst->mi.m.model_exchange) return -1;
+    double z[FMI3_MAX_EVENT_INDICATORS];
+    me->event_indicators(&inst->mi.m, inst->mi.time, z);
+    *value = z[k];
+    return 1;
 }
 
 /* Every variable is a scalar: nValues must equal nValueReferences. */
@@ -360,25 +349,30 @@ static int scalar_counts(Instance *inst, const char *function, size_t n_vr, size
 static inline double *slot(Instance *inst, fmi3ValueReference vr, FmuType type) {
     if (vr >= MODEL_INFO.n_variables || MODEL_INFO.variables[vr].type != type) return NULL;
     const FmuVariable *v = &MODEL_INFO.variables[vr];
-    return inst->block[v->kind] + v->index;
+    return inst->mi.block[v->kind] + v->index;
 }
 
 fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                           size_t nValueReferences, fmi3Float64 values[], size_t nValues) {
     CHECK_STATE(fmi3GetFloat64, MASK_fmi3GetValues);
     if (!scalar_counts(inst, "fmi3GetFloat64", nValueReferences, nValues)) return fmi3Error;
+    if (inst->mi.stale && inst->mi.m.model_exchange && !model_instance_refresh(&inst->mi)) {
+        return model_failed(inst);
+    }
     const FmuVariable *vars = MODEL_INFO.variables;
     const size_t n_vars = MODEL_INFO.n_variables;
     for (size_t i = 0; i < nValueReferences; i++) {
         fmi3ValueReference r = valueReferences[i];
         if (r >= n_vars || vars[r].type != FMU_REAL) {
-            if (r != FMI3_TIME_VALUE_REFERENCE) {
-                return no_variable(inst, "fmi3GetFloat64", r, FMU_REAL);
-            }
-            values[i] = time_now(inst);
-            continue;
+            int found = beyond_table(inst, r, &values[i]);
+            if (found == 1) continue;
+            if (found == 0) return no_variable(inst, "fmi3GetFloat64", r, FMU_REAL);
+            return fail(inst, "fmi3GetFloat64",
+                        "an event indicator has a value in a Model Exchange instance only");
         }
-        values[i] = inst->block[vars[r].kind][vars[r].index];
+        if (vars[r].kind == FMU_LOCAL && inst->mi.stale)
+            (void)model_instance_refresh(&inst->mi); /* CS: cannot fail */
+        values[i] = inst->mi.block[vars[r].kind][vars[r].index];
     }
     return fmi3OK;
 }
@@ -393,16 +387,21 @@ fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
     for (size_t i = 0; i < nValueReferences; i++) {
         fmi3ValueReference r = valueReferences[i];
         if (r >= n_vars || vars[r].type != FMU_REAL) {
+            double ignored;
             if (r == FMI3_TIME_VALUE_REFERENCE) {
                 return fail(inst, "fmi3SetFloat64",
                             "time, the independent variable, cannot "
                             "be set");
             }
+            if (beyond_table(inst, r, &ignored) != 0) {
+                return fail(inst, "fmi3SetFloat64", "an event indicator cannot be set");
+            }
             return no_variable(inst, "fmi3SetFloat64", r, FMU_REAL);
         }
         if (!(state & vars[r].settable)) return not_settable(inst, "fmi3SetFloat64", r);
-        inst->block[vars[r].kind][vars[r].index] = values[i];
+        inst->mi.block[vars[r].kind][vars[r].index] = values[i];
     }
+    inst->mi.stale |= (state & FMI3_ME_RUNNING) != 0; /* Model Exchange: evaluate again */
     return fmi3OK;
 }
 
@@ -435,54 +434,31 @@ fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference valueRef
     return fmi3OK;
 }
 
-/* ---- FMU state: the state bit, clock, values and model data ---------------------------- */
+/* ---- FMU state: the state bit, clock, time, values and model data (fmu_layer.h) ------- */
 
-static void save(const Instance *inst, unsigned char *blob) {
-    SnapshotHeader header = {snapshot_size(), inst->state, inst->clock};
-    memcpy(blob, &header, sizeof header);
-    memcpy(blob + sizeof header, inst->values, n_values() * sizeof(double));
-    memcpy(blob + sizeof header + n_values() * sizeof(double), inst->m.data,
-           MODEL_INFO.data_size);
-}
-
-static int restore(Instance *inst, const unsigned char *blob) {
-    SnapshotHeader header;
-    memcpy(&header, blob, sizeof header);
-    if (header.size != snapshot_size()) return 0;
-    inst->state = header.state;
-    inst->clock = header.clock;
-    inst->m.start_time = header.clock.start_time;
-    memcpy(inst->values, blob + sizeof header, n_values() * sizeof(double));
-    memcpy(inst->m.data, blob + sizeof header + n_values() * sizeof(double),
-           MODEL_INFO.data_size);
-    return 1;
+/* fmi3OK, or fmi3Error with the reason of a failing FMU-state call logged. */
+static fmi3Status state_status(Instance *inst, const char *function, const char *why) {
+    return why == NULL ? fmi3OK : fail(inst, function, why);
 }
 
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
     CHECK_STATE(fmi3GetFMUState, MASK_fmi3FMUState);
-    if (FMUState == NULL) return fail(inst, "fmi3GetFMUState", "FMUState must not be NULL");
-    unsigned char *blob = *FMUState ? (unsigned char *)*FMUState : malloc(snapshot_size());
-    if (blob == NULL) return fail(inst, "fmi3GetFMUState", "out of memory");
-    save(inst, blob);
-    *FMUState = blob;
-    return fmi3OK;
+    return state_status(
+        inst, "fmi3GetFMUState",
+        model_instance_get_state(&inst->mi, inst->state, inst->clock, FMUState));
 }
 
 fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState) {
     CHECK_STATE(fmi3SetFMUState, MASK_fmi3FMUState);
-    if (FMUState == NULL || !restore(inst, (const unsigned char *)FMUState)) {
-        return fail(inst, "fmi3SetFMUState", "not a state of this FMU");
-    }
-    return fmi3OK;
+    return state_status(
+        inst, "fmi3SetFMUState",
+        model_instance_set_state(&inst->mi, FMUState, &inst->state, &inst->clock));
 }
 
 fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
     CHECK_STATE(fmi3FreeFMUState, MASK_fmi3FMUState);
     (void)inst;
-    if (FMUState && *FMUState) {
-        free(*FMUState);
-        *FMUState = NULL;
-    }
+    fmu_state_free(FMUState);
     return fmi3OK;
 }
 
@@ -491,36 +467,22 @@ fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUSta
     (void)FMUState;
     CHECK_STATE(fmi3SerializedFMUStateSize, MASK_fmi3FMUState);
     if (size == NULL) return fail(inst, "fmi3SerializedFMUStateSize", "size must not be NULL");
-    *size = serialized_size();
+    *size = model_instance_serialized_size(&inst->mi);
     return fmi3OK;
 }
 
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState,
                                  fmi3Byte serializedState[], size_t size) {
     CHECK_STATE(fmi3SerializeFMUState, MASK_fmi3FMUState);
-    if (FMUState == NULL || serializedState == NULL || size < serialized_size()) {
-        return fail(inst, "fmi3SerializeFMUState", "buffer too small");
-    }
-    uint64_t checksum = snapshot_checksum((const unsigned char *)FMUState);
-    memcpy(serializedState, FMUState, snapshot_size());
-    memcpy(serializedState + snapshot_size(), &checksum, sizeof checksum);
-    return fmi3OK;
+    return state_status(inst, "fmi3SerializeFMUState",
+                        model_instance_serialize(&inst->mi, FMUState, serializedState, size));
 }
 
 fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[],
                                    size_t size, fmi3FMUState *FMUState) {
     CHECK_STATE(fmi3DeserializeFMUState, MASK_fmi3FMUState);
-    uint64_t checksum;
-    if (serializedState == NULL || FMUState == NULL || size != serialized_size() ||
-        (memcpy(&checksum, serializedState + snapshot_size(), sizeof checksum),
-         checksum != snapshot_checksum((const unsigned char *)serializedState))) {
-        return fail(inst, "fmi3DeserializeFMUState", "not a state of this FMU");
-    }
-    unsigned char *blob = *FMUState ? (unsigned char *)*FMUState : malloc(snapshot_size());
-    if (blob == NULL) return fail(inst, "fmi3DeserializeFMUState", "out of memory");
-    memcpy(blob, serializedState, snapshot_size());
-    *FMUState = blob;
-    return fmi3OK;
+    return state_status(inst, "fmi3DeserializeFMUState",
+                        model_instance_deserialize(&inst->mi, serializedState, size, FMUState));
 }
 
 /* ---- Co-Simulation --------------------------------------------------------------------- */
@@ -546,7 +508,7 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
     Fmi2Clock open = inst->clock; /* the stop time is checked below, in FMI 3.0's words */
     open.stop_defined = 0;
     if (fmi2_step_refused(&open, t, h, why, sizeof why)) {
-        *lastSuccessfulTime = MODEL_INFO.time(&inst->m);
+        *lastSuccessfulTime = MODEL_INFO.time(&inst->mi.m);
         return fail(inst, "fmi3DoStep", why);
     }
     if (inst->clock.stop_defined &&
@@ -557,16 +519,178 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
                  "the step to %s s ends after the stop time %s s of "
                  "fmi3EnterInitializationMode",
                  a, b);
-        *lastSuccessfulTime = MODEL_INFO.time(&inst->m);
+        *lastSuccessfulTime = MODEL_INFO.time(&inst->mi.m);
         return fail(inst, "fmi3DoStep", why);
     }
-    if (MODEL_INFO.step(&inst->m, t, h)) {
-        *lastSuccessfulTime = MODEL_INFO.time(&inst->m);
+    if (MODEL_INFO.step(&inst->mi.m, t, h)) {
+        *lastSuccessfulTime = MODEL_INFO.time(&inst->mi.m);
         return model_failed(inst);
     }
     inst->clock.next_point = t + h;
-    *lastSuccessfulTime = MODEL_INFO.time(&inst->m);
+    inst->mi.stale = MODEL_INFO.n_locals > 0;
+    *lastSuccessfulTime = MODEL_INFO.time(&inst->mi.m);
     return fmi3OK;
+}
+
+/* ---- Model Exchange (the hooks of model.h, as fmi2_functions.c drives them) ------------ */
+
+/* Opens a Model Exchange function: declares Instance *inst, tests the state and that the
+ * instance was instantiated for Model Exchange. */
+#define CHECK_ME(function, mask)                                                               \
+    CHECK_STATE(function, mask);                                                               \
+    if (!inst->mi.m.model_exchange)                                                            \
+    return fail(inst, #function, "the instance is a Co-Simulation instance")
+
+/* 1 if a vector (what: its name, n elements at v) fits the model's expected, else fmi3Error
+ * with the reason logged and 0. */
+static int fits(Instance *inst, const char *function, const char *what, const void *v, size_t n,
+                size_t expected) {
+    char why[128];
+    if (!fmu_vector_refused(what, v, n, expected, why, sizeof why)) return 1;
+    fail(inst, function, why);
+    return 0;
+}
+
+fmi3Status fmi3EnterEventMode(fmi3Instance instance) {
+    CHECK_ME(fmi3EnterEventMode, MASK_fmi3EnterEventMode);
+    inst->state = FMI3_EVENT_MODE;
+    return fmi3OK;
+}
+
+fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance,
+                                    fmi3Boolean *discreteStatesNeedUpdate,
+                                    fmi3Boolean *terminateSimulation,
+                                    fmi3Boolean *nominalsOfContinuousStatesChanged,
+                                    fmi3Boolean *valuesOfContinuousStatesChanged,
+                                    fmi3Boolean *nextEventTimeDefined,
+                                    fmi3Float64 *nextEventTime) {
+    CHECK_ME(fmi3UpdateDiscreteStates, MASK_fmi3UpdateDiscreteStates);
+    if (discreteStatesNeedUpdate == NULL || terminateSimulation == NULL ||
+        nominalsOfContinuousStatesChanged == NULL || valuesOfContinuousStatesChanged == NULL ||
+        nextEventTimeDefined == NULL || nextEventTime == NULL) {
+        return fail(inst, "fmi3UpdateDiscreteStates", "NULL argument");
+    }
+    double next = 0.0;
+    int defined = MODEL_INFO.model_exchange->next_time_event(&inst->mi.m, inst->mi.time, &next);
+    *discreteStatesNeedUpdate = fmi3False;
+    *terminateSimulation = fmi3False;
+    *nominalsOfContinuousStatesChanged = fmi3False;
+    *valuesOfContinuousStatesChanged = fmi3False;
+    *nextEventTimeDefined = defined ? fmi3True : fmi3False;
+    *nextEventTime = defined ? next : 0.0;
+    return fmi3OK;
+}
+
+fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance) {
+    CHECK_ME(fmi3EnterContinuousTimeMode, MASK_fmi3EnterContinuousTimeMode);
+    inst->state = FMI3_CONTINUOUS_TIME_MODE;
+    return fmi3OK;
+}
+
+fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,
+                                       fmi3Boolean noSetFMUStatePriorToCurrentPoint,
+                                       fmi3Boolean *enterEventMode,
+                                       fmi3Boolean *terminateSimulation) {
+    (void)noSetFMUStatePriorToCurrentPoint;
+    CHECK_ME(fmi3CompletedIntegratorStep, MASK_fmi3CompletedIntegratorStep);
+    if (enterEventMode == NULL || terminateSimulation == NULL) {
+        return fail(inst, "fmi3CompletedIntegratorStep", "NULL argument");
+    }
+    *enterEventMode = fmi3False;
+    *terminateSimulation = fmi3False;
+    const ModelExchange *me = MODEL_INFO.model_exchange;
+    if (me->completed_step != NULL && me->completed_step(&inst->mi.m, inst->mi.time)) {
+        *terminateSimulation = fmi3True;
+        return model_failed(inst);
+    }
+    return fmi3OK;
+}
+
+fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time) {
+    CHECK_ME(fmi3SetTime, MASK_fmi3SetTime);
+    if (!isfinite(time)) return fail(inst, "fmi3SetTime", "time must be finite");
+    inst->mi.time = time;
+    inst->mi.stale = 1;
+    return fmi3OK;
+}
+
+fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 continuousStates[],
+                                   size_t nContinuousStates) {
+    CHECK_ME(fmi3SetContinuousStates, MASK_fmi3SetContinuousStates);
+    const ModelExchange *me = MODEL_INFO.model_exchange;
+    if (!fits(inst, "fmi3SetContinuousStates", "continuousStates", continuousStates,
+              nContinuousStates, me->n_states))
+        return fmi3Error;
+    me->set_states(&inst->mi.m, continuousStates);
+    inst->mi.stale = 1;
+    return fmi3OK;
+}
+
+fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[],
+                                             size_t nContinuousStates) {
+    CHECK_ME(fmi3GetContinuousStateDerivatives, MASK_fmi3GetModelValues);
+    const ModelExchange *me = MODEL_INFO.model_exchange;
+    if (!fits(inst, "fmi3GetContinuousStateDerivatives", "derivatives", derivatives,
+              nContinuousStates, me->n_states))
+        return fmi3Error;
+    return model_instance_derivatives(&inst->mi, initializing(inst), derivatives)
+               ? fmi3OK
+               : model_failed(inst);
+}
+
+fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[],
+                                  size_t nEventIndicators) {
+    CHECK_ME(fmi3GetEventIndicators, MASK_fmi3GetModelValues);
+    const ModelExchange *me = MODEL_INFO.model_exchange;
+    if (!fits(inst, "fmi3GetEventIndicators", "eventIndicators", eventIndicators,
+              nEventIndicators, me->n_event_indicators))
+        return fmi3Error;
+    return model_instance_event_indicators(&inst->mi, initializing(inst), eventIndicators)
+               ? fmi3OK
+               : model_failed(inst);
+}
+
+fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 continuousStates[],
+                                   size_t nContinuousStates) {
+    CHECK_ME(fmi3GetContinuousStates, MASK_fmi3GetModelValues);
+    const ModelExchange *me = MODEL_INFO.model_exchange;
+    if (!fits(inst, "fmi3GetContinuousStates", "continuousStates", continuousStates,
+              nContinuousStates, me->n_states))
+        return fmi3Error;
+    return model_instance_states(&inst->mi, initializing(inst), continuousStates)
+               ? fmi3OK
+               : model_failed(inst);
+}
+
+fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[],
+                                             size_t nContinuousStates) {
+    CHECK_ME(fmi3GetNominalsOfContinuousStates, MASK_fmi3GetModelValues);
+    const ModelExchange *me = MODEL_INFO.model_exchange;
+    if (!fits(inst, "fmi3GetNominalsOfContinuousStates", "nominals", nominals,
+              nContinuousStates, me->n_states))
+        return fmi3Error;
+    me->nominals(&inst->mi.m, nominals);
+    return fmi3OK;
+}
+
+/* fmi3GetNumberOfEventIndicators and fmi3GetNumberOfContinuousStates: the model's count
+ * (which is 0 for a Co-Simulation instance, whose host integrates no state). */
+static fmi3Status count_of(fmi3Instance instance, const char *function, size_t *n,
+                           int event_indicators) {
+    Instance *inst = (Instance *)instance;
+    if (!allowed(inst, function, MASK_fmi3GetNumberOf)) return fmi3Error;
+    if (n == NULL) return fail(inst, function, "NULL argument");
+    const ModelExchange *me = inst->mi.m.model_exchange ? MODEL_INFO.model_exchange : NULL;
+    *n = me == NULL ? 0 : event_indicators ? me->n_event_indicators : me->n_states;
+    return fmi3OK;
+}
+
+fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *nEventIndicators) {
+    return count_of(instance, "fmi3GetNumberOfEventIndicators", nEventIndicators, 1);
+}
+
+fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *nContinuousStates) {
+    return count_of(instance, "fmi3GetNumberOfContinuousStates", nContinuousStates, 0);
 }
 
 /* ---- what the FMUs do not provide ------------------------------------------------------ */
@@ -729,70 +853,8 @@ fmi3Status fmi3SetShiftFraction(fmi3Instance instance, const fmi3ValueReference 
     return refuse(instance, "fmi3SetShiftFraction", MASK_fmi3Intervals, "");
 }
 
-fmi3Status fmi3EnterEventMode(fmi3Instance instance) {
-    return refuse(instance, "fmi3EnterEventMode", MASK_fmi3EnterEventMode, "");
-}
-
 fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance) {
     return refuse(instance, "fmi3EvaluateDiscreteStates", MASK_fmi3EvaluateDiscreteStates, "");
-}
-
-fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance,
-                                    fmi3Boolean *discreteStatesNeedUpdate,
-                                    fmi3Boolean *terminateSimulation,
-                                    fmi3Boolean *nominalsOfContinuousStatesChanged,
-                                    fmi3Boolean *valuesOfContinuousStatesChanged,
-                                    fmi3Boolean *nextEventTimeDefined,
-                                    fmi3Float64 *nextEventTime) {
-    return refuse(instance, "fmi3UpdateDiscreteStates", MASK_fmi3UpdateDiscreteStates, "");
-}
-
-fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance) {
-    return refuse(instance, "fmi3EnterContinuousTimeMode", MASK_fmi3ModelExchange, "");
-}
-
-fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,
-                                       fmi3Boolean noSetFMUStatePriorToCurrentPoint,
-                                       fmi3Boolean *enterEventMode,
-                                       fmi3Boolean *terminateSimulation) {
-    return refuse(instance, "fmi3CompletedIntegratorStep", MASK_fmi3ModelExchange, "");
-}
-
-fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time) {
-    return refuse(instance, "fmi3SetTime", MASK_fmi3ModelExchange, "");
-}
-
-fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 continuousStates[],
-                                   size_t nContinuousStates) {
-    return refuse(instance, "fmi3SetContinuousStates", MASK_fmi3ModelExchange, "");
-}
-
-fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[],
-                                             size_t nContinuousStates) {
-    return refuse(instance, "fmi3GetContinuousStateDerivatives", MASK_fmi3ModelExchange, "");
-}
-
-fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[],
-                                  size_t nEventIndicators) {
-    return refuse(instance, "fmi3GetEventIndicators", MASK_fmi3ModelExchange, "");
-}
-
-fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 continuousStates[],
-                                   size_t nContinuousStates) {
-    return refuse(instance, "fmi3GetContinuousStates", MASK_fmi3ModelExchange, "");
-}
-
-fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[],
-                                             size_t nContinuousStates) {
-    return refuse(instance, "fmi3GetNominalsOfContinuousStates", MASK_fmi3ModelExchange, "");
-}
-
-fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *nEventIndicators) {
-    return refuse(instance, "fmi3GetNumberOfEventIndicators", MASK_fmi3ModelExchange, "");
-}
-
-fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *nContinuousStates) {
-    return refuse(instance, "fmi3GetNumberOfContinuousStates", MASK_fmi3ModelExchange, "");
 }
 
 fmi3Status fmi3EnterStepMode(fmi3Instance instance) {

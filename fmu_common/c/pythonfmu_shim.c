@@ -58,6 +58,7 @@
 
 #include "fmi2Functions.h"
 #include "fmi2_common.h"
+#include "fmu_layer.h"
 #include "pythonfmu_loader.h"
 #include "shim_variables.h"
 
@@ -113,8 +114,8 @@ static const char SERIAL_MAGIC[8] = "EHSSSHM2";
 /* The checksum of a serialization: its head with the checksum field 0, then the rest. */
 static uint64_t serial_checksum(SerialHeader head, const fmi2Byte bytes[], size_t size) {
     head.checksum = 0;
-    return fmi2_fnv1a(fmi2_fnv1a(FMI2_FNV1A_START, &head, sizeof head), bytes + sizeof head,
-                      size - sizeof head);
+    return fmu_fnv1a(fmu_fnv1a(FMU_FNV1A_START, &head, sizeof head), bytes + sizeof head,
+                     size - sizeof head);
 }
 
 /* The instance being created (fmi2Instantiate) or re-created (fmi2Reset) by this thread. */
