@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+import warnings
 import zipfile
 from pathlib import Path
 
@@ -118,6 +119,38 @@ def test_python_loop_steps_the_fmi3_pair_alike(monkeypatch: pytest.MonkeyPatch,
     python_loop = simulate(scenario_file("paper_no_load.toml"), overrides=overrides)
     assert c_loop.status == python_loop.status == "completed", python_loop.message
     assert np.array_equal(c_loop.frame.to_numpy(), python_loop.frame.to_numpy())
+
+
+@pytest.mark.integration
+def test_without_a_c_compiler_fmpy_steps_the_fmi3_pair_alike_and_says_so(
+        monkeypatch: pytest.MonkeyPatch, tmp_path: Path, native_plant3_fmu_path: Path,
+        native_controller3_fmu_path: Path) -> None:
+    from orchestration.master import c_build, fmi3, native_loop
+
+    overrides = {"fmus.plant": str(native_plant3_fmu_path),
+                 "fmus.controller": str(native_controller3_fmu_path), "stop_time": 0.5,
+                 "acceptance": []}
+    monkeypatch.delenv("EHSS_STEPPER", raising=False)
+    with_compiler = simulate(scenario_file("paper_no_load.toml"), overrides=overrides)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))  # nothing compiled yet
+    cc = (c_build.sysconfig.get_config_var("CC") or "cc").split()[0]
+    assert "/" not in cc  # found on PATH: a PATH without it is a machine without it
+    (tmp_path / "bin").mkdir()
+    monkeypatch.setenv("PATH", str(tmp_path / "bin"))  # here and in the probe's child
+    monkeypatch.setattr(fmi3, "_LIBRARY", [])
+    monkeypatch.setattr(fmi3, "_UNAVAILABLE", [])
+    monkeypatch.setattr(native_loop, "_loaded", None)
+    monkeypatch.setattr(native_loop, "_unavailable", None)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        without = simulate(scenario_file("paper_no_load.toml"), overrides=overrides)
+        again = simulate(scenario_file("paper_no_load.toml"), overrides=overrides)
+    said = [str(w.message) for w in caught if "FMI 3.0 call adapter" in str(w.message)]
+    assert len(said) == 1 and repr(cc) in said[0] and "FMU3Slave" in said[0]
+    assert with_compiler.status == without.status == again.status == "completed"
+    assert np.array_equal(with_compiler.frame.to_numpy(), without.frame.to_numpy())
+    assert np.array_equal(without.frame.to_numpy(), again.frame.to_numpy())
+    assert not fmi3._LIBRARY  # the adapter was never built: the Python functions stepped
 
 
 def _ehss(*args: str, cwd: Path) -> subprocess.CompletedProcess:

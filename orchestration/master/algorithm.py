@@ -153,13 +153,18 @@ def python_loop_reason(components: Sequence[ComponentStep]) -> str:
     """What of ``components`` only the Python loop steps, for a message ("" if nothing):
     a connection with a linear transformation (``ComponentStep.scaled``: the C loop copies
     values only), an FMI 1.0 component (the C loop makes FMI 2.0 calls only: its
-    fmi2DoStep passes an int where fmiDoStep takes an fmiBoolean). An FMI 3.0 component
-    steps in both: its calls are fmi3_calls.c's, in FMI 2.0's signatures."""
+    fmi2DoStep passes an int where fmiDoStep takes an fmiBoolean), per-step functions that
+    are Python ones (an FMI 3.0 component without the C call adapter: no C compiler). An
+    FMI 3.0 component steps in both otherwise: its calls are fmi3_calls.c's, in FMI 2.0's
+    signatures."""
     for comp in components:
         if comp.scaled:
             return f"linear transformations ({comp.name}'s inputs have one)"
         if comp.fmi_version not in ("2.0", "3.0"):
             return f"FMI {comp.fmi_version} FMUs ({comp.name} is one)"
+        if not all(isinstance(f, ctypes._CFuncPtr)
+                   for f in (comp.set_real, comp.do_step, comp.get_real)):
+            return f"Python step functions ({comp.name}'s: no FMI 3.0 call adapter)"
     return ""
 
 

@@ -382,10 +382,7 @@ class Instance:
             sys.path[:] = path
             detail = self.last_error or (self.messages[-1] if self.messages else str(exc))
             raise FmuLoadError(f"{self.INSTANTIATE} failed: {detail}") from None
-        set_real, do_step, get_real = self._raw_step_functions()
-        self.set_real = void_pointer_function(set_real, release_gil)
-        self.do_step = do_step_function(do_step, release_gil)
-        self.get_real = void_pointer_function(get_real, release_gil)
+        self.set_real, self.do_step, self.get_real = self._step_functions_of(release_gil)
         self.used = False
         self.fatal = False
         #: fmi2ExitInitializationMode succeeded (and no reset or terminate since): only
@@ -398,6 +395,14 @@ class Instance:
     def _raw_step_functions(self) -> tuple[Any, Any, Any]:
         """The C functions of fmi*SetReal, fmi*DoStep, fmi*GetReal (after instantiation)."""
         return tuple(self.slave._functions[n] for n in self._STEP_FUNCTIONS)
+
+    def _step_functions_of(self, release_gil: bool) -> tuple[Any, Any, Any]:
+        """The per-step functions the loops call: the raw C ones, untyped
+        (:func:`void_pointer_function`)."""
+        set_real, do_step, get_real = self._raw_step_functions()
+        return (void_pointer_function(set_real, release_gil),
+                do_step_function(do_step, release_gil),
+                void_pointer_function(get_real, release_gil))
 
     def _load(self) -> Any:
         """The fmpy slave of the FMU (its library loaded)."""
@@ -590,7 +595,8 @@ class Instance3(Instance):
     ``fmi3EnterInitializationMode(start, stop)`` (FMI 3.0 has no setup call:
     :meth:`setup_experiment` keeps the times), the initial inputs,
     ``fmi3ExitInitializationMode`` (straight to Step Mode), ``fmi3DoStep``. The per-step
-    functions are fmi3_calls.c's, over the instance's ``Fmi3Calls`` (the handle)."""
+    functions are fmi3_calls.c's, over the instance's ``Fmi3Calls`` (the handle), or
+    without a C compiler their Python twins over the instance itself (Python loop only)."""
 
     FMI_VERSION = "3.0"
     RESET, SETUP = "fmi3Reset", "fmi3EnterInitializationMode"
@@ -619,6 +625,14 @@ class Instance3(Instance):
 
     def _raw_step_functions(self) -> tuple[Any, Any, Any]:
         return self._step_functions
+
+    def _step_functions_of(self, release_gil: bool) -> tuple[Any, Any, Any]:
+        """fmi3_calls.c's functions, untyped; without the adapter (no C compiler) the
+        Python ones of :func:`~orchestration.master.fmi3.python_step_functions`, which only
+        the Python loop calls."""
+        if not all(isinstance(f, ctypes._CFuncPtr) for f in self._step_functions):
+            return self._step_functions
+        return super()._step_functions_of(release_gil)
 
     @property
     def handle(self) -> int:

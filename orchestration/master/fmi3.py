@@ -13,17 +13,27 @@ The per-step calls go through ``fmi3_calls.c`` beside this module, compiled on f
 like the C step loop (:mod:`.native_loop`): its ``ehss_fmi3_set_real``, ``ehss_fmi3_do_step``
 and ``ehss_fmi3_get_real`` have the loop's FMI 2.0 signatures over a handle that is the
 instance's :class:`Fmi3Calls`, so both loops step FMI 2.0 and FMI 3.0 FMUs alike.
+
+Without a C compiler (the adapter cannot be built) the per-step calls are Python functions
+of the same signatures over fmpy's raw ``fmi3SetFloat64``, ``fmi3DoStep`` and
+``fmi3GetFloat64`` (:func:`python_step_functions`), the handle is the FMI 3.0 instance
+itself, and the run goes to the Python loop (``algorithm.python_loop_reason``): the same
+calls with the same arguments, so the same results bit for bit. The master says so once
+per process, with the compiler's reason (a ``RuntimeWarning``).
 """
 
 from __future__ import annotations
 
 import ctypes
+import warnings
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from orchestration.master.c_build import compile_library
 
-__all__ = ["HEADER", "SOURCE", "Fmi3Calls", "Fmi3Slave", "calls_library", "is_fmi3"]
+__all__ = ["HEADER", "SOURCE", "Fmi3Calls", "Fmi3Slave", "calls_library", "is_fmi3",
+           "python_step_functions"]
 
 SOURCE = Path(__file__).with_name("fmi3_calls.c")
 #: Its struct and functions, included by fmi3_calls.c (and by the C host).
@@ -48,6 +58,8 @@ class Fmi3Calls(ctypes.Structure):
 
 
 _LIBRARY: list[ctypes.CDLL] = []
+#: Why the adapter cannot be built (once known: the warning is given once per process).
+_UNAVAILABLE: list[str] = []
 
 
 def calls_library(dest_dir: Path | None = None) -> ctypes.CDLL:
@@ -58,6 +70,59 @@ def calls_library(dest_dir: Path | None = None) -> ctypes.CDLL:
     target = compile_library(SOURCE, HEADER, "ehss_fmi3_calls", dest_dir)
     _LIBRARY.append(ctypes.CDLL(str(target)))
     return _LIBRARY[0]
+
+
+def _adapter() -> ctypes.CDLL | None:
+    """The adapter library, or None (warned once) when it cannot be built."""
+    if _LIBRARY:
+        return _LIBRARY[0]
+    if _UNAVAILABLE:
+        return None
+    try:
+        return calls_library()
+    except (RuntimeError, OSError) as exc:
+        _UNAVAILABLE.append(str(exc))
+        warnings.warn(f"ehss: the FMI 3.0 call adapter cannot be built ({exc}); FMI 3.0 "
+                      f"FMUs step through fmpy's FMU3Slave in the Python loop (same "
+                      f"results, slower)", RuntimeWarning, stacklevel=3)
+        return None
+
+
+def python_step_functions(functions: dict[str, Any], calls: Fmi3Calls
+                          ) -> tuple[Callable[..., int], Callable[..., int],
+                                     Callable[..., int]]:
+    """fmi3_calls.c's three functions in Python over fmpy's raw FMI 3.0 functions
+    ``functions`` (``FMU3Slave._functions``), for the handle that is the instance itself:
+    ``set_real(h, vr, n, values)`` is ``fmi3SetFloat64(h, vr, n, values, n)``,
+    ``get_real`` likewise, and ``do_step(h, t, dt, no_set_prior)`` is ``fmi3DoStep`` whose
+    flags and last successful time land in ``calls`` (fmi3Discard, 2, when a flag is set,
+    as in fmi3_calls.c). The raw functions are called untyped, with the loop's ctypes
+    arguments, as the Python loop calls FMI 2.0 ones."""
+    from orchestration.master.fmi import void_pointer_function
+
+    set_f, step_f, get_f = (void_pointer_function(functions[name]) for name in
+                            ("fmi3SetFloat64", "fmi3DoStep", "fmi3GetFloat64"))
+    event, terminate, early = ctypes.c_bool(), ctypes.c_bool(), ctypes.c_bool()
+    last = ctypes.c_double()
+    pointers = (ctypes.byref(event), ctypes.byref(terminate), ctypes.byref(early),
+                ctypes.byref(last))
+
+    def set_real(h: Any, vr: Any, n: Any, values: Any) -> int:
+        return set_f(h, vr, n, values, n)
+
+    def get_real(h: Any, vr: Any, n: Any, values: Any) -> int:
+        return get_f(h, vr, n, values, n)
+
+    def do_step(h: Any, t: Any, dt: Any, no_set_prior: Any) -> int:
+        status = step_f(h, t, dt, ctypes.c_bool(bool(no_set_prior.value)), *pointers)
+        calls.event_handling_needed = event.value
+        calls.terminate_simulation = terminate.value
+        calls.early_return = early.value
+        calls.last_successful_time = last.value
+        return 2 if status <= 1 and (event.value or terminate.value or early.value) \
+            else status
+
+    return set_real, do_step, get_real
 
 
 class Fmi3Slave:
@@ -92,11 +157,15 @@ class Fmi3Slave:
         if not handle:
             raise Exception("fmi3InstantiateCoSimulation returned NULL")
         fmu.component = handle
-        lib = calls_library()
         self.calls.instance = handle
         for field, name in (("set_float64", "fmi3SetFloat64"), ("do_step", "fmi3DoStep"),
                             ("get_float64", "fmi3GetFloat64")):
             setattr(self.calls, field, ctypes.cast(self._functions[name], ctypes.c_void_p))
+        lib = _adapter()
+        if lib is None:  # no C compiler: the same calls from Python, in the Python loop
+            self.component = handle
+            self.step_functions = python_step_functions(self._functions, self.calls)
+            return
         self.component = ctypes.addressof(self.calls)
         self.step_functions = (lib.ehss_fmi3_set_real, lib.ehss_fmi3_do_step,
                                lib.ehss_fmi3_get_real)
