@@ -281,3 +281,32 @@ def test_a_pythonfmu_copy_and_its_original_in_one_interpreter(tmp_path: Path,
     original, copied, again = json.loads(line[-1])
     assert copied == [[], 33.0, 3]
     assert original[0] == again[0] == [] and original[1:] == again[1:] != copied[1:]
+
+
+def test_fmi3_copies_declare_and_hold_the_scenario_values(tmp_path: Path) -> None:
+    """``--fmi 3``: copies of the FMI 3.0 twins, which declare the values and hold them after
+    initialisation with nothing set (read back through fmpy's FMI 3.0 slave)."""
+    scenario = spring_scenario()
+    for half in ("plant", "controller"):
+        values = scenario_values(half, scenario)
+        done = export_fmu(values, tmp_path / f"Spring{half.title()}3.fmu", fmi=3,
+                          platforms=("linux64",))
+        md = read_model_description(str(done.path))
+        assert md.fmiVersion == "3.0" and done.model_identifier.endswith("Native3")
+        assert md.coSimulation.modelIdentifier == done.model_identifier
+        assert validate_fmu(str(done.path)) == []
+        declared = {v.name for v in md.modelVariables if v.causality == "parameter"}
+        held = read_back(done.path)
+        assert set(held) == declared
+        for name, value in values.values.items():
+            assert held[name] == (value, value), (half, name)
+        assert done.changed  # the law, the spring, x0 differ from the twins' own starts
+        if half == "controller":
+            assert held["algorithm"] == (3, 3)  # pid, not the default law
+
+
+def test_fmi3_is_refused_for_a_pythonfmu_fmu(tmp_path: Path) -> None:
+    with pytest.raises(UserInputError, match=r"--fmi 3: EhssPlant \(pythonfmu\) has no FMI "
+                                             r"3.0 twin"):
+        export_fmu(Values("plant", {}, ""), tmp_path / "x.fmu", fmu="EhssPlant", fmi=3)
+    assert not (tmp_path / "x.fmu").exists()

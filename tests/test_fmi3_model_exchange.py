@@ -11,7 +11,8 @@ EhssPlantNative.fmu, so an ME host gets the FMI 2.0 ME result bit for bit.
   the legal sequence of an ME host runs, every illegal call returns fmi3Error with the
   reason logged naming the instance, and the instance is in the error state after it.
 * FMI 3.0 declares event indicators as variables: fmi3GetFloat64 of their value
-  references gives fmi3GetEventIndicators' values, and they cannot be set.
+  references gives fmi3GetEventIndicators' values (a Co-Simulation instance serves them at
+  the last step's state, for a host that records every variable), and they cannot be set.
 * The Co-Simulation twin's locals (the state derivatives of the ME interface) read after a
   step equal the FMI 2.0 plant's.
 """
@@ -261,7 +262,7 @@ def test_an_illegal_model_exchange_call_is_refused_with_its_reason(me3: MePlant3
     me3.to_continuous_time()
 
 
-def test_model_exchange_calls_of_a_co_simulation_instance_are_refused(
+def test_a_co_simulation_instance_refuses_model_exchange_calls_and_serves_indicators(
         native_plant3_fmu_path: Path, tmp_path: Path) -> None:
     log: list[str] = []
     fmu, key = _cs3(native_plant3_fmu_path, tmp_path, "cs3", lambda _s, text: log.append(text))
@@ -274,9 +275,17 @@ def test_model_exchange_calls_of_a_co_simulation_instance_are_refused(
         fmu.reset()
         fmu.enterInitializationMode(startTime=0.0)
         fmu.exitInitializationMode()
-        with pytest.raises(FMICallException):
-            fmu.getFloat64([event_indicator_vr(0)])
-        assert "an event indicator has a value in a Model Exchange instance only" in log[-1]
+        md = read_model_description(str(native_plant3_fmu_path))
+        vr = {v.name: v.valueReference for v in md.modelVariables}
+        start = {v.name: v.start for v in md.modelVariables}
+        fmu.setFloat64([vr["u"]], [2.0])
+        for k in range(50):  # a host that records every variable reads them after a step
+            fmu.doStep(k * 1e-3, 1e-3)
+        x, stop_extended, stop_retracted, command_high = fmu.getFloat64(
+            [vr["x"], *(event_indicator_vr(i) for i in range(3))])
+        assert stop_extended == x - float(start["x_max"])  # at the step's state
+        assert stop_retracted == x - float(start["x_min"]) and x > float(start["x0"])
+        assert command_high == 2.0 - float(start["u_max"])
     finally:
         fmu.fmi3FreeInstance(fmu.component)
         release(key)

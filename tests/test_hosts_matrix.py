@@ -8,8 +8,8 @@ paper's no-load experiment (ASMC, the FMUs' own defaults) and a PID loop with th
 spring (every value of it differs from some default: the law, the spring), so a host that
 ignores the package's parameter bindings would run another system. Each host runs the
 SSP package that ``ehss export-ssp`` writes for the pair (2 s of the scenario: 2000 steps
-of 1 ms, long enough for the adaptive law to act, short enough for a matrix of 63 cells in
-CI, the FMI 3.0 column in the no-load scenario only: :data:`PAIR_SCENARIOS`;
+of 1 ms, long enough for the adaptive law to act, short enough for a matrix of 72 cells in
+CI; :data:`PAIR_SCENARIOS` would name a column that runs fewer scenarios;
 tests/test_chost.py runs the native package for the full 16 s on both platforms of the
 C host); the reference is :func:`orchestration.api.simulate` of the same scenario and FMUs
 in the stepping order the host uses. Where the order is the same the
@@ -77,10 +77,11 @@ PAIRS = {"native": Pair("native_plant_fmu_path", "native_controller_fmu_path", "
          "pythonfmu": Pair("plant_fmu_path", "controller_fmu_path", "scenario"),
          "mixed": Pair("native_plant_fmu_path", "controller_fmu_path", "scenario"),
          "fmi3": Pair("native_plant3_fmu_path", "native_controller3_fmu_path", "native", 3)}
-#: The scenarios of each column. The FMI 3.0 package holds the twins as built (``ehss
-#: export-fmu`` copies FMI 2.0 FMUs only), so only where the scenario's values are the
-#: FMUs' defaults do the hosts that apply no parameter bindings run the same system.
-PAIR_SCENARIOS = {"fmi3": ("paper_no_load",)}
+#: The scenarios of each column where it runs fewer than all: none. The FMI 3.0 package,
+#: like the others, holds copies whose starts are the scenario's values (``ehss export-fmu
+#: --fmi 3``), so the hosts that apply no parameter bindings run the same system in the PID
+#: spring scenario too.
+PAIR_SCENARIOS: dict[str, tuple[str, ...]] = {}
 
 
 def pair_cells() -> list[tuple[str, str]]:

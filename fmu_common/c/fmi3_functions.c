@@ -313,9 +313,8 @@ static double time_now(const Instance *inst) {
 }
 
 /* The Float64 variables of FMI 3.0 beyond the table's rows: time, and the event indicators
- * of a Model Exchange model (at the last evaluation of a Model Exchange instance). Returns
- * 1 with *value, -1 for an event indicator of a Co-Simulation instance (no value: its
- * states are the steps'), else 0 (no such variable). */
+ * of a Model Exchange model (at the host's states in a Model Exchange instance, at the last
+ * step's in a Co-Simulation one). 1 with *value, else 0 (no such variable). */
 static int beyond_table(const Instance *inst, fmi3ValueReference vr, double *value) {
     if (vr == FMI3_TIME_VALUE_REFERENCE) {
         *value = time_now(inst);
@@ -327,9 +326,8 @@ static int beyond_table(const Instance *inst, fmi3ValueReference vr, double *val
         me->n_event_indicators > FMI3_MAX_EVENT_INDICATORS) {
         return 0;
     }
-    if (!inst->mi.m.model_exchange) return -1;
     double z[FMI3_MAX_EVENT_INDICATORS];
-    me->event_indicators(&inst->mi.m, inst->mi.time, z);
+    me->event_indicators(&inst->mi.m, time_now(inst), z);
     *value = z[k];
     return 1;
 }
@@ -364,11 +362,8 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
     for (size_t i = 0; i < nValueReferences; i++) {
         fmi3ValueReference r = valueReferences[i];
         if (r >= n_vars || vars[r].type != FMU_REAL) {
-            int found = beyond_table(inst, r, &values[i]);
-            if (found == 1) continue;
-            if (found == 0) return no_variable(inst, "fmi3GetFloat64", r, FMU_REAL);
-            return fail(inst, "fmi3GetFloat64",
-                        "an event indicator has a value in a Model Exchange instance only");
+            if (beyond_table(inst, r, &values[i])) continue;
+            return no_variable(inst, "fmi3GetFloat64", r, FMU_REAL);
         }
         if (vars[r].kind == FMU_LOCAL && inst->mi.stale)
             (void)model_instance_refresh(&inst->mi); /* CS: cannot fail */
@@ -393,7 +388,7 @@ fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
                             "time, the independent variable, cannot "
                             "be set");
             }
-            if (beyond_table(inst, r, &ignored) != 0) {
+            if (beyond_table(inst, r, &ignored)) {
                 return fail(inst, "fmi3SetFloat64", "an event indicator cannot be set");
             }
             return no_variable(inst, "fmi3SetFloat64", r, FMU_REAL);

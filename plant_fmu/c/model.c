@@ -75,10 +75,28 @@ static int me_evaluate(ModelContext *m, double t, double *dx) {
                              sizeof m->message) != 0;
 }
 
+/* The continuous states as Model Exchange orders them: the host's (Model Exchange), or the
+ * plant's fields, the state after the last step (Co-Simulation), in cs. */
+static const double *state_vector(const ModelContext *m, double cs[PLANT_N_STATES]) {
+    const PlantModel *d = (const PlantModel *)m->data;
+    const Plant *p = &d->plant;
+    if (m->model_exchange) return d->y;
+    cs[0] = p->x;
+    cs[1] = p->v;
+    cs[2] = p->p1;
+    cs[3] = p->p2;
+    cs[4] = p->c.spool_dynamic ? p->xv : 0.0;
+    cs[5] = p->c.spool_dynamic ? p->vxv : 0.0;
+    return cs;
+}
+
+/* The event indicators at the states of state_vector (FMI 3.0 also serves them to a
+ * Co-Simulation instance, as variables). */
 static void event_indicators(const ModelContext *m, double t, double *z) {
     (void)t;
-    const PlantModel *d = (const PlantModel *)m->data;
-    plant_event_indicators(&d->plant, d->y, m->inputs[PLANT_IN_u], z);
+    double cs[PLANT_N_STATES];
+    plant_event_indicators(&((const PlantModel *)m->data)->plant, state_vector(m, cs),
+                           m->inputs[PLANT_IN_u], z);
 }
 
 static int next_time_event(const ModelContext *m, double t, double *next) {
@@ -130,12 +148,8 @@ static int directional(ModelContext *m, double t, const unsigned *unknown, size_
         if (i < 0) return refuse_vr(m, "a continuous state or an input", known[j]);
         seed[i] += dv_known[j];
     }
-    double cs[PLANT_N_STATES] = {p->x, p->v, p->p1, p->p2, 0.0, 0.0};
-    if (p->c.spool_dynamic) {
-        cs[4] = p->xv;
-        cs[5] = p->vxv;
-    }
-    const double *y = m->model_exchange ? d->y : cs;
+    double cs[PLANT_N_STATES];
+    const double *y = state_vector(m, cs);
     double d_dy[PLANT_N_STATES], d_out[PLANT_N_OUTPUTS], d_locals[PLANT_N_LOCALS];
     plant_directional(p, t, y, m->inputs[PLANT_IN_u], m->inputs[PLANT_IN_F_ext], seed, d_dy,
                       d_out, d_locals);

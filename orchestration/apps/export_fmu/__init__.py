@@ -9,12 +9,14 @@ registers from all hold the same numbers, and the copy gets its own GUID and a d
 that says where its values came from (:mod:`.export`). After the build the copy is
 instantiated and initialised in a child process and every parameter is read back through
 FMPy (:mod:`.readback`); a value the FMU refuses or holds differently stops the export.
+An FMI 3.0 copy (``fmi=3``) is the same values in the native FMU's FMI 3.0 twin.
 The SSP export packs such copies (:mod:`orchestration.apps.ssp.export`), so a host that
 ignores a package's parameter bindings runs the scenario's system all the same.
 """
 
 from orchestration.apps.export_fmu.export import (
     EXPORT_STAGES,
+    FMI3_KINDS,
     FMU_KINDS,
     ExportedFmu,
     export_fmu,
@@ -28,5 +30,5 @@ from orchestration.apps.export_fmu.values import (
     with_sets,
 )
 
-__all__ = ["EXPORT_STAGES", "FMU_KINDS", "ExportedFmu", "Values", "export_fmu", "fit_values",
-           "preset_values", "read_back", "scenario_values", "with_sets"]
+__all__ = ["EXPORT_STAGES", "FMI3_KINDS", "FMU_KINDS", "ExportedFmu", "Values", "export_fmu",
+           "fit_values", "preset_values", "read_back", "scenario_values", "with_sets"]

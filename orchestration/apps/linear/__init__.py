@@ -110,13 +110,14 @@ def law_point(point: OperatingPoint) -> dict[str, float]:
 
 def linear_loop(scenario: str | Path | Any, *, at: float | None = None,
                 operating_point: Mapping[str, float] | None = None,
-                controller: str | None = None, overrides: Sequence[str] = ()
-                ) -> LinearLoop:
+                controller: str | None = None, overrides: Sequence[str] = (),
+                other_branch: float = 0.0) -> LinearLoop:
     """The scenario's closed loop (its controller, or ``controller``: a law or a preset)
     linearised at ``at`` [s] or ``operating_point``, as a sampled-data system on the
-    scenario's communication step."""
+    scenario's communication step; ``other_branch``: the weight of the valve's other
+    branch at the spool's null (:func:`.plant.linearize_plant`)."""
     sc = load(scenario, overrides, controller)
     point = point_of(sc, at=at, point=operating_point)
-    model = linearize_plant(plant_parameters(sc), point)
+    model = linearize_plant(plant_parameters(sc), point, other_branch)
     law = linear_law(sc.controller_parameters, law_point(point))
     return close_loop(model, law, sc.step)

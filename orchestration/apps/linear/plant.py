@@ -10,6 +10,18 @@ q2] (:data:`OUTPUTS`), deviations from the operating point, SI units (m, m/s, Pa
 V, N; m, m/s, m/s^2, Pa, Pa, Pa, m^3/s, m^3/s). The right-hand side is
 ``HydraulicPlant.derivatives`` (Eqs. 1, 2, 5 and the spool of Eq. 3), the outputs those of
 ``make_rhs(..., full=True)`` and Eq. (7).
+
+The valve's orifice equations switch branch where the spool opening xe changes sign (Eq. 2:
+which chamber meets the supply): the flow gain dq/dxe differs on the two sides, a kink at
+the null. ``spool_null="branch"`` (the default) linearises on the branch the point lies in.
+``other_branch`` = w > 0 is for small motions about rest, where the spool sits within a
+few micrometres of the null (the leakage's opening) and the sines of the valve command
+cross it: the Jacobian is (1 - w) J_P + w J_O, J_P the one-sided Jacobian of the point's
+branch at its opening xe0 and J_O the other branch's at the mirror opening -xe0 (every
+other state and input as at the point). With w from the describing function of the kink
+(:mod:`.describing`) this is the first-harmonic gain of the flow for a sine of the spool
+about xe0; w = 1/2, the mean of the two slopes, is its limit for a swing much larger than
+|xe0|.
 """
 
 from __future__ import annotations
@@ -85,13 +97,18 @@ class LinearModel:
         return path
 
 
-def linearize_plant(params: PlantParameters, point: OperatingPoint) -> LinearModel:
+def linearize_plant(params: PlantParameters, point: OperatingPoint,
+                    other_branch: float = 0.0) -> LinearModel:
     """A, B, C, D of the plant with parameters ``params`` at ``point`` (see the module).
 
     One complex-step evaluation per state and input (:func:`.complex_step.jacobian` of
     the map (y, w) -> (dy/dt, z)): every entry is the exact partial derivative of the
-    reference equations, to rounding, of the branch the point lies in.
+    reference equations, to rounding, of the branch the point lies in; ``other_branch``
+    w in [0, 1]: mixed with weight w with the other branch's at the spool opening mirrored
+    about the null (the module text).
     """
+    if not 0.0 <= other_branch <= 1.0:
+        raise ValueError(f"other_branch: expected a weight in [0, 1], got {other_branch!r}")
     plant = HydraulicPlant(params, functions=FUNCTIONS)
     static = params.omega_v <= 0.0
     states = ("x", "v", "p1", "p2") if static else ("x", "v", "p1", "p2", "xv", "vxv")
@@ -115,5 +132,10 @@ def linearize_plant(params: PlantParameters, point: OperatingPoint) -> LinearMod
 
     y0 = [point.x, point.v, point.p1, point.p2] + ([] if static else [point.xv, point.vxv])
     J = jacobian(f, [*y0, point.u, point.F_ext])
+    if other_branch > 0.0:  # the mirror opening: -u for the static valve (Kv sat(u) is
+        mirror = [*y0, -point.u, point.F_ext]  # odd), -xv for the dynamic spool's state
+        if not static:
+            mirror = [*y0[:4], -point.xv, point.vxv, point.u, point.F_ext]
+        J = (1.0 - other_branch) * J + other_branch * jacobian(f, mirror)
     return LinearModel(A=J[:n, :n], B=J[:n, n:], C=J[n:, :n], D=J[n:, n:], states=states,
                        inputs=INPUTS, outputs=OUTPUTS, operating_point=point)

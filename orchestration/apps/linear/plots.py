@@ -10,6 +10,7 @@ import numpy as np
 
 from orchestration.results.plots import _pyplot, _save, plain_text
 
+from .describing import DescribedResponse
 from .freqresp import MeasuredResponse
 from .loop import LinearLoop
 from .plant import UNITS, LinearModel
@@ -81,17 +82,25 @@ def plot_sensitivities(loop: LinearLoop, path: Path, title: str = "") -> Path:
 
 
 def plot_freqresp(measured: Sequence[tuple[str, MeasuredResponse]], loop: LinearLoop,
-                  path: Path, title: str = "") -> Path:
+                  path: Path, title: str = "", described: DescribedResponse | None = None
+                  ) -> Path:
     """The measured x/x_d of each (label, response) as points and the linear loop's as a
-    line, on one Bode plot."""
+    line, on one Bode plot; ``described``: the linear loop with the valve's kink by its
+    describing function, at its frequencies (a dashed line through them)."""
     plt = _pyplot()
     fmax = max(float(np.max(m.frequencies)) for _, m in measured)
     fmin = min(float(np.min(m.frequencies)) for _, m in measured)
     f = np.logspace(np.log10(fmin / 1.5), np.log10(min(fmax * 1.5, 0.999 / (2 * loop.h))), 600)
     H = loop.reference_response(f)
     fig, mag, phase = _bode_axes(plt, title or f"closed loop x/x_d, {loop.law.law}")
-    mag.plot(f, 20 * np.log10(np.abs(H)), label="linear loop")
-    phase.plot(f, np.degrees(np.angle(H)), label="linear loop")
+    mag.plot(f, 20 * np.log10(np.abs(H)), label="linear loop (the point's valve branch)")
+    phase.plot(f, np.degrees(np.angle(H)), label="linear loop (the point's valve branch)")
+    if described is not None:
+        label = "linear loop, valve kink by its describing function"
+        mag.plot(described.frequencies, 20 * np.log10(np.abs(described.response)), "k--",
+                 marker="x", label=label)
+        phase.plot(described.frequencies, np.degrees(np.angle(described.response)), "k--",
+                   marker="x", label=label)
     for i, (label, m) in enumerate(measured):
         marker = "os^v"[i % 4]
         mag.plot(m.frequencies, 20 * np.log10(np.abs(m.response)), marker, ls="none",

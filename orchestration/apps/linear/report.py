@@ -14,6 +14,7 @@ import numpy as np
 from orchestration.files import jsonable
 
 from . import law_point, linear_loop, load, plant_parameters, point_of
+from .describing import DescribedResponse, describing_response
 from .freqresp import MeasuredResponse, measure
 from .laws import linear_law
 from .loop import LinearLoop, close_loop
@@ -78,20 +79,31 @@ def default_frequencies(f_h: float, h: float) -> list[float]:
     return [f for f in out if 0.5 <= f <= top]
 
 
-def compare(measured: MeasuredResponse, loop: LinearLoop) -> list[dict[str, float]]:
+def compare(measured: MeasuredResponse, loop: LinearLoop,
+            described: DescribedResponse | None = None) -> list[dict[str, float]]:
     """Per frequency: measured and linear magnitude [dB] and phase [deg] and their
-    differences."""
-    H = loop.reference_response(measured.frequencies)
+    differences. ``described``: the linear loop with the valve's kink at the null by its
+    describing function (:mod:`.describing`) is the linear one then, and the loop on the
+    point's branch alone is reported beside it (``branch_db``, ``branch_deg``) with the
+    other branch's weight and the spool's amplitude."""
+    branch = loop.reference_response(measured.frequencies)
+    H = branch if described is None else described.response
     rows = []
-    for f, m, lin, r in zip(measured.frequencies, measured.response, H, measured.residual,
-                            strict=True):
+    for i, (f, m, lin, r) in enumerate(zip(measured.frequencies, measured.response, H,
+                                           measured.residual, strict=True)):
         d = m / lin
-        rows.append({"frequency_hz": float(f), "measured_db": 20 * math.log10(abs(m)),
-                     "measured_deg": math.degrees(np.angle(m)),
-                     "linear_db": 20 * math.log10(abs(lin)),
-                     "linear_deg": math.degrees(np.angle(lin)),
-                     "difference_db": 20 * math.log10(abs(d)),
-                     "difference_deg": math.degrees(np.angle(d)), "fit_residual": float(r)})
+        row = {"frequency_hz": float(f), "measured_db": 20 * math.log10(abs(m)),
+               "measured_deg": math.degrees(np.angle(m)),
+               "linear_db": 20 * math.log10(abs(lin)),
+               "linear_deg": math.degrees(np.angle(lin)),
+               "difference_db": 20 * math.log10(abs(d)),
+               "difference_deg": math.degrees(np.angle(d)), "fit_residual": float(r)}
+        if described is not None:
+            row.update({"branch_db": 20 * math.log10(abs(branch[i])),
+                        "branch_deg": math.degrees(np.angle(branch[i])),
+                        "other_branch_weight": float(described.w[i]),
+                        "spool_amplitude_m": float(described.spool_amplitude[i])})
+        rows.append(row)
     return rows
 
 
@@ -101,8 +113,9 @@ def write_freqresp(scenario_path: Path, out: Path, *, frequencies: Sequence[floa
                    plots: bool = True, progress: Callable[[int], None] | None = None,
                    on_total: Callable[[int], None] | None = None) -> dict[str, Any]:
     """Measure the scenario's closed-loop response with stepped sines and compare it with
-    the linear loop at rest at the sines' offset; freqresp.json and freqresp.png in
-    ``out``."""
+    the linear loop at rest at the sines' offset, the valve's kink at the spool's null by
+    its describing function for the sines' amplitude (:mod:`.describing`); freqresp.json
+    and freqresp.png in ``out``."""
     from .plots import plot_freqresp
 
     sc = load(scenario_path, overrides)
@@ -115,12 +128,15 @@ def write_freqresp(scenario_path: Path, out: Path, *, frequencies: Sequence[floa
     measured = measure(scenario_path, freqs, amplitude=amplitude, offset=offset,
                        periods=periods, settle=settle, overrides=overrides, fmus=fmus,
                        on_frequency=(lambda i, f: progress(1)) if progress else None)
-    rows = compare(measured, loop)
+    described = describing_response(plant_parameters(sc), loop.model.operating_point,
+                                    loop.law, sc.step, freqs, amplitude)
+    rows = compare(measured, loop, described)
     data = {"scenario": str(sc.source), "law": loop.law.law, "region": loop.law.region,
             "hydraulic_mode_hz": f_h, "measured": measured.as_dict(), "comparison": rows}
     files = [_write_json(out / "freqresp.json", data)]
     if plots:
         files.append(plot_freqresp([(f"measured, {amplitude * 1e3:g} mm", measured)], loop,
                                    out / "freqresp.png",
-                                   f"{sc.name}: x/x_d, {loop.law.law}, measured and linear"))
+                                   f"{sc.name}: x/x_d, {loop.law.law}, measured and linear",
+                                   described=described))
     return {"rows": rows, "files": files, "hydraulic_mode_hz": f_h, "law": loop.law.law}

@@ -32,8 +32,8 @@ Which FMI version (``fmi``, the command's ``--fmi``): 2 (the default), or 3 for 
 twins' FMI 3.0 twins (``EhssPlantNative3``, ``EhssControllerNative3``,
 ``EhssSourceNative3``: fmu_common/fmi3.py), with the same numbers bit for bit
 (tests/test_fmi3_twins.py); only with ``native`` FMUs, and only for FMUs that have an FMI 3.0
-twin (the vendor variant has none). The FMI 3.0 twins are packed as built (``ehss
-export-fmu`` copies FMI 2.0 FMUs), the scenario's values in the ``.ssv`` only.
+twin (the vendor variant has none). The FMI 3.0 twins are packed as copies too (``ehss
+export-fmu --fmi 3``), their start values the scenario's, as the FMI 2.0 FMUs are.
 
 Stepping order recorded for Gauss-Seidel masters: the scenario's order (controller,
 plant), then ``source`` last, so each step reads the source's outputs at t_k, as the
@@ -50,7 +50,7 @@ from pathlib import Path
 from controller_fmu.build import table as controller_table
 from fmu_common.fmi3 import fmi3_identifier
 from fmu_common.platforms import NATIVE_PLATFORMS
-from orchestration.apps.export_fmu import FMU_KINDS, Values, export_fmu
+from orchestration.apps.export_fmu import FMI3_KINDS, FMU_KINDS, Values, export_fmu
 from orchestration.apps.ssp import FMU_CHOICES
 from orchestration.apps.ssp.fmu_info import fmu_component
 from orchestration.apps.ssp.model import Connection, SystemDescription
@@ -183,7 +183,8 @@ def exported_scenario(scenario: Scenario, folder: Path,
                       platforms: Sequence[str] = NATIVE_PLATFORMS,
                       progress: Progress | None = None) -> Scenario:
     """``scenario`` with each of its FMUs that is one of this project's
-    (:data:`~orchestration.apps.export_fmu.FMU_KINDS`) replaced by a copy whose start
+    (:data:`~orchestration.apps.export_fmu.FMU_KINDS`, or an FMI 3.0 twin of one:
+    :data:`~orchestration.apps.export_fmu.FMI3_KINDS`) replaced by a copy whose start
     values are the scenario's values for it (``ehss export-fmu``), written to
     ``folder/<component>/<model identifier>.fmu``; another FMU stays as it is."""
     system = build_system(scenario)
@@ -191,7 +192,7 @@ def exported_scenario(scenario: Scenario, folder: Path,
     for key in (PLANT, CONTROLLER):
         path = getattr(scenario, f"{key}_fmu")
         identifier = cached_model_description(path).coSimulation.modelIdentifier
-        if identifier not in FMU_KINDS:
+        if identifier not in FMU_KINDS and identifier not in FMI3_KINDS:
             continue
         values = Values(key, dict(system.components[key].parameters),
                         f"scenario {scenario.name} ({Path(scenario.source).name})")
@@ -206,7 +207,7 @@ def export_scenario(scenario: Scenario, dest: Path, fmus: str = "native",
                     progress: Progress | None = None, fmi: int = 2) -> Path:
     """Write the SSP package of ``scenario`` to ``dest`` (a ``.ssp`` file) with the FMUs
     ``fmus`` chooses (:data:`FMU_CHOICES`, module docstring) of FMI version ``fmi`` (2 or
-    3: module docstring), each of this project's FMI 2.0 FMUs exported with the scenario's
+    3: module docstring), each of this project's FMUs exported with the scenario's
     values as its start values (:func:`exported_scenario`; ``platforms``: the binaries of
     a native copy); return it. ``progress`` counts
     :data:`~orchestration.apps.export_fmu.EXPORT_STAGES` units per copy."""

@@ -1,6 +1,7 @@
 """``ehss export-fmu plant|controller (--preset NAME | --scenario S.toml | --fit fit.json)
-[--set NAME=VALUE ...] -o FILE.fmu [--fmu MODEL_IDENTIFIER] [--platforms ...]``: write a
-copy of the plant or controller FMU whose start values are the given ones.
+[--set NAME=VALUE ...] -o FILE.fmu [--fmu MODEL_IDENTIFIER] [--fmi 3] [--platforms ...]``:
+write a copy of the plant or controller FMU whose start values are the given ones
+(``--fmi 3``: of its FMI 3.0 twin).
 
 The copy's modelDescription.xml and its binaries hold the same values, it has its own
 GUID and a description naming where its values came from and the day of the export, and
@@ -23,7 +24,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "whose defaults are a preset's, a scenario's or a fit's values", (
                         "ehss export-fmu plant --scenario paper_spring -o SpringRig.fmu",
                         "ehss export-fmu controller --preset paper_pid --set Kp=12.5 "
-                        "-o MyPid.fmu --fmu EhssController"))
+                        "-o MyPid.fmu --fmu EhssController",
+                        "ehss export-fmu plant --scenario paper_spring --fmi 3 "
+                        "-o SpringRig3.fmu"))
     p.add_argument("half", choices=("plant", "controller"), help="which FMU to copy")
     source = p.add_mutually_exclusive_group()
     source.add_argument("--preset", metavar="NAME|FILE.toml",
@@ -41,7 +44,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--fmu", default=None, metavar="MODEL_IDENTIFIER",
                    help="the FMU to copy: EhssPlantNative (default for the plant), "
                         "AcmeServoCylinder, EhssPlant, EhssControllerNative (default for "
-                        "the controller), EhssController")
+                        "the controller), EhssController, or an FMI 3.0 twin "
+                        "(EhssPlantNative3, ...)")
+    p.add_argument("--fmi", type=int, choices=(2, 3), default=2,
+                   help="the FMI version of the copy: 3 copies the native FMU's FMI 3.0 "
+                        "twin (default: 2)")
     p.add_argument("--platforms", default="linux64,win64",
                    help="binaries of a native copy, comma-separated (default: linux64,win64;"
                         " win64 needs x86_64-w64-mingw32-gcc)")
@@ -76,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
     values = with_sets(values, args.sets)
     with Progress(EXPORT_STAGES, label="export-fmu", unit="stage", delay=1.0) as bar:
         done = export_fmu(values, args.output, fmu=args.fmu,
-                          platforms=platforms(args.platforms), progress=bar)
+                          platforms=platforms(args.platforms), progress=bar, fmi=args.fmi)
     print(f"wrote {done.path} ({done.model_identifier}, guid {done.guid})")
     print(f"description: {done.description}")
     changed = ", ".join(f"{k} = {v!r}" for k, v in done.changed.items()) or "none"
