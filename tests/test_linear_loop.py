@@ -146,25 +146,70 @@ def test_linearize_at_a_time_of_the_run(tmp_path, native_plant_fmu_path,
 
 
 @pytest.mark.parametrize("law, frequencies", [
-    ("pid", [0.5, 2.0, 10.0, 50.0]), ("smc", [1.0, 5.0, 10.0, 20.0])])
+    ("pid", [0.5, 2.0, 10.0, 50.0]), ("smc", [1.0, 10.0, 40.0, 80.0, 160.0])])
 def test_measured_response_agrees_with_the_linear_loop(law, frequencies,
                                                        native_plant_fmu_path,
                                                        native_controller_fmu_path) -> None:
     """Stepped sines of 0.1 mm on the native pair (D/A ideal) agree with the linear loop
-    within 1 dB and 5 degrees below the hydraulic mode (178 Hz): PID over its whole band,
-    SMC to 20 Hz (near its 47 Hz bandwidth the valve's flow gain, different for the two
-    directions at rest, separates them: docs/linear.md)."""
+    within 1 dB and 5 degrees below the hydraulic mode (178 Hz), PID and SMC over the whole
+    band, with the valve's kink at the spool's null taken by its describing function
+    (orchestration/apps/linear/describing.py). On the point's branch alone SMC is more than
+    1 dB off at 80 Hz: near its 47 Hz bandwidth the spool swings well across the null, and
+    the other branch's flow gain carries nearly half of it (docs/linear.md)."""
+    from orchestration.apps.linear import law_point, load, plant_parameters
+    from orchestration.apps.linear.describing import describing_response
+
     items = [f"controller.algorithm={law}", "controller.parameters.dac_bits=0"]
     measured = measure(SCENARIO, frequencies, amplitude=1e-4, overrides=items,
                        fmus=(native_plant_fmu_path, native_controller_fmu_path))
     loop = linear_loop(SCENARIO, operating_point={"x": measured.offset}, overrides=items)
-    rows = compare(measured, loop)
+    sc = load(SCENARIO, items)
+    point = loop.model.operating_point
+    described = describing_response(plant_parameters(sc), point,
+                                    linear_law(sc.controller_parameters, law_point(point)),
+                                    sc.step, frequencies, 1e-4)
+    rows = compare(measured, loop, described)
     for row in rows:
         assert abs(row["difference_db"]) < 1.0, row
         assert abs(row["difference_deg"]) < 5.0, row
     if law == "pid":  # a response far from flat: the test sees the loop's dynamics
         spread = max(r["linear_db"] for r in rows) - min(r["linear_db"] for r in rows)
         assert spread > 20.0
+    else:  # the one-sided linearisation does not hold there; the swing crosses the null
+        at_80 = next(r for r in rows if r["frequency_hz"] == 80.0)
+        assert abs(at_80["measured_db"] - at_80["branch_db"]) > 1.0
+        assert at_80["other_branch_weight"] > 0.4
+        assert rows[0]["other_branch_weight"] == 0.0  # 1 Hz: the spool stays on its side
+
+
+def test_the_describing_weight_of_the_kink() -> None:
+    """w(d) of a sine about a point d A off the kink: 1/2 on the kink, 0 where the swing
+    never reaches it, and the first harmonic of max(x, 0) computed numerically between."""
+    from orchestration.apps.linear.describing import other_branch_weight
+
+    assert other_branch_weight(0.0) == 0.5
+    assert other_branch_weight(1.0) == other_branch_weight(3.0) == 0.0
+    theta = np.linspace(0.0, 2.0 * np.pi, 200001)[:-1]
+    for d in (0.1, 0.5, 0.9):
+        x = -d + np.sin(theta)  # the point on the negative side, d A from the kink
+        first = 2.0 * np.mean(np.maximum(x, 0.0) * np.sin(theta))  # of the positive part
+        assert other_branch_weight(d) == pytest.approx(first, abs=1e-6)
+
+
+def test_the_other_branch_weight_mixes_the_one_sided_jacobians() -> None:
+    from orchestration.apps.linear import load, plant_parameters, point_of
+    from orchestration.apps.linear.plant import linearize_plant
+
+    sc = load(SCENARIO, ["controller.parameters.dac_bits=0"])
+    params = plant_parameters(sc)
+    point = point_of(sc, point={"x": 0.035})
+    assert point.u < 0.0  # the leakage holds the spool on the retracting side at rest
+    own, mixed, other = (linearize_plant(params, point, w) for w in (0.0, 0.5, 1.0))
+    np.testing.assert_allclose(mixed.B, 0.5 * (own.B + other.B), rtol=1e-12)
+    ratio = other.B[2, 0] / own.B[2, 0]  # dp1/dt per volt: the flow gains of the two edges
+    assert ratio == pytest.approx(0.738 / 0.568, rel=0.02)
+    with pytest.raises(ValueError, match="other_branch"):
+        linearize_plant(params, point, 1.5)
 
 
 def test_freqresp_command_writes_the_comparison(tmp_path, native_plant_fmu_path,

@@ -10,8 +10,9 @@
 The plant is linearised exactly (complex-step derivatives of ``plant_fmu/physics.py``,
 :mod:`.plant`), the laws by their linear equivalents (:mod:`.laws`), the loop as the
 sampled-data system the master runs (:mod:`.loop`); :mod:`.freqresp` measures the same
-loop on the co-simulation. docs/linear.md explains each and compares the plant with the
-textbook model (:mod:`.textbook`).
+loop on the co-simulation, and :mod:`.describing` gives the linear loop's response to its
+sines with the valve's kink at the spool's null by its describing function. docs/linear.md
+explains each and compares the plant with the textbook model (:mod:`.textbook`).
 """
 
 from __future__ import annotations

@@ -95,6 +95,7 @@ def describing_response(params, point: OperatingPoint, law: LinearLaw, h: float,
             spool = abs(_spool_gain(params, f) * _u_response(loop, f)) * amplitude
             new = other_branch_weight(xe0 / spool if spool > 0.0 else math.inf)
             if abs(new - w) < TOLERANCE:
+                w = new
                 break
             w = 0.5 * (w + new)  # damped: the map is steep where the swing meets |xe0|
         loop = loop_of(w)
