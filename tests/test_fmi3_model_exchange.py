@@ -35,20 +35,11 @@ from orchestration.api import simulate
 from orchestration.master.fmi import fmi3_logging_callback, logging_callbacks, release
 from orchestration.resources import scenario_file
 from plant_fmu.build import table as plant_table
+from support.me_plant import held_signal
 
 H = 1e-3  # s, the scenario's step (the controller's sample time)
 SPAN = 4.0  # s of the recorded paper command integrated (the first step and its settling)
 FMI3_ERROR = 3
-
-
-def _held_signal(times: np.ndarray, u_held: np.ndarray) -> np.ndarray:
-    """fmpy's input table of a command held over [t_k, t_k+1): a repeated time at every
-    step (an input event there, the new value after it)."""
-    tt = np.repeat(times, 2)[1:-1]
-    signal = np.zeros(len(tt), dtype=[("time", float), ("u", float), ("F_ext", float)])
-    signal["time"] = tt
-    signal["u"] = np.repeat(u_held, 2)
-    return signal
 
 
 def _me_run(fmu: Path, signal: np.ndarray, stop: float, **options: object) -> np.ndarray:
@@ -74,7 +65,7 @@ def test_fmi3_model_exchange_equals_fmi2_on_the_recorded_paper_command(
     rows = int(round(SPAN / H)) + 1
     times = run.frame["time"].to_numpy()[:rows]
     u_held = run.frame["controller.u"].to_numpy()[1:rows]  # what a row records holds before it
-    signal = _held_signal(times, u_held)
+    signal = held_signal(times, u_held)
     fmi2 = _me_run(native_plant_fmu_path, signal, float(times[-1]))
     fmi3 = _me_run(native_plant3_fmu_path, signal, float(times[-1]))
     _assert_bitwise(fmi2, fmi3)
@@ -84,7 +75,7 @@ def test_fmi3_model_exchange_equals_fmi2_on_the_recorded_paper_command(
 def test_fmi3_model_exchange_locates_the_end_stop_as_fmi2_does(
         native_plant_fmu_path: Path, native_plant3_fmu_path: Path) -> None:
     times = np.arange(0, 301) * H
-    signal = _held_signal(times, np.full(300, 8.0))  # full opening: into the extended stop
+    signal = held_signal(times, np.full(300, 8.0))  # full opening: into the extended stop
     fmi2 = _me_run(native_plant_fmu_path, signal, 0.3, record_events=True)
     fmi3 = _me_run(native_plant3_fmu_path, signal, 0.3, record_events=True)
     _assert_bitwise(fmi2, fmi3)

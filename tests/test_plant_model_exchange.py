@@ -30,21 +30,11 @@ from orchestration.api import simulate
 from orchestration.master.fmi import logging_callbacks, release
 from orchestration.resources import scenario_file
 from plant_fmu.physics import HydraulicPlant
-from support.me_plant import MePlant
+from support.me_plant import MePlant, held_signal
 
 H = 1e-3  # s, the scenario's step (the controller's sample time)
 ATOL = [1e-13, 1e-11, 1e-4, 1e-4, 1e-13, 1e-11]  # x, v, p1, p2, xv, vxv (scipy)
 RADAU_TIME = 1.0  # s of the run integrated with Radau (about 30 ms per 1 ms interval)
-
-
-def _held_signal(times: np.ndarray, u_held: np.ndarray) -> np.ndarray:
-    """fmpy's input table of a command held over [t_k, t_k+1): a repeated time at every
-    step (an input event there, the new value after it)."""
-    tt = np.repeat(times, 2)[1:-1]
-    signal = np.zeros(len(tt), dtype=[("time", float), ("u", float), ("F_ext", float)])
-    signal["time"] = tt
-    signal["u"] = np.repeat(u_held, 2)
-    return signal
 
 
 def _cs_run(fmu: Path, work: Path, u_held: np.ndarray, **parameters: float) -> np.ndarray:
@@ -84,7 +74,7 @@ def paper_run(native_plant_fmu_path: Path, native_controller_fmu_path: Path,
     u_held = frame["controller.u"].to_numpy()[1:]  # the command a row records holds over
     me = simulate_fmu(str(native_plant_fmu_path), fmi_type="ModelExchange",  # the step before
                       stop_time=float(times[-1]), relative_tolerance=1e-10,
-                      input=_held_signal(times, u_held), output=["x"], output_interval=H)
+                      input=held_signal(times, u_held), output=["x"], output_interval=H)
     rows = np.searchsorted(me["time"], times - 1e-9)
     assert np.max(np.abs(me["time"][rows] - times)) < 1e-9
     return {"times": times, "x": frame["plant.x"].to_numpy(), "u_held": u_held,

@@ -87,20 +87,8 @@ static PyObject *Controller_exchange(PyObject *self, PyObject *args) {
     return ehss_floats(out, CONTROLLER_N_OUTPUTS, 0);
 }
 
-static PyObject *Controller_outputs(PyObject *self, PyObject *unused) {
-    (void)unused;
-    double out[CONTROLLER_N_OUTPUTS];
-    controller_outputs(&((ControllerObject *)self)->controller, out);
-    return ehss_floats(out, CONTROLLER_N_OUTPUTS, 0);
-}
-
-static PyObject *Controller_publish(PyObject *self, PyObject *unused) {
-    (void)unused;
-    double *table = ehss_core_table(self, "publish()");
-    if (table == NULL) return NULL;
-    controller_outputs(&((ControllerObject *)self)->controller, table + CONTROLLER_N_INPUTS);
-    Py_RETURN_NONE;
-}
+EHSS_OUTPUT_METHODS(Controller, ControllerObject, controller, controller_outputs,
+                    CONTROLLER_N_INPUTS, CONTROLLER_N_OUTPUTS)
 
 /* The estimator's and the law's state vectors in the order of their STATE_NAMES. */
 static Py_ssize_t estimator_state(const Controller *k, double *v) {
@@ -183,12 +171,10 @@ static PyObject *Controller_set_state(PyObject *self, PyObject *state) {
 }
 
 static PyMethodDef Controller_methods[] = {
-    {"bind", ehss_core_bind, METH_VARARGS, "bind(address, owner): the exchange table"},
+    EHSS_CORE_METHODS(Controller),
     {"step", Controller_step, METH_O,
      "step(h) -> None or (code, message) (inputs from, outputs into the table)"},
     {"exchange", Controller_exchange, METH_VARARGS, "exchange(h, inputs) -> outputs"},
-    {"outputs", Controller_outputs, METH_NOARGS, "outputs() -> the current outputs"},
-    {"publish", Controller_publish, METH_NOARGS, "publish(): the outputs into the table"},
     {"get_state", Controller_get_state, METH_NOARGS, "get_state() -> the complete state"},
     {"set_state", Controller_set_state, METH_O, "set_state(state): restore get_state()"},
     {NULL, NULL, 0, NULL}};
@@ -226,24 +212,11 @@ static PyObject *codes(int (*has)(int)) {
 }
 
 static int module_exec(PyObject *module) {
-    PyObject *type = PyType_FromSpec(&Controller_spec);
-    if (type == NULL || PyModule_AddObject(module, "Controller", type) < 0) {
-        Py_XDECREF(type);
-        return -1;
-    }
-    const char *names[2] = {"LAWS", "ESTIMATORS"};
-    int (*has[2])(int) = {controller_has_law, controller_has_estimator};
-    for (int i = 0; i < 2; i++) {
-        PyObject *value = codes(has[i]);
-        if (value == NULL || PyModule_AddObject(module, names[i], value) < 0) {
-            Py_XDECREF(value);
-            return -1;
-        }
-    }
-    if (PyModule_AddStringConstant(module, "SOURCE_SHA256", EHSS_SOURCE_SHA256) < 0 ||
-        PyModule_AddIntConstant(module, "N_PARAMETERS", CONTROLLER_N_PARAMETERS) < 0 ||
-        PyModule_AddIntConstant(module, "N_INPUTS", CONTROLLER_N_INPUTS) < 0 ||
-        PyModule_AddIntConstant(module, "N_OUTPUTS", CONTROLLER_N_OUTPUTS) < 0)
+    if (ehss_add_core(module, "Controller", &Controller_spec, CONTROLLER_N_INPUTS,
+                      CONTROLLER_N_OUTPUTS) < 0 ||
+        ehss_add_object(module, "LAWS", codes(controller_has_law)) < 0 ||
+        ehss_add_object(module, "ESTIMATORS", codes(controller_has_estimator)) < 0 ||
+        PyModule_AddIntConstant(module, "N_PARAMETERS", CONTROLLER_N_PARAMETERS) < 0)
         return -1;
     return 0;
 }
@@ -252,19 +225,6 @@ static PyMethodDef module_methods[] = {
     {"check", core_check, METH_O, "check(params) -> None or the reason they are refused"},
     {NULL, NULL, 0, NULL}};
 
-EHSS_SLOTS_BEGIN
-static PyModuleDef_Slot module_slots[] = {{Py_mod_exec, module_exec}, {0, NULL}};
-EHSS_SLOTS_END
-
-static struct PyModuleDef module_def = {
-    PyModuleDef_HEAD_INIT,
-    "_controller_core",
-    "The controller core of EhssController (controller_fmu/core.py).",
-    0,
-    module_methods,
-    module_slots,
-    NULL,
-    NULL,
-    NULL};
-
-PyMODINIT_FUNC PyInit__controller_core(void) { return PyModuleDef_Init(&module_def); }
+EHSS_CORE_MODULE(_controller_core,
+                 "The controller core of EhssController (controller_fmu/core.py).",
+                 module_methods, module_exec)

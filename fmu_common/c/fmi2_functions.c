@@ -184,17 +184,10 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
         !model_instance_refresh(&inst->mi)) {
         return model_failed(inst);
     }
-    const FmuVariable *vars = MODEL_INFO.variables;
-    const size_t n_vars = MODEL_INFO.n_variables;
-    for (size_t i = 0; i < n; i++) {
-        fmi2ValueReference r = vr[i];
-        if (r >= n_vars || vars[r].type != FMU_REAL) {
-            no_slot(inst, r, FMU_REAL, "fmi2GetReal");
-            return fmi2Error;
-        }
-        if (vars[r].kind == FMU_LOCAL && inst->mi.stale)
-            (void)model_instance_refresh(&inst->mi); /* CS: cannot fail */
-        value[i] = inst->mi.block[vars[r].kind][vars[r].index];
+    size_t done = model_instance_get_reals(&inst->mi, vr, n, value);
+    if (done < n) {
+        no_slot(inst, vr[done], FMU_REAL, "fmi2GetReal");
+        return fmi2Error;
     }
     return fmi2OK;
 }
@@ -411,39 +404,37 @@ fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t n
     return fmi2OK;
 }
 
+/* The four vector reads of Model Exchange: the call sequence (mask), the interface and
+ * the vector's length (what: its name), then the model (model_instance_read). */
+static fmi2Status me_read(fmi2Component c, const char *function, unsigned mask,
+                          const char *what, MeVector read, double *v, size_t n) {
+    Instance *inst = (Instance *)c;
+    if (!fmi2_allowed((Fmi2Common *)inst, function, mask)) return fmi2Error;
+    if (inst->type != fmi2ModelExchange) {
+        return fmi2_fail(&inst->common, function, "the instance is a Co-Simulation instance");
+    }
+    if (!fits(inst, function, what, v, n, model_instance_length(read))) return fmi2Error;
+    return model_instance_read(&inst->mi, read, initializing(inst), v) ? fmi2OK
+                                                                       : model_failed(inst);
+}
+
 fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real dx[], size_t nx) {
-    CHECK_ME(fmi2GetDerivatives);
-    const ModelExchange *me = MODEL_INFO.model_exchange;
-    if (!fits(inst, "fmi2GetDerivatives", "derivatives", dx, nx, me->n_states))
-        return fmi2Error;
-    return model_instance_derivatives(&inst->mi, initializing(inst), dx) ? fmi2OK
-                                                                         : model_failed(inst);
+    return me_read(c, "fmi2GetDerivatives", MASK_fmi2GetDerivatives, "derivatives",
+                   ME_DERIVATIVES, dx, nx);
 }
 
 fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real z[], size_t ni) {
-    CHECK_ME(fmi2GetEventIndicators);
-    const ModelExchange *me = MODEL_INFO.model_exchange;
-    if (!fits(inst, "fmi2GetEventIndicators", "eventIndicators", z, ni, me->n_event_indicators))
-        return fmi2Error;
-    return model_instance_event_indicators(&inst->mi, initializing(inst), z)
-               ? fmi2OK
-               : model_failed(inst);
+    return me_read(c, "fmi2GetEventIndicators", MASK_fmi2GetEventIndicators, "eventIndicators",
+                   ME_EVENT_INDICATORS, z, ni);
 }
 
 fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
-    CHECK_ME(fmi2GetContinuousStates);
-    const ModelExchange *me = MODEL_INFO.model_exchange;
-    if (!fits(inst, "fmi2GetContinuousStates", "x", x, nx, me->n_states)) return fmi2Error;
-    return model_instance_states(&inst->mi, initializing(inst), x) ? fmi2OK
-                                                                   : model_failed(inst);
+    return me_read(c, "fmi2GetContinuousStates", MASK_fmi2GetContinuousStates, "x", ME_STATES,
+                   x, nx);
 }
 
 fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx) {
-    CHECK_ME(fmi2GetNominalsOfContinuousStates);
-    const ModelExchange *me = MODEL_INFO.model_exchange;
-    if (!fits(inst, "fmi2GetNominalsOfContinuousStates", "x_nominal", x_nominal, nx,
-              me->n_states))
-        return fmi2Error;
-    me->nominals(&inst->mi.m, x_nominal);
-    return fmi2OK;
+    return me_read(c, "fmi2GetNominalsOfContinuousStates",
+                   MASK_fmi2GetNominalsOfContinuousStates, "x_nominal", ME_NOMINALS, x_nominal,
+                   nx);
 }

@@ -357,17 +357,13 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
     if (inst->mi.stale && inst->mi.m.model_exchange && !model_instance_refresh(&inst->mi)) {
         return model_failed(inst);
     }
-    const FmuVariable *vars = MODEL_INFO.variables;
-    const size_t n_vars = MODEL_INFO.n_variables;
-    for (size_t i = 0; i < nValueReferences; i++) {
-        fmi3ValueReference r = valueReferences[i];
-        if (r >= n_vars || vars[r].type != FMU_REAL) {
-            if (beyond_table(inst, r, &values[i])) continue;
-            return no_variable(inst, "fmi3GetFloat64", r, FMU_REAL);
+    size_t i = 0; /* the table's values, and time and the event indicators between them */
+    while ((i += model_instance_get_reals(&inst->mi, valueReferences + i, nValueReferences - i,
+                                          values + i)) < nValueReferences) {
+        if (!beyond_table(inst, valueReferences[i], &values[i])) {
+            return no_variable(inst, "fmi3GetFloat64", valueReferences[i], FMU_REAL);
         }
-        if (vars[r].kind == FMU_LOCAL && inst->mi.stale)
-            (void)model_instance_refresh(&inst->mi); /* CS: cannot fail */
-        values[i] = inst->mi.block[vars[r].kind][vars[r].index];
+        i++;
     }
     return fmi3OK;
 }
@@ -621,52 +617,29 @@ fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 cont
     return fmi3OK;
 }
 
-fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[],
-                                             size_t nContinuousStates) {
-    CHECK_ME(fmi3GetContinuousStateDerivatives, MASK_fmi3GetModelValues);
-    const ModelExchange *me = MODEL_INFO.model_exchange;
-    if (!fits(inst, "fmi3GetContinuousStateDerivatives", "derivatives", derivatives,
-              nContinuousStates, me->n_states))
-        return fmi3Error;
-    return model_instance_derivatives(&inst->mi, initializing(inst), derivatives)
-               ? fmi3OK
-               : model_failed(inst);
+/* The four vector reads of Model Exchange: the call sequence, the interface and the
+ * vector's length (what: its name), then the model (model_instance_read). */
+static fmi3Status me_read(fmi3Instance instance, const char *function, const char *what,
+                          MeVector read, double *v, size_t n) {
+    Instance *inst = (Instance *)instance;
+    if (!allowed(inst, function, MASK_fmi3GetModelValues)) return fmi3Error;
+    if (!inst->mi.m.model_exchange) {
+        return fail(inst, function, "the instance is a Co-Simulation instance");
+    }
+    if (!fits(inst, function, what, v, n, model_instance_length(read))) return fmi3Error;
+    return model_instance_read(&inst->mi, read, initializing(inst), v) ? fmi3OK
+                                                                       : model_failed(inst);
 }
 
-fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[],
-                                  size_t nEventIndicators) {
-    CHECK_ME(fmi3GetEventIndicators, MASK_fmi3GetModelValues);
-    const ModelExchange *me = MODEL_INFO.model_exchange;
-    if (!fits(inst, "fmi3GetEventIndicators", "eventIndicators", eventIndicators,
-              nEventIndicators, me->n_event_indicators))
-        return fmi3Error;
-    return model_instance_event_indicators(&inst->mi, initializing(inst), eventIndicators)
-               ? fmi3OK
-               : model_failed(inst);
-}
-
-fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 continuousStates[],
-                                   size_t nContinuousStates) {
-    CHECK_ME(fmi3GetContinuousStates, MASK_fmi3GetModelValues);
-    const ModelExchange *me = MODEL_INFO.model_exchange;
-    if (!fits(inst, "fmi3GetContinuousStates", "continuousStates", continuousStates,
-              nContinuousStates, me->n_states))
-        return fmi3Error;
-    return model_instance_states(&inst->mi, initializing(inst), continuousStates)
-               ? fmi3OK
-               : model_failed(inst);
-}
-
-fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[],
-                                             size_t nContinuousStates) {
-    CHECK_ME(fmi3GetNominalsOfContinuousStates, MASK_fmi3GetModelValues);
-    const ModelExchange *me = MODEL_INFO.model_exchange;
-    if (!fits(inst, "fmi3GetNominalsOfContinuousStates", "nominals", nominals,
-              nContinuousStates, me->n_states))
-        return fmi3Error;
-    me->nominals(&inst->mi.m, nominals);
-    return fmi3OK;
-}
+/* The four reads, each the FMI 3.0 function of its name over me_read. */
+#define ME_READ(function, what, read)                                                          \
+    fmi3Status function(fmi3Instance instance, fmi3Float64 values[], size_t n) {               \
+        return me_read(instance, #function, what, read, values, n);                            \
+    }
+ME_READ(fmi3GetContinuousStateDerivatives, "derivatives", ME_DERIVATIVES)
+ME_READ(fmi3GetEventIndicators, "eventIndicators", ME_EVENT_INDICATORS)
+ME_READ(fmi3GetContinuousStates, "continuousStates", ME_STATES)
+ME_READ(fmi3GetNominalsOfContinuousStates, "nominals", ME_NOMINALS)
 
 /* fmi3GetNumberOfEventIndicators and fmi3GetNumberOfContinuousStates: the model's count
  * (which is 0 for a Co-Simulation instance, whose host integrates no state). */
@@ -779,21 +752,15 @@ fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference
                   "not provided");
 }
 
-fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference u[],
-                                        size_t nu, const fmi3ValueReference k[], size_t nk,
-                                        const fmi3Float64 seed[], size_t nSeed,
-                                        fmi3Float64 sensitivity[], size_t nSensitivity) {
-    return refuse(instance, "fmi3GetDirectionalDerivative", MASK_fmi3GetDirectionalDerivative,
-                  "not provided");
-}
-
-fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, const fmi3ValueReference u[],
-                                    size_t nu, const fmi3ValueReference k[], size_t nk,
-                                    const fmi3Float64 seed[], size_t nSeed,
-                                    fmi3Float64 sensitivity[], size_t nSensitivity) {
-    return refuse(instance, "fmi3GetAdjointDerivative", MASK_fmi3GetDirectionalDerivative,
-                  "not provided");
-}
+/* Directional and adjoint derivatives: not provided (the same signature). */
+#define NO_DERIVATIVE(name)                                                                    \
+    fmi3Status name(fmi3Instance instance, const fmi3ValueReference u[], size_t nu,            \
+                    const fmi3ValueReference k[], size_t nk, const fmi3Float64 seed[],         \
+                    size_t nSeed, fmi3Float64 sensitivity[], size_t nSensitivity) {            \
+        return refuse(instance, #name, MASK_fmi3GetDirectionalDerivative, "not provided");     \
+    }
+NO_DERIVATIVE(fmi3GetDirectionalDerivative)
+NO_DERIVATIVE(fmi3GetAdjointDerivative)
 
 fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance) {
     return refuse(instance, "fmi3EnterConfigurationMode", MASK_fmi3EnterConfigurationMode,

@@ -84,24 +84,29 @@ int model_instance_provisional_start(ModelInstance *mi, int initializing) {
     return 1;
 }
 
-int model_instance_states(ModelInstance *mi, int initializing, double *x) {
-    if (!model_instance_provisional_start(mi, initializing)) return 0;
-    MODEL_INFO.model_exchange->get_states(&mi->m, x);
-    return 1;
+size_t model_instance_length(MeVector read) {
+    const ModelExchange *me = MODEL_INFO.model_exchange;
+    return read == ME_EVENT_INDICATORS ? me->n_event_indicators : me->n_states;
 }
 
-int model_instance_derivatives(ModelInstance *mi, int initializing, double *dx) {
+int model_instance_read(ModelInstance *mi, MeVector read, int initializing, double *v) {
+    const ModelExchange *me = MODEL_INFO.model_exchange;
+    if (read == ME_NOMINALS) {
+        me->nominals(&mi->m, v);
+        return 1;
+    }
     if (!model_instance_provisional_start(mi, initializing)) return 0;
-    if (MODEL_INFO.model_exchange->evaluate(&mi->m, mi->time, dx)) return 0;
-    mi->stale = 0;
-    return 1;
-}
-
-int model_instance_event_indicators(ModelInstance *mi, int initializing, double *z) {
-    if (!model_instance_provisional_start(mi, initializing)) return 0;
-    if (mi->stale && !model_instance_refresh(mi)) return 0;
-    MODEL_INFO.model_exchange->event_indicators(&mi->m, mi->time, z);
-    return 1;
+    switch (read) {
+    case ME_STATES: me->get_states(&mi->m, v); return 1;
+    case ME_DERIVATIVES:
+        if (me->evaluate(&mi->m, mi->time, v)) return 0;
+        mi->stale = 0;
+        return 1;
+    default:
+        if (mi->stale && !model_instance_refresh(mi)) return 0;
+        me->event_indicators(&mi->m, mi->time, v);
+        return 1;
+    }
 }
 
 const char *model_instance_get_state(ModelInstance *mi, unsigned state, Fmi2Clock clock,

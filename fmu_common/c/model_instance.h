@@ -43,6 +43,23 @@ FMU_INTERNAL void model_instance_defaults(ModelInstance *mi);
  * nothing. Returns 0 after a failing evaluation (Co-Simulation cannot fail). */
 FMU_INTERNAL int model_instance_refresh(ModelInstance *mi);
 
+/* The getters' loop over the table (every step and component: inline): the Real values of
+ * vr[0 .. n) into v, the locals brought up to date first when stale (Co-Simulation: cannot
+ * fail; a Model Exchange layer refreshes before). Returns n, or the index of the first
+ * value reference that is no Real of the table (the layer refuses it, or serves it). */
+static inline size_t model_instance_get_reals(ModelInstance *mi, const unsigned *vr, size_t n,
+                                              double *v) {
+    const FmuVariable *vars = MODEL_INFO.variables;
+    const size_t n_vars = MODEL_INFO.n_variables;
+    for (size_t i = 0; i < n; i++) {
+        unsigned r = vr[i];
+        if (r >= n_vars || vars[r].type != FMU_REAL) return i;
+        if (vars[r].kind == FMU_LOCAL && mi->stale) (void)model_instance_refresh(mi);
+        v[i] = mi->block[vars[r].kind][vars[r].index];
+    }
+    return n;
+}
+
 /* The end of initialisation: the model started (and, for Model Exchange, its own checks and
  * a first evaluation at the start time). Returns 0 on a refusal. */
 FMU_INTERNAL int model_instance_start(ModelInstance *mi);
@@ -52,13 +69,17 @@ FMU_INTERNAL int model_instance_start(ModelInstance *mi);
  * derivatives and event indicators can be read there. Returns 0 on a refusal. */
 FMU_INTERNAL int model_instance_provisional_start(ModelInstance *mi, int initializing);
 
-/* The Model Exchange reads (after the vector checks of the layer): the states, the
- * derivatives (an evaluation) and the event indicators (after an evaluation if stale). Each
- * returns 0 on a refusal. */
-FMU_INTERNAL int model_instance_states(ModelInstance *mi, int initializing, double *x);
-FMU_INTERNAL int model_instance_derivatives(ModelInstance *mi, int initializing, double *dx);
-FMU_INTERNAL int model_instance_event_indicators(ModelInstance *mi, int initializing,
-                                                 double *z);
+/* The vectors a Model Exchange host reads. */
+typedef enum { ME_STATES, ME_DERIVATIVES, ME_EVENT_INDICATORS, ME_NOMINALS } MeVector;
+
+/* The length of the vector read (the model's states or event indicators). */
+FMU_INTERNAL size_t model_instance_length(MeVector read);
+
+/* The Model Exchange read (after the layer's checks, initializing: 1 in initialisation
+ * mode) into v: the states, the derivatives (an evaluation), the event indicators (after
+ * an evaluation if stale) or the states' nominal magnitudes. Returns 0 on a refusal. */
+FMU_INTERNAL int model_instance_read(ModelInstance *mi, MeVector read, int initializing,
+                                     double *v);
 
 /* The FMU states of an instance whose layer is in FMI state bit state with clock: get, set
  * (state and clock restored into *state and *clock), the serialized size, serialize and

@@ -91,6 +91,66 @@ static double *ehss_core_table(PyObject *self, const char *call) {
     return table;
 }
 
+/* Defines Prefix_outputs (outputs() -> the current outputs, a tuple) and Prefix_publish
+ * (publish(): the current outputs into the bound table, after its n_in inputs) of a core
+ * object of type Object whose core, its member field, gives its n_out outputs through
+ * outputs_of(const Core *, double *). */
+#define EHSS_OUTPUT_METHODS(Prefix, Object, field, outputs_of, n_in, n_out)                    \
+    static PyObject *Prefix##_outputs(PyObject *self, PyObject *unused) {                      \
+        (void)unused;                                                                          \
+        double out[n_out];                                                                     \
+        outputs_of(&((Object *)self)->field, out);                                             \
+        return ehss_floats(out, n_out, 0);                                                     \
+    }                                                                                          \
+    static PyObject *Prefix##_publish(PyObject *self, PyObject *unused) {                      \
+        (void)unused;                                                                          \
+        double *table = ehss_core_table(self, "publish()");                                    \
+        if (table == NULL) return NULL;                                                        \
+        outputs_of(&((Object *)self)->field, table + (n_in));                                  \
+        Py_RETURN_NONE;                                                                        \
+    }
+
+/* The method-table entries of the methods every core object has: bind (ehss_core_bind),
+ * and the outputs and publish of EHSS_OUTPUT_METHODS(Prefix, ...). */
+#define EHSS_CORE_METHODS(Prefix)                                                              \
+    {"bind", ehss_core_bind, METH_VARARGS, "bind(address, owner): the exchange table"},        \
+        {"outputs", Prefix##_outputs, METH_NOARGS, "outputs() -> the current outputs"},        \
+        {"publish", Prefix##_publish, METH_NOARGS,                                             \
+         "publish(): the current outputs into the table"}
+
+/* Adds the new reference value (NULL: an exception is set) to module as name, released
+ * on failure; 0, or -1 with an exception set. */
+static int ehss_add_object(PyObject *module, const char *name, PyObject *value) {
+    if (value == NULL || PyModule_AddObject(module, name, value) < 0) {
+        Py_XDECREF(value);
+        return -1;
+    }
+    return 0;
+}
+
+/* What every core module holds: its object type from spec, named type_name, and the
+ * constants SOURCE_SHA256 (EHSS_SOURCE_SHA256, defined by the build), N_INPUTS and
+ * N_OUTPUTS; 0, or -1 with an exception set. */
+static int ehss_add_core(PyObject *module, const char *type_name, PyType_Spec *spec,
+                         long n_inputs, long n_outputs) {
+    if (ehss_add_object(module, type_name, PyType_FromSpec(spec)) < 0 ||
+        PyModule_AddStringConstant(module, "SOURCE_SHA256", EHSS_SOURCE_SHA256) < 0 ||
+        PyModule_AddIntConstant(module, "N_INPUTS", n_inputs) < 0 ||
+        PyModule_AddIntConstant(module, "N_OUTPUTS", n_outputs) < 0)
+        return -1;
+    return 0;
+}
+
+/* The module name (a C identifier: _plant_core) with its docstring, methods and exec slot:
+ * its slots, its definition and PyInit_<name>, multi-phase initialisation. */
+#define EHSS_CORE_MODULE(name, doc, methods, exec)                                             \
+    EHSS_SLOTS_BEGIN                                                                           \
+    static PyModuleDef_Slot module_slots[] = {{Py_mod_exec, exec}, {0, NULL}};                 \
+    EHSS_SLOTS_END                                                                             \
+    static struct PyModuleDef module_def = {PyModuleDef_HEAD_INIT, #name, doc,  0,   methods,  \
+                                            module_slots,          NULL,  NULL, NULL};         \
+    PyMODINIT_FUNC PyInit_##name(void) { return PyModuleDef_Init(&module_def); }
+
 /* The deallocator of a core object (a heap type). */
 static void ehss_core_dealloc(PyObject *self) {
     PyTypeObject *type = Py_TYPE(self);

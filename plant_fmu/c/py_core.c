@@ -101,20 +101,7 @@ static PyObject *Plant_advance(PyObject *self, PyObject *args) {
     return ehss_floats(out, PLANT_N_OUTPUTS, 0);
 }
 
-static PyObject *Plant_outputs(PyObject *self, PyObject *unused) {
-    (void)unused;
-    double out[PLANT_N_OUTPUTS];
-    plant_outputs(&((PlantObject *)self)->plant, out);
-    return ehss_floats(out, PLANT_N_OUTPUTS, 0);
-}
-
-static PyObject *Plant_publish(PyObject *self, PyObject *unused) {
-    (void)unused;
-    double *table = ehss_core_table(self, "publish()");
-    if (table == NULL) return NULL;
-    plant_outputs(&((PlantObject *)self)->plant, table + PLANT_N_INPUTS);
-    Py_RETURN_NONE;
-}
+EHSS_OUTPUT_METHODS(Plant, PlantObject, plant, plant_outputs, PLANT_N_INPUTS, PLANT_N_OUTPUTS)
 
 static PyObject *Plant_get_state(PyObject *self, PyObject *unused) {
     (void)unused;
@@ -182,12 +169,10 @@ static PyObject *Plant_last_substeps(PyObject *self, void *closure) {
 }
 
 static PyMethodDef Plant_methods[] = {
-    {"bind", ehss_core_bind, METH_VARARGS, "bind(address, owner): the exchange table"},
+    EHSS_CORE_METHODS(Plant),
     {"step", (PyCFunction)(void (*)(void))Plant_step, METH_FASTCALL,
      "step(t, h) -> None or (code, message) (inputs from, outputs into the table)"},
     {"advance", Plant_advance, METH_VARARGS, "advance(t, h, u, F_ext) -> outputs"},
-    {"outputs", Plant_outputs, METH_NOARGS, "outputs() -> the current outputs"},
-    {"publish", Plant_publish, METH_NOARGS, "publish(): the current outputs into the table"},
     {"get_state", Plant_get_state, METH_NOARGS, "get_state() -> the complete state"},
     {"set_state", Plant_set_state, METH_VARARGS, "set_state(state): restore get_state()"},
     {NULL, NULL, 0, NULL}};
@@ -225,19 +210,9 @@ static PyObject *names(const char *const *items, Py_ssize_t n) {
 
 static int module_exec(PyObject *module) {
     static const char *const parameter_names[] = PLANT_PARAMETER_NAMES;
-    PyObject *type = PyType_FromSpec(&Plant_spec);
-    if (type == NULL || PyModule_AddObject(module, "Plant", type) < 0) {
-        Py_XDECREF(type);
-        return -1;
-    }
-    PyObject *params = names(parameter_names, PLANT_N_PARAMETERS);
-    if (params == NULL || PyModule_AddObject(module, "PARAMETER_NAMES", params) < 0) {
-        Py_XDECREF(params);
-        return -1;
-    }
-    if (PyModule_AddStringConstant(module, "SOURCE_SHA256", EHSS_SOURCE_SHA256) < 0 ||
-        PyModule_AddIntConstant(module, "N_INPUTS", PLANT_N_INPUTS) < 0 ||
-        PyModule_AddIntConstant(module, "N_OUTPUTS", PLANT_N_OUTPUTS) < 0)
+    if (ehss_add_core(module, "Plant", &Plant_spec, PLANT_N_INPUTS, PLANT_N_OUTPUTS) < 0 ||
+        ehss_add_object(module, "PARAMETER_NAMES", names(parameter_names, PLANT_N_PARAMETERS)) <
+            0)
         return -1;
     return 0;
 }
@@ -247,18 +222,5 @@ static PyMethodDef module_methods[] = {
     {"derived", core_derived, METH_O, "derived(params) -> the derived quantities"},
     {NULL, NULL, 0, NULL}};
 
-EHSS_SLOTS_BEGIN
-static PyModuleDef_Slot module_slots[] = {{Py_mod_exec, module_exec}, {0, NULL}};
-EHSS_SLOTS_END
-
-static struct PyModuleDef module_def = {PyModuleDef_HEAD_INIT,
-                                        "_plant_core",
-                                        "The plant core of EhssPlant (plant_fmu/core.py).",
-                                        0,
-                                        module_methods,
-                                        module_slots,
-                                        NULL,
-                                        NULL,
-                                        NULL};
-
-PyMODINIT_FUNC PyInit__plant_core(void) { return PyModuleDef_Init(&module_def); }
+EHSS_CORE_MODULE(_plant_core, "The plant core of EhssPlant (plant_fmu/core.py).",
+                 module_methods, module_exec)

@@ -8,12 +8,23 @@ import ctypes
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
+import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Model
 
 from orchestration.master.fmi import logging_callbacks, release
 
-__all__ = ["MePlant"]
+__all__ = ["MePlant", "held_signal"]
+
+
+def held_signal(times: np.ndarray, u_held: np.ndarray) -> np.ndarray:
+    """fmpy's input table of a valve command held over [t_k, t_k+1): a repeated time at
+    every step (an input event there, the new value after it), F_ext = 0."""
+    tt = np.repeat(times, 2)[1:-1]
+    signal = np.zeros(len(tt), dtype=[("time", float), ("u", float), ("F_ext", float)])
+    signal["time"] = tt
+    signal["u"] = np.repeat(u_held, 2)
+    return signal
 
 
 class MePlant:

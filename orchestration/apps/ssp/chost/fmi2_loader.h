@@ -57,14 +57,20 @@ static inline void fmi2_library_error(char *text, size_t size) {
 }
 #endif
 
-/* The path of the binary of the FMU unpacked in dir for this platform:
+/* The path of the binary of the FMU unpacked in dir for the binaries' folder platform:
  * dir/binaries/<platform>/<model identifier><suffix>. */
+static inline void fmi_binary_path(char *out, size_t size, const char *dir,
+                                   const char *platform, const char *model_identifier) {
+    snprintf(out, size,
+             "%s" FMI2_SEPARATOR "binaries" FMI2_SEPARATOR "%s" FMI2_SEPARATOR
+             "%s" FMI2_LIBRARY_SUFFIX,
+             dir, platform, model_identifier);
+}
+
+/* The path of an FMI 2.0 FMU's binary for this platform (FMI2_PLATFORM). */
 static inline void fmi2_binary_path(char *out, size_t size, const char *dir,
                                     const char *model_identifier) {
-    snprintf(out, size,
-             "%s" FMI2_SEPARATOR "binaries" FMI2_SEPARATOR FMI2_PLATFORM FMI2_SEPARATOR
-             "%s" FMI2_LIBRARY_SUFFIX,
-             dir, model_identifier);
+    fmi_binary_path(out, size, dir, FMI2_PLATFORM, model_identifier);
 }
 
 /* The FMI functions the hosts call, resolved once per loaded binary. */
@@ -81,26 +87,29 @@ typedef struct {
     fmi2DoStepTYPE *do_step;
 } Fmi2Api;
 
-/* Resolves every function of api in lib; returns NULL, or the name of the first function
- * lib does not have. (memcpy: ISO C has no cast between object and function pointers.) */
-static inline const char *fmi2_api_load(Fmi2Library lib, Fmi2Api *api) {
-#define FMI2_RESOLVE(field, function)                                                          \
+/* In a loader of api's functions from lib: resolves function into api->field, or returns
+ * its name when lib does not have it. (memcpy: ISO C has no cast between object and
+ * function pointers.) Used by fmi2_api_load and fmi3_api_load (fmi3_loader.h). */
+#define FMI_RESOLVE(field, function)                                                           \
     do {                                                                                       \
         void *symbol_ = fmi2_library_symbol(lib, #function);                                   \
         if (symbol_ == NULL) return #function;                                                 \
         memcpy(&api->field, &symbol_, sizeof symbol_);                                         \
     } while (0)
-    FMI2_RESOLVE(instantiate, fmi2Instantiate);
-    FMI2_RESOLVE(free_instance, fmi2FreeInstance);
-    FMI2_RESOLVE(setup_experiment, fmi2SetupExperiment);
-    FMI2_RESOLVE(enter_initialization_mode, fmi2EnterInitializationMode);
-    FMI2_RESOLVE(exit_initialization_mode, fmi2ExitInitializationMode);
-    FMI2_RESOLVE(terminate, fmi2Terminate);
-    FMI2_RESOLVE(set_real, fmi2SetReal);
-    FMI2_RESOLVE(get_real, fmi2GetReal);
-    FMI2_RESOLVE(set_integer, fmi2SetInteger);
-    FMI2_RESOLVE(do_step, fmi2DoStep);
-#undef FMI2_RESOLVE
+
+/* Resolves every function of api in lib; returns NULL, or the name of the first function
+ * lib does not have. */
+static inline const char *fmi2_api_load(Fmi2Library lib, Fmi2Api *api) {
+    FMI_RESOLVE(instantiate, fmi2Instantiate);
+    FMI_RESOLVE(free_instance, fmi2FreeInstance);
+    FMI_RESOLVE(setup_experiment, fmi2SetupExperiment);
+    FMI_RESOLVE(enter_initialization_mode, fmi2EnterInitializationMode);
+    FMI_RESOLVE(exit_initialization_mode, fmi2ExitInitializationMode);
+    FMI_RESOLVE(terminate, fmi2Terminate);
+    FMI_RESOLVE(set_real, fmi2SetReal);
+    FMI_RESOLVE(get_real, fmi2GetReal);
+    FMI_RESOLVE(set_integer, fmi2SetInteger);
+    FMI_RESOLVE(do_step, fmi2DoStep);
     return NULL;
 }
 

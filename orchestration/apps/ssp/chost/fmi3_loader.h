@@ -19,10 +19,7 @@
  * dir/binaries/<platform tuple>/<model identifier><suffix>. */
 static inline void fmi3_binary_path(char *out, size_t size, const char *dir,
                                     const char *model_identifier) {
-    snprintf(out, size,
-             "%s" FMI2_SEPARATOR "binaries" FMI2_SEPARATOR FMI3_PLATFORM FMI2_SEPARATOR
-             "%s" FMI2_LIBRARY_SUFFIX,
-             dir, model_identifier);
+    fmi_binary_path(out, size, dir, FMI3_PLATFORM, model_identifier);
 }
 
 /* The FMI 3.0 functions the host calls, resolved once per loaded binary. */
@@ -41,22 +38,15 @@ typedef struct {
 /* Resolves every function of api in lib; returns NULL, or the name of the first function
  * lib does not have. */
 static inline const char *fmi3_api_load(Fmi2Library lib, Fmi3Api *api) {
-#define FMI3_RESOLVE(field, function)                                                          \
-    do {                                                                                       \
-        void *symbol_ = fmi2_library_symbol(lib, #function);                                   \
-        if (symbol_ == NULL) return #function;                                                 \
-        memcpy(&api->field, &symbol_, sizeof symbol_);                                         \
-    } while (0)
-    FMI3_RESOLVE(instantiate, fmi3InstantiateCoSimulation);
-    FMI3_RESOLVE(free_instance, fmi3FreeInstance);
-    FMI3_RESOLVE(enter_initialization_mode, fmi3EnterInitializationMode);
-    FMI3_RESOLVE(exit_initialization_mode, fmi3ExitInitializationMode);
-    FMI3_RESOLVE(terminate, fmi3Terminate);
-    FMI3_RESOLVE(set_float64, fmi3SetFloat64);
-    FMI3_RESOLVE(get_float64, fmi3GetFloat64);
-    FMI3_RESOLVE(set_int32, fmi3SetInt32);
-    FMI3_RESOLVE(do_step, fmi3DoStep);
-#undef FMI3_RESOLVE
+    FMI_RESOLVE(instantiate, fmi3InstantiateCoSimulation);
+    FMI_RESOLVE(free_instance, fmi3FreeInstance);
+    FMI_RESOLVE(enter_initialization_mode, fmi3EnterInitializationMode);
+    FMI_RESOLVE(exit_initialization_mode, fmi3ExitInitializationMode);
+    FMI_RESOLVE(terminate, fmi3Terminate);
+    FMI_RESOLVE(set_float64, fmi3SetFloat64);
+    FMI_RESOLVE(get_float64, fmi3GetFloat64);
+    FMI_RESOLVE(set_int32, fmi3SetInt32);
+    FMI_RESOLVE(do_step, fmi3DoStep);
     return NULL;
 }
 
