@@ -5,7 +5,7 @@ valid FMI 3.0, the interface of their FMI 2.0 twin, and the same results bit for
   (binaries under the platform tuples, the sources in ``sources/buildDescription.xml``);
 - every variable is the FMI 2.0 twin's (name, value reference, causality, variability,
   unit, start, min, max), Real as Float64 and Integer as Int32, plus the independent
-  variable ``time``;
+  variable ``time`` and, with Model Exchange (the plant), the event indicators;
 - the master runs the FMI 3.0 pair (fmpy's FMI 3.0 slave, orchestration/master/fmi3.py) and
   a closed-loop paper run equals the FMI 2.0 pair's bit for bit, in the C step loop and in
   the Python one;
@@ -26,7 +26,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from fmu_common.fmi3 import FMI3_TYPES, TIME_VALUE_REFERENCE
+from fmu_common.fmi3 import FMI3_TYPES, TIME_VALUE_REFERENCE, event_indicator_vr
 from orchestration.api import simulate
 from orchestration.resources import scenario_file
 
@@ -78,8 +78,13 @@ def test_variables_are_the_fmi2_twins(twins: tuple[Path, Path]) -> None:
         return (v.name, v.valueReference, vtype, v.causality, v.variability, v.initial,
                 v.unit, v.start, v.min, v.max, v.description)
 
+    indicators = {event_indicator_vr(i) for i in range(two.numberOfEventIndicators)}
     assert [row(v, FMI3_TYPES[v.type]) for v in two.modelVariables] == \
-        [row(v, v.type) for v in three.modelVariables if v.causality != "independent"]
+        [row(v, v.type) for v in three.modelVariables
+         if v.causality != "independent" and v.valueReference not in indicators]
+    assert {e.variable.valueReference for e in three.eventIndicators} == indicators
+    assert three.numberOfContinuousStates == two.numberOfContinuousStates
+    assert (three.modelExchange is None) == (two.modelExchange is None)
     assert [u.variable.valueReference for u in three.outputs] == \
         [u.variable.valueReference for u in two.outputs]
     assert two.defaultExperiment.stopTime == three.defaultExperiment.stopTime
