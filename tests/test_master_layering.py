@@ -41,8 +41,8 @@ LAYERS: tuple[tuple[str, ...], ...] = (
 #: host, ``ehss build``'s check for the Python headers, the FMU export and its parameter
 #: sets and package version), and for the linear models the plant's reference equations
 #: and parameters, the controller's configuration, registry and Kalman gain (apps.linear),
-#: and the FMI 3.0 twins' identifiers and build (their rules, contract, SSP export and
-#: source FMU).
+#: and the FMI 3.0 twins' identifiers and build (their rules, contract, SSP export, source
+#: FMU and FMU export).
 FMU_IMPORTS: dict[str, tuple[str, ...]] = {
     "plant_fmu.parameters": ("orchestration.scenario.loader",
                              "orchestration.scenario.project_models",
@@ -71,7 +71,8 @@ FMU_IMPORTS: dict[str, tuple[str, ...]] = {
                          "orchestration.apps.export_fmu.export",
                          "orchestration.cli.commands.build"),
     "fmu_common.fmi3": ("orchestration.scenario.project_models",
-                        "orchestration.apps.ssp.export", "orchestration.apps.ssp.source_fmu"),
+                        "orchestration.apps.ssp.export", "orchestration.apps.ssp.source_fmu",
+                        "orchestration.apps.export_fmu.export"),
     "fmu_common.platforms": ("orchestration.apps.ssp.source_fmu",
                              "orchestration.apps.ssp.chost", "orchestration.cli.commands.build",
                              "orchestration.apps.export_fmu.export",
