@@ -5,7 +5,7 @@ valid FMI 3.0, the interface of their FMI 2.0 twin, and the same results bit for
   (binaries under the platform tuples, the sources in ``sources/buildDescription.xml``);
 - every variable is the FMI 2.0 twin's (name, value reference, causality, variability,
   unit, start, min, max), Real as Float64 and Integer as Int32, plus the independent
-  variable ``time``;
+  variable ``time`` and, with Model Exchange (the plant), the event indicators;
 - the master runs the FMI 3.0 pair (fmpy's FMI 3.0 slave, orchestration/master/fmi3.py) and
   a closed-loop paper run equals the FMI 2.0 pair's bit for bit, in the C step loop and in
   the Python one;
@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+import warnings
 import zipfile
 from pathlib import Path
 
@@ -25,7 +26,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from fmu_common.fmi3 import FMI3_TYPES, TIME_VALUE_REFERENCE
+from fmu_common.fmi3 import FMI3_TYPES, TIME_VALUE_REFERENCE, event_indicator_vr
 from orchestration.api import simulate
 from orchestration.resources import scenario_file
 
@@ -77,8 +78,13 @@ def test_variables_are_the_fmi2_twins(twins: tuple[Path, Path]) -> None:
         return (v.name, v.valueReference, vtype, v.causality, v.variability, v.initial,
                 v.unit, v.start, v.min, v.max, v.description)
 
+    indicators = {event_indicator_vr(i) for i in range(two.numberOfEventIndicators)}
     assert [row(v, FMI3_TYPES[v.type]) for v in two.modelVariables] == \
-        [row(v, v.type) for v in three.modelVariables if v.causality != "independent"]
+        [row(v, v.type) for v in three.modelVariables
+         if v.causality != "independent" and v.valueReference not in indicators]
+    assert {e.variable.valueReference for e in three.eventIndicators} == indicators
+    assert three.numberOfContinuousStates == two.numberOfContinuousStates
+    assert (three.modelExchange is None) == (two.modelExchange is None)
     assert [u.variable.valueReference for u in three.outputs] == \
         [u.variable.valueReference for u in two.outputs]
     assert two.defaultExperiment.stopTime == three.defaultExperiment.stopTime
@@ -118,6 +124,38 @@ def test_python_loop_steps_the_fmi3_pair_alike(monkeypatch: pytest.MonkeyPatch,
     python_loop = simulate(scenario_file("paper_no_load.toml"), overrides=overrides)
     assert c_loop.status == python_loop.status == "completed", python_loop.message
     assert np.array_equal(c_loop.frame.to_numpy(), python_loop.frame.to_numpy())
+
+
+@pytest.mark.integration
+def test_without_a_c_compiler_fmpy_steps_the_fmi3_pair_alike_and_says_so(
+        monkeypatch: pytest.MonkeyPatch, tmp_path: Path, native_plant3_fmu_path: Path,
+        native_controller3_fmu_path: Path) -> None:
+    from orchestration.master import c_build, fmi3, native_loop
+
+    overrides = {"fmus.plant": str(native_plant3_fmu_path),
+                 "fmus.controller": str(native_controller3_fmu_path), "stop_time": 0.5,
+                 "acceptance": []}
+    monkeypatch.delenv("EHSS_STEPPER", raising=False)
+    with_compiler = simulate(scenario_file("paper_no_load.toml"), overrides=overrides)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))  # nothing compiled yet
+    cc = (c_build.sysconfig.get_config_var("CC") or "cc").split()[0]
+    assert "/" not in cc  # found on PATH: a PATH without it is a machine without it
+    (tmp_path / "bin").mkdir()
+    monkeypatch.setenv("PATH", str(tmp_path / "bin"))  # here and in the probe's child
+    monkeypatch.setattr(fmi3, "_LIBRARY", [])
+    monkeypatch.setattr(fmi3, "_UNAVAILABLE", [])
+    monkeypatch.setattr(native_loop, "_loaded", None)
+    monkeypatch.setattr(native_loop, "_unavailable", None)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        without = simulate(scenario_file("paper_no_load.toml"), overrides=overrides)
+        again = simulate(scenario_file("paper_no_load.toml"), overrides=overrides)
+    said = [str(w.message) for w in caught if "FMI 3.0 call adapter" in str(w.message)]
+    assert len(said) == 1 and repr(cc) in said[0] and "FMU3Slave" in said[0]
+    assert with_compiler.status == without.status == again.status == "completed"
+    assert np.array_equal(with_compiler.frame.to_numpy(), without.frame.to_numpy())
+    assert np.array_equal(without.frame.to_numpy(), again.frame.to_numpy())
+    assert not fmi3._LIBRARY  # the adapter was never built: the Python functions stepped
 
 
 def _ehss(*args: str, cwd: Path) -> subprocess.CompletedProcess:

@@ -10,8 +10,9 @@
 The plant is linearised exactly (complex-step derivatives of ``plant_fmu/physics.py``,
 :mod:`.plant`), the laws by their linear equivalents (:mod:`.laws`), the loop as the
 sampled-data system the master runs (:mod:`.loop`); :mod:`.freqresp` measures the same
-loop on the co-simulation. docs/linear.md explains each and compares the plant with the
-textbook model (:mod:`.textbook`).
+loop on the co-simulation, and :mod:`.describing` gives the linear loop's response to its
+sines with the valve's kink at the spool's null by its describing function. docs/linear.md
+explains each and compares the plant with the textbook model (:mod:`.textbook`).
 """
 
 from __future__ import annotations
@@ -110,13 +111,14 @@ def law_point(point: OperatingPoint) -> dict[str, float]:
 
 def linear_loop(scenario: str | Path | Any, *, at: float | None = None,
                 operating_point: Mapping[str, float] | None = None,
-                controller: str | None = None, overrides: Sequence[str] = ()
-                ) -> LinearLoop:
+                controller: str | None = None, overrides: Sequence[str] = (),
+                other_branch: float = 0.0) -> LinearLoop:
     """The scenario's closed loop (its controller, or ``controller``: a law or a preset)
     linearised at ``at`` [s] or ``operating_point``, as a sampled-data system on the
-    scenario's communication step."""
+    scenario's communication step; ``other_branch``: the weight of the valve's other
+    branch at the spool's null (:func:`.plant.linearize_plant`)."""
     sc = load(scenario, overrides, controller)
     point = point_of(sc, at=at, point=operating_point)
-    model = linearize_plant(plant_parameters(sc), point)
+    model = linearize_plant(plant_parameters(sc), point, other_branch)
     law = linear_law(sc.controller_parameters, law_point(point))
     return close_loop(model, law, sc.step)
