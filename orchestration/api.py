@@ -32,13 +32,14 @@ from typing import Any
 import pandas as pd
 
 from orchestration.files import jsonable
-from orchestration.master.execution import FAILED, ScenarioRunner, SimulationResult
+from orchestration.master.execution import CompiledRun, ScenarioRunner, SimulationResult
 from orchestration.master.limits import DEFAULT_LIMITS, Limits
 from orchestration.master.model_description import output_names
 from orchestration.master.observers import Observer
 from orchestration.master.system import SystemStructure
 from orchestration.results.acceptance import (
     COMPLETED,
+    FAILED,
     NO_ACCEPTANCE_RULES,
     PASSED,
     REJECTED,
@@ -47,10 +48,10 @@ from orchestration.results.acceptance import (
 )
 from orchestration.results.provenance import provenance
 from orchestration.scenario import Scenario
-from orchestration.scenario.plan import plan_run
+from orchestration.scenario.plan import RunPlan, checked_values, plan_run
 
-__all__ = ["COMPLETED", "FAILED", "NO_ACCEPTANCE_RULES", "PASSED", "REJECTED", "RunResult",
-           "ScenarioRunner", "simulate"]
+__all__ = ["COMPLETED", "FAILED", "NO_ACCEPTANCE_RULES", "PASSED", "REJECTED", "PreparedRun",
+           "RunResult", "ScenarioRunner", "prepare", "simulate"]
 
 
 @dataclass
@@ -129,27 +130,92 @@ def simulate(scenario_or_system: str | Path | Mapping[str, Any] | Scenario | Sys
     Raises ``UserInputError`` for bad input (scenario, system or FMUs, acceptance rules
     that name no recorded signal or no metric, a run above ``limits``), before anything
     runs; a numerical failure is a result with status ``"failed"``, not an exception.
+    The run is :func:`prepare` d, then its :meth:`PreparedRun.run` executes it once.
     """
     own = runner is None
     runner = runner if runner is not None else ScenarioRunner()
     try:
-        plan = plan_run(scenario_or_system, overrides=overrides, start_values=start_values,
-                        record=record, stop_time=stop_time, step=step, start_time=start_time,
-                        algorithm=algorithm, name=name, source=source, limits=limits)
-        scenario = plan.scenario
-        if scenario is not None:
-            plan.record = acceptance_record(
-                scenario.acceptance, scenario.resolved.get("acceptance", []), plan.context,
-                output_names(plan.system, plan.infos),
-                [f"{s.component}.{v}" for s in plan.inputs for v in s.variables],
-                plan.record)
-        master = runner.runner_for(plan.system, plan.context, plan.infos)
+        prepared = prepare(scenario_or_system, overrides=overrides,
+                           start_values=start_values, runner=runner, record=record,
+                           transient_time=transient_time, stop_time=stop_time, step=step,
+                           start_time=start_time, algorithm=algorithm, name=name,
+                           source=source, limits=limits)
+        return prepared.run(observers=observers, realtime=realtime)
+    finally:
+        if own:
+            runner.close()
+
+
+def prepare(scenario_or_system: str | Path | Mapping[str, Any] | Scenario | SystemStructure,
+            *, runner: ScenarioRunner,
+            overrides: Mapping[str, Any] | Sequence[str] | None = None,
+            start_values: Mapping[str, Mapping[str, float | int | bool]] | None = None,
+            record: Sequence[str] | None = None, transient_time: float = 1.0,
+            stop_time: float | None = None, step: float | None = None,
+            start_time: float | None = None, algorithm: str | None = None,
+            name: str = "system", source: str | None = None,
+            limits: Limits = DEFAULT_LIMITS) -> PreparedRun:
+    """A run prepared once on ``runner``'s FMU instances, to execute any number of times
+    with :meth:`PreparedRun.run` (the keywords as :func:`simulate` takes them).
+
+    The scenario is loaded, its system built and its driven inputs sampled, everything is
+    checked against the FMUs once (:func:`~orchestration.scenario.plan.plan_run`), the
+    record the acceptance rules need and the command limit are settled, and the master
+    compiles the run (:meth:`~orchestration.master.execution.Runner.compile`). Raises
+    ``UserInputError`` for bad input, before anything runs.
+    """
+    plan = plan_run(scenario_or_system, overrides=overrides, start_values=start_values,
+                    record=record, stop_time=stop_time, step=step, start_time=start_time,
+                    algorithm=algorithm, name=name, source=source, limits=limits)
+    scenario = plan.scenario
+    if scenario is not None:
+        plan.record = acceptance_record(
+            scenario.acceptance, scenario.resolved.get("acceptance", []), plan.context,
+            output_names(plan.system, plan.infos),
+            [f"{s.component}.{v}" for s in plan.inputs for v in s.variables], plan.record)
+    compiled = runner.runner_for(plan.system, plan.context, plan.infos).compile(
+        plan.system, plan.inputs, plan.times, plan.step, plan.algorithm, plan.record,
+        plan.limits)
+    return PreparedRun(plan, compiled, transient_time)
+
+
+@dataclass
+class PreparedRun:
+    """A checked, compiled run (made by :func:`prepare`): :meth:`run` executes it.
+
+    Attributes:
+        plan: the scenario layer's checked :class:`~orchestration.scenario.plan.RunPlan`
+            (system, driven inputs, grid, record, command limit).
+        compiled: the master's :class:`~orchestration.master.execution.CompiledRun`.
+        transient_time: start of the window of ``max_abs_e_after_transient``, s.
+    """
+
+    plan: RunPlan
+    compiled: CompiledRun
+    transient_time: float = 1.0
+
+    def run(self, start_values: Mapping[str, Mapping[str, float | int | bool]] | None = None,
+            *, observers: Sequence[Observer] = (), realtime: float | None = None,
+            checked: bool = False) -> RunResult:
+        """Execute the run once and judge it.
+
+        ``start_values``: per component, parameter values on top of the prepared ones
+        (as :func:`simulate` takes them), checked against the FMUs and their rules first
+        (a ``UserInputError`` before anything runs) unless ``checked`` says the caller
+        checked this very system already (a sweep checks every run on its client).
+        """
+        plan = self.plan
+        system, u_max = plan.system, plan.u_max
+        if start_values:
+            system = system.with_start_values(start_values)
+            u_max = checked_values(plan, system, checked)
         started = time.time()
-        sim = master.simulate(plan.system, plan.inputs, plan.times, plan.step, plan.algorithm,
-                              plan.record, observers, realtime, plan.limits, infos=plan.infos)
-        metrics, status = judge(sim.frame, plan.step, transient_time, plan.u_max,
-                                None if scenario is None else scenario.acceptance, sim.status)
-        run_info = provenance(plan.system, sim, plan.algorithm, plan.step, plan.n_steps,
+        sim = self.compiled.run(system, observers, realtime)
+        scenario = plan.scenario
+        metrics, status = judge(sim.frame, plan.step, self.transient_time, u_max,
+                                None if scenario is None else scenario.acceptance,
+                                sim.status == FAILED)
+        run_info = provenance(system, sim, plan.algorithm, plan.step, plan.n_steps,
                               started, realtime, status)
         if scenario is None:
             run_info = {"system": plan.name, **run_info}
@@ -159,6 +225,3 @@ def simulate(scenario_or_system: str | Path | Mapping[str, Any] | Scenario | Sys
                         "controller_algorithm": scenario.controller_algorithm, **run_info}
         return RunResult(scenario, sim.frame, metrics, status, sim.message, run_info,
                          name=plan.name, label=plan.label, simulation=sim)
-    finally:
-        if own:
-            runner.close()

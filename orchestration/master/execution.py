@@ -189,7 +189,8 @@ class Runner:
                  realtime: float | None = None, limits: Limits = DEFAULT_LIMITS, *,
                  rules: Mapping[str, ModelRules] = NO_RULES,
                  infos: dict[str, FmuInfo] | None = None) -> SimulationResult:
-        """Run once over ``times`` (t_0 .. t_n, step ``step`` s) and return the result.
+        """Run once over ``times`` (t_0 .. t_n, step ``step`` s) and return the result:
+        :meth:`compile`, then :meth:`CompiledRun.run`.
 
         Args:
             system: the system to run, with this run's parameter values (same components
@@ -204,52 +205,26 @@ class Runner:
                 these inputs, grid, limits and rules: given, the check is not repeated.
         """
         system = system or self.system
-        if not self.compatible(system):
-            raise ValueError("system has other components or FMU files than this runner")
-        self.system = system
-        self._renew()
-        n_steps = len(times) - 1
         if infos is None:
             targets: dict[str, list[str]] = {}
             for sampled in inputs:
                 targets.setdefault(sampled.component, []).extend(sampled.variables)
             check_system(system, action_targets=targets, context=self.context,
-                         grid=(n_steps, step), limits=limits, rules=rules)
-        status, message = OK, ""
-        pacer = RealtimePacer(times, realtime) if realtime else None
-        wall = 0.0
-        columns, comps, record_cols = self._plan(system, inputs, record, algorithm)
-        rows = n_steps + 1
-        limits.check_record(rows, len(columns) + len(record_cols), self.context)
-        matrix = self._record_matrix(rows, len(columns))
-        self.prefill(matrix, comps, inputs)
-        held: dict[str, dict[str, Any]] = {}
-        try:
-            self._initialise(system, comps, inputs, float(times[0]), float(times[-1]),
-                             held)
-            initial_get(comps, matrix)
-            start = time.perf_counter()
-            try:
-                run_steps(comps, matrix, times, step, algorithm, observers, columns,
-                          pace=pacer.pace if pacer else None)
-            finally:
-                wall = time.perf_counter() - start
-        except SimulationError as failure:
-            status, message, rows = FAILED, str(failure), max(failure.rows, 1)
-            if failure.status >= FMI2_FATAL:
-                self.instances[failure.component].fatal = True
-        except _InitError as failure:
-            status, message, rows = FAILED, str(failure), 0
-        for comp in comps:
-            self.instances[comp.name].terminate()
-        frame = results_frame(times, inputs, matrix, columns, record_cols, rows)
-        simulated = float(times[rows - 1] - times[0]) if rows > 1 else 0.0
-        return SimulationResult(
-            frame=frame, status=status, message=message, wall_time=wall,
-            realtime_factor=simulated / wall if wall > 0 else float("inf"),
-            fmus=self.fmu_provenance(),
-            log={n: list(i.messages) for n, i in self.instances.items()},
-            overruns=pacer.overruns if pacer else 0, parameters=held)
+                         grid=(len(times) - 1, step), limits=limits, rules=rules)
+        return self.compile(system, inputs, times, step, algorithm, record,
+                            limits).run(observers=observers, realtime=realtime)
+
+    def compile(self, system: SystemStructure, inputs: Sequence[SampledInputs],
+                times: np.ndarray, step: float, algorithm: str = GAUSS_SEIDEL,
+                record: Sequence[str] | None = None,
+                limits: Limits = DEFAULT_LIMITS) -> CompiledRun:
+        """``system`` (checked, same FMU files as this runner's) with its driven ``inputs``
+        on ``times`` resolved into a :class:`CompiledRun`: value references, record
+        columns and step plans, once; its :meth:`~CompiledRun.run` executes it any number
+        of times. A record above ``limits`` is a ``UserInputError``."""
+        if not self.compatible(system):
+            raise ValueError("system has other components or FMU files than this runner")
+        return CompiledRun(self, system, inputs, times, step, algorithm, record, limits)
 
     def _record_matrix(self, rows: int, cols: int) -> np.ndarray:
         """The run's record matrix, zeroed: kept between runs of the same shape (the
@@ -284,15 +259,13 @@ class Runner:
         """Plan, fill the scenario inputs, initialise and get row 0 (for benchmarks).
 
         Returns (column names, step plans, record matrix) ready for :func:`run_steps`.
-        :meth:`simulate` does the same itself.
+        :meth:`CompiledRun.run` does the same itself.
         """
-        self._renew()
-        columns, comps, _ = self._plan(system, inputs, record, algorithm)
-        matrix = np.zeros((len(times), len(columns)))
-        self.prefill(matrix, comps, inputs)
-        self._initialise(system, comps, inputs, float(times[0]), float(times[-1]))
-        initial_get(comps, matrix)
-        return columns, comps, matrix
+        step = float(times[1] - times[0]) if len(times) > 1 else 0.0
+        compiled = self.compile(system, inputs, times, step, algorithm, record)
+        matrix = np.zeros((len(times), len(compiled.columns)))
+        compiled.start(matrix)
+        return compiled.columns, compiled.comps, matrix
 
     def output_names(self, system: SystemStructure | None = None) -> dict[str, list[str]]:
         """Per component (stepping order), the canonical names of its Real outputs: what a
@@ -374,24 +347,13 @@ class Runner:
                     matrix[:, col:col + width] = sampled.values
                     col += width
 
-    def _start_values(self, system: SystemStructure, name: str,
-                      inputs: Sequence[SampledInputs]) -> StartValues:
-        """The parameter values of component ``name`` for this run; all are read back
-        after initialisation except the inputs the scenario drives (the master sets
-        those itself in initialisation mode)."""
-        driven = {v for s in inputs if s.component == name for v in s.variables}
-        values = system.components[name].parameters
-        return StartValues(((canonical, *self._vr(name, canonical), value)
-                            for canonical, value in values.items()),
-                           checked=[c for c in values if c not in driven])
-
-    def _initialise(self, system: SystemStructure, comps: Sequence[ComponentStep],
-                    inputs: Sequence[SampledInputs], start: float, stop: float,
-                    held: dict[str, dict[str, Any]] | None = None) -> None:
-        """Reset (after a first run), set up, set the start values, initialise with the
-        driven inputs of t_0, then read the start values back into ``held`` (component
-        -> name -> value the FMU holds) and refuse the run if the FMU changed one
-        (:mod:`orchestration.master.start_values`).
+    def _initialise(self, comps: Sequence[ComponentStep], values: Mapping[str, StartValues],
+                    driven: Mapping[str, tuple[list[int], list[float]]], start: float,
+                    stop: float, held: dict[str, dict[str, Any]] | None = None) -> None:
+        """Reset (after a first run), set up, set the start ``values``, initialise with the
+        ``driven`` inputs of t_0 (component -> value references, values), then read the
+        start values back into ``held`` (component -> name -> value the FMU holds) and
+        refuse the run if the FMU changed one (:mod:`orchestration.master.start_values`).
 
         The sequence is the instance's (:class:`~orchestration.master.fmi.Instance`): FMI
         2.0's fmi2Reset, fmi2SetupExperiment, parameters, fmi2EnterInitializationMode,
@@ -400,7 +362,6 @@ class Runner:
         for comp in comps:
             inst = self.instances[comp.name]
             slave = inst.slave
-            values = self._start_values(system, comp.name, inputs)
             call = inst.RESET
             inst.messages.clear()
             try:
@@ -410,18 +371,16 @@ class Runner:
                 call = inst.SETUP
                 inst.setup_experiment(start, stop)
                 call = "setting parameters"
-                values.apply(slave)
+                values[comp.name].apply(slave)
                 call = inst.ENTER
                 inst.enter_initialization()
                 call = "setting initial inputs"
-                for sampled in inputs:
-                    if sampled.component == comp.name:
-                        slave.setReal([self._vr(comp.name, v)[0] for v in sampled.variables],
-                                      [float(x) for x in sampled.values[0]])
+                if comp.name in driven:
+                    slave.setReal(*driven[comp.name])
                 call = inst.EXIT
                 inst.exit_initialization()
                 call = "reading parameters back"
-                now = values.held(slave)
+                now = values[comp.name].held(slave)
             except Exception as exc:  # noqa: BLE001 - fmpy raises FMICallException
                 if getattr(exc, "status", 0) >= FMI2_FATAL:
                     inst.fatal = True  # no further FMI call on it (pythonfmu would crash)
@@ -430,11 +389,113 @@ class Runner:
                                    f"{detail}") from None
             if held is not None:
                 held[comp.name] = now
-            changed = values.changed(now)
+            changed = values[comp.name].changed(now)
             if changed:
                 raise _InitError(f"{comp.name}: after {inst.EXIT} the FMU "
                                  f"holds other values than the master set: "
                                  f"{', '.join(map(str, changed))}")
+
+
+class CompiledRun:
+    """One run of a :class:`Runner`, resolved once and executed any number of times.
+
+    Made by :meth:`Runner.compile`: the record columns, the per-component step plans
+    (:class:`~orchestration.master.fmi.ComponentStep`), the value references of the
+    parameters and of the driven inputs of t_0 are resolved here, once. Each
+    :meth:`run` then sets parameters (the system's, or those of a system of the same
+    shape with other values), initialises, steps in the algorithm's loop and returns the
+    results as columns; nothing is looked up by name on the way.
+    """
+
+    def __init__(self, runner: Runner, system: SystemStructure,
+                 inputs: Sequence[SampledInputs], times: np.ndarray, step: float,
+                 algorithm: str, record: Sequence[str] | None, limits: Limits):
+        self.runner, self.system, self.inputs = runner, system, list(inputs)
+        self.times, self.step, self.algorithm, self.record = times, step, algorithm, record
+        runner.system = system
+        self._resolve()
+        limits.check_record(len(times), len(self.columns) + len(self.record_cols),
+                            runner.context)
+        #: component -> the driven inputs' value references and values at t_0
+        self.driven: dict[str, tuple[list[int], list[float]]] = {}
+        for sampled in self.inputs:
+            vrs, row0 = self.driven.setdefault(sampled.component, ([], []))
+            vrs.extend(runner._vr(sampled.component, v)[0] for v in sampled.variables)
+            row0.extend(float(x) for x in sampled.values[0])
+        #: component -> canonical parameter -> (value reference, FMI type)
+        self._refs: dict[str, dict[str, tuple[int, str]]] = {n: {} for n in system.components}
+
+    def _resolve(self) -> None:
+        """The columns and step plans for the runner's instances as they are now."""
+        self.columns, self.comps, self.record_cols = self.runner._plan(
+            self.system, self.inputs, self.record, self.algorithm)
+        self._instances = dict(self.runner.instances)
+
+    def start_values(self, system: SystemStructure) -> dict[str, StartValues]:
+        """Per component, the parameter values of ``system`` to set; all are read back
+        after initialisation except the inputs the scenario drives (the master sets those
+        itself in initialisation mode)."""
+        out = {}
+        for name, comp in system.components.items():
+            refs, driven = self._refs[name], {v for s in self.inputs if s.component == name
+                                             for v in s.variables}
+            for canonical in comp.parameters.keys() - refs.keys():
+                refs[canonical] = self.runner._vr(name, canonical)
+            out[name] = StartValues(((c, *refs[c], v) for c, v in comp.parameters.items()),
+                                    checked=[c for c in comp.parameters if c not in driven])
+        return out
+
+    def start(self, matrix: np.ndarray, system: SystemStructure | None = None,
+              held: dict[str, dict[str, Any]] | None = None) -> None:
+        """Renew what cannot run as it is, fill the driven inputs into ``matrix``,
+        initialise with ``system``'s values (default: the compiled system's) and get row
+        0 (``held``: the values read back, see :meth:`Runner._initialise`)."""
+        runner = self.runner
+        runner.system = self.system  # the name maps the value references are looked up by
+        runner._renew()
+        if any(runner.instances[n] is not inst for n, inst in self._instances.items()):
+            self._resolve()  # an instance was instantiated again: new handles
+        runner.prefill(matrix, self.comps, self.inputs)
+        runner._initialise(self.comps, self.start_values(system or self.system), self.driven,
+                           float(self.times[0]), float(self.times[-1]), held)
+        initial_get(self.comps, matrix)
+
+    def run(self, system: SystemStructure | None = None, observers: Sequence[Observer] = (),
+            realtime: float | None = None) -> SimulationResult:
+        """Execute once: with the parameter values of ``system`` (the compiled one's by
+        default; else one of the same shape, :meth:`SystemStructure.with_start_values`,
+        whose values the caller has checked), paced at ``realtime`` times the wall clock
+        if given, ``observers`` called between chunks."""
+        runner, times = self.runner, self.times
+        status, message, wall = OK, "", 0.0
+        pacer = RealtimePacer(times, realtime) if realtime else None
+        rows = len(times)
+        matrix = runner._record_matrix(rows, len(self.columns))
+        held: dict[str, dict[str, Any]] = {}
+        try:
+            self.start(matrix, system, held)
+            began = time.perf_counter()
+            try:
+                run_steps(self.comps, matrix, times, self.step, self.algorithm, observers,
+                          self.columns, pace=pacer.pace if pacer else None)
+            finally:
+                wall = time.perf_counter() - began
+        except SimulationError as failure:
+            status, message, rows = FAILED, str(failure), max(failure.rows, 1)
+            if failure.status >= FMI2_FATAL:
+                runner.instances[failure.component].fatal = True
+        except _InitError as failure:
+            status, message, rows = FAILED, str(failure), 0
+        for comp in self.comps:
+            runner.instances[comp.name].terminate()
+        frame = results_frame(times, self.inputs, matrix, self.columns, self.record_cols, rows)
+        simulated = float(times[rows - 1] - times[0]) if rows > 1 else 0.0
+        return SimulationResult(
+            frame=frame, status=status, message=message, wall_time=wall,
+            realtime_factor=simulated / wall if wall > 0 else float("inf"),
+            fmus=runner.fmu_provenance(),
+            log={n: list(i.messages) for n, i in runner.instances.items()},
+            overruns=pacer.overruns if pacer else 0, parameters=held)
 
 
 def results_frame(times: np.ndarray, inputs: Sequence[SampledInputs], matrix: np.ndarray,

@@ -16,6 +16,7 @@ without a code change.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -110,6 +111,18 @@ class SystemStructure:
             self.components[comp].parameters.update(given)
             for name in given:  # set here, not where the scenario wrote it
                 self.components[comp].sources.pop(name, None)
+
+    def with_start_values(self, values: Mapping[str, Mapping[str, float | int | bool]]
+                          ) -> SystemStructure:
+        """A copy of this system with ``values`` set as :meth:`set_start_values` sets them
+        (the same FMU files and connections; this system is left as it is)."""
+        copy = SystemStructure(
+            {n: dataclasses.replace(c, parameters=dict(c.parameters),
+                                    sources=dict(c.sources))
+             for n, c in self.components.items()},
+            list(self.connections), list(self.order))
+        copy.set_start_values(values)
+        return copy
 
     def stepping_order(self) -> list[str]:
         """Component names in stepping order (every component exactly once)."""

@@ -17,15 +17,15 @@ import numpy as np
 import pandas as pd
 
 from orchestration.errors import UserInputError, shown
-from orchestration.master.execution import FAILED
 from orchestration.results.metrics import Columns, compute_metrics, metric_names
 
 #: A run's status: ran to the stop time and every acceptance rule passed; ran to the stop
-#: time with no acceptance rules to judge; or some rule failed (``"failed"``: stopped
-#: early, an FMU error or a NaN).
+#: time with no acceptance rules to judge; some rule failed; or it stopped early (an FMU
+#: error or a NaN).
 PASSED = "passed"
 COMPLETED = "completed"
 REJECTED = "rejected"
+FAILED = "failed"
 
 #: The note beside :data:`COMPLETED` (metrics ``acceptance_note``, the CLI summaries).
 NO_ACCEPTANCE_RULES = "no acceptance rules"
@@ -72,11 +72,12 @@ def acceptance_record(rules: Sequence[dict[str, Any]], written: Sequence[dict[st
 
 
 def judge(frame: pd.DataFrame, step: float, transient_time: float, u_max: float | None,
-          rules: list[dict[str, Any]] | None, status: str) -> tuple[dict[str, Any], str]:
-    """(metrics, status) of a run of ``step`` [s] whose master reported ``status``: the
+          rules: list[dict[str, Any]] | None, failed: bool) -> tuple[dict[str, Any], str]:
+    """(metrics, status) of a run of ``step`` [s], ``failed`` if it stopped early: the
     metrics of :func:`~orchestration.results.metrics.compute_metrics` with ``status``
     and, for a scenario's ``rules`` (None for a system run), ``acceptance`` and
     ``acceptance_passed``."""
+    status = FAILED if failed else ""
     columns = Columns(frame)
     if rules is None:
         metrics = compute_metrics(columns, step, transient_time)

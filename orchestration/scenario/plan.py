@@ -11,7 +11,7 @@ goes to the master's runner as it is.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -43,6 +43,7 @@ class RunPlan:
             say what ran (the scenario's name and controller algorithm, or the system's
             name and ``"system"``).
         u_max: the controller's command limit [V] for the saturation metrics (None: none).
+        driven: component -> the canonical inputs the driven inputs set.
     """
 
     system: SystemStructure
@@ -59,6 +60,7 @@ class RunPlan:
     name: str
     label: str
     u_max: float | None = None
+    driven: dict[str, list[str]] = field(default_factory=dict)
 
 
 def plan_run(scenario_or_system: str | Path | Mapping[str, Any] | Scenario | SystemStructure,
@@ -101,7 +103,20 @@ def plan_run(scenario_or_system: str | Path | Mapping[str, Any] | Scenario | Sys
                          rules=project_rules())
     return RunPlan(system, infos, inputs, times, step, n_steps, algorithm,
                    None if record is None else list(record), context, limits, scenario,
-                   name, label, None if scenario is None else command_limit(system, infos))
+                   name, label, None if scenario is None else command_limit(system, infos),
+                   driven)
+
+
+def checked_values(plan: RunPlan, system: SystemStructure, checked: bool = False
+                   ) -> float | None:
+    """The command limit ``u_max`` [V] of ``system`` (``plan``'s system with other
+    parameter values, :meth:`~orchestration.master.system.SystemStructure.with_start_values`),
+    after checking its values against the FMUs and the project's rules as
+    :func:`plan_run` checks them (a ``UserInputError``), unless ``checked``."""
+    if not checked:
+        check_system(system, plan.driven, plan.context, grid=(plan.n_steps, plan.step),
+                     limits=plan.limits, rules=project_rules())
+    return None if plan.scenario is None else command_limit(system, plan.infos)
 
 
 def _scenario(source: str | Path | Mapping[str, Any] | Scenario,
