@@ -3,7 +3,7 @@
 Every message is one printable line of at most :data:`MAX_MESSAGE` characters, whatever
 the input held: :func:`one_line` turns line breaks and tabs into spaces, writes other
 control characters as escapes (a file cannot move the cursor of the terminal that prints
-its key), and shortens what is too long. :meth:`UserInputError.collected` joins many
+its key), and shortens what is too long. ``UserInputError(label, problems)`` joins many
 problems into such a line and says how many did not fit.
 """
 
@@ -57,21 +57,29 @@ class UserInputError(Exception):
     at most :data:`MAX_MESSAGE` characters here (:func:`one_line`).
     """
 
-    def __init__(self, message: object) -> None:
-        super().__init__(one_line(str(message)))
+    def __init__(self, message: object, problems: Sequence[str] | None = None) -> None:
+        """``message``; with ``problems``, ``message: problem 1; problem 2; ...`` with as
+        many problems as fit in :data:`MAX_MESSAGE` characters, then ``(and N more
+        problems)`` (``message`` is then the label: the file they are all in)."""
+        super().__init__(one_line(str(message) if problems is None
+                                  else _joined(str(message), problems)))
 
     @classmethod
     def collected(cls, label: str, problems: Sequence[str]) -> UserInputError:
-        """``label: problem 1; problem 2; ...`` with as many problems as fit in
-        :data:`MAX_MESSAGE` characters, then ``(and N more problems)``."""
-        text = one_line(label, MAX_MESSAGE // 2) + ": "
-        for i, problem in enumerate(problems):
-            reserve = 0 if i == len(problems) - 1 else len(" (and 9999 more problems)")
-            room = MAX_MESSAGE - len(text) - reserve - (0 if i == 0 else 2)
-            piece = one_line(problem)
-            if i > 0 and len(piece) > room:
-                left = len(problems) - i
-                text += f" (and {left} more problem{'s' if left > 1 else ''})"
-                break
-            text += ("" if i == 0 else "; ") + one_line(piece, max(room, 20))
-        return cls(text)
+        """The same as ``UserInputError(label, problems)``."""
+        return cls(label, problems)
+
+
+def _joined(label: str, problems: Sequence[str]) -> str:
+    """``label: problem 1; problem 2; ...``, at most :data:`MAX_MESSAGE` characters."""
+    text = one_line(label, MAX_MESSAGE // 2) + ": "
+    for i, problem in enumerate(problems):
+        reserve = 0 if i == len(problems) - 1 else len(" (and 9999 more problems)")
+        room = MAX_MESSAGE - len(text) - reserve - (0 if i == 0 else 2)
+        piece = one_line(problem)
+        if i > 0 and len(piece) > room:
+            left = len(problems) - i
+            text += f" (and {left} more problem{'s' if left > 1 else ''})"
+            break
+        text += ("" if i == 0 else "; ") + one_line(piece, max(room, 20))
+    return text

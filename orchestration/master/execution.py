@@ -129,7 +129,7 @@ class Runner:
             if problem is not None:
                 problems.append(f"{name}: {path} cannot be loaded: {problem}")
         if problems:
-            raise UserInputError.collected(context, problems)
+            raise UserInputError(context, problems)
         self._tmp = tempfile.mkdtemp(prefix="ehss-fmus-")
         try:
             for index, name in enumerate(system.stepping_order()):
@@ -158,7 +158,7 @@ class Runner:
         out = {}
         for name, info in self.infos.items():
             if name not in self._sha:
-                self._sha[name] = sha256_of(info.path)
+                self._sha[name] = info.sha256
             out[name] = {"path": str(info.path), "guid": info.guid, "sha256": self._sha[name],
                          "model_identifier": info.model_identifier}
         return out

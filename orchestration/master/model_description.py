@@ -76,6 +76,11 @@ class FmuInfo:
     def model_identifier(self) -> str:
         return self.model_description.coSimulation.modelIdentifier
 
+    @property
+    def sha256(self) -> str:
+        """The SHA-256 hex digest of the FMU file as it is now (:func:`sha256_of`)."""
+        return sha256_of(self.path)
+
 
 #: Digests by (path, modification time, size): an unchanged file is hashed once.
 _DIGESTS: dict[tuple[str, int, int], str] = {}
@@ -545,8 +550,8 @@ def _refusal(context: str, problems: list[str], elsewhere: dict[str, list[str]]
     with ``context`` and each other file before its problems."""
     if not problems and len(elsewhere) == 1:
         (file, found), = elsewhere.items()
-        return UserInputError.collected(file, found)
-    return UserInputError.collected(context, [
+        return UserInputError(file, found)
+    return UserInputError(context, [
         *problems, *(f"{file}: {line}" for file, found in elsewhere.items() for line in found)])
 
 
@@ -562,3 +567,22 @@ def output_names(system: SystemStructure, infos: dict[str, FmuInfo]) -> dict[str
                      if v.causality == "output" and v.type == "Real"
                      and v.name not in infos[name].negated]
     return out
+
+
+def run_value(system: SystemStructure, infos: Mapping[str, FmuInfo], component: str,
+              canonical: str) -> Any:
+    """The value a run of ``system`` gives the variable ``canonical`` of ``component``:
+    its parameter value, else the start value its FMU declares (in ``infos``, as
+    :func:`check_system` returns them) as a float; None without such a component, variable
+    or numeric start value."""
+    comp = system.components.get(component)
+    if comp is None:
+        return None
+    if canonical in comp.parameters:
+        return comp.parameters[canonical]
+    info = infos.get(component)
+    var = info.variables.get(comp.fmu_name(canonical)) if info is not None else None
+    try:
+        return float(var.start) if var is not None and var.start is not None else None
+    except (TypeError, ValueError):
+        return None

@@ -67,7 +67,7 @@ def acceptance_record(rules: Sequence[dict[str, Any]], written: Sequence[dict[st
             problems.append(f"key 'acceptance[{i}].{key}': no {what} {shown(rule[key])}"
                             f"{hint}")
     if problems:
-        raise UserInputError.collected(source, problems)
+        raise UserInputError(source, problems)
     return record
 
 

@@ -7,9 +7,6 @@ import platform
 import time
 from typing import Any
 
-from orchestration.master.execution import SimulationResult
-from orchestration.master.system import SystemStructure
-
 
 @functools.cache
 def package_versions() -> dict[str, str]:
@@ -25,12 +22,12 @@ def package_versions() -> dict[str, str]:
     return out
 
 
-def provenance(system: SystemStructure, sim: SimulationResult, algorithm: str, step: float,
-               n_steps: int, started: float, realtime: float | None,
-               status: str) -> dict[str, Any]:
-    """What ran (``system`` with its parameter values, ``n_steps`` of ``step`` [s] by
-    ``algorithm``), with which FMUs and versions, when (``started``, s since the epoch) and
-    how long it took (run.json).
+def provenance(system: Any, sim: Any, algorithm: str, step: float, n_steps: int,
+               started: float, realtime: float | None, status: str) -> dict[str, Any]:
+    """What ran (``system``, the master's ``SystemStructure``, with its parameter values,
+    ``n_steps`` of ``step`` [s] by ``algorithm``), with which FMUs and versions (``sim``,
+    the master's ``SimulationResult``), when (``started``, s since the epoch) and how long
+    it took (run.json).
 
     ``parameters`` holds the values the FMUs hold after initialisation, read back
     (empty for a component whose initialisation failed before the read-back);

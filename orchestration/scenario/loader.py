@@ -27,15 +27,12 @@ from orchestration.errors import UserInputError
 from orchestration.master.actions import (
     FORCES,
     TRAJECTORIES,
-    SampledInputs,
-    force_samples,
     trajectory_samples,
 )
 from orchestration.master.actions.registry import TableFileError
 from orchestration.master.algorithm import ALGORITHMS, GAUSS_SEIDEL, exact_steps
 from orchestration.master.limits import DEFAULT_LIMITS, MAX_TABLE_BYTES, Limits
 from orchestration.master.model_description import read_fmu_info
-from orchestration.master.system import SystemStructure
 from orchestration.resources import fmu_file
 from orchestration.scenario import schema as sch
 from orchestration.scenario.plant_presets import plant_preset
@@ -44,8 +41,6 @@ from orchestration.scenario.profiles import force_node, trajectory_node
 from orchestration.scenario.project_models import (
     CONTROLLER,
     PLANT,
-    REFERENCE_INPUTS,
-    default_system,
     parameter_types,
 )
 from plant_fmu.core import RK4_CORES as PLANT_RK4_CORES
@@ -275,11 +270,11 @@ def _refusal(label: str, problems: list[str], command_line: dict[str, str]
         else:
             given.append((item, problem))
     if not given:
-        return UserInputError.collected(label, problems)
+        return UserInputError(label, problems)
     lines = [f"--set {item}: {text}" for item, text in given]
     if not in_file:
-        return UserInputError.collected(f"--set {given[0][0]}", [given[0][1], *lines[1:]])
-    return UserInputError.collected(label, [*in_file, *lines])
+        return UserInputError(f"--set {given[0][0]}", [given[0][1], *lines[1:]])
+    return UserInputError(label, [*in_file, *lines])
 
 
 def _resolve(data: dict[str, Any], label: str, base: Path, problems: list[str],
@@ -553,73 +548,3 @@ def _check_plant_values(values: dict[str, Any], sources: dict[str, tuple[str, st
             problems.append(f"{where}key '{key}': {exc}")
     except TypeError as exc:
         problems.append(f"key 'plant.parameters': {exc}")
-
-
-def build_system(scenario: Scenario) -> SystemStructure:
-    """The default two-FMU system with the scenario's FMUs, name maps and parameters."""
-    system = default_system(scenario.plant_fmu, scenario.controller_fmu,
-                            scenario.plant_name_map, scenario.controller_name_map)
-    system.components[CONTROLLER].parameters.update(scenario.controller_parameters)
-    system.components[PLANT].parameters.update(scenario.plant_parameters)
-    for name, sources in scenario.parameter_sources.items():
-        system.components[name].sources.update(sources)
-    return system
-
-
-def scenario_inputs(scenario: Scenario, t: np.ndarray) -> list[SampledInputs]:
-    """The default system's driven inputs: controller reference, plant F_ext if any force.
-
-    A CSV table that cannot be used, or a profile whose samples are not finite numbers
-    (an amplitude or a frequency so large that they overflow), is a ``UserInputError``
-    naming the file and the key. The samples are read-only, and kept for the next call
-    with the same grid and profiles (:data:`_SAMPLED`).
-    """
-    key = (len(t), float(t[0]) if len(t) else 0.0, float(t[-1]) if len(t) else 0.0,
-           repr(scenario.trajectory), repr(scenario.forces))
-    kept = _SAMPLED.get(key)
-    if kept is not None and np.array_equal(kept[0], t):
-        return [SampledInputs(s.component, list(s.variables), s.values) for s in kept[1]]
-    reference = _samples(scenario, "trajectory", trajectory_samples, scenario.trajectory, t)
-    inputs = [SampledInputs(CONTROLLER, list(REFERENCE_INPUTS),
-                            np.ascontiguousarray(reference))]
-    if scenario.forces:
-        force = _samples(scenario, "disturbance.force", force_samples, scenario.forces, t)
-        inputs.append(SampledInputs(PLANT, ["F_ext"],
-                                    np.ascontiguousarray(force.reshape(-1, 1))))
-    if "file" not in scenario.trajectory and not any("file" in f for f in scenario.forces):
-        for sampled in inputs:
-            sampled.values.flags.writeable = False
-        if len(_SAMPLED) >= _SAMPLED_MAX:
-            del _SAMPLED[next(iter(_SAMPLED))]
-        _SAMPLED[key] = (np.array(t), inputs)
-    return [SampledInputs(s.component, list(s.variables), s.values) for s in inputs]
-
-
-#: Driven inputs by (grid length and ends, trajectory and force tables), with their grid:
-#: the runs of a sweep or a tuning that share them sample them once (read-only arrays;
-#: the grid is compared whole before they are reused). Profiles read from a table file
-#: are sampled anew each time (the file may change). Bounded: the oldest goes first.
-_SAMPLED: dict[tuple[Any, ...], tuple[np.ndarray, list[SampledInputs]]] = {}
-_SAMPLED_MAX = 16
-
-
-def _samples(scenario: Scenario, key: str, sample: Any, spec: Any, t: np.ndarray
-             ) -> np.ndarray:
-    """``sample(spec, t)``, finite, or a ``UserInputError`` naming ``key``."""
-    try:
-        with np.errstate(all="ignore"):
-            values = sample(spec, t)
-    except TableFileError as exc:
-        raise _table_error(key, exc) from None
-    except (OverflowError, ValueError, ZeroDivisionError) as exc:
-        raise UserInputError(f"{scenario.source}: key '{key}': cannot be sampled on the "
-                             f"grid ({exc})") from None
-    if not np.all(np.isfinite(values)):
-        raise UserInputError(f"{scenario.source}: key '{key}': the profile is not finite on "
-                             f"the grid (its values or derivatives overflow; expected "
-                             f"smaller amplitudes, frequencies or rates)")
-    return values
-
-
-def _table_error(key: str, exc: TableFileError) -> UserInputError:
-    return UserInputError(f"{exc.path}: key '{key}.file': {exc}".replace("\n", " "))

@@ -10,6 +10,7 @@ goes to the master's runner as it is.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -18,13 +19,27 @@ from typing import Any
 import numpy as np
 
 from orchestration.errors import UserInputError
-from orchestration.master.actions import SampledInputs
+from orchestration.master.actions import (
+    InputProfile,
+    SampledInputs,
+    force_samples,
+    sampled_inputs,
+    trajectory_samples,
+)
+from orchestration.master.actions.registry import TableFileError
 from orchestration.master.algorithm import ALGORITHMS, GAUSS_SEIDEL, exact_steps, time_grid
 from orchestration.master.limits import DEFAULT_LIMITS, Limits
-from orchestration.master.model_description import FmuInfo, check_system
+from orchestration.master.model_description import FmuInfo, check_system, run_value
 from orchestration.master.system import SystemStructure
-from orchestration.scenario.loader import Scenario, build_system, load_scenario, scenario_inputs
-from orchestration.scenario.project_models import command_limit, project_rules
+from orchestration.scenario.loader import Scenario, load_scenario
+from orchestration.scenario.project_models import (
+    COMMAND_LIMIT,
+    CONTROLLER,
+    PLANT,
+    REFERENCE_INPUTS,
+    default_system,
+    project_rules,
+)
 
 
 @dataclass
@@ -80,12 +95,13 @@ def plan_run(scenario_or_system: str | Path | Mapping[str, Any] | Scenario | Sys
         context = source or name
         n_steps, num, den, start, algorithm = _system_grid(context, stop_time, step,
                                                            start_time, algorithm)
-        label = "system"
+        label, profiles = "system", []
     else:
         if any(v is not None for v in (stop_time, step, start_time, algorithm)):
             raise ValueError("a scenario has its own time grid and algorithm: set them "
                              "with overrides")
         scenario = _scenario(scenario_or_system, overrides, limits)
+        profiles = input_profiles(scenario)
         system = build_system(scenario)
         context, name, label = scenario.source, scenario.name, scenario.controller_algorithm
         n_steps, step, algorithm = scenario.n_steps, scenario.step, scenario.algorithm
@@ -94,17 +110,17 @@ def plan_run(scenario_or_system: str | Path | Mapping[str, Any] | Scenario | Sys
     system.set_start_values(start_values or {})
     limits.check_steps(n_steps, context)
     times = time_grid(n_steps, num, den, start)
-    inputs = [] if scenario is None else scenario_inputs(scenario, times)
+    inputs = sampled_inputs(profiles, times)
     driven: dict[str, list[str]] = {}  # component -> the canonical inputs driven
     for sampled in inputs:
         driven.setdefault(sampled.component, []).extend(sampled.variables)
     # every check of the FMUs and the rules before any FMU is loaded
     infos = check_system(system, driven, context, grid=(n_steps, step), limits=limits,
                          rules=project_rules())
+    u_max = None if scenario is None else run_value(system, infos, *COMMAND_LIMIT)
     return RunPlan(system, infos, inputs, times, step, n_steps, algorithm,
                    None if record is None else list(record), context, limits, scenario,
-                   name, label, None if scenario is None else command_limit(system, infos),
-                   driven)
+                   name, label, u_max, driven)
 
 
 def checked_values(plan: RunPlan, system: SystemStructure, checked: bool = False
@@ -116,7 +132,7 @@ def checked_values(plan: RunPlan, system: SystemStructure, checked: bool = False
     if not checked:
         check_system(system, plan.driven, plan.context, grid=(plan.n_steps, plan.step),
                      limits=plan.limits, rules=project_rules())
-    return None if plan.scenario is None else command_limit(system, plan.infos)
+    return None if plan.scenario is None else run_value(system, plan.infos, *COMMAND_LIMIT)
 
 
 def _scenario(source: str | Path | Mapping[str, Any] | Scenario,
@@ -151,3 +167,83 @@ def _system_grid(source: str, stop_time: float | None, step: float | None,
                              f"steps")
     n_steps, num, den = steps
     return n_steps, num, den, start, algorithm
+
+
+def build_system(scenario: Scenario) -> SystemStructure:
+    """The default two-FMU system with the scenario's FMUs, name maps and parameters."""
+    system = default_system(scenario.plant_fmu, scenario.controller_fmu,
+                            scenario.plant_name_map, scenario.controller_name_map)
+    system.components[CONTROLLER].parameters.update(scenario.controller_parameters)
+    system.components[PLANT].parameters.update(scenario.plant_parameters)
+    for name, sources in scenario.parameter_sources.items():
+        system.components[name].sources.update(sources)
+    return system
+
+
+def input_profiles(scenario: Scenario) -> list[InputProfile]:
+    """The default system's driven inputs as functions of time: the controller's reference
+    (x_d and three derivatives), and the plant's F_ext if there is any force.
+
+    Sampled, a CSV table that cannot be used, or a profile whose samples are not finite
+    numbers (an amplitude or a frequency so large that they overflow), is a
+    ``UserInputError`` naming the file and the key.
+    """
+    profiles = [InputProfile(CONTROLLER, REFERENCE_INPUTS, functools.partial(
+        _samples, scenario.source, "trajectory", trajectory_samples, scenario.trajectory))]
+    if scenario.forces:
+        profiles.append(InputProfile(PLANT, ("F_ext",), functools.partial(
+            _samples, scenario.source, "disturbance.force", force_samples, scenario.forces)))
+    return profiles
+
+
+def scenario_inputs(scenario: Scenario, t: np.ndarray) -> list[SampledInputs]:
+    """The default system's driven inputs (:func:`input_profiles`) sampled on the grid
+    times ``t`` [s]."""
+    return sampled_inputs(input_profiles(scenario), t)
+
+
+#: Samples of a profile by (its key, the profile, the grid's length and ends), with their
+#: grid: the runs of a sweep or a tuning that share them sample them once (read-only
+#: arrays; the grid is compared whole before they are reused). Profiles read from a table
+#: file are sampled anew each time (the file may change). Bounded: the oldest goes first.
+_SAMPLED: dict[tuple[Any, ...], tuple[np.ndarray, np.ndarray]] = {}
+_SAMPLED_MAX = 32
+
+
+def _samples(source: str, key: str, sample: Any, spec: Any, t: np.ndarray) -> np.ndarray:
+    """``sample(spec, t)`` as a C-contiguous array, finite, or a ``UserInputError`` naming
+    ``key`` of the scenario ``source``; kept for the next call with the same profile and
+    grid (:data:`_SAMPLED`)."""
+    cache = (key, repr(spec), len(t), float(t[0]) if len(t) else 0.0,
+             float(t[-1]) if len(t) else 0.0)
+    kept = _SAMPLED.get(cache)
+    if kept is not None and np.array_equal(kept[0], t):
+        return kept[1]
+    try:
+        with np.errstate(all="ignore"):
+            values = np.ascontiguousarray(sample(spec, t))
+    except TableFileError as exc:
+        raise _table_error(key, exc) from None
+    except (OverflowError, ValueError, ZeroDivisionError) as exc:
+        raise UserInputError(f"{source}: key '{key}': cannot be sampled on the "
+                             f"grid ({exc})") from None
+    if not np.all(np.isfinite(values)):
+        raise UserInputError(f"{source}: key '{key}': the profile is not finite on "
+                             f"the grid (its values or derivatives overflow; expected "
+                             f"smaller amplitudes, frequencies or rates)")
+    if not _from_file(spec):
+        values.flags.writeable = False
+        if len(_SAMPLED) >= _SAMPLED_MAX:
+            del _SAMPLED[next(iter(_SAMPLED))]
+        _SAMPLED[cache] = (np.array(t), values)
+    return values
+
+
+def _from_file(spec: dict[str, Any] | list[dict[str, Any]]) -> bool:
+    """True if the profile ``spec`` (a trajectory table, or a list of force tables) reads
+    a table file."""
+    return "file" in spec if isinstance(spec, dict) else any("file" in f for f in spec)
+
+
+def _table_error(key: str, exc: TableFileError) -> UserInputError:
+    return UserInputError(f"{exc.path}: key '{key}.file': {exc}".replace("\n", " "))

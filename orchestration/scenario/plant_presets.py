@@ -54,7 +54,7 @@ def read_plant_preset(path: Path) -> PlantPreset:
     problems: list[str] = []
     data = PLANT_PRESET_SCHEMA.check(raw, "", problems)
     if problems:
-        raise UserInputError.collected(str(path), problems)
+        raise UserInputError(str(path), problems)
     return PlantPreset(path.stem, path, data["description"], data.get("parameter_set"),
                        dict(data["parameters"]))
 

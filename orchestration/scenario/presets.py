@@ -87,7 +87,7 @@ def _read_preset(path: Path) -> Preset:
     problems: list[str] = []
     data = PRESET_SCHEMA.check(sch.read_toml(path), "", problems)
     if problems:
-        raise UserInputError.collected(str(path), problems)
+        raise UserInputError(str(path), problems)
     return Preset(path.stem, path, data["algorithm"], data["description"],
                   dict(data["parameters"]))
 

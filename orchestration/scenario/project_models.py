@@ -18,7 +18,7 @@ project's plant and controller lives here, above it, and reaches it as data:
   are tested to refuse the same values with the same words), on the values the run will
   set over the FMUs' defaults, so that such a value is a ``UserInputError`` (exit 2)
   before anything runs instead of a failed run;
-- the controller's command limit ``u_max`` [V] of a run (:func:`command_limit`), which the
+- the controller's command limit ``u_max`` [V] (:data:`COMMAND_LIMIT`), which the
   saturation metrics need;
 - the interface contract of each FMU (:func:`project_contracts`), which ``ehss validate``
   checks.
@@ -38,7 +38,6 @@ from typing import TYPE_CHECKING, Any
 
 from orchestration.errors import shown
 from orchestration.master.limits import MAX_SAMPLES_PER_STEP
-from orchestration.master.model_description import FmuInfo
 from orchestration.master.rules import ModelRules, Problem
 from orchestration.master.system import Component, SystemStructure
 
@@ -62,6 +61,10 @@ DEFAULT_CONNECTIONS: tuple[tuple[str, str, str, str], ...] = (
 #: The controller inputs a trajectory drives: x_d [m] and its first three derivatives.
 REFERENCE_INPUTS = ("x_ref", "dx_ref", "ddx_ref", "dddx_ref")
 
+#: (component, parameter) of the controller's command limit ``u_max`` [V], which the
+#: saturation metrics of a run need (its value set, else its FMU's declared start).
+COMMAND_LIMIT = (CONTROLLER, "u_max")
+
 
 def default_system(plant_fmu: Path, controller_fmu: Path,
                    plant_name_map: dict[str, str] | None = None,
@@ -81,22 +84,6 @@ def default_system(plant_fmu: Path, controller_fmu: Path,
     for connection in DEFAULT_CONNECTIONS:
         system.connect(*connection)
     return system
-
-
-def command_limit(system: SystemStructure, infos: Mapping[str, FmuInfo]) -> float | None:
-    """The controller's command limit ``u_max`` [V] of a run: its parameter value, else
-    the start value its FMU declares; None without a controller or without ``u_max``."""
-    component = system.components.get(CONTROLLER)
-    if component is None:
-        return None
-    if "u_max" in component.parameters:
-        return component.parameters["u_max"]
-    info = infos.get(CONTROLLER)
-    var = info.variables.get(component.fmu_name("u_max")) if info is not None else None
-    try:
-        return float(var.start) if var is not None and var.start is not None else None
-    except (TypeError, ValueError):
-        return None
 
 
 def _message(exc: Exception) -> Problem:

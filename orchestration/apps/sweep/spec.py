@@ -264,7 +264,7 @@ def load_sweep(path: Path | str) -> SweepSpec:
     problems: list[str] = []
     doc = SWEEP_SCHEMA.check(sch.read_toml(source), "", problems)
     if problems:
-        raise UserInputError.collected(str(source), problems)
+        raise UserInputError(str(source), problems)
     sweep, output, summary = doc["sweep"], doc["output"], doc["summary"]
 
     scenario = (source.parent / sweep["scenario"]).resolve()
@@ -307,7 +307,7 @@ def load_sweep(path: Path | str) -> SweepSpec:
         problems.append(f"key 'summary.rank_by': expected one of summary.metrics "
                         f"({', '.join(summary['metrics'])}), got {rank_by!r}")
     if problems:
-        raise UserInputError.collected(str(source), problems)
+        raise UserInputError(str(source), problems)
 
     return SweepSpec(
         source=source,

@@ -2,16 +2,19 @@
 
 :mod:`.trajectories` and :mod:`.forces` hold the profiles a scenario names, each
 module with its registry (:mod:`.registry`: a new profile is one registered function);
-:mod:`.inputs` the sampled inputs the runner sets every step.
+:mod:`.inputs` the input profiles a scenario hands over (functions of time) and their
+samples on the grid, which the runner sets every step.
 """
 
 from orchestration.master.actions.forces import FORCES
 from orchestration.master.actions.inputs import (
+    InputProfile,
     SampledInputs,
     force_samples,
+    sampled_inputs,
     trajectory_samples,
 )
 from orchestration.master.actions.trajectories import TRAJECTORIES
 
-__all__ = ["FORCES", "TRAJECTORIES", "SampledInputs", "force_samples",
-           "trajectory_samples"]
+__all__ = ["FORCES", "TRAJECTORIES", "InputProfile", "SampledInputs", "force_samples",
+           "sampled_inputs", "trajectory_samples"]

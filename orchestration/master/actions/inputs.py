@@ -10,6 +10,7 @@ FMU, the signals are exact closed forms at the communication points.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -30,6 +31,32 @@ class SampledInputs:
     component: str
     variables: list[str]
     values: np.ndarray
+
+
+@dataclass(frozen=True)
+class InputProfile:
+    """Inputs of one component that a scenario drives, as a function of time.
+
+    ``sample(t)`` gives the values of ``variables`` (canonical names) at the grid times
+    ``t`` [s], one row per time: shape (len(t), len(variables)), or (len(t),) for one
+    variable; it may raise ``UserInputError`` naming what cannot be sampled.
+    """
+
+    component: str
+    variables: tuple[str, ...]
+    sample: Callable[[np.ndarray], np.ndarray]
+
+
+def sampled_inputs(profiles: Sequence[InputProfile], times: np.ndarray
+                   ) -> list[SampledInputs]:
+    """Each of ``profiles`` sampled once on the grid ``times`` [s], as the
+    :class:`SampledInputs` the runner copies into the record before step 0."""
+    out = []
+    for profile in profiles:
+        values = profile.sample(times)
+        out.append(SampledInputs(profile.component, list(profile.variables),
+                                 values.reshape(len(times), len(profile.variables))))
+    return out
 
 
 def trajectory_samples(spec: dict[str, Any], t: np.ndarray) -> np.ndarray:
