@@ -1,4 +1,4 @@
-"""The real sweep backend: each run goes through the one run entry, ``api.simulate``.
+"""The real sweep backend: each run goes through the one run entry, ``api.prepare``.
 
 :class:`MasterBackend` travels to the workers with every task (it is small: the base
 scenario as a dict plus the sweep's fixed overrides). On a worker it opens one
@@ -12,6 +12,16 @@ so a sweep parameter is any scenario key the master's ``--set`` takes
 (``plant.parameters.beta_e``, ``controller.asmc.parameters.eta``, ``sensors.seed``,
 ``stop_time`` ...). :meth:`MasterBackend.for_sweep` validates every run on the client
 first, and the FMUs once, so bad input stops the sweep before any worker starts.
+
+Most sweeps vary parameter values only. When every run of a sweep is its controller's
+base scenario (the base with the fixed overrides and the controller) with other
+parameter values, and nothing else, :meth:`MasterBackend.for_sweep` finds, from the
+loader's own record of where each value is written (``Scenario.parameter_sources``), the
+component parameter each varied key sets, and checks for every run that setting it gives
+exactly that run's system. Then each worker loads, checks and compiles the base once
+(:func:`orchestration.api.prepare`) and runs each variant as
+``prepared.run({component: {parameter: value}}, checked=True)``: the same values on the
+same FMUs, bit for bit, without loading and checking the scenario again per run.
 
 Workers need the same files at the same paths as the client (the FMUs, presets, CSV
 tables): true for the local cluster, and for a remote one on a shared file system.
@@ -53,6 +63,9 @@ class MasterBackend:
             stores no series records only the signals of the metrics
             (:data:`~orchestration.results.metrics.METRIC_SIGNALS`, and those the
             acceptance rules judge): the same metrics, fewer values fetched per step.
+        parameter_keys: varied scenario key -> (component, parameter) it sets, when every
+            run is its controller's base scenario with other parameter values (checked
+            run by run on the client); None: each run is loaded as a scenario of its own.
     """
 
     scenario: dict[str, Any]
@@ -61,6 +74,7 @@ class MasterBackend:
     key: str
     transient_time: float = 1.0
     record: list[str] | None = None
+    parameter_keys: dict[str, tuple[str, str]] | None = None
 
     @classmethod
     def for_sweep(cls, spec: SweepSpec, runs: list[RunSpec] | None = None) -> MasterBackend:
@@ -83,6 +97,8 @@ class MasterBackend:
         backend = cls(scenario=data, scenario_file=str(spec.scenario), fixed=dict(spec.fixed),
                       key="")
         fmu_paths: dict[str, Path] = {}
+        keys: dict[str, tuple[str, str]] | None = {}
+        bases: dict[str | None, Any] = {}
         for run in runs:
             overrides = backend.overrides(run.controller, run.parameters)
 
@@ -109,6 +125,12 @@ class MasterBackend:
                            for v in names}
                 backend.record = [s for s in METRIC_SIGNALS if s in outputs]
             fmu_paths.update({n: c.fmu_path for n, c in system.components.items()})
+            if keys is not None:
+                if run.controller not in bases:
+                    bases[run.controller] = _base(backend, data, spec, run.controller)
+                keys = _parameter_keys(bases[run.controller], scenario, system,
+                                       run.parameters, keys)
+        backend.parameter_keys = keys
         digest = hashlib.sha256()
         for name in sorted(fmu_paths):
             path = fmu_paths[name].resolve()
@@ -130,19 +152,24 @@ class MasterBackend:
         return self.key
 
     def open_runner(self) -> Any:
-        from orchestration.api import ScenarioRunner
-
-        return ScenarioRunner()
+        return _Session()
 
     def run(self, runner: Any, controller: str | None,
             overrides: dict[str, Any]) -> BackendResult:
         from orchestration.api import FAILED, simulate
         from orchestration.scenario import load_scenario
 
-        scenario = load_scenario(self.scenario, self.overrides(controller, overrides),
-                                 base_dir=Path(self.scenario_file).parent)
-        result = simulate(scenario, runner=runner, transient_time=self.transient_time,
-                          record=self.record)
+        if self.parameter_keys is not None:
+            values: dict[str, dict[str, Any]] = {}
+            for key, value in overrides.items():
+                component, name = self.parameter_keys[key]
+                values.setdefault(component, {})[name] = value
+            result = runner.prepared(self, controller).run(values, checked=True)
+        else:
+            scenario = load_scenario(self.scenario, self.overrides(controller, overrides),
+                                     base_dir=Path(self.scenario_file).parent)
+            result = simulate(scenario, runner=runner.runner,
+                              transient_time=self.transient_time, record=self.record)
         rules = result.metrics.get("acceptance") or []
         return BackendResult(
             frame=result.frame,
@@ -155,6 +182,88 @@ class MasterBackend:
 
     def close_runner(self, runner: Any) -> None:
         runner.close()
+
+
+class _Session:
+    """A worker's runner for one backend key: the :class:`~orchestration.api.ScenarioRunner`
+    of its FMU files, and the runs prepared on it, one per base scenario and controller."""
+
+    def __init__(self) -> None:
+        from orchestration.api import ScenarioRunner
+
+        self.runner = ScenarioRunner()
+        self._prepared: dict[tuple[Any, ...], Any] = {}
+
+    def prepared(self, backend: MasterBackend, controller: str | None) -> Any:
+        """The base scenario of ``controller`` prepared once (loaded, checked, compiled)."""
+        key = (repr(backend.scenario), backend.scenario_file, repr(backend.fixed),
+               backend.transient_time, None if backend.record is None
+               else tuple(backend.record), controller)
+        prepared = self._prepared.get(key)
+        if prepared is None:
+            from orchestration.api import prepare
+            from orchestration.scenario import load_scenario
+
+            scenario = load_scenario(backend.scenario, backend.overrides(controller, {}),
+                                     base_dir=Path(backend.scenario_file).parent)
+            prepared = prepare(scenario, runner=self.runner,
+                               transient_time=backend.transient_time, record=backend.record)
+            self._prepared[key] = prepared
+        return prepared
+
+    def close(self) -> None:
+        self._prepared.clear()
+        self.runner.close()
+
+
+def _base(backend: MasterBackend, data: dict[str, Any], spec: SweepSpec,
+          controller: str | None) -> Any:
+    """(scenario, system) of ``controller``'s base scenario (the fixed overrides and the
+    controller, no varied key), or None if it is not a valid scenario of its own."""
+    from orchestration.scenario import build_system, load_scenario
+
+    try:
+        scenario = load_scenario(data, backend.overrides(controller, {}),
+                                 base_dir=spec.scenario.parent, label=str(spec.scenario))
+    except UserInputError:
+        return None
+    return scenario, build_system(scenario)
+
+
+#: The fields of a :class:`~orchestration.scenario.Scenario` that parameter values alone
+#: make differ between two runs of the same system.
+_VALUE_FIELDS = {"controller_parameters": {}, "plant_parameters": {},
+                 "parameter_sources": {}, "resolved": {}, "warnings": []}
+
+
+def _parameter_keys(base: Any, scenario: Any, system: Any, parameters: dict[str, Any],
+                    keys: dict[str, tuple[str, str]]) -> dict[str, tuple[str, str]] | None:
+    """``keys`` (varied key -> (component, parameter)) with those of one run added, if the
+    run (``scenario``, ``system``, its varied ``parameters``) is the ``base`` (scenario,
+    system) with its varied values set on the parameters they are written at, and
+    nothing else: the same values in the same order. None if it is not."""
+    import dataclasses
+
+    if base is None:
+        return None
+    base_scenario, base_system = base
+    if (dataclasses.replace(scenario, **_VALUE_FIELDS)
+            != dataclasses.replace(base_scenario, **_VALUE_FIELDS)):
+        return None
+    where = {(file, key): (component, name)
+             for component, sources in scenario.parameter_sources.items()
+             for name, (file, key) in sources.items()}
+    values: dict[str, dict[str, Any]] = {}
+    for key, value in parameters.items():
+        target = where.get((scenario.source, key))
+        if target is None or keys.get(key, target) != target:
+            return None
+        keys[key] = target
+        values.setdefault(target[0], {})[target[1]] = value
+    expected = base_system.with_start_values(values)
+    same = all(list(expected.components[n].parameters.items())
+               == list(system.components[n].parameters.items()) for n in system.components)
+    return keys if same else None
 
 
 def _short(parameters: dict[str, Any]) -> str:
