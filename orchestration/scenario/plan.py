@@ -10,6 +10,7 @@ goes to the master's runner as it is.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -95,12 +96,16 @@ def plan_run(scenario_or_system: str | Path | Mapping[str, Any] | Scenario | Sys
         context = source or name
         n_steps, num, den, start, algorithm = _system_grid(context, stop_time, step,
                                                            start_time, algorithm)
-        label, profiles = "system", []
+        label, profiles, key = "system", [], None
     else:
         if any(v is not None for v in (stop_time, step, start_time, algorithm)):
             raise ValueError("a scenario has its own time grid and algorithm: set them "
                              "with overrides")
         scenario = _scenario(scenario_or_system, overrides, limits)
+        key = _plan_key(scenario, start_values, record, limits)
+        kept = _PLANS.get(key) if key is not None else None
+        if kept is not None and kept[0] == scenario:  # checked before: the same run
+            return dataclasses.replace(kept[1], scenario=scenario)
         profiles = input_profiles(scenario)
         system = build_system(scenario)
         context, name, label = scenario.source, scenario.name, scenario.controller_algorithm
@@ -118,9 +123,40 @@ def plan_run(scenario_or_system: str | Path | Mapping[str, Any] | Scenario | Sys
     infos = check_system(system, driven, context, grid=(n_steps, step), limits=limits,
                          rules=project_rules())
     u_max = None if scenario is None else run_value(system, infos, *COMMAND_LIMIT)
-    return RunPlan(system, infos, inputs, times, step, n_steps, algorithm,
+    plan = RunPlan(system, infos, inputs, times, step, n_steps, algorithm,
                    None if record is None else list(record), context, limits, scenario,
                    name, label, u_max, driven)
+    if key is not None:
+        if len(_PLANS) >= _PLANS_MAX:
+            del _PLANS[next(iter(_PLANS))]
+        _PLANS[key] = (scenario, dataclasses.replace(plan))
+    return plan
+
+
+#: Checked plans of scenarios, by :func:`_plan_key`, with the scenario they were made of:
+#: a scenario loaded again equal to one planned before (same values, files and presets as
+#: loaded, FMU files unchanged) is not built, sampled and checked again. Bounded: the
+#: oldest goes first. The system of a kept plan is never changed: a run with other values
+#: runs a copy (:meth:`~orchestration.master.system.SystemStructure.with_start_values`).
+_PLANS: dict[tuple[Any, ...], tuple[Scenario, RunPlan]] = {}
+_PLANS_MAX = 16
+
+
+def _plan_key(scenario: Scenario, start_values: Mapping[str, Any] | None,
+              record: Sequence[str] | None, limits: Limits) -> tuple[Any, ...] | None:
+    """What, besides the scenario itself, decides the plan of a scenario run: the start
+    values and record asked for, the limits and the versions (path, modification time,
+    size) of its FMU files; None for a scenario that reads a table file (read anew each
+    run) or whose FMU files cannot be read (the check reports them)."""
+    if _from_file(scenario.trajectory) or _from_file(scenario.forces):
+        return None
+    try:
+        files = tuple((str(p), st.st_mtime_ns, st.st_size) for p in
+                      (scenario.plant_fmu, scenario.controller_fmu) for st in (p.stat(),))
+    except OSError:
+        return None
+    return (scenario.source, repr(start_values), None if record is None else tuple(record),
+            limits, files)
 
 
 def checked_values(plan: RunPlan, system: SystemStructure, checked: bool = False
