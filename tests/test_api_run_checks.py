@@ -47,13 +47,17 @@ def _scenario(plant: Path, controller: Path) -> dict:
 
 def test_a_scenario_run_checks_its_system_once(native_plant_fmu_path: Path,
                                                 native_controller_fmu_path: Path) -> None:
+    """Once per run at most: a fresh runner, the same one reused (the same scenario again:
+    its checked plan is reused, no check), another value (checked again)."""
     scenario = _scenario(native_plant_fmu_path, native_controller_fmu_path)
     with ScenarioRunner() as runner:
-        for _ in range(2):  # a fresh runner, then the same one reused
+        calls = []
+        for overrides in ({}, {}, {"trajectory.amplitude": 0.02}):
             with CheckCounter() as counter:
-                result = simulate(scenario, runner=runner)
+                result = simulate(scenario, runner=runner, overrides=overrides)
             assert result.status == "completed"
-            assert counter.calls == 1
+            calls.append(counter.calls)
+    assert calls == [1, 0, 1]
 
 
 def test_a_system_run_checks_its_system_once(native_plant_fmu_path: Path,

@@ -144,3 +144,51 @@ def test_a_sweep_without_series_records_less_and_stores_the_same_metrics() -> No
         assert a.record.metrics == b.record.metrics and len(a.record.metrics) > 10
         assert (a.record.passed, a.record.failed_rules) == (b.record.passed,
                                                             b.record.failed_rules)
+
+
+def test_a_parameter_sweep_runs_on_a_prepared_base_bit_for_bit() -> None:
+    """native_mc varies plant parameters only: the client finds the parameter each key
+    sets, the workers run every variant on the base prepared once, and each stored
+    record is the one of the run loaded as a scenario of its own."""
+    import dataclasses
+
+    from orchestration.apps.sweep import generate_runs, load_sweep
+    from orchestration.apps.sweep.backend import MasterBackend
+    from orchestration.resources import SWEEPS_DIR
+
+    spec = load_sweep(SWEEPS_DIR / "native_mc.toml")
+    spec = dataclasses.replace(spec, samples=3, fixed={**spec.fixed, "stop_time": 2.0})
+    runs = generate_runs(spec)
+    prepared = MasterBackend.for_sweep(spec, runs)
+    assert prepared.parameter_keys == {
+        f"plant.parameters.{name}": ("plant", name) for name in ("beta_e", "Cd", "Ci", "m")}
+    alone = dataclasses.replace(prepared, parameter_keys=None, key="alone")
+    metrics = []
+    for run in runs:
+        a = execute_run(RunJob(run=run, backend=prepared, series=False))
+        b = execute_run(RunJob(run=run, backend=alone, series=False))
+        assert a.record.status == b.record.status == STATUS_OK
+        assert a.record.metrics == b.record.metrics
+        assert (a.record.passed, a.record.failed_rules) == (b.record.passed,
+                                                            b.record.failed_rules)
+        metrics.append(a.record.metrics["rms_e"])
+    assert len(set(metrics)) == len(runs)  # the values did reach the FMUs
+
+
+def test_a_sweep_of_other_keys_loads_each_run(tmp_path, native_plant_fmu_path,
+                                              native_controller_fmu_path) -> None:
+    """A varied key that is no parameter value (the stop time) leaves no base to prepare:
+    each run is loaded as a scenario of its own."""
+    from orchestration.apps.sweep import generate_runs, load_sweep
+    from orchestration.apps.sweep.backend import MasterBackend
+
+    (tmp_path / "base.toml").write_text(sine_scenario(
+        "grid", 0.05, fmus=(native_plant_fmu_path, native_controller_fmu_path)))
+    (tmp_path / "s.toml").write_text('[sweep]\nscenario = "base.toml"\n'
+                                     '[parameters."stop_time"]\nvalues = [0.02, 0.03]\n')
+    spec = load_sweep(tmp_path / "s.toml")
+    runs = generate_runs(spec)
+    backend = MasterBackend.for_sweep(spec, runs)
+    assert backend.parameter_keys is None
+    outcomes = [execute_run(RunJob(run=r, backend=backend)) for r in runs]
+    assert [len(o.series) for o in outcomes] == [21, 31]
