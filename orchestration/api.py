@@ -202,7 +202,9 @@ class PreparedRun:
         ``start_values``: per component, parameter values on top of the prepared ones
         (as :func:`simulate` takes them), checked against the FMUs and their rules first
         (a ``UserInputError`` before anything runs) unless ``checked`` says the caller
-        checked this very system already (a sweep checks every run on its client).
+        checked this very system already (a sweep checks every run on its client). The
+        result's ``scenario`` is the prepared one; the values a run set are in its
+        ``run_info["parameters_set"]``, those the FMUs held in ``run_info["parameters"]``.
         """
         plan = self.plan
         system, u_max = plan.system, plan.u_max

@@ -53,7 +53,6 @@ from orchestration.master.model_description import (
     FmuInfo,
     check_system,
     output_names,
-    sha256_of,
 )
 from orchestration.master.observers import NanCheck, Observer, RealtimePacer, RecordView
 from orchestration.master.probe import probe_problem
@@ -119,12 +118,12 @@ class Runner:
         self.release_gil = release_gil
         self.instances: dict[str, Instance] = {}
         self._matrix: np.ndarray | None = None
-        self._sha: dict[str, str] = {}
         self.infos = infos if infos is not None else check_system(system, context=context)
+        self._sha = {name: info.sha256 for name, info in self.infos.items()}
+        order = system.stepping_order()
         problems = []
-        for name in system.stepping_order():
+        for name in order:
             path = self.infos[name].path
-            self._sha[name] = sha256_of(path)
             problem = probe_problem(path, self._sha[name])
             if problem is not None:
                 problems.append(f"{name}: {path} cannot be loaded: {problem}")
@@ -132,7 +131,7 @@ class Runner:
             raise UserInputError(context, problems)
         self._tmp = tempfile.mkdtemp(prefix="ehss-fmus-")
         try:
-            for index, name in enumerate(system.stepping_order()):
+            for index, name in enumerate(order):
                 info = self.infos[name]  # a folder per index: a name never becomes a path
                 unzip = extract_for_loading(info.path, Path(self._tmp) / str(index))
                 self.instances[name] = open_instance(name, info, unzip, release_gil)
@@ -414,8 +413,6 @@ class CompiledRun:
         self.times, self.step, self.algorithm, self.record = times, step, algorithm, record
         runner.system = system
         self._resolve()
-        limits.check_record(len(times), len(self.columns) + len(self.record_cols),
-                            runner.context)
         #: component -> the driven inputs' value references and values at t_0
         self.driven: dict[str, tuple[list[int], list[float]]] = {}
         for sampled in self.inputs:
@@ -424,6 +421,8 @@ class CompiledRun:
             row0.extend(float(x) for x in sampled.values[0])
         #: component -> canonical parameter -> (value reference, FMI type)
         self._refs: dict[str, dict[str, tuple[int, str]]] = {n: {} for n in system.components}
+        limits.check_record(len(times), len(self.columns) + len(self.record_cols),
+                            runner.context)
 
     def _resolve(self) -> None:
         """The columns and step plans for the runner's instances as they are now."""
