@@ -1,11 +1,13 @@
 """A run, planned and checked: a scenario or a system on its grid, before anything runs.
 
-:func:`plan_run` is the scenario layer's half of :func:`orchestration.api.simulate`: it
-loads a scenario (or takes a system as it is), builds its system and samples its driven
-inputs on the time grid, and checks everything against the FMUs once
+:func:`plan_run` is the scenario layer's half of :func:`orchestration.api.prepare`: it
+loads a scenario (or takes a system as it is), takes its driven inputs as functions of
+time (:func:`input_profiles`), builds its system (:func:`build_system`), has the master's
+actions sample the inputs on the time grid, and checks everything against the FMUs once
 (:func:`~orchestration.master.model_description.check_system`, with the accept rules of
 the project's FMUs from :mod:`.project_models`), so that the :class:`RunPlan` it returns
-goes to the master's runner as it is.
+goes to the master's runner as it is. A scenario loaded again equal to one planned
+before gets that plan again, unchecked (:data:`_PLANS`).
 """
 
 from __future__ import annotations
