@@ -194,6 +194,15 @@ def test_the_master_knows_no_toml_and_the_algorithm_no_observer() -> None:
     assert not bad, "\n".join(bad)
 
 
+def test_the_results_work_on_frames_and_know_no_master() -> None:
+    """The results layer (metrics, acceptance, provenance, writers) imports nothing of the
+    master, type annotations included: what it judges comes to it as frames and values."""
+    bad = [f"{module_name(p)}:{line} imports {name}"
+           for p in sources("orchestration/results") for line, name in imports(p)
+           if within(name, ("orchestration.master",))]
+    assert not bad, "\n".join(bad)
+
+
 def model_imports(path: Path, module: str | None = None) -> list[str]:
     """The imports of a model package (:data:`MODEL_PACKAGES`) in ``path``."""
     return [f"{module or module_name(path)}:{line} imports {name}"
