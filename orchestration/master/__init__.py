@@ -10,9 +10,11 @@ no model: what it is told of an FMU beyond its model description comes in as dat
 - :mod:`.fmi`: the raw FMI calls, the one logger, FMU instances, status to exception;
 - :mod:`.algorithm`: the time grid and the fixed-step Gauss-Seidel / Jacobi steps, with
   the C loop in :mod:`.native_loop` (``loop.c``);
-- :mod:`.execution`: the runner: instantiate, initialise, run chunk by chunk, collect;
-  the runners kept between runs (``ScenarioRunner``);
+- :mod:`.execution`: the runner: instantiate; a run compiled once (``CompiledRun``),
+  then initialised, run chunk by chunk and collected as often as asked; the runners kept
+  between runs (``ScenarioRunner``);
 - :mod:`.observers`: what watches the record between chunks (NaN check, progress) and the
   real-time pacer;
-- :mod:`.actions`: the driven inputs (trajectories, force profiles) sampled on the grid.
+- :mod:`.actions`: the driven inputs (trajectories, force profiles; a scenario's input
+  profiles) sampled on the grid.
 """
