@@ -2,10 +2,10 @@
 
 The embedded cluster has one single-threaded worker *process* per core on 127.0.0.1 (FMUs
 loaded through pythonfmu share their process's interpreter, so processes, not threads, are
-what run in parallel), no dashboard and no worker profiler, workers that import the run
-entry as they start, and a scheduler that marks a task as failed the first time its
-worker dies (``allowed_failures=0``): the sweep engine, not the scheduler, decides which
-run killed the worker (see :mod:`orchestration.apps.sweep.engine`).
+what run in parallel), no dashboard and no worker profiler, and a scheduler that marks a
+task as failed the first time its worker dies (``allowed_failures=0``): the sweep engine,
+not the scheduler, decides which run killed the worker (see
+:mod:`orchestration.apps.sweep.engine`).
 """
 
 from __future__ import annotations
@@ -20,10 +20,6 @@ import dask
 from distributed import Client, LocalCluster
 
 from orchestration.errors import UserInputError
-
-#: What a worker of the embedded cluster imports as it starts: the sweep's worker side
-#: and, through it, the master's run entry.
-WORKER_MODULES = "orchestration.apps.sweep.backend"
 
 _ADDRESS = re.compile(r"^(tcp|tls)://[A-Za-z0-9.\-\[\]:]+:\d{1,5}$")
 
@@ -73,8 +69,6 @@ def open_client(scheduler: str | None = None, n_workers: int | None = None,
             host="127.0.0.1",
             dashboard_address=None,
             silence_logs=logging.CRITICAL,
-            # the runner's modules imported as each worker starts, not by its first task
-            preload=[WORKER_MODULES],
             # no dashboard; its bare HTTP server on a free local port (8787 may be taken)
             scheduler_kwargs={"allowed_failures": 0, "dashboard": False,
                               "dashboard_address": "127.0.0.1:0"},
