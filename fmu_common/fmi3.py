@@ -47,9 +47,10 @@ from fmu_common.fmu_docs import documentation_members
 from fmu_common.model_description import (
     DIMENSIONLESS,
     _typed_attributes,
+    default_experiment_element,
     fmu_variables,
-    initial_of,
     unit_definitions_element,
+    variable_attributes,
 )
 from fmu_common.package_info import DEFAULT_EXPERIMENT, Experiment, PackageInfo, package_info
 from fmu_common.platforms import NATIVE_PLATFORMS
@@ -118,9 +119,7 @@ def model_description_xml3(table: Table, token: str, *, model_identifier: str,
     root.append(unit_definitions_element(
         {"s"} | {f.var.unit for f in variables
                  if f.var.type == "Real" and f.var.unit not in DIMENSIONLESS}))
-    SubElement(root, "DefaultExperiment", {"startTime": repr(float(experiment.start)),
-                                           "stopTime": repr(float(experiment.stop)),
-                                           "stepSize": repr(float(experiment.step))})
+    default_experiment_element(root, experiment)
     model_variables = SubElement(root, "ModelVariables")
     SubElement(model_variables, "Float64", {
         "name": "time", "valueReference": str(TIME_VALUE_REFERENCE),
@@ -128,12 +127,7 @@ def model_description_xml3(table: Table, token: str, *, model_identifier: str,
         "variability": "continuous", "unit": "s"})
     for f in variables:
         var = f.var
-        attrs = {"name": f.name, "valueReference": str(f.vr),
-                 "description": table.full_description(var), "causality": var.causality,
-                 "variability": var.variability}
-        initial = initial_of(var)
-        if initial is not None:
-            attrs["initial"] = initial
+        attrs = variable_attributes(table, f)
         attrs.update(_typed_attributes(table, var))
         if me and var.derivative is not None:
             attrs["derivative"] = str(vr_of[var.derivative])

@@ -205,6 +205,27 @@ def _typed_attributes(table: Table, var: Variable) -> dict[str, str]:
     return attrs
 
 
+def default_experiment_element(root: Element, experiment: Experiment) -> Element:
+    """``<DefaultExperiment>`` under ``root``: start, stop and step of ``experiment`` (s);
+    the same element in FMI 2.0 and 3.0."""
+    return SubElement(root, "DefaultExperiment", {"startTime": repr(float(experiment.start)),
+                                                  "stopTime": repr(float(experiment.stop)),
+                                                  "stepSize": repr(float(experiment.step))})
+
+
+def variable_attributes(table: Table, f: FmuVariable) -> dict[str, str]:
+    """The attributes FMI 2.0's ScalarVariable and FMI 3.0's typed variables share: name,
+    valueReference, description, causality, variability and (where declared) initial."""
+    var = f.var
+    attrs = {"name": f.name, "valueReference": str(f.vr),
+             "description": table.full_description(var), "causality": var.causality,
+             "variability": var.variability}
+    initial = initial_of(var)
+    if initial is not None:
+        attrs["initial"] = initial
+    return attrs
+
+
 def model_description_xml(table: Table, guid: str, *, model_identifier: str, description: str,
                       variant: str | None, cosimulation: Mapping[str, str],
                       generation_tool: str, experiment: Experiment = DEFAULT_EXPERIMENT,
@@ -244,19 +265,11 @@ def model_description_xml(table: Table, guid: str, *, model_identifier: str, des
         categories = SubElement(root, "LogCategories")
         for name, text in log_categories:
             SubElement(categories, "Category", {"name": name, "description": text})
-    SubElement(root, "DefaultExperiment", {"startTime": repr(float(experiment.start)),
-                                           "stopTime": repr(float(experiment.stop)),
-                                           "stepSize": repr(float(experiment.step))})
+    default_experiment_element(root, experiment)
     model_variables = SubElement(root, "ModelVariables")
     for f in variables:
         var = f.var
-        attrs = {"name": f.name, "valueReference": str(f.vr),
-                 "description": table.full_description(var), "causality": var.causality,
-                 "variability": var.variability}
-        initial = initial_of(var)
-        if initial is not None:
-            attrs["initial"] = initial
-        element = SubElement(model_variables, "ScalarVariable", attrs)
+        element = SubElement(model_variables, "ScalarVariable", variable_attributes(table, f))
         typed = _typed_attributes(table, var)
         if me and var.derivative is not None:
             typed["derivative"] = str(index_of[var.derivative])

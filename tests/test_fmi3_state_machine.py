@@ -82,7 +82,7 @@ class Twin:
     def __init__(self, unzipped: Path, **instantiate: bool) -> None:
         md = read_model_description(str(unzipped / "modelDescription.xml"))
         self.md = md
-        self.roles = _roles(md)
+        self.roles = seq.roles_of(md, "Float64")
         self.log: list[tuple[int, str]] = []
         self.callback, self.key = fmi3_logging_callback(
             lambda status, text: self.log.append((status, text)))
@@ -171,19 +171,6 @@ class Twin:
     def close(self) -> None:
         self.fmu.freeInstance()
         release(self.key)
-
-
-def _roles(md: object) -> dict[str, object]:
-    found: dict[str, object] = {}
-    for var in md.modelVariables:
-        if var.type != "Float64":
-            continue
-        role = {"input": "input", "output": "output"}.get(var.causality)
-        if var.causality == "parameter" and var.variability == "fixed":
-            role = "parameter"
-        if role is not None and role not in found:
-            found[role] = var
-    return found
 
 
 def _twin(key: str, root: str) -> Twin:

@@ -260,12 +260,12 @@ def applies(sequence: Sequence, roles: set[str]) -> bool:
     return sequence.roles() <= roles
 
 
-def roles_of(model_description: object) -> dict[str, object]:
-    """The variable of each role in an fmpy model description: the first Real input, fixed
-    parameter and output."""
+def roles_of(model_description: object, real: str = "Real") -> dict[str, object]:
+    """The variable of each role in an fmpy model description: the first input, fixed
+    parameter and output of type ``real`` ("Real" in FMI 2.0, "Float64" in FMI 3.0)."""
     found: dict[str, object] = {}
     for var in model_description.modelVariables:
-        if var.type != "Real":
+        if var.type != real:
             continue
         role = {"input": "input", "output": "output"}.get(var.causality)
         if var.causality == "parameter" and var.variability == "fixed":
