@@ -43,7 +43,7 @@ causality = "parameter"
 unit = "N"
 start = 0.0
 check = [">= 0"]
-native_vr = 64
+native_vr = {vr}
 description = "constant extra load, opposes extension"
 '''
 
@@ -82,8 +82,10 @@ def scratch(tmp_path: Path):
 def test_a_plant_parameter_is_a_row_an_equation_and_a_test(scratch: Path) -> None:
     plant = _copy_package("plant_fmu", "plantx", scratch)
     # 1. the table
+    next_vr = 1 + max(v.native_vr for v in load_table(plant / "variables.toml").variables
+                      if v.native_vr is not None)
     (plant / "variables.toml").write_text((plant / "variables.toml").read_text()
-                                          + NEW_PARAMETER)
+                                          + NEW_PARAMETER.format(vr=next_vr))
     # 2. the equation: physics.py and its C transcription
     _edit(plant / "physics.py", "    k_spring, x_spring0, F_spring0 = ",
           "    F_extra = p.F_extra\n    k_spring, x_spring0, F_spring0 = ")
@@ -128,7 +130,9 @@ def test_a_plant_parameter_is_a_row_an_equation_and_a_test(scratch: Path) -> Non
         core_package="ehss_plant_core", table=table, extension=extension,
         modules=tuple(plant / n for n in ("parameters.py", "physics.py", "sensors.py",
                                           "core.py"))), scratch / "py")
-    for fmu, vr in ((python, 62), (native, 64)):
+    python_vr = sum(1 for v in load_table(ROOT / "plant_fmu" / "variables.toml").variables
+                    if not v.native_only)  # the pythonfmu FMU numbers its rows in order
+    for fmu, vr in ((python, python_vr), (native, next_vr)):
         md = read_model_description(str(fmu))
         var = next(v for v in md.modelVariables if v.name == "F_extra")
         assert (var.valueReference, var.causality, var.unit, var.min) == (vr, "parameter",

@@ -252,7 +252,7 @@ SIGNED = {
     "plant": ("m", "A1", "A2", "B", "k", "F_c", "v_c", "ps", "beta_e", "rho", "Ci", "Ce",
               "V10", "V20", "dp_lam", "Cd", "w", "Kv", "u_max", "xv_max", "omega_v",
               "zeta_v", "k_stop", "c_stop", "k_spring", "x_res", "x_noise", "p_res",
-              "p_noise", "h_max", "F_st", "v_st"),
+              "p_noise", "h_max", "F_st", "v_st", "C_vl"),
 }
 #: Parameters whose sign is free; their description says "any sign" (a bound that is
 #: another parameter, as x0 within [x_min, x_max], is not a sign).

@@ -22,11 +22,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``export-fmu`` sub-command."""
     p = add_command(subparsers, "export-fmu", "write a copy of the plant or controller FMU "
                     "whose defaults are a preset's, a scenario's or a fit's values", (
-                        "ehss export-fmu plant --scenario paper_spring -o SpringRig.fmu",
-                        "ehss export-fmu controller --preset paper_pid --set Kp=12.5 "
-                        "-o MyPid.fmu --fmu EhssController",
                         "ehss export-fmu plant --scenario paper_spring --fmi 3 "
-                        "-o SpringRig3.fmu"))
+                        "-o SpringRig3.fmu",
+                        "ehss export-fmu controller --preset paper_pid --set Kp=12.5 "
+                        "-o MyPid.fmu --fmu EhssController"))
     p.add_argument("half", choices=("plant", "controller"), help="which FMU to copy")
     source = p.add_mutually_exclusive_group()
     source.add_argument("--preset", metavar="NAME|FILE.toml",
