@@ -6,7 +6,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: paper tune compare test test-fast fmus generate clean
+.PHONY: paper tune tune-rms compare test test-fast fmus generate clean
 
 # The venv (with pip), then the project and its test extra installed by uv (the extra's
 # pin, bootstrapped by pip): the same pinned packages as `pip install -e '.[test]'`, the
@@ -57,16 +57,24 @@ paper: fmus
 # Re-tune every committed preset: the robust cost, three seeds for every law of the
 # controller registry (--controllers all) and both plant sets, on the sweep engine's cluster
 # of WORKERS processes (default 2) and the native C pair (the same numbers as the
-# pythonfmu pair, faster). The budget is the one the shipped presets were made with; docs/study.md,
-# "Reproduce", states it and the machine time it took.
-TUNE_OPTIONS ?= --horizon 8 --population 12 --generations 5 --seeds 1,2,3
+# pythonfmu pair, faster). The default budget: 4 candidates per searched coordinate (PID
+# and SMC 20, ASMC 24) in each of 10 generations, the 16 s horizon, seeds 1,2,3; every
+# search starts from its law's rule-based design. It prints its time estimate first and
+# the measured time at the end; docs/study.md, "Reproduce", states the time it took.
+TUNE_OPTIONS ?= --horizon 16 --population-per-coordinate 4 --generations 10 --seeds 1,2,3
 TUNE_FMUS ?= native
 TUNE_WORKERS = $(or $(WORKERS),2)
 tune: fmus
-	for set in paper realistic; do \
-	  $(BIN)/ehss tune scenarios/paper_no_load.toml --controllers all --param-set $$set \
-	    $(TUNE_OPTIONS) --fmus $(TUNE_FMUS) --workers $(TUNE_WORKERS) --force || exit 1; \
-	done
+	$(BIN)/ehss tune scenarios/paper_no_load.toml --controllers all --param-set paper,realistic \
+	  $(TUNE_OPTIONS) --fmus $(TUNE_FMUS) --workers $(TUNE_WORKERS) --force
+
+# The second objective (pure RMS, an unstable candidate disqualified) for every law, seed and
+# plant set, into presets of their own (rms_<set>_<law>_s<seed>; the study's tuned_* stay).
+# Its budget is smaller than make tune's, the same for every law (TUNE_RMS_OPTIONS).
+TUNE_RMS_OPTIONS ?= --horizon 16 --population-per-coordinate 2 --generations 5 --seeds 1,2,3
+tune-rms: fmus
+	$(BIN)/ehss tune scenarios/paper_no_load.toml --controllers all --param-set paper,realistic \
+	  --objective rms $(TUNE_RMS_OPTIONS) --fmus $(TUNE_FMUS) --workers $(TUNE_WORKERS) --force
 
 # The shipped scenarios with the controller FMU's default gains, every law of the controller
 # registry (--controllers all), one metrics table each.

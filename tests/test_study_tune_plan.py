@@ -55,18 +55,44 @@ def test_one_job_per_law_and_seed_in_order(tmp_path: Path) -> None:
     assert [(j.law, j.seed, j.name) for j in plan.jobs] == [
         ("smc", 2, preset_name("paper", "smc", 2)), ("smc", 1, preset_name("paper", "smc", 1)),
         ("pid", 2, preset_name("paper", "pid", 2)), ("pid", 1, preset_name("paper", "pid", 1))]
-    assert plan.candidates == 7 * 3 and plan.preset_dir == tmp_path
+    assert plan.candidates == 4 * 7 * 3 and plan.preset_dir == tmp_path
+    assert [j.candidates for j in plan.jobs] == [7 * 3] * 4
     options = plan.jobs[0].options
     assert (options.population, options.generations, options.seed, options.horizon,
             options.h_max, options.robust) == (7, 2, 2, 3.0, STUDY_H_MAX, False)
 
 
-def test_the_recorded_command_repeats_its_job(tmp_path: Path) -> None:
+def test_the_population_per_coordinate_gives_every_law_the_same_budget_per_dimension(
+        tmp_path: Path) -> None:
+    from orchestration.apps.study.define.spaces import SEARCH_SPACES
+
+    plan = plan_tuning(SCENARIO, ["pid", "smc", "asmc"], [1], preset_dir=tmp_path,
+                       per_coordinate=4, generations=10, horizon=16.0)
+    for job in plan.jobs:
+        n = len(SEARCH_SPACES[job.law].coordinates)
+        assert job.options.population == 4 * n and job.options.generations == 10
+        assert job.options.per_coordinate == 4
+        assert "--population-per-coordinate 4" in job.command
+    assert plan.candidates == (20 + 20 + 24) * 11
+    with pytest.raises(UserInputError, match="^--population-per-coordinate: expected"):
+        plan_tuning(SCENARIO, ["pid"], [1], preset_dir=tmp_path, per_coordinate=0)
+    # the second objective writes presets of its own names
+    rms = plan_tuning(SCENARIO, ["pid"], [2], preset_dir=tmp_path, objective="rms")
+    assert rms.jobs[0].name == "rms_paper_pid_s2" and "--objective rms" in rms.jobs[0].command
+    with pytest.raises(UserInputError, match="^--objective: expected"):
+        plan_tuning(SCENARIO, ["pid"], [1], preset_dir=tmp_path, objective="ise")
+
+
+@pytest.mark.parametrize("budget", [{"population": 6}, {"per_coordinate": 2}])
+@pytest.mark.parametrize("objective", ["robust", "rms"])
+def test_the_recorded_command_repeats_its_job(tmp_path: Path, budget: dict,
+                                              objective: str) -> None:
     """Each job's command, parsed by ``ehss``'s own parser and planned again, gives the
     same job (one law, one seed, the same options)."""
     plan = plan_tuning(SCENARIO, ["asmc", "pid"], [3, 4], preset_dir=tmp_path,
-                       source="paper_no_load", param_set="realistic", population=6,
-                       generations=1, horizon=2.5, h_max=5e-5, nominal=True)
+                       source="paper_no_load", param_set="realistic", **budget,
+                       generations=1, horizon=2.5, h_max=5e-5, nominal=True,
+                       objective=objective)
     parser = make_parser()
     for job in plan.jobs:
         argv = shlex.split(job.command)
@@ -76,7 +102,9 @@ def test_the_recorded_command_repeats_its_job(tmp_path: Path) -> None:
                             preset_dir=tmp_path, source=str(args.scenario),
                             param_set=args.param_set, population=args.population,
                             generations=args.generations, horizon=args.horizon,
-                            h_max=args.h_max, chain=args.chain, nominal=args.nominal)
+                            h_max=args.h_max, chain=args.chain, nominal=args.nominal,
+                            per_coordinate=args.population_per_coordinate,
+                            objective=args.objective)
         assert again.jobs == (TuneJob(job.law, job.seed, job.name, job.options,
                                       job.command),)
 

@@ -10,7 +10,12 @@ import numpy as np
 import pytest
 
 from orchestration.apps.study.define.experiments import scenario_path
-from orchestration.apps.study.define.plants import GAIN_CHECK, GAIN_CHECK_CASE
+from orchestration.apps.study.define.plants import (
+    GAIN_CHECK,
+    GAIN_CHECK_CASE,
+    GAIN_CHECK_LOW,
+    gain_check_case,
+)
 from orchestration.apps.study.define.runs import RunSpec, RunSummary
 from orchestration.apps.study.define.spaces import (
     PAPER_VEL_PER_VOLT,
@@ -27,10 +32,12 @@ from orchestration.apps.study.define.spaces import (
 )
 from orchestration.apps.study.judge.cost import (
     CHATTER_CAP,
+    DISQUALIFIED_COST,
     FAILED_COST,
     W_CHATTER,
     W_SAT,
     W_VIOLATION,
+    cost_parts,
     tuning_cost,
 )
 from orchestration.apps.study.judge.oscillation import FAILED, LIMIT_CYCLE, STABLE
@@ -40,6 +47,7 @@ from orchestration.apps.study.run.presets import TuningOptions, load_preset, tun
 from orchestration.apps.study.run.session import StudySession
 from orchestration.apps.study.run.tuning import (
     TuningProblem,
+    convergence,
     evaluate_candidate,
     series_evaluator,
     tune,
@@ -123,7 +131,28 @@ def test_default_start_reproduces_the_fmu_defaults() -> None:
     for name, value in gains.items():
         assert value == pytest.approx(getattr(cfg, name), rel=1e-9, abs=1e-30), name
     pid = gains_from_coordinates("pid", default_start("pid"), SCALES)
-    assert pid == pytest.approx({"Kp": cfg.Kp, "Ki": cfg.Ki, "Kd": cfg.Kd}, rel=1e-9)
+    assert pid == pytest.approx({"Kp": cfg.Kp, "Ki": cfg.Ki, "Kd": cfg.Kd, "Kff": cfg.Kff,
+                                 "Tf": cfg.Tf}, rel=1e-9)
+
+
+def test_the_pid_searches_its_feed_forward_and_derivative_filter() -> None:
+    """Kff = kappa_ff / K_x (kappa_ff = 1: the command the linearised valve needs for
+    dx_ref) and Tf = tau_f are coordinates of the PID's search, not fixed values."""
+    names = [c.name for c in SEARCH_SPACES["pid"].coordinates]
+    assert "kappa_ff" in names and "tau_f" in names
+    g = gains_from_coordinates("pid", {"omega_c": 20.0, "omega_i": 2.0, "tau_d": 1e-3,
+                                       "kappa_ff": 1.0, "tau_f": 5e-3}, SCALES)
+    assert g["Kff"] * PAPER_VEL_PER_VOLT == pytest.approx(1.0)
+    assert g["Tf"] == 5e-3 and "Kff" not in SEARCH_SPACES["pid"].gain_names
+
+
+def test_every_law_gets_the_same_population_per_coordinate() -> None:
+    from orchestration.apps.study.define.spaces import POPULATION_PER_COORDINATE, population
+
+    for law, space in SEARCH_SPACES.items():
+        assert population(law) == POPULATION_PER_COORDINATE * len(space.coordinates)
+        assert population(law, 3) / len(space.coordinates) == 3
+    assert (population("pid"), population("smc"), population("asmc")) == (20, 20, 24)
 
 
 def test_reference_gammas_scale_with_the_nominal_coefficients() -> None:
@@ -142,13 +171,29 @@ def test_cost_terms() -> None:
     assert tuning_cost({**m, "chattering_ratio": 1e9}) == pytest.approx(
         0.5 + CHATTER_CAP * W_CHATTER)
     assert tuning_cost({**m, "rms_e_after_transient": float("nan")}) == FAILED_COST
+    parts = cost_parts({**m, "saturation_share": 0.1, "chattering_ratio": 12.0})
+    assert parts == pytest.approx({"rms": 0.5, "saturation": 0.1 * W_SAT,
+                                   "chattering": 10 * W_CHATTER})
+    assert sum(parts.values()) == pytest.approx(
+        tuning_cost({**m, "saturation_share": 0.1, "chattering_ratio": 12.0}), rel=1e-15)
+
+
+def test_a_search_is_converged_only_when_its_last_generations_gain_under_one_percent(
+) -> None:
+    assert convergence([2.0, 1.0, 0.999, 0.998, 0.997])["converged"]
+    late = convergence([2.0, 1.0, 1.0, 1.0, 0.95])
+    assert not late["converged"] and late["improvement"] == pytest.approx(0.05)
+    assert late["last_improving_generation"] == 4
+    short = convergence([2.0, 1.0, 0.9])
+    assert not short["converged"] and "fewer than 3" in short["reason"]
 
 
 def test_a_coordinate_on_a_bound_is_recorded_with_its_range_and_meaning() -> None:
     c = Coordinate("tau_d", 1e-6, 0.1, "s")
     assert at_bound(c, 1.05e-6) == "low" and at_bound(c, 0.099) == "high"
     assert at_bound(c, 1e-3) is None
-    rec = coordinate_record("pid", {"omega_c": 50.0, "omega_i": 1.0, "tau_d": 1.0e-6})
+    rec = coordinate_record("pid", {"omega_c": 50.0, "omega_i": 1.0, "tau_d": 1.0e-6,
+                                    "kappa_ff": 0.5, "tau_f": 1e-3})
     assert set(rec) == {c.name for c in SEARCH_SPACES["pid"].coordinates}
     for name, r in rec.items():
         space = next(c for c in SEARCH_SPACES["pid"].coordinates if c.name == name)
@@ -174,15 +219,19 @@ def test_search_finds_a_known_optimum_with_the_stated_budget() -> None:
 
     batch = series_evaluator("pid", evaluate, SCALES, u_max=10.0, t_transient=1.0)
     res = tune("pid", batch, SCALES, seed=3, population=10, generations=10)
-    assert res.evaluations == len(calls) == 10 * 11
+    assert res.evaluations == len(calls) == len(res.candidate_costs) == 10 * 11
     assert res.coordinates["omega_c"] == pytest.approx(40.0, rel=0.15)
-    assert res.cost == pytest.approx(min(res.history))
+    assert res.cost == pytest.approx(min(res.candidate_costs)) == res.history[-1]
     assert res.cost < 0.13
+    # the best cost after the initial population and after each of the 10 generations
+    assert len(res.history) == 11
+    assert res.history == [min(res.candidate_costs[:10 * (k + 1)]) for k in range(11)]
+    assert res.convergence() == convergence(res.history)
     failed = [g["Kp"] * PAPER_VEL_PER_VOLT > 150 for g in calls]
     assert any(failed)  # the search visited the "unstable" corner ...
-    assert [h == FAILED_COST for h in res.history] == failed  # ... and priced it as failed
+    assert [h == FAILED_COST for h in res.candidate_costs] == failed  # ... priced as failed
     again = tune("pid", batch, SCALES, seed=3, population=10, generations=10)
-    assert again.history == res.history  # seeded: the same search twice
+    assert again.candidate_costs == res.candidate_costs  # seeded: the same search twice
 
 
 def _problem() -> TuningProblem:
@@ -195,11 +244,15 @@ def test_the_robust_problem_runs_nominal_gain_check_then_the_perturbed_plants() 
     problem = _problem()
     gains = {"Kp": 10.0, "Ki": 5.0, "Kd": 0.01}
     runs = problem.runs(gains)
-    assert [n for n, _ in runs][:2] == ["nominal", GAIN_CHECK_CASE]
-    assert len(runs) == len(problem.cases) + 1
+    low = gain_check_case(GAIN_CHECK_LOW)
+    assert [n for n, _ in runs][:3] == ["nominal", GAIN_CHECK_CASE, low] == [
+        "nominal", "gains x1.3", "gains x0.7"]
+    assert len(runs) == len(problem.cases) + 2
     by = dict(runs)
     assert dict(by[GAIN_CHECK_CASE].parameters) == pytest.approx(
         {k: GAIN_CHECK * v for k, v in gains.items()})
+    assert dict(by[low].parameters) == pytest.approx(
+        {k: GAIN_CHECK_LOW * v for k, v in gains.items()})
     assert dict(by["Kv x1.2"].plant) == {"Kv": pytest.approx(1.2e-3)}
     assert dict(by["Kv x1.2"].parameters) == gains
     assert by["spring"].experiment == "spring" and by["nominal"].plant == ()
@@ -224,11 +277,29 @@ def test_the_robust_cost_is_the_worst_case_plus_a_penalty_per_unstable_run(
                                          "chattering_ratio": 1.0})
 
     monkeypatch.setattr(tuning_module, "run_spec", fake)
-    coords = {"omega_c": 10.0, "omega_i": 1.0, "tau_d": 1e-3}
+    coords = {"omega_c": 10.0, "omega_i": 1.0, "tau_d": 1e-3, "kappa_ff": 0.5, "tau_f": 2e-3}
     r = evaluate_candidate(None, (problem, coords))
     assert r.worst_case == "beta_e x0.8"  # the gain check is not a plant of the set
     assert r.cost == pytest.approx(0.9 + 2 * W_VIOLATION)
-    assert len(r.cases) == len(seen) == len(problem.cases) + 1
+    assert len(r.cases) == len(seen) == len(problem.cases) + 2
+    # the parts of the cost: the worst case's J parts and the violations' penalty
+    assert r.parts() == pytest.approx({"rms": 0.9, "saturation": 0.0, "chattering": 0.0,
+                                       "violations": 2 * W_VIOLATION})
+    assert sum(r.parts().values()) == pytest.approx(r.cost)
+    # the lower gain margin counts too
+    outcome[gain_check_case(GAIN_CHECK_LOW)] = (0.3, LIMIT_CYCLE)
+    r = evaluate_candidate(None, (problem, coords))
+    assert r.cost == pytest.approx(0.9 + 3 * W_VIOLATION)
+    # the second objective: RMS alone, disqualified by any unstable run
+    from dataclasses import replace
+
+    rms = replace(problem, objective="rms")
+    assert evaluate_candidate(None, (rms, coords)).cost == DISQUALIFIED_COST + 3
+    for name in ("beta_e x0.8", GAIN_CHECK_CASE, gain_check_case(GAIN_CHECK_LOW)):
+        outcome[name] = (outcome[name][0], STABLE)
+    r = evaluate_candidate(None, (rms, coords))
+    assert r.cost == pytest.approx(0.9) and r.parts() == pytest.approx(
+        {"rms": 0.9, "disqualification": 0.0})
     outcome["nominal"] = (0.0, FAILED)
     seen.clear()
     r = evaluate_candidate(None, (problem, coords))
@@ -246,7 +317,7 @@ def test_tuning_through_the_fmus_writes_a_preset_and_its_record(
                                    param_set="paper", options=options,
                                    preset_dir=preset_dir, command="ehss tune ...")
         assert res.evaluations == 5
-        assert res.cost <= res.history[0]  # the first initial point is the FMU defaults
+        assert res.cost <= res.start_cost  # the first initial point is the FMU defaults
         problem = tune_to_preset.__globals__["tuning_problem"](
             session, scenario_path("no_load"), "smc", "paper", options)
         again = evaluate_candidate(session, (problem, res.coordinates))
@@ -264,7 +335,13 @@ def test_tuning_through_the_fmus_writes_a_preset_and_its_record(
     assert header[1].startswith("# Cost J = ") and header[2] == "# Record: t_smc.tuning.json"
     record = json.loads((preset_dir / "t_smc.tuning.json").read_text())
     assert record["tuned_parameters"] == sorted(res.gains)
-    assert record["cost"] == res.cost and record["runs_per_candidate"] == 11
+    assert record["cost"] == res.cost and record["runs_per_candidate"] == 12
+    assert record["history"] == [res.cost] and record["convergence"]["converged"] is False
+    assert record["start"]["cost"] == res.start_cost == pytest.approx(
+        record["candidate_costs"][0], abs=1e-6)
+    assert "documented default" in record["start"]["rule"]
+    assert sum(record["cost_parts"].values()) == pytest.approx(res.cost, rel=1e-12)
+    assert record["gain_check"] == [1.3, 0.7]
     assert record["plant_h_max_s"] == 2.5e-4 and record["command"] == "ehss tune ..."
     assert set(record["coordinates"]) == {c.name for c in SEARCH_SPACES["smc"].coordinates}
     for c in SEARCH_SPACES["smc"].coordinates:
@@ -307,7 +384,7 @@ def test_tuning_on_the_sweep_cluster_gives_the_serial_tuning(
         records.append(rec)
         assert (out / "tuned_paper_pid_s4.toml").is_file()
     assert records[0] == records[1]
-    assert len(records[0]["history"]) == 10
+    assert len(records[0]["history"]) == 2 and len(records[0]["candidate_costs"]) == 10
 
 
 def test_tune_all_tunes_every_law_of_the_registry(tmp_path: Path, plant_fmu_path: Path,
@@ -322,8 +399,14 @@ def test_tune_all_tunes_every_law_of_the_registry(tmp_path: Path, plant_fmu_path
                  "--param-set", "paper", "--horizon", "1.1", "--population", "5",
                  "--generations", "0", "--seeds", "7", "--nominal", "--preset-dir",
                  str(tmp_path), "--fmu-dir", str(plant_fmu_path.parent), "--quiet"]) == 0
-    capsys.readouterr()
+    out = capsys.readouterr().out.splitlines()
+    # the time estimate before the first search, the measured time after the last
+    assert out[0].startswith("estimate: 15 candidates x 1 runs of 1.1 s") and " min " in out[0]
+    assert out[-1].startswith("measured: ") and "(estimate " in out[-1]
     for law in CONTROLLERS:
         rec = json.loads((tmp_path / f"tuned_paper_{law}_s7.tuning.json").read_text())
         assert rec["controller"] == law and f"--controllers {law} " in rec["command"]
         assert set(rec["coordinates"]) == {c.name for c in SEARCH_SPACES[law].coordinates}
+        # every search starts from its law's rule-based design, recorded with its rule
+        assert rec["start"]["law"] == law and rec["start"]["rule"]
+        assert rec["start"]["cost"] == pytest.approx(rec["candidate_costs"][0], abs=1e-6)

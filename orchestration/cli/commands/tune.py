@@ -2,15 +2,21 @@
 
 The search, the robust cost and the saved files are described in the study's report
 (docs/study.md); the work is in :mod:`orchestration.apps.study` (its ``run`` stage: the
-request checked by ``plan_tuning``, then ``tune_to_preset`` per preset). One preset per law
-and seed; with ``--workers N`` every generation's candidates run on the sweep engine's Dask
-cluster.
+request checked by ``plan_tuning``, then ``tune_to_preset`` per preset). One preset per law,
+plant set and seed; with ``--workers N`` every generation's candidates run on the sweep
+engine's Dask cluster. Every search starts from its law's rule-based design on the plant's
+linear model (:mod:`orchestration.apps.linear.design`; ``--start defaults``: the
+controller FMU's documented defaults). Before the first search the command prints its time
+estimate (one candidate's robust evaluation timed, times the candidates, over the
+workers), and at the end the measured time.
 """
 
 from __future__ import annotations
 
 import argparse
+import time
 from pathlib import Path
+from typing import Any
 
 from orchestration.cli.commands.common import (
     add_command,
@@ -35,6 +41,17 @@ TUNE_OPTIONS: Options = (
     (("--horizon",), {"type": float, "default": 5.0,
                       "help": "seconds simulated per run (default 5)"}),
     (("--population",), {"type": int, "default": 10, "help": "initial points (default 10)"}),
+    (("--population-per-coordinate",), {
+        "type": int, "default": None, "metavar": "N",
+        "help": "population = N x the law's searched coordinates, the same budget per "
+                "dimension for every law (replaces --population)"}),
+    (("--objective",), {"default": "robust", "choices": ("robust", "rms"),
+                        "help": "robust: the study's cost (default); rms: the worst RMS "
+                                "error alone, unstable candidates disqualified (presets "
+                                "named rms_<set>_<law>_s<seed>)"}),
+    (("--start",), {"default": "rule", "choices": ("rule", "defaults"),
+                    "help": "first point of every search: the law's rule-based design on "
+                            "the linear model (default) or the FMU's default gains"}),
     (("--generations",), {"type": int, "default": 6,
                           "help": "differential-evolution generations (default 6)"}),
     (("--seeds",), {"default": "1",
@@ -68,7 +85,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         f"--controller is the same option")
     p.add_argument("--param-set", default=None,
                    help="plant set: the study's paper or realistic, or a plant parameter "
-                        "set of the FMU (default: the scenario's)")
+                        "set of the FMU; comma-separated for several (default: the "
+                        "scenario's)")
     add_options(p, TUNE_OPTIONS, EXECUTOR_OPTIONS)
     p.set_defaults(func=run)
 
@@ -85,37 +103,117 @@ def parse_seeds(text: str) -> list[int]:
     return seeds
 
 
+def rule_start(session: Any, scenario: Path, law: str, plant_set: str,
+               options: Any) -> dict[str, Any]:
+    """The rule-based design ``law``'s search on ``plant_set`` starts from
+    (:mod:`orchestration.apps.linear.design`), as ``tune_to_preset``'s ``start``: at the
+    trajectory's mid-stroke (its ``offset``, else the middle of its range), with the
+    robust set's spread, the chain's position resolution and the trajectory's peak speed
+    over the horizon."""
+    import numpy as np
+
+    from orchestration.apps.linear.design import pid_design, sliding_design
+    from orchestration.apps.study.define.chain import CHAINS, POSITION_RESOLUTION
+    from orchestration.apps.study.define.plants import ROBUST_SPREAD
+    from orchestration.apps.study.run.presets import scales_for
+    from orchestration.master.actions.trajectories import TRAJECTORIES
+
+    sc = session.scenario(str(scenario), plant_set, law, options.horizon)
+    t = np.arange(sc.n_steps + 1) * sc.step
+    samples = TRAJECTORIES.sample(sc.trajectory, t)
+    offset = sc.trajectory.get("offset")
+    x_op = float(offset) if offset is not None else \
+        0.5 * (float(samples[:, 0].min()) + float(samples[:, 0].max()))
+    if law == "pid":
+        design = pid_design(sc, scales_for(sc).vel_per_volt, x_op=x_op)
+    else:
+        x_res = CHAINS[options.chain].plant.get("x_res", 0.0) or POSITION_RESOLUTION
+        design = sliding_design(sc, law, x_op=x_op,
+                                peak_speed=float(np.max(np.abs(samples[:, 1]))),
+                                spread=ROBUST_SPREAD, x_res=x_res)
+    return design.as_dict()
+
+
+def _candidate_seconds(session: Any, scenario: Path, job: Any, plan: Any,
+                       start: dict[str, Any] | None) -> tuple[float, int]:
+    """Wall time of one robust evaluation of ``job``'s start point in this process (the
+    second of two, the first loads the FMUs) and its runs."""
+    from orchestration.apps.study.define.spaces import default_start
+    from orchestration.apps.study.run.presets import tuning_problem
+    from orchestration.apps.study.run.tuning import evaluate_candidate
+
+    problem = tuning_problem(session, scenario, job.law, plan.param_set, job.options)
+    coords = start["values"] if start is not None else default_start(job.law)
+    evaluate_candidate(session, (problem, coords))
+    t0 = time.perf_counter()
+    evaluate_candidate(session, (problem, coords))
+    return time.perf_counter() - t0, len(problem.runs(problem.gains(coords)))
+
+
 def run(args: argparse.Namespace) -> int:
-    """Tune once per law and seed, save, print the results."""
+    """Tune once per law, plant set and seed, save, print the results, the time estimate
+    before and the measured time after."""
     from orchestration.apps.study import StudySession, plan_tuning, tune_to_preset
+    from orchestration.apps.sweep.cluster import default_worker_count
     from orchestration.resources import default_preset_dir
 
     check_h_max(args.h_max)
     scenario = scenario_path(args.scenario)
-    plan = plan_tuning(scenario, split_controllers(args.controllers),
-                       parse_seeds(args.seeds), preset_dir=args.preset_dir or
-                       default_preset_dir(), source=str(args.scenario),
-                       param_set=args.param_set, name=args.name, population=args.population,
-                       generations=args.generations, horizon=args.horizon, h_max=args.h_max,
-                       chain=args.chain, nominal=args.nominal, force=args.force)
+    sets = [s.strip() for s in (args.param_set or "").split(",") if s.strip()] or [None]
+    plans = [plan_tuning(scenario, split_controllers(args.controllers),
+                         parse_seeds(args.seeds), preset_dir=args.preset_dir or
+                         default_preset_dir(), source=str(args.scenario),
+                         param_set=ps, name=args.name, population=args.population,
+                         generations=args.generations, horizon=args.horizon,
+                         h_max=args.h_max, chain=args.chain, nominal=args.nominal,
+                         force=args.force, per_coordinate=args.population_per_coordinate,
+                         objective=args.objective)
+             for ps in sets]
+    if args.name and len(plans) > 1:
+        raise UserInputError("--name: only with a single plant set (--param-set SET)")
+    workers = default_worker_count() if args.workers is None else args.workers
+    t_start = time.perf_counter()
     with StudySession(args.fmu_dir, args.fmus) as session, \
             study_executor(args, session) as executor:
-        for job in plan.jobs:
-            with Progress(plan.candidates, f"tune {job.law} on {plan.param_set}, seed "
-                          f"{job.seed}", "candidate", enabled=not args.quiet) as bar:
+        starts: dict[tuple[str, str], dict[str, Any] | None] = {}
+        for plan in plans:
+            for job in plan.jobs:
+                key = (plan.param_set, job.law)
+                if key not in starts:
+                    starts[key] = (rule_start(session, scenario, job.law, plan.param_set,
+                                              job.options) if args.start == "rule" else None)
+        plan0, job0 = plans[0], plans[0].jobs[0]
+        per_candidate, runs = _candidate_seconds(session, scenario, job0, plan0,
+                                                 starts[(plan0.param_set, job0.law)])
+        total = sum(plan.candidates for plan in plans)
+        estimate = per_candidate * total / max(1, workers)
+        print(f"estimate: {total} candidates x {runs} runs of {job0.options.horizon:g} s, "
+              f"{per_candidate:.2f} s per candidate in one process, on {workers} "
+              f"worker(s): about {estimate / 60:.0f} min "
+              f"({len([j for p in plans for j in p.jobs])} presets)", flush=True)
+        for plan in plans:
+            for job in plan.jobs:
+                with Progress(job.candidates, f"tune {job.law} on {plan.param_set}, seed "
+                              f"{job.seed}", "candidate", enabled=not args.quiet) as bar:
 
-                def progress(n: int, budget: int, best: float, bar: Progress = bar) -> None:
-                    bar.set_total(budget)
-                    bar.set_postfix(f"best cost {best:.4g}")
-                    bar.update(n - bar.n)
+                    def progress(n: int, budget: int, best: float, bar: Progress = bar
+                                 ) -> None:
+                        bar.set_total(budget)
+                        bar.set_postfix(f"best cost {best:.4g}")
+                        bar.update(n - bar.n)
 
-                result, path = tune_to_preset(
-                    session, scenario, job.law, name=job.name,
-                    param_set=plan.param_set, options=job.options,
-                    preset_dir=plan.preset_dir, executor=executor, progress=progress,
-                    command=job.command)
-            gains = ", ".join(f"{k}={v:.4g}" for k, v in sorted(result.gains.items()))
-            print(f"{job.law} seed {job.seed}: cost {result.cost:.4g} after "
-                  f"{result.evaluations} candidates ({result.wall_time_s:.0f} s): {gains}")
-            print(f"wrote {path}")
+                    result, path = tune_to_preset(
+                        session, scenario, job.law, name=job.name,
+                        param_set=plan.param_set, options=job.options,
+                        preset_dir=plan.preset_dir, executor=executor, progress=progress,
+                        command=job.command, start=starts[(plan.param_set, job.law)])
+                gains = ", ".join(f"{k}={v:.4g}" for k, v in sorted(result.gains.items()))
+                verdict = "converged" if result.convergence()["converged"] else \
+                    "not converged"
+                print(f"{job.law} on {plan.param_set} seed {job.seed}: cost "
+                      f"{result.cost:.4g} after {result.evaluations} candidates "
+                      f"({result.wall_time_s:.0f} s, {verdict}): {gains}", flush=True)
+                print(f"wrote {path}", flush=True)
+    wall = time.perf_counter() - t_start
+    print(f"measured: {wall / 60:.1f} min in all (estimate {estimate / 60:.0f} min)")
     return 0

@@ -89,6 +89,20 @@ ROBUST_CASES: tuple[RobustCase, ...] = (
 GAIN_CHECK = 1.3
 #: Name of the gain-check run (a candidate's case, a ``robust`` run's variant).
 GAIN_CHECK_CASE = f"gains x{GAIN_CHECK:g}"
+#: The lower gain margin the tuning probes as well: every gain x this factor.
+GAIN_CHECK_LOW = 0.7
+#: The tuning's gain checks, in evaluation order: the law's gains x1.3, then x0.7 (both
+#: priced as violations in the robust cost and listed in the tuning records).
+GAIN_CHECKS: tuple[float, ...] = (GAIN_CHECK, GAIN_CHECK_LOW)
+
+
+def gain_check_case(factor: float) -> str:
+    """Name of the gain-check run with every gain x ``factor`` (``"gains x0.7"``)."""
+    return f"gains x{factor:g}"
+
+
+#: Names of the tuning's gain-check runs (:data:`GAIN_CHECKS`).
+GAIN_CHECK_CASES: tuple[str, ...] = tuple(gain_check_case(f) for f in GAIN_CHECKS)
 
 
 def case_by_name(name: str) -> RobustCase:

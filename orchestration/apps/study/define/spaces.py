@@ -15,7 +15,9 @@ gains through the valve's speed per volt K_x (m/s/V, the linearised figure of
 of Eq. (12), so that one set of bounds fits either plant set:
 
 - PID: crossover omega_c (rad/s), integral corner omega_i (rad/s), derivative time tau_d
-  (s): Kp = omega_c / K_x, Ki = Kp omega_i, Kd = Kp tau_d.
+  (s): Kp = omega_c / K_x, Ki = Kp omega_i, Kd = Kp tau_d; velocity feed-forward share
+  kappa_ff (-): Kff = kappa_ff / K_x (kappa_ff = 1 commands the valve the linearised
+  speed dx_ref needs); derivative filter time tau_f (s): Tf = tau_f.
 - SMC: sliding-surface natural frequency lambda (rad/s) and damping zeta:
   c1 = lambda^2, c2 = 2 zeta lambda (the poles of Eq. 13 on the sliding surface);
   reaching rate r (1/s): k_s = r beta_nom (Eq. 15 gives
@@ -27,6 +29,17 @@ of Eq. (12), so that one set of bounds fits either plant set:
   phi_i,nom(paper) (phi1,nom = 0 keeps gamma1 = 0, the paper's choice). Since
   d(phi_i)/dt = -gamma_i s x_i and s, x_i scale with the trajectory, this keeps the
   estimates' relative rate of change when the valve changes.
+
+Feed-forward: each law searches its own reference feed-forward. The sliding laws have the
+model-based equivalent control of Eq. (15), which feeds the reference's derivatives
+forward through the nominal model; the PID searches its velocity feed-forward Kff and its
+derivative filter Tf with its three gains, so that no law's feed-forward or filter is fixed
+by hand while another's is designed with it.
+
+Budget per dimension: every law is searched with :data:`POPULATION_PER_COORDINATE`
+candidates per coordinate in each generation (:func:`population`; PID and SMC 5
+coordinates: 20, ASMC 6: 24) and the same number of generations, so the search effort per
+dimension is equal across laws.
 
 The ranges are wide and physical: a frequency reaches the sampling's Nyquist limit
 pi / Ts = 3142 rad/s, the other ends mean "this action is off" (tau_d -> no derivative,
@@ -54,6 +67,10 @@ NYQUIST = math.pi / 1e-3
 
 #: A coordinate counts as on a bound within this share of its log range.
 BOUND_TOLERANCE = 0.01
+
+#: Differential evolution's population per searched coordinate (the equal budget per
+#: dimension): population = this x the number of the law's coordinates.
+POPULATION_PER_COORDINATE = 4
 
 
 @dataclass(frozen=True)
@@ -120,13 +137,15 @@ def reference_gammas(nominal: tuple[float, float, float, float]) -> tuple[float,
 
 def _pid_gains(coords: Mapping[str, float], scales: Scales) -> Gains:
     kp = coords["omega_c"] / scales.vel_per_volt
-    return {"Kp": kp, "Ki": kp * coords["omega_i"], "Kd": kp * coords["tau_d"]}
+    return {"Kp": kp, "Ki": kp * coords["omega_i"], "Kd": kp * coords["tau_d"],
+            "Kff": coords["kappa_ff"] / scales.vel_per_volt, "Tf": coords["tau_f"]}
 
 
 def _pid_coords(gains: Mapping[str, float], scales: Scales) -> Gains:
     kp = gains["Kp"]
     return {"omega_c": kp * scales.vel_per_volt, "omega_i": gains["Ki"] / kp,
-            "tau_d": gains["Kd"] / kp}
+            "tau_d": gains["Kd"] / kp, "kappa_ff": gains["Kff"] * scales.vel_per_volt,
+            "tau_f": gains["Tf"]}
 
 
 def _smc_gains(coords: Mapping[str, float], scales: Scales) -> Gains:
@@ -182,6 +201,11 @@ SEARCH_SPACES: dict[str, SearchSpace] = {s.law: s for s in (
                    "the integral is as fast as the range allows"),
         Coordinate("tau_d", 1e-6, 0.1, "s", "no derivative action helps",
                    "the derivative time is as long as the range allows"),
+        Coordinate("kappa_ff", 1e-3, 3.0, "-", "no velocity feed-forward helps",
+                   "the strongest velocity feed-forward of the range is best"),
+        Coordinate("tau_f", 1e-5, 0.1, "s",
+                   "an unfiltered derivative (Tf far below Ts) is best",
+                   "the heaviest derivative filter of the range is best"),
     ), ("Kp", "Ki", "Kd"), _pid_gains, _pid_coords),
     SearchSpace("smc", _SLIDING, ("c1", "c2", "k_s", "eta"), _smc_gains, _smc_coords),
     SearchSpace("asmc", _SLIDING + (
@@ -256,6 +280,12 @@ def default_start(law: str) -> Gains:
     space = search_space(law)
     tuned = space.to_gains({c.name: 1.0 for c in space.coordinates}, paper)
     return space.from_gains({n: getattr(cfg, n) for n in tuned}, paper)
+
+
+def population(law: str, per_coordinate: int = POPULATION_PER_COORDINATE) -> int:
+    """Differential evolution's population for ``law``: ``per_coordinate`` x the number of
+    its searched coordinates (the equal budget per dimension)."""
+    return per_coordinate * len(search_space(law).coordinates)
 
 
 def scale_gains(law: str, gains: Mapping[str, float], factor: float) -> Gains:

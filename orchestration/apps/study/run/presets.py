@@ -6,29 +6,35 @@ A tuned preset also carries the nominal estimates of its plant set (``phi*_0``,
 ``phi*_min``, ``phi*_max``, Eq. 12 / Eq. 27) so that it runs correctly on its own, and a
 ``<name>.tuning.json`` beside it records how it was made: the cost and its robust
 evaluation (every case's J and stability), every coordinate beside its search range and
-whether it ended on a bound, the budget, the seed, the measurement chain, the FMU pair,
-the plant's h_max, the history and the command that repeats it.
+whether it ended on a bound, the budget (and the population rule), the seed, the
+measurement chain, the FMU pair, the plant's h_max, the start design (its rule and cost),
+the history (best cost per generation) with the convergence verdict, the parts of the
+best candidate's cost, every candidate's cost and the command that repeats it.
 """
 
 from __future__ import annotations
 
 import json
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from orchestration.apps.study.define.chain import CHAINS
 from orchestration.apps.study.define.plants import (
-    GAIN_CHECK,
     ROBUST_CASES,
     ROBUST_PARAMETERS,
     nominal_estimates,
     speed_per_volt,
 )
 from orchestration.apps.study.define.runs import DEFAULT_T_TRANSIENT, STUDY_H_MAX, RunSpec, items
-from orchestration.apps.study.define.spaces import Scales, default_start, search_space
-from orchestration.apps.study.judge.cost import COST_DESCRIPTION
+from orchestration.apps.study.define.spaces import (
+    POPULATION_PER_COORDINATE,
+    Scales,
+    default_start,
+    search_space,
+)
+from orchestration.apps.study.judge.cost import OBJECTIVES, objective_description
 from orchestration.apps.study.run.session import Executor, StudySession
 from orchestration.apps.study.run.tuning import (
     TuningProblem,
@@ -41,11 +47,17 @@ from orchestration.resources import PRESETS_DIR
 from orchestration.scenario import Scenario
 from orchestration.scenario.presets import read_preset, write_preset
 
+#: The preset name's prefix per objective: the study's presets are ``tuned_...``, the
+#: second objective's ``rms_...`` (never read as the study's presets).
+NAME_PREFIX = {"robust": "tuned", "rms": "rms"}
 
-def preset_name(param_set: str, controller: str, seed: int) -> str:
+
+def preset_name(param_set: str, controller: str, seed: int, objective: str = "robust"
+                ) -> str:
     """Name of the preset tuned with ``seed`` for ``controller`` on ``param_set``:
-    ``tuned_<set>_<ctrl>_s<seed>``."""
-    return f"tuned_{param_set}_{controller}_s{seed}"
+    ``tuned_<set>_<ctrl>_s<seed>`` (``rms_<set>_<ctrl>_s<seed>`` for the ``rms``
+    objective)."""
+    return f"{NAME_PREFIX[objective]}_{param_set}_{controller}_s{seed}"
 
 
 def tuning_record_path(name: str, preset_dir: Path = PRESETS_DIR) -> Path:
@@ -86,9 +98,11 @@ def scales_for(scenario: Scenario) -> Scales:
 @dataclass(frozen=True)
 class TuningOptions:
     """How to tune: the budget (population, generations), the seed, the horizon (s; None:
-    the scenario's stop_time), the plant's h_max (s), the measurement chain, and whether
-    the objective is robust (:data:`~orchestration.apps.study.define.plants.ROBUST_CASES` and the
-    gain check) or the nominal plant alone."""
+    the scenario's stop_time), the plant's h_max (s), the measurement chain, whether the
+    cases are robust (:data:`~orchestration.apps.study.define.plants.ROBUST_CASES` and the
+    gain checks) or the nominal plant alone, the objective (one of
+    :data:`~orchestration.apps.study.judge.cost.OBJECTIVES`) and, when the population was
+    given per coordinate, that number (recorded as the population rule)."""
 
     population: int = 10
     generations: int = 6
@@ -97,6 +111,8 @@ class TuningOptions:
     h_max: float = STUDY_H_MAX
     chain: str = "default"
     robust: bool = True
+    objective: str = "robust"
+    per_coordinate: int | None = None
 
 
 def tuning_problem(session: StudySession, source: str | Path, controller: str,
@@ -106,6 +122,9 @@ def tuning_problem(session: StudySession, source: str | Path, controller: str,
     if options.chain not in CHAINS:
         raise UserInputError(f"--chain: expected one of {', '.join(CHAINS)}, "
                              f"got {options.chain!r}")
+    if options.objective not in OBJECTIVES:
+        raise UserInputError(f"--objective: expected one of {', '.join(OBJECTIVES)}, "
+                             f"got {options.objective!r}")
     src = str(source)
     sc = session.scenario(src, plant_set, controller, options.horizon)
     if sc.stop_time <= DEFAULT_T_TRANSIENT:
@@ -117,7 +136,18 @@ def tuning_problem(session: StudySession, source: str | Path, controller: str,
     cases = tuple(c.name for c in ROBUST_CASES) if options.robust else ("nominal",)
     return TuningProblem(controller=controller, base=base, scales=scales_for(sc),
                          nominal_plant=items(nominal), cases=cases,
-                         gain_check=options.robust)
+                         gain_check=options.robust, objective=options.objective)
+
+
+def _population_rule(controller: str, options: TuningOptions) -> str:
+    """How the population was set, for the record."""
+    n = len(search_space(controller).coordinates)
+    if options.per_coordinate is not None:
+        return (f"{options.per_coordinate} per coordinate x {n} coordinates = "
+                f"{options.population}; {options.generations} generations for every law")
+    return (f"{options.population} for every law ({n} coordinates here; the equal budget "
+            f"per dimension is {POPULATION_PER_COORDINATE} per coordinate); "
+            f"{options.generations} generations")
 
 
 def tune_to_preset(
@@ -132,6 +162,7 @@ def tune_to_preset(
     executor: Executor | None = None,
     progress: Callable[[int, int, float], None] | None = None,
     command: str = "",
+    start: Mapping[str, Any] | None = None,
 ) -> tuple[TuningResult, Path]:
     """Tune ``controller`` on scenario ``source`` through the FMUs, save preset ``name``.
 
@@ -139,6 +170,9 @@ def tune_to_preset(
     (closed-loop runs of ``options.horizon`` s through the FMUs); a generation's
     candidates go to ``executor`` as one batch (default: ``session``, one after the
     other). ``command`` is recorded as the command line that repeats the tuning.
+    ``start``: the search's first point, ``{"values": coordinates, "rule": text, ...}``
+    (a rule-based design, ``orchestration.apps.linear.design``; ``ehss tune`` passes
+    it); None starts from the controller FMU's documented defaults.
     """
     problem = tuning_problem(session, source, controller, param_set, options)
     run = executor if executor is not None else session
@@ -147,30 +181,41 @@ def tune_to_preset(
     def batch(candidates: list[dict[str, float]]):
         return run.map(evaluate_candidate, [(problem, c) for c in candidates])
 
+    if start is None:
+        start = {"values": default_start(controller),
+                 "rule": "the controller FMU's documented default gains"}
     result = tune(controller, batch, problem.scales, seed=options.seed,
                   population=options.population, generations=options.generations,
-                  start=default_start(controller), progress=progress)
+                  start=start["values"], progress=progress, objective=options.objective)
     set_name = param_set or sc.resolved.get("plant", {}).get("parameter_set", "scenario")
     params: dict[str, Any] = dict(result.gains)
     if controller != "pid":
         params.update(nominal_estimates(sc.plant_parameters))
-    objective = "robust" if options.robust else "nominal-plant"
+    cases = "robust" if options.robust else "nominal-plant"
+    objective = cases if options.objective == "robust" else f"{options.objective} ({cases})"
     desc = (f"{controller.upper()} tuned by ehss tune on {Path(str(source)).name} "
             f"(plant set {set_name}, {sc.stop_time:g} s, {objective} cost): cost "
             f"{result.cost:.4g} after {result.evaluations} candidates, seed {options.seed}")
-    header = ["Written by `ehss tune`.", COST_DESCRIPTION[:200] + " ...",
+    header = ["Written by `ehss tune`.",
+              objective_description(options.objective)[:200] + " ...",
               f"Record: {name}.tuning.json"]
     path = write_preset(name, controller, desc, params, header, preset_dir)
     runs_per = len(problem.runs(result.gains))
     record = {**result.as_dict(), "scenario": Path(str(source)).name, "param_set": set_name,
               "horizon_s": sc.stop_time, "population": options.population,
               "generations": options.generations, "objective": objective,
+              "objective_name": options.objective,
+              "population_rule": _population_rule(controller, options),
               "robust_cases": list(problem.cases),
-              "gain_check": GAIN_CHECK if problem.gain_check else None,
+              "gain_check": list(problem.gain_checks) if problem.gain_check else None,
               "runs_per_candidate": runs_per,
               "chain": options.chain, "fmu_pair": session.pair,
               "tuned_parameters": sorted(result.gains), "gains": result.gains,
               "plant_h_max_s": options.h_max, "command": command,
-              "history": [round(h, 6) for h in result.history]}
+              "start": {**{k: v for k, v in start.items() if k != "values"},
+                        "coordinates": dict(start["values"]), "cost": result.start_cost,
+                        "is_best": result.start_cost == result.cost},
+              "history": list(result.history),
+              "candidate_costs": [round(h, 6) for h in result.candidate_costs]}
     tuning_record_path(name, preset_dir).write_text(json.dumps(record, indent=2) + "\n")
     return result, path

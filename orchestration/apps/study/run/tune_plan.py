@@ -1,9 +1,11 @@
 """``ehss tune``'s request, checked before any run, as one job per preset to write.
 
-:func:`plan_tuning` checks the budget (population, generations, horizon), reads the plant
+:func:`plan_tuning` checks the budget (population, or population per coordinate: the
+equal budget per dimension; generations, horizon), reads the plant
 set a scenario names when none is given (:func:`scenario_plant_set`), and names every
 preset the tuning will write: one per law and seed, ``tuned_<set>_<law>_s<seed>``
-(:func:`~orchestration.apps.study.run.presets.preset_name`) or the one ``name`` given. A
+(``rms_...`` for the second objective;
+:func:`~orchestration.apps.study.run.presets.preset_name`) or the one ``name`` given. A
 preset that exists is never overwritten unless ``force`` is set, so a shipped or earlier
 preset is not replaced by accident. Each problem is a ``UserInputError`` naming the
 ``ehss tune`` option it comes from, raised before anything runs.
@@ -17,6 +19,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from orchestration.apps.study.define.runs import STUDY_H_MAX
+from orchestration.apps.study.define.spaces import population as space_population
+from orchestration.apps.study.define.spaces import search_space
+from orchestration.apps.study.judge.cost import OBJECTIVES
 from orchestration.apps.study.run.presets import TuningOptions, preset_name
 from orchestration.errors import UserInputError
 from orchestration.scenario import read_toml
@@ -29,7 +34,8 @@ MIN_POPULATION = 5
 @dataclass(frozen=True)
 class TuneJob:
     """One preset to tune: the law, the seed, the preset's ``name``, the search's
-    ``options`` and the ``command`` line that repeats this one tuning."""
+    ``options``, the ``command`` line that repeats this one tuning and its number of
+    candidates."""
 
     law: str
     seed: int
@@ -37,11 +43,17 @@ class TuneJob:
     options: TuningOptions
     command: str
 
+    @property
+    def candidates(self) -> int:
+        """population x (generations + 1)."""
+        return self.options.population * (self.options.generations + 1)
+
 
 @dataclass(frozen=True)
 class TunePlan:
-    """Every job of one ``ehss tune`` call: the plant set they tune on, the folder the
-    presets go to, the jobs in order (law, then seed) and the candidates per job."""
+    """Every job of one ``ehss tune`` call on one plant set: the plant set they tune on,
+    the folder the presets go to, the jobs in order (law, then seed) and the candidates
+    of all jobs together."""
 
     param_set: str
     preset_dir: Path
@@ -92,27 +104,48 @@ def check_preset_names(preset_dir: Path, names: Sequence[str], force: bool) -> N
 def tune_command(source: str, law: str, param_set: str, seed: int,
                  options: TuningOptions) -> str:
     """The ``ehss tune`` command line that repeats one job (recorded with its preset)."""
+    budget = (f"--population-per-coordinate {options.per_coordinate}"
+              if options.per_coordinate is not None else f"--population {options.population}")
     return " ".join(["ehss tune", shlex.quote(source), f"--controllers {law}",
                      f"--param-set {param_set}", f"--horizon {options.horizon:g}",
-                     f"--population {options.population}",
-                     f"--generations {options.generations}", f"--seeds {seed}",
+                     budget, f"--generations {options.generations}", f"--seeds {seed}",
                      f"--h-max {options.h_max:g}", f"--chain {options.chain}"]
-                    + ([] if options.robust else ["--nominal"]))
+                    + ([] if options.robust else ["--nominal"])
+                    + ([] if options.objective == "robust"
+                       else [f"--objective {options.objective}"]))
 
 
 def plan_tuning(scenario: Path, laws: Sequence[str], seeds: Sequence[int], *,
                 preset_dir: Path, source: str | None = None, param_set: str | None = None,
                 name: str | None = None, population: int = 10, generations: int = 6,
                 horizon: float = 5.0, h_max: float | None = None, chain: str = "default",
-                nominal: bool = False, force: bool = False) -> TunePlan:
+                nominal: bool = False, force: bool = False,
+                per_coordinate: int | None = None, objective: str = "robust") -> TunePlan:
     """Every preset of tuning ``laws`` with ``seeds`` on the scenario file ``scenario``
     (``source``: how the command line named it, default the path), checked.
 
     ``param_set`` None: the scenario's (:func:`scenario_plant_set`); ``h_max`` None: the
     study's :data:`~orchestration.apps.study.define.runs.STUDY_H_MAX` [s]; ``horizon``
-    [s] per run. The other keywords are :class:`TuningOptions`' and ``ehss tune``'s.
+    [s] per run; ``per_coordinate`` (not None): each law's population is that many per
+    searched coordinate (:func:`~orchestration.apps.study.define.spaces.population`),
+    in place of ``population``. The other keywords are :class:`TuningOptions`' and
+    ``ehss tune``'s.
     """
-    check_budget(population, generations, horizon)
+    if objective not in OBJECTIVES:
+        raise UserInputError(f"--objective: expected one of {', '.join(OBJECTIVES)}, "
+                             f"got {objective!r}")
+    if per_coordinate is not None:
+        if per_coordinate < 1:
+            raise UserInputError(f"--population-per-coordinate: expected at least 1, got "
+                                 f"{per_coordinate}")
+        for law in laws:
+            search_space(law)
+        sizes = {law: max(MIN_POPULATION, space_population(law, per_coordinate))
+                 for law in laws}
+    else:
+        sizes = dict.fromkeys(laws, population)
+    for size in set(sizes.values()):
+        check_budget(size, generations, horizon)
     if name and len(seeds) * len(laws) > 1:
         raise UserInputError("--name: only with a single law and seed (--controllers LAW "
                              "--seeds N)")
@@ -121,11 +154,13 @@ def plan_tuning(scenario: Path, laws: Sequence[str], seeds: Sequence[int], *,
     jobs = []
     for law in laws:
         for seed in seeds:
-            options = TuningOptions(population=population, generations=generations,
+            options = TuningOptions(population=sizes[law], generations=generations,
                                     seed=seed, horizon=horizon, h_max=h_max or STUDY_H_MAX,
-                                    chain=chain, robust=not nominal)
-            jobs.append(TuneJob(law, seed, name or preset_name(plant_set, law, seed), options,
-                                tune_command(source or str(scenario), law, plant_set, seed,
-                                             options)))
+                                    chain=chain, robust=not nominal, objective=objective,
+                                    per_coordinate=per_coordinate)
+            jobs.append(TuneJob(law, seed,
+                                name or preset_name(plant_set, law, seed, objective),
+                                options, tune_command(source or str(scenario), law,
+                                                      plant_set, seed, options)))
     check_preset_names(preset_dir, [job.name for job in jobs], force)
-    return TunePlan(plant_set, preset_dir, tuple(jobs), population * (generations + 1))
+    return TunePlan(plant_set, preset_dir, tuple(jobs), sum(j.candidates for j in jobs))

@@ -8,14 +8,24 @@ The objective is robust (:class:`TuningProblem`): the worst tracking cost J
 (:mod:`orchestration.apps.study.judge.cost`) over the plants
 of :data:`~orchestration.apps.study.define.plants.ROBUST_CASES` (nominal, beta_e, ps, m and Kv
 each +/- 20 %, the tension spring), plus a penalty for every run of that set, and of the
-nominal plant with every gain of the law x
-:data:`~orchestration.apps.study.define.plants.GAIN_CHECK` (the space's
-:attr:`~orchestration.apps.study.define.spaces.SearchSpace.gain_names`), that diverges or holds a
-limit cycle (:mod:`orchestration.apps.study.judge.oscillation`). The search is
-:func:`scipy.optimize.differential_evolution` over the log of each coordinate, seeded,
-with the same population and generation count for every controller, each generation
-evaluated as one batch (``updating="deferred"``), so the same number of candidates for
-every law and a batch can run in parallel on the sweep engine's workers.
+nominal plant with every gain of the law x1.3 and x0.7
+(:data:`~orchestration.apps.study.define.plants.GAIN_CHECKS`, the space's
+:attr:`~orchestration.apps.study.define.spaces.SearchSpace.gain_names`: the upper and the
+lower gain margin), that diverges or holds a
+limit cycle (:mod:`orchestration.apps.study.judge.oscillation`). The second objective,
+``rms``, is the worst RMS error alone over the same runs, a candidate with any unstable
+run disqualified (:data:`~orchestration.apps.study.judge.cost.RMS_DESCRIPTION`).
+
+The search is :func:`scipy.optimize.differential_evolution` over the log of each
+coordinate, seeded, each generation evaluated as one batch (``updating="deferred"``), so
+a batch can run in parallel on the sweep engine's workers. The budget rule: every law gets
+:data:`~orchestration.apps.study.define.spaces.POPULATION_PER_COORDINATE` candidates per
+coordinate in each generation and the same number of generations (equal budget per
+dimension), and starts from a documented rule-based design (the first initial point).
+The record keeps the best cost after each generation (``history``: the initial population,
+then every generation) and calls a search converged only when its last
+:data:`CONVERGENCE_GENERATIONS` generations together improved the best cost by less than
+:data:`CONVERGENCE_TOLERANCE` (relative) (:func:`convergence`).
 """
 
 from __future__ import annotations
@@ -28,10 +38,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from orchestration.apps.study.define.plants import (
-    GAIN_CHECK,
-    GAIN_CHECK_CASE,
+    GAIN_CHECK_CASES,
+    GAIN_CHECKS,
     ROBUST_CASES,
     case_by_name,
+    gain_check_case,
 )
 from orchestration.apps.study.define.runs import Items, RunSpec
 from orchestration.apps.study.define.spaces import (
@@ -42,23 +53,34 @@ from orchestration.apps.study.define.spaces import (
     search_space,
 )
 from orchestration.apps.study.judge.cost import (
-    COST_DESCRIPTION,
+    DISQUALIFIED_COST,
     FAILED_COST,
+    OBJECTIVES,
     W_VIOLATION,
+    cost_parts,
+    objective_description,
     tuning_cost,
 )
 from orchestration.apps.study.judge.metrics import compute_run_metrics
 from orchestration.apps.study.judge.oscillation import DIVERGED_STATUS, FAILED, LIMIT_CYCLE
 from orchestration.apps.study.run.execute import run_spec
 
+#: A search is converged when its last this many generations ...
+CONVERGENCE_GENERATIONS = 3
+#: ... together improved the best cost by less than this share of it.
+CONVERGENCE_TOLERANCE = 0.01
+
 
 @dataclass(frozen=True)
 class CaseResult:
-    """One run of a candidate's robust evaluation: case name, J and stability."""
+    """One run of a candidate's robust evaluation: case name, J, stability and the parts
+    of J (:func:`~orchestration.apps.study.judge.cost.cost_parts`; None for a failed
+    run)."""
 
     case: str
     cost: float
     status: str
+    parts: dict[str, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -69,17 +91,32 @@ class CandidateResult:
     cost: float
     worst_case: str
     cases: tuple[CaseResult, ...]
+    objective: str = "robust"
 
     @property
     def violations(self) -> list[CaseResult]:
         """The runs that diverged, failed or held a limit cycle."""
         return [c for c in self.cases if c.status in (FAILED, DIVERGED_STATUS, LIMIT_CYCLE)]
 
+    def parts(self) -> dict[str, float]:
+        """The cost's parts, summing to :attr:`cost` (up to rounding): for ``robust`` the
+        worst case's ``rms``, ``saturation`` and ``chattering`` parts and ``violations``
+        (W_VIOLATION per unstable run); for ``rms`` the worst case's ``rms`` and the
+        ``disqualification``; a failed run: ``failed`` alone."""
+        if any(c.status == FAILED for c in self.cases) or self.cost >= FAILED_COST:
+            return {"failed": self.cost}
+        worst = next(c for c in self.cases if c.case == self.worst_case)
+        bad = sum(1 for c in self.cases if c.status in (DIVERGED_STATUS, LIMIT_CYCLE))
+        if self.objective == "rms":
+            return {"rms": worst.parts["rms"],
+                    "disqualification": (DISQUALIFIED_COST + bad) if bad else 0.0}
+        return {**worst.parts, "violations": W_VIOLATION * bad}
+
     def as_dict(self) -> dict:
         """JSON-ready form."""
-        return {"cost": self.cost, "worst_case": self.worst_case,
-                "cases": [{"case": c.case, "cost": c.cost, "status": c.status}
-                          for c in self.cases]}
+        return {"cost": self.cost, "worst_case": self.worst_case, "parts": self.parts(),
+                "cases": [{"case": c.case, "cost": c.cost, "status": c.status,
+                           "parts": c.parts} for c in self.cases]}
 
 
 @dataclass(frozen=True)
@@ -90,10 +127,13 @@ class TuningProblem:
     nominal plant alone), the nominal values of the perturbed parameters, the search
     scales and the transient window (s).
 
-    Robust cost of a candidate: the largest :func:`tuning_cost` over the cases' runs, plus
-    :data:`W_VIOLATION` for every run (cases and, with ``gain_check``, the nominal plant
-    with the gains x :data:`GAIN_CHECK`) that diverges or holds a limit cycle. A run that
-    fails makes the cost :data:`FAILED_COST` and ends the evaluation.
+    Robust cost of a candidate (``objective`` ``"robust"``): the largest
+    :func:`tuning_cost` over the cases' runs, plus :data:`W_VIOLATION` for every run (cases
+    and, with ``gain_check``, the nominal plant with the gains x each of
+    :data:`GAIN_CHECKS`) that diverges or holds a limit cycle. ``"rms"``: the largest RMS
+    error (mm) over the cases' runs, and a candidate with any such run disqualified
+    (:data:`DISQUALIFIED_COST` + their number). A run that fails makes the cost
+    :data:`FAILED_COST` and ends the evaluation.
     """
 
     controller: str
@@ -102,6 +142,12 @@ class TuningProblem:
     nominal_plant: Items
     cases: tuple[str, ...] = tuple(c.name for c in ROBUST_CASES)
     gain_check: bool = True
+    objective: str = "robust"
+    gain_checks: tuple[float, ...] = GAIN_CHECKS
+
+    def __post_init__(self) -> None:
+        if self.objective not in OBJECTIVES:
+            raise ValueError(f"objective {self.objective!r}: expected one of {OBJECTIVES}")
 
     def gains(self, coords: Mapping[str, float]) -> dict[str, float]:
         """The FMU gains of one point of the search."""
@@ -117,8 +163,9 @@ class TuningProblem:
             case = case_by_name(name)
             out.append((name, self._spec(case, gains, nominal)))
         if self.gain_check:
-            out.append((GAIN_CHECK_CASE, self.base.with_(
-                parameters=scale_gains(self.controller, gains, GAIN_CHECK))))
+            for factor in self.gain_checks:
+                out.append((gain_check_case(factor), self.base.with_(
+                    parameters=scale_gains(self.controller, gains, factor))))
         for name in names[1:]:
             out.append((name, self._spec(case_by_name(name), gains, nominal)))
         return out
@@ -143,12 +190,20 @@ def evaluate_candidate(session, job: tuple[TuningProblem, Mapping[str, float]]
             results.append(CaseResult(name, FAILED_COST, FAILED))
             return CandidateResult(FAILED_COST, name, tuple(results))
         j = tuning_cost(summary.metrics)
-        results.append(CaseResult(name, j, summary.status))
-        if name != GAIN_CHECK_CASE and j > worst:
-            worst, worst_case = j, name
+        parts = cost_parts(summary.metrics)
+        results.append(CaseResult(name, j, summary.status, parts))
+        score = j if problem.objective == "robust" else parts["rms"]
+        if not math.isfinite(score):
+            score = FAILED_COST
+        if name not in GAIN_CHECK_CASES and score > worst:
+            worst, worst_case = score, name
     bad = sum(1 for r in results if r.status in (DIVERGED_STATUS, LIMIT_CYCLE))
-    return CandidateResult(min(FAILED_COST, worst + W_VIOLATION * bad), worst_case,
-                           tuple(results))
+    if problem.objective == "rms":
+        cost = DISQUALIFIED_COST + bad if bad else worst
+    else:
+        cost = worst + W_VIOLATION * bad
+    return CandidateResult(min(FAILED_COST, cost), worst_case, tuple(results),
+                           problem.objective)
 
 
 #: Scores a batch of candidates (search coordinates): one robust cost (or a
@@ -171,9 +226,33 @@ def series_evaluator(controller: str, evaluate: Callable[[Mapping[str, float]], 
     return batch
 
 
+def convergence(history: Sequence[float], generations: int = CONVERGENCE_GENERATIONS,
+                tolerance: float = CONVERGENCE_TOLERANCE) -> dict:
+    """The convergence verdict of a search from ``history`` (the best cost after the
+    initial population and after each generation): ``converged`` when there are at least
+    ``generations`` generations and the last ``generations`` of them improved the best
+    cost by less than ``tolerance`` of the cost before them; with the improvement
+    (relative), the rule and the generation of the last improvement."""
+    rule = (f"converged when the last {generations} generations improved the best cost by "
+            f"less than {100 * tolerance:g} % together")
+    last_gain = max((i for i in range(1, len(history)) if history[i] < history[i - 1]),
+                    default=0)
+    if len(history) <= generations:
+        return {"converged": False, "improvement": None, "rule": rule,
+                "last_improving_generation": last_gain,
+                "reason": f"fewer than {generations} generations"}
+    before, after = history[-1 - generations], history[-1]
+    rel = (before - after) / abs(before) if before not in (0.0,) else 0.0
+    return {"converged": bool(rel < tolerance), "improvement": rel, "rule": rule,
+            "last_improving_generation": last_gain}
+
+
 @dataclass
 class TuningResult:
-    """Best point found, its gains and cost, and the search's bookkeeping."""
+    """Best point found, its gains and cost, and the search's bookkeeping: ``history``
+    is the best cost after the initial population and after each generation,
+    ``candidate_costs`` every candidate's cost in evaluation order (the first is the
+    start point's, ``start_cost``)."""
 
     controller: str
     gains: dict[str, float]
@@ -184,19 +263,38 @@ class TuningResult:
     wall_time_s: float
     history: list[float] = field(default_factory=list)
     best: CandidateResult | None = None
+    candidate_costs: list[float] = field(default_factory=list)
+    population: int = 0
+    generations: int = 0
+    objective: str = "robust"
+
+    @property
+    def start_cost(self) -> float | None:
+        """The start point's cost (the first candidate)."""
+        return self.candidate_costs[0] if self.candidate_costs else None
+
+    def convergence(self) -> dict:
+        """:func:`convergence` of :attr:`history`."""
+        return convergence(self.history)
 
     def as_dict(self) -> dict:
         """JSON-ready form (the ``tuning`` table of a preset): every coordinate with its
-        search range and bound contact (:func:`coordinate_record`)."""
+        search range and bound contact (:func:`coordinate_record`), the best candidate's
+        evaluation and its cost's parts, the history and the convergence verdict."""
         out = {
             "controller": self.controller, "cost": self.cost,
             "evaluations": self.evaluations, "seed": self.seed,
             "wall_time_s": round(self.wall_time_s, 2),
             "coordinates": coordinate_record(self.controller, self.coordinates),
-            "cost_definition": COST_DESCRIPTION,
+            "objective": self.objective,
+            "cost_definition": objective_description(self.objective),
+            "start_cost": self.start_cost,
+            "history": list(self.history),
+            "convergence": self.convergence(),
         }
         if self.best is not None:
             out["robust_evaluation"] = self.best.as_dict()
+            out["cost_parts"] = self.best.parts()
         return out
 
 
@@ -210,6 +308,7 @@ def tune(
     generations: int = 6,
     start: Mapping[str, float] | None = None,
     progress: Callable[[int, int, float], None] | None = None,
+    objective: str = "robust",
 ) -> TuningResult:
     """Search ``controller``'s coordinates minimising the costs ``evaluate`` returns.
 
@@ -217,9 +316,10 @@ def tune(
     parallel). ``population`` initial points from a seeded Latin hypercube, then
     ``generations`` generations of differential evolution (deferred updating, no gradient
     polish): ``population * (generations + 1)`` candidates. ``progress(n, total, best)``
-    is called after each batch. ``start`` (search coordinates, e.g. :func:`default_start`)
-    replaces the first initial point, clipped into the bounds, so the search never ends
-    worse than that hand-tuned point.
+    is called after each batch. ``start`` (search coordinates: a rule-based design, or
+    :func:`default_start`) replaces the first initial point, clipped into the bounds, so
+    the search never ends worse than that point. ``objective`` names the cost
+    ``evaluate`` computes (recorded).
     """
     from scipy.optimize import differential_evolution
     from scipy.stats import qmc
@@ -230,7 +330,8 @@ def tune(
     init = qmc.scale(qmc.LatinHypercube(d=len(space), seed=seed).random(population), lo, hi)
     if start is not None:
         init[0] = np.log([min(max(start[c.name], c.low), c.high) for c in space])
-    history: list[float] = []
+    history: list[float] = []   # every candidate's cost
+    best_after: list[float] = []  # the best cost after each batch (generation)
     results: list[tuple[float, dict[str, float], CandidateResult | None]] = []
     total = population * (generations + 1)
 
@@ -245,6 +346,7 @@ def tune(
             costs.append(cost)
             results.append((cost, coords, r if isinstance(r, CandidateResult) else None))
         history.extend(costs)
+        best_after.append(min(history))
         if progress is not None:
             progress(len(history), total, min(history))
         return np.asarray(costs)
@@ -264,6 +366,10 @@ def tune(
         evaluations=len(history),
         seed=seed,
         wall_time_s=time.perf_counter() - t0,
-        history=history,
+        history=best_after,
         best=best,
+        candidate_costs=history,
+        population=population,
+        generations=generations,
+        objective=objective,
     )
