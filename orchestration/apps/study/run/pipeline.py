@@ -16,6 +16,7 @@
 
 from __future__ import annotations
 
+import json
 import shutil
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -69,7 +70,7 @@ from orchestration.apps.study.run.margins import (
     MarginSearch,
     run_margins,
 )
-from orchestration.apps.study.run.presets import load_preset, scales_for
+from orchestration.apps.study.run.presets import NAME_PREFIX, load_preset, scales_for
 from orchestration.apps.study.run.session import FMU_PAIRS, StudySession, pair_files
 from orchestration.apps.study.write import figures
 from orchestration.apps.study.write.layout import (
@@ -470,14 +471,36 @@ def _manifest(session: StudySession, presets: Presets, options: StudyOptions) ->
                              for k in presets.seeds(ps, c)}
                          for c in CONTROLLERS} for ps in options.param_sets},
         "default_gains": presets.default,
+        **_second_objective(options),
         "representative": presets.representative,
         "fmu_pair": session.pair, "fmus": session.provenance(),
     }
 
 
+def _second_objective(options: StudyOptions) -> dict:
+    """``{"second_objective": {set: {law: {"s<seed>": {"name", "record"}}}}}`` for the
+    presets of the second objective (``rms_<set>_<law>_s<seed>``) in the preset folder,
+    or nothing when there are none (the report then says so)."""
+    found: dict = {}
+    for ps in options.param_sets:
+        for c in CONTROLLERS:
+            pattern = f"{NAME_PREFIX['rms']}_{ps}_{c}_s*.tuning.json"
+            for path in sorted(options.preset_dir.glob(pattern)):
+                seed = path.name[:-len(".tuning.json")].rsplit("_s", 1)[1]
+                if seed.isdigit():
+                    found.setdefault(ps, {}).setdefault(c, {})[f"s{seed}"] = {
+                        "name": path.name[:-len(".tuning.json")],
+                        "record": _record_lite(json.loads(path.read_text()))}
+    return {"second_objective": found} if found else {}
+
+
 def _record_lite(rec: Mapping[str, Any]) -> dict:
-    """A tuning record without its history (the report's tuning table), but with the cost
-    of the search's first candidate, the default gains (``start_cost``)."""
+    """A tuning record without every candidate's cost (the report's tuning tables), with
+    the cost of the search's first candidate (``start_cost``). A record with a
+    convergence verdict keeps its ``history`` (best cost per generation); an older one,
+    whose ``history`` held every candidate's cost, drops it."""
+    if "convergence" in rec:
+        return {k: v for k, v in rec.items() if k != "candidate_costs"}
     out = {k: v for k, v in rec.items() if k != "history"}
     if rec.get("history"):
         out["start_cost"] = rec["history"][0]

@@ -28,6 +28,7 @@ from orchestration.apps.study.judge.claims import (
 )
 from orchestration.apps.study.judge.index import Index
 from orchestration.apps.study.judge.oscillation import STABLE, shown_status
+from orchestration.apps.study.write import searches as searches
 from orchestration.apps.study.write import sections as sections
 from orchestration.apps.study.write.explain import as_markdown, explanations
 from orchestration.apps.study.write.markdown import (
@@ -440,6 +441,7 @@ def render_report(results: Mapping[str, Any], figure_prefix: str = "") -> str:
     lines += sections.conditions_section(ix)
     lines += sections.plant_sets_section(ix)
     lines += sections.tuning_section(ix)
+    lines += searches.searches_section(ix)
     lines += sections.robustness_section(ix)
     lines += sections.margins_section(ix)
     lines += sections.ablation_section(ix)
