@@ -154,17 +154,26 @@ def searches_section(ix: Index) -> list[str]:
     sets = ix.plant_sets
     recs = [rec for ps in sets for _c, _t, rec in _records(man["presets"], ps)]
     rules = {r.get("population_rule") for r in recs if r.get("population_rule")}
-    out = ["## The searches: budget, start, convergence", "",
-           "Every law is searched with the same number of candidates per searched "
-           "coordinate in each generation and the same number of generations (the "
-           "population rule of each record below), from a documented rule-based design "
-           "(the first candidate of its initial population). `history` is the best cost "
-           "after the initial population and after each generation; a search is called "
-           "converged only when its last 3 generations together improved the best cost by "
-           "less than 1 %.", ""]
+    full = bool(recs) and all("convergence" in r and r.get("start") for r in recs)
+    out = ["## The searches: budget, start, convergence", ""]
+    if full:
+        out += ["Every law is searched with the population rule below (candidates per "
+                "searched coordinate in each generation, the same generations for every "
+                "law), from a documented rule-based design (the first candidate of its "
+                "initial population). The best cost per generation is the record's "
+                "`history` (the initial population, then each generation); a search is "
+                "called converged only when its last 3 generations together improved the "
+                "best cost by less than 1 %.", ""]
+    else:
+        out += ["These presets' records hold no history per generation, start design or "
+                "cost parts: their searches used the same population for every law "
+                "whatever its number of coordinates (the table gives both) and started "
+                "from the controller FMU's documented defaults. Records of `make tune` "
+                "hold all three.", ""]
     if rules:
         out += ["Population rules: " + "; ".join(sorted(rules)) + ".", ""]
-    out += ["Start designs:", "", *(_rules(man["presets"], sets) or ["- not recorded"]), ""]
+    if full:
+        out += ["Start designs:", "", *_rules(man["presets"], sets), ""]
     out += table(("plant set", "controller", "seed", "coordinates", "population",
                   "generations", "candidates", "start cost", "best cost",
                   "best cost per generation", "verdict"),
