@@ -390,6 +390,17 @@ def method_section(ix: Index) -> list[str]:
 FULL_BUDGET = (20, 10, 16.0)
 
 
+#: The specified budget in candidates per searched coordinate (the equal budget per
+#: dimension that stands for :data:`FULL_BUDGET`'s population of 20).
+FULL_PER_COORDINATE = 4
+
+
+def _per_coordinate(rec: dict) -> str | None:
+    """``"N per coordinate"`` for a record whose population was set per coordinate."""
+    rule = str(rec.get("population_rule") or "")
+    return rule.split(" x ")[0] if " per coordinate x " in rule else None
+
+
 def tuning_time(ix: Index) -> dict[str, float]:
     """The presets' tuning, from their records: presets, candidates, closed-loop runs,
     simulated seconds, wall time (s), the budget (population, generations, horizon) when
@@ -402,7 +413,8 @@ def tuning_time(ix: Index) -> dict[str, float]:
     simulated = sum(int(r.get("evaluations", 0)) * int(r.get("runs_per_candidate", 1))
                     * float(r.get("horizon_s", 0.0)) for r in recs)
     wall = sum(float(r.get("wall_time_s", 0.0)) for r in recs)
-    budgets = {(r.get("population"), r.get("generations"), r.get("horizon_s")) for r in recs}
+    budgets = {(_per_coordinate(r) or r.get("population"), r.get("generations"),
+                r.get("horizon_s")) for r in recs}
     pop, gens, hor = FULL_BUDGET
     per_run = max((int(r.get("runs_per_candidate", 1)) for r in recs), default=1)
     full = (wall / simulated * len(recs) * pop * (gens + 1) * per_run * hor
@@ -421,7 +433,11 @@ def reproduce_section(ix: Index) -> list[str]:
     tt = tuning_time(ix)
     n_runs = len(ix.results["runs"]) + sum(len(m["tested"]) for m in ix.results["margins"] or [])
     pop, gens, hor = FULL_BUDGET
-    if tt["budget"] is not None:
+    if tt["budget"] is not None and isinstance(tt["budget"][0], str):
+        bp, bg, bh = tt["budget"]
+        budget = (f"population {bp} (the equal budget per dimension), {bg} generations, "
+                  f"horizon {bh:g} s")
+    elif tt["budget"] is not None:
         bp, bg, bh = tt["budget"]
         budget = (f"population {bp}, {bg} generations, horizon {bh:g} s "
                   f"({bp * (bg + 1)} candidates per preset)")
@@ -430,7 +446,9 @@ def reproduce_section(ix: Index) -> list[str]:
     full = tt["full_budget_wall_s"]
     pairs = ", ".join(f"`{x}`" for x in tt["fmu_pairs"])
     full_text = ""
-    if full is not None and tt["budget"] != FULL_BUDGET:
+    specified = tt["budget"] in (FULL_BUDGET, (f"{FULL_PER_COORDINATE} per coordinate",
+                                               gens, hor))
+    if full is not None and not specified:
         full_text = (f" At the records' rate the specified budget (population {pop}, {gens} "
                      f"generations, horizon {hor:g} s) would take about {full / 3600:.1f} h "
                      "of wall time"
