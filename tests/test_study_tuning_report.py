@@ -104,3 +104,19 @@ def test_the_second_objective_says_whether_the_first_place_holds(rms_scale: dict
     verdict = next(line for line in lines if line.startswith("- paper: lowest worst-case"))
     holds = rms_scale["asmc"] == 1.0
     assert ("holds" in verdict) == holds and ("**changes**" in verdict) == (not holds)
+
+
+def test_the_convergence_figure_is_drawn_only_from_records_with_a_history(tmp_path) -> None:
+    from orchestration.apps.study.write.searches import draw_convergence
+
+    results = _results(None)
+    name = draw_convergence(results["manifest"], tmp_path)
+    assert name == "convergence.png"
+    assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    for law in results["manifest"]["presets"]["paper"].values():
+        for p in law.values():
+            del p["record"]["convergence"]
+    assert draw_convergence(results["manifest"], tmp_path / "none") is None
+    results["figures"] = {"convergence": "convergence.png"}
+    assert any("](study/convergence.png)" in line
+               for line in searches_section(Index(results), "study/"))

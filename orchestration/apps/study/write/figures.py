@@ -306,6 +306,11 @@ def draw_all(root: Path, results: Mapping[str, Any],
                          f"t0 = {man['t_transient']:g} s")
     if results.get("margins"):
         out["margins"] = fig_margins(results["margins"], root / "margins.png", K_MAX)
+    from orchestration.apps.study.write.searches import draw_convergence
+
+    name = draw_convergence(man, root)
+    if name:
+        out["convergence"] = name
     return out
 
 

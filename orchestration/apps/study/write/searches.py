@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import statistics
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 from orchestration.apps.study.define.experiments import CONTROLLERS
@@ -147,9 +148,37 @@ def objective_comparison(man: Mapping[str, Any], plant_sets: Sequence[str]
     return rows, verdicts
 
 
-def searches_section(ix: Index) -> list[str]:
-    """The section: budget rule, start designs, history and convergence; the cost's parts;
-    the second objective."""
+def draw_convergence(manifest: Mapping[str, Any], root: Path) -> str | None:
+    """The best cost per generation of every preset (one panel per plant set, one line per
+    law and seed, log scale) into ``root/convergence.png``; None when no record holds a
+    history per generation. Returns the file name."""
+    from orchestration.apps.study.write.figures import COLOURS, _save, plt
+
+    sets = [ps for ps in manifest["plant_sets"]
+            if any(rec.get("convergence") for _c, _t, rec in _records(manifest["presets"], ps))]
+    if not sets:
+        return None
+    fig, axes = plt.subplots(1, len(sets), figsize=(5.5 * len(sets), 3.8), squeeze=False)
+    styles = ("-", "--", ":", "-.")
+    for ax, ps in zip(axes[0], sets, strict=True):
+        for c, t, rec in _records(manifest["presets"], ps):
+            hist = rec.get("history") or []
+            if rec.get("convergence") and hist:
+                ax.plot(range(len(hist)), hist, styles[(int(t[1:]) - 1) % len(styles)],
+                        color=COLOURS.get(c), marker="o", ms=3, label=f"{c.upper()} {t}")
+        ax.set_yscale("log")
+        ax.set_xlabel("generation (0: the initial population)")
+        ax.set_ylabel("best robust cost (-)")
+        ax.set_title(f"plant set '{ps}'")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7, ncol=3)
+    return _save(fig, root / "convergence.png")
+
+
+def searches_section(ix: Index, prefix: str = "") -> list[str]:
+    """The section: budget rule, start designs, history and convergence (with the figure
+    ``convergence`` when drawn, linked as ``prefix + name``); the cost's parts; the second
+    objective."""
     man = ix.manifest
     sets = ix.plant_sets
     recs = [rec for ps in sets for _c, _t, rec in _records(man["presets"], ps)]
@@ -178,6 +207,9 @@ def searches_section(ix: Index) -> list[str]:
                   "generations", "candidates", "start cost", "best cost",
                   "best cost per generation", "verdict"),
                  search_rows(man["presets"], sets))
+    name = ix.results.get("figures", {}).get("convergence")
+    if name:
+        out += ["", f"![The best robust cost per generation of every preset]({prefix}{name})"]
     out += ["", "### The objective's parts", "",
             "Each preset's robust cost split into its parts: the worst case's RMS part "
             "(rms_e_after_transient / 1 mm), saturation part and chattering part, and the "
