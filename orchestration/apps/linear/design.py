@@ -101,7 +101,7 @@ def pid_design(scenario: Any, vel_per_volt: float, *, x_op: float,
     """The PID's crossover and phase-margin design (module text) on ``scenario`` (a loaded
     Scenario whose controller is the PID) with the speed per volt K_x = ``vel_per_volt``
     [m/s/V], linearised at ``x_op`` [m]; ``omega_min`` [rad/s]: the grid's start."""
-    from controller_fmu.controller import ControllerConfig
+    from controller_fmu.config import ControllerConfig
 
     _params, model = _model(scenario, x_op)
     base = ControllerConfig(**dict(scenario.controller_parameters)).validate()
@@ -137,7 +137,7 @@ def sliding_design(scenario: Any, law: str, *, x_op: float, peak_speed: float,
     """The SMC's or ASMC's pole and bandwidth design (module text) on ``scenario``,
     linearised at ``x_op`` [m]; ``peak_speed`` [m/s] of the trajectory, the robust set's
     relative ``spread`` [-] and the position sensor's resolution ``x_res`` [m]."""
-    from controller_fmu.controller import ControllerConfig
+    from controller_fmu.config import ControllerConfig
 
     params, model = _model(scenario, x_op)
     omega_h = float(textbook_coefficients(params, model)["omega_h"])

@@ -80,6 +80,8 @@ _EXPORTS: dict[str, str] = {
     "TuningOptions": ".run.presets",
     "load_preset": ".run.presets",
     "preset_name": ".run.presets",
+    "start_inputs": ".run.presets",
+    "time_candidate": ".run.presets",
     "tune_to_preset": ".run.presets",
     "tuning_problem": ".run.presets",
     "TuneJob": ".run.tune_plan",

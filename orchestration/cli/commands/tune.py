@@ -106,54 +106,30 @@ def parse_seeds(text: str) -> list[int]:
 def rule_start(session: Any, scenario: Path, law: str, plant_set: str,
                options: Any) -> dict[str, Any]:
     """The rule-based design ``law``'s search on ``plant_set`` starts from
-    (:mod:`orchestration.apps.linear.design`), as ``tune_to_preset``'s ``start``: at the
-    trajectory's mid-stroke (its ``offset``, else the middle of its range), with the
-    robust set's spread, the chain's position resolution and the trajectory's peak speed
-    over the horizon."""
-    import numpy as np
-
+    (:mod:`orchestration.apps.linear.design`, on the inputs the study's ``start_inputs``
+    gives), as ``tune_to_preset``'s ``start``."""
     from orchestration.apps.linear.design import pid_design, sliding_design
-    from orchestration.apps.study.define.chain import CHAINS, POSITION_RESOLUTION
-    from orchestration.apps.study.define.plants import ROBUST_SPREAD
-    from orchestration.apps.study.run.presets import scales_for
-    from orchestration.master.actions.trajectories import TRAJECTORIES
+    from orchestration.apps.study import start_inputs
 
-    sc = session.scenario(str(scenario), plant_set, law, options.horizon)
-    t = np.arange(sc.n_steps + 1) * sc.step
-    samples = TRAJECTORIES.sample(sc.trajectory, t)
-    offset = sc.trajectory.get("offset")
-    x_op = float(offset) if offset is not None else \
-        0.5 * (float(samples[:, 0].min()) + float(samples[:, 0].max()))
+    given = start_inputs(session, scenario, law, plant_set, options)
     if law == "pid":
-        design = pid_design(sc, scales_for(sc).vel_per_volt, x_op=x_op)
+        design = pid_design(given["scenario"], given["vel_per_volt"], x_op=given["x_op"])
     else:
-        x_res = CHAINS[options.chain].plant.get("x_res", 0.0) or POSITION_RESOLUTION
-        design = sliding_design(sc, law, x_op=x_op,
-                                peak_speed=float(np.max(np.abs(samples[:, 1]))),
-                                spread=ROBUST_SPREAD, x_res=x_res)
+        design = sliding_design(given["scenario"], law, x_op=given["x_op"],
+                                peak_speed=given["peak_speed"], spread=given["spread"],
+                                x_res=given["x_res"])
     return design.as_dict()
-
-
-def _candidate_seconds(session: Any, scenario: Path, job: Any, plan: Any,
-                       start: dict[str, Any] | None) -> tuple[float, int]:
-    """Wall time of one robust evaluation of ``job``'s start point in this process (the
-    second of two, the first loads the FMUs) and its runs."""
-    from orchestration.apps.study.define.spaces import default_start
-    from orchestration.apps.study.run.presets import tuning_problem
-    from orchestration.apps.study.run.tuning import evaluate_candidate
-
-    problem = tuning_problem(session, scenario, job.law, plan.param_set, job.options)
-    coords = start["values"] if start is not None else default_start(job.law)
-    evaluate_candidate(session, (problem, coords))
-    t0 = time.perf_counter()
-    evaluate_candidate(session, (problem, coords))
-    return time.perf_counter() - t0, len(problem.runs(problem.gains(coords)))
 
 
 def run(args: argparse.Namespace) -> int:
     """Tune once per law, plant set and seed, save, print the results, the time estimate
     before and the measured time after."""
-    from orchestration.apps.study import StudySession, plan_tuning, tune_to_preset
+    from orchestration.apps.study import (
+        StudySession,
+        plan_tuning,
+        time_candidate,
+        tune_to_preset,
+    )
     from orchestration.apps.sweep.cluster import default_worker_count
     from orchestration.resources import default_preset_dir
 
@@ -183,8 +159,10 @@ def run(args: argparse.Namespace) -> int:
                     starts[key] = (rule_start(session, scenario, job.law, plan.param_set,
                                               job.options) if args.start == "rule" else None)
         plan0, job0 = plans[0], plans[0].jobs[0]
-        per_candidate, runs = _candidate_seconds(session, scenario, job0, plan0,
-                                                 starts[(plan0.param_set, job0.law)])
+        start0 = starts[(plan0.param_set, job0.law)]
+        per_candidate, runs = time_candidate(session, scenario, job0.law, plan0.param_set,
+                                             job0.options,
+                                             start0["values"] if start0 else None)
         total = sum(plan.candidates for plan in plans)
         estimate = per_candidate * total / max(1, workers)
         print(f"estimate: {total} candidates x {runs} runs of {job0.options.horizon:g} s, "

@@ -219,3 +219,45 @@ def tune_to_preset(
               "candidate_costs": [round(h, 6) for h in result.candidate_costs]}
     tuning_record_path(name, preset_dir).write_text(json.dumps(record, indent=2) + "\n")
     return result, path
+
+
+def start_inputs(session: StudySession, source: str | Path, controller: str,
+                 plant_set: str | None, options: TuningOptions) -> dict[str, Any]:
+    """What a rule-based start design of ``controller`` needs from the tuning's scenario
+    (``orchestration.apps.linear.design``; ``ehss tune`` passes it on): the resolved
+    ``scenario``, the operating position ``x_op`` [m] (the trajectory's ``offset``, else
+    the middle of its range over the horizon), the speed per volt ``vel_per_volt``
+    [m/s/V] of the search scales, the trajectory's ``peak_speed`` [m/s] over the horizon,
+    the robust set's relative ``spread`` and the chain's position resolution ``x_res`` [m]
+    (the default chain's where the chain's sensor is ideal)."""
+    import numpy as np
+
+    from orchestration.apps.study.define.chain import POSITION_RESOLUTION
+    from orchestration.apps.study.define.plants import ROBUST_SPREAD
+    from orchestration.master.actions.trajectories import TRAJECTORIES
+
+    sc = session.scenario(str(source), plant_set, controller, options.horizon)
+    t = np.arange(sc.n_steps + 1) * sc.step
+    samples = TRAJECTORIES.sample(sc.trajectory, t)
+    offset = sc.trajectory.get("offset")
+    x_op = float(offset) if offset is not None else \
+        0.5 * (float(samples[:, 0].min()) + float(samples[:, 0].max()))
+    return {"scenario": sc, "x_op": x_op, "vel_per_volt": scales_for(sc).vel_per_volt,
+            "peak_speed": float(np.max(np.abs(samples[:, 1]))), "spread": ROBUST_SPREAD,
+            "x_res": CHAINS[options.chain].plant.get("x_res", 0.0) or POSITION_RESOLUTION}
+
+
+def time_candidate(session: StudySession, source: str | Path, controller: str,
+                   plant_set: str | None, options: TuningOptions,
+                   coords: Mapping[str, float] | None = None) -> tuple[float, int]:
+    """(wall time [s], runs) of one robust evaluation of ``coords`` (default: the FMU's
+    documented defaults) in this process: the second of two, the first loads the FMUs.
+    ``ehss tune``'s time estimate."""
+    import time
+
+    problem = tuning_problem(session, source, controller, plant_set, options)
+    point = dict(coords) if coords is not None else default_start(controller)
+    evaluate_candidate(session, (problem, point))
+    t0 = time.perf_counter()
+    evaluate_candidate(session, (problem, point))
+    return time.perf_counter() - t0, len(problem.runs(problem.gains(point)))
