@@ -70,8 +70,9 @@ tune: fmus
 
 # The second objective (pure RMS, an unstable candidate disqualified) for every law, seed and
 # plant set, into presets of their own (rms_<set>_<law>_s<seed>; the study's tuned_* stay).
-# Its budget is smaller than make tune's, the same for every law (TUNE_RMS_OPTIONS).
-TUNE_RMS_OPTIONS ?= --horizon 16 --population-per-coordinate 2 --generations 5 --seeds 1,2,3
+# Its budget is smaller than make tune's and the same for every law (TUNE_RMS_OPTIONS: 2
+# candidates per coordinate, 3 generations, the 16 s horizon, seed 1).
+TUNE_RMS_OPTIONS ?= --horizon 16 --population-per-coordinate 2 --generations 3 --seeds 1
 tune-rms: fmus
 	$(BIN)/ehss tune scenarios/paper_no_load.toml --controllers all --param-set paper,realistic \
 	  --objective rms $(TUNE_RMS_OPTIONS) --fmus $(TUNE_FMUS) --workers $(TUNE_WORKERS) --force
