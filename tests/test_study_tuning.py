@@ -294,7 +294,8 @@ def test_the_robust_cost_is_the_worst_case_plus_a_penalty_per_unstable_run(
     from dataclasses import replace
 
     rms = replace(problem, objective="rms")
-    assert evaluate_candidate(None, (rms, coords)).cost == DISQUALIFIED_COST + 3
+    r = evaluate_candidate(None, (rms, coords))
+    assert r.cost == DISQUALIFIED_COST + 3 == sum(r.parts().values())
     for name in ("beta_e x0.8", GAIN_CHECK_CASE, gain_check_case(GAIN_CHECK_LOW)):
         outcome[name] = (outcome[name][0], STABLE)
     r = evaluate_candidate(None, (rms, coords))

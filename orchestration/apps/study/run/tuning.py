@@ -102,14 +102,16 @@ class CandidateResult:
         """The cost's parts, summing to :attr:`cost` (up to rounding): for ``robust`` the
         worst case's ``rms``, ``saturation`` and ``chattering`` parts and ``violations``
         (W_VIOLATION per unstable run); for ``rms`` the worst case's ``rms`` and the
-        ``disqualification``; a failed run: ``failed`` alone."""
+        ``disqualification`` (a disqualified candidate's cost is that part alone; its RMS
+        errors stay in its cases); a failed run: ``failed`` alone."""
         if any(c.status == FAILED for c in self.cases) or self.cost >= FAILED_COST:
             return {"failed": self.cost}
         worst = next(c for c in self.cases if c.case == self.worst_case)
         bad = sum(1 for c in self.cases if c.status in (DIVERGED_STATUS, LIMIT_CYCLE))
         if self.objective == "rms":
-            return {"rms": worst.parts["rms"],
-                    "disqualification": (DISQUALIFIED_COST + bad) if bad else 0.0}
+            if bad:  # disqualified: the cost is the disqualification alone
+                return {"rms": 0.0, "disqualification": DISQUALIFIED_COST + bad}
+            return {"rms": worst.parts["rms"], "disqualification": 0.0}
         return {**worst.parts, "violations": W_VIOLATION * bad}
 
     def as_dict(self) -> dict:
