@@ -7,8 +7,8 @@ plant set and seed; with ``--workers N`` every generation's candidates run on th
 engine's Dask cluster. Every search starts from its law's rule-based design on the plant's
 linear model (:mod:`orchestration.apps.linear.design`; ``--start defaults``: the
 controller FMU's documented defaults). Before the first search the command prints its time
-estimate (one candidate's robust evaluation timed, times the candidates, over the
-workers), and at the end the measured time.
+estimate (a batch of one candidate per worker timed on the workers, times the
+candidates), and at the end the measured time.
 """
 
 from __future__ import annotations
@@ -162,12 +162,13 @@ def run(args: argparse.Namespace) -> int:
         start0 = starts[(plan0.param_set, job0.law)]
         per_candidate, runs = time_candidate(session, scenario, job0.law, plan0.param_set,
                                              job0.options,
-                                             start0["values"] if start0 else None)
+                                             start0["values"] if start0 else None,
+                                             executor=executor, copies=workers)
         total = sum(plan.candidates for plan in plans)
-        estimate = per_candidate * total / max(1, workers)
+        estimate = per_candidate * total
         print(f"estimate: {total} candidates x {runs} runs of {job0.options.horizon:g} s, "
-              f"{per_candidate:.2f} s per candidate in one process, on {workers} "
-              f"worker(s): about {estimate / 60:.0f} min "
+              f"{per_candidate:.2f} s per candidate on {workers} worker(s) (a batch of "
+              f"{workers} timed): about {estimate / 60:.0f} min "
               f"({len([j for p in plans for j in p.jobs])} presets)", flush=True)
         for plan in plans:
             for job in plan.jobs:

@@ -249,15 +249,20 @@ def start_inputs(session: StudySession, source: str | Path, controller: str,
 
 def time_candidate(session: StudySession, source: str | Path, controller: str,
                    plant_set: str | None, options: TuningOptions,
-                   coords: Mapping[str, float] | None = None) -> tuple[float, int]:
-    """(wall time [s], runs) of one robust evaluation of ``coords`` (default: the FMU's
-    documented defaults) in this process: the second of two, the first loads the FMUs.
-    ``ehss tune``'s time estimate."""
+                   coords: Mapping[str, float] | None = None, *,
+                   executor: Executor | None = None, copies: int = 1) -> tuple[float, int]:
+    """(wall time per candidate [s], runs per candidate) of robust evaluations of
+    ``coords`` (default: the FMU's documented defaults): ``copies`` of them as one batch
+    on ``executor`` (default ``session``, in this process), timed on the second of two
+    batches (the first loads the FMUs), divided by ``copies``. ``ehss tune``'s time
+    estimate, with ``copies`` = the number of workers."""
     import time
 
     problem = tuning_problem(session, source, controller, plant_set, options)
     point = dict(coords) if coords is not None else default_start(controller)
-    evaluate_candidate(session, (problem, point))
+    run = executor if executor is not None else session
+    jobs = [(problem, point)] * max(1, copies)
+    run.map(evaluate_candidate, jobs)
     t0 = time.perf_counter()
-    evaluate_candidate(session, (problem, point))
-    return time.perf_counter() - t0, len(problem.runs(problem.gains(point)))
+    run.map(evaluate_candidate, jobs)
+    return (time.perf_counter() - t0) / len(jobs), len(problem.runs(problem.gains(point)))
