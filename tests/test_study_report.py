@@ -416,6 +416,10 @@ def test_report_states_the_replaced_table1_and_adaptation_gains() -> None:
     sec = text.split("## Departures from the paper's printed values", 1)[1].split("\n## ")[0]
     assert "Table 1" in sec and "phi2 = 1025" in sec
     assert "cannot be derived" in sec and "gamma2 = 2e-06" in sec
-    committed = render_report(_committed_index().results)
+    ix = _committed_index()
+    committed = render_report(ix.results)
     sec = committed.split("## Departures from the paper's printed values", 1)[1]
-    assert "gamma2 = 1," in sec.split("\n## ")[0]
+    sec = sec.split("\n## ")[0]
+    for ps in ix.plant_sets:  # every committed ASMC preset's gamma2, as the study used it
+        for p in ix.manifest["presets"][ps]["asmc"].values():
+            assert f"gamma2 = {p['parameters']['gamma2']:.3g}," in sec
