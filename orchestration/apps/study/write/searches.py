@@ -145,6 +145,11 @@ def objective_comparison(man: Mapping[str, Any], plant_sets: Sequence[str]
                 f"- {ps}: lowest worst-case RMS error (best of seeds) under the study's "
                 f"objective: {order['robust']}; under pure RMS: {order['rms']}. The first "
                 f"place {'holds' if same else '**changes**'} under the second objective.")
+        elif best["robust"]:
+            missing = ", ".join(c.upper() for c in CONTROLLERS if c not in best["rms"])
+            verdicts.append(
+                f"- {ps}: no ranking under pure RMS: no stable preset of {missing} at this "
+                "budget (every candidate found was disqualified).")
     return rows, verdicts
 
 
