@@ -28,6 +28,7 @@ from orchestration.apps.study.judge.claims import (
 )
 from orchestration.apps.study.judge.index import Index
 from orchestration.apps.study.judge.oscillation import STABLE, shown_status
+from orchestration.apps.study.write import searches as searches
 from orchestration.apps.study.write import sections as sections
 from orchestration.apps.study.write import variations as variations
 from orchestration.apps.study.write.adaptation import adaptation_section
@@ -468,6 +469,7 @@ def render_report(results: Mapping[str, Any], figure_prefix: str = "") -> str:
     lines += adaptation_section(ix, figure_prefix)
     lines += sections.plant_sets_section(ix)
     lines += sections.tuning_section(ix)
+    lines += searches.searches_section(ix, figure_prefix)
     lines += sections.robustness_section(ix)
     lines += sections.margins_section(ix)
     lines += sections.ablation_section(ix)
