@@ -111,12 +111,12 @@ def test_the_convergence_figure_is_drawn_only_from_records_with_a_history(tmp_pa
 
     results = _results(None)
     name = draw_convergence(results["manifest"], tmp_path)
-    assert name == "convergence.png"
+    assert name == "search_convergence.png"
     assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     for law in results["manifest"]["presets"]["paper"].values():
         for p in law.values():
             del p["record"]["convergence"]
     assert draw_convergence(results["manifest"], tmp_path / "none") is None
-    results["figures"] = {"convergence": "convergence.png"}
-    assert any("](study/convergence.png)" in line
+    results["figures"] = {"search_convergence": "search_convergence.png"}
+    assert any("](study/search_convergence.png)" in line
                for line in searches_section(Index(results), "study/"))

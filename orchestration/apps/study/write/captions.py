@@ -23,6 +23,10 @@ def caption(key: str, ix: Index) -> str:
                 f"seeds ({seeds}); filled without load, open with the spring; the dashed "
                 "line is one sensor code, the smallest difference the verdicts count. "
                 "Log scale.")
+    if kind == "search_convergence":
+        return ("The best robust cost after each generation of every preset's search (one "
+                "line per plant set, law and tuned seed; log scale): a search is converged "
+                "when its last three generations together improved it by under 1 %.")
     if kind == "convergence":
         return (f"Plant set `{ps}`: the adapted ASMC estimates of every tuned seed over "
                 "time, each divided by its nominal initial value (Eq. 12), with the "

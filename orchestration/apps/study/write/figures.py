@@ -325,7 +325,7 @@ def draw_all(root: Path, results: Mapping[str, Any],
 
     name = draw_convergence(man, root)
     if name:
-        out["convergence"] = name
+        out["search_convergence"] = name
     return out
 
 

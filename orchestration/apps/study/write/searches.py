@@ -17,6 +17,7 @@ from typing import Any
 from orchestration.apps.study.define.experiments import CONTROLLERS
 from orchestration.apps.study.define.plants import GAIN_CHECK_CASES
 from orchestration.apps.study.judge.index import Index
+from orchestration.apps.study.write.captions import caption
 from orchestration.apps.study.write.markdown import fmt_g, table
 
 #: The parts of a robust cost, in the order the report shows them.
@@ -177,7 +178,7 @@ def draw_convergence(manifest: Mapping[str, Any], root: Path) -> str | None:
         ax.set_title(f"plant set '{ps}'")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7, ncol=3)
-    return _save(fig, root / "convergence.png")
+    return _save(fig, root / "search_convergence.png")
 
 
 def searches_section(ix: Index, prefix: str = "") -> list[str]:
@@ -212,9 +213,10 @@ def searches_section(ix: Index, prefix: str = "") -> list[str]:
                   "generations", "candidates", "start cost", "best cost",
                   "best cost per generation", "verdict"),
                  search_rows(man["presets"], sets))
-    name = ix.results.get("figures", {}).get("convergence")
+    name = ix.results.get("figures", {}).get("search_convergence")
     if name:
-        out += ["", f"![The best robust cost per generation of every preset]({prefix}{name})"]
+        out += ["", f"![The best robust cost per generation of every preset]({prefix}{name})",
+                "", f"*{caption('search_convergence', ix)}*"]
     out += ["", "### The objective's parts", "",
             "Each preset's robust cost split into its parts: the worst case's RMS part "
             "(rms_e_after_transient / 1 mm), saturation part and chattering part, and the "
