@@ -70,9 +70,10 @@ tune: fmus
 
 # The second objective (pure RMS, an unstable candidate disqualified) for every law, seed and
 # plant set, into presets of their own (rms_<set>_<law>_s<seed>; the study's tuned_* stay).
-# Its budget is smaller than make tune's and the same for every law (TUNE_RMS_OPTIONS: 2
-# candidates per coordinate, 3 generations, the 16 s horizon, seed 1).
-TUNE_RMS_OPTIONS ?= --horizon 16 --population-per-coordinate 2 --generations 3 --seeds 1
+# Its budget is make tune's, the same for every law (TUNE_RMS_OPTIONS: 4 candidates per
+# searched coordinate in each of 10 generations, the 16 s horizon, seeds 1,2,3), so the two
+# objectives are compared at one budget; it takes about as long as make tune.
+TUNE_RMS_OPTIONS ?= $(TUNE_OPTIONS)
 tune-rms: fmus
 	$(BIN)/ehss tune scenarios/paper_no_load.toml --controllers all --param-set paper,realistic \
 	  --objective rms $(TUNE_RMS_OPTIONS) --fmus $(TUNE_FMUS) --workers $(TUNE_WORKERS) --force

@@ -30,6 +30,12 @@ from orchestration.apps.study.define.spaces import (
     reference_gammas,
     search_space,
 )
+from orchestration.apps.study.judge.convergence import (
+    CONVERGED,
+    NO_STABLE,
+    NOT_CONVERGED,
+    record_convergence,
+)
 from orchestration.apps.study.judge.cost import (
     CHATTER_CAP,
     DISQUALIFIED_COST,
@@ -46,6 +52,8 @@ from orchestration.apps.study.run.execute import run_spec
 from orchestration.apps.study.run.presets import TuningOptions, load_preset, tune_to_preset
 from orchestration.apps.study.run.session import StudySession
 from orchestration.apps.study.run.tuning import (
+    CandidateResult,
+    CaseResult,
     TuningProblem,
     convergence,
     evaluate_candidate,
@@ -186,6 +194,63 @@ def test_a_search_is_converged_only_when_its_last_generations_gain_under_one_per
     assert late["last_improving_generation"] == 4
     short = convergence([2.0, 1.0, 0.9])
     assert not short["converged"] and "fewer than 3" in short["reason"]
+    assert [v["verdict"] for v in (late, short)] == [NOT_CONVERGED] * 2
+
+
+def _all_disqualified(batch: list[dict]) -> list[CandidateResult]:
+    """Every candidate of the rms objective disqualified: one unstable run (cost 101) or
+    two (102, for about half of them), so the best cost is 101 throughout."""
+    out = []
+    for coords in batch:
+        bad = 1 + int(coords["lambda"] * 1e3) % 2
+        case = CaseResult("gains x1.3", 3.0, LIMIT_CYCLE,
+                          {"rms": 3.0, "saturation": 0.0, "chattering": 0.0})
+        out.append(CandidateResult(DISQUALIFIED_COST + bad, "gains x1.3", (case,) * bad,
+                                   "rms"))
+    return out
+
+
+def test_a_search_with_no_stable_candidate_is_not_called_converged() -> None:
+    """A flat history of penalties (every candidate disqualified) gains nothing over its
+    last generations, which the 1 % rule alone would call converged."""
+    flat = [DISQUALIFIED_COST + 1] * 5
+    assert convergence(flat, objective="rms")["verdict"] == NO_STABLE
+    assert convergence(flat, objective="rms")["converged"] is False
+    # under the robust objective 101 is a stable candidate's cost unless counted otherwise
+    assert convergence(flat)["verdict"] == CONVERGED
+    assert convergence(flat, stable_candidates=0)["verdict"] == NO_STABLE
+    assert convergence([FAILED_COST] * 5)["verdict"] == NO_STABLE
+    res = tune("smc", _all_disqualified, SCALES, seed=1, population=6, generations=3,
+               objective="rms")
+    assert res.stable_candidates == 0 and set(res.history) == {DISQUALIFIED_COST + 1}
+    record = res.as_dict()
+    assert record["convergence"]["verdict"] == NO_STABLE
+    assert record["convergence"]["converged"] is False and record["stable_candidates"] == 0
+    assert record["objective"] == "rms" and record["cost_definition"].startswith(
+        "Cost = the largest rms_e_after_transient")
+    # a record written before the count: its verdict is recomputed from its history
+    old = {k: v for k, v in record.items() if k != "stable_candidates"}
+    old.update(objective="rms (robust)", objective_name="rms",
+               convergence={"converged": True, "improvement": 0.0})
+    assert record_convergence(old)["verdict"] == NO_STABLE
+
+
+def test_the_stable_candidates_of_a_search_are_counted() -> None:
+    def some_stable(batch: list[dict]) -> list[CandidateResult]:
+        out = []
+        for coords in batch:
+            ok = coords["lambda"] < 100.0
+            case = CaseResult("nominal", 0.5, STABLE if ok else LIMIT_CYCLE,
+                              {"rms": 0.5, "saturation": 0.0, "chattering": 0.0})
+            out.append(CandidateResult(0.5 if ok else DISQUALIFIED_COST + 1, "nominal",
+                                       (case,), "rms"))
+        return out
+
+    res = tune("smc", some_stable, SCALES, seed=1, population=6, generations=3,
+               objective="rms")
+    expected = sum(1 for c in res.candidate_costs if c < DISQUALIFIED_COST)
+    assert 0 < res.stable_candidates == expected < res.evaluations
+    assert res.convergence()["verdict"] != NO_STABLE
 
 
 def test_a_coordinate_on_a_bound_is_recorded_with_its_range_and_meaning() -> None:
@@ -226,8 +291,10 @@ def test_search_finds_a_known_optimum_with_the_stated_budget() -> None:
     # the best cost after the initial population and after each of the 10 generations
     assert len(res.history) == 11
     assert res.history == [min(res.candidate_costs[:10 * (k + 1)]) for k in range(11)]
-    assert res.convergence() == convergence(res.history)
     failed = [g["Kp"] * PAPER_VEL_PER_VOLT > 150 for g in calls]
+    assert res.stable_candidates == failed.count(False)  # a failed run is not stable
+    assert res.convergence() == convergence(res.history,
+                                            stable_candidates=res.stable_candidates)
     assert any(failed)  # the search visited the "unstable" corner ...
     assert [h == FAILED_COST for h in res.candidate_costs] == failed  # ... priced as failed
     again = tune("pid", batch, SCALES, seed=3, population=10, generations=10)

@@ -120,3 +120,33 @@ def test_the_convergence_figure_is_drawn_only_from_records_with_a_history(tmp_pa
     results["figures"] = {"search_convergence": "search_convergence.png"}
     assert any("](study/search_convergence.png)" in line
                for line in searches_section(Index(results), "study/"))
+
+
+def test_a_search_with_no_stable_candidate_reads_so_in_the_report() -> None:
+    """A second-objective search whose every candidate was disqualified (cost 101
+    throughout), recorded as converged by a rule that knew no other verdict, reads "no
+    stable candidate", and its law gets no ranking."""
+    from orchestration.apps.study.define.spaces import search_space
+
+    def disqualified(batch):
+        case = CaseResult("gains x1.3", 2.0, LIMIT_CYCLE,
+                          {"rms": 2.0, "saturation": 0.0, "chattering": 0.0})
+        return [CandidateResult(101.0, "gains x1.3", (case,), "rms") for _ in batch]
+
+    n = len(search_space("asmc").coordinates)
+    res = tune("asmc", disqualified, SCALES, seed=1, population=n, generations=3,
+               objective="rms")
+    rec = {**res.as_dict(), "population": n, "generations": 3, "horizon_s": 16.0,
+           "objective": "rms (robust)", "objective_name": "rms"}
+    del rec["stable_candidates"]
+    rec["convergence"] = {**rec["convergence"], "converged": True, "improvement": 0.0}
+    del rec["convergence"]["verdict"]
+    second = {"paper": {c: {"s1": {"name": f"rms_paper_{c}_s1",
+                                   "record": rec if c == "asmc" else _record(c, 1.0, "rms")}}
+                        for c in CONTROLLERS}}
+    lines = searches_section(Index(_results(second)))
+    rows = {r["controller"]: r for r in _tables(lines)[3]}
+    assert rows["asmc"]["verdict"].startswith("**no stable candidate**")
+    assert not rows["smc"]["verdict"].startswith("**no stable")
+    assert any(line.startswith("- paper: no ranking under pure RMS: no stable preset of ASMC")
+               for line in lines)

@@ -33,6 +33,8 @@ run/ (through the FMUs)
 judge/ (what the runs show)
 - :mod:`.judge.metrics`: a run's figures of merit from its recorded series;
 - :mod:`.judge.cost`: the tuning cost J of a run and the robust cost's weights;
+- :mod:`.judge.convergence`: the verdict on a search (converged, not converged, no
+  stable candidate);
 - :mod:`.judge.oscillation`: limit cycles and instability after settling;
 - :mod:`.judge.claims`: the paper's claims as checkable statements and their verdicts;
 - :mod:`.judge.conditions`: the paper-conditions grid: which conditions give the paper's

@@ -187,8 +187,7 @@ def run(args: argparse.Namespace) -> int:
                         preset_dir=plan.preset_dir, executor=executor, progress=progress,
                         command=job.command, start=starts[(plan.param_set, job.law)])
                 gains = ", ".join(f"{k}={v:.4g}" for k, v in sorted(result.gains.items()))
-                verdict = "converged" if result.convergence()["converged"] else \
-                    "not converged"
+                verdict = result.convergence()["verdict"]
                 print(f"{job.law} on {plan.param_set} seed {job.seed}: cost "
                       f"{result.cost:.4g} after {result.evaluations} candidates "
                       f"({result.wall_time_s:.0f} s, {verdict}): {gains}", flush=True)

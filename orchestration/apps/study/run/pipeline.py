@@ -74,6 +74,7 @@ from orchestration.apps.study.define.variations import (
     noise_runs,
     sensitivity_cases,
 )
+from orchestration.apps.study.judge.convergence import record_convergence
 from orchestration.apps.study.judge.cost import COST_DESCRIPTION, tuning_cost
 from orchestration.apps.study.judge.oscillation import DIVERGED_STATUS, LIMIT_CYCLE
 from orchestration.apps.study.run.execute import controller_u_max, run_spec
@@ -536,9 +537,13 @@ def _record_lite(rec: Mapping[str, Any]) -> dict:
     """A tuning record without every candidate's cost (the report's tuning tables), with
     the cost of the search's first candidate (``start_cost``). A record with a
     convergence verdict keeps its ``history`` (best cost per generation); an older one,
-    whose ``history`` held every candidate's cost, drops it."""
+    whose ``history`` held every candidate's cost, drops it. The verdict is the one
+    :func:`~orchestration.apps.study.judge.convergence.record_convergence` gives the
+    record (so a record written before the verdict "no stable candidate" existed reads
+    right)."""
     if "convergence" in rec:
-        return {k: v for k, v in rec.items() if k != "candidate_costs"}
+        return {**{k: v for k, v in rec.items() if k != "candidate_costs"},
+                "convergence": record_convergence(rec)}
     out = {k: v for k, v in rec.items() if k != "history"}
     if rec.get("history"):
         out["start_cost"] = rec["history"][0]

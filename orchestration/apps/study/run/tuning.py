@@ -23,9 +23,13 @@ a batch can run in parallel on the sweep engine's workers. The budget rule: ever
 coordinate in each generation and the same number of generations (equal budget per
 dimension), and starts from a documented rule-based design (the first initial point).
 The record keeps the best cost after each generation (``history``: the initial population,
-then every generation) and calls a search converged only when its last
-:data:`CONVERGENCE_GENERATIONS` generations together improved the best cost by less than
-:data:`CONVERGENCE_TOLERANCE` (relative) (:func:`convergence`).
+then every generation) and the number of candidates whose runs were all stable, and calls
+a search converged only when its last
+:data:`~orchestration.apps.study.judge.convergence.CONVERGENCE_GENERATIONS` generations
+together improved the best cost by less than
+:data:`~orchestration.apps.study.judge.convergence.CONVERGENCE_TOLERANCE` (relative), and
+"no stable candidate" when none was stable
+(:func:`~orchestration.apps.study.judge.convergence.convergence`).
 """
 
 from __future__ import annotations
@@ -52,6 +56,7 @@ from orchestration.apps.study.define.spaces import (
     scale_gains,
     search_space,
 )
+from orchestration.apps.study.judge.convergence import convergence, penalty_floor
 from orchestration.apps.study.judge.cost import (
     DISQUALIFIED_COST,
     FAILED_COST,
@@ -64,11 +69,6 @@ from orchestration.apps.study.judge.cost import (
 from orchestration.apps.study.judge.metrics import compute_run_metrics
 from orchestration.apps.study.judge.oscillation import DIVERGED_STATUS, FAILED, LIMIT_CYCLE
 from orchestration.apps.study.run.execute import run_spec
-
-#: A search is converged when its last this many generations ...
-CONVERGENCE_GENERATIONS = 3
-#: ... together improved the best cost by less than this share of it.
-CONVERGENCE_TOLERANCE = 0.01
 
 
 @dataclass(frozen=True)
@@ -228,33 +228,13 @@ def series_evaluator(controller: str, evaluate: Callable[[Mapping[str, float]], 
     return batch
 
 
-def convergence(history: Sequence[float], generations: int = CONVERGENCE_GENERATIONS,
-                tolerance: float = CONVERGENCE_TOLERANCE) -> dict:
-    """The convergence verdict of a search from ``history`` (the best cost after the
-    initial population and after each generation): ``converged`` when there are at least
-    ``generations`` generations and the last ``generations`` of them improved the best
-    cost by less than ``tolerance`` of the cost before them; with the improvement
-    (relative), the rule and the generation of the last improvement."""
-    rule = (f"converged when the last {generations} generations improved the best cost by "
-            f"less than {100 * tolerance:g} % together")
-    last_gain = max((i for i in range(1, len(history)) if history[i] < history[i - 1]),
-                    default=0)
-    if len(history) <= generations:
-        return {"converged": False, "improvement": None, "rule": rule,
-                "last_improving_generation": last_gain,
-                "reason": f"fewer than {generations} generations"}
-    before, after = history[-1 - generations], history[-1]
-    rel = (before - after) / abs(before) if before not in (0.0,) else 0.0
-    return {"converged": bool(rel < tolerance), "improvement": rel, "rule": rule,
-            "last_improving_generation": last_gain}
-
-
 @dataclass
 class TuningResult:
     """Best point found, its gains and cost, and the search's bookkeeping: ``history``
     is the best cost after the initial population and after each generation,
     ``candidate_costs`` every candidate's cost in evaluation order (the first is the
-    start point's, ``start_cost``)."""
+    start point's, ``start_cost``), ``stable_candidates`` how many of them had every run
+    stable (None: not counted)."""
 
     controller: str
     gains: dict[str, float]
@@ -269,6 +249,7 @@ class TuningResult:
     population: int = 0
     generations: int = 0
     objective: str = "robust"
+    stable_candidates: int | None = None
 
     @property
     def start_cost(self) -> float | None:
@@ -276,8 +257,10 @@ class TuningResult:
         return self.candidate_costs[0] if self.candidate_costs else None
 
     def convergence(self) -> dict:
-        """:func:`convergence` of :attr:`history`."""
-        return convergence(self.history)
+        """:func:`~orchestration.apps.study.judge.convergence.convergence` of
+        :attr:`history` and :attr:`stable_candidates` under :attr:`objective`."""
+        return convergence(self.history, stable_candidates=self.stable_candidates,
+                           objective=self.objective)
 
     def as_dict(self) -> dict:
         """JSON-ready form (the ``tuning`` table of a preset): every coordinate with its
@@ -292,6 +275,7 @@ class TuningResult:
             "cost_definition": objective_description(self.objective),
             "start_cost": self.start_cost,
             "history": list(self.history),
+            "stable_candidates": self.stable_candidates,
             "convergence": self.convergence(),
         }
         if self.best is not None:
@@ -335,9 +319,11 @@ def tune(
     history: list[float] = []   # every candidate's cost
     best_after: list[float] = []  # the best cost after each batch (generation)
     results: list[tuple[float, dict[str, float], CandidateResult | None]] = []
+    stable = [0]  # candidates with every run stable
+    floor = penalty_floor(objective)
     total = population * (generations + 1)
 
-    def objective(z: np.ndarray) -> np.ndarray:
+    def score(z: np.ndarray) -> np.ndarray:
         zs = np.atleast_2d(z.T)  # (S, N)
         batch = [{c.name: float(math.exp(v)) for c, v in zip(space, row, strict=True)}
                  for row in zs]
@@ -346,6 +332,8 @@ def tune(
         for coords, r in zip(batch, scored, strict=True):
             cost = r.cost if isinstance(r, CandidateResult) else float(r)
             costs.append(cost)
+            ok = (not r.violations if isinstance(r, CandidateResult) else True)
+            stable[0] += int(ok and cost < floor)
             results.append((cost, coords, r if isinstance(r, CandidateResult) else None))
         history.extend(costs)
         best_after.append(min(history))
@@ -355,7 +343,7 @@ def tune(
 
     t0 = time.perf_counter()
     res = differential_evolution(
-        objective, list(zip(lo, hi, strict=True)), init=init, maxiter=generations,
+        score, list(zip(lo, hi, strict=True)), init=init, maxiter=generations,
         rng=seed, polish=False, tol=0.0, atol=0.0, updating="deferred", vectorized=True,
     )
     cost, coords, best = min(results, key=lambda r: r[0])  # the first of the cheapest
@@ -374,4 +362,5 @@ def tune(
         population=population,
         generations=generations,
         objective=objective,
+        stable_candidates=stable[0],
     )

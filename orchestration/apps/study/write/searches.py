@@ -16,6 +16,7 @@ from typing import Any
 
 from orchestration.apps.study.define.experiments import CONTROLLERS
 from orchestration.apps.study.define.plants import GAIN_CHECK_CASES
+from orchestration.apps.study.judge.convergence import NO_STABLE, record_convergence
 from orchestration.apps.study.judge.index import Index
 from orchestration.apps.study.write.captions import caption
 from orchestration.apps.study.write.markdown import fmt_g, table
@@ -39,9 +40,13 @@ def _history_cell(history: Sequence[float]) -> str:
 
 
 def _verdict_cell(rec: Mapping[str, Any]) -> str:
-    conv = rec.get("convergence")
+    """The verdict on a record's search
+    (:func:`~orchestration.apps.study.judge.convergence.record_convergence`)."""
+    conv = record_convergence(rec)
     if conv is None:
         return "not recorded"
+    if conv.get("verdict") == NO_STABLE:
+        return f"**{NO_STABLE}** ({conv.get('reason', '')})"
     if conv.get("improvement") is None:
         return f"not converged ({conv.get('reason', '')})"
     pct = 100.0 * conv["improvement"]
@@ -198,7 +203,9 @@ def searches_section(ix: Index, prefix: str = "") -> list[str]:
                 "initial population). The best cost per generation is the record's "
                 "`history` (the initial population, then each generation); a search is "
                 "called converged only when its last 3 generations together improved the "
-                "best cost by less than 1 %.", ""]
+                "best cost by less than 1 %, and \"no stable candidate\" when none of its "
+                "candidates had every run stable (its best cost is then a penalty, however "
+                "flat its history).", ""]
     else:
         out += ["These presets' records hold no history per generation, start design or "
                 "cost parts: their searches used the same population for every law "
