@@ -31,6 +31,7 @@ import numpy as np
 import pandas as pd
 
 from orchestration.errors import UserInputError
+from orchestration.master import fmu_cache
 from orchestration.master.actions import SampledInputs
 from orchestration.master.algorithm import (
     GAUSS_SEIDEL,
@@ -129,11 +130,12 @@ class Runner:
                 problems.append(f"{name}: {path} cannot be loaded: {problem}")
         if problems:
             raise UserInputError(context, problems)
-        self._tmp = tempfile.mkdtemp(prefix="ehss-fmus-")
+        self._tmp: str | None = None
+        self._leases: list[fmu_cache.Lease] = []
         try:
             for index, name in enumerate(order):
-                info = self.infos[name]  # a folder per index: a name never becomes a path
-                unzip = extract_for_loading(info.path, Path(self._tmp) / str(index))
+                info = self.infos[name]
+                unzip = self._extracted(index, info.path, self._sha[name])
                 self.instances[name] = open_instance(name, info, unzip, release_gil)
         except FmuLoadError as exc:
             self.close()
@@ -142,6 +144,19 @@ class Runner:
         except Exception:
             self.close()
             raise
+
+    def _extracted(self, index: int, path: Path, sha256: str) -> str:
+        """The folder to load the ``index``-th component's FMU ``path`` from: its entry in
+        the extraction cache (:mod:`.fmu_cache`), leased until :meth:`close`, else a
+        private extraction in this runner's temporary folder."""
+        leased = fmu_cache.lease(path, sha256)
+        if leased is not None:
+            self._leases.append(leased)
+            return leased.folder
+        if self._tmp is None:
+            self._tmp = tempfile.mkdtemp(prefix="ehss-fmus-")
+        # a folder per index: a component's name never becomes a path
+        return extract_for_loading(path, Path(self._tmp) / str(index))
 
     def compatible(self, system: SystemStructure) -> bool:
         """True if ``system`` has the same components on the same FMU files as this one."""
@@ -163,12 +178,16 @@ class Runner:
         return out
 
     def close(self) -> None:
-        """Free every instance and delete the extracted FMUs."""
+        """Free every instance, release the cached extractions, delete the private ones."""
         for inst in self.instances.values():
             inst.free()
         self.instances.clear()
+        for leased in getattr(self, "_leases", ()):
+            leased.release()
+        self._leases = []
         if getattr(self, "_tmp", None):
             shutil.rmtree(self._tmp, ignore_errors=True)
+            self._tmp = None
 
     def __enter__(self) -> Runner:
         return self

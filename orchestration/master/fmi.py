@@ -35,7 +35,7 @@ import sys
 import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, BinaryIO
 
 from fmpy import calloc, free
 from fmpy.fmi1 import FMICallException, fmi1CallbackFunctions
@@ -314,17 +314,19 @@ class CallArgs:
 
 # -- instances -------------------------------------------------------------------------------
 
-def extract_for_loading(path: str | os.PathLike[str], folder: str | os.PathLike[str]
-                        ) -> str:
-    """Unzip what loading the FMU ``path`` needs into ``folder`` and return it: the model
-    description, this platform's binaries (the FMI 1.0/2.0 folder, ``linux64``, and the
-    FMI 3.0 one, ``x86_64-linux``) and the resources (fmuResourceLocation); the sources,
-    the documentation and other platforms' binaries stay in the archive."""
+def extract_for_loading(path: str | os.PathLike[str] | BinaryIO,
+                        folder: str | os.PathLike[str]) -> str:
+    """Unzip what loading the FMU ``path`` (a file, or its bytes as a binary file object)
+    needs into ``folder`` and return it: the model description, this platform's binaries
+    (the FMI 1.0/2.0 folder, ``linux64``, and the FMI 3.0 one, ``x86_64-linux``) and the
+    resources (fmuResourceLocation); the sources, the documentation and other platforms'
+    binaries stay in the archive."""
     from fmpy import extract, platform, platform_tuple
 
     wanted = ("modelDescription.xml", f"binaries/{platform}/", f"binaries/{platform_tuple}/",
               "resources/")
-    return str(extract(str(path), unzipdir=str(folder),
+    source = path if hasattr(path, "read") else str(path)
+    return str(extract(source, unzipdir=str(folder),
                        include=lambda name: name.startswith(wanted)))
 
 
