@@ -11,9 +11,15 @@ step loop, ``orchestration/master/loop.c``, on ``scenarios/paper_no_load.toml``:
 sides of a ratio:
 
 1. ``api.simulate`` of the scenario on the native pair (EhssPlantNative +
-   EhssControllerNative): warm (a shared ``ScenarioRunner``, results as a pandas frame,
-   best of 10) and cold (a fresh runner: probing, loading, checking and instantiating
-   the FMUs included, best of 3). Targets: warm within 1.5x the loop, cold within 4x.
+   EhssControllerNative), results as a pandas frame and judged: warm (the scenario loaded
+   once and run again on a shared ``ScenarioRunner``, best of 10; beside it the scenario
+   file loaded again for each run) and cold (the scenario file and a fresh runner each
+   time, best of 3, in this process: the scenario read and its plan looked up, the probe
+   record and the extraction cache (``orchestration/master/fmu_cache.py``) looked up and
+   checked, the FMUs loaded, instantiated, run and freed; the model descriptions and the
+   checks of FMU files already read in this process are not repeated). Then the first
+   run of a new Python process, after its imports: the same plus reading and checking
+   the scenario and the FMUs. Targets: warm within 1.5x the loop, cold within 4x.
 2. The same on the pythonfmu pair (EhssPlant + EhssController), against that pair's own
    free loop (pythonfmu's fixed cost per call is its floor).
 3. The sweep ``scenarios/sweeps/native_mc.toml`` (``--runs`` plants, ``--workers`` Dask
@@ -99,22 +105,51 @@ def process_cpu_seconds() -> float:
 
 
 def single_runs(overrides: dict[str, object], warm_repeats: int, cold_repeats: int
-                ) -> tuple[float, float]:
-    """(warm, cold) wall time [s] of ``api.simulate``: best of the repeats."""
+                ) -> dict[str, float]:
+    """Wall times [s] of ``api.simulate``, best of the repeats: ``cold`` (the scenario
+    file and a fresh runner each time), ``warm`` (one loaded scenario run again on a
+    shared runner) and ``warm_file`` (the scenario file loaded again each run, shared
+    runner)."""
     cold = float("inf")
     for _ in range(cold_repeats):
         start = time.perf_counter()
         result = simulate(SCENARIO, overrides=overrides)
         cold = min(cold, time.perf_counter() - start)
     assert isinstance(result.frame, pd.DataFrame) and result.ok, result.message
-    warm = float("inf")
+    scenario = load_scenario(SCENARIO, overrides)
+    warm = warm_file = float("inf")
     with ScenarioRunner() as runner:
-        simulate(SCENARIO, overrides=overrides, runner=runner)
+        simulate(scenario, runner=runner)
         for _ in range(warm_repeats):
             start = time.perf_counter()
-            simulate(SCENARIO, overrides=overrides, runner=runner)
+            simulate(scenario, runner=runner)
             warm = min(warm, time.perf_counter() - start)
-    return warm, cold
+            start = time.perf_counter()
+            simulate(SCENARIO, overrides=overrides, runner=runner)
+            warm_file = min(warm_file, time.perf_counter() - start)
+    return {"cold": cold, "warm": warm, "warm_file": warm_file}
+
+
+#: One cold ``api.simulate`` in a new interpreter, timed after the imports.
+FIRST_RUN = """
+import json, sys, time
+from orchestration.api import simulate
+start = time.perf_counter()
+result = simulate(sys.argv[1], overrides=json.loads(sys.argv[2]))
+print(time.perf_counter() - start if result.ok else "failed: " + result.message)
+"""
+
+
+def first_run_in_new_process(overrides: dict[str, object]) -> float:
+    """Wall time [s] of the first ``api.simulate`` of a new Python process (the imports
+    not included): reading and checking the scenario and the FMUs, the probe record and
+    the extraction cache looked up, the FMUs loaded and instantiated, run, results."""
+    import json
+
+    out = subprocess.run([sys.executable, "-c", FIRST_RUN, str(SCENARIO),
+                          json.dumps(overrides)], cwd=ROOT, capture_output=True, text=True,
+                         check=True).stdout.strip().splitlines()[-1]
+    return float(out)
 
 
 def section_single(fmus: Path, pair: str, stop_time: float, number: int) -> float:
@@ -122,14 +157,20 @@ def section_single(fmus: Path, pair: str, stop_time: float, number: int) -> floa
     overrides = pair_overrides(fmus, pair, stop_time)
     native = pair == "native"
     loop = free_loop(overrides, 5 if native else 3)
-    warm, cold = single_runs(overrides, 10 if native else 3, 3 if native else 2)
+    times = single_runs(overrides, 10 if native else 3, 3 if native else 2)
+    first = first_run_in_new_process(overrides)
+    warm, cold = times["warm"], times["cold"]
     print(f"{number}. api.simulate, paper_no_load {stop_time:g} s, {pair} pair: free loop "
           f"{loop * 1e3:.2f} ms; warm (shared runner) {warm * 1e3:.2f} ms = "
           f"{warm / loop:.2f}x the loop; cold (fresh runner) {cold * 1e3:.1f} ms = "
           f"{cold / loop:.2f}x")
+    print(f"   warm, the scenario file loaded again each run: {times['warm_file'] * 1e3:.2f}"
+          f" ms = {times['warm_file'] / loop:.2f}x; the first run of a new process "
+          f"(imports excluded): {first * 1e3:.1f} ms = {first / loop:.2f}x")
     if native:
         print(f"   targets: warm within 1.5x {VERDICT[warm <= 1.5 * loop]}, cold within 4x "
-              f"{VERDICT[cold <= 4.0 * loop]}")
+              f"{VERDICT[cold <= 4.0 * loop]} (new process: "
+              f"{VERDICT[first <= 4.0 * loop]})")
     return loop
 
 

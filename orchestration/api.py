@@ -173,9 +173,11 @@ def prepare(scenario_or_system: str | Path | Mapping[str, Any] | Scenario | Syst
             scenario.acceptance, scenario.resolved.get("acceptance", []), plan.context,
             output_names(plan.system, plan.infos),
             [f"{s.component}.{v}" for s in plan.inputs for v in s.variables], plan.record)
-    compiled = runner.runner_for(plan.system, plan.context, plan.infos).compile(
-        plan.system, plan.inputs, plan.times, plan.step, plan.algorithm, plan.record,
-        plan.limits)
+    # a scenario's plan is never changed (runs with other values run a copy), so the
+    # runner may give the compiled run of a plan kept for reuse again
+    compiled = runner.compiled(plan.system, plan.inputs, plan.times, plan.step,
+                               plan.algorithm, plan.record, plan.limits, plan.context,
+                               plan.infos, fixed=scenario is not None)
     return PreparedRun(plan, compiled, transient_time)
 
 

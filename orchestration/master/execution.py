@@ -620,6 +620,37 @@ class ScenarioRunner:
 
     def __init__(self) -> None:
         self._runners: dict[tuple, Runner] = {}
+        #: compiled runs of systems that never change, newest last (:meth:`compiled`)
+        self._compiled: list[tuple[tuple[Any, ...], tuple[Any, ...], CompiledRun]] = []
+
+    #: Compiled runs kept per ScenarioRunner (:meth:`compiled`).
+    COMPILED_MAX = 8
+
+    def compiled(self, system: SystemStructure, inputs: Sequence[SampledInputs],
+                 times: np.ndarray, step: float, algorithm: str,
+                 record: Sequence[str] | None, limits: Limits, context: str,
+                 infos: dict[str, FmuInfo] | None = None, *, fixed: bool = False
+                 ) -> CompiledRun:
+        """:meth:`Runner.compile` of ``system`` on the runner of its FMU files
+        (:meth:`runner_for`). With ``fixed`` the caller guarantees that ``system``,
+        ``inputs`` and ``times`` are never changed (a checked plan kept for reuse): the
+        same objects compiled before with the same grid, record and limits on this
+        ScenarioRunner give that compiled run again, resolved as it was (each run reads
+        the system's parameter values anew)."""
+        objects = (system, inputs, times)
+        values = (step, algorithm, None if record is None else tuple(record), limits,
+                  context)
+        if fixed:
+            for kept_objects, kept_values, run in reversed(self._compiled):
+                if all(a is b for a, b in zip(kept_objects, objects, strict=True)) \
+                        and kept_values == values and run.runner in self._runners.values():
+                    return run
+        run = self.runner_for(system, context, infos).compile(
+            system, inputs, times, step, algorithm, record, limits)
+        if fixed:
+            self._compiled.append((objects, values, run))
+            del self._compiled[:-self.COMPILED_MAX]
+        return run
 
     def runner_for(self, system: SystemStructure, context: str,
                    infos: dict[str, FmuInfo] | None = None) -> Runner:
@@ -640,6 +671,7 @@ class ScenarioRunner:
         for runner in self._runners.values():
             runner.close()
         self._runners.clear()
+        self._compiled.clear()
 
     def __enter__(self) -> ScenarioRunner:
         return self
