@@ -440,6 +440,11 @@ class CompiledRun:
             row0.extend(float(x) for x in sampled.values[0])
         #: component -> canonical parameter -> (value reference, FMI type)
         self._refs: dict[str, dict[str, tuple[int, str]]] = {n: {} for n in system.components}
+        #: component -> the inputs the scenario drives (set by the master, not read back)
+        self._driven_names = {n: {v for s in self.inputs if s.component == n
+                                  for v in s.variables} for n in system.components}
+        #: component -> (names, value objects, StartValues) of the last run
+        self._values: dict[str, tuple[tuple[str, ...], tuple[Any, ...], StartValues]] = {}
         limits.check_record(len(times), len(self.columns) + len(self.record_cols),
                             runner.context)
 
@@ -452,15 +457,22 @@ class CompiledRun:
     def start_values(self, system: SystemStructure) -> dict[str, StartValues]:
         """Per component, the parameter values of ``system`` to set; all are read back
         after initialisation except the inputs the scenario drives (the master sets those
-        itself in initialisation mode)."""
+        itself in initialisation mode). A component whose parameters are the very objects
+        of the last run (the same system run again) gets that run's StartValues."""
         out = {}
         for name, comp in system.components.items():
-            refs, driven = self._refs[name], {v for s in self.inputs if s.component == name
-                                             for v in s.variables}
+            names, objects = tuple(comp.parameters), tuple(comp.parameters.values())
+            last = self._values.get(name)
+            if last is not None and last[0] == names and all(
+                    a is b for a, b in zip(last[1], objects, strict=True)):
+                out[name] = last[2]
+                continue
+            refs, driven = self._refs[name], self._driven_names[name]
             for canonical in comp.parameters.keys() - refs.keys():
                 refs[canonical] = self.runner._vr(name, canonical)
             out[name] = StartValues(((c, *refs[c], v) for c, v in comp.parameters.items()),
                                     checked=[c for c in comp.parameters if c not in driven])
+            self._values[name] = (names, objects, out[name])
         return out
 
     def start(self, matrix: np.ndarray, system: SystemStructure | None = None,
