@@ -88,7 +88,9 @@ BENCHMARKS: tuple[Benchmark, ...] = (
         ("--fmu-dir", FMU_DIR, "--stop-time", "2", "--runs", "16", "--py-runs", "2",
          "--scale", "64"),
         "Every figure a ratio against the native pair's free C step loop measured in the "
-        "same run: `api.simulate` warm (shared runner) and cold, on both FMU pairs; the "
+        "same run: `api.simulate` warm (the loaded scenario run again on a shared runner; "
+        "the scenario file loaded for each run beside it) and cold (the file and a fresh "
+        "runner each time; the first run of a new process beside it), on both FMU pairs; the "
         "1,000-run sweep `native_mc` on 2 local Dask workers against its floor (runs x "
         "loop / workers), and a short pythonfmu sweep; the client's peak memory of a "
         "1,000-run and a 10,000-run sweep on an external cluster (separate `dask "
