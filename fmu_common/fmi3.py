@@ -54,7 +54,7 @@ from fmu_common.model_description import (
 )
 from fmu_common.package_info import DEFAULT_EXPERIMENT, Experiment, PackageInfo, package_info
 from fmu_common.platforms import NATIVE_PLATFORMS
-from fmu_common.variables import Table
+from fmu_common.variables import Table, fmi3_identifier
 
 __all__ = ["FMI3_CAPABILITIES", "FMI3_FOLDERS", "FMI3_ME_CAPABILITIES", "FMI3_TYPES",
            "TIME_VALUE_REFERENCE", "build_description_xml", "build_native3",
@@ -88,11 +88,6 @@ def event_indicator_vr(index: int) -> int:
     an FMI 3.0 twin: counting down below :data:`TIME_VALUE_REFERENCE`
     (``FMI3_EVENT_INDICATOR_VR`` of fmu_common/c/fmi3_states.h)."""
     return TIME_VALUE_REFERENCE - 1 - index
-
-
-def fmi3_identifier(identifier: str) -> str:
-    """The model identifier of the FMI 3.0 twin of the FMU ``identifier``."""
-    return f"{identifier}3"
 
 
 def model_description_xml3(table: Table, token: str, *, model_identifier: str,

@@ -166,6 +166,12 @@ class Variant:
     names: str | None  # "vendor": variables take their ``vendor`` name
 
 
+def fmi3_identifier(identifier: str) -> str:
+    """The model identifier of the FMI 3.0 twin of the FMU ``identifier`` (built by
+    :mod:`fmu_common.fmi3`): ``identifier`` with a ``3`` appended."""
+    return f"{identifier}3"
+
+
 @dataclass(frozen=True)
 class Table:
     """A whole ``variables.toml``: the FMU, its variants, enumerations and variables."""

@@ -204,7 +204,7 @@ def project_rules() -> Mapping[str, ModelRules]:
     """Model identifier -> rules for every FMU the project builds: each variable table's
     FMU and its variants (native C, vendor names) and the native variant's FMI 3.0 twin, the
     plant's and the controller's."""
-    from fmu_common.fmi3 import fmi3_identifier
+    from fmu_common.variables import fmi3_identifier
 
     out: dict[str, ModelRules] = {}
     for component, rules in ((PLANT, PlantRules()), (CONTROLLER, ControllerRules())):
@@ -223,7 +223,7 @@ def project_contracts() -> dict[str, dict[str, str]]:
     (:func:`orchestration.master.validation.validate_fmu`): every input and output of the
     plant's and the controller's variable tables, for each FMU and variant they build and
     the native variant's FMI 3.0 twin."""
-    from fmu_common.fmi3 import fmi3_identifier
+    from fmu_common.variables import fmi3_identifier
 
     out = {**variable_table(PLANT).contracts(), **variable_table(CONTROLLER).contracts()}
     for component in (PLANT, CONTROLLER):
