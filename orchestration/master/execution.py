@@ -31,6 +31,7 @@ import numpy as np
 import pandas as pd
 
 from orchestration.errors import UserInputError
+from orchestration.master import fmu_cache
 from orchestration.master.actions import SampledInputs
 from orchestration.master.algorithm import (
     GAUSS_SEIDEL,
@@ -129,11 +130,12 @@ class Runner:
                 problems.append(f"{name}: {path} cannot be loaded: {problem}")
         if problems:
             raise UserInputError(context, problems)
-        self._tmp = tempfile.mkdtemp(prefix="ehss-fmus-")
+        self._tmp: str | None = None
+        self._leases: list[fmu_cache.Lease] = []
         try:
             for index, name in enumerate(order):
-                info = self.infos[name]  # a folder per index: a name never becomes a path
-                unzip = extract_for_loading(info.path, Path(self._tmp) / str(index))
+                info = self.infos[name]
+                unzip = self._extracted(index, info.path, self._sha[name])
                 self.instances[name] = open_instance(name, info, unzip, release_gil)
         except FmuLoadError as exc:
             self.close()
@@ -142,6 +144,19 @@ class Runner:
         except Exception:
             self.close()
             raise
+
+    def _extracted(self, index: int, path: Path, sha256: str) -> str:
+        """The folder to load the ``index``-th component's FMU ``path`` from: its entry in
+        the extraction cache (:mod:`.fmu_cache`), leased until :meth:`close`, else a
+        private extraction in this runner's temporary folder."""
+        leased = fmu_cache.lease(path, sha256)
+        if leased is not None:
+            self._leases.append(leased)
+            return leased.folder
+        if self._tmp is None:
+            self._tmp = tempfile.mkdtemp(prefix="ehss-fmus-")
+        # a folder per index: a component's name never becomes a path
+        return extract_for_loading(path, Path(self._tmp) / str(index))
 
     def compatible(self, system: SystemStructure) -> bool:
         """True if ``system`` has the same components on the same FMU files as this one."""
@@ -163,12 +178,16 @@ class Runner:
         return out
 
     def close(self) -> None:
-        """Free every instance and delete the extracted FMUs."""
+        """Free every instance, release the cached extractions, delete the private ones."""
         for inst in self.instances.values():
             inst.free()
         self.instances.clear()
+        for leased in getattr(self, "_leases", ()):
+            leased.release()
+        self._leases = []
         if getattr(self, "_tmp", None):
             shutil.rmtree(self._tmp, ignore_errors=True)
+            self._tmp = None
 
     def __enter__(self) -> Runner:
         return self
@@ -421,6 +440,11 @@ class CompiledRun:
             row0.extend(float(x) for x in sampled.values[0])
         #: component -> canonical parameter -> (value reference, FMI type)
         self._refs: dict[str, dict[str, tuple[int, str]]] = {n: {} for n in system.components}
+        #: component -> the inputs the scenario drives (set by the master, not read back)
+        self._driven_names = {n: {v for s in self.inputs if s.component == n
+                                  for v in s.variables} for n in system.components}
+        #: component -> (names, value objects, StartValues) of the last run
+        self._values: dict[str, tuple[tuple[str, ...], tuple[Any, ...], StartValues]] = {}
         limits.check_record(len(times), len(self.columns) + len(self.record_cols),
                             runner.context)
 
@@ -433,15 +457,22 @@ class CompiledRun:
     def start_values(self, system: SystemStructure) -> dict[str, StartValues]:
         """Per component, the parameter values of ``system`` to set; all are read back
         after initialisation except the inputs the scenario drives (the master sets those
-        itself in initialisation mode)."""
+        itself in initialisation mode). A component whose parameters are the very objects
+        of the last run (the same system run again) gets that run's StartValues."""
         out = {}
         for name, comp in system.components.items():
-            refs, driven = self._refs[name], {v for s in self.inputs if s.component == name
-                                             for v in s.variables}
+            names, objects = tuple(comp.parameters), tuple(comp.parameters.values())
+            last = self._values.get(name)
+            if last is not None and last[0] == names and all(
+                    a is b for a, b in zip(last[1], objects, strict=True)):
+                out[name] = last[2]
+                continue
+            refs, driven = self._refs[name], self._driven_names[name]
             for canonical in comp.parameters.keys() - refs.keys():
                 refs[canonical] = self.runner._vr(name, canonical)
             out[name] = StartValues(((c, *refs[c], v) for c, v in comp.parameters.items()),
                                     checked=[c for c in comp.parameters if c not in driven])
+            self._values[name] = (names, objects, out[name])
         return out
 
     def start(self, matrix: np.ndarray, system: SystemStructure | None = None,
@@ -601,6 +632,37 @@ class ScenarioRunner:
 
     def __init__(self) -> None:
         self._runners: dict[tuple, Runner] = {}
+        #: compiled runs of systems that never change, newest last (:meth:`compiled`)
+        self._compiled: list[tuple[tuple[Any, ...], tuple[Any, ...], CompiledRun]] = []
+
+    #: Compiled runs kept per ScenarioRunner (:meth:`compiled`).
+    COMPILED_MAX = 8
+
+    def compiled(self, system: SystemStructure, inputs: Sequence[SampledInputs],
+                 times: np.ndarray, step: float, algorithm: str,
+                 record: Sequence[str] | None, limits: Limits, context: str,
+                 infos: dict[str, FmuInfo] | None = None, *, fixed: bool = False
+                 ) -> CompiledRun:
+        """:meth:`Runner.compile` of ``system`` on the runner of its FMU files
+        (:meth:`runner_for`). With ``fixed`` the caller guarantees that ``system``,
+        ``inputs`` and ``times`` are never changed (a checked plan kept for reuse): the
+        same objects compiled before with the same grid, record and limits on this
+        ScenarioRunner give that compiled run again, resolved as it was (each run reads
+        the system's parameter values anew)."""
+        objects = (system, inputs, times)
+        values = (step, algorithm, None if record is None else tuple(record), limits,
+                  context)
+        if fixed:
+            for kept_objects, kept_values, run in reversed(self._compiled):
+                if all(a is b for a, b in zip(kept_objects, objects, strict=True)) \
+                        and kept_values == values and run.runner in self._runners.values():
+                    return run
+        run = self.runner_for(system, context, infos).compile(
+            system, inputs, times, step, algorithm, record, limits)
+        if fixed:
+            self._compiled.append((objects, values, run))
+            del self._compiled[:-self.COMPILED_MAX]
+        return run
 
     def runner_for(self, system: SystemStructure, context: str,
                    infos: dict[str, FmuInfo] | None = None) -> Runner:
@@ -621,6 +683,7 @@ class ScenarioRunner:
         for runner in self._runners.values():
             runner.close()
         self._runners.clear()
+        self._compiled.clear()
 
     def __enter__(self) -> ScenarioRunner:
         return self
