@@ -201,22 +201,3 @@ def test_unknown_value_references_and_types(native) -> None:
     inst.initialise()
     inst.refused(lambda: inst.fmu.getInteger([inst.vr["x"]]), "no Integer variable")
     inst.close()
-
-
-def test_model_exchange_is_refused_where_not_offered(native_controller_fmu_path: Path,
-                                                     tmp_path: Path) -> None:
-    """A Co-Simulation-only native FMU refuses fmi2Instantiate(fmi2ModelExchange) with a
-    logged reason (NULL, no instance)."""
-    from fmpy.fmi2 import FMU2Model
-
-    md = read_model_description(str(native_controller_fmu_path))
-    assert md.modelExchange is None
-    messages: list[str] = []
-    callbacks, key = logging_callbacks(lambda _s, text: messages.append(text))
-    model = FMU2Model(guid=md.guid, modelIdentifier=md.coSimulation.modelIdentifier,
-                      unzipDirectory=extract(str(native_controller_fmu_path), str(tmp_path)),
-                      instanceName="me")
-    with pytest.raises(Exception, match="Failed to instantiate"):
-        model.instantiate(callbacks=callbacks)
-    release(key)
-    assert any("only Co-Simulation is supported" in m for m in messages), messages

@@ -36,6 +36,7 @@ from orchestration.master.fmi import fmi3_logging_callback, logging_callbacks, r
 from orchestration.resources import scenario_file
 from plant_fmu.build import table as plant_table
 from support.me_plant import held_signal
+from support.model_exchange_refusal import instantiate_model_exchange
 
 H = 1e-3  # s, the scenario's step (the controller's sample time)
 SPAN = 4.0  # s of the recorded paper command integrated (the first step and its settling)
@@ -282,20 +283,15 @@ def test_a_co_simulation_instance_refuses_model_exchange_calls_and_serves_indica
         release(key)
 
 
-def test_a_co_simulation_only_twin_refuses_model_exchange(native_controller3_fmu_path: Path,
-                                                          tmp_path: Path) -> None:
-    md = read_model_description(str(native_controller3_fmu_path))
+@pytest.mark.parametrize("fmu", ["native_controller_fmu_path", "native_controller3_fmu_path"])
+def test_a_co_simulation_only_fmu_refuses_model_exchange(fmu: str, request: pytest.FixtureRequest,
+                                                         tmp_path: Path) -> None:
+    """The native controller (FMI 2.0) and its FMI 3.0 twin declare no Model Exchange: an
+    instance for it is refused with a logged reason (NULL, no instance)."""
+    instantiated, log, md = instantiate_model_exchange(request.getfixturevalue(fmu), tmp_path)
     assert md.modelExchange is None
-    log: list[str] = []
-    callback, key = fmi3_logging_callback(lambda _s, text: log.append(text))
-    fmu = FMU3Model(guid=md.guid, modelIdentifier=md.coSimulation.modelIdentifier,
-                    unzipDirectory=extract(str(native_controller3_fmu_path), str(tmp_path)),
-                    instanceName="me3")
-    handle = fmu.fmi3InstantiateModelExchange(b"me3", md.guid.encode(), b"", False, True,
-                                              ctypes.c_void_p(key), callback)
-    release(key)
-    assert not handle
-    assert "only Co-Simulation is supported" in log[-1]
+    assert not instantiated
+    assert any("only Co-Simulation is supported" in m for m in log), log
 
 
 def test_the_co_simulation_twin_serves_its_locals_after_a_step(

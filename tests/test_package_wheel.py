@@ -23,15 +23,7 @@ from pathlib import Path
 
 import pytest
 
-from support.fresh_venv import (
-    in_parallel,
-    install_offline,
-    interpreter,
-    make_venv,
-    python_version,
-    run,
-    wheelhouse,
-)
+from support import fresh_venv
 
 pytestmark = pytest.mark.integration
 
@@ -63,8 +55,8 @@ def wheel(tmp_path_factory: pytest.TempPathFactory) -> Path:
         (src / name).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(REPO / name, src / name)
     python = REPO / ".venv" / "bin" / "python"
-    run([python if python.is_file() else "python3", "-m", "pip", "wheel", "--quiet",
-         "--disable-pip-version-check", "--no-deps", "-w", tmp / "dist", src])
+    fresh_venv.run([python if python.is_file() else "python3", "-m", "pip", "wheel", "--quiet",
+                    "--disable-pip-version-check", "--no-deps", "-w", tmp / "dist", src])
     (found,) = (tmp / "dist").glob("ehss_cosim-*.whl")
     return found
 
@@ -76,12 +68,12 @@ def installed(wheel: Path, tmp_path_factory: pytest.TempPathFactory) -> dict[str
     requirements = PYPROJECT["project"]["dependencies"]
 
     def job(version: str) -> Path:
-        python = interpreter(version)
-        venv = make_venv(python, tmp_path_factory.mktemp(f"venv{version}"))
-        install_offline(venv, wheelhouse(python, requirements), wheel)
+        python = fresh_venv.interpreter(version)
+        venv = fresh_venv.make_venv(python, tmp_path_factory.mktemp(f"venv{version}"))
+        fresh_venv.install_offline(venv, fresh_venv.wheelhouse(python, requirements), wheel)
         return venv.parent
 
-    return in_parallel({version: (lambda v=version: job(v)) for version in PYTHONS})
+    return fresh_venv.per_version(PYTHONS, job)
 
 
 def test_wheel_carries_every_package_file_and_the_data(wheel: Path) -> None:
@@ -118,12 +110,13 @@ def test_fresh_venv_runs_a_shipped_scenario_from_an_empty_folder(installed: dict
     empty = tmp_path / "empty"
     empty.mkdir()
 
-    shown = run([ehss, "--version"], cwd=empty).stdout.strip()
-    actual = python_version(bin_dir / "python")
+    shown = fresh_venv.run([ehss, "--version"], cwd=empty).stdout.strip()
+    actual = fresh_venv.python_version(bin_dir / "python")
     assert actual.startswith(f"{version}.")
     assert shown == f"ehss-cosim {PYPROJECT['project']['version']} (Python {actual})"
 
-    run([ehss, "run", "paper_no_load", "--set", f"stop_time={RUN_STOP}", "-q"], cwd=empty)
+    fresh_venv.run([ehss, "run", "paper_no_load", "--set", f"stop_time={RUN_STOP}", "-q"],
+                   cwd=empty)
     out = empty / "out" / "paper_no_load"
     assert {"results.parquet", "results.csv", "metrics.json", "run.json",
             "tracking.png"} <= {p.name for p in out.iterdir()}
@@ -148,8 +141,8 @@ def test_installed_copy_finds_shipped_presets_and_builds_into_the_cwd(installed,
     shipped = (REPO / "scenarios" / "presets" / "paper_asmc.toml").read_text()
 
     def eta_of_run(out: str) -> float:
-        run([ehss, "run", "copied.toml", "--set", f"stop_time={RUN_STOP}", "-q",
-             "--no-plots", "-o", out], cwd=work)
+        fresh_venv.run([ehss, "run", "copied.toml", "--set", f"stop_time={RUN_STOP}", "-q",
+                        "--no-plots", "-o", out], cwd=work)
         info = json.loads((work / out / "run.json").read_text())
         assert info["status"] == "passed" and info["scenario_source"].endswith("copied.toml")
         return info["parameters"]["controller"]["eta"]
@@ -168,7 +161,7 @@ def test_installed_copy_finds_shipped_presets_and_builds_into_the_cwd(installed,
     before = {p.name: p.stat().st_mtime_ns for p in data.glob("*.*")}
     build = tmp_path / "build"
     build.mkdir()
-    run([ehss, "build"], cwd=build)
+    fresh_venv.run([ehss, "build"], cwd=build)
     assert {p.name: p.stat().st_mtime_ns for p in data.glob("*.*")} == before
     built = sorted(p.name for p in build.glob("*.fmu"))
     assert built == sorted(p.name for p in (REPO / "fmus").glob("*.fmu"))

@@ -23,14 +23,7 @@ import pytest
 from orchestration.apps.ssp import third_party as tp
 from orchestration.apps.ssp.export import export_scenario
 from plant_fmu.build import build_native_fmus
-from support.fresh_venv import (
-    CACHE,
-    in_parallel,
-    install,
-    interpreter,
-    make_venv,
-    python_version,
-)
+from support import fresh_venv
 from support.reference_case import interop_scenario
 
 pytestmark = pytest.mark.integration
@@ -54,13 +47,13 @@ FMU_PYTHONS = ("3.10", "3.11", "3.12", "3.13")
 def fmpy_venv(version: str) -> Path:
     """The cached fmpy-only venv of CPython ``version``; its ``bin/python``."""
     pin = fmpy_pin()
-    base = interpreter(version)
-    venv = CACHE / f"fresh-fmpy-{pin}-py{python_version(base)}"
+    base = fresh_venv.interpreter(version)
+    venv = fresh_venv.CACHE / f"fresh-fmpy-{pin}-py{fresh_venv.python_version(base)}"
     python = venv / "bin" / "python"
     marker = venv / ".ehss-ready"
     if not marker.is_file():
-        make_venv(base, venv)
-        install(python, f"fmpy=={pin}")
+        fresh_venv.make_venv(base, venv)
+        fresh_venv.install(python, f"fmpy=={pin}")
         marker.write_text(pin)
     return python
 
@@ -68,7 +61,7 @@ def fmpy_venv(version: str) -> Path:
 @pytest.fixture(scope="module")
 def fresh_pythons() -> dict[str, Path]:
     """Every venv of :data:`FMU_PYTHONS`, made (the first time) at the same time."""
-    return in_parallel({v: (lambda v=v: fmpy_venv(v)) for v in FMU_PYTHONS})
+    return fresh_venv.per_version(FMU_PYTHONS, fmpy_venv)
 
 
 @pytest.fixture(params=FMU_PYTHONS)
@@ -97,7 +90,7 @@ def test_all_fmus_run_without_the_project(fresh_python, loop_files, tmp_path):
                           text=True, cwd=tmp_path, check=False, timeout=300)
     assert proc.returncode == 0, proc.stderr[-3000:]
     report = json.loads(proc.stdout)
-    assert report["python"] == python_version(fresh_python)
+    assert report["python"] == fresh_venv.python_version(fresh_python)
     assert all(report["isolated"].values()), report["isolated"]
     models = [f["model"] for f in report["fmus"]]
     assert models == ["EhssPlant", "EhssController", "EhssPlantNative", "AcmeServoCylinder",

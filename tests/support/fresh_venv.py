@@ -118,9 +118,10 @@ def install_offline(venv_python: Path, wheels: Path, *targets: str | Path) -> No
     install(venv_python, "--no-index", "--find-links", wheels, *targets)
 
 
-def in_parallel(jobs: dict[str, Callable[[], Path]]) -> dict[str, Path]:
-    """Run the venv-making ``jobs`` at the same time (they wait on pip and the registry
-    much more than on the CPU); their results by key, the first failure re-raised."""
-    with ThreadPoolExecutor(max_workers=len(jobs) or 1) as pool:
-        futures = {key: pool.submit(job) for key, job in jobs.items()}
-        return {key: future.result() for key, future in futures.items()}
+def per_version(versions: Sequence[str], job: Callable[[str], Path]) -> dict[str, Path]:
+    """``job(version)`` for every Python version of ``versions``, run at the same time (the
+    venv-making jobs wait on pip and the registry much more than on the CPU); their results
+    by version, the first failure re-raised."""
+    with ThreadPoolExecutor(max_workers=len(versions) or 1) as pool:
+        futures = {version: pool.submit(job, version) for version in versions}
+        return {version: future.result() for version, future in futures.items()}

@@ -1,4 +1,5 @@
-"""Helpers shared by the run and compare sub-commands: options, summaries, pacing flag."""
+"""Helpers shared by the sub-commands: options, loading and running a scenario with them,
+summaries."""
 
 from __future__ import annotations
 
@@ -39,17 +40,29 @@ def add_scenario_command(p: argparse.ArgumentParser, files: str, default_output:
     """The arguments of ``run`` and ``compare``: the scenario (``files`` says which kinds),
     ``-o`` (default ``default_output``), the run options; ``func`` runs the command."""
     add_scenario_argument(p, files)
-    p.add_argument("-o", "--output", type=Path, default=None,
-                   help=f"output directory (default: {default_output})")
+    add_output_option(p, default_output)
     add_run_options(p)
     p.set_defaults(func=func)
 
 
+def add_output_option(p: argparse.ArgumentParser, default_output: str) -> None:
+    """``-o/--output DIR``, the output directory of a command on a scenario (None: the
+    command's ``default_output``, shown in the help)."""
+    p.add_argument("-o", "--output", type=Path, default=None,
+                   help=f"output directory (default: {default_output})")
+
+
+def add_set_option(p: argparse.ArgumentParser, example: str = "") -> None:
+    """``--set KEY=VALUE`` (repeatable) into ``args.overrides``: a scenario key overridden;
+    ``example`` is shown in the help."""
+    p.add_argument("--set", dest="overrides", action="append", default=[],
+                   metavar="KEY=VALUE", help="override a scenario key"
+                                             + (f", e.g. --set {example}" if example else ""))
+
+
 def add_run_options(p: argparse.ArgumentParser) -> None:
     """Options common to ``run`` and ``compare``."""
-    p.add_argument("--set", dest="overrides", action="append", default=[],
-                   metavar="KEY=VALUE",
-                   help="override a scenario key, e.g. --set plant.parameters.ps=5e6")
+    add_set_option(p, "plant.parameters.ps=5e6")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar or summary")
     p.add_argument("--json", action="store_true",
                    help="print the metrics as JSON on stdout (machine-readable)")
@@ -83,6 +96,23 @@ def limits(args: argparse.Namespace):
 
     return Limits(max_steps=args.max_steps, max_record_mib=args.max_memory,
                   max_inner_steps=args.max_inner_steps)
+
+
+def load_scenario_args(path: Path, args: argparse.Namespace, *overrides: str):
+    """The scenario at ``path`` with the command's ``--set`` values, then ``overrides``,
+    checked against the command's work limits (orchestration.scenario.load_scenario)."""
+    from orchestration.scenario import load_scenario
+
+    return load_scenario(path, [*args.overrides, *overrides], limits=limits(args))
+
+
+def simulate_args(scenario: Any, args: argparse.Namespace, runner: Any = None):
+    """Run ``scenario`` with the command's pacing (``--realtime``), progress display and
+    work limits (orchestration.api.simulate; ``runner``: its reuse keyword)."""
+    from orchestration.api import simulate
+
+    return simulate(scenario, runner=runner, realtime=args.realtime,
+                    observers=progress(args, scenario.name), limits=limits(args))
 
 
 def positive_int(text: str) -> int:

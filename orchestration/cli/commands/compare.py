@@ -13,25 +13,14 @@ from __future__ import annotations
 import argparse
 import sys
 
-from orchestration.cli.commands.common import (
-    SUMMARY,
-    add_command,
-    add_scenario_command,
-    default_output,
-    format_value,
-    limits,
-    print_json,
-    print_warnings,
-    progress,
-    scenario_path,
-    split_controllers,
-)
+from orchestration.cli.commands import common
 from orchestration.errors import one_line
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``compare`` sub-command."""
-    p = add_command(subparsers, "compare", "run one scenario with several controllers", (
+    p = common.add_command(subparsers, "compare", "run one scenario with several "
+                           "controllers", (
         "ehss compare paper_no_load         # every law; out/paper_no_load_compare/",
         "ehss compare scenarios/point_to_point.toml --controllers asmc,pid --no-plots"))
     p.add_argument("--controllers", "--controller", dest="controllers", default="all",
@@ -39,34 +28,30 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="the laws to run, comma-separated, or all: every law of the "
                         "controller registry (default all); --controller is the same "
                         "option")
-    add_scenario_command(p, ".toml", "out/<scenario name>_compare", run)
+    common.add_scenario_command(p, ".toml", "out/<scenario name>_compare", run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Run every law, write per-law files, the table and overlays."""
     import pandas as pd
 
-    from orchestration.api import FAILED, REJECTED, ScenarioRunner, simulate
+    from orchestration.api import FAILED, REJECTED, ScenarioRunner
     from orchestration.files import write_json
     from orchestration.results.plots import save_comparison_plots
     from orchestration.results.writers import make_output_dir, write_outputs
-    from orchestration.scenario import load_scenario
 
-    laws = split_controllers(args.controllers)
-    path = scenario_path(args.scenario)
-    scenarios = {law: load_scenario(path, [*args.overrides, f'controller.algorithm="{law}"'],
-                                    limits=limits(args))
+    laws = common.split_controllers(args.controllers)
+    path = common.scenario_path(args.scenario)
+    scenarios = {law: common.load_scenario_args(path, args, f'controller.algorithm="{law}"')
                  for law in laws}
-    out = make_output_dir(args.output or default_output(scenarios[laws[0]].name, "_compare",
-                                                           source=path))
+    out = make_output_dir(args.output or common.default_output(
+        scenarios[laws[0]].name, "_compare", source=path))
     results = {}
     with ScenarioRunner() as runner:
         for law in laws:
-            results[law] = simulate(scenarios[law], runner=runner, realtime=args.realtime,
-                                    observers=progress(args, scenarios[law].name),
-                                    limits=limits(args))
+            results[law] = common.simulate_args(scenarios[law], args, runner)
             write_outputs(results[law], out / law, plots=not args.no_plots)
-    print_warnings("compare", scenarios[laws[0]])  # once the runs are accepted
+    common.print_warnings("compare", scenarios[laws[0]])  # once the runs are accepted
     table = {law: {k: v for k, v in r.metrics.items() if k != "acceptance"}
              for law, r in results.items()}
     pd.DataFrame(table).T.rename_axis("controller").to_csv(out / "comparison.csv")
@@ -75,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
         save_comparison_plots({law: r.frame for law, r in results.items()}, out,
                               title=scenarios[laws[0]].name)
     if args.json:
-        print_json({law: r.metrics for law, r in results.items()})
+        common.print_json({law: r.metrics for law, r in results.items()})
     elif not args.quiet:
         print(f"scenario {scenarios[laws[0]].name}: {', '.join(laws)}")
         print(f"  {'metric':28s}" + "".join(f"{law:>12s}" for law in laws))
@@ -83,8 +68,8 @@ def run(args: argparse.Namespace) -> int:
         for note in sorted({r.metrics.get("acceptance_note") for r in results.values()}
                            - {None}):
             print(f"  {'':28s}  completed: {note}")
-        for key, unit, scale in SUMMARY:
-            row = [format_value(results[law].metrics.get(key), scale) for law in laws]
+        for key, unit, scale in common.SUMMARY:
+            row = [common.format_value(results[law].metrics.get(key), scale) for law in laws]
             print(f"  {key + ' [' + unit + ']':28s}" + "".join(f"{v:>12s}" for v in row))
         for law in laws:
             if results[law].message:

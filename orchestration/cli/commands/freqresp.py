@@ -4,42 +4,32 @@ the co-simulation with stepped sines, beside the linear loop's (docs/linear.md).
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
-from orchestration.cli.commands.common import (
-    add_command,
-    add_scenario_argument,
-    default_output,
-    positive_float,
-    positive_int,
-    scenario_path,
-)
+from orchestration.cli.commands import common
 from orchestration.errors import UserInputError
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``freqresp`` sub-command."""
-    p = add_command(subparsers, "freqresp", "measure the closed-loop frequency response "
+    p = common.add_command(subparsers, "freqresp", "measure the closed-loop frequency response "
                     "with stepped sines", (
                         "ehss freqresp paper_no_load --set controller.algorithm=pid",
                         "ehss freqresp paper_no_load --frequencies 1,5,20 --amplitude 1e-4"))
-    add_scenario_argument(p)
-    p.add_argument("-o", "--output", type=Path, default=None,
-                   help="output directory (default: out/<scenario name>_freqresp)")
+    common.add_scenario_argument(p)
+    common.add_output_option(p, "out/<scenario name>_freqresp")
     p.add_argument("--frequencies", metavar="F,F,...",
                    help="sine frequencies [Hz] (default: 1-2-5 steps from 0.5 Hz to half "
                         "the hydraulic mode)")
-    p.add_argument("--amplitude", type=positive_float, default=1e-4, metavar="M",
+    p.add_argument("--amplitude", type=common.positive_float, default=1e-4, metavar="M",
                    help="sine amplitude [m] (default 1e-4)")
-    p.add_argument("--periods", type=positive_int, default=4,
+    p.add_argument("--periods", type=common.positive_int, default=4,
                    help="whole periods fitted per frequency (default 4)")
-    p.add_argument("--settle", type=positive_float, default=1.0, metavar="S",
+    p.add_argument("--settle", type=common.positive_float, default=1.0, metavar="S",
                    help="time before them [s] (default 1)")
     p.add_argument("--fmus", choices=("native", "python", "scenario"), default="native",
                    help="the FMU pair: the native or the pythonfmu FMUs, or the scenario's "
                         "own (default native)")
-    p.add_argument("--set", dest="overrides", action="append", default=[],
-                   metavar="KEY=VALUE", help="override a scenario key")
+    common.add_set_option(p)
     p.add_argument("-q", "--quiet", action="store_true", help="no progress or table")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plot")
     p.set_defaults(func=run)
@@ -69,9 +59,9 @@ def run(args: argparse.Namespace) -> int:
     from orchestration.results.writers import make_output_dir
     from orchestration.scenario import load_scenario
 
-    path = scenario_path(args.scenario)
+    path = common.scenario_path(args.scenario)
     sc = load_scenario(path, list(args.overrides))
-    out = make_output_dir(args.output or default_output(sc.name, "_freqresp", source=path))
+    out = make_output_dir(args.output or common.default_output(sc.name, "_freqresp", source=path))
     pairs = {"native": ("EhssPlantNative.fmu", "EhssControllerNative.fmu"),
              "python": ("EhssPlant.fmu", "EhssController.fmu")}
     fmus = (tuple(fmu_file(name) for name in pairs[args.fmus]) if args.fmus in pairs

@@ -7,21 +7,16 @@ import argparse
 import json
 from pathlib import Path
 
-from orchestration.cli.commands.common import (
-    add_command,
-    add_scenario_argument,
-    default_output,
-    scenario_path,
-)
+from orchestration.cli.commands import common
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``linearize`` sub-command."""
-    p = add_command(subparsers, "linearize", "linearise the plant (and the loop) at an "
+    p = common.add_command(subparsers, "linearize", "linearise the plant (and the loop) at an "
                     "operating point", (
                         "ehss linearize paper_no_load --operating-point x=0.035,v=0",
                         "ehss linearize paper_no_load --at 2.0 --controller paper_pid -o out/lin"))
-    add_scenario_argument(p)
+    common.add_scenario_argument(p)
     where = p.add_mutually_exclusive_group(required=True)
     where.add_argument("--at", type=float, metavar="T",
                        help="the state of the scenario's run at time T [s]")
@@ -31,10 +26,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--controller", metavar="PRESET",
                    help="close the loop with this law (pid, smc, asmc) or preset "
                         "(paper_pid, tuned_paper_smc_s1, ...): margins, Ms, bandwidth")
-    p.add_argument("-o", "--output", type=Path, default=None,
-                   help="output directory (default: out/<scenario name>_linear)")
-    p.add_argument("--set", dest="overrides", action="append", default=[],
-                   metavar="KEY=VALUE", help="override a scenario key")
+    common.add_output_option(p, "out/<scenario name>_linear")
+    common.add_set_option(p)
     p.add_argument("--json", action="store_true", help="print linear.json on stdout")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.set_defaults(func=run)
@@ -46,11 +39,11 @@ def run(args: argparse.Namespace) -> int:
     from orchestration.apps.linear.report import linearization, write_linearization
     from orchestration.results.writers import make_output_dir
 
-    path = scenario_path(args.scenario)
+    path = common.scenario_path(args.scenario)
     point = parse_point(args.operating_point) if args.operating_point else None
     sc, model, loop = linearization(path, at=args.at, point=point, controller=args.controller,
                                     overrides=args.overrides)
-    out = make_output_dir(args.output or default_output(sc.name, "_linear", source=path))
+    out = make_output_dir(args.output or common.default_output(sc.name, "_linear", source=path))
     summary = write_linearization(sc, model, loop, out, plots=not args.no_plots)
     if args.json:
         print(json.dumps(json.loads((out / "linear.json").read_text())))

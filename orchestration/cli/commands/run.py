@@ -13,18 +13,7 @@ import importlib
 import sys
 from pathlib import Path
 
-from orchestration.cli.commands.common import (
-    SUMMARY,
-    add_command,
-    add_scenario_command,
-    default_output,
-    format_value,
-    limits,
-    print_json,
-    print_warnings,
-    progress,
-    scenario_path,
-)
+from orchestration.cli.commands import common
 from orchestration.errors import UserInputError
 
 #: ``ehss run FILE`` dispatches on FILE's suffix to ``"module:function"``, called with
@@ -37,16 +26,16 @@ RUN_HANDLERS: dict[str, str] = {
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``run`` sub-command."""
-    p = add_command(subparsers, "run", "run one scenario (TOML) and write its results", (
+    p = common.add_command(subparsers, "run", "run one scenario (TOML) and write its results", (
         "ehss run paper_no_load             # a shipped scenario; results in out/paper_no_load/",
         "ehss run scenarios/paper_spring.toml --set stop_time=4.0 -o out/spring"))
-    add_scenario_command(p, ".toml or .ssp", "out/<scenario name>", run)
+    common.add_scenario_command(p, ".toml or .ssp", "out/<scenario name>", run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Dispatch on the file suffix (see RUN_HANDLERS); a bare name is a shipped scenario."""
 
-    path = scenario_path(args.scenario)
+    path = common.scenario_path(args.scenario)
     handler = RUN_HANDLERS.get(path.suffix.lower())
     if handler is None:
         raise UserInputError(f"{path}: expected a file ending in "
@@ -57,15 +46,12 @@ def run(args: argparse.Namespace) -> int:
 
 def run_scenario_file(path: Path, args: argparse.Namespace) -> int:
     """Run a TOML scenario: load (with --set), run, write files, print the summary."""
-    from orchestration.api import simulate
     from orchestration.results.writers import make_output_dir
-    from orchestration.scenario import load_scenario
 
-    scenario = load_scenario(path, list(args.overrides), limits=limits(args))
-    out = make_output_dir(args.output or default_output(scenario.name, source=path))
-    result = simulate(scenario, realtime=args.realtime, observers=progress(args, scenario.name),
-                      limits=limits(args))
-    print_warnings("run", scenario)  # once the run is accepted: bad input stays one line
+    scenario = common.load_scenario_args(path, args)
+    out = make_output_dir(args.output or common.default_output(scenario.name, source=path))
+    result = common.simulate_args(scenario, args)
+    common.print_warnings("run", scenario)  # once the run is accepted: bad input stays one line
     return report_and_write(result, args, out)
 
 
@@ -82,8 +68,9 @@ def run_ssp_file(path: Path, args: argparse.Namespace) -> int:
     overrides = dict(parse_override(item) for item in getattr(args, "overrides", []))
     if args.output:
         make_output_dir(args.output)
-    result = run_package(path, overrides, limits=limits(args))
-    return report_and_write(result, args, args.output or default_output(result.name, source=path))
+    result = run_package(path, overrides, limits=common.limits(args))
+    return report_and_write(result, args,
+                            args.output or common.default_output(result.name, source=path))
 
 
 def report_and_write(result, args: argparse.Namespace, out: Path) -> int:
@@ -92,7 +79,7 @@ def report_and_write(result, args: argparse.Namespace, out: Path) -> int:
 
     write_outputs(result, out, plots=not args.no_plots)
     if args.json:
-        print_json(result.metrics)
+        common.print_json(result.metrics)
     elif not args.quiet:
         print_summary(result, out)
     elif result.message:
@@ -117,9 +104,9 @@ def print_summary(result, out: Path) -> None:
     if info.get("realtime"):
         print(f"  realtime x{info['realtime']['factor']:g}: "
               f"{info['realtime']['overruns']} overruns")
-    for key, unit, scale in SUMMARY:
+    for key, unit, scale in common.SUMMARY:
         if key in result.metrics:
-            print(f"  {key:28s} {format_value(result.metrics[key], scale):>10s} {unit}")
+            print(f"  {key:28s} {common.format_value(result.metrics[key], scale):>10s} {unit}")
     for rule in result.metrics.get("acceptance", []):
         verdict = "pass" if rule["passed"] else "FAIL"
         print(f"  acceptance {rule['name']}: {verdict} ({rule.get('value')}"

@@ -73,44 +73,47 @@ static inline void fmi2_binary_path(char *out, size_t size, const char *dir,
     fmi_binary_path(out, size, dir, FMI2_PLATFORM, model_identifier);
 }
 
-/* The FMI functions the hosts call, resolved once per loaded binary. */
-typedef struct {
-    fmi2InstantiateTYPE *instantiate;
-    fmi2FreeInstanceTYPE *free_instance;
-    fmi2SetupExperimentTYPE *setup_experiment;
-    fmi2EnterInitializationModeTYPE *enter_initialization_mode;
-    fmi2ExitInitializationModeTYPE *exit_initialization_mode;
-    fmi2TerminateTYPE *terminate;
-    fmi2SetRealTYPE *set_real;
-    fmi2GetRealTYPE *get_real;
-    fmi2SetIntegerTYPE *set_integer;
-    fmi2DoStepTYPE *do_step;
-} Fmi2Api;
+/* An API table of a host: a list X(field, function) of the FMI functions it calls. From
+ * one list, FMI_API_STRUCT declares the struct of function pointers (function##TYPE, as the
+ * standard's headers name each function's type) and FMI_API_LOADER the function that
+ * resolves them all in a loaded binary. Used for FMI 2.0 here and FMI 3.0 in
+ * fmi3_loader.h. */
+#define FMI_API_FIELD(field, function) function##TYPE *field;
+#define FMI_API_STRUCT(name, list)                                                             \
+    typedef struct {                                                                           \
+        list(FMI_API_FIELD)                                                                    \
+    } name;
 
 /* In a loader of api's functions from lib: resolves function into api->field, or returns
  * its name when lib does not have it. (memcpy: ISO C has no cast between object and
- * function pointers.) Used by fmi2_api_load and fmi3_api_load (fmi3_loader.h). */
+ * function pointers.) */
 #define FMI_RESOLVE(field, function)                                                           \
     do {                                                                                       \
         void *symbol_ = fmi2_library_symbol(lib, #function);                                   \
         if (symbol_ == NULL) return #function;                                                 \
         memcpy(&api->field, &symbol_, sizeof symbol_);                                         \
-    } while (0)
+    } while (0);
 
-/* Resolves every function of api in lib; returns NULL, or the name of the first function
- * lib does not have. */
-static inline const char *fmi2_api_load(Fmi2Library lib, Fmi2Api *api) {
-    FMI_RESOLVE(instantiate, fmi2Instantiate);
-    FMI_RESOLVE(free_instance, fmi2FreeInstance);
-    FMI_RESOLVE(setup_experiment, fmi2SetupExperiment);
-    FMI_RESOLVE(enter_initialization_mode, fmi2EnterInitializationMode);
-    FMI_RESOLVE(exit_initialization_mode, fmi2ExitInitializationMode);
-    FMI_RESOLVE(terminate, fmi2Terminate);
-    FMI_RESOLVE(set_real, fmi2SetReal);
-    FMI_RESOLVE(get_real, fmi2GetReal);
-    FMI_RESOLVE(set_integer, fmi2SetInteger);
-    FMI_RESOLVE(do_step, fmi2DoStep);
-    return NULL;
-}
+/* static const char *load(Fmi2Library lib, Api *api): resolves every function of the list
+ * in lib; returns NULL, or the name of the first function lib does not have. */
+#define FMI_API_LOADER(load, Api, list)                                                        \
+    static inline const char *load(Fmi2Library lib, Api *api) { list(FMI_RESOLVE) return NULL; }
+
+/* The FMI 2.0 functions the hosts call, resolved once per loaded binary (Fmi2Api,
+ * fmi2_api_load). */
+#define FMI2_API(X)                                                                            \
+    X(instantiate, fmi2Instantiate)                                                            \
+    X(free_instance, fmi2FreeInstance)                                                         \
+    X(setup_experiment, fmi2SetupExperiment)                                                   \
+    X(enter_initialization_mode, fmi2EnterInitializationMode)                                  \
+    X(exit_initialization_mode, fmi2ExitInitializationMode)                                    \
+    X(terminate, fmi2Terminate)                                                                \
+    X(set_real, fmi2SetReal)                                                                   \
+    X(get_real, fmi2GetReal)                                                                   \
+    X(set_integer, fmi2SetInteger)                                                             \
+    X(do_step, fmi2DoStep)
+
+FMI_API_STRUCT(Fmi2Api, FMI2_API)
+FMI_API_LOADER(fmi2_api_load, Fmi2Api, FMI2_API)
 
 #endif

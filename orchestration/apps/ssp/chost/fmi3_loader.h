@@ -22,32 +22,20 @@ static inline void fmi3_binary_path(char *out, size_t size, const char *dir,
     fmi_binary_path(out, size, dir, FMI3_PLATFORM, model_identifier);
 }
 
-/* The FMI 3.0 functions the host calls, resolved once per loaded binary. */
-typedef struct {
-    fmi3InstantiateCoSimulationTYPE *instantiate;
-    fmi3FreeInstanceTYPE *free_instance;
-    fmi3EnterInitializationModeTYPE *enter_initialization_mode;
-    fmi3ExitInitializationModeTYPE *exit_initialization_mode;
-    fmi3TerminateTYPE *terminate;
-    fmi3SetFloat64TYPE *set_float64;
-    fmi3GetFloat64TYPE *get_float64;
-    fmi3SetInt32TYPE *set_int32;
-    fmi3DoStepTYPE *do_step;
-} Fmi3Api;
+/* The FMI 3.0 functions the host calls, resolved once per loaded binary (Fmi3Api,
+ * fmi3_api_load; the list's form: FMI_API_STRUCT in fmi2_loader.h). */
+#define FMI3_API(X)                                                                            \
+    X(instantiate, fmi3InstantiateCoSimulation)                                                \
+    X(free_instance, fmi3FreeInstance)                                                         \
+    X(enter_initialization_mode, fmi3EnterInitializationMode)                                  \
+    X(exit_initialization_mode, fmi3ExitInitializationMode)                                    \
+    X(terminate, fmi3Terminate)                                                                \
+    X(set_float64, fmi3SetFloat64)                                                             \
+    X(get_float64, fmi3GetFloat64)                                                             \
+    X(set_int32, fmi3SetInt32)                                                                 \
+    X(do_step, fmi3DoStep)
 
-/* Resolves every function of api in lib; returns NULL, or the name of the first function
- * lib does not have. */
-static inline const char *fmi3_api_load(Fmi2Library lib, Fmi3Api *api) {
-    FMI_RESOLVE(instantiate, fmi3InstantiateCoSimulation);
-    FMI_RESOLVE(free_instance, fmi3FreeInstance);
-    FMI_RESOLVE(enter_initialization_mode, fmi3EnterInitializationMode);
-    FMI_RESOLVE(exit_initialization_mode, fmi3ExitInitializationMode);
-    FMI_RESOLVE(terminate, fmi3Terminate);
-    FMI_RESOLVE(set_float64, fmi3SetFloat64);
-    FMI_RESOLVE(get_float64, fmi3GetFloat64);
-    FMI_RESOLVE(set_int32, fmi3SetInt32);
-    FMI_RESOLVE(do_step, fmi3DoStep);
-    return NULL;
-}
+FMI_API_STRUCT(Fmi3Api, FMI3_API)
+FMI_API_LOADER(fmi3_api_load, Fmi3Api, FMI3_API)
 
 #endif
