@@ -19,20 +19,41 @@ from __future__ import annotations
 
 from pathlib import Path
 
-PLANT_TEMPLATE = '''
+#: The start of both slave scripts: pythonfmu's names, the registration of Real
+#: attributes, and the slave class up to the first line of its ``__init__`` (``{cls}`` is
+#: the model identifier, ``{summary}`` and ``{description}`` the class's texts).
+SLAVE_HEAD = '''
 from pythonfmu import (Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability,
                        Integer, Real)
 from pythonfmu.enums import Fmi2Status
 
 
+def register_reals(slave, names, **attributes):
+    """Register the Real attributes ``names`` of ``slave``, each described by its name."""
+    for name in names:
+        slave.register_variable(Real(name, description=name, **attributes))
+
+
 class {cls}(Fmi2Slave):
-    """Double integrator m a = gain u - F_ext (exact ZOH step)."""
+    """{summary}"""
 
     author = "ehss-cosim tests"
-    description = "tiny double-integrator plant for master tests"
+    description = "{description}"
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+'''
+
+
+def _slave_template(summary: str, description: str, body: str) -> str:
+    """A slave script's template: :data:`SLAVE_HEAD` with the class's texts, then ``body``
+    (the rest of ``__init__`` and the methods; ``{cls}`` and the body's fields left to fill)."""
+    return SLAVE_HEAD.replace("{summary}", summary).replace("{description}", description) + body
+
+
+PLANT_TEMPLATE = _slave_template(
+    "Double integrator m a = gain u - F_ext (exact ZOH step).",
+    "tiny double-integrator plant for master tests", '''\
         self.m = 2.0
         self.gain = 1.0
         self.x0 = 0.0
@@ -47,16 +68,11 @@ class {cls}(Fmi2Slave):
         self.p1_meas = 1.0e6
         self.p2_meas = 0.5e6
         self.steps = 0
-        fixed = Fmi2Variability.fixed
-        for name in ("m", "gain", "x0", "fail_at", "nan_at"):
-            self.register_variable(Real(name, causality=Fmi2Causality.parameter,
-                                        variability=fixed, description=name))
-        for name in ("{u}", "F_ext"):
-            self.register_variable(Real(name, causality=Fmi2Causality.input,
-                                        description=name))
-        for name in ("{x}", "v", "a", "{x_meas}", "p1_meas", "p2_meas"):
-            self.register_variable(Real(name, causality=Fmi2Causality.output,
-                                        initial=Fmi2Initial.exact, description=name))
+        register_reals(self, ("m", "gain", "x0", "fail_at", "nan_at"),
+                       causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed)
+        register_reals(self, ("{u}", "F_ext"), causality=Fmi2Causality.input)
+        register_reals(self, ("{x}", "v", "a", "{x_meas}", "p1_meas", "p2_meas"),
+                       causality=Fmi2Causality.output, initial=Fmi2Initial.exact)
         self.register_variable(Integer("steps", causality=Fmi2Causality.output,
                                        variability=Fmi2Variability.discrete,
                                        initial=Fmi2Initial.exact, description="doStep calls"))
@@ -79,48 +95,36 @@ class {cls}(Fmi2Slave):
             self.{x} = float("nan")
         self.steps += 1
         return True
-'''
+''')
 
-CONTROLLER_TEMPLATE = '''
-from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real
-
-
-class {cls}(Fmi2Slave):
-    """Sampled PD law with acceleration feed-forward."""
-
-    author = "ehss-cosim tests"
-    description = "tiny PD controller for master tests"
-
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
+CONTROLLER_TEMPLATE = _slave_template(
+    "Sampled PD law with acceleration feed-forward.",
+    "tiny PD controller for master tests", '''\
         self.Kp = 40.0
         self.Kd = 12.0
         self.Kff = 2.0
         self.algorithm = 1
-        for name in ("x_ref", "dx_ref", "ddx_ref", "dddx_ref", "x_meas", "v_meas",
-                     "a_meas", "p1_meas", "p2_meas"):
+        inputs = ("x_ref", "dx_ref", "ddx_ref", "dddx_ref", "x_meas", "v_meas", "a_meas",
+                  "p1_meas", "p2_meas")
+        for name in inputs:
             setattr(self, name, 0.0)
-            self.register_variable(Real(name, causality=Fmi2Causality.input,
-                                        description=name))
+        register_reals(self, inputs, causality=Fmi2Causality.input)
         self.u = 0.0
         self.e = 0.0
-        for name in ("Kp", "Kd", "Kff"):
-            self.register_variable(Real(name, causality=Fmi2Causality.parameter,
-                                        variability=Fmi2Variability.tunable,
-                                        description=name))
+        register_reals(self, ("Kp", "Kd", "Kff"), causality=Fmi2Causality.parameter,
+                       variability=Fmi2Variability.tunable)
         self.register_variable(Integer("algorithm", causality=Fmi2Causality.parameter,
                                        variability=Fmi2Variability.fixed,
                                        description="unused selector"))
-        for name in ("u", "e"):
-            self.register_variable(Real(name, causality=Fmi2Causality.output,
-                                        initial=Fmi2Initial.exact, description=name))
+        register_reals(self, ("u", "e"), causality=Fmi2Causality.output,
+                       initial=Fmi2Initial.exact)
 
     def do_step(self, current_time, step_size):
         self.e = self.x_meas - self.x_ref
         self.u = (-self.Kp * self.e - self.Kd * (self.v_meas - self.dx_ref)
                   + self.Kff * self.ddx_ref)
         return True
-'''
+''')
 
 #: Default names of the plant variables that a vendor-style build renames.
 PLANT_NAMES = {"u": "u", "x": "x", "x_meas": "x_meas"}

@@ -24,11 +24,13 @@ from orchestration.apps.export_fmu.export import (
 from orchestration.apps.export_fmu.readback import read_back
 from orchestration.apps.export_fmu.values import (
     Values,
+    collect_values,
     fit_values,
     preset_values,
     scenario_values,
     with_sets,
 )
 
-__all__ = ["EXPORT_STAGES", "FMI3_KINDS", "FMU_KINDS", "ExportedFmu", "Values", "export_fmu",
-           "fit_values", "preset_values", "read_back", "scenario_values", "with_sets"]
+__all__ = ["EXPORT_STAGES", "FMI3_KINDS", "FMU_KINDS", "ExportedFmu", "Values", "collect_values",
+           "export_fmu", "fit_values", "preset_values", "read_back", "scenario_values",
+           "with_sets"]

@@ -16,6 +16,8 @@ their origin, which becomes part of the copy's description.
   (``{"parameters": {NAME: {"value": ...}}}``, docs/fit.md).
 * :func:`with_sets`: ``NAME=VALUE`` items on top (a TOML value: ``Kv=1.2e-3``,
   ``algorithm=3``).
+* :func:`collect_values`: at most one of the three sources, then the items, as
+  ``ehss export-fmu`` takes them.
 """
 
 from __future__ import annotations
@@ -33,7 +35,8 @@ from orchestration.scenario import CONTROLLER_ALGORITHMS, Scenario, build_system
 from orchestration.scenario.plant_presets import plant_preset, read_plant_preset
 from orchestration.scenario.presets import find_preset, preset_folders, read_preset
 
-__all__ = ["HALVES", "Values", "fit_values", "preset_values", "scenario_values", "with_sets"]
+__all__ = ["HALVES", "Values", "collect_values", "fit_values", "preset_values",
+           "scenario_values", "with_sets"]
 
 #: The FMU halves an export copies.
 HALVES = ("plant", "controller")
@@ -153,3 +156,21 @@ def with_sets(values: Values, items: Sequence[str]) -> Values:
     sets = ", ".join(items)
     origin = f"{values.origin}, --set {sets}" if values.origin else f"--set {sets}"
     return Values(values.half, changed, origin, frozenset(given))
+
+
+def collect_values(half: str, *, preset: str | None = None, scenario: Scenario | None = None,
+                   fit: Path | None = None, sets: Sequence[str] = ()) -> Values:
+    """The values of at most one source for ``half`` (the preset named ``preset``, the
+    scenario ``scenario``, the ``fit.json`` at ``fit``: plant only; none: no values), then
+    the ``NAME=VALUE`` items ``sets`` on top (:func:`with_sets`)."""
+    if preset is not None:
+        values = preset_values(half, preset)
+    elif scenario is not None:
+        values = scenario_values(half, scenario)
+    elif fit is not None:
+        if half != "plant":
+            raise UserInputError("--fit: a fit gives plant values; expected export-fmu plant")
+        values = fit_values(fit)
+    else:
+        values = Values(_half(half), {}, "")
+    return with_sets(values, sets)

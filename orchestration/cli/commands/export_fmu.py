@@ -56,30 +56,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Collect the values, export the copy, print where it went and what it changed."""
-    from orchestration.apps.export_fmu import (
-        EXPORT_STAGES,
-        Values,
-        export_fmu,
-        fit_values,
-        preset_values,
-        scenario_values,
-        with_sets,
-    )
-    from orchestration.errors import UserInputError
+    from orchestration.apps.export_fmu import EXPORT_STAGES, collect_values, export_fmu
     from orchestration.progress import Progress
     from orchestration.scenario import load_scenario
 
-    if args.preset is not None:
-        values = preset_values(args.half, args.preset)
-    elif args.scenario is not None:
-        values = scenario_values(args.half, load_scenario(scenario_path(args.scenario)))
-    elif args.fit is not None:
-        if args.half != "plant":
-            raise UserInputError("--fit: a fit gives plant values; expected export-fmu plant")
-        values = fit_values(args.fit)
-    else:
-        values = Values(args.half, {}, "")
-    values = with_sets(values, args.sets)
+    scenario = (load_scenario(scenario_path(args.scenario)) if args.scenario is not None
+                else None)
+    values = collect_values(args.half, preset=args.preset, scenario=scenario, fit=args.fit,
+                            sets=args.sets)
     with Progress(EXPORT_STAGES, label="export-fmu", unit="stage", delay=1.0) as bar:
         done = export_fmu(values, args.output, fmu=args.fmu,
                           platforms=platforms(args.platforms), progress=bar, fmi=args.fmi)
