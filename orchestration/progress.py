@@ -18,6 +18,8 @@ import time
 from collections.abc import Callable
 from typing import IO
 
+from orchestration.closing import Closing
+
 #: Least wall time between two plain progress lines off a terminal [s].
 PLAIN_INTERVAL = 5.0
 
@@ -37,7 +39,7 @@ def clock_text(seconds: float) -> str:
     return tqdm.format_interval(max(0.0, seconds))
 
 
-class Progress:
+class Progress(Closing):
     """``n`` of ``total`` units of work done, shown on ``stream`` (default stderr).
 
     Args:
@@ -122,12 +124,6 @@ class Progress:
         if self._bar is not None:
             self._bar.close()
             self._bar = None
-
-    def __enter__(self) -> Progress:
-        return self
-
-    def __exit__(self, *_exc: object) -> None:
-        self.close()
 
     def _title(self) -> str:
         return ": ".join(part for part in (self.label, self.stage) if part)

@@ -19,8 +19,8 @@ ROOT = Path(__file__).resolve().parents[1]
 #: neither do the apps; the FMU export is a floor below them (the SSP export packs its
 #: copies).
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("orchestration.errors", "orchestration.files", "orchestration.progress",
-     "orchestration.resources"),
+    ("orchestration.closing", "orchestration.errors", "orchestration.files",
+     "orchestration.progress", "orchestration.resources"),
     ("orchestration.master",),
     ("orchestration.scenario", "orchestration.results"),
     ("orchestration.api",),

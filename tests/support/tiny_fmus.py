@@ -28,9 +28,11 @@ from pythonfmu import (Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability,
 from pythonfmu.enums import Fmi2Status
 
 
-def register_reals(slave, names, **attributes):
-    """Register the Real attributes ``names`` of ``slave``, each described by its name."""
-    for name in names:
+def register_reals(slave, starts, **attributes):
+    """Set each Real attribute of ``starts`` (name -> start value) on ``slave``, register
+    it, described by its name, in that order."""
+    for name, start in starts.items():
+        setattr(slave, name, start)
         slave.register_variable(Real(name, description=name, **attributes))
 
 
@@ -54,25 +56,13 @@ def _slave_template(summary: str, description: str, body: str) -> str:
 PLANT_TEMPLATE = _slave_template(
     "Double integrator m a = gain u - F_ext (exact ZOH step).",
     "tiny double-integrator plant for master tests", '''\
-        self.m = 2.0
-        self.gain = 1.0
-        self.x0 = 0.0
-        self.fail_at = -1.0
-        self.nan_at = -1.0
-        self.{u} = 0.0
-        self.F_ext = 0.0
-        self.{x} = 0.0
-        self.v = 0.0
-        self.a = 0.0
-        self.{x_meas} = 0.0
-        self.p1_meas = 1.0e6
-        self.p2_meas = 0.5e6
-        self.steps = 0
-        register_reals(self, ("m", "gain", "x0", "fail_at", "nan_at"),
+        register_reals(self, dict(m=2.0, gain=1.0, x0=0.0, fail_at=-1.0, nan_at=-1.0),
                        causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed)
-        register_reals(self, ("{u}", "F_ext"), causality=Fmi2Causality.input)
-        register_reals(self, ("{x}", "v", "a", "{x_meas}", "p1_meas", "p2_meas"),
+        register_reals(self, dict({u}=0.0, F_ext=0.0), causality=Fmi2Causality.input)
+        register_reals(self, dict({x}=0.0, v=0.0, a=0.0, {x_meas}=0.0, p1_meas=1.0e6,
+                                  p2_meas=0.5e6),
                        causality=Fmi2Causality.output, initial=Fmi2Initial.exact)
+        self.steps = 0
         self.register_variable(Integer("steps", causality=Fmi2Causality.output,
                                        variability=Fmi2Variability.discrete,
                                        initial=Fmi2Initial.exact, description="doStep calls"))
@@ -100,23 +90,16 @@ PLANT_TEMPLATE = _slave_template(
 CONTROLLER_TEMPLATE = _slave_template(
     "Sampled PD law with acceleration feed-forward.",
     "tiny PD controller for master tests", '''\
-        self.Kp = 40.0
-        self.Kd = 12.0
-        self.Kff = 2.0
-        self.algorithm = 1
-        inputs = ("x_ref", "dx_ref", "ddx_ref", "dddx_ref", "x_meas", "v_meas", "a_meas",
-                  "p1_meas", "p2_meas")
-        for name in inputs:
-            setattr(self, name, 0.0)
-        register_reals(self, inputs, causality=Fmi2Causality.input)
-        self.u = 0.0
-        self.e = 0.0
-        register_reals(self, ("Kp", "Kd", "Kff"), causality=Fmi2Causality.parameter,
+        register_reals(self, dict.fromkeys(("x_ref", "dx_ref", "ddx_ref", "dddx_ref", "x_meas",
+                                            "v_meas", "a_meas", "p1_meas", "p2_meas"), 0.0),
+                       causality=Fmi2Causality.input)
+        register_reals(self, dict(Kp=40.0, Kd=12.0, Kff=2.0), causality=Fmi2Causality.parameter,
                        variability=Fmi2Variability.tunable)
+        self.algorithm = 1
         self.register_variable(Integer("algorithm", causality=Fmi2Causality.parameter,
                                        variability=Fmi2Variability.fixed,
                                        description="unused selector"))
-        register_reals(self, ("u", "e"), causality=Fmi2Causality.output,
+        register_reals(self, dict(u=0.0, e=0.0), causality=Fmi2Causality.output,
                        initial=Fmi2Initial.exact)
 
     def do_step(self, current_time, step_size):

@@ -19,8 +19,7 @@ from orchestration.errors import one_line
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``compare`` sub-command."""
-    p = common.add_command(subparsers, "compare", "run one scenario with several "
-                           "controllers", (
+    p = common.add_command(subparsers, "compare", "run one scenario with several controllers", (
         "ehss compare paper_no_load         # every law; out/paper_no_load_compare/",
         "ehss compare scenarios/point_to_point.toml --controllers asmc,pid --no-plots"))
     p.add_argument("--controllers", "--controller", dest="controllers", default="all",

@@ -11,10 +11,10 @@ from orchestration.errors import UserInputError
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``freqresp`` sub-command."""
-    p = common.add_command(subparsers, "freqresp", "measure the closed-loop frequency response "
-                    "with stepped sines", (
-                        "ehss freqresp paper_no_load --set controller.algorithm=pid",
-                        "ehss freqresp paper_no_load --frequencies 1,5,20 --amplitude 1e-4"))
+    p = common.add_command(
+        subparsers, "freqresp", "measure the closed-loop frequency response with stepped sines",
+        ("ehss freqresp paper_no_load --set controller.algorithm=pid",
+         "ehss freqresp paper_no_load --frequencies 1,5,20 --amplitude 1e-4"))
     common.add_scenario_argument(p)
     common.add_output_option(p, "out/<scenario name>_freqresp")
     p.add_argument("--frequencies", metavar="F,F,...",

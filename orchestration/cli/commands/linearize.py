@@ -12,10 +12,10 @@ from orchestration.cli.commands import common
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``linearize`` sub-command."""
-    p = common.add_command(subparsers, "linearize", "linearise the plant (and the loop) at an "
-                    "operating point", (
-                        "ehss linearize paper_no_load --operating-point x=0.035,v=0",
-                        "ehss linearize paper_no_load --at 2.0 --controller paper_pid -o out/lin"))
+    p = common.add_command(
+        subparsers, "linearize", "linearise the plant (and the loop) at an operating point",
+        ("ehss linearize paper_no_load --operating-point x=0.035,v=0",
+         "ehss linearize paper_no_load --at 2.0 --controller paper_pid -o out/lin"))
     common.add_scenario_argument(p)
     where = p.add_mutually_exclusive_group(required=True)
     where.add_argument("--at", type=float, metavar="T",

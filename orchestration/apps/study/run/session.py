@@ -31,6 +31,7 @@ import numpy as np
 from orchestration.api import FAILED, ScenarioRunner, simulate
 from orchestration.apps.study.define.experiments import EXPERIMENT_SCENARIOS, scenario_path
 from orchestration.apps.study.define.plants import PLANT_SETS, nominal_estimates
+from orchestration.closing import Closing
 from orchestration.errors import UserInputError
 from orchestration.resources import FMUS_DIR
 from orchestration.scenario import CONTROLLER_ALGORITHMS, Scenario, load_scenario, read_toml
@@ -74,7 +75,7 @@ def pair_files(fmu_dir: Path | None, pair: str) -> tuple[Path, Path]:
     return files  # type: ignore[return-value]
 
 
-class StudySession:
+class StudySession(Closing):
     """A runner over one FMU pair that every run of the study or a tuning reuses.
 
     ``fmu_dir``: where the FMUs are (default ``fmus/``); ``pair``: which of
@@ -170,12 +171,6 @@ class StudySession:
         if self._runner is not None:
             self._runner.close()
             self._runner = None
-
-    def __enter__(self) -> StudySession:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
 
 
 T = TypeVar("T")
