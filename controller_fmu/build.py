@@ -18,8 +18,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from fmu_common.docs_tables import enumeration_table, equations_block, parameter_table
-from fmu_common.docs_tables import variable_table
+from fmu_common.docs_tables import (
+    enumeration_table,
+    equations_block,
+    parameter_table,
+    variable_table,
+)
 from fmu_common.generate import Generated, docs_file
 from fmu_common.half import FmuHalf
 from fmu_common.variables import Table

@@ -15,12 +15,14 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 
 #: The orchestrator's layers, bottom first; a module may import its own layer and those
-#: below it. ``scenario`` and ``results`` are one floor but do not know each other, and
-#: neither do the apps; the FMU export is a floor below them (the SSP export packs its
-#: copies).
+#: below it (``closing``, the context-manager base of the progress display, lies below
+#: the other base modules). ``scenario`` and ``results`` are one floor but do not know
+#: each other, and neither do the apps; the FMU export is a floor below them (the SSP
+#: export packs its copies).
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("orchestration.closing", "orchestration.errors", "orchestration.files",
-     "orchestration.progress", "orchestration.resources"),
+    ("orchestration.closing",),
+    ("orchestration.errors", "orchestration.files", "orchestration.progress",
+     "orchestration.resources"),
     ("orchestration.master",),
     ("orchestration.scenario", "orchestration.results"),
     ("orchestration.api",),
