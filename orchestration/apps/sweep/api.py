@@ -14,7 +14,7 @@ from pathlib import Path
 
 from distributed import Client
 
-from orchestration.apps.sweep.cluster import open_client
+from orchestration.apps.sweep.cluster import ClusterStart
 from orchestration.apps.sweep.engine import RunFunction, SweepReport, execute_sweep, sweep_meta
 from orchestration.apps.sweep.sampling import RunSpec, generate_runs
 from orchestration.apps.sweep.spec import SweepSpec
@@ -74,41 +74,51 @@ def run_sweep(
     connected ``client`` is given. ``retry_failed`` also reruns recorded failures.
     ``backend`` and ``run_function`` replace the master and the worker function (tests).
     ``batch``: runs per Dask task (default: :func:`~.engine.batch_size`); what is stored
-    does not depend on it.
+    does not depend on it. A fresh sweep's own cluster starts in the background while the
+    runs are checked, and stops in the background while the summary is written.
     Bad input raises :class:`~orchestration.errors.UserInputError` before anything runs.
     """
     runs = generate_runs(spec)
-    backend = backend if backend is not None else default_backend(spec, runs)
-    store = SweepStore(Path(out_dir))
-    meta = sweep_meta(spec.source, spec.scenario, base_digest(spec), runs,
-                      extra={"name": spec.name, "seed": spec.seed, "sampling": spec.sampling,
-                             "fixed": spec.fixed})
-    done = store.open(meta, resume=resume)
-    if retry_failed:
-        done = {rid: rec for rid, rec in done.items() if rec.status == STATUS_OK}
-    todo = [r for r in runs if r.run_id not in done]
-    log(f"sweep {spec.name}: {len(runs)} runs, {len(runs) - len(todo)} already recorded, "
-        f"{len(todo)} to run")
-
-    if todo:
-        def go(c: Client) -> SweepReport:
-            return execute_sweep(c, store, todo, backend, total=len(runs),
-                                 series=spec.output.series, decimate=spec.output.decimate,
-                                 run_function=run_function, progress=progress,
-                                 on_record=on_record, batch=batch)
-
-        if client is not None:
-            report = go(client)
-        else:
-            with open_client(scheduler, workers) as own:
+    # a fresh sweep has runs to do: its cluster starts while the runs are checked
+    cluster = ClusterStart(scheduler, workers) if client is None and not resume else None
+    try:
+        backend = backend if backend is not None else default_backend(spec, runs)
+        store = SweepStore(Path(out_dir))
+        meta = sweep_meta(spec.source, spec.scenario, base_digest(spec), runs,
+                          extra={"name": spec.name, "seed": spec.seed,
+                                 "sampling": spec.sampling, "fixed": spec.fixed})
+        done = store.open(meta, resume=resume)
+        if retry_failed:
+            done = {rid: rec for rid, rec in done.items() if rec.status == STATUS_OK}
+        todo = [r for r in runs if r.run_id not in done]
+        log(f"sweep {spec.name}: {len(runs)} runs, {len(runs) - len(todo)} already "
+            f"recorded, {len(todo)} to run")
+        if todo:
+            if client is None and cluster is None:
+                cluster = ClusterStart(scheduler, workers)
+            own = client if client is not None else cluster.client()  # type: ignore[union-attr]
+            if cluster is not None:
                 log(f"cluster: {len(own.scheduler_info()['workers'])} workers at "
                     f"{own.scheduler.address}")
-                report = go(own)
-    else:
-        report = SweepReport(total=len(runs), already_done=len(runs), ran=0, failed=0,
-                             suspects=0, wall_time_s=0.0)
-    store.compact()
-    summary = write_summary(store, [r.run_id for r in runs], spec.name,
-                            metrics=spec.summary.metrics, rank_by=spec.summary.rank_by,
-                            worst=spec.summary.worst)
+            report = execute_sweep(own, store, todo, backend, total=len(runs),
+                                   series=spec.output.series, decimate=spec.output.decimate,
+                                   run_function=run_function, progress=progress,
+                                   on_record=on_record, batch=batch)
+        else:
+            report = SweepReport(total=len(runs), already_done=len(runs), ran=0, failed=0,
+                                 suspects=0, wall_time_s=0.0)
+    except BaseException:
+        if cluster is not None:
+            cluster.close()
+        raise
+    if cluster is not None:  # the cluster stops while the summary is written
+        cluster.close_in_background()
+    try:
+        store.compact()
+        summary = write_summary(store, [r.run_id for r in runs], spec.name,
+                                metrics=spec.summary.metrics, rank_by=spec.summary.rank_by,
+                                worst=spec.summary.worst)
+    finally:
+        if cluster is not None:
+            cluster.close()
     return SweepOutcome(report, summary, store, runs)

@@ -6,15 +6,21 @@ what run in parallel), no dashboard and no worker profiler, and a scheduler that
 task as failed the first time its worker dies (``allowed_failures=0``): the sweep engine,
 not the scheduler, decides which run killed the worker (see
 :mod:`orchestration.apps.sweep.engine`).
+
+:class:`ClusterStart` opens the client in a background thread, so that a sweep starts its
+cluster while it checks its runs, and closes it in the background while it writes its
+summary.
 """
 
 from __future__ import annotations
 
+import importlib
 import logging
 import os
 import re
-from collections.abc import Iterator
-from contextlib import contextmanager
+from collections.abc import Iterator, Sequence
+from concurrent.futures import Future, ThreadPoolExecutor
+from contextlib import ExitStack, contextmanager
 
 import dask
 from distributed import Client, LocalCluster
@@ -75,3 +81,69 @@ def open_client(scheduler: str | None = None, n_workers: int | None = None,
         )
     with cluster, Client(cluster) as client:
         yield client
+
+
+#: What a sweep's workers import before the first task arrives: the worker side of a run
+#: (the master, the scenario layer, pandas), so that the first batch does not pay for it.
+WORKER_MODULES = ("orchestration.apps.sweep.worker", "orchestration.apps.sweep.backend",
+                  "orchestration.api")
+
+
+def import_modules(names: Sequence[str]) -> int:
+    """Import ``names`` in this process (run on each worker); returns how many."""
+    for name in names:
+        importlib.import_module(name)
+    return len(names)
+
+
+class ClusterStart:
+    """:func:`open_client` entered in a background thread, and left in one.
+
+    The caller goes on (checking the sweep's runs) while the cluster starts; then
+    :meth:`client` waits for it and returns the connected client, or raises what opening
+    it raised (a :class:`UserInputError` for a bad ``--scheduler``). Once the workers are
+    up they import ``warm`` (:data:`WORKER_MODULES`), still in the background.
+    :meth:`close_in_background` leaves the context in the same background thread and
+    returns at once; :meth:`close` also waits for it. Use it as a context manager, which
+    closes and waits on exit.
+    """
+
+    def __init__(self, scheduler: str | None = None, n_workers: int | None = None,
+                 warm: Sequence[str] = WORKER_MODULES) -> None:
+        self._stack = ExitStack()
+        self._thread = ThreadPoolExecutor(1, thread_name_prefix="ehss-cluster")
+        self._opened: Future[Client] = self._thread.submit(self._open, scheduler,
+                                                           n_workers, tuple(warm))
+        self._closed: Future[None] | None = None
+
+    def _open(self, scheduler: str | None, n_workers: int | None,
+              warm: tuple[str, ...]) -> Client:
+        client = self._stack.enter_context(open_client(scheduler, n_workers))
+        if warm:
+            try:  # a head start only: a worker that cannot import them fails its tasks
+                client.run(import_modules, warm)
+            except Exception:  # noqa: BLE001 - and says why there, per run
+                pass
+        return client
+
+    def client(self) -> Client:
+        """The connected client, once the cluster is up."""
+        return self._opened.result()
+
+    def close_in_background(self) -> None:
+        """Start closing the client (and the cluster it owns); return at once."""
+        if self._closed is None:
+            self._closed = self._thread.submit(self._stack.close)
+            self._thread.shutdown(wait=False)
+
+    def close(self) -> None:
+        """Close the client (and the cluster it owns), and wait until it is closed."""
+        self.close_in_background()
+        assert self._closed is not None
+        self._closed.result()
+
+    def __enter__(self) -> ClusterStart:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

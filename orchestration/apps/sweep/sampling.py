@@ -21,8 +21,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy import stats
-from scipy.stats import qmc
 
 from orchestration.apps.sweep.spec import GridValue, RandomVariable, SweepSpec
 
@@ -58,6 +56,8 @@ def run_id_for(controller: str | None, parameters: dict[str, Any]) -> str:
 
 def _frozen(rv: RandomVariable) -> Any:
     """The scipy frozen distribution of ``rv`` (before truncation)."""
+    from scipy import stats  # here: a worker unpickling a RunSpec needs no scipy
+
     if rv.distribution == "normal":
         return stats.norm(loc=rv.a, scale=rv.b)
     return stats.lognorm(s=rv.b, scale=rv.a)
@@ -98,6 +98,8 @@ def unit_draws(spec: SweepSpec) -> np.ndarray:
         return np.empty((spec.samples, 0))
     rng = np.random.default_rng(spec.seed)
     if spec.sampling == "latin_hypercube":
+        from scipy.stats import qmc
+
         return qmc.LatinHypercube(d, rng=rng).random(spec.samples)
     return rng.random((spec.samples, d))
 

@@ -174,19 +174,25 @@ def sensitivity_table(ok: pd.DataFrame, rank_by: str | None) -> pd.DataFrame:
 
 
 def plot_distributions(ok: pd.DataFrame, columns: Sequence[str], path: Path) -> Path | None:
-    """Box plots, one panel per metric, one box per controller; ``None`` if nothing to plot."""
+    """Box plots, one panel per metric, one box per controller; ``None`` if nothing to plot.
+
+    Drawn on a bare Agg figure with margins fixed in inches: no pyplot to import and no
+    layout pass (a ``tight_layout`` draws the figure once more before it is saved).
+    """
     if ok.empty or not columns:
         return None
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
     controllers = sorted(ok["controller"].unique())
     ncols = min(3, len(columns))
     nrows = -(-len(columns) // ncols)
-    fig, axes = plt.subplots(nrows, ncols, figsize=(4.2 * ncols, 3.2 * nrows),
-                             squeeze=False)
+    width, height = 4.2 * ncols, 3.2 * nrows
+    fig = Figure(figsize=(width, height))
+    FigureCanvasAgg(fig)
+    fig.subplots_adjust(left=0.75 / width, right=1 - 0.2 / width, bottom=0.45 / height,
+                        top=1 - 0.35 / height, wspace=0.3, hspace=0.45)
+    axes = fig.subplots(nrows, ncols, squeeze=False)
     for ax, col in zip(axes.flat, columns, strict=False):
         metric = col.removeprefix("metric.")
         unit, factor = display_unit(metric)
@@ -200,9 +206,7 @@ def plot_distributions(ok: pd.DataFrame, columns: Sequence[str], path: Path) -> 
         ax.grid(True, alpha=0.3)
     for ax in list(axes.flat)[len(columns):]:
         ax.set_visible(False)
-    fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
 
 
