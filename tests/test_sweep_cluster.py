@@ -9,6 +9,7 @@ so that the module runs in well under a minute on 2 cores.
 from __future__ import annotations
 
 import ctypes
+import operator
 import os
 import signal
 import subprocess
@@ -19,9 +20,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import cloudpickle
+import dask
 import pandas as pd
 import pytest
 from distributed import Client
+from distributed.scheduler import KilledWorker
 
 from orchestration.api import simulate
 from orchestration.apps.sweep import SweepStore, generate_runs, load_sweep, run_sweep
@@ -209,6 +212,19 @@ def test_batches_store_the_same_results_and_a_dead_batch_keeps_its_finished_runs
     for rid, frame_ in series.items():
         pd.testing.assert_frame_equal(frame_, ref_series[rid])
     assert not any(outcome.store.spool_dir.iterdir())  # spools go once handled
+
+
+def test_a_worker_restarted_late_is_kept_by_the_cluster() -> None:
+    """Dask closes a worker's nanny when the worker is not back ``lost-worker-timeout``
+    after it left (15 s by default); a nanny that restarted a crashed worker slower than
+    that on a loaded machine was closed with the run it had just been given, which the
+    sweep then recorded as worker-died. The sweep's cluster waits: with the timeout at
+    0 s outside it, a worker that crashes is restarted and runs the next task."""
+    with dask.config.set({"distributed.deploy.lost-worker-timeout": "0s"}), \
+            open_client(None, 1) as client:
+        with pytest.raises(KilledWorker):
+            client.submit(ctypes.string_at, 0, pure=False).result(timeout=120)
+        assert client.submit(operator.add, 1, 2, pure=False).result(timeout=120) == 3
 
 
 def test_resume_after_a_kill_half_way_runs_each_run_exactly_once(

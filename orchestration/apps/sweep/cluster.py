@@ -5,7 +5,8 @@ loaded through pythonfmu share their process's interpreter, so processes, not th
 what run in parallel), no dashboard and no worker profiler, and a scheduler that marks a
 task as failed the first time its worker dies (``allowed_failures=0``): the sweep engine,
 not the scheduler, decides which run killed the worker (see
-:mod:`orchestration.apps.sweep.engine`).
+:mod:`orchestration.apps.sweep.engine`). A worker that dies is restarted by its nanny, and
+the cluster waits for it however long that takes (:data:`LOST_WORKER_TIMEOUT`).
 
 :class:`ClusterStart` opens the client in a background thread, so that a sweep starts its
 cluster while it checks its runs, and closes it in the background while it writes its
@@ -26,6 +27,15 @@ import dask
 from distributed import Client, LocalCluster
 
 from orchestration.errors import UserInputError
+
+#: How long the embedded cluster waits for a worker that left the scheduler to come back
+#: before it closes that worker's nanny (Dask's ``distributed.deploy.lost-worker-timeout``,
+#: 15 s by default). A worker process that dies (a crashing FMU) is restarted by its
+#: nanny, which on a loaded machine can take longer than 15 s; the cluster then closed the
+#: nanny, and with it the restarted worker and the run it had just been given, which the
+#: sweep recorded as ``worker-died``. The nanny restarts every worker that dies, so the
+#: embedded cluster never gives one up while it runs.
+LOST_WORKER_TIMEOUT = "7 days"
 
 _ADDRESS = re.compile(r"^(tcp|tls)://[A-Za-z0-9.\-\[\]:]+:\d{1,5}$")
 
@@ -66,8 +76,11 @@ def open_client(scheduler: str | None = None, n_workers: int | None = None,
     if workers < 1:
         raise UserInputError(f"--workers: expected an integer >= 1, got {workers}")
     # no statistical profiler in the workers: it samples their stacks every 10 ms for a
-    # dashboard that is not there, about a fifth of a native run's CPU time
-    with dask.config.set({"distributed.worker.profile.enabled": False}):
+    # dashboard that is not there, about a fifth of a native run's CPU time; and no
+    # closing of a worker that is being restarted (LOST_WORKER_TIMEOUT): read when a
+    # worker leaves, so it holds while the cluster lives
+    with dask.config.set({"distributed.worker.profile.enabled": False,
+                          "distributed.deploy.lost-worker-timeout": LOST_WORKER_TIMEOUT}):
         cluster = LocalCluster(
             n_workers=workers,
             threads_per_worker=1,
@@ -79,8 +92,8 @@ def open_client(scheduler: str | None = None, n_workers: int | None = None,
             scheduler_kwargs={"allowed_failures": 0, "dashboard": False,
                               "dashboard_address": "127.0.0.1:0"},
         )
-    with cluster, Client(cluster) as client:
-        yield client
+        with cluster, Client(cluster) as client:
+            yield client
 
 
 #: What a sweep's workers import before the first task arrives: the worker side of a run
