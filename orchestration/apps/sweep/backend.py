@@ -193,9 +193,15 @@ class _Session:
 
         self.runner = ScenarioRunner()
         self._prepared: dict[tuple[Any, ...], Any] = {}
+        #: the backend object of the last call, its controller and its prepared run: the
+        #: runs of one task share one backend object, so most calls skip the key
+        self._last: tuple[MasterBackend, str | None, Any] | None = None
 
     def prepared(self, backend: MasterBackend, controller: str | None) -> Any:
         """The base scenario of ``controller`` prepared once (loaded, checked, compiled)."""
+        last = self._last
+        if last is not None and last[0] is backend and last[1] == controller:
+            return last[2]
         key = (repr(backend.scenario), backend.scenario_file, repr(backend.fixed),
                backend.transient_time, None if backend.record is None
                else tuple(backend.record), controller)
@@ -209,9 +215,11 @@ class _Session:
             prepared = prepare(scenario, runner=self.runner,
                                transient_time=backend.transient_time, record=backend.record)
             self._prepared[key] = prepared
+        self._last = (backend, controller, prepared)
         return prepared
 
     def close(self) -> None:
+        self._last = None
         self._prepared.clear()
         self.runner.close()
 
