@@ -79,6 +79,10 @@ def run_sweep(
     Bad input raises :class:`~orchestration.errors.UserInputError` before anything runs.
     """
     runs = generate_runs(spec)
+    if backend is None and client is None and not resume:
+        # the first run of each controller is checked before the cluster starts: a sweep
+        # whose every run is refused (a misspelt key, a bad fixed value) starts none
+        default_backend(spec, list({r.controller: r for r in reversed(runs)}.values()))
     # a fresh sweep has runs to do: its cluster starts while the runs are checked
     cluster = ClusterStart(scheduler, workers) if client is None and not resume else None
     try:
