@@ -244,12 +244,13 @@ def _committed_index() -> Index:
 
 def test_every_shipped_tuned_preset_is_robust_in_the_committed_study() -> None:
     """Every tuned preset stays stable, without a limit cycle, with its gains x1.3 and
-    under each plant perturbation of its tuning set, on the study's full horizon."""
-    from orchestration.apps.study.define.plants import GAIN_CHECK_CASE, ROBUST_CASES
+    x0.7 and under each plant perturbation of its tuning set, on the study's full
+    horizon."""
+    from orchestration.apps.study.define.plants import GAIN_CHECK_CASES, ROBUST_CASES
 
     ix = _committed_index()
     assert ix.manifest["horizon_s"] >= 16.0
-    expected = {c.name for c in ROBUST_CASES} | {GAIN_CHECK_CASE}
+    expected = {c.name for c in ROBUST_CASES} | set(GAIN_CHECK_CASES)
     for ps in ix.plant_sets:
         for c in CONTROLLERS:
             for t in ix.seeds(ps):

@@ -150,3 +150,21 @@ def test_a_search_with_no_stable_candidate_reads_so_in_the_report() -> None:
     assert not rows["smc"]["verdict"].startswith("**no stable")
     assert any(line.startswith("- paper: no ranking under pure RMS: no stable preset of ASMC")
                for line in lines)
+
+
+def test_the_searches_not_converged_are_listed_per_set_and_law() -> None:
+    from orchestration.apps.study.judge.convergence import CONVERGED, record_convergence
+    from orchestration.apps.study.write.searches import verdict_summary
+
+    results = _results(None)
+    presets = results["manifest"]["presets"]
+    lines = verdict_summary(presets, ["paper"])
+    assert len(lines) == len(CONTROLLERS)
+    for c, line in zip(CONTROLLERS, lines, strict=True):
+        recs = presets["paper"][c]
+        bad = [t for t, p in recs.items()
+               if record_convergence(p["record"])["verdict"] != CONVERGED]
+        assert line.startswith(f"- `paper` {c.upper()}: {len(bad)} of {len(recs)} searches "
+                               "not converged"), line
+        for t in recs:
+            assert t in line

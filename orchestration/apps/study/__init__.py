@@ -12,7 +12,7 @@ define/ (what is run)
 - :mod:`.define.runs`: one run as data (``RunSpec``), its name (``RunLabel``, the one key
   of a run everywhere) and its outcome (``RunSummary``);
 - :mod:`.define.plan`: every run of the study as a labelled spec (main, ablation, chain,
-  robust, conditions);
+  robust, conditions, the second objective's presets);
 - :mod:`.define.variations`: the runs that vary one condition: the sensor-noise seeds, the
   load cases (friction, spring stiffness, valve leakage), the sensitivities (sample time,
   noise level, the plant beyond the tuning set).
@@ -51,6 +51,8 @@ write/ (the report, from ``results.json`` alone)
 - :mod:`.write.summary_figures`: the seed summary and the ASMC's adaptation over time;
 - :mod:`.write.captions`: a caption for every figure;
 - :mod:`.write.variations`: the sections on the noise seeds, sensitivities and load cases;
+- :mod:`.write.second_objective`: the claims judged again on the runs of the presets of
+  the second objective (pure RMS);
 - :mod:`.write.adaptation`: the section on the adaptation and persistency of excitation;
 - :mod:`.write.markdown`: number formats and tables;
 - :mod:`.write.layout`: where a study directory keeps each file.

@@ -13,7 +13,9 @@ groups:
 - ``chain``: the measurement chain changed one link at a time (:data:`CHAIN_VARIANTS`),
   representative seed, both experiments;
 - ``robust``: every preset on the robust tuning set's perturbed plants and with its gains
-  x1.3 (the nominal and spring cases are the ``main`` runs);
+  x1.3 and x0.7 (the nominal and spring cases are the ``main`` runs);
+- ``rms``: the presets of the second objective (pure RMS), as the main runs, with every
+  sensor-noise seed;
 - ``conditions``: the paper-conditions grid (:data:`CONDITION_FACTORS`, two sensors);
 - ``noise``, ``load`` and ``sensitivity``: the noise seeds, the load cases and the
   sensitivities (:mod:`.variations`);
@@ -27,8 +29,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from orchestration.apps.study.define.chain import NOISE_SEEDS
 from orchestration.apps.study.define.experiments import CONTROLLERS, EXPERIMENTS
-from orchestration.apps.study.define.plants import GAIN_CHECK, GAIN_CHECK_CASE, ROBUST_CASES
+from orchestration.apps.study.define.plants import GAIN_CHECKS, ROBUST_CASES, gain_check_case
 from orchestration.apps.study.define.runs import RunLabel, RunSpec
 from orchestration.apps.study.define.spaces import (
     coordinates_from_gains,
@@ -192,7 +195,8 @@ def chain_runs(presets: Presets, sets: tuple[str, ...], *, h_max: float,
 def robust_runs(presets: Presets, sets: tuple[str, ...], nominal_plant: Mapping[str, Mapping],
                 *, h_max: float, horizon: float | None) -> list[PlannedRun]:
     """``robust``: every preset (tuned and default) on each perturbed plant of the robust
-    set and with its gains x :data:`~.plants.GAIN_CHECK` (no load, nominal plant)."""
+    set and with its gains x each of :data:`~.plants.GAIN_CHECKS` (no load, nominal
+    plant)."""
     out = []
     for ps in sets:
         for tuning in presets.tunings(ps):
@@ -206,10 +210,32 @@ def robust_runs(presets: Presets, sets: tuple[str, ...], nominal_plant: Mapping[
                         plant=case.plant_overrides(nominal_plant[ps]))
                     out.append(PlannedRun(RunLabel("robust", ps, case.experiment, c, tuning,
                                                  case.name), spec))
-                spec = base_spec(ps, "no_load", c, scale_gains(c, g, GAIN_CHECK),
-                                 h_max=h_max, horizon=horizon)
-                out.append(PlannedRun(RunLabel("robust", ps, "no_load", c, tuning,
-                                             GAIN_CHECK_CASE), spec))
+                for factor in GAIN_CHECKS:
+                    spec = base_spec(ps, "no_load", c, scale_gains(c, g, factor),
+                                     h_max=h_max, horizon=horizon)
+                    out.append(PlannedRun(RunLabel("robust", ps, "no_load", c, tuning,
+                                                 gain_check_case(factor)), spec))
+    return out
+
+
+def second_objective_runs(gains: Mapping[str, Mapping[str, Mapping[int, Mapping[str, float]]]],
+                          sets: tuple[str, ...], *, h_max: float, horizon: float | None
+                          ) -> list[PlannedRun]:
+    """``rms``: the presets of the second objective (``gains[set][law][seed]``, those whose
+    search found a stable candidate), both experiments, default chain, with every
+    sensor-noise seed of :data:`~.chain.NOISE_SEEDS` (the first: variant empty; the others:
+    variant ``noise <seed>``), as the main runs and their ``noise`` runs are."""
+    out = []
+    for ps in sets:
+        for c in CONTROLLERS:
+            for seed, g in sorted(gains.get(ps, {}).get(c, {}).items()):
+                for exp in EXPERIMENTS:
+                    spec = base_spec(ps, exp, c, g, h_max=h_max, horizon=horizon)
+                    label = RunLabel("rms", ps, exp, c, f"s{seed}")
+                    out.append(PlannedRun(label, spec))
+                    out += [PlannedRun(label.with_(variant=f"noise {k}"),
+                                       spec.with_(plant={"seed": k}))
+                            for k in NOISE_SEEDS[1:]]
     return out
 
 

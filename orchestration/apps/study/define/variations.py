@@ -10,6 +10,8 @@ sensitivities (sample time, noise level, plant parameters beyond the tuning set)
   (friction scaled over a range, the spring stiffer or softer, a valve that leaks at
   null), both experiments where the case changes the no-load run too; claims C5 and C6
   are judged again on each case;
+- the ``ablation``, ``chain`` and ``robust`` runs of tuned presets again with each noise
+  seed after the first (:func:`noise_repeats`, variant ``<variant> noise <seed>``);
 - ``sensitivity``: the representative preset of every law, without load, with each case
   of :data:`SENSITIVITY_CASES` (the sample time, the sensor noise level, and each
   parameter of the robust tuning set at +/- :data:`WIDE_SPREAD`, twice the tuning set's
@@ -22,7 +24,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from orchestration.apps.study.define.chain import NOISE_SEEDS, POSITION_NOISE
+from orchestration.apps.study.define.chain import CHAINS, NOISE_SEEDS, POSITION_NOISE
 from orchestration.apps.study.define.experiments import CONTROLLERS, EXPERIMENTS
 from orchestration.apps.study.define.plants import REALISTIC_FRICTION, ROBUST_PARAMETERS
 from orchestration.apps.study.define.runs import RunLabel, RunSpec
@@ -130,6 +132,40 @@ def noise_runs(presets: Any, sets: tuple[str, ...], base_spec: Any, **common: An
                     for k in NOISE_SEEDS[1:]:
                         out.append((RunLabel("noise", ps, exp, c, tuning, f"noise {k}"),
                                     spec.with_(plant={"seed": k})))
+    return out
+
+
+#: The groups whose runs of tuned presets are repeated with every noise seed after the
+#: first, as the main runs are (:func:`noise_repeats`).
+NOISE_REPEATED_GROUPS: tuple[str, ...] = ("ablation", "chain", "robust")
+
+
+def noise_variant(variant: str, seed: int) -> str:
+    """The variant of a run repeated with sensor-noise seed ``seed``: ``<variant> noise
+    <seed>`` (``noise <seed>`` for a run without a variant)."""
+    return f"{variant} noise {seed}".strip()
+
+
+def is_noise_repeat(label: RunLabel) -> bool:
+    """Whether a run is the repeat of another with a later noise seed."""
+    return any(label.variant == f"noise {k}" or label.variant.endswith(f" noise {k}")
+               for k in NOISE_SEEDS[1:])
+
+
+def noise_repeats(runs: Any) -> list[tuple[RunLabel, RunSpec]]:
+    """``runs`` (label, spec pairs) of :data:`NOISE_REPEATED_GROUPS` on a tuned preset
+    (tuning ``s<seed>``) whose position sensor adds noise, each with every noise seed of
+    :data:`~.chain.NOISE_SEEDS` after the first: the same group, variant
+    :func:`noise_variant`."""
+    out = []
+    for label, spec in runs:
+        if label.group not in NOISE_REPEATED_GROUPS or label.tuning == "default":
+            continue
+        if not {**CHAINS[spec.chain].plant, **dict(spec.plant)}.get("x_noise"):
+            continue
+        for k in NOISE_SEEDS[1:]:
+            out.append((label.with_(variant=noise_variant(label.variant, k)),
+                        spec.with_(plant={"seed": k})))
     return out
 
 

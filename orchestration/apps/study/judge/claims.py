@@ -440,6 +440,16 @@ _SEED_RULES: dict[str, tuple[str, tuple[str, ...], str, tuple[str, ...]]] = {
 _METRIC_NAMES = {"rms_e_after_transient": "RMS e", "max_abs_e_after_transient": "max |e|"}
 
 
+def compared_laws(claim_id: str) -> tuple[str, ...]:
+    """The laws a comparison claim's seed rule (:func:`seed_verdict`) reads, in both
+    experiments: C4 and C8 the law compared and those it is compared against, C6 SMC and
+    PID; () for a claim without a seed rule."""
+    if claim_id in _SEED_RULES:
+        _exp, _keys, law, others = _SEED_RULES[claim_id]
+        return (law, *others)
+    return ("smc", "pid") if claim_id == "C6" else ()
+
+
 def _merge(statuses: Sequence[str]) -> str:
     if all(s == SUPPORTED for s in statuses):
         return SUPPORTED

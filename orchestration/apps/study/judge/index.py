@@ -12,7 +12,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from orchestration.apps.study.define.experiments import CONTROLLERS, EXPERIMENTS
-from orchestration.apps.study.define.plants import GAIN_CHECK_CASE
+from orchestration.apps.study.define.plants import GAIN_CHECK_CASES
 from orchestration.apps.study.define.runs import RunLabel
 from orchestration.apps.study.judge.cost import FAILED_COST, W_VIOLATION
 from orchestration.apps.study.judge.oscillation import DIVERGED_STATUS, FAILED, LIMIT_CYCLE
@@ -78,12 +78,22 @@ class Index:
         """The sensor-noise seeds of the study (the first is every main run's)."""
         return [int(k) for k in self.manifest.get("noise_seeds", [1])]
 
-    def noise_tables(self, ps: str, tuning: str) -> list[dict[tuple[str, str], Mapping]]:
-        """The claim tables of one tuning, one per noise seed: the main runs (the first
-        seed), then the ``noise`` runs of every other seed that has rows."""
-        out = [self.table("main", ps, tuning)]
+    def group_seeds(self, ps: str, group: str) -> list[str]:
+        """The tuned ``s<seed>`` labels with runs of ``group`` (variant empty) on a set."""
+        seen = {r["tuning"] for r in self.results["runs"]
+                if r["group"] == group and r["plant_set"] == ps and not r.get("variant")}
+        return sorted((t for t in seen if t != "default"), key=lambda t: int(t[1:]))
+
+    def noise_tables(self, ps: str, tuning: str, group: str = "main"
+                     ) -> list[dict[tuple[str, str], Mapping]]:
+        """The claim tables of one tuning, one per noise seed: the ``group`` runs (the
+        first seed), then the runs of every other seed that has rows: the ``noise`` runs
+        for ``main``, the ``group`` runs of variant ``noise <seed>`` for any other group
+        (``rms``, the presets of the second objective)."""
+        out = [self.table(group, ps, tuning)]
+        noise_group = "noise" if group == "main" else group
         for k in self.noise_seeds()[1:]:
-            t = self.table("noise", ps, tuning, f"noise {k}")
+            t = self.table(noise_group, ps, tuning, f"noise {k}")
             if t:
                 out.append(t)
         return out
@@ -112,10 +122,11 @@ class Index:
                 row = self.get("robust", ps, case["experiment"], c, tuning, name)
             if row is not None:
                 cases.append((name, row.get("cost", FAILED_COST), row["status"], row))
-        row = self.get("robust", ps, "no_load", c, tuning, GAIN_CHECK_CASE)
-        if row is not None:
-            cases.append((GAIN_CHECK_CASE, row.get("cost", FAILED_COST), row["status"], row))
-        plain = [x for x in cases if x[0] != GAIN_CHECK_CASE]
+        for name in GAIN_CHECK_CASES:
+            row = self.get("robust", ps, "no_load", c, tuning, name)
+            if row is not None:
+                cases.append((name, row.get("cost", FAILED_COST), row["status"], row))
+        plain = [x for x in cases if x[0] not in GAIN_CHECK_CASES]
         worst = max(plain, key=lambda x: x[1]) if plain else None
         violations = [x for x in cases if x[2] in BAD]
         if any(x[2] == FAILED for x in cases):

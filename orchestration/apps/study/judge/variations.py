@@ -11,6 +11,12 @@ from collections.abc import Mapping
 from typing import Any
 
 from orchestration.apps.study.define.experiments import CONTROLLERS, EXPERIMENTS
+from orchestration.apps.study.define.runs import RunLabel
+from orchestration.apps.study.define.variations import (
+    NOISE_REPEATED_GROUPS,
+    is_noise_repeat,
+    noise_variant,
+)
 from orchestration.apps.study.judge.claims import evaluate_claims
 from orchestration.apps.study.judge.index import Index
 from orchestration.apps.study.judge.oscillation import STABLE
@@ -97,4 +103,39 @@ def noise_spread_rows(ix: Index, ps: str, key: str = "rms_e_after_transient"
                 if vals:
                     out.append({"experiment": exp, "controller": c, "tuning": t,
                                 "n": len(vals), "min": min(vals), "max": max(vals)})
+    return out
+
+
+def repeat_spread_rows(ix: Index, ps: str, key: str = "max_abs_e_after_transient"
+                       ) -> list[dict[str, Any]]:
+    """Per group of :data:`~..define.variations.NOISE_REPEATED_GROUPS`: how many of its
+    runs on the set were repeated with the later noise seeds, the largest range of ``key``
+    over one run's noise seeds (with that run's label), and the runs whose stability class
+    differs between noise seeds (``[(label, [status per seed])]``)."""
+    out = []
+    seeds = ix.noise_seeds()
+    for group in NOISE_REPEATED_GROUPS:
+        n, worst, changed = 0, None, []
+        for row in ix.results["runs"]:
+            if row["group"] != group or row["plant_set"] != ps:
+                continue
+            label = RunLabel.of_row(row)
+            if is_noise_repeat(label):
+                continue
+            repeats = [ix.rows.get(label.with_(variant=noise_variant(label.variant, k)))
+                       for k in seeds[1:]]
+            if any(r is None for r in repeats):
+                continue
+            n += 1
+            runs = [row, *repeats]
+            statuses = [r["status"] for r in runs]
+            if len(set(statuses)) > 1:
+                changed.append((label, statuses))
+            vals = [r["metrics"][key] for r in runs if r["metrics"] is not None]
+            if len(vals) == len(runs):
+                spread = max(vals) - min(vals)
+                if worst is None or spread > worst[0]:
+                    worst = (spread, label, min(vals))
+        if n:
+            out.append({"group": group, "runs": n, "worst": worst, "changed": changed})
     return out

@@ -3,7 +3,9 @@
 1. The presets: every ``tuned_<set>_<law>_s<seed>`` of the preset folder (its tuning record
    beside it) and the default gains of each law mapped to the plant set.
 2. One batch of every planned run (:mod:`orchestration.apps.study.define.plan`: main,
-   ideal state, ablations, chain, robust set, paper conditions) on the executor.
+   ideal state, ablations, chain, robust set, paper conditions, the variations of
+   :mod:`orchestration.apps.study.define.variations` with the noise-seed repeats, and the
+   second objective's presets whose search found a stable candidate) on the executor.
 3. The stability margins (:mod:`.margins`, a batch per bisection round), the causes of
    every limit cycle or divergence of a tuned main run (``diagnosis``: the same run with
    one suspect removed), the integration check (the representative main runs at
@@ -51,9 +53,11 @@ from orchestration.apps.study.define.plan import (
     default_gains,
     main_runs,
     robust_runs,
+    second_objective_runs,
 )
 from orchestration.apps.study.define.plants import (
     GAIN_CHECK,
+    GAIN_CHECKS,
     PLANT_SETS,
     ROBUST_CASES,
     estimate_bounds,
@@ -70,11 +74,13 @@ from orchestration.apps.study.define.spaces import search_space
 from orchestration.apps.study.define.variations import (
     case_runs,
     describe,
+    is_noise_repeat,
     load_cases,
+    noise_repeats,
     noise_runs,
     sensitivity_cases,
 )
-from orchestration.apps.study.judge.convergence import record_convergence
+from orchestration.apps.study.judge.convergence import NO_STABLE, record_convergence
 from orchestration.apps.study.judge.cost import COST_DESCRIPTION, tuning_cost
 from orchestration.apps.study.judge.oscillation import DIVERGED_STATUS, LIMIT_CYCLE
 from orchestration.apps.study.run.execute import controller_u_max, run_spec
@@ -275,10 +281,13 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession, executo
                     + case_runs("load", presets, cases["load"], base_spec, **common)
                     + case_runs("sensitivity", presets, cases["sensitivity"], base_spec,
                                 **common)]
+        planned += [PlannedRun(label, spec) for label, spec in
+                    noise_repeats([(p.label, p.spec) for p in planned])]
+        planned += second_objective_runs(_stable_second_objective(options), sets, **common)
     keep = ("main", "ablation", "ideal_state", "chain")
-    planned = [PlannedRun(p.label, replace(p.spec, keep_series=p.label.group in keep,
-                                           t_transient=options.t_transient))
-               for p in planned]
+    planned = [PlannedRun(p.label, replace(
+        p.spec, keep_series=p.label.group in keep and not is_noise_repeat(p.label),
+        t_transient=options.t_transient)) for p in planned]
     log(f"study: {len(planned)} runs")
     # the runs expected after the first batch: margins (at most), integration, pair check
     reps = [p for p in planned if p.label.group == "main" and p.label.tuning
@@ -486,6 +495,7 @@ def _manifest(session: StudySession, presets: Presets, options: StudyOptions) ->
                           "controller": dict(c.controller)} for name, c in CHAINS.items()},
         "default_chain": DEFAULT_CHAIN.name,
         "tuning_cost": COST_DESCRIPTION, "gain_check": GAIN_CHECK,
+        "gain_checks": list(GAIN_CHECKS),
         "search_spaces": {c: {"gain_names": list(search_space(c).gain_names),
                               "coordinates": [{"name": x.name, "low": x.low, "high": x.high,
                                                "unit": x.unit}
@@ -527,10 +537,24 @@ def _second_objective(options: StudyOptions) -> dict:
             for path in sorted(options.preset_dir.glob(pattern)):
                 seed = path.name[:-len(".tuning.json")].rsplit("_s", 1)[1]
                 if seed.isdigit():
+                    name = path.name[:-len(".tuning.json")]
                     found.setdefault(ps, {}).setdefault(c, {})[f"s{seed}"] = {
-                        "name": path.name[:-len(".tuning.json")],
+                        "name": name,
+                        "parameters": load_preset(name, options.preset_dir)["parameters"],
                         "record": _record_lite(json.loads(path.read_text()))}
     return {"second_objective": found} if found else {}
+
+
+def _stable_second_objective(options: StudyOptions) -> dict:
+    """``{set: {law: {seed: parameters}}}`` of the second objective's presets whose search
+    found a stable candidate (the others are named in the report, not run)."""
+    out: dict = {}
+    for ps, laws in _second_objective(options).get("second_objective", {}).items():
+        for c, seeds in laws.items():
+            for t, p in seeds.items():
+                if (record_convergence(p["record"]) or {}).get("verdict") != NO_STABLE:
+                    out.setdefault(ps, {}).setdefault(c, {})[int(t[1:])] = p["parameters"]
+    return out
 
 
 def _record_lite(rec: Mapping[str, Any]) -> dict:

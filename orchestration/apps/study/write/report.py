@@ -22,6 +22,7 @@ from orchestration.apps.study.judge.claims import (
     SENSOR_CODE,
     Claim,
     combine,
+    compared_laws,
     evaluate_claims,
     magnitude,
     seed_verdict,
@@ -29,6 +30,7 @@ from orchestration.apps.study.judge.claims import (
 from orchestration.apps.study.judge.index import Index
 from orchestration.apps.study.judge.oscillation import STABLE, shown_status
 from orchestration.apps.study.write import searches as searches
+from orchestration.apps.study.write import second_objective as second_objective
 from orchestration.apps.study.write import sections as sections
 from orchestration.apps.study.write import variations as variations
 from orchestration.apps.study.write.adaptation import adaptation_section
@@ -92,19 +94,46 @@ def _spread_text(comb, unit_scale: float = 1.0) -> str:
     return fa if fa == fb else f"{fa}..{fb}"
 
 
-def seed_tables(ix: Index, ps: str, group: str) -> list:
+#: The groups whose runs are repeated with every sensor-noise seed (``main`` by the
+#: ``noise`` runs, ``rms`` by its own runs of variant ``noise <seed>``).
+NOISE_GROUPS = ("main", "rms")
+
+
+def seeds_of(ix: Index, ps: str, group: str) -> list[str]:
+    """The tuned seeds a group's verdicts read: the second objective's presets that were
+    run for ``rms``, the study's tuned presets otherwise."""
+    return ix.group_seeds(ps, group) if group == "rms" else ix.seeds(ps)
+
+
+def seed_tables(ix: Index, ps: str, group: str, claim_id: str = "") -> list:
     """The tables a comparison is judged on: per tuned seed, its table of every
-    sensor-noise seed (main runs), or its one table (the noise-free ideal state)."""
-    if group == "main":
-        return [ix.noise_tables(ps, t) for t in ix.seeds(ps)]
-    return [ix.table(group, ps, t) for t in ix.seeds(ps)]
+    sensor-noise seed (main and rms runs), or its one table (the noise-free ideal
+    state). For ``rms``, only the seeds with runs of every law ``claim_id`` compares
+    (:func:`~orchestration.apps.study.judge.claims.compared_laws`): a preset whose search
+    found no stable candidate is not run."""
+    seeds = seeds_of(ix, ps, group)
+    if group == "rms":
+        laws = compared_laws(claim_id)
+        seeds = [t for t in seeds
+                 if all((e, c) in ix.table(group, ps, t) for e in EXPERIMENTS for c in laws)]
+    if group in NOISE_GROUPS:
+        return [ix.noise_tables(ps, t, group) for t in seeds]
+    return [ix.table(group, ps, t) for t in seeds]
 
 
 def seed_status(ix: Index, ps: str, group: str, claim: Claim, verdict_list) -> str:
     """A claim's status over the seeds: the seed-distribution rule for a comparison
     claim, else every seed's common status (:func:`combine`)."""
-    rule = seed_verdict(claim.claim_id, seed_tables(ix, ps, group), sensor_code(ix))
+    rule = seed_verdict(claim.claim_id, seed_tables(ix, ps, group, claim.claim_id),
+                        sensor_code(ix))
     return rule[0] if rule else combine(verdict_list).status
+
+
+def claim_status(ix: Index, ps: str, group: str, claim: Claim) -> str:
+    """A claim's status over every seed of ``group`` (:func:`seeds_of`) on a set, by
+    :func:`seed_status`."""
+    tv = verdicts(ix, ps, group, seeds_of(ix, ps, group))[claim.claim_id]
+    return seed_status(ix, ps, group, claim, tv)
 
 
 def _cell(claim, verdict_list, ix: Index | None = None, ps: str = "", group: str = "") -> str:
@@ -115,7 +144,8 @@ def _cell(claim, verdict_list, ix: Index | None = None, ps: str = "", group: str
     unit = f" {comb.unit}" if comb.unit else ""
     rule = None
     if ix is not None and comb.n > 1:
-        rule = seed_verdict(claim.claim_id, seed_tables(ix, ps, group), sensor_code(ix))
+        rule = seed_verdict(claim.claim_id, seed_tables(ix, ps, group, claim.claim_id),
+                            sensor_code(ix))
     if rule:
         return (f"**{rule[0]}** (seed distributions: {rule[1]}; per seed "
                 f"{comb.n_supported}/{comb.n} supported; {sp}{unit}; needs {claim.condition})")
@@ -276,11 +306,11 @@ def _summary_section(ix: Index) -> list[str]:
     if fragile:
         out.append("- Tuned presets that are **not** stable without a limit cycle under every "
                    "perturbation of the robust set and with their gains "
-                   f"x{ix.manifest['gain_check']:g}: " + "; ".join(fragile) + ".")
+                   f"x{sections.gain_check_text(ix)}: " + "; ".join(fragile) + ".")
     else:
         out.append("- Every tuned preset stays stable, without a limit cycle, under every "
                    "perturbation of its robust tuning set and with its gains "
-                   f"x{ix.manifest['gain_check']:g} (table \"Robustness\").")
+                   f"x{sections.gain_check_text(ix)} (table \"Robustness\").")
     on_bound = []
     for ps in ix.plant_sets:
         for c in CONTROLLERS:
@@ -470,6 +500,8 @@ def render_report(results: Mapping[str, Any], figure_prefix: str = "") -> str:
     lines += sections.plant_sets_section(ix)
     lines += sections.tuning_section(ix)
     lines += searches.searches_section(ix, figure_prefix)
+    lines += second_objective.section(ix, lambda ps, group, claim: claim_status(
+        ix, ps, group, claim))
     lines += sections.robustness_section(ix)
     lines += sections.margins_section(ix)
     lines += sections.ablation_section(ix)

@@ -16,7 +16,7 @@ from typing import Any
 
 from orchestration.apps.study.define.experiments import CONTROLLERS
 from orchestration.apps.study.define.plants import GAIN_CHECK_CASES
-from orchestration.apps.study.judge.convergence import NO_STABLE, record_convergence
+from orchestration.apps.study.judge.convergence import CONVERGED, NO_STABLE, record_convergence
 from orchestration.apps.study.judge.index import Index
 from orchestration.apps.study.write.captions import caption
 from orchestration.apps.study.write.markdown import fmt_g, table
@@ -52,6 +52,29 @@ def _verdict_cell(rec: Mapping[str, Any]) -> str:
     pct = 100.0 * conv["improvement"]
     word = "converged" if conv["converged"] else "**not converged**"
     return f"{word} (last 3 generations: -{pct:.2f} %)"
+
+
+def verdict_summary(presets: Mapping[str, Any], plant_sets: Sequence[str]) -> list[str]:
+    """One line per plant set and law: which seeds' searches converged under the 1 %
+    rule, which did not, and which found no stable candidate
+    (:func:`~orchestration.apps.study.judge.convergence.record_convergence`)."""
+    out = []
+    for ps in plant_sets:
+        for c in CONTROLLERS:
+            by: dict[str, list[str]] = {}
+            for law, t, rec in _records(presets, ps):
+                if law == c:
+                    conv = record_convergence(rec)
+                    by.setdefault(conv["verdict"] if conv and "verdict" in conv
+                                  else "not recorded", []).append(t)
+            if not by:
+                continue
+            n = sum(len(v) for v in by.values())
+            parts = [f"{verdict} {', '.join(ts)}" for verdict, ts in sorted(by.items())]
+            bad = n - len(by.get(CONVERGED, []))
+            out.append(f"- `{ps}` {c.upper()}: {bad} of {n} searches not converged ("
+                       + "; ".join(parts) + ").")
+    return out
 
 
 def _start_cell(rec: Mapping[str, Any]) -> str:
@@ -220,6 +243,8 @@ def searches_section(ix: Index, prefix: str = "") -> list[str]:
                   "generations", "candidates", "start cost", "best cost",
                   "best cost per generation", "verdict"),
                  search_rows(man["presets"], sets))
+    out += ["", "The searches that did not converge under the 1 % rule, per plant set and "
+            "law (seeds by verdict):", "", *verdict_summary(man["presets"], sets)]
     name = ix.results.get("figures", {}).get("search_convergence")
     if name:
         out += ["", f"![The best robust cost per generation of every preset]({prefix}{name})",
@@ -257,4 +282,6 @@ def searches_section(ix: Index, prefix: str = "") -> list[str]:
     out += table(("plant set", "controller", "seed", "coordinates", "population",
                   "generations", "candidates", "start cost", "best cost",
                   "best cost per generation", "verdict"), search_rows(second, sets))
+    out += ["", "The second objective's searches by verdict:", "",
+            *verdict_summary(second, sets)]
     return out + [""]

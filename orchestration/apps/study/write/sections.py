@@ -11,7 +11,7 @@ from typing import Any
 
 from orchestration.apps.study.define.experiments import CONTROLLERS, EXPERIMENTS
 from orchestration.apps.study.define.plan import CONDITION_CHAINS, CONDITION_FACTORS
-from orchestration.apps.study.define.plants import GAIN_CHECK_CASE
+from orchestration.apps.study.define.plants import gain_check_case
 from orchestration.apps.study.define.spaces import PAPER_GAMMAS
 from orchestration.apps.study.judge import conditions as cond
 from orchestration.apps.study.judge import oscillation as osc
@@ -130,9 +130,25 @@ def tuning_section(ix: Index) -> list[str]:
                     "objective", "coordinates"), rows), ""]
 
 
+def gain_checks(ix: Index) -> list[float]:
+    """The gain factors the study's robust runs apply (x1.3 alone in a results file
+    written before the lower check was run)."""
+    return [float(f) for f in ix.manifest.get("gain_checks", [ix.manifest["gain_check"]])]
+
+
+def gain_check_names(ix: Index) -> list[str]:
+    """The robust-run variants of :func:`gain_checks`."""
+    return [gain_check_case(f) for f in gain_checks(ix)]
+
+
+def gain_check_text(ix: Index) -> str:
+    """The gain factors as text: ``1.3 and x0.7``."""
+    return " and x".join(f"{f:g}" for f in gain_checks(ix))
+
+
 def robustness_section(ix: Index) -> list[str]:
     """Every preset on every case of the robust set: max |e| after t0 and stability."""
-    cases = [c["name"] for c in ix.manifest["robust_cases"]] + [GAIN_CHECK_CASE]
+    cases = [c["name"] for c in ix.manifest["robust_cases"]] + list(gain_check_names(ix))
     spaces = ix.manifest["search_spaces"]
     gains = ", ".join(f"{c.upper()}: " + ", ".join(spaces[c]["gain_names"])
                       for c in CONTROLLERS)
@@ -155,7 +171,8 @@ def robustness_section(ix: Index) -> list[str]:
             "max |e| after t0 (mm) of every preset on each plant of the robust tuning set "
             "(one parameter scaled; the controller keeps its gains and the nominal "
             "estimates; \"spring\" is the spring experiment) and with its gains x"
-            f"{ix.manifest['gain_check']:g} ({gains}).",
+            f"{gain_check_text(ix)} ({gains}): the upper and the lower gain margin the "
+            "tuning checks.",
             "", *table(("plant set", "controller", "gains", *cases), rows), ""]
 
 
@@ -398,8 +415,8 @@ def method_section(ix: Index) -> list[str]:
             *table(("id", "the paper (Section 4.2)", "test, after the transient",
                     "supported if"), claims), "",
             "### Tuning", "",
-            f"Robust set: {cases}; plus the gain check, the nominal plant with the law's "
-            f"gains x{ix.manifest['gain_check']:g}. Search ranges (log-scaled; the upper "
+            f"Robust set: {cases}; plus the gain checks, the nominal plant with the law's "
+            f"gains x{gain_check_text(ix)}. Search ranges (log-scaled; the upper "
             "frequencies are the sampling's Nyquist limit pi / Ts):", "",
             *table(("law", "coordinate", "low", "high", "unit"), spaces), "",
             "### Limit cycles", "",

@@ -41,7 +41,38 @@ def noise_section(ix: Index) -> list[str]:
             "laws counts a difference only above it (and above one sensor code).", "",
             *table(("plant set", "experiment", "controller", "seed", "noise seeds",
                     "lowest RMS e (mm)", "highest RMS e (mm)", "spread (mm)"), rows), "",
-            "Largest noise-seed spread of RMS e per law:", "", *lines, ""]
+            "Largest noise-seed spread of RMS e per law:", "", *lines, "",
+            *repeats_part(ix)]
+
+
+def _run_name(label: Any) -> str:
+    return (f"{label.experiment} {label.controller.upper()} {label.tuning}"
+            + (f" {label.variant}" if label.variant else ""))
+
+
+def repeats_part(ix: Index) -> list[str]:
+    """The ablation, chain and robust runs of the tuned presets over the noise seeds:
+    the largest spread of max |e| after t0 and every run whose stability changes."""
+    rows = []
+    for ps in ix.plant_sets:
+        for r in var.repeat_spread_rows(ix, ps):
+            w = r["worst"]
+            worst = "-" if w is None else f"{fmt_mm(w[0])} ({_run_name(w[1])})"
+            changed = "; ".join(f"{_run_name(lab)}: {' / '.join(st)}"
+                                for lab, st in r["changed"]) or "none"
+            rows.append([ps, r["group"], str(r["runs"]), worst, changed])
+    if not rows:
+        return []
+    seeds = ", ".join(str(k) for k in ix.noise_seeds())
+    return ["The ablation, chain and robust runs of every tuned preset, each repeated with "
+            f"the same noise seeds ({seeds}; variant `<variant> noise <seed>`; a chain "
+            "without position noise is not repeated, and the default gains keep seed 1): "
+            "the largest range of max |e| after t0 over one run's noise seeds, and the "
+            "runs whose stability class differs between noise seeds (statuses in seed "
+            "order).", "",
+            *table(("plant set", "group", f"runs x {len(ix.noise_seeds())} seeds",
+                    "largest spread of max |e| "
+                    "(mm), run", "stability changes with the noise seed"), rows), ""]
 
 
 def sensitivity_section(ix: Index) -> list[str]:
