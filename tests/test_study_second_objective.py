@@ -193,3 +193,48 @@ def test_committed_study_judges_the_second_objective_on_its_runs() -> None:
                 laws = ("asmc",)
             if laws and set(laws) & missing:
                 assert row[f"{ps}: verdict"] == "not judged", (ps, row["claim"])
+
+
+def _leak_row(case: str, tuning: str, pm: float, fc: float, stable: bool, phase: float,
+              poles: list) -> dict:
+    return {"plant_set": "paper", "case": case, "C_vl": 0.0 if case == "none" else 1e-11,
+            "tuning": tuning, "phase_margin_deg": pm, "crossover_hz": fc, "stable": stable,
+            "plant_phase_at_crossover_deg": phase,
+            "integral_corner_rad_s": 579.0 if tuning == "s3" else 3.0, "plant_poles": poles}
+
+
+def test_the_leakage_explanation_follows_the_linear_check() -> None:
+    """A PID stable without leakage and unstable with it is explained by the numbers of
+    its rows: the margins, the crossover, the poles and, when the integral corner lies
+    above the crossover, the PI part's lag; a PID unstable either way is not."""
+    from orchestration.apps.study.write.variations import leakage_why
+
+    light = [[0.0, 0.0], [-10.0, -1120.0], [-10.0, 1120.0]]
+    heavy = [[0.0, 0.0], [-511.0, 0.0], [-2085.0, 0.0]]
+    rows = [_leak_row("none", "s3", 3.7, 9.1, True, -88.6, light),
+            _leak_row("leakage 5 %", "s3", -5.2, 8.8, False, -97.7, heavy),
+            _leak_row("none", "default", 63.1, 2.7, True, -85.9, light),
+            _leak_row("leakage 5 %", "default", 55.3, 2.6, True, -92.0, heavy)]
+    (line,) = leakage_why(rows)
+    assert "PID s3 with leakage 5 %" in line and "3.7 deg without leakage" in line
+    assert "-5.2 deg with it" in line and "-511, -2085" in line and "lags 9.1 deg" in line
+    assert "Ki / Kp = 579 rad/s lies above the crossover (57 rad/s)" in line
+    assert "The default gains keep 55.3 deg at 2.60 Hz" in line
+    rows[0]["stable"] = False  # unstable without leakage too: not the leakage's doing
+    assert leakage_why(rows) == []
+
+
+def test_committed_study_checks_every_leakage_case_on_the_linear_loop() -> None:
+    from orchestration.files import read_json
+
+    results = read_json(DOCS / "study" / "results.json")
+    ix = Index(results)
+    rows = results["leakage_check"]
+    for ps in ix.plant_sets:
+        leaks = ["none"] + [c["name"] for c in ix.manifest["load_cases"][ps]
+                            if "C_vl" in c["plant"]]
+        got = {(r["case"], r["tuning"]) for r in rows if r["plant_set"] == ps}
+        assert got == {(c, t) for c in leaks for t in (ix.representative(ps, "pid"),
+                                                       "default")}
+    text = render_report(results, "study/")
+    assert "### Why the tuned PID loses stability with valve leakage" in text

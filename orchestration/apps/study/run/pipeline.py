@@ -84,6 +84,7 @@ from orchestration.apps.study.judge.convergence import NO_STABLE, record_converg
 from orchestration.apps.study.judge.cost import COST_DESCRIPTION, tuning_cost
 from orchestration.apps.study.judge.oscillation import DIVERGED_STATUS, LIMIT_CYCLE
 from orchestration.apps.study.run.execute import controller_u_max, run_spec
+from orchestration.apps.study.run.leakage import leakage_margins
 from orchestration.apps.study.run.margins import (
     MARGIN_KINDS,
     RUNS_PER_SEARCH,
@@ -349,6 +350,9 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession, executo
     manifest = _manifest(session, presets, options)
     results = {"manifest": manifest, "runs": rows, "margins": margins,
                "integration": integration, "pairs": pairs}
+    if options.extended:
+        progress.set_stage("linear check of the PID with valve leakage")
+        results["leakage_check"] = _leakage_check(session, presets, options)
     results["figures"] = figures.draw_all(root, results, series, presets)
     results["figures"].update(summary_figures.draw(root, results, series,
                                                    POSITION_RESOLUTION))
@@ -362,6 +366,20 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession, executo
     # the wall time is printed, not stored: the same command writes the same files
     log(f"study: {time.perf_counter() - t_start:.0f} s of wall time")
     return report
+
+
+def _leakage_check(session: StudySession, presets: Presets, options: StudyOptions
+                   ) -> list[dict]:
+    """:func:`.leakage.leakage_margins` for the representative tuned PID and the default
+    gains of every set, at the trajectory's offset."""
+    sets = options.param_sets
+    gains = {ps: {f"s{presets.representative[ps]['pid']}": presets.gains(
+        ps, "pid", f"s{presets.representative[ps]['pid']}"),
+        "default": presets.gains(ps, "pid", "default")} for ps in sets}
+    x_op = {ps: float(session.scenario("no_load", ps, "pid", options.horizon)
+                      .resolved["trajectory"].get("offset", 0.0)) for ps in sets}
+    return leakage_margins(session, sets, gains, _variation_cases(session, sets, options)[
+        "load"], x_op=x_op, h_max=options.h_max, horizon=options.horizon)
 
 
 def _variation_cases(session: StudySession, sets: Sequence[str], options: StudyOptions

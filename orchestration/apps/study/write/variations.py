@@ -4,6 +4,7 @@ figures from :mod:`..judge.variations`)."""
 
 from __future__ import annotations
 
+import math
 from collections import Counter
 from typing import Any
 
@@ -177,4 +178,76 @@ def load_section(ix: Index, code: float, bounds_of: Any) -> list[str]:
             "paper describes.", "",
             *table(("plant set", "case", "PID max abs e spring (mm)", "C5",
                     "SMC change (mm)", "PID change (mm)", "C6", "runs not stable"), rows),
-            "", *summary, ""]
+            "", *summary, "", *leakage_part(ix)]
+
+
+def _poles_text(poles: list) -> str:
+    shown = []
+    for re_, im in poles:
+        if im < 0:
+            continue
+        shown.append(f"{re_:.0f} +/- {im:.0f}j" if im > 0 else f"{re_:.0f}")
+    return ", ".join(shown)
+
+
+def leakage_why(rows: list[dict[str, Any]]) -> list[str]:
+    """Per plant set and gains that are stable without leakage and not with some: the
+    phase margin lost, the plant's phase at crossover and the integral corner."""
+    out = []
+    by = {(r["plant_set"], r["tuning"], r["case"]): r for r in rows}
+    for r in rows:
+        if r["case"] == "none" or r["stable"]:
+            continue
+        r0 = by.get((r["plant_set"], r["tuning"], "none"))
+        if r0 is None or not r0["stable"]:
+            continue
+        wc = 2 * math.pi * r0["crossover_hz"]
+        corner = r0.get("integral_corner_rad_s")
+        lag = (r0["plant_phase_at_crossover_deg"] or 0.0) - (
+            r["plant_phase_at_crossover_deg"] or 0.0)
+        others = [x for x in rows if x["plant_set"] == r["plant_set"]
+                  and x["case"] == r["case"] and x["tuning"] != r["tuning"] and x["stable"]]
+        text = (f"- `{r['plant_set']}` PID {r['tuning']} with {r['case']}: the sampled "
+                f"linear loop is unstable (phase margin {r0['phase_margin_deg']:.1f} deg "
+                f"without leakage, {r['phase_margin_deg']:.1f} deg with it, crossover "
+                f"{r['crossover_hz']:.2f} Hz). The leakage damps the hydraulic mode (plant "
+                f"poles {_poles_text(r0['plant_poles'])} rad/s without it, "
+                f"{_poles_text(r['plant_poles'])} with it), and the plant lags "
+                f"{lag:.1f} deg more at the crossover.")
+        if corner is not None and corner > wc:
+            text += (f" The margin was small to begin with because the integral corner "
+                     f"Ki / Kp = {corner:.0f} rad/s lies above the crossover ({wc:.0f} "
+                     "rad/s): the PI part lags almost 90 deg there, on top of the plant's "
+                     "integrator.")
+        for x in others:
+            text += (f" The {x['tuning']} gains keep {x['phase_margin_deg']:.1f} deg at "
+                     f"{x['crossover_hz']:.2f} Hz with the same leakage, and stay stable.")
+        out.append(text)
+    return out
+
+
+def leakage_part(ix: Index) -> list[str]:
+    """The linear check of the PID with valve leakage (results ``leakage_check``)."""
+    rows = ix.results.get("leakage_check") or []
+    if not rows:
+        return []
+    table_rows = [[r["plant_set"], r["case"], r["tuning"], f"{r['crossover_hz']:.2f}",
+                   f"{r['phase_margin_deg']:.1f}",
+                   "-" if r["plant_phase_at_crossover_deg"] is None
+                   else f"{r['plant_phase_at_crossover_deg']:.1f}",
+                   "-" if r["integral_corner_rad_s"] is None
+                   else f"{r['integral_corner_rad_s']:.0f}",
+                   "yes" if r["stable"] else "**no**", _poles_text(r["plant_poles"])]
+                  for r in rows]
+    why = leakage_why(rows)
+    return ["### Why the tuned PID loses stability with valve leakage", "",
+            "The PID's sampled linear loop (docs/linear.md; at rest at the trajectory's "
+            "offset, the exact state, as the PID reads the measured position alone) on each "
+            "set's plant without leakage and with each leakage case, for the "
+            "representative tuned preset and the default gains (results "
+            "`leakage_check`):", "",
+            *table(("plant set", "leakage", "gains", "crossover (Hz)", "phase margin (deg)",
+                    "plant phase at crossover (deg)", "Ki / Kp (rad/s)",
+                    "closed loop stable", "plant poles (rad/s)"), table_rows), "",
+            *(why or ["- Every PID's linear loop stays stable with every leakage case."]),
+            ""]
