@@ -142,6 +142,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the study and print the verdict table and where the report went."""
+    from orchestration.apps.linear.leakage_check import leakage_margins
     from orchestration.apps.study import (
         PARAM_SETS,
         StudyOptions,
@@ -167,7 +168,8 @@ def run(args: argparse.Namespace) -> int:
         extra["h_max"] = args.h_max
     options = StudyOptions(horizon=horizon, param_sets=sets, extended=not args.main_only,
                            integration_check=not args.no_integration_check,
-                           pair_check=not args.no_pair_check, publish=args.publish, **extra)
+                           pair_check=not args.no_pair_check, publish=args.publish,
+                           linear_check=leakage_margins, **extra)
     make_output_dir(args.output)
     with StudySession(args.fmu_dir, args.fmus) as session, \
             study_executor(args, session) as executor, \

@@ -72,6 +72,7 @@ from orchestration.apps.study.define.runs import (
 )
 from orchestration.apps.study.define.spaces import search_space
 from orchestration.apps.study.define.variations import (
+    LEAKAGE_PARAMETER,
     case_runs,
     describe,
     is_noise_repeat,
@@ -84,7 +85,6 @@ from orchestration.apps.study.judge.convergence import NO_STABLE, record_converg
 from orchestration.apps.study.judge.cost import COST_DESCRIPTION, tuning_cost
 from orchestration.apps.study.judge.oscillation import DIVERGED_STATUS, LIMIT_CYCLE
 from orchestration.apps.study.run.execute import controller_u_max, run_spec
-from orchestration.apps.study.run.leakage import leakage_margins
 from orchestration.apps.study.run.margins import (
     MARGIN_KINDS,
     RUNS_PER_SEARCH,
@@ -126,8 +126,9 @@ class StudyOptions:
     whether to run everything beyond the main runs (``extended``: ablations, chain,
     robust set, paper conditions, margins, diagnosis), the transient window (s), where
     the tuned presets are, the plant's h_max (s), the integration check (main runs at
-    h_max/2), the FMU-pair check, and where to publish the report (a docs folder: its
-    ``study.md`` and ``study/``)."""
+    h_max/2), the FMU-pair check, where to publish the report (a docs folder: its
+    ``study.md`` and ``study/``), and the linear check of the PID with each valve leakage
+    (a function of the linear analysis, given by the caller; None leaves it out)."""
 
     horizon: float | None = None
     param_sets: tuple[str, ...] = PARAM_SETS
@@ -138,6 +139,7 @@ class StudyOptions:
     integration_check: bool = True
     pair_check: bool = True
     publish: Path | None = None
+    linear_check: Callable[..., list[dict]] | None = None
 
 
 def find_presets(session: StudySession, options: StudyOptions) -> Presets:
@@ -350,7 +352,7 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession, executo
     manifest = _manifest(session, presets, options)
     results = {"manifest": manifest, "runs": rows, "margins": margins,
                "integration": integration, "pairs": pairs}
-    if options.extended:
+    if options.extended and options.linear_check is not None:
         progress.set_stage("linear check of the PID with valve leakage")
         results["leakage_check"] = _leakage_check(session, presets, options)
     results["figures"] = figures.draw_all(root, results, series, presets)
@@ -370,16 +372,19 @@ def _run_study(root: Path, options: StudyOptions, session: StudySession, executo
 
 def _leakage_check(session: StudySession, presets: Presets, options: StudyOptions
                    ) -> list[dict]:
-    """:func:`.leakage.leakage_margins` for the representative tuned PID and the default
-    gains of every set, at the trajectory's offset."""
+    """``options.linear_check`` (``ehss study`` passes
+    :func:`orchestration.apps.linear.leakage_check.leakage_margins`) for the representative
+    tuned PID and the default gains of every set, at the trajectory's offset."""
     sets = options.param_sets
     gains = {ps: {f"s{presets.representative[ps]['pid']}": presets.gains(
         ps, "pid", f"s{presets.representative[ps]['pid']}"),
         "default": presets.gains(ps, "pid", "default")} for ps in sets}
     x_op = {ps: float(session.scenario("no_load", ps, "pid", options.horizon)
                       .resolved["trajectory"].get("offset", 0.0)) for ps in sets}
-    return leakage_margins(session, sets, gains, _variation_cases(session, sets, options)[
-        "load"], x_op=x_op, h_max=options.h_max, horizon=options.horizon)
+    assert options.linear_check is not None
+    return options.linear_check(session, sets, gains, _variation_cases(session, sets, options)[
+        "load"], leakage_parameter=LEAKAGE_PARAMETER, x_op=x_op, h_max=options.h_max,
+        horizon=options.horizon)
 
 
 def _variation_cases(session: StudySession, sets: Sequence[str], options: StudyOptions

@@ -1,7 +1,9 @@
-"""The linear check behind the valve-leakage load cases: the PID's sampled linear loop
-(:func:`orchestration.apps.linear.loop.close_loop`) on each plant set's plant with the
-leakage of every load case (and none), at rest at the trajectory's offset, for the
-representative tuned preset and the controller FMU's default gains.
+"""The linear check behind a study's valve-leakage load cases: the PID's sampled linear
+loop (:func:`orchestration.apps.linear.loop.close_loop`) on each plant set's plant with the
+leakage of every load case (and none), at rest at the trajectory's offset, for given gains
+(the study passes its representative tuned preset and the controller FMU's default gains).
+The study receives this function from its caller (``ehss study``), since the study and the
+linear analysis are sibling apps.
 
 Leakage at null (Kc0 = C_vl > 0) damps the hydraulic mode; at a few per cent of full flow
 the mode is overdamped, and the slower of its two real poles adds phase lag below the
@@ -17,18 +19,17 @@ from typing import Any
 
 import numpy as np
 
-from orchestration.apps.study.define.variations import LEAKAGE_PARAMETER
-
 #: The law whose linear loop is checked.
 LAW = "pid"
 
 
 def leakage_margins(session: Any, sets: Sequence[str],
                     gains: Mapping[str, Mapping[str, Mapping[str, float]]],
-                    cases: Mapping[str, Sequence[Any]], *, x_op: Mapping[str, float],
-                    h_max: float, horizon: float | None) -> list[dict[str, Any]]:
-    """Per plant set, leakage (``none``, then every load case of ``cases[set]`` that sets
-    :data:`~orchestration.apps.study.define.variations.LEAKAGE_PARAMETER`) and gains
+                    cases: Mapping[str, Sequence[Any]], *, leakage_parameter: str,
+                    x_op: Mapping[str, float], h_max: float, horizon: float | None
+                    ) -> list[dict[str, Any]]:
+    """Per plant set, leakage (``none``, then every load case of ``cases[set]`` whose
+    plant values set ``leakage_parameter``, the plant's C_vl [m^3/(s Pa)]) and gains
     (``gains[set]``: ``{tuning: controller parameters}``): the loop's phase margin [deg],
     gain crossover [Hz] and closed-loop stability at rest at ``x_op[set]`` [m], the
     plant's phase from u to x at that crossover [deg], the PID's integral corner Ki / Kp
@@ -46,10 +47,10 @@ def leakage_margins(session: Any, sets: Sequence[str],
     for ps in sets:
         sc = session.scenario("no_load", ps, LAW, horizon)
         base = plant_parameters(sc)
-        leaks = [("none", 0.0)] + [(c.name, float(c.plant[LEAKAGE_PARAMETER]))
-                                   for c in cases.get(ps, ()) if LEAKAGE_PARAMETER in c.plant]
+        leaks = [("none", 0.0)] + [(c.name, float(c.plant[leakage_parameter]))
+                                   for c in cases.get(ps, ()) if leakage_parameter in c.plant]
         for case, c_vl in leaks:
-            params = base.with_changes(**{LEAKAGE_PARAMETER: c_vl, "h_max": h_max})
+            params = base.with_changes(**{leakage_parameter: c_vl, "h_max": h_max})
             model = linearize_plant(params, steady_point(params, x_op[ps]))
             ss = model.state_space()
             poles = sorted(np.linalg.eigvals(ss.A), key=lambda p: (abs(p), p.imag))
