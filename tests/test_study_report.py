@@ -424,3 +424,45 @@ def test_report_states_the_replaced_table1_and_adaptation_gains() -> None:
     for ps in ix.plant_sets:  # every committed ASMC preset's gamma2, as the study used it
         for p in ix.manifest["presets"][ps]["asmc"].values():
             assert f"gamma2 = {p['parameters']['gamma2']:.3g}," in sec
+
+
+def test_summary_flags_the_robust_runs_whose_stability_changes_with_the_noise_seed() -> None:
+    """The summary of flags does not call every preset robust on seed 1 alone: each
+    robust-set or gain-check run whose status differs at a later sensor-noise seed is
+    named there, and a repeat turned into a limit cycle is named too."""
+    import copy
+
+    from orchestration.apps.study.define.runs import RunLabel
+    from orchestration.apps.study.define.variations import is_noise_repeat
+    from orchestration.apps.study.judge.oscillation import LIMIT_CYCLE
+    from orchestration.apps.study.judge.variations import repeat_spread_rows
+    from orchestration.files import read_json
+
+    def flags(results: dict) -> str:
+        text = render_report(results, "study/")
+        return text.split("## Summary of flags", 1)[1].split("\n## ", 1)[0]
+
+    def changed(ix: Index) -> list[str]:
+        return [f"`{ps}` {lab.experiment} {lab.controller.upper()} {lab.tuning} "
+                f"{lab.variant}: " for ps in ix.plant_sets for r in repeat_spread_rows(ix, ps)
+                if r["group"] == "robust" for lab, _st in r["changed"]]
+
+    docs = Path(__file__).resolve().parents[1] / "docs"
+    results = read_json(docs / "study" / "results.json")
+    text = flags(results)
+    for name in changed(Index(results)):
+        assert name in text, name
+    # a repeat of a run that is stable at every seed, made a limit cycle: now flagged
+    ix = Index(results)
+    flagged = set(changed(ix))
+    target = next(row for row in results["runs"]
+                  if row["group"] == "robust" and is_noise_repeat(RunLabel.of_row(row))
+                  and row["status"] == STABLE and not any(
+                      n.startswith(f"`{row['plant_set']}` {row['experiment']} "
+                                   f"{row['controller'].upper()} {row['tuning']} ")
+                      for n in flagged))
+    edited = copy.deepcopy(results)
+    edited["runs"][results["runs"].index(target)]["status"] = LIMIT_CYCLE
+    base = target["variant"].rsplit(" noise ", 1)[0]
+    assert (f"`{target['plant_set']}` {target['experiment']} {target['controller'].upper()} "
+            f"{target['tuning']} {base}: ") in flags(edited)

@@ -15,6 +15,7 @@ from typing import Any
 
 from orchestration.apps.study.define.experiments import CONTROLLERS, EXPERIMENT_TITLES, EXPERIMENTS
 from orchestration.apps.study.judge import conditions as cond
+from orchestration.apps.study.judge import variations as var
 from orchestration.apps.study.judge.claims import (
     CLAIMS,
     MAGNITUDE_FACTOR,
@@ -310,7 +311,9 @@ def _summary_section(ix: Index) -> list[str]:
     else:
         out.append("- Every tuned preset stays stable, without a limit cycle, under every "
                    "perturbation of its robust tuning set and with its gains "
-                   f"x{sections.gain_check_text(ix)} (table \"Robustness\").")
+                   f"x{sections.gain_check_text(ix)} (table \"Robustness\"; at the "
+                   f"tuning's sensor-noise seed {ix.noise_seeds()[0]}).")
+    out += _robust_noise_flags(ix)
     on_bound = []
     for ps in ix.plant_sets:
         for c in CONTROLLERS:
@@ -511,3 +514,20 @@ def render_report(results: Mapping[str, Any], figure_prefix: str = "") -> str:
     lines += sections.method_section(ix)
     lines += sections.reproduce_section(ix)
     return "\n".join(lines).rstrip() + "\n"
+
+
+def _robust_noise_flags(ix: Index) -> list[str]:
+    """A flag for the robust-set and gain-check runs whose stability class changes at the
+    later sensor-noise seeds (:func:`..judge.variations.repeat_spread_rows`), per set."""
+    changed = []
+    for ps in ix.plant_sets:
+        for r in var.repeat_spread_rows(ix, ps):
+            if r["group"] == "robust":
+                changed += [f"`{ps}` {lab.experiment} {lab.controller.upper()} {lab.tuning} "
+                            f"{lab.variant}: {' / '.join(st)}" for lab, st in r["changed"]]
+    if not changed:
+        return []
+    seeds = ", ".join(str(k) for k in ix.noise_seeds())
+    return [f"- Robust-set and gain-check runs whose stability changes with the sensor-noise "
+            f"seed (statuses for seeds {seeds}; section \"Sensor-noise seeds\"): "
+            + "; ".join(changed) + "."]
