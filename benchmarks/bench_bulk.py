@@ -301,26 +301,38 @@ def section_scale(fmus: Path, args: argparse.Namespace, work: Path) -> None:
                     proc.wait()
 
 
-def make_tune_budget() -> dict[str, float]:
-    """``make tune``'s default options (the Makefile's ``TUNE_OPTIONS``), by name."""
+def make_tune_plans() -> tuple[float, list]:
+    """``make tune``'s plans, as ``ehss tune`` makes them from the Makefile's tune recipe
+    (its ``--controllers`` and ``--param-set``) and ``TUNE_OPTIONS``: the horizon [s] and
+    one :class:`~orchestration.apps.study.TunePlan` per plant set."""
     import re
     import shlex
 
-    line = next(line for line in (ROOT / "Makefile").read_text().splitlines()
-                if line.startswith("TUNE_OPTIONS ?="))
+    from orchestration.apps.study import plan_tuning
+    from orchestration.cli.commands.common import split_controllers
+    from orchestration.cli.commands.tune import parse_seeds
+    from orchestration.resources import PRESETS_DIR
+
+    text = (ROOT / "Makefile").read_text()
+    line = next(line for line in text.splitlines() if line.startswith("TUNE_OPTIONS ?="))
     words = shlex.split(line.split("?=", 1)[1])
     options = dict(zip(words[::2], words[1::2], strict=True))
-    sets = re.search(r"for set in ([\w ]+); do", (ROOT / "Makefile").read_text()).group(1)
-    return {"horizon": float(options["--horizon"]),
-            "population": int(options["--population"]),
-            "generations": int(options["--generations"]),
-            "seeds": len(options["--seeds"].split(",")), "sets": len(sets.split())}
+    recipe = text.split("\ntune:", 1)[1].split("\n\n", 1)[0]
+    laws = split_controllers(re.search(r"--controllers (\S+)", recipe).group(1))
+    sets = re.search(r"--param-set (\S+)", recipe).group(1).split(",")
+    horizon = float(options["--horizon"])
+    plans = [plan_tuning(ROOT / "scenarios" / "paper_no_load.toml", laws,
+                         parse_seeds(options["--seeds"]), preset_dir=PRESETS_DIR,
+                         param_set=ps, generations=int(options["--generations"]),
+                         horizon=horizon, force=True,
+                         per_coordinate=int(options["--population-per-coordinate"]))
+             for ps in sets]
+    return horizon, plans
 
 
 def section_tuning(fmus: Path, workers: int) -> None:
     """Section 5."""
     from orchestration.apps.study import (
-        CONTROLLERS,
         StudySession,
         TuningOptions,
         evaluate_candidate,
@@ -330,8 +342,7 @@ def section_tuning(fmus: Path, workers: int) -> None:
     )
     from orchestration.resources import PRESETS_DIR
 
-    budget = make_tune_budget()
-    horizon = budget["horizon"]
+    horizon, plans = make_tune_plans()
     records = [load_preset(p.stem, PRESETS_DIR)
                for p in sorted(PRESETS_DIR.glob("tuned_paper_asmc_s*.toml"))]
     record = min(records, key=lambda r: r["tuning"]["cost"])["tuning"]
@@ -354,15 +365,15 @@ def section_tuning(fmus: Path, workers: int) -> None:
           f"s, {runs} runs, best of 3) {best * 1e3:.1f} ms; floor (the step loops of the "
           f"same {runs} runs) {floor * 1e3:.1f} ms: {best / floor:.2f}x; target within 2x "
           f"{VERDICT[best <= 2 * floor]}")
-    candidates = (budget["sets"] * len(CONTROLLERS) * budget["seeds"]
-                  * budget["population"] * (budget["generations"] + 1))
+    candidates = sum(plan.candidates for plan in plans)
+    presets = sum(len(plan.jobs) for plan in plans)
     estimate = candidates * best / workers
-    print(f"   make tune on its default budget ({budget['sets']} plant sets x "
-          f"{len(CONTROLLERS)} laws x {budget['seeds']} seeds x {budget['population']} x "
-          f"({budget['generations']} + 1) = {candidates} candidates of {horizon:g} s) on "
-          f"{workers} workers at this rate: about {estimate / 60:.1f} min (the laws' "
-          f"runs differ in cost; target within 60 min "
-          f"{VERDICT[estimate <= 3600]})")
+    print(f"   make tune on its default budget ({presets} presets, {candidates} candidates "
+          f"of {horizon:g} s, as ehss tune plans them from the Makefile) on {workers} "
+          f"workers at this ASMC rate: about {estimate / 60:.1f} min. An estimate only, "
+          f"not a measurement of the 60-minute target: the laws' runs differ in cost, and "
+          f"the searches add the work between candidates; `make tune` prints its estimate "
+          f"and, at the end, its measured time")
 
 
 def main() -> int:
